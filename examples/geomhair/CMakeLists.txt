@@ -1,0 +1,12 @@
+# The reference driver: one executable `geomhair` with subcommands, each in commands/<name>.cpp.
+file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+add_executable(geomhair_cli main.cpp ${command_sources})
+target_link_libraries(geomhair_cli PRIVATE geomhair::geomhair geomhair_build_flags)
+target_include_directories(geomhair_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_target_properties(geomhair_cli PROPERTIES OUTPUT_NAME geomhair CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON
+                      CXX_EXTENSIONS OFF RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_compile_definitions(geomhair_cli PRIVATE GEOMHAIR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_precompile_headers(geomhair_cli PRIVATE <Eigen/Core> <Eigen/Dense> <vector> <string> <algorithm> <cmath>)
+if(GEOMHAIR_INSTALL)
+  install(TARGETS geomhair_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -1,0 +1,13 @@
+#pragma once
+/// \file core.hpp
+/// The core area: errors, progress, random numbers, parallel loops, file IO, JSON, timing.
+
+#include "core/version.hpp"
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "core/progress_bar.hpp"
+#include "core/random.hpp"
+#include "core/parallel.hpp"
+#include "core/file_io.hpp"
+#include "core/json.hpp"
+#include "core/stopwatch.hpp"

@@ -1,0 +1,3 @@
+#pragma once
+/// \file nn.hpp
+/// The nn area (see README.md for what it holds).

@@ -1,0 +1,3 @@
+#pragma once
+/// \file recon.hpp
+/// The recon area (see README.md for what it holds).

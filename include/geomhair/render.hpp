@@ -1,0 +1,3 @@
+#pragma once
+/// \file render.hpp
+/// The render area (see README.md for what it holds).

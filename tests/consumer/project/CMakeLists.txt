@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.16)
+project(geomhair_consumer LANGUAGES CXX)
+find_package(geomhair 0.1 CONFIG REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE geomhair::geomhair)
+target_compile_options(consumer PRIVATE -Wall -Wextra -Werror)
