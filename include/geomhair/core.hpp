@@ -11,3 +11,4 @@
 #include "core/file_io.hpp"
 #include "core/json.hpp"
 #include "core/stopwatch.hpp"
+#include "core/oriented_points.hpp"
