@@ -5,8 +5,10 @@
 /// Tensors (float32, contiguous, channel-last images) and their memory pool; a tensor-level
 /// reverse-mode tape with no_grad inference and captured graphs; a packed SIMD GEMM; ops
 /// (arithmetic with broadcasting, activations, reductions, losses, linear, matmul, softmax,
-/// shapes); modules by state_dict name (linear, MLP); optimizers, schedules, clipping and EMA;
-/// safetensors IO.
+/// shapes, convolutions, pooling, upsampling, norms, attention, embeddings); modules by
+/// state_dict name (linear, conv, norms, MLP, modulated SIREN, conditional U-Net, TEED);
+/// optimizers, schedules, clipping and EMA; safetensors IO; AutoDiffScalar helpers that feed
+/// per-point gradients into the tape.
 
 #include "nn/tensor.hpp"
 #include "nn/gemm.hpp"
@@ -18,5 +20,10 @@
 #include "nn/embedding.hpp"
 #include "nn/module.hpp"
 #include "nn/attention.hpp"
+#include "nn/layers.hpp"
+#include "nn/siren.hpp"
+#include "nn/unet.hpp"
+#include "nn/teed.hpp"
+#include "nn/autodiff.hpp"
 #include "nn/optim.hpp"
 #include "nn/safetensors.hpp"

@@ -84,3 +84,61 @@ TEST_CASE("Adam training of an MLP follows PyTorch's loss trajectory") {
     CHECK(rel_error(p->value, *w) < 1e-4);
   }
 }
+
+TEST_CASE("modulated SIREN, conditional U-Net with attention and TEED match PyTorch") {
+  GEOMHAIR_REQUIRE_PYTHON("torch numpy");
+  std::vector<std::pair<nn::parameter_store*, parity_spec>> cases;
+
+  // Modulated SIREN (the strand decoder's structure, small).
+  nn::parameter_store siren_store;
+  geomhair::rng g1(21);
+  nn::siren_options so;
+  so.hidden = 32;
+  so.layers = 4;
+  so.latent = 8;
+  so.length = 11;
+  nn::modulated_siren siren(siren_store, "wrapper", so, g1);
+  parity_spec s1;
+  s1.case_name = "siren";
+  s1.settings = {{"in", "1"}, {"hidden", "32"}, {"out", "3"}, {"layers", "4"}, {"w0", "1"}, {"w0_initial", "30"},
+                 {"latent", "8"}, {"length", "11"}};
+  s1.inputs = {{"z", random_tensor({3, 8}, 22)}};
+  s1.build = [&](const std::vector<var>& v) { return siren(v[0]); };
+  cases.emplace_back(&siren_store, s1);
+
+  // A small conditional U-Net: two levels, attention at the lower one, FiLM and cross-attention
+  // to three conditioning tokens.
+  nn::parameter_store unet_store;
+  geomhair::rng g2(23);
+  nn::unet_options uo;
+  uo.in_channels = 4;
+  uo.out_channels = 3;
+  uo.channels = {8, 16};
+  uo.res_blocks = 1;
+  uo.attention_levels = {1};
+  uo.heads = 2;
+  uo.norm_groups = 4;
+  uo.cond_dim = 6;
+  nn::unet net(unet_store, "unet", uo, g2);
+  parity_spec s2;
+  s2.case_name = "unet";
+  s2.settings = {{"in_channels", "4"}, {"out_channels", "3"}, {"channels", "8,16"},   {"res_blocks", "1"},
+                 {"attention_levels", "1"}, {"heads", "2"},    {"norm_groups", "4"}, {"cond_dim", "6"},
+                 {"film", "1"},           {"cross_attention", "1"}};
+  nn::tensor noise = random_tensor({2}, 25, 1.0);
+  s2.inputs = {{"x", random_tensor({2, 8, 8, 4}, 24)}, {"noise", noise}, {"cond", random_tensor({2, 3, 6}, 26)}};
+  s2.build = [&](const std::vector<var>& v) { return net(v[0], v[1], v[2]); };
+  cases.emplace_back(&unet_store, s2);
+
+  // TEED at a small size: every conv kind, the max pool, transposed convs, depthwise fusion, smish.
+  nn::parameter_store teed_store;
+  geomhair::rng g3(27);
+  nn::teed edges(teed_store, "teed", g3);
+  parity_spec s3;
+  s3.case_name = "teed";
+  s3.inputs = {{"x", random_tensor({1, 16, 12, 3}, 28, 2.0)}};
+  s3.build = [&](const std::vector<var>& v) { return nn::concat(edges(v[0]), -1); };
+  cases.emplace_back(&teed_store, s3);
+
+  run_parity(cases);
+}
