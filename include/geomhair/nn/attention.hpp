@@ -41,10 +41,11 @@ inline var scaled_dot_product_attention(const var& q, const var& k, const var& v
     if (n.saved.empty()) n.saved.push_back(n.allocate({N, H, Lq, Lk}, false));
     float* P = n.saved[0].data();
     const simd_level level = cpu_simd_level();
+    memory_pool* pool = n.owner->pool().get();
     parallel_for(0, static_cast<std::size_t>(N * H), [&](std::size_t task) {
       const index_t b = static_cast<index_t>(task) / H, h = static_cast<index_t>(task) % H;
       float* p = P + static_cast<index_t>(task) * Lq * Lk;
-      gemm(false, true, Lq, Lk, dh, s, Q + b * Lq * D + h * dh, D, K + b * Lk * D + h * dh, D, 0.0f, p, Lk, level);
+      gemm(false, true, Lq, Lk, dh, s, Q + b * Lq * D + h * dh, D, K + b * Lk * D + h * dh, D, 0.0f, p, Lk, level, pool);
       for (index_t i = 0; i < Lq; ++i) {
         float* row = p + i * Lk;
         float mx = -INFINITY;
@@ -57,7 +58,7 @@ inline var scaled_dot_product_attention(const var& q, const var& k, const var& v
         for (index_t j = 0; j < Lk; ++j) row[j] *= inv;
       }
       gemm(false, false, Lq, dvh, Lk, 1.0f, p, Lk, V + b * Lk * Dv + h * dvh, Dv, 0.0f, O + b * Lq * Dv + h * dvh, Dv,
-           level);
+           level, pool);
     });
   };
   auto bwd = [=](node& n) {
@@ -70,14 +71,15 @@ inline var scaled_dot_product_attention(const var& q, const var& k, const var& v
     float* gk = n.needs_grad(1) ? n.input_grad(1).data() : nullptr;
     float* gv = n.needs_grad(2) ? n.input_grad(2).data() : nullptr;
     const simd_level level = cpu_simd_level();
+    memory_pool* pool = n.owner->pool().get();
     parallel_for(0, static_cast<std::size_t>(N * H), [&](std::size_t task) {
       const index_t b = static_cast<index_t>(task) / H, h = static_cast<index_t>(task) % H;
       const float* p = P + static_cast<index_t>(task) * Lq * Lk;
       const float* g = G + b * Lq * Dv + h * dvh;
-      if (gv) gemm(true, false, Lk, dvh, Lq, 1.0f, p, Lk, g, Dv, 1.0f, gv + b * Lk * Dv + h * dvh, Dv, level);
+      if (gv) gemm(true, false, Lk, dvh, Lq, 1.0f, p, Lk, g, Dv, 1.0f, gv + b * Lk * Dv + h * dvh, Dv, level, pool);
       if (!gq && !gk) return;
-      std::vector<float> ds(static_cast<std::size_t>(Lq * Lk));
-      gemm(false, true, Lq, Lk, dvh, 1.0f, g, Dv, V + b * Lk * Dv + h * dvh, Dv, 0.0f, ds.data(), Lk, level);
+      float_buffer ds(pool, static_cast<std::size_t>(Lq * Lk));
+      gemm(false, true, Lq, Lk, dvh, 1.0f, g, Dv, V + b * Lk * Dv + h * dvh, Dv, 0.0f, ds.data(), Lk, level, pool);
       for (index_t i = 0; i < Lq; ++i) {
         float* row = ds.data() + i * Lk;
         const float* pr = p + i * Lk;
@@ -86,8 +88,8 @@ inline var scaled_dot_product_attention(const var& q, const var& k, const var& v
         const float d = static_cast<float>(dot);
         for (index_t j = 0; j < Lk; ++j) row[j] = pr[j] * (row[j] - d) * s;
       }
-      if (gq) gemm(false, false, Lq, dh, Lk, 1.0f, ds.data(), Lk, K + b * Lk * D + h * dh, D, 1.0f, gq + b * Lq * D + h * dh, D, level);
-      if (gk) gemm(true, false, Lk, dh, Lq, 1.0f, ds.data(), Lk, Q + b * Lq * D + h * dh, D, 1.0f, gk + b * Lk * D + h * dh, D, level);
+      if (gq) gemm(false, false, Lq, dh, Lk, 1.0f, ds.data(), Lk, K + b * Lk * D + h * dh, D, 1.0f, gq + b * Lq * D + h * dh, D, level, pool);
+      if (gk) gemm(true, false, Lk, dh, Lq, 1.0f, ds.data(), Lk, Q + b * Lq * D + h * dh, D, 1.0f, gk + b * Lk * D + h * dh, D, level, pool);
     });
   };
   return q.owner().record("attention", {q, k, v}, {N, Lq, Dv}, fwd, bwd);

@@ -23,6 +23,7 @@
 #include "ops.hpp"
 #include "tape.hpp"
 #include "tensor.hpp"
+#include "vmath.hpp"
 
 namespace geomhair {
 namespace nn {
@@ -113,34 +114,42 @@ void split_ranges(index_t n, index_t min_size, F&& f) {
 }
 
 /// y [N, ho, wo, co] = conv(x, W) (+ bias); y is overwritten.
-inline void conv_forward(const conv_geometry& G, const float* x, const float* wt, const float* bias, float* y) {
+inline void conv_forward(const conv_geometry& G, const float* x, const float* wt, const float* bias, float* y,
+                         memory_pool* pool = nullptr) {
   const index_t M = G.pixels_out(), cig = G.ci_g(), cog = G.co_g(), K = G.k();
   if (G.depthwise()) {
-    // Direct kernel: per output pixel, channels contiguous; multiplier = co_g outputs per input.
-    std::vector<float> wk(static_cast<std::size_t>(G.kh * G.kw * G.co));
-    for (index_t o = 0; o < G.co; ++o)
-      for (index_t t = 0; t < G.kh * G.kw; ++t) wk[static_cast<std::size_t>(t * G.co + o)] = wt[o * G.kh * G.kw + t];
-    const index_t mult = cog;
-    split_ranges(G.n * G.ho, 4, [&](index_t r0, index_t r1) {
+    // Direct kernel, one output row at a time: for every tap, output pixels accumulate
+    // input pixels (channels repeated `mult` times) times the tap's weights, contiguous over
+    // the output channels.
+    const index_t taps = G.kh * G.kw, Co = G.co, mult = cog;
+    float_buffer wk(pool, static_cast<std::size_t>(taps * Co));
+    for (index_t o = 0; o < Co; ++o)
+      for (index_t t = 0; t < taps; ++t) wk.data()[t * Co + o] = wt[o * taps + t];
+    const simd_level level = cpu_simd_level();
+    split_ranges(G.n * G.ho, 2, [&](index_t r0, index_t r1) {
+      float_buffer expanded(pool, static_cast<std::size_t>(mult > 1 ? G.w * Co : 1));
       for (index_t r = r0; r < r1; ++r) {
         const index_t b = r / G.ho, oy = r % G.ho;
-        for (index_t ox = 0; ox < G.wo; ++ox) {
-          float* yo = y + (r * G.wo + ox) * G.co;
-          for (index_t o = 0; o < G.co; ++o) yo[o] = bias ? bias[o] : 0.0f;
-          for (index_t ky = 0; ky < G.kh; ++ky) {
-            const index_t iy = oy * G.sh - G.ph + ky * G.dh;
-            if (iy < 0 || iy >= G.h) continue;
-            for (index_t kx = 0; kx < G.kw; ++kx) {
+        float* yrow = y + r * G.wo * Co;
+        for (index_t ox = 0; ox < G.wo; ++ox)
+          for (index_t o = 0; o < Co; ++o) yrow[ox * Co + o] = bias ? bias[o] : 0.0f;
+        for (index_t ky = 0; ky < G.kh; ++ky) {
+          const index_t iy = oy * G.sh - G.ph + ky * G.dh;
+          if (iy < 0 || iy >= G.h) continue;
+          const float* src = x + (b * G.h + iy) * G.w * G.ci;
+          if (mult > 1) {
+            float* e = expanded.data();
+            for (index_t ix = 0; ix < G.w; ++ix)
+              for (index_t c = 0; c < G.ci; ++c)
+                for (index_t j = 0; j < mult; ++j) e[(ix * G.ci + c) * mult + j] = src[ix * G.ci + c];
+            src = e;
+          }
+          for (index_t kx = 0; kx < G.kw; ++kx) {
+            const float* wtap = wk.data() + (ky * G.kw + kx) * Co;
+            for (index_t ox = 0; ox < G.wo; ++ox) {
               const index_t ix = ox * G.sw - G.pw + kx * G.dw;
               if (ix < 0 || ix >= G.w) continue;
-              const float* xi = x + ((b * G.h + iy) * G.w + ix) * G.ci;
-              const float* wkt = wk.data() + (ky * G.kw + kx) * G.co;
-              if (mult == 1) {
-                for (index_t o = 0; o < G.co; ++o) yo[o] += xi[o] * wkt[o];
-              } else {
-                for (index_t c = 0; c < G.ci; ++c)
-                  for (index_t j = 0; j < mult; ++j) yo[c * mult + j] += xi[c] * wkt[c * mult + j];
-              }
+              multiply_add(yrow + ox * Co, src + ix * Co, wtap, Co, level);
             }
           }
         }
@@ -148,13 +157,13 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
     });
     return;
   }
-  std::vector<float> wmat(static_cast<std::size_t>(K * cog));
+  float_buffer wmat(pool, static_cast<std::size_t>(K * cog));
   for (index_t g = 0; g < G.groups; ++g) {
     weight_matrix(G, wt, g, wmat.data());
-    const gemm_packed_b packed(false, K, cog, wmat.data(), cog);
+    const gemm_packed_b packed(false, K, cog, wmat.data(), cog, cpu_simd_level(), pool);
     const index_t block = 96;
     split_ranges(M, block, [&](index_t lo, index_t hi) {
-      float_buffer col, scratch;
+      float_buffer col(pool), scratch(pool);
       if (G.pointwise()) {
         packed.multiply(lo, hi, 0, cog, false, x + g * cig, G.ci, 1.0f, 0.0f, y + g * cog, G.co, scratch);
         return;
@@ -176,7 +185,8 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
 }
 
 /// dx [N, H, W, ci] += conv's adjoint applied to dy [N, ho, wo, co].
-inline void conv_backward_input(const conv_geometry& G, const float* dy, const float* wt, float* dx) {
+inline void conv_backward_input(const conv_geometry& G, const float* dy, const float* wt, float* dx,
+                                memory_pool* pool = nullptr) {
   const index_t cig = G.ci_g(), cog = G.co_g(), K = G.k();
   if (G.depthwise()) {
     const index_t mult = cog;
@@ -209,21 +219,29 @@ inline void conv_backward_input(const conv_geometry& G, const float* dy, const f
     });
     return;
   }
-  std::vector<float> wmat(static_cast<std::size_t>(K * cog));
+  float_buffer wmat(pool, static_cast<std::size_t>(K * cog));
   const index_t per_image = G.ho * G.wo;
-  float_buffer dcol;
+  float_buffer dcol(pool);
   for (index_t g = 0; g < G.groups; ++g) {
     weight_matrix(G, wt, g, wmat.data());
     if (G.pointwise()) {
       // dx[:, g] += dy[:, g] · wmatᵀ directly.
-      gemm(false, true, G.pixels_out(), cig, cog, 1.0f, dy + g * cog, G.co, wmat.data(), cog, 1.0f, dx + g * cig, G.ci);
+      gemm(false, true, G.pixels_out(), cig, cog, 1.0f, dy + g * cog, G.co, wmat.data(), cog, 1.0f, dx + g * cig, G.ci,
+           cpu_simd_level(), pool);
       continue;
     }
+    // wmatᵀ packed once for all images: dcol = dy_b · wmatᵀ gives K values per output pixel.
+    const gemm_packed_b packed(true, cog, K, wmat.data(), cog, cpu_simd_level(), pool);
     dcol.resize(static_cast<std::size_t>(per_image * K));
     for (index_t b = 0; b < G.n; ++b) {
-      // dcol = dy_b · wmatᵀ: one row of K values per output pixel.
-      gemm(false, true, per_image, K, cog, 1.0f, dy + b * per_image * G.co + g * cog, G.co, wmat.data(), cog, 0.0f,
-           dcol.data(), K);
+      const float* dyb = dy + b * per_image * G.co + g * cog;
+      split_ranges(per_image, 48, [&](index_t lo, index_t hi) {
+        float_buffer scratch(pool);
+        for (index_t m0 = lo; m0 < hi; m0 += 96) {
+          const index_t m1 = std::min(hi, m0 + 96);
+          packed.multiply(m0, m1, 0, K, false, dyb, G.co, 1.0f, 0.0f, dcol.data(), K, scratch);
+        }
+      });
       const float* dc = dcol.data();
       split_ranges(G.h, 2, [&](index_t y0, index_t y1) {
         for (index_t iy = y0; iy < y1; ++iy)
@@ -250,7 +268,8 @@ inline void conv_backward_input(const conv_geometry& G, const float* dy, const f
 }
 
 /// dW [co, ci_g, kh, kw] += gradient of the weights from input x and output gradient dy.
-inline void conv_backward_weight(const conv_geometry& G, const float* x, const float* dy, float* dw) {
+inline void conv_backward_weight(const conv_geometry& G, const float* x, const float* dy, float* dw,
+                                 memory_pool* pool = nullptr) {
   const index_t M = G.pixels_out(), cig = G.ci_g(), cog = G.co_g(), K = G.k();
   if (G.depthwise()) {
     const index_t mult = cog, taps = G.kh * G.kw;
@@ -271,11 +290,11 @@ inline void conv_backward_weight(const conv_geometry& G, const float* x, const f
     });
     return;
   }
-  std::vector<float> dwmat(static_cast<std::size_t>(K * cog));
+  float_buffer dwmat(pool, static_cast<std::size_t>(K * cog));
   const index_t chunk = 4096;  // fixed: the sum over pixels runs chunk after chunk
-  float_buffer col;
+  float_buffer col(pool);
   for (index_t g = 0; g < G.groups; ++g) {
-    std::fill(dwmat.begin(), dwmat.end(), 0.0f);
+    std::fill(dwmat.data(), dwmat.data() + K * cog, 0.0f);
     for (index_t m0 = 0; m0 < M; m0 += chunk) {
       const index_t m1 = std::min(M, m0 + chunk);
       const float* a;
@@ -289,13 +308,14 @@ inline void conv_backward_weight(const conv_geometry& G, const float* x, const f
         a = col.data();
         lda = K;
       }
-      gemm(true, false, K, cog, m1 - m0, 1.0f, a, lda, dy + m0 * G.co + g * cog, G.co, 1.0f, dwmat.data(), cog);
+      gemm(true, false, K, cog, m1 - m0, 1.0f, a, lda, dy + m0 * G.co + g * cog, G.co, 1.0f, dwmat.data(), cog,
+           cpu_simd_level(), pool);
     }
     for (index_t o = 0; o < cog; ++o)
       for (index_t c = 0; c < cig; ++c)
         for (index_t ky = 0; ky < G.kh; ++ky)
           for (index_t kx = 0; kx < G.kw; ++kx)
-            dw[(((g * cog + o) * cig + c) * G.kh + ky) * G.kw + kx] += dwmat[((ky * G.kw + kx) * cig + c) * cog + o];
+            dw[(((g * cog + o) * cig + c) * G.kh + ky) * G.kw + kx] += dwmat.data()[((ky * G.kw + kx) * cig + c) * cog + o];
   }
 }
 
@@ -338,12 +358,14 @@ inline var conv2d(const var& x, const var& weight, const var& bias = var(), cons
     throw error("bias " + bias.shape().str() + " for " + std::to_string(G.co) + " channels", "nn::conv2d");
   const bool has_bias = bias.defined();
   auto fwd = [G, has_bias](node& n) {
-    detail::conv_forward(G, n.in(0).data(), n.in(1).data(), has_bias ? n.in(2).data() : nullptr, n.value.data());
+    detail::conv_forward(G, n.in(0).data(), n.in(1).data(), has_bias ? n.in(2).data() : nullptr, n.value.data(),
+                         n.owner->pool().get());
   };
   auto bwd = [G, has_bias](node& n) {
     const float* g = n.grad.data();
-    if (n.needs_grad(0)) detail::conv_backward_input(G, g, n.in(1).data(), n.input_grad(0).data());
-    if (n.needs_grad(1)) detail::conv_backward_weight(G, n.in(0).data(), g, n.input_grad(1).data());
+    memory_pool* pool = n.owner->pool().get();
+    if (n.needs_grad(0)) detail::conv_backward_input(G, g, n.in(1).data(), n.input_grad(0).data(), pool);
+    if (n.needs_grad(1)) detail::conv_backward_weight(G, n.in(0).data(), g, n.input_grad(1).data(), pool);
     if (has_bias && n.needs_grad(2)) detail::column_sums(g, G.pixels_out(), G.co, n.input_grad(2).data(), true);
   };
   std::vector<var> inputs = {x, weight};
@@ -395,17 +417,17 @@ inline var conv_transpose2d(const var& x, const var& weight, const var& bias = v
     } else {
       std::memset(y, 0, static_cast<std::size_t>(count * G.ci) * sizeof(float));
     }
-    detail::conv_backward_input(G, n.in(0).data(), n.in(1).data(), y);
+    detail::conv_backward_input(G, n.in(0).data(), n.in(1).data(), y, n.owner->pool().get());
   };
   auto bwd = [G, has_bias](node& n) {
     const float* g = n.grad.data();
     if (n.needs_grad(0)) {
       tensor tmp = n.allocate(n.in(0).shape(), false);
-      detail::conv_forward(G, g, n.in(1).data(), nullptr, tmp.data());
+      detail::conv_forward(G, g, n.in(1).data(), nullptr, tmp.data(), n.owner->pool().get());
       float* gx = n.input_grad(0).data();
       for (index_t i = 0; i < tmp.numel(); ++i) gx[i] += tmp[i];
     }
-    if (n.needs_grad(1)) detail::conv_backward_weight(G, g, n.in(0).data(), n.input_grad(1).data());
+    if (n.needs_grad(1)) detail::conv_backward_weight(G, g, n.in(0).data(), n.input_grad(1).data(), n.owner->pool().get());
     if (has_bias && n.needs_grad(2)) detail::column_sums(g, G.n * G.h * G.w, G.ci, n.input_grad(2).data(), true);
   };
   std::vector<var> inputs = {x, weight};
@@ -427,33 +449,42 @@ inline var max_pool2d(const var& x, int kernel, int stride = 0, int pad = 0) {
   auto fwd = [=](node& n) {
     const float* xi = n.in(0).data();
     float* y = n.value.data();
-    if (n.saved.empty()) n.saved.push_back(n.allocate(n.value.shape(), false));
-    float* arg = n.saved[0].data();  // window offset of the maximum (exact as float)
+    // The window offset of each maximum (exact as a float), kept only for the backward pass.
+    if (n.requires_grad && n.saved.empty()) n.saved.push_back(n.allocate(n.value.shape(), false));
+    float* arg = n.requires_grad ? n.saved[0].data() : nullptr;
     detail::split_ranges(N * Ho, 2, [&](index_t r0, index_t r1) {
       for (index_t r = r0; r < r1; ++r) {
         const index_t b = r / Ho, oy = r % Ho;
+        const int ky0 = static_cast<int>(std::max<index_t>(0, pad - oy * stride));
+        const int ky1 = static_cast<int>(std::min<index_t>(kernel, H + pad - oy * stride));
         for (index_t ox = 0; ox < Wo; ++ox) {
+          const int kx0 = static_cast<int>(std::max<index_t>(0, pad - ox * stride));
+          const int kx1 = static_cast<int>(std::min<index_t>(kernel, W + pad - ox * stride));
           float* yo = y + (r * Wo + ox) * C;
-          float* ao = arg + (r * Wo + ox) * C;
-          for (index_t c = 0; c < C; ++c) {
-            yo[c] = -INFINITY;
-            ao[c] = -1.0f;
-          }
-          for (int ky = 0; ky < kernel; ++ky) {
-            const index_t iy = oy * stride - pad + ky;
-            if (iy < 0 || iy >= H) continue;
-            for (int kx = 0; kx < kernel; ++kx) {
-              const index_t ix = ox * stride - pad + kx;
-              if (ix < 0 || ix >= W) continue;
-              const float* xv = xi + ((b * H + iy) * W + ix) * C;
+          float* ao = arg ? arg + (r * Wo + ox) * C : nullptr;
+          bool first = true;
+          for (int ky = ky0; ky < ky1; ++ky)
+            for (int kx = kx0; kx < kx1; ++kx) {
+              const float* xv = xi + ((b * H + oy * stride - pad + ky) * W + ox * stride - pad + kx) * C;
               const float tap = static_cast<float>(ky * kernel + kx);
-              for (index_t c = 0; c < C; ++c)
-                if (ao[c] < 0 || xv[c] > yo[c] || std::isnan(xv[c])) {
-                  yo[c] = xv[c];
-                  ao[c] = tap;
+              if (first) {
+                for (index_t c = 0; c < C; ++c) yo[c] = xv[c];
+                if (ao)
+                  for (index_t c = 0; c < C; ++c) ao[c] = tap;
+                first = false;
+                continue;
+              }
+              // torch's rule: a larger value or a NaN replaces the maximum.
+              if (ao) {
+                for (index_t c = 0; c < C; ++c) {
+                  const bool take = xv[c] > yo[c] || xv[c] != xv[c];
+                  yo[c] = take ? xv[c] : yo[c];
+                  ao[c] = take ? tap : ao[c];
                 }
+              } else {
+                for (index_t c = 0; c < C; ++c) yo[c] = (xv[c] > yo[c] || xv[c] != xv[c]) ? xv[c] : yo[c];
+              }
             }
-          }
         }
       }
     });
@@ -469,7 +500,6 @@ inline var max_pool2d(const var& x, int kernel, int stride = 0, int pad = 0) {
       for (index_t ox = 0; ox < Wo; ++ox)
         for (index_t c = 0; c < C; ++c) {
           const index_t o = (r * Wo + ox) * C + c;
-          if (arg[o] < 0) continue;
           const int tap = static_cast<int>(arg[o]);
           const index_t iy = oy * stride - pad + tap / kernel, ix = ox * stride - pad + tap % kernel;
           gx[((b * H + iy) * W + ix) * C + c] += g[o];

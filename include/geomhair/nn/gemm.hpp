@@ -248,24 +248,43 @@ inline gemm_kernel select_gemm_kernel(simd_level level, index_t n) {
   return k;
 }
 
-/// An aligned scratch buffer of floats.
+/// An aligned scratch buffer of floats, from a memory_pool when one is given (so that repeated
+/// products reuse blocks instead of mapping fresh pages) or from the heap.
 class float_buffer {
  public:
   float_buffer() = default;
-  explicit float_buffer(std::size_t n) { resize(n); }
-  void resize(std::size_t n) {
-    if (n <= capacity_) return;
-    data_.reset(detail::aligned_floats(n));
-    capacity_ = n;
+  explicit float_buffer(memory_pool* pool) : pool_(pool) {}
+  float_buffer(memory_pool* pool, std::size_t n) : pool_(pool) { resize(n); }
+  ~float_buffer() { free(); }
+  float_buffer(const float_buffer&) = delete;
+  float_buffer& operator=(const float_buffer&) = delete;
+  float_buffer(float_buffer&& o) noexcept : pool_(o.pool_), data_(o.data_), capacity_(o.capacity_) {
+    o.data_ = nullptr;
+    o.capacity_ = 0;
   }
-  float* data() { return data_.get(); }
-  const float* data() const { return data_.get(); }
+  void resize(std::size_t n) {
+    if (n <= capacity_ && data_) return;
+    free();
+    if (pool_) {
+      data_ = pool_->acquire(n, &capacity_);
+    } else {
+      data_ = detail::aligned_floats(n);
+      capacity_ = n;
+    }
+  }
+  float* data() { return data_; }
+  const float* data() const { return data_; }
 
  private:
-  struct deleter {
-    void operator()(float* p) const { detail::free_aligned_floats(p); }
-  };
-  std::unique_ptr<float, deleter> data_;
+  void free() {
+    if (!data_) return;
+    if (pool_) pool_->release(data_, capacity_);
+    else detail::free_aligned_floats(data_);
+    data_ = nullptr;
+    capacity_ = 0;
+  }
+  memory_pool* pool_ = nullptr;
+  float* data_ = nullptr;
   std::size_t capacity_ = 0;
 };
 
@@ -273,9 +292,12 @@ class float_buffer {
 /// Used by the convolutions (weights packed once, im2col blocks streamed through) and by gemm.
 class gemm_packed_b {
  public:
-  gemm_packed_b() = default;
-  /// op(B)(kk, j) = trans_b ? b[j*ldb + kk] : b[kk*ldb + j], columns [n0, n0 + n) of op(B).
-  gemm_packed_b(bool trans_b, index_t k, index_t n, const float* b, index_t ldb, simd_level level = cpu_simd_level()) {
+  explicit gemm_packed_b(memory_pool* pool = nullptr) : buffer_(pool) {}
+  /// op(B)(kk, j) = trans_b ? b[j*ldb + kk] : b[kk*ldb + j]; the packed copy lives in `pool`
+  /// (or on the heap).
+  gemm_packed_b(bool trans_b, index_t k, index_t n, const float* b, index_t ldb, simd_level level = cpu_simd_level(),
+                memory_pool* pool = nullptr)
+      : buffer_(pool) {
     pack(trans_b, k, n, b, ldb, level);
   }
   void pack(bool trans_b, index_t k, index_t n, const float* b, index_t ldb, simd_level level = cpu_simd_level()) {
@@ -382,9 +404,10 @@ class gemm_packed_b {
 /// C (m by n, leading dimension ldc) = alpha * op(A) * op(B) + beta * C, where op(A) is m by k
 /// (A itself k by m when trans_a) and op(B) is k by n (B itself n by k when trans_b); row-major.
 /// beta == 0 ignores C's old values (even NaN). Runs on `thread_count()` threads when large.
+/// Scratch memory comes from `pool` when given.
 inline void gemm(bool trans_a, bool trans_b, index_t m, index_t n, index_t k, float alpha, const float* a,
                  index_t lda, const float* b, index_t ldb, float beta, float* c, index_t ldc,
-                 simd_level level = cpu_simd_level()) {
+                 simd_level level = cpu_simd_level(), memory_pool* pool = nullptr) {
   if (m <= 0 || n <= 0) return;
   const double flops = 2.0 * double(m) * double(n) * double(k);
   const bool parallel = flops > 2.0e6 && thread_count() > 1 && !in_parallel_region();
@@ -393,7 +416,7 @@ inline void gemm(bool trans_a, bool trans_b, index_t m, index_t n, index_t k, fl
   for (index_t c0 = 0; c0 < n; c0 += chunk_cols) {
     const index_t cn = std::min(chunk_cols, n - c0);
     const float* bchunk = trans_b ? b + c0 * ldb : b + c0;
-    gemm_packed_b packed(trans_b, k, cn, bchunk, ldb, level);
+    gemm_packed_b packed(trans_b, k, cn, bchunk, ldb, level, pool);
     const index_t mr = packed.kernel().mr;
     const index_t nr = packed.kernel().nr;
     // Tasks: blocks of rows and columns of C. Their sizes do not change the arithmetic.
@@ -418,11 +441,11 @@ inline void gemm(bool trans_a, bool trans_b, index_t m, index_t n, index_t k, fl
     const std::size_t tasks = static_cast<std::size_t>(mblocks * nblocks);
     if (parallel && tasks > 1) {
       parallel_for(0, tasks, [&](std::size_t t) {
-        float_buffer scratch;
+        float_buffer scratch(pool);
         task(t, scratch);
       });
     } else {
-      float_buffer scratch;
+      float_buffer scratch(pool);
       for (std::size_t t = 0; t < tasks; ++t) task(t, scratch);
     }
   }

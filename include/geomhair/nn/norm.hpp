@@ -64,11 +64,15 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
         mean[static_cast<std::size_t>(b * G + g)] = s / double(P * cg);
       }
     // Second pass around the mean: no cancellation for inputs with a large offset.
+    std::vector<double> mean_c(static_cast<std::size_t>(N * C));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t c = 0; c < C; ++c) mean_c[static_cast<std::size_t>(b * C + c)] = mean[static_cast<std::size_t>(b * G + c / cg)];
     channel_sums(
         [&](index_t b, index_t p, double* acc) {
           const float* row = xi + (b * P + p) * C;
+          const double* mc = mean_c.data() + b * C;
           for (index_t c = 0; c < C; ++c) {
-            const double d = row[c] - mean[static_cast<std::size_t>(b * G + c / cg)];
+            const double d = row[c] - mc[c];
             acc[c] += d * d;
           }
         },
@@ -85,6 +89,16 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
       }
     const float* w = affine ? n.in(1).data() : nullptr;
     const float* bb = has_bias ? n.in(affine ? 2 : 1).data() : nullptr;
+    // Per channel: y = (x − μ)·(rstd·w) + b.
+    std::vector<float> mu_c(static_cast<std::size_t>(N * C)), scale_c(static_cast<std::size_t>(N * C)),
+        shift_c(static_cast<std::size_t>(N * C));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t c = 0; c < C; ++c) {
+        const std::size_t i = static_cast<std::size_t>(b * C + c);
+        mu_c[i] = stats[(b * G + c / cg) * 2];
+        scale_c[i] = stats[(b * G + c / cg) * 2 + 1] * (w ? w[c] : 1.0f);
+        shift_c[i] = bb ? bb[c] : 0.0f;
+      }
     detail::for_chunks(
         N * P,
         [&](index_t lo, index_t hi) {
@@ -92,13 +106,10 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
             const index_t b = q / P;
             const float* row = xi + q * C;
             float* out = y + q * C;
-            for (index_t c = 0; c < C; ++c) {
-              const float mu = stats[(b * G + c / cg) * 2], rs = stats[(b * G + c / cg) * 2 + 1];
-              float v = (row[c] - mu) * rs;
-              if (w) v *= w[c];
-              if (bb) v += bb[c];
-              out[c] = v;
-            }
+            const float* mu = mu_c.data() + b * C;
+            const float* sc = scale_c.data() + b * C;
+            const float* sh = shift_c.data() + b * C;
+            for (index_t c = 0; c < C; ++c) out[c] = (row[c] - mu[c]) * sc[c] + sh[c];
           }
         },
         std::max<index_t>(1, 16384 / std::max<index_t>(C, 1)));
@@ -108,10 +119,12 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
     const float* g = n.grad.data();
     const float* stats = n.saved[0].data();
     const float* w = affine ? n.in(1).data() : nullptr;
-    auto xhat = [&](index_t b, index_t p, index_t c) {
-      const index_t s = (b * G + c / cg) * 2;
-      return (xi[(b * P + p) * C + c] - stats[s]) * stats[s + 1];
-    };
+    std::vector<float> mu_c(static_cast<std::size_t>(N * C)), rs_c(static_cast<std::size_t>(N * C));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t c = 0; c < C; ++c) {
+        mu_c[static_cast<std::size_t>(b * C + c)] = stats[(b * G + c / cg) * 2];
+        rs_c[static_cast<std::size_t>(b * C + c)] = stats[(b * G + c / cg) * 2 + 1];
+      }
     // Per-channel sums of dy and dy·x̂ (per sample), for the parameter and input gradients.
     std::vector<double> sg, sgx;
     channel_sums(
@@ -123,7 +136,10 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
     channel_sums(
         [&](index_t b, index_t p, double* acc) {
           const float* gr = g + (b * P + p) * C;
-          for (index_t c = 0; c < C; ++c) acc[c] += double(gr[c]) * xhat(b, p, c);
+          const float* row = xi + (b * P + p) * C;
+          const float* mu = mu_c.data() + b * C;
+          const float* rs = rs_c.data() + b * C;
+          for (index_t c = 0; c < C; ++c) acc[c] += double(gr[c]) * double((row[c] - mu[c]) * rs[c]);
         },
         sgx);
     if (affine && n.needs_grad(1)) {
@@ -157,15 +173,26 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
         m2[static_cast<std::size_t>(b * G + gr)] = static_cast<float>(c2 / double(P * cg));
       }
     float* gx = n.input_grad(0).data();
+    std::vector<float> m1_c(static_cast<std::size_t>(N * C)), m2_c(static_cast<std::size_t>(N * C)), w_c(static_cast<std::size_t>(C));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t c = 0; c < C; ++c) {
+        m1_c[static_cast<std::size_t>(b * C + c)] = m1[static_cast<std::size_t>(b * G + c / cg)];
+        m2_c[static_cast<std::size_t>(b * C + c)] = m2[static_cast<std::size_t>(b * G + c / cg)];
+      }
+    for (index_t c = 0; c < C; ++c) w_c[static_cast<std::size_t>(c)] = w ? w[c] : 1.0f;
     detail::for_chunks(
         N * P,
         [&](index_t lo, index_t hi) {
           for (index_t q = lo; q < hi; ++q) {
-            const index_t b = q / P, p = q % P;
+            const index_t b = q / P;
+            const float* row = xi + q * C;
+            const float* gr = g + q * C;
+            float* out = gx + q * C;
+            const float *mu = mu_c.data() + b * C, *rs = rs_c.data() + b * C;
+            const float *a1 = m1_c.data() + b * C, *a2 = m2_c.data() + b * C;
             for (index_t c = 0; c < C; ++c) {
-              const index_t s = b * G + c / cg;
-              const float dxh = g[q * C + c] * (w ? w[c] : 1.0f);
-              gx[q * C + c] += stats[2 * s + 1] * (dxh - m1[static_cast<std::size_t>(s)] - xhat(b, p, c) * m2[static_cast<std::size_t>(s)]);
+              const float xh = (row[c] - mu[c]) * rs[c];
+              out[c] += rs[c] * (gr[c] * w_c[static_cast<std::size_t>(c)] - a1[c] - xh * a2[c]);
             }
           }
         },

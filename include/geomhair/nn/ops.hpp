@@ -513,6 +513,21 @@ inline var sum(const var& x, int dim, bool keepdim = false) {
   auto fwd = [outer, len, inner](node& n) {
     const float* xi = n.in(0).data();
     float* y = n.value.data();
+    if (inner == 1) {
+      // Sums of contiguous rows (e.g. over the channels of an image).
+      detail::for_chunks(
+          outer,
+          [&](index_t lo, index_t hi) {
+            for (index_t o = lo; o < hi; ++o) {
+              const float* row = xi + o * len;
+              double s = 0;
+              for (index_t l = 0; l < len; ++l) s += row[l];
+              y[o] = static_cast<float>(s);
+            }
+          },
+          std::max<index_t>(1, 16384 / std::max<index_t>(1, len)));
+      return;
+    }
     detail::for_chunks(
         outer,
         [&](index_t lo, index_t hi) {
@@ -659,7 +674,8 @@ inline var linear(const var& x, const var& weight, const var& bias = var()) {
   const bool has_bias = bias.defined();
   auto fwd = [m, in, outf, has_bias](node& n) {
     float* y = n.value.data();
-    gemm(false, true, m, outf, in, 1.0f, n.in(0).data(), in, n.in(1).data(), in, 0.0f, y, outf);
+    gemm(false, true, m, outf, in, 1.0f, n.in(0).data(), in, n.in(1).data(), in, 0.0f, y, outf, cpu_simd_level(),
+         n.owner->pool().get());
     if (has_bias) {
       const float* b = n.in(2).data();
       detail::for_chunks(
@@ -673,8 +689,12 @@ inline var linear(const var& x, const var& weight, const var& bias = var()) {
   };
   auto bwd = [m, in, outf, has_bias](node& n) {
     const float* g = n.grad.data();
-    if (n.needs_grad(0)) gemm(false, false, m, in, outf, 1.0f, g, outf, n.in(1).data(), in, 1.0f, n.input_grad(0).data(), in);
-    if (n.needs_grad(1)) gemm(true, false, outf, in, m, 1.0f, g, outf, n.in(0).data(), in, 1.0f, n.input_grad(1).data(), in);
+    memory_pool* pool = n.owner->pool().get();
+    const simd_level level = cpu_simd_level();
+    if (n.needs_grad(0))
+      gemm(false, false, m, in, outf, 1.0f, g, outf, n.in(1).data(), in, 1.0f, n.input_grad(0).data(), in, level, pool);
+    if (n.needs_grad(1))
+      gemm(true, false, outf, in, m, 1.0f, g, outf, n.in(0).data(), in, 1.0f, n.input_grad(1).data(), in, level, pool);
     if (has_bias && n.needs_grad(2)) detail::column_sums(g, m, outf, n.input_grad(2).data(), true);
   };
   std::vector<var> inputs = {x, weight};

@@ -24,8 +24,12 @@
 /// Lifetime and threads: a `var` keeps its node (and so its value) alive. A tape is used from
 /// one thread at a time; the kernels inside ops run in parallel (core/parallel.hpp).
 
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -149,8 +153,17 @@ class tape {
       n->inputs.push_back(v.get());
     }
     n->value = value.defined() ? value : allocate(out_shape, false);
-    forward(*n);
+    // Known before forward runs, so that an op can skip saving what only its backward needs.
     n->requires_grad = grad_enabled_ && any;
+    if (profiling_) {
+      const auto t0 = std::chrono::steady_clock::now();
+      forward(*n);
+      auto& e = profile_[op];
+      e.forward_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ++e.calls;
+    } else {
+      forward(*n);
+    }
     if (capturing_ && grad_enabled_) {
       n->forward = std::move(forward);
       n->backward = std::move(backward);
@@ -193,7 +206,13 @@ class tape {
     for (std::size_t i = start; i-- > 0;) {
       node& n = *nodes_[i];
       if (!n.grad.defined() || !n.backward) continue;
-      n.backward(n);
+      if (profiling_) {
+        const auto t0 = std::chrono::steady_clock::now();
+        n.backward(n);
+        profile_[n.op].backward_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      } else {
+        n.backward(n);
+      }
       if (!n.keep_grad && !capturing_) n.grad = tensor();
     }
   }
@@ -215,6 +234,30 @@ class tape {
     capturing_ = true;
   }
   bool capturing() const { return capturing_; }
+
+  /// Per-op timing (for finding where a model spends its time).
+  struct op_profile {
+    double forward_seconds = 0, backward_seconds = 0;
+    std::size_t calls = 0;
+  };
+  void set_profiling(bool on) { profiling_ = on; }
+  const std::map<std::string, op_profile>& profile() const { return profile_; }
+  void clear_profile() { profile_.clear(); }
+  /// One line per op: calls, forward and backward milliseconds, slowest first.
+  std::string profile_report() const {
+    std::vector<std::pair<std::string, op_profile>> rows(profile_.begin(), profile_.end());
+    std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+      return a.second.forward_seconds + a.second.backward_seconds > b.second.forward_seconds + b.second.backward_seconds;
+    });
+    std::string out;
+    char line[160];
+    for (const auto& r : rows) {
+      std::snprintf(line, sizeof line, "%-22s %7zu calls  forward %9.2f ms  backward %9.2f ms\n", r.first.c_str(),
+                    r.second.calls, r.second.forward_seconds * 1e3, r.second.backward_seconds * 1e3);
+      out += line;
+    }
+    return out;
+  }
 
   bool grad_enabled() const { return grad_enabled_; }
   void set_grad_enabled(bool on) { grad_enabled_ = on; }
@@ -238,6 +281,8 @@ class tape {
   std::vector<std::shared_ptr<node>> nodes_;
   bool grad_enabled_ = true;
   bool capturing_ = false;
+  bool profiling_ = false;
+  std::map<std::string, op_profile> profile_;
 };
 
 inline tensor node::allocate(const tensor_shape& shape, bool zero) { return owner->allocate(shape, zero); }

@@ -162,12 +162,40 @@ __attribute__((target("avx2,fma"))) inline void sin_array_avx2(const float* x, f
   }
   for (; i < n; ++i) y[i] = sin_scalar(x[i]);
 }
+__attribute__((target("avx2,fma"))) inline void multiply_add_avx2(float* acc, const float* x, const float* w, index_t n) {
+  index_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    _mm256_storeu_ps(acc + i, _mm256_fmadd_ps(_mm256_loadu_ps(x + i), _mm256_loadu_ps(w + i), _mm256_loadu_ps(acc + i)));
+  for (; i < n; ++i) acc[i] = std::fma(x[i], w[i], acc[i]);
+}
+__attribute__((target("avx512f"))) inline void multiply_add_avx512(float* acc, const float* x, const float* w, index_t n) {
+  index_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    _mm512_storeu_ps(acc + i, _mm512_fmadd_ps(_mm512_loadu_ps(x + i), _mm512_loadu_ps(w + i), _mm512_loadu_ps(acc + i)));
+  if (i < n) {
+    const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1u);
+    _mm512_mask_storeu_ps(acc + i, m,
+                          _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, x + i), _mm512_maskz_loadu_ps(m, w + i),
+                                          _mm512_maskz_loadu_ps(m, acc + i)));
+  }
+}
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif
 #endif
 
 }  // namespace detail
+
+/// acc[i] += x[i]·w[i] for i < n (fused on SIMD levels; the portable loop rounds twice).
+inline void multiply_add(float* acc, const float* x, const float* w, index_t n, simd_level level = cpu_simd_level()) {
+#if GEOMHAIR_NN_X86
+  if (level == simd_level::avx512) return detail::multiply_add_avx512(acc, x, w, n);
+  if (level == simd_level::avx2) return detail::multiply_add_avx2(acc, x, w, n);
+#else
+  (void)level;
+#endif
+  for (index_t i = 0; i < n; ++i) acc[i] += x[i] * w[i];
+}
 
 /// y[i] = exp(x[i]) for i < n (x and y may be the same array).
 inline void exp_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
