@@ -1,0 +1,157 @@
+#pragma once
+/// \file vertex_curvatures.hpp
+/// Principal curvatures, principal directions and extremality coefficients at every vertex of
+/// a triangle mesh, by a cubic jet fit (geometry/monge_jet.hpp) over an adaptive neighbourhood:
+/// k-rings are grown until they hold enough points.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "../core/error.hpp"
+#include "../core/parallel.hpp"
+#include "../core/progress.hpp"
+#include "../mesh/halfedge_mesh_concept.hpp"
+#include "mesh_arrays.hpp"
+#include "monge_jet.hpp"
+
+namespace geomhair {
+
+/// Neighbourhoods and fit options.
+struct curvature_params {
+  jet_fit_params jet;          ///< what is fitted and how points are weighted
+  int min_rings = 2;           ///< always gather at least this many rings
+  int max_rings = 6;           ///< never more (sparse or border regions stop here)
+  std::size_t min_points = 16; ///< grow rings until the neighbourhood holds this many vertices (10 is the minimum)
+  /// Vertices on an open border get a one-sided neighbourhood whose third-order terms are
+  /// biased: they are fitted but marked unreliable (tracing skips them).
+  bool border_unreliable = true;
+};
+
+/// Per-vertex differential quantities. Curvatures are positive where the surface bends away
+/// from the normal (outward normals: convex parts positive).
+struct curvature_field {
+  Eigen::MatrixXd normals;  ///< #V by 3 unit normals of the fitted surfaces (on the side of the vertex normals)
+  Eigen::MatrixXd t_max;    ///< #V by 3 unit directions of maximal curvature
+  Eigen::MatrixXd t_min;    ///< #V by 3 unit directions of minimal curvature
+  Eigen::VectorXd k_max;    ///< #V maximal principal curvature
+  Eigen::VectorXd k_min;    ///< #V minimal principal curvature
+  Eigen::VectorXd e_max;    ///< #V dk_max/dt_max (its sign follows t_max's)
+  Eigen::VectorXd e_min;    ///< #V dk_min/dt_min (its sign follows t_min's)
+  std::vector<std::uint8_t> reliable;  ///< #V, 0 where the fit could not support third-order terms
+
+  std::size_t size() const { return static_cast<std::size_t>(k_max.size()); }
+  void resize(std::size_t n) {
+    const auto m = Eigen::Index(n);
+    normals.setZero(m, 3);
+    t_max.setZero(m, 3);
+    t_min.setZero(m, 3);
+    k_max.setZero(m);
+    k_min.setZero(m);
+    e_max.setZero(m);
+    e_min.setZero(m);
+    reliable.assign(n, 0);
+  }
+  void set(std::size_t i, const monge_form& m) {
+    const auto r = Eigen::Index(i);
+    normals.row(r) = m.normal.transpose();
+    t_max.row(r) = m.t_max.transpose();
+    t_min.row(r) = m.t_min.transpose();
+    k_max[r] = m.k_max;
+    k_min[r] = m.k_min;
+    e_max[r] = m.e_max;
+    e_min[r] = m.e_min;
+    reliable[i] = m.reliable ? 1 : 0;
+  }
+};
+
+namespace detail {
+
+/// Gathers the adaptive k-ring neighbourhood of `center` into `out` (sorted by index, centre
+/// included). `frontier` and `next` are scratch.
+inline void gather_rings(const mesh_arrays& arrays, int center, const curvature_params& params, std::vector<int>& out,
+                         std::vector<int>& frontier, std::vector<int>& next) {
+  out.clear();
+  frontier.clear();
+  out.push_back(center);
+  frontier.push_back(center);
+  // `out` holds few vertices (tens): a linear membership test beats hashing here.
+  auto contains = [&](int j) {
+    for (int x : out)
+      if (x == j) return true;
+    return false;
+  };
+  for (int ring = 1; ring <= params.max_rings; ++ring) {
+    next.clear();
+    for (int f : frontier)
+      for (const int* it = arrays.ring_begin(std::size_t(f)); it != arrays.ring_end(std::size_t(f)); ++it)
+        if (!contains(*it)) {
+          out.push_back(*it);
+          next.push_back(*it);
+        }
+    if (next.empty()) break;
+    frontier.swap(next);
+    if (ring >= params.min_rings && out.size() >= params.min_points) break;
+  }
+  std::sort(out.begin(), out.end());
+}
+
+}  // namespace detail
+
+/// Fits every vertex of `arrays` with the normals `normals` (#V unit vectors; zero ones mark
+/// vertices to skip).
+inline curvature_field vertex_curvatures(const mesh_arrays& arrays, const std::vector<Eigen::Vector3d>& normals,
+                                         const curvature_params& params = {}, const progress_callback& progress = {}) {
+  const std::size_t n = arrays.num_vertices();
+  if (normals.size() != n) throw error("need one normal per vertex", "vertex_curvatures");
+  if (params.min_rings < 1 || params.max_rings < params.min_rings)
+    throw error("need 1 <= min_rings <= max_rings", "vertex_curvatures");
+  curvature_field field;
+  field.resize(n);
+  // Blocks keep progress reports on the calling thread; each block is one parallel loop.
+  const std::size_t block = 1 << 16;
+  const std::size_t chunk = 256;
+  for (std::size_t start = 0; start < n; start += block) {
+    const std::size_t stop = std::min(n, start + block);
+    const std::size_t chunks = (stop - start + chunk - 1) / chunk;
+    parallel_for(0, chunks, [&](std::size_t c) {
+      std::vector<int> hood, frontier, next;
+      std::vector<Eigen::Vector3d> points;
+      const std::size_t lo = start + c * chunk, hi = std::min(stop, lo + chunk);
+      for (std::size_t i = lo; i < hi; ++i) {
+        const Eigen::Vector3d& normal = normals[i];
+        if (arrays.ring_offsets[i + 1] == arrays.ring_offsets[i] || normal.squaredNorm() == 0) {
+          monge_form none;
+          none.normal = normal;
+          none.t_max.setZero();
+          none.t_min.setZero();
+          field.set(i, none);
+          continue;
+        }
+        detail::gather_rings(arrays, int(i), params, hood, frontier, next);
+        points.clear();
+        for (int j : hood) points.push_back(arrays.positions[std::size_t(j)]);
+        monge_form m = fit_monge_jet(points.data(), points.size(), arrays.positions[i], normal, params.jet);
+        if (params.border_unreliable && arrays.border[i]) m.reliable = false;
+        field.set(i, m);
+      }
+    });
+    report_progress(progress, "curvatures: jet fitting", stop, n);
+  }
+  return field;
+}
+
+/// Fits every vertex of a triangle mesh, with its angle-weighted vertex normals.
+/// \return the per-vertex quantities; identical for every model of the same mesh.
+template <class Mesh>
+curvature_field vertex_curvatures(const Mesh& mesh, const curvature_params& params = {},
+                                  const progress_callback& progress = {}) {
+  GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
+  const mesh_arrays arrays = to_mesh_arrays(mesh);
+  return vertex_curvatures(arrays, arrays.normals, params, progress);
+}
+
+}  // namespace geomhair
