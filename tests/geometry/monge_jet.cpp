@@ -69,7 +69,7 @@ std::vector<Eigen::Vector3d> sample_disk(const graph_surface& s, double x0, doub
 
 }  // namespace
 
-TEST_CASE("a cubic graph is fitted exactly, in the Monge basis") {
+TEST_CASE("a cubic graph is fitted exactly in the Monge basis") {
   // h = 1/2 (k1 x² + k2 y²) + 1/6 (e0 x³ + 3 b1 x²y + 3 b2 xy² + e3 y³), seen from the downward normal.
   const double k1 = 3, k2 = -1, e0 = 2, b1 = -0.7, b2 = 0.4, e3 = 5;
   graph_surface s{[=](double x, double y) {
@@ -95,7 +95,7 @@ TEST_CASE("a cubic graph is fitted exactly, in the Monge basis") {
   }
 }
 
-TEST_CASE("sphere: umbilic curvature 1/R with outward normals, no extremality") {
+TEST_CASE("sphere: umbilic curvature 1/R with outward normals and no extremality") {
   const double R = 2.5;
   geomhair::rng random(7);
   std::vector<Eigen::Vector3d> points;
@@ -119,7 +119,7 @@ TEST_CASE("sphere: umbilic curvature 1/R with outward normals, no extremality") 
   CHECK(inward.k_max == doctest::Approx(-1 / R).epsilon(1e-3));
 }
 
-TEST_CASE("general surface: curvatures and extremalities converge, tilted normals handled by the linear terms") {
+TEST_CASE("general surface: curvatures and extremalities converge and tilted normals are handled by the linear terms") {
   graph_surface s{[](double x, double y) {
     return 0.4 * std::sin(1.3 * x + 0.2) * std::cos(0.9 * y) + 0.3 * x * x * y + 0.1 * std::exp(0.5 * y);
   }};
@@ -157,7 +157,7 @@ TEST_CASE("general surface: curvatures and extremalities converge, tilted normal
   CHECK(previous_error < 0.02);
 }
 
-TEST_CASE("degenerate neighbourhoods are unreliable, not errors") {
+TEST_CASE("degenerate neighbourhoods are unreliable and not errors") {
   std::vector<Eigen::Vector3d> line;
   for (int i = 0; i < 20; ++i) line.push_back({i * 0.1, 0, 0});
   auto m = geomhair::fit_monge_jet(line.data(), line.size(), line[0], {0, 0, 1});

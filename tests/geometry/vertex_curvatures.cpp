@@ -6,7 +6,7 @@
 
 using geomhair_test::test_mesh;
 
-TEST_CASE("mesh arrays: sorted rings, borders, triangles, normals") {
+TEST_CASE("mesh arrays: sorted rings and borders and triangles and normals") {
   auto patch = geomhair_test::graph_patch([](double, double) { return 0.0; }, 0, 1, 0, 1, 4, 4);
   const test_mesh mesh(patch);
   const auto a = geomhair::to_mesh_arrays(mesh);
@@ -24,7 +24,7 @@ TEST_CASE("mesh arrays: sorted rings, borders, triangles, normals") {
   for (const auto& t : a.triangles) CHECK((t[0] < t[1] && t[0] < t[2]));
 }
 
-TEST_CASE("sphere mesh: k = 1/R everywhere, e small") {
+TEST_CASE("sphere mesh: k = 1/R everywhere and e small") {
   auto m = geomhair_test::icosphere(4);
   m.V *= 2.0;
   const test_mesh mesh(m);
