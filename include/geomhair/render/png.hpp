@@ -1,0 +1,129 @@
+#pragma once
+/// \file png.hpp
+/// Reading images (PNG, JPEG, BMP, TGA, PNM) and writing PNG, through a private copy of stb
+/// (see detail/stb.hpp: it cannot clash with a user's own stb).
+///
+/// Files are read with `geomhair::read_file` and written atomically (`write_file_atomically`),
+/// so a failed write never leaves a half-written PNG. Decoding refuses images whose pixel count
+/// is larger than the file's size can justify (deflate expands at most about 1032 to 1), so a
+/// tiny malicious header cannot make it allocate gigabytes.
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+
+#include "../core/error.hpp"
+#include "../core/file_io.hpp"
+#include "detail/stb.hpp"
+#include "image.hpp"
+
+namespace geomhair {
+
+namespace detail {
+// Largest decoded size accepted for an encoded size: generous for real images (a blank
+// 20000 x 20000 PNG is about 400 KB), small enough that a forged header cannot exhaust memory.
+inline std::uint64_t max_decoded_bytes(std::size_t encoded_bytes) {
+  return std::uint64_t(encoded_bytes) * 2048u + (std::uint64_t(64) << 20);
+}
+
+inline void check_decodable(std::string_view bytes, const std::string& name, int& width, int& height, int& channels,
+                            bool& sixteen_bit) {
+  if (bytes.size() > std::size_t(INT32_MAX)) throw error("file is too large to decode (over 2 GB)", name);
+  const auto* data = reinterpret_cast<const stb::stbi_uc*>(bytes.data());
+  const int length = int(bytes.size());
+  if (!stb::geomhair_stbi_info_from_memory(data, length, &width, &height, &channels))
+    throw error(std::string("not a readable PNG, JPEG, BMP, TGA or PNM image (") + stb::geomhair_stbi_failure_reason() +
+                    ")",
+                name);
+  if (width <= 0 || height <= 0 || channels < 1 || channels > 4)
+    throw error("bad image size " + std::to_string(width) + "x" + std::to_string(height), name);
+  sixteen_bit = stb::geomhair_stbi_is_16_bit_from_memory(data, length) != 0;
+  const std::uint64_t decoded = std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(channels) *
+                                (sixteen_bit ? 2u : 1u);
+  if (decoded > max_decoded_bytes(bytes.size()))
+    throw error("the header claims " + std::to_string(width) + "x" + std::to_string(height) +
+                    " pixels, more than a file of " + std::to_string(bytes.size()) + " bytes can hold",
+                name);
+}
+}  // namespace detail
+
+/// Decodes an encoded image held in memory to 8 bits per channel, with the file's channels
+/// (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA); 16-bit PNGs are rounded to 8 bits.
+/// `name` names the source in error messages.
+inline byte_image decode_image(std::string_view bytes, const std::string& name = "image data") {
+  int width = 0, height = 0, channels = 0;
+  bool sixteen_bit = false;
+  detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
+  int w = 0, h = 0, c = 0;
+  detail::stb::stbi_uc* pixels = detail::stb::geomhair_stbi_load_from_memory(reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()),
+                                                       int(bytes.size()), &w, &h, &c, 0);
+  if (!pixels) throw error(std::string("cannot decode image: ") + detail::stb::geomhair_stbi_failure_reason(), name);
+  if (w != width || h != height || c != channels) {
+    detail::stb::geomhair_stbi_image_free(pixels);
+    throw error("decoded size differs from the header", name);
+  }
+  byte_image out(w, h, c);
+  std::memcpy(out.data.data(), pixels, out.data.size());
+  detail::stb::geomhair_stbi_image_free(pixels);
+  return out;
+}
+
+/// Decodes an encoded image held in memory to floats in [0, 1] (16-bit PNGs keep their
+/// precision), with the file's channels.
+inline float_image decode_image_float(std::string_view bytes, const std::string& name = "image data") {
+  int width = 0, height = 0, channels = 0;
+  bool sixteen_bit = false;
+  detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
+  if (!sixteen_bit) return to_float_image(decode_image(bytes, name));
+  int w = 0, h = 0, c = 0;
+  std::uint16_t* pixels = detail::stb::geomhair_stbi_load_16_from_memory(
+      reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()), int(bytes.size()), &w, &h, &c, 0);
+  if (!pixels) throw error(std::string("cannot decode image: ") + detail::stb::geomhair_stbi_failure_reason(), name);
+  if (w != width || h != height || c != channels) {
+    detail::stb::geomhair_stbi_image_free(pixels);
+    throw error("decoded size differs from the header", name);
+  }
+  float_image out(w, h, c);
+  for (std::size_t i = 0; i < out.data.size(); ++i) out.data[i] = float(pixels[i]) * (1.0f / 65535.0f);
+  detail::stb::geomhair_stbi_image_free(pixels);
+  return out;
+}
+
+/// Reads an image file (PNG, JPEG, BMP, TGA, PNM) to 8 bits per channel.
+inline byte_image read_image(const std::string& path) { return decode_image(read_file(path), path); }
+
+/// Reads an image file to floats in [0, 1].
+inline float_image read_image_float(const std::string& path) { return decode_image_float(read_file(path), path); }
+
+/// Encodes an 8-bit image (1 to 4 channels) as PNG bytes.
+inline std::string encode_png(const byte_image& img) {
+  if (img.empty()) throw error("cannot encode an empty image", "encode_png");
+  if (img.channels < 1 || img.channels > 4) throw error("PNG needs 1 to 4 channels", "encode_png");
+  if (img.data.size() != img.pixel_count() * std::size_t(img.channels))
+    throw error("image data size does not match its width, height and channels", "encode_png");
+  std::string out;
+  auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
+  };
+  const int ok = detail::stb::geomhair_stbi_write_png_to_func(append, &out, img.width, img.height, img.channels,
+                                                               img.data.data(), img.width * img.channels);
+  if (!ok) throw error("PNG encoding failed", "encode_png");
+  return out;
+}
+
+/// Writes an 8-bit image as PNG (atomically).
+inline void write_png(const std::string& path, const byte_image& img) {
+  std::string bytes;
+  try {
+    bytes = encode_png(img);
+  } catch (const error& e) {
+    throw error(e.message(), path);
+  }
+  write_file_atomically(path, bytes);
+}
+
+/// Writes a float image as 8-bit PNG: values clamped to [0, 1] and scaled by 255 (no gamma).
+inline void write_png(const std::string& path, const float_image& img) { write_png(path, to_byte_image(img)); }
+
+}  // namespace geomhair

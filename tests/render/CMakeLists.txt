@@ -1,0 +1,2 @@
+geomhair_add_test_area(render)
+geomhair_add_benchmark(bench_render SOURCES bench_render.cpp)
