@@ -1,5 +1,10 @@
 #pragma once
 /// \file mesh.hpp
-/// The mesh area: the half-edge mesh concept, the built-in mesh, adapters, IO and utilities.
+/// The mesh area: the half-edge mesh concept, the built-in mesh, IO and utilities.
+/// (The OpenMesh and CGAL adapters in mesh/adapters/ are not included here: include them
+/// yourself when you use those libraries.)
 
 #include "mesh/halfedge_mesh_concept.hpp"
+#include "mesh/polygons.hpp"
+#include "mesh/halfedge_mesh.hpp"
+#include "mesh/primitives.hpp"

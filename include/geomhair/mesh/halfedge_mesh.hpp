@@ -1,0 +1,660 @@
+#pragma once
+/// \file halfedge_mesh.hpp
+/// `geomhair::HalfedgeMesh`: the built-in model of the half-edge mesh concept, built from
+/// vertex and face arrays that may come from a messy scan.
+///
+/// Construction repairs what would otherwise break half-edge connectivity, in this order:
+///  1. polygons are triangulated (ear clipping in the polygon's plane);
+///  2. optionally, vertices closer than `weld_tolerance` are merged;
+///  3. degenerate faces (a repeated corner) and, by default, faces of zero area are dropped;
+///  4. duplicate faces (the same three vertices in any order) are dropped, the first one kept;
+///  5. an edge used by more than two faces, or by two faces running along it the same way, keeps
+///     at most one consistently oriented pair of faces glued and is cut open for the others;
+///  6. a vertex whose faces form several fans (a "bow tie") is split into one vertex per fan;
+///  7. vertices used by no face are dropped.
+/// The result is a valid, possibly open, oriented 2-manifold triangle mesh; `repairs()` counts
+/// every change, and `vertex_origin()` / `face_origin()` map the result back to the input.
+///
+/// Layout (fast and compact for triangle meshes): the halfedges of face f are 3f, 3f+1, 3f+2
+/// (halfedge 3f+k runs from corner k to corner k+1 of F.row(f)), so `next`, `prev` and `face` are
+/// arithmetic; border halfedges follow from index 3·#F on. Every edge matching step sorts with
+/// buckets keyed by vertex index (linear time), never with a tree or hash map.
+///
+/// Thread safety: a constructed mesh is immutable; every member is const and may be called from
+/// many threads at once.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "../core/error.hpp"
+#include "../core/json.hpp"
+#include "../core/parallel.hpp"
+#include "../core/progress.hpp"
+#include "halfedge_mesh_concept.hpp"
+#include "polygons.hpp"
+
+namespace geomhair {
+
+/// Options of `HalfedgeMesh` construction. The defaults suit real scans: nothing is welded
+/// (welding changes topology, so it is asked for explicitly), everything else is repaired.
+struct halfedge_mesh_options {
+  /// Merge vertices within `weld_tolerance` (absolute distance; 0 merges exact duplicates).
+  bool weld_vertices = false;
+  double weld_tolerance = 0.0;
+  /// Drop faces whose area is <= `min_face_area` (0: exactly zero area, e.g. collinear corners).
+  bool drop_zero_area_faces = true;
+  double min_face_area = 0.0;
+};
+
+/// What the construction of a `HalfedgeMesh` changed. Zero everywhere means the input was a
+/// clean oriented manifold triangle mesh without unused vertices.
+struct mesh_repair_summary {
+  std::size_t input_vertices = 0;
+  std::size_t input_faces = 0;              ///< input faces (polygons count once)
+  std::size_t polygons_triangulated = 0;    ///< input faces with more than 3 corners
+  std::size_t small_polygons_dropped = 0;   ///< input faces with fewer than 3 corners
+  std::size_t vertices_welded = 0;          ///< vertices merged into an earlier one
+  std::size_t degenerate_faces = 0;         ///< triangles with a repeated vertex, dropped
+  std::size_t zero_area_faces = 0;          ///< triangles of (near) zero area, dropped
+  std::size_t duplicate_faces = 0;          ///< repeated triangles, dropped
+  std::size_t non_manifold_edges = 0;       ///< edges with more than two faces, cut open
+  std::size_t orientation_conflicts = 0;    ///< edges whose two faces disagree in orientation, cut open
+  std::size_t non_manifold_vertices = 0;    ///< vertices with several face fans, split
+  std::size_t vertices_added_by_splits = 0; ///< new vertices made by those splits
+  std::size_t unreferenced_vertices = 0;    ///< vertices used by no face, dropped
+
+  /// The number of changes of any kind.
+  std::size_t total() const {
+    return polygons_triangulated + small_polygons_dropped + vertices_welded + degenerate_faces + zero_area_faces +
+           duplicate_faces + non_manifold_edges + orientation_conflicts + non_manifold_vertices +
+           unreferenced_vertices;
+  }
+  bool clean() const { return total() == 0; }
+
+  /// The counts as a JSON object (keys are the member names).
+  json to_json() const {
+    json j = json::object();
+    j["input_vertices"] = input_vertices;
+    j["input_faces"] = input_faces;
+    j["polygons_triangulated"] = polygons_triangulated;
+    j["small_polygons_dropped"] = small_polygons_dropped;
+    j["vertices_welded"] = vertices_welded;
+    j["degenerate_faces"] = degenerate_faces;
+    j["zero_area_faces"] = zero_area_faces;
+    j["duplicate_faces"] = duplicate_faces;
+    j["non_manifold_edges"] = non_manifold_edges;
+    j["orientation_conflicts"] = orientation_conflicts;
+    j["non_manifold_vertices"] = non_manifold_vertices;
+    j["vertices_added_by_splits"] = vertices_added_by_splits;
+    j["unreferenced_vertices"] = unreferenced_vertices;
+    return j;
+  }
+};
+
+namespace detail {
+/// A typed dense index: three distinct handle types that cannot be mixed up.
+template <class Tag>
+class mesh_index {
+ public:
+  constexpr mesh_index() = default;
+  constexpr explicit mesh_index(int index) : index_(index) {}
+  constexpr int idx() const { return index_; }
+  constexpr bool is_valid() const { return index_ >= 0; }
+  friend constexpr bool operator==(mesh_index a, mesh_index b) { return a.index_ == b.index_; }
+  friend constexpr bool operator!=(mesh_index a, mesh_index b) { return a.index_ != b.index_; }
+  friend constexpr bool operator<(mesh_index a, mesh_index b) { return a.index_ < b.index_; }
+
+ private:
+  int index_ = -1;
+};
+struct vertex_tag {};
+struct halfedge_tag {};
+struct face_tag {};
+}  // namespace detail
+
+/// A triangle mesh with half-edge connectivity (see the file comment).
+class HalfedgeMesh {
+ public:
+  using vertex_handle = detail::mesh_index<detail::vertex_tag>;
+  using halfedge_handle = detail::mesh_index<detail::halfedge_tag>;
+  using face_handle = detail::mesh_index<detail::face_tag>;
+
+  /// An empty mesh.
+  HalfedgeMesh() = default;
+
+  /// Builds from triangles.
+  /// \param V  #V by 3 vertex positions (finite)
+  /// \param F  #F by 3 vertex indices into V (0-based); #F by k > 3 is read as k-gons
+  /// \throw error on a non-finite position or an index outside [0, #V)
+  HalfedgeMesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const halfedge_mesh_options& options = {},
+               const progress_callback& progress = {}) {
+    if (F.cols() != 3 && F.rows() > 0) {
+      if (F.cols() < 3) throw error("faces need at least 3 columns, got " + std::to_string(F.cols()), "HalfedgeMesh");
+      build_from_polygons(V, polygon_list::from_matrix(F), options, progress);
+    } else {
+      std::vector<int> origin(static_cast<std::size_t>(F.rows()));
+      for (std::size_t i = 0; i < origin.size(); ++i) origin[i] = static_cast<int>(i);
+      repairs_ = {};
+      repairs_.input_faces = static_cast<std::size_t>(F.rows());
+      build(V, F, std::move(origin), options, progress);
+    }
+  }
+
+  /// Builds from polygons of any degree (triangulated first).
+  HalfedgeMesh(const Eigen::MatrixXd& V, const polygon_list& polygons, const halfedge_mesh_options& options = {},
+               const progress_callback& progress = {}) {
+    build_from_polygons(V, polygons, options, progress);
+  }
+
+  // --- counts ---------------------------------------------------------------------------
+  std::size_t num_vertices() const { return static_cast<std::size_t>(V_.rows()); }
+  std::size_t num_faces() const { return static_cast<std::size_t>(F_.rows()); }
+  std::size_t num_halfedges() const { return to_vertex_.size(); }
+  std::size_t num_edges() const { return to_vertex_.size() / 2; }
+  std::size_t num_border_halfedges() const { return to_vertex_.size() - 3 * num_faces(); }
+  bool empty() const { return F_.rows() == 0; }
+
+  // --- connectivity ---------------------------------------------------------------------
+  halfedge_handle next(halfedge_handle h) const {
+    const int i = h.idx();
+    if (i < interior_count()) return halfedge_handle(i % 3 == 2 ? i - 2 : i + 1);
+    return halfedge_handle(border_next_[static_cast<std::size_t>(i - interior_count())]);
+  }
+  halfedge_handle prev(halfedge_handle h) const {
+    const int i = h.idx();
+    if (i < interior_count()) return halfedge_handle(i % 3 == 0 ? i + 2 : i - 1);
+    return halfedge_handle(border_prev_[static_cast<std::size_t>(i - interior_count())]);
+  }
+  halfedge_handle opposite(halfedge_handle h) const {
+    return halfedge_handle(opposite_[static_cast<std::size_t>(h.idx())]);
+  }
+  vertex_handle target(halfedge_handle h) const { return vertex_handle(to_vertex_[static_cast<std::size_t>(h.idx())]); }
+  vertex_handle source(halfedge_handle h) const { return target(opposite(h)); }
+  /// The face of h; invalid (idx -1) for a border halfedge.
+  face_handle face(halfedge_handle h) const { return face_handle(h.idx() < interior_count() ? h.idx() / 3 : -1); }
+  bool is_border(halfedge_handle h) const { return h.idx() >= interior_count(); }
+  /// A halfedge ending at v; a border one when v is on a border. Invalid for isolated vertices
+  /// (which construction never leaves).
+  halfedge_handle halfedge(vertex_handle v) const {
+    return halfedge_handle(vertex_halfedge_[static_cast<std::size_t>(v.idx())]);
+  }
+  bool is_isolated(vertex_handle v) const { return vertex_halfedge_[static_cast<std::size_t>(v.idx())] < 0; }
+  bool is_border(vertex_handle v) const { return !is_isolated(v) && is_border(halfedge(v)); }
+  /// The first halfedge of f, from corner 0 to corner 1 of F().row(f).
+  halfedge_handle halfedge(face_handle f) const { return halfedge_handle(3 * f.idx()); }
+  /// True when the edge of h has a border on either side.
+  bool is_border_edge(halfedge_handle h) const { return is_border(h) || is_border(opposite(h)); }
+
+  // --- geometry and arrays ----------------------------------------------------------------
+  Eigen::Vector3d position(vertex_handle v) const { return V_.row(v.idx()).transpose(); }
+  /// #V by 3 positions of the repaired mesh.
+  const Eigen::MatrixXd& V() const { return V_; }
+  /// #F by 3 triangles of the repaired mesh, counter-clockwise; row f is face f.
+  const Eigen::MatrixXi& F() const { return F_; }
+  /// #V: the input vertex each vertex came from (split copies share their origin).
+  const std::vector<int>& vertex_origin() const { return vertex_origin_; }
+  /// #F: the input face (polygon) each triangle came from.
+  const std::vector<int>& face_origin() const { return face_origin_; }
+  /// What construction repaired.
+  const mesh_repair_summary& repairs() const { return repairs_; }
+
+ private:
+  int interior_count() const { return static_cast<int>(3 * F_.rows()); }
+
+  void build_from_polygons(const Eigen::MatrixXd& V, const polygon_list& polygons,
+                           const halfedge_mesh_options& options, const progress_callback& progress) {
+    check_positions(V);
+    repairs_ = {};
+    repairs_.input_faces = polygons.size();
+    for (std::size_t f = 0; f < polygons.size(); ++f) {
+      const int d = polygons.degree(f);
+      if (d > 3) ++repairs_.polygons_triangulated;
+      if (d < 3) ++repairs_.small_polygons_dropped;
+    }
+    Eigen::MatrixXi F;
+    std::vector<int> origin;
+    triangulate_polygons(V, polygons, F, origin);
+    build(V, F, std::move(origin), options, progress);
+  }
+
+  static void check_positions(const Eigen::MatrixXd& V) {
+    if (V.cols() != 3 && V.rows() > 0)
+      throw error("vertex positions need 3 columns, got " + std::to_string(V.cols()), "HalfedgeMesh");
+    if (V.rows() >= std::numeric_limits<int>::max() / 2) throw error("too many vertices", "HalfedgeMesh");
+    for (Eigen::Index i = 0; i < V.rows(); ++i)
+      if (!std::isfinite(V(i, 0)) || !std::isfinite(V(i, 1)) || !std::isfinite(V(i, 2)))
+        throw error("vertex " + std::to_string(i) + " has a non-finite coordinate", "HalfedgeMesh");
+  }
+
+  // Maps every vertex to a representative: the lowest-index earlier representative within
+  // `tolerance` (exact equality when tolerance is 0). Returns the number of merged vertices.
+  static std::size_t weld(const Eigen::MatrixXd& V, double tolerance, std::vector<int>& representative) {
+    const std::size_t n = static_cast<std::size_t>(V.rows());
+    representative.resize(n);
+    for (std::size_t i = 0; i < n; ++i) representative[i] = static_cast<int>(i);
+    if (n == 0) return 0;
+    const double cell = tolerance > 0 ? tolerance : 1.0;
+    struct keyed {
+      std::int64_t x, y, z;
+      int vertex;
+    };
+    auto key_of = [&](std::size_t i) {
+      if (tolerance > 0)
+        return keyed{static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 0) / cell)),
+                     static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 1) / cell)),
+                     static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 2) / cell)), static_cast<int>(i)};
+      return keyed{0, 0, 0, static_cast<int>(i)};
+    };
+    auto less_cell = [](const keyed& a, const keyed& b) {
+      if (a.x != b.x) return a.x < b.x;
+      if (a.y != b.y) return a.y < b.y;
+      return a.z < b.z;
+    };
+    std::size_t merged = 0;
+    if (!(tolerance > 0)) {
+      // Exact duplicates: sort by position, each run maps to its lowest index.
+      std::vector<int> order(n);
+      for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
+      std::sort(order.begin(), order.end(), [&](int a, int b) {
+        for (int c = 0; c < 3; ++c)
+          if (V(a, c) != V(b, c)) return V(a, c) < V(b, c);
+        return a < b;
+      });
+      for (std::size_t i = 1; i < n; ++i) {
+        const int a = order[i - 1], b = order[i];
+        if (V(a, 0) == V(b, 0) && V(a, 1) == V(b, 1) && V(a, 2) == V(b, 2)) {
+          representative[static_cast<std::size_t>(b)] = representative[static_cast<std::size_t>(a)];
+          ++merged;
+        }
+      }
+      return merged;
+    }
+    if (!std::isfinite(1.0 / cell) || V.cwiseAbs().maxCoeff() / cell > 1e15)
+      throw error("weld tolerance " + std::to_string(tolerance) + " is too small for these coordinates", "HalfedgeMesh");
+    std::vector<keyed> cells(n);
+    for (std::size_t i = 0; i < n; ++i) cells[i] = key_of(i);
+    std::sort(cells.begin(), cells.end(), [&](const keyed& a, const keyed& b) {
+      if (less_cell(a, b)) return true;
+      if (less_cell(b, a)) return false;
+      return a.vertex < b.vertex;
+    });
+    const double t2 = tolerance * tolerance;
+    for (std::size_t i = 0; i < n; ++i) {
+      const keyed k = key_of(i);
+      int best = static_cast<int>(i);
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const keyed probe{k.x + dx, k.y + dy, k.z + dz, -1};
+            auto it = std::lower_bound(cells.begin(), cells.end(), probe, less_cell);
+            for (; it != cells.end() && !less_cell(probe, *it); ++it) {
+              const int j = it->vertex;
+              if (j >= best) break;  // sorted by index within a cell
+              if (representative[static_cast<std::size_t>(j)] != j) continue;
+              if ((V.row(j) - V.row(Eigen::Index(i))).squaredNorm() <= t2) best = j;
+            }
+          }
+      if (best != static_cast<int>(i)) {
+        representative[i] = best;
+        ++merged;
+      }
+    }
+    return merged;
+  }
+
+  void build(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F_in, std::vector<int> face_origin,
+             const halfedge_mesh_options& options, const progress_callback& progress) {
+    check_positions(V_in);
+    const std::size_t nv_in = static_cast<std::size_t>(V_in.rows());
+    repairs_.input_vertices = nv_in;
+    const int nv_int = static_cast<int>(nv_in);
+    if (F_in.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "HalfedgeMesh");
+    report_progress(progress, "half-edge mesh: checking faces", 0, 4);
+
+    // Corners, welded; faces that survive the per-face checks.
+    std::vector<int> weld_map;
+    if (options.weld_vertices) {
+      if (!(options.weld_tolerance >= 0) || !std::isfinite(options.weld_tolerance))
+        throw error("weld tolerance must be finite and >= 0", "HalfedgeMesh");
+      repairs_.vertices_welded = weld(V_in, options.weld_tolerance, weld_map);
+    }
+    const std::size_t nf_in = static_cast<std::size_t>(F_in.rows());
+    std::vector<int> tri;
+    tri.reserve(3 * nf_in);
+    std::vector<int> kept_origin;
+    kept_origin.reserve(nf_in);
+    const double area_limit2 = 4.0 * options.min_face_area * std::max(options.min_face_area, 0.0);
+    for (std::size_t f = 0; f < nf_in; ++f) {
+      int c[3];
+      for (int k = 0; k < 3; ++k) {
+        const int i = F_in(Eigen::Index(f), k);
+        if (i < 0 || i >= nv_int)
+          throw error("face " + std::to_string(face_origin[f]) + " references vertex " + std::to_string(i) +
+                          ", but there are " + std::to_string(nv_in) + " vertices",
+                      "HalfedgeMesh");
+        c[k] = options.weld_vertices ? weld_map[static_cast<std::size_t>(i)] : i;
+      }
+      if (c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) {
+        ++repairs_.degenerate_faces;
+        continue;
+      }
+      if (options.drop_zero_area_faces) {
+        const Eigen::Vector3d a = V_in.row(c[0]), b = V_in.row(c[1]), d = V_in.row(c[2]);
+        if ((b - a).cross(d - a).squaredNorm() <= area_limit2) {
+          ++repairs_.zero_area_faces;
+          continue;
+        }
+      }
+      tri.insert(tri.end(), c, c + 3);
+      kept_origin.push_back(face_origin[f]);
+    }
+    drop_duplicate_faces(nv_in, tri, kept_origin);
+    report_progress(progress, "half-edge mesh: matching edges", 1, 4);
+
+    // Halfedge 3f+k runs from corner k to corner k+1.
+    const std::size_t nf = kept_origin.size();
+    const std::size_t nh = 3 * nf;
+    std::vector<int> to_vertex(nh), opposite(nh, -1);
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) to_vertex[3 * f + std::size_t(k)] = tri[3 * f + std::size_t((k + 1) % 3)];
+    match_edges(nv_in, tri, opposite);
+    report_progress(progress, "half-edge mesh: splitting vertices", 2, 4);
+
+    // Fans around each vertex: walk incoming halfedges h -> opposite(next(h)) (and back with
+    // prev(opposite(h))). The first fan met (lowest halfedge index) keeps the vertex; every
+    // further fan of the same vertex gets a copy.
+    auto nxt = [](std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; };
+    auto prv = [](std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; };
+    std::vector<int> vertex_origin(nv_in);
+    for (std::size_t i = 0; i < nv_in; ++i) vertex_origin[i] = static_cast<int>(i);
+    std::vector<unsigned char> has_fan(nv_in, 0), visited(nh, 0), split_counted(nv_in, 0);
+    std::vector<std::size_t> fan;
+    for (std::size_t h0 = 0; h0 < nh; ++h0) {
+      if (visited[h0]) continue;
+      const int v = to_vertex[h0];
+      fan.clear();
+      std::size_t h = h0;
+      bool closed = false;
+      while (true) {  // forward: h -> opposite(next(h))
+        visited[h] = 1;
+        fan.push_back(h);
+        const int o = opposite[nxt(h)];
+        if (o < 0) break;
+        h = static_cast<std::size_t>(o);
+        if (h == h0) {
+          closed = true;
+          break;
+        }
+      }
+      if (!closed) {
+        h = h0;
+        while (opposite[h] >= 0) {  // backward: h -> prev(opposite(h))
+          h = prv(static_cast<std::size_t>(opposite[h]));
+          visited[h] = 1;
+          fan.push_back(h);
+        }
+      }
+      if (!has_fan[static_cast<std::size_t>(v)]) {
+        has_fan[static_cast<std::size_t>(v)] = 1;
+        continue;
+      }
+      if (!split_counted[static_cast<std::size_t>(v)]) {
+        split_counted[static_cast<std::size_t>(v)] = 1;
+        ++repairs_.non_manifold_vertices;
+      }
+      ++repairs_.vertices_added_by_splits;
+      const int copy = static_cast<int>(vertex_origin.size());
+      if (vertex_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+        throw error("too many vertices after splitting", "HalfedgeMesh");
+      vertex_origin.push_back(vertex_origin[static_cast<std::size_t>(v)]);
+      has_fan.push_back(1);
+      for (std::size_t g : fan) to_vertex[g] = copy;
+    }
+    report_progress(progress, "half-edge mesh: borders", 3, 4);
+
+    // Drop vertices no face uses; renumber in order of the original index (copies last).
+    const std::size_t nv_split = vertex_origin.size();
+    std::vector<int> renumber(nv_split, -1);
+    for (std::size_t h = 0; h < nh; ++h) renumber[static_cast<std::size_t>(to_vertex[h])] = 0;
+    int next_index = 0;
+    for (std::size_t v = 0; v < nv_split; ++v)
+      if (renumber[v] == 0) renumber[v] = next_index++;
+    // Welded-away vertices are counted as welded, not as unreferenced.
+    repairs_.unreferenced_vertices =
+        nv_in + repairs_.vertices_added_by_splits - std::size_t(next_index) - repairs_.vertices_welded;
+    const std::size_t nv = static_cast<std::size_t>(next_index);
+    V_.resize(Eigen::Index(nv), 3);
+    vertex_origin_.assign(nv, -1);
+    for (std::size_t v = 0; v < nv_split; ++v) {
+      const int r = renumber[v];
+      if (r < 0) continue;
+      vertex_origin_[static_cast<std::size_t>(r)] = vertex_origin[v];
+      V_.row(r) = V_in.row(vertex_origin[v]);
+    }
+    for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
+
+    // Border halfedges: one opposite each unmatched interior halfedge. After the splits every
+    // vertex has at most one fan, hence at most one outgoing border halfedge, which links them.
+    std::size_t nb = 0;
+    for (std::size_t h = 0; h < nh; ++h) nb += opposite[h] < 0;
+    if (nh + nb >= static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw error("too many halfedges", "HalfedgeMesh");
+    to_vertex.resize(nh + nb);
+    opposite.resize(nh + nb);
+    std::vector<int> border_out(nv, -1);
+    std::size_t b = nh;
+    for (std::size_t h = 0; h < nh; ++h) {
+      if (opposite[h] >= 0) continue;
+      to_vertex[b] = to_vertex[prv(h)];  // the border halfedge runs target(h) -> source(h)
+      opposite[b] = static_cast<int>(h);
+      opposite[h] = static_cast<int>(b);
+      border_out[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(b);
+      ++b;
+    }
+    border_next_.assign(nb, -1);
+    border_prev_.assign(nb, -1);
+    for (std::size_t i = 0; i < nb; ++i) {
+      const int n = border_out[static_cast<std::size_t>(to_vertex[nh + i])];
+      border_next_[i] = n;
+      border_prev_[static_cast<std::size_t>(n) - nh] = static_cast<int>(nh + i);
+    }
+    vertex_halfedge_.assign(nv, -1);
+    for (std::size_t h = nh + nb; h-- > 0;) {
+      // Lowest interior halfedge into v, but a border one wins.
+      int& slot = vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])];
+      if (slot < 0 || h >= nh || static_cast<std::size_t>(slot) < nh) slot = static_cast<int>(h);
+    }
+    F_.resize(Eigen::Index(nf), 3);
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) F_(Eigen::Index(f), k) = to_vertex[3 * f + std::size_t((k + 2) % 3)];
+    to_vertex_ = std::move(to_vertex);
+    opposite_ = std::move(opposite);
+    face_origin_ = std::move(kept_origin);
+    report_progress(progress, "half-edge mesh: done", 4, 4);
+  }
+
+  // Bucket sort of items by a vertex key in [0, nv): returns offsets (nv+1) and the items in
+  // key order, stable in item order.
+  template <class Key>
+  static void bucket_by_vertex(std::size_t nv, std::size_t items, Key key, std::vector<int>& offsets,
+                               std::vector<int>& order) {
+    offsets.assign(nv + 1, 0);
+    for (std::size_t i = 0; i < items; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
+    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    order.resize(items);
+    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+    for (std::size_t i = 0; i < items; ++i) order[static_cast<std::size_t>(fill[static_cast<std::size_t>(key(i))]++)] = static_cast<int>(i);
+  }
+
+  // Small runs are insertion-sorted (they have a handful of items on real meshes), large ones
+  // (a vertex of huge valence) use std::sort, so no input is quadratic.
+  template <class T, class Less>
+  static void sort_run(T* first, T* last, Less less) {
+    if (last - first > 32) {
+      std::sort(first, last, less);
+      return;
+    }
+    for (T* i = first + 1; i < last; ++i) {
+      T x = *i;
+      T* j = i;
+      for (; j > first && less(x, *(j - 1)); --j) *j = *(j - 1);
+      *j = x;
+    }
+  }
+
+  void drop_duplicate_faces(std::size_t nv, std::vector<int>& tri, std::vector<int>& origin) {
+    const std::size_t nf = origin.size();
+    if (nf < 2) return;
+    struct sorted_face {
+      int a, b, c, face;
+    };
+    std::vector<sorted_face> keys(nf);
+    for (std::size_t f = 0; f < nf; ++f) {
+      int x = tri[3 * f], y = tri[3 * f + 1], z = tri[3 * f + 2];
+      if (x > y) std::swap(x, y);
+      if (y > z) std::swap(y, z);
+      if (x > y) std::swap(x, y);
+      keys[f] = {x, y, z, static_cast<int>(f)};
+    }
+    std::vector<int> offsets, order;
+    bucket_by_vertex(nv, nf, [&](std::size_t f) { return keys[f].a; }, offsets, order);
+    std::vector<sorted_face> run;
+    std::vector<unsigned char> drop(nf, 0);
+    std::size_t dropped = 0;
+    for (std::size_t v = 0; v < nv; ++v) {
+      const int lo = offsets[v], hi = offsets[v + 1];
+      if (hi - lo < 2) continue;
+      run.clear();
+      for (int i = lo; i < hi; ++i) run.push_back(keys[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])]);
+      sort_run(run.data(), run.data() + run.size(), [](const sorted_face& p, const sorted_face& q) {
+        if (p.b != q.b) return p.b < q.b;
+        if (p.c != q.c) return p.c < q.c;
+        return p.face < q.face;
+      });
+      for (std::size_t i = 1; i < run.size(); ++i)
+        if (run[i].b == run[i - 1].b && run[i].c == run[i - 1].c) {
+          drop[static_cast<std::size_t>(run[i].face)] = 1;
+          ++dropped;
+        }
+    }
+    if (dropped == 0) return;
+    repairs_.duplicate_faces += dropped;
+    std::size_t out = 0;
+    for (std::size_t f = 0; f < nf; ++f) {
+      if (drop[f]) continue;
+      for (int k = 0; k < 3; ++k) tri[3 * out + std::size_t(k)] = tri[3 * f + std::size_t(k)];
+      origin[out++] = origin[f];
+    }
+    tri.resize(3 * out);
+    origin.resize(out);
+  }
+
+  // Pairs halfedge 3f+k (corner k -> corner k+1) with its opposite. Halfedges on one undirected
+  // edge are grouped by bucketing on the smaller endpoint and sorting each bucket by the larger
+  // one; in a group, forward and backward halfedges are paired in index order, the rest stay
+  // unmatched (border).
+  void match_edges(std::size_t nv, const std::vector<int>& tri, std::vector<int>& opposite) {
+    const std::size_t nh = tri.size();
+    auto from = [&](std::size_t h) { return tri[h]; };
+    auto to = [&](std::size_t h) { return tri[h % 3 == 2 ? h - 2 : h + 1]; };
+    std::vector<int> offsets, order;
+    bucket_by_vertex(nv, nh, [&](std::size_t h) { return std::min(from(h), to(h)); }, offsets, order);
+    struct entry {
+      int other;  // the larger endpoint
+      int h;
+    };
+    std::vector<entry> run;
+    std::vector<int> forward, backward;
+    for (std::size_t v = 0; v < nv; ++v) {
+      const int lo = offsets[v], hi = offsets[v + 1];
+      if (hi - lo < 2) continue;
+      run.clear();
+      for (int i = lo; i < hi; ++i) {
+        const std::size_t h = static_cast<std::size_t>(order[static_cast<std::size_t>(i)]);
+        run.push_back({std::max(from(h), to(h)), static_cast<int>(h)});
+      }
+      sort_run(run.data(), run.data() + run.size(), [](const entry& p, const entry& q) {
+        return p.other != q.other ? p.other < q.other : p.h < q.h;
+      });
+      for (std::size_t i = 0; i < run.size();) {
+        std::size_t j = i + 1;
+        while (j < run.size() && run[j].other == run[i].other) ++j;
+        const std::size_t count = j - i;
+        if (count == 2) {
+          const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
+          if (from(a) == to(c)) {
+            opposite[a] = static_cast<int>(c);
+            opposite[c] = static_cast<int>(a);
+          } else {
+            ++repairs_.orientation_conflicts;
+          }
+        } else if (count > 2) {
+          ++repairs_.non_manifold_edges;
+          forward.clear();
+          backward.clear();
+          for (std::size_t k = i; k < j; ++k)
+            (from(std::size_t(run[k].h)) == static_cast<int>(v) ? forward : backward).push_back(run[k].h);
+          for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
+            opposite[std::size_t(forward[k])] = backward[k];
+            opposite[std::size_t(backward[k])] = forward[k];
+          }
+        }
+        i = j;
+      }
+    }
+  }
+
+  Eigen::MatrixXd V_;
+  Eigen::MatrixXi F_;
+  std::vector<int> to_vertex_;        // #H target vertex
+  std::vector<int> opposite_;         // #H
+  std::vector<int> border_next_;      // #border, indexed by h - 3#F
+  std::vector<int> border_prev_;      // #border
+  std::vector<int> vertex_halfedge_;  // #V an incoming halfedge (border one on borders)
+  std::vector<int> vertex_origin_;
+  std::vector<int> face_origin_;
+  mesh_repair_summary repairs_;
+};
+
+/// `HalfedgeMesh` models the half-edge mesh concept.
+template <>
+struct halfedge_mesh_traits<HalfedgeMesh> {
+  using mesh = HalfedgeMesh;
+  using vertex_handle = HalfedgeMesh::vertex_handle;
+  using halfedge_handle = HalfedgeMesh::halfedge_handle;
+  using face_handle = HalfedgeMesh::face_handle;
+
+  static std::size_t num_vertices(const mesh& m) { return m.num_vertices(); }
+  static std::size_t num_halfedges(const mesh& m) { return m.num_halfedges(); }
+  static std::size_t num_faces(const mesh& m) { return m.num_faces(); }
+  static vertex_handle vertex_at(const mesh&, std::size_t i) { return vertex_handle(static_cast<int>(i)); }
+  static halfedge_handle halfedge_at(const mesh&, std::size_t i) { return halfedge_handle(static_cast<int>(i)); }
+  static face_handle face_at(const mesh&, std::size_t i) { return face_handle(static_cast<int>(i)); }
+  static std::size_t vertex_index(const mesh&, vertex_handle v) { return static_cast<std::size_t>(v.idx()); }
+  static std::size_t halfedge_index(const mesh&, halfedge_handle h) { return static_cast<std::size_t>(h.idx()); }
+  static std::size_t face_index(const mesh&, face_handle f) { return static_cast<std::size_t>(f.idx()); }
+
+  static halfedge_handle next(const mesh& m, halfedge_handle h) { return m.next(h); }
+  static halfedge_handle prev(const mesh& m, halfedge_handle h) { return m.prev(h); }
+  static halfedge_handle opposite(const mesh& m, halfedge_handle h) { return m.opposite(h); }
+  static vertex_handle source(const mesh& m, halfedge_handle h) { return m.source(h); }
+  static vertex_handle target(const mesh& m, halfedge_handle h) { return m.target(h); }
+  static face_handle face(const mesh& m, halfedge_handle h) { return m.face(h); }
+  static bool is_border(const mesh& m, halfedge_handle h) { return m.is_border(h); }
+  static halfedge_handle halfedge(const mesh& m, vertex_handle v) { return m.halfedge(v); }
+  static bool is_isolated(const mesh& m, vertex_handle v) { return m.is_isolated(v); }
+  static halfedge_handle halfedge(const mesh& m, face_handle f) { return m.halfedge(f); }
+  static Eigen::Vector3d position(const mesh& m, vertex_handle v) { return m.position(v); }
+};
+
+static_assert(is_halfedge_mesh_v<HalfedgeMesh>, "HalfedgeMesh must model the half-edge mesh concept");
+
+}  // namespace geomhair
