@@ -4,6 +4,6 @@
 /// directions and their derivatives (extremality coefficients) at the vertices of any mesh
 /// that models the half-edge mesh concept.
 
-#include "geometry/mesh_arrays.hpp"
+#include "geometry/canonical_mesh.hpp"
 #include "geometry/monge_jet.hpp"
 #include "geometry/vertex_curvatures.hpp"

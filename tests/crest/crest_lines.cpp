@@ -3,8 +3,13 @@
 #include "../geometry/test_meshes.hpp"
 
 #include <geomhair/crest/crest_lines.hpp>
+#include <geomhair/mesh/halfedge_mesh.hpp>
 
 using geomhair_test::test_mesh;
+
+namespace {
+geomhair::HalfedgeMesh builtin(const geomhair_test::VF& m) { return geomhair::HalfedgeMesh(m.V, m.F); }
+}  // namespace
 
 namespace {
 
@@ -20,7 +25,7 @@ TEST_CASE("ellipsoid: the crest is the ellipse of the two longest axes with stre
   const double a = 1.0, b = 0.7, c = 0.4;
   const auto m = geomhair_test::ellipsoid(a, b, c, 6);  // 40962 vertices
   REQUIRE(m.V.rows() == 40962);
-  const auto result = geomhair::crest_lines(test_mesh(m));
+  const auto result = geomhair::crest_lines(builtin(m));
   REQUIRE(!result.lines.empty());
   const auto& line = result.lines[0];
   const double truth = 2 * M_PI * a * b / (c * c);
@@ -45,9 +50,9 @@ TEST_CASE("ellipsoid: the crest is the ellipse of the two longest axes with stre
 
 TEST_CASE("inward normals turn the ellipsoid's ridge into a ravine of the same strength") {
   auto m = geomhair_test::ellipsoid(1.0, 0.7, 0.4, 5);
-  const auto outward = geomhair::crest_lines(test_mesh(m));
+  const auto outward = geomhair::crest_lines(builtin(m));
   for (Eigen::Index f = 0; f < m.F.rows(); ++f) std::swap(m.F(f, 1), m.F(f, 2));
-  const auto inward = geomhair::crest_lines(test_mesh(m));
+  const auto inward = geomhair::crest_lines(builtin(m));
   REQUIRE(!outward.lines.empty());
   REQUIRE(outward.lines.size() == inward.lines.size());
   CHECK(outward.lines[0].type == geomhair::crest_type::ridge);
@@ -59,8 +64,7 @@ TEST_CASE("inward normals turn the ellipsoid's ridge into a ravine of the same s
 TEST_CASE("paraboloid z = 2x2 + y2: a crest on x = 0 and ridges on x = 0 and y = 0") {
   auto patch = geomhair_test::graph_patch([](double x, double y) { return 2 * x * x + y * y; }, -1, 1, -1, 1, 60, 60, 0.2);
   for (Eigen::Index f = 0; f < patch.F.rows(); ++f) std::swap(patch.F(f, 1), patch.F(f, 2));  // normals down: convex
-  const test_mesh mesh(patch);
-  const auto arrays = geomhair::to_mesh_arrays(mesh);
+  const auto arrays = geomhair::to_canonical_mesh(builtin(patch));
   const auto crest = geomhair::crest_lines(arrays, arrays.normals);
   const double tolerance = 0.03;  // under a grid cell (2/60)
   // Crest lines: maxima of k_max with k_max > |k_min|: only x = 0 qualifies.
@@ -103,21 +107,21 @@ TEST_CASE("paraboloid z = 2x2 + y2: a crest on x = 0 and ridges on x = 0 and y =
 TEST_CASE("Dupin cyclides: torus and cylinder give no line after filtering") {
   for (int which = 0; which < 2; ++which) {
     const auto m = which == 0 ? geomhair_test::torus(1.0, 0.35, 160, 60) : geomhair_test::cylinder(0.5, 2.0, 80, 80);
-    const auto result = geomhair::crest_lines(test_mesh(m));
-    MESSAGE((which == 0 ? "torus" : "cylinder") << ": traced " << result.traced << ", kept " << result.lines.size());
+    const auto result = geomhair::crest_lines(builtin(m));
+    MESSAGE(std::string(which == 0 ? "torus" : "cylinder") << ":" << ": traced " << result.traced << ", kept " << result.lines.size());
     CHECK(result.lines.empty());
     // They are removed by the cyclideness filter, not for want of candidates.
     geomhair::crest_params loose;
     loose.filter.min_cyclideness = 0;
-    const auto unfiltered = geomhair::crest_lines(test_mesh(m), loose);
+    const auto unfiltered = geomhair::crest_lines(builtin(m), loose);
     CHECK(!unfiltered.lines.empty());
   }
 }
 
 TEST_CASE("crest lines do not depend on the halfedge numbering or the thread count") {
   const auto m = geomhair_test::ellipsoid(1.0, 0.7, 0.4, 4);
-  const auto r1 = geomhair::crest_lines(test_mesh(m, false));
-  const auto r2 = geomhair::crest_lines(test_mesh(m, true));
+  const auto r1 = geomhair::crest_lines(builtin(m));
+  const auto r2 = geomhair::crest_lines(test_mesh(m, true));  // another model, other halfedge numbers
   const int threads = geomhair::thread_count();
   geomhair::set_thread_count(1);
   const auto r3 = geomhair::crest_lines(test_mesh(m, true));

@@ -9,7 +9,7 @@ using geomhair_test::test_mesh;
 TEST_CASE("mesh arrays: sorted rings and borders and triangles and normals") {
   auto patch = geomhair_test::graph_patch([](double, double) { return 0.0; }, 0, 1, 0, 1, 4, 4);
   const test_mesh mesh(patch);
-  const auto a = geomhair::to_mesh_arrays(mesh);
+  const auto a = geomhair::to_canonical_mesh(mesh);
   REQUIRE(a.num_vertices() == 25);
   CHECK(a.triangles.size() == 32);
   int borders = 0;

@@ -20,7 +20,7 @@
 #include "../core/error.hpp"
 #include "../core/progress.hpp"
 #include "../core/stopwatch.hpp"
-#include "../geometry/mesh_arrays.hpp"
+#include "../geometry/canonical_mesh.hpp"
 #include "../geometry/vertex_curvatures.hpp"
 #include "../mesh/halfedge_mesh_concept.hpp"
 #include "extremality_smoothing.hpp"
@@ -83,8 +83,8 @@ inline double bounding_box_diagonal(const std::vector<Eigen::Vector3d>& points) 
   return (hi - lo).norm();
 }
 
-/// The pipeline on flat arrays (see to_mesh_arrays), with the given vertex normals.
-inline crest_lines_result crest_lines(const mesh_arrays& arrays, const std::vector<Eigen::Vector3d>& normals,
+/// The pipeline on flat arrays (see to_canonical_mesh), with the given vertex normals.
+inline crest_lines_result crest_lines(const canonical_mesh& arrays, const std::vector<Eigen::Vector3d>& normals,
                                       const crest_params& params = {}, const progress_callback& progress = {}) {
   crest_lines_result result;
   stopwatch clock;
@@ -107,7 +107,7 @@ inline crest_lines_result crest_lines(const mesh_arrays& arrays, const std::vect
 template <class Mesh>
 crest_lines_result crest_lines(const Mesh& mesh, const crest_params& params = {}, const progress_callback& progress = {}) {
   GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
-  const mesh_arrays arrays = to_mesh_arrays(mesh);
+  const canonical_mesh arrays = to_canonical_mesh(mesh);
   return crest_lines(arrays, arrays.normals, params, progress);
 }
 

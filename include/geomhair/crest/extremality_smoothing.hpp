@@ -15,7 +15,7 @@
 
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
-#include "../geometry/mesh_arrays.hpp"
+#include "../geometry/canonical_mesh.hpp"
 #include "../geometry/vertex_curvatures.hpp"
 
 namespace geomhair {
@@ -23,7 +23,7 @@ namespace geomhair {
 /// Smooths field.e_max and field.e_min in place, `iterations` times, over the one-rings of
 /// `arrays` (the mesh the field was computed on). `center_weight` is the weight of the vertex
 /// itself relative to each neighbour's weight of 1.
-inline void smooth_extremality(const mesh_arrays& arrays, curvature_field& field, int iterations,
+inline void smooth_extremality(const canonical_mesh& arrays, curvature_field& field, int iterations,
                                double center_weight = 1.0) {
   const std::size_t n = arrays.num_vertices();
   if (field.size() != n) throw error("the field does not belong to this mesh", "smooth_extremality");

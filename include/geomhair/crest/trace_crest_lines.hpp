@@ -37,7 +37,7 @@
 
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
-#include "../geometry/mesh_arrays.hpp"
+#include "../geometry/canonical_mesh.hpp"
 #include "../geometry/vertex_curvatures.hpp"
 
 namespace geomhair {
@@ -97,7 +97,7 @@ struct crest_crossing {
 };
 
 /// Traces one type. `crossing_of_slot` maps a ring slot (i -> j, i < j) to a crossing index.
-inline void trace_one_type(const mesh_arrays& arrays, const curvature_field& field, crest_type type,
+inline void trace_one_type(const canonical_mesh& arrays, const curvature_field& field, crest_type type,
                            bool crests_only, std::vector<crest_line>& lines) {
   const std::size_t nv = arrays.num_vertices();
   const bool ridge = type == crest_type::ridge;
@@ -257,7 +257,7 @@ inline void trace_one_type(const mesh_arrays& arrays, const curvature_field& fie
 
 /// Traces the crest lines of `field` (computed on `arrays`); no filtering.
 /// \return ridges first, then ravines, each in the canonical order described above.
-inline std::vector<crest_line> trace_crest_lines(const mesh_arrays& arrays, const curvature_field& field,
+inline std::vector<crest_line> trace_crest_lines(const canonical_mesh& arrays, const curvature_field& field,
                                                  const crest_trace_params& params = {}) {
   if (field.size() != arrays.num_vertices()) throw error("the field does not belong to this mesh", "trace_crest_lines");
   std::vector<crest_line> lines;

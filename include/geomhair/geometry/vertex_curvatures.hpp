@@ -15,7 +15,7 @@
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
 #include "../mesh/halfedge_mesh_concept.hpp"
-#include "mesh_arrays.hpp"
+#include "canonical_mesh.hpp"
 #include "monge_jet.hpp"
 
 namespace geomhair {
@@ -72,7 +72,7 @@ namespace detail {
 
 /// Gathers the adaptive k-ring neighbourhood of `center` into `out` (sorted by index, centre
 /// included). `frontier` and `next` are scratch.
-inline void gather_rings(const mesh_arrays& arrays, int center, const curvature_params& params, std::vector<int>& out,
+inline void gather_rings(const canonical_mesh& arrays, int center, const curvature_params& params, std::vector<int>& out,
                          std::vector<int>& frontier, std::vector<int>& next) {
   out.clear();
   frontier.clear();
@@ -103,7 +103,7 @@ inline void gather_rings(const mesh_arrays& arrays, int center, const curvature_
 
 /// Fits every vertex of `arrays` with the normals `normals` (#V unit vectors; zero ones mark
 /// vertices to skip).
-inline curvature_field vertex_curvatures(const mesh_arrays& arrays, const std::vector<Eigen::Vector3d>& normals,
+inline curvature_field vertex_curvatures(const canonical_mesh& arrays, const std::vector<Eigen::Vector3d>& normals,
                                          const curvature_params& params = {}, const progress_callback& progress = {}) {
   const std::size_t n = arrays.num_vertices();
   if (normals.size() != n) throw error("need one normal per vertex", "vertex_curvatures");
@@ -150,7 +150,7 @@ template <class Mesh>
 curvature_field vertex_curvatures(const Mesh& mesh, const curvature_params& params = {},
                                   const progress_callback& progress = {}) {
   GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
-  const mesh_arrays arrays = to_mesh_arrays(mesh);
+  const canonical_mesh arrays = to_canonical_mesh(mesh);
   return vertex_curvatures(arrays, arrays.normals, params, progress);
 }
 

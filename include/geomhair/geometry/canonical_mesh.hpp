@@ -1,5 +1,5 @@
 #pragma once
-/// \file mesh_arrays.hpp
+/// \file canonical_mesh.hpp
 /// Flat, canonically ordered arrays of a triangle mesh that models the half-edge mesh concept:
 /// positions, sorted one-ring neighbours (CSR), border flags, triangles and angle-weighted
 /// vertex normals. The per-vertex fits and the crest tracer run on these arrays, so they read
@@ -27,7 +27,7 @@
 namespace geomhair {
 
 /// The arrays; vertex i is the mesh's vertex of dense index i.
-struct mesh_arrays {
+struct canonical_mesh {
   std::vector<Eigen::Vector3d> positions;    ///< #V positions
   std::vector<std::int64_t> ring_offsets;    ///< #V+1; neighbours of i are ring[ring_offsets[i] .. ring_offsets[i+1])
   std::vector<int> ring;                     ///< one-ring neighbours of every vertex, sorted by index
@@ -52,15 +52,15 @@ struct mesh_arrays {
 /// \throw geomhair::error when a face is not a triangle or a one-ring does not close (invalid
 ///        connectivity), naming the vertex or face.
 template <class Mesh>
-mesh_arrays to_mesh_arrays(const Mesh& mesh) {
+canonical_mesh to_canonical_mesh(const Mesh& mesh) {
   GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
   using T = halfedge_mesh_traits<Mesh>;
   const std::size_t nv = T::num_vertices(mesh);
   const std::size_t nf = T::num_faces(mesh);
   const std::size_t nh = T::num_halfedges(mesh);
   if (nv >= std::size_t(std::numeric_limits<int>::max()) || nf >= std::size_t(std::numeric_limits<int>::max()))
-    throw error("mesh too large for 32-bit vertex indices", "to_mesh_arrays");
-  mesh_arrays out;
+    throw error("mesh too large for 32-bit vertex indices", "to_canonical_mesh");
+  canonical_mesh out;
   out.positions.resize(nv);
   out.border.assign(nv, 0);
   out.normals.assign(nv, Eigen::Vector3d::Zero());
@@ -94,7 +94,7 @@ mesh_arrays to_mesh_arrays(const Mesh& mesh) {
       },
       1024);
   for (std::size_t i = 0; i < nv; ++i)
-    if (bad_vertex[i]) throw error("the halfedges around vertex " + std::to_string(i) + " do not close", "to_mesh_arrays");
+    if (bad_vertex[i]) throw error("the halfedges around vertex " + std::to_string(i) + " do not close", "to_canonical_mesh");
 
   out.ring_offsets.assign(nv + 1, 0);
   for (std::size_t i = 0; i < nv; ++i) out.ring_offsets[i + 1] = out.ring_offsets[i] + degree[i];
@@ -157,7 +157,7 @@ mesh_arrays to_mesh_arrays(const Mesh& mesh) {
       },
       4096);
   for (std::size_t f = 0; f < nf; ++f)
-    if (bad_face[f]) throw error("face " + std::to_string(f) + " is not a triangle", "to_mesh_arrays");
+    if (bad_face[f]) throw error("face " + std::to_string(f) + " is not a triangle", "to_canonical_mesh");
   return out;
 }
 
