@@ -10,6 +10,7 @@ namespace {
 // whole mixture). It counts its calls and the rows it saw.
 struct class_model {
   geomhair::gaussian_mixture mixture;
+  std::vector<geomhair::gaussian_mixture> components;
   int calls = 0;
   int rows = 0;
   batch last_cond;
@@ -21,15 +22,14 @@ struct class_model {
     rows += int(x.rows());
     last_cond = cond;
     batch out(x.rows(), x.cols());
+    if (components.empty())
+      for (Eigen::Index k = 0; k < mixture.components(); ++k)
+        components.push_back(geomhair::single_gaussian(mixture.means.row(k).transpose(), mixture.stddevs[k]));
     for (Eigen::Index b = 0; b < x.rows(); ++b) {
-      geomhair::gaussian_mixture g = mixture;
       Eigen::Index k = -1;
-      if (cond.row(b).maxCoeff(&k) > 0) {
-        g.means = mixture.means.row(k);
-        g.stddevs = mixture.stddevs.segment(k, 1);
-        g.weights = Eigen::VectorXd::Ones(1);
-      }
-      out.row(b) = geomhair::gaussian_mixture_denoise<double>(g, x.row(b), sigma.segment(b, 1));
+      const bool conditional = cond.row(b).maxCoeff(&k) > 0;
+      out.row(b) = geomhair::gaussian_mixture_denoise<double>(conditional ? components[std::size_t(k)] : mixture, x.row(b),
+                                                             sigma.segment(b, 1));
     }
     return out;
   }
