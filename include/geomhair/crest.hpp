@@ -5,6 +5,7 @@
 /// guides the lines give.
 
 #include "crest/crest_lines.hpp"
+#include "crest/crest_lines_io.hpp"
 #include "crest/crest_orientations.hpp"
 #include "crest/extremality_smoothing.hpp"
 #include "crest/trace_crest_lines.hpp"
