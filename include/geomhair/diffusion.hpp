@@ -13,3 +13,4 @@
 #include "diffusion/gaussian_mixture_denoiser.hpp"
 #include "diffusion/edm_training_loss.hpp"
 #include "diffusion/prior_loss.hpp"
+#include "diffusion/latent_subsample.hpp"
