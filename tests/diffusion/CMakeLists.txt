@@ -1,1 +1,2 @@
 geomhair_add_test_area(diffusion)
+geomhair_add_benchmark(bench_samplers SOURCES bench_samplers.cpp)

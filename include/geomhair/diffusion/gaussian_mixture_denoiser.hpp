@@ -121,7 +121,7 @@ diffusion_batch<Scalar> gaussian_mixture_denoise(const gaussian_mixture& g, cons
     acc.setZero();
     for (Eigen::Index k = 0; k < K; ++k) {
       const double a = g.stddevs[k] * g.stddevs[k] / variance[k];
-      acc += r[k] * (g.means.row(k).transpose() + a * (row - g.means.row(k).transpose()));
+      for (Eigen::Index j = 0; j < d; ++j) acc[j] += r[k] * (g.means(k, j) + a * (row[j] - g.means(k, j)));
     }
     for (Eigen::Index j = 0; j < d; ++j) out(b, j) = Scalar(acc[j]);
   }
