@@ -1348,7 +1348,9 @@ struct oriented_points {
 // ---- end geomhair/core.hpp
 // ---- begin geomhair/mesh.hpp
 /// \file mesh.hpp
-/// The mesh area: the half-edge mesh concept, the built-in mesh, adapters, IO and utilities.
+/// The mesh area: the half-edge mesh concept, the built-in mesh, IO and utilities.
+/// (The OpenMesh and CGAL adapters in mesh/adapters/ are not included here: include them
+/// yourself when you use those libraries.)
 
 // ---- begin geomhair/mesh/halfedge_mesh_concept.hpp
 /// \file halfedge_mesh_concept.hpp
@@ -1498,18 +1500,7113 @@ concept halfedge_mesh = is_halfedge_mesh_v<Mesh>;
 
 }  // namespace geomhair
 // ---- end geomhair/mesh/halfedge_mesh_concept.hpp
+// ---- begin geomhair/mesh/polygons.hpp
+/// \file polygons.hpp
+/// Polygon faces in compressed rows, and their triangulation.
+///
+/// Meshes read from OBJ/PLY/OFF files may have faces with any number of corners. They are kept
+/// as one flat array of corner indices plus row offsets (like a CSR matrix), which costs two
+/// allocations instead of one per face, and are triangulated by `triangulate_polygons`.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Faces with any number of corners: face i has the corners
+/// `corners[offsets[i]] ... corners[offsets[i+1]-1]`.
+struct polygon_list {
+  std::vector<int> offsets{0};  ///< #faces + 1, offsets[0] == 0, non-decreasing
+  std::vector<int> corners;     ///< vertex indices of all faces, face after face
+
+  std::size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+  bool empty() const { return size() == 0; }
+  int degree(std::size_t f) const { return offsets[f + 1] - offsets[f]; }
+  const int* begin(std::size_t f) const { return corners.data() + offsets[f]; }
+  void clear() {
+    offsets.assign(1, 0);
+    corners.clear();
+  }
+  /// Appends a face with `n` corners.
+  void add(const int* face, int n) {
+    corners.insert(corners.end(), face, face + n);
+    offsets.push_back(static_cast<int>(corners.size()));
+  }
+  void add(std::initializer_list<int> face) { add(face.begin(), static_cast<int>(face.size())); }
+
+  /// All faces of an #F by k index matrix (k >= 3).
+  static polygon_list from_matrix(const Eigen::MatrixXi& F) {
+    polygon_list p;
+    p.offsets.resize(static_cast<std::size_t>(F.rows()) + 1);
+    p.corners.resize(static_cast<std::size_t>(F.size()));
+    const Eigen::Index k = F.cols();
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      p.offsets[static_cast<std::size_t>(f)] = static_cast<int>(f * k);
+      for (Eigen::Index c = 0; c < k; ++c) p.corners[static_cast<std::size_t>(f * k + c)] = F(f, c);
+    }
+    p.offsets.back() = static_cast<int>(F.size());
+    return p;
+  }
+};
+
+namespace detail {
+
+// Ear clipping of one simple polygon projected onto the plane of its Newell normal. Convex and
+// mildly concave faces (the ones scanners and modelling tools write) come out without overlaps;
+// for a polygon with no ear (self-intersecting or degenerate) it falls back to a fan.
+inline void triangulate_polygon(const Eigen::MatrixXd& V, const int* corners, int n, std::vector<int>& out) {
+  if (n == 3) {
+    out.insert(out.end(), corners, corners + 3);
+    return;
+  }
+  if (n < 3) return;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d a = V.row(corners[i]).transpose();
+    const Eigen::Vector3d b = V.row(corners[(i + 1) % n]).transpose();
+    normal += a.cross(b);  // Newell's method: twice the area vector
+  }
+  const double length = normal.norm();
+  if (!(length > 0)) {
+    for (int i = 1; i + 1 < n; ++i) out.insert(out.end(), {corners[0], corners[i], corners[i + 1]});
+    return;
+  }
+  normal /= length;
+  Eigen::Vector3d u = normal.unitOrthogonal();
+  Eigen::Vector3d w = normal.cross(u);
+  std::vector<Eigen::Vector2d> p(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d x = V.row(corners[i]).transpose();
+    p[static_cast<std::size_t>(i)] = Eigen::Vector2d(x.dot(u), x.dot(w));
+  }
+  std::vector<int> ring(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) ring[static_cast<std::size_t>(i)] = i;
+  auto cross2 = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+    return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+  };
+  while (ring.size() > 3) {
+    const std::size_t m = ring.size();
+    bool clipped = false;
+    for (std::size_t i = 0; i < m && !clipped; ++i) {
+      const int ia = ring[(i + m - 1) % m], ib = ring[i], ic = ring[(i + 1) % m];
+      const auto &a = p[static_cast<std::size_t>(ia)], &b = p[static_cast<std::size_t>(ib)],
+                 &c = p[static_cast<std::size_t>(ic)];
+      if (cross2(a, b, c) <= 0) continue;  // reflex or flat corner: not an ear
+      bool empty = true;
+      for (std::size_t j = 0; j < m && empty; ++j) {
+        const int id = ring[j];
+        if (id == ia || id == ib || id == ic) continue;
+        const auto& d = p[static_cast<std::size_t>(id)];
+        if (cross2(a, b, d) >= 0 && cross2(b, c, d) >= 0 && cross2(c, a, d) >= 0) empty = false;
+      }
+      if (!empty) continue;
+      out.insert(out.end(), {corners[ia], corners[ib], corners[ic]});
+      ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(i));
+      clipped = true;
+    }
+    if (!clipped) {  // no ear: fan over what is left
+      for (std::size_t i = 1; i + 1 < ring.size(); ++i)
+        out.insert(out.end(), {corners[ring[0]], corners[ring[i]], corners[ring[i + 1]]});
+      return;
+    }
+  }
+  out.insert(out.end(), {corners[ring[0]], corners[ring[1]], corners[ring[2]]});
+}
+
+}  // namespace detail
+
+/// Triangulates polygon faces.
+/// \param V  #V by 3 vertex positions (used to pick ears of non-convex polygons)
+/// \param P  polygon faces; faces with fewer than 3 corners give no triangle
+/// \param F  #T by 3 triangles, in face order, each polygon's triangles consecutive
+/// \param face_origin  #T, the polygon each triangle came from
+/// \throw error when a corner index is outside [0, #V)
+inline void triangulate_polygons(const Eigen::MatrixXd& V, const polygon_list& P, Eigen::MatrixXi& F,
+                                 std::vector<int>& face_origin) {
+  std::vector<int> tris;
+  tris.reserve(P.corners.size() > 2 * P.size() ? (P.corners.size() - 2 * P.size()) * 3 : 0);
+  face_origin.clear();
+  const long long nv = V.rows();
+  for (std::size_t f = 0; f < P.size(); ++f) {
+    const int n = P.degree(f);
+    const int* c = P.begin(f);
+    for (int i = 0; i < n; ++i)
+      if (c[i] < 0 || c[i] >= nv)
+        throw error("face " + std::to_string(f) + " references vertex " + std::to_string(c[i]) + ", but there are " +
+                        std::to_string(nv) + " vertices",
+                    "polygon faces");
+    const std::size_t before = tris.size();
+    detail::triangulate_polygon(V, c, n, tris);
+    face_origin.insert(face_origin.end(), (tris.size() - before) / 3, static_cast<int>(f));
+  }
+  F.resize(static_cast<Eigen::Index>(tris.size() / 3), 3);
+  for (std::size_t t = 0; t < tris.size() / 3; ++t)
+    for (int k = 0; k < 3; ++k) F(static_cast<Eigen::Index>(t), k) = tris[3 * t + static_cast<std::size_t>(k)];
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/polygons.hpp
+// ---- begin geomhair/mesh/halfedge_mesh.hpp
+/// \file halfedge_mesh.hpp
+/// `geomhair::HalfedgeMesh`: the built-in model of the half-edge mesh concept, built from
+/// vertex and face arrays that may come from a messy scan.
+///
+/// Construction repairs what would otherwise break half-edge connectivity, in this order:
+///  1. polygons are triangulated (ear clipping in the polygon's plane);
+///  2. optionally, vertices closer than `weld_tolerance` are merged;
+///  3. degenerate faces (a repeated corner) and, by default, faces of zero area are dropped;
+///  4. duplicate faces (the same three vertices in any order) are dropped, the first one kept;
+///  5. an edge used by more than two faces, or by two faces running along it the same way, keeps
+///     at most one consistently oriented pair of faces glued and is cut open for the others;
+///  6. a vertex whose faces form several fans (a "bow tie") is split into one vertex per fan;
+///  7. vertices used by no face are dropped.
+/// The result is a valid, possibly open, oriented 2-manifold triangle mesh; `repairs()` counts
+/// every change, and `vertex_origin()` / `face_origin()` map the result back to the input.
+///
+/// Layout (fast and compact for triangle meshes): the halfedges of face f are 3f, 3f+1, 3f+2
+/// (halfedge 3f+k runs from corner k to corner k+1 of F.row(f)), so `next`, `prev` and `face` are
+/// arithmetic; border halfedges follow from index 3·#F on. Every edge matching step sorts with
+/// buckets keyed by vertex index (linear time), never with a tree or hash map.
+///
+/// Thread safety: a constructed mesh is immutable; every member is const and may be called from
+/// many threads at once.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Options of `HalfedgeMesh` construction. The defaults suit real scans: nothing is welded
+/// (welding changes topology, so it is asked for explicitly), everything else is repaired.
+struct halfedge_mesh_options {
+  /// Merge vertices within `weld_tolerance` (absolute distance; 0 merges exact duplicates).
+  bool weld_vertices = false;
+  double weld_tolerance = 0.0;
+  /// Drop faces whose area is <= `min_face_area` (0: exactly zero area, e.g. collinear corners).
+  bool drop_zero_area_faces = true;
+  double min_face_area = 0.0;
+};
+
+/// What the construction of a `HalfedgeMesh` changed. Zero everywhere means the input was a
+/// clean oriented manifold triangle mesh without unused vertices.
+struct mesh_repair_summary {
+  std::size_t input_vertices = 0;
+  std::size_t input_faces = 0;              ///< input faces (polygons count once)
+  std::size_t polygons_triangulated = 0;    ///< input faces with more than 3 corners
+  std::size_t small_polygons_dropped = 0;   ///< input faces with fewer than 3 corners
+  std::size_t vertices_welded = 0;          ///< vertices merged into an earlier one
+  std::size_t degenerate_faces = 0;         ///< triangles with a repeated vertex, dropped
+  std::size_t zero_area_faces = 0;          ///< triangles of (near) zero area, dropped
+  std::size_t duplicate_faces = 0;          ///< repeated triangles, dropped
+  std::size_t non_manifold_edges = 0;       ///< edges with more than two faces, cut open
+  std::size_t orientation_conflicts = 0;    ///< edges whose two faces disagree in orientation, cut open
+  std::size_t non_manifold_vertices = 0;    ///< vertices with several face fans, split
+  std::size_t vertices_added_by_splits = 0; ///< new vertices made by those splits
+  std::size_t unreferenced_vertices = 0;    ///< vertices used by no face, dropped
+
+  /// The number of changes of any kind.
+  std::size_t total() const {
+    return polygons_triangulated + small_polygons_dropped + vertices_welded + degenerate_faces + zero_area_faces +
+           duplicate_faces + non_manifold_edges + orientation_conflicts + non_manifold_vertices +
+           unreferenced_vertices;
+  }
+  bool clean() const { return total() == 0; }
+
+  /// The counts as a JSON object (keys are the member names).
+  json to_json() const {
+    json j = json::object();
+    j["input_vertices"] = input_vertices;
+    j["input_faces"] = input_faces;
+    j["polygons_triangulated"] = polygons_triangulated;
+    j["small_polygons_dropped"] = small_polygons_dropped;
+    j["vertices_welded"] = vertices_welded;
+    j["degenerate_faces"] = degenerate_faces;
+    j["zero_area_faces"] = zero_area_faces;
+    j["duplicate_faces"] = duplicate_faces;
+    j["non_manifold_edges"] = non_manifold_edges;
+    j["orientation_conflicts"] = orientation_conflicts;
+    j["non_manifold_vertices"] = non_manifold_vertices;
+    j["vertices_added_by_splits"] = vertices_added_by_splits;
+    j["unreferenced_vertices"] = unreferenced_vertices;
+    return j;
+  }
+};
+
+namespace detail {
+/// A typed dense index: three distinct handle types that cannot be mixed up.
+template <class Tag>
+class mesh_index {
+ public:
+  constexpr mesh_index() = default;
+  constexpr explicit mesh_index(int index) : index_(index) {}
+  constexpr int idx() const { return index_; }
+  constexpr bool is_valid() const { return index_ >= 0; }
+  friend constexpr bool operator==(mesh_index a, mesh_index b) { return a.index_ == b.index_; }
+  friend constexpr bool operator!=(mesh_index a, mesh_index b) { return a.index_ != b.index_; }
+  friend constexpr bool operator<(mesh_index a, mesh_index b) { return a.index_ < b.index_; }
+
+ private:
+  int index_ = -1;
+};
+struct vertex_tag {};
+struct halfedge_tag {};
+struct face_tag {};
+}  // namespace detail
+
+/// A triangle mesh with half-edge connectivity (see the file comment).
+class HalfedgeMesh {
+ public:
+  using vertex_handle = detail::mesh_index<detail::vertex_tag>;
+  using halfedge_handle = detail::mesh_index<detail::halfedge_tag>;
+  using face_handle = detail::mesh_index<detail::face_tag>;
+
+  /// An empty mesh.
+  HalfedgeMesh() = default;
+
+  /// Builds from triangles.
+  /// \param V  #V by 3 vertex positions (finite)
+  /// \param F  #F by 3 vertex indices into V (0-based); #F by k > 3 is read as k-gons
+  /// \throw error on a non-finite position or an index outside [0, #V)
+  HalfedgeMesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const halfedge_mesh_options& options = {},
+               const progress_callback& progress = {}) {
+    if (F.cols() != 3 && F.rows() > 0) {
+      if (F.cols() < 3) throw error("faces need at least 3 columns, got " + std::to_string(F.cols()), "HalfedgeMesh");
+      build_from_polygons(V, polygon_list::from_matrix(F), options, progress);
+    } else {
+      std::vector<int> origin(static_cast<std::size_t>(F.rows()));
+      for (std::size_t i = 0; i < origin.size(); ++i) origin[i] = static_cast<int>(i);
+      repairs_ = {};
+      repairs_.input_faces = static_cast<std::size_t>(F.rows());
+      build(V, F, std::move(origin), options, progress);
+    }
+  }
+
+  /// Builds from polygons of any degree (triangulated first).
+  HalfedgeMesh(const Eigen::MatrixXd& V, const polygon_list& polygons, const halfedge_mesh_options& options = {},
+               const progress_callback& progress = {}) {
+    build_from_polygons(V, polygons, options, progress);
+  }
+
+  // --- counts ---------------------------------------------------------------------------
+  std::size_t num_vertices() const { return static_cast<std::size_t>(V_.rows()); }
+  std::size_t num_faces() const { return static_cast<std::size_t>(F_.rows()); }
+  std::size_t num_halfedges() const { return to_vertex_.size(); }
+  std::size_t num_edges() const { return to_vertex_.size() / 2; }
+  std::size_t num_border_halfedges() const { return to_vertex_.size() - 3 * num_faces(); }
+  bool empty() const { return F_.rows() == 0; }
+
+  // --- connectivity ---------------------------------------------------------------------
+  halfedge_handle next(halfedge_handle h) const {
+    const int i = h.idx();
+    if (i < interior_count()) return halfedge_handle(i % 3 == 2 ? i - 2 : i + 1);
+    return halfedge_handle(border_next_[static_cast<std::size_t>(i - interior_count())]);
+  }
+  halfedge_handle prev(halfedge_handle h) const {
+    const int i = h.idx();
+    if (i < interior_count()) return halfedge_handle(i % 3 == 0 ? i + 2 : i - 1);
+    return halfedge_handle(border_prev_[static_cast<std::size_t>(i - interior_count())]);
+  }
+  halfedge_handle opposite(halfedge_handle h) const {
+    return halfedge_handle(opposite_[static_cast<std::size_t>(h.idx())]);
+  }
+  vertex_handle target(halfedge_handle h) const { return vertex_handle(to_vertex_[static_cast<std::size_t>(h.idx())]); }
+  vertex_handle source(halfedge_handle h) const { return target(opposite(h)); }
+  /// The face of h; invalid (idx -1) for a border halfedge.
+  face_handle face(halfedge_handle h) const { return face_handle(h.idx() < interior_count() ? h.idx() / 3 : -1); }
+  bool is_border(halfedge_handle h) const { return h.idx() >= interior_count(); }
+  /// A halfedge ending at v; a border one when v is on a border. Invalid for isolated vertices
+  /// (which construction never leaves).
+  halfedge_handle halfedge(vertex_handle v) const {
+    return halfedge_handle(vertex_halfedge_[static_cast<std::size_t>(v.idx())]);
+  }
+  bool is_isolated(vertex_handle v) const { return vertex_halfedge_[static_cast<std::size_t>(v.idx())] < 0; }
+  bool is_border(vertex_handle v) const { return !is_isolated(v) && is_border(halfedge(v)); }
+  /// The first halfedge of f, from corner 0 to corner 1 of F().row(f).
+  halfedge_handle halfedge(face_handle f) const { return halfedge_handle(3 * f.idx()); }
+  /// True when the edge of h has a border on either side.
+  bool is_border_edge(halfedge_handle h) const { return is_border(h) || is_border(opposite(h)); }
+
+  // --- geometry and arrays ----------------------------------------------------------------
+  Eigen::Vector3d position(vertex_handle v) const { return V_.row(v.idx()).transpose(); }
+  /// #V by 3 positions of the repaired mesh.
+  const Eigen::MatrixXd& V() const { return V_; }
+  /// #F by 3 triangles of the repaired mesh, counter-clockwise; row f is face f.
+  const Eigen::MatrixXi& F() const { return F_; }
+  /// #V: the input vertex each vertex came from (split copies share their origin).
+  const std::vector<int>& vertex_origin() const { return vertex_origin_; }
+  /// #F: the input face (polygon) each triangle came from.
+  const std::vector<int>& face_origin() const { return face_origin_; }
+  /// What construction repaired.
+  const mesh_repair_summary& repairs() const { return repairs_; }
+
+ private:
+  int interior_count() const { return static_cast<int>(3 * F_.rows()); }
+
+  void build_from_polygons(const Eigen::MatrixXd& V, const polygon_list& polygons,
+                           const halfedge_mesh_options& options, const progress_callback& progress) {
+    check_positions(V);
+    repairs_ = {};
+    repairs_.input_faces = polygons.size();
+    for (std::size_t f = 0; f < polygons.size(); ++f) {
+      const int d = polygons.degree(f);
+      if (d > 3) ++repairs_.polygons_triangulated;
+      if (d < 3) ++repairs_.small_polygons_dropped;
+    }
+    Eigen::MatrixXi F;
+    std::vector<int> origin;
+    triangulate_polygons(V, polygons, F, origin);
+    build(V, F, std::move(origin), options, progress);
+  }
+
+  static void check_positions(const Eigen::MatrixXd& V) {
+    if (V.cols() != 3 && V.rows() > 0)
+      throw error("vertex positions need 3 columns, got " + std::to_string(V.cols()), "HalfedgeMesh");
+    if (V.rows() >= std::numeric_limits<int>::max() / 2) throw error("too many vertices", "HalfedgeMesh");
+    for (Eigen::Index i = 0; i < V.rows(); ++i)
+      if (!std::isfinite(V(i, 0)) || !std::isfinite(V(i, 1)) || !std::isfinite(V(i, 2)))
+        throw error("vertex " + std::to_string(i) + " has a non-finite coordinate", "HalfedgeMesh");
+  }
+
+  // Maps every vertex to a representative: the lowest-index earlier representative within
+  // `tolerance` (exact equality when tolerance is 0). Returns the number of merged vertices.
+  static std::size_t weld(const Eigen::MatrixXd& V, double tolerance, std::vector<int>& representative) {
+    const std::size_t n = static_cast<std::size_t>(V.rows());
+    representative.resize(n);
+    for (std::size_t i = 0; i < n; ++i) representative[i] = static_cast<int>(i);
+    if (n == 0) return 0;
+    const double cell = tolerance > 0 ? tolerance : 1.0;
+    struct keyed {
+      std::int64_t x, y, z;
+      int vertex;
+    };
+    auto key_of = [&](std::size_t i) {
+      if (tolerance > 0)
+        return keyed{static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 0) / cell)),
+                     static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 1) / cell)),
+                     static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 2) / cell)), static_cast<int>(i)};
+      return keyed{0, 0, 0, static_cast<int>(i)};
+    };
+    auto less_cell = [](const keyed& a, const keyed& b) {
+      if (a.x != b.x) return a.x < b.x;
+      if (a.y != b.y) return a.y < b.y;
+      return a.z < b.z;
+    };
+    std::size_t merged = 0;
+    if (!(tolerance > 0)) {
+      // Exact duplicates: sort by position, each run maps to its lowest index.
+      std::vector<int> order(n);
+      for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
+      std::sort(order.begin(), order.end(), [&](int a, int b) {
+        for (int c = 0; c < 3; ++c)
+          if (V(a, c) != V(b, c)) return V(a, c) < V(b, c);
+        return a < b;
+      });
+      for (std::size_t i = 1; i < n; ++i) {
+        const int a = order[i - 1], b = order[i];
+        if (V(a, 0) == V(b, 0) && V(a, 1) == V(b, 1) && V(a, 2) == V(b, 2)) {
+          representative[static_cast<std::size_t>(b)] = representative[static_cast<std::size_t>(a)];
+          ++merged;
+        }
+      }
+      return merged;
+    }
+    if (!std::isfinite(1.0 / cell) || V.cwiseAbs().maxCoeff() / cell > 1e15)
+      throw error("weld tolerance " + std::to_string(tolerance) + " is too small for these coordinates", "HalfedgeMesh");
+    std::vector<keyed> cells(n);
+    for (std::size_t i = 0; i < n; ++i) cells[i] = key_of(i);
+    std::sort(cells.begin(), cells.end(), [&](const keyed& a, const keyed& b) {
+      if (less_cell(a, b)) return true;
+      if (less_cell(b, a)) return false;
+      return a.vertex < b.vertex;
+    });
+    const double t2 = tolerance * tolerance;
+    for (std::size_t i = 0; i < n; ++i) {
+      const keyed k = key_of(i);
+      int best = static_cast<int>(i);
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const keyed probe{k.x + dx, k.y + dy, k.z + dz, -1};
+            auto it = std::lower_bound(cells.begin(), cells.end(), probe, less_cell);
+            for (; it != cells.end() && !less_cell(probe, *it); ++it) {
+              const int j = it->vertex;
+              if (j >= best) break;  // sorted by index within a cell
+              if (representative[static_cast<std::size_t>(j)] != j) continue;
+              if ((V.row(j) - V.row(Eigen::Index(i))).squaredNorm() <= t2) best = j;
+            }
+          }
+      if (best != static_cast<int>(i)) {
+        representative[i] = best;
+        ++merged;
+      }
+    }
+    return merged;
+  }
+
+  void build(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F_in, std::vector<int> face_origin,
+             const halfedge_mesh_options& options, const progress_callback& progress) {
+    check_positions(V_in);
+    const std::size_t nv_in = static_cast<std::size_t>(V_in.rows());
+    repairs_.input_vertices = nv_in;
+    const int nv_int = static_cast<int>(nv_in);
+    if (F_in.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "HalfedgeMesh");
+    report_progress(progress, "half-edge mesh: checking faces", 0, 4);
+
+    // Corners, welded; faces that survive the per-face checks.
+    std::vector<int> weld_map;
+    if (options.weld_vertices) {
+      if (!(options.weld_tolerance >= 0) || !std::isfinite(options.weld_tolerance))
+        throw error("weld tolerance must be finite and >= 0", "HalfedgeMesh");
+      repairs_.vertices_welded = weld(V_in, options.weld_tolerance, weld_map);
+    }
+    const std::size_t nf_in = static_cast<std::size_t>(F_in.rows());
+    std::vector<int> tri;
+    tri.reserve(3 * nf_in);
+    std::vector<int> kept_origin;
+    kept_origin.reserve(nf_in);
+    const double area_limit2 = 4.0 * options.min_face_area * std::max(options.min_face_area, 0.0);
+    for (std::size_t f = 0; f < nf_in; ++f) {
+      int c[3];
+      for (int k = 0; k < 3; ++k) {
+        const int i = F_in(Eigen::Index(f), k);
+        if (i < 0 || i >= nv_int)
+          throw error("face " + std::to_string(face_origin[f]) + " references vertex " + std::to_string(i) +
+                          ", but there are " + std::to_string(nv_in) + " vertices",
+                      "HalfedgeMesh");
+        c[k] = options.weld_vertices ? weld_map[static_cast<std::size_t>(i)] : i;
+      }
+      if (c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) {
+        ++repairs_.degenerate_faces;
+        continue;
+      }
+      if (options.drop_zero_area_faces) {
+        const Eigen::Vector3d a = V_in.row(c[0]), b = V_in.row(c[1]), d = V_in.row(c[2]);
+        if ((b - a).cross(d - a).squaredNorm() <= area_limit2) {
+          ++repairs_.zero_area_faces;
+          continue;
+        }
+      }
+      tri.insert(tri.end(), c, c + 3);
+      kept_origin.push_back(face_origin[f]);
+    }
+    drop_duplicate_faces(nv_in, tri, kept_origin);
+    report_progress(progress, "half-edge mesh: matching edges", 1, 4);
+
+    // Halfedge 3f+k runs from corner k to corner k+1.
+    const std::size_t nf = kept_origin.size();
+    const std::size_t nh = 3 * nf;
+    std::vector<int> to_vertex(nh), opposite(nh, -1);
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) to_vertex[3 * f + std::size_t(k)] = tri[3 * f + std::size_t((k + 1) % 3)];
+    match_edges(nv_in, tri, opposite);
+    report_progress(progress, "half-edge mesh: splitting vertices", 2, 4);
+
+    // Fans around each vertex: walk incoming halfedges h -> opposite(next(h)) (and back with
+    // prev(opposite(h))). The first fan met (lowest halfedge index) keeps the vertex; every
+    // further fan of the same vertex gets a copy.
+    auto nxt = [](std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; };
+    auto prv = [](std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; };
+    std::vector<int> vertex_origin(nv_in);
+    for (std::size_t i = 0; i < nv_in; ++i) vertex_origin[i] = static_cast<int>(i);
+    std::vector<unsigned char> has_fan(nv_in, 0), visited(nh, 0), split_counted(nv_in, 0);
+    std::vector<std::size_t> fan;
+    for (std::size_t h0 = 0; h0 < nh; ++h0) {
+      if (visited[h0]) continue;
+      const int v = to_vertex[h0];
+      fan.clear();
+      std::size_t h = h0;
+      bool closed = false;
+      while (true) {  // forward: h -> opposite(next(h))
+        visited[h] = 1;
+        fan.push_back(h);
+        const int o = opposite[nxt(h)];
+        if (o < 0) break;
+        h = static_cast<std::size_t>(o);
+        if (h == h0) {
+          closed = true;
+          break;
+        }
+      }
+      if (!closed) {
+        h = h0;
+        while (opposite[h] >= 0) {  // backward: h -> prev(opposite(h))
+          h = prv(static_cast<std::size_t>(opposite[h]));
+          visited[h] = 1;
+          fan.push_back(h);
+        }
+      }
+      if (!has_fan[static_cast<std::size_t>(v)]) {
+        has_fan[static_cast<std::size_t>(v)] = 1;
+        continue;
+      }
+      if (!split_counted[static_cast<std::size_t>(v)]) {
+        split_counted[static_cast<std::size_t>(v)] = 1;
+        ++repairs_.non_manifold_vertices;
+      }
+      ++repairs_.vertices_added_by_splits;
+      const int copy = static_cast<int>(vertex_origin.size());
+      if (vertex_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+        throw error("too many vertices after splitting", "HalfedgeMesh");
+      vertex_origin.push_back(vertex_origin[static_cast<std::size_t>(v)]);
+      has_fan.push_back(1);
+      for (std::size_t g : fan) to_vertex[g] = copy;
+    }
+    report_progress(progress, "half-edge mesh: borders", 3, 4);
+
+    // Drop vertices no face uses; renumber in order of the original index (copies last).
+    const std::size_t nv_split = vertex_origin.size();
+    std::vector<int> renumber(nv_split, -1);
+    for (std::size_t h = 0; h < nh; ++h) renumber[static_cast<std::size_t>(to_vertex[h])] = 0;
+    int next_index = 0;
+    for (std::size_t v = 0; v < nv_split; ++v)
+      if (renumber[v] == 0) renumber[v] = next_index++;
+    // Welded-away vertices are counted as welded, not as unreferenced.
+    repairs_.unreferenced_vertices =
+        nv_in + repairs_.vertices_added_by_splits - std::size_t(next_index) - repairs_.vertices_welded;
+    const std::size_t nv = static_cast<std::size_t>(next_index);
+    V_.resize(Eigen::Index(nv), 3);
+    vertex_origin_.assign(nv, -1);
+    for (std::size_t v = 0; v < nv_split; ++v) {
+      const int r = renumber[v];
+      if (r < 0) continue;
+      vertex_origin_[static_cast<std::size_t>(r)] = vertex_origin[v];
+      V_.row(r) = V_in.row(vertex_origin[v]);
+    }
+    for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
+
+    // Border halfedges: one opposite each unmatched interior halfedge. After the splits every
+    // vertex has at most one fan, hence at most one outgoing border halfedge, which links them.
+    std::size_t nb = 0;
+    for (std::size_t h = 0; h < nh; ++h) nb += opposite[h] < 0;
+    if (nh + nb >= static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw error("too many halfedges", "HalfedgeMesh");
+    to_vertex.resize(nh + nb);
+    opposite.resize(nh + nb);
+    std::vector<int> border_out(nv, -1);
+    std::size_t b = nh;
+    for (std::size_t h = 0; h < nh; ++h) {
+      if (opposite[h] >= 0) continue;
+      to_vertex[b] = to_vertex[prv(h)];  // the border halfedge runs target(h) -> source(h)
+      opposite[b] = static_cast<int>(h);
+      opposite[h] = static_cast<int>(b);
+      border_out[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(b);
+      ++b;
+    }
+    border_next_.assign(nb, -1);
+    border_prev_.assign(nb, -1);
+    for (std::size_t i = 0; i < nb; ++i) {
+      const int n = border_out[static_cast<std::size_t>(to_vertex[nh + i])];
+      border_next_[i] = n;
+      border_prev_[static_cast<std::size_t>(n) - nh] = static_cast<int>(nh + i);
+    }
+    vertex_halfedge_.assign(nv, -1);
+    for (std::size_t h = nh + nb; h-- > 0;) {
+      // Lowest interior halfedge into v, but a border one wins.
+      int& slot = vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])];
+      if (slot < 0 || h >= nh || static_cast<std::size_t>(slot) < nh) slot = static_cast<int>(h);
+    }
+    F_.resize(Eigen::Index(nf), 3);
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) F_(Eigen::Index(f), k) = to_vertex[3 * f + std::size_t((k + 2) % 3)];
+    to_vertex_ = std::move(to_vertex);
+    opposite_ = std::move(opposite);
+    face_origin_ = std::move(kept_origin);
+    report_progress(progress, "half-edge mesh: done", 4, 4);
+  }
+
+  // Bucket sort of items by a vertex key in [0, nv): returns offsets (nv+1) and the items in
+  // key order, stable in item order.
+  template <class Key>
+  static void bucket_by_vertex(std::size_t nv, std::size_t items, Key key, std::vector<int>& offsets,
+                               std::vector<int>& order) {
+    offsets.assign(nv + 1, 0);
+    for (std::size_t i = 0; i < items; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
+    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    order.resize(items);
+    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+    for (std::size_t i = 0; i < items; ++i) order[static_cast<std::size_t>(fill[static_cast<std::size_t>(key(i))]++)] = static_cast<int>(i);
+  }
+
+  // Small runs are insertion-sorted (they have a handful of items on real meshes), large ones
+  // (a vertex of huge valence) use std::sort, so no input is quadratic.
+  template <class T, class Less>
+  static void sort_run(T* first, T* last, Less less) {
+    if (last - first > 32) {
+      std::sort(first, last, less);
+      return;
+    }
+    for (T* i = first + 1; i < last; ++i) {
+      T x = *i;
+      T* j = i;
+      for (; j > first && less(x, *(j - 1)); --j) *j = *(j - 1);
+      *j = x;
+    }
+  }
+
+  void drop_duplicate_faces(std::size_t nv, std::vector<int>& tri, std::vector<int>& origin) {
+    const std::size_t nf = origin.size();
+    if (nf < 2) return;
+    struct sorted_face {
+      int a, b, c, face;
+    };
+    std::vector<sorted_face> keys(nf);
+    for (std::size_t f = 0; f < nf; ++f) {
+      int x = tri[3 * f], y = tri[3 * f + 1], z = tri[3 * f + 2];
+      if (x > y) std::swap(x, y);
+      if (y > z) std::swap(y, z);
+      if (x > y) std::swap(x, y);
+      keys[f] = {x, y, z, static_cast<int>(f)};
+    }
+    std::vector<int> offsets, order;
+    bucket_by_vertex(nv, nf, [&](std::size_t f) { return keys[f].a; }, offsets, order);
+    std::vector<sorted_face> run;
+    std::vector<unsigned char> drop(nf, 0);
+    std::size_t dropped = 0;
+    for (std::size_t v = 0; v < nv; ++v) {
+      const int lo = offsets[v], hi = offsets[v + 1];
+      if (hi - lo < 2) continue;
+      run.clear();
+      for (int i = lo; i < hi; ++i) run.push_back(keys[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])]);
+      sort_run(run.data(), run.data() + run.size(), [](const sorted_face& p, const sorted_face& q) {
+        if (p.b != q.b) return p.b < q.b;
+        if (p.c != q.c) return p.c < q.c;
+        return p.face < q.face;
+      });
+      for (std::size_t i = 1; i < run.size(); ++i)
+        if (run[i].b == run[i - 1].b && run[i].c == run[i - 1].c) {
+          drop[static_cast<std::size_t>(run[i].face)] = 1;
+          ++dropped;
+        }
+    }
+    if (dropped == 0) return;
+    repairs_.duplicate_faces += dropped;
+    std::size_t out = 0;
+    for (std::size_t f = 0; f < nf; ++f) {
+      if (drop[f]) continue;
+      for (int k = 0; k < 3; ++k) tri[3 * out + std::size_t(k)] = tri[3 * f + std::size_t(k)];
+      origin[out++] = origin[f];
+    }
+    tri.resize(3 * out);
+    origin.resize(out);
+  }
+
+  // Pairs halfedge 3f+k (corner k -> corner k+1) with its opposite. Halfedges on one undirected
+  // edge are grouped by bucketing on the smaller endpoint and sorting each bucket by the larger
+  // one; in a group, forward and backward halfedges are paired in index order, the rest stay
+  // unmatched (border).
+  void match_edges(std::size_t nv, const std::vector<int>& tri, std::vector<int>& opposite) {
+    const std::size_t nh = tri.size();
+    auto from = [&](std::size_t h) { return tri[h]; };
+    auto to = [&](std::size_t h) { return tri[h % 3 == 2 ? h - 2 : h + 1]; };
+    std::vector<int> offsets, order;
+    bucket_by_vertex(nv, nh, [&](std::size_t h) { return std::min(from(h), to(h)); }, offsets, order);
+    struct entry {
+      int other;  // the larger endpoint
+      int h;
+    };
+    std::vector<entry> run;
+    std::vector<int> forward, backward;
+    for (std::size_t v = 0; v < nv; ++v) {
+      const int lo = offsets[v], hi = offsets[v + 1];
+      if (hi - lo < 2) continue;
+      run.clear();
+      for (int i = lo; i < hi; ++i) {
+        const std::size_t h = static_cast<std::size_t>(order[static_cast<std::size_t>(i)]);
+        run.push_back({std::max(from(h), to(h)), static_cast<int>(h)});
+      }
+      sort_run(run.data(), run.data() + run.size(), [](const entry& p, const entry& q) {
+        return p.other != q.other ? p.other < q.other : p.h < q.h;
+      });
+      for (std::size_t i = 0; i < run.size();) {
+        std::size_t j = i + 1;
+        while (j < run.size() && run[j].other == run[i].other) ++j;
+        const std::size_t count = j - i;
+        if (count == 2) {
+          const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
+          if (from(a) == to(c)) {
+            opposite[a] = static_cast<int>(c);
+            opposite[c] = static_cast<int>(a);
+          } else {
+            ++repairs_.orientation_conflicts;
+          }
+        } else if (count > 2) {
+          ++repairs_.non_manifold_edges;
+          forward.clear();
+          backward.clear();
+          for (std::size_t k = i; k < j; ++k)
+            (from(std::size_t(run[k].h)) == static_cast<int>(v) ? forward : backward).push_back(run[k].h);
+          for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
+            opposite[std::size_t(forward[k])] = backward[k];
+            opposite[std::size_t(backward[k])] = forward[k];
+          }
+        }
+        i = j;
+      }
+    }
+  }
+
+  Eigen::MatrixXd V_;
+  Eigen::MatrixXi F_;
+  std::vector<int> to_vertex_;        // #H target vertex
+  std::vector<int> opposite_;         // #H
+  std::vector<int> border_next_;      // #border, indexed by h - 3#F
+  std::vector<int> border_prev_;      // #border
+  std::vector<int> vertex_halfedge_;  // #V an incoming halfedge (border one on borders)
+  std::vector<int> vertex_origin_;
+  std::vector<int> face_origin_;
+  mesh_repair_summary repairs_;
+};
+
+/// `HalfedgeMesh` models the half-edge mesh concept.
+template <>
+struct halfedge_mesh_traits<HalfedgeMesh> {
+  using mesh = HalfedgeMesh;
+  using vertex_handle = HalfedgeMesh::vertex_handle;
+  using halfedge_handle = HalfedgeMesh::halfedge_handle;
+  using face_handle = HalfedgeMesh::face_handle;
+
+  static std::size_t num_vertices(const mesh& m) { return m.num_vertices(); }
+  static std::size_t num_halfedges(const mesh& m) { return m.num_halfedges(); }
+  static std::size_t num_faces(const mesh& m) { return m.num_faces(); }
+  static vertex_handle vertex_at(const mesh&, std::size_t i) { return vertex_handle(static_cast<int>(i)); }
+  static halfedge_handle halfedge_at(const mesh&, std::size_t i) { return halfedge_handle(static_cast<int>(i)); }
+  static face_handle face_at(const mesh&, std::size_t i) { return face_handle(static_cast<int>(i)); }
+  static std::size_t vertex_index(const mesh&, vertex_handle v) { return static_cast<std::size_t>(v.idx()); }
+  static std::size_t halfedge_index(const mesh&, halfedge_handle h) { return static_cast<std::size_t>(h.idx()); }
+  static std::size_t face_index(const mesh&, face_handle f) { return static_cast<std::size_t>(f.idx()); }
+
+  static halfedge_handle next(const mesh& m, halfedge_handle h) { return m.next(h); }
+  static halfedge_handle prev(const mesh& m, halfedge_handle h) { return m.prev(h); }
+  static halfedge_handle opposite(const mesh& m, halfedge_handle h) { return m.opposite(h); }
+  static vertex_handle source(const mesh& m, halfedge_handle h) { return m.source(h); }
+  static vertex_handle target(const mesh& m, halfedge_handle h) { return m.target(h); }
+  static face_handle face(const mesh& m, halfedge_handle h) { return m.face(h); }
+  static bool is_border(const mesh& m, halfedge_handle h) { return m.is_border(h); }
+  static halfedge_handle halfedge(const mesh& m, vertex_handle v) { return m.halfedge(v); }
+  static bool is_isolated(const mesh& m, vertex_handle v) { return m.is_isolated(v); }
+  static halfedge_handle halfedge(const mesh& m, face_handle f) { return m.halfedge(f); }
+  static Eigen::Vector3d position(const mesh& m, vertex_handle v) { return m.position(v); }
+};
+
+static_assert(is_halfedge_mesh_v<HalfedgeMesh>, "HalfedgeMesh must model the half-edge mesh concept");
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/halfedge_mesh.hpp
+// ---- begin geomhair/mesh/primitives.hpp
+/// \file primitives.hpp
+/// Simple triangle meshes with known geometry, for tests and examples: spheres, an ellipsoid,
+/// a torus, a cylinder and a grid patch of a height function. All are counter-clockwise seen
+/// from outside (normals point outwards; +z for the height field), without duplicate vertices.
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// A triangle mesh as plain arrays.
+struct triangle_mesh {
+  Eigen::MatrixXd V;  ///< #V by 3 positions
+  Eigen::MatrixXi F;  ///< #F by 3 vertex indices, counter-clockwise
+};
+
+namespace detail {
+inline void require_at_least(int value, int least, const char* what) {
+  if (value < least) throw error(std::string(what) + " must be at least " + std::to_string(least), "primitives");
+}
+inline void require_positive(double value, const char* what) {
+  if (!(value > 0) || !std::isfinite(value)) throw error(std::string(what) + " must be positive and finite", "primitives");
+}
+}  // namespace detail
+
+/// Unit-radius icosahedron subdivided `subdivisions` times (each step splits every triangle into
+/// four and pushes the new vertices onto the sphere), scaled to `radius`.
+/// #V = 10·4^s + 2, #F = 20·4^s.
+inline triangle_mesh icosphere(int subdivisions = 3, double radius = 1.0) {
+  detail::require_at_least(subdivisions, 0, "icosphere subdivisions");
+  if (subdivisions > 10) throw error("icosphere subdivisions must be at most 10", "primitives");
+  detail::require_positive(radius, "icosphere radius");
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> points = {{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  for (auto& p : points) p.normalize();
+  std::vector<Eigen::Vector3i> faces = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                        {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                        {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                        {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int s = 0; s < subdivisions; ++s) {
+    std::unordered_map<std::uint64_t, int> midpoint;
+    midpoint.reserve(faces.size() * 2);
+    auto mid = [&](int a, int b) {
+      const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::uint32_t(std::max(a, b));
+      auto it = midpoint.find(key);
+      if (it != midpoint.end()) return it->second;
+      points.push_back((points[std::size_t(a)] + points[std::size_t(b)]).normalized());
+      const int index = int(points.size()) - 1;
+      midpoint.emplace(key, index);
+      return index;
+    };
+    std::vector<Eigen::Vector3i> finer;
+    finer.reserve(faces.size() * 4);
+    for (const auto& f : faces) {
+      const int ab = mid(f[0], f[1]), bc = mid(f[1], f[2]), ca = mid(f[2], f[0]);
+      finer.push_back({f[0], ab, ca});
+      finer.push_back({f[1], bc, ab});
+      finer.push_back({f[2], ca, bc});
+      finer.push_back({ab, bc, ca});
+    }
+    faces.swap(finer);
+  }
+  triangle_mesh m;
+  m.V.resize(Eigen::Index(points.size()), 3);
+  for (std::size_t i = 0; i < points.size(); ++i) m.V.row(Eigen::Index(i)) = radius * points[i].transpose();
+  m.F.resize(Eigen::Index(faces.size()), 3);
+  for (std::size_t i = 0; i < faces.size(); ++i) m.F.row(Eigen::Index(i)) = faces[i].transpose();
+  return m;
+}
+
+/// Latitude-longitude sphere: `rings` >= 2 bands from pole to pole, `segments` >= 3 around,
+/// one vertex at each pole (z = ±radius). #V = (rings-1)·segments + 2, #F = 2·(rings-1)·segments.
+inline triangle_mesh uv_sphere(int rings = 16, int segments = 32, double radius = 1.0) {
+  detail::require_at_least(rings, 2, "uv_sphere rings");
+  detail::require_at_least(segments, 3, "uv_sphere segments");
+  detail::require_positive(radius, "uv_sphere radius");
+  const double pi = 3.14159265358979323846;
+  triangle_mesh m;
+  const int nv = (rings - 1) * segments + 2;
+  m.V.resize(nv, 3);
+  m.V.row(0) << 0, 0, radius;
+  for (int r = 1; r < rings; ++r) {
+    const double theta = pi * r / rings;
+    for (int s = 0; s < segments; ++s) {
+      const double phi = 2 * pi * s / segments;
+      m.V.row(1 + (r - 1) * segments + s) << radius * std::sin(theta) * std::cos(phi),
+          radius * std::sin(theta) * std::sin(phi), radius * std::cos(theta);
+    }
+  }
+  m.V.row(nv - 1) << 0, 0, -radius;
+  auto ring_vertex = [&](int r, int s) { return 1 + (r - 1) * segments + (s % segments); };
+  m.F.resize(2 * (rings - 1) * segments, 3);
+  int f = 0;
+  for (int s = 0; s < segments; ++s) m.F.row(f++) << 0, ring_vertex(1, s), ring_vertex(1, s + 1);
+  for (int r = 1; r + 1 < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const int a = ring_vertex(r, s), b = ring_vertex(r, s + 1), c = ring_vertex(r + 1, s), d = ring_vertex(r + 1, s + 1);
+      m.F.row(f++) << a, c, d;
+      m.F.row(f++) << a, d, b;
+    }
+  for (int s = 0; s < segments; ++s) m.F.row(f++) << nv - 1, ring_vertex(rings - 1, s + 1), ring_vertex(rings - 1, s);
+  return m;
+}
+
+/// The icosphere scaled to semi-axes a, b, c along x, y, z.
+inline triangle_mesh ellipsoid(double a, double b, double c, int subdivisions = 4) {
+  detail::require_positive(a, "ellipsoid semi-axis a");
+  detail::require_positive(b, "ellipsoid semi-axis b");
+  detail::require_positive(c, "ellipsoid semi-axis c");
+  triangle_mesh m = icosphere(subdivisions, 1.0);
+  m.V.col(0) *= a;
+  m.V.col(1) *= b;
+  m.V.col(2) *= c;
+  return m;
+}
+
+/// Torus around the z axis: tube centre circle of radius `major_radius`, tube radius
+/// `minor_radius` < major_radius; `major_segments` around z, `minor_segments` around the tube.
+inline triangle_mesh torus(double major_radius = 1.0, double minor_radius = 0.3, int major_segments = 48,
+                           int minor_segments = 24) {
+  detail::require_positive(major_radius, "torus major radius");
+  detail::require_positive(minor_radius, "torus minor radius");
+  if (!(minor_radius < major_radius)) throw error("torus minor radius must be below the major radius", "primitives");
+  detail::require_at_least(major_segments, 3, "torus major segments");
+  detail::require_at_least(minor_segments, 3, "torus minor segments");
+  const double pi = 3.14159265358979323846;
+  triangle_mesh m;
+  m.V.resize(major_segments * minor_segments, 3);
+  auto index = [&](int i, int j) { return (i % major_segments) * minor_segments + (j % minor_segments); };
+  for (int i = 0; i < major_segments; ++i) {
+    const double u = 2 * pi * i / major_segments;
+    for (int j = 0; j < minor_segments; ++j) {
+      const double v = 2 * pi * j / minor_segments;
+      const double rho = major_radius + minor_radius * std::cos(v);
+      m.V.row(index(i, j)) << rho * std::cos(u), rho * std::sin(u), minor_radius * std::sin(v);
+    }
+  }
+  m.F.resize(2 * major_segments * minor_segments, 3);
+  int f = 0;
+  for (int i = 0; i < major_segments; ++i)
+    for (int j = 0; j < minor_segments; ++j) {
+      const int a = index(i, j), b = index(i + 1, j), c = index(i + 1, j + 1), d = index(i, j + 1);
+      m.F.row(f++) << a, b, c;
+      m.F.row(f++) << a, c, d;
+    }
+  return m;
+}
+
+/// Cylinder around the z axis from z = 0 to z = height: `segments` around, `stacks` >= 1 rows
+/// of quads along z (each split in two). Open at both ends unless `capped` (a centre vertex
+/// and a triangle fan at each end, making it closed).
+inline triangle_mesh cylinder(double radius = 1.0, double height = 2.0, int segments = 32, int stacks = 8,
+                              bool capped = false) {
+  detail::require_positive(radius, "cylinder radius");
+  detail::require_positive(height, "cylinder height");
+  detail::require_at_least(segments, 3, "cylinder segments");
+  detail::require_at_least(stacks, 1, "cylinder stacks");
+  const double pi = 3.14159265358979323846;
+  const int rows = stacks + 1;
+  triangle_mesh m;
+  m.V.resize(rows * segments + (capped ? 2 : 0), 3);
+  auto index = [&](int r, int s) { return r * segments + (s % segments); };
+  for (int r = 0; r < rows; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const double phi = 2 * pi * s / segments;
+      m.V.row(index(r, s)) << radius * std::cos(phi), radius * std::sin(phi), height * r / stacks;
+    }
+  m.F.resize(2 * stacks * segments + (capped ? 2 * segments : 0), 3);
+  int f = 0;
+  for (int r = 0; r < stacks; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const int a = index(r, s), b = index(r, s + 1), c = index(r + 1, s + 1), d = index(r + 1, s);
+      m.F.row(f++) << a, b, c;
+      m.F.row(f++) << a, c, d;
+    }
+  if (capped) {
+    const int bottom = rows * segments, top = bottom + 1;
+    m.V.row(bottom) << 0, 0, 0;
+    m.V.row(top) << 0, 0, height;
+    for (int s = 0; s < segments; ++s) {
+      m.F.row(f++) << bottom, index(0, s + 1), index(0, s);
+      m.F.row(f++) << top, index(stacks, s), index(stacks, s + 1);
+    }
+  }
+  return m;
+}
+
+/// Grid patch of the height function z = height(x, y) over [x0, x1] × [y0, y1] with nx by ny
+/// vertices (row-major: vertex j·nx + i is at x_i, y_j). Each cell is split along the diagonal
+/// from (i, j) to (i+1, j+1), or, with `alternate_diagonals`, in a checkerboard of both
+/// diagonals (which removes the directional bias of a single diagonal). Normals point to +z.
+inline triangle_mesh height_field_grid(const std::function<double(double, double)>& height, int nx = 33, int ny = 33,
+                                       double x0 = -1.0, double x1 = 1.0, double y0 = -1.0, double y1 = 1.0,
+                                       bool alternate_diagonals = false) {
+  detail::require_at_least(nx, 2, "grid nx");
+  detail::require_at_least(ny, 2, "grid ny");
+  if (!(x1 > x0) || !(y1 > y0)) throw error("grid extent must be non-empty", "primitives");
+  triangle_mesh m;
+  m.V.resize(nx * ny, 3);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const double x = x0 + (x1 - x0) * i / (nx - 1), y = y0 + (y1 - y0) * j / (ny - 1);
+      const double z = height ? height(x, y) : 0.0;
+      if (!std::isfinite(z)) throw error("height function is not finite at a grid point", "primitives");
+      m.V.row(j * nx + i) << x, y, z;
+    }
+  m.F.resize(2 * (nx - 1) * (ny - 1), 3);
+  int f = 0;
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const int a = j * nx + i, b = a + 1, c = a + nx + 1, d = a + nx;
+      if (alternate_diagonals && (i + j) % 2 == 1) {
+        m.F.row(f++) << a, b, d;
+        m.F.row(f++) << b, c, d;
+      } else {
+        m.F.row(f++) << a, b, c;
+        m.F.row(f++) << a, c, d;
+      }
+    }
+  return m;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/primitives.hpp
+// ---- begin geomhair/mesh/mesh_arrays.hpp
+/// \file mesh_arrays.hpp
+/// `mesh_arrays`: a mesh as read from or written to a file, as plain arrays.
+
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// A mesh file's content. Readers fill `polygons` with the faces as stored and `F` with their
+/// triangulation; writers use `F` (triangles) unless `polygons` is non-empty.
+struct mesh_arrays {
+  Eigen::MatrixXd V;               ///< #V by 3 positions
+  Eigen::MatrixXi F;               ///< #F by 3 triangles (the polygons triangulated)
+  Eigen::MatrixXd UV;              ///< #V by 2 texture coordinates, or empty
+  Eigen::MatrixXd N;               ///< #V by 3 normals as stored, or empty
+  polygon_list polygons;           ///< faces as stored in the file (any degree)
+  std::vector<int> face_origin;    ///< #F: the polygon each triangle came from
+  /// Vertices whose corners disagree on their texture coordinate or normal (OBJ `f v/vt/vn`
+  /// with different vt or vn for one v): the first one seen is kept, unless the reader was
+  /// asked to split such vertices.
+  std::size_t attribute_conflicts = 0;
+
+  bool has_uv() const { return UV.rows() > 0 && UV.rows() == V.rows(); }
+  bool has_normals() const { return N.rows() > 0 && N.rows() == V.rows(); }
+
+  /// Sets F and face_origin from V and polygons.
+  void triangulate() { triangulate_polygons(V, polygons, F, face_origin); }
+  /// Sets polygons from F (one polygon per triangle).
+  void polygons_from_triangles() {
+    polygons = polygon_list::from_matrix(F);
+    face_origin.resize(std::size_t(F.rows()));
+    for (std::size_t i = 0; i < face_origin.size(); ++i) face_origin[i] = int(i);
+  }
+};
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/mesh_arrays.hpp
+// ---- begin geomhair/mesh/ply.hpp
+/// \file ply.hpp
+/// A generic PLY layer: any elements, scalar and list properties of every PLY type, ascii and
+/// binary (little and big endian), read and written. Mesh, point cloud, strand and crest-line
+/// files of geomhair all go through it.
+///
+/// A file is a `ply_data`: a list of `ply_element`s (name, count, properties); each
+/// `ply_property` keeps its values packed in host byte order in the type the file declares, and
+/// converts on access (`values<T>()`, `ply_element::columns`). Reading keeps every property;
+/// callers pick what they know and ignore the rest.
+///
+/// \code
+///   geomhair::ply_data ply = geomhair::read_ply("head.ply");
+///   const geomhair::ply_element& vertex = ply.require("vertex");
+///   Eigen::MatrixXd V = vertex.columns({"x", "y", "z"});
+///
+///   geomhair::ply_data out;
+///   out.add_element("vertex", V.rows()).add_columns({"x", "y", "z"}, geomhair::ply_type::float32, V);
+///   geomhair::write_ply("points.ply", out);
+/// \endcode
+///
+/// Defensive reading: every count is checked against the bytes left before anything is
+/// allocated for it, so reading takes time and memory proportional to the file's size, and every
+/// error names the file and the byte offset (binary) or line (ascii, header). Binary elements
+/// whose records all have the same layout (all-scalar elements, and faces whose lists all have
+/// the same length) are read column by column with bulk copies.
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <initializer_list>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// The scalar types of PLY.
+enum class ply_type : std::uint8_t { int8, uint8, int16, uint16, int32, uint32, float32, float64 };
+
+/// Bytes of one value of type t.
+inline std::size_t ply_type_size(ply_type t) {
+  switch (t) {
+    case ply_type::int8:
+    case ply_type::uint8: return 1;
+    case ply_type::int16:
+    case ply_type::uint16: return 2;
+    case ply_type::int32:
+    case ply_type::uint32:
+    case ply_type::float32: return 4;
+    case ply_type::float64: return 8;
+  }
+  return 0;
+}
+
+/// The classic name ("uchar", "int", "float", ...), which every PLY reader understands.
+inline const char* ply_type_name(ply_type t) {
+  switch (t) {
+    case ply_type::int8: return "char";
+    case ply_type::uint8: return "uchar";
+    case ply_type::int16: return "short";
+    case ply_type::uint16: return "ushort";
+    case ply_type::int32: return "int";
+    case ply_type::uint32: return "uint";
+    case ply_type::float32: return "float";
+    case ply_type::float64: return "double";
+  }
+  return "?";
+}
+
+inline bool ply_type_is_integer(ply_type t) { return t != ply_type::float32 && t != ply_type::float64; }
+
+/// Parses a type name, classic ("uchar") or sized ("uint8"); false when unknown.
+inline bool parse_ply_type(std::string_view name, ply_type& t) {
+  static const std::pair<const char*, ply_type> names[] = {
+      {"char", ply_type::int8},     {"int8", ply_type::int8},      {"uchar", ply_type::uint8},
+      {"uint8", ply_type::uint8},   {"short", ply_type::int16},    {"int16", ply_type::int16},
+      {"ushort", ply_type::uint16}, {"uint16", ply_type::uint16},  {"int", ply_type::int32},
+      {"int32", ply_type::int32},   {"uint", ply_type::uint32},    {"uint32", ply_type::uint32},
+      {"float", ply_type::float32}, {"float32", ply_type::float32}, {"double", ply_type::float64},
+      {"float64", ply_type::float64}};
+  for (const auto& [n, type] : names)
+    if (name == n) {
+      t = type;
+      return true;
+    }
+  return false;
+}
+
+/// The PLY type that stores C++ type T exactly.
+template <class T>
+constexpr ply_type ply_type_of() {
+  if constexpr (std::is_same_v<T, std::int8_t>) return ply_type::int8;
+  else if constexpr (std::is_same_v<T, std::uint8_t>) return ply_type::uint8;
+  else if constexpr (std::is_same_v<T, std::int16_t>) return ply_type::int16;
+  else if constexpr (std::is_same_v<T, std::uint16_t>) return ply_type::uint16;
+  else if constexpr (std::is_same_v<T, std::int32_t>) return ply_type::int32;
+  else if constexpr (std::is_same_v<T, std::uint32_t>) return ply_type::uint32;
+  else if constexpr (std::is_same_v<T, float>) return ply_type::float32;
+  else {
+    static_assert(std::is_same_v<T, double>, "PLY stores 8/16/32-bit integers, float and double");
+    return ply_type::float64;
+  }
+}
+
+/// The encodings of a PLY body.
+enum class ply_format { ascii, binary_little_endian, binary_big_endian };
+
+namespace detail {
+// Calls f(T{}) with the C++ type of t.
+template <class F>
+decltype(auto) ply_dispatch(ply_type t, F&& f) {
+  switch (t) {
+    case ply_type::int8: return f(std::int8_t{});
+    case ply_type::uint8: return f(std::uint8_t{});
+    case ply_type::int16: return f(std::int16_t{});
+    case ply_type::uint16: return f(std::uint16_t{});
+    case ply_type::int32: return f(std::int32_t{});
+    case ply_type::uint32: return f(std::uint32_t{});
+    case ply_type::float32: return f(float{});
+    case ply_type::float64: break;
+  }
+  return f(double{});
+}
+
+inline void byteswap_values(unsigned char* data, std::size_t count, std::size_t size) {
+  if (size < 2) return;
+  for (std::size_t i = 0; i < count; ++i, data += size) std::reverse(data, data + size);
+}
+
+template <class T>
+T load_value(const unsigned char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+// Converts a double to T when it is representable (integers: integral and in range).
+template <class T>
+bool double_fits(double x) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return true;
+  } else {
+    return x == std::floor(x) && x >= double(std::numeric_limits<T>::min()) &&
+           x <= double(std::numeric_limits<T>::max());
+  }
+}
+}  // namespace detail
+
+/// One property of an element: a scalar per item, or a list per item.
+struct ply_property {
+  std::string name;
+  ply_type type = ply_type::float32;       ///< type of the values (of the list entries for lists)
+  bool is_list = false;
+  ply_type count_type = ply_type::uint8;   ///< lists only: type of the per-item length
+  std::vector<unsigned char> data;         ///< all values, packed, host byte order
+  std::vector<std::uint64_t> offsets;      ///< lists only: #items + 1 value offsets
+
+  /// Number of stored values (items for scalars, all list entries for lists).
+  std::size_t value_count() const { return data.size() / ply_type_size(type); }
+  /// Value i (of the flat value array) converted to T.
+  template <class T>
+  T value(std::size_t i) const {
+    return detail::ply_dispatch(type, [&](auto tag) {
+      using S = decltype(tag);
+      return static_cast<T>(detail::load_value<S>(data.data() + i * sizeof(S)));
+    });
+  }
+  /// All values converted to T (the flat array of list entries for lists).
+  template <class T>
+  std::vector<T> values() const {
+    std::vector<T> out(value_count());
+    detail::ply_dispatch(type, [&](auto tag) {
+      using S = decltype(tag);
+      if constexpr (std::is_same_v<S, T>) {
+        if (!out.empty()) std::memcpy(out.data(), data.data(), data.size());
+      } else {
+        const unsigned char* p = data.data();
+        for (std::size_t i = 0; i < out.size(); ++i, p += sizeof(S)) out[i] = static_cast<T>(detail::load_value<S>(p));
+      }
+      return 0;
+    });
+    return out;
+  }
+  /// Lists only: length of item i's list.
+  std::size_t list_size(std::size_t item) const { return std::size_t(offsets[item + 1] - offsets[item]); }
+};
+
+/// An element: `count` items with the same properties.
+struct ply_element {
+  std::string name;
+  std::size_t count = 0;
+  std::vector<ply_property> properties;
+
+  const ply_property* find(std::string_view property) const {
+    for (const auto& p : properties)
+      if (p.name == property) return &p;
+    return nullptr;
+  }
+  ply_property* find(std::string_view property) {
+    for (auto& p : properties)
+      if (p.name == property) return &p;
+    return nullptr;
+  }
+  bool has(std::string_view property) const { return find(property) != nullptr; }
+  /// The property, or an error naming the element and the property.
+  const ply_property& require(std::string_view property) const {
+    const ply_property* p = find(property);
+    if (!p) throw error("element '" + name + "' has no property '" + std::string(property) + "'", "PLY data");
+    return *p;
+  }
+
+  /// Scalar properties as #count by names.size() columns, converted to double.
+  Eigen::MatrixXd columns(std::initializer_list<std::string_view> names) const {
+    return columns(std::vector<std::string_view>(names));
+  }
+  Eigen::MatrixXd columns(const std::vector<std::string_view>& names) const {
+    Eigen::MatrixXd M(Eigen::Index(count), Eigen::Index(names.size()));
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      const ply_property& p = require(names[c]);
+      if (p.is_list) throw error("property '" + p.name + "' of element '" + name + "' is a list, not a scalar", "PLY data");
+      detail::ply_dispatch(p.type, [&](auto tag) {
+        using S = decltype(tag);
+        const unsigned char* src = p.data.data();
+        for (std::size_t i = 0; i < count; ++i, src += sizeof(S))
+          M(Eigen::Index(i), Eigen::Index(c)) = double(detail::load_value<S>(src));
+        return 0;
+      });
+    }
+    return M;
+  }
+
+  /// Adds a scalar property from `count` values of T, stored as PLY type `type`.
+  /// \throw error when a value does not fit the type (a fraction or out of range for integers)
+  template <class T>
+  ply_property& add_scalar(std::string property, ply_type type, const T* values) {
+    ply_property p;
+    p.name = std::move(property);
+    p.type = type;
+    p.data.resize(count * ply_type_size(type));
+    detail::ply_dispatch(type, [&](auto tag) {
+      using S = decltype(tag);
+      for (std::size_t i = 0; i < count; ++i) {
+        if constexpr (!std::is_same_v<S, T>)
+          if (!detail::double_fits<S>(double(values[i])))
+            throw error("value " + std::to_string(double(values[i])) + " of property '" + p.name +
+                            "' does not fit PLY type " + ply_type_name(type),
+                        "PLY data");
+        const S s = static_cast<S>(values[i]);
+        std::memcpy(p.data.data() + i * sizeof(S), &s, sizeof(S));
+      }
+      return 0;
+    });
+    properties.push_back(std::move(p));
+    return properties.back();
+  }
+  template <class T>
+  ply_property& add_scalar(std::string property, const std::vector<T>& values) {
+    check_size(values.size(), property);
+    return add_scalar(std::move(property), ply_type_of<T>(), values.data());
+  }
+  template <class T>
+  ply_property& add_scalar(std::string property, ply_type type, const std::vector<T>& values) {
+    check_size(values.size(), property);
+    return add_scalar(std::move(property), type, values.data());
+  }
+  /// Adds one scalar property per column of M (#count by names.size()).
+  void add_columns(std::initializer_list<std::string_view> names, ply_type type, const Eigen::MatrixXd& M) {
+    if (M.cols() != Eigen::Index(names.size()))
+      throw error("matrix has " + std::to_string(M.cols()) + " columns for " + std::to_string(names.size()) +
+                      " properties of element '" + name + "'",
+                  "PLY data");
+    check_size(std::size_t(M.rows()), std::string(*names.begin()));
+    std::vector<double> column(count);
+    Eigen::Index c = 0;
+    for (std::string_view n : names) {
+      for (std::size_t i = 0; i < count; ++i) column[i] = M(Eigen::Index(i), c);
+      add_scalar(std::string(n), type, column.data());
+      ++c;
+    }
+  }
+  /// Adds a list property: item i's list is values[offsets[i] .. offsets[i+1]).
+  template <class T>
+  ply_property& add_list(std::string property, ply_type count_type, ply_type value_type,
+                         const std::vector<std::uint64_t>& offsets, const std::vector<T>& values) {
+    if (offsets.size() != count + 1 || offsets.front() != 0 || offsets.back() != values.size())
+      throw error("list offsets of property '" + property + "' do not match element '" + name + "'", "PLY data");
+    if (!ply_type_is_integer(count_type)) throw error("a list length type must be an integer type", "PLY data");
+    const double max_count = detail::ply_dispatch(count_type, [](auto tag) {
+      return double(std::numeric_limits<decltype(tag)>::max());
+    });
+    for (std::size_t i = 0; i < count; ++i)
+      if (offsets[i + 1] < offsets[i] || double(offsets[i + 1] - offsets[i]) > max_count)
+        throw error("list " + std::to_string(i) + " of property '" + property + "' is too long for its length type",
+                    "PLY data");
+    // Stored as a scalar first to reuse the checked conversion, then turned into a list.
+    const std::size_t items = count;
+    count = values.size();
+    try {
+      add_scalar(std::move(property), value_type, values.data());
+    } catch (...) {
+      count = items;
+      throw;
+    }
+    count = items;
+    ply_property& p = properties.back();
+    p.is_list = true;
+    p.count_type = count_type;
+    p.offsets = offsets;
+    return p;
+  }
+  /// Adds a list property with one row of I (#count by k) per item.
+  ply_property& add_list(std::string property, ply_type count_type, ply_type value_type, const Eigen::MatrixXi& I) {
+    check_size(std::size_t(I.rows()), property);
+    std::vector<std::uint64_t> offsets(count + 1);
+    std::vector<int> values(count * std::size_t(I.cols()));
+    for (std::size_t i = 0; i < count; ++i) {
+      offsets[i] = i * std::size_t(I.cols());
+      for (Eigen::Index k = 0; k < I.cols(); ++k) values[i * std::size_t(I.cols()) + std::size_t(k)] = I(Eigen::Index(i), k);
+    }
+    offsets[count] = values.size();
+    return add_list(std::move(property), count_type, value_type, offsets, values);
+  }
+
+ private:
+  void check_size(std::size_t n, const std::string& property) const {
+    if (n != count)
+      throw error(std::to_string(n) + " values for property '" + property + "' of element '" + name + "' with " +
+                      std::to_string(count) + " items",
+                  "PLY data");
+  }
+};
+
+/// A whole PLY file.
+struct ply_data {
+  ply_format format = ply_format::binary_little_endian;  ///< as read; write_ply takes its own
+  std::vector<std::string> comments;
+  std::vector<std::string> obj_info;
+  std::vector<ply_element> elements;
+
+  const ply_element* find(std::string_view element) const {
+    for (const auto& e : elements)
+      if (e.name == element) return &e;
+    return nullptr;
+  }
+  ply_element* find(std::string_view element) {
+    for (auto& e : elements)
+      if (e.name == element) return &e;
+    return nullptr;
+  }
+  bool has(std::string_view element) const { return find(element) != nullptr; }
+  const ply_element& require(std::string_view element) const {
+    const ply_element* e = find(element);
+    if (!e) throw error("PLY data has no element '" + std::string(element) + "'", "PLY data");
+    return *e;
+  }
+  /// Appends an element of `count` items (properties are added to it next).
+  ply_element& add_element(std::string name, std::size_t count) {
+    ply_element e;
+    e.name = std::move(name);
+    e.count = count;
+    elements.push_back(std::move(e));
+    return elements.back();
+  }
+};
+
+/// What reading checks beyond the PLY syntax.
+struct ply_read_options {
+  /// Float values of these (element, property) pairs must be finite; a NaN or an infinity is
+  /// an error at its byte offset or line. Empty element name: any element.
+  std::vector<std::pair<std::string, std::string>> finite;
+  /// Integer values of (element, property) must be valid indices of items of a third element:
+  /// in [0, count). E.g. {"face", "vertex_indices", "vertex"}.
+  struct index_check {
+    std::string element, property, referenced_element;
+  };
+  std::vector<index_check> indices;
+};
+
+namespace detail {
+
+struct ply_property_plan {
+  bool finite = false;
+  long long max_index = -1;  // >= 0: values must be in [0, max_index)
+};
+
+inline bool header_words(std::string_view line, std::vector<std::string_view>& words) {
+  words.clear();
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
+    if (i > start) words.push_back(line.substr(start, i - start));
+  }
+  return !words.empty();
+}
+
+inline std::uint64_t parse_count(std::string_view word, const byte_reader& reader, const std::string& path) {
+  std::uint64_t value = 0;
+  const auto result = std::from_chars(word.data(), word.data() + word.size(), value);
+  if (result.ec != std::errc() || result.ptr != word.data() + word.size())
+    throw error("element count '" + std::string(word.substr(0, 40)) + "' is not a non-negative integer",
+                error::at_line(path, reader.line()));
+  return value;
+}
+
+// Reads the header; leaves `reader` at the first byte of the body.
+inline ply_data parse_ply_header(byte_reader& reader, const std::string& path) {
+  ply_data ply;
+  const std::string_view data = reader.data();
+  if (data.size() < 3 || data.substr(0, 3) != "ply")
+    throw error(data.empty() ? "not a PLY file (the file is empty)" : "not a PLY file (it does not start with 'ply')",
+                error::at_offset(path, 0));
+  const std::string_view magic = reader.read_line();
+  if (magic != "ply") throw error("not a PLY file (the first line is not 'ply')", error::at_line(path, 1));
+  bool have_format = false;
+  std::vector<std::string_view> words;
+  while (true) {
+    if (reader.at_end()) throw error("the header has no 'end_header' line", error::at_line(path, reader.line()));
+    const std::string_view line = reader.read_line();
+    const std::string where = error::at_line(path, reader.line());
+    if (line.size() > 4096) throw error("header line is too long (binary garbage?)", where);
+    if (!header_words(line, words)) continue;
+    const std::string_view key = words[0];
+    if (key == "end_header") break;
+    if (key == "comment" || key == "obj_info") {
+      std::string_view rest = line.substr(std::min(line.size(), key.size() + 1));
+      (key == "comment" ? ply.comments : ply.obj_info).emplace_back(rest);
+    } else if (key == "format") {
+      if (words.size() < 2) throw error("'format' needs a value", where);
+      if (words[1] == "ascii") ply.format = ply_format::ascii;
+      else if (words[1] == "binary_little_endian") ply.format = ply_format::binary_little_endian;
+      else if (words[1] == "binary_big_endian") ply.format = ply_format::binary_big_endian;
+      else throw error("unknown PLY format '" + std::string(words[1].substr(0, 40)) + "'", where);
+      have_format = true;
+    } else if (key == "element") {
+      if (words.size() != 3) throw error("'element' needs a name and a count", where);
+      ply_element e;
+      e.name = std::string(words[1]);
+      const std::uint64_t count = parse_count(words[2], reader, path);
+      if (count > std::uint64_t(std::numeric_limits<std::int64_t>::max()))
+        throw error("element count " + std::string(words[2]) + " is too large", where);
+      e.count = std::size_t(count);
+      ply.elements.push_back(std::move(e));
+    } else if (key == "property") {
+      if (ply.elements.empty()) throw error("'property' before any 'element'", where);
+      ply_property p;
+      if (words.size() >= 2 && words[1] == "list") {
+        if (words.size() != 5) throw error("'property list' needs a length type, a value type and a name", where);
+        if (!parse_ply_type(words[2], p.count_type) || !parse_ply_type(words[3], p.type))
+          throw error("unknown type in '" + std::string(line.substr(0, 80)) + "'", where);
+        if (!ply_type_is_integer(p.count_type)) throw error("a list length type must be an integer type", where);
+        p.is_list = true;
+        p.name = std::string(words[4]);
+      } else {
+        if (words.size() != 3) throw error("'property' needs a type and a name", where);
+        if (!parse_ply_type(words[1], p.type))
+          throw error("unknown property type '" + std::string(words[1].substr(0, 40)) + "'", where);
+        p.name = std::string(words[2]);
+      }
+      ply.elements.back().properties.push_back(std::move(p));
+    } else {
+      throw error("unexpected header line '" + std::string(line.substr(0, 60)) + "'", where);
+    }
+  }
+  if (!have_format) throw error("the header has no 'format' line", error::at_line(path, reader.line()));
+  return ply;
+}
+
+inline std::vector<std::vector<ply_property_plan>> plan_ply(const ply_data& ply, const ply_read_options& options) {
+  std::vector<std::vector<ply_property_plan>> plans(ply.elements.size());
+  for (std::size_t e = 0; e < ply.elements.size(); ++e) {
+    const ply_element& el = ply.elements[e];
+    plans[e].resize(el.properties.size());
+    for (std::size_t p = 0; p < el.properties.size(); ++p) {
+      const ply_property& prop = el.properties[p];
+      for (const auto& [en, pn] : options.finite)
+        if ((en.empty() || en == el.name) && pn == prop.name && !ply_type_is_integer(prop.type)) plans[e][p].finite = true;
+      for (const auto& check : options.indices)
+        if (check.element == el.name && check.property == prop.name)
+          if (const ply_element* target = ply.find(check.referenced_element))
+            plans[e][p].max_index = static_cast<long long>(target->count);
+    }
+  }
+  return plans;
+}
+
+template <class S>
+void check_ply_value(S value, const ply_property_plan& plan, const ply_element& el, const ply_property& prop,
+                     std::size_t item, const std::function<std::string()>& where) {
+  if constexpr (std::is_floating_point_v<S>) {
+    if (plan.finite && !std::isfinite(value))
+      throw error("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) + " is not finite", where());
+  }
+  if (plan.max_index >= 0) {
+    const double v = double(value);
+    if (!(v >= 0 && v < double(plan.max_index)) || v != std::floor(v)) {
+      std::string shown = "not finite";
+      if (std::isfinite(v)) {
+        shown.clear();
+        append_number(shown, v);
+      }
+      throw error("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) + " is " + shown +
+                      ", not an index of the " + std::to_string(plan.max_index) + " items it refers to",
+                  where());
+    }
+  }
+}
+
+template <class S>
+void check_ply_values(const unsigned char* values, std::size_t n, const ply_property_plan& plan, const ply_element& el,
+                      const ply_property& prop, const std::function<std::size_t(std::size_t)>& item_of,
+                      const std::function<std::string(std::size_t)>& where_of) {
+  if (!plan.finite && plan.max_index < 0) return;
+  for (std::size_t i = 0; i < n; ++i) {
+    const S v = load_value<S>(values + i * sizeof(S));
+    bool bad = false;
+    if constexpr (std::is_floating_point_v<S>) bad = plan.finite && !std::isfinite(v);
+    if (plan.max_index >= 0) {
+      if constexpr (std::is_floating_point_v<S>)
+        bad = bad || !(v >= 0 && double(v) < double(plan.max_index) && v == std::floor(v));
+      else if constexpr (std::is_signed_v<S>)
+        bad = bad || v < 0 || static_cast<long long>(v) >= plan.max_index;
+      else
+        bad = bad || static_cast<long long>(v) >= plan.max_index;
+    }
+    if (bad) check_ply_value(v, plan, el, prop, item_of(i), [&] { return where_of(i); });
+  }
+}
+
+// Reads the record of one item of `el` at the reader's offset without a fixed layout.
+inline void read_ply_binary_record(byte_reader& reader, bool big_endian, ply_element& el,
+                                   const std::vector<ply_property_plan>& plans, std::size_t item) {
+  for (std::size_t p = 0; p < el.properties.size(); ++p) {
+    ply_property& prop = el.properties[p];
+    const std::size_t vsize = ply_type_size(prop.type);
+    std::size_t n = 1;
+    if (prop.is_list) {
+      const std::size_t count_offset = reader.offset();
+      const double c = ply_dispatch(prop.count_type, [&](auto tag) { return double(reader.read<decltype(tag)>(big_endian)); });
+      if (c < 0) {
+        reader.seek(count_offset);
+        reader.fail("negative list length in property '" + prop.name + "' of " + el.name + " " + std::to_string(item));
+      }
+      n = std::size_t(c);
+      if (n > reader.remaining() / vsize)
+        reader.fail("a list of " + std::to_string(n) + " entries in property '" + prop.name + "' of " + el.name + " " +
+                    std::to_string(item) + " needs " + std::to_string(n * vsize) + " bytes, but only " +
+                    std::to_string(reader.remaining()) + " remain (truncated file or wrong length)");
+    }
+    reader.require(n * vsize, "a property value");
+    const std::size_t at = prop.data.size();
+    const std::size_t value_offset = reader.offset();
+    prop.data.resize(at + n * vsize);
+    const std::string_view bytes = reader.read_bytes(n * vsize);
+    if (n) std::memcpy(prop.data.data() + at, bytes.data(), n * vsize);
+    if (big_endian == host_is_little_endian()) byteswap_values(prop.data.data() + at, n, vsize);
+    if (prop.is_list) prop.offsets.push_back(prop.offsets.back() + n);
+    ply_dispatch(prop.type, [&](auto tag) {
+      using S = decltype(tag);
+      check_ply_values<S>(
+          prop.data.data() + at, n, plans[p], el, prop, [&](std::size_t) { return item; },
+          [&](std::size_t i) { return error::at_offset(reader.path(), value_offset + i * vsize); });
+      return 0;
+    });
+  }
+}
+
+inline void read_ply_binary_element(byte_reader& reader, bool big_endian, ply_element& el,
+                                    const std::vector<ply_property_plan>& plans) {
+  if (el.properties.empty() || el.count == 0) return;
+  // The smallest record: scalars plus list lengths; no file can hold more items than this allows.
+  std::size_t min_record = 0;
+  for (const auto& p : el.properties) min_record += ply_type_size(p.is_list ? p.count_type : p.type);
+  if (el.count > reader.remaining() / min_record)
+    reader.fail("element '" + el.name + "' declares " + std::to_string(el.count) + " items of at least " +
+                std::to_string(min_record) + " bytes, but only " + std::to_string(reader.remaining()) +
+                " bytes remain (truncated file or wrong count)");
+  const std::size_t start = reader.offset();
+
+  // Uniform layout: the list lengths of the first record repeated by every record.
+  std::vector<std::size_t> lengths(el.properties.size(), 1), field_offset(el.properties.size());
+  std::size_t stride = 0;
+  bool uniform = true;
+  {
+    std::size_t at = start;
+    for (std::size_t p = 0; p < el.properties.size() && uniform; ++p) {
+      const ply_property& prop = el.properties[p];
+      if (prop.is_list) {
+        const std::size_t cs = ply_type_size(prop.count_type);
+        if (at + cs > reader.size()) {
+          uniform = false;
+          break;
+        }
+        byte_reader peek(reader.data(), reader.path());
+        peek.seek(at);
+        const double c = ply_dispatch(prop.count_type, [&](auto tag) { return double(peek.read<decltype(tag)>(big_endian)); });
+        if (c < 0) uniform = false;
+        lengths[p] = c < 0 ? 0 : std::size_t(c);
+        at += cs;
+        if (lengths[p] > (reader.size() - at) / ply_type_size(prop.type)) uniform = false;
+      }
+      field_offset[p] = at;
+      at += lengths[p] * ply_type_size(prop.type);
+      stride = at - start;
+    }
+    if (uniform && (stride == 0 || el.count > reader.remaining() / stride)) uniform = false;
+    for (std::size_t p = 0; p < el.properties.size() && uniform; ++p) {
+      const ply_property& prop = el.properties[p];
+      if (!prop.is_list) continue;
+      const std::size_t cs = ply_type_size(prop.count_type);
+      const unsigned char* base = reinterpret_cast<const unsigned char*>(reader.data().data()) + field_offset[p] - cs;
+      unsigned char first[8];
+      std::memcpy(first, base, cs);
+      for (std::size_t i = 1; i < el.count && uniform; ++i)
+        if (std::memcmp(base + i * stride, first, cs) != 0) uniform = false;
+    }
+  }
+  if (!uniform) {
+    for (auto& prop : el.properties)
+      if (prop.is_list) prop.offsets.assign(1, 0);
+    for (std::size_t i = 0; i < el.count; ++i) read_ply_binary_record(reader, big_endian, el, plans, i);
+    return;
+  }
+  const unsigned char* body = reinterpret_cast<const unsigned char*>(reader.data().data());
+  for (std::size_t p = 0; p < el.properties.size(); ++p) {
+    ply_property& prop = el.properties[p];
+    const std::size_t vsize = ply_type_size(prop.type), n = lengths[p], bytes = n * vsize;
+    prop.data.resize(el.count * bytes);
+    const unsigned char* src = body + field_offset[p];
+    unsigned char* dst = prop.data.data();
+    if (bytes == 0) {
+      // lists that are all empty: nothing to copy
+    } else if (bytes == 4) {  // the common float / int case, unrolled by the compiler
+      for (std::size_t i = 0; i < el.count; ++i) std::memcpy(dst + 4 * i, src + i * stride, 4);
+    } else if (bytes == 12) {
+      for (std::size_t i = 0; i < el.count; ++i) std::memcpy(dst + 12 * i, src + i * stride, 12);
+    } else if (stride == bytes) {
+      std::memcpy(dst, src, el.count * bytes);
+    } else {
+      for (std::size_t i = 0; i < el.count; ++i) std::memcpy(dst + bytes * i, src + i * stride, bytes);
+    }
+    if (big_endian == host_is_little_endian()) byteswap_values(dst, el.count * n, vsize);
+    if (prop.is_list) {
+      prop.offsets.resize(el.count + 1);
+      for (std::size_t i = 0; i <= el.count; ++i) prop.offsets[i] = i * n;
+    }
+    ply_dispatch(prop.type, [&](auto tag) {
+      using S = decltype(tag);
+      check_ply_values<S>(
+          dst, el.count * n, plans[p], el, prop, [&](std::size_t i) { return n ? i / n : i; },
+          [&](std::size_t i) {
+            const std::size_t item = n ? i / n : i, entry = n ? i % n : 0;
+            return error::at_offset(reader.path(), field_offset[p] + item * stride + entry * vsize);
+          });
+      return 0;
+    });
+  }
+  reader.seek(start + el.count * stride);
+}
+
+template <class S>
+S parse_ply_ascii_value(text_cursor& text, const ply_element& el, const ply_property& prop, std::size_t item) {
+  const std::string_view token = text.token("a property value");
+  double value = 0;
+  if constexpr (std::is_floating_point_v<S>) {
+    if (!text_cursor::parse_number(token, value))
+      text.fail("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) + " is not a number: '" +
+                std::string(token.substr(0, 40)) + "'");
+    return static_cast<S>(value);
+  } else {
+    long long integer = 0;
+    const auto result = std::from_chars(token.data(), token.data() + token.size(), integer);
+    if (result.ec == std::errc() && result.ptr == token.data() + token.size()) {
+      value = double(integer);
+    } else if (!text_cursor::parse_number(token, value) || value != std::floor(value)) {
+      text.fail("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) +
+                " is not an integer: '" + std::string(token.substr(0, 40)) + "'");
+    }
+    if (!double_fits<S>(value))
+      text.fail("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) + " value " +
+                std::string(token.substr(0, 40)) + " does not fit type " + ply_type_name(ply_type_of<S>()));
+    return static_cast<S>(value);
+  }
+}
+
+inline void read_ply_ascii_element(text_cursor& text, std::size_t remaining_bytes, ply_element& el,
+                                   const std::vector<ply_property_plan>& plans) {
+  if (el.properties.empty() || el.count == 0) return;
+  // Every value takes at least one character and one separator.
+  if (el.count > (remaining_bytes + 1) / (2 * el.properties.size()))
+    text.fail("element '" + el.name + "' declares " + std::to_string(el.count) +
+              " items, more than the rest of the file can hold");
+  for (auto& prop : el.properties) {
+    if (prop.is_list) prop.offsets.assign(1, 0);
+    else prop.data.reserve(el.count * ply_type_size(prop.type));
+  }
+  for (std::size_t item = 0; item < el.count; ++item) {
+    for (std::size_t p = 0; p < el.properties.size(); ++p) {
+      ply_property& prop = el.properties[p];
+      std::size_t n = 1;
+      if (prop.is_list) {
+        const double c = ply_dispatch(prop.count_type, [&](auto tag) {
+          return double(parse_ply_ascii_value<decltype(tag)>(text, el, prop, item));
+        });
+        if (c < 0) text.fail("negative list length in property '" + prop.name + "' of " + el.name + " " + std::to_string(item));
+        n = std::size_t(c);
+        if (n > remaining_bytes / 2) text.fail("list length " + std::to_string(n) + " is larger than the file can hold");
+      }
+      ply_dispatch(prop.type, [&](auto tag) {
+        using S = decltype(tag);
+        for (std::size_t k = 0; k < n; ++k) {
+          const S v = parse_ply_ascii_value<S>(text, el, prop, item);
+          check_ply_value(v, plans[p], el, prop, item, [&] { return error::at_line(text.path(), text.line()); });
+          const std::size_t at = prop.data.size();
+          prop.data.resize(at + sizeof(S));
+          std::memcpy(prop.data.data() + at, &v, sizeof(S));
+        }
+        return 0;
+      });
+      if (prop.is_list) prop.offsets.push_back(prop.offsets.back() + n);
+    }
+  }
+}
+
+}  // namespace detail
+
+/// Parses PLY bytes; `path` names the source in errors.
+/// \throw error naming `path` and the byte offset or line of the first problem
+inline ply_data parse_ply(std::string_view bytes, const std::string& path, const ply_read_options& options = {}) {
+  byte_reader reader(bytes, path);
+  ply_data ply = detail::parse_ply_header(reader, path);
+  const auto plans = detail::plan_ply(ply, options);
+  if (ply.format == ply_format::ascii) {
+    text_cursor text(bytes.substr(reader.offset()), path, reader.line() + 1);
+    for (std::size_t e = 0; e < ply.elements.size(); ++e)
+      detail::read_ply_ascii_element(text, bytes.size() - reader.offset() - text.offset(), ply.elements[e], plans[e]);
+  } else {
+    const bool big = ply.format == ply_format::binary_big_endian;
+    for (std::size_t e = 0; e < ply.elements.size(); ++e) detail::read_ply_binary_element(reader, big, ply.elements[e], plans[e]);
+  }
+  return ply;
+}
+
+/// Reads a PLY file (ascii or binary, any elements and properties).
+inline ply_data read_ply(const std::string& path, const ply_read_options& options = {}) {
+  const std::string bytes = read_file(path);
+  return parse_ply(bytes, path, options);
+}
+
+/// The bytes of a PLY file holding `ply` in `format`.
+/// \throw error when a property does not match its element's count
+inline std::string ply_bytes(const ply_data& ply, ply_format format = ply_format::binary_little_endian) {
+  std::string out = "ply\nformat ";
+  out += format == ply_format::ascii                  ? "ascii"
+         : format == ply_format::binary_little_endian ? "binary_little_endian"
+                                                      : "binary_big_endian";
+  out += " 1.0\n";
+  for (const auto& c : ply.comments) out += "comment " + c + "\n";
+  for (const auto& c : ply.obj_info) out += "obj_info " + c + "\n";
+  std::size_t body = 0;
+  for (const auto& e : ply.elements) {
+    out += "element " + e.name + " " + std::to_string(e.count) + "\n";
+    for (const auto& p : e.properties) {
+      const bool ok = p.is_list ? p.offsets.size() == e.count + 1 && p.offsets.back() == p.value_count()
+                                : p.value_count() == e.count;
+      if (!ok) throw error("property '" + p.name + "' does not have one value per item of element '" + e.name + "'", "PLY data");
+      out += "property ";
+      if (p.is_list) out += std::string("list ") + ply_type_name(p.count_type) + " ";
+      out += std::string(ply_type_name(p.type)) + " " + p.name + "\n";
+      body += p.data.size() + (p.is_list ? e.count * ply_type_size(p.count_type) : 0);
+    }
+  }
+  out += "end_header\n";
+  const bool swap = format == ply_format::binary_big_endian ? host_is_little_endian() : !host_is_little_endian();
+  if (format != ply_format::ascii) {
+    const std::size_t header = out.size();
+    out.resize(header + body);
+    unsigned char* dst = reinterpret_cast<unsigned char*>(&out[header]);
+    for (const auto& e : ply.elements) {
+      // Scalar-only elements of one property are a single copy; the rest go record by record.
+      if (e.properties.size() == 1 && !e.properties[0].is_list) {
+        const auto& p = e.properties[0];
+        if (!p.data.empty()) std::memcpy(dst, p.data.data(), p.data.size());
+        if (swap) detail::byteswap_values(dst, p.value_count(), ply_type_size(p.type));
+        dst += p.data.size();
+        continue;
+      }
+      for (std::size_t i = 0; i < e.count; ++i)
+        for (const auto& p : e.properties) {
+          const std::size_t vs = ply_type_size(p.type);
+          std::size_t first = i, n = 1;
+          if (p.is_list) {
+            first = std::size_t(p.offsets[i]);
+            n = std::size_t(p.offsets[i + 1] - p.offsets[i]);
+            const std::size_t cs = ply_type_size(p.count_type);
+            detail::ply_dispatch(p.count_type, [&](auto tag) {
+              const auto c = static_cast<decltype(tag)>(n);
+              std::memcpy(dst, &c, cs);
+              return 0;
+            });
+            if (swap) detail::byteswap_values(dst, 1, cs);
+            dst += cs;
+          }
+          if (n) std::memcpy(dst, p.data.data() + first * vs, n * vs);
+          if (swap) detail::byteswap_values(dst, n, vs);
+          dst += n * vs;
+        }
+    }
+    return out;
+  }
+  for (const auto& e : ply.elements) {
+    for (std::size_t i = 0; i < e.count; ++i) {
+      bool first_value = true;
+      for (const auto& p : e.properties) {
+        auto put = [&](std::size_t value_index) {
+          if (!first_value) out += ' ';
+          first_value = false;
+          detail::ply_dispatch(p.type, [&](auto tag) {
+            using S = decltype(tag);
+            const S v = detail::load_value<S>(p.data.data() + value_index * sizeof(S));
+            if constexpr (std::is_floating_point_v<S>) {
+              if (std::isfinite(v)) append_number(out, v);
+              else out += std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+            } else {
+              append_number(out, static_cast<long long>(v));
+            }
+            return 0;
+          });
+        };
+        if (p.is_list) {
+          if (!first_value) out += ' ';
+          first_value = false;
+          append_number(out, static_cast<long long>(p.offsets[i + 1] - p.offsets[i]));
+          for (std::uint64_t k = p.offsets[i]; k < p.offsets[i + 1]; ++k) put(std::size_t(k));
+        } else {
+          put(i);
+        }
+      }
+      out += '\n';
+    }
+  }
+  return out;
+}
+
+/// Writes `ply` to `path` atomically (binary little endian unless told otherwise).
+inline void write_ply(const std::string& path, const ply_data& ply, ply_format format = ply_format::binary_little_endian) {
+  write_file_atomically(path, ply_bytes(ply, format));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/ply.hpp
+// ---- begin geomhair/mesh/ply_mesh.hpp
+/// \file ply_mesh.hpp
+/// Triangle and polygon meshes in PLY files: `read_ply_mesh`, `write_ply_mesh`.
+///
+/// Reads `element vertex` (x y z; float or double), optional texture coordinates as `s t`,
+/// `u v`, `texture_u texture_v` or `texture_s texture_t`, optional normals `nx ny nz`, and
+/// `element face` with a list property `vertex_indices` (or `vertex_index`) of any integer
+/// types; every other element and property is skipped. Coordinates must be finite and indices
+/// in range; errors name the file and the byte offset or line.
+
+#include <algorithm>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+namespace detail {
+inline const char* const ply_uv_names[][2] = {{"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}};
+}
+
+/// The mesh in already-parsed PLY data (`path` names it in errors).
+inline mesh_arrays mesh_from_ply(const ply_data& ply, const std::string& path) {
+  mesh_arrays m;
+  const ply_element* vertex = ply.find("vertex");
+  if (!vertex) throw error("PLY file has no 'vertex' element", path);
+  for (const char* c : {"x", "y", "z"}) {
+    const ply_property* p = vertex->find(c);
+    if (!p) throw error(std::string("the vertex element has no property '") + c + "'", path);
+    if (p->is_list) throw error(std::string("vertex property '") + c + "' is a list", path);
+  }
+  m.V = vertex->columns({"x", "y", "z"});
+  for (const auto& names : detail::ply_uv_names) {
+    const ply_property* u = vertex->find(names[0]);
+    const ply_property* v = vertex->find(names[1]);
+    if (u && v && !u->is_list && !v->is_list) {
+      m.UV = vertex->columns({names[0], names[1]});
+      break;
+    }
+  }
+  const ply_property* nx = vertex->find("nx");
+  if (nx && vertex->has("ny") && vertex->has("nz") && !nx->is_list) m.N = vertex->columns({"nx", "ny", "nz"});
+
+  if (const ply_element* face = ply.find("face")) {
+    const ply_property* indices = face->find("vertex_indices");
+    if (!indices) indices = face->find("vertex_index");
+    if (!indices || !indices->is_list)
+      throw error("the face element has no list property 'vertex_indices'", path);
+    if (indices->value_count() >= std::size_t(std::numeric_limits<int>::max()))
+      throw error("too many face corners for int offsets", path);
+    m.polygons.corners = indices->values<int>();
+    m.polygons.offsets.resize(face->count + 1);
+    for (std::size_t i = 0; i <= face->count; ++i) m.polygons.offsets[i] = int(indices->offsets[i]);
+  }
+  m.triangulate();
+  return m;
+}
+
+/// Options for reading PLY meshes.
+inline ply_read_options ply_mesh_read_options() {
+  ply_read_options options;
+  options.finite = {{"vertex", "x"}, {"vertex", "y"}, {"vertex", "z"}};
+  options.indices = {{"face", "vertex_indices", "vertex"}, {"face", "vertex_index", "vertex"}};
+  return options;
+}
+
+/// Reads a PLY mesh (or point cloud: then F is empty).
+/// \throw error naming the file and the byte offset or line of the first problem
+inline mesh_arrays read_ply_mesh(const std::string& path) {
+  const std::string bytes = read_file(path);
+  const ply_data ply = parse_ply(bytes, path, ply_mesh_read_options());
+  if (const ply_element* v = ply.find("vertex"))
+    if (v->count >= std::size_t(std::numeric_limits<int>::max())) throw error("too many vertices for int indices", path);
+  return mesh_from_ply(ply, path);
+}
+
+/// How `write_ply_mesh` stores a mesh.
+struct ply_mesh_write_options {
+  ply_format format = ply_format::binary_little_endian;
+  bool double_precision = false;  ///< positions/UVs/normals as double instead of float
+  std::vector<std::string> comments;
+};
+
+/// The mesh as PLY data: vertex (x y z [s t] [nx ny nz]) and face (list uchar int vertex_indices;
+/// `m.polygons` when set, else the triangles of `m.F`).
+inline ply_data mesh_to_ply(const mesh_arrays& m, const ply_mesh_write_options& options = {}) {
+  ply_data ply;
+  ply.comments = options.comments;
+  const ply_type real = options.double_precision ? ply_type::float64 : ply_type::float32;
+  ply_element& vertex = ply.add_element("vertex", std::size_t(m.V.rows()));
+  vertex.add_columns({"x", "y", "z"}, real, m.V);
+  if (m.has_uv()) vertex.add_columns({"s", "t"}, real, m.UV);
+  if (m.has_normals()) vertex.add_columns({"nx", "ny", "nz"}, real, m.N);
+  if (!m.polygons.empty()) {
+    ply_element& face = ply.add_element("face", m.polygons.size());
+    std::vector<std::uint64_t> offsets(m.polygons.offsets.begin(), m.polygons.offsets.end());
+    int longest = 0;
+    for (std::size_t f = 0; f < m.polygons.size(); ++f) longest = std::max(longest, m.polygons.degree(f));
+    face.add_list("vertex_indices", longest < 256 ? ply_type::uint8 : ply_type::int32, ply_type::int32, offsets,
+                  m.polygons.corners);
+  } else {
+    ply_element& face = ply.add_element("face", std::size_t(m.F.rows()));
+    face.add_list("vertex_indices", ply_type::uint8, ply_type::int32, m.F);
+  }
+  return ply;
+}
+
+/// Writes a mesh as PLY, atomically (binary little endian and float by default).
+inline void write_ply_mesh(const std::string& path, const mesh_arrays& m, const ply_mesh_write_options& options = {}) {
+  write_ply(path, mesh_to_ply(m, options), options.format);
+}
+
+/// Writes V, F as a binary PLY mesh.
+inline void write_ply_mesh(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                           const ply_mesh_write_options& options = {}) {
+  mesh_arrays m;
+  m.V = V;
+  m.F = F;
+  write_ply_mesh(path, m, options);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/ply_mesh.hpp
+// ---- begin geomhair/mesh/oriented_points_ply.hpp
+/// \file oriented_points_ply.hpp
+/// Oriented points (core/oriented_points.hpp) in PLY files: `write_oriented_points_ply`,
+/// `read_oriented_points_ply`.
+///
+/// Layout: one `element vertex` with `x y z nx ny nz` (float, or double when asked), `weight`
+/// (float) and `line` (int, the line/path id, -1 for none). MeshLab, CloudCompare and Open3D
+/// show it as a point cloud with normals. The reader also accepts files without `weight`
+/// (weight 1) or `line` (id -1; `line_id` is accepted too), and normalizes the directions.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// How `write_oriented_points_ply` stores the points.
+struct oriented_points_ply_options {
+  ply_format format = ply_format::binary_little_endian;
+  bool double_precision = false;
+  std::vector<std::string> comments;
+};
+
+/// The points as PLY data (see the file comment).
+inline ply_data oriented_points_to_ply(const oriented_points& points, const oriented_points_ply_options& options = {}) {
+  points.validate("oriented points to write");
+  ply_data ply;
+  ply.comments = options.comments;
+  const ply_type real = options.double_precision ? ply_type::float64 : ply_type::float32;
+  ply_element& vertex = ply.add_element("vertex", points.size());
+  vertex.add_columns({"x", "y", "z"}, real, points.positions);
+  vertex.add_columns({"nx", "ny", "nz"}, real, points.directions);
+  std::vector<double> weights(points.size());
+  for (std::size_t i = 0; i < weights.size(); ++i) weights[i] = points.weights[Eigen::Index(i)];
+  vertex.add_scalar("weight", ply_type::float32, weights.data());
+  vertex.add_scalar("line", ply_type::int32, points.line_ids.data());
+  return ply;
+}
+
+/// Writes oriented points as a PLY point cloud, atomically.
+inline void write_oriented_points_ply(const std::string& path, const oriented_points& points,
+                                      const oriented_points_ply_options& options = {}) {
+  write_ply(path, oriented_points_to_ply(points, options), options.format);
+}
+
+/// The oriented points of parsed PLY data (`path` names it in errors).
+inline oriented_points oriented_points_from_ply(const ply_data& ply, const std::string& path) {
+  const ply_element* vertex = ply.find("vertex");
+  if (!vertex) throw error("PLY file has no 'vertex' element", path);
+  for (const char* name : {"x", "y", "z", "nx", "ny", "nz"})
+    if (!vertex->has(name) || vertex->find(name)->is_list)
+      throw error(std::string("the vertex element has no scalar property '") + name + "'", path);
+  oriented_points points;
+  points.positions = vertex->columns({"x", "y", "z"});
+  points.directions = vertex->columns({"nx", "ny", "nz"});
+  const std::size_t n = vertex->count;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double length = points.directions.row(Eigen::Index(i)).norm();
+    if (!(length > 0) || !std::isfinite(length) || !points.positions.row(Eigen::Index(i)).allFinite())
+      throw error("point " + std::to_string(i) + " has a zero or non-finite direction or position", path);
+    points.directions.row(Eigen::Index(i)) /= length;
+  }
+  points.weights = Eigen::VectorXd::Ones(Eigen::Index(n));
+  if (const ply_property* w = vertex->find("weight"); w && !w->is_list) {
+    const std::vector<double> values = w->values<double>();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(values[i] >= 0 && values[i] <= 1))
+        throw error("point " + std::to_string(i) + " has a weight outside [0, 1]", path);
+      points.weights[Eigen::Index(i)] = values[i];
+    }
+  }
+  points.line_ids.assign(n, -1);
+  const ply_property* line = vertex->find("line");
+  if (!line) line = vertex->find("line_id");
+  if (line && !line->is_list) {
+    const std::vector<double> values = line->values<double>();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (values[i] != std::floor(values[i]) || std::abs(values[i]) > 9e15)
+        throw error("point " + std::to_string(i) + " has a line id that is not an integer", path);
+      points.line_ids[i] = static_cast<std::int64_t>(values[i]);
+    }
+  }
+  return points;
+}
+
+/// Reads oriented points from a PLY point cloud.
+/// \throw error naming the file (and byte offset or line) on bad content
+inline oriented_points read_oriented_points_ply(const std::string& path) {
+  ply_read_options options;
+  for (const char* name : {"x", "y", "z", "nx", "ny", "nz"}) options.finite.push_back({"vertex", name});
+  return oriented_points_from_ply(read_ply(path, options), path);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/oriented_points_ply.hpp
+// ---- begin geomhair/mesh/obj.hpp
+/// \file obj.hpp
+/// Wavefront OBJ meshes: `read_obj`, `write_obj`.
+///
+/// Reads `v` (x y z, extra values such as w or colours ignored), `vt`, `vn` and polygon `f`
+/// lines with corners `v`, `v/vt`, `v//vn` or `v/vt/vn`, 1-based or negative (relative to the
+/// end) indices; comments, blank lines, CRLF endings and other statements (o, g, s, usemtl,
+/// mtllib, l, p) are skipped. OBJ stores texture coordinates and normals per face corner;
+/// `mesh_arrays` keeps them per vertex: the first corner's value wins and vertices whose corners
+/// disagree are counted in `attribute_conflicts`, unless `split_attribute_seams` makes one vertex
+/// per distinct (v, vt, vn) combination.
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+// ---- begin geomhair/mesh/text_lines.hpp
+/// \file text_lines.hpp
+/// Line-by-line reading of text mesh formats (OBJ, OFF) with line numbers for errors and a
+/// guard against binary data fed to a text reader.
+
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <system_error>
+
+
+namespace geomhair {
+namespace detail {
+
+/// Lines of a text file: '\n' or "\r\n" endings, '#' comments removed, blank lines skipped.
+class text_lines {
+ public:
+  text_lines(std::string_view text, std::string path) : text_(text), path_(std::move(path)) {}
+
+  /// The next non-blank line (comment stripped, surrounding space trimmed); false at the end.
+  bool next(std::string_view& line) {
+    while (offset_ < text_.size()) {
+      const std::size_t end = text_.find('\n', offset_);
+      const std::size_t stop = end == std::string_view::npos ? text_.size() : end;
+      line = text_.substr(offset_, stop - offset_);
+      offset_ = end == std::string_view::npos ? text_.size() : end + 1;
+      ++line_;
+      for (const char ch : line) {
+        const auto c = static_cast<unsigned char>(ch);
+        if ((c < 0x20 && c != '\t' && c != '\r' && c != '\f' && c != '\v') || c == 0x7f)
+          fail("binary data in a text file (byte " + std::to_string(int(c)) + ")");
+      }
+      const std::size_t hash = line.find('#');
+      if (hash != std::string_view::npos) line = line.substr(0, hash);
+      line = trim(line);
+      if (!line.empty()) return true;
+    }
+    return false;
+  }
+  std::size_t line() const { return line_; }
+  std::size_t remaining_bytes() const { return text_.size() - offset_; }
+  const std::string& path() const { return path_; }
+  [[noreturn]] void fail(const std::string& message) const { throw error(message, error::at_line(path_, line_)); }
+
+  static std::string_view trim(std::string_view s) {
+    std::size_t a = 0, b = s.size();
+    while (a < b && is_space(s[a])) ++a;
+    while (b > a && is_space(s[b - 1])) --b;
+    return s.substr(a, b - a);
+  }
+  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+ private:
+  std::string_view text_;
+  std::string path_;
+  std::size_t offset_ = 0;
+  std::size_t line_ = 0;
+};
+
+/// Splits off the next whitespace-separated token of `s` (empty when none is left).
+inline std::string_view next_token(std::string_view& s) {
+  std::size_t a = 0;
+  while (a < s.size() && text_lines::is_space(s[a])) ++a;
+  std::size_t b = a;
+  while (b < s.size() && !text_lines::is_space(s[b])) ++b;
+  const std::string_view token = s.substr(a, b - a);
+  s = s.substr(b);
+  return token;
+}
+
+/// Parses a finite double from a whole token.
+inline bool parse_finite(std::string_view token, double& value) {
+  return text_cursor::parse_number(token, value) && std::isfinite(value);
+}
+
+/// Parses a whole token as a long long.
+inline bool parse_integer(std::string_view token, long long& value) {
+  if (token.empty()) return false;
+  const char* first = token.data();
+  if (*first == '+') ++first;
+  const auto result = std::from_chars(first, token.data() + token.size(), value);
+  return result.ec == std::errc() && result.ptr == token.data() + token.size();
+}
+
+inline std::string quote_token(std::string_view token) {
+  std::string s(token.substr(0, 40));
+  return "'" + s + (token.size() > 40 ? "...'" : "'");
+}
+
+}  // namespace detail
+}  // namespace geomhair
+// ---- end geomhair/mesh/text_lines.hpp
+
+namespace geomhair {
+
+/// Options of `read_obj`.
+struct obj_read_options {
+  /// Make one vertex per distinct (v, vt, vn) corner combination, so that texture seams are
+  /// kept exactly (the mesh is then cut open along the seams).
+  bool split_attribute_seams = false;
+};
+
+/// Parses OBJ text; `path` names the source in errors.
+/// \throw error naming the file and line of the first problem
+inline mesh_arrays parse_obj(std::string_view text, const std::string& path, const obj_read_options& options = {}) {
+  if (text.empty()) throw error("empty file", error::at_offset(path, 0));
+  detail::text_lines lines(text, path);
+  std::vector<double> positions, texcoords, normals;
+  std::vector<int> corner_v, corner_t, corner_n;  // 0-based, -1 when absent
+  // Faces with positive indices past what was defined so far: (first corner, line), checked at the end.
+  std::vector<std::pair<std::size_t, std::size_t>> forward_faces;
+  polygon_list polys;
+  std::string_view line;
+  auto number = [&](std::string_view& rest, const char* what) {
+    const std::string_view token = detail::next_token(rest);
+    if (token.empty()) lines.fail(std::string("missing ") + what);
+    double value;
+    if (!text_cursor::parse_number(token, value)) lines.fail(std::string(what) + " is not a number: " + detail::quote_token(token));
+    if (!std::isfinite(value)) lines.fail(std::string(what) + " is not finite: " + detail::quote_token(token));
+    return value;
+  };
+  // Resolves a 1-based or negative index against `count` elements read so far.
+  auto resolve = [&](std::string_view token, std::size_t count, const char* what) -> long long {
+    long long i = 0;
+    if (!detail::parse_integer(token, i)) lines.fail(std::string(what) + " index is not an integer: " + detail::quote_token(token));
+    if (i == 0) lines.fail(std::string(what) + " index 0 (OBJ indices start at 1)");
+    if (i < 0) {
+      if (-i > static_cast<long long>(count))
+        lines.fail(std::string(what) + " index " + std::to_string(i) + " refers before the first of the " +
+                   std::to_string(count) + " defined so far");
+      return static_cast<long long>(count) + i;
+    }
+    if (i > static_cast<long long>(std::numeric_limits<int>::max())) lines.fail(std::string(what) + " index is too large");
+    return i - 1;
+  };
+  std::vector<int> face;
+  while (lines.next(line)) {
+    std::string_view rest = line;
+    const std::string_view key = detail::next_token(rest);
+    if (key == "v") {
+      for (const char* c : {"x coordinate", "y coordinate", "z coordinate"}) positions.push_back(number(rest, c));
+    } else if (key == "vt") {
+      texcoords.push_back(number(rest, "texture u"));
+      texcoords.push_back(detail::text_lines::trim(rest).empty() ? 0.0 : number(rest, "texture v"));
+    } else if (key == "vn") {
+      for (const char* c : {"normal x", "normal y", "normal z"}) normals.push_back(number(rest, c));
+    } else if (key == "f") {
+      face.clear();
+      bool forward = false;
+      while (true) {
+        const std::string_view corner = detail::next_token(rest);
+        if (corner.empty()) break;
+        const std::size_t s1 = corner.find('/');
+        const std::string_view tv = corner.substr(0, s1);
+        std::string_view tt, tn;
+        if (s1 != std::string_view::npos) {
+          const std::size_t s2 = corner.find('/', s1 + 1);
+          tt = corner.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
+          if (s2 != std::string_view::npos) tn = corner.substr(s2 + 1);
+        }
+        const long long v = resolve(tv, positions.size() / 3, "vertex");
+        const long long t = tt.empty() ? -1 : resolve(tt, texcoords.size() / 2, "texture coordinate");
+        const long long n = tn.empty() ? -1 : resolve(tn, normals.size() / 3, "normal");
+        if (v >= static_cast<long long>(positions.size() / 3) || t >= static_cast<long long>(texcoords.size() / 2) ||
+            n >= static_cast<long long>(normals.size() / 3))
+          forward = true;
+        corner_v.push_back(int(v));
+        corner_t.push_back(int(t));
+        corner_n.push_back(int(n));
+        face.push_back(int(v));
+      }
+      if (face.size() < 3) lines.fail("a face needs at least 3 corners, got " + std::to_string(face.size()));
+      if (corner_v.size() >= std::size_t(std::numeric_limits<int>::max())) lines.fail("too many face corners");
+      if (forward) forward_faces.emplace_back(corner_v.size() - face.size(), lines.line());
+      polys.add(face.data(), int(face.size()));
+    } else if (key.size() > 16 || !std::all_of(key.begin(), key.end(), [](char c) {
+                 return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+               })) {
+      lines.fail("unexpected statement " + detail::quote_token(key) + " (not an OBJ file?)");
+    }
+  }
+  const std::size_t nv = positions.size() / 3, nt = texcoords.size() / 2, nn = normals.size() / 3;
+  if (nv == 0) throw error("OBJ file has no vertices", error::at_line(path, lines.line()));
+  for (std::size_t i = 0; i < forward_faces.size(); ++i) {
+    const std::size_t first = forward_faces[i].first;
+    const auto f = std::upper_bound(polys.offsets.begin(), polys.offsets.end(), int(first)) - polys.offsets.begin() - 1;
+    for (std::size_t c = first; c < std::size_t(polys.offsets[std::size_t(f) + 1]); ++c)
+      if (std::size_t(corner_v[c]) >= nv || (corner_t[c] >= 0 && std::size_t(corner_t[c]) >= nt) ||
+          (corner_n[c] >= 0 && std::size_t(corner_n[c]) >= nn))
+        throw error("face " + std::to_string(f) + " refers to a vertex, texture coordinate or normal that does not exist (" +
+                        std::to_string(nv) + " vertices, " + std::to_string(nt) + " texture coordinates, " +
+                        std::to_string(nn) + " normals)",
+                    error::at_line(path, forward_faces[i].second));
+  }
+
+  mesh_arrays m;
+  const bool any_t = std::any_of(corner_t.begin(), corner_t.end(), [](int t) { return t >= 0; });
+  const bool any_n = std::any_of(corner_n.begin(), corner_n.end(), [](int n) { return n >= 0; });
+  std::vector<int> vertex_of_corner = corner_v;
+  std::vector<int> source_vertex(nv);
+  for (std::size_t i = 0; i < nv; ++i) source_vertex[i] = int(i);
+  std::vector<int> first_t(nv, -1), first_n(nv, -1);
+  std::vector<unsigned char> seen(nv, 0), conflicted(nv, 0);
+  auto same_t = [&](int a, int b) {
+    return a == b || (a >= 0 && b >= 0 && texcoords[2 * std::size_t(a)] == texcoords[2 * std::size_t(b)] &&
+                      texcoords[2 * std::size_t(a) + 1] == texcoords[2 * std::size_t(b) + 1]);
+  };
+  auto same_n = [&](int a, int b) {
+    if (a == b) return true;
+    if (a < 0 || b < 0) return false;
+    for (int k = 0; k < 3; ++k)
+      if (normals[3 * std::size_t(a) + std::size_t(k)] != normals[3 * std::size_t(b) + std::size_t(k)]) return false;
+    return true;
+  };
+  struct combo {
+    int v, t, n;
+    bool operator==(const combo& o) const { return v == o.v && t == o.t && n == o.n; }
+  };
+  struct combo_hash {
+    std::size_t operator()(const combo& k) const {
+      std::uint64_t h = std::uint64_t(std::uint32_t(k.v)) * 0x9e3779b97f4a7c15ULL;
+      h ^= (std::uint64_t(std::uint32_t(k.t)) + 0x7f4a7c15ULL + (h << 6) + (h >> 2)) * 0xbf58476d1ce4e5b9ULL;
+      h ^= (std::uint64_t(std::uint32_t(k.n)) + 0x94d049bbULL + (h << 6) + (h >> 2)) * 0x94d049bb133111ebULL;
+      return std::size_t(h ^ (h >> 31));
+    }
+  };
+  std::unordered_map<combo, int, combo_hash> split_vertex;  // (v, vt, vn) of a seam corner -> its copy
+  std::vector<int> split_t, split_n;
+  if (any_t || any_n) {
+    for (std::size_t c = 0; c < corner_v.size(); ++c) {
+      const std::size_t v = std::size_t(corner_v[c]);
+      const int t = any_t ? corner_t[c] : -1, n = any_n ? corner_n[c] : -1;
+      if (!seen[v]) {
+        seen[v] = 1;
+        first_t[v] = t;
+        first_n[v] = n;
+        continue;
+      }
+      if (same_t(first_t[v], t) && same_n(first_n[v], n)) continue;
+      conflicted[v] = 1;
+      if (!options.split_attribute_seams) continue;
+      const auto inserted = split_vertex.emplace(combo{int(v), t, n}, int(source_vertex.size()));
+      if (inserted.second) {
+        source_vertex.push_back(int(v));
+        split_t.push_back(t);
+        split_n.push_back(n);
+      }
+      vertex_of_corner[c] = inserted.first->second;
+    }
+  }
+  m.attribute_conflicts = std::size_t(std::count(conflicted.begin(), conflicted.end(), 1));
+  const std::size_t total = source_vertex.size();
+  m.V.resize(Eigen::Index(total), 3);
+  for (std::size_t i = 0; i < total; ++i)
+    for (int k = 0; k < 3; ++k) m.V(Eigen::Index(i), k) = positions[3 * std::size_t(source_vertex[i]) + std::size_t(k)];
+  auto t_of = [&](std::size_t i) { return i < nv ? first_t[i] : split_t[i - nv]; };
+  auto n_of = [&](std::size_t i) { return i < nv ? first_n[i] : split_n[i - nv]; };
+  if (any_t) {
+    m.UV = Eigen::MatrixXd::Zero(Eigen::Index(total), 2);
+    for (std::size_t i = 0; i < total; ++i)
+      if (t_of(i) >= 0)
+        for (int k = 0; k < 2; ++k) m.UV(Eigen::Index(i), k) = texcoords[2 * std::size_t(t_of(i)) + std::size_t(k)];
+  }
+  if (any_n) {
+    m.N = Eigen::MatrixXd::Zero(Eigen::Index(total), 3);
+    for (std::size_t i = 0; i < total; ++i)
+      if (n_of(i) >= 0)
+        for (int k = 0; k < 3; ++k) m.N(Eigen::Index(i), k) = normals[3 * std::size_t(n_of(i)) + std::size_t(k)];
+  }
+  polys.corners = std::move(vertex_of_corner);
+  m.polygons = std::move(polys);
+  m.triangulate();
+  return m;
+}
+
+/// Reads an OBJ file.
+inline mesh_arrays read_obj(const std::string& path, const obj_read_options& options = {}) {
+  return parse_obj(read_file(path), path, options);
+}
+
+/// The OBJ text of a mesh: v (and vt, vn when present), f with matching indices; `m.polygons`
+/// when set, else the triangles of `m.F`. Numbers are written exactly (shortest round trip).
+inline std::string obj_text(const mesh_arrays& m) {
+  std::string out = "# written by geomhair\n";
+  out.reserve(std::size_t(m.V.rows()) * 40 + std::size_t(m.F.rows()) * 30);
+  auto row = [&](const char* key, const Eigen::MatrixXd& M, Eigen::Index i) {
+    out += key;
+    for (Eigen::Index k = 0; k < M.cols(); ++k) {
+      out += ' ';
+      append_number(out, M(i, k));
+    }
+    out += '\n';
+  };
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) row("v", m.V, i);
+  const bool uv = m.has_uv(), normals = m.has_normals();
+  if (uv)
+    for (Eigen::Index i = 0; i < m.UV.rows(); ++i) row("vt", m.UV, i);
+  if (normals)
+    for (Eigen::Index i = 0; i < m.N.rows(); ++i) row("vn", m.N, i);
+  auto corner = [&](int v) {
+    out += ' ';
+    append_number(out, static_cast<long long>(v) + 1);
+    if (uv || normals) {
+      out += '/';
+      if (uv) append_number(out, static_cast<long long>(v) + 1);
+      if (normals) {
+        out += '/';
+        append_number(out, static_cast<long long>(v) + 1);
+      }
+    }
+  };
+  if (!m.polygons.empty()) {
+    for (std::size_t f = 0; f < m.polygons.size(); ++f) {
+      out += 'f';
+      for (int c = 0; c < m.polygons.degree(f); ++c) corner(m.polygons.begin(f)[c]);
+      out += '\n';
+    }
+  } else {
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      out += 'f';
+      for (int c = 0; c < m.F.cols(); ++c) corner(m.F(f, c));
+      out += '\n';
+    }
+  }
+  return out;
+}
+
+/// Writes a mesh as OBJ, atomically.
+inline void write_obj(const std::string& path, const mesh_arrays& m) { write_file_atomically(path, obj_text(m)); }
+
+/// Writes V, F as OBJ, atomically.
+inline void write_obj(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  mesh_arrays m;
+  m.V = V;
+  m.F = F;
+  write_obj(path, m);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/obj.hpp
+// ---- begin geomhair/mesh/off.hpp
+/// \file off.hpp
+/// Geomview OFF meshes: `read_off`, `write_off`.
+///
+/// Reads the header keyword `OFF` with the optional prefixes `ST` (texture coordinates, the
+/// last two values of a vertex line), `C` (colours, skipped) and `N` (normals after x y z), the
+/// counts (on the keyword line or the next), one vertex per line and one polygon per line
+/// (`n i0 ... i(n-1)`, a trailing colour skipped). Comments and blank lines are skipped.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Parses OFF text; `path` names the source in errors.
+/// \throw error naming the file and line of the first problem
+inline mesh_arrays parse_off(std::string_view text, const std::string& path) {
+  if (text.empty()) throw error("empty file", error::at_offset(path, 0));
+  detail::text_lines lines(text, path);
+  std::string_view line;
+  if (!lines.next(line)) throw error("OFF file has no header", path);
+  std::string_view rest = line;
+  std::string_view keyword = detail::next_token(rest);
+  bool texture = false, normals = false;
+  if (keyword.size() >= 2 && keyword.substr(0, 2) == "ST") {
+    texture = true;
+    keyword.remove_prefix(2);
+  }
+  if (!keyword.empty() && keyword[0] == 'C') keyword.remove_prefix(1);
+  if (!keyword.empty() && keyword[0] == 'N') {
+    normals = true;
+    keyword.remove_prefix(1);
+  }
+  if (keyword != "OFF") {
+    if (keyword.find("OFF") != std::string_view::npos)
+      lines.fail("unsupported OFF variant " + detail::quote_token(line.substr(0, 10)) + " (4D or n-dimensional)");
+    lines.fail("not an OFF file (the header is not 'OFF')");
+  }
+  if (detail::text_lines::trim(rest).empty()) {
+    if (!lines.next(line)) lines.fail("OFF file has no counts line");
+    rest = line;
+  }
+  long long counts[3] = {0, 0, 0};
+  for (int i = 0; i < 2; ++i) {
+    const std::string_view token = detail::next_token(rest);
+    if (!detail::parse_integer(token, counts[i]) || counts[i] < 0)
+      lines.fail(std::string(i == 0 ? "vertex" : "face") + " count is not a non-negative integer: " +
+                 detail::quote_token(token));
+  }
+  // A vertex line has at least "0 0 0\n", a face line at least "3 0 1 2\n".
+  const long long room = static_cast<long long>(lines.remaining_bytes());
+  if (counts[0] > room / 6 + 1) lines.fail("vertex count " + std::to_string(counts[0]) + " is larger than the file can hold");
+  if (counts[1] > (room - 6 * counts[0]) / 8 + 1)
+    lines.fail("face count " + std::to_string(counts[1]) + " is larger than the file can hold");
+  const std::size_t nv = std::size_t(counts[0]), nf = std::size_t(counts[1]);
+  if (nv >= std::size_t(std::numeric_limits<int>::max())) lines.fail("too many vertices");
+  mesh_arrays m;
+  m.V.resize(Eigen::Index(nv), 3);
+  if (texture) m.UV.resize(Eigen::Index(nv), 2);
+  if (normals) m.N.resize(Eigen::Index(nv), 3);
+  std::vector<double> values;
+  for (std::size_t i = 0; i < nv; ++i) {
+    if (!lines.next(line)) lines.fail("file ends after " + std::to_string(i) + " of " + std::to_string(nv) + " vertices");
+    values.clear();
+    rest = line;
+    for (std::string_view token = detail::next_token(rest); !token.empty(); token = detail::next_token(rest)) {
+      double value;
+      if (!text_cursor::parse_number(token, value))
+        lines.fail("vertex " + std::to_string(i) + ": not a number: " + detail::quote_token(token));
+      values.push_back(value);
+    }
+    const std::size_t needed = 3 + (normals ? 3 : 0) + (texture ? 2 : 0);
+    if (values.size() < needed)
+      lines.fail("vertex " + std::to_string(i) + " has " + std::to_string(values.size()) + " values, needs " +
+                 std::to_string(needed));
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(values[std::size_t(k)])) lines.fail("vertex " + std::to_string(i) + " has a non-finite coordinate");
+      m.V(Eigen::Index(i), k) = values[std::size_t(k)];
+    }
+    if (normals)
+      for (int k = 0; k < 3; ++k) m.N(Eigen::Index(i), k) = values[3 + std::size_t(k)];
+    if (texture)
+      for (int k = 0; k < 2; ++k) m.UV(Eigen::Index(i), k) = values[values.size() - 2 + std::size_t(k)];
+  }
+  std::vector<int> face;
+  for (std::size_t f = 0; f < nf; ++f) {
+    if (!lines.next(line)) lines.fail("file ends after " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
+    rest = line;
+    long long n = 0;
+    const std::string_view count_token = detail::next_token(rest);
+    if (!detail::parse_integer(count_token, n) || n < 3)
+      lines.fail("face " + std::to_string(f) + ": corner count " + detail::quote_token(count_token) +
+                 " is not an integer >= 3");
+    if (n > static_cast<long long>(line.size())) lines.fail("face " + std::to_string(f) + " lists fewer corners than it declares");
+    face.clear();
+    for (long long c = 0; c < n; ++c) {
+      const std::string_view token = detail::next_token(rest);
+      long long index = 0;
+      if (token.empty()) lines.fail("face " + std::to_string(f) + " lists fewer corners than it declares");
+      if (!detail::parse_integer(token, index)) lines.fail("face " + std::to_string(f) + ": index is not an integer: " + detail::quote_token(token));
+      if (index < 0 || index >= static_cast<long long>(nv))
+        lines.fail("face " + std::to_string(f) + " references vertex " + std::to_string(index) + ", but there are " +
+                   std::to_string(nv) + " vertices");
+      face.push_back(int(index));
+    }
+    m.polygons.add(face.data(), int(face.size()));
+  }
+  m.triangulate();
+  return m;
+}
+
+/// Reads an OFF file.
+inline mesh_arrays read_off(const std::string& path) { return parse_off(read_file(path), path); }
+
+/// The OFF text of a mesh (`m.polygons` when set, else the triangles of `m.F`).
+inline std::string off_text(const mesh_arrays& m) {
+  const bool polygons = !m.polygons.empty();
+  const std::size_t nf = polygons ? m.polygons.size() : std::size_t(m.F.rows());
+  std::string out = "OFF\n" + std::to_string(m.V.rows()) + " " + std::to_string(nf) + " 0\n";
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      if (k) out += ' ';
+      append_number(out, m.V(i, k));
+    }
+    out += '\n';
+  }
+  for (std::size_t f = 0; f < nf; ++f) {
+    const int n = polygons ? m.polygons.degree(f) : int(m.F.cols());
+    append_number(out, static_cast<long long>(n));
+    for (int c = 0; c < n; ++c) {
+      out += ' ';
+      append_number(out, static_cast<long long>(polygons ? m.polygons.begin(f)[c] : m.F(Eigen::Index(f), c)));
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+/// Writes a mesh as OFF, atomically.
+inline void write_off(const std::string& path, const mesh_arrays& m) { write_file_atomically(path, off_text(m)); }
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/off.hpp
+// ---- begin geomhair/mesh/read_mesh.hpp
+/// \file read_mesh.hpp
+/// `read_mesh` / `write_mesh`: mesh files by extension (.obj, .ply, .off; any letter case).
+
+#include <algorithm>
+#include <cctype>
+#include <string>
+
+
+namespace geomhair {
+
+namespace detail {
+inline std::string lower_extension(const std::string& path) {
+  const std::size_t slash = path.find_last_of("/\\");
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
+  std::string ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+}  // namespace detail
+
+/// Reads a mesh: V, F (polygons triangulated), per-vertex UV and normals when the file has them.
+/// \param path  a .obj, .ply or .off file
+/// \throw error naming the file (and line or byte offset) on an unknown extension or bad content
+inline mesh_arrays read_mesh(const std::string& path) {
+  const std::string ext = detail::lower_extension(path);
+  if (ext == "ply") return read_ply_mesh(path);
+  if (ext == "obj") return read_obj(path);
+  if (ext == "off") return read_off(path);
+  throw error("unknown mesh format '." + ext + "' (expected .obj, .ply or .off)", path);
+}
+
+/// Writes a mesh by extension: .ply (binary little endian, float), .obj or .off; atomically.
+inline void write_mesh(const std::string& path, const mesh_arrays& m) {
+  const std::string ext = detail::lower_extension(path);
+  if (ext == "ply") return write_ply_mesh(path, m);
+  if (ext == "obj") return write_obj(path, m);
+  if (ext == "off") return write_off(path, m);
+  throw error("unknown mesh format '." + ext + "' (expected .obj, .ply or .off)", path);
+}
+
+/// Writes V, F by extension.
+inline void write_mesh(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  mesh_arrays m;
+  m.V = V;
+  m.F = F;
+  write_mesh(path, m);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/read_mesh.hpp
+// ---- begin geomhair/mesh/mesh_data.hpp
+/// \file mesh_data.hpp
+/// Per-element data: `vertex_data<T>`, `face_data<T>`, `halfedge_data<T>`.
+///
+/// A container of one T per vertex (face, halfedge) of a mesh, indexed by the dense index or by
+/// a `HalfedgeMesh` handle, convertible to and from Eigen: a scalar T gives an #n vector, a
+/// fixed-size Eigen vector T (e.g. Eigen::Vector3d) an #n by k matrix.
+///
+/// \code
+///   geomhair::vertex_data<double> curvature(mesh);      // one value per vertex, 0
+///   curvature[v] = 1.5;                                 // v: HalfedgeMesh::vertex_handle
+///   Eigen::VectorXd k = curvature.to_eigen();
+///   geomhair::vertex_data<Eigen::Vector3d> normals = geomhair::vertex_data<Eigen::Vector3d>::from_eigen(N);
+/// \endcode
+
+#include <algorithm>
+#include <cstddef>
+#include <type_traits>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// One T per element of kind Tag (detail::vertex_tag, face_tag or halfedge_tag).
+template <class T, class Tag>
+class mesh_element_data {
+ public:
+  using value_type = T;
+  using handle = detail::mesh_index<Tag>;
+
+  mesh_element_data() = default;
+  explicit mesh_element_data(std::size_t n, const T& value = zero()) : values_(n, value) {}
+  /// Sized for `mesh` (any model of the half-edge mesh concept).
+  template <class Mesh, class = std::enable_if_t<is_halfedge_mesh_v<Mesh>>>
+  explicit mesh_element_data(const Mesh& mesh, const T& value = zero()) : values_(count(mesh), value) {}
+
+  /// The default value: zero for numbers and Eigen types (whose default constructor leaves
+  /// them uninitialized), T{} otherwise.
+  static T zero() {
+    if constexpr (std::is_base_of_v<Eigen::EigenBase<T>, T>) return T::Zero();
+    else return T{};
+  }
+
+  std::size_t size() const { return values_.size(); }
+  bool empty() const { return values_.empty(); }
+  T& operator[](std::size_t i) { return values_[i]; }
+  const T& operator[](std::size_t i) const { return values_[i]; }
+  T& operator[](handle h) { return values_[static_cast<std::size_t>(h.idx())]; }
+  const T& operator[](handle h) const { return values_[static_cast<std::size_t>(h.idx())]; }
+  void fill(const T& value) { std::fill(values_.begin(), values_.end(), value); }
+  T* data() { return values_.data(); }
+  const T* data() const { return values_.data(); }
+  auto begin() { return values_.begin(); }
+  auto end() { return values_.end(); }
+  auto begin() const { return values_.begin(); }
+  auto end() const { return values_.end(); }
+  std::vector<T>& values() { return values_; }
+  const std::vector<T>& values() const { return values_; }
+
+  /// The number of elements of this kind in `mesh`.
+  template <class Mesh>
+  static std::size_t count(const Mesh& mesh) {
+    using traits = halfedge_mesh_traits<Mesh>;
+    if constexpr (std::is_same_v<Tag, detail::vertex_tag>) return traits::num_vertices(mesh);
+    else if constexpr (std::is_same_v<Tag, detail::face_tag>) return traits::num_faces(mesh);
+    else return traits::num_halfedges(mesh);
+  }
+
+  /// As Eigen: #n vector for arithmetic T, #n by k matrix for a fixed-size Eigen vector T.
+  auto to_eigen() const {
+    if constexpr (std::is_arithmetic_v<T>) {
+      Eigen::Matrix<T, Eigen::Dynamic, 1> out(static_cast<Eigen::Index>(values_.size()));
+      for (std::size_t i = 0; i < values_.size(); ++i) out[static_cast<Eigen::Index>(i)] = values_[i];
+      return out;
+    } else {
+      static_assert(T::ColsAtCompileTime == 1 && T::RowsAtCompileTime > 0,
+                    "to_eigen needs an arithmetic T or a fixed-size Eigen column vector T");
+      Eigen::Matrix<typename T::Scalar, Eigen::Dynamic, Eigen::Dynamic> out(static_cast<Eigen::Index>(values_.size()),
+                                                                            T::RowsAtCompileTime);
+      for (std::size_t i = 0; i < values_.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = values_[i].transpose();
+      return out;
+    }
+  }
+
+  /// From an #n vector (arithmetic T) or an #n by k matrix (fixed-size Eigen vector T).
+  template <class Derived>
+  static mesh_element_data from_eigen(const Eigen::MatrixBase<Derived>& M) {
+    mesh_element_data d(static_cast<std::size_t>(M.rows()));
+    if constexpr (std::is_arithmetic_v<T>) {
+      if (M.cols() != 1) throw error("from_eigen needs a column vector", "mesh data");
+      for (Eigen::Index i = 0; i < M.rows(); ++i) d.values_[static_cast<std::size_t>(i)] = static_cast<T>(M(i, 0));
+    } else {
+      if (M.cols() != T::RowsAtCompileTime)
+        throw error("from_eigen needs " + std::to_string(T::RowsAtCompileTime) + " columns", "mesh data");
+      for (Eigen::Index i = 0; i < M.rows(); ++i)
+        d.values_[static_cast<std::size_t>(i)] = M.row(i).transpose().template cast<typename T::Scalar>();
+    }
+    return d;
+  }
+
+ private:
+  std::vector<T> values_;
+};
+
+template <class T>
+using vertex_data = mesh_element_data<T, detail::vertex_tag>;
+template <class T>
+using face_data = mesh_element_data<T, detail::face_tag>;
+template <class T>
+using halfedge_data = mesh_element_data<T, detail::halfedge_tag>;
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/mesh_data.hpp
+// ---- begin geomhair/mesh/bounding_box.hpp
+/// \file bounding_box.hpp
+/// Axis-aligned bounding box of points.
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Core>
+
+namespace geomhair {
+
+/// An axis-aligned box; empty (min > max) when made from no points.
+struct bounding_box_3d {
+  Eigen::Vector3d min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d max = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+
+  bool empty() const { return !(min.array() <= max.array()).all(); }
+  Eigen::Vector3d extent() const { return empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(max - min); }
+  Eigen::Vector3d center() const { return empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(0.5 * (min + max)); }
+  /// The length of the diagonal (0 when empty): the scale that relative parameters refer to.
+  double diagonal() const { return extent().norm(); }
+  void extend(const Eigen::Vector3d& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
+};
+
+/// The bounding box of the rows of V (#V by 3).
+inline bounding_box_3d bounding_box(const Eigen::MatrixXd& V) {
+  bounding_box_3d box;
+  if (V.rows() == 0 || V.cols() != 3) return box;
+  box.min = V.colwise().minCoeff().transpose();
+  box.max = V.colwise().maxCoeff().transpose();
+  return box;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/bounding_box.hpp
+// ---- begin geomhair/mesh/face_areas.hpp
+/// \file face_areas.hpp
+/// Areas and unit normals of triangles.
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+namespace detail {
+inline void check_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const char* where) {
+  if (V.cols() != 3 && V.rows() > 0) throw error("V must be #V by 3", where);
+  if (F.cols() != 3 && F.rows() > 0) throw error("F must be #F by 3 triangles", where);
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows()))
+    throw error("F references a vertex outside V", where);
+}
+}  // namespace detail
+
+/// Triangle areas.
+/// \param V  #V by 3 positions
+/// \param F  #F by 3 triangles
+/// \return   #F areas
+inline Eigen::VectorXd face_areas(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  detail::check_triangles(V, F, "face_areas");
+  Eigen::VectorXd A(F.rows());
+  parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
+    const Eigen::Index i = Eigen::Index(f);
+    const Eigen::Vector3d a = V.row(F(i, 0)), b = V.row(F(i, 1)), c = V.row(F(i, 2));
+    A[i] = 0.5 * (b - a).cross(c - a).norm();
+  }, 4096);
+  return A;
+}
+
+/// Unit triangle normals (right-hand rule over the corner order); zero rows for degenerate
+/// triangles.
+/// \return #F by 3 normals
+inline Eigen::MatrixXd face_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  detail::check_triangles(V, F, "face_normals");
+  Eigen::MatrixXd N(F.rows(), 3);
+  parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
+    const Eigen::Index i = Eigen::Index(f);
+    const Eigen::Vector3d a = V.row(F(i, 0)), b = V.row(F(i, 1)), c = V.row(F(i, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double length = n.norm();
+    N.row(i) = length > 0 ? Eigen::RowVector3d((n / length).transpose()) : Eigen::RowVector3d::Zero();
+  }, 4096);
+  return N;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/face_areas.hpp
+// ---- begin geomhair/mesh/vertex_normals.hpp
+/// \file vertex_normals.hpp
+/// Angle-weighted vertex normals (Thürmer and Wüthrich 1998): the sum of the normals of the
+/// faces around a vertex, each weighted by the face's corner angle at the vertex, normalized.
+///
+/// Both versions compute every corner in a canonical way (the face normal from the face's
+/// lowest-index corner, the corners of a vertex summed in order of the next vertex's index), so
+/// the result is bit-identical on every model of the half-edge mesh concept, for V/F arrays,
+/// and with any number of threads.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+namespace detail {
+// The angle-weighted normal contribution of the corner at v of the counter-clockwise face
+// (v, a, b) with vertex indices (iv, ia, ib).
+inline Eigen::Vector3d corner_normal(const Eigen::Vector3d& v, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                     std::size_t iv, std::size_t ia, std::size_t ib) {
+  // The face normal from its lowest-index corner, the same for all three corners.
+  Eigen::Vector3d n;
+  if (iv < ia && iv < ib) n = (a - v).cross(b - v);
+  else if (ia < ib) n = (b - a).cross(v - a);
+  else n = (v - b).cross(a - b);
+  const double length = n.norm();
+  if (!(length > 0)) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d e1 = a - v, e2 = b - v;
+  const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+  return (angle / length) * n;
+}
+
+struct corner_entry {
+  std::size_t next_vertex;
+  std::size_t prev_vertex;
+};
+
+inline Eigen::Vector3d normalized_or_zero(const Eigen::Vector3d& n) {
+  const double length = n.norm();
+  return length > 0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero();
+}
+}  // namespace detail
+
+/// Angle-weighted vertex normals of a triangle mesh given as arrays.
+/// \param V  #V by 3 positions
+/// \param F  #F by 3 triangles, counter-clockwise
+/// \return   #V by 3 unit normals (zero rows for vertices without faces of positive area)
+inline Eigen::MatrixXd vertex_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  detail::check_triangles(V, F, "vertex_normals");
+  const std::size_t nv = std::size_t(V.rows());
+  // Corners bucketed by vertex (counting sort), so each vertex sums its own corners.
+  std::vector<int> offsets(nv + 1, 0);
+  for (Eigen::Index i = 0; i < F.size(); ++i) ++offsets[std::size_t(F.data()[i]) + 1];
+  for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+  std::vector<detail::corner_entry> corners(std::size_t(F.size()));
+  std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      corners[std::size_t(fill[std::size_t(F(f, k))]++)] = {std::size_t(F(f, (k + 1) % 3)), std::size_t(F(f, (k + 2) % 3))};
+  Eigen::MatrixXd N(V.rows(), 3);
+  parallel_for(0, nv, [&](std::size_t v) {
+    auto first = corners.begin() + offsets[v], last = corners.begin() + offsets[v + 1];
+    std::sort(first, last, [](const detail::corner_entry& p, const detail::corner_entry& q) {
+      return p.next_vertex != q.next_vertex ? p.next_vertex < q.next_vertex : p.prev_vertex < q.prev_vertex;
+    });
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d p = V.row(Eigen::Index(v)).transpose();
+    for (auto it = first; it != last; ++it)
+      sum += detail::corner_normal(p, V.row(Eigen::Index(it->next_vertex)).transpose(),
+                                   V.row(Eigen::Index(it->prev_vertex)).transpose(), v, it->next_vertex, it->prev_vertex);
+    N.row(Eigen::Index(v)) = detail::normalized_or_zero(sum).transpose();
+  }, 1024);
+  return N;
+}
+
+/// Angle-weighted vertex normals of any model of the half-edge mesh concept (triangles).
+/// \return #V by 3 unit normals, row i for the vertex of dense index i
+template <class Mesh>
+Eigen::MatrixXd vertex_normals(const Mesh& mesh) {
+  GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
+  using T = halfedge_mesh_traits<Mesh>;
+  const std::size_t nv = T::num_vertices(mesh), limit = T::num_halfedges(mesh);
+  Eigen::MatrixXd N(Eigen::Index(nv), 3);
+  parallel_for(0, nv, [&](std::size_t i) {
+    thread_local std::vector<detail::corner_entry> corners;
+    corners.clear();
+    const auto v = T::vertex_at(mesh, i);
+    if (!T::is_isolated(mesh, v)) {
+      const auto h0 = T::halfedge(mesh, v);
+      const std::size_t i0 = T::halfedge_index(mesh, h0);
+      auto h = h0;
+      std::size_t steps = 0;
+      do {
+        if (!T::is_border(mesh, h))  // h = (b -> v) in face (v, a, b)
+          corners.push_back({T::vertex_index(mesh, T::target(mesh, T::next(mesh, h))),
+                             T::vertex_index(mesh, T::source(mesh, h))});
+        h = T::opposite(mesh, T::next(mesh, h));
+        if (++steps > limit) throw error("halfedge rotation around a vertex does not close", "vertex_normals");
+      } while (T::halfedge_index(mesh, h) != i0);
+    }
+    std::sort(corners.begin(), corners.end(), [](const detail::corner_entry& p, const detail::corner_entry& q) {
+      return p.next_vertex != q.next_vertex ? p.next_vertex < q.next_vertex : p.prev_vertex < q.prev_vertex;
+    });
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d p = T::position(mesh, v);
+    for (const auto& c : corners)
+      sum += detail::corner_normal(p, T::position(mesh, T::vertex_at(mesh, c.next_vertex)),
+                                   T::position(mesh, T::vertex_at(mesh, c.prev_vertex)), i, c.next_vertex, c.prev_vertex);
+    N.row(Eigen::Index(i)) = detail::normalized_or_zero(sum).transpose();
+  }, 1024);
+  return N;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/vertex_normals.hpp
+// ---- begin geomhair/mesh/one_ring.hpp
+/// \file one_ring.hpp
+/// Neighbourhoods: halfedges around a vertex, one-rings and k-rings, generic over the
+/// half-edge mesh concept; and `vertex_adjacency` for plain V/F arrays.
+///
+/// Neighbour lists are sorted by vertex index, so that algorithms built on them give the same
+/// result on every model of the concept (see halfedge_mesh_concept.hpp).
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// The halfedges ending at v, in rotation order from `halfedge(v)` (border ones included).
+/// Nothing for an isolated vertex.
+template <class Mesh>
+void incoming_halfedges(const Mesh& mesh, typename halfedge_mesh_traits<Mesh>::vertex_handle v,
+                        std::vector<typename halfedge_mesh_traits<Mesh>::halfedge_handle>& out) {
+  GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
+  using T = halfedge_mesh_traits<Mesh>;
+  out.clear();
+  if (T::is_isolated(mesh, v)) return;
+  const auto h0 = T::halfedge(mesh, v);
+  const std::size_t i0 = T::halfedge_index(mesh, h0), limit = T::num_halfedges(mesh);
+  auto h = h0;
+  do {
+    out.push_back(h);
+    h = T::opposite(mesh, T::next(mesh, h));
+    if (out.size() > limit) throw error("halfedge rotation around a vertex does not close", "incoming_halfedges");
+  } while (T::halfedge_index(mesh, h) != i0);
+}
+
+/// The dense indices of the vertices sharing an edge with vertex index v, sorted ascending.
+template <class Mesh>
+void one_ring(const Mesh& mesh, std::size_t v, std::vector<std::size_t>& neighbours) {
+  GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
+  using T = halfedge_mesh_traits<Mesh>;
+  neighbours.clear();
+  const auto vh = T::vertex_at(mesh, v);
+  if (T::is_isolated(mesh, vh)) return;
+  const auto h0 = T::halfedge(mesh, vh);
+  const std::size_t i0 = T::halfedge_index(mesh, h0), limit = T::num_halfedges(mesh);
+  auto h = h0;
+  do {
+    neighbours.push_back(T::vertex_index(mesh, T::source(mesh, h)));
+    h = T::opposite(mesh, T::next(mesh, h));
+    if (neighbours.size() > limit) throw error("halfedge rotation around a vertex does not close", "one_ring");
+  } while (T::halfedge_index(mesh, h) != i0);
+  std::sort(neighbours.begin(), neighbours.end());
+  // Multi-edges (possible after cutting non-manifold edges open) list a neighbour once.
+  neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
+}
+
+/// k-ring neighbourhoods by breadth-first search over edges, with a reusable workspace: keep
+/// one per thread and call it for many vertices (each call costs the size of the ring, not
+/// of the mesh).
+template <class Mesh>
+class k_ring_finder {
+ public:
+  explicit k_ring_finder(const Mesh& mesh) : mesh_(&mesh), stamp_(halfedge_mesh_traits<Mesh>::num_vertices(mesh), 0) {}
+
+  /// The vertices within `k` edges of vertex index v (v itself included), sorted ascending.
+  const std::vector<std::size_t>& operator()(std::size_t v, int k) {
+    if (++current_ == 0) {  // the stamp wrapped around: clear once every 2^32 calls
+      std::fill(stamp_.begin(), stamp_.end(), 0);
+      current_ = 1;
+    }
+    ring_.assign(1, v);
+    stamp_[v] = current_;
+    std::size_t begin = 0;
+    for (int depth = 0; depth < k; ++depth) {
+      const std::size_t end = ring_.size();
+      for (std::size_t i = begin; i < end; ++i) {
+        one_ring(*mesh_, ring_[i], neighbours_);
+        for (std::size_t u : neighbours_)
+          if (stamp_[u] != current_) {
+            stamp_[u] = current_;
+            ring_.push_back(u);
+          }
+      }
+      if (ring_.size() == end) break;
+      begin = end;
+    }
+    std::sort(ring_.begin(), ring_.end());
+    return ring_;
+  }
+
+ private:
+  const Mesh* mesh_;
+  std::vector<std::uint32_t> stamp_;
+  std::uint32_t current_ = 0;
+  std::vector<std::size_t> ring_, neighbours_;
+};
+
+/// The vertices within `k` edges of vertex index v (v included), sorted ascending.
+template <class Mesh>
+std::vector<std::size_t> k_ring(const Mesh& mesh, std::size_t v, int k) {
+  k_ring_finder<Mesh> finder(mesh);
+  return finder(v, k);
+}
+
+/// Vertex adjacency of plain triangle (or polygon edge) arrays, in compressed rows:
+/// the neighbours of vertex v are `neighbours[offsets[v] .. offsets[v+1])`, sorted ascending.
+struct vertex_adjacency {
+  std::vector<int> offsets;     ///< #V + 1
+  std::vector<int> neighbours;
+
+  vertex_adjacency() = default;
+  /// \param F  #F by 3 triangles
+  /// \param vertex_count  #V (at least F.maxCoeff() + 1)
+  vertex_adjacency(const Eigen::MatrixXi& F, std::size_t vertex_count) {
+    if (F.size() > 0 && (F.minCoeff() < 0 || std::size_t(F.maxCoeff()) >= vertex_count))
+      throw error("F references a vertex outside [0, #V)", "vertex_adjacency");
+    const Eigen::Index k = F.cols();
+    offsets.assign(vertex_count + 1, 0);
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (Eigen::Index c = 0; c < k; ++c) {
+        ++offsets[std::size_t(F(f, c)) + 1];
+        ++offsets[std::size_t(F(f, (c + 1) % k)) + 1];
+      }
+    for (std::size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
+    neighbours.resize(std::size_t(offsets.back()));
+    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (Eigen::Index c = 0; c < k; ++c) {
+        const int a = F(f, c), b = F(f, (c + 1) % k);
+        neighbours[std::size_t(fill[std::size_t(a)]++)] = b;
+        neighbours[std::size_t(fill[std::size_t(b)]++)] = a;
+      }
+    // Sort and deduplicate each row, compacting in place.
+    std::size_t out = 0;
+    for (std::size_t v = 0; v < vertex_count; ++v) {
+      const auto first = neighbours.begin() + offsets[v], last = neighbours.begin() + offsets[v + 1];
+      std::sort(first, last);
+      const auto unique_end = std::unique(first, last);
+      const std::size_t start = out;
+      for (auto it = first; it != unique_end; ++it) neighbours[out++] = *it;
+      offsets[v] = int(start);
+    }
+    offsets[vertex_count] = int(out);
+    neighbours.resize(out);
+  }
+  std::size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+  std::size_t degree(std::size_t v) const { return std::size_t(offsets[v + 1] - offsets[v]); }
+  const int* begin(std::size_t v) const { return neighbours.data() + offsets[v]; }
+  const int* end(std::size_t v) const { return neighbours.data() + offsets[v + 1]; }
+};
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/one_ring.hpp
+// ---- begin geomhair/mesh/boundary_loops.hpp
+/// \file boundary_loops.hpp
+/// The border loops of a mesh (the rims of its holes and open patches).
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Border loops of any model of the half-edge mesh concept.
+/// \return one vector of vertex indices per loop, in the order the border halfedges run
+///         (clockwise around the hole, seen from the side the normals point to); each loop
+///         starts at its lowest vertex index and loops are sorted by that vertex, so the result
+///         does not depend on the model's halfedge order.
+template <class Mesh>
+std::vector<std::vector<std::size_t>> boundary_loops(const Mesh& mesh) {
+  GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
+  using T = halfedge_mesh_traits<Mesh>;
+  const std::size_t nh = T::num_halfedges(mesh);
+  std::vector<unsigned char> done(nh, 0);
+  std::vector<std::vector<std::size_t>> loops;
+  for (std::size_t i = 0; i < nh; ++i) {
+    const auto h0 = T::halfedge_at(mesh, i);
+    if (done[i] || !T::is_border(mesh, h0)) continue;
+    std::vector<std::size_t> loop;
+    auto h = h0;
+    do {
+      const std::size_t index = T::halfedge_index(mesh, h);
+      if (done[index]) throw error("border halfedges do not form closed loops", "boundary_loops");
+      done[index] = 1;
+      loop.push_back(T::vertex_index(mesh, T::source(mesh, h)));
+      h = T::next(mesh, h);
+    } while (T::halfedge_index(mesh, h) != i);
+    std::rotate(loop.begin(), std::min_element(loop.begin(), loop.end()), loop.end());
+    loops.push_back(std::move(loop));
+  }
+  std::sort(loops.begin(), loops.end(), [](const auto& a, const auto& b) { return a.front() < b.front(); });
+  return loops;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/boundary_loops.hpp
+// ---- begin geomhair/mesh/connected_components.hpp
+/// \file connected_components.hpp
+/// Connected components of faces (through shared edges, on a half-edge mesh) or of vertices
+/// (through shared faces, on plain F arrays).
+
+#include <cstddef>
+#include <numeric>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+namespace detail {
+struct union_find {
+  std::vector<std::size_t> parent;
+  explicit union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), std::size_t(0)); }
+  std::size_t find(std::size_t x) {
+    while (parent[x] != x) {
+      parent[x] = parent[parent[x]];
+      x = parent[x];
+    }
+    return x;
+  }
+  void unite(std::size_t a, std::size_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (a < b) parent[b] = a;  // the lowest index is the root: labels are canonical
+    else parent[a] = b;
+  }
+  // Labels 0, 1, ... in order of each set's lowest member; returns the number of sets.
+  std::size_t labels(std::vector<int>& out) {
+    out.assign(parent.size(), -1);
+    std::vector<int> label_of_root(parent.size(), -1);
+    int next = 0;
+    for (std::size_t i = 0; i < parent.size(); ++i) {
+      const std::size_t r = find(i);
+      if (label_of_root[r] < 0) label_of_root[r] = next++;
+      out[i] = label_of_root[r];
+    }
+    return std::size_t(next);
+  }
+};
+}  // namespace detail
+
+/// Components of faces connected through interior edges.
+/// \param face_component  #F output: component of each face, numbered in order of the
+///                        component's lowest face index
+/// \return the number of components
+template <class Mesh>
+std::size_t connected_components(const Mesh& mesh, std::vector<int>& face_component) {
+  GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
+  using T = halfedge_mesh_traits<Mesh>;
+  detail::union_find sets(T::num_faces(mesh));
+  const std::size_t nh = T::num_halfedges(mesh);
+  for (std::size_t i = 0; i < nh; ++i) {
+    const auto h = T::halfedge_at(mesh, i);
+    const auto o = T::opposite(mesh, h);
+    if (T::is_border(mesh, h) || T::is_border(mesh, o)) continue;
+    sets.unite(T::face_index(mesh, T::face(mesh, h)), T::face_index(mesh, T::face(mesh, o)));
+  }
+  return sets.labels(face_component);
+}
+
+/// Components of vertices connected through faces of F (#F by k).
+/// \param vertex_count    #V
+/// \param vertex_component  #V output (isolated vertices form their own components)
+/// \return the number of components
+inline std::size_t vertex_components(const Eigen::MatrixXi& F, std::size_t vertex_count,
+                                     std::vector<int>& vertex_component) {
+  if (F.size() > 0 && (F.minCoeff() < 0 || std::size_t(F.maxCoeff()) >= vertex_count))
+    throw error("F references a vertex outside [0, #V)", "vertex_components");
+  detail::union_find sets(vertex_count);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (Eigen::Index c = 1; c < F.cols(); ++c) sets.unite(std::size_t(F(f, 0)), std::size_t(F(f, c)));
+  return sets.labels(vertex_component);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/connected_components.hpp
+// ---- begin geomhair/mesh/sample_surface.hpp
+/// \file sample_surface.hpp
+/// Seeded, area-weighted random points on a triangle mesh.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Points on a surface with where they lie.
+struct surface_samples {
+  Eigen::MatrixXd positions;    ///< #S by 3
+  Eigen::VectorXi faces;        ///< #S, the triangle of each sample
+  Eigen::MatrixXd barycentric;  ///< #S by 3, weights of the triangle's corners (sum 1)
+  Eigen::MatrixXd normals;      ///< #S by 3, the unit normal of the sample's triangle
+};
+
+/// Uniform random points on the surface (density proportional to area).
+/// \param V  #V by 3 positions
+/// \param F  #F by 3 triangles
+/// \param count  number of samples
+/// \param seed   the same seed gives the same samples with any thread count
+/// \throw error when the mesh has no area
+inline surface_samples sample_surface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::size_t count,
+                                      std::uint64_t seed) {
+  const Eigen::VectorXd areas = face_areas(V, F);
+  std::vector<double> cumulative(std::size_t(F.rows()));
+  double total = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) cumulative[std::size_t(f)] = (total += areas[f]);
+  if (!(total > 0) || !std::isfinite(total)) throw error("the mesh has no area to sample", "sample_surface");
+  const Eigen::MatrixXd normals = face_normals(V, F);
+  surface_samples s;
+  const Eigen::Index n = Eigen::Index(count);
+  s.positions.resize(n, 3);
+  s.faces.resize(n);
+  s.barycentric.resize(n, 3);
+  s.normals.resize(n, 3);
+  parallel_for(0, count, [&](std::size_t i) {
+    rng random = rng::stream(seed, i);
+    const double target = random.uniform() * total;
+    auto it = std::upper_bound(cumulative.begin(), cumulative.end(), target);
+    if (it == cumulative.end()) --it;
+    std::size_t f = std::size_t(it - cumulative.begin());
+    while (areas[Eigen::Index(f)] <= 0 && f > 0) --f;  // never land on a zero-area face
+    // Uniform in the triangle: the square-root trick (Osada et al. 2002).
+    const double r1 = std::sqrt(random.uniform()), r2 = random.uniform();
+    const Eigen::Vector3d w(1 - r1, r1 * (1 - r2), r1 * r2);
+    const Eigen::Index row = Eigen::Index(i), face = Eigen::Index(f);
+    s.faces[row] = int(f);
+    s.barycentric.row(row) = w.transpose();
+    s.positions.row(row) = w[0] * V.row(F(face, 0)) + w[1] * V.row(F(face, 1)) + w[2] * V.row(F(face, 2));
+    s.normals.row(row) = normals.row(face);
+  }, 1024);
+  return s;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/sample_surface.hpp
+// ---- begin geomhair/mesh/aabb_tree.hpp
+/// \file aabb_tree.hpp
+/// `aabb_tree`: a bounding-volume hierarchy over triangles for closest points and the unsigned
+/// distance to a surface, with its gradient.
+///
+/// Built once (median splits along the longest axis of the triangle centroids, small leaves),
+/// then queried from any number of threads at once: the tree is immutable and queries keep
+/// their state on the stack. Triangles are copied into leaf order, so a query touches
+/// contiguous memory; boxes are stored as floats rounded outwards (half the memory of doubles,
+/// still conservative). Closest points on triangles follow Ericson, "Real-Time Collision
+/// Detection" §5.1.5, with a fallback for degenerate triangles.
+///
+/// \code
+///   geomhair::aabb_tree tree(V, F);
+///   auto hit = tree.closest_point(q);           // hit.point, hit.face, hit.squared_distance
+///   Eigen::Vector3d g;
+///   double d = tree.unsigned_distance(q, &g);   // g = (q - closest) / d
+///   Eigen::VectorXd D; Eigen::MatrixXd G;
+///   tree.unsigned_distances(Q, D, &G);          // many queries in parallel
+/// \endcode
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// The closest point of a surface to a query.
+struct closest_point_result {
+  double squared_distance = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d barycentric = Eigen::Vector3d::Zero();  ///< weights of the triangle's corners F.row(face)
+  int face = -1;                                           ///< -1 when nothing is within reach
+  double distance() const { return std::sqrt(squared_distance); }
+};
+
+namespace detail {
+
+// Closest point of triangle (a, b, c) to p; writes barycentric weights (u, v, w) of a, b, c.
+inline Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                const Eigen::Vector3d& b, double& t) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return a + t * ab;
+}
+
+inline Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                 const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                                 Eigen::Vector3d& weights) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) {
+    weights << 1, 0, 0;
+    return a;
+  }
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) {
+    weights << 0, 1, 0;
+    return b;
+  }
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) {
+    weights << 0, 0, 1;
+    return c;
+  }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0 && d1 - d3 > 0) {
+    const double v = d1 / (d1 - d3);
+    weights << 1 - v, v, 0;
+    return a + v * ab;
+  }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0 && d2 - d6 > 0) {
+    const double w = d2 / (d2 - d6);
+    weights << 1 - w, 0, w;
+    return a + w * ac;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0 && (d4 - d3) + (d5 - d6) > 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    weights << 0, 1 - w, w;
+    return b + w * (c - b);
+  }
+  const double denom = va + vb + vc;
+  if (denom > 0 && std::isfinite(denom)) {
+    const double v = vb / denom, w = vc / denom;
+    weights << 1 - v - w, v, w;
+    return a + ab * v + ac * w;
+  }
+  // Degenerate (collinear or coincident corners): the closest of the three edges.
+  double t0, t1, t2;
+  const Eigen::Vector3d q0 = closest_point_on_segment(p, a, b, t0);
+  const Eigen::Vector3d q1 = closest_point_on_segment(p, b, c, t1);
+  const Eigen::Vector3d q2 = closest_point_on_segment(p, c, a, t2);
+  const double e0 = (p - q0).squaredNorm(), e1 = (p - q1).squaredNorm(), e2 = (p - q2).squaredNorm();
+  if (e0 <= e1 && e0 <= e2) {
+    weights << 1 - t0, t0, 0;
+    return q0;
+  }
+  if (e1 <= e2) {
+    weights << 0, 1 - t1, t1;
+    return q1;
+  }
+  weights << t2, 0, 1 - t2;
+  return q2;
+}
+
+inline float round_down(double x) {
+  float f = static_cast<float>(x);
+  if (double(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+inline float round_up(double x) {
+  float f = static_cast<float>(x);
+  if (double(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+}  // namespace detail
+
+/// A bounding-volume hierarchy over the triangles of a mesh (see the file comment).
+class aabb_tree {
+ public:
+  /// Triangles per leaf at most.
+  static constexpr int leaf_size = 4;
+
+  aabb_tree() = default;
+
+  /// \param V  #V by 3 positions (finite)
+  /// \param F  #F by 3 triangles
+  /// \throw error on non-finite positions or indices outside V
+  aabb_tree(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) { build(V, F); }
+
+  std::size_t num_triangles() const { return face_.size(); }
+  bool empty() const { return face_.empty(); }
+
+  /// The closest surface point to q among points within sqrt(max_squared_distance).
+  closest_point_result closest_point(const Eigen::Vector3d& q,
+                                     double max_squared_distance = std::numeric_limits<double>::infinity()) const {
+    closest_point_result best;
+    best.squared_distance = max_squared_distance;
+    if (nodes_.empty()) {
+      best.squared_distance = std::numeric_limits<double>::infinity();
+      return best;
+    }
+    struct entry {
+      int node;
+      double d2;
+    };
+    entry stack[128];
+    int top = 0;
+    stack[top++] = {0, box_distance2(nodes_[0], q)};
+    int best_slot = -1;
+    Eigen::Vector3d best_weights = Eigen::Vector3d::Zero();
+    while (top > 0) {
+      const entry e = stack[--top];
+      if (e.d2 > best.squared_distance) continue;
+      const node& n = nodes_[std::size_t(e.node)];
+      if (n.count > 0) {
+        for (int t = n.first; t < n.first + n.count; ++t) {
+          const double* c = &corners_[9 * std::size_t(t)];
+          const Eigen::Map<const Eigen::Vector3d> a(c), b(c + 3), cc(c + 6);
+          Eigen::Vector3d w;
+          const Eigen::Vector3d p = detail::closest_point_on_triangle(q, a, b, cc, w);
+          const double d2 = (p - q).squaredNorm();
+          if (d2 < best.squared_distance || (d2 == best.squared_distance && best_slot >= 0 && face_[std::size_t(t)] < best.face)) {
+            best.squared_distance = d2;
+            best.point = p;
+            best.face = face_[std::size_t(t)];
+            best_weights = w;
+            best_slot = t;
+          }
+        }
+        continue;
+      }
+      const int left = e.node + 1, right = n.first;
+      const double dl = box_distance2(nodes_[std::size_t(left)], q), dr = box_distance2(nodes_[std::size_t(right)], q);
+      // Nearer child last, so it is popped first.
+      if (dl <= dr) {
+        if (dr <= best.squared_distance) stack[top++] = {right, dr};
+        if (dl <= best.squared_distance) stack[top++] = {left, dl};
+      } else {
+        if (dl <= best.squared_distance) stack[top++] = {left, dl};
+        if (dr <= best.squared_distance) stack[top++] = {right, dr};
+      }
+    }
+    if (best_slot < 0) {
+      closest_point_result none;
+      return none;
+    }
+    best.barycentric = best_weights;
+    return best;
+  }
+
+  /// Distance from q to the surface; when `gradient` is given, the gradient of the distance,
+  /// (q - closest) / distance, or zero exactly on the surface.
+  double unsigned_distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const {
+    const closest_point_result hit = closest_point(q);
+    const double d = hit.distance();
+    if (gradient) *gradient = d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero();
+    return d;
+  }
+
+  /// Closest points of many queries, in parallel.
+  /// \param Q  #Q by 3 queries
+  /// \param squared_distances  #Q
+  /// \param faces  #Q triangle indices
+  /// \param points  #Q by 3 closest points
+  void closest_points(const Eigen::MatrixXd& Q, Eigen::VectorXd& squared_distances, Eigen::VectorXi& faces,
+                      Eigen::MatrixXd& points) const {
+    check_queries(Q);
+    squared_distances.resize(Q.rows());
+    faces.resize(Q.rows());
+    points.resize(Q.rows(), 3);
+    parallel_for(0, std::size_t(Q.rows()), [&](std::size_t i) {
+      const Eigen::Index r = Eigen::Index(i);
+      const closest_point_result hit = closest_point(Q.row(r).transpose());
+      squared_distances[r] = hit.squared_distance;
+      faces[r] = hit.face;
+      points.row(r) = hit.point.transpose();
+    }, 256);
+  }
+
+  /// Unsigned distances (and gradients, #Q by 3, when `gradients` is given) of many queries.
+  void unsigned_distances(const Eigen::MatrixXd& Q, Eigen::VectorXd& distances, Eigen::MatrixXd* gradients = nullptr) const {
+    check_queries(Q);
+    distances.resize(Q.rows());
+    if (gradients) gradients->resize(Q.rows(), 3);
+    parallel_for(0, std::size_t(Q.rows()), [&](std::size_t i) {
+      const Eigen::Index r = Eigen::Index(i);
+      Eigen::Vector3d g;
+      distances[r] = unsigned_distance(Q.row(r).transpose(), gradients ? &g : nullptr);
+      if (gradients) gradients->row(r) = g.transpose();
+    }, 256);
+  }
+
+ private:
+  struct node {
+    float lo[3], hi[3];
+    int first;  // leaf: first triangle slot; inner: index of the right child (left is the next node)
+    int count;  // leaf: number of triangles (> 0); inner: 0
+  };
+
+  static double box_distance2(const node& n, const Eigen::Vector3d& q) {
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double lo = n.lo[k], hi = n.hi[k];
+      const double d = q[k] < lo ? lo - q[k] : (q[k] > hi ? q[k] - hi : 0.0);
+      d2 += d * d;
+    }
+    return d2;
+  }
+
+  static void check_queries(const Eigen::MatrixXd& Q) {
+    if (Q.cols() != 3 && Q.rows() > 0) throw error("queries must be #Q by 3", "aabb_tree");
+  }
+
+  void build(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+    if (V.cols() != 3 && V.rows() > 0) throw error("V must be #V by 3", "aabb_tree");
+    if (F.cols() != 3 && F.rows() > 0) throw error("F must be #F by 3 triangles", "aabb_tree");
+    if (F.rows() >= std::numeric_limits<int>::max() / 2) throw error("too many triangles", "aabb_tree");
+    if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows()))
+      throw error("F references a vertex outside V", "aabb_tree");
+    if (!V.allFinite()) throw error("V has non-finite coordinates", "aabb_tree");
+    const std::size_t nf = std::size_t(F.rows());
+    if (nf == 0) return;
+    std::vector<int> order(nf);
+    std::vector<float> centroid(3 * nf);
+    for (std::size_t f = 0; f < nf; ++f) {
+      order[f] = int(f);
+      for (int k = 0; k < 3; ++k)
+        centroid[3 * f + std::size_t(k)] =
+            float((V(F(Eigen::Index(f), 0), k) + V(F(Eigen::Index(f), 1), k) + V(F(Eigen::Index(f), 2), k)) / 3.0);
+    }
+    nodes_.reserve(2 * (nf / leaf_size + 1));
+    build_node(V, F, order, centroid, 0, int(nf));
+    // Triangles in leaf order.
+    corners_.resize(9 * nf);
+    face_.resize(nf);
+    for (std::size_t slot = 0; slot < nf; ++slot) {
+      const int f = order[slot];
+      face_[slot] = f;
+      for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 3; ++k) corners_[9 * slot + std::size_t(3 * c + k)] = V(F(f, c), k);
+    }
+  }
+
+  // Appends the node of triangles order[begin, end) and its subtree in depth-first order (the
+  // left child follows its parent); median splits keep the depth at about log2(#F).
+  int build_node(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::vector<int>& order,
+                 const std::vector<float>& centroid, int begin, int end) {
+    const int index = int(nodes_.size());
+    nodes_.push_back(node{});
+    double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                    std::numeric_limits<double>::infinity()};
+    double hi[3] = {-lo[0], -lo[1], -lo[2]};
+    float clo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                    std::numeric_limits<float>::infinity()};
+    float chi[3] = {-clo[0], -clo[1], -clo[2]};
+    for (int i = begin; i < end; ++i) {
+      const int f = order[std::size_t(i)];
+      for (int k = 0; k < 3; ++k) {
+        for (int c = 0; c < 3; ++c) {
+          lo[k] = std::min(lo[k], V(F(f, c), k));
+          hi[k] = std::max(hi[k], V(F(f, c), k));
+        }
+        clo[k] = std::min(clo[k], centroid[3 * std::size_t(f) + std::size_t(k)]);
+        chi[k] = std::max(chi[k], centroid[3 * std::size_t(f) + std::size_t(k)]);
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      nodes_[std::size_t(index)].lo[k] = detail::round_down(lo[k]);
+      nodes_[std::size_t(index)].hi[k] = detail::round_up(hi[k]);
+    }
+    const int count = end - begin;
+    if (count <= leaf_size) {
+      nodes_[std::size_t(index)].first = begin;
+      nodes_[std::size_t(index)].count = count;
+      return index;
+    }
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (chi[k] - clo[k] > chi[axis] - clo[axis]) axis = k;
+    const int mid = begin + count / 2;
+    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int a, int b) {
+      const float ca = centroid[3 * std::size_t(a) + std::size_t(axis)], cb = centroid[3 * std::size_t(b) + std::size_t(axis)];
+      return ca != cb ? ca < cb : a < b;
+    });
+    build_node(V, F, order, centroid, begin, mid);
+    const int right = build_node(V, F, order, centroid, mid, end);
+    nodes_[std::size_t(index)].first = right;
+    nodes_[std::size_t(index)].count = 0;
+    return index;
+  }
+
+  std::vector<node> nodes_;
+  std::vector<double> corners_;  // 9 per triangle slot: a, b, c
+  std::vector<int> face_;        // triangle slot -> face index in F
+};
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/aabb_tree.hpp
 // ---- end geomhair/mesh.hpp
 // ---- begin geomhair/geometry.hpp
 /// \file geometry.hpp
-/// The geometry area (see README.md for what it holds).
+/// The geometry area: local polynomial (Monge jet) fitting, principal curvatures, principal
+/// directions and their derivatives (extremality coefficients) at the vertices of any mesh
+/// that models the half-edge mesh concept.
+
+// ---- begin geomhair/geometry/canonical_mesh.hpp
+/// \file canonical_mesh.hpp
+/// Flat, canonically ordered arrays of a triangle mesh that models the half-edge mesh concept:
+/// positions, sorted one-ring neighbours (CSR), border flags, triangles and angle-weighted
+/// vertex normals. The per-vertex fits and the crest tracer run on these arrays, so they read
+/// the (possibly slow, adapted) mesh once, and their output cannot depend on a model's internal
+/// halfedge or face order: neighbours are sorted by vertex index, normals are summed in that
+/// order, and every triangle is rotated to start at its smallest vertex index.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+/// The arrays; vertex i is the mesh's vertex of dense index i.
+struct canonical_mesh {
+  std::vector<Eigen::Vector3d> positions;    ///< #V positions
+  std::vector<std::int64_t> ring_offsets;    ///< #V+1; neighbours of i are ring[ring_offsets[i] .. ring_offsets[i+1])
+  std::vector<int> ring;                     ///< one-ring neighbours of every vertex, sorted by index
+  std::vector<std::uint8_t> border;          ///< #V, 1 for vertices on an open border (or isolated)
+  std::vector<std::array<int, 3>> triangles; ///< #F, counter-clockwise, smallest index first
+  std::vector<Eigen::Vector3d> normals;      ///< #V unit angle-weighted normals (zero for isolated vertices)
+
+  std::size_t num_vertices() const { return positions.size(); }
+  /// The neighbours of vertex i as [begin, end).
+  const int* ring_begin(std::size_t i) const { return ring.data() + ring_offsets[i]; }
+  const int* ring_end(std::size_t i) const { return ring.data() + ring_offsets[i + 1]; }
+  /// The position of j in ring(i) (an edge slot, unique per directed edge), or -1.
+  std::int64_t edge_slot(int i, int j) const {
+    const int* b = ring_begin(std::size_t(i));
+    const int* e = ring_end(std::size_t(i));
+    const int* it = std::lower_bound(b, e, j);
+    return (it != e && *it == j) ? std::int64_t(it - ring.data()) : -1;
+  }
+};
+
+/// Reads `mesh` into flat arrays.
+/// \throw geomhair::error when a face is not a triangle or a one-ring does not close (invalid
+///        connectivity), naming the vertex or face.
+template <class Mesh>
+canonical_mesh to_canonical_mesh(const Mesh& mesh) {
+  GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
+  using T = halfedge_mesh_traits<Mesh>;
+  const std::size_t nv = T::num_vertices(mesh);
+  const std::size_t nf = T::num_faces(mesh);
+  const std::size_t nh = T::num_halfedges(mesh);
+  if (nv >= std::size_t(std::numeric_limits<int>::max()) || nf >= std::size_t(std::numeric_limits<int>::max()))
+    throw error("mesh too large for 32-bit vertex indices", "to_canonical_mesh");
+  canonical_mesh out;
+  out.positions.resize(nv);
+  out.border.assign(nv, 0);
+  out.normals.assign(nv, Eigen::Vector3d::Zero());
+  out.triangles.resize(nf);
+  std::vector<int> degree(nv, 0);
+  std::vector<int> bad_vertex(nv, 0);
+
+  // Pass 1: positions, degrees and border flags by circulating around every vertex.
+  parallel_for(
+      0, nv,
+      [&](std::size_t i) {
+        const auto v = T::vertex_at(mesh, i);
+        out.positions[i] = T::position(mesh, v);
+        if (T::is_isolated(mesh, v)) {
+          out.border[i] = 1;
+          return;
+        }
+        const auto h0 = T::halfedge(mesh, v);
+        auto h = h0;
+        int count = 0;
+        do {
+          if (T::is_border(mesh, h) || T::is_border(mesh, T::opposite(mesh, h))) out.border[i] = 1;
+          ++count;
+          h = T::opposite(mesh, T::next(mesh, h));
+          if (std::size_t(count) > nh) {
+            bad_vertex[i] = 1;
+            return;
+          }
+        } while (!(h == h0));
+        degree[i] = count;
+      },
+      1024);
+  for (std::size_t i = 0; i < nv; ++i)
+    if (bad_vertex[i]) throw error("the halfedges around vertex " + std::to_string(i) + " do not close", "to_canonical_mesh");
+
+  out.ring_offsets.assign(nv + 1, 0);
+  for (std::size_t i = 0; i < nv; ++i) out.ring_offsets[i + 1] = out.ring_offsets[i] + degree[i];
+  out.ring.resize(std::size_t(out.ring_offsets[nv]));
+
+  // Pass 2: sorted one-rings and angle-weighted normals summed in neighbour order.
+  parallel_for(
+      0, nv,
+      [&](std::size_t i) {
+        if (degree[i] == 0) return;
+        const auto v = T::vertex_at(mesh, i);
+        const Eigen::Vector3d p = out.positions[i];
+        int* ring = out.ring.data() + out.ring_offsets[i];
+        // (source neighbour, angle-weighted face normal of the face left of h, if any)
+        std::vector<std::pair<int, Eigen::Vector3d>> corners;
+        corners.reserve(std::size_t(degree[i]));
+        const auto h0 = T::halfedge(mesh, v);
+        auto h = h0;
+        int k = 0;
+        do {
+          const int s = int(T::vertex_index(mesh, T::source(mesh, h)));
+          ring[k++] = s;
+          if (!T::is_border(mesh, h)) {
+            const int t = int(T::vertex_index(mesh, T::target(mesh, T::next(mesh, h))));
+            const Eigen::Vector3d a = out.positions[std::size_t(t)] - p;  // corner (s, v, t)
+            const Eigen::Vector3d b = out.positions[std::size_t(s)] - p;
+            const Eigen::Vector3d n = a.cross(b);
+            const double nn = n.norm();
+            Eigen::Vector3d contribution = Eigen::Vector3d::Zero();
+            if (nn > 0) contribution = n / nn * std::atan2(nn, a.dot(b));
+            corners.emplace_back(s, contribution);
+          }
+          h = T::opposite(mesh, T::next(mesh, h));
+        } while (!(h == h0));
+        std::sort(ring, ring + k);
+        std::sort(corners.begin(), corners.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+        Eigen::Vector3d n = Eigen::Vector3d::Zero();
+        for (const auto& c : corners) n += c.second;
+        const double len = n.norm();
+        out.normals[i] = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+      },
+      1024);
+
+  // Triangles, rotated to start at the smallest index.
+  std::vector<std::uint8_t> bad_face(nf, 0);
+  parallel_for(
+      0, nf,
+      [&](std::size_t f) {
+        const auto h = T::halfedge(mesh, T::face_at(mesh, f));
+        const auto h1 = T::next(mesh, h), h2 = T::next(mesh, h1);
+        if (!(T::next(mesh, h2) == h)) {
+          bad_face[f] = 1;
+          return;
+        }
+        std::array<int, 3> t{int(T::vertex_index(mesh, T::target(mesh, h))),
+                             int(T::vertex_index(mesh, T::target(mesh, h1))),
+                             int(T::vertex_index(mesh, T::target(mesh, h2)))};
+        std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+        out.triangles[f] = t;
+      },
+      4096);
+  for (std::size_t f = 0; f < nf; ++f)
+    if (bad_face[f]) throw error("face " + std::to_string(f) + " is not a triangle", "to_canonical_mesh");
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/geometry/canonical_mesh.hpp
+// ---- begin geomhair/geometry/monge_jet.hpp
+/// \file monge_jet.hpp
+/// Local cubic (jet) fitting of a surface sampled by points, and its Monge form: principal
+/// curvatures, principal directions and the cubic coefficients whose extreme terms are the
+/// extremality coefficients e_max = dk_max/dt_max and e_min = dk_min/dt_min.
+///
+/// The fit is a weighted least-squares height function over the tangent plane of a given
+/// (possibly inexact) normal:
+///   w(u, v) = a0 + a1 u + a2 v + 1/2 (a3 u² + 2 a4 uv + a5 v²)
+///                 + 1/6 (a6 u³ + 3 a7 u²v + 3 a8 uv² + a9 v³).
+/// With `fit_linear_terms` the constant and linear terms are fitted too, and the result is then
+/// changed to the Monge basis of the fitted surface at (0, 0, a0) (its own normal and principal
+/// directions) by implicit differentiation, the way CGAL's `Monge_via_jet_fitting` does: the
+/// curvature derivatives stay exact even when the given normal is off by a few degrees.
+/// Without it the surface is forced through the centre with the given normal (7 unknowns).
+///
+/// Sign convention (the one of crest-line papers): curvatures are positive where the surface
+/// bends away from its normal, so with outward normals a sphere of radius R has k = 1/R. In the
+/// Monge basis (t_max, t_min, -normal) the surface is the height function
+///   h(x, y) = 1/2 (k_max x² + k_min y²) + 1/6 (e_max x³ + 3 b1 x²y + 3 b2 xy² + e_min y³) + O(4).
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <algorithm>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Dense>
+
+
+namespace geomhair {
+
+/// The second- and third-order differential quantities of a surface at a point.
+struct monge_form {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< the point of the fitted surface above the centre
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit normal of the fitted surface, on the side of the given one
+  Eigen::Vector3d t_max = Eigen::Vector3d::UnitX();  ///< unit direction of maximal curvature
+  Eigen::Vector3d t_min = Eigen::Vector3d::UnitY();  ///< unit direction of minimal curvature; (t_max, t_min, normal) is direct
+  double k_max = 0;  ///< maximal principal curvature (k_max >= k_min)
+  double k_min = 0;  ///< minimal principal curvature
+  double e_max = 0;  ///< dk_max/dt_max: the cubic form C(t_max, t_max, t_max)
+  double b1 = 0;     ///< C(t_max, t_max, t_min)
+  double b2 = 0;     ///< C(t_max, t_min, t_min)
+  double e_min = 0;  ///< dk_min/dt_min: the cubic form C(t_min, t_min, t_min)
+  /// False when the neighbourhood could not support a cubic fit (too few or degenerate
+  /// points); then the curvatures come from a quadratic fit when one was possible, the cubic
+  /// terms are zero, and crest tracing ignores the point.
+  bool reliable = false;
+};
+
+/// How points are weighted and which terms are fitted.
+struct jet_fit_params {
+  /// Fit the constant and linear terms and change to the Monge basis of the fitted surface
+  /// (robust to inexact normals). Off: the surface goes through the centre with the given normal.
+  bool fit_linear_terms = true;
+  /// Gaussian weights exp(-d²/(2 s²)) with s = weight_scale times the root-mean-square distance
+  /// of the points to the centre; 0 gives every point the same weight (plain least squares).
+  double weight_scale = 0.0;
+  /// The fit is rejected (unreliable) when the normal matrix's smallest pivot, relative to its
+  /// largest, falls below this (points nearly on a line or a conic).
+  double min_relative_pivot = 1e-9;
+};
+
+namespace detail {
+
+/// Orthonormal (e1, e2) with (e1, e2, n) direct; a fixed function of n alone.
+inline void tangent_basis(const Eigen::Vector3d& n, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
+  const Eigen::Vector3d a = n.cwiseAbs();
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  if (a.x() <= a.y() && a.x() <= a.z()) axis.x() = 1;
+  else if (a.y() <= a.z()) axis.y() = 1;
+  else axis.z() = 1;
+  e1 = (axis - axis.dot(n) * n).normalized();
+  e2 = n.cross(e1);
+}
+
+/// Symmetric 2×2 [[a, b], [b, c]]: eigenvalues l0 >= l1 and the unit eigenvector (x, y) of l0.
+inline void symmetric_eigen_2x2(double a, double b, double c, double& l0, double& l1, double& x, double& y) {
+  const double mean = 0.5 * (a + c);
+  const double half_diff = 0.5 * (a - c);
+  const double radius = std::hypot(half_diff, b);
+  l0 = mean + radius;
+  l1 = mean - radius;
+  if (radius == 0) {
+    x = 1;
+    y = 0;
+    return;
+  }
+  // The eigenvector of l0 is the direction of angle θ/2 with (cos θ, sin θ) ∝ (half_diff, b);
+  // the half-angle form stays accurate whatever the sign of half_diff.
+  if (half_diff >= 0) {
+    x = half_diff + radius;
+    y = b;
+  } else {
+    x = b;
+    y = radius - half_diff;
+  }
+  const double len = std::hypot(x, y);
+  x /= len;
+  y /= len;
+}
+
+/// Solves the Size×Size block of the normal equations starting at `first`; false when it is
+/// not clearly positive definite. Writes the solution into coefficients[first..first+Size).
+template <int Size>
+bool solve_jet_block(const Eigen::Matrix<double, 10, 10>& A, const Eigen::Matrix<double, 10, 1>& b, int first,
+                     double min_relative_pivot, double* coefficients) {
+  // Cholesky without pivoting: the normal matrix is positive semi-definite, and a pivot that
+  // is tiny relative to the largest one means a degenerate neighbourhood.
+  Eigen::Matrix<double, Size, Size> L = A.template block<Size, Size>(first, first);
+  double largest = 0, smallest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < Size; ++k) {
+    double d = L(k, k);
+    for (int m = 0; m < k; ++m) d -= L(k, m) * L(k, m);
+    if (!(d > 0)) return false;
+    largest = std::max(largest, d);
+    smallest = std::min(smallest, d);
+    const double lkk = std::sqrt(d);
+    L(k, k) = lkk;
+    const double inv = 1.0 / lkk;
+    for (int r = k + 1; r < Size; ++r) {
+      double x = L(r, k);
+      for (int m = 0; m < k; ++m) x -= L(r, m) * L(k, m);
+      L(r, k) = x * inv;
+    }
+  }
+  if (!(smallest > min_relative_pivot * largest)) return false;
+  double y[Size];
+  for (int r = 0; r < Size; ++r) {
+    double x = b[first + r];
+    for (int m = 0; m < r; ++m) x -= L(r, m) * y[m];
+    y[r] = x / L(r, r);
+  }
+  for (int r = Size - 1; r >= 0; --r) {
+    double x = y[r];
+    for (int m = r + 1; m < Size; ++m) x -= L(m, r) * coefficients[first + m];
+    coefficients[first + r] = x / L(r, r);
+    if (!std::isfinite(coefficients[first + r])) return false;
+  }
+  return true;
+}
+
+/// The quantities of the jet `a` (derivative coefficients a0..a9 in the frame (e1, e2, n) at
+/// `center`) in the Monge basis of the fitted surface at (0, 0, a0).
+inline monge_form monge_from_jet(const double* a, bool cubic, const Eigen::Vector3d& center, const Eigen::Vector3d& e1,
+                                 const Eigen::Vector3d& e2, const Eigen::Vector3d& n) {
+  monge_form m;
+  // Implicit surface F(u, v, w) = J(u, v) - w; its gradient at the origin of the Monge basis.
+  const Eigen::Vector3d grad(a[1], a[2], -1.0);
+  const double grad_norm = grad.norm();
+  const Eigen::Vector3d N = -grad / grad_norm;  // fitted normal, on the +w side
+  const Eigen::Vector3d T1 = Eigen::Vector3d(1.0, 0.0, a[1]).normalized();
+  const Eigen::Vector3d T2 = N.cross(T1);
+  // Height along N: g(x, y) with F(q + x T1 + y T2 + g N) = 0; g_ab = -G_ab / G_z, G_z = -|grad|.
+  // F's second and third derivatives involve u and v only.
+  auto hess = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+    return a[3] * p.x() * q.x() + a[4] * (p.x() * q.y() + p.y() * q.x()) + a[5] * p.y() * q.y();
+  };
+  const double g11 = hess(T1, T1) / grad_norm, g12 = hess(T1, T2) / grad_norm, g22 = hess(T2, T2) / grad_norm;
+  // Curvature k = -g (positive where the surface bends away from N).
+  double k0, k1, cx, cy;
+  symmetric_eigen_2x2(-g11, -g12, -g22, k0, k1, cx, cy);
+  const Eigen::Vector3d X = cx * T1 + cy * T2;  // t_max in the frame
+  const Eigen::Vector3d Y = N.cross(X);          // t_min, (X, Y, N) direct
+  m.k_max = k0;
+  m.k_min = k1;
+  if (cubic) {
+    auto cube = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+      // Symmetric trilinear form of 1/6 (a6 u³ + 3 a7 u²v + 3 a8 uv² + a9 v³) * 6.
+      const double pu = p.x(), pv = p.y(), qu = q.x(), qv = q.y(), ru = r.x(), rv = r.y();
+      return a[6] * pu * qu * ru + a[7] * (pu * qu * rv + pu * qv * ru + pv * qu * ru) +
+             a[8] * (pu * qv * rv + pv * qu * rv + pv * qv * ru) + a[9] * pv * qv * rv;
+    };
+    // Third derivatives of g at the origin (g_a = 0, g_12 = 0 in the principal basis):
+    // g_abc = -(G_abc + G_az g_bc + G_bz g_ac + G_cz g_ab) / G_z.
+    const double gx = -k0, gy = -k1;  // g_XX, g_YY
+    const double Gxz = hess(X, N), Gyz = hess(Y, N);
+    const double Gz = -grad_norm;
+    const double gxxx = -(cube(X, X, X) + 3 * Gxz * gx) / Gz;
+    const double gxxy = -(cube(X, X, Y) + Gyz * gx) / Gz;
+    const double gxyy = -(cube(X, Y, Y) + Gxz * gy) / Gz;
+    const double gyyy = -(cube(Y, Y, Y) + 3 * Gyz * gy) / Gz;
+    m.e_max = -gxxx;
+    m.b1 = -gxxy;
+    m.b2 = -gxyy;
+    m.e_min = -gyyy;
+  }
+  auto to_world = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(p.x() * e1 + p.y() * e2 + p.z() * n); };
+  m.origin = center + a[0] * n;
+  m.normal = to_world(N).normalized();
+  m.t_max = to_world(X).normalized();
+  m.t_min = m.normal.cross(m.t_max);
+  return m;
+}
+
+}  // namespace detail
+
+/// Fits the cubic jet to `count` points around `center` with the tangent plane of `normal`
+/// (unit or not; it only has to point to the side the curvature signs refer to).
+/// \param points  pointer to `count` points (the centre may be among them)
+/// \return the Monge form; `reliable` is false when fewer than 10 (7 without linear terms)
+///         points are given or they are degenerate. Never throws on degenerate input.
+inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count, const Eigen::Vector3d& center,
+                                const Eigen::Vector3d& normal, const jet_fit_params& params = {}) {
+  monge_form result;
+  const double normal_length = normal.norm();
+  if (!(normal_length > 0) || !std::isfinite(normal_length) || !center.allFinite()) return result;
+  const Eigen::Vector3d n = normal / normal_length;
+  Eigen::Vector3d e1, e2;
+  detail::tangent_basis(n, e1, e2);
+  result.origin = center;
+  result.normal = n;
+  result.t_max = e1;
+  result.t_min = e2;
+
+  // Precondition: lengths in units of the rms distance, so the normal matrix is well scaled.
+  double sum_d2 = 0;
+  for (std::size_t j = 0; j < count; ++j) sum_d2 += (points[j] - center).squaredNorm();
+  if (count == 0 || !(sum_d2 > 0) || !std::isfinite(sum_d2)) return result;
+  const double scale = std::sqrt(sum_d2 / double(count));
+  const double inv_scale = 1.0 / scale;
+  const double inv_two_s2 = params.weight_scale > 0 ? 0.5 / (params.weight_scale * params.weight_scale) : 0.0;
+
+  // Unknowns, in order: a0 a1 a2 (only with linear terms), a3..a9, for the basis functions
+  // c_k u^p_k v^q_k below. The normal matrix holds only the 28 moments sum w u^i v^j
+  // (i + j <= 6) and the right-hand side the 10 moments sum w h u^i v^j (i + j <= 3), so those
+  // are all that is accumulated per point. Without linear terms only the trailing block is solved.
+  static constexpr int p_exp[10] = {0, 1, 0, 2, 1, 0, 3, 2, 1, 0};
+  static constexpr int q_exp[10] = {0, 0, 1, 0, 1, 2, 0, 1, 2, 3};
+  static constexpr double factor[10] = {1.0, 1.0, 1.0, 0.5, 1.0, 0.5, 1.0 / 6.0, 0.5, 0.5, 1.0 / 6.0};
+  double moment[7][7] = {};  // moment[i][j] = sum w u^i v^j, i + j <= 6
+  double height_moment[4][4] = {};  // sum w h u^i v^j, i + j <= 3
+  for (std::size_t j = 0; j < count; ++j) {
+    const Eigen::Vector3d d = (points[j] - center) * inv_scale;
+    const double u = d.dot(e1), v = d.dot(e2), h = d.dot(n);
+    const double weight = inv_two_s2 > 0 ? std::exp(-d.squaredNorm() * inv_two_s2) : 1.0;
+    double up[7], vp[7];
+    up[0] = weight;
+    vp[0] = 1.0;
+    for (int k = 1; k < 7; ++k) {
+      up[k] = up[k - 1] * u;
+      vp[k] = vp[k - 1] * v;
+    }
+    for (int a = 0; a < 7; ++a)
+      for (int c = 0; a + c < 7; ++c) moment[a][c] += up[a] * vp[c];
+    for (int a = 0; a < 4; ++a)
+      for (int c = 0; a + c < 4; ++c) height_moment[a][c] += h * up[a] * vp[c];
+  }
+  using Mat = Eigen::Matrix<double, 10, 10>;
+  using Vec = Eigen::Matrix<double, 10, 1>;
+  Mat A;
+  Vec b;
+  for (int r = 0; r < 10; ++r) {
+    for (int c = 0; c < 10; ++c) A(r, c) = factor[r] * factor[c] * moment[p_exp[r] + p_exp[c]][q_exp[r] + q_exp[c]];
+    b[r] = factor[r] * height_moment[p_exp[r]][q_exp[r]];
+  }
+
+  // Solve the cubic system, or fall back to the quadratic one (curvatures only).
+  double coefficients[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  bool cubic = false, solved = false;
+  if (params.fit_linear_terms) {
+    cubic = count >= 10 && detail::solve_jet_block<10>(A, b, 0, params.min_relative_pivot, coefficients);
+    solved = cubic || (count >= 6 && detail::solve_jet_block<6>(A, b, 0, params.min_relative_pivot, coefficients));
+  } else {
+    cubic = count >= 7 && detail::solve_jet_block<7>(A, b, 3, params.min_relative_pivot, coefficients);
+    solved = cubic || (count >= 3 && detail::solve_jet_block<3>(A, b, 3, params.min_relative_pivot, coefficients));
+  }
+  if (!solved) return result;
+  // Back to world units: the k-th derivative scales by scale^(1-k).
+  coefficients[0] *= scale;
+  for (int i = 3; i < 6; ++i) coefficients[i] *= inv_scale;
+  for (int i = 6; i < 10; ++i) coefficients[i] *= inv_scale * inv_scale;
+  result = detail::monge_from_jet(coefficients, cubic, center, e1, e2, n);
+  result.reliable = cubic;
+  return result;
+}
+
+/// The same for points given as rows of a matrix.
+/// \param P  #P by 3 point positions
+inline monge_form fit_monge_jet(const Eigen::MatrixXd& P, const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
+                                const jet_fit_params& params = {}) {
+  if (P.cols() != 3) throw error("points must be #P by 3", "fit_monge_jet");
+  std::vector<Eigen::Vector3d> points(static_cast<std::size_t>(P.rows()));
+  for (Eigen::Index i = 0; i < P.rows(); ++i) points[std::size_t(i)] = P.row(i).transpose();
+  return fit_monge_jet(points.data(), points.size(), center, normal, params);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/geometry/monge_jet.hpp
+// ---- begin geomhair/geometry/vertex_curvatures.hpp
+/// \file vertex_curvatures.hpp
+/// Principal curvatures, principal directions and extremality coefficients at every vertex of
+/// a triangle mesh, by a cubic jet fit (geometry/monge_jet.hpp) over an adaptive neighbourhood:
+/// k-rings are grown until they hold enough points.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Neighbourhoods and fit options.
+struct curvature_params {
+  jet_fit_params jet;          ///< what is fitted and how points are weighted
+  int min_rings = 2;           ///< always gather at least this many rings
+  int max_rings = 6;           ///< never more (sparse or border regions stop here)
+  std::size_t min_points = 16; ///< grow rings until the neighbourhood holds this many vertices (10 is the minimum)
+  /// Vertices on an open border get a one-sided neighbourhood whose third-order terms are
+  /// biased: they are fitted but marked unreliable (tracing skips them).
+  bool border_unreliable = true;
+};
+
+/// Per-vertex differential quantities. Curvatures are positive where the surface bends away
+/// from the normal (outward normals: convex parts positive).
+struct curvature_field {
+  Eigen::MatrixXd normals;  ///< #V by 3 unit normals of the fitted surfaces (on the side of the vertex normals)
+  Eigen::MatrixXd t_max;    ///< #V by 3 unit directions of maximal curvature
+  Eigen::MatrixXd t_min;    ///< #V by 3 unit directions of minimal curvature
+  Eigen::VectorXd k_max;    ///< #V maximal principal curvature
+  Eigen::VectorXd k_min;    ///< #V minimal principal curvature
+  Eigen::VectorXd e_max;    ///< #V dk_max/dt_max (its sign follows t_max's)
+  Eigen::VectorXd e_min;    ///< #V dk_min/dt_min (its sign follows t_min's)
+  std::vector<std::uint8_t> reliable;  ///< #V, 0 where the fit could not support third-order terms
+
+  std::size_t size() const { return static_cast<std::size_t>(k_max.size()); }
+  void resize(std::size_t n) {
+    const auto m = Eigen::Index(n);
+    normals.setZero(m, 3);
+    t_max.setZero(m, 3);
+    t_min.setZero(m, 3);
+    k_max.setZero(m);
+    k_min.setZero(m);
+    e_max.setZero(m);
+    e_min.setZero(m);
+    reliable.assign(n, 0);
+  }
+  void set(std::size_t i, const monge_form& m) {
+    const auto r = Eigen::Index(i);
+    normals.row(r) = m.normal.transpose();
+    t_max.row(r) = m.t_max.transpose();
+    t_min.row(r) = m.t_min.transpose();
+    k_max[r] = m.k_max;
+    k_min[r] = m.k_min;
+    e_max[r] = m.e_max;
+    e_min[r] = m.e_min;
+    reliable[i] = m.reliable ? 1 : 0;
+  }
+};
+
+namespace detail {
+
+/// Gathers the adaptive k-ring neighbourhood of `center` into `out` (sorted by index, centre
+/// included). `frontier` and `next` are scratch.
+inline void gather_rings(const canonical_mesh& arrays, int center, const curvature_params& params, std::vector<int>& out,
+                         std::vector<int>& frontier, std::vector<int>& next) {
+  out.clear();
+  frontier.clear();
+  out.push_back(center);
+  frontier.push_back(center);
+  // `out` holds few vertices (tens): a linear membership test beats hashing here.
+  auto contains = [&](int j) {
+    for (int x : out)
+      if (x == j) return true;
+    return false;
+  };
+  for (int ring = 1; ring <= params.max_rings; ++ring) {
+    next.clear();
+    for (int f : frontier)
+      for (const int* it = arrays.ring_begin(std::size_t(f)); it != arrays.ring_end(std::size_t(f)); ++it)
+        if (!contains(*it)) {
+          out.push_back(*it);
+          next.push_back(*it);
+        }
+    if (next.empty()) break;
+    frontier.swap(next);
+    if (ring >= params.min_rings && out.size() >= params.min_points) break;
+  }
+  std::sort(out.begin(), out.end());
+}
+
+}  // namespace detail
+
+/// Fits every vertex of `arrays` with the normals `normals` (#V unit vectors; zero ones mark
+/// vertices to skip).
+inline curvature_field vertex_curvatures(const canonical_mesh& arrays, const std::vector<Eigen::Vector3d>& normals,
+                                         const curvature_params& params = {}, const progress_callback& progress = {}) {
+  const std::size_t n = arrays.num_vertices();
+  if (normals.size() != n) throw error("need one normal per vertex", "vertex_curvatures");
+  if (params.min_rings < 1 || params.max_rings < params.min_rings)
+    throw error("need 1 <= min_rings <= max_rings", "vertex_curvatures");
+  curvature_field field;
+  field.resize(n);
+  // Blocks keep progress reports on the calling thread; each block is one parallel loop.
+  const std::size_t block = 1 << 16;
+  const std::size_t chunk = 256;
+  for (std::size_t start = 0; start < n; start += block) {
+    const std::size_t stop = std::min(n, start + block);
+    const std::size_t chunks = (stop - start + chunk - 1) / chunk;
+    parallel_for(0, chunks, [&](std::size_t c) {
+      std::vector<int> hood, frontier, next;
+      std::vector<Eigen::Vector3d> points;
+      const std::size_t lo = start + c * chunk, hi = std::min(stop, lo + chunk);
+      for (std::size_t i = lo; i < hi; ++i) {
+        const Eigen::Vector3d& normal = normals[i];
+        if (arrays.ring_offsets[i + 1] == arrays.ring_offsets[i] || normal.squaredNorm() == 0) {
+          monge_form none;
+          none.normal = normal;
+          none.t_max.setZero();
+          none.t_min.setZero();
+          field.set(i, none);
+          continue;
+        }
+        detail::gather_rings(arrays, int(i), params, hood, frontier, next);
+        points.clear();
+        for (int j : hood) points.push_back(arrays.positions[std::size_t(j)]);
+        monge_form m = fit_monge_jet(points.data(), points.size(), arrays.positions[i], normal, params.jet);
+        if (params.border_unreliable && arrays.border[i]) m.reliable = false;
+        field.set(i, m);
+      }
+    });
+    report_progress(progress, "curvatures: jet fitting", stop, n);
+  }
+  return field;
+}
+
+/// Fits every vertex of a triangle mesh, with its angle-weighted vertex normals.
+/// \return the per-vertex quantities; identical for every model of the same mesh.
+template <class Mesh>
+curvature_field vertex_curvatures(const Mesh& mesh, const curvature_params& params = {},
+                                  const progress_callback& progress = {}) {
+  GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
+  const canonical_mesh arrays = to_canonical_mesh(mesh);
+  return vertex_curvatures(arrays, arrays.normals, params, progress);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/geometry/vertex_curvatures.hpp
 // ---- end geomhair/geometry.hpp
 // ---- begin geomhair/crest.hpp
 /// \file crest.hpp
-/// The crest area (see README.md for what it holds).
+/// The crest area: extremality coefficients and their smoothing, crest-line tracing and
+/// filtering over any mesh that models the half-edge mesh concept, and the 3D orientation
+/// guides the lines give.
+
+// ---- begin geomhair/crest/crest_lines.hpp
+/// \file crest_lines.hpp
+/// The whole crest-line pipeline on a triangle mesh that models the half-edge mesh concept:
+/// per-vertex jet fits, optional smoothing of the extremality coefficients, tracing, and
+/// filtering by strength, length and cyclideness.
+///
+/// Filtering is scale-free. The strength ∫|k| ds is dimensionless already; the length is
+/// compared with the bounding-box diagonal D; the cyclideness C = sqrt(e_max² + e_min²) of the
+/// paper's appendix (1/length² units) is compared as C·D². Dupin cyclides (spheres, cylinders,
+/// cones, tori) have e ≡ 0: their principal radii are constant along their lines of
+/// curvature, so any zero set traced on them is noise with C ≈ 0 and is removed.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+// ---- begin geomhair/crest/extremality_smoothing.hpp
+/// \file extremality_smoothing.hpp
+/// Sign-consistent neighbour averaging of the extremality coefficients.
+///
+/// e_max changes sign with t_max, so a plain average of neighbours would cancel: every
+/// neighbour's value is first expressed in the centre's orientation (negated when its t_max
+/// points the other way), then averaged with the centre over the one-ring. Unreliable vertices
+/// neither contribute nor change. Each iteration is a Jacobi step (reads the previous values
+/// only), so the result does not depend on the vertex order or on threads.
+
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Smooths field.e_max and field.e_min in place, `iterations` times, over the one-rings of
+/// `arrays` (the mesh the field was computed on). `center_weight` is the weight of the vertex
+/// itself relative to each neighbour's weight of 1.
+inline void smooth_extremality(const canonical_mesh& arrays, curvature_field& field, int iterations,
+                               double center_weight = 1.0) {
+  const std::size_t n = arrays.num_vertices();
+  if (field.size() != n) throw error("the field does not belong to this mesh", "smooth_extremality");
+  if (iterations <= 0) return;
+  Eigen::VectorXd next_max(field.e_max.size()), next_min(field.e_min.size());
+  for (int it = 0; it < iterations; ++it) {
+    parallel_for(
+        0, n,
+        [&](std::size_t i) {
+          const auto r = Eigen::Index(i);
+          next_max[r] = field.e_max[r];
+          next_min[r] = field.e_min[r];
+          if (!field.reliable[i]) return;
+          const Eigen::Vector3d tmax = field.t_max.row(r).transpose(), tmin = field.t_min.row(r).transpose();
+          double sum_max = center_weight * field.e_max[r], sum_min = center_weight * field.e_min[r];
+          double weight = center_weight;
+          for (const int* j = arrays.ring_begin(i); j != arrays.ring_end(i); ++j) {
+            const auto c = Eigen::Index(*j);
+            if (!field.reliable[std::size_t(*j)]) continue;
+            const double smax = field.t_max.row(c).dot(tmax) < 0 ? -1.0 : 1.0;
+            const double smin = field.t_min.row(c).dot(tmin) < 0 ? -1.0 : 1.0;
+            sum_max += smax * field.e_max[c];
+            sum_min += smin * field.e_min[c];
+            weight += 1.0;
+          }
+          next_max[r] = sum_max / weight;
+          next_min[r] = sum_min / weight;
+        },
+        2048);
+    field.e_max.swap(next_max);
+    field.e_min.swap(next_min);
+  }
+}
+
+}  // namespace geomhair
+// ---- end geomhair/crest/extremality_smoothing.hpp
+// ---- begin geomhair/crest/trace_crest_lines.hpp
+/// \file trace_crest_lines.hpp
+/// Crest lines as polylines: the zero sets of the extremality coefficients where the curvature
+/// is extreme along its own direction (Ohtake, Belyaev and Seidel 2004; Yoshizawa, Belyaev and
+/// Seidel 2005).
+///
+/// Ridges (type 0) are maxima of k_max along t_max where k_max > |k_min|; ravines (type 1) are
+/// minima of k_min along t_min where k_min < -|k_max|. With outward normals ridges are convex
+/// crests and ravines concave valleys.
+///
+/// Per edge (i, j), t_j is first made consistent with t_i (t_j and e_j flipped when
+/// t_i·t_j < 0). A crossing lies on the edge when the signs of e differ (a zero counts as
+/// positive, a symbolic perturbation that keeps every count consistent), both ends are reliable
+/// and both pass the curvature condition; it sits where the linear interpolation of e vanishes.
+/// Per triangle:
+/// - 2 crossings make a segment when the derivative test passes: with the triangle's three
+///   directions made consistent, sum_i e_i t_i·(m − p_i) (m the segment's midpoint) is positive
+///   for a maximum of k along t and negative for a minimum. It is a robust estimate of
+///   −∇e·t, whose sign is the one of the second derivative of k along t.
+/// - 1 or 3 crossings happen only in a singular triangle, whose three directions cannot be
+///   oriented consistently (a singularity of the direction field, typically an umbilic, lies
+///   inside): e has no sign there, so no segment is made and the lines end on its edges.
+/// - 1 crossing also happens where the curvature condition stops holding: the line ends.
+/// Segments sharing a crossing are chained into polylines. Each crossing is shared by at most
+/// two triangles, so the chains are simple; open chains start at their smaller end, closed ones
+/// at their smallest crossing. Everything is keyed by vertex indices, so the result does not
+/// depend on how the mesh model orders halfedges or faces.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Ridge (convex crest, k_max maximal) or ravine (concave crest, k_min minimal).
+enum class crest_type : std::uint8_t { ridge = 0, ravine = 1 };
+
+inline const char* crest_type_name(crest_type t) { return t == crest_type::ridge ? "ridge" : "ravine"; }
+
+/// One crest line.
+struct crest_line {
+  crest_type type = crest_type::ridge;
+  std::vector<Eigen::Vector3d> points;  ///< polyline vertices (a closed line does not repeat its first point)
+  std::vector<double> curvature;        ///< |k| of the line's curvature (k_max or k_min) at each point
+  std::vector<double> cyclideness;      ///< sqrt(e_max² + e_min²) interpolated from the crossed edge's ends
+  bool closed = false;
+  double strength = 0;     ///< ∫ |k| ds (dimensionless: does not change with the mesh's scale)
+  double length = 0;       ///< polyline length, in mesh units
+  double mean_cyclideness = 0;  ///< length-weighted mean of `cyclideness`, in 1/units²
+
+  std::size_t size() const { return points.size(); }
+  /// Recomputes strength, length and mean_cyclideness from the per-point arrays.
+  void update_measures() {
+    strength = length = mean_cyclideness = 0;
+    const std::size_t n = points.size();
+    if (n < 2) return;
+    const std::size_t segments = closed ? n : n - 1;
+    double c = 0;
+    for (std::size_t s = 0; s < segments; ++s) {
+      const std::size_t a = s, b = (s + 1) % n;
+      const double ds = (points[b] - points[a]).norm();
+      length += ds;
+      strength += 0.5 * (curvature[a] + curvature[b]) * ds;
+      c += 0.5 * (cyclideness[a] + cyclideness[b]) * ds;
+    }
+    mean_cyclideness = length > 0 ? c / length : 0;
+  }
+};
+
+/// Which lines to trace.
+struct crest_trace_params {
+  bool ridges = true;   ///< lines of k_max (type 0)
+  bool ravines = true;  ///< lines of k_min (type 1)
+  /// True (crest lines): only maxima of k_max where k_max > |k_min| and minima of k_min where
+  /// k_min < -|k_max|. False: every extremum of either principal curvature along its own
+  /// direction, maxima and minima, whatever the magnitudes (the ridges of Porteous, CGAL's max
+  /// and min ridges, elliptic and hyperbolic); type 0 then means e_max = 0 and type 1 e_min = 0.
+  bool crests_only = true;
+};
+
+namespace detail {
+
+struct crest_crossing {
+  Eigen::Vector3d position;
+  double curvature;    // |k|
+  double cyclideness;  // sqrt(e_max² + e_min²) interpolated
+};
+
+/// Traces one type. `crossing_of_slot` maps a ring slot (i -> j, i < j) to a crossing index.
+inline void trace_one_type(const canonical_mesh& arrays, const curvature_field& field, crest_type type,
+                           bool crests_only, std::vector<crest_line>& lines) {
+  const std::size_t nv = arrays.num_vertices();
+  const bool ridge = type == crest_type::ridge;
+  const Eigen::VectorXd& k = ridge ? field.k_max : field.k_min;
+  const Eigen::VectorXd& k_other = ridge ? field.k_min : field.k_max;
+  const Eigen::VectorXd& e = ridge ? field.e_max : field.e_min;
+  const Eigen::MatrixXd& t = ridge ? field.t_max : field.t_min;
+  auto valid = [&](std::size_t i) {
+    if (!field.reliable[i]) return false;
+    if (!crests_only) return true;
+    const auto r = Eigen::Index(i);
+    return ridge ? k[r] > std::abs(k_other[r]) : k[r] < -std::abs(k_other[r]);
+  };
+  auto sign_of = [](double x) { return x >= 0 ? 1 : -1; };
+  auto dot_t = [&](std::size_t i, std::size_t j) {
+    return t.row(Eigen::Index(i)).dot(t.row(Eigen::Index(j)));
+  };
+
+  // Pass 1: which edges (slots i -> j with i < j) hold a crossing; parallel over i.
+  std::vector<std::uint8_t> crosses(arrays.ring.size(), 0);
+  std::vector<std::uint8_t> is_valid(nv, 0);
+  parallel_for(0, nv, [&](std::size_t i) { is_valid[i] = valid(i) ? 1 : 0; }, 4096);
+  parallel_for(
+      0, nv,
+      [&](std::size_t i) {
+        if (!is_valid[i]) return;
+        const int si = sign_of(e[Eigen::Index(i)]);
+        for (std::int64_t s = arrays.ring_offsets[i]; s < arrays.ring_offsets[i + 1]; ++s) {
+          const std::size_t j = std::size_t(arrays.ring[std::size_t(s)]);
+          if (j <= i || !is_valid[j]) continue;
+          const int flip = dot_t(i, j) < 0 ? -1 : 1;
+          if (si != flip * sign_of(e[Eigen::Index(j)])) crosses[std::size_t(s)] = 1;
+        }
+      },
+      2048);
+  // Crossing indices in slot order (canonical), then their positions.
+  std::vector<std::int64_t> crossing_of_slot(arrays.ring.size(), -1);
+  std::vector<std::int64_t> slot_of_crossing;
+  for (std::size_t s = 0; s < crosses.size(); ++s)
+    if (crosses[s]) {
+      crossing_of_slot[s] = std::int64_t(slot_of_crossing.size());
+      slot_of_crossing.push_back(std::int64_t(s));
+    }
+  const std::size_t nc = slot_of_crossing.size();
+  if (nc == 0) return;
+  std::vector<int> slot_source(nc);
+  {
+    // The source vertex of each crossing slot: the i whose ring holds the slot.
+    std::size_t i = 0;
+    for (std::size_t c = 0; c < nc; ++c) {
+      while (arrays.ring_offsets[i + 1] <= slot_of_crossing[c]) ++i;
+      slot_source[c] = int(i);
+    }
+  }
+  std::vector<crest_crossing> crossings(nc);
+  parallel_for(
+      0, nc,
+      [&](std::size_t c) {
+        const std::size_t i = std::size_t(slot_source[c]);
+        const std::size_t j = std::size_t(arrays.ring[std::size_t(slot_of_crossing[c])]);
+        const double ei = e[Eigen::Index(i)];
+        const double ej = (dot_t(i, j) < 0 ? -1.0 : 1.0) * e[Eigen::Index(j)];
+        const double denominator = ei - ej;
+        double s = denominator != 0 ? ei / denominator : 0.5;
+        s = std::min(1.0, std::max(0.0, s));
+        const auto ri = Eigen::Index(i), rj = Eigen::Index(j);
+        crossings[c].position = (1 - s) * arrays.positions[i] + s * arrays.positions[j];
+        crossings[c].curvature = (1 - s) * std::abs(k[ri]) + s * std::abs(k[rj]);
+        const double ci = std::hypot(field.e_max[ri], field.e_min[ri]);
+        const double cj = std::hypot(field.e_max[rj], field.e_min[rj]);
+        crossings[c].cyclideness = (1 - s) * ci + s * cj;
+      },
+      1024);
+
+  // Pass 2: segments per triangle; each crossing gets at most two neighbours.
+  const std::size_t nf = arrays.triangles.size();
+  std::vector<std::array<std::int64_t, 2>> segment_of_face(nf, {-1, -1});
+  auto crossing_on = [&](int a, int b) -> std::int64_t {
+    if (a > b) std::swap(a, b);
+    const std::int64_t s = arrays.edge_slot(a, b);
+    return s < 0 ? -1 : crossing_of_slot[std::size_t(s)];
+  };
+  parallel_for(
+      0, nf,
+      [&](std::size_t f) {
+        const auto& tri = arrays.triangles[f];
+        std::int64_t c[3];
+        int count = 0;
+        for (int q = 0; q < 3; ++q) {
+          c[q] = crossing_on(tri[std::size_t(q)], tri[std::size_t((q + 1) % 3)]);
+          if (c[q] >= 0) ++count;
+        }
+        if (count != 2) return;  // 0: nothing; 1 or 3: singular or the end of the valid region
+        // Two crossings imply a regular triangle (the parity argument in the file comment).
+        // e_i t_i does not change when t_i is flipped, so the test needs no alignment.
+        std::int64_t a = -1, b = -1;
+        for (int q = 0; q < 3; ++q)
+          if (c[q] >= 0) (a < 0 ? a : b) = c[q];
+        const Eigen::Vector3d m = 0.5 * (crossings[std::size_t(a)].position + crossings[std::size_t(b)].position);
+        double test = 0;
+        for (int q = 0; q < 3; ++q) {
+          const std::size_t v = std::size_t(tri[std::size_t(q)]);
+          const auto r = Eigen::Index(v);
+          test += e[r] * t.row(r).dot(m - arrays.positions[v]);
+        }
+        if (!crests_only || (ridge ? test > 0 : test < 0)) segment_of_face[f] = {std::min(a, b), std::max(a, b)};
+      },
+      4096);
+  std::vector<std::array<std::int64_t, 2>> neighbours(nc, {-1, -1});
+  for (std::size_t f = 0; f < nf; ++f) {
+    const auto& s = segment_of_face[f];
+    if (s[0] < 0) continue;
+    for (int q = 0; q < 2; ++q) {
+      auto& slots = neighbours[std::size_t(s[q])];
+      const std::int64_t other = s[1 - q];
+      if (slots[0] < 0) slots[0] = other;
+      else if (slots[1] < 0 && slots[0] != other) slots[1] = other;
+      // A third segment at one crossing needs a non-manifold edge; the mesh layer splits those.
+    }
+  }
+  for (auto& s : neighbours)
+    if (s[0] >= 0 && s[1] >= 0 && s[1] < s[0]) std::swap(s[0], s[1]);
+
+  // Pass 3: chains.
+  std::vector<std::uint8_t> visited(nc, 0);
+  auto degree = [&](std::size_t c) { return int(neighbours[c][0] >= 0) + int(neighbours[c][1] >= 0); };
+  auto walk = [&](std::size_t start, bool closed) {
+    crest_line line;
+    line.type = type;
+    line.closed = closed;
+    std::int64_t previous = -1, current = std::int64_t(start);
+    while (current >= 0 && !visited[std::size_t(current)]) {
+      visited[std::size_t(current)] = 1;
+      const auto& x = crossings[std::size_t(current)];
+      line.points.push_back(x.position);
+      line.curvature.push_back(x.curvature);
+      line.cyclideness.push_back(x.cyclideness);
+      const auto& nb = neighbours[std::size_t(current)];
+      // Closed chains leave their start towards the smaller neighbour (nb is sorted).
+      std::int64_t next = nb[0] != previous ? nb[0] : nb[1];
+      if (nb[0] == previous && nb[1] == previous) next = -1;
+      previous = current;
+      current = next;
+    }
+    if (line.points.size() >= 2) {
+      line.update_measures();
+      lines.push_back(std::move(line));
+    }
+  };
+  for (std::size_t c = 0; c < nc; ++c)
+    if (!visited[c] && degree(c) == 1) walk(c, false);
+  for (std::size_t c = 0; c < nc; ++c)
+    if (!visited[c] && degree(c) == 2) walk(c, true);
+}
+
+}  // namespace detail
+
+/// Traces the crest lines of `field` (computed on `arrays`); no filtering.
+/// \return ridges first, then ravines, each in the canonical order described above.
+inline std::vector<crest_line> trace_crest_lines(const canonical_mesh& arrays, const curvature_field& field,
+                                                 const crest_trace_params& params = {}) {
+  if (field.size() != arrays.num_vertices()) throw error("the field does not belong to this mesh", "trace_crest_lines");
+  std::vector<crest_line> lines;
+  if (params.ridges) detail::trace_one_type(arrays, field, crest_type::ridge, params.crests_only, lines);
+  if (params.ravines) detail::trace_one_type(arrays, field, crest_type::ravine, params.crests_only, lines);
+  return lines;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/crest/trace_crest_lines.hpp
+
+namespace geomhair {
+
+/// Which traced lines are kept. The defaults keep salient lines on head scans and drop the
+/// noise lines of flat or cyclide-like regions.
+struct crest_filter_params {
+  std::size_t min_points = 3;     ///< fewer polyline points: dropped
+  double min_strength = 1.0;      ///< ∫|k| ds below this: dropped (a quarter circle has π/2)
+  double min_length = 0.01;       ///< length below this fraction of the bounding-box diagonal: dropped
+  double min_cyclideness = 2.0;   ///< mean C·D² below this: dropped (Dupin cyclides give ≈ 0)
+};
+
+/// Everything the pipeline does, with defaults that work on real data.
+struct crest_params {
+  curvature_params curvature;  ///< neighbourhoods and jet fit
+  int smoothing_iterations = 1;  ///< sign-consistent averaging of e_max, e_min before tracing (0: none)
+  crest_trace_params trace;    ///< ridges and/or ravines
+  crest_filter_params filter;  ///< which lines are kept
+};
+
+/// The lines and what the pipeline measured.
+struct crest_lines_result {
+  std::vector<crest_line> lines;  ///< kept lines, strongest first
+  std::size_t traced = 0;         ///< lines before filtering
+  double diagonal = 0;            ///< bounding-box diagonal D of the mesh
+  curvature_field field;          ///< the per-vertex quantities (after smoothing)
+  double seconds_fitting = 0, seconds_tracing = 0;
+};
+
+/// Keeps the lines that pass `params` (D = the bounding-box diagonal), strongest first (ties
+/// keep their order).
+inline std::vector<crest_line> filter_crest_lines(std::vector<crest_line> lines, double diagonal,
+                                                  const crest_filter_params& params = {}) {
+  std::vector<crest_line> kept;
+  const double d2 = diagonal * diagonal;
+  for (auto& line : lines) {
+    if (line.points.size() < params.min_points) continue;
+    if (line.strength < params.min_strength) continue;
+    if (line.length < params.min_length * diagonal) continue;
+    if (line.mean_cyclideness * d2 < params.min_cyclideness) continue;
+    kept.push_back(std::move(line));
+  }
+  std::stable_sort(kept.begin(), kept.end(),
+                   [](const crest_line& a, const crest_line& b) { return a.strength > b.strength; });
+  return kept;
+}
+
+/// The bounding-box diagonal of a point array.
+inline double bounding_box_diagonal(const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return 0;
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return (hi - lo).norm();
+}
+
+/// The pipeline on flat arrays (see to_canonical_mesh), with the given vertex normals.
+inline crest_lines_result crest_lines(const canonical_mesh& arrays, const std::vector<Eigen::Vector3d>& normals,
+                                      const crest_params& params = {}, const progress_callback& progress = {}) {
+  crest_lines_result result;
+  stopwatch clock;
+  result.diagonal = bounding_box_diagonal(arrays.positions);
+  result.field = vertex_curvatures(arrays, normals, params.curvature, progress);
+  smooth_extremality(arrays, result.field, params.smoothing_iterations);
+  result.seconds_fitting = clock.lap();
+  report_progress(progress, "crest lines: tracing", 0, 1);
+  auto lines = trace_crest_lines(arrays, result.field, params.trace);
+  result.traced = lines.size();
+  result.lines = filter_crest_lines(std::move(lines), result.diagonal, params.filter);
+  result.seconds_tracing = clock.lap();
+  report_progress(progress, "crest lines: tracing", 1, 1);
+  return result;
+}
+
+/// The pipeline on any triangle mesh modelling the concept, with angle-weighted normals; the
+/// normals must point outwards for ridges to be the convex crests. Identical output for every
+/// model of the same mesh.
+template <class Mesh>
+crest_lines_result crest_lines(const Mesh& mesh, const crest_params& params = {}, const progress_callback& progress = {}) {
+  GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
+  const canonical_mesh arrays = to_canonical_mesh(mesh);
+  return crest_lines(arrays, arrays.normals, params, progress);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/crest/crest_lines.hpp
+// ---- begin geomhair/crest/crest_lines_io.hpp
+/// \file crest_lines_io.hpp
+/// Crest lines in files: a PLY polyline file and a JSON summary.
+///
+/// PLY layout (`write_crest_lines_ply`): `element vertex` with `x y z` (float), `type` (uchar:
+/// 0 ridge, 1 ravine), `strength` (float: the strength ∫|k| ds of the point's line) and `line`
+/// (int: the line's index); `element edge` with `vertex1 vertex2` (int), one per polyline
+/// segment (a closed line has the segment back to its first point). MeshLab, CloudCompare
+/// and Blender's PLY importer show the edges as lines.
+///
+/// JSON summary (`crest_lines_summary`):
+/// `{"vertices": N, "seconds": t, "lines": [{"type": "ridge"|"ravine", "strength": s,
+///   "length": l, "points": k, "closed": bool}]}`.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// The lines as PLY data (see the file comment); line ids are indices into `lines`.
+inline ply_data crest_lines_to_ply(const std::vector<crest_line>& lines) {
+  std::size_t points = 0, segments = 0;
+  for (const auto& line : lines) {
+    points += line.points.size();
+    if (line.points.size() >= 2) segments += line.closed && line.points.size() >= 3 ? line.points.size() : line.points.size() - 1;
+  }
+  Eigen::MatrixXd xyz(Eigen::Index(points), 3);
+  std::vector<std::uint8_t> type;
+  std::vector<float> strength;
+  std::vector<std::int32_t> line_id, first, second;
+  type.reserve(points);
+  strength.reserve(points);
+  line_id.reserve(points);
+  first.reserve(segments);
+  second.reserve(segments);
+  std::size_t base = 0;
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    const auto& line = lines[l];
+    const std::size_t n = line.points.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      xyz.row(Eigen::Index(base + i)) = line.points[i].transpose();
+      type.push_back(static_cast<std::uint8_t>(line.type));
+      strength.push_back(static_cast<float>(line.strength));
+      line_id.push_back(static_cast<std::int32_t>(l));
+    }
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      first.push_back(std::int32_t(base + i));
+      second.push_back(std::int32_t(base + i + 1));
+    }
+    if (line.closed && n >= 3) {
+      first.push_back(std::int32_t(base + n - 1));
+      second.push_back(std::int32_t(base));
+    }
+    base += n;
+  }
+  if (base > std::size_t(INT32_MAX)) throw error("too many crest-line points for a PLY int index", "crest_lines_to_ply");
+  ply_data ply;
+  ply.comments.push_back("geomhair crest lines: type 0 ridge, 1 ravine; strength = integral of |k| ds of the line");
+  ply_element& vertex = ply.add_element("vertex", points);
+  vertex.add_columns({"x", "y", "z"}, ply_type::float32, xyz);
+  vertex.add_scalar("type", ply_type::uint8, type);
+  vertex.add_scalar("strength", ply_type::float32, strength);
+  vertex.add_scalar("line", ply_type::int32, line_id);
+  ply_element& edge = ply.add_element("edge", first.size());
+  edge.add_scalar("vertex1", ply_type::int32, first);
+  edge.add_scalar("vertex2", ply_type::int32, second);
+  return ply;
+}
+
+/// Writes the lines as a PLY polyline file, atomically.
+inline void write_crest_lines_ply(const std::string& path, const std::vector<crest_line>& lines,
+                                  ply_format format = ply_format::binary_little_endian) {
+  write_ply(path, crest_lines_to_ply(lines), format);
+}
+
+/// The JSON summary (see the file comment): `vertices` of the mesh, `seconds` of computing.
+inline json crest_lines_summary(const std::vector<crest_line>& lines, std::size_t vertices, double seconds) {
+  json out = json::object();
+  out["vertices"] = json(static_cast<unsigned long long>(vertices));
+  out["seconds"] = json(seconds);
+  json list = json::array();
+  for (const auto& line : lines) {
+    json item = json::object();
+    item["type"] = json(crest_type_name(line.type));
+    item["strength"] = json(line.strength);
+    item["length"] = json(line.length);
+    item["points"] = json(static_cast<unsigned long long>(line.points.size()));
+    item["closed"] = json(line.closed);
+    list.push_back(std::move(item));
+  }
+  out["lines"] = std::move(list);
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/crest/crest_lines_io.hpp
+// ---- begin geomhair/crest/crest_orientations.hpp
+/// \file crest_orientations.hpp
+/// 3D orientation guides from crest lines (the GeomHair appendix; the research code's
+/// `trace_path.py`): every crest line is a guide strand, and every one of its points gets the
+/// line's local direction.
+///
+/// Per line, with its points in order:
+/// 1. the turning at each point, c = 1 - cos(angle between the incoming and the outgoing
+///    segment), sets a window of w = clamp(floor(max_window (1 - c)), min_window, max_window)
+///    points centred on it: straight parts use wide windows, bends narrow ones;
+/// 2. the direction is the first principal component of the window's points, signed along the
+///    traversal (so that neighbours agree);
+/// 3. adaptive smoothing: the mean of the directions over the same window, each first signed
+///    like the centre's (undirected vectors must not cancel), normalised;
+/// 4. the line is kept when it has at least `min_points` points and the standard deviation of
+///    the dot products of consecutive directions is below `max_dot_std` (jagged lines whose
+///    direction keeps jumping are noise);
+/// 5. signs are made consistent along the line: where a direction has a dot product of at most
+///    `flip_dot` with its predecessor (the polyline folds back on itself) it is flipped, and
+///    the flip carries on to the rest of the line.
+/// The weight of a point is the linearity (l1 - l2) / l1 of its window's principal values.
+/// Closed lines wrap their windows around.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+
+namespace geomhair {
+
+/// Parameters of the guide extraction (defaults: the research code's).
+struct crest_orientation_params {
+  int min_window = 3;          ///< PCA window at sharp bends (points)
+  int max_window = 7;          ///< PCA window on straight parts (points)
+  std::size_t min_points = 3;  ///< shorter lines give no guide
+  double max_dot_std = 0.6;    ///< lines whose consecutive-direction dot products spread more are dropped
+  double flip_dot = -0.8;      ///< consecutive directions with a dot product at most this are flipped
+  bool smooth = true;          ///< the adaptive smoothing step
+};
+
+/// What happened to one line.
+struct polyline_orientation_result {
+  bool kept = false;
+  double dot_std = 0;   ///< standard deviation of consecutive dot products (before flips)
+  std::size_t flips = 0; ///< directions flipped by the sign fix
+};
+
+/// Directions of one polyline: when the line is kept, `directions` and `weights` get one unit
+/// vector and one weight per point (otherwise they are left empty).
+inline polyline_orientation_result polyline_orientations(const std::vector<Eigen::Vector3d>& points, bool closed,
+                                                         const crest_orientation_params& params,
+                                                         std::vector<Eigen::Vector3d>& directions,
+                                                         std::vector<double>& weights) {
+  polyline_orientation_result result;
+  directions.clear();
+  weights.clear();
+  const std::size_t n = points.size();
+  if (params.min_window < 2 || params.max_window < params.min_window)
+    throw error("need 2 <= min_window <= max_window", "polyline_orientations");
+  if (n < std::max<std::size_t>(params.min_points, 2)) return result;
+  const bool wrap = closed && n >= 3;
+  auto at = [&](std::ptrdiff_t i) -> const Eigen::Vector3d& {
+    if (wrap) i = ((i % std::ptrdiff_t(n)) + std::ptrdiff_t(n)) % std::ptrdiff_t(n);
+    return points[std::size_t(i)];
+  };
+
+  // 1. Turning and windows.
+  std::vector<double> turning(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!wrap && (i == 0 || i + 1 == n)) continue;
+    const Eigen::Vector3d a = at(std::ptrdiff_t(i)) - at(std::ptrdiff_t(i) - 1);
+    const Eigen::Vector3d b = at(std::ptrdiff_t(i) + 1) - at(std::ptrdiff_t(i));
+    const double la = a.norm(), lb = b.norm();
+    if (la > 1e-300 && lb > 1e-300) turning[i] = 1.0 - std::max(-1.0, std::min(1.0, a.dot(b) / (la * lb)));
+    else turning[i] = i > 0 ? turning[i - 1] : 0.0;
+  }
+  if (!wrap) {
+    turning[0] = n > 2 ? turning[1] : 0.0;
+    turning[n - 1] = n > 2 ? turning[n - 2] : 0.0;
+  }
+  auto window_range = [&](std::size_t i, std::ptrdiff_t& lo, std::ptrdiff_t& hi) {
+    const int w = std::max(params.min_window,
+                           std::min(params.max_window, int(std::floor(params.max_window * (1.0 - turning[i])))));
+    lo = std::ptrdiff_t(i) - w / 2;
+    hi = std::ptrdiff_t(i) + w / 2;
+    if (wrap) {
+      if (hi - lo + 1 > std::ptrdiff_t(n)) {
+        lo = std::ptrdiff_t(i) - std::ptrdiff_t(n - 1) / 2;
+        hi = lo + std::ptrdiff_t(n) - 1;
+      }
+    } else {
+      lo = std::max<std::ptrdiff_t>(0, lo);
+      hi = std::min<std::ptrdiff_t>(std::ptrdiff_t(n) - 1, hi);
+    }
+  };
+
+  // 2. PCA directions, signed along the traversal.
+  std::vector<Eigen::Vector3d> direction(n);
+  std::vector<double> linearity(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::ptrdiff_t lo, hi;
+    window_range(i, lo, hi);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::ptrdiff_t k = lo; k <= hi; ++k) mean += at(k);
+    mean /= double(hi - lo + 1);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::ptrdiff_t k = lo; k <= hi; ++k) {
+      const Eigen::Vector3d d = at(k) - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    Eigen::Vector3d d = es.eigenvectors().col(2);
+    const Eigen::Vector3d chord = at(hi) - at(lo);
+    if (d.dot(chord) < 0) d = -d;
+    if (!d.allFinite() || d.squaredNorm() == 0) d = chord.squaredNorm() > 0 ? Eigen::Vector3d(chord.normalized()) : Eigen::Vector3d::UnitX();
+    direction[i] = d.normalized();
+    const Eigen::Vector3d l = es.eigenvalues();
+    linearity[i] = l[2] > 0 ? std::max(0.0, std::min(1.0, (l[2] - l[1]) / l[2])) : 0.0;
+  }
+
+  // 3. Adaptive smoothing with sign-consistent averaging.
+  std::vector<Eigen::Vector3d> smoothed = direction;
+  if (params.smooth) {
+    for (std::size_t i = 0; i < n; ++i) {
+      std::ptrdiff_t lo, hi;
+      window_range(i, lo, hi);
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (std::ptrdiff_t k = lo; k <= hi; ++k) {
+        const std::size_t kk = wrap ? std::size_t(((k % std::ptrdiff_t(n)) + std::ptrdiff_t(n)) % std::ptrdiff_t(n)) : std::size_t(k);
+        const Eigen::Vector3d& d = direction[kk];
+        sum += d.dot(direction[i]) < 0 ? Eigen::Vector3d(-d) : d;
+      }
+      smoothed[i] = sum.squaredNorm() > 0 ? Eigen::Vector3d(sum.normalized()) : direction[i];
+    }
+  }
+
+  // 4. The line filter on consecutive dot products.
+  std::vector<double> dots;
+  for (std::size_t i = 1; i < n; ++i) dots.push_back(smoothed[i].dot(smoothed[i - 1]));
+  double mean = 0, var = 0;
+  for (double d : dots) mean += d;
+  mean /= double(dots.size());
+  for (double d : dots) var += (d - mean) * (d - mean);
+  result.dot_std = std::sqrt(var / double(dots.size()));
+  if (!(result.dot_std < params.max_dot_std)) return result;
+
+  // 5. Consistent signs: fix folds and carry the flip on.
+  for (std::size_t i = 1; i < n; ++i)
+    if (smoothed[i].dot(smoothed[i - 1]) <= params.flip_dot) {
+      smoothed[i] = -smoothed[i];
+      ++result.flips;
+    }
+
+  result.kept = true;
+  directions = std::move(smoothed);
+  weights = std::move(linearity);
+  return result;
+}
+
+/// Oriented points of every kept crest line; the line id of a point is the index of its line
+/// in `lines`.
+inline oriented_points crest_orientations(const std::vector<crest_line>& lines,
+                                          const crest_orientation_params& params = {}) {
+  std::vector<std::vector<Eigen::Vector3d>> directions(lines.size());
+  std::vector<std::vector<double>> weights(lines.size());
+  std::size_t total = 0;
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    polyline_orientations(lines[l].points, lines[l].closed, params, directions[l], weights[l]);
+    total += directions[l].size();
+  }
+  oriented_points out;
+  out.positions.resize(Eigen::Index(total), 3);
+  out.directions.resize(Eigen::Index(total), 3);
+  out.weights.resize(Eigen::Index(total));
+  out.line_ids.reserve(total);
+  Eigen::Index r = 0;
+  for (std::size_t l = 0; l < lines.size(); ++l)
+    for (std::size_t i = 0; i < directions[l].size(); ++i, ++r) {
+      out.positions.row(r) = lines[l].points[i].transpose();
+      out.directions.row(r) = directions[l][i].transpose();
+      out.weights[r] = weights[l][i];
+      out.line_ids.push_back(std::int64_t(l));
+    }
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/crest/crest_orientations.hpp
 // ---- end geomhair/crest.hpp
 // ---- begin geomhair/render.hpp
 /// \file render.hpp
-/// The render area (see README.md for what it holds).
+/// The render area: images and PNG IO, pinhole cameras and view rigs, a watertight triangle
+/// rasterizer (depth, face id, barycentric and normal buffers), head-light shading and a line
+/// rasterizer with depth test.
+
+// ---- begin geomhair/render/image.hpp
+/// \file image.hpp
+/// Images: a width by height grid of pixels with interleaved channels, stored row by row.
+///
+/// Pixel (x, y) is column x (0 at the left) of row y (0 at the top); channel c of it is
+/// `data[(y * width + x) * channels + c]`. In camera coordinates pixel (x, y) covers the square
+/// [x, x + 1) by [y, y + 1), so its centre is (x + 0.5, y + 0.5) (see camera.hpp).
+/// Float images hold linear values, normally in [0, 1]; byte images hold 0..255.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+/// A width by height image with `channels` interleaved channels of type T.
+template <class T>
+struct image {
+  int width = 0;
+  int height = 0;
+  int channels = 1;
+  std::vector<T> data;  ///< width * height * channels values, row by row
+
+  image() = default;
+  /// A width by height image with `channels` channels, every value `fill`.
+  image(int width_, int height_, int channels_ = 1, T fill = T()) : width(width_), height(height_), channels(channels_) {
+    if (width_ < 0 || height_ < 0 || channels_ < 1 || channels_ > 4)
+      throw error("bad image size " + std::to_string(width_) + "x" + std::to_string(height_) + "x" +
+                      std::to_string(channels_),
+                  "image");
+    data.assign(std::size_t(width_) * std::size_t(height_) * std::size_t(channels_), fill);
+  }
+
+  bool empty() const { return width == 0 || height == 0; }
+  /// width * height.
+  std::size_t pixel_count() const { return std::size_t(width) * std::size_t(height); }
+  bool contains(int x, int y) const { return x >= 0 && y >= 0 && x < width && y < height; }
+  /// Index of pixel (x, y) in [0, pixel_count()).
+  std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(width) + std::size_t(x); }
+
+  T& operator()(int x, int y, int c = 0) { return data[index(x, y) * std::size_t(channels) + std::size_t(c)]; }
+  const T& operator()(int x, int y, int c = 0) const {
+    return data[index(x, y) * std::size_t(channels) + std::size_t(c)];
+  }
+  /// Channel c of the pixel with index i (i = y * width + x).
+  T& at_index(std::size_t i, int c = 0) { return data[i * std::size_t(channels) + std::size_t(c)]; }
+  const T& at_index(std::size_t i, int c = 0) const { return data[i * std::size_t(channels) + std::size_t(c)]; }
+
+  void fill(T value) { std::fill(data.begin(), data.end(), value); }
+};
+
+using float_image = image<float>;
+using byte_image = image<std::uint8_t>;
+
+/// 8-bit copy of a float image: each value clamped to [0, 1], times 255, rounded.
+/// NaN becomes 0.
+inline byte_image to_byte_image(const float_image& in) {
+  byte_image out(in.width, in.height, in.channels);
+  for (std::size_t i = 0; i < in.data.size(); ++i) {
+    const float v = in.data[i];
+    const float c = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f;  // NaN fails v > 0 and maps to 0
+    out.data[i] = static_cast<std::uint8_t>(std::lround(c * 255.0f));
+  }
+  return out;
+}
+
+/// Float copy of a byte image, values divided by 255.
+inline float_image to_float_image(const byte_image& in) {
+  float_image out(in.width, in.height, in.channels);
+  for (std::size_t i = 0; i < in.data.size(); ++i) out.data[i] = float(in.data[i]) * (1.0f / 255.0f);
+  return out;
+}
+
+/// One channel of an image as a single-channel image.
+template <class T>
+image<T> image_channel(const image<T>& in, int c) {
+  if (c < 0 || c >= in.channels) throw error("channel " + std::to_string(c) + " out of range", "image_channel");
+  image<T> out(in.width, in.height, 1);
+  for (std::size_t i = 0; i < in.pixel_count(); ++i) out.data[i] = in.at_index(i, c);
+  return out;
+}
+
+/// Grey version of a float image: single channel as is; RGB / RGBA by the Rec. 601 luma weights
+/// (0.299, 0.587, 0.114; alpha ignored); two channels (grey + alpha) keep the grey.
+inline float_image to_grey(const float_image& in) {
+  if (in.channels == 1) return in;
+  float_image out(in.width, in.height, 1);
+  for (std::size_t i = 0; i < in.pixel_count(); ++i) {
+    if (in.channels < 3) {
+      out.data[i] = in.at_index(i, 0);
+    } else {
+      out.data[i] = 0.299f * in.at_index(i, 0) + 0.587f * in.at_index(i, 1) + 0.114f * in.at_index(i, 2);
+    }
+  }
+  return out;
+}
+
+/// An RGB image from a single-channel one (the value copied to all three channels).
+inline float_image grey_to_rgb(const float_image& in) {
+  if (in.channels != 1) throw error("expected a single-channel image", "grey_to_rgb");
+  float_image out(in.width, in.height, 3);
+  for (std::size_t i = 0; i < in.pixel_count(); ++i)
+    for (int c = 0; c < 3; ++c) out.at_index(i, c) = in.data[i];
+  return out;
+}
+
+/// Rescales a single-channel image linearly so its finite values span [0, 1] (constant images
+/// become 0); non-finite values become 0.
+inline float_image normalize_range(const float_image& in) {
+  float lo = INFINITY, hi = -INFINITY;
+  for (float v : in.data)
+    if (std::isfinite(v)) {
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  float_image out(in.width, in.height, in.channels, 0.0f);
+  if (!(hi > lo)) return out;
+  const float scale = 1.0f / (hi - lo);
+  for (std::size_t i = 0; i < in.data.size(); ++i)
+    out.data[i] = std::isfinite(in.data[i]) ? (in.data[i] - lo) * scale : 0.0f;
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/render/image.hpp
+// ---- begin geomhair/render/png.hpp
+/// \file png.hpp
+/// Reading images (PNG, JPEG, BMP, TGA, PNM) and writing PNG, through a private copy of stb
+/// (see detail/stb.hpp: it cannot clash with a user's own stb).
+///
+/// Files are read with `geomhair::read_file` and written atomically (`write_file_atomically`),
+/// so a failed write never leaves a half-written PNG. Decoding refuses images whose pixel count
+/// is larger than the file's size can justify (deflate expands at most about 1032 to 1), so a
+/// tiny malicious header cannot make it allocate gigabytes.
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+
+// ---- begin geomhair/render/detail/stb.hpp
+/// \file detail/stb.hpp
+/// Private to geomhair: stb_image and stb_image_write (public domain, Sean Barrett) compiled
+/// inside `geomhair::detail::stb`, every function with internal linkage and every public name
+/// prefixed `geomhair_`, so they cannot clash with a user's own copy of stb, whether that copy
+/// is compiled in another translation unit or included (with or without its implementation)
+/// before or after this header. Every macro stb defines or reads is saved before and restored
+/// after (`#pragma push_macro`), so the user's configuration of stb (STBI_MALLOC, STBI_NO_*,
+/// ...) neither affects this copy nor is affected by it.
+///
+/// Only PNG, JPEG, BMP, TGA and PNM decoding and PNG encoding are compiled; files are read and
+/// written by geomhair's own file IO (no stdio in stb), without SIMD (so no intrinsics header is
+/// pulled into the namespace).
+
+// The C headers stb includes, at global scope first, so that stb's own #include lines inside
+// the namespace below find them already included and declare nothing.
+#include <assert.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#if __has_include(<stb/stb_image.h>)
+#define GEOMHAIR_STB_IMAGE_HEADER <stb/stb_image.h>
+#define GEOMHAIR_STB_IMAGE_WRITE_HEADER <stb/stb_image_write.h>
+#elif __has_include(<stb_image.h>)
+#define GEOMHAIR_STB_IMAGE_HEADER <stb_image.h>
+#define GEOMHAIR_STB_IMAGE_WRITE_HEADER <stb_image_write.h>
+#else
+#error "geomhair needs stb (stb_image.h, stb_image_write.h): Debian package libstb-dev"
+#endif
+
+#pragma push_macro("FAST_BITS")
+#pragma push_macro("INCLUDE_STB_IMAGE_WRITE_H")
+#pragma push_macro("STBIDEF")
+#pragma push_macro("STBIWDEF")
+#pragma push_macro("STBIW_ASSERT")
+#pragma push_macro("STBIW_CRC32")
+#pragma push_macro("STBIW_EXTERN")
+#pragma push_macro("STBIW_FREE")
+#pragma push_macro("STBIW_MALLOC")
+#pragma push_macro("STBIW_MEMMOVE")
+#pragma push_macro("STBIW_REALLOC")
+#pragma push_macro("STBIW_REALLOC_SIZED")
+#pragma push_macro("STBIW_UCHAR")
+#pragma push_macro("STBIW_WINDOWS_UTF8")
+#pragma push_macro("STBIW_ZLIB_COMPRESS")
+#pragma push_macro("STBI_ASSERT")
+#pragma push_macro("STBI_EXTERN")
+#pragma push_macro("STBI_FAILURE_USERMSG")
+#pragma push_macro("STBI_FREE")
+#pragma push_macro("STBI_HAS_LROTL")
+#pragma push_macro("STBI_INCLUDE_STB_IMAGE_H")
+#pragma push_macro("STBI_MALLOC")
+#pragma push_macro("STBI_MAX_DIMENSIONS")
+#pragma push_macro("STBI_NEON")
+#pragma push_macro("STBI_NOTUSED")
+#pragma push_macro("STBI_NO_BMP")
+#pragma push_macro("STBI_NO_FAILURE_STRINGS")
+#pragma push_macro("STBI_NO_GIF")
+#pragma push_macro("STBI_NO_HDR")
+#pragma push_macro("STBI_NO_JPEG")
+#pragma push_macro("STBI_NO_LINEAR")
+#pragma push_macro("STBI_NO_PIC")
+#pragma push_macro("STBI_NO_PNG")
+#pragma push_macro("STBI_NO_PNM")
+#pragma push_macro("STBI_NO_PSD")
+#pragma push_macro("STBI_NO_SIMD")
+#pragma push_macro("STBI_NO_STDIO")
+#pragma push_macro("STBI_NO_TGA")
+#pragma push_macro("STBI_NO_THREAD_LOCALS")
+#pragma push_macro("STBI_NO_ZLIB")
+#pragma push_macro("STBI_ONLY_BMP")
+#pragma push_macro("STBI_ONLY_GIF")
+#pragma push_macro("STBI_ONLY_HDR")
+#pragma push_macro("STBI_ONLY_JPEG")
+#pragma push_macro("STBI_ONLY_PIC")
+#pragma push_macro("STBI_ONLY_PNG")
+#pragma push_macro("STBI_ONLY_PNM")
+#pragma push_macro("STBI_ONLY_PSD")
+#pragma push_macro("STBI_ONLY_TGA")
+#pragma push_macro("STBI_REALLOC")
+#pragma push_macro("STBI_REALLOC_SIZED")
+#pragma push_macro("STBI_SIMD_ALIGN")
+#pragma push_macro("STBI_SSE2")
+#pragma push_macro("STBI_SUPPORT_ZLIB")
+#pragma push_macro("STBI_THREAD_LOCAL")
+#pragma push_macro("STBI_VERSION")
+#pragma push_macro("STBI_WINDOWS_UTF8")
+#pragma push_macro("STBI_WRITE_NO_STDIO")
+#pragma push_macro("STBI__BYTECAST")
+#pragma push_macro("STBI__CASE")
+#pragma push_macro("STBI__COMBO")
+#pragma push_macro("STBI__HDR_BUFLEN")
+#pragma push_macro("STBI__IDCT_1D")
+#pragma push_macro("STBI__MARKER_none")
+#pragma push_macro("STBI__PNG_TYPE")
+#pragma push_macro("STBI__RESTART")
+#pragma push_macro("STBI__X64_TARGET")
+#pragma push_macro("STBI__X86_TARGET")
+#pragma push_macro("STBI__ZFAST_BITS")
+#pragma push_macro("STBI__ZFAST_MASK")
+#pragma push_macro("STBI__ZNSYMS")
+#pragma push_macro("STB_IMAGE_IMPLEMENTATION")
+#pragma push_macro("STB_IMAGE_STATIC")
+#pragma push_macro("STB_IMAGE_WRITE_IMPLEMENTATION")
+#pragma push_macro("STB_IMAGE_WRITE_STATIC")
+#pragma push_macro("_CRT_NONSTDC_NO_DEPRECATE")
+#pragma push_macro("_CRT_SECURE_NO_WARNINGS")
+#pragma push_macro("dct_bfly32o")
+#pragma push_macro("dct_const")
+#pragma push_macro("dct_interleave16")
+#pragma push_macro("dct_interleave8")
+#pragma push_macro("dct_long_mac")
+#pragma push_macro("dct_long_mul")
+#pragma push_macro("dct_pass")
+#pragma push_macro("dct_rot")
+#pragma push_macro("dct_trn16")
+#pragma push_macro("dct_trn32")
+#pragma push_macro("dct_trn64")
+#pragma push_macro("dct_trn8_16")
+#pragma push_macro("dct_trn8_32")
+#pragma push_macro("dct_trn8_8")
+#pragma push_macro("dct_wadd")
+#pragma push_macro("dct_widen")
+#pragma push_macro("dct_wsub")
+#pragma push_macro("stbi__DNL")
+#pragma push_macro("stbi__EOI")
+#pragma push_macro("stbi__SOF")
+#pragma push_macro("stbi__SOF_progressive")
+#pragma push_macro("stbi__SOI")
+#pragma push_macro("stbi__SOS")
+#pragma push_macro("stbi__de_iphone_flag")
+#pragma push_macro("stbi__div16")
+#pragma push_macro("stbi__div4")
+#pragma push_macro("stbi__err")
+#pragma push_macro("stbi__errpf")
+#pragma push_macro("stbi__errpuc")
+#pragma push_macro("stbi__f2f")
+#pragma push_macro("stbi__float2fixed")
+#pragma push_macro("stbi__float2int")
+#pragma push_macro("stbi__fsh")
+#pragma push_macro("stbi__unpremultiply_on_load")
+#pragma push_macro("stbi__vertically_flip_on_load")
+#pragma push_macro("stbi_convert_iphone_png_to_rgb")
+#pragma push_macro("stbi_convert_iphone_png_to_rgb_thread")
+#pragma push_macro("stbi_convert_wchar_to_utf8")
+#pragma push_macro("stbi_failure_reason")
+#pragma push_macro("stbi_flip_vertically_on_write")
+#pragma push_macro("stbi_hdr_to_ldr_gamma")
+#pragma push_macro("stbi_hdr_to_ldr_scale")
+#pragma push_macro("stbi_image_free")
+#pragma push_macro("stbi_info")
+#pragma push_macro("stbi_info_from_callbacks")
+#pragma push_macro("stbi_info_from_file")
+#pragma push_macro("stbi_info_from_memory")
+#pragma push_macro("stbi_inline")
+#pragma push_macro("stbi_is_16_bit")
+#pragma push_macro("stbi_is_16_bit_from_callbacks")
+#pragma push_macro("stbi_is_16_bit_from_file")
+#pragma push_macro("stbi_is_16_bit_from_memory")
+#pragma push_macro("stbi_is_hdr")
+#pragma push_macro("stbi_is_hdr_from_callbacks")
+#pragma push_macro("stbi_is_hdr_from_file")
+#pragma push_macro("stbi_is_hdr_from_memory")
+#pragma push_macro("stbi_ldr_to_hdr_gamma")
+#pragma push_macro("stbi_ldr_to_hdr_scale")
+#pragma push_macro("stbi_load")
+#pragma push_macro("stbi_load_16")
+#pragma push_macro("stbi_load_16_from_callbacks")
+#pragma push_macro("stbi_load_16_from_memory")
+#pragma push_macro("stbi_load_from_callbacks")
+#pragma push_macro("stbi_load_from_file")
+#pragma push_macro("stbi_load_from_file_16")
+#pragma push_macro("stbi_load_from_memory")
+#pragma push_macro("stbi_load_gif_from_memory")
+#pragma push_macro("stbi_loadf")
+#pragma push_macro("stbi_loadf_from_callbacks")
+#pragma push_macro("stbi_loadf_from_file")
+#pragma push_macro("stbi_loadf_from_memory")
+#pragma push_macro("stbi_lrot")
+#pragma push_macro("stbi_set_flip_vertically_on_load")
+#pragma push_macro("stbi_set_flip_vertically_on_load_thread")
+#pragma push_macro("stbi_set_unpremultiply_on_load")
+#pragma push_macro("stbi_set_unpremultiply_on_load_thread")
+#pragma push_macro("stbi_write_bmp")
+#pragma push_macro("stbi_write_bmp_to_func")
+#pragma push_macro("stbi_write_force_png_filter")
+#pragma push_macro("stbi_write_hdr")
+#pragma push_macro("stbi_write_hdr_to_func")
+#pragma push_macro("stbi_write_jpg")
+#pragma push_macro("stbi_write_jpg_to_func")
+#pragma push_macro("stbi_write_png")
+#pragma push_macro("stbi_write_png_compression_level")
+#pragma push_macro("stbi_write_png_to_func")
+#pragma push_macro("stbi_write_png_to_mem")
+#pragma push_macro("stbi_write_tga")
+#pragma push_macro("stbi_write_tga_to_func")
+#pragma push_macro("stbi_write_tga_with_rle")
+#pragma push_macro("stbi_zlib_compress")
+#pragma push_macro("stbi_zlib_decode_buffer")
+#pragma push_macro("stbi_zlib_decode_malloc")
+#pragma push_macro("stbi_zlib_decode_malloc_guesssize")
+#pragma push_macro("stbi_zlib_decode_malloc_guesssize_headerflag")
+#pragma push_macro("stbi_zlib_decode_noheader_buffer")
+#pragma push_macro("stbi_zlib_decode_noheader_malloc")
+#pragma push_macro("stbiw__ZHASH")
+#pragma push_macro("stbiw__max")
+#pragma push_macro("stbiw__sbcount")
+#pragma push_macro("stbiw__sbfree")
+#pragma push_macro("stbiw__sbgrow")
+#pragma push_macro("stbiw__sbm")
+#pragma push_macro("stbiw__sbmaybegrow")
+#pragma push_macro("stbiw__sbn")
+#pragma push_macro("stbiw__sbneedgrow")
+#pragma push_macro("stbiw__sbpush")
+#pragma push_macro("stbiw__sbraw")
+#pragma push_macro("stbiw__wp32")
+#pragma push_macro("stbiw__wpng4")
+#pragma push_macro("stbiw__wptag")
+#pragma push_macro("stbiw__zlib_add")
+#pragma push_macro("stbiw__zlib_flush")
+#pragma push_macro("stbiw__zlib_huff")
+#pragma push_macro("stbiw__zlib_huff1")
+#pragma push_macro("stbiw__zlib_huff2")
+#pragma push_macro("stbiw__zlib_huff3")
+#pragma push_macro("stbiw__zlib_huff4")
+#pragma push_macro("stbiw__zlib_huffa")
+#pragma push_macro("stbiw__zlib_huffb")
+#pragma push_macro("stbiw_convert_wchar_to_utf8")
+
+#undef FAST_BITS
+#undef INCLUDE_STB_IMAGE_WRITE_H
+#undef STBIDEF
+#undef STBIWDEF
+#undef STBIW_ASSERT
+#undef STBIW_CRC32
+#undef STBIW_EXTERN
+#undef STBIW_FREE
+#undef STBIW_MALLOC
+#undef STBIW_MEMMOVE
+#undef STBIW_REALLOC
+#undef STBIW_REALLOC_SIZED
+#undef STBIW_UCHAR
+#undef STBIW_WINDOWS_UTF8
+#undef STBIW_ZLIB_COMPRESS
+#undef STBI_ASSERT
+#undef STBI_EXTERN
+#undef STBI_FAILURE_USERMSG
+#undef STBI_FREE
+#undef STBI_HAS_LROTL
+#undef STBI_INCLUDE_STB_IMAGE_H
+#undef STBI_MALLOC
+#undef STBI_MAX_DIMENSIONS
+#undef STBI_NEON
+#undef STBI_NOTUSED
+#undef STBI_NO_BMP
+#undef STBI_NO_FAILURE_STRINGS
+#undef STBI_NO_GIF
+#undef STBI_NO_HDR
+#undef STBI_NO_JPEG
+#undef STBI_NO_LINEAR
+#undef STBI_NO_PIC
+#undef STBI_NO_PNG
+#undef STBI_NO_PNM
+#undef STBI_NO_PSD
+#undef STBI_NO_SIMD
+#undef STBI_NO_STDIO
+#undef STBI_NO_TGA
+#undef STBI_NO_THREAD_LOCALS
+#undef STBI_NO_ZLIB
+#undef STBI_ONLY_BMP
+#undef STBI_ONLY_GIF
+#undef STBI_ONLY_HDR
+#undef STBI_ONLY_JPEG
+#undef STBI_ONLY_PIC
+#undef STBI_ONLY_PNG
+#undef STBI_ONLY_PNM
+#undef STBI_ONLY_PSD
+#undef STBI_ONLY_TGA
+#undef STBI_REALLOC
+#undef STBI_REALLOC_SIZED
+#undef STBI_SIMD_ALIGN
+#undef STBI_SSE2
+#undef STBI_SUPPORT_ZLIB
+#undef STBI_THREAD_LOCAL
+#undef STBI_VERSION
+#undef STBI_WINDOWS_UTF8
+#undef STBI_WRITE_NO_STDIO
+#undef STBI__BYTECAST
+#undef STBI__CASE
+#undef STBI__COMBO
+#undef STBI__HDR_BUFLEN
+#undef STBI__IDCT_1D
+#undef STBI__MARKER_none
+#undef STBI__PNG_TYPE
+#undef STBI__RESTART
+#undef STBI__X64_TARGET
+#undef STBI__X86_TARGET
+#undef STBI__ZFAST_BITS
+#undef STBI__ZFAST_MASK
+#undef STBI__ZNSYMS
+#undef STB_IMAGE_IMPLEMENTATION
+#undef STB_IMAGE_STATIC
+#undef STB_IMAGE_WRITE_IMPLEMENTATION
+#undef STB_IMAGE_WRITE_STATIC
+#undef _CRT_NONSTDC_NO_DEPRECATE
+#undef _CRT_SECURE_NO_WARNINGS
+#undef dct_bfly32o
+#undef dct_const
+#undef dct_interleave16
+#undef dct_interleave8
+#undef dct_long_mac
+#undef dct_long_mul
+#undef dct_pass
+#undef dct_rot
+#undef dct_trn16
+#undef dct_trn32
+#undef dct_trn64
+#undef dct_trn8_16
+#undef dct_trn8_32
+#undef dct_trn8_8
+#undef dct_wadd
+#undef dct_widen
+#undef dct_wsub
+#undef stbi__DNL
+#undef stbi__EOI
+#undef stbi__SOF
+#undef stbi__SOF_progressive
+#undef stbi__SOI
+#undef stbi__SOS
+#undef stbi__de_iphone_flag
+#undef stbi__div16
+#undef stbi__div4
+#undef stbi__err
+#undef stbi__errpf
+#undef stbi__errpuc
+#undef stbi__f2f
+#undef stbi__float2fixed
+#undef stbi__float2int
+#undef stbi__fsh
+#undef stbi__unpremultiply_on_load
+#undef stbi__vertically_flip_on_load
+#undef stbi_convert_iphone_png_to_rgb
+#undef stbi_convert_iphone_png_to_rgb_thread
+#undef stbi_convert_wchar_to_utf8
+#undef stbi_failure_reason
+#undef stbi_flip_vertically_on_write
+#undef stbi_hdr_to_ldr_gamma
+#undef stbi_hdr_to_ldr_scale
+#undef stbi_image_free
+#undef stbi_info
+#undef stbi_info_from_callbacks
+#undef stbi_info_from_file
+#undef stbi_info_from_memory
+#undef stbi_inline
+#undef stbi_is_16_bit
+#undef stbi_is_16_bit_from_callbacks
+#undef stbi_is_16_bit_from_file
+#undef stbi_is_16_bit_from_memory
+#undef stbi_is_hdr
+#undef stbi_is_hdr_from_callbacks
+#undef stbi_is_hdr_from_file
+#undef stbi_is_hdr_from_memory
+#undef stbi_ldr_to_hdr_gamma
+#undef stbi_ldr_to_hdr_scale
+#undef stbi_load
+#undef stbi_load_16
+#undef stbi_load_16_from_callbacks
+#undef stbi_load_16_from_memory
+#undef stbi_load_from_callbacks
+#undef stbi_load_from_file
+#undef stbi_load_from_file_16
+#undef stbi_load_from_memory
+#undef stbi_load_gif_from_memory
+#undef stbi_loadf
+#undef stbi_loadf_from_callbacks
+#undef stbi_loadf_from_file
+#undef stbi_loadf_from_memory
+#undef stbi_lrot
+#undef stbi_set_flip_vertically_on_load
+#undef stbi_set_flip_vertically_on_load_thread
+#undef stbi_set_unpremultiply_on_load
+#undef stbi_set_unpremultiply_on_load_thread
+#undef stbi_write_bmp
+#undef stbi_write_bmp_to_func
+#undef stbi_write_force_png_filter
+#undef stbi_write_hdr
+#undef stbi_write_hdr_to_func
+#undef stbi_write_jpg
+#undef stbi_write_jpg_to_func
+#undef stbi_write_png
+#undef stbi_write_png_compression_level
+#undef stbi_write_png_to_func
+#undef stbi_write_png_to_mem
+#undef stbi_write_tga
+#undef stbi_write_tga_to_func
+#undef stbi_write_tga_with_rle
+#undef stbi_zlib_compress
+#undef stbi_zlib_decode_buffer
+#undef stbi_zlib_decode_malloc
+#undef stbi_zlib_decode_malloc_guesssize
+#undef stbi_zlib_decode_malloc_guesssize_headerflag
+#undef stbi_zlib_decode_noheader_buffer
+#undef stbi_zlib_decode_noheader_malloc
+#undef stbiw__ZHASH
+#undef stbiw__max
+#undef stbiw__sbcount
+#undef stbiw__sbfree
+#undef stbiw__sbgrow
+#undef stbiw__sbm
+#undef stbiw__sbmaybegrow
+#undef stbiw__sbn
+#undef stbiw__sbneedgrow
+#undef stbiw__sbpush
+#undef stbiw__sbraw
+#undef stbiw__wp32
+#undef stbiw__wpng4
+#undef stbiw__wptag
+#undef stbiw__zlib_add
+#undef stbiw__zlib_flush
+#undef stbiw__zlib_huff
+#undef stbiw__zlib_huff1
+#undef stbiw__zlib_huff2
+#undef stbiw__zlib_huff3
+#undef stbiw__zlib_huff4
+#undef stbiw__zlib_huffa
+#undef stbiw__zlib_huffb
+#undef stbiw_convert_wchar_to_utf8
+
+// Public names get a geomhair_ prefix (stb_image declares them extern "C", and two C-linkage
+// functions of the same name are the same function whatever namespace they are in).
+#define stbi_convert_iphone_png_to_rgb geomhair_stbi_convert_iphone_png_to_rgb
+#define stbi_convert_iphone_png_to_rgb_thread geomhair_stbi_convert_iphone_png_to_rgb_thread
+#define stbi_convert_wchar_to_utf8 geomhair_stbi_convert_wchar_to_utf8
+#define stbi_failure_reason geomhair_stbi_failure_reason
+#define stbi_flip_vertically_on_write geomhair_stbi_flip_vertically_on_write
+#define stbi_hdr_to_ldr_gamma geomhair_stbi_hdr_to_ldr_gamma
+#define stbi_hdr_to_ldr_scale geomhair_stbi_hdr_to_ldr_scale
+#define stbi_image_free geomhair_stbi_image_free
+#define stbi_info geomhair_stbi_info
+#define stbi_info_from_callbacks geomhair_stbi_info_from_callbacks
+#define stbi_info_from_file geomhair_stbi_info_from_file
+#define stbi_info_from_memory geomhair_stbi_info_from_memory
+#define stbi_is_16_bit geomhair_stbi_is_16_bit
+#define stbi_is_16_bit_from_callbacks geomhair_stbi_is_16_bit_from_callbacks
+#define stbi_is_16_bit_from_file geomhair_stbi_is_16_bit_from_file
+#define stbi_is_16_bit_from_memory geomhair_stbi_is_16_bit_from_memory
+#define stbi_is_hdr geomhair_stbi_is_hdr
+#define stbi_is_hdr_from_callbacks geomhair_stbi_is_hdr_from_callbacks
+#define stbi_is_hdr_from_file geomhair_stbi_is_hdr_from_file
+#define stbi_is_hdr_from_memory geomhair_stbi_is_hdr_from_memory
+#define stbi_ldr_to_hdr_gamma geomhair_stbi_ldr_to_hdr_gamma
+#define stbi_ldr_to_hdr_scale geomhair_stbi_ldr_to_hdr_scale
+#define stbi_load geomhair_stbi_load
+#define stbi_load_16 geomhair_stbi_load_16
+#define stbi_load_16_from_callbacks geomhair_stbi_load_16_from_callbacks
+#define stbi_load_16_from_memory geomhair_stbi_load_16_from_memory
+#define stbi_load_from_callbacks geomhair_stbi_load_from_callbacks
+#define stbi_load_from_file geomhair_stbi_load_from_file
+#define stbi_load_from_file_16 geomhair_stbi_load_from_file_16
+#define stbi_load_from_memory geomhair_stbi_load_from_memory
+#define stbi_load_gif_from_memory geomhair_stbi_load_gif_from_memory
+#define stbi_loadf geomhair_stbi_loadf
+#define stbi_loadf_from_callbacks geomhair_stbi_loadf_from_callbacks
+#define stbi_loadf_from_file geomhair_stbi_loadf_from_file
+#define stbi_loadf_from_memory geomhair_stbi_loadf_from_memory
+#define stbi_set_flip_vertically_on_load geomhair_stbi_set_flip_vertically_on_load
+#define stbi_set_flip_vertically_on_load_thread geomhair_stbi_set_flip_vertically_on_load_thread
+#define stbi_set_unpremultiply_on_load geomhair_stbi_set_unpremultiply_on_load
+#define stbi_set_unpremultiply_on_load_thread geomhair_stbi_set_unpremultiply_on_load_thread
+#define stbi_write_bmp geomhair_stbi_write_bmp
+#define stbi_write_bmp_to_func geomhair_stbi_write_bmp_to_func
+#define stbi_write_force_png_filter geomhair_stbi_write_force_png_filter
+#define stbi_write_hdr geomhair_stbi_write_hdr
+#define stbi_write_hdr_to_func geomhair_stbi_write_hdr_to_func
+#define stbi_write_jpg geomhair_stbi_write_jpg
+#define stbi_write_jpg_to_func geomhair_stbi_write_jpg_to_func
+#define stbi_write_png geomhair_stbi_write_png
+#define stbi_write_png_compression_level geomhair_stbi_write_png_compression_level
+#define stbi_write_png_to_func geomhair_stbi_write_png_to_func
+#define stbi_write_png_to_mem geomhair_stbi_write_png_to_mem
+#define stbi_write_tga geomhair_stbi_write_tga
+#define stbi_write_tga_to_func geomhair_stbi_write_tga_to_func
+#define stbi_write_tga_with_rle geomhair_stbi_write_tga_with_rle
+#define stbi_zlib_compress geomhair_stbi_zlib_compress
+#define stbi_zlib_decode_buffer geomhair_stbi_zlib_decode_buffer
+#define stbi_zlib_decode_malloc geomhair_stbi_zlib_decode_malloc
+#define stbi_zlib_decode_malloc_guesssize geomhair_stbi_zlib_decode_malloc_guesssize
+#define stbi_zlib_decode_malloc_guesssize_headerflag geomhair_stbi_zlib_decode_malloc_guesssize_headerflag
+#define stbi_zlib_decode_noheader_buffer geomhair_stbi_zlib_decode_noheader_buffer
+#define stbi_zlib_decode_noheader_malloc geomhair_stbi_zlib_decode_noheader_malloc
+#define stbiw_convert_wchar_to_utf8 geomhair_stbiw_convert_wchar_to_utf8
+
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STBI_NO_STDIO
+#define STBI_WRITE_NO_STDIO
+#define STBI_NO_SIMD
+#define STBI_NO_LINEAR
+#define STBI_NO_HDR
+#define STBI_ONLY_PNG
+#define STBI_ONLY_JPEG
+#define STBI_ONLY_BMP
+#define STBI_ONLY_TGA
+#define STBI_ONLY_PNM
+#define STBI_ASSERT(x) assert(x)
+#define STBIW_ASSERT(x) assert(x)
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wimplicit-fallthrough"
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wsign-conversion"
+#pragma GCC diagnostic ignored "-Wdouble-promotion"
+#pragma GCC diagnostic ignored "-Wcast-qual"
+#pragma GCC diagnostic ignored "-Wshadow"
+#pragma GCC diagnostic ignored "-Wold-style-cast"
+#pragma GCC diagnostic ignored "-Wuseless-cast"
+#pragma GCC diagnostic ignored "-Wpragmas"
+#endif
+
+namespace geomhair {
+namespace detail {
+namespace stb {
+#include GEOMHAIR_STB_IMAGE_HEADER
+#include GEOMHAIR_STB_IMAGE_WRITE_HEADER
+}  // namespace stb
+}  // namespace detail
+}  // namespace geomhair
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+#undef GEOMHAIR_STB_IMAGE_HEADER
+#undef GEOMHAIR_STB_IMAGE_WRITE_HEADER
+
+#pragma pop_macro("FAST_BITS")
+#pragma pop_macro("INCLUDE_STB_IMAGE_WRITE_H")
+#pragma pop_macro("STBIDEF")
+#pragma pop_macro("STBIWDEF")
+#pragma pop_macro("STBIW_ASSERT")
+#pragma pop_macro("STBIW_CRC32")
+#pragma pop_macro("STBIW_EXTERN")
+#pragma pop_macro("STBIW_FREE")
+#pragma pop_macro("STBIW_MALLOC")
+#pragma pop_macro("STBIW_MEMMOVE")
+#pragma pop_macro("STBIW_REALLOC")
+#pragma pop_macro("STBIW_REALLOC_SIZED")
+#pragma pop_macro("STBIW_UCHAR")
+#pragma pop_macro("STBIW_WINDOWS_UTF8")
+#pragma pop_macro("STBIW_ZLIB_COMPRESS")
+#pragma pop_macro("STBI_ASSERT")
+#pragma pop_macro("STBI_EXTERN")
+#pragma pop_macro("STBI_FAILURE_USERMSG")
+#pragma pop_macro("STBI_FREE")
+#pragma pop_macro("STBI_HAS_LROTL")
+#pragma pop_macro("STBI_INCLUDE_STB_IMAGE_H")
+#pragma pop_macro("STBI_MALLOC")
+#pragma pop_macro("STBI_MAX_DIMENSIONS")
+#pragma pop_macro("STBI_NEON")
+#pragma pop_macro("STBI_NOTUSED")
+#pragma pop_macro("STBI_NO_BMP")
+#pragma pop_macro("STBI_NO_FAILURE_STRINGS")
+#pragma pop_macro("STBI_NO_GIF")
+#pragma pop_macro("STBI_NO_HDR")
+#pragma pop_macro("STBI_NO_JPEG")
+#pragma pop_macro("STBI_NO_LINEAR")
+#pragma pop_macro("STBI_NO_PIC")
+#pragma pop_macro("STBI_NO_PNG")
+#pragma pop_macro("STBI_NO_PNM")
+#pragma pop_macro("STBI_NO_PSD")
+#pragma pop_macro("STBI_NO_SIMD")
+#pragma pop_macro("STBI_NO_STDIO")
+#pragma pop_macro("STBI_NO_TGA")
+#pragma pop_macro("STBI_NO_THREAD_LOCALS")
+#pragma pop_macro("STBI_NO_ZLIB")
+#pragma pop_macro("STBI_ONLY_BMP")
+#pragma pop_macro("STBI_ONLY_GIF")
+#pragma pop_macro("STBI_ONLY_HDR")
+#pragma pop_macro("STBI_ONLY_JPEG")
+#pragma pop_macro("STBI_ONLY_PIC")
+#pragma pop_macro("STBI_ONLY_PNG")
+#pragma pop_macro("STBI_ONLY_PNM")
+#pragma pop_macro("STBI_ONLY_PSD")
+#pragma pop_macro("STBI_ONLY_TGA")
+#pragma pop_macro("STBI_REALLOC")
+#pragma pop_macro("STBI_REALLOC_SIZED")
+#pragma pop_macro("STBI_SIMD_ALIGN")
+#pragma pop_macro("STBI_SSE2")
+#pragma pop_macro("STBI_SUPPORT_ZLIB")
+#pragma pop_macro("STBI_THREAD_LOCAL")
+#pragma pop_macro("STBI_VERSION")
+#pragma pop_macro("STBI_WINDOWS_UTF8")
+#pragma pop_macro("STBI_WRITE_NO_STDIO")
+#pragma pop_macro("STBI__BYTECAST")
+#pragma pop_macro("STBI__CASE")
+#pragma pop_macro("STBI__COMBO")
+#pragma pop_macro("STBI__HDR_BUFLEN")
+#pragma pop_macro("STBI__IDCT_1D")
+#pragma pop_macro("STBI__MARKER_none")
+#pragma pop_macro("STBI__PNG_TYPE")
+#pragma pop_macro("STBI__RESTART")
+#pragma pop_macro("STBI__X64_TARGET")
+#pragma pop_macro("STBI__X86_TARGET")
+#pragma pop_macro("STBI__ZFAST_BITS")
+#pragma pop_macro("STBI__ZFAST_MASK")
+#pragma pop_macro("STBI__ZNSYMS")
+#pragma pop_macro("STB_IMAGE_IMPLEMENTATION")
+#pragma pop_macro("STB_IMAGE_STATIC")
+#pragma pop_macro("STB_IMAGE_WRITE_IMPLEMENTATION")
+#pragma pop_macro("STB_IMAGE_WRITE_STATIC")
+#pragma pop_macro("_CRT_NONSTDC_NO_DEPRECATE")
+#pragma pop_macro("_CRT_SECURE_NO_WARNINGS")
+#pragma pop_macro("dct_bfly32o")
+#pragma pop_macro("dct_const")
+#pragma pop_macro("dct_interleave16")
+#pragma pop_macro("dct_interleave8")
+#pragma pop_macro("dct_long_mac")
+#pragma pop_macro("dct_long_mul")
+#pragma pop_macro("dct_pass")
+#pragma pop_macro("dct_rot")
+#pragma pop_macro("dct_trn16")
+#pragma pop_macro("dct_trn32")
+#pragma pop_macro("dct_trn64")
+#pragma pop_macro("dct_trn8_16")
+#pragma pop_macro("dct_trn8_32")
+#pragma pop_macro("dct_trn8_8")
+#pragma pop_macro("dct_wadd")
+#pragma pop_macro("dct_widen")
+#pragma pop_macro("dct_wsub")
+#pragma pop_macro("stbi__DNL")
+#pragma pop_macro("stbi__EOI")
+#pragma pop_macro("stbi__SOF")
+#pragma pop_macro("stbi__SOF_progressive")
+#pragma pop_macro("stbi__SOI")
+#pragma pop_macro("stbi__SOS")
+#pragma pop_macro("stbi__de_iphone_flag")
+#pragma pop_macro("stbi__div16")
+#pragma pop_macro("stbi__div4")
+#pragma pop_macro("stbi__err")
+#pragma pop_macro("stbi__errpf")
+#pragma pop_macro("stbi__errpuc")
+#pragma pop_macro("stbi__f2f")
+#pragma pop_macro("stbi__float2fixed")
+#pragma pop_macro("stbi__float2int")
+#pragma pop_macro("stbi__fsh")
+#pragma pop_macro("stbi__unpremultiply_on_load")
+#pragma pop_macro("stbi__vertically_flip_on_load")
+#pragma pop_macro("stbi_convert_iphone_png_to_rgb")
+#pragma pop_macro("stbi_convert_iphone_png_to_rgb_thread")
+#pragma pop_macro("stbi_convert_wchar_to_utf8")
+#pragma pop_macro("stbi_failure_reason")
+#pragma pop_macro("stbi_flip_vertically_on_write")
+#pragma pop_macro("stbi_hdr_to_ldr_gamma")
+#pragma pop_macro("stbi_hdr_to_ldr_scale")
+#pragma pop_macro("stbi_image_free")
+#pragma pop_macro("stbi_info")
+#pragma pop_macro("stbi_info_from_callbacks")
+#pragma pop_macro("stbi_info_from_file")
+#pragma pop_macro("stbi_info_from_memory")
+#pragma pop_macro("stbi_inline")
+#pragma pop_macro("stbi_is_16_bit")
+#pragma pop_macro("stbi_is_16_bit_from_callbacks")
+#pragma pop_macro("stbi_is_16_bit_from_file")
+#pragma pop_macro("stbi_is_16_bit_from_memory")
+#pragma pop_macro("stbi_is_hdr")
+#pragma pop_macro("stbi_is_hdr_from_callbacks")
+#pragma pop_macro("stbi_is_hdr_from_file")
+#pragma pop_macro("stbi_is_hdr_from_memory")
+#pragma pop_macro("stbi_ldr_to_hdr_gamma")
+#pragma pop_macro("stbi_ldr_to_hdr_scale")
+#pragma pop_macro("stbi_load")
+#pragma pop_macro("stbi_load_16")
+#pragma pop_macro("stbi_load_16_from_callbacks")
+#pragma pop_macro("stbi_load_16_from_memory")
+#pragma pop_macro("stbi_load_from_callbacks")
+#pragma pop_macro("stbi_load_from_file")
+#pragma pop_macro("stbi_load_from_file_16")
+#pragma pop_macro("stbi_load_from_memory")
+#pragma pop_macro("stbi_load_gif_from_memory")
+#pragma pop_macro("stbi_loadf")
+#pragma pop_macro("stbi_loadf_from_callbacks")
+#pragma pop_macro("stbi_loadf_from_file")
+#pragma pop_macro("stbi_loadf_from_memory")
+#pragma pop_macro("stbi_lrot")
+#pragma pop_macro("stbi_set_flip_vertically_on_load")
+#pragma pop_macro("stbi_set_flip_vertically_on_load_thread")
+#pragma pop_macro("stbi_set_unpremultiply_on_load")
+#pragma pop_macro("stbi_set_unpremultiply_on_load_thread")
+#pragma pop_macro("stbi_write_bmp")
+#pragma pop_macro("stbi_write_bmp_to_func")
+#pragma pop_macro("stbi_write_force_png_filter")
+#pragma pop_macro("stbi_write_hdr")
+#pragma pop_macro("stbi_write_hdr_to_func")
+#pragma pop_macro("stbi_write_jpg")
+#pragma pop_macro("stbi_write_jpg_to_func")
+#pragma pop_macro("stbi_write_png")
+#pragma pop_macro("stbi_write_png_compression_level")
+#pragma pop_macro("stbi_write_png_to_func")
+#pragma pop_macro("stbi_write_png_to_mem")
+#pragma pop_macro("stbi_write_tga")
+#pragma pop_macro("stbi_write_tga_to_func")
+#pragma pop_macro("stbi_write_tga_with_rle")
+#pragma pop_macro("stbi_zlib_compress")
+#pragma pop_macro("stbi_zlib_decode_buffer")
+#pragma pop_macro("stbi_zlib_decode_malloc")
+#pragma pop_macro("stbi_zlib_decode_malloc_guesssize")
+#pragma pop_macro("stbi_zlib_decode_malloc_guesssize_headerflag")
+#pragma pop_macro("stbi_zlib_decode_noheader_buffer")
+#pragma pop_macro("stbi_zlib_decode_noheader_malloc")
+#pragma pop_macro("stbiw__ZHASH")
+#pragma pop_macro("stbiw__max")
+#pragma pop_macro("stbiw__sbcount")
+#pragma pop_macro("stbiw__sbfree")
+#pragma pop_macro("stbiw__sbgrow")
+#pragma pop_macro("stbiw__sbm")
+#pragma pop_macro("stbiw__sbmaybegrow")
+#pragma pop_macro("stbiw__sbn")
+#pragma pop_macro("stbiw__sbneedgrow")
+#pragma pop_macro("stbiw__sbpush")
+#pragma pop_macro("stbiw__sbraw")
+#pragma pop_macro("stbiw__wp32")
+#pragma pop_macro("stbiw__wpng4")
+#pragma pop_macro("stbiw__wptag")
+#pragma pop_macro("stbiw__zlib_add")
+#pragma pop_macro("stbiw__zlib_flush")
+#pragma pop_macro("stbiw__zlib_huff")
+#pragma pop_macro("stbiw__zlib_huff1")
+#pragma pop_macro("stbiw__zlib_huff2")
+#pragma pop_macro("stbiw__zlib_huff3")
+#pragma pop_macro("stbiw__zlib_huff4")
+#pragma pop_macro("stbiw__zlib_huffa")
+#pragma pop_macro("stbiw__zlib_huffb")
+#pragma pop_macro("stbiw_convert_wchar_to_utf8")
+// ---- end geomhair/render/detail/stb.hpp
+
+namespace geomhair {
+
+namespace detail {
+// Largest decoded size accepted for an encoded size: generous for real images (a blank
+// 20000 x 20000 PNG is about 400 KB), small enough that a forged header cannot exhaust memory.
+inline std::uint64_t max_decoded_bytes(std::size_t encoded_bytes) {
+  return std::uint64_t(encoded_bytes) * 2048u + (std::uint64_t(64) << 20);
+}
+
+inline void check_decodable(std::string_view bytes, const std::string& name, int& width, int& height, int& channels,
+                            bool& sixteen_bit) {
+  if (bytes.size() > std::size_t(INT32_MAX)) throw error("file is too large to decode (over 2 GB)", name);
+  const auto* data = reinterpret_cast<const stb::stbi_uc*>(bytes.data());
+  const int length = int(bytes.size());
+  if (!stb::geomhair_stbi_info_from_memory(data, length, &width, &height, &channels))
+    throw error(std::string("not a readable PNG, JPEG, BMP, TGA or PNM image (") + stb::geomhair_stbi_failure_reason() +
+                    ")",
+                name);
+  if (width <= 0 || height <= 0 || channels < 1 || channels > 4)
+    throw error("bad image size " + std::to_string(width) + "x" + std::to_string(height), name);
+  sixteen_bit = stb::geomhair_stbi_is_16_bit_from_memory(data, length) != 0;
+  const std::uint64_t decoded = std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(channels) *
+                                (sixteen_bit ? 2u : 1u);
+  if (decoded > max_decoded_bytes(bytes.size()))
+    throw error("the header claims " + std::to_string(width) + "x" + std::to_string(height) +
+                    " pixels, more than a file of " + std::to_string(bytes.size()) + " bytes can hold",
+                name);
+}
+}  // namespace detail
+
+/// Decodes an encoded image held in memory to 8 bits per channel, with the file's channels
+/// (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA); 16-bit PNGs are rounded to 8 bits.
+/// `name` names the source in error messages.
+inline byte_image decode_image(std::string_view bytes, const std::string& name = "image data") {
+  int width = 0, height = 0, channels = 0;
+  bool sixteen_bit = false;
+  detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
+  int w = 0, h = 0, c = 0;
+  detail::stb::stbi_uc* pixels = detail::stb::geomhair_stbi_load_from_memory(reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()),
+                                                       int(bytes.size()), &w, &h, &c, 0);
+  if (!pixels) throw error(std::string("cannot decode image: ") + detail::stb::geomhair_stbi_failure_reason(), name);
+  if (w != width || h != height || c != channels) {
+    detail::stb::geomhair_stbi_image_free(pixels);
+    throw error("decoded size differs from the header", name);
+  }
+  byte_image out(w, h, c);
+  std::memcpy(out.data.data(), pixels, out.data.size());
+  detail::stb::geomhair_stbi_image_free(pixels);
+  return out;
+}
+
+/// Decodes an encoded image held in memory to floats in [0, 1] (16-bit PNGs keep their
+/// precision), with the file's channels.
+inline float_image decode_image_float(std::string_view bytes, const std::string& name = "image data") {
+  int width = 0, height = 0, channels = 0;
+  bool sixteen_bit = false;
+  detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
+  if (!sixteen_bit) return to_float_image(decode_image(bytes, name));
+  int w = 0, h = 0, c = 0;
+  std::uint16_t* pixels = detail::stb::geomhair_stbi_load_16_from_memory(
+      reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()), int(bytes.size()), &w, &h, &c, 0);
+  if (!pixels) throw error(std::string("cannot decode image: ") + detail::stb::geomhair_stbi_failure_reason(), name);
+  if (w != width || h != height || c != channels) {
+    detail::stb::geomhair_stbi_image_free(pixels);
+    throw error("decoded size differs from the header", name);
+  }
+  float_image out(w, h, c);
+  for (std::size_t i = 0; i < out.data.size(); ++i) out.data[i] = float(pixels[i]) * (1.0f / 65535.0f);
+  detail::stb::geomhair_stbi_image_free(pixels);
+  return out;
+}
+
+/// Reads an image file (PNG, JPEG, BMP, TGA, PNM) to 8 bits per channel.
+inline byte_image read_image(const std::string& path) { return decode_image(read_file(path), path); }
+
+/// Reads an image file to floats in [0, 1].
+inline float_image read_image_float(const std::string& path) { return decode_image_float(read_file(path), path); }
+
+/// Encodes an 8-bit image (1 to 4 channels) as PNG bytes.
+inline std::string encode_png(const byte_image& img) {
+  if (img.empty()) throw error("cannot encode an empty image", "encode_png");
+  if (img.channels < 1 || img.channels > 4) throw error("PNG needs 1 to 4 channels", "encode_png");
+  if (img.data.size() != img.pixel_count() * std::size_t(img.channels))
+    throw error("image data size does not match its width, height and channels", "encode_png");
+  std::string out;
+  auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
+  };
+  const int ok = detail::stb::geomhair_stbi_write_png_to_func(append, &out, img.width, img.height, img.channels,
+                                                               img.data.data(), img.width * img.channels);
+  if (!ok) throw error("PNG encoding failed", "encode_png");
+  return out;
+}
+
+/// Writes an 8-bit image as PNG (atomically).
+inline void write_png(const std::string& path, const byte_image& img) {
+  std::string bytes;
+  try {
+    bytes = encode_png(img);
+  } catch (const error& e) {
+    throw error(e.message(), path);
+  }
+  write_file_atomically(path, bytes);
+}
+
+/// Writes a float image as 8-bit PNG: values clamped to [0, 1] and scaled by 255 (no gamma).
+inline void write_png(const std::string& path, const float_image& img) { write_png(path, to_byte_image(img)); }
+
+}  // namespace geomhair
+// ---- end geomhair/render/png.hpp
+// ---- begin geomhair/render/camera.hpp
+/// \file camera.hpp
+/// Pinhole cameras (OpenCV conventions).
+///
+/// Camera coordinates: x to the right of the image, y down the image, z forward along the
+/// view direction. A world point X has camera coordinates Xc = R (X - C), with R = `rotation`
+/// (rows: the camera's right, down and forward axes in world coordinates) and C = `center`.
+/// It projects to the image point u = fx Xc.x / Xc.z + cx, v = fy Xc.y / Xc.z + cy, in pixels,
+/// where pixel (x, y) covers [x, x + 1) by [y, y + 1) (its centre is (x + 0.5, y + 0.5)).
+/// "Depth" everywhere in geomhair's render and image areas is Xc.z (distance along the view
+/// axis, not along the ray).
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+/// A pinhole camera: pose (rotation, center) and intrinsics (fx, fy, cx, cy) for an image of
+/// width by height pixels.
+struct camera {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< world to camera; rows = right, down, forward
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();        ///< camera position in world coordinates
+  double fx = 1, fy = 1;                                   ///< focal lengths in pixels
+  double cx = 0, cy = 0;                                   ///< principal point in pixels
+  int width = 0, height = 0;                               ///< image size in pixels
+
+  /// The view direction (camera +z) in world coordinates.
+  Eigen::Vector3d forward() const { return rotation.row(2).transpose(); }
+  /// The image's right (camera +x) in world coordinates.
+  Eigen::Vector3d right() const { return rotation.row(0).transpose(); }
+  /// The image's down (camera +y) in world coordinates.
+  Eigen::Vector3d down() const { return rotation.row(1).transpose(); }
+
+  /// Camera coordinates of world point X.
+  Eigen::Vector3d to_camera(const Eigen::Vector3d& X) const { return rotation * (X - center); }
+  /// World coordinates of camera-space point Xc.
+  Eigen::Vector3d to_world(const Eigen::Vector3d& Xc) const { return rotation.transpose() * Xc + center; }
+
+  /// (u, v, depth) of world point X; u, v are meaningful only for depth > 0.
+  Eigen::Vector3d project(const Eigen::Vector3d& X) const {
+    const Eigen::Vector3d c = to_camera(X);
+    return Eigen::Vector3d(fx * c.x() / c.z() + cx, fy * c.y() / c.z() + cy, c.z());
+  }
+  /// The world point at image point (u, v) and depth `depth`.
+  Eigen::Vector3d unproject(double u, double v, double depth) const {
+    return to_world(Eigen::Vector3d((u - cx) / fx * depth, (v - cy) / fy * depth, depth));
+  }
+  /// Unit world-space direction of the ray from the centre through image point (u, v).
+  Eigen::Vector3d ray(double u, double v) const {
+    return (rotation.transpose() * Eigen::Vector3d((u - cx) / fx, (v - cy) / fy, 1.0)).normalized();
+  }
+
+  /// The 3 by 3 intrinsic matrix K = [fx 0 cx; 0 fy cy; 0 0 1].
+  Eigen::Matrix3d intrinsic_matrix() const {
+    Eigen::Matrix3d K;
+    K << fx, 0, cx, 0, fy, cy, 0, 0, 1;
+    return K;
+  }
+  /// The 4 by 4 world-to-camera matrix [R  -R C; 0 0 0 1] (OpenCV extrinsics).
+  Eigen::Matrix4d extrinsic_matrix() const {
+    Eigen::Matrix4d E = Eigen::Matrix4d::Identity();
+    E.topLeftCorner<3, 3>() = rotation;
+    E.topRightCorner<3, 1>() = -rotation * center;
+    return E;
+  }
+};
+
+/// A camera at `eye` looking at `target`, with `up` (world) pointing up the image as far as
+/// possible, a vertical field of view of `vertical_fov_degrees`, square pixels and the principal
+/// point at the image centre. Throws when eye == target, up is parallel to the view direction,
+/// or the size or field of view is invalid.
+inline camera look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
+                      double vertical_fov_degrees, int width, int height) {
+  if (width <= 0 || height <= 0) throw error("image size must be positive", "look_at");
+  if (!(vertical_fov_degrees > 0 && vertical_fov_degrees < 179)) throw error("field of view must be in (0, 179) degrees", "look_at");
+  const Eigen::Vector3d view = target - eye;
+  if (!(view.norm() > 0) || !view.allFinite()) throw error("eye and target must differ", "look_at");
+  const Eigen::Vector3d forward = view.normalized();
+  const Eigen::Vector3d side = forward.cross(up);
+  if (!(side.norm() > 1e-12 * up.norm()) || !(up.norm() > 0)) throw error("up is parallel to the view direction", "look_at");
+  const Eigen::Vector3d right = side.normalized();
+  const Eigen::Vector3d down = forward.cross(right);
+  camera cam;
+  cam.rotation.row(0) = right.transpose();
+  cam.rotation.row(1) = down.transpose();
+  cam.rotation.row(2) = forward.transpose();
+  cam.center = eye;
+  const double pi = 3.14159265358979323846;
+  cam.fy = 0.5 * height / std::tan(0.5 * vertical_fov_degrees * pi / 180.0);
+  cam.fx = cam.fy;
+  cam.cx = 0.5 * width;
+  cam.cy = 0.5 * height;
+  cam.width = width;
+  cam.height = height;
+  return cam;
+}
+
+/// The camera as JSON: {"width", "height", "fx", "fy", "cx", "cy", "center": [3],
+/// "rotation": [9, row-major world-to-camera]}.
+inline json camera_to_json(const camera& cam) {
+  json j = json::object();
+  j["width"] = cam.width;
+  j["height"] = cam.height;
+  j["fx"] = cam.fx;
+  j["fy"] = cam.fy;
+  j["cx"] = cam.cx;
+  j["cy"] = cam.cy;
+  json c = json::array();
+  for (int i = 0; i < 3; ++i) c.push_back(cam.center[i]);
+  j["center"] = c;
+  json r = json::array();
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) r.push_back(cam.rotation(i, k));
+  j["rotation"] = r;
+  return j;
+}
+
+/// Reads a camera written by camera_to_json; throws on missing or malformed members.
+inline camera camera_from_json(const json& j) {
+  camera cam;
+  const auto number = [&](const char* key) {
+    const double v = j.at(key).as_number();
+    if (!std::isfinite(v)) throw error(std::string("camera member ") + key + " is not finite", "camera_from_json");
+    return v;
+  };
+  const double w = number("width"), h = number("height");
+  if (!(w >= 1 && h >= 1 && w <= 65536 && h <= 65536 && w == std::floor(w) && h == std::floor(h)))
+    throw error("bad camera image size", "camera_from_json");
+  cam.width = int(w);
+  cam.height = int(h);
+  cam.fx = number("fx");
+  cam.fy = number("fy");
+  cam.cx = number("cx");
+  cam.cy = number("cy");
+  if (!(cam.fx > 0 && cam.fy > 0)) throw error("focal lengths must be positive", "camera_from_json");
+  const json& c = j.at("center");
+  const json& r = j.at("rotation");
+  if (c.size() != 3 || r.size() != 9) throw error("center needs 3 and rotation 9 numbers", "camera_from_json");
+  for (int i = 0; i < 3; ++i) cam.center[i] = c[std::size_t(i)].as_number();
+  for (int i = 0; i < 9; ++i) cam.rotation(i / 3, i % 3) = r[std::size_t(i)].as_number();
+  if (!cam.center.allFinite() || !cam.rotation.allFinite() ||
+      !(cam.rotation * cam.rotation.transpose()).isApprox(Eigen::Matrix3d::Identity(), 1e-6))
+    throw error("rotation is not orthonormal", "camera_from_json");
+  return cam;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/render/camera.hpp
+// ---- begin geomhair/render/view_rig.hpp
+/// \file view_rig.hpp
+/// Rings of cameras around an object, framed on its bounding box: the multi-view renders that
+/// the 2D orientation path looks at (the research code uses elevations -15, 15 and 30 degrees,
+/// every 20 degrees of azimuth).
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Where the cameras of a view rig go.
+struct view_rig_params {
+  int views = 54;                                            ///< cameras in all, spread over the rings
+  std::vector<double> elevations_degrees = {-15, 15, 30};    ///< one ring per elevation (above the equator)
+  double vertical_fov_degrees = 30;                          ///< field of view of every camera
+  int width = 512, height = 512;                             ///< image size
+  double margin = 1.08;           ///< bounding sphere radius times this must fit in the narrower field of view
+  Eigen::Vector3d up = Eigen::Vector3d(0, 1, 0);             ///< world up (elevation is measured towards it)
+  Eigen::Vector3d front = Eigen::Vector3d(0, 0, 1);          ///< azimuth 0 looks from this side (made orthogonal to up)
+  double azimuth_offset_degrees = 0;                         ///< rotates every ring
+};
+
+/// Axis-aligned bounding box of the rows of V (#V by 3); throws when V is empty or not finite.
+inline void bounding_box(const Eigen::MatrixXd& V, Eigen::Vector3d& box_min, Eigen::Vector3d& box_max) {
+  if (V.rows() == 0 || V.cols() != 3) throw error("need a non-empty #V by 3 matrix", "bounding_box");
+  if (!V.allFinite()) throw error("vertex positions are not finite", "bounding_box");
+  box_min = V.colwise().minCoeff().transpose();
+  box_max = V.colwise().maxCoeff().transpose();
+}
+
+/// The cameras of a view rig around the box [box_min, box_max]: `views` cameras split over the
+/// rings as evenly as possible (the first rings get one more when it does not divide), evenly
+/// spaced in azimuth within a ring and staggered between rings, all looking at the box centre
+/// from the distance at which the box's bounding sphere (times `margin`) fills the narrower
+/// field of view. Order: ring by ring, azimuth increasing (counter-clockwise seen from above).
+inline std::vector<camera> view_rig(const Eigen::Vector3d& box_min, const Eigen::Vector3d& box_max,
+                                    const view_rig_params& params = {}) {
+  if (params.views < 1) throw error("need at least one view", "view_rig");
+  if (params.elevations_degrees.empty()) throw error("need at least one elevation", "view_rig");
+  for (double e : params.elevations_degrees)
+    if (!(e > -90 && e < 90)) throw error("elevations must be in (-90, 90) degrees", "view_rig");
+  if (!(params.margin > 0)) throw error("margin must be positive", "view_rig");
+  if (!box_min.allFinite() || !box_max.allFinite() || (box_max - box_min).minCoeff() < 0)
+    throw error("bad bounding box", "view_rig");
+  const double up_norm = params.up.norm();
+  if (!(up_norm > 0)) throw error("up must be non-zero", "view_rig");
+  const Eigen::Vector3d up = params.up / up_norm;
+  Eigen::Vector3d front = params.front - params.front.dot(up) * up;
+  if (!(front.norm() > 1e-9)) {
+    // front parallel to up: take any direction orthogonal to up.
+    front = std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() - up.x() * up : Eigen::Vector3d::UnitY() - up.y() * up;
+  }
+  front.normalize();
+  const Eigen::Vector3d side = up.cross(front);  // azimuth +90 degrees
+
+  const Eigen::Vector3d centre = 0.5 * (box_min + box_max);
+  double radius = 0.5 * (box_max - box_min).norm();
+  if (!(radius > 0)) radius = 1;  // a single point: any distance frames it
+  const double pi = 3.14159265358979323846;
+  const double half_v = 0.5 * params.vertical_fov_degrees * pi / 180.0;
+  if (!(half_v > 0 && half_v < 0.5 * pi)) throw error("field of view must be in (0, 180) degrees", "view_rig");
+  if (params.width <= 0 || params.height <= 0) throw error("image size must be positive", "view_rig");
+  const double half_h = std::atan(std::tan(half_v) * double(params.width) / double(params.height));
+  const double distance = params.margin * radius / std::sin(std::min(half_v, half_h));
+
+  std::vector<camera> cameras;
+  const int rings = int(params.elevations_degrees.size());
+  for (int r = 0; r < rings; ++r) {
+    const int in_ring = params.views / rings + (r < params.views % rings ? 1 : 0);
+    if (in_ring == 0) continue;
+    const double elevation = params.elevations_degrees[std::size_t(r)] * pi / 180.0;
+    const double step = 2 * pi / in_ring;
+    for (int k = 0; k < in_ring; ++k) {
+      const double azimuth = params.azimuth_offset_degrees * pi / 180.0 + k * step + step * double(r) / rings;
+      const Eigen::Vector3d direction = std::cos(elevation) * (std::cos(azimuth) * front + std::sin(azimuth) * side) +
+                                        std::sin(elevation) * up;
+      cameras.push_back(look_at(centre + distance * direction, centre, up, params.vertical_fov_degrees, params.width,
+                                params.height));
+    }
+  }
+  return cameras;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/render/view_rig.hpp
+// ---- begin geomhair/render/rasterize.hpp
+/// \file rasterize.hpp
+/// Triangle rasterization: which face is visible at every pixel centre, at what depth, and
+/// where on that face (perspective-correct barycentric coordinates).
+///
+/// Watertight: vertices are snapped to a 1/256-pixel grid and coverage is decided with exact
+/// integer edge functions and a top-left tie rule, so along an edge shared by two triangles
+/// every pixel centre is covered by exactly one of them (no cracks, no double coverage), and
+/// a pixel centre on a shared vertex belongs to exactly one triangle of the fan.
+///
+/// Deterministic and parallel: the z-buffer holds (depth, face index) packed in one 64-bit key
+/// updated with an atomic minimum, so the result does not depend on the order faces are drawn
+/// or on the number of threads (equal depths go to the lower face index). Attributes are
+/// computed afterwards per pixel, by intersecting the pixel's ray with the winning face.
+///
+/// Triangles crossing the near plane, or reaching far outside the image, are clipped in camera
+/// space (against the near plane and a guard band 8192 pixels beyond the image).
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+/// Options of rasterize_triangles.
+struct raster_params {
+  /// Faces (or parts of faces) nearer than this depth are clipped away. <= 0: automatic,
+  /// 1e-6 times the largest depth of a vertex in front of the camera.
+  double near_plane = 0;
+  /// Skip faces whose front side (the side their normal (V1 - V0) x (V2 - V0) points to) faces
+  /// away from the camera. Off by default: scans and hair meshes are rarely consistently oriented.
+  bool cull_back_faces = false;
+};
+
+/// What rasterize_triangles sees at every pixel centre (pixel i = y * width + x).
+struct raster_buffers {
+  int width = 0, height = 0;
+  std::vector<float> depth;          ///< #pixels: camera depth of the visible surface, +inf where none
+  std::vector<std::int32_t> face;    ///< #pixels: index of the visible face, -1 where none
+  std::vector<float> barycentric;    ///< 3 * #pixels: weights of the face's corners F(f,0..2), summing to 1
+  /// The z-buffer of (depth, face) keys used while rasterizing; kept so that rendering many
+  /// views into the same buffers allocates (and page-faults) only once.
+  std::vector<std::uint64_t> scratch;
+
+  std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(width) + std::size_t(x); }
+  std::size_t pixel_count() const { return std::size_t(width) * std::size_t(height); }
+  bool covered(int x, int y) const { return face[index(x, y)] >= 0; }
+  /// Pixels with a visible face.
+  std::size_t covered_count() const {
+    std::size_t n = 0;
+    for (std::int32_t f : face) n += f >= 0;
+    return n;
+  }
+  /// 1 where a face is visible, 0 elsewhere.
+  float_image mask() const {
+    float_image m(width, height, 1, 0.0f);
+    for (std::size_t i = 0; i < face.size(); ++i) m.data[i] = face[i] >= 0 ? 1.0f : 0.0f;
+    return m;
+  }
+};
+
+namespace detail {
+
+constexpr int raster_subpixel_bits = 8;
+constexpr std::int64_t raster_subpixel = std::int64_t(1) << raster_subpixel_bits;
+constexpr double raster_guard_band = 8192;  // pixels beyond each image border
+constexpr int raster_max_size = 16384;
+
+// Atomic minimum on a plain 64-bit word (so the z-buffer can live in a reusable std::vector).
+inline void atomic_min_u64(std::uint64_t& target, std::uint64_t value) {
+#if defined(__GNUC__) || defined(__clang__)
+  std::uint64_t current = __atomic_load_n(&target, __ATOMIC_RELAXED);
+  while (value < current &&
+         !__atomic_compare_exchange_n(&target, &current, value, true, __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {
+  }
+#elif __cplusplus >= 202002L
+  std::atomic_ref<std::uint64_t> word(target);
+  std::uint64_t current = word.load(std::memory_order_relaxed);
+  while (value < current && !word.compare_exchange_weak(current, value, std::memory_order_relaxed)) {
+  }
+#else
+#error "geomhair's rasterizer needs GCC/Clang atomic builtins or C++20 std::atomic_ref"
+#endif
+}
+
+// Floor division for a positive divisor.
+inline std::int64_t floor_div(std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+struct raster_target {
+  int width, height;
+  std::uint64_t* keys;
+};
+
+// The perturbation rule: a sample exactly on edge a->b counts as inside when the edge has
+// dy < 0, or dy == 0 and dx > 0 (as if the sample sat infinitesimally right and below). The
+// reversed edge gets the opposite answer, which is what makes shared edges watertight.
+inline bool edge_includes_ties(std::int64_t dx, std::int64_t dy) { return dy < 0 || (dy == 0 && dx > 0); }
+
+// Rasterizes one triangle given in fixed-point screen coordinates with camera depths z (> 0).
+inline void raster_fixed_triangle(const raster_target& target, std::uint32_t face, std::int64_t x0, std::int64_t y0,
+                                  double z0, std::int64_t x1, std::int64_t y1, double z1, std::int64_t x2,
+                                  std::int64_t y2, double z2) {
+  std::int64_t area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0);
+  if (area == 0) return;
+  if (area < 0) {
+    std::swap(x1, x2);
+    std::swap(y1, y2);
+    std::swap(z1, z2);
+    area = -area;
+  }
+  const std::int64_t half = raster_subpixel / 2;
+  const std::int64_t min_x = std::min({x0, x1, x2}), max_x = std::max({x0, x1, x2});
+  const std::int64_t min_y = std::min({y0, y1, y2}), max_y = std::max({y0, y1, y2});
+  // Pixels whose centre x * 256 + 128 lies in [min, max].
+  std::int64_t px_lo = -floor_div(-(min_x - half), raster_subpixel), px_hi = floor_div(max_x - half, raster_subpixel);
+  std::int64_t py_lo = -floor_div(-(min_y - half), raster_subpixel), py_hi = floor_div(max_y - half, raster_subpixel);
+  px_lo = std::max<std::int64_t>(px_lo, 0);
+  py_lo = std::max<std::int64_t>(py_lo, 0);
+  px_hi = std::min<std::int64_t>(px_hi, target.width - 1);
+  py_hi = std::min<std::int64_t>(py_hi, target.height - 1);
+  if (px_lo > px_hi || py_lo > py_hi) return;
+
+  // Edge a->b: E(p) = (b - a) x (p - a); the weight of a corner is the edge opposite it.
+  const std::int64_t dx0 = x2 - x1, dy0 = y2 - y1;  // opposite v0
+  const std::int64_t dx1 = x0 - x2, dy1 = y0 - y2;  // opposite v1
+  const std::int64_t dx2 = x1 - x0, dy2 = y1 - y0;  // opposite v2
+  const bool tie0 = edge_includes_ties(dx0, dy0), tie1 = edge_includes_ties(dx1, dy1), tie2 = edge_includes_ties(dx2, dy2);
+  const double inv_area = 1.0 / double(area);
+  const double iz0 = 1.0 / z0, iz1 = 1.0 / z1, iz2 = 1.0 / z2;
+  for (std::int64_t py = py_lo; py <= py_hi; ++py) {
+    const std::int64_t sy = py * raster_subpixel + half;
+    for (std::int64_t px = px_lo; px <= px_hi; ++px) {
+      const std::int64_t sx = px * raster_subpixel + half;
+      const std::int64_t e0 = dx0 * (sy - y1) - dy0 * (sx - x1);
+      const std::int64_t e1 = dx1 * (sy - y2) - dy1 * (sx - x2);
+      const std::int64_t e2 = dx2 * (sy - y0) - dy2 * (sx - x0);
+      if (e0 < 0 || e1 < 0 || e2 < 0) continue;
+      if ((e0 == 0 && !tie0) || (e1 == 0 && !tie1) || (e2 == 0 && !tie2)) continue;
+      // Screen-space weights interpolate 1/z exactly (perspective-correct depth).
+      const double inv_z = (double(e0) * iz0 + double(e1) * iz1 + double(e2) * iz2) * inv_area;
+      const float z = float(1.0 / inv_z);
+      std::uint32_t bits;
+      std::memcpy(&bits, &z, sizeof bits);
+      const std::uint64_t key = (std::uint64_t(bits) << 32) | std::uint64_t(face);
+      atomic_min_u64(target.keys[std::size_t(py) * std::size_t(target.width) + std::size_t(px)], key);
+    }
+  }
+}
+
+// Signed distance of camera-space point p to one of the clip planes (>= 0 inside).
+struct clip_plane {
+  double a, b, c;  // a x + b y + c z + d >= 0
+  double d;
+  double distance(const Eigen::Vector3d& p) const { return a * p.x() + b * p.y() + c * p.z() + d; }
+};
+
+inline bool lexicographic_less(const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+  if (p.x() != q.x()) return p.x() < q.x();
+  if (p.y() != q.y()) return p.y() < q.y();
+  return p.z() < q.z();
+}
+
+// Sutherland-Hodgman against one plane. The crossing point of an edge is computed from its
+// lexicographically smaller end, so both triangles sharing the edge get the same point.
+// `id` carries the mesh vertex index of every polygon corner (-1 for crossing points).
+inline int clip_polygon(const Eigen::Vector3d* in, const int* in_id, int n, const clip_plane& plane,
+                        Eigen::Vector3d* out, int* out_id) {
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    const Eigen::Vector3d& p = in[i];
+    const Eigen::Vector3d& q = in[j];
+    const double dp = plane.distance(p), dq = plane.distance(q);
+    if (dp >= 0) {
+      out_id[m] = in_id[i];
+      out[m++] = p;
+    }
+    if ((dp >= 0) != (dq >= 0)) {
+      const bool p_first = lexicographic_less(p, q);
+      const Eigen::Vector3d& a = p_first ? p : q;
+      const Eigen::Vector3d& b = p_first ? q : p;
+      const double da = p_first ? dp : dq, db = p_first ? dq : dp;
+      out_id[m] = -1;
+      out[m++] = a + (da / (da - db)) * (b - a);
+    }
+  }
+  return m;
+}
+
+// Rounds half away from zero, like std::llround, but inline (llround is a libm call and this
+// runs three times per face). |x| is below 2^31 here.
+inline std::int64_t round_to_int64(double x) { return std::int64_t(x + (x >= 0 ? 0.5 : -0.5)); }
+
+// Fixed-point screen position of camera-space point p; false when p needs clipping (before
+// the near plane or beyond the guard band). Every face computes its corners through this one
+// function, so corners shared by faces get bit-identical positions.
+inline bool raster_vertex(const camera& cam, const Eigen::Vector3d& p, double near_plane, std::int64_t& X,
+                          std::int64_t& Y) {
+  if (!(p.z() >= near_plane)) return false;
+  const double u = cam.fx * p.x() / p.z() + cam.cx, v = cam.fy * p.y() / p.z() + cam.cy;
+  const double G = raster_guard_band;
+  if (!(u >= -G && u <= cam.width + G && v >= -G && v <= cam.height + G)) return false;
+  X = round_to_int64(u * double(raster_subpixel));
+  Y = round_to_int64(v * double(raster_subpixel));
+  return true;
+}
+
+}  // namespace detail
+
+/// Rasterizes the triangles F (#F by 3 vertex indices into V, #V by 3 world positions) seen by
+/// `cam`, at every pixel centre of a cam.width by cam.height image, into `out` (whose memory
+/// is reused when it already has the right size).
+/// Throws on a face index out of range, a non-finite vertex, or an image larger than 16384².
+inline void rasterize_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const camera& cam,
+                                const raster_params& params, raster_buffers& out) {
+  const char* where = "rasterize_triangles";
+  if (cam.width <= 0 || cam.height <= 0 || cam.width > detail::raster_max_size || cam.height > detail::raster_max_size)
+    throw error("image size must be in [1, 16384]", where);
+  if (V.rows() > 0 && V.cols() != 3) throw error("V must be #V by 3", where);
+  if (F.rows() > 0 && F.cols() != 3) throw error("F must be #F by 3 (triangles)", where);
+  if (F.rows() > std::int64_t(std::numeric_limits<std::int32_t>::max())) throw error("too many faces", where);
+  if (!V.allFinite()) throw error("vertex positions are not finite", where);
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows()))
+    throw error("a face refers to a vertex that does not exist", where);
+
+  out.width = cam.width;
+  out.height = cam.height;
+  const std::size_t pixels = out.pixel_count();
+  const std::uint64_t empty = std::numeric_limits<std::uint64_t>::max();
+  out.depth.resize(pixels);
+  out.face.resize(pixels);
+  out.barycentric.resize(3 * pixels);
+  out.scratch.resize(pixels);
+  std::fill(out.scratch.begin(), out.scratch.end(), empty);
+  const std::size_t nf = std::size_t(F.rows());
+
+  auto corner = [&](Eigen::Index v) { return cam.to_camera(V.row(v).transpose()); };
+  double near_plane = params.near_plane;
+  if (!(near_plane > 0) && nf > 0) {
+    // A depth-only pass: 1e-6 of the farthest vertex.
+    const Eigen::Vector3d forward = cam.forward();
+    const double offset = forward.dot(cam.center);
+    double far = 0;
+    for (Eigen::Index i = 0; i < V.rows(); ++i)
+      far = std::max(far, forward.x() * V(i, 0) + forward.y() * V(i, 1) + forward.z() * V(i, 2) - offset);
+    near_plane = 1e-6 * far;
+  }
+  const double scale = double(detail::raster_subpixel);
+  const double W = cam.width, H = cam.height, G = detail::raster_guard_band;
+  const detail::raster_target target{cam.width, cam.height, out.scratch.data()};
+  const detail::clip_plane planes[5] = {
+      {0, 0, 1, -near_plane},
+      {cam.fx, 0, cam.cx + G, 0},       // u >= -G
+      {-cam.fx, 0, W + G - cam.cx, 0},  // u <= W + G
+      {0, cam.fy, cam.cy + G, 0},       // v >= -G
+      {0, -cam.fy, H + G - cam.cy, 0},  // v <= H + G
+  };
+
+  if (near_plane > 0) parallel_for(0, nf, [&](std::size_t f) {
+    const Eigen::Index fi = Eigen::Index(f);
+    const int a = F(fi, 0), b = F(fi, 1), c = F(fi, 2);
+    const Eigen::Vector3d A = corner(a), B = corner(b), C = corner(c);
+    if (params.cull_back_faces) {
+      const Eigen::Vector3d n = (B - A).cross(C - A);
+      if (n.dot(A) >= 0) return;  // normal points away from the camera centre (the origin here)
+    }
+    std::int64_t X[9], Y[9];
+    const bool in_a = detail::raster_vertex(cam, A, near_plane, X[0], Y[0]);
+    const bool in_b = detail::raster_vertex(cam, B, near_plane, X[1], Y[1]);
+    const bool in_c = detail::raster_vertex(cam, C, near_plane, X[2], Y[2]);
+    if (in_a && in_b && in_c) {
+      detail::raster_fixed_triangle(target, std::uint32_t(f), X[0], Y[0], A.z(), X[1], Y[1], B.z(), X[2], Y[2], C.z());
+      return;
+    }
+    if (A.z() < near_plane && B.z() < near_plane && C.z() < near_plane) return;
+    Eigen::Vector3d poly[2][9];
+    int ids[2][9];  // which original corner a polygon corner is (-1: a crossing point)
+    poly[0][0] = A;
+    poly[0][1] = B;
+    poly[0][2] = C;
+    ids[0][0] = 0;
+    ids[0][1] = 1;
+    ids[0][2] = 2;
+    int n = 3, cur = 0;
+    for (const auto& plane : planes) {
+      n = detail::clip_polygon(poly[cur], ids[cur], n, plane, poly[1 - cur], ids[1 - cur]);
+      cur = 1 - cur;
+      if (n < 3) return;
+    }
+    const bool in[3] = {in_a, in_b, in_c};
+    const std::int64_t X0[3] = {X[0], X[1], X[2]}, Y0[3] = {Y[0], Y[1], Y[2]};
+    double Z[9];
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d& p = poly[cur][i];
+      const int id = ids[cur][i];
+      Z[i] = std::max(p.z(), near_plane);
+      if (id >= 0 && in[id]) {
+        // An original corner: the very same fixed-point position the unclipped neighbours use.
+        X[i] = X0[id];
+        Y[i] = Y0[id];
+      } else {
+        X[i] = detail::round_to_int64((cam.fx * p.x() / Z[i] + cam.cx) * scale);
+        Y[i] = detail::round_to_int64((cam.fy * p.y() / Z[i] + cam.cy) * scale);
+      }
+    }
+    for (int i = 1; i + 1 < n; ++i)
+      detail::raster_fixed_triangle(target, std::uint32_t(f), X[0], Y[0], Z[0], X[i], Y[i], Z[i], X[i + 1], Y[i + 1],
+                                    Z[i + 1]);
+  }, 16384);  // large chunks: neighbouring faces write neighbouring pixels, keep them on one thread
+
+  // Attributes: intersect each pixel's ray with its face (camera space, so the ray starts at 0).
+  parallel_for(0, std::size_t(cam.height), [&](std::size_t y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const std::size_t i = out.index(x, int(y));
+      const std::uint64_t key = out.scratch[i];
+      if (key == empty) {
+        out.face[i] = -1;
+        out.depth[i] = std::numeric_limits<float>::infinity();
+        out.barycentric[3 * i] = out.barycentric[3 * i + 1] = out.barycentric[3 * i + 2] = 0.0f;
+        continue;
+      }
+      const std::uint32_t f = std::uint32_t(key & 0xffffffffu);
+      const std::uint32_t bits = std::uint32_t(key >> 32);
+      float key_depth;
+      std::memcpy(&key_depth, &bits, sizeof key_depth);
+      const Eigen::Index fi = Eigen::Index(f);
+      const Eigen::Vector3d A = corner(F(fi, 0)), B = corner(F(fi, 1)), C = corner(F(fi, 2));
+      const Eigen::Vector3d d((x + 0.5 - cam.cx) / cam.fx, (double(y) + 0.5 - cam.cy) / cam.fy, 1.0);
+      const Eigen::Vector3d n = (B - A).cross(C - A);
+      const double nn = n.squaredNorm(), nd = n.dot(d);
+      double beta = 1.0 / 3, gamma = 1.0 / 3;
+      Eigen::Vector3d P = double(key_depth) * d;
+      if (nn > 0 && std::abs(nd) > 1e-12 * std::sqrt(nn) * d.norm()) P = (n.dot(A) / nd) * d;
+      if (nn > 0) {
+        beta = (P - A).cross(C - A).dot(n) / nn;
+        gamma = (B - A).cross(P - A).dot(n) / nn;
+      }
+      double alpha = 1.0 - beta - gamma;
+      // Samples within the snapping tolerance of an edge may land a hair outside the face.
+      alpha = std::max(alpha, 0.0);
+      beta = std::max(beta, 0.0);
+      gamma = std::max(gamma, 0.0);
+      const double sum = alpha + beta + gamma;
+      if (sum > 0) {
+        alpha /= sum;
+        beta /= sum;
+        gamma /= sum;
+      } else {
+        alpha = beta = gamma = 1.0 / 3;
+      }
+      const double z = alpha * A.z() + beta * B.z() + gamma * C.z();
+      out.face[i] = std::int32_t(f);
+      out.depth[i] = float(z > 0 ? z : double(key_depth));
+      out.barycentric[3 * i] = float(alpha);
+      out.barycentric[3 * i + 1] = float(beta);
+      out.barycentric[3 * i + 2] = float(gamma);
+    }
+  }, 8);
+}
+
+/// Rasterizes into fresh buffers (see the overload above).
+inline raster_buffers rasterize_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const camera& cam,
+                                          const raster_params& params = {}) {
+  raster_buffers out;
+  rasterize_triangles(V, F, cam, params, out);
+  return out;
+}
+
+/// World position of the surface seen at pixel (x, y) (from its face and barycentric
+/// coordinates, so it lies exactly on the mesh); throws when the pixel sees nothing.
+inline Eigen::Vector3d surface_point(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const raster_buffers& buffers,
+                                     int x, int y) {
+  if (x < 0 || y < 0 || x >= buffers.width || y >= buffers.height) throw error("pixel out of range", "surface_point");
+  const std::size_t i = buffers.index(x, y);
+  const int f = buffers.face[i];
+  if (f < 0) throw error("no surface at this pixel", "surface_point");
+  return double(buffers.barycentric[3 * i]) * V.row(F(f, 0)).transpose() +
+         double(buffers.barycentric[3 * i + 1]) * V.row(F(f, 1)).transpose() +
+         double(buffers.barycentric[3 * i + 2]) * V.row(F(f, 2)).transpose();
+}
+
+/// Unit normals of the visible surface, as a 3-channel world-space image (0 where nothing is
+/// seen). N may be empty (face normals), #V by 3 (vertex normals, interpolated with the
+/// barycentric coordinates and renormalized) or #F by 3 (face normals given). With
+/// `face_camera`, normals pointing away from the camera are flipped (two-sided surfaces).
+/// `out` is resized to buffers.width by buffers.height by 3 (its memory reused when it fits).
+inline void normal_image(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& N,
+                         const camera& cam, const raster_buffers& buffers, bool face_camera, float_image& out) {
+  const char* where = "normal_image";
+  const bool per_vertex = N.rows() > 0 && N.rows() == V.rows() && N.rows() != F.rows();
+  const bool per_face = N.rows() > 0 && N.rows() == F.rows();
+  if (N.rows() > 0 && ((!per_vertex && !per_face) || N.cols() != 3)) throw error("N must be empty, #V by 3 or #F by 3", where);
+  if (buffers.width != cam.width || buffers.height != cam.height) throw error("buffers do not match the camera", where);
+  out.width = buffers.width;
+  out.height = buffers.height;
+  out.channels = 3;
+  out.data.resize(3 * buffers.pixel_count());
+  parallel_for(0, std::size_t(buffers.height), [&](std::size_t y) {
+    for (int x = 0; x < buffers.width; ++x) {
+      const std::size_t i = buffers.index(x, int(y));
+      const int f = buffers.face[i];
+      out.at_index(i, 0) = out.at_index(i, 1) = out.at_index(i, 2) = 0.0f;
+      if (f < 0) continue;
+      if (f >= F.rows()) throw error("buffers refer to a face that does not exist", where);
+      Eigen::Vector3d n;
+      if (per_vertex) {
+        n = double(buffers.barycentric[3 * i]) * N.row(F(f, 0)).transpose() +
+            double(buffers.barycentric[3 * i + 1]) * N.row(F(f, 1)).transpose() +
+            double(buffers.barycentric[3 * i + 2]) * N.row(F(f, 2)).transpose();
+      } else if (per_face) {
+        n = N.row(f).transpose();
+      } else {
+        const Eigen::Vector3d A = V.row(F(f, 0)).transpose(), B = V.row(F(f, 1)).transpose(),
+                              C = V.row(F(f, 2)).transpose();
+        n = (B - A).cross(C - A);
+      }
+      const double len = n.norm();
+      if (!(len > 0) || !std::isfinite(len)) continue;
+      n /= len;
+      if (face_camera) {
+        const Eigen::Vector3d ray = cam.ray(x + 0.5, double(y) + 0.5);
+        if (n.dot(ray) > 0) n = -n;
+      }
+      for (int k = 0; k < 3; ++k) out.at_index(i, k) = float(n[k]);
+    }
+  });
+}
+
+/// Normal image in a fresh image (see the overload above).
+inline float_image normal_image(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& N,
+                                const camera& cam, const raster_buffers& buffers, bool face_camera = true) {
+  float_image out;
+  normal_image(V, F, N, cam, buffers, face_camera, out);
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/render/rasterize.hpp
+// ---- begin geomhair/render/shading.hpp
+/// \file shading.hpp
+/// Head-light shading: a point light at the camera centre, as in the GeomHair paper ("a
+/// forward-facing point light ... most effective at highlighting fine mesh details").
+/// Intensity = ambient + diffuse max(0, n.l) + specular max(0, n.h)^shininess, with l the unit
+/// vector from the surface to the light and h = l (the viewer sits at the light), clamped to
+/// [0, 1]; no distance fall-off (it would only darken the far side of the head).
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Material and background of a head-light render.
+struct headlight_params {
+  double ambient = 0.0;     ///< constant term
+  double diffuse = 1.0;     ///< Lambert weight
+  double specular = 0.0;    ///< Blinn-Phong weight (0: pure Lambert)
+  double shininess = 32.0;  ///< Blinn-Phong exponent
+  float background = 0.0f;  ///< value where no surface is seen
+};
+
+/// Grey head-light shading (single channel) of the surface in `buffers` with unit normals
+/// `normals` (3 channels, world space, facing the camera; see normal_image), into `out`
+/// (resized; its memory reused when it fits).
+inline void shade_headlight(const camera& cam, const raster_buffers& buffers, const float_image& normals,
+                            const headlight_params& params, float_image& out) {
+  if (normals.width != buffers.width || normals.height != buffers.height || normals.channels != 3 ||
+      buffers.width != cam.width || buffers.height != cam.height)
+    throw error("camera, buffers and normal image must have the same size", "shade_headlight");
+  out.width = buffers.width;
+  out.height = buffers.height;
+  out.channels = 1;
+  out.data.resize(buffers.pixel_count());
+  parallel_for(0, std::size_t(buffers.height), [&](std::size_t y) {
+    for (int x = 0; x < buffers.width; ++x) {
+      const std::size_t i = buffers.index(x, int(y));
+      if (buffers.face[i] < 0) {
+        out.data[i] = params.background;
+        continue;
+      }
+      const Eigen::Vector3d n(normals.at_index(i, 0), normals.at_index(i, 1), normals.at_index(i, 2));
+      // The light is at the camera centre, so l is minus the pixel's ray direction.
+      const Eigen::Vector3d l = -cam.ray(x + 0.5, double(y) + 0.5);
+      const double ndotl = std::max(0.0, n.dot(l));
+      double value = params.ambient + params.diffuse * ndotl;
+      if (params.specular > 0 && ndotl > 0) value += params.specular * std::pow(ndotl, params.shininess);
+      out.data[i] = float(std::clamp(value, 0.0, 1.0));
+    }
+  });
+}
+
+/// Head-light shading in a fresh image (see the overload above).
+inline float_image shade_headlight(const camera& cam, const raster_buffers& buffers, const float_image& normals,
+                                   const headlight_params& params = {}) {
+  float_image out;
+  shade_headlight(cam, buffers, normals, params, out);
+  return out;
+}
+
+/// Renders many views of one mesh, keeping its buffers between views so that only the first
+/// view allocates. After render(), `buffers`, `normals` and `shaded` hold that view's raster
+/// buffers, normal image (see normal_image) and head-light shading.
+struct headlight_renderer {
+  raster_params raster;
+  headlight_params shading;
+  raster_buffers buffers;
+  float_image normals;
+  float_image shaded;
+
+  /// Renders mesh (V, F) with normals N (empty: face normals; #V by 3: vertex normals; #F by 3:
+  /// face normals) seen by `cam`; returns the shaded image.
+  const float_image& render(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& N,
+                            const camera& cam) {
+    rasterize_triangles(V, F, cam, raster, buffers);
+    normal_image(V, F, N, cam, buffers, true, normals);
+    shade_headlight(cam, buffers, normals, shading, shaded);
+    return shaded;
+  }
+};
+
+/// Rasterizes and shades in one go: head-light render of mesh (V, F) with normals N (see
+/// headlight_renderer::render) seen by `cam`. Optionally returns the raster buffers.
+inline float_image render_headlight(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& N,
+                                    const camera& cam, const headlight_params& params = {},
+                                    raster_buffers* buffers_out = nullptr) {
+  headlight_renderer renderer;
+  renderer.shading = params;
+  renderer.render(V, F, N, cam);
+  if (buffers_out) *buffers_out = std::move(renderer.buffers);
+  return std::move(renderer.shaded);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/render/shading.hpp
+// ---- begin geomhair/render/lines.hpp
+/// \file lines.hpp
+/// Line rasterization with a depth test: polylines (hair strands, crest lines, guide curves)
+/// drawn with per-vertex colours into an RGB image, over a shaded mesh render or alone.
+///
+/// A segment covers the pixels whose centres lie within width/2 of it, measured along its
+/// minor axis (the digital-line rule: a width-1 line covers exactly one pixel per column of an
+/// x-major segment, one per row of a y-major one). Depth is interpolated perspective-correctly (1/z is linear on screen) and
+/// colour along the segment in 3D. Like the triangle rasterizer, the nearest sample wins through
+/// an atomic minimum of a (depth, segment index) key, so the picture does not depend on the
+/// thread count; segments are clipped at the near plane.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Options of rasterize_lines.
+struct line_params {
+  double width = 1.0;  ///< line width in pixels (> 0), along the segment's minor axis
+  /// A line sample is hidden by the depth already in the buffer (a mesh) only when it lies
+  /// behind it by more than this fraction of that depth, so curves lying on the surface show.
+  double relative_depth_tolerance = 1e-3;
+  /// Samples nearer than this depth are clipped away (<= 0: 1e-6 of the largest point depth).
+  double near_plane = 0;
+};
+
+/// Edges (#E by 2) joining consecutive points of polylines stored one after another:
+/// polyline k has counts[k] points; a polyline of fewer than 2 points has no edge.
+inline Eigen::MatrixXi polyline_edges(const std::vector<int>& counts) {
+  std::size_t edges = 0;
+  for (int c : counts) {
+    if (c < 0) throw error("negative point count", "polyline_edges");
+    edges += c > 1 ? std::size_t(c - 1) : 0;
+  }
+  Eigen::MatrixXi E(Eigen::Index(edges), 2);
+  std::size_t row = 0;
+  long long start = 0;
+  for (int c : counts) {
+    for (int k = 0; k + 1 < c; ++k, ++row) {
+      E(Eigen::Index(row), 0) = int(start + k);
+      E(Eigen::Index(row), 1) = int(start + k + 1);
+    }
+    start += c;
+  }
+  return E;
+}
+
+namespace detail {
+
+// A segment after near clipping, on screen.
+struct screen_segment {
+  bool visible = false;
+  double u0, v0, z0, u1, v1, z1;  // clipped ends on screen, with depths
+  double lambda0, lambda1;        // the clipped ends as parameters of the 3D segment
+};
+
+inline screen_segment project_segment(const camera& cam, const Eigen::Vector3d& P0, const Eigen::Vector3d& P1,
+                                      double near_plane) {
+  screen_segment s;
+  Eigen::Vector3d a = cam.to_camera(P0), b = cam.to_camera(P1);
+  double la = 0, lb = 1;
+  if (a.z() < near_plane && b.z() < near_plane) return s;
+  if (a.z() < near_plane || b.z() < near_plane) {
+    const double t = (near_plane - a.z()) / (b.z() - a.z());
+    const Eigen::Vector3d c = a + t * (b - a);
+    if (a.z() < near_plane) {
+      a = c;
+      la = t;
+    } else {
+      b = c;
+      lb = t;
+    }
+  }
+  s.z0 = std::max(a.z(), near_plane);
+  s.z1 = std::max(b.z(), near_plane);
+  s.u0 = cam.fx * a.x() / s.z0 + cam.cx;
+  s.v0 = cam.fy * a.y() / s.z0 + cam.cy;
+  s.u1 = cam.fx * b.x() / s.z1 + cam.cx;
+  s.v1 = cam.fy * b.y() / s.z1 + cam.cy;
+  s.lambda0 = la;
+  s.lambda1 = lb;
+  s.visible = std::isfinite(s.u0) && std::isfinite(s.v0) && std::isfinite(s.u1) && std::isfinite(s.v1);
+  return s;
+}
+
+// Calls visit(x, y, t) for every covered pixel; t in [0, 1] is the screen parameter of the
+// sample along the clipped segment.
+template <class Visit>
+void walk_segment(const screen_segment& s, int width, int height, double line_width, Visit&& visit) {
+  const double du = s.u1 - s.u0, dv = s.v1 - s.v0;
+  const bool x_major = std::abs(du) >= std::abs(dv);
+  const double major0 = x_major ? s.u0 : s.v0, major1 = x_major ? s.u1 : s.v1;
+  const double minor0 = x_major ? s.v0 : s.u0;
+  const double d_major = x_major ? du : dv, d_minor = x_major ? dv : du;
+  const int major_size = x_major ? width : height, minor_size = x_major ? height : width;
+  if (d_major == 0) return;  // a point: covers no pixel centre span
+  const double half = 0.5 * line_width;
+  const double lo = std::min(major0, major1), hi = std::max(major0, major1);
+  // Pixel centres m + 0.5 in [lo, hi].
+  double first = std::ceil(lo - 0.5), last = std::floor(hi - 0.5);
+  first = std::max(first, 0.0);
+  last = std::min(last, double(major_size - 1));
+  for (double m = first; m <= last; m += 1) {
+    const double t = (m + 0.5 - major0) / d_major;
+    const double c = minor0 + t * d_minor;
+    // Minor centres n + 0.5 in [c - half, c + half).
+    double n0 = std::ceil(c - half - 0.5), n1 = std::ceil(c + half - 0.5) - 1;
+    n0 = std::max(n0, 0.0);
+    n1 = std::min(n1, double(minor_size - 1));
+    for (double n = n0; n <= n1; n += 1) {
+      if (x_major) visit(int(m), int(n), std::clamp(t, 0.0, 1.0));
+      else visit(int(n), int(m), std::clamp(t, 0.0, 1.0));
+    }
+  }
+}
+
+}  // namespace detail
+
+/// Draws the segments E (#E by 2 indices into P) of points P (#P by 3, world) seen by `cam`
+/// into `img` (cam.width by cam.height, 1, 3 or 4 channels; RGB gets the colour, one channel
+/// its mean, alpha 1), with colours C (#P by 3 per point, or 1 by 3 for all, in [0, 1]).
+/// `depth` (cam.width * cam.height camera depths, e.g. raster_buffers::depth of a mesh render;
+/// +inf where empty) hides lines behind it and receives the depths of the drawn line pixels.
+/// An empty `depth` is treated as all +inf and filled.
+inline void rasterize_lines(const camera& cam, const Eigen::MatrixXd& P, const Eigen::MatrixXi& E,
+                            const Eigen::MatrixXd& C, float_image& img, std::vector<float>& depth,
+                            const line_params& params = {}) {
+  const char* where = "rasterize_lines";
+  if (img.width != cam.width || img.height != cam.height) throw error("image size differs from the camera's", where);
+  if (img.channels == 2) throw error("image needs 1, 3 or 4 channels", where);
+  const std::size_t pixels = img.pixel_count();
+  if (depth.empty()) depth.assign(pixels, std::numeric_limits<float>::infinity());
+  if (depth.size() != pixels) throw error("depth buffer size differs from the image's", where);
+  if (P.rows() > 0 && P.cols() != 3) throw error("P must be #P by 3", where);
+  if (E.rows() > 0 && E.cols() != 2) throw error("E must be #E by 2", where);
+  if (E.size() > 0 && (E.minCoeff() < 0 || E.maxCoeff() >= P.rows())) throw error("an edge refers to a missing point", where);
+  if (!(C.cols() == 3 && (C.rows() == P.rows() || C.rows() == 1))) throw error("C must be #P by 3 or 1 by 3", where);
+  if (!(params.width > 0 && params.width < 1024)) throw error("line width must be in (0, 1024) pixels", where);
+  if (!P.allFinite()) throw error("points are not finite", where);
+  if (E.rows() > std::int64_t(std::numeric_limits<std::uint32_t>::max())) throw error("too many segments", where);
+  const std::size_t ne = std::size_t(E.rows());
+  if (ne == 0) return;
+
+  double near_plane = params.near_plane;
+  if (!(near_plane > 0)) {
+    double far = 0;
+    for (Eigen::Index i = 0; i < P.rows(); ++i) far = std::max(far, cam.to_camera(P.row(i).transpose()).z());
+    if (!(far > 0)) return;
+    near_plane = 1e-6 * far;
+  }
+  const double tolerance = 1.0 + std::max(0.0, params.relative_depth_tolerance);
+
+  const std::uint64_t empty = std::numeric_limits<std::uint64_t>::max();
+  std::vector<std::uint64_t> keys(pixels, empty);
+
+  auto segment = [&](std::size_t e) {
+    return detail::project_segment(cam, P.row(E(Eigen::Index(e), 0)).transpose(),
+                                   P.row(E(Eigen::Index(e), 1)).transpose(), near_plane);
+  };
+  parallel_for(0, ne, [&](std::size_t e) {
+    const detail::screen_segment s = segment(e);
+    if (!s.visible) return;
+    const double iz0 = 1.0 / s.z0, iz1 = 1.0 / s.z1;
+    detail::walk_segment(s, img.width, img.height, params.width, [&](int x, int y, double t) {
+      const std::size_t i = std::size_t(y) * std::size_t(img.width) + std::size_t(x);
+      const float z = float(1.0 / ((1 - t) * iz0 + t * iz1));
+      if (!(double(z) <= double(depth[i]) * tolerance)) return;
+      std::uint32_t bits;
+      std::memcpy(&bits, &z, sizeof bits);
+      detail::atomic_min_u64(keys[i], (std::uint64_t(bits) << 32) | std::uint64_t(e));
+    });
+  }, 256);
+
+  parallel_for(0, std::size_t(img.height), [&](std::size_t y) {
+    for (int x = 0; x < img.width; ++x) {
+      const std::size_t i = std::size_t(y) * std::size_t(img.width) + std::size_t(x);
+      const std::uint64_t key = keys[i];
+      if (key == empty) continue;
+      const std::size_t e = std::size_t(key & 0xffffffffu);
+      const std::uint32_t bits = std::uint32_t(key >> 32);
+      float z;
+      std::memcpy(&z, &bits, sizeof z);
+      const detail::screen_segment s = segment(e);
+      // Screen parameter of the pixel centre, then the 3D parameter (1/z is linear on screen).
+      const double du = s.u1 - s.u0, dv = s.v1 - s.v0, len2 = du * du + dv * dv;
+      double t = len2 > 0 ? ((x + 0.5 - s.u0) * du + (double(y) + 0.5 - s.v0) * dv) / len2 : 0.0;
+      t = std::clamp(t, 0.0, 1.0);
+      const double w = t / s.z1 / ((1 - t) / s.z0 + t / s.z1);
+      const double lambda = s.lambda0 + (s.lambda1 - s.lambda0) * w;
+      const Eigen::Index a = E(Eigen::Index(e), 0), b = E(Eigen::Index(e), 1);
+      Eigen::Vector3d colour = C.rows() == 1 ? Eigen::Vector3d(C.row(0).transpose())
+                                             : Eigen::Vector3d((1 - lambda) * C.row(a).transpose() + lambda * C.row(b).transpose());
+      if (img.channels == 1) {
+        img.data[i] = float(colour.mean());
+      } else {
+        for (int k = 0; k < 3; ++k) img.at_index(i, k) = float(colour[k]);
+        if (img.channels == 4) img.at_index(i, 3) = 1.0f;
+      }
+      depth[i] = z;
+    }
+  });
+}
+
+}  // namespace geomhair
+// ---- end geomhair/render/lines.hpp
 // ---- end geomhair/render.hpp
 // ---- begin geomhair/image.hpp
 /// \file image.hpp
@@ -1521,7 +8618,1625 @@ concept halfedge_mesh = is_halfedge_mesh_v<Mesh>;
 // ---- end geomhair/nn.hpp
 // ---- begin geomhair/diffusion.hpp
 /// \file diffusion.hpp
-/// The diffusion area (see README.md for what it holds).
+/// The diffusion area: EDM (Karras et al. 2022) preconditioning, noise schedules and training
+/// densities, samplers, classifier-free guidance, the denoiser training loss and the GeomHair and
+/// Neural Haircut prior losses, all on any denoiser callable (x, sigma, cond) -> denoised.
+
+// ---- begin geomhair/diffusion/denoiser.hpp
+/// \file denoiser.hpp
+/// The one concept of the diffusion area: a denoiser, and the batch type it works on.
+///
+/// A **denoiser** is any callable `D = model(x, sigma, cond)` (Karras et al. 2022, k-diffusion):
+///
+///   x      B by F  noisy inputs, one batch element per row, its features flattened along the row
+///   sigma  B       noise level of each row (every function of this area gives one σ per row)
+///   cond   C by E  conditioning rows (a text embedding per row, a class one-hot, ...); C is B, 1 or 0
+///                  (0 columns or 0 rows: unconditional). The samplers pass it through untouched.
+///   D      B by F  the denoised estimate E[x0 | x] (returned; anything assignable to the batch type)
+///
+/// Batches are row-major Eigen matrices of float or double (`diffusion_batch<S>`), so a contiguous
+/// float32 tensor of shape [B, ...] (a neural-engine tensor, an image stack in channel-last order,
+/// a latent map) is viewed as a B by F batch with `Eigen::Map<diffusion_batch<float>>` without a
+/// copy, and the samplers update such a map in place. The `x` a denoiser receives is contiguous
+/// (`x.outerStride() == x.cols()`) whenever the caller's array is.
+///
+/// Some losses (the Neural Haircut prior) also need the vector-Jacobian product of the denoiser
+/// with respect to its input, `J = ∂D/∂x` (row by row: each row's D depends on that row's x only):
+///
+///   g = vjp(x, sigma, cond, v)   g.row(b) = v.row(b) · J_b   (B by F; `v` B by F)
+///
+/// A network built on the neural engine provides it by running its tape backwards from `v`
+/// with the weights frozen. `gaussian_mixture_denoiser.hpp` is the reference model of both.
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <string>
+
+
+namespace geomhair {
+
+/// A batch: one element per row, features along the row. Row-major, so rows are contiguous.
+template <class Scalar>
+using diffusion_batch = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+/// One value per batch element (noise levels, loss weights).
+template <class Scalar>
+using diffusion_vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+
+/// Read-only views, bound without copies to batches, maps of external memory and row blocks.
+template <class Scalar>
+using diffusion_batch_view = Eigen::Ref<const diffusion_batch<Scalar>>;
+template <class Scalar>
+using diffusion_vector_view = Eigen::Ref<const diffusion_vector<Scalar>>;
+
+/// The denoiser concept as a type-erased callable: D = model(x, sigma, cond).
+template <class Scalar>
+using denoiser_function = std::function<diffusion_batch<Scalar>(
+    const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
+    const diffusion_batch_view<Scalar>& cond)>;
+
+/// Vector-Jacobian product of a denoiser with respect to x: returns v·∂D/∂x row by row.
+template <class Scalar>
+using denoiser_vjp_function = std::function<diffusion_batch<Scalar>(
+    const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
+    const diffusion_batch_view<Scalar>& cond, const diffusion_batch_view<Scalar>& v)>;
+
+/// A denoiser together with its input vector-Jacobian product (what gradient-through-the-network
+/// losses need).
+template <class Scalar>
+struct differentiable_denoiser {
+  denoiser_function<Scalar> denoise;
+  denoiser_vjp_function<Scalar> vjp;
+};
+
+namespace detail {
+
+/// Calls a denoiser and checks that it returned one B by F row per input row.
+template <class Scalar>
+diffusion_batch<Scalar> call_denoiser(const denoiser_function<Scalar>& model, const diffusion_batch_view<Scalar>& x,
+                                      const diffusion_vector_view<Scalar>& sigma,
+                                      const diffusion_batch_view<Scalar>& cond, const char* where) {
+  if (!model) throw error("no denoiser given", where);
+  diffusion_batch<Scalar> denoised = model(x, sigma, cond);
+  if (denoised.rows() != x.rows() || denoised.cols() != x.cols())
+    throw error("the denoiser returned " + std::to_string(denoised.rows()) + " by " +
+                    std::to_string(denoised.cols()) + " values for a " + std::to_string(x.rows()) + " by " +
+                    std::to_string(x.cols()) + " batch",
+                where);
+  return denoised;
+}
+
+/// The empty conditioning (0 by 0) for unconditional calls.
+template <class Scalar>
+const diffusion_batch<Scalar>& no_condition() {
+  static const diffusion_batch<Scalar> empty;
+  return empty;
+}
+
+}  // namespace detail
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/denoiser.hpp
+// ---- begin geomhair/diffusion/karras_sigmas.hpp
+/// \file karras_sigmas.hpp
+/// The noise-level discretisation of Karras et al. (2022), eq. 5: k-diffusion's `get_sigmas_karras`.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+namespace detail {
+
+inline void check_karras(long long n, double sigma_min, double sigma_max, double rho) {
+  const char* where = "karras_sigmas";
+  if (n < 1) throw error("n must be at least 1, got " + std::to_string(n), where);
+  if (!(sigma_min > 0) || !std::isfinite(sigma_min))
+    throw error("sigma_min must be positive and finite, got " + std::to_string(sigma_min), where);
+  if (!(sigma_max >= sigma_min) || !std::isfinite(sigma_max))
+    throw error("sigma_max must be finite and at least sigma_min, got " + std::to_string(sigma_max), where);
+  if (!(rho > 0) || !std::isfinite(rho)) throw error("rho must be positive, got " + std::to_string(rho), where);
+}
+
+// Element i of the schedule, computed exactly as karras_sigmas does.
+inline double karras_sigma_unchecked(long long i, long long n, double sigma_min, double sigma_max, double rho) {
+  const double min_inv_rho = std::pow(sigma_min, 1.0 / rho);
+  const double max_inv_rho = std::pow(sigma_max, 1.0 / rho);
+  const double ramp = n == 1 ? 0.0 : double(i) / double(n - 1);
+  return std::pow(max_inv_rho + ramp * (min_inv_rho - max_inv_rho), rho);
+}
+
+}  // namespace detail
+
+/// σ_i = (σmax^(1/ρ) + i/(n−1)·(σmin^(1/ρ) − σmax^(1/ρ)))^ρ for i = 0..n−1, from σmax down to σmin
+/// (n = 1 gives σmax alone, as torch.linspace(0, 1, 1) = [0]), followed by a 0 when `append_zero`.
+///
+/// \param n          number of noise levels (≥ 1); a sampler run over the list takes n steps
+/// \param sigma_min  last noise level, > 0
+/// \param sigma_max  first noise level, ≥ sigma_min
+/// \param rho        ρ > 0; 7 in EDM, larger values put more steps near σmin
+/// \return n (+1) values in float64, as k-diffusion computes them in float64
+/// \throw geomhair::error on n < 1, non-positive or unordered bounds, ρ ≤ 0
+inline std::vector<double> karras_sigmas(int n, double sigma_min, double sigma_max, double rho = 7.0,
+                                         bool append_zero = true) {
+  detail::check_karras(n, sigma_min, sigma_max, rho);
+  std::vector<double> sigmas;
+  sigmas.reserve(std::size_t(n) + 1);
+  for (int i = 0; i < n; ++i) sigmas.push_back(detail::karras_sigma_unchecked(i, n, sigma_min, sigma_max, rho));
+  if (append_zero) sigmas.push_back(0.0);
+  return sigmas;
+}
+
+/// Element i (0 ≤ i < n) of `karras_sigmas(n, sigma_min, sigma_max, rho)`, bit for bit, without
+/// building the list (GeomHair's warm-up walks a 10,000-element schedule one element per iteration).
+inline double karras_sigma(long long i, long long n, double sigma_min, double sigma_max, double rho = 7.0) {
+  detail::check_karras(n, sigma_min, sigma_max, rho);
+  if (i < 0 || i >= n)
+    throw error("index " + std::to_string(i) + " outside a schedule of " + std::to_string(n), "karras_sigma");
+  return detail::karras_sigma_unchecked(i, n, sigma_min, sigma_max, rho);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/karras_sigmas.hpp
+// ---- begin geomhair/diffusion/edm_preconditioning.hpp
+/// \file edm_preconditioning.hpp
+/// EDM preconditioning (Karras et al. 2022, Table 1) and the loss weightings of k-diffusion.
+///
+/// A network F is wrapped into a denoiser D(x, σ) = c_skip(σ)·x + c_out(σ)·F(c_in(σ)·x, c_noise(σ)):
+///   c_skip = σd² / (σ² + σd²),  c_out = σ·σd / √(σ² + σd²),  c_in = 1 / √(σ² + σd²),
+///   c_noise = ln(σ)/4 (EDM) or σ itself (k-diffusion's Denoiser passes raw σ; HAAR's U-Net embeds it).
+///
+/// Loss weightings, named as k-diffusion's `Denoiser(weighting=...)`. k-diffusion weights the loss
+/// of the network output, w_F(σ)·‖F − F_target‖², with F_target = (x0 − c_skip·x̃)/c_out; since
+/// F − F_target = (D − x0)/c_out this is λ(σ)·‖D − x0‖² with λ = w_F / c_out²:
+///   "karras"        w_F = 1                          λ = 1/c_out² = (σ² + σd²)/(σ·σd)²   (EDM's λ)
+///   "soft-min-snr"  w_F = (σ·σd)² / (σ² + σd²)²      λ = 1/(σ² + σd²)
+///   "snr"           w_F = σd² / (σ² + σd²)           λ = 1/σ²  (the ε-prediction loss)
+
+#include <cmath>
+#include <string>
+
+
+namespace geomhair {
+
+/// What the network receives as its noise-level input.
+enum class noise_conditioning {
+  log_sigma_quarter,  ///< c_noise = ln(σ)/4 (EDM)
+  raw_sigma,          ///< c_noise = σ (k-diffusion's Denoiser, HAAR)
+};
+
+/// The four EDM coefficients at one noise level.
+struct edm_scalings {
+  double c_skip = 0;
+  double c_out = 0;
+  double c_in = 0;
+  double c_noise = 0;
+};
+
+/// c_skip, c_out, c_in, c_noise at σ > 0 for data of standard deviation σd > 0.
+inline edm_scalings edm_preconditioning(double sigma, double sigma_data = 0.5,
+                                        noise_conditioning noise = noise_conditioning::log_sigma_quarter) {
+  if (!(sigma > 0) || !std::isfinite(sigma))
+    throw error("sigma must be positive and finite, got " + std::to_string(sigma), "edm_preconditioning");
+  if (!(sigma_data > 0) || !std::isfinite(sigma_data))
+    throw error("sigma_data must be positive, got " + std::to_string(sigma_data), "edm_preconditioning");
+  const double s2 = sigma * sigma + sigma_data * sigma_data;
+  edm_scalings c;
+  c.c_skip = sigma_data * sigma_data / s2;
+  c.c_out = sigma * sigma_data / std::sqrt(s2);
+  c.c_in = 1.0 / std::sqrt(s2);
+  c.c_noise = noise == noise_conditioning::log_sigma_quarter ? std::log(sigma) / 4.0 : sigma;
+  return c;
+}
+
+/// Loss weightings (see the file comment).
+enum class loss_weighting { karras, soft_min_snr, snr };
+
+/// "karras", "soft-min-snr" or "snr" (k-diffusion's names).
+inline loss_weighting parse_loss_weighting(const std::string& name) {
+  if (name == "karras") return loss_weighting::karras;
+  if (name == "soft-min-snr") return loss_weighting::soft_min_snr;
+  if (name == "snr") return loss_weighting::snr;
+  throw error("unknown loss weighting '" + name + "' (karras, soft-min-snr, snr)", "parse_loss_weighting");
+}
+inline const char* loss_weighting_name(loss_weighting w) {
+  switch (w) {
+    case loss_weighting::karras: return "karras";
+    case loss_weighting::soft_min_snr: return "soft-min-snr";
+    case loss_weighting::snr: return "snr";
+  }
+  return "?";
+}
+
+/// k-diffusion's `Denoiser.weighting(σ)`: the weight w_F of the network-output loss ‖F − F_target‖².
+inline double edm_output_loss_weight(loss_weighting w, double sigma, double sigma_data = 0.5) {
+  const double sd2 = sigma_data * sigma_data;
+  const double s2 = sigma * sigma;
+  switch (w) {
+    case loss_weighting::karras: return 1.0;
+    case loss_weighting::soft_min_snr: return s2 * sd2 / ((s2 + sd2) * (s2 + sd2));
+    case loss_weighting::snr: return sd2 / (s2 + sd2);
+  }
+  return 1.0;
+}
+
+/// λ(σ), the weight of the denoiser loss ‖D − x0‖² (= w_F / c_out²); "karras" gives EDM's λ = 1/c_out².
+inline double edm_loss_weight(loss_weighting w, double sigma, double sigma_data = 0.5) {
+  if (!(sigma > 0)) throw error("sigma must be positive, got " + std::to_string(sigma), "edm_loss_weight");
+  const double sd2 = sigma_data * sigma_data;
+  const double s2 = sigma * sigma;
+  switch (w) {
+    case loss_weighting::karras: return (s2 + sd2) / (s2 * sd2);
+    case loss_weighting::soft_min_snr: return 1.0 / (s2 + sd2);
+    case loss_weighting::snr: return 1.0 / s2;
+  }
+  return 1.0;
+}
+
+/// Wraps a network F into the preconditioned denoiser D = c_skip·x + c_out·F(c_in·x, c_noise, cond).
+///
+/// `network` has the denoiser signature, but receives the scaled input c_in·x (B by F) and the
+/// noise-level input c_noise (B) in place of x and σ; it returns F (B by F).
+template <class Scalar>
+denoiser_function<Scalar> edm_precondition(denoiser_function<Scalar> network, double sigma_data = 0.5,
+                                           noise_conditioning noise = noise_conditioning::log_sigma_quarter) {
+  if (!network) throw error("no network given", "edm_precondition");
+  return [network = std::move(network), sigma_data, noise](const diffusion_batch_view<Scalar>& x,
+                                                            const diffusion_vector_view<Scalar>& sigma,
+                                                            const diffusion_batch_view<Scalar>& cond) {
+    const Eigen::Index batch = x.rows();
+    if (sigma.size() != batch)
+      throw error("got " + std::to_string(sigma.size()) + " noise levels for a batch of " + std::to_string(batch),
+                  "edm_precondition");
+    diffusion_batch<Scalar> scaled(batch, x.cols());
+    diffusion_vector<Scalar> c_noise(batch);
+    diffusion_vector<Scalar> c_skip(batch), c_out(batch);
+    for (Eigen::Index b = 0; b < batch; ++b) {
+      const edm_scalings c = edm_preconditioning(double(sigma[b]), sigma_data, noise);
+      scaled.row(b) = x.row(b) * Scalar(c.c_in);
+      c_noise[b] = Scalar(c.c_noise);
+      c_skip[b] = Scalar(c.c_skip);
+      c_out[b] = Scalar(c.c_out);
+    }
+    const diffusion_batch<Scalar> f = detail::call_denoiser<Scalar>(network, scaled, c_noise, cond, "edm_precondition");
+    diffusion_batch<Scalar> denoised(batch, x.cols());
+    for (Eigen::Index b = 0; b < batch; ++b) denoised.row(b) = c_skip[b] * x.row(b) + c_out[b] * f.row(b);
+    return denoised;
+  };
+}
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/edm_preconditioning.hpp
+// ---- begin geomhair/diffusion/sigma_density.hpp
+/// \file sigma_density.hpp
+/// Training noise-level densities of k-diffusion (`k_diffusion/utils.py`, `rand_*`), each written as a
+/// deterministic map σ(u) of a uniform u ∈ [0, 1] so it can be tested, stratified and replayed:
+///
+///   lognormal            σ = exp(P_mean + P_std·Φ⁻¹(u))                       (EDM: −1.2, 1.2)
+///   loguniform           σ = exp(ln min + u·(ln max − ln min))
+///   loglogistic          c(s) = sigmoid((ln s − loc)/scale); σ = exp(loc + scale·logit(c(min) + u·(c(max) − c(min))))
+///   v-diffusion          c(s) = atan(s/σd)·2/π;             σ = σd·tan(π/2·(c(min) + u·(c(max) − c(min))))
+///   cosine-interpolated  the "simple diffusion" cosine schedule in log-SNR, shifted by 2·ln(noise_d/image_d)
+///                        for noise_d_low and noise_d_high and interpolated linearly in u
+///                        (`rand_cosine_interpolated`; u = 0 gives max, u = 1 gives min)
+///
+/// k-diffusion draws u with torch.rand (cosine-interpolated: stratified over the batch); here
+/// `sample_sigma_density` draws u from a geomhair::rng, optionally stratified ((i + u_i)/n).
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Φ⁻¹(p), the standard normal quantile, to full double precision for p in (0, 1); −inf at 0, +inf at 1.
+///
+/// A rational first guess (Abramowitz & Stegun 26.2.23, |error| < 4.5e-4) refined by three Halley
+/// steps on Φ(x) = erfc(−x/√2)/2, each of which cubes the relative error.
+inline double normal_quantile(double p) {
+  if (!(p >= 0.0 && p <= 1.0)) throw error("probability must be in [0, 1], got " + std::to_string(p), "normal_quantile");
+  if (p == 0.0) return -std::numeric_limits<double>::infinity();
+  if (p == 1.0) return std::numeric_limits<double>::infinity();
+  // Work in the lower tail, where p is represented with full relative precision.
+  const bool upper = p > 0.5;
+  const double q = upper ? 1.0 - p : p;
+  const double t = std::sqrt(-2.0 * std::log(q));
+  double x = -(t - (2.515517 + t * (0.802853 + t * 0.010328)) / (1.0 + t * (1.432788 + t * (0.189269 + t * 0.001308))));
+  const double sqrt_2pi = 2.5066282746310002;
+  // Below 1e-300 the density at x underflows; the first guess is then already within 1e-5 relative.
+  for (int iteration = 0; iteration < 3 && q >= 1e-300; ++iteration) {
+    const double cdf = 0.5 * std::erfc(-x / 1.4142135623730951);
+    const double e = (cdf - q) * sqrt_2pi * std::exp(0.5 * x * x);
+    x -= e / (1.0 + 0.5 * x * e);
+  }
+  return upper ? -x : x;
+}
+
+/// Φ(x), the standard normal distribution function.
+inline double normal_cdf(double x) { return 0.5 * std::erfc(-x / 1.4142135623730951); }
+
+enum class sigma_density_kind { log_normal, log_uniform, log_logistic, v_diffusion, cosine_interpolated };
+
+/// A noise-level density and its parameters. Build one with the functions below, which take
+/// k-diffusion's parameter names and defaults; only the fields of `kind` are used.
+struct sigma_density {
+  sigma_density_kind kind = sigma_density_kind::cosine_interpolated;
+  double p_mean = -1.2;   ///< lognormal: mean of ln σ (k-diffusion `loc`)
+  double p_std = 1.2;     ///< lognormal: std of ln σ (k-diffusion `scale`)
+  double loc = 0.0;       ///< loglogistic: location of ln σ
+  double scale = 1.0;     ///< loglogistic: scale of ln σ
+  double sigma_data = 1.0;
+  double min_value = 1e-3;
+  double max_value = 1e3;
+  double image_d = 32;    ///< cosine-interpolated: image size the schedule is shifted for
+  double noise_d_low = 32;
+  double noise_d_high = 32;
+};
+
+/// EDM's training density: ln σ ~ N(P_mean, P_std²).
+inline sigma_density log_normal_density(double p_mean = -1.2, double p_std = 1.2) {
+  sigma_density d;
+  d.kind = sigma_density_kind::log_normal;
+  d.p_mean = p_mean;
+  d.p_std = p_std;
+  return d;
+}
+/// ln σ uniform on [ln min, ln max].
+inline sigma_density log_uniform_density(double min_value, double max_value) {
+  sigma_density d;
+  d.kind = sigma_density_kind::log_uniform;
+  d.min_value = min_value;
+  d.max_value = max_value;
+  return d;
+}
+/// ln σ logistic(loc, scale) truncated to [min, max]; k-diffusion's config defaults are
+/// loc = ln σd, scale = 0.5, min = 0, max = ∞.
+inline sigma_density log_logistic_density(double loc, double scale = 0.5, double min_value = 0.0,
+                                          double max_value = std::numeric_limits<double>::infinity()) {
+  sigma_density d;
+  d.kind = sigma_density_kind::log_logistic;
+  d.loc = loc;
+  d.scale = scale;
+  d.min_value = min_value;
+  d.max_value = max_value;
+  return d;
+}
+/// The truncated v-diffusion density (σ/σd = tan(π/2·t), t uniform).
+inline sigma_density v_diffusion_density(double sigma_data = 1.0, double min_value = 0.0,
+                                         double max_value = std::numeric_limits<double>::infinity()) {
+  sigma_density d;
+  d.kind = sigma_density_kind::v_diffusion;
+  d.sigma_data = sigma_data;
+  d.min_value = min_value;
+  d.max_value = max_value;
+  return d;
+}
+/// k-diffusion's `rand_cosine_interpolated` (the density HAAR and GeomHair train and sample with;
+/// they use image_d = noise_d_low = noise_d_high = 32, σd = 0.5, range [1e-3, 1e3]).
+inline sigma_density cosine_interpolated_density(double image_d = 32, double noise_d_low = 32, double noise_d_high = 32,
+                                                 double sigma_data = 1.0, double min_value = 1e-3,
+                                                 double max_value = 1e3) {
+  sigma_density d;
+  d.kind = sigma_density_kind::cosine_interpolated;
+  d.image_d = image_d;
+  d.noise_d_low = noise_d_low;
+  d.noise_d_high = noise_d_high;
+  d.sigma_data = sigma_data;
+  d.min_value = min_value;
+  d.max_value = max_value;
+  return d;
+}
+
+/// k-diffusion's name of a density: lognormal, loguniform, loglogistic, v-diffusion, cosine-interpolated.
+inline const char* sigma_density_name(sigma_density_kind kind) {
+  switch (kind) {
+    case sigma_density_kind::log_normal: return "lognormal";
+    case sigma_density_kind::log_uniform: return "loguniform";
+    case sigma_density_kind::log_logistic: return "loglogistic";
+    case sigma_density_kind::v_diffusion: return "v-diffusion";
+    case sigma_density_kind::cosine_interpolated: return "cosine-interpolated";
+  }
+  return "?";
+}
+/// The kind named by k-diffusion's name or its hyphenated spelling (log-normal, log-uniform, log-logistic).
+inline sigma_density_kind parse_sigma_density_kind(const std::string& name) {
+  if (name == "lognormal" || name == "log-normal") return sigma_density_kind::log_normal;
+  if (name == "loguniform" || name == "log-uniform") return sigma_density_kind::log_uniform;
+  if (name == "loglogistic" || name == "log-logistic") return sigma_density_kind::log_logistic;
+  if (name == "v-diffusion") return sigma_density_kind::v_diffusion;
+  if (name == "cosine-interpolated") return sigma_density_kind::cosine_interpolated;
+  throw error("unknown density '" + name + "' (lognormal, loguniform, loglogistic, v-diffusion, cosine-interpolated)",
+              "parse_sigma_density_kind");
+}
+
+namespace detail {
+
+inline void check_density(const sigma_density& d) {
+  const char* where = "sigma_density";
+  auto positive = [&](double v, const char* name) {
+    if (!(v > 0) || std::isnan(v)) throw error(std::string(name) + " must be positive, got " + std::to_string(v), where);
+  };
+  switch (d.kind) {
+    case sigma_density_kind::log_normal:
+      if (!std::isfinite(d.p_mean)) throw error("p_mean must be finite", where);
+      positive(d.p_std, "p_std");
+      break;
+    case sigma_density_kind::log_uniform:
+      positive(d.min_value, "min");
+      if (!(d.max_value >= d.min_value) || !std::isfinite(d.max_value))
+        throw error("max must be finite and at least min", where);
+      break;
+    case sigma_density_kind::log_logistic:
+      if (!std::isfinite(d.loc)) throw error("loc must be finite", where);
+      positive(d.scale, "scale");
+      if (!(d.min_value >= 0) || !(d.max_value > d.min_value)) throw error("need 0 <= min < max", where);
+      break;
+    case sigma_density_kind::v_diffusion:
+      positive(d.sigma_data, "sigma_data");
+      if (!(d.min_value >= 0) || !(d.max_value > d.min_value)) throw error("need 0 <= min < max", where);
+      break;
+    case sigma_density_kind::cosine_interpolated:
+      positive(d.sigma_data, "sigma_data");
+      positive(d.image_d, "image_d");
+      positive(d.noise_d_low, "noise_d_low");
+      positive(d.noise_d_high, "noise_d_high");
+      positive(d.min_value, "min");
+      if (!(d.max_value > d.min_value) || !std::isfinite(d.max_value))
+        throw error("max must be finite and above min", where);
+      break;
+  }
+}
+
+inline double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+inline double logit(double p) { return std::log(p / (1.0 - p)); }
+
+// k-diffusion's logsnr_schedule_cosine(t, logsnr_min, logsnr_max).
+inline double logsnr_schedule_cosine(double t, double logsnr_min, double logsnr_max) {
+  const double t_min = std::atan(std::exp(-0.5 * logsnr_max));
+  const double t_max = std::atan(std::exp(-0.5 * logsnr_min));
+  return -2.0 * std::log(std::tan(t_min + t * (t_max - t_min)));
+}
+inline double logsnr_schedule_cosine_shifted(double t, double image_d, double noise_d, double logsnr_min,
+                                             double logsnr_max) {
+  const double shift = 2.0 * std::log(noise_d / image_d);
+  return logsnr_schedule_cosine(t, logsnr_min - shift, logsnr_max - shift) + shift;
+}
+
+}  // namespace detail
+
+/// σ(u) for u ∈ [0, 1] (see the file comment). The open ends of unbounded densities give 0 or ∞.
+inline double sigma_from_uniform(const sigma_density& d, double u) {
+  if (!(u >= 0.0 && u <= 1.0)) throw error("u must be in [0, 1], got " + std::to_string(u), "sigma_from_uniform");
+  detail::check_density(d);
+  constexpr double pi = 3.14159265358979323846;
+  switch (d.kind) {
+    case sigma_density_kind::log_normal:
+      return std::exp(d.p_mean + d.p_std * normal_quantile(u));
+    case sigma_density_kind::log_uniform: {
+      const double lo = std::log(d.min_value), hi = std::log(d.max_value);
+      return std::exp(u * (hi - lo) + lo);
+    }
+    case sigma_density_kind::log_logistic: {
+      const double min_cdf = detail::sigmoid((std::log(d.min_value) - d.loc) / d.scale);
+      const double max_cdf = detail::sigmoid((std::log(d.max_value) - d.loc) / d.scale);
+      const double c = u * (max_cdf - min_cdf) + min_cdf;
+      return std::exp(detail::logit(c) * d.scale + d.loc);
+    }
+    case sigma_density_kind::v_diffusion: {
+      const double min_cdf = std::atan(d.min_value / d.sigma_data) * 2.0 / pi;
+      const double max_cdf = std::atan(d.max_value / d.sigma_data) * 2.0 / pi;
+      const double t = u * (max_cdf - min_cdf) + min_cdf;
+      return std::tan(t * pi / 2.0) * d.sigma_data;
+    }
+    case sigma_density_kind::cosine_interpolated: {
+      const double logsnr_min = -2.0 * std::log(d.min_value / d.sigma_data);
+      const double logsnr_max = -2.0 * std::log(d.max_value / d.sigma_data);
+      const double low = detail::logsnr_schedule_cosine_shifted(u, d.image_d, d.noise_d_low, logsnr_min, logsnr_max);
+      const double high = detail::logsnr_schedule_cosine_shifted(u, d.image_d, d.noise_d_high, logsnr_min, logsnr_max);
+      const double logsnr = low + u * (high - low);  // torch.lerp(low, high, u)
+      return std::exp(-logsnr / 2.0) * d.sigma_data;
+    }
+  }
+  return 0.0;
+}
+
+/// n noise levels drawn from the density with `random`: u uniform in [0, 1), or stratified,
+/// u_i = (i + uniform)/n, one draw per stratum (as k-diffusion's `stratified_uniform` for one group).
+inline std::vector<double> sample_sigma_density(const sigma_density& d, int n, rng& random, bool stratified = false) {
+  if (n < 0) throw error("n must be non-negative", "sample_sigma_density");
+  detail::check_density(d);
+  std::vector<double> sigmas(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    double u = random.uniform();
+    if (stratified) u = (double(i) + u) / double(n);
+    // Log-normal and unbounded densities are 0 or infinite at the closed end u = 0; uniform() never
+    // returns 1, and a 0 (probability 2^-53) becomes 2^-54 so every σ is finite and positive.
+    if (u == 0.0) u = 0x1.0p-54;
+    sigmas[std::size_t(i)] = sigma_from_uniform(d, u);
+  }
+  return sigmas;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/sigma_density.hpp
+// ---- begin geomhair/diffusion/samplers.hpp
+/// \file samplers.hpp
+/// Samplers of k-diffusion (`k_diffusion/sampling.py`), line for line: Euler and Heun with EDM's
+/// stochastic churn (Karras et al. 2022, Algorithm 2), Euler-ancestral, DPM-Solver++(2M).
+///
+/// Each takes a denoiser (see denoiser.hpp), the batch x (B by F, updated in place: the initial
+/// noise σ0·ε on entry, the sample on return), the noise levels σ0 > σ1 > ... ≥ 0 (a schedule such
+/// as `karras_sigmas`, its trailing 0 included), a source of Gaussian draws (a geomhair::rng, or any
+/// other `noise_source`), the conditioning rows, the parameters and an optional per-step callback.
+/// Every row uses the same σ_i, as k-diffusion's `sigmas[i] * s_in`.
+///
+/// Determinism: draws are taken in row-major order of x, only when a step needs them (k-diffusion's
+/// Heun/Euler draw ε on every step and discard it when γ = 0; the formulas are the same).
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Where a sampler's Gaussian draws come from.
+class noise_source {
+ public:
+  /// Standard normal draws from `random` (kept by reference: it must outlive the source).
+  noise_source(rng& random) : random_(&random) {}  // NOLINT: implicit on purpose, samplers take an rng
+  /// Every draw is `value` (the `geomhair edm toy --noise Z` mode; 0 makes a sampler deterministic).
+  static noise_source constant(double value) {
+    noise_source s;
+    s.constant_ = value;
+    return s;
+  }
+  /// Draws from a function, one value per call (e.g. replaying another program's noise).
+  static noise_source from_function(std::function<double()> draw) {
+    noise_source s;
+    s.draw_ = std::move(draw);
+    return s;
+  }
+
+  double next() const {
+    if (random_) return random_->normal();
+    if (draw_) return draw_();
+    return constant_;
+  }
+  /// Fills `out` with draws in row-major order.
+  template <class Matrix>
+  void fill(Matrix& out) const {
+    for (Eigen::Index r = 0; r < out.rows(); ++r)
+      for (Eigen::Index c = 0; c < out.cols(); ++c) out(r, c) = typename Matrix::Scalar(next());
+  }
+
+ private:
+  noise_source() = default;
+  rng* random_ = nullptr;
+  std::function<double()> draw_;
+  double constant_ = 0.0;
+};
+
+/// Parameters of the samplers; each sampler reads only the fields listed for it.
+struct sampler_params {
+  double s_churn = 0.0;  ///< Euler, Heun: total churn; γ_i = min(s_churn/N, √2 − 1) (N = steps)
+  double s_tmin = 0.0;   ///< Euler, Heun: churn only where s_tmin ≤ σ_i ≤ s_tmax
+  double s_tmax = std::numeric_limits<double>::infinity();
+  double s_noise = 1.0;  ///< Euler, Heun, Euler-ancestral: scale of the added noise
+  double eta = 1.0;      ///< Euler-ancestral: 0 deterministic (Euler), 1 full ancestral step
+};
+
+/// What a sampler reports after evaluating the denoiser at step i (k-diffusion's callback dict).
+template <class Scalar>
+struct sampler_step {
+  sampler_step(int i_, double sigma_, double sigma_hat_, const diffusion_batch_view<Scalar>& x_,
+               const diffusion_batch_view<Scalar>& denoised_)
+      : i(i_), sigma(sigma_), sigma_hat(sigma_hat_), x(x_), denoised(denoised_) {}
+  int i;
+  double sigma;      ///< σ_i
+  double sigma_hat;  ///< σ̂_i = σ_i·(1 + γ_i), where the denoiser was evaluated
+  diffusion_batch_view<Scalar> x;         ///< the state the denoiser saw
+  diffusion_batch_view<Scalar> denoised;  ///< D(x, σ̂_i)
+};
+template <class Scalar>
+using sampler_callback = std::function<void(const sampler_step<Scalar>&)>;
+
+/// σ_down and σ_up of an ancestral step from σ_from to σ_to (k-diffusion's `get_ancestral_step`):
+/// σ_up = min(σ_to, η·√(σ_to²(σ_from² − σ_to²)/σ_from²)), σ_down = √(σ_to² − σ_up²); η = 0 gives (σ_to, 0).
+struct ancestral_step {
+  double sigma_down = 0;
+  double sigma_up = 0;
+};
+inline ancestral_step get_ancestral_step(double sigma_from, double sigma_to, double eta = 1.0) {
+  if (eta == 0.0) return {sigma_to, 0.0};
+  if (!(sigma_from > 0)) throw error("sigma_from must be positive", "get_ancestral_step");
+  const double up = std::fmin(
+      sigma_to, eta * std::sqrt(sigma_to * sigma_to * (sigma_from * sigma_from - sigma_to * sigma_to) /
+                                (sigma_from * sigma_from)));
+  return {std::sqrt(sigma_to * sigma_to - up * up), up};
+}
+
+/// The samplers by name (`geomhair edm toy --sampler`).
+enum class sampler_kind { euler, euler_ancestral, heun, dpmpp_2m };
+inline sampler_kind parse_sampler_kind(const std::string& name) {
+  if (name == "euler") return sampler_kind::euler;
+  if (name == "euler-ancestral" || name == "euler_ancestral") return sampler_kind::euler_ancestral;
+  if (name == "heun") return sampler_kind::heun;
+  if (name == "dpmpp-2m" || name == "dpmpp_2m") return sampler_kind::dpmpp_2m;
+  throw error("unknown sampler '" + name + "' (euler, euler-ancestral, heun, dpmpp-2m)", "parse_sampler_kind");
+}
+
+namespace detail {
+
+inline void check_sigmas(const std::vector<double>& sigmas, const char* where) {
+  if (sigmas.size() < 2) throw error("need at least two noise levels (one step)", where);
+  for (std::size_t i = 0; i < sigmas.size(); ++i) {
+    if (!(sigmas[i] >= 0) || !std::isfinite(sigmas[i]))
+      throw error("noise level " + std::to_string(i) + " is " + std::to_string(sigmas[i]) + "; need finite σ ≥ 0", where);
+    if (i + 1 < sigmas.size() && !(sigmas[i] > 0))
+      throw error("only the last noise level may be 0 (level " + std::to_string(i) + ")", where);
+  }
+}
+
+template <class Scalar>
+void report(const sampler_callback<Scalar>& callback, int i, double sigma, double sigma_hat,
+            const diffusion_batch_view<Scalar>& x, const diffusion_batch_view<Scalar>& denoised) {
+  if (callback) callback(sampler_step<Scalar>(i, sigma, sigma_hat, x, denoised));
+}
+
+// Euler (heun = false) and Heun (heun = true) steps with churn: Karras et al. Algorithm 2.
+template <class Scalar>
+void sample_euler_heun(bool heun, const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,
+                       const std::vector<double>& sigmas, const noise_source& noise,
+                       const diffusion_batch_view<Scalar>& cond, const sampler_params& p,
+                       const sampler_callback<Scalar>& callback) {
+  const char* where = heun ? "sample_heun" : "sample_euler";
+  check_sigmas(sigmas, where);
+  const Eigen::Index batch = x.rows();
+  const int steps = int(sigmas.size()) - 1;
+  diffusion_batch<Scalar> eps(batch, x.cols());
+  for (int i = 0; i < steps; ++i) {
+    const double sigma = sigmas[std::size_t(i)], sigma_next = sigmas[std::size_t(i) + 1];
+    const double gamma =
+        (p.s_tmin <= sigma && sigma <= p.s_tmax) ? std::fmin(p.s_churn / double(steps), std::sqrt(2.0) - 1.0) : 0.0;
+    const double sigma_hat = sigma * (gamma + 1.0);
+    if (gamma > 0) {
+      noise.fill(eps);
+      x += eps * Scalar(p.s_noise * std::sqrt(sigma_hat * sigma_hat - sigma * sigma));
+    }
+    const diffusion_vector<Scalar> s_hat = diffusion_vector<Scalar>::Constant(batch, Scalar(sigma_hat));
+    const diffusion_batch<Scalar> denoised = call_denoiser<Scalar>(model, x, s_hat, cond, where);
+    const diffusion_batch<Scalar> d = (x - denoised) / Scalar(sigma_hat);
+    report<Scalar>(callback, i, sigma, sigma_hat, x, denoised);
+    const Scalar dt = Scalar(sigma_next - sigma_hat);
+    if (!heun || sigma_next == 0) {
+      x += d * dt;
+    } else {
+      const diffusion_batch<Scalar> x_2 = x + d * dt;
+      const diffusion_vector<Scalar> s_next = diffusion_vector<Scalar>::Constant(batch, Scalar(sigma_next));
+      const diffusion_batch<Scalar> denoised_2 = call_denoiser<Scalar>(model, x_2, s_next, cond, where);
+      const diffusion_batch<Scalar> d_2 = (x_2 - denoised_2) / Scalar(sigma_next);
+      x += (d + d_2) * (dt / Scalar(2));
+    }
+  }
+}
+
+template <class Scalar>
+void sample_euler_ancestral(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,
+                            const std::vector<double>& sigmas, const noise_source& noise,
+                            const diffusion_batch_view<Scalar>& cond, const sampler_params& p,
+                            const sampler_callback<Scalar>& callback) {
+  const char* where = "sample_euler_ancestral";
+  check_sigmas(sigmas, where);
+  const Eigen::Index batch = x.rows();
+  diffusion_batch<Scalar> eps(batch, x.cols());
+  for (int i = 0; i + 1 < int(sigmas.size()); ++i) {
+    const double sigma = sigmas[std::size_t(i)], sigma_next = sigmas[std::size_t(i) + 1];
+    const diffusion_vector<Scalar> s = diffusion_vector<Scalar>::Constant(batch, Scalar(sigma));
+    const diffusion_batch<Scalar> denoised = call_denoiser<Scalar>(model, x, s, cond, where);
+    const ancestral_step step = get_ancestral_step(sigma, sigma_next, p.eta);
+    report<Scalar>(callback, i, sigma, sigma, x, denoised);
+    const diffusion_batch<Scalar> d = (x - denoised) / Scalar(sigma);
+    x += d * Scalar(step.sigma_down - sigma);
+    if (sigma_next > 0) {
+      noise.fill(eps);
+      x += eps * Scalar(p.s_noise * step.sigma_up);
+    }
+  }
+}
+
+template <class Scalar>
+void sample_dpmpp_2m(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,
+                     const std::vector<double>& sigmas, const diffusion_batch_view<Scalar>& cond,
+                     const sampler_callback<Scalar>& callback) {
+  const char* where = "sample_dpmpp_2m";
+  check_sigmas(sigmas, where);
+  const Eigen::Index batch = x.rows();
+  diffusion_batch<Scalar> old_denoised;
+  for (int i = 0; i + 1 < int(sigmas.size()); ++i) {
+    const double sigma = sigmas[std::size_t(i)], sigma_next = sigmas[std::size_t(i) + 1];
+    const diffusion_vector<Scalar> s = diffusion_vector<Scalar>::Constant(batch, Scalar(sigma));
+    diffusion_batch<Scalar> denoised = call_denoiser<Scalar>(model, x, s, cond, where);
+    report<Scalar>(callback, i, sigma, sigma, x, denoised);
+    if (sigma_next == 0) {
+      // t_next = −ln 0 = ∞: the exponential-integrator step lands on the denoised estimate.
+      x = denoised;
+    } else {
+      const double t = -std::log(sigma), t_next = -std::log(sigma_next);
+      const double h = t_next - t;
+      const Scalar ratio = Scalar(sigma_next / sigma);   // sigma_fn(t_next) / sigma_fn(t)
+      const Scalar weight = Scalar(-std::expm1(-h));     // −(−h).expm1()
+      if (old_denoised.size() == 0) {
+        x = ratio * x + weight * denoised;
+      } else {
+        const double h_last = t - (-std::log(sigmas[std::size_t(i) - 1]));
+        const double r = h_last / h;
+        const Scalar a = Scalar(1.0 + 1.0 / (2.0 * r)), b = Scalar(1.0 / (2.0 * r));
+        x = ratio * x + weight * (a * denoised - b * old_denoised);
+      }
+    }
+    old_denoised = std::move(denoised);
+  }
+}
+
+}  // namespace detail
+
+// The public samplers, for float and double batches (overloads rather than templates so that a
+// lambda passes as the model and an Eigen::Map of a tensor passes as x without naming the scalar).
+
+#define GEOMHAIR_DIFFUSION_SAMPLERS(Scalar)                                                                          \
+  /** Euler steps with optional churn (k-diffusion `sample_euler`; reads s_churn, s_tmin, s_tmax, s_noise). */      \
+  inline void sample_euler(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,          \
+                           const std::vector<double>& sigmas, const noise_source& noise,                            \
+                           const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),               \
+                           const sampler_params& params = {}, const sampler_callback<Scalar>& callback = {}) {      \
+    detail::sample_euler_heun<Scalar>(false, model, x, sigmas, noise, cond, params, callback);                      \
+  }                                                                                                                  \
+  /** Heun steps with EDM's churn, Euler on the last step to σ = 0 (k-diffusion `sample_heun`). */                  \
+  inline void sample_heun(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,           \
+                          const std::vector<double>& sigmas, const noise_source& noise,                             \
+                          const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                \
+                          const sampler_params& params = {}, const sampler_callback<Scalar>& callback = {}) {       \
+    detail::sample_euler_heun<Scalar>(true, model, x, sigmas, noise, cond, params, callback);                       \
+  }                                                                                                                  \
+  /** Ancestral sampling with Euler steps (k-diffusion `sample_euler_ancestral`; reads eta, s_noise). */            \
+  inline void sample_euler_ancestral(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x, \
+                                     const std::vector<double>& sigmas, const noise_source& noise,                  \
+                                     const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),     \
+                                     const sampler_params& params = {},                                             \
+                                     const sampler_callback<Scalar>& callback = {}) {                               \
+    detail::sample_euler_ancestral<Scalar>(model, x, sigmas, noise, cond, params, callback);                        \
+  }                                                                                                                  \
+  /** DPM-Solver++(2M) (k-diffusion `sample_dpmpp_2m`); deterministic. */                                           \
+  inline void sample_dpmpp_2m(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,       \
+                              const std::vector<double>& sigmas,                                                    \
+                              const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),            \
+                              const sampler_callback<Scalar>& callback = {}) {                                      \
+    detail::sample_dpmpp_2m<Scalar>(model, x, sigmas, cond, callback);                                              \
+  }                                                                                                                  \
+  /** Any sampler by kind (DPM-Solver++(2M) ignores the noise source). */                                           \
+  inline void sample(sampler_kind kind, const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x, \
+                     const std::vector<double>& sigmas, const noise_source& noise,                                  \
+                     const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                     \
+                     const sampler_params& params = {}, const sampler_callback<Scalar>& callback = {}) {            \
+    switch (kind) {                                                                                                  \
+      case sampler_kind::euler: detail::sample_euler_heun<Scalar>(false, model, x, sigmas, noise, cond, params, callback); break; \
+      case sampler_kind::heun: detail::sample_euler_heun<Scalar>(true, model, x, sigmas, noise, cond, params, callback); break; \
+      case sampler_kind::euler_ancestral: detail::sample_euler_ancestral<Scalar>(model, x, sigmas, noise, cond, params, callback); break; \
+      case sampler_kind::dpmpp_2m: detail::sample_dpmpp_2m<Scalar>(model, x, sigmas, cond, callback); break;        \
+    }                                                                                                                \
+  }
+
+GEOMHAIR_DIFFUSION_SAMPLERS(double)
+GEOMHAIR_DIFFUSION_SAMPLERS(float)
+#undef GEOMHAIR_DIFFUSION_SAMPLERS
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/samplers.hpp
+// ---- begin geomhair/diffusion/classifier_free_guidance.hpp
+/// \file classifier_free_guidance.hpp
+/// Classifier-free guidance (Ho & Salimans 2022), as k-diffusion's CFGDenoiser:
+///   D_guided = D_uncond + (D_cond − D_uncond)·scale,
+/// with both branches in ONE batched call: the model sees x stacked twice (2B rows), σ twice and
+/// the conditioning rows [uncond; cond]. scale = 1 is the conditional model alone (then the
+/// unconditional half is not evaluated); GeomHair uses 4.0 with a zero context as uncond.
+/// The model always receives one conditioning row per batch row (a single row is repeated).
+
+#include <string>
+#include <utility>
+
+
+namespace geomhair {
+
+namespace detail {
+
+// Writes B conditioning rows from `rows` (B rows, or 1 row repeated) at out.row(first_row); an
+// empty `rows` (0 by 0) writes the zero context.
+template <class Scalar>
+void put_condition_rows(const diffusion_batch_view<Scalar>& rows, Eigen::Index batch, Eigen::Index first_row,
+                        diffusion_batch<Scalar>& out, const char* what) {
+  const Eigen::Index width = out.cols();
+  if (rows.rows() == 0 && rows.cols() == 0) {
+    out.middleRows(first_row, batch).setZero();
+    return;
+  }
+  if (rows.cols() != width)
+    throw error(std::string(what) + " has " + std::to_string(rows.cols()) + " columns, expected " + std::to_string(width),
+                "classifier_free_guidance");
+  if (rows.rows() == batch) {
+    out.middleRows(first_row, batch) = rows;
+  } else if (rows.rows() == 1) {
+    for (Eigen::Index b = 0; b < batch; ++b) out.row(first_row + b) = rows.row(0);
+  } else {
+    throw error(std::string(what) + " has " + std::to_string(rows.rows()) + " rows for a batch of " +
+                    std::to_string(batch) + " (need the batch size or 1)",
+                "classifier_free_guidance");
+  }
+}
+
+template <class Scalar>
+Eigen::Index condition_width(const diffusion_batch_view<Scalar>& cond, const diffusion_batch_view<Scalar>& uncond) {
+  return cond.rows() > 0 || cond.cols() > 0 ? cond.cols() : uncond.cols();
+}
+
+template <class Scalar>
+void stack_guidance_inputs(const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
+                           const diffusion_batch_view<Scalar>& cond, const diffusion_batch_view<Scalar>& uncond,
+                           diffusion_batch<Scalar>& x2, diffusion_vector<Scalar>& sigma2, diffusion_batch<Scalar>& cond2) {
+  const Eigen::Index batch = x.rows();
+  if (sigma.size() != batch) throw error("need one noise level per batch row", "classifier_free_guidance");
+  x2.resize(2 * batch, x.cols());
+  x2.topRows(batch) = x;
+  x2.bottomRows(batch) = x;
+  sigma2.resize(2 * batch);
+  sigma2.head(batch) = sigma;
+  sigma2.tail(batch) = sigma;
+  cond2.resize(2 * batch, condition_width<Scalar>(cond, uncond));
+  put_condition_rows<Scalar>(uncond, batch, 0, cond2, "uncond");
+  put_condition_rows<Scalar>(cond, batch, batch, cond2, "cond");
+}
+
+}  // namespace detail
+
+/// The guided denoiser output at (x, σ) (B by F).
+///
+/// \param cond    conditioning rows (B or 1 rows)
+/// \param uncond  unconditional rows (B or 1 rows, same columns), or empty for a zero context
+/// \param scale   guidance scale; 1 evaluates the conditional branch alone
+template <class Scalar>
+diffusion_batch<Scalar> guided_denoise(const denoiser_function<Scalar>& model, const diffusion_batch_view<Scalar>& x,
+                                       const diffusion_vector_view<Scalar>& sigma,
+                                       const diffusion_batch_view<Scalar>& cond,
+                                       const diffusion_batch_view<Scalar>& uncond, double scale) {
+  const char* where = "classifier_free_guidance";
+  if (scale == 1.0) {
+    // The conditional branch alone, with the conditioning broadcast as in the guided call.
+    diffusion_batch<Scalar> rows(x.rows(), detail::condition_width<Scalar>(cond, uncond));
+    detail::put_condition_rows<Scalar>(cond, x.rows(), 0, rows, "cond");
+    return detail::call_denoiser<Scalar>(model, x, sigma, rows, where);
+  }
+  diffusion_batch<Scalar> x2, cond2;
+  diffusion_vector<Scalar> sigma2;
+  detail::stack_guidance_inputs<Scalar>(x, sigma, cond, uncond, x2, sigma2, cond2);
+  const diffusion_batch<Scalar> both = detail::call_denoiser<Scalar>(model, x2, sigma2, cond2, where);
+  const Eigen::Index batch = x.rows();
+  return both.topRows(batch) + (both.bottomRows(batch) - both.topRows(batch)) * Scalar(scale);
+}
+
+/// A denoiser that applies guidance: model'(x, σ, cond) = guided_denoise(model, x, σ, cond, uncond, scale).
+template <class Scalar>
+denoiser_function<Scalar> classifier_free_guidance(denoiser_function<Scalar> model, diffusion_batch<Scalar> uncond,
+                                                   double scale) {
+  if (!model) throw error("no denoiser given", "classifier_free_guidance");
+  return [model = std::move(model), uncond = std::move(uncond), scale](const diffusion_batch_view<Scalar>& x,
+                                                                       const diffusion_vector_view<Scalar>& sigma,
+                                                                       const diffusion_batch_view<Scalar>& cond) {
+    return guided_denoise<Scalar>(model, x, sigma, cond, uncond, scale);
+  };
+}
+
+/// Guidance for a denoiser with its vector-Jacobian product: the guided vjp is
+/// (1 − scale)·vjp_uncond + scale·vjp_cond, also one batched call.
+template <class Scalar>
+differentiable_denoiser<Scalar> classifier_free_guidance(differentiable_denoiser<Scalar> model,
+                                                         diffusion_batch<Scalar> uncond, double scale) {
+  if (!model.denoise || !model.vjp) throw error("need both the denoiser and its vjp", "classifier_free_guidance");
+  differentiable_denoiser<Scalar> out;
+  out.denoise = classifier_free_guidance<Scalar>(model.denoise, uncond, scale);
+  out.vjp = [vjp = std::move(model.vjp), uncond = std::move(uncond), scale](
+                const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
+                const diffusion_batch_view<Scalar>& cond, const diffusion_batch_view<Scalar>& v) {
+    if (scale == 1.0) {
+      diffusion_batch<Scalar> rows(x.rows(), detail::condition_width<Scalar>(cond, uncond));
+      detail::put_condition_rows<Scalar>(cond, x.rows(), 0, rows, "cond");
+      return diffusion_batch<Scalar>(vjp(x, sigma, rows, v));
+    }
+    diffusion_batch<Scalar> x2, cond2;
+    diffusion_vector<Scalar> sigma2;
+    detail::stack_guidance_inputs<Scalar>(x, sigma, cond, uncond, x2, sigma2, cond2);
+    const Eigen::Index batch = x.rows();
+    diffusion_batch<Scalar> v2(2 * batch, v.cols());
+    v2.topRows(batch) = v * Scalar(1.0 - scale);
+    v2.bottomRows(batch) = v * Scalar(scale);
+    const diffusion_batch<Scalar> both = vjp(x2, sigma2, cond2, v2);
+    if (both.rows() != 2 * batch || both.cols() != v.cols())
+      throw error("the vjp returned a batch of the wrong shape", "classifier_free_guidance");
+    return diffusion_batch<Scalar>(both.topRows(batch) + both.bottomRows(batch));
+  };
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/classifier_free_guidance.hpp
+// ---- begin geomhair/diffusion/gaussian_mixture_denoiser.hpp
+/// \file gaussian_mixture_denoiser.hpp
+/// The reference denoiser: the exact D(x, σ) = E[x0 | x0 + σε = x] of data from a mixture of
+/// isotropic Gaussians, with its exact input vector-Jacobian product, and the exact solution of the
+/// probability-flow ODE for a single Gaussian. Used to test samplers, guidance and prior losses
+/// against analytic truth, and by `geomhair edm toy`.
+///
+/// Data: x0 ~ Σ_k w_k N(μ_k, s_k² I) in d dimensions. Noised: x ~ Σ_k w_k N(μ_k, (s_k² + σ²) I), so
+///   r_k(x) = posterior weight of component k ∝ w_k N(x; μ_k, (s_k² + σ²) I),
+///   D(x, σ) = Σ_k r_k (μ_k + a_k (x − μ_k)),  a_k = s_k² / (s_k² + σ²),
+///   ∂D/∂x   = Σ_k r_k a_k I + Σ_k r_k m_k (g_k − ḡ)ᵀ,  m_k = μ_k + a_k (x − μ_k),
+///             g_k = −(x − μ_k)/(s_k² + σ²), ḡ = Σ_k r_k g_k   (a symmetric matrix).
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+
+namespace geomhair {
+
+/// A mixture of isotropic Gaussians.
+struct gaussian_mixture {
+  Eigen::MatrixXd means;    ///< K by d component means
+  Eigen::VectorXd stddevs;  ///< K per-component standard deviations s_k > 0
+  Eigen::VectorXd weights;  ///< K mixture weights (normalised when used)
+
+  Eigen::Index components() const { return means.rows(); }
+  Eigen::Index dimension() const { return means.cols(); }
+
+  /// Throws geomhair::error unless the sizes agree, K ≥ 1, s_k > 0 and the weights are positive.
+  void check() const {
+    const char* where = "gaussian_mixture";
+    if (means.rows() < 1 || means.cols() < 1) throw error("need at least one component of dimension >= 1", where);
+    if (stddevs.size() != means.rows() || weights.size() != means.rows())
+      throw error("means, stddevs and weights disagree on the number of components", where);
+    for (Eigen::Index k = 0; k < means.rows(); ++k) {
+      if (!(stddevs[k] > 0) || !std::isfinite(stddevs[k])) throw error("stddev of component " + std::to_string(k) + " must be positive", where);
+      if (!(weights[k] > 0) || !std::isfinite(weights[k])) throw error("weight of component " + std::to_string(k) + " must be positive", where);
+    }
+    if (!means.allFinite()) throw error("means must be finite", where);
+  }
+};
+
+/// One isotropic Gaussian N(μ, s² I).
+inline gaussian_mixture single_gaussian(const Eigen::VectorXd& mean, double stddev) {
+  gaussian_mixture g;
+  g.means = mean.transpose();
+  g.stddevs = Eigen::VectorXd::Constant(1, stddev);
+  g.weights = Eigen::VectorXd::Ones(1);
+  g.check();
+  return g;
+}
+
+/// n samples of the mixture (n by d), drawn with `random` (component, then coordinates).
+inline Eigen::MatrixXd sample_gaussian_mixture(const gaussian_mixture& g, Eigen::Index n, rng& random,
+                                               Eigen::VectorXi* component = nullptr) {
+  g.check();
+  const double total = g.weights.sum();
+  Eigen::MatrixXd x(n, g.dimension());
+  if (component) component->resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double u = random.uniform() * total;
+    Eigen::Index k = 0;
+    while (k + 1 < g.components() && u >= g.weights[k]) u -= g.weights[k++];
+    for (Eigen::Index j = 0; j < g.dimension(); ++j) x(i, j) = g.means(k, j) + g.stddevs[k] * random.normal();
+    if (component) (*component)[i] = int(k);
+  }
+  return x;
+}
+
+namespace detail {
+
+// Posterior weights r_k of one row (in double, with a log-sum-exp so tiny σ do not underflow).
+inline void mixture_posterior(const gaussian_mixture& g, const double* x, double sigma, Eigen::VectorXd& r,
+                              Eigen::VectorXd& variance) {
+  const Eigen::Index K = g.components(), d = g.dimension();
+  r.resize(K);
+  variance.resize(K);
+  const double total = g.weights.sum();
+  double best = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < K; ++k) {
+    variance[k] = g.stddevs[k] * g.stddevs[k] + sigma * sigma;
+    double dist2 = 0;
+    for (Eigen::Index j = 0; j < d; ++j) dist2 += (x[j] - g.means(k, j)) * (x[j] - g.means(k, j));
+    r[k] = std::log(g.weights[k] / total) - 0.5 * dist2 / variance[k] - 0.5 * double(d) * std::log(variance[k]);
+    best = std::fmax(best, r[k]);
+  }
+  for (Eigen::Index k = 0; k < K; ++k) r[k] = std::exp(r[k] - best);
+  r /= r.sum();
+}
+
+template <class Scalar>
+void check_mixture_batch(const gaussian_mixture& g, const diffusion_batch_view<Scalar>& x,
+                         const diffusion_vector_view<Scalar>& sigma, const char* where) {
+  if (x.cols() != g.dimension())
+    throw error("batch has " + std::to_string(x.cols()) + " features, the mixture " + std::to_string(g.dimension()) +
+                    " dimensions",
+                where);
+  if (sigma.size() != x.rows()) throw error("need one noise level per batch row", where);
+}
+
+}  // namespace detail
+
+/// D(x, σ) for every row of x (B by d) with its own σ (B); σ = 0 returns x.
+template <class Scalar>
+diffusion_batch<Scalar> gaussian_mixture_denoise(const gaussian_mixture& g, const diffusion_batch_view<Scalar>& x,
+                                                 const diffusion_vector_view<Scalar>& sigma) {
+  detail::check_mixture_batch<Scalar>(g, x, sigma, "gaussian_mixture_denoise");
+  const Eigen::Index K = g.components(), d = g.dimension();
+  diffusion_batch<Scalar> out(x.rows(), d);
+  Eigen::VectorXd row(d), r, variance, acc(d);
+  for (Eigen::Index b = 0; b < x.rows(); ++b) {
+    for (Eigen::Index j = 0; j < d; ++j) row[j] = double(x(b, j));
+    const double s = double(sigma[b]);
+    detail::mixture_posterior(g, row.data(), s, r, variance);
+    acc.setZero();
+    for (Eigen::Index k = 0; k < K; ++k) {
+      const double a = g.stddevs[k] * g.stddevs[k] / variance[k];
+      for (Eigen::Index j = 0; j < d; ++j) acc[j] += r[k] * (g.means(k, j) + a * (row[j] - g.means(k, j)));
+    }
+    for (Eigen::Index j = 0; j < d; ++j) out(b, j) = Scalar(acc[j]);
+  }
+  return out;
+}
+
+/// v·∂D/∂x for every row (B by d), with the analytic Jacobian of the file comment.
+template <class Scalar>
+diffusion_batch<Scalar> gaussian_mixture_denoise_vjp(const gaussian_mixture& g, const diffusion_batch_view<Scalar>& x,
+                                                     const diffusion_vector_view<Scalar>& sigma,
+                                                     const diffusion_batch_view<Scalar>& v) {
+  detail::check_mixture_batch<Scalar>(g, x, sigma, "gaussian_mixture_denoise_vjp");
+  if (v.rows() != x.rows() || v.cols() != x.cols()) throw error("v must have the shape of x", "gaussian_mixture_denoise_vjp");
+  const Eigen::Index K = g.components(), d = g.dimension();
+  diffusion_batch<Scalar> out(x.rows(), d);
+  Eigen::VectorXd row(d), vr(d), r, variance, acc(d), g_mean(d);
+  Eigen::MatrixXd m(K, d), grad(K, d);
+  for (Eigen::Index b = 0; b < x.rows(); ++b) {
+    for (Eigen::Index j = 0; j < d; ++j) {
+      row[j] = double(x(b, j));
+      vr[j] = double(v(b, j));
+    }
+    detail::mixture_posterior(g, row.data(), double(sigma[b]), r, variance);
+    double a_mean = 0;
+    g_mean.setZero();
+    for (Eigen::Index k = 0; k < K; ++k) {
+      const double a = g.stddevs[k] * g.stddevs[k] / variance[k];
+      a_mean += r[k] * a;
+      m.row(k) = g.means.row(k) + a * (row.transpose() - g.means.row(k));
+      grad.row(k) = -(row.transpose() - g.means.row(k)) / variance[k];
+      g_mean += r[k] * grad.row(k).transpose();
+    }
+    // vᵀJ = ā v + Σ_k r_k (m_k · v)(g_k − ḡ).
+    acc = a_mean * vr;
+    for (Eigen::Index k = 0; k < K; ++k) acc += r[k] * (m.row(k).dot(vr)) * (grad.row(k).transpose() - g_mean);
+    for (Eigen::Index j = 0; j < d; ++j) out(b, j) = Scalar(acc[j]);
+  }
+  return out;
+}
+
+/// The exact mixture denoiser as a `denoiser_function` (the conditioning is ignored).
+template <class Scalar>
+denoiser_function<Scalar> gaussian_mixture_denoiser(gaussian_mixture g) {
+  g.check();
+  return [g = std::move(g)](const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
+                            const diffusion_batch_view<Scalar>&) { return gaussian_mixture_denoise<Scalar>(g, x, sigma); };
+}
+
+/// The exact mixture denoiser with its vector-Jacobian product.
+template <class Scalar>
+differentiable_denoiser<Scalar> differentiable_gaussian_mixture_denoiser(gaussian_mixture g) {
+  g.check();
+  differentiable_denoiser<Scalar> out;
+  out.denoise = gaussian_mixture_denoiser<Scalar>(g);
+  out.vjp = [g = std::move(g)](const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
+                               const diffusion_batch_view<Scalar>&, const diffusion_batch_view<Scalar>& v) {
+    return gaussian_mixture_denoise_vjp<Scalar>(g, x, sigma, v);
+  };
+  return out;
+}
+
+/// Exact probability-flow ODE solution for data N(μ, s² I): dx/dσ = (x − D)/σ keeps
+/// (x − μ)/√(σ² + s²) constant, so x(σ_to) = μ + (x(σ_from) − μ)·√(σ_to² + s²)/√(σ_from² + s²).
+inline double gaussian_probability_flow(double x_from, double sigma_from, double sigma_to, double mean, double stddev) {
+  return mean + (x_from - mean) * std::sqrt(sigma_to * sigma_to + stddev * stddev) /
+                    std::sqrt(sigma_from * sigma_from + stddev * stddev);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/gaussian_mixture_denoiser.hpp
+// ---- begin geomhair/diffusion/edm_training_loss.hpp
+/// \file edm_training_loss.hpp
+/// The EDM denoiser training loss with a chosen noise density and weighting (k-diffusion's
+/// `Denoiser.loss`), split so that any network can be trained with it:
+///
+///   1. `make_edm_training_batch` draws σ_b from the density (one per row) and ε, and gives the
+///      network input c_in·x̃ (x̃ = x0 + σ·ε), its noise-level input c_noise, the output target
+///      F_target = (x0 − c_skip·x̃)/c_out and the weight w_F(σ_b);
+///   2. the network computes F on its own tape (the neural engine), and
+///   3. `edm_training_loss` gives L = mean_b w_b·mean_f (F − F_target)² and ∂L/∂F, to run the tape
+///      backwards from. The denoiser of the trained network is edm_precondition(F) with the same
+///      σd and noise conditioning.
+///
+/// `edm_denoiser_loss` evaluates the same loss for any denoiser D (it equals
+/// mean_b λ(σ_b)·mean_f (D − x0)² with λ = w_F/c_out²), e.g. to check that an exact denoiser
+/// scores lower than a trained one.
+
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+/// How training noise levels are drawn and the loss weighted. Defaults: EDM's log-normal density
+/// and weighting with HAAR's σd = 0.5 (HAAR itself trains with cosine-interpolated and soft-min-snr).
+struct edm_training_params {
+  sigma_density density = log_normal_density(-1.2, 1.2);
+  loss_weighting weighting = loss_weighting::karras;
+  double sigma_data = 0.5;
+  noise_conditioning noise = noise_conditioning::log_sigma_quarter;
+  bool stratified = false;  ///< stratify the σ draws over the batch
+};
+
+/// One training batch (B rows of F features).
+template <class Scalar>
+struct edm_training_batch {
+  diffusion_vector<Scalar> sigma;          ///< σ_b
+  diffusion_batch<Scalar> noised;          ///< x̃ = x0 + σ·ε
+  diffusion_batch<Scalar> network_input;   ///< c_in·x̃
+  diffusion_vector<Scalar> noise_input;    ///< c_noise(σ_b)
+  diffusion_batch<Scalar> target;          ///< F_target = (x0 − c_skip·x̃)/c_out
+  diffusion_vector<Scalar> weight;         ///< w_F(σ_b), k-diffusion's c_weight
+  diffusion_vector<Scalar> c_skip;         ///< to form D = c_skip·x̃ + c_out·F
+  diffusion_vector<Scalar> c_out;
+};
+
+namespace detail {
+
+template <class Scalar>
+edm_training_batch<Scalar> make_edm_training_batch(const diffusion_batch_view<Scalar>& x0, rng& random,
+                                                   const edm_training_params& p) {
+  const char* where = "make_edm_training_batch";
+  if (x0.rows() < 1 || x0.cols() < 1) throw error("empty batch", where);
+  const Eigen::Index batch = x0.rows(), features = x0.cols();
+  const std::vector<double> sigmas = sample_sigma_density(p.density, int(batch), random, p.stratified);
+  edm_training_batch<Scalar> t;
+  t.sigma.resize(batch);
+  t.noise_input.resize(batch);
+  t.weight.resize(batch);
+  t.c_skip.resize(batch);
+  t.c_out.resize(batch);
+  t.noised.resize(batch, features);
+  t.network_input.resize(batch, features);
+  t.target.resize(batch, features);
+  for (Eigen::Index b = 0; b < batch; ++b) {
+    const double sigma = sigmas[std::size_t(b)];
+    const edm_scalings c = edm_preconditioning(sigma, p.sigma_data, p.noise);
+    t.sigma[b] = Scalar(sigma);
+    t.noise_input[b] = Scalar(c.c_noise);
+    t.weight[b] = Scalar(edm_output_loss_weight(p.weighting, sigma, p.sigma_data));
+    t.c_skip[b] = Scalar(c.c_skip);
+    t.c_out[b] = Scalar(c.c_out);
+    for (Eigen::Index f = 0; f < features; ++f) {
+      const double noised = double(x0(b, f)) + sigma * random.normal();
+      t.noised(b, f) = Scalar(noised);
+      t.network_input(b, f) = Scalar(c.c_in * noised);
+      t.target(b, f) = Scalar((double(x0(b, f)) - c.c_skip * noised) / c.c_out);
+    }
+  }
+  return t;
+}
+
+template <class Scalar>
+double edm_training_loss(const edm_training_batch<Scalar>& t, const diffusion_batch_view<Scalar>& output,
+                         diffusion_batch<Scalar>* gradient) {
+  const Eigen::Index batch = t.target.rows(), features = t.target.cols();
+  if (output.rows() != batch || output.cols() != features)
+    throw error("network output is " + std::to_string(output.rows()) + " by " + std::to_string(output.cols()) +
+                    ", the batch " + std::to_string(batch) + " by " + std::to_string(features),
+                "edm_training_loss");
+  if (gradient) gradient->resize(batch, features);
+  const double n = double(batch) * double(features);
+  double loss = 0;
+  for (Eigen::Index b = 0; b < batch; ++b) {
+    const double w = double(t.weight[b]);
+    double row = 0;
+    for (Eigen::Index f = 0; f < features; ++f) {
+      const double diff = double(output(b, f)) - double(t.target(b, f));
+      row += diff * diff;
+      if (gradient) (*gradient)(b, f) = Scalar(2.0 * w * diff / n);
+    }
+    loss += w * row;
+  }
+  return loss / n;
+}
+
+template <class Scalar>
+double edm_denoiser_loss(const denoiser_function<Scalar>& model, const diffusion_batch_view<Scalar>& x0, rng& random,
+                         const diffusion_batch_view<Scalar>& cond, const edm_training_params& p) {
+  const edm_training_batch<Scalar> t = make_edm_training_batch<Scalar>(x0, random, p);
+  const diffusion_batch<Scalar> denoised = call_denoiser<Scalar>(model, t.noised, t.sigma, cond, "edm_denoiser_loss");
+  // F = (D − c_skip·x̃)/c_out, the network output that would give this D.
+  diffusion_batch<Scalar> output(denoised.rows(), denoised.cols());
+  for (Eigen::Index b = 0; b < denoised.rows(); ++b)
+    output.row(b) = (denoised.row(b) - t.c_skip[b] * t.noised.row(b)) / t.c_out[b];
+  return edm_training_loss<Scalar>(t, output, nullptr);
+}
+
+}  // namespace detail
+
+#define GEOMHAIR_DIFFUSION_TRAINING_LOSS(Scalar)                                                                     \
+  /** Draws σ and ε for the clean batch x0 (B by F) and forms the network's inputs and targets. */                 \
+  inline edm_training_batch<Scalar> make_edm_training_batch(const diffusion_batch_view<Scalar>& x0, rng& random,     \
+                                                            const edm_training_params& params = {}) {               \
+    return detail::make_edm_training_batch<Scalar>(x0, random, params);                                             \
+  }                                                                                                                  \
+  /** L = mean_b w_b·mean_f (F − F_target)² for the network output F (B by F); ∂L/∂F into `gradient`. */            \
+  inline double edm_training_loss(const edm_training_batch<Scalar>& batch, const diffusion_batch_view<Scalar>& output, \
+                                  diffusion_batch<Scalar>* gradient = nullptr) {                                    \
+    return detail::edm_training_loss<Scalar>(batch, output, gradient);                                              \
+  }                                                                                                                  \
+  /** The same loss for any denoiser D on the clean batch x0 (one draw of σ and ε). */                              \
+  inline double edm_denoiser_loss(const denoiser_function<Scalar>& model, const diffusion_batch_view<Scalar>& x0,    \
+                                  rng& random, const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(), \
+                                  const edm_training_params& params = {}) {                                         \
+    return detail::edm_denoiser_loss<Scalar>(model, x0, random, cond, params);                                      \
+  }
+
+GEOMHAIR_DIFFUSION_TRAINING_LOSS(double)
+GEOMHAIR_DIFFUSION_TRAINING_LOSS(float)
+#undef GEOMHAIR_DIFFUSION_TRAINING_LOSS
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/edm_training_loss.hpp
+// ---- begin geomhair/diffusion/prior_loss.hpp
+/// \file prior_loss.hpp
+/// Diffusion-prior losses for optimisation (the prior keeps an optimised latent map among the
+/// maps a pre-trained denoiser finds plausible), as reusable components on any denoiser.
+///
+/// **GeomHair's prior** (paper §3, research code `optimizable_textured_strands.py`), per iteration i
+/// of the prior (counted from 0 at the first iteration the prior is active):
+///   phase 1, i < N_warmup:  σ_i = karras_sigmas(N_warmup, σmin, σmax)[i], the same for every row;
+///                           x̃ = x + σ_i·ε; target = K Euler-ancestral steps along
+///                           karras_sigmas(K, σmin, σ_i) = [σ_i, …, σmin, 0] from x̃ with guidance;
+///   phase 2, i ≥ N_warmup:  σ_b from the cosine-interpolated density, one per row b;
+///                           x̃_b = x_b + σ_b·ε_b; target = one guided denoiser pass D(x̃, σ);
+///   loss = ½·mean(mask·(sg(target) − x)²), gradient = mask·(x − target)/N (N = all elements).
+/// Unlike the research code (which broadcasts its batch of σ across the map's width) every row has
+/// its own σ.
+///
+/// **Neural Haircut's prior** (`DenoiserWithVariance.loss_wo_logvar`): σ_b from a density,
+///   loss = ½·mean(mask·λ(σ_b)·(D(x̃, σ) − x)²) with gradients through the frozen denoiser:
+///   ∂loss/∂x = v·∂D/∂x̃ − v, v = mask·λ·(D − x)/N. With λ = "karras" this is k-diffusion's unit-weight
+///   loss on the network output, ½·mean(mask·(F − F_target)²), which is what Neural Haircut uses.
+///
+/// x is the batch of latent patches (B by F, e.g. 32 patches of 32×32×64 flattened channel-last);
+/// cond/uncond the conditioning rows (see classifier_free_guidance.hpp); mask B by F, 1 by F
+/// (shared by all rows) or empty (all ones).
+
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+/// GeomHair's prior schedule; the defaults are the paper's and the research code's.
+struct geomhair_prior_params {
+  long long warmup_iterations = 10000;  ///< N_warmup
+  double sigma_min = 0.5;
+  double sigma_max = 80.0;
+  double rho = 7.0;
+  int warmup_steps = 2;          ///< K: Euler-ancestral steps per warm-up iteration (K levels, then 0)
+  double warmup_guidance = 4.0;  ///< classifier-free guidance scale in phase 1
+  double guidance = 4.0;         ///< scale of the single pass in phase 2 (the research code keeps 4.0)
+  double eta = 1.0;              ///< Euler-ancestral η and noise scale in phase 1
+  double s_noise = 1.0;
+  /// Phase 2 density: HAAR's training density, over k-diffusion's default range [1e-3, 1e3] that
+  /// the research code ends up with (min(σmin, 1e-3), max(σmax, 1e3)); the paper says [σmin, σmax].
+  sigma_density density = cosine_interpolated_density(32, 32, 32, 0.5, 1e-3, 1e3);
+  bool stratified = false;  ///< stratify the phase-2 draws over the batch (the research code does not)
+};
+
+/// Neural Haircut's prior loss parameters.
+struct neural_haircut_prior_params {
+  sigma_density density = cosine_interpolated_density(32, 32, 32, 0.5, 1e-3, 1e3);
+  loss_weighting weighting = loss_weighting::karras;
+  double sigma_data = 0.5;
+  bool stratified = false;
+};
+
+/// One evaluation of a prior loss.
+template <class Scalar>
+struct prior_loss_result {
+  double loss = 0;
+  diffusion_batch<Scalar> gradient;  ///< ∂loss/∂x, B by F
+  diffusion_batch<Scalar> target;    ///< GeomHair: sg(D), what x is pulled toward; Neural Haircut: D(x̃, σ)
+  diffusion_vector<Scalar> sigma;    ///< the noise level of each row
+  int phase = 0;                     ///< GeomHair: 1 (warm-up) or 2; Neural Haircut: 0
+};
+
+/// 1 while `iteration` < N_warmup, 2 afterwards.
+inline int geomhair_prior_phase(long long iteration, const geomhair_prior_params& p) {
+  if (iteration < 0) throw error("iteration must be non-negative", "geomhair_prior_phase");
+  return iteration < p.warmup_iterations ? 1 : 2;
+}
+
+/// σ_i of a warm-up iteration: element i of karras_sigmas(N_warmup, σmin, σmax).
+inline double geomhair_prior_warmup_sigma(long long iteration, const geomhair_prior_params& p) {
+  if (geomhair_prior_phase(iteration, p) != 1) throw error("iteration is past the warm-up", "geomhair_prior_warmup_sigma");
+  return karras_sigma(iteration, p.warmup_iterations, p.sigma_min, p.sigma_max, p.rho);
+}
+
+/// The local schedule of a warm-up iteration: karras_sigmas(K, σmin, σ_i) (σ_i … σmin, then 0).
+inline std::vector<double> geomhair_prior_warmup_steps(double sigma_i, const geomhair_prior_params& p) {
+  if (p.warmup_steps < 1) throw error("warmup_steps must be at least 1", "geomhair_prior_warmup_steps");
+  if (!(sigma_i >= p.sigma_min))
+    throw error("sigma_i is below sigma_min", "geomhair_prior_warmup_steps");
+  return karras_sigmas(p.warmup_steps, p.sigma_min, sigma_i, p.rho);
+}
+
+namespace detail {
+
+template <class Scalar>
+void check_prior_inputs(const diffusion_batch_view<Scalar>& x, const diffusion_batch_view<Scalar>& mask,
+                        const char* where) {
+  if (x.rows() < 1 || x.cols() < 1) throw error("empty batch", where);
+  if (mask.size() > 0 && !(mask.cols() == x.cols() && (mask.rows() == x.rows() || mask.rows() == 1)))
+    throw error("mask is " + std::to_string(mask.rows()) + " by " + std::to_string(mask.cols()) + " for a " +
+                    std::to_string(x.rows()) + " by " + std::to_string(x.cols()) + " batch (need B or 1 rows of F)",
+                where);
+}
+
+template <class Scalar>
+Scalar mask_at(const diffusion_batch_view<Scalar>& mask, Eigen::Index r, Eigen::Index c) {
+  if (mask.size() == 0) return Scalar(1);
+  return mask(mask.rows() == 1 ? 0 : r, c);
+}
+
+// x̃ = x + σ_b·ε_b with ε drawn in row-major order.
+template <class Scalar>
+diffusion_batch<Scalar> noised(const diffusion_batch_view<Scalar>& x, const diffusion_vector<Scalar>& sigma,
+                               rng& random) {
+  diffusion_batch<Scalar> out(x.rows(), x.cols());
+  for (Eigen::Index r = 0; r < x.rows(); ++r)
+    for (Eigen::Index c = 0; c < x.cols(); ++c) out(r, c) = x(r, c) + sigma[r] * Scalar(random.normal());
+  return out;
+}
+
+template <class Scalar>
+diffusion_vector<Scalar> density_sigmas(const sigma_density& density, Eigen::Index n, rng& random, bool stratified) {
+  const std::vector<double> s = sample_sigma_density(density, int(n), random, stratified);
+  diffusion_vector<Scalar> out(n);
+  for (Eigen::Index i = 0; i < n; ++i) out[i] = Scalar(s[std::size_t(i)]);
+  return out;
+}
+
+template <class Scalar>
+prior_loss_result<Scalar> geomhair_prior_loss(const denoiser_function<Scalar>& model,
+                                              const diffusion_batch_view<Scalar>& x, long long iteration, rng& random,
+                                              const diffusion_batch_view<Scalar>& cond,
+                                              const diffusion_batch_view<Scalar>& uncond,
+                                              const diffusion_batch_view<Scalar>& mask, const geomhair_prior_params& p) {
+  const char* where = "geomhair_prior_loss";
+  check_prior_inputs<Scalar>(x, mask, where);
+  prior_loss_result<Scalar> result;
+  result.phase = geomhair_prior_phase(iteration, p);
+  const Eigen::Index batch = x.rows();
+  if (result.phase == 1) {
+    const double sigma_i = geomhair_prior_warmup_sigma(iteration, p);
+    result.sigma = diffusion_vector<Scalar>::Constant(batch, Scalar(sigma_i));
+    result.target = noised<Scalar>(x, result.sigma, random);
+    const denoiser_function<Scalar> guided = [&](const diffusion_batch_view<Scalar>& xs,
+                                                 const diffusion_vector_view<Scalar>& s,
+                                                 const diffusion_batch_view<Scalar>& c) {
+      return guided_denoise<Scalar>(model, xs, s, c, uncond, p.warmup_guidance);
+    };
+    sampler_params sp;
+    sp.eta = p.eta;
+    sp.s_noise = p.s_noise;
+    detail::sample_euler_ancestral<Scalar>(guided, result.target, geomhair_prior_warmup_steps(sigma_i, p),
+                                           noise_source(random), cond, sp, sampler_callback<Scalar>());
+  } else {
+    result.sigma = density_sigmas<Scalar>(p.density, batch, random, p.stratified);
+    const diffusion_batch<Scalar> x_noised = noised<Scalar>(x, result.sigma, random);
+    result.target = guided_denoise<Scalar>(model, x_noised, result.sigma, cond, uncond, p.guidance);
+  }
+  const double n = double(x.size());
+  result.gradient.resize(batch, x.cols());
+  double sum = 0;
+  for (Eigen::Index r = 0; r < batch; ++r)
+    for (Eigen::Index c = 0; c < x.cols(); ++c) {
+      const Scalar m = mask_at<Scalar>(mask, r, c);
+      const Scalar diff = x(r, c) - result.target(r, c);
+      sum += double(m) * double(diff) * double(diff);
+      result.gradient(r, c) = Scalar(double(m) * double(diff) / n);
+    }
+  result.loss = 0.5 * sum / n;
+  return result;
+}
+
+template <class Scalar>
+prior_loss_result<Scalar> neural_haircut_prior_loss(const differentiable_denoiser<Scalar>& model,
+                                                    const diffusion_batch_view<Scalar>& x, rng& random,
+                                                    const diffusion_batch_view<Scalar>& cond,
+                                                    const diffusion_batch_view<Scalar>& mask,
+                                                    const neural_haircut_prior_params& p) {
+  const char* where = "neural_haircut_prior_loss";
+  check_prior_inputs<Scalar>(x, mask, where);
+  if (!model.denoise || !model.vjp) throw error("need both the denoiser and its vjp", where);
+  prior_loss_result<Scalar> result;
+  const Eigen::Index batch = x.rows();
+  result.sigma = density_sigmas<Scalar>(p.density, batch, random, p.stratified);
+  const diffusion_batch<Scalar> x_noised = noised<Scalar>(x, result.sigma, random);
+  result.target = call_denoiser<Scalar>(model.denoise, x_noised, result.sigma, cond, where);
+  const double n = double(x.size());
+  diffusion_batch<Scalar> v(batch, x.cols());
+  double sum = 0;
+  for (Eigen::Index r = 0; r < batch; ++r) {
+    const double lambda = edm_loss_weight(p.weighting, double(result.sigma[r]), p.sigma_data);
+    for (Eigen::Index c = 0; c < x.cols(); ++c) {
+      const double m = double(mask_at<Scalar>(mask, r, c));
+      const double diff = double(result.target(r, c)) - double(x(r, c));
+      sum += m * lambda * diff * diff;
+      v(r, c) = Scalar(m * lambda * diff / n);
+    }
+  }
+  result.loss = 0.5 * sum / n;
+  const diffusion_batch<Scalar> through = model.vjp(x_noised, result.sigma, cond, v);
+  if (through.rows() != batch || through.cols() != x.cols()) throw error("the vjp returned a batch of the wrong shape", where);
+  result.gradient = through - v;
+  return result;
+}
+
+}  // namespace detail
+
+#define GEOMHAIR_DIFFUSION_PRIOR_LOSSES(Scalar)                                                                      \
+  /** GeomHair's two-phase prior loss at prior iteration `iteration` (see the file comment). */                     \
+  inline prior_loss_result<Scalar> geomhair_prior_loss(                                                              \
+      const denoiser_function<Scalar>& model, const diffusion_batch_view<Scalar>& x, long long iteration,            \
+      rng& random, const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                        \
+      const diffusion_batch_view<Scalar>& uncond = detail::no_condition<Scalar>(),                                   \
+      const diffusion_batch_view<Scalar>& mask = detail::no_condition<Scalar>(),                                     \
+      const geomhair_prior_params& params = {}) {                                                                    \
+    return detail::geomhair_prior_loss<Scalar>(model, x, iteration, random, cond, uncond, mask, params);             \
+  }                                                                                                                  \
+  /** Neural Haircut's weighted denoising loss with gradients through the frozen denoiser. */                       \
+  inline prior_loss_result<Scalar> neural_haircut_prior_loss(                                                        \
+      const differentiable_denoiser<Scalar>& model, const diffusion_batch_view<Scalar>& x, rng& random,              \
+      const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                                     \
+      const diffusion_batch_view<Scalar>& mask = detail::no_condition<Scalar>(),                                     \
+      const neural_haircut_prior_params& params = {}) {                                                              \
+    return detail::neural_haircut_prior_loss<Scalar>(model, x, random, cond, mask, params);                          \
+  }
+
+GEOMHAIR_DIFFUSION_PRIOR_LOSSES(double)
+GEOMHAIR_DIFFUSION_PRIOR_LOSSES(float)
+#undef GEOMHAIR_DIFFUSION_PRIOR_LOSSES
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/prior_loss.hpp
+// ---- begin geomhair/diffusion/latent_subsample.hpp
+/// \file latent_subsample.hpp
+/// The low-resolution views GeomHair feeds its diffusion prior, and the way back.
+///
+/// The prior runs at the denoiser's resolution n (HAAR: 32) on a latent map of H = W = n·s texels
+/// (GeomHair: 256, s = 8). The research code (`downsample_texture`) takes, for every batch row, one
+/// random phase (a, b) ∈ [0, s)² and keeps the texel (i·s + a, j·s + b) of every cell (i, j): an
+/// n×n subsampled map, not a blurred one. Gathering B such views gives the B by (n·n·C) batch of
+/// the prior loss; scattering the loss gradient back (the adjoint) gives the map's gradient.
+///
+/// Layout: the map is channel-last, row-major [H, W, C] (a float32 neural-engine tensor of shape
+/// [1, H, W, C] or [H, W, C]); a batch row is the n×n×C view in the same order.
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+
+namespace geomhair {
+
+/// The phase (row offset a, column offset b) of one subsampled view, both in [0, stride).
+struct subsample_phase {
+  int row = 0;
+  int col = 0;
+};
+
+/// `count` phases drawn uniformly from the stride² positions of a cell (as torch.randint(0, s²)).
+inline std::vector<subsample_phase> draw_subsample_phases(int count, int stride, rng& random) {
+  if (count < 0 || stride < 1) throw error("need count >= 0 and stride >= 1", "draw_subsample_phases");
+  std::vector<subsample_phase> phases(static_cast<std::size_t>(count));
+  for (auto& p : phases) {
+    const int idx = int(random.below(std::uint64_t(stride) * std::uint64_t(stride)));
+    p.row = idx / stride;
+    p.col = idx % stride;
+  }
+  return phases;
+}
+
+namespace detail {
+
+inline void check_subsample(int height, int width, int channels, int size, const std::vector<subsample_phase>& phases,
+                            const char* where) {
+  if (height < 1 || width < 1 || channels < 1 || size < 1) throw error("empty map or view", where);
+  if (height % size != 0 || width % size != 0 || height / size != width / size)
+    throw error("a " + std::to_string(height) + " by " + std::to_string(width) + " map does not split into " +
+                    std::to_string(size) + " by " + std::to_string(size) + " cells of one stride",
+                where);
+  const int stride = height / size;
+  for (std::size_t i = 0; i < phases.size(); ++i)
+    if (phases[i].row < 0 || phases[i].row >= stride || phases[i].col < 0 || phases[i].col >= stride)
+      throw error("phase " + std::to_string(i) + " lies outside the stride " + std::to_string(stride), where);
+}
+
+}  // namespace detail
+
+/// Gathers one n×n×C view per phase from the H×W×C map (`map` holds H·W·C floats, channel-last).
+///
+/// \param size   n, the view's side; H and W must be n·stride for one integer stride
+/// \return       #phases by n·n·C batch
+template <class Scalar>
+diffusion_batch<Scalar> gather_latent_subsamples(const Scalar* map, int height, int width, int channels, int size,
+                                                 const std::vector<subsample_phase>& phases) {
+  detail::check_subsample(height, width, channels, size, phases, "gather_latent_subsamples");
+  const int stride = height / size;
+  diffusion_batch<Scalar> out(Eigen::Index(phases.size()), Eigen::Index(size) * size * channels);
+  for (std::size_t b = 0; b < phases.size(); ++b) {
+    Scalar* row = out.row(Eigen::Index(b)).data();
+    for (int i = 0; i < size; ++i)
+      for (int j = 0; j < size; ++j) {
+        const Scalar* texel =
+            map + (std::size_t(i * stride + phases[b].row) * std::size_t(width) + std::size_t(j * stride + phases[b].col)) *
+                      std::size_t(channels);
+        for (int c = 0; c < channels; ++c) row[(std::size_t(i) * size + j) * channels + c] = texel[c];
+      }
+  }
+  return out;
+}
+
+/// The adjoint of the gather: adds each view's gradient (B by n·n·C) into `map_gradient`
+/// (H·W·C floats, channel-last) at the texels it came from.
+template <class Scalar>
+void scatter_latent_subsamples(const diffusion_batch_view<Scalar>& gradient, int height, int width, int channels,
+                               int size, const std::vector<subsample_phase>& phases, Scalar* map_gradient) {
+  detail::check_subsample(height, width, channels, size, phases, "scatter_latent_subsamples");
+  if (gradient.rows() != Eigen::Index(phases.size()) || gradient.cols() != Eigen::Index(size) * size * channels)
+    throw error("gradient is " + std::to_string(gradient.rows()) + " by " + std::to_string(gradient.cols()) +
+                    ", expected one row of n·n·C per phase",
+                "scatter_latent_subsamples");
+  const int stride = height / size;
+  for (std::size_t b = 0; b < phases.size(); ++b)
+    for (int i = 0; i < size; ++i)
+      for (int j = 0; j < size; ++j) {
+        Scalar* texel = map_gradient + (std::size_t(i * stride + phases[b].row) * std::size_t(width) +
+                                        std::size_t(j * stride + phases[b].col)) *
+                                           std::size_t(channels);
+        for (int c = 0; c < channels; ++c) texel[c] += gradient(Eigen::Index(b), (Eigen::Index(i) * size + j) * channels + c);
+      }
+}
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/latent_subsample.hpp
 // ---- end geomhair/diffusion.hpp
 // ---- begin geomhair/strands.hpp
 /// \file strands.hpp
