@@ -1,5 +1,26 @@
 #pragma once
 /// \file mesh.hpp
-/// The mesh area: the half-edge mesh concept, the built-in mesh, adapters, IO and utilities.
+/// The mesh area: the half-edge mesh concept, the built-in mesh, IO and utilities.
+/// (The OpenMesh and CGAL adapters in mesh/adapters/ are not included here: include them
+/// yourself when you use those libraries.)
 
 #include "mesh/halfedge_mesh_concept.hpp"
+#include "mesh/polygons.hpp"
+#include "mesh/halfedge_mesh.hpp"
+#include "mesh/primitives.hpp"
+#include "mesh/mesh_arrays.hpp"
+#include "mesh/ply.hpp"
+#include "mesh/ply_mesh.hpp"
+#include "mesh/oriented_points_ply.hpp"
+#include "mesh/obj.hpp"
+#include "mesh/off.hpp"
+#include "mesh/read_mesh.hpp"
+#include "mesh/mesh_data.hpp"
+#include "mesh/bounding_box.hpp"
+#include "mesh/face_areas.hpp"
+#include "mesh/vertex_normals.hpp"
+#include "mesh/one_ring.hpp"
+#include "mesh/boundary_loops.hpp"
+#include "mesh/connected_components.hpp"
+#include "mesh/sample_surface.hpp"
+#include "mesh/aabb_tree.hpp"
