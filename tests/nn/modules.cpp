@@ -2,6 +2,8 @@
 // helpers that feed per-point gradients into the tape.
 #include "nn_test_util.hpp"
 
+#include <cstring>
+
 using namespace nn_test;
 using nn::var;
 
@@ -117,4 +119,34 @@ TEST_CASE("AutoDiffScalar per-point functions and external Jacobians feed the ta
   });
   t2.backward(nn::sum(y * y));
   CHECK(a.grad()[1] == doctest::Approx(36.0));
+}
+
+TEST_CASE("a U-Net training step gives the same bytes with 1 and 2 threads") {
+  auto run = [](int threads) {
+    geomhair::set_thread_count(threads);
+    nn::parameter_store store;
+    geomhair::rng g(9);
+    nn::unet_options o;
+    o.in_channels = 4;
+    o.out_channels = 4;
+    o.channels = {16, 32};
+    o.res_blocks = 1;
+    o.heads = 2;
+    o.norm_groups = 8;
+    o.cond_dim = 8;
+    nn::unet net(store, "", o, g);
+    nn::tape t;
+    var loss = nn::mse_loss(net(t.input(random_tensor({2, 16, 16, 4}, 10)), t.input(nn::tensor({2}, {0.1f, 0.7f})),
+                                t.input(random_tensor({2, 8}, 11))),
+                            t.constant(random_tensor({2, 16, 16, 4}, 12)));
+    t.backward(loss);
+    std::vector<float> out = {loss.item()};
+    for (const nn::parameter* p : store.all()) out.insert(out.end(), p->grad.begin(), p->grad.end());
+    return out;
+  };
+  const int before = geomhair::thread_count();
+  const auto a = run(1), b = run(2);
+  geomhair::set_thread_count(before);
+  REQUIRE(a.size() == b.size());
+  CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
 }

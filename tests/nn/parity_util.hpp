@@ -21,7 +21,10 @@ inline double rel_error(const nn::tensor& a, const nn::tensor& b) { return rel_e
 
 /// Runs the cases here and in PyTorch (one Python process for all of them: importing torch is
 /// slow); CHECKs every compared tensor to `tol`. Returns the worst error.
-inline double run_parity(const std::vector<std::pair<nn::parameter_store*, parity_spec>>& cases, double tol = 1e-5) {
+/// `extra_jobs` are appended to the peer's command line (other "CASE IN OUT" triples, run in the
+/// same process; the caller checks their outputs).
+inline double run_parity(const std::vector<std::pair<nn::parameter_store*, parity_spec>>& cases, double tol = 1e-5,
+                         const std::string& extra_jobs = "") {
   geomhair_test::temp_dir dir("nn_parity_" + cases.at(0).second.case_name);
   struct ours {
     nn::tensor output;
@@ -56,7 +59,7 @@ inline double run_parity(const std::vector<std::pair<nn::parameter_store*, parit
   }
   std::string log;
   const std::string cmd =
-      "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() + "/tests/nn/torch_peer.py'" + jobs;
+      "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() + "/tests/nn/torch_peer.py'" + jobs + extra_jobs;
   const int status = geomhair_test::run(cmd, &log);
   INFO(log);
   REQUIRE(status == 0);

@@ -1,4 +1,6 @@
-// Parity with PyTorch 1.13: outputs and input/weight gradients agree to 1e-5 relative.
+// Parity with PyTorch 1.13: outputs and input/weight gradients agree to 1e-5 relative for an MLP,
+// a modulated SIREN, a conditional U-Net with attention and TEED; Adam training of an MLP
+// follows PyTorch's loss trajectory. One Python process runs every case (importing torch is slow).
 #include "parity_util.hpp"
 
 #include <cstring>
@@ -6,88 +8,27 @@
 using namespace nn_test;
 using nn::var;
 
-TEST_CASE("MLP matches PyTorch (outputs, input and weight gradients)") {
+TEST_CASE("PyTorch parity: MLP, modulated SIREN, conditional U-Net, TEED, Adam training") {
   GEOMHAIR_REQUIRE_PYTHON("torch numpy");
+  std::vector<std::pair<nn::parameter_store*, parity_spec>> cases;
+
+  // MLPs with four activations.
   std::vector<std::unique_ptr<nn::parameter_store>> stores;
   std::vector<std::unique_ptr<nn::mlp>> nets;
-  std::vector<std::pair<nn::parameter_store*, parity_spec>> cases;
-  for (const char* act : {"silu", "relu", "tanh", "gelu"}) {
+  const std::pair<const char*, nn::activation> acts[] = {
+      {"silu", nn::activation::silu}, {"relu", nn::activation::relu}, {"tanh", nn::activation::tanh}, {"gelu", nn::activation::gelu}};
+  for (const auto& [act, a] : acts) {
     stores.push_back(std::make_unique<nn::parameter_store>());
-    nn::parameter_store& store = *stores.back();
     geomhair::rng g(11);
-    nn::activation a = std::string(act) == "silu" ? nn::activation::silu
-                       : std::string(act) == "relu" ? nn::activation::relu
-                       : std::string(act) == "tanh" ? nn::activation::tanh
-                                                   : nn::activation::gelu;
-    nets.push_back(std::make_unique<nn::mlp>(store, "net", nn::mlp_options{{5, 16, 16, 3}, a, nn::activation::none, true}, g));
+    nets.push_back(std::make_unique<nn::mlp>(*stores.back(), "net", nn::mlp_options{{5, 16, 16, 3}, a, nn::activation::none, true}, g));
     nn::mlp* net = nets.back().get();
     parity_spec spec;
     spec.case_name = "mlp";
     spec.settings = {{"sizes", "5,16,16,3"}, {"activation", act}};
     spec.inputs = {{"x", random_tensor({7, 5}, 3, 2.0)}};
     spec.build = [net](const std::vector<var>& v) { return (*net)(v[0]); };
-    cases.emplace_back(&store, spec);
+    cases.emplace_back(stores.back().get(), spec);
   }
-  run_parity(cases);
-}
-
-TEST_CASE("Adam training of an MLP follows PyTorch's loss trajectory") {
-  GEOMHAIR_REQUIRE_PYTHON("torch numpy");
-  geomhair_test::temp_dir dir("nn_parity_train");
-  nn::parameter_store store;
-  geomhair::rng g(5);
-  nn::mlp net(store, "net", {{2, 32, 32, 1}, nn::activation::silu, nn::activation::none, true}, g);
-  nn::tensor x({64, 2}), y({64, 1});
-  geomhair::rng data(7);
-  for (int i = 0; i < 64; ++i) {
-    const float a = static_cast<float>(data.uniform(-1, 1)), b = static_cast<float>(data.uniform(-1, 1));
-    x.at({i, 0}) = a;
-    x.at({i, 1}) = b;
-    y.at({i, 0}) = std::sin(2 * a) + b * b;
-  }
-  auto file = nn::state_dict(store);
-  for (auto& kv : file) kv.second = kv.second.clone();  // initial weights
-  file.emplace_back("input.x", x);
-  file.emplace_back("input.y", y);
-  const int steps = 100;
-  nn::write_safetensors(dir / "in.safetensors", file,
-                        {{"sizes", "2,32,32,1"}, {"activation", "silu"}, {"lr", "0.01"}, {"steps", std::to_string(steps)}});
-  nn::adam opt(store.trainable(), {0.01});
-  nn::tape t;
-  std::vector<float> losses;
-  for (int s = 0; s < steps; ++s) {
-    store.zero_grad();
-    var loss = nn::mse_loss(net(t.input(x)), t.constant(y));
-    t.backward(loss);
-    losses.push_back(loss.item());
-    opt.step();
-    t.reset();
-  }
-  std::string log;
-  const int status = geomhair_test::run("'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() +
-                                            "/tests/nn/torch_peer.py' train_mlp '" + (dir / "in.safetensors") + "' '" +
-                                            (dir / "out.safetensors") + "'",
-                                        &log);
-  INFO(log);
-  REQUIRE(status == 0);
-  auto peer = nn::read_safetensors(dir / "out.safetensors");
-  const nn::tensor* theirs = peer.find("losses");
-  REQUIRE(theirs);
-  // Rounding differences grow slowly along a trajectory; after 100 steps they stay tiny.
-  const double e = rel_error(nn::tensor({steps}, losses), *theirs);
-  MESSAGE("loss trajectory rel error " << e << ", final loss ours " << losses.back() << " torch " << (*theirs)[steps - 1]);
-  CHECK(e < 1e-4);
-  CHECK(losses.back() < 0.05 * losses.front());
-  for (const nn::parameter* p : store.all()) {
-    const nn::tensor* w = peer.find("final." + p->name);
-    REQUIRE(w);
-    CHECK(rel_error(p->value, *w) < 1e-4);
-  }
-}
-
-TEST_CASE("modulated SIREN, conditional U-Net with attention and TEED match PyTorch") {
-  GEOMHAIR_REQUIRE_PYTHON("torch numpy");
-  std::vector<std::pair<nn::parameter_store*, parity_spec>> cases;
 
   // Modulated SIREN (the strand decoder's structure, small).
   nn::parameter_store siren_store;
@@ -125,8 +66,7 @@ TEST_CASE("modulated SIREN, conditional U-Net with attention and TEED match PyTo
   s2.settings = {{"in_channels", "4"}, {"out_channels", "3"}, {"channels", "8,16"},   {"res_blocks", "1"},
                  {"attention_levels", "1"}, {"heads", "2"},    {"norm_groups", "4"}, {"cond_dim", "6"},
                  {"film", "1"},           {"cross_attention", "1"}};
-  nn::tensor noise = random_tensor({2}, 25, 1.0);
-  s2.inputs = {{"x", random_tensor({2, 8, 8, 4}, 24)}, {"noise", noise}, {"cond", random_tensor({2, 3, 6}, 26)}};
+  s2.inputs = {{"x", random_tensor({2, 8, 8, 4}, 24)}, {"noise", random_tensor({2}, 25, 1.0)}, {"cond", random_tensor({2, 3, 6}, 26)}};
   s2.build = [&](const std::vector<var>& v) { return net(v[0], v[1], v[2]); };
   cases.emplace_back(&unet_store, s2);
 
@@ -140,5 +80,52 @@ TEST_CASE("modulated SIREN, conditional U-Net with attention and TEED match PyTo
   s3.build = [&](const std::vector<var>& v) { return nn::concat(edges(v[0]), -1); };
   cases.emplace_back(&teed_store, s3);
 
-  run_parity(cases);
+  // Adam on an MLP regression, 100 steps from the same initial weights as the peer.
+  geomhair_test::temp_dir dir("nn_parity_train");
+  nn::parameter_store train_store;
+  geomhair::rng g4(5);
+  nn::mlp train_net(train_store, "net", {{2, 32, 32, 1}, nn::activation::silu, nn::activation::none, true}, g4);
+  nn::tensor x({64, 2}), y({64, 1});
+  geomhair::rng data(7);
+  for (int i = 0; i < 64; ++i) {
+    const float a = static_cast<float>(data.uniform(-1, 1)), b = static_cast<float>(data.uniform(-1, 1));
+    x.at({i, 0}) = a;
+    x.at({i, 1}) = b;
+    y.at({i, 0}) = std::sin(2 * a) + b * b;
+  }
+  auto file = nn::state_dict(train_store);
+  for (auto& kv : file) kv.second = kv.second.clone();
+  file.emplace_back("input.x", x);
+  file.emplace_back("input.y", y);
+  const int steps = 100;
+  nn::write_safetensors(dir / "in.safetensors", file,
+                        {{"sizes", "2,32,32,1"}, {"activation", "silu"}, {"lr", "0.01"}, {"steps", std::to_string(steps)}});
+  nn::adam opt(train_store.trainable(), {0.01});
+  nn::tape t;
+  std::vector<float> losses;
+  for (int s = 0; s < steps; ++s) {
+    train_store.zero_grad();
+    var loss = nn::mse_loss(train_net(t.input(x)), t.constant(y));
+    t.backward(loss);
+    losses.push_back(loss.item());
+    opt.step();
+    t.reset();
+  }
+
+  const double worst = run_parity(cases, 1e-5, " train_mlp '" + (dir / "in.safetensors") + "' '" + (dir / "out.safetensors") + "'");
+  MESSAGE("worst relative error over all outputs and gradients: " << worst);
+
+  auto peer = nn::read_safetensors(dir / "out.safetensors");
+  const nn::tensor* theirs = peer.find("losses");
+  REQUIRE(theirs);
+  // Rounding differences grow slowly along a trajectory; after 100 steps they stay tiny.
+  const double e = rel_error(nn::tensor({steps}, losses), *theirs);
+  MESSAGE("Adam loss trajectory rel error " << e << ", final loss ours " << losses.back() << " torch " << (*theirs)[steps - 1]);
+  CHECK(e < 1e-4);
+  CHECK(losses.back() < 0.05 * losses.front());
+  for (const nn::parameter* p : train_store.all()) {
+    const nn::tensor* w = peer.find("final." + p->name);
+    REQUIRE(w);
+    CHECK(rel_error(p->value, *w) < 1e-4);
+  }
 }
