@@ -48,6 +48,41 @@ TEST_CASE("ellipsoid: the crest is the ellipse of the two longest axes with stre
   for (const auto& other : result.lines) CHECK(other.strength <= line.strength);
 }
 
+TEST_CASE("noisy ellipsoid: the crest is still found with auto scale") {
+  // Gaussian noise of 0.05% of the bounding-box diagonal on every coordinate.
+  const double a = 1.0, b = 0.7, c = 0.4, truth = 2 * M_PI * a * b / (c * c);
+#if defined(GEOMHAIR_SANITIZED)
+  const std::vector<int> levels = {5};  // 10k vertices; the 40k case takes too long under the sanitizers
+#else
+  const std::vector<int> levels = {5, 6};
+#endif
+  for (int level : levels) {
+    auto m = geomhair_test::ellipsoid(a, b, c, level);
+    const double sigma = 0.0005 * geomhair_test::diagonal(m);
+    geomhair_test::add_noise(m, sigma, 5);
+    const auto result = geomhair::crest_lines(builtin(m));
+    REQUIRE(!result.lines.empty());
+    const auto& line = result.lines[0];
+    MESSAGE(m.V.rows() << " vertices: noise estimated " << result.noise << " (true " << sigma << "), fits over "
+                       << result.rings << " rings, " << result.smoothing_iterations << " smoothing iterations; strongest line "
+                       << line.points.size() << " points, strength error " << 100 * (line.strength / truth - 1)
+                       << "%, max |z| / D " << max_abs_z(line) / result.diagonal);
+    CHECK(result.noise == doctest::Approx(sigma).epsilon(0.1));
+    CHECK(result.rings > 2);
+    CHECK(line.type == geomhair::crest_type::ridge);
+    CHECK(line.closed);
+    CHECK(std::abs(line.strength / truth - 1) < 0.05);
+    CHECK(max_abs_z(line) < 0.01 * result.diagonal);
+  }
+  // Without auto scale the 2-ring fits drown in the noise: the crest falls apart.
+  auto m = geomhair_test::ellipsoid(a, b, c, 5);
+  geomhair_test::add_noise(m, 0.0005 * geomhair_test::diagonal(m), 5);
+  geomhair::crest_params fixed;
+  fixed.auto_scale = false;
+  const auto broken = geomhair::crest_lines(builtin(m), fixed);
+  CHECK((broken.lines.empty() || broken.lines[0].strength < 0.5 * truth));
+}
+
 TEST_CASE("inward normals turn the ellipsoid's ridge into a ravine of the same strength") {
   auto m = geomhair_test::ellipsoid(1.0, 0.7, 0.4, 5);
   const auto outward = geomhair::crest_lines(builtin(m));
@@ -78,9 +113,14 @@ TEST_CASE("paraboloid z = 2x2 + y2: a crest on x = 0 and ridges on x = 0 and y =
   CHECK(extent_y > 0.9);
   // All extrema (Porteous ridges): x = 0 (maximum of k_max), y = 0 beyond the umbilics at
   // (±1/4, 0) (minimum of k_max) and y = 0 between them (extremum of k_min).
+  // Beyond the umbilics k_max varies slowly across y = 0 (a shallow minimum), so e is smoothed
+  // once there.
+  geomhair::crest_params smoothed;
+  smoothed.smoothing_iterations = 1;
+  const auto field = geomhair::crest_lines(arrays, arrays.normals, smoothed).field;
   geomhair::crest_trace_params all;
   all.crests_only = false;
-  const auto lines = geomhair::trace_crest_lines(arrays, crest.field, all);
+  const auto lines = geomhair::trace_crest_lines(arrays, field, all);
   double covered_x_axis = 0, covered_y_axis = 0;
   for (const auto& line : lines) {
     if (line.length < 0.3) continue;

@@ -165,6 +165,65 @@ inline VF icosphere(int levels, const Eigen::Matrix3d& rotation = Eigen::Matrix3
   return m;
 }
 
+// Geodesic unit sphere of frequency n: every icosahedron face split into n² triangles, points
+// pushed onto the sphere; 10n² + 2 vertices (n = 79: 62 412; 158: 249 642; 316: 998 562).
+// Shared edge points are computed from the same corners in the same order, so they are bitwise
+// identical across faces. Rotated by `rotation`, outward orientation.
+inline VF geodesic_sphere(int n, const Eigen::Matrix3d& rotation) {
+  const VF base = icosphere(0);
+  std::vector<Eigen::Vector3d> v;
+  for (Eigen::Index i = 0; i < base.V.rows(); ++i) v.push_back(base.V.row(i).transpose());
+  std::map<std::pair<int, int>, std::vector<int>> edge_points;  // (lo, hi) -> points from lo to hi, ends excluded
+  auto edge = [&](int a, int b) -> const std::vector<int>& {
+    const auto key = std::minmax(a, b);
+    auto it = edge_points.find(key);
+    if (it != edge_points.end()) return it->second;
+    std::vector<int> ids;
+    for (int k = 1; k < n; ++k) {
+      v.push_back((double(n - k) * v[std::size_t(key.first)] + double(k) * v[std::size_t(key.second)]).normalized());
+      ids.push_back(int(v.size()) - 1);
+    }
+    return edge_points[key] = ids;
+  };
+  std::vector<std::array<int, 3>> faces;
+  for (Eigen::Index f = 0; f < base.F.rows(); ++f) {
+    const int A = base.F(f, 0), B = base.F(f, 1), C = base.F(f, 2);
+    // grid[i][j]: the point A + i/n (B - A) + j/n (C - A), i + j <= n.
+    std::vector<std::vector<int>> grid(std::size_t(n + 1), std::vector<int>(std::size_t(n + 1), -1));
+    auto along = [&](int from, int to, int k) {  // the k-th point from `from` towards `to`
+      const auto& ids = edge(from, to);
+      return from < to ? ids[std::size_t(k - 1)] : ids[std::size_t(n - 1 - k)];
+    };
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) {
+        int id;
+        if (i == 0 && j == 0) id = A;
+        else if (i == n) id = B;
+        else if (j == n) id = C;
+        else if (j == 0) id = along(A, B, i);
+        else if (i == 0) id = along(A, C, j);
+        else if (i + j == n) id = along(B, C, j);
+        else {
+          v.push_back((double(n - i - j) * v[std::size_t(A)] + double(i) * v[std::size_t(B)] + double(j) * v[std::size_t(C)]).normalized());
+          id = int(v.size()) - 1;
+        }
+        grid[std::size_t(i)][std::size_t(j)] = id;
+      }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j) {
+        faces.push_back({grid[std::size_t(i)][std::size_t(j)], grid[std::size_t(i + 1)][std::size_t(j)], grid[std::size_t(i)][std::size_t(j + 1)]});
+        if (i + j + 1 < n)
+          faces.push_back({grid[std::size_t(i + 1)][std::size_t(j)], grid[std::size_t(i + 1)][std::size_t(j + 1)], grid[std::size_t(i)][std::size_t(j + 1)]});
+      }
+  }
+  VF m;
+  m.V.resize(Eigen::Index(v.size()), 3);
+  for (std::size_t i = 0; i < v.size(); ++i) m.V.row(Eigen::Index(i)) = (rotation * v[i]).transpose();
+  m.F.resize(Eigen::Index(faces.size()), 3);
+  for (std::size_t i = 0; i < faces.size(); ++i) m.F.row(Eigen::Index(i)) << faces[i][0], faces[i][1], faces[i][2];
+  return m;
+}
+
 inline Eigen::Matrix3d some_rotation() {
   return (Eigen::AngleAxisd(0.37, Eigen::Vector3d(1, 2, 3).normalized()) *
           Eigen::AngleAxisd(1.1, Eigen::Vector3d(-2, 1, 0.5).normalized()))
@@ -174,6 +233,17 @@ inline Eigen::Matrix3d some_rotation() {
 // Ellipsoid x²/a² + y²/b² + z²/c² = 1 from a rotated icosphere (outward normals).
 inline VF ellipsoid(double a, double b, double c, int levels) {
   VF m = icosphere(levels, some_rotation());
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+    m.V(i, 0) *= a;
+    m.V(i, 1) *= b;
+    m.V(i, 2) *= c;
+  }
+  return m;
+}
+
+// Ellipsoid from a rotated geodesic sphere of frequency n (10n² + 2 vertices).
+inline VF geodesic_ellipsoid(double a, double b, double c, int n) {
+  VF m = geodesic_sphere(n, some_rotation());
   for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
     m.V(i, 0) *= a;
     m.V(i, 1) *= b;

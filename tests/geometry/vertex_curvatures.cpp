@@ -79,3 +79,14 @@ TEST_CASE("identical output whatever the halfedge numbering") {
   CHECK(f1.t_max == f2.t_max);
   CHECK(f1.normals == f2.normals);
 }
+
+TEST_CASE("geodesic test spheres are closed manifolds of 10 n2 + 2 vertices") {
+  const auto m = geomhair_test::geodesic_sphere(7, geomhair_test::some_rotation());
+  CHECK(m.V.rows() == 10 * 49 + 2);
+  CHECK(m.F.rows() == 20 * 49);
+  const auto a = geomhair::to_canonical_mesh(test_mesh(m));
+  for (std::size_t i = 0; i < a.num_vertices(); ++i) {
+    CHECK(a.border[i] == 0);
+    CHECK(a.normals[i].dot(a.positions[i]) > 0.99);  // outward
+  }
+}

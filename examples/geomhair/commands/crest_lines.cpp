@@ -21,8 +21,9 @@ int run_crest_lines(geomhair_cli::arguments& args) {
   args.value_option("--min-strength", "S", "drop lines with a strength (integral of |k| ds) below S (default 1)");
   args.value_option("--min-length", "L", "drop lines shorter than L times the bounding-box diagonal (default 0.01)");
   args.value_option("--min-cyclideness", "C", "drop lines whose mean cyclideness times diagonal squared is below C (default 2)");
-  args.value_option("--smoothing", "N", "iterations of extremality smoothing (default 1)");
+  args.value_option("--smoothing", "N", "iterations of extremality smoothing (default 0; noisy meshes get more)");
   args.value_option("--neighbours", "K", "grow k-rings until each fit has K vertices (default 16)");
+  args.flag_option("--fixed-scale", "no noise-adaptive neighbourhoods: fit 2 rings (or --neighbours) everywhere");
   if (!args.parse(1, 1)) return 0;
   const std::string input = args.positional(0);
   const std::string output = args.require("--output");
@@ -33,6 +34,8 @@ int run_crest_lines(geomhair_cli::arguments& args) {
   params.filter.min_cyclideness = args.number("--min-cyclideness", params.filter.min_cyclideness, 0, 1e300);
   params.smoothing_iterations = int(args.integer("--smoothing", params.smoothing_iterations, 0, 1000));
   params.curvature.min_points = std::size_t(args.integer("--neighbours", long(params.curvature.min_points), 10, 10000));
+  if (args.has("--neighbours")) params.curvature.max_rings = 64;
+  params.auto_scale = !args.has("--fixed-scale");
 
   auto& bar = args.progress();
   const geomhair::progress_callback progress = bar.callback();
@@ -53,6 +56,9 @@ int run_crest_lines(geomhair_cli::arguments& args) {
     for (const auto& line : result.lines) ridges += line.type == geomhair::crest_type::ridge;
     std::fprintf(stderr, "%zu vertices: %zu crest lines (%zu ridges, %zu ravines) kept of %zu traced in %.3f s\n",
                  mesh.num_vertices(), result.lines.size(), ridges, result.lines.size() - ridges, result.traced, seconds);
+    if (result.rings > 0)
+      std::fprintf(stderr, "noise %.3g (%.3g edge lengths): fits over %d rings, %d smoothing iterations\n", result.noise,
+                   result.noise / result.mean_edge_length, result.rings, result.smoothing_iterations);
     if (mesh.repairs().total() > 0) std::fprintf(stderr, "mesh repairs: %s\n", mesh.repairs().to_json().dump(-1).c_str());
   }
   return 0;

@@ -39,9 +39,22 @@ struct crest_filter_params {
 
 /// Everything the pipeline does, with defaults that work on real data.
 struct crest_params {
-  curvature_params curvature;  ///< neighbourhoods and jet fit
-  int smoothing_iterations = 1;  ///< sign-consistent averaging of e_max, e_min before tracing (0: none)
+  curvature_params curvature;  ///< neighbourhoods and jet fit (the first pass, with auto_scale)
+  int smoothing_iterations = 0;  ///< sign-consistent averaging of e_max, e_min before tracing (0: none)
+  /// Third-order terms are very sensitive to noise (their error grows like σ / r³), so on a
+  /// noisy mesh the fits must span more rings and e must be smoothed more. With auto_scale the
+  /// first pass estimates the noise σ (the median fit residual) and the curvature scale k (the
+  /// median of max(|k_max|, |k_min|)), and when ν = σ / h (h the mean edge length) calls for
+  /// it, fits again over R rings, R = (noise_constant · ν / (h k)²)^(1/4), and smooths e
+  /// (R² − 4) / 2 times. A clean mesh keeps the first pass.
+  bool auto_scale = true;
+  double noise_constant = 100.0;  ///< the constant of R's formula (calibrated on noisy ellipsoids)
+  int max_auto_rings = 12;        ///< auto_scale never uses more rings than this
   crest_trace_params trace;    ///< ridges and/or ravines
+  /// Laplacian smoothing of each traced polyline (positions and curvatures; the ends of open
+  /// lines stay): removes the zig-zag of the edge crossings, which would otherwise lengthen
+  /// noisy lines and overstate their strength.
+  int line_smoothing_iterations = 2;
   crest_filter_params filter;  ///< which lines are kept
 };
 
@@ -51,6 +64,10 @@ struct crest_lines_result {
   std::size_t traced = 0;         ///< lines before filtering
   double diagonal = 0;            ///< bounding-box diagonal D of the mesh
   curvature_field field;          ///< the per-vertex quantities (after smoothing)
+  double noise = 0;               ///< estimated noise σ of the vertices (median fit residual of the first pass)
+  double mean_edge_length = 0;    ///< h
+  int rings = 0;                  ///< rings of the fits used (at least; 0 when auto_scale kept the first pass)
+  int smoothing_iterations = 0;   ///< extremality smoothing used
   double seconds_fitting = 0, seconds_tracing = 0;
 };
 
@@ -72,6 +89,50 @@ inline std::vector<crest_line> filter_crest_lines(std::vector<crest_line> lines,
   return kept;
 }
 
+/// `iterations` steps of Laplacian smoothing (weight 1/2) of each line's interior points and
+/// of their curvature and cyclideness values; the ends of open lines stay. Measures are updated.
+inline void smooth_crest_lines(std::vector<crest_line>& lines, int iterations) {
+  if (iterations <= 0) return;
+  for (auto& line : lines) {
+    const std::size_t n = line.points.size();
+    if (n < 3) continue;
+    std::vector<Eigen::Vector3d> p(n);
+    std::vector<double> k(n), c(n);
+    for (int it = 0; it < iterations; ++it) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const bool end = !line.closed && (i == 0 || i + 1 == n);
+        if (end) {
+          p[i] = line.points[i];
+          k[i] = line.curvature[i];
+          c[i] = line.cyclideness[i];
+          continue;
+        }
+        const std::size_t a = (i + n - 1) % n, b = (i + 1) % n;
+        p[i] = 0.5 * line.points[i] + 0.25 * (line.points[a] + line.points[b]);
+        k[i] = 0.5 * line.curvature[i] + 0.25 * (line.curvature[a] + line.curvature[b]);
+        c[i] = 0.5 * line.cyclideness[i] + 0.25 * (line.cyclideness[a] + line.cyclideness[b]);
+      }
+      line.points.swap(p);
+      line.curvature.swap(k);
+      line.cyclideness.swap(c);
+    }
+    line.update_measures();
+  }
+}
+
+/// The median of max(|k_max|, |k_min|) over the reliable vertices (0 when none is).
+inline double median_curvature_magnitude(const curvature_field& field) {
+  std::vector<double> values;
+  values.reserve(field.size());
+  for (std::size_t i = 0; i < field.size(); ++i)
+    if (field.reliable[i])
+      values.push_back(std::max(std::abs(field.k_max[Eigen::Index(i)]), std::abs(field.k_min[Eigen::Index(i)])));
+  if (values.empty()) return 0;
+  auto middle = values.begin() + std::ptrdiff_t(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
 /// The bounding-box diagonal of a point array.
 inline double bounding_box_diagonal(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) return 0;
@@ -90,10 +151,35 @@ inline crest_lines_result crest_lines(const canonical_mesh& arrays, const std::v
   stopwatch clock;
   result.diagonal = bounding_box_diagonal(arrays.positions);
   result.field = vertex_curvatures(arrays, normals, params.curvature, progress);
-  smooth_extremality(arrays, result.field, params.smoothing_iterations);
+  result.smoothing_iterations = params.smoothing_iterations;
+  if (params.auto_scale) {
+    result.noise = median_residual(result.field);
+    result.mean_edge_length = arrays.mean_edge_length();
+    // The curvature scale of a noisy first pass is inflated by the noise, so the choice is
+    // repeated with the curvatures of the wider fit until the ring count settles.
+    int rings = params.curvature.min_rings;
+    for (int round = 0; round < 4; ++round) {
+      const double hk = result.mean_edge_length * median_curvature_magnitude(result.field);
+      if (!(result.noise > 0) || !(hk > 0)) break;
+      const double nu = result.noise / result.mean_edge_length;
+      const double R = std::pow(params.noise_constant * nu / (hk * hk), 0.25);
+      const int wanted = std::min(params.max_auto_rings, std::max(params.curvature.min_rings, int(std::ceil(R - 0.25))));
+      if (wanted <= rings) break;
+      rings = wanted;
+      curvature_params wide = params.curvature;
+      wide.min_rings = rings;
+      wide.max_rings = std::max(wide.max_rings, rings + 2);
+      wide.min_points = std::max(wide.min_points, std::size_t(3 * rings * rings + 3 * rings + 1));
+      result.field = vertex_curvatures(arrays, normals, wide, progress);
+      result.rings = rings;
+      result.smoothing_iterations = std::max(params.smoothing_iterations, (rings * rings - 4) / 2);
+    }
+  }
+  smooth_extremality(arrays, result.field, result.smoothing_iterations);
   result.seconds_fitting = clock.lap();
   report_progress(progress, "crest lines: tracing", 0, 1);
   auto lines = trace_crest_lines(arrays, result.field, params.trace);
+  smooth_crest_lines(lines, params.line_smoothing_iterations);
   result.traced = lines.size();
   result.lines = filter_crest_lines(std::move(lines), result.diagonal, params.filter);
   result.seconds_tracing = clock.lap();

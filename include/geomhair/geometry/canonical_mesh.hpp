@@ -39,6 +39,18 @@ struct canonical_mesh {
   /// The neighbours of vertex i as [begin, end).
   const int* ring_begin(std::size_t i) const { return ring.data() + ring_offsets[i]; }
   const int* ring_end(std::size_t i) const { return ring.data() + ring_offsets[i + 1]; }
+  /// Mean length of the edges (each counted once); 0 without edges.
+  double mean_edge_length() const {
+    double sum = 0;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < positions.size(); ++i)
+      for (const int* j = ring_begin(i); j != ring_end(i); ++j)
+        if (std::size_t(*j) > i) {
+          sum += (positions[std::size_t(*j)] - positions[i]).norm();
+          ++count;
+        }
+    return count ? sum / double(count) : 0.0;
+  }
   /// The position of j in ring(i) (an edge slot, unique per directed edge), or -1.
   std::int64_t edge_slot(int i, int j) const {
     const int* b = ring_begin(std::size_t(i));

@@ -46,6 +46,9 @@ struct monge_form {
   double b1 = 0;     ///< C(t_max, t_max, t_min)
   double b2 = 0;     ///< C(t_max, t_min, t_min)
   double e_min = 0;  ///< dk_min/dt_min: the cubic form C(t_min, t_min, t_min)
+  /// Root mean square of the fit's height residuals, corrected for the fitted degrees of
+  /// freedom (world units): an estimate of the noise of the points (plus what a cubic misses).
+  double residual = 0;
   /// False when the neighbourhood could not support a cubic fit (too few or degenerate
   /// points); then the curvatures come from a quadratic fit when one was possible, the cubic
   /// terms are zero, and crest tracing ignores the point.
@@ -234,6 +237,7 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
   static constexpr double factor[10] = {1.0, 1.0, 1.0, 0.5, 1.0, 0.5, 1.0 / 6.0, 0.5, 0.5, 1.0 / 6.0};
   double moment[7][7] = {};  // moment[i][j] = sum w u^i v^j, i + j <= 6
   double height_moment[4][4] = {};  // sum w h u^i v^j, i + j <= 3
+  double height_squares = 0;  // sum w h²
   for (std::size_t j = 0; j < count; ++j) {
     const Eigen::Vector3d d = (points[j] - center) * inv_scale;
     const double u = d.dot(e1), v = d.dot(e2), h = d.dot(n);
@@ -249,6 +253,7 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
       for (int c = 0; a + c < 7; ++c) moment[a][c] += up[a] * vp[c];
     for (int a = 0; a < 4; ++a)
       for (int c = 0; a + c < 4; ++c) height_moment[a][c] += h * up[a] * vp[c];
+    height_squares += weight * h * h;
   }
   using Mat = Eigen::Matrix<double, 10, 10>;
   using Vec = Eigen::Matrix<double, 10, 1>;
@@ -270,12 +275,21 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
     solved = cubic || (count >= 3 && detail::solve_jet_block<3>(A, b, 3, params.min_relative_pivot, coefficients));
   }
   if (!solved) return result;
+  // Residual sum of squares at the least-squares solution: sum w h² - x·b (scaled units).
+  const int unknowns = (params.fit_linear_terms ? 10 : 7) - (cubic ? 0 : 4);
+  double explained = 0;
+  for (int i = 0; i < 10; ++i) explained += coefficients[i] * b[i];
+  const double rss = std::max(0.0, height_squares - explained);
+  const double total_weight = moment[0][0];
+  const double dof = (double(count) - unknowns) * (total_weight / double(count));
+  const double residual = dof > 0 ? std::sqrt(rss / dof) * scale : 0.0;
   // Back to world units: the k-th derivative scales by scale^(1-k).
   coefficients[0] *= scale;
   for (int i = 3; i < 6; ++i) coefficients[i] *= inv_scale;
   for (int i = 6; i < 10; ++i) coefficients[i] *= inv_scale * inv_scale;
   result = detail::monge_from_jet(coefficients, cubic, center, e1, e2, n);
   result.reliable = cubic;
+  result.residual = residual;
   return result;
 }
 

@@ -41,6 +41,7 @@ struct curvature_field {
   Eigen::VectorXd k_min;    ///< #V minimal principal curvature
   Eigen::VectorXd e_max;    ///< #V dk_max/dt_max (its sign follows t_max's)
   Eigen::VectorXd e_min;    ///< #V dk_min/dt_min (its sign follows t_min's)
+  Eigen::VectorXd residual; ///< #V rms residual of each fit (monge_form::residual)
   std::vector<std::uint8_t> reliable;  ///< #V, 0 where the fit could not support third-order terms
 
   std::size_t size() const { return static_cast<std::size_t>(k_max.size()); }
@@ -53,6 +54,7 @@ struct curvature_field {
     k_min.setZero(m);
     e_max.setZero(m);
     e_min.setZero(m);
+    residual.setZero(m);
     reliable.assign(n, 0);
   }
   void set(std::size_t i, const monge_form& m) {
@@ -64,31 +66,66 @@ struct curvature_field {
     k_min[r] = m.k_min;
     e_max[r] = m.e_max;
     e_min[r] = m.e_min;
+    residual[r] = m.residual;
     reliable[i] = m.reliable ? 1 : 0;
   }
 };
 
 namespace detail {
 
+/// A small set of vertex indices (open addressing, linear probing) that is cleared in time
+/// proportional to its content, so one instance serves many neighbourhoods.
+class small_index_set {
+ public:
+  /// Inserts i; false when it was there already.
+  bool insert(int i) {
+    if (2 * (size_ + 1) > table_.size()) grow();
+    std::size_t h = slot(i);
+    while (table_[h] != -1) {
+      if (table_[h] == i) return false;
+      h = (h + 1) & (table_.size() - 1);
+    }
+    table_[h] = i;
+    used_.push_back(h);
+    ++size_;
+    return true;
+  }
+  void clear() {
+    for (std::size_t h : used_) table_[h] = -1;
+    used_.clear();
+    size_ = 0;
+  }
+
+ private:
+  std::size_t slot(int i) const { return (std::size_t(std::uint32_t(i)) * 2654435761u) & (table_.size() - 1); }
+  void grow() {
+    std::vector<int> old;
+    for (std::size_t h : used_) old.push_back(table_[h]);
+    table_.assign(std::max<std::size_t>(64, 2 * table_.size()), -1);
+    used_.clear();
+    size_ = 0;
+    for (int i : old) insert(i);
+  }
+  std::vector<int> table_;
+  std::vector<std::size_t> used_;
+  std::size_t size_ = 0;
+};
+
 /// Gathers the adaptive k-ring neighbourhood of `center` into `out` (sorted by index, centre
-/// included). `frontier` and `next` are scratch.
+/// included). `seen`, `frontier` and `next` are scratch.
 inline void gather_rings(const canonical_mesh& arrays, int center, const curvature_params& params, std::vector<int>& out,
-                         std::vector<int>& frontier, std::vector<int>& next) {
+                         small_index_set& seen, std::vector<int>& frontier, std::vector<int>& next) {
   out.clear();
   frontier.clear();
+  seen.clear();
   out.push_back(center);
   frontier.push_back(center);
-  // `out` holds few vertices (tens): a linear membership test beats hashing here.
-  auto contains = [&](int j) {
-    for (int x : out)
-      if (x == j) return true;
-    return false;
-  };
+  seen.insert(center);
   for (int ring = 1; ring <= params.max_rings; ++ring) {
     next.clear();
     for (int f : frontier)
       for (const int* it = arrays.ring_begin(std::size_t(f)); it != arrays.ring_end(std::size_t(f)); ++it)
-        if (!contains(*it)) {
+        if (seen.insert(*it)) {
           out.push_back(*it);
           next.push_back(*it);
         }
@@ -119,6 +156,7 @@ inline curvature_field vertex_curvatures(const canonical_mesh& arrays, const std
     const std::size_t chunks = (stop - start + chunk - 1) / chunk;
     parallel_for(0, chunks, [&](std::size_t c) {
       std::vector<int> hood, frontier, next;
+      detail::small_index_set seen;
       std::vector<Eigen::Vector3d> points;
       const std::size_t lo = start + c * chunk, hi = std::min(stop, lo + chunk);
       for (std::size_t i = lo; i < hi; ++i) {
@@ -131,7 +169,7 @@ inline curvature_field vertex_curvatures(const canonical_mesh& arrays, const std
           field.set(i, none);
           continue;
         }
-        detail::gather_rings(arrays, int(i), params, hood, frontier, next);
+        detail::gather_rings(arrays, int(i), params, hood, seen, frontier, next);
         points.clear();
         for (int j : hood) points.push_back(arrays.positions[std::size_t(j)]);
         monge_form m = fit_monge_jet(points.data(), points.size(), arrays.positions[i], normal, params.jet);
@@ -142,6 +180,19 @@ inline curvature_field vertex_curvatures(const canonical_mesh& arrays, const std
     report_progress(progress, "curvatures: jet fitting", stop, n);
   }
   return field;
+}
+
+/// The median fit residual over the reliable vertices: a robust estimate of the standard
+/// deviation of the mesh's noise (0 when no vertex is reliable).
+inline double median_residual(const curvature_field& field) {
+  std::vector<double> values;
+  values.reserve(field.size());
+  for (std::size_t i = 0; i < field.size(); ++i)
+    if (field.reliable[i]) values.push_back(field.residual[Eigen::Index(i)]);
+  if (values.empty()) return 0;
+  auto middle = values.begin() + std::ptrdiff_t(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
 }
 
 /// Fits every vertex of a triangle mesh, with its angle-weighted vertex normals.
