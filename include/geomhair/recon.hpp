@@ -5,11 +5,14 @@
 /// optimisation loop.
 
 #include "recon/chamfer_loss.hpp"
+#include "recon/checkpoint.hpp"
 #include "recon/distance_field.hpp"
 #include "recon/flat_adam.hpp"
 #include "recon/latent_prior.hpp"
 #include "recon/latent_pyramid.hpp"
+#include "recon/mesh_distance_field.hpp"
 #include "recon/orientation_loss.hpp"
+#include "recon/pca_codec_io.hpp"
 #include "recon/point_index.hpp"
 #include "recon/strand_codec.hpp"
 #include "recon/strand_optimizer.hpp"

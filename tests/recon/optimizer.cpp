@@ -214,3 +214,36 @@ TEST_CASE("optimizer: the prior's gradient reaches the latents") {
   CHECK(moved > 0);
   CHECK(opt.history().back().prior == 0.0);  // the latents start at zero
 }
+
+#include <geomhair/recon/checkpoint.hpp>
+
+TEST_CASE("optimizer: checkpoint files resume exactly and refuse other settings") {
+  const scene s;
+  const auto p = small_params();
+  const geomhair_test::temp_dir dir("recon_checkpoint");
+  const std::string path = dir / "checkpoint.safetensors";
+  geomhair::strand_optimizer full(s.inputs(), p);
+  while (!full.done()) full.step();
+  geomhair::strand_optimizer first(s.inputs(), p);
+  while (first.iteration() < 13) first.step();
+  const std::string fp = geomhair::optimizer_fingerprint(s.inputs(), p);
+  geomhair::save_checkpoint(path, first, fp);
+  geomhair::strand_optimizer second(s.inputs(), p);
+  geomhair::load_checkpoint(path, second, fp);
+  CHECK(second.iteration() == 13);
+  CHECK(second.history().size() == 13);
+  while (!second.done()) second.step();
+  CHECK(second.latents().values() == full.latents().values());
+  CHECK(second.history().back().total == full.history().back().total);
+  // Other settings: another fingerprint, and the load refuses.
+  auto q = p;
+  q.learning_rate *= 2;
+  const std::string other = geomhair::optimizer_fingerprint(s.inputs(), q);
+  CHECK(other != fp);
+  geomhair::strand_optimizer third(s.inputs(), q);
+  CHECK_THROWS_AS(geomhair::load_checkpoint(path, third, other), geomhair::error);
+  // A truncated file is an error, not a crash.
+  const std::string bytes = geomhair::read_file(path);
+  geomhair::write_file_atomically(path, bytes.substr(0, bytes.size() / 3));
+  CHECK_THROWS_AS(geomhair::load_checkpoint(path, third, fp), geomhair::error);
+}

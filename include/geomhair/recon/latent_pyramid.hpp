@@ -109,24 +109,31 @@ class latent_pyramid {
     }
   }
 
-  /// Sets every level but the finest to zero and the finest so that evaluate(uv_i) = Z_i at
-  /// the given points (cells that no point touches keep the value of their nearest touched
-  /// neighbour in scan order, so that interpolation near the region's border stays sensible).
-  /// Only exact when the finest level's cells are the texels the points sit in.
-  /// \param uv  #P by 2 (row-major pairs), Z  #P by C (row-major)
+  /// Sets every level but the finest to zero and the finest to the mean of the latents Z_i of
+  /// the points uv_i in each of its cells; cells without points take the value of a touched
+  /// neighbour (repeated dilation), so that interpolation near the region's border stays
+  /// sensible.
+  /// \param uv  #P (u, v) pairs, Z  #P by C (row-major)
   void set_finest(const std::vector<double>& uv, const std::vector<float>& Z) {
     const std::size_t C = std::size_t(channels_);
     if (uv.size() % 2 != 0 || Z.size() != uv.size() / 2 * C) throw error("uv and Z disagree", "latent_pyramid::set_finest");
     std::fill(values_.begin(), values_.end(), 0.0f);
     const int s = sizes_.back();
     float* base = values_.data() + offsets_.back();
-    std::vector<unsigned char> touched(std::size_t(s) * std::size_t(s), 0);
+    std::vector<double> sum(std::size_t(s) * std::size_t(s) * C, 0.0);
+    std::vector<unsigned> count(std::size_t(s) * std::size_t(s), 0);
     for (std::size_t p = 0; p < uv.size() / 2; ++p) {
       const int x = std::clamp(int(std::floor(uv[2 * p] * s)), 0, s - 1);
       const int y = std::clamp(int(std::floor(uv[2 * p + 1] * s)), 0, s - 1);
       const std::size_t cell = std::size_t(y) * std::size_t(s) + std::size_t(x);
-      std::copy(Z.begin() + std::ptrdiff_t(p * C), Z.begin() + std::ptrdiff_t((p + 1) * C), base + cell * C);
+      for (std::size_t c = 0; c < C; ++c) sum[cell * C + c] += Z[p * C + c];
+      ++count[cell];
+    }
+    std::vector<unsigned char> touched(count.size(), 0);
+    for (std::size_t cell = 0; cell < count.size(); ++cell) {
+      if (!count[cell]) continue;
       touched[cell] = 1;
+      for (std::size_t c = 0; c < C; ++c) base[cell * C + c] = float(sum[cell * C + c] / count[cell]);
     }
     fill_untouched(base, touched, s);
   }

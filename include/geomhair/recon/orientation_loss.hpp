@@ -46,6 +46,10 @@ class orientation_field {
   Eigen::Vector3d direction_at(const Eigen::Vector3d& p) const {
     return directions_.row(Eigen::Index(index_.nearest(p))).transpose();
   }
+  /// The direction of the guide point nearest p and its squared distance (requires !empty()).
+  Eigen::Vector3d nearest(const Eigen::Vector3d& p, double* squared_distance) const {
+    return directions_.row(Eigen::Index(index_.nearest(p, squared_distance))).transpose();
+  }
 
  private:
   point_rows positions_, directions_;
