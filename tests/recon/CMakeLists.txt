@@ -1,1 +1,2 @@
 geomhair_add_test_area(recon)
+geomhair_add_benchmark(bench_reconstruct SOURCES bench_reconstruct.cpp)

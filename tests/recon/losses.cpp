@@ -195,3 +195,23 @@ TEST_CASE("orientation loss: alpha mixes the fields, an empty field gives way") 
   p.alpha = 1.5;
   CHECK_THROWS_AS(geomhair::orientation_loss(P, L, f3, f2, Eigen::VectorXd(), p, 1.0, gz), geomhair::error);
 }
+
+#include <geomhair/mesh/primitives.hpp>
+#include <geomhair/recon/mesh_distance_field.hpp>
+
+TEST_CASE("mesh distance field: bounded batch queries equal single queries") {
+  const geomhair::triangle_mesh torus = geomhair::torus(1.0, 0.3, 40, 20);
+  const geomhair::mesh_distance_field field(torus.V, torus.F);
+  // Strand-like rows (consecutive points close) and scattered rows.
+  point_rows P = random_strands(20, 30, 17, 0.05);
+  P.bottomRows(100) = random_strands(100, 1, 18);
+  Eigen::VectorXd D;
+  point_rows G;
+  field.distances(P, D, &G);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    Eigen::Vector3d g;
+    const double d = field.distance(P.row(i).transpose(), &g);
+    CHECK(D[i] == d);
+    CHECK((G.row(i).transpose() - g).norm() == 0.0);
+  }
+}

@@ -129,7 +129,7 @@ class latent_pyramid {
       for (std::size_t c = 0; c < C; ++c) sum[cell * C + c] += Z[p * C + c];
       ++count[cell];
     }
-    std::vector<unsigned char> touched(count.size(), 0);
+    std::vector<int> touched(count.size(), 0);
     for (std::size_t cell = 0; cell < count.size(); ++cell) {
       if (!count[cell]) continue;
       touched[cell] = 1;
@@ -141,13 +141,13 @@ class latent_pyramid {
  private:
   // Untouched cells copy a touched neighbour by repeated dilation (4-neighbourhood, fixed
   // order: deterministic).
-  void fill_untouched(float* base, std::vector<unsigned char>& touched, int s) const {
+  void fill_untouched(float* base, std::vector<int>& touched, int s) const {
     const std::size_t C = std::size_t(channels_);
     bool any = false;
-    for (unsigned char t : touched) any = any || t;
+    for (int t : touched) any = any || t != 0;
     if (!any) return;
     for (;;) {
-      std::vector<unsigned char> next = touched;
+      std::vector<int> next = touched;
       bool changed = false;
       for (int y = 0; y < s; ++y)
         for (int x = 0; x < s; ++x) {

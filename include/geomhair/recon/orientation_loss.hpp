@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -45,6 +46,16 @@ class orientation_field {
   /// The unit direction of the guide point nearest p (requires !empty()).
   Eigen::Vector3d direction_at(const Eigen::Vector3d& p) const {
     return directions_.row(Eigen::Index(index_.nearest(p))).transpose();
+  }
+  /// Like direction_at, with a hint: `hint` is the position of a guide point near p (or NaN for
+  /// none) and is updated to the position of the one found.
+  Eigen::Vector3d direction_near(const Eigen::Vector3d& p, Eigen::Vector3d& hint) const {
+    std::size_t i = 0;
+    double d2 = 0;
+    if (!(hint.allFinite() && index_.nearest_within(p, (p - hint).squaredNorm() * (1 + 1e-9) + 1e-300, i, d2)))
+      i = index_.nearest(p);
+    hint = positions_.row(Eigen::Index(i)).transpose();
+    return directions_.row(Eigen::Index(i)).transpose();
   }
   /// The direction of the guide point nearest p and its squared distance (requires !empty()).
   Eigen::Vector3d nearest(const Eigen::Vector3d& p, double* squared_distance) const {
@@ -87,7 +98,9 @@ inline loss_term orientation_term(const point_rows& P, int L, const orientation_
       0, K, 64, partial{},
       [&](std::size_t lo, std::size_t hi) {
         partial acc;
-        for (std::size_t k = lo; k < hi; ++k)
+        for (std::size_t k = lo; k < hi; ++k) {
+          // Consecutive midpoints are close: the previous nearest guide bounds the search.
+          Eigen::Vector3d hint = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
           for (int m = 0; m + 1 < L; ++m) {
             const Eigen::Index i = Eigen::Index(k) * L + m;
             if (masked && 0.5 * (D[i] + D[i + 1]) > max_distance) continue;
@@ -96,7 +109,7 @@ inline loss_term orientation_term(const point_rows& P, int L, const orientation_
             const double len = t.norm();
             if (!(len > 0)) continue;
             const Eigen::Vector3d th = t / len;
-            const Eigen::Vector3d beta = field.direction_at(0.5 * (a + b));
+            const Eigen::Vector3d beta = field.direction_near(0.5 * (a + b), hint);
             const double c = th.dot(beta);
             acc.sum += 1.0 - std::abs(c);
             ++acc.count;
@@ -105,6 +118,7 @@ inline loss_term orientation_term(const point_rows& P, int L, const orientation_
             raw.row(i + 1) += g.transpose();
             raw.row(i) -= g.transpose();
           }
+        }
         return acc;
       },
       [](partial x, const partial& y) {

@@ -33,6 +33,19 @@ class point_index {
   bool empty() const { return !tree_; }
   std::size_t size() const { return cloud_.points ? std::size_t(cloud_.points->rows()) : 0; }
 
+  /// The nearest point to q among those closer than sqrt(bound2) (a hint: the distance to any
+  /// point known to be near); false when there is none.
+  bool nearest_within(const Eigen::Vector3d& q, double bound2, std::size_t& index, double& squared_distance) const {
+    if (!tree_) throw error("nearest point of an empty set", "point_index");
+    bounded_result result(bound2);
+    const double query[3] = {q.x(), q.y(), q.z()};
+    tree_->findNeighbors(result, query, nanoflann::SearchParams());
+    if (!result.found) return false;
+    index = result.index;
+    squared_distance = result.best;
+    return true;
+  }
+
   /// The index of the point nearest q and its squared distance (requires !empty()).
   std::size_t nearest(const Eigen::Vector3d& q, double* squared_distance = nullptr) const {
     if (!tree_) throw error("nearest point of an empty set", "point_index");
@@ -47,6 +60,23 @@ class point_index {
   }
 
  private:
+  // nanoflann's result-set concept with a starting bound (it prunes from the first node on).
+  struct bounded_result {
+    double best;
+    std::size_t index = 0;
+    bool found = false;
+    explicit bounded_result(double bound2) : best(bound2) {}
+    bool full() const { return true; }
+    double worstDist() const { return best; }
+    bool addPoint(double dist, std::size_t i) {
+      if (dist < best) {
+        best = dist;
+        index = i;
+        found = true;
+      }
+      return true;
+    }
+  };
   struct cloud {
     const point_rows* points = nullptr;
     std::size_t kdtree_get_point_count() const { return points ? std::size_t(points->rows()) : 0; }

@@ -32,10 +32,12 @@
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../core/random.hpp"
+#include "../core/stopwatch.hpp"
 #include "chamfer_loss.hpp"
 #include "distance_field.hpp"
 #include "flat_adam.hpp"
 #include "latent_prior.hpp"
+#include "latent_map_model.hpp"
 #include "latent_pyramid.hpp"
 #include "orientation_loss.hpp"
 #include "strand_codec.hpp"
@@ -78,6 +80,11 @@ struct iteration_losses {
   double supervised_share = 0;                     ///< share of segments near enough to be oriented
 };
 
+/// Wall time of the parts of the iterations so far (seconds).
+struct optimizer_timing {
+  double decode = 0, volume = 0, chamfer = 0, orientation = 0, backward = 0, prior = 0, adam = 0;
+};
+
 /// What the losses see of the scan (non-owning; everything must outlive the optimiser).
 struct strand_optimizer_inputs {
   const strand_codec* codec = nullptr;
@@ -90,6 +97,7 @@ struct strand_optimizer_inputs {
   int map_resolution = 256;                          ///< side of the hair map (for the prior's sampling)
   const std::vector<unsigned char>* hair_mask = nullptr;  ///< map_resolution² texels, 1 in the hair region (for the prior)
   double length_scale = 1;                           ///< h: distances are measured in units of h
+  latent_map_model* latent_model = nullptr;          ///< null: a pyramid of params.latent_sizes (the default)
 };
 
 /// The optimiser (see the file comment).
@@ -103,17 +111,27 @@ class strand_optimizer {
     if (params_.strands_per_iteration < 1 || params_.iterations < 0 || !(params_.learning_rate > 0) ||
         !(in_.length_scale > 0))
       throw error("invalid optimiser settings", "strand_optimizer");
-    pyramid_ = latent_pyramid(in_.codec->latent_size(), params_.latent_sizes);
-    gradient_.assign(pyramid_.parameters(), 0.0f);
+    if (in_.latent_model) {
+      if (in_.latent_model->channels() != in_.codec->latent_size())
+        throw error("the latent model and the codec disagree on the latent size", "strand_optimizer");
+      model_ = in_.latent_model;
+    } else {
+      own_ = std::make_unique<pyramid_latent_map>(in_.codec->latent_size(), params_.latent_sizes);
+      model_ = own_.get();
+    }
   }
 
   const strand_optimizer_params& params() const { return params_; }
-  latent_pyramid& latents() { return pyramid_; }
-  const latent_pyramid& latents() const { return pyramid_; }
+  /// The latent map's model (the pyramid unless the inputs named another).
+  latent_map_model& model() { return *model_; }
+  /// The pyramid of the default model (throws for another model).
+  latent_pyramid& latents() { return pyramid_model().pyramid(); }
+  const latent_pyramid& latents() const { return pyramid_model().pyramid(); }
   long long iteration() const { return iteration_; }
   bool done() const { return iteration_ >= params_.iterations; }
   const std::vector<iteration_losses>& history() const { return history_; }
-  const adam_state& optimizer_state() const { return adam_; }
+  const adam_state& optimizer_state() const { return pyramid_model().adam(); }
+  const optimizer_timing& timing() const { return timing_; }
 
   /// The learning rate of iteration i (MultiStepLR).
   double learning_rate_at(long long i) const {
@@ -140,7 +158,8 @@ class strand_optimizer {
   }
 
   /// Decodes the strands at the given roots with the current latents: #K·L by 3 world points.
-  point_rows decode(const strand_roots& roots, const std::vector<std::size_t>& which) const {
+  point_rows decode(const strand_roots& roots, const std::vector<std::size_t>& which) {
+    if (!evaluated_) model_->begin_iteration(), evaluated_ = true;
     strand_rows Z, X;
     latents_at(roots, which, Z);
     in_.codec->decode(Z, X);
@@ -155,11 +174,15 @@ class strand_optimizer {
     const int L = in_.codec->points_per_strand();
     const double h = in_.length_scale;
 
+    stopwatch clock;
+    model_->begin_iteration();
+    evaluated_ = true;
     strand_rows Z, X;
     latents_at(roots, which, Z);
     in_.codec->decode(Z, X);
     const point_rows P = to_world(roots, which, X);
     point_rows dP = point_rows::Zero(P.rows(), 3);
+    timing_.decode += clock.lap();
 
     iteration_losses out;
     out.iteration = i;
@@ -169,11 +192,13 @@ class strand_optimizer {
     point_rows G;
     in_.scan_distance->distances(P, D, &G);
     if (params_.volume_weight != 0) out.volume = volume_loss(D, G, h, params_.volume_weight, dP).value;
+    timing_.volume += clock.lap();
     // Coverage: a fresh subset of the sample pool.
     if (params_.chamfer_weight != 0 && in_.scan_samples->rows() > 0) {
       const point_rows S = draw_samples(i);
       out.chamfer = chamfer_loss(S, P, h, params_.chamfer_weight, dP).value;
     }
+    timing_.chamfer += clock.lap();
     // Orientation.
     if (params_.orientation_weight != 0) {
       const orientation_field& f3 = in_.field_3d ? *in_.field_3d : no_field_;
@@ -188,19 +213,24 @@ class strand_optimizer {
       out.orientation_2d = t2.value;
       out.supervised_share = double(t.terms) / double(std::max<std::size_t>(1, which.size() * std::size_t(L - 1)));
     }
+    timing_.orientation += clock.lap();
     // Back to the latents.
     strand_rows dX(X.rows(), X.cols()), dZ;
     to_local_gradient(roots, which, dP, dX);
     in_.codec->decode_backward(Z, dX, dZ);
-    std::fill(gradient_.begin(), gradient_.end(), 0.0f);
+    model_->zero_gradient();
     for (std::size_t k = 0; k < which.size(); ++k) {
       const std::size_t r = which[k];
-      pyramid_.accumulate_gradient(roots.uv[2 * r], roots.uv[2 * r + 1], dZ.row(Eigen::Index(k)).data(), gradient_.data());
+      model_->accumulate_gradient(roots.uv[2 * r], roots.uv[2 * r + 1], dZ.row(Eigen::Index(k)).data());
     }
+    timing_.backward += clock.lap();
     // Prior on the strided low-resolution map.
     if (in_.prior && in_.prior->enabled() && params_.prior_weight != 0) out.prior = prior_step(i);
+    timing_.prior += clock.lap();
     out.total = out.volume + out.chamfer + out.orientation + out.prior;
-    adam_step(pyramid_.values(), gradient_, adam_, out.learning_rate);
+    model_->step(out.learning_rate);
+    evaluated_ = false;
+    timing_.adam += clock.lap();
     history_.push_back(out);
     ++iteration_;
     return out;
@@ -208,16 +238,23 @@ class strand_optimizer {
 
   /// Restores a saved state (see the file comment); `history` may be shorter than iteration.
   void load_state(long long iteration, std::vector<float> values, adam_state adam, std::vector<iteration_losses> history) {
-    if (values.size() != pyramid_.parameters() || (adam.step > 0 && (adam.m.size() != values.size() || adam.v.size() != values.size())))
+    pyramid_latent_map& m = pyramid_model();
+    if (values.size() != m.parameters() || (adam.step > 0 && (adam.m.size() != values.size() || adam.v.size() != values.size())))
       throw error("the saved state does not match this optimiser's latent layout", "strand_optimizer::load_state");
     if (iteration < 0 || adam.step != iteration) throw error("inconsistent saved iteration count", "strand_optimizer::load_state");
-    pyramid_.values() = std::move(values);
-    adam_ = std::move(adam);
+    m.pyramid().values() = std::move(values);
+    m.adam() = std::move(adam);
+    evaluated_ = false;
     iteration_ = iteration;
     history_ = std::move(history);
   }
 
  private:
+  pyramid_latent_map& pyramid_model() const {
+    if (!own_) throw error("the optimiser's latent model is not the pyramid", "strand_optimizer");
+    return *own_;
+  }
+
   const std::vector<std::size_t>& permutation(std::size_t epoch) const {
     if (perm_epoch_ != epoch || perm_.empty()) {
       perm_.resize(in_.roots->size());
@@ -230,10 +267,10 @@ class strand_optimizer {
   }
 
   void latents_at(const strand_roots& roots, const std::vector<std::size_t>& which, strand_rows& Z) const {
-    Z.resize(Eigen::Index(which.size()), pyramid_.channels());
+    Z.resize(Eigen::Index(which.size()), model_->channels());
     parallel_for(0, which.size(), [&](std::size_t k) {
       const std::size_t r = which[k];
-      pyramid_.evaluate(roots.uv[2 * r], roots.uv[2 * r + 1], Z.row(Eigen::Index(k)).data());
+      model_->evaluate(roots.uv[2 * r], roots.uv[2 * r + 1], Z.row(Eigen::Index(k)).data());
     }, 64);
   }
 
@@ -283,7 +320,7 @@ class strand_optimizer {
     const int px = int(r.below(std::uint64_t(stride))), py = int(r.below(std::uint64_t(stride)));
     latent_grid grid;
     grid.width = grid.height = lr;
-    grid.channels = pyramid_.channels();
+    grid.channels = model_->channels();
     grid.values.assign(std::size_t(lr) * std::size_t(lr) * std::size_t(grid.channels), 0.0f);
     std::vector<double> uv(std::size_t(lr) * std::size_t(lr) * 2);
     for (int y = 0; y < lr; ++y)
@@ -291,7 +328,7 @@ class strand_optimizer {
         const std::size_t c = std::size_t(y) * std::size_t(lr) + std::size_t(x);
         uv[2 * c] = (double(x * stride + px) + 0.5) / R;
         uv[2 * c + 1] = (double(y * stride + py) + 0.5) / R;
-        pyramid_.evaluate(uv[2 * c], uv[2 * c + 1], grid.values.data() + c * std::size_t(grid.channels));
+        model_->evaluate(uv[2 * c], uv[2 * c + 1], grid.values.data() + c * std::size_t(grid.channels));
       }
     if (in_.hair_mask && in_.hair_mask->size() == std::size_t(R) * std::size_t(R)) {
       grid.mask.resize(std::size_t(lr) * std::size_t(lr));
@@ -307,19 +344,20 @@ class strand_optimizer {
     for (std::size_t c = 0; c < std::size_t(lr) * std::size_t(lr); ++c) {
       float* gc = g.data() + c * std::size_t(grid.channels);
       for (int k = 0; k < grid.channels; ++k) gc[k] *= w;
-      pyramid_.accumulate_gradient(uv[2 * c], uv[2 * c + 1], gc, gradient_.data());
+      model_->accumulate_gradient(uv[2 * c], uv[2 * c + 1], gc);
     }
     return params_.prior_weight * value;
   }
 
   strand_optimizer_inputs in_;
   strand_optimizer_params params_;
-  latent_pyramid pyramid_;
-  std::vector<float> gradient_;
-  adam_state adam_;
+  std::unique_ptr<pyramid_latent_map> own_;
+  latent_map_model* model_ = nullptr;
+  bool evaluated_ = false;
   long long iteration_ = 0;
   std::vector<iteration_losses> history_;
   orientation_field no_field_;
+  optimizer_timing timing_;
   mutable std::vector<std::size_t> perm_;
   mutable std::size_t perm_epoch_ = ~std::size_t(0);
 };

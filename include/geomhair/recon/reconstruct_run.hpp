@@ -1,0 +1,289 @@
+#pragma once
+/// \file reconstruct_run.hpp
+/// A whole reconstruction run into an output folder, as `geomhair reconstruct` does it:
+/// prepare (reconstruct.hpp), optimise with a checkpoint every `checkpoint_every` iterations
+/// (`resume` continues from it), decode, and write, each file atomically:
+///   strands.hair, strands.usda, strands.ply      the strands (scan units and axes)
+///   orientations_3d.ply, orientations_2d.ply     the guides (positions, directions in nx ny nz)
+///   previews/{front,side,back}.png               pictures of the strands on the scalp
+///   checkpoint.safetensors                       the optimiser's state
+///   report.json                                  settings, per-stage seconds, loss curves, counts,
+///                                                warnings (written last: a run is complete when
+///                                                it exists)
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <geomhair/mesh/mesh_arrays.hpp>
+#include <geomhair/mesh/oriented_points_ply.hpp>
+#include <geomhair/strands/strand_io.hpp>
+#include <geomhair/strands/strand_preview.hpp>
+
+#include "../core/error.hpp"
+#include "../core/json.hpp"
+#include "../core/progress.hpp"
+#include "../core/stopwatch.hpp"
+#include "checkpoint.hpp"
+#include "pca_codec_io.hpp"
+#include "reconstruct.hpp"
+
+namespace geomhair {
+
+struct reconstruct_run_options {
+  reconstruct_params params;
+  guide_extractor guides_2d;          ///< empty: no 2D guides
+  std::string output_dir;
+  bool resume = false;                ///< continue from output_dir/checkpoint.safetensors when it matches
+  long long checkpoint_every = 100;   ///< iterations between checkpoints (<= 0: only at the end)
+  long long stop_after = -1;          ///< testing: stop after this iteration as if killed (no outputs)
+  bool previews = true;
+  int preview_size = 512;
+  std::string codec_path;             ///< empty: the embedded codec v0
+  json settings = json::object();     ///< extra settings recorded in the report
+};
+
+struct reconstruct_run_result {
+  strand_set strands;
+  json report;
+  bool stopped = false;  ///< stop_after was reached
+  std::size_t resumed_from = 0;
+};
+
+namespace run_detail {
+
+inline json params_json(const reconstruct_params& p) {
+  json j = json::object();
+  const strand_optimizer_params& o = p.optimizer;
+  j["iterations"] = o.iterations;
+  j["strands_per_iteration"] = o.strands_per_iteration;
+  j["learning_rate"] = o.learning_rate;
+  json ms = json::array();
+  for (long long m : o.milestones) ms.push_back(m);
+  j["milestones"] = ms;
+  j["gamma"] = o.gamma;
+  json ls = json::array();
+  for (int s : o.latent_sizes) ls.push_back(s);
+  j["latent_sizes"] = ls;
+  j["volume_weight"] = o.volume_weight;
+  j["chamfer_weight"] = o.chamfer_weight;
+  j["orientation_weight"] = o.orientation_weight;
+  j["prior_weight"] = o.prior_weight;
+  j["alpha"] = o.alpha;
+  j["orientation_max_distance"] = o.orientation_max_distance;
+  j["chamfer_samples"] = o.chamfer_samples;
+  j["seed"] = o.seed;
+  j["resolution"] = p.resolution;
+  j["min_output_strands"] = p.min_output_strands;
+  j["use_3d"] = p.use_3d;
+  j["use_2d"] = p.use_2d;
+  j["initialize_from_guides"] = p.initialize_from_guides;
+  j["sample_pool"] = p.sample_pool;
+  json up = json::array(), front = json::array();
+  for (int k = 0; k < 3; ++k) up.push_back(p.axes.up[k]), front.push_back(p.axes.front[k]);
+  j["up"] = up;
+  j["front"] = front;
+  return j;
+}
+
+inline json curves_json(const std::vector<iteration_losses>& h) {
+  json c = json::object();
+  json it = json::array(), lr = json::array(), total = json::array(), vol = json::array(), ch = json::array(),
+       ori = json::array(), o3 = json::array(), o2 = json::array(), pr = json::array(), sup = json::array();
+  const std::size_t stride = std::max<std::size_t>(1, h.size() / 500);
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    if (i % stride != 0 && i + 1 != h.size()) continue;
+    const iteration_losses& r = h[i];
+    it.push_back(r.iteration);
+    lr.push_back(r.learning_rate);
+    total.push_back(r.total);
+    vol.push_back(r.volume);
+    ch.push_back(r.chamfer);
+    ori.push_back(r.orientation);
+    o3.push_back(r.orientation_3d);
+    o2.push_back(r.orientation_2d);
+    pr.push_back(r.prior);
+    sup.push_back(r.supervised_share);
+  }
+  c["iteration"] = it;
+  c["learning_rate"] = lr;
+  c["total"] = total;
+  c["volume"] = vol;
+  c["chamfer"] = ch;
+  c["orientation"] = ori;
+  c["orientation_3d"] = o3;
+  c["orientation_2d"] = o2;
+  c["prior"] = pr;
+  c["supervised_share"] = sup;
+  return c;
+}
+
+// The head shown under the previews: the scalp mesh, or the proxy's mesh in world axes.
+inline void preview_head(const reconstruction_session& s, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  if (s.scalp.type == scalp_source::kind::mesh) {
+    V = s.scalp.V;
+    F = s.scalp.F;
+    return;
+  }
+  s.scalp.proxy.mesh(V, F, s.scalp.proxy.radii.minCoeff() / 30);
+  V = V * s.scalp.rotation.transpose();
+}
+
+}  // namespace run_detail
+
+/// Runs a reconstruction (see the file comment).
+inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const mesh_arrays* scalp,
+                                                 const reconstruct_run_options& o, const progress_callback& progress = {}) {
+  namespace fs = std::filesystem;
+  if (o.output_dir.empty()) throw error("no output folder", "run_reconstruction");
+  stopwatch total;
+  std::error_code ec;
+  fs::create_directories(fs::path(o.output_dir) / "previews", ec);
+  if (ec) throw error("cannot create " + o.output_dir + "/previews: " + ec.message(), "run_reconstruction");
+  const std::string dir = o.output_dir + "/";
+
+  std::unique_ptr<strand_codec> codec;
+  if (o.codec_path.empty()) codec = std::make_unique<pca_strand_codec>(default_pca_codec());
+  else codec = std::make_unique<pca_strand_codec>(read_pca_codec(o.codec_path));
+  const std::string codec_name = codec->name();
+
+  reconstruction_session s;
+  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), o.guides_2d, o.params, progress);
+  stopwatch clock;
+  write_oriented_points_ply(dir + "orientations_3d.ply", s.guides_3d);
+  write_oriented_points_ply(dir + "orientations_2d.ply", s.guides_2d);
+
+  strand_optimizer& opt = *s.optimizer;
+  strand_optimizer_inputs in;
+  in.codec = s.codec.get();
+  in.scan_samples = &s.samples;
+  in.field_3d = s.field_3d.get();
+  in.field_2d = s.field_2d.get();
+  in.roots = &s.roots;
+  in.map_resolution = o.params.resolution;
+  in.length_scale = s.diagonal;
+  const std::string fingerprint = optimizer_fingerprint(in, o.params.optimizer);
+  const std::string checkpoint = dir + "checkpoint.safetensors";
+  reconstruct_run_result result;
+  const bool checkpoints = !s.latent_model;  // only the pyramid's state is open
+  if (o.resume && !checkpoints) throw error("runs with the U-Net latent model cannot be resumed", "run_reconstruction");
+  if (o.resume && fs::exists(checkpoint)) {
+    load_checkpoint(checkpoint, opt, fingerprint);
+    result.resumed_from = std::size_t(opt.iteration());
+  }
+  const double seconds_before = clock.lap();
+  (void)seconds_before;
+
+  // Optimise.
+  const long long N = o.params.optimizer.iterations;
+  char detail[160];
+  progress_throttle tick(progress, "optimise", std::uint64_t(N), 200);
+  while (!opt.done()) {
+    const iteration_losses l = opt.step();
+    std::snprintf(detail, sizeof detail, "loss %.4g (vol %.3g cov %.3g ori %.3g%s)", l.total, l.volume, l.chamfer, l.orientation,
+                  l.prior != 0 ? (" prior " + std::to_string(l.prior)).c_str() : "");
+    tick(std::uint64_t(opt.iteration()), detail);
+    const bool due = o.checkpoint_every > 0 && opt.iteration() % o.checkpoint_every == 0;
+    if (checkpoints && (due || opt.done() || opt.iteration() == o.stop_after)) save_checkpoint(checkpoint, opt, fingerprint);
+    if (opt.iteration() == o.stop_after) {
+      result.stopped = true;
+      return result;
+    }
+  }
+  if (N == 0 && checkpoints) save_checkpoint(checkpoint, opt, fingerprint);
+  s.stages.push_back(stage_time{"optimise", clock.lap()});
+
+  // Decode and write.
+  result.strands = decode_hair(s, progress);
+  s.stages.push_back(stage_time{"decode", clock.lap()});
+  write_strands(dir + "strands.hair", result.strands);
+  write_strands(dir + "strands.usda", result.strands);
+  write_strands(dir + "strands.ply", result.strands);
+  s.stages.push_back(stage_time{"write", clock.lap()});
+  std::vector<std::string> previews;
+  if (o.previews) {
+    // Pictures in the canonical frame (y up, z front), which the preview cameras expect.
+    const Eigen::Matrix3d R = o.params.axes.rotation();
+    strand_set view = result.strands;
+    view.points = view.points * R;
+    Eigen::MatrixXd HV;
+    Eigen::MatrixXi HF;
+    run_detail::preview_head(s, HV, HF);
+    HV = HV * R;
+    for (const char* name : {"front", "side", "back"}) {
+      strand_preview_options po;
+      po.views = {name};
+      po.size = o.preview_size;
+      po.up_axis = 'y';
+      const std::string path = dir + "previews/" + name + ".png";
+      write_strand_preview(path, view, HV, HF, po);
+      previews.push_back(path);
+    }
+    s.stages.push_back(stage_time{"previews", clock.lap()});
+  }
+
+  // Report.
+  json report = json::object();
+  json settings = run_detail::params_json(o.params);
+  for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
+  settings["codec"] = codec_name;
+  settings["latent_model"] = o.params.latent_model;
+  settings["prior"] = s.prior ? s.prior->name() : std::string("none");
+  report["settings"] = settings;
+  json stages = json::object();
+  for (const auto& st : s.stages) stages[st.name] = st.seconds;
+  report["stages"] = stages;
+  {
+    const optimizer_timing& t = opt.timing();
+    json parts = json::object();
+    parts["decode"] = t.decode;
+    parts["volume"] = t.volume;
+    parts["chamfer"] = t.chamfer;
+    parts["orientation"] = t.orientation;
+    parts["backward"] = t.backward;
+    parts["prior"] = t.prior;
+    parts["adam"] = t.adam;
+    report["optimise_parts"] = parts;
+  }
+  report["seconds_total"] = total.seconds();
+  report["resumed_from_iteration"] = result.resumed_from;
+  json counts = s.counts;
+  counts["output_strands"] = result.strands.num_strands();
+  counts["output_points"] = result.strands.num_points();
+  counts["initial_strands_traced"] = s.initial.traced;
+  counts["initial_mean_length"] = s.initial.mean_length;
+  counts["initial_encode_rms"] = s.initial.encode_rms;
+  counts["diagonal"] = s.diagonal;
+  report["counts"] = counts;
+  json scalp_j = json::object();
+  scalp_j["source"] = s.scalp_from_mesh ? "scalp mesh" : "head proxy";
+  if (!s.scalp_from_mesh) {
+    json c = json::array(), r = json::array();
+    for (int k = 0; k < 3; ++k) c.push_back(s.head_fit.proxy.center[k]), r.push_back(s.head_fit.proxy.radii[k]);
+    scalp_j["proxy_center"] = c;
+    scalp_j["proxy_radii"] = r;
+    scalp_j["closed_shell"] = s.head_fit.closed_shell;
+    scalp_j["closed_share"] = s.head_fit.closed_share;
+  }
+  report["scalp"] = scalp_j;
+  report["loss_curves"] = run_detail::curves_json(opt.history());
+  json w = json::array();
+  for (const auto& x : s.warnings) w.push_back(x);
+  report["warnings"] = w;
+  json outputs = json::array();
+  for (const char* f : {"strands.hair", "strands.usda", "strands.ply", "orientations_3d.ply", "orientations_2d.ply"})
+    outputs.push_back(dir + f);
+  if (checkpoints) outputs.push_back(checkpoint);
+  for (const auto& p : previews) outputs.push_back(p);
+  report["outputs"] = outputs;
+  write_file_atomically(dir + "report.json", report.dump(2) + "\n");
+  result.report = std::move(report);
+  return result;
+}
+
+}  // namespace geomhair
