@@ -98,9 +98,10 @@ TEST_CASE("npz: a stored ZIP archive that numpy can load") {
   const std::string mask = geomhair::npy_bytes({3}, "|u1", std::string("\x01\x00\x01", 3));
   geomhair::write_file_atomically(dir / "m.npz", geomhair::npz_bytes({{"a", a}, {"mask", mask}}));
   std::string out;
-  const int rc = geomhair_test::run("'" + geomhair_test::python() + "' -c \"import numpy as np; d = np.load('" +
-                                        (dir / "m.npz") + "'); print(d['a'].sum(), d['mask'].tolist(), d['a'].shape)\"",
-                                    &out);
+  std::string code = "import numpy as np; d = np.load('";
+  code += dir / "m.npz";
+  code += "'); print(d['a'].sum(), d['mask'].tolist(), d['a'].shape)";
+  const int rc = strands_test::run_python(code, &out);
   CHECK(rc == 0);
   CHECK(out.find("21.5 [1, 0, 1] (2, 3)") != std::string::npos);
 }

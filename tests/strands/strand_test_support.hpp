@@ -58,6 +58,17 @@ inline bool python_has_numpy() {
   return geomhair_test::run(command) == 0;
 }
 
+/// Runs `python -c "<code>"` (code must not contain double quotes); returns the exit status.
+inline int run_python(const std::string& code, std::string* output) {
+  std::string command;
+  command += '\'';
+  command += geomhair_test::python();
+  command += "' -c \"";
+  command += code;
+  command += '"';
+  return geomhair_test::run(command, output);
+}
+
 }  // namespace strands_test
 
 #define STRANDS_REQUIRE_NUMPY()                                                        \
