@@ -1,6 +1,8 @@
 #pragma once
 /// \file strands.hpp
-/// The strands area: strand sets, file formats, resampling, root frames, statistics.
+/// The strands area: strand sets and their file formats, resampling, root frames and
+/// statistics, the head proxy, scalp and hair map, procedural hairstyles, scan-like meshes
+/// (marching cubes), evaluation metrics and preview pictures.
 
 #include "strands/strand_set.hpp"
 #include "strands/transform_strands.hpp"
@@ -12,3 +14,10 @@
 #include "strands/obj_strands_format.hpp"
 #include "strands/npy_format.hpp"
 #include "strands/usda_format.hpp"
+#include "strands/strand_metrics.hpp"
+#include "strands/marching_cubes.hpp"
+#include "strands/head_proxy.hpp"
+#include "strands/scalp.hpp"
+#include "strands/hair_map.hpp"
+#include "strands/hairstyle.hpp"
+#include "strands/strand_preview.hpp"

@@ -19,9 +19,9 @@ namespace geomhair {
 struct head_proxy {
   Eigen::Vector3d center = Eigen::Vector3d(0.0, 0.0, 0.0);
   Eigen::Vector3d radii = Eigen::Vector3d(0.076, 0.095, 0.1);  ///< half width, half height, half depth
-  Eigen::Vector3d neck_top = Eigen::Vector3d(0.0, -0.05, -0.02);
-  Eigen::Vector3d neck_bottom = Eigen::Vector3d(0.0, -0.24, -0.03);
-  double neck_radius = 0.052;
+  Eigen::Vector3d neck_top = Eigen::Vector3d(0.0, -0.05, -0.015);
+  Eigen::Vector3d neck_bottom = Eigen::Vector3d(0.0, -0.24, -0.025);
+  double neck_radius = 0.05;
 
   /// The implicit value of the ellipsoid: < 1 inside, 1 on the surface.
   double ellipsoid_level(const Eigen::Vector3d& p) const { return (p - center).cwiseQuotient(radii).squaredNorm(); }

@@ -31,7 +31,7 @@ namespace geomhair {
 /// Where hair grows on the head proxy (see the file comment).
 struct scalp_region {
   double front_degrees = 32;   ///< hairline at the forehead (angle above the front horizontal)
-  double back_degrees = 236;   ///< hairline at the nape (past the back, below the horizontal)
+  double back_degrees = 218;   ///< hairline at the nape (past the back, below the horizontal)
   double side_limit = 0.9;     ///< sin of the largest latitude towards the ears (< 1)
 };
 
