@@ -14,6 +14,8 @@
 #include "strands/obj_strands_format.hpp"
 #include "strands/npy_format.hpp"
 #include "strands/usda_format.hpp"
+#include "strands/ply_strands_format.hpp"
+#include "strands/strand_io.hpp"
 #include "strands/strand_metrics.hpp"
 #include "strands/marching_cubes.hpp"
 #include "strands/head_proxy.hpp"
