@@ -22,4 +22,6 @@
 #include "strands/scalp.hpp"
 #include "strands/hair_map.hpp"
 #include "strands/hairstyle.hpp"
+#include "strands/densify_strands.hpp"
+#include "strands/scan_mesh.hpp"
 #include "strands/strand_preview.hpp"

@@ -70,16 +70,17 @@ struct head_proxy {
     return (p - center).cwiseQuotient(radii.cwiseProduct(radii)).normalized();
   }
 
-  /// A closed triangle mesh of the head and neck (marching cubes of the distance field on a
-  /// grid of the given spacing; the neck is cut at its bottom end and closed).
+  /// The solid a scanner sees: the head and the neck cut flat at the neck's bottom end; > 0
+  /// inside, about minus the distance to the surface outside.
+  double solid_field(const Eigen::Vector3d& p) const { return std::min(-signed_distance(p), p.y() - neck_bottom.y()); }
+
+  /// A closed triangle mesh of `solid_field` (marching cubes on a grid of the given spacing).
   void mesh(Eigen::MatrixXd& V, Eigen::MatrixXi& F, double spacing = 0.003) const {
     Eigen::Vector3d lo = center - radii, hi = center + radii;
     lo = lo.cwiseMin(neck_bottom - Eigen::Vector3d::Constant(neck_radius));
     hi = hi.cwiseMax(neck_bottom + Eigen::Vector3d::Constant(neck_radius));
-    const double bottom = neck_bottom.y();
-    marching_cubes(
-        [&](const Eigen::Vector3d& p) { return std::min(-signed_distance(p), p.y() - bottom); },
-        lo - Eigen::Vector3d::Constant(2 * spacing), hi + Eigen::Vector3d::Constant(2 * spacing), spacing, V, F);
+    marching_cubes([&](const Eigen::Vector3d& p) { return solid_field(p); }, lo - Eigen::Vector3d::Constant(2 * spacing),
+                   hi + Eigen::Vector3d::Constant(2 * spacing), spacing, V, F);
   }
 
  private:

@@ -1,0 +1,41 @@
+// geomhair eval: precision, recall, F1 and strand consistency of predicted strands against
+// ground truth at the thresholds of the literature.
+
+#include <cstdio>
+#include <string>
+
+#include <geomhair/strands/strand_io.hpp>
+#include <geomhair/strands/strand_metrics.hpp>
+
+#include "cli.hpp"
+
+namespace {
+
+int run_eval(geomhair_cli::arguments& args) {
+  args.value_option("--mm-per-unit", "X", "millimetres per unit of the strand files (default 1000: metres)");
+  args.flag_option("--bidirectional", "compare directions up to sign (root-to-tip order unknown)");
+  args.value_option("--json", "OUT", "also write the metrics as JSON");
+  if (!args.parse(2, 2)) return 0;
+  const geomhair::strand_set pred = geomhair::read_strands(args.positional(0));
+  const geomhair::strand_set gt = geomhair::read_strands(args.positional(1));
+  geomhair::strand_metrics_options o;
+  o.mm_per_unit = args.number("--mm-per-unit", 1000.0, 1e-300, 1e300);
+  o.bidirectional = args.has("--bidirectional");
+  auto& bar = args.progress();
+  const geomhair::strand_metrics m = geomhair::evaluate_strands(pred, gt, o, bar.callback());
+  std::printf("%-12s %10s %10s %10s %12s\n", "threshold", "precision", "recall", "F1", "consistency");
+  for (const auto& t : m.thresholds) {
+    char name[64];
+    std::snprintf(name, sizeof name, "%gmm %gdeg", t.threshold.mm, t.threshold.degrees);
+    std::printf("%-12s %10.4f %10.4f %10.4f %12.4f\n", name, t.precision, t.recall, t.f1, t.strand_consistency);
+  }
+  std::printf("%zu predicted and %zu ground-truth points%s, %.2f s\n", m.predicted_points, m.ground_truth_points,
+              o.bidirectional ? ", bidirectional" : "", m.seconds);
+  if (args.has("--json")) m.to_json().save(args.get("--json"));
+  return 0;
+}
+
+geomhair_cli::registrar reg{{"eval", "PRED GT [--mm-per-unit X] [--bidirectional] [--json OUT]",
+                             "precision, recall and F1 of strands against ground truth", run_eval}};
+
+}  // namespace

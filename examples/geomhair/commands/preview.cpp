@@ -1,0 +1,49 @@
+// geomhair preview: pictures of strands from the front, side and back, over the head mesh.
+
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include <geomhair/mesh/read_mesh.hpp>
+#include <geomhair/strands/strand_io.hpp>
+#include <geomhair/strands/strand_preview.hpp>
+
+#include "cli.hpp"
+
+namespace {
+
+int run_preview(geomhair_cli::arguments& args) {
+  args.value_option("-o", "IMG.png", "output picture (PNG)", "--output");
+  args.value_option("--head", "MESH", "head mesh (.ply .obj .off) shaded beneath the strands");
+  args.value_option("--views", "LIST", "comma-separated views of front, side, back, top (default front,side,back)");
+  if (!args.parse(1, 1)) return 0;
+  const std::string out = args.require("-o");
+  const geomhair::strand_set set = geomhair::read_strands(args.positional(0));
+  geomhair::strand_preview_options o;
+  if (args.has("--views")) {
+    o.views.clear();
+    std::stringstream list(args.get("--views"));
+    std::string view;
+    while (std::getline(list, view, ','))
+      if (!view.empty()) o.views.push_back(view);
+    for (const auto& v : o.views)
+      if (v != "front" && v != "side" && v != "back" && v != "top")
+        throw geomhair_cli::usage_error("unknown view '" + v + "' (front, side, back, top)");
+    if (o.views.empty()) throw geomhair_cli::usage_error("--views needs at least one view");
+  }
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  if (args.has("--head")) {
+    const geomhair::mesh_arrays head = geomhair::read_mesh(args.get("--head"));
+    V = head.V;
+    F = head.F;
+  }
+  geomhair::write_strand_preview(out, set, V, F, o);
+  if (!args.quiet()) std::printf("wrote %s (%zu views of %zu strands)\n", out.c_str(), o.views.size(), set.num_strands());
+  return 0;
+}
+
+geomhair_cli::registrar reg{{"preview", "STRANDS -o IMG.png [--head MESH] [--views front,side,back]",
+                             "pictures of strands from the front, side and back", run_preview}};
+
+}  // namespace

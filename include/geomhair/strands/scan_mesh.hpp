@@ -1,0 +1,390 @@
+#pragma once
+/// \file scan_mesh.hpp
+/// Scan-like meshes from strands: what a structured-light scanner sees of a hairstyle.
+///
+/// The strands become a density field (every strand a tube of smooth kernels of radius
+/// `strand_radius` around it, on a sparse grid); its iso-surface at a fraction of the typical
+/// density inside the hair is the outer surface of the hair volume. Wisps, being denser than
+/// the gaps between them, leave ridges along the flow and grooves between them: their spacing
+/// is the wisps' spacing, their depth grows as `strand_radius` shrinks relative to it (a wide
+/// kernel blurs the wisps together) and as the iso level rises. With a head, the field is the
+/// union with the head's (the face and neck are scanned too, and the hair meets the scalp).
+/// Marching cubes (marching_cubes.hpp) makes a closed manifold; surfaces of cavities inside
+/// the hair (facing inwards) are dropped, as a scanner cannot see them. Optional smooth noise
+/// along the normals and holes (removed discs, left manifold) imitate scanner artefacts.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "../core/error.hpp"
+#include "../core/parallel.hpp"
+#include "../core/progress.hpp"
+#include "../core/random.hpp"
+#include "head_proxy.hpp"
+#include "marching_cubes.hpp"
+#include "strand_set.hpp"
+
+namespace geomhair {
+
+/// Options of `make_scan_mesh`. Lengths are in the strands' units; 0 picks a default relative
+/// to the diagonal of the strands' bounding box D (for a head with medium hair, D is about
+/// 0.4 m and the defaults are about 1.1 mm voxels and 2.3 mm strand radius).
+struct scan_mesh_options {
+  double voxel = 0;           ///< grid spacing; 0: D / 360
+  double strand_radius = 0;   ///< kernel radius around every strand; 0: 2 voxels
+  /// The iso level as a fraction of the median density at the strand points; lower values
+  /// swell the surface and fill grooves, higher ones cut into them (and lose sparse strands).
+  double iso_fraction = 0.3;
+  double noise = 0;            ///< amplitude of the smooth displacement along the normals
+  double noise_wavelength = 0; ///< its wavelength; 0: 12 voxels
+  int holes = 0;               ///< number of holes (removed discs)
+  double hole_radius = 0;      ///< their radius; 0: 8 voxels
+  std::uint64_t seed = 0;      ///< for noise and holes
+  bool keep_cavities = false;  ///< keep inward-facing surfaces of cavities inside the hair
+};
+
+/// What `make_scan_mesh` did.
+struct scan_mesh_report {
+  double voxel = 0, strand_radius = 0, iso_density = 0;
+  std::size_t blocks = 0, components = 0, dropped_components = 0, hole_faces = 0;
+};
+
+namespace scan_detail {
+
+inline std::uint64_t hash3(std::int64_t i, std::int64_t j, std::int64_t k, std::uint64_t seed) {
+  std::uint64_t s = seed ^ (std::uint64_t(i) * 0x9e3779b97f4a7c15ULL) ^ (std::uint64_t(j) * 0xc2b2ae3d27d4eb4fULL) ^
+                    (std::uint64_t(k) * 0x165667b19e3779f9ULL);
+  return splitmix64(s);
+}
+// Smooth value noise in [-1, 1] (trilinear interpolation of lattice values, smoothstep weights).
+inline double value_noise(const Eigen::Vector3d& p, double wavelength, std::uint64_t seed) {
+  const Eigen::Vector3d q = p / wavelength;
+  const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
+  const auto i = std::int64_t(fx), j = std::int64_t(fy), k = std::int64_t(fz);
+  auto smooth = [](double t) { return t * t * (3 - 2 * t); };
+  const double tx = smooth(q.x() - fx), ty = smooth(q.y() - fy), tz = smooth(q.z() - fz);
+  double v = 0;
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    const double w = (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty) * (dz ? tz : 1 - tz);
+    v += w * (double(hash3(i + dx, j + dy, k + dz, seed) >> 11) * 0x1.0p-53 * 2 - 1);
+  }
+  return v;
+}
+
+struct union_find {
+  std::vector<int> parent;
+  explicit union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+    return x;
+  }
+  void join(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+  }
+};
+
+// Keeps the faces with keep[f], then drops unreferenced vertices.
+inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<char>& keep) {
+  std::vector<int> remap(std::size_t(V.rows()), -1);
+  Eigen::Index nf = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    if (keep[std::size_t(f)]) F.row(nf++) = F.row(f);
+  F.conservativeResize(nf, 3);
+  int nv = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      int& m = remap[std::size_t(F(f, c))];
+      if (m < 0) m = nv++;
+      F(f, c) = m;
+    }
+  Eigen::MatrixXd W(nv, 3);
+  for (std::size_t v = 0; v < remap.size(); ++v)
+    if (remap[v] >= 0) W.row(remap[v]) = V.row(Eigen::Index(v));
+  V = std::move(W);
+}
+
+// Removes faces until no vertex has more than one fan of faces (what removing faces around a
+// vertex from two sides leaves behind).
+inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  for (int pass = 0; pass < 16; ++pass) {
+    const std::size_t nv = std::size_t(V.rows());
+    std::vector<std::vector<int>> faces_of(nv);
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int c = 0; c < 3; ++c) faces_of[std::size_t(F(f, c))].push_back(int(f));
+    std::vector<char> keep(std::size_t(F.rows()), 1);
+    bool changed = false;
+    for (std::size_t v = 0; v < nv; ++v) {
+      const auto& fs = faces_of[v];
+      if (fs.size() < 2) continue;
+      // Fans: faces around v joined when they share an edge through v.
+      union_find uf(fs.size());
+      for (std::size_t a = 0; a < fs.size(); ++a)
+        for (std::size_t b = a + 1; b < fs.size(); ++b) {
+          int shared = 0;
+          for (int x = 0; x < 3; ++x)
+            for (int y = 0; y < 3; ++y)
+              if (F(fs[a], x) == F(fs[b], y) && std::size_t(F(fs[a], x)) != v) ++shared;
+          if (shared) uf.join(int(a), int(b));
+        }
+      std::vector<int> size(fs.size(), 0);
+      for (std::size_t a = 0; a < fs.size(); ++a) ++size[std::size_t(uf.find(int(a)))];
+      const int largest = int(std::max_element(size.begin(), size.end()) - size.begin());
+      for (std::size_t a = 0; a < fs.size(); ++a)
+        if (uf.find(int(a)) != largest && keep[std::size_t(fs[a])]) {
+          keep[std::size_t(fs[a])] = 0;
+          changed = true;
+        }
+    }
+    if (!changed) return;
+    compact(V, F, keep);
+  }
+}
+
+}  // namespace scan_detail
+
+/// A scan-like mesh of `strands` (see the file comment), with the head proxy `head` when it is
+/// not null.
+/// \param V  #V by 3 output vertices
+/// \param F  #F by 3 output triangles, counter-clockwise seen from outside
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_proxy* head, const scan_mesh_options& options,
+                                       Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
+  using namespace scan_detail;
+  strands.validate("make_scan_mesh");
+  if (strands.num_points() == 0) throw error("no strand points", "make_scan_mesh");
+  if (!(options.voxel >= 0) || !(options.strand_radius >= 0) || !(options.iso_fraction > 0) || !(options.noise >= 0) ||
+      options.holes < 0 || !(options.hole_radius >= 0) || !(options.noise_wavelength >= 0))
+    throw error("invalid scan mesh options", "make_scan_mesh");
+  Eigen::Vector3d lo, hi;
+  strand_bounding_box(strands, lo, hi);
+  if (head) {
+    lo = lo.cwiseMin(head->center - head->radii);
+    hi = hi.cwiseMax(head->center + head->radii);
+  }
+  const double diagonal = (hi - lo).norm();
+  if (!(diagonal > 0)) throw error("the strands have no extent", "make_scan_mesh");
+  scan_mesh_report report;
+  const double voxel = options.voxel > 0 ? options.voxel : diagonal / 360;
+  const double h = options.strand_radius > 0 ? options.strand_radius : 2 * voxel;
+  report.voxel = voxel;
+  report.strand_radius = h;
+  if ((hi - lo).maxCoeff() / voxel > 4e5) throw error("the voxel size is too small for the strands' extent", "make_scan_mesh");
+
+  // 1. Kernel samples along the strands, every h/2, weighted by the length they stand for.
+  std::vector<Eigen::Vector3d> samples;
+  std::vector<double> weights;
+  {
+    Eigen::Index row = 0;
+    for (int c : strands.counts) {
+      for (int i = 0; i + 1 < c; ++i) {
+        const Eigen::Vector3d a = strands.points.row(row + i).transpose(), b = strands.points.row(row + i + 1).transpose();
+        const double len = (b - a).norm();
+        const int n = std::max(1, int(std::ceil(len / (0.5 * h))));
+        for (int k = 0; k < n; ++k) {
+          samples.push_back(a + (b - a) * ((k + 0.5) / n));
+          weights.push_back(len / n / h);
+        }
+      }
+      row += c;
+    }
+  }
+  const Eigen::Vector3d origin = lo - Eigen::Vector3d::Constant(2 * h + 2 * voxel);
+  constexpr int B = sparse_grid::block;
+  const double block_size = B * voxel;
+  auto block_key_of = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = (p - origin) / block_size;
+    return sparse_grid::pack(std::int64_t(std::floor(q.x())), std::int64_t(std::floor(q.y())), std::int64_t(std::floor(q.z())));
+  };
+  // Samples sorted by block (stable: the order within a block is the strands' order).
+  std::vector<std::uint32_t> order(samples.size());
+  std::vector<sparse_grid::key> sample_block(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) sample_block[i] = block_key_of(samples[i]);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return sample_block[a] < sample_block[b]; });
+  std::unordered_map<sparse_grid::key, std::pair<std::size_t, std::size_t>> ranges;
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t e = i;
+    while (e < order.size() && sample_block[order[e]] == sample_block[order[i]]) ++e;
+    ranges[sample_block[order[i]]] = {i, e};
+    i = e;
+  }
+  // Blocks to fill: those with samples and their neighbours (kernels reach across borders),
+  // and with a head, those along its surface.
+  std::vector<sparse_grid::key> fill;
+  for (const auto& r : ranges) {
+    const auto b = sparse_grid::unpack(r.first);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) fill.push_back(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
+  }
+  if (head) {
+    Eigen::MatrixXd HV;
+    Eigen::MatrixXi HF;
+    head->mesh(HV, HF, 0.5 * block_size);
+    for (Eigen::Index v = 0; v < HV.rows(); ++v) {
+      const auto b = sparse_grid::unpack(block_key_of(HV.row(v).transpose()));
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) fill.push_back(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
+    }
+  }
+  std::sort(fill.begin(), fill.end());
+  fill.erase(std::unique(fill.begin(), fill.end()), fill.end());
+  report.blocks = fill.size();
+
+  // 2. Densities at the corners of every block, from the samples of its 27-block neighbourhood.
+  const auto head_term = [&](const Eigen::Vector3d& p) -> float {
+    if (!head) return -1.0f;
+    return float(std::clamp(head->solid_field(p) / voxel, -1e3, 1e3));
+  };
+  sparse_grid grid(origin, voxel, head_term);
+  std::vector<float*> values(fill.size());
+  for (std::size_t b = 0; b < fill.size(); ++b) {
+    const auto c = sparse_grid::unpack(fill[b]);
+    values[b] = grid.allocate(c[0], c[1], c[2], true, 0.0f);
+  }
+  report_progress(progress, "scan mesh: density", 0, fill.size());
+  const double h2 = h * h;
+  parallel_for(0, fill.size(), [&](std::size_t b) {
+    const auto c = sparse_grid::unpack(fill[b]);
+    float* v = values[b];
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          auto it = ranges.find(sparse_grid::pack(c[0] + dx, c[1] + dy, c[2] + dz));
+          if (it == ranges.end()) continue;
+          for (std::size_t s = it->second.first; s < it->second.second; ++s) {
+            const std::uint32_t idx = order[s];
+            const Eigen::Vector3d q = (samples[idx] - origin) / voxel;
+            const double w = weights[idx];
+            const double r = h / voxel;
+            for (int z = std::max(0, int(std::ceil(q.z() - r)) - int(c[2] * B)); z < B && z + c[2] * B <= q.z() + r; ++z)
+              for (int y = std::max(0, int(std::ceil(q.y() - r)) - int(c[1] * B)); y < B && y + c[1] * B <= q.y() + r; ++y)
+                for (int x = std::max(0, int(std::ceil(q.x() - r)) - int(c[0] * B)); x < B && x + c[0] * B <= q.x() + r; ++x) {
+                  const double ddx = (x + c[0] * B - q.x()) * voxel, ddy = (y + c[1] * B - q.y()) * voxel,
+                               ddz = (z + c[2] * B - q.z()) * voxel;
+                  const double d2 = ddx * ddx + ddy * ddy + ddz * ddz;
+                  if (d2 >= h2) continue;
+                  const double t = 1 - d2 / h2;
+                  v[(z * B + y) * B + x] += float(w * t * t * t);
+                }
+          }
+        }
+  }, 8);
+  report_progress(progress, "scan mesh: density", fill.size(), fill.size());
+
+  // 3. The iso level: a fraction of the median density at the strand points (trilinear).
+  std::vector<float> at_points;
+  {
+    const std::size_t stride = std::max<std::size_t>(1, strands.num_points() / 20000);
+    for (std::size_t i = 0; i < strands.num_points(); i += stride) {
+      const Eigen::Vector3d q = (strands.points.row(Eigen::Index(i)).transpose() - origin) / voxel;
+      const auto i0 = std::int64_t(std::floor(q.x())), j0 = std::int64_t(std::floor(q.y())), k0 = std::int64_t(std::floor(q.z()));
+      double value = 0;
+      for (int c = 0; c < 8; ++c) {
+        const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+        const double w = (dx ? q.x() - double(i0) : 1 - (q.x() - double(i0))) * (dy ? q.y() - double(j0) : 1 - (q.y() - double(j0))) *
+                         (dz ? q.z() - double(k0) : 1 - (q.z() - double(k0)));
+        const auto b = sparse_grid::block_of(i0 + dx, j0 + dy, k0 + dz);
+        const float* bv = grid.block_values(sparse_grid::pack(b[0], b[1], b[2]));
+        if (bv)
+          value += w * bv[std::size_t((((k0 + dz) - b[2] * B) * B + ((j0 + dy) - b[1] * B)) * B + ((i0 + dx) - b[0] * B))];
+      }
+      at_points.push_back(float(value));
+    }
+  }
+  std::nth_element(at_points.begin(), at_points.begin() + std::ptrdiff_t(at_points.size() / 2), at_points.end());
+  const double median = at_points[at_points.size() / 2];
+  if (!(median > 0)) throw error("the strand density is zero (degenerate strands?)", "make_scan_mesh");
+  const double tau = options.iso_fraction * median;
+  report.iso_density = tau;
+  // 4. The field: density over the iso level, joined with the head.
+  parallel_for(0, fill.size(), [&](std::size_t b) {
+    const auto c = sparse_grid::unpack(fill[b]);
+    float* v = values[b];
+    for (int z = 0; z < B; ++z)
+      for (int y = 0; y < B; ++y)
+        for (int x = 0; x < B; ++x) {
+          float& f = v[(z * B + y) * B + x];
+          f = float(double(f) / tau - 1.0);
+          if (head) f = std::max(f, head_term(grid.position(c[0] * B + x, c[1] * B + y, c[2] * B + z)));
+        }
+  }, 8);
+  report_progress(progress, "scan mesh: marching cubes", 0, 1);
+  marching_cubes(grid, {}, V, F);
+  report_progress(progress, "scan mesh: marching cubes", 1, 1);
+
+  // 5. Components: drop the inward-facing surfaces of cavities (negative enclosed volume).
+  {
+    union_find uf(std::size_t(V.rows()));
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      uf.join(F(f, 0), F(f, 1));
+      uf.join(F(f, 0), F(f, 2));
+    }
+    std::unordered_map<int, double> volume;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d a = V.row(F(f, 0)).transpose() - origin, b = V.row(F(f, 1)).transpose() - origin,
+                            c = V.row(F(f, 2)).transpose() - origin;
+      volume[uf.find(F(f, 0))] += a.dot(b.cross(c)) / 6.0;
+    }
+    report.components = volume.size();
+    if (!options.keep_cavities) {
+      std::vector<char> keep(std::size_t(F.rows()), 1);
+      for (Eigen::Index f = 0; f < F.rows(); ++f) keep[std::size_t(f)] = volume[uf.find(F(f, 0))] > 0;
+      for (const auto& c : volume) report.dropped_components += c.second <= 0;
+      compact(V, F, keep);
+    }
+  }
+  // 6. Scanner artefacts: smooth noise along the normals, holes.
+  if (options.noise > 0 && V.rows() > 0) {
+    const double wavelength = options.noise_wavelength > 0 ? options.noise_wavelength : 12 * voxel;
+    Eigen::MatrixXd N = Eigen::MatrixXd::Zero(V.rows(), 3);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+      const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();
+      for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n;
+    }
+    parallel_for(0, std::size_t(V.rows()), [&](std::size_t i) {
+      const auto r = Eigen::Index(i);
+      const double len = N.row(r).norm();
+      if (!(len > 0)) return;
+      const Eigen::Vector3d p = V.row(r).transpose();
+      // Two octaves: broad waviness and fine grain.
+      const double n = 0.75 * value_noise(p, wavelength, options.seed) + 0.25 * value_noise(p, 0.25 * wavelength, options.seed + 1);
+      V.row(r) += (options.noise * n / len) * N.row(r);
+    }, 4096);
+  }
+  if (options.holes > 0 && F.rows() > 0) {
+    const double radius = options.hole_radius > 0 ? options.hole_radius : 8 * voxel;
+    rng r = rng::stream(options.seed, 0x686f6c65ULL);
+    std::vector<Eigen::Vector3d> centres;
+    for (int k = 0; k < options.holes; ++k) centres.push_back(V.row(Eigen::Index(r.below(std::uint64_t(V.rows())))).transpose());
+    std::vector<char> keep(std::size_t(F.rows()), 1);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d c = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+      for (const auto& h0 : centres)
+        if ((c - h0).squaredNorm() < radius * radius) {
+          keep[std::size_t(f)] = 0;
+          ++report.hole_faces;
+          break;
+        }
+    }
+    compact(V, F, keep);
+    remove_bowties(V, F);
+  }
+  return report;
+}
+
+}  // namespace geomhair

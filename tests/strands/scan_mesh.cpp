@@ -1,0 +1,179 @@
+#include <geomhair/strands/densify_strands.hpp>
+#include <geomhair/strands/hair_format.hpp>
+#include <geomhair/strands/hairstyle.hpp>
+#include <geomhair/strands/scan_mesh.hpp>
+
+#include <geomhair/mesh/halfedge_mesh.hpp>
+
+#include "geomhair_test.hpp"
+#include "strand_test_support.hpp"
+
+namespace {
+geomhair::strand_set small_style(geomhair::hairstyle style, int strands = 400) {
+  static const geomhair::head_proxy head;
+  static const geomhair::ellipsoid_scalp scalp(head);
+  geomhair::hairstyle_options o;
+  o.style = style;
+  o.strands = strands;
+  o.points_per_strand = 30;
+  o.seed = 3;
+  return geomhair::generate_hairstyle(head, scalp, o);
+}
+// A sheet of wisps: strands along +x at y in [0, 2 mm], grouped in wisps `spacing` apart in z.
+geomhair::strand_set wisp_sheet(double spacing, double wisp_radius) {
+  std::vector<Eigen::MatrixXd> lines;
+  geomhair::rng r(9);
+  for (int w = 0; w < 8; ++w)
+    for (int s = 0; s < 40; ++s) {
+      const double z = w * spacing + wisp_radius * r.uniform(-1, 1), y = 0.002 * r.uniform();
+      Eigen::MatrixXd p(30, 3);
+      for (int i = 0; i < 30; ++i) p.row(i) << 0.002 * i, y, z;
+      lines.push_back(p);
+    }
+  return geomhair::make_strand_set(lines);
+}
+// Depth of the grooves: how far the top surface dips between the wisps, over the middle of
+// the sheet (slices across the wisps without any surface count as dipping to the sheet's base).
+double groove_depth(const geomhair::strand_set& sheet, double spacing, double radius) {
+  geomhair::scan_mesh_options o;
+  o.voxel = 0.0005;
+  o.strand_radius = radius;
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  geomhair::make_scan_mesh(sheet, nullptr, o, V, F);
+  const int slices = 32;  // 0.8 mm wide: every slice holds vertices of the 0.5 mm grid
+  std::vector<double> top(slices, 0.0);
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    if (V(v, 0) < 0.02 || V(v, 0) > 0.04) continue;
+    const double t = (V(v, 2) - spacing) / (5 * spacing);
+    if (t < 0 || t >= 1) continue;
+    double& y = top[std::size_t(t * slices)];
+    y = std::max(y, V(v, 1));
+  }
+  return *std::max_element(top.begin(), top.end()) - *std::min_element(top.begin(), top.end());
+}
+}  // namespace
+
+TEST_CASE("scan mesh: every style gives a valid closed manifold with the head, cavities dropped") {
+  const geomhair::head_proxy head;
+  for (geomhair::hairstyle style : geomhair::all_hairstyles()) {
+    INFO(geomhair::hairstyle_name(style));
+    const geomhair::strand_set s = small_style(style);
+    geomhair::scan_mesh_options o;
+    o.voxel = 0.004;
+    Eigen::MatrixXd V;
+    Eigen::MatrixXi F;
+    const auto report = geomhair::make_scan_mesh(s, &head, o, V, F);
+    REQUIRE(F.rows() > 1000);
+    const geomhair::HalfedgeMesh mesh(V, F);
+    CHECK(mesh.repairs().total() == 0);
+    CHECK(mesh.num_border_halfedges() == 0);
+    CHECK(report.components >= 1);
+    // The head is in it: the face (front of the ellipsoid) is on the surface.
+    double front = -1;
+    for (Eigen::Index v = 0; v < V.rows(); ++v)
+      if (std::abs(V(v, 0)) < 0.01 && std::abs(V(v, 1)) < 0.01) front = std::max(front, V(v, 2));
+    CHECK(front == doctest::Approx(head.radii.z()).epsilon(0.05));
+  }
+}
+
+TEST_CASE("scan mesh: noise and holes keep it a valid manifold; deterministic") {
+  const geomhair::head_proxy head;
+  const geomhair::strand_set s = small_style(geomhair::hairstyle::wavy);
+  geomhair::scan_mesh_options o;
+  o.voxel = 0.004;
+  o.noise = 0.001;
+  o.holes = 6;
+  o.seed = 4;
+  Eigen::MatrixXd V, V2;
+  Eigen::MatrixXi F, F2;
+  const auto report = geomhair::make_scan_mesh(s, &head, o, V, F);
+  CHECK(report.hole_faces > 0);
+  const geomhair::HalfedgeMesh mesh(V, F);
+  CHECK(mesh.repairs().total() == 0);
+  CHECK(mesh.num_border_halfedges() > 0);
+  geomhair::set_thread_count(1);
+  geomhair::make_scan_mesh(s, &head, o, V2, F2);
+  geomhair::set_thread_count(0);
+  CHECK(V == V2);
+  CHECK(F == F2);
+}
+
+TEST_CASE("scan mesh: hair alone, and grooves between wisps that the strand radius controls") {
+  const geomhair::strand_set s = small_style(geomhair::hairstyle::straight);
+  geomhair::scan_mesh_options o;
+  o.voxel = 0.004;
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  geomhair::make_scan_mesh(s, nullptr, o, V, F);
+  const geomhair::HalfedgeMesh mesh(V, F);
+  CHECK(mesh.repairs().total() == 0);
+  CHECK(mesh.num_border_halfedges() == 0);
+  // Wisps 5 mm apart, 3 mm wide, in a sheet 2 mm thick: a thin kernel leaves grooves between
+  // them, a wider one fills them in.
+  const geomhair::strand_set sheet = wisp_sheet(0.005, 0.0015);
+  const double sharp = groove_depth(sheet, 0.005, 0.001), blurred = groove_depth(sheet, 0.005, 0.004);
+  MESSAGE("groove depth: " << sharp * 1000 << " mm (strand radius 1 mm), " << blurred * 1000 << " mm (4 mm)");
+  CHECK(sharp > 0.0015);
+  CHECK(blurred < 0.5 * sharp);
+}
+
+TEST_CASE("densify: strands around every guide, interpolated shapes, guides kept") {
+  // Guides: a 4 x 4 grid of roots on the plane z = 0, all growing along +z with a bend.
+  std::vector<Eigen::MatrixXd> lines;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      Eigen::MatrixXd p(10, 3);
+      for (int k = 0; k < 10; ++k) p.row(k) << 0.01 * i + 0.0005 * k * k, 0.01 * j, 0.005 * k;
+      lines.push_back(p);
+    }
+  const geomhair::strand_set guides = geomhair::make_strand_set(lines);
+  geomhair::densify_options o;
+  o.per_guide = 5;
+  const geomhair::strand_set d = geomhair::densify_strands(guides, o);
+  CHECK(d.num_strands() == 16 * 6);
+  // The guides come first, resampled evenly by arc length.
+  const geomhair::strand_set even = geomhair::resample_strands(guides, 10);
+  CHECK(d.points.topRows(160) == even.points);
+  // Every guide has the same shape, so every new strand is that shape moved to its root, and
+  // its root stays on the plane near its guide.
+  double worst_shape = 0, worst_root = 0;
+  for (std::size_t s = 16; s < d.num_strands(); ++s) {
+    const Eigen::MatrixXd p = d.points.middleRows(Eigen::Index(s) * 10, 10);
+    const Eigen::MatrixXd rel = p.rowwise() - p.row(0);
+    const Eigen::MatrixXd guide_rel = even.points.topRows(10).rowwise() - even.points.row(0);
+    worst_shape = std::max(worst_shape, (rel - guide_rel).cwiseAbs().maxCoeff());
+    worst_root = std::max(worst_root, std::abs(p(0, 2)));
+  }
+  // The tips are pulled towards the own guide, so shapes differ by at most the root offset.
+  CHECK(worst_shape < 0.01);
+  CHECK(worst_root < 1e-12);
+  o.clump_strength = 0;
+  const geomhair::strand_set pure = geomhair::densify_strands(guides, o);
+  double worst_pure = 0;
+  for (std::size_t s = 16; s < pure.num_strands(); ++s) {
+    const Eigen::MatrixXd p = pure.points.middleRows(Eigen::Index(s) * 10, 10);
+    const Eigen::MatrixXd rel = p.rowwise() - p.row(0);
+    const Eigen::MatrixXd guide_rel = even.points.topRows(10).rowwise() - even.points.row(0);
+    worst_pure = std::max(worst_pure, (rel - guide_rel).cwiseAbs().maxCoeff());
+  }
+  CHECK(worst_pure < 1e-12);
+}
+
+TEST_CASE("scan mesh: the 100 Bangs guides densified give a valid mesh") {
+  GEOMHAIR_REQUIRE_SHARED_DATA();
+  const geomhair::strand_set bangs = geomhair::read_hair(geomhair_test::shared_data("hairutil/Bangs_100.hair"));
+  geomhair::densify_options d;
+  d.per_guide = 20;
+  const geomhair::strand_set dense = geomhair::densify_strands(bangs, d);
+  CHECK(dense.num_strands() == 2100);
+  geomhair::scan_mesh_options o;
+  o.voxel = 3.0;  // millimetres
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  geomhair::make_scan_mesh(dense, nullptr, o, V, F);
+  CHECK(F.rows() > 1000);
+  const geomhair::HalfedgeMesh mesh(V, F);
+  CHECK(mesh.repairs().total() == 0);
+  CHECK(mesh.num_border_halfedges() == 0);
+}
