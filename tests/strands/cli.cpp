@@ -1,0 +1,133 @@
+// The driver commands of the strands area: convert, info, synth, scan-mesh, eval, preview.
+
+#include <geomhair/core/json.hpp>
+#include <geomhair/mesh/halfedge_mesh.hpp>
+#include <geomhair/mesh/read_mesh.hpp>
+#include <geomhair/render/png.hpp>
+#include <geomhair/strands/strand_io.hpp>
+
+#include "geomhair_test.hpp"
+#include "strand_test_support.hpp"
+
+namespace {
+int cli(const std::string& arguments, std::string* output = nullptr) {
+  std::string command = GEOMHAIR_CLI;
+  command += ' ';
+  command += arguments;
+  std::string out;
+  const int rc = geomhair_test::run(command, &out);
+  if (output) *output = out;
+  return rc;
+}
+}  // namespace
+
+TEST_CASE("cli synth: strands, head, scan mesh and hair map; deterministic") {
+  geomhair_test::temp_dir dir("strands_cli_synth");
+  std::string out;
+  REQUIRE(cli("synth --style curly --seed 7 --strands 300 --length short -o " + (dir / "gt.hair") + " --scan " +
+                  (dir / "scan.ply") + " --head " + (dir / "head.ply") + " --hair-map " + (dir / "map.npz") +
+                  " --voxel 0.005 --quiet",
+              &out) == 0);
+  const geomhair::strand_set gt = geomhair::read_strands(dir / "gt.hair");
+  CHECK(gt.num_strands() == 300);
+  CHECK(gt.num_points() == 300 * 100);
+  const geomhair::mesh_arrays scan = geomhair::read_mesh(dir / "scan.ply");
+  const geomhair::HalfedgeMesh mesh(scan.V, scan.F);
+  CHECK(mesh.repairs().total() == 0);
+  CHECK(mesh.num_border_halfedges() == 0);
+  CHECK(geomhair::read_mesh(dir / "head.ply").F.rows() > 1000);
+  CHECK(geomhair::read_file(dir / "map.npz").size() > 256 * 256 * 12);
+  REQUIRE(cli("synth --style curly --seed 7 --strands 300 --length short -o " + (dir / "again.hair") + " --quiet") == 0);
+  CHECK(geomhair::read_file(dir / "gt.hair") == geomhair::read_file(dir / "again.hair"));
+  CHECK(cli("synth --style mohawk --seed 1 -o " + (dir / "x.hair"), &out) == 1);
+  CHECK(out.find("unknown hairstyle 'mohawk'") != std::string::npos);
+  CHECK(cli("synth --style bun -o " + (dir / "x.hair"), &out) == 2);
+  CHECK(out.find("--seed") != std::string::npos);
+  CHECK(cli("synth --style bun --seed 1 --length tall -o " + (dir / "x.hair"), &out) == 2);
+}
+
+TEST_CASE("cli convert and info: formats, axes, scale, resampling, JSON") {
+  geomhair_test::temp_dir dir("strands_cli_convert");
+  geomhair::write_strands(dir / "in.hair", strands_test::uniform_set(4, 6));
+  std::string out;
+  REQUIRE(cli("convert " + (dir / "in.hair") + " " + (dir / "out.usda") + " --up z --scale 2 --quiet") == 0);
+  const geomhair::strand_set in = geomhair::read_strands(dir / "in.hair");
+  const geomhair::strand_set usda = geomhair::read_strands(dir / "out.usda");
+  CHECK(usda.up_axis == 'z');
+  // .hair does not say its up axis: taken as Y-up, so (x, y, z) -> (x, -z, y), then doubled.
+  CHECK(usda.points(4, 0) == doctest::Approx(2 * in.points(4, 0)));
+  CHECK(usda.points(4, 1) == doctest::Approx(-2 * in.points(4, 2)));
+  CHECK(usda.points(4, 2) == doctest::Approx(2 * in.points(4, 1)));
+  REQUIRE(cli("convert " + (dir / "in.hair") + " " + (dir / "pc.ply") + " --points-per-strand 7 --quiet") == 0);
+  const geomhair::strand_set pc = geomhair::read_strands(dir / "pc.ply", {7});
+  CHECK(pc.num_strands() == 4);
+  CHECK(pc.num_points() == 28);
+  CHECK(pc.points.row(0) == in.points.row(0));
+  CHECK(geomhair::read_file(dir / "pc.ply").find("element strand") == std::string::npos);
+  REQUIRE(cli("convert " + (dir / "pc.ply") + " " + (dir / "pc.npy") + " --points-per-strand 7 --quiet") == 0);
+  CHECK(strands_test::same_points(geomhair::read_strands(dir / "pc.npy"), pc));
+  REQUIRE(cli("info " + (dir / "in.hair") + " --json " + (dir / "info.json"), &out) == 0);
+  CHECK(out.find("strands            4") != std::string::npos);
+  const geomhair::json j = geomhair::json::parse_file(dir / "info.json");
+  CHECK(j.at("strands").as_number() == 4);
+  CHECK(j.at("points").as_number() == 24);
+  CHECK(j.at("format").as_string() == "hair");
+  CHECK(j.at("bounding_box").at("min").size() == 3);
+  CHECK(j.at("length").contains("mean"));
+  CHECK(j.at("segment_length").contains("max"));
+  CHECK(cli("convert " + (dir / "in.hair") + " " + (dir / "x.abc"), &out) == 1);
+  CHECK(out.find("unknown strand file extension") != std::string::npos);
+  CHECK(cli("convert " + (dir / "in.hair") + " " + (dir / "x.ply") + " --up x", &out) == 2);
+  CHECK(cli("info " + (dir / "missing.hair"), &out) == 1);
+  geomhair_test::write_text(dir / "bad.data", "xx");
+  CHECK(cli("info " + (dir / "bad.data"), &out) == 1);
+  CHECK(out.find("bad.data (byte offset 0)") != std::string::npos);
+}
+
+TEST_CASE("cli eval: a set against itself is 1 everywhere; JSON keys; millimetre files") {
+  geomhair_test::temp_dir dir("strands_cli_eval");
+  std::string out;
+  REQUIRE(cli("synth --style straight --seed 2 --strands 200 -o " + (dir / "a.ply") + " --quiet") == 0);
+  REQUIRE(cli("eval " + (dir / "a.ply") + " " + (dir / "a.ply") + " --json " + (dir / "m.json") + " --quiet", &out) == 0);
+  CHECK(out.find("2mm 20deg") != std::string::npos);
+  const geomhair::json j = geomhair::json::parse_file(dir / "m.json");
+  const auto& t = j.at("thresholds");
+  REQUIRE(t.size() == 4);
+  const double mm[4] = {2, 3, 4, 4}, deg[4] = {20, 30, 40, 90};
+  for (std::size_t k = 0; k < 4; ++k) {
+    CHECK(t[k].at("mm").as_number() == mm[k]);
+    CHECK(t[k].at("deg").as_number() == deg[k]);
+    CHECK(t[k].at("precision").as_number() == 1.0);
+    CHECK(t[k].at("recall").as_number() == 1.0);
+    CHECK(t[k].at("f1").as_number() == 1.0);
+  }
+  // The same strands in millimetres with --mm-per-unit 1 score the same; read as metres they
+  // are 1000 times too spread out for the thresholds and a shifted copy no longer matches.
+  REQUIRE(cli("convert " + (dir / "a.ply") + " " + (dir / "mm.hair") + " --scale 1000 --quiet") == 0);
+  REQUIRE(cli("convert " + (dir / "a.ply") + " " + (dir / "b.hair") + " --scale 1010 --quiet") == 0);
+  REQUIRE(cli("eval " + (dir / "b.hair") + " " + (dir / "mm.hair") + " --mm-per-unit 1 --bidirectional --json " +
+                  (dir / "b.json") + " --quiet") == 0);
+  const geomhair::json b = geomhair::json::parse_file(dir / "b.json");
+  CHECK(b.at("bidirectional").as_bool());
+  CHECK(b.at("thresholds")[0].at("precision").as_number() < 1.0);
+  CHECK(cli("eval " + (dir / "a.ply"), &out) == 2);
+}
+
+TEST_CASE("cli scan-mesh and preview") {
+  geomhair_test::temp_dir dir("strands_cli_scan");
+  std::string out;
+  REQUIRE(cli("synth --style ponytail --seed 4 --strands 200 -o " + (dir / "p.obj") + " --head " + (dir / "head.ply") +
+                  " --quiet") == 0);
+  REQUIRE(cli("scan-mesh " + (dir / "p.obj") + " -o " + (dir / "scan.obj") + " --densify 2 --voxel 0.005 --holes 3 --noise 0.0005 --quiet") == 0);
+  const geomhair::mesh_arrays scan = geomhair::read_mesh(dir / "scan.obj");
+  const geomhair::HalfedgeMesh mesh(scan.V, scan.F);
+  CHECK(mesh.repairs().total() == 0);
+  CHECK(scan.F.rows() > 500);
+  REQUIRE(cli("preview " + (dir / "p.obj") + " -o " + (dir / "p.png") + " --head " + (dir / "head.ply") +
+                  " --views front,back --quiet") == 0);
+  const geomhair::byte_image img = geomhair::read_image(dir / "p.png");
+  CHECK(img.width == 2 * img.height);
+  CHECK(img.channels == 3);
+  CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --views left", &out) == 2);
+  CHECK(cli("preview " + (dir / "p.obj"), &out) == 2);
+}
