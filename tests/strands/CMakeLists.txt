@@ -1,1 +1,2 @@
 geomhair_add_test_area(strands)
+geomhair_add_benchmark(bench_metrics SOURCES bench_metrics.cpp)

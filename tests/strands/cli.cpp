@@ -124,9 +124,10 @@ TEST_CASE("cli scan-mesh and preview") {
   CHECK(mesh.repairs().total() == 0);
   CHECK(scan.F.rows() > 500);
   REQUIRE(cli("preview " + (dir / "p.obj") + " -o " + (dir / "p.png") + " --head " + (dir / "head.ply") +
-                  " --views front,back --quiet") == 0);
+                  " --views front,back --size 96 --quiet") == 0);
   const geomhair::byte_image img = geomhair::read_image(dir / "p.png");
-  CHECK(img.width == 2 * img.height);
+  CHECK(img.width == 2 * 96);
+  CHECK(img.height == 96);
   CHECK(img.channels == 3);
   CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --views left", &out) == 2);
   CHECK(cli("preview " + (dir / "p.obj"), &out) == 2);

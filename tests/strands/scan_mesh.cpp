@@ -58,9 +58,9 @@ TEST_CASE("scan mesh: every style gives a valid closed manifold with the head, c
   const geomhair::head_proxy head;
   for (geomhair::hairstyle style : geomhair::all_hairstyles()) {
     INFO(geomhair::hairstyle_name(style));
-    const geomhair::strand_set s = small_style(style);
+    const geomhair::strand_set s = small_style(style, 250);
     geomhair::scan_mesh_options o;
-    o.voxel = 0.004;
+    o.voxel = 0.005;
     Eigen::MatrixXd V;
     Eigen::MatrixXi F;
     const auto report = geomhair::make_scan_mesh(s, &head, o, V, F);

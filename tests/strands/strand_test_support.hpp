@@ -47,16 +47,29 @@ inline bool same_points(const geomhair::strand_set& a, const geomhair::strand_se
   return a.counts == b.counts && a.points.rows() == b.points.rows() && (a.points.rows() == 0 || a.points == b.points);
 }
 
-/// True when the Python peer imports numpy. (geomhair_test::python_has trips a GCC 12
-/// -Warray-bounds false positive inside std::string's operator+ when inlined here, so the
-/// command is built with appends.)
-inline bool python_has_numpy() {
+/// True when the Python peer imports every module of the space-separated list.
+/// (geomhair_test::python_has trips a GCC 12 -Warray-bounds false positive inside std::string's
+/// operator+ when inlined into these files, so the command is built with appends.)
+inline bool python_has_modules(const std::string& modules) {
   std::string command;
   command += '\'';
   command += geomhair_test::python();
-  command += "' -c 'import numpy'";
+  command += "' -c '";
+  std::size_t start = 0;
+  while (start < modules.size()) {
+    std::size_t end = modules.find(' ', start);
+    if (end == std::string::npos) end = modules.size();
+    if (end > start) {
+      command += "import ";
+      command.append(modules, start, end - start);
+      command += ';';
+    }
+    start = end + 1;
+  }
+  command += '\'';
   return geomhair_test::run(command) == 0;
 }
+inline bool python_has_numpy() { return python_has_modules("numpy"); }
 
 /// Runs `python -c "<code>"` (code must not contain double quotes); returns the exit status.
 inline int run_python(const std::string& code, std::string* output) {

@@ -16,10 +16,12 @@ int run_preview(geomhair_cli::arguments& args) {
   args.value_option("-o", "IMG.png", "output picture (PNG)", "--output");
   args.value_option("--head", "MESH", "head mesh (.ply .obj .off) shaded beneath the strands");
   args.value_option("--views", "LIST", "comma-separated views of front, side, back, top (default front,side,back)");
+  args.value_option("--size", "PX", "pixels of each (square) view (default 512)");
   if (!args.parse(1, 1)) return 0;
   const std::string out = args.require("-o");
   const geomhair::strand_set set = geomhair::read_strands(args.positional(0));
   geomhair::strand_preview_options o;
+  o.size = int(args.integer("--size", 512, 16, 8192));
   if (args.has("--views")) {
     o.views.clear();
     std::stringstream list(args.get("--views"));

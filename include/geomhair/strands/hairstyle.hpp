@@ -86,7 +86,8 @@ struct hairstyle_options {
   int strands = 10000;
   int points_per_strand = default_points_per_strand;
   /// Spacing of wisp roots on the scalp: wisps, and the grooves between them on a scan, are
-  /// about this wide. Hair clumps in wisps of about 0.5 mm to 1 cm.
+  /// about this wide. Hair clumps in wisps of about 0.5 mm to 1 cm. (With fewer than three
+  /// strands per wisp of this size, wisps are made wider.)
   double clump_size = 0.01;
   /// How far a wisp's strands are pulled towards its guide at the tip (0: no clumping).
   double clump_strength = 0.8;
@@ -452,7 +453,9 @@ inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_sca
     seeds[s].stream = s;
   }
   // Wisps: clump roots stratified the same way, about clump_size apart on the head.
-  const auto clumps = std::size_t(std::max(1.0, std::round(scalp.area() / (options.clump_size * options.clump_size))));
+  // (At most one wisp per three strands: with few strands, wisps get wider rather than empty.)
+  const auto clumps = std::size_t(std::max(
+      1.0, std::min(std::round(scalp.area() / (options.clump_size * options.clump_size)), std::floor(double(S) / 3))));
   const auto clump_grid = std::size_t(std::ceil(std::sqrt(double(clumps))));
   rng clump_rng = rng::stream(options.seed, 0x636c756d);
   std::vector<strand_seed> guide_seeds(clumps);
@@ -531,8 +534,8 @@ inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_sca
         const root_frame f = scalp.frame(seeds[s].uv.x(), seeds[s].uv.y());
         transport(c_line, f.t, e1, e2);
         double arc = 0;
-        const double amplitude = (curly ? 0.007 : 0.008) * clump_twist[c];
-        const double wavelength = (curly ? 0.022 : 0.05) * clump_twist[c];
+        const double amplitude = (curly ? 0.007 : 0.006) * clump_twist[c];
+        const double wavelength = (curly ? 0.022 : 0.065) * clump_twist[c];
         const double phase = clump_phase[c] + 0.25 * options.noise * r.normal();
         for (int k = 1; k < L; ++k) {
           arc += (c_line[std::size_t(k)] - c_line[std::size_t(k - 1)]).norm();

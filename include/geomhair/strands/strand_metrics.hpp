@@ -59,9 +59,9 @@ struct strand_metrics_options {
   bool strand_consistency = true;
   /// Ground-truth strands the consistency is averaged over: all of them (0) or at most this
   /// many, evenly spaced in file order (every point of a chosen strand counts). Consistency
-  /// needs every neighbour of every point, so a sample keeps large evaluations fast; the
-  /// default takes all strands of sets up to 4000 strands.
-  std::size_t consistency_strands = 4000;
+  /// needs every neighbour of every point (hundreds within 4 mm in dense hair), so a sample
+  /// keeps large evaluations fast; the default takes all strands of sets up to 1000 strands.
+  std::size_t consistency_strands = 1000;
 };
 
 /// The metrics at one threshold.
@@ -162,13 +162,12 @@ struct spatial_cloud {
 };
 
 inline std::uint64_t spread_bits(std::uint64_t v) {
-  // 21 bits to every third of 63 bits.
-  v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffull;
-  v = (v | v << 16) & 0x1f0000ff0000ffull;
-  v = (v | v << 8) & 0x100f00f00f00f00full;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ull;
-  v = (v | v << 2) & 0x1249249249249249ull;
+  // 16 bits to every third of 48 bits.
+  v &= 0xffff;
+  v = (v | v << 16) & 0x0000ff0000ffull;
+  v = (v | v << 8) & 0x00f00f00f00full;
+  v = (v | v << 4) & 0x0c30c30c30c3ull;
+  v = (v | v << 2) & 0x249249249249ull;
   return v;
 }
 
@@ -186,18 +185,19 @@ inline spatial_cloud make_spatial(const oriented_cloud& c) {
     }
   float scale = 0;
   for (int k = 0; k < 3; ++k) scale = std::max(scale, hi[k] - lo[k]);
-  const double q = scale > 0 ? 2097151.0 / double(scale) : 0.0;
+  // 16 bits per axis: cells of about 6 micrometres for a head-sized cloud.
+  const double q = scale > 0 ? 65535.0 / double(scale) : 0.0;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(n), scratch(n);
   parallel_for(0, n, [&](std::size_t i) {
     std::uint64_t key = 0;
     for (int k = 0; k < 3; ++k) {
-      const auto cell = std::uint64_t(std::min(2097151.0, double(c.points[3 * i + std::size_t(k)] - lo[k]) * q));
+      const auto cell = std::uint64_t(std::min(65535.0, double(c.points[3 * i + std::size_t(k)] - lo[k]) * q));
       key |= spread_bits(cell) << k;
     }
     keys[i] = {key, std::uint32_t(i)};
   }, 1 << 14);
-  // LSD radix sort on 16-bit digits: stable, linear, deterministic.
-  for (int pass = 0; pass < 4; ++pass) {
+  // LSD radix sort on 16-bit digits of the 48-bit keys: stable, linear, deterministic.
+  for (int pass = 0; pass < 3; ++pass) {
     std::vector<std::size_t> bucket(65537, 0);
     const int shift = 16 * pass;
     for (const auto& k : keys) ++bucket[((k.first >> shift) & 0xffff) + 1];
@@ -290,16 +290,28 @@ class match_result_set {
   std::array<std::uint32_t, 32> match_{};
 };
 
-/// nanoflann result set that lists every point within the largest radius with its match mask.
+/// Per-thread scratch of the consistency pass: for the current query point, the target strands
+/// matched and their threshold masks, gathered without sorting (`seen` marks strands by query).
+struct strand_marks {
+  std::vector<std::uint32_t> seen;  // per target strand: last query point (+1) that touched it
+  std::vector<std::uint32_t> mask;  // per target strand: thresholds matched for that query point
+  std::vector<std::uint32_t> list;  // target strands touched by the current query point
+  std::uint32_t query = 0;
+  explicit strand_marks(std::size_t strands) : seen(strands, 0), mask(strands, 0) {}
+};
+
+/// nanoflann result set that records, for one query point, which target strands have a point
+/// matching it at each threshold.
 class enumerate_result_set {
  public:
   using DistanceType = float;
   using IndexType = std::uint32_t;
 
   enumerate_result_set(const prepared_thresholds& t, const oriented_cloud& target, const float* direction,
-                       bool bidirectional, std::vector<std::pair<std::uint32_t, std::uint32_t>>& out)
-      : t_(t), target_(target), dir_(direction), bidirectional_(bidirectional), out_(out) {
-    out_.clear();
+                       bool bidirectional, strand_marks& marks)
+      : t_(t), target_(target), dir_(direction), bidirectional_(bidirectional), marks_(marks) {
+    marks_.list.clear();
+    ++marks_.query;
   }
   bool full() const { return true; }
   float worstDist() const { return t_.max_radius2; }
@@ -311,7 +323,14 @@ class enumerate_result_set {
     for (std::size_t k = 0; k < t_.radius2.size(); ++k)
       if (dist2 < t_.radius2[k] && dot >= t_.cosine[k]) m |= 1u << k;
     if (m) {
-      out_.emplace_back(target_.strand[index], m);
+      const std::uint32_t s = target_.strand[index];
+      if (marks_.seen[s] != marks_.query) {
+        marks_.seen[s] = marks_.query;
+        marks_.mask[s] = m;
+        marks_.list.push_back(s);
+      } else {
+        marks_.mask[s] |= m;
+      }
       mask_ |= m;
     }
     return true;
@@ -323,7 +342,7 @@ class enumerate_result_set {
   const oriented_cloud& target_;
   const float* dir_;
   bool bidirectional_;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>>& out_;
+  strand_marks& marks_;
   std::uint32_t mask_ = 0;
 };
 
@@ -380,8 +399,8 @@ inline std::vector<std::uint64_t> count_matches(const oriented_cloud& query, con
   return total;
 }
 
-/// Matched counts of `query` points and the strand consistency sums per threshold, over the
-/// query strands listed in `strands` (all points of those strands).
+/// The strand consistency sums per threshold over the query strands listed in `strands` (all
+/// points of those strands), and how many of them have points.
 inline void count_matches_with_consistency(const oriented_cloud& query, const spatial_cloud& target,
                                            const kd_tree& tree, const prepared_thresholds& t, bool bidirectional,
                                            const std::vector<std::uint32_t>& strands,
@@ -397,8 +416,8 @@ inline void count_matches_with_consistency(const oriented_cloud& query, const sp
     std::size_t strands = 0;
   };
   const std::size_t S = strands.size();
-  const std::size_t chunk = 16;
-  const std::size_t batch = chunk * 64;
+  const std::size_t chunk = 32;
+  const std::size_t batch = chunk * 32;
   consistency.assign(K, 0.0);
   strands_with_points = 0;
   for (std::size_t lo = 0; lo < S; lo += batch) {
@@ -407,42 +426,38 @@ inline void count_matches_with_consistency(const oriented_cloud& query, const sp
         lo, hi, chunk, piece{std::vector<double>(K, 0.0), 0},
         [&](std::size_t a, std::size_t b) {
           piece c{std::vector<double>(K, 0.0), 0};
-          std::vector<std::pair<std::uint32_t, std::uint32_t>> found;
-          // (target strand, threshold mask) per query point of one strand: each target strand
-          // counted once per query point and threshold.
-          std::vector<std::pair<std::uint32_t, std::uint32_t>> per_strand;
-          std::vector<std::uint64_t> best(K, 0), run(K, 0);
+          strand_marks marks(target.sorted.strands);
+          // Per target strand: its slot in `counts` for the current query strand (-1: none).
+          std::vector<int> slot(target.sorted.strands, -1);
+          std::vector<std::uint32_t> slot_strand;
+          std::vector<std::uint32_t> counts;  // K per slot: query points matched by that strand
           for (std::size_t x = a; x < b; ++x) {
             const std::uint32_t s = strands[x];
             const std::size_t n = first[s + 1] - first[s];
             if (n == 0) continue;
             ++c.strands;
-            per_strand.clear();
             for (std::size_t i = first[s]; i < first[s + 1]; ++i) {
-              enumerate_result_set result(t, target.sorted, &query.directions[3 * i], bidirectional, found);
+              enumerate_result_set result(t, target.sorted, &query.directions[3 * i], bidirectional, marks);
               tree.findNeighbors(result, &query.points[3 * i], nanoflann::SearchParams(32, 0, false));
-              std::sort(found.begin(), found.end());
-              for (std::size_t j = 0; j < found.size();) {
-                std::uint32_t m = 0;
-                std::size_t e = j;
-                while (e < found.size() && found[e].first == found[j].first) m |= found[e++].second;
-                per_strand.emplace_back(found[j].first, m);
-                j = e;
+              for (std::uint32_t target_strand : marks.list) {
+                int& sl = slot[target_strand];
+                if (sl < 0) {
+                  sl = int(slot_strand.size());
+                  slot_strand.push_back(target_strand);
+                  counts.insert(counts.end(), K, 0u);
+                }
+                const std::uint32_t m = marks.mask[target_strand];
+                for (std::size_t k = 0; k < K; ++k) counts[std::size_t(sl) * K + k] += (m >> k) & 1u;
               }
             }
-            std::sort(per_strand.begin(), per_strand.end());
-            std::fill(best.begin(), best.end(), 0);
-            for (std::size_t j = 0; j < per_strand.size();) {
-              std::fill(run.begin(), run.end(), 0);
-              std::size_t e = j;
-              while (e < per_strand.size() && per_strand[e].first == per_strand[j].first) {
-                for (std::size_t k = 0; k < K; ++k) run[k] += (per_strand[e].second >> k) & 1u;
-                ++e;
-              }
-              for (std::size_t k = 0; k < K; ++k) best[k] = std::max(best[k], run[k]);
-              j = e;
+            for (std::size_t k = 0; k < K; ++k) {
+              std::uint32_t best = 0;
+              for (std::size_t q = 0; q < slot_strand.size(); ++q) best = std::max(best, counts[q * K + k]);
+              c.consistency[k] += double(best) / double(n);
             }
-            for (std::size_t k = 0; k < K; ++k) c.consistency[k] += double(best[k]) / double(n);
+            for (std::uint32_t ts : slot_strand) slot[ts] = -1;
+            slot_strand.clear();
+            counts.clear();
           }
           return c;
         },
@@ -492,8 +507,13 @@ inline strand_metrics evaluate_strands(const strand_set& predicted, const strand
       gt = make_cloud(ground_truth);
     }
   });
-  pred_spatial = make_spatial(pred);
-  gt_spatial = make_spatial(gt);
+  parallel_for(0, 2, [&](std::size_t i) {
+    if (i == 0) {
+      pred_spatial = make_spatial(pred);
+    } else {
+      gt_spatial = make_spatial(gt);
+    }
+  });
   strand_metrics result;
   result.bidirectional = options.bidirectional;
   result.predicted_points = pred.size();
