@@ -2,7 +2,8 @@
 /// \file diffusion.hpp
 /// The diffusion area: EDM (Karras et al. 2022) preconditioning, noise schedules and training
 /// densities, samplers, classifier-free guidance, the denoiser training loss and the GeomHair and
-/// Neural Haircut prior losses, all on any denoiser callable (x, sigma, cond) -> denoised.
+/// Neural Haircut prior losses, all on any denoiser callable (x, sigma, cond) -> denoised, and
+/// adapters for networks built on the neural engine (nn_denoiser.hpp).
 
 #include "diffusion/denoiser.hpp"
 #include "diffusion/karras_sigmas.hpp"
@@ -14,3 +15,4 @@
 #include "diffusion/edm_training_loss.hpp"
 #include "diffusion/prior_loss.hpp"
 #include "diffusion/latent_subsample.hpp"
+#include "diffusion/nn_denoiser.hpp"
