@@ -1,0 +1,2 @@
+geomhair_add_test_area(image)
+geomhair_add_benchmark(bench_skeleton SOURCES bench_skeleton.cpp)

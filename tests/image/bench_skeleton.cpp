@@ -1,0 +1,95 @@
+// Skeletonization benchmark: geomhair::skeletonize against scikit-image's skeletonize (the peer,
+// run by tests/image/skeleton_peer.py on the same pixels) on a 2048 x 2048 edge image: curvy
+// bands 1 to 5 pixels thick, crossing each other, plus speckle, as a thresholded edge detector
+// gives. Both outputs must agree to the bit. Times are the best of 3 runs each.
+//
+//   bench_skeleton [--quick]        (--quick: 256 x 256)
+
+#include <geomhair/core/random.hpp>
+#include <geomhair/core/stopwatch.hpp>
+#include <geomhair/image/skeletonize.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "image_test_support.hpp"
+
+namespace {
+
+geomhair::byte_image edge_image(int size, std::uint64_t seed) {
+  geomhair::rng random(seed);
+  geomhair::byte_image img(size, size, 1, 0);
+  const int bands = size / 12;
+  for (int b = 0; b < bands; ++b) {
+    // A band y = y0 + a sin(x / p + phase), rotated by angle, thickness t.
+    const double angle = random.uniform(0, 3.14159265358979), y0 = random.uniform(-0.2, 1.2) * size;
+    const double a = random.uniform(2, 30), p = random.uniform(15, 80), phase = random.uniform(0, 6.28);
+    const double t = random.uniform(0.6, 2.6);
+    const double c = std::cos(angle), s = std::sin(angle);
+    const int length = int(random.uniform(0.2, 1.0) * size * 1.5);
+    const double x_start = random.uniform(-0.3, 0.8) * size;
+    for (int k = 0; k < 4 * length; ++k) {
+      const double x = x_start + 0.25 * k, y = y0 + a * std::sin(x / p + phase);
+      const double u = c * (x - size / 2.0) - s * (y - size / 2.0) + size / 2.0;
+      const double v = s * (x - size / 2.0) + c * (y - size / 2.0) + size / 2.0;
+      for (int dy = -3; dy <= 3; ++dy)
+        for (int dx = -3; dx <= 3; ++dx) {
+          const int px = int(std::floor(u)) + dx, py = int(std::floor(v)) + dy;
+          if (!img.contains(px, py)) continue;
+          const double ex = px + 0.5 - u, ey = py + 0.5 - v;
+          if (ex * ex + ey * ey <= t * t) img(px, py) = 1;
+        }
+    }
+  }
+  for (std::size_t i = 0; i < img.data.size(); ++i)
+    if (random.uniform() < 0.002) img.data[i] = 1;
+  return img;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const int size = quick ? 256 : 2048;
+  const geomhair::byte_image img = edge_image(size, 7);
+  std::size_t on = 0;
+  for (auto v : img.data) on += v;
+  std::printf("edge image %dx%d, %zu foreground pixels (%.1f%%)\n", size, size, on, 100.0 * on / img.data.size());
+
+  double ours = 1e30;
+  geomhair::byte_image skel;
+  for (int r = 0; r < 3; ++r) {
+    geomhair::stopwatch watch;
+    skel = geomhair::skeletonize(img);
+    ours = std::min(ours, watch.seconds());
+  }
+  std::size_t skel_on = 0;
+  for (auto v : skel.data) skel_on += v;
+  std::printf("geomhair::skeletonize: %.4f s, %zu skeleton pixels\n", ours, skel_on);
+
+  if (!geomhair_test::python_has("numpy scipy skimage")) {
+    std::printf("GEOMHAIR_SKIPPED: the peer needs python3 with numpy, scipy and scikit-image\n");
+    return 0;
+  }
+  geomhair_test::temp_dir dir("bench_skeleton");
+  geomhair::write_file_atomically(dir / "in.bin", image_test::ghsk_bytes({{"edges", img}}));
+  std::string output;
+  if (image_test::run_skeleton_peer("run '" + dir / "in.bin" + "' '" + dir / "out.bin" + "' 3", &output) != 0) {
+    std::printf("peer failed: %s\n", output.c_str());
+    return 1;
+  }
+  double peer = 0;
+  if (std::sscanf(output.c_str() + output.find("seconds"), "seconds %lf", &peer) != 1) {
+    std::printf("cannot read the peer's time: %s\n", output.c_str());
+    return 1;
+  }
+  const auto theirs = image_test::read_ghsk(dir / "out.bin", 1);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < skel.data.size(); ++i) differ += skel.data[i] != theirs[0].images[0].data[i];
+  std::printf("scikit-image skeletonize: %.4f s; pixels that differ: %zu\n", peer, differ);
+  if (differ != 0) return 1;
+  std::printf("skeletonize_%d: ours=%.6f peer=%.6f ratio=%.3f\n", size, ours, peer, peer / ours);
+  return 0;
+}
