@@ -4,4 +4,14 @@
 /// skeletonization (bit-identical to scikit-image), skeleton graphs and paths, per-pixel
 /// orientations and their lifting to 3D oriented points.
 
+#include "image/threshold.hpp"
+#include "image/morphology.hpp"
+#include "image/filters.hpp"
+#include "image/edge_detector.hpp"
+#include "image/ridge_detector.hpp"
+#include "image/gabor.hpp"
 #include "image/skeletonize.hpp"
+#include "image/skeleton_graph.hpp"
+#include "image/path_orientation.hpp"
+#include "image/lift.hpp"
+#include "image/multiview_orientations.hpp"

@@ -70,7 +70,7 @@ inline float_image separable_filter(const float_image& in, const std::vector<dou
       for (std::size_t i = 0; i < kx.size(); ++i) acc += kx[i] * row[std::size_t(x) + i];
       tmp(x, y) = float(acc);
     }
-  }, 16);
+  }, rows_per_task(W));
   parallel_for(0, std::size_t(H), [&](std::size_t yy) {
     const int y = int(yy);
     std::vector<double> acc(std::size_t(W), 0.0);
@@ -81,7 +81,7 @@ inline float_image separable_filter(const float_image& in, const std::vector<dou
       for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * src[x];
     }
     for (int x = 0; x < W; ++x) out(x, y) = float(acc[std::size_t(x)]);
-  }, 16);
+  }, rows_per_task(W));
   return out;
 }
 

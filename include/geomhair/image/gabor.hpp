@@ -167,7 +167,7 @@ inline edge_response detect_gabor(const float_image& image, const gabor_params& 
     for (int x = 0; x < W; ++x)
       detail::gabor_pick(bank, response.data() + std::size_t(x) * n, out.orientation(x, y), out.strength(x, y),
                          out.confidence(x, y));
-  });
+  }, rows_per_task(W, 512));
   return out;
 }
 

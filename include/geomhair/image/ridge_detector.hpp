@@ -96,7 +96,7 @@ inline edge_response detect_ridges(const float_image& image, const ridge_params&
       if (theta < 0) theta += pi;
       if (theta >= pi) theta -= pi;
       out.orientation.data[i] = float(theta);
-    }, 4096);
+    }, 32768);
   }
   if (!params.non_maximum_suppression) return out;
   // Keep pixels whose strength is a maximum across the line (bilinear samples one pixel away).
@@ -124,7 +124,7 @@ inline edge_response detect_ridges(const float_image& image, const ridge_params&
       }
       if (keep) suppressed.data[i] = v;
     }
-  }, 8);
+  }, rows_per_task(W));
   out.strength = std::move(suppressed);
   return out;
 }
