@@ -54,6 +54,14 @@ struct image {
   void fill(T value) { std::fill(data.begin(), data.end(), value); }
 };
 
+/// Rows per task for a parallel loop over the rows of a `width`-wide image, so each task
+/// covers about `pixels_per_task` pixels (small images then run on one thread: starting
+/// threads costs more than they save there).
+inline std::size_t rows_per_task(int width, std::size_t pixels_per_task = 32768) {
+  const std::size_t w = width > 0 ? std::size_t(width) : 1;
+  return std::max<std::size_t>(1, pixels_per_task / w);
+}
+
 using float_image = image<float>;
 using byte_image = image<std::uint8_t>;
 

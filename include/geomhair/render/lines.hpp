@@ -182,7 +182,7 @@ inline void rasterize_lines(const camera& cam, const Eigen::MatrixXd& P, const E
       std::memcpy(&bits, &z, sizeof bits);
       detail::atomic_min_u64(keys[i], (std::uint64_t(bits) << 32) | std::uint64_t(e));
     });
-  }, 256);
+  }, 4096);
 
   parallel_for(0, std::size_t(img.height), [&](std::size_t y) {
     for (int x = 0; x < img.width; ++x) {
@@ -211,7 +211,7 @@ inline void rasterize_lines(const camera& cam, const Eigen::MatrixXd& P, const E
       }
       depth[i] = z;
     }
-  });
+  }, rows_per_task(img.width));
 }
 
 }  // namespace geomhair

@@ -98,7 +98,7 @@ inline void atomic_min_u64(std::uint64_t& target, std::uint64_t value) {
 }
 
 // Floor division for a positive divisor.
-inline std::int64_t floor_div(std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+inline std::int64_t raster_floor_div(std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
 struct raster_target {
   int width, height;
@@ -126,8 +126,8 @@ inline void raster_fixed_triangle(const raster_target& target, std::uint32_t fac
   const std::int64_t min_x = std::min({x0, x1, x2}), max_x = std::max({x0, x1, x2});
   const std::int64_t min_y = std::min({y0, y1, y2}), max_y = std::max({y0, y1, y2});
   // Pixels whose centre x * 256 + 128 lies in [min, max].
-  std::int64_t px_lo = -floor_div(-(min_x - half), raster_subpixel), px_hi = floor_div(max_x - half, raster_subpixel);
-  std::int64_t py_lo = -floor_div(-(min_y - half), raster_subpixel), py_hi = floor_div(max_y - half, raster_subpixel);
+  std::int64_t px_lo = -raster_floor_div(-(min_x - half), raster_subpixel), px_hi = raster_floor_div(max_x - half, raster_subpixel);
+  std::int64_t py_lo = -raster_floor_div(-(min_y - half), raster_subpixel), py_hi = raster_floor_div(max_y - half, raster_subpixel);
   px_lo = std::max<std::int64_t>(px_lo, 0);
   py_lo = std::max<std::int64_t>(py_lo, 0);
   px_hi = std::min<std::int64_t>(px_hi, target.width - 1);
@@ -369,7 +369,7 @@ inline void rasterize_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
       out.barycentric[3 * i + 1] = float(beta);
       out.barycentric[3 * i + 2] = float(gamma);
     }
-  }, 8);
+  }, rows_per_task(cam.width, 16384));
 }
 
 /// Rasterizes into fresh buffers (see the overload above).
@@ -437,7 +437,7 @@ inline void normal_image(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, con
       }
       for (int k = 0; k < 3; ++k) out.at_index(i, k) = float(n[k]);
     }
-  });
+  }, rows_per_task(buffers.width));
 }
 
 /// Normal image in a fresh image (see the overload above).

@@ -55,7 +55,7 @@ inline void shade_headlight(const camera& cam, const raster_buffers& buffers, co
       if (params.specular > 0 && ndotl > 0) value += params.specular * std::pow(ndotl, params.shininess);
       out.data[i] = float(std::clamp(value, 0.0, 1.0));
     }
-  });
+  }, rows_per_task(buffers.width));
 }
 
 /// Head-light shading in a fresh image (see the overload above).

@@ -1,0 +1,53 @@
+// geomhair skeleton: skeleton of a binary image (bit-identical to scikit-image's skeletonize),
+// its graph (skan semantics) and the longest paths with per-pixel orientations, as JSON.
+
+#include <cstdio>
+#include <string>
+
+#include <geomhair/core/stopwatch.hpp>
+#include <geomhair/image/path_orientation.hpp>
+#include <geomhair/image/skeleton_json.hpp>
+#include <geomhair/image/skeletonize.hpp>
+#include <geomhair/render/png.hpp>
+
+#include "cli.hpp"
+
+namespace {
+
+int run_skeleton(geomhair_cli::arguments& args) {
+  args.value_option("--output", "PATHS.json", "nodes, branches (type, pixels) and the longest paths (pixels, angles)", "-o");
+  args.value_option("--skeleton", "SKEL.png", "the skeleton as an 8-bit PNG: 255 on the skeleton, 0 elsewhere");
+  if (!args.parse(1, 1)) return 0;
+  const std::string input = args.positional(0);
+  const std::string output = args.require("--output");
+
+  const geomhair::byte_image file = geomhair::read_image(input);
+  // Any non-zero pixel of the first channel is foreground.
+  geomhair::byte_image binary(file.width, file.height, 1, 0);
+  for (std::size_t i = 0; i < binary.data.size(); ++i) binary.data[i] = file.at_index(i, 0) != 0;
+
+  geomhair::stopwatch clock;
+  const geomhair::byte_image skeleton = geomhair::skeletonize(binary);
+  const geomhair::skeleton_graph graph = geomhair::build_skeleton_graph(skeleton);
+  const geomhair::orientation_paths paths = geomhair::extract_orientation_paths(skeleton);
+  const double seconds = clock.seconds();
+
+  geomhair::json out = geomhair::skeleton_to_json(graph, paths.paths, paths.angles);
+  out["seconds"] = seconds;
+  out.save(output);
+  if (args.has("--skeleton")) {
+    geomhair::byte_image png = skeleton;
+    for (auto& v : png.data) v = v ? 255 : 0;
+    geomhair::write_png(args.get("--skeleton"), png);
+  }
+  if (!args.quiet())
+    std::fprintf(stderr, "%dx%d image: %zu skeleton pixels, %zu nodes, %zu branches, %zu paths in %.3f s\n", binary.width,
+                 binary.height, graph.pixels.size(), graph.nodes.size(), graph.branches.size(), paths.paths.size(),
+                 seconds);
+  return 0;
+}
+
+geomhair_cli::registrar reg{{"skeleton", "IMAGE -o PATHS.json [--skeleton SKEL.png]",
+                             "skeleton of a binary image, its graph and longest paths (JSON)", run_skeleton}};
+
+}  // namespace
