@@ -1,2 +1,4 @@
 geomhair_add_test_area(image)
 geomhair_add_benchmark(bench_skeleton SOURCES bench_skeleton.cpp)
+geomhair_add_benchmark(bench_gabor SOURCES bench_gabor.cpp)
+geomhair_add_benchmark(bench_orient2d SOURCES bench_orient2d.cpp)
