@@ -77,9 +77,9 @@ struct first_exception {
 template <class Body>
 void parallel_for(std::size_t begin, std::size_t end, Body&& body, std::size_t grain = 1) {
   if (end <= begin) return;
-  const std::size_t n = end - begin;
   if (grain == 0) grain = 1;
 #if defined(_OPENMP)
+  const std::size_t n = end - begin;
   if (n > grain && thread_count() > 1 && !in_parallel_region()) {
     detail::first_exception failure;
     const std::ptrdiff_t chunks = static_cast<std::ptrdiff_t>((n + grain - 1) / grain);
