@@ -84,10 +84,8 @@ add_test(NAME compile/cxx17_umbrella COMMAND geomhair_cxx17_check)
 add_executable(geomhair_single_include_check compile_checks/single_include_check.cpp)
 target_include_directories(geomhair_single_include_check PRIVATE ${PROJECT_SOURCE_DIR}/single_include
                            ${GEOMHAIR_STB_INCLUDE_DIR})
+# Deliberately without OpenMP: the serial fallback of every parallel loop must compile warning-free too.
 target_link_libraries(geomhair_single_include_check PRIVATE Eigen3::Eigen nanoflann::nanoflann geomhair_build_flags)
-if(GEOMHAIR_USE_OPENMP AND OpenMP_CXX_FOUND)
-  target_link_libraries(geomhair_single_include_check PRIVATE OpenMP::OpenMP_CXX)
-endif()
 set_target_properties(geomhair_single_include_check PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
 add_test(NAME compile/single_include COMMAND geomhair_single_include_check)
 
