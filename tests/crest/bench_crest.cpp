@@ -56,7 +56,7 @@ struct run_result {
   double strongest = 0;    // strength of the strongest line
   double max_abs_z = 0;    // its largest distance from the z = 0 plane
   std::size_t lines = 0;   // lines reported
-  std::size_t points = 0;  // points of the strongest line
+  std::vector<Eigen::Vector3d> points;  // the strongest line
 };
 
 Surface to_surface(const geomhair_test::VF& m) {
@@ -146,22 +146,24 @@ run_result run_cgal(const Surface& mesh) {
     if (!best || std::abs(line->strength()) > std::abs(best->strength())) best = line;
   if (best) {
     r.strongest = std::abs(best->strength());
-    r.points = best->line()->size();
     for (const auto& [h, w] : *best->line()) {
       const Point_3 p = P.point(source(h, P)), q = P.point(target(h, P));
-      r.max_abs_z = std::max(r.max_abs_z, std::abs(w * p.z() + (1 - w) * q.z()));
+      r.points.emplace_back(w * p.x() + (1 - w) * q.x(), w * p.y() + (1 - w) * q.y(), w * p.z() + (1 - w) * q.z());
+      r.max_abs_z = std::max(r.max_abs_z, std::abs(r.points.back().z()));
     }
   }
   for (Ridge_line* line : lines) delete line;
   return r;
 }
 
-run_result run_geomhair(const geomhair::HalfedgeMesh& mesh, int threads) {
+run_result run_geomhair(const geomhair::HalfedgeMesh& mesh, int threads, bool auto_scale = true) {
   const int previous = geomhair::thread_count();
   geomhair::set_thread_count(threads);
+  geomhair::crest_params params;
+  params.auto_scale = auto_scale;
   geomhair::stopwatch clock;
   const double cpu0 = cpu_seconds();
-  const auto result = geomhair::crest_lines(mesh);
+  const auto result = geomhair::crest_lines(mesh, params);
   run_result r;
   r.seconds = clock.seconds();
   r.cpu = cpu_seconds() - cpu0;
@@ -170,7 +172,7 @@ run_result run_geomhair(const geomhair::HalfedgeMesh& mesh, int threads) {
   if (!result.lines.empty()) {  // strongest first
     const auto& line = result.lines.front();
     r.strongest = line.strength;
-    r.points = line.points.size();
+    r.points = line.points;
     for (const auto& p : line.points) r.max_abs_z = std::max(r.max_abs_z, std::abs(p.z()));
   }
   return r;
@@ -178,10 +180,12 @@ run_result run_geomhair(const geomhair::HalfedgeMesh& mesh, int threads) {
 
 void print_row(const char* mesh, std::size_t vertices, const char* who, const run_result& r, double truth,
                double diagonal) {
-  std::printf("  %-28s %8zu  %-14s %8.3f s wall %8.3f s cpu  lines %5zu  strongest %9.4f", mesh, vertices, who,
+  std::printf("  %-26s %7zu  %-15s %7.3f s wall %8.3f s cpu  lines %5zu  strongest %9.4f", mesh, vertices, who,
               r.seconds, r.cpu, r.lines, r.strongest);
-  if (truth > 0)
-    std::printf("  error %6.3f%%  max|z|/D %.5f", 100 * std::abs(r.strongest / truth - 1), r.max_abs_z / diagonal);
+  if (truth > 0 && diagonal > 0)
+    std::printf("  error %.4f%%  max|z|/D %.6f", 100 * std::abs(r.strongest / truth - 1), r.max_abs_z / diagonal);
+  else if (truth > 0)
+    std::printf("  error %.4f%%", 100 * std::abs(r.strongest / truth - 1));
   std::printf("\n");
 }
 
@@ -256,18 +260,33 @@ int main(int argc, char** argv) {
       continue;
     }
     const std::string name = std::filesystem::path(file).filename().string();
+    const run_result fixed = run_geomhair(h, 1, false);
     const run_result o1 = run_geomhair(h, 1);
     const run_result on = run_geomhair(h, all_threads);
     const run_result cg = run_cgal(s);
-    print_row(name.c_str(), h.num_vertices(), "geomhair 1t", o1, 0, 0);
-    print_row(name.c_str(), h.num_vertices(), "geomhair", on, 0, 0);
-    print_row(name.c_str(), h.num_vertices(), "CGAL", cg, 0, 0);
-    ours_total += o1.seconds;
+    // The patch z = 2x² + y² of [-1, 1]²: its crest on x = 0 has k = 4 / sqrt(1 + 4y²) and
+    // ds = sqrt(1 + 4y²) dy, so a line covering [y0, y1] has strength 4 (y1 - y0).
+    auto truth_of = [&](const run_result& r) {
+      if (name.rfind("poly2x", 0) != 0 || r.points.empty()) return 0.0;
+      double lo = r.points[0].y(), hi = lo;
+      for (const auto& p : r.points) {
+        lo = std::min(lo, p.y());
+        hi = std::max(hi, p.y());
+      }
+      return 4 * (hi - lo);
+    };
+    print_row(name.c_str(), h.num_vertices(), "geomhair 2r 1t", fixed, truth_of(fixed), 0);
+    print_row(name.c_str(), h.num_vertices(), "geomhair 1t", o1, truth_of(o1), 0);
+    print_row(name.c_str(), h.num_vertices(), "geomhair", on, truth_of(on), 0);
+    print_row(name.c_str(), h.num_vertices(), "CGAL", cg, truth_of(cg), 0);
+    ours_total += fixed.seconds;
     cgal_total += cg.seconds;
   }
   if (!files.empty())
-    std::printf("  data meshes in all: geomhair 1t %.3f s, CGAL %.3f s, ratio %.1fx\n\n", ours_total, cgal_total,
-                cgal_total / ours_total);
+    std::printf("  data meshes in all, same 2-ring neighbourhoods (geomhair 2r = --fixed-scale, 1 thread): geomhair %.3f s, "
+                "CGAL %.3f s, ratio %.1fx\n  (geomhair 1t / geomhair: default noise-adaptive scale, one / all threads; "
+                "geomhair filters its lines, CGAL reports all)\n\n",
+                ours_total, cgal_total, cgal_total / ours_total);
 
   // 3. Scaling of geomhair (all threads).
   std::printf("geomhair scaling (all %d threads; wall and CPU seconds, microseconds of CPU per vertex):\n", all_threads);

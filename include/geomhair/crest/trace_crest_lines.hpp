@@ -134,11 +134,12 @@ inline void trace_one_type(const canonical_mesh& arrays, const curvature_field& 
       },
       2048);
   // Crossing indices in slot order (canonical), then their positions.
-  std::vector<std::int64_t> crossing_of_slot(arrays.ring.size(), -1);
+  std::vector<std::int32_t> crossing_of_slot(arrays.ring.size(), -1);
   std::vector<std::int64_t> slot_of_crossing;
   for (std::size_t s = 0; s < crosses.size(); ++s)
     if (crosses[s]) {
-      crossing_of_slot[s] = std::int64_t(slot_of_crossing.size());
+      if (slot_of_crossing.size() >= std::size_t(INT32_MAX)) throw error("too many crossings", "trace_crest_lines");
+      crossing_of_slot[s] = std::int32_t(slot_of_crossing.size());
       slot_of_crossing.push_back(std::int64_t(s));
     }
   const std::size_t nc = slot_of_crossing.size();

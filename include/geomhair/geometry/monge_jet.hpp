@@ -62,7 +62,7 @@ struct jet_fit_params {
   bool fit_linear_terms = true;
   /// Gaussian weights exp(-d²/(2 s²)) with s = weight_scale times the root-mean-square distance
   /// of the points to the centre; 0 gives every point the same weight (plain least squares).
-  double weight_scale = 0.0;
+  double weight_scale = 1.0;
   /// The fit is rejected (unreliable) when the normal matrix's smallest pivot, relative to its
   /// largest, falls below this (points nearly on a line or a conic).
   double min_relative_pivot = 1e-9;
