@@ -3,6 +3,7 @@
 #include "../geometry/test_meshes.hpp"
 
 #include <geomhair/crest/crest_lines.hpp>
+#include <geomhair/crest/crest_orientations.hpp>
 #include <geomhair/mesh/halfedge_mesh.hpp>
 
 using geomhair_test::test_mesh;
@@ -202,4 +203,37 @@ TEST_CASE("open and tiny and degenerate meshes run without errors") {
   // Flat patch: no curvature, no line.
   const auto flat = geomhair_test::graph_patch([](double, double) { return 0.0; }, 0, 1, 0, 1, 10, 10, 0.3);
   CHECK(geomhair::crest_lines(test_mesh(flat)).lines.empty());
+}
+
+TEST_CASE("hair-like grooves: ridges and ravines along the grooves give guides along the strands") {
+  // A unit sphere with 16 grooves running pole to pole, r = 1 + 0.02 w sin(16 phi) with w the
+  // distance to the axis: ridges and ravines lie on meridians, like strands combed from the crown.
+  for (double noise : {0.0, 0.0003}) {
+    auto m = geomhair_test::icosphere(5);
+    for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+      const Eigen::Vector3d p = m.V.row(i).transpose();
+      const double w = std::sqrt(std::max(0.0, 1 - p.z() * p.z()));
+      m.V.row(i) = (p * (1 + 0.02 * w * std::sin(16 * std::atan2(p.y(), p.x())))).transpose();
+    }
+    geomhair_test::add_noise(m, noise * geomhair_test::diagonal(m), 4);
+    const auto result = geomhair::crest_lines(builtin(m));
+    const auto guides = geomhair::crest_orientations(result.lines);
+    std::size_t ridges = 0, along = 0, counted = 0;
+    for (const auto& line : result.lines) ridges += line.type == geomhair::crest_type::ridge;
+    for (std::size_t i = 0; i < guides.size(); ++i) {
+      const Eigen::Vector3d p = guides.positions.row(Eigen::Index(i)).transpose();
+      if (std::abs(p.z()) > 0.6) continue;  // the grooves meet at the poles
+      const Eigen::Vector3d east = Eigen::Vector3d(-p.y(), p.x(), 0).normalized();
+      const Eigen::Vector3d north = p.normalized().cross(east);
+      ++counted;
+      along += std::abs(guides.directions.row(Eigen::Index(i)).dot(north)) > 0.9;
+    }
+    MESSAGE("noise " << noise << ": " << result.lines.size() << " lines (" << ridges << " ridges), fits over "
+                     << result.rings << " rings; " << along << " of " << counted << " guides along the meridians");
+    CHECK(ridges >= 15);
+    CHECK(ridges <= 17);
+    CHECK(result.lines.size() - ridges >= 14);
+    REQUIRE(counted > 1000);
+    CHECK(double(along) > 0.98 * double(counted));
+  }
 }

@@ -44,9 +44,10 @@ struct crest_params {
   /// Third-order terms are very sensitive to noise (their error grows like σ / r³), so on a
   /// noisy mesh the fits must span more rings and e must be smoothed more. With auto_scale the
   /// first pass estimates the noise σ (the median fit residual) and the curvature scale k (the
-  /// median of max(|k_max|, |k_min|)), and when ν = σ / h (h the mean edge length) calls for
-  /// it, fits again over R rings, R = (noise_constant · ν / (h k)²)^(1/4), and smooths e
-  /// (R² − 4) / 2 times. A clean mesh keeps the first pass.
+  /// median of max(|k_max|, |k_min|), less what σ adds to it), and when ν = σ / h (h the mean
+  /// edge length) calls for it, fits again over R rings, R = (noise_constant · ν / (h k)²)^(1/4),
+  /// and smooths e (R² − 4) / 2 times. A clean mesh keeps the first pass. Fine features (high
+  /// k) keep small neighbourhoods; only noise that would swamp them widens the fits.
   bool auto_scale = true;
   double noise_constant = 100.0;  ///< the constant of R's formula (calibrated on noisy ellipsoids)
   int max_auto_rings = 12;        ///< auto_scale never uses more rings than this
@@ -120,13 +121,19 @@ inline void smooth_crest_lines(std::vector<crest_line>& lines, int iterations) {
   }
 }
 
-/// The median of max(|k_max|, |k_min|) over the reliable vertices (0 when none is).
-inline double median_curvature_magnitude(const curvature_field& field) {
+/// The median of max(|k_max|, |k_min|) over the reliable vertices (0 when none is), with the
+/// part a vertex noise of standard deviation `noise` adds removed: sqrt(max(0, k² − (noise ·
+/// gain)²)) per vertex, gain = curvature_noise_gain.
+inline double median_curvature_magnitude(const curvature_field& field, double noise = 0) {
   std::vector<double> values;
   values.reserve(field.size());
   for (std::size_t i = 0; i < field.size(); ++i)
-    if (field.reliable[i])
-      values.push_back(std::max(std::abs(field.k_max[Eigen::Index(i)]), std::abs(field.k_min[Eigen::Index(i)])));
+    if (field.reliable[i]) {
+      const auto r = Eigen::Index(i);
+      const double k = std::max(std::abs(field.k_max[r]), std::abs(field.k_min[r]));
+      const double spread = noise * field.curvature_noise_gain[r];
+      values.push_back(std::sqrt(std::max(0.0, k * k - spread * spread)));
+    }
   if (values.empty()) return 0;
   auto middle = values.begin() + std::ptrdiff_t(values.size() / 2);
   std::nth_element(values.begin(), middle, values.end());
@@ -155,24 +162,20 @@ inline crest_lines_result crest_lines(const canonical_mesh& arrays, const std::v
   if (params.auto_scale) {
     result.noise = median_residual(result.field);
     result.mean_edge_length = arrays.mean_edge_length();
-    // The curvature scale of a noisy first pass is inflated by the noise, so the choice is
-    // repeated with the curvatures of the wider fit until the ring count settles.
-    int rings = params.curvature.min_rings;
-    for (int round = 0; round < 4; ++round) {
-      const double hk = result.mean_edge_length * median_curvature_magnitude(result.field);
-      if (!(result.noise > 0) || !(hk > 0)) break;
+    const double hk = result.mean_edge_length * median_curvature_magnitude(result.field, result.noise);
+    if (result.noise > 0 && hk > 0) {
       const double nu = result.noise / result.mean_edge_length;
       const double R = std::pow(params.noise_constant * nu / (hk * hk), 0.25);
-      const int wanted = std::min(params.max_auto_rings, std::max(params.curvature.min_rings, int(std::ceil(R - 0.25))));
-      if (wanted <= rings) break;
-      rings = wanted;
-      curvature_params wide = params.curvature;
-      wide.min_rings = rings;
-      wide.max_rings = std::max(wide.max_rings, rings + 2);
-      wide.min_points = std::max(wide.min_points, std::size_t(3 * rings * rings + 3 * rings + 1));
-      result.field = vertex_curvatures(arrays, normals, wide, progress);
-      result.rings = rings;
-      result.smoothing_iterations = std::max(params.smoothing_iterations, (rings * rings - 4) / 2);
+      const int rings = std::min(params.max_auto_rings, int(std::ceil(R - 0.25)));
+      if (rings > params.curvature.min_rings) {
+        curvature_params wide = params.curvature;
+        wide.min_rings = rings;
+        wide.max_rings = std::max(wide.max_rings, rings + 2);
+        wide.min_points = std::max(wide.min_points, std::size_t(3 * rings * rings + 3 * rings + 1));
+        result.field = vertex_curvatures(arrays, normals, wide, progress);
+        result.rings = rings;
+        result.smoothing_iterations = std::max(params.smoothing_iterations, (rings * rings - 4) / 2);
+      }
     }
   }
   smooth_extremality(arrays, result.field, result.smoothing_iterations);

@@ -49,6 +49,10 @@ struct monge_form {
   /// Root mean square of the fit's height residuals, corrected for the fitted degrees of
   /// freedom (world units): an estimate of the noise of the points (plus what a cubic misses).
   double residual = 0;
+  /// How strongly noise in the heights reaches the curvatures: a noise of standard deviation σ
+  /// gives the fitted second derivatives a standard deviation of about σ · curvature_noise_gain
+  /// (from the diagonal of the inverse normal matrix; 1/length² units).
+  double curvature_noise_gain = 0;
   /// False when the neighbourhood could not support a cubic fit (too few or degenerate
   /// points); then the curvatures come from a quadratic fit when one was possible, the cubic
   /// terms are zero, and crest tracing ignores the point.
@@ -111,7 +115,7 @@ inline void symmetric_eigen_2x2(double a, double b, double c, double& l0, double
 /// not clearly positive definite. Writes the solution into coefficients[first..first+Size).
 template <int Size>
 bool solve_jet_block(const Eigen::Matrix<double, 10, 10>& A, const Eigen::Matrix<double, 10, 1>& b, int first,
-                     double min_relative_pivot, double* coefficients) {
+                     double min_relative_pivot, double* coefficients, double* inverse_uu_vv = nullptr) {
   // Cholesky without pivoting: the normal matrix is positive semi-definite, and a pivot that
   // is tiny relative to the largest one means a degenerate neighbourhood.
   Eigen::Matrix<double, Size, Size> L = A.template block<Size, Size>(first, first);
@@ -143,6 +147,21 @@ bool solve_jet_block(const Eigen::Matrix<double, 10, 10>& A, const Eigen::Matrix
     for (int m = r + 1; m < Size; ++m) x -= L(m, r) * coefficients[first + m];
     coefficients[first + r] = x / L(r, r);
     if (!std::isfinite(coefficients[first + r])) return false;
+  }
+  if (inverse_uu_vv) {
+    // [A^-1]_kk = |L^-1 e_k|² for the coefficients of u²/2 and v²/2 (unknowns 3 and 5).
+    for (int q = 0; q < 2; ++q) {
+      const int k = (q == 0 ? 3 : 5) - first;
+      double z[Size];
+      double sum = 0;
+      for (int r = 0; r < Size; ++r) {
+        double x = r == k ? 1.0 : 0.0;
+        for (int m = 0; m < r; ++m) x -= L(r, m) * z[m];
+        z[r] = x / L(r, r);
+        sum += z[r] * z[r];
+      }
+      inverse_uu_vv[q] = sum;
+    }
   }
   return true;
 }
@@ -238,6 +257,7 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
   double moment[7][7] = {};  // moment[i][j] = sum w u^i v^j, i + j <= 6
   double height_moment[4][4] = {};  // sum w h u^i v^j, i + j <= 3
   double height_squares = 0;  // sum w h²
+  double weight_squares = 0;  // sum w²
   for (std::size_t j = 0; j < count; ++j) {
     const Eigen::Vector3d d = (points[j] - center) * inv_scale;
     const double u = d.dot(e1), v = d.dot(e2), h = d.dot(n);
@@ -254,6 +274,7 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
     for (int a = 0; a < 4; ++a)
       for (int c = 0; a + c < 4; ++c) height_moment[a][c] += h * up[a] * vp[c];
     height_squares += weight * h * h;
+    weight_squares += weight * weight;
   }
   using Mat = Eigen::Matrix<double, 10, 10>;
   using Vec = Eigen::Matrix<double, 10, 1>;
@@ -266,13 +287,15 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
 
   // Solve the cubic system, or fall back to the quadratic one (curvatures only).
   double coefficients[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  double inverse[2] = {0, 0};
   bool cubic = false, solved = false;
+  const double pivot = params.min_relative_pivot;
   if (params.fit_linear_terms) {
-    cubic = count >= 10 && detail::solve_jet_block<10>(A, b, 0, params.min_relative_pivot, coefficients);
-    solved = cubic || (count >= 6 && detail::solve_jet_block<6>(A, b, 0, params.min_relative_pivot, coefficients));
+    cubic = count >= 10 && detail::solve_jet_block<10>(A, b, 0, pivot, coefficients, inverse);
+    solved = cubic || (count >= 6 && detail::solve_jet_block<6>(A, b, 0, pivot, coefficients, inverse));
   } else {
-    cubic = count >= 7 && detail::solve_jet_block<7>(A, b, 3, params.min_relative_pivot, coefficients);
-    solved = cubic || (count >= 3 && detail::solve_jet_block<3>(A, b, 3, params.min_relative_pivot, coefficients));
+    cubic = count >= 7 && detail::solve_jet_block<7>(A, b, 3, pivot, coefficients, inverse);
+    solved = cubic || (count >= 3 && detail::solve_jet_block<3>(A, b, 3, pivot, coefficients, inverse));
   }
   if (!solved) return result;
   // Residual sum of squares at the least-squares solution: sum w h² - x·b (scaled units).
@@ -283,6 +306,9 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
   const double total_weight = moment[0][0];
   const double dof = (double(count) - unknowns) * (total_weight / double(count));
   const double residual = dof > 0 ? std::sqrt(rss / dof) * scale : 0.0;
+  // Weighted least squares: cov = σ² A^-1 (Σ w² φφᵀ) A^-1 ≈ σ² A^-1 · (Σ w² / Σ w); the second
+  // derivatives are in units of 1/scale (heights in scale units), hence the 1/scale².
+  const double gain = std::sqrt(0.5 * (inverse[0] + inverse[1]) * (weight_squares / total_weight)) * inv_scale * inv_scale;
   // Back to world units: the k-th derivative scales by scale^(1-k).
   coefficients[0] *= scale;
   for (int i = 3; i < 6; ++i) coefficients[i] *= inv_scale;
@@ -290,6 +316,7 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
   result = detail::monge_from_jet(coefficients, cubic, center, e1, e2, n);
   result.reliable = cubic;
   result.residual = residual;
+  result.curvature_noise_gain = std::isfinite(gain) ? gain : 0.0;
   return result;
 }
 

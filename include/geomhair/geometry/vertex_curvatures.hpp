@@ -42,6 +42,7 @@ struct curvature_field {
   Eigen::VectorXd e_max;    ///< #V dk_max/dt_max (its sign follows t_max's)
   Eigen::VectorXd e_min;    ///< #V dk_min/dt_min (its sign follows t_min's)
   Eigen::VectorXd residual; ///< #V rms residual of each fit (monge_form::residual)
+  Eigen::VectorXd curvature_noise_gain;  ///< #V monge_form::curvature_noise_gain of each fit
   std::vector<std::uint8_t> reliable;  ///< #V, 0 where the fit could not support third-order terms
 
   std::size_t size() const { return static_cast<std::size_t>(k_max.size()); }
@@ -55,6 +56,7 @@ struct curvature_field {
     e_max.setZero(m);
     e_min.setZero(m);
     residual.setZero(m);
+    curvature_noise_gain.setZero(m);
     reliable.assign(n, 0);
   }
   void set(std::size_t i, const monge_form& m) {
@@ -67,6 +69,7 @@ struct curvature_field {
     e_max[r] = m.e_max;
     e_min[r] = m.e_min;
     residual[r] = m.residual;
+    curvature_noise_gain[r] = m.curvature_noise_gain;
     reliable[i] = m.reliable ? 1 : 0;
   }
 };
