@@ -469,9 +469,9 @@ struct first_exception {
 template <class Body>
 void parallel_for(std::size_t begin, std::size_t end, Body&& body, std::size_t grain = 1) {
   if (end <= begin) return;
-  const std::size_t n = end - begin;
   if (grain == 0) grain = 1;
 #if defined(_OPENMP)
+  const std::size_t n = end - begin;
   if (n > grain && thread_count() > 1 && !in_parallel_region()) {
     detail::first_exception failure;
     const std::ptrdiff_t chunks = static_cast<std::ptrdiff_t>((n + grain - 1) / grain);
@@ -5297,6 +5297,18 @@ struct canonical_mesh {
   /// The neighbours of vertex i as [begin, end).
   const int* ring_begin(std::size_t i) const { return ring.data() + ring_offsets[i]; }
   const int* ring_end(std::size_t i) const { return ring.data() + ring_offsets[i + 1]; }
+  /// Mean length of the edges (each counted once); 0 without edges.
+  double mean_edge_length() const {
+    double sum = 0;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < positions.size(); ++i)
+      for (const int* j = ring_begin(i); j != ring_end(i); ++j)
+        if (std::size_t(*j) > i) {
+          sum += (positions[std::size_t(*j)] - positions[i]).norm();
+          ++count;
+        }
+    return count ? sum / double(count) : 0.0;
+  }
   /// The position of j in ring(i) (an edge slot, unique per directed edge), or -1.
   std::int64_t edge_slot(int i, int j) const {
     const int* b = ring_begin(std::size_t(i));
@@ -5358,43 +5370,44 @@ canonical_mesh to_canonical_mesh(const Mesh& mesh) {
   for (std::size_t i = 0; i < nv; ++i) out.ring_offsets[i + 1] = out.ring_offsets[i] + degree[i];
   out.ring.resize(std::size_t(out.ring_offsets[nv]));
 
-  // Pass 2: sorted one-rings and angle-weighted normals summed in neighbour order.
-  parallel_for(
-      0, nv,
-      [&](std::size_t i) {
-        if (degree[i] == 0) return;
-        const auto v = T::vertex_at(mesh, i);
-        const Eigen::Vector3d p = out.positions[i];
-        int* ring = out.ring.data() + out.ring_offsets[i];
-        // (source neighbour, angle-weighted face normal of the face left of h, if any)
-        std::vector<std::pair<int, Eigen::Vector3d>> corners;
-        corners.reserve(std::size_t(degree[i]));
-        const auto h0 = T::halfedge(mesh, v);
-        auto h = h0;
-        int k = 0;
-        do {
-          const int s = int(T::vertex_index(mesh, T::source(mesh, h)));
-          ring[k++] = s;
-          if (!T::is_border(mesh, h)) {
-            const int t = int(T::vertex_index(mesh, T::target(mesh, T::next(mesh, h))));
-            const Eigen::Vector3d a = out.positions[std::size_t(t)] - p;  // corner (s, v, t)
-            const Eigen::Vector3d b = out.positions[std::size_t(s)] - p;
-            const Eigen::Vector3d n = a.cross(b);
-            const double nn = n.norm();
-            Eigen::Vector3d contribution = Eigen::Vector3d::Zero();
-            if (nn > 0) contribution = n / nn * std::atan2(nn, a.dot(b));
-            corners.emplace_back(s, contribution);
-          }
-          h = T::opposite(mesh, T::next(mesh, h));
-        } while (!(h == h0));
-        std::sort(ring, ring + k);
-        std::sort(corners.begin(), corners.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-        Eigen::Vector3d n = Eigen::Vector3d::Zero();
-        for (const auto& c : corners) n += c.second;
-        const double len = n.norm();
-        out.normals[i] = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-      },
-      1024);
+  // Pass 2: sorted one-rings and angle-weighted normals summed in neighbour order. Chunks of
+  // vertices share one scratch buffer.
+  const std::size_t chunk = 1024;
+  parallel_for(0, (nv + chunk - 1) / chunk, [&](std::size_t c) {
+    // (source neighbour, angle-weighted normal of the face left of the halfedge into the vertex)
+    std::vector<std::pair<int, Eigen::Vector3d>> corners;
+    for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i) {
+      if (degree[i] == 0) continue;
+      const auto v = T::vertex_at(mesh, i);
+      const Eigen::Vector3d p = out.positions[i];
+      int* ring = out.ring.data() + out.ring_offsets[i];
+      corners.clear();
+      const auto h0 = T::halfedge(mesh, v);
+      auto h = h0;
+      int k = 0;
+      do {
+        const int s = int(T::vertex_index(mesh, T::source(mesh, h)));
+        ring[k++] = s;
+        if (!T::is_border(mesh, h)) {
+          const int t = int(T::vertex_index(mesh, T::target(mesh, T::next(mesh, h))));
+          const Eigen::Vector3d a = out.positions[std::size_t(t)] - p;  // corner (s, v, t)
+          const Eigen::Vector3d b = out.positions[std::size_t(s)] - p;
+          const Eigen::Vector3d n = a.cross(b);
+          const double nn = n.norm();
+          Eigen::Vector3d contribution = Eigen::Vector3d::Zero();
+          if (nn > 0) contribution = n / nn * std::atan2(nn, a.dot(b));
+          corners.emplace_back(s, contribution);
+        }
+        h = T::opposite(mesh, T::next(mesh, h));
+      } while (!(h == h0));
+      std::sort(ring, ring + k);
+      std::sort(corners.begin(), corners.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      for (const auto& corner : corners) n += corner.second;
+      const double len = n.norm();
+      out.normals[i] = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+    }
+  });
 
   // Triangles, rotated to start at the smallest index.
   std::vector<std::uint8_t> bad_face(nf, 0);
@@ -5468,6 +5481,13 @@ struct monge_form {
   double b1 = 0;     ///< C(t_max, t_max, t_min)
   double b2 = 0;     ///< C(t_max, t_min, t_min)
   double e_min = 0;  ///< dk_min/dt_min: the cubic form C(t_min, t_min, t_min)
+  /// Root mean square of the fit's height residuals, corrected for the fitted degrees of
+  /// freedom (world units): an estimate of the noise of the points (plus what a cubic misses).
+  double residual = 0;
+  /// How strongly noise in the heights reaches the curvatures: a noise of standard deviation σ
+  /// gives the fitted second derivatives a standard deviation of about σ · curvature_noise_gain
+  /// (from the diagonal of the inverse normal matrix; 1/length² units).
+  double curvature_noise_gain = 0;
   /// False when the neighbourhood could not support a cubic fit (too few or degenerate
   /// points); then the curvatures come from a quadratic fit when one was possible, the cubic
   /// terms are zero, and crest tracing ignores the point.
@@ -5481,7 +5501,7 @@ struct jet_fit_params {
   bool fit_linear_terms = true;
   /// Gaussian weights exp(-d²/(2 s²)) with s = weight_scale times the root-mean-square distance
   /// of the points to the centre; 0 gives every point the same weight (plain least squares).
-  double weight_scale = 0.0;
+  double weight_scale = 1.0;
   /// The fit is rejected (unreliable) when the normal matrix's smallest pivot, relative to its
   /// largest, falls below this (points nearly on a line or a conic).
   double min_relative_pivot = 1e-9;
@@ -5530,7 +5550,7 @@ inline void symmetric_eigen_2x2(double a, double b, double c, double& l0, double
 /// not clearly positive definite. Writes the solution into coefficients[first..first+Size).
 template <int Size>
 bool solve_jet_block(const Eigen::Matrix<double, 10, 10>& A, const Eigen::Matrix<double, 10, 1>& b, int first,
-                     double min_relative_pivot, double* coefficients) {
+                     double min_relative_pivot, double* coefficients, double* inverse_uu_vv = nullptr) {
   // Cholesky without pivoting: the normal matrix is positive semi-definite, and a pivot that
   // is tiny relative to the largest one means a degenerate neighbourhood.
   Eigen::Matrix<double, Size, Size> L = A.template block<Size, Size>(first, first);
@@ -5562,6 +5582,21 @@ bool solve_jet_block(const Eigen::Matrix<double, 10, 10>& A, const Eigen::Matrix
     for (int m = r + 1; m < Size; ++m) x -= L(m, r) * coefficients[first + m];
     coefficients[first + r] = x / L(r, r);
     if (!std::isfinite(coefficients[first + r])) return false;
+  }
+  if (inverse_uu_vv) {
+    // [A^-1]_kk = |L^-1 e_k|² for the coefficients of u²/2 and v²/2 (unknowns 3 and 5).
+    for (int q = 0; q < 2; ++q) {
+      const int k = (q == 0 ? 3 : 5) - first;
+      double z[Size];
+      double sum = 0;
+      for (int r = 0; r < Size; ++r) {
+        double x = r == k ? 1.0 : 0.0;
+        for (int m = 0; m < r; ++m) x -= L(r, m) * z[m];
+        z[r] = x / L(r, r);
+        sum += z[r] * z[r];
+      }
+      inverse_uu_vv[q] = sum;
+    }
   }
   return true;
 }
@@ -5656,6 +5691,8 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
   static constexpr double factor[10] = {1.0, 1.0, 1.0, 0.5, 1.0, 0.5, 1.0 / 6.0, 0.5, 0.5, 1.0 / 6.0};
   double moment[7][7] = {};  // moment[i][j] = sum w u^i v^j, i + j <= 6
   double height_moment[4][4] = {};  // sum w h u^i v^j, i + j <= 3
+  double height_squares = 0;  // sum w h²
+  double weight_squares = 0;  // sum w²
   for (std::size_t j = 0; j < count; ++j) {
     const Eigen::Vector3d d = (points[j] - center) * inv_scale;
     const double u = d.dot(e1), v = d.dot(e2), h = d.dot(n);
@@ -5671,6 +5708,8 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
       for (int c = 0; a + c < 7; ++c) moment[a][c] += up[a] * vp[c];
     for (int a = 0; a < 4; ++a)
       for (int c = 0; a + c < 4; ++c) height_moment[a][c] += h * up[a] * vp[c];
+    height_squares += weight * h * h;
+    weight_squares += weight * weight;
   }
   using Mat = Eigen::Matrix<double, 10, 10>;
   using Vec = Eigen::Matrix<double, 10, 1>;
@@ -5683,21 +5722,36 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
 
   // Solve the cubic system, or fall back to the quadratic one (curvatures only).
   double coefficients[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  double inverse[2] = {0, 0};
   bool cubic = false, solved = false;
+  const double pivot = params.min_relative_pivot;
   if (params.fit_linear_terms) {
-    cubic = count >= 10 && detail::solve_jet_block<10>(A, b, 0, params.min_relative_pivot, coefficients);
-    solved = cubic || (count >= 6 && detail::solve_jet_block<6>(A, b, 0, params.min_relative_pivot, coefficients));
+    cubic = count >= 10 && detail::solve_jet_block<10>(A, b, 0, pivot, coefficients, inverse);
+    solved = cubic || (count >= 6 && detail::solve_jet_block<6>(A, b, 0, pivot, coefficients, inverse));
   } else {
-    cubic = count >= 7 && detail::solve_jet_block<7>(A, b, 3, params.min_relative_pivot, coefficients);
-    solved = cubic || (count >= 3 && detail::solve_jet_block<3>(A, b, 3, params.min_relative_pivot, coefficients));
+    cubic = count >= 7 && detail::solve_jet_block<7>(A, b, 3, pivot, coefficients, inverse);
+    solved = cubic || (count >= 3 && detail::solve_jet_block<3>(A, b, 3, pivot, coefficients, inverse));
   }
   if (!solved) return result;
+  // Residual sum of squares at the least-squares solution: sum w h² - x·b (scaled units).
+  const int unknowns = (params.fit_linear_terms ? 10 : 7) - (cubic ? 0 : 4);
+  double explained = 0;
+  for (int i = 0; i < 10; ++i) explained += coefficients[i] * b[i];
+  const double rss = std::max(0.0, height_squares - explained);
+  const double total_weight = moment[0][0];
+  const double dof = (double(count) - unknowns) * (total_weight / double(count));
+  const double residual = dof > 0 ? std::sqrt(rss / dof) * scale : 0.0;
+  // Weighted least squares: cov = σ² A^-1 (Σ w² φφᵀ) A^-1 ≈ σ² A^-1 · (Σ w² / Σ w); the second
+  // derivatives are in units of 1/scale (heights in scale units), hence the 1/scale².
+  const double gain = std::sqrt(0.5 * (inverse[0] + inverse[1]) * (weight_squares / total_weight)) * inv_scale * inv_scale;
   // Back to world units: the k-th derivative scales by scale^(1-k).
   coefficients[0] *= scale;
   for (int i = 3; i < 6; ++i) coefficients[i] *= inv_scale;
   for (int i = 6; i < 10; ++i) coefficients[i] *= inv_scale * inv_scale;
   result = detail::monge_from_jet(coefficients, cubic, center, e1, e2, n);
   result.reliable = cubic;
+  result.residual = residual;
+  result.curvature_noise_gain = std::isfinite(gain) ? gain : 0.0;
   return result;
 }
 
@@ -5750,6 +5804,8 @@ struct curvature_field {
   Eigen::VectorXd k_min;    ///< #V minimal principal curvature
   Eigen::VectorXd e_max;    ///< #V dk_max/dt_max (its sign follows t_max's)
   Eigen::VectorXd e_min;    ///< #V dk_min/dt_min (its sign follows t_min's)
+  Eigen::VectorXd residual; ///< #V rms residual of each fit (monge_form::residual)
+  Eigen::VectorXd curvature_noise_gain;  ///< #V monge_form::curvature_noise_gain of each fit
   std::vector<std::uint8_t> reliable;  ///< #V, 0 where the fit could not support third-order terms
 
   std::size_t size() const { return static_cast<std::size_t>(k_max.size()); }
@@ -5762,6 +5818,8 @@ struct curvature_field {
     k_min.setZero(m);
     e_max.setZero(m);
     e_min.setZero(m);
+    residual.setZero(m);
+    curvature_noise_gain.setZero(m);
     reliable.assign(n, 0);
   }
   void set(std::size_t i, const monge_form& m) {
@@ -5773,31 +5831,67 @@ struct curvature_field {
     k_min[r] = m.k_min;
     e_max[r] = m.e_max;
     e_min[r] = m.e_min;
+    residual[r] = m.residual;
+    curvature_noise_gain[r] = m.curvature_noise_gain;
     reliable[i] = m.reliable ? 1 : 0;
   }
 };
 
 namespace detail {
 
+/// A small set of vertex indices (open addressing, linear probing) that is cleared in time
+/// proportional to its content, so one instance serves many neighbourhoods.
+class small_index_set {
+ public:
+  /// Inserts i; false when it was there already.
+  bool insert(int i) {
+    if (2 * (size_ + 1) > table_.size()) grow();
+    std::size_t h = slot(i);
+    while (table_[h] != -1) {
+      if (table_[h] == i) return false;
+      h = (h + 1) & (table_.size() - 1);
+    }
+    table_[h] = i;
+    used_.push_back(h);
+    ++size_;
+    return true;
+  }
+  void clear() {
+    for (std::size_t h : used_) table_[h] = -1;
+    used_.clear();
+    size_ = 0;
+  }
+
+ private:
+  std::size_t slot(int i) const { return (std::size_t(std::uint32_t(i)) * 2654435761u) & (table_.size() - 1); }
+  void grow() {
+    std::vector<int> old;
+    for (std::size_t h : used_) old.push_back(table_[h]);
+    table_.assign(std::max<std::size_t>(64, 2 * table_.size()), -1);
+    used_.clear();
+    size_ = 0;
+    for (int i : old) insert(i);
+  }
+  std::vector<int> table_;
+  std::vector<std::size_t> used_;
+  std::size_t size_ = 0;
+};
+
 /// Gathers the adaptive k-ring neighbourhood of `center` into `out` (sorted by index, centre
-/// included). `frontier` and `next` are scratch.
+/// included). `seen`, `frontier` and `next` are scratch.
 inline void gather_rings(const canonical_mesh& arrays, int center, const curvature_params& params, std::vector<int>& out,
-                         std::vector<int>& frontier, std::vector<int>& next) {
+                         small_index_set& seen, std::vector<int>& frontier, std::vector<int>& next) {
   out.clear();
   frontier.clear();
+  seen.clear();
   out.push_back(center);
   frontier.push_back(center);
-  // `out` holds few vertices (tens): a linear membership test beats hashing here.
-  auto contains = [&](int j) {
-    for (int x : out)
-      if (x == j) return true;
-    return false;
-  };
+  seen.insert(center);
   for (int ring = 1; ring <= params.max_rings; ++ring) {
     next.clear();
     for (int f : frontier)
       for (const int* it = arrays.ring_begin(std::size_t(f)); it != arrays.ring_end(std::size_t(f)); ++it)
-        if (!contains(*it)) {
+        if (seen.insert(*it)) {
           out.push_back(*it);
           next.push_back(*it);
         }
@@ -5828,6 +5922,7 @@ inline curvature_field vertex_curvatures(const canonical_mesh& arrays, const std
     const std::size_t chunks = (stop - start + chunk - 1) / chunk;
     parallel_for(0, chunks, [&](std::size_t c) {
       std::vector<int> hood, frontier, next;
+      detail::small_index_set seen;
       std::vector<Eigen::Vector3d> points;
       const std::size_t lo = start + c * chunk, hi = std::min(stop, lo + chunk);
       for (std::size_t i = lo; i < hi; ++i) {
@@ -5840,7 +5935,7 @@ inline curvature_field vertex_curvatures(const canonical_mesh& arrays, const std
           field.set(i, none);
           continue;
         }
-        detail::gather_rings(arrays, int(i), params, hood, frontier, next);
+        detail::gather_rings(arrays, int(i), params, hood, seen, frontier, next);
         points.clear();
         for (int j : hood) points.push_back(arrays.positions[std::size_t(j)]);
         monge_form m = fit_monge_jet(points.data(), points.size(), arrays.positions[i], normal, params.jet);
@@ -5851,6 +5946,19 @@ inline curvature_field vertex_curvatures(const canonical_mesh& arrays, const std
     report_progress(progress, "curvatures: jet fitting", stop, n);
   }
   return field;
+}
+
+/// The median fit residual over the reliable vertices: a robust estimate of the standard
+/// deviation of the mesh's noise (0 when no vertex is reliable).
+inline double median_residual(const curvature_field& field) {
+  std::vector<double> values;
+  values.reserve(field.size());
+  for (std::size_t i = 0; i < field.size(); ++i)
+    if (field.reliable[i]) values.push_back(field.residual[Eigen::Index(i)]);
+  if (values.empty()) return 0;
+  auto middle = values.begin() + std::ptrdiff_t(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
 }
 
 /// Fits every vertex of a triangle mesh, with its angle-weighted vertex normals.
@@ -6081,11 +6189,12 @@ inline void trace_one_type(const canonical_mesh& arrays, const curvature_field& 
       },
       2048);
   // Crossing indices in slot order (canonical), then their positions.
-  std::vector<std::int64_t> crossing_of_slot(arrays.ring.size(), -1);
+  std::vector<std::int32_t> crossing_of_slot(arrays.ring.size(), -1);
   std::vector<std::int64_t> slot_of_crossing;
   for (std::size_t s = 0; s < crosses.size(); ++s)
     if (crosses[s]) {
-      crossing_of_slot[s] = std::int64_t(slot_of_crossing.size());
+      if (slot_of_crossing.size() >= std::size_t(INT32_MAX)) throw error("too many crossings", "trace_crest_lines");
+      crossing_of_slot[s] = std::int32_t(slot_of_crossing.size());
       slot_of_crossing.push_back(std::int64_t(s));
     }
   const std::size_t nc = slot_of_crossing.size();
@@ -6229,9 +6338,23 @@ struct crest_filter_params {
 
 /// Everything the pipeline does, with defaults that work on real data.
 struct crest_params {
-  curvature_params curvature;  ///< neighbourhoods and jet fit
-  int smoothing_iterations = 1;  ///< sign-consistent averaging of e_max, e_min before tracing (0: none)
+  curvature_params curvature;  ///< neighbourhoods and jet fit (the first pass, with auto_scale)
+  int smoothing_iterations = 0;  ///< sign-consistent averaging of e_max, e_min before tracing (0: none)
+  /// Third-order terms are very sensitive to noise (their error grows like σ / r³), so on a
+  /// noisy mesh the fits must span more rings and e must be smoothed more. With auto_scale the
+  /// first pass estimates the noise σ (the median fit residual) and the curvature scale k (the
+  /// median of max(|k_max|, |k_min|), less what σ adds to it), and when ν = σ / h (h the mean
+  /// edge length) calls for it, fits again over R rings, R = (noise_constant · ν / (h k)²)^(1/4),
+  /// and smooths e (R² − 4) / 2 times. A clean mesh keeps the first pass. Fine features (high
+  /// k) keep small neighbourhoods; only noise that would swamp them widens the fits.
+  bool auto_scale = true;
+  double noise_constant = 100.0;  ///< the constant of R's formula (calibrated on noisy ellipsoids)
+  int max_auto_rings = 12;        ///< auto_scale never uses more rings than this
   crest_trace_params trace;    ///< ridges and/or ravines
+  /// Laplacian smoothing of each traced polyline (positions and curvatures; the ends of open
+  /// lines stay): removes the zig-zag of the edge crossings, which would otherwise lengthen
+  /// noisy lines and overstate their strength.
+  int line_smoothing_iterations = 2;
   crest_filter_params filter;  ///< which lines are kept
 };
 
@@ -6241,6 +6364,10 @@ struct crest_lines_result {
   std::size_t traced = 0;         ///< lines before filtering
   double diagonal = 0;            ///< bounding-box diagonal D of the mesh
   curvature_field field;          ///< the per-vertex quantities (after smoothing)
+  double noise = 0;               ///< estimated noise σ of the vertices (median fit residual of the first pass)
+  double mean_edge_length = 0;    ///< h
+  int rings = 0;                  ///< rings of the fits used (at least; 0 when auto_scale kept the first pass)
+  int smoothing_iterations = 0;   ///< extremality smoothing used
   double seconds_fitting = 0, seconds_tracing = 0;
 };
 
@@ -6262,6 +6389,56 @@ inline std::vector<crest_line> filter_crest_lines(std::vector<crest_line> lines,
   return kept;
 }
 
+/// `iterations` steps of Laplacian smoothing (weight 1/2) of each line's interior points and
+/// of their curvature and cyclideness values; the ends of open lines stay. Measures are updated.
+inline void smooth_crest_lines(std::vector<crest_line>& lines, int iterations) {
+  if (iterations <= 0) return;
+  for (auto& line : lines) {
+    const std::size_t n = line.points.size();
+    if (n < 3) continue;
+    std::vector<Eigen::Vector3d> p(n);
+    std::vector<double> k(n), c(n);
+    for (int it = 0; it < iterations; ++it) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const bool end = !line.closed && (i == 0 || i + 1 == n);
+        if (end) {
+          p[i] = line.points[i];
+          k[i] = line.curvature[i];
+          c[i] = line.cyclideness[i];
+          continue;
+        }
+        const std::size_t a = (i + n - 1) % n, b = (i + 1) % n;
+        p[i] = 0.5 * line.points[i] + 0.25 * (line.points[a] + line.points[b]);
+        k[i] = 0.5 * line.curvature[i] + 0.25 * (line.curvature[a] + line.curvature[b]);
+        c[i] = 0.5 * line.cyclideness[i] + 0.25 * (line.cyclideness[a] + line.cyclideness[b]);
+      }
+      line.points.swap(p);
+      line.curvature.swap(k);
+      line.cyclideness.swap(c);
+    }
+    line.update_measures();
+  }
+}
+
+/// The median of max(|k_max|, |k_min|) over the reliable vertices (0 when none is), with the
+/// part a vertex noise of standard deviation `noise` adds removed: sqrt(max(0, k² − (noise ·
+/// gain)²)) per vertex, gain = curvature_noise_gain.
+inline double median_curvature_magnitude(const curvature_field& field, double noise = 0) {
+  std::vector<double> values;
+  values.reserve(field.size());
+  for (std::size_t i = 0; i < field.size(); ++i)
+    if (field.reliable[i]) {
+      const auto r = Eigen::Index(i);
+      const double k = std::max(std::abs(field.k_max[r]), std::abs(field.k_min[r]));
+      const double spread = noise * field.curvature_noise_gain[r];
+      values.push_back(std::sqrt(std::max(0.0, k * k - spread * spread)));
+    }
+  if (values.empty()) return 0;
+  auto middle = values.begin() + std::ptrdiff_t(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
 /// The bounding-box diagonal of a point array.
 inline double bounding_box_diagonal(const std::vector<Eigen::Vector3d>& points) {
   if (points.empty()) return 0;
@@ -6280,10 +6457,31 @@ inline crest_lines_result crest_lines(const canonical_mesh& arrays, const std::v
   stopwatch clock;
   result.diagonal = bounding_box_diagonal(arrays.positions);
   result.field = vertex_curvatures(arrays, normals, params.curvature, progress);
-  smooth_extremality(arrays, result.field, params.smoothing_iterations);
+  result.smoothing_iterations = params.smoothing_iterations;
+  if (params.auto_scale) {
+    result.noise = median_residual(result.field);
+    result.mean_edge_length = arrays.mean_edge_length();
+    const double hk = result.mean_edge_length * median_curvature_magnitude(result.field, result.noise);
+    if (result.noise > 0 && hk > 0) {
+      const double nu = result.noise / result.mean_edge_length;
+      const double R = std::pow(params.noise_constant * nu / (hk * hk), 0.25);
+      const int rings = std::min(params.max_auto_rings, int(std::ceil(R - 0.25)));
+      if (rings > params.curvature.min_rings) {
+        curvature_params wide = params.curvature;
+        wide.min_rings = rings;
+        wide.max_rings = std::max(wide.max_rings, rings + 2);
+        wide.min_points = std::max(wide.min_points, std::size_t(3 * rings * rings + 3 * rings + 1));
+        result.field = vertex_curvatures(arrays, normals, wide, progress);
+        result.rings = rings;
+        result.smoothing_iterations = std::max(params.smoothing_iterations, (rings * rings - 4) / 2);
+      }
+    }
+  }
+  smooth_extremality(arrays, result.field, result.smoothing_iterations);
   result.seconds_fitting = clock.lap();
   report_progress(progress, "crest lines: tracing", 0, 1);
   auto lines = trace_crest_lines(arrays, result.field, params.trace);
+  smooth_crest_lines(lines, params.line_smoothing_iterations);
   result.traced = lines.size();
   result.lines = filter_crest_lines(std::move(lines), result.diagonal, params.filter);
   result.seconds_tracing = clock.lap();
@@ -6658,6 +6856,14 @@ struct image {
 
   void fill(T value) { std::fill(data.begin(), data.end(), value); }
 };
+
+/// Rows per task for a parallel loop over the rows of a `width`-wide image, so each task
+/// covers about `pixels_per_task` pixels (small images then run on one thread: starting
+/// threads costs more than they save there).
+inline std::size_t rows_per_task(int width, std::size_t pixels_per_task = 32768) {
+  const std::size_t w = width > 0 ? std::size_t(width) : 1;
+  return std::max<std::size_t>(1, pixels_per_task / w);
+}
 
 using float_image = image<float>;
 using byte_image = image<std::uint8_t>;
@@ -7944,7 +8150,7 @@ inline void atomic_min_u64(std::uint64_t& target, std::uint64_t value) {
 }
 
 // Floor division for a positive divisor.
-inline std::int64_t floor_div(std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+inline std::int64_t raster_floor_div(std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
 struct raster_target {
   int width, height;
@@ -7972,8 +8178,8 @@ inline void raster_fixed_triangle(const raster_target& target, std::uint32_t fac
   const std::int64_t min_x = std::min({x0, x1, x2}), max_x = std::max({x0, x1, x2});
   const std::int64_t min_y = std::min({y0, y1, y2}), max_y = std::max({y0, y1, y2});
   // Pixels whose centre x * 256 + 128 lies in [min, max].
-  std::int64_t px_lo = -floor_div(-(min_x - half), raster_subpixel), px_hi = floor_div(max_x - half, raster_subpixel);
-  std::int64_t py_lo = -floor_div(-(min_y - half), raster_subpixel), py_hi = floor_div(max_y - half, raster_subpixel);
+  std::int64_t px_lo = -raster_floor_div(-(min_x - half), raster_subpixel), px_hi = raster_floor_div(max_x - half, raster_subpixel);
+  std::int64_t py_lo = -raster_floor_div(-(min_y - half), raster_subpixel), py_hi = raster_floor_div(max_y - half, raster_subpixel);
   px_lo = std::max<std::int64_t>(px_lo, 0);
   py_lo = std::max<std::int64_t>(py_lo, 0);
   px_hi = std::min<std::int64_t>(px_hi, target.width - 1);
@@ -8215,7 +8421,7 @@ inline void rasterize_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
       out.barycentric[3 * i + 1] = float(beta);
       out.barycentric[3 * i + 2] = float(gamma);
     }
-  }, 8);
+  }, rows_per_task(cam.width, 16384));
 }
 
 /// Rasterizes into fresh buffers (see the overload above).
@@ -8283,7 +8489,7 @@ inline void normal_image(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, con
       }
       for (int k = 0; k < 3; ++k) out.at_index(i, k) = float(n[k]);
     }
-  });
+  }, rows_per_task(buffers.width));
 }
 
 /// Normal image in a fresh image (see the overload above).
@@ -8348,7 +8554,7 @@ inline void shade_headlight(const camera& cam, const raster_buffers& buffers, co
       if (params.specular > 0 && ndotl > 0) value += params.specular * std::pow(ndotl, params.shininess);
       out.data[i] = float(std::clamp(value, 0.0, 1.0));
     }
-  });
+  }, rows_per_task(buffers.width));
 }
 
 /// Head-light shading in a fresh image (see the overload above).
@@ -8573,7 +8779,7 @@ inline void rasterize_lines(const camera& cam, const Eigen::MatrixXd& P, const E
       std::memcpy(&bits, &z, sizeof bits);
       detail::atomic_min_u64(keys[i], (std::uint64_t(bits) << 32) | std::uint64_t(e));
     });
-  }, 256);
+  }, 4096);
 
   parallel_for(0, std::size_t(img.height), [&](std::size_t y) {
     for (int x = 0; x < img.width; ++x) {
@@ -8602,7 +8808,7 @@ inline void rasterize_lines(const camera& cam, const Eigen::MatrixXd& P, const E
       }
       depth[i] = z;
     }
-  });
+  }, rows_per_task(img.width));
 }
 
 }  // namespace geomhair
@@ -8610,17 +8816,7070 @@ inline void rasterize_lines(const camera& cam, const Eigen::MatrixXd& P, const E
 // ---- end geomhair/render.hpp
 // ---- begin geomhair/image.hpp
 /// \file image.hpp
-/// The image area (see README.md for what it holds).
+/// The image area: thresholds and binary clean-up, edge detectors (ridge/valley, Gabor),
+/// skeletonization (bit-identical to scikit-image), skeleton graphs and paths, per-pixel
+/// orientations and their lifting to 3D oriented points.
+
+// ---- begin geomhair/image/threshold.hpp
+/// \file threshold.hpp
+/// Otsu's threshold, as `skimage.filters.threshold_otsu` computes it for float64 images (to the
+/// bit): a histogram of `bins` equal bins over [min, max] (numpy.histogram's binning), the
+/// between-class variance maximised over the cuts between bins, the threshold the centre of the
+/// last bin of the lower class; foreground is value > threshold.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Otsu threshold of the finite values in `values` (bins >= 2). When all values are equal
+/// that value is returned; throws when there is no finite value.
+inline double otsu_threshold(const std::vector<float>& values, int bins = 256) {
+  if (bins < 2) throw error("need at least 2 bins", "otsu_threshold");
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  std::size_t n = 0;
+  for (float v : values)
+    if (std::isfinite(v)) {
+      lo = std::min(lo, double(v));
+      hi = std::max(hi, double(v));
+      ++n;
+    }
+  if (n == 0) throw error("no finite value to threshold", "otsu_threshold");
+  if (!(hi > lo)) return lo;
+  // numpy.histogram's binning, to the bit: edges = linspace(lo, hi, bins + 1), a first guess
+  // from the scaled value, corrected against the edges; the last bin is closed.
+  const std::size_t nb = std::size_t(bins);
+  std::vector<double> edges(nb + 1), counts(nb, 0.0), centres(nb);
+  const double step = (hi - lo) / bins;
+  for (int b = 0; b < bins; ++b) edges[std::size_t(b)] = double(b) * step + lo;
+  edges[std::size_t(bins)] = hi;
+  for (int b = 0; b < bins; ++b) centres[std::size_t(b)] = (edges[std::size_t(b)] + edges[std::size_t(b) + 1]) / 2;
+  const double norm = bins / (hi - lo);
+  for (float f : values) {
+    if (!std::isfinite(f)) continue;
+    const double v = f;
+    int b = int((v - lo) * norm);
+    if (b == bins) --b;
+    if (v < edges[std::size_t(b)]) --b;
+    if (v >= edges[std::size_t(b) + 1] && b != bins - 1) ++b;
+    counts[std::size_t(b)] += 1;
+  }
+  std::vector<double> weight1(nb), mean1(nb), weight2(nb), mean2(nb);
+  double w = 0, m = 0;
+  for (int b = 0; b < bins; ++b) {
+    w += counts[std::size_t(b)];
+    m += counts[std::size_t(b)] * centres[std::size_t(b)];
+    weight1[std::size_t(b)] = w;
+    mean1[std::size_t(b)] = w > 0 ? m / w : 0;
+  }
+  w = m = 0;
+  for (int b = bins - 1; b >= 0; --b) {
+    w += counts[std::size_t(b)];
+    m += counts[std::size_t(b)] * centres[std::size_t(b)];
+    weight2[std::size_t(b)] = w;
+    mean2[std::size_t(b)] = w > 0 ? m / w : 0;
+  }
+  int best = 0;
+  double best_variance = -1;
+  for (int b = 0; b + 1 < bins; ++b) {
+    const double d = mean1[std::size_t(b)] - mean2[std::size_t(b) + 1];
+    const double variance = (weight1[std::size_t(b)] * weight2[std::size_t(b) + 1]) * (d * d);
+    if (variance > best_variance) {
+      best_variance = variance;
+      best = b;
+    }
+  }
+  return centres[std::size_t(best)];
+}
+
+/// Otsu threshold of a single-channel image, over the pixels where `mask` (same size, may be
+/// null) is non-zero.
+inline double otsu_threshold(const float_image& img, const byte_image* mask = nullptr, int bins = 256) {
+  if (img.channels != 1) throw error("needs a single-channel image", "otsu_threshold");
+  if (mask && (mask->width != img.width || mask->height != img.height || mask->channels != 1))
+    throw error("mask size differs from the image's", "otsu_threshold");
+  std::vector<float> values;
+  values.reserve(img.data.size());
+  for (std::size_t i = 0; i < img.data.size(); ++i)
+    if (!mask || mask->data[i]) values.push_back(img.data[i]);
+  return otsu_threshold(values, bins);
+}
+
+/// 1 where img > threshold (and mask, when given, is non-zero), else 0.
+inline byte_image threshold_image(const float_image& img, double threshold, const byte_image* mask = nullptr) {
+  if (img.channels != 1) throw error("needs a single-channel image", "threshold_image");
+  byte_image out(img.width, img.height, 1, 0);
+  for (std::size_t i = 0; i < img.data.size(); ++i)
+    out.data[i] = double(img.data[i]) > threshold && (!mask || mask->data[i]);
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/threshold.hpp
+// ---- begin geomhair/image/morphology.hpp
+/// \file morphology.hpp
+/// Binary morphology on single-channel byte images (any non-zero pixel is foreground; results
+/// hold 1 and 0): rectangular dilation, erosion and closing, hole filling, connected components,
+/// small-component removal, and the silhouette clean-up of the GeomHair research code.
+///
+/// Rectangular windows run as two 1D sliding-window passes, so their cost does not depend on
+/// the window size. A k-pixel window covers offsets [-(k/2), k - 1 - k/2] for dilation and the
+/// mirrored offsets for erosion, so closing does not shift even windows.
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+
+namespace geomhair {
+
+namespace detail {
+
+inline void require_binary(const byte_image& img, const char* where) {
+  if (img.channels != 1) throw error("needs a single-channel image", where);
+}
+
+// 1D pass over lines (rows when horizontal, else columns): out = 1 where the window
+// [i - before, i + after] holds any foreground (dilate) or only foreground (erode; pixels
+// outside the image count as `outside`).
+inline void window_pass(const std::vector<std::uint8_t>& in, std::vector<std::uint8_t>& out, int width, int height,
+                        bool horizontal, int before, int after, bool erode, bool outside) {
+  const int length = horizontal ? width : height, lines = horizontal ? height : width;
+  const std::size_t step = horizontal ? 1 : std::size_t(width);
+  std::vector<int> prefix(std::size_t(length) + 1);
+  for (int l = 0; l < lines; ++l) {
+    const std::size_t base = horizontal ? std::size_t(l) * std::size_t(width) : std::size_t(l);
+    prefix[0] = 0;
+    for (int i = 0; i < length; ++i) prefix[std::size_t(i) + 1] = prefix[std::size_t(i)] + (in[base + std::size_t(i) * step] != 0);
+    for (int i = 0; i < length; ++i) {
+      const int lo = i - before, hi = i + after;
+      const int clo = std::max(lo, 0), chi = std::min(hi, length - 1);
+      const int inside = prefix[std::size_t(chi) + 1] - prefix[std::size_t(clo)];
+      const int window = hi - lo + 1, in_image = chi - clo + 1;
+      bool value;
+      if (erode) value = inside == in_image && (outside || in_image == window);
+      else value = inside > 0 || (outside && in_image < window);
+      out[base + std::size_t(i) * step] = value;
+    }
+  }
+}
+
+inline byte_image rectangle_op(const byte_image& in, int kx, int ky, bool erode, bool outside, const char* where) {
+  require_binary(in, where);
+  if (kx < 1 || ky < 1) throw error("window size must be at least 1", where);
+  byte_image out(in.width, in.height, 1, 0);
+  if (in.empty()) return out;
+  std::vector<std::uint8_t> tmp(in.data.size());
+  // Dilation reaches i + o for o in [-(k/2), k - 1 - k/2], i.e. looks back k - 1 - k/2 and ahead
+  // k/2; erosion uses the mirrored window.
+  const int bx = erode ? kx / 2 : kx - 1 - kx / 2, ax = erode ? kx - 1 - kx / 2 : kx / 2;
+  const int by = erode ? ky / 2 : ky - 1 - ky / 2, ay = erode ? ky - 1 - ky / 2 : ky / 2;
+  window_pass(in.data, tmp, in.width, in.height, true, bx, ax, erode, outside);
+  window_pass(tmp, out.data, in.width, in.height, false, by, ay, erode, outside);
+  return out;
+}
+
+}  // namespace detail
+
+/// Dilation by a kx by ky rectangle (outside the image is background).
+inline byte_image dilate(const byte_image& binary, int kx, int ky) {
+  return detail::rectangle_op(binary, kx, ky, false, false, "dilate");
+}
+
+/// Erosion by a kx by ky rectangle; `outside_is_foreground` decides whether the image border
+/// erodes (false, the default) or not.
+inline byte_image erode(const byte_image& binary, int kx, int ky, bool outside_is_foreground = false) {
+  return detail::rectangle_op(binary, kx, ky, true, outside_is_foreground, "erode");
+}
+
+/// Closing (dilation then erosion) by a kx by ky rectangle, of the image as if it continued
+/// with background beyond its border (it is padded by the window size, closed, cropped), so
+/// shapes near the border are closed like shapes anywhere else.
+inline byte_image close(const byte_image& binary, int kx, int ky) {
+  detail::require_binary(binary, "close");
+  if (kx < 1 || ky < 1) throw error("window size must be at least 1", "close");
+  if (binary.empty()) return byte_image(binary.width, binary.height, 1, 0);
+  byte_image padded(binary.width + 2 * kx, binary.height + 2 * ky, 1, 0);
+  for (int y = 0; y < binary.height; ++y)
+    for (int x = 0; x < binary.width; ++x) padded(x + kx, y + ky) = binary(x, y) != 0;
+  const byte_image closed = erode(dilate(padded, kx, ky), kx, ky);
+  byte_image out(binary.width, binary.height, 1, 0);
+  for (int y = 0; y < binary.height; ++y)
+    for (int x = 0; x < binary.width; ++x) out(x, y) = closed(x + kx, y + ky);
+  return out;
+}
+
+/// Pixels reachable from the image border through background (4-connected): the "outside".
+inline byte_image outside_region(const byte_image& binary) {
+  detail::require_binary(binary, "outside_region");
+  const int W = binary.width, H = binary.height;
+  byte_image out(W, H, 1, 0);
+  std::vector<std::uint32_t> stack;
+  auto push = [&](int x, int y) {
+    const std::size_t i = binary.index(x, y);
+    if (binary.data[i] || out.data[i]) return;
+    out.data[i] = 1;
+    stack.push_back(std::uint32_t(i));
+  };
+  for (int x = 0; x < W; ++x) {
+    push(x, 0);
+    push(x, H - 1);
+  }
+  for (int y = 0; y < H; ++y) {
+    push(0, y);
+    push(W - 1, y);
+  }
+  while (!stack.empty()) {
+    const std::uint32_t i = stack.back();
+    stack.pop_back();
+    const int x = int(i % std::uint32_t(W)), y = int(i / std::uint32_t(W));
+    if (x > 0) push(x - 1, y);
+    if (x + 1 < W) push(x + 1, y);
+    if (y > 0) push(x, y - 1);
+    if (y + 1 < H) push(x, y + 1);
+  }
+  return out;
+}
+
+/// Fills the holes of a binary image: everything not reachable from the border through
+/// background becomes foreground.
+inline byte_image fill_holes(const byte_image& binary) {
+  byte_image out = outside_region(binary);
+  for (auto& v : out.data) v = !v;
+  return out;
+}
+
+/// Labels the connected components of the foreground (8-connected unless `connectivity` is 4):
+/// returns labels (-1 background, 0..count-1 in raster order of first pixel) and sets `count`.
+inline std::vector<std::int32_t> connected_components(const byte_image& binary, int& count, int connectivity = 8) {
+  detail::require_binary(binary, "connected_components");
+  if (connectivity != 4 && connectivity != 8) throw error("connectivity must be 4 or 8", "connected_components");
+  const int W = binary.width, H = binary.height;
+  std::vector<std::int32_t> label(binary.pixel_count(), -1);
+  std::vector<std::uint32_t> stack;
+  count = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t start = binary.index(x, y);
+      if (!binary.data[start] || label[start] >= 0) continue;
+      const std::int32_t id = count++;
+      label[start] = id;
+      stack.push_back(std::uint32_t(start));
+      while (!stack.empty()) {
+        const std::uint32_t i = stack.back();
+        stack.pop_back();
+        const int px = int(i % std::uint32_t(W)), py = int(i / std::uint32_t(W));
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            if ((dx == 0 && dy == 0) || (connectivity == 4 && dx != 0 && dy != 0)) continue;
+            const int nx = px + dx, ny = py + dy;
+            if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+            const std::size_t j = binary.index(nx, ny);
+            if (!binary.data[j] || label[j] >= 0) continue;
+            label[j] = id;
+            stack.push_back(std::uint32_t(j));
+          }
+      }
+    }
+  return label;
+}
+
+/// Removes the foreground components (8-connected unless `connectivity` is 4) with fewer than
+/// `min_pixels` pixels.
+inline byte_image remove_small_components(const byte_image& binary, std::size_t min_pixels, int connectivity = 8) {
+  int count = 0;
+  const std::vector<std::int32_t> label = connected_components(binary, count, connectivity);
+  std::vector<std::size_t> size(std::size_t(count), 0);
+  for (std::int32_t l : label)
+    if (l >= 0) ++size[std::size_t(l)];
+  byte_image out(binary.width, binary.height, 1, 0);
+  for (std::size_t i = 0; i < label.size(); ++i) out.data[i] = label[i] >= 0 && size[std::size_t(label[i])] >= min_pixels;
+  return out;
+}
+
+/// How remove_outer_boundary finds the silhouette.
+struct outer_boundary_params {
+  int close_size = 40;  ///< closing window that turns the edge map into a solid silhouette
+  int band_size = 7;    ///< width of the band around the silhouette's outline that is removed
+};
+
+/// Removes the silhouette's outer outline from an edge map, as the GeomHair research code does:
+/// the edges are closed (close_size square), the outside is flood-filled from the image border,
+/// its rim (outside pixels next to the silhouette) is dilated by a band_size square and
+/// subtracted. With `silhouette` (e.g. the rendered coverage mask) the outside comes from it
+/// instead of from closing the edges.
+inline byte_image remove_outer_boundary(const byte_image& edges, const outer_boundary_params& params = {},
+                                        const byte_image* silhouette = nullptr) {
+  detail::require_binary(edges, "remove_outer_boundary");
+  if (silhouette && (silhouette->width != edges.width || silhouette->height != edges.height))
+    throw error("silhouette size differs from the edge map's", "remove_outer_boundary");
+  const byte_image outside = outside_region(silhouette ? *silhouette : close(edges, params.close_size, params.close_size));
+  // Rim: outside pixels with a 4-neighbour that is not outside (the image border counts as outside).
+  const int W = edges.width, H = edges.height;
+  byte_image rim(W, H, 1, 0);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      if (!outside(x, y)) continue;
+      const bool inner = (x > 0 && !outside(x - 1, y)) || (x + 1 < W && !outside(x + 1, y)) ||
+                         (y > 0 && !outside(x, y - 1)) || (y + 1 < H && !outside(x, y + 1));
+      rim(x, y) = inner;
+    }
+  const byte_image band = dilate(rim, params.band_size, params.band_size);
+  byte_image out(W, H, 1, 0);
+  for (std::size_t i = 0; i < out.data.size(); ++i) out.data[i] = edges.data[i] && !band.data[i];
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/morphology.hpp
+// ---- begin geomhair/image/filters.hpp
+/// \file filters.hpp
+/// Linear filters on single-channel float images: Gaussian blur (as scipy.ndimage's
+/// gaussian_filter: kernel radius round(4 sigma), edges replicated), difference of Gaussians,
+/// and Gaussian derivatives for Hessians.
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+
+namespace geomhair {
+
+namespace detail {
+
+// Sampled, normalised Gaussian (order 0) or its first or second derivative, radius
+// round(truncate * sigma) like scipy.ndimage (derivatives are normalised so that they give the
+// exact derivative of a polynomial of that order).
+inline std::vector<double> gaussian_kernel(double sigma, int order, double truncate = 4.0) {
+  const int radius = std::max(1, int(truncate * sigma + 0.5));
+  std::vector<double> k(std::size_t(2 * radius + 1));
+  double sum = 0;
+  for (int i = -radius; i <= radius; ++i) {
+    const double v = std::exp(-0.5 * i * i / (sigma * sigma));
+    k[std::size_t(i + radius)] = v;
+    sum += v;
+  }
+  for (auto& v : k) v /= sum;
+  if (order == 0) return k;
+  std::vector<double> d(k.size());
+  for (int i = -radius; i <= radius; ++i) {
+    const double g = k[std::size_t(i + radius)], s2 = sigma * sigma;
+    d[std::size_t(i + radius)] = order == 1 ? -i / s2 * g : (i * i - s2) / (s2 * s2) * g;
+  }
+  if (order == 2) {
+    // Zero response to constants and the exact second derivative of x^2 / 2.
+    double mean = 0, second = 0;
+    for (double v : d) mean += v;
+    mean /= double(d.size());
+    for (int i = -radius; i <= radius; ++i) {
+      d[std::size_t(i + radius)] -= mean;
+      second += d[std::size_t(i + radius)] * 0.5 * i * i;
+    }
+    for (auto& v : d) v /= second;
+  } else {
+    double first = 0;
+    for (int i = -radius; i <= radius; ++i) first += d[std::size_t(i + radius)] * -double(i);
+    // correlation with the kernel of f(x) = x must give 1 at every point
+    for (auto& v : d) v /= -first;
+  }
+  return d;
+}
+
+// Separable correlation: out(x, y) = sum_ij ky[j] kx[i] in(x + i - rx, y + j - ry), edges replicated.
+inline float_image separable_filter(const float_image& in, const std::vector<double>& kx, const std::vector<double>& ky) {
+  if (in.channels != 1) throw error("needs a single-channel image", "separable_filter");
+  const int W = in.width, H = in.height;
+  float_image tmp(W, H, 1, 0.0f), out(W, H, 1, 0.0f);
+  if (in.empty()) return out;
+  const int rx = int(kx.size() / 2), ry = int(ky.size() / 2);
+  parallel_for(0, std::size_t(H), [&](std::size_t yy) {
+    const int y = int(yy);
+    std::vector<float> row(std::size_t(W + 2 * rx));
+    for (int x = -rx; x < W + rx; ++x) row[std::size_t(x + rx)] = in(std::clamp(x, 0, W - 1), y);
+    for (int x = 0; x < W; ++x) {
+      double acc = 0;
+      for (std::size_t i = 0; i < kx.size(); ++i) acc += kx[i] * row[std::size_t(x) + i];
+      tmp(x, y) = float(acc);
+    }
+  }, rows_per_task(W));
+  parallel_for(0, std::size_t(H), [&](std::size_t yy) {
+    const int y = int(yy);
+    std::vector<double> acc(std::size_t(W), 0.0);
+    for (std::size_t j = 0; j < ky.size(); ++j) {
+      const int sy = std::clamp(y + int(j) - ry, 0, H - 1);
+      const float* src = tmp.data.data() + std::size_t(sy) * std::size_t(W);
+      const double w = ky[j];
+      for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * src[x];
+    }
+    for (int x = 0; x < W; ++x) out(x, y) = float(acc[std::size_t(x)]);
+  }, rows_per_task(W));
+  return out;
+}
+
+}  // namespace detail
+
+/// Gaussian blur with standard deviation `sigma` pixels (kernel radius round(4 sigma), edges
+/// replicated, as scipy.ndimage.gaussian_filter with mode "nearest").
+inline float_image gaussian_blur(const float_image& img, double sigma) {
+  if (!(sigma > 0)) throw error("sigma must be positive", "gaussian_blur");
+  const auto k = detail::gaussian_kernel(sigma, 0);
+  return detail::separable_filter(img, k, k);
+}
+
+/// Difference of Gaussians: blur(low_sigma) - blur(high_sigma) (skimage's difference_of_gaussians
+/// on a grey image).
+inline float_image difference_of_gaussians(const float_image& img, double low_sigma, double high_sigma) {
+  const float_image a = gaussian_blur(img, low_sigma), b = gaussian_blur(img, high_sigma);
+  float_image out(img.width, img.height, 1);
+  for (std::size_t i = 0; i < out.data.size(); ++i) out.data[i] = a.data[i] - b.data[i];
+  return out;
+}
+
+/// Second derivatives of the image blurred at `sigma`: Ixx, Ixy, Iyy (x right, y down).
+inline void gaussian_hessian(const float_image& img, double sigma, float_image& xx, float_image& xy, float_image& yy) {
+  if (!(sigma > 0)) throw error("sigma must be positive", "gaussian_hessian");
+  const auto g0 = detail::gaussian_kernel(sigma, 0), g1 = detail::gaussian_kernel(sigma, 1),
+             g2 = detail::gaussian_kernel(sigma, 2);
+  xx = detail::separable_filter(img, g2, g0);
+  yy = detail::separable_filter(img, g0, g2);
+  xy = detail::separable_filter(img, g1, g1);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/filters.hpp
+// ---- begin geomhair/image/edge_detector.hpp
+/// \file edge_detector.hpp
+/// The interface every 2D line detector of the orientation path implements: an image in, an
+/// edge strength map (and optionally a per-pixel orientation and confidence) out.
+///
+/// A detector is any callable `edge_response(const float_image& image)`. The image is the
+/// single-channel head-light render in [0, 1] (a detector that wants colour, like TEED,
+/// replicates the channel). `strength` must be single-channel, of the image's size, larger
+/// where a line is more likely (any scale: it is thresholded with Otsu; a neural detector
+/// returns its probability map). `orientation` (radians in [0, pi), line direction with
+/// theta = atan2(dy, dx), x right, y down; NaN where unknown) and `confidence` are optional:
+/// leave them empty when the detector has none (the orientation then comes from the skeleton
+/// paths, as in the paper).
+
+#include <functional>
+#include <string>
+
+
+namespace geomhair {
+
+/// What an edge detector returns.
+struct edge_response {
+  float_image strength;     ///< W by H, single channel
+  float_image orientation;  ///< empty, or W by H line angles in [0, pi)
+  float_image confidence;   ///< empty, or W by H in [0, 1]
+};
+
+/// Any line detector: image in, response out.
+using edge_detector = std::function<edge_response(const float_image& image)>;
+
+/// Throws unless `response` fits an image of width by height (see the file comment).
+inline void validate_edge_response(const edge_response& response, int width, int height,
+                                   const std::string& where = "edge detector") {
+  auto fits = [&](const float_image& img) {
+    return img.width == width && img.height == height && img.channels == 1 &&
+           img.data.size() == std::size_t(width) * std::size_t(height);
+  };
+  if (!fits(response.strength)) throw error("strength map does not match the image size", where);
+  if (!response.orientation.empty() && !fits(response.orientation))
+    throw error("orientation map does not match the image size", where);
+  if (!response.confidence.empty() && !fits(response.confidence))
+    throw error("confidence map does not match the image size", where);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/edge_detector.hpp
+// ---- begin geomhair/image/ridge_detector.hpp
+/// \file ridge_detector.hpp
+/// Multi-scale Hessian ridge and valley detector with non-maximum suppression: the default
+/// line detector for head-light renders of grooved geometry.
+///
+/// At each scale sigma the image's Hessian (Gaussian second derivatives) has eigenvalues
+/// l1, l2 with |l1| >= |l2|; the line strength is sigma^2 (|l1| - |l2|) (scale-normalised, high
+/// across a thin bright or dark line, low on flat shading and on round blobs), counted only for
+/// the polarity asked for (a bright ridge has l1 < 0, a dark valley l1 > 0). The line runs along
+/// the eigenvector of l2. The strongest scale wins per pixel; then pixels that are not maxima
+/// of the strength across the line (along the l1 eigenvector) are set to 0, which leaves lines
+/// about one pixel wide for the threshold and the skeleton.
+///
+/// Why this detector: shading of a grooved surface under a head-light is a sum of thin bright
+/// and dark bands along the grooves, exactly the structure the Hessian measures, at a cost of a
+/// few separable blurs per scale (the Gabor bank needs 180 full 2D filters). tests/image/
+/// orientation_lifting.cpp and bench_orient2d compare the two on a synthetic grooved mesh.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Which lines the ridge detector looks for.
+enum class line_polarity { both, bright, dark };
+
+/// Settings of the ridge detector.
+struct ridge_params {
+  std::vector<double> scales = {1.0, 1.5, 2.25};  ///< Gaussian sigmas, in pixels
+  line_polarity polarity = line_polarity::both;
+  bool non_maximum_suppression = true;
+  /// A pixel survives the suppression when no sample within this many pixels across the line
+  /// is stronger; 2 also removes the weaker side lobes of opposite polarity that flank a
+  /// groove's profile in the Hessian.
+  int suppression_radius = 2;
+};
+
+/// Ridge/valley strength and line orientation of a single-channel image (see the file comment).
+inline edge_response detect_ridges(const float_image& image, const ridge_params& params = {}) {
+  if (image.channels != 1) throw error("needs a single-channel image", "detect_ridges");
+  if (params.scales.empty()) throw error("needs at least one scale", "detect_ridges");
+  const int W = image.width, H = image.height;
+  const std::size_t n = image.pixel_count();
+  edge_response out;
+  out.strength = float_image(W, H, 1, 0.0f);
+  out.orientation = float_image(W, H, 1, std::numeric_limits<float>::quiet_NaN());
+  std::vector<float> normal_x(n, 0.0f), normal_y(n, 0.0f);  // across the line
+  const double pi = 3.14159265358979323846;
+  for (double sigma : params.scales) {
+    float_image xx, xy, yy;
+    gaussian_hessian(image, sigma, xx, xy, yy);
+    const double norm = sigma * sigma;
+    parallel_for(0, n, [&](std::size_t i) {
+      const double a = xx.data[i], b = xy.data[i], c = yy.data[i];
+      // Eigenvalues of [[a, b], [b, c]].
+      const double mean = 0.5 * (a + c), r = std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+      const double e1 = mean + r, e2 = mean - r;
+      const double big = std::abs(e1) >= std::abs(e2) ? e1 : e2, small = std::abs(e1) >= std::abs(e2) ? e2 : e1;
+      if (params.polarity == line_polarity::bright && big > 0) return;
+      if (params.polarity == line_polarity::dark && big < 0) return;
+      const double strength = norm * (std::abs(big) - std::abs(small));
+      if (!(strength > double(out.strength.data[i]))) return;
+      // Eigenvector of `big`: (b, big - a), or (big - c, b); pick the better conditioned one.
+      double vx = b, vy = big - a;
+      if (std::abs(big - c) + std::abs(b) > std::abs(vx) + std::abs(vy)) {
+        vx = big - c;
+        vy = b;
+      }
+      const double len = std::hypot(vx, vy);
+      if (!(len > 0)) {
+        vx = std::abs(a) >= std::abs(c) ? 1 : 0;
+        vy = 1 - vx;
+      } else {
+        vx /= len;
+        vy /= len;
+      }
+      // One sign for every normal, so the tie rule of the suppression is the same on both
+      // pixels of a line that falls between two pixel rows.
+      if (vx < 0 || (vx == 0 && vy < 0)) {
+        vx = -vx;
+        vy = -vy;
+      }
+      out.strength.data[i] = float(strength);
+      normal_x[i] = float(vx);
+      normal_y[i] = float(vy);
+      double theta = std::atan2(vx, -vy);  // the line runs perpendicular to the normal
+      theta = std::fmod(theta, pi);
+      if (theta < 0) theta += pi;
+      if (theta >= pi) theta -= pi;
+      out.orientation.data[i] = float(theta);
+    }, 32768);
+  }
+  if (!params.non_maximum_suppression) return out;
+  // Keep pixels whose strength is a maximum across the line (bilinear samples one pixel away).
+  auto sample = [&](double x, double y) {
+    x = std::clamp(x, 0.0, double(W - 1));
+    y = std::clamp(y, 0.0, double(H - 1));
+    const int x0 = std::min(int(x), W - 2 < 0 ? 0 : W - 2), y0 = std::min(int(y), H - 2 < 0 ? 0 : H - 2);
+    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
+    const double fx = x - x0, fy = y - y0;
+    const auto& s = out.strength;
+    return (1 - fy) * ((1 - fx) * s(x0, y0) + fx * s(x1, y0)) + fy * ((1 - fx) * s(x0, y1) + fx * s(x1, y1));
+  };
+  float_image suppressed(W, H, 1, 0.0f);
+  parallel_for(0, std::size_t(H), [&](std::size_t yy) {
+    const int y = int(yy);
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = out.strength.index(x, y);
+      const float v = out.strength.data[i];
+      if (!(v > 0)) continue;
+      bool keep = true;
+      for (int k = 1; k <= std::max(1, params.suppression_radius) && keep; ++k) {
+        const double a = sample(x + k * normal_x[i], y + k * normal_y[i]);
+        const double b = sample(x - k * normal_x[i], y - k * normal_y[i]);
+        keep = double(v) >= a && double(v) > b;
+      }
+      if (keep) suppressed.data[i] = v;
+    }
+  }, rows_per_task(W));
+  out.strength = std::move(suppressed);
+  return out;
+}
+
+/// The ridge detector as an edge_detector.
+inline edge_detector ridge_detector(const ridge_params& params = {}) {
+  return [params](const float_image& image) { return detect_ridges(image, params); };
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/ridge_detector.hpp
+// ---- begin geomhair/image/gabor.hpp
+/// \file gabor.hpp
+/// The Gabor orientation filter bank of prior hair reconstruction methods (NeuralHaircut's
+/// calc_orientation_maps.py), the baseline detector: grey image, difference of Gaussians
+/// (0.4, 10), then `orientations` filters, each the real part of skimage's gabor_kernel with
+/// frequency 0.23, sigma_x 1.8, sigma_y 2.4 at kernel angle pi - theta_i (theta_i = i pi / n),
+/// convolved with wrap-around edges; the orientation is that of the filter with the largest
+/// |response|, the strength that |response|, and the confidence comes from the
+/// response-weighted angular variance V = sum_i d(theta, theta_i)^2 |F_i| / sum_i |F_i|.
+///
+/// Angles are reported in geomhair's convention (line direction, atan2(dy, dx), y down): the
+/// kernel at angle phi oscillates along (cos phi, sin phi), so its stripes run at phi + pi/2,
+/// i.e. at pi/2 - theta_i. Confidence is 1 - V / (pi^2 / 12) clamped to [0, 1] (pi^2 / 12 is V
+/// for responses equal in every direction).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Settings of the Gabor bank (defaults: NeuralHaircut's).
+struct gabor_params {
+  int orientations = 180;
+  double frequency = 0.23;
+  double sigma_x = 1.8, sigma_y = 2.4;
+  double dog_low = 0.4, dog_high = 10;  ///< difference-of-Gaussians pre-filter; dog_high <= 0 skips it
+  double n_stds = 3;                    ///< kernel half-size in standard deviations (skimage's default)
+};
+
+/// One real Gabor kernel (skimage.filters.gabor_kernel(frequency, theta, sigma_x=, sigma_y=).real):
+/// rows are y from -y0 to y0, columns x from -x0 to x0. `half_width` and `half_height` get x0, y0.
+inline std::vector<double> gabor_kernel_real(double frequency, double theta, double sigma_x, double sigma_y,
+                                             double n_stds, int& half_width, int& half_height) {
+  const double ct = std::cos(theta), st = std::sin(theta);
+  half_width = int(std::ceil(std::max({std::abs(n_stds * sigma_x * ct), std::abs(n_stds * sigma_y * st), 1.0})));
+  half_height = int(std::ceil(std::max({std::abs(n_stds * sigma_y * ct), std::abs(n_stds * sigma_x * st), 1.0})));
+  const double pi = 3.14159265358979323846;
+  std::vector<double> k(std::size_t(2 * half_width + 1) * std::size_t(2 * half_height + 1));
+  std::size_t i = 0;
+  for (int y = -half_height; y <= half_height; ++y)
+    for (int x = -half_width; x <= half_width; ++x) {
+      const double rx = x * ct + y * st, ry = -x * st + y * ct;
+      k[i++] = std::exp(-0.5 * (rx * rx / (sigma_x * sigma_x) + ry * ry / (sigma_y * sigma_y))) *
+               std::cos(2 * pi * frequency * rx) / (2 * pi * sigma_x * sigma_y);
+    }
+  return k;
+}
+
+namespace detail {
+
+struct gabor_bank {
+  std::vector<std::vector<float>> kernels;
+  std::vector<int> half_width, half_height;
+  std::vector<double> theta;  // NeuralHaircut's theta_i
+  int pad = 0;
+};
+
+inline gabor_bank make_gabor_bank(const gabor_params& p) {
+  if (p.orientations < 2 || p.orientations > 3600) throw error("orientations must be in [2, 3600]", "gabor");
+  if (!(p.frequency > 0 && p.sigma_x > 0 && p.sigma_y > 0 && p.n_stds > 0)) throw error("bad Gabor parameters", "gabor");
+  const double pi = 3.14159265358979323846;
+  gabor_bank bank;
+  for (int i = 0; i < p.orientations; ++i) {
+    const double theta = pi * i / p.orientations;
+    int hw = 0, hh = 0;
+    const auto k = gabor_kernel_real(p.frequency, pi - theta, p.sigma_x, p.sigma_y, p.n_stds, hw, hh);
+    bank.kernels.emplace_back(k.begin(), k.end());
+    bank.half_width.push_back(hw);
+    bank.half_height.push_back(hh);
+    bank.theta.push_back(theta);
+    bank.pad = std::max({bank.pad, hw, hh});
+  }
+  return bank;
+}
+
+// The pre-filtered image with `pad` pixels of wrap-around border on every side.
+inline std::vector<float> wrap_padded(const float_image& img, int pad) {
+  const int W = img.width, H = img.height, PW = W + 2 * pad;
+  std::vector<float> out(std::size_t(PW) * std::size_t(H + 2 * pad));
+  for (int y = -pad; y < H + pad; ++y)
+    for (int x = -pad; x < W + pad; ++x)
+      out[std::size_t(y + pad) * std::size_t(PW) + std::size_t(x + pad)] = img(((x % W) + W) % W, ((y % H) + H) % H);
+  return out;
+}
+
+inline float_image gabor_prefilter(const float_image& image, const gabor_params& p) {
+  if (image.channels != 1) throw error("needs a single-channel image", "gabor");
+  if (p.dog_high > 0) return difference_of_gaussians(image, p.dog_low, p.dog_high);
+  return image;
+}
+
+// Orientation, strength and confidence from the |responses| of one pixel.
+inline void gabor_pick(const gabor_bank& bank, const float* response, float& orientation, float& strength,
+                       float& confidence) {
+  const std::size_t n = bank.kernels.size();
+  std::size_t best = 0;
+  double total = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (response[i] > response[best]) best = i;
+    total += response[i];
+  }
+  const double pi = 3.14159265358979323846;
+  const double theta = bank.theta[best];
+  double variance = 0;
+  if (total > 0)
+    for (std::size_t i = 0; i < n; ++i) {
+      double d = std::abs(theta - bank.theta[i]);
+      d = std::min(d, pi - d);
+      variance += d * d * response[i] / total;
+    }
+  else variance = pi * pi / 12;
+  double angle = 0.5 * pi - theta;
+  if (angle < 0) angle += pi;
+  orientation = float(angle);
+  strength = response[best];
+  confidence = float(std::clamp(1.0 - variance / (pi * pi / 12), 0.0, 1.0));
+}
+
+}  // namespace detail
+
+/// The Gabor bank's orientation, strength (max |response|) and confidence at every pixel of a
+/// single-channel image.
+inline edge_response detect_gabor(const float_image& image, const gabor_params& params = {}) {
+  const detail::gabor_bank bank = detail::make_gabor_bank(params);
+  const float_image pre = detail::gabor_prefilter(image, params);
+  const int W = image.width, H = image.height, pad = bank.pad, PW = W + 2 * pad;
+  edge_response out;
+  out.strength = float_image(W, H, 1, 0.0f);
+  out.orientation = float_image(W, H, 1, 0.0f);
+  out.confidence = float_image(W, H, 1, 0.0f);
+  if (image.empty()) return out;
+  const std::vector<float> padded = detail::wrap_padded(pre, pad);
+  const std::size_t n = bank.kernels.size();
+  // Row by row: all filters' |responses| for the row's pixels, then the pick per pixel.
+  parallel_for(0, std::size_t(H), [&](std::size_t yy) {
+    const int y = int(yy);
+    std::vector<float> response(n * static_cast<std::size_t>(W)), acc(static_cast<std::size_t>(W));
+    for (std::size_t f = 0; f < n; ++f) {
+      const int hw = bank.half_width[f], hh = bank.half_height[f], kw = 2 * hw + 1;
+      const float* k = bank.kernels[f].data();
+      std::fill(acc.begin(), acc.end(), 0.0f);
+      // Convolution (not correlation): out(x) = sum k(dx, dy) in(x - dx, y - dy). The real
+      // Gabor kernel is point-symmetric, so this equals the correlation; pair +d and -d taps.
+      for (int dy = -hh; dy <= 0; ++dy) {
+        const int last_dx = dy == 0 ? 0 : hw;
+        for (int dx = -hw; dx <= last_dx; ++dx) {
+          const float w = k[std::size_t(dy + hh) * std::size_t(kw) + std::size_t(dx + hw)];
+          const float* a = padded.data() + std::size_t(y + pad + dy) * std::size_t(PW) + std::size_t(pad + dx);
+          const float* b = padded.data() + std::size_t(y + pad - dy) * std::size_t(PW) + std::size_t(pad - dx);
+          if (dy == 0 && dx == 0) {
+            for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * a[x];
+          } else {
+            for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * (a[x] + b[x]);
+          }
+        }
+      }
+      for (int x = 0; x < W; ++x) response[std::size_t(x) * n + f] = std::abs(acc[std::size_t(x)]);
+    }
+    for (int x = 0; x < W; ++x)
+      detail::gabor_pick(bank, response.data() + std::size_t(x) * n, out.orientation(x, y), out.strength(x, y),
+                         out.confidence(x, y));
+  }, rows_per_task(W, 512));
+  return out;
+}
+
+/// The Gabor bank at one pixel (x, y) of a single-channel image: same numbers as detect_gabor
+/// there, computed directly (for spot checks and sparse use).
+inline void gabor_at(const float_image& image, int x, int y, float& orientation, float& strength, float& confidence,
+                     const gabor_params& params = {}) {
+  if (!image.contains(x, y)) throw error("pixel out of range", "gabor_at");
+  const detail::gabor_bank bank = detail::make_gabor_bank(params);
+  const float_image pre = detail::gabor_prefilter(image, params);
+  const int W = image.width, H = image.height;
+  std::vector<float> response(bank.kernels.size());
+  for (std::size_t f = 0; f < bank.kernels.size(); ++f) {
+    const int hw = bank.half_width[f], hh = bank.half_height[f], kw = 2 * hw + 1;
+    double acc = 0;
+    for (int dy = -hh; dy <= hh; ++dy)
+      for (int dx = -hw; dx <= hw; ++dx)
+        acc += double(bank.kernels[f][std::size_t(dy + hh) * std::size_t(kw) + std::size_t(dx + hw)]) *
+               pre((((x - dx) % W) + W) % W, (((y - dy) % H) + H) % H);
+    response[f] = float(std::abs(acc));
+  }
+  detail::gabor_pick(bank, response.data(), orientation, strength, confidence);
+}
+
+/// The Gabor bank as an edge_detector.
+inline edge_detector gabor_detector(const gabor_params& params = {}) {
+  return [params](const float_image& image) { return detect_gabor(image, params); };
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/gabor.hpp
+// ---- begin geomhair/image/skeletonize.hpp
+/// \file skeletonize.hpp
+/// 2D thinning of binary images, bit-identical to scikit-image's `skimage.morphology.skeletonize`
+/// (method "zhang", the 2D default; scikit-image 0.19).
+///
+/// The algorithm is Zhang-Suen's two-subiteration parallel thinning driven by scikit-image's
+/// 256-entry lookup table (which differs from textbook Zhang-Suen in 25 entries; that is what
+/// keeps staircase diagonals one pixel thin): each pixel's 8 neighbours (bits 1, 2, 4, ... 128 for
+/// NW, N, NE, E, SE, S, SW, W) index the table, whose entry 1 marks pixels removable in the
+/// first subiteration, 2 in the second, 3 in both. Within a subiteration every decision uses
+/// the image as it was at its start; the passes alternate until a full iteration removes
+/// nothing. Pixels outside the image count as background.
+///
+/// Instead of scanning the whole image in every subiteration, this implementation keeps, per
+/// subiteration kind, a worklist of the pixels whose neighbourhood changed since they were last
+/// examined for that kind (initially every foreground pixel the table does not protect), so the
+/// cost follows the border, not the area. Which pixels a subiteration removes is exactly the
+/// same, so the result is the same to the bit.
+
+#include <cstdint>
+#include <vector>
+
+
+namespace geomhair {
+
+namespace detail {
+
+// scikit-image 0.19, skimage/morphology/_skeletonize_cy.pyx, `_fast_skeletonize`.
+inline const std::uint8_t* skeleton_lut() {
+  static const std::uint8_t lut[256] = {
+      0, 0, 0, 1, 0, 0, 1, 3, 0, 0, 3, 1, 1, 0, 1, 3, 0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 2, 0, 3, 0, 3, 3,
+      0, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 3, 0, 2, 2,
+      0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+      2, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 3, 0, 2, 0,
+      0, 0, 3, 1, 0, 0, 1, 3, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1,
+      3, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+      2, 3, 1, 3, 0, 0, 1, 3, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+      2, 3, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 3, 3, 0, 1, 0, 0, 0, 0, 2, 2, 0, 0, 2, 0, 0, 0};
+  return lut;
+}
+
+}  // namespace detail
+
+/// Skeleton of a binary image: `binary` is single-channel, any non-zero pixel is foreground.
+/// Returns an image of the same size holding 1 on the skeleton and 0 elsewhere.
+inline byte_image skeletonize(const byte_image& binary) {
+  if (binary.channels != 1) throw error("skeletonize needs a single-channel image", "skeletonize");
+  const int W = binary.width, H = binary.height;
+  if (binary.empty()) return byte_image(W, H, 1, 0);
+  // One byte per pixel of the image with one pixel of background around it (no bounds checks):
+  // bit 0 foreground, bit 1 queued for the first subiteration kind, bit 2 for the second.
+  // The same buffer becomes the output at the end, so the only large allocation is this one.
+  const std::size_t stride = std::size_t(W) + 2;
+  const std::size_t padded = stride * (std::size_t(H) + 2);
+  if (padded > std::size_t(UINT32_MAX)) throw error("image too large", "skeletonize");
+  std::vector<std::uint8_t> state(padded, 0);
+  for (int y = 0; y < H; ++y) {
+    const std::uint8_t* in = binary.data.data() + std::size_t(y) * std::size_t(W);
+    std::uint8_t* row = state.data() + (std::size_t(y) + 1) * stride + 1;
+    for (int x = 0; x < W; ++x) row[x] = in[x] != 0;
+  }
+
+  const std::uint8_t* lut = detail::skeleton_lut();
+  const std::ptrdiff_t s = std::ptrdiff_t(stride);
+  const std::ptrdiff_t offsets[8] = {-s - 1, -s, -s + 1, 1, s + 1, s, s - 1, -1};  // bit k of the code
+  auto code = [&](std::size_t i) {
+    const std::uint8_t* p = state.data() + i;
+    return (p[-s - 1] & 1) | ((p[-s] & 1) << 1) | ((p[-s + 1] & 1) << 2) | ((p[1] & 1) << 3) |
+           ((p[s + 1] & 1) << 4) | ((p[s] & 1) << 5) | ((p[s - 1] & 1) << 6) | ((p[-1] & 1) << 7);
+  };
+
+  std::vector<std::uint32_t> worklist[2];
+  for (std::size_t y = 1; y <= std::size_t(H); ++y)
+    for (std::size_t i = y * stride + 1, end = i + std::size_t(W); i < end; ++i)
+      if (state[i] && lut[code(i)] != 0) {
+        worklist[0].push_back(std::uint32_t(i));
+        state[i] = 1 | 2 | 4;
+      }
+  worklist[1] = worklist[0];
+
+  std::vector<std::uint32_t> current, removed;
+  int empty_passes = 0;
+  for (int pass = 0; empty_passes < 2; pass ^= 1) {
+    current.swap(worklist[pass]);
+    worklist[pass].clear();
+    const std::uint8_t kind = std::uint8_t(pass + 1), queued_bit = std::uint8_t(2u << pass);
+    removed.clear();
+    for (std::uint32_t i : current) {
+      state[i] &= std::uint8_t(~queued_bit);
+      if (!(state[i] & 1)) continue;
+      const std::uint8_t type = lut[code(i)];
+      if (type == kind || type == 3) removed.push_back(i);
+    }
+    current.clear();
+    if (removed.empty()) {
+      ++empty_passes;
+      continue;
+    }
+    empty_passes = 0;
+    for (std::uint32_t i : removed) state[i] = 0;
+    // The neighbours of removed pixels have new codes: examine them again in both kinds.
+    for (std::uint32_t i : removed)
+      for (std::ptrdiff_t o : offsets) {
+        const std::size_t j = std::size_t(std::ptrdiff_t(i) + o);
+        const std::uint8_t v = state[j];
+        if (!(v & 1)) continue;
+        if (!(v & 2)) worklist[0].push_back(std::uint32_t(j));
+        if (!(v & 4)) worklist[1].push_back(std::uint32_t(j));
+        state[j] = 1 | 2 | 4;
+      }
+  }
+  // Compact the padded rows into the output in place (row y moves to a lower offset).
+  for (std::size_t y = 0; y < std::size_t(H); ++y) {
+    const std::uint8_t* from = state.data() + (y + 1) * stride + 1;
+    std::uint8_t* to = state.data() + y * std::size_t(W);
+    for (std::size_t x = 0; x < std::size_t(W); ++x) to[x] = from[x] & 1;
+  }
+  state.resize(std::size_t(W) * std::size_t(H));
+  byte_image out;
+  out.width = W;
+  out.height = H;
+  out.channels = 1;
+  out.data = std::move(state);
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/skeletonize.hpp
+// ---- begin geomhair/image/skeleton_graph.hpp
+/// \file skeleton_graph.hpp
+/// Graphs of one-pixel-wide skeletons, with the semantics of the `skan` library
+/// (jni/skan, `skan.csr.Skeleton` and `summarize`), and the longest paths through them.
+///
+/// - Pixels are 8-connected, steps are 1 (axis) or sqrt(2) (diagonal) long.
+/// - Where junction pixels (3 or more neighbours) touch each other, only a minimum spanning tree
+///   of the edges among them is kept (as skan does), which turns spurious little triangles back
+///   into paths; the degrees are recomputed after.
+/// - Each remaining cluster of touching junction pixels is collapsed into one junction node;
+///   every pixel with one neighbour is a tip node; a pixel without neighbours is an isolated node.
+/// - Branches are the pixel paths between nodes (both end pixels included); a component without
+///   any node is an isolated cycle, kept as one closed branch. Branch types follow skan's
+///   numbering: 0 tip-tip, 1 tip-junction, 2 junction-junction, 3 cycle (closed on itself).
+///
+/// Pixel p is stored as its index y * width + x.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <utility>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Branch types, numbered as skan numbers them.
+enum class branch_type : int { tip_tip = 0, tip_junction = 1, junction_junction = 2, cycle = 3 };
+
+/// What a node is.
+enum class node_kind : int { tip = 0, junction = 1, isolated = 2 };
+
+struct skeleton_node {
+  node_kind kind = node_kind::tip;
+  std::vector<std::uint32_t> pixels;  ///< its pixels (several for a collapsed junction cluster), ascending
+  double x = 0, y = 0;                ///< centroid, in pixel coordinates (pixel (x, y)'s centre is (x + 0.5, y + 0.5))
+  int component = -1;
+};
+
+struct skeleton_branch {
+  int source = -1, target = -1;  ///< node ids; both -1 for an isolated cycle
+  branch_type type = branch_type::tip_tip;
+  double length = 0;                  ///< sum of the steps (1 or sqrt 2)
+  std::vector<std::uint32_t> pixels;  ///< from source to target, both end pixels included (a cycle repeats its first)
+  int component = -1;
+};
+
+/// The graph of a skeleton image (see the file comment).
+struct skeleton_graph {
+  int width = 0, height = 0;
+  std::vector<skeleton_node> nodes;
+  std::vector<skeleton_branch> branches;
+  int component_count = 0;
+  /// The pixel graph: skeleton pixels ascending, the 8-neighbour bit mask of each (bit k is the
+  /// neighbour in direction k of `direction_offsets`, after the junction spanning trees), and
+  /// for each pixel its node (-1: none) and component.
+  std::vector<std::uint32_t> pixels;
+  std::vector<std::uint8_t> neighbours;
+  std::vector<std::int32_t> node_of_pixel;
+  std::vector<std::int32_t> component_of_pixel;
+
+  /// Position of `pixel` in `pixels`, or -1.
+  std::int64_t pixel_id(std::uint32_t pixel) const {
+    const auto it = std::lower_bound(pixels.begin(), pixels.end(), pixel);
+    return it != pixels.end() && *it == pixel ? std::int64_t(it - pixels.begin()) : -1;
+  }
+};
+
+/// The 8 directions (dx, dy): NW, N, NE, E, SE, S, SW, W; direction k + 4 (mod 8) is opposite.
+inline const int (&direction_offsets())[8][2] {
+  static const int offsets[8][2] = {{-1, -1}, {0, -1}, {1, -1}, {1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}};
+  return offsets;
+}
+
+/// Sum of the steps along a pixel path (1 for axis steps, sqrt 2 for diagonal ones).
+inline double pixel_path_length(const std::vector<std::uint32_t>& path, int width) {
+  double length = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const int dx = int(path[i] % std::uint32_t(width)) - int(path[i - 1] % std::uint32_t(width));
+    const int dy = int(path[i] / std::uint32_t(width)) - int(path[i - 1] / std::uint32_t(width));
+    length += (dx != 0 && dy != 0) ? std::sqrt(2.0) : 1.0;
+  }
+  return length;
+}
+
+namespace detail {
+
+struct skeleton_union_find {
+  std::vector<std::uint32_t> parent;
+  explicit skeleton_union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+  std::uint32_t find(std::uint32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  bool unite(std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return false;
+    if (a < b) std::swap(a, b);
+    parent[a] = b;
+    return true;
+  }
+};
+
+inline int popcount8(std::uint8_t v) {
+  int n = 0;
+  for (; v; v &= std::uint8_t(v - 1)) ++n;
+  return n;
+}
+
+}  // namespace detail
+
+/// Builds the graph of a skeleton image (single channel, non-zero = skeleton). The image is
+/// expected to be thin (e.g. from skeletonize), but any binary image gives a valid graph.
+inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
+  if (skeleton.channels != 1) throw error("needs a single-channel image", "build_skeleton_graph");
+  skeleton_graph g;
+  const int W = skeleton.width, H = skeleton.height;
+  g.width = W;
+  g.height = H;
+  if (skeleton.pixel_count() > std::size_t(UINT32_MAX)) throw error("image too large", "build_skeleton_graph");
+  for (std::size_t i = 0; i < skeleton.data.size(); ++i)
+    if (skeleton.data[i]) g.pixels.push_back(std::uint32_t(i));
+  const std::size_t n = g.pixels.size();
+  std::vector<std::int32_t> id_of(skeleton.pixel_count(), -1);
+  for (std::size_t k = 0; k < n; ++k) id_of[g.pixels[k]] = std::int32_t(k);
+  const auto& dirs = direction_offsets();
+  auto neighbour_id = [&](std::size_t k, int d) -> std::int32_t {
+    const int x = int(g.pixels[k] % std::uint32_t(W)) + dirs[d][0], y = int(g.pixels[k] / std::uint32_t(W)) + dirs[d][1];
+    if (x < 0 || y < 0 || x >= W || y >= H) return -1;
+    return id_of[std::size_t(y) * std::size_t(W) + std::size_t(x)];
+  };
+  g.neighbours.assign(n, 0);
+  for (std::size_t k = 0; k < n; ++k)
+    for (int d = 0; d < 8; ++d)
+      if (neighbour_id(k, d) >= 0) g.neighbours[k] |= std::uint8_t(1u << d);
+
+  // skan's _mst_junctions: among edges joining two junction pixels keep a minimum spanning tree.
+  {
+    struct edge {
+      double w;
+      std::uint32_t a, b;
+      int d;
+    };
+    std::vector<edge> edges;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (detail::popcount8(g.neighbours[k]) < 3) continue;
+      for (int d = 0; d < 8; ++d) {
+        const std::int32_t j = (g.neighbours[k] >> d) & 1 ? neighbour_id(k, d) : -1;
+        if (j <= std::int32_t(k) || detail::popcount8(g.neighbours[std::size_t(j)]) < 3) continue;
+        edges.push_back({(d % 2 == 0) ? std::sqrt(2.0) : 1.0, std::uint32_t(k), std::uint32_t(j), d});
+      }
+    }
+    std::sort(edges.begin(), edges.end(), [](const edge& p, const edge& q) {
+      if (p.w != q.w) return p.w < q.w;
+      if (p.a != q.a) return p.a < q.a;
+      return p.b < q.b;
+    });
+    detail::skeleton_union_find sets(n);
+    for (const edge& e : edges)
+      if (!sets.unite(e.a, e.b)) {
+        g.neighbours[e.a] &= std::uint8_t(~(1u << e.d));
+        g.neighbours[e.b] &= std::uint8_t(~(1u << ((e.d + 4) % 8)));
+      }
+  }
+
+  // Components of the pixel graph.
+  {
+    detail::skeleton_union_find sets(n);
+    for (std::size_t k = 0; k < n; ++k)
+      for (int d = 0; d < 4; ++d)  // each edge once: from its end that sees it in directions 0..3
+        if ((g.neighbours[k] >> (d + 4)) & 1) sets.unite(std::uint32_t(k), std::uint32_t(neighbour_id(k, d + 4)));
+    g.component_of_pixel.assign(n, -1);
+    std::vector<std::int32_t> label(n, -1);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t r = sets.find(std::uint32_t(k));
+      if (label[r] < 0) label[r] = g.component_count++;
+      g.component_of_pixel[k] = label[r];
+    }
+  }
+
+  // Nodes, in the order of their first pixel.
+  g.node_of_pixel.assign(n, -1);
+  std::vector<std::uint32_t> stack;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (g.node_of_pixel[k] >= 0) continue;
+    const int degree = detail::popcount8(g.neighbours[k]);
+    if (degree == 2) continue;
+    skeleton_node node;
+    node.component = g.component_of_pixel[k];
+    const std::int32_t id = std::int32_t(g.nodes.size());
+    node.kind = degree == 0 ? node_kind::isolated : degree == 1 ? node_kind::tip : node_kind::junction;
+    g.node_of_pixel[k] = id;
+    stack.assign(1, std::uint32_t(k));
+    while (!stack.empty()) {
+      const std::uint32_t p = stack.back();
+      stack.pop_back();
+      node.pixels.push_back(g.pixels[p]);
+      if (node.kind != node_kind::junction) continue;
+      for (int d = 0; d < 8; ++d) {
+        if (!((g.neighbours[p] >> d) & 1)) continue;
+        const std::int32_t q = neighbour_id(p, d);
+        if (g.node_of_pixel[std::size_t(q)] >= 0 || detail::popcount8(g.neighbours[std::size_t(q)]) < 3) continue;
+        g.node_of_pixel[std::size_t(q)] = id;
+        stack.push_back(std::uint32_t(q));
+      }
+    }
+    std::sort(node.pixels.begin(), node.pixels.end());
+    for (std::uint32_t p : node.pixels) {
+      node.x += double(p % std::uint32_t(W));
+      node.y += double(p / std::uint32_t(W));
+    }
+    node.x /= double(node.pixels.size());
+    node.y /= double(node.pixels.size());
+    g.nodes.push_back(std::move(node));
+  }
+
+  // Branches: walk from every node along each unvisited edge leaving it, then around the
+  // isolated cycles that remain.
+  std::vector<std::uint8_t> visited(n, 0);
+  auto mark = [&](std::size_t k, int d, std::size_t j) {
+    visited[k] |= std::uint8_t(1u << d);
+    visited[j] |= std::uint8_t(1u << ((d + 4) % 8));
+  };
+  auto walk = [&](std::size_t start, int d, bool closed) {
+    skeleton_branch b;
+    b.component = g.component_of_pixel[start];
+    b.pixels.push_back(g.pixels[start]);
+    std::size_t cur = start;
+    while (true) {
+      const std::size_t next = std::size_t(neighbour_id(cur, d));
+      mark(cur, d, next);
+      b.length += (d % 2 == 0) ? std::sqrt(2.0) : 1.0;
+      b.pixels.push_back(g.pixels[next]);
+      if (g.node_of_pixel[next] >= 0 || (closed && next == start)) break;
+      // A path pixel (degree 2): leave by its other, unvisited edge.
+      int out = -1;
+      for (int e = 0; e < 8; ++e)
+        if (((g.neighbours[next] >> e) & 1) && !((visited[next] >> e) & 1)) {
+          out = e;
+          break;
+        }
+      if (out < 0) break;  // cannot happen on a well-formed graph; stop rather than loop
+      cur = next;
+      d = out;
+    }
+    return b;
+  };
+  for (std::size_t node = 0; node < g.nodes.size(); ++node)
+    for (std::uint32_t pixel : g.nodes[node].pixels) {
+      const std::size_t k = std::size_t(id_of[pixel]);
+      for (int d = 0; d < 8; ++d) {
+        if (!((g.neighbours[k] >> d) & 1) || ((visited[k] >> d) & 1)) continue;
+        const std::size_t j = std::size_t(neighbour_id(k, d));
+        if (g.node_of_pixel[j] == std::int32_t(node)) continue;  // inside a junction cluster
+        skeleton_branch b = walk(k, d, false);
+        b.source = std::int32_t(node);
+        b.target = g.node_of_pixel[std::size_t(id_of[b.pixels.back()])];
+        g.branches.push_back(std::move(b));
+      }
+    }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (g.node_of_pixel[k] >= 0) continue;
+    for (int d = 0; d < 8; ++d)
+      if (((g.neighbours[k] >> d) & 1) && !((visited[k] >> d) & 1)) {
+        skeleton_branch b = walk(k, d, true);
+        b.source = b.target = -1;
+        g.branches.push_back(std::move(b));
+        break;
+      }
+  }
+  for (auto& b : g.branches) {
+    if (b.source == b.target) {
+      b.type = branch_type::cycle;
+      continue;
+    }
+    const bool tip_s = g.nodes[std::size_t(b.source)].kind == node_kind::tip;
+    const bool tip_t = g.nodes[std::size_t(b.target)].kind == node_kind::tip;
+    b.type = tip_s && tip_t ? branch_type::tip_tip : (tip_s || tip_t) ? branch_type::tip_junction
+                                                                        : branch_type::junction_junction;
+  }
+  return g;
+}
+
+/// Removes spurs: tip-junction branches shorter than `min_length` pixels (their pixels except
+/// the junction's), repeatedly, until none is left. A junction never loses its two longest
+/// branches in one round, so pruning does not cut through a line. After each round the image is
+/// thinned again (as skan's prune_paths does), since removing a branch can leave a corner
+/// pixel. Returns the pruned skeleton.
+inline byte_image prune_spurs(const byte_image& skeleton, double min_length, int max_rounds = 100) {
+  if (skeleton.channels != 1) throw error("needs a single-channel image", "prune_spurs");
+  byte_image out(skeleton.width, skeleton.height, 1, 0);
+  for (std::size_t i = 0; i < out.data.size(); ++i) out.data[i] = skeleton.data[i] != 0;
+  if (!(min_length > 0)) return out;
+  for (int round = 0; round < max_rounds; ++round) {
+    const skeleton_graph g = build_skeleton_graph(out);
+    // Per junction: its branches; prune the short tip branches, keeping the two longest.
+    std::vector<std::vector<std::size_t>> at(g.nodes.size());
+    for (std::size_t b = 0; b < g.branches.size(); ++b) {
+      const auto& br = g.branches[b];
+      if (br.source < 0) continue;
+      at[std::size_t(br.source)].push_back(b);
+      if (br.target != br.source) at[std::size_t(br.target)].push_back(b);
+    }
+    bool changed = false;
+    for (std::size_t j = 0; j < g.nodes.size(); ++j) {
+      if (g.nodes[j].kind != node_kind::junction || at[j].size() < 3) continue;
+      std::vector<std::size_t> list = at[j];
+      std::sort(list.begin(), list.end(), [&](std::size_t a, std::size_t b) {
+        return g.branches[a].length != g.branches[b].length ? g.branches[a].length > g.branches[b].length : a < b;
+      });
+      for (std::size_t r = 2; r < list.size(); ++r) {
+        const skeleton_branch& br = g.branches[list[r]];
+        if (br.type != branch_type::tip_junction || !(br.length < min_length)) continue;
+        for (std::uint32_t p : br.pixels) {
+          const std::int64_t id = g.pixel_id(p);
+          const std::int32_t node = g.node_of_pixel[std::size_t(id)];
+          if (node >= 0 && g.nodes[std::size_t(node)].kind == node_kind::junction) continue;
+          out.data[p] = 0;
+        }
+        changed = true;
+      }
+    }
+    if (!changed) break;
+    out = skeletonize(out);
+  }
+  return out;
+}
+
+/// A path through a skeleton: pixels in order (consecutive ones are 8-neighbours).
+struct skeleton_path {
+  std::vector<std::uint32_t> pixels;
+  double length = 0;    ///< sum of the steps
+  bool closed = false;  ///< a cycle: the last pixel is the first
+  int component = -1;
+};
+
+/// How extract_longest_paths covers a skeleton with paths.
+struct longest_path_params {
+  /// Paths shorter than this (in pixels of length) are not kept.
+  double min_length = 10;
+  /// Keep taking the longest path among the branches not used yet, until the longest is below
+  /// min_length (the paper's "longest continuous paths"); false: one path per component.
+  bool greedy = true;
+  /// Exact longest shortest paths by Dijkstra from every node on components with cycles of at
+  /// most this many nodes; larger ones use a double sweep (exact on trees only, a lower bound otherwise).
+  int exact_node_limit = 200;
+};
+
+namespace detail {
+
+// Shortest pixel path between two pixels of the same junction cluster (inside the cluster).
+inline std::vector<std::uint32_t> path_inside_node(const skeleton_graph& g, int node, std::uint32_t from,
+                                                   std::uint32_t to) {
+  std::vector<std::uint32_t> path;
+  if (from == to) return path;
+  const auto& pixels = g.nodes[std::size_t(node)].pixels;
+  std::vector<std::int32_t> previous(pixels.size(), -1);
+  auto local = [&](std::uint32_t p) {
+    return std::int32_t(std::lower_bound(pixels.begin(), pixels.end(), p) - pixels.begin());
+  };
+  const auto& dirs = direction_offsets();
+  const int W = g.width;
+  std::queue<std::uint32_t> queue;
+  const std::int32_t start = local(from), goal = local(to);
+  previous[std::size_t(start)] = start;
+  queue.push(from);
+  while (!queue.empty() && previous[std::size_t(goal)] < 0) {
+    const std::uint32_t p = queue.front();
+    queue.pop();
+    const std::size_t id = std::size_t(g.pixel_id(p));
+    const int x = int(p % std::uint32_t(W)), y = int(p / std::uint32_t(W));
+    for (int d = 0; d < 8; ++d) {
+      if (!((g.neighbours[id] >> d) & 1)) continue;  // a set bit means the neighbour is in the image
+      const std::uint32_t q = std::uint32_t(y + dirs[d][1]) * std::uint32_t(W) + std::uint32_t(x + dirs[d][0]);
+      const std::int64_t qid = g.pixel_id(q);
+      if (qid < 0 || g.node_of_pixel[std::size_t(qid)] != node) continue;
+      const std::int32_t l = local(q);
+      if (previous[std::size_t(l)] >= 0) continue;
+      previous[std::size_t(l)] = local(p);
+      queue.push(q);
+    }
+  }
+  if (previous[std::size_t(goal)] < 0) return path;  // not connected inside (cannot happen)
+  for (std::int32_t l = goal; l != start; l = previous[std::size_t(l)]) path.push_back(pixels[std::size_t(l)]);
+  path.push_back(from);
+  std::reverse(path.begin(), path.end());
+  // Drop both ends: the caller already has them.
+  path.erase(path.begin());
+  path.pop_back();
+  return path;
+}
+
+struct node_step {
+  std::size_t branch;
+  bool forward;  // traversed from source to target
+};
+
+}  // namespace detail
+
+/// Covers a skeleton graph with long paths: per component, the longest shortest path between
+/// two nodes (the exact diameter on trees), then (with `greedy`) again on the branches left,
+/// until paths get shorter than min_length. Isolated cycles and loops at a junction become
+/// closed paths of their own. Paths come out component by component, longest first.
+inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g, const longest_path_params& params = {}) {
+  std::vector<skeleton_path> result;
+  const std::size_t nb = g.branches.size(), nn = g.nodes.size();
+  std::vector<char> used(nb, 0);
+  // Adjacency of the node graph, without loops.
+  std::vector<std::vector<std::pair<std::size_t, std::size_t>>> adjacency(nn);  // (neighbour node, branch)
+  for (std::size_t b = 0; b < nb; ++b) {
+    const auto& br = g.branches[b];
+    if (br.source < 0 || br.source == br.target) continue;
+    adjacency[std::size_t(br.source)].push_back({std::size_t(br.target), b});
+    adjacency[std::size_t(br.target)].push_back({std::size_t(br.source), b});
+  }
+  std::vector<std::vector<std::size_t>> nodes_of(std::size_t(g.component_count));
+  for (std::size_t v = 0; v < nn; ++v) nodes_of[std::size_t(g.nodes[v].component)].push_back(v);
+
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> dist(nn, inf);
+  std::vector<std::int64_t> via(nn, -1);  // branch reaching the node on the shortest path tree
+  std::vector<std::size_t> touched;
+  std::vector<std::size_t> piece_stamp(nn, 0);  // which piece search last reached a node
+  std::size_t stamp = 0;
+  // Dijkstra over unused branches from `source`; returns the farthest node (ties: lowest id).
+  auto dijkstra = [&](std::size_t source) {
+    for (std::size_t v : touched) {
+      dist[v] = inf;
+      via[v] = -1;
+    }
+    touched.clear();
+    using item = std::pair<double, std::size_t>;
+    std::priority_queue<item, std::vector<item>, std::greater<item>> queue;
+    dist[source] = 0;
+    touched.push_back(source);
+    queue.push({0.0, source});
+    std::size_t farthest = source;
+    while (!queue.empty()) {
+      const auto [d, v] = queue.top();
+      queue.pop();
+      if (d > dist[v]) continue;
+      if (d > dist[farthest] || (d == dist[farthest] && v < farthest)) farthest = v;
+      for (const auto& [w, b] : adjacency[v]) {
+        if (used[b]) continue;
+        const double nd = d + g.branches[b].length;
+        if (nd < dist[w]) {
+          if (dist[w] == inf) touched.push_back(w);
+          dist[w] = nd;
+          via[w] = std::int64_t(b);
+          queue.push({nd, w});
+        }
+      }
+    }
+    return farthest;
+  };
+  auto trace = [&](std::size_t source, std::size_t target) {
+    std::vector<detail::node_step> steps;
+    for (std::size_t v = target; v != source;) {
+      const std::size_t b = std::size_t(via[v]);
+      const auto& br = g.branches[b];
+      const bool forward = std::size_t(br.target) == v;
+      steps.push_back({b, forward});
+      v = forward ? std::size_t(br.source) : std::size_t(br.target);
+    }
+    std::reverse(steps.begin(), steps.end());
+    return steps;
+  };
+  auto emit = [&](const std::vector<detail::node_step>& steps, int component) {
+    skeleton_path path;
+    path.component = component;
+    for (const auto& s : steps) {
+      const auto& br = g.branches[s.branch];
+      std::vector<std::uint32_t> px = br.pixels;
+      if (!s.forward) std::reverse(px.begin(), px.end());
+      if (!path.pixels.empty()) {
+        const int node = s.forward ? br.source : br.target;
+        const auto inside = detail::path_inside_node(g, node, path.pixels.back(), px.front());
+        path.pixels.insert(path.pixels.end(), inside.begin(), inside.end());
+        if (path.pixels.back() == px.front()) px.erase(px.begin());
+      }
+      path.pixels.insert(path.pixels.end(), px.begin(), px.end());
+      used[s.branch] = 1;
+    }
+    path.length = pixel_path_length(path.pixels, g.width);
+    return path;
+  };
+
+  for (int c = 0; c < g.component_count; ++c) {
+    std::vector<skeleton_path> found;
+    while (true) {
+      // Pieces of this component's node graph still connected by unused branches.
+      std::vector<detail::node_step> best_steps;
+      double best_length = -1;
+      std::vector<std::size_t> piece;
+      ++stamp;
+      for (std::size_t start : nodes_of[std::size_t(c)]) {
+        if (piece_stamp[start] == stamp) continue;
+        bool has_edge = false;
+        for (const auto& e : adjacency[start]) has_edge |= !used[e.second];
+        if (!has_edge) continue;
+        // Collect the piece.
+        piece.clear();
+        std::size_t edges = 0;
+        std::vector<std::size_t> stack{start};
+        piece_stamp[start] = stamp;
+        while (!stack.empty()) {
+          const std::size_t v = stack.back();
+          stack.pop_back();
+          piece.push_back(v);
+          for (const auto& [w, b] : adjacency[v]) {
+            if (used[b]) continue;
+            ++edges;
+            if (piece_stamp[w] != stamp) {
+              piece_stamp[w] = stamp;
+              stack.push_back(w);
+            }
+          }
+        }
+        edges /= 2;
+        std::sort(piece.begin(), piece.end());
+        std::size_t s = piece.front(), t = piece.front();
+        double length = -1;
+        if (edges + 1 == piece.size() || piece.size() > std::size_t(params.exact_node_limit)) {
+          const std::size_t u = dijkstra(piece.front());
+          const std::size_t v = dijkstra(u);
+          s = u;
+          t = v;
+          length = dist[v];
+        } else {
+          for (std::size_t u : piece) {
+            const std::size_t v = dijkstra(u);
+            if (dist[v] > length) {
+              length = dist[v];
+              s = u;
+              t = v;
+            }
+          }
+          dijkstra(s);
+        }
+        if (length > best_length) {
+          best_length = length;
+          best_steps = trace(s, t);
+        }
+      }
+      if (best_length < 0 || best_steps.empty()) break;
+      skeleton_path path = emit(best_steps, c);
+      if (path.length < params.min_length) break;
+      found.push_back(std::move(path));
+      if (!params.greedy) break;
+    }
+    for (auto& p : found) result.push_back(std::move(p));
+  }
+  // Cycles: isolated ones and loops at junctions.
+  for (std::size_t b = 0; b < nb; ++b) {
+    const auto& br = g.branches[b];
+    if (br.type != branch_type::cycle || br.length < params.min_length) continue;
+    skeleton_path path;
+    path.pixels = br.pixels;
+    path.length = br.length;
+    path.closed = true;
+    path.component = br.component;
+    result.push_back(std::move(path));
+  }
+  return result;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/skeleton_graph.hpp
+// ---- begin geomhair/image/path_orientation.hpp
+/// \file path_orientation.hpp
+/// Per-pixel 2D orientations from skeleton paths (the GeomHair paper's step after
+/// skeletonization): drop small skeleton components, prune spurs, cover each component with
+/// its longest continuous paths, give every path pixel the direction between the points a few
+/// pixels before and after it, and average where paths meet.
+///
+/// Angles are line directions (theta and theta + pi are the same) in image coordinates:
+/// theta = atan2(dy, dx) with x to the right and y down, folded into [0, pi). Where several
+/// paths pass a pixel their angles are averaged as axes (the mean of (cos 2 theta, sin 2 theta)),
+/// so 1 and 179 degrees average to 0, not 90. (The research code averages the raw angles of
+/// paths it first orients top to bottom; the axial mean needs no such convention.)
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Settings of extract_orientation_paths.
+struct orientation_path_params {
+  std::size_t min_component_pixels = 10;  ///< skeleton components smaller than this are dropped (research code: 10)
+  double spur_length = 4;                 ///< tip branches shorter than this are pruned first (0: none)
+  longest_path_params paths;              ///< which paths are kept
+  int window = 3;                         ///< a pixel's direction joins the path points this many steps before and after it
+};
+
+/// Paths and orientations of a skeleton.
+struct orientation_paths {
+  skeleton_graph graph;                     ///< the graph of the cleaned skeleton
+  std::vector<skeleton_path> paths;         ///< the kept paths
+  std::vector<std::vector<float>> angles;   ///< per path, per pixel: its angle in [0, pi)
+  float_image angle;                        ///< per pixel: axial mean of the angles of the paths through it, NaN elsewhere
+};
+
+/// Folds an angle into [0, pi).
+inline double fold_angle(double theta) {
+  const double pi = 3.14159265358979323846;
+  theta = std::fmod(theta, pi);
+  if (theta < 0) theta += pi;
+  if (theta >= pi) theta -= pi;
+  return theta;
+}
+
+/// The angle of every pixel of a path: direction from the point `window` steps before to the
+/// point `window` steps after (clamped at the ends of open paths, wrapping on closed ones).
+inline std::vector<float> path_angles(const skeleton_path& path, int width, int window) {
+  const std::size_t n = path.closed && path.pixels.size() > 1 ? path.pixels.size() - 1 : path.pixels.size();
+  std::vector<float> angles(path.pixels.size(), std::numeric_limits<float>::quiet_NaN());
+  if (n < 2) return angles;
+  const std::ptrdiff_t w = std::max(1, window), N = std::ptrdiff_t(n);
+  auto at = [&](std::ptrdiff_t i) {
+    if (path.closed) i = ((i % N) + N) % N;
+    else i = std::clamp<std::ptrdiff_t>(i, 0, N - 1);
+    const std::uint32_t p = path.pixels[std::size_t(i)];
+    return std::pair<double, double>(double(p % std::uint32_t(width)), double(p / std::uint32_t(width)));
+  };
+  for (std::ptrdiff_t i = 0; i < N; ++i) {
+    const auto a = at(i - w), b = at(i + w);
+    angles[std::size_t(i)] = float(fold_angle(std::atan2(b.second - a.second, b.first - a.first)));
+  }
+  if (path.closed && path.pixels.size() > 1) angles.back() = angles.front();
+  return angles;
+}
+
+/// Paths and per-pixel orientations of a skeleton image (single channel, non-zero = skeleton).
+inline orientation_paths extract_orientation_paths(const byte_image& skeleton, const orientation_path_params& params = {}) {
+  if (skeleton.channels != 1) throw error("needs a single-channel image", "extract_orientation_paths");
+  orientation_paths out;
+  byte_image clean = remove_small_components(skeleton, params.min_component_pixels);
+  if (params.spur_length > 0) clean = prune_spurs(clean, params.spur_length);
+  out.graph = build_skeleton_graph(clean);
+  out.paths = extract_longest_paths(out.graph, params.paths);
+  const int W = skeleton.width;
+  std::vector<double> c(skeleton.pixel_count(), 0.0), s(skeleton.pixel_count(), 0.0);
+  for (const auto& path : out.paths) {
+    out.angles.push_back(path_angles(path, W, params.window));
+    const auto& a = out.angles.back();
+    const std::size_t n = path.closed && path.pixels.size() > 1 ? path.pixels.size() - 1 : path.pixels.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(a[i])) continue;
+      c[path.pixels[i]] += std::cos(2.0 * a[i]);
+      s[path.pixels[i]] += std::sin(2.0 * a[i]);
+    }
+  }
+  out.angle = float_image(skeleton.width, skeleton.height, 1, std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c[i] != 0 || s[i] != 0) out.angle.data[i] = float(fold_angle(0.5 * std::atan2(s[i], c[i])));
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/path_orientation.hpp
+// ---- begin geomhair/image/lift.hpp
+/// \file lift.hpp
+/// Lifting 2D orientations to 3D oriented points, and merging the points of many views.
+///
+/// A path pixel with image direction theta sees the surface point P (from the rendered face and
+/// barycentric coordinates, so exactly on the mesh) with rendered normal n. The 3D directions
+/// that project onto the image line through the pixel along theta fill the plane through the
+/// camera centre spanned by the pixel's ray and that line (the "view plane", normal m); the
+/// surface direction is the one that also lies in the tangent plane, t = m x n. (The research
+/// code instead projects (cos theta, sin theta, 1) taken to world space onto the tangent plane,
+/// which tilts t whenever the surface is not square to the view.) t is signed so that it moves
+/// along +theta on screen. Where the view plane and the tangent plane nearly coincide (the
+/// surface seen edge-on) the direction is unreliable and the pixel is dropped.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <numeric>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+
+namespace geomhair {
+
+/// Settings of lift_orientations.
+struct lift_params {
+  /// Pixels where |n . view direction| is below this are dropped (surface seen edge-on).
+  double min_facing = 0.2;
+  /// Pixels where the view plane and the tangent plane meet at less than this sine are dropped.
+  double min_plane_angle_sine = 0.2;
+};
+
+/// Direction of the surface line through pixel centre (u, v) at image angle theta, on the
+/// tangent plane of normal n (world); zero when the planes nearly coincide.
+inline Eigen::Vector3d lift_direction(const camera& cam, double u, double v, double theta, const Eigen::Vector3d& n,
+                                      double min_plane_angle_sine = 0.2) {
+  // Camera-space: the pixel's ray a0 and the image line's direction a1 span the view plane.
+  const Eigen::Vector3d a0((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+  const Eigen::Vector3d a1(std::cos(theta) / cam.fx, std::sin(theta) / cam.fy, 0.0);
+  const Eigen::Vector3d m = cam.rotation.transpose() * a0.cross(a1).normalized();
+  Eigen::Vector3d t = m.cross(n.normalized());
+  const double s = t.norm();
+  if (!(s >= min_plane_angle_sine)) return Eigen::Vector3d::Zero();
+  t /= s;
+  // Sign: moving along t must move along +theta on screen, i.e. towards a1 (camera space).
+  const Eigen::Vector3d tc = cam.rotation * t;
+  // d(u, v) ~ (fx (tc.x - a0.x tc.z), fy (tc.y - a0.y tc.z)) up to a positive factor.
+  const double du = cam.fx * (tc.x() - a0.x() * tc.z()), dv = cam.fy * (tc.y() - a0.y() * tc.z());
+  if (du * std::cos(theta) + dv * std::sin(theta) < 0) t = -t;
+  return t;
+}
+
+/// Oriented points of one view: every pixel with a finite `angle` (radians, image line
+/// direction; e.g. orientation_paths::angle) that sees the mesh (V, F) in `buffers`, with the
+/// rendered `normals` (3 channels, see normal_image). `weights` (optional, single channel)
+/// multiplies each point's weight, which is otherwise |n . view direction|; `path_ids`
+/// (optional, one per pixel) gives the line id of each point (-1 elsewhere).
+inline oriented_points lift_orientations(const camera& cam, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                         const raster_buffers& buffers, const float_image& normals,
+                                         const float_image& angle, const float_image* weights = nullptr,
+                                         const std::vector<std::int64_t>* path_ids = nullptr,
+                                         const lift_params& params = {}) {
+  const char* where = "lift_orientations";
+  const int W = buffers.width, H = buffers.height;
+  if (cam.width != W || cam.height != H || normals.width != W || normals.height != H || normals.channels != 3 ||
+      angle.width != W || angle.height != H || angle.channels != 1)
+    throw error("camera, buffers, normals and angles must have the same size", where);
+  if (weights && (weights->width != W || weights->height != H || weights->channels != 1))
+    throw error("weights must be a single-channel image of the same size", where);
+  if (path_ids && path_ids->size() != buffers.pixel_count()) throw error("path ids must have one entry per pixel", where);
+  std::vector<Eigen::Vector3d> P, D;
+  std::vector<double> w;
+  std::vector<std::int64_t> ids;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = buffers.index(x, y);
+      const float theta = angle.data[i];
+      const int f = buffers.face[i];
+      if (!std::isfinite(theta) || f < 0) continue;
+      if (f >= F.rows()) throw error("buffers refer to a face that does not exist", where);
+      const Eigen::Vector3d n(normals.at_index(i, 0), normals.at_index(i, 1), normals.at_index(i, 2));
+      if (!(n.norm() > 0.5)) continue;
+      const Eigen::Vector3d ray = cam.ray(x + 0.5, y + 0.5);
+      const double facing = std::abs(n.dot(ray)) / n.norm();
+      if (facing < params.min_facing) continue;
+      const Eigen::Vector3d t = lift_direction(cam, x + 0.5, y + 0.5, theta, n, params.min_plane_angle_sine);
+      if (t.squaredNorm() == 0) continue;
+      P.push_back(surface_point(V, F, buffers, x, y));
+      D.push_back(t);
+      double weight = facing;
+      if (weights) weight *= std::clamp(double(weights->data[i]), 0.0, 1.0);
+      w.push_back(weight);
+      ids.push_back(path_ids ? (*path_ids)[i] : -1);
+    }
+  oriented_points out;
+  out.positions.resize(Eigen::Index(P.size()), 3);
+  out.directions.resize(Eigen::Index(P.size()), 3);
+  out.weights.resize(Eigen::Index(P.size()));
+  for (std::size_t k = 0; k < P.size(); ++k) {
+    out.positions.row(Eigen::Index(k)) = P[k].transpose();
+    out.directions.row(Eigen::Index(k)) = D[k].transpose();
+    out.weights[Eigen::Index(k)] = w[k];
+  }
+  out.line_ids = std::move(ids);
+  return out;
+}
+
+/// Merges oriented points that fall in the same cube of a voxel grid of side `voxel_size`:
+/// each occupied cube keeps the point nearest the cube's weighted mean position (so points
+/// stay where they were, e.g. on the mesh), with the weighted axial mean direction (the
+/// principal eigenvector of the sum of w d d^T, signed like the kept point's own direction),
+/// the mean weight and the kept point's line id. Cubes come out in the order of their first
+/// point, so the result does not depend on anything but the input order.
+inline oriented_points merge_oriented_points(const oriented_points& points, double voxel_size) {
+  if (!(voxel_size > 0)) throw error("voxel size must be positive", "merge_oriented_points");
+  const std::size_t n = points.size();
+  oriented_points out;
+  if (n == 0) {
+    out.positions.resize(0, 3);
+    out.directions.resize(0, 3);
+    return out;
+  }
+  struct keyed {
+    std::int64_t x, y, z;
+    std::size_t index;
+  };
+  std::vector<keyed> keys(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::RowVector3d p = points.positions.row(Eigen::Index(i)) / voxel_size;
+    keys[i] = {std::int64_t(std::floor(p.x())), std::int64_t(std::floor(p.y())), std::int64_t(std::floor(p.z())), i};
+  }
+  std::vector<keyed> sorted = keys;
+  std::sort(sorted.begin(), sorted.end(), [](const keyed& a, const keyed& b) {
+    if (a.x != b.x) return a.x < b.x;
+    if (a.y != b.y) return a.y < b.y;
+    if (a.z != b.z) return a.z < b.z;
+    return a.index < b.index;
+  });
+  struct group {
+    std::size_t first, begin, end;
+  };
+  std::vector<group> groups;
+  for (std::size_t b = 0; b < n;) {
+    std::size_t e = b + 1;
+    while (e < n && sorted[e].x == sorted[b].x && sorted[e].y == sorted[b].y && sorted[e].z == sorted[b].z) ++e;
+    groups.push_back({sorted[b].index, b, e});
+    b = e;
+  }
+  std::sort(groups.begin(), groups.end(), [](const group& a, const group& b) { return a.first < b.first; });
+  out.positions.resize(Eigen::Index(groups.size()), 3);
+  out.directions.resize(Eigen::Index(groups.size()), 3);
+  out.weights.resize(Eigen::Index(groups.size()));
+  out.line_ids.resize(groups.size());
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d tensor = Eigen::Matrix3d::Zero();
+    double total = 0;
+    for (std::size_t k = groups[g].begin; k < groups[g].end; ++k) {
+      const Eigen::Index i = Eigen::Index(sorted[k].index);
+      const double w = std::max(points.weights[i], 1e-12);
+      mean += w * points.positions.row(i).transpose();
+      const Eigen::Vector3d d = points.directions.row(i).transpose();
+      tensor += w * d * d.transpose();
+      total += w;
+    }
+    mean /= total;
+    std::size_t keep = sorted[groups[g].begin].index;
+    double best = 1e300;
+    for (std::size_t k = groups[g].begin; k < groups[g].end; ++k) {
+      const double d = (points.positions.row(Eigen::Index(sorted[k].index)).transpose() - mean).squaredNorm();
+      if (d < best) {
+        best = d;
+        keep = sorted[k].index;
+      }
+    }
+    Eigen::Vector3d direction = points.directions.row(Eigen::Index(keep)).transpose();
+    if (groups[g].end - groups[g].begin > 1) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(tensor);
+      Eigen::Vector3d principal = solver.eigenvectors().col(2);
+      if (principal.dot(direction) < 0) principal = -principal;
+      direction = principal.normalized();
+    }
+    out.positions.row(Eigen::Index(g)) = points.positions.row(Eigen::Index(keep));
+    out.directions.row(Eigen::Index(g)) = direction.transpose();
+    out.weights[Eigen::Index(g)] = total / double(groups[g].end - groups[g].begin);
+    out.line_ids[g] = points.line_ids.empty() ? -1 : points.line_ids[keep];
+  }
+  return out;
+}
+
+/// Keeps the points whose distance to a surface, as `distance` reports it (for a mesh: its
+/// unsigned distance, e.g. from mesh/aabb_tree.hpp), is at most `max_distance`.
+inline oriented_points keep_points_near_surface(const oriented_points& points,
+                                                const std::function<double(const Eigen::Vector3d&)>& distance,
+                                                double max_distance) {
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < Eigen::Index(points.size()); ++i)
+    if (distance(points.positions.row(i).transpose()) <= max_distance) keep.push_back(i);
+  oriented_points out;
+  out.positions.resize(Eigen::Index(keep.size()), 3);
+  out.directions.resize(Eigen::Index(keep.size()), 3);
+  out.weights.resize(Eigen::Index(keep.size()));
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    out.positions.row(Eigen::Index(k)) = points.positions.row(keep[k]);
+    out.directions.row(Eigen::Index(k)) = points.directions.row(keep[k]);
+    out.weights[Eigen::Index(k)] = points.weights[keep[k]];
+    out.line_ids.push_back(points.line_ids.empty() ? -1 : points.line_ids[std::size_t(keep[k])]);
+  }
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/lift.hpp
+// ---- begin geomhair/image/multiview_orientations.hpp
+/// \file multiview_orientations.hpp
+/// The whole 2D orientation path of GeomHair on a mesh: head-light renders from a ring of
+/// views, an edge detector on each, Otsu threshold inside the silhouette, removal of the
+/// silhouette's outline, skeletonization, longest paths and their per-pixel angles, lifting to
+/// 3D oriented points, and the merge of all views on a voxel grid.
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Settings of multiview_orientations.
+struct multiview_params {
+  view_rig_params rig;             ///< cameras (views, image size, elevations, up axis)
+  headlight_params shading;        ///< the renders' material
+  outer_boundary_params boundary;  ///< the band removed around the silhouette's outline
+  orientation_path_params paths;   ///< skeleton clean-up, longest paths, angle smoothing
+  lift_params lift;                ///< which pixels are lifted
+  /// Threshold log(strength) with Otsu instead of the strength itself: a Hessian detector's
+  /// strengths span decades (strong where grooves are seen in profile, weak where seen face-on)
+  /// and Otsu on the raw values keeps only the strongest lines (on the grooved test cylinder
+  /// log keeps about 30% more points at the same angular error).
+  bool log_threshold = true;
+  /// Take per-pixel angles from the detector's orientation map (when it has one) instead of
+  /// from the skeleton paths' geometry (the paper's way, the default).
+  bool detector_orientation = false;
+  /// Voxel size of the merge, as a fraction of the mesh's bounding box diagonal (<= 0: no merge).
+  double voxel_fraction = 0.0025;
+  /// Points farther than this fraction of the diagonal from the mesh are dropped (<= 0: no
+  /// check). Lifted points come from the rendered faces, so this is a safety net.
+  double max_distance_fraction = 1e-4;
+};
+
+/// Everything one view produced (for debugging pictures and tests).
+struct multiview_view {
+  camera cam;
+  float_image render;      ///< head-light shading
+  edge_response response;  ///< the detector's output
+  double threshold = 0;    ///< Otsu threshold of the (log) strength inside the silhouette
+  byte_image edges;        ///< binary edges after the outline removal
+  byte_image skeleton;     ///< their skeleton
+  orientation_paths paths; ///< paths and angles
+  oriented_points points;  ///< lifted points of this view
+};
+
+/// Oriented points of mesh (V, F) with normals N (empty: face normals; #V by 3: vertex normals)
+/// from `detector` on head-light renders of the views of params.rig around the mesh's bounding
+/// box. `on_view` (optional) sees each view's intermediate results. Line ids number the kept
+/// paths of all views one after another (view 0's first). Reports progress per view.
+inline oriented_points multiview_orientations(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& N,
+                                              const edge_detector& detector, const multiview_params& params = {},
+                                              const progress_callback& progress = {},
+                                              const std::function<void(std::size_t, const multiview_view&)>& on_view = {}) {
+  if (!detector) throw error("no edge detector", "multiview_orientations");
+  Eigen::Vector3d lo, hi;
+  bounding_box(V, lo, hi);
+  const std::vector<camera> cams = view_rig(lo, hi, params.rig);
+  headlight_renderer renderer;
+  renderer.shading = params.shading;
+  oriented_points all;
+  std::int64_t first_path_id = 0;
+  all.positions.resize(0, 3);
+  all.directions.resize(0, 3);
+  for (std::size_t k = 0; k < cams.size(); ++k) {
+    report_progress(progress, "2D orientations: views", k, cams.size());
+    multiview_view view;
+    view.cam = cams[k];
+    view.render = renderer.render(V, F, N, view.cam);
+    const raster_buffers& buffers = renderer.buffers;
+    const int W = view.cam.width, H = view.cam.height;
+    byte_image silhouette(W, H, 1, 0);
+    for (std::size_t i = 0; i < silhouette.data.size(); ++i) silhouette.data[i] = buffers.face[i] >= 0;
+    view.response = detector(view.render);
+    validate_edge_response(view.response, W, H, "multiview_orientations: edge detector");
+    // The silhouette minus a band around its outline, where the render meets the background
+    // and every detector fires; Otsu over the positive strengths there (suppressed pixels are 0).
+    const byte_image interior = remove_outer_boundary(silhouette, params.boundary, &silhouette);
+    std::vector<float> level(interior.data.size(), 0.0f), values;
+    std::vector<char> candidate(interior.data.size(), 0);
+    for (std::size_t i = 0; i < interior.data.size(); ++i) {
+      const float s = view.response.strength.data[i];
+      if (!interior.data[i] || !std::isfinite(s) || !(s > 0)) continue;
+      candidate[i] = 1;
+      level[i] = params.log_threshold ? float(std::log(double(s))) : s;
+      values.push_back(level[i]);
+    }
+    view.edges = byte_image(W, H, 1, 0);
+    if (values.size() >= 2) {
+      view.threshold = otsu_threshold(values);
+      for (std::size_t i = 0; i < view.edges.data.size(); ++i)
+        view.edges.data[i] = candidate[i] && double(level[i]) > view.threshold;
+    }
+    view.skeleton = skeletonize(view.edges);
+    view.paths = extract_orientation_paths(view.skeleton, params.paths);
+    // Line ids per pixel: the first path through it.
+    std::vector<std::int64_t> ids(view.skeleton.pixel_count(), -1);
+    for (std::size_t p = 0; p < view.paths.paths.size(); ++p)
+      for (std::uint32_t px : view.paths.paths[p].pixels)
+        if (ids[px] < 0) ids[px] = first_path_id + std::int64_t(p);
+    first_path_id += std::int64_t(view.paths.paths.size());
+    float_image angle = view.paths.angle;
+    if (params.detector_orientation && !view.response.orientation.empty())
+      for (std::size_t i = 0; i < angle.data.size(); ++i)
+        if (std::isfinite(angle.data[i])) angle.data[i] = view.response.orientation.data[i];
+    const float_image* confidence = view.response.confidence.empty() ? nullptr : &view.response.confidence;
+    view.points = lift_orientations(view.cam, V, F, buffers, renderer.normals, angle, confidence, &ids, params.lift);
+    all.append(view.points);
+    if (on_view) on_view(k, view);
+  }
+  report_progress(progress, "2D orientations: views", cams.size(), cams.size());
+  const double diagonal = (hi - lo).norm();
+  if (params.voxel_fraction > 0 && all.size() > 0 && diagonal > 0)
+    all = merge_oriented_points(all, params.voxel_fraction * diagonal);
+  if (params.max_distance_fraction > 0 && all.size() > 0 && diagonal > 0) {
+    const aabb_tree tree(V, F);
+    all = keep_points_near_surface(
+        all, [&](const Eigen::Vector3d& p) { return tree.unsigned_distance(p); }, params.max_distance_fraction * diagonal);
+  }
+  return all;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/multiview_orientations.hpp
 // ---- end geomhair/image.hpp
 // ---- begin geomhair/nn.hpp
 /// \file nn.hpp
-/// The nn area (see README.md for what it holds).
+/// The nn area: a small neural-network engine with no knowledge of hair.
+///
+/// Tensors (float32, contiguous, channel-last images) and their memory pool; a tensor-level
+/// reverse-mode tape with no_grad inference and captured graphs; a packed SIMD GEMM; ops
+/// (arithmetic with broadcasting, activations, reductions, losses, linear, matmul, softmax,
+/// shapes, convolutions, pooling, upsampling, norms, attention, embeddings); modules by
+/// state_dict name (linear, conv, norms, MLP, modulated SIREN, conditional U-Net, TEED);
+/// optimizers, schedules, clipping and EMA; safetensors IO; AutoDiffScalar helpers that feed
+/// per-point gradients into the tape.
+
+// ---- begin geomhair/nn/tensor.hpp
+/// \file tensor.hpp
+/// Dense float32 tensors and the memory pool that backs them.
+///
+/// Layout: every tensor is contiguous and row-major (the last index varies fastest). Images and
+/// feature maps are **channel-last**: [N, H, W, C] (batch, rows, columns, channels), so a pixel's
+/// channels are adjacent and a convolution is an im2col + GEMM over rows of C values. Sequences
+/// are [N, L, C]. Parameters keep PyTorch's `state_dict` shapes (a Conv2d weight is
+/// [Cout, Cin/groups, kH, kW], a Linear weight [out, in]) so that converted weights load as they
+/// are; the kernels repack them.
+///
+/// A `tensor` is a handle: copies share the same storage (like a PyTorch tensor); `clone()`
+/// copies the data. `reshape` and `slice` (along the first dimension) are views.
+/// Storage is reference counted, so a view keeps its data alive.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <initializer_list>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <new>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+namespace nn {
+
+using index_t = std::int64_t;
+
+/// Row-major float matrix types used for Eigen views of tensors.
+using matrix_f = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using matrix_map = Eigen::Map<matrix_f, Eigen::Unaligned>;
+using const_matrix_map = Eigen::Map<const matrix_f, Eigen::Unaligned>;
+using vector_map = Eigen::Map<Eigen::VectorXf, Eigen::Unaligned>;
+using const_vector_map = Eigen::Map<const Eigen::VectorXf, Eigen::Unaligned>;
+
+/// A tensor's dimensions (at most `max_rank`); rank 0 is a scalar with one element.
+class tensor_shape {
+ public:
+  static constexpr int max_rank = 6;
+
+  tensor_shape() = default;
+  tensor_shape(std::initializer_list<index_t> dims) { assign(dims.begin(), dims.end()); }
+  explicit tensor_shape(const std::vector<index_t>& dims) { assign(dims.begin(), dims.end()); }
+
+  int rank() const { return rank_; }
+  /// Dimension i; negative i counts from the end (-1 is the last).
+  index_t operator[](int i) const { return dims_[normalize(i)]; }
+  index_t& operator[](int i) { return dims_[normalize(i)]; }
+  /// Number of elements (1 for rank 0).
+  index_t numel() const {
+    index_t n = 1;
+    for (int i = 0; i < rank_; ++i) n *= dims_[i];
+    return n;
+  }
+  /// Product of dimensions [from, to).
+  index_t product(int from, int to) const {
+    index_t n = 1;
+    for (int i = from; i < to; ++i) n *= dims_[i];
+    return n;
+  }
+  std::vector<index_t> to_vector() const { return std::vector<index_t>(dims_, dims_ + rank_); }
+  void push_back(index_t d) {
+    if (rank_ >= max_rank) throw error("tensor rank above " + std::to_string(max_rank), "tensor_shape");
+    if (d < 0) throw error("negative dimension " + std::to_string(d), "tensor_shape");
+    dims_[rank_++] = d;
+  }
+  /// "[2, 3, 4]".
+  std::string str() const {
+    std::string s = "[";
+    for (int i = 0; i < rank_; ++i) {
+      if (i) s += ", ";
+      s += std::to_string(dims_[i]);
+    }
+    return s + "]";
+  }
+  friend bool operator==(const tensor_shape& a, const tensor_shape& b) {
+    if (a.rank_ != b.rank_) return false;
+    for (int i = 0; i < a.rank_; ++i)
+      if (a.dims_[i] != b.dims_[i]) return false;
+    return true;
+  }
+  friend bool operator!=(const tensor_shape& a, const tensor_shape& b) { return !(a == b); }
+
+ private:
+  template <class It>
+  void assign(It first, It last) {
+    rank_ = 0;
+    for (; first != last; ++first) push_back(static_cast<index_t>(*first));
+  }
+  int normalize(int i) const {
+    const int j = i < 0 ? i + rank_ : i;
+    if (j < 0 || j >= rank_)
+      throw error("dimension " + std::to_string(i) + " out of range for shape " + str(), "tensor_shape");
+    return j;
+  }
+  index_t dims_[max_rank] = {0, 0, 0, 0, 0, 0};
+  int rank_ = 0;
+};
+
+namespace detail {
+inline float* aligned_floats(std::size_t count) {
+  const std::size_t bytes = std::max<std::size_t>(count, 1) * sizeof(float);
+  return static_cast<float*>(::operator new(bytes, std::align_val_t(64)));
+}
+inline void free_aligned_floats(float* p) { ::operator delete(p, std::align_val_t(64)); }
+}  // namespace detail
+
+/// A cache of float blocks: released blocks are kept and handed out again for requests of the
+/// same size class (sizes are rounded up by at most 1/8), so a training loop with fixed shapes
+/// allocates from the system only in its first step and never touches fresh pages afterwards.
+/// This is the per-step "arena" of a tape: resetting the tape returns every block of the step
+/// here. Thread-safe. Held by shared_ptr: tensors from the pool keep it alive.
+class memory_pool : public std::enable_shared_from_this<memory_pool> {
+ public:
+  static std::shared_ptr<memory_pool> create() { return std::shared_ptr<memory_pool>(new memory_pool()); }
+  ~memory_pool() { trim(); }
+  memory_pool(const memory_pool&) = delete;
+  memory_pool& operator=(const memory_pool&) = delete;
+
+  /// A block of at least `count` floats (uninitialised).
+  float* acquire(std::size_t count, std::size_t* granted) {
+    const std::size_t size = size_class(count);
+    *granted = size;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      auto it = free_.find(size);
+      if (it != free_.end() && !it->second.empty()) {
+        float* p = it->second.back();
+        it->second.pop_back();
+        cached_bytes_ -= size * sizeof(float);
+        in_use_bytes_ += size * sizeof(float);
+        peak_in_use_bytes_ = std::max(peak_in_use_bytes_, in_use_bytes_);
+        return p;
+      }
+      in_use_bytes_ += size * sizeof(float);
+      peak_in_use_bytes_ = std::max(peak_in_use_bytes_, in_use_bytes_);
+    }
+    return detail::aligned_floats(size);
+  }
+  /// Returns a block obtained from acquire (with the granted size).
+  void release(float* p, std::size_t granted) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    in_use_bytes_ -= granted * sizeof(float);
+    free_[granted].push_back(p);
+    cached_bytes_ += granted * sizeof(float);
+  }
+  /// Frees every cached (unused) block.
+  void trim() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& entry : free_)
+      for (float* p : entry.second) detail::free_aligned_floats(p);
+    free_.clear();
+    cached_bytes_ = 0;
+  }
+  /// Bytes handed out and not yet returned.
+  std::size_t in_use_bytes() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return in_use_bytes_;
+  }
+  /// The largest in_use_bytes seen.
+  std::size_t peak_in_use_bytes() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return peak_in_use_bytes_;
+  }
+  /// Bytes held in the cache for reuse.
+  std::size_t cached_bytes() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return cached_bytes_;
+  }
+
+  /// Rounds a request up to its size class (at most 12.5% larger, multiples of 16 floats).
+  static std::size_t size_class(std::size_t count) {
+    std::size_t n = std::max<std::size_t>(count, 16);
+    n = (n + 15) & ~std::size_t(15);
+    std::size_t top = 1;
+    while ((top << 1) <= n) top <<= 1;
+    const std::size_t step = std::max<std::size_t>(top >> 3, 16);
+    return (n + step - 1) / step * step;
+  }
+
+ private:
+  memory_pool() = default;
+  mutable std::mutex mutex_;
+  std::map<std::size_t, std::vector<float*>> free_;
+  std::size_t cached_bytes_ = 0;
+  std::size_t in_use_bytes_ = 0;
+  std::size_t peak_in_use_bytes_ = 0;
+};
+
+/// A contiguous row-major float32 tensor (see the file comment for layout and sharing).
+class tensor {
+ public:
+  tensor() = default;
+  /// A zero-filled tensor on the heap.
+  explicit tensor(const tensor_shape& shape) : shape_(shape) {
+    check_size(shape);
+    const std::size_t n = static_cast<std::size_t>(shape.numel());
+    float* p = detail::aligned_floats(n);
+    std::memset(p, 0, std::max<std::size_t>(n, 1) * sizeof(float));
+    storage_ = std::shared_ptr<float>(p, [](float* q) { detail::free_aligned_floats(q); });
+    data_ = p;
+  }
+  /// A tensor holding a copy of `values` (values.size() must equal the shape's element count).
+  tensor(const tensor_shape& shape, const std::vector<float>& values) : tensor(shape) {
+    if (static_cast<index_t>(values.size()) != shape.numel())
+      throw error("shape " + shape.str() + " needs " + std::to_string(shape.numel()) + " values, got " +
+                      std::to_string(values.size()),
+                  "tensor");
+    if (!values.empty()) std::memcpy(data_, values.data(), values.size() * sizeof(float));
+  }
+  /// An uninitialised tensor from `pool` (its storage returns to the pool when the last handle goes).
+  static tensor from_pool(const std::shared_ptr<memory_pool>& pool, const tensor_shape& shape, bool zero) {
+    check_size(shape);
+    tensor t;
+    t.shape_ = shape;
+    std::size_t granted = 0;
+    float* p = pool->acquire(static_cast<std::size_t>(shape.numel()), &granted);
+    if (zero) std::memset(p, 0, static_cast<std::size_t>(shape.numel()) * sizeof(float));
+    std::shared_ptr<memory_pool> keep = pool;
+    t.storage_ = std::shared_ptr<float>(p, [keep, granted](float* q) { keep->release(q, granted); });
+    t.data_ = p;
+    return t;
+  }
+  static tensor zeros(const tensor_shape& shape) { return tensor(shape); }
+  static tensor full(const tensor_shape& shape, float value) {
+    tensor t(shape);
+    std::fill(t.data_, t.data_ + shape.numel(), value);
+    return t;
+  }
+  /// A rank-0 tensor.
+  static tensor scalar(float value) { return full(tensor_shape{}, value); }
+
+  bool defined() const { return data_ != nullptr; }
+  const tensor_shape& shape() const { return shape_; }
+  int rank() const { return shape_.rank(); }
+  index_t dim(int i) const { return shape_[i]; }
+  index_t numel() const { return shape_.numel(); }
+  float* data() { return data_; }
+  const float* data() const { return data_; }
+  float* begin() { return data_; }
+  float* end() { return data_ + numel(); }
+  const float* begin() const { return data_; }
+  const float* end() const { return data_ + numel(); }
+  float& operator[](index_t i) { return data_[i]; }
+  float operator[](index_t i) const { return data_[i]; }
+  /// The single value of a one-element tensor.
+  float item() const {
+    if (numel() != 1) throw error("item() of a tensor of shape " + shape_.str(), "tensor");
+    return data_[0];
+  }
+  /// Element at a multi-index (bounds-checked; for tests and small tools).
+  float& at(std::initializer_list<index_t> idx) { return data_[offset(idx)]; }
+  float at(std::initializer_list<index_t> idx) const { return data_[offset(idx)]; }
+
+  /// The same data with another shape of the same element count (-1 once: inferred).
+  tensor reshape(tensor_shape s) const {
+    index_t known = 1;
+    int infer = -1;
+    for (int i = 0; i < s.rank(); ++i) {
+      if (s[i] == -1 && infer < 0) {
+        infer = i;
+      } else {
+        known *= s[i];
+      }
+    }
+    if (infer >= 0 && known > 0) s[infer] = numel() / known;
+    if (s.numel() != numel())
+      throw error("cannot reshape " + shape_.str() + " to " + s.str(), "tensor::reshape");
+    tensor t = *this;
+    t.shape_ = s;
+    return t;
+  }
+  /// Rows [begin, end) of the first dimension, as a view.
+  tensor slice(index_t begin, index_t end) const {
+    if (rank() == 0 || begin < 0 || end < begin || end > dim(0))
+      throw error("slice [" + std::to_string(begin) + ", " + std::to_string(end) + ") of " + shape_.str(),
+                  "tensor::slice");
+    tensor t = *this;
+    t.shape_[0] = end - begin;
+    t.data_ = data_ + begin * shape_.product(1, rank());
+    return t;
+  }
+  /// A deep copy on the heap.
+  tensor clone() const {
+    if (!defined()) return tensor();
+    tensor t(shape_);
+    std::memcpy(t.data_, data_, static_cast<std::size_t>(numel()) * sizeof(float));
+    return t;
+  }
+  /// Copies the values of `other` (same element count) into this tensor's storage.
+  void copy_from(const tensor& other) {
+    if (other.numel() != numel())
+      throw error("copy of " + other.shape().str() + " into " + shape_.str(), "tensor::copy_from");
+    if (numel()) std::memmove(data_, other.data_, static_cast<std::size_t>(numel()) * sizeof(float));
+  }
+  void fill(float value) { std::fill(data_, data_ + numel(), value); }
+  void set_zero() {
+    if (numel()) std::memset(data_, 0, static_cast<std::size_t>(numel()) * sizeof(float));
+  }
+  std::vector<float> to_vector() const { return std::vector<float>(data_, data_ + numel()); }
+
+  /// Eigen view: the first dimension by the product of the others (rank 1 gives 1 by n,
+  /// rank 0 gives 1 by 1).
+  matrix_map matrix() { return matrix_map(data_, rows(), cols()); }
+  const_matrix_map matrix() const { return const_matrix_map(data_, rows(), cols()); }
+  /// Eigen view of all elements as a column vector.
+  vector_map vector() { return vector_map(data_, numel()); }
+  const_vector_map vector() const { return const_vector_map(data_, numel()); }
+
+  /// True when both handles view the same storage block.
+  bool shares_storage_with(const tensor& other) const { return storage_ && storage_ == other.storage_; }
+
+ private:
+  index_t rows() const { return rank() <= 1 ? 1 : dim(0); }
+  index_t cols() const { return rank() == 0 ? 1 : (rank() == 1 ? dim(0) : shape_.product(1, rank())); }
+  index_t offset(std::initializer_list<index_t> idx) const {
+    if (static_cast<int>(idx.size()) != rank())
+      throw error("index of rank " + std::to_string(idx.size()) + " into shape " + shape_.str(), "tensor::at");
+    index_t off = 0;
+    int i = 0;
+    for (index_t v : idx) {
+      if (v < 0 || v >= shape_[i]) throw error("index out of range for shape " + shape_.str(), "tensor::at");
+      off = off * shape_[i] + v;
+      ++i;
+    }
+    return off;
+  }
+  static void check_size(const tensor_shape& shape) {
+    // 2^40 floats: far beyond any model here, and small enough that byte counts cannot overflow.
+    if (shape.numel() > (index_t(1) << 40)) throw error("tensor of shape " + shape.str() + " is too large", "tensor");
+  }
+
+  std::shared_ptr<float> storage_;
+  float* data_ = nullptr;
+  tensor_shape shape_;
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/tensor.hpp
+// ---- begin geomhair/nn/gemm.hpp
+/// \file gemm.hpp
+/// Single-precision matrix multiplication: C = alpha·op(A)·op(B) + beta·C, row-major.
+///
+/// A packed, cache-blocked GEMM (the BLIS loop order) with register-blocked micro-kernels for
+/// AVX-512, AVX2+FMA and plain C++ (any CPU). The library is compiled for baseline x86-64; the
+/// vector kernels are compiled per function with `__attribute__((target(...)))` and chosen at run
+/// time with `__builtin_cpu_supports`, so no -march flag is needed for speed or correctness.
+/// The environment variable GEOMHAIR_SIMD=portable|avx2|avx512 caps the level (for testing).
+///
+/// Determinism: the sum over k always runs in the same order (blocks of `gemm_kc` in sequence,
+/// each accumulated in registers in order), and threads split only the rows and columns of C,
+/// so results are bitwise identical for every thread count on a given SIMD level. Different
+/// SIMD levels round differently (fused multiply-add versus separate operations).
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define GEOMHAIR_NN_X86 1
+#include <immintrin.h>
+#else
+#define GEOMHAIR_NN_X86 0
+#endif
+
+namespace geomhair {
+namespace nn {
+
+/// Instruction-set levels the kernels exist for.
+enum class simd_level { portable = 0, avx2 = 1, avx512 = 2 };
+
+inline const char* simd_level_name(simd_level level) {
+  switch (level) {
+    case simd_level::avx512: return "avx512";
+    case simd_level::avx2: return "avx2";
+    default: return "portable";
+  }
+}
+
+namespace detail {
+inline simd_level detect_simd_level() {
+  simd_level level = simd_level::portable;
+#if GEOMHAIR_NN_X86
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) level = simd_level::avx2;
+  if (level == simd_level::avx2 && __builtin_cpu_supports("avx512f")) level = simd_level::avx512;
+#endif
+  if (const char* cap = std::getenv("GEOMHAIR_SIMD")) {
+    const std::string c = cap;
+    simd_level wanted = level;
+    if (c == "portable") wanted = simd_level::portable;
+    if (c == "avx2") wanted = simd_level::avx2;
+    if (c == "avx512") wanted = simd_level::avx512;
+    if (static_cast<int>(wanted) < static_cast<int>(level)) level = wanted;
+  }
+  return level;
+}
+}  // namespace detail
+
+/// The best level this CPU supports (detected once).
+inline simd_level cpu_simd_level() {
+  static const simd_level level = detail::detect_simd_level();
+  return level;
+}
+
+/// Depth of one k block (the packed panels of A and B hold this many k values).
+constexpr index_t gemm_kc = 256;
+
+namespace detail {
+
+/// Computes an MR by NR tile from packed panels: a[k*MR + r], b[k*NR + j], k < kc; stores
+/// C = alpha*acc + beta*C (beta == 0: C is not read) for the first m_eff rows and n_eff columns.
+using gemm_kernel_fn = void (*)(index_t kc, const float* a, const float* b, float* c, index_t ldc, float alpha,
+                                float beta, int m_eff, int n_eff);
+
+template <int MR, int NR>
+inline void store_tile(const float* acc, float* c, index_t ldc, float alpha, float beta, int m_eff, int n_eff) {
+  for (int r = 0; r < m_eff; ++r) {
+    float* row = c + r * ldc;
+    const float* t = acc + r * NR;
+    if (beta == 0.0f) {
+      for (int j = 0; j < n_eff; ++j) row[j] = alpha * t[j];
+    } else {
+      for (int j = 0; j < n_eff; ++j) row[j] = alpha * t[j] + beta * row[j];
+    }
+  }
+}
+
+template <int MR, int NR>
+inline void kernel_portable(index_t kc, const float* a, const float* b, float* c, index_t ldc, float alpha,
+                            float beta, int m_eff, int n_eff) {
+  float acc[MR * NR];
+  for (int i = 0; i < MR * NR; ++i) acc[i] = 0.0f;
+  for (index_t k = 0; k < kc; ++k) {
+    const float* ak = a + k * MR;
+    const float* bk = b + k * NR;
+    for (int r = 0; r < MR; ++r) {
+      const float av = ak[r];
+      for (int j = 0; j < NR; ++j) acc[r * NR + j] += av * bk[j];
+    }
+  }
+  store_tile<MR, NR>(acc, c, ldc, alpha, beta, m_eff, n_eff);
+}
+
+#if GEOMHAIR_NN_X86
+template <int MR, int NV>
+__attribute__((target("avx2,fma"))) inline void kernel_avx2(index_t kc, const float* a, const float* b, float* c,
+                                                            index_t ldc, float alpha, float beta, int m_eff,
+                                                            int n_eff) {
+  constexpr int NR = 8 * NV;
+  __m256 acc[MR][NV];
+#pragma GCC unroll 16
+  for (int r = 0; r < MR; ++r)
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v) acc[r][v] = _mm256_setzero_ps();
+  for (index_t k = 0; k < kc; ++k) {
+    __m256 bv[NV];
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v) bv[v] = _mm256_loadu_ps(b + k * NR + 8 * v);
+#pragma GCC unroll 16
+    for (int r = 0; r < MR; ++r) {
+      const __m256 av = _mm256_broadcast_ss(a + k * MR + r);
+#pragma GCC unroll 4
+      for (int v = 0; v < NV; ++v) acc[r][v] = _mm256_fmadd_ps(av, bv[v], acc[r][v]);
+    }
+  }
+  const __m256 va = _mm256_set1_ps(alpha);
+  if (m_eff == MR && n_eff == NR) {
+    if (beta == 0.0f) {
+#pragma GCC unroll 16
+      for (int r = 0; r < MR; ++r)
+#pragma GCC unroll 4
+        for (int v = 0; v < NV; ++v) _mm256_storeu_ps(c + r * ldc + 8 * v, _mm256_mul_ps(va, acc[r][v]));
+    } else {
+      const __m256 vb = _mm256_set1_ps(beta);
+#pragma GCC unroll 16
+      for (int r = 0; r < MR; ++r)
+#pragma GCC unroll 4
+        for (int v = 0; v < NV; ++v) {
+          float* p = c + r * ldc + 8 * v;
+          // Same rounding as store_tile: alpha*acc + beta*c with a separate multiply and add.
+          _mm256_storeu_ps(p, _mm256_add_ps(_mm256_mul_ps(va, acc[r][v]), _mm256_mul_ps(vb, _mm256_loadu_ps(p))));
+        }
+    }
+    return;
+  }
+  alignas(64) float tile[MR * NR];
+#pragma GCC unroll 16
+  for (int r = 0; r < MR; ++r)
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v) _mm256_store_ps(tile + r * NR + 8 * v, acc[r][v]);
+  store_tile<MR, NR>(tile, c, ldc, alpha, beta, m_eff, n_eff);
+}
+
+template <int MR, int NV>
+__attribute__((target("avx512f"))) inline void kernel_avx512(index_t kc, const float* a, const float* b, float* c,
+                                                             index_t ldc, float alpha, float beta, int m_eff,
+                                                             int n_eff) {
+  constexpr int NR = 16 * NV;
+  __m512 acc[MR][NV];
+#pragma GCC unroll 16
+  for (int r = 0; r < MR; ++r)
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v) acc[r][v] = _mm512_setzero_ps();
+  for (index_t k = 0; k < kc; ++k) {
+    __m512 bv[NV];
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v) bv[v] = _mm512_loadu_ps(b + k * NR + 16 * v);
+#pragma GCC unroll 16
+    for (int r = 0; r < MR; ++r) {
+      const __m512 av = _mm512_set1_ps(a[k * MR + r]);
+#pragma GCC unroll 4
+      for (int v = 0; v < NV; ++v) acc[r][v] = _mm512_fmadd_ps(av, bv[v], acc[r][v]);
+    }
+  }
+  const __m512 va = _mm512_set1_ps(alpha);
+  if (m_eff == MR && n_eff == NR) {
+    if (beta == 0.0f) {
+#pragma GCC unroll 16
+      for (int r = 0; r < MR; ++r)
+#pragma GCC unroll 4
+        for (int v = 0; v < NV; ++v) _mm512_storeu_ps(c + r * ldc + 16 * v, _mm512_mul_ps(va, acc[r][v]));
+    } else {
+      const __m512 vb = _mm512_set1_ps(beta);
+#pragma GCC unroll 16
+      for (int r = 0; r < MR; ++r)
+#pragma GCC unroll 4
+        for (int v = 0; v < NV; ++v) {
+          float* p = c + r * ldc + 16 * v;
+          _mm512_storeu_ps(p, _mm512_add_ps(_mm512_mul_ps(va, acc[r][v]), _mm512_mul_ps(vb, _mm512_loadu_ps(p))));
+        }
+    }
+    return;
+  }
+  alignas(64) float tile[MR * NR];
+#pragma GCC unroll 16
+  for (int r = 0; r < MR; ++r)
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v) _mm512_store_ps(tile + r * NR + 16 * v, acc[r][v]);
+  store_tile<MR, NR>(tile, c, ldc, alpha, beta, m_eff, n_eff);
+}
+#endif
+
+}  // namespace detail
+
+/// A micro-kernel and its tile shape.
+struct gemm_kernel {
+  int mr = 4;
+  int nr = 8;
+  detail::gemm_kernel_fn fn = &detail::kernel_portable<4, 8>;
+  simd_level level = simd_level::portable;
+};
+
+/// The kernel for a product with n columns on a SIMD level (narrow kernels for narrow C, so
+/// that 16- and 48-channel convolutions do not waste half of a 32-wide tile).
+inline gemm_kernel select_gemm_kernel(simd_level level, index_t n) {
+  gemm_kernel k;
+#if GEOMHAIR_NN_X86
+  if (level == simd_level::avx512) {
+    const index_t waste32 = (n + 31) / 32 * 32 - n;
+    const index_t waste16 = (n + 15) / 16 * 16 - n;
+    if (n <= 16 || (waste32 > waste16 && n < 256)) {
+      k = {14, 16, &detail::kernel_avx512<14, 1>, level};
+    } else {
+      k = {12, 32, &detail::kernel_avx512<12, 2>, level};
+    }
+    return k;
+  }
+  if (level == simd_level::avx2) {
+    if (n <= 8) {
+      k = {12, 8, &detail::kernel_avx2<12, 1>, level};
+    } else {
+      k = {6, 16, &detail::kernel_avx2<6, 2>, level};
+    }
+    return k;
+  }
+#else
+  (void)level;
+#endif
+  (void)n;
+  return k;
+}
+
+/// An aligned scratch buffer of floats, from a memory_pool when one is given (so that repeated
+/// products reuse blocks instead of mapping fresh pages) or from the heap.
+class float_buffer {
+ public:
+  float_buffer() = default;
+  explicit float_buffer(memory_pool* pool) : pool_(pool) {}
+  float_buffer(memory_pool* pool, std::size_t n) : pool_(pool) { resize(n); }
+  ~float_buffer() { free(); }
+  float_buffer(const float_buffer&) = delete;
+  float_buffer& operator=(const float_buffer&) = delete;
+  float_buffer(float_buffer&& o) noexcept : pool_(o.pool_), data_(o.data_), capacity_(o.capacity_) {
+    o.data_ = nullptr;
+    o.capacity_ = 0;
+  }
+  void resize(std::size_t n) {
+    if (n <= capacity_ && data_) return;
+    free();
+    if (pool_) {
+      data_ = pool_->acquire(n, &capacity_);
+    } else {
+      data_ = detail::aligned_floats(n);
+      capacity_ = n;
+    }
+  }
+  float* data() { return data_; }
+  const float* data() const { return data_; }
+
+ private:
+  void free() {
+    if (!data_) return;
+    if (pool_) pool_->release(data_, capacity_);
+    else detail::free_aligned_floats(data_);
+    data_ = nullptr;
+    capacity_ = 0;
+  }
+  memory_pool* pool_ = nullptr;
+  float* data_ = nullptr;
+  std::size_t capacity_ = 0;
+};
+
+/// B (k by n) packed once into the kernel's panels, to be multiplied by many A blocks.
+/// Used by the convolutions (weights packed once, im2col blocks streamed through) and by gemm.
+class gemm_packed_b {
+ public:
+  explicit gemm_packed_b(memory_pool* pool = nullptr) : buffer_(pool) {}
+  /// op(B)(kk, j) = trans_b ? b[j*ldb + kk] : b[kk*ldb + j]; the packed copy lives in `pool`
+  /// (or on the heap).
+  gemm_packed_b(bool trans_b, index_t k, index_t n, const float* b, index_t ldb, simd_level level = cpu_simd_level(),
+                memory_pool* pool = nullptr)
+      : buffer_(pool) {
+    pack(trans_b, k, n, b, ldb, level);
+  }
+  void pack(bool trans_b, index_t k, index_t n, const float* b, index_t ldb, simd_level level = cpu_simd_level()) {
+    k_ = k;
+    n_ = n;
+    kernel_ = select_gemm_kernel(level, n);
+    const index_t nr = kernel_.nr;
+    panels_ = (n + nr - 1) / nr;
+    buffer_.resize(static_cast<std::size_t>(std::max<index_t>(1, k * panels_ * nr)));
+    float* out = buffer_.data();
+    const index_t npad = panels_ * nr;
+    auto pack_panel = [&](std::size_t panel) {
+      const index_t j0 = static_cast<index_t>(panel) * nr;
+      const index_t jn = std::min(nr, n - j0);
+      for (index_t k0 = 0; k0 < k; k0 += gemm_kc) {
+        const index_t kl = std::min(gemm_kc, k - k0);
+        float* dst = out + k0 * npad + j0 * kl;
+        for (index_t kk = 0; kk < kl; ++kk) {
+          float* d = dst + kk * nr;
+          if (!trans_b) {
+            const float* s = b + (k0 + kk) * ldb + j0;
+            for (index_t j = 0; j < jn; ++j) d[j] = s[j];
+          } else {
+            const float* s = b + j0 * ldb + (k0 + kk);
+            for (index_t j = 0; j < jn; ++j) d[j] = s[j * ldb];
+          }
+          for (index_t j = jn; j < nr; ++j) d[j] = 0.0f;
+        }
+      }
+    };
+    if (k * n > 65536) {
+      parallel_for(0, static_cast<std::size_t>(panels_), pack_panel);
+    } else {
+      for (index_t p = 0; p < panels_; ++p) pack_panel(static_cast<std::size_t>(p));
+    }
+  }
+  index_t k() const { return k_; }
+  index_t n() const { return n_; }
+  const gemm_kernel& kernel() const { return kernel_; }
+
+  /// C[m0:m1, n0:n1] = alpha * op(A)[m0:m1, :] * B[:, n0:n1] + beta * C, serially. n0 and n1 must
+  /// be multiples of the kernel's nr (or n1 == n). `a_scratch` is resized as needed.
+  /// op(A)(i, kk) = trans_a ? a[kk*lda + i] : a[i*lda + kk].
+  void multiply(index_t m0, index_t m1, index_t n0, index_t n1, bool trans_a, const float* a, index_t lda,
+                float alpha, float beta, float* c, index_t ldc, float_buffer& a_scratch) const {
+    const int mr = kernel_.mr;
+    const int nr = kernel_.nr;
+    const index_t npad = panels_ * nr;
+    const index_t m = m1 - m0;
+    if (m <= 0 || n1 <= n0) return;
+    if (k_ == 0) {
+      for (index_t i = m0; i < m1; ++i)
+        for (index_t j = n0; j < n1; ++j) c[i * ldc + j] = beta == 0.0f ? 0.0f : beta * c[i * ldc + j];
+      return;
+    }
+    const index_t mpanels = (m + mr - 1) / mr;
+    a_scratch.resize(static_cast<std::size_t>(mpanels * mr * std::min(gemm_kc, k_)));
+    float* ap = a_scratch.data();
+    for (index_t k0 = 0; k0 < k_; k0 += gemm_kc) {
+      const index_t kl = std::min(gemm_kc, k_ - k0);
+      // Pack A rows [m0, m1) and depths [k0, k0 + kl) into micro-panels of mr rows.
+      for (index_t p = 0; p < mpanels; ++p) {
+        float* d = ap + p * kl * mr;
+        const index_t i0 = m0 + p * mr;
+        const int rows = static_cast<int>(std::min<index_t>(mr, m1 - i0));
+        if (!trans_a) {
+          for (int r = 0; r < rows; ++r) {
+            const float* s = a + (i0 + r) * lda + k0;
+            for (index_t kk = 0; kk < kl; ++kk) d[kk * mr + r] = s[kk];
+          }
+          for (int r = rows; r < mr; ++r)
+            for (index_t kk = 0; kk < kl; ++kk) d[kk * mr + r] = 0.0f;
+        } else {
+          for (index_t kk = 0; kk < kl; ++kk) {
+            const float* s = a + (k0 + kk) * lda + i0;
+            float* dk = d + kk * mr;
+            for (int r = 0; r < rows; ++r) dk[r] = s[r];
+            for (int r = rows; r < mr; ++r) dk[r] = 0.0f;
+          }
+        }
+      }
+      const float block_beta = k0 == 0 ? beta : 1.0f;
+      const float* bp = buffer_.data() + k0 * npad;
+      for (index_t j0 = n0; j0 < n1; j0 += nr) {
+        const int cols = static_cast<int>(std::min<index_t>(nr, n1 - j0));
+        const float* bpanel = bp + (j0 / nr) * kl * nr;
+        for (index_t p = 0; p < mpanels; ++p) {
+          const index_t i0 = m0 + p * mr;
+          const int rows = static_cast<int>(std::min<index_t>(mr, m1 - i0));
+          kernel_.fn(kl, ap + p * kl * mr, bpanel, c + i0 * ldc + j0, ldc, alpha, block_beta, rows, cols);
+        }
+      }
+    }
+  }
+
+ private:
+  index_t k_ = 0;
+  index_t n_ = 0;
+  index_t panels_ = 0;
+  gemm_kernel kernel_;
+  float_buffer buffer_;
+};
+
+/// C (m by n, leading dimension ldc) = alpha * op(A) * op(B) + beta * C, where op(A) is m by k
+/// (A itself k by m when trans_a) and op(B) is k by n (B itself n by k when trans_b); row-major.
+/// beta == 0 ignores C's old values (even NaN). Runs on `thread_count()` threads when large.
+/// Scratch memory comes from `pool` when given.
+inline void gemm(bool trans_a, bool trans_b, index_t m, index_t n, index_t k, float alpha, const float* a,
+                 index_t lda, const float* b, index_t ldb, float beta, float* c, index_t ldc,
+                 simd_level level = cpu_simd_level(), memory_pool* pool = nullptr) {
+  if (m <= 0 || n <= 0) return;
+  const double flops = 2.0 * double(m) * double(n) * double(k);
+  const bool parallel = flops > 2.0e6 && thread_count() > 1 && !in_parallel_region();
+  // Pack B in column chunks of at most ~16 MB so huge products do not double their memory.
+  const index_t chunk_cols = std::max<index_t>(64, (index_t(1) << 22) / std::max<index_t>(k, 1) / 64 * 64);
+  for (index_t c0 = 0; c0 < n; c0 += chunk_cols) {
+    const index_t cn = std::min(chunk_cols, n - c0);
+    const float* bchunk = trans_b ? b + c0 * ldb : b + c0;
+    gemm_packed_b packed(trans_b, k, cn, bchunk, ldb, level, pool);
+    const index_t mr = packed.kernel().mr;
+    const index_t nr = packed.kernel().nr;
+    // Tasks: blocks of rows and columns of C. Their sizes do not change the arithmetic.
+    index_t mc = mr * std::max<index_t>(1, 120 / mr);
+    index_t nc = nr * std::max<index_t>(1, 512 / nr);
+    if (parallel) {
+      const index_t want = 4 * thread_count();
+      while (((m + mc - 1) / mc) * ((cn + nc - 1) / nc) < want && nc > nr) nc = std::max(nr, nc / 2 / nr * nr);
+      while (((m + mc - 1) / mc) * ((cn + nc - 1) / nc) < want && mc > mr) mc = std::max(mr, mc / 2 / mr * mr);
+    }
+    const index_t mblocks = (m + mc - 1) / mc;
+    const index_t nblocks = (cn + nc - 1) / nc;
+    float* cchunk = c + c0;
+    auto task = [&](std::size_t t, float_buffer& scratch) {
+      const index_t bi = static_cast<index_t>(t) % mblocks;
+      const index_t bj = static_cast<index_t>(t) / mblocks;
+      const index_t i0 = bi * mc;
+      const index_t j0 = bj * nc;
+      packed.multiply(i0, std::min(m, i0 + mc), j0, std::min(cn, j0 + nc), trans_a, a, lda, alpha, beta, cchunk, ldc,
+                      scratch);
+    };
+    const std::size_t tasks = static_cast<std::size_t>(mblocks * nblocks);
+    if (parallel && tasks > 1) {
+      parallel_for(0, tasks, [&](std::size_t t) {
+        float_buffer scratch(pool);
+        task(t, scratch);
+      });
+    } else {
+      float_buffer scratch(pool);
+      for (std::size_t t = 0; t < tasks; ++t) task(t, scratch);
+    }
+  }
+}
+
+/// Reference triple loop in double precision (for tests).
+inline void gemm_reference(bool trans_a, bool trans_b, index_t m, index_t n, index_t k, float alpha, const float* a,
+                           index_t lda, const float* b, index_t ldb, float beta, float* c, index_t ldc) {
+  for (index_t i = 0; i < m; ++i)
+    for (index_t j = 0; j < n; ++j) {
+      double s = 0;
+      for (index_t kk = 0; kk < k; ++kk)
+        s += double(trans_a ? a[kk * lda + i] : a[i * lda + kk]) * double(trans_b ? b[j * ldb + kk] : b[kk * ldb + j]);
+      const double old = beta == 0.0f ? 0.0 : double(beta) * c[i * ldc + j];
+      c[i * ldc + j] = static_cast<float>(alpha * s + old);
+    }
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/gemm.hpp
+// ---- begin geomhair/nn/vmath.hpp
+/// \file vmath.hpp
+/// Vectorised exp and sin over arrays (the transcendental parts of activations and softmax).
+///
+/// Cephes-style range reduction and minimax polynomials, accurate to about 2 ulp for exp and
+/// 3e-7 absolute for sin; AVX-512 and AVX2 versions are chosen at run time (see gemm.hpp), the
+/// scalar version evaluates the same polynomials. Other elementwise maths is written as plain
+/// loops over fixed-size chunks that the compiler vectorises.
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+
+namespace geomhair {
+namespace nn {
+
+namespace detail {
+
+constexpr float exp_hi = 88.3762626647949f;
+constexpr float exp_lo = -88.3762626647949f;
+constexpr float log2e = 1.44269504088896341f;
+constexpr float ln2_hi = 0.693359375f;
+constexpr float ln2_lo = -2.12194440e-4f;
+constexpr float exp_p0 = 1.9875691500E-4f;
+constexpr float exp_p1 = 1.3981999507E-3f;
+constexpr float exp_p2 = 8.3334519073E-3f;
+constexpr float exp_p3 = 4.1665795894E-2f;
+constexpr float exp_p4 = 1.6666665459E-1f;
+constexpr float exp_p5 = 5.0000001201E-1f;
+
+inline float exp_scalar(float x) {
+  x = std::fmin(std::fmax(x, exp_lo), exp_hi);
+  const float fx = std::floor(x * log2e + 0.5f);
+  float r = x - fx * ln2_hi;
+  r = r - fx * ln2_lo;
+  float p = exp_p0;
+  p = p * r + exp_p1;
+  p = p * r + exp_p2;
+  p = p * r + exp_p3;
+  p = p * r + exp_p4;
+  p = p * r + exp_p5;
+  p = p * r * r + r + 1.0f;
+  const std::int32_t n = static_cast<std::int32_t>(fx) + 127;
+  const std::int32_t bits = n << 23;
+  float scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return p * scale;
+}
+
+// sin: reduce by pi/2 (three-part Cody-Waite), then the Cephes polynomials for sin and cos.
+constexpr float two_over_pi = 0.636619772367581343f;
+constexpr float pio2_1 = 1.5703125f;
+constexpr float pio2_2 = 4.837512969970703125e-4f;
+constexpr float pio2_3 = 7.54978995489188216e-8f;
+constexpr float sin_c1 = -1.9515295891E-4f;
+constexpr float sin_c2 = 8.3321608736E-3f;
+constexpr float sin_c3 = -1.6666654611E-1f;
+constexpr float cos_c1 = 2.443315711809948E-005f;
+constexpr float cos_c2 = -1.388731625493765E-003f;
+constexpr float cos_c3 = 4.166664568298827E-002f;
+/// Beyond this the three-part reduction loses accuracy; such values go to std::sin.
+constexpr float sin_reduce_limit = 8192.0f;
+
+inline float sin_scalar(float x) {
+  if (!(std::fabs(x) <= sin_reduce_limit)) return std::sin(x);
+  const float q = std::nearbyint(x * two_over_pi);
+  float r = x - q * pio2_1;
+  r = r - q * pio2_2;
+  r = r - q * pio2_3;
+  const float z = r * r;
+  const float s = ((sin_c1 * z + sin_c2) * z + sin_c3) * z * r + r;
+  const float c = ((cos_c1 * z + cos_c2) * z + cos_c3) * z * z - 0.5f * z + 1.0f;
+  const int k = static_cast<int>(static_cast<std::int64_t>(q) & 3);
+  return k == 0 ? s : k == 1 ? c : k == 2 ? -s : -c;
+}
+
+#if GEOMHAIR_NN_X86
+// GCC 12 reports its own _mm512_undefined_* placeholders inside the intrinsics as "maybe
+// uninitialized" once they are inlined here; the values are never read.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+__attribute__((target("avx2,fma"))) inline __m256 exp_avx2(__m256 x) {
+  x = _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(exp_lo)), _mm256_set1_ps(exp_hi));
+  const __m256 fx = _mm256_floor_ps(_mm256_fmadd_ps(x, _mm256_set1_ps(log2e), _mm256_set1_ps(0.5f)));
+  __m256 r = _mm256_fnmadd_ps(fx, _mm256_set1_ps(ln2_hi), x);
+  r = _mm256_fnmadd_ps(fx, _mm256_set1_ps(ln2_lo), r);
+  __m256 p = _mm256_set1_ps(exp_p0);
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p1));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p2));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p3));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p4));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p5));
+  p = _mm256_fmadd_ps(_mm256_mul_ps(p, r), r, _mm256_add_ps(r, _mm256_set1_ps(1.0f)));
+  const __m256i n = _mm256_add_epi32(_mm256_cvtps_epi32(fx), _mm256_set1_epi32(127));
+  return _mm256_mul_ps(p, _mm256_castsi256_ps(_mm256_slli_epi32(n, 23)));
+}
+__attribute__((target("avx2,fma"))) inline void exp_array_avx2(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  for (; i + 8 <= n; i += 8) _mm256_storeu_ps(y + i, exp_avx2(_mm256_loadu_ps(x + i)));
+  for (; i < n; ++i) y[i] = exp_scalar(x[i]);
+}
+__attribute__((target("avx512f"))) inline __m512 exp_avx512(__m512 x) {
+  x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(exp_lo)), _mm512_set1_ps(exp_hi));
+  const __m512 fx = _mm512_roundscale_ps(_mm512_fmadd_ps(x, _mm512_set1_ps(log2e), _mm512_set1_ps(0.5f)),
+                                         _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+  __m512 r = _mm512_fnmadd_ps(fx, _mm512_set1_ps(ln2_hi), x);
+  r = _mm512_fnmadd_ps(fx, _mm512_set1_ps(ln2_lo), r);
+  __m512 p = _mm512_set1_ps(exp_p0);
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p1));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p2));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p3));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p4));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p5));
+  p = _mm512_fmadd_ps(_mm512_mul_ps(p, r), r, _mm512_add_ps(r, _mm512_set1_ps(1.0f)));
+  const __m512i n = _mm512_add_epi32(_mm512_cvtps_epi32(fx), _mm512_set1_epi32(127));
+  return _mm512_mul_ps(p, _mm512_castsi512_ps(_mm512_slli_epi32(n, 23)));
+}
+__attribute__((target("avx512f"))) inline void exp_array_avx512(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  for (; i + 16 <= n; i += 16) _mm512_storeu_ps(y + i, exp_avx512(_mm512_loadu_ps(x + i)));
+  if (i < n) {
+    const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1u);
+    _mm512_mask_storeu_ps(y + i, m, exp_avx512(_mm512_maskz_loadu_ps(m, x + i)));
+  }
+}
+
+__attribute__((target("avx2,fma"))) inline void sin_array_avx2(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  const __m256 limit = _mm256_set1_ps(sin_reduce_limit);
+  const __m256 sign_mask = _mm256_set1_ps(-0.0f);
+  for (; i + 8 <= n; i += 8) {
+    const __m256 v = _mm256_loadu_ps(x + i);
+    const __m256 a = _mm256_andnot_ps(sign_mask, v);
+    if (_mm256_movemask_ps(_mm256_cmp_ps(a, limit, _CMP_NLE_UQ)) != 0) {
+      for (int j = 0; j < 8; ++j) y[i + j] = sin_scalar(x[i + j]);
+      continue;
+    }
+    const __m256 q = _mm256_round_ps(_mm256_mul_ps(v, _mm256_set1_ps(two_over_pi)),
+                                     _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    __m256 r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_1), v);
+    r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_2), r);
+    r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_3), r);
+    const __m256 z = _mm256_mul_ps(r, r);
+    __m256 s = _mm256_fmadd_ps(_mm256_set1_ps(sin_c1), z, _mm256_set1_ps(sin_c2));
+    s = _mm256_fmadd_ps(s, z, _mm256_set1_ps(sin_c3));
+    s = _mm256_fmadd_ps(_mm256_mul_ps(s, z), r, r);
+    __m256 c = _mm256_fmadd_ps(_mm256_set1_ps(cos_c1), z, _mm256_set1_ps(cos_c2));
+    c = _mm256_fmadd_ps(c, z, _mm256_set1_ps(cos_c3));
+    c = _mm256_fmadd_ps(_mm256_mul_ps(c, z), z, _mm256_fnmadd_ps(_mm256_set1_ps(0.5f), z, _mm256_set1_ps(1.0f)));
+    const __m256i k = _mm256_cvtps_epi32(q);
+    const __m256i odd = _mm256_and_si256(k, _mm256_set1_epi32(1));
+    const __m256i neg = _mm256_and_si256(k, _mm256_set1_epi32(2));
+    const __m256 use_cos = _mm256_castsi256_ps(_mm256_cmpeq_epi32(odd, _mm256_set1_epi32(1)));
+    __m256 res = _mm256_blendv_ps(s, c, use_cos);
+    const __m256 flip = _mm256_castsi256_ps(_mm256_slli_epi32(neg, 30));
+    res = _mm256_xor_ps(res, flip);
+    _mm256_storeu_ps(y + i, res);
+  }
+  for (; i < n; ++i) y[i] = sin_scalar(x[i]);
+}
+__attribute__((target("avx2,fma"))) inline void multiply_add_avx2(float* acc, const float* x, const float* w, index_t n) {
+  index_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    _mm256_storeu_ps(acc + i, _mm256_fmadd_ps(_mm256_loadu_ps(x + i), _mm256_loadu_ps(w + i), _mm256_loadu_ps(acc + i)));
+  for (; i < n; ++i) acc[i] = std::fma(x[i], w[i], acc[i]);
+}
+__attribute__((target("avx512f"))) inline void multiply_add_avx512(float* acc, const float* x, const float* w, index_t n) {
+  index_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    _mm512_storeu_ps(acc + i, _mm512_fmadd_ps(_mm512_loadu_ps(x + i), _mm512_loadu_ps(w + i), _mm512_loadu_ps(acc + i)));
+  if (i < n) {
+    const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1u);
+    _mm512_mask_storeu_ps(acc + i, m,
+                          _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, x + i), _mm512_maskz_loadu_ps(m, w + i),
+                                          _mm512_maskz_loadu_ps(m, acc + i)));
+  }
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
+}  // namespace detail
+
+/// acc[i] += x[i]·w[i] for i < n (fused on SIMD levels; the portable loop rounds twice).
+inline void multiply_add(float* acc, const float* x, const float* w, index_t n, simd_level level = cpu_simd_level()) {
+#if GEOMHAIR_NN_X86
+  if (level == simd_level::avx512) return detail::multiply_add_avx512(acc, x, w, n);
+  if (level == simd_level::avx2) return detail::multiply_add_avx2(acc, x, w, n);
+#else
+  (void)level;
+#endif
+  for (index_t i = 0; i < n; ++i) acc[i] += x[i] * w[i];
+}
+
+/// y[i] = exp(x[i]) for i < n (x and y may be the same array).
+inline void exp_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
+#if GEOMHAIR_NN_X86
+  if (level == simd_level::avx512) return detail::exp_array_avx512(x, y, n);
+  if (level == simd_level::avx2) return detail::exp_array_avx2(x, y, n);
+#else
+  (void)level;
+#endif
+  for (index_t i = 0; i < n; ++i) y[i] = detail::exp_scalar(x[i]);
+}
+
+/// y[i] = sin(x[i]) for i < n (x and y may be the same array).
+inline void sin_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
+#if GEOMHAIR_NN_X86
+  if (level != simd_level::portable) return detail::sin_array_avx2(x, y, n);
+#else
+  (void)level;
+#endif
+  for (index_t i = 0; i < n; ++i) y[i] = detail::sin_scalar(x[i]);
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/vmath.hpp
+// ---- begin geomhair/nn/tape.hpp
+/// \file tape.hpp
+/// Reverse-mode automatic differentiation at the tensor level.
+///
+/// A `tape` records one node per operation (never one per scalar): the node holds the op's
+/// output tensor, the inputs it read, the tensors it saved for its backward pass and two
+/// closures (forward and backward). `backward(loss)` walks the recorded nodes in reverse order
+/// and accumulates gradients; a parameter's gradient goes straight into `parameter::grad`.
+///
+/// Memory: outputs, saved tensors and gradients come from the tape's `memory_pool`, so a
+/// training loop reuses the same blocks every step (no fresh pages after the first one);
+/// `reset()` ends a step and returns all of them. Gradients of intermediate results are given
+/// back as soon as their node's backward has run, so a backward pass holds only the gradient
+/// frontier, not one gradient per node.
+///
+/// Modes:
+///  - grad mode (default): ops whose inputs need gradients are recorded;
+///  - `no_grad` (scoped guard): nothing is recorded, an op's output is an ordinary tensor that
+///    is freed when the last `var` naming it goes (inference memory is the live set only);
+///  - capture (`graph`): build once, run many. Every node keeps its forward closure, so
+///    `graph::forward()` recomputes all outputs in place after the inputs or parameters changed
+///    and `graph::backward()` recomputes the gradients, without rebuilding anything.
+///
+/// Lifetime and threads: a `var` keeps its node (and so its value) alive. A tape is used from
+/// one thread at a time; the kernels inside ops run in parallel (core/parallel.hpp).
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+/// A trainable (or frozen) tensor with its gradient, named as in a PyTorch `state_dict`.
+struct parameter {
+  std::string name;
+  tensor value;
+  tensor grad;  ///< same shape as value, accumulated by backward passes; zeroed by optimizers
+  bool trainable = true;
+};
+
+class tape;
+
+/// One recorded operation (see the file comment). Ops are written against this interface.
+struct node {
+  tensor value;
+  tensor grad;
+  std::vector<std::shared_ptr<node>> inputs;
+  std::vector<tensor> saved;
+  std::function<void(node&)> forward;
+  std::function<void(node&)> backward;
+  const char* op = "";
+  tape* owner = nullptr;
+  parameter* param = nullptr;
+  bool requires_grad = false;
+  bool keep_grad = false;
+
+  /// Value of input i.
+  const tensor& in(int i) const { return inputs[static_cast<std::size_t>(i)]->value; }
+  /// True when input i wants a gradient.
+  bool needs_grad(int i) const { return inputs[static_cast<std::size_t>(i)]->requires_grad; }
+  /// Gradient buffer of input i (zero-filled on first use) to accumulate into.
+  inline tensor& input_grad(int i);
+  /// A tensor from the tape's pool (for saved values and scratch).
+  inline tensor allocate(const tensor_shape& shape, bool zero = false);
+  /// This node's gradient buffer (zero-filled on first use).
+  inline tensor& input_grad_self();
+};
+
+/// A handle to a node: the value of an expression, and after `backward` its gradient.
+class var {
+ public:
+  var() = default;
+  var(std::shared_ptr<node> n) : node_(std::move(n)) {}
+  bool defined() const { return static_cast<bool>(node_); }
+  const tensor& value() const { return node_->value; }
+  /// Writable value (for inputs of a captured graph).
+  tensor& value() { return node_->value; }
+  const tensor_shape& shape() const { return node_->value.shape(); }
+  index_t dim(int i) const { return node_->value.dim(i); }
+  int rank() const { return node_->value.rank(); }
+  index_t numel() const { return node_->value.numel(); }
+  /// The gradient after backward (undefined when none reached this node).
+  const tensor& grad() const { return node_->grad; }
+  bool requires_grad() const { return node_->requires_grad; }
+  float item() const { return node_->value.item(); }
+  tape& owner() const { return *node_->owner; }
+  const std::shared_ptr<node>& get() const { return node_; }
+
+ private:
+  std::shared_ptr<node> node_;
+};
+
+/// Forward and backward closures of an op.
+using op_fn = std::function<void(node&)>;
+
+class tape {
+ public:
+  tape() : pool_(memory_pool::create()) {}
+  explicit tape(std::shared_ptr<memory_pool> pool) : pool_(std::move(pool)) {}
+  tape(const tape&) = delete;
+  tape& operator=(const tape&) = delete;
+
+  /// A tensor from this tape's pool.
+  tensor allocate(const tensor_shape& shape, bool zero = false) { return tensor::from_pool(pool_, shape, zero); }
+  const std::shared_ptr<memory_pool>& pool() const { return pool_; }
+
+  /// A leaf that never needs a gradient. The tensor is not copied.
+  var constant(const tensor& t) { return leaf(t, false, "constant"); }
+  /// A leaf; with requires_grad its gradient is kept after backward (input gradients).
+  /// The tensor is not copied: in a captured graph, write new inputs into it and rerun.
+  var input(const tensor& t, bool requires_grad = false) { return leaf(t, requires_grad, "input"); }
+  /// A leaf bound to a parameter: its value is the parameter's storage and its gradient is
+  /// accumulated into `p.grad` (allocated here when missing).
+  var param(parameter& p) {
+    if (!p.grad.defined() || p.grad.shape() != p.value.shape()) p.grad = tensor(p.value.shape());
+    auto n = std::make_shared<node>();
+    n->value = p.value;
+    n->op = "parameter";
+    n->owner = this;
+    n->param = &p;
+    n->requires_grad = p.trainable && grad_enabled_;
+    n->keep_grad = true;
+    if (n->requires_grad) n->grad = p.grad;
+    if (grad_enabled_) nodes_.push_back(n);
+    return var(n);
+  }
+
+  /// Records an op: allocates its output (unless `value` is given, e.g. a view of an input),
+  /// runs `forward`, and keeps the node for backward when an input needs a gradient (or always
+  /// while capturing). In no_grad mode nothing is kept.
+  var record(const char* op, std::vector<var> inputs, const tensor_shape& out_shape, op_fn forward, op_fn backward,
+             tensor value = tensor()) {
+    auto n = std::make_shared<node>();
+    n->op = op;
+    n->owner = this;
+    bool any = false;
+    n->inputs.reserve(inputs.size());
+    for (auto& v : inputs) {
+      if (!v.defined()) throw error("undefined input", std::string("op ") + op);
+      if (v.get()->owner != this) throw error("input recorded on another tape", std::string("op ") + op);
+      any = any || v.requires_grad();
+      n->inputs.push_back(v.get());
+    }
+    n->value = value.defined() ? value : allocate(out_shape, false);
+    // Known before forward runs, so that an op can skip saving what only its backward needs.
+    n->requires_grad = grad_enabled_ && any;
+    if (profiling_) {
+      const auto t0 = std::chrono::steady_clock::now();
+      forward(*n);
+      auto& e = profile_[op];
+      e.forward_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ++e.calls;
+    } else {
+      forward(*n);
+    }
+    if (capturing_ && grad_enabled_) {
+      n->forward = std::move(forward);
+      n->backward = std::move(backward);
+      nodes_.push_back(n);
+    } else if (n->requires_grad) {
+      n->backward = std::move(backward);
+      nodes_.push_back(n);
+    } else {
+      n->inputs.clear();
+      n->saved.clear();
+    }
+    return var(n);
+  }
+
+  /// Backward pass from a one-element root (seed 1).
+  void backward(const var& root) {
+    if (!root.defined() || root.numel() != 1)
+      throw error("backward needs a one-element root; give a seed gradient otherwise", "tape::backward");
+    tensor seed = allocate(root.shape(), false);
+    seed[0] = 1.0f;
+    backward(root, seed);
+  }
+  /// Backward pass from `root` with d(objective)/d(root) = seed (same shape as root).
+  void backward(const var& root, const tensor& seed) {
+    if (!root.defined() || root.get()->owner != this) throw error("root is not on this tape", "tape::backward");
+    if (seed.shape() != root.shape())
+      throw error("seed shape " + seed.shape().str() + " differs from root shape " + root.shape().str(),
+                  "tape::backward");
+    node* r = root.get().get();
+    if (!r->requires_grad) return;  // nothing to differentiate
+    if (capturing_) {
+      for (auto& n : nodes_)
+        if (n->grad.defined() && !n->param) n->grad.set_zero();
+    }
+    std::size_t start = nodes_.size();
+    while (start > 0 && nodes_[start - 1].get() != r) --start;
+    if (start == 0) throw error("root was not recorded on this tape (built under no_grad?)", "tape::backward");
+    tensor& g = r->input_grad_self();
+    for (index_t i = 0; i < g.numel(); ++i) g[i] += seed[i];
+    for (std::size_t i = start; i-- > 0;) {
+      node& n = *nodes_[i];
+      if (!n.grad.defined() || !n.backward) continue;
+      if (profiling_) {
+        const auto t0 = std::chrono::steady_clock::now();
+        n.backward(n);
+        profile_[n.op].backward_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      } else {
+        n.backward(n);
+      }
+      if (!n.keep_grad && !capturing_) n.grad = tensor();
+    }
+  }
+
+  /// Ends a step: forgets every node (their memory returns to the pool unless a var holds it).
+  void reset() {
+    nodes_.clear();
+    capturing_ = false;
+  }
+  /// Re-runs every recorded forward closure in order (captured graphs only).
+  void replay_forward() {
+    if (!capturing_) throw error("replay needs a captured graph", "tape::replay_forward");
+    for (auto& n : nodes_)
+      if (n->forward) n->forward(*n);
+  }
+  /// Starts capturing: every op recorded from now keeps its forward closure (see `graph`).
+  void begin_capture() {
+    nodes_.clear();
+    capturing_ = true;
+  }
+  bool capturing() const { return capturing_; }
+
+  /// Per-op timing (for finding where a model spends its time).
+  struct op_profile {
+    double forward_seconds = 0, backward_seconds = 0;
+    std::size_t calls = 0;
+  };
+  void set_profiling(bool on) { profiling_ = on; }
+  const std::map<std::string, op_profile>& profile() const { return profile_; }
+  void clear_profile() { profile_.clear(); }
+  /// One line per op: calls, forward and backward milliseconds, slowest first.
+  std::string profile_report() const {
+    std::vector<std::pair<std::string, op_profile>> rows(profile_.begin(), profile_.end());
+    std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+      return a.second.forward_seconds + a.second.backward_seconds > b.second.forward_seconds + b.second.backward_seconds;
+    });
+    std::string out;
+    char line[160];
+    for (const auto& r : rows) {
+      std::snprintf(line, sizeof line, "%-22s %7zu calls  forward %9.2f ms  backward %9.2f ms\n", r.first.c_str(),
+                    r.second.calls, r.second.forward_seconds * 1e3, r.second.backward_seconds * 1e3);
+      out += line;
+    }
+    return out;
+  }
+
+  bool grad_enabled() const { return grad_enabled_; }
+  void set_grad_enabled(bool on) { grad_enabled_ = on; }
+  std::size_t node_count() const { return nodes_.size(); }
+
+ private:
+  friend struct node;
+  var leaf(const tensor& t, bool requires_grad, const char* op) {
+    if (!t.defined()) throw error("undefined tensor", std::string("tape::") + op);
+    auto n = std::make_shared<node>();
+    n->value = t;
+    n->op = op;
+    n->owner = this;
+    n->requires_grad = requires_grad && grad_enabled_;
+    n->keep_grad = true;
+    if (n->requires_grad || (capturing_ && grad_enabled_)) nodes_.push_back(n);
+    return var(n);
+  }
+
+  std::shared_ptr<memory_pool> pool_;
+  std::vector<std::shared_ptr<node>> nodes_;
+  bool grad_enabled_ = true;
+  bool capturing_ = false;
+  bool profiling_ = false;
+  std::map<std::string, op_profile> profile_;
+};
+
+inline tensor node::allocate(const tensor_shape& shape, bool zero) { return owner->allocate(shape, zero); }
+
+inline tensor& node::input_grad_self() {
+  if (!grad.defined()) grad = owner->allocate(value.shape(), true);
+  return grad;
+}
+
+inline tensor& node::input_grad(int i) { return inputs[static_cast<std::size_t>(i)]->input_grad_self(); }
+
+/// Scoped inference mode: ops record nothing while it lives.
+class no_grad {
+ public:
+  explicit no_grad(tape& t) : tape_(t), previous_(t.grad_enabled()) { t.set_grad_enabled(false); }
+  ~no_grad() { tape_.set_grad_enabled(previous_); }
+  no_grad(const no_grad&) = delete;
+  no_grad& operator=(const no_grad&) = delete;
+
+ private:
+  tape& tape_;
+  bool previous_;
+};
+
+/// Build once, run many: records a fixed computation once, then recomputes it in place.
+/// \code
+///   nn::graph g;
+///   nn::tensor x_data({8, 32});
+///   nn::var x = g.tape().input(x_data);
+///   nn::var loss = nn::mse_loss(model(g.tape(), x), g.tape().constant(target));
+///   g.set_output(loss);                  // captured; this ran the forward once
+///   for (...) { fill(x_data); g.forward(); g.backward(); optimizer.step(); }
+/// \endcode
+/// Shapes and the op sequence are fixed; parameters and input tensors may change between runs.
+class graph {
+ public:
+  graph() { tape_.begin_capture(); }
+  nn::tape& tape() { return tape_; }
+  /// Marks the output; the graph is then complete.
+  void set_output(const var& output) { output_ = output; }
+  const var& output() const { return output_; }
+  /// Recomputes every op from the current inputs and parameters.
+  void forward() { tape_.replay_forward(); }
+  /// Recomputes the gradients (parameters accumulate into parameter::grad).
+  void backward() { tape_.backward(output_); }
+  void backward(const tensor& seed) { tape_.backward(output_, seed); }
+
+ private:
+  nn::tape tape_;
+  var output_;
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/tape.hpp
+// ---- begin geomhair/nn/ops.hpp
+/// \file ops.hpp
+/// Differentiable tensor operations: arithmetic with broadcasting, activations, reductions,
+/// losses, linear layers, matrix products, softmax and shape operations.
+///
+/// Every function takes `var`s recorded on one tape and returns a new `var` (one node).
+/// Broadcasting follows NumPy/PyTorch: shapes are aligned on the right and a dimension of 1
+/// stretches. Reductions sum in double within fixed chunks and combine the chunks in order, so
+/// results do not depend on the thread count.
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+namespace detail {
+
+/// Calls f(lo, hi) over [0, n) in chunks of `grain`, in parallel when large.
+template <class F>
+void for_chunks(index_t n, F&& f, index_t grain = 16384) {
+  if (n <= 0) return;
+  if (n <= 2 * grain || thread_count() == 1 || in_parallel_region()) {
+    f(index_t(0), n);
+    return;
+  }
+  const index_t chunks = (n + grain - 1) / grain;
+  parallel_for(0, static_cast<std::size_t>(chunks), [&](std::size_t c) {
+    const index_t lo = static_cast<index_t>(c) * grain;
+    f(lo, std::min(n, lo + grain));
+  });
+}
+
+/// Sum of f(lo, hi) partial sums over fixed chunks of 4096, combined in order.
+template <class F>
+double chunked_sum(index_t n, F&& partial) {
+  const std::size_t chunk = 4096;
+  return parallel_reduce(std::size_t(0), static_cast<std::size_t>(std::max<index_t>(n, 0)), chunk, 0.0,
+                         [&](std::size_t lo, std::size_t hi) {
+                           return partial(static_cast<index_t>(lo), static_cast<index_t>(hi));
+                         },
+                         [](double a, double b) { return a + b; });
+}
+
+inline std::string where(const char* op) { return std::string("nn::") + op; }
+
+inline void require_same_shape(const var& a, const var& b, const char* op) {
+  if (a.shape() != b.shape())
+    throw error("shapes " + a.shape().str() + " and " + b.shape().str() + " differ", where(op));
+}
+
+/// Broadcasting of two shapes, with dimensions merged where both operands are contiguous.
+struct broadcast_plan {
+  tensor_shape out;
+  int rank = 0;
+  index_t dims[tensor_shape::max_rank] = {};
+  index_t sa[tensor_shape::max_rank] = {};
+  index_t sb[tensor_shape::max_rank] = {};
+  index_t inner() const { return rank ? dims[rank - 1] : 1; }
+  index_t outer() const {
+    index_t n = 1;
+    for (int i = 0; i + 1 < rank; ++i) n *= dims[i];
+    return n;
+  }
+  index_t inner_sa() const { return rank ? sa[rank - 1] : 0; }
+  index_t inner_sb() const { return rank ? sb[rank - 1] : 0; }
+  /// Offsets of operand a and b for outer row o.
+  void offsets(index_t o, index_t& oa, index_t& ob) const {
+    oa = 0;
+    ob = 0;
+    for (int i = rank - 2; i >= 0; --i) {
+      const index_t d = dims[i];
+      const index_t idx = o % d;
+      o /= d;
+      oa += idx * sa[i];
+      ob += idx * sb[i];
+    }
+  }
+};
+
+inline broadcast_plan make_broadcast(const tensor_shape& a, const tensor_shape& b, const char* op) {
+  broadcast_plan p;
+  const int r = std::max(a.rank(), b.rank());
+  index_t d[tensor_shape::max_rank], da[tensor_shape::max_rank], db[tensor_shape::max_rank];
+  for (int i = 0; i < r; ++i) {
+    const int ia = i - (r - a.rank());
+    const int ib = i - (r - b.rank());
+    da[i] = ia >= 0 ? a[ia] : 1;
+    db[i] = ib >= 0 ? b[ib] : 1;
+    if (da[i] != db[i] && da[i] != 1 && db[i] != 1)
+      throw error("shapes " + a.str() + " and " + b.str() + " do not broadcast", where(op));
+    d[i] = da[i] == 1 ? db[i] : da[i];
+    p.out.push_back(d[i]);
+  }
+  // Contiguous strides of each operand, zero along stretched dimensions.
+  index_t strides_a[tensor_shape::max_rank], strides_b[tensor_shape::max_rank];
+  index_t ca = 1, cb = 1;
+  for (int i = r - 1; i >= 0; --i) {
+    strides_a[i] = (da[i] == 1) ? 0 : ca;
+    strides_b[i] = (db[i] == 1) ? 0 : cb;
+    ca *= da[i];
+    cb *= db[i];
+  }
+  // Merge neighbours (dropping size-1 dimensions) when both operands stay affine.
+  p.rank = 0;
+  for (int i = 0; i < r; ++i) {
+    if (d[i] == 1) continue;
+    if (p.rank > 0) {
+      const int j = p.rank - 1;
+      if (p.sa[j] == strides_a[i] * d[i] && p.sb[j] == strides_b[i] * d[i]) {
+        p.dims[j] *= d[i];
+        p.sa[j] = strides_a[i];
+        p.sb[j] = strides_b[i];
+        continue;
+      }
+    }
+    p.dims[p.rank] = d[i];
+    p.sa[p.rank] = strides_a[i];
+    p.sb[p.rank] = strides_b[i];
+    ++p.rank;
+  }
+  return p;
+}
+
+enum class binary_kind { add, sub, mul, div };
+
+inline float apply_binary(binary_kind k, float x, float y) {
+  switch (k) {
+    case binary_kind::add: return x + y;
+    case binary_kind::sub: return x - y;
+    case binary_kind::mul: return x * y;
+    default: return x / y;
+  }
+}
+
+template <binary_kind K>
+inline void binary_row(const float* a, index_t sa, const float* b, index_t sb, float* out, index_t n) {
+  if (sa == 1 && sb == 1) {
+    for (index_t j = 0; j < n; ++j) out[j] = apply_binary(K, a[j], b[j]);
+  } else if (sa == 1) {
+    const float y = b[0];
+    for (index_t j = 0; j < n; ++j) out[j] = apply_binary(K, a[j], y);
+  } else if (sb == 1) {
+    const float x = a[0];
+    for (index_t j = 0; j < n; ++j) out[j] = apply_binary(K, x, b[j]);
+  } else {
+    const float v = apply_binary(K, a[0], b[0]);
+    for (index_t j = 0; j < n; ++j) out[j] = v;
+  }
+}
+
+template <binary_kind K>
+inline void binary_forward(const broadcast_plan& p, const float* a, const float* b, float* out) {
+  const index_t inner = p.inner(), outer = p.outer();
+  const index_t sa = p.inner_sa(), sb = p.inner_sb();
+  const index_t grain = std::max<index_t>(1, 16384 / std::max<index_t>(inner, 1));
+  for_chunks(
+      outer,
+      [&](index_t lo, index_t hi) {
+        for (index_t o = lo; o < hi; ++o) {
+          index_t oa, ob;
+          p.offsets(o, oa, ob);
+          binary_row<K>(a + oa, sa, b + ob, sb, out + o * inner, inner);
+        }
+      },
+      grain);
+}
+
+/// Accumulates the gradient of one operand: g_operand[...] += sum over stretched dims of
+/// grad_out * factor, where factor(o_index) comes from `weight` (may be null for 1) and
+/// `weight_other` (the other operand broadcast), as needed by mul and div.
+/// which = 0 for a, 1 for b.
+template <class RowFn>
+inline void broadcast_backward(const broadcast_plan& p, int which, index_t operand_numel, RowFn&& row) {
+  const index_t inner = p.inner(), outer = p.outer();
+  const bool full = operand_numel == p.out.numel();
+  auto body = [&](index_t lo, index_t hi) {
+    for (index_t o = lo; o < hi; ++o) {
+      index_t oa, ob;
+      p.offsets(o, oa, ob);
+      row(o * inner, oa, ob, inner, which == 0 ? p.inner_sa() : p.inner_sb());
+    }
+  };
+  if (full) {
+    for_chunks(outer, body, std::max<index_t>(1, 16384 / std::max<index_t>(inner, 1)));
+  } else {
+    body(0, outer);  // rows share operand elements: one thread, fixed order
+  }
+}
+
+template <binary_kind K>
+var binary_op(const var& a, const var& b, const char* name) {
+  const broadcast_plan plan = make_broadcast(a.shape(), b.shape(), name);
+  auto fwd = [plan](node& n) { binary_forward<K>(plan, n.in(0).data(), n.in(1).data(), n.value.data()); };
+  auto bwd = [plan](node& n) {
+    const float* g = n.grad.data();
+    const float* av = n.in(0).data();
+    const float* bv = n.in(1).data();
+    for (int which = 0; which < 2; ++which) {
+      if (!n.needs_grad(which)) continue;
+      float* go = n.input_grad(which).data();
+      broadcast_backward(plan, which, n.in(which).numel(),
+                         [&](index_t off, index_t oa, index_t ob, index_t len, index_t s) {
+                           float* dst = go + (which == 0 ? oa : ob);
+                           const float* gr = g + off;
+                           const index_t sa = plan.inner_sa(), sb = plan.inner_sb();
+                           for (index_t j = 0; j < len; ++j) {
+                             float d;
+                             const float x = av[oa + j * sa], y = bv[ob + j * sb];
+                             switch (K) {
+                               case binary_kind::add: d = gr[j]; break;
+                               case binary_kind::sub: d = which == 0 ? gr[j] : -gr[j]; break;
+                               case binary_kind::mul: d = gr[j] * (which == 0 ? y : x); break;
+                               default: d = which == 0 ? gr[j] / y : -gr[j] * x / (y * y); break;
+                             }
+                             dst[j * s] += d;
+                           }
+                         });
+    }
+  };
+  return a.owner().record(name, {a, b}, plan.out, fwd, bwd);
+}
+
+/// Elementwise unary op; f(x) gives y, df(x, y) the derivative.
+template <class F, class DF>
+var unary_op(const var& x, const char* name, F f, DF df) {
+  auto fwd = [f](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
+      for (index_t i = lo; i < hi; ++i) y[i] = f(xi[i]);
+    });
+  };
+  auto bwd = [df](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* xi = n.in(0).data();
+    const float* y = n.value.data();
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
+      for (index_t i = lo; i < hi; ++i) gx[i] += g[i] * df(xi[i], y[i]);
+    });
+  };
+  return x.owner().record(name, {x}, x.shape(), fwd, bwd);
+}
+
+/// Chunked activation through exp: first e = exp(sign * x) into a small buffer, then a plain
+/// loop computes y from (x, e). Same for the backward. `fe(x, e)` gives y, `dfe(x, e)` dy/dx.
+constexpr index_t activation_block = 256;
+
+template <class FE, class DFE>
+var exp_activation(const var& x, const char* name, float sign, FE fe, DFE dfe) {
+  auto fwd = [fe, sign](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    const simd_level level = cpu_simd_level();
+    for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
+      constexpr index_t block = activation_block;
+      alignas(64) float t[block];
+      alignas(64) float e[block];
+      for (index_t b = lo; b < hi; b += block) {
+        const index_t len = std::min(block, hi - b);
+        for (index_t i = 0; i < len; ++i) t[i] = sign * xi[b + i];
+        exp_array(t, e, len, level);
+        for (index_t i = 0; i < len; ++i) y[b + i] = fe(xi[b + i], e[i]);
+      }
+    });
+  };
+  auto bwd = [dfe, sign](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* xi = n.in(0).data();
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    const simd_level level = cpu_simd_level();
+    for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
+      constexpr index_t block = activation_block;
+      alignas(64) float t[block];
+      alignas(64) float e[block];
+      for (index_t b = lo; b < hi; b += block) {
+        const index_t len = std::min(block, hi - b);
+        for (index_t i = 0; i < len; ++i) t[i] = sign * xi[b + i];
+        exp_array(t, e, len, level);
+        for (index_t i = 0; i < len; ++i) gx[b + i] += g[b + i] * dfe(xi[b + i], e[i]);
+      }
+    });
+  };
+  return x.owner().record(name, {x}, x.shape(), fwd, bwd);
+}
+
+}  // namespace detail
+
+// ---------------------------------------------------------------------------------------------
+// Arithmetic
+
+/// a + b with broadcasting.
+inline var add(const var& a, const var& b) { return detail::binary_op<detail::binary_kind::add>(a, b, "add"); }
+/// a - b with broadcasting.
+inline var sub(const var& a, const var& b) { return detail::binary_op<detail::binary_kind::sub>(a, b, "sub"); }
+/// a * b (elementwise) with broadcasting.
+inline var mul(const var& a, const var& b) { return detail::binary_op<detail::binary_kind::mul>(a, b, "mul"); }
+/// a / b (elementwise) with broadcasting.
+inline var div(const var& a, const var& b) { return detail::binary_op<detail::binary_kind::div>(a, b, "div"); }
+
+/// s * x.
+inline var scale(const var& x, float s) {
+  return detail::unary_op(
+      x, "scale", [s](float v) { return s * v; }, [s](float, float) { return s; });
+}
+/// x + s.
+inline var add_scalar(const var& x, float s) {
+  return detail::unary_op(
+      x, "add_scalar", [s](float v) { return v + s; }, [](float, float) { return 1.0f; });
+}
+inline var neg(const var& x) { return scale(x, -1.0f); }
+
+inline var operator+(const var& a, const var& b) { return add(a, b); }
+inline var operator-(const var& a, const var& b) { return sub(a, b); }
+inline var operator*(const var& a, const var& b) { return mul(a, b); }
+inline var operator/(const var& a, const var& b) { return div(a, b); }
+inline var operator-(const var& a) { return neg(a); }
+inline var operator*(const var& a, float s) { return scale(a, s); }
+inline var operator*(float s, const var& a) { return scale(a, s); }
+inline var operator+(const var& a, float s) { return add_scalar(a, s); }
+inline var operator+(float s, const var& a) { return add_scalar(a, s); }
+inline var operator-(const var& a, float s) { return add_scalar(a, -s); }
+
+/// x².
+inline var square(const var& x) {
+  return detail::unary_op(
+      x, "square", [](float v) { return v * v; }, [](float v, float) { return 2.0f * v; });
+}
+/// √x.
+inline var sqrt(const var& x) {
+  return detail::unary_op(
+      x, "sqrt", [](float v) { return std::sqrt(v); }, [](float, float y) { return 0.5f / y; });
+}
+/// |x| (gradient 0 at 0, as PyTorch).
+inline var abs(const var& x) {
+  return detail::unary_op(
+      x, "abs", [](float v) { return std::fabs(v); },
+      [](float v, float) { return v > 0.0f ? 1.0f : (v < 0.0f ? -1.0f : 0.0f); });
+}
+/// eˣ.
+inline var exp(const var& x) {
+  return detail::exp_activation(
+      x, "exp", 1.0f, [](float, float e) { return e; }, [](float, float e) { return e; });
+}
+/// ln x.
+inline var log(const var& x) {
+  return detail::unary_op(
+      x, "log", [](float v) { return std::log(v); }, [](float v, float) { return 1.0f / v; });
+}
+
+// ---------------------------------------------------------------------------------------------
+// Activations
+
+inline var relu(const var& x) {
+  return detail::unary_op(
+      x, "relu", [](float v) { return v > 0.0f ? v : 0.0f; }, [](float v, float) { return v > 0.0f ? 1.0f : 0.0f; });
+}
+inline var leaky_relu(const var& x, float negative_slope = 0.01f) {
+  return detail::unary_op(
+      x, "leaky_relu", [negative_slope](float v) { return v > 0.0f ? v : negative_slope * v; },
+      [negative_slope](float v, float) { return v > 0.0f ? 1.0f : negative_slope; });
+}
+/// Logistic sigmoid 1/(1+e⁻ˣ).
+inline var sigmoid(const var& x) {
+  return detail::exp_activation(
+      x, "sigmoid", -1.0f, [](float, float e) { return 1.0f / (1.0f + e); },
+      [](float, float e) {
+        const float s = 1.0f / (1.0f + e);
+        return s * (1.0f - s);
+      });
+}
+/// x·sigmoid(x) (SiLU, swish).
+inline var silu(const var& x) {
+  return detail::exp_activation(
+      x, "silu", -1.0f, [](float v, float e) { return v / (1.0f + e); },
+      [](float v, float e) {
+        const float s = 1.0f / (1.0f + e);
+        return s * (1.0f + v * (1.0f - s));
+      });
+}
+/// Smish, TEED's activation: x·tanh(ln(1+sigmoid(x))). With s = sigmoid(x) and u = s² + 2s,
+/// tanh(ln(1+s)) = u/(u+2), which needs a single exponential and never cancels.
+inline var smish(const var& x) {
+  return detail::exp_activation(
+      x, "smish", -1.0f,
+      [](float v, float e) {
+        const float s = 1.0f / (1.0f + e);
+        const float u = s * (s + 2.0f);
+        return v * u / (u + 2.0f);
+      },
+      [](float v, float e) {
+        const float s = 1.0f / (1.0f + e);
+        const float u = s * (s + 2.0f);
+        const float w = u + 2.0f;
+        return u / w + v * (2.0f / (w * w)) * (2.0f * s + 2.0f) * s * (1.0f - s);
+      });
+}
+/// ln(1+eˣ) (PyTorch's softplus with beta 1, linear above 20).
+inline var softplus(const var& x) {
+  return detail::unary_op(
+      x, "softplus", [](float v) { return v > 20.0f ? v : std::log1p(std::exp(v)); },
+      [](float v, float) { return v > 20.0f ? 1.0f : 1.0f / (1.0f + std::exp(-v)); });
+}
+inline var tanh(const var& x) {
+  return detail::unary_op(
+      x, "tanh", [](float v) { return std::tanh(v); }, [](float, float y) { return 1.0f - y * y; });
+}
+/// GELU, exact (erf) form as PyTorch's default.
+inline var gelu(const var& x) {
+  return detail::unary_op(
+      x, "gelu", [](float v) { return 0.5f * v * (1.0f + std::erf(v * 0.70710678118654752f)); },
+      [](float v, float) {
+        const float cdf = 0.5f * (1.0f + std::erf(v * 0.70710678118654752f));
+        const float pdf = 0.39894228040143268f * std::exp(-0.5f * v * v);
+        return cdf + v * pdf;
+      });
+}
+/// GELU, tanh approximation (PyTorch approximate='tanh').
+inline var gelu_tanh(const var& x) {
+  return detail::unary_op(
+      x, "gelu_tanh",
+      [](float v) { return 0.5f * v * (1.0f + std::tanh(0.79788456080286536f * (v + 0.044715f * v * v * v))); },
+      [](float v, float) {
+        const float inner = 0.79788456080286536f * (v + 0.044715f * v * v * v);
+        const float t = std::tanh(inner);
+        const float dinner = 0.79788456080286536f * (1.0f + 3.0f * 0.044715f * v * v);
+        return 0.5f * (1.0f + t) + 0.5f * v * (1.0f - t * t) * dinner;
+      });
+}
+/// sin x (SIREN layers apply it to ω0·(Wx+b)).
+inline var sin(const var& x) {
+  auto fwd = [](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    const simd_level level = cpu_simd_level();
+    detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) { sin_array(xi + lo, y + lo, hi - lo, level); });
+  };
+  auto bwd = [](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* xi = n.in(0).data();
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    const simd_level level = cpu_simd_level();
+    detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
+      constexpr index_t block = 256;
+      alignas(64) float t[block];
+      for (index_t b = lo; b < hi; b += block) {
+        const index_t len = std::min(block, hi - b);
+        // cos x = sin(x + π/2), evaluated by the same kernel.
+        for (index_t i = 0; i < len; ++i) t[i] = xi[b + i] + 1.57079632679489662f;
+        sin_array(t, t, len, level);
+        for (index_t i = 0; i < len; ++i) gx[b + i] += g[b + i] * t[i];
+      }
+    });
+  };
+  return x.owner().record("sin", {x}, x.shape(), fwd, bwd);
+}
+/// cos x.
+inline var cos(const var& x) {
+  return detail::unary_op(
+      x, "cos", [](float v) { return std::cos(v); }, [](float v, float) { return -std::sin(v); });
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reductions and losses
+
+/// Sum of all elements (a scalar of shape []).
+inline var sum(const var& x) {
+  auto fwd = [](node& n) {
+    const float* xi = n.in(0).data();
+    n.value[0] = static_cast<float>(detail::chunked_sum(n.in(0).numel(), [&](index_t lo, index_t hi) {
+      double s = 0;
+      for (index_t i = lo; i < hi; ++i) s += xi[i];
+      return s;
+    }));
+  };
+  auto bwd = [](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float g = n.grad[0];
+    float* gx = n.input_grad(0).data();
+    detail::for_chunks(n.in(0).numel(), [&](index_t lo, index_t hi) {
+      for (index_t i = lo; i < hi; ++i) gx[i] += g;
+    });
+  };
+  return x.owner().record("sum", {x}, tensor_shape{}, fwd, bwd);
+}
+/// Mean of all elements.
+inline var mean(const var& x) { return scale(sum(x), 1.0f / static_cast<float>(std::max<index_t>(1, x.numel()))); }
+
+/// Sum over dimension `dim` (kept as size 1 when keepdim).
+inline var sum(const var& x, int dim, bool keepdim = false) {
+  const tensor_shape& s = x.shape();
+  const int d = dim < 0 ? dim + s.rank() : dim;
+  if (d < 0 || d >= s.rank()) throw error("dimension " + std::to_string(dim) + " of " + s.str(), "nn::sum");
+  const index_t outer = s.product(0, d), len = s[d], inner = s.product(d + 1, s.rank());
+  tensor_shape out;
+  for (int i = 0; i < s.rank(); ++i) {
+    if (i != d) out.push_back(s[i]);
+    else if (keepdim) out.push_back(1);
+  }
+  auto fwd = [outer, len, inner](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    if (inner == 1) {
+      // Sums of contiguous rows (e.g. over the channels of an image).
+      detail::for_chunks(
+          outer,
+          [&](index_t lo, index_t hi) {
+            for (index_t o = lo; o < hi; ++o) {
+              const float* row = xi + o * len;
+              double s = 0;
+              for (index_t l = 0; l < len; ++l) s += row[l];
+              y[o] = static_cast<float>(s);
+            }
+          },
+          std::max<index_t>(1, 16384 / std::max<index_t>(1, len)));
+      return;
+    }
+    detail::for_chunks(
+        outer,
+        [&](index_t lo, index_t hi) {
+          std::vector<double> acc(static_cast<std::size_t>(inner));
+          for (index_t o = lo; o < hi; ++o) {
+            std::fill(acc.begin(), acc.end(), 0.0);
+            for (index_t l = 0; l < len; ++l) {
+              const float* row = xi + (o * len + l) * inner;
+              for (index_t i = 0; i < inner; ++i) acc[static_cast<std::size_t>(i)] += row[i];
+            }
+            for (index_t i = 0; i < inner; ++i) y[o * inner + i] = static_cast<float>(acc[static_cast<std::size_t>(i)]);
+          }
+        },
+        std::max<index_t>(1, 16384 / std::max<index_t>(1, len * inner)));
+  };
+  auto bwd = [outer, len, inner](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    detail::for_chunks(
+        outer,
+        [&](index_t lo, index_t hi) {
+          for (index_t o = lo; o < hi; ++o)
+            for (index_t l = 0; l < len; ++l) {
+              float* row = gx + (o * len + l) * inner;
+              const float* gr = g + o * inner;
+              for (index_t i = 0; i < inner; ++i) row[i] += gr[i];
+            }
+        },
+        std::max<index_t>(1, 16384 / std::max<index_t>(1, len * inner)));
+  };
+  return x.owner().record("sum_dim", {x}, out, fwd, bwd);
+}
+/// Mean over dimension `dim`.
+inline var mean(const var& x, int dim, bool keepdim = false) {
+  const int d = dim < 0 ? dim + x.rank() : dim;
+  const index_t len = (d >= 0 && d < x.rank()) ? x.dim(d) : 1;
+  return scale(sum(x, dim, keepdim), 1.0f / static_cast<float>(std::max<index_t>(1, len)));
+}
+
+/// Mean squared error mean((a - b)²); shapes must match.
+inline var mse_loss(const var& a, const var& b) {
+  detail::require_same_shape(a, b, "mse_loss");
+  const index_t count = a.numel();
+  auto fwd = [count](node& n) {
+    const float* x = n.in(0).data();
+    const float* y = n.in(1).data();
+    const double s = detail::chunked_sum(count, [&](index_t lo, index_t hi) {
+      double acc = 0;
+      for (index_t i = lo; i < hi; ++i) {
+        const double d = double(x[i]) - double(y[i]);
+        acc += d * d;
+      }
+      return acc;
+    });
+    n.value[0] = static_cast<float>(s / double(std::max<index_t>(count, 1)));
+  };
+  auto bwd = [count](node& n) {
+    const float* x = n.in(0).data();
+    const float* y = n.in(1).data();
+    const float f = 2.0f * n.grad[0] / static_cast<float>(std::max<index_t>(count, 1));
+    for (int w = 0; w < 2; ++w) {
+      if (!n.needs_grad(w)) continue;
+      float* g = n.input_grad(w).data();
+      const float sign = w == 0 ? f : -f;
+      detail::for_chunks(count, [&](index_t lo, index_t hi) {
+        for (index_t i = lo; i < hi; ++i) g[i] += sign * (x[i] - y[i]);
+      });
+    }
+  };
+  return a.owner().record("mse_loss", {a, b}, tensor_shape{}, fwd, bwd);
+}
+
+/// Mean absolute error mean(|a - b|); shapes must match.
+inline var l1_loss(const var& a, const var& b) {
+  detail::require_same_shape(a, b, "l1_loss");
+  const index_t count = a.numel();
+  auto fwd = [count](node& n) {
+    const float* x = n.in(0).data();
+    const float* y = n.in(1).data();
+    const double s = detail::chunked_sum(count, [&](index_t lo, index_t hi) {
+      double acc = 0;
+      for (index_t i = lo; i < hi; ++i) acc += std::fabs(double(x[i]) - double(y[i]));
+      return acc;
+    });
+    n.value[0] = static_cast<float>(s / double(std::max<index_t>(count, 1)));
+  };
+  auto bwd = [count](node& n) {
+    const float* x = n.in(0).data();
+    const float* y = n.in(1).data();
+    const float f = n.grad[0] / static_cast<float>(std::max<index_t>(count, 1));
+    for (int w = 0; w < 2; ++w) {
+      if (!n.needs_grad(w)) continue;
+      float* g = n.input_grad(w).data();
+      const float sign = w == 0 ? f : -f;
+      detail::for_chunks(count, [&](index_t lo, index_t hi) {
+        for (index_t i = lo; i < hi; ++i) {
+          const float d = x[i] - y[i];
+          g[i] += d > 0.0f ? sign : (d < 0.0f ? -sign : 0.0f);
+        }
+      });
+    }
+  };
+  return a.owner().record("l1_loss", {a, b}, tensor_shape{}, fwd, bwd);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Linear maps
+
+namespace detail {
+/// out[j] (+)= sum over rows of m (rows by cols, row-major), columns split across threads.
+inline void column_sums(const float* m, index_t rows, index_t cols, float* out, bool accumulate) {
+  const index_t block = 64;
+  const index_t blocks = (cols + block - 1) / block;
+  auto body = [&](std::size_t b) {
+    const index_t c0 = static_cast<index_t>(b) * block;
+    const index_t c1 = std::min(cols, c0 + block);
+    double acc[64];
+    for (index_t c = c0; c < c1; ++c) acc[c - c0] = 0.0;
+    for (index_t r = 0; r < rows; ++r) {
+      const float* row = m + r * cols;
+      for (index_t c = c0; c < c1; ++c) acc[c - c0] += row[c];
+    }
+    for (index_t c = c0; c < c1; ++c) out[c] = static_cast<float>(accumulate ? out[c] + acc[c - c0] : acc[c - c0]);
+  };
+  if (rows * cols > 65536) {
+    parallel_for(0, static_cast<std::size_t>(blocks), body);
+  } else {
+    for (index_t b = 0; b < blocks; ++b) body(static_cast<std::size_t>(b));
+  }
+}
+}  // namespace detail
+
+/// y = x·Wᵀ + b: x [..., in], weight [out, in] (PyTorch layout), bias [out] or undefined.
+inline var linear(const var& x, const var& weight, const var& bias = var()) {
+  if (weight.rank() != 2 || x.rank() < 1 || x.dim(-1) != weight.dim(1))
+    throw error("input " + x.shape().str() + " and weight " + weight.shape().str() + " do not match", "nn::linear");
+  const index_t in = weight.dim(1), outf = weight.dim(0);
+  if (bias.defined() && (bias.rank() != 1 || bias.dim(0) != outf))
+    throw error("bias " + bias.shape().str() + " for " + std::to_string(outf) + " outputs", "nn::linear");
+  tensor_shape out = x.shape();
+  out[-1] = outf;
+  const index_t m = x.numel() / std::max<index_t>(in, 1);
+  const bool has_bias = bias.defined();
+  auto fwd = [m, in, outf, has_bias](node& n) {
+    float* y = n.value.data();
+    gemm(false, true, m, outf, in, 1.0f, n.in(0).data(), in, n.in(1).data(), in, 0.0f, y, outf, cpu_simd_level(),
+         n.owner->pool().get());
+    if (has_bias) {
+      const float* b = n.in(2).data();
+      detail::for_chunks(
+          m,
+          [&](index_t lo, index_t hi) {
+            for (index_t r = lo; r < hi; ++r)
+              for (index_t j = 0; j < outf; ++j) y[r * outf + j] += b[j];
+          },
+          std::max<index_t>(1, 16384 / std::max<index_t>(outf, 1)));
+    }
+  };
+  auto bwd = [m, in, outf, has_bias](node& n) {
+    const float* g = n.grad.data();
+    memory_pool* pool = n.owner->pool().get();
+    const simd_level level = cpu_simd_level();
+    if (n.needs_grad(0))
+      gemm(false, false, m, in, outf, 1.0f, g, outf, n.in(1).data(), in, 1.0f, n.input_grad(0).data(), in, level, pool);
+    if (n.needs_grad(1))
+      gemm(true, false, outf, in, m, 1.0f, g, outf, n.in(0).data(), in, 1.0f, n.input_grad(1).data(), in, level, pool);
+    if (has_bias && n.needs_grad(2)) detail::column_sums(g, m, outf, n.input_grad(2).data(), true);
+  };
+  std::vector<var> inputs = {x, weight};
+  if (has_bias) inputs.push_back(bias);
+  return x.owner().record("linear", std::move(inputs), out, fwd, bwd);
+}
+
+/// Batched matrix product op(a)·op(b): a [..., M, K] (or [..., K, M] when trans_a), b [..., K, N]
+/// (or [..., N, K] when trans_b); b may also be a single matrix shared by the batch.
+inline var matmul(const var& a, const var& b, bool trans_a = false, bool trans_b = false) {
+  if (a.rank() < 2 || b.rank() < 2) throw error("matmul needs matrices", "nn::matmul");
+  const index_t m = trans_a ? a.dim(-1) : a.dim(-2);
+  const index_t k = trans_a ? a.dim(-2) : a.dim(-1);
+  const index_t kb = trans_b ? b.dim(-1) : b.dim(-2);
+  const index_t nn_ = trans_b ? b.dim(-2) : b.dim(-1);
+  if (k != kb) throw error("inner sizes of " + a.shape().str() + " and " + b.shape().str() + " differ", "nn::matmul");
+  const index_t batch = a.numel() / std::max<index_t>(1, m * k);
+  const bool shared_b = b.rank() == 2 && a.rank() > 2;
+  if (!shared_b && b.numel() / std::max<index_t>(1, k * nn_) != batch)
+    throw error("batch sizes of " + a.shape().str() + " and " + b.shape().str() + " differ", "nn::matmul");
+  tensor_shape out = a.shape();
+  out[-2] = m;
+  out[-1] = nn_;
+  const index_t lda = a.dim(-1), ldb = b.dim(-1);
+  auto fwd = [=](node& n) {
+    const float* av = n.in(0).data();
+    const float* bv = n.in(1).data();
+    float* c = n.value.data();
+    for (index_t i = 0; i < batch; ++i)
+      gemm(trans_a, trans_b, m, nn_, k, 1.0f, av + i * m * k, lda, bv + (shared_b ? 0 : i * k * nn_), ldb, 0.0f,
+           c + i * m * nn_, nn_);
+  };
+  auto bwd = [=](node& n) {
+    const float* av = n.in(0).data();
+    const float* bv = n.in(1).data();
+    const float* g = n.grad.data();
+    for (index_t i = 0; i < batch; ++i) {
+      const float* gi = g + i * m * nn_;
+      const float* ai = av + i * m * k;
+      const float* bi = bv + (shared_b ? 0 : i * k * nn_);
+      if (n.needs_grad(0)) {
+        float* ga = n.input_grad(0).data() + i * m * k;
+        // d op(a) = g · op(b)ᵀ; stored transposed when trans_a.
+        if (!trans_a) gemm(false, !trans_b, m, k, nn_, 1.0f, gi, nn_, bi, ldb, 1.0f, ga, lda);
+        else gemm(trans_b, true, k, m, nn_, 1.0f, bi, ldb, gi, nn_, 1.0f, ga, lda);
+      }
+      if (n.needs_grad(1)) {
+        float* gb = n.input_grad(1).data() + (shared_b ? 0 : i * k * nn_);
+        // d op(b) = op(a)ᵀ · g; stored transposed when trans_b.
+        if (!trans_b) gemm(!trans_a, false, k, nn_, m, 1.0f, ai, lda, gi, nn_, 1.0f, gb, ldb);
+        else gemm(true, trans_a, nn_, k, m, 1.0f, gi, nn_, ai, lda, 1.0f, gb, ldb);
+      }
+    }
+  };
+  return a.owner().record("matmul", {a, b}, out, fwd, bwd);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Softmax
+
+/// Softmax over the last dimension.
+inline var softmax(const var& x) {
+  const index_t len = x.rank() ? x.dim(-1) : 1;
+  const index_t rows = x.numel() / std::max<index_t>(len, 1);
+  auto fwd = [len, rows](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    const simd_level level = cpu_simd_level();
+    detail::for_chunks(
+        rows,
+        [&](index_t lo, index_t hi) {
+          for (index_t r = lo; r < hi; ++r) {
+            const float* xr = xi + r * len;
+            float* yr = y + r * len;
+            float mx = -INFINITY;
+            for (index_t j = 0; j < len; ++j) mx = std::max(mx, xr[j]);
+            for (index_t j = 0; j < len; ++j) yr[j] = xr[j] - mx;
+            exp_array(yr, yr, len, level);
+            double s = 0;
+            for (index_t j = 0; j < len; ++j) s += yr[j];
+            const float inv = static_cast<float>(1.0 / s);
+            for (index_t j = 0; j < len; ++j) yr[j] *= inv;
+          }
+        },
+        std::max<index_t>(1, 16384 / std::max<index_t>(len, 1)));
+  };
+  auto bwd = [len, rows](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* y = n.value.data();
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    detail::for_chunks(
+        rows,
+        [&](index_t lo, index_t hi) {
+          for (index_t r = lo; r < hi; ++r) {
+            const float* yr = y + r * len;
+            const float* gr = g + r * len;
+            double dot = 0;
+            for (index_t j = 0; j < len; ++j) dot += double(gr[j]) * yr[j];
+            const float d = static_cast<float>(dot);
+            for (index_t j = 0; j < len; ++j) gx[r * len + j] += yr[j] * (gr[j] - d);
+          }
+        },
+        std::max<index_t>(1, 16384 / std::max<index_t>(len, 1)));
+  };
+  return x.owner().record("softmax", {x}, x.shape(), fwd, bwd);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Shapes
+
+/// The same values with another shape (a view: no copy). One dimension may be -1.
+inline var reshape(const var& x, const tensor_shape& shape) {
+  tensor view = x.value().reshape(shape);
+  auto fwd = [](node&) {};
+  auto bwd = [](node& n) {
+    if (!n.needs_grad(0)) return;
+    float* gx = n.input_grad(0).data();
+    const float* g = n.grad.data();
+    detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
+      for (index_t i = lo; i < hi; ++i) gx[i] += g[i];
+    });
+  };
+  return x.owner().record("reshape", {x}, view.shape(), fwd, bwd, view);
+}
+
+/// Elements [begin, end) along dimension dim (copied).
+inline var slice(const var& x, int dim, index_t begin, index_t end) {
+  const tensor_shape& s = x.shape();
+  const int d = dim < 0 ? dim + s.rank() : dim;
+  if (d < 0 || d >= s.rank() || begin < 0 || end < begin || end > s[d])
+    throw error("slice [" + std::to_string(begin) + ", " + std::to_string(end) + ") of dimension " +
+                    std::to_string(dim) + " of " + s.str(),
+                "nn::slice");
+  const index_t outer = s.product(0, d), len = s[d], inner = s.product(d + 1, s.rank());
+  const index_t part = end - begin;
+  tensor_shape out = s;
+  out[d] = part;
+  auto fwd = [=](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    for (index_t o = 0; o < outer; ++o)
+      std::memcpy(y + o * part * inner, xi + (o * len + begin) * inner, static_cast<std::size_t>(part * inner) * sizeof(float));
+  };
+  auto bwd = [=](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    for (index_t o = 0; o < outer; ++o) {
+      float* dst = gx + (o * len + begin) * inner;
+      const float* src = g + o * part * inner;
+      for (index_t i = 0; i < part * inner; ++i) dst[i] += src[i];
+    }
+  };
+  return x.owner().record("slice", {x}, out, fwd, bwd);
+}
+
+/// Concatenation along dimension dim (other dimensions must match).
+inline var concat(const std::vector<var>& xs, int dim) {
+  if (xs.empty()) throw error("nothing to concatenate", "nn::concat");
+  const tensor_shape& s0 = xs[0].shape();
+  const int d = dim < 0 ? dim + s0.rank() : dim;
+  if (d < 0 || d >= s0.rank()) throw error("dimension " + std::to_string(dim) + " of " + s0.str(), "nn::concat");
+  tensor_shape out = s0;
+  out[d] = 0;
+  std::vector<index_t> lens;
+  for (const auto& x : xs) {
+    const tensor_shape& s = x.shape();
+    bool ok = s.rank() == s0.rank();
+    for (int i = 0; ok && i < s.rank(); ++i) ok = (i == d) || s[i] == s0[i];
+    if (!ok) throw error("shapes " + s0.str() + " and " + s.str() + " do not concatenate along " + std::to_string(dim), "nn::concat");
+    lens.push_back(s[d]);
+    out[d] += s[d];
+  }
+  const index_t outer = s0.product(0, d), inner = s0.product(d + 1, s0.rank()), total = out[d];
+  auto fwd = [=](node& n) {
+    float* y = n.value.data();
+    index_t at = 0;
+    for (std::size_t t = 0; t < lens.size(); ++t) {
+      const float* xi = n.in(static_cast<int>(t)).data();
+      const index_t l = lens[t];
+      for (index_t o = 0; o < outer; ++o)
+        std::memcpy(y + (o * total + at) * inner, xi + o * l * inner, static_cast<std::size_t>(l * inner) * sizeof(float));
+      at += l;
+    }
+  };
+  auto bwd = [=](node& n) {
+    const float* g = n.grad.data();
+    index_t at = 0;
+    for (std::size_t t = 0; t < lens.size(); ++t) {
+      const index_t l = lens[t];
+      if (n.needs_grad(static_cast<int>(t))) {
+        float* gx = n.input_grad(static_cast<int>(t)).data();
+        for (index_t o = 0; o < outer; ++o) {
+          const float* src = g + (o * total + at) * inner;
+          float* dst = gx + o * l * inner;
+          for (index_t i = 0; i < l * inner; ++i) dst[i] += src[i];
+        }
+      }
+      at += l;
+    }
+  };
+  return xs[0].owner().record("concat", xs, out, fwd, bwd);
+}
+
+/// Permutes dimensions: out dimension i is input dimension perm[i] (copied).
+inline var permute(const var& x, const std::vector<int>& perm) {
+  const tensor_shape& s = x.shape();
+  if (static_cast<int>(perm.size()) != s.rank()) throw error("permutation of the wrong length for " + s.str(), "nn::permute");
+  std::vector<bool> seen(perm.size(), false);
+  tensor_shape out;
+  for (int p : perm) {
+    if (p < 0 || p >= s.rank() || seen[static_cast<std::size_t>(p)]) throw error("not a permutation", "nn::permute");
+    seen[static_cast<std::size_t>(p)] = true;
+    out.push_back(s[p]);
+  }
+  const int r = s.rank();
+  std::vector<index_t> in_strides(static_cast<std::size_t>(r));
+  index_t st = 1;
+  for (int i = r - 1; i >= 0; --i) {
+    in_strides[static_cast<std::size_t>(i)] = st;
+    st *= s[i];
+  }
+  std::vector<index_t> strides(static_cast<std::size_t>(r)), dims(static_cast<std::size_t>(r));
+  for (int i = 0; i < r; ++i) {
+    strides[static_cast<std::size_t>(i)] = in_strides[static_cast<std::size_t>(perm[static_cast<std::size_t>(i)])];
+    dims[static_cast<std::size_t>(i)] = out[i];
+  }
+  // Visits output elements in order with the matching input offset.
+  auto walk = [strides, dims, r](index_t total, auto&& f) {
+    std::vector<index_t> idx(static_cast<std::size_t>(r), 0);
+    index_t off = 0;
+    for (index_t o = 0; o < total; ++o) {
+      f(o, off);
+      for (int i = r - 1; i >= 0; --i) {
+        const std::size_t ui = static_cast<std::size_t>(i);
+        ++idx[ui];
+        off += strides[ui];
+        if (idx[ui] < dims[ui]) break;
+        off -= strides[ui] * dims[ui];
+        idx[ui] = 0;
+      }
+    }
+  };
+  auto fwd = [walk](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    walk(n.value.numel(), [&](index_t o, index_t off) { y[o] = xi[off]; });
+  };
+  auto bwd = [walk](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    walk(n.value.numel(), [&](index_t o, index_t off) { gx[off] += g[o]; });
+  };
+  return x.owner().record("permute", {x}, out, fwd, bwd);
+}
+
+/// Stops gradients: the value of x as a new leaf that needs none.
+inline var detach(const var& x) { return x.owner().constant(x.value()); }
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/ops.hpp
+// ---- begin geomhair/nn/conv.hpp
+/// \file conv.hpp
+/// Convolutions on channel-last images: conv2d (stride, padding, dilation, groups, depthwise)
+/// and conv_transpose2d, as im2col + the packed GEMM (gemm.hpp), with direct kernels for
+/// depthwise convolutions.
+///
+/// Shapes: x [N, H, W, Cin]; conv2d weight [Cout, Cin/groups, kH, kW] and conv_transpose2d
+/// weight [Cin, Cout/groups, kH, kW] (PyTorch's layouts, so state_dict tensors load as they
+/// are); bias [Cout]. Output sizes follow torch.nn.functional.conv2d / conv_transpose2d.
+///
+/// Determinism: every output element is a sum in a fixed order (the GEMM's k order, or the
+/// kernel offsets in order); threads split output rows only, and the weight gradient sums over
+/// pixels in fixed chunks, in order.
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+/// Geometry of a 2D convolution (or of the convolution a transposed convolution is the adjoint of).
+struct conv2d_options {
+  int stride_h = 1, stride_w = 1;
+  int pad_h = 0, pad_w = 0;
+  int dilation_h = 1, dilation_w = 1;
+  int groups = 1;
+  /// conv_transpose2d only: extra rows/columns at the bottom/right of the output.
+  int output_pad_h = 0, output_pad_w = 0;
+
+  static conv2d_options make(int stride = 1, int pad = 0, int dilation = 1, int groups = 1) {
+    conv2d_options o;
+    o.stride_h = o.stride_w = stride;
+    o.pad_h = o.pad_w = pad;
+    o.dilation_h = o.dilation_w = dilation;
+    o.groups = groups;
+    return o;
+  }
+};
+
+namespace detail {
+
+/// A convolution from an input image [N, H, W, ci] to an output image [N, ho, wo, co].
+struct conv_geometry {
+  index_t n = 0, h = 0, w = 0, ci = 0;
+  index_t ho = 0, wo = 0, co = 0;
+  index_t kh = 1, kw = 1;
+  index_t sh = 1, sw = 1, ph = 0, pw = 0, dh = 1, dw = 1, groups = 1;
+  index_t ci_g() const { return ci / groups; }
+  index_t co_g() const { return co / groups; }
+  index_t k() const { return kh * kw * ci_g(); }
+  index_t pixels_out() const { return n * ho * wo; }
+  bool pointwise() const { return kh == 1 && kw == 1 && sh == 1 && sw == 1 && ph == 0 && pw == 0; }
+  bool depthwise() const { return ci_g() == 1 && groups > 1; }
+};
+
+/// Rows [m0, m1) of the im2col matrix of group g: row = output pixel, columns (ky, kx, c).
+inline void im2col_rows(const conv_geometry& G, const float* x, index_t g, index_t m0, index_t m1, float* col) {
+  const index_t cig = G.ci_g(), K = G.k();
+  for (index_t m = m0; m < m1; ++m) {
+    const index_t ox = m % G.wo;
+    const index_t oy = (m / G.wo) % G.ho;
+    const index_t b = m / (G.wo * G.ho);
+    float* dst = col + (m - m0) * K;
+    for (index_t ky = 0; ky < G.kh; ++ky) {
+      const index_t iy = oy * G.sh - G.ph + ky * G.dh;
+      for (index_t kx = 0; kx < G.kw; ++kx) {
+        const index_t ix = ox * G.sw - G.pw + kx * G.dw;
+        float* d = dst + (ky * G.kw + kx) * cig;
+        if (iy < 0 || iy >= G.h || ix < 0 || ix >= G.w) {
+          std::memset(d, 0, static_cast<std::size_t>(cig) * sizeof(float));
+        } else {
+          std::memcpy(d, x + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig, static_cast<std::size_t>(cig) * sizeof(float));
+        }
+      }
+    }
+  }
+}
+
+/// The GEMM matrix of group g: wmat[(ky, kx, c), o] = W[g*co_g + o, c, ky, kx].
+inline void weight_matrix(const conv_geometry& G, const float* wt, index_t g, float* wmat) {
+  const index_t cig = G.ci_g(), cog = G.co_g();
+  for (index_t o = 0; o < cog; ++o)
+    for (index_t c = 0; c < cig; ++c)
+      for (index_t ky = 0; ky < G.kh; ++ky)
+        for (index_t kx = 0; kx < G.kw; ++kx)
+          wmat[((ky * G.kw + kx) * cig + c) * cog + o] = wt[(((g * cog + o) * cig + c) * G.kh + ky) * G.kw + kx];
+}
+
+/// Splits [0, n) into at most `parts` contiguous ranges, calls f(lo, hi) for each in parallel.
+template <class F>
+void split_ranges(index_t n, index_t min_size, F&& f) {
+  if (n <= 0) return;
+  const index_t threads = in_parallel_region() ? 1 : thread_count();
+  index_t parts = std::min<index_t>(4 * threads, (n + min_size - 1) / min_size);
+  if (parts <= 1) {
+    f(index_t(0), n);
+    return;
+  }
+  parallel_for(0, static_cast<std::size_t>(parts), [&](std::size_t p) {
+    const index_t lo = n * static_cast<index_t>(p) / parts;
+    const index_t hi = n * (static_cast<index_t>(p) + 1) / parts;
+    f(lo, hi);
+  });
+}
+
+/// y [N, ho, wo, co] = conv(x, W) (+ bias); y is overwritten.
+inline void conv_forward(const conv_geometry& G, const float* x, const float* wt, const float* bias, float* y,
+                         memory_pool* pool = nullptr) {
+  const index_t M = G.pixels_out(), cig = G.ci_g(), cog = G.co_g(), K = G.k();
+  if (G.depthwise()) {
+    // Direct kernel, one output row at a time: for every tap, output pixels accumulate
+    // input pixels (channels repeated `mult` times) times the tap's weights, contiguous over
+    // the output channels.
+    const index_t taps = G.kh * G.kw, Co = G.co, mult = cog;
+    float_buffer wk(pool, static_cast<std::size_t>(taps * Co));
+    for (index_t o = 0; o < Co; ++o)
+      for (index_t t = 0; t < taps; ++t) wk.data()[t * Co + o] = wt[o * taps + t];
+    const simd_level level = cpu_simd_level();
+    split_ranges(G.n * G.ho, 2, [&](index_t r0, index_t r1) {
+      float_buffer expanded(pool, static_cast<std::size_t>(mult > 1 ? G.w * Co : 1));
+      for (index_t r = r0; r < r1; ++r) {
+        const index_t b = r / G.ho, oy = r % G.ho;
+        float* yrow = y + r * G.wo * Co;
+        for (index_t ox = 0; ox < G.wo; ++ox)
+          for (index_t o = 0; o < Co; ++o) yrow[ox * Co + o] = bias ? bias[o] : 0.0f;
+        for (index_t ky = 0; ky < G.kh; ++ky) {
+          const index_t iy = oy * G.sh - G.ph + ky * G.dh;
+          if (iy < 0 || iy >= G.h) continue;
+          const float* src = x + (b * G.h + iy) * G.w * G.ci;
+          if (mult > 1) {
+            float* e = expanded.data();
+            for (index_t ix = 0; ix < G.w; ++ix)
+              for (index_t c = 0; c < G.ci; ++c)
+                for (index_t j = 0; j < mult; ++j) e[(ix * G.ci + c) * mult + j] = src[ix * G.ci + c];
+            src = e;
+          }
+          for (index_t kx = 0; kx < G.kw; ++kx) {
+            const float* wtap = wk.data() + (ky * G.kw + kx) * Co;
+            for (index_t ox = 0; ox < G.wo; ++ox) {
+              const index_t ix = ox * G.sw - G.pw + kx * G.dw;
+              if (ix < 0 || ix >= G.w) continue;
+              multiply_add(yrow + ox * Co, src + ix * Co, wtap, Co, level);
+            }
+          }
+        }
+      }
+    });
+    return;
+  }
+  float_buffer wmat(pool, static_cast<std::size_t>(K * cog));
+  for (index_t g = 0; g < G.groups; ++g) {
+    weight_matrix(G, wt, g, wmat.data());
+    const gemm_packed_b packed(false, K, cog, wmat.data(), cog, cpu_simd_level(), pool);
+    const index_t block = 96;
+    split_ranges(M, block, [&](index_t lo, index_t hi) {
+      float_buffer col(pool), scratch(pool);
+      if (G.pointwise()) {
+        packed.multiply(lo, hi, 0, cog, false, x + g * cig, G.ci, 1.0f, 0.0f, y + g * cog, G.co, scratch);
+        return;
+      }
+      col.resize(static_cast<std::size_t>(block * K));
+      for (index_t m0 = lo; m0 < hi; m0 += block) {
+        const index_t m1 = std::min(hi, m0 + block);
+        im2col_rows(G, x, g, m0, m1, col.data());
+        packed.multiply(0, m1 - m0, 0, cog, false, col.data(), K, 1.0f, 0.0f, y + m0 * G.co + g * cog, G.co, scratch);
+      }
+    });
+  }
+  if (bias) {
+    split_ranges(M, 256, [&](index_t lo, index_t hi) {
+      for (index_t m = lo; m < hi; ++m)
+        for (index_t o = 0; o < G.co; ++o) y[m * G.co + o] += bias[o];
+    });
+  }
+}
+
+/// dx [N, H, W, ci] += conv's adjoint applied to dy [N, ho, wo, co].
+inline void conv_backward_input(const conv_geometry& G, const float* dy, const float* wt, float* dx,
+                                memory_pool* pool = nullptr) {
+  const index_t cig = G.ci_g(), cog = G.co_g(), K = G.k();
+  if (G.depthwise()) {
+    const index_t mult = cog;
+    // Gather per input pixel: every output that reads it, in kernel order.
+    split_ranges(G.n * G.h, 4, [&](index_t r0, index_t r1) {
+      for (index_t r = r0; r < r1; ++r) {
+        const index_t b = r / G.h, iy = r % G.h;
+        for (index_t ix = 0; ix < G.w; ++ix) {
+          float* dxi = dx + (r * G.w + ix) * G.ci;
+          for (index_t ky = 0; ky < G.kh; ++ky) {
+            const index_t ty = iy + G.ph - ky * G.dh;
+            if (ty < 0 || ty % G.sh) continue;
+            const index_t oy = ty / G.sh;
+            if (oy >= G.ho) continue;
+            for (index_t kx = 0; kx < G.kw; ++kx) {
+              const index_t tx = ix + G.pw - kx * G.dw;
+              if (tx < 0 || tx % G.sw) continue;
+              const index_t ox = tx / G.sw;
+              if (ox >= G.wo) continue;
+              const float* g = dy + ((b * G.ho + oy) * G.wo + ox) * G.co;
+              for (index_t c = 0; c < G.ci; ++c) {
+                float s = 0.0f;
+                for (index_t j = 0; j < mult; ++j) s += g[c * mult + j] * wt[((c * mult + j) * G.kh + ky) * G.kw + kx];
+                dxi[c] += s;
+              }
+            }
+          }
+        }
+      }
+    });
+    return;
+  }
+  float_buffer wmat(pool, static_cast<std::size_t>(K * cog));
+  const index_t per_image = G.ho * G.wo;
+  float_buffer dcol(pool);
+  for (index_t g = 0; g < G.groups; ++g) {
+    weight_matrix(G, wt, g, wmat.data());
+    if (G.pointwise()) {
+      // dx[:, g] += dy[:, g] · wmatᵀ directly.
+      gemm(false, true, G.pixels_out(), cig, cog, 1.0f, dy + g * cog, G.co, wmat.data(), cog, 1.0f, dx + g * cig, G.ci,
+           cpu_simd_level(), pool);
+      continue;
+    }
+    // wmatᵀ packed once for all images: dcol = dy_b · wmatᵀ gives K values per output pixel.
+    const gemm_packed_b packed(true, cog, K, wmat.data(), cog, cpu_simd_level(), pool);
+    dcol.resize(static_cast<std::size_t>(per_image * K));
+    for (index_t b = 0; b < G.n; ++b) {
+      const float* dyb = dy + b * per_image * G.co + g * cog;
+      split_ranges(per_image, 48, [&](index_t lo, index_t hi) {
+        float_buffer scratch(pool);
+        for (index_t m0 = lo; m0 < hi; m0 += 96) {
+          const index_t m1 = std::min(hi, m0 + 96);
+          packed.multiply(m0, m1, 0, K, false, dyb, G.co, 1.0f, 0.0f, dcol.data(), K, scratch);
+        }
+      });
+      const float* dc = dcol.data();
+      split_ranges(G.h, 2, [&](index_t y0, index_t y1) {
+        for (index_t iy = y0; iy < y1; ++iy)
+          for (index_t ix = 0; ix < G.w; ++ix) {
+            float* dxi = dx + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig;
+            for (index_t ky = 0; ky < G.kh; ++ky) {
+              const index_t ty = iy + G.ph - ky * G.dh;
+              if (ty < 0 || ty % G.sh) continue;
+              const index_t oy = ty / G.sh;
+              if (oy >= G.ho) continue;
+              for (index_t kx = 0; kx < G.kw; ++kx) {
+                const index_t tx = ix + G.pw - kx * G.dw;
+                if (tx < 0 || tx % G.sw) continue;
+                const index_t ox = tx / G.sw;
+                if (ox >= G.wo) continue;
+                const float* src = dc + (oy * G.wo + ox) * K + (ky * G.kw + kx) * cig;
+                for (index_t c = 0; c < cig; ++c) dxi[c] += src[c];
+              }
+            }
+          }
+      });
+    }
+  }
+}
+
+/// dW [co, ci_g, kh, kw] += gradient of the weights from input x and output gradient dy.
+inline void conv_backward_weight(const conv_geometry& G, const float* x, const float* dy, float* dw,
+                                 memory_pool* pool = nullptr) {
+  const index_t M = G.pixels_out(), cig = G.ci_g(), cog = G.co_g(), K = G.k();
+  if (G.depthwise()) {
+    const index_t mult = cog, taps = G.kh * G.kw;
+    // One task per output channel: sums over all pixels in order.
+    parallel_for(0, static_cast<std::size_t>(G.co), [&](std::size_t oc) {
+      const index_t o = static_cast<index_t>(oc), c = o / mult;
+      for (index_t t = 0; t < taps; ++t) {
+        const index_t ky = t / G.kw, kx = t % G.kw;
+        double s = 0;
+        for (index_t m = 0; m < M; ++m) {
+          const index_t ox = m % G.wo, oy = (m / G.wo) % G.ho, b = m / (G.wo * G.ho);
+          const index_t iy = oy * G.sh - G.ph + ky * G.dh, ix = ox * G.sw - G.pw + kx * G.dw;
+          if (iy < 0 || iy >= G.h || ix < 0 || ix >= G.w) continue;
+          s += double(dy[m * G.co + o]) * x[((b * G.h + iy) * G.w + ix) * G.ci + c];
+        }
+        dw[o * taps + t] += static_cast<float>(s);
+      }
+    });
+    return;
+  }
+  float_buffer dwmat(pool, static_cast<std::size_t>(K * cog));
+  const index_t chunk = 4096;  // fixed: the sum over pixels runs chunk after chunk
+  float_buffer col(pool);
+  for (index_t g = 0; g < G.groups; ++g) {
+    std::fill(dwmat.data(), dwmat.data() + K * cog, 0.0f);
+    for (index_t m0 = 0; m0 < M; m0 += chunk) {
+      const index_t m1 = std::min(M, m0 + chunk);
+      const float* a;
+      index_t lda;
+      if (G.pointwise()) {
+        a = x + m0 * G.ci + g * cig;
+        lda = G.ci;
+      } else {
+        col.resize(static_cast<std::size_t>(chunk * K));
+        split_ranges(m1 - m0, 64, [&](index_t lo, index_t hi) { im2col_rows(G, x, g, m0 + lo, m0 + hi, col.data() + lo * K); });
+        a = col.data();
+        lda = K;
+      }
+      gemm(true, false, K, cog, m1 - m0, 1.0f, a, lda, dy + m0 * G.co + g * cog, G.co, 1.0f, dwmat.data(), cog,
+           cpu_simd_level(), pool);
+    }
+    for (index_t o = 0; o < cog; ++o)
+      for (index_t c = 0; c < cig; ++c)
+        for (index_t ky = 0; ky < G.kh; ++ky)
+          for (index_t kx = 0; kx < G.kw; ++kx)
+            dw[(((g * cog + o) * cig + c) * G.kh + ky) * G.kw + kx] += dwmat.data()[((ky * G.kw + kx) * cig + c) * cog + o];
+  }
+}
+
+inline void check_image(const var& x, const char* op) {
+  if (x.rank() != 4) throw error("expects an image [N, H, W, C], got " + x.shape().str(), where(op));
+}
+
+}  // namespace detail
+
+/// 2D convolution: x [N, H, W, Cin], weight [Cout, Cin/groups, kH, kW], bias [Cout] or undefined.
+inline var conv2d(const var& x, const var& weight, const var& bias = var(), const conv2d_options& o = {}) {
+  detail::check_image(x, "conv2d");
+  if (weight.rank() != 4) throw error("weight must be [Cout, Cin/groups, kH, kW], got " + weight.shape().str(), "nn::conv2d");
+  detail::conv_geometry G;
+  G.n = x.dim(0);
+  G.h = x.dim(1);
+  G.w = x.dim(2);
+  G.ci = x.dim(3);
+  G.co = weight.dim(0);
+  G.kh = weight.dim(2);
+  G.kw = weight.dim(3);
+  G.sh = o.stride_h;
+  G.sw = o.stride_w;
+  G.ph = o.pad_h;
+  G.pw = o.pad_w;
+  G.dh = o.dilation_h;
+  G.dw = o.dilation_w;
+  G.groups = o.groups;
+  if (G.groups < 1 || G.ci % G.groups || G.co % G.groups || weight.dim(1) * G.groups != G.ci)
+    throw error("input " + x.shape().str() + ", weight " + weight.shape().str() + " and groups " +
+                    std::to_string(G.groups) + " do not match",
+                "nn::conv2d");
+  if (G.sh < 1 || G.sw < 1 || G.dh < 1 || G.dw < 1 || G.ph < 0 || G.pw < 0)
+    throw error("stride and dilation must be positive, padding non-negative", "nn::conv2d");
+  G.ho = (G.h + 2 * G.ph - G.dh * (G.kh - 1) - 1) / G.sh + 1;
+  G.wo = (G.w + 2 * G.pw - G.dw * (G.kw - 1) - 1) / G.sw + 1;
+  if (G.h + 2 * G.ph < G.dh * (G.kh - 1) + 1 || G.w + 2 * G.pw < G.dw * (G.kw - 1) + 1)
+    throw error("kernel larger than the padded input " + x.shape().str(), "nn::conv2d");
+  if (bias.defined() && (bias.rank() != 1 || bias.dim(0) != G.co))
+    throw error("bias " + bias.shape().str() + " for " + std::to_string(G.co) + " channels", "nn::conv2d");
+  const bool has_bias = bias.defined();
+  auto fwd = [G, has_bias](node& n) {
+    detail::conv_forward(G, n.in(0).data(), n.in(1).data(), has_bias ? n.in(2).data() : nullptr, n.value.data(),
+                         n.owner->pool().get());
+  };
+  auto bwd = [G, has_bias](node& n) {
+    const float* g = n.grad.data();
+    memory_pool* pool = n.owner->pool().get();
+    if (n.needs_grad(0)) detail::conv_backward_input(G, g, n.in(1).data(), n.input_grad(0).data(), pool);
+    if (n.needs_grad(1)) detail::conv_backward_weight(G, n.in(0).data(), g, n.input_grad(1).data(), pool);
+    if (has_bias && n.needs_grad(2)) detail::column_sums(g, G.pixels_out(), G.co, n.input_grad(2).data(), true);
+  };
+  std::vector<var> inputs = {x, weight};
+  if (has_bias) inputs.push_back(bias);
+  return x.owner().record("conv2d", std::move(inputs), {G.n, G.ho, G.wo, G.co}, fwd, bwd);
+}
+
+/// Transposed 2D convolution (the adjoint of conv2d): x [N, H, W, Cin], weight
+/// [Cin, Cout/groups, kH, kW], bias [Cout]; output H' = (H−1)·stride − 2·pad + dilation·(kH−1) +
+/// output_pad + 1 (torch.nn.ConvTranspose2d).
+inline var conv_transpose2d(const var& x, const var& weight, const var& bias = var(), const conv2d_options& o = {}) {
+  detail::check_image(x, "conv_transpose2d");
+  if (weight.rank() != 4)
+    throw error("weight must be [Cin, Cout/groups, kH, kW], got " + weight.shape().str(), "nn::conv_transpose2d");
+  // The convolution this op is the adjoint of: from the output [N, H', W', Cout] to x.
+  detail::conv_geometry G;
+  G.groups = o.groups;
+  G.n = x.dim(0);
+  G.ho = x.dim(1);
+  G.wo = x.dim(2);
+  G.co = x.dim(3);
+  if (G.groups < 1 || weight.dim(0) != G.co || G.co % G.groups)
+    throw error("input " + x.shape().str() + " and weight " + weight.shape().str() + " do not match", "nn::conv_transpose2d");
+  G.ci = weight.dim(1) * G.groups;
+  G.kh = weight.dim(2);
+  G.kw = weight.dim(3);
+  G.sh = o.stride_h;
+  G.sw = o.stride_w;
+  G.ph = o.pad_h;
+  G.pw = o.pad_w;
+  G.dh = o.dilation_h;
+  G.dw = o.dilation_w;
+  if (o.output_pad_h < 0 || o.output_pad_w < 0 || o.output_pad_h >= std::max(G.sh, G.dh) ||
+      o.output_pad_w >= std::max(G.sw, G.dw))
+    throw error("output padding must be smaller than stride or dilation", "nn::conv_transpose2d");
+  G.h = (G.ho - 1) * G.sh - 2 * G.ph + G.dh * (G.kh - 1) + o.output_pad_h + 1;
+  G.w = (G.wo - 1) * G.sw - 2 * G.pw + G.dw * (G.kw - 1) + o.output_pad_w + 1;
+  if (G.h <= 0 || G.w <= 0) throw error("output would be empty for input " + x.shape().str(), "nn::conv_transpose2d");
+  if (bias.defined() && (bias.rank() != 1 || bias.dim(0) != G.ci))
+    throw error("bias " + bias.shape().str() + " for " + std::to_string(G.ci) + " channels", "nn::conv_transpose2d");
+  const bool has_bias = bias.defined();
+  auto fwd = [G, has_bias](node& n) {
+    float* y = n.value.data();
+    const index_t count = G.n * G.h * G.w;
+    if (has_bias) {
+      const float* b = n.in(2).data();
+      for (index_t p = 0; p < count; ++p)
+        for (index_t c = 0; c < G.ci; ++c) y[p * G.ci + c] = b[c];
+    } else {
+      std::memset(y, 0, static_cast<std::size_t>(count * G.ci) * sizeof(float));
+    }
+    detail::conv_backward_input(G, n.in(0).data(), n.in(1).data(), y, n.owner->pool().get());
+  };
+  auto bwd = [G, has_bias](node& n) {
+    const float* g = n.grad.data();
+    if (n.needs_grad(0)) {
+      tensor tmp = n.allocate(n.in(0).shape(), false);
+      detail::conv_forward(G, g, n.in(1).data(), nullptr, tmp.data(), n.owner->pool().get());
+      float* gx = n.input_grad(0).data();
+      for (index_t i = 0; i < tmp.numel(); ++i) gx[i] += tmp[i];
+    }
+    if (n.needs_grad(1)) detail::conv_backward_weight(G, g, n.in(0).data(), n.input_grad(1).data(), n.owner->pool().get());
+    if (has_bias && n.needs_grad(2)) detail::column_sums(g, G.n * G.h * G.w, G.ci, n.input_grad(2).data(), true);
+  };
+  std::vector<var> inputs = {x, weight};
+  if (has_bias) inputs.push_back(bias);
+  return x.owner().record("conv_transpose2d", std::move(inputs), {G.n, G.h, G.w, G.ci}, fwd, bwd);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Pooling, upsampling, pixel shuffle
+
+/// Max pooling (torch.nn.MaxPool2d: padding counts as −∞; the first maximum wins).
+inline var max_pool2d(const var& x, int kernel, int stride = 0, int pad = 0) {
+  detail::check_image(x, "max_pool2d");
+  if (stride <= 0) stride = kernel;
+  if (kernel < 1 || pad < 0 || 2 * pad > kernel) throw error("bad kernel or padding", "nn::max_pool2d");
+  const index_t N = x.dim(0), H = x.dim(1), W = x.dim(2), C = x.dim(3);
+  const index_t Ho = (H + 2 * pad - kernel) / stride + 1, Wo = (W + 2 * pad - kernel) / stride + 1;
+  if (Ho <= 0 || Wo <= 0) throw error("input " + x.shape().str() + " smaller than the kernel", "nn::max_pool2d");
+  auto fwd = [=](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    // The window offset of each maximum (exact as a float), kept only for the backward pass.
+    if (n.requires_grad && n.saved.empty()) n.saved.push_back(n.allocate(n.value.shape(), false));
+    float* arg = n.requires_grad ? n.saved[0].data() : nullptr;
+    detail::split_ranges(N * Ho, 2, [&](index_t r0, index_t r1) {
+      for (index_t r = r0; r < r1; ++r) {
+        const index_t b = r / Ho, oy = r % Ho;
+        const int ky0 = static_cast<int>(std::max<index_t>(0, pad - oy * stride));
+        const int ky1 = static_cast<int>(std::min<index_t>(kernel, H + pad - oy * stride));
+        for (index_t ox = 0; ox < Wo; ++ox) {
+          const int kx0 = static_cast<int>(std::max<index_t>(0, pad - ox * stride));
+          const int kx1 = static_cast<int>(std::min<index_t>(kernel, W + pad - ox * stride));
+          float* yo = y + (r * Wo + ox) * C;
+          float* ao = arg ? arg + (r * Wo + ox) * C : nullptr;
+          bool first = true;
+          for (int ky = ky0; ky < ky1; ++ky)
+            for (int kx = kx0; kx < kx1; ++kx) {
+              const float* xv = xi + ((b * H + oy * stride - pad + ky) * W + ox * stride - pad + kx) * C;
+              const float tap = static_cast<float>(ky * kernel + kx);
+              if (first) {
+                for (index_t c = 0; c < C; ++c) yo[c] = xv[c];
+                if (ao)
+                  for (index_t c = 0; c < C; ++c) ao[c] = tap;
+                first = false;
+                continue;
+              }
+              // torch's rule: a larger value or a NaN replaces the maximum.
+              if (ao) {
+                for (index_t c = 0; c < C; ++c) {
+                  const bool take = xv[c] > yo[c] || xv[c] != xv[c];
+                  yo[c] = take ? xv[c] : yo[c];
+                  ao[c] = take ? tap : ao[c];
+                }
+              } else {
+                for (index_t c = 0; c < C; ++c) yo[c] = (xv[c] > yo[c] || xv[c] != xv[c]) ? xv[c] : yo[c];
+              }
+            }
+        }
+      }
+    });
+  };
+  auto bwd = [=](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    const float* arg = n.saved[0].data();
+    float* gx = n.input_grad(0).data();
+    // Serial scatter: overlapping windows may share a maximum.
+    for (index_t r = 0; r < N * Ho; ++r) {
+      const index_t b = r / Ho, oy = r % Ho;
+      for (index_t ox = 0; ox < Wo; ++ox)
+        for (index_t c = 0; c < C; ++c) {
+          const index_t o = (r * Wo + ox) * C + c;
+          const int tap = static_cast<int>(arg[o]);
+          const index_t iy = oy * stride - pad + tap / kernel, ix = ox * stride - pad + tap % kernel;
+          gx[((b * H + iy) * W + ix) * C + c] += g[o];
+        }
+    }
+  };
+  return x.owner().record("max_pool2d", {x}, {N, Ho, Wo, C}, fwd, bwd);
+}
+
+/// Average pooling (torch.nn.AvgPool2d with count_include_pad = true).
+inline var avg_pool2d(const var& x, int kernel, int stride = 0, int pad = 0) {
+  detail::check_image(x, "avg_pool2d");
+  if (stride <= 0) stride = kernel;
+  if (kernel < 1 || pad < 0 || 2 * pad > kernel) throw error("bad kernel or padding", "nn::avg_pool2d");
+  const index_t N = x.dim(0), H = x.dim(1), W = x.dim(2), C = x.dim(3);
+  const index_t Ho = (H + 2 * pad - kernel) / stride + 1, Wo = (W + 2 * pad - kernel) / stride + 1;
+  if (Ho <= 0 || Wo <= 0) throw error("input " + x.shape().str() + " smaller than the kernel", "nn::avg_pool2d");
+  const float inv = 1.0f / static_cast<float>(kernel * kernel);
+  auto fwd = [=](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    detail::split_ranges(N * Ho, 2, [&](index_t r0, index_t r1) {
+      for (index_t r = r0; r < r1; ++r) {
+        const index_t b = r / Ho, oy = r % Ho;
+        for (index_t ox = 0; ox < Wo; ++ox) {
+          float* yo = y + (r * Wo + ox) * C;
+          for (index_t c = 0; c < C; ++c) yo[c] = 0.0f;
+          for (int ky = 0; ky < kernel; ++ky) {
+            const index_t iy = oy * stride - pad + ky;
+            if (iy < 0 || iy >= H) continue;
+            for (int kx = 0; kx < kernel; ++kx) {
+              const index_t ix = ox * stride - pad + kx;
+              if (ix < 0 || ix >= W) continue;
+              const float* xv = xi + ((b * H + iy) * W + ix) * C;
+              for (index_t c = 0; c < C; ++c) yo[c] += xv[c];
+            }
+          }
+          for (index_t c = 0; c < C; ++c) yo[c] *= inv;
+        }
+      }
+    });
+  };
+  auto bwd = [=](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    for (index_t r = 0; r < N * Ho; ++r) {
+      const index_t b = r / Ho, oy = r % Ho;
+      for (index_t ox = 0; ox < Wo; ++ox) {
+        const float* go = g + (r * Wo + ox) * C;
+        for (int ky = 0; ky < kernel; ++ky) {
+          const index_t iy = oy * stride - pad + ky;
+          if (iy < 0 || iy >= H) continue;
+          for (int kx = 0; kx < kernel; ++kx) {
+            const index_t ix = ox * stride - pad + kx;
+            if (ix < 0 || ix >= W) continue;
+            float* gv = gx + ((b * H + iy) * W + ix) * C;
+            for (index_t c = 0; c < C; ++c) gv[c] += go[c] * inv;
+          }
+        }
+      }
+    }
+  };
+  return x.owner().record("avg_pool2d", {x}, {N, Ho, Wo, C}, fwd, bwd);
+}
+
+/// Nearest-neighbour upsampling to [N, Ho, Wo, C] (torch 'nearest': source = floor(dst·in/out)).
+inline var upsample_nearest(const var& x, index_t out_h, index_t out_w) {
+  detail::check_image(x, "upsample_nearest");
+  const index_t N = x.dim(0), H = x.dim(1), W = x.dim(2), C = x.dim(3);
+  if (out_h <= 0 || out_w <= 0) throw error("output size must be positive", "nn::upsample_nearest");
+  auto src = [](index_t d, index_t in, index_t out) {
+    return std::min(in - 1, static_cast<index_t>(std::floor(double(d) * (double(in) / double(out)))));
+  };
+  auto fwd = [=](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    detail::split_ranges(N * out_h, 4, [&](index_t r0, index_t r1) {
+      for (index_t r = r0; r < r1; ++r) {
+        const index_t b = r / out_h, oy = r % out_h, iy = src(oy, H, out_h);
+        for (index_t ox = 0; ox < out_w; ++ox)
+          std::memcpy(y + (r * out_w + ox) * C, xi + ((b * H + iy) * W + src(ox, W, out_w)) * C,
+                      static_cast<std::size_t>(C) * sizeof(float));
+      }
+    });
+  };
+  auto bwd = [=](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    for (index_t r = 0; r < N * out_h; ++r) {
+      const index_t b = r / out_h, oy = r % out_h, iy = src(oy, H, out_h);
+      for (index_t ox = 0; ox < out_w; ++ox) {
+        float* d = gx + ((b * H + iy) * W + src(ox, W, out_w)) * C;
+        const float* s = g + (r * out_w + ox) * C;
+        for (index_t c = 0; c < C; ++c) d[c] += s[c];
+      }
+    }
+  };
+  return x.owner().record("upsample_nearest", {x}, {N, out_h, out_w, C}, fwd, bwd);
+}
+
+/// Bilinear upsampling to [N, Ho, Wo, C] (torch 'bilinear', align_corners false or true).
+inline var upsample_bilinear(const var& x, index_t out_h, index_t out_w, bool align_corners = false) {
+  detail::check_image(x, "upsample_bilinear");
+  const index_t N = x.dim(0), H = x.dim(1), W = x.dim(2), C = x.dim(3);
+  if (out_h <= 0 || out_w <= 0) throw error("output size must be positive", "nn::upsample_bilinear");
+  struct tap {
+    index_t i0, i1;
+    float w1;
+  };
+  auto taps = [align_corners](index_t in, index_t out) {
+    std::vector<tap> t(static_cast<std::size_t>(out));
+    for (index_t d = 0; d < out; ++d) {
+      double s;
+      if (align_corners) {
+        s = out > 1 ? double(d) * double(in - 1) / double(out - 1) : 0.0;
+      } else {
+        s = (double(d) + 0.5) * (double(in) / double(out)) - 0.5;
+        if (s < 0) s = 0;
+      }
+      index_t i0 = std::min(in - 1, static_cast<index_t>(std::floor(s)));
+      const index_t i1 = std::min(in - 1, i0 + 1);
+      t[static_cast<std::size_t>(d)] = {i0, i1, static_cast<float>(s - double(i0))};
+    }
+    return t;
+  };
+  const std::vector<tap> ty = taps(H, out_h), tx = taps(W, out_w);
+  auto fwd = [=](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    detail::split_ranges(N * out_h, 4, [&](index_t r0, index_t r1) {
+      for (index_t r = r0; r < r1; ++r) {
+        const index_t b = r / out_h;
+        const tap& a = ty[static_cast<std::size_t>(r % out_h)];
+        for (index_t ox = 0; ox < out_w; ++ox) {
+          const tap& c = tx[static_cast<std::size_t>(ox)];
+          const float* p00 = xi + ((b * H + a.i0) * W + c.i0) * C;
+          const float* p01 = xi + ((b * H + a.i0) * W + c.i1) * C;
+          const float* p10 = xi + ((b * H + a.i1) * W + c.i0) * C;
+          const float* p11 = xi + ((b * H + a.i1) * W + c.i1) * C;
+          float* yo = y + (r * out_w + ox) * C;
+          const float wy1 = a.w1, wy0 = 1.0f - a.w1, wx1 = c.w1, wx0 = 1.0f - c.w1;
+          for (index_t k = 0; k < C; ++k)
+            yo[k] = wy0 * (wx0 * p00[k] + wx1 * p01[k]) + wy1 * (wx0 * p10[k] + wx1 * p11[k]);
+        }
+      }
+    });
+  };
+  auto bwd = [=](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    for (index_t r = 0; r < N * out_h; ++r) {
+      const index_t b = r / out_h;
+      const tap& a = ty[static_cast<std::size_t>(r % out_h)];
+      for (index_t ox = 0; ox < out_w; ++ox) {
+        const tap& c = tx[static_cast<std::size_t>(ox)];
+        const float* go = g + (r * out_w + ox) * C;
+        const float wy1 = a.w1, wy0 = 1.0f - a.w1, wx1 = c.w1, wx0 = 1.0f - c.w1;
+        float* p00 = gx + ((b * H + a.i0) * W + c.i0) * C;
+        float* p01 = gx + ((b * H + a.i0) * W + c.i1) * C;
+        float* p10 = gx + ((b * H + a.i1) * W + c.i0) * C;
+        float* p11 = gx + ((b * H + a.i1) * W + c.i1) * C;
+        for (index_t k = 0; k < C; ++k) {
+          p00[k] += go[k] * wy0 * wx0;
+          p01[k] += go[k] * wy0 * wx1;
+          p10[k] += go[k] * wy1 * wx0;
+          p11[k] += go[k] * wy1 * wx1;
+        }
+      }
+    }
+  };
+  return x.owner().record("upsample_bilinear", {x}, {N, out_h, out_w, C}, fwd, bwd);
+}
+
+/// Pixel shuffle (torch.nn.PixelShuffle(r)): [N, H, W, C·r²] → [N, H·r, W·r, C], input channel
+/// c·r² + i·r + j going to output pixel (h·r + i, w·r + j), channel c.
+inline var pixel_shuffle(const var& x, int r) {
+  detail::check_image(x, "pixel_shuffle");
+  const index_t N = x.dim(0), H = x.dim(1), W = x.dim(2), Cin = x.dim(3);
+  if (r < 1 || Cin % (index_t(r) * r)) throw error("channels " + std::to_string(Cin) + " not divisible by r²", "nn::pixel_shuffle");
+  const index_t C = Cin / (index_t(r) * r);
+  auto map = [=](index_t o, index_t& i) {
+    // o indexes the output [N, H*r, W*r, C]; i the input.
+    const index_t c = o % C;
+    const index_t ox = (o / C) % (W * r);
+    const index_t oy = (o / (C * W * r)) % (H * r);
+    const index_t b = o / (C * W * r * H * r);
+    i = ((b * H + oy / r) * W + ox / r) * Cin + c * r * r + (oy % r) * r + (ox % r);
+  };
+  auto fwd = [map](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    for (index_t o = 0; o < n.value.numel(); ++o) {
+      index_t i;
+      map(o, i);
+      y[o] = xi[i];
+    }
+  };
+  auto bwd = [map](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    float* gx = n.input_grad(0).data();
+    for (index_t o = 0; o < n.value.numel(); ++o) {
+      index_t i;
+      map(o, i);
+      gx[i] += g[o];
+    }
+  };
+  return x.owner().record("pixel_shuffle", {x}, {N, H * r, W * r, C}, fwd, bwd);
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/conv.hpp
+// ---- begin geomhair/nn/norm.hpp
+/// \file norm.hpp
+/// Group normalisation and layer normalisation on channel-last tensors.
+///
+/// group_norm: x [N, ..., C] (e.g. [N, H, W, C]); mean and variance per sample and group of
+/// C/groups channels over all positions (torch.nn.GroupNorm); weight and bias [C].
+/// layer_norm: normalises over the last dimension (torch.nn.LayerNorm(C)); weight and bias [C].
+/// Statistics are summed in double over fixed chunks, combined in order.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+/// Group normalisation; weight/bias may be undefined (no affine).
+inline var group_norm(const var& x, int groups, const var& weight = var(), const var& bias = var(), float eps = 1e-5f) {
+  if (x.rank() < 2) throw error("expects [N, ..., C], got " + x.shape().str(), "nn::group_norm");
+  const index_t N = x.dim(0), C = x.dim(-1);
+  const index_t P = x.numel() / std::max<index_t>(1, N * C);  // positions per sample
+  if (groups < 1 || C % groups) throw error(std::to_string(C) + " channels in " + std::to_string(groups) + " groups", "nn::group_norm");
+  if ((weight.defined() && weight.numel() != C) || (bias.defined() && bias.numel() != C))
+    throw error("weight and bias need " + std::to_string(C) + " values", "nn::group_norm");
+  const index_t G = groups, cg = C / G;
+  const bool affine = weight.defined();
+  const bool has_bias = bias.defined();
+  const index_t chunk = 1024;  // positions per partial sum
+  const index_t chunks = (P + chunk - 1) / chunk;
+  // Per-channel sums of f(pos, c) over positions, per sample: out[n*C + c], chunked and ordered.
+  auto channel_sums = [=](auto&& f, std::vector<double>& out) {
+    std::vector<double> partial(static_cast<std::size_t>(N * chunks * C), 0.0);
+    parallel_for(0, static_cast<std::size_t>(N * chunks), [&](std::size_t task) {
+      const index_t b = static_cast<index_t>(task) / chunks, k = static_cast<index_t>(task) % chunks;
+      double* acc = partial.data() + task * static_cast<std::size_t>(C);
+      const index_t p1 = std::min(P, (k + 1) * chunk);
+      for (index_t p = k * chunk; p < p1; ++p) f(b, p, acc);
+    });
+    out.assign(static_cast<std::size_t>(N * C), 0.0);
+    for (index_t b = 0; b < N; ++b)
+      for (index_t k = 0; k < chunks; ++k)
+        for (index_t c = 0; c < C; ++c) out[static_cast<std::size_t>(b * C + c)] += partial[static_cast<std::size_t>((b * chunks + k) * C + c)];
+  };
+  auto fwd = [=](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    std::vector<double> s1, s2;
+    channel_sums(
+        [&](index_t b, index_t p, double* acc) {
+          const float* row = xi + (b * P + p) * C;
+          for (index_t c = 0; c < C; ++c) acc[c] += row[c];
+        },
+        s1);
+    std::vector<double> mean(static_cast<std::size_t>(N * G));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t g = 0; g < G; ++g) {
+        double s = 0;
+        for (index_t c = g * cg; c < (g + 1) * cg; ++c) s += s1[static_cast<std::size_t>(b * C + c)];
+        mean[static_cast<std::size_t>(b * G + g)] = s / double(P * cg);
+      }
+    // Second pass around the mean: no cancellation for inputs with a large offset.
+    std::vector<double> mean_c(static_cast<std::size_t>(N * C));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t c = 0; c < C; ++c) mean_c[static_cast<std::size_t>(b * C + c)] = mean[static_cast<std::size_t>(b * G + c / cg)];
+    channel_sums(
+        [&](index_t b, index_t p, double* acc) {
+          const float* row = xi + (b * P + p) * C;
+          const double* mc = mean_c.data() + b * C;
+          for (index_t c = 0; c < C; ++c) {
+            const double d = row[c] - mc[c];
+            acc[c] += d * d;
+          }
+        },
+        s2);
+    if (n.saved.empty()) n.saved.push_back(n.allocate({N, G, 2}, false));
+    float* stats = n.saved[0].data();  // mean, rstd
+    for (index_t b = 0; b < N; ++b)
+      for (index_t g = 0; g < G; ++g) {
+        double v = 0;
+        for (index_t c = g * cg; c < (g + 1) * cg; ++c) v += s2[static_cast<std::size_t>(b * C + c)];
+        v /= double(P * cg);
+        stats[(b * G + g) * 2] = static_cast<float>(mean[static_cast<std::size_t>(b * G + g)]);
+        stats[(b * G + g) * 2 + 1] = static_cast<float>(1.0 / std::sqrt(v + double(eps)));
+      }
+    const float* w = affine ? n.in(1).data() : nullptr;
+    const float* bb = has_bias ? n.in(affine ? 2 : 1).data() : nullptr;
+    // Per channel: y = (x − μ)·(rstd·w) + b.
+    std::vector<float> mu_c(static_cast<std::size_t>(N * C)), scale_c(static_cast<std::size_t>(N * C)),
+        shift_c(static_cast<std::size_t>(N * C));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t c = 0; c < C; ++c) {
+        const std::size_t i = static_cast<std::size_t>(b * C + c);
+        mu_c[i] = stats[(b * G + c / cg) * 2];
+        scale_c[i] = stats[(b * G + c / cg) * 2 + 1] * (w ? w[c] : 1.0f);
+        shift_c[i] = bb ? bb[c] : 0.0f;
+      }
+    detail::for_chunks(
+        N * P,
+        [&](index_t lo, index_t hi) {
+          for (index_t q = lo; q < hi; ++q) {
+            const index_t b = q / P;
+            const float* row = xi + q * C;
+            float* out = y + q * C;
+            const float* mu = mu_c.data() + b * C;
+            const float* sc = scale_c.data() + b * C;
+            const float* sh = shift_c.data() + b * C;
+            for (index_t c = 0; c < C; ++c) out[c] = (row[c] - mu[c]) * sc[c] + sh[c];
+          }
+        },
+        std::max<index_t>(1, 16384 / std::max<index_t>(C, 1)));
+  };
+  auto bwd = [=](node& n) {
+    const float* xi = n.in(0).data();
+    const float* g = n.grad.data();
+    const float* stats = n.saved[0].data();
+    const float* w = affine ? n.in(1).data() : nullptr;
+    std::vector<float> mu_c(static_cast<std::size_t>(N * C)), rs_c(static_cast<std::size_t>(N * C));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t c = 0; c < C; ++c) {
+        mu_c[static_cast<std::size_t>(b * C + c)] = stats[(b * G + c / cg) * 2];
+        rs_c[static_cast<std::size_t>(b * C + c)] = stats[(b * G + c / cg) * 2 + 1];
+      }
+    // Per-channel sums of dy and dy·x̂ (per sample), for the parameter and input gradients.
+    std::vector<double> sg, sgx;
+    channel_sums(
+        [&](index_t b, index_t p, double* acc) {
+          const float* gr = g + (b * P + p) * C;
+          for (index_t c = 0; c < C; ++c) acc[c] += gr[c];
+        },
+        sg);
+    channel_sums(
+        [&](index_t b, index_t p, double* acc) {
+          const float* gr = g + (b * P + p) * C;
+          const float* row = xi + (b * P + p) * C;
+          const float* mu = mu_c.data() + b * C;
+          const float* rs = rs_c.data() + b * C;
+          for (index_t c = 0; c < C; ++c) acc[c] += double(gr[c]) * double((row[c] - mu[c]) * rs[c]);
+        },
+        sgx);
+    if (affine && n.needs_grad(1)) {
+      float* gw = n.input_grad(1).data();
+      for (index_t c = 0; c < C; ++c) {
+        double s = 0;
+        for (index_t b = 0; b < N; ++b) s += sgx[static_cast<std::size_t>(b * C + c)];
+        gw[c] += static_cast<float>(s);
+      }
+    }
+    if (has_bias && n.needs_grad(affine ? 2 : 1)) {
+      float* gb = n.input_grad(affine ? 2 : 1).data();
+      for (index_t c = 0; c < C; ++c) {
+        double s = 0;
+        for (index_t b = 0; b < N; ++b) s += sg[static_cast<std::size_t>(b * C + c)];
+        gb[c] += static_cast<float>(s);
+      }
+    }
+    if (!n.needs_grad(0)) return;
+    // dx = rstd·(dx̂ − mean(dx̂) − x̂·mean(dx̂·x̂)) with dx̂ = dy·w, means over the group.
+    std::vector<float> m1(static_cast<std::size_t>(N * G)), m2(static_cast<std::size_t>(N * G));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t gr = 0; gr < G; ++gr) {
+        double a = 0, c2 = 0;
+        for (index_t c = gr * cg; c < (gr + 1) * cg; ++c) {
+          const double wc = w ? w[c] : 1.0;
+          a += wc * sg[static_cast<std::size_t>(b * C + c)];
+          c2 += wc * sgx[static_cast<std::size_t>(b * C + c)];
+        }
+        m1[static_cast<std::size_t>(b * G + gr)] = static_cast<float>(a / double(P * cg));
+        m2[static_cast<std::size_t>(b * G + gr)] = static_cast<float>(c2 / double(P * cg));
+      }
+    float* gx = n.input_grad(0).data();
+    std::vector<float> m1_c(static_cast<std::size_t>(N * C)), m2_c(static_cast<std::size_t>(N * C)), w_c(static_cast<std::size_t>(C));
+    for (index_t b = 0; b < N; ++b)
+      for (index_t c = 0; c < C; ++c) {
+        m1_c[static_cast<std::size_t>(b * C + c)] = m1[static_cast<std::size_t>(b * G + c / cg)];
+        m2_c[static_cast<std::size_t>(b * C + c)] = m2[static_cast<std::size_t>(b * G + c / cg)];
+      }
+    for (index_t c = 0; c < C; ++c) w_c[static_cast<std::size_t>(c)] = w ? w[c] : 1.0f;
+    detail::for_chunks(
+        N * P,
+        [&](index_t lo, index_t hi) {
+          for (index_t q = lo; q < hi; ++q) {
+            const index_t b = q / P;
+            const float* row = xi + q * C;
+            const float* gr = g + q * C;
+            float* out = gx + q * C;
+            const float *mu = mu_c.data() + b * C, *rs = rs_c.data() + b * C;
+            const float *a1 = m1_c.data() + b * C, *a2 = m2_c.data() + b * C;
+            for (index_t c = 0; c < C; ++c) {
+              const float xh = (row[c] - mu[c]) * rs[c];
+              out[c] += rs[c] * (gr[c] * w_c[static_cast<std::size_t>(c)] - a1[c] - xh * a2[c]);
+            }
+          }
+        },
+        std::max<index_t>(1, 16384 / std::max<index_t>(C, 1)));
+  };
+  std::vector<var> inputs = {x};
+  if (affine) inputs.push_back(weight);
+  if (has_bias) inputs.push_back(bias);
+  return x.owner().record("group_norm", std::move(inputs), x.shape(), fwd, bwd);
+}
+
+/// Layer normalisation over the last dimension; weight/bias [C] may be undefined.
+inline var layer_norm(const var& x, const var& weight = var(), const var& bias = var(), float eps = 1e-5f) {
+  if (x.rank() < 1) throw error("expects [..., C]", "nn::layer_norm");
+  const index_t C = x.dim(-1), R = x.numel() / std::max<index_t>(C, 1);
+  if ((weight.defined() && weight.numel() != C) || (bias.defined() && bias.numel() != C))
+    throw error("weight and bias need " + std::to_string(C) + " values", "nn::layer_norm");
+  const bool affine = weight.defined(), has_bias = bias.defined();
+  const index_t grain = std::max<index_t>(1, 16384 / std::max<index_t>(C, 1));
+  auto fwd = [=](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    if (n.saved.empty()) n.saved.push_back(n.allocate({R, 2}, false));
+    float* stats = n.saved[0].data();
+    const float* w = affine ? n.in(1).data() : nullptr;
+    const float* bb = has_bias ? n.in(affine ? 2 : 1).data() : nullptr;
+    detail::for_chunks(
+        R,
+        [&](index_t lo, index_t hi) {
+          for (index_t r = lo; r < hi; ++r) {
+            const float* row = xi + r * C;
+            double s = 0;
+            for (index_t c = 0; c < C; ++c) s += row[c];
+            const double mu = s / double(C);
+            double v = 0;
+            for (index_t c = 0; c < C; ++c) v += (row[c] - mu) * (row[c] - mu);
+            const float rs = static_cast<float>(1.0 / std::sqrt(v / double(C) + double(eps)));
+            const float m = static_cast<float>(mu);
+            stats[2 * r] = m;
+            stats[2 * r + 1] = rs;
+            for (index_t c = 0; c < C; ++c) {
+              float o = (row[c] - m) * rs;
+              if (w) o *= w[c];
+              if (bb) o += bb[c];
+              y[r * C + c] = o;
+            }
+          }
+        },
+        grain);
+  };
+  auto bwd = [=](node& n) {
+    const float* xi = n.in(0).data();
+    const float* g = n.grad.data();
+    const float* stats = n.saved[0].data();
+    const float* w = affine ? n.in(1).data() : nullptr;
+    const int bias_index = affine ? 2 : 1;
+    if ((affine && n.needs_grad(1)) || (has_bias && n.needs_grad(bias_index))) {
+      // Column sums over rows in fixed chunks of 256 rows, combined in order.
+      const index_t chunk = 256, chunks = (R + chunk - 1) / chunk;
+      std::vector<double> part(static_cast<std::size_t>(chunks * 2 * C), 0.0);
+      parallel_for(0, static_cast<std::size_t>(chunks), [&](std::size_t k) {
+        double* pw = part.data() + k * 2 * static_cast<std::size_t>(C);
+        double* pb = pw + C;
+        const index_t r1 = std::min(R, (static_cast<index_t>(k) + 1) * chunk);
+        for (index_t r = static_cast<index_t>(k) * chunk; r < r1; ++r)
+          for (index_t c = 0; c < C; ++c) {
+            const float xh = (xi[r * C + c] - stats[2 * r]) * stats[2 * r + 1];
+            pw[c] += double(g[r * C + c]) * xh;
+            pb[c] += g[r * C + c];
+          }
+      });
+      std::vector<double> sw(static_cast<std::size_t>(C), 0.0), sb(static_cast<std::size_t>(C), 0.0);
+      for (index_t k = 0; k < chunks; ++k)
+        for (index_t c = 0; c < C; ++c) {
+          sw[static_cast<std::size_t>(c)] += part[static_cast<std::size_t>(k * 2 * C + c)];
+          sb[static_cast<std::size_t>(c)] += part[static_cast<std::size_t>(k * 2 * C + C + c)];
+        }
+      if (affine && n.needs_grad(1)) {
+        float* gw = n.input_grad(1).data();
+        for (index_t c = 0; c < C; ++c) gw[c] += static_cast<float>(sw[static_cast<std::size_t>(c)]);
+      }
+      if (has_bias && n.needs_grad(bias_index)) {
+        float* gb = n.input_grad(bias_index).data();
+        for (index_t c = 0; c < C; ++c) gb[c] += static_cast<float>(sb[static_cast<std::size_t>(c)]);
+      }
+    }
+    if (!n.needs_grad(0)) return;
+    float* gx = n.input_grad(0).data();
+    detail::for_chunks(
+        R,
+        [&](index_t lo, index_t hi) {
+          for (index_t r = lo; r < hi; ++r) {
+            const float m = stats[2 * r], rs = stats[2 * r + 1];
+            double a = 0, b2 = 0;
+            for (index_t c = 0; c < C; ++c) {
+              const double d = double(g[r * C + c]) * (w ? w[c] : 1.0f);
+              a += d;
+              b2 += d * double((xi[r * C + c] - m) * rs);
+            }
+            const float ma = static_cast<float>(a / double(C)), mb = static_cast<float>(b2 / double(C));
+            for (index_t c = 0; c < C; ++c) {
+              const float d = g[r * C + c] * (w ? w[c] : 1.0f);
+              gx[r * C + c] += rs * (d - ma - (xi[r * C + c] - m) * rs * mb);
+            }
+          }
+        },
+        grain);
+  };
+  std::vector<var> inputs = {x};
+  if (affine) inputs.push_back(weight);
+  if (has_bias) inputs.push_back(bias);
+  return x.owner().record("layer_norm", std::move(inputs), x.shape(), fwd, bwd);
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/norm.hpp
+// ---- begin geomhair/nn/embedding.hpp
+/// \file embedding.hpp
+/// Embeddings: sinusoidal (noise level / timestep), Fourier features, NeRF-style positional
+/// encoding, and table lookup.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+/// Sinusoidal embedding of a scalar per sample (latent diffusion's timestep_embedding):
+/// t [N] → [N, dim] = [cos(t·f_0..f_{h−1}), sin(t·f_0..f_{h−1})] with h = dim/2,
+/// f_i = max_period^(−i/h); an odd dim gets a zero last column. Differentiable in t.
+inline var sinusoidal_embedding(const var& t, index_t dim, double max_period = 10000.0) {
+  if (t.rank() != 1) throw error("expects t [N], got " + t.shape().str(), "nn::sinusoidal_embedding");
+  if (dim < 2) throw error("dim must be at least 2", "nn::sinusoidal_embedding");
+  const index_t N = t.dim(0), half = dim / 2;
+  std::vector<float> freqs(static_cast<std::size_t>(half));
+  for (index_t i = 0; i < half; ++i)
+    freqs[static_cast<std::size_t>(i)] = static_cast<float>(std::exp(-std::log(max_period) * double(i) / double(half)));
+  auto fwd = [=](node& n) {
+    const float* tv = n.in(0).data();
+    float* y = n.value.data();
+    for (index_t b = 0; b < N; ++b) {
+      for (index_t i = 0; i < half; ++i) {
+        const float a = tv[b] * freqs[static_cast<std::size_t>(i)];
+        y[b * dim + i] = std::cos(a);
+        y[b * dim + half + i] = std::sin(a);
+      }
+      if (dim % 2) y[b * dim + dim - 1] = 0.0f;
+    }
+  };
+  auto bwd = [=](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* tv = n.in(0).data();
+    const float* g = n.grad.data();
+    float* gt = n.input_grad(0).data();
+    for (index_t b = 0; b < N; ++b) {
+      double s = 0;
+      for (index_t i = 0; i < half; ++i) {
+        const float f = freqs[static_cast<std::size_t>(i)];
+        const float a = tv[b] * f;
+        s += double(g[b * dim + i]) * (-std::sin(a) * f) + double(g[b * dim + half + i]) * (std::cos(a) * f);
+      }
+      gt[b] += static_cast<float>(s);
+    }
+  };
+  return t.owner().record("sinusoidal_embedding", {t}, {N, dim}, fwd, bwd);
+}
+
+/// Random Fourier features: x [..., d], B [d, m] → [..., 2m] = [sin(2π·x·B), cos(2π·x·B)].
+inline var fourier_features(const var& x, const var& B) {
+  const var proj = scale(matmul(x.rank() == 2 ? x : reshape(x, {-1, x.dim(-1)}), B), 6.28318530717958648f);
+  var out = concat({sin(proj), sin(add_scalar(proj, 1.57079632679489662f))}, -1);
+  if (x.rank() != 2) {
+    tensor_shape s = x.shape();
+    s[-1] = 2 * B.dim(1);
+    out = reshape(out, s);
+  }
+  return out;
+}
+
+/// NeRF positional encoding: x [..., d] → [..., d·(2L + include_input)] =
+/// [x, sin(2⁰πx), cos(2⁰πx), ..., sin(2^{L−1}πx), cos(2^{L−1}πx)].
+inline var positional_encoding(const var& x, int frequencies, bool include_input = true) {
+  std::vector<var> parts;
+  if (include_input) parts.push_back(x);
+  for (int k = 0; k < frequencies; ++k) {
+    const var a = scale(x, static_cast<float>(std::ldexp(3.14159265358979323846, k)));
+    parts.push_back(sin(a));
+    parts.push_back(sin(add_scalar(a, 1.57079632679489662f)));
+  }
+  if (parts.empty()) throw error("nothing to encode", "nn::positional_encoding");
+  return parts.size() == 1 ? parts[0] : concat(parts, -1);
+}
+
+/// Rows of a table: table [V, D], indices in [0, V) → [indices.size(), D] (torch.nn.Embedding).
+inline var embedding_lookup(const var& table, const std::vector<index_t>& indices) {
+  if (table.rank() != 2) throw error("table must be [V, D]", "nn::embedding_lookup");
+  const index_t V = table.dim(0), D = table.dim(1);
+  for (index_t i : indices)
+    if (i < 0 || i >= V) throw error("index " + std::to_string(i) + " outside [0, " + std::to_string(V) + ")", "nn::embedding_lookup");
+  auto fwd = [=](node& n) {
+    const float* tv = n.in(0).data();
+    float* y = n.value.data();
+    for (std::size_t r = 0; r < indices.size(); ++r)
+      std::memcpy(y + static_cast<index_t>(r) * D, tv + indices[r] * D, static_cast<std::size_t>(D) * sizeof(float));
+  };
+  auto bwd = [=](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    float* gt = n.input_grad(0).data();
+    for (std::size_t r = 0; r < indices.size(); ++r)
+      for (index_t c = 0; c < D; ++c) gt[indices[r] * D + c] += g[static_cast<index_t>(r) * D + c];
+  };
+  return table.owner().record("embedding_lookup", {table}, {static_cast<index_t>(indices.size()), D}, fwd, bwd);
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/embedding.hpp
+// ---- begin geomhair/nn/module.hpp
+/// \file module.hpp
+/// Parameters by name, initialisers, and the simplest modules (linear layer, MLP).
+///
+/// A model's parameters live in a `parameter_store` under their PyTorch `state_dict` names
+/// ("encoder.0.weight"); a module is a small struct that creates its parameters in the store at
+/// construction (under a prefix) and keeps pointers to them. Calling a module records ops on the
+/// tape of its input: `var y = layer(x);`. The store is what optimizers, EMA and safetensors IO
+/// work on, so a PyTorch checkpoint converted to safetensors loads by name.
+
+#include <cmath>
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+/// "prefix.name", or "name" when the prefix is empty.
+inline std::string join_name(const std::string& prefix, const std::string& name) {
+  return prefix.empty() ? name : prefix + "." + name;
+}
+
+/// Owns named parameters (stable addresses, insertion order).
+class parameter_store {
+ public:
+  parameter_store() = default;
+  parameter_store(const parameter_store&) = delete;
+  parameter_store& operator=(const parameter_store&) = delete;
+
+  /// A new zero-filled parameter; the name must be new.
+  parameter& add(const std::string& name, const tensor_shape& shape, bool trainable = true) {
+    if (index_.count(name)) throw error("parameter '" + name + "' exists already", "parameter_store");
+    params_.push_back(parameter{name, tensor(shape), tensor(shape), trainable});
+    index_[name] = params_.size() - 1;
+    return params_.back();
+  }
+  parameter* find(const std::string& name) {
+    auto it = index_.find(name);
+    return it == index_.end() ? nullptr : &params_[it->second];
+  }
+  const parameter* find(const std::string& name) const {
+    auto it = index_.find(name);
+    return it == index_.end() ? nullptr : &params_[it->second];
+  }
+  parameter& get(const std::string& name) {
+    parameter* p = find(name);
+    if (!p) throw error("no parameter named '" + name + "'", "parameter_store");
+    return *p;
+  }
+  /// All parameters in creation order.
+  std::vector<parameter*> all() {
+    std::vector<parameter*> out;
+    for (auto& p : params_) out.push_back(&p);
+    return out;
+  }
+  std::vector<const parameter*> all() const {
+    std::vector<const parameter*> out;
+    for (auto& p : params_) out.push_back(&p);
+    return out;
+  }
+  /// Trainable parameters in creation order.
+  std::vector<parameter*> trainable() {
+    std::vector<parameter*> out;
+    for (auto& p : params_)
+      if (p.trainable) out.push_back(&p);
+    return out;
+  }
+  void zero_grad() {
+    for (auto& p : params_) p.grad.set_zero();
+  }
+  std::size_t size() const { return params_.size(); }
+  /// Total number of scalar parameters.
+  index_t numel() const {
+    index_t n = 0;
+    for (auto& p : params_) n += p.value.numel();
+    return n;
+  }
+
+ private:
+  std::deque<parameter> params_;
+  std::map<std::string, std::size_t> index_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Initialisers (PyTorch's formulas; geomhair's own random stream)
+
+/// Fan-in and fan-out as torch.nn.init computes them: dims 1 and 0 times the receptive field.
+inline void fans(const tensor_shape& s, double& fan_in, double& fan_out) {
+  if (s.rank() < 2) {
+    fan_in = fan_out = static_cast<double>(s.rank() ? s[0] : 1);
+    return;
+  }
+  const double receptive = static_cast<double>(s.product(2, s.rank()));
+  fan_in = static_cast<double>(s[1]) * receptive;
+  fan_out = static_cast<double>(s[0]) * receptive;
+}
+inline void init_uniform(tensor& t, double lo, double hi, rng& g) {
+  for (float& v : t) v = static_cast<float>(g.uniform(lo, hi));
+}
+inline void init_normal(tensor& t, double mean, double stddev, rng& g) {
+  for (float& v : t) v = static_cast<float>(g.normal(mean, stddev));
+}
+/// PyTorch's default for Linear and Conv weights: U(±1/√fan_in) (kaiming_uniform, a = √5).
+inline void init_default_weight(tensor& t, rng& g) {
+  double fi, fo;
+  fans(t.shape(), fi, fo);
+  const double bound = fi > 0 ? 1.0 / std::sqrt(fi) : 0.0;
+  init_uniform(t, -bound, bound, g);
+}
+/// Xavier (Glorot) normal: N(0, gain²·2/(fan_in + fan_out)), as TEED initialises its convs.
+inline void init_xavier_normal(tensor& t, rng& g, double gain = 1.0) {
+  double fi, fo;
+  fans(t.shape(), fi, fo);
+  init_normal(t, 0.0, gain * std::sqrt(2.0 / std::max(1.0, fi + fo)), g);
+}
+/// Xavier uniform: U(±gain·√(6/(fan_in + fan_out))).
+inline void init_xavier_uniform(tensor& t, rng& g, double gain = 1.0) {
+  double fi, fo;
+  fans(t.shape(), fi, fo);
+  const double bound = gain * std::sqrt(6.0 / std::max(1.0, fi + fo));
+  init_uniform(t, -bound, bound, g);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Activations by name
+
+enum class activation { none, relu, leaky_relu, silu, gelu, tanh, sigmoid, sin, smish, softplus };
+
+inline var apply_activation(const var& x, activation a) {
+  switch (a) {
+    case activation::relu: return relu(x);
+    case activation::leaky_relu: return leaky_relu(x);
+    case activation::silu: return silu(x);
+    case activation::gelu: return gelu(x);
+    case activation::tanh: return tanh(x);
+    case activation::sigmoid: return sigmoid(x);
+    case activation::sin: return sin(x);
+    case activation::smish: return smish(x);
+    case activation::softplus: return softplus(x);
+    default: return x;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Modules
+
+/// y = x·Wᵀ + b (torch.nn.Linear): "<name>.weight" [out, in], "<name>.bias" [out].
+struct linear_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+
+  linear_layer() = default;
+  linear_layer(parameter_store& store, const std::string& name, index_t in, index_t out, rng& g, bool with_bias = true) {
+    weight = &store.add(join_name(name, "weight"), {out, in});
+    init_default_weight(weight->value, g);
+    if (with_bias) {
+      bias = &store.add(join_name(name, "bias"), {out});
+      const double bound = in > 0 ? 1.0 / std::sqrt(double(in)) : 0.0;
+      init_uniform(bias->value, -bound, bound, g);
+    }
+  }
+  index_t in_features() const { return weight->value.dim(1); }
+  index_t out_features() const { return weight->value.dim(0); }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return linear(x, t.param(*weight), bias ? t.param(*bias) : var());
+  }
+};
+
+/// Multi-layer perceptron options: sizes = {in, hidden..., out}.
+struct mlp_options {
+  std::vector<index_t> sizes;
+  activation hidden_activation = activation::relu;
+  activation output_activation = activation::none;
+  bool bias = true;
+};
+
+/// A stack of linear layers with activations between them, named like torch.nn.Sequential of
+/// (Linear, activation) pairs: layers at "<name>.0", "<name>.2", "<name>.4", ...
+struct mlp {
+  std::vector<linear_layer> layers;
+  mlp_options options;
+
+  mlp() = default;
+  mlp(parameter_store& store, const std::string& name, const mlp_options& opt, rng& g) : options(opt) {
+    if (opt.sizes.size() < 2) throw error("an MLP needs at least input and output sizes", "nn::mlp");
+    for (std::size_t i = 0; i + 1 < opt.sizes.size(); ++i)
+      layers.emplace_back(store, join_name(name, std::to_string(2 * i)), opt.sizes[i], opt.sizes[i + 1], g, opt.bias);
+  }
+  var operator()(var x) const {
+    for (std::size_t i = 0; i < layers.size(); ++i) {
+      x = layers[i](x);
+      x = apply_activation(x, i + 1 < layers.size() ? options.hidden_activation : options.output_activation);
+    }
+    return x;
+  }
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/module.hpp
+// ---- begin geomhair/nn/attention.hpp
+/// \file attention.hpp
+/// Scaled dot-product attention (multi-head, self and cross) as one op, and the attention
+/// module of latent-diffusion U-Nets.
+///
+/// q [N, Lq, D], k [N, Lk, D], v [N, Lk, Dv]; heads split D and Dv into equal parts;
+/// out [N, Lq, Dv] = concat over heads of softmax(q_h·k_hᵀ/√(D/heads))·v_h.
+/// The attention weights are kept for the backward pass (N·heads·Lq·Lk floats).
+
+#include <cmath>
+#include <string>
+
+
+namespace geomhair {
+namespace nn {
+
+/// softmax(q·kᵀ·scale)·v per head; scale 0 means 1/√(D/heads).
+inline var scaled_dot_product_attention(const var& q, const var& k, const var& v, int heads = 1, float scale = 0.0f) {
+  if (q.rank() != 3 || k.rank() != 3 || v.rank() != 3 || q.dim(0) != k.dim(0) || k.dim(0) != v.dim(0) ||
+      q.dim(2) != k.dim(2) || k.dim(1) != v.dim(1))
+    throw error("q " + q.shape().str() + ", k " + k.shape().str() + ", v " + v.shape().str() + " do not match",
+                "nn::scaled_dot_product_attention");
+  const index_t N = q.dim(0), Lq = q.dim(1), Lk = k.dim(1), D = q.dim(2), Dv = v.dim(2);
+  if (heads < 1 || D % heads || Dv % heads)
+    throw error(std::to_string(heads) + " heads do not divide " + std::to_string(D) + " and " + std::to_string(Dv),
+                "nn::scaled_dot_product_attention");
+  const index_t H = heads, dh = D / H, dvh = Dv / H;
+  const float s = scale > 0.0f ? scale : 1.0f / std::sqrt(static_cast<float>(dh));
+  auto fwd = [=](node& n) {
+    const float* Q = n.in(0).data();
+    const float* K = n.in(1).data();
+    const float* V = n.in(2).data();
+    float* O = n.value.data();
+    if (n.saved.empty()) n.saved.push_back(n.allocate({N, H, Lq, Lk}, false));
+    float* P = n.saved[0].data();
+    const simd_level level = cpu_simd_level();
+    memory_pool* pool = n.owner->pool().get();
+    parallel_for(0, static_cast<std::size_t>(N * H), [&](std::size_t task) {
+      const index_t b = static_cast<index_t>(task) / H, h = static_cast<index_t>(task) % H;
+      float* p = P + static_cast<index_t>(task) * Lq * Lk;
+      gemm(false, true, Lq, Lk, dh, s, Q + b * Lq * D + h * dh, D, K + b * Lk * D + h * dh, D, 0.0f, p, Lk, level, pool);
+      for (index_t i = 0; i < Lq; ++i) {
+        float* row = p + i * Lk;
+        float mx = -INFINITY;
+        for (index_t j = 0; j < Lk; ++j) mx = std::max(mx, row[j]);
+        for (index_t j = 0; j < Lk; ++j) row[j] -= mx;
+        exp_array(row, row, Lk, level);
+        double sum = 0;
+        for (index_t j = 0; j < Lk; ++j) sum += row[j];
+        const float inv = static_cast<float>(1.0 / sum);
+        for (index_t j = 0; j < Lk; ++j) row[j] *= inv;
+      }
+      gemm(false, false, Lq, dvh, Lk, 1.0f, p, Lk, V + b * Lk * Dv + h * dvh, Dv, 0.0f, O + b * Lq * Dv + h * dvh, Dv,
+           level, pool);
+    });
+  };
+  auto bwd = [=](node& n) {
+    const float* Q = n.in(0).data();
+    const float* K = n.in(1).data();
+    const float* V = n.in(2).data();
+    const float* G = n.grad.data();
+    const float* P = n.saved[0].data();
+    float* gq = n.needs_grad(0) ? n.input_grad(0).data() : nullptr;
+    float* gk = n.needs_grad(1) ? n.input_grad(1).data() : nullptr;
+    float* gv = n.needs_grad(2) ? n.input_grad(2).data() : nullptr;
+    const simd_level level = cpu_simd_level();
+    memory_pool* pool = n.owner->pool().get();
+    parallel_for(0, static_cast<std::size_t>(N * H), [&](std::size_t task) {
+      const index_t b = static_cast<index_t>(task) / H, h = static_cast<index_t>(task) % H;
+      const float* p = P + static_cast<index_t>(task) * Lq * Lk;
+      const float* g = G + b * Lq * Dv + h * dvh;
+      if (gv) gemm(true, false, Lk, dvh, Lq, 1.0f, p, Lk, g, Dv, 1.0f, gv + b * Lk * Dv + h * dvh, Dv, level, pool);
+      if (!gq && !gk) return;
+      float_buffer ds(pool, static_cast<std::size_t>(Lq * Lk));
+      gemm(false, true, Lq, Lk, dvh, 1.0f, g, Dv, V + b * Lk * Dv + h * dvh, Dv, 0.0f, ds.data(), Lk, level, pool);
+      for (index_t i = 0; i < Lq; ++i) {
+        float* row = ds.data() + i * Lk;
+        const float* pr = p + i * Lk;
+        double dot = 0;
+        for (index_t j = 0; j < Lk; ++j) dot += double(row[j]) * pr[j];
+        const float d = static_cast<float>(dot);
+        for (index_t j = 0; j < Lk; ++j) row[j] = pr[j] * (row[j] - d) * s;
+      }
+      if (gq) gemm(false, false, Lq, dh, Lk, 1.0f, ds.data(), Lk, K + b * Lk * D + h * dh, D, 1.0f, gq + b * Lq * D + h * dh, D, level, pool);
+      if (gk) gemm(true, false, Lk, dh, Lq, 1.0f, ds.data(), Lk, Q + b * Lq * D + h * dh, D, 1.0f, gk + b * Lk * D + h * dh, D, level, pool);
+    });
+  };
+  return q.owner().record("attention", {q, k, v}, {N, Lq, Dv}, fwd, bwd);
+}
+
+/// Multi-head attention as in latent-diffusion U-Nets (CrossAttention): "<name>.to_q",
+/// "<name>.to_k", "<name>.to_v" (no bias) and "<name>.to_out.0" (with bias).
+/// x [N, L, dim]; context [N, Lc, context_dim] (self-attention when undefined).
+struct attention_layer {
+  linear_layer to_q, to_k, to_v, to_out;
+  int heads = 1;
+
+  attention_layer() = default;
+  attention_layer(parameter_store& store, const std::string& name, index_t dim, index_t context_dim, int heads_,
+                  index_t head_dim, rng& g)
+      : heads(heads_) {
+    const index_t inner = head_dim * heads_;
+    if (context_dim <= 0) context_dim = dim;
+    to_q = linear_layer(store, join_name(name, "to_q"), dim, inner, g, false);
+    to_k = linear_layer(store, join_name(name, "to_k"), context_dim, inner, g, false);
+    to_v = linear_layer(store, join_name(name, "to_v"), context_dim, inner, g, false);
+    to_out = linear_layer(store, join_name(name, "to_out.0"), inner, dim, g, true);
+  }
+  var operator()(const var& x, const var& context = var()) const {
+    const var& c = context.defined() ? context : x;
+    return to_out(scaled_dot_product_attention(to_q(x), to_k(c), to_v(c), heads));
+  }
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/attention.hpp
+// ---- begin geomhair/nn/layers.hpp
+/// \file layers.hpp
+/// Modules around the image ops: conv2d_layer, conv_transpose2d_layer, group_norm_layer,
+/// layer_norm_layer, named like their torch.nn counterparts ("<name>.weight", "<name>.bias").
+
+#include <cmath>
+#include <numeric>
+#include <string>
+
+
+namespace geomhair {
+namespace nn {
+
+/// torch.nn.Conv2d: weight [Cout, Cin/groups, k, k], bias [Cout]; PyTorch's default init.
+struct conv2d_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+  conv2d_options options;
+
+  conv2d_layer() = default;
+  conv2d_layer(parameter_store& store, const std::string& name, index_t in, index_t out, int kernel, rng& g,
+               conv2d_options opt = {}, bool with_bias = true)
+      : options(opt) {
+    if (opt.groups < 1 || in % opt.groups || out % opt.groups)
+      throw error("channels " + std::to_string(in) + " -> " + std::to_string(out) + " not divisible by groups", name);
+    weight = &store.add(join_name(name, "weight"), {out, in / opt.groups, kernel, kernel});
+    init_default_weight(weight->value, g);
+    if (with_bias) {
+      bias = &store.add(join_name(name, "bias"), {out});
+      const double fan_in = double(in / opt.groups) * kernel * kernel;
+      init_uniform(bias->value, -1.0 / std::sqrt(fan_in), 1.0 / std::sqrt(fan_in), g);
+    }
+  }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return conv2d(x, t.param(*weight), bias ? t.param(*bias) : var(), options);
+  }
+};
+
+/// torch.nn.ConvTranspose2d: weight [Cin, Cout/groups, k, k], bias [Cout].
+struct conv_transpose2d_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+  conv2d_options options;
+
+  conv_transpose2d_layer() = default;
+  conv_transpose2d_layer(parameter_store& store, const std::string& name, index_t in, index_t out, int kernel, rng& g,
+                         conv2d_options opt = {}, bool with_bias = true)
+      : options(opt) {
+    if (opt.groups < 1 || in % opt.groups || out % opt.groups)
+      throw error("channels " + std::to_string(in) + " -> " + std::to_string(out) + " not divisible by groups", name);
+    weight = &store.add(join_name(name, "weight"), {in, out / opt.groups, kernel, kernel});
+    init_default_weight(weight->value, g);
+    if (with_bias) {
+      bias = &store.add(join_name(name, "bias"), {out});
+      const double fan_in = double(out / opt.groups) * kernel * kernel;
+      init_uniform(bias->value, -1.0 / std::sqrt(fan_in), 1.0 / std::sqrt(fan_in), g);
+    }
+  }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return conv_transpose2d(x, t.param(*weight), bias ? t.param(*bias) : var(), options);
+  }
+};
+
+/// torch.nn.GroupNorm(groups, C): weight (ones) and bias (zeros) [C].
+struct group_norm_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+  int groups = 32;
+  float eps = 1e-5f;
+
+  group_norm_layer() = default;
+  group_norm_layer(parameter_store& store, const std::string& name, int groups_, index_t channels, float eps_ = 1e-5f)
+      : groups(groups_), eps(eps_) {
+    weight = &store.add(join_name(name, "weight"), {channels});
+    weight->value.fill(1.0f);
+    bias = &store.add(join_name(name, "bias"), {channels});
+  }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return group_norm(x, groups, t.param(*weight), t.param(*bias), eps);
+  }
+};
+
+/// torch.nn.LayerNorm(C): weight (ones) and bias (zeros) [C].
+struct layer_norm_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+  float eps = 1e-5f;
+
+  layer_norm_layer() = default;
+  layer_norm_layer(parameter_store& store, const std::string& name, index_t channels, float eps_ = 1e-5f) : eps(eps_) {
+    weight = &store.add(join_name(name, "weight"), {channels});
+    weight->value.fill(1.0f);
+    bias = &store.add(join_name(name, "bias"), {channels});
+  }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return layer_norm(x, t.param(*weight), t.param(*bias), eps);
+  }
+};
+
+/// The largest group count ≤ wanted that divides channels (for GroupNorm on odd widths).
+inline int norm_groups_for(index_t channels, int wanted) {
+  int g = std::max(1, wanted);
+  while (g > 1 && channels % g) --g;
+  return g;
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/layers.hpp
+// ---- begin geomhair/nn/siren.hpp
+/// \file siren.hpp
+/// SIREN layers (sin(ω0·(Wx + b))) and the modulated SIREN of the Neural Strands / Neural
+/// Haircut strand decoder (lucidrains' SirenNet + Modulator + SirenWrapper).
+///
+/// Parameter names follow that code under the module's prefix, so its checkpoints load:
+///   <name>.net.layers.<i>.weight/bias, <name>.net.last_layer.weight/bias,
+///   <name>.modulator.layers.<i>.0.weight/bias, and the frozen buffer <name>.grid [length, 1].
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+/// One SIREN layer: y = sin(w0·(x·Wᵀ + b)), or the plain affine map when `activate` is false.
+struct siren_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+  float w0 = 1.0f;
+  bool activate = true;
+
+  siren_layer() = default;
+  /// SIREN initialisation: U(±1/in) for the first layer, U(±√(c/in)/w0) otherwise (c = 6).
+  siren_layer(parameter_store& store, const std::string& name, index_t in, index_t out, float w0_, bool is_first,
+              bool activate_, rng& g, double c = 6.0)
+      : w0(w0_), activate(activate_) {
+    weight = &store.add(join_name(name, "weight"), {out, in});
+    bias = &store.add(join_name(name, "bias"), {out});
+    const double bound = is_first ? 1.0 / double(in) : std::sqrt(c / double(in)) / double(w0_);
+    init_uniform(weight->value, -bound, bound, g);
+    init_uniform(bias->value, -bound, bound, g);
+  }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    var y = linear(x, t.param(*weight), t.param(*bias));
+    return activate ? sin(scale(y, w0)) : y;
+  }
+};
+
+struct siren_options {
+  index_t in_features = 1;
+  index_t hidden = 256;
+  index_t out_features = 3;
+  int layers = 8;  ///< SIREN layers before the final affine layer
+  float w0 = 1.0f;
+  float w0_initial = 30.0f;
+  index_t latent = 64;  ///< modulation latent size; 0 = plain SIREN
+  index_t length = 99;  ///< samples of the built-in coordinate grid linspace(-1, 1); 0 = none
+};
+
+/// A SIREN whose hidden layers are multiplied by ReLU-MLP modulations of a latent code.
+struct modulated_siren {
+  std::vector<siren_layer> layers;
+  siren_layer last_layer;
+  std::vector<linear_layer> modulator;
+  parameter* grid = nullptr;
+  siren_options options;
+
+  modulated_siren() = default;
+  modulated_siren(parameter_store& store, const std::string& name, const siren_options& opt, rng& g) : options(opt) {
+    if (opt.layers < 1) throw error("a SIREN needs at least one layer", name);
+    for (int i = 0; i < opt.layers; ++i)
+      layers.emplace_back(store, join_name(name, "net.layers." + std::to_string(i)), i == 0 ? opt.in_features : opt.hidden,
+                          opt.hidden, i == 0 ? opt.w0_initial : opt.w0, i == 0, true, g);
+    last_layer = siren_layer(store, join_name(name, "net.last_layer"), opt.hidden, opt.out_features, opt.w0, false, false, g);
+    if (opt.latent > 0)
+      for (int i = 0; i < opt.layers; ++i)
+        modulator.emplace_back(store, join_name(name, "modulator.layers." + std::to_string(i) + ".0"),
+                               i == 0 ? opt.latent : opt.hidden + opt.latent, opt.hidden, g);
+    if (opt.length > 0) {
+      grid = &store.add(join_name(name, "grid"), {opt.length, 1}, false);
+      for (index_t i = 0; i < opt.length; ++i)
+        grid->value[i] = opt.length > 1 ? static_cast<float>(-1.0 + 2.0 * double(i) / double(opt.length - 1)) : -1.0f;
+    }
+  }
+
+  /// The modulations [B, hidden] per layer from latents z [B, latent].
+  std::vector<var> modulations(const var& z) const {
+    std::vector<var> mods;
+    var x = z;
+    for (std::size_t i = 0; i < modulator.size(); ++i) {
+      x = relu(modulator[i](x));
+      mods.push_back(x);
+      if (i + 1 < modulator.size()) x = concat({x, z}, -1);
+    }
+    return mods;
+  }
+
+  /// Points [B, L, out] at coordinates coords [B, L, in] for latents z [B, latent] (z may be
+  /// undefined without modulation). Without coords, the built-in grid is used for every latent.
+  var operator()(const var& z, var coords = var()) const {
+    tape& t = z.defined() ? z.owner() : coords.owner();
+    if (!coords.defined()) {
+      if (!grid) throw error("no coordinates and no grid", "nn::modulated_siren");
+      const index_t B = z.dim(0);
+      tensor c = t.allocate({B, options.length, 1}, false);
+      for (index_t b = 0; b < B; ++b)
+        std::memcpy(c.data() + b * options.length, grid->value.data(), static_cast<std::size_t>(options.length) * sizeof(float));
+      coords = t.constant(c);
+    }
+    if (coords.rank() != 3) throw error("coords must be [B, L, in], got " + coords.shape().str(), "nn::modulated_siren");
+    const index_t B = coords.dim(0);
+    std::vector<var> mods;
+    if (!modulator.empty()) mods = modulations(z);
+    var x = coords;
+    for (std::size_t i = 0; i < layers.size(); ++i) {
+      x = layers[i](x);
+      if (!mods.empty()) x = x * reshape(mods[i], {B, 1, options.hidden});
+    }
+    return last_layer(x);
+  }
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/siren.hpp
+// ---- begin geomhair/nn/unet.hpp
+/// \file unet.hpp
+/// A conditional U-Net for diffusion priors on latent maps (the latent-diffusion layout, small).
+///
+/// x [N, H, W, in_channels] → [N, H, W, out_channels]. Per level l (channels[l]): res_blocks
+/// residual blocks (group norm, SiLU, 3×3 convs), each followed by an attention block when l is
+/// in attention_levels; a stride-2 conv between levels. A middle block (residual, attention,
+/// residual), then the decoder mirrors the encoder with skip connections (res_blocks + 1 blocks
+/// per level, nearest ×2 upsampling + 3×3 conv between levels).
+///
+/// Conditioning: a noise-level embedding (sinusoidal of the given scalar per sample, then
+/// Linear–SiLU–Linear) is projected and added inside every residual block; a conditioning
+/// vector c [N, cond_dim] modulates every residual block by FiLM (h·(1 + γ(c)) + β(c) after the
+/// second group norm) and is attended to by cross-attention in every attention block (as one
+/// token; c [N, Lc, cond_dim] gives Lc tokens, and FiLM uses their mean).
+///
+/// Parameter names: conv_in, time_embed.{0,2}, down.<l>.res.<i>.{norm1,conv1,emb_proj,norm2,
+/// film,conv2,skip}, down.<l>.attn.<i>.{norm,norm1,attn1,norm2,attn2,proj_out},
+/// down.<l>.downsample, mid.{res1,attn,res2}, up.<l>.res.<i>, up.<l>.attn.<i>, up.<l>.upsample,
+/// norm_out, conv_out (tests/nn/torch_peer.py builds the same tree in PyTorch).
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+struct unet_options {
+  index_t in_channels = 64;
+  index_t out_channels = 64;
+  std::vector<index_t> channels = {64, 128};  ///< per level
+  int res_blocks = 2;
+  std::vector<int> attention_levels = {1};  ///< levels (indices into channels) with attention
+  bool mid_attention = true;
+  int heads = 4;
+  int norm_groups = 32;
+  index_t embed_dim = 0;  ///< noise embedding width; 0 = 4·channels[0]
+  index_t cond_dim = 0;   ///< conditioning vector size; 0 = unconditional
+  bool film = true;             ///< FiLM from the conditioning vector in residual blocks
+  bool cross_attention = true;  ///< attention blocks attend to the conditioning tokens
+};
+
+namespace detail {
+
+struct unet_res_block {
+  group_norm_layer norm1, norm2;
+  conv2d_layer conv1, conv2, skip;
+  linear_layer emb_proj, film;
+  index_t out = 0;
+  bool has_skip = false, has_film = false;
+
+  unet_res_block() = default;
+  unet_res_block(parameter_store& s, const std::string& name, index_t in, index_t out_, const unet_options& o, index_t emb,
+                 rng& g)
+      : out(out_) {
+    norm1 = group_norm_layer(s, join_name(name, "norm1"), norm_groups_for(in, o.norm_groups), in);
+    conv1 = conv2d_layer(s, join_name(name, "conv1"), in, out, 3, g, conv2d_options::make(1, 1));
+    emb_proj = linear_layer(s, join_name(name, "emb_proj"), emb, out, g);
+    norm2 = group_norm_layer(s, join_name(name, "norm2"), norm_groups_for(out, o.norm_groups), out);
+    has_film = o.film && o.cond_dim > 0;
+    if (has_film) film = linear_layer(s, join_name(name, "film"), o.cond_dim, 2 * out, g);
+    conv2 = conv2d_layer(s, join_name(name, "conv2"), out, out, 3, g, conv2d_options::make(1, 1));
+    has_skip = in != out;
+    if (has_skip) skip = conv2d_layer(s, join_name(name, "skip"), in, out, 1, g);
+  }
+  var operator()(const var& x, const var& emb_act, const var& cond_vec) const {
+    const index_t N = x.dim(0);
+    var h = conv1(silu(norm1(x)));
+    h = h + reshape(emb_proj(emb_act), {N, 1, 1, out});
+    h = norm2(h);
+    if (has_film && cond_vec.defined()) {
+      const var f = film(cond_vec);
+      h = h + h * reshape(slice(f, 1, 0, out), {N, 1, 1, out}) + reshape(slice(f, 1, out, 2 * out), {N, 1, 1, out});
+    }
+    h = conv2(silu(h));
+    return (has_skip ? skip(x) : x) + h;
+  }
+};
+
+struct unet_attn_block {
+  group_norm_layer norm;
+  layer_norm_layer norm1, norm2;
+  attention_layer attn1, attn2;
+  linear_layer proj_out;
+  bool cross = false;
+
+  unet_attn_block() = default;
+  unet_attn_block(parameter_store& s, const std::string& name, index_t c, const unet_options& o, rng& g) {
+    norm = group_norm_layer(s, join_name(name, "norm"), norm_groups_for(c, o.norm_groups), c);
+    norm1 = layer_norm_layer(s, join_name(name, "norm1"), c);
+    attn1 = attention_layer(s, join_name(name, "attn1"), c, c, o.heads, c / o.heads, g);
+    cross = o.cross_attention && o.cond_dim > 0;
+    if (cross) {
+      norm2 = layer_norm_layer(s, join_name(name, "norm2"), c);
+      attn2 = attention_layer(s, join_name(name, "attn2"), c, o.cond_dim, o.heads, c / o.heads, g);
+    }
+    proj_out = linear_layer(s, join_name(name, "proj_out"), c, c, g);
+  }
+  var operator()(const var& x, const var& context) const {
+    const index_t N = x.dim(0), H = x.dim(1), W = x.dim(2), C = x.dim(3);
+    var t = reshape(norm(x), {N, H * W, C});
+    t = t + attn1(norm1(t));
+    if (cross && context.defined()) t = t + attn2(norm2(t), context);
+    return x + reshape(proj_out(t), {N, H, W, C});
+  }
+};
+
+}  // namespace detail
+
+/// The conditional U-Net (see the file comment).
+struct unet {
+  unet_options options;
+  conv2d_layer conv_in, conv_out;
+  linear_layer time_embed0, time_embed2;
+  struct level {
+    std::vector<detail::unet_res_block> res;
+    std::vector<detail::unet_attn_block> attn;  // empty or one per res block
+    conv2d_layer resample;                       // downsample (encoder) or upsample conv (decoder)
+    bool has_resample = false;
+  };
+  std::vector<level> down, up;  // up[l] is the decoder level of channels[l]
+  detail::unet_res_block mid_res1, mid_res2;
+  detail::unet_attn_block mid_attn;
+  group_norm_layer norm_out;
+
+  unet() = default;
+  unet(parameter_store& s, const std::string& name, const unet_options& o, rng& g) : options(o) {
+    if (o.channels.empty() || o.res_blocks < 1 || o.heads < 1) throw error("bad U-Net options", "nn::unet");
+    for (index_t c : o.channels)
+      if (c % o.heads) throw error("heads must divide every level's channels", "nn::unet");
+    const index_t emb = o.embed_dim > 0 ? o.embed_dim : 4 * o.channels[0];
+    options.embed_dim = emb;
+    const std::size_t L = o.channels.size();
+    auto has_attn = [&](std::size_t l) {
+      return std::find(o.attention_levels.begin(), o.attention_levels.end(), static_cast<int>(l)) != o.attention_levels.end();
+    };
+    conv_in = conv2d_layer(s, join_name(name, "conv_in"), o.in_channels, o.channels[0], 3, g, conv2d_options::make(1, 1));
+    time_embed0 = linear_layer(s, join_name(name, "time_embed.0"), o.channels[0], emb, g);
+    time_embed2 = linear_layer(s, join_name(name, "time_embed.2"), emb, emb, g);
+    std::vector<index_t> skips = {o.channels[0]};
+    index_t ch = o.channels[0];
+    down.resize(L);
+    for (std::size_t l = 0; l < L; ++l) {
+      const std::string base = join_name(name, "down." + std::to_string(l));
+      for (int i = 0; i < o.res_blocks; ++i) {
+        down[l].res.emplace_back(s, base + ".res." + std::to_string(i), ch, o.channels[l], o, emb, g);
+        ch = o.channels[l];
+        if (has_attn(l)) down[l].attn.emplace_back(s, base + ".attn." + std::to_string(i), ch, o, g);
+        skips.push_back(ch);
+      }
+      if (l + 1 < L) {
+        down[l].resample = conv2d_layer(s, base + ".downsample", ch, ch, 3, g, conv2d_options::make(2, 1));
+        down[l].has_resample = true;
+        skips.push_back(ch);
+      }
+    }
+    mid_res1 = detail::unet_res_block(s, join_name(name, "mid.res1"), ch, ch, o, emb, g);
+    if (o.mid_attention) mid_attn = detail::unet_attn_block(s, join_name(name, "mid.attn"), ch, o, g);
+    mid_res2 = detail::unet_res_block(s, join_name(name, "mid.res2"), ch, ch, o, emb, g);
+    up.resize(L);
+    for (std::size_t li = L; li-- > 0;) {
+      const std::string base = join_name(name, "up." + std::to_string(li));
+      for (int i = 0; i <= o.res_blocks; ++i) {
+        const index_t skip_ch = skips.back();
+        skips.pop_back();
+        up[li].res.emplace_back(s, base + ".res." + std::to_string(i), ch + skip_ch, o.channels[li], o, emb, g);
+        ch = o.channels[li];
+        if (has_attn(li)) up[li].attn.emplace_back(s, base + ".attn." + std::to_string(i), ch, o, g);
+      }
+      if (li > 0) {
+        up[li].resample = conv2d_layer(s, base + ".upsample", ch, ch, 3, g, conv2d_options::make(1, 1));
+        up[li].has_resample = true;
+      }
+    }
+    norm_out = group_norm_layer(s, join_name(name, "norm_out"), norm_groups_for(ch, o.norm_groups), ch);
+    conv_out = conv2d_layer(s, join_name(name, "conv_out"), ch, o.out_channels, 3, g, conv2d_options::make(1, 1));
+  }
+
+  /// x [N, H, W, in], noise [N] (the scalar embedded, e.g. EDM's c_noise), cond [N, cond_dim]
+  /// or [N, Lc, cond_dim] (may be undefined: no FiLM, no cross-attention). H and W must be
+  /// divisible by 2^(levels − 1).
+  var operator()(const var& x, const var& noise, const var& cond = var()) const {
+    if (x.rank() != 4 || x.dim(3) != options.in_channels)
+      throw error("input must be [N, H, W, " + std::to_string(options.in_channels) + "], got " + x.shape().str(), "nn::unet");
+    const index_t N = x.dim(0);
+    const index_t factor = index_t(1) << (options.channels.size() - 1);
+    if (x.dim(1) % factor || x.dim(2) % factor)
+      throw error("H and W must be multiples of " + std::to_string(factor), "nn::unet");
+    const var emb = time_embed2(silu(time_embed0(sinusoidal_embedding(noise, options.channels[0]))));
+    const var emb_act = silu(emb);
+    var cond_vec, context;
+    if (cond.defined() && options.cond_dim > 0) {
+      if (cond.rank() == 2) {
+        cond_vec = cond;
+        context = reshape(cond, {N, 1, options.cond_dim});
+      } else {
+        context = cond;
+        cond_vec = mean(cond, 1);
+      }
+    }
+    std::vector<var> hs;
+    var h = conv_in(x);
+    hs.push_back(h);
+    for (const level& lv : down) {
+      for (std::size_t i = 0; i < lv.res.size(); ++i) {
+        h = lv.res[i](h, emb_act, cond_vec);
+        if (!lv.attn.empty()) h = lv.attn[i](h, context);
+        hs.push_back(h);
+      }
+      if (lv.has_resample) {
+        h = lv.resample(h);
+        hs.push_back(h);
+      }
+    }
+    h = mid_res1(h, emb_act, cond_vec);
+    if (options.mid_attention) h = mid_attn(h, context);
+    h = mid_res2(h, emb_act, cond_vec);
+    for (std::size_t li = up.size(); li-- > 0;) {
+      const level& lv = up[li];
+      for (std::size_t i = 0; i < lv.res.size(); ++i) {
+        h = concat({h, hs.back()}, -1);
+        hs.pop_back();
+        h = lv.res[i](h, emb_act, cond_vec);
+        if (!lv.attn.empty()) h = lv.attn[i](h, context);
+      }
+      if (lv.has_resample) h = lv.resample(upsample_nearest(h, 2 * h.dim(1), 2 * h.dim(2)));
+    }
+    return conv_out(silu(norm_out(h)));
+  }
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/unet.hpp
+// ---- begin geomhair/nn/teed.hpp
+/// \file teed.hpp
+/// TEED, the Tiny and Efficient Edge Detector (xavysp/TEED, `ted.py`, class TED): 58,910
+/// parameters, smish activations, depthwise-convolution fusion.
+///
+/// Parameter names are those of the released PyTorch checkpoints (block_1.conv1.weight,
+/// dblock_3.denselayer1.conv1.weight, up_block_3.features.2.weight, block_cat.DWconv1.weight,
+/// ...), so a checkpoint converted to safetensors loads with load_safetensors(store, path).
+/// Weights start as TEED initialises them: Xavier-normal weights, zero biases.
+///
+/// Input: [N, H, W, 3] with H and W multiples of 4 (TEED resizes to multiples of 8), BGR with
+/// the mean [104.007, 116.669, 122.679] subtracted and not divided by 255 (the caller prepares
+/// it). Output: four edge logit maps [N, H, W, 1] (three scales and the fused one, last).
+
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+struct teed {
+  struct double_conv {
+    conv2d_layer conv1, conv2;
+    bool use_act = true;
+  };
+  double_conv block_1, block_2;
+  conv2d_layer dense_conv1, dense_conv2;  // dblock_3.denselayer1
+  conv2d_layer side_1, pre_dense_3;
+  std::vector<conv2d_layer> up_conv[3];
+  std::vector<conv_transpose2d_layer> up_deconv[3];
+  conv2d_layer dw_conv1, dw_conv2;
+
+  teed() = default;
+  teed(parameter_store& s, const std::string& name, rng& g) {
+    auto conv = [&](const std::string& n, index_t in, index_t out, int k, conv2d_options o) {
+      conv2d_layer c(s, join_name(name, n), in, out, k, g, o);
+      init_xavier_normal(c.weight->value, g);
+      c.bias->value.set_zero();
+      return c;
+    };
+    block_1 = {conv("block_1.conv1", 3, 16, 3, conv2d_options::make(2, 1)),
+               conv("block_1.conv2", 16, 16, 3, conv2d_options::make(1, 1)), true};
+    block_2 = {conv("block_2.conv1", 16, 32, 3, conv2d_options::make(1, 1)),
+               conv("block_2.conv2", 32, 32, 3, conv2d_options::make(1, 1)), false};
+    dense_conv1 = conv("dblock_3.denselayer1.conv1", 32, 48, 3, conv2d_options::make(1, 2));
+    dense_conv2 = conv("dblock_3.denselayer1.conv2", 48, 48, 3, conv2d_options::make(1, 0));
+    side_1 = conv("side_1.conv", 16, 32, 1, conv2d_options::make(2, 0));
+    pre_dense_3 = conv("pre_dense_3.conv", 32, 48, 1, conv2d_options::make(1, 0));
+    const index_t up_in[3] = {16, 32, 48};
+    const int up_scale[3] = {1, 1, 2};
+    const int all_pads[5] = {0, 0, 1, 3, 7};
+    for (int b = 0; b < 3; ++b) {
+      index_t in = up_in[b];
+      const int k = 1 << up_scale[b];
+      for (int i = 0; i < up_scale[b]; ++i) {
+        const index_t out = i == up_scale[b] - 1 ? 1 : 16;
+        const std::string base = "up_block_" + std::to_string(b + 1) + ".features.";
+        up_conv[b].push_back(conv(base + std::to_string(3 * i), in, out, 1, conv2d_options::make(1, 0)));
+        conv_transpose2d_layer t(s, join_name(name, base + std::to_string(3 * i + 2)), out, out, k, g,
+                                 conv2d_options::make(2, all_pads[up_scale[b]]));
+        init_xavier_normal(t.weight->value, g);
+        t.bias->value.set_zero();
+        up_deconv[b].push_back(t);
+        in = out;
+      }
+    }
+    dw_conv1 = conv("block_cat.DWconv1", 3, 24, 3, conv2d_options::make(1, 1, 1, 3));
+    dw_conv2 = conv("block_cat.DWconv2", 24, 24, 3, conv2d_options::make(1, 1, 1, 24));
+  }
+
+  /// The four edge maps [N, H, W, 1]: three scales, then the fused map.
+  std::vector<var> operator()(const var& x) const {
+    if (x.rank() != 4 || x.dim(3) != 3 || x.dim(1) % 4 || x.dim(2) % 4)
+      throw error("input must be [N, H, W, 3] with H and W multiples of 4, got " + x.shape().str(), "nn::teed");
+    const var b1 = smish(block_1.conv2(smish(block_1.conv1(x))));
+    const var b1_side = side_1(b1);
+    const var b2 = block_2.conv2(smish(block_2.conv1(b1)));
+    const var b2_down = max_pool2d(b2, 3, 2, 1);
+    const var b2_add = b2_down + b1_side;
+    const var b3_pre = pre_dense_3(b2_down);
+    const var dense = dense_conv2(smish(dense_conv1(smish(b2_add))));
+    const var b3 = scale(dense + b3_pre, 0.5f);
+    const var sources[3] = {b1, b2, b3};
+    std::vector<var> outs;
+    for (int b = 0; b < 3; ++b) {
+      var h = sources[b];
+      for (std::size_t i = 0; i < up_conv[b].size(); ++i) h = up_deconv[b][i](smish(up_conv[b][i](h)));
+      outs.push_back(h);
+    }
+    const var cat = concat({outs[0], outs[1], outs[2]}, -1);
+    const var attn = dw_conv1(smish(cat));
+    const var attn2 = dw_conv2(attn);
+    outs.push_back(smish(sum(attn2 + attn, -1, true)));
+    return outs;
+  }
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/teed.hpp
+// ---- begin geomhair/nn/autodiff.hpp
+/// \file autodiff.hpp
+/// Geometry autodiff: small per-point functions written once with Eigen's AutoDiffScalar
+/// (forward mode, fixed-size derivatives), and ops that feed their gradients into the tape.
+///
+/// A per-point function f: R^D → R^M (e.g. the orientation loss 1 − |cos(tangent, guide)| of a
+/// strand segment, D = 6, M = 1) is written as a template on the scalar type:
+/// \code
+///   struct orientation_term {
+///     template <class S> void operator()(const S* in, S* out) const {
+///       // in[0..2] tangent, in[3..5] guide
+///       S dot = in[0]*in[3] + in[1]*in[4] + in[2]*in[5];
+///       S nt = sqrt(in[0]*in[0] + in[1]*in[1] + in[2]*in[2]);
+///       S ng = sqrt(in[3]*in[3] + in[4]*in[4] + in[5]*in[5]);
+///       out[0] = 1.0 - abs(dot / (nt * ng));
+///     }
+///   };
+///   var terms = nn::pointwise<6, 1>(packed_points, orientation_term{});   // [P, 1]
+/// \endcode
+/// `pointwise` evaluates f with AutoDiffScalar<Matrix<double, D, 1>> for every row of x [P, D]
+/// (in parallel), keeps the M×D Jacobians, and its backward pass is grad_x[p] += J[p]ᵀ·grad[p].
+/// `pointwise_jacobian` takes values and Jacobians computed anywhere else (e.g. an unsigned
+/// distance and its gradient from a mesh's AABB tree) and makes them part of the tape.
+
+#include <cmath>
+#include <string>
+
+#include <unsupported/Eigen/AutoDiff>
+
+
+namespace geomhair {
+namespace nn {
+
+/// The forward-mode scalar with D derivatives.
+template <int D>
+using ad_scalar = Eigen::AutoDiffScalar<Eigen::Matrix<double, D, 1>>;
+
+/// in[0..D) as independent variables (derivative i is 1 at position i).
+template <int D>
+void ad_seed(const double* in, ad_scalar<D>* out) {
+  for (int i = 0; i < D; ++i) out[i] = ad_scalar<D>(in[i], D, i);
+}
+
+/// Row p of the result: f applied to row p of x [P, D] → [P, M], differentiable in x.
+template <int D, int M, class F>
+var pointwise(const var& x, F f) {
+  if (x.rank() != 2 || x.dim(1) != D)
+    throw error("expects [P, " + std::to_string(D) + "], got " + x.shape().str(), "nn::pointwise");
+  const index_t P = x.dim(0);
+  auto fwd = [f, P](node& n) {
+    const float* xi = n.in(0).data();
+    float* y = n.value.data();
+    if (n.saved.empty()) n.saved.push_back(n.allocate({P, M, D}, false));
+    float* jac = n.saved[0].data();
+    parallel_for(
+        0, static_cast<std::size_t>(P),
+        [&](std::size_t pi) {
+          const index_t p = static_cast<index_t>(pi);
+          double in[D];
+          for (int i = 0; i < D; ++i) in[i] = xi[p * D + i];
+          ad_scalar<D> a[D], out[M];
+          ad_seed<D>(in, a);
+          f(static_cast<const ad_scalar<D>*>(a), out);
+          for (int m = 0; m < M; ++m) {
+            y[p * M + m] = static_cast<float>(out[m].value());
+            const auto& d = out[m].derivatives();
+            for (int i = 0; i < D; ++i) jac[(p * M + m) * D + i] = d.size() == D ? static_cast<float>(d[i]) : 0.0f;
+          }
+        },
+        256);
+  };
+  auto bwd = [P](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    const float* jac = n.saved[0].data();
+    float* gx = n.input_grad(0).data();
+    parallel_for(
+        0, static_cast<std::size_t>(P),
+        [&](std::size_t pi) {
+          const index_t p = static_cast<index_t>(pi);
+          for (int i = 0; i < D; ++i) {
+            float s = 0.0f;
+            for (int m = 0; m < M; ++m) s += jac[(p * M + m) * D + i] * g[p * M + m];
+            gx[p * D + i] += s;
+          }
+        },
+        1024);
+  };
+  return x.owner().record("pointwise", {x}, {P, M}, fwd, bwd);
+}
+
+/// Values computed outside the tape, made differentiable: values [P, M] with Jacobians
+/// jacobians [P, M, D] = d value / d x for x [P, D]. The backward pass gives
+/// grad_x[p] += jacobians[p]ᵀ·grad[p]. The tensors are referenced, not copied.
+inline var pointwise_jacobian(const var& x, const tensor& values, const tensor& jacobians) {
+  if (x.rank() != 2 || values.rank() != 2 || jacobians.rank() != 3 || values.dim(0) != x.dim(0) ||
+      jacobians.dim(0) != x.dim(0) || jacobians.dim(1) != values.dim(1) || jacobians.dim(2) != x.dim(1))
+    throw error("x " + x.shape().str() + ", values " + values.shape().str() + " and jacobians " +
+                    jacobians.shape().str() + " do not match",
+                "nn::pointwise_jacobian");
+  const index_t P = x.dim(0), M = values.dim(1), D = x.dim(1);
+  auto fwd = [values](node& n) { n.value.copy_from(values); };
+  auto bwd = [jacobians, P, M, D](node& n) {
+    if (!n.needs_grad(0)) return;
+    const float* g = n.grad.data();
+    const float* jac = jacobians.data();
+    float* gx = n.input_grad(0).data();
+    parallel_for(
+        0, static_cast<std::size_t>(P),
+        [&](std::size_t pi) {
+          const index_t p = static_cast<index_t>(pi);
+          for (index_t i = 0; i < D; ++i) {
+            float s = 0.0f;
+            for (index_t m = 0; m < M; ++m) s += jac[(p * M + m) * D + i] * g[p * M + m];
+            gx[p * D + i] += s;
+          }
+        },
+        1024);
+  };
+  return x.owner().record("pointwise_jacobian", {x}, values.shape(), fwd, bwd);
+}
+
+/// An op with a caller-supplied vector-Jacobian product: value is the output (referenced),
+/// vjp(grad_out, grad_inputs) adds d(objective)/d(input i) into *grad_inputs[i] (null for
+/// inputs that need none).
+inline var custom_op(const std::vector<var>& inputs, const tensor& value,
+                     std::function<void(const tensor& grad_out, const std::vector<tensor*>& grad_inputs)> vjp,
+                     const char* name = "custom") {
+  if (inputs.empty()) throw error("custom_op needs inputs", "nn::custom_op");
+  auto fwd = [value](node& n) {
+    if (!n.value.shares_storage_with(value)) n.value.copy_from(value);
+  };
+  auto bwd = [vjp](node& n) {
+    std::vector<tensor*> grads;
+    for (std::size_t i = 0; i < n.inputs.size(); ++i)
+      grads.push_back(n.needs_grad(static_cast<int>(i)) ? &n.input_grad(static_cast<int>(i)) : nullptr);
+    vjp(n.grad, grads);
+  };
+  return inputs[0].owner().record(name, inputs, value.shape(), fwd, bwd, value);
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/autodiff.hpp
+// ---- begin geomhair/nn/optim.hpp
+/// \file optim.hpp
+/// Optimizers (SGD with momentum, Adam, AdamW), learning-rate schedules (MultiStepLR, cosine),
+/// gradient clipping and an exponential moving average of weights.
+///
+/// The update formulas are PyTorch 1.13's (torch.optim.SGD / Adam / AdamW, single-tensor code
+/// path), so a model trained here follows the same trajectory as in PyTorch up to rounding.
+/// Each parameter is updated by its own loop, split across threads by element ranges, so the
+/// result does not depend on the thread count.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+struct sgd_options {
+  double lr = 1e-2;
+  double momentum = 0.0;
+  double dampening = 0.0;
+  double weight_decay = 0.0;
+  bool nesterov = false;
+};
+
+/// torch.optim.SGD.
+class sgd {
+ public:
+  sgd(std::vector<parameter*> params, sgd_options options = {}) : params_(std::move(params)), options_(options) {
+    momentum_.resize(params_.size());
+  }
+  void step() {
+    const float lr = static_cast<float>(options_.lr), mom = static_cast<float>(options_.momentum);
+    const float damp = static_cast<float>(options_.dampening), wd = static_cast<float>(options_.weight_decay);
+    for (std::size_t k = 0; k < params_.size(); ++k) {
+      parameter& p = *params_[k];
+      if (!p.trainable) continue;
+      if (mom != 0.0f && !momentum_[k].defined()) momentum_[k] = tensor(p.value.shape());
+      const bool first = !started_;
+      float* w = p.value.data();
+      const float* g = p.grad.data();
+      float* b = mom != 0.0f ? momentum_[k].data() : nullptr;
+      const bool nesterov = options_.nesterov;
+      detail::for_chunks(p.value.numel(), [&](index_t lo, index_t hi) {
+        for (index_t i = lo; i < hi; ++i) {
+          float d = g[i];
+          if (wd != 0.0f) d += wd * w[i];
+          if (b) {
+            b[i] = first ? d : mom * b[i] + (1.0f - damp) * d;
+            d = nesterov ? d + mom * b[i] : b[i];
+          }
+          w[i] -= lr * d;
+        }
+      });
+    }
+    started_ = true;
+  }
+  void zero_grad() {
+    for (parameter* p : params_) p->grad.set_zero();
+  }
+  double lr() const { return options_.lr; }
+  void set_lr(double lr) { options_.lr = lr; }
+
+ private:
+  std::vector<parameter*> params_;
+  sgd_options options_;
+  std::vector<tensor> momentum_;
+  bool started_ = false;
+};
+
+struct adam_options {
+  double lr = 1e-3;
+  double beta1 = 0.9;
+  double beta2 = 0.999;
+  double eps = 1e-8;
+  double weight_decay = 0.0;
+  /// true: AdamW (decay applied to the weights, not added to the gradient).
+  bool decoupled_weight_decay = false;
+};
+
+/// torch.optim.Adam (or AdamW with decoupled_weight_decay; see `adamw_options`).
+class adam {
+ public:
+  adam(std::vector<parameter*> params, adam_options options = {}) : params_(std::move(params)), options_(options) {
+    m_.resize(params_.size());
+    v_.resize(params_.size());
+  }
+  void step() {
+    ++step_;
+    const double bc1 = 1.0 - std::pow(options_.beta1, double(step_));
+    const double bc2 = 1.0 - std::pow(options_.beta2, double(step_));
+    const float step_size = static_cast<float>(options_.lr / bc1);
+    const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
+    const float b1 = static_cast<float>(options_.beta1), b2 = static_cast<float>(options_.beta2);
+    const float eps = static_cast<float>(options_.eps), wd = static_cast<float>(options_.weight_decay);
+    const float decay = static_cast<float>(1.0 - options_.lr * options_.weight_decay);
+    const bool decoupled = options_.decoupled_weight_decay;
+    for (std::size_t k = 0; k < params_.size(); ++k) {
+      parameter& p = *params_[k];
+      if (!p.trainable) continue;
+      if (!m_[k].defined()) {
+        m_[k] = tensor(p.value.shape());
+        v_[k] = tensor(p.value.shape());
+      }
+      float* w = p.value.data();
+      const float* g = p.grad.data();
+      float* m = m_[k].data();
+      float* v = v_[k].data();
+      detail::for_chunks(p.value.numel(), [&](index_t lo, index_t hi) {
+        for (index_t i = lo; i < hi; ++i) {
+          float gi = g[i];
+          if (decoupled) {
+            w[i] *= decay;
+          } else if (wd != 0.0f) {
+            gi += wd * w[i];
+          }
+          m[i] = m[i] * b1 + (1.0f - b1) * gi;
+          v[i] = v[i] * b2 + (1.0f - b2) * gi * gi;
+          const float denom = std::sqrt(v[i]) / bc2_sqrt + eps;
+          w[i] -= step_size * (m[i] / denom);
+        }
+      });
+    }
+  }
+  void zero_grad() {
+    for (parameter* p : params_) p->grad.set_zero();
+  }
+  double lr() const { return options_.lr; }
+  void set_lr(double lr) { options_.lr = lr; }
+  std::int64_t steps() const { return step_; }
+
+ private:
+  std::vector<parameter*> params_;
+  adam_options options_;
+  std::vector<tensor> m_, v_;
+  std::int64_t step_ = 0;
+};
+
+/// AdamW options (PyTorch's defaults: weight decay 0.01, decoupled).
+inline adam_options adamw_options(double lr = 1e-3, double weight_decay = 1e-2, double beta1 = 0.9,
+                                  double beta2 = 0.999, double eps = 1e-8) {
+  adam_options o;
+  o.lr = lr;
+  o.weight_decay = weight_decay;
+  o.beta1 = beta1;
+  o.beta2 = beta2;
+  o.eps = eps;
+  o.decoupled_weight_decay = true;
+  return o;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Schedules: pure functions of the step (epoch) count.
+
+/// torch.optim.lr_scheduler.MultiStepLR: base · γ^(number of milestones ≤ step).
+inline double multistep_lr(double base, const std::vector<std::int64_t>& milestones, double gamma, std::int64_t step) {
+  int passed = 0;
+  for (std::int64_t m : milestones) passed += step >= m ? 1 : 0;
+  return base * std::pow(gamma, passed);
+}
+
+/// Cosine annealing (torch CosineAnnealingLR's closed form) from base to min_lr over
+/// total_steps, after `warmup_steps` of linear warm-up from 0; min_lr after the end.
+inline double cosine_lr(double base, std::int64_t step, std::int64_t total_steps, double min_lr = 0.0,
+                        std::int64_t warmup_steps = 0) {
+  if (warmup_steps > 0 && step < warmup_steps) return base * double(step + 1) / double(warmup_steps);
+  const std::int64_t t = step - warmup_steps;
+  const std::int64_t span = std::max<std::int64_t>(1, total_steps - warmup_steps);
+  if (t >= span) return min_lr;
+  const double pi = 3.14159265358979323846;
+  return min_lr + (base - min_lr) * 0.5 * (1.0 + std::cos(pi * double(t) / double(span)));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Gradient clipping
+
+/// Scales all gradients so that their joint L2 norm is at most max_norm (torch's
+/// clip_grad_norm_: factor max_norm/(norm + 1e-6) when below 1). Returns the norm before clipping.
+inline double clip_grad_norm(const std::vector<parameter*>& params, double max_norm) {
+  double total = 0;
+  for (const parameter* p : params) {
+    const float* g = p->grad.data();
+    total += detail::chunked_sum(p->grad.numel(), [&](index_t lo, index_t hi) {
+      double s = 0;
+      for (index_t i = lo; i < hi; ++i) s += double(g[i]) * double(g[i]);
+      return s;
+    });
+  }
+  const double norm = std::sqrt(total);
+  const double coef = max_norm / (norm + 1e-6);
+  if (coef < 1.0) {
+    const float c = static_cast<float>(coef);
+    for (parameter* p : params)
+      for (float& g : p->grad) g *= c;
+  }
+  return norm;
+}
+
+/// Clamps every gradient value to [-limit, limit].
+inline void clip_grad_value(const std::vector<parameter*>& params, float limit) {
+  for (parameter* p : params)
+    for (float& g : p->grad) g = std::min(limit, std::max(-limit, g));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Exponential moving average of weights
+
+struct ema_options {
+  /// Fixed decay, used when power == 0.
+  double decay = 0.999;
+  /// Warm-up (k-diffusion's EMAWarmup): decay = 1 − (1 + step/inv_gamma)^(−power), clamped to
+  /// [min_decay, max_decay]; HAAR uses power 2/3.
+  double power = 0.0;
+  double inv_gamma = 1.0;
+  double min_decay = 0.0;
+  double max_decay = 0.9999;
+};
+
+/// Shadow copies of parameters: shadow ← decay·shadow + (1 − decay)·value after each update().
+class ema {
+ public:
+  ema(std::vector<parameter*> params, ema_options options = {}) : params_(std::move(params)), options_(options) {
+    for (parameter* p : params_) shadow_.push_back(p->value.clone());
+  }
+  /// The decay the next update() uses.
+  double current_decay() const {
+    if (options_.power <= 0.0) return options_.decay;
+    const double d = 1.0 - std::pow(1.0 + double(updates_) / options_.inv_gamma, -options_.power);
+    return std::min(options_.max_decay, std::max(options_.min_decay, d));
+  }
+  void update() {
+    const float d = static_cast<float>(current_decay());
+    for (std::size_t k = 0; k < params_.size(); ++k) {
+      float* s = shadow_[k].data();
+      const float* w = params_[k]->value.data();
+      detail::for_chunks(shadow_[k].numel(), [&](index_t lo, index_t hi) {
+        for (index_t i = lo; i < hi; ++i) s[i] = s[i] + (w[i] - s[i]) * (1.0f - d);
+      });
+    }
+    ++updates_;
+  }
+  /// Averaged value of parameter k (same order as given).
+  const tensor& shadow(std::size_t k) const { return shadow_.at(k); }
+  /// Copies the averages into the parameters (e.g. for evaluation or export).
+  void copy_to_parameters() {
+    for (std::size_t k = 0; k < params_.size(); ++k) params_[k]->value.copy_from(shadow_[k]);
+  }
+  /// Exchanges averages and parameters (call twice to restore).
+  void swap_with_parameters() {
+    for (std::size_t k = 0; k < params_.size(); ++k) {
+      float* s = shadow_[k].data();
+      float* w = params_[k]->value.data();
+      for (index_t i = 0; i < shadow_[k].numel(); ++i) std::swap(s[i], w[i]);
+    }
+  }
+  std::int64_t updates() const { return updates_; }
+
+ private:
+  std::vector<parameter*> params_;
+  ema_options options_;
+  std::vector<tensor> shadow_;
+  std::int64_t updates_ = 0;
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/optim.hpp
+// ---- begin geomhair/nn/safetensors.hpp
+/// \file safetensors.hpp
+/// Reading and writing safetensors files, and loading them into a parameter_store by name.
+///
+/// Format (huggingface/safetensors): u64 little-endian header length N, N bytes of JSON
+/// {"name": {"dtype": "F32", "shape": [...], "data_offsets": [begin, end]}, ...,
+///  "__metadata__": {"key": "value"}}, then the data; offsets are relative to the data start.
+/// F32, F16 and BF16 (and F64) are read into float32; files are written as F32, F16 or BF16.
+/// The reader trusts nothing: a header longer than the file, malformed JSON, a bad dtype or shape,
+/// offsets outside the data or not matching the shape all raise geomhair::error naming the file
+/// and the tensor. Names are those of a PyTorch `state_dict`, so
+/// `safetensors.torch.save_file(model.state_dict(), path)` (or an equivalent writer) gives a file
+/// that `load_state_dict` reads into the matching geomhair modules.
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+
+namespace geomhair {
+namespace nn {
+
+/// Storage type of a tensor in a file.
+enum class storage_dtype { f32, f16, bf16, f64 };
+
+inline const char* dtype_name(storage_dtype d) {
+  switch (d) {
+    case storage_dtype::f16: return "F16";
+    case storage_dtype::bf16: return "BF16";
+    case storage_dtype::f64: return "F64";
+    default: return "F32";
+  }
+}
+inline std::size_t dtype_bytes(storage_dtype d) {
+  switch (d) {
+    case storage_dtype::f16:
+    case storage_dtype::bf16: return 2;
+    case storage_dtype::f64: return 8;
+    default: return 4;
+  }
+}
+
+/// IEEE half → float (subnormals, infinities and NaN included).
+inline float half_to_float(std::uint16_t h) {
+  const std::uint32_t sign = std::uint32_t(h & 0x8000u) << 16;
+  const std::uint32_t exponent = (h >> 10) & 0x1fu;
+  std::uint32_t mantissa = h & 0x3ffu;
+  std::uint32_t bits;
+  if (exponent == 0) {
+    if (mantissa == 0) {
+      bits = sign;
+    } else {
+      int e = -1;
+      do {
+        ++e;
+        mantissa <<= 1;
+      } while ((mantissa & 0x400u) == 0);
+      bits = sign | (std::uint32_t(127 - 15 - e) << 23) | ((mantissa & 0x3ffu) << 13);
+    }
+  } else if (exponent == 31) {
+    bits = sign | 0x7f800000u | (mantissa << 13);
+  } else {
+    bits = sign | ((exponent + 127 - 15) << 23) | (mantissa << 13);
+  }
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
+
+/// float → IEEE half, rounding to nearest even (overflow gives infinity).
+inline std::uint16_t float_to_half(float f) {
+  std::uint32_t x;
+  std::memcpy(&x, &f, 4);
+  const std::uint16_t sign = static_cast<std::uint16_t>((x >> 16) & 0x8000u);
+  const std::uint32_t abs = x & 0x7fffffffu;
+  if (abs >= 0x7f800000u) return static_cast<std::uint16_t>(sign | 0x7c00u | (abs > 0x7f800000u ? 0x200u : 0u));
+  if (abs >= 0x477ff000u) return static_cast<std::uint16_t>(sign | 0x7c00u);  // rounds above 65504
+  if (abs < 0x38800000u) {
+    // Subnormal half (or zero): value = abs_float / 2^-24, rounded to nearest even.
+    if (abs < 0x33000000u) return sign;  // below half of the smallest subnormal
+    const std::uint32_t e = abs >> 23;
+    const std::uint32_t m = (abs & 0x7fffffu) | 0x800000u;
+    const std::uint32_t shift = 126 - e;  // 14 - (e - 127) + 10 - 23 + 23
+    std::uint32_t r = m >> shift;
+    const std::uint32_t rem = m & ((1u << shift) - 1u);
+    const std::uint32_t half = 1u << (shift - 1);
+    if (rem > half || (rem == half && (r & 1u))) ++r;
+    return static_cast<std::uint16_t>(sign | r);
+  }
+  std::uint32_t r = abs - 0x38000000u;  // rebias exponent 127 → 15
+  const std::uint32_t rem = r & 0x1fffu;
+  r >>= 13;
+  if (rem > 0x1000u || (rem == 0x1000u && (r & 1u))) ++r;
+  return static_cast<std::uint16_t>(sign | r);
+}
+
+/// bfloat16 → float (exact).
+inline float bf16_to_float(std::uint16_t b) {
+  const std::uint32_t bits = std::uint32_t(b) << 16;
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
+/// float → bfloat16, rounding to nearest even (NaN stays NaN).
+inline std::uint16_t float_to_bf16(float f) {
+  std::uint32_t x;
+  std::memcpy(&x, &f, 4);
+  if ((x & 0x7fffffffu) > 0x7f800000u) return static_cast<std::uint16_t>((x >> 16) | 0x40u);
+  const std::uint32_t rounding = 0x7fffu + ((x >> 16) & 1u);
+  return static_cast<std::uint16_t>((x + rounding) >> 16);
+}
+
+/// The tensors of a safetensors file, converted to float32, in file order.
+struct safetensors_content {
+  std::vector<std::pair<std::string, tensor>> tensors;
+  std::vector<std::pair<std::string, std::string>> metadata;
+  std::map<std::string, storage_dtype> dtypes;
+
+  const tensor* find(const std::string& name) const {
+    for (const auto& t : tensors)
+      if (t.first == name) return &t.second;
+    return nullptr;
+  }
+};
+
+/// Parses safetensors bytes; `path` names the source in errors.
+inline safetensors_content parse_safetensors(std::string_view bytes, const std::string& path) {
+  byte_reader reader(bytes, path);
+  const std::uint64_t header_len = reader.read<std::uint64_t>();
+  if (header_len > reader.remaining())
+    reader.fail("header length " + std::to_string(header_len) + " is beyond the end of the file (" +
+                std::to_string(reader.remaining()) + " bytes follow)");
+  const std::string_view header_text = reader.read_bytes(static_cast<std::size_t>(header_len));
+  const std::size_t data_start = reader.offset();
+  const std::size_t data_size = bytes.size() - data_start;
+  const json header = json::parse(header_text, path + " (safetensors header)");
+  if (!header.is_object()) throw error("safetensors header is not a JSON object", path);
+  safetensors_content out;
+  for (const auto& member : header.as_object()) {
+    const std::string& name = member.first;
+    const json& entry = member.second;
+    const std::string where = path + ": tensor '" + name + "'";
+    if (name == "__metadata__") {
+      if (!entry.is_object()) throw error("__metadata__ is not an object", path);
+      for (const auto& kv : entry.as_object()) {
+        if (!kv.second.is_string()) throw error("metadata value of '" + kv.first + "' is not a string", path);
+        out.metadata.emplace_back(kv.first, kv.second.as_string());
+      }
+      continue;
+    }
+    if (!entry.is_object()) throw error("entry is not an object", where);
+    const json* dtype = entry.find("dtype");
+    const json* shape = entry.find("shape");
+    const json* offsets = entry.find("data_offsets");
+    if (!dtype || !dtype->is_string() || !shape || !shape->is_array() || !offsets || !offsets->is_array() ||
+        offsets->size() != 2)
+      throw error("needs a string dtype, a shape array and two data_offsets", where);
+    storage_dtype dt;
+    const std::string& dname = dtype->as_string();
+    if (dname == "F32") dt = storage_dtype::f32;
+    else if (dname == "F16") dt = storage_dtype::f16;
+    else if (dname == "BF16") dt = storage_dtype::bf16;
+    else if (dname == "F64") dt = storage_dtype::f64;
+    else throw error("dtype " + dname + " is not supported (F32, F16, BF16, F64 are)", where);
+    tensor_shape s;
+    std::uint64_t count = 1;
+    if (shape->size() > static_cast<std::size_t>(tensor_shape::max_rank))
+      throw error("rank " + std::to_string(shape->size()) + " is above " + std::to_string(tensor_shape::max_rank), where);
+    for (std::size_t i = 0; i < shape->size(); ++i) {
+      const json& d = (*shape)[i];
+      if (!d.is_number() || d.as_number() < 0 || d.as_number() != std::floor(d.as_number()) || d.as_number() > 9.0e15)
+        throw error("shape entries must be non-negative integers", where);
+      const std::uint64_t v = static_cast<std::uint64_t>(d.as_number());
+      if (v != 0 && count > (std::uint64_t(1) << 50) / v) throw error("shape is too large", where);
+      count *= v;
+      s.push_back(static_cast<index_t>(v));
+    }
+    std::uint64_t range[2];
+    for (std::size_t i = 0; i < 2; ++i) {
+      const json& o = (*offsets)[i];
+      if (!o.is_number() || o.as_number() < 0 || o.as_number() != std::floor(o.as_number()) || o.as_number() > 9.0e15)
+        throw error("data_offsets must be non-negative integers", where);
+      range[i] = static_cast<std::uint64_t>(o.as_number());
+    }
+    if (range[0] > range[1] || range[1] > data_size)
+      throw error("data_offsets [" + std::to_string(range[0]) + ", " + std::to_string(range[1]) +
+                      ") are outside the data (" + std::to_string(data_size) + " bytes)",
+                  where);
+    if (range[1] - range[0] != count * dtype_bytes(dt))
+      throw error("data_offsets cover " + std::to_string(range[1] - range[0]) + " bytes but shape " + s.str() + " of " +
+                      dname + " needs " + std::to_string(count * dtype_bytes(dt)),
+                  where);
+    tensor t(s);
+    const unsigned char* src = reinterpret_cast<const unsigned char*>(bytes.data()) + data_start + range[0];
+    float* dst = t.data();
+    for (std::uint64_t i = 0; i < count; ++i) {
+      switch (dt) {
+        case storage_dtype::f32: {
+          std::uint32_t u = std::uint32_t(src[4 * i]) | std::uint32_t(src[4 * i + 1]) << 8 |
+                            std::uint32_t(src[4 * i + 2]) << 16 | std::uint32_t(src[4 * i + 3]) << 24;
+          std::memcpy(&dst[i], &u, 4);
+          break;
+        }
+        case storage_dtype::f16: dst[i] = half_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8)); break;
+        case storage_dtype::bf16: dst[i] = bf16_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8)); break;
+        case storage_dtype::f64: {
+          std::uint64_t u = 0;
+          for (int b = 7; b >= 0; --b) u = (u << 8) | src[8 * i + static_cast<std::uint64_t>(b)];
+          double d;
+          std::memcpy(&d, &u, 8);
+          dst[i] = static_cast<float>(d);
+          break;
+        }
+      }
+    }
+    out.dtypes[name] = dt;
+    out.tensors.emplace_back(name, std::move(t));
+  }
+  return out;
+}
+
+/// Reads a safetensors file (see the file comment).
+inline safetensors_content read_safetensors(const std::string& path) { return parse_safetensors(read_file(path), path); }
+
+/// The bytes of a safetensors file holding `tensors` (in this order) stored as `dtype`.
+inline std::string safetensors_bytes(const std::vector<std::pair<std::string, tensor>>& tensors,
+                                     const std::vector<std::pair<std::string, std::string>>& metadata = {},
+                                     storage_dtype dtype = storage_dtype::f32) {
+  json header = json::object();
+  if (!metadata.empty()) {
+    json meta = json::object();
+    for (const auto& kv : metadata) meta[kv.first] = kv.second;
+    header["__metadata__"] = meta;
+  }
+  std::uint64_t offset = 0;
+  for (const auto& t : tensors) {
+    if (t.first == "__metadata__" || header.contains(t.first))
+      throw error("duplicate or reserved tensor name '" + t.first + "'", "safetensors writer");
+    json entry = json::object();
+    entry["dtype"] = dtype_name(dtype);
+    json shape = json::array();
+    for (int i = 0; i < t.second.rank(); ++i) shape.push_back(t.second.dim(i));
+    entry["shape"] = shape;
+    const std::uint64_t bytes = static_cast<std::uint64_t>(t.second.numel()) * dtype_bytes(dtype);
+    json offs = json::array();
+    offs.push_back(offset);
+    offs.push_back(offset + bytes);
+    entry["data_offsets"] = offs;
+    header[t.first] = entry;
+    offset += bytes;
+  }
+  std::string text = header.dump(-1);
+  while ((8 + text.size()) % 8 != 0) text += ' ';
+  std::string out;
+  out.reserve(8 + text.size() + offset);
+  const std::uint64_t n = text.size();
+  for (int b = 0; b < 8; ++b) out.push_back(static_cast<char>((n >> (8 * b)) & 0xffu));
+  out += text;
+  for (const auto& t : tensors) {
+    const float* src = t.second.data();
+    for (index_t i = 0; i < t.second.numel(); ++i) {
+      if (dtype == storage_dtype::f32 || dtype == storage_dtype::f64) {
+        if (dtype == storage_dtype::f64) {
+          const double d = src[i];
+          std::uint64_t u;
+          std::memcpy(&u, &d, 8);
+          for (int b = 0; b < 8; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
+        } else {
+          std::uint32_t u;
+          std::memcpy(&u, &src[i], 4);
+          for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
+        }
+      } else {
+        const std::uint16_t h = dtype == storage_dtype::f16 ? float_to_half(src[i]) : float_to_bf16(src[i]);
+        out.push_back(static_cast<char>(h & 0xffu));
+        out.push_back(static_cast<char>(h >> 8));
+      }
+    }
+  }
+  return out;
+}
+
+/// Writes a safetensors file atomically.
+inline void write_safetensors(const std::string& path, const std::vector<std::pair<std::string, tensor>>& tensors,
+                              const std::vector<std::pair<std::string, std::string>>& metadata = {},
+                              storage_dtype dtype = storage_dtype::f32) {
+  write_file_atomically(path, safetensors_bytes(tensors, metadata, dtype));
+}
+
+/// The store's parameters as (name, value) pairs, like a PyTorch state_dict.
+inline std::vector<std::pair<std::string, tensor>> state_dict(const parameter_store& store) {
+  std::vector<std::pair<std::string, tensor>> out;
+  for (const parameter* p : store.all()) out.emplace_back(p->name, p->value);
+  return out;
+}
+
+/// Copies tensors into the store's parameters by name. Every parameter must be present with its
+/// shape (else an error names the tensor and both shapes); with `strict`, the file may not hold
+/// tensors the store lacks. `source` names the file in errors.
+inline void load_state_dict(parameter_store& store, const safetensors_content& content, bool strict = true,
+                            const std::string& source = "state dict") {
+  std::map<std::string, const tensor*> by_name;
+  for (const auto& t : content.tensors) by_name[t.first] = &t.second;
+  for (parameter* p : store.all()) {
+    auto it = by_name.find(p->name);
+    if (it == by_name.end())
+      throw error("missing tensor '" + p->name + "' (the model expects shape " + p->value.shape().str() + ")", source);
+    if (it->second->shape() != p->value.shape())
+      throw error("tensor '" + p->name + "' has shape " + it->second->shape().str() + " but the model expects " +
+                      p->value.shape().str(),
+                  source);
+  }
+  if (strict) {
+    for (const auto& t : content.tensors)
+      if (!store.find(t.first)) throw error("unexpected tensor '" + t.first + "' (shape " + t.second.shape().str() + ")", source);
+  }
+  for (parameter* p : store.all()) p->value.copy_from(*by_name[p->name]);
+}
+
+/// Reads a safetensors file into the store (see load_state_dict).
+inline void load_safetensors(parameter_store& store, const std::string& path, bool strict = true) {
+  load_state_dict(store, read_safetensors(path), strict, path);
+}
+/// Writes the store's parameters to a safetensors file.
+inline void save_safetensors(const parameter_store& store, const std::string& path,
+                             const std::vector<std::pair<std::string, std::string>>& metadata = {},
+                             storage_dtype dtype = storage_dtype::f32) {
+  write_safetensors(path, state_dict(store), metadata, dtype);
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/safetensors.hpp
 // ---- end geomhair/nn.hpp
 // ---- begin geomhair/diffusion.hpp
 /// \file diffusion.hpp
 /// The diffusion area: EDM (Karras et al. 2022) preconditioning, noise schedules and training
 /// densities, samplers, classifier-free guidance, the denoiser training loss and the GeomHair and
-/// Neural Haircut prior losses, all on any denoiser callable (x, sigma, cond) -> denoised.
+/// Neural Haircut prior losses, all on any denoiser callable (x, sigma, cond) -> denoised, and
+/// adapters for networks built on the neural engine (nn_denoiser.hpp).
 
 // ---- begin geomhair/diffusion/denoiser.hpp
 /// \file denoiser.hpp
@@ -10237,13 +17496,7512 @@ void scatter_latent_subsamples(const diffusion_batch_view<Scalar>& gradient, int
 
 }  // namespace geomhair
 // ---- end geomhair/diffusion/latent_subsample.hpp
+// ---- begin geomhair/diffusion/nn_denoiser.hpp
+/// \file nn_denoiser.hpp
+/// Denoisers and EDM training for networks built on the neural engine (geomhair::nn).
+///
+/// A network is any callable that records its forward pass on a tape:
+///
+///   F = network(t, input, noise, cond)
+///     t      the nn::tape the ops are recorded on
+///     input  [B, F] var   the preconditioned input c_in·x
+///     noise  [B, 1] var   the noise-level input c_noise(σ) (ln σ / 4, or σ; see edm_preconditioning.hpp)
+///     cond   [B, E] var   the conditioning rows, or an undefined var when there are none
+///     F      [B, F] var   the network output
+///
+/// (an nn::mlp over concat({input, noise}, 1), a U-Net that reshapes input to [B, H, W, C], ...).
+/// From it:
+///   - `nn_edm_denoiser` gives the preconditioned denoiser D = c_skip·x + c_out·F(c_in·x, c_noise, cond)
+///     as a `differentiable_denoiser<float>`: `denoise` runs without recording (nn::no_grad),
+///     `vjp` runs the tape backwards from c_out·v for the input gradient only (the weights are
+///     frozen meanwhile; see nn_denoiser_params::parameters),
+///     so it plugs into the samplers, guidance and both prior losses;
+///   - `nn_edm_training_step` evaluates the EDM training loss (edm_training_loss.hpp) on a clean
+///     batch and accumulates its gradient into the network's parameters; the caller's optimizer
+///     (nn::adam, ...) then steps.
+///
+/// Batches are float32 (the engine's type). The scaled input c_in·x is a new tensor anyway, so the
+/// caller's x is read once per call and never copied besides.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+/// A network on the neural engine (see the file comment).
+using nn_network = std::function<nn::var(nn::tape& t, const nn::var& input, const nn::var& noise, const nn::var& cond)>;
+
+/// Preconditioning of an nn network.
+struct nn_denoiser_params {
+  double sigma_data = 0.5;
+  noise_conditioning noise = noise_conditioning::log_sigma_quarter;
+  /// The network's parameters. The vjp marks them frozen (trainable = false) while it runs and
+  /// restores them after, so it never adds to their gradients even when they are being trained
+  /// elsewhere. Parameters already frozen (a pre-trained prior) need not be listed.
+  std::vector<nn::parameter*> parameters;
+};
+
+namespace detail {
+
+inline nn::tensor tensor_from_rows(const diffusion_batch_view<float>& rows) {
+  nn::tensor t(nn::tensor_shape{nn::index_t(rows.rows()), nn::index_t(rows.cols())});
+  t.matrix() = rows;
+  return t;
+}
+
+struct nn_scaled_inputs {
+  nn::tensor input;  // [B, F]: c_in·x
+  nn::tensor noise;  // [B, 1]: c_noise
+  diffusion_vector<float> c_skip, c_out, c_in;
+};
+
+inline nn_scaled_inputs nn_scale_inputs(const diffusion_batch_view<float>& x, const diffusion_vector_view<float>& sigma,
+                                        const nn_denoiser_params& p, const char* where) {
+  if (sigma.size() != x.rows()) throw error("need one noise level per batch row", where);
+  nn_scaled_inputs s;
+  const Eigen::Index batch = x.rows();
+  s.input = nn::tensor(nn::tensor_shape{nn::index_t(batch), nn::index_t(x.cols())});
+  s.noise = nn::tensor(nn::tensor_shape{nn::index_t(batch), 1});
+  s.c_skip.resize(batch);
+  s.c_out.resize(batch);
+  s.c_in.resize(batch);
+  auto in = s.input.matrix();
+  for (Eigen::Index b = 0; b < batch; ++b) {
+    const edm_scalings c = edm_preconditioning(double(sigma[b]), p.sigma_data, p.noise);
+    s.c_skip[b] = float(c.c_skip);
+    s.c_out[b] = float(c.c_out);
+    s.c_in[b] = float(c.c_in);
+    in.row(b) = x.row(b) * float(c.c_in);
+    s.noise.data()[b] = float(c.c_noise);
+  }
+  return s;
+}
+
+// Freezes parameters for a scope (exception-safe), restoring their trainable flags.
+class frozen_parameters {
+ public:
+  explicit frozen_parameters(const std::vector<nn::parameter*>& params) : params_(params) {
+    for (nn::parameter* p : params_) {
+      was_trainable_.push_back(p->trainable);
+      p->trainable = false;
+    }
+  }
+  ~frozen_parameters() {
+    for (std::size_t i = 0; i < params_.size(); ++i) params_[i]->trainable = was_trainable_[i];
+  }
+  frozen_parameters(const frozen_parameters&) = delete;
+  frozen_parameters& operator=(const frozen_parameters&) = delete;
+
+ private:
+  std::vector<nn::parameter*> params_;
+  std::vector<bool> was_trainable_;
+};
+
+inline nn::var nn_condition(nn::tape& t, const diffusion_batch_view<float>& cond, Eigen::Index batch, const char* where) {
+  if (cond.rows() == 0 || cond.cols() == 0) return nn::var();
+  if (cond.rows() != batch)
+    throw error("the network needs one conditioning row per batch row, got " + std::to_string(cond.rows()) + " for " +
+                    std::to_string(batch),
+                where);
+  return t.constant(tensor_from_rows(cond));
+}
+
+inline const nn::tensor& nn_check_output(const nn::var& f, Eigen::Index batch, Eigen::Index features, const char* where) {
+  if (!f.defined() || f.value().numel() != nn::index_t(batch * features) || f.shape().rank() < 1 ||
+      f.shape()[0] != nn::index_t(batch))
+    throw error("the network returned " + (f.defined() ? f.shape().str() : std::string("nothing")) + " for a batch of " +
+                    std::to_string(batch) + " by " + std::to_string(features),
+                where);
+  return f.value();
+}
+
+}  // namespace detail
+
+/// The preconditioned denoiser of an nn network, with its input vector-Jacobian product.
+inline differentiable_denoiser<float> nn_edm_denoiser(nn_network network, const nn_denoiser_params& params = {}) {
+  if (!network) throw error("no network given", "nn_edm_denoiser");
+  differentiable_denoiser<float> out;
+  out.denoise = [network, params](const diffusion_batch_view<float>& x, const diffusion_vector_view<float>& sigma,
+                                  const diffusion_batch_view<float>& cond) {
+    const char* where = "nn_edm_denoiser";
+    detail::nn_scaled_inputs s = detail::nn_scale_inputs(x, sigma, params, where);
+    nn::tape t;
+    nn::no_grad inference(t);
+    const nn::var f = network(t, t.constant(s.input), t.constant(s.noise), detail::nn_condition(t, cond, x.rows(), where));
+    const auto fm = detail::nn_check_output(f, x.rows(), x.cols(), where).matrix();
+    diffusion_batch<float> d(x.rows(), x.cols());
+    for (Eigen::Index b = 0; b < x.rows(); ++b)
+      d.row(b) = s.c_skip[b] * x.row(b) + s.c_out[b] * fm.row(b);
+    return d;
+  };
+  out.vjp = [network, params](const diffusion_batch_view<float>& x, const diffusion_vector_view<float>& sigma,
+                              const diffusion_batch_view<float>& cond, const diffusion_batch_view<float>& v) {
+    const char* where = "nn_edm_denoiser (vjp)";
+    if (v.rows() != x.rows() || v.cols() != x.cols()) throw error("v must have the shape of x", where);
+    detail::nn_scaled_inputs s = detail::nn_scale_inputs(x, sigma, params, where);
+    const detail::frozen_parameters frozen(params.parameters);
+    nn::tape t;
+    const nn::var input = t.input(s.input, true);
+    const nn::var f = network(t, input, t.constant(s.noise), detail::nn_condition(t, cond, x.rows(), where));
+    const nn::tensor& fv = detail::nn_check_output(f, x.rows(), x.cols(), where);
+    // D = c_skip·x + c_out·F(c_in·x): vᵀ∂D/∂x = c_skip·v + c_in·(c_out·v)ᵀ∂F/∂input.
+    nn::tensor seed = t.allocate(fv.shape(), false);
+    auto sm = seed.matrix();
+    for (Eigen::Index b = 0; b < x.rows(); ++b) sm.row(b) = s.c_out[b] * v.row(b);
+    t.backward(f, seed);
+    diffusion_batch<float> g(x.rows(), x.cols());
+    if (!input.grad().defined()) {
+      // The output does not depend on the input: only the skip connection remains.
+      for (Eigen::Index b = 0; b < x.rows(); ++b) g.row(b) = s.c_skip[b] * v.row(b);
+      return g;
+    }
+    const auto gi = input.grad().matrix();
+    for (Eigen::Index b = 0; b < x.rows(); ++b) g.row(b) = s.c_skip[b] * v.row(b) + s.c_in[b] * gi.row(b);
+    return g;
+  };
+  return out;
+}
+
+/// One EDM training evaluation of an nn network on the clean batch x0 (B by F): draws σ and ε
+/// (edm_training_params), records the forward pass, and runs the tape backwards from ∂L/∂F so the
+/// gradients of L = mean_b w_b·mean_f (F − F_target)² accumulate into the network's parameters.
+/// Returns L. The preconditioning (σd, noise conditioning) comes from `params`.
+inline double nn_edm_training_step(const nn_network& network, const diffusion_batch_view<float>& x0, rng& random,
+                                   const edm_training_params& params = {},
+                                   const diffusion_batch_view<float>& cond = detail::no_condition<float>()) {
+  const char* where = "nn_edm_training_step";
+  if (!network) throw error("no network given", where);
+  const edm_training_batch<float> batch = make_edm_training_batch(x0, random, params);
+  nn::tape t;
+  nn::tensor noise(nn::tensor_shape{nn::index_t(x0.rows()), 1});
+  for (Eigen::Index b = 0; b < x0.rows(); ++b) noise.data()[b] = batch.noise_input[b];
+  const nn::var f = network(t, t.constant(detail::tensor_from_rows(batch.network_input)), t.constant(noise),
+                            detail::nn_condition(t, cond, x0.rows(), where));
+  const nn::tensor& fv = detail::nn_check_output(f, x0.rows(), x0.cols(), where);
+  diffusion_batch<float> gradient;
+  const double loss = edm_training_loss(batch, fv.matrix(), &gradient);
+  nn::tensor seed = t.allocate(fv.shape(), false);
+  seed.matrix() = gradient;
+  t.backward(f, seed);
+  return loss;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/diffusion/nn_denoiser.hpp
 // ---- end geomhair/diffusion.hpp
 // ---- begin geomhair/strands.hpp
 /// \file strands.hpp
-/// The strands area (see README.md for what it holds).
+/// The strands area: strand sets and their file formats, resampling, root frames and
+/// statistics, the head proxy, scalp and hair map, procedural hairstyles, scan-like meshes
+/// (marching cubes), evaluation metrics and preview pictures.
+
+// ---- begin geomhair/strands/strand_set.hpp
+/// \file strand_set.hpp
+/// A set of hair strands: polylines stored contiguously, root to tip, with optional per-point
+/// thickness, transparency and colour and an optional per-strand root UV.
+///
+/// The layout is the one every hair file format uses (points of strand 0, then strand 1, ...,
+/// plus a count per strand), so readers and writers copy arrays instead of building nested
+/// vectors, and algorithms index a strand's points through `offsets()`.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Hair strands, root to tip.
+///
+/// Invariants (checked by `validate()`): `points` is #P by 3 with #P = sum of `counts`;
+/// `thickness` and `transparency` are empty or #P long; `colors` is empty or #P by 3 (RGB in
+/// [0, 1]); `root_uv` is empty or #S by 2. A strand may have zero points (some file formats hold
+/// such strands); algorithms that need a direction skip strands with fewer than two points.
+struct strand_set {
+  Eigen::MatrixXd points;          ///< #P by 3 point positions, strand after strand, root first
+  std::vector<int> counts;         ///< #S points of each strand
+  Eigen::VectorXd thickness;       ///< #P per-point thickness (diameter, same units as points) or empty
+  Eigen::VectorXd transparency;    ///< #P per-point transparency in [0, 1] or empty
+  Eigen::MatrixXd colors;          ///< #P by 3 per-point RGB in [0, 1] or empty
+  Eigen::MatrixXd root_uv;         ///< #S by 2 scalp UV of each root or empty
+
+  /// Axis pointing up in the file's frame: 'y', 'z', or 0 when the source did not say.
+  char up_axis = 0;
+  /// Metres per unit of `points` as declared by the source (0 when it did not say).
+  double meters_per_unit = 0;
+
+  std::size_t num_strands() const { return counts.size(); }
+  std::size_t num_points() const { return static_cast<std::size_t>(points.rows()); }
+  bool empty() const { return counts.empty(); }
+
+  /// #S + 1 offsets: strand s owns points [offsets[s], offsets[s + 1]).
+  std::vector<std::size_t> offsets() const {
+    std::vector<std::size_t> o(counts.size() + 1, 0);
+    for (std::size_t s = 0; s < counts.size(); ++s) o[s + 1] = o[s] + static_cast<std::size_t>(counts[s]);
+    return o;
+  }
+
+  /// True when every strand has the same number of points (`count` receives it; 0 for no strands).
+  bool is_uniform(int* count = nullptr) const {
+    const int first = counts.empty() ? 0 : counts.front();
+    for (int c : counts)
+      if (c != first) return false;
+    if (count) *count = first;
+    return true;
+  }
+
+  /// Throws `error` (naming `where`) unless the invariants hold and every value is finite.
+  void validate(const std::string& where = "strand set") const {
+    std::size_t total = 0;
+    for (std::size_t s = 0; s < counts.size(); ++s) {
+      if (counts[s] < 0) throw error("strand " + std::to_string(s) + " has a negative point count", where);
+      total += static_cast<std::size_t>(counts[s]);
+    }
+    if (points.cols() != 3 && points.rows() != 0) throw error("points must have 3 columns", where);
+    if (static_cast<std::size_t>(points.rows()) != total)
+      throw error("the strand point counts sum to " + std::to_string(total) + " but there are " +
+                      std::to_string(points.rows()) + " points",
+                  where);
+    const auto n = points.rows();
+    if (thickness.size() != 0 && thickness.size() != n) throw error("thickness must have one value per point", where);
+    if (transparency.size() != 0 && transparency.size() != n)
+      throw error("transparency must have one value per point", where);
+    if (colors.size() != 0 && (colors.rows() != n || colors.cols() != 3))
+      throw error("colors must be #P by 3", where);
+    if (root_uv.size() != 0 && (root_uv.rows() != static_cast<Eigen::Index>(counts.size()) || root_uv.cols() != 2))
+      throw error("root_uv must be #S by 2", where);
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!points.row(i).allFinite()) throw error("point " + std::to_string(i) + " is not finite", where);
+    if (!thickness.allFinite() || !transparency.allFinite() || !colors.allFinite() || !root_uv.allFinite())
+      throw error("a per-point or per-strand attribute is not finite", where);
+  }
+};
+
+/// Strands from a list of #S polylines (each #points by 3); no attributes.
+inline strand_set make_strand_set(const std::vector<Eigen::MatrixXd>& polylines) {
+  strand_set set;
+  Eigen::Index total = 0;
+  for (const auto& p : polylines) total += p.rows();
+  set.points.resize(total, 3);
+  Eigen::Index row = 0;
+  for (const auto& p : polylines) {
+    if (p.rows() > 0 && p.cols() != 3) throw error("make_strand_set: every polyline must be #points by 3");
+    if (p.rows() > 0) set.points.middleRows(row, p.rows()) = p;
+    row += p.rows();
+    set.counts.push_back(static_cast<int>(p.rows()));
+  }
+  return set;
+}
+
+/// The points of strand `s` as a #count by 3 matrix (a copy).
+inline Eigen::MatrixXd strand_points(const strand_set& set, std::size_t s) {
+  std::size_t first = 0;
+  for (std::size_t i = 0; i < s; ++i) first += static_cast<std::size_t>(set.counts[i]);
+  return set.points.middleRows(static_cast<Eigen::Index>(first), set.counts.at(s));
+}
+
+/// A new set holding the strands listed in `which` (in that order), with their attributes.
+inline strand_set select_strands(const strand_set& set, const std::vector<std::size_t>& which) {
+  const auto offsets = set.offsets();
+  strand_set out;
+  out.up_axis = set.up_axis;
+  out.meters_per_unit = set.meters_per_unit;
+  Eigen::Index total = 0;
+  for (std::size_t s : which) {
+    if (s >= set.num_strands()) throw error("select_strands: strand index " + std::to_string(s) + " out of range");
+    total += set.counts[s];
+  }
+  out.points.resize(total, 3);
+  if (set.thickness.size()) out.thickness.resize(total);
+  if (set.transparency.size()) out.transparency.resize(total);
+  if (set.colors.size()) out.colors.resize(total, 3);
+  if (set.root_uv.size()) out.root_uv.resize(static_cast<Eigen::Index>(which.size()), 2);
+  Eigen::Index row = 0;
+  for (std::size_t k = 0; k < which.size(); ++k) {
+    const std::size_t s = which[k];
+    const auto first = static_cast<Eigen::Index>(offsets[s]);
+    const Eigen::Index n = set.counts[s];
+    out.points.middleRows(row, n) = set.points.middleRows(first, n);
+    if (set.thickness.size()) out.thickness.segment(row, n) = set.thickness.segment(first, n);
+    if (set.transparency.size()) out.transparency.segment(row, n) = set.transparency.segment(first, n);
+    if (set.colors.size()) out.colors.middleRows(row, n) = set.colors.middleRows(first, n);
+    if (set.root_uv.size()) out.root_uv.row(static_cast<Eigen::Index>(k)) = set.root_uv.row(static_cast<Eigen::Index>(s));
+    out.counts.push_back(set.counts[s]);
+    row += n;
+  }
+  return out;
+}
+
+/// Appends the strands of `other` to `set`. Attributes present in only one of the two are
+/// dropped (a partly missing attribute has no meaning).
+inline void append_strands(strand_set& set, const strand_set& other) {
+  const Eigen::Index n = set.points.rows(), m = other.points.rows();
+  const bool thickness = (set.thickness.size() || n == 0) && (other.thickness.size() || m == 0) &&
+                         (set.thickness.size() || other.thickness.size());
+  const bool transparency = (set.transparency.size() || n == 0) && (other.transparency.size() || m == 0) &&
+                            (set.transparency.size() || other.transparency.size());
+  const bool colors = (set.colors.size() || n == 0) && (other.colors.size() || m == 0) &&
+                      (set.colors.size() || other.colors.size());
+  const bool uv = (set.root_uv.size() || set.counts.empty()) && (other.root_uv.size() || other.counts.empty()) &&
+                  (set.root_uv.size() || other.root_uv.size());
+  Eigen::MatrixXd points(n + m, 3);
+  if (n) points.topRows(n) = set.points;
+  if (m) points.bottomRows(m) = other.points;
+  set.points = std::move(points);
+  auto join_vector = [&](Eigen::VectorXd& a, const Eigen::VectorXd& b, bool keep) {
+    if (!keep) {
+      a.resize(0);
+      return;
+    }
+    Eigen::VectorXd c(n + m);
+    if (n) c.head(n) = a;
+    if (m) c.tail(m) = b;
+    a = std::move(c);
+  };
+  join_vector(set.thickness, other.thickness, thickness);
+  join_vector(set.transparency, other.transparency, transparency);
+  if (colors) {
+    Eigen::MatrixXd c(n + m, 3);
+    if (n) c.topRows(n) = set.colors;
+    if (m) c.bottomRows(m) = other.colors;
+    set.colors = std::move(c);
+  } else {
+    set.colors.resize(0, 0);
+  }
+  const auto s0 = static_cast<Eigen::Index>(set.counts.size()), s1 = static_cast<Eigen::Index>(other.counts.size());
+  if (uv) {
+    Eigen::MatrixXd c(s0 + s1, 2);
+    if (s0) c.topRows(s0) = set.root_uv;
+    if (s1) c.bottomRows(s1) = other.root_uv;
+    set.root_uv = std::move(c);
+  } else {
+    set.root_uv.resize(0, 0);
+  }
+  set.counts.insert(set.counts.end(), other.counts.begin(), other.counts.end());
+}
+
+/// Axis-aligned bounding box of all points (`lo` = `hi` = 0 for an empty set).
+inline void strand_bounding_box(const strand_set& set, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+  if (set.points.rows() == 0) {
+    lo.setZero();
+    hi.setZero();
+    return;
+  }
+  lo = set.points.colwise().minCoeff().transpose();
+  hi = set.points.colwise().maxCoeff().transpose();
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/strand_set.hpp
+// ---- begin geomhair/strands/transform_strands.hpp
+/// \file transform_strands.hpp
+/// Axis and scale conversion of strand sets (Y-up <-> Z-up, units).
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Rotates `set` from up axis `from` to up axis `to` ('y' or 'z'), right-handed, keeping x:
+/// Y-up to Z-up maps (x, y, z) to (x, -z, y) (what Blender's importers do), Z-up to Y-up maps
+/// (x, y, z) to (x, z, -y). Sets `set.up_axis = to`. Equal axes leave the points alone.
+inline void convert_up_axis(strand_set& set, char from, char to) {
+  if ((from != 'y' && from != 'z') || (to != 'y' && to != 'z'))
+    throw error("up axes must be 'y' or 'z'", "convert_up_axis");
+  if (from != to) {
+    for (Eigen::Index i = 0; i < set.points.rows(); ++i) {
+      const double y = set.points(i, 1), z = set.points(i, 2);
+      if (to == 'z') {
+        set.points(i, 1) = -z;
+        set.points(i, 2) = y;
+      } else {
+        set.points(i, 1) = z;
+        set.points(i, 2) = -y;
+      }
+    }
+  }
+  set.up_axis = to;
+}
+
+/// Multiplies positions and thickness by `factor` (> 0); a declared metres-per-unit is divided
+/// by it, so the set still says what its units are.
+inline void scale_strands(strand_set& set, double factor) {
+  if (!(factor > 0) || !std::isfinite(factor)) throw error("the scale factor must be positive and finite", "scale_strands");
+  set.points *= factor;
+  if (set.thickness.size()) set.thickness *= factor;
+  if (set.meters_per_unit > 0) set.meters_per_unit /= factor;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/transform_strands.hpp
+// ---- begin geomhair/strands/resample_strands.hpp
+/// \file resample_strands.hpp
+/// Resampling strands to a fixed number of points, evenly spaced by arc length, and smoothing.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// The number of points per strand of the research code's strand model (a root and 99 offsets).
+constexpr int default_points_per_strand = 100;
+
+/// Resamples every strand to `L` points evenly spaced by arc length, root and tip kept.
+/// Per-point attributes are interpolated linearly along the arc; root UVs are kept. A strand of
+/// one point or of zero length becomes L copies of its first point.
+/// \param set  input strands; every strand needs at least one point
+/// \param L    points per output strand, >= 2
+/// \return #S strands of L points each
+/// \throw error when L < 2 or a strand has no points
+inline strand_set resample_strands(const strand_set& set, int L = default_points_per_strand) {
+  if (L < 2) throw error("resampling needs at least 2 points per strand, got " + std::to_string(L), "resample_strands");
+  set.validate("resample_strands");
+  const auto offsets = set.offsets();
+  const std::size_t S = set.num_strands();
+  for (std::size_t s = 0; s < S; ++s)
+    if (set.counts[s] < 1) throw error("strand " + std::to_string(s) + " has no points", "resample_strands");
+  strand_set out;
+  out.up_axis = set.up_axis;
+  out.meters_per_unit = set.meters_per_unit;
+  out.counts.assign(S, L);
+  out.root_uv = set.root_uv;
+  const Eigen::Index total = Eigen::Index(S) * L;
+  out.points.resize(total, 3);
+  const bool has_t = set.thickness.size() != 0, has_a = set.transparency.size() != 0, has_c = set.colors.size() != 0;
+  if (has_t) out.thickness.resize(total);
+  if (has_a) out.transparency.resize(total);
+  if (has_c) out.colors.resize(total, 3);
+  parallel_for(0, S, [&](std::size_t s) {
+    const auto first = Eigen::Index(offsets[s]);
+    const int n = set.counts[s];
+    std::vector<double> arc(std::size_t(n), 0.0);
+    for (int i = 1; i < n; ++i)
+      arc[std::size_t(i)] = arc[std::size_t(i - 1)] + (set.points.row(first + i) - set.points.row(first + i - 1)).norm();
+    const double length = arc.back();
+    int segment = 0;
+    for (int j = 0; j < L; ++j) {
+      const Eigen::Index o = Eigen::Index(s) * L + j;
+      Eigen::Index a = first, b = first;
+      double w = 0;
+      if (n > 1 && length > 0) {
+        const double target = j == L - 1 ? length : length * double(j) / double(L - 1);
+        while (segment < n - 2 && arc[std::size_t(segment + 1)] < target) ++segment;
+        const double span = arc[std::size_t(segment + 1)] - arc[std::size_t(segment)];
+        a = first + segment;
+        b = a + 1;
+        w = span > 0 ? std::clamp((target - arc[std::size_t(segment)]) / span, 0.0, 1.0) : 0.0;
+        if (j == L - 1) {
+          a = b = first + n - 1;
+          w = 0;
+        }
+      }
+      out.points.row(o) = (1 - w) * set.points.row(a) + w * set.points.row(b);
+      if (has_t) out.thickness[o] = (1 - w) * set.thickness[a] + w * set.thickness[b];
+      if (has_a) out.transparency[o] = (1 - w) * set.transparency[a] + w * set.transparency[b];
+      if (has_c) out.colors.row(o) = (1 - w) * set.colors.row(a) + w * set.colors.row(b);
+    }
+  }, 64);
+  return out;
+}
+
+/// Laplacian smoothing of every strand's interior points; roots and tips stay where they are.
+/// \param set         strands, changed in place
+/// \param iterations  smoothing passes
+/// \param weight      step towards the neighbours' midpoint per pass, in (0, 1]
+inline void smooth_strands(strand_set& set, int iterations = 3, double weight = 0.5) {
+  if (iterations < 0 || !(weight > 0 && weight <= 1))
+    throw error("smoothing needs iterations >= 0 and a weight in (0, 1]", "smooth_strands");
+  set.validate("smooth_strands");
+  const auto offsets = set.offsets();
+  parallel_for(0, set.num_strands(), [&](std::size_t s) {
+    const auto first = Eigen::Index(offsets[s]);
+    const int n = set.counts[s];
+    if (n < 3) return;
+    Eigen::MatrixXd p = set.points.middleRows(first, n), q(n, 3);
+    for (int it = 0; it < iterations; ++it) {
+      q = p;
+      for (int i = 1; i + 1 < n; ++i) q.row(i) = p.row(i) + weight * (0.5 * (p.row(i - 1) + p.row(i + 1)) - p.row(i));
+      p.swap(q);
+    }
+    set.points.middleRows(first, n) = p;
+  }, 64);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/resample_strands.hpp
+// ---- begin geomhair/strands/strand_statistics.hpp
+/// \file strand_statistics.hpp
+/// Per-strand length and curvature, and a summary of a whole set (what `geomhair info` prints).
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Arc length of every strand (#S; 0 for strands of fewer than 2 points).
+inline Eigen::VectorXd strand_lengths(const strand_set& set) {
+  Eigen::VectorXd lengths = Eigen::VectorXd::Zero(Eigen::Index(set.num_strands()));
+  Eigen::Index row = 0;
+  for (std::size_t s = 0; s < set.num_strands(); ++s) {
+    for (int i = 1; i < set.counts[s]; ++i) lengths[Eigen::Index(s)] += (set.points.row(row + i) - set.points.row(row + i - 1)).norm();
+    row += set.counts[s];
+  }
+  return lengths;
+}
+
+/// Discrete curvature at every point (#P): the turning angle between the two segments at an
+/// interior point divided by their mean length (1/units); 0 at roots, tips and where a segment
+/// has zero length. A circle of radius r gives about 1/r.
+inline Eigen::VectorXd strand_point_curvature(const strand_set& set) {
+  Eigen::VectorXd k = Eigen::VectorXd::Zero(set.points.rows());
+  Eigen::Index row = 0;
+  for (std::size_t s = 0; s < set.num_strands(); ++s) {
+    const int n = set.counts[s];
+    for (int i = 1; i + 1 < n; ++i) {
+      const Eigen::Vector3d a = (set.points.row(row + i) - set.points.row(row + i - 1)).transpose();
+      const Eigen::Vector3d b = (set.points.row(row + i + 1) - set.points.row(row + i)).transpose();
+      const double la = a.norm(), lb = b.norm();
+      if (la <= 0 || lb <= 0) continue;
+      const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+      k[row + i] = angle / (0.5 * (la + lb));
+    }
+    row += n;
+  }
+  return k;
+}
+
+/// Minimum, mean, median and maximum of a list of values (zeros when it is empty).
+struct value_summary {
+  double min = 0, mean = 0, median = 0, max = 0;
+  std::size_t count = 0;
+
+  static value_summary of(std::vector<double> v) {
+    value_summary r;
+    r.count = v.size();
+    if (v.empty()) return r;
+    double sum = 0;
+    for (double x : v) sum += x;
+    r.mean = sum / double(v.size());
+    std::sort(v.begin(), v.end());
+    r.min = v.front();
+    r.max = v.back();
+    const std::size_t h = v.size() / 2;
+    r.median = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+    return r;
+  }
+  json to_json() const {
+    json j = json::object();
+    j["min"] = min;
+    j["mean"] = mean;
+    j["median"] = median;
+    j["max"] = max;
+    return j;
+  }
+};
+
+/// A summary of a strand set.
+struct strand_summary {
+  std::size_t strands = 0, points = 0;
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero(), box_max = Eigen::Vector3d::Zero();
+  value_summary points_per_strand;  ///< over strands
+  value_summary length;             ///< strand arc lengths (units of the points)
+  value_summary segment_length;     ///< over all segments
+  value_summary curvature;          ///< over interior points of strands (1/units)
+  bool has_thickness = false, has_transparency = false, has_colors = false, has_root_uv = false;
+
+  json to_json() const {
+    json j = json::object();
+    j["strands"] = strands;
+    j["points"] = points;
+    json box = json::object();
+    box["min"] = json::array({box_min.x(), box_min.y(), box_min.z()});
+    box["max"] = json::array({box_max.x(), box_max.y(), box_max.z()});
+    j["bounding_box"] = box;
+    j["points_per_strand"] = points_per_strand.to_json();
+    j["length"] = length.to_json();
+    j["segment_length"] = segment_length.to_json();
+    j["curvature"] = curvature.to_json();
+    json attributes = json::array();
+    if (has_thickness) attributes.push_back("thickness");
+    if (has_transparency) attributes.push_back("transparency");
+    if (has_colors) attributes.push_back("colors");
+    if (has_root_uv) attributes.push_back("root_uv");
+    j["attributes"] = attributes;
+    return j;
+  }
+};
+
+/// Summarises `set`: counts, bounding box, and length, segment and curvature statistics.
+inline strand_summary summarize_strands(const strand_set& set) {
+  strand_summary r;
+  r.strands = set.num_strands();
+  r.points = set.num_points();
+  strand_bounding_box(set, r.box_min, r.box_max);
+  std::vector<double> counts, segments, curvature;
+  const Eigen::VectorXd lengths = strand_lengths(set);
+  const Eigen::VectorXd k = strand_point_curvature(set);
+  Eigen::Index row = 0;
+  for (std::size_t s = 0; s < set.num_strands(); ++s) {
+    const int n = set.counts[s];
+    counts.push_back(double(n));
+    for (int i = 1; i < n; ++i) segments.push_back((set.points.row(row + i) - set.points.row(row + i - 1)).norm());
+    for (int i = 1; i + 1 < n; ++i) curvature.push_back(k[row + i]);
+    row += n;
+  }
+  r.points_per_strand = value_summary::of(counts);
+  r.length = value_summary::of(std::vector<double>(lengths.data(), lengths.data() + lengths.size()));
+  r.segment_length = value_summary::of(segments);
+  r.curvature = value_summary::of(curvature);
+  r.has_thickness = set.thickness.size() != 0;
+  r.has_transparency = set.transparency.size() != 0;
+  r.has_colors = set.colors.size() != 0;
+  r.has_root_uv = set.root_uv.size() != 0;
+  return r;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/strand_statistics.hpp
+// ---- begin geomhair/strands/strand_frames.hpp
+/// \file strand_frames.hpp
+/// Root-local frames: strands expressed relative to their root and the scalp's tangent frame.
+///
+/// As in the research code's strand model, the frame at a root is t = the scalp's UV +u
+/// direction (made tangent), n = the scalp normal, b = n x t. Local coordinates (x, y, z) are
+/// the components along (t, b, n): a strand growing straight out of the scalp points along +z,
+/// and world = root + x t + y b + z n.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+/// An orthonormal right-handed frame at a root.
+struct root_frame {
+  Eigen::Vector3d root = Eigen::Vector3d::Zero();
+  Eigen::Vector3d t = Eigen::Vector3d::UnitX();  ///< UV +u direction, tangent to the scalp
+  Eigen::Vector3d b = Eigen::Vector3d::UnitY();  ///< n x t
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  ///< scalp normal
+
+  /// Columns t, b, n: world offset = basis() * local.
+  Eigen::Matrix3d basis() const {
+    Eigen::Matrix3d m;
+    m.col(0) = t;
+    m.col(1) = b;
+    m.col(2) = n;
+    return m;
+  }
+  Eigen::Vector3d to_local(const Eigen::Vector3d& world) const { return basis().transpose() * (world - root); }
+  Eigen::Vector3d to_world(const Eigen::Vector3d& local) const { return root + basis() * local; }
+};
+
+/// The frame at `root` from a surface normal and the UV +u direction: n normalised, t = u
+/// projected onto the tangent plane and normalised, b = n x t. When u is (nearly) parallel
+/// to n, any tangent is chosen deterministically.
+inline root_frame make_root_frame(const Eigen::Vector3d& root, const Eigen::Vector3d& normal,
+                                  const Eigen::Vector3d& u_direction) {
+  root_frame f;
+  f.root = root;
+  const double nn = normal.norm();
+  if (!(nn > 0) || !std::isfinite(nn)) throw error("a root frame needs a non-zero normal", "make_root_frame");
+  f.n = normal / nn;
+  Eigen::Vector3d t = u_direction - u_direction.dot(f.n) * f.n;
+  if (!(t.norm() > 1e-9 * std::max(1.0, u_direction.norm()))) {
+    const Eigen::Vector3d axis = std::abs(f.n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    t = axis - axis.dot(f.n) * f.n;
+  }
+  f.t = t.normalized();
+  f.b = f.n.cross(f.t);
+  return f;
+}
+
+/// Expresses strands in their roots' frames: point j of strand s becomes frames[s].to_local(p).
+/// \param set     #S strands
+/// \param frames  #S frames (roots need not be the strands' first points)
+inline strand_set strands_to_local(const strand_set& set, const std::vector<root_frame>& frames) {
+  if (frames.size() != set.num_strands()) throw error("one frame per strand is needed", "strands_to_local");
+  strand_set out = set;
+  const auto offsets = set.offsets();
+  parallel_for(0, set.num_strands(), [&](std::size_t s) {
+    const Eigen::Matrix3d bt = frames[s].basis().transpose();
+    for (std::size_t i = offsets[s]; i < offsets[s + 1]; ++i)
+      out.points.row(Eigen::Index(i)) = (bt * (set.points.row(Eigen::Index(i)).transpose() - frames[s].root)).transpose();
+  }, 256);
+  return out;
+}
+
+/// The inverse of `strands_to_local`.
+inline strand_set strands_to_world(const strand_set& local, const std::vector<root_frame>& frames) {
+  if (frames.size() != local.num_strands()) throw error("one frame per strand is needed", "strands_to_world");
+  strand_set out = local;
+  const auto offsets = local.offsets();
+  parallel_for(0, local.num_strands(), [&](std::size_t s) {
+    const Eigen::Matrix3d m = frames[s].basis();
+    for (std::size_t i = offsets[s]; i < offsets[s + 1]; ++i)
+      out.points.row(Eigen::Index(i)) = (frames[s].root + m * local.points.row(Eigen::Index(i)).transpose()).transpose();
+  }, 256);
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/strand_frames.hpp
+// ---- begin geomhair/strands/hair_format.hpp
+/// \file hair_format.hpp
+/// Cem Yuksel's HAIR format (cyCodeBase `cyHairFile.h`), read and written.
+///
+/// Layout, little-endian: a 128-byte header ("HAIR", u32 strands, u32 points, u32 array flags
+/// (1 segments, 2 points, 4 thickness, 8 transparency, 16 colours), u32 default segments, f32
+/// default thickness, f32 default transparency, f32[3] default colour, 88 bytes of info), then
+/// the arrays that the flags announce: u16 segments[strands], f32 points[3 * points],
+/// f32 thickness[points], f32 transparency[points], f32 colours[3 * points]. A strand has
+/// segments + 1 points; without a segments array every strand has the default segment count.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// What a HAIR header holds besides the arrays (the defaults of absent arrays and the info text).
+struct hair_file_header {
+  std::uint32_t arrays = 0;         ///< bit flags of the arrays present
+  std::uint32_t default_segments = 0;
+  float default_thickness = 1.0f;
+  float default_transparency = 0.0f;
+  std::array<float, 3> default_color{{1.0f, 1.0f, 1.0f}};
+  std::string info;                 ///< up to 88 bytes of free text
+};
+
+namespace hair_detail {
+constexpr std::uint32_t segments_bit = 1, points_bit = 2, thickness_bit = 4, transparency_bit = 8, colors_bit = 16;
+
+inline double checked_float(byte_reader& in, const char* what) {
+  const std::size_t at = in.offset();
+  const float v = in.read<float>();
+  if (!std::isfinite(v))
+    throw error(std::string(what) + " is not finite", error::at_offset(in.path(), at));
+  return double(v);
+}
+inline void put_u32(std::string& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+inline void put_u16(std::string& out, std::uint16_t v) {
+  out.push_back(static_cast<char>(v & 0xff));
+  out.push_back(static_cast<char>(v >> 8));
+}
+inline void put_f32(std::string& out, float v) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &v, 4);
+  put_u32(out, bits);
+}
+}  // namespace hair_detail
+
+/// Parses HAIR bytes; `path` names the source in errors. `header` (optional) receives the
+/// header fields. Absent thickness/transparency/colour arrays leave those attributes empty.
+inline strand_set read_hair_bytes(std::string_view bytes, const std::string& path,
+                                  hair_file_header* header = nullptr) {
+  using namespace hair_detail;
+  byte_reader in(bytes, path);
+  in.require(128, "the 128-byte HAIR header");
+  if (in.read_bytes(4) != std::string_view("HAIR", 4)) in.fail("not a HAIR file (the signature is not \"HAIR\")");
+  const std::uint32_t strands = in.read<std::uint32_t>();
+  const std::uint32_t points = in.read<std::uint32_t>();
+  hair_file_header h;
+  h.arrays = in.read<std::uint32_t>();
+  h.default_segments = in.read<std::uint32_t>();
+  h.default_thickness = in.read<float>();
+  h.default_transparency = in.read<float>();
+  for (float& c : h.default_color) c = in.read<float>();
+  const std::string_view info = in.read_bytes(88);
+  h.info = std::string(info.substr(0, std::min(info.size(), info.find('\0'))));
+  if (h.arrays & ~std::uint32_t(31)) in.fail("unknown array flags " + std::to_string(h.arrays));
+  if (!(h.arrays & points_bit)) in.fail("the file has no points array");
+
+  strand_set set;
+  // Check the announced sizes against the file before allocating anything for them.
+  std::uint64_t per_point = 12;
+  if (h.arrays & thickness_bit) per_point += 4;
+  if (h.arrays & transparency_bit) per_point += 4;
+  if (h.arrays & colors_bit) per_point += 12;
+  const std::uint64_t segment_bytes = (h.arrays & segments_bit) ? 2ull * strands : 0ull;
+  if (segment_bytes > in.remaining() || std::uint64_t(points) * per_point > in.remaining() - segment_bytes)
+    in.fail("the header announces " + std::to_string(strands) + " strands and " + std::to_string(points) +
+            " points, more than the file holds");
+  if (!(h.arrays & segments_bit) && std::uint64_t(strands) * (std::uint64_t(h.default_segments) + 1) != points)
+    in.fail("the default segment count " + std::to_string(h.default_segments) + " for " + std::to_string(strands) +
+            " strands does not give the " + std::to_string(points) + " points of the header");
+  set.counts.resize(strands);
+  std::uint64_t total = 0;
+  if (h.arrays & segments_bit) {
+    for (std::uint32_t s = 0; s < strands; ++s) {
+      const std::uint16_t seg = in.read<std::uint16_t>();
+      set.counts[s] = int(seg) + 1;
+      total += std::uint64_t(seg) + 1;
+    }
+    if (total != points)
+      throw error("the segments array gives " + std::to_string(total) + " points but the header says " +
+                      std::to_string(points),
+                  error::at_offset(path, 128));
+  } else {
+    for (auto& c : set.counts) c = int(h.default_segments) + 1;
+  }
+  const Eigen::Index n = Eigen::Index(points);
+  set.points.resize(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) set.points(i, k) = checked_float(in, "a point coordinate");
+  if (h.arrays & thickness_bit) {
+    set.thickness.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) set.thickness[i] = checked_float(in, "a thickness");
+  }
+  if (h.arrays & transparency_bit) {
+    set.transparency.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) set.transparency[i] = checked_float(in, "a transparency");
+  }
+  if (h.arrays & colors_bit) {
+    set.colors.resize(n, 3);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) set.colors(i, k) = checked_float(in, "a colour component");
+  }
+  if (header) *header = h;
+  return set;
+}
+
+/// Reads a HAIR file (see the file comment); throws `error` naming the file and byte offset.
+inline strand_set read_hair(const std::string& path, hair_file_header* header = nullptr) {
+  return read_hair_bytes(read_file(path), path, header);
+}
+
+/// HAIR bytes of `set`: the segments and points arrays always, thickness, transparency and
+/// colours when present. Header defaults are cyHairFile's (thickness 1, transparency 0, white),
+/// `info` goes into the 88-byte info field (truncated). Points are stored as float32.
+inline std::string hair_bytes(const strand_set& set, const std::string& info = {}) {
+  using namespace hair_detail;
+  set.validate("write_hair");
+  std::uint32_t arrays = segments_bit | points_bit;
+  if (set.thickness.size()) arrays |= thickness_bit;
+  if (set.transparency.size()) arrays |= transparency_bit;
+  if (set.colors.size()) arrays |= colors_bit;
+  for (std::size_t s = 0; s < set.counts.size(); ++s)
+    if (set.counts[s] < 1 || set.counts[s] > 65536)
+      throw error("strand " + std::to_string(s) + " has " + std::to_string(set.counts[s]) +
+                      " points; HAIR files hold 1 to 65536 points per strand",
+                  "write_hair");
+  if (set.num_points() > 0xffffffffull) throw error("too many points for a HAIR file", "write_hair");
+  std::string out;
+  out.reserve(128 + 2 * set.counts.size() + 28 * set.num_points());
+  out.append("HAIR", 4);
+  put_u32(out, std::uint32_t(set.counts.size()));
+  put_u32(out, std::uint32_t(set.num_points()));
+  put_u32(out, arrays);
+  put_u32(out, 0);
+  put_f32(out, 1.0f);
+  put_f32(out, 0.0f);
+  for (int k = 0; k < 3; ++k) put_f32(out, 1.0f);
+  std::string info_field = info.substr(0, 88);
+  info_field.resize(88, '\0');
+  out += info_field;
+  for (int c : set.counts) put_u16(out, std::uint16_t(c - 1));
+  const Eigen::Index n = set.points.rows();
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) put_f32(out, float(set.points(i, k)));
+  for (Eigen::Index i = 0; i < set.thickness.size(); ++i) put_f32(out, float(set.thickness[i]));
+  for (Eigen::Index i = 0; i < set.transparency.size(); ++i) put_f32(out, float(set.transparency[i]));
+  for (Eigen::Index i = 0; i < set.colors.rows(); ++i)
+    for (int k = 0; k < 3; ++k) put_f32(out, float(set.colors(i, k)));
+  return out;
+}
+
+/// Writes `set` as a HAIR file (atomically; see `hair_bytes`).
+inline void write_hair(const std::string& path, const strand_set& set, const std::string& info = {}) {
+  write_file_atomically(path, hair_bytes(set, info));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/hair_format.hpp
+// ---- begin geomhair/strands/usc_data_format.hpp
+/// \file usc_data_format.hpp
+/// The USC-HairSalon `.data` layout and CT2Hair's `.bin` layout, read and written.
+///
+/// Both are little-endian: i32 strand count, then per strand an i32 point count followed by that
+/// many points. A USC point is 3 float32 (x y z); a CT2Hair point is 7 float32 (x y z and four
+/// values geomhair does not interpret; they are written as zeros).
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+namespace usc_detail {
+inline strand_set read_counted_strands(std::string_view bytes, const std::string& path, int floats_per_point) {
+  byte_reader in(bytes, path);
+  const std::size_t header_at = in.offset();
+  const std::int32_t strands = in.read<std::int32_t>();
+  if (strands < 0) throw error("negative strand count " + std::to_string(strands), error::at_offset(path, header_at));
+  // Every strand needs at least its 4-byte count.
+  in.require_count(std::uint64_t(strands), 4, "strands");
+  const std::uint64_t point_bytes = 4ull * std::uint64_t(floats_per_point);
+  strand_set set;
+  set.counts.reserve(std::size_t(strands));
+  std::vector<double> coords;
+  for (std::int32_t s = 0; s < strands; ++s) {
+    const std::size_t at = in.offset();
+    const std::int32_t n = in.read<std::int32_t>();
+    if (n < 0)
+      throw error("strand " + std::to_string(s) + " has a negative point count " + std::to_string(n),
+                  error::at_offset(path, at));
+    // The strands still to come need 4 bytes each for their counts.
+    if (std::uint64_t(n) * point_bytes + 4ull * std::uint64_t(strands - 1 - s) > in.remaining())
+      throw error("strand " + std::to_string(s) + " announces " + std::to_string(n) +
+                      " points, more than the file holds",
+                  error::at_offset(path, at));
+    set.counts.push_back(n);
+    for (std::int32_t i = 0; i < n; ++i) {
+      for (int k = 0; k < floats_per_point; ++k) {
+        const std::size_t value_at = in.offset();
+        const float v = in.read<float>();
+        if (k < 3) {
+          if (!std::isfinite(v))
+            throw error("a point coordinate of strand " + std::to_string(s) + " is not finite",
+                        error::at_offset(path, value_at));
+          coords.push_back(double(v));
+        }
+      }
+    }
+  }
+  if (!in.at_end())
+    in.fail(std::to_string(in.remaining()) + " bytes after the last strand (is this the right format?)");
+  set.points = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(coords.data(),
+                                                                                    Eigen::Index(coords.size() / 3), 3);
+  return set;
+}
+
+inline std::string counted_strand_bytes(const strand_set& set, int floats_per_point, const char* who) {
+  set.validate(who);
+  if (set.counts.size() > 0x7fffffffull) throw error("too many strands", who);
+  std::string out;
+  out.reserve(4 + 4 * set.counts.size() + 4 * std::size_t(floats_per_point) * set.num_points());
+  auto put_u32 = [&out](std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+  };
+  auto put_i32 = [&](std::int32_t v) { put_u32(static_cast<std::uint32_t>(v)); };
+  auto put_f32 = [&](float f) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    put_u32(bits);
+  };
+  put_i32(std::int32_t(set.counts.size()));
+  Eigen::Index row = 0;
+  for (int c : set.counts) {
+    put_i32(c);
+    for (int i = 0; i < c; ++i, ++row) {
+      for (int k = 0; k < 3; ++k) put_f32(float(set.points(row, k)));
+      for (int k = 3; k < floats_per_point; ++k) put_f32(0.0f);
+    }
+  }
+  return out;
+}
+}  // namespace usc_detail
+
+/// Parses USC-HairSalon `.data` bytes (see the file comment).
+inline strand_set read_usc_data_bytes(std::string_view bytes, const std::string& path) {
+  return usc_detail::read_counted_strands(bytes, path, 3);
+}
+/// Reads a USC-HairSalon `.data` file; throws `error` naming the file and byte offset.
+inline strand_set read_usc_data(const std::string& path) { return read_usc_data_bytes(read_file(path), path); }
+/// USC-HairSalon `.data` bytes of `set` (points as float32).
+inline std::string usc_data_bytes(const strand_set& set) {
+  return usc_detail::counted_strand_bytes(set, 3, "write_usc_data");
+}
+/// Writes `set` as a USC-HairSalon `.data` file (atomically).
+inline void write_usc_data(const std::string& path, const strand_set& set) {
+  write_file_atomically(path, usc_data_bytes(set));
+}
+
+/// Parses CT2Hair `.bin` bytes (see the file comment); the four extra values are ignored.
+inline strand_set read_ct2hair_bytes(std::string_view bytes, const std::string& path) {
+  return usc_detail::read_counted_strands(bytes, path, 7);
+}
+/// Reads a CT2Hair `.bin` file; throws `error` naming the file and byte offset.
+inline strand_set read_ct2hair(const std::string& path) { return read_ct2hair_bytes(read_file(path), path); }
+/// CT2Hair `.bin` bytes of `set` (extra values zero).
+inline std::string ct2hair_bytes(const strand_set& set) {
+  return usc_detail::counted_strand_bytes(set, 7, "write_ct2hair");
+}
+/// Writes `set` as a CT2Hair `.bin` file (atomically).
+inline void write_ct2hair(const std::string& path, const strand_set& set) {
+  write_file_atomically(path, ct2hair_bytes(set));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/usc_data_format.hpp
+// ---- begin geomhair/strands/obj_strands_format.hpp
+/// \file obj_strands_format.hpp
+/// Strands as Wavefront OBJ polylines (`v` vertices and `l` lines), read and written.
+///
+/// Reading: every `l` element is a strand through the listed vertices (1-based, negative =
+/// relative). Exporters that write each segment as its own two-vertex `l` (Blender's edges) are
+/// handled: a `l` that starts where the previous one ended continues that strand. `v` may carry
+/// an RGB colour after x y z (a common extension); other elements (`vn`, `vt`, `f`, `o`, `g`,
+/// ...) are ignored. Writing: all points as `v`, one `l` per strand, numbers in the shortest
+/// form that reads back exactly.
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Parses OBJ text (see the file comment); `path` names it in errors.
+inline strand_set read_obj_strands_text(std::string_view text, const std::string& path) {
+  std::vector<double> v;        // x y z per vertex
+  std::vector<double> color;    // r g b per vertex, when every vertex has one
+  bool all_colored = true;
+  std::vector<std::vector<std::int64_t>> lines;
+  std::size_t line_number = 0;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_number;
+    if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+    text_cursor cur(line, path, line_number);
+    if (cur.at_end()) continue;
+    const std::string_view key = cur.token();
+    if (key == "v") {
+      for (int k = 0; k < 3; ++k) v.push_back(cur.number("a vertex coordinate"));
+      if (!cur.at_end()) {
+        double c[3];
+        for (double& x : c) x = cur.number("a vertex colour component");
+        color.insert(color.end(), c, c + 3);
+        if (!cur.at_end()) cur.number("a vertex weight");  // x y z w form: accepted, ignored
+      } else {
+        all_colored = false;
+      }
+    } else if (key == "l") {
+      std::vector<std::int64_t> ids;
+      const auto vertex_count = static_cast<std::int64_t>(v.size() / 3);
+      while (!cur.at_end()) {
+        std::string_view t = cur.token("a vertex index");
+        // "l 1/1 2/2": the vertex index is what precedes the slash.
+        if (const auto slash = t.find('/'); slash != std::string_view::npos) t = t.substr(0, slash);
+        text_cursor one(t, path, line_number);
+        std::int64_t id = one.integer("a vertex index", -vertex_count, vertex_count);
+        if (id == 0) cur.fail("vertex index 0 (OBJ indices start at 1)");
+        id = id > 0 ? id - 1 : vertex_count + id;
+        ids.push_back(id);
+      }
+      if (ids.empty()) cur.fail("a line element without vertices");
+      if (!lines.empty() && ids.size() >= 2 && lines.back().size() >= 2 && lines.back().back() == ids.front())
+        lines.back().insert(lines.back().end(), ids.begin() + 1, ids.end());
+      else
+        lines.push_back(std::move(ids));
+    }
+  }
+  if (lines.empty()) throw error("no polylines (`l` elements) in the file", path);
+  strand_set set;
+  std::size_t total = 0;
+  for (const auto& l : lines) total += l.size();
+  set.points.resize(Eigen::Index(total), 3);
+  const bool colored = all_colored && !color.empty() && color.size() == v.size();
+  if (colored) set.colors.resize(Eigen::Index(total), 3);
+  Eigen::Index row = 0;
+  for (const auto& l : lines) {
+    for (std::int64_t id : l) {
+      for (int k = 0; k < 3; ++k) {
+        set.points(row, k) = v[std::size_t(id) * 3 + std::size_t(k)];
+        if (colored) set.colors(row, k) = color[std::size_t(id) * 3 + std::size_t(k)];
+      }
+      ++row;
+    }
+    set.counts.push_back(int(l.size()));
+  }
+  return set;
+}
+
+/// Reads an OBJ file of polylines; throws `error` naming the file and line.
+inline strand_set read_obj_strands(const std::string& path) { return read_obj_strands_text(read_file(path), path); }
+
+/// OBJ text of `set` (colours after x y z when present).
+inline std::string obj_strands_text(const strand_set& set) {
+  set.validate("write_obj_strands");
+  std::string out = "# hair strands written by geomhair: one `l` per strand, root first\n";
+  out.reserve(out.size() + 40 * set.num_points() + 8 * set.num_points());
+  const bool colored = set.colors.size() != 0;
+  for (Eigen::Index i = 0; i < set.points.rows(); ++i) {
+    out += "v ";
+    for (int k = 0; k < 3; ++k) {
+      append_number(out, set.points(i, k));
+      out += k < 2 ? " " : "";
+    }
+    if (colored)
+      for (int k = 0; k < 3; ++k) {
+        out += ' ';
+        append_number(out, set.colors(i, k));
+      }
+    out += '\n';
+  }
+  long long next = 1;
+  for (std::size_t s = 0; s < set.counts.size(); ++s) {
+    if (set.counts[s] < 1)
+      throw error("strand " + std::to_string(s) + " has no points; OBJ cannot hold an empty strand",
+                  "write_obj_strands");
+    out += 'l';
+    for (int i = 0; i < set.counts[s]; ++i) {
+      out += ' ';
+      append_number(out, next++);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+/// Writes `set` as OBJ polylines (atomically).
+inline void write_obj_strands(const std::string& path, const strand_set& set) {
+  write_file_atomically(path, obj_strands_text(set));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/obj_strands_format.hpp
+// ---- begin geomhair/strands/npy_format.hpp
+/// \file npy_format.hpp
+/// NumPy `.npy` arrays (read and write), uncompressed `.npz` archives (write), and strands as
+/// an N by L by 3 float32 array (uniform strands: every strand has L points).
+///
+/// The `.npy` reader accepts format versions 1 to 3, C or Fortran order, and little- or
+/// big-endian float32/float64, int32/int64/uint8 data; it checks that the header's shape matches
+/// the bytes that follow. `.npz` archives are ZIP files with one stored `.npy` member per array,
+/// what `numpy.savez` writes and `numpy.load` reads.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// An n-dimensional array as stored in a `.npy` file.
+struct npy_array {
+  std::vector<std::uint64_t> shape;  ///< dimensions, outermost first
+  std::string descr;                 ///< NumPy type string, e.g. "<f4"
+  bool fortran_order = false;
+  std::string_view data;             ///< the raw element bytes (a view into the parsed bytes)
+  std::size_t data_offset = 0;       ///< where `data` starts in the file
+
+  std::uint64_t size() const {
+    std::uint64_t n = 1;
+    for (auto d : shape) n *= d;
+    return n;
+  }
+};
+
+namespace npy_detail {
+inline std::size_t item_size(const std::string& descr) {
+  if (descr.size() < 3) return 0;
+  const std::string t = descr.substr(1);
+  if (t == "f4" || t == "i4" || t == "u4") return 4;
+  if (t == "f8" || t == "i8" || t == "u8") return 8;
+  if (t == "u1" || t == "i1" || t == "b1") return 1;
+  if (t == "f2" || t == "i2" || t == "u2") return 2;
+  return 0;
+}
+
+// Finds the value text of 'key' in the header dictionary.
+inline std::string_view dict_value(std::string_view header, std::string_view key, const std::string& path) {
+  // Built with appends: GCC 12 warns falsely (-Warray-bounds) on `"'" + std::string(key)`.
+  std::string quoted1(1, '\''), quoted2(1, '"');
+  quoted1.append(key).push_back('\'');
+  quoted2.append(key).push_back('"');
+  std::size_t at = header.find(quoted1);
+  std::size_t len = quoted1.size();
+  if (at == std::string_view::npos) {
+    at = header.find(quoted2);
+    len = quoted2.size();
+  }
+  if (at == std::string_view::npos) throw error("the .npy header has no '" + std::string(key) + "'", path);
+  std::size_t p = header.find(':', at + len);
+  if (p == std::string_view::npos) throw error("malformed .npy header", path);
+  ++p;
+  while (p < header.size() && header[p] == ' ') ++p;
+  std::size_t q = p;
+  if (q < header.size() && header[q] == '(') {
+    q = header.find(')', q);
+    if (q == std::string_view::npos) throw error("malformed shape in the .npy header", path);
+    return header.substr(p, q + 1 - p);
+  }
+  if (q < header.size() && (header[q] == '\'' || header[q] == '"')) {
+    const char quote = header[q];
+    q = header.find(quote, q + 1);
+    if (q == std::string_view::npos) throw error("malformed string in the .npy header", path);
+    return header.substr(p + 1, q - p - 1);
+  }
+  while (q < header.size() && header[q] != ',' && header[q] != '}') ++q;
+  std::string_view v = header.substr(p, q - p);
+  while (!v.empty() && v.back() == ' ') v.remove_suffix(1);
+  return v;
+}
+
+inline std::uint32_t crc32(std::string_view bytes, std::uint32_t crc = 0) {
+  // Bitwise CRC-32 (IEEE 802.3, as ZIP uses), table built on the fly: no global state.
+  std::array<std::uint32_t, 256> table{};
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    std::uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
+    table[i] = c;
+  }
+  crc = ~crc;
+  for (unsigned char b : bytes) crc = table[(crc ^ b) & 0xff] ^ (crc >> 8);
+  return ~crc;
+}
+inline void put_u16(std::string& out, std::uint32_t v) {
+  out.push_back(static_cast<char>(v & 0xff));
+  out.push_back(static_cast<char>((v >> 8) & 0xff));
+}
+inline void put_u32(std::string& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+}  // namespace npy_detail
+
+/// Parses `.npy` bytes; the returned `data` views into `bytes` (keep them alive).
+inline npy_array parse_npy(std::string_view bytes, const std::string& path) {
+  byte_reader in(bytes, path);
+  in.require(10, "the .npy preamble");
+  if (in.read_bytes(6) != std::string_view("\x93NUMPY", 6)) in.fail("not a .npy file (bad magic)");
+  const std::uint8_t major = in.read<std::uint8_t>();
+  in.read<std::uint8_t>();
+  std::uint64_t header_len = 0;
+  if (major == 1) {
+    header_len = in.read<std::uint16_t>();
+  } else if (major == 2 || major == 3) {
+    header_len = in.read<std::uint32_t>();
+  } else {
+    in.fail("unsupported .npy format version " + std::to_string(major));
+  }
+  const std::string_view header = in.read_bytes(std::size_t(header_len));
+  npy_array a;
+  a.descr = std::string(npy_detail::dict_value(header, "descr", path));
+  const std::string_view fortran = npy_detail::dict_value(header, "fortran_order", path);
+  if (fortran == "True") a.fortran_order = true;
+  else if (fortran != "False") throw error("bad fortran_order in the .npy header", path);
+  std::string_view shape = npy_detail::dict_value(header, "shape", path);
+  if (shape.size() < 2 || shape.front() != '(') throw error("bad shape in the .npy header", path);
+  shape = shape.substr(1, shape.size() - 2);
+  text_cursor cur(shape, path);
+  while (!cur.at_end()) {
+    std::string_view t = cur.token("a dimension");
+    while (!t.empty() && t.back() == ',') t.remove_suffix(1);
+    if (t.empty()) continue;
+    if (t.back() == 'L') t.remove_suffix(1);  // Python 2 longs
+    text_cursor one(t, path);
+    a.shape.push_back(std::uint64_t(one.integer("a dimension", 0, (1LL << 62))));
+  }
+  const std::size_t item = npy_detail::item_size(a.descr);
+  if (item == 0) throw error("unsupported .npy dtype '" + a.descr + "'", path);
+  std::uint64_t n = 1;
+  for (auto d : a.shape) {
+    if (d != 0 && n > (std::uint64_t(1) << 62) / d) in.fail("the .npy shape is too large");
+    n *= d;
+  }
+  in.require_count(n, item, "array elements");
+  a.data_offset = in.offset();
+  a.data = in.read_bytes(std::size_t(n * item));
+  return a;
+}
+
+/// Element `i` (in storage order) of a numeric array as a double.
+inline double npy_value(const npy_array& a, std::uint64_t i) {
+  const std::size_t item = npy_detail::item_size(a.descr);
+  const bool swap = (a.descr[0] == '>') == host_is_little_endian() && item > 1;
+  unsigned char b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  std::memcpy(b, a.data.data() + std::size_t(i) * item, item);
+  if (swap)
+    for (std::size_t k = 0; k < item / 2; ++k) std::swap(b[k], b[item - 1 - k]);
+  const char kind = a.descr[1];
+  auto as = [&b](auto zero) {
+    decltype(zero) v;
+    std::memcpy(&v, b, sizeof v);
+    return double(v);
+  };
+  switch (item) {
+    case 1: return kind == 'i' ? as(std::int8_t()) : kind == 'b' ? double(b[0] != 0) : as(std::uint8_t());
+    case 2: return kind == 'i' ? as(std::int16_t()) : kind == 'u' ? as(std::uint16_t()) : throw error("unsupported .npy dtype '" + a.descr + "'");
+    case 4: return kind == 'f' ? as(float()) : kind == 'i' ? as(std::int32_t()) : as(std::uint32_t());
+    default: return kind == 'f' ? as(double()) : kind == 'i' ? as(std::int64_t()) : as(std::uint64_t());
+  }
+}
+
+/// `.npy` bytes (format 1.0, C order) of an array with `shape` whose raw little-endian element
+/// bytes are `raw` (`descr` e.g. "<f4", "|u1"). The header is padded to a multiple of 64 bytes.
+inline std::string npy_bytes(const std::vector<std::uint64_t>& shape, const std::string& descr, std::string_view raw) {
+  std::string dims;
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    dims += std::to_string(shape[i]);
+    if (shape.size() == 1 || i + 1 < shape.size()) dims += ", ";
+  }
+  if (shape.size() == 1) dims.pop_back();
+  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (" + dims + "), }";
+  const std::size_t unpadded = 10 + header.size() + 1;
+  header.append((64 - unpadded % 64) % 64, ' ');
+  header += '\n';
+  if (header.size() > 0xffff) throw error("npy header too long");
+  std::string out("\x93NUMPY\x01\x00", 8);
+  npy_detail::put_u16(out, std::uint32_t(header.size()));
+  out += header;
+  out.append(raw.data(), raw.size());
+  return out;
+}
+
+/// Raw little-endian float32 bytes of `values`.
+inline std::string float32_bytes(const float* values, std::size_t count) {
+  std::string out(count * 4, '\0');
+  for (std::size_t i = 0; i < count; ++i) {
+    std::uint32_t bits;
+    std::memcpy(&bits, values + i, 4);
+    for (int k = 0; k < 4; ++k) out[4 * i + std::size_t(k)] = static_cast<char>((bits >> (8 * k)) & 0xff);
+  }
+  return out;
+}
+
+/// Bytes of an uncompressed `.npz` archive holding `members` (name without ".npy", npy bytes).
+inline std::string npz_bytes(const std::vector<std::pair<std::string, std::string>>& members) {
+  using namespace npy_detail;
+  std::string out, directory;
+  for (const auto& [stem, data] : members) {
+    const std::string name = stem + ".npy";
+    if (data.size() >= 0xffffffffull || out.size() >= 0xffffffffull)
+      throw error("npz member '" + name + "' is too large for a ZIP archive without ZIP64");
+    const std::uint32_t crc = crc32(data);
+    const auto offset = std::uint32_t(out.size());
+    // Local file header: version 2.0, no flags, stored, DOS time/date of 1980-01-01.
+    put_u32(out, 0x04034b50);
+    put_u16(out, 20);
+    put_u16(out, 0);
+    put_u16(out, 0);
+    put_u16(out, 0);
+    put_u16(out, 0x21);
+    put_u32(out, crc);
+    put_u32(out, std::uint32_t(data.size()));
+    put_u32(out, std::uint32_t(data.size()));
+    put_u16(out, std::uint32_t(name.size()));
+    put_u16(out, 0);
+    out += name;
+    out += data;
+    put_u32(directory, 0x02014b50);
+    put_u16(directory, 20);
+    put_u16(directory, 20);
+    put_u16(directory, 0);
+    put_u16(directory, 0);
+    put_u16(directory, 0);
+    put_u16(directory, 0x21);
+    put_u32(directory, crc);
+    put_u32(directory, std::uint32_t(data.size()));
+    put_u32(directory, std::uint32_t(data.size()));
+    put_u16(directory, std::uint32_t(name.size()));
+    put_u16(directory, 0);
+    put_u16(directory, 0);
+    put_u16(directory, 0);
+    put_u16(directory, 0);
+    put_u32(directory, 0);
+    put_u32(directory, offset);
+    directory += name;
+  }
+  const auto directory_offset = std::uint32_t(out.size());
+  out += directory;
+  put_u32(out, 0x06054b50);
+  put_u16(out, 0);
+  put_u16(out, 0);
+  put_u16(out, std::uint32_t(members.size()));
+  put_u16(out, std::uint32_t(members.size()));
+  put_u32(out, std::uint32_t(directory.size()));
+  put_u32(out, directory_offset);
+  put_u16(out, 0);
+  return out;
+}
+
+/// Parses `.npy` bytes holding N by L by 3 strands (float32 or float64); an N*L by 3 array is
+/// accepted when `points_per_strand` > 0 gives L.
+inline strand_set read_npy_strands_bytes(std::string_view bytes, const std::string& path, int points_per_strand = 0) {
+  const npy_array a = parse_npy(bytes, path);
+  if (a.descr != "<f4" && a.descr != ">f4" && a.descr != "<f8" && a.descr != ">f8")
+    throw error("strands must be float32 or float64, the file holds '" + a.descr + "'", path);
+  std::uint64_t strands = 0, length = 0;
+  if (a.shape.size() == 3 && a.shape[2] == 3) {
+    strands = a.shape[0];
+    length = a.shape[1];
+  } else if (a.shape.size() == 2 && a.shape[1] == 3 && points_per_strand > 0) {
+    length = std::uint64_t(points_per_strand);
+    if (a.shape[0] % length != 0)
+      throw error(std::to_string(a.shape[0]) + " points are not a whole number of strands of " +
+                      std::to_string(points_per_strand) + " points",
+                  path);
+    strands = a.shape[0] / length;
+  } else {
+    throw error("strands must be an N x L x 3 array (or N*L x 3 with a points-per-strand count)", path);
+  }
+  if (length > 0x7fffffff || strands > 0x7fffffff) throw error("too many strands or points per strand", path);
+  const std::size_t item = npy_detail::item_size(a.descr);
+  strand_set set;
+  set.counts.assign(std::size_t(strands), int(length));
+  const std::uint64_t rows = strands * length;
+  set.points.resize(Eigen::Index(rows), 3);
+  for (std::uint64_t r = 0; r < rows; ++r)
+    for (std::uint64_t k = 0; k < 3; ++k) {
+      // Fortran order: the first index varies fastest.
+      std::uint64_t storage = r * 3 + k;
+      if (a.fortran_order)
+        storage = a.shape.size() == 3 ? (r / length) + strands * (r % length) + strands * length * k : r + rows * k;
+      const double v = npy_value(a, storage);
+      if (!std::isfinite(v))
+        throw error("a point coordinate is not finite", error::at_offset(path, a.data_offset + storage * item));
+      set.points(Eigen::Index(r), Eigen::Index(k)) = v;
+    }
+  return set;
+}
+
+/// Reads strands from a `.npy` file (see `read_npy_strands_bytes`).
+inline strand_set read_npy_strands(const std::string& path, int points_per_strand = 0) {
+  return read_npy_strands_bytes(read_file(path), path, points_per_strand);
+}
+
+/// `.npy` bytes of uniform strands as an N by L by 3 float32 array.
+inline std::string npy_strands_bytes(const strand_set& set) {
+  set.validate("write_npy_strands");
+  int length = 0;
+  if (!set.is_uniform(&length))
+    throw error("a .npy file holds strands with one common point count; resample the strands first",
+                "write_npy_strands");
+  std::vector<float> values(set.num_points() * 3);
+  for (Eigen::Index i = 0; i < set.points.rows(); ++i)
+    for (int k = 0; k < 3; ++k) values[std::size_t(i) * 3 + std::size_t(k)] = float(set.points(i, k));
+  return npy_bytes({set.num_strands(), std::uint64_t(length), 3}, "<f4", float32_bytes(values.data(), values.size()));
+}
+
+/// Writes uniform strands as an N by L by 3 float32 `.npy` file (atomically).
+inline void write_npy_strands(const std::string& path, const strand_set& set) {
+  write_file_atomically(path, npy_strands_bytes(set));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/npy_format.hpp
+// ---- begin geomhair/strands/usda_format.hpp
+/// \file usda_format.hpp
+/// Strands as a USD BasisCurves prim in a text `.usda` layer: written so that Blender, Houdini
+/// and Unreal import it, and read back (what geomhair writes, and simple files like it).
+///
+/// Written: stage metadata `upAxis` and `metersPerUnit` (from the set, default "Y" and 1), one
+/// `def BasisCurves "hair"` with `uniform token type = "linear"`, `int[] curveVertexCounts`,
+/// `point3f[] points`, `float[] widths` (per vertex from the thickness, or one constant
+/// width when the set has none), `float3[] extent`, and when present
+/// `color3f[] primvars:displayColor` (vertex), `float[] primvars:transparency` (vertex) and
+/// `texCoord2f[] primvars:st` (uniform: the root UV of each curve). Numbers are float32 in
+/// their shortest exact form.
+///
+/// Read: every `BasisCurves` prim of the layer (their curves concatenated), the attributes
+/// above, and the stage's upAxis / metersPerUnit. Time samples are refused.
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+namespace usda_detail {
+
+struct token {
+  enum kind_t { end, word, string, number, punct } kind = end;
+  std::string_view text;
+  std::size_t line = 1;
+};
+
+class lexer {
+ public:
+  lexer(std::string_view text, const std::string& path) : text_(text), path_(path) {}
+
+  token next() {
+    skip();
+    token t;
+    t.line = line_;
+    if (pos_ >= text_.size()) return t;
+    const char c = text_[pos_];
+    const std::size_t start = pos_;
+    if (c == '"' || c == '\'') {
+      // Strings, including USD's triple-quoted ones.
+      const bool triple = text_.substr(pos_, 3) == std::string(3, c);
+      const std::string close = triple ? std::string(3, c) : std::string(1, c);
+      pos_ += close.size();
+      const std::size_t stop = text_.find(close, pos_);
+      if (stop == std::string_view::npos) fail("unterminated string", t.line);
+      for (std::size_t i = pos_; i < stop; ++i)
+        if (text_[i] == '\n') ++line_;
+      t.kind = token::string;
+      t.text = text_.substr(pos_, stop - pos_);
+      pos_ = stop + close.size();
+      return t;
+    }
+    if (std::string_view("()[]{}=,<>@").find(c) != std::string_view::npos) {
+      ++pos_;
+      t.kind = token::punct;
+      t.text = text_.substr(start, 1);
+      return t;
+    }
+    while (pos_ < text_.size()) {
+      const char d = text_[pos_];
+      if (d == ' ' || d == '\t' || d == '\r' || d == '\n' ||
+          std::string_view("()[]{}=,<>@\"'#").find(d) != std::string_view::npos)
+        break;
+      ++pos_;
+    }
+    // Array types ("int[]", "point3f[]") are one word.
+    if (text_.substr(pos_, 2) == "[]") pos_ += 2;
+    t.text = text_.substr(start, pos_ - start);
+    const char f = t.text[0];
+    t.kind = (f == '-' || f == '+' || f == '.' || (f >= '0' && f <= '9')) ? token::number : token::word;
+    if (t.text == "nan" || t.text == "inf" || t.text == "-inf") t.kind = token::number;
+    return t;
+  }
+  token peek() {
+    const std::size_t p = pos_, l = line_;
+    token t = next();
+    pos_ = p;
+    line_ = l;
+    return t;
+  }
+  token expect(std::string_view punct) {
+    token t = next();
+    if (t.kind != token::punct || t.text != punct)
+      fail("expected '" + std::string(punct) + "', found '" + std::string(t.text) + "'", t.line);
+    return t;
+  }
+  [[noreturn]] void fail(const std::string& message, std::size_t line) const {
+    throw error(message, error::at_line(path_, line));
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  void skip() {
+    while (pos_ < text_.size()) {
+      const char c = text_[pos_];
+      if (c == '\n') {
+        ++line_;
+        ++pos_;
+      } else if (c == ' ' || c == '\t' || c == '\r') {
+        ++pos_;
+      } else if (c == '#') {
+        while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+      } else {
+        break;
+      }
+    }
+  }
+  std::string_view text_;
+  std::string path_;
+  std::size_t pos_ = 0;
+  std::size_t line_ = 1;
+};
+
+// float32 attributes are parsed as float (`as_float`) so that a shortest float text reads back
+// exactly; counts as double.
+inline double to_number(lexer& lex, const token& t, bool as_float = true) {
+  if (t.kind != token::number) lex.fail("expected a number, found '" + std::string(t.text) + "'", t.line);
+  std::string_view s = t.text;
+  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
+  if (!as_float) {
+    double value = 0;
+    if (!text_cursor::parse_number(s, value)) lex.fail("expected a number, found '" + std::string(t.text) + "'", t.line);
+    if (!std::isfinite(value)) lex.fail("a number is not finite ('" + std::string(t.text) + "')", t.line);
+    return value;
+  }
+  float value = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size())
+    lex.fail("expected a number, found '" + std::string(t.text) + "'", t.line);
+  if (!std::isfinite(value)) lex.fail("a number is not finite ('" + std::string(t.text) + "')", t.line);
+  return double(value);
+}
+
+// Skips one value: a number, word, string, tuple, list, or path <...>.
+inline void skip_value(lexer& lex) {
+  token t = lex.next();
+  if (t.kind == token::end) lex.fail("unexpected end of file", t.line);
+  if (t.kind != token::punct) return;
+  const char open = t.text[0];
+  const char close = open == '(' ? ')' : open == '[' ? ']' : open == '{' ? '}' : open == '<' ? '>' : 0;
+  if (!close) lex.fail("unexpected '" + std::string(t.text) + "'", t.line);
+  if (open == '<') {
+    // A path: everything up to '>'.
+    do {
+      t = lex.next();
+      if (t.kind == token::end) lex.fail("unexpected end of file inside a path", t.line);
+    } while (!(t.kind == token::punct && t.text == ">"));
+    return;
+  }
+  int depth = 1;
+  while (depth > 0) {
+    t = lex.next();
+    if (t.kind == token::end) lex.fail("unexpected end of file inside brackets", t.line);
+    if (t.kind == token::punct && (t.text[0] == '(' || t.text[0] == '[' || t.text[0] == '{')) ++depth;
+    if (t.kind == token::punct && (t.text[0] == ')' || t.text[0] == ']' || t.text[0] == '}')) --depth;
+  }
+}
+
+// Parses a list of numbers or of tuples of `width` numbers into `out`.
+inline void number_list(lexer& lex, int width, std::vector<double>& out, bool as_float = true) {
+  lex.expect("[");
+  token t = lex.peek();
+  if (t.kind == token::punct && t.text == "]") {
+    lex.next();
+    return;
+  }
+  for (;;) {
+    if (width > 1) {
+      lex.expect("(");
+      for (int k = 0; k < width; ++k) {
+        out.push_back(to_number(lex, lex.next(), as_float));
+        if (k + 1 < width) lex.expect(",");
+      }
+      lex.expect(")");
+    } else {
+      out.push_back(to_number(lex, lex.next(), as_float));
+    }
+    t = lex.next();
+    if (t.kind == token::punct && t.text == "]") return;
+    if (t.kind != token::punct || t.text != ",") lex.fail("expected ',' or ']' in a list", t.line);
+  }
+}
+
+// Parses "( interpolation = "vertex" ... )" after an attribute, returning the interpolation.
+inline std::string attribute_metadata(lexer& lex) {
+  std::string interpolation;
+  token t = lex.peek();
+  if (!(t.kind == token::punct && t.text == "(")) return interpolation;
+  lex.next();
+  for (;;) {
+    t = lex.next();
+    if (t.kind == token::punct && t.text == ")") return interpolation;
+    if (t.kind == token::end) lex.fail("unexpected end of file in attribute metadata", t.line);
+    if (t.kind == token::word && t.text == "interpolation") {
+      lex.expect("=");
+      const token v = lex.next();
+      interpolation = std::string(v.text);
+    } else if (t.kind == token::word) {
+      lex.expect("=");
+      skip_value(lex);
+    }
+  }
+}
+
+struct curves {
+  std::vector<double> points, widths, colors, transparency, st;
+  std::vector<long long> counts;
+  std::string widths_interpolation, st_interpolation;
+  std::size_t line = 0, points_line = 0;
+};
+
+inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found);
+
+inline void prim(lexer& lex, std::vector<curves>& found) {
+  // After "def"/"over"/"class": optional type name, then the prim name string.
+  token t = lex.next();
+  bool is_curves = false;
+  if (t.kind == token::word) {
+    is_curves = t.text == "BasisCurves";
+    t = lex.next();
+  }
+  if (t.kind != token::string) lex.fail("expected a prim name", t.line);
+  t = lex.peek();
+  if (t.kind == token::punct && t.text == "(") skip_value(lex);
+  lex.expect("{");
+  if (is_curves) {
+    found.emplace_back();
+    found.back().line = t.line;
+  }
+  prim_body(lex, is_curves, found);
+}
+
+inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found) {
+  const std::size_t mine = found.size() - (is_curves ? 1 : 0);
+  for (;;) {
+    token t = lex.next();
+    if (t.kind == token::end) lex.fail("unexpected end of file: a prim is not closed", t.line);
+    if (t.kind == token::punct && t.text == "}") return;
+    if (t.kind == token::word && (t.text == "def" || t.text == "over" || t.text == "class")) {
+      prim(lex, found);
+      continue;
+    }
+    // An attribute or relationship: [custom] [uniform|varying] type name [= value] [(metadata)]
+    std::vector<token> words;
+    while (t.kind == token::word) {
+      words.push_back(t);
+      const token p = lex.peek();
+      if (p.kind != token::word) break;
+      t = lex.next();
+    }
+    if (words.empty()) lex.fail("unexpected '" + std::string(t.text) + "' in a prim", t.line);
+    const std::string_view name = words.back().text;
+    const std::string_view type = words.size() >= 2 ? words[words.size() - 2].text : std::string_view();
+    if (name.size() > 12 && name.substr(name.size() - 12) == ".timeSamples")
+      lex.fail("time-sampled attributes are not supported", t.line);
+    token p = lex.peek();
+    if (!(p.kind == token::punct && p.text == "=")) {
+      attribute_metadata(lex);
+      continue;
+    }
+    lex.next();
+    if (!is_curves) {
+      skip_value(lex);
+      attribute_metadata(lex);
+      continue;
+    }
+    curves& c = found[mine];
+    if (name == "points" && type == "point3f[]") {
+      c.points_line = p.line;
+      number_list(lex, 3, c.points);
+    } else if (name == "curveVertexCounts") {
+      std::vector<double> counts;
+      number_list(lex, 1, counts, false);
+      for (double v : counts) {
+        if (v < 0 || v != std::floor(v) || v > 2147483647.0) lex.fail("a curve vertex count is not a count", p.line);
+        c.counts.push_back((long long)v);
+      }
+    } else if (name == "widths") {
+      number_list(lex, 1, c.widths);
+      c.widths_interpolation = attribute_metadata(lex);
+      continue;
+    } else if (name == "primvars:displayColor") {
+      number_list(lex, 3, c.colors);
+    } else if (name == "primvars:transparency") {
+      number_list(lex, 1, c.transparency);
+    } else if (name == "primvars:st") {
+      number_list(lex, 2, c.st);
+      c.st_interpolation = attribute_metadata(lex);
+      continue;
+    } else if (name == "type") {
+      const token v = lex.next();
+      if (v.text != "linear")
+        lex.fail("only linear BasisCurves are supported (type = \"" + std::string(v.text) + "\")", v.line);
+    } else {
+      skip_value(lex);
+    }
+    attribute_metadata(lex);
+  }
+}
+
+inline void put_float(std::string& out, double v) { append_number(out, float(v)); }
+
+}  // namespace usda_detail
+
+/// Parses `.usda` text (see the file comment); `path` names it in errors.
+inline strand_set read_usda_strands_text(std::string_view text, const std::string& path) {
+  using namespace usda_detail;
+  if (text.substr(0, 5) != "#usda") throw error("not a text USD layer (no \"#usda\" header)", error::at_line(path, 1));
+  lexer lex(text, path);
+  strand_set set;
+  std::vector<curves> found;
+  token t = lex.peek();
+  if (t.kind == token::punct && t.text == "(") {
+    lex.next();
+    for (;;) {
+      t = lex.next();
+      if (t.kind == token::punct && t.text == ")") break;
+      if (t.kind == token::end) lex.fail("unexpected end of file in the layer metadata", t.line);
+      if (t.kind == token::string) continue;  // the layer's doc string
+      if (t.kind != token::word) lex.fail("unexpected '" + std::string(t.text) + "' in the layer metadata", t.line);
+      const std::string_view key = t.text;
+      lex.expect("=");
+      if (key == "upAxis") {
+        const token v = lex.next();
+        if (v.text == "Y") set.up_axis = 'y';
+        else if (v.text == "Z") set.up_axis = 'z';
+        else lex.fail("upAxis must be \"Y\" or \"Z\"", v.line);
+      } else if (key == "metersPerUnit") {
+        const token v = lex.next();
+        set.meters_per_unit = to_number(lex, v);
+        if (!(set.meters_per_unit > 0)) lex.fail("metersPerUnit must be positive", v.line);
+      } else {
+        skip_value(lex);
+      }
+    }
+  }
+  for (;;) {
+    t = lex.next();
+    if (t.kind == token::end) break;
+    if (t.kind == token::word && (t.text == "def" || t.text == "over" || t.text == "class")) {
+      prim(lex, found);
+    } else {
+      lex.fail("unexpected '" + std::string(t.text) + "' at the top level", t.line);
+    }
+  }
+  if (found.empty()) throw error("no BasisCurves prim in the layer", path);
+  bool all_widths = true, all_colors = true, all_transparency = true, all_st = true;
+  std::size_t total = 0;
+  for (const curves& c : found) {
+    long long sum = 0;
+    for (long long n : c.counts) sum += n;
+    if (std::uint64_t(sum) * 3 != c.points.size())
+      throw error("curveVertexCounts sum to " + std::to_string(sum) + " but there are " +
+                      std::to_string(c.points.size() / 3) + " points",
+                  error::at_line(path, c.points_line ? c.points_line : c.line));
+    const std::size_t n = std::size_t(sum);
+    total += n;
+    const bool vertex_widths = c.widths.size() == n && c.widths_interpolation != "constant" &&
+                               c.widths_interpolation != "uniform" && n > 0;
+    if (!c.widths.empty() && !vertex_widths && c.widths.size() != 1 && c.widths.size() != c.counts.size())
+      throw error("widths has " + std::to_string(c.widths.size()) + " values for " + std::to_string(n) + " points",
+                  error::at_line(path, c.line));
+    all_widths = all_widths && vertex_widths;
+    if (!c.colors.empty() && c.colors.size() != 3 * n)
+      throw error("primvars:displayColor must have one colour per point", error::at_line(path, c.line));
+    all_colors = all_colors && !c.colors.empty();
+    if (!c.transparency.empty() && c.transparency.size() != n)
+      throw error("primvars:transparency must have one value per point", error::at_line(path, c.line));
+    all_transparency = all_transparency && !c.transparency.empty();
+    if (!c.st.empty() && c.st.size() != 2 * c.counts.size())
+      throw error("primvars:st must have one UV per curve", error::at_line(path, c.line));
+    all_st = all_st && !c.st.empty();
+  }
+  set.points.resize(Eigen::Index(total), 3);
+  if (all_widths) set.thickness.resize(Eigen::Index(total));
+  if (all_colors) set.colors.resize(Eigen::Index(total), 3);
+  if (all_transparency) set.transparency.resize(Eigen::Index(total));
+  std::size_t strands = 0;
+  for (const curves& c : found) strands += c.counts.size();
+  if (all_st) set.root_uv.resize(Eigen::Index(strands), 2);
+  Eigen::Index row = 0, curve = 0;
+  for (const curves& c : found) {
+    const std::size_t n = c.points.size() / 3;
+    for (std::size_t i = 0; i < n; ++i, ++row) {
+      for (int k = 0; k < 3; ++k) set.points(row, k) = c.points[3 * i + std::size_t(k)];
+      if (all_widths) set.thickness[row] = c.widths[i];
+      if (all_colors)
+        for (int k = 0; k < 3; ++k) set.colors(row, k) = c.colors[3 * i + std::size_t(k)];
+      if (all_transparency) set.transparency[row] = c.transparency[i];
+    }
+    for (std::size_t s = 0; s < c.counts.size(); ++s, ++curve) {
+      set.counts.push_back(int(c.counts[s]));
+      if (all_st) set.root_uv.row(curve) << c.st[2 * s], c.st[2 * s + 1];
+    }
+  }
+  return set;
+}
+
+/// Reads a `.usda` file of BasisCurves; throws `error` naming the file and line.
+inline strand_set read_usda_strands(const std::string& path) { return read_usda_strands_text(read_file(path), path); }
+
+/// Width written when the set has no thickness: 80 micrometres (a human hair) in file units.
+inline double usda_default_width(const strand_set& set) {
+  const double mpu = set.meters_per_unit > 0 ? set.meters_per_unit : 1.0;
+  return 80e-6 / mpu;
+}
+
+/// `.usda` text of `set` (see the file comment).
+inline std::string usda_strands_text(const strand_set& set) {
+  using namespace usda_detail;
+  set.validate("write_usda_strands");
+  for (std::size_t s = 0; s < set.counts.size(); ++s)
+    if (set.counts[s] < 2)
+      throw error("strand " + std::to_string(s) + " has fewer than 2 points; a linear curve needs 2",
+                  "write_usda_strands");
+  const double mpu = set.meters_per_unit > 0 ? set.meters_per_unit : 1.0;
+  std::string out = "#usda 1.0\n(\n    defaultPrim = \"hair\"\n    doc = \"hair strands written by geomhair\"\n";
+  out += "    metersPerUnit = ";
+  put_float(out, mpu);
+  out += std::string("\n    upAxis = \"") + (set.up_axis == 'z' ? "Z" : "Y") + "\"\n)\n\n";
+  out += "def BasisCurves \"hair\"\n{\n    uniform token type = \"linear\"\n    uniform token wrap = \"nonperiodic\"\n";
+  out += "    int[] curveVertexCounts = [";
+  for (std::size_t s = 0; s < set.counts.size(); ++s) {
+    if (s) out += ", ";
+    append_number(out, (long long)set.counts[s]);
+  }
+  out += "]\n";
+  auto tuple_list = [&out](const Eigen::MatrixXd& m) {
+    out += '[';
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      if (i) out += ", ";
+      out += '(';
+      for (Eigen::Index k = 0; k < m.cols(); ++k) {
+        if (k) out += ", ";
+        put_float(out, m(i, k));
+      }
+      out += ')';
+    }
+    out += ']';
+  };
+  auto scalar_list = [&out](const Eigen::VectorXd& v) {
+    out += '[';
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+      if (i) out += ", ";
+      put_float(out, v[i]);
+    }
+    out += ']';
+  };
+  out += "    point3f[] points = ";
+  tuple_list(set.points);
+  out += "\n    float[] widths = ";
+  if (set.thickness.size()) {
+    scalar_list(set.thickness);
+    out += " (\n        interpolation = \"vertex\"\n    )\n";
+  } else {
+    out += '[';
+    put_float(out, usda_default_width(set));
+    out += "] (\n        interpolation = \"constant\"\n    )\n";
+  }
+  if (set.num_points() > 0) {
+    Eigen::MatrixXd extent(2, 3);
+    for (int k = 0; k < 3; ++k) {
+      extent(0, k) = double(float(set.points.col(k).minCoeff()));
+      extent(1, k) = double(float(set.points.col(k).maxCoeff()));
+    }
+    out += "    float3[] extent = ";
+    tuple_list(extent);
+    out += '\n';
+  }
+  if (set.colors.size()) {
+    out += "    color3f[] primvars:displayColor = ";
+    tuple_list(set.colors);
+    out += " (\n        interpolation = \"vertex\"\n    )\n";
+  }
+  if (set.transparency.size()) {
+    out += "    float[] primvars:transparency = ";
+    scalar_list(set.transparency);
+    out += " (\n        interpolation = \"vertex\"\n    )\n";
+  }
+  if (set.root_uv.size()) {
+    out += "    texCoord2f[] primvars:st = ";
+    tuple_list(set.root_uv);
+    out += " (\n        interpolation = \"uniform\"\n    )\n";
+  }
+  out += "}\n";
+  return out;
+}
+
+/// Writes `set` as a `.usda` BasisCurves layer (atomically).
+inline void write_usda_strands(const std::string& path, const strand_set& set) {
+  write_file_atomically(path, usda_strands_text(set));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/usda_format.hpp
+// ---- begin geomhair/strands/ply_strands_format.hpp
+/// \file ply_strands_format.hpp
+/// Strands in PLY files, on top of the generic PLY layer (mesh/ply.hpp), in two conventions:
+///
+/// - hairutil's: `element vertex` (x y z, optional red green blue and thickness, and
+///   transparency), `element strand` with `nsegs` (points per strand = nsegs + 1), optional
+///   `element edge` (vertex1 vertex2, written for tools that draw it, ignored when read);
+/// - the point cloud of Neural Haircut and HAAR: `element vertex` only, every strand the same
+///   number of points (`points_per_strand`, 100 in those tools).
+///
+/// Reading picks the convention by the presence of `element strand`. Colours may be stored as
+/// uchar (0..255) or float (0..1).
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Options of `write_ply_strands`.
+struct ply_strands_options {
+  bool binary = true;        ///< binary little-endian (else ASCII)
+  bool point_cloud = false;  ///< vertex-only (uniform strands) instead of hairutil's layout
+  bool edges = true;         ///< hairutil layout: also write `element edge`
+};
+
+/// Parses PLY bytes holding strands (see the file comment).
+/// \param points_per_strand  points of every strand of a vertex-only file
+inline strand_set read_ply_strands_bytes(std::string_view bytes, const std::string& path, int points_per_strand = 100) {
+  ply_read_options checks;
+  checks.finite = {{"vertex", "x"}, {"vertex", "y"}, {"vertex", "z"}, {"vertex", "thickness"}, {"vertex", "transparency"}};
+  checks.indices = {{"edge", "vertex1", "vertex"}, {"edge", "vertex2", "vertex"}};
+  const ply_data ply = parse_ply(bytes, path, checks);
+  const ply_element* vertex = ply.find("vertex");
+  if (!vertex) throw error("no vertex element: not a strand file", path);
+  for (const char* p : {"x", "y", "z"})
+    if (!vertex->has(p)) throw error(std::string("the vertex element has no '") + p + "' property", path);
+  strand_set set;
+  set.points = vertex->columns({"x", "y", "z"});
+  const std::size_t n = vertex->count;
+  if (const ply_element* strand = ply.find("strand")) {
+    const ply_property* nsegs = strand->find("nsegs");
+    if (!nsegs || nsegs->is_list || !ply_type_is_integer(nsegs->type))
+      throw error("element strand needs an integer 'nsegs' property", path);
+    set.counts.resize(strand->count);
+    std::uint64_t total = 0;
+    for (std::size_t s = 0; s < strand->count; ++s) {
+      const long long segments = nsegs->value<long long>(s);
+      if (segments < 0 || segments >= (1LL << 31) - 1)
+        throw error("strand " + std::to_string(s) + " has " + std::to_string(segments) + " segments", path);
+      set.counts[s] = int(segments + 1);
+      total += std::uint64_t(segments + 1);
+    }
+    if (total != n)
+      throw error("the strands' segments (nsegs + 1 per strand) give " + std::to_string(total) + " points but there are " +
+                      std::to_string(n) + " vertices",
+                  path);
+  } else {
+    if (points_per_strand < 1) throw error("a vertex-only strand file needs a points-per-strand count", path);
+    if (n % std::size_t(points_per_strand) != 0)
+      throw error(std::to_string(n) + " vertices are not a whole number of strands of " +
+                      std::to_string(points_per_strand) + " points (vertex-only strand file)",
+                  path);
+    set.counts.assign(n / std::size_t(points_per_strand), points_per_strand);
+  }
+  if (vertex->has("red") && vertex->has("green") && vertex->has("blue")) {
+    set.colors = vertex->columns({"red", "green", "blue"});
+    if (ply_type_is_integer(vertex->require("red").type)) set.colors /= 255.0;
+    if (!set.colors.allFinite()) throw error("a vertex colour is not finite", path);
+  }
+  if (vertex->has("thickness")) set.thickness = vertex->columns({"thickness"}).col(0);
+  if (vertex->has("transparency")) set.transparency = vertex->columns({"transparency"}).col(0);
+  return set;
+}
+
+/// Reads strands from a PLY file; throws `error` naming the file and offset or line.
+inline strand_set read_ply_strands(const std::string& path, int points_per_strand = 100) {
+  return read_ply_strands_bytes(read_file(path), path, points_per_strand);
+}
+
+/// The PLY data of `set` (see `ply_strands_options`): float32 coordinates, thickness and
+/// transparency; uchar colours.
+inline ply_data ply_strands_data(const strand_set& set, const ply_strands_options& options = {}) {
+  set.validate("write_ply_strands");
+  ply_data ply;
+  ply.comments.push_back(options.point_cloud ? "hair strands written by geomhair: every strand has the same point count"
+                                             : "hair strands written by geomhair (hairutil layout)");
+  int L = 0;
+  if (options.point_cloud) {
+    if (!set.is_uniform(&L))
+      throw error("a vertex-only PLY holds strands with one common point count; resample the strands first",
+                  "write_ply_strands");
+  } else {
+    for (std::size_t s = 0; s < set.counts.size(); ++s)
+      if (set.counts[s] < 1 || set.counts[s] > 65536)
+        throw error("strand " + std::to_string(s) + " has " + std::to_string(set.counts[s]) +
+                        " points; nsegs (ushort) holds 1 to 65536 points per strand",
+                    "write_ply_strands");
+  }
+  ply_element& vertex = ply.add_element("vertex", set.num_points());
+  vertex.add_columns({"x", "y", "z"}, ply_type::float32, set.points);
+  if (!options.point_cloud) {
+    if (set.colors.size()) {
+      Eigen::MatrixXd c = (set.colors * 255.0).array().round().min(255.0).max(0.0).matrix();
+      vertex.add_columns({"red", "green", "blue"}, ply_type::uint8, c);
+    }
+    if (set.thickness.size()) vertex.add_columns({"thickness"}, ply_type::float32, set.thickness);
+    if (set.transparency.size()) vertex.add_columns({"transparency"}, ply_type::float32, set.transparency);
+    ply_element& strand = ply.add_element("strand", set.num_strands());
+    std::vector<std::uint16_t> nsegs(set.num_strands());
+    for (std::size_t s = 0; s < nsegs.size(); ++s) nsegs[s] = std::uint16_t(set.counts[s] - 1);
+    strand.add_scalar("nsegs", ply_type::uint16, nsegs);
+    if (options.edges) {
+      std::vector<int> v1, v2;
+      int row = 0;
+      for (int c : set.counts) {
+        for (int i = 0; i + 1 < c; ++i) {
+          v1.push_back(row + i);
+          v2.push_back(row + i + 1);
+        }
+        row += c;
+      }
+      ply_element& edge = ply.add_element("edge", v1.size());
+      edge.add_scalar("vertex1", ply_type::int32, v1);
+      edge.add_scalar("vertex2", ply_type::int32, v2);
+    }
+  }
+  return ply;
+}
+
+/// PLY bytes of `set`.
+inline std::string ply_strands_bytes(const strand_set& set, const ply_strands_options& options = {}) {
+  return ply_bytes(ply_strands_data(set, options), options.binary ? ply_format::binary_little_endian : ply_format::ascii);
+}
+
+/// Writes `set` as a PLY file (atomically).
+inline void write_ply_strands(const std::string& path, const strand_set& set, const ply_strands_options& options = {}) {
+  write_file_atomically(path, ply_strands_bytes(set, options));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/ply_strands_format.hpp
+// ---- begin geomhair/strands/strand_io.hpp
+/// \file strand_io.hpp
+/// Reading and writing strands in any supported format, chosen by the file's contents or name.
+///
+/// | extension | format | read | write |
+/// |---|---|---|---|
+/// | .hair | Cem Yuksel's HAIR | yes | yes |
+/// | .ply  | hairutil PLY (vertex + strand nsegs), or a vertex-only point cloud of fixed-length strands (Neural Haircut, HAAR) | yes | yes |
+/// | .data | USC-HairSalon | yes | yes |
+/// | .bin  | CT2Hair | yes | yes |
+/// | .obj  | OBJ polylines (`v` + `l`) | yes | yes |
+/// | .npy  | N x L x 3 float32 | yes | yes (uniform strands) |
+/// | .usda | USD BasisCurves | yes | yes |
+
+#include <algorithm>
+#include <cctype>
+#include <string>
+#include <string_view>
+
+
+namespace geomhair {
+
+enum class strand_format { hair, ply, usc_data, ct2hair, obj, npy, usda };
+
+/// The name of a format, as in the table above ("hair", "ply", "data", "bin", "obj", "npy", "usda").
+inline const char* strand_format_name(strand_format f) {
+  switch (f) {
+    case strand_format::hair: return "hair";
+    case strand_format::ply: return "ply";
+    case strand_format::usc_data: return "data";
+    case strand_format::ct2hair: return "bin";
+    case strand_format::obj: return "obj";
+    case strand_format::npy: return "npy";
+    case strand_format::usda: return "usda";
+  }
+  return "?";
+}
+
+/// The format a file name's extension names; throws `error` for an unknown extension.
+inline strand_format strand_format_from_path(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const auto slash = path.find_last_of("/\\");
+  std::string ext = dot == std::string::npos || (slash != std::string::npos && dot < slash) ? "" : path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == "hair") return strand_format::hair;
+  if (ext == "ply") return strand_format::ply;
+  if (ext == "data") return strand_format::usc_data;
+  if (ext == "bin") return strand_format::ct2hair;
+  if (ext == "obj") return strand_format::obj;
+  if (ext == "npy") return strand_format::npy;
+  if (ext == "usda" || ext == "usd") return strand_format::usda;
+  throw error("unknown strand file extension '." + ext + "' (known: .hair .ply .data .bin .obj .npy .usda)", path);
+}
+
+/// Options of `read_strands`.
+struct strand_read_options {
+  /// Points per strand of files that do not store strand boundaries (vertex-only PLY point
+  /// clouds, N*L by 3 .npy arrays). Neural Haircut and HAAR write 100.
+  int points_per_strand = 100;
+};
+
+/// Reads strands from `path`. Files that announce themselves ("HAIR", "ply", the NumPy magic,
+/// "#usda") are parsed as what they are whatever their name; others by extension.
+inline strand_set read_strands(const std::string& path, const strand_read_options& options = {}) {
+  const std::string bytes = read_file(path);
+  const std::string_view b(bytes);
+  if (b.substr(0, 4) == "HAIR") return read_hair_bytes(b, path);
+  if (b.substr(0, 4) == "ply\n" || b.substr(0, 5) == "ply\r\n") return read_ply_strands_bytes(b, path, options.points_per_strand);
+  if (b.substr(0, 6) == std::string_view("\x93NUMPY", 6)) return read_npy_strands_bytes(b, path, options.points_per_strand);
+  if (b.substr(0, 5) == "#usda") return read_usda_strands_text(b, path);
+  switch (strand_format_from_path(path)) {
+    case strand_format::usc_data: return read_usc_data_bytes(b, path);
+    case strand_format::ct2hair: return read_ct2hair_bytes(b, path);
+    case strand_format::obj: return read_obj_strands_text(b, path);
+    case strand_format::hair: throw error("not a HAIR file (the signature is not \"HAIR\")", error::at_offset(path, 0));
+    case strand_format::ply: throw error("not a PLY file (no \"ply\" magic line)", error::at_offset(path, 0));
+    case strand_format::npy: throw error("not a .npy file (bad magic)", error::at_offset(path, 0));
+    case strand_format::usda: throw error("not a text USD layer (no \"#usda\" header)", error::at_line(path, 1));
+  }
+  throw error("unknown strand format", path);
+}
+
+/// Options of `write_strands`.
+struct strand_write_options {
+  bool ply_binary = true;        ///< binary little-endian PLY (else ASCII)
+  bool ply_point_cloud = false;  ///< vertex-only PLY (uniform strands) instead of hairutil's layout
+};
+
+/// Writes `set` to `path` in the format its extension names (atomically).
+inline void write_strands(const std::string& path, const strand_set& set, const strand_write_options& options = {}) {
+  switch (strand_format_from_path(path)) {
+    case strand_format::hair: write_hair(path, set); return;
+    case strand_format::ply: {
+      ply_strands_options o;
+      o.binary = options.ply_binary;
+      o.point_cloud = options.ply_point_cloud;
+      write_ply_strands(path, set, o);
+      return;
+    }
+    case strand_format::usc_data: write_usc_data(path, set); return;
+    case strand_format::ct2hair: write_ct2hair(path, set); return;
+    case strand_format::obj: write_obj_strands(path, set); return;
+    case strand_format::npy: write_npy_strands(path, set); return;
+    case strand_format::usda: write_usda_strands(path, set); return;
+  }
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/strand_io.hpp
+// ---- begin geomhair/strands/strand_metrics.hpp
+/// \file strand_metrics.hpp
+/// Precision, recall, F1 and strand consistency of predicted strands against ground truth, as
+/// in the hair reconstruction literature (semantics of hair-gs `loss/metrics.py`).
+///
+/// Both sets become oriented points: every segment start (all points of a strand but the last)
+/// with the unit direction to the next point (zero-length segments are skipped). At a threshold
+/// (d, theta), a predicted point is matched when some ground-truth point lies within distance
+/// d (strictly closer) and their directions agree: dot >= cos(theta), or |dot| >= cos(theta)
+/// when `bidirectional`. Precision is the share of matched predicted points, recall the share
+/// of ground-truth points matched the other way, F1 their harmonic mean (0 when both are 0).
+/// Strand consistency (computed on the recall side, as hair-gs does): for every ground-truth
+/// strand, the largest share of its points that match points of one single predicted strand;
+/// averaged over ground-truth strands.
+///
+/// Neighbours come from nanoflann k-d trees (float32 coordinates). The precision pass and,
+/// without strand consistency, the recall pass stop a query as soon as every threshold is
+/// matched and shrink the search radius to the largest threshold still open, so typical
+/// queries touch only a few points. Results are integer counts: the same with any thread count.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nanoflann.hpp>
+
+
+namespace geomhair {
+
+/// One evaluation threshold, in millimetres and degrees.
+struct metric_threshold {
+  double mm = 2;
+  double degrees = 20;
+};
+
+/// The thresholds of the literature: (2 mm, 20°), (3 mm, 30°), (4 mm, 40°), (4 mm, 90°).
+inline std::vector<metric_threshold> default_metric_thresholds() { return {{2, 20}, {3, 30}, {4, 40}, {4, 90}}; }
+
+/// Options of `evaluate_strands`.
+struct strand_metrics_options {
+  std::vector<metric_threshold> thresholds = default_metric_thresholds();
+  /// Millimetres per unit of the strand coordinates (1000: metres; 1: millimetres).
+  double mm_per_unit = 1000;
+  /// Compare directions up to sign (for strands whose root-to-tip order is unknown).
+  bool bidirectional = false;
+  /// Compute strand consistency (a full neighbour enumeration on the recall side).
+  bool strand_consistency = true;
+  /// Ground-truth strands the consistency is averaged over: all of them (0) or at most this
+  /// many, evenly spaced in file order (every point of a chosen strand counts). Consistency
+  /// needs every neighbour of every point (hundreds within 4 mm in dense hair), so a sample
+  /// keeps large evaluations fast; the default takes all strands of sets up to 1000 strands.
+  std::size_t consistency_strands = 1000;
+};
+
+/// The metrics at one threshold.
+struct threshold_metrics {
+  metric_threshold threshold;
+  double precision = 0, recall = 0, f1 = 0;
+  double strand_consistency = 0;  ///< NaN when not computed
+};
+
+/// The result of `evaluate_strands`.
+struct strand_metrics {
+  std::vector<threshold_metrics> thresholds;
+  std::size_t predicted_points = 0, ground_truth_points = 0;  ///< oriented points compared
+  std::size_t consistency_strands = 0;  ///< ground-truth strands strand consistency averages over
+  bool bidirectional = false;
+  double seconds = 0;  ///< wall time of the evaluation
+
+  /// {"thresholds": [{"mm", "deg", "precision", "recall", "f1", "strand_consistency"}, ...], ...}
+  json to_json() const {
+    json j = json::object();
+    json list = json::array();
+    for (const auto& t : thresholds) {
+      json e = json::object();
+      e["mm"] = t.threshold.mm;
+      e["deg"] = t.threshold.degrees;
+      e["precision"] = t.precision;
+      e["recall"] = t.recall;
+      e["f1"] = t.f1;
+      if (std::isfinite(t.strand_consistency)) e["strand_consistency"] = t.strand_consistency;
+      list.push_back(e);
+    }
+    j["thresholds"] = list;
+    j["bidirectional"] = bidirectional;
+    j["predicted_points"] = predicted_points;
+    j["ground_truth_points"] = ground_truth_points;
+    j["consistency_strands"] = consistency_strands;
+    j["seconds"] = seconds;
+    return j;
+  }
+};
+
+namespace metrics_detail {
+
+/// Oriented segment starts of a strand set, float32, contiguous.
+struct oriented_cloud {
+  std::vector<float> points;      // 3 per point
+  std::vector<float> directions;  // 3 per point, unit
+  std::vector<std::uint32_t> strand;
+  std::size_t strands = 0;
+
+  std::size_t size() const { return strand.size(); }
+  // nanoflann dataset concept
+  std::size_t kdtree_get_point_count() const { return strand.size(); }
+  float kdtree_get_pt(std::size_t i, std::size_t d) const { return points[3 * i + d]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+/// The oriented points of `set` in strand order.
+inline oriented_cloud make_cloud(const strand_set& set) {
+  oriented_cloud c;
+  c.strands = set.num_strands();
+  std::size_t n = 0;
+  for (int count : set.counts) n += count > 1 ? std::size_t(count - 1) : 0;
+  c.points.reserve(3 * n);
+  c.directions.reserve(3 * n);
+  c.strand.reserve(n);
+  const Eigen::Index rows = set.points.rows();
+  const double* x = set.points.data();  // column-major: x column, then y, then z
+  Eigen::Index row = 0;
+  for (std::size_t s = 0; s < set.num_strands(); ++s) {
+    const int count = set.counts[s];
+    for (Eigen::Index i = row; i + 1 < row + count; ++i) {
+      const double p[3] = {x[i], x[rows + i], x[2 * rows + i]};
+      const double d[3] = {x[i + 1] - p[0], x[rows + i + 1] - p[1], x[2 * rows + i + 1] - p[2]};
+      const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (!(len > 0)) continue;
+      for (int k = 0; k < 3; ++k) {
+        c.points.push_back(float(p[k]));
+        c.directions.push_back(float(d[k] / len));
+      }
+      c.strand.push_back(std::uint32_t(s));
+    }
+    row += count;
+  }
+  return c;
+}
+
+/// A cloud reordered along a Morton curve for the k-d tree (so the points of a leaf are
+/// neighbours in memory too), with the maps between the two orders. Strand-order indices stay
+/// meaningful for hints: point i + 1 follows point i on its strand.
+struct spatial_cloud {
+  oriented_cloud sorted;
+  std::vector<std::uint32_t> to_sorted;    // strand order -> sorted
+  std::vector<std::uint32_t> from_sorted;  // sorted -> strand order
+};
+
+inline std::uint64_t spread_bits(std::uint64_t v) {
+  // 16 bits to every third of 48 bits.
+  v &= 0xffff;
+  v = (v | v << 16) & 0x0000ff0000ffull;
+  v = (v | v << 8) & 0x00f00f00f00full;
+  v = (v | v << 4) & 0x0c30c30c30c3ull;
+  v = (v | v << 2) & 0x249249249249ull;
+  return v;
+}
+
+inline spatial_cloud make_spatial(const oriented_cloud& c) {
+  spatial_cloud s;
+  const std::size_t n = c.size();
+  s.sorted.strands = c.strands;
+  if (n == 0) return s;
+  float lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) lo[k] = hi[k] = c.points[std::size_t(k)];
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], c.points[3 * i + std::size_t(k)]);
+      hi[k] = std::max(hi[k], c.points[3 * i + std::size_t(k)]);
+    }
+  float scale = 0;
+  for (int k = 0; k < 3; ++k) scale = std::max(scale, hi[k] - lo[k]);
+  // 16 bits per axis: cells of about 6 micrometres for a head-sized cloud.
+  const double q = scale > 0 ? 65535.0 / double(scale) : 0.0;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(n), scratch(n);
+  parallel_for(0, n, [&](std::size_t i) {
+    std::uint64_t key = 0;
+    for (int k = 0; k < 3; ++k) {
+      const auto cell = std::uint64_t(std::min(65535.0, double(c.points[3 * i + std::size_t(k)] - lo[k]) * q));
+      key |= spread_bits(cell) << k;
+    }
+    keys[i] = {key, std::uint32_t(i)};
+  }, 1 << 14);
+  // LSD radix sort on 16-bit digits of the 48-bit keys: stable, linear, deterministic.
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<std::size_t> bucket(65537, 0);
+    const int shift = 16 * pass;
+    for (const auto& k : keys) ++bucket[((k.first >> shift) & 0xffff) + 1];
+    for (std::size_t b = 0; b < 65536; ++b) bucket[b + 1] += bucket[b];
+    for (const auto& k : keys) scratch[bucket[(k.first >> shift) & 0xffff]++] = k;
+    keys.swap(scratch);
+  }
+  s.to_sorted.resize(n);
+  s.from_sorted.resize(n);
+  s.sorted.points.resize(3 * n);
+  s.sorted.directions.resize(3 * n);
+  s.sorted.strand.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::uint32_t i = keys[j].second;
+    s.from_sorted[j] = i;
+    s.to_sorted[i] = std::uint32_t(j);
+    for (int k = 0; k < 3; ++k) {
+      s.sorted.points[3 * j + std::size_t(k)] = c.points[3 * std::size_t(i) + std::size_t(k)];
+      s.sorted.directions[3 * j + std::size_t(k)] = c.directions[3 * std::size_t(i) + std::size_t(k)];
+    }
+    s.sorted.strand[j] = c.strand[i];
+  }
+  return s;
+}
+
+using kd_tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, oriented_cloud, float>,
+                                                    oriented_cloud, 3, std::uint32_t>;
+
+/// Thresholds as squared distances (set units) and cosines; index k is the caller's threshold k.
+struct prepared_thresholds {
+  std::vector<float> radius2;
+  std::vector<float> cosine;
+  float max_radius2 = 0;
+};
+
+/// nanoflann result set that records, per threshold, whether a match exists; stops once all
+/// thresholds match and narrows the radius to the largest one still open.
+class match_result_set {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+
+  match_result_set(const prepared_thresholds& t, const oriented_cloud& target, const float* direction, bool bidirectional)
+      : t_(t), target_(target), dir_(direction), bidirectional_(bidirectional), worst_(t.max_radius2) {}
+
+  bool full() const { return true; }
+  float worstDist() const { return worst_; }
+  /// Tests one target point (sorted index); false once every threshold is matched (nanoflann
+  /// then stops).
+  bool addPoint(float dist2, std::uint32_t index) {
+    const float* d = &target_.directions[3 * std::size_t(index)];
+    float dot = dir_[0] * d[0] + dir_[1] * d[1] + dir_[2] * d[2];
+    if (bidirectional_) dot = std::abs(dot);
+    bool changed = false;
+    for (std::size_t k = 0; k < t_.radius2.size(); ++k) {
+      if (!(mask_ & (1u << k)) && dist2 < t_.radius2[k] && dot >= t_.cosine[k]) {
+        mask_ |= 1u << k;
+        match_[k] = index;
+        changed = true;
+      }
+    }
+    if (changed) {
+      if (mask_ == all()) return false;
+      worst_ = 0;
+      for (std::size_t k = 0; k < t_.radius2.size(); ++k)
+        if (!(mask_ & (1u << k))) worst_ = std::max(worst_, t_.radius2[k]);
+    }
+    return true;
+  }
+  /// Tests target point `index` (sorted) before the tree search.
+  void try_point(const float* query, std::uint32_t index) {
+    const float* p = &target_.points[3 * std::size_t(index)];
+    const float dx = query[0] - p[0], dy = query[1] - p[1], dz = query[2] - p[2];
+    const float dist2 = dx * dx + dy * dy + dz * dz;
+    if (dist2 < worst_) addPoint(dist2, index);
+  }
+  std::uint32_t mask() const { return mask_; }
+  bool done() const { return mask_ == all(); }
+  /// The target point (sorted index) that matched threshold k (valid when bit k of `mask()` is set).
+  std::uint32_t match(std::size_t k) const { return match_[k]; }
+
+ private:
+  std::uint32_t all() const { return t_.radius2.size() >= 32 ? 0xffffffffu : (1u << t_.radius2.size()) - 1; }
+  const prepared_thresholds& t_;
+  const oriented_cloud& target_;
+  const float* dir_;
+  bool bidirectional_;
+  float worst_;
+  std::uint32_t mask_ = 0;
+  std::array<std::uint32_t, 32> match_{};
+};
+
+/// Per-thread scratch of the consistency pass: for the current query point, the target strands
+/// matched and their threshold masks, gathered without sorting (`seen` marks strands by query).
+struct strand_marks {
+  std::vector<std::uint32_t> seen;  // per target strand: last query point (+1) that touched it
+  std::vector<std::uint32_t> mask;  // per target strand: thresholds matched for that query point
+  std::vector<std::uint32_t> list;  // target strands touched by the current query point
+  std::uint32_t query = 0;
+  explicit strand_marks(std::size_t strands) : seen(strands, 0), mask(strands, 0) {}
+};
+
+/// nanoflann result set that records, for one query point, which target strands have a point
+/// matching it at each threshold.
+class enumerate_result_set {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+
+  enumerate_result_set(const prepared_thresholds& t, const oriented_cloud& target, const float* direction,
+                       bool bidirectional, strand_marks& marks)
+      : t_(t), target_(target), dir_(direction), bidirectional_(bidirectional), marks_(marks) {
+    marks_.list.clear();
+    ++marks_.query;
+  }
+  bool full() const { return true; }
+  float worstDist() const { return t_.max_radius2; }
+  bool addPoint(float dist2, std::uint32_t index) {
+    const float* d = &target_.directions[3 * std::size_t(index)];
+    float dot = dir_[0] * d[0] + dir_[1] * d[1] + dir_[2] * d[2];
+    if (bidirectional_) dot = std::abs(dot);
+    std::uint32_t m = 0;
+    for (std::size_t k = 0; k < t_.radius2.size(); ++k)
+      if (dist2 < t_.radius2[k] && dot >= t_.cosine[k]) m |= 1u << k;
+    if (m) {
+      const std::uint32_t s = target_.strand[index];
+      if (marks_.seen[s] != marks_.query) {
+        marks_.seen[s] = marks_.query;
+        marks_.mask[s] = m;
+        marks_.list.push_back(s);
+      } else {
+        marks_.mask[s] |= m;
+      }
+      mask_ |= m;
+    }
+    return true;
+  }
+  std::uint32_t mask() const { return mask_; }
+
+ private:
+  const prepared_thresholds& t_;
+  const oriented_cloud& target_;
+  const float* dir_;
+  bool bidirectional_;
+  strand_marks& marks_;
+  std::uint32_t mask_ = 0;
+};
+
+/// Matched counts of `query` points (strand order) against `target`, per threshold.
+inline std::vector<std::uint64_t> count_matches(const oriented_cloud& query, const spatial_cloud& target,
+                                                const kd_tree& tree, const prepared_thresholds& t, bool bidirectional,
+                                                const progress_callback& progress, const char* stage) {
+  const std::size_t K = t.radius2.size();
+  const std::size_t chunk = 1 << 12;
+  std::vector<std::uint64_t> total(K, 0);
+  const std::size_t n = query.size();
+  const auto target_size = std::uint32_t(target.sorted.size());
+  // Batches of chunks, so progress is reported from this thread between parallel loops.
+  const std::size_t batch = chunk * 64;
+  for (std::size_t lo = 0; lo < n; lo += batch) {
+    const std::size_t hi = std::min(n, lo + batch);
+    auto partial = parallel_reduce(
+        lo, hi, chunk, std::vector<std::uint64_t>(K, 0),
+        [&](std::size_t a, std::size_t b) {
+          std::vector<std::uint64_t> c(K, 0);
+          // Strands are coherent: the target points next (along their strands) to those that
+          // matched the previous point of this query strand usually match this point too.
+          // Trying them first answers most queries without the tree; the tree search then
+          // covers only the thresholds still open, within the largest of their radii.
+          std::array<std::uint32_t, 32> hint{};
+          std::uint32_t hint_mask = 0;
+          for (std::size_t i = a; i < b; ++i) {
+            const float* q = &query.points[3 * i];
+            match_result_set result(t, target.sorted, &query.directions[3 * i], bidirectional);
+            if (i > a && query.strand[i] == query.strand[i - 1]) {
+              std::uint32_t tried = 0xffffffffu;
+              for (std::size_t k = 0; k < K && !result.done(); ++k) {
+                if (!(hint_mask & (1u << k)) || hint[k] == tried) continue;
+                tried = hint[k];
+                const std::uint32_t lo_j = hint[k] >= 1 ? hint[k] - 1 : 0, hi_j = std::min(target_size, hint[k] + 3);
+                for (std::uint32_t j = lo_j; j < hi_j && !result.done(); ++j) result.try_point(q, target.to_sorted[j]);
+              }
+            }
+            if (!result.done()) tree.findNeighbors(result, q, nanoflann::SearchParams(32, 0, false));
+            hint_mask = result.mask();
+            for (std::size_t k = 0; k < K; ++k)
+              if (hint_mask & (1u << k)) hint[k] = target.from_sorted[result.match(k)];
+            for (std::size_t k = 0; k < K; ++k) c[k] += (hint_mask >> k) & 1u;
+          }
+          return c;
+        },
+        [](std::vector<std::uint64_t> acc, std::vector<std::uint64_t> piece) {
+          for (std::size_t k = 0; k < acc.size(); ++k) acc[k] += piece[k];
+          return acc;
+        });
+    for (std::size_t k = 0; k < K; ++k) total[k] += partial[k];
+    report_progress(progress, stage, hi, n);
+  }
+  return total;
+}
+
+/// The strand consistency sums per threshold over the query strands listed in `strands` (all
+/// points of those strands), and how many of them have points.
+inline void count_matches_with_consistency(const oriented_cloud& query, const spatial_cloud& target,
+                                           const kd_tree& tree, const prepared_thresholds& t, bool bidirectional,
+                                           const std::vector<std::uint32_t>& strands,
+                                           std::vector<double>& consistency, std::size_t& strands_with_points,
+                                           const progress_callback& progress) {
+  const std::size_t K = t.radius2.size();
+  // The points of one query strand are contiguous in the cloud.
+  std::vector<std::size_t> first(query.strands + 1, 0);
+  for (std::size_t i = 0; i < query.size(); ++i) ++first[query.strand[i] + 1];
+  for (std::size_t s = 0; s < query.strands; ++s) first[s + 1] += first[s];
+  struct piece {
+    std::vector<double> consistency;
+    std::size_t strands = 0;
+  };
+  const std::size_t S = strands.size();
+  const std::size_t chunk = 32;
+  const std::size_t batch = chunk * 32;
+  consistency.assign(K, 0.0);
+  strands_with_points = 0;
+  for (std::size_t lo = 0; lo < S; lo += batch) {
+    const std::size_t hi = std::min(S, lo + batch);
+    piece p = parallel_reduce(
+        lo, hi, chunk, piece{std::vector<double>(K, 0.0), 0},
+        [&](std::size_t a, std::size_t b) {
+          piece c{std::vector<double>(K, 0.0), 0};
+          strand_marks marks(target.sorted.strands);
+          // Per target strand: its slot in `counts` for the current query strand (-1: none).
+          std::vector<int> slot(target.sorted.strands, -1);
+          std::vector<std::uint32_t> slot_strand;
+          std::vector<std::uint32_t> counts;  // K per slot: query points matched by that strand
+          for (std::size_t x = a; x < b; ++x) {
+            const std::uint32_t s = strands[x];
+            const std::size_t n = first[s + 1] - first[s];
+            if (n == 0) continue;
+            ++c.strands;
+            for (std::size_t i = first[s]; i < first[s + 1]; ++i) {
+              enumerate_result_set result(t, target.sorted, &query.directions[3 * i], bidirectional, marks);
+              tree.findNeighbors(result, &query.points[3 * i], nanoflann::SearchParams(32, 0, false));
+              for (std::uint32_t target_strand : marks.list) {
+                int& sl = slot[target_strand];
+                if (sl < 0) {
+                  sl = int(slot_strand.size());
+                  slot_strand.push_back(target_strand);
+                  counts.insert(counts.end(), K, 0u);
+                }
+                const std::uint32_t m = marks.mask[target_strand];
+                for (std::size_t k = 0; k < K; ++k) counts[std::size_t(sl) * K + k] += (m >> k) & 1u;
+              }
+            }
+            for (std::size_t k = 0; k < K; ++k) {
+              std::uint32_t best = 0;
+              for (std::size_t q = 0; q < slot_strand.size(); ++q) best = std::max(best, counts[q * K + k]);
+              c.consistency[k] += double(best) / double(n);
+            }
+            for (std::uint32_t ts : slot_strand) slot[ts] = -1;
+            slot_strand.clear();
+            counts.clear();
+          }
+          return c;
+        },
+        [](piece acc, piece x) {
+          for (std::size_t k = 0; k < acc.consistency.size(); ++k) acc.consistency[k] += x.consistency[k];
+          acc.strands += x.strands;
+          return acc;
+        });
+    for (std::size_t k = 0; k < K; ++k) consistency[k] += p.consistency[k];
+    strands_with_points += p.strands;
+    report_progress(progress, "metrics: strand consistency", hi, S);
+  }
+}
+
+}  // namespace metrics_detail
+
+/// Evaluates predicted strands against ground-truth strands (see the file comment).
+/// \param predicted     strands to judge
+/// \param ground_truth  reference strands, in the same frame and units
+/// \throw error for more than 32 thresholds, a non-positive distance or an angle outside [0, 180]
+inline strand_metrics evaluate_strands(const strand_set& predicted, const strand_set& ground_truth,
+                                       const strand_metrics_options& options = {},
+                                       const progress_callback& progress = {}) {
+  using namespace metrics_detail;
+  stopwatch clock;
+  if (options.thresholds.empty() || options.thresholds.size() > 32)
+    throw error("between 1 and 32 thresholds are needed", "evaluate_strands");
+  if (!(options.mm_per_unit > 0) || !std::isfinite(options.mm_per_unit))
+    throw error("mm_per_unit must be positive", "evaluate_strands");
+  predicted.validate("evaluate_strands: predicted strands");
+  ground_truth.validate("evaluate_strands: ground-truth strands");
+  prepared_thresholds t;
+  for (const auto& th : options.thresholds) {
+    if (!(th.mm > 0) || !(th.degrees >= 0 && th.degrees <= 180))
+      throw error("a threshold needs a positive distance and an angle in [0, 180] degrees", "evaluate_strands");
+    const double r = th.mm / options.mm_per_unit;
+    t.radius2.push_back(float(r * r));
+    t.cosine.push_back(float(std::cos(th.degrees * 3.14159265358979323846 / 180.0)));
+    t.max_radius2 = std::max(t.max_radius2, t.radius2.back());
+  }
+  oriented_cloud pred, gt;
+  spatial_cloud pred_spatial, gt_spatial;
+  parallel_for(0, 2, [&](std::size_t i) {
+    if (i == 0) {
+      pred = make_cloud(predicted);
+    } else {
+      gt = make_cloud(ground_truth);
+    }
+  });
+  parallel_for(0, 2, [&](std::size_t i) {
+    if (i == 0) {
+      pred_spatial = make_spatial(pred);
+    } else {
+      gt_spatial = make_spatial(gt);
+    }
+  });
+  strand_metrics result;
+  result.bidirectional = options.bidirectional;
+  result.predicted_points = pred.size();
+  result.ground_truth_points = gt.size();
+  const std::size_t K = t.radius2.size();
+  std::vector<std::uint64_t> precision_hits(K, 0), recall_hits(K, 0);
+  std::vector<double> consistency(K, 0.0);
+  std::size_t consistency_strands = 0;
+  if (pred.size() > 0 && gt.size() > 0) {
+    const nanoflann::KDTreeSingleIndexAdaptorParams params(
+        32, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex);
+    report_progress(progress, "metrics: k-d trees", 0, 2);
+    kd_tree gt_tree(3, gt_spatial.sorted, params);
+    kd_tree pred_tree(3, pred_spatial.sorted, params);
+    // The two builds are independent: one per thread.
+    parallel_for(0, 2, [&](std::size_t i) { (i == 0 ? gt_tree : pred_tree).buildIndex(); });
+    report_progress(progress, "metrics: k-d trees", 2, 2);
+    precision_hits = count_matches(pred, gt_spatial, gt_tree, t, options.bidirectional, progress, "metrics: precision");
+    recall_hits = count_matches(gt, pred_spatial, pred_tree, t, options.bidirectional, progress, "metrics: recall");
+    if (options.strand_consistency) {
+      // Every strand, or an evenly spaced sample of them for large sets.
+      std::vector<std::uint32_t> strands;
+      const std::size_t S = gt.strands;
+      const std::size_t want = options.consistency_strands == 0 ? S : std::min(S, options.consistency_strands);
+      for (std::size_t j = 0; j < want; ++j) strands.push_back(std::uint32_t(j * S / want));
+      count_matches_with_consistency(gt, pred_spatial, pred_tree, t, options.bidirectional, strands, consistency,
+                                     consistency_strands, progress);
+    }
+  }
+  for (std::size_t k = 0; k < K; ++k) {
+    threshold_metrics m;
+    m.threshold = options.thresholds[k];
+    m.precision = pred.size() ? double(precision_hits[k]) / double(pred.size()) : 0.0;
+    m.recall = gt.size() ? double(recall_hits[k]) / double(gt.size()) : 0.0;
+    m.f1 = m.precision + m.recall > 0 ? 2 * m.precision * m.recall / (m.precision + m.recall) : 0.0;
+    if (options.strand_consistency)
+      m.strand_consistency = consistency_strands ? consistency[k] / double(consistency_strands) : 0.0;
+    else
+      m.strand_consistency = std::nan("");
+    result.thresholds.push_back(m);
+  }
+  result.consistency_strands = consistency_strands;
+  result.seconds = clock.seconds();
+  return result;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/strand_metrics.hpp
+// ---- begin geomhair/strands/marching_cubes.hpp
+/// \file marching_cubes.hpp
+/// Iso-surfaces of scalar fields on sparse regular grids, as closed oriented 2-manifold
+/// triangle meshes.
+///
+/// `sparse_grid` stores field samples at grid corners in 8x8x8 blocks allocated on demand;
+/// every other corner takes a background value (a function of position, e.g. a head's
+/// analytic distance field). `marching_cubes` extracts {f = iso} with f > iso inside.
+///
+/// Rather than a 256-case lookup table, each cube's polygons are traced from its faces: on
+/// every face the edge crossings are paired into segments that keep the inside on their right
+/// (seen from outside the cube); a face with two diagonal inside corners is resolved by the
+/// asymptotic decider (the value of the bilinear interpolant at its saddle), which depends
+/// only on the face's four values, so the two cubes sharing a face always agree. The
+/// segments of a cube chain into closed loops, which are triangulated (quads along the
+/// shorter diagonal, longer loops as a fan around their centroid). Because every face is
+/// resolved consistently and every loop is closed, the output has no cracks, every edge has
+/// exactly two faces, every vertex one fan, and all triangles are oriented with normals
+/// pointing towards decreasing f (outwards): a valid closed mesh. Corners outside the
+/// allocated blocks still take the background value, so the surface closes wherever the
+/// background is below iso.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <functional>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Scalar samples at the corners of a regular grid, stored in blocks of 8^3 corners.
+///
+/// Corner (i, j, k) sits at origin + spacing * (i, j, k); indices may be negative. Reading a
+/// corner of an unallocated block gives `background(position)` (0 without a background).
+/// Not thread-safe for allocation; `block_values` of distinct allocated blocks may be filled
+/// from different threads.
+class sparse_grid {
+ public:
+  static constexpr int block = 8;
+  using key = std::uint64_t;
+
+  sparse_grid(const Eigen::Vector3d& origin, double spacing,
+              std::function<float(const Eigen::Vector3d&)> background = {})
+      : origin_(origin), spacing_(spacing), background_(std::move(background)) {
+    if (!(spacing > 0) || !std::isfinite(spacing)) throw error("grid spacing must be positive", "sparse_grid");
+  }
+
+  const Eigen::Vector3d& origin() const { return origin_; }
+  double spacing() const { return spacing_; }
+  Eigen::Vector3d position(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return origin_ + spacing_ * Eigen::Vector3d(double(i), double(j), double(k));
+  }
+
+  /// The block holding corner (i, j, k), by block coordinates.
+  static std::array<std::int64_t, 3> block_of(std::int64_t i, std::int64_t j, std::int64_t k) {
+    return {floor_div(i), floor_div(j), floor_div(k)};
+  }
+  static key pack(std::int64_t bx, std::int64_t by, std::int64_t bz) {
+    // 21 bits per coordinate, offset so that negative blocks sort before positive ones.
+    const auto b = [](std::int64_t v) { return std::uint64_t(v + (1 << 20)) & 0x1fffff; };
+    return (b(bz) << 42) | (b(by) << 21) | b(bx);
+  }
+  static std::array<std::int64_t, 3> unpack(key k) {
+    return {std::int64_t(k & 0x1fffff) - (1 << 20), std::int64_t((k >> 21) & 0x1fffff) - (1 << 20),
+            std::int64_t((k >> 42) & 0x1fffff) - (1 << 20)};
+  }
+
+  /// Allocates block (bx, by, bz) if needed, filling it with the background values (or
+  /// `fill` when `use_fill`), and returns its 512 values (x fastest).
+  float* allocate(std::int64_t bx, std::int64_t by, std::int64_t bz, bool use_fill = false, float fill = 0) {
+    check_block(bx, by, bz);
+    const key k = pack(bx, by, bz);
+    auto it = blocks_.find(k);
+    if (it != blocks_.end()) return it->second.get();
+    std::unique_ptr<float[]> values(new float[block * block * block]);
+    for (int z = 0; z < block; ++z)
+      for (int y = 0; y < block; ++y)
+        for (int x = 0; x < block; ++x)
+          values[std::size_t((z * block + y) * block + x)] =
+              use_fill ? fill : background_value(bx * block + x, by * block + y, bz * block + z);
+    float* raw = values.get();
+    blocks_.emplace(k, std::move(values));
+    return raw;
+  }
+  /// The values of an allocated block, or nullptr.
+  float* block_values(key k) {
+    auto it = blocks_.find(k);
+    return it == blocks_.end() ? nullptr : it->second.get();
+  }
+  const float* block_values(key k) const {
+    auto it = blocks_.find(k);
+    return it == blocks_.end() ? nullptr : it->second.get();
+  }
+  /// Keys of the allocated blocks, sorted.
+  std::vector<key> blocks() const {
+    std::vector<key> keys;
+    keys.reserve(blocks_.size());
+    for (const auto& b : blocks_) keys.push_back(b.first);
+    std::sort(keys.begin(), keys.end());
+    return keys;
+  }
+  std::size_t block_count() const { return blocks_.size(); }
+
+  /// The value at corner (i, j, k).
+  float at(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    const auto b = block_of(i, j, k);
+    if (const float* v = block_values(pack(b[0], b[1], b[2])))
+      return v[std::size_t(((k - b[2] * block) * block + (j - b[1] * block)) * block + (i - b[0] * block))];
+    return background_value(i, j, k);
+  }
+  float background_value(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return background_ ? background_(position(i, j, k)) : 0.0f;
+  }
+
+ private:
+  static std::int64_t floor_div(std::int64_t v) { return v >= 0 ? v / block : -((-v + block - 1) / block); }
+  static void check_block(std::int64_t bx, std::int64_t by, std::int64_t bz) {
+    const std::int64_t limit = (1 << 20) - 2;
+    if (std::abs(bx) > limit || std::abs(by) > limit || std::abs(bz) > limit)
+      throw error("grid block index out of range (the grid is too fine for the domain)", "sparse_grid");
+  }
+  Eigen::Vector3d origin_;
+  double spacing_;
+  std::function<float(const Eigen::Vector3d&)> background_;
+  std::unordered_map<key, std::unique_ptr<float[]>> blocks_;
+};
+
+namespace mc_detail {
+// Corner c of a cube is (c & 1, (c >> 1) & 1, (c >> 2) & 1).
+// Faces: corners counter-clockwise seen from outside the cube.
+constexpr int face_corners[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+
+// Key of the grid edge between two corners that differ along one axis.
+inline std::uint64_t edge_key(std::int64_t i, std::int64_t j, std::int64_t k, int axis) {
+  const auto b = [](std::int64_t v) { return std::uint64_t(v + (1 << 19)) & 0xfffff; };
+  return (b(k) << 42) | (b(j) << 22) | (b(i) << 2) | std::uint64_t(axis);
+}
+}  // namespace mc_detail
+
+/// Options of `marching_cubes`.
+struct marching_cubes_options {
+  double iso = 0;
+  /// Crossings are kept at least this fraction of an edge away from its corners, so that no
+  /// two vertices coincide when a sample equals iso.
+  double min_edge_fraction = 1e-3;
+};
+
+/// Extracts the iso-surface of `grid` over its allocated blocks and one block around them.
+/// \param grid  the field (f > iso inside)
+/// \param V     #V by 3 output vertex positions
+/// \param F     #F by 3 output triangles, counter-clockwise seen from outside (f < iso)
+inline void marching_cubes(const sparse_grid& grid, const marching_cubes_options& options, Eigen::MatrixXd& V,
+                           Eigen::MatrixXi& F) {
+  using namespace mc_detail;
+  const double iso = options.iso;
+  const double eps = std::clamp(options.min_edge_fraction, 0.0, 0.49);
+  // Blocks to visit: the allocated ones and their neighbours, since a cell whose lowest corner
+  // lies in an unallocated block may still reach into an allocated one.
+  std::vector<sparse_grid::key> visit;
+  for (sparse_grid::key k : grid.blocks()) {
+    const auto b = sparse_grid::unpack(k);
+    for (int dz = -1; dz <= 0; ++dz)
+      for (int dy = -1; dy <= 0; ++dy)
+        for (int dx = -1; dx <= 0; ++dx) visit.push_back(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
+  }
+  std::sort(visit.begin(), visit.end());
+  visit.erase(std::unique(visit.begin(), visit.end()), visit.end());
+
+  std::vector<double> vertices;  // 3 per vertex
+  std::vector<int> faces;        // 3 per face
+  std::unordered_map<std::uint64_t, int> edge_vertex;
+  edge_vertex.reserve(grid.block_count() * 256);
+  constexpr int B = sparse_grid::block;
+  // Corner values of one block plus one layer above, so each cell reads its 8 corners from
+  // this small cache.
+  std::vector<float> cache(std::size_t((B + 1) * (B + 1) * (B + 1)));
+  for (sparse_grid::key key : visit) {
+    const auto b = sparse_grid::unpack(key);
+    const std::int64_t i0 = b[0] * B, j0 = b[1] * B, k0 = b[2] * B;
+    const bool allocated = grid.block_values(key) != nullptr;
+    bool any_inside = false, any_outside = false;
+    for (int z = 0; z <= B; ++z)
+      for (int y = 0; y <= B; ++y)
+        for (int x = 0; x <= B; ++x) {
+          // In an unallocated block only the layer touching the allocated neighbours matters:
+          // its interior corners are all background.
+          float v;
+          if (!allocated && x < B && y < B && z < B) {
+            v = grid.background_value(i0 + x, j0 + y, k0 + z);
+          } else {
+            v = grid.at(i0 + x, j0 + y, k0 + z);
+          }
+          cache[std::size_t((z * (B + 1) + y) * (B + 1) + x)] = v;
+          (double(v) > iso ? any_inside : any_outside) = true;
+        }
+    if (!any_inside || !any_outside) continue;
+    for (int z = 0; z < B; ++z)
+      for (int y = 0; y < B; ++y)
+        for (int x = 0; x < B; ++x) {
+          double f[8];
+          int inside_mask = 0;
+          for (int c = 0; c < 8; ++c) {
+            const int cx = x + (c & 1), cy = y + ((c >> 1) & 1), cz = z + ((c >> 2) & 1);
+            f[c] = double(cache[std::size_t((cz * (B + 1) + cy) * (B + 1) + cx)]) - iso;
+            if (f[c] > 0) inside_mask |= 1 << c;
+          }
+          if (inside_mask == 0 || inside_mask == 255) continue;
+          const std::int64_t ci = i0 + x, cj = j0 + y, ck = k0 + z;
+          // The vertex on the cube edge between corners a and b (created once per grid edge).
+          auto vertex = [&](int a, int bc) {
+            if (a > bc) std::swap(a, bc);
+            const int diff = a ^ bc;
+            const int axis = diff == 1 ? 0 : diff == 2 ? 1 : 2;
+            const std::int64_t ai = ci + (a & 1), aj = cj + ((a >> 1) & 1), ak = ck + ((a >> 2) & 1);
+            const std::uint64_t ekey = edge_key(ai, aj, ak, axis);
+            auto found = edge_vertex.find(ekey);
+            if (found != edge_vertex.end()) return found->second;
+            double t = f[a] / (f[a] - f[bc]);
+            t = std::clamp(t, eps, 1 - eps);
+            const Eigen::Vector3d pa = grid.position(ai, aj, ak);
+            Eigen::Vector3d p = pa;
+            p[axis] += t * grid.spacing();
+            const int id = int(vertices.size() / 3);
+            vertices.insert(vertices.end(), {p.x(), p.y(), p.z()});
+            edge_vertex.emplace(ekey, id);
+            return id;
+          };
+          // Segments: next[] maps a crossing vertex (local edge slot) to the next one.
+          int from[12], to[12];
+          int segments = 0;
+          for (const auto& fc : face_corners) {
+            int crossing[4], is_entry[4], count = 0;
+            for (int e = 0; e < 4; ++e) {
+              const int a = fc[e], bc = fc[(e + 1) & 3];
+              const bool ia = (inside_mask >> a) & 1, ib = (inside_mask >> bc) & 1;
+              if (ia != ib) {
+                crossing[count] = vertex(a, bc);
+                is_entry[count] = ib;  // outside -> inside
+                ++count;
+              }
+            }
+            if (count == 2) {
+              const int entry = is_entry[0] ? 0 : 1;
+              from[segments] = crossing[entry];
+              to[segments] = crossing[1 - entry];
+              ++segments;
+            } else if (count == 4) {
+              // Two diagonal inside corners: joined through the face centre when the bilinear
+              // saddle value is inside.
+              const double a = f[fc[0]], bb = f[fc[1]], c = f[fc[2]], d = f[fc[3]];
+              const double denominator = a + c - bb - d;
+              const double saddle = denominator != 0 ? (a * c - bb * d) / denominator : 0.25 * (a + bb + c + d);
+              const bool joined = saddle > 0;
+              for (int e = 0; e < 4; ++e) {
+                if (!is_entry[e]) continue;
+                const int partner = joined ? (e + 3) & 3 : (e + 1) & 3;
+                from[segments] = crossing[e];
+                to[segments] = crossing[partner];
+                ++segments;
+              }
+            }
+          }
+          // Chain the segments into loops.
+          bool used[12] = {false, false, false, false, false, false, false, false, false, false, false, false};
+          for (int s0 = 0; s0 < segments; ++s0) {
+            if (used[s0]) continue;
+            int loop[12], n = 0;
+            int s = s0;
+            while (!used[s]) {
+              used[s] = true;
+              loop[n++] = from[s];
+              int next = -1;
+              for (int t = 0; t < segments; ++t)
+                if (!used[t] && from[t] == to[s]) {
+                  next = t;
+                  break;
+                }
+              if (next < 0) break;
+              s = next;
+            }
+            if (n < 3) continue;  // cannot happen for a consistent cube; kept as a guard
+            auto point = [&](int v) {
+              return Eigen::Vector3d(vertices[3 * std::size_t(v)], vertices[3 * std::size_t(v) + 1],
+                                     vertices[3 * std::size_t(v) + 2]);
+            };
+            if (n == 3) {
+              faces.insert(faces.end(), {loop[0], loop[1], loop[2]});
+            } else if (n == 4) {
+              const double d02 = (point(loop[0]) - point(loop[2])).squaredNorm();
+              const double d13 = (point(loop[1]) - point(loop[3])).squaredNorm();
+              if (d02 <= d13) {
+                faces.insert(faces.end(), {loop[0], loop[1], loop[2], loop[0], loop[2], loop[3]});
+              } else {
+                faces.insert(faces.end(), {loop[1], loop[2], loop[3], loop[1], loop[3], loop[0]});
+              }
+            } else {
+              Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+              for (int q = 0; q < n; ++q) centre += point(loop[q]);
+              centre /= double(n);
+              const int c = int(vertices.size() / 3);
+              vertices.insert(vertices.end(), {centre.x(), centre.y(), centre.z()});
+              for (int q = 0; q < n; ++q) faces.insert(faces.end(), {c, loop[q], loop[(q + 1) % n]});
+            }
+          }
+        }
+  }
+  V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(vertices.data(),
+                                                                                Eigen::Index(vertices.size() / 3), 3);
+  F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(faces.data(),
+                                                                             Eigen::Index(faces.size() / 3), 3);
+}
+
+/// Samples `field` on a grid of the given spacing covering [lo, hi] (plus one cell) and
+/// extracts {field = iso}. A convenience for analytic fields; the surface is closed when the
+/// field is below iso on the box boundary.
+inline void marching_cubes(const std::function<double(const Eigen::Vector3d&)>& field, const Eigen::Vector3d& lo,
+                           const Eigen::Vector3d& hi, double spacing, Eigen::MatrixXd& V, Eigen::MatrixXi& F,
+                           const marching_cubes_options& options = {}) {
+  if (!(spacing > 0)) throw error("grid spacing must be positive", "marching_cubes");
+  const Eigen::Vector3d origin = lo - Eigen::Vector3d::Constant(spacing);
+  const Eigen::Vector3d extent = (hi - origin) / spacing;
+  const std::int64_t n[3] = {std::int64_t(std::ceil(extent.x())) + 2, std::int64_t(std::ceil(extent.y())) + 2,
+                             std::int64_t(std::ceil(extent.z())) + 2};
+  if (double(n[0]) * double(n[1]) * double(n[2]) > 4e8) throw error("grid too fine for the box", "marching_cubes");
+  // Outside the box the field counts as far outside.
+  sparse_grid grid(origin, spacing, [](const Eigen::Vector3d&) { return -1e30f; });
+  constexpr int B = sparse_grid::block;
+  for (std::int64_t bz = 0; bz * B < n[2]; ++bz)
+    for (std::int64_t by = 0; by * B < n[1]; ++by)
+      for (std::int64_t bx = 0; bx * B < n[0]; ++bx) {
+        float* v = grid.allocate(bx, by, bz, true, -1e30f);
+        for (int z = 0; z < B; ++z)
+          for (int y = 0; y < B; ++y)
+            for (int x = 0; x < B; ++x) {
+              const std::int64_t i = bx * B + x, j = by * B + y, k = bz * B + z;
+              if (i >= n[0] || j >= n[1] || k >= n[2]) continue;
+              v[std::size_t((z * B + y) * B + x)] = float(field(grid.position(i, j, k)));
+            }
+      }
+  marching_cubes(grid, options, V, F);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/marching_cubes.hpp
+// ---- begin geomhair/strands/head_proxy.hpp
+/// \file head_proxy.hpp
+/// A simple head: an ellipsoidal cranium and a neck, in metres, Y-up, facing +Z (the frame of
+/// FLAME, Neural Haircut and HAAR), for procedural hair to grow on and drape over.
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// An ellipsoid (the cranium, which also stands in for the face) joined to a capsule (the neck).
+/// The defaults are an adult head about 0.15 m wide, 0.2 m deep and 0.19 m high above the
+/// chin, centred at the origin.
+struct head_proxy {
+  Eigen::Vector3d center = Eigen::Vector3d(0.0, 0.0, 0.0);
+  Eigen::Vector3d radii = Eigen::Vector3d(0.076, 0.095, 0.1);  ///< half width, half height, half depth
+  Eigen::Vector3d neck_top = Eigen::Vector3d(0.0, -0.05, -0.015);
+  Eigen::Vector3d neck_bottom = Eigen::Vector3d(0.0, -0.24, -0.025);
+  double neck_radius = 0.05;
+
+  /// The implicit value of the ellipsoid: < 1 inside, 1 on the surface.
+  double ellipsoid_level(const Eigen::Vector3d& p) const { return (p - center).cwiseQuotient(radii).squaredNorm(); }
+
+  /// An approximate signed distance (negative inside) to the union of ellipsoid and neck; exact
+  /// on the surface, within a few percent of the true distance near it.
+  double signed_distance(const Eigen::Vector3d& p) const {
+    return std::min(ellipsoid_distance(p, Eigen::Vector3d::Zero()), neck_distance(p, 0));
+  }
+
+  /// True when p is inside the head or neck grown by `margin`.
+  bool inside(const Eigen::Vector3d& p, double margin = 0) const {
+    return ellipsoid_level_grown(p, margin) < 1 || neck_distance(p, margin) < 0;
+  }
+
+  /// Moves p out of the head grown by `margin`: onto the grown ellipsoid along the ray from its
+  /// centre, then onto the closest point of the grown neck. Points outside are returned
+  /// unchanged.
+  Eigen::Vector3d push_outside(const Eigen::Vector3d& p, double margin) const {
+    Eigen::Vector3d q = p;
+    const Eigen::Vector3d r = radii + Eigen::Vector3d::Constant(margin);
+    const double level = (q - center).cwiseQuotient(r).norm();
+    if (level < 1) {
+      if (level > 1e-12) q = center + (q - center) / level * (1 + 1e-9);
+      else q = center + Eigen::Vector3d(0, r.y() * (1 + 1e-9), 0);
+    }
+    const Eigen::Vector3d axis = neck_bottom - neck_top;
+    const double t = std::clamp((q - neck_top).dot(axis) / axis.squaredNorm(), 0.0, 1.0);
+    const Eigen::Vector3d c = neck_top + t * axis;
+    const Eigen::Vector3d d = q - c;
+    const double dist = d.norm(), want = neck_radius + margin;
+    if (dist < want) {
+      // The closest point of the grown capsule.
+      const Eigen::Vector3d dir = dist > 1e-12 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d(0, 0, -1);
+      q = c + dir * want * (1 + 1e-9);
+      // Leaving the neck may re-enter the cranium: push out of it again (the neck's top end is
+      // inside the cranium, so this ends outside both).
+      const double l2 = (q - center).cwiseQuotient(r).norm();
+      if (l2 < 1) q = center + (q - center) / l2 * (1 + 1e-9);
+    }
+    return q;
+  }
+
+  /// Outward unit normal of the ellipsoid at (or towards) p.
+  Eigen::Vector3d ellipsoid_normal(const Eigen::Vector3d& p) const {
+    return (p - center).cwiseQuotient(radii.cwiseProduct(radii)).normalized();
+  }
+
+  /// The solid a scanner sees: the head and the neck cut flat at the neck's bottom end; > 0
+  /// inside, about minus the distance to the surface outside.
+  double solid_field(const Eigen::Vector3d& p) const { return std::min(-signed_distance(p), p.y() - neck_bottom.y()); }
+
+  /// A closed triangle mesh of `solid_field` (marching cubes on a grid of the given spacing).
+  void mesh(Eigen::MatrixXd& V, Eigen::MatrixXi& F, double spacing = 0.003) const {
+    Eigen::Vector3d lo = center - radii, hi = center + radii;
+    lo = lo.cwiseMin(neck_bottom - Eigen::Vector3d::Constant(neck_radius));
+    hi = hi.cwiseMax(neck_bottom + Eigen::Vector3d::Constant(neck_radius));
+    marching_cubes([&](const Eigen::Vector3d& p) { return solid_field(p); }, lo - Eigen::Vector3d::Constant(2 * spacing),
+                   hi + Eigen::Vector3d::Constant(2 * spacing), spacing, V, F);
+  }
+
+ private:
+  double ellipsoid_level_grown(const Eigen::Vector3d& p, double margin) const {
+    return (p - center).cwiseQuotient(radii + Eigen::Vector3d::Constant(margin)).squaredNorm();
+  }
+  double ellipsoid_distance(const Eigen::Vector3d& p, const Eigen::Vector3d&) const {
+    // Inigo Quilez's bound: k0 (k0 - 1) / k1 with k0 = |p/r|, k1 = |p/r^2|.
+    const Eigen::Vector3d q = p - center;
+    const double k0 = q.cwiseQuotient(radii).norm();
+    const double k1 = q.cwiseQuotient(radii.cwiseProduct(radii)).norm();
+    if (k1 <= 0) return -radii.minCoeff();
+    return k0 * (k0 - 1.0) / k1;
+  }
+  double neck_distance(const Eigen::Vector3d& p, double margin) const {
+    const Eigen::Vector3d axis = neck_bottom - neck_top;
+    const double t = std::clamp((p - neck_top).dot(axis) / axis.squaredNorm(), 0.0, 1.0);
+    return (p - (neck_top + t * axis)).norm() - neck_radius - margin;
+  }
+};
+
+}  // namespace geomhair
+// ---- end geomhair/strands/head_proxy.hpp
+// ---- begin geomhair/strands/scalp.hpp
+/// \file scalp.hpp
+/// The scalp region of a head proxy, parametrised by (u, v) in [0, 1]^2 so that equal areas of
+/// the unit square cover equal areas of the scalp (texels of a hair map are all the same size
+/// on the head).
+///
+/// Construction: on the sphere, a cylindrical equal-area map whose poles sit at the ears:
+/// u runs from the left ear side to the right (sin of the latitude towards +x, in
+/// [-s_max, s_max]), v from the front hairline over the crown to the nape (the angle around the
+/// x axis from `front_degrees` to `back_degrees`, 0 = facing +z, 90 = up). The region is the
+/// sphere without the face, the ear regions and the neck. Mapped onto the ellipsoid this map
+/// is no longer equal-area, so it is corrected by tables: v is remapped by the cumulative area
+/// of rows, and u, within each row, by the cumulative area along the row. Curves of constant v
+/// stay curves of constant v, so the +u direction (towards +x, the root frame's t) is smooth
+/// everywhere.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+/// Where hair grows on the head proxy (see the file comment).
+struct scalp_region {
+  double front_degrees = 32;   ///< hairline at the forehead (angle above the front horizontal)
+  double back_degrees = 218;   ///< hairline at the nape (past the back, below the horizontal)
+  double side_limit = 0.9;     ///< sin of the largest latitude towards the ears (< 1)
+};
+
+/// A point of the scalp with its tangent frame.
+struct scalp_point {
+  Eigen::Vector3d position;
+  Eigen::Vector3d normal;       ///< outward unit normal
+  Eigen::Vector3d u_direction;  ///< unit tangent along +u (towards +x)
+};
+
+/// The scalp of a `head_proxy` with an equal-area (u, v) parametrisation.
+class ellipsoid_scalp {
+ public:
+  explicit ellipsoid_scalp(const head_proxy& head = {}, const scalp_region& region = {}, int table_size = 256)
+      : head_(head), region_(region), n_(table_size) {
+    if (!(region.side_limit > 0 && region.side_limit < 1) || !(region.back_degrees > region.front_degrees) ||
+        region.back_degrees - region.front_degrees >= 360 || table_size < 8)
+      throw error("invalid scalp region", "ellipsoid_scalp");
+    build_tables();
+  }
+
+  const head_proxy& head() const { return head_; }
+  const scalp_region& region() const { return region_; }
+  /// The scalp's area (square units of the head).
+  double area() const { return area_; }
+
+  /// The scalp point at (u, v) in [0, 1]^2 (clamped).
+  scalp_point at(double u, double v) const {
+    double a, b;
+    to_base(std::clamp(u, 0.0, 1.0), std::clamp(v, 0.0, 1.0), a, b);
+    scalp_point s;
+    s.position = base_point(a, b);
+    s.normal = head_.ellipsoid_normal(s.position);
+    const double h = 1e-4;
+    Eigen::Vector3d du = base_point(std::min(1.0, a + h), b) - base_point(std::max(0.0, a - h), b);
+    du -= du.dot(s.normal) * s.normal;
+    s.u_direction = du.normalized();
+    return s;
+  }
+
+  /// The root frame at (u, v): t along +u, n the normal, b = n x t.
+  root_frame frame(double u, double v) const {
+    const scalp_point s = at(u, v);
+    return make_root_frame(s.position, s.normal, s.u_direction);
+  }
+
+  /// The unit direction on the sphere of base coordinates (a, b) in [0, 1]^2 (the equal-area map
+  /// on the sphere before the area correction).
+  Eigen::Vector3d base_direction(double a, double b) const {
+    const double s = region_.side_limit * (2 * a - 1);
+    const double c = std::sqrt(std::max(0.0, 1 - s * s));
+    const double alpha = radians(region_.front_degrees + b * (region_.back_degrees - region_.front_degrees));
+    return Eigen::Vector3d(s, c * std::sin(alpha), c * std::cos(alpha));
+  }
+
+ private:
+  static double radians(double d) { return d * 3.14159265358979323846 / 180.0; }
+  Eigen::Vector3d base_point(double a, double b) const {
+    return head_.center + head_.radii.cwiseProduct(base_direction(a, b));
+  }
+  // Area density of the base map at (a, b) on the ellipsoid.
+  double density(double a, double b) const {
+    const double h = 0.5 / n_;
+    const Eigen::Vector3d da = base_point(std::min(1.0, a + h), b) - base_point(std::max(0.0, a - h), b);
+    const Eigen::Vector3d db = base_point(a, std::min(1.0, b + h)) - base_point(a, std::max(0.0, b - h));
+    return da.cross(db).norm() / ((std::min(1.0, a + h) - std::max(0.0, a - h)) * (std::min(1.0, b + h) - std::max(0.0, b - h)));
+  }
+  void build_tables() {
+    // Cell-centred densities on an n by n grid of the base square; rows are b, columns a.
+    const int n = n_;
+    std::vector<double> d(std::size_t(n) * std::size_t(n));
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) d[std::size_t(j) * std::size_t(n) + std::size_t(i)] = density((i + 0.5) / n, (j + 0.5) / n);
+    // Cumulative area over rows (b) and, per row, along a.
+    row_cdf_.assign(std::size_t(n) + 1, 0.0);
+    col_cdf_.assign(std::size_t(n) * (std::size_t(n) + 1), 0.0);
+    for (int j = 0; j < n; ++j) {
+      double row = 0;
+      double* c = &col_cdf_[std::size_t(j) * (std::size_t(n) + 1)];
+      for (int i = 0; i < n; ++i) {
+        row += d[std::size_t(j) * std::size_t(n) + std::size_t(i)];
+        c[i + 1] = row;
+      }
+      for (int i = 0; i <= n; ++i) c[i] /= row;
+      row_cdf_[std::size_t(j) + 1] = row_cdf_[std::size_t(j)] + row;
+    }
+    area_ = row_cdf_.back() / (double(n) * double(n));
+    for (double& x : row_cdf_) x /= row_cdf_.back();
+  }
+  // Inverse of a cumulative table with knots at k / n (linear between knots).
+  static double invert(const double* cdf, int n, double y) {
+    const double* hit = std::upper_bound(cdf, cdf + n + 1, y);
+    int k = int(hit - cdf) - 1;
+    k = std::clamp(k, 0, n - 1);
+    const double span = cdf[k + 1] - cdf[k];
+    const double t = span > 0 ? (y - cdf[k]) / span : 0.0;
+    return (k + std::clamp(t, 0.0, 1.0)) / n;
+  }
+  void to_base(double u, double v, double& a, double& b) const {
+    const int n = n_;
+    b = invert(row_cdf_.data(), n, v);
+    // Blend the along-row inverses of the two rows whose centres bracket b.
+    const double row = b * n - 0.5;
+    const int j0 = std::clamp(int(std::floor(row)), 0, n - 1), j1 = std::min(n - 1, j0 + 1);
+    const double w = std::clamp(row - j0, 0.0, 1.0);
+    const double a0 = invert(&col_cdf_[std::size_t(j0) * (std::size_t(n) + 1)], n, u);
+    const double a1 = invert(&col_cdf_[std::size_t(j1) * (std::size_t(n) + 1)], n, u);
+    a = (1 - w) * a0 + w * a1;
+  }
+
+  head_proxy head_;
+  scalp_region region_;
+  int n_;
+  double area_ = 0;
+  std::vector<double> row_cdf_;
+  std::vector<double> col_cdf_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/strands/scalp.hpp
+// ---- begin geomhair/strands/hair_map.hpp
+/// \file hair_map.hpp
+/// The hair map: a texture over the scalp whose texels each hold a root, its tangent frame and
+/// (optionally) a strand, as in GeomHair's and Neural Haircut's strand models.
+///
+/// Texel (column c, row r) covers u in [c, c+1) / W and v in [r, r+1) / H and is sampled at its
+/// centre. The frame is t = the scalp's +u direction (made tangent), n = the surface normal,
+/// b = n x t (see strand_frames.hpp); a strand attached to a texel is stored in world
+/// coordinates in `strands` and can be expressed in the texel frame with `strands_to_local`.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+/// Roots, frames and strands per texel (see the file comment). #T = width * height, texel
+/// index = row * width + column.
+struct hair_map {
+  int width = 0, height = 0;
+  std::vector<unsigned char> valid;  ///< #T: 1 where the texel lies on the scalp
+  Eigen::MatrixXd roots;             ///< #T by 3 root positions (texel centres)
+  Eigen::MatrixXd tangents;          ///< #T by 3 unit t (UV +u direction)
+  Eigen::MatrixXd bitangents;        ///< #T by 3 unit b = n x t
+  Eigen::MatrixXd normals;           ///< #T by 3 unit n
+  std::vector<int> strand;           ///< #T: index into `strands`, or -1
+  strand_set strands;                ///< strands attached to texels (world coordinates)
+
+  std::size_t texels() const { return std::size_t(width) * std::size_t(height); }
+  std::size_t texel(int column, int row) const { return std::size_t(row) * std::size_t(width) + std::size_t(column); }
+  /// The UV of a texel's centre.
+  Eigen::Vector2d texel_uv(std::size_t t) const {
+    return Eigen::Vector2d((double(t % std::size_t(width)) + 0.5) / width, (double(t / std::size_t(width)) + 0.5) / height);
+  }
+  /// The texel containing uv (clamped to the map).
+  std::size_t texel_at(const Eigen::Vector2d& uv) const {
+    const int c = std::clamp(int(std::floor(uv.x() * width)), 0, width - 1);
+    const int r = std::clamp(int(std::floor(uv.y() * height)), 0, height - 1);
+    return texel(c, r);
+  }
+  root_frame frame(std::size_t t) const {
+    root_frame f;
+    const auto i = Eigen::Index(t);
+    f.root = roots.row(i).transpose();
+    f.t = tangents.row(i).transpose();
+    f.b = bitangents.row(i).transpose();
+    f.n = normals.row(i).transpose();
+    return f;
+  }
+  std::size_t valid_count() const {
+    std::size_t n = 0;
+    for (unsigned char v : valid) n += v;
+    return n;
+  }
+
+  void resize(int w, int h) {
+    if (w < 1 || h < 1 || double(w) * double(h) > 1e8) throw error("invalid hair map size", "hair_map");
+    width = w;
+    height = h;
+    const auto n = Eigen::Index(texels());
+    valid.assign(texels(), 0);
+    roots = Eigen::MatrixXd::Zero(n, 3);
+    tangents = Eigen::MatrixXd::Zero(n, 3);
+    bitangents = Eigen::MatrixXd::Zero(n, 3);
+    normals = Eigen::MatrixXd::Zero(n, 3);
+    strand.assign(texels(), -1);
+    strands = strand_set();
+  }
+  void set_frame(std::size_t t, const root_frame& f) {
+    const auto i = Eigen::Index(t);
+    valid[t] = 1;
+    roots.row(i) = f.root.transpose();
+    tangents.row(i) = f.t.transpose();
+    bitangents.row(i) = f.b.transpose();
+    normals.row(i) = f.n.transpose();
+  }
+};
+
+/// The hair map of an ellipsoid scalp: every texel is on the scalp, and all texels have the
+/// same area on the head.
+inline hair_map make_hair_map(const ellipsoid_scalp& scalp, int resolution = 256) {
+  hair_map map;
+  map.resize(resolution, resolution);
+  for (std::size_t t = 0; t < map.texels(); ++t) {
+    const Eigen::Vector2d uv = map.texel_uv(t);
+    map.set_frame(t, scalp.frame(uv.x(), uv.y()));
+  }
+  return map;
+}
+
+/// The hair map of a scalp mesh with per-vertex UVs: texel centres inside a triangle's UV
+/// image get the interpolated position, the face normal and the face's +u direction (where UV
+/// triangles overlap, the first face wins).
+/// \param V   #V by 3 vertex positions
+/// \param F   #F by 3 triangles (counter-clockwise seen from outside)
+/// \param UV  #V by 2 texture coordinates in [0, 1]
+inline hair_map make_hair_map(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                              int resolution = 256) {
+  if (UV.rows() != V.rows() || UV.cols() != 2) throw error("UV must be #V by 2", "make_hair_map");
+  hair_map map;
+  map.resize(resolution, resolution);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= V.rows()) throw error("face index out of range", "make_hair_map");
+    const Eigen::Vector3d p0 = V.row(F(f, 0)).transpose(), p1 = V.row(F(f, 1)).transpose(), p2 = V.row(F(f, 2)).transpose();
+    const Eigen::Vector2d q0 = UV.row(F(f, 0)).transpose(), q1 = UV.row(F(f, 1)).transpose(), q2 = UV.row(F(f, 2)).transpose();
+    const Eigen::Vector3d normal = (p1 - p0).cross(p2 - p0);
+    const double du1 = q1.x() - q0.x(), dv1 = q1.y() - q0.y(), du2 = q2.x() - q0.x(), dv2 = q2.y() - q0.y();
+    const double det = du1 * dv2 - du2 * dv1;
+    if (!(normal.norm() > 0) || std::abs(det) < 1e-300) continue;
+    // dP/du of the affine map from UV to the triangle.
+    const Eigen::Vector3d dpdu = ((p1 - p0) * dv2 - (p2 - p0) * dv1) / det;
+    const double umin = std::min({q0.x(), q1.x(), q2.x()}), umax = std::max({q0.x(), q1.x(), q2.x()});
+    const double vmin = std::min({q0.y(), q1.y(), q2.y()}), vmax = std::max({q0.y(), q1.y(), q2.y()});
+    const int c0 = std::max(0, int(std::floor(umin * resolution - 0.5))), c1 = std::min(resolution - 1, int(std::ceil(umax * resolution - 0.5)));
+    const int r0 = std::max(0, int(std::floor(vmin * resolution - 0.5))), r1 = std::min(resolution - 1, int(std::ceil(vmax * resolution - 0.5)));
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) {
+        const std::size_t t = map.texel(c, r);
+        if (map.valid[t]) continue;
+        const Eigen::Vector2d uv = map.texel_uv(t);
+        // Barycentric coordinates in UV.
+        const double w1 = ((uv.x() - q0.x()) * dv2 - du2 * (uv.y() - q0.y())) / det;
+        const double w2 = (du1 * (uv.y() - q0.y()) - (uv.x() - q0.x()) * dv1) / det;
+        const double w0 = 1 - w1 - w2;
+        const double tol = -1e-12;
+        if (w0 < tol || w1 < tol || w2 < tol) continue;
+        map.set_frame(t, make_root_frame(w0 * p0 + w1 * p1 + w2 * p2, normal, dpdu));
+      }
+  }
+  return map;
+}
+
+/// Attaches strands to the texels their roots' UVs fall in (the first strand per texel wins).
+/// \param strands  strands with `root_uv` set
+inline void attach_strands(hair_map& map, const strand_set& strands) {
+  if (strands.root_uv.rows() != Eigen::Index(strands.num_strands()))
+    throw error("strands need root UVs to go into a hair map", "attach_strands");
+  map.strands = strands;
+  std::fill(map.strand.begin(), map.strand.end(), -1);
+  for (std::size_t s = 0; s < strands.num_strands(); ++s) {
+    const std::size_t t = map.texel_at(strands.root_uv.row(Eigen::Index(s)).transpose());
+    if (map.strand[t] < 0) map.strand[t] = int(s);
+  }
+}
+
+/// An uncompressed `.npz` of the map for training, loadable with `numpy.load`:
+/// `valid` (H, W) uint8; `roots` (H, W, 3) float32; `frames` (H, W, 3, 3) float32 with rows
+/// t, b, n; and, when the attached strands all have L points, `has_strand` (H, W) uint8 and
+/// `strands` (H, W, L, 3) float32 in the texel's frame (zeros where a texel has none).
+inline std::string hair_map_npz_bytes(const hair_map& map) {
+  const std::uint64_t H = std::uint64_t(map.height), W = std::uint64_t(map.width);
+  const std::size_t T = map.texels();
+  std::vector<float> roots(T * 3), frames(T * 9);
+  for (std::size_t t = 0; t < T; ++t) {
+    const auto i = Eigen::Index(t);
+    for (int k = 0; k < 3; ++k) {
+      roots[3 * t + std::size_t(k)] = float(map.roots(i, k));
+      frames[9 * t + std::size_t(k)] = float(map.tangents(i, k));
+      frames[9 * t + 3 + std::size_t(k)] = float(map.bitangents(i, k));
+      frames[9 * t + 6 + std::size_t(k)] = float(map.normals(i, k));
+    }
+  }
+  std::vector<std::pair<std::string, std::string>> members;
+  members.emplace_back("valid", npy_bytes({H, W}, "|u1", std::string(map.valid.begin(), map.valid.end())));
+  members.emplace_back("roots", npy_bytes({H, W, 3}, "<f4", float32_bytes(roots.data(), roots.size())));
+  members.emplace_back("frames", npy_bytes({H, W, 3, 3}, "<f4", float32_bytes(frames.data(), frames.size())));
+  int L = 0;
+  if (!map.strands.empty() && map.strands.is_uniform(&L) && L > 0) {
+    const auto offsets = map.strands.offsets();
+    std::vector<float> local(T * std::size_t(L) * 3, 0.0f);
+    std::string has(T, '\0');
+    for (std::size_t t = 0; t < T; ++t) {
+      if (map.strand[t] < 0) continue;
+      has[t] = 1;
+      const root_frame f = map.frame(t);
+      const std::size_t first = offsets[std::size_t(map.strand[t])];
+      for (int j = 0; j < L; ++j) {
+        const Eigen::Vector3d q = f.to_local(map.strands.points.row(Eigen::Index(first) + j).transpose());
+        for (int k = 0; k < 3; ++k) local[(t * std::size_t(L) + std::size_t(j)) * 3 + std::size_t(k)] = float(q[k]);
+      }
+    }
+    members.emplace_back("has_strand", npy_bytes({H, W}, "|u1", has));
+    members.emplace_back("strands", npy_bytes({H, W, std::uint64_t(L), 3}, "<f4", float32_bytes(local.data(), local.size())));
+  }
+  return npz_bytes(members);
+}
+
+/// Writes the map as an uncompressed `.npz` (atomically; see `hair_map_npz_bytes`).
+inline void write_hair_map(const std::string& path, const hair_map& map) {
+  write_file_atomically(path, hair_map_npz_bytes(map));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/hair_map.hpp
+// ---- begin geomhair/strands/hairstyle.hpp
+/// \file hairstyle.hpp
+/// Procedural hairstyles on the head proxy: straight, wavy and curly hair with a side or
+/// centre parting, bangs, a ponytail and a bun, in short, medium and long lengths; gravity
+/// drape that never enters the head, clumping into wisps and per-strand noise. Seeded and
+/// deterministic (the same options give the same bytes with any thread count).
+///
+/// How a strand is made:
+///  1. its root is a stratified random (u, v) of the scalp (uniform on the head, since the
+///     scalp map is equal-area), with the root frame there;
+///  2. a centreline grows from the root in small steps: it leaves the scalp towards the
+///     style's flow (away from the parting, back over the crown, forward for bangs, towards
+///     the tie of a ponytail or bun), bends under gravity and slides over the head where it
+///     would enter it (collision against the head grown by the strand's layer height, so the
+///     hair has volume); ponytails and buns continue into a shared tail or a coil;
+///  3. it is resampled to L points and pulled towards its wisp's guide strand (a strand grown
+///     the same way from the wisp's root), more towards the tip: clumps with gaps between
+///     them, which become grooves and ridges of the scan-like mesh;
+///  4. waves (planar) or curls (helical) are added around it with the wisp's phase, and a
+///     little per-strand frizz;
+///  5. every point still closer to the head than the margin is pushed out.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+enum class hairstyle { straight, wavy, curly, ponytail, bun, bangs };
+enum class hair_length { short_hair, medium, long_hair };
+enum class hair_parting { automatic, none, center, side };
+
+/// Style names as the driver takes them: straight, wavy, curly, ponytail, bun, bangs.
+inline const char* hairstyle_name(hairstyle s) {
+  switch (s) {
+    case hairstyle::straight: return "straight";
+    case hairstyle::wavy: return "wavy";
+    case hairstyle::curly: return "curly";
+    case hairstyle::ponytail: return "ponytail";
+    case hairstyle::bun: return "bun";
+    case hairstyle::bangs: return "bangs";
+  }
+  return "?";
+}
+inline std::vector<hairstyle> all_hairstyles() {
+  return {hairstyle::straight, hairstyle::wavy, hairstyle::curly, hairstyle::ponytail, hairstyle::bun, hairstyle::bangs};
+}
+inline hairstyle hairstyle_from_name(const std::string& name) {
+  for (hairstyle s : all_hairstyles())
+    if (name == hairstyle_name(s)) return s;
+  throw error("unknown hairstyle '" + name + "' (known: straight, wavy, curly, ponytail, bun, bangs)");
+}
+inline const char* hair_length_name(hair_length l) {
+  return l == hair_length::short_hair ? "short" : l == hair_length::medium ? "medium" : "long";
+}
+inline hair_length hair_length_from_name(const std::string& name) {
+  if (name == "short") return hair_length::short_hair;
+  if (name == "medium") return hair_length::medium;
+  if (name == "long") return hair_length::long_hair;
+  throw error("unknown hair length '" + name + "' (known: short, medium, long)");
+}
+
+/// Options of `generate_hairstyle`. Distances are in metres (the head proxy's units).
+struct hairstyle_options {
+  hairstyle style = hairstyle::straight;
+  hair_length length = hair_length::medium;
+  /// Parting: `automatic` is a side parting for straight, wavy, curly and bangs, none
+  /// (combed back) for ponytail and bun.
+  hair_parting parting = hair_parting::automatic;
+  std::uint64_t seed = 0;
+  int strands = 10000;
+  int points_per_strand = default_points_per_strand;
+  /// Spacing of wisp roots on the scalp: wisps, and the grooves between them on a scan, are
+  /// about this wide. Hair clumps in wisps of about 0.5 mm to 1 cm. (With fewer than three
+  /// strands per wisp of this size, wisps are made wider.)
+  double clump_size = 0.01;
+  /// How far a wisp's strands are pulled towards its guide at the tip (0: no clumping).
+  double clump_strength = 0.8;
+  /// Scale of the per-strand noise (direction wander and frizz); 0 for none.
+  double noise = 1.0;
+  /// Thickness of the hair layer over the head; 0 picks the style's (8 mm straight, 1.2 cm wavy,
+  /// 2 cm curly, 4 mm ponytail and bun).
+  double volume = 0;
+  /// The closest any strand point comes to the head surface (roots excepted: they are on it).
+  double margin = 0.0015;
+};
+
+namespace hairstyle_detail {
+
+constexpr double pi = 3.14159265358979323846;
+
+inline double base_length(const hairstyle_options& o) {
+  switch (o.length) {
+    case hair_length::short_hair: return 0.07;
+    case hair_length::medium: return 0.2;
+    case hair_length::long_hair: return 0.38;
+  }
+  return 0.2;
+}
+inline double style_volume(const hairstyle_options& o) {
+  if (o.volume > 0) return o.volume;
+  switch (o.style) {
+    case hairstyle::wavy: return 0.012;
+    case hairstyle::curly: return 0.02;
+    case hairstyle::ponytail:
+    case hairstyle::bun: return 0.004;
+    default: return 0.008;
+  }
+}
+inline hair_parting parting_of(const hairstyle_options& o) {
+  if (o.parting != hair_parting::automatic) return o.parting;
+  return (o.style == hairstyle::ponytail || o.style == hairstyle::bun) ? hair_parting::none : hair_parting::side;
+}
+inline Eigen::Vector3d random_unit(rng& r) {
+  Eigen::Vector3d v(r.normal(), r.normal(), r.normal());
+  const double n = v.norm();
+  return n > 0 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitX();
+}
+inline Eigen::Vector3d perpendicular(const Eigen::Vector3d& d) {
+  const Eigen::Vector3d a = std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return (a - a.dot(d) * d).normalized();
+}
+
+/// Everything strands of one hairstyle share.
+struct shared {
+  const head_proxy* head = nullptr;
+  const ellipsoid_scalp* scalp = nullptr;
+  hairstyle_options options;
+  hair_parting parting = hair_parting::side;
+  double length = 0.2, volume = 0.008;
+  // Ponytail / bun: the tie on the scalp, its outward normal, and the tail's centreline.
+  Eigen::Vector3d tie = Eigen::Vector3d::Zero(), tie_normal = Eigen::Vector3d::UnitZ();
+  double tie_radius = 0.012;
+  std::vector<Eigen::Vector3d> tail, tail_e1, tail_e2;  // fine points and a transported frame
+  double tail_step = 0.001;
+  // Bun coil.
+  Eigen::Vector3d bun_center = Eigen::Vector3d::Zero(), bun_axis = Eigen::Vector3d::UnitZ(),
+                  bun_e1 = Eigen::Vector3d::UnitX(), bun_e2 = Eigen::Vector3d::UnitY();
+  double bun_major = 0.022, bun_minor = 0.012;
+};
+
+/// Per-strand parameters.
+struct strand_seed {
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+  double layer = 0;         // in [0, 1]: against the head .. outermost
+  double length_scale = 1;  // multiplies the style length
+  std::uint64_t stream = 0;
+};
+
+// Pushes p outside the head grown by `margin`, repeating for the rare case where leaving the
+// neck re-enters the cranium.
+inline Eigen::Vector3d outside(const head_proxy& head, Eigen::Vector3d p, double margin) {
+  for (int it = 0; it < 4 && head.inside(p, margin); ++it) p = head.push_outside(p, margin);
+  return p;
+}
+
+// The combed flow at p on (or near) the head, tangent to the head: away from the parting over
+// the top, backwards over the front half, down the sides and back; forward and down over the
+// forehead for a fringe.
+inline Eigen::Vector3d flow_field(const shared& sh, const Eigen::Vector3d& p, bool fringe) {
+  const head_proxy& head = *sh.head;
+  const Eigen::Vector3d q = (p - head.center).cwiseQuotient(head.radii);  // about the unit sphere
+  const Eigen::Vector3d n = head.ellipsoid_normal(p);
+  Eigen::Vector3d f;
+  if (fringe) {
+    f = Eigen::Vector3d(0, -0.6, 1.0);
+  } else {
+    double side = 0, part = 0;
+    if (sh.parting == hair_parting::side || sh.parting == hair_parting::center) {
+      part = sh.parting == hair_parting::side ? 0.32 : 0.0;
+      side = (q.x() < part ? -1.0 : 1.0) * (0.35 + 0.9 * std::exp(-std::abs(q.x() - part) / 0.25));
+    } else {
+      side = 0.35 * q.x();
+    }
+    const double top = std::clamp(q.y() + 0.3, 0.0, 1.0);    // sideways only over the top
+    const double front = std::clamp(q.z() + 0.4, 0.0, 1.4);  // backwards over the front half
+    const double down = 0.35 + std::clamp(0.5 - q.y(), 0.0, 1.5);
+    f = Eigen::Vector3d(side * top, -down, -0.9 * front * top);
+  }
+  f -= f.dot(n) * n;
+  const double len = f.norm();
+  return len > 1e-9 ? Eigen::Vector3d(f / len) : Eigen::Vector3d(0, -1, 0);
+}
+
+// True for strands of the fringe (front of the scalp) of the bangs style.
+inline bool fringe_root(const shared& sh, const Eigen::Vector2d& uv) {
+  return sh.options.style == hairstyle::bangs && uv.y() < 0.17 && std::abs(uv.x() - 0.5) < 0.34;
+}
+
+// Strands of different classes (sides of the parting, fringe or not) never share a wisp.
+inline int flow_class(const shared& sh, const Eigen::Vector2d& uv, const Eigen::Vector3d& p) {
+  int c = fringe_root(sh, uv) ? 2 : 0;
+  if (sh.parting == hair_parting::side || sh.parting == hair_parting::center) {
+    const double part = sh.parting == hair_parting::side ? 0.32 : 0.0;
+    c += (p.x() - sh.head->center.x()) / sh.head->radii.x() < part ? 1 : 0;
+  }
+  return c;
+}
+
+// Grows the centreline of a free strand (fine steps): it follows the combed flow while it lies
+// on the head, falls under gravity once it leaves it, and slides over the head where it would
+// enter it. Fringe strands stop at the brows.
+inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& seed, rng& r, double length,
+                                         const root_frame& f, bool fringe) {
+  const head_proxy& head = *sh.head;
+  const int steps = std::max(8, 3 * (sh.options.points_per_strand - 1));
+  const double h = length / steps;
+  const double layer_margin = sh.options.margin + sh.volume * seed.layer;
+  const double noise = 0.03 * sh.options.noise;
+  std::vector<Eigen::Vector3d> p;
+  p.reserve(std::size_t(steps) + 1);
+  p.push_back(f.root);
+  Eigen::Vector3d d = (0.3 * f.n + flow_field(sh, f.root, fringe)).normalized();
+  Eigen::Vector3d wander = random_unit(r);
+  const Eigen::Vector3d gravity(0, -1, 0);
+  double arc = 0;
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::Vector3d& x = p.back();
+    // Slowly varying random direction: a per-strand wander, not white noise.
+    wander = (wander + 0.25 * random_unit(r)).normalized();
+    // Where the head supports it (its surface faces up) and the strand lies on it, the strand
+    // is combed along the flow and pressed onto its layer; elsewhere it hangs under gravity.
+    const Eigen::Vector3d n = head.ellipsoid_normal(x);
+    const double gap = head.signed_distance(x) - layer_margin;
+    const double support = std::clamp((n.y() + 0.25) / 0.5, 0.0, 1.0);
+    const double on_head = support * std::clamp(1.0 - gap / 0.01, 0.0, 1.0);
+    const Eigen::Vector3d combed = flow_field(sh, x, fringe) - 0.6 * std::clamp(gap / 0.004, -1.0, 1.0) * n;
+    Eigen::Vector3d target = on_head * combed.normalized() + (1.0 - on_head) * gravity;
+    target = target.norm() > 1e-9 ? Eigen::Vector3d(target.normalized()) : gravity;
+    const double turn = h / (0.008 + 0.03 * (1.0 - on_head));  // combed hair turns quickly, hanging hair slowly
+    d = (d + turn * (target - target.dot(d) * d) + noise * (h / 0.01) * (wander - wander.dot(d) * d)).normalized();
+    Eigen::Vector3d y = x + h * d;
+    // The layer height is reached gradually (at most a 1:2 slope from the root).
+    const double m = std::min(layer_margin, sh.options.margin * std::min(1.0, arc / 0.004) + 0.5 * arc);
+    if (head.inside(y, m)) {
+      y = outside(head, y, m);
+      const Eigen::Vector3d step = y - x;
+      if (step.norm() > 0) d = step.normalized();
+    }
+    arc += (y - x).norm();
+    p.push_back(y);
+    if (fringe && y.z() > head.center.z() + 0.03 && y.y() < head.center.y() + 0.012) break;  // cut at the brows
+  }
+  return p;
+}
+
+// The path of a ponytail or bun strand over the scalp to the tie.
+inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& seed, rng& r, const root_frame& f,
+                                           double& used) {
+  const head_proxy& head = *sh.head;
+  const double h = 0.0015;
+  const double layer_margin = sh.options.margin + sh.volume * seed.layer;
+  std::vector<Eigen::Vector3d> p{f.root};
+  Eigen::Vector3d q = f.root;
+  used = 0;
+  const Eigen::Vector3d jitter = 0.002 * sh.options.noise * random_unit(r);
+  for (int k = 0; k < 400; ++k) {
+    const Eigen::Vector3d to = sh.tie + jitter - q;
+    if (to.norm() < sh.tie_radius) break;
+    const Eigen::Vector3d n = head.ellipsoid_normal(q);
+    Eigen::Vector3d d = to - to.dot(n) * n;
+    if (d.norm() < 1e-9) break;
+    d.normalize();
+    if (k == 0) d = (d + 0.15 * f.n).normalized();
+    const double m = std::min(layer_margin, sh.options.margin + 0.5 * used);
+    Eigen::Vector3d next = q + h * d;
+    if (head.inside(next, m)) next = outside(head, next, m);
+    // Pulled hair is tight: keep it on its layer rather than lifting off.
+    const double level = head.ellipsoid_level(next);
+    if (level > 1 && used > 0.01) {
+      const Eigen::Vector3d grown = head.radii + Eigen::Vector3d::Constant(m * 1.01);
+      const double l = (next - head.center).cwiseQuotient(grown).norm();
+      if (l > 1) next = head.center + (next - head.center) / l;
+    }
+    used += (next - q).norm();
+    q = next;
+    p.push_back(q);
+  }
+  return p;
+}
+
+inline void transport(const std::vector<Eigen::Vector3d>& c, const Eigen::Vector3d& start, std::vector<Eigen::Vector3d>& e1,
+                      std::vector<Eigen::Vector3d>& e2) {
+  // Parallel transport of a normal vector along a polyline (rotation-minimising frame).
+  const std::size_t n = c.size();
+  e1.assign(n, Eigen::Vector3d::UnitX());
+  e2.assign(n, Eigen::Vector3d::UnitY());
+  if (n < 2) return;
+  Eigen::Vector3d t = (c[1] - c[0]).normalized();
+  Eigen::Vector3d a = start - start.dot(t) * t;
+  a = a.norm() > 1e-9 ? Eigen::Vector3d(a.normalized()) : perpendicular(t);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d ti = i + 1 < n ? Eigen::Vector3d((c[i + 1] - c[i]).normalized()) : t;
+    const Eigen::Vector3d axis = t.cross(ti);
+    const double s = axis.norm(), cosang = std::clamp(t.dot(ti), -1.0, 1.0);
+    if (s > 1e-12) a = Eigen::AngleAxisd(std::atan2(s, cosang), axis / s) * a;
+    a = (a - a.dot(ti) * ti).normalized();
+    t = ti;
+    e1[i] = a;
+    e2[i] = ti.cross(a);
+  }
+}
+
+inline void prepare(shared& sh) {
+  const head_proxy& head = *sh.head;
+  const hairstyle style = sh.options.style;
+  if (style != hairstyle::ponytail && style != hairstyle::bun) return;
+  // The tie: on the back of the head (ponytail) or high at the back (bun).
+  const double angle = style == hairstyle::ponytail ? 172.0 : 138.0;
+  const double a = angle * pi / 180.0;
+  const Eigen::Vector3d dir(0, std::sin(a), std::cos(a));
+  const Eigen::Vector3d on = head.center + head.radii.cwiseProduct(dir);
+  sh.tie_normal = head.ellipsoid_normal(on);
+  sh.tie = on + sh.tie_normal * (sh.options.margin + sh.volume);
+  if (style == hairstyle::ponytail) {
+    // The tail leaves the tie backwards and bends down under gravity.
+    const double step = sh.tail_step;
+    Eigen::Vector3d p = sh.tie + sh.tie_normal * 0.004, d = (sh.tie_normal + Eigen::Vector3d(0, -0.3, 0)).normalized();
+    const int steps = int(std::ceil(0.6 / step));
+    sh.tail.clear();
+    for (int k = 0; k <= steps; ++k) {
+      sh.tail.push_back(p);
+      const Eigen::Vector3d g(0, -1, 0);
+      d = (d + (step / 0.06) * (g - g.dot(d) * d)).normalized();
+      p += step * d;
+      // The tail hangs behind the neck: never closer to the head than its own radius.
+      p = outside(head, p, 0.03);
+    }
+    transport(sh.tail, Eigen::Vector3d::UnitX(), sh.tail_e1, sh.tail_e2);
+  } else {
+    const double scale = sh.options.length == hair_length::short_hair ? 0.6 : sh.options.length == hair_length::medium ? 0.85 : 1.0;
+    sh.bun_major = 0.022 * scale;
+    sh.bun_minor = 0.013 * scale;
+    sh.bun_axis = sh.tie_normal;
+    sh.bun_center = sh.tie + sh.bun_axis * (sh.bun_minor + 0.002);
+    sh.bun_e1 = Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(sh.bun_axis) * sh.bun_axis;
+    sh.bun_e1.normalize();
+    sh.bun_e2 = sh.bun_axis.cross(sh.bun_e1);
+  }
+}
+
+// The centreline (fine points) of one strand of the style.
+inline std::vector<Eigen::Vector3d> centreline(const shared& sh, const strand_seed& seed, rng& r) {
+  const hairstyle style = sh.options.style;
+  const root_frame f = sh.scalp->frame(seed.uv.x(), seed.uv.y());
+  double length = sh.length * seed.length_scale;
+  if (style == hairstyle::curly) length *= 0.5;   // the helix takes up the rest
+  if (style == hairstyle::wavy) length *= 0.88;
+  if (style != hairstyle::ponytail && style != hairstyle::bun) {
+    const bool fringe = fringe_root(sh, seed.uv);
+    return grow(sh, seed, r, fringe ? std::max(length, 0.12) : length, f, fringe);
+  }
+  double used = 0;
+  std::vector<Eigen::Vector3d> p = gather(sh, seed, r, f, used);
+  const double rest = std::max(0.01, length - used);
+  // Where the strand sits in the tail's or bun's cross-section: by its approach direction.
+  const Eigen::Vector3d from = p.back() - sh.tie;
+  const double rho = std::sqrt(r.uniform());
+  if (style == hairstyle::ponytail) {
+    const Eigen::Vector3d e1 = sh.tail_e1[0], e2 = sh.tail_e2[0];
+    const double theta = std::atan2(from.dot(e2), from.dot(e1)) + 0.3 * r.normal();
+    const int n = std::min(int(sh.tail.size()) - 1, int(rest / sh.tail_step));
+    const Eigen::Vector3d start = p.back();
+    for (int k = 1; k <= n; ++k) {
+      const double s = k * sh.tail_step;
+      const double radius = sh.tie_radius * rho * (1.0 + 2.5 * std::min(1.0, s / 0.25));
+      const Eigen::Vector3d target =
+          sh.tail[std::size_t(k)] + radius * (std::cos(theta) * sh.tail_e1[std::size_t(k)] + std::sin(theta) * sh.tail_e2[std::size_t(k)]);
+      // Blend from the tie into the tail over the first centimetres.
+      const double w = std::min(1.0, s / 0.03);
+      p.push_back((1 - w) * (start + (target - start) * (s / 0.03)) + w * target);
+    }
+  } else {
+    // Coil around the bun: phi advances with arc length, psi places it in the cross-section.
+    const double phi0 = std::atan2(from.dot(sh.bun_e2), from.dot(sh.bun_e1));
+    const double psi = 2 * pi * r.uniform();
+    const double rr = sh.bun_minor * rho;
+    const Eigen::Vector3d start = p.back();
+    const double step = 0.0015;
+    const int n = int(rest / step);
+    for (int k = 1; k <= n; ++k) {
+      const double s = k * step;
+      const double phi = phi0 + s / sh.bun_major;
+      const double ps = psi + s / (3 * sh.bun_major);
+      const Eigen::Vector3d radial = std::cos(phi) * sh.bun_e1 + std::sin(phi) * sh.bun_e2;
+      const Eigen::Vector3d target = sh.bun_center + (sh.bun_major + rr * std::cos(ps)) * radial + rr * std::sin(ps) * sh.bun_axis;
+      const double w = std::min(1.0, s / 0.02);
+      p.push_back((1 - w) * (start + (target - start) * std::min(1.0, s / 0.02)) + w * target);
+    }
+  }
+  return p;
+}
+
+// Resamples a fine polyline to L points by arc length.
+inline Eigen::MatrixXd to_points(const std::vector<Eigen::Vector3d>& fine, int L) {
+  strand_set one;
+  one.counts = {int(fine.size())};
+  one.points.resize(Eigen::Index(fine.size()), 3);
+  for (std::size_t i = 0; i < fine.size(); ++i) one.points.row(Eigen::Index(i)) = fine[i].transpose();
+  return resample_strands(one, L).points;
+}
+
+}  // namespace hairstyle_detail
+
+/// Generates a hairstyle on `head` (see the file comment).
+/// \return `options.strands` strands of `options.points_per_strand` points, root UVs set,
+///         metres, Y-up
+inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_scalp& scalp,
+                                     const hairstyle_options& options = {}, const progress_callback& progress = {}) {
+  using namespace hairstyle_detail;
+  if (options.strands < 1 || options.strands > 10000000) throw error("strand count must be in [1, 1e7]", "generate_hairstyle");
+  if (options.points_per_strand < 2) throw error("points per strand must be >= 2", "generate_hairstyle");
+  if (!(options.clump_size > 0) || !(options.clump_strength >= 0 && options.clump_strength <= 1) || !(options.noise >= 0) ||
+      !(options.margin > 0) || !(options.volume >= 0))
+    throw error("invalid hairstyle options", "generate_hairstyle");
+  shared sh;
+  sh.head = &head;
+  sh.scalp = &scalp;
+  sh.options = options;
+  sh.parting = parting_of(options);
+  sh.length = base_length(options);
+  sh.volume = style_volume(options);
+  prepare(sh);
+  const int L = options.points_per_strand;
+  const std::size_t S = std::size_t(options.strands);
+
+  // Roots: stratified in (u, v), cells taken in a seeded random order.
+  rng root_rng = rng::stream(options.seed, 0x726f6f74);
+  const auto grid = std::size_t(std::ceil(std::sqrt(double(S))));
+  std::vector<std::size_t> cells(grid * grid);
+  for (std::size_t i = 0; i < cells.size(); ++i) cells[i] = i;
+  root_rng.shuffle(cells.begin(), cells.end());
+  std::vector<strand_seed> seeds(S);
+  for (std::size_t s = 0; s < S; ++s) {
+    const std::size_t c = cells[s];
+    seeds[s].uv = Eigen::Vector2d((double(c % grid) + root_rng.uniform()) / double(grid),
+                                  (double(c / grid) + root_rng.uniform()) / double(grid));
+    seeds[s].stream = s;
+  }
+  // Wisps: clump roots stratified the same way, about clump_size apart on the head.
+  // (At most one wisp per three strands: with few strands, wisps get wider rather than empty.)
+  const auto clumps = std::size_t(std::max(
+      1.0, std::min(std::round(scalp.area() / (options.clump_size * options.clump_size)), std::floor(double(S) / 3))));
+  const auto clump_grid = std::size_t(std::ceil(std::sqrt(double(clumps))));
+  rng clump_rng = rng::stream(options.seed, 0x636c756d);
+  std::vector<strand_seed> guide_seeds(clumps);
+  std::vector<Eigen::Vector3d> guide_roots(clumps);
+  std::vector<std::size_t> clump_cells(clump_grid * clump_grid);
+  for (std::size_t i = 0; i < clump_cells.size(); ++i) clump_cells[i] = i;
+  clump_rng.shuffle(clump_cells.begin(), clump_cells.end());
+  std::vector<double> clump_phase(clumps), clump_twist(clumps);
+  std::vector<int> clump_class(clumps);
+  for (std::size_t c = 0; c < clumps; ++c) {
+    const std::size_t cell = clump_cells[c];
+    guide_seeds[c].uv = Eigen::Vector2d((double(cell % clump_grid) + clump_rng.uniform()) / double(clump_grid),
+                                        (double(cell / clump_grid) + clump_rng.uniform()) / double(clump_grid));
+    guide_seeds[c].layer = clump_rng.uniform();
+    guide_seeds[c].length_scale = 1.0 + 0.06 * clump_rng.normal();
+    guide_seeds[c].stream = S + c;
+    guide_roots[c] = scalp.at(guide_seeds[c].uv.x(), guide_seeds[c].uv.y()).position;
+    clump_class[c] = flow_class(sh, guide_seeds[c].uv, guide_roots[c]);
+    clump_phase[c] = 2 * pi * clump_rng.uniform();
+    clump_twist[c] = clump_rng.uniform(0.8, 1.25);
+  }
+  // Each strand joins the wisp whose root is nearest; it takes the wisp's layer (with a little
+  // spread) and a length close to the wisp's.
+  std::vector<std::uint32_t> clump_of(S);
+  parallel_for(0, S, [&](std::size_t s) {
+    const Eigen::Vector3d p = scalp.at(seeds[s].uv.x(), seeds[s].uv.y()).position;
+    const int cls = flow_class(sh, seeds[s].uv, p);
+    double best = 1e300;
+    std::uint32_t arg = 0;
+    for (std::size_t c = 0; c < clumps; ++c) {
+      // A wisp of another class counts as far away (but still beats none).
+      const double d = (guide_roots[c] - p).squaredNorm() + (clump_class[c] == cls ? 0.0 : 1.0);
+      if (d < best) {
+        best = d;
+        arg = std::uint32_t(c);
+      }
+    }
+    clump_of[s] = arg;
+    rng r = rng::stream(options.seed ^ 0x6c61796572ULL, s);
+    seeds[s].layer = std::clamp(guide_seeds[arg].layer + 0.15 * r.normal(), 0.0, 1.0);
+    seeds[s].length_scale = std::max(0.5, guide_seeds[arg].length_scale + 0.05 * r.normal());
+  }, 256);
+  report_progress(progress, "hairstyle: guides", 0, clumps);
+  std::vector<Eigen::MatrixXd> guides(clumps);
+  parallel_for(0, clumps, [&](std::size_t c) {
+    rng r = rng::stream(options.seed, 0x6775696465ULL + c);
+    guides[c] = to_points(centreline(sh, guide_seeds[c], r), L);
+  }, 4);
+  report_progress(progress, "hairstyle: guides", clumps, clumps);
+
+  strand_set out;
+  out.counts.assign(S, L);
+  out.points.resize(Eigen::Index(S) * L, 3);
+  out.root_uv.resize(Eigen::Index(S), 2);
+  out.up_axis = 'y';
+  out.meters_per_unit = 1.0;
+  const bool wavy = options.style == hairstyle::wavy, curly = options.style == hairstyle::curly;
+  const std::size_t batch = 4096;
+  for (std::size_t lo = 0; lo < S; lo += batch) {
+    const std::size_t hi = std::min(S, lo + batch);
+    parallel_for(lo, hi, [&](std::size_t s) {
+      rng r = rng::stream(options.seed, 0x737472616e64ULL + s);
+      Eigen::MatrixXd p = to_points(centreline(sh, seeds[s], r), L);
+      const std::size_t c = clump_of[s];
+      const Eigen::MatrixXd& g = guides[c];
+      // Clumping: towards the guide, more towards the tip, never at the root.
+      for (int k = 1; k < L; ++k) {
+        const double t = double(k) / (L - 1);
+        const double pull = options.clump_strength * std::pow(t, 0.7);
+        p.row(k) += pull * (g.row(k) - p.row(k));
+      }
+      // Waves and curls around the clumped centreline, in the wisp's phase.
+      if (wavy || curly) {
+        std::vector<Eigen::Vector3d> c_line(static_cast<std::size_t>(L)), e1, e2;
+        for (int k = 0; k < L; ++k) c_line[std::size_t(k)] = p.row(k).transpose();
+        const root_frame f = scalp.frame(seeds[s].uv.x(), seeds[s].uv.y());
+        transport(c_line, f.t, e1, e2);
+        double arc = 0;
+        const double amplitude = (curly ? 0.007 : 0.006) * clump_twist[c];
+        const double wavelength = (curly ? 0.022 : 0.065) * clump_twist[c];
+        const double phase = clump_phase[c] + 0.25 * options.noise * r.normal();
+        for (int k = 1; k < L; ++k) {
+          arc += (c_line[std::size_t(k)] - c_line[std::size_t(k - 1)]).norm();
+          const double ramp = std::min(1.0, arc / 0.03);
+          const double a = 2 * pi * arc / wavelength + phase;
+          Eigen::Vector3d offset = curly ? Eigen::Vector3d(amplitude * ramp * (std::cos(a) * e1[std::size_t(k)] + std::sin(a) * e2[std::size_t(k)]))
+                                         : Eigen::Vector3d(amplitude * ramp * std::sin(a) * e1[std::size_t(k)]);
+          p.row(k) += offset.transpose();
+        }
+      }
+      // Frizz, then the head must stay clear.
+      const double frizz = 0.0002 * options.noise;
+      for (int k = 1; k < L; ++k) {
+        Eigen::Vector3d q = p.row(k).transpose() + frizz * double(k) / (L - 1) * random_unit(r);
+        q = outside(head, q, options.margin);
+        p.row(k) = q.transpose();
+      }
+      out.points.middleRows(Eigen::Index(s) * L, L) = p;
+      out.root_uv.row(Eigen::Index(s)) = seeds[s].uv.transpose();
+    }, 16);
+    report_progress(progress, "hairstyle: strands", hi, S);
+  }
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/hairstyle.hpp
+// ---- begin geomhair/strands/densify_strands.hpp
+/// \file densify_strands.hpp
+/// Dense hair from sparse guide strands (such as the 100 strands of hairutil's Bangs): new
+/// strands are interpolated between neighbouring guides across the scalp, as hair grooming
+/// tools do, and pulled towards their own guide towards the tip so that each guide becomes a
+/// wisp.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+
+namespace geomhair {
+
+/// Options of `densify_strands`.
+struct densify_options {
+  int per_guide = 10;            ///< new strands per guide (the guides themselves are kept)
+  int points_per_strand = 0;     ///< points of every output strand; 0: the guides' largest count
+  double spread = 0.6;           ///< root offsets, as a fraction of the distance to the nearest guide root
+  double clump_strength = 0.6;   ///< pull towards the own guide at the tip (0: pure interpolation)
+  int neighbours = 3;            ///< guides blended per new strand
+  std::uint64_t seed = 0;
+};
+
+/// Interpolates `options.per_guide` strands around each guide (see the file comment). Roots are
+/// scattered in the scalp's tangent plane at the guide root (estimated from the neighbouring
+/// roots), shapes blended from the nearest guides by inverse distance and moved to the new root.
+/// \param guides  strands with at least 2 points each
+/// \return the guides (resampled) followed by the new strands, all with the same point count
+inline strand_set densify_strands(const strand_set& guides, const densify_options& options = {}) {
+  guides.validate("densify_strands");
+  if (options.per_guide < 0 || options.neighbours < 1 || !(options.spread >= 0) ||
+      !(options.clump_strength >= 0 && options.clump_strength <= 1))
+    throw error("invalid densify options", "densify_strands");
+  const std::size_t G = guides.num_strands();
+  if (G == 0) return guides;
+  int L = options.points_per_strand;
+  for (int c : guides.counts) {
+    if (c < 2) throw error("every guide needs at least 2 points", "densify_strands");
+    if (options.points_per_strand <= 0) L = std::max(L, c);
+  }
+  const strand_set g = resample_strands(guides, L);
+  std::vector<Eigen::Vector3d> roots(G);
+  for (std::size_t s = 0; s < G; ++s) roots[s] = g.points.row(Eigen::Index(s) * L).transpose();
+  // Neighbours of every guide root (brute force: guide sets are small).
+  const std::size_t K = std::min<std::size_t>(G, std::size_t(std::max(options.neighbours, 8)));
+  std::vector<std::vector<std::size_t>> near(G);
+  parallel_for(0, G, [&](std::size_t s) {
+    std::vector<std::pair<double, std::size_t>> d(G);
+    for (std::size_t t = 0; t < G; ++t) d[t] = {(roots[t] - roots[s]).squaredNorm(), t};
+    std::partial_sort(d.begin(), d.begin() + std::ptrdiff_t(K), d.end());
+    for (std::size_t k = 0; k < K; ++k) near[s].push_back(d[k].second);
+  });
+  strand_set out;
+  out.up_axis = guides.up_axis;
+  out.meters_per_unit = guides.meters_per_unit;
+  const std::size_t total = G * (1 + std::size_t(options.per_guide));
+  out.counts.assign(total, L);
+  out.points.resize(Eigen::Index(total) * L, 3);
+  out.points.topRows(Eigen::Index(G) * L) = g.points;
+  parallel_for(0, G, [&](std::size_t s) {
+    rng r = rng::stream(options.seed, s);
+    // Tangent plane at the root: the least-spread direction of the neighbouring roots is the
+    // scalp normal (with fewer than 3 neighbours, the plane across the strand's first segment).
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t t : near[s]) mean += roots[t];
+    mean /= double(near[s].size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t t : near[s]) cov += (roots[t] - mean) * (roots[t] - mean).transpose();
+    Eigen::Vector3d normal = (g.points.row(Eigen::Index(s) * L + 1) - g.points.row(Eigen::Index(s) * L)).transpose();
+    if (near[s].size() >= 3) {
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+      normal = eig.eigenvectors().col(0);
+    }
+    if (!(normal.norm() > 0)) normal = Eigen::Vector3d::UnitZ();
+    normal.normalize();
+    const Eigen::Vector3d a = (std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY());
+    const Eigen::Vector3d e1 = (a - a.dot(normal) * normal).normalized(), e2 = normal.cross(e1);
+    const double spacing = near[s].size() > 1 ? (roots[near[s][1]] - roots[s]).norm() : 0.0;
+    for (int k = 0; k < options.per_guide; ++k) {
+      // Uniform in a disc of radius spread * spacing.
+      const double rad = options.spread * spacing * std::sqrt(r.uniform()), ang = 2 * 3.14159265358979323846 * r.uniform();
+      const Eigen::Vector3d root = roots[s] + rad * (std::cos(ang) * e1 + std::sin(ang) * e2);
+      // Inverse-distance blend of the nearest guides' shapes relative to their roots.
+      std::vector<std::pair<double, std::size_t>> d;
+      for (std::size_t t : near[s]) d.push_back({(roots[t] - root).norm(), t});
+      std::sort(d.begin(), d.end());
+      d.resize(std::min<std::size_t>(d.size(), std::size_t(options.neighbours)));
+      double wsum = 0;
+      Eigen::MatrixXd shape = Eigen::MatrixXd::Zero(L, 3);
+      for (const auto& [dist, t] : d) {
+        const double w = 1.0 / std::max(dist, 1e-9 * (spacing + 1e-300));
+        wsum += w;
+        const Eigen::MatrixXd rel = g.points.middleRows(Eigen::Index(t) * L, L).rowwise() - roots[t].transpose();
+        shape += w * rel;
+      }
+      shape /= wsum;
+      const Eigen::MatrixXd own = g.points.middleRows(Eigen::Index(s) * L, L);
+      const Eigen::Index row = Eigen::Index(G + s * std::size_t(options.per_guide) + std::size_t(k)) * L;
+      for (int i = 0; i < L; ++i) {
+        const double pull = options.clump_strength * std::pow(double(i) / (L - 1), 0.7);
+        const Eigen::RowVector3d p = root.transpose() + shape.row(i);
+        out.points.row(row + i) = p + pull * (own.row(i) - p);
+      }
+    }
+  }, 4);
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/densify_strands.hpp
+// ---- begin geomhair/strands/scan_mesh.hpp
+/// \file scan_mesh.hpp
+/// Scan-like meshes from strands: what a structured-light scanner sees of a hairstyle.
+///
+/// The strands become a density field (every strand a tube of smooth kernels of radius
+/// `strand_radius` around it, on a sparse grid); its iso-surface at a fraction of the typical
+/// density inside the hair is the outer surface of the hair volume. Wisps, being denser than
+/// the gaps between them, leave ridges along the flow and grooves between them: their spacing
+/// is the wisps' spacing, their depth grows as `strand_radius` shrinks relative to it (a wide
+/// kernel blurs the wisps together) and as the iso level rises. With a head, the field is the
+/// union with the head's (the face and neck are scanned too, and the hair meets the scalp).
+/// Marching cubes (marching_cubes.hpp) makes a closed manifold; surfaces of cavities inside
+/// the hair (facing inwards) are dropped, as a scanner cannot see them. Optional smooth noise
+/// along the normals and holes (removed discs, left manifold) imitate scanner artefacts.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+/// Options of `make_scan_mesh`. Lengths are in the strands' units; 0 picks a default relative
+/// to the diagonal of the strands' bounding box D (for a head with medium hair, D is about
+/// 0.4 m and the defaults are about 1.1 mm voxels and 2.3 mm strand radius).
+struct scan_mesh_options {
+  double voxel = 0;           ///< grid spacing; 0: D / 360
+  double strand_radius = 0;   ///< kernel radius around every strand; 0: 2 voxels
+  /// The iso level as a fraction of the median density at the strand points; lower values
+  /// swell the surface and fill grooves, higher ones cut into them (and lose sparse strands).
+  double iso_fraction = 0.3;
+  double noise = 0;            ///< amplitude of the smooth displacement along the normals
+  double noise_wavelength = 0; ///< its wavelength; 0: 12 voxels
+  int holes = 0;               ///< number of holes (removed discs)
+  double hole_radius = 0;      ///< their radius; 0: 8 voxels
+  std::uint64_t seed = 0;      ///< for noise and holes
+  bool keep_cavities = false;  ///< keep inward-facing surfaces of cavities inside the hair
+};
+
+/// What `make_scan_mesh` did.
+struct scan_mesh_report {
+  double voxel = 0, strand_radius = 0, iso_density = 0;
+  std::size_t blocks = 0, components = 0, dropped_components = 0, hole_faces = 0;
+};
+
+namespace scan_detail {
+
+inline std::uint64_t hash3(std::int64_t i, std::int64_t j, std::int64_t k, std::uint64_t seed) {
+  std::uint64_t s = seed ^ (std::uint64_t(i) * 0x9e3779b97f4a7c15ULL) ^ (std::uint64_t(j) * 0xc2b2ae3d27d4eb4fULL) ^
+                    (std::uint64_t(k) * 0x165667b19e3779f9ULL);
+  return splitmix64(s);
+}
+// Smooth value noise in [-1, 1] (trilinear interpolation of lattice values, smoothstep weights).
+inline double value_noise(const Eigen::Vector3d& p, double wavelength, std::uint64_t seed) {
+  const Eigen::Vector3d q = p / wavelength;
+  const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
+  const auto i = std::int64_t(fx), j = std::int64_t(fy), k = std::int64_t(fz);
+  auto smooth = [](double t) { return t * t * (3 - 2 * t); };
+  const double tx = smooth(q.x() - fx), ty = smooth(q.y() - fy), tz = smooth(q.z() - fz);
+  double v = 0;
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    const double w = (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty) * (dz ? tz : 1 - tz);
+    v += w * (double(hash3(i + dx, j + dy, k + dz, seed) >> 11) * 0x1.0p-53 * 2 - 1);
+  }
+  return v;
+}
+
+struct union_find {
+  std::vector<int> parent;
+  explicit union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+    return x;
+  }
+  void join(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+  }
+};
+
+// Keeps the faces with keep[f], then drops unreferenced vertices.
+inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<char>& keep) {
+  std::vector<int> remap(std::size_t(V.rows()), -1);
+  Eigen::Index nf = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    if (keep[std::size_t(f)]) F.row(nf++) = F.row(f);
+  F.conservativeResize(nf, 3);
+  int nv = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      int& m = remap[std::size_t(F(f, c))];
+      if (m < 0) m = nv++;
+      F(f, c) = m;
+    }
+  Eigen::MatrixXd W(nv, 3);
+  for (std::size_t v = 0; v < remap.size(); ++v)
+    if (remap[v] >= 0) W.row(remap[v]) = V.row(Eigen::Index(v));
+  V = std::move(W);
+}
+
+// Removes faces until no vertex has more than one fan of faces (what removing faces around a
+// vertex from two sides leaves behind).
+inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  for (int pass = 0; pass < 16; ++pass) {
+    const std::size_t nv = std::size_t(V.rows());
+    std::vector<std::vector<int>> faces_of(nv);
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int c = 0; c < 3; ++c) faces_of[std::size_t(F(f, c))].push_back(int(f));
+    std::vector<char> keep(std::size_t(F.rows()), 1);
+    bool changed = false;
+    for (std::size_t v = 0; v < nv; ++v) {
+      const auto& fs = faces_of[v];
+      if (fs.size() < 2) continue;
+      // Fans: faces around v joined when they share an edge through v.
+      union_find uf(fs.size());
+      for (std::size_t a = 0; a < fs.size(); ++a)
+        for (std::size_t b = a + 1; b < fs.size(); ++b) {
+          int shared = 0;
+          for (int x = 0; x < 3; ++x)
+            for (int y = 0; y < 3; ++y)
+              if (F(fs[a], x) == F(fs[b], y) && std::size_t(F(fs[a], x)) != v) ++shared;
+          if (shared) uf.join(int(a), int(b));
+        }
+      std::vector<int> size(fs.size(), 0);
+      for (std::size_t a = 0; a < fs.size(); ++a) ++size[std::size_t(uf.find(int(a)))];
+      const int largest = int(std::max_element(size.begin(), size.end()) - size.begin());
+      for (std::size_t a = 0; a < fs.size(); ++a)
+        if (uf.find(int(a)) != largest && keep[std::size_t(fs[a])]) {
+          keep[std::size_t(fs[a])] = 0;
+          changed = true;
+        }
+    }
+    if (!changed) return;
+    compact(V, F, keep);
+  }
+}
+
+}  // namespace scan_detail
+
+/// A scan-like mesh of `strands` (see the file comment), with the head proxy `head` when it is
+/// not null.
+/// \param V  #V by 3 output vertices
+/// \param F  #F by 3 output triangles, counter-clockwise seen from outside
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_proxy* head, const scan_mesh_options& options,
+                                       Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
+  using namespace scan_detail;
+  strands.validate("make_scan_mesh");
+  if (strands.num_points() == 0) throw error("no strand points", "make_scan_mesh");
+  if (!(options.voxel >= 0) || !(options.strand_radius >= 0) || !(options.iso_fraction > 0) || !(options.noise >= 0) ||
+      options.holes < 0 || !(options.hole_radius >= 0) || !(options.noise_wavelength >= 0))
+    throw error("invalid scan mesh options", "make_scan_mesh");
+  Eigen::Vector3d lo, hi;
+  strand_bounding_box(strands, lo, hi);
+  if (head) {
+    lo = lo.cwiseMin(head->center - head->radii);
+    hi = hi.cwiseMax(head->center + head->radii);
+  }
+  const double diagonal = (hi - lo).norm();
+  if (!(diagonal > 0)) throw error("the strands have no extent", "make_scan_mesh");
+  scan_mesh_report report;
+  const double voxel = options.voxel > 0 ? options.voxel : diagonal / 360;
+  const double h = options.strand_radius > 0 ? options.strand_radius : 2 * voxel;
+  report.voxel = voxel;
+  report.strand_radius = h;
+  if ((hi - lo).maxCoeff() / voxel > 4e5) throw error("the voxel size is too small for the strands' extent", "make_scan_mesh");
+
+  // 1. Kernel samples along the strands, every h/2, weighted by the length they stand for.
+  std::vector<Eigen::Vector3d> samples;
+  std::vector<double> weights;
+  {
+    Eigen::Index row = 0;
+    for (int c : strands.counts) {
+      for (int i = 0; i + 1 < c; ++i) {
+        const Eigen::Vector3d a = strands.points.row(row + i).transpose(), b = strands.points.row(row + i + 1).transpose();
+        const double len = (b - a).norm();
+        const int n = std::max(1, int(std::ceil(len / (0.5 * h))));
+        for (int k = 0; k < n; ++k) {
+          samples.push_back(a + (b - a) * ((k + 0.5) / n));
+          weights.push_back(len / n / h);
+        }
+      }
+      row += c;
+    }
+  }
+  const Eigen::Vector3d origin = lo - Eigen::Vector3d::Constant(2 * h + 2 * voxel);
+  constexpr int B = sparse_grid::block;
+  const double block_size = B * voxel;
+  auto block_key_of = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = (p - origin) / block_size;
+    return sparse_grid::pack(std::int64_t(std::floor(q.x())), std::int64_t(std::floor(q.y())), std::int64_t(std::floor(q.z())));
+  };
+  // Samples sorted by block (stable: the order within a block is the strands' order).
+  std::vector<std::uint32_t> order(samples.size());
+  std::vector<sparse_grid::key> sample_block(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) sample_block[i] = block_key_of(samples[i]);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return sample_block[a] < sample_block[b]; });
+  std::unordered_map<sparse_grid::key, std::pair<std::size_t, std::size_t>> ranges;
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t e = i;
+    while (e < order.size() && sample_block[order[e]] == sample_block[order[i]]) ++e;
+    ranges[sample_block[order[i]]] = {i, e};
+    i = e;
+  }
+  // Blocks to fill: those with samples and their neighbours (kernels reach across borders),
+  // and with a head, those along its surface.
+  std::vector<sparse_grid::key> fill;
+  for (const auto& r : ranges) {
+    const auto b = sparse_grid::unpack(r.first);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) fill.push_back(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
+  }
+  if (head) {
+    Eigen::MatrixXd HV;
+    Eigen::MatrixXi HF;
+    head->mesh(HV, HF, 0.5 * block_size);
+    for (Eigen::Index v = 0; v < HV.rows(); ++v) {
+      const auto b = sparse_grid::unpack(block_key_of(HV.row(v).transpose()));
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) fill.push_back(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
+    }
+  }
+  std::sort(fill.begin(), fill.end());
+  fill.erase(std::unique(fill.begin(), fill.end()), fill.end());
+  report.blocks = fill.size();
+
+  // 2. Densities at the corners of every block, from the samples of its 27-block neighbourhood.
+  const auto head_term = [&](const Eigen::Vector3d& p) -> float {
+    if (!head) return -1.0f;
+    return float(std::clamp(head->solid_field(p) / voxel, -1e3, 1e3));
+  };
+  sparse_grid grid(origin, voxel, head_term);
+  std::vector<float*> values(fill.size());
+  for (std::size_t b = 0; b < fill.size(); ++b) {
+    const auto c = sparse_grid::unpack(fill[b]);
+    values[b] = grid.allocate(c[0], c[1], c[2], true, 0.0f);
+  }
+  report_progress(progress, "scan mesh: density", 0, fill.size());
+  const double h2 = h * h;
+  parallel_for(0, fill.size(), [&](std::size_t b) {
+    const auto c = sparse_grid::unpack(fill[b]);
+    float* v = values[b];
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          auto it = ranges.find(sparse_grid::pack(c[0] + dx, c[1] + dy, c[2] + dz));
+          if (it == ranges.end()) continue;
+          for (std::size_t s = it->second.first; s < it->second.second; ++s) {
+            const std::uint32_t idx = order[s];
+            const Eigen::Vector3d q = (samples[idx] - origin) / voxel;
+            const double w = weights[idx];
+            const double r = h / voxel;
+            for (int z = std::max(0, int(std::ceil(q.z() - r)) - int(c[2] * B)); z < B && z + c[2] * B <= q.z() + r; ++z)
+              for (int y = std::max(0, int(std::ceil(q.y() - r)) - int(c[1] * B)); y < B && y + c[1] * B <= q.y() + r; ++y)
+                for (int x = std::max(0, int(std::ceil(q.x() - r)) - int(c[0] * B)); x < B && x + c[0] * B <= q.x() + r; ++x) {
+                  const double ddx = (x + c[0] * B - q.x()) * voxel, ddy = (y + c[1] * B - q.y()) * voxel,
+                               ddz = (z + c[2] * B - q.z()) * voxel;
+                  const double d2 = ddx * ddx + ddy * ddy + ddz * ddz;
+                  if (d2 >= h2) continue;
+                  const double t = 1 - d2 / h2;
+                  v[(z * B + y) * B + x] += float(w * t * t * t);
+                }
+          }
+        }
+  }, 8);
+  report_progress(progress, "scan mesh: density", fill.size(), fill.size());
+
+  // 3. The iso level: a fraction of the median density at the strand points (trilinear).
+  std::vector<float> at_points;
+  {
+    const std::size_t stride = std::max<std::size_t>(1, strands.num_points() / 20000);
+    for (std::size_t i = 0; i < strands.num_points(); i += stride) {
+      const Eigen::Vector3d q = (strands.points.row(Eigen::Index(i)).transpose() - origin) / voxel;
+      const auto i0 = std::int64_t(std::floor(q.x())), j0 = std::int64_t(std::floor(q.y())), k0 = std::int64_t(std::floor(q.z()));
+      double value = 0;
+      for (int c = 0; c < 8; ++c) {
+        const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+        const double w = (dx ? q.x() - double(i0) : 1 - (q.x() - double(i0))) * (dy ? q.y() - double(j0) : 1 - (q.y() - double(j0))) *
+                         (dz ? q.z() - double(k0) : 1 - (q.z() - double(k0)));
+        const auto b = sparse_grid::block_of(i0 + dx, j0 + dy, k0 + dz);
+        const float* bv = grid.block_values(sparse_grid::pack(b[0], b[1], b[2]));
+        if (bv)
+          value += w * bv[std::size_t((((k0 + dz) - b[2] * B) * B + ((j0 + dy) - b[1] * B)) * B + ((i0 + dx) - b[0] * B))];
+      }
+      at_points.push_back(float(value));
+    }
+  }
+  std::nth_element(at_points.begin(), at_points.begin() + std::ptrdiff_t(at_points.size() / 2), at_points.end());
+  const double median = at_points[at_points.size() / 2];
+  if (!(median > 0)) throw error("the strand density is zero (degenerate strands?)", "make_scan_mesh");
+  const double tau = options.iso_fraction * median;
+  report.iso_density = tau;
+  // 4. The field: density over the iso level, joined with the head.
+  parallel_for(0, fill.size(), [&](std::size_t b) {
+    const auto c = sparse_grid::unpack(fill[b]);
+    float* v = values[b];
+    for (int z = 0; z < B; ++z)
+      for (int y = 0; y < B; ++y)
+        for (int x = 0; x < B; ++x) {
+          float& f = v[(z * B + y) * B + x];
+          f = float(double(f) / tau - 1.0);
+          if (head) f = std::max(f, head_term(grid.position(c[0] * B + x, c[1] * B + y, c[2] * B + z)));
+        }
+  }, 8);
+  report_progress(progress, "scan mesh: marching cubes", 0, 1);
+  marching_cubes(grid, {}, V, F);
+  report_progress(progress, "scan mesh: marching cubes", 1, 1);
+
+  // 5. Components: drop the inward-facing surfaces of cavities (negative enclosed volume).
+  {
+    union_find uf(std::size_t(V.rows()));
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      uf.join(F(f, 0), F(f, 1));
+      uf.join(F(f, 0), F(f, 2));
+    }
+    std::unordered_map<int, double> volume;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d a = V.row(F(f, 0)).transpose() - origin, b = V.row(F(f, 1)).transpose() - origin,
+                            c = V.row(F(f, 2)).transpose() - origin;
+      volume[uf.find(F(f, 0))] += a.dot(b.cross(c)) / 6.0;
+    }
+    report.components = volume.size();
+    if (!options.keep_cavities) {
+      std::vector<char> keep(std::size_t(F.rows()), 1);
+      for (Eigen::Index f = 0; f < F.rows(); ++f) keep[std::size_t(f)] = volume[uf.find(F(f, 0))] > 0;
+      for (const auto& c : volume) report.dropped_components += c.second <= 0;
+      compact(V, F, keep);
+    }
+  }
+  // 6. Scanner artefacts: smooth noise along the normals, holes.
+  if (options.noise > 0 && V.rows() > 0) {
+    const double wavelength = options.noise_wavelength > 0 ? options.noise_wavelength : 12 * voxel;
+    Eigen::MatrixXd N = Eigen::MatrixXd::Zero(V.rows(), 3);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+      const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();
+      for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n;
+    }
+    parallel_for(0, std::size_t(V.rows()), [&](std::size_t i) {
+      const auto r = Eigen::Index(i);
+      const double len = N.row(r).norm();
+      if (!(len > 0)) return;
+      const Eigen::Vector3d p = V.row(r).transpose();
+      // Two octaves: broad waviness and fine grain.
+      const double n = 0.75 * value_noise(p, wavelength, options.seed) + 0.25 * value_noise(p, 0.25 * wavelength, options.seed + 1);
+      V.row(r) += (options.noise * n / len) * N.row(r);
+    }, 4096);
+  }
+  if (options.holes > 0 && F.rows() > 0) {
+    const double radius = options.hole_radius > 0 ? options.hole_radius : 8 * voxel;
+    rng r = rng::stream(options.seed, 0x686f6c65ULL);
+    std::vector<Eigen::Vector3d> centres;
+    for (int k = 0; k < options.holes; ++k) centres.push_back(V.row(Eigen::Index(r.below(std::uint64_t(V.rows())))).transpose());
+    std::vector<char> keep(std::size_t(F.rows()), 1);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d c = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+      for (const auto& h0 : centres)
+        if ((c - h0).squaredNorm() < radius * radius) {
+          keep[std::size_t(f)] = 0;
+          ++report.hole_faces;
+          break;
+        }
+    }
+    compact(V, F, keep);
+    remove_bowties(V, F);
+  }
+  return report;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/scan_mesh.hpp
+// ---- begin geomhair/strands/strand_preview.hpp
+/// \file strand_preview.hpp
+/// Preview pictures of strands: front, side and back views side by side, strands drawn as
+/// depth-tested lines with Kajiya-Kay shading (or coloured by direction), over the head mesh
+/// shaded by a head light when one is given.
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// How strands are coloured in a preview.
+enum class strand_coloring {
+  kajiya_kay,  ///< brown hair lit by a light at the camera (Kajiya-Kay diffuse and specular)
+  direction    ///< RGB = the unit direction mapped from [-1, 1] to [0, 1]
+};
+
+/// Options of `render_strand_preview`.
+struct strand_preview_options {
+  std::vector<std::string> views = {"front", "side", "back"};  ///< of front, side, back, top
+  int size = 512;                        ///< pixels of one (square) view
+  double line_width = 1.0;               ///< pixels
+  strand_coloring coloring = strand_coloring::kajiya_kay;
+  Eigen::Vector3d hair_color = Eigen::Vector3d(0.42, 0.27, 0.15);
+  float background = 1.0f;               ///< grey level where nothing is drawn
+  /// Up axis of the data: 'y' (geomhair, FLAME) or 'z'; 0 takes the strands' own, else 'y'.
+  char up_axis = 0;
+};
+
+/// The camera of a named view ("front" looks at the face, "side" from the subject's left,
+/// "back", "top") framing the box [lo, hi], for Y-up (front = +z) or Z-up (front = -y) data.
+inline camera preview_camera(const std::string& view, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, char up_axis,
+                             int size) {
+  const Eigen::Vector3d up = up_axis == 'z' ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d front = up_axis == 'z' ? Eigen::Vector3d(0, -1, 0) : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d left = up.cross(front);  // the subject's right seen from the front is image left
+  Eigen::Vector3d dir;
+  Eigen::Vector3d cam_up = up;
+  if (view == "front") dir = front;
+  else if (view == "back") dir = -front;
+  else if (view == "side") dir = -left;
+  else if (view == "top") {
+    dir = up;
+    cam_up = front;
+  } else {
+    throw error("unknown view '" + view + "' (known: front, side, back, top)", "preview_camera");
+  }
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  double radius = 0.5 * (hi - lo).norm();
+  if (!(radius > 0)) radius = 1;
+  const double fov = 30;
+  const double distance = 1.02 * radius / std::sin(0.5 * fov * 3.14159265358979323846 / 180.0);
+  return look_at(centre + distance * dir, centre, cam_up, fov, size, size);
+}
+
+/// Renders `strands` (and the head mesh HV, HF when HF is not empty) from each view in
+/// `options.views`, side by side, as an RGB image.
+inline float_image render_strand_preview(const strand_set& strands, const Eigen::MatrixXd& HV, const Eigen::MatrixXi& HF,
+                                         const strand_preview_options& options = {}) {
+  strands.validate("render_strand_preview");
+  if (options.views.empty()) throw error("at least one view is needed", "render_strand_preview");
+  if (options.size < 16 || options.size > 8192) throw error("view size must be in [16, 8192] pixels", "render_strand_preview");
+  const char up = options.up_axis ? options.up_axis : (strands.up_axis == 'z' ? 'z' : 'y');
+  Eigen::Vector3d lo, hi;
+  if (strands.num_points() > 0) {
+    strand_bounding_box(strands, lo, hi);
+  } else if (HV.rows() > 0) {
+    lo = HV.colwise().minCoeff().transpose();
+    hi = HV.colwise().maxCoeff().transpose();
+  } else {
+    lo = Eigen::Vector3d::Constant(-1);
+    hi = Eigen::Vector3d::Constant(1);
+  }
+  if (HF.rows() > 0 && HV.rows() > 0) {
+    lo = lo.cwiseMin(HV.colwise().minCoeff().transpose());
+    hi = hi.cwiseMax(HV.colwise().maxCoeff().transpose());
+  }
+  const int S = options.size;
+  const int W = S * int(options.views.size());
+  float_image out(W, S, 3, options.background);
+  const Eigen::MatrixXi E = polyline_edges(strands.counts);
+  // Per-point unit tangents (central differences along each strand).
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(strands.points.rows(), 3);
+  Eigen::VectorXd along = Eigen::VectorXd::Zero(strands.points.rows());
+  {
+    Eigen::Index row = 0;
+    for (int c : strands.counts) {
+      for (int i = 0; i < c; ++i) {
+        const Eigen::Index a = row + std::max(0, i - 1), b = row + std::min(c - 1, i + 1);
+        const Eigen::Vector3d d = (strands.points.row(b) - strands.points.row(a)).transpose();
+        if (d.norm() > 0) T.row(row + i) = d.normalized().transpose();
+        along[row + i] = c > 1 ? double(i) / (c - 1) : 0.0;
+      }
+      row += c;
+    }
+  }
+  for (std::size_t v = 0; v < options.views.size(); ++v) {
+    const camera cam = preview_camera(options.views[v], lo, hi, up, S);
+    float_image view(S, S, 3, options.background);
+    std::vector<float> depth;
+    if (HF.rows() > 0) {
+      headlight_params shading;
+      shading.ambient = 0.15;
+      shading.diffuse = 0.75;
+      shading.background = options.background;
+      raster_buffers buffers;
+      const float_image grey = render_headlight(HV, HF, Eigen::MatrixXd(), cam, shading, &buffers);
+      for (std::size_t i = 0; i < grey.pixel_count(); ++i) {
+        // A skin tone for the head, the background elsewhere.
+        const bool covered = buffers.face[i] >= 0;
+        const float g = grey.at_index(i, 0);
+        view.at_index(i, 0) = covered ? 0.93f * g : g;
+        view.at_index(i, 1) = covered ? 0.80f * g : g;
+        view.at_index(i, 2) = covered ? 0.70f * g : g;
+      }
+      depth = buffers.depth;
+    }
+    Eigen::MatrixXd C(strands.points.rows(), 3);
+    const Eigen::Vector3d eye = cam.center;
+    parallel_for(0, std::size_t(strands.points.rows()), [&](std::size_t i) {
+      const Eigen::Vector3d t = T.row(Eigen::Index(i)).transpose();
+      if (options.coloring == strand_coloring::direction) {
+        C.row(Eigen::Index(i)) = (0.5 * (t + Eigen::Vector3d::Ones())).transpose();
+        return;
+      }
+      // Kajiya-Kay with the light at the eye: diffuse sin(t, l), specular (cos cos + sin sin)^p.
+      const Eigen::Vector3d l = (eye - strands.points.row(Eigen::Index(i)).transpose()).normalized();
+      const double tl = std::clamp(t.dot(l), -1.0, 1.0);
+      const double sin_tl = std::sqrt(std::max(0.0, 1 - tl * tl));
+      const double spec = std::pow(std::max(0.0, tl * tl * -1 + sin_tl * sin_tl), 40.0);
+      // Roots sit in the shadow of the hair above them.
+      const double occlusion = 0.55 + 0.45 * std::sqrt(along[Eigen::Index(i)]);
+      const Eigen::Vector3d c =
+          options.hair_color * (0.25 + 0.85 * sin_tl) * occlusion + Eigen::Vector3d::Constant(0.35 * spec * occlusion);
+      C.row(Eigen::Index(i)) = c.cwiseMin(1.0).transpose();
+    }, 4096);
+    line_params lp;
+    lp.width = options.line_width;
+    if (E.rows() > 0) rasterize_lines(cam, strands.points, E, C, view, depth, lp);
+    for (int y = 0; y < S; ++y)
+      for (int x = 0; x < S; ++x)
+        for (int c = 0; c < 3; ++c) out(int(v) * S + x, y, c) = view(x, y, c);
+  }
+  return out;
+}
+
+/// Writes the preview of `render_strand_preview` as a PNG (atomically).
+inline void write_strand_preview(const std::string& path, const strand_set& strands, const Eigen::MatrixXd& HV,
+                                 const Eigen::MatrixXi& HF, const strand_preview_options& options = {}) {
+  write_png(path, render_strand_preview(strands, HV, HF, options));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/strand_preview.hpp
 // ---- end geomhair/strands.hpp
 // ---- begin geomhair/recon.hpp
 /// \file recon.hpp
-/// The recon area (see README.md for what it holds).
+/// The recon area: the reconstruction of strands from a scan — strand codecs, the latent
+/// pyramid, the loss components (volume, coverage, orientation, prior interface), Adam and the
+/// optimisation loop.
+
+// ---- begin geomhair/recon/chamfer_loss.hpp
+/// \file chamfer_loss.hpp
+/// The coverage loss: a one-way Chamfer distance from samples of the scan to the strands,
+/// value = weight · mean over samples x_q of |x_q − p(q)|² / h², p(q) the strand point nearest
+/// x_q. Every part of the scan pulls its nearest strand point towards itself, so strands spread
+/// over the whole visible surface (the volume and orientation losses alone would let them
+/// bunch up). The gradient goes to p(q) only: −2·(x_q − p(q))·weight / (Q·h²), summed over the
+/// samples that chose that point.
+
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+// ---- begin geomhair/recon/point_index.hpp
+/// \file point_index.hpp
+/// Nearest-point queries on a fixed point set (a nanoflann k-d tree over row-major points), as
+/// the orientation and coverage losses use them. Built once; queries are const and may run
+/// from several threads at once. The points must outlive the index and must not change.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include <Eigen/Core>
+#include <nanoflann.hpp>
+
+// ---- begin geomhair/recon/distance_field.hpp
+/// \file distance_field.hpp
+/// Unsigned distance fields as the losses and the hair-region search see them: a batch query
+/// of distances and gradients, and sphere tracing of rays against the zero set.
+///
+/// `distance_field` is an interface so that the exact distance of a mesh's AABB tree (the
+/// default, mesh_distance_field in recon_mesh.hpp), an analytic shape in tests, or a neural
+/// UDF can stand behind the volume loss. Implementations must be safe to query from several
+/// threads at once.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Row-major #P by 3 points.
+using point_rows = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+/// An unsigned distance field (see the file comment).
+class distance_field {
+ public:
+  virtual ~distance_field() = default;
+  /// Distance from q to the surface; `gradient` (when given) gets the unit direction away from
+  /// the closest point (zero on the surface).
+  virtual double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const = 0;
+  /// Distances D (#P) and gradients G (#P by 3) of many points, in parallel.
+  virtual void distances(const point_rows& P, Eigen::VectorXd& D, point_rows* G = nullptr) const {
+    D.resize(P.rows());
+    if (G) G->resize(P.rows(), 3);
+    parallel_for(0, std::size_t(P.rows()), [&](std::size_t i) {
+      Eigen::Vector3d g;
+      const Eigen::Index r = Eigen::Index(i);
+      D[r] = distance(P.row(r).transpose(), G ? &g : nullptr);
+      if (G) G->row(r) = g.transpose();
+    }, 256);
+  }
+};
+
+/// A ray's first meeting with the zero set of a distance field.
+struct ray_hit {
+  bool hit = false;
+  double t = 0;  ///< distance along the (unit) direction
+};
+
+/// Sphere tracing: marches from origin + t_min·direction by the distance itself (which never
+/// steps over the surface of an unsigned distance) until the distance drops below `epsilon`
+/// (a hit) or t exceeds t_max (a miss).
+/// \param direction  unit direction
+inline ray_hit sphere_trace(const distance_field& field, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                            double t_min, double t_max, double epsilon, int max_steps = 512) {
+  ray_hit r;
+  double t = t_min;
+  for (int step = 0; step < max_steps && t <= t_max; ++step) {
+    const double d = field.distance(origin + t * direction);
+    if (!std::isfinite(d)) return r;
+    if (d < epsilon) {
+      r.hit = true;
+      r.t = t;
+      return r;
+    }
+    // Near a grazing surface the steps shrink; never less than epsilon/2 so the march ends.
+    t += std::max(d, 0.5 * epsilon);
+  }
+  return r;
+}
+
+/// The next meeting after leaving the surface found at `t_hit`: steps out of the epsilon band,
+/// then traces on.
+inline ray_hit sphere_trace_next(const distance_field& field, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                 double t_hit, double t_max, double epsilon, int max_steps = 512) {
+  double t = t_hit;
+  for (int step = 0; step < max_steps && t <= t_max; ++step) {
+    const double d = field.distance(origin + t * direction);
+    if (d >= 2 * epsilon) return sphere_trace(field, origin, direction, t, t_max, epsilon, max_steps);
+    t += epsilon;
+  }
+  return ray_hit{};
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/distance_field.hpp
+
+namespace geomhair {
+
+/// A k-d tree over #P by 3 row-major points (see the file comment).
+class point_index {
+ public:
+  point_index() = default;
+  explicit point_index(const point_rows& points, std::size_t leaf_size = 16) { build(points, leaf_size); }
+  point_index(const point_index&) = delete;
+  point_index& operator=(const point_index&) = delete;
+
+  /// (Re)builds the tree over `points` (kept by reference).
+  void build(const point_rows& points, std::size_t leaf_size = 16) {
+    cloud_.points = &points;
+    tree_.reset();
+    if (points.rows() > 0) tree_ = std::make_unique<tree_type>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size));
+  }
+  bool empty() const { return !tree_; }
+  std::size_t size() const { return cloud_.points ? std::size_t(cloud_.points->rows()) : 0; }
+
+  /// The index of the point nearest q and its squared distance (requires !empty()).
+  std::size_t nearest(const Eigen::Vector3d& q, double* squared_distance = nullptr) const {
+    if (!tree_) throw error("nearest point of an empty set", "point_index");
+    std::size_t index = 0;
+    double d2 = 0;
+    nanoflann::KNNResultSet<double, std::size_t> result(1);
+    result.init(&index, &d2);
+    const double query[3] = {q.x(), q.y(), q.z()};
+    tree_->findNeighbors(result, query, nanoflann::SearchParams());
+    if (squared_distance) *squared_distance = d2;
+    return index;
+  }
+
+ private:
+  struct cloud {
+    const point_rows* points = nullptr;
+    std::size_t kdtree_get_point_count() const { return points ? std::size_t(points->rows()) : 0; }
+    double kdtree_get_pt(std::size_t i, std::size_t d) const { return (*points)(Eigen::Index(i), Eigen::Index(d)); }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const {
+      return false;
+    }
+  };
+  using tree_type = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, cloud>, cloud, 3, std::size_t>;
+  cloud cloud_;
+  std::unique_ptr<tree_type> tree_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/point_index.hpp
+// ---- begin geomhair/recon/volume_loss.hpp
+/// \file volume_loss.hpp
+/// The volume loss: strand points stay on the scan, mean over points of (UDF(p) / h)².
+///
+/// The paper writes Σ UDF(p)² with a pre-trained neural UDF; the research code takes the mean
+/// of relu(UDF)². Here the UDF is exact (an AABB tree over the scan, or any distance_field),
+/// h is the scene's length scale (so the loss is unit-free), and the mean keeps the weight
+/// independent of how many strands an iteration draws. The gradient of UDF² is
+/// 2·UDF·∇UDF = 2·(p − closest point): smooth even on the surface, where UDF itself has a kink.
+
+#include <cstddef>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Value of a loss term and how many terms the mean ran over.
+struct loss_term {
+  double value = 0;       ///< weighted mean
+  std::size_t terms = 0;  ///< points / segments / samples that entered the mean
+};
+
+/// Volume loss from precomputed distances: value = weight · mean_i (D_i / h)²; adds its
+/// gradient to `gradient`.
+/// \param D         #P unsigned distances of the points
+/// \param G         #P by 3 distance gradients (unit vectors away from the closest points)
+/// \param h         length scale (> 0)
+/// \param gradient  #P by 3, accumulated into
+inline loss_term volume_loss(const Eigen::VectorXd& D, const point_rows& G, double h, double weight, point_rows& gradient) {
+  const Eigen::Index n = D.size();
+  if (G.rows() != n || gradient.rows() != n) throw error("distances, gradients and points disagree", "volume_loss");
+  if (!(h > 0)) throw error("the length scale must be positive", "volume_loss");
+  loss_term out;
+  out.terms = std::size_t(n);
+  if (n == 0) return out;
+  const double scale = weight / (double(n) * h * h);
+  double sum = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    sum += D[i] * D[i];
+    gradient.row(i) += (2.0 * scale * D[i]) * G.row(i);
+  }
+  out.value = scale * sum;
+  return out;
+}
+
+/// Volume loss of points P against a distance field (see the other overload); `distances`
+/// (optional) gets D for reuse by the orientation mask.
+inline loss_term volume_loss(const distance_field& field, const point_rows& P, double h, double weight, point_rows& gradient,
+                             Eigen::VectorXd* distances = nullptr) {
+  Eigen::VectorXd D;
+  point_rows G;
+  field.distances(P, D, &G);
+  const loss_term t = volume_loss(D, G, h, weight, gradient);
+  if (distances) *distances = std::move(D);
+  return t;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/volume_loss.hpp
+
+namespace geomhair {
+
+/// \param samples   #Q by 3 points on the scan
+/// \param P         #P by 3 strand points
+/// \param h         length scale (> 0)
+/// \param gradient  #P by 3, accumulated into
+inline loss_term chamfer_loss(const point_rows& samples, const point_rows& P, double h, double weight, point_rows& gradient) {
+  if (gradient.rows() != P.rows()) throw error("gradient and points disagree", "chamfer_loss");
+  if (!(h > 0)) throw error("the length scale must be positive", "chamfer_loss");
+  loss_term out;
+  const std::size_t Q = std::size_t(samples.rows());
+  if (Q == 0 || P.rows() == 0) return out;
+  const point_index index(P);
+  std::vector<std::size_t> nearest(Q);
+  parallel_for(0, Q, [&](std::size_t q) { nearest[q] = index.nearest(samples.row(Eigen::Index(q)).transpose()); }, 512);
+  // Accumulate in sample order: the same bytes with any thread count.
+  const double scale = weight / (double(Q) * h * h);
+  double sum = 0;
+  for (std::size_t q = 0; q < Q; ++q) {
+    const Eigen::Index p = Eigen::Index(nearest[q]);
+    const Eigen::RowVector3d diff = samples.row(Eigen::Index(q)) - P.row(p);
+    sum += diff.squaredNorm();
+    gradient.row(p) -= (2.0 * scale) * diff;
+  }
+  out.value = scale * sum;
+  out.terms = Q;
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/chamfer_loss.hpp
+// ---- begin geomhair/recon/checkpoint.hpp
+/// \file checkpoint.hpp
+/// Checkpoints of a reconstruction: the optimiser's exact state as a safetensors file
+/// (`latents`, `adam_m`, `adam_v`, float32) with metadata (format, iteration, Adam's step,
+/// the loss history as JSON, and a fingerprint of everything the optimisation depends on), so
+/// that a run killed at any moment continues to the same bytes. Files are written atomically:
+/// a kill during a save leaves the previous checkpoint.
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+// ---- begin geomhair/recon/strand_optimizer.hpp
+/// \file strand_optimizer.hpp
+/// The optimisation of the latent hair map: each iteration draws strands from the hair region,
+/// decodes them, evaluates the volume, coverage, orientation and prior losses, and takes one
+/// Adam step on the latent pyramid, with MultiStepLR decay.
+///
+/// Chain of one iteration (K strands of L points, C latent channels):
+///   Z_k = pyramid(uv_k)            (bilinear lookups, latent_pyramid.hpp)
+///   X_k = codec.decode(Z_k)        (root-local strand, strand_codec.hpp)
+///   P_k = root_k + [t b n]_k · X_k (world points)
+///   loss = w_v·volume(P) + w_c·chamfer(samples, P) + w_o·orientation(P) + w_p·prior(Z_LR)
+/// and back: dX = [t b n]ᵀ·dP, dZ = codec.decode_backward(dX), d(pyramid) = lookupsᵀ·dZ — the
+/// exact gradient of the loss (the nearest-neighbour choices are held fixed, as in any
+/// Chamfer or nearest-guide loss).
+///
+/// Determinism and resuming: all randomness of iteration i comes from rng::stream(seed, i), the
+/// strands of an iteration are a slice of a per-epoch permutation of the hair texels, and the
+/// state is exactly (pyramid values, Adam moments, step count, iteration). `save_state` /
+/// `load_state` give a run that continues bit-identically after an interruption.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+// ---- begin geomhair/recon/flat_adam.hpp
+/// \file flat_adam.hpp
+/// Adam over one flat float array, with its state in the open so that a checkpoint can save
+/// and restore it (a resumed run must take exactly the steps an uninterrupted one takes).
+///
+/// The update is torch.optim.Adam's (single-tensor path, no weight decay, no amsgrad):
+/// m ← β1·m + (1 − β1)·g, v ← β2·v + (1 − β2)·g², x ← x − (lr / (1 − β1^t))·m / (√v / √(1 − β2^t) + ε).
+/// Elements are independent, so the result does not depend on the thread count.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Adam's moments and step count for one array.
+struct adam_state {
+  std::vector<float> m, v;
+  std::int64_t step = 0;
+};
+
+struct adam_params {
+  double beta1 = 0.9;
+  double beta2 = 0.999;
+  double eps = 1e-8;
+};
+
+/// One Adam step on x with gradient g at learning rate lr (see the file comment).
+inline void adam_step(std::vector<float>& x, const std::vector<float>& g, adam_state& state, double lr,
+                      const adam_params& params = {}) {
+  if (g.size() != x.size()) throw error("gradient and parameters disagree", "adam_step");
+  if (state.m.size() != x.size()) state.m.assign(x.size(), 0.0f);
+  if (state.v.size() != x.size()) state.v.assign(x.size(), 0.0f);
+  ++state.step;
+  const double bc1 = 1.0 - std::pow(params.beta1, double(state.step));
+  const double bc2 = 1.0 - std::pow(params.beta2, double(state.step));
+  const float step_size = float(lr / bc1), bc2_sqrt = float(std::sqrt(bc2));
+  const float b1 = float(params.beta1), b2 = float(params.beta2), eps = float(params.eps);
+  const std::size_t n = x.size(), chunk = 1 << 15;
+  float* xp = x.data();
+  float* m = state.m.data();
+  float* v = state.v.data();
+  const float* gp = g.data();
+  parallel_for(0, (n + chunk - 1) / chunk, [&](std::size_t c) {
+    const std::size_t hi = std::min(n, (c + 1) * chunk);
+    for (std::size_t i = c * chunk; i < hi; ++i) {
+      const float gi = gp[i];
+      m[i] = m[i] * b1 + (1.0f - b1) * gi;
+      v[i] = v[i] * b2 + (1.0f - b2) * gi * gi;
+      xp[i] -= step_size * (m[i] / (std::sqrt(v[i]) / bc2_sqrt + eps));
+    }
+  });
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/flat_adam.hpp
+// ---- begin geomhair/recon/latent_prior.hpp
+/// \file latent_prior.hpp
+/// Where a learned prior plugs into the reconstruction: it receives the low-resolution latent
+/// map (the map Z_LR of the paper, e.g. 32×32×64 for HAAR's diffusion model) and returns a
+/// loss and its gradient with respect to that map. The optimiser chains the gradient back into
+/// its own latent parametrisation; the prior never sees strands, meshes or the optimiser.
+///
+/// The reconstruction makes Z_LR by sampling the full-resolution latent map every `stride`
+/// texels from a phase drawn per iteration (the research code's strided sub-sampling), so over
+/// the iterations the prior sees every texel. `no_latent_prior` is the default until the
+/// learned prior arrives.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+/// A low-resolution latent map, channel-last: cell (row, column) is
+/// values[(row·width + column)·channels + c]. `mask` (width·height, may be empty) is 1 where
+/// the cell's texel lies in the hair region.
+struct latent_grid {
+  int width = 0, height = 0, channels = 0;
+  std::vector<float> values;
+  std::vector<unsigned char> mask;
+};
+
+/// The interface (see the file comment).
+class latent_prior {
+ public:
+  virtual ~latent_prior() = default;
+  /// False when the prior adds nothing (the optimiser then skips building Z_LR).
+  virtual bool enabled() const { return true; }
+  /// The side of Z_LR the prior wants (the optimiser picks the stride from it).
+  virtual int resolution() const { return 32; }
+  /// Loss at `map`; `gradient` is resized to map.values.size() and gets dLoss/dvalues.
+  /// \param iteration  the optimiser's iteration (for schedules such as the warm-up of σ)
+  /// \param seed       a seed for this iteration's noise (deterministic runs)
+  virtual double loss_and_gradient(const latent_grid& map, long long iteration, std::uint64_t seed,
+                                   std::vector<float>& gradient) = 0;
+  virtual std::string name() const = 0;
+};
+
+/// No prior: zero loss, zero gradient, and `enabled()` is false.
+class no_latent_prior final : public latent_prior {
+ public:
+  bool enabled() const override { return false; }
+  double loss_and_gradient(const latent_grid& map, long long, std::uint64_t, std::vector<float>& gradient) override {
+    gradient.assign(map.values.size(), 0.0f);
+    return 0;
+  }
+  std::string name() const override { return "none"; }
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/latent_prior.hpp
+// ---- begin geomhair/recon/latent_pyramid.hpp
+/// \file latent_pyramid.hpp
+/// The latent map as free latents at several resolutions: the latent at (u, v) is the sum over
+/// levels of a bilinear lookup in each level's grid.
+///
+/// Coarse levels move whole regions of the hair map at once (a single Adam step on a 16×16
+/// level reshapes every strand under a cell), fine levels add per-texel detail; the sum is a
+/// coarse-to-fine parametrisation without a network. Because a lookup is linear in the values,
+/// its adjoint (the gradient of the values given the gradient of a latent) is exact and cheap,
+/// and so is the whole chain latent → strand (a linear PCA codec) → per-point losses.
+///
+/// Grids are square, level l has sizes[l]² cells of `channels` floats, stored row-major and
+/// channel-last (cell (row, column) starts at ((row·size + column)·channels)). A grid samples
+/// cell centres: the texel-centre convention of hair_map.hpp, so a level of the hair map's
+/// resolution reproduces one latent per texel exactly.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Bilinear weights of one lookup in one level: four cells and their weights.
+struct bilinear_taps {
+  std::size_t cell[4];
+  float weight[4];
+};
+
+/// Bilinear taps at (u, v) in [0, 1]^2 on a size × size grid of cell centres (clamped at the
+/// border).
+inline bilinear_taps bilinear_lookup(int size, double u, double v) {
+  const double x = std::clamp(u * size - 0.5, 0.0, double(size - 1));
+  const double y = std::clamp(v * size - 0.5, 0.0, double(size - 1));
+  const int x0 = std::min(int(x), size - 1), y0 = std::min(int(y), size - 1);
+  const int x1 = std::min(x0 + 1, size - 1), y1 = std::min(y0 + 1, size - 1);
+  const float fx = float(x - x0), fy = float(y - y0);
+  bilinear_taps t;
+  t.cell[0] = std::size_t(y0) * std::size_t(size) + std::size_t(x0);
+  t.cell[1] = std::size_t(y0) * std::size_t(size) + std::size_t(x1);
+  t.cell[2] = std::size_t(y1) * std::size_t(size) + std::size_t(x0);
+  t.cell[3] = std::size_t(y1) * std::size_t(size) + std::size_t(x1);
+  t.weight[0] = (1 - fx) * (1 - fy);
+  t.weight[1] = fx * (1 - fy);
+  t.weight[2] = (1 - fx) * fy;
+  t.weight[3] = fx * fy;
+  return t;
+}
+
+/// Free latents at several resolutions (see the file comment).
+class latent_pyramid {
+ public:
+  latent_pyramid() = default;
+  /// \param channels  C, the latent size
+  /// \param sizes     grid sizes, coarse to fine (each >= 1)
+  latent_pyramid(int channels, std::vector<int> sizes) : channels_(channels), sizes_(std::move(sizes)) {
+    if (channels_ < 1 || sizes_.empty()) throw error("a latent pyramid needs channels and levels", "latent_pyramid");
+    std::size_t total = 0;
+    for (int s : sizes_) {
+      if (s < 1 || s > 4096) throw error("latent grid sizes must be in [1, 4096]", "latent_pyramid");
+      offsets_.push_back(total);
+      total += std::size_t(s) * std::size_t(s) * std::size_t(channels_);
+    }
+    values_.assign(total, 0.0f);
+  }
+
+  int channels() const { return channels_; }
+  const std::vector<int>& sizes() const { return sizes_; }
+  std::size_t levels() const { return sizes_.size(); }
+  /// Total number of floats (all levels).
+  std::size_t parameters() const { return values_.size(); }
+  std::vector<float>& values() { return values_; }
+  const std::vector<float>& values() const { return values_; }
+  /// Offset of level l in values().
+  std::size_t level_offset(std::size_t l) const { return offsets_.at(l); }
+
+  /// out[0..C) = the latent at (u, v).
+  void evaluate(double u, double v, float* out) const {
+    std::fill(out, out + channels_, 0.0f);
+    const std::size_t C = std::size_t(channels_);
+    for (std::size_t l = 0; l < sizes_.size(); ++l) {
+      const bilinear_taps t = bilinear_lookup(sizes_[l], u, v);
+      const float* base = values_.data() + offsets_[l];
+      for (int k = 0; k < 4; ++k) {
+        if (t.weight[k] == 0.0f) continue;
+        const float* cell = base + t.cell[k] * C;
+        const float w = t.weight[k];
+        for (std::size_t c = 0; c < C; ++c) out[c] += w * cell[c];
+      }
+    }
+  }
+
+  /// gradient[...] += the adjoint of evaluate(u, v) applied to g[0..C); `gradient` has
+  /// parameters() entries. Not thread-safe for overlapping cells: call from one thread, or
+  /// use `scatter_gradients`.
+  void accumulate_gradient(double u, double v, const float* g, float* gradient) const {
+    const std::size_t C = std::size_t(channels_);
+    for (std::size_t l = 0; l < sizes_.size(); ++l) {
+      const bilinear_taps t = bilinear_lookup(sizes_[l], u, v);
+      float* base = gradient + offsets_[l];
+      for (int k = 0; k < 4; ++k) {
+        if (t.weight[k] == 0.0f) continue;
+        float* cell = base + t.cell[k] * C;
+        const float w = t.weight[k];
+        for (std::size_t c = 0; c < C; ++c) cell[c] += w * g[c];
+      }
+    }
+  }
+
+  /// Sets every level but the finest to zero and the finest to the mean of the latents Z_i of
+  /// the points uv_i in each of its cells; cells without points take the value of a touched
+  /// neighbour (repeated dilation), so that interpolation near the region's border stays
+  /// sensible.
+  /// \param uv  #P (u, v) pairs, Z  #P by C (row-major)
+  void set_finest(const std::vector<double>& uv, const std::vector<float>& Z) {
+    const std::size_t C = std::size_t(channels_);
+    if (uv.size() % 2 != 0 || Z.size() != uv.size() / 2 * C) throw error("uv and Z disagree", "latent_pyramid::set_finest");
+    std::fill(values_.begin(), values_.end(), 0.0f);
+    const int s = sizes_.back();
+    float* base = values_.data() + offsets_.back();
+    std::vector<double> sum(std::size_t(s) * std::size_t(s) * C, 0.0);
+    std::vector<unsigned> count(std::size_t(s) * std::size_t(s), 0);
+    for (std::size_t p = 0; p < uv.size() / 2; ++p) {
+      const int x = std::clamp(int(std::floor(uv[2 * p] * s)), 0, s - 1);
+      const int y = std::clamp(int(std::floor(uv[2 * p + 1] * s)), 0, s - 1);
+      const std::size_t cell = std::size_t(y) * std::size_t(s) + std::size_t(x);
+      for (std::size_t c = 0; c < C; ++c) sum[cell * C + c] += Z[p * C + c];
+      ++count[cell];
+    }
+    std::vector<unsigned char> touched(count.size(), 0);
+    for (std::size_t cell = 0; cell < count.size(); ++cell) {
+      if (!count[cell]) continue;
+      touched[cell] = 1;
+      for (std::size_t c = 0; c < C; ++c) base[cell * C + c] = float(sum[cell * C + c] / count[cell]);
+    }
+    fill_untouched(base, touched, s);
+  }
+
+ private:
+  // Untouched cells copy a touched neighbour by repeated dilation (4-neighbourhood, fixed
+  // order: deterministic).
+  void fill_untouched(float* base, std::vector<unsigned char>& touched, int s) const {
+    const std::size_t C = std::size_t(channels_);
+    bool any = false;
+    for (unsigned char t : touched) any = any || t;
+    if (!any) return;
+    for (;;) {
+      std::vector<unsigned char> next = touched;
+      bool changed = false;
+      for (int y = 0; y < s; ++y)
+        for (int x = 0; x < s; ++x) {
+          const std::size_t cell = std::size_t(y) * std::size_t(s) + std::size_t(x);
+          if (touched[cell]) continue;
+          const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+          for (int k = 0; k < 4; ++k) {
+            if (nx[k] < 0 || ny[k] < 0 || nx[k] >= s || ny[k] >= s) continue;
+            const std::size_t n = std::size_t(ny[k]) * std::size_t(s) + std::size_t(nx[k]);
+            if (!touched[n]) continue;
+            std::copy(base + n * C, base + (n + 1) * C, base + cell * C);
+            next[cell] = 1;
+            changed = true;
+            break;
+          }
+        }
+      touched.swap(next);
+      if (!changed) break;
+    }
+  }
+
+  int channels_ = 0;
+  std::vector<int> sizes_;
+  std::vector<std::size_t> offsets_;
+  std::vector<float> values_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/latent_pyramid.hpp
+// ---- begin geomhair/recon/orientation_loss.hpp
+/// \file orientation_loss.hpp
+/// The orientation loss of the paper: L(β) = mean over strand segments near the scan of
+/// 1 − |t̂·β(p)|, t̂ the unit segment direction and β(p) the direction of the guide point
+/// nearest the segment's midpoint p (k-d tree), and L = α·L(β_3D) + (1 − α)·L(β_2D).
+///
+/// Guides are undirected (|·|), so a strand may run either way along them. β is piecewise
+/// constant (nearest neighbour), so only t̂ carries a gradient:
+/// ∂(1 − |t̂·β|)/∂t = −sign(t̂·β)·(β − (t̂·β)·t̂)/|t|, given to the segment's end (+) and start (−).
+/// A segment enters the mean when the mean of its end points' distances to the scan is at most
+/// `max_distance` (the research code: squared distance 1e-4 m² of the remeshed surface): the
+/// guides describe the surface, not the inside of the hair.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Nearest-guide directions: oriented points in a k-d tree.
+class orientation_field {
+ public:
+  orientation_field() = default;
+  explicit orientation_field(const oriented_points& guides) { assign(guides); }
+  orientation_field(const orientation_field&) = delete;
+  orientation_field& operator=(const orientation_field&) = delete;
+
+  void assign(const oriented_points& guides) {
+    guides.validate("orientation_field");
+    positions_ = guides.positions;
+    directions_ = guides.directions;
+    index_.build(positions_);
+  }
+  bool empty() const { return index_.empty(); }
+  std::size_t size() const { return std::size_t(positions_.rows()); }
+  /// The unit direction of the guide point nearest p (requires !empty()).
+  Eigen::Vector3d direction_at(const Eigen::Vector3d& p) const {
+    return directions_.row(Eigen::Index(index_.nearest(p))).transpose();
+  }
+  /// The direction of the guide point nearest p and its squared distance (requires !empty()).
+  Eigen::Vector3d nearest(const Eigen::Vector3d& p, double* squared_distance) const {
+    return directions_.row(Eigen::Index(index_.nearest(p, squared_distance))).transpose();
+  }
+
+ private:
+  point_rows positions_, directions_;
+  point_index index_;
+};
+
+/// Settings of the orientation loss.
+struct orientation_loss_params {
+  double alpha = 0.5;         ///< weight of the 3D (crest-line) field; 1 − alpha for the 2D field
+  double max_distance = 0;    ///< segments farther from the scan are not supervised (<= 0: all are)
+};
+
+/// One field's term: value = weight · mean over the supervised segments of 1 − |t̂·β|; adds the
+/// gradient into `gradient`.
+/// \param P          #K·L by 3 strand points, strand after strand
+/// \param L          points per strand
+/// \param D          #K·L distances of the points to the scan (empty: every segment is supervised)
+/// \param gradient   #K·L by 3, accumulated into
+inline loss_term orientation_term(const point_rows& P, int L, const orientation_field& field, const Eigen::VectorXd& D,
+                                  double max_distance, double weight, point_rows& gradient) {
+  if (L < 2 || P.rows() % L != 0) throw error("points must be whole strands of L >= 2 points", "orientation_term");
+  if (gradient.rows() != P.rows()) throw error("gradient and points disagree", "orientation_term");
+  const bool masked = D.size() > 0 && max_distance > 0;
+  if (D.size() > 0 && D.size() != P.rows()) throw error("distances and points disagree", "orientation_term");
+  loss_term out;
+  if (field.empty() || P.rows() == 0) return out;
+  const std::size_t K = std::size_t(P.rows() / L);
+  // Pass 1: per-segment values and raw gradients (per strand: no write conflicts).
+  struct partial {
+    double sum = 0;
+    std::size_t count = 0;
+  };
+  point_rows raw = point_rows::Zero(P.rows(), 3);
+  const partial total = parallel_reduce(
+      0, K, 64, partial{},
+      [&](std::size_t lo, std::size_t hi) {
+        partial acc;
+        for (std::size_t k = lo; k < hi; ++k)
+          for (int m = 0; m + 1 < L; ++m) {
+            const Eigen::Index i = Eigen::Index(k) * L + m;
+            if (masked && 0.5 * (D[i] + D[i + 1]) > max_distance) continue;
+            const Eigen::Vector3d a = P.row(i).transpose(), b = P.row(i + 1).transpose();
+            const Eigen::Vector3d t = b - a;
+            const double len = t.norm();
+            if (!(len > 0)) continue;
+            const Eigen::Vector3d th = t / len;
+            const Eigen::Vector3d beta = field.direction_at(0.5 * (a + b));
+            const double c = th.dot(beta);
+            acc.sum += 1.0 - std::abs(c);
+            ++acc.count;
+            const double s = c >= 0 ? 1.0 : -1.0;
+            const Eigen::Vector3d g = -s * (beta - c * th) / len;
+            raw.row(i + 1) += g.transpose();
+            raw.row(i) -= g.transpose();
+          }
+        return acc;
+      },
+      [](partial x, const partial& y) {
+        x.sum += y.sum;
+        x.count += y.count;
+        return x;
+      });
+  out.terms = total.count;
+  if (total.count == 0) return out;
+  const double scale = weight / double(total.count);
+  out.value = scale * total.sum;
+  gradient += scale * raw;
+  return out;
+}
+
+/// Both fields: value = weight · (α·L(β_3D) + (1 − α)·L(β_2D)). When one field is empty the
+/// other takes the whole weight (a scan without crest lines still gets its 2D supervision).
+/// \param terms3d, terms2d  optional: each field's own unweighted term
+inline loss_term orientation_loss(const point_rows& P, int L, const orientation_field& field3d,
+                                  const orientation_field& field2d, const Eigen::VectorXd& D,
+                                  const orientation_loss_params& params, double weight, point_rows& gradient,
+                                  loss_term* terms3d = nullptr, loss_term* terms2d = nullptr) {
+  if (!(params.alpha >= 0 && params.alpha <= 1)) throw error("alpha must be in [0, 1]", "orientation_loss");
+  double a3 = params.alpha, a2 = 1 - params.alpha;
+  if (field3d.empty()) a3 = 0, a2 = field2d.empty() ? 0 : 1;
+  if (field2d.empty()) a2 = 0, a3 = field3d.empty() ? 0 : 1;
+  loss_term t3, t2, out;
+  if (a3 > 0) t3 = orientation_term(P, L, field3d, D, params.max_distance, weight * a3, gradient);
+  if (a2 > 0) t2 = orientation_term(P, L, field2d, D, params.max_distance, weight * a2, gradient);
+  out.value = t3.value + t2.value;
+  out.terms = std::max(t3.terms, t2.terms);
+  if (terms3d) *terms3d = loss_term{a3 > 0 && weight != 0 ? t3.value / (weight * a3) : 0.0, t3.terms};
+  if (terms2d) *terms2d = loss_term{a2 > 0 && weight != 0 ? t2.value / (weight * a2) : 0.0, t2.terms};
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/orientation_loss.hpp
+// ---- begin geomhair/recon/strand_codec.hpp
+/// \file strand_codec.hpp
+/// Strand codecs: a latent vector per texel decoded into a root-local strand of L points.
+///
+/// A codec is what the optimiser sees of the strand model. It maps a batch of latents Z
+/// (#K by C) to local strands X (#K by 3L: point j of strand k is X(k, 3j..3j+2), in the root
+/// frame (t, b, n) of strand_frames.hpp, point 0 at the root), and back-propagates dLoss/dX to
+/// dLoss/dZ. The reconstruction never looks inside, so a learned decoder replaces the PCA codec
+/// without touching the optimiser.
+///
+/// `pca_strand_codec` (v0) is linear: X = 1·meanᵀ + Z·basisᵀ, with the basis columns scaled by
+/// the standard deviation of their component on the training strands, so that the latents of
+/// typical strands are about unit-variance (one Adam step size fits every component).
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+
+namespace geomhair {
+
+/// Row-major float matrix: one strand (or one latent) per row.
+using strand_rows = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// The interface between latents and strands (see the file comment).
+class strand_codec {
+ public:
+  virtual ~strand_codec() = default;
+  /// C, the size of a latent vector.
+  virtual int latent_size() const = 0;
+  /// L, points per decoded strand (root included).
+  virtual int points_per_strand() const = 0;
+  /// Z  #K by C latents; X  #K by 3L local strands (resized).
+  virtual void decode(const strand_rows& Z, strand_rows& X) const = 0;
+  /// dZ (#K by C, resized) = dLoss/dZ given dX = dLoss/dX (#K by 3L) at the latents Z.
+  virtual void decode_backward(const strand_rows& Z, const strand_rows& dX, strand_rows& dZ) const = 0;
+  /// Latents whose decoding is close to the local strands X (#K by 3L): the codec's encoder,
+  /// used to start the optimisation from traced strands.
+  virtual void encode(const strand_rows& X, strand_rows& Z) const = 0;
+  /// A short name for reports ("pca-v0", ...).
+  virtual std::string name() const = 0;
+};
+
+/// The linear PCA codec (see the file comment).
+class pca_strand_codec final : public strand_codec {
+ public:
+  pca_strand_codec() = default;
+  /// \param mean    3L local mean strand (point 0 is the root, zero)
+  /// \param basis   3L by C scaled principal directions (column k = unit direction · stddev k)
+  /// \param stddev  C standard deviations of the components on the training set
+  pca_strand_codec(Eigen::VectorXf mean, Eigen::MatrixXf basis, Eigen::VectorXf stddev, std::string name = "pca")
+      : mean_(std::move(mean)), basis_(std::move(basis)), stddev_(std::move(stddev)), name_(std::move(name)) {
+    if (mean_.size() < 6 || mean_.size() % 3 != 0 || basis_.rows() != mean_.size() || basis_.cols() < 1 ||
+        stddev_.size() != basis_.cols())
+      throw error("inconsistent PCA codec arrays", "pca_strand_codec");
+    if (!mean_.allFinite() || !basis_.allFinite() || !stddev_.allFinite())
+      throw error("non-finite PCA codec arrays", "pca_strand_codec");
+    // Least-squares encoder: Z = (X - mean) · pinv(basis)ᵀ, with pinv from the normal equations
+    // (the columns are orthogonal up to rounding, so this is well conditioned).
+    const Eigen::MatrixXd B = basis_.cast<double>();
+    const Eigen::MatrixXd gram = B.transpose() * B;
+    encoder_ = (gram.ldlt().solve(B.transpose())).transpose().cast<float>();
+  }
+
+  int latent_size() const override { return int(basis_.cols()); }
+  int points_per_strand() const override { return int(mean_.size() / 3); }
+  std::string name() const override { return name_; }
+
+  void decode(const strand_rows& Z, strand_rows& X) const override {
+    check_latents(Z, "pca_strand_codec::decode");
+    X.resize(Z.rows(), mean_.size());
+    X.noalias() = Z * basis_.transpose();
+    X.rowwise() += mean_.transpose();
+  }
+  void decode_backward(const strand_rows& Z, const strand_rows& dX, strand_rows& dZ) const override {
+    check_latents(Z, "pca_strand_codec::decode_backward");
+    if (dX.rows() != Z.rows() || dX.cols() != mean_.size()) throw error("dX has the wrong shape", "pca_strand_codec::decode_backward");
+    dZ.resize(dX.rows(), basis_.cols());
+    dZ.noalias() = dX * basis_;
+  }
+  void encode(const strand_rows& X, strand_rows& Z) const override {
+    if (X.cols() != mean_.size()) throw error("X has the wrong width", "pca_strand_codec::encode");
+    Z.resize(X.rows(), basis_.cols());
+    Z.noalias() = (X.rowwise() - mean_.transpose()) * encoder_;
+  }
+
+  const Eigen::VectorXf& mean() const { return mean_; }
+  const Eigen::MatrixXf& basis() const { return basis_; }
+  const Eigen::VectorXf& stddev() const { return stddev_; }
+
+ private:
+  void check_latents(const strand_rows& Z, const char* where) const {
+    if (Z.cols() != basis_.cols()) throw error("latents have the wrong width", where);
+  }
+  Eigen::VectorXf mean_;
+  Eigen::MatrixXf basis_;
+  Eigen::VectorXf stddev_;
+  Eigen::MatrixXf encoder_;  // 3L by C
+  std::string name_ = "pca";
+};
+
+/// What a PCA fit measured.
+struct pca_fit_summary {
+  std::size_t strands = 0;
+  double explained_variance = 0;  ///< share of the total variance the kept components explain
+  double rms_error = 0;           ///< root mean squared point error of encode∘decode on the data
+};
+
+/// Fits a PCA codec to local strands.
+/// \param X           #N by 3L local strands (point 0 at the root; it is made exactly 0)
+/// \param components  C, at most 3L - 3
+/// \param summary     optional: what the fit measured
+inline pca_strand_codec fit_pca_strand_codec(const Eigen::MatrixXd& X, int components, pca_fit_summary* summary = nullptr,
+                                             const std::string& name = "pca") {
+  const Eigen::Index N = X.rows(), D = X.cols();
+  if (D < 6 || D % 3 != 0) throw error("strands must have 3L columns with L >= 2", "fit_pca_strand_codec");
+  if (components < 1 || components > D - 3) throw error("need 1 <= components <= 3L - 3", "fit_pca_strand_codec");
+  if (N < 2) throw error("need at least two strands", "fit_pca_strand_codec");
+  if (!X.allFinite()) throw error("non-finite strand points", "fit_pca_strand_codec");
+  // Mean and covariance by deterministic chunked sums (the root columns are dropped: always 0).
+  const Eigen::Index d = D - 3;
+  auto rows = [&](Eigen::Index lo, Eigen::Index hi) { return X.block(lo, 3, hi - lo, d); };
+  const std::size_t chunk = 4096;
+  Eigen::VectorXd mean = parallel_reduce(
+      0, std::size_t(N), chunk, Eigen::VectorXd(Eigen::VectorXd::Zero(d)),
+      [&](std::size_t lo, std::size_t hi) -> Eigen::VectorXd { return rows(Eigen::Index(lo), Eigen::Index(hi)).colwise().sum().transpose(); },
+      [](Eigen::VectorXd a, const Eigen::VectorXd& b) { return Eigen::VectorXd(a + b); });
+  mean /= double(N);
+  Eigen::MatrixXd cov = parallel_reduce(
+      0, std::size_t(N), chunk, Eigen::MatrixXd(Eigen::MatrixXd::Zero(d, d)),
+      [&](std::size_t lo, std::size_t hi) -> Eigen::MatrixXd {
+        const Eigen::MatrixXd c = rows(Eigen::Index(lo), Eigen::Index(hi)).rowwise() - mean.transpose();
+        return c.transpose() * c;
+      },
+      [](Eigen::MatrixXd a, const Eigen::MatrixXd& b) { return Eigen::MatrixXd(a + b); });
+  cov /= double(N - 1);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cov);
+  if (eig.info() != Eigen::Success) throw error("eigen decomposition failed", "fit_pca_strand_codec");
+  // Eigenvalues ascend: take the last C, largest first, with a deterministic sign (the
+  // largest-magnitude entry positive).
+  Eigen::VectorXf full_mean = Eigen::VectorXf::Zero(D);
+  full_mean.tail(d) = mean.cast<float>();
+  Eigen::MatrixXf basis = Eigen::MatrixXf::Zero(D, components);
+  Eigen::VectorXf stddev(components);
+  const double total = std::max(1e-300, eig.eigenvalues().sum());
+  double kept = 0;
+  for (int k = 0; k < components; ++k) {
+    const Eigen::Index e = d - 1 - k;
+    Eigen::VectorXd v = eig.eigenvectors().col(e);
+    Eigen::Index arg = 0;
+    v.cwiseAbs().maxCoeff(&arg);
+    if (v[arg] < 0) v = -v;
+    const double lambda = std::max(0.0, eig.eigenvalues()[e]);
+    kept += lambda;
+    const double s = std::sqrt(lambda);
+    stddev[k] = float(s);
+    basis.col(k).tail(d) = (v * (s > 0 ? s : 1.0)).cast<float>();
+  }
+  pca_strand_codec codec(full_mean, basis, stddev, name);
+  if (summary) {
+    summary->strands = std::size_t(N);
+    summary->explained_variance = kept / total;
+    const std::size_t L = std::size_t(D / 3);
+    double sq = parallel_reduce(
+        0, std::size_t(N), chunk, 0.0,
+        [&](std::size_t lo, std::size_t hi) {
+          strand_rows x = X.middleRows(Eigen::Index(lo), Eigen::Index(hi - lo)).cast<float>();
+          x.leftCols(3).setZero();
+          strand_rows z, y;
+          codec.encode(x, z);
+          codec.decode(z, y);
+          return double((y - x).cast<double>().squaredNorm());
+        },
+        [](double a, double b) { return a + b; });
+    summary->rms_error = std::sqrt(sq / double(std::size_t(N) * L));
+  }
+  return codec;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/strand_codec.hpp
+
+namespace geomhair {
+
+/// Roots and frames of the strands the optimiser may draw: one per hair texel.
+struct strand_roots {
+  point_rows positions;            ///< #N by 3
+  point_rows t, b, n;              ///< #N by 3 frame axes (t = UV +u, n = normal, b = n × t)
+  std::vector<double> uv;          ///< #N (u, v) pairs in [0, 1]^2
+  std::size_t size() const { return std::size_t(positions.rows()); }
+};
+
+/// Settings of the optimisation (defaults: see the README's measurements).
+struct strand_optimizer_params {
+  long long iterations = 1500;
+  int strands_per_iteration = 512;
+  double learning_rate = 1e-2;
+  std::vector<long long> milestones = {900, 1200};  ///< MultiStepLR: lr·γ^(milestones passed)
+  double gamma = 0.5;
+  std::vector<int> latent_sizes = {8, 16, 32, 64, 128};
+  double volume_weight = 1.0;
+  double chamfer_weight = 1.0;
+  double orientation_weight = 0.05;
+  double prior_weight = 0.003;
+  double alpha = 0.5;                      ///< 3D vs 2D orientation
+  double orientation_max_distance = 0.025;  ///< × length scale: segments farther from the scan are not oriented
+  std::size_t chamfer_samples = 8192;      ///< scan samples per iteration (drawn from the pool)
+  std::uint64_t seed = 1;
+};
+
+/// The loss terms of one iteration (weighted; the `orientation_3d/2d` terms unweighted).
+struct iteration_losses {
+  long long iteration = 0;
+  double learning_rate = 0;
+  double total = 0, volume = 0, chamfer = 0, orientation = 0, prior = 0;
+  double orientation_3d = 0, orientation_2d = 0;  ///< mean 1 − |cos| of each field (unweighted)
+  double supervised_share = 0;                     ///< share of segments near enough to be oriented
+};
+
+/// What the losses see of the scan (non-owning; everything must outlive the optimiser).
+struct strand_optimizer_inputs {
+  const strand_codec* codec = nullptr;
+  const distance_field* scan_distance = nullptr;
+  const point_rows* scan_samples = nullptr;          ///< the Chamfer pool
+  const orientation_field* field_3d = nullptr;       ///< may be null or empty
+  const orientation_field* field_2d = nullptr;       ///< may be null or empty
+  latent_prior* prior = nullptr;                     ///< may be null
+  const strand_roots* roots = nullptr;               ///< the hair texels
+  int map_resolution = 256;                          ///< side of the hair map (for the prior's sampling)
+  const std::vector<unsigned char>* hair_mask = nullptr;  ///< map_resolution² texels, 1 in the hair region (for the prior)
+  double length_scale = 1;                           ///< h: distances are measured in units of h
+};
+
+/// The optimiser (see the file comment).
+class strand_optimizer {
+ public:
+  strand_optimizer(const strand_optimizer_inputs& inputs, const strand_optimizer_params& params)
+      : in_(inputs), params_(params) {
+    if (!in_.codec || !in_.scan_distance || !in_.scan_samples || !in_.roots)
+      throw error("the optimiser needs a codec, a distance field, scan samples and roots", "strand_optimizer");
+    if (in_.roots->size() == 0) throw error("the hair region is empty", "strand_optimizer");
+    if (params_.strands_per_iteration < 1 || params_.iterations < 0 || !(params_.learning_rate > 0) ||
+        !(in_.length_scale > 0))
+      throw error("invalid optimiser settings", "strand_optimizer");
+    pyramid_ = latent_pyramid(in_.codec->latent_size(), params_.latent_sizes);
+    gradient_.assign(pyramid_.parameters(), 0.0f);
+  }
+
+  const strand_optimizer_params& params() const { return params_; }
+  latent_pyramid& latents() { return pyramid_; }
+  const latent_pyramid& latents() const { return pyramid_; }
+  long long iteration() const { return iteration_; }
+  bool done() const { return iteration_ >= params_.iterations; }
+  const std::vector<iteration_losses>& history() const { return history_; }
+  const adam_state& optimizer_state() const { return adam_; }
+
+  /// The learning rate of iteration i (MultiStepLR).
+  double learning_rate_at(long long i) const {
+    int passed = 0;
+    for (long long m : params_.milestones) passed += i >= m ? 1 : 0;
+    return params_.learning_rate * std::pow(params_.gamma, passed);
+  }
+
+  /// The texels (indices into roots) iteration i draws: a slice of a per-epoch permutation.
+  std::vector<std::size_t> strands_of_iteration(long long i) const {
+    const std::size_t N = in_.roots->size();
+    const std::size_t K = std::min<std::size_t>(std::size_t(params_.strands_per_iteration), N);
+    std::vector<std::size_t> out;
+    out.reserve(K);
+    std::size_t start = std::size_t(i) * K;
+    while (out.size() < K) {
+      const std::size_t epoch = start / N, offset = start % N;
+      const std::vector<std::size_t>& perm = permutation(epoch);
+      const std::size_t take = std::min(K - out.size(), N - offset);
+      out.insert(out.end(), perm.begin() + std::ptrdiff_t(offset), perm.begin() + std::ptrdiff_t(offset + take));
+      start += take;
+    }
+    return out;
+  }
+
+  /// Decodes the strands at the given roots with the current latents: #K·L by 3 world points.
+  point_rows decode(const strand_roots& roots, const std::vector<std::size_t>& which) const {
+    strand_rows Z, X;
+    latents_at(roots, which, Z);
+    in_.codec->decode(Z, X);
+    return to_world(roots, which, X);
+  }
+
+  /// One iteration; returns its losses (also appended to history()).
+  iteration_losses step() {
+    const long long i = iteration_;
+    const strand_roots& roots = *in_.roots;
+    const std::vector<std::size_t> which = strands_of_iteration(i);
+    const int L = in_.codec->points_per_strand();
+    const double h = in_.length_scale;
+
+    strand_rows Z, X;
+    latents_at(roots, which, Z);
+    in_.codec->decode(Z, X);
+    const point_rows P = to_world(roots, which, X);
+    point_rows dP = point_rows::Zero(P.rows(), 3);
+
+    iteration_losses out;
+    out.iteration = i;
+    out.learning_rate = learning_rate_at(i);
+    // Volume (and the distances the orientation mask reuses).
+    Eigen::VectorXd D;
+    point_rows G;
+    in_.scan_distance->distances(P, D, &G);
+    if (params_.volume_weight != 0) out.volume = volume_loss(D, G, h, params_.volume_weight, dP).value;
+    // Coverage: a fresh subset of the sample pool.
+    if (params_.chamfer_weight != 0 && in_.scan_samples->rows() > 0) {
+      const point_rows S = draw_samples(i);
+      out.chamfer = chamfer_loss(S, P, h, params_.chamfer_weight, dP).value;
+    }
+    // Orientation.
+    if (params_.orientation_weight != 0) {
+      const orientation_field& f3 = in_.field_3d ? *in_.field_3d : no_field_;
+      const orientation_field& f2 = in_.field_2d ? *in_.field_2d : no_field_;
+      orientation_loss_params op;
+      op.alpha = params_.alpha;
+      op.max_distance = params_.orientation_max_distance * h;
+      loss_term t3, t2;
+      const loss_term t = orientation_loss(P, L, f3, f2, D, op, params_.orientation_weight, dP, &t3, &t2);
+      out.orientation = t.value;
+      out.orientation_3d = t3.value;
+      out.orientation_2d = t2.value;
+      out.supervised_share = double(t.terms) / double(std::max<std::size_t>(1, which.size() * std::size_t(L - 1)));
+    }
+    // Back to the latents.
+    strand_rows dX(X.rows(), X.cols()), dZ;
+    to_local_gradient(roots, which, dP, dX);
+    in_.codec->decode_backward(Z, dX, dZ);
+    std::fill(gradient_.begin(), gradient_.end(), 0.0f);
+    for (std::size_t k = 0; k < which.size(); ++k) {
+      const std::size_t r = which[k];
+      pyramid_.accumulate_gradient(roots.uv[2 * r], roots.uv[2 * r + 1], dZ.row(Eigen::Index(k)).data(), gradient_.data());
+    }
+    // Prior on the strided low-resolution map.
+    if (in_.prior && in_.prior->enabled() && params_.prior_weight != 0) out.prior = prior_step(i);
+    out.total = out.volume + out.chamfer + out.orientation + out.prior;
+    adam_step(pyramid_.values(), gradient_, adam_, out.learning_rate);
+    history_.push_back(out);
+    ++iteration_;
+    return out;
+  }
+
+  /// Restores a saved state (see the file comment); `history` may be shorter than iteration.
+  void load_state(long long iteration, std::vector<float> values, adam_state adam, std::vector<iteration_losses> history) {
+    if (values.size() != pyramid_.parameters() || (adam.step > 0 && (adam.m.size() != values.size() || adam.v.size() != values.size())))
+      throw error("the saved state does not match this optimiser's latent layout", "strand_optimizer::load_state");
+    if (iteration < 0 || adam.step != iteration) throw error("inconsistent saved iteration count", "strand_optimizer::load_state");
+    pyramid_.values() = std::move(values);
+    adam_ = std::move(adam);
+    iteration_ = iteration;
+    history_ = std::move(history);
+  }
+
+ private:
+  const std::vector<std::size_t>& permutation(std::size_t epoch) const {
+    if (perm_epoch_ != epoch || perm_.empty()) {
+      perm_.resize(in_.roots->size());
+      std::iota(perm_.begin(), perm_.end(), std::size_t(0));
+      rng r = rng::stream(params_.seed ^ 0x7065726dULL, epoch);
+      r.shuffle(perm_.begin(), perm_.end());
+      perm_epoch_ = epoch;
+    }
+    return perm_;
+  }
+
+  void latents_at(const strand_roots& roots, const std::vector<std::size_t>& which, strand_rows& Z) const {
+    Z.resize(Eigen::Index(which.size()), pyramid_.channels());
+    parallel_for(0, which.size(), [&](std::size_t k) {
+      const std::size_t r = which[k];
+      pyramid_.evaluate(roots.uv[2 * r], roots.uv[2 * r + 1], Z.row(Eigen::Index(k)).data());
+    }, 64);
+  }
+
+  static point_rows to_world(const strand_roots& roots, const std::vector<std::size_t>& which, const strand_rows& X) {
+    const Eigen::Index L = X.cols() / 3;
+    point_rows P(Eigen::Index(which.size()) * L, 3);
+    parallel_for(0, which.size(), [&](std::size_t k) {
+      const Eigen::Index r = Eigen::Index(which[k]);
+      const Eigen::RowVector3d o = roots.positions.row(r), t = roots.t.row(r), b = roots.b.row(r), n = roots.n.row(r);
+      const float* x = X.row(Eigen::Index(k)).data();
+      for (Eigen::Index j = 0; j < L; ++j)
+        P.row(Eigen::Index(k) * L + j) = o + double(x[3 * j]) * t + double(x[3 * j + 1]) * b + double(x[3 * j + 2]) * n;
+    }, 64);
+    return P;
+  }
+
+  static void to_local_gradient(const strand_roots& roots, const std::vector<std::size_t>& which, const point_rows& dP,
+                                strand_rows& dX) {
+    const Eigen::Index L = dX.cols() / 3;
+    parallel_for(0, which.size(), [&](std::size_t k) {
+      const Eigen::Index r = Eigen::Index(which[k]);
+      float* g = dX.row(Eigen::Index(k)).data();
+      for (Eigen::Index j = 0; j < L; ++j) {
+        const Eigen::RowVector3d d = dP.row(Eigen::Index(k) * L + j);
+        g[3 * j] = float(d.dot(roots.t.row(r)));
+        g[3 * j + 1] = float(d.dot(roots.b.row(r)));
+        g[3 * j + 2] = float(d.dot(roots.n.row(r)));
+      }
+    }, 64);
+  }
+
+  point_rows draw_samples(long long i) const {
+    const point_rows& pool = *in_.scan_samples;
+    const std::size_t Q = std::min<std::size_t>(params_.chamfer_samples, std::size_t(pool.rows()));
+    if (Q == std::size_t(pool.rows())) return pool;
+    rng r = rng::stream(params_.seed ^ 0x63686d66ULL, std::uint64_t(i));
+    point_rows S(Eigen::Index(Q), 3);
+    for (std::size_t q = 0; q < Q; ++q) S.row(Eigen::Index(q)) = pool.row(Eigen::Index(r.below(std::uint64_t(pool.rows()))));
+    return S;
+  }
+
+  double prior_step(long long i) {
+    latent_prior& prior = *in_.prior;
+    const int R = in_.map_resolution, lr = std::max(1, std::min(prior.resolution(), R));
+    const int stride = std::max(1, R / lr);
+    rng r = rng::stream(params_.seed ^ 0x7072696fULL, std::uint64_t(i));
+    const int px = int(r.below(std::uint64_t(stride))), py = int(r.below(std::uint64_t(stride)));
+    latent_grid grid;
+    grid.width = grid.height = lr;
+    grid.channels = pyramid_.channels();
+    grid.values.assign(std::size_t(lr) * std::size_t(lr) * std::size_t(grid.channels), 0.0f);
+    std::vector<double> uv(std::size_t(lr) * std::size_t(lr) * 2);
+    for (int y = 0; y < lr; ++y)
+      for (int x = 0; x < lr; ++x) {
+        const std::size_t c = std::size_t(y) * std::size_t(lr) + std::size_t(x);
+        uv[2 * c] = (double(x * stride + px) + 0.5) / R;
+        uv[2 * c + 1] = (double(y * stride + py) + 0.5) / R;
+        pyramid_.evaluate(uv[2 * c], uv[2 * c + 1], grid.values.data() + c * std::size_t(grid.channels));
+      }
+    if (in_.hair_mask && in_.hair_mask->size() == std::size_t(R) * std::size_t(R)) {
+      grid.mask.resize(std::size_t(lr) * std::size_t(lr));
+      for (int y = 0; y < lr; ++y)
+        for (int x = 0; x < lr; ++x)
+          grid.mask[std::size_t(y) * std::size_t(lr) + std::size_t(x)] =
+              (*in_.hair_mask)[std::size_t(std::min(R - 1, y * stride + py)) * std::size_t(R) + std::size_t(std::min(R - 1, x * stride + px))];
+    }
+    std::vector<float> g;
+    const double value = prior.loss_and_gradient(grid, i, rng::stream(params_.seed ^ 0x6e6f6973ULL, std::uint64_t(i))(), g);
+    if (g.size() != grid.values.size()) throw error("the prior returned a gradient of the wrong size", "strand_optimizer");
+    const float w = float(params_.prior_weight);
+    for (std::size_t c = 0; c < std::size_t(lr) * std::size_t(lr); ++c) {
+      float* gc = g.data() + c * std::size_t(grid.channels);
+      for (int k = 0; k < grid.channels; ++k) gc[k] *= w;
+      pyramid_.accumulate_gradient(uv[2 * c], uv[2 * c + 1], gc, gradient_.data());
+    }
+    return params_.prior_weight * value;
+  }
+
+  strand_optimizer_inputs in_;
+  strand_optimizer_params params_;
+  latent_pyramid pyramid_;
+  std::vector<float> gradient_;
+  adam_state adam_;
+  long long iteration_ = 0;
+  std::vector<iteration_losses> history_;
+  orientation_field no_field_;
+  mutable std::vector<std::size_t> perm_;
+  mutable std::size_t perm_epoch_ = ~std::size_t(0);
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/strand_optimizer.hpp
+
+namespace geomhair {
+
+/// FNV-1a over bytes, chained (for fingerprints).
+inline std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 1469598103934665603ULL) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  return h;
+}
+
+/// A fingerprint of the optimiser's inputs and settings (not of `iterations`: a finished run
+/// may be extended). Two optimisers with the same fingerprint take the same steps.
+inline std::string optimizer_fingerprint(const strand_optimizer_inputs& in, const strand_optimizer_params& p) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix_rows = [&](const point_rows& m) { h = fnv1a(m.data(), std::size_t(m.size()) * sizeof(double), h); };
+  auto mix = [&](double x) { h = fnv1a(&x, sizeof x, h); };
+  mix_rows(*in.scan_samples);
+  mix_rows(in.roots->positions);
+  mix_rows(in.roots->t);
+  mix_rows(in.roots->n);
+  h = fnv1a(in.roots->uv.data(), in.roots->uv.size() * sizeof(double), h);
+  for (const orientation_field* f : {in.field_3d, in.field_2d}) mix(f ? double(f->size()) : -1.0);
+  mix(in.length_scale);
+  mix(in.map_resolution);
+  mix(in.codec->latent_size());
+  mix(in.codec->points_per_strand());
+  {
+    // The codec's response to a fixed latent stands for its parameters.
+    strand_rows z = strand_rows::Constant(1, in.codec->latent_size(), 0.5f), x;
+    in.codec->decode(z, x);
+    h = fnv1a(x.data(), std::size_t(x.size()) * sizeof(float), h);
+  }
+  mix(double(p.strands_per_iteration));
+  mix(p.learning_rate);
+  for (long long m : p.milestones) mix(double(m));
+  mix(p.gamma);
+  for (int s : p.latent_sizes) mix(s);
+  mix(p.volume_weight);
+  mix(p.chamfer_weight);
+  mix(p.orientation_weight);
+  mix(p.prior_weight);
+  mix(p.alpha);
+  mix(p.orientation_max_distance);
+  mix(double(p.chamfer_samples));
+  mix(double(p.seed));
+  char text[32];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+namespace checkpoint_detail {
+inline json history_json(const std::vector<iteration_losses>& h) {
+  json j = json::array();
+  for (const auto& r : h) {
+    json row = json::array();
+    for (double x : {double(r.iteration), r.learning_rate, r.total, r.volume, r.chamfer, r.orientation, r.prior, r.orientation_3d,
+                     r.orientation_2d, r.supervised_share})
+      row.push_back(x);
+    j.push_back(row);
+  }
+  return j;
+}
+inline std::vector<iteration_losses> history_from_json(const json& j) {
+  std::vector<iteration_losses> h;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const json& row = j[i];
+    if (row.size() != 10) throw error("bad loss history row", "checkpoint");
+    iteration_losses r;
+    r.iteration = (long long)row[0].as_number();
+    r.learning_rate = row[1].as_number();
+    r.total = row[2].as_number();
+    r.volume = row[3].as_number();
+    r.chamfer = row[4].as_number();
+    r.orientation = row[5].as_number();
+    r.prior = row[6].as_number();
+    r.orientation_3d = row[7].as_number();
+    r.orientation_2d = row[8].as_number();
+    r.supervised_share = row[9].as_number();
+    h.push_back(r);
+  }
+  return h;
+}
+}  // namespace checkpoint_detail
+
+/// Saves the optimiser's state to `path` (atomically).
+inline void save_checkpoint(const std::string& path, const strand_optimizer& opt, const std::string& fingerprint) {
+  const std::vector<float>& x = opt.latents().values();
+  const adam_state& a = opt.optimizer_state();
+  const auto n = nn::index_t(x.size());
+  std::vector<std::pair<std::string, nn::tensor>> tensors;
+  tensors.emplace_back("latents", nn::tensor(nn::tensor_shape{n}, x));
+  tensors.emplace_back("adam_m", nn::tensor(nn::tensor_shape{n}, a.m.empty() ? std::vector<float>(x.size(), 0.0f) : a.m));
+  tensors.emplace_back("adam_v", nn::tensor(nn::tensor_shape{n}, a.v.empty() ? std::vector<float>(x.size(), 0.0f) : a.v));
+  const std::vector<std::pair<std::string, std::string>> meta = {
+      {"format", "geomhair-recon-checkpoint"},
+      {"iteration", std::to_string(opt.iteration())},
+      {"adam_step", std::to_string(a.step)},
+      {"fingerprint", fingerprint},
+      {"history", checkpoint_detail::history_json(opt.history()).dump(-1)}};
+  nn::write_safetensors(path, tensors, meta);
+}
+
+/// Restores the optimiser from `path`; throws when the file is not a checkpoint of an
+/// optimiser with this fingerprint.
+inline void load_checkpoint(const std::string& path, strand_optimizer& opt, const std::string& fingerprint) {
+  const nn::safetensors_content c = nn::read_safetensors(path);
+  std::string format, iteration, step, fp, history;
+  for (const auto& kv : c.metadata) {
+    if (kv.first == "format") format = kv.second;
+    if (kv.first == "iteration") iteration = kv.second;
+    if (kv.first == "adam_step") step = kv.second;
+    if (kv.first == "fingerprint") fp = kv.second;
+    if (kv.first == "history") history = kv.second;
+  }
+  if (format != "geomhair-recon-checkpoint") throw error("not a reconstruction checkpoint", path);
+  if (fp != fingerprint)
+    throw error("the checkpoint belongs to another scan or other settings (fingerprint " + fp + ", expected " + fingerprint + ")",
+                path);
+  const nn::tensor* x = c.find("latents");
+  const nn::tensor* m = c.find("adam_m");
+  const nn::tensor* v = c.find("adam_v");
+  if (!x || !m || !v || x->numel() != m->numel() || x->numel() != v->numel()) throw error("incomplete checkpoint", path);
+  adam_state a;
+  a.m.assign(m->data(), m->data() + m->numel());
+  a.v.assign(v->data(), v->data() + v->numel());
+  long long it = 0, st = 0;
+  try {
+    it = std::stoll(iteration);
+    st = std::stoll(step);
+  } catch (...) {
+    throw error("bad iteration count in the checkpoint", path);
+  }
+  a.step = st;
+  if (st == 0) a.m.clear(), a.v.clear();
+  opt.load_state(it, std::vector<float>(x->data(), x->data() + x->numel()), std::move(a),
+                 checkpoint_detail::history_from_json(json::parse(history, path)));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/checkpoint.hpp
+// ---- begin geomhair/recon/mesh_distance_field.hpp
+/// \file mesh_distance_field.hpp
+/// The exact unsigned distance to a triangle mesh (the mesh area's AABB tree) as a
+/// `distance_field`: what the volume loss and the hair-region search use by default.
+
+#include <cstddef>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+/// Unsigned distance to a mesh (the tree is built at construction; queries are thread-safe).
+class mesh_distance_field final : public distance_field {
+ public:
+  /// \param V  #V by 3 positions, F  #F by 3 triangles (kept only inside the tree)
+  mesh_distance_field(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) : tree_(V, F) {
+    if (tree_.empty()) throw error("a distance field needs at least one triangle", "mesh_distance_field");
+  }
+  double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const override {
+    return tree_.unsigned_distance(q, gradient);
+  }
+  const aabb_tree& tree() const { return tree_; }
+
+ private:
+  aabb_tree tree_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/mesh_distance_field.hpp
+// ---- begin geomhair/recon/pca_codec_io.hpp
+/// \file pca_codec_io.hpp
+/// PCA strand codecs as safetensors files, and the codec v0 that ships inside the library.
+///
+/// File layout (float32): `mean` [L, 3], `basis` [C, L, 3] (component k = unit direction ·
+/// standard deviation k, in the root frame), `stddev` [C]; metadata `format` =
+/// "geomhair-pca-codec", `version`, `points_per_strand`, `components`, and whatever the fit
+/// recorded (styles, strands, explained variance).
+///
+/// `default_pca_codec()` decodes the v0 codec embedded in pca_codec_v0_data.hpp (base64 of its
+/// safetensors file, generated by `geomhair codec-fit --header`), so the library works
+/// offline out of the box and the same bytes can be checked against a fresh fit.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+
+// ---- begin geomhair/recon/pca_codec_v0_data.hpp
+/// \file pca_codec_v0_data.hpp
+/// GENERATED by `geomhair codec-fit -o /work/scratch-recon/pca_codec_v0.safetensors --header include/geomhair/recon/pca_codec_v0_data.hpp`; do not edit.
+/// The safetensors file of the PCA strand codec v0, base64, read by default_pca_codec().
+
+namespace geomhair {
+namespace codec_detail {
+
+/// Base64 lines of the embedded codec file; the last entry is null.
+inline const char* const* pca_codec_v0_base64() {
+  static const char* const lines[] = {
+      "QAQAAAAAAAB7Il9fbWV0YWRhdGFfXyI6eyJmb3JtYXQiOiJnZW9taGFpci1wY2EtY29kZWMiLCJ2ZXJzaW9uIjoiMSIsIm5hbWUi",
+      "OiJwY2EtdjAiLCJwb2ludHNfcGVyX3N0cmFuZCI6IjEwMCIsImNvbXBvbmVudHMiOiI2NCIsInRyYWluaW5nX2hhaXJzdHlsZXMi",
+      "OiJzdHJhaWdodC9zaG9ydC8xMDEsc3RyYWlnaHQvc2hvcnQvMjAyLHN0cmFpZ2h0L21lZGl1bS8xMDEsc3RyYWlnaHQvbWVkaXVt",
+      "LzIwMixzdHJhaWdodC9sb25nLzEwMSxzdHJhaWdodC9sb25nLzIwMix3YXZ5L3Nob3J0LzEwMSx3YXZ5L3Nob3J0LzIwMix3YXZ5",
+      "L21lZGl1bS8xMDEsd2F2eS9tZWRpdW0vMjAyLHdhdnkvbG9uZy8xMDEsd2F2eS9sb25nLzIwMixjdXJseS9zaG9ydC8xMDEsY3Vy",
+      "bHkvc2hvcnQvMjAyLGN1cmx5L21lZGl1bS8xMDEsY3VybHkvbWVkaXVtLzIwMixjdXJseS9sb25nLzEwMSxjdXJseS9sb25nLzIw",
+      "Mixwb255dGFpbC9zaG9ydC8xMDEscG9ueXRhaWwvc2hvcnQvMjAyLHBvbnl0YWlsL21lZGl1bS8xMDEscG9ueXRhaWwvbWVkaXVt",
+      "LzIwMixwb255dGFpbC9sb25nLzEwMSxwb255dGFpbC9sb25nLzIwMixidW4vc2hvcnQvMTAxLGJ1bi9zaG9ydC8yMDIsYnVuL21l",
+      "ZGl1bS8xMDEsYnVuL21lZGl1bS8yMDIsYnVuL2xvbmcvMTAxLGJ1bi9sb25nLzIwMixiYW5ncy9zaG9ydC8xMDEsYmFuZ3Mvc2hv",
+      "cnQvMjAyLGJhbmdzL21lZGl1bS8xMDEsYmFuZ3MvbWVkaXVtLzIwMixiYW5ncy9sb25nLzEwMSxiYW5ncy9sb25nLzIwMiIsInRy",
+      "YWluaW5nX3N0cmFuZHMiOiI1NDAwMCIsInJvdGF0ZV9hYm91dF9ub3JtYWwiOiIxIiwiZXhwbGFpbmVkX3ZhcmlhbmNlIjoiMC45",
+      "OTk5ODkiLCJybXNfZXJyb3IiOiIwLjAwMDM4MTIxMSIsInVuaXRzIjoibWV0cmVzIChoZWFkIHByb3h5KSJ9LCJtZWFuIjp7ImR0",
+      "eXBlIjoiRjMyIiwic2hhcGUiOlsxMDAsM10sImRhdGFfb2Zmc2V0cyI6WzAsMTIwMF19LCJiYXNpcyI6eyJkdHlwZSI6IkYzMiIs",
+      "InNoYXBlIjpbNjQsMTAwLDNdLCJkYXRhX29mZnNldHMiOlsxMjAwLDc4MDAwXX0sInN0ZGRldiI6eyJkdHlwZSI6IkYzMiIsInNo",
+      "YXBlIjpbNjRdLCJkYXRhX29mZnNldHMiOls3ODAwMCw3ODI1Nl19fSAgICAgIAAAAAAAAAAAAAAAAPIFszR/Jo6yXoHXOk/NQzWQ",
+      "gGu1raUlOyfJZDWzNli2ZYtdO2bcTDX3TNq2asKHO1HsyDQ98y+3BNibO2DGwrLVSnW3BOurOxB1MjQdsJe3UYG4Ox1mLzXIgq63",
+      "WfzBO8ed6jXUtLq3N8LIO0xYeDZRory3+DXNOxMjzTZTTLq3rZHPO5WMFzdt0bS3nhLQOyXVPzc4jrK3v+/OO1CBTjdhFqu3QkXM",
+      "O3iyOzf766S3mUrIO+P8FzeCXKC3FTLDO6kM6zYi16S3tDe9O9SNxTYlAbW3xIm2O6IK4jZUn9m3jTSvOzNWJTfdzAK4rhSnO2N/",
+      "cjcBNBy4lB+eO4buqTc++ze4WlyUOx6c1DewPlK4sL6JO2GY9Td8s2a4q7h8O9JKBDjrw224E5hkO9/9CThzOmm4zFdLOxjsDTiH",
+      "Mlm4XywxO35KFTgjCEK4c2cWO5g/IzgwryW4mTv2OmbVODiD6QW4N2u+OvYjVTgAfM63XGOFOnxweDgSHJS3Bc0WOpJojTgHXVG3",
+      "2pcCOWqMnDj3Dim3iuytuYnNpzjnnxi3UZ1QugPQrziGECO3zMaluinRszhAOjC3htDjusjJszitOSO3W/0Qu/PysTjDCvW2CV4w",
+      "u7Zbsjhg2x+2MR9QuwaNtjjyiHo2GS1wu9x1vjjLdFA330OIuw9fyzhGd6U39o2Yu1km2jgtCdk3m/Wou1dE7TgrmfY3YXK5u3wf",
+      "/TjYRuw3GgHKu5S3BTmnpNQ3op3au8RbCznNR683MFzru9KzDTm69pU36UX8u8rTDjmYO403t6gGvJAiDjkXo443Y08PvLzxDTkj",
+      "/q83wwQYvM5tDjn0VeA3U9ogvFonEDnK5Qk49ropvPFuFDm/piI45bIyvHv3GDnDnTo4gKs7vJ87HjkVOU44HbJEvCNoITk36WA4",
+      "gMZNvKp0Izn4ang4DutWvEaMIjlneYk4/ChgvFQWHzlezJg4d4ppvGy+GTliqKs4CwZzvBW2Ezmp9b04D6N8vK25DDkcatI4ky6D",
+      "vNtlCDmjQOY4oBeIvDHCBDliEvY4uQyNvNd1ADnJxgE5FRSSvBc8+zg6PAg5Ux6XvBQ9+TjiFw85TDmcvJ8X9zjpUBU5m1mhvKgg",
+      "9DhLEBw5g4emvGlO8ziVFCU5qbqrvItn9jjcJi45fPGwvJ9m9TiY9zY5IS22vLq++DgZskE54ma7vLuf+TjbrUs5iJzAvGWR+Thk",
+      "C1c5QtfFvPVy9DgaDF85TgnLvLxe7jhpgWg5YDnQvF126jhPRXA5yl/VvHyR4Th/nHY5goLavKDI3DjH1nk5L5TfvLRI2jhmEH05",
+      "op/kvCoG1Thydn45RJvpvLZz0jg4M345F4PuvONH0jiD7no5SljzvPc8zjieC3g50B34vMQVzzgPmHM57cr8vHs2zzgbEW45dq8A",
+      "vYb+0TggAmo5v/MCve6t1Tjr3mY5ZDIFvVfk3zjnzmU50nAHvbLb5zhI7WY5VK4Jvc//8DivW2o5JPULvagr+zjEWHA5T0EOvYgE",
+      "ADkGEnY5tJcQvWxZADkRen05Q/cSvVtb/DgUqIE5w2EVvU+99zgtBoU5CNEXvQAAAAAAAAAAAAAAABNZljqwMF65nyWZNQ/ODjuk",
+      "ddS5uuCLNYOUVzvpPR+6RFIwtDjwkjvCzle6TFa/tZfzuzuVz4m6lFdItm0r5jv8MKm60UOwtnmQCDwRzcm66W0Ot5xCHjzbYeu6",
+      "FwE6t6cTNDyyxwa7GXdQt233STxW/Re7lbBNt9vjXzx7SCm7cy5Qt4/QdTxTpTq7v3pdt0rehTwvBUy7DoJftw/TkDwZVl27R/BQ",
+      "t4bEmzz3iW679aNNtyywpjxll3+7eJIyt8uOsTyHUIi79g6dts9evDy575C7bjSqNusbxzyPv5m7Pa2MNz3G0TzIyKK78UX5N4Ne",
+      "3Dxp/au7gYUsOA3p5jzoPbW71EpSOGRp8Tyqbr67rRRrOPrk+zyhbse7JEp0OK0vAz0bJdC7j/htOLdrCD3CoNi7x0VdOCKnDT3E",
+      "7+C7YjNHONzfEj0gNOm7QK0tOK0UGD1HfvG7mCYVOERCHT2G6vm79jMJOLJnIj3KMwG8U+8LOKiEJz1ZcwW84AsdOEqYLD1bsAm8",
+      "Urg1OKqjMT2I3Q28wW1ROMioNj0C8xG8z+trOKCoOz398RW8vXuCOCGmQD0W1xm8j2GIOG2hRT0TrR28vQ6LOOObSj3jfyG8+FOI",
+      "OIiTTz2/RSW8m2OEOFGJVD22CCm8I/6FOK18WT3UyCy8EZeKOCJtXj2ihTC8lf+UOEpaYz0LOTS8uHihODJFaD0X7Te8X1yuOLAr",
+      "bT0Xlzu85wy2OEoNcj00PD+8qxO1OArqdj2A3EK8akisONvEez1sdUa8WDecOJpOgD0gBkq8YqKFOJe3gj2tkk28LddbOG8fhT35",
+      "FVG8m3UvODmFhz0wm1S8Rz4OOHLoiT0WGli8uEz5N71JjD3yk1u8L0foN8Cojj29FV+8ynPlN+QDkT21omK8pY3qN0Jdkz04LWa8",
+      "cfruN8+xlT3yv2m8tDfZN2UEmD1AV228X6auNyNUmj1783C8+RhWN1ainD0NjnS8GeAENhLvnj2fKni8Imkzt+Q4oT3Kxnu87kLK",
+      "t+9/oz2QW3+8kB4ZuJXEpT0peYG8rv9GuOwFqD3WR4O85aNouDFDqj3BFYW8t3Z+uM98rD0e4Ya89iyHuDmzrj2Ipoi8OweLuADo",
+      "sD1WYIq8+/KNuPwZsz1LDYy8QwaRuCZKtT3cro2803yWuKt4tz0iQI+8pqaguFOluT1gxZC8S5eouB/Puz2tQJK8YACwuAf2vT2w",
+      "uZO8KsazuGgZwD2JNpW8ZXy1uLg6wj1dr5a8JsmzuL5ZxD1sLZi82RewuFh2xj0Ap5m8P3WsuLeQyD3nJJu84bepuHuqyj1Lo5y8",
+      "awWsuJLCzD3QGZ68jaeuuMDZzj2Gk5+8KLqzuB3v0D1MEKG8E3i6uDcD0z2EjaK8tv7BuHgY1T1zFaS8roHLuJIu1z35n6W8nJ7U",
+      "uGZH2T3JOKe8/UDhuBtk2z1S2ai8pWzruImA3T28haq8Irr6uMqc3z1CNqy82QcEuXC44T3w7a28h+EKudTT4z2qrq+8fGoOudfu",
+      "5T2PdrG8fRESuV4I6D2ZPbO8TCgTudsh6j1IDLW8+PIWufk77D1W4La871QauQAAAAAAAAAAAAAAADSETTnGM5c6lBQLtou3xDmY",
+      "iw87zzpltdNcFDrni1g7VQsyNibqSTqMfpM7JNYIN5ZBgTqglLw7HmWDNxXvnjoQ4OY7KpPTN6q3vTrc9wg81W8QOBZR3To+uh48",
+      "dwA+OMxD/TpvnDQ86KxqOLuqDjvWjUo884uNOOe7HjvQgWA8o4qpOAbgLjsabHY8uzHIOOIWPzt3JYY86CjlOIhiTztlDpE8GdMA",
+      "OefDXztJ7ps88coPOSVFcDv4xaY8eYghOROBgDtrkLE8Gjo4OXkLiTt+Tbw8wJBSOeHGkTvX/8Y8xUpwOcOvmjv6p9E8vWaGOfOv",
+      "oztESNw8tiWUOaKtrDv54eY8rrifOYSOtTtid/E8j6WoOYU7vjuUBfw8yIiwOduwxjtsRgM9/hK5OW74zjsghAg9TlPDOdge1zsg",
+      "vA09kZbOOQ8+3zt97hI9OujaOZ905ztJGRg9pVnoOZPM7zu1Ph09N3L2Od9A+DtGXyI91OoBOphjADyueic9iewHOqCnBDzXkSw9",
+      "ehcNOgTbCDwqozE9hroROhD6DDwXrzY9fLsVOqv8EDxgtDs9B3QZOjvlFDxjs0A9R/8cOhq3GDxzrUU9TBohOol9HDxdo0o9g2Yl",
+      "OlI6IDw7lE89o/spOu7yIzwxg1Q9mkEvOiiqJzwOb1k9eDc1OiJdKzxIWl49u5I7Oo0HLzwnQmM9581BOs+rMjziJmg9VTNIOlRN",
+      "NjxoB209gsFNOvLpOTyN4XE9lcJSOkyNPTwItnY9MNJWOk4xQTyOh3s9eA1aOnzfRDzeKYA9bRddOi+ZSDz9jII98RRgOgNTTDxQ",
+      "7oQ9LidjOkYXUDz8TIc9BoNmOqDYUzxxqok9aVVqOjKQVzwiBYw9v4tuOi5JWzx4Xo49VQ9zOjsHXzx0tJA94VB3Om+2YjzUB5M9",
+      "3j17Os9kZjxBV5U9aRN/Og8YajzUo5c9ZjaBOgzPbTz47Jk9jR6DOn6LcTz2Mpw9CSiFOjVSdTzZdp49ZmyHOi8jeTz6t6A9nx2K",
+      "OjDzfDw79qI9GRuNOo9kgDxzMqU9M0+QOtJPgjxPbac9LYOTOsEyhDzFo6k9W6GWOrQNhjxj16s9GpyZOmffhzyRB649s5ecOpKi",
+      "iTy5NbA99KKfOo9aizyCYLI9yp6iOvQHjTy/irQ9M5+lOr+yjjxisrY9nHaoOg9gkDwL2Lg99GurOg8Kkjzl/Lo9glSuOim4kzys",
+      "H709g/WwOklplTzUPr89zLyzOo8VlzyCW8E9yhy2Onq9mDyadcM9uKe4OuBcmjxBjMU9CQO7Opj1mzz+oMc9N3C9OhaJnTyQs8k9",
+      "k7y/OmQTnzwCxcs9UgXCOiufoDy/1s09ySzEOnEuojz/5s895C/GOpfIozyP99E9RjvIOh9rpTxWCNQ9TGHKOvscpzxpG9Y98J7M",
+      "OgjgqDyiMdg9lhrPOjOrqjwSTNo9ZZPROu+DrDzuZNw96xHUOqhgrjxSft49DQvWOhNBsDyVlOA9RcjXOg4gsjy0quI9r/7YOr39",
+      "szzEv+Q9wwTaOtnbtTzo0eY9ZwDbOtmztzx14+g9aCrcOmaSuTzH9Oo9wwPeOgAAAAAAAAAAAAAAABjJkbaU3Xi3Rh/JuK29DLfd",
+      "vvi3Wk3QuQc5UbcyLEC4lyD3uSHLibdL6YK4QoO0uUwvrLexsaa4mJumuB+3y7dbuMq4kQqgOaR84rcv3e+42XhPOsLe9rcgWAu5",
+      "VPOyOisHBLguUB+5pAIEO8XfCrgQbTK5E8EyO+fTErgN+EO5cRRlO3k+GrhxHVO5aiqNOxU8Jbhx3F+5DPGoOzvjMbh+tWq53Z7F",
+      "O3ZPQriQHHW5MxPjO1cgV7iIU4C5BKsAPKzYbbjLuYa5ET4QPO68gLgol425OE4gPO/ph7jngpS5tdQwPDiFjLjjhJu5HMZBPL05",
+      "j7jbcqK55xFTPPixkrjYnam5TptkPHe8lrgbu7C5OFR2PJS0nLhnYri5phOEPMyYpbjK4sC5CASNPJQmsLh/E8q5EPmVPG8ourjo",
+      "NdO5E/OePANhwbj2a9y5LOunPPXqxLhH3+S5RuawPMNFwriaKuy5LuO5PJ7TvLjhFPK5XuHCPPdDtriwQPe5pt3LPDL7r7iPivu5",
+      "p9rUPOcbr7jQI/+5F9fdPLizs7jYGQG6N9fmPFxBvrgT6QK6R9XvPMy9y7h/HgW6xsz4PNCj2LgTEAi6cNkAPTkf4rijQgu6HEYF",
+      "PVz46Li0Yw66jakJPftx7rje+xG6bgIOPdTw9LhSfBW6ylASPVGy+rijKBm6gpQWPdNHArk39Ry6QNMaPcLrB7mEjCC6mQwfPecv",
+      "DblYsSO6n0MjPXpIErk7iia6DHknPdVsFbmKBim6lKwrPdwwFrl1cCu6V9ovPcOaFrn8Ay661QU0PZH3FLnVpDC6jig4PbwCE7lI",
+      "ADO6OUQ8PchyEbm+jTW6MFlAPUhlEbmb4Te69mpEPeKlEbnoazq6r3lIPWCfErkjejy6uIlMPU34E7lq/j66Op1QPZHFFbmn3UG6",
+      "ELRUPR2VFrmBLUW65M1YPYaDGLkmk0i64epcPe0NGrmtWEy6egRhPSghGrlx9E+68htlPWE5GblyA1O6/i9pPWuKFrkCw1W61j5t",
+      "PflcFLk5RFi6r0xxPZ7FELnMqFq6hFp1PdBCDLm3oVy6a2t5PUXbCbnnTV+6jn59PT/sCLkOqmG6DMyAPVz2CrnXrGS6xNiCPYpp",
+      "DrnvK2i6S+iEPZXRE7kRl2u62/eGPaliG7mA3W667QaJPd2UILnK+XG6ehaLPY2nI7mLT3W6OyaNPdV8JLkAQni6KDaPPaMOI7kY",
+      "RXu6vESRPUFrH7nx+326dFSTPaHaGbnNgIC6Q2SVPZ0UFLk8n4G6c3OXPbQrDrkrtoK6yn+ZPQgLC7nzj4O69YqbPQDHCrmkaIS6",
+      "qJKdPcuOC7nc+oS6vZafPfu7D7nuw4W6y5ihPfMDFLnV14a6n5ajPaZJGLkCMYi6642lPeXiG7kVvIm67oGnPevOHrlZX4u6pm+p",
+      "PRssHbnwHo26y1WrPSbHG7l8x4666TetPT9oGLnoJ5C6uxWvPeKHE7nYYpG6r++wPeS2DblaIpK6KseyPYsACbk8ppK6Wpy0PbIr",
+      "B7ncHJO6am+2PUt9A7kfpZO6kUG4PWvh/7iCNpS6lhK6PegY97iPBpW6+eK7PQAAAAAAAAAAAAAAABS9J7qaDTK4XP+JNm3xsLqs",
+      "LNG4NM8MNkFrCrvp8SW5KYX3tol4PbvPCWK59jmHt0pvcLt9NY653q++t7hGkbt5gaq5aevmtzWfqbsgKMW5gvzvt0UZwbvAz925",
+      "2zPkt1KX17u/1/O55kDat6AJ7btwFgO6/RPSt2+3ALzRtAq6eMz3t/lxCry+1RC6LjAOuLW4E7zfpRW6vE4guKeVHLyQaxm68Ac2",
+      "uJsFJbzqORy6WjlXuG0OLbw2BR66PVmAuCOlNLy9GR+6hSCWuAbJO7zWYB+6YsSkuG92Qrx9ux669tOtuMegSLzicR26nA6zuIhI",
+      "TryaURu6WWGzuFZpU7znURi6JH6tuN4EWLynjRS6vAaouMkdXLx9xQ+683+juPyyX7x3bwq6/T6iuEHCYrwTHgW6NdyeuBxPZbw2",
+      "JwC6KpieuElfZ7w63fi5YYCcuEzwaLwvvfO5iWKWuOIHarzvE/G5YqCNuNabaryPNfC5TV2GuHy0arwCYvG5EaWEuL1GarxAD/S5",
+      "7ZWDuA1Vabz6Gfi5lXmGuPvYZ7yqVv656wSNuO3eZbxSSQO6TX+XuPhlY7yQ2Qi6jfeluFN8YLwrrg+63wW0uJgpXbwoVBe6Mma/",
+      "uGx0WbyLhR+6AhTOuLxlVbzO1Ce6QmrauOz7ULxWFTC6QxDnuIdOTLxXUDe6QMnvuNRUR7zwZT26Jd73uCUeQryco0G6JeX+uLux",
+      "PLyrM0S62XUAudEKN7zaf0W61K4AufIvMbyB5EW6YXEAufMmK7ynP0W620L/uBX0JLxG4kO6PZr7uFyGHrxSCkK6jbbzuBnlF7wU",
+      "Q0C6DIvouO8XEby5Aj66BNnduGgeCrx1tju6lC3NuF8DA7xtZji6S6a5uOuT97s6rTS6LnSkuCbt6LtVhS+6UveJuCED2ru0sym6",
+      "G+VguHzayrtdbCK6avQnuG9uu7vIRRq69Inat7i7q7tytBC6ZLJktzKvm7tdRga6yLhetmxWi7tGq/W57V75NgRHdbvKIt65JdiD",
+      "NzMTU7tfnMa5eIzBN1hSMLunGrC5Vk3uN9XfDLtyTJq5YsQIOPx20bpbeIa5iFAZOFzih7otlGm5mZogOBtW9LlHBki5Iv8kOPlq",
+      "7ThtNyu5uDYiOMdsODrrig25yTQdOJl4qjoSX9+4yD8UOIlT+jrZ9KK4F2cJOCCCJTtnGke4NrfzN0tPTju/voC3bHTMN3uodzsF",
+      "z5g30uuhN/S0kDtdH2Y4JPNoNyzOpTvyHsI4NCjvNoUmuzuFGwo5QSYbNv6o0Ds1DDY5bso9tipe5jsyBGM5x0Lbtiws/Dvo1ok5",
+      "NBQSt+z7CDxnGaM5wOAbtzXeEzzhP785118Tt6KxHjywdd05t4LYtnpkKTzLL/853MxatuHxMzz5ZBI6kuwjNUlUPjx6fiY6vO3K",
+      "No9uSDwtiTw6TLFxN8tEUjwlO1Q6V8rUN8DvWzzWE206sKkiOHd0ZTyAroM6rAVlOPbUbjybq5A64cWUOAYfeDwR7p06hkm6OEKm",
+      "gDxNyao6ZH/dOMoyhTxQcrc61AX/OKW9iTxcUcM6D2EMOY1Jjjzhg846tdIXOQAAAAAAAAAAAAAAALbcGDjqyye6g9Y2Nvr7wDh0",
+      "mbG6ygr2NoR8GzkQFAu7d8cqNw0WVDmucz67NTJaNyWthDmDrHG7h36GN0j7nTnf95G7H3qvN37etTmUXaq72a/eNwgSzDnr0sG7",
+      "GJ0GOLga4Dm8Oti7WVcbOPgs8Tk4i+27sDA9OGuH/zk94wC80KhYOF+hBTqbggq8efdyOGBdCjogrRO8g6eDOCL6DTpNbxy8VMKP",
+      "OHqqEDpoyCS8waKbOL5CEjq2sSy8ztCoOA8tEzq2KzS8wl+/OEZJEzrzKju8ElvYOGpCEjptskG8yCbuOJi9EDoWv0e8+QkBOVLP",
+      "Djp5TU28yZ4GOZRFDDpZV1K84ysHOQ7YCDpx31a8VAEJObnSBDqi5lq8/AEJOTWK/zkjaF68JaAJOfIp9DnbZmG8JfEJOWR46Dm2",
+      "4mO8R20PORAi3jnx4WW8tWcWOU9k1jkkZ2e86VMcOXM70jl2dWi8BPMhOQIe0TmCCmm8hHwnOUmx0zkyIWm8fL4sOTfZ2DlUtGi8",
+      "w6YyOcNJ4Tmsxme8nNw4Oeee6znXV2a8KPQ9OUe89znxbWS8aOpCOWrEAjpVEWK8RYFGOQpqCjoxSl+8945HOU5pEjpaIly8gaNH",
+      "OdazGjpMm1i8wSVGOROdIjpQvVS8ddVBOdc1KjoTilC8fCg7OcC4MDpGEEy8DvszOdhGNjpdTEe8wSkuOYWlOjrmPEK8QM0pOcLu",
+      "PTrF5zy8XlomOYVXQDqcTje8zg8lOXjnQTpAfDG8QOUkOQ2/QjpSbCu8lA0lOUVVQzoSJSW8JBUmOTedQzqtpB68INMmOXYlQzoM",
+      "8Re8pAkpOecoQjp8FhG8yQ8tOYVBQDrdCQq8o7gxOYGwPDon3AK8L7k2OWPyNzo8EPe7No06OW6TMTqIMui7eYY8OdctKjoI9ti7",
+      "rFk8OaWeITp/eMm7tpU4Oco3GDq9rrm7hi8xOZNGDjoroKm7y78mOSLyAzqwP5m7GHAaOWaa8zk6poi7QE8MOdg/3zk5lm+7lhP4",
+      "OBoKyzkiXE27jzrXONVytzlBmSq7qfO0OFLWozmbSge72aSTOA+ikDlvwsa6It1eOBnxejkTd3u6B68ZOAU2VTn/4s25RVW8Nx8K",
+      "MDksjz45G5/hNgC/CzkQ70g6tITYts2XzjgRTrI6heOdt/7ShzgonwA77OH3t6kI/zdxuSg7wlwluEdoebYnXVE7v/FMuLrsGbi8",
+      "gXo7LrNruFyXlrgaAJI7/aWKuKZN3bhG96Y7kj6auHYrFbl5GLw7ucetuENzP7n5YdE7QOfAuCjabblRzOY78BLVuBaDkbm1Qfw7",
+      "Z4zpuE3Crrl93Qg8gu8AucVR0bm/qRM8WRIMuc1T97nqbR48DacWuds+ELroGyk835AhuXCcJrqrtjM8y5MquYskProsLT48D0g0",
+      "uUb/VbpMW0g8DP47uduzbrrIOlI8jEhDuXXSg7r761s8HudJuReEkLpvbmU8akhQuZHwnLrHwm486PtXuQNYqbo793c8hkJfuRA5",
+      "tbobiIA8wjlnuVjOwLrnBIU8HIduuZiSy7rBfIk85b50ueBv1bra7408sLd4uQAAAAAAAAAAAAAAAIt19zWAiga3Yh58OFs9sjXB",
+      "Qn+3eANFuefvizUShry3hYUpuuRUKzVo/fe3YzWTugp+szWeChi4drrRuheYLjZLHza4XIoHu3NbXjacz1e4ZaUlu1IirjaO3He4",
+      "f8dDu//l+TaA1ou4OQliu8O8KTcsdJm4IUuAu99wUDdETKa49auPu+SdczfsW7K4zyOfu3pYjzfbKb+4p6Ouu7Cfqzc0lMu4/QK+",
+      "uyCczDccBtm4aiHNu+i25zfbU+e4kP/buwMe+zfmWPe45obqu5/vADiYRgS5JYv4u9pXADhodQ25I/oCvD/Z/Tf9yBS5xU4JvIsG",
+      "AzjFPRq51zoPvGktEzjOoB252aEUvBh8LjjCJSC5rXcZvAFdTzga3SG5+ckdvC7vbTja7iG5sa8hvOTXhTjPwh+5SUUlvAisjzgZ",
+      "JBy5daIovCLekziLzhe5S8ErvLTfkTgCIBO57pwuvO0kizh0KAy5CDExvKNUgjjncgW5PnUzvBDacjgz3fu4c1M1vOR9ZDjPgO+4",
+      "src2vGAdWjhAE+W4rZE3vAfmTTi3ctq4dAA4vK7ZTDh7ydK4Ye03vELlUzhLKs64cGA3vLcJXjju7sy4ykU2vG2dbzhlxM243rQ0",
+      "vD3VgTjhstW4I8QyvJcYijgQEd+4dXUwvEV6kTgmiOm4A8EtvAmnljgT6PC4K6QqvAAzmzi+A/e4wConvCYEpTj79PW4flkjvHyF",
+      "rDgAI/G49SwfvFLeuTgb4uq4O7MavNS3zDigiuG4ZeIVvHsc4jjlfdu48LoQvBTs+TgVINe4mT4LvGF3CDlwPta4Y3IFvPJNEDkq",
+      "mNm4Tsz+u9QqFDmyYd64xD/yu4PUEzn7pOO4IVrlu5GWDjlb5OK4NynYu9KUBDl4It64LNXKu0fH7zhrUNO4K0u9u2kA1DjfJce4",
+      "QqKvuzO8tzjxnre4iOuhuynemzh5v6W4qSaUuz7mfzhCipO4Ck2Gu89ZSTgDy4G4RA1xu+SWGDgLRFy4TqBVu+SJxjdfGjS4g3o6",
+      "u1XPNTcTmAK4b5Ifu/R7AraCiqW3IA4Fu7l1bLfJ4Qi3987VurhPyLcXP7s2+yKiurAmDbgrX6M3asJeup7UKrjNvgg4R7H1uS16",
+      "RLioiT44r6K6uAILVrhBwnM4yJmUOSt/ZrjeJZM4V1crOpFSbLg5Aaw4SMaFOueMdLiWSMI4esq1OrZpdbii39U4Et/lOpb/cbiS",
+      "oOM4DHkLO6q0brhvy+w4a1YkOyxCZrh3au44qMc9O+Z8Y7iXCe44Kg1YO1jFW7gJUOk4qBtzO2gSW7hHqOE47GmHOz+dWbjDH904",
+      "A6OVO5vqVbhT39U4qzikOyCcU7j8u844axizO8SGR7jn28k4PErCOxd8OrgVBMQ4erTRO4i4MLiN4704l1rhOx6MH7hZ7bo4gRLx",
+      "O0n0FLgcsbY4kG8APJU2DLhDC7E4I0YIPNFfB7j3oKw4ExkQPA4gELi/l6g4/8UXPC/HGrh4mKc4lkEfPD39NLg8Fq04qHsmPBjJ",
+      "TbisCrg4A1otPKC3bbhbO804++UzPJrRjLjVdO04kQg6PAG2o7i0Bwk5Gdc/PAAAAAAAAAAAAAAAAI8HHzcwD4g3TihcuL80jTez",
+      "HQM4JRmJOa1H1jebQ0c4ym45OoQYGDhHaIU4+L2TOu5QSDjx+aU4QVHHOt2rdzg69cQ4Fdj3OrolkjhWO+E4NAoTOwjhpzgvivs4",
+      "iywpO9AywDgkxQk5qWo+OzVA2Tha8RM5c5VSOzTp9Tivmxw5FH1lO+5uCTlG9SQ507d2OyyMFzlpgSw5zeyCO2U9JDl8izM5RXqJ",
+      "Oy9DLjkmUjo5Gv6OOxFrNjm0qUA5pGWTO5ZbPTkHuEY5touWOwBlRDnYlkw5EzCYO7kQTDm/lFI5Oh6YOyvvVDmBy1c5P5iWO2Sn",
+      "XTkgC1w5AK6TOyQKZjkMCWA5k3OPO+jHbDm5NWQ5pg+KO9U+cTmdzWc5RcqDOwfdcjnPG2o5EHd5O7mlcTlxzWk5sytqO5NRbTnH",
+      "aGg5/whaO/MFZzkpT2Y56fFIO0FeXznMzmE5TSk3O6F3VTn1r1s5fcQkO4U6STllflQ5edkRO4v/OTlfH0w5ZU39Otj6JznElkI5",
+      "JsjWOoRzEjkUujc5o5ewOopJ8DhPWy05b5aKOq89tjgYaSE5N51KOihLbzgZ6hM5gyMBOqxa2DdqKAU564tkOQu7xbZkpuo4BZJQ",
+      "uKlwHLjFpMo4t7mluXk3jbiQBqo4XLsXut//x7gB2Ic432Zbuta3/LhIyEc4vMCOulZDFbnoS+w3pP6uuqwpKbm+4/Y2+T3Oujav",
+      "OrlqEIK3do3sui1IS7nL5i24/O4Eu88NWrndaY24ovMSu6EcZ7mykca4zUAgu1+oc7lrP/64DLwsu/QgfrkpAxq5KlI4u9uog7kV",
+      "ETO5FedCuyw2hrkktku5xE1Mu9gOh7kF0mK5j3ZUu88YhrmNC3q5Yjlbu39Yg7kj+Ye5I2tguzyifbntYZK5Mgpku5gFcrk3+pu5",
+      "YAlmu5pIY7kG6aS5hmZmu+6yU7kFs6y5MSdlu8IHQrm9K7O5s1xiuybSMbl6q7i5GwNeu70aH7k3G7y5byBYu7GxDLmSpL658MhQ",
+      "u6oH87h2JsC52PJHu5M1zLg79r+5a749u3Zdpbiow725sV8yu8hhgbiFKbq5u+AluwBSPLi27LW5mHwYu87h6Lc8Ha+5gWsKu+Pf",
+      "N7ft5aa5ncz3ulx7gjYvvZy5xjTaumrspTf8k5G5tUG8uvaKDjhEiYS5FSueut7MQjiMhW25oD6AupiOdDiTlE+57mdEuiQHkDgx",
+      "ki+501EJugAQozhlsg65jAyduYwpszgvwde4qaqkuFVDwThNbo64tPwPOdz0zDg+BBG4/jq3OTbq0zi+3Jc1ke0ROgb63Djf5hg4",
+      "CN5GOqLy3ji1KpQ4Wz96Om204jjk29k453mWOiyF4TirnA45aRavOp6e3DiqgC455l3HOjkH1DgeXkw5xgPfOvZwyThyx2k58Jz2",
+      "Ol2GvDiesII5p+cGO+SirTjFbI85QKcSO3eYoDj7QZs537UeO2hEkjic5qY5efYqO/Mlgji1y7A5zIU3O7faZjjhZ7k5o1lEO3kP",
+      "PjiuMcA5s1lRO4QrDziWhcQ5yGleO00DtTcdhcY53YFrOz097zYAMMg5yXF4OwAAAAAAAAAAAAAAAIfzsLgiuhe5qoWItgsRNLmK",
+      "w5G50nDmN8Y9kbkUO+S5lweQOLe6yrmZVxy6IuHaOGZMAroyt0W6520QOferHrovU2y6uKszOdx0Orrmyoe6P8NZOWCpVbrwg5e6",
+      "U3F+OSoXcLqPM6W6wvaQOey+hLrQ/LC6OrOjOeD+kLpDDbu6lv60OYv5nLqHy8O6CJ3FOavIqLrpaMu6nRzVOaiKtLp8fdK6EkXj",
+      "OcdFwLr3ONm6cuTvOeLzy7pa2t+6iV76OQtg17rnLOa620oAOls74rpU+Ou6S2QBOgtT7LoOBfG60GoAOmll9br0ffW6rWv9Occo",
+      "/bo+X/m6wfT3ObPIAbuPnfy6U/PvOW9ABLvhPv+6k33lOT3yBbu2oAC7G1TaOdvPBrtwUAG7MbHPOS3MBrsHswG7ZRLEOaTABbvX",
+      "0wG79iO4OR6SA7vZowG7wr+qOcUuALt+IgG7YZacORkV97rLOgC7UVuOOZXj6rp5pP260JF+OWu027p35vm6PbpfObx4ybrkNPW6",
+      "UjlBOVcttLpjuO+64+seOckTnLpgHem6VfbwOCJ5gbqzluG6sMygOMM4SbrUwti6SNobOAPEC7odFs66K0xwtpBil7k8i8G6FHQ6",
+      "uBZdFbj9q7K6v6usuD3YajmYN6G6/nj3uMbj/jnuAI26xPIbuWzFQzo65mu60I86ufywgzrWzTi6HbhVuRagpDr3OwG6PL9wuVhN",
+      "xDqJK4u5T22EuRwA4jpApdi3G7SOudpg/ToZgmw5W5mXuSHnCjvFov45zlueubtrFTsUJEU6pMeiuaQBHjufEoY6yQGluf6lJDvc",
+      "u6k630eluc1MKTtza806H0qkucUBLDsPr/A6ybaiuY3hLDswjAk7YtGfuTvyKzvvDBo7BV6cueFOKTutryk7Tp+XuSUFJTsVPjg7",
+      "iJuSuWcHHztAnUU7OMiMufV7FzsglFE7rjyHuUp2DjuU5Vs7gVWBuQMBBDudp2Q78iJ3ueGs8Dr3nGs7yYpquXdI1zpgoHA7Kqhd",
+      "udBRvDqMlnM7J9pPudoLoDrxbXQ7to9Bub4CgzrE83I7fYUyuVQESzr0MG87nz0juU1pDzozLGk7Gz0TuZygqDnEBGE72WIFuZj1",
+      "0zhsx1Y7tQruuP0d5rjzkko7d3rVuGDporkQijw7mMi/uGt1AbqewSw7pH6suEctLbqLeRs7DIaXuPJsU7qprQg7dY6EuMkgdLqh",
+      "POk6K+BguDuKh7oQzb469Xk0uNAnkro8qZI6vVsDuHICmrqmO0o6c3WYt7JEn7qf+do5d7dUtsoHorpfdoQ40lU7N0NzoroklZe5",
+      "Z9PgN+7roLqPfia6U6UxONU1nbrGcX66gaJ2OP0KmLp9fKm6rb6eOMPvkLpPytG6hmzCOBVriLqO+/e6gNHnOHPdfLqozw27svMG",
+      "Obv7ZbpYGh67CvYYOb1ITLo7uSy74cEtOT3wMLooBjq7CoZDOa/lFLrUEka7AYVcOdTD8bmrqFC7O4F2ObhMublr2lm7wHuJOTcx",
+      "gbl1gGG7NlGZObpyFLmkmme7GyCpOZJ2Gbj6Rmy7Utm5OT4LjThZqG+7EvnIOQAAAAAAAAAAAAAAAPkZD7mII7g4wnmSMxYBibnd",
+      "MjQ5XHVdtRsr2LmboY45Gx5ptlxeFbpohsU5BAuxtkGyPbphofw5m1L4tpO5Y7oInRk6wxQot5YZg7oXuTQ6Xdgat+SxkrruT086",
+      "0Mu/tnx5oLrhcWk6cFAYtvGUrLoMeoE69FGzM8sut7pzuo06C4EANpOhwLrljZk6h22cNicEyboG76Q6ZfsSNwK+0LqG2K86G5s/",
+      "Nx3I17pHh7o6+2ktN49X3rpGL8U6iubmNuRP5LongM86AkBXNlSb6bpzgtk6LTRktooX7rqtC+M6D/tNt+/r8bp75es6ezOet+gK",
+      "9boovfM6NGWttyW+97quYPo6DJmat+8M+rrok/86lcaEt6Ds+7rQnAE7YuuHt19C/bq5nAI7KJJxt1Pt/bp1ugI7TcMutzP6/boj",
+      "5gE7ecfLtuBv/boTBQA7fkektRY7/LonD/o62sFENioy+rowo/E6MB9ENoR/97rteuY6slS8NZER9Lpnc9g6X+Z8tN058Lq9pMc6",
+      "EyZ/tqRu67qW6bM6cFHrtq+25bqEqp06kdAAt9nm3roA8YQ6P7IPt/SY1rq5FFQ6pFzxtlCbzLqGBBo6Jy7HtuzWwLr/0rg5l65z",
+      "tpX2srp/EuA4a8n4tHrNorresxe5XRp6NhggkLoTnNG5/lj1Nn2edbqOMSy6qCU+N4FNRrqd1266F/h8N+IHErosN5i6AhiNN/kv",
+      "srmiz7e6ageCN6Hj4bgJrdW6gXJPNzcRDTnUfPG6VALqNnlvyzlGTgW7WcErNUIfKjq8bRC7Kav9tvnZbzqZ9Bm7PS1/t0UImzpX",
+      "vyG7QczEt25hvjrBnye7F9r5t0iQ4TprcCu7qhwPuFsYAjt1dS27LqgbuOv9EjvJnS27amcguLxFIzvg7iu7Yw8euC2eMjt8gyi7",
+      "AEMYuHDwQDvaOiO7iLoOuIrsTTuhNRy7gTf2t5BUWTuncxO78Nm9txsTYzsqGAm7vCl6t74AazuHR/q6Azy+tpjucDtZ2t+6tDuT",
+      "NiTUdDusY8O6DH+DN2qDdjtSMKW65qbVN1fxdTvF6IW6vy4cOL8YczvFTUy6YSBJOPfrbTsJlQy697NzOJRoZjvR1Jq58UOMOJOe",
+      "XDvsf364o3+bOFqXUDunvCw50XakOA5rQjtYzMU5DyCuOHtEMjvqrBY6QZSvOPVEIDvKskU6sDisOEnCDDutgG86FTCkOCWs7zoX",
+      "lYk6T72WOHOnwzqIOJg6IoeEON3QlTqKwaM6pplgOP+XTTof0Ks6OfgzOM9U3DlGwLA6lWkEOGn5ZjjWabI6l7OjN9rhoLnRN7E6",
+      "fqcQN6KnLbrycK06zDOFtiTog7r2OKc6ge2At1Asr7oAx5466DDctyYj2Lobz5Q6s0EcuKNx/rqO+og6OjJAuGDgELsvSnc6Mv9a",
+      "uFvNILuNzFk6gnhuuAvALrsVETo68491uPtVO7vGRRk6vIl0uCtgRrtEuPA57pJouDTXT7u02K85T+pRuI/SV7vy7GI5Mzw5uLRS",
+      "XrvjANM4SegSuPdDY7t+oh23VnTMtzXVZruN5PS4AaZpt99XabsVXmi5OMqktQAAAAAAAAAAAAAAAKjqsbjsDrS4MSn+NZGtLbkr",
+      "8z65qtpIN497ibkWqpm53RDMN1vbvbkADdS5ezAUOImT77n7RQW6duVJOBkzD7rntB66k5KBOOUaJLpu/zS6AjqhON/6NrpZhEe6",
+      "chLGOH0wSLruD1a6u6foOGB2WLoycGC6i30HORpcaLra42a699AVOezqeLoh1Gm6f8MfOY9EhbqovWm6JnIkOa0Bj7rkqWe6q8gm",
+      "ORGwmbqDFGW6ROgkOV0YpbpJpmK63accOWc4sbparGG6k1IPOeN6vbrFYWO6ooQAOUNKybowLGm6lwvjONzg07pYd3O6sAi9OKlJ",
+      "3Lqh6YC6KgOMOGWj4bo+5om6Gm0sOL/24rq2ZZS6H7yaNwHF37oq2p+6ckiOtDyX17oThKu66VOWt0cjyrouY7a6QeoAuK2Ot7qc",
+      "Hr+6dHMxuMDrn7qMq8S6wGBPuMWPg7oCKsa6B0tNuDraRbqlzsK600o4uJL++7mBQbq6hMkTuAu4RrkZR6y6eczet0zf4jjck5i6",
+      "dpeqt33h0jkmon66ouZqt2dCMzomZUG6HF0Ht4EzdzoAwPW5+q+TtohumTr3nS+5dR3QtrZFsjr4XSc5CA1CtxKDxTorkgQ6v/KZ",
+      "t/DR0jr/Z2E65vLit0DL2TrzEJ86yMgfuKRx2joDS8w6iSlduCSp1Dp60/Y6CkiOuJfmyDp/6g47Qw61uNKbtzqD9R87m6XhuLYt",
+      "oToGHy47UREIuTpghjpcGTk7veEfudkWUDpqgkA7P3w1uU/mDTpLPkQ7S3BKubyBkDmmMUQ7Lo1cudLhXzZBdkA7hnpruQAvi7k0",
+      "Czk7iKV0uZS5CLpLFy47HIV4udA9RrpN2R87Tnp2ubNMfLoiig476ZFuueinlLqDFvU6InVhuRejpbo3ocg6J+hNuWTssLoHyZg6",
+      "MMw1uV64tbqVRU061GoYubQztLo0gM05mnnsuOgRrLqepQ81RAKhuCNrnbpI6se5rNQcuJ6FiLpLXUO6wuGUNtHSW7pVF466KABJ",
+      "OCnhG7pw6bW6Pp3AOBBPprnivti6+OINOS6YWbeUqPW6JUA7OT36ojl2Jwa7q3llOeNNKTqk6A274AaGOXTFgDr0KhK7QdKWOS3F",
+      "qzoGuBK7ZZykOU2k1DpztQ+7PomvOWkg+jrXMAm72gK2OS20DTvS2v66usu4OfuPGzsrmOW6zhe3OQNNJjtDXse6poayOduHLTta",
+      "RKW6kACqOVLZMDvwdYC6WsudOb38LzudhTO6LgCPOb/dKju2ncq59T16OSdSITvkPse4GNlSOUqkEztVfT85/icoOc0VAjucR+U5",
+      "PKn1OLjA2Tptpy06/+SWOKKSqTpvGV46NnfeNyGoaDqLZ4E65J6Qt+MS7jlGBY06LKF7uBxo2DZifJE6U7TOuIay6rnCgI46rP0L",
+      "ubbyaboGIIQ6m0AruR9ArLpJgmU6dB1FuSWS37q11TU60p9WucB0Brt/XPY56elguRixGbu8ZGI57WRjuQgZKbtWW3G4nr5duerk",
+      "M7vJ+7G5JfdQufeJOrt12CG6TfQ8uQW/PLv4Dme6+tEkuUssO7vNHpO60ZgGuQAAAAAAAAAAAAAAAPsAv7gox784MDeHtU4YTrl2",
+      "5DU5f1SntoT4pbnpc485Bxjqtvw947n9J8Y5S4j/tuXKDbo6Gvo538ALtzGIJrrfFxU6sCsnt4uBO7rCjCs6Qhxnt0nMTLrBYkA6",
+      "1b2St6ZjWrqf0lM6XyK7t5HjY7pK1mY6Bc3qt5pRabrIonk6TekQuLnta7o/HIY6NGMmuL1DbLpGrI86zjg1uPoSa7pk5Zk6GWJH",
+      "uGRxabq9A6U6m7NIuFMCabpWv7A6Id0/uBQ1a7rGLr06c6ZAuPyYcLra88k6UsQ5uLbWebqfINY68JoruISGg7ohqOA6dmwPuEf5",
+      "i7qRg+g6LMK6t7ntlbpV/Ow6cVcBt10oobpYQe06HtyVNgvTrLoe6Og6fcmDN+AtuLqNod869FvEN5oxwrraGdE6Chq6NyHDybql",
+      "SL06AzucNyW6zbpyTKQ6B1c7NyKGzbqbm4Y6SBM/M+JhyLrnn0k67GE9twf9vbr4sP858NPHtxkVrrqmLEc5lW0RuJTlmLqVIO24",
+      "HAE5uDPRfLpdEti5nxNKuG7ZPbqexDa6wvxHuAip7Ll9PHu64645uLhQHblyn5u6sHEjuFd/NzmKdLS64XAOuDhxBzr2ese6LKPT",
+      "t1a9YjqMptS6hrhgt+DTnjqfZNu6FGIiNhDXyjoTzdu6ZgezN0pk9DqL39W67KsvOFw2DTtyzMm6geqEOCXUHTsWFLi6YOWyOP2+",
+      "KztPTKG6aTDiOEG3NjuNKYa6YUQGOfwyPjuhT0+6LLcZOc8cQjtUXg26upsqOZNPQjvvIpG5IPQ3OWnhPjuD20y3dn9BOXTeNzuz",
+      "aoE5s01IOVVtLTvQ+QA6ydlKOc25HzvSsDs67TNLOTATDzsCwW46DM5HOYG99zotL4w6xGo+OakozTq6rps6aEIwOdxEnzp/d6U6",
+      "2SoeOXqlXjp0Oqk6iSwHOQXM+DlsmqY6XLTWOJyu0DiV1p06wSuZOGM3jLlQ0o46OM0nOCZYIrqqCXQ65ZTdNtFReLpMrj860KH4",
+      "t41vo7qUsgE6UFaKuPXNxboRn245a9bXuPu14rpXXoi4u9gQuXyC+boop8S5u70zucrnBLs7xTa6/xpUuVOTCbtnkYW6KnJwufyy",
+      "Crt5Eq+6OPaDuaFpCLu1lda6JlKNuSbPArv8pPq6S3mUuTsv9Lq2Tg27L8aYuQcq3bqDlhq7TpCZucVBwboOuyS7P/qXuV92obpx",
+      "RSu7dDGTuR4gfbqLBC675E2LuTxuM7rulCy7wdqAuWW80LmeCie7LRZnuUVr8LiXTx27TuxGuSQZIjmKjA+7fdUiudEi1Dl53/u6",
+      "ll35uC2JIzo5ytG6Fu6ouBnjUjqHAKK6Hq0uuFR/djrshVq643hDtilmhjpVFNW5uU4NOFJrijoVhxU4c9aQOE7ohjqIHv05UCvW",
+      "ONrhdzqLHHE6XggKOdRcVDoe3q46X7QjOWLQIzpmK+E6Szw5Oa8s0TmZCwc7+2ZJOR+jFDmxJxo7ST1TORubDbn6Wyk7dgBVOQsg",
+      "3LkVbDQ7V+5TOX7DN7pCKDs7ewRLOWTWfbpYoz07VIo9OXVRn7rdUTw7vgYtOQAAAAAAAAAAAAAAAKYJMzYAWIA3k43rN9lBIbLf",
+      "q/434i88OWxTxrXeFkk4v9KuOTz5krXrPok4OVL5OT8sjDWj06o4HbcgOkpKnjZxTMg4llhDOt0mJje4C+U4JkBjOv1ngDc/Bv84",
+      "ZkOAOs59rze8mAw5FuaNOubr2zfx8Bk5Lh+aOgNUBThEGCc597akOmnbGTgAqzM5alWtOv7KJziY9T85vO6zOr56LzgO9Uo5+Mi3",
+      "OjgoMzgxz1Q5DuC4OuTfMjjH6Vw5Ygi3OmmVLjj+jmQ5o9CxOtryKzgecms5ft6oOisZKzjGwm85+OycOjI1KDi2BHI5EWKOOo3z",
+      "HzivM3E5/hB7OgEVDzgMQW458MFWOt4E7zdtWmg5gVYxOt1JuDccOGA519MJOnJifDfaOVU5rVPFOX6Z9DZ7u0c5xaxzOZJhzLRC",
+      "Gjg5YODPODWO9raLXyc5pgCpt9JtX7cvpxQ5B3ACuXqjkbeefgA5lZlluZf0prcG+tI40GSfuQu6p7c/kp44YPrIuYhMhrdB9kI4",
+      "s0HxuVGlILclVV83ZiYMujjIGbZnSsW38NEhuj+y0jbMsoG4V6o5ujwbbDdvsNG48RVUuu+4sTd8DQ65HyFwuoPn6jf4bC65eZSH",
+      "ugarGTg8mkm5kmiZug2kRTh1z1658AKtutIGeTi5t265m8DBui5MmjgSdnm5oLHWurp9uzh//H65FAbruqSI3ji1cYC5m07+ug+/",
+      "/ThZfH+5wroHu9YeDTk7UHq5obUOuy7KFzmhgnG5ab0Tux3LHjkFJWa5oH4Wu+ueIjn/P1i5RsEWu9KzITkTAEe59FYUu6zfHTnL",
+      "HzS5ZBwPu9KCFzkVQB+5//oGu42LDjmA6Qq5sqP3uomZATntl+m4gpDbupKT5jjawLy4WKK5uiC9wjiz9I+48n6SurKDmzh8mUq4",
+      "iGhNupOzYDi6dO63LC/buesW+Td6mia3RMzwt6ClozYSSc42c9PEOV+Et7cHg7M36oJOOkz5UbjBEgw4STqdOsBrpLin6Dg4SjnS",
+      "OpzX37jRA1c4SZQCOztODblE5ms4RWQaO6TRKLk2+ng4VEYwO/sXQ7mesXw4qIZDO/ikWrnNqHM4N/VTOyYXbrn9xWk45RthOwOD",
+      "f7lwEVA4J4RqOxpihrmRtjE48i9wOx63irn82w44XdxxOyl9jbkTgdI3n4dvO3Hrjbk2um03rhhpO4xojLkmaIA27rJeO5HYiLnK",
+      "Rei2AYZQO1R3grk7j423s8s+O6dGdLmxEtW3rdkpO1SsYblKbwi42CISO4XdSbnAxx24SxjwOmeBL7nJRiy4fom4OiSCErnQBC24",
+      "pAR+Ohb05LiSFii4i2IJOlacoLj9YCK4dCOtOGqdN7hECxK4+1e0uS+dDbc1Mfi32bNEuq+v1TfGDrq3FAOUulcEgTjlnj+3ilXB",
+      "utnGxzjr3aY1Tm/pup4VBjkk8Yg3vMkFu9jJKDnQ1hY4q78Tu9JMSTkufXA4Piseu7D+ZjkKLqc4xjMluwJIfzkCR9Q4J84ou+CC",
+      "ijm0VwE5USopu+pEkznwIBc5cMcmuwIgmTmn8Sk54A8iuwEPnTng9zg5s+4buwAAAAAAAAAAAAAAAD5oDDerx+O27Z1NN4FddDek",
+      "RJi3C6EaOVQ2szcoG/G3JaWkObfQ7jfRXSG4ppL1OQyGEjjHEki4LughOjhSLDjcMmq4NJ5GOl1rRTgNF4a4xhxoOl8iWziSRJe4",
+      "yfaCOpdpbzge8ae4r8qPOsMZgTj6YLi4rlqaOuoqiTiiYce41hGiOlRZjjh7Lda4ODqmOuzLkDifF+K4bVqmOj1akjjMG+64Qfyi",
+      "Okv+kjgkG/a4EuqcOjJfkjgo7fm4yzWUOrAAkjjCePy42DCKOpd6kjhYvv24Jcl9Ojuiljhh6v+4fOZlOgvemjizCgC5dkNPOtKS",
+      "oDiFH/24t0w5OhAEpTj1CPO4Q2MlOuhZpDjbzeO4DmoUOkukmzipQM649yQFOt1ViTi/Ra+4tinsOWqIYjjecoa4pzTIOTHiIzgc",
+      "ESu44NKbORX3uDexTGe3th9SOS8/uDb5gW83yoiwOK62PbctbjE4WKJLuEZO5rcyqpI41m1SuZDaM7gn9co4AY3BuXLDc7iPjfo4",
+      "n2gSuvZTl7jTTRI53E9IuvX3sLisTSE5ja1/upl0xrjb1yo5GfSbug0x2rjKDjA5gNK2ugUk6rhKDTM5rzfPui3987hg9zI5ky/k",
+      "us9h9rgNoC85E//zur/27bhSeyg5bA/+ukaZ3LjYgB4568oAu7LwwrjNcBE5DtH+unnBorgFVQI5SAf1usXPfrjuLuA40xHkugXr",
+      "Mrglp7c4/AjMut6KybcVc4048YmtukXe8La0FkQ4Oz6JugO8ADcKxdU3NIg/usCGnTfgNqc2YzbIueon5je5/me3bpYjt302Cjjx",
+      "AQK4+ZPFOZ8jFDj5t0G4az1JOsKLEjgyFnS4mNiWOpGcBjgaPY+497PGOi9X5DcrU6C4eTXzOnIjuDeeiau4UYoNOxoCcjdSJrS4",
+      "gpMeOx3Cojar4La4yzksO8EMxLbrobS4OxU2OydBhrev7664BOc7O7R+47e3HqS4WlE9O7Q7GbjnBJO4tYY6O8EsPLjnhIC4nlQz",
+      "O8osWbjo/Fa42wMoO7KCbLiL7CO4KckYO+zdbLi6KPC39dQFO0/cZrhwWpS3a7bfOlFmTrjU4OC2+vKtOp9LLrjw0hM2ATRvOp+O",
+      "/rcnGzA3kPX3Och7ireDGow3UUWZN7dM+zMqkr43ANjluXE1ljeNGuM3iYloumqmHzj6AQI4RCasuvl4eDhrcgo4vdHfut/MqjjD",
+      "XQ04EtoGu2Xg1DjjyAw4VkAau/Ra/jimrAM4Uo8puzGiETn/Qfw3jVw0uxG0IDmPKt433Ug6u/RuKjmE36432g47u1rKMDk9PoQ3",
+      "BfY2u2/9MDnRzyU3Rs8tuyJBLDm8C3c2yO0fu+9mITkWd2S2ap4Nu3DrEDkIUD63V53uugXR8zhP1p238127uo9AvTgWFNi3AoaC",
+      "ujhxezg6KAG4C3MLuhhdzTe4XQm4iU1buEI/abeLRQi4BcDfOR7eW7iXFPG3Aw1pOlNWwriNEcW3BL+sOq+uCrmaX4q3GajeOodP",
+      "NLkJRBK3CDYEO/22WrlqZoK1yYoUOx9GfbnOMqk29BggOxVFjrlACCU3PyEnOwAAAAAAAAAAAAAAADxiV7idBMO4zGwiNu+x87iK",
+      "cma5dBYnNomFUbknY7e5hDsktU0KmLm7o/S5/GRztsniybnT7BS6fPYUtxTJ/bn5xiu6ezVHtweHGro3LUC6bFlLt2viNrq1DFO6",
+      "OvJst5zOU7rkKWW6tAg8txB9cLp1xXe6YCK+tjb5hbooqIW6JAsvthYzkrpTHJC6jJBwtWJrnLqiKZu6dNYqtg+9o7r3maa6h/Jd",
+      "tgqcp7pw1rG61A2UtrN5p7q9Lry6QP99ti7IorohB8W632y1tfhtmbq5hsu6+rAxNnini7qvzs66CfARN2njc7p1LM66RDZfN3Tm",
+      "Sbo3Fsm6/RSgN3wEG7pAGr+67xDzNzO50rmry6+6p6cXOLJRXbl855q6c/onOKGG1beD2IC6Avg1OAQDHDl1LES6TJ84OHCQoDnc",
+      "U/65mro3OEik5zmea1G5OkU0OCtrEDq2y884e2wyOGvwJDoWCtM5nfYhOK+DMTpasjc6K0kLOJLJNTqOGoE6LdPYN9q4MTpkf6M6",
+      "I1ebN6P0JTotHMI62fFFN2suEzoZPdw6quyVNu4/9TmIV/E6dPVvttPEuznJjQA7PYhct1i+ezn/hQU7QmbTt8K6/Ti2oQc7E78W",
+      "uCDC1Da+3wY7Y7U9uImGyrh1cQM7PUNhuLJdP7kdJPs68nh4uHFxgbm7aOo6CPaCuCjSlrmjwdU61A2DuBmznrlCy706A4J8uE3v",
+      "l7kMS6M6HxFnuPPEgrnZVoc6XhFNuC7yQbng2lQ60CotuDDnyriwFBs6fPAQuM1JcDcTv8Y5RZPut9QSFTnaOT05dW/Kt9+6lDlS",
+      "cpa1eGmnt4X34znXTie5hP1tt4HlGTr4kZm5Ue8Wt1LQQDqzW9K5iBBGto4zZToepfy5K6MeNjHpgjpC7Ay6abu7NoukkDrS5xS6",
+      "6xoSN2lUmzq4TRe6ue03NySHojoGJhW6zGE/N1LLpToNxA66CuQ4N6AFpTpymAW62lgcN3wLoDo+8fW5k+PyNmMClzofiN65S666",
+      "NqH+iTrPeMe5ymI7Nqtkcjo8ILS5cM2JNVxjSjphmKW5dJXUNK5iHDooXZ65opRzNNoh0znm9p+5P4DbNRyLTTnc6Kq5/isuNuS+",
+      "k7fuy7+5xoyVNjOrdbmmMt65METpNkq+6blIRAK6qrosN7EFKrpGahi6wGtwN12QWrpNRzG629GjNzjVgrrA1ku6gl7dNx8Olbp2",
+      "KWa6ezcOOFRGo7q1OIC6I+AxOGQerbr7WYy6V/ZaOKCCsrq68Za6JhGBOPI3s7q6lZ+6TMuTOID/rrpJe6W60JafONRkprpeRai6",
+      "yaGoOCIFmbrzLae6XVStOCzph7rO76G6QZOrOJjcZrog05e6OnGkOFxeOLpMaoi6wtaXODbmBbq692W6gFSFOFnEobka4C66/5RW",
+      "OLpw1Lgv7NW5Ja0WOEt32DhNqdm4IuqWNx4bmjne4nk5IRIatp6E8TmWGR866UnUt0LaHDrfyoE6hgdTuP45NzoQPrQ6gL6euASw",
+      "RjroGuU6b0TVuNlgSTpDcAk7Ee0EubYZPzqRaB475dEcue8mKDqZLTE7lr4xuQAAAAAAAAAAAAAAAPBJtLibzDo4P1e7NZwTWbk2",
+      "r884KRMENx8ArrnosjM5S+MmN2fk6bltZIM52CUhN0tLD7rzOK85DbZCN7C+JrrbKd059TJlN/xyO7p3uQY69W2pN1OGTrrkQSA6",
+      "yK7mN/j6YLqZ0jo6ktkIOE6Gc7p+S1U6OjokONBmg7pLr246DhY5OJa3jbqP8YI6YxNGOPuqmLox7Iw6qu5MOEv5o7rcb5Q6ET5F",
+      "OIQur7oXuJg6LNc4ON+aubrjSJk6PdgmOFiBwrofwpU6iNQROOXtyLp58I069zYDOCIqzLogA4I69Lr8N/uOy7qrjWQ6USIBOHOe",
+      "xro8wj46znwHOJe7vLoU9BM6aOkEOHicrbp09Mw5Rgr0N6dCmbqjSWA5SnO/N+PAf7rP9y04P0ecN+ahQ7pdH/y4tNt/N29M/7lo",
+      "voq54fw0NwxZVrmES8u5xQjhNsGqwjik2/65vxYTNuExzzl0NRK6OwGEtlOQNToi8B26sNxMtyHufzoO5SG60g/Lt99cojr0QR66",
+      "zRUnuKv4wDqFwRO6CfRquOAh2zoF0gK6OrGUuHeN8DoALtm5A+ywuH9IADs2U6W5l+HEuPZ8BTsuNlq5FLbOuMPoBzvoIc+4iJ3M",
+      "uCpwBzutcpA26vW+uIovBDuL38c4PVyouMiV/DrIKDM5HL6JuI8o7DqktG05tSpIuEi+1zqdVog5mvfht8mxvzppHY457h2yttsE",
+      "pTq4ZIc5pAiPNy/ziDrgiGg5RakiOL2eVzom6ig5mG90OII2HToh4KQ4S62hOPyKyDnS/cO3SKbCOIrCOjmvrxW5na7fOFYrDred",
+      "cpC5P4j3OOaTNrklA9q5bZwFOXFRpbmR1BK6TLEMOaoR4rmiZji6FBEROWBaCLpIjVu6WwUTOXmXGLrkhHu6cOQROc4UIroFlYu6",
+      "I2sNOUgpJbqKe5a65rkEOb5YIrobBJ66FZzxOI37GrqLCaK6NA3RONP1D7rWAaK6KwWsOIi5ArpP+526suKAOAAS6bkY45W6BJco",
+      "OF2+zbki54m6I4+QN54NtrkXuXS6uf+gtgpvpLmMCk+6/QHTt9sTmrl/ZyO6dJo9uFGnmLljNOW5SLuEuIVYobn/sHi52AmouKpr",
+      "s7mZSt+3ABTJuJbaz7kHwUU54z7luLQU9blAZtM5rkEAufW9ELpwGCA6LAsLucMsKrqF+lI6assTueVkRbrcqYA6abQZuR8xYboc",
+      "mZQ6Trwcubp1fLpuq6Q68I8auYASi7qzjLA6kEYVuV5SlrpXtLc67HcMuX1Qn7oG6Lk6z6YAuYKwpbojybY6oG7luCbxqLrwnq46",
+      "urbEuFlyqLqRhKE6nkukuLOyo7ruHJA6RZKBuAc2mroRhXU62hoyuN5ai7ql3UQ6dPvGt4D7bLpkwQ86dvKAtsBlNrp6/q45NWGF",
+      "N/7K47kUyu842GwWOBWaArn4v9q4c5lfOLtxbDlxhKG5DUuTOBMOHjpZGgC60g+wONG3gjq+Mye66xPHOIiitjrKKUS6k8rVOA3R",
+      "6DrRm1W6aMLdOCnwCzsMVlq6fHDjOOtbITtXelG6jFLdOBGENDstmzu6FfbTOAAAAAAAAAAAAAAAAFpembYEug62yp5CuLNsV7ch",
+      "AoO20e+suTKFrLeGrsO21SMZuq5f3bdy1ua2bRVPuhRIA7jU4wW3bUN9uoVcE7gVXQW3namRunoxIbjEI/22gSmhuld6MLh6ufy2",
+      "i02tuomwQLg5Egu3rkG2uoouULhCdiO3PVO8ujBSV7hoSke3J7S/ulTHWLjxRmC3gj3AuvmMULi2Cmi3ouq9uvQMQ7itpXS3oXW5",
+      "usPtMbgMNHa3F2uzumJmH7hEcG+3snGrukESDbgrNE23bP+hujWn87cpkRG3IR+XuqyFzLcNBVe2TimKuprNq7d6ozs2/iZ1ul+w",
+      "jbdOTwE3EUZQut1Hcrdj2jQ34uYjuoHeYLc45E43403huR/xX7fhN1I3RcFduaG2Y7fKPT43gHsAOLdSardaphw35jucOSlVb7dr",
+      "Bxc3pFcYOm+Mc7d0fS83uYJkOq92b7eE8mo3MtuXOjjxS7dj+Zw32VW7Oql8FLcUotU3iT7bOg//OrZC1Q04AK32OplfqDYmTC04",
+      "5cQFO7HQgjcTV0w4XW4MO0BL3zcqXGg44gIPO3TLIDjGwn04SDcNO08bUjh9nYY4WhAHO2hPfjh9IIo4Oyv6OnoclTigiIs4Ceze",
+      "Ojc7qDjl/Ig4ITm9OkkvuTht+Hg44jOWOiMNxDhL9FQ4mmlWOgl5yjgTXiM47qn2OYtyzTgEf9E30fL0OB2lyDjJHyU3a2Z0uXiE",
+      "wDi84rG208EUut1NtTiAHKi3bplluhwbqDgT+g64hbiWuvjYlzgZhEe4M+u0uhgKiDgHrHm4/YPMuoEHajh9aZO4ZwDdukW6Qzhj",
+      "GKe4BezlusmmFDhCjbW4pXfnupZQyTf2ur+4Zx3iutDsPDf5G8K45WTWumIZxrVNOMG4TsHEuvD1dbfotrq4VQ2uulo75Lfzd7C4",
+      "DV6Tule8ILjSPqG4aepqulaGR7jq4pC4yYkqul83abhsYHW4tLnOuZHVgbgLMUe4kHcPudCWibhN1RO4cND3OPHykLiSTbe33b28",
+      "OQz5mLjNYAO30p8YOvWEnbiCKNA2KWdLOspGn7jdwqg34Ex1OsIln7hGZwk4nDOKOpCUnLhxsjY41c6TOiD2l7gSzVY4AeCWOnt9",
+      "jrirbHE4JneTOpMJhLhrQX44dEqJOtaWcbiM9Hg4ydhxOkMhUbgB9HA4zFlFOhwcNrjz6Fg4BOoOOtP9FbglgT44AlygORSc6re4",
+      "Uh04AudBOD1iqbdZQ/k3tyhsuWgAO7fbA6E3mVICuqEGH7Y6qyU3M+5GumSIuTZIBwe2TdqCuhgVWzeyHT23JlyeujcAnzfz5LS3",
+      "2eW0utLQxTfz1/C3qVbFus2c5DdwARC4F//OusGkADgw+he4GNrQugUxCDiddBi4zTvKuuGCCjhBgw+4WGO6ussaCziOtPS3puyg",
+      "urqJCTj0LtC3uMt7uq4M/TfOWJC3RAQlunbh0zdnNzW3tnl/uYewrDfkEIy1+l4+Of3qgDfMYvU2P7skOkj+NTf6JJM3exyNOiE/",
+      "nTamXOM3KKjFOlON1DXJ9h84HPn5OhHVCrUDJVU4kQoUO/7EgLWDtIM4LNsnOwAAAAAAAAAAAAAAAAnT6bZUdha2seh7t2jMk7d0",
+      "B142yGhWuTkdArgDWzM3ZGfQuaUrNLhQi483cksSunJtYriXD8c3ZaI3upFchrgBLf83gmFYus1dmbgbJR04vxF2um3Yr7gguTs4",
+      "GYSIuk+Yxbgau1g4sKGUuk9v3bgzQG44OtSeuv6B9bg5bn84YgKnugmaBrntjYM4G7CrusAfErnLrIE4Tq6rug6tGrkn+XI43YCm",
+      "urmDILnkDVQ4UAObunOPIrnK3io4DxKJupzlH7k63uw3vkZhuh9hGbmZ5no3lCwkuo/NDrkMXZE1Olu5uXUNAbmCgzK3iD5HuL/O",
+      "3rgyzKm3imyUOeFBsrg+vPG33qQjOs86ergUvxC4AKt7OtGYA7gxJR64P+amOrLho7UQ8x+4EMPKOhzj+DdEjBa4ek3nOmRAezjZ",
+      "Rfm3DxX7OqUSujjLUKa3N00CO+9P8TjNmee20WEBO7URETng/OM2bH31OlisIzmWD6s3I77cOusQMDnfbwk4VXu5Ol9dNjmgszc4",
+      "KfWNOp3YNzlJXV44smI4OkmqNDmeeXo44vacOejsLTlVLYU4ovXhuIkHJDkq/YY40tgCuqbTFzmy9oA4crRguts1CTlx/184GdeY",
+      "ulXs7jhChyg4fMK4ukn4xTgwEMA3CT7PuvQymjhzQT02Lbrbuv98WTjMBqG3MVfeurSsATiwVDC4y6XXugdORjcDZYq4QZPIuk0t",
+      "wbY6XL+4v6iyulVSs7fyB/S4DF6XuuLxDbg7gBG5D0NwuhIVO7hmLCa51yQtunDfXbjTyDW59E3RuRI0fbiM4z+5FrMWuRj8jLiT",
+      "RES5OuvGOJoKm7i62kG5jVGhOcjDrLgebjm5ECX/OYlxvrg9mym5fZskOm5L0rhucRW5z3A+OiWw5bhpRfa4CBRNOlT/+LitrLm4",
+      "oYtQOuBXBbl/I2+4W3VJOs6nDbkiucW3V/o4OkTUE7lJPy83amcgOvZaF7nFcTk48F8BOplKGblR3aE4qNC6Oa6lGLnjheE4wUFZ",
+      "OR9SFbmYuQ45M0BhOL9aDrlJxio5qbHLuME9BbmpskI5XXl6uQL27bhv6VU5yTm+uY1yyLjX3GM55S/zub8cm7j2smw5rEIMuuaR",
+      "ULiFFW45GWEWujzar7em5mc5lGYXugwPHDdeEFo56EQPutuVLzijIkU5igP+uZGinTjHDis5DdfNuXY25DgK4Ao54pGQubdfEzl9",
+      "+844AfQSuVezNDlmO4U4h6bxNjyAUDnQzuw3u5MoOSdaaTk9TwC3lnOkOR5FfDmMHSm4cnTwOUMbhTm7jpK4lQIbOgJBiDmUY8m4",
+      "Fvw4OqsTiDkihPS4CR1ROhF6gzk80Qq5ZiBiOkAveDnlmBS5nOhqOmcvXzlFQRi5s4tqOkwZPzk/kxS5xIVfOqPrFTlSqwq5GV9J",
+      "OhTgxThanPq4TuAnOuMBHzj5rdC4BUH1OVX6ubdFJZ+451iHOemUrrhRLVm4+waHN4dhGLlFhr23w2d+uUu/UblcpXo2CRQFuswY",
+      "grmuSPc3/5dIug2blrnQOU44scqDuuF9pbl+jIY4bJCfuvUPsLmgOZc4u5O3ugAAAAAAAAAAAAAAAGKPNzizUv+3Zmr8NEdZmziN",
+      "S7y4wwvEt01O5jjzWyO5XnA4uEUcGTn2D2O5iw6CuLmUOzm3G4+5GdqjuK0xWjkepqu5iGjAuOz7dDk3ise5pgbeuE8Ehzm2NOO5",
+      "FGD3uCzXkzn+Pf65LnoGuUY2oTmxzwu6nzwPuVX7rzmhNRe6UCASuYMJwTn+YSC6XkoPuZ/v1DnHhSa6vfsDuQRC6jkA6ii6IUDo",
+      "uBguADqrFie6VzjBuJKyCjpM9CC6bA+UuBBGEzparxa6Jg5IuIt9GDq2nwi64g3Gt4MZGTp4Nu65nETMtX+dFDpq28W5SFylNyBR",
+      "CjpLsZq5qeYROL6s9DlmE125FDRLOF00yDniDwa5uTKJOD0Jjzn8S064bMmoOND1FTmRqMY3u9TJOL13j7aRSLs4FBjqOAasKrlf",
+      "ohg5wiUDOTOoq7mu9Ek5vwYOOYGTALqDyXM53p0WOVaQKbpEYos5HR4aOVfrTroITZo55LUTOSnhbroiJKg5OogDOez3g7rq1bQ5",
+      "ENnPOIeRjLouxME5L9uLOECckLp7uc45PpMUOAztj7oMX9w5wgduNgY/irrP++o5ge7etyvdf7qwWfo56tleuBDXYbp/YAU6RLyY",
+      "uJHmOrosfQ06nVizuH+VDLqtaRU6wSy/uCAJsbn7fBw64R+9uGokArnbVCI6cr+tuG+RyzhbqyY6McGcuCyHpzkhvyg6ROCGuMcv",
+      "DDpe6ic6L+9ZuL8KQTqQpSM6+AQruLL+bzrRyRo6iTvzt87JizpWgA06myyKt38xmzp0Gfc5mrORtukdpjqEPco50SviNgkTrDpm",
+      "xJM5qjCPN5sArToM2ys5xZ7RN63+qDp43gk4UST2N3fnnzo7gd24z/IHOKItkjqGcoO5TpT9N1upgDqg/c+5PFXhN/ubVzo9gg26",
+      "kTitN1QEKTq/zjG6ZNJMN4v97TnUM1O6dzgINtkGhjnaaHG6IgQdt3JHZjheqoW6BUu1t934FbksDpC6fzkJuJQGrrl6jJe6Ra85",
+      "uJG2BbqpkZu6G8hjuE8YMLoMmZu6LBiCuFkxVbomcJe6hJ2LuMeRdLoQ2466aGGSuN5hhrqvyIG6MuGQuLHYjrra7GC6OniMuORp",
+      "k7pCsza6FZiCuFzAk7pwogW6TwdfuGYFkLrEzZ+51VEzuCE6iLpovbi4lrb/t9fFebpMAgw5xyVptyGNXLreJbg5JdoTNmUzOrqU",
+      "JBI6IcaxN1kfFLrhHkQ6LkMnOCcu2LnncW86VKpxOD7gh7nIzok62hCbOP6647gMYpc6w6u4OEzlCjiji6A6aKzROE3fKTka1qQ6",
+      "BBPmONxPkDmXCKQ6DYjxOKCTwjncIZ461uH0OOwP6jnjQ5M6z9TwOINjAzoPuoM6ZtXjOD90DDpEQV46uo/POIRDDzqWXiw6VlKz",
+      "OKaYDDpHLuU5aLOKOJhSAzqxM0w5Qt8zOPKF6TnMWXW4exl1N3IUxDn8YaG57Y9ztwV5lzmv5g26MkQ6uDWyTzlYN0S6aZ6fuOV0",
+      "5DgzR3C6X1vZuPG69DcBl4i6XB4JueJRALge4ZK6x+weudpdhrhm35e6+7cxuQAAAAAAAAAAAAAAAL1xETiTKyo4D/bmtl3+2jgW",
+      "eZI4lU1duMkvQDmPFdk4XbDPuP7mhTmoWA45bB0Quf7cqDkHNis5L8swuWmgyTnu9EM5CTBNuexG6Tl76lk5F5hnuarMAzr6/W45",
+      "lRJ9uU5gEjpiroI5S4KIuWHvHzrfXY85P4OQufMULDpxsJ45aNaUuXB/NTrWhbE5WNaUuVg9Ozo6Hcg5546Oud6JPDr/luA5MxuE",
+      "ucTlODq1TPk5Jz9qubhMMDrt9Ac6x15CuaLAIjrTrhA6NUITudDxEDr0cRU6Fz+2uDSb9jnqPRU6pBPhtzKsxDmP8Q869KgcOH2O",
+      "jjm8GQU65JrYOPLpLjm9C+k5SPQwOQFmiDhw7rs5iKJvOYFO7reRLIM502ySOX3E5rijDP84OkenORxsO7k+Db23M/qzOcM8drmj",
+      "6jq5/hy4Of0lkblGr7K5Mt2zOfruobl1CwS6JrunOYMHrrnsuSy6yL6UOSS3trnU51C6pYR5ObKWvLmodW+68zFBORk6wblMX4O6",
+      "TL4FOYrwxbkC/oq6RIqTOHDTyrm46o26fVdVN3pc0bm8B4y6DecnuFM02bm6c4W6N9i+uDCw47nkZ3S6IoUSucLF8Lm6GlW69DA9",
+      "uRoO/7lYfS26vxJguWL7BrrP5f25x098udhcDroNCZa5hkyHud4KFbohMp+4BcuKuW8WG7r2yRI5hECJuTvoHrqXMLo5d8eCuUqW",
+      "ILrkHRM6u8dsuVMJH7rUcUU6HXNNuSPLGbroC3I69fgnucD/D7pLjYs6r2P+uLAiAbpkEJo6nKWruEE+2rnn2qM6yMsxuICbqLmr",
+      "mqg6XjTXtkFPWbl4Nag6NnzhN+uho7gRuKI66+pqOBDzgjgaTJg6X66oOB5wWzlPuYk6y/HPOESUvDk8TW86jRftOHuPBTqGv0U6",
+      "PE3/OO7MKzovFRg6WJEEOUSGTzqBj885lr8EOQXHbzpZHVk5LSABOVKqhToa8583FXLyOJC4kDpnqSu56CfbOISEmDpX4rC5qqu8",
+      "OK6ynDpWCgO6GGCXOGvbnDqC4ii6Af5bOGyxmDplw0m6gQIIOGRLkDr2BWW6jL9DN9Fcgzre+3m6dYnKtoC+ZDrNWIS60CXAt2Y9",
+      "OzpaLoi6G0EYuOERCzpnnoi6CyNCuC2+qzlKrIW6RdBcuK446DjqNX668IRouJJq6bjpEmu6GehluJGvrblZEVK6H7leuAXpDbqV",
+      "QDS6DPFHuDKhQLra8RK6hxEyuEXbbLqVDN65fXMSuJPPiLp0CpW54xnot8z2lrphbhe5/rGgt0xMoLoTb1O3AT4/t03bpLp/RuY4",
+      "meo+toxRpLqlZGM51bCnNqEOn7oe06E5Rg5LN1KqlLpqz8g5lHOXN6Vyhbp+XeY5/bu7N/43Y7rc6Pk55knXN7iUMbpo+wE6mn/V",
+      "Nz4D77lmtAE61RrON6ZmXLnLWfc5vkm2NytsQDjmR+E5DmqUNy12nDnKgMM5MJ5VNxUiDTqDv505zj/tNsVjRDoSo2o56bsUNB+P",
+      "cTry+hg5XuPQtpvOiToUq6E41jdMt+MPlTpal843HPmNtykcmzoaKJi2QKCttwAAAAAAAAAAAAAAAHF0Tbjrk9U2J7WztsUP6LhL",
+      "JQE4IWSGuC6xQrk19nQ4yg/0uOv/h7nFabg4eTEkuUHlrLk2dQA5n8FIucOL0LndEik5aC5luZ9187mb31Q5vUp3uRxxC7p9ioA5",
+      "TKmBuSJ+HbqspZU5GtaCufXuL7oVLKg5Pj9+uf5hQrqP1rU5swdwudqiU7qHHLw5ddxWuVuEYrrE2bg57BkzuTC3bbrKXKw5FmMI",
+      "uZZ2c7oE5pY5WUyhuJrlcbp4fXM55htxtwnuZroC0S05DsVmOMT3Ubrbq8E4w/YDOUNzM7q+RYc3Zp5KOSx4DLoyf2u4ZNKCObNK",
+      "vLnP+fm4A8yZOY8XKblaBDG5PMOnOfswVjgXC1S50+2rOWnGjTnXiWS5i3SlOZ9U/zmiXWK5NCOUOSVgNTphxU65MvhvOQjgZTq7",
+      "RSu5zScnORJthzpzq/m48xeiOJAxlzpdiZC4guRrt+F0oTpR2pm3heDZuN51pTp0TdM3eRhDuW/xojrfsmY4LQGFuUHcmTpP8404",
+      "tlGeudaAijrKHX047tGsuYmrajoVowc4gUuxubTRNjqAC4u3/lSqucUr9jk3V6u4yciZuX9mZjn0biW51HyAuRjAJ7jt8Hu584BA",
+      "uSDZmrm7nqe5BU/wuHPhC7qk2cy5R1QquPDgQrq1Ieq5pygROCCub7ozU/y5o1PdOKf6h7ofLwG6w54uOUSvkLrm5fq5NadhObDF",
+      "kboNZ+a5FiiCOU60i7qSz8W5XM2KOYKWfbqNz5q5rSuLOYzfV7rZ0k25MYaDObRAKboJvrS49VlrOZSr6blYcAE4pelEOVC4dLkn",
+      "+Rw5UPwVOQ0FobeAloo5ZqLEONwwQznQ98A5IBUqOJI2xDkIHfA5Wzs6t760DDp1dgo6nb+AuCRSLzoEGBc6m17fuJx1SDpGNx06",
+      "M04XuQ7dVjq9WBw6Tig2udLPWjozhBQ6qAZJuWzDUzpkwAU64wBPuRppQjrVq+A5+FdHubNzJzplbqo5oV8zuZE+BDpBHlY5FVAS",
+      "uc+xtDmW/5U4aAbQuB+jLzkq7Yi48KZZuC1qnLdfe1G5hGAQNScPV7n+zqi56CteOOeLxrmklN65B6DWOOviC7rEhAO6B78WOXW5",
+      "LLpNpQ+6oAc6OR4NRLpoixO6LipQOfdEUbpV+w66XwJaOT1wUroijwK6aI9WOQuDSLrP59651pJFOTgZNLpnYK25pyMqOXGXFrp6",
+      "3ma5sc4FOc3l4rk9DM24n+G2OG/xjblNFQE4r7cuOCKjxriJRyo56iqNtoDJrzi0eZk5pJ1OuCgBiDnXNNs5AiXGuBZ73jn/0Aw6",
+      "oVMNuTOSFTo3zic6HYc1uZznNTqClz06XplVuZVwTjrRKUw6jJ9uuap8XTphYFE6Fcl8uWN/YTqD+0o6eyp+uVy0WDrg/Tc6DZVy",
+      "uZLXQTp9rhc6LoFYuUXHHDoy9NQ58YovuekG2DnOOVQ5JiT3uGL6Rzk0x723yQdruPsSXbhD04K5XlUfN5VBnrkiJPS5t7unOEFa",
+      "DboZ5iy6ENcaOaCERLouoFe6KEVfOQzKcbqht3q6StKOOTj7ibq+3Iu6GeSpOQAAAAAAAAAAAAAAAEEa1jYewhe4QQ7stxVFjDb+",
+      "uaq4RG6LuQIBaTaWXw65Owv2uZ0CSDanUUa5fiQlut8owLQwV3u5dGxIugIY3Lajb5e5/U1luooYfbcR17C5hpx8ummqzrewJMq5",
+      "krqGukQADriRSuO5o3uLus8BKrhi0vu5T8qLusezLrilJgm6L2eGuv3bFbiYchK6qCJ1uvlPr7fu4Bi6fd5Nuu9nhDV3nBu69uIY",
+      "uqTu7zdKXRq6kQewuchRdziEGRS6+m5luI8PujieVgi62EB9OU6Y8TjN0O659pcLOqR3DTnRzMO5pMBQOuoVGTkz85C5iJiFOh3A",
+      "GDk12y+5/lCbOmkrCjmdYk+4JSSoOnmB4DhG0Js4k1yrOqiCljgxnU85ZKikOrN/4Tc0EqY5nEmUOt7ty7fuhd85X0J2Okvfpbj2",
+      "/Ag6DTg1OuhaC7kbfR06BFnSOTjgPrn2mCw613qzOAUhabkCmDU65yN2uWsXg7lNpjc66cQMulc/ibnA5TI6dxVSuufKhbk3rCc6",
+      "i9iEujUMcblSPxY6VpmXur0ERLkO0P45EOCgurx7BrmLdMg5H42gulmCcbjm+os5eYGWuuucvDdG2Rc5RnGDuqHv4jiTFbE3aHxS",
+      "ums6SjllR864bagUuoHtjjn9hlq5E3iiuQHoszlOUp+5XO1JuCXk0Dnf/ce5AeJVOcsD5DkGiea5qJ3iOXZs6zmzk/i5N+oiOsOa",
+      "5jn0cf65PDZIOvLw1TlK8Pe5sbRfOjfuuTnI1OW5OQdpOtRNlDk5vcm5REZkOlsGTjkkqKW5079SOp6c1Tj613i5gRY2Og9X3zVN",
+      "5x+5XbMQOq8Ez7iipoq4s27KOfMgTLk/bIk3/yBYOaEVlLlZw8Q43JXKN8u9u7mN7Sg5bQcduUD02rlYGGU5CemgudUJ8LkSrYg5",
+      "hQDmuQv4+bmowJc53/AMuprP97lDLp85xlwdurJ06bkr2505IkwjutEuz7lgZZU5dI0eulfYqrlKhYU5HoMPulCqfLm51F45l37u",
+      "uXYpF7kzrCc5a16uuYN9K7hmwtA4A9NHuR7VhDgIcw84Mj0ZuKTLKDntkQi4jyD4OAhBgjm/1sy4diuKObW0pzlpmCW5/kbNOfJH",
+      "xDn/xFy5BicBOtI61TknCIS5NCcTOqqD2jle25G54R4cOv5T1DkCJZi5cX8bOq2hwzlZ15W5dpIROtbEqDmh8Yu5LI3/OWtDhTlt",
+      "HHS5I+PNOZ05NznifkO5t+yQObXMsTjhcgq5+BgZOWY/UbfMCJe42RYGNx766bhC6D23m4UIudOrWrmxpUo4WUaKufTHnrkGk9g4",
+      "TN/JuXjSy7nB7R455dMAuscf8bkHjEo5K+kWukBwBrp1i2w5ZoAmuj2gDrrPHII5+xQuuikADrrX44c5Dw0turTbBLorGoc57sQh",
+      "utZB5LkX1Xo5n6gMuitVrLld1Fg5m4rduQ9OTbmk5SM5pNaTubSvObjGx8I4PxD3uMB+7jiEoKA3+WZsOGU7jTm0b364nutyORpI",
+      "1zmWoBK540vROV/LCzqJ4lu5cmAROhcWJjrJmIy5ZVQ1OpbhOjoXWqO5LWhVOgAAAAAAAAAAAAAAAKMGP7e85Sy4fPGCN3XiL7ht",
+      "Mce4ltcaOYQZorgqTSm5AJyGOXJI7bik+my5FEGzOePLHbkvV5a5JtLXOb0vR7n5erW5dxv2OTtUcrl7YdS5EF8HOsJzjrmMWvO5",
+      "MTkQOo8TorlkZQm64QkVOs6Ys7mbDxm6XoQUOmqrwLnmbSi6UokNOisAx7nDnza682n+Oe77xLm/sUK6cl7ROXhsurnRSUu6ydKV",
+      "Ofwlp7mxNE+6j2YaOat0jLmA3ky6ZFUht7TQVbnb2kK6MeA3uQFTCLkHmzC6if6xuSsnUbidcxa6l/3+uWknAjhgKuq5cpYeuhGO",
+      "4ji4spq5RwIzusU7ODmi4QK5Ytc8ujMBcTnFm3M4OG47uqEIjDnqAYE55nkuukmNlTlLqOI5J6wXuhe3lDnLmx86NlvwuWsYijmZ",
+      "gkk6miGjufALbzkC0Ww6/1QWue5uPzldD4Q6bl8SOGX8Czld2Iw6J9VgOcoYtTjU9I86kiHHOb0SRjiWLo06d/kIOlJ3qDcGW4Q6",
+      "naklOio23jbdtWs62Ug4Ol0ACTewSUQ6KI0/OgU6yjfa1BM6qI87OmHXWzgJ/rg599crOoAzvjiB/wI5nJgROk94DTmXPeW49eje",
+      "OSUUOzn1HbC54L2QOZ7RYzlLqg66OcLyOO9hgTlUkj26H/8/uACNijlUmWG67t1OuerOjDltp3m6qPKsudPxhjmK8IG6tRHmuXm+",
+      "cjl8VIC6MZQHut0BSznDc3C6eYsTuoyBFzmMGVS6jh0XuvfZtDgRSC662x4SumhLtDd+TwG64WUFuq2pSLiyy5+5pqLkuege+LiP",
+      "eua4MM2zuaJmRLmDuaw4NxV2uZ3Ng7l3WYk5JLr4uHXzoLnL6Nw5emGhtfrDuLmGBRI6u1TrOECuyLlX0C06PtVhOVx+0Ll46UA6",
+      "8xueOcjqzblwh0o6a3TAObVCwbnzwEo6A4rWOVx8qrm2G0E6DpjeOZCNibnvJy46/lLYOckpQbn1QxI6YKbEORnuxrhSB905Pdak",
+      "OdjcbjWjFIk5gJN3OVwPzDiKQ7U428sWOasfQzlGz8W4FXY+ONN4iTmGlo65veBguCi8qDnFPeO5BPoauZ5ivDknuBW6ak1yubAC",
+      "xTkBXjG6MYSdudsGwjlXVkO6ppS4ue0jtTmeTUq6nCbIuet1nznnuka65U7MuU9mgjnidzm6rkbFudQ6QTnbyyK6Qg2yuUMu5zjR",
+      "eAS6bgOVuWt1/TeU3MC5wiJfuXOcZbgjYGG5jJ4HufrUFLkBH1m4pIYkuEMKc7m5t+w4b2pdOClgp7kJuY85i94TOZq90rl4Mt85",
+      "vTprOZ0I+rmDvBM6ZNybOaGbDLr+gjI67ay7OWuyFroUDko6op7TOedSGbo9F1k6McThOecWE7pBaV06N8zkOcoYA7qX9VQ6az3b",
+      "OVXp0LlNwT46edTDOd8Nirnprxk6BPefOUC83bjZfNI5a/xeOeODgDiBqzw5+LzbONJKbDkTxIi4x7GCt+jExDmQH6S5dj8SuTzt",
+      "Ajrq1w+6Ek2HualnHTqmKEa6d0zBuTuQMTque3K62gn0ubleQTowM4q6XfMPugAAAAAAAAAAAAAAAMkb8jfQjl63XGAitu+vhzg4",
+      "4TG4rhw1tgjn5TjX26q4SRctNhzFIznTtQG5klsDN3TGVjkcdjC5nBNqN2oohzkyQF65KQSpN/2tpTl1sYS5GPbON63bxjn435e5",
+      "uB3tNx9o6jn/oKa5vtIIOK34BzoVma254yEgOCMZGjo2DKq5YE8sOM2iKTrSHJu5ntAqOKE9NDppgoC549gQOMbYNzolQDm5iLLi",
+      "N+JuMjrM48e4TLmDN5lwIjrM5ga3dcMuNtqpBzoXMp44/itDt4G2xjmOcho5QE/Xt1w1XzkiclA5FdgluC4X8Deb3Wk54X5UuNnQ",
+      "K7mV0GI5WtB6uD7vublKWjs51yJ/uDY7DLohvOw4jB1ouFNiNrriROQ3cjUxuFowWbqasZG4VCuwt03bcrpyCy25/dNgNtnYgLpK",
+      "g4G5enTmNwfzgbpZCp65OjhJOGVPeLrWa6a5W+OBOHKAXrpzEpi57tiLOFA4N7obWGe5w/mDOOaFBLoMTe+40oJVOAwJk7kGEpc3",
+      "wR39N8wlHrhcaSs5MO7FNvP3WTnmM6E5zJ6Wt5fC5TlL++Q5KlUhuBC4JzrUaA06HlFfuPotUToGzR46EXx/uI9zbDqwiSU63NaA",
+      "uJjEdzr9cSE6a2hsuJmMcjqvHRM6r51FuI0kXjoJzPc5/cAOuMRuPDqYt7o5Iraltw1+EDqEMmY5MAmEtsFbuzmvuJM4jXExN3ck",
+      "HjnAw6648jTBN8diaLj5EnW5Un4MOH4mg7lhQcO5NqgxOHAl3bndPgG6zq1QODzjE7rJ1hm6BLljOE4mMLoHGSq6I3NtOG/TQbrA",
+      "cDC6kOJlODlqSLow6Cu6fYRIOEE5Q7rOzBy6FJ0bOEViMrocnQO6+MK4N9F1FrrxLMS5uXNONhNS4LmtPmu5EzaLtxvRg7ls5YO4",
+      "FxwWuBllZ7gAK8g4AZhUuOpbHTmw+no5hIWBuJz2tTkPDLs55uyMuCZqCToqv+Y5NpyMuOuWLjovr/05ddN+uFJ6Rzr8GgA6RI9L",
+      "uKo8Ujozoe855FsKuGiYTTpj/s45v8F/t/1OOjoG8KE5pj50NaSBGTrDqFw5tluFN9wS3DmRXd84uufgNxS9azl34L82wqIZOOrz",
+      "iTcloLi4UpowOImCSbkdiTO5pfM6OMDoyrmBgHy5Jm02OL0SEroYzJq5fh0kOJw6NboaYq+5wfkNOI+5TbqK1bq50NvgN6w9WrrH",
+      "kbu5zp6UN56pWbrfFLG5cXcGNxDQTLotbJq5iPDLtQpIM7rg3225U6Qpt2D2DbrDJg25ufuUt8f/vLnNfMW38Ii3t4laGblbtdc4",
+      "qJ/Tt1Vpvjj1znI5xjfJt2+Urjmtnbg5hJGrt7ZLFDrt2ew5cUSEtztMSTp6Lwg6QMkYt19VcDqneg46XJIwtl5sgjqduQg6nG0b",
+      "NnJLgTqZ1us577kIN4zUZzqlmbE5/T48N/gcODpdFFE5KrJbNwS+7TlXXko4LIGAN7zLLDnfDMy4YIxRN4OWD7kloG65620aN0Kp",
+      "3bnFta65XqxdNsOYLrpsCNi51jAWtujyXrqPvfW566krt+XxfbosFAW6d0intwAAAAAAAAAAAAAAANDxLrdEPvW3lv9YNuihJ7gF",
+      "0Iq46LQXOAS6nrhNIu24MeWMOJOb67i5ZSu5HBTBOPYUHrmwLGW5hPvrOAK8Rrll+JG59ZIFOX3MbrnJ/rO5N2IOOSDviLlglti5",
+      "VysTOeS6lrnJ1/+54h4SOefUnLnUPRS60QYLORiyl7kFWCe66lD+OKWRh7lkRze6+JvYOBrbV7lPc0G60UKpOAkdDrm74UO6YwVd",
+      "OJuPYbhcMTy6J7qQN2NR/zcjnCi6eWzGt5F04jhkZAm6m/2PuJC4MzkKj8C5rZn0uM3GYDlGoz65M6wmudc1cTms/qM3QAlEudZ9",
+      "YjlQ7ms518tOuagsNTm4xN054lVEuRnx2zhfVR46iRonuTWMlzfAs0Y6DPrzuAOvobh5LWY6yzqAuLpeMrlZ53o67BSpNE7PgblK",
+      "4YE6jXN5ONUSnLlxon864ivnOOjnorl3BG46lYUZOd0VlLnCSE86LvsrObFsYLnfaSQ6WfosOXgc67gL8d85HfIaOXq+ZzdOUFU5",
+      "jSL2OMtFHjlJwwO4lZCiOJHRlTlHoom5rykBOH0Y1Tk9Wfm56lCIt/hjAzpv8iu64vt1uGJBEzpMVk+6+8bCuLMBGTqqoWS6UUv2",
+      "uFtjFDruf2q66lMKuekkBjqr+mC6oTIPuZM/3zlnZUm6I9YIuaY1pDnSryW6OrTwuBkoPjkBDvK5Ko3AuI/WKzggRI65RP59uGqL",
+      "17hqj5y4n7fSt44nfbn6jvM40vFgN5t/wLn7JZg5PQlaOARz97mPReY5aGy5OFRkELpvShI639j8ODJNHbpYpCg60s0YOUIMIbrS",
+      "pzU6mocqOW5eG7romDg6mWYxOWj+C7pCbDE61NgrOU7z57mTPyA69VwZOb28qLn+UQU6sdf7ONklP7mUj8I5jH2wOD2cDbinGlg5",
+      "7owuOOVw7Dj6sLI32hiFtpFLfzmJxTW5U+xPuNOYtzlCKr65SPrAuFVJ3jnKgQu6A6QEuZi38TlOHy+6/tsfuZPU8Dm0gEa6zA4v",
+      "ucrB3TnQSk+6t/kwufT6uznOAEm6/rcmuWXsjjlN2jO6TUsQuW5zNzkoRRG6rIjhuBFNmzjwRMm58HGVuEQsybc4lUS5rc8HuIAr",
+      "77iBPJ43wagWN29sSrmETWk5yDpKOPFVh7kANtc59/SrOJidobm3zxU6h2zoOBHdsrlkBDc6eJ8KOWzlurmhPU06b5YWOTd0uLnZ",
+      "Blg67T4aOdU4qrmNhVY6xBkVOVapj7lJOEg6UScFOaaUUblr2i063C3cOH+43LhcOAg61/udODQ4/TafgbE5XR0oONiLCTlxVgQ5",
+      "R4QuNv9rhTn/Y9q4738guHmpwDmBZbK51dOmuMi57zkD1BO6+VzyuJQ6BjqKN0a6Y+MZuWXPCTpAEmu6fMovuSySADqshX26LG45",
+      "uZE32DnUI3q6phczuQA7mjlqKl+6O4ceua7OJDlxwi+6oK/yuOebVDfy8OC57XmRuCjW/rhyNxy5F/6OtzP5dLmQ1hM5AXEeOO9H",
+      "prmdJtc5hsi7OIPvxLmP+SY6DXgMOXTj17mx71I6vgg0OTDg4rl1pG06RvpSOQAAAAAAAAAAAAAAAECUILYi+Kq27om1t1X/47bv",
+      "ZjC3FuxnuQv/Ure9uoy38YTPuWLYlbf9MMS3eeMJuipRw7fenv+3VFsmurfh8bcxNxy4jV49uhpmEbh0fja4tmFPunUWLbjuaFC4",
+      "DStbuk1XS7h8uWi4Ss5euhv1ZLjbDYK48e5WulzpcriBuJG4nCtBusI/cLjzW6K451kduqezWri6PLC4IjPXufisKriXbbe4+9Q4",
+      "uc6Iy7eMI7S4Jom/OBoysrbB8aK4HNrBOT6VbTeWwIS4K3clOq0xAzjWMTO41KheOmXPNjh+Spe3J/SCOvPuTDh8DhQ3Y7+LOjwe",
+      "QzhhSxY46kWIOhoNGTg9kIE4ATBxOtCqtTcun7E46xQ8Or4PUjbqtdg4U1btORoIkLeWyfM4/mAdOWHFHLh8qQE5SUAouS5LZbg4",
+      "SgM5bPXquRepi7hjwf04XO0zurkXlrjg/Ok4xe5euhm1kLjs28o48MVyuoH8eLh3nKE4RYBuuphvL7iCR2E4sopTuvBlmbfn1+Q3",
+      "J8oluvmWIDdp4WO1jfvUuXoqLzj+DPS34qkguRymmDj3Smq4NAbVON4j1Th8eae4YuewOZZTATmgac+45GoMOuQsDzl0Luq4lRkz",
+      "OmDHEjmmk/i4rMpKOqh+CjnfwPi4YShSOrKL7zieJ+u4Oa1IOvOttjiiyM+4zUYvOli/YDgogqW4BuIHOpZGijeZKGa48uirOW+u",
+      "qrd7ZPG3dXDmOHKHZLitZeW16VP8uNEAr7jEWso37DC2udna3rg8kEk44JMRunps/LjeZpA4mes+uhQCBbmxzrE4lkhguvA2A7kH",
+      "h8g4wHxyuoHp9Li349I4uXF0umNk17g8O9E4041lupLTr7gbrsM47tRGumkvhLhTvqc4izEauqnYJrg8/384oMPEuX/ujreCsCA4",
+      "TR4Oucx1nDZrHTI3rrXwONe40zeG+pq38uG7ORspNTjKhEm4u1MXOgYWazi8mZ+4GSpGOmutjDigctG496pmOp9dmzjW4/i4o+Z2",
+      "OqMqnziipAW5IZV1OvwTmzgqrAa5zUVjOmsljjg/M/e4n7ZBOnhPcjiFKc24Z38TOgh2QDhGKpO4S7a4Of3pCjgF7xe4t9cCOdB+",
+      "iDdY+Jo0RK/duGclobThCR0453youWaWl7dLvJQ4q8oGuvP+GLgNVc84avouuiQqXbjNgPw4ik5LurMbkrj0bg05KCJauscMrbi1",
+      "EBU59IhbuvDgvrhEZhQ5tDxPusPBw7gjDA055FU2ulwbubi1Iv84h6URumjCl7hyftQ4pOTHuSfHSLi74Jw4Oy0+uaB7g7c+gzY4",
+      "VoQUOIE6wjc/heY2nxeHOdDdiTgwjAu4FSP2OWFT4Di/+Ja4hJ4sOs7BFTlBQOa4M4NTOv92Ljmh3RK5BKBsOiOaOTm3qyi5dZRz",
+      "OtI3MTnKaDC54DVnOtmUFzk+9ia5lvJGOnr03Tj52g25R3EVOvSgdTgCdc24l5GsOeFvgDbOllK4tM91OKyEUrgUayE2UttjuYFV",
+      "0ri2Ml44j9n5uWxEFrlOp9E4YTg3uneHPLkrPA85FNJkuuQgXLlDwig5iqKCugAAAAAAAAAAAAAAAPkZvrcmqhG4QUjKtoHZhrhI",
+      "h7e4tmYuuAu65rjdbiG53NCQuIG9JLkqaGi5eES2uBqyWLlc4Je5GsTQuDqUhrkXs7u5iY7guHo8n7ly8t+5p2rmuKLVs7mxxgK6",
+      "W5fiuAZzwLlsMBa61lnSuMbtvrn7DCi6Ga2xuDSzrbnfnTW6KvKCuFTMjrm4DDy6Sc0PuGrMSbk3Bjm6CNOntS+41rghyiq6sQkW",
+      "OHzbcre2HRC6HPGcOJEIdTjTMNG5+I7sOC886DjM31e5gpgTOQH2EjlFu4I31fAgOaMWGzkCj4E5mHMbOUeDEDlJx/U515oEORsx",
+      "9Dj1IS06WYjAOG25uzipnVI6NHtJOGBOhDilZWc6huPLtOyOKzjgG2k6NkNEuKZFyTe3a1c6tYCzuMuRRDe9ljQ6PxPyuBO8fDZo",
+      "iQQ6Yp0JuZBnuDVLYpo5eXkJuSZszDYzGKc4tz/0uG2qsDdFJ/K4APm3uIDJUTgEmI65qPxVuPwexTicgMe5bXU0t/ydHjl9k+a5",
+      "1sTiN/goZjl/Se+50N5sODu5ljk2w+a5yt+cOLDVtDmRYtS5ta+sOBjfxTnAyry5glCnOIqcwzntjqS5MHGPOE7UqDnIvYu5YOdW",
+      "OAwyaTkfcmC59cMAOP3CqTjahhy58FUSNzNxt7g+TYq4ePFbt1Vtibm2aC84OEQNuClT2rms6zM57VteuODVCboXQqU52GWSuHp4",
+      "Fbo98+45ZkyvuD0aDrpz3hU66onBuOLA57nOeCg6efnDuLLWlbnl/yk6vnKzuIwXx7hebRc6EW6SuHp00jjoX+E5lYk9uAlfjTkE",
+      "tmQ5UgFit6eMyjn7SBC4K+bAN/Ps5Dl94Zq5s8Z1OFb/2TkoUgu6X2i+OAN7rjkr/Tm6h+zyOI08WzmRoFO6Q6kJOXXKkDii7lW6",
+      "D04MOYmlgLhNjUG6DasCOS8xJrkKvhq6VFPcOCcwXLk/ldC5kHigOML0XbmpYki5cJUuOGCiNbnufYM2YImuNjNq6bij2io5S47v",
+      "t9lWQLhaRZI52lJyuDkXFDbOSrg5lmenuJLrsDewIs05tfrDuGH6njaq6tc5nhnOuPXGKriNaOA5tm3IuKAf0Ljk+eo5Pci2uDy9",
+      "ILle0/g5hxqbuGYJQLlhVQI6tdZvuGezNrlM1AI63DYcuDz3/rh3hvI5MRmLt+cyA7jm4sI51HydNlwTpDhu02Y5wjfTNySfQzk0",
+      "Hwo3xUg3OI+SijlvWH+5T1N/OHr/mTlPJwS6syCaOFfxiTli+EC6OkCrOIT0NTm3Xmu6LHiwOILdLDjF1Xq6laGlOAHj6rgZ82m6",
+      "nuiOOARlhLmfMTi6kYlVODO2uLn9ida5z+7kN7QszLmQu0K4P+TVtIrsuLl3IK85tSr5t17Jgbkt9TE6pbpvuNAix7jolnQ6Qc+r",
+      "uLoAmjio0oo6A2fOuGewbTlnX4g6wAnZuCo1rzl53mg6QfTPuMgswznftiQ68j+yuGn7sTkpC545c7R5uIoWfzmAuzi4U/fNt3NW",
+      "3Dg5e8G595VrN5jnObjAISi6ZbpoONuZNrlejl665O3LOB/OirnBUoK6+I4POQAAAAAAAAAAAAAAAMaDK7g/I8M3ieZiN8Dj0riL",
+      "Yog4YS7SOAKFNbl5+Os4KK0yOT60gLmz4Sg5IMloOSR+prmSoVw5jk6IOcjgzLlf1oc5FVaVOY3t9LlCh585JCOcOXO5DrrH9bI5",
+      "hwucObTvIroNmr05cauSORbzNLpv4rk5H+d8OcpeQbr0TaY5CLdAOYeqRbqY4YM5az7mOBeHP7ofVys5dp26N313LbrpI4U4zsOk",
+      "uFQ/D7qz0Qi4wcY8uVZ8y7nA2OS4oYqOuSoJTLlAOCS5ngCzuZUvqzd4kDO52jrGufFJfTnfXyK5s67DuVLP7TnA8+24rUqrufyK",
+      "Jzr7Fnm4CzaAufVaTToggZi2Vx8Mue+4ZDpi0CQ4+ZPetigEazqcfoc4pDD4OLdVXzowJJE4RlRrOWe6Qjoj0GA4r8OdOVjDFzrx",
+      "Ybk3W+exORcUxjljNKe3lKqvOXdpKDk0zIq48YuYOXC+Ubi3O+y4e9ZiOb74dLkAqyO5BtYAOfR5xLmSsEy5cta9N6JZ9Lla3HC5",
+      "PUWYuArhBLrjMIi5IukfubszA7og5JW5RcJbuQrY8blFKqC5SZV8uVtr0LnQqaO5pBWAuRrSqLlJXp25215oue4Sf7k1NYm5X4o6",
+      "ua1LLLmWhEu5jDD7uL7WtLhU5cq4D0dcuBh0m7asWNg3rROQN610rTjR/yc5guWxOLbrODlD+pg5W28ZOTJvkDlbO9I5vyhOORvk",
+      "wjke4vY5Bzp0OWrx7TnrFwA6K7eEOYOhBDqIVuo5H6CFOdLzBjrTsbg5jd53OcRh9jkE5mI5u81OOTnkwDnEiHw4f3oQOat9YTl5",
+      "OsK4DJOCOKmGwTffr2a54rLVt8KXQbkE5Z+5PYH5uJchyblhp7C5l6RauRWjD7oFC6a5qWmVuQJ2LLq53oO5GRmzuRaKN7pzQye5",
+      "znHBucLwL7q4mXq48ri+uVXnF7pj8Pg3yMiqubFR5rm+28c4wnyHuVUFjrnzOQg5wSQuuYngxriWZAw53Fh6uG5VlDg2LfM4iVdX",
+      "OFpfXzmlBLQ4fDwjOb9Jqjlul3I4weF/OVUh1TkeiSM42xmiOXPG8Tk8bSQ45HK1Ob3cATqOE2Y4wzO5OayCBjq22qg4MCOuOYFZ",
+      "Bzreqt845jiWOcsYAzrF6Pw4dTdmOQfl7zkrhus4ibsTOTgFyDmBzaQ44lBlOBTJijlVA7U3xtACuJeD4Tir4024qLjouExpr7jB",
+      "Rvq47+U9uds1mrkYTze5h9J3uYOSA7oNOVK5oPqOuWuuMbq3sUS5JA2YufQhULpHawy5WMSVuejGWLoVTki4YE2HuXKCR7oVfXY4",
+      "FVpeudHhG7oc9yg53rgXudA4tLkbfHw5s6WAuLhlG7iWrJI5N2MBOBc+lzmJ44w5LCMCOTvyGDo5m1c5qQlbOa8zUzontdQ4cfeQ",
+      "Ofd1cTqgmLy3MROmOZl8bzqGHhG5I9OpOS84TzrwPm25QoyaOYf6FDrpV4255PxzOWp/ljkNXIa5oJcVOSDckrc3/Uy5nFkROKNJ",
+      "oblDBtK4S1OmuMlYEro98Ak3U2hJuQP7RLp2cNk4+Tiauf9labqmNDI5a7vJuQAAAAAAAAAAAAAAAPVmTLdYmYE3qJTot71izbcR",
+      "cBM4Kbpnuc2sGbjyAHc42g/CufA8RbjiH7M4OKr2uQ0zbbizcfE4YXcPugetjLgwixo5LbAeunxPqrijszw53m8purLn0rj2L1o5",
+      "dzwuulSxBrmSZW45YeUpukQQKbmEoXM5IaAYuqyJS7mNSGY5yz7wuYdlaLmjgUY5HRaRuegMe7k8ARg5/BIzuAfFfrlnHMQ4lVtq",
+      "OVhBbrkkaDI423QBOqbnRLn1ghE1XNo/Oq7tArlUe/O3iy1rOmagLrgy8UC4Npx6OoSBZzhL8V64iONqOisgJDksnnS4so0+OtlX",
+      "gzlTYou4sl74OUiSqTnooqq4MhoxOZNUvzm2ste4d28WuXLVwDk7Xga5yMHcuZITrTmYFh65aAYlurrjhjk9Tyu5iDREuiLwJTm/",
+      "lCa5NMVJukk4RzhqSQ25PgI2uh9IdrjFc8K4WwoOujjBF7n0mCK4wGOzuaOCUbkMi443B3IEuYxGaLkd1Ic4JEujOM+OXblLlsQ4",
+      "t0KCORUVO7m1rss470HDOTpZDblCgJ041W3oOfA6v7ixRAo4QHnyOUiNcbjVz6m3g9/jOS3KIrgqtpK4oojBOUlnEbg5DNu4gZCP",
+      "Od7eJrjFaPC4Q50nOZs5PbjdM8q4VhIMOLWXJrjsY1e4lDXLuNi/j7dNWkI3nxdsuYrc0TeQQqQ4CSy0ueQ0tDgwRww5ZMvoufNQ",
+      "ITkrayo50AAIujCvYzkXPCU5HyESuiwLiDl+o/U4J6cQuj67jTk9MlA4Am8ButFZezlPyvq3fmnIubxXMjmiy9q4yftnuXKRkjhV",
+      "NiW53Wq4tyGUQbjPXji5KP9NObU+J7mlmiG5OBrZOfZAgrk35sy4orAeOvZlnbl9oZC3H1dEOut+oLnIgJA4YJ9YOsNAjbl+ohQ5",
+      "HBNZOh+YULmRbEI5O0pFOlvN6bg3f0c5kR4fOnz87Lfk1CM5PRrWOQE8HDizScA4OMI5OQIAljj+A003JnN9uEwHnDj9oIG4ph2U",
+      "ufEwWThzhO+4vj71uUDNkjfABg253fodumclPbdT7fi4zXgyussOmbfGwZW4ayQ4uo4RBTcg79C2UZAvuo+aizgCBnc4YIQburBM",
+      "HDketuI4jAT9ucQGeTkYWgI5Tbm2uR+PojmitNk444JSufRQtDl7eU043LpLuJ/Nqjm3pt+3FojTOF2tgTn3MN24NnZ+OQ4g8zia",
+      "VC+5M7LCOSccV7iWG025CTH8OUpFbbloij+5ftkTOhYHx7mZqgO5A6EgOuV1/Ln2BhO4g+AiOpVzBroQ55Q4CksYOt2787nj5TM5",
+      "sAsAOpbltbmNFYA5rBC1OYzpN7l5HI85gQ4kOb3iozdsXIM5vEuHuHIPVzl3Kz05jzqauUY2uTmYkJo4600FutF95znWoz64HIMx",
+      "un1r8Dm2xSG5doVLurss1TndwHK5M5dPulBRnzmUTIq51s47unLzMzmzRYG54BsSukMJETg5qEC5UcWtuRh/trh1sMG4x6+OuKCY",
+      "O7lgFTA3fyRaOUtIebkUYdg4cpb3OUNKjLleszE5Msc4OiFhk7mUCVc5zmpsOgAAAAAAAAAAAAAAAGeDirdHekG3JUMNtm3DO7jC",
+      "UPa3dPcxtx5Ym7jgel+4IgxktxuizrhiV6m459Jlt4jz+bglz+q4P51ht4bEEbn8uxq55rVgt4r1Kbmmc0O5KZBmt7heSbnS82y5",
+      "nL1qt112brntWYi5HA1Xt+dEiLmK+pK5dZ4ctxbyk7lAe5O5L3mMtipslrlotYa56pPCNSNnirlmQVe5RDDHNiOCWLlPLAm5oEv6",
+      "NmVw57goTDy46RjmNuy+lDccn/83uM61Nv0OITlt5KE4F3vCNvmejTlhjro4vs4WNzkBtDmo2JA4ChZ6N21lujl1bgE4zsi4N2JW",
+      "nTmTOpC29eXmNyxAQjl2W2K3Q6TvN0GHDDili6E39Su/N1AM/rjSptE4trgmN9HNfbm2Cmc56C4AtwuNnLmpwLk5z/vit3m+jrlL",
+      "9/U51yM5uAozLLmVago6m2BnuJ6npTYNtgM6htBouG/JTznKdcc5OFw/uALmwjntQDI57MPbt6ci/jk7kNG4hb10tbQDBTrTNsm5",
+      "ZETYNyBh4DnLyCS6JxhJOIwfiDk1g026B6F7OIRoDzh/qlW64TV3OL+BVLkqaTm6fH8/OK1f0rmEVfi5Qs/HN5AXB7p+HCC5M7ky",
+      "tm77B7oK0U45tNrft91+1rnixgU6HIM6uG+aWrmEXD46pjJUuLKDIjjif1I6r9ZDuCGCkDkrBT86E4IQuBCO6jlFqAg6YzaWt3rD",
+      "BTrwam45OwsrNWNf6zk9Hre4tUyEN42OkDmOQ7q55aS+NxKy6jdodgi6tO+zN7AAebkArhC6UTBnN4Q48bkQEuu5wyAaNlvNGLpX",
+      "7325v50btwgYFrptPSw3sDaTt+iB4LlHzX05hdOut+m6Orn3rM05MXuPt4RN/ThVP9s5DAfmtm2o0TmZUqI5b0XXNrqMGzoKpbw4",
+      "cpuzN8VKKzprkke5L5AJOJAGFDqG3fG59twhOGdFtDlSpCq6dWIZOBFGGDhWBDq6EwrfNwzWlrmRTCC6iIBWN71XEbrfwL+5yeBD",
+      "tvk8OLry85i3f7iVtzqxNbptor05iffrt8JzCroJGzY6YwwDuD/6fLnz0W46Vzfpt8MH3Dg5E3w6eNSSt/A44jlWxVo67P25thrX",
+      "Ljq6hxE6XVL7NlyWRzq4VT45T/N+N5GANTohbV651QmeN32v+DlOBRC6THtyN10NIDmg8ki6XFcEN5O+UrluxVm6Fo7HtVFHBrrd",
+      "MkC6xFA2t/tlO7pq2wW6AMGQt3lrSbpyTGO5GymUtwiCLrosAqg4Z7BWt/Yn5bmjmaU5nYePtsgBDLnStOo56nHkNvU0OTlx9vA5",
+      "VQ6WN9//3zk0fr85tWHKN4PGFTqcV1k5sfXbN/mhGTpuugU40Yq8Nxd8+zmqJeS4rrp1N4hTljkJcjq5rLSeNhOWbjizxSq5zn7h",
+      "tp4qIbk1Fpm4D9uDtyI3nbkh1nQ4CxHDt3vmurkKLUY5lr3Pt8FjqbkIv5E5yFq/t0+KZ7lSfZk5x/CMt1zKs7gXvWo56gkDt0uu",
+      "RTi35p44CR+KNYpWFTlm6gG5ohEPNwhFPjka0bG5myuCNydQKTmj9Ay6JLyeNwAAAAAAAAAAAAAAACzVdrejpqA3rUG8ttIpHLjD",
+      "4VM4HPUouLtoiri3jq04hquMuIidxbiJ/+I4suOsuPNg/LiKVgQ5AXm9uNiBF7mYpBE5k6e+uGOOL7mzSx45gmyzuAgrRrmiTi85",
+      "VoqhuD0kWrnJ1kc5ZrSSuJwEa7mIlWM5nxWKuDhMc7miyn45SimCuKQBbbn2K4k52y9wuAXHUrnpqYk5vH9EuJIDI7nUOnY5f3fv",
+      "twPkwLivSjE5XeSbNqXjvLcbiIM4p7BhOPXlGDhOi5C4VwfqOCP6oTgIjFO5iSAtOWnkxjg7IqK5JgBTOYAuwjiWSMC5YBBdOWDr",
+      "qTg4ibu5VrZEOSEGmziEO5K5n8cKOUaxtDghHha5lpViODK7BDknOrE38DAbuAmpSzkfMjk5j3QCuSKSkTmklpU5s7xKuai/uTlx",
+      "Y6Y5R55yuYvY0Dl9hIg5G5VyuXJPyTleDgA5Mo9KuWK7mzndbZC4e1ADuYAHETmVdo25T44ouKRSnbisCeO5a0dAOClnornVuQe6",
+      "7UL3OMTTCLpk9wK6/hkrOY1SL7ofocS5+gY8OZMkO7qOKjC5mYosOcgIKLrH0Ko4gCgBOZrh7bmJp6Y5BAiHOChjPLkHJgA6IHDv",
+      "NaJcCjkkpxE6VehluL4j3jlQaAM6bqDIuIcjJzpFOLA5pHr2uBjVPzrvsMw4MLH5uOh4NDoaJCi5GUncuKHUBzozLcW5teyuuJny",
+      "hzkK5gK62Qx4uKxoAbiOtAK6Dj8duPuHl7kIQcO5zAuqt01Y8bn1JiC57P0etxCXBbrTieY4d6OPth+i47lYlLc53ZYcNboOh7mJ",
+      "kgU68xL/Nu/s8LeoNQ86+RKrN2j+RDkSYes5Cn4iOEirrjmInXs5jGaEOA+ZvznzeQm4uue5OPL1jTmu7p65I8frOKeNkzhVtgO6",
+      "+iAHOR+gRLl4whe6yM0LOVZC5LmLtAW6cbgCORz9HrrkR6K5oLLTOL2ZKboO+Le3bxWFOF4dDLpUAZU5xdKIN3cSlLmzEww6ndgT",
+      "uKZhgjhvQS46O7C1uDr44DlMVCg6IbMHuYtCQTpz1/M53TUouW6DcDrN0zI5GOU1uSupcjqp2jm5xtMvuWDRRTpkkgK6gmIXuSRp",
+      "5TksWTy6IUTduO+FJDgPvU26qTBsuJ8nvLlT6DK6UM4qtnc2MbqQmuK5DUdQOITYXrqum7K47QTCOGwaX7qdppM5BnQAOYNLNLoe",
+      "aho6HUgQOXLn07kTnko6EccPOWQ9i7jqFFE6kksAOWpkgjnq5i06dBPPOGNZ+TmvSNM56gWTOGu2FTrPU6M4ZMsmOKFOCjq9cH65",
+      "sXFLN+RFwzmRTgC6cbQ+t8tLIDkltyG60PT+t5iyj7jhXh+6EE5BuLendrkk1Pq5pCSAuOIYornBLoy5pI6ZuOm5kbkKffm32Hmy",
+      "uO/EJ7md9js5J/fEuNaCDDcJJKY5y8fKuNAgODlqn705p1PFuKFymjngVKc5Vx6quBUYrTnJRl05LzNuuIKxjDnEqJk4fUnHt/TS",
+      "ADnT+Fm4ECKZN/CXprj5Cg+5HXOJOJC6nLnFPSi5UsLuOM/2ArqjLgS5zssoOQAAAAAAAAAAAAAAAGI+cjdp+ZA34RewNi6LRzhS",
+      "rRg47kLON4S5ujgI6V84lmMvOMmcDDmBo4M4eAxeONwxPzmcD4Q4ZClwOKuQcjl+Tmg4+rNeOFe3kDkXxTc4vw0mOGwCojl6mRU4",
+      "BnKaN7hspTnINS04oAnQtg7nmDmvD5U4IMrkt7NJfznq3PQ48hk0uJokNzlfHzE50ElNuHySwDjJjWI5kfoyuNh0wzYQnoA5dsrB",
+      "twgxl7hJNYA5pPIANzeRC7mFc1g56rY0OKl3NLmo3gw5z3OaOHqpQblCcyE4aC+4OJBkMrnRTo64pbeqOLqkC7ncxjO5wHteOM17",
+      "qrj5OYi5UBn0NrHK1bdt3ai55HtBuEwi0Td95ri5ubvHuKpJdThrWLe5qb0HuZSNkDjFWaa5xjERuVgAVDiAR4m5/6b8uN9dmja5",
+      "nki5cNKkuAdahLhqwuq4BqCztxXvF7m7z/W3cektOGY0brl2pV84N0nLOFx9m7nzwAs5JLgNOXpasblrOVw5QQgdOWbdsbkL45M5",
+      "03AROSllmLlF5LQ5iDPeOOK4SLn0es05+CBzONu7TLhGJNg5JFucNpZK/Tiu4845Cyc/uPH7mjnCRq050qeyuPGL6zm6nGM57Rjk",
+      "uKM5ETo61XQ4DMryuBQSGjrC3ge586rduHwiDDrjJqu5lyiuuM5GzzlPyAO60QVcuIWkQzn1QCS6Unajt1GxiLirlTC6TnFLNxYN",
+      "qLmHgCS6bIIlOJfMDLqAiP+5g+Z9OPCXMboAuIu5KQ+fOHDxOrr0yKg2RDOxOAoYJrrkOZY5LPi0OC9e6rkyYAw6bTutOPBuPblc",
+      "aDo6OBqZOAMrATl39006DWdzOP++2TnRu0M6VhYbOPzyKTogbR06xSBGNzBBTTqmuMI5YciLt5ZBUToOysk4Tv9EuDHcNTrrvT65",
+      "vcOcuEwu/jnI19y5V8vMuBnAWDmhnRq61YbquA0Uzrg8Ty+6ROjyuBagyLnSeiu6SPTluCXdHrq6JBK6w5HAuJvVQbr3WdG5dQ2O",
+      "uOKCSbpvu1u5ZyMauBpqNrqZGJO348KVtjrsDLrMRyI5xnzoN4qrprmCeZY5QTduOJ7GkLinp8E5Of6qOJykODkkCNM5/G3ROJ3O",
+      "yzkTCsw5LfbpOJ+CDzrbNLE52NjwOAcAJzqUmoc5pTznODeDKjr0rik5FhnLOB1ZGzo6XGs4x9qbONPY9DkBhUS4x0w3OKz3lznK",
+      "IxK5pMzINv+xqDiInF+5QuwQuN37EbmZmoa5Yl6duKY9tLk5kIy59i3nuDviBLqqdX25i9INuVlXH7pIQj+5zBcWuTxDJbpYi8q4",
+      "SJcOuWoFFbr/ukk2GA7ruJa14Lke6884Iv6XuCiSbrmQRzk5XlfHt9NigTaPJGc5WXT0NyjvczlGu2o5OBCkOLps3jmSEEM5tvby",
+      "OCk6DzqasPU4RUATOeYlGDrD+ws4P34WOZNHCjq7Rk24Mo0IOVMi0zlPneS4Oy7ROCnXbDnysA+5xh90OEjXATgzxAm51+FANwEh",
+      "H7lA8cW4qv4QuHSynLleaBu4MgWhuG75zrlCLds34XvnuHkE57mcoq84quUOuQAAAAAAAAAAAAAAACk/ijdW2Nu2biExMvohMzja",
+      "Sfy3ryEktzyIljjBgo+4QzKNt21J0DirI/a4+pC3t2nuAjlkcTW5oDXntwAfGzmaRW65OssRuFdAMDmOMI25YWU3uAS3QDnwmZa5",
+      "C5FduNxnSjnlfIq5l0NxuAQ8Uzmx61G5BrpguC9oVTnxkeq49BkmuHDDTDnFCzm3jO2Gt3zXNTmmiLo4vw6AN+aBEDmT0DU5RkZZ",
+      "OPvZvjgBzXA5KPewOIYwHzhClII5JCLcOPFLMbeoM3A5QPPfOL/mR7iJojE5hA25OMfkmriKjKI4gvpaOMiNvbi1DAi42ceANqen",
+      "2riR7BW5wghGuAOZ/7hdJ3e5oke7uOjyGrnuApq5bGL0uGVOQLnuQJ+54rkAuXpQbLl+A4i5HbvfuDnPirk8vyq5D+qWuD5NmLlB",
+      "I8i3Zo7Ut2samLlpEhE5sOLEN24Ahbkigp05HUuGOEYYObknguQ5cQC9ON5pgLismwg6ryHQOJ8/qDhtgQ06lkS+OFu1cTmUrv05",
+      "ZJ+LOFtPwTmgIbs5Tm4KOMAn9zmuvTQ5LDxEthI2CDo/vju4daoTuDNLAzqfjIq5m9tyuJiG1zlXye25Tk6NuBjbhzlT8Ri6ZgyE",
+      "uK70gjhSqya6AeBKuIH5ILnJKB26l53dtzGzu7lxFfu53aUStoKFCLpjIZe5W+qpN5K7IbobxGa4n2MaOJxsJboBqUU5Ar4/OKO/",
+      "Ebob8tQ55eg+OOMH1LnD4BQ6iZsfOIh3Sbm+BSo6aPzYN4WZUjhHEyc6X9JNN+p1lzmYzQs6gb7itbnfADrZLbg5BD9Ht+NbJTqx",
+      "qPM4+2matypSMzpdIhK5uy6mt4KwKTqvgca5WmeWt8QuCTopbRW6w0hgt9GhrTnMTTO6Ca8Nt9XpyTgIxDi6f+WLtlwdHbm2QSW6",
+      "KdzCtTqZw7nHwPW5OYz+tf7bDroc93u58wI+tpaMKLouTak3RQq9tuC9K7qAJJM5qbf1tpWIGLr9WgQ6MYv9tjiZ5LmN7yw6l7nE",
+      "trqpeLkFuT46BriwtfGaY7eqQzY6vR6ANl1rVTmMHBU6b6kXN5zlyDmK5b85vgp6N+oIBDoTjPE4RsqSN7MsEDq+AR25JHibNzs2",
+      "CDp86sy5gEiDN2uv2zlFBxe69PUrN4bLizkV2zG6I1MENnJmsjgpvjO6zLD4tgigzLhoNR26N+CJt+gDhbmbvuG5vaTJt4sdvrlX",
+      "glq5XnL2t2f51rkrSRQ4qwTzt4I7zrl2B4o5A/bPtzy7prkGy+k5TQ2Zt3v+UrmMqxE6qRoLtw+QgrixZxg6rwiONiPGmDjz6wk6",
+      "F416N6pnQjkFydE5OUnAN1U7hzkmlm45FxDvN8TalDnYWxc4hgvpN1f6iDlS7xm51lbKN9TkUzkmk5m5wjGFNzHb+jjstMm5w53t",
+      "NpfG8Tcl9de5TzguthkBWLj7xcW5B+outy6R47iT75q5IS9yt7phDrmY7UK59J6Dt3G7Crnex4u4cVVctxBH2rjUQzQ43Fcdtwb2",
+      "gLg/1Qg5OuFatlKeUbee8EY5Z7F0ND/8+zeT92c5aNPONi8hfjieKnU5c68gNwAAAAAAAAAAAAAAAK6F1zbQSzU26aI9Nw8pbTed",
+      "09U2u/EFOUF9oDeuHQ03K4NqOfi2tDcZR6g2YDyXOUvXvzealdG2r+S3OabN0TfFcci3pv/aOcZP+jdfCzi4EBMAOua8JDh9UXe4",
+      "ejYQOheeZjgFcn6403gVOtf8mzg3qjy4fKIHOmsZwzjmXXq3IonHOVIM3zjUa9I3XacjOTQB6Th7ro44zwcZuRY63DhEUNs4qksB",
+      "uumGtjglOwM5ajZZuqIWdzgpLgE5F9mLujS+wzf3FMY4sIKTulAli7eW6S44yUJ+un0yb7jYB+O32BAjul3Nwrg/J9K4lOsZuVHe",
+      "+7gpZyy5roe+OaaAD7mNMlm5kMVTOum/E7kpX2a5K/yPOv2pCbk+6E+5j8maOgxT6LiOXxi5AsmIOoXYqLjB4ZC4exE9OjntObj6",
+      "u5s3LXmTOaB18raeqds4SkxGuX334TcWszc5pZIcun7JXzgzSGY5zWZkuunUkTg3cHQ5aXt9umnimTg5mGE5qvNluqANijixaDI5",
+      "JnwlulfYTDj7Td84sXyXuZSK0jf8mBU4ZducONxRt7VG8wK4K4rMOesZ0LfHVLS4Jh0eOtYvL7hQq/+4iokzOtXXR7gy4A+5IL4m",
+      "OhRTMbi42wu5xcz9OTKW3rfhAfO4HNCOOcb6u7aIUb24A8lTOM0wkDflioG44sMPuTdhHTg44A64nTCIuSyXVTgZZwu3zaCfudAH",
+      "cThsWGk3W1qTuc24bzgEzA84X3ZcuSX5UzjVWV84BHD/uF/LKDg2YZg4DJhDuGEb9jcfhro4ftqStglbrDeAzdQ4tprDtml6Yzee",
+      "e9w4+jE/uFc75Db/Lc44PfXcuNe4aTRr56E4l+Aouci7+raRVzE4NdxFuR++nrdqCXy2cRowubFYCLgudWK4sO3BuNV2RbhXKtW4",
+      "BNMAODWGfLhMYRG5FIc/OYGMkbhEGie5diOvOQxklLgmZya5y27uOfy8hLhkBhG5T60HOugQQ7gsp8+4xgcEOlbgvrdZkEe4knDW",
+      "OVouSTZO7vo2aQCAOQ/d4zfFfnI4zWQHOMY5PTjS0ck44gRLueL1XziGSvg4sBrRuSkWVjhTMAA53nAQuod7LTgsOOY4BjwkumCq",
+      "6DdjOrM4SkUhut9RdTd12GY458sIulW49zbPecg3gEa+uZpvBTe1dKC2QYosuTkdkjcp+Nm3MLEyOL1d+Tc/LDG4M6hvOTsTLjjv",
+      "LFu4xOHBOQhqNTh2rXK4ajPtObYUBTggOWy44Gf4OWWa2TUl6FW4W7zmOah2LbgSViG4Bl+/Ocfzvrg12Jq38baJOYV1Drm9Ogw3",
+      "lfwdOfcEK7nHBB84MMAmOFqGKbmeyYg4n7t/uId0BLk3UbM4gRQduXxmebigjcM44/lpuWzm7DdAcLA40ZySuZrO/jiDH3U4rg+n",
+      "uVWyUDnTYao3RnCvuQFlgDlI2cG3PByquZ7qhDlyF4O4yQWWueDgZDn0Aru4pLBkudLwGTlRBc649vECueLyWzjQTbC4NvVEt+ny",
+      "ULjfQ1m4uL7mOCDkFrnA4AC33lt2OWBaZblNVCI4rYa3OZRWjLkWtaQ4XqzsOQAAAAAAAAAAAAAAAM7M3jedT4a3DNbDtX36YziD",
+      "lx24G8qTt+vhmjgnOXy4LGQSuI+6oTgWqrG4OfxBuCpkhzjQoPe4ghVmuL83PTh7ISu5oYaDuFfADDiJY2O5EQqWuKX2OzjcBI25",
+      "m3OouOpzxzjOxJy5zA2yuPmLPjnuZJe5b+OluMomkjkONXe5mAd7uHCuwDk/pxS5na20t17t4Dl7+4W3AdgYOL/w6jllLv04Xz/n",
+      "ONSe2Tm8OX05jzlAOQVdqzl496Q5qDJwOXLWQDkeiKY5n+BrOef9Z7ZYcIA5DW8qOb68YrnF5ug4bBVdOKSQ4rnzy2u4sWequNdl",
+      "I7p3A2a5+lJauRmaR7rkc7G5F1ubuYXOVro4Bcm5/pSquTghTLoYVLK5qvyUuVpJJbqbuV+5N2M4uWiGybkCWOy3dSW5t/zajrip",
+      "ezg5JzsWOUiEjzlC07o51dmUOXD3GTqJZvk5JFnAOSqdVjr9+QU6t7bCObencjq3M/A5bh2aOWxPaDoXaa45I2YdOZzPODpTOyw5",
+      "bonwt9ZG1zldpxG3dYNVubRgZDgFfB+5Q7GwufNhnrl7Fn25sJDRuSuIHLrswIy5gAbHub7CTLr3iHy5LrmTufmSWLpYfTu5m/gF",
+      "uVhdP7q0i+a4zuhJOBvdB7qms3K4SeVcOUCvd7mXnB+4bHWrOaOWfzj1F1m4iTrEOZuPpjkhIru4Y521Ob+yATqA4wm5hS6EOdxD",
+      "FjpMciG5eMTyONiIETqW/hC5rZoDuBEl8TnG2aC43RkoufSApzk/5MM3d6R/uXj6MDm9phY5xxeOuY3UDzhKKIY5IJN8uX/gjLjt",
+      "hK45C38tuT28CrkUobg5gbKJuA0ZM7kJdqA5rnwHOIzKS7lHjVM5+ePgOKonYrl1pYA4QtAXOVGFfLlp87a4XMwROVatirmqqVy5",
+      "PxbLOFwikrlNz5a5DvwLOP6YjLlvkKC5c9AHuO1+aLlN5I25xXeruG/HDrlZ/U+5LdDUuKD3oLfJb+m41ya0uHG55TgyihG4lBQn",
+      "uKOxaznhb4o3QIfbN7NXnjkL3hY479jIOCUCqTmqV+c3mQQdObuPkjk48SY3+b02OadHQTloIy61gbspOcH1eTj0XWQ3zRzuOFjq",
+      "hLhaymo4Gs0ZOG4wH7mpDwA58aFcuCAOQrkGEEw5McgPuVMWILkVZII5cfBTuYwqj7iO9ok5Sp11uSR1MTh6MGk5Pw5wuUGKFjkI",
+      "bgQ59WRCubIRVDmBYwW3qpLpuPwLTTliNR+55mmwt3ve8zg3z465NlKXOPN3lbc4gbC5xlwfOR3NOrnxU6u56PRZOSLOprloxH25",
+      "yKVwOVP20bmyc9S4mstjOS4T0LkeeoA4TYszOcbynLlZOlg5/cTSOMOgArlluZw5JgygN085vjjgBqU5d+J+uBPenjlkEoQ5VgUF",
+      "uSxB8jlclQc5sGgvuZpJDDq1vr63hL07uRVKBjopKyq5MOkquW9h0Tnr3IW5f1MAuVJFajkINpK5HsWOuG2FzDfFHHO5eMEzt0q2",
+      "KbnmFwK5nzErOAZpobkz4Zg3fpWnOJmsz7mx+SU5kePcOHLo4bl+XI45XFv1OAAAAAAAAAAAAAAAAE0lprWdvOu3yqySNurxBbfW",
+      "fY24oAHzN7r/trfSqem49WFTONxOPrg7zCK5VvGTOCQ8oLjKZFG5eVDBOFMS4biD3H65EQTrOBYnBLm2NZO5CsECOThR+7g+LqG5",
+      "8yz/OJ0WoridLKe55rjJOIkYvLaDLqa5QVFNOChArTi0l525+/qWtwVaNTm4J4655RLJuB8bgjnn0HW5qHsxuQzLljk1hE65Ip1l",
+      "uQdljzkbZyu5fHBuuXwQSTn+Ggy5tvA7uQ4nRTgDwc+4NtOquDc+ELmuqkO4vhg2OCI0rLlfRg445hssOfyx/7k29Rk59QqEOaVj",
+      "F7qtTJY5fhyVOUqpFbqsquQ5kNOEOayU77kEEhU6CcsqOWdKgbnFRis6yh4LOJI+5jeX9S06U4vhuKuwpTkF/hg6qaJtufPQEzoo",
+      "Ftk5PtWbuWLfPDpE5jg59QGfuQhwRTokc8C4eSeAuddpKzpgErS5480NuZWb5jmruQu6y5JuNY5cIjn1jiS65x4NOf1TFrnVbCC6",
+      "YkV5OQNczrmjSwG6Cd6XORLuD7o9l525oHKVORF/GLpw+p+4nW5sOQngALoOHgw52I0EOXpKn7mEN5Y5QpILN2wLi7gTCrs523Lb",
+      "uMZfLTkafLE5Uy5JuQ9ssDlHMoI5gN55uR0x1zkIwPY4Yy56uYX6xDlRMnm30TBNuWlMgTl65+i4l0L7uHUOeDglDR25nA7ot0fQ",
+      "Drn9zwK5QYGCOHLJmLm1UlW4P9cIOdlOwrljeTo4UkMwOULgu7kBdgQ5ATUzOUXhibkiDyw5nygTOQEP7bgaXxM5IpKxODuOSziF",
+      "2244q6WeN7jNPTmvU464KPAzuJa1hDmQWlO50ru1uHfMhDmmnKG5KZPauE1SSDnNybq5qVTGuPtAwjgpK6y5Xn2EuJlizrZukG65",
+      "7Q2gt7d5n7j1TqG4RPTaNwK1zricObs4bbh7OOzPl7hgz3Q5+TufOMBpOLdXias5PDyROEx8ezjj17o5FpwvOMWn4zjNgqk5EpUX",
+      "tlld6ziFaoE5RDtPuLmFgzi0MSE5/lq7uKph97eZTpY4Z9fsuNWhErnwyaE3AYbvuFU4dLkUwbk18I7AuIwLkrklixc3SW5NuJu2",
+      "hrlXDp436gfyNheOL7lPfag2aNWKOAa+87ftjFW4J/n3OPT+ATmYhR25XwoiOYghhTlvLpK5uIkrOetVqzliUdS5n7AaOaqRqDkE",
+      "oAC6uAzfOBsYezkBJQK6lGhIOLVP1jgv49G5ra2gt7jwV7hQDVW5y0WuuAiCOrmGxo04M5IMuR81fblaV705bqorubKZbrnj7yA6",
+      "JkIuuWb4FLmwtEg6CggVuSd9MrcLb0s69DLOuKENAjnEuSY65OwruPJmaDlHsL85/U6hNyiBgzna6643BkmXOKY/VDlKEKy5h5zm",
+      "OIS8sDho6x+6InoEOXyekbheGEm6GZ/8OJl3YLkin0q6gY/KOMhro7ktACe6ULGCOIWbrbnFZs+58sq3N1Q0i7lFiN64O7lRt+rP",
+      "Brno5zM5zCsnuDehVDihjcs5ZhRjuN/keTmZXgc6j8Z7uDX0zznIBBE67vF4uAAAAAAAAAAAAAAAAInQKjdmMSo3jtQGNm/AqDe0",
+      "A6c3qmxqN5Xzxjcy0Ls3fPTXNyofyTcvgmE3KistOE5o8zfwZSS3otSBOI17TTgytza40M6vOC0KwDiGqaK4WGzSOE/1JDn6ms24",
+      "G5jRODyidjl5BrG47EeXODXymjm+A/i3rWGdN6XKpzm441g4jyVwuHZDnDl34Bg5ZV8auc5eajktkXY5Krdzue3m0zhOoJ050BKW",
+      "uUdBX7jOk6o59WSTuX87X7lZOJw5jAVNuY2htLmZXGE5oJcYuJTx3LkAq7E4usUnOad+4LmOn524SnSzOVhJvrkQxXy5c8jyOVdJ",
+      "ebkb2sq5KpX/OZCGn7hd6P+59qPTOaczwDiCDwq6/uVpOXxDdzlFwQC6X1GWt10hrTmM8ce5ayeNuek7vTm4slq5yOb5uSemqjlA",
+      "vs82aJEbujQqdzm52XE52VAbuiYO6TgCr+E5L9f2uXtfurfYNRY6EtqDuV8JFblN+SU6lm6xN23Zcbn2/Rw6eZSYOQzLkrk0FPg5",
+      "sUIDOj+sl7lRwo853RUgOuDoirmOdAs4F0geOtxKY7n1eV+5Bx/9OVSfI7nBN9+56gmROcu+vbhMxBW6OKfwN438xbeQtCS6f89e",
+      "ubeCMzjnkRq6WjzSubte5jgU6/O5uXwEuim1OzmUUpG5XlsGuvpngTkT/Hq48fXfucosoDlSgB45LIWQuRVztDn0IKo5oQ3BuNG0",
+      "tzntD+U51fezOGz8pDlsQ/s5ZPVsOQ6AcjkMUO45khehObDL2TiLPsU5V0ipOXXgZLh3Q4s5n1WSOYa3a7mwyRc5Qa5MOQGQxrnv",
+      "/QA4Xy/HODRiALpqZom4+hJLNnK+DLqaIxG53BSBuEVhBbo/cka5sfm7uAw11bk822q54U6quBaQgLmxB4G5LIVKuMNqTLhpg4i5",
+      "osHNtuYdIDmg4oq5FR7YN799rDmXhIW5aEESOEDg7jl+8Wy5IKYlN6VOBzrPdTa5tn86uCB1BDp0c9G4DRj6uFgs4jnx/vC2+LtM",
+      "udvIojm0icE4NDeFua07Kjm9TEM5Bs2QuTcEEDea5oc5lIeCuaB6Cbn88pw5PxgyuapJfrmffZw5uEZFuDR1prm6toc5YdTWOCCz",
+      "uLnPnEU592mEOQextrkbctE4bcTFOdyPo7md+DQ31intOUMBgrnlNIm47GDxORb4K7km4Pi4LofQOWS1kLhx6Ba5AtGOOXB38TdO",
+      "nxm5iBfXOG11+jgQHgi5oL2wuFGxSzniHOW4MBqHuReXfTkT0cG4IDfMuVU2hzl/B7W48JvyubbaeDlQNrm4DZnzuQ1RQjlKkMa4",
+      "VZnRufUZ3zigX8W449uTuZpykjcsW6e4p44JuWWdkLgWuiq4ZmPjN9XiDbkwI6I3UgUxOSBEM7kOF8k4KUmQOf+XM7lcxzQ5y/qu",
+      "ORHcD7kMNXY5mS+0OfD7oLiZYos5a7ugObJ9FLfpgIc5QXZ5OTf9WzhnsV05v70dOTILwjgKeAk5FmJyOEXS2jg7uAA4WJzct+zS",
+      "rTg+Npu4VTXRuC1LHzjQOjG57MEkuQedrbf8h4C53BFXuVPXrLgmp5u5lM6AuQAAAAAAAAAAAAAAADNAb7ZjxzE3rsHvtlK9wLbk",
+      "sZ43Q2IyuEdkGbcJIaU3mQmbuHgoKbfwtyk3DjzcuIdV0bPH5i23ZPEUud5q7TdiABu49/o/ub/vozgpGX24pkljuRzEFzlHi5O4",
+      "X3xvuUJNWzkR62e4u3NPuQY9fTnmuoO38Mv2uD4qdjl8pxg4xRQDN0HLQjlrYrw45ssrOQemxDikigk5ZpynOSyuCbhiAho5wDLk",
+      "OfTVObnffwc5Hs3zObU7pbn9SaE4tCfFOZ8o3LnQHuk1O6o4Ocwt9Ll5GKW4AAe2uK5t5blX8Ri5+TK2uST4rrlKkEO5At8Nun2A",
+      "LbmR6Ui5o3UhuijiNTgmUim5jg8QujVyiDmSptm4gJ64uUb36jkMC/e3KdyKuPH9FTqkWEU4tzSAOdAUHzqJ/O04K2AFOqOWDjqY",
+      "kic5OysvOq5kzDkPIT85WTI0Oj5WMTksWD05FW8TOus8rLitQSY5fzqoOZYdqbmgbAA5g4VZNw5FBrqxb6I4Hl2aubaxIrrRXug3",
+      "618NujeBJbpcWNe3kSowutslD7qJJ6e4CtAvuoL1xrl4Ywu5bcYNuo5BKrmZgz65ADelubUEkTimcGa5m78wuCvFkjkpb3q5CFBp",
+      "Odix5jmNvXS5trbgORHYCjoAbk65cNYNOlpiDjryuQa5hB0POjeg/jmPQwi4jIjtORKXxDkXW6c41pmXOQt6bzmPN0o55+zCOBaZ",
+      "kzimXpg53FTJuDd9qrjw87k5eIh9ubk+X7nOfcM5UZ+puRGypLkaM7M52/2uuUn2x7lZpYo5+PuTufXN2LkyYR45iPdFuUzJ1rmu",
+      "MpY3VAasuJXCwbmxjPC4ACdcN4QWmrn+wXG5AJ2eOH6YRLm5H6W5QIHJOJT1abjHdry56hyhOKM8uDiZo765w88FOGqMcDk2va25",
+      "qIykt0bxtzkKZ425uVFyuFs74zlq0UO5E+iLuJl88zko2r+4Fe0iuE+B5DnBOR83PozUNz2AtzkoF+Y4oerpOFBDZjlq2lE5OIdT",
+      "OZrQhjh9rJA5rlKPOVRxwbi62as54nmfOU5ia7ktyrY54kOTOUe4pbmBy6453tNTOd5cu7lpT5I5PM2eOAsktblfd0U5f4ipuGSg",
+      "mbkw3pI4bbx7uSLzXrmPOoG4UYnDuXbRALnrWES5+untudMNIbjzHZa5EQD2ud057TdXNrS5T/bWuclzmjgUhLe5cCmWueyV0TiX",
+      "Kp65koH0uH/G7zhjrF655IOUOHaBAjldj8e4TmqAOWlVCzkE/M8333DGOY+nFDkvhAU5C5jrOW6DHDkYw0k54z/sOZoQGzmUgGE5",
+      "VBjKOYZDCTldpkw5Hw+LOQ8hwziJ3BY5wJf1OH+JEzjE0p84TlMeuCmwE7jyzXI30ekyuewS4LgkIgK4AKaLuURILbmzIVO4HNGj",
+      "uZ+VUbnukTa4mRehuV+nVLkjC4y3tt6IuXh9NbnfGoc3lYxEuYRT9rgejUA4SrLVuHthT7jVB3U4NNmut506pTdu5lU4xz9GOO2Z",
+      "oDj2YbI3c5jLONJ98zhXj9u3Y3oGOVOFCTkqlKi45qkcOTyRBzmbjhC5L8gvOQAAAAAAAAAAAAAAAJaNkTZkA3s3VeCINzT6FDc8",
+      "mu83jMIQOQ8dmjc8+BY4HsGAOUW7FTj6phc4+T2uOY73gjiOuxA4ijnYOcWbxjjoeCI4QKT6OTuhATnmhWg4yUAGOvYoETluNL04",
+      "XAcBOh1aAzmgrRQ5LIDQOWNXpzgWxkg5GqVsOW5VTDd7fW05rfyatm00jbhnfXk5YViGuUnRFrnnGGQ5mED7uYlIULkmiSk52Ecj",
+      "usUoYLmxc5g4aX0outbCOLkHxie4v1AJuhvUtbhr1ii5ykuduekvHjgRvI250QYMuPytMTkxYLe54z1YOQYGkjk4m8q5oJ69Oa8Q",
+      "sTltvMK5lxvSOa7xrDlthJ65u+qpOVNyhDm7gUK5JcksOWnk+Tjd6xO40zPCt4KaOrgT0AQ59fE7uelHWLn5oY85IEOHuS8xr7lF",
+      "HMc5LH52udZc07n5tt05bM73uCGW0rnt+c05iMZ0OKRjr7n09pg57NN+OZNNZrk+wA05wR3FOUENr7hCu0q40/DYORl6Qzijjmu5",
+      "PpywOQLgHDmQLL25AQkmOZnfXjmH4+G5sgGsuN+XdDn3g9y567qqud9UaDlOBq+5wEkGurPWRjm1tkS5mlsbusuHHzkJLz23MOIN",
+      "ujUQ+jj1sCc5c1LAuUWxxjin/5o5G7rVuMEvnjgKq8I5wTpQOZvQWjg69MU5m+v1OfMdmTfmI6k5GsEqOq/QB7gD3mg5/jE5OgQ5",
+      "zbimONg4q50jOiC5MLnRiyy3a0fdOR8Cc7lR0c+4zIsUOamijbm+UyO5PDYouaDejrk/lTy5rxzeuV8Ic7lLcj65Ag0dupyMILl1",
+      "JzW5Ac4rumg6QLhxJSu5JSIauv1qkTidpSW58xjauc40NTk1RiK5h7w+ua5RgjmvVxe5OJKGOJrSlTlV8PG4sHyPOUQOlTltoXy4",
+      "29vUOa9HgzlLQME37WboOcI5SzlJvgI5hFTLOYriBjmFFG85Q9CJOQtKiDgQPKM5wO/UOGOh/DalhLg5/6RduMoVNrh4eLA5Mz8t",
+      "uRuVv7izY4k5T3RduS57E7l1whA5H3FBuR+9SblJDTa3wvrMuKoie7mi9yW5vuGoN4oJkLkpo4+5JWYQOQF6lLkviq+51NFkOQ5X",
+      "hbkXEa25c8N5OdG5PrnGvou55u9DORc+k7gL0yq5DdSSOCnOjThYpze45ri3uKs3WzlNLYA4iSyDuUsRqzmf2gk5YlfIueJ2zjn5",
+      "ZCI50KbquYzuzznsjg45u5LfuQierDkA0bg48gimuZwnVjlPVgY4HGEKuZklRThcGmi3BzHBOJER57ibDg24c/WiOYfEeLmpJMq3",
+      "5GL8Oerjobll7go3SrQUOqBdpbn4TlY4hbgPOnqdibmnDrA4iRbfOSuSMLkPtsc4eRxpOWCoc7hZ46E4Wt2it5fFIjhqHwo4ppOF",
+      "uUf02zixP+K3qwPluVSFBznZMLK46BILuhCS7Dhz0wS5vf0IuhHYkDh94xC51wLeuWsGmjfMJvq4f8iFuYgFv7fqkJq441Z+uMUD",
+      "Iri5qkG3PH4FOc9I2LdQ4Fo4IqWNOeurXzcrcdQ4AN25OaIpljhN9gk5gxPFOQAAAAAAAAAAAAAAAFfNKjd+r043gdYpt2UxzTem",
+      "VJQ3x/aquGvkLzhS2mw3j08VuZw3hjg2m4c1bUBHud+qwjg0uIS3jhpyuQUjAzmrT9+35p+IuW0vHzlFYa23OsqOuabAKTkVWj43",
+      "evGGuWEzFjngOpo4ETNaud81xjhdoBg5D2EAuWbRxDfbr1s50Kk0tz25d7jER4Q5lmHlOAm6DblLg4k5O4ljORQlQbkut3I5aPOX",
+      "OeFDQ7mb1yU57g6iOey0Brnk7zk4DtGMORxop7dg98y4mgk/OaTZ7Th8OoG5ZJecOEZHeDlSEsa5DC/st3TEpTlCkPS53i7XuFqw",
+      "qjkE/QC6JzcOubCDhTl4/ea5HicDuQAo7jgBtqK5qmmquJNtlLj2I/G4Zd+yt5h6hrkMePY4/toIOIJa07n/PbY5W657OHjd+bmr",
+      "Lgs6DJZMOKyY8bk+mCQ67S7Es28OvbkcTyE6ABieuIFEULneTgA6mFMhuS3/WrcZ4405tMFcuUoZJTkdtj+1QytpueF0kTlMDo+5",
+      "64A4uZVCrDnbOQG6bMaYuBCYojk8FyK6PQyVOHS8eTlR0SO68R9sORtfEjkGIQe6gpe5OR/gPDhUMqW5J9PdOVIysbc5nYq4xv7W",
+      "OWS6QrhweTw5Jh+iOXipCriNAsU5FoEMOSv0GjaX5f858TGzuBO1Iji4rQM6QrmguQcxWzhRd+A5UBL+uTWV/zf5i5g5+QEYukpz",
+      "9reW+QU5wHcVupJz7rgbi+C3UurtuQ7WUbneIhi5jvmBuTVLirnVf2G5aRMBN5ADk7k9gnu5KAaKObcnfLnb8nG5Oyz2OXKiGLkp",
+      "YFm5tLEaOrV2jbdfR0K5CDQdOveJ+zgO+jS5X2wDOp8HdTntdi25LUWmOc/dnjm7GCG5JjizOA93pTlyHQC5rf8Zuc1kkDnRSHi4",
+      "YPevuZiJTzlXDCE4kePpubcw3jj25Sc5H/TyuWjivjfCtJQ5vUHOueGbFrj+zcY5ReqHua5iiLgg8tw5R8zIuIjJk7iwS845L/xw",
+      "OBv7kLiWepg5/ZgvOZhdn7jc/wg5uvlfOV6C2bhrdG+4CB5LOeIwIbkj2XS5gC78OKxCYrkRtLy50RKxNxbgjLn1LNe56IuWuLsr",
+      "l7mHPsa5nkMGuTnjhblCqo+5UNEIuYFGJ7meuAW5VZCcuKgjI7eMk7o3lR7qN5QXMzkRphE5DH0eOUCKsznr8kw5HtKIORGX9TmU",
+      "jkI5/XurOYgaBzrSdf04tO2qOb1E9DkjWt43ypCCOSDjqjmur364mBreOJUhADktOua4mnGhuGz317hctNe46TKJubMEnrmCsCi4",
+      "gDTXuaBv4rkR4nU4BFkAujoV9rkRWSs5rcP5udo217n5JXk5sGXDuUfYkLkcKYY50ClNue7X07jTvFU5eWWgNwQbkjhnkL44vgNx",
+      "OSkcUTmESG+4gSjOObiliTlWWVS5a6r8OcY3hjlHa6G52Lv7OTXdRznE0bW5+57OOSRnwjgHo6G5BWaAOQSrlbYeglO5ShSMOA3L",
+      "m7hkm024xh/duDdy0LgKuvI4XFh/ucr8pbj8C4g53L+tuUd8mrc8ILw5jvi/uQAAAAAAAAAAAAAAAK6NAjjILl02TE/QtgbPizhd",
+      "sB61piNIuHzI3Th0XJK3fXi0uI3jGTmyCEa4iNv1uBdgUDls9qy4+T4WuR+JjTkRWOC4l2cmuSzhvTl9DNW4Uo8muZVd9DkquU+4",
+      "aZ4PudfiEjpApFw4ocG4uHHtIDqk5Tw5sSmOt4q6HjrZnqA5eR2HONmHCjom+dE5L8ASOWUjyTkBVuE53/lKOSUGQjl8QsE56D9f",
+      "OdeWPLgKGFo5zF9EOfpAkLmULhS4Cj/7OM4S9bm4XqS5rlTxNxW5G7rs8BO6nPaGuIE/KLrtEj+6w70OuTYSILqwDUm62o0wuSR3",
+      "BbolBi66BAkjudlqurl3/eO5CobduNDGObk7Av+41v8auMs56LW7YWE5F2P7N/L1FTn+ZgU6E4GjOLh+dzmi7jg6NrvGOA4+iznf",
+      "q0k6KtKmOK0sdDlk1jU6fq4nOACtHTm3wgM6DcgOt3ZVMTgPd3s52CRHuOuKgLg/YCW4aMyGuNlQC7kChJK575xguPxAILnCWua5",
+      "PtGet3qw8bisJgK6fNThN/+y97egfO25LaWMOPgVrDjPh625FC20ONSNRDlaci256W2cONsJhjkBFso2/CMTODHViTn9pBw5vp/N",
+      "t0z5UDkAV305tb21uJahmzhPt485BukNuVQptbgERoQ5hlsguYhigLnzC0g5VEwLuYoZvbkcFeQ4GKafuBWu0rm0lMI3zAOaNqh0",
+      "uLkxI1m4OwC/OH/fYrkia+W40pEpOVU6q7ew3hq5rtpQObXySjksMTC58WVMOXeSxznOTzO5k/0bOdefAjpU9SS5yNGROLaVCDqY",
+      "4gO5E1vIt45+6Dk8uZy4voDpuCnckzknLpq2rFg2ufPUmDiBH6U4ZUBQucceErn3tCs5ThY9ucRmpLlSx3Y5JycEuWcc27nXeI85",
+      "fsZNuB4p5rmzf4s5Xt0DOPHIybn/JFU5Xw3POEHykLlshr44g2ASOeZyGbl0qWK4vE4ZOUYpyLeqgFi59mQBOYrckDgF0a+59P2d",
+      "OHVzATk6fNi5nkusN73YFzmTZdy5pZX1t9ZWGDnxl7m59VOBuBAMFjlz12y5B5eWuOSBHjlce3a4yvZ8uI63NDkL9Os4iQkLuHRU",
+      "UjmkuYY5TUpstYmsYzkadbY5i1XXNxNYVzlEx8U513gjOB9dHTl+O7Q5hRkPOBnBTjj6B4s5klBeN4XZsriMPSs5uhiXt/qAcrlO",
+      "SoA44cNUuBuCurmbe+C3kjWZuHxF4Lmpubq4gc6nuONr4LkMmQi5oPiKuBTftrkH+yK5QfAMuFP/VLkd8Ta5+OgpN0RMrrf+Y0e5",
+      "fD1yONesKDl8WFS5Xy3KOJ9Hnzm5NFS5Qo/2OP8pyDltCzy5O9nwOF6iyDnV/wK5WI28OJ8OpDlC+xe4f5U/OAz6STnGq5846hsa",
+      "t6gbcDgwvUo5EO19uCNojrj3c5k5zRnTuLrVIbluy7Y5+JL+uFZvRrlfarY5LUb3uAtwObkNtpM5yTDIuFfPA7nRUSk5EoppuK/j",
+      "erh6YqE237nstgeZ2DbcXyi578kzOMV/eDhWhKK5Pda4ONinvDhsId65ClUDOQAAAAAAAAAAAAAAAMiZtzbo6v+3RFy8tplWATeo",
+      "LY64LJJJuDj3BzeALd64eJuzuJvZNDYHnBS5FI77uEQw7LYDWz65sB0guVl7b7c7nnK5T7Q4ud18C7ePS5q56C0/uSJ1rTfBbcC5",
+      "/eAoudOdmzjVquS5vBDcuBSsEzkwwPy57weht8RQWzmf3f65uxCjOARIiDlYwea5Ib8vORtxjznleLK5xqtxOZ3KdDk2Oku5qqCC",
+      "OeUxCjlzNX+3usFgOeJIwrdfLTQ5FQ0LOTLUU7l7BbE5Oj3CN+sEwLk+OfA5zbyzuJkI+rknigg6XRUvuV0qBbrthgg6fBxTudNY",
+      "67kuOfI5Tsk/uXCroblFuro5ZHX8uCjb7bjby2g5uhMVuOJ+yTg/y6s468g5OA5KkjkOXjG4opnKOEaw0TkuHQq5UD7mOMgH5jn1",
+      "Szi5GnuxOJ27zjn44TO54FILOAuLlDnGgwW5rJjVt6dtEDk3PYG4ViaTuD1lALfMvhU2hl6wuM59+7jyhzc4TRCCuNjsO7mvCEQ4",
+      "Ep0ltxvjPrm/nwU3k9VnODQfEbl0Qoe4dJfmONJgkbjrthu57RQNOZgD57SevmO5pqj3OI8yRziaMX+550yBOKC6hDj02Vq5VlzB",
+      "t2pAQzhpxeW42QTxuBsMHDe2xSc41WZFucZvA7gmi1s5gNtnucQGfLjUHLw55IBUuU49i7grvOo5uKcMuQ/lUbiqxeo5jev2t+SA",
+      "srcM8bY5lGO2OLef2TbAqys5p4lGOfKjlze+z5e4eXqEOUtcBDfmE6O5dTyKOR63v7enJgO6Np1lORfhgrhjbh269wgHOXz4wbgC",
+      "dhq6iUlyN1dIxLhei/a5mffNuNX7YbizSo65k01CuYqt0je4TBa4/+RwufBVCDluO0M5eYFqua07dDk/Ebk5jokxuQfmnTlYm+c5",
+      "k02tuEN+ojnqN+s5MjN9N/xbgTkeXMw5ZGDTOByr7zh6B5o5pu4jOb5cgbi0pEg5CRIzOT4EgblIEN84oKcVOZaX0LnFykQ453yx",
+      "OIe1/LmlJxA3i3EoN+bn+rmIl963VwN3uONOzLmg5524sJ/duPjdeLk+xh65bkn4uDr/arizVoS5iGbGuAob7zjnfby5unQvuDi1",
+      "fzmI1+i5D53RN4TgpTnZpfa5WVO4OLDQrTnfm9m5MsUEOQt4nzmzoI25gPIHOaXWhTlokV24aT/DONgpWTlnVlE5C3nMNzuRMDmR",
+      "5eM5oT17uDiVEzkLuh06lBwTuWKi5zhnSC06kA9LudEvfjgfGB06v3dUuXi8rbftPt85lPsqufwMDrk26EA538CquNJBjbn5WJu4",
+      "k/jKN7akzbnvC5m5K88JOSIM9blhKuG5NwRhOXKy87nacvS5XCeEOdrawLllVNe5Y951OdMAQrmjdZe5Dh8uOZgCYDiQRhO58+J7",
+      "OFYGnTnG8X+27OJouEN9Ajq8xbk4Qbckubw6Hjo03gQ5gGNpuZrnGjq/Je44PjF6uTGP8znrU5M4BJ9WuaYTgznv0MY3yEgIuUbR",
+      "NbdM91G2n7ABuEA0irlWThk16r6TOJ3n9bmbBRk42MMmOY7MHLowGMo43KdpOQAAAAAAAAAAAAAAAHd0QTXouJK3RlC8N4PbWbb8",
+      "Ixq4D0IkOSNlgbe+bHa4Dk2NOe0KFLg9aLS4g8S6OeLVarjPcQa55v7fORgyh7hMtUe5rj33OUzTQbhqZo25HCP3OUOEsza12bi5",
+      "aQrVOZiRrjjmStq5Z9OJObRmKzkwguS5LslxOK3ibTlindC5E+o7uW4Lgzm6rZ65kuHUuRCwYTk2+Se5qwsWuogM9Djo3So3u3om",
+      "umZvGbgDoD05yAYUujIpXrkonKg5npHBua20vrmcctU5vizNuNlu7LnMBuA5oTs9OcbW67l4hMo5NpfPOXcwu7lCLpw50rQCOmxe",
+      "SLlalT45Cl73Of/pYze9FoA4VNyvOatbYDkxeje4AFgPOVjvwDkWKvC4+LKIuK8Y6jmt1RW5T2NjuYd05TkBAwe5LJOTuRgmtzmX",
+      "rai4CNCDuYKgVzl48IC39Y0auVGLLzi+Wkk46sFNt61C37hwBL44kjTbOI7jW7nNxs04NWEqOR+jhLk+Dow4rpsWOfX5drlB5lY2",
+      "odhjOGw6NLlpbqG4tVCWuDLzrrjdeB+5LnJDuaoIxDYp/lG58jWAuQVAnjjHgFe5mCtjucrs6zjJcCi5YbvTuEX37TjrPZa4V2qh",
+      "OPB7rzj47zg4cx6OOVt2FjjaCCg5NHHeORIsgLeKhoI5Nxj/OdnAeLieGJc5nqnhOVOEuLie3os5hHKIOekcz7j7LEQ5ygUwN1gH",
+      "w7jU6Yg4gCSLuQPjmLhc/5m4uuICuqPZMrj8HlG5pmQmumpy0LaGaZa5FuomuvNmBzj+Nae5v9kCurxelDhAqJi5fxuEuSTn2zjY",
+      "WV25JBhUOMEuCTlZ2cy4EZmyOcJgFTlcyNo3cU8ROiX0CjmtVw45Ju4oOnPDzjhaq2E5PtcbOpjsLzh5DoU5b0TcOeW2BLj3EoM5",
+      "TGMuOVcB5rjYZV05G2PiuFuaO7nmKxw59GmyuajearlsJJ84Ctn7uWcIdbn2juQ1UFYEuhaHVLnqmoi4vdHZuXePDbkVt/i4029/",
+      "uQXKMbjbkSS5KdQauGSVdTgauTq5uxIfOY7fHTk9RD25XjKROR8wYjktziy5byOkORhAfzlLEAe5YZuHOT2McTl32aC4nk8NOUbp",
+      "PTlsknC32ZCMt6VZ4zip5lo4oOUhuW+d0zemkek4OmJ3ue7+Ybgb5yE5PLp4ubDL9Lh2ljU5oT8nuanLI7mdDC05Oeeoty4uNLlI",
+      "Ggo5FpATOUaZK7k6gao4ioWTOaLbDrnIvb03CRq+ObJTx7hgUQi4Qfu6OZiiOriZ1Z24YEKJOerQLTc/aNK4M1PIOEwifTiy6uG4",
+      "iSnguEX50jjcJ9C46K2buTAEBzn/q6m4Mh3iuYUCDznoAXW4ubH6uVXR/zjhChW4wjHeudV8ujgRYnu3Ku6SucatKzj+v0E2QTqk",
+      "uEH0RrcatqA3YLsQOWKUgLjefgs4M86oOfOvyLgSuDo4q0blOS1X5rjIA1g4y+nwOTYg07hg1FE4xsXLOehrlLjc+jM4hpuAOYpU",
+      "37eJ9to3x5drOGhgrjexWQ82kB0SubBeiTitBM63pr2juSmPzDipoVq4IJzmuQAAAAAAAAAAAAAAAOOi6zYQBmu3a460NmNAYTcZ",
+      "rCq4iyL/NwLowTcaUJ+4829JOOv8OTh8Wu64RWl+OP8kujiHYhm5AIOWOIU5KTlu6Sm5kqCoOOEthjmfsB25VCqtOLaFuTnyeN+4",
+      "AyucOKKn3jk7gSi4+2FaOAYS5Tk2gfU3A6GCN8jCxzkP7bQ4Nkn8txctiDmirek4gpSjuMLvuzhe4bg4HH/1uDGa1bgeo1E3BZAN",
+      "ub3ekrnrR9y4hK0CuVbJ1LkdQXS5YsqyuGkX7rlFMKm59KnLt6D23bniR7G5KXAzOCkoq7kCNIq5HVTPOAznRLmgDOK4RR4JOaN3",
+      "Hbh8C9I42+AKOcICwDjDD6U5XTvcOE+UNjnUpf45pMpnOJNyTDmRZxU6XxyhtvBJIDmWHw86nRd9uKRvgzjWXtk5e7TOuLw6Uri2",
+      "31M5e+TquOsUH7k77z641ODOuLg7Xblxn5C5y1WJuHVHV7mwBue50XzCt/B4B7n6NwW6+YuWN6OFgjZ57PS5CLhIOHwsLTlOdq65",
+      "LhiCOLgZpDnfFhG5U/N6OKLN1TkWe5g4gOBAOOcS2jk+XoY5p0TlNyCmqjkuLsU5u4hIN+E4GjnUntg5YaGGNk6NrrjMPL85B2SX",
+      "NhgbpbnOTYE5gBFMNyocAbpj1bQ4jEenN1G0Fbqhc7C4P4m7N+4NCrqo33K53etrN03xvbmhRa+5nMmxthE26rg8J8W5QWEOuBir",
+      "Mzknqbm5MCmIuDlj3TmB+Y+5CWi5uB9gGTqnfh25ZqXLuHzgIjrXWdi1IkyuuE3VCDrVzBs58ExIuIs0pDntapE5faOWNiIRLDj8",
+      "eL05mFuEOHZPcLnZD8o5RFTyOFfb5bkJmbI5DtMaOU74Dbq+yXE5eaEbOdPUCLoPGI44C5L3OEkrzbmip/i4kkx3OAY5RLktuZq5",
+      "eFp6t9CuJDhGy965ZU68uPj9djlW8Pm53qgZuUzOvDnWgOO54l43uZyzzTkUP5y5VWwuuTUTrzk8y8C4tLoBuQ42WjlSYBY5gAVw",
+      "uAR8WThq/7s5LFqnNxdGz7j1aAQ6yKi7OEcPXbn0tw86w1QOOZgGjLnI5fg5/mkcOTXDi7mxHJw5KMcIOZCUZbnT0mk47QqvOHOB",
+      "E7lGzk+59c2uN6KVVbiPZNW5ZyUwuP7HEziccAm6slG8uM6y3jhC8Qm6Ly3ruI72JTmm8Nm5dO7auPTTSDkLMmi5k/uSuJQMVzkU",
+      "thk3s66Kt5DbTzlQkmk5NK8vOKNeLzmsxcM5HOC9ONWl6Djy9OI5Yb31OINr/zdxE9E5GnfuOMouirjd2ZY55QyoOPdmKrl1cw05",
+      "HvLNNxx1fLkC4p63xj8wuJy9krkMoxK5FnzYuNEbjLnUYFi5/0EVuZySULl8e2K5MW4ducOOsbgDSD25AmP+uKYKXjgQFvy40SGJ",
+      "uNnwQjmwS2u43pIdN3urkzkCqQm3HMq1OHlPqTnz6Ws3Fx4WObIgnTkdCYA37IozOZfMZjkqQ2c24GEnOWEB1TjOwd2281TuOFri",
+      "Abis5Zq26QUwOGS9ILlQD2A3Nu00uEt8f7mU90Y4X7MDuaKinLkaKsQ4qwhJuQAAAAAAAAAAAAAAAKLqdbd9eQe3e5Y0t8E7Rrg6",
+      "m2O3iY+ouPp0xbiTNLe3RD8TuXaLGrmyijK46TxDuS0zT7mEkbm4x5JjuXhbcbl2Si25GyxsuQ2lcLnzZYu53f1UuUDxRrnub8O5",
+      "usIcuWMl+bgNae25K8ONuGW4GLjikPa5e7XiN8LZEzjJvNm5z3z1ONmQlDg8ipi5wwFEOdaYXzgvTuq4+EVpOZuVo7fiysk4orFk",
+      "OYQJCLnZ6Jw5T5Q4OR6ZebnBne85DoTiOGc+mrlkMQ06yon5N+xOi7n5Ogw6YuA9uPFWGrkhPOw5B07WuIXeLzjTyp85d+EMuX6E",
+      "iDkjgwQ5+LwSua9U7zn/eFa47RMCuZbxFzoghUq5KkjCuKIeHDomCJC5vFZeuKbBATq7WZS5yUVpt2r3nDktnWq5EZieN115Wzhq",
+      "DPi41W82OE+USbmKMoc19Rp4OGGux7ncZ8w4z7OLOHSV+bku2RU53eKMOGLm8rnfLwI5biuGOGq6ublls0Q454huOOJnPbkkUIu4",
+      "Dq5BOHLBTjeNDDy5xzgGOFT9PDmDRIW53vNSNyeCljkLiIi5w3BNt8ANpjlH20O5H2oyuDi6jjk7PTy4c+mduJu5NDmuvgo5mmfd",
+      "uIcKPzg3Ap05BMUGucPqn7jkIdc5+c0OuUx4MrnZ+N859TMAubqKabl8l7E5U6mvuLIgc7lLGyY5onLJt2cJVbmiEJy4up9QOLPg",
+      "G7mwZKC5y1IFOfjBpbiTxfq5WoJJOYQ0e7YhXg+6FJhxOcujkDjy3wC6glVxOVKPDDmIaqq5cspEOYCDQjlCD6u4DozeOAgNYTl3",
+      "7Ts5gYJbtY60XzkWH9I5JcDtuGQwNTl0uwo656NcuTCpwTgR1w063VyOuSVTrrdWBOU5EROUuaQ8HbmQpoA5ivt7ub4ajbkTbnE3",
+      "4U4fucJMt7lA1VO5I/4OuIFWv7mXybu5liW8OJrQnbmujd+5IbpLOYyoKrk5l9K5WKSHOV+w4zcppJy57OuNOXttcTnAoBq5bM1x",
+      "OZyM0TmlVUw3y9IcOfHnATq0rxw5B35AOEkzADoaa3s5YG5ouFomxTmzzJE5xNQMuf8FOjlzp4w5a3s3uc3ghrjVsGs5aWQzubqW",
+      "mrk/Myk5R1kIudpX8rm4aMA4bhyJuHtCCrpK+7c3m2DLNeD6+rnHFkG49QdfOKC1rLlX+Ou494iZOCL7+rjUizm5ik98ODjp1Thj",
+      "CXO5y5idNy5MlTl08Yu5D50ZuNmLzDksBo25fkG2uH5k0znre225VzfruAunrjnYbhC5rX/VuCuIWDnxGCK3ipRguGBmgzgvNw05",
+      "c1S3NxqVf7i2oYo5z/7fOPm0FLkezrc55eE5OXp9L7nPkMA57N5eORNvHLkotZ85uS1TOXIg3bjZeDY5smcUOYDPerhBjHM05Ek8",
+      "OC7H87fe5ja5urqFuN4kvLfB1qK5pq0quZ3OHbgiHMi5vaBuuZbMgbizOcK5LL5+ueqCn7hon5S5D1RZuWpgkLiVEhi54OMHuWJQ",
+      "Crin04I3Ifrgt1Nt+DfVLi859tenOAQb3jh9LZQ5Kv0zORNPPjk9/rg5FFF3OQAAAAAAAAAAAAAAAMnRu7XPCZY3hNNANh6KcbZ/",
+      "K0Q49WA1N3M+YrfQDLU4ZZuWNwhsGrirLwk5Rx/ON2QCrbj8ujg5UuHgN+ecIrlM1WE5Hhq3N399grmndXw5F6cZN4hItLmDp4E5",
+      "NeQAt9zq07lWqXQ5oP/Xt0+8z7mxnk85UGsbuNABpLlJLB45jmUVuCVaJbkk4tk4iDevt+VkVjgpL4c42CiWNZY8kjlKsAU4UHi0",
+      "N9Kb+Tm84aa1L5P8Nx5ZGjo3J0W4WqelN91NGTrTU+i4qqKathPs8jnZv0G5H/zxt2uwhDmkL4W5YBMsuEU8VjY0kpy5OsUNuML3",
+      "brnNXJ65XfX5tlkWy7msC4e5bbQBODj55rkMQzK5Yt6PODJqyLmlFG24+NPAONZ1eLnKi3E47mvAONCgXLh+wBo5vbmFOBfj7jii",
+      "YU05JzVeN3krXzl6TE45Ly1IuIxlZDk+ayU5TWfXuEDCCjl/0sc4nOcNuVrWQreZQPY3FpsMuXi2K7mss8G3onfQuAmijblkkGK4",
+      "XAEouJgOmLkQIIS4eLLlNyShW7mgi3S4VSSyOBE2OrgvqlG4PXv7OJK5KDnKFDq4R70COV6ntTm3jT24/vPXOJ6q7znjxEa4F/KI",
+      "ONxY7zn7HTC4OlXWNywlsTnfvqa3P9jstjMjBjn4+r035ePNt3Qj+7huaKc4ULvsty/ZsrnQQA85v0nZt7tP+rmPpDM5zW7gt7FW",
+      "AroBUi45NdIiuPhY0Lme3eU4eJWJuIc9Wrnw1Ag3Y43SuO6AojeSsPG4BZsIuU4maznhXm25YfwRuRPZujmo75e5SSXxuHZLzDnA",
+      "GZK5wj1fuHiZqTle/EK5/6YoOGdRRDn+De23hh4ZOe4qxzeMbCI5vLt7OQsEALlL8qM5vFObOXAJX7nKDNA5zdeZObrmdLluScU5",
+      "BrxrOd9aR7kCQYI5a73NOFGn27h3yy84KnyFuEQe+rbhcEe5wIBruUbdmTi0BMm5OLG3ufMK/zh0e/y5jWPWubVKCTk6/e2583/J",
+      "uV4K5zgKF565Y4iSuWQqmDjVUIG4b9PwuO1nBDinvVU5T6+ZOJnHdLZn6d45H2GBOVb8CbjIew06T2y/OSipgLj0Kwg6iWvUOUrV",
+      "xLiKjcA52BS9OY3sB7khqQM5esJ/OWY4Krly6xa5bFCvOOZwOLkF0sK5uu+uuOM9IrncugO6Gbdlua48triIRQW6X6qZuRfr0Dcl",
+      "N9C5URqauWI+KTmblVS5E5ptuSfZmTls0ag3GETvuArhxzlUeGE5DiBgN1TrzTknMLI51eP/OA9kojnQVcQ5yBpBOdTKFDnoC6o5",
+      "XfdEOZk7pbjV/mY5UncQOXs0nLmvLcY4vi5ROEYd8rlampq3088/uOLvCLqVU8a4MFT+uEeV8bn4ege5mwcjuUS+lrkAMwa5qogQ",
+      "ucC+P7hGsd2426icuDA3WTmjO6i4pEN6N1vV1TljuYW40Y3dOKfjBDqDumq4ylwyObI0/TmNW2G4wYFHORvwtDnrPEC4lkgnOQUR",
+      "CDmlmtC3Ka2sOLHP9bijNGs3GFHkt2jTsrlWD4s4XpcYuV/FBLrnFgA5Q5OEuQAAAAAAAAAAAAAAAEnGlbcY5JW2QQe2tRNXZLjw",
+      "Yh23BaOit1113Lhelby3mvQouBj9KrkKNle42eCCuC9Ja7leud+4EbS3uLEXk7l0eEq5yL7kuFaCp7lNt525Zn71uBvFrbnsgNW5",
+      "2VHXuEsbormeqPe5Hh+BuB6rg7mSRPG5nP85NrQ3M7kqIr+58AmmOLcTt7h350m5WzUcOeV7crdA3A44QFBHOc/4KTj0t5E5e4g/",
+      "OVcHpjjuBgA6Q+b6OHS06DjLViE6g6M2N8g/FjmRbSQ6eEvnuFr3Ojmn8wg6bSpUuS75XDmamqo55cd2uaRvcTkUuqo4HyNPudb6",
+      "bDmNUSO5dxTPuP56SDkeeq+5fLYNOJ9PCDkR69u5c/cqOfGjXzjiW9G5JQiEOUXXqbdawpe5DimPOb/DmLjPsAe54hdnOeEfw7hQ",
+      "FgU4Ii3hOJGWp7h5nRo5I8sbuC2UMLiEOEU5xoo1uXlGNDZKChs5GWuLuaR3HDjzOkM4foWZuWOoRDify6G4joiBueht6zcm8jm5",
+      "RykXuaSCYbeL02K5g1w6t0KlgbiBmDe5BWH0ODhjzrg+ZIC4H0paOb0Z5LhKF8Y4hLSBOWG0tLiG1IA5M3NwObs7E7hPu7Q56ugu",
+      "OY9q6jeG8Lo5l2CsOPz2qDjIqo45VUYttnrn2zgWruI4h76SuCT0uzi7McO4YRHouLabJzh/l5C5nW4Auber7bciFMy5eoXxuNm8",
+      "urilhNK5a9/RuH7K+bh5kaG5ZOK4uP802LhtbQ65gWGvuDxoOLg2io44qFSyuLhhMTjZsIA5foisuHuzATl/s7Y5oE+KuLYaMzn/",
+      "obc54Y7utyuOJjnOk4U5a0cPOK1ZtTgCisE4GersONdiAriE07W4z8JMORgeJbkFQ3C5erKHOSZxhLnsy5q5hmmUOfuPkbnThoy5",
+      "LamEOU3SYbn4XCi5EbUsObado7hjIwS3Pz/uN1MI1zjushU5Ep8KuSBejznBW4I5zk6UuXlyxzlpy5E5hRbNuRhMyjnFHXA5OuHg",
+      "uSP1kTlDAPs4cAPIudaCrjipdXu3NEuGuc30HrkQFhC544icuNLwu7lNXmK5FqEEOVvj+bm6HXe5XbyfOQhQ9blxQ1S5o9PdOWsU",
+      "rbn/dQ256hXuOTYhzbjIrIG4t2zOOW7PKzlFv3C1nlWGObb9yTnsIBM4c+GcOFA5BDqEK1k4Xx7ouKIeADp3doA4FtWHuQPesznM",
+      "SKk4TJ6yuect5zjRyvQ4W0O0uVOnFrmbWi45EaCPuQMDtrkT61w5d2QiuRi567krz2w5vBCXt6Dh4Lmn/kU5hc3UOJOknbnYWbw4",
+      "CTI5ORTB4Lg2UHW4kVhNORwIvzgZdmy54hsrOfbAezmmjr+5vKzJOC6GnzmuWOS5/hCKN23mjznjqNS53GNQuAEUNDniTI+53Fyw",
+      "uJgjFzgh+4i429WouKIot7gsETE5gno3uILnK7nhWcE5OvMyN+R+O7krSf05QpKGOPwiD7loSvw5yCDMOLp3frjit7w56ErQOHf8",
+      "lTezDR05vUCIOCuLnjhT/9K4Bv+StC2ryjip4rC57Z2zuDaMqDjfZwe6P+o3uQAAAAAAAAAAAAAAAGY4Bjfd5Ru3Iotft1Wg8jc5",
+      "nAq4sinDuO1hhjgFZoW4UxUuubtm8DhTDL+4s7FsuSdfPjkPZN+4Z9qNuTnShznUANa4ueiVufHarjkBdJ+4lImGuVCDyTnISxO4",
+      "BP43uXKSyjnkQdg2TORDuGg+qjmYWA04++XcOE1uWzmGIRk4q6OCOS3WdTgSfCg3Wq20Od1Y2LifCSu4hUq8OfusgbmT+9W4iDyS",
+      "OUF5tbkMqh+5CY7xOA8LyLkfRS+5Nju3uOtMuLlvQQy5RTKIuXkZjbnWymy4hcu0uZzGJLlU0kg4OxOnuTEJJrhVqiE5mKBIuYit",
+      "fTiaN3c5HrI4tp4lBDltEo450YlHOZUOHjkgVYM5Rl+sOUh2Dzn4GD05QVXCObtdxjgWlaQ4WPqdOQXTLTi0j/K3LmgTOb3twLYu",
+      "gfO4AKKOuJIAC7ih5ym5TG6LuUzAErgO6ya5USHRuVjsU7eWnOq4YmviuQujyjcbjBm4Ope5uSHYeji/QzA4AmpDuY0fpjjOgNM4",
+      "Oi3tN3IAljhddwE584hzOcFYEzhV+tw4EWTFOe1/yrey0Vk4+zjgORAFvLie/5y3mnjGOXpfFrmuL7S4MDOCOT0dLrnHYwi5zQaZ",
+      "OKpVHLlrahO5HrTVuAs8vrhbfPC4DXd2ub6PjLYIcIK4ZASfuZXrvDhQQZ01zTmeuZsWMDlLT3I4pp1/uW+0WTmPF8U4C/IhueGK",
+      "TTm+ytY4fVCDuOIbDDncbq448oD+NiWoEDjqsEQ48hxJODHVmrgpaNo2uTWAOM2vK7nCTe+3nKV4OMZfWbmop0a46Z59OHUuS7mf",
+      "Z0+4NHqnOHo6A7lBPx64MZT+OH5Dpbdx25y3ENU6OWtwwTjua0i1dnhyObswPDmTshg3v/qFOTTEYjl/Gyo3dopwOW9oRjl2xaI2",
+      "24gTOaNz2DgVHxW23ya6tlmTnrcm//W2OP1CuYzSFrkMZ8m2pCy/uRoRdrm/oqi1pk4CuknJi7kdJvs2HzoPuslTbbkht1A3xpD/",
+      "uUzaALmHTQ03CtqnufEhlDfWFZm29GGSuFf0KDlDdNK3YBVkOU4ljTnT9S64dH78ObB7pDlyUki49JgtOs64kzldyhC4Q0s8OlN3",
+      "QDld4JC085okOoQaPjifJk84B+bVOWo607gOzNQ40xvTOKEcY7lzWhE5BOhvuYq5kbmmMBg5PaUFuoBbkLlQTuc4MtEyupHlXrkq",
+      "gxQ4MEU6uim37bih1Ia4G1QautCIFLZ+Ii25Bbe3uVG/wTjMz3m5PTlXuC6JIDkvD4i5wgZ5OXe0NTkP8mO57+TtOQFFKDmVbvK4",
+      "/AoROgZYBDlRXr03mvYIOqmIsjgb0Cw549jHOVaZSjhzDI45sPQzOTJBrDcTWKQ5HWJHuDQ7pzXlWZE5OhlruZGMmLfbuTI5oP6m",
+      "uU3BKriOOKk38OGlubshkLhuiQ25LQF1udSiybiY9oW5bPzSuOor9bhMRqS55TQeOLWH+7hRSZq5g8cTOTUWzbijrla5cVlBOdmB",
+      "S7gP+4u4NnskOSysnTeBDrM4OUuROIDAyTgzjms5qb5fuDhgNDkXzqo589o9uQAAAAAAAAAAAAAAAFGuDjZzEXC2FWiGN2Xu1DbN",
+      "iWe3csrAOPMEXTfecPK3K+sbOfX40DdrcEO4xzs+OXlIOTil4oG4qx1EOV9WkzhOLI+4opImORGtzzhOY3+41TLNOJ/GADlM1CC4",
+      "xrB2N+IJDDnMLLm2F+mUuAu6AjlpoOE39pQNucUHyThV7lI4si4kuanoVzgKHG84ugQFuVJie7X7XTI4VOVhuHY+W7hr4gc3h8wj",
+      "OOP0xri1hx24leLxOLuo/rhr3ai4lj8OObBCBrkwNOC4fMGtOJ5C8rhv7N64yu25txNXubhZX6C4s3ATuVqSWbht9sS3xMdyuXkX",
+      "YbdQzyk4cWKIuQMetzeNXtA4Dp9ZuXPlSThtaBI5kQ+muMtXgTiw7x45F/rGOM1YfDhuoAs5a3uMOUFdPjgsi7045BDOOfYkuDdl",
+      "Mg44kF3iOQxSiLatYba3ApXAOZ552LdUB4a4RdlaOfSCIbipl7G4T5gptz7qHLgiQa247C95uYvLybcadoK4l8rbuUeh1LXbJAa4",
+      "rWAGuqioxzdt7222ATcCuiqBODg0NYU3jdvFudMzWTiagbE3pOg+uc51NzinbnM3eq1CODxcrzeBHTk1+huIOXd5Pbf5mUC3N6Xa",
+      "OcfQMLiwCJO3RJwBOjUuh7hBhVi36Hn+OTOPkbihu6kzNi3ROXEtZbjiUpE3qLaHOX2vzLelCwY482XFOLf7YTd8VBo4sBmOuM0M",
+      "STjz4/o3jP5auZofjzhdEj03eJGluYf9jjjaMle3Lu/JuYZiSjgvIBK4l7XZuWcJZjfQPEC4HbHVuVndv7dZlC64s2O9udcAVrhP",
+      "Lrm3sA2Qud1xf7hUf+A2rbIeuQTmQ7iZ9RE46VHWNsKChLfV5l44QwBAOUnMwjcl61846rO8OdZabTiQUA4481gFOkAwkzhefsuz",
+      "hzodOgtQdDi2HSK4YWgfOr5+vzfk15G47lgHOt+u3bcpwaq47W2rOWFqmriUJ5K4qh2DOM/M2LhsUhe4EhF4uaE62bgnqiA32v4H",
+      "uv1dlrgGNWE4pTs/uhbugbeuDK841ixYutuQVjhpJbs4ixdMumrx4Thmo5U4XZYbusBGEDkSsRA4ofabuYDIBzmtEOG2IzZqOEld",
+      "szimBSe4K+vSOW1PnDdgDmK46hExOiSTW7hvDT246oRYOonE5Lhrbqi339VYOq4uDbkLfi03kuoyOu+nArmsBPw3mJLeOSGMr7gL",
+      "YwE4gcniOPVPx7fUQAw3nW5XuQWMFjjQFf23YznwufLfpjjeKZW4JqcfuoIKyziJ8cm4AVsnuojYtjgIX8K4ElURuvMidDjyUmy4",
+      "tsDKuUzGtzfixgU3VNI6ub0XALcttKk4GLbsN+G/x7ej3RU5rrNMOSzYtbclTzU5RtmcOdhCFrda6iY5MLiuOXKazjbg59I4Xi+g",
+      "OadObTdv0T03dGp5OV7fFTdKvrS43mohOf3VErf3ES+5ejqaOMOKD7jbDVu5XqhSN4d6ZLiRm1G5KeXhtwolfrg3Rxe5mt5DuAIq",
+      "S7j8CFu4tpxvuBQITrdRG2k4XNGWuF8cGzjt1iI5gxHSuMT2vDj6q3Q5n3ceuQAAAAAAAAAAAAAAAPOC7jYxKv02zMusNyUtijdM",
+      "y8c39KgMOcOHzDdU9kY4Y0JqOSTZ1jdpraA4gy+XOUCKijeImuY4CrmuObZORbbBrBQ5Mpq1OVn/8rcoQS05oSWlOTJ0WbgJ3zU5",
+      "RYtwOStKfrg0FyY5bsy+ODFZTrjN3/g4nlqeuAbujbf0tX84hxB8uZmz/jda3qS2ttLAuV+TqThBfJK4zMLdubJS+Tgs/AC5VYXK",
+      "uXtWBzk2eiK5kG+HubEA2zgA9ya5oamXuKMiUDisYA65Ocb+OO+eo7cBvcC4NNCMOXrmr7jrHCG4uiasOfC3A7nYqEc3mEaYOXga",
+      "Drkb6kQ4ggc5OdKC7Lgwcn046c7iN8i1jLjvH1Y40u/guLgKQbcaE843zCNCuS3BGziJwhG3IRFEud0GizgG2hq4Ren7uDbHkjht",
+      "L1C43kKHtyP2WTiGoTG4CA+tOOYprjfxV5W3NMMOOQVaQrc8J4M3dtn9OM20Ebh2nkU4nEsqOKNSLrg7FIk49JKduJ0BC7iltIY4",
+      "qiM8uc9OareiOTg4qeBsuVrgBjfNtzI3KrpDuYdv0jdGgtO38n2AuH0JCThprVO4oFf3OJ4h8Tdyg264SDicOaQyljehMzO4ns7c",
+      "OSsRpjZsN1q31FvmOZYdsLaFpK432lGuORkbErc7VUU44sX1OOug07Z8o284fBMluQanerV8uEM4bL7cuftIjzZa0Z43IdkdumRj",
+      "pjYbAZK31SsquiXz1zRwpU+4b10Ourfj57bD/Ie4XdGeuQDBRbfVJHS4ADCENwj1QrfcCPK3SfCwObjqkbYh51o3Wy0aOvwPKzd/",
+      "iWM4O845OjvR3Teo86o43aYwOsOLIjhPx7Q4skQCOjFiJTh/Y4k4ah9rOZ433zdHPck3E5ahuPtUvjXYgti3SfyxuWJR7LcwrZO4",
+      "3yYFuoDwZbg7SMy4Cn8RuobMjLh8rdC4O8H+uffhcbgHeqK479Wtub0F97fObSa4X3IRuXcRPjfC4lY2xY0yOLANXzhh/x44Jig2",
+      "OeGnqzgRGHo4wuJ5OdD/uDh1SoM4Gw97ORoDkTip6lE4JSFSOVmA9Ddf6AI4DKIeOTVepLe4JFA3lEr1OFOug7hBAwu2Jj/qOKK6",
+      "srjCoga3j00KOVHyrbgd9SS3GfYkOTCwYLjBKS23ewYpOSw+OrcK7Fi3g6H3OAIf9DdeRZm3ayOEN+eXZzjEFdW3uOQPuefMdTiR",
+      "Ifu380iiuXC2Jzg4+9O3MivwueCdcDaoAk63jqAMum+dErjUnCY3iT8FumgzgrjHYQ04Eoq+uf4qkLhevlY4mq78uDiKV7gmHmk4",
+      "4vwzOYpcc7fyDCw44k/rOSqS8TflHxg3XywpOr0CiDj8cfm37y46Ov/yqDgcMoe42TQjOnfamDhd6a6475XROf42MzgevZ24ifa9",
+      "OMkOHjYL5i24YUFyuSajI7i0UyI3vHYButMLi7ij1Is4qJYnuvqCnbhoi+c4Fh4ouhnAg7j9qAU5qTsFutfLDrhEsOQ4sKKSuXJg",
+      "17W13Hg4ZuM+t2vh6Dewa3e36B99OcAvUTiGFcy4X2/iOa+TeDgCsjK59ZQOOgAAAAAAAAAAAAAAAMgBvTdwEBi35ILytXwDnzhM",
+      "JJK3P+e4tgXZJTktZI+35NDZtk2yhzmNkbU215HgthgtwDlvOng46IjDtr2D8jk9GhU551E/trQFCToJC3c5W5LutKAzCjoiBqI5",
+      "qqHwNVMK8Tl1fak5lxWENmVyqjm2wIY56g6mNvfwHjkiZvY4LfjPNpDjArgItp64OvnzNq8/TbmuO5S5M+caN6spp7keL+y5qrZL",
+      "N9BeyblsAQm6hf5ZN4CRyrkrKPS55mYtN4R2rbm3wpe5XRRVNpw4drl+hTm4sm7qtlpC/rhdOFM5J72Lt2KRgrcIq8c57PK3t17X",
+      "ejgljeo5lwi9t8/lvjhEYss5BwaRt2dLmDhbFG45pqset1KFdzefApw31PSRtdg0e7g8ZDO5Lz/+NoQwAbn1CJW5nNB4NxGcG7lQ",
+      "jJi5x3mrN7go/LhQY065zie4NwUnL7hY9SG4ZgGsN0S0jThRhAU5EjCWN/GoNTlTroA545BEN8/9ezmgJZE5mTQ5NsYsfjnHTl45",
+      "QY0otzypNDk0ep44ac/It4UHQziEqbi4kK8XuJpEzrjIKGu5REY2uBzZY7kuCJe59tguuHk6jrkWQYm5HVv/t2F1e7ktMiK5L/E5",
+      "t3kJB7lvLZe2YBtWN/Q97jf7IBI5G8EWOPFgPzkCvXM5F19dOGXdkznkA4E5Q2R8OEABmTl7tj85FyRvOEBUVzm6bJE40MM4OLph",
+      "SDhKrma4j6HTN302B7m8lBq5Cb+RNiMMi7nXpz65ohiLt4edo7lXQyG57fMTuC2fgrk0iKe4mKdMuA+Mw7hkPOs2N2lyuMuT4jgA",
+      "Fpw45T6BuGs/lzkDS9E4Pxp8uH0tyznw+aY4j51VuNH6vzmosu83PYEGuIugbDmWBOO3BvKbtnlBmjZixoO49D7qN7c1cbm6YYO4",
+      "dNSAOKpC1LmzUf+3R222OFbs8rn53Y43bWrOOLjByrkF9GE4aDe+OKchULmAfXI4mCqEOIv7Ojg6j6Y3I6+sN3yEjDmjRUK4Hdnw",
+      "t4FZ1DnXYO+4KXKYuFP82jnDmB65a77WuIZHoDl2xAq55J3puOkE5zhC4V240KLMuCAr3bgVbIs4LUqIuKZ+j7naw0M5TTXMt4Wg",
+      "trmL24g58DKCN+7Fo7m/qYU5sGw/OHW0Rbm+XiY55auBOOGMtLfNJaO2XE2IOJLBDDkcWUO5/Ht2OIrUdDmJcKm58GFJOIWfhDl4",
+      "sr65t3QpOH6cUjkow5W5f6EROIBG1DjNZtu4pkYHOFnSh7ZSKgc5+vPaN4cKsrjcurI5rvZlNxvaArmxzPI5zqbstluiA7kczuw5",
+      "NXsXuN1l27jB+545GQuNuHnqpLhAsYA4XP3BuPdhhbjhNFS57SDXuIbef7gR2Na5r4a/uAo3gLj+CgK6D0Z3uJc+OLjPtuS54jw8",
+      "t9WwdDU2O4O5bpg0OEK5mjiGLsk270K6OBSsKjkWh4U5OVr0OGHcezkVeN85Wqn5OACIkDnqHPg53yrNOFiVfjk+bMk5e4FxOMhD",
+      "DDkDh0U5ekC9NoNgG7j4woO4mU08uOz2fLkt6aK54Pm0uFKO5bnDnQS6NkrwuAAAAAAAAAAAAAAAAAby2DZJ8803z623t4UgSzfB",
+      "GL04ItQJufT+8zacJEY5RlpmuakSxLeM4qA5pheVuZ5WtrhDhOA54tGquSIhObm5wQo6y+6ruZLnjbncDhk6uUeQuUicrrnNfBU6",
+      "wOcnub7sqbkFMfg5AY47NskxcLmKoKA5myE3OXOlg7inJ944T5KlOR/uGDmPtcK4Mr3KORtStznC3oe5/Eq8OV5vATqsocK5Tad4",
+      "OSm6Cjrhzdq5m2hYOFJV4zluKdC5kzMRuZf7cDlhz6m5s4eNuZWYxrcBxmW5ApGguRiNhrmvGd+46ox/uXw+1rmXVfu2EXjnuLHv",
+      "57myB344dyw7OCkIu7n2S7Y4IHAwOWXQQLkunZQ4KuJpOcYNnTd14bo3RXBOOQPpRTnF0iO4o2LdODj9kDksgLu4hctzt2DxiDnY",
+      "AeK40rf6uAwsIzkZ8K24WoY2uUVXDTXOM5O3axoquRb+G7kA6pI4g1q/uMoWfbmkMSA5mLIAN8zXgrlneFM5Sa7NOJ6+NLmmik45",
+      "Q+8XORi3HbiLsws5/2gJOXs/5ji2VNE3v5mEONXIZzm76sy4pBcMuK0FiTnx4065pSf+uGarZTlycHu5ccgwuR8k6zgb3lu5MYUm",
+      "uWTpt7dFsOm4EU2/uHI7ELlDjdc3+zVCNy46ULlcySc5k7rzOG5mRrlFo4E59BxGOctU9bi2Poc5/8VYOd4CV7fcr0M5s0YqOTM5",
+      "rzh4KGM4KiaSOPcREDm74ce4o1E9uFXkCznoF1y5oSobuQjUoDgj94K5BSZdub4EA7fDglG5dz1luTZwsrhTvZ24WCsyubBnAblv",
+      "2684reSquOHM47gBu2o5IVW5NxEARriWUJo5/FPyOAIIHjgQJIw57lI4OUxC7TgZoBk5HgpIOZUBHjlDq/635GsqOZKzDjlhcFu5",
+      "DKvXOPywnDhyTK25ZXjjN0QDFbcUxrq5rOo6uE+bqrjs05C5VunJuARU8bg0Weu4lBL6uNFmy7gCCLA4ThzuuB1+F7jwPIU5inqy",
+      "uBsbIjikprU5jq1AuJU+zzh5+a85WSbutk6U8DghIG8512+1NwWBoji/aYE4og8POPQJlraTdeO4TXEGOFpZ0LiodXa5m9mXN2/l",
+      "L7ndapO5vOV8NsGCOrk0OX+5XBWbtkdH+7j42BK5EK7Ltc5wAbdgMEa3UxVKNw/yADmSnNg42kMQOMenbDlgNzE5uEdvOFNniDl7",
+      "mzU5D62UOED6WDlhhAI5D72IOK+8nDisFVA43AooOIlIyLgPKsK3pwW0tU1GhLkGepW4pn9VuMHXs7nyPLO43ArEuMxmrrnRYZK4",
+      "yNv3uIxHablxrCu4ZuTxuJbeLri9koi3TEizuCPfITmGHca2UDkNuHdKojmKDTm30vThNx84xDm9Q8i3BFqoOK8zrDn7Je+3E9Hr",
+      "ON0dQjmHKGa3DwnzODmLLbdXCdE3x3jBOB6kU7kDH6A4ThpROP3Wr7nsfQM5HazxNUhgxLlymx858ewauIY6orla/BA5P/d0uFZA",
+      "JLkm4Kg4pqV0uLCKQDgD4oa38AYquP1DhDnisgq57sB6t2wG3jk3tIC5/RGvNgAAAAAAAAAAAAAAACBS7DXMgQm3ALPmt55YGDcp",
+      "z9G39XAlueuDoDdyeEG4MzWKuQkNAjiwXY+4rDeyucJ6PTjNz7y4Z2PJueT9fDiuieC4tMHEubY1mzjpj/G4ySGbufpmqjhRRui4",
+      "VnYWuTyKnTjFer64we57OExcZDje+HS4pnaLOSYguTevT6e3KejdOWECobf1k5o3iZP9OWMPhLiROVs4oH3bOU0e1Lj//p84/yt4",
+      "ORqSALkkdbc4a7Z5t0JE+bhNTK84IROFuVkHtbjHcok4qczRubzWBbjrPR84MKvXucb1+Df+EAA3gMiYuS6drDhaaZq3A5C6uOqt",
+      "6TihHBC4CiMCOebw5TjN8BO4FAGROd7WoTib26a3Ap6oOfru0DezIfU2Y3WDOUETArjiAiE40mXJOBiJmriqFIU42tywuKO9vbgS",
+      "j5c4yqxsuUXBobhrI3U4w+2RuboNIri1DMU3Y69ruer0Sjcz9ta3T3+5uIl1cTgoypq4KoCnOJOqqzh0Ot64U0RiOX2doDhOHua4",
+      "QUeNOcwzPTixEaq4iYxkOWUuUbatYdK3UJ6hOIEAU7grIjM4sWLXuBTjqLiTz9Y46q2HubaHrrjJuQ05SbCtubHzb7gvygU5y5KY",
+      "ua8LUrc6laY4xpcYucoJGTgME4A2kQKBOCOPlTgP3qO4h1yKOUUipzjOnxK5EeTOOYsYfDi0/yi5CcjUOSZrrTeseAu5mfqXOYgY",
+      "yrdfRIK4amebOI43a7jcIfc3qvg4uU57iLg0WOw4HOjKuW8dTbj59ic5HfMAujlTaLeHUiI5v9vuuQB6yTe+Hss45RKWuXc5WDjQ",
+      "CK42sAYCuCiwbDiQRbu4IEB4OV/ZGTiyQSS5wCToOX945DRdVTS5bPEJOmuAG7j4Twe5mnL0OQC9fLiHwSm4LA+UOYBvebho8IU4",
+      "KUAAOGHvCrgZ6x056Flhub1U1zb/eUU5AK3JuZaDOjjewis58PLjuT1EhDjUW7E4Kuu6uWHnXzhst8e3/mJAuVstojfZmgO5qHPN",
+      "Nx0P5Lf9Z0O5Z5xTOWblj7iOOkO5gUmZOdaCtbiX9QO5l3qQOdWyk7h8B9q3vewqOQQo0re7iKk48aBYNfVvFziTgic5N8QduTaO",
+      "ujiSTkM5JVB2ubo37DgjyiA5CVVluabuxzhLL5w4kjbluIr+JzjRDsy3Y8pxOKNEC7iEM+W4XT9nOVzyz7jLZyO5RIqmOcz5C7kX",
+      "2x65YzWhOf1L/7j95tW4wiA/OT/ChLgvT+O3UcfRt/abvjdoSEI40CuEufN94jhFLs84eHHfuebkLDkgN/Q4Q27/uW/uMjnfvNA4",
+      "bgzWuQ7B/Dj7Ank4sBtUuYBm+jfiFV833/yYOHFXmrj/5NK338uyORrLJblGBDi4OrkJOu0gTbmuETe4UtoVOmL3Nbm42AC4RXLy",
+      "Oc4E1rgXtZG33zJyOSTEJTaxiB23R9BzuG9D3TiM4lG3MtaquZOsPDkEN8u3IlkDur5nUzmejhW4YnINujAbMDmCbyK40iXkuWc4",
+      "tzjK+Nm3PUFmuUbkq7d++h42+u9oOPNkC7kq6C04YYCrOSYQbrkiMq04MoYOOgAAAAAAAAAAAAAAAC20z7ciT2G396mPtx7DpLgH",
+      "92u4fvvLuKeBGLnmrwm5tXsouQQFV7nOZnW5C9lUubegfLkB8re5pcxoub50frlK5ey5EApXuSUpWrnrpgK6hzMXuQ1tHLkNOvC5",
+      "+J48uJvurrh1TaW5qTeYOMda37cs+MW4LyQ6OY85Ajec+SM5rWB6OTmwmDfKzMc5d6Z1OTr+jzfSewk6i8coOVU1tjfP5g4647sh",
+      "ONULOjiZheI587u5uJOFsDg7/WA5/cA0uZ/ABDk7siK4jVtBuYDNHTk5MIO5MzcDuekPFzmGnL25eyvEtxUl3ziJKbW5fnGnODje",
+      "TjjoDWK5ab4WOVZR5bbcfqq3L2cYOWnfN7iteTM51d2xOIlLWLhNlJk55E1Yt938DLhOr545pp/luC2Fbbbpqk85iEcvuT5kqjeI",
+      "sYk35qgouRSmzzcl9Du5M+K9uKhwAjcOt6a5zyCfN8sNube0Qri5uQIGOU6sUbiuvYu5/w5LOc4Jdrihor24B6BGORNHJ7g2Lfc4",
+      "IR7uOFZkpzXpXpY5TxoSt/udUDjyy7w5HPAMuSLWrjiFMqU5ZMdjuTbDrzhHWDI5YgNtuX8TPTit3NG30EEiueWqtre95VK5Pbbx",
+      "t7/AwbjTHJ25+W3gOGdBD7kw1pi59wRYOYkRCrn9vkG5kCR0ORWMmbgutLC31OM7OVpiwDeTTA85kUOIOE12ADkGi3Y5PvyPuMxX",
+      "RDn1qHw5Z/82ufYpRDmsFic5j0xhuXDW8DguVMs3FMI6uYIkCbfIeea4DbijuMH4E7kFLU65vixEOCARdrm/4lm5OAUeOafTg7ka",
+      "uxi5yOFMOUc2PblsPCK4iysuOQxAM7j8GZI4RpmbOKKy7ziHHhM5LUJBuHL8eDnqViA5mEYbuXPwkjlDGOs44TFNuZxFbTm7ejE4",
+      "P5QzudmewzigPcC3XwOtuAJUmbjHdG64K/AcOCLfX7nPzla4TMkZOYJwkrmygom3dL1XORSrgbmuUcA3ai5JOTPzCbn+dSU4uZ/q",
+      "ONX50zdN+6E3RUwAt7wSLzkBag64uZUCuUx/gDm7T8u4rdNQudqhczlEbRC5atZYuQiLDzmmFAm5ZwsYuXdZMLbeLpO4plkduKeh",
+      "DrnxO+83nC+jOOHNYLmQSAg5vgEoOT0oYLnNkUs57klCOZuHEblOj0k5fKEYOT3ap7dAr/04nTF6OPPU0Dgte5I14pEpuFBGPDlG",
+      "7/64Mrn4uLdBSzky4lG5doobuexYGDlcMlO5lof/uK/zbzjKa/y4NTlOuP0QGLg5sHk3WrIlODma2rjTuiE5xATqOG2YB7lQeIA5",
+      "Aa8VOeBy7rjBFoM5HOL6OCwhmrgBdCc5JS5YOJI1AriGcao2UPEUuNoZNbYe8yq5bTHsuP/53jaNW5a5GOkeuaL7CrVszqe5BxoT",
+      "uWJCArez5oG5uDSvuN3qpTQ7KMC4/qPKNBknBDiyN8s4EC2wOCKRoTincYg5ERAVOQmG+jhcI7U5rZQkORzeDTlbeKo5h0oEOZm4",
+      "4zgPAFQ5j2J5OF/7/jcdXAI3RJO8tx3yurjZa125C6zZuH/+bLl/R9e5bHEvuQAAAAAAAAAAAAAAAHt1fjcWCs63VqestSo9aDj5",
+      "RaS4gMaetVKkBjmzJxW50UyEtfSocDkN5ku5/m2BtZPZszlWwWW5RNL6tKk15jmSi1q5CQICNn8t/DkvzS+5xOzHNmng5DkuFOq4",
+      "UggyN4C0mDkotHG4Txh+N8vflTgDnKO3V/qUN1OyNbklc462+0GMN8hNy7kUhsa26tU2N03kB7oMfvC2HVHpNVAICrpQXA032+IT",
+      "t3i907k7AE04vFWUt0ynQLk119s46AO6t3hRiDhkZyA5q7Wtt4ezizlDwTM5IM5htwsMvzmZ/hs58smLthftrzmfbb44mJqCNlSS",
+      "TjnSKJA3KuAKN7IirbRKfkG4y2APN88ARLnY9qO4guPLNqJVm7lUEZe4gioONsp2mLl5tBm4ehUEtYX8NLmKa9s2YLnItTgLizdy",
+      "8xE4/94ttb+uWjmxcAs41WacNRbPrzn4OYY2KRRDNrEUuDnOqx+4IrpJNssugTnt+JG4A8vhNS3WbTjpqpe451dRtDrAIbmagSK4",
+      "6WnKtSl2pbkNArI3rPWdtZAkxLnpYrE4mAM1tMi7o7kWggA5SwQBNB4CIbkL5O84PDwftVYsQTjM8204cD0htiB/ZDlKJwm4OUCh",
+      "tiSrnzl0Yf24itHnthxGkzlMAzO53KkAt5NTKjl4RCW5RQ6Ptm9O/bVcC6m488soNtgeHrlDERc4TQpBN9jxcrm9PRw5lUqUN6Ip",
+      "ZbknZWA5x9meNzO2ALlUQlE5tzxnN5G+bDeIN944hXvaNbPvETmf3B64QQFit42gWDmfIDy5Huzet7E3TTmiRYq57YkJuOxz8jiu",
+      "6YW53Qzut7kkUjbtkB654VNZt2GBz7hjcIY3ZIUpN1nvIbm/MkM5/WkKONWiG7lkD5w57CFLOJ8oxrgDoaA5t9NQOK5mqbccH1c5",
+      "OiwROIXkHji5JuQ3hITaNr+vbTiVtC25H0Dkt+kQFjiszqC5HRpluFWWubbORrS5bjaJuFfGHbgluYq5V9FmuHcJELixs8u4hcfa",
+      "t29MOzcfHNA4/TB9N1dlrziQYoU5Q+ljOIAuHzkI8KU5z9+mOC1JOzkn5Is50CKoOM95ETkR8gU5r8lnOEJmHDj5cUi4jeVMN6xR",
+      "zrhCrk25ybMguKJHZbkfZIy5fmWjuApTkLkFq3y5cCXBuGocfbkxKQu5bUOiuL33/LitS1M3SEEbuIToSjiExBU5uQiMN+PqVzkZ",
+      "+Vw5pjqHOPWOmTnD71Q5wuO+OHOCjznInwc59LWuOO/yHDkq0Ng3CwA4OJKxHLhtYpK4i9d1t4STZ7me0wO5NkiWuNbErrlSNwi5",
+      "gaXduM6arbmZt8a42/bZuO2CW7m66j64XpqHuALu57ZEPC+3lyi+NfeCWznw8Ty2LcOZOMRXvjna5aO3fWMDOdW70jmOhzK4yHwT",
+      "OSfYoTm3HUi4NL7mOHnz6TiO3qW3u4IuOCxIBLk0ETw44EpAuEb+rLk6uAU5hI/9uJ245LmiB045/zgruf9L1rk1PWM5Om8iuW+1",
+      "hLlm1iw5XnLMuBdW27bwGSM4fIO6trMvjzmOyRS5nwHXOGzACjp33LO5MFNQOQAAAAAAAAAAAAAAAHjOKbcskU+1DhnlN3SuIbi/",
+      "1O+2i5EiORG+pLhkjbq34q2DObp4+7hOEkS4/6miOcifIbnO/qS4pDetOWxZNLmKXui4hqybOVTOLbmZMgi5WkFVORf6C7nG9QC5",
+      "QENrOG/gpbjDJa24o7PxuLl+c7fXa4a3mEOKucbkQjj6TYE4sEa2uasvwzgqsAs5EUmwuXqH+ThCcjo54gpsuWeZ/Tiqjjw5H1JG",
+      "uHTn0jgutws5eTkPOVE8gzgc/Uw4M8eGOa0bkDcHbUi4k1qOORcNxbebogS5QUQ+OUDsTri5ZCu5HjDiN8DsYbiZ1Bu5Qx0IuWbW",
+      "FbikuLi4Gotvue/QtrWybCi2Out0uVXbIDgrpKc4418WuVFIkTgPIgk5HiTJNmJYpDgopAs5rtwkObKveTjjZrc4Z0iEOdUqhTeW",
+      "gxA3hcmEOS0JKbhROJ24QsElOesQvbh2kg25/GfztMve8bhfaR650FAruQgG27gf6PO4k3uNuU0MbbhNlzG4c1uRuScrcTdL+kA4",
+      "lKQ8uQ0Ptjgxwfg43Usst8foDTn33R458iQyOcehFDnNJQ050vCaOfzh0jgX/Z44eAenOdVJvjdxY2q2VElwObNej7hdBZ+4jV5v",
+      "OH8XE7loRvS4WNsRuf1DMLlV/+24uGSXud5KELkw/JO43W2yufTqdbhyyrS2usKPuUeCOzje7m44cUTvuBGCDzmWIMI4zZmvOHci",
+      "QjnwPL044bSDOXTTMTmAaWM4RTmsOX7WxDgUEs803+2XOYNok7fJAVC46w8cOcviBbnhMaG4L0k0uEZXTrkRCpm4j8NiuaBjT7m4",
+      "ly+4ig2iuZCaCLmwJAY2PZWWuXIHjbfSQyY4H3ckuXc/2zj07m84FOMUOPQoSDnU5Ek48oJoOblZXTkymKI3Y8GuOS5QJTmk0ly3",
+      "RMOsOb9tTzhbfQ24qgdXOXPQnriilAq4vqpkNjMSNblIbki31slauRtcWrledJo3+z26uZDuMrlSKy44+nnJuUj9nri0azU4d/+T",
+      "uQNmMDjYdqc3b+qruLEdEzm0/r63WOEdOcIGRDnARo24dY6xOUlGLTkkaMG4W0naOUVctDixdK245vK7OZ/zk7dnZCO4f5dAORIw",
+      "57hcVd83UP9DuI4ZJ7nombs4deqGuc02HLkNgwM5i9bEuVueu7jqX/Y4vW2/uV71trbG1oo45eV0uemjmDi4GUy3Jun+t5uE+DiG",
+      "7ru4sQw0OUfC9zi6zw65XeGcOZuopTiW2Au5p/ehOf3amjdrfKa4c6dTObiPHri2YfQ2k7qIN07SlbiadMY4KIY2uXCpl7g+vR85",
+      "oiSduepDS7j1eSM5ytqjuaN7hbcZAts4GJNXucoIHjdvIW83JE1gtwkPnDdDBK64MT9NOQ1/DTfuNiK5rC22OZQkKbdaLTi5ItXJ",
+      "OZr6w7c7HA+5le2YOViixLcc+Fi4CA3LOFBjTbbQJ1A4nrYSufK7ATj4Rw05ZpiyuSg9hDhinjs5d4fouWuPqDjZ4i45AkPXufxa",
+      "izgYwtY4qe2CuSCDyTdptvY1ZLYWNkEBNLgkoOS4b4iUOXbC9bhHsFy5gtkLOgAAAAAAAAAAAAAAAKB6Szf1LNK1GywjuDeCHzhp",
+      "EAm2MKNOuXUWlDi0VeI12KSguZXi2TgZ3FQ37JC+uTPhCTlowf03Y0S/uQtSGDmazlE4pJiZubNeEDmGDIM4AwIYuSRq3TiEMnE4",
+      "6SJxOOX4WDhiyvw3fw2JOT9wWLdJhnG3ig7QOdJhl7gMWIW4eeTZOaCf6bg0pNO4VQueOTcB/LitNee4Tv6wOAyLx7iB5LC4emEm",
+      "ucO5OrhSxO63vH+tudNFSjcyFx04pg27ueOtXDidR7Y4geJ1udfGgzi159c4I1Tht49vLDhhka04FaU5Od5KQLazdxc49XSZOZZc",
+      "VrjKkpK3nSyQOZ1ar7jHfG+4W1MOObjXtLhTWJG4tcmGuOKlaLiizlq4eU98uUWlA7aY2Hi3+X6muVdsaTiEt903Pn+Juf5IyDjJ",
+      "1Gw4b/fJuM0j0zgcZYg4KSnxOPkokDhc8FY42q6VOTjSLDexaMA3e7W0OZBPX7gbuxq3BzmKOXAwz7jHjhC46aqWOMpz5LiiMT+4",
+      "MdAiuWqWpbgShDW4WaGruY8/obfGugK40CDFua/1Rjh99H+3wcSSuSq5yzgAoXG1GLmeuJdr6TgUUBU3RXcmOSxhtTgRDYI3kuCt",
+      "OQLKBDi4uaM3kZjFOfinBLjzusU3d+qRORKIqrisVcc3QoicOJO60bjJVZs3A08huR/PrLhRYMU25N+mucDRG7h9VFi3qmC6uS9d",
+      "kzc+hQi4oOmFuQ1rhDjR3EK4cbByuJhKrzio/kW4fd8kOdsqnDjR7AK4xH2gOch6NDhsPiO0h7isOSu9IjbnpxE4toZnOdXJCbhw",
+      "n4I4GXbQNxCQXLjpOJQ4nAg+ueQ5Xbg5j104coKjuVvFILghlnQ3v8aluUwkmLfthAi4MHVHuQh0izUj+Ja4CPiON2ETXjef67i4",
+      "ZgNsOQIZojf/vJy4gsK4OdfhtTcFHAq4F0i2OfvmtjdiTKw3bKxcOTaitjeFEZA4r3kQt+PXpDeLu8M46AduueaNRzeeybM4TBy/",
+      "uTE5ELaJQEs4vL3BuVL9xrcOpJa2ATp9ufejO7ifQV+49ar0t77+a7i+Nqq4vCpFOVhvWLiw96e4HNStOQSa57fNo1K4WOi3OcZB",
+      "OzdXAJW27OB+OQojXjiNzCk4UVNgOGCUqDgDUJA4IAMYueTGrjj7aZM4D0qRub9Hbjjzhkg4sv6cuVuBKjelkjQ38E5ZuUuvQ7hw",
+      "I+23cWYxuEkEurh6cFy4Vx0GOaN40rheZXG4qW16OTuRnbhrGDS4J8iAOXwYp7chZpW3RvseOUROQDhphB83kQ9qtnXkzzgMTQQ4",
+      "/5gluQG1/ThO2Ck4Ot6CuYB60TiZQB04wa1+uchfOjiPd/U3QJERuUGm97cZKJ83+ZDNN026y7haYBo3iidBOe/jC7k4KSU296+T",
+      "OWZ9AbmlwD62isuSOXKGlLjaHDy3to47ORC9Ajf9UM+3Skc/NydwuzhEYyq48/QnucLvFjnfpWC4lHGSuXHHIDmTVWi4OtaeuXX4",
+      "6DjqRzK4fZppub0SyTe/eSG3GApruPJ9vLj/0C44vXUbOZGYV7klHt84y5izOQAAAAAAAAAAAAAAAFtLD7jQc1G1bcOOtznC6bjo",
+      "VmC38ImyuC+GWbkH6TG4l/IKuemEnLnonMC4pUQjua2DvblM7iG5ARwhuRV9xLl/rFq54bj7uP03qrmOAWu5KgNfuDfzYrk2wTq5",
+      "b2ANOMmclrina4+41l7zOI2amTgWVqQ4BnUuOUf7QDkOK2k53DguOUPpeznu7aU5f9noOGIBdznaFqg5s2qUN6OPOjkLuWc5X+Ko",
+      "uNmbuDiuYDQ4LloTuQMpM7aNcRu5fGgQuQC7i7gDaZG5i3KguJHJtrjnVp25HQ9fNyvqgLjs316553q/OMV6rLNKzV24seUDOeoc",
+      "nDjpvfQ4lCrXOFMwCzmA5nI5GwkKOJDuHDkzJoM55S5YuCQa7jgoKzA58OnuuJxoBDj56qI3KowFucCskbidSQ65TmG2uC8dH7ni",
+      "XXm5kJUWt3ElPrl76YK54S+cOMUSFbl98zG5xz0HOSngN7i9IQS4pr4IOTghpDh5cuk4bf6gOHEHOzn0G1g5mk87tyZyYTm58Wg5",
+      "UTfKuFlcMjm5NCc5iGwXuVdOYzi1VUY4GE4Ouc45wriZB4640ZiYuIFHY7kzkhS5ZbWXN2K4jLmZuB+5+CTUOBbQa7m3/9m43SgV",
+      "ORhByriX9MS3jcIFOUrwljhVcVY4nDSDOKkQZjlCxLs4G0bWt7a6lzk1G6o4Ex/SuLVKhTm14B045RYKuZWNATme61W3qhbmuOmd",
+      "Y7g83jK4Yiw7uOo2YbmJayS4W8cROB06nLnTYtC2zHfKON3rj7nLHRM4pbTyOCK8IblzKnI4KUmzOEx9jjetOTo4XzCpNzgPODny",
+      "IDK20qheuJjQiTnUs4G4Il/WuA57gzkuvNW4u/LguAGwGzlZyMm4Ic+KuFJgxjUx3R24nu5hNlJnCrl9jWI4gYGbOJ38VLkS3xY5",
+      "f4bzONeJR7lUCkM5/FnrOLnk27htpCM54+CGOPCBSDd01Gk4pyEUt3uB6DirnKu4DH6muAiRIzk5iVS5NzP3uFNODTmWqYW53Djr",
+      "uKaNiDi0kF65CBOIuEG6krfV6a64LiKYNn9RpbhLBLM4vYGTOFy7xbizq3I5+uDeOGvKhriQ/Jk51/7UOCJ0MbcmwIE5DZR8OGlI",
+      "Ezjkct44hFL8tapLWDgJ9Ka4CK9xuLhlBjg3XXq5R1m2uFsJKrc1m6K5ngOquLCXSLhQ5Yq5hRxDuDchb7if8gC5CLaaNrrG57d5",
+      "hIM4r3dNODyJ5jeE8mc5jrOUOJvbqTh+dJo5RtyDOCGM2DjsDIc58QH/N6JnmTiV4QQ5OeBEt/0xSLafrj24yLNGuGANz7ikekq5",
+      "uaSCuOmnMrk6wIu5jblhuKwBPrm2EoC5Ygnct0cV97hSahO5IEAuN7BBszZRtBy2bLwlOI1UGDkOf/k4aw5dOB6EgTlyDj85VBxC",
+      "OIRVijlzGTI5KnPXN8ZnPDnRItU4RyjDM1vUljfTPWI3VoOwtxf3M7nh0WG4OoIEuCl1prlwrai4kqPnt2JovrntVoC4XB17tzwt",
+      "k7k/p4y3NpkYtnzRorjGZL03gePNNlHaUznHw+03S5UUN9grAjp7Nwa3HYvBNgAAAAAAAAAAAAAAAKJOlLRgFx24lZwtN+K+hjcL",
+      "8/u4BqVfOBkbXTikXWe5xymrOFtB5zhqqqS5OO/DOP41Ozkm/sW52QG6ODvmdDmwncy5ZxmIOFTUgDk11rK5BgHPN6eQRjlvdnS5",
+      "NXbOtxl8gzg+0a64+6ONuFDZ1LiRhZg49f24uK15h7mRzE85pgaouDiDurnOoYw5SpdAuA8cuLn6yY05CeZPNqJkdLnbgls5o+lH",
+      "OB5yB7h+1Nw4W5WOODhdOjmhZgK33KhyOEFtpDmXL8C4ZuDGN88hrDlRBAG5jBaRtxWLajlcVse4NSFJuFfLOjj86Ji3rlpsuA26",
+      "Ebk0pKU4hgonuCuRhrmMHCc52B7Utnuci7kjr0U58Cj6Nw/eMLk8JRw5GdldOEMwxrbtIUw4VkZfOGepJTkoIaa46z0GOHsciDmr",
+      "BEO5Y4sEtscIijnmR2+54YASuIG9MzmmtEG56q5huO99uzfmrIq4k3VZuEGIBLmjarI4FUryt9kNaLlayF45lmHDNnbZcrmKVIo5",
+      "JHwoOCbZJ7lf62I5gfd7OEYaMbjQJKo45k92OJ1HnDhfhsS4D7sUOKKhGDk45X+5M5KmtfkWHDm6/6K5ADsguFadxDh6K4u5DRJ9",
+      "uIbfMTf5x/y41EKBuDqcfLi2lpY4UI4vuFh9vrgjpHw54DcDtyNJmLhmc6k58fPwN4yhubfCKpY5d/ZjOE8EAzidsRQ5YUd9OEkF",
+      "eTiVcWq4Sjc/OLvgRjiw53S5HM1yN+szfDbJq6q5yhCpt+GCP7j4sZy5eYxCuPH7l7ge/Sy5kgZouJzvcrh5dcI3DpMyuB7VvLah",
+      "MUw5Llh1t0fpfDiAKZc5V4KWNxWH3TgWu485SdM2OPfm1zh/his50s9eOLeuNzg7g5021oUwOGEUV7ieOBO5wZyKNwzkFbk6DmW5",
+      "guyEt78cR7mvGFq5R/A1uI8rKrnXKgC5RTBouMAnhLhUfVG2VxFPuKQKmzji/NA4fCLWt2d2Tzly3xs5j4DqNh9Uhjlvzws56tgc",
+      "OP5+ZzkImZA4tpRrOPXh1Dj2XQ23XVBuODFcgbi4WYW4zRInOGl/V7mYGp+48itDN+YckLlxPEe4uOqbt2Msf7l8eby1cxosuGcJ",
+      "/rgyfRE43gVQuJ1DNjh4zio4/OAyuMXnRzmdmmg3YcHTt7vyiTm7e/O3qxYvtj0OeDkqJn64o0+VN6mPADmqrXi4W+roNxP/Cbhh",
+      "LaO3bEPkN/nfMbmdMTQ4H1iaN0wld7l7+M84pqiwNkTLXrlHx/I4LnnatoIi6rgaTqA4qLx7t8eEyTczziO3vJB5t9XLFjkZX+q4",
+      "hHUZt/4/WTloK0K5DmzAtVsmTDnvvUm52QD8NqOy/DicsQC5cLdZN1HPjjdc6+426PhmN8/xm7i+SR05z1lKN6eSArn994M5E/vf",
+      "NpjwALl2K4s5rbVmtA7+qLhwED05/drwtvTa0rce5bA39DhKt4H+nzcrVyu59/qWt8G9EDgf9J65uJ+ut4KOwzdA67S5AIOmt/8O",
+      "d7V30Iq58RJit6lQb7crypi43FhdtSNxfrbsM0Q5MD+dN6CqFzhRT/A5lcEtOAAAAAAAAAAAAAAAANmJDrd+B9425nA5OMzE9bfm",
+      "PH43hT9nOTE/YrgnOqg3M0KtObvOnLjEBak3Ose/ORWNtLjcP5A3ejKrOUUurrhp51k3s/BXOUE5hbglAyQ31VnAN0E3/bcAmAo3",
+      "DnI4uX5EHDd4dQU3fe+ouTG1OTi9yug2vyS7uXNUiTid7Ic2Z6+LuftAkjjHoL20NsWruGd4bDg4+6a25u8COdhV+jdrwwu3x1qL",
+      "OZ+F/bWbDiu3XTuQOa6Q97dk4kS3mN4eOVanM7gipE+3OS0SuLW9JLjQk0K3tBZKuVtNtrfd3RW3jiSEuQNcjjYt9Ie2jQVIudVv",
+      "+Tda6A02UocmuC2nPziW5wM3CbIIOet3QDh4hzA3Xox+OfSZ9TcD2SQ3lj+CObf+UzWRKaA2RIUYOVhg/rcvw0W2H0qut49CWLiw",
+      "3Cm34XQ6uVbvZ7jss2+3sR+HuURQIbhRf2S3mTVsuXX41rb3nwK3eqbEuFrZ+Tfu7bY1zp+oOKDbaTjCHzM34WJoOaKWgThd1o03",
+      "05SNOQrlOjiu+os3Y19WOYzuGzdWBjs3BIRfOM1s/Lel9MM1Jm76uG/TdbjIhxa3baR7uT+nibjcK4K323KHuWPuQ7hWq3i39x0v",
+      "ufPJF7cY3hG3Tw/UtnllBziIO5I1aS4jOSytgDg5GCg3auWCOduLizju73g3hy93OfrNOjjVOGY3NdX7OBlaizb6VwQ3GY5JuGi7",
+      "IrhgPWY0dllOuSGHjbgRlda2L5yJuapYkrhHNSG3IBpjuQLXOriwFxS38NijuLu5zLW/Fai2eGfLOHSxLzjzbYu0axl2OfSEkDhz",
+      "HjM2+cCQOdVKkDhuH0s2ob9VOavmMjhfadY1nABJOAdp+LRr9VW0gwYHufrjL7ga9T+1LW6DuccNiribbzU2puOLufPhg7iRxvI2",
+      "SSMzuWpcF7j4ySQ3I7Yktg7lhzaP9g43VRwvOSmvKThWFu81L0mMOcx1ezhw/ei2H9SFOVfRYThbyIa3pu4NOaCb5Tc70qm3q6Y0",
+      "uMoFLLfPLIW30QNXuecnJbgA9pW27NaTuW3fUbimjjY3yrN7uW5xILgSrsw3IW7JuFmlKLe4kAI4SLjCOL2Ktzdg1dI3JfiBOULU",
+      "Ljg9jC43jUifOdSqNzhQ0CW3G1l3OUKy2DcFhui3ufaSOJKlZ7YAVhO4DYgFuaW5BrjD9/q30KCQuYXSPbi+oGK3T/uluTjqKriG",
+      "ldw2rFdzuQ3Rlbdk8MU3ItF7uBuPNDcstPo3HhkLOfCpFDiRZck3/yeLOYMjNTiVxSU3JXOWOScACzhquii3PG9EOfPLEzfFU823",
+      "VfJXNyXimLe0mvq3hoYtucmNF7hI3Mm3UGmOuewqHLiKZSO32UOIuZYtu7fPsQM3XwMOuRs1TDZh9bg38PBkOLfp7TcqRfA3xrpv",
+      "OVmcKzgX5tE3BjKlOd0cFTjAQWU30PmPOUcgbTeL1qW1APjvOK8CbbdTX4q3WTfauGfCIriNpd23QuCbuXJJWLg1Beu3ku7LuSQR",
+      "NbhZ7bq3u7ytuaYuhLctksm20DIFucGWvzcGiX43sdU7OT2ujjiWyi84l+AFOgAAAAAAAAAAAAAAADqOwLfKhxY4Zf8Ht4IVk7hf",
+      "2c04338yuLDIDLlfayg5tzp/uAUrU7nuAFU5zbaDuKECg7n4nF45cppMuIOihblnxD853FW5t0hRULn25vw4Jg4/N9pTqbj3+ig4",
+      "gLYtOFa1lTggQiO4+gtsOOaSXDkiAse4FPBOONzTmDnOFPG4jlzVN6u/lDnLtNS44/uttpNdPzm14ou4Pgr8t5D/mDcOjN+3xdQj",
+      "uFXUGrlt7ic2k9r1t9YZgLmTe0Y355njtj1IdbnkVgc2wPWEN5IVBbl9DZq3xjfmN98c9zeHbiK4bzLKNwg/MznA+1K4l5sVN8Uz",
+      "fDnNtD+4RGYlt92QXDnS6LW3Mx/Ct0chwzgmHpE3dGLOtwhDiLiBE3o4rO1xtxNDUrk6ybg4L4ARNk+miLm4Q7g4sp+UN0scarkw",
+      "3Fw4fnXKN4BL2Li/CxS3ACacN6aWXjgnUKC4m6WJNvpKQznxwf64jSdTtxTWgTkW1P64oTrKt+UaYzlVV5S4fXbMtwUu4jgITog3",
+      "bS9itz7ME7iv1eI4+At5NpLvJbmooy85AEGYN+GbYrknlS45j/vON47FSLk8aM047j6nNy9BzbgtTpO3PI/INnRt3TcPFRG5Wpwu",
+      "tzDjDDmjIGO5F9m1t5cSRTl6EGS5j93At1jBNDkaCgy5beBut+dz0DhS4wc3Say8NX3GwLW9SSQ5Ch+HN1vew7hC9YQ57zHINzel",
+      "G7kcAYk5Y9WzN4mtIblJOTI5LLclN62V77gPAz83amz3tlJHSLjjpCO5oRa7t9sIxTfT3oy54snytzRBpzgbypO5CALItzSw6Ti2",
+      "BUa5k50Yt4AZ8jhOoM231bEtN7KtxTjRVxw545jVNzFjZTiZjIs5c8YKOLxqQDaTDJQ5yqL5N/scXbimbUs5UsiKN0wA0biYbw44",
+      "z23gtUNaAbmLjgy5Wqqbt75u8LgZuIG54Sjpt+njk7jaLYq5RZXptzOsDzYBrD65vJWit7PnsDhoqRa4Xm28tiFOGDm9tvY4NyL8",
+      "Nqr6KDmMc2c5v+WHN4o4+DjMBHs5ce2bN3gX3zfMhjQ5jq5mNwrFtLgdhFI4GlXCNjedO7kMeaS4E8ZRth7tX7me7C65Wqcft/jJ",
+      "M7m2SEW5Iwg9t/Dxe7gViha5HPwQt4JdrDiZE2y4Ny5ktrvqVTm/ExY4G02KNgzvhjm11dA42LobN7KdYzkqavg4y3I/N1D2zTiQ",
+      "/sg41GcnNwRKebinr0c4irClNivcTrmnx3O2aXbgtTiMiLlNrjK4n/sDt6s+bbmdqXW4nvRot/q84LhyQnO4OniBt1a2XDikOEG4",
+      "ELJSt2lySjmEnf+33cMEtysyhzk68ma3A2g+NXRIazkjCwI3gLESN+En4DhjIBk4PUaBN89qTbg9XI041B6WN4oeQrnoOsI4sWiY",
+      "Nw2igbmT68s4vCBaN4NFX7lQeY846MqYNkAOy7gic9o2CUvMtmR7XzhW8ai4bFpvt7zdPTnWtyq56j26t9xaeDm+Nlm5Y+XItwIF",
+      "UTmmZEC5dfmft8CcmzgHdKK463TltqF5zrikdNg4ZgRLNyG2kLkXEK05yQkSOAAAAAAAAAAAAAAAABXeW7jQ1/K3xNfhtigbD7na",
+      "Or64/+QEuAlaZLlwRja5DW5IuGxtjbkZyoe519NbuE/fkLnMt6a5aLY7uBKydbmtRae5vPi9t1ViHrkt2ny5QsQ3N/JaSbgMmLm4",
+      "41UyOAVkTzgOEdU4TiJ0OPvh8TjAcIw5QexSOJB9EDmM5bo5VEu8N1H1/zhwHK85dFlet+HQrjjm6lI59vsnuIHVKDicdGEznEg/",
+      "uNvpFTdRgEq5j83ct3gWC7YvLpu5tsGbNnQpnDZ1oo25gSv/N+lSozdpAw25lTgaOBhOEzj84lg4Jxi6NybwODhY/V45q8SetltO",
+      "JDijppQ5e/8BuNmulTfjLnk54X8yuD7Og7fRD8c4EuIMuMaWWbjFOra4SzwXt8knn7gBMna5bbCrNwLsmrgcG5m5QicvOACCKrj3",
+      "aHi5NMo8OOe0gTcQ58O4AonvN6ignDgDZqw4iwB6tUSg6jiJzWg5bZX9t5il3jiAjY85UYtAuLyNZDhOm2g5aWUvuKAX9LfcI7w4",
+      "4Dmlt6767LhZBI64VJc7NwJiKrk7DUm5jFcUOARQILmT/Xe5Kpc6OFp8qLhtWUi51qwNOOHWBjg+Vaa4s0MCNxdTFjkzU2E4Luiw",
+      "t04aWzkH3CQ5J5souMHyUDmqdk45/louuOno5jjz8Co5xqLat85I57eESaA4w4/NNewbK7nc/eW3KXPiN4P5frnMHOW4SeYuOP88",
+      "drn35Be5q6IiOJWzD7mXEwi5pyaeN4y/eTfnNKa4BrwXtzf4KjlaKIW3K3gIuAemgjmLjyM4SgMxuFdkezkorJk4EXUQuEYzEDkd",
+      "G7A4SjNMt6VkmLcyu6I41j1qN8gpLrkfhHk4YcoSOG1fgrnqNRA4ngwvOL7idblR5442opUJOO+gCLk3Mvu3oZxZN+Qpsjdm2Ia4",
+      "DtITt3wbKDlBor24mDbRt8F0djlVlcS4LKzzt5bYZDkbPIu42gm3t5/o+ji1ex63M5n9tlR/lreqEX44vr+sNj5qFbnZlPw4hRRT",
+      "N40gWbmq9xU5UMY2N1h/Srmryuw4HqEqNgs87LjOoA84q8PEtuENTLW8Do24DJYft1esyziwYyO50PDEtqnzGjkQpEi5leCBNguO",
+      "ETnOBSW5mdJxN3P/sDgW93u4NwKjN0VAUDcm/Is4dC6IN9XoS7iTcDc55zOPNuckobjntWg50AlFtwJ7kbhEK0Q5hg3Qt3QKLbjS",
+      "pKo4YGnnt1Sd2La+72i4DtGct596gzeYHzO5mmT7tWrAvDfdv2a5/bt0N9/gkDfSt0G5UzLaNzXrPTeRQaO4PT/RNy/2OjeRomo4",
+      "l9hHN7JVpzexhC85/yHgtvLw4zfKTV85/tbCtzDb0zdkaTg5Pgfxt+D6xDXCI504aPartyi6GrhpDlm4i1nuNUcDo7iUKCG5pJnQ",
+      "NyuEzrgUQkq5HiQwOO41r7h8ViS5kioyOGdE9bcaSIi4cFTBNzzLYTgQfz84krYmtwUeDznFfgo5rD03uMLxQDnASik5HeSIuNHh",
+      "MDkM7wQ5I16CuKZInjh4XS04Ai0CuNA2sbijm424/nnaN3l5k7kIyS+5BUfFOAAAAAAAAAAAAAAAAEwLAbhrZn44KczTNmYZzrhZ",
+      "IiU5q7zaNwlfPbnxXX85kM8UOIP7hLkM2JY5IQ4WOK87lrlOCZE5/9bkN4Y1hLkCYV45gV8eN2KBFbnbCOw44mpMtx34uTcAyoI2",
+      "AiP3tyWYRjnpwbS4GpYRuKEXmjnIiQy5YgDZt+a9mzkSbg+5v1rttqxlSzlDs+G4efFLN8n3qTdrJIW4KJe/N/yjI7m2TK6397Co",
+      "NzQqhrnO6fE2oAbyNnladLkSS4A34LISt8yj3Lgd+vQ2BcGUt8O+hjhj1RK3t8F9t51VUjnRotG3zRputn4BgTkL+Qu4SMo9N/dg",
+      "QDnv6e+3gQepN2d7Kzi8wya3q1ebNzd/+bjemH03LcADNysvb7kdBBY4QNHYtnq/fLklsyY4DdSSt7nrILm+Ark3nfqatxlmQ7bO",
+      "8ji3IWYzt7QMGDkNET24p70ONoLucDnByoG4YmlnN1eCZDnXsk+4DMeYN5bJ9DhHIyO3XWNRNztL8reU9C84czQ8NYwRJbk/h604",
+      "DNRIt88gYbkWVcA4m2ydtyyCPLnFon847FCCtwQvkbj9wDu0DC+TtvkHjTiwBo24ipsqN6mgMzkOD+m4OimqN++yUzmSCOO4jPey",
+      "Nyk/GjkDG3C4ZUJIN9fMCjgSItU36zZTtltMwLh4jtw4lOyPt/7dN7k9Dxk581zQt5i7QrmOnwQ5QYmstz5bALmtxFU4keT8tj7i",
+      "hrdUU1m435oRN/0cvDjqnRC5BCGyNxAdHznF3jC5fCDKN442HjmktQS5ffKFN+kzwjhMydu3v/qeNPqAmTZpNcM4b2+Ftx2Qm7iu",
+      "Cjw5JuLSt7kS8riOf0s5gIS9t1qI5LgkQAM5eyQUtw3+f7iG/JO19msVN+LrkjbcXgy5/7fFNyoAfDgu42G5tdjmNwuQuzjDWF25",
+      "YxCnNz+tsziTA/m4bmpFNkiWZziywNI3/QF+t3ChYDfHoSk5lD/mt8sQ6reZb3Y5XErot7n4Zri4zGA57HCIt9UEi7jFOtw4wn5C",
+      "Ntv2e7g0vjy487+lN5FDLLgi5zi5+BrsN2SpOrdPb3W5k9rRN+s1wTdKYk25V8cwNw86bjhGs6W4HY4Tt7GgozjD84s4BHnFt9uz",
+      "pzhtdz45EfHtt5SLZziGg2Y5UOOotw63ADfcyy4530FItruRT7jerkc4LWKBN4mJzLiEerS4tzTeN+W/8bhVIj65givvNwgxv7hd",
+      "gFG5A46CNy9hALgjhhG5QaoZtnt/Rjh4b+G3N7Wkt1nQ6TiH7rc4CPfst5uIDjlMHSc5U8Lct7cR3TgnBSs5xTdct0UA9DcqfNU4",
+      "ff43NtoCibjuu9o2eyeZN7XQELlbfq24/DjEN6aWJrn19gi5WQWgN4zz8LiWwQC5fGH6NklOnLcdD5C4U4G6tj54vjiNS6g2Bz5s",
+      "t4A4MTkXeos4Dul/t0T6OzkuWMI4C3MTt9Ik8TiWSqA4doy1tN7yirZ9MBI47AjoNskDCrngG063uAMcNy8vYLn/bS+4TADANmYx",
+      "XrlJBz64WZQfNBek5rhpWce3xMOPtunqmjjonMA2HE2MttHMnDkGXN03aFZ6NgAAAAAAAAAAAAAAADI98zebAXc3kSZcOHeCojjg",
+      "oEQ44zxzOQHp/TjDSbQ4kw+lOZuvFTmXAP04MBifOcRBDDkwKg45+4heOSqxyjg/F/M4cjp5OKm7MDgUvnE4H4DvuOf7U7c81dy3",
+      "bOaCuV0wWrikU924HiKZuTBWhrjX2xi5bKJnuYLmY7hXqQm51sqUuID3CrhZpYq4gZ7FOD+OUrdoPNA3P6dVOfp4cbWNltY4fE1d",
+      "OThCCLTp8QY5ZNPzOB1vy7Zryr84gADRt4mfT7dLcEE30o4PudEPdbf3vJi4nTwxuTYiSrdCmQG53HLtuG9UwbYtpPm4UJgktu1Y",
+      "HTZJz4C4DBbgOIMGJDfZ98U35NgrOZyGXDfYLc845PAVOfcQHjcx/Qk5nXJuOHB42bVrveM4enNduAgBiLfnVCc4EcoNuePl67dL",
+      "UUK4JoEhuXMPBLgUP+24O8vWuFPHtbcNAAu5S8WltibcjzQuX8u4ivbCOL4g4Te50rG3Rh4aOabxSDhq/4E4P0YMOcBZXTh6Dvg4",
+      "6K58OGfiGDiqRwM5B5gfuIhuRTY+9aY4tkryuI+CE7jxRgY2ERkPufHHgrj4JZ24xsi/uAqji7j3K/6466iwtuMJLbjJbfS40AOs",
+      "OBwlqTa5Jom4ArUGOeI1aDjTiz03iDDuOHLWtjgmaKo4XXI3OKLHsjiaY/c4/zJGuA4dRjjFb+Q4cdbzuHh6bbfgO3Y4cnIIuf9J",
+      "nriS4iq3SwquuHe55bhymZi4hiq7Npjwz7iQJti44rHFOJa5OrhA48W4qv0UORKYCjh+kV24qGQEOez51zh4RhU2AnFXOLvkDjli",
+      "llc4hoVRuIWx8TiLh6I4FUMKub+lQTimTp44Sbsluc3hP7hT+E04AojyuAr4ALkTkw83sGbMt3htIbkbHfW3xSuhOMXlArk/dm64",
+      "crgUOSPhPLih44q4+7sUOeOQWTiUoW+4o8KiOKaJBzkrLg+47IO1t4jYIjmjSNy1lg3muKjE+DgiAwc4x8kauUioFjjY+HU4wvby",
+      "uBk7frh6jZU47Q/1t+8dCbmq/4A4tSuYOP2tGrkRRQM4VigYOWCR27jNbFm38MofORF0wLee/ni4qaq9ONnohjjL48G4glN9t2pJ",
+      "/zisyMq4E631uC+cBzk9pIy4CrI0uakbtDhm4Q+3EWMhubz+NjfFuH04pBCRuHi+grix1e84mIBGOL3H4LhRHwk57pgXObsu4LiW",
+      "/844hIo/OVFzi7gkEtw3eA4WOTHbtbb2mnW4cslAOBPzUzgT2AO5jceNuD21qDjqPBi5FGQcufHcpDh+JuG4o5cquQiaRDjp6NG3",
+      "Me7ZuMs1rTaTg5c4lW10Ms3sBbi+Ihg5oZrWOIQfVrgvCSo5J8IjOXAEUriVWu44YdsOOb4LGrjgVIk3++lSOKYlo7dY7L+4dcSH",
+      "uDDUh7ZsJS65VNYluc9ItzbEVTe5nLhCuVPIajfwW+m4/zcJuYMy4jdlATM2nFJZt/iZNzg/qAA5XCkBORmecziyDVI5Vn5kOeaG",
+      "fTg7rU85qmFsOZSbDzimptM4vhUEOQmS5rdrUJG4lRCJuKTZALlTyJC5P9WeuQAAAAAAAAAAAAAAAFZzWbjCat+3MD5DOIaxB7lp",
+      "4rC4NQJWORleS7mV3B+5OHSPOTyJark4Elq5MvGHOauRXbkQGmy5kYA4OZcyKLn0h0K52d4vODWwrLhZjbe42fbYuCEEMjbkJj84",
+      "aLNfuWLZlzhKVjA55SiAufUJ4zhhyXI5Zsc9ucQG4Th86105gp9buF5upzgIFPE4fXO0OMUyKDgCpMC3gAc4OberYTbIVxi5plc6",
+      "OVwTlre3h025PVbEOPermrf2bx+5ZMfvt6xJgraMrSa4cjcCufyHizeflLM4PyccuWP9DTiUzTA5NArMuEfcJDjOWzg5Gxy0NTPZ",
+      "8TcZgdw42VDPOPZovTYp2D+3KQYcOZDasrcedQC5a/gHOewxJ7htrT25wmVcOGn4JbiWFiq5uF5EuGUAorcDXJ24HWcBuXJlYjez",
+      "WDM4CA4WuUijMDjK+hM5whLOuC8GWzg00js5IpUrtwJtGzj28hU5Mb2qOMEVsTWSdEk41C8OOeCaJrg9HIW4UDIIObrrjLh+dRe5",
+      "W5eKOJELjbirJyu5KmvTt8nMFri/ge24Td3VuFSzczfvuY63aXMJuR0igzhiMa04CnnQuG7WtTi/nxc5tu/Dt5ldmjiRvBY5jYaA",
+      "OCyx2TeynK04KSH1OF7DHriu1jS3GCD5OOFmu7g8LM24yHiJOM1X3rjQqxS5yuuRt4jFobgvyAS5+OW+uPYbR7cST4K47CAAuSFu",
+      "fzgfY8s34ynLuJZS5jhwCMk46d7qt0m16zg/UgM5VbpgOFVNhjjwBdo4VhHoONCnjbe27zY4pYr1ODv3yrjYqe+3KPqSOLViErlr",
+      "YK24NlIOt0uYBLndttK4P+avuI29b7ivv6O4sDQAuRrOJjge/+i3HL3huCQfAzlLPuo3Xz1AuA+UKTkHHI44B9cLOPbyCjnyuKg4",
+      "+R/HOPGDSzgbWoY4LenoOIupcLiw3f43O3KeONOFFLmKnBC3OfXUNv3NL7nioiO4qMGGuK0ZBbmKMly4QbfXuNHAELgsJVK4Q4fB",
+      "uGa4ljhnnBS4tEMcuFSSGjkzimG3I6IgOLfkKDmApSM3uUXKOGbh5TiXVgA4RyjnOHqGgDehuzs4Nx2ZOAZfrrgDJVM4X1M+M2/+",
+      "F7k5CTY4GRGfuJwGGLkQHrY3dkr+uDEot7jXkyC3XMjvuHD4izaxcjm4fLJquEu4wThp8I64WIPkN41iEjk8RJS4cLvTOJmsBjmS",
+      "i0m4hJkKObttkDjxpaS2QrXeOCTMb7e8kDc47C8YOEeztLiTQKc4eEpGuILY9bgOELY4HADhuJZF1biBA3k45Fz4uFuRQ7hAP6Q2",
+      "wuScuPJutDfK6m24bsyvNWbpnTizxtG47oWmOIigxTi6Kdu4Fe35OKImoDjABIy4emTXONi8+Tdx5sA1CVESOAyRubfA2J04j7Bo",
+      "uMoecLjGHQE5rpYGuR5zh7hmYwA56UMcuXtsQLg2xpY4k3nauI2cVbeNVl23NoUJt5/wlzfIwtK4kpDXOBm9DjidhiO5zV4+OaL6",
+      "8DcfdB+5CG1EOWKqKDc5K6W4n5DeOOPDHre0Jmo4XSRguI5ClrctL2c5RnmHuQWDND9U3jM/Ds4EP1rdzz0KTM89iUWXPbbW2zzW",
+      "lNQ8QrDSPOSipjybvqU8g5WTPDYJgjyUaF48QEddPIe+SDydmhs8gqMaPBokGjwWQgU8hxYDPKu7ATzZp+E7u+rdO93R1jvdhcA7",
+      "1pa/O2y1uTsfLrY7sg60O4HqpTvgEqI7LuqeO0C8mju+I5g7nRCXO+VNljsdVpQ7BzmTO7+9izvZaIo7ri2GO08khDvX3YI7UK19",
+      "Oy6rezvUknM7MeFwO3xIZTtyKV87CCVZO1VlVDukDUE77UQ+OwzaOTsILSk7UEQjO4D/IDsUoA873jAKO7jqBzuzI/I67DLrOmg8",
+      "5zo=",
+      nullptr};
+  return lines;
+}
+
+}  // namespace codec_detail
+}  // namespace geomhair
+// ---- end geomhair/recon/pca_codec_v0_data.hpp
+
+namespace geomhair {
+
+/// The bytes of a codec's safetensors file; `metadata` is added to the format's own.
+inline std::string pca_codec_bytes(const pca_strand_codec& codec,
+                                   const std::vector<std::pair<std::string, std::string>>& metadata = {}) {
+  const int L = codec.points_per_strand(), C = codec.latent_size();
+  std::vector<float> mean(codec.mean().data(), codec.mean().data() + codec.mean().size());
+  std::vector<float> basis(std::size_t(C) * std::size_t(3 * L));
+  for (int k = 0; k < C; ++k)
+    for (int i = 0; i < 3 * L; ++i) basis[std::size_t(k) * std::size_t(3 * L) + std::size_t(i)] = codec.basis()(i, k);
+  std::vector<float> stddev(codec.stddev().data(), codec.stddev().data() + C);
+  std::vector<std::pair<std::string, nn::tensor>> tensors;
+  tensors.emplace_back("mean", nn::tensor(nn::tensor_shape{L, 3}, mean));
+  tensors.emplace_back("basis", nn::tensor(nn::tensor_shape{C, L, 3}, basis));
+  tensors.emplace_back("stddev", nn::tensor(nn::tensor_shape{C}, stddev));
+  std::vector<std::pair<std::string, std::string>> meta = {{"format", "geomhair-pca-codec"},
+                                                           {"version", "1"},
+                                                           {"name", codec.name()},
+                                                           {"points_per_strand", std::to_string(L)},
+                                                           {"components", std::to_string(C)}};
+  for (const auto& kv : metadata)
+    if (kv.first != "format" && kv.first != "version" && kv.first != "name" && kv.first != "points_per_strand" &&
+        kv.first != "components")
+      meta.push_back(kv);
+  return nn::safetensors_bytes(tensors, meta);
+}
+
+/// Parses a codec's safetensors bytes (`source` names them in errors).
+inline pca_strand_codec parse_pca_codec(std::string_view bytes, const std::string& source) {
+  const nn::safetensors_content content = nn::parse_safetensors(bytes, source);
+  std::string format, name = "pca";
+  for (const auto& kv : content.metadata) {
+    if (kv.first == "format") format = kv.second;
+    if (kv.first == "name") name = kv.second;
+  }
+  if (format != "geomhair-pca-codec") throw error("not a geomhair PCA codec (metadata format)", source);
+  const nn::tensor* mean = content.find("mean");
+  const nn::tensor* basis = content.find("basis");
+  const nn::tensor* stddev = content.find("stddev");
+  if (!mean || !basis || !stddev) throw error("a PCA codec needs mean, basis and stddev", source);
+  if (mean->rank() != 2 || mean->dim(1) != 3 || basis->rank() != 3 || basis->dim(1) != mean->dim(0) || basis->dim(2) != 3 ||
+      stddev->rank() != 1 || stddev->dim(0) != basis->dim(0))
+    throw error("PCA codec tensors have inconsistent shapes", source);
+  const Eigen::Index D = Eigen::Index(mean->numel()), C = Eigen::Index(basis->dim(0));
+  Eigen::VectorXf m = Eigen::Map<const Eigen::VectorXf>(mean->data(), D);
+  Eigen::MatrixXf B(D, C);
+  for (Eigen::Index k = 0; k < C; ++k) B.col(k) = Eigen::Map<const Eigen::VectorXf>(basis->data() + k * D, D);
+  Eigen::VectorXf s = Eigen::Map<const Eigen::VectorXf>(stddev->data(), C);
+  return pca_strand_codec(std::move(m), std::move(B), std::move(s), name);
+}
+
+inline pca_strand_codec read_pca_codec(const std::string& path) { return parse_pca_codec(read_file(path), path); }
+
+inline void write_pca_codec(const std::string& path, const pca_strand_codec& codec,
+                            const std::vector<std::pair<std::string, std::string>>& metadata = {}) {
+  write_file_atomically(path, pca_codec_bytes(codec, metadata));
+}
+
+namespace codec_detail {
+
+inline std::string base64_decode(std::string_view text) {
+  auto value = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  std::string out;
+  out.reserve(text.size() / 4 * 3);
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (char c : text) {
+    if (c == '=') break;
+    const int v = value(c);
+    if (v < 0) throw error("invalid base64", "base64_decode");
+    acc = (acc << 6) | std::uint32_t(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(char((acc >> bits) & 0xffu));
+    }
+  }
+  return out;
+}
+
+inline std::string base64_encode(std::string_view bytes) {
+  static constexpr char alphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const std::uint32_t v = (std::uint32_t(std::uint8_t(bytes[i])) << 16) | (std::uint32_t(std::uint8_t(bytes[i + 1])) << 8) |
+                            std::uint32_t(std::uint8_t(bytes[i + 2]));
+    for (int k = 3; k >= 0; --k) out.push_back(alphabet[(v >> (6 * k)) & 63u]);
+  }
+  if (i < bytes.size()) {
+    std::uint32_t v = std::uint32_t(std::uint8_t(bytes[i])) << 16;
+    if (i + 1 < bytes.size()) v |= std::uint32_t(std::uint8_t(bytes[i + 1])) << 8;
+    out.push_back(alphabet[(v >> 18) & 63u]);
+    out.push_back(alphabet[(v >> 12) & 63u]);
+    out.push_back(i + 1 < bytes.size() ? alphabet[(v >> 6) & 63u] : '=');
+    out.push_back('=');
+  }
+  return out;
+}
+
+}  // namespace codec_detail
+
+/// The text of a header that embeds a codec file (what `geomhair codec-fit --header` writes).
+inline std::string pca_codec_header_text(const std::string& safetensors, const std::string& command) {
+  const std::string b64 = codec_detail::base64_encode(safetensors);
+  std::string out =
+      "#pragma once\n"
+      "/// \\file pca_codec_v0_data.hpp\n"
+      "/// GENERATED by `" + command + "`; do not edit.\n"
+      "/// The safetensors file of the PCA strand codec v0, base64, read by default_pca_codec().\n\n"
+      "namespace geomhair {\nnamespace codec_detail {\n\n"
+      "/// Base64 lines of the embedded codec file; the last entry is null.\n"
+      "inline const char* const* pca_codec_v0_base64() {\n  static const char* const lines[] = {\n";
+  for (std::size_t i = 0; i < b64.size(); i += 100) out += "      \"" + b64.substr(i, 100) + "\",\n";
+  out += "      nullptr};\n  return lines;\n}\n\n}  // namespace codec_detail\n}  // namespace geomhair\n";
+  return out;
+}
+
+/// The codec v0 shipped with the library (see the file comment).
+inline pca_strand_codec default_pca_codec() {
+  std::string text;
+  for (const char* const* line = codec_detail::pca_codec_v0_base64(); *line; ++line) text += *line;
+  if (text.empty()) throw error("this build has no embedded strand codec", "default_pca_codec");
+  return parse_pca_codec(codec_detail::base64_decode(text), "embedded codec v0");
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/pca_codec_io.hpp
 // ---- end geomhair/recon.hpp
 // ---- end geomhair/geomhair.hpp
