@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <geomhair/core/stopwatch.hpp>
 #include <geomhair/mesh/read_mesh.hpp>
@@ -24,7 +25,7 @@ int run_demo(geomhair_cli::arguments& args) {
   args.value_option("--style", "NAME", "straight, wavy, curly, ponytail, bun or bangs (default wavy)");
   args.value_option("--length", "L", "short, medium or long (default medium)");
   args.value_option("--hair-seed", "N", "seed of the synthetic hairstyle (default 7)");
-  args.value_option("--hair-strands", "N", "strands of the synthetic hairstyle (default 20000)");
+  args.value_option("--hair-strands", "N", "strands of the synthetic hairstyle (default 10000)");
   args.flag_option("--with-scalp", "give the reconstruction the scalp mesh (UVs) instead of letting it fit a head");
   args.flag_option("--quick", "a tiny configuration (seconds; for tests)");
   recon_cli::declare_options(args);
@@ -40,8 +41,8 @@ int run_demo(geomhair_cli::arguments& args) {
   sp.hair.style = geomhair::hairstyle_from_name(args.get("--style", "wavy"));
   sp.hair.length = geomhair::hair_length_from_name(args.get("--length", "medium"));
   sp.hair.seed = std::uint64_t(args.integer("--hair-seed", 7, 0));
-  sp.hair.strands = int(args.integer("--hair-strands", quick ? 3000 : 20000, 100, 1000000));
-  if (quick) sp.scan.voxel = 0.004;
+  sp.hair.strands = int(args.integer("--hair-strands", quick ? 3000 : 10000, 100, 1000000));
+  sp.scan.voxel = quick ? 0.004 : 0.003;  // metres: a 1 mm grid (the scan default) gives ~1M faces
   auto& bar = args.progress();
   const geomhair::synthetic_scan syn = geomhair::make_synthetic_scan(sp, bar.callback());
   const std::string in = out + "/input/";
@@ -54,21 +55,26 @@ int run_demo(geomhair_cli::arguments& args) {
 
   geomhair::reconstruct_run_options o = recon_cli::run_options(args);
   o.output_dir = out;
-  if (quick) {
+  // The demo's own defaults (any flag given wins): smaller than reconstruct's so that the whole
+  // demo takes a few minutes on 2 cores; --quick is a tiny configuration for tests.
+  {
     geomhair::strand_optimizer_params& q = o.params.optimizer;
-    if (!args.has("--iterations")) q.iterations = 30;
-    if (!args.has("--milestones")) q.milestones = {20};
-    if (!args.has("--strands-per-iter")) q.strands_per_iteration = 128;
-    if (!args.has("--latent-sizes")) q.latent_sizes = {4, 8, 16};
-    if (!args.has("--resolution")) o.params.resolution = 32;
-    if (!args.has("--min-strands")) o.params.min_output_strands = 1000;
-    o.params.sample_pool = 5000;
-    o.preview_size = 128;
+    const long long N = quick ? 30 : 400;
+    if (!args.has("--iterations")) q.iterations = N;
+    if (!args.has("--milestones")) q.milestones = {q.iterations * 6 / 10, q.iterations * 8 / 10};
+    if (!args.has("--strands-per-iter")) q.strands_per_iteration = quick ? 128 : 256;
+    if (!args.has("--latent-sizes")) q.latent_sizes = quick ? std::vector<int>{4, 8, 16} : std::vector<int>{8, 16, 32, 64};
+    if (!args.has("--resolution")) o.params.resolution = quick ? 32 : 128;
+    if (!args.has("--min-strands")) o.params.min_output_strands = quick ? 1000 : 20000;
+    o.params.sample_pool = quick ? 5000 : 30000;
+    o.preview_size = quick ? 128 : 512;
     if (!args.has("--views") && o.params.use_2d) {
       geomhair::guides_2d_params g;
-      g.views = 4;
-      g.size = 192;
+      g.views = quick ? 4 : 8;
+      g.size = quick ? 192 : 384;
+      g.axes = o.params.axes;
       o.guides_2d = geomhair::multiview_guides(g);
+      o.settings["views_2d"] = g.views;
     }
   }
   o.settings["demo_style"] = geomhair::hairstyle_name(sp.hair.style);
@@ -97,6 +103,7 @@ int run_demo(geomhair_cli::arguments& args) {
 }
 
 geomhair_cli::registrar reg{{"demo", "-o OUTDIR [--style NAME] [--quick] [reconstruct options]",
-                             "synthesise a scan, reconstruct its strands, evaluate them and show the pictures", run_demo}};
+                             "synthesise a scan, reconstruct its strands, evaluate them and show the pictures (smaller defaults than reconstruct:"
+                             " 400 iterations of 256 strands, a 128² map, 20000 output strands, 8 views)", run_demo}};
 
 }  // namespace
