@@ -33,11 +33,13 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "../core/error.hpp"
 #include "../core/json.hpp"
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
+#include "detail/huge_pages.hpp"
 #include "halfedge_mesh_concept.hpp"
 #include "polygons.hpp"
 
@@ -140,11 +142,9 @@ class HalfedgeMesh {
       if (F.cols() < 3) throw error("faces need at least 3 columns, got " + std::to_string(F.cols()), "HalfedgeMesh");
       build_from_polygons(V, polygon_list::from_matrix(F), options, progress);
     } else {
-      std::vector<int> origin(static_cast<std::size_t>(F.rows()));
-      for (std::size_t i = 0; i < origin.size(); ++i) origin[i] = static_cast<int>(i);
       repairs_ = {};
       repairs_.input_faces = static_cast<std::size_t>(F.rows());
-      build(V, F, std::move(origin), options, progress);
+      build(V, F, {}, options, progress);  // no origin map: face f is input face f
     }
   }
 
@@ -310,6 +310,10 @@ class HalfedgeMesh {
     return merged;
   }
 
+  static std::size_t nxt(std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
+  static std::size_t prv(std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
+
+  // `face_origin`: the input face of each row of F_in, or empty for the identity.
   void build(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F_in, std::vector<int> face_origin,
              const halfedge_mesh_options& options, const progress_callback& progress) {
     check_positions(V_in);
@@ -319,63 +323,87 @@ class HalfedgeMesh {
     if (F_in.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "HalfedgeMesh");
     report_progress(progress, "half-edge mesh: checking faces", 0, 4);
 
-    // Corners, welded; faces that survive the per-face checks.
     std::vector<int> weld_map;
     if (options.weld_vertices) {
       if (!(options.weld_tolerance >= 0) || !std::isfinite(options.weld_tolerance))
         throw error("weld tolerance must be finite and >= 0", "HalfedgeMesh");
       repairs_.vertices_welded = weld(V_in, options.weld_tolerance, weld_map);
     }
+    // Halfedge 3f+k runs from corner k to corner k+1 of kept face f and stores its target, so
+    // corner k of face f is to_vertex[3f + (k+2) % 3]. Faces that fail a check are skipped.
     const std::size_t nf_in = static_cast<std::size_t>(F_in.rows());
-    std::vector<int> tri;
-    tri.reserve(3 * nf_in);
-    std::vector<int> kept_origin;
-    kept_origin.reserve(nf_in);
+    std::vector<int> to_vertex, kept_origin;
+    detail::resize_huge(to_vertex, 3 * nf_in);
+    detail::resize_huge(kept_origin, nf_in);
     const double area_limit2 = 4.0 * options.min_face_area * std::max(options.min_face_area, 0.0);
+    std::size_t kept = 0;
+    const int* col0 = F_in.data();
+    const int* col1 = col0 + nf_in;
+    const int* col2 = col1 + nf_in;
     for (std::size_t f = 0; f < nf_in; ++f) {
-      int c[3];
+      int c[3] = {col0[f], col1[f], col2[f]};
       for (int k = 0; k < 3; ++k) {
-        const int i = F_in(Eigen::Index(f), k);
-        if (i < 0 || i >= nv_int)
-          throw error("face " + std::to_string(face_origin[f]) + " references vertex " + std::to_string(i) +
+        if (c[k] < 0 || c[k] >= nv_int)
+          throw error("face " + std::to_string(face_origin.empty() ? int(f) : face_origin[f]) + " references vertex " +
+                          std::to_string(c[k]) +
                           ", but there are " + std::to_string(nv_in) + " vertices",
                       "HalfedgeMesh");
-        c[k] = options.weld_vertices ? weld_map[static_cast<std::size_t>(i)] : i;
+        if (options.weld_vertices) c[k] = weld_map[static_cast<std::size_t>(c[k])];
       }
       if (c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) {
         ++repairs_.degenerate_faces;
         continue;
       }
       if (options.drop_zero_area_faces) {
-        const Eigen::Vector3d a = V_in.row(c[0]), b = V_in.row(c[1]), d = V_in.row(c[2]);
-        if ((b - a).cross(d - a).squaredNorm() <= area_limit2) {
+        const double ax = V_in(c[0], 0), ay = V_in(c[0], 1), az = V_in(c[0], 2);
+        const double ux = V_in(c[1], 0) - ax, uy = V_in(c[1], 1) - ay, uz = V_in(c[1], 2) - az;
+        const double wx = V_in(c[2], 0) - ax, wy = V_in(c[2], 1) - ay, wz = V_in(c[2], 2) - az;
+        const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+        if (nx * nx + ny * ny + nz * nz <= area_limit2) {
           ++repairs_.zero_area_faces;
           continue;
         }
       }
-      tri.insert(tri.end(), c, c + 3);
-      kept_origin.push_back(face_origin[f]);
+      to_vertex[3 * kept] = c[1];
+      to_vertex[3 * kept + 1] = c[2];
+      to_vertex[3 * kept + 2] = c[0];
+      kept_origin[kept] = face_origin.empty() ? static_cast<int>(f) : face_origin[f];
+      ++kept;
     }
-    drop_duplicate_faces(nv_in, tri, kept_origin);
+    to_vertex.resize(3 * kept);
+    kept_origin.resize(kept);
+    face_origin = std::vector<int>();
     report_progress(progress, "half-edge mesh: matching edges", 1, 4);
 
-    // Halfedge 3f+k runs from corner k to corner k+1.
+    // Duplicate faces show up in edge matching: the same orientation makes edges with more than
+    // two halfedges or with two running the same way; the reverse orientation makes a face whose
+    // three edges all pair with one other face. Only then is the full duplicate search needed.
+    std::vector<int> opposite;
+    const bool irregular = match_edges(nv_in, to_vertex, opposite, false);
+    bool reversed_duplicate = false;
+    for (std::size_t f = 0; f < kept && !reversed_duplicate; ++f) {
+      const int a = opposite[3 * f], b = opposite[3 * f + 1], c = opposite[3 * f + 2];
+      reversed_duplicate = a >= 0 && b >= 0 && c >= 0 && a / 3 == b / 3 && b / 3 == c / 3;
+    }
+    if (irregular || reversed_duplicate) {
+      // Rare: drop duplicates, then match again, this time counting the irregular edges.
+      drop_duplicate_faces(nv_in, to_vertex, kept_origin);
+      match_edges(nv_in, to_vertex, opposite, true);
+    }
+    report_progress(progress, "half-edge mesh: splitting vertices", 2, 4);
     const std::size_t nf = kept_origin.size();
     const std::size_t nh = 3 * nf;
-    std::vector<int> to_vertex(nh), opposite(nh, -1);
-    for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) to_vertex[3 * f + std::size_t(k)] = tri[3 * f + std::size_t((k + 1) % 3)];
-    match_edges(nv_in, tri, opposite);
-    report_progress(progress, "half-edge mesh: splitting vertices", 2, 4);
 
     // Fans around each vertex: walk incoming halfedges h -> opposite(next(h)) (and back with
     // prev(opposite(h))). The first fan met (lowest halfedge index) keeps the vertex; every
     // further fan of the same vertex gets a copy.
-    auto nxt = [](std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; };
-    auto prv = [](std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; };
-    std::vector<int> vertex_origin(nv_in);
-    for (std::size_t i = 0; i < nv_in; ++i) vertex_origin[i] = static_cast<int>(i);
-    std::vector<unsigned char> has_fan(nv_in, 0), visited(nh, 0), split_counted(nv_in, 0);
+    std::vector<int> copy_origin;  // origin of each copy, in order
+    std::vector<unsigned char> has_fan(nv_in, 0);
+    // F_ is free until the end (match_edges used it as scratch too): it holds the visited marks,
+    // which saves a fresh allocation (page faults dominate on large meshes).
+    detail::resize_huge(F_, Eigen::Index(nf), 3);
+    int* visited = F_.data();
+    std::fill(visited, visited + nh, 0);
     std::vector<std::size_t> fan;
     for (std::size_t h0 = 0; h0 < nh; ++h0) {
       if (visited[h0]) continue;
@@ -402,44 +430,55 @@ class HalfedgeMesh {
           fan.push_back(h);
         }
       }
-      if (!has_fan[static_cast<std::size_t>(v)]) {
-        has_fan[static_cast<std::size_t>(v)] = 1;
-        continue;
-      }
-      if (!split_counted[static_cast<std::size_t>(v)]) {
-        split_counted[static_cast<std::size_t>(v)] = 1;
-        ++repairs_.non_manifold_vertices;
+      const std::size_t vi = static_cast<std::size_t>(v);
+      if (vi < nv_in) {
+        if (!has_fan[vi]) {
+          has_fan[vi] = 1;
+          continue;
+        }
+        if (has_fan[vi] == 1) {
+          has_fan[vi] = 2;
+          ++repairs_.non_manifold_vertices;
+        }
       }
       ++repairs_.vertices_added_by_splits;
-      const int copy = static_cast<int>(vertex_origin.size());
-      if (vertex_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+      if (nv_in + copy_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
         throw error("too many vertices after splitting", "HalfedgeMesh");
-      vertex_origin.push_back(vertex_origin[static_cast<std::size_t>(v)]);
-      has_fan.push_back(1);
+      const int copy = static_cast<int>(nv_in + copy_origin.size());
+      copy_origin.push_back(v);
       for (std::size_t g : fan) to_vertex[g] = copy;
     }
     report_progress(progress, "half-edge mesh: borders", 3, 4);
 
-    // Drop vertices no face uses; renumber in order of the original index (copies last).
-    const std::size_t nv_split = vertex_origin.size();
-    std::vector<int> renumber(nv_split, -1);
-    for (std::size_t h = 0; h < nh; ++h) renumber[static_cast<std::size_t>(to_vertex[h])] = 0;
-    int next_index = 0;
-    for (std::size_t v = 0; v < nv_split; ++v)
-      if (renumber[v] == 0) renumber[v] = next_index++;
+    // Drop vertices no face uses, renumbering in order of the original index (copies last).
+    std::size_t referenced = copy_origin.size();
+    for (std::size_t v = 0; v < nv_in; ++v) referenced += has_fan[v] != 0;
     // Welded-away vertices are counted as welded, not as unreferenced.
-    repairs_.unreferenced_vertices =
-        nv_in + repairs_.vertices_added_by_splits - std::size_t(next_index) - repairs_.vertices_welded;
-    const std::size_t nv = static_cast<std::size_t>(next_index);
-    V_.resize(Eigen::Index(nv), 3);
-    vertex_origin_.assign(nv, -1);
-    for (std::size_t v = 0; v < nv_split; ++v) {
-      const int r = renumber[v];
-      if (r < 0) continue;
-      vertex_origin_[static_cast<std::size_t>(r)] = vertex_origin[v];
-      V_.row(r) = V_in.row(vertex_origin[v]);
+    repairs_.unreferenced_vertices = nv_in + copy_origin.size() - referenced - repairs_.vertices_welded;
+    const std::size_t nv = referenced;
+    if (copy_origin.empty() && referenced == nv_in) {  // nothing dropped or split: the input order stays
+      detail::resize_huge(V_, V_in.rows(), 3);
+      V_ = V_in;
+      detail::resize_huge(vertex_origin_, nv);
+      for (std::size_t v = 0; v < nv; ++v) vertex_origin_[v] = static_cast<int>(v);
+    } else {
+      std::vector<int> renumber(nv_in + copy_origin.size(), -1);
+      int next_index = 0;
+      for (std::size_t v = 0; v < nv_in; ++v)
+        if (has_fan[v]) renumber[v] = next_index++;
+      for (std::size_t c = 0; c < copy_origin.size(); ++c) renumber[nv_in + c] = next_index++;
+      detail::resize_huge(V_, Eigen::Index(nv), 3);
+      detail::assign_huge(vertex_origin_, nv, -1);
+      for (std::size_t v = 0; v < renumber.size(); ++v) {
+        const int r = renumber[v];
+        if (r < 0) continue;
+        const int origin = v < nv_in ? static_cast<int>(v) : copy_origin[v - nv_in];
+        vertex_origin_[static_cast<std::size_t>(r)] = origin;
+        V_.row(r) = V_in.row(origin);
+      }
+      for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
     }
-    for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
+    has_fan = std::vector<unsigned char>();
 
     // Border halfedges: one opposite each unmatched interior halfedge. After the splits every
     // vertex has at most one fan, hence at most one outgoing border halfedge, which links them.
@@ -447,51 +486,44 @@ class HalfedgeMesh {
     for (std::size_t h = 0; h < nh; ++h) nb += opposite[h] < 0;
     if (nh + nb >= static_cast<std::size_t>(std::numeric_limits<int>::max()))
       throw error("too many halfedges", "HalfedgeMesh");
-    to_vertex.resize(nh + nb);
-    opposite.resize(nh + nb);
-    std::vector<int> border_out(nv, -1);
-    std::size_t b = nh;
-    for (std::size_t h = 0; h < nh; ++h) {
-      if (opposite[h] >= 0) continue;
-      to_vertex[b] = to_vertex[prv(h)];  // the border halfedge runs target(h) -> source(h)
-      opposite[b] = static_cast<int>(h);
-      opposite[h] = static_cast<int>(b);
-      border_out[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(b);
-      ++b;
-    }
     border_next_.assign(nb, -1);
     border_prev_.assign(nb, -1);
-    for (std::size_t i = 0; i < nb; ++i) {
-      const int n = border_out[static_cast<std::size_t>(to_vertex[nh + i])];
-      border_next_[i] = n;
-      border_prev_[static_cast<std::size_t>(n) - nh] = static_cast<int>(nh + i);
+    if (nb > 0) {
+      detail::resize_huge(to_vertex, nh + nb);
+      detail::resize_huge(opposite, nh + nb);
+      std::vector<int> border_out(nv, -1);
+      std::size_t b = nh;
+      for (std::size_t h = 0; h < nh; ++h) {
+        if (opposite[h] >= 0) continue;
+        to_vertex[b] = to_vertex[prv(h)];  // the border halfedge runs target(h) -> source(h)
+        opposite[b] = static_cast<int>(h);
+        opposite[h] = static_cast<int>(b);
+        border_out[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(b);
+        ++b;
+      }
+      for (std::size_t i = 0; i < nb; ++i) {
+        const int n = border_out[static_cast<std::size_t>(to_vertex[nh + i])];
+        border_next_[i] = n;
+        border_prev_[static_cast<std::size_t>(n) - nh] = static_cast<int>(nh + i);
+      }
     }
-    vertex_halfedge_.assign(nv, -1);
-    for (std::size_t h = nh + nb; h-- > 0;) {
-      // Lowest interior halfedge into v, but a border one wins.
-      int& slot = vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])];
-      if (slot < 0 || h >= nh || static_cast<std::size_t>(slot) < nh) slot = static_cast<int>(h);
+    // Vertex halfedges: the lowest interior halfedge into v, but a border one wins.
+    detail::assign_huge(vertex_halfedge_, nv, -1);
+    for (std::size_t h = nh; h-- > 0;) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
+    for (std::size_t h = nh; h < nh + nb; ++h) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
+    detail::resize_huge(F_, Eigen::Index(nf), 3);
+    int* out0 = F_.data();
+    int* out1 = out0 + nf;
+    int* out2 = out1 + nf;
+    for (std::size_t f = 0; f < nf; ++f) {
+      out0[f] = to_vertex[3 * f + 2];
+      out1[f] = to_vertex[3 * f];
+      out2[f] = to_vertex[3 * f + 1];
     }
-    F_.resize(Eigen::Index(nf), 3);
-    for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) F_(Eigen::Index(f), k) = to_vertex[3 * f + std::size_t((k + 2) % 3)];
     to_vertex_ = std::move(to_vertex);
     opposite_ = std::move(opposite);
     face_origin_ = std::move(kept_origin);
     report_progress(progress, "half-edge mesh: done", 4, 4);
-  }
-
-  // Bucket sort of items by a vertex key in [0, nv): returns offsets (nv+1) and the items in
-  // key order, stable in item order.
-  template <class Key>
-  static void bucket_by_vertex(std::size_t nv, std::size_t items, Key key, std::vector<int>& offsets,
-                               std::vector<int>& order) {
-    offsets.assign(nv + 1, 0);
-    for (std::size_t i = 0; i < items; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
-    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
-    order.resize(items);
-    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-    for (std::size_t i = 0; i < items; ++i) order[static_cast<std::size_t>(fill[static_cast<std::size_t>(key(i))]++)] = static_cast<int>(i);
   }
 
   // Small runs are insertion-sorted (they have a handful of items on real meshes), large ones
@@ -510,106 +542,159 @@ class HalfedgeMesh {
     }
   }
 
-  void drop_duplicate_faces(std::size_t nv, std::vector<int>& tri, std::vector<int>& origin) {
+  // Buckets items by a key in [0, nv) with a counting sort, stable in item order: afterwards
+  // bucket v holds items[start(v) .. offsets[v]) with start(v) = v ? offsets[v-1] : 0.
+  template <class Item, class Key, class Make>
+  static void bucket(std::size_t nv, std::size_t count, Key key, Make make, std::vector<int>& offsets,
+                     std::vector<Item>& items) {
+    offsets.assign(nv + 1, 0);
+    for (std::size_t i = 0; i < count; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
+    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    items.resize(count);
+    for (std::size_t i = 0; i < count; ++i) items[static_cast<std::size_t>(offsets[static_cast<std::size_t>(key(i))]++)] = make(i);
+  }
+
+  // Drops faces with the same three vertices as an earlier face; true when any was dropped.
+  bool drop_duplicate_faces(std::size_t nv, std::vector<int>& to_vertex, std::vector<int>& origin) {
     const std::size_t nf = origin.size();
-    if (nf < 2) return;
+    if (nf < 2) return false;
     struct sorted_face {
-      int a, b, c, face;
+      int b, c, face;  // the two larger vertices; the smallest is the bucket
     };
-    std::vector<sorted_face> keys(nf);
-    for (std::size_t f = 0; f < nf; ++f) {
-      int x = tri[3 * f], y = tri[3 * f + 1], z = tri[3 * f + 2];
+    auto sorted = [&](std::size_t f, int& x, int& y, int& z) {
+      x = to_vertex[3 * f];
+      y = to_vertex[3 * f + 1];
+      z = to_vertex[3 * f + 2];
       if (x > y) std::swap(x, y);
       if (y > z) std::swap(y, z);
       if (x > y) std::swap(x, y);
-      keys[f] = {x, y, z, static_cast<int>(f)};
-    }
-    std::vector<int> offsets, order;
-    bucket_by_vertex(nv, nf, [&](std::size_t f) { return keys[f].a; }, offsets, order);
-    std::vector<sorted_face> run;
+    };
+    std::vector<int> offsets;
+    std::vector<sorted_face> items;
+    bucket(
+        nv, nf,
+        [&](std::size_t f) {
+          int x, y, z;
+          sorted(f, x, y, z);
+          return x;
+        },
+        [&](std::size_t f) {
+          int x, y, z;
+          sorted(f, x, y, z);
+          return sorted_face{y, z, static_cast<int>(f)};
+        },
+        offsets, items);
     std::vector<unsigned char> drop(nf, 0);
     std::size_t dropped = 0;
     for (std::size_t v = 0; v < nv; ++v) {
-      const int lo = offsets[v], hi = offsets[v + 1];
+      const int lo = v ? offsets[v - 1] : 0, hi = offsets[v];
       if (hi - lo < 2) continue;
-      run.clear();
-      for (int i = lo; i < hi; ++i) run.push_back(keys[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])]);
-      sort_run(run.data(), run.data() + run.size(), [](const sorted_face& p, const sorted_face& q) {
+      sorted_face* run = items.data() + lo;
+      sort_run(run, run + (hi - lo), [](const sorted_face& p, const sorted_face& q) {
         if (p.b != q.b) return p.b < q.b;
         if (p.c != q.c) return p.c < q.c;
         return p.face < q.face;
       });
-      for (std::size_t i = 1; i < run.size(); ++i)
+      for (int i = 1; i < hi - lo; ++i)
         if (run[i].b == run[i - 1].b && run[i].c == run[i - 1].c) {
           drop[static_cast<std::size_t>(run[i].face)] = 1;
           ++dropped;
         }
     }
-    if (dropped == 0) return;
+    if (dropped == 0) return false;
     repairs_.duplicate_faces += dropped;
     std::size_t out = 0;
     for (std::size_t f = 0; f < nf; ++f) {
       if (drop[f]) continue;
-      for (int k = 0; k < 3; ++k) tri[3 * out + std::size_t(k)] = tri[3 * f + std::size_t(k)];
+      for (int k = 0; k < 3; ++k) to_vertex[3 * out + std::size_t(k)] = to_vertex[3 * f + std::size_t(k)];
       origin[out++] = origin[f];
     }
-    tri.resize(3 * out);
+    to_vertex.resize(3 * out);
     origin.resize(out);
+    return true;
   }
 
-  // Pairs halfedge 3f+k (corner k -> corner k+1) with its opposite. Halfedges on one undirected
-  // edge are grouped by bucketing on the smaller endpoint and sorting each bucket by the larger
-  // one; in a group, forward and backward halfedges are paired in index order, the rest stay
-  // unmatched (border).
-  void match_edges(std::size_t nv, const std::vector<int>& tri, std::vector<int>& opposite) {
-    const std::size_t nh = tri.size();
-    auto from = [&](std::size_t h) { return tri[h]; };
-    auto to = [&](std::size_t h) { return tri[h % 3 == 2 ? h - 2 : h + 1]; };
-    std::vector<int> offsets, order;
-    bucket_by_vertex(nv, nh, [&](std::size_t h) { return std::min(from(h), to(h)); }, offsets, order);
-    struct entry {
-      int other;  // the larger endpoint
-      int h;
+  struct edge_entry {
+    int other;  // the larger endpoint
+    int h;
+  };
+
+  // Pairs every halfedge with its opposite (-1: border). Halfedges are bucketed by their smaller
+  // endpoint (a counting sort), each bucket sorted by the larger endpoint, and in a group of
+  // halfedges on one edge forward and backward ones are paired in index order; the rest stay
+  // unmatched. Returns true when some edge is irregular (more than two halfedges, or two running
+  // the same way); with `count`, such edges are added to the repair summary.
+  // Scratch memory: F_ holds the bucketed halfedges and vertex_halfedge_ the bucket offsets
+  // (both are overwritten at the end of build), which spares large fresh allocations.
+  bool match_edges(std::size_t nv, const std::vector<int>& to_vertex, std::vector<int>& opposite, bool count) {
+    const std::size_t nh = to_vertex.size();
+    detail::assign_huge(opposite, nh, -1);
+    detail::resize_huge(F_, Eigen::Index(nh / 3), 3);
+    int* order = F_.data();
+    std::vector<int>& offsets = vertex_halfedge_;
+    detail::assign_huge(offsets, nv + 1, 0);
+    auto key = [&](std::size_t h) { return std::size_t(std::min(to_vertex[prv(h)], to_vertex[h])); };
+    for (std::size_t h = 0; h < nh; ++h) ++offsets[key(h) + 1];
+    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    for (std::size_t h = 0; h < nh; ++h) order[offsets[key(h)]++] = static_cast<int>(h);
+    // Now bucket v is order[(v ? offsets[v-1] : 0) .. offsets[v]).
+    struct tally {
+      std::size_t non_manifold = 0, conflicts = 0;
     };
-    std::vector<entry> run;
-    std::vector<int> forward, backward;
-    for (std::size_t v = 0; v < nv; ++v) {
-      const int lo = offsets[v], hi = offsets[v + 1];
-      if (hi - lo < 2) continue;
-      run.clear();
-      for (int i = lo; i < hi; ++i) {
-        const std::size_t h = static_cast<std::size_t>(order[static_cast<std::size_t>(i)]);
-        run.push_back({std::max(from(h), to(h)), static_cast<int>(h)});
-      }
-      sort_run(run.data(), run.data() + run.size(), [](const entry& p, const entry& q) {
-        return p.other != q.other ? p.other < q.other : p.h < q.h;
-      });
-      for (std::size_t i = 0; i < run.size();) {
-        std::size_t j = i + 1;
-        while (j < run.size() && run[j].other == run[i].other) ++j;
-        const std::size_t count = j - i;
-        if (count == 2) {
-          const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
-          if (from(a) == to(c)) {
-            opposite[a] = static_cast<int>(c);
-            opposite[c] = static_cast<int>(a);
-          } else {
-            ++repairs_.orientation_conflicts;
+    const tally total = parallel_reduce(
+        std::size_t(0), nv, std::size_t(16384), tally{},
+        [&](std::size_t v_lo, std::size_t v_hi) {
+          tally t;
+          std::vector<edge_entry> run;
+          std::vector<int> forward, backward;
+          for (std::size_t v = v_lo; v < v_hi; ++v) {
+            const std::size_t lo = v ? std::size_t(offsets[v - 1]) : 0, hi = std::size_t(offsets[v]);
+            if (hi - lo < 2) continue;
+            run.clear();
+            for (std::size_t i = lo; i < hi; ++i) {
+              const std::size_t h = std::size_t(order[i]);
+              run.push_back({std::max(to_vertex[prv(h)], to_vertex[h]), static_cast<int>(h)});
+            }
+            sort_run(run.data(), run.data() + run.size(), [](const edge_entry& p, const edge_entry& q) {
+              return p.other != q.other ? p.other < q.other : p.h < q.h;
+            });
+            for (std::size_t i = 0; i < run.size();) {
+              std::size_t j = i + 1;
+              while (j < run.size() && run[j].other == run[i].other) ++j;
+              if (j - i == 2) {
+                const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
+                if (to_vertex[a] != to_vertex[c]) {  // opposite directions
+                  opposite[a] = static_cast<int>(c);
+                  opposite[c] = static_cast<int>(a);
+                } else {
+                  ++t.conflicts;
+                }
+              } else if (j - i > 2) {
+                ++t.non_manifold;
+                forward.clear();
+                backward.clear();
+                for (std::size_t k = i; k < j; ++k)
+                  (to_vertex[std::size_t(run[k].h)] == run[k].other ? forward : backward).push_back(run[k].h);
+                for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
+                  opposite[std::size_t(forward[k])] = backward[k];
+                  opposite[std::size_t(backward[k])] = forward[k];
+                }
+              }
+              i = j;
+            }
           }
-        } else if (count > 2) {
-          ++repairs_.non_manifold_edges;
-          forward.clear();
-          backward.clear();
-          for (std::size_t k = i; k < j; ++k)
-            (from(std::size_t(run[k].h)) == static_cast<int>(v) ? forward : backward).push_back(run[k].h);
-          for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
-            opposite[std::size_t(forward[k])] = backward[k];
-            opposite[std::size_t(backward[k])] = forward[k];
-          }
-        }
-        i = j;
-      }
+          return t;
+        },
+        [](tally a, const tally& b) {
+          a.non_manifold += b.non_manifold;
+          a.conflicts += b.conflicts;
+          return a;
+        });
+    if (count) {
+      repairs_.non_manifold_edges += total.non_manifold;
+      repairs_.orientation_conflicts += total.conflicts;
     }
+    return total.non_manifold + total.conflicts > 0;
   }
 
   Eigen::MatrixXd V_;

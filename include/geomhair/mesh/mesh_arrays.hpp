@@ -11,14 +11,15 @@
 
 namespace geomhair {
 
-/// A mesh file's content. Readers fill `polygons` with the faces as stored and `F` with their
-/// triangulation; writers use `F` (triangles) unless `polygons` is non-empty.
+/// A mesh file's content. Readers fill `F` with the faces, triangulated, and `polygons` with
+/// the faces as stored when some of them are not triangles (empty when all are: then F holds
+/// them as stored). Writers use `polygons` when it is non-empty, else `F`.
 struct mesh_arrays {
   Eigen::MatrixXd V;               ///< #V by 3 positions
   Eigen::MatrixXi F;               ///< #F by 3 triangles (the polygons triangulated)
   Eigen::MatrixXd UV;              ///< #V by 2 texture coordinates, or empty
   Eigen::MatrixXd N;               ///< #V by 3 normals as stored, or empty
-  polygon_list polygons;           ///< faces as stored in the file (any degree)
+  polygon_list polygons;           ///< faces as stored when not all are triangles, else empty
   std::vector<int> face_origin;    ///< #F: the polygon each triangle came from
   /// Vertices whose corners disagree on their texture coordinate or normal (OBJ `f v/vt/vn`
   /// with different vt or vn for one v): the first one seen is kept, unless the reader was
@@ -28,8 +29,13 @@ struct mesh_arrays {
   bool has_uv() const { return UV.rows() > 0 && UV.rows() == V.rows(); }
   bool has_normals() const { return N.rows() > 0 && N.rows() == V.rows(); }
 
-  /// Sets F and face_origin from V and polygons.
-  void triangulate() { triangulate_polygons(V, polygons, F, face_origin); }
+  /// Sets F and face_origin from V and polygons; clears polygons when they are all triangles.
+  void triangulate() {
+    triangulate_polygons(V, polygons, F, face_origin);
+    bool triangles = true;
+    for (std::size_t f = 0; f < polygons.size() && triangles; ++f) triangles = polygons.degree(f) == 3;
+    if (triangles) polygons.clear();
+  }
   /// Sets polygons from F (one polygon per triangle).
   void polygons_from_triangles() {
     polygons = polygon_list::from_matrix(F);

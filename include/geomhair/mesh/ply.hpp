@@ -43,6 +43,7 @@
 
 #include "../core/error.hpp"
 #include "../core/file_io.hpp"
+#include "detail/huge_pages.hpp"
 
 namespace geomhair {
 
@@ -226,7 +227,8 @@ struct ply_element {
     return columns(std::vector<std::string_view>(names));
   }
   Eigen::MatrixXd columns(const std::vector<std::string_view>& names) const {
-    Eigen::MatrixXd M(Eigen::Index(count), Eigen::Index(names.size()));
+    Eigen::MatrixXd M;
+    detail::resize_huge(M, Eigen::Index(count), Eigen::Index(names.size()));
     for (std::size_t c = 0; c < names.size(); ++c) {
       const ply_property& p = require(names[c]);
       if (p.is_list) throw error("property '" + p.name + "' of element '" + name + "' is a list, not a scalar", "PLY data");
@@ -638,7 +640,7 @@ inline void read_ply_binary_element(byte_reader& reader, bool big_endian, ply_el
   for (std::size_t p = 0; p < el.properties.size(); ++p) {
     ply_property& prop = el.properties[p];
     const std::size_t vsize = ply_type_size(prop.type), n = lengths[p], bytes = n * vsize;
-    prop.data.resize(el.count * bytes);
+    resize_huge(prop.data, el.count * bytes);
     const unsigned char* src = body + field_offset[p];
     unsigned char* dst = prop.data.data();
     if (bytes == 0) {
@@ -654,7 +656,7 @@ inline void read_ply_binary_element(byte_reader& reader, bool big_endian, ply_el
     }
     if (big_endian == host_is_little_endian()) byteswap_values(dst, el.count * n, vsize);
     if (prop.is_list) {
-      prop.offsets.resize(el.count + 1);
+      resize_huge(prop.offsets, el.count + 1);
       for (std::size_t i = 0; i <= el.count; ++i) prop.offsets[i] = i * n;
     }
     ply_dispatch(prop.type, [&](auto tag) {
@@ -756,8 +758,8 @@ inline ply_data parse_ply(std::string_view bytes, const std::string& path, const
 
 /// Reads a PLY file (ascii or binary, any elements and properties).
 inline ply_data read_ply(const std::string& path, const ply_read_options& options = {}) {
-  const std::string bytes = read_file(path);
-  return parse_ply(bytes, path, options);
+  const std::vector<char> bytes = detail::read_file_buffer(path);
+  return parse_ply(std::string_view(bytes.data(), bytes.size()), path, options);
 }
 
 /// The bytes of a PLY file holding `ply` in `format`.

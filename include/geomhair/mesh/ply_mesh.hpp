@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "../core/error.hpp"
+#include "detail/huge_pages.hpp"
 #include "mesh_arrays.hpp"
 #include "ply.hpp"
 
@@ -55,6 +56,23 @@ inline mesh_arrays mesh_from_ply(const ply_data& ply, const std::string& path) {
       throw error("the face element has no list property 'vertex_indices'", path);
     if (indices->value_count() >= std::size_t(std::numeric_limits<int>::max()))
       throw error("too many face corners for int offsets", path);
+    bool triangles = true;
+    for (std::size_t i = 0; i < face->count && triangles; ++i) triangles = indices->offsets[i + 1] - indices->offsets[i] == 3;
+    if (triangles) {
+      // The common case: straight into F, no polygon list.
+      detail::resize_huge(m.F, Eigen::Index(face->count), 3);
+      detail::ply_dispatch(indices->type, [&](auto tag) {
+        using S = decltype(tag);
+        const unsigned char* src = indices->data.data();
+        int* col[3] = {m.F.data(), m.F.data() + face->count, m.F.data() + 2 * face->count};
+        for (std::size_t f = 0; f < face->count; ++f)
+          for (int k = 0; k < 3; ++k, src += sizeof(S)) col[k][f] = static_cast<int>(detail::load_value<S>(src));
+        return 0;
+      });
+      detail::resize_huge(m.face_origin, face->count);
+      for (std::size_t f = 0; f < face->count; ++f) m.face_origin[f] = int(f);
+      return m;
+    }
     m.polygons.corners = indices->values<int>();
     m.polygons.offsets.resize(face->count + 1);
     for (std::size_t i = 0; i <= face->count; ++i) m.polygons.offsets[i] = int(indices->offsets[i]);
@@ -74,8 +92,8 @@ inline ply_read_options ply_mesh_read_options() {
 /// Reads a PLY mesh (or point cloud: then F is empty).
 /// \throw error naming the file and the byte offset or line of the first problem
 inline mesh_arrays read_ply_mesh(const std::string& path) {
-  const std::string bytes = read_file(path);
-  const ply_data ply = parse_ply(bytes, path, ply_mesh_read_options());
+  const std::vector<char> bytes = detail::read_file_buffer(path);
+  const ply_data ply = parse_ply(std::string_view(bytes.data(), bytes.size()), path, ply_mesh_read_options());
   if (const ply_element* v = ply.find("vertex"))
     if (v->count >= std::size_t(std::numeric_limits<int>::max())) throw error("too many vertices for int indices", path);
   return mesh_from_ply(ply, path);
