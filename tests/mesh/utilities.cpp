@@ -265,6 +265,20 @@ TEST_CASE("aabb_tree: distance gradient, batches, concurrent queries, degenerate
   geomhair::set_thread_count(threads);
   CHECK(serial == D);
   CHECK((D.array().square() - D2.array()).abs().maxCoeff() < 1e-12);
+  // Batches (Morton order, seeded searches) give exactly what single queries give.
+  std::size_t same = 0;
+  for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+    const auto hit = tree.closest_point(Q.row(i).transpose());
+    same += hit.squared_distance == D2[i] && hit.face == I[i] && hit.point == C.row(i).transpose();
+  }
+  CHECK(same == std::size_t(Q.rows()));
+  // Queries exactly on shared vertices pick the lowest face index among the equally close.
+  for (Eigen::Index v = 0; v < 50; ++v) {
+    int lowest = int(m.F.rows());
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+      if (m.F(f, 0) == v || m.F(f, 1) == v || m.F(f, 2) == v) lowest = std::min(lowest, int(f));
+    CHECK(tree.closest_point(m.V.row(v).transpose()).face == lowest);
+  }
   int checked = 0;
   for (Eigen::Index i = 0; i < Q.rows(); i += 40) {
     if (D[i] < 1e-3) continue;

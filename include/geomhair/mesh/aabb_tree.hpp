@@ -30,6 +30,7 @@
 
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
+#include "detail/huge_pages.hpp"
 
 namespace geomhair {
 
@@ -145,62 +146,13 @@ class aabb_tree {
   std::size_t num_triangles() const { return face_.size(); }
   bool empty() const { return face_.empty(); }
 
-  /// The closest surface point to q among points within sqrt(max_squared_distance).
+  /// The closest surface point to q among points within sqrt(max_squared_distance). Among
+  /// triangles at the same distance the lowest face index wins, so the answer does not depend
+  /// on the tree's layout or on the order of queries.
   closest_point_result closest_point(const Eigen::Vector3d& q,
                                      double max_squared_distance = std::numeric_limits<double>::infinity()) const {
-    closest_point_result best;
-    best.squared_distance = max_squared_distance;
-    if (nodes_.empty()) {
-      best.squared_distance = std::numeric_limits<double>::infinity();
-      return best;
-    }
-    struct entry {
-      int node;
-      double d2;
-    };
-    entry stack[128];
-    int top = 0;
-    stack[top++] = {0, box_distance2(nodes_[0], q)};
-    int best_slot = -1;
-    Eigen::Vector3d best_weights = Eigen::Vector3d::Zero();
-    while (top > 0) {
-      const entry e = stack[--top];
-      if (e.d2 > best.squared_distance) continue;
-      const node& n = nodes_[std::size_t(e.node)];
-      if (n.count > 0) {
-        for (int t = n.first; t < n.first + n.count; ++t) {
-          const double* c = &corners_[9 * std::size_t(t)];
-          const Eigen::Map<const Eigen::Vector3d> a(c), b(c + 3), cc(c + 6);
-          Eigen::Vector3d w;
-          const Eigen::Vector3d p = detail::closest_point_on_triangle(q, a, b, cc, w);
-          const double d2 = (p - q).squaredNorm();
-          if (d2 < best.squared_distance || (d2 == best.squared_distance && best_slot >= 0 && face_[std::size_t(t)] < best.face)) {
-            best.squared_distance = d2;
-            best.point = p;
-            best.face = face_[std::size_t(t)];
-            best_weights = w;
-            best_slot = t;
-          }
-        }
-        continue;
-      }
-      const int left = e.node + 1, right = n.first;
-      const double dl = box_distance2(nodes_[std::size_t(left)], q), dr = box_distance2(nodes_[std::size_t(right)], q);
-      // Nearer child last, so it is popped first.
-      if (dl <= dr) {
-        if (dr <= best.squared_distance) stack[top++] = {right, dr};
-        if (dl <= best.squared_distance) stack[top++] = {left, dl};
-      } else {
-        if (dl <= best.squared_distance) stack[top++] = {left, dl};
-        if (dr <= best.squared_distance) stack[top++] = {right, dr};
-      }
-    }
-    if (best_slot < 0) {
-      closest_point_result none;
-      return none;
-    }
-    best.barycentric = best_weights;
-    return best;
+    int slot = -1;
+    return search(q, max_squared_distance, -1, slot);
   }
 
   /// Distance from q to the surface; when `gradient` is given, the gradient of the distance,
@@ -223,13 +175,11 @@ class aabb_tree {
     squared_distances.resize(Q.rows());
     faces.resize(Q.rows());
     points.resize(Q.rows(), 3);
-    parallel_for(0, std::size_t(Q.rows()), [&](std::size_t i) {
-      const Eigen::Index r = Eigen::Index(i);
-      const closest_point_result hit = closest_point(Q.row(r).transpose());
+    for_each_query(Q, [&](Eigen::Index r, const closest_point_result& hit) {
       squared_distances[r] = hit.squared_distance;
       faces[r] = hit.face;
       points.row(r) = hit.point.transpose();
-    }, 256);
+    });
   }
 
   /// Unsigned distances (and gradients, #Q by 3, when `gradients` is given) of many queries.
@@ -237,12 +187,13 @@ class aabb_tree {
     check_queries(Q);
     distances.resize(Q.rows());
     if (gradients) gradients->resize(Q.rows(), 3);
-    parallel_for(0, std::size_t(Q.rows()), [&](std::size_t i) {
-      const Eigen::Index r = Eigen::Index(i);
-      Eigen::Vector3d g;
-      distances[r] = unsigned_distance(Q.row(r).transpose(), gradients ? &g : nullptr);
-      if (gradients) gradients->row(r) = g.transpose();
-    }, 256);
+    for_each_query(Q, [&](Eigen::Index r, const closest_point_result& hit) {
+      const double d = hit.distance();
+      distances[r] = d;
+      if (gradients)
+        gradients->row(r) = d > 0 && std::isfinite(d) ? Eigen::RowVector3d((Q.row(r) - hit.point.transpose()) / d)
+                                                      : Eigen::RowVector3d::Zero();
+    });
   }
 
  private:
@@ -251,6 +202,101 @@ class aabb_tree {
     int first;  // leaf: first triangle slot; inner: index of the right child (left is the next node)
     int count;  // leaf: number of triangles (> 0); inner: 0
   };
+
+  // Tests triangle slot t against the best so far (ties go to the lowest face index).
+  void test_triangle(const Eigen::Vector3d& q, int t, closest_point_result& best, int& best_slot) const {
+    const double* c = &corners_[9 * std::size_t(t)];
+    const Eigen::Map<const Eigen::Vector3d> a(c), b(c + 3), cc(c + 6);
+    Eigen::Vector3d w;
+    const Eigen::Vector3d p = detail::closest_point_on_triangle(q, a, b, cc, w);
+    const double d2 = (p - q).squaredNorm();
+    const int f = face_[std::size_t(t)];
+    if (d2 < best.squared_distance || (d2 == best.squared_distance && best_slot >= 0 && f < best.face)) {
+      best.squared_distance = d2;
+      best.point = p;
+      best.face = f;
+      best.barycentric = w;
+      best_slot = t;
+    }
+  }
+
+  // Nearest-first descent with pruning; `hint` (a triangle slot, or -1) seeds the bound, which
+  // prunes most of the tree when queries come in spatial order.
+  closest_point_result search(const Eigen::Vector3d& q, double max_squared_distance, int hint, int& best_slot) const {
+    closest_point_result best;
+    best.squared_distance = max_squared_distance;
+    best_slot = -1;
+    if (nodes_.empty()) {
+      best.squared_distance = std::numeric_limits<double>::infinity();
+      return best;
+    }
+    if (hint >= 0) test_triangle(q, hint, best, best_slot);
+    struct entry {
+      int node;
+      double d2;
+    };
+    entry stack[128];
+    int top = 0;
+    stack[top++] = {0, box_distance2(nodes_[0], q)};
+    while (top > 0) {
+      const entry e = stack[--top];
+      if (e.d2 > best.squared_distance) continue;
+      const node& n = nodes_[std::size_t(e.node)];
+      if (n.count > 0) {
+        for (int t = n.first; t < n.first + n.count; ++t) test_triangle(q, t, best, best_slot);
+        continue;
+      }
+      const int left = e.node + 1, right = n.first;
+      const double dl = box_distance2(nodes_[std::size_t(left)], q), dr = box_distance2(nodes_[std::size_t(right)], q);
+      // Nearer child last, so it is popped first.
+      if (dl <= dr) {
+        if (dr <= best.squared_distance) stack[top++] = {right, dr};
+        if (dl <= best.squared_distance) stack[top++] = {left, dl};
+      } else {
+        if (dl <= best.squared_distance) stack[top++] = {left, dl};
+        if (dr <= best.squared_distance) stack[top++] = {right, dr};
+      }
+    }
+    if (best_slot < 0) return closest_point_result();
+    return best;
+  }
+
+  // Runs `store(row, hit)` for every query, in parallel. Queries are visited in Morton order of
+  // their position in chunks of fixed size, each query seeded with the previous one's triangle:
+  // neighbouring queries share tree paths (cache hits) and bounds. Results do not depend on the
+  // order (ties are broken by face index), so they are the same with any thread count.
+  template <class Store>
+  void for_each_query(const Eigen::MatrixXd& Q, Store&& store) const {
+    const std::size_t n = std::size_t(Q.rows());
+    if (n == 0) return;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
+    const Eigen::Vector3d lo(nodes_.empty() ? 0.0 : double(nodes_[0].lo[0]), nodes_.empty() ? 0.0 : double(nodes_[0].lo[1]),
+                             nodes_.empty() ? 0.0 : double(nodes_[0].lo[2]));
+    const Eigen::Vector3d hi(nodes_.empty() ? 1.0 : double(nodes_[0].hi[0]), nodes_.empty() ? 1.0 : double(nodes_[0].hi[1]),
+                             nodes_.empty() ? 1.0 : double(nodes_[0].hi[2]));
+    const Eigen::Vector3d scale = (hi - lo).cwiseMax(Eigen::Vector3d::Constant(1e-300)).cwiseInverse() * 1023.0;
+    parallel_for(0, n, [&](std::size_t i) {
+      std::uint64_t code = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double x = (Q(Eigen::Index(i), k) - lo[k]) * scale[k];
+        const std::uint64_t cell = x <= 0 || !(x == x) ? 0 : (x >= 1023 ? 1023 : std::uint64_t(x));
+        for (int b = 0; b < 10; ++b) code |= ((cell >> b) & 1u) << (3 * b + k);
+      }
+      order[i] = {code, std::uint32_t(i)};
+    }, 4096);
+    std::sort(order.begin(), order.end());
+    const std::size_t chunk = 256;
+    parallel_for(0, (n + chunk - 1) / chunk, [&](std::size_t c) {
+      int hint = -1;
+      for (std::size_t k = c * chunk; k < std::min(n, (c + 1) * chunk); ++k) {
+        const Eigen::Index r = Eigen::Index(order[k].second);
+        int slot = -1;
+        const closest_point_result hit = search(Q.row(r).transpose(), std::numeric_limits<double>::infinity(), hint, slot);
+        hint = slot;
+        store(r, hit);
+      }
+    });
+  }
 
   static double box_distance2(const node& n, const Eigen::Vector3d& q) {
     double d2 = 0;
@@ -275,19 +321,22 @@ class aabb_tree {
     if (!V.allFinite()) throw error("V has non-finite coordinates", "aabb_tree");
     const std::size_t nf = std::size_t(F.rows());
     if (nf == 0) return;
-    std::vector<int> order(nf);
-    std::vector<float> centroid(3 * nf);
+    std::vector<item> items;
+    detail::resize_huge(items, nf);
     for (std::size_t f = 0; f < nf; ++f) {
-      order[f] = int(f);
+      item& it = items[f];
+      it.face = int(f);
       for (int k = 0; k < 3; ++k)
-        centroid[3 * f + std::size_t(k)] =
-            float((V(F(Eigen::Index(f), 0), k) + V(F(Eigen::Index(f), 1), k) + V(F(Eigen::Index(f), 2), k)) / 3.0);
+        it.c[k] = float((V(F(Eigen::Index(f), 0), k) + V(F(Eigen::Index(f), 1), k) + V(F(Eigen::Index(f), 2), k)) / 3.0);
     }
     nodes_.reserve(2 * (nf / leaf_size + 1));
-    build_node(V, F, order, centroid, 0, int(nf));
+    detail::advise_huge_pages(nodes_.data(), nodes_.capacity() * sizeof(node));
+    build_node(V, F, items, 0, int(nf));
+    std::vector<int> order(nf);
+    for (std::size_t i = 0; i < nf; ++i) order[i] = items[i].face;
     // Triangles in leaf order.
-    corners_.resize(9 * nf);
-    face_.resize(nf);
+    detail::resize_huge(corners_, 9 * nf);
+    detail::resize_huge(face_, nf);
     for (std::size_t slot = 0; slot < nf; ++slot) {
       const int f = order[slot];
       face_[slot] = f;
@@ -297,50 +346,65 @@ class aabb_tree {
   }
 
   // Appends the node of triangles order[begin, end) and its subtree in depth-first order (the
-  // left child follows its parent); median splits keep the depth at about log2(#F).
-  int build_node(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::vector<int>& order,
-                 const std::vector<float>& centroid, int begin, int end) {
+  // left child follows its parent); median splits keep the depth at about log2(#F). Boxes are
+  // made bottom-up: a leaf bounds its triangles, an inner node its two children.
+  // A triangle's centroid next to its index, so that splitting sorts contiguous memory.
+  struct item {
+    float c[3];
+    int face;
+  };
+
+  int build_node(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::vector<item>& items, int begin, int end) {
     const int index = int(nodes_.size());
     nodes_.push_back(node{});
-    double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                    std::numeric_limits<double>::infinity()};
-    double hi[3] = {-lo[0], -lo[1], -lo[2]};
+    const int count = end - begin;
+    if (count <= leaf_size) {
+      double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                      std::numeric_limits<double>::infinity()};
+      double hi[3] = {-lo[0], -lo[1], -lo[2]};
+      for (int i = begin; i < end; ++i)
+        for (int c = 0; c < 3; ++c)
+          for (int k = 0; k < 3; ++k) {
+            const double x = V(F(items[std::size_t(i)].face, c), k);
+            lo[k] = std::min(lo[k], x);
+            hi[k] = std::max(hi[k], x);
+          }
+      node& n = nodes_[std::size_t(index)];
+      for (int k = 0; k < 3; ++k) {
+        n.lo[k] = detail::round_down(lo[k]);
+        n.hi[k] = detail::round_up(hi[k]);
+      }
+      n.first = begin;
+      n.count = count;
+      return index;
+    }
     float clo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
                     std::numeric_limits<float>::infinity()};
     float chi[3] = {-clo[0], -clo[1], -clo[2]};
     for (int i = begin; i < end; ++i) {
-      const int f = order[std::size_t(i)];
+      const float* c = items[std::size_t(i)].c;
       for (int k = 0; k < 3; ++k) {
-        for (int c = 0; c < 3; ++c) {
-          lo[k] = std::min(lo[k], V(F(f, c), k));
-          hi[k] = std::max(hi[k], V(F(f, c), k));
-        }
-        clo[k] = std::min(clo[k], centroid[3 * std::size_t(f) + std::size_t(k)]);
-        chi[k] = std::max(chi[k], centroid[3 * std::size_t(f) + std::size_t(k)]);
+        clo[k] = std::min(clo[k], c[k]);
+        chi[k] = std::max(chi[k], c[k]);
       }
-    }
-    for (int k = 0; k < 3; ++k) {
-      nodes_[std::size_t(index)].lo[k] = detail::round_down(lo[k]);
-      nodes_[std::size_t(index)].hi[k] = detail::round_up(hi[k]);
-    }
-    const int count = end - begin;
-    if (count <= leaf_size) {
-      nodes_[std::size_t(index)].first = begin;
-      nodes_[std::size_t(index)].count = count;
-      return index;
     }
     int axis = 0;
     for (int k = 1; k < 3; ++k)
       if (chi[k] - clo[k] > chi[axis] - clo[axis]) axis = k;
     const int mid = begin + count / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int a, int b) {
-      const float ca = centroid[3 * std::size_t(a) + std::size_t(axis)], cb = centroid[3 * std::size_t(b) + std::size_t(axis)];
-      return ca != cb ? ca < cb : a < b;
+    std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end, [axis](const item& a, const item& b) {
+      return a.c[axis] != b.c[axis] ? a.c[axis] < b.c[axis] : a.face < b.face;
     });
-    build_node(V, F, order, centroid, begin, mid);
-    const int right = build_node(V, F, order, centroid, mid, end);
-    nodes_[std::size_t(index)].first = right;
-    nodes_[std::size_t(index)].count = 0;
+    const int left = build_node(V, F, items, begin, mid);
+    const int right = build_node(V, F, items, mid, end);
+    node& n = nodes_[std::size_t(index)];
+    const node &l = nodes_[std::size_t(left)], &r = nodes_[std::size_t(right)];
+    for (int k = 0; k < 3; ++k) {
+      n.lo[k] = std::min(l.lo[k], r.lo[k]);
+      n.hi[k] = std::max(l.hi[k], r.hi[k]);
+    }
+    n.first = right;
+    n.count = 0;
     return index;
   }
 

@@ -321,7 +321,7 @@ class HalfedgeMesh {
     repairs_.input_vertices = nv_in;
     const int nv_int = static_cast<int>(nv_in);
     if (F_in.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "HalfedgeMesh");
-    report_progress(progress, "half-edge mesh: checking faces", 0, 4);
+    report_progress(progress, "half-edge mesh", 0, 4, "checking faces");
 
     std::vector<int> weld_map;
     if (options.weld_vertices) {
@@ -373,7 +373,7 @@ class HalfedgeMesh {
     to_vertex.resize(3 * kept);
     kept_origin.resize(kept);
     face_origin = std::vector<int>();
-    report_progress(progress, "half-edge mesh: matching edges", 1, 4);
+    report_progress(progress, "half-edge mesh", 1, 4, "matching edges");
 
     // Duplicate faces show up in edge matching: the same orientation makes edges with more than
     // two halfedges or with two running the same way; the reverse orientation makes a face whose
@@ -390,7 +390,7 @@ class HalfedgeMesh {
       drop_duplicate_faces(nv_in, to_vertex, kept_origin);
       match_edges(nv_in, to_vertex, opposite, true);
     }
-    report_progress(progress, "half-edge mesh: splitting vertices", 2, 4);
+    report_progress(progress, "half-edge mesh", 2, 4, "splitting vertices");
     const std::size_t nf = kept_origin.size();
     const std::size_t nh = 3 * nf;
 
@@ -448,7 +448,7 @@ class HalfedgeMesh {
       copy_origin.push_back(v);
       for (std::size_t g : fan) to_vertex[g] = copy;
     }
-    report_progress(progress, "half-edge mesh: borders", 3, 4);
+    report_progress(progress, "half-edge mesh", 3, 4, "borders");
 
     // Drop vertices no face uses, renumbering in order of the original index (copies last).
     std::size_t referenced = copy_origin.size();
@@ -523,7 +523,7 @@ class HalfedgeMesh {
     to_vertex_ = std::move(to_vertex);
     opposite_ = std::move(opposite);
     face_origin_ = std::move(kept_origin);
-    report_progress(progress, "half-edge mesh: done", 4, 4);
+    report_progress(progress, "half-edge mesh", 4, 4, "done");
   }
 
   // Small runs are insertion-sorted (they have a handful of items on real meshes), large ones

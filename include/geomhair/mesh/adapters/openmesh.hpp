@@ -13,6 +13,13 @@
 #include <string>
 
 #include <Eigen/Core>
+
+// OpenMesh's PropertyT<T>::push_back() copies a default-constructed (uninitialized) vector,
+// which GCC reports when it inlines the code into ours; the value is never read.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include "../../core/error.hpp"
@@ -92,5 +99,9 @@ inline openmesh_triangle_mesh openmesh_from_arrays(const Eigen::MatrixXd& V, con
   openmesh_from_arrays(V, F, mesh);
   return mesh;
 }
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 }  // namespace geomhair
