@@ -4,6 +4,7 @@
 #include <geomhair/strands/scan_mesh.hpp>
 
 #include <geomhair/mesh/halfedge_mesh.hpp>
+#include <geomhair/mesh/read_mesh.hpp>
 
 #include "geomhair_test.hpp"
 #include "strand_test_support.hpp"
@@ -160,7 +161,32 @@ TEST_CASE("densify: strands around every guide, interpolated shapes, guides kept
   CHECK(worst_pure < 1e-12);
 }
 
-TEST_CASE("scan mesh: the 100 Bangs guides densified give a valid mesh") {
+TEST_CASE("scan mesh: joined with a head mesh through its signed distance") {
+  // The head proxy's own mesh as an arbitrary head mesh: the result must match the analytic one
+  // closely and be a closed manifold.
+  const geomhair::head_proxy proxy;
+  Eigen::MatrixXd HV;
+  Eigen::MatrixXi HF;
+  proxy.mesh(HV, HF, 0.006);
+  const geomhair::scan_head head = geomhair::mesh_scan_head(HV, HF);
+  CHECK(head.solid(proxy.center) > 0.05);
+  CHECK(head.solid(Eigen::Vector3d(0, 0.2, 0)) == doctest::Approx(-(0.2 - proxy.radii.y())).epsilon(0.05));
+  const geomhair::strand_set s = small_style(geomhair::hairstyle::bun, 250);
+  geomhair::scan_mesh_options o;
+  o.voxel = 0.005;
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+  geomhair::make_scan_mesh(s, &head, o, V, F);
+  const geomhair::HalfedgeMesh mesh(V, F);
+  CHECK(mesh.repairs().total() == 0);
+  CHECK(mesh.num_border_halfedges() == 0);
+  double front = -1;
+  for (Eigen::Index v = 0; v < V.rows(); ++v)
+    if (std::abs(V(v, 0)) < 0.01 && std::abs(V(v, 1)) < 0.01) front = std::max(front, V(v, 2));
+  CHECK(front == doctest::Approx(proxy.radii.z()).epsilon(0.05));
+}
+
+TEST_CASE("scan mesh: the 100 Bangs guides densified give a valid mesh, alone and with Bangs_head") {
   GEOMHAIR_REQUIRE_SHARED_DATA();
   const geomhair::strand_set bangs = geomhair::read_hair(geomhair_test::shared_data("hairutil/Bangs_100.hair"));
   geomhair::densify_options d;
@@ -176,4 +202,13 @@ TEST_CASE("scan mesh: the 100 Bangs guides densified give a valid mesh") {
   const geomhair::HalfedgeMesh mesh(V, F);
   CHECK(mesh.repairs().total() == 0);
   CHECK(mesh.num_border_halfedges() == 0);
+  // With the (open) head mesh of the same frame: still a closed manifold.
+  const geomhair::mesh_arrays head_mesh = geomhair::read_mesh(geomhair_test::shared_data("hairutil/Bangs_head.ply"));
+  const geomhair::scan_head head = geomhair::mesh_scan_head(head_mesh.V, head_mesh.F);
+  o.voxel = 4.0;
+  geomhair::make_scan_mesh(dense, &head, o, V, F);
+  const geomhair::HalfedgeMesh joined(V, F);
+  CHECK(joined.repairs().total() == 0);
+  CHECK(joined.num_border_halfedges() == 0);
+  CHECK(F.rows() > 5000);
 }

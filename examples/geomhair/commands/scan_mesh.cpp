@@ -14,7 +14,7 @@ namespace {
 
 int run_scan_mesh(geomhair_cli::arguments& args) {
   args.value_option("-o", "SCAN.ply", "output mesh (.ply .obj .off)", "--output");
-  args.value_option("--head", "MESH", "a head mesh to include (appended to the hair surface)");
+  args.value_option("--head", "MESH", "a head mesh (.ply .obj .off) the hair surface is joined with");
   args.value_option("--densify", "K", "first interpolate K strands around every input strand (for sparse guides)");
   args.value_option("--voxel", "S", "grid spacing in strand units (default: bounding box diagonal / 360)");
   args.value_option("--strand-radius", "R", "kernel radius around strands (default: 2 voxels); smaller = deeper grooves");
@@ -42,17 +42,12 @@ int run_scan_mesh(geomhair_cli::arguments& args) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
   auto& bar = args.progress();
-  const auto report = geomhair::make_scan_mesh(strands, nullptr, o, V, F, bar.callback());
+  geomhair::scan_head head;
   if (args.has("--head")) {
-    // The head goes in as a second surface: geomhair cannot yet take the union with an
-    // arbitrary mesh (that needs a signed distance to it).
-    const geomhair::mesh_arrays head = geomhair::read_mesh(args.get("--head"));
-    const Eigen::Index nv = V.rows(), nf = F.rows();
-    V.conservativeResize(nv + head.V.rows(), 3);
-    V.bottomRows(head.V.rows()) = head.V;
-    F.conservativeResize(nf + head.F.rows(), 3);
-    F.bottomRows(head.F.rows()) = head.F.array() + int(nv);
+    const geomhair::mesh_arrays mesh = geomhair::read_mesh(args.get("--head"));
+    head = geomhair::mesh_scan_head(mesh.V, mesh.F);
   }
+  const auto report = geomhair::make_scan_mesh(strands, args.has("--head") ? &head : nullptr, o, V, F, bar.callback());
   geomhair::write_mesh(out, V, F);
   if (!args.quiet())
     std::printf("%s: %ld vertices, %ld faces from %zu strands (voxel %g, strand radius %g)\n", out.c_str(), long(V.rows()),
