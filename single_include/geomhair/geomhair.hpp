@@ -21848,14 +21848,17 @@ inline strand_set densify_strands(const strand_set& guides, const densify_option
 /// is the wisps' spacing, their depth grows as `strand_radius` shrinks relative to it (a wide
 /// kernel blurs the wisps together) and as the iso level rises. With a head, the field is the
 /// union with the head's (the face and neck are scanned too, and the hair meets the scalp).
-/// Marching cubes (marching_cubes.hpp) makes a closed manifold; surfaces of cavities inside
+/// The head is the head proxy or any mesh (`scan_head`). Marching cubes (marching_cubes.hpp)
+/// makes a closed manifold; surfaces of cavities inside
 /// the hair (facing inwards) are dropped, as a scanner cannot see them. Optional smooth noise
 /// along the normals and holes (removed discs, left manifold) imitate scanner artefacts.
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <unordered_map>
@@ -21890,6 +21893,82 @@ struct scan_mesh_report {
   double voxel = 0, strand_radius = 0, iso_density = 0;
   std::size_t blocks = 0, components = 0, dropped_components = 0, hole_faces = 0;
 };
+
+/// The head a scan mesh joins the hair with: a solid field (> 0 inside, about minus the
+/// distance outside, in the head's units) and its surface (where the grid needs samples).
+struct scan_head {
+  std::function<double(const Eigen::Vector3d&)> solid;
+  Eigen::MatrixXd V;  ///< surface vertices
+  Eigen::MatrixXi F;  ///< surface triangles
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero(), box_max = Eigen::Vector3d::Zero();
+};
+
+/// The head proxy as a scan head (its analytic field; the surface sampled every `spacing`).
+inline scan_head proxy_scan_head(const head_proxy& head, double spacing = 0.004) {
+  scan_head h;
+  h.solid = [head](const Eigen::Vector3d& p) { return head.solid_field(p); };
+  head.mesh(h.V, h.F, spacing);
+  h.box_min = h.V.colwise().minCoeff().transpose();
+  h.box_max = h.V.colwise().maxCoeff().transpose();
+  return h;
+}
+
+/// Any triangle mesh as a scan head: the signed distance through an `aabb_tree`, signed by the
+/// angle-weighted pseudo-normal of the closest feature (face, edge or vertex), which is exact
+/// for closed meshes; near the rim of an open mesh (a neck opening) the sign is a guess, and
+/// the surface closes the opening roughly there.
+inline scan_head mesh_scan_head(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  if (V.rows() == 0 || F.rows() == 0) throw error("the head mesh is empty", "mesh_scan_head");
+  auto tree = std::make_shared<aabb_tree>(V, F);
+  // Face normals, angle-weighted vertex normals and edge normals (sum of the two faces').
+  auto face_n = std::make_shared<Eigen::MatrixXd>(F.rows(), 3);
+  auto vertex_n = std::make_shared<Eigen::MatrixXd>(Eigen::MatrixXd::Zero(V.rows(), 3));
+  auto edge_n = std::make_shared<std::unordered_map<std::uint64_t, Eigen::Vector3d>>();
+  auto edge_key = [](int a, int b) {
+    if (a > b) std::swap(a, b);
+    return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+  };
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d p[3] = {V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose()};
+    Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]);
+    n = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
+    face_n->row(f) = n.transpose();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = p[(k + 1) % 3] - p[k], b = p[(k + 2) % 3] - p[k];
+      const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+      vertex_n->row(F(f, k)) += angle * n.transpose();
+      // (Eigen vectors are not zero-initialised by operator[].)
+      edge_n->try_emplace(edge_key(F(f, k), F(f, (k + 1) % 3)), Eigen::Vector3d::Zero()).first->second += n;
+    }
+  }
+  scan_head h;
+  h.V = V;
+  h.F = F;
+  h.box_min = V.colwise().minCoeff().transpose();
+  h.box_max = V.colwise().maxCoeff().transpose();
+  const Eigen::MatrixXi faces = F;
+  h.solid = [tree, face_n, vertex_n, edge_n, faces, edge_key](const Eigen::Vector3d& q) {
+    const closest_point_result hit = tree->closest_point(q);
+    if (hit.face < 0) return -1e30;
+    const Eigen::Vector3d w = hit.barycentric;
+    const double eps = 1e-9;
+    Eigen::Vector3d n;
+    const int zeros = int(w[0] < eps) + int(w[1] < eps) + int(w[2] < eps);
+    if (zeros >= 2) {
+      int k = 0;
+      w.maxCoeff(&k);
+      n = vertex_n->row(faces(hit.face, k)).transpose();
+    } else if (zeros == 1) {
+      int k = w[0] < eps ? 0 : w[1] < eps ? 1 : 2;
+      n = edge_n->at(edge_key(faces(hit.face, (k + 1) % 3), faces(hit.face, (k + 2) % 3)));
+    } else {
+      n = face_n->row(hit.face).transpose();
+    }
+    const double d = hit.distance();
+    return (q - hit.point).dot(n) < 0 ? d : -d;
+  };
+  return h;
+}
 
 namespace scan_detail {
 
@@ -21987,11 +22066,10 @@ inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
 
 }  // namespace scan_detail
 
-/// A scan-like mesh of `strands` (see the file comment), with the head proxy `head` when it is
-/// not null.
+/// A scan-like mesh of `strands` (see the file comment), joined with `head` when it is not null.
 /// \param V  #V by 3 output vertices
 /// \param F  #F by 3 output triangles, counter-clockwise seen from outside
-inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_proxy* head, const scan_mesh_options& options,
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_head* head, const scan_mesh_options& options,
                                        Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
   using namespace scan_detail;
   strands.validate("make_scan_mesh");
@@ -22002,8 +22080,9 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
   Eigen::Vector3d lo, hi;
   strand_bounding_box(strands, lo, hi);
   if (head) {
-    lo = lo.cwiseMin(head->center - head->radii);
-    hi = hi.cwiseMax(head->center + head->radii);
+    if (!head->solid || head->V.rows() == 0) throw error("the head has no field or surface", "make_scan_mesh");
+    lo = lo.cwiseMin(head->box_min);
+    hi = hi.cwiseMax(head->box_max);
   }
   const double diagonal = (hi - lo).norm();
   if (!(diagonal > 0)) throw error("the strands have no extent", "make_scan_mesh");
@@ -22062,11 +22141,20 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
         for (int dx = -1; dx <= 1; ++dx) fill.push_back(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
   }
   if (head) {
-    Eigen::MatrixXd HV;
-    Eigen::MatrixXi HF;
-    head->mesh(HV, HF, 0.5 * block_size);
-    for (Eigen::Index v = 0; v < HV.rows(); ++v) {
-      const auto b = sparse_grid::unpack(block_key_of(HV.row(v).transpose()));
+    // Blocks along the head's surface: its vertices, and points along its edges and faces
+    // every half block.
+    std::vector<Eigen::Vector3d> surface;
+    for (Eigen::Index v = 0; v < head->V.rows(); ++v) surface.push_back(head->V.row(v).transpose());
+    for (Eigen::Index f = 0; f < head->F.rows(); ++f) {
+      const Eigen::Vector3d a = head->V.row(head->F(f, 0)).transpose(), b = head->V.row(head->F(f, 1)).transpose(),
+                            c = head->V.row(head->F(f, 2)).transpose();
+      const double extent = std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()});
+      const int n = int(std::ceil(extent / (0.5 * block_size)));
+      for (int i = 0; i <= n && n > 1; ++i)
+        for (int j = 0; i + j <= n; ++j) surface.push_back(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
+    }
+    for (const Eigen::Vector3d& x : surface) {
+      const auto b = sparse_grid::unpack(block_key_of(x));
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) fill.push_back(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
@@ -22077,9 +22165,13 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
   report.blocks = fill.size();
 
   // 2. Densities at the corners of every block, from the samples of its 27-block neighbourhood.
+  // The head's field in voxels, clamped; far outside the head's box no query is needed.
+  const double far = 8 * voxel;
   const auto head_term = [&](const Eigen::Vector3d& p) -> float {
     if (!head) return -1.0f;
-    return float(std::clamp(head->solid_field(p) / voxel, -1e3, 1e3));
+    const Eigen::Vector3d outside_box = (head->box_min - p).cwiseMax(p - head->box_max).cwiseMax(0.0);
+    if (outside_box.norm() > far) return -float(far / voxel);
+    return float(std::clamp(head->solid(p) / voxel, -1e3, 1e3));
   };
   sparse_grid grid(origin, voxel, head_term);
   std::vector<float*> values(fill.size());
@@ -22151,7 +22243,24 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
         for (int x = 0; x < B; ++x) {
           float& f = v[(z * B + y) * B + x];
           f = float(double(f) / tau - 1.0);
-          if (head) f = std::max(f, head_term(grid.position(c[0] * B + x, c[1] * B + y, c[2] * B + z)));
+        }
+    if (!head) return;
+    // One query at the block's centre tells whether the head's surface can be near; if not,
+    // the head's term has one sign over the whole block and only matters inside the head.
+    const Eigen::Vector3d centre = grid.position(c[0] * B, c[1] * B, c[2] * B) + Eigen::Vector3d::Constant(0.5 * (B - 1) * voxel);
+    const double reach = std::sqrt(3.0) * 0.5 * B * voxel + 2 * voxel;
+    const double at_centre = head_term(centre) * voxel;
+    if (std::abs(at_centre) > reach) {
+      const float inside_value = float(std::clamp((std::abs(at_centre) - reach) / voxel, 1.0, 1e3));
+      if (at_centre > 0)
+        for (int i = 0; i < B * B * B; ++i) v[i] = std::max(v[i], inside_value);
+      return;
+    }
+    for (int z = 0; z < B; ++z)
+      for (int y = 0; y < B; ++y)
+        for (int x = 0; x < B; ++x) {
+          float& f = v[(z * B + y) * B + x];
+          f = std::max(f, head_term(grid.position(c[0] * B + x, c[1] * B + y, c[2] * B + z)));
         }
   }, 8);
   report_progress(progress, "scan mesh: marching cubes", 0, 1);
@@ -22217,6 +22326,24 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
     remove_bowties(V, F);
   }
   return report;
+}
+
+/// `make_scan_mesh` with the head proxy (or none when `head` is null).
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_proxy* head, const scan_mesh_options& options,
+                                       Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
+  if (!head) return make_scan_mesh(strands, static_cast<const scan_head*>(nullptr), options, V, F, progress);
+  Eigen::Vector3d lo, hi;
+  strand_bounding_box(strands, lo, hi);
+  const double voxel = options.voxel > 0 ? options.voxel : (hi.cwiseMax(head->center + head->radii) -
+                                                           lo.cwiseMin(head->center - head->radii)).norm() / 360;
+  const scan_head h = proxy_scan_head(*head, std::max(4.0 * voxel, 0.002));
+  return make_scan_mesh(strands, &h, options, V, F, progress);
+}
+
+/// `make_scan_mesh` of the hair alone (`nullptr` would be ambiguous between the two heads).
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, std::nullptr_t, const scan_mesh_options& options,
+                                       Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
+  return make_scan_mesh(strands, static_cast<const scan_head*>(nullptr), options, V, F, progress);
 }
 
 }  // namespace geomhair
