@@ -46,17 +46,18 @@ struct curvature_field {
   std::vector<std::uint8_t> reliable;  ///< #V, 0 where the fit could not support third-order terms
 
   std::size_t size() const { return static_cast<std::size_t>(k_max.size()); }
+  /// Sizes every array for n vertices; the values are left for set() to write.
   void resize(std::size_t n) {
     const auto m = Eigen::Index(n);
-    normals.setZero(m, 3);
-    t_max.setZero(m, 3);
-    t_min.setZero(m, 3);
-    k_max.setZero(m);
-    k_min.setZero(m);
-    e_max.setZero(m);
-    e_min.setZero(m);
-    residual.setZero(m);
-    curvature_noise_gain.setZero(m);
+    normals.resize(m, 3);
+    t_max.resize(m, 3);
+    t_min.resize(m, 3);
+    k_max.resize(m);
+    k_min.resize(m);
+    e_max.resize(m);
+    e_min.resize(m);
+    residual.resize(m);
+    curvature_noise_gain.resize(m);
     reliable.assign(n, 0);
   }
   void set(std::size_t i, const monge_form& m) {
@@ -114,8 +115,9 @@ class small_index_set {
   std::size_t size_ = 0;
 };
 
-/// Gathers the adaptive k-ring neighbourhood of `center` into `out` (sorted by index, centre
-/// included). `seen`, `frontier` and `next` are scratch.
+/// Gathers the adaptive k-ring neighbourhood of `center` into `out`, centre first, in
+/// breadth-first order over the sorted one-rings: a function of the canonical mesh alone, so
+/// the fit's sums run in the same order on every model. `seen`, `frontier` and `next` are scratch.
 inline void gather_rings(const canonical_mesh& arrays, int center, const curvature_params& params, std::vector<int>& out,
                          small_index_set& seen, std::vector<int>& frontier, std::vector<int>& next) {
   out.clear();
@@ -136,7 +138,6 @@ inline void gather_rings(const canonical_mesh& arrays, int center, const curvatu
     frontier.swap(next);
     if (ring >= params.min_rings && out.size() >= params.min_points) break;
   }
-  std::sort(out.begin(), out.end());
 }
 
 }  // namespace detail
