@@ -2,10 +2,10 @@
 /// \file canonical_mesh.hpp
 /// Flat, canonically ordered arrays of a triangle mesh that models the half-edge mesh concept:
 /// positions, sorted one-ring neighbours (CSR), border flags, triangles and angle-weighted
-/// vertex normals. The per-vertex fits and the crest tracer run on these arrays, so they read
-/// the (possibly slow, adapted) mesh once, and their output cannot depend on a model's internal
-/// halfedge or face order: neighbours are sorted by vertex index, normals are summed in that
-/// order, and every triangle is rotated to start at its smallest vertex index.
+/// vertex normals (mesh/vertex_normals.hpp). The per-vertex fits and the crest tracer run on
+/// these arrays, so they read the (possibly slow, adapted) mesh once, and their output cannot
+/// depend on a model's internal halfedge or face order: neighbours are sorted by vertex index,
+/// the normals are canonical, and every triangle is rotated to start at its smallest index.
 
 #include <algorithm>
 #include <array>
@@ -23,6 +23,7 @@
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../mesh/halfedge_mesh_concept.hpp"
+#include "../mesh/vertex_normals.hpp"
 
 namespace geomhair {
 
@@ -112,44 +113,25 @@ canonical_mesh to_canonical_mesh(const Mesh& mesh) {
   for (std::size_t i = 0; i < nv; ++i) out.ring_offsets[i + 1] = out.ring_offsets[i] + degree[i];
   out.ring.resize(std::size_t(out.ring_offsets[nv]));
 
-  // Pass 2: sorted one-rings and angle-weighted normals summed in neighbour order. Chunks of
-  // vertices share one scratch buffer.
-  const std::size_t chunk = 1024;
-  parallel_for(0, (nv + chunk - 1) / chunk, [&](std::size_t c) {
-    // (source neighbour, angle-weighted normal of the face left of the halfedge into the vertex)
-    std::vector<std::pair<int, Eigen::Vector3d>> corners;
-    for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i) {
-      if (degree[i] == 0) continue;
-      const auto v = T::vertex_at(mesh, i);
-      const Eigen::Vector3d p = out.positions[i];
-      int* ring = out.ring.data() + out.ring_offsets[i];
-      corners.clear();
-      const auto h0 = T::halfedge(mesh, v);
-      auto h = h0;
-      int k = 0;
-      do {
-        const int s = int(T::vertex_index(mesh, T::source(mesh, h)));
-        ring[k++] = s;
-        if (!T::is_border(mesh, h)) {
-          const int t = int(T::vertex_index(mesh, T::target(mesh, T::next(mesh, h))));
-          const Eigen::Vector3d a = out.positions[std::size_t(t)] - p;  // corner (s, v, t)
-          const Eigen::Vector3d b = out.positions[std::size_t(s)] - p;
-          const Eigen::Vector3d n = a.cross(b);
-          const double nn = n.norm();
-          Eigen::Vector3d contribution = Eigen::Vector3d::Zero();
-          if (nn > 0) contribution = n / nn * std::atan2(nn, a.dot(b));
-          corners.emplace_back(s, contribution);
-        }
-        h = T::opposite(mesh, T::next(mesh, h));
-      } while (!(h == h0));
-      std::sort(ring, ring + k);
-      std::sort(corners.begin(), corners.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      for (const auto& corner : corners) n += corner.second;
-      const double len = n.norm();
-      out.normals[i] = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-    }
-  });
+  // Pass 2: sorted one-rings.
+  parallel_for(
+      0, nv,
+      [&](std::size_t i) {
+        if (degree[i] == 0) return;
+        int* ring = out.ring.data() + out.ring_offsets[i];
+        const auto h0 = T::halfedge(mesh, T::vertex_at(mesh, i));
+        auto h = h0;
+        int k = 0;
+        do {
+          ring[k++] = int(T::vertex_index(mesh, T::source(mesh, h)));
+          h = T::opposite(mesh, T::next(mesh, h));
+        } while (!(h == h0));
+        std::sort(ring, ring + k);
+      },
+      1024);
+  // The mesh area's angle-weighted normals are canonical (bit-identical on every model).
+  const Eigen::MatrixXd N = vertex_normals(mesh);
+  parallel_for(0, nv, [&](std::size_t i) { out.normals[i] = N.row(Eigen::Index(i)).transpose(); }, 4096);
 
   // Triangles, rotated to start at the smallest index.
   std::vector<std::uint8_t> bad_face(nf, 0);
