@@ -5263,10 +5263,10 @@ class aabb_tree {
 /// \file canonical_mesh.hpp
 /// Flat, canonically ordered arrays of a triangle mesh that models the half-edge mesh concept:
 /// positions, sorted one-ring neighbours (CSR), border flags, triangles and angle-weighted
-/// vertex normals. The per-vertex fits and the crest tracer run on these arrays, so they read
-/// the (possibly slow, adapted) mesh once, and their output cannot depend on a model's internal
-/// halfedge or face order: neighbours are sorted by vertex index, normals are summed in that
-/// order, and every triangle is rotated to start at its smallest vertex index.
+/// vertex normals (mesh/vertex_normals.hpp). The per-vertex fits and the crest tracer run on
+/// these arrays, so they read the (possibly slow, adapted) mesh once, and their output cannot
+/// depend on a model's internal halfedge or face order: neighbours are sorted by vertex index,
+/// the normals are canonical, and every triangle is rotated to start at its smallest index.
 
 #include <algorithm>
 #include <array>
@@ -5370,44 +5370,25 @@ canonical_mesh to_canonical_mesh(const Mesh& mesh) {
   for (std::size_t i = 0; i < nv; ++i) out.ring_offsets[i + 1] = out.ring_offsets[i] + degree[i];
   out.ring.resize(std::size_t(out.ring_offsets[nv]));
 
-  // Pass 2: sorted one-rings and angle-weighted normals summed in neighbour order. Chunks of
-  // vertices share one scratch buffer.
-  const std::size_t chunk = 1024;
-  parallel_for(0, (nv + chunk - 1) / chunk, [&](std::size_t c) {
-    // (source neighbour, angle-weighted normal of the face left of the halfedge into the vertex)
-    std::vector<std::pair<int, Eigen::Vector3d>> corners;
-    for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i) {
-      if (degree[i] == 0) continue;
-      const auto v = T::vertex_at(mesh, i);
-      const Eigen::Vector3d p = out.positions[i];
-      int* ring = out.ring.data() + out.ring_offsets[i];
-      corners.clear();
-      const auto h0 = T::halfedge(mesh, v);
-      auto h = h0;
-      int k = 0;
-      do {
-        const int s = int(T::vertex_index(mesh, T::source(mesh, h)));
-        ring[k++] = s;
-        if (!T::is_border(mesh, h)) {
-          const int t = int(T::vertex_index(mesh, T::target(mesh, T::next(mesh, h))));
-          const Eigen::Vector3d a = out.positions[std::size_t(t)] - p;  // corner (s, v, t)
-          const Eigen::Vector3d b = out.positions[std::size_t(s)] - p;
-          const Eigen::Vector3d n = a.cross(b);
-          const double nn = n.norm();
-          Eigen::Vector3d contribution = Eigen::Vector3d::Zero();
-          if (nn > 0) contribution = n / nn * std::atan2(nn, a.dot(b));
-          corners.emplace_back(s, contribution);
-        }
-        h = T::opposite(mesh, T::next(mesh, h));
-      } while (!(h == h0));
-      std::sort(ring, ring + k);
-      std::sort(corners.begin(), corners.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      for (const auto& corner : corners) n += corner.second;
-      const double len = n.norm();
-      out.normals[i] = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-    }
-  });
+  // Pass 2: sorted one-rings.
+  parallel_for(
+      0, nv,
+      [&](std::size_t i) {
+        if (degree[i] == 0) return;
+        int* ring = out.ring.data() + out.ring_offsets[i];
+        const auto h0 = T::halfedge(mesh, T::vertex_at(mesh, i));
+        auto h = h0;
+        int k = 0;
+        do {
+          ring[k++] = int(T::vertex_index(mesh, T::source(mesh, h)));
+          h = T::opposite(mesh, T::next(mesh, h));
+        } while (!(h == h0));
+        std::sort(ring, ring + k);
+      },
+      1024);
+  // The mesh area's angle-weighted normals are canonical (bit-identical on every model).
+  const Eigen::MatrixXd N = vertex_normals(mesh);
+  parallel_for(0, nv, [&](std::size_t i) { out.normals[i] = N.row(Eigen::Index(i)).transpose(); }, 4096);
 
   // Triangles, rotated to start at the smallest index.
   std::vector<std::uint8_t> bad_face(nf, 0);
@@ -5809,17 +5790,18 @@ struct curvature_field {
   std::vector<std::uint8_t> reliable;  ///< #V, 0 where the fit could not support third-order terms
 
   std::size_t size() const { return static_cast<std::size_t>(k_max.size()); }
+  /// Sizes every array for n vertices; the values are left for set() to write.
   void resize(std::size_t n) {
     const auto m = Eigen::Index(n);
-    normals.setZero(m, 3);
-    t_max.setZero(m, 3);
-    t_min.setZero(m, 3);
-    k_max.setZero(m);
-    k_min.setZero(m);
-    e_max.setZero(m);
-    e_min.setZero(m);
-    residual.setZero(m);
-    curvature_noise_gain.setZero(m);
+    normals.resize(m, 3);
+    t_max.resize(m, 3);
+    t_min.resize(m, 3);
+    k_max.resize(m);
+    k_min.resize(m);
+    e_max.resize(m);
+    e_min.resize(m);
+    residual.resize(m);
+    curvature_noise_gain.resize(m);
     reliable.assign(n, 0);
   }
   void set(std::size_t i, const monge_form& m) {
@@ -5877,8 +5859,9 @@ class small_index_set {
   std::size_t size_ = 0;
 };
 
-/// Gathers the adaptive k-ring neighbourhood of `center` into `out` (sorted by index, centre
-/// included). `seen`, `frontier` and `next` are scratch.
+/// Gathers the adaptive k-ring neighbourhood of `center` into `out`, centre first, in
+/// breadth-first order over the sorted one-rings: a function of the canonical mesh alone, so
+/// the fit's sums run in the same order on every model. `seen`, `frontier` and `next` are scratch.
 inline void gather_rings(const canonical_mesh& arrays, int center, const curvature_params& params, std::vector<int>& out,
                          small_index_set& seen, std::vector<int>& frontier, std::vector<int>& next) {
   out.clear();
@@ -5899,7 +5882,6 @@ inline void gather_rings(const canonical_mesh& arrays, int center, const curvatu
     frontier.swap(next);
     if (ring >= params.min_rings && out.size() >= params.min_points) break;
   }
-  std::sort(out.begin(), out.end());
 }
 
 }  // namespace detail
