@@ -2,8 +2,9 @@
 //  1. forward + backward (MSE loss) of the conditional U-Net on 32×32×64 maps, batch 8
 //     (channels 64/128, two residual blocks per level, attention at 16×16, FiLM + cross-attention);
 //  2. forward (inference) of TEED at 512×512.
-// Prints median times, the peak memory each workload adds (VmHWM after /proc/self/clear_refs,
-// minus the resident size before it), and the ratio line.
+// Prints median times (after two warm-up runs), the peak memory each workload adds (VmHWM after
+// /proc/self/clear_refs, minus the resident size before the first run, with the model and inputs
+// already built), and the ratio line.
 //
 // usage: bench_nn [--quick] [--threads T] [--reps R]
 #include <geomhair/core/stopwatch.hpp>
@@ -105,7 +106,7 @@ int main(int argc, char** argv) {
       t.backward(loss);
       t.reset();
     };
-    step();
+    // Baseline before the first step: the peak then includes every buffer the workload makes.
     reset_peak();
     const long base = status_kb("VmRSS");
     ours_unet = timed(step, reps);
@@ -124,7 +125,6 @@ int main(int argc, char** argv) {
       auto outs = edges(t.input(img));
       (void)outs;
     };
-    infer();
     reset_peak();
     const long base = status_kb("VmRSS");
     ours_teed = timed(infer, reps);

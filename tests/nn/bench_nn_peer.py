@@ -64,7 +64,6 @@ def main():
         loss = F.mse_loss(net(x, noise, c), target)
         loss.backward()
 
-    step()
     reset_peak()
     base = status_kb("VmRSS")
     out["unet_seconds"] = timed(step, reps)
@@ -79,7 +78,6 @@ def main():
         with torch.no_grad():
             model(img)
 
-    infer()
     reset_peak()
     base = status_kb("VmRSS")
     out["teed_seconds"] = timed(infer, reps)

@@ -150,3 +150,50 @@ TEST_CASE("a U-Net training step gives the same bytes with 1 and 2 threads") {
   REQUIRE(a.size() == b.size());
   CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
 }
+
+TEST_CASE("a captured U-Net and TEED graph replay like eager runs") {
+  nn::parameter_store store;
+  geomhair::rng g(13);
+  nn::unet_options o;
+  o.in_channels = 3;
+  o.out_channels = 3;
+  o.channels = {8, 16};
+  o.res_blocks = 1;
+  o.heads = 2;
+  o.norm_groups = 4;
+  o.cond_dim = 4;
+  nn::unet net(store, "", o, g);
+  nn::tensor x = random_tensor({2, 8, 8, 3}, 14), noise = nn::tensor({2}, {0.2f, 0.9f}), c = random_tensor({2, 4}, 15);
+  nn::tensor target = random_tensor({2, 8, 8, 3}, 16);
+  nn::graph graph;
+  nn::tape& gt = graph.tape();
+  graph.set_output(nn::mse_loss(net(gt.input(x), gt.input(noise), gt.input(c)), gt.constant(target)));
+  for (int run = 0; run < 2; ++run) {
+    x.copy_from(random_tensor({2, 8, 8, 3}, 100 + run));
+    store.zero_grad();
+    graph.forward();
+    graph.backward();
+    std::vector<float> replay_grads;
+    for (const nn::parameter* p : store.all()) replay_grads.insert(replay_grads.end(), p->grad.begin(), p->grad.end());
+    store.zero_grad();
+    nn::tape e;
+    nn::var loss = nn::mse_loss(net(e.input(x.clone()), e.input(noise), e.input(c)), e.constant(target));
+    e.backward(loss);
+    std::vector<float> eager_grads;
+    for (const nn::parameter* p : store.all()) eager_grads.insert(eager_grads.end(), p->grad.begin(), p->grad.end());
+    CHECK(graph.output().item() == loss.item());
+    CHECK(std::memcmp(replay_grads.data(), eager_grads.data(), eager_grads.size() * sizeof(float)) == 0);
+  }
+  // Inference graph of TEED (no parameter gradients needed; values only).
+  nn::parameter_store ts;
+  nn::teed edges(ts, "", g);
+  nn::tensor img = random_tensor({1, 8, 12, 3}, 17);
+  nn::graph tg;
+  tg.set_output(edges(tg.tape().input(img)).back());
+  img.copy_from(random_tensor({1, 8, 12, 3}, 18));
+  tg.forward();
+  nn::tape e;
+  nn::no_grad guard(e);
+  const nn::var fused = edges(e.input(img)).back();
+  CHECK(std::memcmp(tg.output().value().data(), fused.value().data(), sizeof(float) * 96) == 0);
+}

@@ -51,6 +51,20 @@ TEST_CASE("activations match double references and their gradients") {
   auto r = gradcheck([](const std::vector<var>& v) { return nn::leaky_relu(v[0]); }, {x},
                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], ref_leaky); });
   expect_ok(r);
+  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::abs(v[0]); }, {x},
+                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::fabs(v); }); }));
+  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::cos(v[0]); }, {x},
+                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::cos(v); }); }));
+  expect_ok(gradcheck([](const std::vector<var>& v) { return 2.5f * v[0] - 1.5f; }, {x},
+                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return 2.5 * v - 1.5; }); }));
+  expect_ok(gradcheck([](const std::vector<var>& v) { return -v[0]; }, {x},
+                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return -v; }); }));
+  nn::tensor pos = x.clone();
+  for (float& v : pos) v = std::fabs(v) + 0.2f;
+  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::log(v[0]); }, {pos},
+                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::log(v); }); }));
+  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::sqrt(v[0]); }, {pos},
+                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::sqrt(v); }); }));
 }
 
 TEST_CASE("sin and exp kernels are accurate over wide ranges") {

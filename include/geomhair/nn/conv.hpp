@@ -125,9 +125,18 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
     float_buffer wk(pool, static_cast<std::size_t>(taps * Co));
     for (index_t o = 0; o < Co; ++o)
       for (index_t t = 0; t < taps; ++t) wk.data()[t * Co + o] = wt[o * taps + t];
+    // Each tap's weights repeated along an output row (stride 1), for row-long multiply-adds.
+    float_buffer tiled(pool, static_cast<std::size_t>(G.sw == 1 ? taps * G.wo * Co : 1));
+    if (G.sw == 1)
+      for (index_t t = 0; t < taps; ++t)
+        for (index_t ox = 0; ox < G.wo; ++ox)
+          std::memcpy(tiled.data() + (t * G.wo + ox) * Co, wk.data() + t * Co, static_cast<std::size_t>(Co) * sizeof(float));
     const simd_level level = cpu_simd_level();
     split_ranges(G.n * G.ho, 2, [&](index_t r0, index_t r1) {
-      float_buffer expanded(pool, static_cast<std::size_t>(mult > 1 ? G.w * Co : 1));
+      // Input rows with each channel repeated `mult` times, cached by row (kh slots), so that
+      // consecutive output rows reuse them.
+      float_buffer expanded(pool, static_cast<std::size_t>(mult > 1 ? G.kh * G.w * Co : 1));
+      std::vector<index_t> slot_row(static_cast<std::size_t>(G.kh), -1);
       for (index_t r = r0; r < r1; ++r) {
         const index_t b = r / G.ho, oy = r % G.ho;
         float* yrow = y + r * G.wo * Co;
@@ -138,18 +147,28 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
           if (iy < 0 || iy >= G.h) continue;
           const float* src = x + (b * G.h + iy) * G.w * G.ci;
           if (mult > 1) {
-            float* e = expanded.data();
-            for (index_t ix = 0; ix < G.w; ++ix)
-              for (index_t c = 0; c < G.ci; ++c)
-                for (index_t j = 0; j < mult; ++j) e[(ix * G.ci + c) * mult + j] = src[ix * G.ci + c];
+            const index_t key = b * G.h + iy;
+            const std::size_t slot = static_cast<std::size_t>(iy % G.kh);
+            float* e = expanded.data() + static_cast<index_t>(slot) * G.w * Co;
+            if (slot_row[slot] != key) {
+              for (index_t i = 0; i < G.w * G.ci; ++i) std::fill_n(e + i * mult, mult, src[i]);
+              slot_row[slot] = key;
+            }
             src = e;
           }
           for (index_t kx = 0; kx < G.kw; ++kx) {
-            const float* wtap = wk.data() + (ky * G.kw + kx) * Co;
-            for (index_t ox = 0; ox < G.wo; ++ox) {
-              const index_t ix = ox * G.sw - G.pw + kx * G.dw;
-              if (ix < 0 || ix >= G.w) continue;
-              multiply_add(yrow + ox * Co, src + ix * Co, wtap, Co, level);
+            const index_t tap = ky * G.kw + kx;
+            // Output columns whose input column ox·sw − pw + kx·dw is inside the image.
+            const index_t off = kx * G.dw - G.pw;
+            const index_t lo = off >= 0 ? 0 : (-off + G.sw - 1) / G.sw;
+            const index_t hi = std::min<index_t>(G.wo, off >= G.w ? 0 : (G.w - 1 - off) / G.sw + 1);
+            if (hi <= lo) continue;
+            if (G.sw == 1) {
+              // One long contiguous multiply-add over the row, against the tap's tiled weights.
+              multiply_add(yrow + lo * Co, src + (lo + off) * Co, tiled.data() + (tap * G.wo + lo) * Co, (hi - lo) * Co, level);
+            } else {
+              const float* wtap = wk.data() + tap * Co;
+              for (index_t ox = lo; ox < hi; ++ox) multiply_add(yrow + ox * Co, src + (ox * G.sw + off) * Co, wtap, Co, level);
             }
           }
         }
@@ -230,8 +249,42 @@ inline void conv_backward_input(const conv_geometry& G, const float* dy, const f
            cpu_simd_level(), pool);
       continue;
     }
-    // wmatᵀ packed once for all images: dcol = dy_b · wmatᵀ gives K values per output pixel.
+    // wmatᵀ packed once for all images: dcol = dy_b · wmatᵀ gives K values per output pixel,
+    // then every input pixel gathers the values of the outputs that read it (no write races).
     const gemm_packed_b packed(true, cog, K, wmat.data(), cog, cpu_simd_level(), pool);
+    auto gather_rows = [&](index_t b, const float* dc, index_t y0, index_t y1) {
+      for (index_t iy = y0; iy < y1; ++iy)
+        for (index_t ix = 0; ix < G.w; ++ix) {
+          float* dxi = dx + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig;
+          for (index_t ky = 0; ky < G.kh; ++ky) {
+            const index_t ty = iy + G.ph - ky * G.dh;
+            if (ty < 0 || ty % G.sh) continue;
+            const index_t oy = ty / G.sh;
+            if (oy >= G.ho) continue;
+            for (index_t kx = 0; kx < G.kw; ++kx) {
+              const index_t tx = ix + G.pw - kx * G.dw;
+              if (tx < 0 || tx % G.sw) continue;
+              const index_t ox = tx / G.sw;
+              if (ox >= G.wo) continue;
+              const float* src = dc + (oy * G.wo + ox) * K + (ky * G.kw + kx) * cig;
+              for (index_t c = 0; c < cig; ++c) dxi[c] += src[c];
+            }
+          }
+        }
+    };
+    const index_t threads = in_parallel_region() ? 1 : thread_count();
+    if (G.n >= threads && threads > 1) {
+      // One task per image (one parallel region per convolution).
+      parallel_for(0, static_cast<std::size_t>(G.n), [&](std::size_t bi) {
+        const index_t b = static_cast<index_t>(bi);
+        float_buffer dc(pool, static_cast<std::size_t>(per_image * K)), scratch(pool);
+        const float* dyb = dy + b * per_image * G.co + g * cog;
+        for (index_t m0 = 0; m0 < per_image; m0 += 96)
+          packed.multiply(m0, std::min(per_image, m0 + 96), 0, K, false, dyb, G.co, 1.0f, 0.0f, dc.data(), K, scratch);
+        gather_rows(b, dc.data(), 0, G.h);
+      });
+      continue;
+    }
     dcol.resize(static_cast<std::size_t>(per_image * K));
     for (index_t b = 0; b < G.n; ++b) {
       const float* dyb = dy + b * per_image * G.co + g * cog;
@@ -242,27 +295,7 @@ inline void conv_backward_input(const conv_geometry& G, const float* dy, const f
           packed.multiply(m0, m1, 0, K, false, dyb, G.co, 1.0f, 0.0f, dcol.data(), K, scratch);
         }
       });
-      const float* dc = dcol.data();
-      split_ranges(G.h, 2, [&](index_t y0, index_t y1) {
-        for (index_t iy = y0; iy < y1; ++iy)
-          for (index_t ix = 0; ix < G.w; ++ix) {
-            float* dxi = dx + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig;
-            for (index_t ky = 0; ky < G.kh; ++ky) {
-              const index_t ty = iy + G.ph - ky * G.dh;
-              if (ty < 0 || ty % G.sh) continue;
-              const index_t oy = ty / G.sh;
-              if (oy >= G.ho) continue;
-              for (index_t kx = 0; kx < G.kw; ++kx) {
-                const index_t tx = ix + G.pw - kx * G.dw;
-                if (tx < 0 || tx % G.sw) continue;
-                const index_t ox = tx / G.sw;
-                if (ox >= G.wo) continue;
-                const float* src = dc + (oy * G.wo + ox) * K + (ky * G.kw + kx) * cig;
-                for (index_t c = 0; c < cig; ++c) dxi[c] += src[c];
-              }
-            }
-          }
-      });
+      split_ranges(G.h, 2, [&](index_t y0, index_t y1) { gather_rows(b, dcol.data(), y0, y1); });
     }
   }
 }
@@ -291,7 +324,9 @@ inline void conv_backward_weight(const conv_geometry& G, const float* x, const f
     return;
   }
   float_buffer dwmat(pool, static_cast<std::size_t>(K * cog));
-  const index_t chunk = 4096;  // fixed: the sum over pixels runs chunk after chunk
+  // The sum over pixels runs chunk after chunk; chunks of at most ~16 MB of im2col, sized by the
+  // geometry only (never by the thread count).
+  const index_t chunk = std::max<index_t>(1024, (index_t(1) << 22) / std::max<index_t>(K, 1));
   float_buffer col(pool);
   for (index_t g = 0; g < G.groups; ++g) {
     std::fill(dwmat.data(), dwmat.data() + K * cog, 0.0f);

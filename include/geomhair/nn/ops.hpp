@@ -27,7 +27,7 @@ namespace detail {
 
 /// Calls f(lo, hi) over [0, n) in chunks of `grain`, in parallel when large.
 template <class F>
-void for_chunks(index_t n, F&& f, index_t grain = 16384) {
+void for_chunks(index_t n, F&& f, index_t grain = 32768) {
   if (n <= 0) return;
   if (n <= 2 * grain || thread_count() == 1 || in_parallel_region()) {
     f(index_t(0), n);
