@@ -18,6 +18,7 @@
 #include "nn/conv.hpp"
 #include "nn/norm.hpp"
 #include "nn/embedding.hpp"
+#include "nn/sampling.hpp"
 #include "nn/module.hpp"
 #include "nn/attention.hpp"
 #include "nn/layers.hpp"

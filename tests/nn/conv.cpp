@@ -208,3 +208,35 @@ TEST_CASE("pooling, upsampling and pixel shuffle") {
                         return y;
                       }));
 }
+
+TEST_CASE("grid_sample: bilinear, zero padding, both corner conventions, gradients in map and grid") {
+  nn::tensor map = random_tensor({2, 4, 5, 3}, 31);
+  nn::tensor grid = random_tensor({2, 6, 2}, 32, 1.15);  // some positions fall outside the map
+  for (bool align : {false, true}) {
+    CAPTURE(align);
+    expect_ok(gradcheck([align](const std::vector<var>& v) { return nn::grid_sample(v[0], v[1], align); }, {map, grid},
+                        [align](const std::vector<vec>& in) {
+                          vec y;
+                          const int H = 4, W = 5, C = 3;
+                          for (int b = 0; b < 2; ++b)
+                            for (int p = 0; p < 6; ++p) {
+                              const double gx = in[1][(b * 6 + p) * 2], gy = in[1][(b * 6 + p) * 2 + 1];
+                              const double ix = align ? (gx + 1) / 2 * (W - 1) : ((gx + 1) * W - 1) / 2;
+                              const double iy = align ? (gy + 1) / 2 * (H - 1) : ((gy + 1) * H - 1) / 2;
+                              const int x0 = int(std::floor(ix)), y0 = int(std::floor(iy));
+                              const double wx = ix - x0, wy = iy - y0;
+                              for (int c = 0; c < C; ++c) {
+                                double s = 0;
+                                for (int t = 0; t < 4; ++t) {
+                                  const int yy = y0 + t / 2, xx = x0 + t % 2;
+                                  if (yy < 0 || yy >= H || xx < 0 || xx >= W) continue;
+                                  const double w = (t / 2 ? wy : 1 - wy) * (t % 2 ? wx : 1 - wx);
+                                  s += w * in[0][((b * H + yy) * W + xx) * C + c];
+                                }
+                                y.push_back(s);
+                              }
+                            }
+                          return y;
+                        }));
+  }
+}

@@ -59,6 +59,10 @@ TEST_CASE("activations match double references and their gradients") {
                       [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return 2.5 * v - 1.5; }); }));
   expect_ok(gradcheck([](const std::vector<var>& v) { return -v[0]; }, {x},
                       [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return -v; }); }));
+  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::clamp(v[0], -1.0f, 1.5f); }, {x},
+                      [](const std::vector<std::vector<double>>& in) {
+                        return apply1(in[0], [](double v) { return std::min(1.5, std::max(-1.0, v)); });
+                      }));
   nn::tensor pos = x.clone();
   for (float& v : pos) v = std::fabs(v) + 0.2f;
   expect_ok(gradcheck([](const std::vector<var>& v) { return nn::log(v[0]); }, {pos},

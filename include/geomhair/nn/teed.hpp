@@ -76,25 +76,31 @@ struct teed {
   std::vector<var> operator()(const var& x) const {
     if (x.rank() != 4 || x.dim(3) != 3 || x.dim(1) % 4 || x.dim(2) % 4)
       throw error("input must be [N, H, W, 3] with H and W multiples of 4, got " + x.shape().str(), "nn::teed");
-    const var b1 = smish(block_1.conv2(smish(block_1.conv1(x))));
-    const var b1_side = side_1(b1);
-    const var b2 = block_2.conv2(smish(block_2.conv1(b1)));
-    const var b2_down = max_pool2d(b2, 3, 2, 1);
-    const var b2_add = b2_down + b1_side;
-    const var b3_pre = pre_dense_3(b2_down);
-    const var dense = dense_conv2(smish(dense_conv1(smish(b2_add))));
-    const var b3 = scale(dense + b3_pre, 0.5f);
-    const var sources[3] = {b1, b2, b3};
+    // Intermediate results are dropped as soon as they are used, so that inference (no_grad)
+    // holds only what later stages need.
+    var b1 = smish(block_1.conv2(smish(block_1.conv1(x))));
+    var b2 = block_2.conv2(smish(block_2.conv1(b1)));
+    var b3;
+    {
+      const var b2_down = max_pool2d(b2, 3, 2, 1);
+      const var b2_add = b2_down + side_1(b1);
+      b3 = scale(dense_conv2(smish(dense_conv1(smish(b2_add)))) + pre_dense_3(b2_down), 0.5f);
+    }
     std::vector<var> outs;
+    var* sources[3] = {&b1, &b2, &b3};
     for (int b = 0; b < 3; ++b) {
-      var h = sources[b];
+      var h = *sources[b];
+      *sources[b] = var();
       for (std::size_t i = 0; i < up_conv[b].size(); ++i) h = up_deconv[b][i](smish(up_conv[b][i](h)));
       outs.push_back(h);
     }
-    const var cat = concat({outs[0], outs[1], outs[2]}, -1);
-    const var attn = dw_conv1(smish(cat));
-    const var attn2 = dw_conv2(attn);
-    outs.push_back(smish(sum(attn2 + attn, -1, true)));
+    // Fusion: smish(Σ_c (DWconv2(a) + a)) with a = DWconv1(smish(cat)), summed per term so that
+    // no third full-resolution 24-channel map is needed.
+    var a = dw_conv1(smish(concat({outs[0], outs[1], outs[2]}, -1)));
+    const var sum_a = sum(a, -1, true);
+    const var sum_b = sum(dw_conv2(a), -1, true);
+    a = var();
+    outs.push_back(smish(sum_b + sum_a));
     return outs;
   }
 };

@@ -131,12 +131,20 @@ class memory_pool : public std::enable_shared_from_this<memory_pool> {
     *granted = size;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      // The same size class first (steady-state loops), else the smallest cached block of at
+      // most twice the size, so that varying shapes do not pile up distinct blocks.
       auto it = free_.find(size);
+      if (it == free_.end() || it->second.empty()) {
+        it = free_.upper_bound(size);
+        while (it != free_.end() && it->second.empty()) ++it;
+        if (it != free_.end() && it->first > 2 * size) it = free_.end();
+      }
       if (it != free_.end() && !it->second.empty()) {
         float* p = it->second.back();
         it->second.pop_back();
-        cached_bytes_ -= size * sizeof(float);
-        in_use_bytes_ += size * sizeof(float);
+        *granted = it->first;
+        cached_bytes_ -= it->first * sizeof(float);
+        in_use_bytes_ += it->first * sizeof(float);
         peak_in_use_bytes_ = std::max(peak_in_use_bytes_, in_use_bytes_);
         return p;
       }
