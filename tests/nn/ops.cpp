@@ -51,6 +51,20 @@ TEST_CASE("activations match double references and their gradients") {
   auto r = gradcheck([](const std::vector<var>& v) { return nn::leaky_relu(v[0]); }, {x},
                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], ref_leaky); });
   expect_ok(r);
+  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::sin(v[0], 30.0f); }, {x},
+                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::sin(30 * v); }); }),
+            2e-6, 5e-5);
+  {
+    nn::tensor y = random_tensor({2, 3, 4}, 41), m = random_tensor({2, 4}, 42);
+    expect_ok(gradcheck([](const std::vector<var>& v) { return nn::modulated_sine(v[0], 3.0f, v[1]); }, {y, m},
+                        [](const std::vector<std::vector<double>>& in) {
+                          std::vector<double> o;
+                          for (int b = 0; b < 2; ++b)
+                            for (int l = 0; l < 3; ++l)
+                              for (int h = 0; h < 4; ++h) o.push_back(std::sin(3 * in[0][(b * 3 + l) * 4 + h]) * in[1][b * 4 + h]);
+                          return o;
+                        }));
+  }
   expect_ok(gradcheck([](const std::vector<var>& v) { return nn::abs(v[0]); }, {x},
                       [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::fabs(v); }); }));
   expect_ok(gradcheck([](const std::vector<var>& v) { return nn::cos(v[0]); }, {x},
@@ -74,7 +88,9 @@ TEST_CASE("activations match double references and their gradients") {
 TEST_CASE("sin and exp kernels are accurate over wide ranges") {
   std::vector<float> x;
   for (int i = -20000; i <= 20000; ++i) x.push_back(static_cast<float>(i) * 0.37f);
-  for (nn::simd_level level : {nn::simd_level::portable, nn::cpu_simd_level()}) {
+  for (nn::simd_level level : {nn::simd_level::portable, nn::simd_level::avx2, nn::simd_level::avx512}) {
+    if (level > nn::cpu_simd_level()) continue;
+    CAPTURE(nn::simd_level_name(level));
     std::vector<float> y(x.size());
     nn::sin_array(x.data(), y.data(), static_cast<nn::index_t>(x.size()), level);
     double worst = 0;

@@ -88,3 +88,26 @@ TEST_CASE("a captured graph replays forward and backward with new inputs") {
     CHECK(g.tape().node_count() == nodes);
   }
 }
+
+TEST_CASE("tensors: views, Eigen conversions, pool size classes") {
+  Eigen::MatrixXd m(2, 3);
+  m << 1, 2, 3, 4, 5, 6;
+  nn::tensor t = nn::tensor_from(m);
+  CHECK(t.shape() == nn::tensor_shape{2, 3});
+  CHECK(t.at({1, 0}) == 4.0f);
+  nn::tensor r = t.reshape({3, 2});
+  CHECK(r.shape() == nn::tensor_shape{3, 2});
+  CHECK(r.shares_storage_with(t));
+  nn::tensor s = t.slice(1, 2);
+  CHECK(s[2] == 6.0f);
+  s[0] = 40.0f;
+  CHECK(t.at({1, 0}) == 40.0f);
+  CHECK(nn::to_matrixd(t)(1, 2) == 6.0);
+  CHECK_THROWS_AS(t.reshape({4, 2}), geomhair::error);
+  CHECK_THROWS_AS(t.at({2, 0}), geomhair::error);
+  for (std::size_t n : {1u, 17u, 1000u, 123457u}) {
+    const std::size_t c = nn::memory_pool::size_class(n);
+    CHECK(c >= n);
+    CHECK(c <= n + n / 8 + 16);
+  }
+}

@@ -439,33 +439,102 @@ inline var gelu_tanh(const var& x) {
         return 0.5f * (1.0f + t) + 0.5f * v * (1.0f - t * t) * dinner;
       });
 }
-/// sin x (SIREN layers apply it to ω0·(Wx+b)).
-inline var sin(const var& x) {
-  auto fwd = [](node& n) {
+/// sin(ω·x) (SIREN layers apply it to Wx + b with ω = ω0).
+inline var sin(const var& x, float frequency) {
+  const float w = frequency;
+  auto fwd = [w](node& n) {
     const float* xi = n.in(0).data();
     float* y = n.value.data();
     const simd_level level = cpu_simd_level();
-    detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) { sin_array(xi + lo, y + lo, hi - lo, level); });
+    detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
+      if (w == 1.0f) return sin_array(xi + lo, y + lo, hi - lo, level);
+      for (index_t i = lo; i < hi; ++i) y[i] = w * xi[i];
+      sin_array(y + lo, y + lo, hi - lo, level);
+    });
   };
-  auto bwd = [](node& n) {
+  auto bwd = [w](node& n) {
     if (!n.needs_grad(0)) return;
     const float* xi = n.in(0).data();
     const float* g = n.grad.data();
     float* gx = n.input_grad(0).data();
     const simd_level level = cpu_simd_level();
     detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
-      constexpr index_t block = 256;
+      constexpr index_t block = detail::activation_block;
       alignas(64) float t[block];
       for (index_t b = lo; b < hi; b += block) {
         const index_t len = std::min(block, hi - b);
-        // cos x = sin(x + π/2), evaluated by the same kernel.
-        for (index_t i = 0; i < len; ++i) t[i] = xi[b + i] + 1.57079632679489662f;
+        // cos(ωx) = sin(ωx + π/2), evaluated by the same kernel.
+        for (index_t i = 0; i < len; ++i) t[i] = w * xi[b + i] + 1.57079632679489662f;
         sin_array(t, t, len, level);
-        for (index_t i = 0; i < len; ++i) gx[b + i] += g[b + i] * t[i];
+        for (index_t i = 0; i < len; ++i) gx[b + i] += g[b + i] * w * t[i];
       }
     });
   };
   return x.owner().record("sin", {x}, x.shape(), fwd, bwd);
+}
+
+/// sin x.
+inline var sin(const var& x) { return sin(x, 1.0f); }
+
+/// sin(ω·y)·m, SIREN's modulated activation in one op: y [B, L, H], m [B, H] (undefined: no
+/// modulation). Only y is kept for the backward pass (sin and cos are recomputed), which halves
+/// the memory of a modulated SIREN against separate sin and multiply ops.
+inline var modulated_sine(const var& y, float frequency, const var& mod = var()) {
+  if (!mod.defined()) return sin(y, frequency);
+  if (y.rank() != 3 || mod.rank() != 2 || mod.dim(0) != y.dim(0) || mod.dim(1) != y.dim(2))
+    throw error("y " + y.shape().str() + " and modulation " + mod.shape().str() + " do not match", "nn::modulated_sine");
+  const index_t B = y.dim(0), L = y.dim(1), H = y.dim(2);
+  const float w = frequency;
+  auto fwd = [=](node& n) {
+    const float* yi = n.in(0).data();
+    const float* m = n.in(1).data();
+    float* out = n.value.data();
+    const simd_level level = cpu_simd_level();
+    detail::for_chunks(
+        B * L,
+        [&](index_t lo, index_t hi) {
+          for (index_t r = lo; r < hi; ++r) {
+            float* o = out + r * H;
+            const float* mr = m + (r / L) * H;
+            for (index_t h = 0; h < H; ++h) o[h] = w * yi[r * H + h];
+            sin_array(o, o, H, level);
+            for (index_t h = 0; h < H; ++h) o[h] *= mr[h];
+          }
+        },
+        std::max<index_t>(1, 32768 / std::max<index_t>(H, 1)));
+  };
+  auto bwd = [=](node& n) {
+    const float* yi = n.in(0).data();
+    const float* m = n.in(1).data();
+    const float* g = n.grad.data();
+    float* gy = n.needs_grad(0) ? n.input_grad(0).data() : nullptr;
+    float* gm = n.needs_grad(1) ? n.input_grad(1).data() : nullptr;
+    const simd_level level = cpu_simd_level();
+    // One task per sample: the modulation gradient sums over that sample's L rows in order.
+    parallel_for(0, static_cast<std::size_t>(B), [&](std::size_t bi) {
+      const index_t b = static_cast<index_t>(bi);
+      std::vector<float> s(static_cast<std::size_t>(H)), c(static_cast<std::size_t>(H));
+      std::vector<double> acc(static_cast<std::size_t>(H), 0.0);
+      const float* mr = m + b * H;
+      for (index_t l = 0; l < L; ++l) {
+        const index_t r = b * L + l;
+        for (index_t h = 0; h < H; ++h) {
+          s[static_cast<std::size_t>(h)] = w * yi[r * H + h];
+          c[static_cast<std::size_t>(h)] = s[static_cast<std::size_t>(h)] + 1.57079632679489662f;
+        }
+        sin_array(s.data(), s.data(), H, level);
+        sin_array(c.data(), c.data(), H, level);
+        const float* gr = g + r * H;
+        if (gy)
+          for (index_t h = 0; h < H; ++h) gy[r * H + h] += gr[h] * mr[h] * w * c[static_cast<std::size_t>(h)];
+        if (gm)
+          for (index_t h = 0; h < H; ++h) acc[static_cast<std::size_t>(h)] += double(gr[h]) * s[static_cast<std::size_t>(h)];
+      }
+      if (gm)
+        for (index_t h = 0; h < H; ++h) gm[b * H + h] += static_cast<float>(acc[static_cast<std::size_t>(h)]);
+    });
+  };
+  return y.owner().record("modulated_sine", {y, mod}, y.shape(), fwd, bwd);
 }
 /// cos x.
 inline var cos(const var& x) {

@@ -158,6 +158,7 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
       continue;
     }
     if (!entry.is_object()) throw error("entry is not an object", where);
+    if (out.dtypes.count(name)) throw error("appears twice in the header", where);
     const json* dtype = entry.find("dtype");
     const json* shape = entry.find("shape");
     const json* offsets = entry.find("data_offsets");

@@ -36,10 +36,11 @@ struct siren_layer {
     init_uniform(weight->value, -bound, bound, g);
     init_uniform(bias->value, -bound, bound, g);
   }
-  var operator()(const var& x) const {
+  /// With `mod` [B, H] (x [B, L, in]): sin(w0·(Wx + b))·mod.
+  var operator()(const var& x, const var& mod = var()) const {
     tape& t = x.owner();
     var y = linear(x, t.param(*weight), t.param(*bias));
-    return activate ? sin(scale(y, w0)) : y;
+    return activate ? modulated_sine(y, w0, mod) : y;
   }
 };
 
@@ -109,10 +110,8 @@ struct modulated_siren {
     std::vector<var> mods;
     if (!modulator.empty()) mods = modulations(z);
     var x = coords;
-    for (std::size_t i = 0; i < layers.size(); ++i) {
-      x = layers[i](x);
-      if (!mods.empty()) x = x * reshape(mods[i], {B, 1, options.hidden});
-    }
+    for (std::size_t i = 0; i < layers.size(); ++i) x = layers[i](x, mods.empty() ? var() : mods[i]);
+    (void)B;
     return last_layer(x);
   }
 };

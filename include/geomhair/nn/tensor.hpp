@@ -351,5 +351,17 @@ class tensor {
   tensor_shape shape_;
 };
 
+/// A [rows, cols] tensor holding the values of an Eigen matrix (converted to float).
+template <class Derived>
+tensor tensor_from(const Eigen::MatrixBase<Derived>& m) {
+  tensor t({static_cast<index_t>(m.rows()), static_cast<index_t>(m.cols())});
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) t[i * m.cols() + j] = static_cast<float>(m(i, j));
+  return t;
+}
+
+/// The tensor as a double matrix: the first dimension by the product of the others.
+inline Eigen::MatrixXd to_matrixd(const tensor& t) { return t.matrix().cast<double>(); }
+
 }  // namespace nn
 }  // namespace geomhair

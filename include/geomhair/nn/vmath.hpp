@@ -162,6 +162,38 @@ __attribute__((target("avx2,fma"))) inline void sin_array_avx2(const float* x, f
   }
   for (; i < n; ++i) y[i] = sin_scalar(x[i]);
 }
+__attribute__((target("avx512f"))) inline void sin_array_avx512(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  const __m512 limit = _mm512_set1_ps(sin_reduce_limit);
+  for (; i + 16 <= n; i += 16) {
+    const __m512 v = _mm512_loadu_ps(x + i);
+    const __m512 a = _mm512_abs_ps(v);
+    // NaN or beyond the reduction's range: the scalar path (which defers to std::sin).
+    if (_mm512_cmp_ps_mask(a, limit, _CMP_NLE_UQ) != 0) {
+      for (int j = 0; j < 16; ++j) y[i + j] = sin_scalar(x[i + j]);
+      continue;
+    }
+    const __m512 q = _mm512_roundscale_ps(_mm512_mul_ps(v, _mm512_set1_ps(two_over_pi)),
+                                          _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    __m512 r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_1), v);
+    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_2), r);
+    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_3), r);
+    const __m512 z = _mm512_mul_ps(r, r);
+    __m512 s = _mm512_fmadd_ps(_mm512_set1_ps(sin_c1), z, _mm512_set1_ps(sin_c2));
+    s = _mm512_fmadd_ps(s, z, _mm512_set1_ps(sin_c3));
+    s = _mm512_fmadd_ps(_mm512_mul_ps(s, z), r, r);
+    __m512 c = _mm512_fmadd_ps(_mm512_set1_ps(cos_c1), z, _mm512_set1_ps(cos_c2));
+    c = _mm512_fmadd_ps(c, z, _mm512_set1_ps(cos_c3));
+    c = _mm512_fmadd_ps(_mm512_mul_ps(c, z), z, _mm512_fnmadd_ps(_mm512_set1_ps(0.5f), z, _mm512_set1_ps(1.0f)));
+    const __m512i k = _mm512_cvtps_epi32(q);
+    const __mmask16 use_cos = _mm512_test_epi32_mask(k, _mm512_set1_epi32(1));
+    __m512 res = _mm512_mask_blend_ps(use_cos, s, c);
+    const __m512i flip = _mm512_slli_epi32(_mm512_and_si512(k, _mm512_set1_epi32(2)), 30);
+    res = _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(res), flip));
+    _mm512_storeu_ps(y + i, res);
+  }
+  for (; i < n; ++i) y[i] = sin_scalar(x[i]);
+}
 __attribute__((target("avx2,fma"))) inline void multiply_add_avx2(float* acc, const float* x, const float* w, index_t n) {
   index_t i = 0;
   for (; i + 8 <= n; i += 8)
@@ -211,7 +243,8 @@ inline void exp_array(const float* x, float* y, index_t n, simd_level level = cp
 /// y[i] = sin(x[i]) for i < n (x and y may be the same array).
 inline void sin_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
 #if GEOMHAIR_NN_X86
-  if (level != simd_level::portable) return detail::sin_array_avx2(x, y, n);
+  if (level == simd_level::avx512) return detail::sin_array_avx512(x, y, n);
+  if (level == simd_level::avx2) return detail::sin_array_avx2(x, y, n);
 #else
   (void)level;
 #endif
