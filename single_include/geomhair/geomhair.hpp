@@ -10895,12 +10895,20 @@ class memory_pool : public std::enable_shared_from_this<memory_pool> {
     *granted = size;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      // The same size class first (steady-state loops), else the smallest cached block of at
+      // most twice the size, so that varying shapes do not pile up distinct blocks.
       auto it = free_.find(size);
+      if (it == free_.end() || it->second.empty()) {
+        it = free_.upper_bound(size);
+        while (it != free_.end() && it->second.empty()) ++it;
+        if (it != free_.end() && it->first > 2 * size) it = free_.end();
+      }
       if (it != free_.end() && !it->second.empty()) {
         float* p = it->second.back();
         it->second.pop_back();
-        cached_bytes_ -= size * sizeof(float);
-        in_use_bytes_ += size * sizeof(float);
+        *granted = it->first;
+        cached_bytes_ -= it->first * sizeof(float);
+        in_use_bytes_ += it->first * sizeof(float);
         peak_in_use_bytes_ = std::max(peak_in_use_bytes_, in_use_bytes_);
         return p;
       }
@@ -11106,6 +11114,18 @@ class tensor {
   float* data_ = nullptr;
   tensor_shape shape_;
 };
+
+/// A [rows, cols] tensor holding the values of an Eigen matrix (converted to float).
+template <class Derived>
+tensor tensor_from(const Eigen::MatrixBase<Derived>& m) {
+  tensor t({static_cast<index_t>(m.rows()), static_cast<index_t>(m.cols())});
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) t[i * m.cols() + j] = static_cast<float>(m(i, j));
+  return t;
+}
+
+/// The tensor as a double matrix: the first dimension by the product of the others.
+inline Eigen::MatrixXd to_matrixd(const tensor& t) { return t.matrix().cast<double>(); }
 
 }  // namespace nn
 }  // namespace geomhair
@@ -11740,6 +11760,38 @@ __attribute__((target("avx2,fma"))) inline void sin_array_avx2(const float* x, f
   }
   for (; i < n; ++i) y[i] = sin_scalar(x[i]);
 }
+__attribute__((target("avx512f"))) inline void sin_array_avx512(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  const __m512 limit = _mm512_set1_ps(sin_reduce_limit);
+  for (; i + 16 <= n; i += 16) {
+    const __m512 v = _mm512_loadu_ps(x + i);
+    const __m512 a = _mm512_abs_ps(v);
+    // NaN or beyond the reduction's range: the scalar path (which defers to std::sin).
+    if (_mm512_cmp_ps_mask(a, limit, _CMP_NLE_UQ) != 0) {
+      for (int j = 0; j < 16; ++j) y[i + j] = sin_scalar(x[i + j]);
+      continue;
+    }
+    const __m512 q = _mm512_roundscale_ps(_mm512_mul_ps(v, _mm512_set1_ps(two_over_pi)),
+                                          _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    __m512 r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_1), v);
+    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_2), r);
+    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_3), r);
+    const __m512 z = _mm512_mul_ps(r, r);
+    __m512 s = _mm512_fmadd_ps(_mm512_set1_ps(sin_c1), z, _mm512_set1_ps(sin_c2));
+    s = _mm512_fmadd_ps(s, z, _mm512_set1_ps(sin_c3));
+    s = _mm512_fmadd_ps(_mm512_mul_ps(s, z), r, r);
+    __m512 c = _mm512_fmadd_ps(_mm512_set1_ps(cos_c1), z, _mm512_set1_ps(cos_c2));
+    c = _mm512_fmadd_ps(c, z, _mm512_set1_ps(cos_c3));
+    c = _mm512_fmadd_ps(_mm512_mul_ps(c, z), z, _mm512_fnmadd_ps(_mm512_set1_ps(0.5f), z, _mm512_set1_ps(1.0f)));
+    const __m512i k = _mm512_cvtps_epi32(q);
+    const __mmask16 use_cos = _mm512_test_epi32_mask(k, _mm512_set1_epi32(1));
+    __m512 res = _mm512_mask_blend_ps(use_cos, s, c);
+    const __m512i flip = _mm512_slli_epi32(_mm512_and_si512(k, _mm512_set1_epi32(2)), 30);
+    res = _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(res), flip));
+    _mm512_storeu_ps(y + i, res);
+  }
+  for (; i < n; ++i) y[i] = sin_scalar(x[i]);
+}
 __attribute__((target("avx2,fma"))) inline void multiply_add_avx2(float* acc, const float* x, const float* w, index_t n) {
   index_t i = 0;
   for (; i + 8 <= n; i += 8)
@@ -11789,7 +11841,8 @@ inline void exp_array(const float* x, float* y, index_t n, simd_level level = cp
 /// y[i] = sin(x[i]) for i < n (x and y may be the same array).
 inline void sin_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
 #if GEOMHAIR_NN_X86
-  if (level != simd_level::portable) return detail::sin_array_avx2(x, y, n);
+  if (level == simd_level::avx512) return detail::sin_array_avx512(x, y, n);
+  if (level == simd_level::avx2) return detail::sin_array_avx2(x, y, n);
 #else
   (void)level;
 #endif
@@ -12160,7 +12213,7 @@ namespace detail {
 
 /// Calls f(lo, hi) over [0, n) in chunks of `grain`, in parallel when large.
 template <class F>
-void for_chunks(index_t n, F&& f, index_t grain = 16384) {
+void for_chunks(index_t n, F&& f, index_t grain = 32768) {
   if (n <= 0) return;
   if (n <= 2 * grain || thread_count() == 1 || in_parallel_region()) {
     f(index_t(0), n);
@@ -12572,33 +12625,102 @@ inline var gelu_tanh(const var& x) {
         return 0.5f * (1.0f + t) + 0.5f * v * (1.0f - t * t) * dinner;
       });
 }
-/// sin x (SIREN layers apply it to ω0·(Wx+b)).
-inline var sin(const var& x) {
-  auto fwd = [](node& n) {
+/// sin(ω·x) (SIREN layers apply it to Wx + b with ω = ω0).
+inline var sin(const var& x, float frequency) {
+  const float w = frequency;
+  auto fwd = [w](node& n) {
     const float* xi = n.in(0).data();
     float* y = n.value.data();
     const simd_level level = cpu_simd_level();
-    detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) { sin_array(xi + lo, y + lo, hi - lo, level); });
+    detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
+      if (w == 1.0f) return sin_array(xi + lo, y + lo, hi - lo, level);
+      for (index_t i = lo; i < hi; ++i) y[i] = w * xi[i];
+      sin_array(y + lo, y + lo, hi - lo, level);
+    });
   };
-  auto bwd = [](node& n) {
+  auto bwd = [w](node& n) {
     if (!n.needs_grad(0)) return;
     const float* xi = n.in(0).data();
     const float* g = n.grad.data();
     float* gx = n.input_grad(0).data();
     const simd_level level = cpu_simd_level();
     detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
-      constexpr index_t block = 256;
+      constexpr index_t block = detail::activation_block;
       alignas(64) float t[block];
       for (index_t b = lo; b < hi; b += block) {
         const index_t len = std::min(block, hi - b);
-        // cos x = sin(x + π/2), evaluated by the same kernel.
-        for (index_t i = 0; i < len; ++i) t[i] = xi[b + i] + 1.57079632679489662f;
+        // cos(ωx) = sin(ωx + π/2), evaluated by the same kernel.
+        for (index_t i = 0; i < len; ++i) t[i] = w * xi[b + i] + 1.57079632679489662f;
         sin_array(t, t, len, level);
-        for (index_t i = 0; i < len; ++i) gx[b + i] += g[b + i] * t[i];
+        for (index_t i = 0; i < len; ++i) gx[b + i] += g[b + i] * w * t[i];
       }
     });
   };
   return x.owner().record("sin", {x}, x.shape(), fwd, bwd);
+}
+
+/// sin x.
+inline var sin(const var& x) { return sin(x, 1.0f); }
+
+/// sin(ω·y)·m, SIREN's modulated activation in one op: y [B, L, H], m [B, H] (undefined: no
+/// modulation). Only y is kept for the backward pass (sin and cos are recomputed), which halves
+/// the memory of a modulated SIREN against separate sin and multiply ops.
+inline var modulated_sine(const var& y, float frequency, const var& mod = var()) {
+  if (!mod.defined()) return sin(y, frequency);
+  if (y.rank() != 3 || mod.rank() != 2 || mod.dim(0) != y.dim(0) || mod.dim(1) != y.dim(2))
+    throw error("y " + y.shape().str() + " and modulation " + mod.shape().str() + " do not match", "nn::modulated_sine");
+  const index_t B = y.dim(0), L = y.dim(1), H = y.dim(2);
+  const float w = frequency;
+  auto fwd = [=](node& n) {
+    const float* yi = n.in(0).data();
+    const float* m = n.in(1).data();
+    float* out = n.value.data();
+    const simd_level level = cpu_simd_level();
+    detail::for_chunks(
+        B * L,
+        [&](index_t lo, index_t hi) {
+          for (index_t r = lo; r < hi; ++r) {
+            float* o = out + r * H;
+            const float* mr = m + (r / L) * H;
+            for (index_t h = 0; h < H; ++h) o[h] = w * yi[r * H + h];
+            sin_array(o, o, H, level);
+            for (index_t h = 0; h < H; ++h) o[h] *= mr[h];
+          }
+        },
+        std::max<index_t>(1, 32768 / std::max<index_t>(H, 1)));
+  };
+  auto bwd = [=](node& n) {
+    const float* yi = n.in(0).data();
+    const float* m = n.in(1).data();
+    const float* g = n.grad.data();
+    float* gy = n.needs_grad(0) ? n.input_grad(0).data() : nullptr;
+    float* gm = n.needs_grad(1) ? n.input_grad(1).data() : nullptr;
+    const simd_level level = cpu_simd_level();
+    // One task per sample: the modulation gradient sums over that sample's L rows in order.
+    parallel_for(0, static_cast<std::size_t>(B), [&](std::size_t bi) {
+      const index_t b = static_cast<index_t>(bi);
+      std::vector<float> s(static_cast<std::size_t>(H)), c(static_cast<std::size_t>(H));
+      std::vector<double> acc(static_cast<std::size_t>(H), 0.0);
+      const float* mr = m + b * H;
+      for (index_t l = 0; l < L; ++l) {
+        const index_t r = b * L + l;
+        for (index_t h = 0; h < H; ++h) {
+          s[static_cast<std::size_t>(h)] = w * yi[r * H + h];
+          c[static_cast<std::size_t>(h)] = s[static_cast<std::size_t>(h)] + 1.57079632679489662f;
+        }
+        sin_array(s.data(), s.data(), H, level);
+        sin_array(c.data(), c.data(), H, level);
+        const float* gr = g + r * H;
+        if (gy)
+          for (index_t h = 0; h < H; ++h) gy[r * H + h] += gr[h] * mr[h] * w * c[static_cast<std::size_t>(h)];
+        if (gm)
+          for (index_t h = 0; h < H; ++h) acc[static_cast<std::size_t>(h)] += double(gr[h]) * s[static_cast<std::size_t>(h)];
+      }
+      if (gm)
+        for (index_t h = 0; h < H; ++h) gm[b * H + h] += static_cast<float>(acc[static_cast<std::size_t>(h)]);
+    });
+  };
+  return y.owner().record("modulated_sine", {y, mod}, y.shape(), fwd, bwd);
 }
 /// cos x.
 inline var cos(const var& x) {
@@ -13212,9 +13334,18 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
     float_buffer wk(pool, static_cast<std::size_t>(taps * Co));
     for (index_t o = 0; o < Co; ++o)
       for (index_t t = 0; t < taps; ++t) wk.data()[t * Co + o] = wt[o * taps + t];
+    // Each tap's weights repeated along an output row (stride 1), for row-long multiply-adds.
+    float_buffer tiled(pool, static_cast<std::size_t>(G.sw == 1 ? taps * G.wo * Co : 1));
+    if (G.sw == 1)
+      for (index_t t = 0; t < taps; ++t)
+        for (index_t ox = 0; ox < G.wo; ++ox)
+          std::memcpy(tiled.data() + (t * G.wo + ox) * Co, wk.data() + t * Co, static_cast<std::size_t>(Co) * sizeof(float));
     const simd_level level = cpu_simd_level();
     split_ranges(G.n * G.ho, 2, [&](index_t r0, index_t r1) {
-      float_buffer expanded(pool, static_cast<std::size_t>(mult > 1 ? G.w * Co : 1));
+      // Input rows with each channel repeated `mult` times, cached by row (kh slots), so that
+      // consecutive output rows reuse them.
+      float_buffer expanded(pool, static_cast<std::size_t>(mult > 1 ? G.kh * G.w * Co : 1));
+      std::vector<index_t> slot_row(static_cast<std::size_t>(G.kh), -1);
       for (index_t r = r0; r < r1; ++r) {
         const index_t b = r / G.ho, oy = r % G.ho;
         float* yrow = y + r * G.wo * Co;
@@ -13225,18 +13356,28 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
           if (iy < 0 || iy >= G.h) continue;
           const float* src = x + (b * G.h + iy) * G.w * G.ci;
           if (mult > 1) {
-            float* e = expanded.data();
-            for (index_t ix = 0; ix < G.w; ++ix)
-              for (index_t c = 0; c < G.ci; ++c)
-                for (index_t j = 0; j < mult; ++j) e[(ix * G.ci + c) * mult + j] = src[ix * G.ci + c];
+            const index_t key = b * G.h + iy;
+            const std::size_t slot = static_cast<std::size_t>(iy % G.kh);
+            float* e = expanded.data() + static_cast<index_t>(slot) * G.w * Co;
+            if (slot_row[slot] != key) {
+              for (index_t i = 0; i < G.w * G.ci; ++i) std::fill_n(e + i * mult, mult, src[i]);
+              slot_row[slot] = key;
+            }
             src = e;
           }
           for (index_t kx = 0; kx < G.kw; ++kx) {
-            const float* wtap = wk.data() + (ky * G.kw + kx) * Co;
-            for (index_t ox = 0; ox < G.wo; ++ox) {
-              const index_t ix = ox * G.sw - G.pw + kx * G.dw;
-              if (ix < 0 || ix >= G.w) continue;
-              multiply_add(yrow + ox * Co, src + ix * Co, wtap, Co, level);
+            const index_t tap = ky * G.kw + kx;
+            // Output columns whose input column ox·sw − pw + kx·dw is inside the image.
+            const index_t off = kx * G.dw - G.pw;
+            const index_t lo = off >= 0 ? 0 : (-off + G.sw - 1) / G.sw;
+            const index_t hi = std::min<index_t>(G.wo, off >= G.w ? 0 : (G.w - 1 - off) / G.sw + 1);
+            if (hi <= lo) continue;
+            if (G.sw == 1) {
+              // One long contiguous multiply-add over the row, against the tap's tiled weights.
+              multiply_add(yrow + lo * Co, src + (lo + off) * Co, tiled.data() + (tap * G.wo + lo) * Co, (hi - lo) * Co, level);
+            } else {
+              const float* wtap = wk.data() + tap * Co;
+              for (index_t ox = lo; ox < hi; ++ox) multiply_add(yrow + ox * Co, src + (ox * G.sw + off) * Co, wtap, Co, level);
             }
           }
         }
@@ -13317,8 +13458,42 @@ inline void conv_backward_input(const conv_geometry& G, const float* dy, const f
            cpu_simd_level(), pool);
       continue;
     }
-    // wmatᵀ packed once for all images: dcol = dy_b · wmatᵀ gives K values per output pixel.
+    // wmatᵀ packed once for all images: dcol = dy_b · wmatᵀ gives K values per output pixel,
+    // then every input pixel gathers the values of the outputs that read it (no write races).
     const gemm_packed_b packed(true, cog, K, wmat.data(), cog, cpu_simd_level(), pool);
+    auto gather_rows = [&](index_t b, const float* dc, index_t y0, index_t y1) {
+      for (index_t iy = y0; iy < y1; ++iy)
+        for (index_t ix = 0; ix < G.w; ++ix) {
+          float* dxi = dx + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig;
+          for (index_t ky = 0; ky < G.kh; ++ky) {
+            const index_t ty = iy + G.ph - ky * G.dh;
+            if (ty < 0 || ty % G.sh) continue;
+            const index_t oy = ty / G.sh;
+            if (oy >= G.ho) continue;
+            for (index_t kx = 0; kx < G.kw; ++kx) {
+              const index_t tx = ix + G.pw - kx * G.dw;
+              if (tx < 0 || tx % G.sw) continue;
+              const index_t ox = tx / G.sw;
+              if (ox >= G.wo) continue;
+              const float* src = dc + (oy * G.wo + ox) * K + (ky * G.kw + kx) * cig;
+              for (index_t c = 0; c < cig; ++c) dxi[c] += src[c];
+            }
+          }
+        }
+    };
+    const index_t threads = in_parallel_region() ? 1 : thread_count();
+    if (G.n >= threads && threads > 1) {
+      // One task per image (one parallel region per convolution).
+      parallel_for(0, static_cast<std::size_t>(G.n), [&](std::size_t bi) {
+        const index_t b = static_cast<index_t>(bi);
+        float_buffer dc(pool, static_cast<std::size_t>(per_image * K)), scratch(pool);
+        const float* dyb = dy + b * per_image * G.co + g * cog;
+        for (index_t m0 = 0; m0 < per_image; m0 += 96)
+          packed.multiply(m0, std::min(per_image, m0 + 96), 0, K, false, dyb, G.co, 1.0f, 0.0f, dc.data(), K, scratch);
+        gather_rows(b, dc.data(), 0, G.h);
+      });
+      continue;
+    }
     dcol.resize(static_cast<std::size_t>(per_image * K));
     for (index_t b = 0; b < G.n; ++b) {
       const float* dyb = dy + b * per_image * G.co + g * cog;
@@ -13329,27 +13504,7 @@ inline void conv_backward_input(const conv_geometry& G, const float* dy, const f
           packed.multiply(m0, m1, 0, K, false, dyb, G.co, 1.0f, 0.0f, dcol.data(), K, scratch);
         }
       });
-      const float* dc = dcol.data();
-      split_ranges(G.h, 2, [&](index_t y0, index_t y1) {
-        for (index_t iy = y0; iy < y1; ++iy)
-          for (index_t ix = 0; ix < G.w; ++ix) {
-            float* dxi = dx + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig;
-            for (index_t ky = 0; ky < G.kh; ++ky) {
-              const index_t ty = iy + G.ph - ky * G.dh;
-              if (ty < 0 || ty % G.sh) continue;
-              const index_t oy = ty / G.sh;
-              if (oy >= G.ho) continue;
-              for (index_t kx = 0; kx < G.kw; ++kx) {
-                const index_t tx = ix + G.pw - kx * G.dw;
-                if (tx < 0 || tx % G.sw) continue;
-                const index_t ox = tx / G.sw;
-                if (ox >= G.wo) continue;
-                const float* src = dc + (oy * G.wo + ox) * K + (ky * G.kw + kx) * cig;
-                for (index_t c = 0; c < cig; ++c) dxi[c] += src[c];
-              }
-            }
-          }
-      });
+      split_ranges(G.h, 2, [&](index_t y0, index_t y1) { gather_rows(b, dcol.data(), y0, y1); });
     }
   }
 }
@@ -13378,7 +13533,9 @@ inline void conv_backward_weight(const conv_geometry& G, const float* x, const f
     return;
   }
   float_buffer dwmat(pool, static_cast<std::size_t>(K * cog));
-  const index_t chunk = 4096;  // fixed: the sum over pixels runs chunk after chunk
+  // The sum over pixels runs chunk after chunk; chunks of at most ~16 MB of im2col, sized by the
+  // geometry only (never by the thread count).
+  const index_t chunk = std::max<index_t>(1024, (index_t(1) << 22) / std::max<index_t>(K, 1));
   float_buffer col(pool);
   for (index_t g = 0; g < G.groups; ++g) {
     std::fill(dwmat.data(), dwmat.data() + K * cog, 0.0f);
@@ -14215,6 +14372,116 @@ inline var embedding_lookup(const var& table, const std::vector<index_t>& indice
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/embedding.hpp
+// ---- begin geomhair/nn/sampling.hpp
+/// \file sampling.hpp
+/// Differentiable bilinear sampling of feature maps at continuous positions
+/// (torch.nn.functional.grid_sample, bilinear, zero padding), e.g. a latent map at the UV
+/// coordinates of hair roots.
+
+#include <cmath>
+#include <string>
+
+
+namespace geomhair {
+namespace nn {
+
+/// input [N, H, W, C], grid [N, P, 2] with (x, y) in [−1, 1] (x along W, y along H; −1 and 1
+/// are the outer pixel edges, or the outer pixel centres with align_corners) → [N, P, C].
+/// Positions outside the map read zeros. Differentiable in input and grid.
+inline var grid_sample(const var& input, const var& grid, bool align_corners = false) {
+  if (input.rank() != 4 || grid.rank() != 3 || grid.dim(2) != 2 || grid.dim(0) != input.dim(0))
+    throw error("input " + input.shape().str() + " and grid " + grid.shape().str() + " do not match", "nn::grid_sample");
+  const index_t N = input.dim(0), H = input.dim(1), W = input.dim(2), C = input.dim(3), P = grid.dim(1);
+  // Pixel coordinate of a normalised one, and its derivative.
+  const double sx = align_corners ? 0.5 * double(W - 1) : 0.5 * double(W);
+  const double sy = align_corners ? 0.5 * double(H - 1) : 0.5 * double(H);
+  auto to_pixel = [align_corners](double g, index_t size) {
+    return align_corners ? (g + 1.0) * 0.5 * double(size - 1) : ((g + 1.0) * double(size) - 1.0) * 0.5;
+  };
+  struct corners {
+    index_t x0, y0;
+    float wx, wy;  // weights of x0 + 1 and y0 + 1
+  };
+  auto locate = [=](const float* gp) {
+    const double ix = to_pixel(gp[0], W), iy = to_pixel(gp[1], H);
+    const double fx = std::floor(ix), fy = std::floor(iy);
+    return corners{static_cast<index_t>(fx), static_cast<index_t>(fy), static_cast<float>(ix - fx), static_cast<float>(iy - fy)};
+  };
+  auto inside = [=](index_t y, index_t x) { return y >= 0 && y < H && x >= 0 && x < W; };
+  auto fwd = [=](node& n) {
+    const float* in = n.in(0).data();
+    const float* gr = n.in(1).data();
+    float* out = n.value.data();
+    detail::for_chunks(
+        N * P,
+        [&](index_t lo, index_t hi) {
+          for (index_t q = lo; q < hi; ++q) {
+            const index_t b = q / P;
+            const corners k = locate(gr + q * 2);
+            float* o = out + q * C;
+            for (index_t c = 0; c < C; ++c) o[c] = 0.0f;
+            const float w[4] = {(1 - k.wy) * (1 - k.wx), (1 - k.wy) * k.wx, k.wy * (1 - k.wx), k.wy * k.wx};
+            for (int t = 0; t < 4; ++t) {
+              const index_t y = k.y0 + t / 2, x = k.x0 + t % 2;
+              if (!inside(y, x)) continue;
+              const float* v = in + ((b * H + y) * W + x) * C;
+              for (index_t c = 0; c < C; ++c) o[c] += w[t] * v[c];
+            }
+          }
+        },
+        std::max<index_t>(1, 4096 / std::max<index_t>(C, 1)));
+  };
+  auto bwd = [=](node& n) {
+    const float* in = n.in(0).data();
+    const float* gr = n.in(1).data();
+    const float* g = n.grad.data();
+    float* gin = n.needs_grad(0) ? n.input_grad(0).data() : nullptr;
+    float* ggrid = n.needs_grad(1) ? n.input_grad(1).data() : nullptr;
+    // One task per sample: the scatter into the map stays inside the sample's slice.
+    parallel_for(0, static_cast<std::size_t>(N), [&](std::size_t bi) {
+      const index_t b = static_cast<index_t>(bi);
+      for (index_t p = 0; p < P; ++p) {
+        const index_t q = b * P + p;
+        const corners k = locate(gr + q * 2);
+        const float* go = g + q * C;
+        const float w[4] = {(1 - k.wy) * (1 - k.wx), (1 - k.wy) * k.wx, k.wy * (1 - k.wx), k.wy * k.wx};
+        double dx = 0, dy = 0;
+        for (int t = 0; t < 4; ++t) {
+          const index_t y = k.y0 + t / 2, x = k.x0 + t % 2;
+          if (!inside(y, x)) continue;
+          const index_t off = ((b * H + y) * W + x) * C;
+          if (gin)
+            for (index_t c = 0; c < C; ++c) gin[off + c] += w[t] * go[c];
+          if (ggrid) {
+            double dot = 0;
+            for (index_t c = 0; c < C; ++c) dot += double(go[c]) * in[off + c];
+            // d w / d ix and d w / d iy of this corner.
+            const double dwx = (t % 2 ? 1.0 : -1.0) * (t / 2 ? k.wy : 1 - k.wy);
+            const double dwy = (t / 2 ? 1.0 : -1.0) * (t % 2 ? k.wx : 1 - k.wx);
+            dx += dot * dwx;
+            dy += dot * dwy;
+          }
+        }
+        if (ggrid) {
+          ggrid[q * 2] += static_cast<float>(dx * sx);
+          ggrid[q * 2 + 1] += static_cast<float>(dy * sy);
+        }
+      }
+    });
+  };
+  return input.owner().record("grid_sample", {input, grid}, {N, P, C}, fwd, bwd);
+}
+
+/// Clamps values to [lo, hi] (gradient 1 inside, 0 outside).
+inline var clamp(const var& x, float lo, float hi) {
+  return detail::unary_op(
+      x, "clamp", [lo, hi](float v) { return std::min(hi, std::max(lo, v)); },
+      [lo, hi](float v, float) { return v >= lo && v <= hi ? 1.0f : 0.0f; });
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/sampling.hpp
 // ---- begin geomhair/nn/module.hpp
 /// \file module.hpp
 /// Parameters by name, initialisers, and the simplest modules (linear layer, MLP).
@@ -14684,10 +14951,11 @@ struct siren_layer {
     init_uniform(weight->value, -bound, bound, g);
     init_uniform(bias->value, -bound, bound, g);
   }
-  var operator()(const var& x) const {
+  /// With `mod` [B, H] (x [B, L, in]): sin(w0·(Wx + b))·mod.
+  var operator()(const var& x, const var& mod = var()) const {
     tape& t = x.owner();
     var y = linear(x, t.param(*weight), t.param(*bias));
-    return activate ? sin(scale(y, w0)) : y;
+    return activate ? modulated_sine(y, w0, mod) : y;
   }
 };
 
@@ -14757,10 +15025,8 @@ struct modulated_siren {
     std::vector<var> mods;
     if (!modulator.empty()) mods = modulations(z);
     var x = coords;
-    for (std::size_t i = 0; i < layers.size(); ++i) {
-      x = layers[i](x);
-      if (!mods.empty()) x = x * reshape(mods[i], {B, 1, options.hidden});
-    }
+    for (std::size_t i = 0; i < layers.size(); ++i) x = layers[i](x, mods.empty() ? var() : mods[i]);
+    (void)B;
     return last_layer(x);
   }
 };
@@ -15079,25 +15345,31 @@ struct teed {
   std::vector<var> operator()(const var& x) const {
     if (x.rank() != 4 || x.dim(3) != 3 || x.dim(1) % 4 || x.dim(2) % 4)
       throw error("input must be [N, H, W, 3] with H and W multiples of 4, got " + x.shape().str(), "nn::teed");
-    const var b1 = smish(block_1.conv2(smish(block_1.conv1(x))));
-    const var b1_side = side_1(b1);
-    const var b2 = block_2.conv2(smish(block_2.conv1(b1)));
-    const var b2_down = max_pool2d(b2, 3, 2, 1);
-    const var b2_add = b2_down + b1_side;
-    const var b3_pre = pre_dense_3(b2_down);
-    const var dense = dense_conv2(smish(dense_conv1(smish(b2_add))));
-    const var b3 = scale(dense + b3_pre, 0.5f);
-    const var sources[3] = {b1, b2, b3};
+    // Intermediate results are dropped as soon as they are used, so that inference (no_grad)
+    // holds only what later stages need.
+    var b1 = smish(block_1.conv2(smish(block_1.conv1(x))));
+    var b2 = block_2.conv2(smish(block_2.conv1(b1)));
+    var b3;
+    {
+      const var b2_down = max_pool2d(b2, 3, 2, 1);
+      const var b2_add = b2_down + side_1(b1);
+      b3 = scale(dense_conv2(smish(dense_conv1(smish(b2_add)))) + pre_dense_3(b2_down), 0.5f);
+    }
     std::vector<var> outs;
+    var* sources[3] = {&b1, &b2, &b3};
     for (int b = 0; b < 3; ++b) {
-      var h = sources[b];
+      var h = *sources[b];
+      *sources[b] = var();
       for (std::size_t i = 0; i < up_conv[b].size(); ++i) h = up_deconv[b][i](smish(up_conv[b][i](h)));
       outs.push_back(h);
     }
-    const var cat = concat({outs[0], outs[1], outs[2]}, -1);
-    const var attn = dw_conv1(smish(cat));
-    const var attn2 = dw_conv2(attn);
-    outs.push_back(smish(sum(attn2 + attn, -1, true)));
+    // Fusion: smish(Σ_c (DWconv2(a) + a)) with a = DWconv1(smish(cat)), summed per term so that
+    // no third full-resolution 24-channel map is needed.
+    var a = dw_conv1(smish(concat({outs[0], outs[1], outs[2]}, -1)));
+    const var sum_a = sum(a, -1, true);
+    const var sum_b = sum(dw_conv2(a), -1, true);
+    a = var();
+    outs.push_back(smish(sum_b + sum_a));
     return outs;
   }
 };
@@ -15673,6 +15945,7 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
       continue;
     }
     if (!entry.is_object()) throw error("entry is not an object", where);
+    if (out.dtypes.count(name)) throw error("appears twice in the header", where);
     const json* dtype = entry.find("dtype");
     const json* shape = entry.find("shape");
     const json* offsets = entry.find("data_offsets");
