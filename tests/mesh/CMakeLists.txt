@@ -3,7 +3,7 @@
 find_package(OpenMesh REQUIRED)
 find_package(CGAL REQUIRED)
 geomhair_add_test_area(mesh LIBS OpenMeshCore CGAL::CGAL)
-geomhair_add_benchmark(bench_halfedge SOURCES bench_halfedge.cpp LIBS OpenMeshCore)
+geomhair_add_benchmark(bench_halfedge SOURCES bench_halfedge.cpp LIBS OpenMeshCore CGAL::CGAL)
 geomhair_add_benchmark(bench_aabb SOURCES bench_aabb.cpp LIBS CGAL::CGAL)
 
 # The adapter headers are outside the umbrella, so the C++17 umbrella check does not see them.

@@ -1,5 +1,5 @@
 // bench_halfedge: builds the half-edge structure of a >= 1M-face mesh with geomhair and with
-// OpenMesh in the same run, and reads a 1M-face binary PLY.
+// OpenMesh (and, printed only, CGAL Surface_mesh) in the same run, and reads a 1M-face binary PLY.
 //
 //   bench_halfedge [--quick] [--repeat N]
 //
@@ -10,6 +10,7 @@
 
 #include <geomhair/core/random.hpp>
 #include <geomhair/core/stopwatch.hpp>
+#include <geomhair/mesh/adapters/cgal_surface_mesh.hpp>
 #include <geomhair/mesh/adapters/openmesh.hpp>
 #include <geomhair/mesh/halfedge_mesh.hpp>
 #include <geomhair/mesh/ply_mesh.hpp>
@@ -71,7 +72,13 @@ int main(int argc, char** argv) {
     const auto m = geomhair::openmesh_from_arrays(torus.V, torus.F);
     check += m.n_halfedges();
   }, "OpenMesh add_face, natural order");
-  std::printf("half-edge build, natural face order: geomhair %.4f s, OpenMesh %.4f s\n", ours, peer);
+  // CGAL's Surface_mesh for comparison (printed only; the ratio line is against OpenMesh).
+  const double cgal = best_of(repeat, [&] {
+    const auto m = geomhair::surface_mesh_from_arrays(torus.V, torus.F);
+    check += m.number_of_halfedges();
+  }, "CGAL Surface_mesh add_face, natural order");
+  std::printf("half-edge build, natural face order: geomhair %.4f s, OpenMesh %.4f s, CGAL Surface_mesh %.4f s\n", ours,
+              peer, cgal);
 
   // The same faces in random order (cache-hostile, like a badly ordered scan).
   Eigen::MatrixXi shuffled = torus.F;
@@ -95,6 +102,10 @@ int main(int argc, char** argv) {
   std::size_t faces_read = 0;
   const double ply_ours = best_of(
       repeat, [&] { faces_read = std::size_t(geomhair::read_ply_mesh(path).F.rows()); }, "geomhair read_ply_mesh");
+  const double ply_build = best_of(repeat, [&] {
+    const auto arrays = geomhair::read_ply_mesh(path);
+    check += geomhair::HalfedgeMesh(arrays.V, arrays.F).num_halfedges();
+  }, "geomhair read_ply_mesh + HalfedgeMesh");
   const double ply_om = best_of(repeat, [&] {
     OpenMesh::TriMesh_ArrayKernelT<> m;
     if (!OpenMesh::IO::read_mesh(m, path)) std::fprintf(stderr, "OpenMesh could not read %s\n", path.c_str());
@@ -102,6 +113,8 @@ int main(int argc, char** argv) {
   }, "OpenMesh IO::read_mesh");
   std::printf("binary PLY read (%zu faces): geomhair read_ply_mesh %.4f s, OpenMesh IO::read_mesh %.4f s%s\n", faces_read,
               ply_ours, ply_om, quick ? "" : (ply_ours < 0.5 ? "  [target < 0.5 s: met]" : "  [target < 0.5 s: MISSED]"));
+  std::printf("binary PLY read + half-edge build: geomhair %.4f s (OpenMesh's read_mesh builds its half-edges too)\n",
+              ply_build);
   std::printf("(checksum %zu)\n", check);
   std::printf("bench_halfedge: ours=%.4f peer=%.4f ratio=%.3f\n", ours, peer, peer / ours);
   return 0;
