@@ -1515,6 +1515,7 @@ concept halfedge_mesh = is_halfedge_mesh_v<Mesh>;
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 
 namespace geomhair {
@@ -1687,7 +1688,107 @@ inline void triangulate_polygons(const Eigen::MatrixXd& V, const polygon_list& P
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
+// ---- begin geomhair/mesh/detail/huge_pages.hpp
+/// \file huge_pages.hpp
+/// Large buffers backed by transparent huge pages where the system offers them (Linux
+/// `madvise(MADV_HUGEPAGE)`); elsewhere these helpers only allocate.
+///
+/// A mesh of a million faces needs tens of megabytes of fresh arrays per operation, and on
+/// virtual machines each 4 KiB page fault can cost tens of microseconds: asking for 2 MiB pages
+/// before the memory is first touched makes that cost 512 times smaller (and TLB misses rarer).
+/// The advice is a hint: when huge pages are unavailable nothing changes but speed.
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+namespace detail {
+
+/// Buffers at least this large get the advice (smaller ones gain nothing).
+constexpr std::size_t huge_page_threshold = std::size_t(4) << 20;
+
+/// Advises the kernel to back [data, data + bytes) with huge pages; call before first touch.
+inline void advise_huge_pages(const void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (!data || bytes < huge_page_threshold) return;
+  const std::uintptr_t page = std::uintptr_t(2) << 20;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
+  if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+/// v.resize(n), with fresh large storage advised to use huge pages before it is touched.
+template <class T, class A>
+void resize_huge(std::vector<T, A>& v, std::size_t n) {
+  if (n > v.capacity() && n * sizeof(T) >= huge_page_threshold) {
+    std::vector<T, A> fresh;
+    fresh.reserve(n);
+    advise_huge_pages(fresh.data(), n * sizeof(T));
+    fresh.assign(v.begin(), v.end());
+    v.swap(fresh);
+  }
+  v.resize(n);
+}
+
+/// v.assign(n, value), the same way.
+template <class T, class A>
+void assign_huge(std::vector<T, A>& v, std::size_t n, const T& value) {
+  if (n > v.capacity() && n * sizeof(T) >= huge_page_threshold) {
+    std::vector<T, A> fresh;
+    fresh.reserve(n);
+    advise_huge_pages(fresh.data(), n * sizeof(T));
+    v.swap(fresh);
+  }
+  v.assign(n, value);
+}
+
+/// M.resize(rows, cols) for a dynamic Eigen matrix, advised before first touch (Eigen does not
+/// initialize on resize).
+template <class Derived>
+void resize_huge(Eigen::PlainObjectBase<Derived>& M, Eigen::Index rows, Eigen::Index cols) {
+  const bool fresh = M.rows() * M.cols() != rows * cols;
+  M.resize(rows, cols);
+  if (fresh) advise_huge_pages(M.data(), std::size_t(rows * cols) * sizeof(typename Derived::Scalar));
+}
+
+/// The whole file as bytes in a huge-page buffer (like geomhair::read_file, for big meshes).
+/// Throws `error` naming the file when it cannot be opened or read.
+inline std::vector<char> read_file_buffer(const std::string& path) {
+  struct closer {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  std::unique_ptr<std::FILE, closer> file(std::fopen(path.c_str(), "rb"));
+  if (!file) throw error("cannot open file for reading", path);
+  if (std::fseek(file.get(), 0, SEEK_END) != 0) throw error("cannot determine the file size", path);
+  const long size = std::ftell(file.get());
+  if (size < 0 || std::fseek(file.get(), 0, SEEK_SET) != 0) throw error("cannot determine the file size", path);
+  std::vector<char> bytes;
+  resize_huge(bytes, std::size_t(size));
+  if (size > 0 && std::fread(bytes.data(), 1, std::size_t(size), file.get()) != std::size_t(size))
+    throw error("read failed", path);
+  return bytes;
+}
+
+}  // namespace detail
+}  // namespace geomhair
+// ---- end geomhair/mesh/detail/huge_pages.hpp
 
 namespace geomhair {
 
@@ -1788,11 +1889,9 @@ class HalfedgeMesh {
       if (F.cols() < 3) throw error("faces need at least 3 columns, got " + std::to_string(F.cols()), "HalfedgeMesh");
       build_from_polygons(V, polygon_list::from_matrix(F), options, progress);
     } else {
-      std::vector<int> origin(static_cast<std::size_t>(F.rows()));
-      for (std::size_t i = 0; i < origin.size(); ++i) origin[i] = static_cast<int>(i);
       repairs_ = {};
       repairs_.input_faces = static_cast<std::size_t>(F.rows());
-      build(V, F, std::move(origin), options, progress);
+      build(V, F, {}, options, progress);  // no origin map: face f is input face f
     }
   }
 
@@ -1958,6 +2057,10 @@ class HalfedgeMesh {
     return merged;
   }
 
+  static std::size_t nxt(std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
+  static std::size_t prv(std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
+
+  // `face_origin`: the input face of each row of F_in, or empty for the identity.
   void build(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F_in, std::vector<int> face_origin,
              const halfedge_mesh_options& options, const progress_callback& progress) {
     check_positions(V_in);
@@ -1965,65 +2068,89 @@ class HalfedgeMesh {
     repairs_.input_vertices = nv_in;
     const int nv_int = static_cast<int>(nv_in);
     if (F_in.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "HalfedgeMesh");
-    report_progress(progress, "half-edge mesh: checking faces", 0, 4);
+    report_progress(progress, "half-edge mesh", 0, 4, "checking faces");
 
-    // Corners, welded; faces that survive the per-face checks.
     std::vector<int> weld_map;
     if (options.weld_vertices) {
       if (!(options.weld_tolerance >= 0) || !std::isfinite(options.weld_tolerance))
         throw error("weld tolerance must be finite and >= 0", "HalfedgeMesh");
       repairs_.vertices_welded = weld(V_in, options.weld_tolerance, weld_map);
     }
+    // Halfedge 3f+k runs from corner k to corner k+1 of kept face f and stores its target, so
+    // corner k of face f is to_vertex[3f + (k+2) % 3]. Faces that fail a check are skipped.
     const std::size_t nf_in = static_cast<std::size_t>(F_in.rows());
-    std::vector<int> tri;
-    tri.reserve(3 * nf_in);
-    std::vector<int> kept_origin;
-    kept_origin.reserve(nf_in);
+    std::vector<int> to_vertex, kept_origin;
+    detail::resize_huge(to_vertex, 3 * nf_in);
+    detail::resize_huge(kept_origin, nf_in);
     const double area_limit2 = 4.0 * options.min_face_area * std::max(options.min_face_area, 0.0);
+    std::size_t kept = 0;
+    const int* col0 = F_in.data();
+    const int* col1 = col0 + nf_in;
+    const int* col2 = col1 + nf_in;
     for (std::size_t f = 0; f < nf_in; ++f) {
-      int c[3];
+      int c[3] = {col0[f], col1[f], col2[f]};
       for (int k = 0; k < 3; ++k) {
-        const int i = F_in(Eigen::Index(f), k);
-        if (i < 0 || i >= nv_int)
-          throw error("face " + std::to_string(face_origin[f]) + " references vertex " + std::to_string(i) +
+        if (c[k] < 0 || c[k] >= nv_int)
+          throw error("face " + std::to_string(face_origin.empty() ? int(f) : face_origin[f]) + " references vertex " +
+                          std::to_string(c[k]) +
                           ", but there are " + std::to_string(nv_in) + " vertices",
                       "HalfedgeMesh");
-        c[k] = options.weld_vertices ? weld_map[static_cast<std::size_t>(i)] : i;
+        if (options.weld_vertices) c[k] = weld_map[static_cast<std::size_t>(c[k])];
       }
       if (c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) {
         ++repairs_.degenerate_faces;
         continue;
       }
       if (options.drop_zero_area_faces) {
-        const Eigen::Vector3d a = V_in.row(c[0]), b = V_in.row(c[1]), d = V_in.row(c[2]);
-        if ((b - a).cross(d - a).squaredNorm() <= area_limit2) {
+        const double ax = V_in(c[0], 0), ay = V_in(c[0], 1), az = V_in(c[0], 2);
+        const double ux = V_in(c[1], 0) - ax, uy = V_in(c[1], 1) - ay, uz = V_in(c[1], 2) - az;
+        const double wx = V_in(c[2], 0) - ax, wy = V_in(c[2], 1) - ay, wz = V_in(c[2], 2) - az;
+        const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+        if (nx * nx + ny * ny + nz * nz <= area_limit2) {
           ++repairs_.zero_area_faces;
           continue;
         }
       }
-      tri.insert(tri.end(), c, c + 3);
-      kept_origin.push_back(face_origin[f]);
+      to_vertex[3 * kept] = c[1];
+      to_vertex[3 * kept + 1] = c[2];
+      to_vertex[3 * kept + 2] = c[0];
+      kept_origin[kept] = face_origin.empty() ? static_cast<int>(f) : face_origin[f];
+      ++kept;
     }
-    drop_duplicate_faces(nv_in, tri, kept_origin);
-    report_progress(progress, "half-edge mesh: matching edges", 1, 4);
+    to_vertex.resize(3 * kept);
+    kept_origin.resize(kept);
+    face_origin = std::vector<int>();
+    report_progress(progress, "half-edge mesh", 1, 4, "matching edges");
 
-    // Halfedge 3f+k runs from corner k to corner k+1.
+    // Duplicate faces show up in edge matching: the same orientation makes edges with more than
+    // two halfedges or with two running the same way; the reverse orientation makes a face whose
+    // three edges all pair with one other face. Only then is the full duplicate search needed.
+    std::vector<int> opposite;
+    const bool irregular = match_edges(nv_in, to_vertex, opposite, false);
+    bool reversed_duplicate = false;
+    for (std::size_t f = 0; f < kept && !reversed_duplicate; ++f) {
+      const int a = opposite[3 * f], b = opposite[3 * f + 1], c = opposite[3 * f + 2];
+      reversed_duplicate = a >= 0 && b >= 0 && c >= 0 && a / 3 == b / 3 && b / 3 == c / 3;
+    }
+    if (irregular || reversed_duplicate) {
+      // Rare: drop duplicates, then match again, this time counting the irregular edges.
+      drop_duplicate_faces(nv_in, to_vertex, kept_origin);
+      match_edges(nv_in, to_vertex, opposite, true);
+    }
+    report_progress(progress, "half-edge mesh", 2, 4, "splitting vertices");
     const std::size_t nf = kept_origin.size();
     const std::size_t nh = 3 * nf;
-    std::vector<int> to_vertex(nh), opposite(nh, -1);
-    for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) to_vertex[3 * f + std::size_t(k)] = tri[3 * f + std::size_t((k + 1) % 3)];
-    match_edges(nv_in, tri, opposite);
-    report_progress(progress, "half-edge mesh: splitting vertices", 2, 4);
 
     // Fans around each vertex: walk incoming halfedges h -> opposite(next(h)) (and back with
     // prev(opposite(h))). The first fan met (lowest halfedge index) keeps the vertex; every
     // further fan of the same vertex gets a copy.
-    auto nxt = [](std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; };
-    auto prv = [](std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; };
-    std::vector<int> vertex_origin(nv_in);
-    for (std::size_t i = 0; i < nv_in; ++i) vertex_origin[i] = static_cast<int>(i);
-    std::vector<unsigned char> has_fan(nv_in, 0), visited(nh, 0), split_counted(nv_in, 0);
+    std::vector<int> copy_origin;  // origin of each copy, in order
+    std::vector<unsigned char> has_fan(nv_in, 0);
+    // F_ is free until the end (match_edges used it as scratch too): it holds the visited marks,
+    // which saves a fresh allocation (page faults dominate on large meshes).
+    detail::resize_huge(F_, Eigen::Index(nf), 3);
+    int* visited = F_.data();
+    std::fill(visited, visited + nh, 0);
     std::vector<std::size_t> fan;
     for (std::size_t h0 = 0; h0 < nh; ++h0) {
       if (visited[h0]) continue;
@@ -2050,44 +2177,55 @@ class HalfedgeMesh {
           fan.push_back(h);
         }
       }
-      if (!has_fan[static_cast<std::size_t>(v)]) {
-        has_fan[static_cast<std::size_t>(v)] = 1;
-        continue;
-      }
-      if (!split_counted[static_cast<std::size_t>(v)]) {
-        split_counted[static_cast<std::size_t>(v)] = 1;
-        ++repairs_.non_manifold_vertices;
+      const std::size_t vi = static_cast<std::size_t>(v);
+      if (vi < nv_in) {
+        if (!has_fan[vi]) {
+          has_fan[vi] = 1;
+          continue;
+        }
+        if (has_fan[vi] == 1) {
+          has_fan[vi] = 2;
+          ++repairs_.non_manifold_vertices;
+        }
       }
       ++repairs_.vertices_added_by_splits;
-      const int copy = static_cast<int>(vertex_origin.size());
-      if (vertex_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+      if (nv_in + copy_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
         throw error("too many vertices after splitting", "HalfedgeMesh");
-      vertex_origin.push_back(vertex_origin[static_cast<std::size_t>(v)]);
-      has_fan.push_back(1);
+      const int copy = static_cast<int>(nv_in + copy_origin.size());
+      copy_origin.push_back(v);
       for (std::size_t g : fan) to_vertex[g] = copy;
     }
-    report_progress(progress, "half-edge mesh: borders", 3, 4);
+    report_progress(progress, "half-edge mesh", 3, 4, "borders");
 
-    // Drop vertices no face uses; renumber in order of the original index (copies last).
-    const std::size_t nv_split = vertex_origin.size();
-    std::vector<int> renumber(nv_split, -1);
-    for (std::size_t h = 0; h < nh; ++h) renumber[static_cast<std::size_t>(to_vertex[h])] = 0;
-    int next_index = 0;
-    for (std::size_t v = 0; v < nv_split; ++v)
-      if (renumber[v] == 0) renumber[v] = next_index++;
+    // Drop vertices no face uses, renumbering in order of the original index (copies last).
+    std::size_t referenced = copy_origin.size();
+    for (std::size_t v = 0; v < nv_in; ++v) referenced += has_fan[v] != 0;
     // Welded-away vertices are counted as welded, not as unreferenced.
-    repairs_.unreferenced_vertices =
-        nv_in + repairs_.vertices_added_by_splits - std::size_t(next_index) - repairs_.vertices_welded;
-    const std::size_t nv = static_cast<std::size_t>(next_index);
-    V_.resize(Eigen::Index(nv), 3);
-    vertex_origin_.assign(nv, -1);
-    for (std::size_t v = 0; v < nv_split; ++v) {
-      const int r = renumber[v];
-      if (r < 0) continue;
-      vertex_origin_[static_cast<std::size_t>(r)] = vertex_origin[v];
-      V_.row(r) = V_in.row(vertex_origin[v]);
+    repairs_.unreferenced_vertices = nv_in + copy_origin.size() - referenced - repairs_.vertices_welded;
+    const std::size_t nv = referenced;
+    if (copy_origin.empty() && referenced == nv_in) {  // nothing dropped or split: the input order stays
+      detail::resize_huge(V_, V_in.rows(), 3);
+      V_ = V_in;
+      detail::resize_huge(vertex_origin_, nv);
+      for (std::size_t v = 0; v < nv; ++v) vertex_origin_[v] = static_cast<int>(v);
+    } else {
+      std::vector<int> renumber(nv_in + copy_origin.size(), -1);
+      int next_index = 0;
+      for (std::size_t v = 0; v < nv_in; ++v)
+        if (has_fan[v]) renumber[v] = next_index++;
+      for (std::size_t c = 0; c < copy_origin.size(); ++c) renumber[nv_in + c] = next_index++;
+      detail::resize_huge(V_, Eigen::Index(nv), 3);
+      detail::assign_huge(vertex_origin_, nv, -1);
+      for (std::size_t v = 0; v < renumber.size(); ++v) {
+        const int r = renumber[v];
+        if (r < 0) continue;
+        const int origin = v < nv_in ? static_cast<int>(v) : copy_origin[v - nv_in];
+        vertex_origin_[static_cast<std::size_t>(r)] = origin;
+        V_.row(r) = V_in.row(origin);
+      }
+      for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
     }
-    for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
+    has_fan = std::vector<unsigned char>();
 
     // Border halfedges: one opposite each unmatched interior halfedge. After the splits every
     // vertex has at most one fan, hence at most one outgoing border halfedge, which links them.
@@ -2095,51 +2233,44 @@ class HalfedgeMesh {
     for (std::size_t h = 0; h < nh; ++h) nb += opposite[h] < 0;
     if (nh + nb >= static_cast<std::size_t>(std::numeric_limits<int>::max()))
       throw error("too many halfedges", "HalfedgeMesh");
-    to_vertex.resize(nh + nb);
-    opposite.resize(nh + nb);
-    std::vector<int> border_out(nv, -1);
-    std::size_t b = nh;
-    for (std::size_t h = 0; h < nh; ++h) {
-      if (opposite[h] >= 0) continue;
-      to_vertex[b] = to_vertex[prv(h)];  // the border halfedge runs target(h) -> source(h)
-      opposite[b] = static_cast<int>(h);
-      opposite[h] = static_cast<int>(b);
-      border_out[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(b);
-      ++b;
-    }
     border_next_.assign(nb, -1);
     border_prev_.assign(nb, -1);
-    for (std::size_t i = 0; i < nb; ++i) {
-      const int n = border_out[static_cast<std::size_t>(to_vertex[nh + i])];
-      border_next_[i] = n;
-      border_prev_[static_cast<std::size_t>(n) - nh] = static_cast<int>(nh + i);
+    if (nb > 0) {
+      detail::resize_huge(to_vertex, nh + nb);
+      detail::resize_huge(opposite, nh + nb);
+      std::vector<int> border_out(nv, -1);
+      std::size_t b = nh;
+      for (std::size_t h = 0; h < nh; ++h) {
+        if (opposite[h] >= 0) continue;
+        to_vertex[b] = to_vertex[prv(h)];  // the border halfedge runs target(h) -> source(h)
+        opposite[b] = static_cast<int>(h);
+        opposite[h] = static_cast<int>(b);
+        border_out[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(b);
+        ++b;
+      }
+      for (std::size_t i = 0; i < nb; ++i) {
+        const int n = border_out[static_cast<std::size_t>(to_vertex[nh + i])];
+        border_next_[i] = n;
+        border_prev_[static_cast<std::size_t>(n) - nh] = static_cast<int>(nh + i);
+      }
     }
-    vertex_halfedge_.assign(nv, -1);
-    for (std::size_t h = nh + nb; h-- > 0;) {
-      // Lowest interior halfedge into v, but a border one wins.
-      int& slot = vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])];
-      if (slot < 0 || h >= nh || static_cast<std::size_t>(slot) < nh) slot = static_cast<int>(h);
+    // Vertex halfedges: the lowest interior halfedge into v, but a border one wins.
+    detail::assign_huge(vertex_halfedge_, nv, -1);
+    for (std::size_t h = nh; h-- > 0;) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
+    for (std::size_t h = nh; h < nh + nb; ++h) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
+    detail::resize_huge(F_, Eigen::Index(nf), 3);
+    int* out0 = F_.data();
+    int* out1 = out0 + nf;
+    int* out2 = out1 + nf;
+    for (std::size_t f = 0; f < nf; ++f) {
+      out0[f] = to_vertex[3 * f + 2];
+      out1[f] = to_vertex[3 * f];
+      out2[f] = to_vertex[3 * f + 1];
     }
-    F_.resize(Eigen::Index(nf), 3);
-    for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) F_(Eigen::Index(f), k) = to_vertex[3 * f + std::size_t((k + 2) % 3)];
     to_vertex_ = std::move(to_vertex);
     opposite_ = std::move(opposite);
     face_origin_ = std::move(kept_origin);
-    report_progress(progress, "half-edge mesh: done", 4, 4);
-  }
-
-  // Bucket sort of items by a vertex key in [0, nv): returns offsets (nv+1) and the items in
-  // key order, stable in item order.
-  template <class Key>
-  static void bucket_by_vertex(std::size_t nv, std::size_t items, Key key, std::vector<int>& offsets,
-                               std::vector<int>& order) {
-    offsets.assign(nv + 1, 0);
-    for (std::size_t i = 0; i < items; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
-    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
-    order.resize(items);
-    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-    for (std::size_t i = 0; i < items; ++i) order[static_cast<std::size_t>(fill[static_cast<std::size_t>(key(i))]++)] = static_cast<int>(i);
+    report_progress(progress, "half-edge mesh", 4, 4, "done");
   }
 
   // Small runs are insertion-sorted (they have a handful of items on real meshes), large ones
@@ -2158,106 +2289,159 @@ class HalfedgeMesh {
     }
   }
 
-  void drop_duplicate_faces(std::size_t nv, std::vector<int>& tri, std::vector<int>& origin) {
+  // Buckets items by a key in [0, nv) with a counting sort, stable in item order: afterwards
+  // bucket v holds items[start(v) .. offsets[v]) with start(v) = v ? offsets[v-1] : 0.
+  template <class Item, class Key, class Make>
+  static void bucket(std::size_t nv, std::size_t count, Key key, Make make, std::vector<int>& offsets,
+                     std::vector<Item>& items) {
+    offsets.assign(nv + 1, 0);
+    for (std::size_t i = 0; i < count; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
+    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    items.resize(count);
+    for (std::size_t i = 0; i < count; ++i) items[static_cast<std::size_t>(offsets[static_cast<std::size_t>(key(i))]++)] = make(i);
+  }
+
+  // Drops faces with the same three vertices as an earlier face; true when any was dropped.
+  bool drop_duplicate_faces(std::size_t nv, std::vector<int>& to_vertex, std::vector<int>& origin) {
     const std::size_t nf = origin.size();
-    if (nf < 2) return;
+    if (nf < 2) return false;
     struct sorted_face {
-      int a, b, c, face;
+      int b, c, face;  // the two larger vertices; the smallest is the bucket
     };
-    std::vector<sorted_face> keys(nf);
-    for (std::size_t f = 0; f < nf; ++f) {
-      int x = tri[3 * f], y = tri[3 * f + 1], z = tri[3 * f + 2];
+    auto sorted = [&](std::size_t f, int& x, int& y, int& z) {
+      x = to_vertex[3 * f];
+      y = to_vertex[3 * f + 1];
+      z = to_vertex[3 * f + 2];
       if (x > y) std::swap(x, y);
       if (y > z) std::swap(y, z);
       if (x > y) std::swap(x, y);
-      keys[f] = {x, y, z, static_cast<int>(f)};
-    }
-    std::vector<int> offsets, order;
-    bucket_by_vertex(nv, nf, [&](std::size_t f) { return keys[f].a; }, offsets, order);
-    std::vector<sorted_face> run;
+    };
+    std::vector<int> offsets;
+    std::vector<sorted_face> items;
+    bucket(
+        nv, nf,
+        [&](std::size_t f) {
+          int x, y, z;
+          sorted(f, x, y, z);
+          return x;
+        },
+        [&](std::size_t f) {
+          int x, y, z;
+          sorted(f, x, y, z);
+          return sorted_face{y, z, static_cast<int>(f)};
+        },
+        offsets, items);
     std::vector<unsigned char> drop(nf, 0);
     std::size_t dropped = 0;
     for (std::size_t v = 0; v < nv; ++v) {
-      const int lo = offsets[v], hi = offsets[v + 1];
+      const int lo = v ? offsets[v - 1] : 0, hi = offsets[v];
       if (hi - lo < 2) continue;
-      run.clear();
-      for (int i = lo; i < hi; ++i) run.push_back(keys[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])]);
-      sort_run(run.data(), run.data() + run.size(), [](const sorted_face& p, const sorted_face& q) {
+      sorted_face* run = items.data() + lo;
+      sort_run(run, run + (hi - lo), [](const sorted_face& p, const sorted_face& q) {
         if (p.b != q.b) return p.b < q.b;
         if (p.c != q.c) return p.c < q.c;
         return p.face < q.face;
       });
-      for (std::size_t i = 1; i < run.size(); ++i)
+      for (int i = 1; i < hi - lo; ++i)
         if (run[i].b == run[i - 1].b && run[i].c == run[i - 1].c) {
           drop[static_cast<std::size_t>(run[i].face)] = 1;
           ++dropped;
         }
     }
-    if (dropped == 0) return;
+    if (dropped == 0) return false;
     repairs_.duplicate_faces += dropped;
     std::size_t out = 0;
     for (std::size_t f = 0; f < nf; ++f) {
       if (drop[f]) continue;
-      for (int k = 0; k < 3; ++k) tri[3 * out + std::size_t(k)] = tri[3 * f + std::size_t(k)];
+      for (int k = 0; k < 3; ++k) to_vertex[3 * out + std::size_t(k)] = to_vertex[3 * f + std::size_t(k)];
       origin[out++] = origin[f];
     }
-    tri.resize(3 * out);
+    to_vertex.resize(3 * out);
     origin.resize(out);
+    return true;
   }
 
-  // Pairs halfedge 3f+k (corner k -> corner k+1) with its opposite. Halfedges on one undirected
-  // edge are grouped by bucketing on the smaller endpoint and sorting each bucket by the larger
-  // one; in a group, forward and backward halfedges are paired in index order, the rest stay
-  // unmatched (border).
-  void match_edges(std::size_t nv, const std::vector<int>& tri, std::vector<int>& opposite) {
-    const std::size_t nh = tri.size();
-    auto from = [&](std::size_t h) { return tri[h]; };
-    auto to = [&](std::size_t h) { return tri[h % 3 == 2 ? h - 2 : h + 1]; };
-    std::vector<int> offsets, order;
-    bucket_by_vertex(nv, nh, [&](std::size_t h) { return std::min(from(h), to(h)); }, offsets, order);
-    struct entry {
-      int other;  // the larger endpoint
-      int h;
+  struct edge_entry {
+    int other;  // the larger endpoint
+    int h;
+  };
+
+  // Pairs every halfedge with its opposite (-1: border). Halfedges are bucketed by their smaller
+  // endpoint (a counting sort), each bucket sorted by the larger endpoint, and in a group of
+  // halfedges on one edge forward and backward ones are paired in index order; the rest stay
+  // unmatched. Returns true when some edge is irregular (more than two halfedges, or two running
+  // the same way); with `count`, such edges are added to the repair summary.
+  // Scratch memory: F_ holds the bucketed halfedges and vertex_halfedge_ the bucket offsets
+  // (both are overwritten at the end of build), which spares large fresh allocations.
+  bool match_edges(std::size_t nv, const std::vector<int>& to_vertex, std::vector<int>& opposite, bool count) {
+    const std::size_t nh = to_vertex.size();
+    detail::assign_huge(opposite, nh, -1);
+    detail::resize_huge(F_, Eigen::Index(nh / 3), 3);
+    int* order = F_.data();
+    std::vector<int>& offsets = vertex_halfedge_;
+    detail::assign_huge(offsets, nv + 1, 0);
+    auto key = [&](std::size_t h) { return std::size_t(std::min(to_vertex[prv(h)], to_vertex[h])); };
+    for (std::size_t h = 0; h < nh; ++h) ++offsets[key(h) + 1];
+    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    for (std::size_t h = 0; h < nh; ++h) order[offsets[key(h)]++] = static_cast<int>(h);
+    // Now bucket v is order[(v ? offsets[v-1] : 0) .. offsets[v]).
+    struct tally {
+      std::size_t non_manifold = 0, conflicts = 0;
     };
-    std::vector<entry> run;
-    std::vector<int> forward, backward;
-    for (std::size_t v = 0; v < nv; ++v) {
-      const int lo = offsets[v], hi = offsets[v + 1];
-      if (hi - lo < 2) continue;
-      run.clear();
-      for (int i = lo; i < hi; ++i) {
-        const std::size_t h = static_cast<std::size_t>(order[static_cast<std::size_t>(i)]);
-        run.push_back({std::max(from(h), to(h)), static_cast<int>(h)});
-      }
-      sort_run(run.data(), run.data() + run.size(), [](const entry& p, const entry& q) {
-        return p.other != q.other ? p.other < q.other : p.h < q.h;
-      });
-      for (std::size_t i = 0; i < run.size();) {
-        std::size_t j = i + 1;
-        while (j < run.size() && run[j].other == run[i].other) ++j;
-        const std::size_t count = j - i;
-        if (count == 2) {
-          const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
-          if (from(a) == to(c)) {
-            opposite[a] = static_cast<int>(c);
-            opposite[c] = static_cast<int>(a);
-          } else {
-            ++repairs_.orientation_conflicts;
+    const tally total = parallel_reduce(
+        std::size_t(0), nv, std::size_t(16384), tally{},
+        [&](std::size_t v_lo, std::size_t v_hi) {
+          tally t;
+          std::vector<edge_entry> run;
+          std::vector<int> forward, backward;
+          for (std::size_t v = v_lo; v < v_hi; ++v) {
+            const std::size_t lo = v ? std::size_t(offsets[v - 1]) : 0, hi = std::size_t(offsets[v]);
+            if (hi - lo < 2) continue;
+            run.clear();
+            for (std::size_t i = lo; i < hi; ++i) {
+              const std::size_t h = std::size_t(order[i]);
+              run.push_back({std::max(to_vertex[prv(h)], to_vertex[h]), static_cast<int>(h)});
+            }
+            sort_run(run.data(), run.data() + run.size(), [](const edge_entry& p, const edge_entry& q) {
+              return p.other != q.other ? p.other < q.other : p.h < q.h;
+            });
+            for (std::size_t i = 0; i < run.size();) {
+              std::size_t j = i + 1;
+              while (j < run.size() && run[j].other == run[i].other) ++j;
+              if (j - i == 2) {
+                const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
+                if (to_vertex[a] != to_vertex[c]) {  // opposite directions
+                  opposite[a] = static_cast<int>(c);
+                  opposite[c] = static_cast<int>(a);
+                } else {
+                  ++t.conflicts;
+                }
+              } else if (j - i > 2) {
+                ++t.non_manifold;
+                forward.clear();
+                backward.clear();
+                for (std::size_t k = i; k < j; ++k)
+                  (to_vertex[std::size_t(run[k].h)] == run[k].other ? forward : backward).push_back(run[k].h);
+                for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
+                  opposite[std::size_t(forward[k])] = backward[k];
+                  opposite[std::size_t(backward[k])] = forward[k];
+                }
+              }
+              i = j;
+            }
           }
-        } else if (count > 2) {
-          ++repairs_.non_manifold_edges;
-          forward.clear();
-          backward.clear();
-          for (std::size_t k = i; k < j; ++k)
-            (from(std::size_t(run[k].h)) == static_cast<int>(v) ? forward : backward).push_back(run[k].h);
-          for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
-            opposite[std::size_t(forward[k])] = backward[k];
-            opposite[std::size_t(backward[k])] = forward[k];
-          }
-        }
-        i = j;
-      }
+          return t;
+        },
+        [](tally a, const tally& b) {
+          a.non_manifold += b.non_manifold;
+          a.conflicts += b.conflicts;
+          return a;
+        });
+    if (count) {
+      repairs_.non_manifold_edges += total.non_manifold;
+      repairs_.orientation_conflicts += total.conflicts;
     }
+    return total.non_manifold + total.conflicts > 0;
   }
 
   Eigen::MatrixXd V_;
@@ -2552,14 +2736,15 @@ inline triangle_mesh height_field_grid(const std::function<double(double, double
 
 namespace geomhair {
 
-/// A mesh file's content. Readers fill `polygons` with the faces as stored and `F` with their
-/// triangulation; writers use `F` (triangles) unless `polygons` is non-empty.
+/// A mesh file's content. Readers fill `F` with the faces, triangulated, and `polygons` with
+/// the faces as stored when some of them are not triangles (empty when all are: then F holds
+/// them as stored). Writers use `polygons` when it is non-empty, else `F`.
 struct mesh_arrays {
   Eigen::MatrixXd V;               ///< #V by 3 positions
   Eigen::MatrixXi F;               ///< #F by 3 triangles (the polygons triangulated)
   Eigen::MatrixXd UV;              ///< #V by 2 texture coordinates, or empty
   Eigen::MatrixXd N;               ///< #V by 3 normals as stored, or empty
-  polygon_list polygons;           ///< faces as stored in the file (any degree)
+  polygon_list polygons;           ///< faces as stored when not all are triangles, else empty
   std::vector<int> face_origin;    ///< #F: the polygon each triangle came from
   /// Vertices whose corners disagree on their texture coordinate or normal (OBJ `f v/vt/vn`
   /// with different vt or vn for one v): the first one seen is kept, unless the reader was
@@ -2569,8 +2754,13 @@ struct mesh_arrays {
   bool has_uv() const { return UV.rows() > 0 && UV.rows() == V.rows(); }
   bool has_normals() const { return N.rows() > 0 && N.rows() == V.rows(); }
 
-  /// Sets F and face_origin from V and polygons.
-  void triangulate() { triangulate_polygons(V, polygons, F, face_origin); }
+  /// Sets F and face_origin from V and polygons; clears polygons when they are all triangles.
+  void triangulate() {
+    triangulate_polygons(V, polygons, F, face_origin);
+    bool triangles = true;
+    for (std::size_t f = 0; f < polygons.size() && triangles; ++f) triangles = polygons.degree(f) == 3;
+    if (triangles) polygons.clear();
+  }
   /// Sets polygons from F (one polygon per triangle).
   void polygons_from_triangles() {
     polygons = polygon_list::from_matrix(F);
@@ -2807,7 +2997,8 @@ struct ply_element {
     return columns(std::vector<std::string_view>(names));
   }
   Eigen::MatrixXd columns(const std::vector<std::string_view>& names) const {
-    Eigen::MatrixXd M(Eigen::Index(count), Eigen::Index(names.size()));
+    Eigen::MatrixXd M;
+    detail::resize_huge(M, Eigen::Index(count), Eigen::Index(names.size()));
     for (std::size_t c = 0; c < names.size(); ++c) {
       const ply_property& p = require(names[c]);
       if (p.is_list) throw error("property '" + p.name + "' of element '" + name + "' is a list, not a scalar", "PLY data");
@@ -3219,7 +3410,7 @@ inline void read_ply_binary_element(byte_reader& reader, bool big_endian, ply_el
   for (std::size_t p = 0; p < el.properties.size(); ++p) {
     ply_property& prop = el.properties[p];
     const std::size_t vsize = ply_type_size(prop.type), n = lengths[p], bytes = n * vsize;
-    prop.data.resize(el.count * bytes);
+    resize_huge(prop.data, el.count * bytes);
     const unsigned char* src = body + field_offset[p];
     unsigned char* dst = prop.data.data();
     if (bytes == 0) {
@@ -3235,7 +3426,7 @@ inline void read_ply_binary_element(byte_reader& reader, bool big_endian, ply_el
     }
     if (big_endian == host_is_little_endian()) byteswap_values(dst, el.count * n, vsize);
     if (prop.is_list) {
-      prop.offsets.resize(el.count + 1);
+      resize_huge(prop.offsets, el.count + 1);
       for (std::size_t i = 0; i <= el.count; ++i) prop.offsets[i] = i * n;
     }
     ply_dispatch(prop.type, [&](auto tag) {
@@ -3337,8 +3528,8 @@ inline ply_data parse_ply(std::string_view bytes, const std::string& path, const
 
 /// Reads a PLY file (ascii or binary, any elements and properties).
 inline ply_data read_ply(const std::string& path, const ply_read_options& options = {}) {
-  const std::string bytes = read_file(path);
-  return parse_ply(bytes, path, options);
+  const std::vector<char> bytes = detail::read_file_buffer(path);
+  return parse_ply(std::string_view(bytes.data(), bytes.size()), path, options);
 }
 
 /// The bytes of a PLY file holding `ply` in `format`.
@@ -3497,6 +3688,23 @@ inline mesh_arrays mesh_from_ply(const ply_data& ply, const std::string& path) {
       throw error("the face element has no list property 'vertex_indices'", path);
     if (indices->value_count() >= std::size_t(std::numeric_limits<int>::max()))
       throw error("too many face corners for int offsets", path);
+    bool triangles = true;
+    for (std::size_t i = 0; i < face->count && triangles; ++i) triangles = indices->offsets[i + 1] - indices->offsets[i] == 3;
+    if (triangles) {
+      // The common case: straight into F, no polygon list.
+      detail::resize_huge(m.F, Eigen::Index(face->count), 3);
+      detail::ply_dispatch(indices->type, [&](auto tag) {
+        using S = decltype(tag);
+        const unsigned char* src = indices->data.data();
+        int* col[3] = {m.F.data(), m.F.data() + face->count, m.F.data() + 2 * face->count};
+        for (std::size_t f = 0; f < face->count; ++f)
+          for (int k = 0; k < 3; ++k, src += sizeof(S)) col[k][f] = static_cast<int>(detail::load_value<S>(src));
+        return 0;
+      });
+      detail::resize_huge(m.face_origin, face->count);
+      for (std::size_t f = 0; f < face->count; ++f) m.face_origin[f] = int(f);
+      return m;
+    }
     m.polygons.corners = indices->values<int>();
     m.polygons.offsets.resize(face->count + 1);
     for (std::size_t i = 0; i <= face->count; ++i) m.polygons.offsets[i] = int(indices->offsets[i]);
@@ -3516,8 +3724,8 @@ inline ply_read_options ply_mesh_read_options() {
 /// Reads a PLY mesh (or point cloud: then F is empty).
 /// \throw error naming the file and the byte offset or line of the first problem
 inline mesh_arrays read_ply_mesh(const std::string& path) {
-  const std::string bytes = read_file(path);
-  const ply_data ply = parse_ply(bytes, path, ply_mesh_read_options());
+  const std::vector<char> bytes = detail::read_file_buffer(path);
+  const ply_data ply = parse_ply(std::string_view(bytes.data(), bytes.size()), path, ply_mesh_read_options());
   if (const ply_element* v = ply.find("vertex"))
     if (v->count >= std::size_t(std::numeric_limits<int>::max())) throw error("too many vertices for int indices", path);
   return mesh_from_ply(ply, path);
@@ -4391,6 +4599,7 @@ inline bounding_box_3d bounding_box(const Eigen::MatrixXd& V) {
 #include <cmath>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 
 namespace geomhair {
@@ -4453,6 +4662,7 @@ inline Eigen::MatrixXd face_normals(const Eigen::MatrixXd& V, const Eigen::Matri
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 
 namespace geomhair {
@@ -5046,62 +5256,13 @@ class aabb_tree {
   std::size_t num_triangles() const { return face_.size(); }
   bool empty() const { return face_.empty(); }
 
-  /// The closest surface point to q among points within sqrt(max_squared_distance).
+  /// The closest surface point to q among points within sqrt(max_squared_distance). Among
+  /// triangles at the same distance the lowest face index wins, so the answer does not depend
+  /// on the tree's layout or on the order of queries.
   closest_point_result closest_point(const Eigen::Vector3d& q,
                                      double max_squared_distance = std::numeric_limits<double>::infinity()) const {
-    closest_point_result best;
-    best.squared_distance = max_squared_distance;
-    if (nodes_.empty()) {
-      best.squared_distance = std::numeric_limits<double>::infinity();
-      return best;
-    }
-    struct entry {
-      int node;
-      double d2;
-    };
-    entry stack[128];
-    int top = 0;
-    stack[top++] = {0, box_distance2(nodes_[0], q)};
-    int best_slot = -1;
-    Eigen::Vector3d best_weights = Eigen::Vector3d::Zero();
-    while (top > 0) {
-      const entry e = stack[--top];
-      if (e.d2 > best.squared_distance) continue;
-      const node& n = nodes_[std::size_t(e.node)];
-      if (n.count > 0) {
-        for (int t = n.first; t < n.first + n.count; ++t) {
-          const double* c = &corners_[9 * std::size_t(t)];
-          const Eigen::Map<const Eigen::Vector3d> a(c), b(c + 3), cc(c + 6);
-          Eigen::Vector3d w;
-          const Eigen::Vector3d p = detail::closest_point_on_triangle(q, a, b, cc, w);
-          const double d2 = (p - q).squaredNorm();
-          if (d2 < best.squared_distance || (d2 == best.squared_distance && best_slot >= 0 && face_[std::size_t(t)] < best.face)) {
-            best.squared_distance = d2;
-            best.point = p;
-            best.face = face_[std::size_t(t)];
-            best_weights = w;
-            best_slot = t;
-          }
-        }
-        continue;
-      }
-      const int left = e.node + 1, right = n.first;
-      const double dl = box_distance2(nodes_[std::size_t(left)], q), dr = box_distance2(nodes_[std::size_t(right)], q);
-      // Nearer child last, so it is popped first.
-      if (dl <= dr) {
-        if (dr <= best.squared_distance) stack[top++] = {right, dr};
-        if (dl <= best.squared_distance) stack[top++] = {left, dl};
-      } else {
-        if (dl <= best.squared_distance) stack[top++] = {left, dl};
-        if (dr <= best.squared_distance) stack[top++] = {right, dr};
-      }
-    }
-    if (best_slot < 0) {
-      closest_point_result none;
-      return none;
-    }
-    best.barycentric = best_weights;
-    return best;
+    int slot = -1;
+    return search(q, max_squared_distance, -1, slot);
   }
 
   /// Distance from q to the surface; when `gradient` is given, the gradient of the distance,
@@ -5124,13 +5285,11 @@ class aabb_tree {
     squared_distances.resize(Q.rows());
     faces.resize(Q.rows());
     points.resize(Q.rows(), 3);
-    parallel_for(0, std::size_t(Q.rows()), [&](std::size_t i) {
-      const Eigen::Index r = Eigen::Index(i);
-      const closest_point_result hit = closest_point(Q.row(r).transpose());
+    for_each_query(Q, [&](Eigen::Index r, const closest_point_result& hit) {
       squared_distances[r] = hit.squared_distance;
       faces[r] = hit.face;
       points.row(r) = hit.point.transpose();
-    }, 256);
+    });
   }
 
   /// Unsigned distances (and gradients, #Q by 3, when `gradients` is given) of many queries.
@@ -5138,12 +5297,13 @@ class aabb_tree {
     check_queries(Q);
     distances.resize(Q.rows());
     if (gradients) gradients->resize(Q.rows(), 3);
-    parallel_for(0, std::size_t(Q.rows()), [&](std::size_t i) {
-      const Eigen::Index r = Eigen::Index(i);
-      Eigen::Vector3d g;
-      distances[r] = unsigned_distance(Q.row(r).transpose(), gradients ? &g : nullptr);
-      if (gradients) gradients->row(r) = g.transpose();
-    }, 256);
+    for_each_query(Q, [&](Eigen::Index r, const closest_point_result& hit) {
+      const double d = hit.distance();
+      distances[r] = d;
+      if (gradients)
+        gradients->row(r) = d > 0 && std::isfinite(d) ? Eigen::RowVector3d((Q.row(r) - hit.point.transpose()) / d)
+                                                      : Eigen::RowVector3d::Zero();
+    });
   }
 
  private:
@@ -5152,6 +5312,101 @@ class aabb_tree {
     int first;  // leaf: first triangle slot; inner: index of the right child (left is the next node)
     int count;  // leaf: number of triangles (> 0); inner: 0
   };
+
+  // Tests triangle slot t against the best so far (ties go to the lowest face index).
+  void test_triangle(const Eigen::Vector3d& q, int t, closest_point_result& best, int& best_slot) const {
+    const double* c = &corners_[9 * std::size_t(t)];
+    const Eigen::Map<const Eigen::Vector3d> a(c), b(c + 3), cc(c + 6);
+    Eigen::Vector3d w;
+    const Eigen::Vector3d p = detail::closest_point_on_triangle(q, a, b, cc, w);
+    const double d2 = (p - q).squaredNorm();
+    const int f = face_[std::size_t(t)];
+    if (d2 < best.squared_distance || (d2 == best.squared_distance && best_slot >= 0 && f < best.face)) {
+      best.squared_distance = d2;
+      best.point = p;
+      best.face = f;
+      best.barycentric = w;
+      best_slot = t;
+    }
+  }
+
+  // Nearest-first descent with pruning; `hint` (a triangle slot, or -1) seeds the bound, which
+  // prunes most of the tree when queries come in spatial order.
+  closest_point_result search(const Eigen::Vector3d& q, double max_squared_distance, int hint, int& best_slot) const {
+    closest_point_result best;
+    best.squared_distance = max_squared_distance;
+    best_slot = -1;
+    if (nodes_.empty()) {
+      best.squared_distance = std::numeric_limits<double>::infinity();
+      return best;
+    }
+    if (hint >= 0) test_triangle(q, hint, best, best_slot);
+    struct entry {
+      int node;
+      double d2;
+    };
+    entry stack[128];
+    int top = 0;
+    stack[top++] = {0, box_distance2(nodes_[0], q)};
+    while (top > 0) {
+      const entry e = stack[--top];
+      if (e.d2 > best.squared_distance) continue;
+      const node& n = nodes_[std::size_t(e.node)];
+      if (n.count > 0) {
+        for (int t = n.first; t < n.first + n.count; ++t) test_triangle(q, t, best, best_slot);
+        continue;
+      }
+      const int left = e.node + 1, right = n.first;
+      const double dl = box_distance2(nodes_[std::size_t(left)], q), dr = box_distance2(nodes_[std::size_t(right)], q);
+      // Nearer child last, so it is popped first.
+      if (dl <= dr) {
+        if (dr <= best.squared_distance) stack[top++] = {right, dr};
+        if (dl <= best.squared_distance) stack[top++] = {left, dl};
+      } else {
+        if (dl <= best.squared_distance) stack[top++] = {left, dl};
+        if (dr <= best.squared_distance) stack[top++] = {right, dr};
+      }
+    }
+    if (best_slot < 0) return closest_point_result();
+    return best;
+  }
+
+  // Runs `store(row, hit)` for every query, in parallel. Queries are visited in Morton order of
+  // their position in chunks of fixed size, each query seeded with the previous one's triangle:
+  // neighbouring queries share tree paths (cache hits) and bounds. Results do not depend on the
+  // order (ties are broken by face index), so they are the same with any thread count.
+  template <class Store>
+  void for_each_query(const Eigen::MatrixXd& Q, Store&& store) const {
+    const std::size_t n = std::size_t(Q.rows());
+    if (n == 0) return;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
+    const Eigen::Vector3d lo(nodes_.empty() ? 0.0 : double(nodes_[0].lo[0]), nodes_.empty() ? 0.0 : double(nodes_[0].lo[1]),
+                             nodes_.empty() ? 0.0 : double(nodes_[0].lo[2]));
+    const Eigen::Vector3d hi(nodes_.empty() ? 1.0 : double(nodes_[0].hi[0]), nodes_.empty() ? 1.0 : double(nodes_[0].hi[1]),
+                             nodes_.empty() ? 1.0 : double(nodes_[0].hi[2]));
+    const Eigen::Vector3d scale = (hi - lo).cwiseMax(Eigen::Vector3d::Constant(1e-300)).cwiseInverse() * 1023.0;
+    parallel_for(0, n, [&](std::size_t i) {
+      std::uint64_t code = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double x = (Q(Eigen::Index(i), k) - lo[k]) * scale[k];
+        const std::uint64_t cell = x <= 0 || !(x == x) ? 0 : (x >= 1023 ? 1023 : std::uint64_t(x));
+        for (int b = 0; b < 10; ++b) code |= ((cell >> b) & 1u) << (3 * b + k);
+      }
+      order[i] = {code, std::uint32_t(i)};
+    }, 4096);
+    std::sort(order.begin(), order.end());
+    const std::size_t chunk = 256;
+    parallel_for(0, (n + chunk - 1) / chunk, [&](std::size_t c) {
+      int hint = -1;
+      for (std::size_t k = c * chunk; k < std::min(n, (c + 1) * chunk); ++k) {
+        const Eigen::Index r = Eigen::Index(order[k].second);
+        int slot = -1;
+        const closest_point_result hit = search(Q.row(r).transpose(), std::numeric_limits<double>::infinity(), hint, slot);
+        hint = slot;
+        store(r, hit);
+      }
+    });
+  }
 
   static double box_distance2(const node& n, const Eigen::Vector3d& q) {
     double d2 = 0;
@@ -5176,19 +5431,22 @@ class aabb_tree {
     if (!V.allFinite()) throw error("V has non-finite coordinates", "aabb_tree");
     const std::size_t nf = std::size_t(F.rows());
     if (nf == 0) return;
-    std::vector<int> order(nf);
-    std::vector<float> centroid(3 * nf);
+    std::vector<item> items;
+    detail::resize_huge(items, nf);
     for (std::size_t f = 0; f < nf; ++f) {
-      order[f] = int(f);
+      item& it = items[f];
+      it.face = int(f);
       for (int k = 0; k < 3; ++k)
-        centroid[3 * f + std::size_t(k)] =
-            float((V(F(Eigen::Index(f), 0), k) + V(F(Eigen::Index(f), 1), k) + V(F(Eigen::Index(f), 2), k)) / 3.0);
+        it.c[k] = float((V(F(Eigen::Index(f), 0), k) + V(F(Eigen::Index(f), 1), k) + V(F(Eigen::Index(f), 2), k)) / 3.0);
     }
     nodes_.reserve(2 * (nf / leaf_size + 1));
-    build_node(V, F, order, centroid, 0, int(nf));
+    detail::advise_huge_pages(nodes_.data(), nodes_.capacity() * sizeof(node));
+    build_node(V, F, items, 0, int(nf));
+    std::vector<int> order(nf);
+    for (std::size_t i = 0; i < nf; ++i) order[i] = items[i].face;
     // Triangles in leaf order.
-    corners_.resize(9 * nf);
-    face_.resize(nf);
+    detail::resize_huge(corners_, 9 * nf);
+    detail::resize_huge(face_, nf);
     for (std::size_t slot = 0; slot < nf; ++slot) {
       const int f = order[slot];
       face_[slot] = f;
@@ -5198,50 +5456,65 @@ class aabb_tree {
   }
 
   // Appends the node of triangles order[begin, end) and its subtree in depth-first order (the
-  // left child follows its parent); median splits keep the depth at about log2(#F).
-  int build_node(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::vector<int>& order,
-                 const std::vector<float>& centroid, int begin, int end) {
+  // left child follows its parent); median splits keep the depth at about log2(#F). Boxes are
+  // made bottom-up: a leaf bounds its triangles, an inner node its two children.
+  // A triangle's centroid next to its index, so that splitting sorts contiguous memory.
+  struct item {
+    float c[3];
+    int face;
+  };
+
+  int build_node(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::vector<item>& items, int begin, int end) {
     const int index = int(nodes_.size());
     nodes_.push_back(node{});
-    double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                    std::numeric_limits<double>::infinity()};
-    double hi[3] = {-lo[0], -lo[1], -lo[2]};
+    const int count = end - begin;
+    if (count <= leaf_size) {
+      double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                      std::numeric_limits<double>::infinity()};
+      double hi[3] = {-lo[0], -lo[1], -lo[2]};
+      for (int i = begin; i < end; ++i)
+        for (int c = 0; c < 3; ++c)
+          for (int k = 0; k < 3; ++k) {
+            const double x = V(F(items[std::size_t(i)].face, c), k);
+            lo[k] = std::min(lo[k], x);
+            hi[k] = std::max(hi[k], x);
+          }
+      node& n = nodes_[std::size_t(index)];
+      for (int k = 0; k < 3; ++k) {
+        n.lo[k] = detail::round_down(lo[k]);
+        n.hi[k] = detail::round_up(hi[k]);
+      }
+      n.first = begin;
+      n.count = count;
+      return index;
+    }
     float clo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
                     std::numeric_limits<float>::infinity()};
     float chi[3] = {-clo[0], -clo[1], -clo[2]};
     for (int i = begin; i < end; ++i) {
-      const int f = order[std::size_t(i)];
+      const float* c = items[std::size_t(i)].c;
       for (int k = 0; k < 3; ++k) {
-        for (int c = 0; c < 3; ++c) {
-          lo[k] = std::min(lo[k], V(F(f, c), k));
-          hi[k] = std::max(hi[k], V(F(f, c), k));
-        }
-        clo[k] = std::min(clo[k], centroid[3 * std::size_t(f) + std::size_t(k)]);
-        chi[k] = std::max(chi[k], centroid[3 * std::size_t(f) + std::size_t(k)]);
+        clo[k] = std::min(clo[k], c[k]);
+        chi[k] = std::max(chi[k], c[k]);
       }
-    }
-    for (int k = 0; k < 3; ++k) {
-      nodes_[std::size_t(index)].lo[k] = detail::round_down(lo[k]);
-      nodes_[std::size_t(index)].hi[k] = detail::round_up(hi[k]);
-    }
-    const int count = end - begin;
-    if (count <= leaf_size) {
-      nodes_[std::size_t(index)].first = begin;
-      nodes_[std::size_t(index)].count = count;
-      return index;
     }
     int axis = 0;
     for (int k = 1; k < 3; ++k)
       if (chi[k] - clo[k] > chi[axis] - clo[axis]) axis = k;
     const int mid = begin + count / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int a, int b) {
-      const float ca = centroid[3 * std::size_t(a) + std::size_t(axis)], cb = centroid[3 * std::size_t(b) + std::size_t(axis)];
-      return ca != cb ? ca < cb : a < b;
+    std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end, [axis](const item& a, const item& b) {
+      return a.c[axis] != b.c[axis] ? a.c[axis] < b.c[axis] : a.face < b.face;
     });
-    build_node(V, F, order, centroid, begin, mid);
-    const int right = build_node(V, F, order, centroid, mid, end);
-    nodes_[std::size_t(index)].first = right;
-    nodes_[std::size_t(index)].count = 0;
+    const int left = build_node(V, F, items, begin, mid);
+    const int right = build_node(V, F, items, mid, end);
+    node& n = nodes_[std::size_t(index)];
+    const node &l = nodes_[std::size_t(left)], &r = nodes_[std::size_t(right)];
+    for (int k = 0; k < 3; ++k) {
+      n.lo[k] = std::min(l.lo[k], r.lo[k]);
+      n.hi[k] = std::max(l.hi[k], r.hi[k]);
+    }
+    n.first = right;
+    n.count = 0;
     return index;
   }
 
