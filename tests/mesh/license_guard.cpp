@@ -3,15 +3,33 @@
 // and the single header stay MIT and free of both (the adapters are opted into by the user).
 
 #include <filesystem>
-#include <regex>
 #include <sstream>
 
 #include "geomhair_test.hpp"
 
+namespace {
+
+// The target of an `#include` line ("CGAL/Surface_mesh.h"), or "" for any other line.
+// (Hand-parsed: std::regex trips GCC's -Wmaybe-uninitialized in the sanitizer build.)
+std::string included(const std::string& line) {
+  std::size_t i = line.find_first_not_of(" \t");
+  if (i == std::string::npos || line[i] != '#') return "";
+  i = line.find_first_not_of(" \t", i + 1);
+  if (i == std::string::npos || line.compare(i, 7, "include") != 0) return "";
+  i = line.find_first_not_of(" \t", i + 7);
+  if (i == std::string::npos || (line[i] != '<' && line[i] != '"')) return "";
+  const std::size_t end = line.find(line[i] == '<' ? '>' : '"', i + 1);
+  return end == std::string::npos ? "" : line.substr(i + 1, end - i - 1);
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+}  // namespace
+
 TEST_CASE("adapters: only mesh/adapters/ include CGAL or OpenMesh, and no library header includes an adapter") {
   namespace fs = std::filesystem;
-  const std::regex third_party(R"(^\s*#\s*include\s*[<"](CGAL|OpenMesh)/)");
-  const std::regex adapter(R"(^\s*#\s*include\s*[<"][^>"]*adapters/(cgal_surface_mesh|openmesh)\.hpp)");
   std::size_t headers = 0, adapters = 0;
   for (const std::string root : {"include", "single_include"}) {
     const fs::path dir = fs::path(geomhair_test::source_dir()) / root;
@@ -27,8 +45,12 @@ TEST_CASE("adapters: only mesh/adapters/ include CGAL or OpenMesh, and no librar
       int number = 0;
       while (std::getline(text, line)) {
         ++number;
-        if (!is_adapter && std::regex_search(line, third_party)) FAIL_CHECK(path << ":" << number << " includes " << line);
-        if (std::regex_search(line, adapter)) FAIL_CHECK(path << ":" << number << " includes an adapter: " << line);
+        const std::string target = included(line);
+        if (target.empty()) continue;
+        if (!is_adapter && (target.rfind("CGAL/", 0) == 0 || target.rfind("OpenMesh/", 0) == 0))
+          FAIL_CHECK(path << ":" << number << " includes " << line);
+        if (ends_with(target, "adapters/cgal_surface_mesh.hpp") || ends_with(target, "adapters/openmesh.hpp"))
+          FAIL_CHECK(path << ":" << number << " includes an adapter: " << line);
       }
     }
   }
