@@ -493,70 +493,84 @@ inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g,
     return path;
   };
 
-  for (int c = 0; c < g.component_count; ++c) {
-    std::vector<skeleton_path> found;
-    while (true) {
-      // Pieces of this component's node graph still connected by unused branches.
-      std::vector<detail::node_step> best_steps;
-      double best_length = -1;
-      std::vector<std::size_t> piece;
-      ++stamp;
-      for (std::size_t start : nodes_of[std::size_t(c)]) {
-        if (piece_stamp[start] == stamp) continue;
-        bool has_edge = false;
-        for (const auto& e : adjacency[start]) has_edge |= !used[e.second];
-        if (!has_edge) continue;
-        // Collect the piece.
-        piece.clear();
-        std::size_t edges = 0;
-        std::vector<std::size_t> stack{start};
-        piece_stamp[start] = stamp;
-        while (!stack.empty()) {
-          const std::size_t v = stack.back();
-          stack.pop_back();
-          piece.push_back(v);
-          for (const auto& [w, b] : adjacency[v]) {
-            if (used[b]) continue;
-            ++edges;
-            if (piece_stamp[w] != stamp) {
-              piece_stamp[w] = stamp;
-              stack.push_back(w);
-            }
-          }
-        }
-        edges /= 2;
-        std::sort(piece.begin(), piece.end());
-        std::size_t s = piece.front(), t = piece.front();
-        double length = -1;
-        if (edges + 1 == piece.size() || piece.size() > std::size_t(params.exact_node_limit)) {
-          const std::size_t u = dijkstra(piece.front());
-          const std::size_t v = dijkstra(u);
-          s = u;
-          t = v;
-          length = dist[v];
-        } else {
-          for (std::size_t u : piece) {
-            const std::size_t v = dijkstra(u);
-            if (dist[v] > length) {
-              length = dist[v];
-              s = u;
-              t = v;
-            }
-          }
-          dijkstra(s);
-        }
-        if (length > best_length) {
-          best_length = length;
-          best_steps = trace(s, t);
+  // The longest path of the piece (nodes still joined by unused branches) around `start`.
+  struct piece_best {
+    double length = -1;
+    std::vector<detail::node_step> steps;
+    std::vector<std::size_t> nodes;
+  };
+  auto best_in_piece = [&](std::size_t start) {
+    piece_best best;
+    std::size_t edges = 0;
+    std::vector<std::size_t> stack{start};
+    piece_stamp[start] = stamp;
+    while (!stack.empty()) {
+      const std::size_t v = stack.back();
+      stack.pop_back();
+      best.nodes.push_back(v);
+      for (const auto& [w, b] : adjacency[v]) {
+        if (used[b]) continue;
+        ++edges;
+        if (piece_stamp[w] != stamp) {
+          piece_stamp[w] = stamp;
+          stack.push_back(w);
         }
       }
-      if (best_length < 0 || best_steps.empty()) break;
-      skeleton_path path = emit(best_steps, c);
-      if (path.length < params.min_length) break;
-      found.push_back(std::move(path));
-      if (!params.greedy) break;
     }
-    for (auto& p : found) result.push_back(std::move(p));
+    edges /= 2;
+    if (edges == 0) return best;
+    std::sort(best.nodes.begin(), best.nodes.end());
+    std::size_t s = best.nodes.front(), t = best.nodes.front();
+    if (edges + 1 == best.nodes.size() || best.nodes.size() > std::size_t(params.exact_node_limit)) {
+      // A tree: the double sweep is exact.
+      s = dijkstra(best.nodes.front());
+      t = dijkstra(s);
+      best.length = dist[t];
+    } else {
+      for (std::size_t u : best.nodes) {
+        const std::size_t v = dijkstra(u);
+        if (dist[v] > best.length) {
+          best.length = dist[v];
+          s = u;
+          t = v;
+        }
+      }
+      dijkstra(s);
+    }
+    best.steps = trace(s, t);
+    return best;
+  };
+
+  for (int c = 0; c < g.component_count; ++c) {
+    // Pieces by their longest path, longest first (ties: the piece found first).
+    std::vector<piece_best> pieces;
+    using entry = std::pair<double, std::size_t>;
+    auto order = [](const entry& a, const entry& b) { return a.first != b.first ? a.first < b.first : a.second > b.second; };
+    std::priority_queue<entry, std::vector<entry>, decltype(order)> queue(order);
+    auto add_pieces = [&](const std::vector<std::size_t>& nodes) {
+      ++stamp;
+      for (std::size_t v : nodes) {
+        if (piece_stamp[v] == stamp) continue;
+        piece_best best = best_in_piece(v);
+        if (best.length < 0 || best.steps.empty()) continue;
+        queue.push({best.length, pieces.size()});
+        pieces.push_back(std::move(best));
+      }
+    };
+    add_pieces(nodes_of[std::size_t(c)]);
+    while (!queue.empty()) {
+      const entry top = queue.top();
+      queue.pop();
+      if (top.first < params.min_length) break;
+      piece_best& piece = pieces[top.second];
+      skeleton_path path = emit(piece.steps, c);
+      if (path.length >= params.min_length) result.push_back(std::move(path));
+      if (!params.greedy) break;
+      // The piece lost the path's branches: what is left of it splits into new pieces.
+      const std::vector<std::size_t> nodes = std::move(piece.nodes);
+      piece = piece_best();
+      add_pieces(nodes);
+    }
   }
   // Cycles: isolated ones and loops at junctions.
   for (std::size_t b = 0; b < nb; ++b) {

@@ -9,6 +9,16 @@
 /// colour along the segment in 3D. Like the triangle rasterizer, the nearest sample wins through
 /// an atomic minimum of a (depth, segment index) key, so the picture does not depend on the
 /// thread count; segments are clipped at the near plane.
+///
+/// Strands over a shaded mesh:
+/// \code
+///   geomhair::headlight_renderer renderer;
+///   const geomhair::float_image& grey = renderer.render(V, F, N, cam);      // mesh, head-light
+///   geomhair::float_image picture = geomhair::grey_to_rgb(grey);
+///   std::vector<float> depth = renderer.buffers.depth;                     // hide strands behind it
+///   geomhair::rasterize_lines(cam, points, geomhair::polyline_edges(counts), colours, picture, depth);
+///   geomhair::write_png("preview.png", picture);
+/// \endcode
 
 #include <algorithm>
 #include <cmath>
