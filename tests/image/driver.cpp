@@ -97,6 +97,12 @@ TEST_CASE("driver: geomhair orient2d writes oriented points on the mesh and the 
       CHECK(png.width == 96);
       CHECK(png.channels == (std::string(kind) == "overlay" ? 3 : 1));
     }
+  // The Gabor baseline runs through the same pipeline.
+  REQUIRE_MESSAGE(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "gabor.ply") +
+                                         "--views 1 --size 64 --up z --detector gabor --quiet",
+                                     &out) == 0,
+                  out);
+  CHECK(geomhair::read_oriented_points_ply(dir / "gabor.ply").size() > 10);
   CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") + "--detector teed",
                            &out) == 2);
   CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "missing.ply") + "-o " + q(dir / "x.ply"), &out) == 1);

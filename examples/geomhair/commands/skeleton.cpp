@@ -29,10 +29,18 @@ int run_skeleton(geomhair_cli::arguments& args) {
   geomhair::stopwatch clock;
   const geomhair::byte_image skeleton = geomhair::skeletonize(binary);
   const geomhair::skeleton_graph graph = geomhair::build_skeleton_graph(skeleton);
-  const geomhair::orientation_paths paths = geomhair::extract_orientation_paths(skeleton);
+  // Paths as in the paper: small components dropped, spurs pruned, longest continuous paths.
+  const geomhair::orientation_path_params path_params;
+  const geomhair::orientation_paths paths = geomhair::extract_orientation_paths(skeleton, path_params);
   const double seconds = clock.seconds();
 
   geomhair::json out = geomhair::skeleton_to_json(graph, paths.paths, paths.angles);
+  geomhair::json settings = geomhair::json::object();
+  settings["min_component_pixels"] = path_params.min_component_pixels;
+  settings["spur_length"] = path_params.spur_length;
+  settings["min_length"] = path_params.paths.min_length;
+  settings["window"] = path_params.window;
+  out["path_settings"] = std::move(settings);
   out["seconds"] = seconds;
   out.save(output);
   if (args.has("--skeleton")) {

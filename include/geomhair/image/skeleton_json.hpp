@@ -11,6 +11,8 @@
 /// \endcode
 /// Pixels are [column, row]; node x, y are centroids in the same units; an isolated cycle's
 /// branch has source and target -1; path angles are radians (see path_orientation.hpp).
+/// `geomhair skeleton` writes the graph of the skeleton itself and the paths of
+/// extract_orientation_paths (after its clean-up), and adds "path_settings" and "seconds".
 
 #include <string>
 #include <vector>

@@ -67,7 +67,7 @@ inline float_image shade_headlight(const camera& cam, const raster_buffers& buff
 }
 
 /// Renders many views of one mesh, keeping its buffers between views so that only the first
-/// view allocates. After render(), `buffers`, `normals` and `shaded` hold that view's raster
+/// view allocates (one renderer per thread: render() writes its members). After render(), `buffers`, `normals` and `shaded` hold that view's raster
 /// buffers, normal image (see normal_image) and head-light shading.
 struct headlight_renderer {
   raster_params raster;
