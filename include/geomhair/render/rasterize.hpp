@@ -55,6 +55,9 @@ struct raster_buffers {
   /// The z-buffer of (depth, face) keys used while rasterizing; kept so that rendering many
   /// views into the same buffers allocates (and page-faults) only once.
   std::vector<std::uint64_t> scratch;
+  /// Per vertex while rasterizing: fixed-point screen x, y (exact in float) and depth; the
+  /// depth is -1 where the vertex needs clipping. Kept for the same reason as `scratch`.
+  std::vector<float> vertex_scratch;
 
   std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(width) + std::size_t(x); }
   std::size_t pixel_count() const { return std::size_t(width) * std::size_t(height); }
@@ -270,22 +273,50 @@ inline void rasterize_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
       {0, -cam.fy, H + G - cam.cy, 0},  // v <= H + G
   };
 
+  // Every vertex's fixed-point position, once: faces then only look them up, and corners
+  // shared by faces get bit-identical positions (what makes the edges watertight).
+  const std::size_t nv = std::size_t(V.rows());
+  out.vertex_scratch.resize(3 * nv);
+  float* const projected = out.vertex_scratch.data();
+  if (near_plane > 0) parallel_for(0, nv, [&](std::size_t v) {
+    const Eigen::Vector3d p = corner(Eigen::Index(v));
+    std::int64_t X = 0, Y = 0;
+    const bool inside = detail::raster_vertex(cam, p, near_plane, X, Y);
+    projected[3 * v] = float(X);
+    projected[3 * v + 1] = float(Y);
+    projected[3 * v + 2] = inside ? std::max(float(p.z()), std::numeric_limits<float>::min()) : -1.0f;
+  }, 8192);
+
   if (near_plane > 0) parallel_for(0, nf, [&](std::size_t f) {
     const Eigen::Index fi = Eigen::Index(f);
     const int a = F(fi, 0), b = F(fi, 1), c = F(fi, 2);
+    const float *pa = projected + 3 * std::size_t(a), *pb = projected + 3 * std::size_t(b),
+                *pc = projected + 3 * std::size_t(c);
+    const bool in_a = pa[2] > 0, in_b = pb[2] > 0, in_c = pc[2] > 0;
+    if (in_a && in_b && in_c && !params.cull_back_faces) {
+      detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]), double(pa[2]),
+                                    std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]), std::int64_t(pc[0]),
+                                    std::int64_t(pc[1]), double(pc[2]));
+      return;
+    }
     const Eigen::Vector3d A = corner(a), B = corner(b), C = corner(c);
     if (params.cull_back_faces) {
       const Eigen::Vector3d n = (B - A).cross(C - A);
       if (n.dot(A) >= 0) return;  // normal points away from the camera centre (the origin here)
+      if (in_a && in_b && in_c) {
+        detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]),
+                                      double(pa[2]), std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]),
+                                      std::int64_t(pc[0]), std::int64_t(pc[1]), double(pc[2]));
+        return;
+      }
     }
     std::int64_t X[9], Y[9];
-    const bool in_a = detail::raster_vertex(cam, A, near_plane, X[0], Y[0]);
-    const bool in_b = detail::raster_vertex(cam, B, near_plane, X[1], Y[1]);
-    const bool in_c = detail::raster_vertex(cam, C, near_plane, X[2], Y[2]);
-    if (in_a && in_b && in_c) {
-      detail::raster_fixed_triangle(target, std::uint32_t(f), X[0], Y[0], A.z(), X[1], Y[1], B.z(), X[2], Y[2], C.z());
-      return;
-    }
+    X[0] = in_a ? std::int64_t(pa[0]) : 0;
+    Y[0] = in_a ? std::int64_t(pa[1]) : 0;
+    X[1] = in_b ? std::int64_t(pb[0]) : 0;
+    Y[1] = in_b ? std::int64_t(pb[1]) : 0;
+    X[2] = in_c ? std::int64_t(pc[0]) : 0;
+    Y[2] = in_c ? std::int64_t(pc[1]) : 0;
     if (A.z() < near_plane && B.z() < near_plane && C.z() < near_plane) return;
     Eigen::Vector3d poly[2][9];
     int ids[2][9];  // which original corner a polygon corner is (-1: a crossing point)
