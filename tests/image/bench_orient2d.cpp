@@ -63,10 +63,12 @@ int main(int argc, char** argv) {
   for (int which = 0; which < 2; ++which) {
     const geomhair::edge_detector detector = which == 0 ? geomhair::ridge_detector() : geomhair::gabor_detector();
     std::vector<Eigen::Vector3d> research_P, research_D;
+    double comparison_seconds = 0;  // the research lifting below is not part of the pipeline's time
     geomhair::stopwatch watch;
     const auto points = geomhair::multiview_orientations(
         V, F, N, detector, params, {}, [&](std::size_t, const geomhair::multiview_view& view) {
           // The research code's lifting of the same 2D angles, for comparison.
+          geomhair::stopwatch comparison;
           geomhair::headlight_renderer r;
           r.render(V, F, N, view.cam);
           for (int y = 0; y < view.cam.height; ++y)
@@ -81,8 +83,9 @@ int main(int argc, char** argv) {
               research_P.push_back(geomhair::surface_point(V, F, r.buffers, x, y));
               research_D.push_back(t);
             }
+          comparison_seconds += comparison.seconds();
         });
-    seconds[which] = watch.seconds() / params.rig.views;
+    seconds[which] = (watch.seconds() - comparison_seconds) / params.rig.views;
     std::vector<Eigen::Vector3d> P, D;
     for (Eigen::Index i = 0; i < Eigen::Index(points.size()); ++i) {
       P.push_back(points.positions.row(i).transpose());

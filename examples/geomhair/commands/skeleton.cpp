@@ -21,10 +21,11 @@ int run_skeleton(geomhair_cli::arguments& args) {
   const std::string input = args.positional(0);
   const std::string output = args.require("--output");
 
-  const geomhair::byte_image file = geomhair::read_image(input);
-  // Any non-zero pixel of the first channel is foreground.
+  // Any non-zero pixel of the first channel is foreground (read as floats, so 16-bit images
+  // keep their small values).
+  const geomhair::float_image file = geomhair::read_image_float(input);
   geomhair::byte_image binary(file.width, file.height, 1, 0);
-  for (std::size_t i = 0; i < binary.data.size(); ++i) binary.data[i] = file.at_index(i, 0) != 0;
+  for (std::size_t i = 0; i < binary.data.size(); ++i) binary.data[i] = file.at_index(i, 0) != 0.0f;
 
   geomhair::stopwatch clock;
   const geomhair::byte_image skeleton = geomhair::skeletonize(binary);

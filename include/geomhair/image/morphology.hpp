@@ -21,6 +21,7 @@ namespace detail {
 
 inline void require_binary(const byte_image& img, const char* where) {
   if (img.channels != 1) throw error("needs a single-channel image", where);
+  if (img.pixel_count() > std::size_t(UINT32_MAX)) throw error("image too large (over 2^32 pixels)", where);
 }
 
 // 1D pass over lines (rows when horizontal, else columns): out = 1 where the window
