@@ -57,7 +57,7 @@ TEST_CASE("gabor: orientation of synthetic stripes within 1 degree for every ang
   CHECK_MESSAGE(worst <= 1.0001, "worst at " << worst_index << " degrees: " << worst);
 }
 
-TEST_CASE("gabor: the full-image bank agrees with the per-pixel bank; confidence is low on noise-free flat images") {
+TEST_CASE("gabor: the full-image bank agrees with the per-pixel bank, confidence is low on noise-free flat images") {
   for (double degrees : {0.0, 37.0, 90.0, 151.0}) {
     const auto img = stripes(40, degrees, 0.23);
     const auto response = geomhair::detect_gabor(img);

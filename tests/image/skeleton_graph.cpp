@@ -109,7 +109,7 @@ TEST_CASE("skeleton graph: branch counts, types and lengths of skan's skeleton1 
   CHECK(counts2.count(0) == 0);
 }
 
-TEST_CASE("skeleton graph: isolated pixels are nodes without branches; transposition invariance") {
+TEST_CASE("skeleton graph: isolated pixels are nodes without branches, transposition invariance") {
   const auto g = geomhair::build_skeleton_graph(picture({"1101010101011"}));
   CHECK(g.branches.size() == 2);
   int isolated = 0;
