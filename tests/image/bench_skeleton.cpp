@@ -1,7 +1,9 @@
 // Skeletonization benchmark: geomhair::skeletonize against scikit-image's skeletonize (the peer,
 // run by tests/image/skeleton_peer.py on the same pixels) on a 2048 x 2048 edge image: curvy
 // bands 1 to 5 pixels thick, crossing each other, plus speckle, as a thresholded edge detector
-// gives. Both outputs must agree to the bit. Times are the best of 3 runs each.
+// gives. Both outputs must agree to the bit. Times are the best of 5 runs each, in wall time and
+// in CPU time (both are single-threaded); the ratio line uses CPU time, which preemption on a
+// shared, oversubscribed machine does not inflate (the wall ratio is printed too).
 //
 //   bench_skeleton [--quick]        (--quick: 256 x 256)
 
@@ -13,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 
 #include "image_test_support.hpp"
 
@@ -58,16 +61,18 @@ int main(int argc, char** argv) {
   for (auto v : img.data) on += v;
   std::printf("edge image %dx%d, %zu foreground pixels (%.1f%%)\n", size, size, on, 100.0 * on / img.data.size());
 
-  double ours = 1e30;
+  double ours = 1e30, ours_cpu = 1e30;
   geomhair::byte_image skel;
-  for (int r = 0; r < 3; ++r) {
+  for (int r = 0; r < 5; ++r) {
+    const std::clock_t cpu_start = std::clock();
     geomhair::stopwatch watch;
     skel = geomhair::skeletonize(img);
     ours = std::min(ours, watch.seconds());
+    ours_cpu = std::min(ours_cpu, double(std::clock() - cpu_start) / CLOCKS_PER_SEC);
   }
   std::size_t skel_on = 0;
   for (auto v : skel.data) skel_on += v;
-  std::printf("geomhair::skeletonize: %.4f s, %zu skeleton pixels\n", ours, skel_on);
+  std::printf("geomhair::skeletonize: %.4f s wall, %.4f s CPU, %zu skeleton pixels\n", ours, ours_cpu, skel_on);
 
   if (!geomhair_test::python_has("numpy scipy skimage")) {
     std::printf("GEOMHAIR_SKIPPED: the peer needs python3 with numpy, scipy and scikit-image\n");
@@ -76,20 +81,22 @@ int main(int argc, char** argv) {
   geomhair_test::temp_dir dir("bench_skeleton");
   geomhair::write_file_atomically(dir / "in.bin", image_test::ghsk_bytes({{"edges", img}}));
   std::string output;
-  if (image_test::run_skeleton_peer("run '" + dir / "in.bin" + "' '" + dir / "out.bin" + "' 3", &output) != 0) {
+  if (image_test::run_skeleton_peer("run '" + dir / "in.bin" + "' '" + dir / "out.bin" + "' 5", &output) != 0) {
     std::printf("peer failed: %s\n", output.c_str());
     return 1;
   }
-  double peer = 0;
-  if (std::sscanf(output.c_str() + output.find("seconds"), "seconds %lf", &peer) != 1) {
+  double peer = 0, peer_cpu = 0;
+  const std::size_t at = output.find("seconds");
+  if (at == std::string::npos || std::sscanf(output.c_str() + at, "seconds %lf cpu %lf", &peer, &peer_cpu) != 2) {
     std::printf("cannot read the peer's time: %s\n", output.c_str());
     return 1;
   }
   const auto theirs = image_test::read_ghsk(dir / "out.bin", 1);
   std::size_t differ = 0;
   for (std::size_t i = 0; i < skel.data.size(); ++i) differ += skel.data[i] != theirs[0].images[0].data[i];
-  std::printf("scikit-image skeletonize: %.4f s; pixels that differ: %zu\n", peer, differ);
+  std::printf("scikit-image skeletonize: %.4f s wall, %.4f s CPU; pixels that differ: %zu\n", peer, peer_cpu, differ);
   if (differ != 0) return 1;
-  std::printf("skeletonize_%d: ours=%.6f peer=%.6f ratio=%.3f\n", size, ours, peer, peer / ours);
+  std::printf("wall-time ratio: %.3f\n", peer / ours);
+  std::printf("skeletonize_%d_cpu: ours=%.6f peer=%.6f ratio=%.3f\n", size, ours_cpu, peer_cpu, peer_cpu / ours_cpu);
   return 0;
 }

@@ -54,6 +54,7 @@ TEST_CASE("gabor: orientation of synthetic stripes within 1 degree for every ang
     }
     CHECK(confidence > 0.5);
   }
+  MESSAGE("gabor on stripes: worst orientation error " << worst << " degrees (at " << worst_index << ")");
   CHECK_MESSAGE(worst <= 1.0001, "worst at " << worst_index << " degrees: " << worst);
 }
 

@@ -1,7 +1,8 @@
 """Peer for the skeleton tests and benchmark: scikit-image's skeletonize on the same pixels.
 
   skeleton_peer.py cases OUT            write test cases (inputs and scikit-image's skeletons)
-  skeleton_peer.py run IN OUT [REPEAT]  skeletonize a raw image, print the best time of REPEAT runs
+  skeleton_peer.py run IN OUT [REPEAT]  skeletonize a raw image, print the best wall and CPU time
+                                        of REPEAT runs
 
 Files: b"GHSK", uint32 count, then per image: uint32 name length, name, uint32 height,
 uint32 width, height*width bytes of input (0/1) and, for `cases`, as many of scikit-image's output.
@@ -135,15 +136,16 @@ def main():
     elif sys.argv[1] == 'run':
         repeat = int(sys.argv[4]) if len(sys.argv) > 4 else 1
         results = []
-        best = float('inf')
+        best = best_cpu = float('inf')
         for name, img in read_images(sys.argv[2]):
             for _ in range(repeat):
-                start = time.perf_counter()
+                start, start_cpu = time.perf_counter(), time.process_time()
                 skel = skeletonize(img > 0)
+                best_cpu = min(best_cpu, time.process_time() - start_cpu)
                 best = min(best, time.perf_counter() - start)
             results.append((name, [skel.astype(np.uint8)]))
         write_images(sys.argv[3], results)
-        print(f'seconds {best:.6f}')
+        print(f'seconds {best:.6f} cpu {best_cpu:.6f}')
     else:
         raise SystemExit(__doc__)
 

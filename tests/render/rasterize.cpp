@@ -69,6 +69,8 @@ TEST_CASE("rasterizer: depth and normals of a tessellated sphere match the analy
         if (seen) ++mismatched;
       }
     }
+  MESSAGE("sphere: " << inside << " pixels, worst depth error " << worst_depth << " (chord sag " << sag
+                     << "), worst normal error " << worst_angle * 180 / 3.14159265358979323846 << " degrees");
   CHECK(inside > 2000);
   CHECK(mismatched == 0);
   CHECK(worst_depth < 2.5 * sag);
