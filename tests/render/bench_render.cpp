@@ -1,7 +1,8 @@
 // Render benchmark: head-light render (rasterize + normals + shading) of a ~1M-face mesh at
 // 1024 x 1024, per view, against a textbook serial rasterizer (floating-point barycentric
 // test over each face's bounding box, z-buffer compare) run on the same mesh and views.
-// Target: under 0.3 s per view.
+// Target: under 0.3 s per view. Reports wall and CPU time per view; the ratio line compares the
+// CPU time (work done, not the wait for a core on a shared machine).
 //
 //   bench_render [--quick] [--threads N]      (--quick: ~100K faces at 256 x 256)
 
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <limits>
 #include <vector>
 
@@ -86,22 +88,29 @@ int main(int argc, char** argv) {
   // allocates its buffers (on this machine page faults cost about 10 ms per MB), so the first
   // view is reported apart and the figure is the mean over the other views.
   geomhair::headlight_renderer renderer;
-  double ours_total = 0, peer_total = 0, first = 0;
+  // CPU time (all threads) is measured too: on a shared machine wall time mostly measures the
+  // wait for a core, CPU time measures the work.
+  double ours_total = 0, peer_total = 0, first = 0, ours_cpu = 0, peer_cpu = 0;
   for (std::size_t k = 0; k < cams.size(); ++k) {
+    const std::clock_t cpu_start = std::clock();
     geomhair::stopwatch watch;
     const auto& img = renderer.render(V, F, N, cams[k]);
     const geomhair::raster_buffers& buf = renderer.buffers;
     const double ours = watch.seconds();
+    const std::clock_t cpu_middle = std::clock();
     geomhair::stopwatch peer_watch;
     std::vector<float> depth;
     std::vector<int> face;
     const std::size_t peer_covered = textbook_raster(V, F, cams[k], depth, face);
     const double peer = peer_watch.seconds();
+    const std::clock_t cpu_end = std::clock();
     if (k == 0) {
       first = ours;
     } else {
       ours_total += ours;
       peer_total += peer;
+      ours_cpu += double(cpu_middle - cpu_start) / CLOCKS_PER_SEC;
+      peer_cpu += double(cpu_end - cpu_middle) / CLOCKS_PER_SEC;
     }
     std::printf("view %zu: head-light render %.4f s (%zu pixels covered, mean %.3f); textbook raster %.4f s (%zu)\n", k,
                 ours, buf.covered_count(), [&] {
@@ -111,11 +120,16 @@ int main(int argc, char** argv) {
                 }(),
                 peer, peer_covered);
   }
-  const double ours = ours_total / double(cams.size() - 1), peer = peer_total / double(cams.size() - 1);
-  std::printf("first view (allocating buffers) %.4f s; per later view: ours %.4f s (target < 0.3 s at 1M faces, "
-              "1024^2), textbook %.4f s\n",
-              first, ours, peer);
-  std::printf("render_headlight_%s: ours=%.6f peer=%.6f ratio=%.3f\n", quick ? "quick" : "1M_1024", ours, peer,
-              peer / ours);
+  const double later = double(cams.size() - 1);
+  const double ours = ours_total / later, peer = peer_total / later;
+  ours_cpu /= later;
+  peer_cpu /= later;
+  std::printf("first view (allocating buffers) %.4f s; per later view: ours %.4f s wall (target < 0.3 s at 1M faces, "
+              "1024^2), textbook %.4f s wall; wall-time ratio %.3f\n",
+              first, ours, peer, peer / ours);
+  std::printf("CPU per later view: ours %.4f s over %d threads, textbook %.4f s (serial)\n", ours_cpu,
+              geomhair::thread_count(), peer_cpu);
+  std::printf("render_headlight_%s_cpu: ours=%.6f peer=%.6f ratio=%.3f\n", quick ? "quick" : "1M_1024", ours_cpu,
+              peer_cpu, peer_cpu / ours_cpu);
   return 0;
 }
