@@ -12,6 +12,7 @@
 #include "image/gabor.hpp"
 #include "image/skeletonize.hpp"
 #include "image/skeleton_graph.hpp"
+#include "image/skeleton_json.hpp"
 #include "image/path_orientation.hpp"
 #include "image/lift.hpp"
 #include "image/multiview_orientations.hpp"

@@ -57,6 +57,11 @@ TEST_CASE("driver: geomhair skeleton writes the graph, the paths and a skeleton 
   const auto skel = geomhair::read_image(dir / "skel.png");
   REQUIRE(skel.channels == 1);
   for (std::size_t i = 0; i < skel.data.size(); ++i) CHECK(skel.data[i] == (expected.data[i] ? 255 : 0));
+  // The same image gives the same bytes, whatever the thread count.
+  REQUIRE(geomhair_test::run(cli() + "skeleton " + q(dir / "in.png") + "-o " + q(dir / "again.json") +
+                                 "--quiet --threads 1",
+                             &out) == 0);
+  CHECK(geomhair::read_file(dir / "again.json") == geomhair::read_file(dir / "paths.json"));
   // Bad use: no output (exit 2), unreadable input (exit 1).
   CHECK(geomhair_test::run(cli() + "skeleton " + q(dir / "in.png"), &out) == 2);
   geomhair_test::write_text(dir / "bad.png", "not a png");

@@ -127,6 +127,24 @@ def cases():
         phase = rng.random() * 6.28
         bands |= np.abs(yy - (15 + 17 * k + 4 * np.sin(xx / 9 + phase))) < 1.0 + k * 0.6
     out.append(('bands', bands))
+    # many small random images of every kind above, odd sizes included
+    for k in range(80):
+        h, w = (int(v) for v in rng.integers(1, 64, 2))
+        kind = k % 4
+        if kind == 0:
+            img = rng.random((h, w)) < rng.uniform(0.1, 0.9)
+        elif kind == 1:
+            img = blobs(rng, h, w, rng.uniform(0.5, 5), rng.uniform(-1, 1))
+        elif kind == 2:
+            img = blobs(rng, h, w, rng.uniform(1, 4), -0.5) & ~blobs(rng, h, w, rng.uniform(0.5, 2), 1.0)
+        else:
+            img = np.zeros((h, w), bool)
+            yy, xx = np.mgrid[0:h, 0:w]
+            for _ in range(int(rng.integers(1, 6))):
+                p0, d = rng.uniform(0, [h, w]), rng.standard_normal(2)
+                d /= np.hypot(*d) + 1e-12
+                img |= np.abs((yy - p0[0]) * d[1] - (xx - p0[1]) * d[0]) < rng.uniform(0.4, 2.5)
+        out.append((f'random{k}', img))
     return [(name, [img.astype(np.uint8), skeletonize(img).astype(np.uint8)]) for name, img in out]
 
 

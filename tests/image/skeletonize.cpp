@@ -8,7 +8,7 @@ TEST_CASE("skeletonize is bit-identical to scikit-image on blobs, holes, lines, 
   std::string output;
   REQUIRE_MESSAGE(image_test::run_skeleton_peer("cases '" + dir / "cases.bin" + "'", &output) == 0, output);
   const auto cases = image_test::read_ghsk(dir / "cases.bin", 2);
-  REQUIRE(cases.size() >= 30);
+  REQUIRE(cases.size() >= 110);
   for (const auto& c : cases) {
     const geomhair::byte_image ours = geomhair::skeletonize(c.images[0]);
     std::size_t differ = 0, on = 0;

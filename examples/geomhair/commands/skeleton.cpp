@@ -42,7 +42,7 @@ int run_skeleton(geomhair_cli::arguments& args) {
   settings["min_length"] = path_params.paths.min_length;
   settings["window"] = path_params.window;
   out["path_settings"] = std::move(settings);
-  out["seconds"] = seconds;
+  // (no timing in the file: the same image gives the same bytes)
   out.save(output);
   if (args.has("--skeleton")) {
     geomhair::byte_image png = skeleton;
