@@ -8362,6 +8362,9 @@ struct raster_buffers {
   /// The z-buffer of (depth, face) keys used while rasterizing; kept so that rendering many
   /// views into the same buffers allocates (and page-faults) only once.
   std::vector<std::uint64_t> scratch;
+  /// Per vertex while rasterizing: fixed-point screen x, y (exact in float) and depth; the
+  /// depth is -1 where the vertex needs clipping. Kept for the same reason as `scratch`.
+  std::vector<float> vertex_scratch;
 
   std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(width) + std::size_t(x); }
   std::size_t pixel_count() const { return std::size_t(width) * std::size_t(height); }
@@ -8577,22 +8580,50 @@ inline void rasterize_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
       {0, -cam.fy, H + G - cam.cy, 0},  // v <= H + G
   };
 
+  // Every vertex's fixed-point position, once: faces then only look them up, and corners
+  // shared by faces get bit-identical positions (what makes the edges watertight).
+  const std::size_t nv = std::size_t(V.rows());
+  out.vertex_scratch.resize(3 * nv);
+  float* const projected = out.vertex_scratch.data();
+  if (near_plane > 0) parallel_for(0, nv, [&](std::size_t v) {
+    const Eigen::Vector3d p = corner(Eigen::Index(v));
+    std::int64_t X = 0, Y = 0;
+    const bool inside = detail::raster_vertex(cam, p, near_plane, X, Y);
+    projected[3 * v] = float(X);
+    projected[3 * v + 1] = float(Y);
+    projected[3 * v + 2] = inside ? std::max(float(p.z()), std::numeric_limits<float>::min()) : -1.0f;
+  }, 8192);
+
   if (near_plane > 0) parallel_for(0, nf, [&](std::size_t f) {
     const Eigen::Index fi = Eigen::Index(f);
     const int a = F(fi, 0), b = F(fi, 1), c = F(fi, 2);
+    const float *pa = projected + 3 * std::size_t(a), *pb = projected + 3 * std::size_t(b),
+                *pc = projected + 3 * std::size_t(c);
+    const bool in_a = pa[2] > 0, in_b = pb[2] > 0, in_c = pc[2] > 0;
+    if (in_a && in_b && in_c && !params.cull_back_faces) {
+      detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]), double(pa[2]),
+                                    std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]), std::int64_t(pc[0]),
+                                    std::int64_t(pc[1]), double(pc[2]));
+      return;
+    }
     const Eigen::Vector3d A = corner(a), B = corner(b), C = corner(c);
     if (params.cull_back_faces) {
       const Eigen::Vector3d n = (B - A).cross(C - A);
       if (n.dot(A) >= 0) return;  // normal points away from the camera centre (the origin here)
+      if (in_a && in_b && in_c) {
+        detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]),
+                                      double(pa[2]), std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]),
+                                      std::int64_t(pc[0]), std::int64_t(pc[1]), double(pc[2]));
+        return;
+      }
     }
     std::int64_t X[9], Y[9];
-    const bool in_a = detail::raster_vertex(cam, A, near_plane, X[0], Y[0]);
-    const bool in_b = detail::raster_vertex(cam, B, near_plane, X[1], Y[1]);
-    const bool in_c = detail::raster_vertex(cam, C, near_plane, X[2], Y[2]);
-    if (in_a && in_b && in_c) {
-      detail::raster_fixed_triangle(target, std::uint32_t(f), X[0], Y[0], A.z(), X[1], Y[1], B.z(), X[2], Y[2], C.z());
-      return;
-    }
+    X[0] = in_a ? std::int64_t(pa[0]) : 0;
+    Y[0] = in_a ? std::int64_t(pa[1]) : 0;
+    X[1] = in_b ? std::int64_t(pb[0]) : 0;
+    Y[1] = in_b ? std::int64_t(pb[1]) : 0;
+    X[2] = in_c ? std::int64_t(pc[0]) : 0;
+    Y[2] = in_c ? std::int64_t(pc[1]) : 0;
     if (A.z() < near_plane && B.z() < near_plane && C.z() < near_plane) return;
     Eigen::Vector3d poly[2][9];
     int ids[2][9];  // which original corner a polygon corner is (-1: a crossing point)
@@ -8821,7 +8852,7 @@ inline float_image shade_headlight(const camera& cam, const raster_buffers& buff
 }
 
 /// Renders many views of one mesh, keeping its buffers between views so that only the first
-/// view allocates. After render(), `buffers`, `normals` and `shaded` hold that view's raster
+/// view allocates (one renderer per thread: render() writes its members). After render(), `buffers`, `normals` and `shaded` hold that view's raster
 /// buffers, normal image (see normal_image) and head-light shading.
 struct headlight_renderer {
   raster_params raster;
@@ -8866,6 +8897,16 @@ inline float_image render_headlight(const Eigen::MatrixXd& V, const Eigen::Matri
 /// colour along the segment in 3D. Like the triangle rasterizer, the nearest sample wins through
 /// an atomic minimum of a (depth, segment index) key, so the picture does not depend on the
 /// thread count; segments are clipped at the near plane.
+///
+/// Strands over a shaded mesh:
+/// \code
+///   geomhair::headlight_renderer renderer;
+///   const geomhair::float_image& grey = renderer.render(V, F, N, cam);      // mesh, head-light
+///   geomhair::float_image picture = geomhair::grey_to_rgb(grey);
+///   std::vector<float> depth = renderer.buffers.depth;                     // hide strands behind it
+///   geomhair::rasterize_lines(cam, points, geomhair::polyline_edges(counts), colours, picture, depth);
+///   geomhair::write_png("preview.png", picture);
+/// \endcode
 
 #include <algorithm>
 #include <cmath>
@@ -9196,6 +9237,7 @@ namespace detail {
 
 inline void require_binary(const byte_image& img, const char* where) {
   if (img.channels != 1) throw error("needs a single-channel image", where);
+  if (img.pixel_count() > std::size_t(UINT32_MAX)) throw error("image too large (over 2^32 pixels)", where);
 }
 
 // 1D pass over lines (rows when horizontal, else columns): out = 1 where the window
@@ -10501,70 +10543,84 @@ inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g,
     return path;
   };
 
-  for (int c = 0; c < g.component_count; ++c) {
-    std::vector<skeleton_path> found;
-    while (true) {
-      // Pieces of this component's node graph still connected by unused branches.
-      std::vector<detail::node_step> best_steps;
-      double best_length = -1;
-      std::vector<std::size_t> piece;
-      ++stamp;
-      for (std::size_t start : nodes_of[std::size_t(c)]) {
-        if (piece_stamp[start] == stamp) continue;
-        bool has_edge = false;
-        for (const auto& e : adjacency[start]) has_edge |= !used[e.second];
-        if (!has_edge) continue;
-        // Collect the piece.
-        piece.clear();
-        std::size_t edges = 0;
-        std::vector<std::size_t> stack{start};
-        piece_stamp[start] = stamp;
-        while (!stack.empty()) {
-          const std::size_t v = stack.back();
-          stack.pop_back();
-          piece.push_back(v);
-          for (const auto& [w, b] : adjacency[v]) {
-            if (used[b]) continue;
-            ++edges;
-            if (piece_stamp[w] != stamp) {
-              piece_stamp[w] = stamp;
-              stack.push_back(w);
-            }
-          }
-        }
-        edges /= 2;
-        std::sort(piece.begin(), piece.end());
-        std::size_t s = piece.front(), t = piece.front();
-        double length = -1;
-        if (edges + 1 == piece.size() || piece.size() > std::size_t(params.exact_node_limit)) {
-          const std::size_t u = dijkstra(piece.front());
-          const std::size_t v = dijkstra(u);
-          s = u;
-          t = v;
-          length = dist[v];
-        } else {
-          for (std::size_t u : piece) {
-            const std::size_t v = dijkstra(u);
-            if (dist[v] > length) {
-              length = dist[v];
-              s = u;
-              t = v;
-            }
-          }
-          dijkstra(s);
-        }
-        if (length > best_length) {
-          best_length = length;
-          best_steps = trace(s, t);
+  // The longest path of the piece (nodes still joined by unused branches) around `start`.
+  struct piece_best {
+    double length = -1;
+    std::vector<detail::node_step> steps;
+    std::vector<std::size_t> nodes;
+  };
+  auto best_in_piece = [&](std::size_t start) {
+    piece_best best;
+    std::size_t edges = 0;
+    std::vector<std::size_t> stack{start};
+    piece_stamp[start] = stamp;
+    while (!stack.empty()) {
+      const std::size_t v = stack.back();
+      stack.pop_back();
+      best.nodes.push_back(v);
+      for (const auto& [w, b] : adjacency[v]) {
+        if (used[b]) continue;
+        ++edges;
+        if (piece_stamp[w] != stamp) {
+          piece_stamp[w] = stamp;
+          stack.push_back(w);
         }
       }
-      if (best_length < 0 || best_steps.empty()) break;
-      skeleton_path path = emit(best_steps, c);
-      if (path.length < params.min_length) break;
-      found.push_back(std::move(path));
-      if (!params.greedy) break;
     }
-    for (auto& p : found) result.push_back(std::move(p));
+    edges /= 2;
+    if (edges == 0) return best;
+    std::sort(best.nodes.begin(), best.nodes.end());
+    std::size_t s = best.nodes.front(), t = best.nodes.front();
+    if (edges + 1 == best.nodes.size() || best.nodes.size() > std::size_t(params.exact_node_limit)) {
+      // A tree: the double sweep is exact.
+      s = dijkstra(best.nodes.front());
+      t = dijkstra(s);
+      best.length = dist[t];
+    } else {
+      for (std::size_t u : best.nodes) {
+        const std::size_t v = dijkstra(u);
+        if (dist[v] > best.length) {
+          best.length = dist[v];
+          s = u;
+          t = v;
+        }
+      }
+      dijkstra(s);
+    }
+    best.steps = trace(s, t);
+    return best;
+  };
+
+  for (int c = 0; c < g.component_count; ++c) {
+    // Pieces by their longest path, longest first (ties: the piece found first).
+    std::vector<piece_best> pieces;
+    using entry = std::pair<double, std::size_t>;
+    auto order = [](const entry& a, const entry& b) { return a.first != b.first ? a.first < b.first : a.second > b.second; };
+    std::priority_queue<entry, std::vector<entry>, decltype(order)> queue(order);
+    auto add_pieces = [&](const std::vector<std::size_t>& nodes) {
+      ++stamp;
+      for (std::size_t v : nodes) {
+        if (piece_stamp[v] == stamp) continue;
+        piece_best best = best_in_piece(v);
+        if (best.length < 0 || best.steps.empty()) continue;
+        queue.push({best.length, pieces.size()});
+        pieces.push_back(std::move(best));
+      }
+    };
+    add_pieces(nodes_of[std::size_t(c)]);
+    while (!queue.empty()) {
+      const entry top = queue.top();
+      queue.pop();
+      if (top.first < params.min_length) break;
+      piece_best& piece = pieces[top.second];
+      skeleton_path path = emit(piece.steps, c);
+      if (path.length >= params.min_length) result.push_back(std::move(path));
+      if (!params.greedy) break;
+      // The piece lost the path's branches: what is left of it splits into new pieces.
+      const std::vector<std::size_t> nodes = std::move(piece.nodes);
+      piece = piece_best();
+      add_pieces(nodes);
+    }
   }
   // Cycles: isolated ones and loops at junctions.
   for (std::size_t b = 0; b < nb; ++b) {
@@ -10582,6 +10638,114 @@ inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g,
 
 }  // namespace geomhair
 // ---- end geomhair/image/skeleton_graph.hpp
+// ---- begin geomhair/image/skeleton_json.hpp
+/// \file skeleton_json.hpp
+/// A skeleton graph and its paths as JSON (the `geomhair skeleton` output):
+/// \code
+/// { "width": W, "height": H, "skeleton_pixels": n, "components": c,
+///   "angle_convention": "...",
+///   "nodes":    [ {"id", "kind": "tip"|"junction"|"isolated", "x", "y", "component", "pixels": [[x, y], ...]} ],
+///   "branches": [ {"id", "source", "target", "type": "tip-tip"|"tip-junction"|"junction-junction"|"cycle",
+///                  "type_code": 0..3 (skan's numbering), "length", "component", "pixels": [[x, y], ...]} ],
+///   "paths":    [ {"id", "length", "closed", "component", "pixels": [[x, y], ...], "angles": [...]} ] }
+/// \endcode
+/// Pixels are [column, row]; node x, y are centroids in the same units; an isolated cycle's
+/// branch has source and target -1; path angles are radians (see path_orientation.hpp).
+/// `geomhair skeleton` writes the graph of the skeleton itself and the paths of
+/// extract_orientation_paths (after its clean-up), and adds "path_settings" and "seconds".
+
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+inline const char* branch_type_name(branch_type t) {
+  switch (t) {
+    case branch_type::tip_tip: return "tip-tip";
+    case branch_type::tip_junction: return "tip-junction";
+    case branch_type::junction_junction: return "junction-junction";
+    case branch_type::cycle: return "cycle";
+  }
+  return "unknown";
+}
+
+inline const char* node_kind_name(node_kind k) {
+  switch (k) {
+    case node_kind::tip: return "tip";
+    case node_kind::junction: return "junction";
+    case node_kind::isolated: return "isolated";
+  }
+  return "unknown";
+}
+
+namespace detail {
+inline json pixel_list(const std::vector<std::uint32_t>& pixels, int width) {
+  json list = json::array();
+  for (std::uint32_t p : pixels)
+    list.push_back(json::array({json(p % std::uint32_t(width)), json(p / std::uint32_t(width))}));
+  return list;
+}
+}  // namespace detail
+
+/// The graph `g`, and optionally `paths` with their per-pixel `angles` (may be empty), as JSON.
+inline json skeleton_to_json(const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
+                             const std::vector<std::vector<float>>& angles = {}) {
+  json out = json::object();
+  out["width"] = g.width;
+  out["height"] = g.height;
+  out["skeleton_pixels"] = g.pixels.size();
+  out["components"] = g.component_count;
+  out["angle_convention"] = "radians in [0, pi): line direction atan2(dy, dx), x to the right, y down";
+  json nodes = json::array();
+  for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+    const auto& n = g.nodes[i];
+    json j = json::object();
+    j["id"] = i;
+    j["kind"] = node_kind_name(n.kind);
+    j["x"] = n.x;
+    j["y"] = n.y;
+    j["component"] = n.component;
+    j["pixels"] = detail::pixel_list(n.pixels, g.width);
+    nodes.push_back(std::move(j));
+  }
+  out["nodes"] = std::move(nodes);
+  json branches = json::array();
+  for (std::size_t i = 0; i < g.branches.size(); ++i) {
+    const auto& b = g.branches[i];
+    json j = json::object();
+    j["id"] = i;
+    j["source"] = b.source;
+    j["target"] = b.target;
+    j["type"] = branch_type_name(b.type);
+    j["type_code"] = int(b.type);
+    j["length"] = b.length;
+    j["component"] = b.component;
+    j["pixels"] = detail::pixel_list(b.pixels, g.width);
+    branches.push_back(std::move(j));
+  }
+  out["branches"] = std::move(branches);
+  json list = json::array();
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    json j = json::object();
+    j["id"] = i;
+    j["length"] = paths[i].length;
+    j["closed"] = paths[i].closed;
+    j["component"] = paths[i].component;
+    j["pixels"] = detail::pixel_list(paths[i].pixels, g.width);
+    if (i < angles.size()) {
+      json a = json::array();
+      for (float v : angles[i]) a.push_back(json(double(v)));
+      j["angles"] = std::move(a);
+    }
+    list.push_back(std::move(j));
+  }
+  out["paths"] = std::move(list);
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/skeleton_json.hpp
 // ---- begin geomhair/image/path_orientation.hpp
 /// \file path_orientation.hpp
 /// Per-pixel 2D orientations from skeleton paths (the GeomHair paper's step after
