@@ -21,19 +21,28 @@ int run_skeleton(geomhair_cli::arguments& args) {
   const std::string input = args.positional(0);
   const std::string output = args.require("--output");
 
-  const geomhair::byte_image file = geomhair::read_image(input);
-  // Any non-zero pixel of the first channel is foreground.
+  // Any non-zero pixel of the first channel is foreground (read as floats, so 16-bit images
+  // keep their small values).
+  const geomhair::float_image file = geomhair::read_image_float(input);
   geomhair::byte_image binary(file.width, file.height, 1, 0);
-  for (std::size_t i = 0; i < binary.data.size(); ++i) binary.data[i] = file.at_index(i, 0) != 0;
+  for (std::size_t i = 0; i < binary.data.size(); ++i) binary.data[i] = file.at_index(i, 0) != 0.0f;
 
   geomhair::stopwatch clock;
   const geomhair::byte_image skeleton = geomhair::skeletonize(binary);
   const geomhair::skeleton_graph graph = geomhair::build_skeleton_graph(skeleton);
-  const geomhair::orientation_paths paths = geomhair::extract_orientation_paths(skeleton);
+  // Paths as in the paper: small components dropped, spurs pruned, longest continuous paths.
+  const geomhair::orientation_path_params path_params;
+  const geomhair::orientation_paths paths = geomhair::extract_orientation_paths(skeleton, path_params);
   const double seconds = clock.seconds();
 
   geomhair::json out = geomhair::skeleton_to_json(graph, paths.paths, paths.angles);
-  out["seconds"] = seconds;
+  geomhair::json settings = geomhair::json::object();
+  settings["min_component_pixels"] = path_params.min_component_pixels;
+  settings["spur_length"] = path_params.spur_length;
+  settings["min_length"] = path_params.paths.min_length;
+  settings["window"] = path_params.window;
+  out["path_settings"] = std::move(settings);
+  // (no timing in the file: the same image gives the same bytes)
   out.save(output);
   if (args.has("--skeleton")) {
     geomhair::byte_image png = skeleton;
