@@ -126,15 +126,15 @@ TEST_CASE("cli scan-mesh and preview") {
   // Joined with a head mesh file (the proxy written by synth): closed, and the same bytes twice.
   for (const char* name : {"joined1.ply", "joined2.ply"})
     REQUIRE(cli("scan-mesh " + (dir / "p.obj") + " -o " + (dir / name) + " --head " + (dir / "head.ply") +
-                    " --voxel 0.006 --quiet") == 0);
+                    " --voxel 0.01 --quiet") == 0);
   const geomhair::mesh_arrays joined = geomhair::read_mesh(dir / "joined1.ply");
   const geomhair::HalfedgeMesh joined_mesh(joined.V, joined.F);
   CHECK(joined_mesh.repairs().total() == 0);
   CHECK(joined_mesh.num_border_halfedges() == 0);
   // The head is inside the joined surface's box (within a voxel or two).
   const geomhair::mesh_arrays head = geomhair::read_mesh(dir / "head.ply");
-  CHECK((joined.V.colwise().minCoeff() - head.V.colwise().minCoeff()).maxCoeff() < 0.012);
-  CHECK((head.V.colwise().maxCoeff() - joined.V.colwise().maxCoeff()).maxCoeff() < 0.012);
+  CHECK((joined.V.colwise().minCoeff() - head.V.colwise().minCoeff()).maxCoeff() < 0.02);
+  CHECK((head.V.colwise().maxCoeff() - joined.V.colwise().maxCoeff()).maxCoeff() < 0.02);
   CHECK(geomhair::read_file(dir / "joined1.ply") == geomhair::read_file(dir / "joined2.ply"));
   REQUIRE(cli("preview " + (dir / "p.obj") + " -o " + (dir / "p.png") + " --head " + (dir / "head.ply") +
                   " --views front,back --size 96 --quiet") == 0);
