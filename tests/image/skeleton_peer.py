@@ -1,7 +1,8 @@
 """Peer for the skeleton tests and benchmark: scikit-image's skeletonize on the same pixels.
 
   skeleton_peer.py cases OUT            write test cases (inputs and scikit-image's skeletons)
-  skeleton_peer.py run IN OUT [REPEAT]  skeletonize a raw image, print the best time of REPEAT runs
+  skeleton_peer.py run IN OUT [REPEAT]  skeletonize a raw image, print the best wall and CPU time
+                                        of REPEAT runs
 
 Files: b"GHSK", uint32 count, then per image: uint32 name length, name, uint32 height,
 uint32 width, height*width bytes of input (0/1) and, for `cases`, as many of scikit-image's output.
@@ -126,6 +127,24 @@ def cases():
         phase = rng.random() * 6.28
         bands |= np.abs(yy - (15 + 17 * k + 4 * np.sin(xx / 9 + phase))) < 1.0 + k * 0.6
     out.append(('bands', bands))
+    # many small random images of every kind above, odd sizes included
+    for k in range(80):
+        h, w = (int(v) for v in rng.integers(1, 64, 2))
+        kind = k % 4
+        if kind == 0:
+            img = rng.random((h, w)) < rng.uniform(0.1, 0.9)
+        elif kind == 1:
+            img = blobs(rng, h, w, rng.uniform(0.5, 5), rng.uniform(-1, 1))
+        elif kind == 2:
+            img = blobs(rng, h, w, rng.uniform(1, 4), -0.5) & ~blobs(rng, h, w, rng.uniform(0.5, 2), 1.0)
+        else:
+            img = np.zeros((h, w), bool)
+            yy, xx = np.mgrid[0:h, 0:w]
+            for _ in range(int(rng.integers(1, 6))):
+                p0, d = rng.uniform(0, [h, w]), rng.standard_normal(2)
+                d /= np.hypot(*d) + 1e-12
+                img |= np.abs((yy - p0[0]) * d[1] - (xx - p0[1]) * d[0]) < rng.uniform(0.4, 2.5)
+        out.append((f'random{k}', img))
     return [(name, [img.astype(np.uint8), skeletonize(img).astype(np.uint8)]) for name, img in out]
 
 
@@ -135,15 +154,16 @@ def main():
     elif sys.argv[1] == 'run':
         repeat = int(sys.argv[4]) if len(sys.argv) > 4 else 1
         results = []
-        best = float('inf')
+        best = best_cpu = float('inf')
         for name, img in read_images(sys.argv[2]):
             for _ in range(repeat):
-                start = time.perf_counter()
+                start, start_cpu = time.perf_counter(), time.process_time()
                 skel = skeletonize(img > 0)
+                best_cpu = min(best_cpu, time.process_time() - start_cpu)
                 best = min(best, time.perf_counter() - start)
             results.append((name, [skel.astype(np.uint8)]))
         write_images(sys.argv[3], results)
-        print(f'seconds {best:.6f}')
+        print(f'seconds {best:.6f} cpu {best_cpu:.6f}')
     else:
         raise SystemExit(__doc__)
 
