@@ -220,6 +220,28 @@ TEST_CASE("hair-like grooves: ridges and ravines along the grooves give guides a
     const auto guides = geomhair::crest_orientations(result.lines);
     std::size_t ridges = 0, along = 0, counted = 0;
     for (const auto& line : result.lines) ridges += line.type == geomhair::crest_type::ridge;
+    // Analytic truth: the surface is mirror-symmetric about the meridian planes through the
+    // groove crests (sin 16 phi = 1) and troughs (sin 16 phi = -1), so ridges lie on the first
+    // and ravines on the second. Distance along the parallel to the nearest such meridian:
+    double worst = 0, mean = 0;
+    std::size_t near = 0;
+    for (const auto& line : result.lines) {
+      const double phase = line.type == geomhair::crest_type::ridge ? M_PI / 2 : -M_PI / 2;
+      for (const auto& p : line.points) {
+        if (std::abs(p.z()) > 0.6) continue;
+        const double off = std::remainder(16 * std::atan2(p.y(), p.x()) - phase, 2 * M_PI) / 16;
+        const double d = std::abs(off) * std::hypot(p.x(), p.y());
+        worst = std::max(worst, d);
+        mean += d;
+        ++near;
+      }
+    }
+    REQUIRE(near > 500);
+    mean /= double(near);
+    MESSAGE("noise " << noise << ": distance of line points to their meridian: mean " << mean / geomhair_test::diagonal(m)
+                     << " D, worst " << worst / geomhair_test::diagonal(m) << " D (groove period " << 2 * M_PI / 16 << ")");
+    CHECK(mean < 0.002 * geomhair_test::diagonal(m));
+    CHECK(worst < 0.01 * geomhair_test::diagonal(m));
     for (std::size_t i = 0; i < guides.size(); ++i) {
       const Eigen::Vector3d p = guides.positions.row(Eigen::Index(i)).transpose();
       if (std::abs(p.z()) > 0.6) continue;  // the grooves meet at the poles
