@@ -47,6 +47,7 @@ TEST_CASE("crest lines are identical on HalfedgeMesh and OpenMesh and CGAL Surfa
   for (Eigen::Index f = 0; f < patch.F.rows(); ++f) std::swap(patch.F(f, 1), patch.F(f, 2));
   meshes.emplace_back("paraboloid patch", patch);
   meshes.emplace_back("torus", geomhair_test::torus(1.0, 0.35, 80, 30));
+  meshes.emplace_back("open cylinder", geomhair_test::cylinder(0.5, 2.0, 40, 40));
   for (const auto& [name, m] : meshes) {
     INFO(name);
     const geomhair::HalfedgeMesh builtin(m.V, m.F);
