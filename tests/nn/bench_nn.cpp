@@ -4,7 +4,7 @@
 //  2. forward (inference) of TEED at 512×512.
 // Prints median times (after two warm-up runs), the peak memory each workload adds (VmHWM after
 // /proc/self/clear_refs, minus the resident size before the first run, with the model and inputs
-// already built), and the ratio line.
+// already built; PyTorch runs each workload in its own process), and the ratio line.
 //
 // usage: bench_nn [--quick] [--threads T] [--reps R]
 #include <geomhair/core/stopwatch.hpp>
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
               quick ? " (quick sizes)" : "");
 
   // --- geomhair: U-Net training step
-  double ours_unet, ours_unet_mb, ours_teed, ours_teed_mb;
+  double ours_unet, ours_unet_mb, ours_teed, ours_teed_mb, ours_process_mb;
   long unet_params, teed_params;
   {
     nn::parameter_store store;
@@ -111,6 +111,7 @@ int main(int argc, char** argv) {
     const long base = status_kb("VmRSS");
     ours_unet = timed(step, reps);
     ours_unet_mb = double(status_kb("VmHWM") - base) / 1024.0;
+    ours_process_mb = double(status_kb("VmHWM")) / 1024.0;
   }
   // --- geomhair: TEED inference
   {
@@ -130,19 +131,26 @@ int main(int argc, char** argv) {
     ours_teed = timed(infer, reps);
     ours_teed_mb = double(status_kb("VmHWM") - base) / 1024.0;
   }
-  const double ours_process_mb = double(status_kb("VmHWM")) / 1024.0;
+  ours_process_mb = std::max(ours_process_mb, double(status_kb("VmHWM")) / 1024.0);
+  double peer_process_mb = 0;
 
-  // --- PyTorch, same sizes and threads
+  // --- PyTorch, same sizes and threads, one process per workload (as ours, each workload's peak
+  // then counts every buffer it needs rather than reusing what the previous one left in the heap).
   std::string peer_json;
-  const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() + "/tests/nn/bench_nn_peer.py' " +
-                          std::to_string(threads) + " " + std::to_string(batch) + " " + std::to_string(size) + " " +
-                          std::to_string(cin) + " " + std::to_string(ch0) + " " + std::to_string(ch1) + " " +
-                          std::to_string(cond) + " " + std::to_string(teed_size) + " " + std::to_string(reps);
-  const int status = geomhair_test::run(cmd, &peer_json);
-  if (status != 0 || peer_json.find("unet_seconds") == std::string::npos) {
-    std::printf("%s\n", peer_json.c_str());
-    std::printf("GEOMHAIR_SKIPPED: the PyTorch peer did not run\n");
-    return 0;
+  for (const char* workload : {"unet", "teed"}) {
+    const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() + "/tests/nn/bench_nn_peer.py' " +
+                            std::to_string(threads) + " " + std::to_string(batch) + " " + std::to_string(size) + " " +
+                            std::to_string(cin) + " " + std::to_string(ch0) + " " + std::to_string(ch1) + " " +
+                            std::to_string(cond) + " " + std::to_string(teed_size) + " " + std::to_string(reps) + " " + workload;
+    std::string part;
+    const int status = geomhair_test::run(cmd, &part);
+    if (status != 0 || part.find(std::string("\"") + workload + "_seconds") == std::string::npos) {
+      std::printf("%s\n", part.c_str());
+      std::printf("GEOMHAIR_SKIPPED: the PyTorch peer did not run\n");
+      return 0;
+    }
+    peer_json += part;
+    peer_process_mb = std::max(peer_process_mb, number_after(part, "process_peak_mb"));
   }
   const double peer_unet = number_after(peer_json, "unet_seconds"), peer_teed = number_after(peer_json, "teed_seconds");
   std::printf("U-Net %dx%dx%d batch %d, channels %d/%d, 2 res blocks/level, attention 16x16: %ld parameters (peer %.0f)\n",
@@ -156,7 +164,7 @@ int main(int argc, char** argv) {
               peer_teed / ours_teed);
   std::printf("  peak memory added ours %8.1f MB   peer %8.1f MB\n", ours_teed_mb, number_after(peer_json, "teed_peak_mb"));
   std::printf("process peak RSS   ours %8.1f MB   peer %8.1f MB (includes the libraries)\n", ours_process_mb,
-              number_after(peer_json, "process_peak_mb"));
+              peer_process_mb);
   const double ours = ours_unet + ours_teed, peer = peer_unet + peer_teed;
   std::printf("bench_nn: ours=%.4f peer=%.4f ratio=%.3f\n", ours, peer, peer / ours);
   return 0;

@@ -46,10 +46,21 @@ def timed(fn, reps):
 
 def main():
     threads, batch, size, cin, ch0, ch1, cond, teed_size, reps = [int(a) for a in sys.argv[1:10]]
+    # One workload per process (the bench runs this script once for each): memory a finished
+    # workload leaves in the allocator's heap would otherwise hide part of the next one's peak.
+    workload = sys.argv[10] if len(sys.argv) > 10 else "both"
     torch.set_num_threads(threads)
     torch.manual_seed(0)
     out = {"threads": torch.get_num_threads()}
+    if workload in ("both", "unet"):
+        run_unet(out, batch, size, cin, ch0, ch1, cond, reps)
+    if workload in ("both", "teed"):
+        run_teed(out, teed_size, reps)
+    out["process_peak_mb"] = status_kb("VmHWM") / 1024.0
+    print(json.dumps(out))
 
+
+def run_unet(out, batch, size, cin, ch0, ch1, cond, reps):
     meta = {"in_channels": str(cin), "out_channels": str(cin), "channels": f"{ch0},{ch1}", "res_blocks": "2",
             "attention_levels": "1", "heads": "4", "norm_groups": "32", "cond_dim": str(cond), "film": "1",
             "cross_attention": "1"}
@@ -69,8 +80,9 @@ def main():
     out["unet_seconds"] = timed(step, reps)
     out["unet_peak_mb"] = (status_kb("VmHWM") - base) / 1024.0
     out["unet_parameters"] = sum(p.numel() for p in net.parameters())
-    del net, x, target
 
+
+def run_teed(out, teed_size, reps):
     model = torch_peer.TEED().eval()
     img = torch.randn(1, 3, teed_size, teed_size) * 50
 
@@ -83,8 +95,6 @@ def main():
     out["teed_seconds"] = timed(infer, reps)
     out["teed_peak_mb"] = (status_kb("VmHWM") - base) / 1024.0
     out["teed_parameters"] = sum(p.numel() for p in model.parameters())
-    out["process_peak_mb"] = status_kb("VmHWM") / 1024.0
-    print(json.dumps(out))
 
 
 if __name__ == "__main__":
