@@ -1515,6 +1515,7 @@ concept halfedge_mesh = is_halfedge_mesh_v<Mesh>;
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 
 namespace geomhair {
@@ -1687,7 +1688,107 @@ inline void triangulate_polygons(const Eigen::MatrixXd& V, const polygon_list& P
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
+// ---- begin geomhair/mesh/detail/huge_pages.hpp
+/// \file huge_pages.hpp
+/// Large buffers backed by transparent huge pages where the system offers them (Linux
+/// `madvise(MADV_HUGEPAGE)`); elsewhere these helpers only allocate.
+///
+/// A mesh of a million faces needs tens of megabytes of fresh arrays per operation, and on
+/// virtual machines each 4 KiB page fault can cost tens of microseconds: asking for 2 MiB pages
+/// before the memory is first touched makes that cost 512 times smaller (and TLB misses rarer).
+/// The advice is a hint: when huge pages are unavailable nothing changes but speed.
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+namespace detail {
+
+/// Buffers at least this large get the advice (smaller ones gain nothing).
+constexpr std::size_t huge_page_threshold = std::size_t(4) << 20;
+
+/// Advises the kernel to back [data, data + bytes) with huge pages; call before first touch.
+inline void advise_huge_pages(const void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (!data || bytes < huge_page_threshold) return;
+  const std::uintptr_t page = std::uintptr_t(2) << 20;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
+  if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+/// v.resize(n), with fresh large storage advised to use huge pages before it is touched.
+template <class T, class A>
+void resize_huge(std::vector<T, A>& v, std::size_t n) {
+  if (n > v.capacity() && n * sizeof(T) >= huge_page_threshold) {
+    std::vector<T, A> fresh;
+    fresh.reserve(n);
+    advise_huge_pages(fresh.data(), n * sizeof(T));
+    fresh.assign(v.begin(), v.end());
+    v.swap(fresh);
+  }
+  v.resize(n);
+}
+
+/// v.assign(n, value), the same way.
+template <class T, class A>
+void assign_huge(std::vector<T, A>& v, std::size_t n, const T& value) {
+  if (n > v.capacity() && n * sizeof(T) >= huge_page_threshold) {
+    std::vector<T, A> fresh;
+    fresh.reserve(n);
+    advise_huge_pages(fresh.data(), n * sizeof(T));
+    v.swap(fresh);
+  }
+  v.assign(n, value);
+}
+
+/// M.resize(rows, cols) for a dynamic Eigen matrix, advised before first touch (Eigen does not
+/// initialize on resize).
+template <class Derived>
+void resize_huge(Eigen::PlainObjectBase<Derived>& M, Eigen::Index rows, Eigen::Index cols) {
+  const bool fresh = M.rows() * M.cols() != rows * cols;
+  M.resize(rows, cols);
+  if (fresh) advise_huge_pages(M.data(), std::size_t(rows * cols) * sizeof(typename Derived::Scalar));
+}
+
+/// The whole file as bytes in a huge-page buffer (like geomhair::read_file, for big meshes).
+/// Throws `error` naming the file when it cannot be opened or read.
+inline std::vector<char> read_file_buffer(const std::string& path) {
+  struct closer {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  std::unique_ptr<std::FILE, closer> file(std::fopen(path.c_str(), "rb"));
+  if (!file) throw error("cannot open file for reading", path);
+  if (std::fseek(file.get(), 0, SEEK_END) != 0) throw error("cannot determine the file size", path);
+  const long size = std::ftell(file.get());
+  if (size < 0 || std::fseek(file.get(), 0, SEEK_SET) != 0) throw error("cannot determine the file size", path);
+  std::vector<char> bytes;
+  resize_huge(bytes, std::size_t(size));
+  if (size > 0 && std::fread(bytes.data(), 1, std::size_t(size), file.get()) != std::size_t(size))
+    throw error("read failed", path);
+  return bytes;
+}
+
+}  // namespace detail
+}  // namespace geomhair
+// ---- end geomhair/mesh/detail/huge_pages.hpp
 
 namespace geomhair {
 
@@ -1788,11 +1889,9 @@ class HalfedgeMesh {
       if (F.cols() < 3) throw error("faces need at least 3 columns, got " + std::to_string(F.cols()), "HalfedgeMesh");
       build_from_polygons(V, polygon_list::from_matrix(F), options, progress);
     } else {
-      std::vector<int> origin(static_cast<std::size_t>(F.rows()));
-      for (std::size_t i = 0; i < origin.size(); ++i) origin[i] = static_cast<int>(i);
       repairs_ = {};
       repairs_.input_faces = static_cast<std::size_t>(F.rows());
-      build(V, F, std::move(origin), options, progress);
+      build(V, F, {}, options, progress);  // no origin map: face f is input face f
     }
   }
 
@@ -1958,6 +2057,10 @@ class HalfedgeMesh {
     return merged;
   }
 
+  static std::size_t nxt(std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
+  static std::size_t prv(std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
+
+  // `face_origin`: the input face of each row of F_in, or empty for the identity.
   void build(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F_in, std::vector<int> face_origin,
              const halfedge_mesh_options& options, const progress_callback& progress) {
     check_positions(V_in);
@@ -1965,65 +2068,89 @@ class HalfedgeMesh {
     repairs_.input_vertices = nv_in;
     const int nv_int = static_cast<int>(nv_in);
     if (F_in.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "HalfedgeMesh");
-    report_progress(progress, "half-edge mesh: checking faces", 0, 4);
+    report_progress(progress, "half-edge mesh", 0, 4, "checking faces");
 
-    // Corners, welded; faces that survive the per-face checks.
     std::vector<int> weld_map;
     if (options.weld_vertices) {
       if (!(options.weld_tolerance >= 0) || !std::isfinite(options.weld_tolerance))
         throw error("weld tolerance must be finite and >= 0", "HalfedgeMesh");
       repairs_.vertices_welded = weld(V_in, options.weld_tolerance, weld_map);
     }
+    // Halfedge 3f+k runs from corner k to corner k+1 of kept face f and stores its target, so
+    // corner k of face f is to_vertex[3f + (k+2) % 3]. Faces that fail a check are skipped.
     const std::size_t nf_in = static_cast<std::size_t>(F_in.rows());
-    std::vector<int> tri;
-    tri.reserve(3 * nf_in);
-    std::vector<int> kept_origin;
-    kept_origin.reserve(nf_in);
+    std::vector<int> to_vertex, kept_origin;
+    detail::resize_huge(to_vertex, 3 * nf_in);
+    detail::resize_huge(kept_origin, nf_in);
     const double area_limit2 = 4.0 * options.min_face_area * std::max(options.min_face_area, 0.0);
+    std::size_t kept = 0;
+    const int* col0 = F_in.data();
+    const int* col1 = col0 + nf_in;
+    const int* col2 = col1 + nf_in;
     for (std::size_t f = 0; f < nf_in; ++f) {
-      int c[3];
+      int c[3] = {col0[f], col1[f], col2[f]};
       for (int k = 0; k < 3; ++k) {
-        const int i = F_in(Eigen::Index(f), k);
-        if (i < 0 || i >= nv_int)
-          throw error("face " + std::to_string(face_origin[f]) + " references vertex " + std::to_string(i) +
+        if (c[k] < 0 || c[k] >= nv_int)
+          throw error("face " + std::to_string(face_origin.empty() ? int(f) : face_origin[f]) + " references vertex " +
+                          std::to_string(c[k]) +
                           ", but there are " + std::to_string(nv_in) + " vertices",
                       "HalfedgeMesh");
-        c[k] = options.weld_vertices ? weld_map[static_cast<std::size_t>(i)] : i;
+        if (options.weld_vertices) c[k] = weld_map[static_cast<std::size_t>(c[k])];
       }
       if (c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) {
         ++repairs_.degenerate_faces;
         continue;
       }
       if (options.drop_zero_area_faces) {
-        const Eigen::Vector3d a = V_in.row(c[0]), b = V_in.row(c[1]), d = V_in.row(c[2]);
-        if ((b - a).cross(d - a).squaredNorm() <= area_limit2) {
+        const double ax = V_in(c[0], 0), ay = V_in(c[0], 1), az = V_in(c[0], 2);
+        const double ux = V_in(c[1], 0) - ax, uy = V_in(c[1], 1) - ay, uz = V_in(c[1], 2) - az;
+        const double wx = V_in(c[2], 0) - ax, wy = V_in(c[2], 1) - ay, wz = V_in(c[2], 2) - az;
+        const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+        if (nx * nx + ny * ny + nz * nz <= area_limit2) {
           ++repairs_.zero_area_faces;
           continue;
         }
       }
-      tri.insert(tri.end(), c, c + 3);
-      kept_origin.push_back(face_origin[f]);
+      to_vertex[3 * kept] = c[1];
+      to_vertex[3 * kept + 1] = c[2];
+      to_vertex[3 * kept + 2] = c[0];
+      kept_origin[kept] = face_origin.empty() ? static_cast<int>(f) : face_origin[f];
+      ++kept;
     }
-    drop_duplicate_faces(nv_in, tri, kept_origin);
-    report_progress(progress, "half-edge mesh: matching edges", 1, 4);
+    to_vertex.resize(3 * kept);
+    kept_origin.resize(kept);
+    face_origin = std::vector<int>();
+    report_progress(progress, "half-edge mesh", 1, 4, "matching edges");
 
-    // Halfedge 3f+k runs from corner k to corner k+1.
+    // Duplicate faces show up in edge matching: the same orientation makes edges with more than
+    // two halfedges or with two running the same way; the reverse orientation makes a face whose
+    // three edges all pair with one other face. Only then is the full duplicate search needed.
+    std::vector<int> opposite;
+    const bool irregular = match_edges(nv_in, to_vertex, opposite, false);
+    bool reversed_duplicate = false;
+    for (std::size_t f = 0; f < kept && !reversed_duplicate; ++f) {
+      const int a = opposite[3 * f], b = opposite[3 * f + 1], c = opposite[3 * f + 2];
+      reversed_duplicate = a >= 0 && b >= 0 && c >= 0 && a / 3 == b / 3 && b / 3 == c / 3;
+    }
+    if (irregular || reversed_duplicate) {
+      // Rare: drop duplicates, then match again, this time counting the irregular edges.
+      drop_duplicate_faces(nv_in, to_vertex, kept_origin);
+      match_edges(nv_in, to_vertex, opposite, true);
+    }
+    report_progress(progress, "half-edge mesh", 2, 4, "splitting vertices");
     const std::size_t nf = kept_origin.size();
     const std::size_t nh = 3 * nf;
-    std::vector<int> to_vertex(nh), opposite(nh, -1);
-    for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) to_vertex[3 * f + std::size_t(k)] = tri[3 * f + std::size_t((k + 1) % 3)];
-    match_edges(nv_in, tri, opposite);
-    report_progress(progress, "half-edge mesh: splitting vertices", 2, 4);
 
     // Fans around each vertex: walk incoming halfedges h -> opposite(next(h)) (and back with
     // prev(opposite(h))). The first fan met (lowest halfedge index) keeps the vertex; every
     // further fan of the same vertex gets a copy.
-    auto nxt = [](std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; };
-    auto prv = [](std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; };
-    std::vector<int> vertex_origin(nv_in);
-    for (std::size_t i = 0; i < nv_in; ++i) vertex_origin[i] = static_cast<int>(i);
-    std::vector<unsigned char> has_fan(nv_in, 0), visited(nh, 0), split_counted(nv_in, 0);
+    std::vector<int> copy_origin;  // origin of each copy, in order
+    std::vector<unsigned char> has_fan(nv_in, 0);
+    // F_ is free until the end (match_edges used it as scratch too): it holds the visited marks,
+    // which saves a fresh allocation (page faults dominate on large meshes).
+    detail::resize_huge(F_, Eigen::Index(nf), 3);
+    int* visited = F_.data();
+    std::fill(visited, visited + nh, 0);
     std::vector<std::size_t> fan;
     for (std::size_t h0 = 0; h0 < nh; ++h0) {
       if (visited[h0]) continue;
@@ -2050,44 +2177,55 @@ class HalfedgeMesh {
           fan.push_back(h);
         }
       }
-      if (!has_fan[static_cast<std::size_t>(v)]) {
-        has_fan[static_cast<std::size_t>(v)] = 1;
-        continue;
-      }
-      if (!split_counted[static_cast<std::size_t>(v)]) {
-        split_counted[static_cast<std::size_t>(v)] = 1;
-        ++repairs_.non_manifold_vertices;
+      const std::size_t vi = static_cast<std::size_t>(v);
+      if (vi < nv_in) {
+        if (!has_fan[vi]) {
+          has_fan[vi] = 1;
+          continue;
+        }
+        if (has_fan[vi] == 1) {
+          has_fan[vi] = 2;
+          ++repairs_.non_manifold_vertices;
+        }
       }
       ++repairs_.vertices_added_by_splits;
-      const int copy = static_cast<int>(vertex_origin.size());
-      if (vertex_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+      if (nv_in + copy_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
         throw error("too many vertices after splitting", "HalfedgeMesh");
-      vertex_origin.push_back(vertex_origin[static_cast<std::size_t>(v)]);
-      has_fan.push_back(1);
+      const int copy = static_cast<int>(nv_in + copy_origin.size());
+      copy_origin.push_back(v);
       for (std::size_t g : fan) to_vertex[g] = copy;
     }
-    report_progress(progress, "half-edge mesh: borders", 3, 4);
+    report_progress(progress, "half-edge mesh", 3, 4, "borders");
 
-    // Drop vertices no face uses; renumber in order of the original index (copies last).
-    const std::size_t nv_split = vertex_origin.size();
-    std::vector<int> renumber(nv_split, -1);
-    for (std::size_t h = 0; h < nh; ++h) renumber[static_cast<std::size_t>(to_vertex[h])] = 0;
-    int next_index = 0;
-    for (std::size_t v = 0; v < nv_split; ++v)
-      if (renumber[v] == 0) renumber[v] = next_index++;
+    // Drop vertices no face uses, renumbering in order of the original index (copies last).
+    std::size_t referenced = copy_origin.size();
+    for (std::size_t v = 0; v < nv_in; ++v) referenced += has_fan[v] != 0;
     // Welded-away vertices are counted as welded, not as unreferenced.
-    repairs_.unreferenced_vertices =
-        nv_in + repairs_.vertices_added_by_splits - std::size_t(next_index) - repairs_.vertices_welded;
-    const std::size_t nv = static_cast<std::size_t>(next_index);
-    V_.resize(Eigen::Index(nv), 3);
-    vertex_origin_.assign(nv, -1);
-    for (std::size_t v = 0; v < nv_split; ++v) {
-      const int r = renumber[v];
-      if (r < 0) continue;
-      vertex_origin_[static_cast<std::size_t>(r)] = vertex_origin[v];
-      V_.row(r) = V_in.row(vertex_origin[v]);
+    repairs_.unreferenced_vertices = nv_in + copy_origin.size() - referenced - repairs_.vertices_welded;
+    const std::size_t nv = referenced;
+    if (copy_origin.empty() && referenced == nv_in) {  // nothing dropped or split: the input order stays
+      detail::resize_huge(V_, V_in.rows(), 3);
+      V_ = V_in;
+      detail::resize_huge(vertex_origin_, nv);
+      for (std::size_t v = 0; v < nv; ++v) vertex_origin_[v] = static_cast<int>(v);
+    } else {
+      std::vector<int> renumber(nv_in + copy_origin.size(), -1);
+      int next_index = 0;
+      for (std::size_t v = 0; v < nv_in; ++v)
+        if (has_fan[v]) renumber[v] = next_index++;
+      for (std::size_t c = 0; c < copy_origin.size(); ++c) renumber[nv_in + c] = next_index++;
+      detail::resize_huge(V_, Eigen::Index(nv), 3);
+      detail::assign_huge(vertex_origin_, nv, -1);
+      for (std::size_t v = 0; v < renumber.size(); ++v) {
+        const int r = renumber[v];
+        if (r < 0) continue;
+        const int origin = v < nv_in ? static_cast<int>(v) : copy_origin[v - nv_in];
+        vertex_origin_[static_cast<std::size_t>(r)] = origin;
+        V_.row(r) = V_in.row(origin);
+      }
+      for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
     }
-    for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
+    has_fan = std::vector<unsigned char>();
 
     // Border halfedges: one opposite each unmatched interior halfedge. After the splits every
     // vertex has at most one fan, hence at most one outgoing border halfedge, which links them.
@@ -2095,51 +2233,44 @@ class HalfedgeMesh {
     for (std::size_t h = 0; h < nh; ++h) nb += opposite[h] < 0;
     if (nh + nb >= static_cast<std::size_t>(std::numeric_limits<int>::max()))
       throw error("too many halfedges", "HalfedgeMesh");
-    to_vertex.resize(nh + nb);
-    opposite.resize(nh + nb);
-    std::vector<int> border_out(nv, -1);
-    std::size_t b = nh;
-    for (std::size_t h = 0; h < nh; ++h) {
-      if (opposite[h] >= 0) continue;
-      to_vertex[b] = to_vertex[prv(h)];  // the border halfedge runs target(h) -> source(h)
-      opposite[b] = static_cast<int>(h);
-      opposite[h] = static_cast<int>(b);
-      border_out[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(b);
-      ++b;
-    }
     border_next_.assign(nb, -1);
     border_prev_.assign(nb, -1);
-    for (std::size_t i = 0; i < nb; ++i) {
-      const int n = border_out[static_cast<std::size_t>(to_vertex[nh + i])];
-      border_next_[i] = n;
-      border_prev_[static_cast<std::size_t>(n) - nh] = static_cast<int>(nh + i);
+    if (nb > 0) {
+      detail::resize_huge(to_vertex, nh + nb);
+      detail::resize_huge(opposite, nh + nb);
+      std::vector<int> border_out(nv, -1);
+      std::size_t b = nh;
+      for (std::size_t h = 0; h < nh; ++h) {
+        if (opposite[h] >= 0) continue;
+        to_vertex[b] = to_vertex[prv(h)];  // the border halfedge runs target(h) -> source(h)
+        opposite[b] = static_cast<int>(h);
+        opposite[h] = static_cast<int>(b);
+        border_out[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(b);
+        ++b;
+      }
+      for (std::size_t i = 0; i < nb; ++i) {
+        const int n = border_out[static_cast<std::size_t>(to_vertex[nh + i])];
+        border_next_[i] = n;
+        border_prev_[static_cast<std::size_t>(n) - nh] = static_cast<int>(nh + i);
+      }
     }
-    vertex_halfedge_.assign(nv, -1);
-    for (std::size_t h = nh + nb; h-- > 0;) {
-      // Lowest interior halfedge into v, but a border one wins.
-      int& slot = vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])];
-      if (slot < 0 || h >= nh || static_cast<std::size_t>(slot) < nh) slot = static_cast<int>(h);
+    // Vertex halfedges: the lowest interior halfedge into v, but a border one wins.
+    detail::assign_huge(vertex_halfedge_, nv, -1);
+    for (std::size_t h = nh; h-- > 0;) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
+    for (std::size_t h = nh; h < nh + nb; ++h) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
+    detail::resize_huge(F_, Eigen::Index(nf), 3);
+    int* out0 = F_.data();
+    int* out1 = out0 + nf;
+    int* out2 = out1 + nf;
+    for (std::size_t f = 0; f < nf; ++f) {
+      out0[f] = to_vertex[3 * f + 2];
+      out1[f] = to_vertex[3 * f];
+      out2[f] = to_vertex[3 * f + 1];
     }
-    F_.resize(Eigen::Index(nf), 3);
-    for (std::size_t f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) F_(Eigen::Index(f), k) = to_vertex[3 * f + std::size_t((k + 2) % 3)];
     to_vertex_ = std::move(to_vertex);
     opposite_ = std::move(opposite);
     face_origin_ = std::move(kept_origin);
-    report_progress(progress, "half-edge mesh: done", 4, 4);
-  }
-
-  // Bucket sort of items by a vertex key in [0, nv): returns offsets (nv+1) and the items in
-  // key order, stable in item order.
-  template <class Key>
-  static void bucket_by_vertex(std::size_t nv, std::size_t items, Key key, std::vector<int>& offsets,
-                               std::vector<int>& order) {
-    offsets.assign(nv + 1, 0);
-    for (std::size_t i = 0; i < items; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
-    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
-    order.resize(items);
-    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-    for (std::size_t i = 0; i < items; ++i) order[static_cast<std::size_t>(fill[static_cast<std::size_t>(key(i))]++)] = static_cast<int>(i);
+    report_progress(progress, "half-edge mesh", 4, 4, "done");
   }
 
   // Small runs are insertion-sorted (they have a handful of items on real meshes), large ones
@@ -2158,106 +2289,159 @@ class HalfedgeMesh {
     }
   }
 
-  void drop_duplicate_faces(std::size_t nv, std::vector<int>& tri, std::vector<int>& origin) {
+  // Buckets items by a key in [0, nv) with a counting sort, stable in item order: afterwards
+  // bucket v holds items[start(v) .. offsets[v]) with start(v) = v ? offsets[v-1] : 0.
+  template <class Item, class Key, class Make>
+  static void bucket(std::size_t nv, std::size_t count, Key key, Make make, std::vector<int>& offsets,
+                     std::vector<Item>& items) {
+    offsets.assign(nv + 1, 0);
+    for (std::size_t i = 0; i < count; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
+    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    items.resize(count);
+    for (std::size_t i = 0; i < count; ++i) items[static_cast<std::size_t>(offsets[static_cast<std::size_t>(key(i))]++)] = make(i);
+  }
+
+  // Drops faces with the same three vertices as an earlier face; true when any was dropped.
+  bool drop_duplicate_faces(std::size_t nv, std::vector<int>& to_vertex, std::vector<int>& origin) {
     const std::size_t nf = origin.size();
-    if (nf < 2) return;
+    if (nf < 2) return false;
     struct sorted_face {
-      int a, b, c, face;
+      int b, c, face;  // the two larger vertices; the smallest is the bucket
     };
-    std::vector<sorted_face> keys(nf);
-    for (std::size_t f = 0; f < nf; ++f) {
-      int x = tri[3 * f], y = tri[3 * f + 1], z = tri[3 * f + 2];
+    auto sorted = [&](std::size_t f, int& x, int& y, int& z) {
+      x = to_vertex[3 * f];
+      y = to_vertex[3 * f + 1];
+      z = to_vertex[3 * f + 2];
       if (x > y) std::swap(x, y);
       if (y > z) std::swap(y, z);
       if (x > y) std::swap(x, y);
-      keys[f] = {x, y, z, static_cast<int>(f)};
-    }
-    std::vector<int> offsets, order;
-    bucket_by_vertex(nv, nf, [&](std::size_t f) { return keys[f].a; }, offsets, order);
-    std::vector<sorted_face> run;
+    };
+    std::vector<int> offsets;
+    std::vector<sorted_face> items;
+    bucket(
+        nv, nf,
+        [&](std::size_t f) {
+          int x, y, z;
+          sorted(f, x, y, z);
+          return x;
+        },
+        [&](std::size_t f) {
+          int x, y, z;
+          sorted(f, x, y, z);
+          return sorted_face{y, z, static_cast<int>(f)};
+        },
+        offsets, items);
     std::vector<unsigned char> drop(nf, 0);
     std::size_t dropped = 0;
     for (std::size_t v = 0; v < nv; ++v) {
-      const int lo = offsets[v], hi = offsets[v + 1];
+      const int lo = v ? offsets[v - 1] : 0, hi = offsets[v];
       if (hi - lo < 2) continue;
-      run.clear();
-      for (int i = lo; i < hi; ++i) run.push_back(keys[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])]);
-      sort_run(run.data(), run.data() + run.size(), [](const sorted_face& p, const sorted_face& q) {
+      sorted_face* run = items.data() + lo;
+      sort_run(run, run + (hi - lo), [](const sorted_face& p, const sorted_face& q) {
         if (p.b != q.b) return p.b < q.b;
         if (p.c != q.c) return p.c < q.c;
         return p.face < q.face;
       });
-      for (std::size_t i = 1; i < run.size(); ++i)
+      for (int i = 1; i < hi - lo; ++i)
         if (run[i].b == run[i - 1].b && run[i].c == run[i - 1].c) {
           drop[static_cast<std::size_t>(run[i].face)] = 1;
           ++dropped;
         }
     }
-    if (dropped == 0) return;
+    if (dropped == 0) return false;
     repairs_.duplicate_faces += dropped;
     std::size_t out = 0;
     for (std::size_t f = 0; f < nf; ++f) {
       if (drop[f]) continue;
-      for (int k = 0; k < 3; ++k) tri[3 * out + std::size_t(k)] = tri[3 * f + std::size_t(k)];
+      for (int k = 0; k < 3; ++k) to_vertex[3 * out + std::size_t(k)] = to_vertex[3 * f + std::size_t(k)];
       origin[out++] = origin[f];
     }
-    tri.resize(3 * out);
+    to_vertex.resize(3 * out);
     origin.resize(out);
+    return true;
   }
 
-  // Pairs halfedge 3f+k (corner k -> corner k+1) with its opposite. Halfedges on one undirected
-  // edge are grouped by bucketing on the smaller endpoint and sorting each bucket by the larger
-  // one; in a group, forward and backward halfedges are paired in index order, the rest stay
-  // unmatched (border).
-  void match_edges(std::size_t nv, const std::vector<int>& tri, std::vector<int>& opposite) {
-    const std::size_t nh = tri.size();
-    auto from = [&](std::size_t h) { return tri[h]; };
-    auto to = [&](std::size_t h) { return tri[h % 3 == 2 ? h - 2 : h + 1]; };
-    std::vector<int> offsets, order;
-    bucket_by_vertex(nv, nh, [&](std::size_t h) { return std::min(from(h), to(h)); }, offsets, order);
-    struct entry {
-      int other;  // the larger endpoint
-      int h;
+  struct edge_entry {
+    int other;  // the larger endpoint
+    int h;
+  };
+
+  // Pairs every halfedge with its opposite (-1: border). Halfedges are bucketed by their smaller
+  // endpoint (a counting sort), each bucket sorted by the larger endpoint, and in a group of
+  // halfedges on one edge forward and backward ones are paired in index order; the rest stay
+  // unmatched. Returns true when some edge is irregular (more than two halfedges, or two running
+  // the same way); with `count`, such edges are added to the repair summary.
+  // Scratch memory: F_ holds the bucketed halfedges and vertex_halfedge_ the bucket offsets
+  // (both are overwritten at the end of build), which spares large fresh allocations.
+  bool match_edges(std::size_t nv, const std::vector<int>& to_vertex, std::vector<int>& opposite, bool count) {
+    const std::size_t nh = to_vertex.size();
+    detail::assign_huge(opposite, nh, -1);
+    detail::resize_huge(F_, Eigen::Index(nh / 3), 3);
+    int* order = F_.data();
+    std::vector<int>& offsets = vertex_halfedge_;
+    detail::assign_huge(offsets, nv + 1, 0);
+    auto key = [&](std::size_t h) { return std::size_t(std::min(to_vertex[prv(h)], to_vertex[h])); };
+    for (std::size_t h = 0; h < nh; ++h) ++offsets[key(h) + 1];
+    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+    for (std::size_t h = 0; h < nh; ++h) order[offsets[key(h)]++] = static_cast<int>(h);
+    // Now bucket v is order[(v ? offsets[v-1] : 0) .. offsets[v]).
+    struct tally {
+      std::size_t non_manifold = 0, conflicts = 0;
     };
-    std::vector<entry> run;
-    std::vector<int> forward, backward;
-    for (std::size_t v = 0; v < nv; ++v) {
-      const int lo = offsets[v], hi = offsets[v + 1];
-      if (hi - lo < 2) continue;
-      run.clear();
-      for (int i = lo; i < hi; ++i) {
-        const std::size_t h = static_cast<std::size_t>(order[static_cast<std::size_t>(i)]);
-        run.push_back({std::max(from(h), to(h)), static_cast<int>(h)});
-      }
-      sort_run(run.data(), run.data() + run.size(), [](const entry& p, const entry& q) {
-        return p.other != q.other ? p.other < q.other : p.h < q.h;
-      });
-      for (std::size_t i = 0; i < run.size();) {
-        std::size_t j = i + 1;
-        while (j < run.size() && run[j].other == run[i].other) ++j;
-        const std::size_t count = j - i;
-        if (count == 2) {
-          const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
-          if (from(a) == to(c)) {
-            opposite[a] = static_cast<int>(c);
-            opposite[c] = static_cast<int>(a);
-          } else {
-            ++repairs_.orientation_conflicts;
+    const tally total = parallel_reduce(
+        std::size_t(0), nv, std::size_t(16384), tally{},
+        [&](std::size_t v_lo, std::size_t v_hi) {
+          tally t;
+          std::vector<edge_entry> run;
+          std::vector<int> forward, backward;
+          for (std::size_t v = v_lo; v < v_hi; ++v) {
+            const std::size_t lo = v ? std::size_t(offsets[v - 1]) : 0, hi = std::size_t(offsets[v]);
+            if (hi - lo < 2) continue;
+            run.clear();
+            for (std::size_t i = lo; i < hi; ++i) {
+              const std::size_t h = std::size_t(order[i]);
+              run.push_back({std::max(to_vertex[prv(h)], to_vertex[h]), static_cast<int>(h)});
+            }
+            sort_run(run.data(), run.data() + run.size(), [](const edge_entry& p, const edge_entry& q) {
+              return p.other != q.other ? p.other < q.other : p.h < q.h;
+            });
+            for (std::size_t i = 0; i < run.size();) {
+              std::size_t j = i + 1;
+              while (j < run.size() && run[j].other == run[i].other) ++j;
+              if (j - i == 2) {
+                const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
+                if (to_vertex[a] != to_vertex[c]) {  // opposite directions
+                  opposite[a] = static_cast<int>(c);
+                  opposite[c] = static_cast<int>(a);
+                } else {
+                  ++t.conflicts;
+                }
+              } else if (j - i > 2) {
+                ++t.non_manifold;
+                forward.clear();
+                backward.clear();
+                for (std::size_t k = i; k < j; ++k)
+                  (to_vertex[std::size_t(run[k].h)] == run[k].other ? forward : backward).push_back(run[k].h);
+                for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
+                  opposite[std::size_t(forward[k])] = backward[k];
+                  opposite[std::size_t(backward[k])] = forward[k];
+                }
+              }
+              i = j;
+            }
           }
-        } else if (count > 2) {
-          ++repairs_.non_manifold_edges;
-          forward.clear();
-          backward.clear();
-          for (std::size_t k = i; k < j; ++k)
-            (from(std::size_t(run[k].h)) == static_cast<int>(v) ? forward : backward).push_back(run[k].h);
-          for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
-            opposite[std::size_t(forward[k])] = backward[k];
-            opposite[std::size_t(backward[k])] = forward[k];
-          }
-        }
-        i = j;
-      }
+          return t;
+        },
+        [](tally a, const tally& b) {
+          a.non_manifold += b.non_manifold;
+          a.conflicts += b.conflicts;
+          return a;
+        });
+    if (count) {
+      repairs_.non_manifold_edges += total.non_manifold;
+      repairs_.orientation_conflicts += total.conflicts;
     }
+    return total.non_manifold + total.conflicts > 0;
   }
 
   Eigen::MatrixXd V_;
@@ -2552,14 +2736,15 @@ inline triangle_mesh height_field_grid(const std::function<double(double, double
 
 namespace geomhair {
 
-/// A mesh file's content. Readers fill `polygons` with the faces as stored and `F` with their
-/// triangulation; writers use `F` (triangles) unless `polygons` is non-empty.
+/// A mesh file's content. Readers fill `F` with the faces, triangulated, and `polygons` with
+/// the faces as stored when some of them are not triangles (empty when all are: then F holds
+/// them as stored). Writers use `polygons` when it is non-empty, else `F`.
 struct mesh_arrays {
   Eigen::MatrixXd V;               ///< #V by 3 positions
   Eigen::MatrixXi F;               ///< #F by 3 triangles (the polygons triangulated)
   Eigen::MatrixXd UV;              ///< #V by 2 texture coordinates, or empty
   Eigen::MatrixXd N;               ///< #V by 3 normals as stored, or empty
-  polygon_list polygons;           ///< faces as stored in the file (any degree)
+  polygon_list polygons;           ///< faces as stored when not all are triangles, else empty
   std::vector<int> face_origin;    ///< #F: the polygon each triangle came from
   /// Vertices whose corners disagree on their texture coordinate or normal (OBJ `f v/vt/vn`
   /// with different vt or vn for one v): the first one seen is kept, unless the reader was
@@ -2569,8 +2754,13 @@ struct mesh_arrays {
   bool has_uv() const { return UV.rows() > 0 && UV.rows() == V.rows(); }
   bool has_normals() const { return N.rows() > 0 && N.rows() == V.rows(); }
 
-  /// Sets F and face_origin from V and polygons.
-  void triangulate() { triangulate_polygons(V, polygons, F, face_origin); }
+  /// Sets F and face_origin from V and polygons; clears polygons when they are all triangles.
+  void triangulate() {
+    triangulate_polygons(V, polygons, F, face_origin);
+    bool triangles = true;
+    for (std::size_t f = 0; f < polygons.size() && triangles; ++f) triangles = polygons.degree(f) == 3;
+    if (triangles) polygons.clear();
+  }
   /// Sets polygons from F (one polygon per triangle).
   void polygons_from_triangles() {
     polygons = polygon_list::from_matrix(F);
@@ -2807,7 +2997,8 @@ struct ply_element {
     return columns(std::vector<std::string_view>(names));
   }
   Eigen::MatrixXd columns(const std::vector<std::string_view>& names) const {
-    Eigen::MatrixXd M(Eigen::Index(count), Eigen::Index(names.size()));
+    Eigen::MatrixXd M;
+    detail::resize_huge(M, Eigen::Index(count), Eigen::Index(names.size()));
     for (std::size_t c = 0; c < names.size(); ++c) {
       const ply_property& p = require(names[c]);
       if (p.is_list) throw error("property '" + p.name + "' of element '" + name + "' is a list, not a scalar", "PLY data");
@@ -3219,7 +3410,7 @@ inline void read_ply_binary_element(byte_reader& reader, bool big_endian, ply_el
   for (std::size_t p = 0; p < el.properties.size(); ++p) {
     ply_property& prop = el.properties[p];
     const std::size_t vsize = ply_type_size(prop.type), n = lengths[p], bytes = n * vsize;
-    prop.data.resize(el.count * bytes);
+    resize_huge(prop.data, el.count * bytes);
     const unsigned char* src = body + field_offset[p];
     unsigned char* dst = prop.data.data();
     if (bytes == 0) {
@@ -3235,7 +3426,7 @@ inline void read_ply_binary_element(byte_reader& reader, bool big_endian, ply_el
     }
     if (big_endian == host_is_little_endian()) byteswap_values(dst, el.count * n, vsize);
     if (prop.is_list) {
-      prop.offsets.resize(el.count + 1);
+      resize_huge(prop.offsets, el.count + 1);
       for (std::size_t i = 0; i <= el.count; ++i) prop.offsets[i] = i * n;
     }
     ply_dispatch(prop.type, [&](auto tag) {
@@ -3337,8 +3528,8 @@ inline ply_data parse_ply(std::string_view bytes, const std::string& path, const
 
 /// Reads a PLY file (ascii or binary, any elements and properties).
 inline ply_data read_ply(const std::string& path, const ply_read_options& options = {}) {
-  const std::string bytes = read_file(path);
-  return parse_ply(bytes, path, options);
+  const std::vector<char> bytes = detail::read_file_buffer(path);
+  return parse_ply(std::string_view(bytes.data(), bytes.size()), path, options);
 }
 
 /// The bytes of a PLY file holding `ply` in `format`.
@@ -3497,6 +3688,23 @@ inline mesh_arrays mesh_from_ply(const ply_data& ply, const std::string& path) {
       throw error("the face element has no list property 'vertex_indices'", path);
     if (indices->value_count() >= std::size_t(std::numeric_limits<int>::max()))
       throw error("too many face corners for int offsets", path);
+    bool triangles = true;
+    for (std::size_t i = 0; i < face->count && triangles; ++i) triangles = indices->offsets[i + 1] - indices->offsets[i] == 3;
+    if (triangles) {
+      // The common case: straight into F, no polygon list.
+      detail::resize_huge(m.F, Eigen::Index(face->count), 3);
+      detail::ply_dispatch(indices->type, [&](auto tag) {
+        using S = decltype(tag);
+        const unsigned char* src = indices->data.data();
+        int* col[3] = {m.F.data(), m.F.data() + face->count, m.F.data() + 2 * face->count};
+        for (std::size_t f = 0; f < face->count; ++f)
+          for (int k = 0; k < 3; ++k, src += sizeof(S)) col[k][f] = static_cast<int>(detail::load_value<S>(src));
+        return 0;
+      });
+      detail::resize_huge(m.face_origin, face->count);
+      for (std::size_t f = 0; f < face->count; ++f) m.face_origin[f] = int(f);
+      return m;
+    }
     m.polygons.corners = indices->values<int>();
     m.polygons.offsets.resize(face->count + 1);
     for (std::size_t i = 0; i <= face->count; ++i) m.polygons.offsets[i] = int(indices->offsets[i]);
@@ -3516,8 +3724,8 @@ inline ply_read_options ply_mesh_read_options() {
 /// Reads a PLY mesh (or point cloud: then F is empty).
 /// \throw error naming the file and the byte offset or line of the first problem
 inline mesh_arrays read_ply_mesh(const std::string& path) {
-  const std::string bytes = read_file(path);
-  const ply_data ply = parse_ply(bytes, path, ply_mesh_read_options());
+  const std::vector<char> bytes = detail::read_file_buffer(path);
+  const ply_data ply = parse_ply(std::string_view(bytes.data(), bytes.size()), path, ply_mesh_read_options());
   if (const ply_element* v = ply.find("vertex"))
     if (v->count >= std::size_t(std::numeric_limits<int>::max())) throw error("too many vertices for int indices", path);
   return mesh_from_ply(ply, path);
@@ -4391,6 +4599,7 @@ inline bounding_box_3d bounding_box(const Eigen::MatrixXd& V) {
 #include <cmath>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 
 namespace geomhair {
@@ -4453,6 +4662,7 @@ inline Eigen::MatrixXd face_normals(const Eigen::MatrixXd& V, const Eigen::Matri
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 
 namespace geomhair {
@@ -5046,62 +5256,13 @@ class aabb_tree {
   std::size_t num_triangles() const { return face_.size(); }
   bool empty() const { return face_.empty(); }
 
-  /// The closest surface point to q among points within sqrt(max_squared_distance).
+  /// The closest surface point to q among points within sqrt(max_squared_distance). Among
+  /// triangles at the same distance the lowest face index wins, so the answer does not depend
+  /// on the tree's layout or on the order of queries.
   closest_point_result closest_point(const Eigen::Vector3d& q,
                                      double max_squared_distance = std::numeric_limits<double>::infinity()) const {
-    closest_point_result best;
-    best.squared_distance = max_squared_distance;
-    if (nodes_.empty()) {
-      best.squared_distance = std::numeric_limits<double>::infinity();
-      return best;
-    }
-    struct entry {
-      int node;
-      double d2;
-    };
-    entry stack[128];
-    int top = 0;
-    stack[top++] = {0, box_distance2(nodes_[0], q)};
-    int best_slot = -1;
-    Eigen::Vector3d best_weights = Eigen::Vector3d::Zero();
-    while (top > 0) {
-      const entry e = stack[--top];
-      if (e.d2 > best.squared_distance) continue;
-      const node& n = nodes_[std::size_t(e.node)];
-      if (n.count > 0) {
-        for (int t = n.first; t < n.first + n.count; ++t) {
-          const double* c = &corners_[9 * std::size_t(t)];
-          const Eigen::Map<const Eigen::Vector3d> a(c), b(c + 3), cc(c + 6);
-          Eigen::Vector3d w;
-          const Eigen::Vector3d p = detail::closest_point_on_triangle(q, a, b, cc, w);
-          const double d2 = (p - q).squaredNorm();
-          if (d2 < best.squared_distance || (d2 == best.squared_distance && best_slot >= 0 && face_[std::size_t(t)] < best.face)) {
-            best.squared_distance = d2;
-            best.point = p;
-            best.face = face_[std::size_t(t)];
-            best_weights = w;
-            best_slot = t;
-          }
-        }
-        continue;
-      }
-      const int left = e.node + 1, right = n.first;
-      const double dl = box_distance2(nodes_[std::size_t(left)], q), dr = box_distance2(nodes_[std::size_t(right)], q);
-      // Nearer child last, so it is popped first.
-      if (dl <= dr) {
-        if (dr <= best.squared_distance) stack[top++] = {right, dr};
-        if (dl <= best.squared_distance) stack[top++] = {left, dl};
-      } else {
-        if (dl <= best.squared_distance) stack[top++] = {left, dl};
-        if (dr <= best.squared_distance) stack[top++] = {right, dr};
-      }
-    }
-    if (best_slot < 0) {
-      closest_point_result none;
-      return none;
-    }
-    best.barycentric = best_weights;
-    return best;
+    int slot = -1;
+    return search(q, max_squared_distance, -1, slot);
   }
 
   /// Distance from q to the surface; when `gradient` is given, the gradient of the distance,
@@ -5124,13 +5285,11 @@ class aabb_tree {
     squared_distances.resize(Q.rows());
     faces.resize(Q.rows());
     points.resize(Q.rows(), 3);
-    parallel_for(0, std::size_t(Q.rows()), [&](std::size_t i) {
-      const Eigen::Index r = Eigen::Index(i);
-      const closest_point_result hit = closest_point(Q.row(r).transpose());
+    for_each_query(Q, [&](Eigen::Index r, const closest_point_result& hit) {
       squared_distances[r] = hit.squared_distance;
       faces[r] = hit.face;
       points.row(r) = hit.point.transpose();
-    }, 256);
+    });
   }
 
   /// Unsigned distances (and gradients, #Q by 3, when `gradients` is given) of many queries.
@@ -5138,12 +5297,13 @@ class aabb_tree {
     check_queries(Q);
     distances.resize(Q.rows());
     if (gradients) gradients->resize(Q.rows(), 3);
-    parallel_for(0, std::size_t(Q.rows()), [&](std::size_t i) {
-      const Eigen::Index r = Eigen::Index(i);
-      Eigen::Vector3d g;
-      distances[r] = unsigned_distance(Q.row(r).transpose(), gradients ? &g : nullptr);
-      if (gradients) gradients->row(r) = g.transpose();
-    }, 256);
+    for_each_query(Q, [&](Eigen::Index r, const closest_point_result& hit) {
+      const double d = hit.distance();
+      distances[r] = d;
+      if (gradients)
+        gradients->row(r) = d > 0 && std::isfinite(d) ? Eigen::RowVector3d((Q.row(r) - hit.point.transpose()) / d)
+                                                      : Eigen::RowVector3d::Zero();
+    });
   }
 
  private:
@@ -5152,6 +5312,101 @@ class aabb_tree {
     int first;  // leaf: first triangle slot; inner: index of the right child (left is the next node)
     int count;  // leaf: number of triangles (> 0); inner: 0
   };
+
+  // Tests triangle slot t against the best so far (ties go to the lowest face index).
+  void test_triangle(const Eigen::Vector3d& q, int t, closest_point_result& best, int& best_slot) const {
+    const double* c = &corners_[9 * std::size_t(t)];
+    const Eigen::Map<const Eigen::Vector3d> a(c), b(c + 3), cc(c + 6);
+    Eigen::Vector3d w;
+    const Eigen::Vector3d p = detail::closest_point_on_triangle(q, a, b, cc, w);
+    const double d2 = (p - q).squaredNorm();
+    const int f = face_[std::size_t(t)];
+    if (d2 < best.squared_distance || (d2 == best.squared_distance && best_slot >= 0 && f < best.face)) {
+      best.squared_distance = d2;
+      best.point = p;
+      best.face = f;
+      best.barycentric = w;
+      best_slot = t;
+    }
+  }
+
+  // Nearest-first descent with pruning; `hint` (a triangle slot, or -1) seeds the bound, which
+  // prunes most of the tree when queries come in spatial order.
+  closest_point_result search(const Eigen::Vector3d& q, double max_squared_distance, int hint, int& best_slot) const {
+    closest_point_result best;
+    best.squared_distance = max_squared_distance;
+    best_slot = -1;
+    if (nodes_.empty()) {
+      best.squared_distance = std::numeric_limits<double>::infinity();
+      return best;
+    }
+    if (hint >= 0) test_triangle(q, hint, best, best_slot);
+    struct entry {
+      int node;
+      double d2;
+    };
+    entry stack[128];
+    int top = 0;
+    stack[top++] = {0, box_distance2(nodes_[0], q)};
+    while (top > 0) {
+      const entry e = stack[--top];
+      if (e.d2 > best.squared_distance) continue;
+      const node& n = nodes_[std::size_t(e.node)];
+      if (n.count > 0) {
+        for (int t = n.first; t < n.first + n.count; ++t) test_triangle(q, t, best, best_slot);
+        continue;
+      }
+      const int left = e.node + 1, right = n.first;
+      const double dl = box_distance2(nodes_[std::size_t(left)], q), dr = box_distance2(nodes_[std::size_t(right)], q);
+      // Nearer child last, so it is popped first.
+      if (dl <= dr) {
+        if (dr <= best.squared_distance) stack[top++] = {right, dr};
+        if (dl <= best.squared_distance) stack[top++] = {left, dl};
+      } else {
+        if (dl <= best.squared_distance) stack[top++] = {left, dl};
+        if (dr <= best.squared_distance) stack[top++] = {right, dr};
+      }
+    }
+    if (best_slot < 0) return closest_point_result();
+    return best;
+  }
+
+  // Runs `store(row, hit)` for every query, in parallel. Queries are visited in Morton order of
+  // their position in chunks of fixed size, each query seeded with the previous one's triangle:
+  // neighbouring queries share tree paths (cache hits) and bounds. Results do not depend on the
+  // order (ties are broken by face index), so they are the same with any thread count.
+  template <class Store>
+  void for_each_query(const Eigen::MatrixXd& Q, Store&& store) const {
+    const std::size_t n = std::size_t(Q.rows());
+    if (n == 0) return;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
+    const Eigen::Vector3d lo(nodes_.empty() ? 0.0 : double(nodes_[0].lo[0]), nodes_.empty() ? 0.0 : double(nodes_[0].lo[1]),
+                             nodes_.empty() ? 0.0 : double(nodes_[0].lo[2]));
+    const Eigen::Vector3d hi(nodes_.empty() ? 1.0 : double(nodes_[0].hi[0]), nodes_.empty() ? 1.0 : double(nodes_[0].hi[1]),
+                             nodes_.empty() ? 1.0 : double(nodes_[0].hi[2]));
+    const Eigen::Vector3d scale = (hi - lo).cwiseMax(Eigen::Vector3d::Constant(1e-300)).cwiseInverse() * 1023.0;
+    parallel_for(0, n, [&](std::size_t i) {
+      std::uint64_t code = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double x = (Q(Eigen::Index(i), k) - lo[k]) * scale[k];
+        const std::uint64_t cell = x <= 0 || !(x == x) ? 0 : (x >= 1023 ? 1023 : std::uint64_t(x));
+        for (int b = 0; b < 10; ++b) code |= ((cell >> b) & 1u) << (3 * b + k);
+      }
+      order[i] = {code, std::uint32_t(i)};
+    }, 4096);
+    std::sort(order.begin(), order.end());
+    const std::size_t chunk = 256;
+    parallel_for(0, (n + chunk - 1) / chunk, [&](std::size_t c) {
+      int hint = -1;
+      for (std::size_t k = c * chunk; k < std::min(n, (c + 1) * chunk); ++k) {
+        const Eigen::Index r = Eigen::Index(order[k].second);
+        int slot = -1;
+        const closest_point_result hit = search(Q.row(r).transpose(), std::numeric_limits<double>::infinity(), hint, slot);
+        hint = slot;
+        store(r, hit);
+      }
+    });
+  }
 
   static double box_distance2(const node& n, const Eigen::Vector3d& q) {
     double d2 = 0;
@@ -5176,19 +5431,22 @@ class aabb_tree {
     if (!V.allFinite()) throw error("V has non-finite coordinates", "aabb_tree");
     const std::size_t nf = std::size_t(F.rows());
     if (nf == 0) return;
-    std::vector<int> order(nf);
-    std::vector<float> centroid(3 * nf);
+    std::vector<item> items;
+    detail::resize_huge(items, nf);
     for (std::size_t f = 0; f < nf; ++f) {
-      order[f] = int(f);
+      item& it = items[f];
+      it.face = int(f);
       for (int k = 0; k < 3; ++k)
-        centroid[3 * f + std::size_t(k)] =
-            float((V(F(Eigen::Index(f), 0), k) + V(F(Eigen::Index(f), 1), k) + V(F(Eigen::Index(f), 2), k)) / 3.0);
+        it.c[k] = float((V(F(Eigen::Index(f), 0), k) + V(F(Eigen::Index(f), 1), k) + V(F(Eigen::Index(f), 2), k)) / 3.0);
     }
     nodes_.reserve(2 * (nf / leaf_size + 1));
-    build_node(V, F, order, centroid, 0, int(nf));
+    detail::advise_huge_pages(nodes_.data(), nodes_.capacity() * sizeof(node));
+    build_node(V, F, items, 0, int(nf));
+    std::vector<int> order(nf);
+    for (std::size_t i = 0; i < nf; ++i) order[i] = items[i].face;
     // Triangles in leaf order.
-    corners_.resize(9 * nf);
-    face_.resize(nf);
+    detail::resize_huge(corners_, 9 * nf);
+    detail::resize_huge(face_, nf);
     for (std::size_t slot = 0; slot < nf; ++slot) {
       const int f = order[slot];
       face_[slot] = f;
@@ -5198,50 +5456,65 @@ class aabb_tree {
   }
 
   // Appends the node of triangles order[begin, end) and its subtree in depth-first order (the
-  // left child follows its parent); median splits keep the depth at about log2(#F).
-  int build_node(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::vector<int>& order,
-                 const std::vector<float>& centroid, int begin, int end) {
+  // left child follows its parent); median splits keep the depth at about log2(#F). Boxes are
+  // made bottom-up: a leaf bounds its triangles, an inner node its two children.
+  // A triangle's centroid next to its index, so that splitting sorts contiguous memory.
+  struct item {
+    float c[3];
+    int face;
+  };
+
+  int build_node(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::vector<item>& items, int begin, int end) {
     const int index = int(nodes_.size());
     nodes_.push_back(node{});
-    double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                    std::numeric_limits<double>::infinity()};
-    double hi[3] = {-lo[0], -lo[1], -lo[2]};
+    const int count = end - begin;
+    if (count <= leaf_size) {
+      double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                      std::numeric_limits<double>::infinity()};
+      double hi[3] = {-lo[0], -lo[1], -lo[2]};
+      for (int i = begin; i < end; ++i)
+        for (int c = 0; c < 3; ++c)
+          for (int k = 0; k < 3; ++k) {
+            const double x = V(F(items[std::size_t(i)].face, c), k);
+            lo[k] = std::min(lo[k], x);
+            hi[k] = std::max(hi[k], x);
+          }
+      node& n = nodes_[std::size_t(index)];
+      for (int k = 0; k < 3; ++k) {
+        n.lo[k] = detail::round_down(lo[k]);
+        n.hi[k] = detail::round_up(hi[k]);
+      }
+      n.first = begin;
+      n.count = count;
+      return index;
+    }
     float clo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
                     std::numeric_limits<float>::infinity()};
     float chi[3] = {-clo[0], -clo[1], -clo[2]};
     for (int i = begin; i < end; ++i) {
-      const int f = order[std::size_t(i)];
+      const float* c = items[std::size_t(i)].c;
       for (int k = 0; k < 3; ++k) {
-        for (int c = 0; c < 3; ++c) {
-          lo[k] = std::min(lo[k], V(F(f, c), k));
-          hi[k] = std::max(hi[k], V(F(f, c), k));
-        }
-        clo[k] = std::min(clo[k], centroid[3 * std::size_t(f) + std::size_t(k)]);
-        chi[k] = std::max(chi[k], centroid[3 * std::size_t(f) + std::size_t(k)]);
+        clo[k] = std::min(clo[k], c[k]);
+        chi[k] = std::max(chi[k], c[k]);
       }
-    }
-    for (int k = 0; k < 3; ++k) {
-      nodes_[std::size_t(index)].lo[k] = detail::round_down(lo[k]);
-      nodes_[std::size_t(index)].hi[k] = detail::round_up(hi[k]);
-    }
-    const int count = end - begin;
-    if (count <= leaf_size) {
-      nodes_[std::size_t(index)].first = begin;
-      nodes_[std::size_t(index)].count = count;
-      return index;
     }
     int axis = 0;
     for (int k = 1; k < 3; ++k)
       if (chi[k] - clo[k] > chi[axis] - clo[axis]) axis = k;
     const int mid = begin + count / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int a, int b) {
-      const float ca = centroid[3 * std::size_t(a) + std::size_t(axis)], cb = centroid[3 * std::size_t(b) + std::size_t(axis)];
-      return ca != cb ? ca < cb : a < b;
+    std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end, [axis](const item& a, const item& b) {
+      return a.c[axis] != b.c[axis] ? a.c[axis] < b.c[axis] : a.face < b.face;
     });
-    build_node(V, F, order, centroid, begin, mid);
-    const int right = build_node(V, F, order, centroid, mid, end);
-    nodes_[std::size_t(index)].first = right;
-    nodes_[std::size_t(index)].count = 0;
+    const int left = build_node(V, F, items, begin, mid);
+    const int right = build_node(V, F, items, mid, end);
+    node& n = nodes_[std::size_t(index)];
+    const node &l = nodes_[std::size_t(left)], &r = nodes_[std::size_t(right)];
+    for (int k = 0; k < 3; ++k) {
+      n.lo[k] = std::min(l.lo[k], r.lo[k]);
+      n.hi[k] = std::max(l.hi[k], r.hi[k]);
+    }
+    n.first = right;
+    n.count = 0;
     return index;
   }
 
@@ -5263,10 +5536,10 @@ class aabb_tree {
 /// \file canonical_mesh.hpp
 /// Flat, canonically ordered arrays of a triangle mesh that models the half-edge mesh concept:
 /// positions, sorted one-ring neighbours (CSR), border flags, triangles and angle-weighted
-/// vertex normals. The per-vertex fits and the crest tracer run on these arrays, so they read
-/// the (possibly slow, adapted) mesh once, and their output cannot depend on a model's internal
-/// halfedge or face order: neighbours are sorted by vertex index, normals are summed in that
-/// order, and every triangle is rotated to start at its smallest vertex index.
+/// vertex normals (mesh/vertex_normals.hpp). The per-vertex fits and the crest tracer run on
+/// these arrays, so they read the (possibly slow, adapted) mesh once, and their output cannot
+/// depend on a model's internal halfedge or face order: neighbours are sorted by vertex index,
+/// the normals are canonical, and every triangle is rotated to start at its smallest index.
 
 #include <algorithm>
 #include <array>
@@ -5370,44 +5643,25 @@ canonical_mesh to_canonical_mesh(const Mesh& mesh) {
   for (std::size_t i = 0; i < nv; ++i) out.ring_offsets[i + 1] = out.ring_offsets[i] + degree[i];
   out.ring.resize(std::size_t(out.ring_offsets[nv]));
 
-  // Pass 2: sorted one-rings and angle-weighted normals summed in neighbour order. Chunks of
-  // vertices share one scratch buffer.
-  const std::size_t chunk = 1024;
-  parallel_for(0, (nv + chunk - 1) / chunk, [&](std::size_t c) {
-    // (source neighbour, angle-weighted normal of the face left of the halfedge into the vertex)
-    std::vector<std::pair<int, Eigen::Vector3d>> corners;
-    for (std::size_t i = c * chunk; i < std::min(nv, (c + 1) * chunk); ++i) {
-      if (degree[i] == 0) continue;
-      const auto v = T::vertex_at(mesh, i);
-      const Eigen::Vector3d p = out.positions[i];
-      int* ring = out.ring.data() + out.ring_offsets[i];
-      corners.clear();
-      const auto h0 = T::halfedge(mesh, v);
-      auto h = h0;
-      int k = 0;
-      do {
-        const int s = int(T::vertex_index(mesh, T::source(mesh, h)));
-        ring[k++] = s;
-        if (!T::is_border(mesh, h)) {
-          const int t = int(T::vertex_index(mesh, T::target(mesh, T::next(mesh, h))));
-          const Eigen::Vector3d a = out.positions[std::size_t(t)] - p;  // corner (s, v, t)
-          const Eigen::Vector3d b = out.positions[std::size_t(s)] - p;
-          const Eigen::Vector3d n = a.cross(b);
-          const double nn = n.norm();
-          Eigen::Vector3d contribution = Eigen::Vector3d::Zero();
-          if (nn > 0) contribution = n / nn * std::atan2(nn, a.dot(b));
-          corners.emplace_back(s, contribution);
-        }
-        h = T::opposite(mesh, T::next(mesh, h));
-      } while (!(h == h0));
-      std::sort(ring, ring + k);
-      std::sort(corners.begin(), corners.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      for (const auto& corner : corners) n += corner.second;
-      const double len = n.norm();
-      out.normals[i] = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-    }
-  });
+  // Pass 2: sorted one-rings.
+  parallel_for(
+      0, nv,
+      [&](std::size_t i) {
+        if (degree[i] == 0) return;
+        int* ring = out.ring.data() + out.ring_offsets[i];
+        const auto h0 = T::halfedge(mesh, T::vertex_at(mesh, i));
+        auto h = h0;
+        int k = 0;
+        do {
+          ring[k++] = int(T::vertex_index(mesh, T::source(mesh, h)));
+          h = T::opposite(mesh, T::next(mesh, h));
+        } while (!(h == h0));
+        std::sort(ring, ring + k);
+      },
+      1024);
+  // The mesh area's angle-weighted normals are canonical (bit-identical on every model).
+  const Eigen::MatrixXd N = vertex_normals(mesh);
+  parallel_for(0, nv, [&](std::size_t i) { out.normals[i] = N.row(Eigen::Index(i)).transpose(); }, 4096);
 
   // Triangles, rotated to start at the smallest index.
   std::vector<std::uint8_t> bad_face(nf, 0);
@@ -5809,17 +6063,18 @@ struct curvature_field {
   std::vector<std::uint8_t> reliable;  ///< #V, 0 where the fit could not support third-order terms
 
   std::size_t size() const { return static_cast<std::size_t>(k_max.size()); }
+  /// Sizes every array for n vertices; the values are left for set() to write.
   void resize(std::size_t n) {
     const auto m = Eigen::Index(n);
-    normals.setZero(m, 3);
-    t_max.setZero(m, 3);
-    t_min.setZero(m, 3);
-    k_max.setZero(m);
-    k_min.setZero(m);
-    e_max.setZero(m);
-    e_min.setZero(m);
-    residual.setZero(m);
-    curvature_noise_gain.setZero(m);
+    normals.resize(m, 3);
+    t_max.resize(m, 3);
+    t_min.resize(m, 3);
+    k_max.resize(m);
+    k_min.resize(m);
+    e_max.resize(m);
+    e_min.resize(m);
+    residual.resize(m);
+    curvature_noise_gain.resize(m);
     reliable.assign(n, 0);
   }
   void set(std::size_t i, const monge_form& m) {
@@ -5877,8 +6132,9 @@ class small_index_set {
   std::size_t size_ = 0;
 };
 
-/// Gathers the adaptive k-ring neighbourhood of `center` into `out` (sorted by index, centre
-/// included). `seen`, `frontier` and `next` are scratch.
+/// Gathers the adaptive k-ring neighbourhood of `center` into `out`, centre first, in
+/// breadth-first order over the sorted one-rings: a function of the canonical mesh alone, so
+/// the fit's sums run in the same order on every model. `seen`, `frontier` and `next` are scratch.
 inline void gather_rings(const canonical_mesh& arrays, int center, const curvature_params& params, std::vector<int>& out,
                          small_index_set& seen, std::vector<int>& frontier, std::vector<int>& next) {
   out.clear();
@@ -5899,7 +6155,6 @@ inline void gather_rings(const canonical_mesh& arrays, int center, const curvatu
     frontier.swap(next);
     if (ring >= params.min_rings && out.size() >= params.min_points) break;
   }
-  std::sort(out.begin(), out.end());
 }
 
 }  // namespace detail
@@ -8107,6 +8362,9 @@ struct raster_buffers {
   /// The z-buffer of (depth, face) keys used while rasterizing; kept so that rendering many
   /// views into the same buffers allocates (and page-faults) only once.
   std::vector<std::uint64_t> scratch;
+  /// Per vertex while rasterizing: fixed-point screen x, y (exact in float) and depth; the
+  /// depth is -1 where the vertex needs clipping. Kept for the same reason as `scratch`.
+  std::vector<float> vertex_scratch;
 
   std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(width) + std::size_t(x); }
   std::size_t pixel_count() const { return std::size_t(width) * std::size_t(height); }
@@ -8322,22 +8580,50 @@ inline void rasterize_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
       {0, -cam.fy, H + G - cam.cy, 0},  // v <= H + G
   };
 
+  // Every vertex's fixed-point position, once: faces then only look them up, and corners
+  // shared by faces get bit-identical positions (what makes the edges watertight).
+  const std::size_t nv = std::size_t(V.rows());
+  out.vertex_scratch.resize(3 * nv);
+  float* const projected = out.vertex_scratch.data();
+  if (near_plane > 0) parallel_for(0, nv, [&](std::size_t v) {
+    const Eigen::Vector3d p = corner(Eigen::Index(v));
+    std::int64_t X = 0, Y = 0;
+    const bool inside = detail::raster_vertex(cam, p, near_plane, X, Y);
+    projected[3 * v] = float(X);
+    projected[3 * v + 1] = float(Y);
+    projected[3 * v + 2] = inside ? std::max(float(p.z()), std::numeric_limits<float>::min()) : -1.0f;
+  }, 8192);
+
   if (near_plane > 0) parallel_for(0, nf, [&](std::size_t f) {
     const Eigen::Index fi = Eigen::Index(f);
     const int a = F(fi, 0), b = F(fi, 1), c = F(fi, 2);
+    const float *pa = projected + 3 * std::size_t(a), *pb = projected + 3 * std::size_t(b),
+                *pc = projected + 3 * std::size_t(c);
+    const bool in_a = pa[2] > 0, in_b = pb[2] > 0, in_c = pc[2] > 0;
+    if (in_a && in_b && in_c && !params.cull_back_faces) {
+      detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]), double(pa[2]),
+                                    std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]), std::int64_t(pc[0]),
+                                    std::int64_t(pc[1]), double(pc[2]));
+      return;
+    }
     const Eigen::Vector3d A = corner(a), B = corner(b), C = corner(c);
     if (params.cull_back_faces) {
       const Eigen::Vector3d n = (B - A).cross(C - A);
       if (n.dot(A) >= 0) return;  // normal points away from the camera centre (the origin here)
+      if (in_a && in_b && in_c) {
+        detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]),
+                                      double(pa[2]), std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]),
+                                      std::int64_t(pc[0]), std::int64_t(pc[1]), double(pc[2]));
+        return;
+      }
     }
     std::int64_t X[9], Y[9];
-    const bool in_a = detail::raster_vertex(cam, A, near_plane, X[0], Y[0]);
-    const bool in_b = detail::raster_vertex(cam, B, near_plane, X[1], Y[1]);
-    const bool in_c = detail::raster_vertex(cam, C, near_plane, X[2], Y[2]);
-    if (in_a && in_b && in_c) {
-      detail::raster_fixed_triangle(target, std::uint32_t(f), X[0], Y[0], A.z(), X[1], Y[1], B.z(), X[2], Y[2], C.z());
-      return;
-    }
+    X[0] = in_a ? std::int64_t(pa[0]) : 0;
+    Y[0] = in_a ? std::int64_t(pa[1]) : 0;
+    X[1] = in_b ? std::int64_t(pb[0]) : 0;
+    Y[1] = in_b ? std::int64_t(pb[1]) : 0;
+    X[2] = in_c ? std::int64_t(pc[0]) : 0;
+    Y[2] = in_c ? std::int64_t(pc[1]) : 0;
     if (A.z() < near_plane && B.z() < near_plane && C.z() < near_plane) return;
     Eigen::Vector3d poly[2][9];
     int ids[2][9];  // which original corner a polygon corner is (-1: a crossing point)
@@ -8566,7 +8852,7 @@ inline float_image shade_headlight(const camera& cam, const raster_buffers& buff
 }
 
 /// Renders many views of one mesh, keeping its buffers between views so that only the first
-/// view allocates. After render(), `buffers`, `normals` and `shaded` hold that view's raster
+/// view allocates (one renderer per thread: render() writes its members). After render(), `buffers`, `normals` and `shaded` hold that view's raster
 /// buffers, normal image (see normal_image) and head-light shading.
 struct headlight_renderer {
   raster_params raster;
@@ -8611,6 +8897,16 @@ inline float_image render_headlight(const Eigen::MatrixXd& V, const Eigen::Matri
 /// colour along the segment in 3D. Like the triangle rasterizer, the nearest sample wins through
 /// an atomic minimum of a (depth, segment index) key, so the picture does not depend on the
 /// thread count; segments are clipped at the near plane.
+///
+/// Strands over a shaded mesh:
+/// \code
+///   geomhair::headlight_renderer renderer;
+///   const geomhair::float_image& grey = renderer.render(V, F, N, cam);      // mesh, head-light
+///   geomhair::float_image picture = geomhair::grey_to_rgb(grey);
+///   std::vector<float> depth = renderer.buffers.depth;                     // hide strands behind it
+///   geomhair::rasterize_lines(cam, points, geomhair::polyline_edges(counts), colours, picture, depth);
+///   geomhair::write_png("preview.png", picture);
+/// \endcode
 
 #include <algorithm>
 #include <cmath>
@@ -8941,6 +9237,7 @@ namespace detail {
 
 inline void require_binary(const byte_image& img, const char* where) {
   if (img.channels != 1) throw error("needs a single-channel image", where);
+  if (img.pixel_count() > std::size_t(UINT32_MAX)) throw error("image too large (over 2^32 pixels)", where);
 }
 
 // 1D pass over lines (rows when horizontal, else columns): out = 1 where the window
@@ -10246,70 +10543,84 @@ inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g,
     return path;
   };
 
-  for (int c = 0; c < g.component_count; ++c) {
-    std::vector<skeleton_path> found;
-    while (true) {
-      // Pieces of this component's node graph still connected by unused branches.
-      std::vector<detail::node_step> best_steps;
-      double best_length = -1;
-      std::vector<std::size_t> piece;
-      ++stamp;
-      for (std::size_t start : nodes_of[std::size_t(c)]) {
-        if (piece_stamp[start] == stamp) continue;
-        bool has_edge = false;
-        for (const auto& e : adjacency[start]) has_edge |= !used[e.second];
-        if (!has_edge) continue;
-        // Collect the piece.
-        piece.clear();
-        std::size_t edges = 0;
-        std::vector<std::size_t> stack{start};
-        piece_stamp[start] = stamp;
-        while (!stack.empty()) {
-          const std::size_t v = stack.back();
-          stack.pop_back();
-          piece.push_back(v);
-          for (const auto& [w, b] : adjacency[v]) {
-            if (used[b]) continue;
-            ++edges;
-            if (piece_stamp[w] != stamp) {
-              piece_stamp[w] = stamp;
-              stack.push_back(w);
-            }
-          }
-        }
-        edges /= 2;
-        std::sort(piece.begin(), piece.end());
-        std::size_t s = piece.front(), t = piece.front();
-        double length = -1;
-        if (edges + 1 == piece.size() || piece.size() > std::size_t(params.exact_node_limit)) {
-          const std::size_t u = dijkstra(piece.front());
-          const std::size_t v = dijkstra(u);
-          s = u;
-          t = v;
-          length = dist[v];
-        } else {
-          for (std::size_t u : piece) {
-            const std::size_t v = dijkstra(u);
-            if (dist[v] > length) {
-              length = dist[v];
-              s = u;
-              t = v;
-            }
-          }
-          dijkstra(s);
-        }
-        if (length > best_length) {
-          best_length = length;
-          best_steps = trace(s, t);
+  // The longest path of the piece (nodes still joined by unused branches) around `start`.
+  struct piece_best {
+    double length = -1;
+    std::vector<detail::node_step> steps;
+    std::vector<std::size_t> nodes;
+  };
+  auto best_in_piece = [&](std::size_t start) {
+    piece_best best;
+    std::size_t edges = 0;
+    std::vector<std::size_t> stack{start};
+    piece_stamp[start] = stamp;
+    while (!stack.empty()) {
+      const std::size_t v = stack.back();
+      stack.pop_back();
+      best.nodes.push_back(v);
+      for (const auto& [w, b] : adjacency[v]) {
+        if (used[b]) continue;
+        ++edges;
+        if (piece_stamp[w] != stamp) {
+          piece_stamp[w] = stamp;
+          stack.push_back(w);
         }
       }
-      if (best_length < 0 || best_steps.empty()) break;
-      skeleton_path path = emit(best_steps, c);
-      if (path.length < params.min_length) break;
-      found.push_back(std::move(path));
-      if (!params.greedy) break;
     }
-    for (auto& p : found) result.push_back(std::move(p));
+    edges /= 2;
+    if (edges == 0) return best;
+    std::sort(best.nodes.begin(), best.nodes.end());
+    std::size_t s = best.nodes.front(), t = best.nodes.front();
+    if (edges + 1 == best.nodes.size() || best.nodes.size() > std::size_t(params.exact_node_limit)) {
+      // A tree: the double sweep is exact.
+      s = dijkstra(best.nodes.front());
+      t = dijkstra(s);
+      best.length = dist[t];
+    } else {
+      for (std::size_t u : best.nodes) {
+        const std::size_t v = dijkstra(u);
+        if (dist[v] > best.length) {
+          best.length = dist[v];
+          s = u;
+          t = v;
+        }
+      }
+      dijkstra(s);
+    }
+    best.steps = trace(s, t);
+    return best;
+  };
+
+  for (int c = 0; c < g.component_count; ++c) {
+    // Pieces by their longest path, longest first (ties: the piece found first).
+    std::vector<piece_best> pieces;
+    using entry = std::pair<double, std::size_t>;
+    auto order = [](const entry& a, const entry& b) { return a.first != b.first ? a.first < b.first : a.second > b.second; };
+    std::priority_queue<entry, std::vector<entry>, decltype(order)> queue(order);
+    auto add_pieces = [&](const std::vector<std::size_t>& nodes) {
+      ++stamp;
+      for (std::size_t v : nodes) {
+        if (piece_stamp[v] == stamp) continue;
+        piece_best best = best_in_piece(v);
+        if (best.length < 0 || best.steps.empty()) continue;
+        queue.push({best.length, pieces.size()});
+        pieces.push_back(std::move(best));
+      }
+    };
+    add_pieces(nodes_of[std::size_t(c)]);
+    while (!queue.empty()) {
+      const entry top = queue.top();
+      queue.pop();
+      if (top.first < params.min_length) break;
+      piece_best& piece = pieces[top.second];
+      skeleton_path path = emit(piece.steps, c);
+      if (path.length >= params.min_length) result.push_back(std::move(path));
+      if (!params.greedy) break;
+      // The piece lost the path's branches: what is left of it splits into new pieces.
+      const std::vector<std::size_t> nodes = std::move(piece.nodes);
+      piece = piece_best();
+      add_pieces(nodes);
+    }
   }
   // Cycles: isolated ones and loops at junctions.
   for (std::size_t b = 0; b < nb; ++b) {
@@ -10327,6 +10638,114 @@ inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g,
 
 }  // namespace geomhair
 // ---- end geomhair/image/skeleton_graph.hpp
+// ---- begin geomhair/image/skeleton_json.hpp
+/// \file skeleton_json.hpp
+/// A skeleton graph and its paths as JSON (the `geomhair skeleton` output):
+/// \code
+/// { "width": W, "height": H, "skeleton_pixels": n, "components": c,
+///   "angle_convention": "...",
+///   "nodes":    [ {"id", "kind": "tip"|"junction"|"isolated", "x", "y", "component", "pixels": [[x, y], ...]} ],
+///   "branches": [ {"id", "source", "target", "type": "tip-tip"|"tip-junction"|"junction-junction"|"cycle",
+///                  "type_code": 0..3 (skan's numbering), "length", "component", "pixels": [[x, y], ...]} ],
+///   "paths":    [ {"id", "length", "closed", "component", "pixels": [[x, y], ...], "angles": [...]} ] }
+/// \endcode
+/// Pixels are [column, row]; node x, y are centroids in the same units; an isolated cycle's
+/// branch has source and target -1; path angles are radians (see path_orientation.hpp).
+/// `geomhair skeleton` writes the graph of the skeleton itself and the paths of
+/// extract_orientation_paths (after its clean-up), and adds "path_settings" and "seconds".
+
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+inline const char* branch_type_name(branch_type t) {
+  switch (t) {
+    case branch_type::tip_tip: return "tip-tip";
+    case branch_type::tip_junction: return "tip-junction";
+    case branch_type::junction_junction: return "junction-junction";
+    case branch_type::cycle: return "cycle";
+  }
+  return "unknown";
+}
+
+inline const char* node_kind_name(node_kind k) {
+  switch (k) {
+    case node_kind::tip: return "tip";
+    case node_kind::junction: return "junction";
+    case node_kind::isolated: return "isolated";
+  }
+  return "unknown";
+}
+
+namespace detail {
+inline json pixel_list(const std::vector<std::uint32_t>& pixels, int width) {
+  json list = json::array();
+  for (std::uint32_t p : pixels)
+    list.push_back(json::array({json(p % std::uint32_t(width)), json(p / std::uint32_t(width))}));
+  return list;
+}
+}  // namespace detail
+
+/// The graph `g`, and optionally `paths` with their per-pixel `angles` (may be empty), as JSON.
+inline json skeleton_to_json(const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
+                             const std::vector<std::vector<float>>& angles = {}) {
+  json out = json::object();
+  out["width"] = g.width;
+  out["height"] = g.height;
+  out["skeleton_pixels"] = g.pixels.size();
+  out["components"] = g.component_count;
+  out["angle_convention"] = "radians in [0, pi): line direction atan2(dy, dx), x to the right, y down";
+  json nodes = json::array();
+  for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+    const auto& n = g.nodes[i];
+    json j = json::object();
+    j["id"] = i;
+    j["kind"] = node_kind_name(n.kind);
+    j["x"] = n.x;
+    j["y"] = n.y;
+    j["component"] = n.component;
+    j["pixels"] = detail::pixel_list(n.pixels, g.width);
+    nodes.push_back(std::move(j));
+  }
+  out["nodes"] = std::move(nodes);
+  json branches = json::array();
+  for (std::size_t i = 0; i < g.branches.size(); ++i) {
+    const auto& b = g.branches[i];
+    json j = json::object();
+    j["id"] = i;
+    j["source"] = b.source;
+    j["target"] = b.target;
+    j["type"] = branch_type_name(b.type);
+    j["type_code"] = int(b.type);
+    j["length"] = b.length;
+    j["component"] = b.component;
+    j["pixels"] = detail::pixel_list(b.pixels, g.width);
+    branches.push_back(std::move(j));
+  }
+  out["branches"] = std::move(branches);
+  json list = json::array();
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    json j = json::object();
+    j["id"] = i;
+    j["length"] = paths[i].length;
+    j["closed"] = paths[i].closed;
+    j["component"] = paths[i].component;
+    j["pixels"] = detail::pixel_list(paths[i].pixels, g.width);
+    if (i < angles.size()) {
+      json a = json::array();
+      for (float v : angles[i]) a.push_back(json(double(v)));
+      j["angles"] = std::move(a);
+    }
+    list.push_back(std::move(j));
+  }
+  out["paths"] = std::move(list);
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/skeleton_json.hpp
 // ---- begin geomhair/image/path_orientation.hpp
 /// \file path_orientation.hpp
 /// Per-pixel 2D orientations from skeleton paths (the GeomHair paper's step after
@@ -10913,12 +11332,20 @@ class memory_pool : public std::enable_shared_from_this<memory_pool> {
     *granted = size;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      // The same size class first (steady-state loops), else the smallest cached block of at
+      // most twice the size, so that varying shapes do not pile up distinct blocks.
       auto it = free_.find(size);
+      if (it == free_.end() || it->second.empty()) {
+        it = free_.upper_bound(size);
+        while (it != free_.end() && it->second.empty()) ++it;
+        if (it != free_.end() && it->first > 2 * size) it = free_.end();
+      }
       if (it != free_.end() && !it->second.empty()) {
         float* p = it->second.back();
         it->second.pop_back();
-        cached_bytes_ -= size * sizeof(float);
-        in_use_bytes_ += size * sizeof(float);
+        *granted = it->first;
+        cached_bytes_ -= it->first * sizeof(float);
+        in_use_bytes_ += it->first * sizeof(float);
         peak_in_use_bytes_ = std::max(peak_in_use_bytes_, in_use_bytes_);
         return p;
       }
@@ -11124,6 +11551,18 @@ class tensor {
   float* data_ = nullptr;
   tensor_shape shape_;
 };
+
+/// A [rows, cols] tensor holding the values of an Eigen matrix (converted to float).
+template <class Derived>
+tensor tensor_from(const Eigen::MatrixBase<Derived>& m) {
+  tensor t({static_cast<index_t>(m.rows()), static_cast<index_t>(m.cols())});
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) t[i * m.cols() + j] = static_cast<float>(m(i, j));
+  return t;
+}
+
+/// The tensor as a double matrix: the first dimension by the product of the others.
+inline Eigen::MatrixXd to_matrixd(const tensor& t) { return t.matrix().cast<double>(); }
 
 }  // namespace nn
 }  // namespace geomhair
@@ -11758,6 +12197,38 @@ __attribute__((target("avx2,fma"))) inline void sin_array_avx2(const float* x, f
   }
   for (; i < n; ++i) y[i] = sin_scalar(x[i]);
 }
+__attribute__((target("avx512f"))) inline void sin_array_avx512(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  const __m512 limit = _mm512_set1_ps(sin_reduce_limit);
+  for (; i + 16 <= n; i += 16) {
+    const __m512 v = _mm512_loadu_ps(x + i);
+    const __m512 a = _mm512_abs_ps(v);
+    // NaN or beyond the reduction's range: the scalar path (which defers to std::sin).
+    if (_mm512_cmp_ps_mask(a, limit, _CMP_NLE_UQ) != 0) {
+      for (int j = 0; j < 16; ++j) y[i + j] = sin_scalar(x[i + j]);
+      continue;
+    }
+    const __m512 q = _mm512_roundscale_ps(_mm512_mul_ps(v, _mm512_set1_ps(two_over_pi)),
+                                          _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    __m512 r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_1), v);
+    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_2), r);
+    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_3), r);
+    const __m512 z = _mm512_mul_ps(r, r);
+    __m512 s = _mm512_fmadd_ps(_mm512_set1_ps(sin_c1), z, _mm512_set1_ps(sin_c2));
+    s = _mm512_fmadd_ps(s, z, _mm512_set1_ps(sin_c3));
+    s = _mm512_fmadd_ps(_mm512_mul_ps(s, z), r, r);
+    __m512 c = _mm512_fmadd_ps(_mm512_set1_ps(cos_c1), z, _mm512_set1_ps(cos_c2));
+    c = _mm512_fmadd_ps(c, z, _mm512_set1_ps(cos_c3));
+    c = _mm512_fmadd_ps(_mm512_mul_ps(c, z), z, _mm512_fnmadd_ps(_mm512_set1_ps(0.5f), z, _mm512_set1_ps(1.0f)));
+    const __m512i k = _mm512_cvtps_epi32(q);
+    const __mmask16 use_cos = _mm512_test_epi32_mask(k, _mm512_set1_epi32(1));
+    __m512 res = _mm512_mask_blend_ps(use_cos, s, c);
+    const __m512i flip = _mm512_slli_epi32(_mm512_and_si512(k, _mm512_set1_epi32(2)), 30);
+    res = _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(res), flip));
+    _mm512_storeu_ps(y + i, res);
+  }
+  for (; i < n; ++i) y[i] = sin_scalar(x[i]);
+}
 __attribute__((target("avx2,fma"))) inline void multiply_add_avx2(float* acc, const float* x, const float* w, index_t n) {
   index_t i = 0;
   for (; i + 8 <= n; i += 8)
@@ -11807,7 +12278,8 @@ inline void exp_array(const float* x, float* y, index_t n, simd_level level = cp
 /// y[i] = sin(x[i]) for i < n (x and y may be the same array).
 inline void sin_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
 #if GEOMHAIR_NN_X86
-  if (level != simd_level::portable) return detail::sin_array_avx2(x, y, n);
+  if (level == simd_level::avx512) return detail::sin_array_avx512(x, y, n);
+  if (level == simd_level::avx2) return detail::sin_array_avx2(x, y, n);
 #else
   (void)level;
 #endif
@@ -12178,7 +12650,7 @@ namespace detail {
 
 /// Calls f(lo, hi) over [0, n) in chunks of `grain`, in parallel when large.
 template <class F>
-void for_chunks(index_t n, F&& f, index_t grain = 16384) {
+void for_chunks(index_t n, F&& f, index_t grain = 32768) {
   if (n <= 0) return;
   if (n <= 2 * grain || thread_count() == 1 || in_parallel_region()) {
     f(index_t(0), n);
@@ -12590,33 +13062,102 @@ inline var gelu_tanh(const var& x) {
         return 0.5f * (1.0f + t) + 0.5f * v * (1.0f - t * t) * dinner;
       });
 }
-/// sin x (SIREN layers apply it to ω0·(Wx+b)).
-inline var sin(const var& x) {
-  auto fwd = [](node& n) {
+/// sin(ω·x) (SIREN layers apply it to Wx + b with ω = ω0).
+inline var sin(const var& x, float frequency) {
+  const float w = frequency;
+  auto fwd = [w](node& n) {
     const float* xi = n.in(0).data();
     float* y = n.value.data();
     const simd_level level = cpu_simd_level();
-    detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) { sin_array(xi + lo, y + lo, hi - lo, level); });
+    detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
+      if (w == 1.0f) return sin_array(xi + lo, y + lo, hi - lo, level);
+      for (index_t i = lo; i < hi; ++i) y[i] = w * xi[i];
+      sin_array(y + lo, y + lo, hi - lo, level);
+    });
   };
-  auto bwd = [](node& n) {
+  auto bwd = [w](node& n) {
     if (!n.needs_grad(0)) return;
     const float* xi = n.in(0).data();
     const float* g = n.grad.data();
     float* gx = n.input_grad(0).data();
     const simd_level level = cpu_simd_level();
     detail::for_chunks(n.value.numel(), [&](index_t lo, index_t hi) {
-      constexpr index_t block = 256;
+      constexpr index_t block = detail::activation_block;
       alignas(64) float t[block];
       for (index_t b = lo; b < hi; b += block) {
         const index_t len = std::min(block, hi - b);
-        // cos x = sin(x + π/2), evaluated by the same kernel.
-        for (index_t i = 0; i < len; ++i) t[i] = xi[b + i] + 1.57079632679489662f;
+        // cos(ωx) = sin(ωx + π/2), evaluated by the same kernel.
+        for (index_t i = 0; i < len; ++i) t[i] = w * xi[b + i] + 1.57079632679489662f;
         sin_array(t, t, len, level);
-        for (index_t i = 0; i < len; ++i) gx[b + i] += g[b + i] * t[i];
+        for (index_t i = 0; i < len; ++i) gx[b + i] += g[b + i] * w * t[i];
       }
     });
   };
   return x.owner().record("sin", {x}, x.shape(), fwd, bwd);
+}
+
+/// sin x.
+inline var sin(const var& x) { return sin(x, 1.0f); }
+
+/// sin(ω·y)·m, SIREN's modulated activation in one op: y [B, L, H], m [B, H] (undefined: no
+/// modulation). Only y is kept for the backward pass (sin and cos are recomputed), which halves
+/// the memory of a modulated SIREN against separate sin and multiply ops.
+inline var modulated_sine(const var& y, float frequency, const var& mod = var()) {
+  if (!mod.defined()) return sin(y, frequency);
+  if (y.rank() != 3 || mod.rank() != 2 || mod.dim(0) != y.dim(0) || mod.dim(1) != y.dim(2))
+    throw error("y " + y.shape().str() + " and modulation " + mod.shape().str() + " do not match", "nn::modulated_sine");
+  const index_t B = y.dim(0), L = y.dim(1), H = y.dim(2);
+  const float w = frequency;
+  auto fwd = [=](node& n) {
+    const float* yi = n.in(0).data();
+    const float* m = n.in(1).data();
+    float* out = n.value.data();
+    const simd_level level = cpu_simd_level();
+    detail::for_chunks(
+        B * L,
+        [&](index_t lo, index_t hi) {
+          for (index_t r = lo; r < hi; ++r) {
+            float* o = out + r * H;
+            const float* mr = m + (r / L) * H;
+            for (index_t h = 0; h < H; ++h) o[h] = w * yi[r * H + h];
+            sin_array(o, o, H, level);
+            for (index_t h = 0; h < H; ++h) o[h] *= mr[h];
+          }
+        },
+        std::max<index_t>(1, 32768 / std::max<index_t>(H, 1)));
+  };
+  auto bwd = [=](node& n) {
+    const float* yi = n.in(0).data();
+    const float* m = n.in(1).data();
+    const float* g = n.grad.data();
+    float* gy = n.needs_grad(0) ? n.input_grad(0).data() : nullptr;
+    float* gm = n.needs_grad(1) ? n.input_grad(1).data() : nullptr;
+    const simd_level level = cpu_simd_level();
+    // One task per sample: the modulation gradient sums over that sample's L rows in order.
+    parallel_for(0, static_cast<std::size_t>(B), [&](std::size_t bi) {
+      const index_t b = static_cast<index_t>(bi);
+      std::vector<float> s(static_cast<std::size_t>(H)), c(static_cast<std::size_t>(H));
+      std::vector<double> acc(static_cast<std::size_t>(H), 0.0);
+      const float* mr = m + b * H;
+      for (index_t l = 0; l < L; ++l) {
+        const index_t r = b * L + l;
+        for (index_t h = 0; h < H; ++h) {
+          s[static_cast<std::size_t>(h)] = w * yi[r * H + h];
+          c[static_cast<std::size_t>(h)] = s[static_cast<std::size_t>(h)] + 1.57079632679489662f;
+        }
+        sin_array(s.data(), s.data(), H, level);
+        sin_array(c.data(), c.data(), H, level);
+        const float* gr = g + r * H;
+        if (gy)
+          for (index_t h = 0; h < H; ++h) gy[r * H + h] += gr[h] * mr[h] * w * c[static_cast<std::size_t>(h)];
+        if (gm)
+          for (index_t h = 0; h < H; ++h) acc[static_cast<std::size_t>(h)] += double(gr[h]) * s[static_cast<std::size_t>(h)];
+      }
+      if (gm)
+        for (index_t h = 0; h < H; ++h) gm[b * H + h] += static_cast<float>(acc[static_cast<std::size_t>(h)]);
+    });
+  };
+  return y.owner().record("modulated_sine", {y, mod}, y.shape(), fwd, bwd);
 }
 /// cos x.
 inline var cos(const var& x) {
@@ -13230,9 +13771,18 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
     float_buffer wk(pool, static_cast<std::size_t>(taps * Co));
     for (index_t o = 0; o < Co; ++o)
       for (index_t t = 0; t < taps; ++t) wk.data()[t * Co + o] = wt[o * taps + t];
+    // Each tap's weights repeated along an output row (stride 1), for row-long multiply-adds.
+    float_buffer tiled(pool, static_cast<std::size_t>(G.sw == 1 ? taps * G.wo * Co : 1));
+    if (G.sw == 1)
+      for (index_t t = 0; t < taps; ++t)
+        for (index_t ox = 0; ox < G.wo; ++ox)
+          std::memcpy(tiled.data() + (t * G.wo + ox) * Co, wk.data() + t * Co, static_cast<std::size_t>(Co) * sizeof(float));
     const simd_level level = cpu_simd_level();
     split_ranges(G.n * G.ho, 2, [&](index_t r0, index_t r1) {
-      float_buffer expanded(pool, static_cast<std::size_t>(mult > 1 ? G.w * Co : 1));
+      // Input rows with each channel repeated `mult` times, cached by row (kh slots), so that
+      // consecutive output rows reuse them.
+      float_buffer expanded(pool, static_cast<std::size_t>(mult > 1 ? G.kh * G.w * Co : 1));
+      std::vector<index_t> slot_row(static_cast<std::size_t>(G.kh), -1);
       for (index_t r = r0; r < r1; ++r) {
         const index_t b = r / G.ho, oy = r % G.ho;
         float* yrow = y + r * G.wo * Co;
@@ -13243,18 +13793,28 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
           if (iy < 0 || iy >= G.h) continue;
           const float* src = x + (b * G.h + iy) * G.w * G.ci;
           if (mult > 1) {
-            float* e = expanded.data();
-            for (index_t ix = 0; ix < G.w; ++ix)
-              for (index_t c = 0; c < G.ci; ++c)
-                for (index_t j = 0; j < mult; ++j) e[(ix * G.ci + c) * mult + j] = src[ix * G.ci + c];
+            const index_t key = b * G.h + iy;
+            const std::size_t slot = static_cast<std::size_t>(iy % G.kh);
+            float* e = expanded.data() + static_cast<index_t>(slot) * G.w * Co;
+            if (slot_row[slot] != key) {
+              for (index_t i = 0; i < G.w * G.ci; ++i) std::fill_n(e + i * mult, mult, src[i]);
+              slot_row[slot] = key;
+            }
             src = e;
           }
           for (index_t kx = 0; kx < G.kw; ++kx) {
-            const float* wtap = wk.data() + (ky * G.kw + kx) * Co;
-            for (index_t ox = 0; ox < G.wo; ++ox) {
-              const index_t ix = ox * G.sw - G.pw + kx * G.dw;
-              if (ix < 0 || ix >= G.w) continue;
-              multiply_add(yrow + ox * Co, src + ix * Co, wtap, Co, level);
+            const index_t tap = ky * G.kw + kx;
+            // Output columns whose input column ox·sw − pw + kx·dw is inside the image.
+            const index_t off = kx * G.dw - G.pw;
+            const index_t lo = off >= 0 ? 0 : (-off + G.sw - 1) / G.sw;
+            const index_t hi = std::min<index_t>(G.wo, off >= G.w ? 0 : (G.w - 1 - off) / G.sw + 1);
+            if (hi <= lo) continue;
+            if (G.sw == 1) {
+              // One long contiguous multiply-add over the row, against the tap's tiled weights.
+              multiply_add(yrow + lo * Co, src + (lo + off) * Co, tiled.data() + (tap * G.wo + lo) * Co, (hi - lo) * Co, level);
+            } else {
+              const float* wtap = wk.data() + tap * Co;
+              for (index_t ox = lo; ox < hi; ++ox) multiply_add(yrow + ox * Co, src + (ox * G.sw + off) * Co, wtap, Co, level);
             }
           }
         }
@@ -13335,8 +13895,42 @@ inline void conv_backward_input(const conv_geometry& G, const float* dy, const f
            cpu_simd_level(), pool);
       continue;
     }
-    // wmatᵀ packed once for all images: dcol = dy_b · wmatᵀ gives K values per output pixel.
+    // wmatᵀ packed once for all images: dcol = dy_b · wmatᵀ gives K values per output pixel,
+    // then every input pixel gathers the values of the outputs that read it (no write races).
     const gemm_packed_b packed(true, cog, K, wmat.data(), cog, cpu_simd_level(), pool);
+    auto gather_rows = [&](index_t b, const float* dc, index_t y0, index_t y1) {
+      for (index_t iy = y0; iy < y1; ++iy)
+        for (index_t ix = 0; ix < G.w; ++ix) {
+          float* dxi = dx + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig;
+          for (index_t ky = 0; ky < G.kh; ++ky) {
+            const index_t ty = iy + G.ph - ky * G.dh;
+            if (ty < 0 || ty % G.sh) continue;
+            const index_t oy = ty / G.sh;
+            if (oy >= G.ho) continue;
+            for (index_t kx = 0; kx < G.kw; ++kx) {
+              const index_t tx = ix + G.pw - kx * G.dw;
+              if (tx < 0 || tx % G.sw) continue;
+              const index_t ox = tx / G.sw;
+              if (ox >= G.wo) continue;
+              const float* src = dc + (oy * G.wo + ox) * K + (ky * G.kw + kx) * cig;
+              for (index_t c = 0; c < cig; ++c) dxi[c] += src[c];
+            }
+          }
+        }
+    };
+    const index_t threads = in_parallel_region() ? 1 : thread_count();
+    if (G.n >= threads && threads > 1) {
+      // One task per image (one parallel region per convolution).
+      parallel_for(0, static_cast<std::size_t>(G.n), [&](std::size_t bi) {
+        const index_t b = static_cast<index_t>(bi);
+        float_buffer dc(pool, static_cast<std::size_t>(per_image * K)), scratch(pool);
+        const float* dyb = dy + b * per_image * G.co + g * cog;
+        for (index_t m0 = 0; m0 < per_image; m0 += 96)
+          packed.multiply(m0, std::min(per_image, m0 + 96), 0, K, false, dyb, G.co, 1.0f, 0.0f, dc.data(), K, scratch);
+        gather_rows(b, dc.data(), 0, G.h);
+      });
+      continue;
+    }
     dcol.resize(static_cast<std::size_t>(per_image * K));
     for (index_t b = 0; b < G.n; ++b) {
       const float* dyb = dy + b * per_image * G.co + g * cog;
@@ -13347,27 +13941,7 @@ inline void conv_backward_input(const conv_geometry& G, const float* dy, const f
           packed.multiply(m0, m1, 0, K, false, dyb, G.co, 1.0f, 0.0f, dcol.data(), K, scratch);
         }
       });
-      const float* dc = dcol.data();
-      split_ranges(G.h, 2, [&](index_t y0, index_t y1) {
-        for (index_t iy = y0; iy < y1; ++iy)
-          for (index_t ix = 0; ix < G.w; ++ix) {
-            float* dxi = dx + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig;
-            for (index_t ky = 0; ky < G.kh; ++ky) {
-              const index_t ty = iy + G.ph - ky * G.dh;
-              if (ty < 0 || ty % G.sh) continue;
-              const index_t oy = ty / G.sh;
-              if (oy >= G.ho) continue;
-              for (index_t kx = 0; kx < G.kw; ++kx) {
-                const index_t tx = ix + G.pw - kx * G.dw;
-                if (tx < 0 || tx % G.sw) continue;
-                const index_t ox = tx / G.sw;
-                if (ox >= G.wo) continue;
-                const float* src = dc + (oy * G.wo + ox) * K + (ky * G.kw + kx) * cig;
-                for (index_t c = 0; c < cig; ++c) dxi[c] += src[c];
-              }
-            }
-          }
-      });
+      split_ranges(G.h, 2, [&](index_t y0, index_t y1) { gather_rows(b, dcol.data(), y0, y1); });
     }
   }
 }
@@ -13396,7 +13970,9 @@ inline void conv_backward_weight(const conv_geometry& G, const float* x, const f
     return;
   }
   float_buffer dwmat(pool, static_cast<std::size_t>(K * cog));
-  const index_t chunk = 4096;  // fixed: the sum over pixels runs chunk after chunk
+  // The sum over pixels runs chunk after chunk; chunks of at most ~16 MB of im2col, sized by the
+  // geometry only (never by the thread count).
+  const index_t chunk = std::max<index_t>(1024, (index_t(1) << 22) / std::max<index_t>(K, 1));
   float_buffer col(pool);
   for (index_t g = 0; g < G.groups; ++g) {
     std::fill(dwmat.data(), dwmat.data() + K * cog, 0.0f);
@@ -14233,6 +14809,116 @@ inline var embedding_lookup(const var& table, const std::vector<index_t>& indice
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/embedding.hpp
+// ---- begin geomhair/nn/sampling.hpp
+/// \file sampling.hpp
+/// Differentiable bilinear sampling of feature maps at continuous positions
+/// (torch.nn.functional.grid_sample, bilinear, zero padding), e.g. a latent map at the UV
+/// coordinates of hair roots.
+
+#include <cmath>
+#include <string>
+
+
+namespace geomhair {
+namespace nn {
+
+/// input [N, H, W, C], grid [N, P, 2] with (x, y) in [−1, 1] (x along W, y along H; −1 and 1
+/// are the outer pixel edges, or the outer pixel centres with align_corners) → [N, P, C].
+/// Positions outside the map read zeros. Differentiable in input and grid.
+inline var grid_sample(const var& input, const var& grid, bool align_corners = false) {
+  if (input.rank() != 4 || grid.rank() != 3 || grid.dim(2) != 2 || grid.dim(0) != input.dim(0))
+    throw error("input " + input.shape().str() + " and grid " + grid.shape().str() + " do not match", "nn::grid_sample");
+  const index_t N = input.dim(0), H = input.dim(1), W = input.dim(2), C = input.dim(3), P = grid.dim(1);
+  // Pixel coordinate of a normalised one, and its derivative.
+  const double sx = align_corners ? 0.5 * double(W - 1) : 0.5 * double(W);
+  const double sy = align_corners ? 0.5 * double(H - 1) : 0.5 * double(H);
+  auto to_pixel = [align_corners](double g, index_t size) {
+    return align_corners ? (g + 1.0) * 0.5 * double(size - 1) : ((g + 1.0) * double(size) - 1.0) * 0.5;
+  };
+  struct corners {
+    index_t x0, y0;
+    float wx, wy;  // weights of x0 + 1 and y0 + 1
+  };
+  auto locate = [=](const float* gp) {
+    const double ix = to_pixel(gp[0], W), iy = to_pixel(gp[1], H);
+    const double fx = std::floor(ix), fy = std::floor(iy);
+    return corners{static_cast<index_t>(fx), static_cast<index_t>(fy), static_cast<float>(ix - fx), static_cast<float>(iy - fy)};
+  };
+  auto inside = [=](index_t y, index_t x) { return y >= 0 && y < H && x >= 0 && x < W; };
+  auto fwd = [=](node& n) {
+    const float* in = n.in(0).data();
+    const float* gr = n.in(1).data();
+    float* out = n.value.data();
+    detail::for_chunks(
+        N * P,
+        [&](index_t lo, index_t hi) {
+          for (index_t q = lo; q < hi; ++q) {
+            const index_t b = q / P;
+            const corners k = locate(gr + q * 2);
+            float* o = out + q * C;
+            for (index_t c = 0; c < C; ++c) o[c] = 0.0f;
+            const float w[4] = {(1 - k.wy) * (1 - k.wx), (1 - k.wy) * k.wx, k.wy * (1 - k.wx), k.wy * k.wx};
+            for (int t = 0; t < 4; ++t) {
+              const index_t y = k.y0 + t / 2, x = k.x0 + t % 2;
+              if (!inside(y, x)) continue;
+              const float* v = in + ((b * H + y) * W + x) * C;
+              for (index_t c = 0; c < C; ++c) o[c] += w[t] * v[c];
+            }
+          }
+        },
+        std::max<index_t>(1, 4096 / std::max<index_t>(C, 1)));
+  };
+  auto bwd = [=](node& n) {
+    const float* in = n.in(0).data();
+    const float* gr = n.in(1).data();
+    const float* g = n.grad.data();
+    float* gin = n.needs_grad(0) ? n.input_grad(0).data() : nullptr;
+    float* ggrid = n.needs_grad(1) ? n.input_grad(1).data() : nullptr;
+    // One task per sample: the scatter into the map stays inside the sample's slice.
+    parallel_for(0, static_cast<std::size_t>(N), [&](std::size_t bi) {
+      const index_t b = static_cast<index_t>(bi);
+      for (index_t p = 0; p < P; ++p) {
+        const index_t q = b * P + p;
+        const corners k = locate(gr + q * 2);
+        const float* go = g + q * C;
+        const float w[4] = {(1 - k.wy) * (1 - k.wx), (1 - k.wy) * k.wx, k.wy * (1 - k.wx), k.wy * k.wx};
+        double dx = 0, dy = 0;
+        for (int t = 0; t < 4; ++t) {
+          const index_t y = k.y0 + t / 2, x = k.x0 + t % 2;
+          if (!inside(y, x)) continue;
+          const index_t off = ((b * H + y) * W + x) * C;
+          if (gin)
+            for (index_t c = 0; c < C; ++c) gin[off + c] += w[t] * go[c];
+          if (ggrid) {
+            double dot = 0;
+            for (index_t c = 0; c < C; ++c) dot += double(go[c]) * in[off + c];
+            // d w / d ix and d w / d iy of this corner.
+            const double dwx = (t % 2 ? 1.0 : -1.0) * (t / 2 ? k.wy : 1 - k.wy);
+            const double dwy = (t / 2 ? 1.0 : -1.0) * (t % 2 ? k.wx : 1 - k.wx);
+            dx += dot * dwx;
+            dy += dot * dwy;
+          }
+        }
+        if (ggrid) {
+          ggrid[q * 2] += static_cast<float>(dx * sx);
+          ggrid[q * 2 + 1] += static_cast<float>(dy * sy);
+        }
+      }
+    });
+  };
+  return input.owner().record("grid_sample", {input, grid}, {N, P, C}, fwd, bwd);
+}
+
+/// Clamps values to [lo, hi] (gradient 1 inside, 0 outside).
+inline var clamp(const var& x, float lo, float hi) {
+  return detail::unary_op(
+      x, "clamp", [lo, hi](float v) { return std::min(hi, std::max(lo, v)); },
+      [lo, hi](float v, float) { return v >= lo && v <= hi ? 1.0f : 0.0f; });
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/sampling.hpp
 // ---- begin geomhair/nn/module.hpp
 /// \file module.hpp
 /// Parameters by name, initialisers, and the simplest modules (linear layer, MLP).
@@ -14702,10 +15388,11 @@ struct siren_layer {
     init_uniform(weight->value, -bound, bound, g);
     init_uniform(bias->value, -bound, bound, g);
   }
-  var operator()(const var& x) const {
+  /// With `mod` [B, H] (x [B, L, in]): sin(w0·(Wx + b))·mod.
+  var operator()(const var& x, const var& mod = var()) const {
     tape& t = x.owner();
     var y = linear(x, t.param(*weight), t.param(*bias));
-    return activate ? sin(scale(y, w0)) : y;
+    return activate ? modulated_sine(y, w0, mod) : y;
   }
 };
 
@@ -14775,10 +15462,8 @@ struct modulated_siren {
     std::vector<var> mods;
     if (!modulator.empty()) mods = modulations(z);
     var x = coords;
-    for (std::size_t i = 0; i < layers.size(); ++i) {
-      x = layers[i](x);
-      if (!mods.empty()) x = x * reshape(mods[i], {B, 1, options.hidden});
-    }
+    for (std::size_t i = 0; i < layers.size(); ++i) x = layers[i](x, mods.empty() ? var() : mods[i]);
+    (void)B;
     return last_layer(x);
   }
 };
@@ -15097,25 +15782,31 @@ struct teed {
   std::vector<var> operator()(const var& x) const {
     if (x.rank() != 4 || x.dim(3) != 3 || x.dim(1) % 4 || x.dim(2) % 4)
       throw error("input must be [N, H, W, 3] with H and W multiples of 4, got " + x.shape().str(), "nn::teed");
-    const var b1 = smish(block_1.conv2(smish(block_1.conv1(x))));
-    const var b1_side = side_1(b1);
-    const var b2 = block_2.conv2(smish(block_2.conv1(b1)));
-    const var b2_down = max_pool2d(b2, 3, 2, 1);
-    const var b2_add = b2_down + b1_side;
-    const var b3_pre = pre_dense_3(b2_down);
-    const var dense = dense_conv2(smish(dense_conv1(smish(b2_add))));
-    const var b3 = scale(dense + b3_pre, 0.5f);
-    const var sources[3] = {b1, b2, b3};
+    // Intermediate results are dropped as soon as they are used, so that inference (no_grad)
+    // holds only what later stages need.
+    var b1 = smish(block_1.conv2(smish(block_1.conv1(x))));
+    var b2 = block_2.conv2(smish(block_2.conv1(b1)));
+    var b3;
+    {
+      const var b2_down = max_pool2d(b2, 3, 2, 1);
+      const var b2_add = b2_down + side_1(b1);
+      b3 = scale(dense_conv2(smish(dense_conv1(smish(b2_add)))) + pre_dense_3(b2_down), 0.5f);
+    }
     std::vector<var> outs;
+    var* sources[3] = {&b1, &b2, &b3};
     for (int b = 0; b < 3; ++b) {
-      var h = sources[b];
+      var h = *sources[b];
+      *sources[b] = var();
       for (std::size_t i = 0; i < up_conv[b].size(); ++i) h = up_deconv[b][i](smish(up_conv[b][i](h)));
       outs.push_back(h);
     }
-    const var cat = concat({outs[0], outs[1], outs[2]}, -1);
-    const var attn = dw_conv1(smish(cat));
-    const var attn2 = dw_conv2(attn);
-    outs.push_back(smish(sum(attn2 + attn, -1, true)));
+    // Fusion: smish(Σ_c (DWconv2(a) + a)) with a = DWconv1(smish(cat)), summed per term so that
+    // no third full-resolution 24-channel map is needed.
+    var a = dw_conv1(smish(concat({outs[0], outs[1], outs[2]}, -1)));
+    const var sum_a = sum(a, -1, true);
+    const var sum_b = sum(dw_conv2(a), -1, true);
+    a = var();
+    outs.push_back(smish(sum_b + sum_a));
     return outs;
   }
 };
@@ -15691,6 +16382,7 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
       continue;
     }
     if (!entry.is_object()) throw error("entry is not an object", where);
+    if (out.dtypes.count(name)) throw error("appears twice in the header", where);
     const json* dtype = entry.find("dtype");
     const json* shape = entry.find("shape");
     const json* offsets = entry.find("data_offsets");
@@ -21848,14 +22540,17 @@ inline strand_set densify_strands(const strand_set& guides, const densify_option
 /// is the wisps' spacing, their depth grows as `strand_radius` shrinks relative to it (a wide
 /// kernel blurs the wisps together) and as the iso level rises. With a head, the field is the
 /// union with the head's (the face and neck are scanned too, and the hair meets the scalp).
-/// Marching cubes (marching_cubes.hpp) makes a closed manifold; surfaces of cavities inside
+/// The head is the head proxy or any mesh (`scan_head`). Marching cubes (marching_cubes.hpp)
+/// makes a closed manifold; surfaces of cavities inside
 /// the hair (facing inwards) are dropped, as a scanner cannot see them. Optional smooth noise
 /// along the normals and holes (removed discs, left manifold) imitate scanner artefacts.
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <unordered_map>
@@ -21890,6 +22585,82 @@ struct scan_mesh_report {
   double voxel = 0, strand_radius = 0, iso_density = 0;
   std::size_t blocks = 0, components = 0, dropped_components = 0, hole_faces = 0;
 };
+
+/// The head a scan mesh joins the hair with: a solid field (> 0 inside, about minus the
+/// distance outside, in the head's units) and its surface (where the grid needs samples).
+struct scan_head {
+  std::function<double(const Eigen::Vector3d&)> solid;
+  Eigen::MatrixXd V;  ///< surface vertices
+  Eigen::MatrixXi F;  ///< surface triangles
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero(), box_max = Eigen::Vector3d::Zero();
+};
+
+/// The head proxy as a scan head (its analytic field; the surface sampled every `spacing`).
+inline scan_head proxy_scan_head(const head_proxy& head, double spacing = 0.004) {
+  scan_head h;
+  h.solid = [head](const Eigen::Vector3d& p) { return head.solid_field(p); };
+  head.mesh(h.V, h.F, spacing);
+  h.box_min = h.V.colwise().minCoeff().transpose();
+  h.box_max = h.V.colwise().maxCoeff().transpose();
+  return h;
+}
+
+/// Any triangle mesh as a scan head: the signed distance through an `aabb_tree`, signed by the
+/// angle-weighted pseudo-normal of the closest feature (face, edge or vertex), which is exact
+/// for closed meshes; near the rim of an open mesh (a neck opening) the sign is a guess, and
+/// the surface closes the opening roughly there.
+inline scan_head mesh_scan_head(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  if (V.rows() == 0 || F.rows() == 0) throw error("the head mesh is empty", "mesh_scan_head");
+  auto tree = std::make_shared<aabb_tree>(V, F);
+  // Face normals, angle-weighted vertex normals and edge normals (sum of the two faces').
+  auto face_n = std::make_shared<Eigen::MatrixXd>(F.rows(), 3);
+  auto vertex_n = std::make_shared<Eigen::MatrixXd>(Eigen::MatrixXd::Zero(V.rows(), 3));
+  auto edge_n = std::make_shared<std::unordered_map<std::uint64_t, Eigen::Vector3d>>();
+  auto edge_key = [](int a, int b) {
+    if (a > b) std::swap(a, b);
+    return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+  };
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d p[3] = {V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose()};
+    Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]);
+    n = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
+    face_n->row(f) = n.transpose();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = p[(k + 1) % 3] - p[k], b = p[(k + 2) % 3] - p[k];
+      const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+      vertex_n->row(F(f, k)) += angle * n.transpose();
+      // (Eigen vectors are not zero-initialised by operator[].)
+      edge_n->try_emplace(edge_key(F(f, k), F(f, (k + 1) % 3)), Eigen::Vector3d::Zero()).first->second += n;
+    }
+  }
+  scan_head h;
+  h.V = V;
+  h.F = F;
+  h.box_min = V.colwise().minCoeff().transpose();
+  h.box_max = V.colwise().maxCoeff().transpose();
+  const Eigen::MatrixXi faces = F;
+  h.solid = [tree, face_n, vertex_n, edge_n, faces, edge_key](const Eigen::Vector3d& q) {
+    const closest_point_result hit = tree->closest_point(q);
+    if (hit.face < 0) return -1e30;
+    const Eigen::Vector3d w = hit.barycentric;
+    const double eps = 1e-9;
+    Eigen::Vector3d n;
+    const int zeros = int(w[0] < eps) + int(w[1] < eps) + int(w[2] < eps);
+    if (zeros >= 2) {
+      int k = 0;
+      w.maxCoeff(&k);
+      n = vertex_n->row(faces(hit.face, k)).transpose();
+    } else if (zeros == 1) {
+      int k = w[0] < eps ? 0 : w[1] < eps ? 1 : 2;
+      n = edge_n->at(edge_key(faces(hit.face, (k + 1) % 3), faces(hit.face, (k + 2) % 3)));
+    } else {
+      n = face_n->row(hit.face).transpose();
+    }
+    const double d = hit.distance();
+    return (q - hit.point).dot(n) < 0 ? d : -d;
+  };
+  return h;
+}
 
 namespace scan_detail {
 
@@ -21987,11 +22758,10 @@ inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
 
 }  // namespace scan_detail
 
-/// A scan-like mesh of `strands` (see the file comment), with the head proxy `head` when it is
-/// not null.
+/// A scan-like mesh of `strands` (see the file comment), joined with `head` when it is not null.
 /// \param V  #V by 3 output vertices
 /// \param F  #F by 3 output triangles, counter-clockwise seen from outside
-inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_proxy* head, const scan_mesh_options& options,
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_head* head, const scan_mesh_options& options,
                                        Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
   using namespace scan_detail;
   strands.validate("make_scan_mesh");
@@ -22002,8 +22772,9 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
   Eigen::Vector3d lo, hi;
   strand_bounding_box(strands, lo, hi);
   if (head) {
-    lo = lo.cwiseMin(head->center - head->radii);
-    hi = hi.cwiseMax(head->center + head->radii);
+    if (!head->solid || head->V.rows() == 0) throw error("the head has no field or surface", "make_scan_mesh");
+    lo = lo.cwiseMin(head->box_min);
+    hi = hi.cwiseMax(head->box_max);
   }
   const double diagonal = (hi - lo).norm();
   if (!(diagonal > 0)) throw error("the strands have no extent", "make_scan_mesh");
@@ -22062,11 +22833,20 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
         for (int dx = -1; dx <= 1; ++dx) fill.push_back(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
   }
   if (head) {
-    Eigen::MatrixXd HV;
-    Eigen::MatrixXi HF;
-    head->mesh(HV, HF, 0.5 * block_size);
-    for (Eigen::Index v = 0; v < HV.rows(); ++v) {
-      const auto b = sparse_grid::unpack(block_key_of(HV.row(v).transpose()));
+    // Blocks along the head's surface: its vertices, and points along its edges and faces
+    // every half block.
+    std::vector<Eigen::Vector3d> surface;
+    for (Eigen::Index v = 0; v < head->V.rows(); ++v) surface.push_back(head->V.row(v).transpose());
+    for (Eigen::Index f = 0; f < head->F.rows(); ++f) {
+      const Eigen::Vector3d a = head->V.row(head->F(f, 0)).transpose(), b = head->V.row(head->F(f, 1)).transpose(),
+                            c = head->V.row(head->F(f, 2)).transpose();
+      const double extent = std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()});
+      const int n = int(std::ceil(extent / (0.5 * block_size)));
+      for (int i = 0; i <= n && n > 1; ++i)
+        for (int j = 0; i + j <= n; ++j) surface.push_back(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
+    }
+    for (const Eigen::Vector3d& x : surface) {
+      const auto b = sparse_grid::unpack(block_key_of(x));
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) fill.push_back(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
@@ -22077,9 +22857,13 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
   report.blocks = fill.size();
 
   // 2. Densities at the corners of every block, from the samples of its 27-block neighbourhood.
+  // The head's field in voxels, clamped; far outside the head's box no query is needed.
+  const double far = 8 * voxel;
   const auto head_term = [&](const Eigen::Vector3d& p) -> float {
     if (!head) return -1.0f;
-    return float(std::clamp(head->solid_field(p) / voxel, -1e3, 1e3));
+    const Eigen::Vector3d outside_box = (head->box_min - p).cwiseMax(p - head->box_max).cwiseMax(0.0);
+    if (outside_box.norm() > far) return -float(far / voxel);
+    return float(std::clamp(head->solid(p) / voxel, -1e3, 1e3));
   };
   sparse_grid grid(origin, voxel, head_term);
   std::vector<float*> values(fill.size());
@@ -22151,7 +22935,24 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
         for (int x = 0; x < B; ++x) {
           float& f = v[(z * B + y) * B + x];
           f = float(double(f) / tau - 1.0);
-          if (head) f = std::max(f, head_term(grid.position(c[0] * B + x, c[1] * B + y, c[2] * B + z)));
+        }
+    if (!head) return;
+    // One query at the block's centre tells whether the head's surface can be near; if not,
+    // the head's term has one sign over the whole block and only matters inside the head.
+    const Eigen::Vector3d centre = grid.position(c[0] * B, c[1] * B, c[2] * B) + Eigen::Vector3d::Constant(0.5 * (B - 1) * voxel);
+    const double reach = std::sqrt(3.0) * 0.5 * B * voxel + 2 * voxel;
+    const double at_centre = head_term(centre) * voxel;
+    if (std::abs(at_centre) > reach) {
+      const float inside_value = float(std::clamp((std::abs(at_centre) - reach) / voxel, 1.0, 1e3));
+      if (at_centre > 0)
+        for (int i = 0; i < B * B * B; ++i) v[i] = std::max(v[i], inside_value);
+      return;
+    }
+    for (int z = 0; z < B; ++z)
+      for (int y = 0; y < B; ++y)
+        for (int x = 0; x < B; ++x) {
+          float& f = v[(z * B + y) * B + x];
+          f = std::max(f, head_term(grid.position(c[0] * B + x, c[1] * B + y, c[2] * B + z)));
         }
   }, 8);
   report_progress(progress, "scan mesh: marching cubes", 0, 1);
@@ -22217,6 +23018,24 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_pro
     remove_bowties(V, F);
   }
   return report;
+}
+
+/// `make_scan_mesh` with the head proxy (or none when `head` is null).
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_proxy* head, const scan_mesh_options& options,
+                                       Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
+  if (!head) return make_scan_mesh(strands, static_cast<const scan_head*>(nullptr), options, V, F, progress);
+  Eigen::Vector3d lo, hi;
+  strand_bounding_box(strands, lo, hi);
+  const double voxel = options.voxel > 0 ? options.voxel : (hi.cwiseMax(head->center + head->radii) -
+                                                           lo.cwiseMin(head->center - head->radii)).norm() / 360;
+  const scan_head h = proxy_scan_head(*head, std::max(4.0 * voxel, 0.002));
+  return make_scan_mesh(strands, &h, options, V, F, progress);
+}
+
+/// `make_scan_mesh` of the hair alone (`nullptr` would be ambiguous between the two heads).
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, std::nullptr_t, const scan_mesh_options& options,
+                                       Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
+  return make_scan_mesh(strands, static_cast<const scan_head*>(nullptr), options, V, F, progress);
 }
 
 }  // namespace geomhair
