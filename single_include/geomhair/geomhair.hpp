@@ -23203,8 +23203,8 @@ inline void write_strand_preview(const std::string& path, const strand_set& stra
 // ---- begin geomhair/recon.hpp
 /// \file recon.hpp
 /// The recon area: the reconstruction of strands from a scan — strand codecs, the latent
-/// pyramid, the loss components (volume, coverage, orientation, prior interface), Adam and the
-/// optimisation loop.
+/// pyramid, the loss components (volume, coverage, orientation, prior interface), Adam, the
+/// optimisation loop, the scalp map and the whole reconstruction (reconstruct_run.hpp).
 
 // ---- begin geomhair/recon/chamfer_loss.hpp
 /// \file chamfer_loss.hpp
@@ -23339,6 +23339,19 @@ class point_index {
   bool empty() const { return !tree_; }
   std::size_t size() const { return cloud_.points ? std::size_t(cloud_.points->rows()) : 0; }
 
+  /// The nearest point to q among those closer than sqrt(bound2) (a hint: the distance to any
+  /// point known to be near); false when there is none.
+  bool nearest_within(const Eigen::Vector3d& q, double bound2, std::size_t& index, double& squared_distance) const {
+    if (!tree_) throw error("nearest point of an empty set", "point_index");
+    bounded_result result(bound2);
+    const double query[3] = {q.x(), q.y(), q.z()};
+    tree_->findNeighbors(result, query, nanoflann::SearchParams());
+    if (!result.found) return false;
+    index = result.index;
+    squared_distance = result.best;
+    return true;
+  }
+
   /// The index of the point nearest q and its squared distance (requires !empty()).
   std::size_t nearest(const Eigen::Vector3d& q, double* squared_distance = nullptr) const {
     if (!tree_) throw error("nearest point of an empty set", "point_index");
@@ -23353,6 +23366,23 @@ class point_index {
   }
 
  private:
+  // nanoflann's result-set concept with a starting bound (it prunes from the first node on).
+  struct bounded_result {
+    double best;
+    std::size_t index = 0;
+    bool found = false;
+    explicit bounded_result(double bound2) : best(bound2) {}
+    bool full() const { return true; }
+    double worstDist() const { return best; }
+    bool addPoint(double dist, std::size_t i) {
+      if (dist < best) {
+        best = dist;
+        index = i;
+        found = true;
+      }
+      return true;
+    }
+  };
   struct cloud {
     const point_rows* points = nullptr;
     std::size_t kdtree_get_point_count() const { return points ? std::size_t(points->rows()) : 0; }
@@ -23626,6 +23656,20 @@ class no_latent_prior final : public latent_prior {
 
 }  // namespace geomhair
 // ---- end geomhair/recon/latent_prior.hpp
+// ---- begin geomhair/recon/latent_map_model.hpp
+/// \file latent_map_model.hpp
+/// How the optimiser's latent map is parametrised: it asks the model for the latents at some
+/// UVs, gives back their gradients, and lets the model take its optimiser step.
+///
+/// `pyramid_latent_map` (the default) is a latent_pyramid trained by Adam directly;
+/// `unet_latent_map` (unet_latent_map.hpp) is the research code's choice, a U-Net over a
+/// positional encoding of the UV grid whose weights are trained. Both are measured in
+/// bench_reconstruct.
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
 // ---- begin geomhair/recon/latent_pyramid.hpp
 /// \file latent_pyramid.hpp
 /// The latent map as free latents at several resolutions: the latent at (u, v) is the sum over
@@ -23756,7 +23800,7 @@ class latent_pyramid {
       for (std::size_t c = 0; c < C; ++c) sum[cell * C + c] += Z[p * C + c];
       ++count[cell];
     }
-    std::vector<unsigned char> touched(count.size(), 0);
+    std::vector<int> touched(count.size(), 0);
     for (std::size_t cell = 0; cell < count.size(); ++cell) {
       if (!count[cell]) continue;
       touched[cell] = 1;
@@ -23768,13 +23812,13 @@ class latent_pyramid {
  private:
   // Untouched cells copy a touched neighbour by repeated dilation (4-neighbourhood, fixed
   // order: deterministic).
-  void fill_untouched(float* base, std::vector<unsigned char>& touched, int s) const {
+  void fill_untouched(float* base, std::vector<int>& touched, int s) const {
     const std::size_t C = std::size_t(channels_);
     bool any = false;
-    for (unsigned char t : touched) any = any || t;
+    for (int t : touched) any = any || t != 0;
     if (!any) return;
     for (;;) {
-      std::vector<unsigned char> next = touched;
+      std::vector<int> next = touched;
       bool changed = false;
       for (int y = 0; y < s; ++y)
         for (int x = 0; x < s; ++x) {
@@ -23804,6 +23848,58 @@ class latent_pyramid {
 
 }  // namespace geomhair
 // ---- end geomhair/recon/latent_pyramid.hpp
+
+namespace geomhair {
+
+/// The interface (see the file comment). Per iteration the optimiser calls begin_iteration,
+/// evaluate (from several threads), zero_gradient, accumulate_gradient (one thread) and step.
+class latent_map_model {
+ public:
+  virtual ~latent_map_model() = default;
+  virtual int channels() const = 0;
+  /// Trainable scalars.
+  virtual std::size_t parameters() const = 0;
+  /// A network runs its forward pass here; free latents do nothing.
+  virtual void begin_iteration() {}
+  /// out[0..C) = the latent at (u, v). Thread-safe.
+  virtual void evaluate(double u, double v, float* out) const = 0;
+  virtual void zero_gradient() = 0;
+  /// The gradient of the latent at (u, v) is g[0..C) (accumulated).
+  virtual void accumulate_gradient(double u, double v, const float* g) = 0;
+  /// One optimiser step at this learning rate with the accumulated gradient.
+  virtual void step(double learning_rate) = 0;
+  virtual std::string name() const = 0;
+};
+
+/// Free latents at several resolutions, trained by Adam (see latent_pyramid.hpp).
+class pyramid_latent_map final : public latent_map_model {
+ public:
+  pyramid_latent_map(int channels, std::vector<int> sizes) : pyramid_(channels, std::move(sizes)) {
+    gradient_.assign(pyramid_.parameters(), 0.0f);
+  }
+  int channels() const override { return pyramid_.channels(); }
+  std::size_t parameters() const override { return pyramid_.parameters(); }
+  void evaluate(double u, double v, float* out) const override { pyramid_.evaluate(u, v, out); }
+  void zero_gradient() override { std::fill(gradient_.begin(), gradient_.end(), 0.0f); }
+  void accumulate_gradient(double u, double v, const float* g) override {
+    pyramid_.accumulate_gradient(u, v, g, gradient_.data());
+  }
+  void step(double learning_rate) override { adam_step(pyramid_.values(), gradient_, adam_, learning_rate); }
+  std::string name() const override { return "pyramid"; }
+
+  latent_pyramid& pyramid() { return pyramid_; }
+  const latent_pyramid& pyramid() const { return pyramid_; }
+  adam_state& adam() { return adam_; }
+  const adam_state& adam() const { return adam_; }
+
+ private:
+  latent_pyramid pyramid_;
+  std::vector<float> gradient_;
+  adam_state adam_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/latent_map_model.hpp
 // ---- begin geomhair/recon/orientation_loss.hpp
 /// \file orientation_loss.hpp
 /// The orientation loss of the paper: L(β) = mean over strand segments near the scan of
@@ -23820,6 +23916,7 @@ class latent_pyramid {
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -23846,6 +23943,16 @@ class orientation_field {
   /// The unit direction of the guide point nearest p (requires !empty()).
   Eigen::Vector3d direction_at(const Eigen::Vector3d& p) const {
     return directions_.row(Eigen::Index(index_.nearest(p))).transpose();
+  }
+  /// Like direction_at, with a hint: `hint` is the position of a guide point near p (or NaN for
+  /// none) and is updated to the position of the one found.
+  Eigen::Vector3d direction_near(const Eigen::Vector3d& p, Eigen::Vector3d& hint) const {
+    std::size_t i = 0;
+    double d2 = 0;
+    if (!(hint.allFinite() && index_.nearest_within(p, (p - hint).squaredNorm() * (1 + 1e-9) + 1e-300, i, d2)))
+      i = index_.nearest(p);
+    hint = positions_.row(Eigen::Index(i)).transpose();
+    return directions_.row(Eigen::Index(i)).transpose();
   }
   /// The direction of the guide point nearest p and its squared distance (requires !empty()).
   Eigen::Vector3d nearest(const Eigen::Vector3d& p, double* squared_distance) const {
@@ -23888,7 +23995,9 @@ inline loss_term orientation_term(const point_rows& P, int L, const orientation_
       0, K, 64, partial{},
       [&](std::size_t lo, std::size_t hi) {
         partial acc;
-        for (std::size_t k = lo; k < hi; ++k)
+        for (std::size_t k = lo; k < hi; ++k) {
+          // Consecutive midpoints are close: the previous nearest guide bounds the search.
+          Eigen::Vector3d hint = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
           for (int m = 0; m + 1 < L; ++m) {
             const Eigen::Index i = Eigen::Index(k) * L + m;
             if (masked && 0.5 * (D[i] + D[i + 1]) > max_distance) continue;
@@ -23897,7 +24006,7 @@ inline loss_term orientation_term(const point_rows& P, int L, const orientation_
             const double len = t.norm();
             if (!(len > 0)) continue;
             const Eigen::Vector3d th = t / len;
-            const Eigen::Vector3d beta = field.direction_at(0.5 * (a + b));
+            const Eigen::Vector3d beta = field.direction_near(0.5 * (a + b), hint);
             const double c = th.dot(beta);
             acc.sum += 1.0 - std::abs(c);
             ++acc.count;
@@ -23906,6 +24015,7 @@ inline loss_term orientation_term(const point_rows& P, int L, const orientation_
             raw.row(i + 1) += g.transpose();
             raw.row(i) -= g.transpose();
           }
+        }
         return acc;
       },
       [](partial x, const partial& y) {
@@ -24168,6 +24278,11 @@ struct iteration_losses {
   double supervised_share = 0;                     ///< share of segments near enough to be oriented
 };
 
+/// Wall time of the parts of the iterations so far (seconds).
+struct optimizer_timing {
+  double decode = 0, volume = 0, chamfer = 0, orientation = 0, backward = 0, prior = 0, adam = 0;
+};
+
 /// What the losses see of the scan (non-owning; everything must outlive the optimiser).
 struct strand_optimizer_inputs {
   const strand_codec* codec = nullptr;
@@ -24180,6 +24295,7 @@ struct strand_optimizer_inputs {
   int map_resolution = 256;                          ///< side of the hair map (for the prior's sampling)
   const std::vector<unsigned char>* hair_mask = nullptr;  ///< map_resolution² texels, 1 in the hair region (for the prior)
   double length_scale = 1;                           ///< h: distances are measured in units of h
+  latent_map_model* latent_model = nullptr;          ///< null: a pyramid of params.latent_sizes (the default)
 };
 
 /// The optimiser (see the file comment).
@@ -24193,17 +24309,27 @@ class strand_optimizer {
     if (params_.strands_per_iteration < 1 || params_.iterations < 0 || !(params_.learning_rate > 0) ||
         !(in_.length_scale > 0))
       throw error("invalid optimiser settings", "strand_optimizer");
-    pyramid_ = latent_pyramid(in_.codec->latent_size(), params_.latent_sizes);
-    gradient_.assign(pyramid_.parameters(), 0.0f);
+    if (in_.latent_model) {
+      if (in_.latent_model->channels() != in_.codec->latent_size())
+        throw error("the latent model and the codec disagree on the latent size", "strand_optimizer");
+      model_ = in_.latent_model;
+    } else {
+      own_ = std::make_unique<pyramid_latent_map>(in_.codec->latent_size(), params_.latent_sizes);
+      model_ = own_.get();
+    }
   }
 
   const strand_optimizer_params& params() const { return params_; }
-  latent_pyramid& latents() { return pyramid_; }
-  const latent_pyramid& latents() const { return pyramid_; }
+  /// The latent map's model (the pyramid unless the inputs named another).
+  latent_map_model& model() { return *model_; }
+  /// The pyramid of the default model (throws for another model).
+  latent_pyramid& latents() { return pyramid_model().pyramid(); }
+  const latent_pyramid& latents() const { return pyramid_model().pyramid(); }
   long long iteration() const { return iteration_; }
   bool done() const { return iteration_ >= params_.iterations; }
   const std::vector<iteration_losses>& history() const { return history_; }
-  const adam_state& optimizer_state() const { return adam_; }
+  const adam_state& optimizer_state() const { return pyramid_model().adam(); }
+  const optimizer_timing& timing() const { return timing_; }
 
   /// The learning rate of iteration i (MultiStepLR).
   double learning_rate_at(long long i) const {
@@ -24230,7 +24356,8 @@ class strand_optimizer {
   }
 
   /// Decodes the strands at the given roots with the current latents: #K·L by 3 world points.
-  point_rows decode(const strand_roots& roots, const std::vector<std::size_t>& which) const {
+  point_rows decode(const strand_roots& roots, const std::vector<std::size_t>& which) {
+    if (!evaluated_) model_->begin_iteration(), evaluated_ = true;
     strand_rows Z, X;
     latents_at(roots, which, Z);
     in_.codec->decode(Z, X);
@@ -24245,11 +24372,15 @@ class strand_optimizer {
     const int L = in_.codec->points_per_strand();
     const double h = in_.length_scale;
 
+    stopwatch clock;
+    model_->begin_iteration();
+    evaluated_ = true;
     strand_rows Z, X;
     latents_at(roots, which, Z);
     in_.codec->decode(Z, X);
     const point_rows P = to_world(roots, which, X);
     point_rows dP = point_rows::Zero(P.rows(), 3);
+    timing_.decode += clock.lap();
 
     iteration_losses out;
     out.iteration = i;
@@ -24259,11 +24390,13 @@ class strand_optimizer {
     point_rows G;
     in_.scan_distance->distances(P, D, &G);
     if (params_.volume_weight != 0) out.volume = volume_loss(D, G, h, params_.volume_weight, dP).value;
+    timing_.volume += clock.lap();
     // Coverage: a fresh subset of the sample pool.
     if (params_.chamfer_weight != 0 && in_.scan_samples->rows() > 0) {
       const point_rows S = draw_samples(i);
       out.chamfer = chamfer_loss(S, P, h, params_.chamfer_weight, dP).value;
     }
+    timing_.chamfer += clock.lap();
     // Orientation.
     if (params_.orientation_weight != 0) {
       const orientation_field& f3 = in_.field_3d ? *in_.field_3d : no_field_;
@@ -24278,19 +24411,24 @@ class strand_optimizer {
       out.orientation_2d = t2.value;
       out.supervised_share = double(t.terms) / double(std::max<std::size_t>(1, which.size() * std::size_t(L - 1)));
     }
+    timing_.orientation += clock.lap();
     // Back to the latents.
     strand_rows dX(X.rows(), X.cols()), dZ;
     to_local_gradient(roots, which, dP, dX);
     in_.codec->decode_backward(Z, dX, dZ);
-    std::fill(gradient_.begin(), gradient_.end(), 0.0f);
+    model_->zero_gradient();
     for (std::size_t k = 0; k < which.size(); ++k) {
       const std::size_t r = which[k];
-      pyramid_.accumulate_gradient(roots.uv[2 * r], roots.uv[2 * r + 1], dZ.row(Eigen::Index(k)).data(), gradient_.data());
+      model_->accumulate_gradient(roots.uv[2 * r], roots.uv[2 * r + 1], dZ.row(Eigen::Index(k)).data());
     }
+    timing_.backward += clock.lap();
     // Prior on the strided low-resolution map.
     if (in_.prior && in_.prior->enabled() && params_.prior_weight != 0) out.prior = prior_step(i);
+    timing_.prior += clock.lap();
     out.total = out.volume + out.chamfer + out.orientation + out.prior;
-    adam_step(pyramid_.values(), gradient_, adam_, out.learning_rate);
+    model_->step(out.learning_rate);
+    evaluated_ = false;
+    timing_.adam += clock.lap();
     history_.push_back(out);
     ++iteration_;
     return out;
@@ -24298,16 +24436,23 @@ class strand_optimizer {
 
   /// Restores a saved state (see the file comment); `history` may be shorter than iteration.
   void load_state(long long iteration, std::vector<float> values, adam_state adam, std::vector<iteration_losses> history) {
-    if (values.size() != pyramid_.parameters() || (adam.step > 0 && (adam.m.size() != values.size() || adam.v.size() != values.size())))
+    pyramid_latent_map& m = pyramid_model();
+    if (values.size() != m.parameters() || (adam.step > 0 && (adam.m.size() != values.size() || adam.v.size() != values.size())))
       throw error("the saved state does not match this optimiser's latent layout", "strand_optimizer::load_state");
     if (iteration < 0 || adam.step != iteration) throw error("inconsistent saved iteration count", "strand_optimizer::load_state");
-    pyramid_.values() = std::move(values);
-    adam_ = std::move(adam);
+    m.pyramid().values() = std::move(values);
+    m.adam() = std::move(adam);
+    evaluated_ = false;
     iteration_ = iteration;
     history_ = std::move(history);
   }
 
  private:
+  pyramid_latent_map& pyramid_model() const {
+    if (!own_) throw error("the optimiser's latent model is not the pyramid", "strand_optimizer");
+    return *own_;
+  }
+
   const std::vector<std::size_t>& permutation(std::size_t epoch) const {
     if (perm_epoch_ != epoch || perm_.empty()) {
       perm_.resize(in_.roots->size());
@@ -24320,10 +24465,10 @@ class strand_optimizer {
   }
 
   void latents_at(const strand_roots& roots, const std::vector<std::size_t>& which, strand_rows& Z) const {
-    Z.resize(Eigen::Index(which.size()), pyramid_.channels());
+    Z.resize(Eigen::Index(which.size()), model_->channels());
     parallel_for(0, which.size(), [&](std::size_t k) {
       const std::size_t r = which[k];
-      pyramid_.evaluate(roots.uv[2 * r], roots.uv[2 * r + 1], Z.row(Eigen::Index(k)).data());
+      model_->evaluate(roots.uv[2 * r], roots.uv[2 * r + 1], Z.row(Eigen::Index(k)).data());
     }, 64);
   }
 
@@ -24373,7 +24518,7 @@ class strand_optimizer {
     const int px = int(r.below(std::uint64_t(stride))), py = int(r.below(std::uint64_t(stride)));
     latent_grid grid;
     grid.width = grid.height = lr;
-    grid.channels = pyramid_.channels();
+    grid.channels = model_->channels();
     grid.values.assign(std::size_t(lr) * std::size_t(lr) * std::size_t(grid.channels), 0.0f);
     std::vector<double> uv(std::size_t(lr) * std::size_t(lr) * 2);
     for (int y = 0; y < lr; ++y)
@@ -24381,7 +24526,7 @@ class strand_optimizer {
         const std::size_t c = std::size_t(y) * std::size_t(lr) + std::size_t(x);
         uv[2 * c] = (double(x * stride + px) + 0.5) / R;
         uv[2 * c + 1] = (double(y * stride + py) + 0.5) / R;
-        pyramid_.evaluate(uv[2 * c], uv[2 * c + 1], grid.values.data() + c * std::size_t(grid.channels));
+        model_->evaluate(uv[2 * c], uv[2 * c + 1], grid.values.data() + c * std::size_t(grid.channels));
       }
     if (in_.hair_mask && in_.hair_mask->size() == std::size_t(R) * std::size_t(R)) {
       grid.mask.resize(std::size_t(lr) * std::size_t(lr));
@@ -24397,19 +24542,20 @@ class strand_optimizer {
     for (std::size_t c = 0; c < std::size_t(lr) * std::size_t(lr); ++c) {
       float* gc = g.data() + c * std::size_t(grid.channels);
       for (int k = 0; k < grid.channels; ++k) gc[k] *= w;
-      pyramid_.accumulate_gradient(uv[2 * c], uv[2 * c + 1], gc, gradient_.data());
+      model_->accumulate_gradient(uv[2 * c], uv[2 * c + 1], gc);
     }
     return params_.prior_weight * value;
   }
 
   strand_optimizer_inputs in_;
   strand_optimizer_params params_;
-  latent_pyramid pyramid_;
-  std::vector<float> gradient_;
-  adam_state adam_;
+  std::unique_ptr<pyramid_latent_map> own_;
+  latent_map_model* model_ = nullptr;
+  bool evaluated_ = false;
   long long iteration_ = 0;
   std::vector<iteration_losses> history_;
   orientation_field no_field_;
+  optimizer_timing timing_;
   mutable std::vector<std::size_t> perm_;
   mutable std::size_t perm_epoch_ = ~std::size_t(0);
 };
@@ -24556,11 +24702,452 @@ inline void load_checkpoint(const std::string& path, strand_optimizer& opt, cons
 
 }  // namespace geomhair
 // ---- end geomhair/recon/checkpoint.hpp
+// ---- begin geomhair/recon/cluster_decimate.hpp
+/// \file cluster_decimate.hpp
+/// Vertex-clustering decimation (Rossignac–Borrel): vertices are pooled on a uniform grid, each
+/// occupied cell becomes one vertex at the mean of its members, and triangles whose corners
+/// fall in three different cells survive (duplicates dropped). Linear time and memory, so it
+/// brings a scan of several million faces down to what the orientation extractors need; the
+/// exact distance field keeps using the original mesh. The result may be non-manifold where
+/// thin parts collapse: HalfedgeMesh repairs it downstream.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Decimates (V, F) to about `target_faces` triangles (meshes already below it are returned as
+/// they are). The grid cell is chosen from the surface area: a cell of side s holds about
+/// area / s² · 2 faces' worth of surface, refined by one correction round.
+inline void cluster_decimate(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::size_t target_faces,
+                             Eigen::MatrixXd& outV, Eigen::MatrixXi& outF) {
+  if (target_faces < 4) throw error("the target must be at least 4 faces", "cluster_decimate");
+  if (std::size_t(F.rows()) <= target_faces) {
+    outV = V;
+    outF = F;
+    return;
+  }
+  double area = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= V.rows()) throw error("face index out of range", "cluster_decimate");
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  if (!(area > 0) || !std::isfinite(area)) throw error("the mesh has no area", "cluster_decimate");
+  const Eigen::Vector3d lo = V.colwise().minCoeff().transpose();
+  // A regular triangulation with vertex spacing s has about 2·area/s² faces... after clustering
+  // the cell side plays the part of the spacing (a cell holds one vertex).
+  double cell = std::sqrt(2.0 * area / double(target_faces));
+  for (int round = 0; round < 2; ++round) {
+    std::unordered_map<std::uint64_t, int> index;
+    index.reserve(std::size_t(V.rows()) / 4 + 16);
+    std::vector<int> of(std::size_t(V.rows()));
+    std::vector<Eigen::Vector3d> sum;
+    std::vector<int> count;
+    for (Eigen::Index v = 0; v < V.rows(); ++v) {
+      const Eigen::Vector3d q = (V.row(v).transpose() - lo) / cell;
+      const auto x = std::uint64_t(std::max(0.0, std::floor(q.x()))), y = std::uint64_t(std::max(0.0, std::floor(q.y()))),
+                 z = std::uint64_t(std::max(0.0, std::floor(q.z())));
+      const std::uint64_t key = (x & 0x1fffff) | ((y & 0x1fffff) << 21) | ((z & 0x1fffff) << 42);
+      auto it = index.emplace(key, int(sum.size())).first;
+      if (it->second == int(sum.size())) {
+        sum.push_back(Eigen::Vector3d::Zero());
+        count.push_back(0);
+      }
+      of[std::size_t(v)] = it->second;
+      sum[std::size_t(it->second)] += V.row(v).transpose();
+      ++count[std::size_t(it->second)];
+    }
+    if (sum.size() >= (std::size_t(1) << 21)) throw error("too many clusters (target too large)", "cluster_decimate");
+    std::vector<std::array<int, 3>> tris;
+    std::unordered_map<std::uint64_t, char> seen;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const int a = of[std::size_t(F(f, 0))], b = of[std::size_t(F(f, 1))], c = of[std::size_t(F(f, 2))];
+      if (a == b || b == c || a == c) continue;
+      std::array<int, 3> s = {a, b, c};
+      std::sort(s.begin(), s.end());
+      const std::uint64_t key = std::uint64_t(s[0]) | (std::uint64_t(s[1]) << 21) | (std::uint64_t(s[2]) << 42);
+      if (!seen.emplace(key, 1).second) continue;
+      tris.push_back({a, b, c});
+    }
+    if (round == 0 && !tris.empty() && double(tris.size()) > 1.3 * double(target_faces)) {
+      cell *= std::sqrt(double(tris.size()) / double(target_faces));
+      continue;
+    }
+    outV.resize(Eigen::Index(sum.size()), 3);
+    for (std::size_t i = 0; i < sum.size(); ++i) outV.row(Eigen::Index(i)) = (sum[i] / count[i]).transpose();
+    outF.resize(Eigen::Index(tris.size()), 3);
+    for (std::size_t i = 0; i < tris.size(); ++i) outF.row(Eigen::Index(i)) << tris[i][0], tris[i][1], tris[i][2];
+    return;
+  }
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/cluster_decimate.hpp
+// ---- begin geomhair/recon/codec_fit.hpp
+/// \file codec_fit.hpp
+/// The fit of the PCA strand codec v0: procedural strands of every style and length, in their
+/// root frames, through PCA. `geomhair codec-fit` runs it; its defaults made the embedded codec.
+///
+/// Root frames of a user's scalp follow its UV layout, whose +u direction may point anywhere
+/// on the head, so each training strand is also turned about its root normal by a random angle
+/// (`rotate_about_normal`): the basis then represents a strand equally well in any frame
+/// orientation, at the cost of some compactness (measured by `geomhair codec-fit`).
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+struct codec_fit_params {
+  int components = 64;
+  int points_per_strand = 100;
+  int strands_per_hairstyle = 1500;   ///< per style × length × seed
+  std::vector<std::uint64_t> seeds = {101, 202};
+  bool rotate_about_normal = true;     ///< see the file comment
+  std::uint64_t seed = 7;              ///< of the rotations
+};
+
+/// Local strands (#N by 3L) of every procedural style and length (see the file comment).
+inline Eigen::MatrixXd procedural_local_strands(const codec_fit_params& params, std::vector<std::string>* names = nullptr,
+                                               const progress_callback& progress = {}) {
+  if (params.points_per_strand < 2 || params.strands_per_hairstyle < 1 || params.seeds.empty())
+    throw error("invalid codec fit settings", "procedural_local_strands");
+  const head_proxy head;
+  const ellipsoid_scalp scalp(head);
+  const std::vector<hairstyle> styles = all_hairstyles();
+  const hair_length lengths[3] = {hair_length::short_hair, hair_length::medium, hair_length::long_hair};
+  const int L = params.points_per_strand;
+  const std::size_t per = std::size_t(params.strands_per_hairstyle);
+  const std::size_t total = styles.size() * 3 * params.seeds.size() * per;
+  Eigen::MatrixXd X(Eigen::Index(total), 3 * L);
+  std::size_t row = 0, done = 0;
+  const std::size_t jobs = styles.size() * 3 * params.seeds.size();
+  for (hairstyle style : styles)
+    for (hair_length length : lengths)
+      for (std::uint64_t seed : params.seeds) {
+        hairstyle_options o;
+        o.style = style;
+        o.length = length;
+        o.seed = seed;
+        o.strands = params.strands_per_hairstyle;
+        o.points_per_strand = L;
+        const strand_set set = generate_hairstyle(head, scalp, o);
+        if (names) names->push_back(std::string(hairstyle_name(style)) + "/" + hair_length_name(length) + "/" + std::to_string(seed));
+        const auto offsets = set.offsets();
+        rng turn = rng::stream(params.seed, row);
+        for (std::size_t s = 0; s < set.num_strands(); ++s) {
+          if (set.counts[s] != L) throw error("procedural strands must have L points", "procedural_local_strands");
+          const Eigen::Vector2d uv = set.root_uv.row(Eigen::Index(s)).transpose();
+          const root_frame f = scalp.frame(uv.x(), uv.y());
+          const double a = params.rotate_about_normal ? turn.uniform(0, 2 * 3.14159265358979323846) : 0.0;
+          const double ca = std::cos(a), sa = std::sin(a);
+          const Eigen::Vector3d first = set.points.row(Eigen::Index(offsets[s])).transpose();
+          for (int j = 0; j < L; ++j) {
+            // Relative to the strand's first point (the root), in the frame at its UV.
+            const Eigen::Vector3d q = f.basis().transpose() * (set.points.row(Eigen::Index(offsets[s]) + j).transpose() - first);
+            X(Eigen::Index(row), 3 * j) = ca * q.x() - sa * q.y();
+            X(Eigen::Index(row), 3 * j + 1) = sa * q.x() + ca * q.y();
+            X(Eigen::Index(row), 3 * j + 2) = q.z();
+          }
+          ++row;
+        }
+        report_progress(progress, "codec fit: procedural hair", ++done, jobs);
+      }
+  return X;
+}
+
+/// The codec v0 fit (see the file comment).
+inline pca_strand_codec fit_procedural_codec(const codec_fit_params& params, pca_fit_summary* summary = nullptr,
+                                             std::vector<std::string>* names = nullptr, const progress_callback& progress = {}) {
+  const Eigen::MatrixXd X = procedural_local_strands(params, names, progress);
+  report_progress(progress, "codec fit: PCA", 0, 1);
+  pca_strand_codec codec = fit_pca_strand_codec(X, params.components, summary, "pca-v0");
+  report_progress(progress, "codec fit: PCA", 1, 1);
+  return codec;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/codec_fit.hpp
+// ---- begin geomhair/recon/guides_2d.hpp
+/// \file guides_2d.hpp
+/// The 2D orientation guides of a reconstruction: head-light renders from a ring of views, a
+/// line detector, skeleton paths and their lifting to 3D (the image area's
+/// multiview_orientations), packaged as a `guide_extractor`.
+///
+/// The default detector is the multi-scale Hessian ridge detector (TEED, the paper's choice,
+/// plugs in as another `edge_detector`). The rig is lighter than the image area's default (54
+/// views of 512²): `views` views keep the extraction to seconds on a laptop; the merge on a
+/// voxel grid removes what views see twice.
+
+#include <cstddef>
+
+#include <Eigen/Core>
+
+
+// ---- begin geomhair/recon/reconstruct.hpp
+/// \file reconstruct.hpp
+/// The reconstruction of strands from a scan, as stages:
+///   1. mesh:      the scan repaired into a manifold triangle mesh (HalfedgeMesh);
+///   2. segment:   with a scalp mesh, the scan's faces lying on it (the head) are dropped:
+///                 what remains is the hair the losses see;
+///   3. distance:  the exact unsigned distance to the hair (AABB tree) and a pool of surface
+///                 samples for the coverage loss;
+///   4. scalp:     the hair map on the user's scalp or on a head proxy fitted under the hair,
+///                 and the hair region (scalp_map.hpp);
+///   5. guides:    3D orientation guides from crest lines and 2D ones from multi-view renders
+///                 (any `guide_extractor`: see guides_2d.hpp);
+///   6. optimise:  the latent map (strand_optimizer.hpp), started from strands traced along
+///                 the guides (initial_strands.hpp);
+///   7. decode:    every texel of the hair region, at a resolution giving at least
+///                 `min_output_strands` strands.
+/// `reconstruction_session` holds what the stages made; the driver adds checkpoints, outputs
+/// and the report.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+// ---- begin geomhair/recon/initial_strands.hpp
+/// \file initial_strands.hpp
+/// A starting point for the optimisation: strands traced from each root along the orientation
+/// guides, encoded by the codec into the finest level of the latent pyramid.
+///
+/// A strand leaves its root along the scalp normal until it meets the scan (sphere tracing; on a
+/// closed hair shell, whose inner side lies on the scalp, it goes on to the outer side when that
+/// is met within `layer` further on), then walks over the scan: each step goes `step` along the nearest guide direction (signed
+/// to continue the previous step; the first one downwards, or away from the scalp's centre
+/// when the guide is level), and is projected back onto the surface. The walk ends at
+/// `max_length`, where no guide lies within `guide_radius` (the guides stop, so does the
+/// hair), or where the walk turns back upwards after having gone down (it went round a tip).
+/// Without guides the strands are left at the codec's mean. The traced polyline is resampled
+/// to the codec's L points, expressed in the root frame and encoded.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Settings of the trace (lengths are fractions of the scan's bounding-box diagonal).
+struct initial_strand_params {
+  double step = 0.004;          ///< walk step
+  double max_length = 0.7;      ///< longest strand
+  double guide_radius = 0.03;   ///< stop where the nearest guide is farther than this
+  double turn_back = 0.6;       ///< stop where the smoothed walk direction rises this much (dot with up)
+  double ray_max = 0.15;        ///< the scan must be met within this distance along the root normal
+  double layer = 0.08;          ///< a second meeting this soon after the first is the hair's outer side
+  double smoothing = 0.95;      ///< of the walk direction that the turn-back test looks at
+};
+
+/// What the fields and the scan are (non-owning).
+struct initial_strand_context {
+  const distance_field* distance = nullptr;
+  const orientation_field* field_3d = nullptr;
+  const orientation_field* field_2d = nullptr;
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  double diagonal = 1;
+};
+
+struct initial_strand_report {
+  std::size_t traced = 0;        ///< strands that reached the scan and walked on it
+  double mean_length = 0;        ///< of the traced strands (scan units)
+  double encode_rms = 0;         ///< rms point distance between traced strands and their encoding
+  double seconds = 0;
+};
+
+namespace initial_detail {
+
+// The direction of the nearest guide of either field (the nearer one wins), with its distance.
+inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d& p, Eigen::Vector3d& dir, double& dist) {
+  bool found = false;
+  dist = 1e300;
+  for (const orientation_field* f : {c.field_3d, c.field_2d}) {
+    if (!f || f->empty()) continue;
+    double d2 = 0;
+    const Eigen::Vector3d d = f->nearest(p, &d2);
+    if (d2 < dist * dist) {
+      dist = std::sqrt(d2);
+      dir = d;
+      found = true;
+    }
+  }
+  return found;
+}
+
+inline std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& line, int L) {
+  std::vector<double> arc(line.size(), 0.0);
+  for (std::size_t i = 1; i < line.size(); ++i) arc[i] = arc[i - 1] + (line[i] - line[i - 1]).norm();
+  std::vector<Eigen::Vector3d> out(std::size_t(L), line.front());
+  if (line.size() < 2 || !(arc.back() > 0)) return out;
+  std::size_t j = 0;
+  for (int k = 0; k < L; ++k) {
+    const double s = arc.back() * k / (L - 1);
+    while (j + 2 < line.size() && arc[j + 1] < s) ++j;
+    const double span = arc[j + 1] - arc[j];
+    const double t = span > 0 ? std::clamp((s - arc[j]) / span, 0.0, 1.0) : 0.0;
+    out[std::size_t(k)] = (1 - t) * line[j] + t * line[j + 1];
+  }
+  return out;
+}
+
+}  // namespace initial_detail
+
+/// Traces one strand from a root (see the file comment); empty when it never meets the scan.
+inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_context& c, const Eigen::Vector3d& root,
+                                                         const Eigen::Vector3d& normal, const Eigen::Vector3d& scalp_centre,
+                                                         const initial_strand_params& p) {
+  std::vector<Eigen::Vector3d> line;
+  const double D = c.diagonal, step = p.step * D;
+  ray_hit hit = sphere_trace(*c.distance, root, normal, 0.0, p.ray_max * D, 0.05 * step);
+  if (!hit.hit) return line;
+  const ray_hit outer = sphere_trace_next(*c.distance, root, normal, hit.t, hit.t + p.layer * D, 0.05 * step);
+  if (outer.hit) hit = outer;
+  line.push_back(root);
+  const int rise = std::max(1, int(hit.t / step));
+  for (int i = 1; i <= rise; ++i) line.push_back(root + normal * (hit.t * i / rise));
+  Eigen::Vector3d x = line.back(), previous = Eigen::Vector3d::Zero(), smooth = Eigen::Vector3d::Zero();
+  double length = hit.t;
+  bool went_down = false;
+  const Eigen::Vector3d up = c.up.normalized();
+  while (length < p.max_length * D) {
+    Eigen::Vector3d beta = Eigen::Vector3d::Zero();
+    double dist = 0;
+    if (!initial_detail::nearest_guide(c, x, beta, dist) || dist > p.guide_radius * D) break;
+    double sign;
+    if (previous.squaredNorm() > 0) {
+      sign = beta.dot(previous) >= 0 ? 1.0 : -1.0;
+    } else if (std::abs(beta.dot(up)) > 0.3) {
+      sign = beta.dot(up) <= 0 ? 1.0 : -1.0;
+    } else {
+      sign = beta.dot(x - scalp_centre) >= 0 ? 1.0 : -1.0;
+    }
+    Eigen::Vector3d next = x + sign * step * beta;
+    // Back onto the surface: one step along the distance gradient.
+    Eigen::Vector3d g;
+    const double d = c.distance->distance(next, &g);
+    next -= d * g;
+    const Eigen::Vector3d moved = next - x;
+    const double m = moved.norm();
+    if (!(m > 0.05 * step)) break;
+    previous = moved / m;
+    smooth = p.smoothing * smooth + (1 - p.smoothing) * previous;
+    if (smooth.dot(up) < -0.3 * smooth.norm()) went_down = true;
+    if (went_down && smooth.dot(up) > p.turn_back * smooth.norm()) break;
+    line.push_back(next);
+    length += m;
+    x = next;
+  }
+  return line;
+}
+
+/// Traces every root, encodes the strands and sets the optimiser's finest latent level to
+/// them (see the file comment). Roots whose trace fails keep the codec's encoding of the
+/// straight rise they made, or the mean strand.
+inline initial_strand_report initialize_latents(strand_optimizer& optimizer, const strand_roots& roots, const strand_codec& codec,
+                                                const initial_strand_context& c, const initial_strand_params& p = {},
+                                                const progress_callback& progress = {}) {
+  initial_strand_report report;
+  stopwatch clock;
+  if (!c.distance) throw error("initial strands need the scan's distance field", "initialize_latents");
+  const bool guided = (c.field_3d && !c.field_3d->empty()) || (c.field_2d && !c.field_2d->empty());
+  if (!guided) return report;
+  const std::size_t N = roots.size();
+  const int L = codec.points_per_strand();
+  const Eigen::Vector3d centre = roots.positions.colwise().mean().transpose();
+  strand_rows X = strand_rows::Zero(Eigen::Index(N), 3 * L);
+  std::vector<unsigned char> ok(N, 0);
+  std::vector<double> lengths(N, 0.0);
+  const std::size_t chunk = 1024;
+  for (std::size_t lo = 0; lo < N; lo += chunk) {
+    const std::size_t hi = std::min(N, lo + chunk);
+    parallel_for(lo, hi, [&](std::size_t r) {
+      const auto i = Eigen::Index(r);
+      const Eigen::Vector3d o = roots.positions.row(i).transpose(), n = roots.n.row(i).transpose();
+      const std::vector<Eigen::Vector3d> line = trace_initial_strand(c, o, n, centre, p);
+      if (line.size() < 2) return;
+      double len = 0;
+      for (std::size_t k = 1; k < line.size(); ++k) len += (line[k] - line[k - 1]).norm();
+      lengths[r] = len;
+      const std::vector<Eigen::Vector3d> pts = initial_detail::resample(line, L);
+      Eigen::Matrix3d B;
+      B.col(0) = roots.t.row(i).transpose();
+      B.col(1) = roots.b.row(i).transpose();
+      B.col(2) = roots.n.row(i).transpose();
+      for (int j = 0; j < L; ++j) {
+        const Eigen::Vector3d q = B.transpose() * (pts[std::size_t(j)] - o);
+        for (int k = 0; k < 3; ++k) X(i, 3 * j + k) = float(q[k]);
+      }
+      ok[r] = 1;
+    }, 16);
+    report_progress(progress, "initial strands", hi, N);
+  }
+  // Roots without a trace get the mean strand (latent 0): encode only the traced ones.
+  strand_rows Z, Y;
+  codec.encode(X, Z);
+  codec.decode(Z, Y);
+  double sq = 0, total = 0;
+  std::vector<double> uv;
+  std::vector<float> used;
+  for (std::size_t r = 0; r < N; ++r) {
+    if (!ok[r]) continue;
+    ++report.traced;
+    total += lengths[r];
+    sq += double((Y.row(Eigen::Index(r)) - X.row(Eigen::Index(r))).squaredNorm());
+    uv.push_back(roots.uv[2 * r]);
+    uv.push_back(roots.uv[2 * r + 1]);
+    used.insert(used.end(), Z.row(Eigen::Index(r)).data(), Z.row(Eigen::Index(r)).data() + codec.latent_size());
+  }
+  if (report.traced > 0) {
+    optimizer.latents().set_finest(uv, used);
+    report.mean_length = total / double(report.traced);
+    report.encode_rms = std::sqrt(sq / double(report.traced * std::size_t(L)));
+  }
+  report.seconds = clock.seconds();
+  return report;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/initial_strands.hpp
 // ---- begin geomhair/recon/mesh_distance_field.hpp
 /// \file mesh_distance_field.hpp
 /// The exact unsigned distance to a triangle mesh (the mesh area's AABB tree) as a
 /// `distance_field`: what the volume loss and the hair-region search use by default.
+///
+/// Batch queries run in blocks of consecutive rows, each query bounded by its distance to the
+/// previous row's closest point (a point of the surface, so the bound is safe): consecutive
+/// points of a strand are close, the bound is tight and the tree search prunes early (about
+/// twice as fast on strands as unbounded queries). The result is the same as unbounded queries.
 
+#include <algorithm>
 #include <cstddef>
 
 #include <Eigen/Core>
@@ -24579,6 +25166,27 @@ class mesh_distance_field final : public distance_field {
   double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const override {
     return tree_.unsigned_distance(q, gradient);
   }
+  void distances(const point_rows& P, Eigen::VectorXd& D, point_rows* G = nullptr) const override {
+    const std::size_t n = std::size_t(P.rows()), block = 100;
+    D.resize(P.rows());
+    if (G) G->resize(P.rows(), 3);
+    parallel_for(0, (n + block - 1) / block, [&](std::size_t b) {
+      Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+      bool hint = false;
+      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) {
+        const auto r = Eigen::Index(i);
+        const Eigen::Vector3d q = P.row(r).transpose();
+        closest_point_result hit;
+        if (hint) hit = tree_.closest_point(q, (q - previous).squaredNorm() * (1 + 1e-9) + 1e-300);
+        if (hit.face < 0) hit = tree_.closest_point(q);
+        const double d = hit.distance();
+        D[r] = d;
+        if (G) G->row(r) = (d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero()).transpose();
+        previous = hit.point;
+        hint = hit.face >= 0;
+      }
+    }, 1);
+  }
   const aabb_tree& tree() const { return tree_; }
 
  private:
@@ -24587,6 +25195,794 @@ class mesh_distance_field final : public distance_field {
 
 }  // namespace geomhair
 // ---- end geomhair/recon/mesh_distance_field.hpp
+// ---- begin geomhair/recon/scalp_map.hpp
+/// \file scalp_map.hpp
+/// Where a reconstruction's strands grow: a hair map (texels with a root and a frame, see
+/// strands/hair_map.hpp) on a scalp, and the hair region, the texels under the scan's hair.
+///
+/// Two scalps:
+/// - a user's scalp or head mesh with UVs (`--scalp`): texels are rasterised in UV space, the
+///   frame is t = the UV +u direction, n = the face normal (faces are first oriented so that
+///   normals point away from the mesh's centre), b = n × t;
+/// - an automatic head proxy: an ellipsoid fitted under the hair (`fit_head_proxy`), with the
+///   strands area's equal-area parametrisation, so that texels cover it evenly. The proxy lives
+///   in a canonical frame (x to the side, y up, z to the front) rotated into the scan's axes.
+///
+/// The hair region is the set of scalp texels whose outward normal ray meets the scan
+/// (sphere tracing of the scan's unsigned distance) between `t_min` and `t_max`; a ray that
+/// starts on a surface (a head included in the scan) ignores it for the first `t_min`. One-
+/// texel holes (rays slipping through a gap of a holey scan) are closed.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+
+
+namespace geomhair {
+
+/// The scan's head axes: world = rotation() · canonical, canonical x = side, y = up, z = front.
+struct head_axes {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d front = Eigen::Vector3d::UnitZ();
+  Eigen::Matrix3d rotation() const {
+    const Eigen::Vector3d u = up.normalized();
+    Eigen::Vector3d f = front - front.dot(u) * u;
+    if (!(f.norm() > 1e-9)) throw error("the up and front axes must not be parallel", "head_axes");
+    f.normalize();
+    Eigen::Matrix3d R;
+    R.col(0) = u.cross(f);
+    R.col(1) = u;
+    R.col(2) = f;
+    return R;
+  }
+};
+
+/// Settings of the head-proxy fit. Distances are fractions of the scan's bounding-box diagonal.
+struct head_fit_params {
+  int rays = 1500;                     ///< rays cast from the head's centre per round
+  int rounds = 3;                      ///< re-centre and re-fit this many times
+  double trim = 0.15;                  ///< share of the worst-fitting hits dropped before the final fit
+  double open_scan_thickness = 0.12;   ///< an open scan's hair thickness, as a share of the head radius
+  double epsilon = 0.0008;             ///< hit tolerance of the sphere tracing (× diagonal)
+};
+
+/// The fitted proxy and what the fit saw.
+struct head_fit_result {
+  head_proxy proxy;              ///< in the canonical frame (see head_axes)
+  std::size_t hits = 0;          ///< rays that met the scan in the last round
+  double closed_share = 0;       ///< share of those that met it a second time (a closed hair shell)
+  bool closed_shell = false;     ///< true: the first hits are the inner side of the hair
+};
+
+namespace scalp_detail {
+
+// Directions of a Fibonacci sphere.
+inline std::vector<Eigen::Vector3d> fibonacci_directions(int n) {
+  std::vector<Eigen::Vector3d> d;
+  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double y = 1 - 2 * (i + 0.5) / n, r = std::sqrt(std::max(0.0, 1 - y * y)), a = golden * i;
+    d.emplace_back(r * std::cos(a), y, r * std::sin(a));
+  }
+  return d;
+}
+
+// Least-squares axis-aligned ellipsoid A x² + B y² + C z² + D x + E y + F z = 1 through points
+// (relative to `origin` for conditioning). False when the quadric is not an ellipsoid.
+inline bool fit_ellipsoid(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origin, Eigen::Vector3d& center,
+                          Eigen::Vector3d& radii) {
+  if (points.size() < 12) return false;
+  Eigen::MatrixXd M(Eigen::Index(points.size()), 6);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d p = points[i] - origin;
+    M.row(Eigen::Index(i)) << p.x() * p.x(), p.y() * p.y(), p.z() * p.z(), p.x(), p.y(), p.z();
+  }
+  const Eigen::VectorXd c = M.colPivHouseholderQr().solve(Eigen::VectorXd::Ones(M.rows()));
+  if (!(c[0] > 0 && c[1] > 0 && c[2] > 0)) return false;
+  const Eigen::Vector3d q(c[0], c[1], c[2]), l(c[3], c[4], c[5]);
+  const Eigen::Vector3d ctr = -l.cwiseQuotient(2 * q);
+  const double rhs = 1 + (l.cwiseProduct(l).cwiseQuotient(4 * q)).sum();
+  if (!(rhs > 0)) return false;
+  radii = (Eigen::Vector3d::Constant(rhs).cwiseQuotient(q)).cwiseSqrt();
+  center = origin + ctr;
+  return radii.allFinite() && center.allFinite();
+}
+
+}  // namespace scalp_detail
+
+/// Fits an ellipsoidal head under the hair of a scan (see the file comment): rays from an
+/// estimated head centre over the hair-covered directions (up, back and sides; not the face)
+/// meet the scan; an axis-aligned ellipsoid is fitted to the first hits, trimmed, re-centred.
+/// When most rays meet the scan twice (the scan is a closed hair shell) the first hits are the
+/// hair's inner side and the ellipsoid is the scalp; otherwise (an open outer surface) it is
+/// shrunk by `open_scan_thickness`.
+/// \param samples  #S by 3 points on the scan (world)
+inline head_fit_result fit_head_proxy(const distance_field& scan, const point_rows& samples, const head_axes& axes,
+                                      double diagonal, const head_fit_params& params = {}) {
+  if (samples.rows() < 16) throw error("too few scan samples to fit a head", "fit_head_proxy");
+  if (!(diagonal > 0)) throw error("the diagonal must be positive", "fit_head_proxy");
+  const Eigen::Matrix3d R = axes.rotation();
+  const point_rows S = samples * R;  // canonical coordinates (rows: Rᵀ·p)
+  const Eigen::Vector3d lo = S.colwise().minCoeff().transpose(), hi = S.colwise().maxCoeff().transpose();
+  // Initial guess: a sphere touching the top of the scan, as wide as the upper part of it.
+  double radius = 0.4 * std::max(hi.x() - lo.x(), 1e-9);
+  Eigen::Vector3d center(0.5 * (lo.x() + hi.x()), hi.y() - radius, 0.5 * (lo.z() + hi.z()));
+  {
+    Eigen::Vector3d slo = Eigen::Vector3d::Constant(1e300), shi = -slo;
+    for (Eigen::Index i = 0; i < S.rows(); ++i)
+      if (S(i, 1) > hi.y() - radius) {
+        slo = slo.cwiseMin(S.row(i).transpose());
+        shi = shi.cwiseMax(S.row(i).transpose());
+      }
+    if (shi.x() > slo.x()) {
+      radius = 0.45 * std::max(shi.x() - slo.x(), shi.z() - slo.z());
+      center = Eigen::Vector3d(0.5 * (slo.x() + shi.x()), hi.y() - radius, 0.5 * (slo.z() + shi.z()));
+    }
+  }
+  Eigen::Vector3d radii = Eigen::Vector3d::Constant(radius);
+  const std::vector<Eigen::Vector3d> all = scalp_detail::fibonacci_directions(std::max(64, params.rays));
+  std::vector<Eigen::Vector3d> dirs;
+  for (const auto& d : all)
+    if (d.y() > -0.3 && !(d.z() > 0.55 && d.y() < 0.45)) dirs.push_back(d);  // hair-covered: not the face
+  const double eps = params.epsilon * diagonal;
+  head_fit_result result;
+  for (int round = 0; round < std::max(1, params.rounds); ++round) {
+    const double t_max = 3.0 * radii.maxCoeff();
+    std::vector<double> first(dirs.size(), -1), second(dirs.size(), -1);
+    parallel_for(0, dirs.size(), [&](std::size_t i) {
+      const Eigen::Vector3d d = R * dirs[i], o = R * center;
+      const ray_hit h = sphere_trace(scan, o, d, 0.0, t_max, eps);
+      if (!h.hit) return;
+      first[i] = h.t;
+      const ray_hit h2 = sphere_trace_next(scan, o, d, h.t, h.t + 0.6 * radii.maxCoeff(), eps);
+      if (h2.hit) second[i] = h2.t;
+    }, 16);
+    std::vector<Eigen::Vector3d> hits;
+    std::size_t twice = 0;
+    for (std::size_t i = 0; i < dirs.size(); ++i)
+      if (first[i] > 0) {
+        hits.push_back(center + first[i] * dirs[i]);
+        twice += second[i] > 0;
+      }
+    result.hits = hits.size();
+    result.closed_share = hits.empty() ? 0.0 : double(twice) / double(hits.size());
+    Eigen::Vector3d c, r;
+    if (!scalp_detail::fit_ellipsoid(hits, center, c, r)) break;
+    // Trim the worst fits (rays through gaps, far hair) and fit again.
+    std::vector<std::pair<double, std::size_t>> residual;
+    for (std::size_t i = 0; i < hits.size(); ++i)
+      residual.emplace_back(std::abs((hits[i] - c).cwiseQuotient(r).norm() - 1), i);
+    std::sort(residual.begin(), residual.end());
+    std::vector<Eigen::Vector3d> kept;
+    const std::size_t keep = std::size_t(double(hits.size()) * (1 - params.trim));
+    for (std::size_t k = 0; k < keep; ++k) kept.push_back(hits[residual[k].second]);
+    const Eigen::Vector3d origin = c;
+    if (scalp_detail::fit_ellipsoid(kept, origin, c, r)) {
+      // Heads are not needles: keep the axes within a factor 1.6 of their mean.
+      const double mean = r.mean();
+      r = r.cwiseMax(Eigen::Vector3d::Constant(mean / 1.6)).cwiseMin(Eigen::Vector3d::Constant(mean * 1.6));
+      center = c;
+      radii = r;
+    }
+  }
+  result.closed_shell = result.closed_share >= 0.5;
+  if (!result.closed_shell) radii *= std::max(0.3, 1 - params.open_scan_thickness);
+  result.proxy.center = center;
+  result.proxy.radii = radii;
+  // A neck below the cranium, for previews and collision tests; the reconstruction uses only
+  // the ellipsoid.
+  result.proxy.neck_top = center + Eigen::Vector3d(0, -0.5 * radii.y(), -0.2 * radii.z());
+  result.proxy.neck_bottom = center + Eigen::Vector3d(0, -2.5 * radii.y(), -0.3 * radii.z());
+  result.proxy.neck_radius = 0.68 * radii.x();
+  return result;
+}
+
+/// How to make hair maps of any resolution on one scalp.
+struct scalp_source {
+  enum class kind { mesh, proxy };
+  kind type = kind::proxy;
+  // kind::mesh
+  Eigen::MatrixXd V;   ///< #V by 3
+  Eigen::MatrixXi F;   ///< #F by 3, oriented outwards
+  Eigen::MatrixXd UV;  ///< #V by 2
+  // kind::proxy
+  head_proxy proxy;               ///< canonical frame
+  scalp_region region;            ///< where texels may be (the hair region is found by rays)
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< world = rotation · canonical
+
+  /// A scalp mesh with UVs; faces are flipped if their normals point inwards on average.
+  static scalp_source from_mesh(const Eigen::MatrixXd& V, Eigen::MatrixXi F, const Eigen::MatrixXd& UV) {
+    if (V.rows() == 0 || F.rows() == 0) throw error("the scalp mesh is empty", "scalp_source");
+    if (UV.rows() != V.rows() || UV.cols() != 2) throw error("the scalp mesh has no per-vertex UVs", "scalp_source");
+    const Eigen::RowVector3d centre = V.colwise().mean();
+    double outward = 0;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k)
+        if (F(f, k) < 0 || F(f, k) >= V.rows()) throw error("scalp face index out of range", "scalp_source");
+      const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+      outward += (b - a).cross(c - a).dot((a + b + c) / 3 - centre);
+    }
+    if (outward < 0) F.col(1).swap(F.col(2));
+    scalp_source s;
+    s.type = kind::mesh;
+    s.V = V;
+    s.F = std::move(F);
+    s.UV = UV;
+    return s;
+  }
+  /// A fitted head proxy with a generous region (up to the forehead, down to the nape).
+  static scalp_source from_proxy(const head_proxy& proxy, const head_axes& axes) {
+    scalp_source s;
+    s.type = kind::proxy;
+    s.proxy = proxy;
+    s.region.front_degrees = 12;
+    s.region.back_degrees = 245;
+    s.region.side_limit = 0.93;
+    s.rotation = axes.rotation();
+    return s;
+  }
+};
+
+/// The hair map of a scalp at a resolution (roots and frames in world coordinates).
+inline hair_map make_scalp_hair_map(const scalp_source& source, int resolution) {
+  if (resolution < 2 || resolution > 4096) throw error("hair map resolution must be in [2, 4096]", "make_scalp_hair_map");
+  if (source.type == scalp_source::kind::mesh) return make_hair_map(source.V, source.F, source.UV, resolution);
+  hair_map map = make_hair_map(ellipsoid_scalp(source.proxy, source.region), resolution);
+  const Eigen::Matrix3d Rt = source.rotation.transpose();
+  map.roots = map.roots * Rt;
+  map.tangents = map.tangents * Rt;
+  map.bitangents = map.bitangents * Rt;
+  map.normals = map.normals * Rt;
+  return map;
+}
+
+/// Settings of the hair-region search (fractions of the scan's bounding-box diagonal).
+struct hair_region_params {
+  double t_min = 0.004;    ///< surfaces closer than this along the ray are the scalp itself
+  double t_max = 0.15;     ///< hair farther than this above the scalp does not grow here
+  double epsilon = 0.0008; ///< sphere-tracing hit tolerance
+  bool close_holes = true; ///< fill texels whose 4 neighbours are all hair
+};
+
+/// The hair region of a map (see the file comment).
+struct hair_region {
+  std::vector<unsigned char> hair;  ///< #T: 1 where a strand grows
+  std::vector<float> thickness;     ///< #T: distance along the normal to the scan (hair texels)
+  std::size_t count = 0;
+};
+
+inline hair_region find_hair_region(const hair_map& map, const distance_field& scan, double diagonal,
+                                    const hair_region_params& params = {}, const progress_callback& progress = {}) {
+  if (!(diagonal > 0)) throw error("the diagonal must be positive", "find_hair_region");
+  hair_region out;
+  const std::size_t T = map.texels();
+  out.hair.assign(T, 0);
+  out.thickness.assign(T, 0.0f);
+  const double t_min = params.t_min * diagonal, t_max = params.t_max * diagonal, eps = params.epsilon * diagonal;
+  const std::size_t rows = std::size_t(map.height), W = std::size_t(map.width);
+  for (std::size_t r0 = 0; r0 < rows; r0 += 16) {
+    const std::size_t r1 = std::min(rows, r0 + 16);
+    parallel_for(r0 * W, r1 * W, [&](std::size_t t) {
+      if (!map.valid[t]) return;
+      const Eigen::Vector3d o = map.roots.row(Eigen::Index(t)).transpose(), n = map.normals.row(Eigen::Index(t)).transpose();
+      const ray_hit h = sphere_trace(scan, o, n, t_min, t_max, eps);
+      if (h.hit) {
+        out.hair[t] = 1;
+        out.thickness[t] = float(h.t);
+      }
+    }, 64);
+    report_progress(progress, "hair region", r1, rows);
+  }
+  if (params.close_holes) {
+    std::vector<unsigned char> filled = out.hair;
+    for (int r = 0; r < map.height; ++r)
+      for (int c = 0; c < map.width; ++c) {
+        const std::size_t t = map.texel(c, r);
+        if (out.hair[t] || !map.valid[t]) continue;
+        int around = 0;
+        float thick = 0;
+        const int dc[4] = {-1, 1, 0, 0}, dr[4] = {0, 0, -1, 1};
+        for (int k = 0; k < 4; ++k) {
+          const int cc = c + dc[k], rr = r + dr[k];
+          if (cc < 0 || rr < 0 || cc >= map.width || rr >= map.height) continue;
+          const std::size_t n = map.texel(cc, rr);
+          if (out.hair[n]) ++around, thick += out.thickness[n];
+        }
+        if (around == 4) {
+          filled[t] = 1;
+          out.thickness[t] = thick / 4;
+        }
+      }
+    out.hair.swap(filled);
+  }
+  for (unsigned char h : out.hair) out.count += h;
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/scalp_map.hpp
+// ---- begin geomhair/recon/unet_latent_map.hpp
+/// \file unet_latent_map.hpp
+/// The research code's latent map: a U-Net (nn area) maps a positional encoding of the UV grid
+/// (NeRF-style, `frequencies` octaves of u and v) to an S × S × C latent map; the optimiser
+/// trains the network's weights (Adam of the nn area), and latents are bilinear lookups in its
+/// output. Each iteration runs the whole network forwards and backwards, which is what makes
+/// this parametrisation expensive on a CPU; bench_reconstruct measures it against the free
+/// latent pyramid. Not resumable from checkpoints (the nn optimiser keeps its moments private).
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+
+
+namespace geomhair {
+
+struct unet_latent_map_params {
+  int resolution = 64;                          ///< S, side of the output map
+  int frequencies = 6;                          ///< octaves of the positional encoding
+  std::vector<nn::index_t> channels = {32, 64};  ///< U-Net widths per level
+  int res_blocks = 1;
+  int norm_groups = 8;
+  std::uint64_t seed = 3;
+};
+
+class unet_latent_map final : public latent_map_model {
+ public:
+  unet_latent_map(int latent_channels, const unet_latent_map_params& p = {}) : C_(latent_channels), S_(p.resolution) {
+    if (S_ < 4 || latent_channels < 1) throw error("invalid U-Net latent map settings", "unet_latent_map");
+    const int F = p.frequencies, E = 2 * (2 * F + 1);
+    nn::unet_options o;
+    o.in_channels = E;
+    o.out_channels = latent_channels;
+    o.channels = p.channels;
+    o.res_blocks = p.res_blocks;
+    o.attention_levels = {};
+    o.mid_attention = false;
+    o.norm_groups = p.norm_groups;
+    rng init(p.seed);
+    net_ = nn::unet(store_, "unet", o, init);
+    adam_ = std::make_unique<nn::adam>(store_.trainable(), nn::adam_options{});
+    // The encoding of texel centres: [x, sin(2^k π x), cos(2^k π x)] for x = u and x = v.
+    std::vector<float> pe(std::size_t(S_) * std::size_t(S_) * std::size_t(E));
+    for (int r = 0; r < S_; ++r)
+      for (int c = 0; c < S_; ++c) {
+        float* e = pe.data() + (std::size_t(r) * std::size_t(S_) + std::size_t(c)) * std::size_t(E);
+        const double x[2] = {(c + 0.5) / S_, (r + 0.5) / S_};
+        int k = 0;
+        for (int d = 0; d < 2; ++d) e[k++] = float(x[d]);
+        for (int f = 0; f < F; ++f)
+          for (int d = 0; d < 2; ++d) {
+            const double a = std::ldexp(3.14159265358979323846, f) * x[d];
+            e[k++] = float(std::sin(a));
+            e[k++] = float(std::cos(a));
+          }
+      }
+    encoding_ = nn::tensor(nn::tensor_shape{1, S_, S_, E}, pe);
+    noise_ = nn::tensor(nn::tensor_shape{1});
+    seed_ = nn::tensor(nn::tensor_shape{1, S_, S_, C_});
+  }
+
+  int channels() const override { return C_; }
+  std::size_t parameters() const override { return std::size_t(store_.numel()); }
+  void begin_iteration() override {
+    tape_.reset();
+    const nn::var x = tape_.input(encoding_);
+    const nn::var t = tape_.input(noise_);
+    out_ = net_(x, t);
+  }
+  void evaluate(double u, double v, float* out) const override {
+    const bilinear_taps t = bilinear_lookup(S_, u, v);
+    const float* map = out_.value().data();
+    for (int c = 0; c < C_; ++c) out[c] = 0;
+    for (int k = 0; k < 4; ++k) {
+      const float* cell = map + t.cell[k] * std::size_t(C_);
+      for (int c = 0; c < C_; ++c) out[c] += t.weight[k] * cell[c];
+    }
+  }
+  void zero_gradient() override { seed_.set_zero(); }
+  void accumulate_gradient(double u, double v, const float* g) override {
+    const bilinear_taps t = bilinear_lookup(S_, u, v);
+    float* map = seed_.data();
+    for (int k = 0; k < 4; ++k) {
+      float* cell = map + t.cell[k] * std::size_t(C_);
+      for (int c = 0; c < C_; ++c) cell[c] += t.weight[k] * g[c];
+    }
+  }
+  void step(double learning_rate) override {
+    tape_.backward(out_, seed_);
+    adam_->set_lr(learning_rate);
+    adam_->step();
+    adam_->zero_grad();
+  }
+  std::string name() const override { return "unet"; }
+
+ private:
+  int C_, S_;
+  nn::parameter_store store_;
+  nn::unet net_;
+  std::unique_ptr<nn::adam> adam_;
+  nn::tape tape_;
+  nn::tensor encoding_, noise_, seed_;
+  nn::var out_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/unet_latent_map.hpp
+
+namespace geomhair {
+
+/// Orientation guides extracted from a mesh (V #V by 3, F #F by 3).
+using guide_extractor =
+    std::function<oriented_points(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const progress_callback& progress)>;
+
+/// 3D guides: the crest lines of the mesh and their directions (crest area).
+inline oriented_points crest_line_guides(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const crest_params& params = {},
+                                         const progress_callback& progress = {}) {
+  const HalfedgeMesh mesh(V, F);
+  if (mesh.empty()) return oriented_points{};
+  const crest_lines_result lines = crest_lines(mesh, params, progress);
+  return crest_orientations(lines.lines);
+}
+
+/// Settings of the reconstruction (defaults: see the README's measurements).
+struct reconstruct_params {
+  strand_optimizer_params optimizer;
+  int resolution = 256;                    ///< hair map side
+  std::size_t min_output_strands = 50000;  ///< the output map is refined until it has this many hair texels
+  bool use_3d = true;                      ///< crest-line guides
+  bool use_2d = true;                      ///< multi-view guides
+  bool initialize_from_guides = true;      ///< start from strands traced along the guides
+  head_axes axes;                          ///< up and front of the scan (for the head proxy and the drape)
+  head_fit_params head_fit;
+  hair_region_params region;
+  std::size_t sample_pool = 60000;         ///< scan samples for the coverage loss
+  double head_distance = 0.002;            ///< × diagonal: scan faces this close to the scalp mesh are head
+  /// The orientation extractors see the hair decimated to about this many faces when it has
+  /// more (vertex clustering); the distance field always uses every face.
+  std::size_t max_guide_faces = 400000;
+  crest_params crest;
+  initial_strand_params initial;
+  /// "pyramid" (free latents, the default) or "unet" (the research code's U-Net over a
+  /// positional encoding; no checkpoints, no initialisation from guides).
+  std::string latent_model = "pyramid";
+  unet_latent_map_params unet;
+};
+
+/// A named, timed stage.
+struct stage_time {
+  std::string name;
+  double seconds = 0;
+};
+
+/// What the stages made (see the file comment). Not copyable: fields refer to each other.
+struct reconstruction_session {
+  reconstruct_params params;
+  // The scan and the hair the losses see.
+  Eigen::MatrixXd hair_V;
+  Eigen::MatrixXi hair_F;
+  double diagonal = 0;
+  std::unique_ptr<mesh_distance_field> distance;
+  point_rows samples;
+  // Guides.
+  oriented_points guides_3d, guides_2d;
+  std::unique_ptr<orientation_field> field_3d, field_2d;
+  // Scalp.
+  scalp_source scalp;
+  bool scalp_from_mesh = false;
+  head_fit_result head_fit;
+  hair_map map;
+  hair_region region;
+  strand_roots roots;
+  std::vector<std::size_t> root_texels;  ///< #roots: the texel each root sits in
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  // Strand model and optimiser.
+  std::unique_ptr<strand_codec> codec;
+  std::unique_ptr<latent_prior> prior;
+  std::unique_ptr<latent_map_model> latent_model;  ///< null: the optimiser's own pyramid
+  std::unique_ptr<strand_optimizer> optimizer;
+  initial_strand_report initial;
+  // Bookkeeping.
+  std::vector<stage_time> stages;
+  std::vector<std::string> warnings;
+  json counts = json::object();
+
+  reconstruction_session() = default;
+  reconstruction_session(const reconstruction_session&) = delete;
+  reconstruction_session& operator=(const reconstruction_session&) = delete;
+};
+
+namespace recon_detail {
+
+inline void keep_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<char>& keep, Eigen::MatrixXd& outV,
+                       Eigen::MatrixXi& outF) {
+  std::vector<int> remap(std::size_t(V.rows()), -1);
+  Eigen::Index nf = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) nf += keep[std::size_t(f)] ? 1 : 0;
+  outF.resize(nf, 3);
+  int nv = 0;
+  Eigen::Index r = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    if (!keep[std::size_t(f)]) continue;
+    for (int k = 0; k < 3; ++k) {
+      int& m = remap[std::size_t(F(f, k))];
+      if (m < 0) m = nv++;
+      outF(r, k) = m;
+    }
+    ++r;
+  }
+  outV.resize(nv, 3);
+  for (Eigen::Index v = 0; v < V.rows(); ++v)
+    if (remap[std::size_t(v)] >= 0) outV.row(remap[std::size_t(v)]) = V.row(v);
+}
+
+}  // namespace recon_detail
+
+/// Stages 1–6 (see the file comment) up to a ready optimiser.
+/// \param scan_V, scan_F  the scan (#V by 3, #F by 3 triangles; any mess the mesh layer repairs)
+/// \param scalp           optional scalp or head mesh with per-vertex UVs (nullptr: head proxy)
+/// \param codec           the strand codec (owned by the session from here on)
+/// \param guides_2d       extractor of the 2D guides (empty: none)
+inline void prepare_reconstruction(reconstruction_session& s, const Eigen::MatrixXd& scan_V, const Eigen::MatrixXi& scan_F,
+                                   const mesh_arrays* scalp, std::unique_ptr<strand_codec> codec,
+                                   const guide_extractor& guides_2d, const reconstruct_params& params,
+                                   const progress_callback& progress = {}, std::unique_ptr<latent_prior> prior = nullptr) {
+  if (!codec) throw error("no strand codec", "prepare_reconstruction");
+  s.params = params;
+  s.codec = std::move(codec);
+  s.prior = std::move(prior);
+  stopwatch clock;
+  auto stage = [&](const char* name) { s.stages.push_back(stage_time{name, clock.lap()}); };
+
+  // 1. mesh
+  report_progress(progress, "mesh", 0, 1);
+  const HalfedgeMesh mesh(scan_V, scan_F);
+  if (mesh.empty()) throw error("the scan has no usable triangles", "reconstruct");
+  s.counts["scan_vertices"] = std::size_t(scan_V.rows());
+  s.counts["scan_faces"] = std::size_t(scan_F.rows());
+  s.counts["mesh_repairs"] = mesh.repairs().to_json();
+  Eigen::MatrixXd V = mesh.V();
+  Eigen::MatrixXi F = mesh.F();
+  report_progress(progress, "mesh", 1, 1);
+  stage("mesh");
+
+  // 2. segment
+  if (scalp) {
+    if (!scalp->has_uv()) throw error("the scalp mesh has no per-vertex texture coordinates", "reconstruct --scalp");
+    const double d0 = bounding_box(V).diagonal();
+    const aabb_tree head(scalp->V, scalp->F);
+    const double tol2 = std::pow(params.head_distance * d0, 2);
+    std::vector<char> keep(std::size_t(F.rows()), 1);
+    parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
+      bool on_head = true;
+      for (int k = 0; k < 3 && on_head; ++k)
+        on_head = head.closest_point(V.row(F(Eigen::Index(f), k)).transpose(), tol2).face >= 0;
+      keep[f] = !on_head;
+    }, 1024);
+    Eigen::MatrixXd hv;
+    Eigen::MatrixXi hf;
+    recon_detail::keep_faces(V, F, keep, hv, hf);
+    s.counts["head_faces_removed"] = std::size_t(F.rows() - hf.rows());
+    if (hf.rows() == 0) throw error("every face of the scan lies on the scalp mesh: there is no hair to reconstruct", "reconstruct");
+    V = std::move(hv);
+    F = std::move(hf);
+  }
+  s.hair_V = std::move(V);
+  s.hair_F = std::move(F);
+  s.counts["hair_faces"] = std::size_t(s.hair_F.rows());
+  s.diagonal = bounding_box(s.hair_V).diagonal();
+  if (!(s.diagonal > 0)) throw error("the hair has no extent", "reconstruct");
+  stage("segment");
+
+  // 3. distance and samples
+  report_progress(progress, "distance field", 0, 1);
+  s.distance = std::make_unique<mesh_distance_field>(s.hair_V, s.hair_F);
+  const surface_samples pool = sample_surface(s.hair_V, s.hair_F, params.sample_pool, params.optimizer.seed ^ 0x73616d70ULL);
+  s.samples = pool.positions;
+  s.counts["samples"] = std::size_t(s.samples.rows());
+  report_progress(progress, "distance field", 1, 1);
+  stage("distance");
+
+  // 4. scalp and hair region
+  if (scalp) {
+    s.scalp = scalp_source::from_mesh(scalp->V, scalp->F, scalp->UV);
+    s.scalp_from_mesh = true;
+  } else {
+    report_progress(progress, "head proxy", 0, 1);
+    s.head_fit = fit_head_proxy(*s.distance, s.samples, params.axes, s.diagonal, params.head_fit);
+    s.scalp = scalp_source::from_proxy(s.head_fit.proxy, params.axes);
+    report_progress(progress, "head proxy", 1, 1);
+  }
+  s.map = make_scalp_hair_map(s.scalp, params.resolution);
+  s.region = find_hair_region(s.map, *s.distance, s.diagonal, params.region, progress);
+  s.counts["scalp_texels"] = s.map.valid_count();
+  s.counts["hair_texels"] = s.region.count;
+  if (s.region.count == 0) throw error("no scalp texel lies under the scan: is the scalp (or the up axis) right?", "reconstruct");
+  {
+    const std::size_t N = s.region.count;
+    s.roots.positions.resize(Eigen::Index(N), 3);
+    s.roots.t.resize(Eigen::Index(N), 3);
+    s.roots.b.resize(Eigen::Index(N), 3);
+    s.roots.n.resize(Eigen::Index(N), 3);
+    s.roots.uv.clear();
+    s.root_texels.clear();
+    Eigen::Vector3d mean_normal = Eigen::Vector3d::Zero();
+    Eigen::Index r = 0;
+    for (std::size_t t = 0; t < s.map.texels(); ++t) {
+      if (!s.region.hair[t]) continue;
+      const auto i = Eigen::Index(t);
+      s.roots.positions.row(r) = s.map.roots.row(i);
+      s.roots.t.row(r) = s.map.tangents.row(i);
+      s.roots.b.row(r) = s.map.bitangents.row(i);
+      s.roots.n.row(r) = s.map.normals.row(i);
+      const Eigen::Vector2d uv = s.map.texel_uv(t);
+      s.roots.uv.push_back(uv.x());
+      s.roots.uv.push_back(uv.y());
+      s.root_texels.push_back(t);
+      mean_normal += s.map.normals.row(i).transpose();
+      ++r;
+    }
+    // Up: the axis given for a proxy; on a user's scalp, the mean normal of the hair region
+    // (hair covers the top of the head).
+    s.up = scalp ? Eigen::Vector3d(mean_normal.normalized()) : Eigen::Vector3d(params.axes.up.normalized());
+  }
+  stage("scalp");
+
+  // 5. guides
+  Eigen::MatrixXd guide_V;
+  Eigen::MatrixXi guide_F;
+  const bool decimate = std::size_t(s.hair_F.rows()) > params.max_guide_faces;
+  if (decimate) cluster_decimate(s.hair_V, s.hair_F, params.max_guide_faces, guide_V, guide_F);
+  const Eigen::MatrixXd& gV = decimate ? guide_V : s.hair_V;
+  const Eigen::MatrixXi& gF = decimate ? guide_F : s.hair_F;
+  s.counts["guide_faces"] = std::size_t(gF.rows());
+  if (params.use_3d) {
+    s.guides_3d = crest_line_guides(gV, gF, params.crest, progress);
+    if (s.guides_3d.empty()) s.warnings.push_back("no crest lines were found on the scan: no 3D orientation guides");
+  }
+  s.counts["guides_3d"] = s.guides_3d.size();
+  stage("guides_3d");
+  if (params.use_2d && guides_2d) {
+    s.guides_2d = guides_2d(gV, gF, progress);
+    if (s.guides_2d.empty()) s.warnings.push_back("no hair-like lines were found in the renders: no 2D orientation guides");
+  }
+  s.counts["guides_2d"] = s.guides_2d.size();
+  s.field_3d = std::make_unique<orientation_field>();
+  s.field_2d = std::make_unique<orientation_field>();
+  if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d);
+  if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d);
+  if ((params.use_3d || params.use_2d) && s.guides_3d.empty() && s.guides_2d.empty())
+    s.warnings.push_back("the scan has no hair-like features: strands follow the volume and coverage losses only");
+  stage("guides_2d");
+
+  // 6. optimiser
+  strand_optimizer_inputs in;
+  in.codec = s.codec.get();
+  in.scan_distance = s.distance.get();
+  in.scan_samples = &s.samples;
+  in.field_3d = s.field_3d.get();
+  in.field_2d = s.field_2d.get();
+  in.prior = s.prior.get();
+  in.roots = &s.roots;
+  in.map_resolution = params.resolution;
+  in.hair_mask = &s.region.hair;
+  in.length_scale = s.diagonal;
+  if (params.latent_model == "unet") {
+    s.latent_model = std::make_unique<unet_latent_map>(s.codec->latent_size(), params.unet);
+    in.latent_model = s.latent_model.get();
+  } else if (params.latent_model != "pyramid") {
+    throw error("unknown latent model '" + params.latent_model + "' (pyramid, unet)", "reconstruct");
+  }
+  s.counts["latent_parameters"] = s.latent_model ? s.latent_model->parameters()
+                                                  : pyramid_latent_map(s.codec->latent_size(), params.optimizer.latent_sizes).parameters();
+  s.optimizer = std::make_unique<strand_optimizer>(in, params.optimizer);
+  if (params.initialize_from_guides && s.latent_model) {
+    s.warnings.push_back("the U-Net latent model starts from its initial weights, not from traced strands");
+  } else if (params.initialize_from_guides) {
+    initial_strand_context ctx{s.distance.get(), s.field_3d.get(), s.field_2d.get(), s.up, s.diagonal};
+    s.initial = initialize_latents(*s.optimizer, s.roots, *s.codec, ctx, params.initial, progress);
+  }
+  stage("initialise");
+}
+
+/// Stage 7: decodes every hair texel of a map at a resolution giving at least
+/// params.min_output_strands strands (the latent pyramid is continuous over the UV square, so
+/// any resolution can be decoded). Root UVs are set.
+inline strand_set decode_hair(const reconstruction_session& s, const progress_callback& progress = {}) {
+  const int R = s.params.resolution;
+  const double have = double(std::max<std::size_t>(1, s.region.count));
+  // The smallest side whose hair texels (the region's, looked up at the nearest texel) reach the
+  // requested count; one more texel of side per round, as the scalp's valid area varies.
+  int side = R;
+  if (have < double(s.params.min_output_strands))
+    side = std::min(8 * R, int(std::ceil(R * std::sqrt(double(s.params.min_output_strands) / have))));
+  hair_map out_map;
+  const hair_map* map = &s.map;
+  std::vector<std::size_t> texels;
+  for (;;) {
+    if (side != R) {
+      out_map = make_scalp_hair_map(s.scalp, side);
+      map = &out_map;
+    }
+    texels.clear();
+    for (std::size_t t = 0; t < map->texels(); ++t) {
+      if (!map->valid[t]) continue;
+      const std::size_t c = std::min(std::size_t(R) - 1, (t % std::size_t(side)) * std::size_t(R) / std::size_t(side));
+      const std::size_t r = std::min(std::size_t(R) - 1, (t / std::size_t(side)) * std::size_t(R) / std::size_t(side));
+      if (s.region.hair[r * std::size_t(R) + c]) texels.push_back(t);
+    }
+    if (texels.size() >= s.params.min_output_strands || side >= 8 * R) break;
+    side += std::max(1, side / 64);
+  }
+  strand_roots roots;
+  const auto N = Eigen::Index(texels.size());
+  roots.positions.resize(N, 3);
+  roots.t.resize(N, 3);
+  roots.b.resize(N, 3);
+  roots.n.resize(N, 3);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const auto t = Eigen::Index(texels[std::size_t(i)]);
+    roots.positions.row(i) = map->roots.row(t);
+    roots.t.row(i) = map->tangents.row(t);
+    roots.b.row(i) = map->bitangents.row(t);
+    roots.n.row(i) = map->normals.row(t);
+    const Eigen::Vector2d uv = map->texel_uv(std::size_t(t));
+    roots.uv.push_back(uv.x());
+    roots.uv.push_back(uv.y());
+  }
+  const int L = s.codec->points_per_strand();
+  strand_set out;
+  out.points.resize(N * L, 3);
+  out.counts.assign(std::size_t(N), L);
+  out.root_uv.resize(N, 2);
+  const std::size_t batch = 4096;
+  for (std::size_t lo = 0; lo < texels.size(); lo += batch) {
+    const std::size_t hi = std::min(texels.size(), lo + batch);
+    std::vector<std::size_t> which(hi - lo);
+    for (std::size_t i = lo; i < hi; ++i) which[i - lo] = i;
+    const point_rows P = s.optimizer->decode(roots, which);
+    out.points.middleRows(Eigen::Index(lo) * L, Eigen::Index(hi - lo) * L) = P;
+    report_progress(progress, "decode", hi, texels.size());
+  }
+  for (Eigen::Index i = 0; i < N; ++i) out.root_uv.row(i) << roots.uv[2 * std::size_t(i)], roots.uv[2 * std::size_t(i) + 1];
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/reconstruct.hpp
+
+namespace geomhair {
+
+/// Settings of the 2D guides.
+struct guides_2d_params {
+  int views = 24;
+  int size = 512;
+  head_axes axes;  ///< the rings go round the up axis
+};
+
+/// The multi-view extractor with a given detector (default: ridges).
+inline guide_extractor multiview_guides(const guides_2d_params& p = {}, edge_detector detector = {}) {
+  multiview_params mp;
+  mp.rig.views = p.views;
+  mp.rig.width = mp.rig.height = p.size;
+  mp.rig.up = p.axes.up;
+  mp.rig.front = p.axes.front;
+  if (!detector) detector = ridge_detector();
+  return [mp, detector](const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const progress_callback& progress) {
+    return multiview_orientations(V, F, Eigen::MatrixXd(), detector, mp, progress);
+  };
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/guides_2d.hpp
 // ---- begin geomhair/recon/pca_codec_io.hpp
 /// \file pca_codec_io.hpp
 /// PCA strand codecs as safetensors files, and the codec v0 that ships inside the library.
@@ -25822,5 +27218,356 @@ inline pca_strand_codec default_pca_codec() {
 
 }  // namespace geomhair
 // ---- end geomhair/recon/pca_codec_io.hpp
+// ---- begin geomhair/recon/reconstruct_run.hpp
+/// \file reconstruct_run.hpp
+/// A whole reconstruction run into an output folder, as `geomhair reconstruct` does it:
+/// prepare (reconstruct.hpp), optimise with a checkpoint every `checkpoint_every` iterations
+/// (`resume` continues from it), decode, and write, each file atomically:
+///   strands.hair, strands.usda, strands.ply      the strands (scan units and axes)
+///   orientations_3d.ply, orientations_2d.ply     the guides (positions, directions in nx ny nz)
+///   previews/{front,side,back}.png               pictures of the strands on the scalp
+///   checkpoint.safetensors                       the optimiser's state
+///   report.json                                  settings, per-stage seconds, loss curves, counts,
+///                                                warnings (written last: a run is complete when
+///                                                it exists)
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+struct reconstruct_run_options {
+  reconstruct_params params;
+  guide_extractor guides_2d;          ///< empty: no 2D guides
+  std::string output_dir;
+  bool resume = false;                ///< continue from output_dir/checkpoint.safetensors when it matches
+  long long checkpoint_every = 100;   ///< iterations between checkpoints (<= 0: only at the end)
+  long long stop_after = -1;          ///< testing: stop after this iteration as if killed (no outputs)
+  bool previews = true;
+  int preview_size = 512;
+  std::string codec_path;             ///< empty: the embedded codec v0
+  json settings = json::object();     ///< extra settings recorded in the report
+};
+
+struct reconstruct_run_result {
+  strand_set strands;
+  json report;
+  bool stopped = false;  ///< stop_after was reached
+  std::size_t resumed_from = 0;
+};
+
+namespace run_detail {
+
+inline json params_json(const reconstruct_params& p) {
+  json j = json::object();
+  const strand_optimizer_params& o = p.optimizer;
+  j["iterations"] = o.iterations;
+  j["strands_per_iteration"] = o.strands_per_iteration;
+  j["learning_rate"] = o.learning_rate;
+  json ms = json::array();
+  for (long long m : o.milestones) ms.push_back(m);
+  j["milestones"] = ms;
+  j["gamma"] = o.gamma;
+  json ls = json::array();
+  for (int s : o.latent_sizes) ls.push_back(s);
+  j["latent_sizes"] = ls;
+  j["volume_weight"] = o.volume_weight;
+  j["chamfer_weight"] = o.chamfer_weight;
+  j["orientation_weight"] = o.orientation_weight;
+  j["prior_weight"] = o.prior_weight;
+  j["alpha"] = o.alpha;
+  j["orientation_max_distance"] = o.orientation_max_distance;
+  j["chamfer_samples"] = o.chamfer_samples;
+  j["seed"] = o.seed;
+  j["resolution"] = p.resolution;
+  j["min_output_strands"] = p.min_output_strands;
+  j["use_3d"] = p.use_3d;
+  j["use_2d"] = p.use_2d;
+  j["initialize_from_guides"] = p.initialize_from_guides;
+  j["sample_pool"] = p.sample_pool;
+  json up = json::array(), front = json::array();
+  for (int k = 0; k < 3; ++k) up.push_back(p.axes.up[k]), front.push_back(p.axes.front[k]);
+  j["up"] = up;
+  j["front"] = front;
+  return j;
+}
+
+inline json curves_json(const std::vector<iteration_losses>& h) {
+  json c = json::object();
+  json it = json::array(), lr = json::array(), total = json::array(), vol = json::array(), ch = json::array(),
+       ori = json::array(), o3 = json::array(), o2 = json::array(), pr = json::array(), sup = json::array();
+  const std::size_t stride = std::max<std::size_t>(1, h.size() / 500);
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    if (i % stride != 0 && i + 1 != h.size()) continue;
+    const iteration_losses& r = h[i];
+    it.push_back(r.iteration);
+    lr.push_back(r.learning_rate);
+    total.push_back(r.total);
+    vol.push_back(r.volume);
+    ch.push_back(r.chamfer);
+    ori.push_back(r.orientation);
+    o3.push_back(r.orientation_3d);
+    o2.push_back(r.orientation_2d);
+    pr.push_back(r.prior);
+    sup.push_back(r.supervised_share);
+  }
+  c["iteration"] = it;
+  c["learning_rate"] = lr;
+  c["total"] = total;
+  c["volume"] = vol;
+  c["chamfer"] = ch;
+  c["orientation"] = ori;
+  c["orientation_3d"] = o3;
+  c["orientation_2d"] = o2;
+  c["prior"] = pr;
+  c["supervised_share"] = sup;
+  return c;
+}
+
+// The head shown under the previews: the scalp mesh, or the proxy's mesh in world axes.
+inline void preview_head(const reconstruction_session& s, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+  if (s.scalp.type == scalp_source::kind::mesh) {
+    V = s.scalp.V;
+    F = s.scalp.F;
+    return;
+  }
+  s.scalp.proxy.mesh(V, F, s.scalp.proxy.radii.minCoeff() / 30);
+  V = V * s.scalp.rotation.transpose();
+}
+
+}  // namespace run_detail
+
+/// Runs a reconstruction (see the file comment).
+inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const mesh_arrays* scalp,
+                                                 const reconstruct_run_options& o, const progress_callback& progress = {}) {
+  namespace fs = std::filesystem;
+  if (o.output_dir.empty()) throw error("no output folder", "run_reconstruction");
+  stopwatch total;
+  std::error_code ec;
+  fs::create_directories(fs::path(o.output_dir) / "previews", ec);
+  if (ec) throw error("cannot create " + o.output_dir + "/previews: " + ec.message(), "run_reconstruction");
+  const std::string dir = o.output_dir + "/";
+
+  std::unique_ptr<strand_codec> codec;
+  if (o.codec_path.empty()) codec = std::make_unique<pca_strand_codec>(default_pca_codec());
+  else codec = std::make_unique<pca_strand_codec>(read_pca_codec(o.codec_path));
+  const std::string codec_name = codec->name();
+
+  reconstruction_session s;
+  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), o.guides_2d, o.params, progress);
+  stopwatch clock;
+  write_oriented_points_ply(dir + "orientations_3d.ply", s.guides_3d);
+  write_oriented_points_ply(dir + "orientations_2d.ply", s.guides_2d);
+
+  strand_optimizer& opt = *s.optimizer;
+  strand_optimizer_inputs in;
+  in.codec = s.codec.get();
+  in.scan_samples = &s.samples;
+  in.field_3d = s.field_3d.get();
+  in.field_2d = s.field_2d.get();
+  in.roots = &s.roots;
+  in.map_resolution = o.params.resolution;
+  in.length_scale = s.diagonal;
+  const std::string fingerprint = optimizer_fingerprint(in, o.params.optimizer);
+  const std::string checkpoint = dir + "checkpoint.safetensors";
+  reconstruct_run_result result;
+  const bool checkpoints = !s.latent_model;  // only the pyramid's state is open
+  if (o.resume && !checkpoints) throw error("runs with the U-Net latent model cannot be resumed", "run_reconstruction");
+  if (o.resume && fs::exists(checkpoint)) {
+    load_checkpoint(checkpoint, opt, fingerprint);
+    result.resumed_from = std::size_t(opt.iteration());
+  }
+  const double seconds_before = clock.lap();
+  (void)seconds_before;
+
+  // Optimise.
+  const long long N = o.params.optimizer.iterations;
+  char detail[160];
+  progress_throttle tick(progress, "optimise", std::uint64_t(N), 200);
+  while (!opt.done()) {
+    const iteration_losses l = opt.step();
+    std::snprintf(detail, sizeof detail, "loss %.4g (vol %.3g cov %.3g ori %.3g%s)", l.total, l.volume, l.chamfer, l.orientation,
+                  l.prior != 0 ? (" prior " + std::to_string(l.prior)).c_str() : "");
+    tick(std::uint64_t(opt.iteration()), detail);
+    const bool due = o.checkpoint_every > 0 && opt.iteration() % o.checkpoint_every == 0;
+    if (checkpoints && (due || opt.done() || opt.iteration() == o.stop_after)) save_checkpoint(checkpoint, opt, fingerprint);
+    if (opt.iteration() == o.stop_after) {
+      result.stopped = true;
+      return result;
+    }
+  }
+  if (N == 0 && checkpoints) save_checkpoint(checkpoint, opt, fingerprint);
+  s.stages.push_back(stage_time{"optimise", clock.lap()});
+
+  // Decode and write.
+  result.strands = decode_hair(s, progress);
+  s.stages.push_back(stage_time{"decode", clock.lap()});
+  write_strands(dir + "strands.hair", result.strands);
+  write_strands(dir + "strands.usda", result.strands);
+  write_strands(dir + "strands.ply", result.strands);
+  s.stages.push_back(stage_time{"write", clock.lap()});
+  std::vector<std::string> previews;
+  if (o.previews) {
+    // Pictures in the canonical frame (y up, z front), which the preview cameras expect.
+    const Eigen::Matrix3d R = o.params.axes.rotation();
+    strand_set view = result.strands;
+    view.points = view.points * R;
+    Eigen::MatrixXd HV;
+    Eigen::MatrixXi HF;
+    run_detail::preview_head(s, HV, HF);
+    HV = HV * R;
+    for (const char* name : {"front", "side", "back"}) {
+      strand_preview_options po;
+      po.views = {name};
+      po.size = o.preview_size;
+      po.up_axis = 'y';
+      const std::string path = dir + "previews/" + name + ".png";
+      write_strand_preview(path, view, HV, HF, po);
+      previews.push_back(path);
+    }
+    s.stages.push_back(stage_time{"previews", clock.lap()});
+  }
+
+  // Report.
+  json report = json::object();
+  json settings = run_detail::params_json(o.params);
+  for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
+  settings["codec"] = codec_name;
+  settings["latent_model"] = o.params.latent_model;
+  settings["prior"] = s.prior ? s.prior->name() : std::string("none");
+  report["settings"] = settings;
+  json stages = json::object();
+  for (const auto& st : s.stages) stages[st.name] = st.seconds;
+  report["stages"] = stages;
+  {
+    const optimizer_timing& t = opt.timing();
+    json parts = json::object();
+    parts["decode"] = t.decode;
+    parts["volume"] = t.volume;
+    parts["chamfer"] = t.chamfer;
+    parts["orientation"] = t.orientation;
+    parts["backward"] = t.backward;
+    parts["prior"] = t.prior;
+    parts["adam"] = t.adam;
+    report["optimise_parts"] = parts;
+  }
+  report["seconds_total"] = total.seconds();
+  report["resumed_from_iteration"] = result.resumed_from;
+  json counts = s.counts;
+  counts["output_strands"] = result.strands.num_strands();
+  counts["output_points"] = result.strands.num_points();
+  counts["initial_strands_traced"] = s.initial.traced;
+  counts["initial_mean_length"] = s.initial.mean_length;
+  counts["initial_encode_rms"] = s.initial.encode_rms;
+  counts["diagonal"] = s.diagonal;
+  report["counts"] = counts;
+  json scalp_j = json::object();
+  scalp_j["source"] = s.scalp_from_mesh ? "scalp mesh" : "head proxy";
+  if (!s.scalp_from_mesh) {
+    json c = json::array(), r = json::array();
+    for (int k = 0; k < 3; ++k) c.push_back(s.head_fit.proxy.center[k]), r.push_back(s.head_fit.proxy.radii[k]);
+    scalp_j["proxy_center"] = c;
+    scalp_j["proxy_radii"] = r;
+    scalp_j["closed_shell"] = s.head_fit.closed_shell;
+    scalp_j["closed_share"] = s.head_fit.closed_share;
+  }
+  report["scalp"] = scalp_j;
+  report["loss_curves"] = run_detail::curves_json(opt.history());
+  json w = json::array();
+  for (const auto& x : s.warnings) w.push_back(x);
+  report["warnings"] = w;
+  json outputs = json::array();
+  for (const char* f : {"strands.hair", "strands.usda", "strands.ply", "orientations_3d.ply", "orientations_2d.ply"})
+    outputs.push_back(dir + f);
+  if (checkpoints) outputs.push_back(checkpoint);
+  for (const auto& p : previews) outputs.push_back(p);
+  report["outputs"] = outputs;
+  write_file_atomically(dir + "report.json", report.dump(2) + "\n");
+  result.report = std::move(report);
+  return result;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/reconstruct_run.hpp
+// ---- begin geomhair/recon/synthetic_scan.hpp
+/// \file synthetic_scan.hpp
+/// A scan with known strands, for the demo and the benchmarks: a procedural hairstyle on the
+/// head proxy (the ground truth) and the scan-like mesh a structured-light scanner would give
+/// of it, segmented to the hair (as the paper segments real scans before reconstructing them),
+/// plus the head and a scalp mesh with the equal-area UVs of the proxy's scalp.
+
+#include <cstddef>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+struct synthetic_scan_params {
+  hairstyle_options hair;             ///< style, length, seed, strand count (metres, Y-up)
+  scan_mesh_options scan;             ///< the scan-like mesh
+  bool include_head = false;          ///< scan the face and neck too (unsegmented)
+  int scalp_grid = 96;                ///< vertices per side of the UV scalp mesh
+};
+
+struct synthetic_scan {
+  head_proxy head;
+  strand_set ground_truth;
+  mesh_arrays scan;        ///< V, F
+  mesh_arrays head_mesh;   ///< V, F
+  mesh_arrays scalp_mesh;  ///< V, F, UV: the proxy's scalp region with its (u, v)
+  scan_mesh_report scan_report;
+};
+
+/// The scalp region of an ellipsoid scalp as a triangle mesh whose UVs are the scalp's (u, v),
+/// an n by n grid.
+inline mesh_arrays scalp_uv_mesh(const ellipsoid_scalp& scalp, int n) {
+  if (n < 2) throw error("the scalp grid needs at least 2 vertices per side", "scalp_uv_mesh");
+  mesh_arrays m;
+  m.V.resize(Eigen::Index(n) * n, 3);
+  m.UV.resize(Eigen::Index(n) * n, 2);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double u = double(i) / (n - 1), v = double(j) / (n - 1);
+      m.V.row(Eigen::Index(j) * n + i) = scalp.at(u, v).position.transpose();
+      m.UV.row(Eigen::Index(j) * n + i) << u, v;
+    }
+  m.F.resize(Eigen::Index(n - 1) * (n - 1) * 2, 3);
+  Eigen::Index f = 0;
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const int a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      m.F.row(f++) << a, b, d;
+      m.F.row(f++) << a, d, c;
+    }
+  // Outward: the (u, v) orientation may be either way round on the head.
+  const Eigen::RowVector3d e1 = m.V.row(m.F(0, 1)) - m.V.row(m.F(0, 0)), e2 = m.V.row(m.F(0, 2)) - m.V.row(m.F(0, 0));
+  if (e1.cross(e2).dot(m.V.row(m.F(0, 0)) - scalp.head().center.transpose()) < 0) m.F.col(1).swap(m.F.col(2));
+  return m;
+}
+
+/// Makes the hairstyle and its scan (see the file comment).
+inline synthetic_scan make_synthetic_scan(const synthetic_scan_params& p, const progress_callback& progress = {}) {
+  synthetic_scan s;
+  const ellipsoid_scalp scalp(s.head);
+  s.ground_truth = generate_hairstyle(s.head, scalp, p.hair, progress);
+  s.scan_report = make_scan_mesh(s.ground_truth, p.include_head ? &s.head : nullptr, p.scan, s.scan.V, s.scan.F, progress);
+  s.head.mesh(s.head_mesh.V, s.head_mesh.F);
+  s.scalp_mesh = scalp_uv_mesh(scalp, p.scalp_grid);
+  return s;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/synthetic_scan.hpp
 // ---- end geomhair/recon.hpp
 // ---- end geomhair/geomhair.hpp
