@@ -7,7 +7,7 @@
 
 #include "geomhair_test.hpp"
 
-TEST_CASE("rng: same seed, same numbers; different seeds differ") {
+TEST_CASE("rng: same seed, same numbers, different seeds differ") {
   geomhair::rng a(42), b(42), c(43);
   bool all_same = true, any_differs_c = false;
   for (int i = 0; i < 1000; ++i) {

@@ -21,7 +21,7 @@ int cli(const std::string& arguments, std::string* output = nullptr) {
 }
 }  // namespace
 
-TEST_CASE("cli synth: strands, head, scan mesh and hair map; deterministic") {
+TEST_CASE("cli synth: strands, head, scan mesh and hair map, deterministic") {
   geomhair_test::temp_dir dir("strands_cli_synth");
   std::string out;
   REQUIRE(cli("synth --style curly --seed 7 --strands 300 --length short -o " + (dir / "gt.hair") + " --scan " +
@@ -84,7 +84,7 @@ TEST_CASE("cli convert and info: formats, axes, scale, resampling, JSON") {
   CHECK(out.find("bad.data (byte offset 0)") != std::string::npos);
 }
 
-TEST_CASE("cli eval: a set against itself is 1 everywhere; JSON keys; millimetre files") {
+TEST_CASE("cli eval: a set against itself is 1 everywhere, JSON keys, millimetre files") {
   geomhair_test::temp_dir dir("strands_cli_eval");
   std::string out;
   REQUIRE(cli("synth --style straight --seed 2 --strands 200 -o " + (dir / "a.ply") + " --quiet") == 0);

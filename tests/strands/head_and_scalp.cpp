@@ -84,7 +84,7 @@ TEST_CASE("scalp: texels of a hair map all cover the same area") {
   CHECK(total == doctest::Approx(scalp.area()).epsilon(0.01));
 }
 
-TEST_CASE("hair map: from the ellipsoid scalp and from a mesh with UVs; npz for numpy") {
+TEST_CASE("hair map: from the ellipsoid scalp and from a mesh with UVs, npz for numpy") {
   const geomhair::ellipsoid_scalp scalp;
   geomhair::hair_map map = geomhair::make_hair_map(scalp, 16);
   CHECK(map.valid_count() == 256);

@@ -20,7 +20,7 @@ std::string error_of(const std::string& bytes, int points_per_strand = 0) {
 }
 }  // namespace
 
-TEST_CASE("npy strands: write, read, write again gives the same bytes; the header is aligned") {
+TEST_CASE("npy strands: write, read, write again gives the same bytes, the header is aligned") {
   const strand_set s = strands_test::uniform_set(5, 7);
   const std::string bytes = geomhair::npy_strands_bytes(s);
   CHECK((bytes.size() - 5 * 7 * 3 * 4) % 64 == 0);

@@ -16,7 +16,7 @@ std::string error_of(const std::string& text) {
 }
 }  // namespace
 
-TEST_CASE("obj strands: write, read, write again gives the same text; doubles survive exactly") {
+TEST_CASE("obj strands: write, read, write again gives the same text, doubles survive exactly") {
   strand_set s = strands_test::small_set(false);
   s.points(3, 1) = 0.1 + 1e-17 * 3;  // not a float: OBJ text keeps doubles
   s.points(4, 0) = -1.0 / 3.0;

@@ -88,7 +88,7 @@ TEST_CASE("ply strands: broken files name the file and offset or line") {
             .find("no vertex element") != std::string::npos);
 }
 
-TEST_CASE("ply strands: Bangs_100 ascii and binary load to the same 100 strands and 1165 points; Curly_100") {
+TEST_CASE("ply strands: Bangs_100 ascii and binary load to the same 100 strands and 1165 points, Curly_100") {
   GEOMHAIR_REQUIRE_SHARED_DATA();
   const strand_set b = geomhair::read_ply_strands(geomhair_test::shared_data("hairutil/Bangs_100_binary.ply"));
   const strand_set a = geomhair::read_ply_strands(geomhair_test::shared_data("hairutil/Bangs_100_ascii.ply"));

@@ -78,7 +78,7 @@ TEST_CASE("scan mesh: every style gives a valid closed manifold with the head, c
   }
 }
 
-TEST_CASE("scan mesh: noise and holes keep it a valid manifold; deterministic") {
+TEST_CASE("scan mesh: noise and holes keep it a valid manifold, deterministic") {
   const geomhair::head_proxy head;
   const geomhair::strand_set s = small_style(geomhair::hairstyle::wavy);
   geomhair::scan_mesh_options o;
