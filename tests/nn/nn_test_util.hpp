@@ -21,6 +21,20 @@ inline nn::tensor random_tensor(const nn::tensor_shape& s, std::uint64_t seed, d
   return t;
 }
 
+/// The small regression problem of the training and parity tests: y = sin(2x0) + x1² on 64
+/// fixed points in [-1, 1]² (x 64 by 2, y 64 by 1).
+inline void regression_problem(nn::tensor& x, nn::tensor& y) {
+  x = nn::tensor({64, 2});
+  y = nn::tensor({64, 1});
+  geomhair::rng data(7);
+  for (int i = 0; i < 64; ++i) {
+    const float a = static_cast<float>(data.uniform(-1, 1)), b = static_cast<float>(data.uniform(-1, 1));
+    x.at({i, 0}) = a;
+    x.at({i, 1}) = b;
+    y.at({i, 0}) = std::sin(2 * a) + b * b;
+  }
+}
+
 /// ‖a − b‖ / ‖b‖ (0 when both are zero).
 inline double rel_error(const std::vector<double>& a, const std::vector<double>& b) {
   double e = 0, n = 0;

@@ -85,14 +85,8 @@ TEST_CASE("PyTorch parity: MLP, modulated SIREN, conditional U-Net, TEED, Adam t
   nn::parameter_store train_store;
   geomhair::rng g4(5);
   nn::mlp train_net(train_store, "net", {{2, 32, 32, 1}, nn::activation::silu, nn::activation::none, true}, g4);
-  nn::tensor x({64, 2}), y({64, 1});
-  geomhair::rng data(7);
-  for (int i = 0; i < 64; ++i) {
-    const float a = static_cast<float>(data.uniform(-1, 1)), b = static_cast<float>(data.uniform(-1, 1));
-    x.at({i, 0}) = a;
-    x.at({i, 1}) = b;
-    y.at({i, 0}) = std::sin(2 * a) + b * b;
-  }
+  nn::tensor x, y;
+  regression_problem(x, y);
   auto file = nn::state_dict(train_store);
   for (auto& kv : file) kv.second = kv.second.clone();
   file.emplace_back("input.x", x);

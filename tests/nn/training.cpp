@@ -14,14 +14,8 @@ double train(int optimizer, std::uint64_t seed, int steps, std::vector<float>* w
   nn::parameter_store store;
   geomhair::rng g(seed);
   nn::mlp net(store, "net", {{2, 32, 32, 1}, nn::activation::silu, nn::activation::none, true}, g);
-  nn::tensor x({64, 2}), y({64, 1});
-  geomhair::rng data(7);
-  for (int i = 0; i < 64; ++i) {
-    const float a = static_cast<float>(data.uniform(-1, 1)), b = static_cast<float>(data.uniform(-1, 1));
-    x.at({i, 0}) = a;
-    x.at({i, 1}) = b;
-    y.at({i, 0}) = std::sin(2 * a) + b * b;
-  }
+  nn::tensor x, y;
+  regression_problem(x, y);
   nn::adam adam(store.trainable(), {1e-2});
   nn::adam adamw(store.trainable(), nn::adamw_options(1e-2, 1e-2));
   nn::sgd sgd(store.trainable(), {0.1, 0.9});
