@@ -1,2 +1,8 @@
 geomhair_add_test_area(recon)
 geomhair_add_benchmark(bench_reconstruct SOURCES bench_reconstruct.cpp)
+if(TARGET bench_reconstruct)
+  # The benchmark drives the geomhair executable (`geomhair demo`) instead of compiling the
+  # pipeline a third time.
+  add_dependencies(bench_reconstruct geomhair_cli)
+  target_compile_definitions(bench_reconstruct PRIVATE GEOMHAIR_CLI="$<TARGET_FILE:geomhair_cli>")
+endif()

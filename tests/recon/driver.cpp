@@ -3,6 +3,8 @@
 
 #include "geomhair_test.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <geomhair/core/json.hpp>
@@ -14,6 +16,47 @@ const char* tiny = " --iterations 24 --milestones 16 --strands-per-iter 96 --lat
                    " --min-strands 600 --views 2 --checkpoint-every 4 --no-previews --quiet --threads 2";
 
 std::string bytes(const std::string& path) { return geomhair_test::read_text(path); }
+
+}  // namespace
+
+namespace {
+
+// A smooth closed sphere of radius r, rings × segments (OBJ text): a scan without any hair-like feature.
+void write_sphere_obj(const std::string& path, double r, int rings, int segments) {
+  std::string s;
+  const double pi = 3.14159265358979323846;
+  char line[128];
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double t = pi * i / rings, p = 2 * pi * j / segments;
+      std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", r * std::sin(t) * std::cos(p), r * std::cos(t) + 1.6 * r / 0.12,
+                    r * std::sin(t) * std::sin(p));
+      s += line;
+    }
+  const int top = (rings - 1) * segments + 1, bottom = top + 1;
+  std::snprintf(line, sizeof line, "v 0 %.9g 0\nv 0 %.9g 0\n", r + 1.6 * r / 0.12, -r + 1.6 * r / 0.12);
+  s += line;
+  auto id = [&](int i, int j) { return (i - 1) * segments + (j % segments) + 1; };
+  for (int j = 0; j < segments; ++j) {
+    std::snprintf(line, sizeof line, "f %d %d %d\n", top, id(1, j + 1), id(1, j));
+    s += line;
+    std::snprintf(line, sizeof line, "f %d %d %d\n", bottom, id(rings - 1, j), id(rings - 1, j + 1));
+    s += line;
+  }
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      std::snprintf(line, sizeof line, "f %d %d %d\nf %d %d %d\n", id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1),
+                    id(i + 1, j));
+      s += line;
+    }
+  geomhair_test::write_text(path, s);
+}
+
+bool has_warning(const geomhair::json& report, const std::string& part) {
+  for (const auto& w : report.at("warnings").as_array())
+    if (w.as_string().find(part) != std::string::npos) return true;
+  return false;
+}
 
 }  // namespace
 
@@ -32,6 +75,9 @@ TEST_CASE("driver: demo --quick writes strands, pictures, report and evaluation"
   for (const char* key : {"settings", "stages", "loss_curves", "counts", "warnings", "outputs"}) CHECK(report.find(key) != nullptr);
   CHECK(report.at("counts").at("output_strands").as_number() >= 1000);
   CHECK(report.at("loss_curves").at("total").size() == 30);
+  // A hair scan has hair-like features: guides near most of its surface, no warning.
+  CHECK(report.at("counts").at("guide_coverage").as_number() > 0.5);
+  CHECK_FALSE(has_warning(report, "hair-like features"));
   const geomhair::json eval = geomhair::json::parse(bytes(dir / "eval.json"));
   REQUIRE(eval.at("thresholds").size() == 4);
   // Even 30 iterations on a tiny map put most strand points within 4 mm of the truth.
@@ -72,4 +118,39 @@ TEST_CASE("driver: bad input gives a clear error") {
                            &out) == 1);
   CHECK(out.find("broken.ply") != std::string::npos);
   CHECK(geomhair_test::run(std::string(GEOMHAIR_CLI) + " reconstruct -o " + (dir / "out") + " 2>&1", &out) == 2);
+}
+
+TEST_CASE("driver: a scan without hair-like features still reconstructs, with a warning") {
+  const geomhair_test::temp_dir dir("recon_sphere");
+  write_sphere_obj(dir / "sphere.obj", 0.12, 96, 192);  // fine enough that the renders show no facets
+  std::string out;
+  const int rc = geomhair_test::run(std::string(GEOMHAIR_CLI) + " reconstruct " + (dir / "sphere.obj") + " -o " + (dir / "out") + tiny, &out);
+  INFO(out);
+  REQUIRE(rc == 0);
+  CHECK(std::filesystem::exists(dir / "out/strands.hair"));
+  const geomhair::json report = geomhair::json::parse(bytes(dir / "out/report.json"));
+  CHECK(report.at("counts").at("output_strands").as_number() >= 600);
+  // (The line detector may see the sphere's silhouette: "no" or "few" hair-like features.)
+  CHECK(has_warning(report, "hair-like features"));
+  CHECK_FALSE(has_warning(report, "--scale"));
+  CHECK(out.find("hair-like features") != std::string::npos);
+}
+
+TEST_CASE("driver: reconstruct --scale takes a scan in millimetres, and without it a warning suggests it") {
+  const geomhair_test::temp_dir dir("recon_scale");
+  const std::string cli = GEOMHAIR_CLI;
+  std::string out;
+  // Unscaled millimetres: the warning on stderr and in the report (a tiny run: no 2D guides,
+  // which would render a 400-unit head at metre resolutions).
+  write_sphere_obj(dir / "sphere_mm.obj", 120, 24, 48);
+  REQUIRE(geomhair_test::run(cli + " reconstruct " + (dir / "sphere_mm.obj") + " -o " + (dir / "mm") + tiny + " --no-2d", &out) == 0);
+  CHECK(out.find("--scale 0.001") != std::string::npos);
+  CHECK(has_warning(geomhair::json::parse(bytes(dir / "mm/report.json")), "--scale 0.001"));
+  // Scaled: no warning, outputs in metres.
+  REQUIRE(geomhair_test::run(cli + " reconstruct " + (dir / "sphere_mm.obj") + " --scale 0.001 -o " + (dir / "m") + tiny, &out) == 0);
+  INFO(out);
+  const geomhair::json report = geomhair::json::parse(bytes(dir / "m/report.json"));
+  CHECK_FALSE(has_warning(report, "--scale"));
+  CHECK(report.at("settings").at("scale").as_number() == 0.001);
+  CHECK(report.at("counts").at("diagonal").as_number() == doctest::Approx(0.24 * std::sqrt(3.0)).epsilon(0.1));
 }

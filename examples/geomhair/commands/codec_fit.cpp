@@ -79,7 +79,7 @@ int run_codec_fit(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg{{"codec-fit", "-o CODEC.safetensors [--header HPP] [--components C] [--strands N] [--no-rotate]",
+geomhair_cli::registrar reg_codec_fit{{"codec-fit", "-o CODEC.safetensors [--header HPP] [--components C] [--strands N] [--no-rotate]",
                              "fit the PCA strand codec v0 on procedural strands", run_codec_fit}};
 
 }  // namespace
