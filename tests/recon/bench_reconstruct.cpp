@@ -16,6 +16,7 @@
 //
 //   bench_reconstruct [--quick] [--styles a,b] [--configs a,b] [--iterations N] [--threads T]
 //                     [--keep DIR] [--no-peer] [--args "more demo/reconstruct options"]
+//   (environment: GEOMHAIR_BENCH_CLI=path runs that driver instead of the one built here)
 
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +24,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
 
 #include <geomhair/core/json.hpp>
 #include <geomhair/core/stopwatch.hpp>
@@ -47,7 +50,7 @@ struct run_result {
   std::string style, config;
   double f1[4] = {0, 0, 0, 0};
   double precision3 = 0, recall3 = 0;
-  double seconds = 0, demo_seconds = 0;
+  double seconds = 0, demo_seconds = 0, demo_cpu = 0;
   double strands = 0;
 };
 
@@ -63,6 +66,13 @@ std::string config_flags(const std::string& config) {
   std::exit(2);
 }
 
+// CPU seconds (user + system) of the finished child processes so far.
+double children_cpu() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -71,7 +81,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> configs = {"default", "no-orientation", "no-3d", "no-2d"};
   long long iterations = -1;
   std::string keep, threads, extra;
-  bool peer = true;
+  bool peer = true, styles_given = false, configs_given = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -82,8 +92,8 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--quick") quick = true;
-    else if (a == "--styles") styles = split(value());
-    else if (a == "--configs") configs = split(value());
+    else if (a == "--styles") styles = split(value()), styles_given = true;
+    else if (a == "--configs") configs = split(value()), configs_given = true;
     else if (a == "--iterations") iterations = std::stoll(value());
     else if (a == "--threads") threads = value();
     else if (a == "--keep") keep = value();
@@ -94,10 +104,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (quick) {
-    styles = {"straight"};
-    configs = {"default", "no-orientation"};
-  }
+  if (quick && !styles_given) styles = {"straight"};
+  if (quick && !configs_given) configs = {"default", "no-orientation"};
   for (const std::string& c : configs) config_flags(c);  // reject unknown ones before any run
   namespace fs = std::filesystem;
   const std::string root = keep.empty() ? (fs::temp_directory_path() / "geomhair_bench_reconstruct").string() : keep;
@@ -114,7 +122,10 @@ int main(int argc, char** argv) {
   if (!threads.empty()) common += " --threads " + threads;
   if (keep.empty()) common += " --no-previews";
   common += extra;
-  std::printf("each run: %s demo -o DIR --style STYLE%s [ablation]\n", GEOMHAIR_CLI, common.c_str());
+  // GEOMHAIR_BENCH_CLI: another driver (e.g. a copy, so that rebuilding during a long run does
+  // not change what is measured).
+  const std::string cli = std::getenv("GEOMHAIR_BENCH_CLI") ? std::getenv("GEOMHAIR_BENCH_CLI") : GEOMHAIR_CLI;
+  std::printf("each run: %s demo -o DIR --style STYLE%s [ablation]\n", cli.c_str(), common.c_str());
 
   std::vector<std::pair<std::string, std::string>> jobs;
   for (const std::string& style : styles)
@@ -131,8 +142,9 @@ int main(int argc, char** argv) {
     const std::string &style = job.first, &config = job.second;
     const std::string dir = root + "/" + style + "-" + config;
     fs::remove_all(dir);
-    const std::string cmd = std::string(GEOMHAIR_CLI) + " demo -o " + dir + " --style " + style + common + config_flags(config);
+    const std::string cmd = cli + " demo -o " + dir + " --style " + style + common + config_flags(config);
     geomhair::stopwatch clock;
+    const double cpu0 = children_cpu();
     std::string out;
     const int rc = geomhair_test::run(cmd, &out);
     if (rc != 0) {
@@ -145,6 +157,7 @@ int main(int argc, char** argv) {
     row.style = style;
     row.config = config;
     row.demo_seconds = clock.seconds();
+    row.demo_cpu = children_cpu() - cpu0;
     row.seconds = report.at("seconds_total").as_number();
     const geomhair::json& c = report.at("counts");
     row.strands = c.at("output_strands").as_number();
@@ -156,9 +169,9 @@ int main(int argc, char** argv) {
     if (config == "pyramid-no-init") ours_peer = row.seconds;
     if (config == "unet-no-init") peer_seconds = row.seconds;
     results.push_back(row);
-    std::printf("%-8s %-15s F1 %.3f %.3f %.3f %.3f  P/R(3mm) %.3f/%.3f  %.0f strands  %.1f s (whole demo %.1f s)\n", style.c_str(),
-                config.c_str(), row.f1[0], row.f1[1], row.f1[2], row.f1[3], row.precision3, row.recall3, row.strands, row.seconds,
-                row.demo_seconds);
+    std::printf("%-8s %-15s F1 %.3f %.3f %.3f %.3f  P/R(3mm) %.3f/%.3f  %.0f strands  %.1f s (whole demo %.1f s, cpu %.1f s)\n",
+                style.c_str(), config.c_str(), row.f1[0], row.f1[1], row.f1[2], row.f1[3], row.precision3, row.recall3, row.strands,
+                row.seconds, row.demo_seconds, row.demo_cpu);
     std::printf("    stages:");
     for (const auto& kv : report.at("stages").as_object()) std::printf(" %s %.1f", kv.first.c_str(), kv.second.as_number());
     std::printf("\n    optimise parts:");
