@@ -4,6 +4,7 @@
 #include <geomhair/mesh/halfedge_mesh.hpp>
 #include <geomhair/mesh/read_mesh.hpp>
 #include <geomhair/render/png.hpp>
+#include <geomhair/strands/densify_strands.hpp>
 #include <geomhair/strands/strand_io.hpp>
 
 #include "geomhair_test.hpp"
@@ -144,4 +145,43 @@ TEST_CASE("cli scan-mesh and preview") {
   CHECK(img.channels == 3);
   CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --views left", &out) == 2);
   CHECK(cli("preview " + (dir / "p.obj"), &out) == 2);
+}
+
+TEST_CASE("cli scan-mesh --strands-out: the densified strands the scan is made of") {
+  geomhair_test::temp_dir dir("strands_cli_scan_out");
+  std::string out;
+  REQUIRE(cli("synth --style bangs --seed 5 --strands 60 --length short -o " + (dir / "g.hair") + " --quiet") == 0);
+  for (const char* name : {"d1.ply", "d2.ply"})
+    REQUIRE(cli("scan-mesh " + (dir / "g.hair") + " -o " + (dir / "scan.ply") + " --densify 3 --seed 9 --voxel 0.01" +
+                    " --strands-out " + (dir / name) + " --quiet") == 0);
+  const geomhair::strand_set guides = geomhair::read_strands(dir / "g.hair");
+  const geomhair::strand_set dense = geomhair::read_strands(dir / "d1.ply");
+  CHECK(dense.num_strands() == 4 * guides.num_strands());
+  geomhair::densify_options d;
+  d.per_guide = 3;
+  d.seed = 9;
+  const geomhair::strand_set expect = geomhair::densify_strands(guides, d);
+  REQUIRE(dense.num_points() == expect.num_points());
+  CHECK((dense.points - expect.points).cwiseAbs().maxCoeff() < 1e-6);  // PLY stores float32
+  CHECK(dense.up_axis == guides.up_axis);
+  CHECK(geomhair::read_file(dir / "d1.ply") == geomhair::read_file(dir / "d2.ply"));
+  // The scan is a surface around those strands: nearly all their points are inside its box (lone
+  // thin tips may fall below the iso level), and the box is no more than a few voxels larger.
+  const geomhair::mesh_arrays scan = geomhair::read_mesh(dir / "scan.ply");
+  const Eigen::RowVector3d lo = scan.V.colwise().minCoeff(), hi = scan.V.colwise().maxCoeff();
+  Eigen::Index inside = 0;
+  for (Eigen::Index i = 0; i < dense.points.rows(); ++i)
+    inside += (dense.points.row(i).array() >= lo.array()).all() && (dense.points.row(i).array() <= hi.array()).all();
+  CHECK(double(inside) > 0.99 * double(dense.points.rows()));
+  CHECK((dense.points.colwise().minCoeff() - lo).maxCoeff() < 0.03);
+  CHECK((hi - dense.points.colwise().maxCoeff()).maxCoeff() < 0.03);
+  // Without --densify the input strands themselves, in another format; a bad extension fails first.
+  REQUIRE(cli("scan-mesh " + (dir / "g.hair") + " -o " + (dir / "s2.ply") + " --voxel 0.01 --strands-out " +
+                  (dir / "g.usda") + " --quiet") == 0);
+  const geomhair::strand_set usda = geomhair::read_strands(dir / "g.usda");
+  REQUIRE(usda.counts == guides.counts);
+  CHECK((usda.points - guides.points).cwiseAbs().maxCoeff() < 1e-6);
+  CHECK(cli("scan-mesh " + (dir / "g.hair") + " -o " + (dir / "s3.ply") + " --strands-out " + (dir / "g.abc"), &out) == 1);
+  CHECK(out.find("unknown strand file extension") != std::string::npos);
+  CHECK(!std::filesystem::exists(dir / "s3.ply"));
 }

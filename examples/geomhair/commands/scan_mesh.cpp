@@ -22,8 +22,12 @@ int run_scan_mesh(geomhair_cli::arguments& args) {
   args.value_option("--noise", "A", "smooth noise of amplitude A along the normals");
   args.value_option("--holes", "N", "cut N holes into the surface");
   args.value_option("--seed", "N", "seed of densification, noise and holes (default 0)");
+  args.value_option("--strands-out", "FILE",
+                    "also write the strands the scan is made of (after --densify; any strand format by extension)");
   if (!args.parse(1, 1)) return 0;
   const std::string out = args.require("-o");
+  // An unknown --strands-out extension fails before the (long) scan, not after it.
+  if (args.has("--strands-out")) (void)geomhair::strand_format_from_path(args.get("--strands-out"));
   geomhair::strand_set strands = geomhair::read_strands(args.positional(0));
   const std::uint64_t seed = std::uint64_t(args.integer("--seed", 0, 0));
   if (args.has("--densify")) {
@@ -49,13 +53,16 @@ int run_scan_mesh(geomhair_cli::arguments& args) {
   }
   const auto report = geomhair::make_scan_mesh(strands, args.has("--head") ? &head : nullptr, o, V, F, bar.callback());
   geomhair::write_mesh(out, V, F);
+  // The ground truth of a reconstruction from this scan: the densified strands, in the input's
+  // units and axes (write_strands is atomic, like write_mesh).
+  if (args.has("--strands-out")) geomhair::write_strands(args.get("--strands-out"), strands);
   if (!args.quiet())
     std::printf("%s: %ld vertices, %ld faces from %zu strands (voxel %g, strand radius %g)\n", out.c_str(), long(V.rows()),
                 long(F.rows()), strands.num_strands(), report.voxel, report.strand_radius);
   return 0;
 }
 
-geomhair_cli::registrar reg{{"scan-mesh", "STRANDS -o SCAN.ply [--head MESH] [--densify K]",
-                             "a scan-like mesh from any strand file", run_scan_mesh}};
+geomhair_cli::registrar reg_scan_mesh{{"scan-mesh", "STRANDS -o SCAN.ply [--head MESH] [--densify K] [--strands-out FILE]",
+                                       "a scan-like mesh from any strand file", run_scan_mesh}};
 
 }  // namespace
