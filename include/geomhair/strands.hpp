@@ -20,6 +20,7 @@
 #include "strands/marching_cubes.hpp"
 #include "strands/head_proxy.hpp"
 #include "strands/scalp.hpp"
+#include "strands/head_model.hpp"
 #include "strands/hair_map.hpp"
 #include "strands/hairstyle.hpp"
 #include "strands/densify_strands.hpp"

@@ -185,3 +185,59 @@ TEST_CASE("cli scan-mesh --strands-out: the densified strands the scan is made o
   CHECK(out.find("unknown strand file extension") != std::string::npos);
   CHECK(!std::filesystem::exists(dir / "s3.ply"));
 }
+
+TEST_CASE("cli synth --scalp/--head: growing on a user's meshes, their units and up axis") {
+  geomhair_test::temp_dir dir("strands_cli_synth_mesh");
+  geomhair::mesh_arrays scalp;
+  const geomhair::mesh_arrays head = strands_test::bumpy_head(&scalp, 24, 40);
+  geomhair::write_mesh(dir / "head.ply", head);
+  geomhair::write_mesh(dir / "scalp.ply", scalp);
+  REQUIRE(geomhair::read_mesh(dir / "scalp.ply").has_uv());
+  std::string out;
+  const std::string common = " --seed 2 --strands 150 --length short --scalp " + (dir / "scalp.ply") + " --head " + (dir / "head.ply");
+  REQUIRE(cli("synth --style bun" + common + " -o " + (dir / "a.hair") + " --scan " + (dir / "scan.ply") + " --hair-map " +
+                  (dir / "map.npz") + " --voxel 0.008 --quiet") == 0);
+  REQUIRE(cli("synth --style bun" + common + " -o " + (dir / "b.hair") + " --quiet") == 0);
+  CHECK(geomhair::read_file(dir / "a.hair") == geomhair::read_file(dir / "b.hair"));
+  const geomhair::strand_set a = geomhair::read_strands(dir / "a.hair");
+  CHECK(a.num_strands() == 150);
+  const geomhair::mesh_arrays scan = geomhair::read_mesh(dir / "scan.ply");
+  const geomhair::HalfedgeMesh scan_mesh(scan.V, scan.F);
+  CHECK(scan_mesh.repairs().total() == 0);
+  CHECK(scan_mesh.num_border_halfedges() == 0);
+  CHECK(geomhair::read_file(dir / "map.npz").size() > 256 * 256 * 12);
+  // The head mesh is read, not written, with --scalp.
+  CHECK(geomhair::read_mesh(dir / "head.ply").V == head.V.cast<float>().cast<double>());
+  // The same meshes in millimetres (guessed from their size) give the hair in millimetres.
+  geomhair::mesh_arrays head_mm = head, scalp_mm = scalp;
+  head_mm.V *= 1000;
+  scalp_mm.V *= 1000;
+  geomhair::write_mesh(dir / "head_mm.ply", head_mm);
+  geomhair::write_mesh(dir / "scalp_mm.ply", scalp_mm);
+  REQUIRE(cli("synth --style bun --seed 2 --strands 150 --length short --scalp " + (dir / "scalp_mm.ply") + " --head " +
+                  (dir / "head_mm.ply") + " -o " + (dir / "mm.hair") + " --quiet") == 0);
+  const geomhair::strand_set mm = geomhair::read_strands(dir / "mm.hair");
+  CHECK((mm.points.colwise().minCoeff() / 1000 - a.points.colwise().minCoeff()).cwiseAbs().maxCoeff() < 0.01);
+  CHECK((mm.points.colwise().maxCoeff() / 1000 - a.points.colwise().maxCoeff()).cwiseAbs().maxCoeff() < 0.01);
+  // Z-up meshes (turned as convert --up z turns them) grow the same hair turned: (x, y, z) -> (x, -z, y).
+  geomhair::mesh_arrays head_z = head, scalp_z = scalp;
+  for (geomhair::mesh_arrays* m : {&head_z, &scalp_z}) {
+    const Eigen::VectorXd y = m->V.col(1);
+    m->V.col(1) = -m->V.col(2);
+    m->V.col(2) = y;
+  }
+  geomhair::write_mesh(dir / "head_z.ply", head_z);
+  geomhair::write_mesh(dir / "scalp_z.ply", scalp_z);
+  REQUIRE(cli("synth --style bun --seed 2 --strands 150 --length short --up z --scalp " + (dir / "scalp_z.ply") + " --head " +
+                  (dir / "head_z.ply") + " -o " + (dir / "z.usda") + " --quiet") == 0);
+  const geomhair::strand_set z = geomhair::read_strands(dir / "z.usda");
+  CHECK(z.up_axis == 'z');
+  CHECK(std::abs(z.points.col(2).maxCoeff() - a.points.col(1).maxCoeff()) < 0.01);
+  CHECK(std::abs(z.points.col(2).minCoeff() - a.points.col(1).minCoeff()) < 0.01);
+  CHECK(std::abs(-z.points.col(1).maxCoeff() - a.points.col(2).minCoeff()) < 0.01);
+  // Without UVs: a clear error.
+  geomhair::write_mesh(dir / "no_uv.ply", head.V, head.F);
+  CHECK(cli("synth --style bun --seed 1 --scalp " + (dir / "no_uv.ply") + " -o " + (dir / "x.hair"), &out) == 1);
+  CHECK(out.find("no per-vertex UVs") != std::string::npos);
+  CHECK(cli("synth --style bun --seed 1 --front -y -o " + (dir / "x.hair"), &out) == 2);
+}

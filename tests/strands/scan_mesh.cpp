@@ -1,6 +1,8 @@
 #include <geomhair/strands/densify_strands.hpp>
 #include <geomhair/strands/hair_format.hpp>
+#include <geomhair/mesh/face_areas.hpp>
 #include <geomhair/strands/hairstyle.hpp>
+#include <geomhair/strands/head_model.hpp>
 #include <geomhair/strands/scan_mesh.hpp>
 
 #include <geomhair/mesh/halfedge_mesh.hpp>
@@ -211,4 +213,84 @@ TEST_CASE("scan mesh: the 100 Bangs guides densified give a valid mesh, alone an
   CHECK(joined.repairs().total() == 0);
   CHECK(joined.num_border_halfedges() == 0);
   CHECK(F.rows() > 5000);
+}
+
+TEST_CASE("hairstyle on a mesh head: every style outside a tilted bumpy head, deterministic, valid scan") {
+  geomhair::mesh_arrays scalp;
+  const geomhair::mesh_arrays head = strands_test::bumpy_head(&scalp);
+  const geomhair::HalfedgeMesh head_mesh(head.V, head.F);
+  REQUIRE(head_mesh.num_border_halfedges() == 0);
+  // The oracle: the scan head's pseudo-normal signed field (> 0 inside; exact on closed meshes).
+  const geomhair::scan_head oracle = geomhair::mesh_scan_head(head.V, head.F);
+  REQUIRE(oracle.solid(Eigen::Vector3d(0.012, 0.03, -0.008)) > 0.05);
+  REQUIRE(oracle.solid(Eigen::Vector3d(0.3, 0.3, 0.3)) < 0);
+  const geomhair::head_frame frame = geomhair::mesh_head_frame(scalp.V, 'y');
+  const geomhair::mesh_head_model head_model(head.V, head.F, frame);
+  CHECK(head_model.closed());
+  const geomhair::mesh_scalp_model scalp_model(scalp.V, scalp.F, scalp.UV, frame.center);
+  // The polar UV map is far from equal-area; the table makes roots uniform on the mesh.
+  CHECK(scalp_model.area() == doctest::Approx(geomhair::face_areas(scalp.V, scalp.F).sum()).epsilon(0.03));
+  for (geomhair::hairstyle style : geomhair::all_hairstyles()) {
+    INFO(std::string(geomhair::hairstyle_name(style)));
+    geomhair::hairstyle_options o;
+    o.style = style;
+    o.length = geomhair::hair_length::medium;
+    o.strands = 240;
+    o.points_per_strand = 30;
+    o.seed = 3;
+    const geomhair::strand_set s = geomhair::generate_hairstyle(head_model, scalp_model, o);
+    REQUIRE(s.num_strands() == 240);
+    CHECK_NOTHROW(s.validate());
+    // No point or segment midpoint inside the head (roots lie on the scalp: 0.1 um tolerance).
+    std::size_t inside = 0;
+    double worst = -1, worst_mid = -1;
+    for (Eigen::Index i = 0; i < s.points.rows(); ++i) {
+      const double d = oracle.solid(s.points.row(i).transpose());
+      worst = std::max(worst, d);
+      inside += d > 1e-7;
+      if ((i + 1) % o.points_per_strand != 0) {
+        const double m = oracle.solid(0.5 * (s.points.row(i) + s.points.row(i + 1)).transpose());
+        worst_mid = std::max(worst_mid, m);
+        inside += m > 1e-7;
+      }
+    }
+    INFO("deepest point " << worst << ", deepest segment midpoint " << worst_mid);
+    CHECK(inside == 0);
+    // Roots on the scalp mesh, texture UVs inside the polar map's disc.
+    for (std::size_t k = 0; k < s.num_strands(); ++k) {
+      const Eigen::Vector2d uv = s.root_uv.row(Eigen::Index(k)).transpose();
+      CHECK((uv - Eigen::Vector2d(0.5, 0.5)).norm() < 0.481);
+      CHECK(std::abs(oracle.solid(s.points.row(Eigen::Index(k) * o.points_per_strand).transpose())) < 1e-7);
+    }
+    // Hair hangs: the tips are on average lower than the roots along the up axis.
+    double drop = 0;
+    for (std::size_t k = 0; k < s.num_strands(); ++k)
+      drop += (s.points.row(Eigen::Index(k) * 30) - s.points.row(Eigen::Index(k) * 30 + 29)).dot(frame.up.transpose());
+    if (style != geomhair::hairstyle::bun) CHECK(drop / double(s.num_strands()) > 0.02);  // (a bun sits high)
+    const geomhair::strand_set again = geomhair::generate_hairstyle(head_model, scalp_model, o);
+    CHECK(strands_test::same_points(s, again));
+    CHECK(s.root_uv == again.root_uv);
+    if (style == geomhair::hairstyle::bangs || style == geomhair::hairstyle::bun) {
+      geomhair::scan_mesh_options so;
+      so.voxel = 0.008;
+      Eigen::MatrixXd V;
+      Eigen::MatrixXi F;
+      geomhair::make_scan_mesh(s, &oracle, so, V, F);
+      const geomhair::HalfedgeMesh mesh(V, F);
+      CHECK(mesh.repairs().total() == 0);
+      CHECK(mesh.num_border_halfedges() == 0);
+      CHECK(F.rows() > 1000);
+    }
+  }
+  // Open scalp only (no head mesh): strands stay on the outer side of the scalp.
+  const geomhair::mesh_head_model open_head(scalp.V, scalp.F, frame);
+  CHECK(!open_head.closed());
+  geomhair::hairstyle_options o;
+  o.style = geomhair::hairstyle::wavy;
+  o.strands = 150;
+  o.points_per_strand = 20;
+  const geomhair::strand_set s = geomhair::generate_hairstyle(open_head, scalp_model, o);
+  std::size_t under = 0;
+  for (Eigen::Index i = 0; i < s.points.rows(); ++i) under += open_head.probe(s.points.row(i).transpose()).signed_distance < -1e-7;
+  CHECK(under == 0);
 }

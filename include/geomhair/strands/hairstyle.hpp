@@ -1,6 +1,6 @@
 #pragma once
 /// \file hairstyle.hpp
-/// Procedural hairstyles on the head proxy: straight, wavy and curly hair with a side or
+/// Procedural hairstyles on the head proxy or a user's head and scalp meshes (head_model.hpp): straight, wavy and curly hair with a side or
 /// centre parting, bangs, a ponytail and a bun, in short, medium and long lengths; gravity
 /// drape that never enters the head, clumping into wisps and per-strand noise. Seeded and
 /// deterministic (the same options give the same bytes with any thread count).
@@ -18,7 +18,8 @@
 ///     them, which become grooves and ridges of the scan-like mesh;
 ///  4. waves (planar) or curls (helical) are added around it with the wisp's phase, and a
 ///     little per-strand frizz;
-///  5. every point still closer to the head than the margin is pushed out.
+///  5. every point still closer to the head than the margin is pushed out, and so are both ends
+///     of a segment whose midpoint is closer than half the margin.
 
 #include <algorithm>
 #include <array>
@@ -34,6 +35,7 @@
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
 #include "../core/random.hpp"
+#include "head_model.hpp"
 #include "head_proxy.hpp"
 #include "resample_strands.hpp"
 #include "scalp.hpp"
@@ -138,8 +140,9 @@ inline Eigen::Vector3d perpendicular(const Eigen::Vector3d& d) {
 
 /// Everything strands of one hairstyle share.
 struct shared {
-  const head_proxy* head = nullptr;
-  const ellipsoid_scalp* scalp = nullptr;
+  const head_model* head = nullptr;
+  const scalp_model* scalp = nullptr;
+  head_frame frame;
   hairstyle_options options;
   hair_parting parting = hair_parting::side;
   double length = 0.2, volume = 0.008;
@@ -162,20 +165,17 @@ struct strand_seed {
   std::uint64_t stream = 0;
 };
 
-// Pushes p outside the head grown by `margin`, repeating for the rare case where leaving the
-// neck re-enters the cranium.
-inline Eigen::Vector3d outside(const head_proxy& head, Eigen::Vector3d p, double margin) {
-  for (int it = 0; it < 4 && head.inside(p, margin); ++it) p = head.push_outside(p, margin);
-  return p;
+// Pushes p outside the head grown by `margin`.
+inline Eigen::Vector3d outside(const head_model& head, const Eigen::Vector3d& p, double margin) {
+  return head.push_outside(p, margin);
 }
 
 // The combed flow at p on (or near) the head, tangent to the head: away from the parting over
 // the top, backwards over the front half, down the sides and back; forward and down over the
 // forehead for a fringe.
-inline Eigen::Vector3d flow_field(const shared& sh, const Eigen::Vector3d& p, bool fringe) {
-  const head_proxy& head = *sh.head;
-  const Eigen::Vector3d q = (p - head.center).cwiseQuotient(head.radii);  // about the unit sphere
-  const Eigen::Vector3d n = head.ellipsoid_normal(p);
+// (Computed in the head frame: right, up, front; n is the outward normal at p.)
+inline Eigen::Vector3d flow_field(const shared& sh, const Eigen::Vector3d& p, const Eigen::Vector3d& n, bool fringe) {
+  const Eigen::Vector3d q = sh.frame.to_local(p).cwiseQuotient(sh.frame.radii);  // about the unit sphere
   Eigen::Vector3d f;
   if (fringe) {
     f = Eigen::Vector3d(0, -0.6, 1.0);
@@ -192,22 +192,29 @@ inline Eigen::Vector3d flow_field(const shared& sh, const Eigen::Vector3d& p, bo
     const double down = 0.35 + std::clamp(0.5 - q.y(), 0.0, 1.5);
     f = Eigen::Vector3d(side * top, -down, -0.9 * front * top);
   }
+  f = sh.frame.to_world(f);
   f -= f.dot(n) * n;
   const double len = f.norm();
-  return len > 1e-9 ? Eigen::Vector3d(f / len) : Eigen::Vector3d(0, -1, 0);
+  return len > 1e-9 ? Eigen::Vector3d(f / len) : Eigen::Vector3d(-sh.frame.up);
 }
 
-// True for strands of the fringe (front of the scalp) of the bangs style.
-inline bool fringe_root(const shared& sh, const Eigen::Vector2d& uv) {
-  return sh.options.style == hairstyle::bangs && uv.y() < 0.17 && std::abs(uv.x() - 0.5) < 0.34;
+// True for strands of the fringe (front of the scalp) of the bangs style: on the ellipsoid by
+// the scalp's (u, v) (v starts at the forehead); on other scalps by the root's place in the head
+// frame (in front, at most 64 degrees above the front horizontal, within 0.6 of the half width
+// of the middle: the same band).
+inline bool fringe_root(const shared& sh, const Eigen::Vector2d& uv, const Eigen::Vector3d& root) {
+  if (sh.options.style != hairstyle::bangs) return false;
+  if (sh.scalp->fringe_by_uv()) return uv.y() < 0.17 && std::abs(uv.x() - 0.5) < 0.34;
+  const Eigen::Vector3d q = sh.frame.to_local(root).cwiseQuotient(sh.frame.radii);
+  return q.z() > 0.2 && q.y() < 2.05 * q.z() && std::abs(q.x()) < 0.61;
 }
 
 // Strands of different classes (sides of the parting, fringe or not) never share a wisp.
 inline int flow_class(const shared& sh, const Eigen::Vector2d& uv, const Eigen::Vector3d& p) {
-  int c = fringe_root(sh, uv) ? 2 : 0;
+  int c = fringe_root(sh, uv, p) ? 2 : 0;
   if (sh.parting == hair_parting::side || sh.parting == hair_parting::center) {
     const double part = sh.parting == hair_parting::side ? 0.32 : 0.0;
-    c += (p.x() - sh.head->center.x()) / sh.head->radii.x() < part ? 1 : 0;
+    c += sh.frame.to_local(p).x() / sh.frame.radii.x() < part ? 1 : 0;
   }
   return c;
 }
@@ -217,7 +224,7 @@ inline int flow_class(const shared& sh, const Eigen::Vector2d& uv, const Eigen::
 // enter it. Fringe strands stop at the brows.
 inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& seed, rng& r, double length,
                                          const root_frame& f, bool fringe) {
-  const head_proxy& head = *sh.head;
+  const head_model& head = *sh.head;
   const int steps = std::max(8, 3 * (sh.options.points_per_strand - 1));
   const double h = length / steps;
   const double layer_margin = sh.options.margin + sh.volume * seed.layer;
@@ -225,9 +232,10 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
   std::vector<Eigen::Vector3d> p;
   p.reserve(std::size_t(steps) + 1);
   p.push_back(f.root);
-  Eigen::Vector3d d = (0.3 * f.n + flow_field(sh, f.root, fringe)).normalized();
+  Eigen::Vector3d d = (0.3 * f.n + flow_field(sh, f.root, head.probe(f.root).normal, fringe)).normalized();
   Eigen::Vector3d wander = random_unit(r);
-  const Eigen::Vector3d gravity(0, -1, 0);
+  const Eigen::Vector3d gravity = -sh.frame.up;
+  const double brow_front = 0.3 * sh.frame.radii.z(), brow_height = (0.012 / 0.095) * sh.frame.radii.y();
   double arc = 0;
   for (int k = 0; k < steps; ++k) {
     const Eigen::Vector3d& x = p.back();
@@ -235,11 +243,12 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
     wander = (wander + 0.25 * random_unit(r)).normalized();
     // Where the head supports it (its surface faces up) and the strand lies on it, the strand
     // is combed along the flow and pressed onto its layer; elsewhere it hangs under gravity.
-    const Eigen::Vector3d n = head.ellipsoid_normal(x);
-    const double gap = head.signed_distance(x) - layer_margin;
-    const double support = std::clamp((n.y() + 0.25) / 0.5, 0.0, 1.0);
+    const head_probe at = head.probe(x);
+    const Eigen::Vector3d& n = at.normal;
+    const double gap = at.signed_distance - layer_margin;
+    const double support = std::clamp((n.dot(sh.frame.up) + 0.25) / 0.5, 0.0, 1.0);
     const double on_head = support * std::clamp(1.0 - gap / 0.01, 0.0, 1.0);
-    const Eigen::Vector3d combed = flow_field(sh, x, fringe) - 0.6 * std::clamp(gap / 0.004, -1.0, 1.0) * n;
+    const Eigen::Vector3d combed = flow_field(sh, x, n, fringe) - 0.6 * std::clamp(gap / 0.004, -1.0, 1.0) * n;
     Eigen::Vector3d target = on_head * combed.normalized() + (1.0 - on_head) * gravity;
     target = target.norm() > 1e-9 ? Eigen::Vector3d(target.normalized()) : gravity;
     const double turn = h / (0.008 + 0.03 * (1.0 - on_head));  // combed hair turns quickly, hanging hair slowly
@@ -254,7 +263,10 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
     }
     arc += (y - x).norm();
     p.push_back(y);
-    if (fringe && y.z() > head.center.z() + 0.03 && y.y() < head.center.y() + 0.012) break;  // cut at the brows
+    if (fringe) {  // cut at the brows
+      const Eigen::Vector3d l = sh.frame.to_local(y);
+      if (l.z() > brow_front && l.y() < brow_height) break;
+    }
   }
   return p;
 }
@@ -262,7 +274,7 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
 // The path of a ponytail or bun strand over the scalp to the tie.
 inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& seed, rng& r, const root_frame& f,
                                            double& used) {
-  const head_proxy& head = *sh.head;
+  const head_model& head = *sh.head;
   const double h = 0.0015;
   const double layer_margin = sh.options.margin + sh.volume * seed.layer;
   std::vector<Eigen::Vector3d> p{f.root};
@@ -272,7 +284,7 @@ inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& 
   for (int k = 0; k < 400; ++k) {
     const Eigen::Vector3d to = sh.tie + jitter - q;
     if (to.norm() < sh.tie_radius) break;
-    const Eigen::Vector3d n = head.ellipsoid_normal(q);
+    const Eigen::Vector3d n = head.probe(q).normal;
     Eigen::Vector3d d = to - to.dot(n) * n;
     if (d.norm() < 1e-9) break;
     d.normalize();
@@ -281,12 +293,7 @@ inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& 
     Eigen::Vector3d next = q + h * d;
     if (head.inside(next, m)) next = outside(head, next, m);
     // Pulled hair is tight: keep it on its layer rather than lifting off.
-    const double level = head.ellipsoid_level(next);
-    if (level > 1 && used > 0.01) {
-      const Eigen::Vector3d grown = head.radii + Eigen::Vector3d::Constant(m * 1.01);
-      const double l = (next - head.center).cwiseQuotient(grown).norm();
-      if (l > 1) next = head.center + (next - head.center) / l;
-    }
+    if (used > 0.01) next = head.onto_layer(next, m);
     used += (next - q).norm();
     q = next;
     p.push_back(q);
@@ -317,38 +324,39 @@ inline void transport(const std::vector<Eigen::Vector3d>& c, const Eigen::Vector
 }
 
 inline void prepare(shared& sh) {
-  const head_proxy& head = *sh.head;
+  const head_model& head = *sh.head;
   const hairstyle style = sh.options.style;
   if (style != hairstyle::ponytail && style != hairstyle::bun) return;
+  const Eigen::Vector3d up = sh.frame.up, right = sh.frame.right;
   // The tie: on the back of the head (ponytail) or high at the back (bun).
   const double angle = style == hairstyle::ponytail ? 172.0 : 138.0;
   const double a = angle * pi / 180.0;
   const Eigen::Vector3d dir(0, std::sin(a), std::cos(a));
-  const Eigen::Vector3d on = head.center + head.radii.cwiseProduct(dir);
-  sh.tie_normal = head.ellipsoid_normal(on);
+  const Eigen::Vector3d on = head.surface_point(dir);
+  sh.tie_normal = head.probe(on).normal;
   sh.tie = on + sh.tie_normal * (sh.options.margin + sh.volume);
   if (style == hairstyle::ponytail) {
     // The tail leaves the tie backwards and bends down under gravity.
     const double step = sh.tail_step;
-    Eigen::Vector3d p = sh.tie + sh.tie_normal * 0.004, d = (sh.tie_normal + Eigen::Vector3d(0, -0.3, 0)).normalized();
+    Eigen::Vector3d p = sh.tie + sh.tie_normal * 0.004, d = (sh.tie_normal - 0.3 * up).normalized();
     const int steps = int(std::ceil(0.6 / step));
     sh.tail.clear();
     for (int k = 0; k <= steps; ++k) {
       sh.tail.push_back(p);
-      const Eigen::Vector3d g(0, -1, 0);
+      const Eigen::Vector3d g = -up;
       d = (d + (step / 0.06) * (g - g.dot(d) * d)).normalized();
       p += step * d;
       // The tail hangs behind the neck: never closer to the head than its own radius.
       p = outside(head, p, 0.03);
     }
-    transport(sh.tail, Eigen::Vector3d::UnitX(), sh.tail_e1, sh.tail_e2);
+    transport(sh.tail, right, sh.tail_e1, sh.tail_e2);
   } else {
     const double scale = sh.options.length == hair_length::short_hair ? 0.6 : sh.options.length == hair_length::medium ? 0.85 : 1.0;
     sh.bun_major = 0.022 * scale;
     sh.bun_minor = 0.013 * scale;
     sh.bun_axis = sh.tie_normal;
     sh.bun_center = sh.tie + sh.bun_axis * (sh.bun_minor + 0.002);
-    sh.bun_e1 = Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(sh.bun_axis) * sh.bun_axis;
+    sh.bun_e1 = right - right.dot(sh.bun_axis) * sh.bun_axis;
     sh.bun_e1.normalize();
     sh.bun_e2 = sh.bun_axis.cross(sh.bun_e1);
   }
@@ -362,7 +370,7 @@ inline std::vector<Eigen::Vector3d> centreline(const shared& sh, const strand_se
   if (style == hairstyle::curly) length *= 0.5;   // the helix takes up the rest
   if (style == hairstyle::wavy) length *= 0.88;
   if (style != hairstyle::ponytail && style != hairstyle::bun) {
-    const bool fringe = fringe_root(sh, seed.uv);
+    const bool fringe = fringe_root(sh, seed.uv, f.root);
     return grow(sh, seed, r, fringe ? std::max(length, 0.12) : length, f, fringe);
   }
   double used = 0;
@@ -417,10 +425,12 @@ inline Eigen::MatrixXd to_points(const std::vector<Eigen::Vector3d>& fine, int L
 
 }  // namespace hairstyle_detail
 
-/// Generates a hairstyle on `head` (see the file comment).
-/// \return `options.strands` strands of `options.points_per_strand` points, root UVs set,
-///         metres, Y-up
-inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_scalp& scalp,
+/// Generates a hairstyle growing from `scalp` and colliding with `head` (see the file comment;
+/// head_model.hpp for a user's head and scalp meshes). Lengths of `options` are in the head's
+/// units, which should therefore be metres (scale a head in other units first).
+/// \return `options.strands` strands of `options.points_per_strand` points, root UVs set (the
+///         scalp's texture UVs), in the head's units, up axis 'y' or 'z' after the head frame's
+inline strand_set generate_hairstyle(const head_model& head, const scalp_model& scalp,
                                      const hairstyle_options& options = {}, const progress_callback& progress = {}) {
   using namespace hairstyle_detail;
   if (options.strands < 1 || options.strands > 10000000) throw error("strand count must be in [1, 1e7]", "generate_hairstyle");
@@ -431,6 +441,7 @@ inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_sca
   shared sh;
   sh.head = &head;
   sh.scalp = &scalp;
+  sh.frame = head.frame();
   sh.options = options;
   sh.parting = parting_of(options);
   sh.length = base_length(options);
@@ -510,7 +521,7 @@ inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_sca
   out.counts.assign(S, L);
   out.points.resize(Eigen::Index(S) * L, 3);
   out.root_uv.resize(Eigen::Index(S), 2);
-  out.up_axis = 'y';
+  out.up_axis = std::abs(sh.frame.up.z()) > std::abs(sh.frame.up.y()) ? 'z' : 'y';
   out.meters_per_unit = 1.0;
   const bool wavy = options.style == hairstyle::wavy, curly = options.style == hairstyle::curly;
   const std::size_t batch = 4096;
@@ -553,12 +564,29 @@ inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_sca
         q = outside(head, q, options.margin);
         p.row(k) = q.transpose();
       }
+      // Segments too: a chord between two points outside can cut through a bump of the head
+      // (or a tight bend around it); lift its free end (and the other one, unless the root)
+      // out along the normal there.
+      for (int k = 1; k < L; ++k) {
+        const Eigen::Vector3d mid = 0.5 * (p.row(k - 1) + p.row(k)).transpose();
+        if (!head.inside(mid, 0.5 * options.margin)) continue;
+        const head_probe h = head.probe(mid);
+        const Eigen::Vector3d lift = (options.margin - h.signed_distance) * h.normal;
+        p.row(k) += lift.transpose();
+        if (k > 1) p.row(k - 1) += lift.transpose();
+      }
       out.points.middleRows(Eigen::Index(s) * L, L) = p;
-      out.root_uv.row(Eigen::Index(s)) = seeds[s].uv.transpose();
+      out.root_uv.row(Eigen::Index(s)) = scalp.texture_uv(seeds[s].uv.x(), seeds[s].uv.y()).transpose();
     }, 16);
     report_progress(progress, "hairstyle: strands", hi, S);
   }
   return out;
+}
+
+/// Generates a hairstyle on the head proxy (metres, Y-up).
+inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_scalp& scalp,
+                                     const hairstyle_options& options = {}, const progress_callback& progress = {}) {
+  return generate_hairstyle(proxy_head_model(head), ellipsoid_scalp_model(scalp), options, progress);
 }
 
 }  // namespace geomhair
