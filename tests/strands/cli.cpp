@@ -143,6 +143,13 @@ TEST_CASE("cli scan-mesh and preview") {
   CHECK(img.width == 2 * 96);
   CHECK(img.height == 96);
   CHECK(img.channels == 3);
+  // Other up axes and fronts (hairutil's Bangs is x up, facing -y).
+  REQUIRE(cli("preview " + (dir / "p.obj") + " -o " + (dir / "x.png") + " --up x --front -y --views front,back --size 64 --quiet") == 0);
+  const geomhair::byte_image xi = geomhair::read_image(dir / "x.png");
+  CHECK(xi.width == 128);
+  CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --up x --front -x", &out) == 1);
+  CHECK(out.find("must differ") != std::string::npos);
+  CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --front up", &out) == 1);
   CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --views left", &out) == 2);
   CHECK(cli("preview " + (dir / "p.obj"), &out) == 2);
 }

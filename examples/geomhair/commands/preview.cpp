@@ -17,11 +17,18 @@ int run_preview(geomhair_cli::arguments& args) {
   args.value_option("--head", "MESH", "head mesh (.ply .obj .off) shaded beneath the strands");
   args.value_option("--views", "LIST", "comma-separated views of front, side, back, top (default front,side,back)");
   args.value_option("--size", "PX", "pixels of each (square) view (default 512)");
+  args.value_option("--up", "x|y|z", "up axis of the data (default: the file's, else y)");
+  args.value_option("--front", "AXIS", "where the face looks: +x -x +y -y +z -z (default +z for y or x up, -y for z up)");
   if (!args.parse(1, 1)) return 0;
   const std::string out = args.require("-o");
   const geomhair::strand_set set = geomhair::read_strands(args.positional(0));
   geomhair::strand_preview_options o;
   o.size = int(args.integer("--size", 512, 16, 8192));
+  const std::string up = args.choice("--up", {"x", "y", "z"}, "");
+  if (!up.empty()) o.up_axis = up[0];
+  o.front = args.get("--front");
+  // A bad axis fails here, before any rendering.
+  (void)geomhair::head_frame_axes(up.empty() ? std::string(1, set.up_axis == 'z' ? 'z' : 'y') : up, o.front);
   if (args.has("--views")) {
     o.views.clear();
     std::stringstream list(args.get("--views"));
@@ -45,7 +52,7 @@ int run_preview(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg{{"preview", "STRANDS -o IMG.png [--head MESH] [--views front,side,back]",
-                             "pictures of strands from the front, side and back", run_preview}};
+geomhair_cli::registrar reg_preview{{"preview", "STRANDS -o IMG.png [--head MESH] [--views front,side,back] [--up x|y|z] [--front AXIS]",
+                                     "pictures of strands from the front, side and back", run_preview}};
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "../render/lines.hpp"
 #include "../render/png.hpp"
 #include "../render/shading.hpp"
+#include "head_model.hpp"
 #include "strand_set.hpp"
 
 namespace geomhair {
@@ -36,16 +37,20 @@ struct strand_preview_options {
   strand_coloring coloring = strand_coloring::kajiya_kay;
   Eigen::Vector3d hair_color = Eigen::Vector3d(0.42, 0.27, 0.15);
   float background = 1.0f;               ///< grey level where nothing is drawn
-  /// Up axis of the data: 'y' (geomhair, FLAME) or 'z'; 0 takes the strands' own, else 'y'.
+  /// Up axis of the data: 'y' (geomhair, FLAME), 'z' or 'x'; 0 takes the strands' own, else 'y'.
   char up_axis = 0;
+  /// Where the face looks ("+z", "-y", ...); empty: +z for y up, -y for z up, +z for x up (as
+  /// `head_frame_axes`). hairutil's Bangs is x up, facing -y.
+  std::string front;
 };
 
 /// The camera of a named view ("front" looks at the face, "side" from the subject's left,
-/// "back", "top") framing the box [lo, hi], for Y-up (front = +z) or Z-up (front = -y) data.
+/// "back", "top") framing the box [lo, hi], for data with the given up axis and front (see
+/// `strand_preview_options`; Y-up faces +z, Z-up -y by default).
 inline camera preview_camera(const std::string& view, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, char up_axis,
-                             int size) {
-  const Eigen::Vector3d up = up_axis == 'z' ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d front = up_axis == 'z' ? Eigen::Vector3d(0, -1, 0) : Eigen::Vector3d::UnitZ();
+                             int size, const std::string& front_axis = "") {
+  const head_frame axes = head_frame_axes(std::string(1, up_axis == 'z' || up_axis == 'x' ? up_axis : 'y'), front_axis);
+  const Eigen::Vector3d up = axes.up, front = axes.front;
   const Eigen::Vector3d left = up.cross(front);  // the subject's right seen from the front is image left
   Eigen::Vector3d dir;
   Eigen::Vector3d cam_up = up;
@@ -108,7 +113,7 @@ inline float_image render_strand_preview(const strand_set& strands, const Eigen:
     }
   }
   for (std::size_t v = 0; v < options.views.size(); ++v) {
-    const camera cam = preview_camera(options.views[v], lo, hi, up, S);
+    const camera cam = preview_camera(options.views[v], lo, hi, up, S, options.front);
     float_image view(S, S, 3, options.background);
     std::vector<float> depth;
     if (HF.rows() > 0) {
