@@ -21654,6 +21654,467 @@ class ellipsoid_scalp {
 
 }  // namespace geomhair
 // ---- end geomhair/strands/scalp.hpp
+// ---- begin geomhair/strands/head_model.hpp
+/// \file head_model.hpp
+/// The head and scalp procedural hair grows on, as `generate_hairstyle` sees them: either the
+/// built-in `head_proxy` with its `ellipsoid_scalp`, or a user's meshes: a head mesh to collide
+/// with (closed, or an open scalp) and a scalp mesh with per-vertex UVs where roots grow.
+///
+/// A head model answers, for any point, the (approximate) signed distance to the head surface,
+/// the outward normal there and the closest surface point; it pushes points out of the head and
+/// pulls them back onto a layer over it. Its `head_frame` gives the directions hair is combed
+/// along: right, up (gravity is -up) and front, and the cranium's centre and half-extents, which
+/// place the parting, the fringe and the tie of a ponytail or bun the same way on any head.
+///
+/// Mesh heads: distances come from an `aabb_tree`; inside/outside from the angle-weighted
+/// pseudo-normal of the closest feature (face, edge or vertex), which is exact for closed
+/// meshes. On an open mesh (a scalp patch, a head open at the neck) a point whose closest
+/// feature is on the rim counts as inside only when it is clearly behind the surface (more
+/// than 60 degrees from the tangent plane), so hair hanging past the rim is free while hair
+/// under the scalp is pushed out along the outward normal. Faces are reoriented outwards when
+/// the mesh is wound the other way (closed meshes by their signed volume, open ones by the
+/// area-weighted normals against the frame's centre).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+/// The directions hair is combed along and the cranium's placement (see the file comment).
+/// right, up and front are orthonormal with right = up x front.
+struct head_frame {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d radii = Eigen::Vector3d(0.076, 0.095, 0.1);  ///< half-extents along right, up, front
+  Eigen::Vector3d right = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitY(), front = Eigen::Vector3d::UnitZ();
+
+  /// p in frame coordinates (right, up, front) relative to the centre.
+  Eigen::Vector3d to_local(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - center;
+    return Eigen::Vector3d(d.dot(right), d.dot(up), d.dot(front));
+  }
+  /// A direction given in frame coordinates, in world coordinates.
+  Eigen::Vector3d to_world(const Eigen::Vector3d& l) const { return l.x() * right + l.y() * up + l.z() * front; }
+};
+
+/// The unit vector of an axis name: "x", "y", "z", optionally signed ("+x", "-y").
+inline Eigen::Vector3d axis_direction(const std::string& name) {
+  const bool negative = !name.empty() && name[0] == '-';
+  const std::string a = !name.empty() && (name[0] == '-' || name[0] == '+') ? name.substr(1) : name;
+  Eigen::Vector3d d;
+  if (a == "x") d = Eigen::Vector3d::UnitX();
+  else if (a == "y") d = Eigen::Vector3d::UnitY();
+  else if (a == "z") d = Eigen::Vector3d::UnitZ();
+  else throw error("unknown axis '" + name + "' (known: x, y, z, -x, -y, -z)", "axis_direction");
+  return negative ? Eigen::Vector3d(-d) : d;
+}
+
+/// The axes of a head whose up and front (the way the face looks) are the given axis names;
+/// an empty `front` is +z for y up (the frame of FLAME, Neural Haircut and HAAR), -y for z up
+/// (the same head after `convert --up z`) and +z for x up.
+inline head_frame head_frame_axes(const std::string& up, const std::string& front = "") {
+  head_frame f;
+  f.up = axis_direction(up);
+  f.front = !front.empty() ? axis_direction(front)
+                           : std::abs(f.up.z()) > 0.5 ? Eigen::Vector3d(-Eigen::Vector3d::UnitY()) : Eigen::Vector3d::UnitZ();
+  if (std::abs(f.up.dot(f.front)) > 1e-12) throw error("the up and front axes must differ", "head_frame_axes");
+  f.right = f.up.cross(f.front);
+  return f;
+}
+inline head_frame head_frame_axes(char up_axis) { return head_frame_axes(std::string(1, up_axis)); }
+
+/// What a head model knows about a point.
+struct head_probe {
+  double signed_distance = 0;                         ///< negative inside
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();  ///< outward unit normal at the closest point
+  Eigen::Vector3d closest = Eigen::Vector3d::Zero();  ///< closest surface point
+};
+
+/// The head hair collides with (see the file comment). Immutable; queries are thread-safe.
+class head_model {
+ public:
+  virtual ~head_model() = default;
+  virtual head_probe probe(const Eigen::Vector3d& p) const = 0;
+  /// True when p is inside the head grown by `margin`.
+  virtual bool inside(const Eigen::Vector3d& p, double margin) const { return probe(p).signed_distance < margin; }
+  /// p moved out of the head grown by `margin` (unchanged when outside).
+  virtual Eigen::Vector3d push_outside(Eigen::Vector3d p, double margin) const {
+    for (int it = 0; it < 6; ++it) {
+      const head_probe h = probe(p);
+      if (h.signed_distance >= margin) break;
+      p = h.closest + h.normal * (margin * (1 + 1e-6) + 1e-12);
+    }
+    return p;
+  }
+  /// p pulled back onto the layer `layer` over the head when it is farther out.
+  virtual Eigen::Vector3d onto_layer(const Eigen::Vector3d& p, double layer) const {
+    const head_probe h = probe(p);
+    if (!(h.signed_distance > layer)) return p;
+    return h.closest + (p - h.closest) * (layer / h.signed_distance);
+  }
+  /// The surface point in the direction `local_direction` (frame coordinates, on the unit
+  /// sphere scaled by the radii) from the centre.
+  virtual Eigen::Vector3d surface_point(const Eigen::Vector3d& local_direction) const {
+    return probe(frame_.center + frame_.to_world(frame_.radii.cwiseProduct(local_direction))).closest;
+  }
+  const head_frame& frame() const { return frame_; }
+
+ protected:
+  head_frame frame_;
+};
+
+/// The built-in `head_proxy` as a head model (its analytic ellipsoid and neck; Y-up, facing +z).
+class proxy_head_model : public head_model {
+ public:
+  explicit proxy_head_model(const head_proxy& head) : head_(head) {
+    frame_.center = head.center;
+    frame_.radii = head.radii;
+  }
+  head_probe probe(const Eigen::Vector3d& p) const override {
+    head_probe h;
+    h.signed_distance = head_.signed_distance(p);
+    h.normal = head_.ellipsoid_normal(p);
+    h.closest = p - h.signed_distance * h.normal;
+    return h;
+  }
+  bool inside(const Eigen::Vector3d& p, double margin) const override { return head_.inside(p, margin); }
+  Eigen::Vector3d push_outside(Eigen::Vector3d p, double margin) const override {
+    // Repeated for the rare case where leaving the neck re-enters the cranium.
+    for (int it = 0; it < 4 && head_.inside(p, margin); ++it) p = head_.push_outside(p, margin);
+    return p;
+  }
+  Eigen::Vector3d onto_layer(const Eigen::Vector3d& p, double layer) const override {
+    if (!(head_.ellipsoid_level(p) > 1)) return p;
+    const Eigen::Vector3d grown = head_.radii + Eigen::Vector3d::Constant(layer * 1.01);
+    const double l = (p - head_.center).cwiseQuotient(grown).norm();
+    return l > 1 ? Eigen::Vector3d(head_.center + (p - head_.center) / l) : p;
+  }
+  Eigen::Vector3d surface_point(const Eigen::Vector3d& local_direction) const override {
+    return head_.center + head_.radii.cwiseProduct(local_direction);
+  }
+  const head_proxy& head() const { return head_; }
+
+ private:
+  head_proxy head_;
+};
+
+namespace head_model_detail {
+
+inline std::uint64_t edge_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+}
+
+inline void check_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const char* where) {
+  if (V.rows() == 0 || F.rows() == 0 || V.cols() != 3 || F.cols() != 3) throw error("the mesh is empty", where);
+  if (!V.allFinite()) throw error("the mesh has non-finite vertices", where);
+  if (F.minCoeff() < 0 || F.maxCoeff() >= V.rows()) throw error("face index out of range", where);
+}
+
+// F with every face flipped when the mesh as a whole is wound inwards (see the file comment).
+inline Eigen::MatrixXi outward_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, bool closed,
+                                     const Eigen::Vector3d& center) {
+  double s = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    s += closed ? a.dot(b.cross(c)) : n.dot((a + b + c) / 3 - center);
+  }
+  if (s >= 0) return F;
+  Eigen::MatrixXi G = F;
+  G.col(1) = F.col(2);
+  G.col(2) = F.col(1);
+  return G;
+}
+
+}  // namespace head_model_detail
+
+/// The frame of a head given as a mesh: axes from the up axis (`head_frame_axes`), the centre and
+/// half-extents from `scalp_vertices` (the region hair grows on: its box sets the width and
+/// depth, its top the crown; the cranium is taken as tall as it is half wide and deep on average).
+inline head_frame mesh_head_frame(const Eigen::MatrixXd& scalp_vertices, const head_frame& axes) {
+  head_frame f = axes;
+  if (scalp_vertices.rows() == 0) throw error("the scalp mesh is empty", "mesh_head_frame");
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  for (Eigen::Index i = 0; i < scalp_vertices.rows(); ++i) {
+    const Eigen::Vector3d p = scalp_vertices.row(i).transpose();
+    const Eigen::Vector3d l(p.dot(f.right), p.dot(f.up), p.dot(f.front));
+    lo = lo.cwiseMin(l);
+    hi = hi.cwiseMax(l);
+  }
+  const Eigen::Vector3d half = 0.5 * (hi - lo);
+  if (!(half.x() > 0 && half.z() > 0)) throw error("the scalp mesh is flat", "mesh_head_frame");
+  f.radii = Eigen::Vector3d(half.x(), 0.5 * (half.x() + half.z()), half.z());
+  const Eigen::Vector3d c(0.5 * (lo.x() + hi.x()), hi.y() - f.radii.y(), 0.5 * (lo.z() + hi.z()));
+  f.center = Eigen::Vector3d::Zero();
+  f.center = f.to_world(c);  // (frame coordinates about the world origin, turned back)
+  return f;
+}
+inline head_frame mesh_head_frame(const Eigen::MatrixXd& scalp_vertices, char up_axis) {
+  return mesh_head_frame(scalp_vertices, head_frame_axes(up_axis));
+}
+
+/// A triangle mesh as a head model (see the file comment).
+class mesh_head_model : public head_model {
+ public:
+  /// \param V  #V by 3 vertex positions (finite), in the units hair is grown in
+  /// \param F  #F by 3 triangles (either winding; reoriented outwards)
+  /// \param frame  the head's frame (`mesh_head_frame`)
+  mesh_head_model(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const head_frame& frame) {
+    using namespace head_model_detail;
+    check_mesh(V, F, "mesh_head_model");
+    frame_ = frame;
+    std::unordered_map<std::uint64_t, int> uses;
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) ++uses[edge_key(F(f, k), F(f, (k + 1) % 3))];
+    closed_ = true;
+    for (const auto& [key, n] : uses) closed_ = closed_ && n == 2;
+    F_ = outward_faces(V, F, closed_, frame.center);
+    tree_ = std::make_shared<aabb_tree>(V, F_);
+    face_n_.resize(F_.rows(), 3);
+    vertex_n_ = Eigen::MatrixXd::Zero(V.rows(), 3);
+    rim_vertex_.assign(std::size_t(V.rows()), 0);
+    for (Eigen::Index f = 0; f < F_.rows(); ++f) {
+      const Eigen::Vector3d p[3] = {V.row(F_(f, 0)).transpose(), V.row(F_(f, 1)).transpose(), V.row(F_(f, 2)).transpose()};
+      Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]);
+      n = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
+      face_n_.row(f) = n.transpose();
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d a = p[(k + 1) % 3] - p[k], b = p[(k + 2) % 3] - p[k];
+        vertex_n_.row(F_(f, k)) += std::atan2(a.cross(b).norm(), a.dot(b)) * n.transpose();
+        const std::uint64_t key = edge_key(F_(f, k), F_(f, (k + 1) % 3));
+        edge_n_.try_emplace(key, Eigen::Vector3d::Zero()).first->second += n;
+        if (uses[key] == 1) rim_vertex_[std::size_t(F_(f, k))] = rim_vertex_[std::size_t(F_(f, (k + 1) % 3))] = 1;
+      }
+    }
+    rim_edge_.clear();
+    for (const auto& [key, n] : uses)
+      if (n == 1) rim_edge_.push_back(key);
+    std::sort(rim_edge_.begin(), rim_edge_.end());
+  }
+
+  head_probe probe(const Eigen::Vector3d& p) const override {
+    using namespace head_model_detail;
+    const closest_point_result hit = tree_->closest_point(p);
+    head_probe h;
+    h.closest = hit.point;
+    const Eigen::Vector3d w = hit.barycentric;
+    const double eps = 1e-9;
+    const int zeros = int(w[0] < eps) + int(w[1] < eps) + int(w[2] < eps);
+    Eigen::Vector3d n;
+    bool rim = false;
+    if (zeros >= 2) {
+      int k = 0;
+      w.maxCoeff(&k);
+      const int v = F_(hit.face, k);
+      n = vertex_n_.row(v).transpose();
+      rim = rim_vertex_[std::size_t(v)] != 0;
+    } else if (zeros == 1) {
+      const int k = w[0] < eps ? 0 : w[1] < eps ? 1 : 2;
+      const std::uint64_t key = edge_key(F_(hit.face, (k + 1) % 3), F_(hit.face, (k + 2) % 3));
+      n = edge_n_.at(key);
+      rim = std::binary_search(rim_edge_.begin(), rim_edge_.end(), key);
+    } else {
+      n = face_n_.row(hit.face).transpose();
+    }
+    n = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d(face_n_.row(hit.face).transpose());
+    const Eigen::Vector3d d = p - hit.point;
+    const double dist = d.norm();
+    const bool in = rim ? d.dot(n) < -0.5 * dist : d.dot(n) < 0;
+    h.signed_distance = in ? -dist : dist;
+    // The direction to the point (continuous outside) where it is clearly off the surface;
+    // the pseudo-normal on it.
+    const bool off = dist > 1e-9 * frame_.radii.maxCoeff();
+    h.normal = in ? (off ? Eigen::Vector3d(-d / dist) : n) : (off && !rim ? Eigen::Vector3d(d / dist) : n);
+    return h;
+  }
+  bool closed() const { return closed_; }
+  const Eigen::MatrixXi& faces() const { return F_; }
+
+ private:
+  std::shared_ptr<aabb_tree> tree_;
+  Eigen::MatrixXi F_;
+  Eigen::MatrixXd face_n_, vertex_n_;
+  std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_n_;
+  std::vector<std::uint64_t> rim_edge_;
+  std::vector<unsigned char> rim_vertex_;
+  bool closed_ = true;
+};
+
+/// Where roots grow, as `generate_hairstyle` sees it: (u, v) in [0, 1]^2, equal-area on the
+/// head, mapped to points with frames and to the texture UV a hair map uses.
+class scalp_model {
+ public:
+  virtual ~scalp_model() = default;
+  virtual scalp_point at(double u, double v) const = 0;
+  /// The texture UV of (u, v) (what `strand_set::root_uv` and hair maps hold).
+  virtual Eigen::Vector2d texture_uv(double u, double v) const = 0;
+  virtual double area() const = 0;
+  /// True when the fringe of the bangs style is placed by (u, v) (the ellipsoid's map, whose v
+  /// starts at the forehead) rather than by the head frame.
+  virtual bool fringe_by_uv() const { return false; }
+  root_frame frame(double u, double v) const {
+    const scalp_point s = at(u, v);
+    return make_root_frame(s.position, s.normal, s.u_direction);
+  }
+};
+
+/// The `ellipsoid_scalp` as a scalp model ((u, v) is its texture UV).
+class ellipsoid_scalp_model : public scalp_model {
+ public:
+  explicit ellipsoid_scalp_model(const ellipsoid_scalp& scalp) : scalp_(scalp) {}
+  scalp_point at(double u, double v) const override { return scalp_.at(u, v); }
+  Eigen::Vector2d texture_uv(double u, double v) const override { return Eigen::Vector2d(u, v); }
+  double area() const override { return scalp_.area(); }
+  bool fringe_by_uv() const override { return true; }
+
+ private:
+  const ellipsoid_scalp& scalp_;
+};
+
+/// A scalp mesh with per-vertex UVs as a scalp model. Its (u, v) is made equal-area the way
+/// `ellipsoid_scalp` does it: a table of the area each UV texel covers on the mesh (0 where no
+/// triangle's UV image covers the texel centre), inverted by rows, then along each row; so
+/// roots are uniform on the mesh and never where the UV map is empty. Root normals are the
+/// (outward) face normals, tangents the faces' +u directions, as in `make_hair_map`.
+class mesh_scalp_model : public scalp_model {
+ public:
+  /// \param V  #V by 3 positions; \param F  #F by 3 triangles (either winding)
+  /// \param UV  #V by 2 texture coordinates (the part in [0, 1]^2 is used)
+  /// \param center  a point inside the head (to orient open scalps outwards)
+  mesh_scalp_model(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                   const Eigen::Vector3d& center, int table_size = 256)
+      : V_(V), UV_(UV), n_(table_size) {
+    head_model_detail::check_mesh(V, F, "mesh_scalp_model");
+    if (UV.rows() != V.rows() || UV.cols() != 2 || !UV.allFinite()) throw error("the scalp mesh needs finite UVs per vertex", "mesh_scalp_model");
+    if (table_size < 8 || table_size > 4096) throw error("invalid table size", "mesh_scalp_model");
+    F_ = head_model_detail::outward_faces(V, F, false, center);
+    const int n = n_;
+    cells_.assign(std::size_t(n) * std::size_t(n), {});
+    face_density_.assign(std::size_t(F_.rows()), 0.0);
+    for (Eigen::Index f = 0; f < F_.rows(); ++f) {
+      const Eigen::Vector2d q0 = UV_.row(F_(f, 0)).transpose(), q1 = UV_.row(F_(f, 1)).transpose(), q2 = UV_.row(F_(f, 2)).transpose();
+      const double uv_area = 0.5 * std::abs((q1 - q0).x() * (q2 - q0).y() - (q2 - q0).x() * (q1 - q0).y());
+      const Eigen::Vector3d p0 = V_.row(F_(f, 0)).transpose();
+      const double area = 0.5 * (Eigen::Vector3d(V_.row(F_(f, 1)).transpose()) - p0).cross(Eigen::Vector3d(V_.row(F_(f, 2)).transpose()) - p0).norm();
+      if (!(uv_area > 1e-300) || !(area > 0)) continue;
+      face_density_[std::size_t(f)] = area / uv_area;
+      const double umin = std::min({q0.x(), q1.x(), q2.x()}), umax = std::max({q0.x(), q1.x(), q2.x()});
+      const double vmin = std::min({q0.y(), q1.y(), q2.y()}), vmax = std::max({q0.y(), q1.y(), q2.y()});
+      if (umax < 0 || vmax < 0 || umin > 1 || vmin > 1) continue;
+      const int c0 = std::clamp(int(std::floor(umin * n)), 0, n - 1), c1 = std::clamp(int(std::floor(umax * n)), 0, n - 1);
+      const int r0 = std::clamp(int(std::floor(vmin * n)), 0, n - 1), r1 = std::clamp(int(std::floor(vmax * n)), 0, n - 1);
+      for (int r = r0; r <= r1; ++r)
+        for (int c = c0; c <= c1; ++c) cells_[std::size_t(r) * std::size_t(n) + std::size_t(c)].push_back(int(f));
+    }
+    // Texel densities (area per UV area at the texel centre) and their cumulative tables.
+    row_cdf_.assign(std::size_t(n) + 1, 0.0);
+    col_cdf_.assign(std::size_t(n) * (std::size_t(n) + 1), 0.0);
+    for (int j = 0; j < n; ++j) {
+      double row = 0;
+      double* c = &col_cdf_[std::size_t(j) * (std::size_t(n) + 1)];
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector2d uv((i + 0.5) / n, (j + 0.5) / n);
+        double w[3];
+        const int f = locate(uv, w);
+        if (f >= 0 && std::min({w[0], w[1], w[2]}) >= -1e-12) row += face_density_[std::size_t(f)];
+        c[i + 1] = row;
+      }
+      for (int i = 0; i <= n; ++i) c[i] = row > 0 ? c[i] / row : double(i) / n;
+      row_cdf_[std::size_t(j) + 1] = row_cdf_[std::size_t(j)] + row;
+    }
+    if (!(row_cdf_.back() > 0)) throw error("no scalp triangle's UVs cover a texel of [0, 1]^2", "mesh_scalp_model");
+    area_ = row_cdf_.back() / (double(n) * double(n));
+    for (double& x : row_cdf_) x /= row_cdf_.back();
+  }
+
+  scalp_point at(double u, double v) const override {
+    const Eigen::Vector2d uv = texture_uv(u, v);
+    double w[3];
+    int f = locate(uv, w);
+    if (f < 0) throw error("internal: no scalp triangle near a sampled UV", "mesh_scalp_model");
+    // Clamp to the triangle (texels only partly covered by it).
+    for (double& x : w) x = std::max(0.0, x);
+    const double s = w[0] + w[1] + w[2];
+    scalp_point p;
+    const Eigen::Vector3d p0 = V_.row(F_(f, 0)).transpose(), p1 = V_.row(F_(f, 1)).transpose(), p2 = V_.row(F_(f, 2)).transpose();
+    p.position = (w[0] * p0 + w[1] * p1 + w[2] * p2) / s;
+    p.normal = (p1 - p0).cross(p2 - p0).normalized();
+    const Eigen::Vector2d q0 = UV_.row(F_(f, 0)).transpose(), q1 = UV_.row(F_(f, 1)).transpose(), q2 = UV_.row(F_(f, 2)).transpose();
+    const double du1 = q1.x() - q0.x(), dv1 = q1.y() - q0.y(), du2 = q2.x() - q0.x(), dv2 = q2.y() - q0.y();
+    const double det = du1 * dv2 - du2 * dv1;
+    Eigen::Vector3d dpdu = ((p1 - p0) * dv2 - (p2 - p0) * dv1) / det;
+    dpdu -= dpdu.dot(p.normal) * p.normal;
+    p.u_direction = dpdu.norm() > 0 ? Eigen::Vector3d(dpdu.normalized()) : Eigen::Vector3d(p1 - p0).normalized();
+    return p;
+  }
+  Eigen::Vector2d texture_uv(double u, double v) const override {
+    const int n = n_;
+    const double b = invert(row_cdf_.data(), n, std::clamp(v, 0.0, 1.0));
+    // No blending between rows (a neighbouring row may be empty): the row b falls in.
+    const int j = std::clamp(int(std::floor(b * n)), 0, n - 1);
+    const double a = invert(&col_cdf_[std::size_t(j) * (std::size_t(n) + 1)], n, std::clamp(u, 0.0, 1.0));
+    return Eigen::Vector2d(a, b);
+  }
+  double area() const override { return area_; }
+  const Eigen::MatrixXi& faces() const { return F_; }
+
+ private:
+  static double invert(const double* cdf, int n, double y) {
+    const double* hit = std::upper_bound(cdf, cdf + n + 1, y);
+    const int k = std::clamp(int(hit - cdf) - 1, 0, n - 1);
+    const double span = cdf[k + 1] - cdf[k];
+    const double t = span > 0 ? (y - cdf[k]) / span : 0.0;
+    return (k + std::clamp(t, 0.0, 1.0)) / n;
+  }
+  // The triangle whose UV image contains uv best (largest smallest barycentric weight) among
+  // those of its cell and, when the cell is empty, of the cells around it; -1 when none is near.
+  int locate(const Eigen::Vector2d& uv, double* best_w) const {
+    const int n = n_;
+    const int ci = std::clamp(int(std::floor(uv.x() * n)), 0, n - 1), ri = std::clamp(int(std::floor(uv.y() * n)), 0, n - 1);
+    int best = -1;
+    double best_min = -1e300;
+    for (int ring = 0; ring <= 2 && best < 0; ++ring)
+      for (int r = std::max(0, ri - ring); r <= std::min(n - 1, ri + ring); ++r)
+        for (int c = std::max(0, ci - ring); c <= std::min(n - 1, ci + ring); ++c)
+          for (int f : cells_[std::size_t(r) * std::size_t(n) + std::size_t(c)]) {
+            const Eigen::Vector2d q0 = UV_.row(F_(f, 0)).transpose(), q1 = UV_.row(F_(f, 1)).transpose(), q2 = UV_.row(F_(f, 2)).transpose();
+            const double du1 = q1.x() - q0.x(), dv1 = q1.y() - q0.y(), du2 = q2.x() - q0.x(), dv2 = q2.y() - q0.y();
+            const double det = du1 * dv2 - du2 * dv1;
+            const double w1 = ((uv.x() - q0.x()) * dv2 - du2 * (uv.y() - q0.y())) / det;
+            const double w2 = (du1 * (uv.y() - q0.y()) - (uv.x() - q0.x()) * dv1) / det;
+            const double w0 = 1 - w1 - w2;
+            const double m = std::min({w0, w1, w2});
+            if (m > best_min || (m == best_min && f < best)) {
+              best_min = m;
+              best = f;
+              best_w[0] = w0;
+              best_w[1] = w1;
+              best_w[2] = w2;
+            }
+          }
+    return best;
+  }
+
+  Eigen::MatrixXd V_, UV_;
+  Eigen::MatrixXi F_;
+  int n_;
+  double area_ = 0;
+  std::vector<std::vector<int>> cells_;
+  std::vector<double> face_density_;
+  std::vector<double> row_cdf_, col_cdf_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/strands/head_model.hpp
 // ---- begin geomhair/strands/hair_map.hpp
 /// \file hair_map.hpp
 /// The hair map: a texture over the scalp whose texels each hold a root, its tangent frame and
@@ -21858,7 +22319,7 @@ inline void write_hair_map(const std::string& path, const hair_map& map) {
 // ---- end geomhair/strands/hair_map.hpp
 // ---- begin geomhair/strands/hairstyle.hpp
 /// \file hairstyle.hpp
-/// Procedural hairstyles on the head proxy: straight, wavy and curly hair with a side or
+/// Procedural hairstyles on the head proxy or a user's head and scalp meshes (head_model.hpp): straight, wavy and curly hair with a side or
 /// centre parting, bangs, a ponytail and a bun, in short, medium and long lengths; gravity
 /// drape that never enters the head, clumping into wisps and per-strand noise. Seeded and
 /// deterministic (the same options give the same bytes with any thread count).
@@ -21876,7 +22337,8 @@ inline void write_hair_map(const std::string& path, const hair_map& map) {
 ///     them, which become grooves and ridges of the scan-like mesh;
 ///  4. waves (planar) or curls (helical) are added around it with the wisp's phase, and a
 ///     little per-strand frizz;
-///  5. every point still closer to the head than the margin is pushed out.
+///  5. every point still closer to the head than the margin is pushed out, and so are both ends
+///     of a segment whose midpoint is closer than half the margin.
 
 #include <algorithm>
 #include <array>
@@ -21988,8 +22450,9 @@ inline Eigen::Vector3d perpendicular(const Eigen::Vector3d& d) {
 
 /// Everything strands of one hairstyle share.
 struct shared {
-  const head_proxy* head = nullptr;
-  const ellipsoid_scalp* scalp = nullptr;
+  const head_model* head = nullptr;
+  const scalp_model* scalp = nullptr;
+  head_frame frame;
   hairstyle_options options;
   hair_parting parting = hair_parting::side;
   double length = 0.2, volume = 0.008;
@@ -22012,20 +22475,17 @@ struct strand_seed {
   std::uint64_t stream = 0;
 };
 
-// Pushes p outside the head grown by `margin`, repeating for the rare case where leaving the
-// neck re-enters the cranium.
-inline Eigen::Vector3d outside(const head_proxy& head, Eigen::Vector3d p, double margin) {
-  for (int it = 0; it < 4 && head.inside(p, margin); ++it) p = head.push_outside(p, margin);
-  return p;
+// Pushes p outside the head grown by `margin`.
+inline Eigen::Vector3d outside(const head_model& head, const Eigen::Vector3d& p, double margin) {
+  return head.push_outside(p, margin);
 }
 
 // The combed flow at p on (or near) the head, tangent to the head: away from the parting over
 // the top, backwards over the front half, down the sides and back; forward and down over the
 // forehead for a fringe.
-inline Eigen::Vector3d flow_field(const shared& sh, const Eigen::Vector3d& p, bool fringe) {
-  const head_proxy& head = *sh.head;
-  const Eigen::Vector3d q = (p - head.center).cwiseQuotient(head.radii);  // about the unit sphere
-  const Eigen::Vector3d n = head.ellipsoid_normal(p);
+// (Computed in the head frame: right, up, front; n is the outward normal at p.)
+inline Eigen::Vector3d flow_field(const shared& sh, const Eigen::Vector3d& p, const Eigen::Vector3d& n, bool fringe) {
+  const Eigen::Vector3d q = sh.frame.to_local(p).cwiseQuotient(sh.frame.radii);  // about the unit sphere
   Eigen::Vector3d f;
   if (fringe) {
     f = Eigen::Vector3d(0, -0.6, 1.0);
@@ -22042,22 +22502,29 @@ inline Eigen::Vector3d flow_field(const shared& sh, const Eigen::Vector3d& p, bo
     const double down = 0.35 + std::clamp(0.5 - q.y(), 0.0, 1.5);
     f = Eigen::Vector3d(side * top, -down, -0.9 * front * top);
   }
+  f = sh.frame.to_world(f);
   f -= f.dot(n) * n;
   const double len = f.norm();
-  return len > 1e-9 ? Eigen::Vector3d(f / len) : Eigen::Vector3d(0, -1, 0);
+  return len > 1e-9 ? Eigen::Vector3d(f / len) : Eigen::Vector3d(-sh.frame.up);
 }
 
-// True for strands of the fringe (front of the scalp) of the bangs style.
-inline bool fringe_root(const shared& sh, const Eigen::Vector2d& uv) {
-  return sh.options.style == hairstyle::bangs && uv.y() < 0.17 && std::abs(uv.x() - 0.5) < 0.34;
+// True for strands of the fringe (front of the scalp) of the bangs style: on the ellipsoid by
+// the scalp's (u, v) (v starts at the forehead); on other scalps by the root's place in the head
+// frame (in front, at most 64 degrees above the front horizontal, within 0.6 of the half width
+// of the middle: the same band).
+inline bool fringe_root(const shared& sh, const Eigen::Vector2d& uv, const Eigen::Vector3d& root) {
+  if (sh.options.style != hairstyle::bangs) return false;
+  if (sh.scalp->fringe_by_uv()) return uv.y() < 0.17 && std::abs(uv.x() - 0.5) < 0.34;
+  const Eigen::Vector3d q = sh.frame.to_local(root).cwiseQuotient(sh.frame.radii);
+  return q.z() > 0.2 && q.y() < 2.05 * q.z() && std::abs(q.x()) < 0.61;
 }
 
 // Strands of different classes (sides of the parting, fringe or not) never share a wisp.
 inline int flow_class(const shared& sh, const Eigen::Vector2d& uv, const Eigen::Vector3d& p) {
-  int c = fringe_root(sh, uv) ? 2 : 0;
+  int c = fringe_root(sh, uv, p) ? 2 : 0;
   if (sh.parting == hair_parting::side || sh.parting == hair_parting::center) {
     const double part = sh.parting == hair_parting::side ? 0.32 : 0.0;
-    c += (p.x() - sh.head->center.x()) / sh.head->radii.x() < part ? 1 : 0;
+    c += sh.frame.to_local(p).x() / sh.frame.radii.x() < part ? 1 : 0;
   }
   return c;
 }
@@ -22067,7 +22534,7 @@ inline int flow_class(const shared& sh, const Eigen::Vector2d& uv, const Eigen::
 // enter it. Fringe strands stop at the brows.
 inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& seed, rng& r, double length,
                                          const root_frame& f, bool fringe) {
-  const head_proxy& head = *sh.head;
+  const head_model& head = *sh.head;
   const int steps = std::max(8, 3 * (sh.options.points_per_strand - 1));
   const double h = length / steps;
   const double layer_margin = sh.options.margin + sh.volume * seed.layer;
@@ -22075,9 +22542,10 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
   std::vector<Eigen::Vector3d> p;
   p.reserve(std::size_t(steps) + 1);
   p.push_back(f.root);
-  Eigen::Vector3d d = (0.3 * f.n + flow_field(sh, f.root, fringe)).normalized();
+  Eigen::Vector3d d = (0.3 * f.n + flow_field(sh, f.root, head.probe(f.root).normal, fringe)).normalized();
   Eigen::Vector3d wander = random_unit(r);
-  const Eigen::Vector3d gravity(0, -1, 0);
+  const Eigen::Vector3d gravity = -sh.frame.up;
+  const double brow_front = 0.3 * sh.frame.radii.z(), brow_height = (0.012 / 0.095) * sh.frame.radii.y();
   double arc = 0;
   for (int k = 0; k < steps; ++k) {
     const Eigen::Vector3d& x = p.back();
@@ -22085,11 +22553,12 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
     wander = (wander + 0.25 * random_unit(r)).normalized();
     // Where the head supports it (its surface faces up) and the strand lies on it, the strand
     // is combed along the flow and pressed onto its layer; elsewhere it hangs under gravity.
-    const Eigen::Vector3d n = head.ellipsoid_normal(x);
-    const double gap = head.signed_distance(x) - layer_margin;
-    const double support = std::clamp((n.y() + 0.25) / 0.5, 0.0, 1.0);
+    const head_probe at = head.probe(x);
+    const Eigen::Vector3d& n = at.normal;
+    const double gap = at.signed_distance - layer_margin;
+    const double support = std::clamp((n.dot(sh.frame.up) + 0.25) / 0.5, 0.0, 1.0);
     const double on_head = support * std::clamp(1.0 - gap / 0.01, 0.0, 1.0);
-    const Eigen::Vector3d combed = flow_field(sh, x, fringe) - 0.6 * std::clamp(gap / 0.004, -1.0, 1.0) * n;
+    const Eigen::Vector3d combed = flow_field(sh, x, n, fringe) - 0.6 * std::clamp(gap / 0.004, -1.0, 1.0) * n;
     Eigen::Vector3d target = on_head * combed.normalized() + (1.0 - on_head) * gravity;
     target = target.norm() > 1e-9 ? Eigen::Vector3d(target.normalized()) : gravity;
     const double turn = h / (0.008 + 0.03 * (1.0 - on_head));  // combed hair turns quickly, hanging hair slowly
@@ -22104,7 +22573,10 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
     }
     arc += (y - x).norm();
     p.push_back(y);
-    if (fringe && y.z() > head.center.z() + 0.03 && y.y() < head.center.y() + 0.012) break;  // cut at the brows
+    if (fringe) {  // cut at the brows
+      const Eigen::Vector3d l = sh.frame.to_local(y);
+      if (l.z() > brow_front && l.y() < brow_height) break;
+    }
   }
   return p;
 }
@@ -22112,7 +22584,7 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
 // The path of a ponytail or bun strand over the scalp to the tie.
 inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& seed, rng& r, const root_frame& f,
                                            double& used) {
-  const head_proxy& head = *sh.head;
+  const head_model& head = *sh.head;
   const double h = 0.0015;
   const double layer_margin = sh.options.margin + sh.volume * seed.layer;
   std::vector<Eigen::Vector3d> p{f.root};
@@ -22122,7 +22594,7 @@ inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& 
   for (int k = 0; k < 400; ++k) {
     const Eigen::Vector3d to = sh.tie + jitter - q;
     if (to.norm() < sh.tie_radius) break;
-    const Eigen::Vector3d n = head.ellipsoid_normal(q);
+    const Eigen::Vector3d n = head.probe(q).normal;
     Eigen::Vector3d d = to - to.dot(n) * n;
     if (d.norm() < 1e-9) break;
     d.normalize();
@@ -22131,12 +22603,7 @@ inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& 
     Eigen::Vector3d next = q + h * d;
     if (head.inside(next, m)) next = outside(head, next, m);
     // Pulled hair is tight: keep it on its layer rather than lifting off.
-    const double level = head.ellipsoid_level(next);
-    if (level > 1 && used > 0.01) {
-      const Eigen::Vector3d grown = head.radii + Eigen::Vector3d::Constant(m * 1.01);
-      const double l = (next - head.center).cwiseQuotient(grown).norm();
-      if (l > 1) next = head.center + (next - head.center) / l;
-    }
+    if (used > 0.01) next = head.onto_layer(next, m);
     used += (next - q).norm();
     q = next;
     p.push_back(q);
@@ -22167,38 +22634,39 @@ inline void transport(const std::vector<Eigen::Vector3d>& c, const Eigen::Vector
 }
 
 inline void prepare(shared& sh) {
-  const head_proxy& head = *sh.head;
+  const head_model& head = *sh.head;
   const hairstyle style = sh.options.style;
   if (style != hairstyle::ponytail && style != hairstyle::bun) return;
+  const Eigen::Vector3d up = sh.frame.up, right = sh.frame.right;
   // The tie: on the back of the head (ponytail) or high at the back (bun).
   const double angle = style == hairstyle::ponytail ? 172.0 : 138.0;
   const double a = angle * pi / 180.0;
   const Eigen::Vector3d dir(0, std::sin(a), std::cos(a));
-  const Eigen::Vector3d on = head.center + head.radii.cwiseProduct(dir);
-  sh.tie_normal = head.ellipsoid_normal(on);
+  const Eigen::Vector3d on = head.surface_point(dir);
+  sh.tie_normal = head.probe(on).normal;
   sh.tie = on + sh.tie_normal * (sh.options.margin + sh.volume);
   if (style == hairstyle::ponytail) {
     // The tail leaves the tie backwards and bends down under gravity.
     const double step = sh.tail_step;
-    Eigen::Vector3d p = sh.tie + sh.tie_normal * 0.004, d = (sh.tie_normal + Eigen::Vector3d(0, -0.3, 0)).normalized();
+    Eigen::Vector3d p = sh.tie + sh.tie_normal * 0.004, d = (sh.tie_normal - 0.3 * up).normalized();
     const int steps = int(std::ceil(0.6 / step));
     sh.tail.clear();
     for (int k = 0; k <= steps; ++k) {
       sh.tail.push_back(p);
-      const Eigen::Vector3d g(0, -1, 0);
+      const Eigen::Vector3d g = -up;
       d = (d + (step / 0.06) * (g - g.dot(d) * d)).normalized();
       p += step * d;
       // The tail hangs behind the neck: never closer to the head than its own radius.
       p = outside(head, p, 0.03);
     }
-    transport(sh.tail, Eigen::Vector3d::UnitX(), sh.tail_e1, sh.tail_e2);
+    transport(sh.tail, right, sh.tail_e1, sh.tail_e2);
   } else {
     const double scale = sh.options.length == hair_length::short_hair ? 0.6 : sh.options.length == hair_length::medium ? 0.85 : 1.0;
     sh.bun_major = 0.022 * scale;
     sh.bun_minor = 0.013 * scale;
     sh.bun_axis = sh.tie_normal;
     sh.bun_center = sh.tie + sh.bun_axis * (sh.bun_minor + 0.002);
-    sh.bun_e1 = Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(sh.bun_axis) * sh.bun_axis;
+    sh.bun_e1 = right - right.dot(sh.bun_axis) * sh.bun_axis;
     sh.bun_e1.normalize();
     sh.bun_e2 = sh.bun_axis.cross(sh.bun_e1);
   }
@@ -22212,7 +22680,7 @@ inline std::vector<Eigen::Vector3d> centreline(const shared& sh, const strand_se
   if (style == hairstyle::curly) length *= 0.5;   // the helix takes up the rest
   if (style == hairstyle::wavy) length *= 0.88;
   if (style != hairstyle::ponytail && style != hairstyle::bun) {
-    const bool fringe = fringe_root(sh, seed.uv);
+    const bool fringe = fringe_root(sh, seed.uv, f.root);
     return grow(sh, seed, r, fringe ? std::max(length, 0.12) : length, f, fringe);
   }
   double used = 0;
@@ -22267,10 +22735,12 @@ inline Eigen::MatrixXd to_points(const std::vector<Eigen::Vector3d>& fine, int L
 
 }  // namespace hairstyle_detail
 
-/// Generates a hairstyle on `head` (see the file comment).
-/// \return `options.strands` strands of `options.points_per_strand` points, root UVs set,
-///         metres, Y-up
-inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_scalp& scalp,
+/// Generates a hairstyle growing from `scalp` and colliding with `head` (see the file comment;
+/// head_model.hpp for a user's head and scalp meshes). Lengths of `options` are in the head's
+/// units, which should therefore be metres (scale a head in other units first).
+/// \return `options.strands` strands of `options.points_per_strand` points, root UVs set (the
+///         scalp's texture UVs), in the head's units, up axis 'y' or 'z' after the head frame's
+inline strand_set generate_hairstyle(const head_model& head, const scalp_model& scalp,
                                      const hairstyle_options& options = {}, const progress_callback& progress = {}) {
   using namespace hairstyle_detail;
   if (options.strands < 1 || options.strands > 10000000) throw error("strand count must be in [1, 1e7]", "generate_hairstyle");
@@ -22281,6 +22751,7 @@ inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_sca
   shared sh;
   sh.head = &head;
   sh.scalp = &scalp;
+  sh.frame = head.frame();
   sh.options = options;
   sh.parting = parting_of(options);
   sh.length = base_length(options);
@@ -22360,7 +22831,7 @@ inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_sca
   out.counts.assign(S, L);
   out.points.resize(Eigen::Index(S) * L, 3);
   out.root_uv.resize(Eigen::Index(S), 2);
-  out.up_axis = 'y';
+  out.up_axis = std::abs(sh.frame.up.z()) > std::abs(sh.frame.up.y()) ? 'z' : 'y';
   out.meters_per_unit = 1.0;
   const bool wavy = options.style == hairstyle::wavy, curly = options.style == hairstyle::curly;
   const std::size_t batch = 4096;
@@ -22403,12 +22874,29 @@ inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_sca
         q = outside(head, q, options.margin);
         p.row(k) = q.transpose();
       }
+      // Segments too: a chord between two points outside can cut through a bump of the head
+      // (or a tight bend around it); lift its free end (and the other one, unless the root)
+      // out along the normal there.
+      for (int k = 1; k < L; ++k) {
+        const Eigen::Vector3d mid = 0.5 * (p.row(k - 1) + p.row(k)).transpose();
+        if (!head.inside(mid, 0.5 * options.margin)) continue;
+        const head_probe h = head.probe(mid);
+        const Eigen::Vector3d lift = (options.margin - h.signed_distance) * h.normal;
+        p.row(k) += lift.transpose();
+        if (k > 1) p.row(k - 1) += lift.transpose();
+      }
       out.points.middleRows(Eigen::Index(s) * L, L) = p;
-      out.root_uv.row(Eigen::Index(s)) = seeds[s].uv.transpose();
+      out.root_uv.row(Eigen::Index(s)) = scalp.texture_uv(seeds[s].uv.x(), seeds[s].uv.y()).transpose();
     }, 16);
     report_progress(progress, "hairstyle: strands", hi, S);
   }
   return out;
+}
+
+/// Generates a hairstyle on the head proxy (metres, Y-up).
+inline strand_set generate_hairstyle(const head_proxy& head, const ellipsoid_scalp& scalp,
+                                     const hairstyle_options& options = {}, const progress_callback& progress = {}) {
+  return generate_hairstyle(proxy_head_model(head), ellipsoid_scalp_model(scalp), options, progress);
 }
 
 }  // namespace geomhair
@@ -23070,16 +23558,20 @@ struct strand_preview_options {
   strand_coloring coloring = strand_coloring::kajiya_kay;
   Eigen::Vector3d hair_color = Eigen::Vector3d(0.42, 0.27, 0.15);
   float background = 1.0f;               ///< grey level where nothing is drawn
-  /// Up axis of the data: 'y' (geomhair, FLAME) or 'z'; 0 takes the strands' own, else 'y'.
+  /// Up axis of the data: 'y' (geomhair, FLAME), 'z' or 'x'; 0 takes the strands' own, else 'y'.
   char up_axis = 0;
+  /// Where the face looks ("+z", "-y", ...); empty: +z for y up, -y for z up, +z for x up (as
+  /// `head_frame_axes`). hairutil's Bangs is x up, facing -y.
+  std::string front;
 };
 
 /// The camera of a named view ("front" looks at the face, "side" from the subject's left,
-/// "back", "top") framing the box [lo, hi], for Y-up (front = +z) or Z-up (front = -y) data.
+/// "back", "top") framing the box [lo, hi], for data with the given up axis and front (see
+/// `strand_preview_options`; Y-up faces +z, Z-up -y by default).
 inline camera preview_camera(const std::string& view, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, char up_axis,
-                             int size) {
-  const Eigen::Vector3d up = up_axis == 'z' ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d front = up_axis == 'z' ? Eigen::Vector3d(0, -1, 0) : Eigen::Vector3d::UnitZ();
+                             int size, const std::string& front_axis = "") {
+  const head_frame axes = head_frame_axes(std::string(1, up_axis == 'z' || up_axis == 'x' ? up_axis : 'y'), front_axis);
+  const Eigen::Vector3d up = axes.up, front = axes.front;
   const Eigen::Vector3d left = up.cross(front);  // the subject's right seen from the front is image left
   Eigen::Vector3d dir;
   Eigen::Vector3d cam_up = up;
@@ -23142,7 +23634,7 @@ inline float_image render_strand_preview(const strand_set& strands, const Eigen:
     }
   }
   for (std::size_t v = 0; v < options.views.size(); ++v) {
-    const camera cam = preview_camera(options.views[v], lo, hi, up, S);
+    const camera cam = preview_camera(options.views[v], lo, hi, up, S, options.front);
     float_image view(S, S, 3, options.background);
     std::vector<float> depth;
     if (HF.rows() > 0) {
