@@ -25416,6 +25416,7 @@ inline pca_strand_codec fit_procedural_codec(const codec_fit_params& params, pca
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <string>
@@ -26125,6 +26126,21 @@ inline oriented_points crest_line_guides(const Eigen::MatrixXd& V, const Eigen::
   return crest_orientations(lines.lines);
 }
 
+/// The codec, the losses' distances and the evaluation work in metres: a scan whose hair
+/// bounding box diagonal (`diagonal`, scan units) is far from a head's (about 0.3–0.5 m) is
+/// probably in other units. Returns a warning suggesting a scale, or "" when the size is plausible.
+inline std::string scan_size_warning(double diagonal) {
+  if (diagonal <= 5 && diagonal >= 0.05) return std::string();
+  // The power of ten that brings the diagonal nearest to 0.4 m.
+  const double s = std::pow(10.0, std::round(std::log10(0.4 / diagonal)));
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "the scan's bounding box diagonal is %g units, far from a head's (about 0.4 m): the reconstruction assumes "
+                "metres; rescale the input (geomhair reconstruct --scale %g)",
+                diagonal, s);
+  return buf;
+}
+
 /// Settings of the reconstruction (defaults: see the README's measurements).
 struct reconstruct_params {
   strand_optimizer_params optimizer;
@@ -26137,6 +26153,10 @@ struct reconstruct_params {
   head_fit_params head_fit;
   hair_region_params region;
   std::size_t sample_pool = 60000;         ///< scan samples for the coverage loss
+  /// A warning says the scan has few hair-like features when less than this share of its
+  /// surface lies within guide_coverage_radius × diagonal of an orientation guide.
+  double min_guide_coverage = 0.2;
+  double guide_coverage_radius = 0.02;
   double head_distance = 0.002;            ///< × diagonal: scan faces this close to the scalp mesh are head
   /// The orientation extractors see the hair decimated to about this many faces when it has
   /// more (vertex clustering); the distance field always uses every face.
@@ -26216,6 +26236,23 @@ inline void keep_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const
     if (remap[std::size_t(v)] >= 0) outV.row(remap[std::size_t(v)]) = V.row(v);
 }
 
+// The share of the surface samples P (every k-th, about 2000) with a guide of either field
+// within `radius`.
+inline double guide_coverage(const point_rows& P, const orientation_field& a, const orientation_field& b, double radius) {
+  if (P.rows() == 0) return 0;
+  const Eigen::Index step = std::max<Eigen::Index>(1, P.rows() / 2000);
+  std::size_t near = 0, total = 0;
+  for (Eigen::Index i = 0; i < P.rows(); i += step, ++total) {
+    const Eigen::Vector3d p = P.row(i).transpose();
+    double d2 = 0;
+    bool hit = false;
+    if (!a.empty()) a.nearest(p, &d2), hit = d2 <= radius * radius;
+    if (!hit && !b.empty()) b.nearest(p, &d2), hit = d2 <= radius * radius;
+    near += hit ? 1 : 0;
+  }
+  return double(near) / double(total);
+}
+
 }  // namespace recon_detail
 
 /// Stages 1–6 (see the file comment) up to a ready optimiser.
@@ -26272,6 +26309,7 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   s.counts["hair_faces"] = std::size_t(s.hair_F.rows());
   s.diagonal = bounding_box(s.hair_V).diagonal();
   if (!(s.diagonal > 0)) throw error("the hair has no extent", "reconstruct");
+  if (const std::string w = scan_size_warning(s.diagonal); !w.empty()) s.warnings.push_back(w);
   stage("segment");
 
   // 3. distance and samples
@@ -26347,12 +26385,29 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     if (s.guides_2d.empty()) s.warnings.push_back("no hair-like lines were found in the renders: no 2D orientation guides");
   }
   s.counts["guides_2d"] = s.guides_2d.size();
+  // A set left empty (--no-3d, --no-2d) is written as an empty point file: 0 by 3.
+  for (oriented_points* g : {&s.guides_3d, &s.guides_2d})
+    if (g->empty()) g->positions.resize(0, 3), g->directions.resize(0, 3), g->weights.resize(0), g->line_ids.clear();
   s.field_3d = std::make_unique<orientation_field>();
   s.field_2d = std::make_unique<orientation_field>();
   if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d);
   if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d);
-  if ((params.use_3d || params.use_2d) && s.guides_3d.empty() && s.guides_2d.empty())
+  if ((params.use_3d || params.use_2d) && s.guides_3d.empty() && s.guides_2d.empty()) {
     s.warnings.push_back("the scan has no hair-like features: strands follow the volume and coverage losses only");
+  } else if (params.use_3d || params.use_2d) {
+    // A few stray guides (a smooth shape's silhouette seen by the line detector) are no hair
+    // features either: what counts is how much of the surface has a guide nearby.
+    const double share = recon_detail::guide_coverage(s.samples, *s.field_3d, *s.field_2d, params.guide_coverage_radius * s.diagonal);
+    s.counts["guide_coverage"] = share;
+    if (share < params.min_guide_coverage) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "the scan has few hair-like features: %.0f%% of its surface lies within %.3g of an orientation guide; "
+                    "strands follow mostly the volume and coverage losses",
+                    100 * share, params.guide_coverage_radius * s.diagonal);
+      s.warnings.push_back(buf);
+    }
+  }
   stage("guides_2d");
 
   // 6. optimiser
