@@ -43,9 +43,11 @@ add_library(geomhair_build_flags INTERFACE)
 if(GEOMHAIR_WERROR)
   target_compile_options(geomhair_build_flags INTERFACE -Wall -Wextra -Werror)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
-    # GCC 12's false positives inside libstdc++'s std::string (GCC bugs 105329, 105651) fire on
-    # correct code at -O2/-O3; they are the only warnings switched off.
-    target_compile_options(geomhair_build_flags INTERFACE -Wno-restrict -Wno-stringop-overflow)
+    # GCC 12's false positives inside libstdc++'s std::string (GCC bugs 105329, 105651, 107138)
+    # fire on correct code at -O2/-O3 (the more so in unity builds, which inline more); they are the
+    # only warnings switched off.
+    target_compile_options(geomhair_build_flags INTERFACE -Wno-restrict -Wno-stringop-overflow -Wno-stringop-overread
+                           -Wno-array-bounds)
   endif()
 endif()
 if(GEOMHAIR_SANITIZE)

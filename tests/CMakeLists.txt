@@ -24,6 +24,9 @@ target_compile_definitions(geomhair_test_main PUBLIC
   GEOMHAIR_BINARY_DIR="${PROJECT_BINARY_DIR}"
   $<$<BOOL:${GEOMHAIR_SANITIZE}>:GEOMHAIR_SANITIZED=1>)
 
+option(GEOMHAIR_UNITY_TESTS "Compile each test area in batches of GEOMHAIR_UNITY_BATCH files (faster builds)" ON)
+set(GEOMHAIR_UNITY_BATCH 8 CACHE STRING "Test files per unity batch")
+
 # geomhair_add_test_area(<area> [LIBS libs...] [SOURCES extra...])
 function(geomhair_add_test_area area)
   cmake_parse_arguments(ARG "" "" "LIBS;SOURCES" ${ARGN})
@@ -33,6 +36,9 @@ function(geomhair_add_test_area area)
   add_executable(${target} ${sources} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE geomhair_test_main ${ARG_LIBS})
   set_target_properties(${target} PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  if(GEOMHAIR_UNITY_TESTS)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${GEOMHAIR_UNITY_BATCH})
+  endif()
   target_precompile_headers(${target} PRIVATE <doctest/doctest.h> <Eigen/Core> <Eigen/Dense> <vector> <string>
                             <algorithm> <cmath>)
   if(TARGET geomhair_cli)
@@ -75,19 +81,22 @@ foreach(dir ${area_dirs})
   endif()
 endforeach()
 
-# The umbrella header compiles as C++17, and the single header compiles alone.
-add_executable(geomhair_cxx17_check compile_checks/cxx17_check.cpp)
-target_link_libraries(geomhair_cxx17_check PRIVATE geomhair::geomhair geomhair_build_flags)
-set_target_properties(geomhair_cxx17_check PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
-add_test(NAME compile/cxx17_umbrella COMMAND geomhair_cxx17_check)
+# The umbrella header compiles as C++17, and the single header compiles alone. These are compile
+# checks (their programs only return 0), so the sanitizer build, which adds nothing to them, skips them.
+if(NOT GEOMHAIR_SANITIZE)
+  add_executable(geomhair_cxx17_check compile_checks/cxx17_check.cpp)
+  target_link_libraries(geomhair_cxx17_check PRIVATE geomhair::geomhair geomhair_build_flags)
+  set_target_properties(geomhair_cxx17_check PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  add_test(NAME compile/cxx17_umbrella COMMAND geomhair_cxx17_check)
 
-add_executable(geomhair_single_include_check compile_checks/single_include_check.cpp)
-target_include_directories(geomhair_single_include_check PRIVATE ${PROJECT_SOURCE_DIR}/single_include
-                           ${GEOMHAIR_STB_INCLUDE_DIR})
-# Deliberately without OpenMP: the serial fallback of every parallel loop must compile warning-free too.
-target_link_libraries(geomhair_single_include_check PRIVATE Eigen3::Eigen nanoflann::nanoflann geomhair_build_flags)
-set_target_properties(geomhair_single_include_check PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
-add_test(NAME compile/single_include COMMAND geomhair_single_include_check)
+  add_executable(geomhair_single_include_check compile_checks/single_include_check.cpp)
+  target_include_directories(geomhair_single_include_check PRIVATE ${PROJECT_SOURCE_DIR}/single_include
+                             ${GEOMHAIR_STB_INCLUDE_DIR})
+  # Deliberately without OpenMP: the serial fallback of every parallel loop must compile warning-free too.
+  target_link_libraries(geomhair_single_include_check PRIVATE Eigen3::Eigen nanoflann::nanoflann geomhair_build_flags)
+  set_target_properties(geomhair_single_include_check PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON)
+  add_test(NAME compile/single_include COMMAND geomhair_single_include_check)
+endif()
 
 option(GEOMHAIR_CHECK_SINGLE_INCLUDE "Test that single_include/ matches include/" ON)
 if(Python3_Interpreter_FOUND AND GEOMHAIR_CHECK_SINGLE_INCLUDE)

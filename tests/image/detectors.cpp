@@ -6,7 +6,7 @@
 #include "image_test_support.hpp"
 
 namespace {
-const double pi = 3.14159265358979323846;
+using geomhair_test::pi;
 
 // Sinusoidal stripes running at angle `degrees` (line direction, y down), frequency f.
 geomhair::float_image stripes(int size, double degrees, double frequency) {

@@ -7,7 +7,7 @@
 #include "image_test_support.hpp"
 
 namespace {
-const double pi = 3.14159265358979323846;
+using geomhair_test::pi;
 
 double line_angle_degrees(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180 / pi;

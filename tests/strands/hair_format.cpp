@@ -9,7 +9,7 @@
 using geomhair::strand_set;
 
 namespace {
-std::string error_of(const std::string& bytes, const std::string& name = "broken.hair") {
+std::string hair_error_of(const std::string& bytes, const std::string& name = "broken.hair") {
   try {
     geomhair::read_hair_bytes(bytes, name);
   } catch (const geomhair::error& e) {
@@ -51,37 +51,37 @@ TEST_CASE("hair: default segment count when there is no segments array") {
   const strand_set r = geomhair::read_hair_bytes(bytes, "d.hair");
   CHECK(strands_test::same_points(s, r));
   set_u32(bytes, 16, 4);
-  CHECK(error_of(bytes).find("default segment count") != std::string::npos);
+  CHECK(hair_error_of(bytes).find("default segment count") != std::string::npos);
 }
 
 TEST_CASE("hair: broken files name the file and offset") {
   const std::string good = geomhair::hair_bytes(strands_test::small_set());
-  CHECK(error_of(good.substr(0, 100)).find("broken.hair (byte offset 0): file is truncated") == 0);
-  CHECK(error_of(good.substr(0, good.size() - 3)).find("more than the file holds") != std::string::npos);
+  CHECK(hair_error_of(good.substr(0, 100)).find("broken.hair (byte offset 0): file is truncated") == 0);
+  CHECK(hair_error_of(good.substr(0, good.size() - 3)).find("more than the file holds") != std::string::npos);
   std::string bad = good;
   bad[0] = 'X';
-  CHECK(error_of(bad).find("signature") != std::string::npos);
+  CHECK(hair_error_of(bad).find("signature") != std::string::npos);
   bad = good;
   set_u32(bad, 8, 0x7fffffff);  // point count beyond the file
-  CHECK(error_of(bad).find("more than the file holds") != std::string::npos);
+  CHECK(hair_error_of(bad).find("more than the file holds") != std::string::npos);
   bad = good;
   set_u32(bad, 4, 0xffffffff);  // strand count beyond the file
-  CHECK(error_of(bad).find("more than the file holds") != std::string::npos);
+  CHECK(hair_error_of(bad).find("more than the file holds") != std::string::npos);
   bad = good;
   set_u32(bad, 8, 10);  // segments sum to 11 points, header says 10
-  CHECK(error_of(bad).find("segments array gives 11 points") != std::string::npos);
+  CHECK(hair_error_of(bad).find("segments array gives 11 points") != std::string::npos);
   bad = good;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(&bad[128 + 8 + 4 * 4], &nan, 4);  // the fifth coordinate
-  const std::string e = error_of(bad);
+  const std::string e = hair_error_of(bad);
   CHECK(e.find("(byte offset 152)") != std::string::npos);
   CHECK(e.find("not finite") != std::string::npos);
   bad = good;
   set_u32(bad, 12, 1);  // no points array
-  CHECK(error_of(bad).find("no points array") != std::string::npos);
+  CHECK(hair_error_of(bad).find("no points array") != std::string::npos);
   bad = good;
   set_u32(bad, 12, 64 | 3);
-  CHECK(error_of(bad).find("unknown array flags") != std::string::npos);
+  CHECK(hair_error_of(bad).find("unknown array flags") != std::string::npos);
 }
 
 TEST_CASE("hair: strands that HAIR cannot hold are refused by the writer") {

@@ -10,7 +10,7 @@
 using geomhair::strand_set;
 
 namespace {
-std::string error_of(const std::string& bytes, int points_per_strand = 0) {
+std::string npy_error_of(const std::string& bytes, int points_per_strand = 0) {
   try {
     geomhair::read_npy_strands_bytes(bytes, "b.npy", points_per_strand);
   } catch (const geomhair::error& e) {
@@ -57,37 +57,37 @@ TEST_CASE("npy strands: float64, big-endian and Fortran order arrays read the sa
   for (int i = 0; i < 18; ++i) flat[std::size_t(i)] = float(s.points(i / 3, i % 3));
   bytes = geomhair::npy_bytes({6, 3}, "<f4", geomhair::float32_bytes(flat.data(), flat.size()));
   CHECK(strands_test::same_points(geomhair::read_npy_strands_bytes(bytes, "flat.npy", 3), s));
-  CHECK(error_of(bytes, 4).find("not a whole number of strands") != std::string::npos);
-  CHECK(error_of(bytes, 0).find("N x L x 3") != std::string::npos);
+  CHECK(npy_error_of(bytes, 4).find("not a whole number of strands") != std::string::npos);
+  CHECK(npy_error_of(bytes, 0).find("N x L x 3") != std::string::npos);
 }
 
 TEST_CASE("npy strands: broken files") {
   const std::string good = geomhair::npy_strands_bytes(strands_test::uniform_set(3, 4));
-  CHECK(error_of(good.substr(0, 5)).find("b.npy (byte offset 0): file is truncated") == 0);
-  CHECK(error_of(good.substr(0, good.size() - 4)).find("count 36 of array elements needs more bytes") != std::string::npos);
+  CHECK(npy_error_of(good.substr(0, 5)).find("b.npy (byte offset 0): file is truncated") == 0);
+  CHECK(npy_error_of(good.substr(0, good.size() - 4)).find("count 36 of array elements needs more bytes") != std::string::npos);
   std::string bad = good;
   bad.replace(bad.find("(3, 4, 3)"), 9, "(9, 4, 3)");
-  CHECK(error_of(bad).find("needs more bytes than the file holds") != std::string::npos);
+  CHECK(npy_error_of(bad).find("needs more bytes than the file holds") != std::string::npos);
   bad = good;
   bad.replace(bad.find("(3, 4, 3)"), 9, "(3, 999999999999, 3)");
-  CHECK(!error_of(bad).empty());
+  CHECK(!npy_error_of(bad).empty());
   bad = good;
   bad.replace(bad.find("<f4"), 3, "<i4");
-  CHECK(error_of(bad).find("float32 or float64") != std::string::npos);
+  CHECK(npy_error_of(bad).find("float32 or float64") != std::string::npos);
   bad = good;
   bad.replace(bad.find("<f4"), 3, "<c8");
-  CHECK(error_of(bad).find("unsupported .npy dtype") != std::string::npos);
+  CHECK(npy_error_of(bad).find("unsupported .npy dtype") != std::string::npos);
   bad = good;
   bad[6] = 9;
-  CHECK(error_of(bad).find("unsupported .npy format version 9") != std::string::npos);
+  CHECK(npy_error_of(bad).find("unsupported .npy format version 9") != std::string::npos);
   bad = good;
   bad[0] = 'X';
-  CHECK(error_of(bad).find("bad magic") != std::string::npos);
+  CHECK(npy_error_of(bad).find("bad magic") != std::string::npos);
   bad = good;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::size_t data = good.size() - 36 * 4;
   std::memcpy(&bad[data + 8], &nan, 4);
-  CHECK(error_of(bad).find("b.npy (byte offset " + std::to_string(data + 8) + "): a point coordinate is not finite") == 0);
+  CHECK(npy_error_of(bad).find("b.npy (byte offset " + std::to_string(data + 8) + "): a point coordinate is not finite") == 0);
 }
 
 TEST_CASE("npz: a stored ZIP archive that numpy can load") {

@@ -6,7 +6,7 @@
 using geomhair::strand_set;
 
 namespace {
-std::string error_of(const std::string& text) {
+std::string obj_error_of(const std::string& text) {
   try {
     geomhair::read_obj_strands_text(text, "b.obj");
   } catch (const geomhair::error& e) {
@@ -42,11 +42,11 @@ TEST_CASE("obj strands: two-vertex line elements are chained, relative indices, 
 }
 
 TEST_CASE("obj strands: broken files name the file and line") {
-  CHECK(error_of("v 0 0 0\n").find("no polylines") != std::string::npos);
-  CHECK(error_of("v 0 0 0\nv 1 1 1\nl 1 3\n") == "b.obj:3: a vertex index 3 is out of range [-2, 2]");
-  CHECK(error_of("v 0 0 0\nv 1 1 1\nl 0 1\n").find("b.obj:3: vertex index 0") == 0);
-  CHECK(error_of("v 0 nan 0\nl 1\n") == "b.obj:1: a vertex coordinate is not finite ('nan')");
-  CHECK(error_of("v 0 0\nl 1\n").find("b.obj:1: unexpected end of file") == 0);
-  CHECK(error_of("v 0 0 0\nl\n").find("b.obj:2: a line element without vertices") == 0);
-  CHECK(error_of("v 0 0 0\nl 1 x\n").find("b.obj:2: expected a vertex index") == 0);
+  CHECK(obj_error_of("v 0 0 0\n").find("no polylines") != std::string::npos);
+  CHECK(obj_error_of("v 0 0 0\nv 1 1 1\nl 1 3\n") == "b.obj:3: a vertex index 3 is out of range [-2, 2]");
+  CHECK(obj_error_of("v 0 0 0\nv 1 1 1\nl 0 1\n").find("b.obj:3: vertex index 0") == 0);
+  CHECK(obj_error_of("v 0 nan 0\nl 1\n") == "b.obj:1: a vertex coordinate is not finite ('nan')");
+  CHECK(obj_error_of("v 0 0\nl 1\n").find("b.obj:1: unexpected end of file") == 0);
+  CHECK(obj_error_of("v 0 0 0\nl\n").find("b.obj:2: a line element without vertices") == 0);
+  CHECK(obj_error_of("v 0 0 0\nl 1 x\n").find("b.obj:2: expected a vertex index") == 0);
 }

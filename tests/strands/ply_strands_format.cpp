@@ -9,7 +9,7 @@
 using geomhair::strand_set;
 
 namespace {
-std::string error_of(const std::string& bytes, int points_per_strand = 100) {
+std::string ply_error_of(const std::string& bytes, int points_per_strand = 100) {
   try {
     geomhair::read_ply_strands_bytes(bytes, "b.ply", points_per_strand);
   } catch (const geomhair::error& e) {
@@ -48,43 +48,43 @@ TEST_CASE("ply strands: the point-cloud layout of Neural Haircut and HAAR") {
   CHECK(geomhair::ply_strands_bytes(r, o) == bytes);
   const strand_set two = geomhair::read_ply_strands_bytes(bytes, "pc.ply", 2);
   CHECK(two.num_strands() == 10);
-  CHECK(error_of(bytes, 3).find("not a whole number of strands of 3 points") != std::string::npos);
+  CHECK(ply_error_of(bytes, 3).find("not a whole number of strands of 3 points") != std::string::npos);
   CHECK_THROWS_AS(geomhair::ply_strands_bytes(strands_test::small_set(false), o), geomhair::error);
 }
 
 TEST_CASE("ply strands: broken files name the file and offset or line") {
   const strand_set s = strands_test::small_set(false);
   const std::string good = geomhair::ply_strands_bytes(s);
-  CHECK(error_of(good.substr(0, good.size() - 9)).find("b.ply") == 0);  // truncated
-  CHECK(error_of(good.substr(0, 20)).find("b.ply") == 0);               // truncated header
+  CHECK(ply_error_of(good.substr(0, good.size() - 9)).find("b.ply") == 0);  // truncated
+  CHECK(ply_error_of(good.substr(0, 20)).find("b.ply") == 0);               // truncated header
   std::string bad = good;
   bad.replace(bad.find("element vertex 11"), 17, "element vertex 99999999");
-  CHECK(error_of(bad).find("b.ply") == 0);  // count beyond the file
+  CHECK(ply_error_of(bad).find("b.ply") == 0);  // count beyond the file
   bad = good;
   bad.replace(bad.find("element strand 4"), 16, "element strand 3");
-  CHECK(!error_of(bad).empty());  // the strand element is now shorter: the sum cannot match
+  CHECK(!ply_error_of(bad).empty());  // the strand element is now shorter: the sum cannot match
   // Segment sum that does not match the vertex count (a valid PLY otherwise).
   strand_set wrong = s;
   geomhair::ply_data ply = geomhair::ply_strands_data(wrong);
   auto* nsegs = ply.find("strand")->find("nsegs");
   std::uint16_t v = 7;
   std::memcpy(nsegs->data.data(), &v, 2);
-  CHECK(error_of(geomhair::ply_bytes(ply)) ==
+  CHECK(ply_error_of(geomhair::ply_bytes(ply)) ==
         "b.ply: the strands' segments (nsegs + 1 per strand) give 16 points but there are 11 vertices");
   // NaN coordinate.
   bad = good;
   const std::size_t body = bad.find("end_header\n") + 11;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(&bad[body + 4], &nan, 4);
-  const std::string e = error_of(bad);
+  const std::string e = ply_error_of(bad);
   CHECK(e.find("b.ply (byte offset " + std::to_string(body + 4) + ")") == 0);
   CHECK(e.find("not finite") != std::string::npos);
   // An edge pointing past the vertices.
   geomhair::ply_data edges = geomhair::ply_strands_data(s);
   int big = 50;
   std::memcpy(edges.find("edge")->find("vertex2")->data.data(), &big, 4);
-  CHECK(error_of(geomhair::ply_bytes(edges)).find("not an index") != std::string::npos);
-  CHECK(error_of("ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n3 0 1 2\n")
+  CHECK(ply_error_of(geomhair::ply_bytes(edges)).find("not an index") != std::string::npos);
+  CHECK(ply_error_of("ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n3 0 1 2\n")
             .find("no vertex element") != std::string::npos);
 }
 

@@ -6,7 +6,7 @@
 using geomhair::strand_set;
 
 namespace {
-std::string error_of(const std::string& text) {
+std::string usda_error_of(const std::string& text) {
   try {
     geomhair::read_usda_strands_text(text, "b.usda");
   } catch (const geomhair::error& e) {
@@ -87,24 +87,24 @@ def Xform "root" ( kind = "component" )
 
 TEST_CASE("usda: broken files name the file and line") {
   const std::string good = geomhair::usda_strands_text(two_point_set());
-  CHECK(error_of("hello").find("no \"#usda\" header") != std::string::npos);
-  CHECK(error_of(good.substr(0, good.size() / 2)).find("b.usda:") == 0);
+  CHECK(usda_error_of("hello").find("no \"#usda\" header") != std::string::npos);
+  CHECK(usda_error_of(good.substr(0, good.size() / 2)).find("b.usda:") == 0);
   std::string bad = good;
   bad.replace(bad.find("[3, 2, 4, 2]"), 12, "[3, 2, 4, 9]");
-  CHECK(error_of(bad).find("curveVertexCounts sum to 18 but there are 11 points") != std::string::npos);
+  CHECK(usda_error_of(bad).find("curveVertexCounts sum to 18 but there are 11 points") != std::string::npos);
   bad = good;
   bad.replace(bad.find("[3, 2, 4, 2]"), 12, "[3, 2, 4, -2]");
-  CHECK(error_of(bad).find("not a count") != std::string::npos);
+  CHECK(usda_error_of(bad).find("not a count") != std::string::npos);
   bad = good;
   const auto p = bad.find("points = [(") + 11;
   bad.replace(p, bad.find(',', p) - p, "nan");
-  CHECK(error_of(bad).find("b.usda:14: a number is not finite ('nan')") == 0);
+  CHECK(usda_error_of(bad).find("b.usda:14: a number is not finite ('nan')") == 0);
   bad = good;
   bad.replace(bad.find("\"linear\""), 8, "\"cubic\"");
-  CHECK(error_of(bad).find("only linear BasisCurves") != std::string::npos);
-  CHECK(error_of("#usda 1.0\ndef Xform \"x\" {\n}\n").find("no BasisCurves prim") != std::string::npos);
-  CHECK(error_of("#usda 1.0\ndef BasisCurves \"x\" {\n int[] curveVertexCounts = [2]\n point3f[] points = [(1, 2), (3, 4, 5)]\n}\n")
+  CHECK(usda_error_of(bad).find("only linear BasisCurves") != std::string::npos);
+  CHECK(usda_error_of("#usda 1.0\ndef Xform \"x\" {\n}\n").find("no BasisCurves prim") != std::string::npos);
+  CHECK(usda_error_of("#usda 1.0\ndef BasisCurves \"x\" {\n int[] curveVertexCounts = [2]\n point3f[] points = [(1, 2), (3, 4, 5)]\n}\n")
             .find("b.usda:4: expected ','") == 0);
-  CHECK(error_of("#usda 1.0\ndef BasisCurves \"x\" {\n point3f[] points.timeSamples = { 1: [] }\n}\n")
+  CHECK(usda_error_of("#usda 1.0\ndef BasisCurves \"x\" {\n point3f[] points.timeSamples = { 1: [] }\n}\n")
             .find("time-sampled") != std::string::npos);
 }

@@ -13,6 +13,10 @@
 
 namespace geomhair_test {
 
+/// pi, for tests (one definition, so that test files of an area can share a unity build).
+inline constexpr double pi = 3.14159265358979323846;
+
+
 /// The ../shared folder (GEOMHAIR_SHARED_DIR in the environment overrides the built-in path).
 inline std::string shared_dir() {
   if (const char* env = std::getenv("GEOMHAIR_SHARED_DIR")) return env;
