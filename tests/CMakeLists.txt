@@ -25,7 +25,7 @@ target_compile_definitions(geomhair_test_main PUBLIC
   $<$<BOOL:${GEOMHAIR_SANITIZE}>:GEOMHAIR_SANITIZED=1>)
 
 option(GEOMHAIR_UNITY_TESTS "Compile each test area in batches of GEOMHAIR_UNITY_BATCH files (faster builds)" ON)
-set(GEOMHAIR_UNITY_BATCH 8 CACHE STRING "Test files per unity batch")
+set(GEOMHAIR_UNITY_BATCH 16 CACHE STRING "Test files per unity batch")
 
 # geomhair_add_test_area(<area> [LIBS libs...] [SOURCES extra...])
 function(geomhair_add_test_area area)
