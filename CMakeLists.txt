@@ -14,6 +14,7 @@ option(GEOMHAIR_USE_OPENMP "Run parallel loops with OpenMP" ON)
 option(GEOMHAIR_WERROR "Compile tests and examples with -Wall -Wextra -Werror" ${GEOMHAIR_TOP_LEVEL})
 option(GEOMHAIR_SANITIZE "Build tests and examples with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GEOMHAIR_INSTALL "Generate the install target" ON)
+option(GEOMHAIR_UNITY_BUILD "Compile tests and the driver in unity batches (faster full builds; OFF for quick incremental edits)" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

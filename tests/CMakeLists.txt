@@ -24,7 +24,7 @@ target_compile_definitions(geomhair_test_main PUBLIC
   GEOMHAIR_BINARY_DIR="${PROJECT_BINARY_DIR}"
   $<$<BOOL:${GEOMHAIR_SANITIZE}>:GEOMHAIR_SANITIZED=1>)
 
-option(GEOMHAIR_UNITY_TESTS "Compile each test area in batches of GEOMHAIR_UNITY_BATCH files (faster builds)" ON)
+
 set(GEOMHAIR_UNITY_BATCH 16 CACHE STRING "Test files per unity batch")
 
 # geomhair_add_test_area(<area> [LIBS libs...] [SOURCES extra...])
@@ -36,7 +36,7 @@ function(geomhair_add_test_area area)
   add_executable(${target} ${sources} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE geomhair_test_main ${ARG_LIBS})
   set_target_properties(${target} PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
-  if(GEOMHAIR_UNITY_TESTS)
+  if(GEOMHAIR_UNITY_BUILD)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${GEOMHAIR_UNITY_BATCH})
   endif()
   target_precompile_headers(${target} PRIVATE <doctest/doctest.h> <Eigen/Core> <Eigen/Dense> <vector> <string>

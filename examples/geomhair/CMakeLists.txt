@@ -6,6 +6,9 @@ target_include_directories(geomhair_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(geomhair_cli PROPERTIES OUTPUT_NAME geomhair CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON
                       CXX_EXTENSIONS OFF RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_compile_definitions(geomhair_cli PRIVATE GEOMHAIR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# One translation unit per 8 command files: the commands share most of the library's inline code,
+# which a unity batch parses and compiles once (command files keep file-local names unique).
+set_target_properties(geomhair_cli PROPERTIES UNITY_BUILD ${GEOMHAIR_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 target_precompile_headers(geomhair_cli PRIVATE <Eigen/Core> <Eigen/Dense> <vector> <string> <algorithm> <cmath>)
 if(GEOMHAIR_INSTALL)
   install(TARGETS geomhair_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

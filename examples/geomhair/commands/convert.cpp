@@ -46,7 +46,7 @@ int run_convert(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg{{"convert", "IN OUT [--up y|z] [--scale S] [--points-per-strand N]",
+geomhair_cli::registrar reg_convert{{"convert", "IN OUT [--up y|z] [--scale S] [--points-per-strand N]",
                              "convert strands between .hair .ply .data .bin .obj .npy .usda", run_convert}};
 
 }  // namespace

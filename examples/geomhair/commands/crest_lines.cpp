@@ -64,7 +64,7 @@ int run_crest_lines(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg{{"crest-lines", "MESH -o LINES.ply [--json SUMMARY.json] [--orientations ORIENT.ply]",
+geomhair_cli::registrar reg_crest_lines{{"crest-lines", "MESH -o LINES.ply [--json SUMMARY.json] [--orientations ORIENT.ply]",
                              "crest lines (ridges and ravines) of a mesh, and the orientation guides they give",
                              run_crest_lines}};
 

@@ -190,7 +190,7 @@ int run_edm(arguments& args) {
   return run_toy(args);
 }
 
-geomhair_cli::registrar reg{{"edm",
+geomhair_cli::registrar reg_edm{{"edm",
                              "sigmas|density NAME|toy [options]",
                              "EDM noise schedules, training densities and samplers (k-diffusion conventions)",
                              run_edm}};

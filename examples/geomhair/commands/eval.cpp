@@ -35,7 +35,7 @@ int run_eval(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg{{"eval", "PRED GT [--mm-per-unit X] [--bidirectional] [--json OUT]",
+geomhair_cli::registrar reg_eval{{"eval", "PRED GT [--mm-per-unit X] [--bidirectional] [--json OUT]",
                              "precision, recall and F1 of strands against ground truth", run_eval}};
 
 }  // namespace

@@ -99,7 +99,7 @@ int run_mesh_info(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg{{"mesh-info", "MESH [--json OUT] [--weld TOL]",
+geomhair_cli::registrar reg_mesh_info{{"mesh-info", "MESH [--json OUT] [--weld TOL]",
                              "vertices, faces, boundary loops, components, bounding box and repairs of a mesh file",
                              run_mesh_info}};
 

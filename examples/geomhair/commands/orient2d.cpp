@@ -106,7 +106,7 @@ int run_orient2d(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg{
+geomhair_cli::registrar reg_orient2d{
     {"orient2d", "MESH -o ORIENT.ply [--views N] [--size PX] [--detector ridge|gabor] [--debug DIR]",
      "2D strand orientations from head-light renders, lifted to 3D oriented points", run_orient2d}};
 

@@ -56,7 +56,7 @@ int run_skeleton(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg{{"skeleton", "IMAGE -o PATHS.json [--skeleton SKEL.png]",
+geomhair_cli::registrar reg_skeleton{{"skeleton", "IMAGE -o PATHS.json [--skeleton SKEL.png]",
                              "skeleton of a binary image, its graph and longest paths (JSON)", run_skeleton}};
 
 }  // namespace
