@@ -163,7 +163,7 @@ void declare_options(geomhair_cli::arguments& args) {
   args.flag_option("--no-3d", "no crest-line guides");
   args.flag_option("--no-2d", "no multi-view guides");
   args.flag_option("--resume", "continue from OUTDIR/checkpoint.safetensors");
-  args.value_option("--lr", "X", "Adam's learning rate (default 0.01)");
+  args.value_option("--lr", "X", "Adam's learning rate (default 0.001)");
   args.value_option("--milestones", "A,B,...", "MultiStepLR milestones, halving the rate (default: 60% and 80% of N)");
   args.value_option("--orientation-weight", "W", "weight of the orientation loss (default 0.05)");
   args.value_option("--volume-weight", "W", "weight of the volume loss (default 1)");
