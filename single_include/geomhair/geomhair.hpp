@@ -24747,7 +24747,10 @@ struct strand_roots {
 struct strand_optimizer_params {
   long long iterations = 1500;
   int strands_per_iteration = 512;
-  double learning_rate = 1e-2;
+  /// Adam's rate, the research code's 1e-3. On the free-latent pyramid 1e-2 was tried first;
+  /// measured with `geomhair demo --style S --lr X` (400 iterations of 256 strands), 1e-3 gives
+  /// F1 (3 mm, 30°) 0.689 vs 0.679 on straight and 0.630 vs 0.610 on wavy.
+  double learning_rate = 1e-3;
   std::vector<long long> milestones = {900, 1200};  ///< MultiStepLR: lr·γ^(milestones passed)
   double gamma = 0.5;
   std::vector<int> latent_sizes = {8, 16, 32, 64, 128};
