@@ -9,7 +9,7 @@ find_package(doctest REQUIRED)
 include(${doctest_DIR}/doctest.cmake)
 find_package(Python3 COMPONENTS Interpreter)
 
-set(GEOMHAIR_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with numpy, scikit-image and torch for peer tests")
+set(GEOMHAIR_PEER_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with numpy, scikit-image and torch for peer tests")
 get_filename_component(GEOMHAIR_SHARED_DIR_DEFAULT "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 set(GEOMHAIR_SHARED_DIR "${GEOMHAIR_SHARED_DIR_DEFAULT}" CACHE PATH "The ../shared folder with test data")
 
@@ -20,7 +20,7 @@ target_compile_features(geomhair_test_main PUBLIC cxx_std_20)
 target_compile_definitions(geomhair_test_main PUBLIC
   GEOMHAIR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GEOMHAIR_SHARED_DIR="${GEOMHAIR_SHARED_DIR}"
-  GEOMHAIR_PYTHON="${GEOMHAIR_PYTHON}"
+  GEOMHAIR_PYTHON="${GEOMHAIR_PEER_PYTHON}"
   GEOMHAIR_BINARY_DIR="${PROJECT_BINARY_DIR}"
   $<$<BOOL:${GEOMHAIR_SANITIZE}>:GEOMHAIR_SANITIZED=1>)
 

@@ -10,6 +10,11 @@ target_compile_definitions(geomhair_cli PRIVATE GEOMHAIR_SOURCE_DIR="${PROJECT_S
 # which a unity batch parses and compiles once (command files keep file-local names unique).
 set_target_properties(geomhair_cli PROPERTIES UNITY_BUILD ${GEOMHAIR_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 8)
 target_precompile_headers(geomhair_cli PRIVATE <Eigen/Core> <Eigen/Dense> <vector> <string> <algorithm> <cmath>)
+# The shipped weights (models/*.safetensors) are built into the executable.
+include(geomhair_embed_models)
+geomhair_embed_models(geomhair_cli)
 if(GEOMHAIR_INSTALL)
   install(TARGETS geomhair_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  file(GLOB shipped_models CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/models/*.safetensors)
+  install(FILES ${shipped_models} DESTINATION ${CMAKE_INSTALL_DATADIR}/geomhair/models)
 endif()

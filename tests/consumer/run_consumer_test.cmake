@@ -16,7 +16,7 @@ if(GENERATOR)
 endif()
 
 run_step(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/geomhair-build ${gen_args}
-         -DGEOMHAIR_BUILD_TESTS=OFF -DGEOMHAIR_BUILD_EXAMPLES=OFF -DGEOMHAIR_BUILD_BENCHMARKS=OFF
+         -DGEOMHAIR_BUILD_TESTS=OFF -DGEOMHAIR_BUILD_EXAMPLES=OFF -DGEOMHAIR_BUILD_BENCHMARKS=OFF -DGEOMHAIR_PYTHON=OFF
          -DCMAKE_INSTALL_PREFIX=${WORK_DIR}/prefix)
 run_step(${CMAKE_COMMAND} --install ${WORK_DIR}/geomhair-build)
 if(NOT EXISTS ${WORK_DIR}/prefix/share/cmake/geomhair/geomhairConfigVersion.cmake)

@@ -1,0 +1,128 @@
+#pragma once
+// The options of `geomhair reconstruct` (and `demo`) and the run settings they give: shared by
+// the driver's reconstruct.cpp and the Python module (python/geomhair_module.cpp), so that
+// geomhair.reconstruct(..., **options) takes exactly the CLI's options with the CLI's checks.
+// Heavy (the whole pipeline): include it only where the reconstruction is compiled.
+
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <geomhair/core/parallel.hpp>
+#include <geomhair/recon/guides_2d.hpp>
+#include <geomhair/recon/reconstruct_run.hpp>
+
+#include "../cli.hpp"
+
+namespace recon_cli {
+
+/// Declares the reconstruction options on `args` (reconstruct, demo and the Python module).
+inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
+  args.value_option("--iterations", "N", "optimisation iterations (default 1500)");
+  args.value_option("--strands-per-iter", "K", "strands drawn per iteration (default 512)");
+  args.value_option("--seed", "S", "seed of every random choice (default 1)");
+  args.value_option("--alpha", "A", "weight of the 3D guides against the 2D ones, in [0, 1] (default 0.5)");
+  args.flag_option("--no-3d", "no crest-line guides");
+  args.flag_option("--no-2d", "no multi-view guides");
+  args.flag_option("--resume", "continue from OUTDIR/checkpoint.safetensors");
+  args.value_option("--lr", "X", "Adam's learning rate (default 0.001)");
+  args.value_option("--milestones", "A,B,...", "MultiStepLR milestones, halving the rate (default: 60% and 80% of N)");
+  args.value_option("--orientation-weight", "W", "weight of the orientation loss (default 0.05)");
+  args.value_option("--volume-weight", "W", "weight of the volume loss (default 1)");
+  args.value_option("--chamfer-weight", "W", "weight of the coverage loss (default 1)");
+  args.value_option("--latent-sizes", "A,B,...", "latent pyramid grid sizes, coarse to fine (default 8,16,32,64,128)");
+  args.value_option("--checkpoint-every", "N", "iterations between checkpoints (default 100)");
+  args.value_option("--min-strands", "N", "at least this many output strands (default 50000)");
+  args.value_option("--resolution", "R", "hair map side (default 256)");
+  args.value_option("--up", "AXIS", "up axis of the scan: x, y, z, -x, -y, -z (default y)");
+  args.value_option("--front", "AXIS", "the face's side (default z)");
+  args.value_option("--views", "N", "views of the 2D guides (default 24)");
+  args.value_option("--view-size", "PX", "side of the 2D guides' renders in pixels (default 512)");
+  args.value_option("--sample-pool", "N", "scan surface samples of the coverage loss (default 60000)");
+  args.flag_option("--no-init", "start from the mean strand instead of strands traced along the guides");
+  args.value_option("--codec", "FILE", "a PCA codec file (default: the embedded codec v0)");
+  args.value_option("--latent-model", "NAME", "pyramid (free latents, default) or unet (the research code's; slow, no --resume)");
+  args.flag_option("--no-previews", "skip the preview pictures");
+  args.value_option("--stop-after", "N", "testing: stop after iteration N as if killed (checkpoint kept, no outputs)");
+}
+
+inline Eigen::Vector3d pipeline_axis(const std::string& name, const std::string& option) {
+  if (name == "x") return Eigen::Vector3d::UnitX();
+  if (name == "y") return Eigen::Vector3d::UnitY();
+  if (name == "z") return Eigen::Vector3d::UnitZ();
+  if (name == "-x") return -Eigen::Vector3d::UnitX();
+  if (name == "-y") return -Eigen::Vector3d::UnitY();
+  if (name == "-z") return -Eigen::Vector3d::UnitZ();
+  throw geomhair_cli::usage_error("option " + option + " must be one of x, y, z, -x, -y, -z, got '" + name + "'");
+}
+
+template <class T>
+inline std::vector<T> pipeline_list(const geomhair_cli::arguments& args, const std::string& name, const std::vector<T>& fallback) {
+  if (!args.has(name)) return fallback;
+  std::vector<T> out;
+  std::stringstream ss(args.get(name));
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    double v = 0;
+    if (!geomhair::text_cursor::parse_number(item, v) || v < 0)
+      throw geomhair_cli::usage_error("option " + name + " needs a comma-separated list of non-negative numbers");
+    out.push_back(T(v));
+  }
+  if (out.empty()) throw geomhair_cli::usage_error("option " + name + " needs at least one value");
+  return out;
+}
+
+
+inline geomhair::guide_extractor pipeline_guides(int views, int size, const geomhair::head_axes& axes) {
+  geomhair::guides_2d_params g;
+  g.views = views;
+  g.size = size;
+  g.axes = axes;
+  return geomhair::multiview_guides(g);
+}
+
+inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli::arguments& args) {
+  geomhair::reconstruct_run_options o;
+  geomhair::reconstruct_params& p = o.params;
+  geomhair::strand_optimizer_params& q = p.optimizer;
+  q.iterations = args.integer("--iterations", q.iterations, 0, 10000000);
+  q.strands_per_iteration = int(args.integer("--strands-per-iter", q.strands_per_iteration, 1, 1000000));
+  q.seed = std::uint64_t(args.integer("--seed", 1, 0));
+  q.alpha = args.number("--alpha", q.alpha, 0, 1);
+  q.learning_rate = args.number("--lr", q.learning_rate, 1e-9, 10);
+  q.orientation_weight = args.number("--orientation-weight", q.orientation_weight, 0, 1e6);
+  q.volume_weight = args.number("--volume-weight", q.volume_weight, 0, 1e6);
+  q.chamfer_weight = args.number("--chamfer-weight", q.chamfer_weight, 0, 1e6);
+  q.latent_sizes = pipeline_list<int>(args, "--latent-sizes", q.latent_sizes);
+  for (int s : q.latent_sizes)
+    if (s < 1 || s > 4096) throw geomhair_cli::usage_error("latent sizes must be in [1, 4096]");
+  q.milestones = pipeline_list<long long>(args, "--milestones", {q.iterations * 6 / 10, q.iterations * 8 / 10});
+  p.use_3d = !args.has("--no-3d");
+  p.use_2d = !args.has("--no-2d");
+  p.initialize_from_guides = !args.has("--no-init");
+  p.min_output_strands = std::size_t(args.integer("--min-strands", (long long)p.min_output_strands, 1, 100000000));
+  p.resolution = int(args.integer("--resolution", p.resolution, 8, 4096));
+  p.axes.up = pipeline_axis(args.get("--up", "y"), "--up");
+  p.axes.front = pipeline_axis(args.get("--front", "z"), "--front");
+  if (std::abs(p.axes.up.dot(p.axes.front)) > 0.5) throw geomhair_cli::usage_error("--up and --front must differ");
+  geomhair::guides_2d_params g;
+  g.views = int(args.integer("--views", g.views, 1, 1000));
+  g.size = int(args.integer("--view-size", g.size, 16, 8192));
+  p.sample_pool = std::size_t(args.integer("--sample-pool", (long long)p.sample_pool, 1, 100000000));
+  g.axes = p.axes;
+  if (p.use_2d) o.guides_2d = geomhair::multiview_guides(g);
+  o.resume = args.has("--resume");
+  o.checkpoint_every = args.integer("--checkpoint-every", o.checkpoint_every, 0);
+  o.stop_after = args.integer("--stop-after", -1, 0);
+  o.previews = !args.has("--no-previews");
+  o.codec_path = args.get("--codec");
+  p.latent_model = args.choice("--latent-model", {"pyramid", "unet"}, "pyramid");
+  o.settings["views_2d"] = g.views;
+  o.settings["view_size_2d"] = g.size;
+  o.settings["threads"] = geomhair::thread_count();
+  return o;
+}
+
+}  // namespace recon_cli
