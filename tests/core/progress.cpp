@@ -2,6 +2,7 @@
 #include <geomhair/core/progress_bar.hpp>
 
 #include <cstdio>
+#include <stdexcept>
 #include <vector>
 
 #include "geomhair_test.hpp"
@@ -20,12 +21,38 @@ TEST_CASE("progress_throttle reports about `steps` times and always the end") {
   CHECK(seen.back() == 1000);
 }
 
-TEST_CASE("an empty callback is a no-op") {
+TEST_CASE("report_progress forwards every field, an empty callback does nothing, a throw cancels") {
   geomhair::progress_callback none;
-  geomhair::report_progress(none, "x", 1, 2);
-  geomhair::progress_throttle tick(none, "x", 10);
-  tick(10);
-  CHECK(true);
+  CHECK_NOTHROW(geomhair::report_progress(none, "x", 1, 2));
+  geomhair::progress_throttle quiet(none, "x", 10);
+  CHECK_NOTHROW(quiet(10));
+
+  int calls = 0;
+  geomhair::progress_callback one = [&](const geomhair::progress_event& e) {
+    ++calls;
+    CHECK(e.stage == "stage");
+    CHECK(e.done == 3);
+    CHECK(e.total == 7);
+    CHECK(e.detail == "loss 0.5");
+  };
+  geomhair::report_progress(one, "stage", 3, 7, "loss 0.5");
+  CHECK(calls == 1);
+
+  // A callback that throws cancels the loop that reports to it: the exception leaves the loop.
+  geomhair::progress_callback cancel = [](const geomhair::progress_event& e) {
+    if (e.done >= 5) throw std::runtime_error("cancelled");
+  };
+  geomhair::progress_throttle tick(cancel, "work", 100, 100);
+  std::uint64_t reached = 0;
+  CHECK_THROWS_WITH_AS(
+      [&] {
+        for (std::uint64_t i = 1; i <= 100; ++i) {
+          reached = i;
+          tick(i);
+        }
+      }(),
+      "cancelled", std::runtime_error);
+  CHECK(reached == 5);
 }
 
 TEST_CASE("progress_bar: plain lines off a terminal, a bar with ETA on one") {

@@ -5,6 +5,7 @@
 //
 //   bench_gabor [--quick]      (256 x 256; --quick: 64 x 64)
 
+#include <geomhair/core/parallel.hpp>
 #include <geomhair/core/stopwatch.hpp>
 #include <geomhair/image/gabor.hpp>
 #include <geomhair/render/shading.hpp>
@@ -35,14 +36,25 @@ int main(int argc, char** argv) {
   const auto cam = geomhair::view_rig(lo, hi, rig)[0];
   const auto render = geomhair::render_headlight(V, F, image_test::simple_vertex_normals(V, F), cam);
 
-  double ours = 1e30;
+  // The ratio compares equal threads: the peer (scipy.ndimage convolutions) runs on one thread, so
+  // does geomhair for the ratio; geomhair on all threads is printed beside it.
+  const int threads = geomhair::thread_count();
+  double ours = 1e30, ours_all = 1e30;
   geomhair::edge_response response;
+  geomhair::set_thread_count(1);
   for (int r = 0; r < 2; ++r) {
     geomhair::stopwatch watch;
     response = geomhair::detect_gabor(render);
     ours = std::min(ours, watch.seconds());
   }
-  std::printf("render %dx%d; geomhair detect_gabor: %.4f s (%d threads)\n", size, size, ours, geomhair::thread_count());
+  geomhair::set_thread_count(threads);
+  for (int r = 0; r < 2; ++r) {
+    geomhair::stopwatch watch;
+    response = geomhair::detect_gabor(render);
+    ours_all = std::min(ours_all, watch.seconds());
+  }
+  std::printf("render %dx%d; geomhair detect_gabor: %.4f s (1 thread), %.4f s (%d threads)\n", size, size, ours, ours_all,
+              threads);
   if (!geomhair_test::python_has("numpy scipy skimage")) {
     std::printf("GEOMHAIR_SKIPPED: the peer needs python3 with numpy, scipy and scikit-image\n");
     return 0;
@@ -82,6 +94,7 @@ int main(int argc, char** argv) {
   const double n = double(render.pixel_count());
   std::printf("NeuralHaircut's Python Gabor: %.4f s; same filter chosen at %.2f%% of pixels, within one filter at %.2f%%\n",
               peer, 100 * same / n, 100 * within_one / n);
+  std::printf("threads: geomhair 1, peer 1 (scipy.ndimage is single-threaded)\n");
   std::printf("gabor_%d: ours=%.6f peer=%.6f ratio=%.3f\n", size, ours, peer, peer / ours);
   return 0;
 }

@@ -10,11 +10,13 @@
 #include <geomhair/core/random.hpp>
 #include <geomhair/core/stopwatch.hpp>
 #include <geomhair/image/skeletonize.hpp>
+#include <geomhair/render/png.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <ctime>
 
 #include "image_test_support.hpp"
@@ -97,6 +99,31 @@ int main(int argc, char** argv) {
   std::printf("scikit-image skeletonize: %.4f s wall, %.4f s CPU; pixels that differ: %zu\n", peer, peer_cpu, differ);
   if (differ != 0) return 1;
   std::printf("wall-time ratio: %.3f\n", peer / ours);
+#ifdef GEOMHAIR_CLI
+  {
+    // The whole command (PNG read, skeleton, graph, cleaned paths with angles, JSON written) against
+    // scikit-image's skeletonize call alone.
+    geomhair::byte_image png = img;
+    for (auto& v : png.data) v = v ? 255 : 0;
+    geomhair::write_png(dir / "in.png", png);
+    for (const char* mode : {"", " --compact"}) {
+      double best = 1e30;
+      for (int r = 0; r < (quick ? 1 : 3); ++r) {
+        geomhair::stopwatch watch;
+        const std::string cmd = std::string(GEOMHAIR_CLI) + " skeleton '" + dir / "in.png" + "' -o '" + dir / "paths.json" +
+                                "' --quiet --threads 1" + mode;
+        if (geomhair_test::run(cmd) != 0) {
+          std::printf("geomhair skeleton failed: %s\n", cmd.c_str());
+          return 1;
+        }
+        best = std::min(best, watch.seconds());
+      }
+      std::printf("geomhair skeleton%s (whole command, 1 thread): %.4f s, %.1f MB of JSON; scikit-image's skeletonize call "
+                  "alone: %.4f s\n",
+                  mode, best, double(std::filesystem::file_size(dir / "paths.json")) / 1e6, peer);
+    }
+  }
+#endif
   std::printf("skeletonize_%d_cpu: ours=%.6f peer=%.6f ratio=%.3f\n", size, ours_cpu, peer_cpu, peer_cpu / ours_cpu);
   return 0;
 }

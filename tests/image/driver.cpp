@@ -62,6 +62,17 @@ TEST_CASE("driver: geomhair skeleton writes the graph, the paths and a skeleton 
                                  "--quiet --threads 1",
                              &out) == 0);
   CHECK(geomhair::read_file(dir / "again.json") == geomhair::read_file(dir / "paths.json"));
+  // --compact: one line, flat pixel lists, the same pixels.
+  REQUIRE(geomhair_test::run(cli() + "skeleton " + q(dir / "in.png") + "-o " + q(dir / "compact.json") + "--compact --quiet",
+                             &out) == 0);
+  const std::string compact_text = geomhair::read_file(dir / "compact.json");
+  CHECK(compact_text.find('\n') == std::string::npos);
+  const auto compact = geomhair::json::parse(compact_text);
+  CHECK(compact.at("pixel_layout").as_string().find("flat") != std::string::npos);
+  REQUIRE(compact.at("branches").size() == branches.size());
+  for (std::size_t i = 0; i < branches.size(); ++i)
+    CHECK(compact.at("branches")[i].at("pixels").size() == 2 * branches[i].at("pixels").size());
+  CHECK(compact.at("path_settings").at("window").as_number() == json.at("path_settings").at("window").as_number());
   // Bad use: no output (exit 2), unreadable input (exit 1).
   CHECK(geomhair_test::run(cli() + "skeleton " + q(dir / "in.png"), &out) == 2);
   geomhair_test::write_text(dir / "bad.png", "not a png");

@@ -1,6 +1,7 @@
 #include <geomhair/core/random.hpp>
 #include <geomhair/image/morphology.hpp>
 #include <geomhair/image/path_orientation.hpp>
+#include <geomhair/image/skeleton_json.hpp>
 #include <geomhair/image/skeleton_graph.hpp>
 #include <geomhair/image/skeletonize.hpp>
 
@@ -278,4 +279,43 @@ TEST_CASE("path orientations: straight lines at known angles, circles, axial mea
   byte_image small(20, 20, 1, 0);
   for (int x = 2; x < 10; ++x) small(x, 5) = 1;
   CHECK(geomhair::extract_orientation_paths(small).paths.empty());
+}
+
+TEST_CASE("skeleton JSON: the streamed text equals the tree's dump; --compact keeps every pixel") {
+  // A cross with a ring beside it: tips, a junction, a cycle and two components.
+  const byte_image img = picture({"0000000000000000",
+                                  "0001000000000000",
+                                  "0001000001110000",
+                                  "0111110001010000",
+                                  "0001000001110000",
+                                  "0001000000000000",
+                                  "0000000000000000"});
+  const geomhair::skeleton_graph g = geomhair::build_skeleton_graph(img);
+  geomhair::orientation_path_params params;
+  params.min_component_pixels = 1;
+  params.spur_length = 0;
+  params.paths.min_length = 1;
+  const geomhair::orientation_paths paths = geomhair::extract_orientation_paths(img, params);
+  REQUIRE(!paths.paths.empty());
+  std::string text;
+  geomhair::write_skeleton_json(text, g, paths.paths, paths.angles);
+  const geomhair::json tree = geomhair::skeleton_to_json(g, paths.paths, paths.angles);
+  CHECK(text == tree.dump(2));
+  CHECK(tree.at("nodes").size() == g.nodes.size());
+  CHECK(tree.at("branches").size() == g.branches.size());
+
+  std::string compact;
+  geomhair::write_skeleton_json(compact, g, paths.paths, paths.angles, nullptr, {-1, true});
+  CHECK(compact.find('\n') == std::string::npos);
+  CHECK(compact.size() * 3 < text.size() * 2);
+  const geomhair::json c = geomhair::json::parse(compact);
+  for (std::size_t i = 0; i < g.branches.size(); ++i) {
+    const geomhair::json& flat = c.at("branches")[i].at("pixels");
+    const geomhair::json& pairs = tree.at("branches")[i].at("pixels");
+    REQUIRE(flat.size() == 2 * pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      CHECK(flat[2 * k].as_number() == pairs[k][0].as_number());
+      CHECK(flat[2 * k + 1].as_number() == pairs[k][1].as_number());
+    }
+  }
 }

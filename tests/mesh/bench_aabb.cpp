@@ -6,7 +6,10 @@
 // Mesh: torus of 1024 x 512 quads split in two (1,048,576 triangles); queries: 1M points near the
 // surface (area-weighted samples moved by a normal offset of sigma 0.02, the tube radius being
 // 0.35), as the volume loss asks for them. --quick: 64 x 32 and 20k queries. Both libraries run
-// the queries on one thread for the ratio; geomhair on all threads is printed too. Last line:
+// the queries on one thread for the ratio; geomhair on all threads is printed too. Query order:
+// geomhair visits queries in Morton order internally; so that CGAL gets the same spatial coherence,
+// both sides are given the queries already sorted in Morton order (CGAL on the unsorted queries
+// is printed too). Last line:
 //   bench_aabb: ours=<s> peer=<s> ratio=<peer/ours>   (one-thread query time)
 
 #include <geomhair/core/parallel.hpp>
@@ -25,6 +28,8 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -62,9 +67,28 @@ int main(int argc, char** argv) {
   const std::size_t count = quick ? 20000 : 1000000;
   const geomhair::triangle_mesh torus = geomhair::torus(1.0, 0.35, major, minor);
   const geomhair::surface_samples samples = geomhair::sample_surface(torus.V, torus.F, count, 7);
-  Eigen::MatrixXd Q = samples.positions;
+  Eigen::MatrixXd Q = samples.positions, unsorted_queries;
   geomhair::rng random(8);
   for (Eigen::Index i = 0; i < Q.rows(); ++i) Q.row(i) += 0.02 * random.normal() * samples.normals.row(i);
+  {
+    // Morton order of the queries (10 bits per axis over their bounding box), given to both sides.
+    const Eigen::RowVector3d lo = Q.colwise().minCoeff(), extent = Q.colwise().maxCoeff() - lo;
+    std::vector<std::pair<std::uint64_t, Eigen::Index>> order(std::size_t(Q.rows()));
+    for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+      std::uint64_t code = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double x = extent[k] > 0 ? (Q(i, k) - lo[k]) / extent[k] * 1023.0 : 0.0;
+        const std::uint64_t cell = std::uint64_t(std::clamp(x, 0.0, 1023.0));
+        for (int b = 0; b < 10; ++b) code |= ((cell >> b) & 1u) << (3 * b + k);
+      }
+      order[std::size_t(i)] = {code, i};
+    }
+    std::sort(order.begin(), order.end());
+    Eigen::MatrixXd sorted(Q.rows(), 3);
+    for (std::size_t i = 0; i < order.size(); ++i) sorted.row(Eigen::Index(i)) = Q.row(order[i].second);
+    unsorted_queries = Q;
+    Q = sorted;
+  }
   const int threads = geomhair::thread_count();
   std::printf("mesh: torus %d x %d, %lld faces; %zu queries near the surface; %d threads available\n", major, minor,
               (long long)torus.F.rows(), count, threads);
@@ -89,6 +113,15 @@ int main(int argc, char** argv) {
     for (Eigen::Index i = 0; i < Q.rows(); ++i)
       D_peer[i] = std::sqrt(peer_tree->squared_distance(kernel::Point_3(Q(i, 0), Q(i, 1), Q(i, 2))));
   }, "CGAL squared_distance, 1 thread");
+  const double query_peer_unsorted = best_of(repeat, [&] {
+    for (Eigen::Index i = 0; i < unsorted_queries.rows(); ++i)
+      D_peer[i] = std::sqrt(peer_tree->squared_distance(
+          kernel::Point_3(unsorted_queries(i, 0), unsorted_queries(i, 1), unsorted_queries(i, 2))));
+  }, "CGAL squared_distance, 1 thread, unsorted queries");
+  for (Eigen::Index i = 0; i < Q.rows(); ++i)
+    D_peer[i] = std::sqrt(peer_tree->squared_distance(kernel::Point_3(Q(i, 0), Q(i, 1), Q(i, 2))));
+  std::printf("both sides: queries in Morton order, 1 thread for the ratio (CGAL on unsorted queries: %.4f s)\n",
+              query_peer_unsorted);
   const double disagreement = (D_ours - D_peer).cwiseAbs().maxCoeff();
   std::printf("build: geomhair %.4f s, CGAL %.4f s; queries: geomhair %.4f s (1 thread), %.4f s (%d threads), CGAL %.4f s\n",
               build_ours, build_peer, query_ours, query_ours_mt, threads, query_peer);

@@ -8,6 +8,7 @@
 //   bench_halfedge: ours=<s> peer=<s> ratio=<peer/ours>
 // for the half-edge build with faces in their natural order.
 
+#include <geomhair/core/parallel.hpp>
 #include <geomhair/core/random.hpp>
 #include <geomhair/core/stopwatch.hpp>
 #include <geomhair/mesh/adapters/cgal_surface_mesh.hpp>
@@ -62,8 +63,15 @@ int main(int argc, char** argv) {
   std::printf("mesh: torus %d x %d, %lld vertices, %lld faces, threads %d\n", major, minor, (long long)torus.V.rows(),
               (long long)torus.F.rows(), geomhair::thread_count());
 
-  // Half-edge construction from the same arrays.
+  // Half-edge construction from the same arrays. OpenMesh and CGAL build on one thread, so the ratio
+  // runs geomhair on one thread too; geomhair on all threads is printed beside it.
+  const int threads = geomhair::thread_count();
   std::size_t check = 0;
+  const double ours_all = best_of(repeat, [&] {
+    const geomhair::HalfedgeMesh m(torus.V, torus.F);
+    check += m.num_halfedges();
+  }, "geomhair HalfedgeMesh, natural order, all threads");
+  geomhair::set_thread_count(1);
   const double ours = best_of(repeat, [&] {
     const geomhair::HalfedgeMesh m(torus.V, torus.F);
     check += m.num_halfedges();
@@ -116,6 +124,9 @@ int main(int argc, char** argv) {
   std::printf("binary PLY read + half-edge build: geomhair %.4f s (OpenMesh's read_mesh builds its half-edges too)\n",
               ply_build);
   std::printf("(checksum %zu)\n", check);
+  geomhair::set_thread_count(threads);
+  std::printf("threads: geomhair 1 (all %d threads: %.4f s), OpenMesh 1, CGAL 1 (both single-threaded)\n", threads,
+              ours_all);
   std::printf("bench_halfedge: ours=%.4f peer=%.4f ratio=%.3f\n", ours, peer, peer / ours);
   return 0;
 }

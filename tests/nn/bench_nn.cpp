@@ -136,6 +136,10 @@ int main(int argc, char** argv) {
 
   // --- PyTorch, same sizes and threads, one process per workload (as ours, each workload's peak
   // then counts every buffer it needs rather than reusing what the previous one left in the heap).
+  if (!geomhair_test::python_has("torch")) {
+    std::printf("GEOMHAIR_SKIPPED: %s cannot import torch (Debian python3-torch)\n", geomhair_test::python().c_str());
+    return 0;
+  }
   std::string peer_json;
   for (const char* workload : {"unet", "teed"}) {
     const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() + "/tests/nn/bench_nn_peer.py' " +
@@ -145,12 +149,20 @@ int main(int argc, char** argv) {
     std::string part;
     const int status = geomhair_test::run(cmd, &part);
     if (status != 0 || part.find(std::string("\"") + workload + "_seconds") == std::string::npos) {
+      // A peer that is present but fails makes the benchmark fail: a ratio without its peer means nothing.
       std::printf("%s\n", part.c_str());
-      std::printf("GEOMHAIR_SKIPPED: the PyTorch peer did not run\n");
-      return 0;
+      std::fprintf(stderr, "bench_nn: the PyTorch peer failed on the %s workload (exit status %d)\n", workload, status);
+      return 1;
     }
     peer_json += part;
     peer_process_mb = std::max(peer_process_mb, number_after(part, "process_peak_mb"));
+  }
+  {
+    // Which BLAS serves PyTorch and with how many threads: Debian's torch calls the libblas.so.3
+    // alternative, the reference BLAS unless OpenBLAS (libopenblas0-pthread, in .ci/deps) is installed.
+    const auto at = peer_json.find("\"blas\": \"");
+    const std::string blas = at == std::string::npos ? "unknown" : peer_json.substr(at + 9, peer_json.find('"', at + 9) - at - 9);
+    std::printf("peer: PyTorch, %d threads, BLAS %s\n", int(number_after(peer_json, "threads") + 0.5), blas.c_str());
   }
   const double peer_unet = number_after(peer_json, "unet_seconds"), peer_teed = number_after(peer_json, "teed_seconds");
   std::printf("U-Net %dx%dx%d batch %d, channels %d/%d, 2 res blocks/level, attention 16x16: %ld parameters (peer %.0f)\n",

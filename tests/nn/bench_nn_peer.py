@@ -44,6 +44,15 @@ def timed(fn, reps):
     return statistics.median(times)
 
 
+def loaded_blas():
+    """The BLAS library mapped into this process (Debian's torch is built against the generic libblas.so.3
+    interface; which library serves it is the system's alternative: OpenBLAS once libopenblas0-pthread is in)."""
+    with open("/proc/self/maps") as f:
+        names = {line.split()[-1] for line in f if "blas" in line.lower() and "/" in line}
+    names = sorted(os.path.realpath(n) for n in names)
+    return ",".join(names) if names else "none"
+
+
 def main():
     threads, batch, size, cin, ch0, ch1, cond, teed_size, reps = [int(a) for a in sys.argv[1:10]]
     # One workload per process (the bench runs this script once for each): memory a finished
@@ -52,6 +61,8 @@ def main():
     torch.set_num_threads(threads)
     torch.manual_seed(0)
     out = {"threads": torch.get_num_threads()}
+    torch.ones(64, 64) @ torch.ones(64, 64)  # loads the BLAS behind Debian's libblas.so.3 alternative
+    out["blas"] = loaded_blas()
     if workload in ("both", "unet"):
         run_unet(out, batch, size, cin, ch0, ch1, cond, reps)
     if workload in ("both", "teed"):

@@ -10,9 +10,11 @@
 // Full runs use reconstruct's default settings (`demo --reconstruct-defaults`) on a scan at the
 // scan-mesh default grid (about 1.1 mm); --quick is the demo's tiny configuration.
 //
-// The peer of the last line is the research code's latent parametrisation (a U-Net over a
-// positional encoding of the UV grid, trained by the same optimiser) at the same iterations on
-// the first style; ratio = its wall time / ours (the pyramid, both without initialisation).
+// The "peer" of the last line is not the research code (which needs CUDA and 3.5 GB of downloads):
+// it is geomhair's own implementation of the research code's latent parametrisation (a U-Net over
+// a positional encoding of the UV grid, on geomhair's nn engine, trained by the same optimiser), at
+// matched sizes (the same scan, hair map, strands, iterations and threads) on the first style;
+// ratio = its wall time / ours (the latent pyramid, both without initialisation).
 //
 //   bench_reconstruct [--quick] [--styles a,b] [--configs a,b] [--iterations N] [--threads T]
 //                     [--keep DIR] [--no-peer] [--args "more demo/reconstruct options"]
@@ -187,6 +189,9 @@ int main(int argc, char** argv) {
     std::printf("| %s | %s | %.3f | %.3f | %.3f | %.3f | %.1f |\n", r.style.c_str(), r.config.c_str(), r.f1[0], r.f1[1], r.f1[2],
                 r.f1[3], r.seconds);
   if (ours_default > 0) std::printf("\n%s, default settings: %.1f s\n", styles.front().c_str(), ours_default);
+  if (peer && ours_peer > 0)
+    std::printf("peer: geomhair's own U-Net latent map (the research code's parametrisation, not the research code), "
+                "same scan, strands, iterations and threads as ours (the latent pyramid)\n");
   if (peer && ours_peer > 0)
     std::printf("bench_reconstruct: ours=%.3f peer=%.3f ratio=%.3f\n", ours_peer, peer_seconds, peer_seconds / ours_peer);
   else

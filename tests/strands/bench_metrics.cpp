@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   command += dir / "pred.npy";
   command += "' '";
   command += dir / "gt.npy";
-  command += '\'';
+  command += "' " + std::to_string(geomhair::thread_count());
   std::string output;
   if (geomhair_test::run(command, &output) != 0) {
     std::printf("peer failed: %s\n", output.c_str());
@@ -109,6 +109,8 @@ int main(int argc, char** argv) {
   std::printf("subset %d x 100 vs %d x 100 with consistency over all strands: geomhair %.3f s, peer %.3f s; largest "
               "difference of any metric %.2e\n",
               peer_strands, peer_strands, ours_seconds, peer_seconds, worst);
+  std::printf("threads: geomhair %d, peer %d processes (hair-gs's pool over the eight passes)\n", geomhair::thread_count(),
+              int(peer.at("workers").as_number()));
   std::printf("bench_metrics: ours=%.4f peer=%.4f ratio=%.1f\n", ours_seconds, peer_seconds, peer_seconds / ours_seconds);
   return worst < 1e-3 ? 0 : 1;
 }

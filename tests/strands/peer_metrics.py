@@ -1,10 +1,15 @@
 """Peer of bench_metrics: hair-gs `loss/metrics.py` semantics (scipy cKDTree radius queries and
 the per-point loop of pct_matched_points), re-implemented here in plain numpy + scipy.
 
-usage: peer_metrics.py PRED.npy GT.npy   (N x L x 3 float32 strands, metres)
+usage: peer_metrics.py PRED.npy GT.npy [WORKERS]   (N x L x 3 float32 strands, metres)
+
+At its best, as hair-gs runs it: the eight passes (four thresholds, precision and recall) run in
+parallel in a process pool of WORKERS processes (default 1), each cKDTree query with workers=1 so the
+pool alone decides the parallelism.
 prints one JSON line: {"seconds": t, "precision": [...], "recall": [...], "strand_consistency": [...]}
 """
 import json
+import multiprocessing
 import sys
 import time
 
@@ -26,7 +31,7 @@ def oriented(strands):
 def matched(p1, d1, s1, p2, d2, s2, dist, angle, consistency):
     cos_th = np.cos(np.deg2rad(angle))
     tree = cKDTree(p2)
-    balls = tree.query_ball_point(p1, r=dist, workers=-1)
+    balls = tree.query_ball_point(p1, r=dist, workers=1)
     count = 0
     stats = {}
     for i in range(p1.shape[0]):
@@ -54,17 +59,36 @@ def matched(p1, d1, s1, p2, d2, s2, dist, angle, consistency):
     return count / p1.shape[0], consistency_value
 
 
+_DATA = {}
+
+
+def _pass(job):
+    which, dist, angle = job
+    pred, gt = _DATA["pred"], _DATA["gt"]
+    if which == "precision":
+        return matched(*pred, *gt, dist, angle, False)
+    return matched(*gt, *pred, dist, angle, True)
+
+
 def main():
     pred = np.load(sys.argv[1])
     gt = np.load(sys.argv[2])
+    workers = int(sys.argv[3]) if len(sys.argv) > 3 else 1
     start = time.time()
-    p1, d1, s1 = oriented(pred)
-    p2, d2, s2 = oriented(gt)
-    out = {"precision": [], "recall": [], "strand_consistency": []}
-    for dist, angle in [(2e-3, 20), (3e-3, 30), (4e-3, 40), (4e-3, 90)]:
-        precision, _ = matched(p1, d1, s1, p2, d2, s2, dist, angle, False)
-        recall, consistency = matched(p2, d2, s2, p1, d1, s1, dist, angle, True)
-        out["precision"].append(precision)
+    _DATA["pred"] = oriented(pred)
+    _DATA["gt"] = oriented(gt)
+    thresholds = [(2e-3, 20), (3e-3, 30), (4e-3, 40), (4e-3, 90)]
+    jobs = [(which, d, a) for d, a in thresholds for which in ("precision", "recall")]
+    if workers > 1:
+        # fork: the workers inherit the oriented points without pickling them
+        with multiprocessing.get_context("fork").Pool(workers) as pool:
+            results = pool.map(_pass, jobs)
+    else:
+        results = [_pass(j) for j in jobs]
+    out = {"precision": [], "recall": [], "strand_consistency": [], "workers": workers}
+    for k in range(len(thresholds)):
+        out["precision"].append(results[2 * k][0])
+        recall, consistency = results[2 * k + 1]
         out["recall"].append(recall)
         out["strand_consistency"].append(consistency)
     out["seconds"] = time.time() - start

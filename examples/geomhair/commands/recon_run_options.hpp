@@ -41,6 +41,9 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.value_option("--views", "N", "views of the 2D guides (default 24)");
   args.value_option("--view-size", "PX", "side of the 2D guides' renders in pixels (default 512)");
   args.value_option("--sample-pool", "N", "scan surface samples of the coverage loss (default 60000)");
+  args.value_option("--volume-grid", "STEP", "volume loss distances from a lazily filled grid of this spacing x diagonal "
+                    "(default 1/300 = 0.00333; error at most 1.73 x spacing); 0: exact distances every time");
+  args.flag_option("--exact-volume", "exact distances for the volume loss (the same as --volume-grid 0)");
   args.flag_option("--no-init", "start from the mean strand instead of strands traced along the guides");
   args.value_option("--codec", "FILE", "a PCA codec file (default: the embedded codec v0)");
   args.value_option("--latent-model", "NAME", "pyramid (free latents, default) or unet (the research code's; slow, no --resume)");
@@ -111,6 +114,8 @@ inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli
   g.views = int(args.integer("--views", g.views, 1, 1000));
   g.size = int(args.integer("--view-size", g.size, 16, 8192));
   p.sample_pool = std::size_t(args.integer("--sample-pool", (long long)p.sample_pool, 1, 100000000));
+  p.volume_grid_step = args.number("--volume-grid", p.volume_grid_step, 0.0, 0.1);
+  if (args.has("--exact-volume")) p.volume_grid_step = 0;
   g.axes = p.axes;
   if (p.use_2d) o.guides_2d = geomhair::multiview_guides(g);
   o.resume = args.has("--resume");

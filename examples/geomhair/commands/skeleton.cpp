@@ -17,6 +17,7 @@ namespace {
 int run_skeleton(geomhair_cli::arguments& args) {
   args.value_option("--output", "PATHS.json", "nodes, branches (type, pixels) and the longest paths (pixels, angles)", "-o");
   args.value_option("--skeleton", "SKEL.png", "the skeleton as an 8-bit PNG: 255 on the skeleton, 0 elsewhere");
+  args.flag_option("--compact", "one-line JSON with flat pixel lists [x0, y0, x1, y1, ...] (about 60% of the size)");
   if (!args.parse(1, 1)) return 0;
   const std::string input = args.positional(0);
   const std::string output = args.require("--output");
@@ -35,15 +36,19 @@ int run_skeleton(geomhair_cli::arguments& args) {
   const geomhair::orientation_paths paths = geomhair::extract_orientation_paths(skeleton, path_params);
   const double seconds = clock.seconds();
 
-  geomhair::json out = geomhair::skeleton_to_json(graph, paths.paths, paths.angles);
   geomhair::json settings = geomhair::json::object();
   settings["min_component_pixels"] = path_params.min_component_pixels;
   settings["spur_length"] = path_params.spur_length;
   settings["min_length"] = path_params.paths.min_length;
   settings["window"] = path_params.window;
-  out["path_settings"] = std::move(settings);
+  geomhair::json extra = geomhair::json::object();
+  extra["path_settings"] = std::move(settings);
   // (no timing in the file: the same image gives the same bytes)
-  out.save(output);
+  geomhair::skeleton_json_options json_options;
+  if (args.has("--compact")) json_options = {-1, true};
+  std::string text;
+  geomhair::write_skeleton_json(text, graph, paths.paths, paths.angles, &extra, json_options);
+  geomhair::write_file_atomically(output, text);
   if (args.has("--skeleton")) {
     geomhair::byte_image png = skeleton;
     for (auto& v : png.data) v = v ? 255 : 0;

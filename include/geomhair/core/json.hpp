@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -151,6 +152,19 @@ class json {
   static json parse_file(const std::string& path) { return parse(read_file(path), path); }
   void save(const std::string& path, int indent = 2) const { write_file_atomically(path, dump(indent)); }
 
+  /// Appends `s` as a JSON string literal (quoted and escaped).
+  static void append_string(std::string& out, std::string_view s) { write_string(out, s); }
+  /// Appends `x` as dump() writes a number: integers without a fraction, others in the shortest
+  /// text that reads back exactly, non-finite values as null.
+  static void append_value(std::string& out, double x) {
+    if (!std::isfinite(x))
+      out += "null";
+    else if (x == std::floor(x) && std::fabs(x) < 9007199254740992.0)
+      append_number(out, static_cast<long long>(x));
+    else
+      append_number(out, x);
+  }
+
  private:
   void expect(kind k, const char* what) const {
     if (kind_ != k) throw error(std::string("JSON value is not ") + what);
@@ -190,15 +204,7 @@ class json {
     switch (kind_) {
       case kind::null: out += "null"; break;
       case kind::boolean: out += boolean_ ? "true" : "false"; break;
-      case kind::number:
-        if (!std::isfinite(number_)) {
-          out += "null";
-        } else if (number_ == std::floor(number_) && std::fabs(number_) < 9007199254740992.0) {
-          append_number(out, static_cast<long long>(number_));
-        } else {
-          append_number(out, number_);
-        }
-        break;
+      case kind::number: append_value(out, number_); break;
       case kind::string: write_string(out, string_); break;
       case kind::array: {
         if (array_.empty()) {
@@ -412,6 +418,119 @@ class json {
   std::string string_;
   array_type array_;
   object_type object_;
+};
+
+
+/// Writes JSON text straight into a string, in exactly the layout of `json::dump(indent)`, without
+/// building a tree: for large outputs (a skeleton's pixel lists) where the tree costs more than the
+/// work. Calls must nest properly (`key` only inside objects, each followed by one value).
+/// \code
+///   std::string text;
+///   json_writer w(text, 2);
+///   w.begin_object();
+///   w.key("width"); w.value(640);
+///   w.key("pixels"); w.begin_array(); w.flat_array({3, 4}); w.end_array();
+///   w.end_object();                      // text == json{...}.dump(2)
+/// \endcode
+class json_writer {
+ public:
+  json_writer(std::string& out, int indent = 2) : out_(out), indent_(indent) {}
+  ~json_writer() {
+    if (stack_.empty() && indent_ >= 0 && started_) out_ += '\n';
+  }
+  json_writer(const json_writer&) = delete;
+  json_writer& operator=(const json_writer&) = delete;
+
+  void begin_object() { open('{'); }
+  void end_object() { close('}'); }
+  void begin_array() { open('['); }
+  void end_array() { close(']'); }
+  void key(std::string_view k) {
+    item();
+    json::append_string(out_, k);
+    out_ += indent_ < 0 ? ":" : ": ";
+    after_key_ = true;
+  }
+  template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
+  void value(T x) {
+    item();
+    if constexpr (std::is_same_v<T, bool>)
+      out_ += x ? "true" : "false";
+    else if constexpr (std::is_integral_v<T>)
+      append_number(out_, static_cast<long long>(x));
+    else
+      json::append_value(out_, double(x));
+  }
+  void value(std::string_view s) {
+    item();
+    json::append_string(out_, s);
+  }
+  void value(const char* s) { value(std::string_view(s)); }
+  /// A JSON value built as a tree (small parts of a large document).
+  void value(const json& j) {
+    item();
+    std::string text = j.dump(indent_);
+    if (indent_ >= 0) {
+      text.pop_back();  // dump's final newline
+      // re-indent the nested lines to this depth
+      std::string shifted;
+      shifted.reserve(text.size());
+      for (char c : text) {
+        shifted += c;
+        if (c == '\n') shifted.append(std::size_t(indent_) * stack_.size(), ' ');
+      }
+      text.swap(shifted);
+    }
+    out_ += text;
+  }
+  /// An array of numbers, on one line as dump() writes them.
+  template <class Range>
+  void flat_array(const Range& numbers) {
+    item();
+    out_ += '[';
+    bool first = true;
+    for (const auto& x : numbers) {
+      if (!first) out_ += indent_ < 0 ? "," : ", ";
+      first = false;
+      json::append_value(out_, double(x));
+    }
+    out_ += ']';
+  }
+  void flat_array(std::initializer_list<double> numbers) { flat_array<std::initializer_list<double>>(numbers); }
+
+ private:
+  void newline(std::size_t depth) {
+    if (indent_ < 0) return;
+    out_ += '\n';
+    out_.append(std::size_t(indent_) * depth, ' ');
+  }
+  void item() {
+    started_ = true;
+    if (after_key_) {
+      after_key_ = false;
+      return;
+    }
+    if (stack_.empty()) return;
+    if (stack_.back()++) out_ += ',';
+    newline(stack_.size());
+  }
+  void open(char c) {
+    item();
+    out_ += c;
+    stack_.push_back(0);
+  }
+  void close(char c) {
+    if (stack_.empty()) throw error("json_writer: close without open");
+    const bool had_items = stack_.back() > 0;
+    stack_.pop_back();
+    if (had_items) newline(stack_.size());
+    out_ += c;
+  }
+
+  std::string& out_;
+  int indent_;
+  std::vector<std::size_t> stack_;
+  bool after_key_ = false, started_ = false;
 };
 
 }  // namespace geomhair

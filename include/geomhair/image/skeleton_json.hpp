@@ -12,7 +12,8 @@
 /// Pixels are [column, row]; node x, y are centroids in the same units; an isolated cycle's
 /// branch has source and target -1; path angles are radians (see path_orientation.hpp).
 /// `geomhair skeleton` writes the graph of the skeleton itself and the paths of
-/// extract_orientation_paths (after its clean-up), and adds "path_settings" and "seconds".
+/// extract_orientation_paths (after its clean-up), and adds "path_settings"; with `--compact`
+/// every "pixels" list is flat, [x0, y0, x1, y1, ...], and "pixel_layout" says so.
 
 #include <string>
 #include <vector>
@@ -42,68 +43,134 @@ inline const char* node_kind_name(node_kind k) {
 }
 
 namespace detail {
-inline json pixel_list(const std::vector<std::uint32_t>& pixels, int width) {
-  json list = json::array();
-  for (std::uint32_t p : pixels)
-    list.push_back(json::array({json(p % std::uint32_t(width)), json(p / std::uint32_t(width))}));
-  return list;
+inline void write_pixel_list(json_writer& w, const std::vector<std::uint32_t>& pixels, int width, bool compact) {
+  const auto W = std::uint32_t(width);
+  if (compact) {
+    // [x0, y0, x1, y1, ...] on one line
+    std::vector<std::uint32_t> flat;
+    flat.reserve(2 * pixels.size());
+    for (std::uint32_t p : pixels) {
+      flat.push_back(p % W);
+      flat.push_back(p / W);
+    }
+    w.flat_array(flat);
+    return;
+  }
+  w.begin_array();
+  for (std::uint32_t p : pixels) w.flat_array({double(p % W), double(p / W)});
+  w.end_array();
 }
 }  // namespace detail
 
-/// The graph `g`, and optionally `paths` with their per-pixel `angles` (may be empty), as JSON.
-inline json skeleton_to_json(const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
-                             const std::vector<std::vector<float>>& angles = {}) {
-  json out = json::object();
-  out["width"] = g.width;
-  out["height"] = g.height;
-  out["skeleton_pixels"] = g.pixels.size();
-  out["components"] = g.component_count;
-  out["angle_convention"] = "radians in [0, pi): line direction atan2(dy, dx), x to the right, y down";
-  json nodes = json::array();
+/// Options of write_skeleton_json.
+struct skeleton_json_options {
+  int indent = 2;        ///< as json::dump: < 0 writes one line
+  bool compact = false;  ///< pixel lists as flat [x0, y0, x1, y1, ...] instead of [[x, y], ...]
+};
+
+/// Appends the JSON text of the graph `g`, and optionally `paths` with their per-pixel `angles` (may
+/// be empty), to `out`, streamed without building a JSON tree (a dense 2048² skeleton has millions of
+/// pixels). `extra` (an object, may be null) is appended as further top-level members. With the
+/// default options the text is exactly `skeleton_to_json(...).dump(2)`.
+inline void write_skeleton_json(std::string& out, const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
+                                const std::vector<std::vector<float>>& angles = {}, const json* extra = nullptr,
+                                const skeleton_json_options& options = {}) {
+  json_writer w(out, options.indent);
+  w.begin_object();
+  w.key("width");
+  w.value(g.width);
+  w.key("height");
+  w.value(g.height);
+  w.key("skeleton_pixels");
+  w.value(g.pixels.size());
+  w.key("components");
+  w.value(g.component_count);
+  w.key("angle_convention");
+  w.value("radians in [0, pi): line direction atan2(dy, dx), x to the right, y down");
+  if (options.compact) {
+    w.key("pixel_layout");
+    w.value("flat: [x0, y0, x1, y1, ...]");
+  }
+  w.key("nodes");
+  w.begin_array();
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
     const auto& n = g.nodes[i];
-    json j = json::object();
-    j["id"] = i;
-    j["kind"] = node_kind_name(n.kind);
-    j["x"] = n.x;
-    j["y"] = n.y;
-    j["component"] = n.component;
-    j["pixels"] = detail::pixel_list(n.pixels, g.width);
-    nodes.push_back(std::move(j));
+    w.begin_object();
+    w.key("id");
+    w.value(i);
+    w.key("kind");
+    w.value(node_kind_name(n.kind));
+    w.key("x");
+    w.value(n.x);
+    w.key("y");
+    w.value(n.y);
+    w.key("component");
+    w.value(n.component);
+    w.key("pixels");
+    detail::write_pixel_list(w, n.pixels, g.width, options.compact);
+    w.end_object();
   }
-  out["nodes"] = std::move(nodes);
-  json branches = json::array();
+  w.end_array();
+  w.key("branches");
+  w.begin_array();
   for (std::size_t i = 0; i < g.branches.size(); ++i) {
     const auto& b = g.branches[i];
-    json j = json::object();
-    j["id"] = i;
-    j["source"] = b.source;
-    j["target"] = b.target;
-    j["type"] = branch_type_name(b.type);
-    j["type_code"] = int(b.type);
-    j["length"] = b.length;
-    j["component"] = b.component;
-    j["pixels"] = detail::pixel_list(b.pixels, g.width);
-    branches.push_back(std::move(j));
+    w.begin_object();
+    w.key("id");
+    w.value(i);
+    w.key("source");
+    w.value(b.source);
+    w.key("target");
+    w.value(b.target);
+    w.key("type");
+    w.value(branch_type_name(b.type));
+    w.key("type_code");
+    w.value(int(b.type));
+    w.key("length");
+    w.value(b.length);
+    w.key("component");
+    w.value(b.component);
+    w.key("pixels");
+    detail::write_pixel_list(w, b.pixels, g.width, options.compact);
+    w.end_object();
   }
-  out["branches"] = std::move(branches);
-  json list = json::array();
+  w.end_array();
+  w.key("paths");
+  w.begin_array();
   for (std::size_t i = 0; i < paths.size(); ++i) {
-    json j = json::object();
-    j["id"] = i;
-    j["length"] = paths[i].length;
-    j["closed"] = paths[i].closed;
-    j["component"] = paths[i].component;
-    j["pixels"] = detail::pixel_list(paths[i].pixels, g.width);
+    w.begin_object();
+    w.key("id");
+    w.value(i);
+    w.key("length");
+    w.value(paths[i].length);
+    w.key("closed");
+    w.value(paths[i].closed);
+    w.key("component");
+    w.value(paths[i].component);
+    w.key("pixels");
+    detail::write_pixel_list(w, paths[i].pixels, g.width, options.compact);
     if (i < angles.size()) {
-      json a = json::array();
-      for (float v : angles[i]) a.push_back(json(double(v)));
-      j["angles"] = std::move(a);
+      w.key("angles");
+      w.flat_array(angles[i]);
     }
-    list.push_back(std::move(j));
+    w.end_object();
   }
-  out["paths"] = std::move(list);
-  return out;
+  w.end_array();
+  if (extra)
+    for (const auto& kv : extra->as_object()) {
+      w.key(kv.first);
+      w.value(kv.second);
+    }
+  w.end_object();
+}
+
+/// The graph `g`, and optionally `paths` with their per-pixel `angles` (may be empty), as a JSON tree
+/// (the text of write_skeleton_json, parsed).
+inline json skeleton_to_json(const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
+                             const std::vector<std::vector<float>>& angles = {}) {
+  std::string text;
+  write_skeleton_json(text, g, paths, angles, nullptr, {-1, false});
+  return json::parse(text, "skeleton_to_json");
 }
 
 }  // namespace geomhair

@@ -42,6 +42,12 @@ inline std::string optimizer_fingerprint(const strand_optimizer_inputs& in, cons
   mix_rows(in.roots->n);
   h = fnv1a(in.roots->uv.data(), in.roots->uv.size() * sizeof(double), h);
   for (const orientation_field* f : {in.field_3d, in.field_2d}) mix(f ? double(f->size()) : -1.0);
+  {
+    // The scan distance's answer near the first root stands for the field (exact or grid, and its step).
+    Eigen::Vector3d probe = Eigen::Vector3d(0.0123, 0.0234, 0.0345) * in.length_scale;
+    if (in.roots->positions.rows() > 0) probe += in.roots->positions.row(0).transpose();
+    mix(in.scan_distance ? in.scan_distance->distance(probe) : -1.0);
+  }
   mix(in.length_scale);
   mix(in.map_resolution);
   mix(in.codec->latent_size());

@@ -46,6 +46,7 @@
 #include "cluster_decimate.hpp"
 #include "initial_strands.hpp"
 #include "latent_prior.hpp"
+#include "grid_distance_field.hpp"
 #include "mesh_distance_field.hpp"
 #include "orientation_loss.hpp"
 #include "scalp_map.hpp"
@@ -103,6 +104,9 @@ struct reconstruct_params {
   /// The orientation extractors see the hair decimated to about this many faces when it has
   /// more (vertex clustering); the distance field always uses every face.
   std::size_t max_guide_faces = 400000;
+  /// The volume loss reads the scan's distance from a lazily filled grid of exact distances
+  /// (grid_distance_field.hpp) with this spacing × diagonal; 0 asks the exact field every time.
+  double volume_grid_step = 1.0 / 300.0;
   crest_params crest;
   initial_strand_params initial;
   /// "pyramid" (free latents, the default) or "unet" (the research code's U-Net over a
@@ -125,6 +129,7 @@ struct reconstruction_session {
   Eigen::MatrixXi hair_F;
   double diagonal = 0;
   std::unique_ptr<mesh_distance_field> distance;
+  std::unique_ptr<grid_distance_field> volume_distance;  ///< null: the volume loss asks `distance`
   point_rows samples;
   // Guides.
   oriented_points guides_3d, guides_2d;
@@ -257,6 +262,12 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   // 3. distance and samples
   report_progress(progress, "distance field", 0, 1);
   s.distance = std::make_unique<mesh_distance_field>(s.hair_V, s.hair_F);
+  if (params.volume_grid_step > 0) {
+    const Eigen::Vector3d pad = Eigen::Vector3d::Constant(0.05 * s.diagonal);
+    s.volume_distance = std::make_unique<grid_distance_field>(*s.distance, s.hair_V.colwise().minCoeff().transpose() - pad,
+                                                              s.hair_V.colwise().maxCoeff().transpose() + pad,
+                                                              params.volume_grid_step * s.diagonal);
+  }
   const surface_samples pool = sample_surface(s.hair_V, s.hair_F, params.sample_pool, params.optimizer.seed ^ 0x73616d70ULL);
   s.samples = pool.positions;
   s.counts["samples"] = std::size_t(s.samples.rows());
@@ -355,7 +366,7 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   // 6. optimiser
   strand_optimizer_inputs in;
   in.codec = s.codec.get();
-  in.scan_distance = s.distance.get();
+  in.scan_distance = s.volume_distance ? static_cast<const distance_field*>(s.volume_distance.get()) : s.distance.get();
   in.scan_samples = &s.samples;
   in.field_3d = s.field_3d.get();
   in.field_2d = s.field_2d.get();

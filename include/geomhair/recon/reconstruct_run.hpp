@@ -84,6 +84,7 @@ inline json params_json(const reconstruct_params& p) {
   j["use_2d"] = p.use_2d;
   j["initialize_from_guides"] = p.initialize_from_guides;
   j["sample_pool"] = p.sample_pool;
+  j["volume_grid_step"] = p.volume_grid_step;
   json up = json::array(), front = json::array();
   for (int k = 0; k < 3; ++k) up.push_back(p.axes.up[k]), front.push_back(p.axes.front[k]);
   j["up"] = up;
@@ -259,6 +260,10 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   counts["initial_mean_length"] = s.initial.mean_length;
   counts["initial_encode_rms"] = s.initial.encode_rms;
   counts["diagonal"] = s.diagonal;
+  if (s.volume_distance) {
+    counts["volume_grid_step"] = s.volume_distance->step();
+    counts["volume_grid_corners_computed"] = s.volume_distance->corners_computed();
+  }
   report["counts"] = counts;
   json scalp_j = json::object();
   scalp_j["source"] = s.scalp_from_mesh ? "scalp mesh" : "head proxy";
