@@ -396,7 +396,7 @@ class ExportGeomhairStrands(bpy.types.Operator, ExportHelper):
 
 
 def menu_import(self, context):
-    self.layout.operator(ImportGeomhairStrands.bl_idname, text="geomhair strands (.hair .ply .data .usda)")
+    self.layout.operator(ImportGeomhairStrands.bl_idname, text="geomhair strands (.hair .ply .data .usda .tfx)")
 
 
 def menu_export(self, context):

@@ -47,6 +47,6 @@ int run_convert(geomhair_cli::arguments& args) {
 }
 
 geomhair_cli::registrar reg_convert{{"convert", "IN OUT [--up y|z] [--scale S] [--points-per-strand N]",
-                             "convert strands between .hair .ply .data .bin .obj .npy .usda", run_convert}};
+                             "convert strands between .hair .ply .data .bin .obj .npy .usda .tfx", run_convert}};
 
 }  // namespace

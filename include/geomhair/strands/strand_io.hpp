@@ -11,6 +11,7 @@
 /// | .obj  | OBJ polylines (`v` + `l`) | yes | yes |
 /// | .npy  | N x L x 3 float32 | yes | yes (uniform strands) |
 /// | .usda | USD BasisCurves | yes | yes |
+/// | .tfx  | AMD TressFX 4 (3 read) | yes | yes (resampled to a fixed count, see tfx_format.hpp) |
 
 #include <algorithm>
 #include <cctype>
@@ -24,14 +25,15 @@
 #include "obj_strands_format.hpp"
 #include "ply_strands_format.hpp"
 #include "strand_set.hpp"
+#include "tfx_format.hpp"
 #include "usc_data_format.hpp"
 #include "usda_format.hpp"
 
 namespace geomhair {
 
-enum class strand_format { hair, ply, usc_data, ct2hair, obj, npy, usda };
+enum class strand_format { hair, ply, usc_data, ct2hair, obj, npy, usda, tfx };
 
-/// The name of a format, as in the table above ("hair", "ply", "data", "bin", "obj", "npy", "usda").
+/// The name of a format, as in the table above ("hair", "ply", "data", "bin", "obj", "npy", "usda", "tfx").
 inline const char* strand_format_name(strand_format f) {
   switch (f) {
     case strand_format::hair: return "hair";
@@ -41,6 +43,7 @@ inline const char* strand_format_name(strand_format f) {
     case strand_format::obj: return "obj";
     case strand_format::npy: return "npy";
     case strand_format::usda: return "usda";
+    case strand_format::tfx: return "tfx";
   }
   return "?";
 }
@@ -58,7 +61,8 @@ inline strand_format strand_format_from_path(const std::string& path) {
   if (ext == "obj") return strand_format::obj;
   if (ext == "npy") return strand_format::npy;
   if (ext == "usda" || ext == "usd") return strand_format::usda;
-  throw error("unknown strand file extension '." + ext + "' (known: .hair .ply .data .bin .obj .npy .usda)", path);
+  if (ext == "tfx") return strand_format::tfx;
+  throw error("unknown strand file extension '." + ext + "' (known: .hair .ply .data .bin .obj .npy .usda .tfx)", path);
 }
 
 /// Options of `read_strands`.
@@ -81,6 +85,7 @@ inline strand_set read_strands(const std::string& path, const strand_read_option
     case strand_format::usc_data: return read_usc_data_bytes(b, path);
     case strand_format::ct2hair: return read_ct2hair_bytes(b, path);
     case strand_format::obj: return read_obj_strands_text(b, path);
+    case strand_format::tfx: return read_tfx_bytes(b, path);
     case strand_format::hair: throw error("not a HAIR file (the signature is not \"HAIR\")", error::at_offset(path, 0));
     case strand_format::ply: throw error("not a PLY file (no \"ply\" magic line)", error::at_offset(path, 0));
     case strand_format::npy: throw error("not a .npy file (bad magic)", error::at_offset(path, 0));
@@ -111,6 +116,7 @@ inline void write_strands(const std::string& path, const strand_set& set, const 
     case strand_format::obj: write_obj_strands(path, set); return;
     case strand_format::npy: write_npy_strands(path, set); return;
     case strand_format::usda: write_usda_strands(path, set); return;
+    case strand_format::tfx: write_tfx(path, set); return;
   }
 }
 
