@@ -15,13 +15,19 @@
 // Exit codes: 0 success; 1 a geomhair::error or any other failure (one line on stderr);
 // 2 bad arguments (usage_error). Every command accepts --threads T, --quiet and --help.
 
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#if !defined(_WIN32)
+#include <unistd.h>
+#endif
 
 #include <geomhair/core/error.hpp>
 #include <geomhair/core/file_io.hpp>
@@ -36,6 +42,112 @@ struct usage_error : std::runtime_error {
 };
 
 class arguments;
+
+/// Extensions of the formats each kind of output is written in (lower case, without the dot).
+inline const std::vector<std::string>& strand_extensions() {
+  static const std::vector<std::string> e{"hair", "ply", "data", "bin", "obj", "npy", "usda", "usd"};
+  return e;
+}
+inline const std::vector<std::string>& mesh_extensions() {
+  static const std::vector<std::string> e{"ply", "obj", "off"};
+  return e;
+}
+
+inline std::string lower_extension(const std::string& path) {
+  const std::size_t slash = path.find_last_of("/\\");
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
+  std::string ext = path.substr(dot + 1);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+/// Refuses (usage_error, exit 2) an output path before any work is done, so a bad path never
+/// leaves a partial set of outputs behind: `label` (the option) names it; the path must not be
+/// empty or a directory, its folder must exist and be writable, and its extension must be one
+/// of `extensions` (empty: any). Stale temporaries of it from a killed run are removed.
+inline void check_output_file(const std::string& label, const std::string& path,
+                              const std::vector<std::string>& extensions = {}) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw usage_error(label + ": empty output path");
+  if (!extensions.empty()) {
+    const std::string ext = lower_extension(path);
+    bool known = false;
+    std::string list;
+    for (const auto& e : extensions) {
+      known = known || e == ext;
+      list += (list.empty() ? "." : " .") + e;
+    }
+    if (!known)
+      throw usage_error(label + " " + path + ": " + (ext.empty() ? "no file extension" : "cannot write '." + ext + "' files") +
+                        " (expected " + list + ")");
+  }
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw usage_error(label + " " + path + ": is a directory, not a file");
+  const fs::path parent = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) throw usage_error(label + " " + path + ": the folder " + parent.string() + " does not exist");
+#if !defined(_WIN32)
+  if (::access(parent.c_str(), W_OK) != 0) throw usage_error(label + " " + path + ": the folder " + parent.string() + " is not writable");
+  if (fs::exists(path, ec) && ::access(path.c_str(), W_OK) != 0)
+    throw usage_error(label + " " + path + ": the file exists and is not writable");
+#endif
+  geomhair::remove_stale_temporaries(path);
+}
+
+/// Refuses an output folder before any work: it must be a writable folder, or not exist yet
+/// with a writable parent folder (it is created then).
+inline void check_output_folder(const std::string& label, const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw usage_error(label + ": empty output folder");
+  std::error_code ec;
+  fs::path folder(path);
+  if (fs::exists(folder, ec)) {
+    if (!fs::is_directory(folder, ec)) throw usage_error(label + " " + path + ": exists and is not a folder");
+  } else {
+    const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
+    if (!fs::is_directory(parent, ec))
+      throw usage_error(label + " " + path + ": the folder " + parent.string() + " does not exist");
+    folder = parent;
+  }
+#if !defined(_WIN32)
+  if (::access(folder.c_str(), W_OK) != 0) throw usage_error(label + " " + path + ": the folder " + folder.string() + " is not writable");
+#endif
+  // Leftovers of a run killed while writing its outputs here (and in previews/).
+  geomhair::remove_stale_temporaries_in(path);
+  geomhair::remove_stale_temporaries_in((fs::path(path) / "previews").string());
+}
+
+/// True when an error's location is a library function's name ("look_at", "nn::unet") rather
+/// than a file, a line or an option: such messages get the user's file attached.
+inline bool internal_location(const std::string& where) {
+  if (where.empty()) return true;
+  for (char c : where)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == ':')) return false;
+  return true;
+}
+
+/// Runs `f`, naming `path` in any `geomhair::error` it throws that does not name a file already
+/// (e.g. a degenerate mesh found while sampling it).
+template <class F>
+auto about_file(const std::string& path, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const geomhair::error& e) {
+    if (!internal_location(e.where())) throw;
+    throw geomhair::error(e.message(), path);
+  }
+}
+
+/// Runs `f` and turns a `geomhair::error` it throws into a usage_error (exit 2) naming `option`:
+/// for library parsers of option values (style names, axes, ...).
+template <class F>
+auto option_value(const std::string& option, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const geomhair::error& e) {
+    throw usage_error("option " + option + ": " + e.message());
+  }
+}
 
 struct command {
   std::string name;
@@ -165,6 +277,30 @@ class arguments {
     throw usage_error("option " + name + " must be one of " + list + ", got '" + v + "'");
   }
 
+  /// The output file of `option` ("" when not given), checked by check_output_file before any
+  /// work; two outputs naming the same file are refused too.
+  std::string output_file(const std::string& option, const std::vector<std::string>& extensions = {}) {
+    if (!has(option)) return {};
+    const std::string path = get(option);
+    check_output_file(option, path, extensions);
+    note_output(option, path);
+    return path;
+  }
+  /// The positional output `i`, checked like output_file.
+  std::string output_positional(std::size_t i, const std::string& label, const std::vector<std::string>& extensions = {}) {
+    const std::string path = positional(i);
+    check_output_file(label, path, extensions);
+    note_output(label, path);
+    return path;
+  }
+  /// The output folder of `option` ("" when not given), checked by check_output_folder.
+  std::string output_folder(const std::string& option) {
+    if (!has(option)) return {};
+    const std::string path = get(option);
+    check_output_folder(option, path);
+    return path;
+  }
+
   const std::vector<std::string>& positionals() const { return positionals_; }
   const std::string& positional(std::size_t i) const {
     if (i >= positionals_.size()) throw usage_error("missing argument; usage: geomhair " + command_ + " " + usage_);
@@ -232,6 +368,17 @@ class arguments {
   std::map<std::string, std::string> values_;
   std::vector<std::string> positionals_;
   std::optional<geomhair::progress_bar> bar_;
+  std::map<std::string, std::string> outputs_;  // canonical path -> option
+
+  void note_output(const std::string& label, const std::string& path) {
+    std::error_code ec;
+    std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
+    const std::string key = ec ? path : canonical.string();
+    auto it = outputs_.find(key);
+    if (it != outputs_.end() && it->second != label)
+      throw usage_error(label + " and " + it->second + " name the same file " + path);
+    outputs_[key] = label;
+  }
 };
 
 }  // namespace geomhair_cli

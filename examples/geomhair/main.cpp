@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <new>
 #include <string>
 #include <vector>
@@ -53,6 +54,21 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "geomhair %s: %s\n", name.c_str(), e.what());
     return 2;
   } catch (const geomhair::error& e) {
+    // A message located in a library function rather than a file names the command's input
+    // files instead (the positionals that are files).
+    if (geomhair_cli::internal_location(e.where())) {
+      std::string files;
+      for (const auto& p : args.positionals()) {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(p, ec)) files += (files.empty() ? "" : ", ") + p;
+      }
+      if (!files.empty()) {
+        std::fprintf(stderr, "geomhair %s: error: %s: %s\n", name.c_str(), files.c_str(), e.message().c_str());
+        return 1;
+      }
+      std::fprintf(stderr, "geomhair %s: error: %s\n", name.c_str(), e.message().c_str());
+      return 1;
+    }
     std::fprintf(stderr, "geomhair %s: error: %s\n", name.c_str(), e.what());
     return 1;
   } catch (const std::bad_alloc&) {

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include <geomhair/core/json.hpp>
+#include <geomhair/nn/safetensors.hpp>
 
 namespace {
 
@@ -108,6 +109,21 @@ TEST_CASE("driver: reconstruct --resume after a stop or a kill gives the uninter
   CHECK(bytes(dir / "kill/strands.hair") == full);
   // Other settings refuse the checkpoint.
   CHECK(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "kill") + tiny + " --resume --lr 0.5 > /dev/null 2>&1") != 0);
+  // A damaged checkpoint (NaN latent, negative Adam second moment) is refused on load, naming it.
+  const std::string checkpoint = dir / "stop/checkpoint.safetensors";
+  REQUIRE(std::filesystem::exists(checkpoint));
+  const geomhair::nn::safetensors_content saved = geomhair::nn::read_safetensors(checkpoint);
+  for (const char* damage : {"latents", "adam_v"}) {
+    auto tensors = saved.tensors;
+    for (auto& t : tensors)
+      if (t.first == damage) t.second.data()[0] = std::string(damage) == "latents" ? std::nanf("") : -1.0f;
+    geomhair::nn::write_safetensors(checkpoint, tensors, saved.metadata);
+    CHECK(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "stop") + tiny + " --resume", &out) == 1);
+    CHECK_MESSAGE(out.find(checkpoint + ": ") != std::string::npos, out);
+    CHECK_MESSAGE(out.find(std::string(damage) == "latents" ? "latent value 0 is not finite" : "Adam second moment 0") !=
+                      std::string::npos,
+                  out);
+  }
 }
 
 TEST_CASE("driver: bad input gives a clear error") {

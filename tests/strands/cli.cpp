@@ -40,7 +40,7 @@ TEST_CASE("cli synth: strands, head, scan mesh and hair map, deterministic") {
   CHECK(geomhair::read_file(dir / "map.npz").size() > 256 * 256 * 12);
   REQUIRE(cli("synth --style curly --seed 7 --strands 300 --length short -o " + (dir / "again.hair") + " --quiet") == 0);
   CHECK(geomhair::read_file(dir / "gt.hair") == geomhair::read_file(dir / "again.hair"));
-  CHECK(cli("synth --style mohawk --seed 1 -o " + (dir / "x.hair"), &out) == 1);
+  CHECK(cli("synth --style mohawk --seed 1 -o " + (dir / "x.hair"), &out) == 2);  // a bad argument value
   CHECK(out.find("unknown hairstyle 'mohawk'") != std::string::npos);
   CHECK(cli("synth --style bun -o " + (dir / "x.hair"), &out) == 2);
   CHECK(out.find("--seed") != std::string::npos);
@@ -76,8 +76,8 @@ TEST_CASE("cli convert and info: formats, axes, scale, resampling, JSON") {
   CHECK(j.at("bounding_box").at("min").size() == 3);
   CHECK(j.at("length").contains("mean"));
   CHECK(j.at("segment_length").contains("max"));
-  CHECK(cli("convert " + (dir / "in.hair") + " " + (dir / "x.abc"), &out) == 1);
-  CHECK(out.find("unknown strand file extension") != std::string::npos);
+  CHECK(cli("convert " + (dir / "in.hair") + " " + (dir / "x.abc"), &out) == 2);
+  CHECK(out.find("cannot write '.abc' files") != std::string::npos);
   CHECK(cli("convert " + (dir / "in.hair") + " " + (dir / "x.ply") + " --up x", &out) == 2);
   CHECK(cli("info " + (dir / "missing.hair"), &out) == 1);
   geomhair_test::write_text(dir / "bad.data", "xx");
@@ -147,9 +147,9 @@ TEST_CASE("cli scan-mesh and preview") {
   REQUIRE(cli("preview " + (dir / "p.obj") + " -o " + (dir / "x.png") + " --up x --front -y --views front,back --size 64 --quiet") == 0);
   const geomhair::byte_image xi = geomhair::read_image(dir / "x.png");
   CHECK(xi.width == 128);
-  CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --up x --front -x", &out) == 1);
+  CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --up x --front -x", &out) == 2);
   CHECK(out.find("must differ") != std::string::npos);
-  CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --front up", &out) == 1);
+  CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --front up", &out) == 2);
   CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --views left", &out) == 2);
   CHECK(cli("preview " + (dir / "p.obj"), &out) == 2);
 }
@@ -188,8 +188,8 @@ TEST_CASE("cli scan-mesh --strands-out: the densified strands the scan is made o
   const geomhair::strand_set usda = geomhair::read_strands(dir / "g.usda");
   REQUIRE(usda.counts == guides.counts);
   CHECK((usda.points - guides.points).cwiseAbs().maxCoeff() < 1e-6);
-  CHECK(cli("scan-mesh " + (dir / "g.hair") + " -o " + (dir / "s3.ply") + " --strands-out " + (dir / "g.abc"), &out) == 1);
-  CHECK(out.find("unknown strand file extension") != std::string::npos);
+  CHECK(cli("scan-mesh " + (dir / "g.hair") + " -o " + (dir / "s3.ply") + " --strands-out " + (dir / "g.abc"), &out) == 2);
+  CHECK(out.find("cannot write '.abc' files") != std::string::npos);
   CHECK(!std::filesystem::exists(dir / "s3.ply"));
 }
 

@@ -22,7 +22,9 @@ int run_codec_fit(geomhair_cli::arguments& args) {
   args.flag_option("--no-rotate", "do not turn training strands about their root normal");
   args.value_option("--seed", "S", "seed of the rotations (default 7)");
   if (!args.parse(0, 0)) return 0;
-  const std::string out = args.require("--output");
+  args.require("--output");
+  const std::string out = args.output_file("--output", {"safetensors"});
+  args.output_file("--header", {"hpp", "h"});
   geomhair::codec_fit_params p;
   p.components = int(args.integer("--components", 64, 1, 297));
   p.strands_per_hairstyle = int(args.integer("--strands", 1500, 10, 1000000));

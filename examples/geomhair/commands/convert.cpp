@@ -18,7 +18,8 @@ int run_convert(geomhair_cli::arguments& args) {
                     "points per strand of vertex-only inputs (default 100); when given, the output is resampled "
                     "to N points per strand (and a .ply output is a vertex-only point cloud)");
   if (!args.parse(2, 2)) return 0;
-  const std::string in = args.positional(0), out = args.positional(1);
+  const std::string in = args.positional(0);
+  const std::string out = args.output_positional(1, "output", geomhair_cli::strand_extensions());
   const std::string up = args.choice("--up", {"y", "z"}, "");
   const double scale = args.number("--scale", 1.0, 1e-300, 1e300);
   const int points = int(args.integer("--points-per-strand", geomhair::default_points_per_strand, 2, 1000000));

@@ -26,7 +26,10 @@ int run_crest_lines(geomhair_cli::arguments& args) {
   args.flag_option("--fixed-scale", "no noise-adaptive neighbourhoods: fit 2 rings (or --neighbours) everywhere");
   if (!args.parse(1, 1)) return 0;
   const std::string input = args.positional(0);
-  const std::string output = args.require("--output");
+  args.require("--output");
+  const std::string output = args.output_file("--output", {"ply"});
+  args.output_file("--json", {"json"});
+  args.output_file("--orientations", {"ply"});
 
   geomhair::crest_params params;
   params.filter.min_strength = args.number("--min-strength", params.filter.min_strength, 0, 1e12);

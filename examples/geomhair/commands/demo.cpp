@@ -33,18 +33,20 @@ int run_demo(geomhair_cli::arguments& args) {
   if (!args.parse(0, 0)) return 0;
   namespace fs = std::filesystem;
   geomhair::stopwatch clock;
-  const std::string out = args.require("--output");
+  args.require("--output");
   const bool quick = args.has("--quick");
-  fs::create_directories(fs::path(out) / "input");
-  fs::create_directories(fs::path(out) / "previews");
-
+  // Every argument is checked before the output folder is made.
   geomhair::synthetic_scan_params sp;
-  sp.hair.style = geomhair::hairstyle_from_name(args.get("--style", "wavy"));
-  sp.hair.length = geomhair::hair_length_from_name(args.get("--length", "medium"));
+  sp.hair.style = geomhair_cli::option_value("--style", [&] { return geomhair::hairstyle_from_name(args.get("--style", "wavy")); });
+  sp.hair.length = geomhair::hair_length_from_name(args.choice("--length", {"short", "medium", "long"}, "medium"));
   sp.hair.seed = std::uint64_t(args.integer("--hair-seed", 7, 0));
   sp.hair.strands = int(args.integer("--hair-strands", quick ? 3000 : 10000, 100, 1000000));
   // metres: a 1 mm grid (the scan default) gives ~1M faces
   sp.scan.voxel = args.number("--voxel", quick ? 0.004 : 0.003, 0, 1);
+  (void)recon_cli::check_options(args);
+  const std::string out = args.output_folder("--output");
+  fs::create_directories(fs::path(out) / "input");
+  fs::create_directories(fs::path(out) / "previews");
   auto& bar = args.progress();
   const geomhair::synthetic_scan syn = geomhair::make_synthetic_scan(sp, bar.callback());
   const std::string in = out + "/input/";

@@ -16,8 +16,13 @@ int run_eval(geomhair_cli::arguments& args) {
   args.flag_option("--bidirectional", "compare directions up to sign (root-to-tip order unknown)");
   args.value_option("--json", "OUT", "also write the metrics as JSON");
   if (!args.parse(2, 2)) return 0;
+  args.output_file("--json", {"json"});
   const geomhair::strand_set pred = geomhair::read_strands(args.positional(0));
   const geomhair::strand_set gt = geomhair::read_strands(args.positional(1));
+  // Against no ground truth every score is zero: refused rather than reported as a result.
+  if (gt.num_points() == 0) throw geomhair::error("the ground truth holds no strands: nothing to evaluate against", args.positional(1));
+  if (pred.num_points() == 0)
+    std::fprintf(stderr, "geomhair eval: warning: %s holds no strands: precision and recall are 0\n", args.positional(0).c_str());
   geomhair::strand_metrics_options o;
   o.mm_per_unit = args.number("--mm-per-unit", 1000.0, 1e-300, 1e300);
   o.bidirectional = args.has("--bidirectional");

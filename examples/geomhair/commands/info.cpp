@@ -14,6 +14,7 @@ namespace {
 int run_info(geomhair_cli::arguments& args) {
   args.value_option("--json", "OUT", "also write the summary as JSON");
   if (!args.parse(1, 1)) return 0;
+  args.output_file("--json", {"json"});
   const std::string path = args.positional(0);
   const geomhair::strand_set set = geomhair::read_strands(path);
   const geomhair::strand_summary s = geomhair::summarize_strands(set);

@@ -22,6 +22,7 @@ int run_mesh_info(geomhair_cli::arguments& args) {
   args.value_option("--json", "OUT", "also write the summary as JSON to OUT");
   args.value_option("--weld", "TOL", "merge vertices closer than TOL (absolute; 0: exact duplicates) before building");
   if (!args.parse(1, 1)) return 0;
+  args.output_file("--json", {"json"});
   const std::string path = args.positional(0);
   geomhair::halfedge_mesh_options options;
   if (args.has("--weld")) {

@@ -61,7 +61,9 @@ int run_orient2d(geomhair_cli::arguments& args) {
   args.value_option("--debug", "DIR", "write per view: render, edge map, skeleton and paths coloured by angle (PNG)");
   if (!args.parse(1, 1)) return 0;
   const std::string input = args.positional(0);
-  const std::string output = args.require("--output");
+  args.require("--output");
+  const std::string output = args.output_file("--output", {"ply"});
+  const std::string debug = args.output_folder("--debug");
 
   geomhair::multiview_params params;
   params.rig.views = int(args.integer("--views", params.rig.views, 1, 10000));
@@ -75,17 +77,16 @@ int run_orient2d(geomhair_cli::arguments& args) {
     params.rig.up = Eigen::Vector3d::UnitZ();
     params.rig.front = -Eigen::Vector3d::UnitY();
   }
-  const std::string debug = args.get("--debug");
+  auto& bar = args.progress();
+  const geomhair::progress_callback progress = bar.callback();
+  const geomhair::mesh_arrays mesh = geomhair::read_mesh(input);
+  if (mesh.F.rows() == 0) throw geomhair::error("the mesh has no faces", input);
+  // The debug folder is created once the input is known to be good.
   if (!debug.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(debug, ec);
     if (ec) throw geomhair::error("cannot create the debug folder: " + ec.message(), debug);
   }
-
-  auto& bar = args.progress();
-  const geomhair::progress_callback progress = bar.callback();
-  const geomhair::mesh_arrays mesh = geomhair::read_mesh(input);
-  if (mesh.F.rows() == 0) throw geomhair::error("the mesh has no faces", input);
   geomhair::stopwatch clock;
   const Eigen::MatrixXd N = geomhair::vertex_normals(mesh.V, mesh.F);
   const geomhair::edge_detector detector =

@@ -20,7 +20,9 @@ int run_preview(geomhair_cli::arguments& args) {
   args.value_option("--up", "x|y|z", "up axis of the data (default: the file's, else y)");
   args.value_option("--front", "AXIS", "where the face looks: +x -x +y -y +z -z (default +z for y or x up, -y for z up)");
   if (!args.parse(1, 1)) return 0;
-  const std::string out = args.require("-o");
+  args.require("-o");
+  // Pictures are PNG: another extension (p.jpg) would put PNG bytes under a misleading name.
+  const std::string out = args.output_file("-o", {"png"});
   const geomhair::strand_set set = geomhair::read_strands(args.positional(0));
   geomhair::strand_preview_options o;
   o.size = int(args.integer("--size", 512, 16, 8192));
@@ -28,7 +30,9 @@ int run_preview(geomhair_cli::arguments& args) {
   if (!up.empty()) o.up_axis = up[0];
   o.front = args.get("--front");
   // A bad axis fails here, before any rendering.
-  (void)geomhair::head_frame_axes(up.empty() ? std::string(1, set.up_axis == 'z' ? 'z' : 'y') : up, o.front);
+  (void)geomhair_cli::option_value("--front", [&] {
+    return geomhair::head_frame_axes(up.empty() ? std::string(1, set.up_axis == 'z' ? 'z' : 'y') : up, o.front);
+  });
   if (args.has("--views")) {
     o.views.clear();
     std::stringstream list(args.get("--views"));
@@ -47,7 +51,7 @@ int run_preview(geomhair_cli::arguments& args) {
     V = head.V;
     F = head.F;
   }
-  geomhair::write_strand_preview(out, set, V, F, o);
+  geomhair_cli::about_file(args.positional(0), [&] { geomhair::write_strand_preview(out, set, V, F, o); });
   if (!args.quiet()) std::printf("wrote %s (%zu views of %zu strands)\n", out.c_str(), o.views.size(), set.num_strands());
   return 0;
 }

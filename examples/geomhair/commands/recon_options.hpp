@@ -17,6 +17,9 @@ namespace recon_cli {
 /// Declares the reconstruction options (both commands).
 void declare_options(geomhair_cli::arguments& args);
 
+/// Checks the reconstruction options (usage_error on a bad one) without running anything.
+bool check_options(const geomhair_cli::arguments& args);
+
 struct run_outcome {
   geomhair::strand_set strands;
   bool stopped = false;  ///< --stop-after was reached (no outputs)

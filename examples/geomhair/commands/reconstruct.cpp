@@ -42,8 +42,9 @@ int run_reconstruct(geomhair_cli::arguments& args) {
   if (!args.parse(1, 1)) return 0;
   const std::string scan_path = args.positional(0);
   geomhair::reconstruct_run_options o = recon_cli::pipeline_run_options(args);
-  o.output_dir = args.require("--output");
+  args.require("--output");
   const double scale = args.number("--scale", 1.0, 1e-12, 1e12);
+  o.output_dir = args.output_folder("--output");
   geomhair::mesh_arrays scan = geomhair::read_mesh(scan_path);
   geomhair::mesh_arrays scalp;
   if (args.has("--scalp")) scalp = geomhair::read_mesh(args.get("--scalp"));
@@ -58,7 +59,9 @@ int run_reconstruct(geomhair_cli::arguments& args) {
   o.settings["scan"] = scan_path;
   o.settings["scalp_mesh"] = args.has("--scalp") ? args.get("--scalp") : std::string();
   o.settings["scale"] = scale;
-  const geomhair::reconstruct_run_result r = geomhair::run_reconstruction(scan, args.has("--scalp") ? &scalp : nullptr, o, args.progress().callback());
+  const geomhair::reconstruct_run_result r = geomhair_cli::about_file(scan_path, [&] {
+    return geomhair::run_reconstruction(scan, args.has("--scalp") ? &scalp : nullptr, o, args.progress().callback());
+  });
   if (r.stopped) {
     std::printf("stopped after iteration %lld as asked; continue with --resume\n", o.stop_after);
     return 0;
@@ -78,6 +81,11 @@ geomhair_cli::registrar reg_reconstruct{
 namespace recon_cli {
 
 void declare_options(geomhair_cli::arguments& args) { declare_reconstruct_options(args); }
+
+bool check_options(const geomhair_cli::arguments& args) {
+  (void)pipeline_run_options(args);
+  return true;
+}
 
 run_outcome run_demo_reconstruction(const geomhair_cli::arguments& args, const geomhair::mesh_arrays& scan,
                                     const geomhair::mesh_arrays* scalp, const std::string& out, bool quick,

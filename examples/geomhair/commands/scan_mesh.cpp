@@ -25,9 +25,10 @@ int run_scan_mesh(geomhair_cli::arguments& args) {
   args.value_option("--strands-out", "FILE",
                     "also write the strands the scan is made of (after --densify; any strand format by extension)");
   if (!args.parse(1, 1)) return 0;
-  const std::string out = args.require("-o");
-  // An unknown --strands-out extension fails before the (long) scan, not after it.
-  if (args.has("--strands-out")) (void)geomhair::strand_format_from_path(args.get("--strands-out"));
+  args.require("-o");
+  // Every output path is checked before the (long) scan, not after it.
+  const std::string out = args.output_file("-o", geomhair_cli::mesh_extensions());
+  args.output_file("--strands-out", geomhair_cli::strand_extensions());
   geomhair::strand_set strands = geomhair::read_strands(args.positional(0));
   const std::uint64_t seed = std::uint64_t(args.integer("--seed", 0, 0));
   if (args.has("--densify")) {

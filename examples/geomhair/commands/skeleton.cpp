@@ -19,7 +19,9 @@ int run_skeleton(geomhair_cli::arguments& args) {
   args.value_option("--skeleton", "SKEL.png", "the skeleton as an 8-bit PNG: 255 on the skeleton, 0 elsewhere");
   if (!args.parse(1, 1)) return 0;
   const std::string input = args.positional(0);
-  const std::string output = args.require("--output");
+  args.require("--output");
+  const std::string output = args.output_file("--output", {"json"});
+  args.output_file("--skeleton", {"png"});
 
   // Any non-zero pixel of the first channel is foreground (read as floats, so 16-bit images
   // keep their small values).

@@ -56,16 +56,25 @@ int run_synth(geomhair_cli::arguments& args) {
   args.value_option("--voxel", "M", "scan mesh grid spacing in metres (default: about 1.1 mm)");
   if (!args.parse(0, 0)) return 0;
   geomhair::hairstyle_options o;
-  o.style = geomhair::hairstyle_from_name(args.require("--style"));
+  o.style = geomhair_cli::option_value("--style", [&] { return geomhair::hairstyle_from_name(args.require("--style")); });
   o.seed = std::uint64_t(args.integer("--seed", 0, 0));
   if (!args.has("--seed")) throw geomhair_cli::usage_error("option --seed is required");
   o.strands = int(args.integer("--strands", 10000, 1, 10000000));
   o.length = geomhair::hair_length_from_name(args.choice("--length", {"short", "medium", "long"}, "medium"));
-  const std::string out = args.require("-o");
+  args.require("-o");
   const bool on_mesh = args.has("--scalp");
+  // Every argument and output path is checked before anything is computed or written.
+  const std::string out = args.output_file("-o", geomhair_cli::strand_extensions());
+  if (!on_mesh) args.output_file("--head", geomhair_cli::mesh_extensions());
+  args.output_file("--scan", geomhair_cli::mesh_extensions());
+  args.output_file("--hair-map", {"npz"});
+  const double voxel_m = args.number("--voxel", 0.0, 1e-5, 1.0);
+  if (args.has("--voxel") && !args.has("--scan")) throw geomhair_cli::usage_error("--voxel needs --scan");
   const char up = on_mesh ? args.choice("--up", {"x", "y", "z"}, "y")[0] : args.choice("--up", {"y", "z"}, "y")[0];
   const std::string unit = args.choice("--mesh-unit", {"m", "cm", "mm"}, "");
   if (!on_mesh && (!unit.empty() || args.has("--front"))) throw geomhair_cli::usage_error("--mesh-unit and --front need --scalp");
+  const geomhair::head_frame axes = geomhair_cli::option_value(
+      "--front", [&] { return geomhair::head_frame_axes(std::string(1, up), args.get("--front")); });
   auto& bar = args.progress();
   const geomhair::head_proxy head;
   const geomhair::ellipsoid_scalp scalp(head);
@@ -80,11 +89,13 @@ int run_synth(geomhair_cli::arguments& args) {
     mpu = synth_metres_per_unit(unit, head_mesh.V);
     // Grown in metres (the style's lengths), written in the meshes' units.
     const Eigen::MatrixXd scalp_m = scalp_mesh.V * mpu, head_m = head_mesh.V * mpu;
-    const geomhair::head_frame frame =
-        geomhair::mesh_head_frame(scalp_m, geomhair::head_frame_axes(std::string(1, up), args.get("--front")));
-    const geomhair::mesh_head_model head_model(head_m, head_mesh.F, frame);
-    const geomhair::mesh_scalp_model scalp_model(scalp_m, scalp_mesh.F, scalp_mesh.UV, frame.center);
-    strands = geomhair::generate_hairstyle(head_model, scalp_model, o, bar.callback());
+    // Problems found in the meshes (empty, flat, no area) name the scalp mesh.
+    strands = geomhair_cli::about_file(args.get("--scalp"), [&] {
+      const geomhair::head_frame frame = geomhair::mesh_head_frame(scalp_m, axes);
+      const geomhair::mesh_head_model head_model(head_m, head_mesh.F, frame);
+      const geomhair::mesh_scalp_model scalp_model(scalp_m, scalp_mesh.F, scalp_mesh.UV, frame.center);
+      return geomhair::generate_hairstyle(head_model, scalp_model, o, bar.callback());
+    });
     if (mpu != 1.0) geomhair::scale_strands(strands, 1.0 / mpu);
   } else {
     strands = geomhair::generate_hairstyle(head, scalp, o, bar.callback());
@@ -105,7 +116,7 @@ int run_synth(geomhair_cli::arguments& args) {
   }
   if (args.has("--scan")) {
     geomhair::scan_mesh_options so;
-    so.voxel = args.number("--voxel", 0.0, 1e-5, 1.0) / mpu;
+    so.voxel = voxel_m / mpu;
     so.seed = o.seed;
     Eigen::MatrixXd V;
     Eigen::MatrixXi F;

@@ -15,8 +15,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -24,24 +27,49 @@
 #include <string_view>
 #include <system_error>
 #include <type_traits>
+#include <vector>
 
 #if defined(_WIN32)
 #include <process.h>
 #else
+#include <signal.h>
+#include <sys/types.h>
 #include <unistd.h>
 #endif
 
 #include "error.hpp"
+#include "limits.hpp"
 
 namespace geomhair {
 
-/// The whole file as bytes. Throws `error` naming the file when it cannot be opened or read.
+/// Throws `error` naming `path` unless it names a readable regular file (not a directory)
+/// whose size is within `limits::max_file_bytes()`; returns the size. Called by every reader
+/// before it allocates for the file.
+inline std::uint64_t check_readable_file(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw error("cannot open file for reading (no such file)", path);
+  if (std::filesystem::is_directory(status)) throw error("is a directory, not a file", path);
+  if (!std::filesystem::is_regular_file(status)) {
+    // FIFOs and devices have no size to check: refuse them rather than read without bound.
+    throw error("is not a regular file", path);
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw error("cannot determine the file size", path);
+  limits::check_file_bytes(std::uint64_t(size), path);
+  return std::uint64_t(size);
+}
+
+/// The whole file as bytes. Throws `error` naming the file when it cannot be opened or read,
+/// is a directory, or is larger than `limits::max_file_bytes()`.
 inline std::string read_file(const std::string& path) {
+  check_readable_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw error("cannot open file for reading", path);
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
   if (size < 0) throw error("cannot determine the file size", path);
+  limits::check_file_bytes(std::uint64_t(size), path);
   in.seekg(0, std::ios::beg);
   std::string data(static_cast<std::size_t>(size), '\0');
   if (size > 0 && !in.read(&data[0], size)) throw error("read failed", path);
@@ -246,6 +274,55 @@ class text_cursor {
   std::size_t line_;
 };
 
+/// Removes leftovers `<path>.tmp-<PID>` of `atomic_file` whose process is no longer running
+/// (a run killed while writing `path`); temporaries of live processes are left alone. Returns
+/// how many were removed. Called by `atomic_file` and by the driver before it starts work.
+inline std::size_t remove_stale_temporaries(const std::string& path) {
+#if defined(_WIN32)
+  (void)path;
+  return 0;
+#else
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path target(path);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string prefix = target.filename().string() + ".tmp-";
+  if (target.filename().empty() || !fs::is_directory(folder, ec)) return 0;
+  std::size_t removed = 0;
+  fs::directory_iterator it(folder, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::strtol(digits.c_str(), nullptr, 10);
+    if (pid <= 0 || pid == long(getpid())) continue;
+    if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to judge)
+    std::error_code rm;
+    if (fs::is_regular_file(it->path(), rm) && fs::remove(it->path(), rm)) ++removed;
+  }
+  return removed;
+#endif
+}
+
+/// Removes every stale `*.tmp-<PID>` leftover (see `remove_stale_temporaries`) in `folder`:
+/// for an output folder whose files are all the caller's own. Returns how many were removed.
+inline std::size_t remove_stale_temporaries_in(const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return 0;
+  std::vector<std::string> targets;
+  fs::directory_iterator it(folder, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const std::size_t at = name.rfind(".tmp-");
+    if (at != std::string::npos && at > 0) targets.push_back((fs::path(folder) / name.substr(0, at)).string());
+  }
+  std::size_t removed = 0;
+  for (const auto& t : targets) removed += remove_stale_temporaries(t);
+  return removed;
+}
+
 /// A file written to a temporary name beside `path` and renamed over it by `commit()`.
 /// Destroyed without commit (e.g. by an exception), it removes the temporary file.
 class atomic_file {
@@ -256,6 +333,7 @@ class atomic_file {
     std::ostringstream name;
     name << path_ << ".tmp-" << process_id();
     temp_path_ = name.str();
+    remove_stale_temporaries(path_);
     stream_.open(temp_path_, std::ios::binary | std::ios::trunc);
     if (!stream_) throw error("cannot open file for writing", path_);
   }

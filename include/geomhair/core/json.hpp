@@ -260,7 +260,9 @@ class json {
       return false;
     }
     json value(int depth) {
-      if (depth > 512) fail("JSON nesting is too deep");
+      if (std::uint64_t(depth) > limits::max_nesting_depth())
+        fail("JSON nesting is deeper than the limit of " + std::to_string(limits::max_nesting_depth()) +
+             " levels (set GEOMHAIR_MAX_NESTING_DEPTH to raise it)");
       if (pos >= text.size()) fail("unexpected end of JSON");
       const char c = text[pos];
       if (c == '{') return object_value(depth);

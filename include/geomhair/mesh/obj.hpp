@@ -58,7 +58,8 @@ inline mesh_arrays parse_obj(std::string_view text, const std::string& path, con
     if (!detail::parse_integer(token, i)) lines.fail(std::string(what) + " index is not an integer: " + detail::quote_token(token));
     if (i == 0) lines.fail(std::string(what) + " index 0 (OBJ indices start at 1)");
     if (i < 0) {
-      if (-i > static_cast<long long>(count))
+      // Compared as i < -count: negating i itself overflows for -2^63.
+      if (i < -static_cast<long long>(count))
         lines.fail(std::string(what) + " index " + std::to_string(i) + " refers before the first of the " +
                    std::to_string(count) + " defined so far");
       return static_cast<long long>(count) + i;
@@ -67,10 +68,13 @@ inline mesh_arrays parse_obj(std::string_view text, const std::string& path, con
     return i - 1;
   };
   std::vector<int> face;
+  const std::size_t max_elements = std::size_t(limits::max_mesh_elements());
   while (lines.next(line)) {
     std::string_view rest = line;
     const std::string_view key = detail::next_token(rest);
     if (key == "v") {
+      if (positions.size() / 3 >= max_elements)
+        limits::check_mesh_elements(positions.size() / 3 + 1, "vertex count", lines.path());
       for (const char* c : {"x coordinate", "y coordinate", "z coordinate"}) positions.push_back(number(rest, c));
     } else if (key == "vt") {
       texcoords.push_back(number(rest, "texture u"));
@@ -105,6 +109,7 @@ inline mesh_arrays parse_obj(std::string_view text, const std::string& path, con
       if (face.size() < 3) lines.fail("a face needs at least 3 corners, got " + std::to_string(face.size()));
       if (corner_v.size() >= std::size_t(std::numeric_limits<int>::max())) lines.fail("too many face corners");
       if (forward) forward_faces.emplace_back(corner_v.size() - face.size(), lines.line());
+      if (polys.size() >= max_elements) limits::check_mesh_elements(polys.size() + 1, "face count", lines.path());
       polys.add(face.data(), int(face.size()));
     } else if (key.size() > 16 || !std::all_of(key.begin(), key.end(), [](char c) {
                  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';

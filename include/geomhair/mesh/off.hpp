@@ -61,6 +61,8 @@ inline mesh_arrays parse_off(std::string_view text, const std::string& path) {
   if (counts[1] > (room - 6 * counts[0]) / 8 + 1)
     lines.fail("face count " + std::to_string(counts[1]) + " is larger than the file can hold");
   const std::size_t nv = std::size_t(counts[0]), nf = std::size_t(counts[1]);
+  limits::check_mesh_elements(nv, "vertex count", lines.path());
+  limits::check_mesh_elements(nf, "face count", lines.path());
   if (nv >= std::size_t(std::numeric_limits<int>::max())) lines.fail("too many vertices");
   mesh_arrays m;
   m.V.resize(Eigen::Index(nv), 3);

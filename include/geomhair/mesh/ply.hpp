@@ -41,6 +41,7 @@
 
 #include <Eigen/Core>
 
+#include "../core/limits.hpp"
 #include "../core/error.hpp"
 #include "../core/file_io.hpp"
 #include "detail/huge_pages.hpp"
@@ -388,6 +389,11 @@ struct ply_read_options {
     std::string element, property, referenced_element;
   };
   std::vector<index_check> indices;
+  /// Largest count of any element, checked right after the header (before the body is read);
+  /// 0: no limit beyond the file's size. `limit_variable` names the environment variable that
+  /// raises it in the error (see core/limits.hpp).
+  std::uint64_t max_element_count = 0;
+  const char* limit_variable = "GEOMHAIR_MAX_MESH_ELEMENTS";
 };
 
 namespace detail {
@@ -744,6 +750,10 @@ inline void read_ply_ascii_element(text_cursor& text, std::size_t remaining_byte
 inline ply_data parse_ply(std::string_view bytes, const std::string& path, const ply_read_options& options = {}) {
   byte_reader reader(bytes, path);
   ply_data ply = detail::parse_ply_header(reader, path);
+  if (options.max_element_count > 0)
+    for (const auto& e : ply.elements)
+      limits::check(e.count, options.max_element_count, ("count of element '" + e.name + "'").c_str(),
+                    options.limit_variable, path);
   const auto plans = detail::plan_ply(ply, options);
   if (ply.format == ply_format::ascii) {
     text_cursor text(bytes.substr(reader.offset()), path, reader.line() + 1);

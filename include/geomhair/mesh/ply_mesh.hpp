@@ -86,6 +86,7 @@ inline ply_read_options ply_mesh_read_options() {
   ply_read_options options;
   options.finite = {{"vertex", "x"}, {"vertex", "y"}, {"vertex", "z"}};
   options.indices = {{"face", "vertex_indices", "vertex"}, {"face", "vertex_index", "vertex"}};
+  options.max_element_count = limits::max_mesh_elements();
   return options;
 }
 

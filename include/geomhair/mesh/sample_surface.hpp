@@ -36,7 +36,7 @@ inline surface_samples sample_surface(const Eigen::MatrixXd& V, const Eigen::Mat
   std::vector<double> cumulative(std::size_t(F.rows()));
   double total = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) cumulative[std::size_t(f)] = (total += areas[f]);
-  if (!(total > 0) || !std::isfinite(total)) throw error("the mesh has no area to sample", "sample_surface");
+  if (!(total > 0) || !std::isfinite(total)) throw error("the mesh has no area to sample points on (every face is degenerate)");
   const Eigen::MatrixXd normals = face_normals(V, F);
   surface_samples s;
   const Eigen::Index n = Eigen::Index(count);

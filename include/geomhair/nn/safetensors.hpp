@@ -12,11 +12,13 @@
 /// `safetensors.torch.save_file(model.state_dict(), path)` (or an equivalent writer) gives a file
 /// that `load_state_dict` reads into the matching geomhair modules.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <map>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -119,6 +121,43 @@ inline std::uint16_t float_to_bf16(float f) {
   return static_cast<std::uint16_t>((x + rounding) >> 16);
 }
 
+/// True when `text` is well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
+inline bool valid_utf8(std::string_view text) {
+  std::size_t i = 0;
+  const std::size_t n = text.size();
+  while (i < n) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    std::size_t len = 0;
+    std::uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xe0) == 0xc0) {
+      len = 2;
+      cp = c & 0x1fu;
+    } else if ((c & 0xf0) == 0xe0) {
+      len = 3;
+      cp = c & 0x0fu;
+    } else if ((c & 0xf8) == 0xf0) {
+      len = 4;
+      cp = c & 0x07u;
+    } else {
+      return false;
+    }
+    if (i + len > n) return false;
+    for (std::size_t k = 1; k < len; ++k) {
+      const unsigned char d = static_cast<unsigned char>(text[i + k]);
+      if ((d & 0xc0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3fu);
+    }
+    if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) || cp > 0x10ffff ||
+        (cp >= 0xd800 && cp <= 0xdfff))
+      return false;
+    i += len;
+  }
+  return true;
+}
+
 /// The tensors of a safetensors file, converted to float32, in file order.
 struct safetensors_content {
   std::vector<std::pair<std::string, tensor>> tensors;
@@ -139,12 +178,18 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
   if (header_len > reader.remaining())
     reader.fail("header length " + std::to_string(header_len) + " is beyond the end of the file (" +
                 std::to_string(reader.remaining()) + " bytes follow)");
+  // The format's own limit: a header over 100 MB is refused before it is parsed.
+  if (header_len > (std::uint64_t(100) << 20))
+    reader.fail("header length " + std::to_string(header_len) + " is above the safetensors limit of 100 MB");
   const std::string_view header_text = reader.read_bytes(static_cast<std::size_t>(header_len));
+  if (!valid_utf8(header_text)) throw error("the safetensors header is not valid UTF-8", path);
   const std::size_t data_start = reader.offset();
   const std::size_t data_size = bytes.size() - data_start;
   const json header = json::parse(header_text, path + " (safetensors header)");
   if (!header.is_object()) throw error("safetensors header is not a JSON object", path);
   safetensors_content out;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;  // [begin, end) of every tensor, to refuse overlaps
+  std::vector<std::string> range_names;
   for (const auto& member : header.as_object()) {
     const std::string& name = member.first;
     const json& entry = member.second;
@@ -153,6 +198,10 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
       if (!entry.is_object()) throw error("__metadata__ is not an object", path);
       for (const auto& kv : entry.as_object()) {
         if (!kv.second.is_string()) throw error("metadata value of '" + kv.first + "' is not a string", path);
+        if (kv.first.empty() || kv.first.size() > 256)
+          throw error("a metadata key is empty or longer than 256 bytes", path);
+        for (char ch : kv.first)
+          if (static_cast<unsigned char>(ch) < 0x20) throw error("a metadata key holds a control character", path);
         out.metadata.emplace_back(kv.first, kv.second.as_string());
       }
       continue;
@@ -200,6 +249,10 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
       throw error("data_offsets cover " + std::to_string(range[1] - range[0]) + " bytes but shape " + s.str() + " of " +
                       dname + " needs " + std::to_string(count * dtype_bytes(dt)),
                   where);
+    if (range[1] > range[0]) {
+      ranges.emplace_back(range[0], range[1]);
+      range_names.push_back(name);
+    }
     tensor t(s);
     const unsigned char* src = reinterpret_cast<const unsigned char*>(bytes.data()) + data_start + range[0];
     float* dst = t.data();
@@ -226,6 +279,14 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
     out.dtypes[name] = dt;
     out.tensors.emplace_back(name, std::move(t));
   }
+  // Tensors must not share bytes (a forged header could alias one tensor's data as another's).
+  std::vector<std::size_t> order(ranges.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ranges[a] < ranges[b]; });
+  for (std::size_t i = 1; i < order.size(); ++i)
+    if (ranges[order[i]].first < ranges[order[i - 1]].second)
+      throw error("the data of tensors '" + range_names[order[i - 1]] + "' and '" + range_names[order[i]] + "' overlap",
+                  path);
   return out;
 }
 

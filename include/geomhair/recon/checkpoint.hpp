@@ -6,6 +6,7 @@
 /// that a run killed at any moment continues to the same bytes. Files are written atomically:
 /// a kill during a save leaves the previous checkpoint.
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -86,7 +87,10 @@ inline std::vector<iteration_losses> history_from_json(const json& j) {
   std::vector<iteration_losses> h;
   for (std::size_t i = 0; i < j.size(); ++i) {
     const json& row = j[i];
-    if (row.size() != 10) throw error("bad loss history row", "checkpoint");
+    if (!row.is_array() || row.size() != 10) throw error("bad loss history row " + std::to_string(i), "checkpoint");
+    for (std::size_t k = 0; k < 10; ++k)
+      if (!row[k].is_number() || !std::isfinite(row[k].as_number()))
+        throw error("loss history row " + std::to_string(i) + " holds a value that is not a finite number", "checkpoint");
     iteration_losses r;
     r.iteration = (long long)row[0].as_number();
     r.learning_rate = row[1].as_number();
@@ -142,6 +146,17 @@ inline void load_checkpoint(const std::string& path, strand_optimizer& opt, cons
   const nn::tensor* m = c.find("adam_m");
   const nn::tensor* v = c.find("adam_v");
   if (!x || !m || !v || x->numel() != m->numel() || x->numel() != v->numel()) throw error("incomplete checkpoint", path);
+  // Validated on load: a damaged checkpoint fails here, not later in the optimisation.
+  if (x->numel() != nn::index_t(opt.latents().values().size()))
+    throw error("the checkpoint holds " + std::to_string(x->numel()) + " latent values, this reconstruction has " +
+                    std::to_string(opt.latents().values().size()),
+                path);
+  for (nn::index_t i = 0; i < x->numel(); ++i) {
+    if (!std::isfinite(x->data()[i])) throw error("latent value " + std::to_string(i) + " is not finite", path);
+    if (!std::isfinite(m->data()[i])) throw error("Adam first moment " + std::to_string(i) + " is not finite", path);
+    if (!std::isfinite(v->data()[i]) || v->data()[i] < 0)
+      throw error("Adam second moment " + std::to_string(i) + " is negative or not finite", path);
+  }
   adam_state a;
   a.m.assign(m->data(), m->data() + m->numel());
   a.v.assign(v->data(), v->data() + v->numel());
@@ -152,10 +167,23 @@ inline void load_checkpoint(const std::string& path, strand_optimizer& opt, cons
   } catch (...) {
     throw error("bad iteration count in the checkpoint", path);
   }
+  if (it < 0 || st < 0 || st > it + 1 || it > (1LL << 40))
+    throw error("iteration " + iteration + " and Adam step " + step + " are not a consistent pair", path);
   a.step = st;
   if (st == 0) a.m.clear(), a.v.clear();
-  opt.load_state(it, std::vector<float>(x->data(), x->data() + x->numel()), std::move(a),
-                 checkpoint_detail::history_from_json(json::parse(history, path)));
+  std::vector<iteration_losses> losses;
+  try {
+    const json h = json::parse(history, path + " (loss history)");
+    if (!h.is_array()) throw error("the loss history is not an array", path);
+    losses = checkpoint_detail::history_from_json(h);
+  } catch (const error& e) {
+    throw error(e.message(), path);
+  }
+  try {
+    opt.load_state(it, std::vector<float>(x->data(), x->data() + x->numel()), std::move(a), std::move(losses));
+  } catch (const error& e) {
+    throw error(e.message(), path);
+  }
 }
 
 }  // namespace geomhair

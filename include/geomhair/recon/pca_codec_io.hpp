@@ -72,7 +72,24 @@ inline pca_strand_codec parse_pca_codec(std::string_view bytes, const std::strin
   Eigen::MatrixXf B(D, C);
   for (Eigen::Index k = 0; k < C; ++k) B.col(k) = Eigen::Map<const Eigen::VectorXf>(basis->data() + k * D, D);
   Eigen::VectorXf s = Eigen::Map<const Eigen::VectorXf>(stddev->data(), C);
-  return pca_strand_codec(std::move(m), std::move(B), std::move(s), name);
+  // Validated on load, so a damaged codec fails here and not in the middle of a reconstruction.
+  if (!m.allFinite() || !B.allFinite() || !s.allFinite()) throw error("the codec holds values that are not finite", source);
+  if ((s.array() < 0).any()) throw error("the codec has a negative standard deviation", source);
+  if (mean->dim(0) < 2) throw error("the codec's strands need at least 2 points", source);
+  for (const auto& kv : content.metadata) {
+    if (kv.first == "points_per_strand" && kv.second != std::to_string(mean->dim(0)))
+      throw error("metadata points_per_strand '" + kv.second + "' differs from the tensors' " + std::to_string(mean->dim(0)),
+                  source);
+    if (kv.first == "components" && kv.second != std::to_string(C))
+      throw error("metadata components '" + kv.second + "' differs from the tensors' " + std::to_string(C), source);
+    if (kv.first == "version" && kv.second != "1") throw error("unsupported codec version '" + kv.second + "'", source);
+  }
+  if (name.empty() || name.size() > 256) throw error("the codec's name is empty or too long", source);
+  try {
+    return pca_strand_codec(std::move(m), std::move(B), std::move(s), name);
+  } catch (const error& e) {
+    throw error(e.message(), source);
+  }
 }
 
 inline pca_strand_codec read_pca_codec(const std::string& path) { return parse_pca_codec(read_file(path), path); }

@@ -59,9 +59,9 @@ class pca_strand_codec final : public strand_codec {
       : mean_(std::move(mean)), basis_(std::move(basis)), stddev_(std::move(stddev)), name_(std::move(name)) {
     if (mean_.size() < 6 || mean_.size() % 3 != 0 || basis_.rows() != mean_.size() || basis_.cols() < 1 ||
         stddev_.size() != basis_.cols())
-      throw error("inconsistent PCA codec arrays", "pca_strand_codec");
+      throw error("the PCA codec's mean, basis and standard deviations have inconsistent sizes", "PCA codec " + name_);
     if (!mean_.allFinite() || !basis_.allFinite() || !stddev_.allFinite())
-      throw error("non-finite PCA codec arrays", "pca_strand_codec");
+      throw error("the PCA codec holds values that are not finite", "PCA codec " + name_);
     // Least-squares encoder: Z = (X - mean) · pinv(basis)ᵀ, with pinv from the normal equations
     // (the columns are orthogonal up to rounding, so this is well conditioned).
     const Eigen::MatrixXd B = basis_.cast<double>();
@@ -97,7 +97,11 @@ class pca_strand_codec final : public strand_codec {
 
  private:
   void check_latents(const strand_rows& Z, const char* where) const {
-    if (Z.cols() != basis_.cols()) throw error("latents have the wrong width", where);
+    (void)where;
+    if (Z.cols() != basis_.cols())
+      throw error("latents have " + std::to_string(Z.cols()) + " components but the codec has " +
+                      std::to_string(basis_.cols()) + " (latents of another codec?)",
+                  "PCA codec " + name_);
   }
   Eigen::VectorXf mean_;
   Eigen::MatrixXf basis_;

@@ -15,6 +15,7 @@
 
 #include "../core/error.hpp"
 #include "../core/file_io.hpp"
+#include "../core/limits.hpp"
 #include "detail/stb.hpp"
 #include "image.hpp"
 
@@ -30,6 +31,20 @@ inline std::uint64_t max_decoded_bytes(std::size_t encoded_bytes) {
 inline void check_decodable(std::string_view bytes, const std::string& name, int& width, int& height, int& channels,
                             bool& sixteen_bit) {
   if (bytes.size() > std::size_t(INT32_MAX)) throw error("file is too large to decode (over 2 GB)", name);
+  // A PNG's dimensions are screened from its IHDR chunk before stb looks at the data at all.
+  static const unsigned char png_signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), png_signature, 8) == 0) {
+    if (bytes.size() < 33 || bytes.substr(12, 4) != "IHDR")
+      throw error("not a readable PNG image (no IHDR chunk after the signature)", name);
+    auto be32 = [&](std::size_t at) {
+      const auto* b = reinterpret_cast<const unsigned char*>(bytes.data()) + at;
+      return (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) | (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]);
+    };
+    const std::uint32_t w = be32(16), h = be32(20);
+    if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu)
+      throw error("bad PNG size " + std::to_string(w) + "x" + std::to_string(h), name);
+    limits::check_image_pixels(w, h, name);
+  }
   const auto* data = reinterpret_cast<const stb::stbi_uc*>(bytes.data());
   const int length = int(bytes.size());
   if (!stb::geomhair_stbi_info_from_memory(data, length, &width, &height, &channels))
@@ -38,6 +53,7 @@ inline void check_decodable(std::string_view bytes, const std::string& name, int
                 name);
   if (width <= 0 || height <= 0 || channels < 1 || channels > 4)
     throw error("bad image size " + std::to_string(width) + "x" + std::to_string(height), name);
+  limits::check_image_pixels(std::uint64_t(width), std::uint64_t(height), name);
   sixteen_bit = stb::geomhair_stbi_is_16_bit_from_memory(data, length) != 0;
   const std::uint64_t decoded = std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(channels) *
                                 (sixteen_bit ? 2u : 1u);
@@ -45,6 +61,11 @@ inline void check_decodable(std::string_view bytes, const std::string& name, int
     throw error("the header claims " + std::to_string(width) + "x" + std::to_string(height) +
                     " pixels, more than a file of " + std::to_string(bytes.size()) + " bytes can hold",
                 name);
+}
+inline std::string decode_failure() {
+  const char* reason = stb::geomhair_stbi_failure_reason();
+  return std::string("cannot decode the image: ") +
+         (reason && *reason ? reason : "corrupt or truncated data");
 }
 }  // namespace detail
 
@@ -58,7 +79,7 @@ inline byte_image decode_image(std::string_view bytes, const std::string& name =
   int w = 0, h = 0, c = 0;
   detail::stb::stbi_uc* pixels = detail::stb::geomhair_stbi_load_from_memory(reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()),
                                                        int(bytes.size()), &w, &h, &c, 0);
-  if (!pixels) throw error(std::string("cannot decode image: ") + detail::stb::geomhair_stbi_failure_reason(), name);
+  if (!pixels) throw error(detail::decode_failure(), name);
   if (w != width || h != height || c != channels) {
     detail::stb::geomhair_stbi_image_free(pixels);
     throw error("decoded size differs from the header", name);
@@ -79,7 +100,7 @@ inline float_image decode_image_float(std::string_view bytes, const std::string&
   int w = 0, h = 0, c = 0;
   std::uint16_t* pixels = detail::stb::geomhair_stbi_load_16_from_memory(
       reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()), int(bytes.size()), &w, &h, &c, 0);
-  if (!pixels) throw error(std::string("cannot decode image: ") + detail::stb::geomhair_stbi_failure_reason(), name);
+  if (!pixels) throw error(detail::decode_failure(), name);
   if (w != width || h != height || c != channels) {
     detail::stb::geomhair_stbi_image_free(pixels);
     throw error("decoded size differs from the header", name);

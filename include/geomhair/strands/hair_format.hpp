@@ -93,6 +93,7 @@ inline strand_set read_hair_bytes(std::string_view bytes, const std::string& pat
   if (!(h.arrays & segments_bit) && std::uint64_t(strands) * (std::uint64_t(h.default_segments) + 1) != points)
     in.fail("the default segment count " + std::to_string(h.default_segments) + " for " + std::to_string(strands) +
             " strands does not give the " + std::to_string(points) + " points of the header");
+  limits::check_strand_points(points, path);
   set.counts.resize(strands);
   std::uint64_t total = 0;
   if (h.arrays & segments_bit) {

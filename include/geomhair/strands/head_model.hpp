@@ -62,7 +62,7 @@ inline Eigen::Vector3d axis_direction(const std::string& name) {
   if (a == "x") d = Eigen::Vector3d::UnitX();
   else if (a == "y") d = Eigen::Vector3d::UnitY();
   else if (a == "z") d = Eigen::Vector3d::UnitZ();
-  else throw error("unknown axis '" + name + "' (known: x, y, z, -x, -y, -z)", "axis_direction");
+  else throw error("unknown axis '" + name + "' (known: x, y, z, -x, -y, -z)");
   return negative ? Eigen::Vector3d(-d) : d;
 }
 
@@ -74,7 +74,7 @@ inline head_frame head_frame_axes(const std::string& up, const std::string& fron
   f.up = axis_direction(up);
   f.front = !front.empty() ? axis_direction(front)
                            : std::abs(f.up.z()) > 0.5 ? Eigen::Vector3d(-Eigen::Vector3d::UnitY()) : Eigen::Vector3d::UnitZ();
-  if (std::abs(f.up.dot(f.front)) > 1e-12) throw error("the up and front axes must differ", "head_frame_axes");
+  if (std::abs(f.up.dot(f.front)) > 1e-12) throw error("the up and front axes must differ");
   f.right = f.up.cross(f.front);
   return f;
 }

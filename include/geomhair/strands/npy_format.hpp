@@ -288,6 +288,7 @@ inline strand_set read_npy_strands_bytes(std::string_view bytes, const std::stri
   strand_set set;
   set.counts.assign(std::size_t(strands), int(length));
   const std::uint64_t rows = strands * length;
+  limits::check_strand_points(rows, path);
   set.points.resize(Eigen::Index(rows), 3);
   for (std::uint64_t r = 0; r < rows; ++r)
     for (std::uint64_t k = 0; k < 3; ++k) {

@@ -74,6 +74,7 @@ inline strand_set read_obj_strands_text(std::string_view text, const std::string
   strand_set set;
   std::size_t total = 0;
   for (const auto& l : lines) total += l.size();
+  limits::check_strand_points(total, path);
   set.points.resize(Eigen::Index(total), 3);
   const bool colored = all_colored && !color.empty() && color.size() == v.size();
   if (colored) set.colors.resize(Eigen::Index(total), 3);

@@ -39,6 +39,8 @@ inline strand_set read_ply_strands_bytes(std::string_view bytes, const std::stri
   ply_read_options checks;
   checks.finite = {{"vertex", "x"}, {"vertex", "y"}, {"vertex", "z"}, {"vertex", "thickness"}, {"vertex", "transparency"}};
   checks.indices = {{"edge", "vertex1", "vertex"}, {"edge", "vertex2", "vertex"}};
+  checks.max_element_count = limits::max_strand_points();
+  checks.limit_variable = "GEOMHAIR_MAX_STRAND_POINTS";
   const ply_data ply = parse_ply(bytes, path, checks);
   const ply_element* vertex = ply.find("vertex");
   if (!vertex) throw error("no vertex element: not a strand file", path);

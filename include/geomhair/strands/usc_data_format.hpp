@@ -45,6 +45,7 @@ inline strand_set read_counted_strands(std::string_view bytes, const std::string
                       " points, more than the file holds",
                   error::at_offset(path, at));
     set.counts.push_back(n);
+    limits::check_strand_points(coords.size() / 3 + std::uint64_t(n), path);
     for (std::int32_t i = 0; i < n; ++i) {
       for (int k = 0; k < floats_per_point; ++k) {
         const std::size_t value_at = in.offset();

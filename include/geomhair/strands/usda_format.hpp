@@ -222,9 +222,14 @@ struct curves {
   std::size_t line = 0, points_line = 0;
 };
 
-inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found);
+inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found, std::size_t depth);
 
-inline void prim(lexer& lex, std::vector<curves>& found) {
+inline void prim(lexer& lex, std::vector<curves>& found, std::size_t depth = 1) {
+  // Nested prims recurse: a depth limit keeps a hostile file from overflowing the stack.
+  if (depth > limits::max_nesting_depth())
+    lex.fail("prims nested deeper than the limit of " + std::to_string(limits::max_nesting_depth()) +
+                 " levels (set GEOMHAIR_MAX_NESTING_DEPTH to raise it)",
+             lex.peek().line);
   // After "def"/"over"/"class": optional type name, then the prim name string.
   token t = lex.next();
   bool is_curves = false;
@@ -240,17 +245,17 @@ inline void prim(lexer& lex, std::vector<curves>& found) {
     found.emplace_back();
     found.back().line = t.line;
   }
-  prim_body(lex, is_curves, found);
+  prim_body(lex, is_curves, found, depth);
 }
 
-inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found) {
+inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found, std::size_t depth) {
   const std::size_t mine = found.size() - (is_curves ? 1 : 0);
   for (;;) {
     token t = lex.next();
     if (t.kind == token::end) lex.fail("unexpected end of file: a prim is not closed", t.line);
     if (t.kind == token::punct && t.text == "}") return;
     if (t.kind == token::word && (t.text == "def" || t.text == "over" || t.text == "class")) {
-      prim(lex, found);
+      prim(lex, found, depth + 1);
       continue;
     }
     // An attribute or relationship: [custom] [uniform|varying] type name [= value] [(metadata)]
@@ -384,6 +389,7 @@ inline strand_set read_usda_strands_text(std::string_view text, const std::strin
       throw error("primvars:st must have one UV per curve", error::at_line(path, c.line));
     all_st = all_st && !c.st.empty();
   }
+  limits::check_strand_points(total, path);
   set.points.resize(Eigen::Index(total), 3);
   if (all_widths) set.thickness.resize(Eigen::Index(total));
   if (all_colors) set.colors.resize(Eigen::Index(total), 3);

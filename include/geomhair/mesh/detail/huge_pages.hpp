@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "../../core/error.hpp"
+#include "../../core/file_io.hpp"
 
 namespace geomhair {
 namespace detail {
@@ -83,11 +84,13 @@ inline std::vector<char> read_file_buffer(const std::string& path) {
   struct closer {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
+  check_readable_file(path);
   std::unique_ptr<std::FILE, closer> file(std::fopen(path.c_str(), "rb"));
   if (!file) throw error("cannot open file for reading", path);
   if (std::fseek(file.get(), 0, SEEK_END) != 0) throw error("cannot determine the file size", path);
   const long size = std::ftell(file.get());
   if (size < 0 || std::fseek(file.get(), 0, SEEK_SET) != 0) throw error("cannot determine the file size", path);
+  limits::check_file_bytes(std::uint64_t(size), path);
   std::vector<char> bytes;
   resize_huge(bytes, std::size_t(size));
   if (size > 0 && std::fread(bytes.data(), 1, std::size_t(size), file.get()) != std::size_t(size))

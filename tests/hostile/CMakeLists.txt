@@ -1,0 +1,1 @@
+geomhair_add_test_area(hostile)
