@@ -20,7 +20,9 @@ int run_skeleton(geomhair_cli::arguments& args) {
   args.flag_option("--compact", "one-line JSON with flat pixel lists [x0, y0, x1, y1, ...] (about 60% of the size)");
   if (!args.parse(1, 1)) return 0;
   const std::string input = args.positional(0);
-  const std::string output = args.require("--output");
+  args.require("--output");
+  const std::string output = args.output_file("--output", {"json"});
+  args.output_file("--skeleton", {"png"});
 
   // Any non-zero pixel of the first channel is foreground (read as floats, so 16-bit images
   // keep their small values).
