@@ -372,7 +372,7 @@ class arguments {
 
   void note_output(const std::string& label, const std::string& path) {
     std::error_code ec;
-    std::filesystem::path canonical = std::filesystem::weakly_canonical(path, ec);
+    std::filesystem::path canonical = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec).lexically_normal(), ec);
     const std::string key = ec ? path : canonical.string();
     auto it = outputs_.find(key);
     if (it != outputs_.end() && it->second != label)

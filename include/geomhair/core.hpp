@@ -4,6 +4,7 @@
 
 #include "core/version.hpp"
 #include "core/error.hpp"
+#include "core/limits.hpp"
 #include "core/progress.hpp"
 #include "core/progress_bar.hpp"
 #include "core/random.hpp"

@@ -117,7 +117,7 @@ TEST_CASE("cli hostile: arguments and output paths are checked before anything i
                  "missing/m.npz: the folder missing does not exist");
   expect_refused(dir, "synth --style nope --seed 1 -o g.hair", 2, "--style");
   expect_refused(dir, "synth --style bun --seed 1 -o g.abc", 2, "-o g.abc: cannot write '.abc' files");
-  expect_refused(dir, "synth --style bun --seed 1 -o g.hair --scan g.hair", 2, "name the same file");
+  expect_refused(dir, "synth --style bun --seed 1 -o g.ply --scan ./g.ply", 2, "name the same file");
   expect_refused(dir, "synth --style bun --seed 1 --scalp s.hair --front nope -o g.hair", 2, "--front");
   // A picture is PNG, so -o p.jpg is refused rather than written as PNG bytes under a JPEG name.
   expect_refused(dir, "preview s.hair -o p.jpg", 2, "-o p.jpg: cannot write '.jpg' files (expected .png)");

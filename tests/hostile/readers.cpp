@@ -54,8 +54,9 @@ TEST_CASE("limits: defaults, environment overrides and the message") {
     scoped_env env("GEOMHAIR_MAX_MESH_ELEMENTS", "-5");  // malformed: the default stays
     CHECK(geomhair::limits::max_mesh_elements() == 16777216ull);
   }
-  const std::string m = error_of([] { geomhair::limits::check_mesh_elements(13, "vertex count", "a.ply"); });
-  CHECK(m == "a.ply: vertex count 13 exceeds the limit of 16777216 (set GEOMHAIR_MAX_MESH_ELEMENTS to raise it)");
+  CHECK(error_of([] { geomhair::limits::check_mesh_elements(16777216, "vertex count", "a.ply"); }).empty());
+  const std::string m = error_of([] { geomhair::limits::check_mesh_elements(16777217, "vertex count", "a.ply"); });
+  CHECK(m == "a.ply: vertex count 16777217 exceeds the limit of 16777216 (set GEOMHAIR_MAX_MESH_ELEMENTS to raise it)");
 }
 
 TEST_CASE("a directory given as a file is refused by name, not read") {

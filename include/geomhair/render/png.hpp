@@ -28,6 +28,13 @@ inline std::uint64_t max_decoded_bytes(std::size_t encoded_bytes) {
   return std::uint64_t(encoded_bytes) * 2048u + (std::uint64_t(64) << 20);
 }
 
+inline std::string printable(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
+  return out;
+}
+
 inline void check_decodable(std::string_view bytes, const std::string& name, int& width, int& height, int& channels,
                             bool& sixteen_bit) {
   if (bytes.size() > std::size_t(INT32_MAX)) throw error("file is too large to decode (over 2 GB)", name);
@@ -44,6 +51,18 @@ inline void check_decodable(std::string_view bytes, const std::string& name, int
     if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu)
       throw error("bad PNG size " + std::to_string(w) + "x" + std::to_string(h), name);
     limits::check_image_pixels(w, h, name);
+    // Every chunk must fit in the file: stb grows its buffer by a chunk's claimed length before
+    // reading it (a 100-byte file claiming a 1.3 GB IDAT chunk; found by the fuzzer).
+    std::size_t at = 8;
+    while (at + 12 <= bytes.size()) {
+      const std::uint32_t length = be32(at);
+      if (length > bytes.size() - at - 12)
+        throw error("PNG chunk '" + printable(bytes.substr(at + 4, 4)) + "' at byte " + std::to_string(at) + " claims " +
+                        std::to_string(length) + " bytes, more than the file holds",
+                    name);
+      if (bytes.substr(at + 4, 4) == "IEND") break;
+      at += 12 + std::size_t(length);
+    }
   }
   const auto* data = reinterpret_cast<const stb::stbi_uc*>(bytes.data());
   const int length = int(bytes.size());

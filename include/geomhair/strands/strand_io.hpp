@@ -95,8 +95,8 @@ struct strand_write_options {
   bool ply_point_cloud = false;  ///< vertex-only PLY (uniform strands) instead of hairutil's layout
 };
 
-/// Writes `set` to `path` in the format its extension names (atomically).
-inline void write_strands(const std::string& path, const strand_set& set, const strand_write_options& options = {}) {
+/// `write_strands` without the renaming of errors.
+inline void write_strands_as(const std::string& path, const strand_set& set, const strand_write_options& options) {
   switch (strand_format_from_path(path)) {
     case strand_format::hair: write_hair(path, set); return;
     case strand_format::ply: {
@@ -111,6 +111,18 @@ inline void write_strands(const std::string& path, const strand_set& set, const 
     case strand_format::obj: write_obj_strands(path, set); return;
     case strand_format::npy: write_npy_strands(path, set); return;
     case strand_format::usda: write_usda_strands(path, set); return;
+  }
+}
+
+/// Writes `set` to `path` in the format its extension names (atomically).
+inline void write_strands(const std::string& path, const strand_set& set, const strand_write_options& options = {}) {
+  try {
+    write_strands_as(path, set, options);
+  } catch (const error& e) {
+    // A writer's refusal (too many points for the format, non-uniform strands for .npy, ...)
+    // names the file, not the writer function.
+    if (e.where().empty() || e.where().find_first_of("/.") == std::string::npos) throw error(e.message(), path);
+    throw;
   }
 }
 
