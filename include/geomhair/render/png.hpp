@@ -64,6 +64,32 @@ inline void check_decodable(std::string_view bytes, const std::string& name, int
       at += 12 + std::size_t(length);
     }
   }
+  // PNM (P5, P6): the header's numbers are read here first, so that stb never parses one with
+  // more digits than an int holds (its parser overflows; found by the fuzzer).
+  if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '6')) {
+    std::size_t at = 2;
+    std::uint64_t values[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      while (at < bytes.size()) {
+        const char c = bytes[at];
+        if (c == '#') {
+          while (at < bytes.size() && bytes[at] != '\n' && bytes[at] != '\r') ++at;
+        } else if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v') {
+          ++at;
+        } else {
+          break;
+        }
+      }
+      std::size_t digits = 0;
+      while (at < bytes.size() && bytes[at] >= '0' && bytes[at] <= '9') {
+        if (++digits > 9) throw error("PNM header number has more than 9 digits", name);
+        values[k] = values[k] * 10 + std::uint64_t(bytes[at] - '0');
+        ++at;
+      }
+      if (digits == 0) break;
+    }
+    if (values[0] > 0 && values[1] > 0) limits::check_image_pixels(values[0], values[1], name);
+  }
   const auto* data = reinterpret_cast<const stb::stbi_uc*>(bytes.data());
   const int length = int(bytes.size());
   if (!stb::geomhair_stbi_info_from_memory(data, length, &width, &height, &channels))
