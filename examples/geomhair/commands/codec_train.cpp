@@ -9,6 +9,7 @@
 #include <geomhair/core/file_io.hpp>
 #include <geomhair/core/stopwatch.hpp>
 #include <geomhair/recon/codec_train.hpp>
+#include <geomhair/recon/pca_codec_io.hpp>
 
 #include "cli.hpp"
 
@@ -20,6 +21,8 @@ int run_codec_train(geomhair_cli::arguments& args) {
   args.value_option("--seed", "S", "seed of the initialisation, the strands and the VAE noise (default 1)");
   args.value_option("--batch", "B", "strands per step (default 512)");
   args.value_option("--lr", "LR", "peak learning rate (default 0.001)");
+  args.value_option("--init", "WHAT", "pca (start at the PCA codec v0's solution, default) or random");
+  args.value_option("--kl", "BETA", "KL weight (default 1e-5 with --init pca, 3e-4 random)");
   args.value_option("--hidden", "H", "hidden width of encoder and decoder (default 256)");
   args.value_option("--checkpoint-every", "N", "steps between checkpoints OUT.ckpt (default 500)");
   args.flag_option("--resume", "continue from OUT.ckpt (same settings; the result has the same bytes as an uninterrupted run)");
@@ -31,6 +34,9 @@ int run_codec_train(geomhair_cli::arguments& args) {
   p.seed = std::uint64_t(args.integer("--seed", 1, 0));
   p.batch = int(args.integer("--batch", p.batch, 1, 65536));
   p.lr = args.number("--lr", p.lr, 1e-8, 1.0);
+  p.pca_init = args.choice("--init", {"pca", "random"}, "pca") == "pca";
+  p.kl_weight = args.number("--kl", p.pca_init ? 1e-5 : 3e-4, 0, 1e3);
+  if (p.pca_init && p.lr == 1e-3 && !args.has("--lr")) p.lr = 5e-4;
   p.config.hidden = int(args.integer("--hidden", p.config.hidden, 4, 4096));
   const long long every = args.integer("--checkpoint-every", 500, 1);
   const int nval = int(args.integer("--validate", 500, 0, 1000000));
@@ -80,17 +86,21 @@ int run_codec_train(geomhair_cli::arguments& args) {
   if (args.has("--batch")) command += " --batch " + std::to_string(p.batch);
   if (args.has("--lr")) command += " --lr " + args.get("--lr");
   if (args.has("--hidden")) command += " --hidden " + std::to_string(p.config.hidden);
+  if (args.has("--init")) command += " --init " + args.get("--init");
+  if (args.has("--kl")) command += " --kl " + args.get("--kl");
   meta.emplace_back("command", command);
   geomhair::write_learned_codec(out, s.codec, meta);
   std::printf("wrote %s (%lld steps, %.1f s this run)\n", out.c_str(), (long long)s.step, clock.seconds());
   if (nval > 0) {
-    std::printf("held-out error per family (%d strands each; mean / median / p90 / max point distance, median angle):\n", nval);
+    std::printf("held-out error per family (%d strands each; mean / median / p90 / max point distance, median angle; pca-v0 mean):\n", nval);
+    const geomhair::pca_strand_codec pca = geomhair::default_pca_codec();
     for (geomhair::strand_family f : geomhair::all_strand_families()) {
       geomhair::strand_rows X;
       geomhair::validation_strands(f, nval, p.config.points_per_strand, X);
       const geomhair::codec_error e = geomhair::measure_codec(s.codec, X);
-      std::printf("  %-9s %7.3f %7.3f %7.3f %8.3f mm  %6.2f deg\n", geomhair::strand_family_name(f), e.mean_mm, e.median_mm,
-                  e.p90_mm, e.max_mm, e.median_angle_deg);
+      const geomhair::codec_error q = geomhair::measure_codec(pca, X);
+      std::printf("  %-9s %7.3f %7.3f %7.3f %8.3f mm  %6.2f deg   pca-v0 %7.3f mm %6.2f deg\n", geomhair::strand_family_name(f),
+                  e.mean_mm, e.median_mm, e.p90_mm, e.max_mm, e.median_angle_deg, q.mean_mm, q.median_angle_deg);
     }
   }
   return 0;

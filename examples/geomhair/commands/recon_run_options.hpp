@@ -15,6 +15,7 @@
 #include <geomhair/recon/reconstruct_run.hpp>
 
 #include "../cli.hpp"
+#include "codec_choice.hpp"
 
 namespace recon_cli {
 
@@ -42,7 +43,7 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.value_option("--view-size", "PX", "side of the 2D guides' renders in pixels (default 512)");
   args.value_option("--sample-pool", "N", "scan surface samples of the coverage loss (default 60000)");
   args.flag_option("--no-init", "start from the mean strand instead of strands traced along the guides");
-  args.value_option("--codec", "FILE", "a PCA codec file (default: the embedded codec v0)");
+  args.value_option("--codec", "FILE|pca-v0|learned|default", "strand codec: a codec file (PCA or learned), pca-v0, learned (built in) or default");
   args.value_option("--latent-model", "NAME", "pyramid (free latents, default) or unet (the research code's; slow, no --resume)");
   args.flag_option("--no-previews", "skip the preview pictures");
   args.value_option("--stop-after", "N", "testing: stop after iteration N as if killed (checkpoint kept, no outputs)");
@@ -117,7 +118,12 @@ inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli
   o.checkpoint_every = args.integer("--checkpoint-every", o.checkpoint_every, 0);
   o.stop_after = args.integer("--stop-after", -1, 0);
   o.previews = !args.has("--no-previews");
-  o.codec_path = args.get("--codec");
+  {
+    const geomhair_cli::codec_choice c = geomhair_cli::resolve_codec_choice(args.get("--codec", "default"));
+    o.codec_path = c.path;
+    o.codec_bytes = c.bytes;
+    o.codec_source = c.source;
+  }
   p.latent_model = args.choice("--latent-model", {"pyramid", "unet"}, "pyramid");
   o.settings["views_2d"] = g.views;
   o.settings["view_size_2d"] = g.size;

@@ -24,6 +24,7 @@
 #include "../strands/strand_families.hpp"
 #include "flat_adam.hpp"
 #include "learned_codec.hpp"
+#include "pca_codec_io.hpp"
 
 namespace geomhair {
 
@@ -34,6 +35,7 @@ struct codec_train_params {
   double kl_weight = 3e-4;
   double segment_weight = 30;
   std::uint64_t seed = 1;
+  bool pca_init = false;  ///< start at the PCA codec v0's solution (init_codec_from_pca)
   learned_codec_config config;
 };
 
@@ -57,12 +59,60 @@ inline double codec_learning_rate(const codec_train_params& p, std::int64_t step
   return lo + 0.5 * (p.lr - lo) * (1 + std::cos(3.14159265358979323846 * t));
 }
 
+/// Starts a codec at a PCA codec's solution: the decoder's and encoder's linear skip maps are
+/// the PCA basis and its least-squares encoder (in segment space), the MLPs' last layers are
+/// zero (so the MLPs start as no-ops and learn a non-linear correction), the log-variance
+/// starts at `logvar0`. The latents then start with the PCA codec's (unit-variance) scale.
+inline void init_codec_from_pca(learned_strand_codec& codec, const pca_strand_codec& pca, float logvar0 = -8.0f) {
+  const int L = codec.points_per_strand(), C = codec.latent_size(), S = 3 * (L - 1);
+  if (pca.points_per_strand() != L || pca.latent_size() != C) throw error("PCA codec of another shape", "init_codec_from_pca");
+  const double s = codec.config().offset_scale;
+  const Eigen::MatrixXd B = pca.basis().cast<double>();  // 3L by C
+  const Eigen::VectorXd mean = pca.mean().cast<double>();
+  const Eigen::MatrixXd E = (B.transpose() * B).ldlt().solve(B.transpose());  // C by 3L
+  float* theta = codec.parameters().data();
+  const codec_mlp& dec = codec.decoder_net();
+  const codec_mlp& enc = codec.encoder_net();
+  float* td = theta + codec.encoder_parameter_count();
+  {
+    const int l = dec.layers() - 1, in = dec.dims()[std::size_t(l)];
+    std::fill(td + dec.weight_offset(l), td + dec.weight_offset(l) + std::size_t(in) * std::size_t(S), 0.0f);
+    float* b = td + dec.bias_offset(l);
+    float* w = td + dec.skip_offset();  // S by C
+    for (int i = 0; i < S; ++i) {
+      b[i] = float((mean[i + 3] - mean[i]) / s);
+      for (int k = 0; k < C; ++k) w[std::size_t(i) * std::size_t(C) + std::size_t(k)] = float((B(i + 3, k) - B(i, k)) / s);
+    }
+  }
+  {
+    const int l = enc.layers() - 1, in = enc.dims()[std::size_t(l)];
+    std::fill(theta + enc.weight_offset(l), theta + enc.weight_offset(l) + std::size_t(in) * std::size_t(2 * C), 0.0f);
+    float* b = theta + enc.bias_offset(l);
+    float* w = theta + enc.skip_offset();  // 2C by S
+    const Eigen::VectorXd Em = E * mean;
+    for (int k = 0; k < C; ++k) {
+      b[k] = float(-Em[k]);
+      b[C + k] = logvar0;
+      // z_k = Σ_p E(k, p) X_p − E·mean, X_{3j+c} = s Σ_{m<=j} u_{3(m−1)+c}: the coefficient of
+      // u_i (i = 3(m−1)+c) is s Σ_{j>=m} E(k, 3j+c), a reverse cumulative sum.
+      double acc[3] = {0, 0, 0};
+      for (int j = L - 1; j >= 1; --j)
+        for (int c = 0; c < 3; ++c) {
+          acc[c] += E(k, 3 * j + c);
+          w[std::size_t(k) * std::size_t(S) + std::size_t(3 * (j - 1) + c)] = float(s * acc[c]);
+        }
+      for (int i = 0; i < S; ++i) w[std::size_t(C + k) * std::size_t(S) + std::size_t(i)] = 0.0f;
+    }
+  }
+}
+
 /// A fresh state: the codec initialised from the seed.
 inline codec_train_state start_codec_training(const codec_train_params& p) {
   codec_train_state s;
   s.codec = learned_strand_codec(p.config, "learned-v1");
   rng g = rng::stream(p.seed, 0xc0dec1417ULL);
   s.codec.init(g);
+  if (p.pca_init) init_codec_from_pca(s.codec, default_pca_codec());
   return s;
 }
 
@@ -181,7 +231,8 @@ inline std::vector<std::pair<std::string, std::string>> codec_train_metadata(con
   };
   return {{"train_steps", std::to_string(p.steps)}, {"train_batch", std::to_string(p.batch)},
           {"train_lr", num(p.lr)},                  {"train_kl_weight", num(p.kl_weight)},
-          {"train_segment_weight", num(p.segment_weight)}, {"train_seed", std::to_string(p.seed)}};
+          {"train_segment_weight", num(p.segment_weight)}, {"train_seed", std::to_string(p.seed)},
+          {"train_init", p.pca_init ? "pca-v0" : "random"}};
 }
 
 /// A checkpoint: the codec, Adam's moments and step count, the settings.

@@ -40,7 +40,8 @@ class codec_mlp {
  public:
   codec_mlp() = default;
   /// \param dims  layer widths, input first (at least two)
-  explicit codec_mlp(std::vector<int> dims) : dims_(std::move(dims)) {
+  /// \param skip  also a linear map from the input straight to the output (no bias), added
+  explicit codec_mlp(std::vector<int> dims, bool skip = false) : dims_(std::move(dims)), skip_(skip) {
     if (dims_.size() < 2) throw error("an MLP needs at least two widths", "codec_mlp");
     std::size_t n = 0;
     for (std::size_t i = 0; i + 1 < dims_.size(); ++i) {
@@ -50,6 +51,8 @@ class codec_mlp {
       b_offset_.push_back(n);
       n += std::size_t(dims_[i + 1]);
     }
+    skip_offset_ = n;
+    if (skip_) n += std::size_t(dims_.front()) * std::size_t(dims_.back());
     size_ = n;
   }
   int layers() const { return int(dims_.size()) - 1; }
@@ -59,6 +62,8 @@ class codec_mlp {
   std::size_t parameter_count() const { return size_; }
   std::size_t weight_offset(int l) const { return w_offset_[std::size_t(l)]; }
   std::size_t bias_offset(int l) const { return b_offset_[std::size_t(l)]; }
+  bool has_skip() const { return skip_; }
+  std::size_t skip_offset() const { return skip_offset_; }
 
   /// PyTorch's default Linear init (uniform ±1/√fan_in for weights and biases) into theta.
   void init(float* theta, rng& g) const {
@@ -69,6 +74,11 @@ class codec_mlp {
         w[i] = float(g.uniform(-bound, bound));
       float* b = theta + b_offset_[std::size_t(l)];
       for (int i = 0; i < dims_[std::size_t(l) + 1]; ++i) b[i] = float(g.uniform(-bound, bound));
+    }
+    if (skip_) {
+      const double bound = 1.0 / std::sqrt(double(in()));
+      float* w = theta + skip_offset_;
+      for (std::size_t i = 0; i < std::size_t(in()) * std::size_t(out()); ++i) w[i] = float(g.uniform(-bound, bound));
     }
   }
 
@@ -101,6 +111,9 @@ class codec_mlp {
         for (std::size_t i = 0; i < y.size(); ++i) z[i] = y[i] / (1.0f + std::exp(-y[i]));
       }
     }
+    if (skip_)
+      nn::gemm(false, true, rows, out(), in(), 1.0f, c.post[0].data(), in(), theta + skip_offset_, in(), 1.0f,
+               c.pre.back().data(), out());
   }
   const std::vector<float>& output(const cache& c) const { return c.pre.back(); }
 
@@ -109,6 +122,8 @@ class codec_mlp {
   void backward(const float* theta, const cache& c, const float* dY, std::vector<float>* dX, float* grad) const {
     const int rows = c.rows;
     std::vector<float> d(dY, dY + std::size_t(rows) * std::size_t(out())), prev;
+    if (skip_ && grad)
+      nn::gemm(true, false, out(), in(), rows, 1.0f, dY, out(), c.post[0].data(), in(), 1.0f, grad + skip_offset_, in());
     for (int l = layers() - 1; l >= 0; --l) {
       const int a = dims_[std::size_t(l)], b = dims_[std::size_t(l) + 1];
       if (grad) {
@@ -130,12 +145,17 @@ class codec_mlp {
       }
       d.swap(prev);
     }
-    if (dX) *dX = std::move(d);
+    if (dX) {
+      if (skip_) nn::gemm(false, false, rows, in(), out(), 1.0f, dY, out(), theta + skip_offset_, in(), 1.0f, d.data(), in());
+      *dX = std::move(d);
+    }
   }
 
  private:
   std::vector<int> dims_;
   std::vector<std::size_t> w_offset_, b_offset_;
+  bool skip_ = false;
+  std::size_t skip_offset_ = 0;
   std::size_t size_ = 0;
 };
 
@@ -165,8 +185,8 @@ class learned_strand_codec final : public strand_codec {
     e.push_back(2 * c.latent);
     for (int i = 0; i < c.decoder_hidden_layers; ++i) d.push_back(c.hidden);
     d.push_back(S);
-    encoder_ = codec_mlp(e);
-    decoder_ = codec_mlp(d);
+    encoder_ = codec_mlp(e, true);
+    decoder_ = codec_mlp(d, true);
     theta_.assign(encoder_.parameter_count() + decoder_.parameter_count(), 0.0f);
   }
 
@@ -301,6 +321,11 @@ inline std::vector<std::pair<std::string, nn::tensor>> learned_codec_tensors(con
       t.emplace_back(prefix + "." + std::to_string(l) + ".weight",
                      nn::tensor(nn::tensor_shape{b, a}, std::vector<float>(w, w + std::size_t(a) * std::size_t(b))));
       t.emplace_back(prefix + "." + std::to_string(l) + ".bias", nn::tensor(nn::tensor_shape{b}, std::vector<float>(bias, bias + b)));
+    }
+    if (net.has_skip()) {
+      const float* w = p + net.skip_offset();
+      t.emplace_back(prefix + ".skip.weight", nn::tensor(nn::tensor_shape{net.out(), net.in()},
+                                                         std::vector<float>(w, w + std::size_t(net.in()) * std::size_t(net.out()))));
     }
   };
   add(codec.encoder_net(), theta.data(), "encoder");

@@ -30,6 +30,7 @@
 #include "../core/progress.hpp"
 #include "../core/stopwatch.hpp"
 #include "checkpoint.hpp"
+#include "codec_io.hpp"
 #include "pca_codec_io.hpp"
 #include "reconstruct.hpp"
 
@@ -44,7 +45,9 @@ struct reconstruct_run_options {
   long long stop_after = -1;          ///< testing: stop after this iteration as if killed (no outputs)
   bool previews = true;
   int preview_size = 512;
-  std::string codec_path;             ///< empty: the embedded codec v0
+  std::string codec_path;             ///< empty: the embedded codec v0 (or codec_bytes)
+  std::string codec_bytes;            ///< a codec file's bytes (used when codec_path is empty)
+  std::string codec_source;           ///< names codec_bytes in errors
   json settings = json::object();     ///< extra settings recorded in the report
 };
 
@@ -148,8 +151,9 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   const std::string dir = o.output_dir + "/";
 
   std::unique_ptr<strand_codec> codec;
-  if (o.codec_path.empty()) codec = std::make_unique<pca_strand_codec>(default_pca_codec());
-  else codec = std::make_unique<pca_strand_codec>(read_pca_codec(o.codec_path));
+  if (!o.codec_path.empty()) codec = read_strand_codec(o.codec_path);
+  else if (!o.codec_bytes.empty()) codec = parse_strand_codec(o.codec_bytes, o.codec_source.empty() ? "codec" : o.codec_source);
+  else codec = std::make_unique<pca_strand_codec>(default_pca_codec());
   const std::string codec_name = codec->name();
 
   reconstruction_session s;
