@@ -6,3 +6,5 @@ if(TARGET bench_reconstruct)
   add_dependencies(bench_reconstruct geomhair_cli)
   target_compile_definitions(bench_reconstruct PRIVATE GEOMHAIR_CLI="$<TARGET_FILE:geomhair_cli>")
 endif()
+# The learned strand codec against PCA v0 (held-out errors) and a PyTorch copy of its decoder.
+geomhair_add_benchmark(bench_codec SOURCES bench_codec.cpp)

@@ -5,12 +5,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <cstring>
 #include <string>
 
 #include <geomhair/core/file_io.hpp>
 #include <geomhair/core/random.hpp>
 #include <geomhair/recon/codec_train.hpp>
 #include <geomhair/recon/learned_codec.hpp>
+#include <geomhair/recon/pca_codec_io.hpp>
 #include <geomhair/strands/strand_families.hpp>
 
 namespace {
@@ -156,4 +158,21 @@ TEST_CASE("learned codec: training smoke test (loss decreases, deterministic, ex
   geomhair::codec_train_params q = p;
   q.seed = 6;
   CHECK_THROWS_AS(geomhair::load_codec_checkpoint(ckpt, q, "ckpt"), geomhair::error);
+}
+
+TEST_CASE("learned codec: the shipped weights load and reproduce the recorded validation error") {
+  const std::string path = geomhair_test::source_dir() + "/models/strand_codec.safetensors";
+  REQUIRE(std::filesystem::exists(path));
+  const geomhair::learned_strand_codec codec = geomhair::read_learned_codec(path);
+  CHECK(codec.latent_size() == 64);
+  CHECK(codec.points_per_strand() == 100);
+  CHECK(std::filesystem::file_size(path) <= 4u * 1024u * 1024u);
+  // models/README.md: held-out curly strands (validation_strands, 500), mean point error.
+  geomhair::strand_rows X;
+  geomhair::validation_strands(geomhair::strand_family::curly, 500, 100, X);
+  const geomhair::codec_error e = geomhair::measure_codec(codec, X);
+  const double recorded_mm = 0.0;
+  CHECK(e.mean_mm == doctest::Approx(recorded_mm).epsilon(0.01));
+  // And it beats the PCA codec v0 on them.
+  CHECK(e.mean_mm < geomhair::measure_codec(geomhair::default_pca_codec(), X).mean_mm);
 }

@@ -37,19 +37,18 @@ int run_codec_eval(geomhair_cli::arguments& args) {
   if (set.num_strands() == 0) throw geomhair::error("no strands", path);
   for (std::size_t s = 0; s < set.num_strands(); ++s)
     if (set.counts[s] < 2) throw geomhair::error("strand " + std::to_string(s) + " has fewer than 2 points", path);
-  set = geomhair::resample_strands(set, L);
-  // The codecs work in metres: scale the strands.
-  const double to_m = mm_per_unit / 1000.0;
   const std::size_t S = set.num_strands();
-  std::vector<geomhair::root_frame> frames(S);
+  std::vector<geomhair::root_frame> frames;
   if (args.has("--scalp")) {
+    frames.resize(S);
     const std::string mesh_path = args.get("--scalp");
     const geomhair::mesh_arrays m = geomhair::read_mesh(mesh_path);
     if (!m.has_uv()) throw geomhair::error("the scalp mesh has no per-vertex UVs", mesh_path);
     if (m.F.rows() == 0 || m.F.cols() != 3) throw geomhair::error("the scalp mesh has no triangles", mesh_path);
     const geomhair::aabb_tree tree(m.V, m.F);
+    const auto offsets = set.offsets();
     geomhair::parallel_for(0, S, [&](std::size_t s) {
-      const Eigen::Vector3d root = set.points.row(Eigen::Index(s) * L).transpose();
+      const Eigen::Vector3d root = set.points.row(Eigen::Index(offsets[s])).transpose();
       const geomhair::closest_point_result c = tree.closest_point(root);
       if (c.face < 0) throw geomhair::error("no scalp point near strand " + std::to_string(s), mesh_path);
       const Eigen::Vector3d p0 = m.V.row(m.F(c.face, 0)).transpose(), p1 = m.V.row(m.F(c.face, 1)).transpose(),
@@ -59,26 +58,17 @@ int run_codec_eval(geomhair_cli::arguments& args) {
       Eigen::Vector3d normal = (p1 - p0).cross(p2 - p0);
       const double du1 = q1.x() - q0.x(), dv1 = q1.y() - q0.y(), du2 = q2.x() - q0.x(), dv2 = q2.y() - q0.y();
       const double det = du1 * dv2 - du2 * dv1;
-      Eigen::Vector3d dpdu = std::abs(det) > 1e-300 ? Eigen::Vector3d(((p1 - p0) * dv2 - (p2 - p0) * dv1) / det) : Eigen::Vector3d(p1 - p0);
-      // Faces are oriented outwards only up to the mesh's convention: point the normal along the strand's start.
-      const Eigen::Vector3d first = set.points.row(Eigen::Index(s) * L + 1).transpose() - root;
+      const Eigen::Vector3d dpdu =
+          std::abs(det) > 1e-300 ? Eigen::Vector3d(((p1 - p0) * dv2 - (p2 - p0) * dv1) / det) : Eigen::Vector3d(p1 - p0);
+      // Faces are oriented outwards only up to the mesh's convention: the normal is turned to
+      // the side the strand grows to.
+      const Eigen::Vector3d first = set.points.row(Eigen::Index(offsets[s]) + 1).transpose() - root;
       if (normal.dot(first) < 0) normal = -normal;
       if (!(normal.norm() > 0)) normal = first.norm() > 0 ? first : Eigen::Vector3d::UnitZ();
       frames[s] = geomhair::make_root_frame(root, normal, dpdu);
     }, 64);
-  } else {
-    for (std::size_t s = 0; s < S; ++s) {
-      const Eigen::Vector3d root = set.points.row(Eigen::Index(s) * L).transpose();
-      Eigen::Vector3d first = set.points.row(Eigen::Index(s) * L + 1).transpose() - root;
-      if (!(first.norm() > 0)) first = Eigen::Vector3d::UnitZ();
-      frames[s] = geomhair::make_root_frame(root, first, Eigen::Vector3d::UnitX());
-    }
   }
-  const geomhair::strand_set local = geomhair::strands_to_local(set, frames);
-  geomhair::strand_rows X(Eigen::Index(S), 3 * L);
-  for (std::size_t s = 0; s < S; ++s)
-    for (int j = 0; j < L; ++j)
-      for (int c = 0; c < 3; ++c) X(Eigen::Index(s), 3 * j + c) = float(local.points(Eigen::Index(s) * L + j, c) * to_m);
+  const geomhair::strand_rows X = geomhair::codec_rows_from_strands(set, L, mm_per_unit, frames.empty() ? nullptr : &frames);
   const geomhair::codec_error e = geomhair::measure_codec(*codec, X, 1000.0);
   std::printf("codec %s on %s: %zu strands, point error mean %.3f mm, median %.3f mm, p90 %.3f mm, max %.3f mm; median angle %.2f deg\n",
               codec->name().c_str(), path.c_str(), e.strands, e.mean_mm, e.median_mm, e.p90_mm, e.max_mm, e.median_angle_deg);

@@ -21,7 +21,10 @@
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../core/random.hpp"
+#include "../strands/resample_strands.hpp"
 #include "../strands/strand_families.hpp"
+#include "../strands/strand_frames.hpp"
+#include "../strands/strand_set.hpp"
 #include "flat_adam.hpp"
 #include "learned_codec.hpp"
 #include "pca_codec_io.hpp"
@@ -329,6 +332,40 @@ inline codec_error measure_codec(const strand_codec& codec, const strand_rows& X
   e.p90_mm = quantile(dist, 0.9);
   e.median_angle_deg = ang.empty() ? 0.0 : quantile(ang, 0.5);
   return e;
+}
+
+/// The frame of a strand from the strand alone (no scalp): normal = the direction of its first
+/// segment, t = world +x made tangent (+y when +x is nearly along the normal).
+inline root_frame strand_only_frame(const Eigen::Vector3d& root, const Eigen::Vector3d& second_point) {
+  Eigen::Vector3d first = second_point - root;
+  if (!(first.norm() > 0)) first = Eigen::Vector3d::UnitZ();
+  return make_root_frame(root, first, Eigen::Vector3d::UnitX());
+}
+
+/// Codec rows (#S by 3L, metres, root frames) of strands: resampled to L points, in the given
+/// frames (one per strand) or, when frames is null, in `strand_only_frame`s.
+/// \param mm_per_unit  millimetres per unit of the strands' coordinates
+inline strand_rows codec_rows_from_strands(const strand_set& strands, int L, double mm_per_unit,
+                                           const std::vector<root_frame>* frames = nullptr) {
+  for (std::size_t s = 0; s < strands.num_strands(); ++s)
+    if (strands.counts[s] < 2) throw error("strand " + std::to_string(s) + " has fewer than 2 points", "codec_rows_from_strands");
+  const strand_set set = resample_strands(strands, L);
+  const std::size_t S = set.num_strands();
+  std::vector<root_frame> own;
+  if (!frames) {
+    own.resize(S);
+    for (std::size_t s = 0; s < S; ++s)
+      own[s] = strand_only_frame(set.points.row(Eigen::Index(s) * L).transpose(), set.points.row(Eigen::Index(s) * L + 1).transpose());
+    frames = &own;
+  }
+  if (frames->size() != S) throw error("one frame per strand is needed", "codec_rows_from_strands");
+  const strand_set local = strands_to_local(set, *frames);
+  const double to_m = mm_per_unit / 1000.0;
+  strand_rows X(Eigen::Index(S), 3 * L);
+  for (std::size_t s = 0; s < S; ++s)
+    for (int j = 0; j < L; ++j)
+      for (int c = 0; c < 3; ++c) X(Eigen::Index(s), 3 * j + c) = float(local.points(Eigen::Index(s) * L + j, c) * to_m);
+  return X;
 }
 
 }  // namespace geomhair
