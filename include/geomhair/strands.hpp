@@ -9,6 +9,7 @@
 #include "strands/resample_strands.hpp"
 #include "strands/strand_statistics.hpp"
 #include "strands/strand_frames.hpp"
+#include "strands/strand_families.hpp"
 #include "strands/hair_format.hpp"
 #include "strands/usc_data_format.hpp"
 #include "strands/obj_strands_format.hpp"
