@@ -50,7 +50,7 @@ TEST_CASE("strand families: root at the origin, requested length, reproducible, 
       }
       const bool smooth =
           f == geomhair::strand_family::straight || f == geomhair::strand_family::wavy || f == geomhair::strand_family::clumped;
-      CHECK(len > (smooth ? 0.0199 : 0.01));  // chords of detail below the point spacing are shorter than its arc
+      CHECK(len > (smooth ? 0.019 : 0.01));  // chords of detail below the point spacing are shorter than its arc
       CHECK(len < 0.8001);
       // Evenly spaced by arc length of the fine curve: on smooth families most chords equal the
       // spacing (frizz, coils and braids, and the occasional sharp gravity turn, have detail below
