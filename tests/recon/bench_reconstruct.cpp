@@ -52,6 +52,7 @@ struct run_result {
   double precision3 = 0, recall3 = 0;
   double seconds = 0, demo_seconds = 0, demo_cpu = 0;
   double strands = 0;
+  double far_points = 0, stray_strands = 0, stray_roots = 0;  // eval.json's stray figures (issue 12)
 };
 
 // The demo options of an ablation.
@@ -165,6 +166,11 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < 4; ++k) row.f1[k] = th[k].at("f1").as_number();
     row.precision3 = th[1].at("precision").as_number();
     row.recall3 = th[1].at("recall").as_number();
+    if (eval.find("far_points_10mm")) {
+      row.far_points = eval.at("far_points_10mm").as_number();
+      row.stray_strands = eval.at("stray_strands_10mm").as_number();
+      row.stray_roots = eval.at("stray_roots_15mm").as_number();
+    }
     if (style == styles.front() && config == "default") ours_default = row.seconds;
     if (config == "pyramid-no-init") ours_peer = row.seconds;
     if (config == "unet-no-init") peer_seconds = row.seconds;
@@ -172,6 +178,8 @@ int main(int argc, char** argv) {
     std::printf("%-8s %-15s F1 %.3f %.3f %.3f %.3f  P/R(3mm) %.3f/%.3f  %.0f strands  %.1f s (whole demo %.1f s, cpu %.1f s)\n",
                 style.c_str(), config.c_str(), row.f1[0], row.f1[1], row.f1[2], row.f1[3], row.precision3, row.recall3, row.strands,
                 row.seconds, row.demo_seconds, row.demo_cpu);
+    std::printf("    far points (10 mm) %.4f, stray strands (10 mm) %.4f, stray roots (15 mm) %.4f\n", row.far_points,
+                row.stray_strands, row.stray_roots);
     std::printf("    stages:");
     for (const auto& kv : report.at("stages").as_object()) std::printf(" %s %.1f", kv.first.c_str(), kv.second.as_number());
     std::printf("\n    optimise parts:");

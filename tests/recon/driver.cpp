@@ -68,7 +68,7 @@ TEST_CASE("driver: demo --quick writes strands, pictures, report and evaluation"
   REQUIRE(rc == 0);
   for (const char* f : {"strands.hair", "strands.usda", "strands.ply", "orientations_3d.ply", "orientations_2d.ply",
                         "previews/front.png", "previews/side.png", "previews/back.png", "previews/ground_truth.png",
-                        "report.json", "eval.json", "input/scan.ply", "input/ground_truth.hair"})
+                        "previews/hair_region.png", "report.json", "eval.json", "input/scan.ply", "input/ground_truth.hair"})
     CHECK(std::filesystem::exists(dir / f));
   CHECK(out.find("previews/front.png") != std::string::npos);
   const geomhair::json report = geomhair::json::parse(bytes(dir / "report.json"));
@@ -80,6 +80,14 @@ TEST_CASE("driver: demo --quick writes strands, pictures, report and evaluation"
   CHECK_FALSE(has_warning(report, "hair-like features"));
   const geomhair::json eval = geomhair::json::parse(bytes(dir / "eval.json"));
   REQUIRE(eval.at("thresholds").size() == 4);
+  // The stray figures (issue 12) and the pruning's counts.
+  for (const char* key : {"far_points_10mm", "stray_strands_10mm", "stray_roots_15mm"}) {
+    CAPTURE(key);
+    CHECK(eval.at(key).as_number() >= 0);
+    CHECK(eval.at(key).as_number() <= 1);
+  }
+  CHECK(report.at("stray_pruning").at("enabled").as_bool());
+  CHECK(report.at("stray_pruning").at("strands_out").as_number() == report.at("counts").at("output_strands").as_number());
   // Even 30 iterations on a tiny map put most strand points within 4 mm of the truth.
   CHECK(eval.at("thresholds")[3].at("precision").as_number() > 0.3);
 }
@@ -129,7 +137,12 @@ TEST_CASE("driver: a scan without hair-like features still reconstructs, with a 
   REQUIRE(rc == 0);
   CHECK(std::filesystem::exists(dir / "out/strands.hair"));
   const geomhair::json report = geomhair::json::parse(bytes(dir / "out/report.json"));
-  CHECK(report.at("counts").at("output_strands").as_number() >= 600);
+  // --min-strands counts decoded strands; stray pruning (a sphere is no hair: strands leave
+  // it) may drop some, and says how many.
+  const geomhair::json& pruning = report.at("stray_pruning");
+  CHECK(pruning.at("strands_in").as_number() >= 600);
+  CHECK(report.at("counts").at("output_strands").as_number() == pruning.at("strands_out").as_number());
+  CHECK(report.at("counts").at("output_strands").as_number() >= 300);
   // (The line detector may see the sphere's silhouette: "no" or "few" hair-like features.)
   CHECK(has_warning(report, "hair-like features"));
   CHECK_FALSE(has_warning(report, "--scale"));

@@ -189,3 +189,53 @@ TEST_CASE("metrics: empty sets and bad options") {
   o.mm_per_unit = 0;
   CHECK_THROWS_AS(geomhair::evaluate_strands(a, a, o), geomhair::error);
 }
+
+TEST_CASE("metrics: stray figures count far points, strands reaching far, and far roots") {
+  geomhair::strand_metrics_options o;
+  o.mm_per_unit = 1;
+  o.strand_consistency = false;
+  // Truth: two strands along +x, roots at the origin and at (0, 50, 0).
+  const strand_set gt = geomhair::make_strand_set({line({0, 0, 0}, 21, 1), line({0, 50, 0}, 21, 1)});
+  // Prediction:
+  //  a) on the first true strand (not stray);
+  //  b) root 5.5 mm above the first true root, then a spike up to 30.5 mm above it (stray strand,
+  //     its points beyond 10 mm are far; its root within 15 mm of a true root);
+  //  c) 20 mm beside the second true strand, parallel to it (all 11 points far, root far).
+  const strand_set pred = geomhair::make_strand_set(
+      {line({0, 0, 0}, 11, 1), line({0, 5.5, 0}, 26, 1, Eigen::Vector3d::UnitY()), line({0, 50, 20}, 11, 1)});
+  const auto m = geomhair::evaluate_strands(pred, gt, o);
+  // b's points at y = 5.5..30.5: far when y > 10 (10.5..30.5: 21 points); c: 11 far points.
+  const double far = (21.0 + 11.0) / (11 + 26 + 11);
+  CHECK(m.far_points == doctest::Approx(far));
+  CHECK(m.stray_strands == doctest::Approx(2.0 / 3.0));
+  CHECK(m.stray_roots == doctest::Approx(1.0 / 3.0));
+  const auto j = m.to_json();
+  CHECK(j.at("far_points_10mm").as_number() == doctest::Approx(far));
+  CHECK(j.at("stray_strands_10mm").as_number() == doctest::Approx(2.0 / 3.0));
+  CHECK(j.at("stray_roots_15mm").as_number() == doctest::Approx(1.0 / 3.0));
+  // The thresholds follow the units: the same sets in metres give the same figures.
+  strand_set pm = pred, gm = gt;
+  pm.points *= 0.001;
+  gm.points *= 0.001;
+  o.mm_per_unit = 1000;
+  const auto mm = geomhair::evaluate_strands(pm, gm, o);
+  CHECK(mm.far_points == doctest::Approx(far));
+  CHECK(mm.stray_strands == doctest::Approx(2.0 / 3.0));
+  CHECK(mm.stray_roots == doctest::Approx(1.0 / 3.0));
+  // A set against itself has no strays.
+  const auto self = geomhair::evaluate_strands(gt, gt, o);
+  CHECK(self.far_points == 0);
+  CHECK(self.stray_strands == 0);
+  CHECK(self.stray_roots == 0);
+  // Wider thresholds forgive: at 22 mm only b's points farther than 22 mm from both true strands
+  // (22 < y < 28: 22.5..27.5, 6 points) are far, and c's root (20 mm from a true root) is near.
+  o.far_mm = 22;
+  o.root_mm = 22;
+  o.mm_per_unit = 1;
+  const auto wide = geomhair::evaluate_strands(pred, gt, o);
+  CHECK(wide.far_points == doctest::Approx(6.0 / 48.0));
+  CHECK(wide.stray_strands == doctest::Approx(1.0 / 3.0));
+  CHECK(wide.stray_roots == 0);
+  o.far_mm = 0;
+  CHECK_THROWS(geomhair::evaluate_strands(pred, gt, o));
+}

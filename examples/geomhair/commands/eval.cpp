@@ -29,6 +29,9 @@ int run_eval(geomhair_cli::arguments& args) {
     std::snprintf(name, sizeof name, "%gmm %gdeg", t.threshold.mm, t.threshold.degrees);
     std::printf("%-12s %10.4f %10.4f %10.4f %12.4f\n", name, t.precision, t.recall, t.f1, t.strand_consistency);
   }
+  std::printf("far points (> %g mm from every true point) %.4f, stray strands (a point that far) %.4f, "
+              "stray roots (> %g mm from every true root) %.4f\n",
+              m.far_mm, m.far_points, m.stray_strands, m.root_mm, m.stray_roots);
   std::printf("%zu predicted and %zu ground-truth points%s, %.2f s\n", m.predicted_points, m.ground_truth_points,
               o.bidirectional ? ", bidirectional" : "", m.seconds);
   if (args.has("--json")) m.to_json().save(args.get("--json"));

@@ -34,7 +34,7 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.value_option("--chamfer-weight", "W", "weight of the coverage loss (default 1)");
   args.value_option("--latent-sizes", "A,B,...", "latent pyramid grid sizes, coarse to fine (default 8,16,32,64,128)");
   args.value_option("--checkpoint-every", "N", "iterations between checkpoints (default 100)");
-  args.value_option("--min-strands", "N", "at least this many output strands (default 50000)");
+  args.value_option("--min-strands", "N", "decode at least this many strands, before stray pruning (default 50000)");
   args.value_option("--resolution", "R", "hair map side (default 256)");
   args.value_option("--up", "AXIS", "up axis of the scan: x, y, z, -x, -y, -z (default y)");
   args.value_option("--front", "AXIS", "the face's side (default z)");
@@ -45,6 +45,9 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.value_option("--codec", "FILE", "a PCA codec file (default: the embedded codec v0)");
   args.value_option("--latent-model", "NAME", "pyramid (free latents, default) or unet (the research code's; slow, no --resume)");
   args.flag_option("--no-previews", "skip the preview pictures");
+  args.flag_option("--no-region-refinement", "keep scalp texels whose ray meets the hair from outside it (skin that sees hair)");
+  args.flag_option("--no-prune", "keep decoded strands that leave the scan's hair volume (no stray pruning)");
+  args.value_option("--stray-tolerance", "X", "x diagonal: strand points farther from the scan are strays (default 0.01)");
   args.value_option("--stop-after", "N", "testing: stop after iteration N as if killed (checkpoint kept, no outputs)");
 }
 
@@ -118,6 +121,9 @@ inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli
   o.stop_after = args.integer("--stop-after", -1, 0);
   o.previews = !args.has("--no-previews");
   o.codec_path = args.get("--codec");
+  o.pruning.enabled = !args.has("--no-prune");
+  p.region_refinement.enabled = !args.has("--no-region-refinement");
+  o.pruning.tolerance = args.number("--stray-tolerance", o.pruning.tolerance, 1e-9, 10);
   p.latent_model = args.choice("--latent-model", {"pyramid", "unet"}, "pyramid");
   o.settings["views_2d"] = g.views;
   o.settings["view_size_2d"] = g.size;

@@ -48,6 +48,7 @@
 #include "latent_prior.hpp"
 #include "mesh_distance_field.hpp"
 #include "orientation_loss.hpp"
+#include "hair_region.hpp"
 #include "scalp_map.hpp"
 #include "strand_codec.hpp"
 #include "strand_optimizer.hpp"
@@ -94,6 +95,7 @@ struct reconstruct_params {
   head_axes axes;                          ///< up and front of the scan (for the head proxy and the drape)
   head_fit_params head_fit;
   hair_region_params region;
+  hair_region_refinement_params region_refinement;  ///< drop texels whose ray enters the hair from air
   std::size_t sample_pool = 60000;         ///< scan samples for the coverage loss
   /// A warning says the scan has few hair-like features when less than this share of its
   /// surface lies within guide_coverage_radius × diagonal of an orientation guide.
@@ -135,6 +137,8 @@ struct reconstruction_session {
   head_fit_result head_fit;
   hair_map map;
   hair_region region;
+  hair_region_refinement region_refinement;
+  Eigen::Vector3d region_centre = Eigen::Vector3d::Zero();  ///< centroid of the scalp texels
   strand_roots roots;
   std::vector<std::size_t> root_texels;  ///< #roots: the texel each root sits in
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
@@ -275,6 +279,23 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   }
   s.map = make_scalp_hair_map(s.scalp, params.resolution);
   s.region = find_hair_region(s.map, *s.distance, s.diagonal, params.region, progress);
+  {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    for (std::size_t t = 0; t < s.map.texels(); ++t)
+      if (s.map.valid[t]) centre += s.map.roots.row(Eigen::Index(t)).transpose(), ++n;
+    if (n) centre /= double(n);
+    s.region_centre = centre;
+    // On a user's head mesh, roots only under the hair, not on skin that sees hair across air
+    // (hair_region.hpp). The fitted proxy lies under the hair by construction, and where it
+    // pokes through the scan's inner surface its rays start in air: it is not refined.
+    hair_region_refinement_params rp = params.region_refinement;
+    rp.enabled = rp.enabled && scalp != nullptr;
+    s.region_refinement = refine_hair_region(s.region, s.map, s.distance->tree(), s.hair_V, s.hair_F, centre, rp);
+    json rj = s.region_refinement.to_json();
+    rj["enabled"] = rp.enabled;
+    s.counts["hair_region_refinement"] = rj;
+  }
   s.counts["scalp_texels"] = s.map.valid_count();
   s.counts["hair_texels"] = s.region.count;
   if (s.region.count == 0) throw error("no scalp texel lies under the scan: is the scalp (or the up axis) right?", "reconstruct");

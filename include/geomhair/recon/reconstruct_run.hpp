@@ -2,10 +2,12 @@
 /// \file reconstruct_run.hpp
 /// A whole reconstruction run into an output folder, as `geomhair reconstruct` does it:
 /// prepare (reconstruct.hpp), optimise with a checkpoint every `checkpoint_every` iterations
-/// (`resume` continues from it), decode, and write, each file atomically:
+/// (`resume` continues from it), decode, prune stray strands (stray_pruning.hpp; the counts go
+/// to the report's "stray_pruning"), and write, each file atomically:
 ///   strands.hair, strands.usda, strands.ply      the strands (scan units and axes)
 ///   orientations_3d.ply, orientations_2d.ply     the guides (positions, directions in nx ny nz)
 ///   previews/{front,side,back}.png               pictures of the strands on the scalp
+///   previews/hair_region.png                     the scalp map with the hair region (hair_region.hpp)
 ///   checkpoint.safetensors                       the optimiser's state
 ///   report.json                                  settings, per-stage seconds, loss curves, counts,
 ///                                                warnings (written last: a run is complete when
@@ -14,6 +16,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +26,7 @@
 #include <geomhair/mesh/mesh_arrays.hpp>
 #include <geomhair/mesh/oriented_points_ply.hpp>
 #include <geomhair/strands/strand_io.hpp>
+#include <geomhair/render/png.hpp>
 #include <geomhair/strands/strand_preview.hpp>
 
 #include "../core/error.hpp"
@@ -32,6 +36,7 @@
 #include "checkpoint.hpp"
 #include "pca_codec_io.hpp"
 #include "reconstruct.hpp"
+#include "stray_pruning.hpp"
 
 namespace geomhair {
 
@@ -45,6 +50,7 @@ struct reconstruct_run_options {
   bool previews = true;
   int preview_size = 512;
   std::string codec_path;             ///< empty: the embedded codec v0
+  stray_pruning_params pruning;       ///< applied to the decoded strands (enabled: false keeps them all)
   json settings = json::object();     ///< extra settings recorded in the report
 };
 
@@ -84,6 +90,7 @@ inline json params_json(const reconstruct_params& p) {
   j["use_2d"] = p.use_2d;
   j["initialize_from_guides"] = p.initialize_from_guides;
   j["sample_pool"] = p.sample_pool;
+  j["region_refinement"] = p.region_refinement.enabled;
   json up = json::array(), front = json::array();
   for (int k = 0; k < 3; ++k) up.push_back(p.axes.up[k]), front.push_back(p.axes.front[k]);
   j["up"] = up;
@@ -201,6 +208,37 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   // Decode and write.
   result.strands = decode_hair(s, progress);
   s.stages.push_back(stage_time{"decode", clock.lap()});
+  stray_pruning_report pruned;
+  if (o.pruning.enabled) {
+    report_progress(progress, "prune strays", 0, 1);
+    hair_volume volume;
+    volume.tree = &s.distance->tree();
+    volume.V = &s.hair_V;
+    volume.F = &s.hair_F;
+    volume.orientation = outward_orientation(s.hair_V, s.hair_F, s.region_centre);
+    std::unique_ptr<aabb_tree> head_tree;
+    if (s.scalp.type == scalp_source::kind::mesh) {
+      // Behind the closest face of the head mesh (oriented outward by scalp_source), away from
+      // its border (an open scalp's edge says nothing about inside).
+      head_tree = std::make_unique<aabb_tree>(s.scalp.V, s.scalp.F);
+      volume.head_depth = [&s, &head_tree](const Eigen::Vector3d& p) {
+        const closest_point_result c = head_tree->closest_point(p);
+        if (c.face < 0 || c.barycentric.minCoeff() <= 1e-9) return 0.0;
+        const Eigen::Vector3d a = s.scalp.V.row(s.scalp.F(c.face, 0)).transpose(),
+                              b = s.scalp.V.row(s.scalp.F(c.face, 1)).transpose(),
+                              d = s.scalp.V.row(s.scalp.F(c.face, 2)).transpose();
+        return (b - a).cross(d - a).dot(p - c.point) < 0 ? c.distance() : 0.0;
+      };
+    } else {
+      volume.head_depth = [&s](const Eigen::Vector3d& p) {
+        return s.scalp.proxy.solid_field(s.scalp.rotation.transpose() * p);
+      };
+    }
+    result.strands = prune_stray_strands(result.strands, *s.distance, s.diagonal, o.pruning, &pruned, &volume);
+    report_progress(progress, "prune strays", 1, 1);
+    s.stages.push_back(stage_time{"prune", clock.lap()});
+    if (result.strands.empty()) throw error("every decoded strand left the scan's hair volume: nothing to write", "reconstruct");
+  }
   write_strands(dir + "strands.hair", result.strands);
   write_strands(dir + "strands.usda", result.strands);
   write_strands(dir + "strands.ply", result.strands);
@@ -224,6 +262,11 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
       write_strand_preview(path, view, HV, HF, po);
       previews.push_back(path);
     }
+    // The scalp map with the hair region (hair_region.hpp).
+    const std::string region_path = dir + "previews/hair_region.png";
+    const int scale = std::clamp(o.preview_size / std::max(1, s.map.width), 1, 64);
+    write_png(region_path, hair_region_picture(s.map, s.region, &s.region_refinement.dropped, scale));
+    previews.push_back(region_path);
     s.stages.push_back(stage_time{"previews", clock.lap()});
   }
 
@@ -232,6 +275,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   json settings = run_detail::params_json(o.params);
   for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
   settings["codec"] = codec_name;
+  settings["prune_strays"] = o.pruning.enabled;
+  settings["stray_tolerance"] = o.pruning.tolerance;
   settings["latent_model"] = o.params.latent_model;
   settings["prior"] = s.prior ? s.prior->name() : std::string("none");
   report["settings"] = settings;
@@ -271,6 +316,11 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     scalp_j["closed_share"] = s.head_fit.closed_share;
   }
   report["scalp"] = scalp_j;
+  {
+    json pj = o.pruning.enabled ? pruned.to_json() : json::object();
+    pj["enabled"] = o.pruning.enabled;
+    report["stray_pruning"] = pj;
+  }
   report["loss_curves"] = run_detail::curves_json(opt.history());
   json w = json::array();
   for (const auto& x : s.warnings) w.push_back(x);

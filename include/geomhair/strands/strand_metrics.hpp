@@ -17,6 +17,12 @@
 /// without strand consistency, the recall pass stop a query as soon as every threshold is
 /// matched and shrink the search radius to the largest threshold still open, so typical
 /// queries touch only a few points. Results are integer counts: the same with any thread count.
+///
+/// Stray figures (directions ignored): `far_points` is the share of predicted strand points
+/// (every point) lying farther than `far_mm` from every ground-truth strand point,
+/// `stray_strands` the share of predicted strands with at least one such point, and
+/// `stray_roots` the share of predicted roots (first points) farther than `root_mm` from every
+/// ground-truth root. F1 forgives a burst of spikes; these do not.
 
 #include <algorithm>
 #include <array>
@@ -62,6 +68,10 @@ struct strand_metrics_options {
   /// needs every neighbour of every point (hundreds within 4 mm in dense hair), so a sample
   /// keeps large evaluations fast; the default takes all strands of sets up to 1000 strands.
   std::size_t consistency_strands = 1000;
+  /// Distance (mm) beyond which a predicted point counts as far from the truth.
+  double far_mm = 10;
+  /// Distance (mm) beyond which a predicted root counts as far from every true root.
+  double root_mm = 15;
 };
 
 /// The metrics at one threshold.
@@ -77,6 +87,10 @@ struct strand_metrics {
   std::size_t predicted_points = 0, ground_truth_points = 0;  ///< oriented points compared
   std::size_t consistency_strands = 0;  ///< ground-truth strands strand consistency averages over
   bool bidirectional = false;
+  double far_mm = 10, root_mm = 15;  ///< thresholds of the stray figures
+  double far_points = 0;     ///< share of predicted points > far_mm from every true point
+  double stray_strands = 0;  ///< share of predicted strands with a point > far_mm from every true point
+  double stray_roots = 0;    ///< share of predicted roots > root_mm from every true root
   double seconds = 0;  ///< wall time of the evaluation
 
   /// {"thresholds": [{"mm", "deg", "precision", "recall", "f1", "strand_consistency"}, ...], ...}
@@ -98,6 +112,13 @@ struct strand_metrics {
     j["predicted_points"] = predicted_points;
     j["ground_truth_points"] = ground_truth_points;
     j["consistency_strands"] = consistency_strands;
+    // Named after the default thresholds (the contract of issue 12); the thresholds used are
+    // recorded beside them.
+    j["far_points_10mm"] = far_points;
+    j["stray_strands_10mm"] = stray_strands;
+    j["stray_roots_15mm"] = stray_roots;
+    j["far_mm"] = far_mm;
+    j["root_mm"] = root_mm;
     j["seconds"] = seconds;
     return j;
   }
@@ -472,6 +493,103 @@ inline void count_matches_with_consistency(const oriented_cloud& query, const sp
   }
 }
 
+/// Plain float32 points for the stray figures' k-d trees.
+struct plain_cloud {
+  std::vector<float> points;  // 3 per point
+  std::size_t kdtree_get_point_count() const { return points.size() / 3; }
+  float kdtree_get_pt(std::size_t i, std::size_t d) const { return points[3 * i + d]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using plain_tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, plain_cloud, float>,
+                                                       plain_cloud, 3, std::uint32_t>;
+
+/// nanoflann result set answering "is any point strictly within the radius?" (stops at the first).
+class any_within_result_set {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+  explicit any_within_result_set(float radius2) : r2_(radius2) {}
+  bool full() const { return true; }
+  float worstDist() const { return r2_; }
+  bool addPoint(float dist2, std::uint32_t) {
+    if (dist2 < r2_) found_ = true;
+    return !found_;
+  }
+  bool found() const { return found_; }
+
+ private:
+  float r2_;
+  bool found_ = false;
+};
+
+/// True when some point of `tree` lies strictly within sqrt(radius2) of q.
+inline bool any_within(const plain_tree& tree, const plain_cloud& cloud, const float* q, float radius2) {
+  if (cloud.points.empty()) return false;
+  any_within_result_set r(radius2);
+  tree.findNeighbors(r, q, nanoflann::SearchParams(32, 0, false));
+  return r.found();
+}
+
+/// Far points, stray strands and stray roots of `predicted` against `ground_truth`, as shares
+/// (see the file comment); radii in set units.
+inline void stray_figures(const strand_set& predicted, const strand_set& ground_truth, double far_radius,
+                          double root_radius, double& far_points, double& stray_strands, double& stray_roots) {
+  far_points = stray_strands = stray_roots = 0;
+  if (predicted.num_points() == 0) return;
+  plain_cloud all, roots;
+  const auto gt_offsets = ground_truth.offsets();
+  const Eigen::Index G = ground_truth.points.rows();
+  all.points.resize(3 * std::size_t(G));
+  for (Eigen::Index i = 0; i < G; ++i)
+    for (int k = 0; k < 3; ++k) all.points[3 * std::size_t(i) + std::size_t(k)] = float(ground_truth.points(i, k));
+  for (std::size_t s = 0; s < ground_truth.num_strands(); ++s)
+    if (ground_truth.counts[s] > 0)
+      for (int k = 0; k < 3; ++k) roots.points.push_back(float(ground_truth.points(Eigen::Index(gt_offsets[s]), k)));
+  const nanoflann::KDTreeSingleIndexAdaptorParams params(32);
+  plain_tree all_tree(3, all, params), root_tree(3, roots, params);
+  const auto far2 = float(far_radius * far_radius), root2 = float(root_radius * root_radius);
+  const auto offsets = predicted.offsets();
+  const std::size_t S = predicted.num_strands();
+  struct counts3 {
+    std::uint64_t far = 0, strands = 0, roots = 0, with_root = 0;
+  };
+  const counts3 c = parallel_reduce(
+      0, S, 256, counts3{},
+      [&](std::size_t a, std::size_t b) {
+        counts3 x;
+        for (std::size_t s = a; s < b; ++s) {
+          bool stray = false;
+          for (std::size_t i = offsets[s]; i < offsets[s + 1]; ++i) {
+            const float q[3] = {float(predicted.points(Eigen::Index(i), 0)), float(predicted.points(Eigen::Index(i), 1)),
+                                float(predicted.points(Eigen::Index(i), 2))};
+            if (!any_within(all_tree, all, q, far2)) {
+              ++x.far;
+              stray = true;
+            }
+            if (i == offsets[s]) {
+              ++x.with_root;
+              if (!any_within(root_tree, roots, q, root2)) ++x.roots;
+            }
+          }
+          x.strands += stray ? 1u : 0u;
+        }
+        return x;
+      },
+      [](counts3 acc, counts3 x) {
+        acc.far += x.far;
+        acc.strands += x.strands;
+        acc.roots += x.roots;
+        acc.with_root += x.with_root;
+        return acc;
+      });
+  far_points = double(c.far) / double(predicted.num_points());
+  stray_strands = c.with_root ? double(c.strands) / double(c.with_root) : 0.0;
+  stray_roots = c.with_root ? double(c.roots) / double(c.with_root) : 0.0;
+}
+
 }  // namespace metrics_detail
 
 /// Evaluates predicted strands against ground-truth strands (see the file comment).
@@ -487,6 +605,8 @@ inline strand_metrics evaluate_strands(const strand_set& predicted, const strand
     throw error("between 1 and 32 thresholds are needed", "evaluate_strands");
   if (!(options.mm_per_unit > 0) || !std::isfinite(options.mm_per_unit))
     throw error("mm_per_unit must be positive", "evaluate_strands");
+  if (!(options.far_mm > 0) || !(options.root_mm > 0) || !std::isfinite(options.far_mm) || !std::isfinite(options.root_mm))
+    throw error("far_mm and root_mm must be positive", "evaluate_strands");
   predicted.validate("evaluate_strands: predicted strands");
   ground_truth.validate("evaluate_strands: ground-truth strands");
   prepared_thresholds t;
@@ -556,6 +676,12 @@ inline strand_metrics evaluate_strands(const strand_set& predicted, const strand
     result.thresholds.push_back(m);
   }
   result.consistency_strands = consistency_strands;
+  result.far_mm = options.far_mm;
+  result.root_mm = options.root_mm;
+  report_progress(progress, "metrics: stray figures", 0, 1);
+  stray_figures(predicted, ground_truth, options.far_mm / options.mm_per_unit, options.root_mm / options.mm_per_unit,
+                result.far_points, result.stray_strands, result.stray_roots);
+  report_progress(progress, "metrics: stray figures", 1, 1);
   result.seconds = clock.seconds();
   return result;
 }

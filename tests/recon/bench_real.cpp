@@ -1,0 +1,219 @@
+// bench_real: real strand sets (../shared/data/real/, ../shared/data/hairutil/) → scan-like mesh
+// (`geomhair scan-mesh`, with the set's head where it has one) → `geomhair reconstruct` →
+// `geomhair eval` against the strands the scan was made of, both resampled to 100 points:
+// F1 / precision / recall at (3 mm, 30°) and the stray figures of issue 12 (points and strands
+// > 10 mm from the truth, roots > 15 mm from true roots), plus the stray pruning's counts.
+//
+// Every step is the driver built next to this benchmark. Runs:
+//   sintel-scalp   Sintel's 11,400 strands joined with her head (2 mm grid: 702k faces), reconstructed on her head
+//                  mesh (`--scalp sintel.obj`)
+//   sintel-proxy   the same scan without --scalp (the fitted head proxy)
+//   bangs-scalp    hairutil's Bangs (100 guides densified ×100, millimetres), on Bangs_head.ply
+//   ratboy-proxy   TressFX Ratboy's mohawk (centimetres), no head (only with --runs)
+// --quick (CTest): bangs-scalp only, at tiny settings (a minute). Without ../shared it reports
+// itself skipped.
+//
+//   bench_real [--quick] [--runs a,b] [--keep DIR] [--args "more reconstruct options"]
+//              [--recon "reconstruct settings replacing the default ones"]
+//   (environment: GEOMHAIR_BENCH_CLI=path runs that driver instead of the one built here)
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <geomhair/core/json.hpp>
+#include <geomhair/core/stopwatch.hpp>
+
+#include "geomhair_test.hpp"
+
+#ifndef GEOMHAIR_CLI
+#error "GEOMHAIR_CLI (the path of the geomhair driver) must be defined (tests/recon/CMakeLists.txt)"
+#endif
+
+namespace {
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+
+struct data_set {
+  std::string name;
+  std::string strands;   // relative to ../shared/data
+  std::string head;      // relative to ../shared/data, or empty
+  std::string scan_args; // scan-mesh options (units of the strands)
+  double scale = 1;      // to metres
+  bool scalp = false;    // reconstruct on the head mesh
+  std::string recon_args;
+};
+
+std::vector<data_set> all_runs() {
+  return {
+      {"sintel-scalp", "real/sintel/sintel_hair.tfx", "real/sintel/sintel.obj", " --voxel 0.002 --noise 0.0002", 1, true, ""},
+      {"sintel-proxy", "real/sintel/sintel_hair.tfx", "real/sintel/sintel.obj", " --voxel 0.002 --noise 0.0002", 1, false, ""},
+      {"bangs-scalp", "hairutil/Bangs_100.hair", "hairutil/Bangs_head.ply", " --densify 100", 0.001, true, ""},
+      {"ratboy-proxy", "real/tressfx_ratboy/Ratboy_mohawk.tfx", "", "", 0.01, false, ""},
+  };
+}
+
+// TressFX .tfx v4 (160-byte header: float version, u32 strands, u32 points per strand, u32 offset
+// of the positions; then float4 per point, root first) to the USC .data layout the driver reads
+// (int32 strands, then per strand int32 points and float32 xyz). geomhair has no .tfx reader;
+// this is the benchmark's own conversion.
+bool tfx_to_data(const std::string& in, const std::string& out) {
+  std::FILE* f = std::fopen(in.c_str(), "rb");
+  if (!f) return false;
+  std::vector<unsigned char> b;
+  unsigned char buf[65536];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) b.insert(b.end(), buf, buf + n);
+  std::fclose(f);
+  if (b.size() < 160) return false;
+  float version = 0;
+  std::uint32_t strands = 0, points = 0, offset = 0;
+  std::memcpy(&version, &b[0], 4);
+  std::memcpy(&strands, &b[4], 4);
+  std::memcpy(&points, &b[8], 4);
+  std::memcpy(&offset, &b[12], 4);
+  if (version != 4.0f || points == 0 || offset < 16 ||
+      std::uint64_t(offset) + std::uint64_t(strands) * points * 16 > b.size())
+    return false;
+  std::vector<unsigned char> o;
+  auto put = [&](const void* p, std::size_t n) { o.insert(o.end(), (const unsigned char*)p, (const unsigned char*)p + n); };
+  const auto S = std::int32_t(strands), P = std::int32_t(points);
+  put(&S, 4);
+  for (std::uint32_t s = 0; s < strands; ++s) {
+    put(&P, 4);
+    for (std::uint32_t i = 0; i < points; ++i) put(&b[offset + (std::size_t(s) * points + i) * 16], 12);
+  }
+  std::FILE* g = std::fopen(out.c_str(), "wb");
+  if (!g) return false;
+  const bool ok = std::fwrite(o.data(), 1, o.size(), g) == o.size();
+  return std::fclose(g) == 0 && ok;
+}
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false;
+  std::vector<std::string> runs;
+  std::string keep, extra, recon;
+  bool recon_given = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--quick") quick = true;
+    else if (a == "--runs") runs = split(value());
+    else if (a == "--keep") keep = value();
+    else if (a == "--args") extra += " " + value();
+    else if (a == "--recon") recon = " " + value(), recon_given = true;
+    else {
+      std::fprintf(stderr, "unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  if (!geomhair_test::has_shared_data()) {
+    std::printf("GEOMHAIR_SKIPPED: ../shared/data is absent: %s\n", geomhair_test::shared_dir().c_str());
+    return 0;
+  }
+  if (runs.empty()) runs = quick ? std::vector<std::string>{"bangs-scalp"} : std::vector<std::string>{"sintel-scalp", "sintel-proxy", "bangs-scalp"};
+  if (!recon_given)
+    recon = quick ? " --iterations 40 --milestones 30 --strands-per-iter 128 --resolution 48 --latent-sizes 4,8,16"
+                    " --min-strands 3000 --views 4 --view-size 256 --sample-pool 20000"
+                  : "";  // reconstruct's defaults
+  namespace fs = std::filesystem;
+  const std::string root = keep.empty() ? (fs::temp_directory_path() / "geomhair_bench_real").string() : keep;
+  const std::string cli = std::getenv("GEOMHAIR_BENCH_CLI") ? std::getenv("GEOMHAIR_BENCH_CLI") : GEOMHAIR_CLI;
+  const std::vector<data_set> known = all_runs();
+  std::printf("| run | F1 3mm/30° | precision | recall | far points 10mm | stray strands 10mm | stray roots 15mm | strands | pruned | seconds |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
+  std::fflush(stdout);
+  for (const std::string& name : runs) {
+    const data_set* d = nullptr;
+    for (const auto& k : known)
+      if (k.name == name) d = &k;
+    if (!d) {
+      std::fprintf(stderr, "unknown run %s\n", name.c_str());
+      return 2;
+    }
+    const std::string data = geomhair_test::shared_data("");
+    if (!fs::exists(data + d->strands)) {
+      std::printf("| %s | missing %s |\n", name.c_str(), d->strands.c_str());
+      continue;
+    }
+    const std::string dir = root + "/" + name;
+    fs::create_directories(dir);
+    auto run = [&](const std::string& cmd) {
+      std::string out;
+      const int rc = geomhair_test::run(cmd + " 2>&1", &out);
+      if (rc != 0) {
+        std::fprintf(stderr, "failed (%d): %s\n%s\n", rc, cmd.c_str(), out.c_str());
+        std::exit(1);
+      }
+    };
+    // The scan and its truth (cached across runs of the same data set in one folder).
+    const std::string scan_key = d->strands + d->head + d->scan_args;
+    const std::string scan_dir = root + "/scan-" + std::to_string(std::hash<std::string>{}(scan_key) % 1000000);
+    fs::create_directories(scan_dir);
+    if (!fs::exists(scan_dir + "/scan.ply")) {
+      std::string strands = data + d->strands;
+      if (strands.size() > 4 && strands.substr(strands.size() - 4) == ".tfx") {
+        if (!tfx_to_data(strands, scan_dir + "/strands.data")) {
+          std::fprintf(stderr, "%s: not a TressFX v4 file\n", strands.c_str());
+          return 1;
+        }
+        strands = scan_dir + "/strands.data";
+      }
+      std::string cmd = cli + " scan-mesh " + strands + " -o " + scan_dir + "/scan_units.ply --strands-out " + scan_dir +
+                        "/truth_units.hair --quiet" + d->scan_args;
+      if (!d->head.empty()) cmd += " --head " + data + d->head;
+      run(cmd);
+      run(cli + " convert " + scan_dir + "/truth_units.hair " + scan_dir + "/truth.hair --points-per-strand 100 --scale " +
+          fmt(d->scale) + " --quiet");
+      fs::rename(scan_dir + "/scan_units.ply", scan_dir + "/scan.ply");
+    }
+    fs::remove_all(dir + "/recon");
+    std::string cmd = cli + " reconstruct " + scan_dir + "/scan.ply -o " + dir + "/recon --quiet --threads 2";
+    if (d->scale != 1) cmd += " --scale " + fmt(d->scale);
+    if (d->scalp) cmd += " --scalp " + data + d->head;
+    cmd += recon + d->recon_args + extra;
+    geomhair::stopwatch clock;
+    run(cmd);
+    const double seconds = clock.seconds();
+    run(cli + " convert " + dir + "/recon/strands.hair " + dir + "/result.hair --points-per-strand 100 --quiet");
+    run(cli + " eval " + dir + "/result.hair " + scan_dir + "/truth.hair --json " + dir + "/eval.json --quiet");
+    const geomhair::json e = geomhair::json::parse_file(dir + "/eval.json");
+    const geomhair::json r = geomhair::json::parse_file(dir + "/recon/report.json");
+    const geomhair::json& t = e.at("thresholds")[1];
+    const geomhair::json* p = r.find("stray_pruning");
+    double pruned = 0;
+    if (p && p->find("strands_in")) pruned = p->at("strands_in").as_number() - p->at("strands_out").as_number();
+    std::printf("| %s | %.3f | %.3f | %.3f | %.4f | %.4f | %.4f | %.0f | %.0f | %.0f |\n", name.c_str(), t.at("f1").as_number(),
+                t.at("precision").as_number(), t.at("recall").as_number(), e.at("far_points_10mm").as_number(),
+                e.at("stray_strands_10mm").as_number(), e.at("stray_roots_15mm").as_number(),
+                r.at("counts").at("output_strands").as_number(), pruned, seconds);
+    std::fflush(stdout);
+    if (keep.empty()) fs::remove_all(dir);
+  }
+  if (keep.empty()) fs::remove_all(root);
+  return 0;
+}
