@@ -8,3 +8,9 @@ if(TARGET bench_reconstruct)
 endif()
 # The learned strand codec against PCA v0 (held-out errors) and a PyTorch copy of its decoder.
 geomhair_add_benchmark(bench_codec SOURCES bench_codec.cpp)
+geomhair_add_benchmark(bench_real SOURCES bench_real.cpp)
+if(TARGET bench_real)
+  # Drives the geomhair executable (scan-mesh, reconstruct, convert, eval) on ../shared's real strands.
+  add_dependencies(bench_real geomhair_cli)
+  target_compile_definitions(bench_real PRIVATE GEOMHAIR_CLI="$<TARGET_FILE:geomhair_cli>")
+endif()
