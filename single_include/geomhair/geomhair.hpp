@@ -72,6 +72,103 @@ class error : public std::runtime_error {
 
 }  // namespace geomhair
 // ---- end geomhair/core/error.hpp
+// ---- begin geomhair/core/limits.hpp
+/// \file limits.hpp
+/// The resource policy: the largest inputs every reader accepts, checked before allocating.
+///
+/// | limit                 | default          | environment variable          |
+/// |-----------------------|------------------|-------------------------------|
+/// | file size             | 2 GiB            | GEOMHAIR_MAX_FILE_BYTES       |
+/// | image pixels          | 8192 x 8192      | GEOMHAIR_MAX_IMAGE_PIXELS     |
+/// | mesh vertices / faces | 16,777,216 each  | GEOMHAIR_MAX_MESH_ELEMENTS    |
+/// | strand points         | 50,000,000       | GEOMHAIR_MAX_STRAND_POINTS    |
+/// | nesting depth         | 256              | GEOMHAIR_MAX_NESTING_DEPTH    |
+///
+/// A variable holds a positive integer (e.g. `GEOMHAIR_MAX_IMAGE_PIXELS=268435456`); an unset,
+/// empty or malformed variable leaves the default. A refused input raises `geomhair::error`
+/// naming the file, the size it claims, the limit and the variable that raises it.
+
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+
+namespace geomhair {
+namespace limits {
+
+namespace detail {
+inline std::uint64_t from_environment(const char* name, std::uint64_t fallback) {
+  const char* text = std::getenv(name);
+  if (!text || !*text) return fallback;
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(text, &end, 10);
+  if (!end || *end != '\0' || v == 0 || text[0] == '-') return fallback;
+  return std::uint64_t(v);
+}
+}  // namespace detail
+
+constexpr std::uint64_t default_max_file_bytes = std::uint64_t(2) << 30;
+constexpr std::uint64_t default_max_image_pixels = std::uint64_t(8192) * 8192;
+constexpr std::uint64_t default_max_mesh_elements = std::uint64_t(1) << 24;
+constexpr std::uint64_t default_max_strand_points = 50000000;
+constexpr std::uint64_t default_max_nesting_depth = 256;
+
+/// Largest file any reader loads (bytes).
+inline std::uint64_t max_file_bytes() {
+  return detail::from_environment("GEOMHAIR_MAX_FILE_BYTES", default_max_file_bytes);
+}
+/// Largest image (width x height) decoded.
+inline std::uint64_t max_image_pixels() {
+  return detail::from_environment("GEOMHAIR_MAX_IMAGE_PIXELS", default_max_image_pixels);
+}
+/// Largest vertex or face count of a mesh.
+inline std::uint64_t max_mesh_elements() {
+  return detail::from_environment("GEOMHAIR_MAX_MESH_ELEMENTS", default_max_mesh_elements);
+}
+/// Largest total point count of a strand file.
+inline std::uint64_t max_strand_points() {
+  return detail::from_environment("GEOMHAIR_MAX_STRAND_POINTS", default_max_strand_points);
+}
+/// Deepest nesting of a text format (JSON, USDA prims).
+inline std::uint64_t max_nesting_depth() {
+  return detail::from_environment("GEOMHAIR_MAX_NESTING_DEPTH", default_max_nesting_depth);
+}
+
+/// Throws unless `value` <= `limit`: "<what> <value> exceeds the limit of <limit> (set <variable> to raise it)".
+inline void check(std::uint64_t value, std::uint64_t limit, const char* what, const char* variable,
+                  const std::string& where) {
+  if (value > limit)
+    throw error(std::string(what) + " " + std::to_string(value) + " exceeds the limit of " + std::to_string(limit) +
+                    " (set " + variable + " to raise it)",
+                where);
+}
+inline void check_file_bytes(std::uint64_t bytes, const std::string& where) {
+  check(bytes, max_file_bytes(), "file size", "GEOMHAIR_MAX_FILE_BYTES", where);
+}
+inline void check_image_pixels(std::uint64_t width, std::uint64_t height, const std::string& where) {
+  const std::uint64_t limit = max_image_pixels();
+  if (width > limit || height > limit || width * height > limit)
+    throw error("image of " + std::to_string(width) + "x" + std::to_string(height) + " pixels exceeds the limit of " +
+                    std::to_string(limit) + " pixels (set GEOMHAIR_MAX_IMAGE_PIXELS to raise it)",
+                where);
+}
+inline void check_mesh_elements(std::uint64_t count, const char* what, const std::string& where) {
+  check(count, max_mesh_elements(), what, "GEOMHAIR_MAX_MESH_ELEMENTS", where);
+}
+inline void check_strand_points(std::uint64_t count, const std::string& where) {
+  check(count, max_strand_points(), "strand point count", "GEOMHAIR_MAX_STRAND_POINTS", where);
+}
+inline void check_nesting_depth(std::uint64_t depth, const std::string& where) {
+  const std::uint64_t limit = max_nesting_depth();
+  if (depth > limit)
+    throw error("nesting is deeper than the limit of " + std::to_string(limit) +
+                    " levels (set GEOMHAIR_MAX_NESTING_DEPTH to raise it)",
+                where);
+}
+
+}  // namespace limits
+}  // namespace geomhair
+// ---- end geomhair/core/limits.hpp
 // ---- begin geomhair/core/progress.hpp
 /// \file progress.hpp
 /// Progress reporting for long algorithms.
@@ -531,8 +628,11 @@ T parallel_reduce(std::size_t begin, std::size_t end, std::size_t chunk, T ident
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -540,23 +640,47 @@ T parallel_reduce(std::size_t begin, std::size_t end, std::size_t chunk, T ident
 #include <string_view>
 #include <system_error>
 #include <type_traits>
+#include <vector>
 
 #if defined(_WIN32)
 #include <process.h>
 #else
+#include <signal.h>
+#include <sys/types.h>
 #include <unistd.h>
 #endif
 
 
 namespace geomhair {
 
-/// The whole file as bytes. Throws `error` naming the file when it cannot be opened or read.
+/// Throws `error` naming `path` unless it names a readable regular file (not a directory)
+/// whose size is within `limits::max_file_bytes()`; returns the size. Called by every reader
+/// before it allocates for the file.
+inline std::uint64_t check_readable_file(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw error("cannot open file for reading (no such file)", path);
+  if (std::filesystem::is_directory(status)) throw error("is a directory, not a file", path);
+  if (!std::filesystem::is_regular_file(status)) {
+    // FIFOs and devices have no size to check: refuse them rather than read without bound.
+    throw error("is not a regular file", path);
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw error("cannot determine the file size", path);
+  limits::check_file_bytes(std::uint64_t(size), path);
+  return std::uint64_t(size);
+}
+
+/// The whole file as bytes. Throws `error` naming the file when it cannot be opened or read,
+/// is a directory, or is larger than `limits::max_file_bytes()`.
 inline std::string read_file(const std::string& path) {
+  check_readable_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw error("cannot open file for reading", path);
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
   if (size < 0) throw error("cannot determine the file size", path);
+  limits::check_file_bytes(std::uint64_t(size), path);
   in.seekg(0, std::ios::beg);
   std::string data(static_cast<std::size_t>(size), '\0');
   if (size > 0 && !in.read(&data[0], size)) throw error("read failed", path);
@@ -761,6 +885,55 @@ class text_cursor {
   std::size_t line_;
 };
 
+/// Removes leftovers `<path>.tmp-<PID>` of `atomic_file` whose process is no longer running
+/// (a run killed while writing `path`); temporaries of live processes are left alone. Returns
+/// how many were removed. Called by `atomic_file` and by the driver before it starts work.
+inline std::size_t remove_stale_temporaries(const std::string& path) {
+#if defined(_WIN32)
+  (void)path;
+  return 0;
+#else
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path target(path);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string prefix = target.filename().string() + ".tmp-";
+  if (target.filename().empty() || !fs::is_directory(folder, ec)) return 0;
+  std::size_t removed = 0;
+  fs::directory_iterator it(folder, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::strtol(digits.c_str(), nullptr, 10);
+    if (pid <= 0 || pid == long(getpid())) continue;
+    if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to judge)
+    std::error_code rm;
+    if (fs::is_regular_file(it->path(), rm) && fs::remove(it->path(), rm)) ++removed;
+  }
+  return removed;
+#endif
+}
+
+/// Removes every stale `*.tmp-<PID>` leftover (see `remove_stale_temporaries`) in `folder`:
+/// for an output folder whose files are all the caller's own. Returns how many were removed.
+inline std::size_t remove_stale_temporaries_in(const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return 0;
+  std::vector<std::string> targets;
+  fs::directory_iterator it(folder, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const std::size_t at = name.rfind(".tmp-");
+    if (at != std::string::npos && at > 0) targets.push_back((fs::path(folder) / name.substr(0, at)).string());
+  }
+  std::size_t removed = 0;
+  for (const auto& t : targets) removed += remove_stale_temporaries(t);
+  return removed;
+}
+
 /// A file written to a temporary name beside `path` and renamed over it by `commit()`.
 /// Destroyed without commit (e.g. by an exception), it removes the temporary file.
 class atomic_file {
@@ -771,6 +944,7 @@ class atomic_file {
     std::ostringstream name;
     name << path_ << ".tmp-" << process_id();
     temp_path_ = name.str();
+    remove_stale_temporaries(path_);
     stream_.open(temp_path_, std::ios::binary | std::ios::trunc);
     if (!stream_) throw error("cannot open file for writing", path_);
   }
@@ -861,6 +1035,7 @@ inline void append_number(std::string& out, long long value) {
 #include <memory>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -996,6 +1171,19 @@ class json {
   static json parse_file(const std::string& path) { return parse(read_file(path), path); }
   void save(const std::string& path, int indent = 2) const { write_file_atomically(path, dump(indent)); }
 
+  /// Appends `s` as a JSON string literal (quoted and escaped).
+  static void append_string(std::string& out, std::string_view s) { write_string(out, s); }
+  /// Appends `x` as dump() writes a number: integers without a fraction, others in the shortest
+  /// text that reads back exactly, non-finite values as null.
+  static void append_value(std::string& out, double x) {
+    if (!std::isfinite(x))
+      out += "null";
+    else if (x == std::floor(x) && std::fabs(x) < 9007199254740992.0)
+      append_number(out, static_cast<long long>(x));
+    else
+      append_number(out, x);
+  }
+
  private:
   void expect(kind k, const char* what) const {
     if (kind_ != k) throw error(std::string("JSON value is not ") + what);
@@ -1035,15 +1223,7 @@ class json {
     switch (kind_) {
       case kind::null: out += "null"; break;
       case kind::boolean: out += boolean_ ? "true" : "false"; break;
-      case kind::number:
-        if (!std::isfinite(number_)) {
-          out += "null";
-        } else if (number_ == std::floor(number_) && std::fabs(number_) < 9007199254740992.0) {
-          append_number(out, static_cast<long long>(number_));
-        } else {
-          append_number(out, number_);
-        }
-        break;
+      case kind::number: append_value(out, number_); break;
       case kind::string: write_string(out, string_); break;
       case kind::array: {
         if (array_.empty()) {
@@ -1105,7 +1285,9 @@ class json {
       return false;
     }
     json value(int depth) {
-      if (depth > 512) fail("JSON nesting is too deep");
+      if (std::uint64_t(depth) > limits::max_nesting_depth())
+        fail("JSON nesting is deeper than the limit of " + std::to_string(limits::max_nesting_depth()) +
+             " levels (set GEOMHAIR_MAX_NESTING_DEPTH to raise it)");
       if (pos >= text.size()) fail("unexpected end of JSON");
       const char c = text[pos];
       if (c == '{') return object_value(depth);
@@ -1257,6 +1439,119 @@ class json {
   std::string string_;
   array_type array_;
   object_type object_;
+};
+
+
+/// Writes JSON text straight into a string, in exactly the layout of `json::dump(indent)`, without
+/// building a tree: for large outputs (a skeleton's pixel lists) where the tree costs more than the
+/// work. Calls must nest properly (`key` only inside objects, each followed by one value).
+/// \code
+///   std::string text;
+///   json_writer w(text, 2);
+///   w.begin_object();
+///   w.key("width"); w.value(640);
+///   w.key("pixels"); w.begin_array(); w.flat_array({3, 4}); w.end_array();
+///   w.end_object();                      // text == json{...}.dump(2)
+/// \endcode
+class json_writer {
+ public:
+  json_writer(std::string& out, int indent = 2) : out_(out), indent_(indent) {}
+  ~json_writer() {
+    if (stack_.empty() && indent_ >= 0 && started_) out_ += '\n';
+  }
+  json_writer(const json_writer&) = delete;
+  json_writer& operator=(const json_writer&) = delete;
+
+  void begin_object() { open('{'); }
+  void end_object() { close('}'); }
+  void begin_array() { open('['); }
+  void end_array() { close(']'); }
+  void key(std::string_view k) {
+    item();
+    json::append_string(out_, k);
+    out_ += indent_ < 0 ? ":" : ": ";
+    after_key_ = true;
+  }
+  template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
+  void value(T x) {
+    item();
+    if constexpr (std::is_same_v<T, bool>)
+      out_ += x ? "true" : "false";
+    else if constexpr (std::is_integral_v<T>)
+      append_number(out_, static_cast<long long>(x));
+    else
+      json::append_value(out_, double(x));
+  }
+  void value(std::string_view s) {
+    item();
+    json::append_string(out_, s);
+  }
+  void value(const char* s) { value(std::string_view(s)); }
+  /// A JSON value built as a tree (small parts of a large document).
+  void value(const json& j) {
+    item();
+    std::string text = j.dump(indent_);
+    if (indent_ >= 0) {
+      text.pop_back();  // dump's final newline
+      // re-indent the nested lines to this depth
+      std::string shifted;
+      shifted.reserve(text.size());
+      for (char c : text) {
+        shifted += c;
+        if (c == '\n') shifted.append(std::size_t(indent_) * stack_.size(), ' ');
+      }
+      text.swap(shifted);
+    }
+    out_ += text;
+  }
+  /// An array of numbers, on one line as dump() writes them.
+  template <class Range>
+  void flat_array(const Range& numbers) {
+    item();
+    out_ += '[';
+    bool first = true;
+    for (const auto& x : numbers) {
+      if (!first) out_ += indent_ < 0 ? "," : ", ";
+      first = false;
+      json::append_value(out_, double(x));
+    }
+    out_ += ']';
+  }
+  void flat_array(std::initializer_list<double> numbers) { flat_array<std::initializer_list<double>>(numbers); }
+
+ private:
+  void newline(std::size_t depth) {
+    if (indent_ < 0) return;
+    out_ += '\n';
+    out_.append(std::size_t(indent_) * depth, ' ');
+  }
+  void item() {
+    started_ = true;
+    if (after_key_) {
+      after_key_ = false;
+      return;
+    }
+    if (stack_.empty()) return;
+    if (stack_.back()++) out_ += ',';
+    newline(stack_.size());
+  }
+  void open(char c) {
+    item();
+    out_ += c;
+    stack_.push_back(0);
+  }
+  void close(char c) {
+    if (stack_.empty()) throw error("json_writer: close without open");
+    const bool had_items = stack_.back() > 0;
+    stack_.pop_back();
+    if (had_items) newline(stack_.size());
+    out_ += c;
+  }
+
+  std::string& out_;
+  int indent_;
+  std::vector<std::size_t> stack_;
+  bool after_key_ = false, started_ = false;
 };
 
 }  // namespace geomhair
@@ -1774,11 +2069,13 @@ inline std::vector<char> read_file_buffer(const std::string& path) {
   struct closer {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
+  check_readable_file(path);
   std::unique_ptr<std::FILE, closer> file(std::fopen(path.c_str(), "rb"));
   if (!file) throw error("cannot open file for reading", path);
   if (std::fseek(file.get(), 0, SEEK_END) != 0) throw error("cannot determine the file size", path);
   const long size = std::ftell(file.get());
   if (size < 0 || std::fseek(file.get(), 0, SEEK_SET) != 0) throw error("cannot determine the file size", path);
+  limits::check_file_bytes(std::uint64_t(size), path);
   std::vector<char> bytes;
   resize_huge(bytes, std::size_t(size));
   if (size > 0 && std::fread(bytes.data(), 1, std::size_t(size), file.get()) != std::size_t(size))
@@ -3158,6 +3455,11 @@ struct ply_read_options {
     std::string element, property, referenced_element;
   };
   std::vector<index_check> indices;
+  /// Largest count of any element, checked right after the header (before the body is read);
+  /// 0: no limit beyond the file's size. `limit_variable` names the environment variable that
+  /// raises it in the error (see core/limits.hpp).
+  std::uint64_t max_element_count = 0;
+  const char* limit_variable = "GEOMHAIR_MAX_MESH_ELEMENTS";
 };
 
 namespace detail {
@@ -3514,6 +3816,10 @@ inline void read_ply_ascii_element(text_cursor& text, std::size_t remaining_byte
 inline ply_data parse_ply(std::string_view bytes, const std::string& path, const ply_read_options& options = {}) {
   byte_reader reader(bytes, path);
   ply_data ply = detail::parse_ply_header(reader, path);
+  if (options.max_element_count > 0)
+    for (const auto& e : ply.elements)
+      limits::check(e.count, options.max_element_count, ("count of element '" + e.name + "'").c_str(),
+                    options.limit_variable, path);
   const auto plans = detail::plan_ply(ply, options);
   if (ply.format == ply_format::ascii) {
     text_cursor text(bytes.substr(reader.offset()), path, reader.line() + 1);
@@ -3718,6 +4024,7 @@ inline ply_read_options ply_mesh_read_options() {
   ply_read_options options;
   options.finite = {{"vertex", "x"}, {"vertex", "y"}, {"vertex", "z"}};
   options.indices = {{"face", "vertex_indices", "vertex"}, {"face", "vertex_index", "vertex"}};
+  options.max_element_count = limits::max_mesh_elements();
   return options;
 }
 
@@ -4027,7 +4334,8 @@ inline mesh_arrays parse_obj(std::string_view text, const std::string& path, con
     if (!detail::parse_integer(token, i)) lines.fail(std::string(what) + " index is not an integer: " + detail::quote_token(token));
     if (i == 0) lines.fail(std::string(what) + " index 0 (OBJ indices start at 1)");
     if (i < 0) {
-      if (-i > static_cast<long long>(count))
+      // Compared as i < -count: negating i itself overflows for -2^63.
+      if (i < -static_cast<long long>(count))
         lines.fail(std::string(what) + " index " + std::to_string(i) + " refers before the first of the " +
                    std::to_string(count) + " defined so far");
       return static_cast<long long>(count) + i;
@@ -4036,10 +4344,13 @@ inline mesh_arrays parse_obj(std::string_view text, const std::string& path, con
     return i - 1;
   };
   std::vector<int> face;
+  const std::size_t max_elements = std::size_t(limits::max_mesh_elements());
   while (lines.next(line)) {
     std::string_view rest = line;
     const std::string_view key = detail::next_token(rest);
     if (key == "v") {
+      if (positions.size() / 3 >= max_elements)
+        limits::check_mesh_elements(positions.size() / 3 + 1, "vertex count", lines.path());
       for (const char* c : {"x coordinate", "y coordinate", "z coordinate"}) positions.push_back(number(rest, c));
     } else if (key == "vt") {
       texcoords.push_back(number(rest, "texture u"));
@@ -4074,6 +4385,7 @@ inline mesh_arrays parse_obj(std::string_view text, const std::string& path, con
       if (face.size() < 3) lines.fail("a face needs at least 3 corners, got " + std::to_string(face.size()));
       if (corner_v.size() >= std::size_t(std::numeric_limits<int>::max())) lines.fail("too many face corners");
       if (forward) forward_faces.emplace_back(corner_v.size() - face.size(), lines.line());
+      if (polys.size() >= max_elements) limits::check_mesh_elements(polys.size() + 1, "face count", lines.path());
       polys.add(face.data(), int(face.size()));
     } else if (key.size() > 16 || !std::all_of(key.begin(), key.end(), [](char c) {
                  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
@@ -4299,6 +4611,8 @@ inline mesh_arrays parse_off(std::string_view text, const std::string& path) {
   if (counts[1] > (room - 6 * counts[0]) / 8 + 1)
     lines.fail("face count " + std::to_string(counts[1]) + " is larger than the file can hold");
   const std::size_t nv = std::size_t(counts[0]), nf = std::size_t(counts[1]);
+  limits::check_mesh_elements(nv, "vertex count", lines.path());
+  limits::check_mesh_elements(nf, "face count", lines.path());
   if (nv >= std::size_t(std::numeric_limits<int>::max())) lines.fail("too many vertices");
   mesh_arrays m;
   m.V.resize(Eigen::Index(nv), 3);
@@ -5082,7 +5396,7 @@ inline surface_samples sample_surface(const Eigen::MatrixXd& V, const Eigen::Mat
   std::vector<double> cumulative(std::size_t(F.rows()));
   double total = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) cumulative[std::size_t(f)] = (total += areas[f]);
-  if (!(total > 0) || !std::isfinite(total)) throw error("the mesh has no area to sample", "sample_surface");
+  if (!(total > 0) || !std::isfinite(total)) throw error("the mesh has no area to sample points on (every face is degenerate)");
   const Eigen::MatrixXd normals = face_normals(V, F);
   surface_samples s;
   const Eigen::Index n = Eigen::Index(count);
@@ -7966,9 +8280,68 @@ inline std::uint64_t max_decoded_bytes(std::size_t encoded_bytes) {
   return std::uint64_t(encoded_bytes) * 2048u + (std::uint64_t(64) << 20);
 }
 
+inline std::string printable(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
+  return out;
+}
+
 inline void check_decodable(std::string_view bytes, const std::string& name, int& width, int& height, int& channels,
                             bool& sixteen_bit) {
   if (bytes.size() > std::size_t(INT32_MAX)) throw error("file is too large to decode (over 2 GB)", name);
+  // A PNG's dimensions are screened from its IHDR chunk before stb looks at the data at all.
+  static const unsigned char png_signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), png_signature, 8) == 0) {
+    if (bytes.size() < 33 || bytes.substr(12, 4) != "IHDR")
+      throw error("not a readable PNG image (no IHDR chunk after the signature)", name);
+    auto be32 = [&](std::size_t at) {
+      const auto* b = reinterpret_cast<const unsigned char*>(bytes.data()) + at;
+      return (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) | (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]);
+    };
+    const std::uint32_t w = be32(16), h = be32(20);
+    if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu)
+      throw error("bad PNG size " + std::to_string(w) + "x" + std::to_string(h), name);
+    limits::check_image_pixels(w, h, name);
+    // Every chunk must fit in the file: stb grows its buffer by a chunk's claimed length before
+    // reading it (a 100-byte file claiming a 1.3 GB IDAT chunk; found by the fuzzer).
+    std::size_t at = 8;
+    while (at + 12 <= bytes.size()) {
+      const std::uint32_t length = be32(at);
+      if (length > bytes.size() - at - 12)
+        throw error("PNG chunk '" + printable(bytes.substr(at + 4, 4)) + "' at byte " + std::to_string(at) + " claims " +
+                        std::to_string(length) + " bytes, more than the file holds",
+                    name);
+      if (bytes.substr(at + 4, 4) == "IEND") break;
+      at += 12 + std::size_t(length);
+    }
+  }
+  // PNM (P5, P6): the header's numbers are read here first, so that stb never parses one with
+  // more digits than an int holds (its parser overflows; found by the fuzzer).
+  if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '6')) {
+    std::size_t at = 2;
+    std::uint64_t values[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      while (at < bytes.size()) {
+        const char c = bytes[at];
+        if (c == '#') {
+          while (at < bytes.size() && bytes[at] != '\n' && bytes[at] != '\r') ++at;
+        } else if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v') {
+          ++at;
+        } else {
+          break;
+        }
+      }
+      std::size_t digits = 0;
+      while (at < bytes.size() && bytes[at] >= '0' && bytes[at] <= '9') {
+        if (++digits > 9) throw error("PNM header number has more than 9 digits", name);
+        values[k] = values[k] * 10 + std::uint64_t(bytes[at] - '0');
+        ++at;
+      }
+      if (digits == 0) break;
+    }
+    if (values[0] > 0 && values[1] > 0) limits::check_image_pixels(values[0], values[1], name);
+  }
   const auto* data = reinterpret_cast<const stb::stbi_uc*>(bytes.data());
   const int length = int(bytes.size());
   if (!stb::geomhair_stbi_info_from_memory(data, length, &width, &height, &channels))
@@ -7977,6 +8350,7 @@ inline void check_decodable(std::string_view bytes, const std::string& name, int
                 name);
   if (width <= 0 || height <= 0 || channels < 1 || channels > 4)
     throw error("bad image size " + std::to_string(width) + "x" + std::to_string(height), name);
+  limits::check_image_pixels(std::uint64_t(width), std::uint64_t(height), name);
   sixteen_bit = stb::geomhair_stbi_is_16_bit_from_memory(data, length) != 0;
   const std::uint64_t decoded = std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(channels) *
                                 (sixteen_bit ? 2u : 1u);
@@ -7984,6 +8358,11 @@ inline void check_decodable(std::string_view bytes, const std::string& name, int
     throw error("the header claims " + std::to_string(width) + "x" + std::to_string(height) +
                     " pixels, more than a file of " + std::to_string(bytes.size()) + " bytes can hold",
                 name);
+}
+inline std::string decode_failure() {
+  const char* reason = stb::geomhair_stbi_failure_reason();
+  return std::string("cannot decode the image: ") +
+         (reason && *reason ? reason : "corrupt or truncated data");
 }
 }  // namespace detail
 
@@ -7997,7 +8376,7 @@ inline byte_image decode_image(std::string_view bytes, const std::string& name =
   int w = 0, h = 0, c = 0;
   detail::stb::stbi_uc* pixels = detail::stb::geomhair_stbi_load_from_memory(reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()),
                                                        int(bytes.size()), &w, &h, &c, 0);
-  if (!pixels) throw error(std::string("cannot decode image: ") + detail::stb::geomhair_stbi_failure_reason(), name);
+  if (!pixels) throw error(detail::decode_failure(), name);
   if (w != width || h != height || c != channels) {
     detail::stb::geomhair_stbi_image_free(pixels);
     throw error("decoded size differs from the header", name);
@@ -8018,7 +8397,7 @@ inline float_image decode_image_float(std::string_view bytes, const std::string&
   int w = 0, h = 0, c = 0;
   std::uint16_t* pixels = detail::stb::geomhair_stbi_load_16_from_memory(
       reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()), int(bytes.size()), &w, &h, &c, 0);
-  if (!pixels) throw error(std::string("cannot decode image: ") + detail::stb::geomhair_stbi_failure_reason(), name);
+  if (!pixels) throw error(detail::decode_failure(), name);
   if (w != width || h != height || c != channels) {
     detail::stb::geomhair_stbi_image_free(pixels);
     throw error("decoded size differs from the header", name);
@@ -8144,13 +8523,13 @@ struct camera {
 /// or the size or field of view is invalid.
 inline camera look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
                       double vertical_fov_degrees, int width, int height) {
-  if (width <= 0 || height <= 0) throw error("image size must be positive", "look_at");
-  if (!(vertical_fov_degrees > 0 && vertical_fov_degrees < 179)) throw error("field of view must be in (0, 179) degrees", "look_at");
+  if (width <= 0 || height <= 0) throw error("the camera's image size must be positive");
+  if (!(vertical_fov_degrees > 0 && vertical_fov_degrees < 179)) throw error("the camera's field of view must be in (0, 179) degrees");
   const Eigen::Vector3d view = target - eye;
-  if (!(view.norm() > 0) || !view.allFinite()) throw error("eye and target must differ", "look_at");
+  if (!(view.norm() > 0) || !view.allFinite()) throw error("cannot place a camera: the data has no finite extent (coordinates too large?)");
   const Eigen::Vector3d forward = view.normalized();
   const Eigen::Vector3d side = forward.cross(up);
-  if (!(side.norm() > 1e-12 * up.norm()) || !(up.norm() > 0)) throw error("up is parallel to the view direction", "look_at");
+  if (!(side.norm() > 1e-12 * up.norm()) || !(up.norm() > 0)) throw error("cannot place a camera: the up axis is parallel to the view direction");
   const Eigen::Vector3d right = side.normalized();
   const Eigen::Vector3d down = forward.cross(right);
   camera cam;
@@ -10652,7 +11031,8 @@ inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g,
 /// Pixels are [column, row]; node x, y are centroids in the same units; an isolated cycle's
 /// branch has source and target -1; path angles are radians (see path_orientation.hpp).
 /// `geomhair skeleton` writes the graph of the skeleton itself and the paths of
-/// extract_orientation_paths (after its clean-up), and adds "path_settings" and "seconds".
+/// extract_orientation_paths (after its clean-up), and adds "path_settings"; with `--compact`
+/// every "pixels" list is flat, [x0, y0, x1, y1, ...], and "pixel_layout" says so.
 
 #include <string>
 #include <vector>
@@ -10680,68 +11060,134 @@ inline const char* node_kind_name(node_kind k) {
 }
 
 namespace detail {
-inline json pixel_list(const std::vector<std::uint32_t>& pixels, int width) {
-  json list = json::array();
-  for (std::uint32_t p : pixels)
-    list.push_back(json::array({json(p % std::uint32_t(width)), json(p / std::uint32_t(width))}));
-  return list;
+inline void write_pixel_list(json_writer& w, const std::vector<std::uint32_t>& pixels, int width, bool compact) {
+  const auto W = std::uint32_t(width);
+  if (compact) {
+    // [x0, y0, x1, y1, ...] on one line
+    std::vector<std::uint32_t> flat;
+    flat.reserve(2 * pixels.size());
+    for (std::uint32_t p : pixels) {
+      flat.push_back(p % W);
+      flat.push_back(p / W);
+    }
+    w.flat_array(flat);
+    return;
+  }
+  w.begin_array();
+  for (std::uint32_t p : pixels) w.flat_array({double(p % W), double(p / W)});
+  w.end_array();
 }
 }  // namespace detail
 
-/// The graph `g`, and optionally `paths` with their per-pixel `angles` (may be empty), as JSON.
-inline json skeleton_to_json(const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
-                             const std::vector<std::vector<float>>& angles = {}) {
-  json out = json::object();
-  out["width"] = g.width;
-  out["height"] = g.height;
-  out["skeleton_pixels"] = g.pixels.size();
-  out["components"] = g.component_count;
-  out["angle_convention"] = "radians in [0, pi): line direction atan2(dy, dx), x to the right, y down";
-  json nodes = json::array();
+/// Options of write_skeleton_json.
+struct skeleton_json_options {
+  int indent = 2;        ///< as json::dump: < 0 writes one line
+  bool compact = false;  ///< pixel lists as flat [x0, y0, x1, y1, ...] instead of [[x, y], ...]
+};
+
+/// Appends the JSON text of the graph `g`, and optionally `paths` with their per-pixel `angles` (may
+/// be empty), to `out`, streamed without building a JSON tree (a dense 2048² skeleton has millions of
+/// pixels). `extra` (an object, may be null) is appended as further top-level members. With the
+/// default options the text is exactly `skeleton_to_json(...).dump(2)`.
+inline void write_skeleton_json(std::string& out, const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
+                                const std::vector<std::vector<float>>& angles = {}, const json* extra = nullptr,
+                                const skeleton_json_options& options = {}) {
+  json_writer w(out, options.indent);
+  w.begin_object();
+  w.key("width");
+  w.value(g.width);
+  w.key("height");
+  w.value(g.height);
+  w.key("skeleton_pixels");
+  w.value(g.pixels.size());
+  w.key("components");
+  w.value(g.component_count);
+  w.key("angle_convention");
+  w.value("radians in [0, pi): line direction atan2(dy, dx), x to the right, y down");
+  if (options.compact) {
+    w.key("pixel_layout");
+    w.value("flat: [x0, y0, x1, y1, ...]");
+  }
+  w.key("nodes");
+  w.begin_array();
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
     const auto& n = g.nodes[i];
-    json j = json::object();
-    j["id"] = i;
-    j["kind"] = node_kind_name(n.kind);
-    j["x"] = n.x;
-    j["y"] = n.y;
-    j["component"] = n.component;
-    j["pixels"] = detail::pixel_list(n.pixels, g.width);
-    nodes.push_back(std::move(j));
+    w.begin_object();
+    w.key("id");
+    w.value(i);
+    w.key("kind");
+    w.value(node_kind_name(n.kind));
+    w.key("x");
+    w.value(n.x);
+    w.key("y");
+    w.value(n.y);
+    w.key("component");
+    w.value(n.component);
+    w.key("pixels");
+    detail::write_pixel_list(w, n.pixels, g.width, options.compact);
+    w.end_object();
   }
-  out["nodes"] = std::move(nodes);
-  json branches = json::array();
+  w.end_array();
+  w.key("branches");
+  w.begin_array();
   for (std::size_t i = 0; i < g.branches.size(); ++i) {
     const auto& b = g.branches[i];
-    json j = json::object();
-    j["id"] = i;
-    j["source"] = b.source;
-    j["target"] = b.target;
-    j["type"] = branch_type_name(b.type);
-    j["type_code"] = int(b.type);
-    j["length"] = b.length;
-    j["component"] = b.component;
-    j["pixels"] = detail::pixel_list(b.pixels, g.width);
-    branches.push_back(std::move(j));
+    w.begin_object();
+    w.key("id");
+    w.value(i);
+    w.key("source");
+    w.value(b.source);
+    w.key("target");
+    w.value(b.target);
+    w.key("type");
+    w.value(branch_type_name(b.type));
+    w.key("type_code");
+    w.value(int(b.type));
+    w.key("length");
+    w.value(b.length);
+    w.key("component");
+    w.value(b.component);
+    w.key("pixels");
+    detail::write_pixel_list(w, b.pixels, g.width, options.compact);
+    w.end_object();
   }
-  out["branches"] = std::move(branches);
-  json list = json::array();
+  w.end_array();
+  w.key("paths");
+  w.begin_array();
   for (std::size_t i = 0; i < paths.size(); ++i) {
-    json j = json::object();
-    j["id"] = i;
-    j["length"] = paths[i].length;
-    j["closed"] = paths[i].closed;
-    j["component"] = paths[i].component;
-    j["pixels"] = detail::pixel_list(paths[i].pixels, g.width);
+    w.begin_object();
+    w.key("id");
+    w.value(i);
+    w.key("length");
+    w.value(paths[i].length);
+    w.key("closed");
+    w.value(paths[i].closed);
+    w.key("component");
+    w.value(paths[i].component);
+    w.key("pixels");
+    detail::write_pixel_list(w, paths[i].pixels, g.width, options.compact);
     if (i < angles.size()) {
-      json a = json::array();
-      for (float v : angles[i]) a.push_back(json(double(v)));
-      j["angles"] = std::move(a);
+      w.key("angles");
+      w.flat_array(angles[i]);
     }
-    list.push_back(std::move(j));
+    w.end_object();
   }
-  out["paths"] = std::move(list);
-  return out;
+  w.end_array();
+  if (extra)
+    for (const auto& kv : extra->as_object()) {
+      w.key(kv.first);
+      w.value(kv.second);
+    }
+  w.end_object();
+}
+
+/// The graph `g`, and optionally `paths` with their per-pixel `angles` (may be empty), as a JSON tree
+/// (the text of write_skeleton_json, parsed).
+inline json skeleton_to_json(const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
+                             const std::vector<std::vector<float>>& angles = {}) {
+  std::string text;
+  write_skeleton_json(text, g, paths, angles, nullptr, {-1, false});
+  return json::parse(text, "skeleton_to_json");
 }
 
 }  // namespace geomhair
@@ -16241,11 +16687,13 @@ class ema {
 /// `safetensors.torch.save_file(model.state_dict(), path)` (or an equivalent writer) gives a file
 /// that `load_state_dict` reads into the matching geomhair modules.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <map>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -16343,6 +16791,43 @@ inline std::uint16_t float_to_bf16(float f) {
   return static_cast<std::uint16_t>((x + rounding) >> 16);
 }
 
+/// True when `text` is well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
+inline bool valid_utf8(std::string_view text) {
+  std::size_t i = 0;
+  const std::size_t n = text.size();
+  while (i < n) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    std::size_t len = 0;
+    std::uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xe0) == 0xc0) {
+      len = 2;
+      cp = c & 0x1fu;
+    } else if ((c & 0xf0) == 0xe0) {
+      len = 3;
+      cp = c & 0x0fu;
+    } else if ((c & 0xf8) == 0xf0) {
+      len = 4;
+      cp = c & 0x07u;
+    } else {
+      return false;
+    }
+    if (i + len > n) return false;
+    for (std::size_t k = 1; k < len; ++k) {
+      const unsigned char d = static_cast<unsigned char>(text[i + k]);
+      if ((d & 0xc0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3fu);
+    }
+    if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) || cp > 0x10ffff ||
+        (cp >= 0xd800 && cp <= 0xdfff))
+      return false;
+    i += len;
+  }
+  return true;
+}
+
 /// The tensors of a safetensors file, converted to float32, in file order.
 struct safetensors_content {
   std::vector<std::pair<std::string, tensor>> tensors;
@@ -16363,12 +16848,18 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
   if (header_len > reader.remaining())
     reader.fail("header length " + std::to_string(header_len) + " is beyond the end of the file (" +
                 std::to_string(reader.remaining()) + " bytes follow)");
+  // The format's own limit: a header over 100 MB is refused before it is parsed.
+  if (header_len > (std::uint64_t(100) << 20))
+    reader.fail("header length " + std::to_string(header_len) + " is above the safetensors limit of 100 MB");
   const std::string_view header_text = reader.read_bytes(static_cast<std::size_t>(header_len));
+  if (!valid_utf8(header_text)) throw error("the safetensors header is not valid UTF-8", path);
   const std::size_t data_start = reader.offset();
   const std::size_t data_size = bytes.size() - data_start;
   const json header = json::parse(header_text, path + " (safetensors header)");
   if (!header.is_object()) throw error("safetensors header is not a JSON object", path);
   safetensors_content out;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;  // [begin, end) of every tensor, to refuse overlaps
+  std::vector<std::string> range_names;
   for (const auto& member : header.as_object()) {
     const std::string& name = member.first;
     const json& entry = member.second;
@@ -16377,6 +16868,10 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
       if (!entry.is_object()) throw error("__metadata__ is not an object", path);
       for (const auto& kv : entry.as_object()) {
         if (!kv.second.is_string()) throw error("metadata value of '" + kv.first + "' is not a string", path);
+        if (kv.first.empty() || kv.first.size() > 256)
+          throw error("a metadata key is empty or longer than 256 bytes", path);
+        for (char ch : kv.first)
+          if (static_cast<unsigned char>(ch) < 0x20) throw error("a metadata key holds a control character", path);
         out.metadata.emplace_back(kv.first, kv.second.as_string());
       }
       continue;
@@ -16424,6 +16919,10 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
       throw error("data_offsets cover " + std::to_string(range[1] - range[0]) + " bytes but shape " + s.str() + " of " +
                       dname + " needs " + std::to_string(count * dtype_bytes(dt)),
                   where);
+    if (range[1] > range[0]) {
+      ranges.emplace_back(range[0], range[1]);
+      range_names.push_back(name);
+    }
     tensor t(s);
     const unsigned char* src = reinterpret_cast<const unsigned char*>(bytes.data()) + data_start + range[0];
     float* dst = t.data();
@@ -16450,6 +16949,14 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
     out.dtypes[name] = dt;
     out.tensors.emplace_back(name, std::move(t));
   }
+  // Tensors must not share bytes (a forged header could alias one tensor's data as another's).
+  std::vector<std::size_t> order(ranges.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ranges[a] < ranges[b]; });
+  for (std::size_t i = 1; i < order.size(); ++i)
+    if (ranges[order[i]].first < ranges[order[i - 1]].second)
+      throw error("the data of tensors '" + range_names[order[i - 1]] + "' and '" + range_names[order[i]] + "' overlap",
+                  path);
   return out;
 }
 
@@ -18963,6 +19470,290 @@ inline strand_set strands_to_world(const strand_set& local, const std::vector<ro
 
 }  // namespace geomhair
 // ---- end geomhair/strands/strand_frames.hpp
+// ---- begin geomhair/strands/strand_families.hpp
+/// \file strand_families.hpp
+/// Procedural root-local strands for training and validating strand codecs.
+///
+/// Every strand is L points (100 by default) evenly spaced by arc length, in metres, in the
+/// root frame of strand_frames.hpp: point 0 is the root at the origin, +z is the scalp normal,
+/// x and y are tangent to the scalp. A strand is a centre line (a start direction tilted up to
+/// 80° from the normal, relaxing towards a random "down" direction with a random stiffness, as
+/// gravity does, plus a slow random bend) with a family's detail on top:
+///
+/// | family   | detail |
+/// |---|---|
+/// | straight | none |
+/// | wavy     | planar sine, amplitude 2–30 mm, wavelength 2–15 cm |
+/// | curly    | helix, radius 3–40 mm, pitch 0.5–6 radii, any phase, starting 0–30 % down the strand |
+/// | coily    | tight helix, radius 1.5–5 mm, pitch 0.6–2.5 radii |
+/// | frizzy   | a straight, wavy or curly strand with correlated direction noise of 5–35° |
+/// | clumped  | the tip pulled sideways towards a clump centre 0.5–4 cm away, sometimes wavy |
+/// | ponytail | straight to a gather point 4–20 cm away, then a turn down (sometimes curly after) |
+/// | braid    | from 5–30 % down, a figure-eight path of 3–10 mm, period 1.5–5 cm |
+///
+/// Length is 2–80 cm (log-uniform); helices are limited to lengths where a turn spans at least
+/// five point spacings (tighter coils on long strands cannot be represented by L points, even
+/// exactly). Strand i of stream (seed, family) depends only on (seed, family, i), so batches
+/// are streamed, reproducible and independent of the thread count. Training uses
+/// `training_strand` (family chosen per index); held-out sets use `validation_strands`, a
+/// different seed stream, never used for training.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
+enum class strand_family { straight, wavy, curly, coily, frizzy, clumped, ponytail, braid };
+constexpr int strand_family_count = 8;
+
+inline const char* strand_family_name(strand_family f) {
+  switch (f) {
+    case strand_family::straight: return "straight";
+    case strand_family::wavy: return "wavy";
+    case strand_family::curly: return "curly";
+    case strand_family::coily: return "coily";
+    case strand_family::frizzy: return "frizzy";
+    case strand_family::clumped: return "clumped";
+    case strand_family::ponytail: return "ponytail";
+    case strand_family::braid: return "braid";
+  }
+  return "?";
+}
+
+inline std::vector<strand_family> all_strand_families() {
+  std::vector<strand_family> v;
+  for (int i = 0; i < strand_family_count; ++i) v.push_back(strand_family(i));
+  return v;
+}
+
+namespace family_detail {
+
+constexpr double pi = 3.14159265358979323846;
+
+inline double log_uniform(rng& g, double lo, double hi) { return std::exp(g.uniform(std::log(lo), std::log(hi))); }
+inline double smoothstep(double a, double b, double x) {
+  if (b <= a) return x >= a ? 1.0 : 0.0;
+  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+inline Eigen::Vector3d random_unit(rng& g) {
+  Eigen::Vector3d v(g.normal(), g.normal(), g.normal());
+  const double n = v.norm();
+  return n > 1e-12 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitZ();
+}
+inline Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& t) {
+  const Eigen::Vector3d a = std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return (a - a.dot(t) * t).normalized();
+}
+
+/// Resamples the polyline P (rows) to L points evenly spaced by arc length and scales it to
+/// `length`; writes 3L values to out.
+inline void resample_scaled(const std::vector<Eigen::Vector3d>& P, int L, double length, float* out) {
+  const std::size_t n = P.size();
+  std::vector<double> arc(n, 0.0);
+  for (std::size_t i = 1; i < n; ++i) arc[i] = arc[i - 1] + (P[i] - P[i - 1]).norm();
+  const double total = arc.back();
+  const double scale = total > 0 ? length / total : 0.0;
+  std::size_t seg = 0;
+  for (int j = 0; j < L; ++j) {
+    const double target = total * double(j) / double(L - 1);
+    while (seg + 2 < n && arc[seg + 1] < target) ++seg;
+    const double span = arc[seg + 1] - arc[seg];
+    const double w = span > 0 ? std::clamp((target - arc[seg]) / span, 0.0, 1.0) : 0.0;
+    Eigen::Vector3d p = j == L - 1 ? P.back() : Eigen::Vector3d((1 - w) * P[seg] + w * P[seg + 1]);
+    p = (p - P[0]) * scale;
+    for (int c = 0; c < 3; ++c) out[3 * j + c] = float(p[c]);
+  }
+}
+
+}  // namespace family_detail
+
+/// One strand of family `f` drawn with g; writes 3L floats (metres, root frame) to out.
+inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
+  using namespace family_detail;
+  if (L < 2) throw error("strands need at least 2 points", "generate_family_strand");
+  const int M = 8 * L;  // fine samples of the curve before resampling
+  // Family details first: helices bound the length (see the file comment).
+  strand_family detail = f;
+  double frizz = 0;
+  if (f == strand_family::frizzy) {
+    const double u = g.uniform();
+    detail = u < 0.4 ? strand_family::straight : (u < 0.7 ? strand_family::wavy : strand_family::curly);
+    frizz = g.uniform(5, 35) * pi / 180;
+  }
+  double radius = 0, pitch = 0, amplitude = 0, wavelength = 0;
+  double max_length = 0.8;
+  bool helix = false, wave = false;
+  if (detail == strand_family::curly || detail == strand_family::coily) {
+    helix = true;
+    radius = detail == strand_family::curly ? log_uniform(g, 0.003, 0.040) : log_uniform(g, 0.0015, 0.005);
+    pitch = radius * (detail == strand_family::curly ? g.uniform(0.5, 6.0) : g.uniform(0.6, 2.5));
+  } else if (detail == strand_family::wavy || (f == strand_family::clumped && g.uniform() < 0.4)) {
+    wave = true;
+    wavelength = g.uniform(0.02, 0.15);
+    amplitude = std::min(g.uniform(0.002, 0.030), 0.35 * wavelength);
+  }
+  bool ponytail_curls = false;
+  if (f == strand_family::ponytail && g.uniform() < 0.35) {
+    ponytail_curls = true;
+    helix = true;
+    radius = log_uniform(g, 0.005, 0.030);
+    pitch = radius * g.uniform(1.0, 5.0);
+  }
+  if (helix) {
+    // Arc length of one turn; a turn must span >= 5 point spacings of the final strand.
+    const double turn = std::sqrt(std::pow(2 * pi * radius, 2) + pitch * pitch);
+    max_length = std::min(max_length, turn * double(L - 1) / 5.0);
+  }
+  const double length = log_uniform(g, 0.02, std::max(0.0205, max_length));
+  // Centre-line arc length: the helix and the wave lengthen the curve.
+  double stretch = 1;
+  if (helix) stretch = std::sqrt(1 + std::pow(2 * pi * radius / pitch, 2));
+  if (wave) stretch = 1 + std::pow(2 * pi * amplitude / wavelength, 2) / 4;
+  const double Lc = length / stretch;
+  // Centre line: start direction, "down", stiffness.
+  const double tilt = g.uniform(0, 80) * pi / 180, az = g.uniform(0, 2 * pi);
+  const Eigen::Vector3d d0(std::sin(tilt) * std::cos(az), std::sin(tilt) * std::sin(az), std::cos(tilt));
+  const double dpol = g.uniform(60, 175) * pi / 180, daz = g.uniform(0, 2 * pi);
+  const Eigen::Vector3d down(std::sin(dpol) * std::cos(daz), std::sin(dpol) * std::sin(daz), std::cos(dpol));
+  const double gravity = g.uniform() < 0.15 ? 0.0 : g.uniform(0.2, 1.0);
+  const double stiff = log_uniform(g, 0.01, 0.3);
+  // Slow bend: a direction perturbation of two low frequencies.
+  const Eigen::Vector3d bend_a = random_unit(g), bend_b = random_unit(g);
+  const double bend_amp = g.uniform(0, 0.6), bend_fa = g.uniform(0.3, 2.0), bend_fb = g.uniform(0.3, 2.0);
+  const double bend_pa = g.uniform(0, 2 * pi), bend_pb = g.uniform(0, 2 * pi);
+  // Ponytail: towards a gather point, then down.
+  double gather_at = 0;
+  Eigen::Vector3d gather_dir = Eigen::Vector3d::Zero();
+  if (f == strand_family::ponytail) {
+    gather_at = std::min(0.7 * Lc, g.uniform(0.04, 0.20));
+    const double ga = g.uniform(0, 2 * pi), gt = g.uniform(40, 95) * pi / 180;
+    gather_dir = Eigen::Vector3d(std::sin(gt) * std::cos(ga), std::sin(gt) * std::sin(ga), std::cos(gt));
+  }
+  // Clumping: a sideways pull of the tip.
+  Eigen::Vector3d clump = Eigen::Vector3d::Zero();
+  if (f == strand_family::clumped) clump = random_unit(g) * g.uniform(0.005, 0.04);
+  // Detail phases and ramps.
+  const double phase = g.uniform(0, 2 * pi);
+  const double handed = g.uniform() < 0.5 ? -1.0 : 1.0;
+  const double detail_start = ponytail_curls ? gather_at : g.uniform(0, 0.3) * Lc;
+  const double ramp = std::max(0.005, g.uniform(0.0, 0.05));
+  double braid_amp = 0, braid_period = 0, braid_start = 0;
+  if (f == strand_family::braid) {
+    braid_amp = g.uniform(0.003, 0.010);
+    braid_period = g.uniform(0.015, 0.05);
+    braid_start = g.uniform(0.05, 0.3) * Lc;
+  }
+  // Frizz: direction noise, correlated over 1–3 point spacings of the final strand.
+  const double corr = std::max(1.0, g.uniform(1.0, 3.0) * double(M) / double(L - 1));
+  Eigen::Vector3d noise = Eigen::Vector3d::Zero();
+  const double keep = std::exp(-1.0 / corr);
+  // Straight strands get a faint noise too (real hair is never a perfect line).
+  const double noise_angle = frizz > 0 ? frizz : g.uniform(0, 2) * pi / 180;
+
+  const double du = Lc / double(M - 1);
+  std::vector<Eigen::Vector3d> centre(static_cast<std::size_t>(M)), tangent(static_cast<std::size_t>(M));
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i = 0; i < M; ++i) {
+    const double u = du * i;
+    Eigen::Vector3d d;
+    if (f == strand_family::ponytail) {
+      const double w = smoothstep(gather_at - 0.01, gather_at + 0.01, u);
+      d = (1 - w) * gather_dir + w * down;
+      d += 0.2 * (1 - w) * d0;
+    } else {
+      const double w = gravity * (1 - std::exp(-u / stiff));
+      d = (1 - w) * d0 + w * down;
+    }
+    const double s = u / std::max(Lc, 1e-9);
+    d += bend_amp * (std::sin(2 * pi * bend_fa * s + bend_pa) * bend_a + std::sin(2 * pi * bend_fb * s + bend_pb) * bend_b) * 0.5;
+    noise = keep * noise + std::sqrt(1 - keep * keep) * Eigen::Vector3d(g.normal(), g.normal(), g.normal());
+    d = d.normalized() + std::tan(noise_angle) / std::sqrt(3.0) * noise;
+    if (!(d.norm() > 1e-9)) d = d0;
+    d.normalize();
+    tangent[std::size_t(i)] = d;
+    centre[std::size_t(i)] = c;
+    c += du * d;
+  }
+  // Parallel-transported frame along the centre line, for the details.
+  std::vector<Eigen::Vector3d> P(static_cast<std::size_t>(M));
+  Eigen::Vector3d e1 = any_perpendicular(tangent[0]);
+  for (int i = 0; i < M; ++i) {
+    const Eigen::Vector3d& t = tangent[std::size_t(i)];
+    if (i > 0) {
+      e1 -= e1.dot(t) * t;
+      if (e1.norm() < 1e-9) e1 = any_perpendicular(t);
+      e1.normalize();
+    }
+    const Eigen::Vector3d e2 = handed * t.cross(e1);
+    const double u = du * i;
+    Eigen::Vector3d p = centre[std::size_t(i)];
+    const double a = smoothstep(detail_start, detail_start + ramp, u);
+    if (helix && a > 0) {
+      const double th = 2 * pi * (u - detail_start) / pitch + phase;
+      // Offset from the centre line, zero where the ramp starts (the curl grows out of the line).
+      p += a * radius * ((std::cos(th) - std::cos(phase)) * e1 + (std::sin(th) - std::sin(phase)) * e2);
+    }
+    if (wave && a > 0) p += a * amplitude * (std::sin(2 * pi * (u - detail_start) / wavelength + phase) - std::sin(phase)) * e1;
+    if (f == strand_family::braid) {
+      const double b = smoothstep(braid_start, braid_start + 0.01, u);
+      const double th = 2 * pi * (u - braid_start) / braid_period + phase;
+      p += b * braid_amp * (std::sin(th) * e1 + 0.5 * std::sin(2 * th) * e2);
+    }
+    if (f == strand_family::clumped) {
+      const double s = u / std::max(Lc, 1e-9);
+      p += s * s * clump;
+    }
+    P[std::size_t(i)] = p;
+  }
+  family_detail::resample_scaled(P, L, length, out);
+}
+
+/// The family of training strand `index` (uniform over the families).
+inline strand_family training_family(std::uint64_t seed, std::uint64_t index) {
+  rng g = rng::stream(seed ^ 0x6661d11e5ULL, index);
+  return strand_family(g.below(strand_family_count));
+}
+
+/// Training strands [first, first + count) of stream `seed` into X (count by 3L, resized).
+template <class Matrix>
+void training_strands(std::uint64_t seed, std::uint64_t first, int count, int L, Matrix& X) {
+  X.resize(count, 3 * L);
+  parallel_for(0, std::size_t(count), [&](std::size_t k) {
+    const std::uint64_t index = first + k;
+    rng g = rng::stream(seed, index);
+    float row[3 * 1024];
+    if (L > 1024) throw error("too many points per strand", "training_strands");
+    generate_family_strand(training_family(seed, index), g, L, row);
+    for (int c = 0; c < 3 * L; ++c) X(Eigen::Index(k), c) = row[c];
+  }, 16);
+}
+
+/// The held-out set of family f: `count` strands from a seed stream disjoint from training's
+/// (training streams use the caller's seed; validation uses this fixed stream per family).
+template <class Matrix>
+void validation_strands(strand_family f, int count, int L, Matrix& X) {
+  X.resize(count, 3 * L);
+  const std::uint64_t seed = 0x7a11da7e00000000ULL + std::uint64_t(f);
+  parallel_for(0, std::size_t(count), [&](std::size_t k) {
+    rng g = rng::stream(seed, k);
+    float row[3 * 1024];
+    if (L > 1024) throw error("too many points per strand", "validation_strands");
+    generate_family_strand(f, g, L, row);
+    for (int c = 0; c < 3 * L; ++c) X(Eigen::Index(k), c) = row[c];
+  }, 16);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/strand_families.hpp
 // ---- begin geomhair/strands/hair_format.hpp
 /// \file hair_format.hpp
 /// Cem Yuksel's HAIR format (cyCodeBase `cyHairFile.h`), read and written.
@@ -19055,6 +19846,7 @@ inline strand_set read_hair_bytes(std::string_view bytes, const std::string& pat
   if (!(h.arrays & segments_bit) && std::uint64_t(strands) * (std::uint64_t(h.default_segments) + 1) != points)
     in.fail("the default segment count " + std::to_string(h.default_segments) + " for " + std::to_string(strands) +
             " strands does not give the " + std::to_string(points) + " points of the header");
+  limits::check_strand_points(points, path);
   set.counts.resize(strands);
   std::uint64_t total = 0;
   if (h.arrays & segments_bit) {
@@ -19187,6 +19979,7 @@ inline strand_set read_counted_strands(std::string_view bytes, const std::string
                       " points, more than the file holds",
                   error::at_offset(path, at));
     set.counts.push_back(n);
+    limits::check_strand_points(coords.size() / 3 + std::uint64_t(n), path);
     for (std::int32_t i = 0; i < n; ++i) {
       for (int k = 0; k < floats_per_point; ++k) {
         const std::size_t value_at = in.offset();
@@ -19339,6 +20132,7 @@ inline strand_set read_obj_strands_text(std::string_view text, const std::string
   strand_set set;
   std::size_t total = 0;
   for (const auto& l : lines) total += l.size();
+  limits::check_strand_points(total, path);
   set.points.resize(Eigen::Index(total), 3);
   const bool colored = all_colored && !color.empty() && color.size() == v.size();
   if (colored) set.colors.resize(Eigen::Index(total), 3);
@@ -19687,6 +20481,7 @@ inline strand_set read_npy_strands_bytes(std::string_view bytes, const std::stri
   strand_set set;
   set.counts.assign(std::size_t(strands), int(length));
   const std::uint64_t rows = strands * length;
+  limits::check_strand_points(rows, path);
   set.points.resize(Eigen::Index(rows), 3);
   for (std::uint64_t r = 0; r < rows; ++r)
     for (std::uint64_t k = 0; k < 3; ++k) {
@@ -19948,9 +20743,14 @@ struct curves {
   std::size_t line = 0, points_line = 0;
 };
 
-inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found);
+inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found, std::size_t depth);
 
-inline void prim(lexer& lex, std::vector<curves>& found) {
+inline void prim(lexer& lex, std::vector<curves>& found, std::size_t depth = 1) {
+  // Nested prims recurse: a depth limit keeps a hostile file from overflowing the stack.
+  if (depth > limits::max_nesting_depth())
+    lex.fail("prims nested deeper than the limit of " + std::to_string(limits::max_nesting_depth()) +
+                 " levels (set GEOMHAIR_MAX_NESTING_DEPTH to raise it)",
+             lex.peek().line);
   // After "def"/"over"/"class": optional type name, then the prim name string.
   token t = lex.next();
   bool is_curves = false;
@@ -19966,17 +20766,17 @@ inline void prim(lexer& lex, std::vector<curves>& found) {
     found.emplace_back();
     found.back().line = t.line;
   }
-  prim_body(lex, is_curves, found);
+  prim_body(lex, is_curves, found, depth);
 }
 
-inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found) {
+inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found, std::size_t depth) {
   const std::size_t mine = found.size() - (is_curves ? 1 : 0);
   for (;;) {
     token t = lex.next();
     if (t.kind == token::end) lex.fail("unexpected end of file: a prim is not closed", t.line);
     if (t.kind == token::punct && t.text == "}") return;
     if (t.kind == token::word && (t.text == "def" || t.text == "over" || t.text == "class")) {
-      prim(lex, found);
+      prim(lex, found, depth + 1);
       continue;
     }
     // An attribute or relationship: [custom] [uniform|varying] type name [= value] [(metadata)]
@@ -20110,6 +20910,7 @@ inline strand_set read_usda_strands_text(std::string_view text, const std::strin
       throw error("primvars:st must have one UV per curve", error::at_line(path, c.line));
     all_st = all_st && !c.st.empty();
   }
+  limits::check_strand_points(total, path);
   set.points.resize(Eigen::Index(total), 3);
   if (all_widths) set.thickness.resize(Eigen::Index(total));
   if (all_colors) set.colors.resize(Eigen::Index(total), 3);
@@ -20269,6 +21070,8 @@ inline strand_set read_ply_strands_bytes(std::string_view bytes, const std::stri
   ply_read_options checks;
   checks.finite = {{"vertex", "x"}, {"vertex", "y"}, {"vertex", "z"}, {"vertex", "thickness"}, {"vertex", "transparency"}};
   checks.indices = {{"edge", "vertex1", "vertex"}, {"edge", "vertex2", "vertex"}};
+  checks.max_element_count = limits::max_strand_points();
+  checks.limit_variable = "GEOMHAIR_MAX_STRAND_POINTS";
   const ply_data ply = parse_ply(bytes, path, checks);
   const ply_element* vertex = ply.find("vertex");
   if (!vertex) throw error("no vertex element: not a strand file", path);
@@ -20392,18 +21195,280 @@ inline void write_ply_strands(const std::string& path, const strand_set& set, co
 /// | .obj  | OBJ polylines (`v` + `l`) | yes | yes |
 /// | .npy  | N x L x 3 float32 | yes | yes (uniform strands) |
 /// | .usda | USD BasisCurves | yes | yes |
+/// | .tfx  | AMD TressFX 4 (3 read) | yes | yes (resampled to a fixed count, see tfx_format.hpp) |
 
 #include <algorithm>
 #include <cctype>
 #include <string>
 #include <string_view>
 
+// ---- begin geomhair/strands/tfx_format.hpp
+/// \file tfx_format.hpp
+/// AMD TressFX `.tfx` hair assets (the binary hair file that TressFX's Unity, Unreal and engine
+/// integrations load): TressFX 4 read and written, TressFX 3 read.
+///
+/// TressFX 4 (little-endian): a 160-byte header — f32 version (4.0), u32 numHairStrands, u32
+/// numVerticesPerStrand, then five u32 byte offsets from the start of the file (0 = absent):
+/// vertex positions, strand UVs, vertex UVs, strand thicknesses, vertex colours, then 32 reserved
+/// u32. Positions are float4 (x, y, z, w) per vertex, root first, w the inverse mass (0 on the
+/// fixed vertices at the root); strand UVs float2 per strand, vertex UVs float2 per vertex,
+/// strand thicknesses one float per strand, vertex colours float4 (RGBA) per vertex.
+/// TressFX 3 (AMD's older exporter): f32 version 3.0, u32 strands, u32 vertices per strand, and
+/// the positions as float3 per vertex after a 296-byte header.
+///
+/// Every strand of a .tfx has the same number of vertices; TressFX's simulation wants a power of
+/// two from 4 to 64. Writing from a strand set resamples the strands by arc length (root and tip
+/// kept) to `tfx_write_options::points_per_strand` when they are not already uniform at a valid
+/// count. `tfx_asset` keeps every stored array, so asset → bytes → asset is bit-exact; a strand
+/// set keeps positions, root UVs (from strand UVs), per-point thickness (from strand thickness)
+/// and colour/transparency (from vertex colours, transparency = 1 − alpha), not w or vertex UVs:
+/// written back, w is 0 on the first `fixed_root_vertices` of each strand and 1 elsewhere.
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
 
 namespace geomhair {
 
-enum class strand_format { hair, ply, usc_data, ct2hair, obj, npy, usda };
+/// The arrays of a .tfx file, as stored (see the file comment). Optional arrays are empty when absent.
+struct tfx_asset {
+  float version = 4.0f;
+  std::uint32_t strands = 0;
+  std::uint32_t points_per_strand = 0;
+  std::vector<float> positions;         ///< 4 × strands × points_per_strand: x, y, z, w
+  std::vector<float> strand_uv;         ///< 2 × strands, or empty
+  std::vector<float> vertex_uv;         ///< 2 × vertices, or empty
+  std::vector<float> strand_thickness;  ///< strands, or empty
+  std::vector<float> vertex_color;      ///< 4 × vertices (RGBA), or empty
+};
 
-/// The name of a format, as in the table above ("hair", "ply", "data", "bin", "obj", "npy", "usda").
+namespace tfx_detail {
+constexpr std::size_t v4_header_bytes = 160, v3_header_bytes = 296;
+constexpr std::uint32_t max_points_per_strand = 4096;
+
+inline void read_floats(byte_reader& in, std::size_t offset, std::size_t count, std::vector<float>& out, const char* what) {
+  in.seek(offset);
+  in.require_count(count, 4, what);
+  out.resize(count);
+  in.read_array(out.data(), count);
+  for (std::size_t i = 0; i < count; ++i)
+    if (!std::isfinite(out[i]))
+      throw error(std::string("a value of the ") + what + " is not finite", error::at_offset(in.path(), offset + 4 * i));
+}
+}  // namespace tfx_detail
+
+/// Parses .tfx bytes (TressFX 4 or 3); throws `error` naming `path` and the byte offset.
+inline tfx_asset read_tfx_asset_bytes(std::string_view bytes, const std::string& path) {
+  using namespace tfx_detail;
+  byte_reader in(bytes, path);
+  tfx_asset a;
+  in.require(12, "the .tfx header");
+  a.version = in.read<float>();
+  a.strands = in.read<std::uint32_t>();
+  a.points_per_strand = in.read<std::uint32_t>();
+  const bool v3 = a.version == 3.0f;
+  if (!v3 && !(a.version >= 4.0f && a.version < 5.0f))
+    throw error("unsupported TressFX version " + std::to_string(a.version) + " (geomhair reads 3 and 4)",
+                error::at_offset(path, 0));
+  if (a.points_per_strand < 1 || a.points_per_strand > max_points_per_strand)
+    throw error("vertices per strand " + std::to_string(a.points_per_strand) + " outside 1.." +
+                    std::to_string(max_points_per_strand),
+                error::at_offset(path, 8));
+  const std::uint64_t vertices = std::uint64_t(a.strands) * a.points_per_strand;
+  if (v3) {
+    if (bytes.size() < v3_header_bytes) in.fail("shorter than the 296-byte TressFX 3 header");
+    in.seek(v3_header_bytes);
+    in.require_count(vertices, 12, "vertex positions");
+    if (in.remaining() != vertices * 12)
+      in.fail(std::to_string(in.remaining() - vertices * 12) + " bytes after the vertex positions (is this a TressFX 3 file?)");
+    std::vector<float> xyz;
+    read_floats(in, v3_header_bytes, std::size_t(3 * vertices), xyz, "vertex positions");
+    a.positions.resize(std::size_t(4 * vertices));
+    for (std::size_t i = 0; i < vertices; ++i) {
+      for (int k = 0; k < 3; ++k) a.positions[4 * i + std::size_t(k)] = xyz[3 * i + std::size_t(k)];
+      a.positions[4 * i + 3] = i % a.points_per_strand == 0 ? 0.0f : 1.0f;
+    }
+    return a;
+  }
+  if (bytes.size() < v4_header_bytes) in.fail("shorter than the 160-byte TressFX 4 header");
+  std::uint32_t offsets[5];
+  for (auto& o : offsets) o = in.read<std::uint32_t>();
+  if (offsets[0] == 0) throw error("the file has no vertex positions (offset 0)", error::at_offset(path, 12));
+  const char* what[5] = {"vertex positions", "strand UVs", "vertex UVs", "strand thicknesses", "vertex colours"};
+  const std::uint64_t floats[5] = {4 * vertices, 2ull * a.strands, 2 * vertices, a.strands, 4 * vertices};
+  std::vector<float>* arrays[5] = {&a.positions, &a.strand_uv, &a.vertex_uv, &a.strand_thickness, &a.vertex_color};
+  for (int k = 0; k < 5; ++k) {
+    if (offsets[k] == 0) continue;
+    if (offsets[k] < v4_header_bytes)
+      throw error(std::string("the ") + what[k] + " start inside the header (offset " + std::to_string(offsets[k]) + ")",
+                  error::at_offset(path, 12 + 4 * std::size_t(k)));
+    for (int j = 0; j < k; ++j) {
+      if (offsets[j] == 0) continue;
+      const std::uint64_t a0 = offsets[k], a1 = a0 + 4 * floats[k], b0 = offsets[j], b1 = b0 + 4 * floats[j];
+      if (a0 < b1 && b0 < a1)
+        throw error(std::string("the ") + what[k] + " overlap the " + what[j], error::at_offset(path, 12 + 4 * std::size_t(k)));
+    }
+    tfx_detail::read_floats(in, offsets[k], std::size_t(floats[k]), *arrays[k], what[k]);
+  }
+  return a;
+}
+
+/// Reads a .tfx file (see read_tfx_asset_bytes).
+inline tfx_asset read_tfx_asset(const std::string& path) { return read_tfx_asset_bytes(read_file(path), path); }
+
+/// TressFX 4 bytes of `a`: the header, then positions, strand UVs, vertex UVs, strand thicknesses
+/// and vertex colours back to back (as AMD's exporter lays them out).
+inline std::string tfx_asset_bytes(const tfx_asset& a) {
+  const std::uint64_t vertices = std::uint64_t(a.strands) * a.points_per_strand;
+  const std::vector<float>* arrays[5] = {&a.positions, &a.strand_uv, &a.vertex_uv, &a.strand_thickness, &a.vertex_color};
+  const std::uint64_t expected[5] = {4 * vertices, 2ull * a.strands, 2 * vertices, a.strands, 4 * vertices};
+  const char* what[5] = {"positions", "strand UVs", "vertex UVs", "strand thicknesses", "vertex colours"};
+  std::uint64_t total = tfx_detail::v4_header_bytes;
+  for (int k = 0; k < 5; ++k) {
+    if (k > 0 && arrays[k]->empty()) continue;
+    if (arrays[k]->size() != expected[k])
+      throw error(std::string("the ") + what[k] + " hold " + std::to_string(arrays[k]->size()) + " floats, " +
+                      std::to_string(expected[k]) + " expected",
+                  "write_tfx");
+    total += 4 * expected[k];
+  }
+  if (a.points_per_strand < 1 || total > 0xffffffffull) throw error("too many vertices for a .tfx file", "write_tfx");
+  std::string out;
+  out.reserve(std::size_t(total));
+  auto put_u32 = [&out](std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+  };
+  auto put_f32 = [&](float f) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    put_u32(bits);
+  };
+  put_f32(4.0f);
+  put_u32(a.strands);
+  put_u32(a.points_per_strand);
+  std::uint64_t at = tfx_detail::v4_header_bytes;
+  for (int k = 0; k < 5; ++k) {
+    if (k > 0 && arrays[k]->empty()) {
+      put_u32(0);
+      continue;
+    }
+    put_u32(std::uint32_t(at));
+    at += 4 * arrays[k]->size();
+  }
+  while (out.size() < tfx_detail::v4_header_bytes) put_u32(0);
+  for (const auto* array : arrays)
+    for (float f : *array) put_f32(f);
+  return out;
+}
+
+/// The strands of a .tfx asset (see the file comment for what is kept). TressFX files are y-up;
+/// their unit is not stored (AMD's samples are in centimetres, Sintel's export in metres).
+inline strand_set tfx_to_strands(const tfx_asset& a) {
+  const std::size_t S = a.strands, L = a.points_per_strand, P = S * L;
+  strand_set set;
+  set.up_axis = 'y';
+  set.counts.assign(S, int(L));
+  set.points.resize(Eigen::Index(P), 3);
+  for (std::size_t i = 0; i < P; ++i)
+    for (int k = 0; k < 3; ++k) set.points(Eigen::Index(i), k) = double(a.positions[4 * i + std::size_t(k)]);
+  if (!a.strand_uv.empty()) {
+    set.root_uv.resize(Eigen::Index(S), 2);
+    for (std::size_t s = 0; s < S; ++s)
+      for (int k = 0; k < 2; ++k) set.root_uv(Eigen::Index(s), k) = double(a.strand_uv[2 * s + std::size_t(k)]);
+  }
+  if (!a.strand_thickness.empty()) {
+    set.thickness.resize(Eigen::Index(P));
+    for (std::size_t i = 0; i < P; ++i) set.thickness[Eigen::Index(i)] = double(a.strand_thickness[i / L]);
+  }
+  if (!a.vertex_color.empty()) {
+    set.colors.resize(Eigen::Index(P), 3);
+    set.transparency.resize(Eigen::Index(P));
+    for (std::size_t i = 0; i < P; ++i) {
+      for (int k = 0; k < 3; ++k) set.colors(Eigen::Index(i), k) = double(a.vertex_color[4 * i + std::size_t(k)]);
+      set.transparency[Eigen::Index(i)] = 1.0 - double(a.vertex_color[4 * i + 3]);
+    }
+  }
+  return set;
+}
+
+/// Options of strands_to_tfx / write_tfx.
+struct tfx_write_options {
+  /// Vertices per strand: a power of two from 4 to 64, or 0 to keep the strands' count when they
+  /// are uniform at such a count and resample to 32 otherwise.
+  int points_per_strand = 0;
+  /// Vertices at each root written with inverse mass 0 (fixed by the simulation): 2 as AMD's
+  /// samples (Ratboy), 1 as Sintel's export.
+  int fixed_root_vertices = 2;
+};
+
+/// A .tfx asset of `set`, resampled as the options say. Strands need at least one point.
+inline tfx_asset strands_to_tfx(const strand_set& set, const tfx_write_options& options = {}) {
+  set.validate("write_tfx");
+  auto valid = [](int n) { return n >= 4 && n <= 64 && (n & (n - 1)) == 0; };
+  if (options.points_per_strand != 0 && !valid(options.points_per_strand))
+    throw error("TressFX needs 4, 8, 16, 32 or 64 vertices per strand, not " + std::to_string(options.points_per_strand),
+                "write_tfx");
+  int uniform = 0;
+  const bool is_uniform = set.is_uniform(&uniform);
+  int L = options.points_per_strand;
+  if (L == 0) L = is_uniform && valid(uniform) ? uniform : 32;
+  for (std::size_t s = 0; s < set.counts.size(); ++s)
+    if (set.counts[s] < 1) throw error("strand " + std::to_string(s) + " has no points; TressFX cannot store it", "write_tfx");
+  const strand_set resampled = is_uniform && uniform == L ? strand_set() : resample_strands(set, L);
+  const strand_set& src = is_uniform && uniform == L ? set : resampled;
+  tfx_asset a;
+  a.strands = std::uint32_t(src.num_strands());
+  a.points_per_strand = std::uint32_t(L);
+  const std::size_t P = src.num_points();
+  a.positions.resize(4 * P);
+  for (std::size_t i = 0; i < P; ++i) {
+    for (int k = 0; k < 3; ++k) a.positions[4 * i + std::size_t(k)] = float(src.points(Eigen::Index(i), k));
+    a.positions[4 * i + 3] = int(i % std::size_t(L)) < options.fixed_root_vertices ? 0.0f : 1.0f;
+  }
+  if (src.root_uv.size() != 0) {
+    a.strand_uv.resize(2 * src.num_strands());
+    for (std::size_t s = 0; s < src.num_strands(); ++s)
+      for (int k = 0; k < 2; ++k) a.strand_uv[2 * s + std::size_t(k)] = float(src.root_uv(Eigen::Index(s), k));
+  }
+  if (src.thickness.size() != 0) {
+    a.strand_thickness.resize(src.num_strands());
+    for (std::size_t s = 0; s < src.num_strands(); ++s) a.strand_thickness[s] = float(src.thickness[Eigen::Index(s * std::size_t(L))]);
+  }
+  if (src.colors.size() != 0) {
+    a.vertex_color.resize(4 * P);
+    for (std::size_t i = 0; i < P; ++i) {
+      for (int k = 0; k < 3; ++k) a.vertex_color[4 * i + std::size_t(k)] = float(src.colors(Eigen::Index(i), k));
+      a.vertex_color[4 * i + 3] = src.transparency.size() != 0 ? float(1.0 - src.transparency[Eigen::Index(i)]) : 1.0f;
+    }
+  }
+  return a;
+}
+
+/// Parses .tfx bytes into strands (see tfx_to_strands).
+inline strand_set read_tfx_bytes(std::string_view bytes, const std::string& path) {
+  return tfx_to_strands(read_tfx_asset_bytes(bytes, path));
+}
+/// Reads a .tfx file's strands; throws `error` naming the file and byte offset.
+inline strand_set read_tfx(const std::string& path) { return read_tfx_bytes(read_file(path), path); }
+/// Writes `set` as a TressFX 4 .tfx file (atomically), resampled as the options say.
+inline void write_tfx(const std::string& path, const strand_set& set, const tfx_write_options& options = {}) {
+  write_file_atomically(path, tfx_asset_bytes(strands_to_tfx(set, options)));
+}
+
+}  // namespace geomhair
+// ---- end geomhair/strands/tfx_format.hpp
+
+namespace geomhair {
+
+enum class strand_format { hair, ply, usc_data, ct2hair, obj, npy, usda, tfx };
+
+/// The name of a format, as in the table above ("hair", "ply", "data", "bin", "obj", "npy", "usda", "tfx").
 inline const char* strand_format_name(strand_format f) {
   switch (f) {
     case strand_format::hair: return "hair";
@@ -20413,6 +21478,7 @@ inline const char* strand_format_name(strand_format f) {
     case strand_format::obj: return "obj";
     case strand_format::npy: return "npy";
     case strand_format::usda: return "usda";
+    case strand_format::tfx: return "tfx";
   }
   return "?";
 }
@@ -20430,7 +21496,8 @@ inline strand_format strand_format_from_path(const std::string& path) {
   if (ext == "obj") return strand_format::obj;
   if (ext == "npy") return strand_format::npy;
   if (ext == "usda" || ext == "usd") return strand_format::usda;
-  throw error("unknown strand file extension '." + ext + "' (known: .hair .ply .data .bin .obj .npy .usda)", path);
+  if (ext == "tfx") return strand_format::tfx;
+  throw error("unknown strand file extension '." + ext + "' (known: .hair .ply .data .bin .obj .npy .usda .tfx)", path);
 }
 
 /// Options of `read_strands`.
@@ -20453,6 +21520,7 @@ inline strand_set read_strands(const std::string& path, const strand_read_option
     case strand_format::usc_data: return read_usc_data_bytes(b, path);
     case strand_format::ct2hair: return read_ct2hair_bytes(b, path);
     case strand_format::obj: return read_obj_strands_text(b, path);
+    case strand_format::tfx: return read_tfx_bytes(b, path);
     case strand_format::hair: throw error("not a HAIR file (the signature is not \"HAIR\")", error::at_offset(path, 0));
     case strand_format::ply: throw error("not a PLY file (no \"ply\" magic line)", error::at_offset(path, 0));
     case strand_format::npy: throw error("not a .npy file (bad magic)", error::at_offset(path, 0));
@@ -20467,8 +21535,8 @@ struct strand_write_options {
   bool ply_point_cloud = false;  ///< vertex-only PLY (uniform strands) instead of hairutil's layout
 };
 
-/// Writes `set` to `path` in the format its extension names (atomically).
-inline void write_strands(const std::string& path, const strand_set& set, const strand_write_options& options = {}) {
+/// `write_strands` without the renaming of errors.
+inline void write_strands_as(const std::string& path, const strand_set& set, const strand_write_options& options) {
   switch (strand_format_from_path(path)) {
     case strand_format::hair: write_hair(path, set); return;
     case strand_format::ply: {
@@ -20483,6 +21551,19 @@ inline void write_strands(const std::string& path, const strand_set& set, const 
     case strand_format::obj: write_obj_strands(path, set); return;
     case strand_format::npy: write_npy_strands(path, set); return;
     case strand_format::usda: write_usda_strands(path, set); return;
+    case strand_format::tfx: write_tfx(path, set); return;
+  }
+}
+
+/// Writes `set` to `path` in the format its extension names (atomically).
+inline void write_strands(const std::string& path, const strand_set& set, const strand_write_options& options = {}) {
+  try {
+    write_strands_as(path, set, options);
+  } catch (const error& e) {
+    // A writer's refusal (too many points for the format, non-uniform strands for .npy, ...)
+    // names the file, not the writer function.
+    if (e.where().empty() || e.where().find_first_of("/.") == std::string::npos) throw error(e.message(), path);
+    throw;
   }
 }
 
@@ -20507,6 +21588,12 @@ inline void write_strands(const std::string& path, const strand_set& set, const 
 /// without strand consistency, the recall pass stop a query as soon as every threshold is
 /// matched and shrink the search radius to the largest threshold still open, so typical
 /// queries touch only a few points. Results are integer counts: the same with any thread count.
+///
+/// Stray figures (directions ignored): `far_points` is the share of predicted strand points
+/// (every point) lying farther than `far_mm` from every ground-truth strand point,
+/// `stray_strands` the share of predicted strands with at least one such point, and
+/// `stray_roots` the share of predicted roots (first points) farther than `root_mm` from every
+/// ground-truth root. F1 forgives a burst of spikes; these do not.
 
 #include <algorithm>
 #include <array>
@@ -20546,6 +21633,10 @@ struct strand_metrics_options {
   /// needs every neighbour of every point (hundreds within 4 mm in dense hair), so a sample
   /// keeps large evaluations fast; the default takes all strands of sets up to 1000 strands.
   std::size_t consistency_strands = 1000;
+  /// Distance (mm) beyond which a predicted point counts as far from the truth.
+  double far_mm = 10;
+  /// Distance (mm) beyond which a predicted root counts as far from every true root.
+  double root_mm = 15;
 };
 
 /// The metrics at one threshold.
@@ -20561,6 +21652,10 @@ struct strand_metrics {
   std::size_t predicted_points = 0, ground_truth_points = 0;  ///< oriented points compared
   std::size_t consistency_strands = 0;  ///< ground-truth strands strand consistency averages over
   bool bidirectional = false;
+  double far_mm = 10, root_mm = 15;  ///< thresholds of the stray figures
+  double far_points = 0;     ///< share of predicted points > far_mm from every true point
+  double stray_strands = 0;  ///< share of predicted strands with a point > far_mm from every true point
+  double stray_roots = 0;    ///< share of predicted roots > root_mm from every true root
   double seconds = 0;  ///< wall time of the evaluation
 
   /// {"thresholds": [{"mm", "deg", "precision", "recall", "f1", "strand_consistency"}, ...], ...}
@@ -20582,6 +21677,13 @@ struct strand_metrics {
     j["predicted_points"] = predicted_points;
     j["ground_truth_points"] = ground_truth_points;
     j["consistency_strands"] = consistency_strands;
+    // Named after the default thresholds (the contract of issue 12); the thresholds used are
+    // recorded beside them.
+    j["far_points_10mm"] = far_points;
+    j["stray_strands_10mm"] = stray_strands;
+    j["stray_roots_15mm"] = stray_roots;
+    j["far_mm"] = far_mm;
+    j["root_mm"] = root_mm;
     j["seconds"] = seconds;
     return j;
   }
@@ -20956,6 +22058,103 @@ inline void count_matches_with_consistency(const oriented_cloud& query, const sp
   }
 }
 
+/// Plain float32 points for the stray figures' k-d trees.
+struct plain_cloud {
+  std::vector<float> points;  // 3 per point
+  std::size_t kdtree_get_point_count() const { return points.size() / 3; }
+  float kdtree_get_pt(std::size_t i, std::size_t d) const { return points[3 * i + d]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using plain_tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, plain_cloud, float>,
+                                                       plain_cloud, 3, std::uint32_t>;
+
+/// nanoflann result set answering "is any point strictly within the radius?" (stops at the first).
+class any_within_result_set {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+  explicit any_within_result_set(float radius2) : r2_(radius2) {}
+  bool full() const { return true; }
+  float worstDist() const { return r2_; }
+  bool addPoint(float dist2, std::uint32_t) {
+    if (dist2 < r2_) found_ = true;
+    return !found_;
+  }
+  bool found() const { return found_; }
+
+ private:
+  float r2_;
+  bool found_ = false;
+};
+
+/// True when some point of `tree` lies strictly within sqrt(radius2) of q.
+inline bool any_within(const plain_tree& tree, const plain_cloud& cloud, const float* q, float radius2) {
+  if (cloud.points.empty()) return false;
+  any_within_result_set r(radius2);
+  tree.findNeighbors(r, q, nanoflann::SearchParams(32, 0, false));
+  return r.found();
+}
+
+/// Far points, stray strands and stray roots of `predicted` against `ground_truth`, as shares
+/// (see the file comment); radii in set units.
+inline void stray_figures(const strand_set& predicted, const strand_set& ground_truth, double far_radius,
+                          double root_radius, double& far_points, double& stray_strands, double& stray_roots) {
+  far_points = stray_strands = stray_roots = 0;
+  if (predicted.num_points() == 0) return;
+  plain_cloud all, roots;
+  const auto gt_offsets = ground_truth.offsets();
+  const Eigen::Index G = ground_truth.points.rows();
+  all.points.resize(3 * std::size_t(G));
+  for (Eigen::Index i = 0; i < G; ++i)
+    for (int k = 0; k < 3; ++k) all.points[3 * std::size_t(i) + std::size_t(k)] = float(ground_truth.points(i, k));
+  for (std::size_t s = 0; s < ground_truth.num_strands(); ++s)
+    if (ground_truth.counts[s] > 0)
+      for (int k = 0; k < 3; ++k) roots.points.push_back(float(ground_truth.points(Eigen::Index(gt_offsets[s]), k)));
+  const nanoflann::KDTreeSingleIndexAdaptorParams params(32);
+  plain_tree all_tree(3, all, params), root_tree(3, roots, params);
+  const auto far2 = float(far_radius * far_radius), root2 = float(root_radius * root_radius);
+  const auto offsets = predicted.offsets();
+  const std::size_t S = predicted.num_strands();
+  struct counts3 {
+    std::uint64_t far = 0, strands = 0, roots = 0, with_root = 0;
+  };
+  const counts3 c = parallel_reduce(
+      0, S, 256, counts3{},
+      [&](std::size_t a, std::size_t b) {
+        counts3 x;
+        for (std::size_t s = a; s < b; ++s) {
+          bool stray = false;
+          for (std::size_t i = offsets[s]; i < offsets[s + 1]; ++i) {
+            const float q[3] = {float(predicted.points(Eigen::Index(i), 0)), float(predicted.points(Eigen::Index(i), 1)),
+                                float(predicted.points(Eigen::Index(i), 2))};
+            if (!any_within(all_tree, all, q, far2)) {
+              ++x.far;
+              stray = true;
+            }
+            if (i == offsets[s]) {
+              ++x.with_root;
+              if (!any_within(root_tree, roots, q, root2)) ++x.roots;
+            }
+          }
+          x.strands += stray ? 1u : 0u;
+        }
+        return x;
+      },
+      [](counts3 acc, counts3 x) {
+        acc.far += x.far;
+        acc.strands += x.strands;
+        acc.roots += x.roots;
+        acc.with_root += x.with_root;
+        return acc;
+      });
+  far_points = double(c.far) / double(predicted.num_points());
+  stray_strands = c.with_root ? double(c.strands) / double(c.with_root) : 0.0;
+  stray_roots = c.with_root ? double(c.roots) / double(c.with_root) : 0.0;
+}
+
 }  // namespace metrics_detail
 
 /// Evaluates predicted strands against ground-truth strands (see the file comment).
@@ -20971,6 +22170,8 @@ inline strand_metrics evaluate_strands(const strand_set& predicted, const strand
     throw error("between 1 and 32 thresholds are needed", "evaluate_strands");
   if (!(options.mm_per_unit > 0) || !std::isfinite(options.mm_per_unit))
     throw error("mm_per_unit must be positive", "evaluate_strands");
+  if (!(options.far_mm > 0) || !(options.root_mm > 0) || !std::isfinite(options.far_mm) || !std::isfinite(options.root_mm))
+    throw error("far_mm and root_mm must be positive", "evaluate_strands");
   predicted.validate("evaluate_strands: predicted strands");
   ground_truth.validate("evaluate_strands: ground-truth strands");
   prepared_thresholds t;
@@ -21040,6 +22241,12 @@ inline strand_metrics evaluate_strands(const strand_set& predicted, const strand
     result.thresholds.push_back(m);
   }
   result.consistency_strands = consistency_strands;
+  result.far_mm = options.far_mm;
+  result.root_mm = options.root_mm;
+  report_progress(progress, "metrics: stray figures", 0, 1);
+  stray_figures(predicted, ground_truth, options.far_mm / options.mm_per_unit, options.root_mm / options.mm_per_unit,
+                result.far_points, result.stray_strands, result.stray_roots);
+  report_progress(progress, "metrics: stray figures", 1, 1);
   result.seconds = clock.seconds();
   return result;
 }
@@ -21713,7 +22920,7 @@ inline Eigen::Vector3d axis_direction(const std::string& name) {
   if (a == "x") d = Eigen::Vector3d::UnitX();
   else if (a == "y") d = Eigen::Vector3d::UnitY();
   else if (a == "z") d = Eigen::Vector3d::UnitZ();
-  else throw error("unknown axis '" + name + "' (known: x, y, z, -x, -y, -z)", "axis_direction");
+  else throw error("unknown axis '" + name + "' (known: x, y, z, -x, -y, -z)");
   return negative ? Eigen::Vector3d(-d) : d;
 }
 
@@ -21725,7 +22932,7 @@ inline head_frame head_frame_axes(const std::string& up, const std::string& fron
   f.up = axis_direction(up);
   f.front = !front.empty() ? axis_direction(front)
                            : std::abs(f.up.z()) > 0.5 ? Eigen::Vector3d(-Eigen::Vector3d::UnitY()) : Eigen::Vector3d::UnitZ();
-  if (std::abs(f.up.dot(f.front)) > 1e-12) throw error("the up and front axes must differ", "head_frame_axes");
+  if (std::abs(f.up.dot(f.front)) > 1e-12) throw error("the up and front axes must differ");
   f.right = f.up.cross(f.front);
   return f;
 }
@@ -23991,6 +25198,7 @@ inline loss_term chamfer_loss(const point_rows& samples, const point_rows& P, do
 /// that a run killed at any moment continues to the same bytes. Files are written atomically:
 /// a kill during a save leaves the previous checkpoint.
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -24605,9 +25813,9 @@ class pca_strand_codec final : public strand_codec {
       : mean_(std::move(mean)), basis_(std::move(basis)), stddev_(std::move(stddev)), name_(std::move(name)) {
     if (mean_.size() < 6 || mean_.size() % 3 != 0 || basis_.rows() != mean_.size() || basis_.cols() < 1 ||
         stddev_.size() != basis_.cols())
-      throw error("inconsistent PCA codec arrays", "pca_strand_codec");
+      throw error("the PCA codec's mean, basis and standard deviations have inconsistent sizes", "PCA codec " + name_);
     if (!mean_.allFinite() || !basis_.allFinite() || !stddev_.allFinite())
-      throw error("non-finite PCA codec arrays", "pca_strand_codec");
+      throw error("the PCA codec holds values that are not finite", "PCA codec " + name_);
     // Least-squares encoder: Z = (X - mean) · pinv(basis)ᵀ, with pinv from the normal equations
     // (the columns are orthogonal up to rounding, so this is well conditioned).
     const Eigen::MatrixXd B = basis_.cast<double>();
@@ -24643,7 +25851,11 @@ class pca_strand_codec final : public strand_codec {
 
  private:
   void check_latents(const strand_rows& Z, const char* where) const {
-    if (Z.cols() != basis_.cols()) throw error("latents have the wrong width", where);
+    (void)where;
+    if (Z.cols() != basis_.cols())
+      throw error("latents have " + std::to_string(Z.cols()) + " components but the codec has " +
+                      std::to_string(basis_.cols()) + " (latents of another codec?)",
+                  "PCA codec " + name_);
   }
   Eigen::VectorXf mean_;
   Eigen::MatrixXf basis_;
@@ -25079,6 +26291,12 @@ inline std::string optimizer_fingerprint(const strand_optimizer_inputs& in, cons
   mix_rows(in.roots->n);
   h = fnv1a(in.roots->uv.data(), in.roots->uv.size() * sizeof(double), h);
   for (const orientation_field* f : {in.field_3d, in.field_2d}) mix(f ? double(f->size()) : -1.0);
+  {
+    // The scan distance's answer near the first root stands for the field (exact or grid, and its step).
+    Eigen::Vector3d probe = Eigen::Vector3d(0.0123, 0.0234, 0.0345) * in.length_scale;
+    if (in.roots->positions.rows() > 0) probe += in.roots->positions.row(0).transpose();
+    mix(in.scan_distance ? in.scan_distance->distance(probe) : -1.0);
+  }
   mix(in.length_scale);
   mix(in.map_resolution);
   mix(in.codec->latent_size());
@@ -25123,7 +26341,10 @@ inline std::vector<iteration_losses> history_from_json(const json& j) {
   std::vector<iteration_losses> h;
   for (std::size_t i = 0; i < j.size(); ++i) {
     const json& row = j[i];
-    if (row.size() != 10) throw error("bad loss history row", "checkpoint");
+    if (!row.is_array() || row.size() != 10) throw error("bad loss history row " + std::to_string(i), "checkpoint");
+    for (std::size_t k = 0; k < 10; ++k)
+      if (!row[k].is_number() || !std::isfinite(row[k].as_number()))
+        throw error("loss history row " + std::to_string(i) + " holds a value that is not a finite number", "checkpoint");
     iteration_losses r;
     r.iteration = (long long)row[0].as_number();
     r.learning_rate = row[1].as_number();
@@ -25179,6 +26400,17 @@ inline void load_checkpoint(const std::string& path, strand_optimizer& opt, cons
   const nn::tensor* m = c.find("adam_m");
   const nn::tensor* v = c.find("adam_v");
   if (!x || !m || !v || x->numel() != m->numel() || x->numel() != v->numel()) throw error("incomplete checkpoint", path);
+  // Validated on load: a damaged checkpoint fails here, not later in the optimisation.
+  if (x->numel() != nn::index_t(opt.latents().values().size()))
+    throw error("the checkpoint holds " + std::to_string(x->numel()) + " latent values, this reconstruction has " +
+                    std::to_string(opt.latents().values().size()),
+                path);
+  for (nn::index_t i = 0; i < x->numel(); ++i) {
+    if (!std::isfinite(x->data()[i])) throw error("latent value " + std::to_string(i) + " is not finite", path);
+    if (!std::isfinite(m->data()[i])) throw error("Adam first moment " + std::to_string(i) + " is not finite", path);
+    if (!std::isfinite(v->data()[i]) || v->data()[i] < 0)
+      throw error("Adam second moment " + std::to_string(i) + " is negative or not finite", path);
+  }
   adam_state a;
   a.m.assign(m->data(), m->data() + m->numel());
   a.v.assign(v->data(), v->data() + v->numel());
@@ -25189,10 +26421,23 @@ inline void load_checkpoint(const std::string& path, strand_optimizer& opt, cons
   } catch (...) {
     throw error("bad iteration count in the checkpoint", path);
   }
+  if (it < 0 || st < 0 || st > it + 1 || it > (1LL << 40))
+    throw error("iteration " + iteration + " and Adam step " + step + " are not a consistent pair", path);
   a.step = st;
   if (st == 0) a.m.clear(), a.v.clear();
-  opt.load_state(it, std::vector<float>(x->data(), x->data() + x->numel()), std::move(a),
-                 checkpoint_detail::history_from_json(json::parse(history, path)));
+  std::vector<iteration_losses> losses;
+  try {
+    const json h = json::parse(history, path + " (loss history)");
+    if (!h.is_array()) throw error("the loss history is not an array", path);
+    losses = checkpoint_detail::history_from_json(h);
+  } catch (const error& e) {
+    throw error(e.message(), path);
+  }
+  try {
+    opt.load_state(it, std::vector<float>(x->data(), x->data() + x->numel()), std::move(a), std::move(losses));
+  } catch (const error& e) {
+    throw error(e.message(), path);
+  }
 }
 
 }  // namespace geomhair
@@ -25380,1159 +26625,446 @@ inline pca_strand_codec fit_procedural_codec(const codec_fit_params& params, pca
 
 }  // namespace geomhair
 // ---- end geomhair/recon/codec_fit.hpp
-// ---- begin geomhair/recon/guides_2d.hpp
-/// \file guides_2d.hpp
-/// The 2D orientation guides of a reconstruction: head-light renders from a ring of views, a
-/// line detector, skeleton paths and their lifting to 3D (the image area's
-/// multiview_orientations), packaged as a `guide_extractor`.
+// ---- begin geomhair/recon/codec_io.hpp
+/// \file codec_io.hpp
+/// Any strand codec file: the PCA codec (pca_codec_io.hpp) or the learned codec
+/// (learned_codec.hpp), told apart by the safetensors metadata `format`.
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+// ---- begin geomhair/recon/learned_codec.hpp
+/// \file learned_codec.hpp
+/// The learned strand codec: a small VAE on the `nn` engine's batch GEMM.
 ///
-/// The default detector is the multi-scale Hessian ridge detector (TEED, the paper's choice,
-/// plugs in as another `edge_detector`). The rig is lighter than the image area's default (54
-/// views of 512²): `views` views keep the extraction to seconds on a laptop; the merge on a
-/// voxel grid removes what views see twice.
+/// Encoder: the 3(L−1) segment vectors of a root-local strand divided by `offset_scale`
+/// → MLP (SiLU) → 2C values, the posterior mean μ and log-variance of a C-dimensional latent.
+/// Decoder: latent → MLP (SiLU) → 3(L−1) values y; the segment vectors are y·offset_scale and
+/// the points their cumulative sum, the root at the origin (as the research code's decoder).
+/// Both are plain MLPs (torch.nn.Linear layout: `<net>.<i>.weight` [out, in], `<net>.<i>.bias`).
+///
+/// Latent scale: trained as a VAE with a standard normal prior N(0, I) (small KL weight), so the
+/// latents of typical strands are about unit scale per component, like those of the PCA codec
+/// v0: one Adam step size fits every component. `encode` returns the posterior mean.
+///
+/// The MLP decoder was chosen over a modulated SIREN because it decodes a batch as four plain
+/// GEMMs (a SIREN evaluates its network once per point, 100× the rows) and trains fast enough
+/// on 2 cores to finish in the time budget; see README's codec section for the measurements.
 
-#include <cstddef>
-
-#include <Eigen/Core>
-
-
-// ---- begin geomhair/recon/reconstruct.hpp
-/// \file reconstruct.hpp
-/// The reconstruction of strands from a scan, as stages:
-///   1. mesh:      the scan repaired into a manifold triangle mesh (HalfedgeMesh);
-///   2. segment:   with a scalp mesh, the scan's faces lying on it (the head) are dropped:
-///                 what remains is the hair the losses see;
-///   3. distance:  the exact unsigned distance to the hair (AABB tree) and a pool of surface
-///                 samples for the coverage loss;
-///   4. scalp:     the hair map on the user's scalp or on a head proxy fitted under the hair,
-///                 and the hair region (scalp_map.hpp);
-///   5. guides:    3D orientation guides from crest lines and 2D ones from multi-view renders
-///                 (any `guide_extractor`: see guides_2d.hpp);
-///   6. optimise:  the latent map (strand_optimizer.hpp), started from strands traced along
-///                 the guides (initial_strands.hpp);
-///   7. decode:    every texel of the hair region, at a resolution giving at least
-///                 `min_output_strands` strands.
-/// `reconstruction_session` holds what the stages made; the driver adds checkpoints, outputs
-/// and the report.
-
-#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <functional>
-#include <memory>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
-
-#include <Eigen/Core>
-
-
-// ---- begin geomhair/recon/initial_strands.hpp
-/// \file initial_strands.hpp
-/// A starting point for the optimisation: strands traced from each root along the orientation
-/// guides, encoded by the codec into the finest level of the latent pyramid.
-///
-/// A strand leaves its root along the scalp normal until it meets the scan (sphere tracing; on a
-/// closed hair shell, whose inner side lies on the scalp, it goes on to the outer side when that
-/// is met within `layer` further on), then walks over the scan: each step goes `step` along the nearest guide direction (signed
-/// to continue the previous step; the first one downwards, or away from the scalp's centre
-/// when the guide is level), and is projected back onto the surface. The walk ends at
-/// `max_length`, where no guide lies within `guide_radius` (the guides stop, so does the
-/// hair), or where the walk turns back upwards after having gone down (it went round a tip).
-/// Without guides the strands are left at the codec's mean. The traced polyline is resampled
-/// to the codec's L points, expressed in the root frame and encoded.
-
-#include <algorithm>
-#include <cmath>
-#include <cstddef>
-#include <vector>
-
-#include <Eigen/Core>
 
 
 namespace geomhair {
 
-/// Settings of the trace (lengths are fractions of the scan's bounding-box diagonal).
-struct initial_strand_params {
-  double step = 0.004;          ///< walk step
-  double max_length = 0.7;      ///< longest strand
-  double guide_radius = 0.03;   ///< stop where the nearest guide is farther than this
-  double turn_back = 0.6;       ///< stop where the smoothed walk direction rises this much (dot with up)
-  double ray_max = 0.15;        ///< the scan must be met within this distance along the root normal
-  double layer = 0.08;          ///< a second meeting this soon after the first is the hair's outer side
-  double smoothing = 0.95;      ///< of the walk direction that the turn-back test looks at
-};
-
-/// What the fields and the scan are (non-owning).
-struct initial_strand_context {
-  const distance_field* distance = nullptr;
-  const orientation_field* field_3d = nullptr;
-  const orientation_field* field_2d = nullptr;
-  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
-  double diagonal = 1;
-};
-
-struct initial_strand_report {
-  std::size_t traced = 0;        ///< strands that reached the scan and walked on it
-  double mean_length = 0;        ///< of the traced strands (scan units)
-  double encode_rms = 0;         ///< rms point distance between traced strands and their encoding
-  double seconds = 0;
-};
-
-namespace initial_detail {
-
-// The direction of the nearest guide of either field (the nearer one wins), with its distance.
-inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d& p, Eigen::Vector3d& dir, double& dist) {
-  bool found = false;
-  dist = 1e300;
-  for (const orientation_field* f : {c.field_3d, c.field_2d}) {
-    if (!f || f->empty()) continue;
-    double d2 = 0;
-    const Eigen::Vector3d d = f->nearest(p, &d2);
-    if (d2 < dist * dist) {
-      dist = std::sqrt(d2);
-      dir = d;
-      found = true;
-    }
-  }
-  return found;
-}
-
-inline std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& line, int L) {
-  std::vector<double> arc(line.size(), 0.0);
-  for (std::size_t i = 1; i < line.size(); ++i) arc[i] = arc[i - 1] + (line[i] - line[i - 1]).norm();
-  std::vector<Eigen::Vector3d> out(std::size_t(L), line.front());
-  if (line.size() < 2 || !(arc.back() > 0)) return out;
-  std::size_t j = 0;
-  for (int k = 0; k < L; ++k) {
-    const double s = arc.back() * k / (L - 1);
-    while (j + 2 < line.size() && arc[j + 1] < s) ++j;
-    const double span = arc[j + 1] - arc[j];
-    const double t = span > 0 ? std::clamp((s - arc[j]) / span, 0.0, 1.0) : 0.0;
-    out[std::size_t(k)] = (1 - t) * line[j] + t * line[j + 1];
-  }
-  return out;
-}
-
-}  // namespace initial_detail
-
-/// Traces one strand from a root (see the file comment); empty when it never meets the scan.
-inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_context& c, const Eigen::Vector3d& root,
-                                                         const Eigen::Vector3d& normal, const Eigen::Vector3d& scalp_centre,
-                                                         const initial_strand_params& p) {
-  std::vector<Eigen::Vector3d> line;
-  const double D = c.diagonal, step = p.step * D;
-  ray_hit hit = sphere_trace(*c.distance, root, normal, 0.0, p.ray_max * D, 0.05 * step);
-  if (!hit.hit) return line;
-  const ray_hit outer = sphere_trace_next(*c.distance, root, normal, hit.t, hit.t + p.layer * D, 0.05 * step);
-  if (outer.hit) hit = outer;
-  line.push_back(root);
-  const int rise = std::max(1, int(hit.t / step));
-  for (int i = 1; i <= rise; ++i) line.push_back(root + normal * (hit.t * i / rise));
-  Eigen::Vector3d x = line.back(), previous = Eigen::Vector3d::Zero(), smooth = Eigen::Vector3d::Zero();
-  double length = hit.t;
-  bool went_down = false;
-  const Eigen::Vector3d up = c.up.normalized();
-  while (length < p.max_length * D) {
-    Eigen::Vector3d beta = Eigen::Vector3d::Zero();
-    double dist = 0;
-    if (!initial_detail::nearest_guide(c, x, beta, dist) || dist > p.guide_radius * D) break;
-    double sign;
-    if (previous.squaredNorm() > 0) {
-      sign = beta.dot(previous) >= 0 ? 1.0 : -1.0;
-    } else if (std::abs(beta.dot(up)) > 0.3) {
-      sign = beta.dot(up) <= 0 ? 1.0 : -1.0;
-    } else {
-      sign = beta.dot(x - scalp_centre) >= 0 ? 1.0 : -1.0;
-    }
-    Eigen::Vector3d next = x + sign * step * beta;
-    // Back onto the surface: one step along the distance gradient.
-    Eigen::Vector3d g;
-    const double d = c.distance->distance(next, &g);
-    next -= d * g;
-    const Eigen::Vector3d moved = next - x;
-    const double m = moved.norm();
-    if (!(m > 0.05 * step)) break;
-    previous = moved / m;
-    smooth = p.smoothing * smooth + (1 - p.smoothing) * previous;
-    if (smooth.dot(up) < -0.3 * smooth.norm()) went_down = true;
-    if (went_down && smooth.dot(up) > p.turn_back * smooth.norm()) break;
-    line.push_back(next);
-    length += m;
-    x = next;
-  }
-  return line;
-}
-
-/// Traces every root, encodes the strands and sets the optimiser's finest latent level to
-/// them (see the file comment). Roots whose trace fails keep the codec's encoding of the
-/// straight rise they made, or the mean strand.
-inline initial_strand_report initialize_latents(strand_optimizer& optimizer, const strand_roots& roots, const strand_codec& codec,
-                                                const initial_strand_context& c, const initial_strand_params& p = {},
-                                                const progress_callback& progress = {}) {
-  initial_strand_report report;
-  stopwatch clock;
-  if (!c.distance) throw error("initial strands need the scan's distance field", "initialize_latents");
-  const bool guided = (c.field_3d && !c.field_3d->empty()) || (c.field_2d && !c.field_2d->empty());
-  if (!guided) return report;
-  const std::size_t N = roots.size();
-  const int L = codec.points_per_strand();
-  const Eigen::Vector3d centre = roots.positions.colwise().mean().transpose();
-  strand_rows X = strand_rows::Zero(Eigen::Index(N), 3 * L);
-  std::vector<unsigned char> ok(N, 0);
-  std::vector<double> lengths(N, 0.0);
-  const std::size_t chunk = 1024;
-  for (std::size_t lo = 0; lo < N; lo += chunk) {
-    const std::size_t hi = std::min(N, lo + chunk);
-    parallel_for(lo, hi, [&](std::size_t r) {
-      const auto i = Eigen::Index(r);
-      const Eigen::Vector3d o = roots.positions.row(i).transpose(), n = roots.n.row(i).transpose();
-      const std::vector<Eigen::Vector3d> line = trace_initial_strand(c, o, n, centre, p);
-      if (line.size() < 2) return;
-      double len = 0;
-      for (std::size_t k = 1; k < line.size(); ++k) len += (line[k] - line[k - 1]).norm();
-      lengths[r] = len;
-      const std::vector<Eigen::Vector3d> pts = initial_detail::resample(line, L);
-      Eigen::Matrix3d B;
-      B.col(0) = roots.t.row(i).transpose();
-      B.col(1) = roots.b.row(i).transpose();
-      B.col(2) = roots.n.row(i).transpose();
-      for (int j = 0; j < L; ++j) {
-        const Eigen::Vector3d q = B.transpose() * (pts[std::size_t(j)] - o);
-        for (int k = 0; k < 3; ++k) X(i, 3 * j + k) = float(q[k]);
-      }
-      ok[r] = 1;
-    }, 16);
-    report_progress(progress, "initial strands", hi, N);
-  }
-  // Roots without a trace get the mean strand (latent 0): encode only the traced ones.
-  strand_rows Z, Y;
-  codec.encode(X, Z);
-  codec.decode(Z, Y);
-  double sq = 0, total = 0;
-  std::vector<double> uv;
-  std::vector<float> used;
-  for (std::size_t r = 0; r < N; ++r) {
-    if (!ok[r]) continue;
-    ++report.traced;
-    total += lengths[r];
-    sq += double((Y.row(Eigen::Index(r)) - X.row(Eigen::Index(r))).squaredNorm());
-    uv.push_back(roots.uv[2 * r]);
-    uv.push_back(roots.uv[2 * r + 1]);
-    used.insert(used.end(), Z.row(Eigen::Index(r)).data(), Z.row(Eigen::Index(r)).data() + codec.latent_size());
-  }
-  if (report.traced > 0) {
-    optimizer.latents().set_finest(uv, used);
-    report.mean_length = total / double(report.traced);
-    report.encode_rms = std::sqrt(sq / double(report.traced * std::size_t(L)));
-  }
-  report.seconds = clock.seconds();
-  return report;
-}
-
-}  // namespace geomhair
-// ---- end geomhair/recon/initial_strands.hpp
-// ---- begin geomhair/recon/mesh_distance_field.hpp
-/// \file mesh_distance_field.hpp
-/// The exact unsigned distance to a triangle mesh (the mesh area's AABB tree) as a
-/// `distance_field`: what the volume loss and the hair-region search use by default.
-///
-/// Batch queries run in blocks of consecutive rows, each query bounded by its distance to the
-/// previous row's closest point (a point of the surface, so the bound is safe): consecutive
-/// points of a strand are close, the bound is tight and the tree search prunes early (about
-/// twice as fast on strands as unbounded queries). The result is the same as unbounded queries.
-
-#include <algorithm>
-#include <cstddef>
-
-#include <Eigen/Core>
-
-
-
-namespace geomhair {
-
-/// Unsigned distance to a mesh (the tree is built at construction; queries are thread-safe).
-class mesh_distance_field final : public distance_field {
+/// A multilayer perceptron with SiLU between layers (none after the last), its parameters in
+/// one flat array (so that one Adam state and one checkpoint cover them).
+class codec_mlp {
  public:
-  /// \param V  #V by 3 positions, F  #F by 3 triangles (kept only inside the tree)
-  mesh_distance_field(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) : tree_(V, F) {
-    if (tree_.empty()) throw error("a distance field needs at least one triangle", "mesh_distance_field");
+  codec_mlp() = default;
+  /// \param dims  layer widths, input first (at least two)
+  /// \param skip  also a linear map from the input straight to the output (no bias), added
+  explicit codec_mlp(std::vector<int> dims, bool skip = false) : dims_(std::move(dims)), skip_(skip) {
+    if (dims_.size() < 2) throw error("an MLP needs at least two widths", "codec_mlp");
+    std::size_t n = 0;
+    for (std::size_t i = 0; i + 1 < dims_.size(); ++i) {
+      if (dims_[i] < 1 || dims_[i + 1] < 1) throw error("MLP widths must be positive", "codec_mlp");
+      w_offset_.push_back(n);
+      n += std::size_t(dims_[i]) * std::size_t(dims_[i + 1]);
+      b_offset_.push_back(n);
+      n += std::size_t(dims_[i + 1]);
+    }
+    skip_offset_ = n;
+    if (skip_) n += std::size_t(dims_.front()) * std::size_t(dims_.back());
+    size_ = n;
   }
-  double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const override {
-    return tree_.unsigned_distance(q, gradient);
-  }
-  void distances(const point_rows& P, Eigen::VectorXd& D, point_rows* G = nullptr) const override {
-    const std::size_t n = std::size_t(P.rows()), block = 100;
-    D.resize(P.rows());
-    if (G) G->resize(P.rows(), 3);
-    parallel_for(0, (n + block - 1) / block, [&](std::size_t b) {
-      Eigen::Vector3d previous = Eigen::Vector3d::Zero();
-      bool hint = false;
-      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) {
-        const auto r = Eigen::Index(i);
-        const Eigen::Vector3d q = P.row(r).transpose();
-        closest_point_result hit;
-        if (hint) hit = tree_.closest_point(q, (q - previous).squaredNorm() * (1 + 1e-9) + 1e-300);
-        if (hit.face < 0) hit = tree_.closest_point(q);
-        const double d = hit.distance();
-        D[r] = d;
-        if (G) G->row(r) = (d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero()).transpose();
-        previous = hit.point;
-        hint = hit.face >= 0;
-      }
-    }, 1);
-  }
-  const aabb_tree& tree() const { return tree_; }
+  int layers() const { return int(dims_.size()) - 1; }
+  int in() const { return dims_.front(); }
+  int out() const { return dims_.back(); }
+  const std::vector<int>& dims() const { return dims_; }
+  std::size_t parameter_count() const { return size_; }
+  std::size_t weight_offset(int l) const { return w_offset_[std::size_t(l)]; }
+  std::size_t bias_offset(int l) const { return b_offset_[std::size_t(l)]; }
+  bool has_skip() const { return skip_; }
+  std::size_t skip_offset() const { return skip_offset_; }
 
- private:
-  aabb_tree tree_;
-};
-
-}  // namespace geomhair
-// ---- end geomhair/recon/mesh_distance_field.hpp
-// ---- begin geomhair/recon/scalp_map.hpp
-/// \file scalp_map.hpp
-/// Where a reconstruction's strands grow: a hair map (texels with a root and a frame, see
-/// strands/hair_map.hpp) on a scalp, and the hair region, the texels under the scan's hair.
-///
-/// Two scalps:
-/// - a user's scalp or head mesh with UVs (`--scalp`): texels are rasterised in UV space, the
-///   frame is t = the UV +u direction, n = the face normal (faces are first oriented so that
-///   normals point away from the mesh's centre), b = n × t;
-/// - an automatic head proxy: an ellipsoid fitted under the hair (`fit_head_proxy`), with the
-///   strands area's equal-area parametrisation, so that texels cover it evenly. The proxy lives
-///   in a canonical frame (x to the side, y up, z to the front) rotated into the scan's axes.
-///
-/// The hair region is the set of scalp texels whose outward normal ray meets the scan
-/// (sphere tracing of the scan's unsigned distance) between `t_min` and `t_max`; a ray that
-/// starts on a surface (a head included in the scan) ignores it for the first `t_min`. One-
-/// texel holes (rays slipping through a gap of a holey scan) are closed.
-
-#include <algorithm>
-#include <cmath>
-#include <cstddef>
-#include <string>
-#include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Dense>
-#include <Eigen/Geometry>
-
-
-
-namespace geomhair {
-
-/// The scan's head axes: world = rotation() · canonical, canonical x = side, y = up, z = front.
-struct head_axes {
-  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
-  Eigen::Vector3d front = Eigen::Vector3d::UnitZ();
-  Eigen::Matrix3d rotation() const {
-    const Eigen::Vector3d u = up.normalized();
-    Eigen::Vector3d f = front - front.dot(u) * u;
-    if (!(f.norm() > 1e-9)) throw error("the up and front axes must not be parallel", "head_axes");
-    f.normalize();
-    Eigen::Matrix3d R;
-    R.col(0) = u.cross(f);
-    R.col(1) = u;
-    R.col(2) = f;
-    return R;
-  }
-};
-
-/// Settings of the head-proxy fit. Distances are fractions of the scan's bounding-box diagonal.
-struct head_fit_params {
-  int rays = 1500;                     ///< rays cast from the head's centre per round
-  int rounds = 3;                      ///< re-centre and re-fit this many times
-  double trim = 0.15;                  ///< share of the worst-fitting hits dropped before the final fit
-  double open_scan_thickness = 0.12;   ///< an open scan's hair thickness, as a share of the head radius
-  double epsilon = 0.0008;             ///< hit tolerance of the sphere tracing (× diagonal)
-};
-
-/// The fitted proxy and what the fit saw.
-struct head_fit_result {
-  head_proxy proxy;              ///< in the canonical frame (see head_axes)
-  std::size_t hits = 0;          ///< rays that met the scan in the last round
-  double closed_share = 0;       ///< share of those that met it a second time (a closed hair shell)
-  bool closed_shell = false;     ///< true: the first hits are the inner side of the hair
-};
-
-namespace scalp_detail {
-
-// Directions of a Fibonacci sphere.
-inline std::vector<Eigen::Vector3d> fibonacci_directions(int n) {
-  std::vector<Eigen::Vector3d> d;
-  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double y = 1 - 2 * (i + 0.5) / n, r = std::sqrt(std::max(0.0, 1 - y * y)), a = golden * i;
-    d.emplace_back(r * std::cos(a), y, r * std::sin(a));
-  }
-  return d;
-}
-
-// Least-squares axis-aligned ellipsoid A x² + B y² + C z² + D x + E y + F z = 1 through points
-// (relative to `origin` for conditioning). False when the quadric is not an ellipsoid.
-inline bool fit_ellipsoid(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origin, Eigen::Vector3d& center,
-                          Eigen::Vector3d& radii) {
-  if (points.size() < 12) return false;
-  Eigen::MatrixXd M(Eigen::Index(points.size()), 6);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d p = points[i] - origin;
-    M.row(Eigen::Index(i)) << p.x() * p.x(), p.y() * p.y(), p.z() * p.z(), p.x(), p.y(), p.z();
-  }
-  const Eigen::VectorXd c = M.colPivHouseholderQr().solve(Eigen::VectorXd::Ones(M.rows()));
-  if (!(c[0] > 0 && c[1] > 0 && c[2] > 0)) return false;
-  const Eigen::Vector3d q(c[0], c[1], c[2]), l(c[3], c[4], c[5]);
-  const Eigen::Vector3d ctr = -l.cwiseQuotient(2 * q);
-  const double rhs = 1 + (l.cwiseProduct(l).cwiseQuotient(4 * q)).sum();
-  if (!(rhs > 0)) return false;
-  radii = (Eigen::Vector3d::Constant(rhs).cwiseQuotient(q)).cwiseSqrt();
-  center = origin + ctr;
-  return radii.allFinite() && center.allFinite();
-}
-
-}  // namespace scalp_detail
-
-/// Fits an ellipsoidal head under the hair of a scan (see the file comment): rays from an
-/// estimated head centre over the hair-covered directions (up, back and sides; not the face)
-/// meet the scan; an axis-aligned ellipsoid is fitted to the first hits, trimmed, re-centred.
-/// When most rays meet the scan twice (the scan is a closed hair shell) the first hits are the
-/// hair's inner side and the ellipsoid is the scalp; otherwise (an open outer surface) it is
-/// shrunk by `open_scan_thickness`.
-/// \param samples  #S by 3 points on the scan (world)
-inline head_fit_result fit_head_proxy(const distance_field& scan, const point_rows& samples, const head_axes& axes,
-                                      double diagonal, const head_fit_params& params = {}) {
-  if (samples.rows() < 16) throw error("too few scan samples to fit a head", "fit_head_proxy");
-  if (!(diagonal > 0)) throw error("the diagonal must be positive", "fit_head_proxy");
-  const Eigen::Matrix3d R = axes.rotation();
-  const point_rows S = samples * R;  // canonical coordinates (rows: Rᵀ·p)
-  const Eigen::Vector3d lo = S.colwise().minCoeff().transpose(), hi = S.colwise().maxCoeff().transpose();
-  // Initial guess: a sphere touching the top of the scan, as wide as the upper part of it.
-  double radius = 0.4 * std::max(hi.x() - lo.x(), 1e-9);
-  Eigen::Vector3d center(0.5 * (lo.x() + hi.x()), hi.y() - radius, 0.5 * (lo.z() + hi.z()));
-  {
-    Eigen::Vector3d slo = Eigen::Vector3d::Constant(1e300), shi = -slo;
-    for (Eigen::Index i = 0; i < S.rows(); ++i)
-      if (S(i, 1) > hi.y() - radius) {
-        slo = slo.cwiseMin(S.row(i).transpose());
-        shi = shi.cwiseMax(S.row(i).transpose());
-      }
-    if (shi.x() > slo.x()) {
-      radius = 0.45 * std::max(shi.x() - slo.x(), shi.z() - slo.z());
-      center = Eigen::Vector3d(0.5 * (slo.x() + shi.x()), hi.y() - radius, 0.5 * (slo.z() + shi.z()));
+  /// PyTorch's default Linear init (uniform ±1/√fan_in for weights and biases) into theta.
+  void init(float* theta, rng& g) const {
+    for (int l = 0; l < layers(); ++l) {
+      const double bound = 1.0 / std::sqrt(double(dims_[std::size_t(l)]));
+      float* w = theta + w_offset_[std::size_t(l)];
+      for (std::size_t i = 0; i < std::size_t(dims_[std::size_t(l)]) * std::size_t(dims_[std::size_t(l) + 1]); ++i)
+        w[i] = float(g.uniform(-bound, bound));
+      float* b = theta + b_offset_[std::size_t(l)];
+      for (int i = 0; i < dims_[std::size_t(l) + 1]; ++i) b[i] = float(g.uniform(-bound, bound));
+    }
+    if (skip_) {
+      const double bound = 1.0 / std::sqrt(double(in()));
+      float* w = theta + skip_offset_;
+      for (std::size_t i = 0; i < std::size_t(in()) * std::size_t(out()); ++i) w[i] = float(g.uniform(-bound, bound));
     }
   }
-  Eigen::Vector3d radii = Eigen::Vector3d::Constant(radius);
-  const std::vector<Eigen::Vector3d> all = scalp_detail::fibonacci_directions(std::max(64, params.rays));
-  std::vector<Eigen::Vector3d> dirs;
-  for (const auto& d : all)
-    if (d.y() > -0.3 && !(d.z() > 0.55 && d.y() < 0.45)) dirs.push_back(d);  // hair-covered: not the face
-  const double eps = params.epsilon * diagonal;
-  head_fit_result result;
-  for (int round = 0; round < std::max(1, params.rounds); ++round) {
-    const double t_max = 3.0 * radii.maxCoeff();
-    std::vector<double> first(dirs.size(), -1), second(dirs.size(), -1);
-    parallel_for(0, dirs.size(), [&](std::size_t i) {
-      const Eigen::Vector3d d = R * dirs[i], o = R * center;
-      const ray_hit h = sphere_trace(scan, o, d, 0.0, t_max, eps);
-      if (!h.hit) return;
-      first[i] = h.t;
-      const ray_hit h2 = sphere_trace_next(scan, o, d, h.t, h.t + 0.6 * radii.maxCoeff(), eps);
-      if (h2.hit) second[i] = h2.t;
-    }, 16);
-    std::vector<Eigen::Vector3d> hits;
-    std::size_t twice = 0;
-    for (std::size_t i = 0; i < dirs.size(); ++i)
-      if (first[i] > 0) {
-        hits.push_back(center + first[i] * dirs[i]);
-        twice += second[i] > 0;
-      }
-    result.hits = hits.size();
-    result.closed_share = hits.empty() ? 0.0 : double(twice) / double(hits.size());
-    Eigen::Vector3d c, r;
-    if (!scalp_detail::fit_ellipsoid(hits, center, c, r)) break;
-    // Trim the worst fits (rays through gaps, far hair) and fit again.
-    std::vector<std::pair<double, std::size_t>> residual;
-    for (std::size_t i = 0; i < hits.size(); ++i)
-      residual.emplace_back(std::abs((hits[i] - c).cwiseQuotient(r).norm() - 1), i);
-    std::sort(residual.begin(), residual.end());
-    std::vector<Eigen::Vector3d> kept;
-    const std::size_t keep = std::size_t(double(hits.size()) * (1 - params.trim));
-    for (std::size_t k = 0; k < keep; ++k) kept.push_back(hits[residual[k].second]);
-    const Eigen::Vector3d origin = c;
-    if (scalp_detail::fit_ellipsoid(kept, origin, c, r)) {
-      // Heads are not needles: keep the axes within a factor 1.6 of their mean.
-      const double mean = r.mean();
-      r = r.cwiseMax(Eigen::Vector3d::Constant(mean / 1.6)).cwiseMin(Eigen::Vector3d::Constant(mean * 1.6));
-      center = c;
-      radii = r;
-    }
-  }
-  result.closed_shell = result.closed_share >= 0.5;
-  if (!result.closed_shell) radii *= std::max(0.3, 1 - params.open_scan_thickness);
-  result.proxy.center = center;
-  result.proxy.radii = radii;
-  // A neck below the cranium, for previews and collision tests; the reconstruction uses only
-  // the ellipsoid.
-  result.proxy.neck_top = center + Eigen::Vector3d(0, -0.5 * radii.y(), -0.2 * radii.z());
-  result.proxy.neck_bottom = center + Eigen::Vector3d(0, -2.5 * radii.y(), -0.3 * radii.z());
-  result.proxy.neck_radius = 0.68 * radii.x();
-  return result;
-}
 
-/// How to make hair maps of any resolution on one scalp.
-struct scalp_source {
-  enum class kind { mesh, proxy };
-  kind type = kind::proxy;
-  // kind::mesh
-  Eigen::MatrixXd V;   ///< #V by 3
-  Eigen::MatrixXi F;   ///< #F by 3, oriented outwards
-  Eigen::MatrixXd UV;  ///< #V by 2
-  // kind::proxy
-  head_proxy proxy;               ///< canonical frame
-  scalp_region region;            ///< where texels may be (the hair region is found by rays)
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< world = rotation · canonical
-
-  /// A scalp mesh with UVs; faces are flipped if their normals point inwards on average.
-  static scalp_source from_mesh(const Eigen::MatrixXd& V, Eigen::MatrixXi F, const Eigen::MatrixXd& UV) {
-    if (V.rows() == 0 || F.rows() == 0) throw error("the scalp mesh is empty", "scalp_source");
-    if (UV.rows() != V.rows() || UV.cols() != 2) throw error("the scalp mesh has no per-vertex UVs", "scalp_source");
-    const Eigen::RowVector3d centre = V.colwise().mean();
-    double outward = 0;
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k)
-        if (F(f, k) < 0 || F(f, k) >= V.rows()) throw error("scalp face index out of range", "scalp_source");
-      const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-      outward += (b - a).cross(c - a).dot((a + b + c) / 3 - centre);
-    }
-    if (outward < 0) F.col(1).swap(F.col(2));
-    scalp_source s;
-    s.type = kind::mesh;
-    s.V = V;
-    s.F = std::move(F);
-    s.UV = UV;
-    return s;
-  }
-  /// A fitted head proxy with a generous region (up to the forehead, down to the nape).
-  static scalp_source from_proxy(const head_proxy& proxy, const head_axes& axes) {
-    scalp_source s;
-    s.type = kind::proxy;
-    s.proxy = proxy;
-    s.region.front_degrees = 12;
-    s.region.back_degrees = 245;
-    s.region.side_limit = 0.93;
-    s.rotation = axes.rotation();
-    return s;
-  }
-};
-
-/// The hair map of a scalp at a resolution (roots and frames in world coordinates).
-inline hair_map make_scalp_hair_map(const scalp_source& source, int resolution) {
-  if (resolution < 2 || resolution > 4096) throw error("hair map resolution must be in [2, 4096]", "make_scalp_hair_map");
-  if (source.type == scalp_source::kind::mesh) return make_hair_map(source.V, source.F, source.UV, resolution);
-  hair_map map = make_hair_map(ellipsoid_scalp(source.proxy, source.region), resolution);
-  const Eigen::Matrix3d Rt = source.rotation.transpose();
-  map.roots = map.roots * Rt;
-  map.tangents = map.tangents * Rt;
-  map.bitangents = map.bitangents * Rt;
-  map.normals = map.normals * Rt;
-  return map;
-}
-
-/// Settings of the hair-region search (fractions of the scan's bounding-box diagonal).
-struct hair_region_params {
-  double t_min = 0.004;    ///< surfaces closer than this along the ray are the scalp itself
-  double t_max = 0.15;     ///< hair farther than this above the scalp does not grow here
-  double epsilon = 0.0008; ///< sphere-tracing hit tolerance
-  bool close_holes = true; ///< fill texels whose 4 neighbours are all hair
-};
-
-/// The hair region of a map (see the file comment).
-struct hair_region {
-  std::vector<unsigned char> hair;  ///< #T: 1 where a strand grows
-  std::vector<float> thickness;     ///< #T: distance along the normal to the scan (hair texels)
-  std::size_t count = 0;
-};
-
-inline hair_region find_hair_region(const hair_map& map, const distance_field& scan, double diagonal,
-                                    const hair_region_params& params = {}, const progress_callback& progress = {}) {
-  if (!(diagonal > 0)) throw error("the diagonal must be positive", "find_hair_region");
-  hair_region out;
-  const std::size_t T = map.texels();
-  out.hair.assign(T, 0);
-  out.thickness.assign(T, 0.0f);
-  const double t_min = params.t_min * diagonal, t_max = params.t_max * diagonal, eps = params.epsilon * diagonal;
-  const std::size_t rows = std::size_t(map.height), W = std::size_t(map.width);
-  for (std::size_t r0 = 0; r0 < rows; r0 += 16) {
-    const std::size_t r1 = std::min(rows, r0 + 16);
-    parallel_for(r0 * W, r1 * W, [&](std::size_t t) {
-      if (!map.valid[t]) return;
-      const Eigen::Vector3d o = map.roots.row(Eigen::Index(t)).transpose(), n = map.normals.row(Eigen::Index(t)).transpose();
-      const ray_hit h = sphere_trace(scan, o, n, t_min, t_max, eps);
-      if (h.hit) {
-        out.hair[t] = 1;
-        out.thickness[t] = float(h.t);
-      }
-    }, 64);
-    report_progress(progress, "hair region", r1, rows);
-  }
-  if (params.close_holes) {
-    std::vector<unsigned char> filled = out.hair;
-    for (int r = 0; r < map.height; ++r)
-      for (int c = 0; c < map.width; ++c) {
-        const std::size_t t = map.texel(c, r);
-        if (out.hair[t] || !map.valid[t]) continue;
-        int around = 0;
-        float thick = 0;
-        const int dc[4] = {-1, 1, 0, 0}, dr[4] = {0, 0, -1, 1};
-        for (int k = 0; k < 4; ++k) {
-          const int cc = c + dc[k], rr = r + dr[k];
-          if (cc < 0 || rr < 0 || cc >= map.width || rr >= map.height) continue;
-          const std::size_t n = map.texel(cc, rr);
-          if (out.hair[n]) ++around, thick += out.thickness[n];
-        }
-        if (around == 4) {
-          filled[t] = 1;
-          out.thickness[t] = thick / 4;
-        }
-      }
-    out.hair.swap(filled);
-  }
-  for (unsigned char h : out.hair) out.count += h;
-  return out;
-}
-
-}  // namespace geomhair
-// ---- end geomhair/recon/scalp_map.hpp
-// ---- begin geomhair/recon/unet_latent_map.hpp
-/// \file unet_latent_map.hpp
-/// The research code's latent map: a U-Net (nn area) maps a positional encoding of the UV grid
-/// (NeRF-style, `frequencies` octaves of u and v) to an S × S × C latent map; the optimiser
-/// trains the network's weights (Adam of the nn area), and latents are bilinear lookups in its
-/// output. Each iteration runs the whole network forwards and backwards, which is what makes
-/// this parametrisation expensive on a CPU; bench_reconstruct measures it against the free
-/// latent pyramid. Not resumable from checkpoints (the nn optimiser keeps its moments private).
-
-#include <cmath>
-#include <cstddef>
-#include <string>
-#include <vector>
-
-
-
-namespace geomhair {
-
-struct unet_latent_map_params {
-  int resolution = 64;                          ///< S, side of the output map
-  int frequencies = 6;                          ///< octaves of the positional encoding
-  std::vector<nn::index_t> channels = {32, 64};  ///< U-Net widths per level
-  int res_blocks = 1;
-  int norm_groups = 8;
-  std::uint64_t seed = 3;
-};
-
-class unet_latent_map final : public latent_map_model {
- public:
-  unet_latent_map(int latent_channels, const unet_latent_map_params& p = {}) : C_(latent_channels), S_(p.resolution) {
-    if (S_ < 4 || latent_channels < 1) throw error("invalid U-Net latent map settings", "unet_latent_map");
-    const int F = p.frequencies, E = 2 * (2 * F + 1);
-    nn::unet_options o;
-    o.in_channels = E;
-    o.out_channels = latent_channels;
-    o.channels = p.channels;
-    o.res_blocks = p.res_blocks;
-    o.attention_levels = {};
-    o.mid_attention = false;
-    o.norm_groups = p.norm_groups;
-    rng init(p.seed);
-    net_ = nn::unet(store_, "unet", o, init);
-    adam_ = std::make_unique<nn::adam>(store_.trainable(), nn::adam_options{});
-    // The encoding of texel centres: [x, sin(2^k π x), cos(2^k π x)] for x = u and x = v.
-    std::vector<float> pe(std::size_t(S_) * std::size_t(S_) * std::size_t(E));
-    for (int r = 0; r < S_; ++r)
-      for (int c = 0; c < S_; ++c) {
-        float* e = pe.data() + (std::size_t(r) * std::size_t(S_) + std::size_t(c)) * std::size_t(E);
-        const double x[2] = {(c + 0.5) / S_, (r + 0.5) / S_};
-        int k = 0;
-        for (int d = 0; d < 2; ++d) e[k++] = float(x[d]);
-        for (int f = 0; f < F; ++f)
-          for (int d = 0; d < 2; ++d) {
-            const double a = std::ldexp(3.14159265358979323846, f) * x[d];
-            e[k++] = float(std::sin(a));
-            e[k++] = float(std::cos(a));
-          }
-      }
-    encoding_ = nn::tensor(nn::tensor_shape{1, S_, S_, E}, pe);
-    noise_ = nn::tensor(nn::tensor_shape{1});
-    seed_ = nn::tensor(nn::tensor_shape{1, S_, S_, C_});
-  }
-
-  int channels() const override { return C_; }
-  std::size_t parameters() const override { return std::size_t(store_.numel()); }
-  void begin_iteration() override {
-    tape_.reset();
-    const nn::var x = tape_.input(encoding_);
-    const nn::var t = tape_.input(noise_);
-    out_ = net_(x, t);
-  }
-  void evaluate(double u, double v, float* out) const override {
-    const bilinear_taps t = bilinear_lookup(S_, u, v);
-    const float* map = out_.value().data();
-    for (int c = 0; c < C_; ++c) out[c] = 0;
-    for (int k = 0; k < 4; ++k) {
-      const float* cell = map + t.cell[k] * std::size_t(C_);
-      for (int c = 0; c < C_; ++c) out[c] += t.weight[k] * cell[c];
-    }
-  }
-  void zero_gradient() override { seed_.set_zero(); }
-  void accumulate_gradient(double u, double v, const float* g) override {
-    const bilinear_taps t = bilinear_lookup(S_, u, v);
-    float* map = seed_.data();
-    for (int k = 0; k < 4; ++k) {
-      float* cell = map + t.cell[k] * std::size_t(C_);
-      for (int c = 0; c < C_; ++c) cell[c] += t.weight[k] * g[c];
-    }
-  }
-  void step(double learning_rate) override {
-    tape_.backward(out_, seed_);
-    adam_->set_lr(learning_rate);
-    adam_->step();
-    adam_->zero_grad();
-  }
-  std::string name() const override { return "unet"; }
-
- private:
-  int C_, S_;
-  nn::parameter_store store_;
-  nn::unet net_;
-  std::unique_ptr<nn::adam> adam_;
-  nn::tape tape_;
-  nn::tensor encoding_, noise_, seed_;
-  nn::var out_;
-};
-
-}  // namespace geomhair
-// ---- end geomhair/recon/unet_latent_map.hpp
-
-namespace geomhair {
-
-/// Orientation guides extracted from a mesh (V #V by 3, F #F by 3).
-using guide_extractor =
-    std::function<oriented_points(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const progress_callback& progress)>;
-
-/// 3D guides: the crest lines of the mesh and their directions (crest area).
-inline oriented_points crest_line_guides(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const crest_params& params = {},
-                                         const progress_callback& progress = {}) {
-  const HalfedgeMesh mesh(V, F);
-  if (mesh.empty()) return oriented_points{};
-  const crest_lines_result lines = crest_lines(mesh, params, progress);
-  return crest_orientations(lines.lines);
-}
-
-/// The codec, the losses' distances and the evaluation work in metres: a scan whose hair
-/// bounding box diagonal (`diagonal`, scan units) is far from a head's (about 0.3–0.5 m) is
-/// probably in other units. Returns a warning suggesting a scale, or "" when the size is plausible.
-inline std::string scan_size_warning(double diagonal) {
-  if (diagonal <= 5 && diagonal >= 0.05) return std::string();
-  // The power of ten that brings the diagonal nearest to 0.4 m.
-  const double s = std::pow(10.0, std::round(std::log10(0.4 / diagonal)));
-  char buf[320];
-  std::snprintf(buf, sizeof buf,
-                "the scan's bounding box diagonal is %g units, far from a head's (about 0.4 m): the reconstruction assumes "
-                "metres; rescale the input (geomhair reconstruct --scale %g)",
-                diagonal, s);
-  return buf;
-}
-
-/// Settings of the reconstruction (defaults: see the README's measurements).
-struct reconstruct_params {
-  strand_optimizer_params optimizer;
-  int resolution = 256;                    ///< hair map side
-  std::size_t min_output_strands = 50000;  ///< the output map is refined until it has this many hair texels
-  bool use_3d = true;                      ///< crest-line guides
-  bool use_2d = true;                      ///< multi-view guides
-  bool initialize_from_guides = true;      ///< start from strands traced along the guides
-  head_axes axes;                          ///< up and front of the scan (for the head proxy and the drape)
-  head_fit_params head_fit;
-  hair_region_params region;
-  std::size_t sample_pool = 60000;         ///< scan samples for the coverage loss
-  /// A warning says the scan has few hair-like features when less than this share of its
-  /// surface lies within guide_coverage_radius × diagonal of an orientation guide.
-  double min_guide_coverage = 0.2;
-  double guide_coverage_radius = 0.02;
-  double head_distance = 0.002;            ///< × diagonal: scan faces this close to the scalp mesh are head
-  /// The orientation extractors see the hair decimated to about this many faces when it has
-  /// more (vertex clustering); the distance field always uses every face.
-  std::size_t max_guide_faces = 400000;
-  crest_params crest;
-  initial_strand_params initial;
-  /// "pyramid" (free latents, the default) or "unet" (the research code's U-Net over a
-  /// positional encoding; no checkpoints, no initialisation from guides).
-  std::string latent_model = "pyramid";
-  unet_latent_map_params unet;
-};
-
-/// A named, timed stage.
-struct stage_time {
-  std::string name;
-  double seconds = 0;
-};
-
-/// What the stages made (see the file comment). Not copyable: fields refer to each other.
-struct reconstruction_session {
-  reconstruct_params params;
-  // The scan and the hair the losses see.
-  Eigen::MatrixXd hair_V;
-  Eigen::MatrixXi hair_F;
-  double diagonal = 0;
-  std::unique_ptr<mesh_distance_field> distance;
-  point_rows samples;
-  // Guides.
-  oriented_points guides_3d, guides_2d;
-  std::unique_ptr<orientation_field> field_3d, field_2d;
-  // Scalp.
-  scalp_source scalp;
-  bool scalp_from_mesh = false;
-  head_fit_result head_fit;
-  hair_map map;
-  hair_region region;
-  strand_roots roots;
-  std::vector<std::size_t> root_texels;  ///< #roots: the texel each root sits in
-  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
-  // Strand model and optimiser.
-  std::unique_ptr<strand_codec> codec;
-  std::unique_ptr<latent_prior> prior;
-  std::unique_ptr<latent_map_model> latent_model;  ///< null: the optimiser's own pyramid
-  std::unique_ptr<strand_optimizer> optimizer;
-  initial_strand_report initial;
-  // Bookkeeping.
-  std::vector<stage_time> stages;
-  std::vector<std::string> warnings;
-  json counts = json::object();
-
-  reconstruction_session() = default;
-  reconstruction_session(const reconstruction_session&) = delete;
-  reconstruction_session& operator=(const reconstruction_session&) = delete;
-};
-
-namespace recon_detail {
-
-inline void keep_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<char>& keep, Eigen::MatrixXd& outV,
-                       Eigen::MatrixXi& outF) {
-  std::vector<int> remap(std::size_t(V.rows()), -1);
-  Eigen::Index nf = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) nf += keep[std::size_t(f)] ? 1 : 0;
-  outF.resize(nf, 3);
-  int nv = 0;
-  Eigen::Index r = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    if (!keep[std::size_t(f)]) continue;
-    for (int k = 0; k < 3; ++k) {
-      int& m = remap[std::size_t(F(f, k))];
-      if (m < 0) m = nv++;
-      outF(r, k) = m;
-    }
-    ++r;
-  }
-  outV.resize(nv, 3);
-  for (Eigen::Index v = 0; v < V.rows(); ++v)
-    if (remap[std::size_t(v)] >= 0) outV.row(remap[std::size_t(v)]) = V.row(v);
-}
-
-// The share of the surface samples P (every k-th, about 2000) with a guide of either field
-// within `radius`.
-inline double guide_coverage(const point_rows& P, const orientation_field& a, const orientation_field& b, double radius) {
-  if (P.rows() == 0) return 0;
-  const Eigen::Index step = std::max<Eigen::Index>(1, P.rows() / 2000);
-  std::size_t near = 0, total = 0;
-  for (Eigen::Index i = 0; i < P.rows(); i += step, ++total) {
-    const Eigen::Vector3d p = P.row(i).transpose();
-    double d2 = 0;
-    bool hit = false;
-    if (!a.empty()) a.nearest(p, &d2), hit = d2 <= radius * radius;
-    if (!hit && !b.empty()) b.nearest(p, &d2), hit = d2 <= radius * radius;
-    near += hit ? 1 : 0;
-  }
-  return double(near) / double(total);
-}
-
-}  // namespace recon_detail
-
-/// Stages 1–6 (see the file comment) up to a ready optimiser.
-/// \param scan_V, scan_F  the scan (#V by 3, #F by 3 triangles; any mess the mesh layer repairs)
-/// \param scalp           optional scalp or head mesh with per-vertex UVs (nullptr: head proxy)
-/// \param codec           the strand codec (owned by the session from here on)
-/// \param guides_2d       extractor of the 2D guides (empty: none)
-inline void prepare_reconstruction(reconstruction_session& s, const Eigen::MatrixXd& scan_V, const Eigen::MatrixXi& scan_F,
-                                   const mesh_arrays* scalp, std::unique_ptr<strand_codec> codec,
-                                   const guide_extractor& guides_2d, const reconstruct_params& params,
-                                   const progress_callback& progress = {}, std::unique_ptr<latent_prior> prior = nullptr) {
-  if (!codec) throw error("no strand codec", "prepare_reconstruction");
-  s.params = params;
-  s.codec = std::move(codec);
-  s.prior = std::move(prior);
-  stopwatch clock;
-  auto stage = [&](const char* name) { s.stages.push_back(stage_time{name, clock.lap()}); };
-
-  // 1. mesh
-  report_progress(progress, "mesh", 0, 1);
-  const HalfedgeMesh mesh(scan_V, scan_F);
-  if (mesh.empty()) throw error("the scan has no usable triangles", "reconstruct");
-  s.counts["scan_vertices"] = std::size_t(scan_V.rows());
-  s.counts["scan_faces"] = std::size_t(scan_F.rows());
-  s.counts["mesh_repairs"] = mesh.repairs().to_json();
-  Eigen::MatrixXd V = mesh.V();
-  Eigen::MatrixXi F = mesh.F();
-  report_progress(progress, "mesh", 1, 1);
-  stage("mesh");
-
-  // 2. segment
-  if (scalp) {
-    if (!scalp->has_uv()) throw error("the scalp mesh has no per-vertex texture coordinates", "reconstruct --scalp");
-    const double d0 = bounding_box(V).diagonal();
-    const aabb_tree head(scalp->V, scalp->F);
-    const double tol2 = std::pow(params.head_distance * d0, 2);
-    std::vector<char> keep(std::size_t(F.rows()), 1);
-    parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
-      bool on_head = true;
-      for (int k = 0; k < 3 && on_head; ++k)
-        on_head = head.closest_point(V.row(F(Eigen::Index(f), k)).transpose(), tol2).face >= 0;
-      keep[f] = !on_head;
-    }, 1024);
-    Eigen::MatrixXd hv;
-    Eigen::MatrixXi hf;
-    recon_detail::keep_faces(V, F, keep, hv, hf);
-    s.counts["head_faces_removed"] = std::size_t(F.rows() - hf.rows());
-    if (hf.rows() == 0) throw error("every face of the scan lies on the scalp mesh: there is no hair to reconstruct", "reconstruct");
-    V = std::move(hv);
-    F = std::move(hf);
-  }
-  s.hair_V = std::move(V);
-  s.hair_F = std::move(F);
-  s.counts["hair_faces"] = std::size_t(s.hair_F.rows());
-  s.diagonal = bounding_box(s.hair_V).diagonal();
-  if (!(s.diagonal > 0)) throw error("the hair has no extent", "reconstruct");
-  if (const std::string w = scan_size_warning(s.diagonal); !w.empty()) s.warnings.push_back(w);
-  stage("segment");
-
-  // 3. distance and samples
-  report_progress(progress, "distance field", 0, 1);
-  s.distance = std::make_unique<mesh_distance_field>(s.hair_V, s.hair_F);
-  const surface_samples pool = sample_surface(s.hair_V, s.hair_F, params.sample_pool, params.optimizer.seed ^ 0x73616d70ULL);
-  s.samples = pool.positions;
-  s.counts["samples"] = std::size_t(s.samples.rows());
-  report_progress(progress, "distance field", 1, 1);
-  stage("distance");
-
-  // 4. scalp and hair region
-  if (scalp) {
-    s.scalp = scalp_source::from_mesh(scalp->V, scalp->F, scalp->UV);
-    s.scalp_from_mesh = true;
-  } else {
-    report_progress(progress, "head proxy", 0, 1);
-    s.head_fit = fit_head_proxy(*s.distance, s.samples, params.axes, s.diagonal, params.head_fit);
-    s.scalp = scalp_source::from_proxy(s.head_fit.proxy, params.axes);
-    report_progress(progress, "head proxy", 1, 1);
-  }
-  s.map = make_scalp_hair_map(s.scalp, params.resolution);
-  s.region = find_hair_region(s.map, *s.distance, s.diagonal, params.region, progress);
-  s.counts["scalp_texels"] = s.map.valid_count();
-  s.counts["hair_texels"] = s.region.count;
-  if (s.region.count == 0) throw error("no scalp texel lies under the scan: is the scalp (or the up axis) right?", "reconstruct");
-  {
-    const std::size_t N = s.region.count;
-    s.roots.positions.resize(Eigen::Index(N), 3);
-    s.roots.t.resize(Eigen::Index(N), 3);
-    s.roots.b.resize(Eigen::Index(N), 3);
-    s.roots.n.resize(Eigen::Index(N), 3);
-    s.roots.uv.clear();
-    s.root_texels.clear();
-    Eigen::Vector3d mean_normal = Eigen::Vector3d::Zero();
-    Eigen::Index r = 0;
-    for (std::size_t t = 0; t < s.map.texels(); ++t) {
-      if (!s.region.hair[t]) continue;
-      const auto i = Eigen::Index(t);
-      s.roots.positions.row(r) = s.map.roots.row(i);
-      s.roots.t.row(r) = s.map.tangents.row(i);
-      s.roots.b.row(r) = s.map.bitangents.row(i);
-      s.roots.n.row(r) = s.map.normals.row(i);
-      const Eigen::Vector2d uv = s.map.texel_uv(t);
-      s.roots.uv.push_back(uv.x());
-      s.roots.uv.push_back(uv.y());
-      s.root_texels.push_back(t);
-      mean_normal += s.map.normals.row(i).transpose();
-      ++r;
-    }
-    // Up: the axis given for a proxy; on a user's scalp, the mean normal of the hair region
-    // (hair covers the top of the head).
-    s.up = scalp ? Eigen::Vector3d(mean_normal.normalized()) : Eigen::Vector3d(params.axes.up.normalized());
-  }
-  stage("scalp");
-
-  // 5. guides
-  Eigen::MatrixXd guide_V;
-  Eigen::MatrixXi guide_F;
-  const bool decimate = std::size_t(s.hair_F.rows()) > params.max_guide_faces;
-  if (decimate) cluster_decimate(s.hair_V, s.hair_F, params.max_guide_faces, guide_V, guide_F);
-  const Eigen::MatrixXd& gV = decimate ? guide_V : s.hair_V;
-  const Eigen::MatrixXi& gF = decimate ? guide_F : s.hair_F;
-  s.counts["guide_faces"] = std::size_t(gF.rows());
-  if (params.use_3d) {
-    s.guides_3d = crest_line_guides(gV, gF, params.crest, progress);
-    if (s.guides_3d.empty()) s.warnings.push_back("no crest lines were found on the scan: no 3D orientation guides");
-  }
-  s.counts["guides_3d"] = s.guides_3d.size();
-  stage("guides_3d");
-  if (params.use_2d && guides_2d) {
-    s.guides_2d = guides_2d(gV, gF, progress);
-    if (s.guides_2d.empty()) s.warnings.push_back("no hair-like lines were found in the renders: no 2D orientation guides");
-  }
-  s.counts["guides_2d"] = s.guides_2d.size();
-  // A set left empty (--no-3d, --no-2d) is written as an empty point file: 0 by 3.
-  for (oriented_points* g : {&s.guides_3d, &s.guides_2d})
-    if (g->empty()) g->positions.resize(0, 3), g->directions.resize(0, 3), g->weights.resize(0), g->line_ids.clear();
-  s.field_3d = std::make_unique<orientation_field>();
-  s.field_2d = std::make_unique<orientation_field>();
-  if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d);
-  if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d);
-  if ((params.use_3d || params.use_2d) && s.guides_3d.empty() && s.guides_2d.empty()) {
-    s.warnings.push_back("the scan has no hair-like features: strands follow the volume and coverage losses only");
-  } else if (params.use_3d || params.use_2d) {
-    // A few stray guides (a smooth shape's silhouette seen by the line detector) are no hair
-    // features either: what counts is how much of the surface has a guide nearby.
-    const double share = recon_detail::guide_coverage(s.samples, *s.field_3d, *s.field_2d, params.guide_coverage_radius * s.diagonal);
-    s.counts["guide_coverage"] = share;
-    if (share < params.min_guide_coverage) {
-      char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "the scan has few hair-like features: %.0f%% of its surface lies within %.3g of an orientation guide; "
-                    "strands follow mostly the volume and coverage losses",
-                    100 * share, params.guide_coverage_radius * s.diagonal);
-      s.warnings.push_back(buf);
-    }
-  }
-  stage("guides_2d");
-
-  // 6. optimiser
-  strand_optimizer_inputs in;
-  in.codec = s.codec.get();
-  in.scan_distance = s.distance.get();
-  in.scan_samples = &s.samples;
-  in.field_3d = s.field_3d.get();
-  in.field_2d = s.field_2d.get();
-  in.prior = s.prior.get();
-  in.roots = &s.roots;
-  in.map_resolution = params.resolution;
-  in.hair_mask = &s.region.hair;
-  in.length_scale = s.diagonal;
-  if (params.latent_model == "unet") {
-    s.latent_model = std::make_unique<unet_latent_map>(s.codec->latent_size(), params.unet);
-    in.latent_model = s.latent_model.get();
-  } else if (params.latent_model != "pyramid") {
-    throw error("unknown latent model '" + params.latent_model + "' (pyramid, unet)", "reconstruct");
-  }
-  s.counts["latent_parameters"] = s.latent_model ? s.latent_model->parameters()
-                                                  : pyramid_latent_map(s.codec->latent_size(), params.optimizer.latent_sizes).parameters();
-  s.optimizer = std::make_unique<strand_optimizer>(in, params.optimizer);
-  if (params.initialize_from_guides && s.latent_model) {
-    s.warnings.push_back("the U-Net latent model starts from its initial weights, not from traced strands");
-  } else if (params.initialize_from_guides) {
-    initial_strand_context ctx{s.distance.get(), s.field_3d.get(), s.field_2d.get(), s.up, s.diagonal};
-    s.initial = initialize_latents(*s.optimizer, s.roots, *s.codec, ctx, params.initial, progress);
-  }
-  stage("initialise");
-}
-
-/// Stage 7: decodes every hair texel of a map at a resolution giving at least
-/// params.min_output_strands strands (the latent pyramid is continuous over the UV square, so
-/// any resolution can be decoded). Root UVs are set.
-inline strand_set decode_hair(const reconstruction_session& s, const progress_callback& progress = {}) {
-  const int R = s.params.resolution;
-  const double have = double(std::max<std::size_t>(1, s.region.count));
-  // The smallest side whose hair texels (the region's, looked up at the nearest texel) reach the
-  // requested count; one more texel of side per round, as the scalp's valid area varies.
-  int side = R;
-  if (have < double(s.params.min_output_strands))
-    side = std::min(8 * R, int(std::ceil(R * std::sqrt(double(s.params.min_output_strands) / have))));
-  hair_map out_map;
-  const hair_map* map = &s.map;
-  std::vector<std::size_t> texels;
-  for (;;) {
-    if (side != R) {
-      out_map = make_scalp_hair_map(s.scalp, side);
-      map = &out_map;
-    }
-    texels.clear();
-    for (std::size_t t = 0; t < map->texels(); ++t) {
-      if (!map->valid[t]) continue;
-      const std::size_t c = std::min(std::size_t(R) - 1, (t % std::size_t(side)) * std::size_t(R) / std::size_t(side));
-      const std::size_t r = std::min(std::size_t(R) - 1, (t / std::size_t(side)) * std::size_t(R) / std::size_t(side));
-      if (s.region.hair[r * std::size_t(R) + c]) texels.push_back(t);
-    }
-    if (texels.size() >= s.params.min_output_strands || side >= 8 * R) break;
-    side += std::max(1, side / 64);
-  }
-  strand_roots roots;
-  const auto N = Eigen::Index(texels.size());
-  roots.positions.resize(N, 3);
-  roots.t.resize(N, 3);
-  roots.b.resize(N, 3);
-  roots.n.resize(N, 3);
-  for (Eigen::Index i = 0; i < N; ++i) {
-    const auto t = Eigen::Index(texels[std::size_t(i)]);
-    roots.positions.row(i) = map->roots.row(t);
-    roots.t.row(i) = map->tangents.row(t);
-    roots.b.row(i) = map->bitangents.row(t);
-    roots.n.row(i) = map->normals.row(t);
-    const Eigen::Vector2d uv = map->texel_uv(std::size_t(t));
-    roots.uv.push_back(uv.x());
-    roots.uv.push_back(uv.y());
-  }
-  const int L = s.codec->points_per_strand();
-  strand_set out;
-  out.points.resize(N * L, 3);
-  out.counts.assign(std::size_t(N), L);
-  out.root_uv.resize(N, 2);
-  const std::size_t batch = 4096;
-  for (std::size_t lo = 0; lo < texels.size(); lo += batch) {
-    const std::size_t hi = std::min(texels.size(), lo + batch);
-    std::vector<std::size_t> which(hi - lo);
-    for (std::size_t i = lo; i < hi; ++i) which[i - lo] = i;
-    const point_rows P = s.optimizer->decode(roots, which);
-    out.points.middleRows(Eigen::Index(lo) * L, Eigen::Index(hi - lo) * L) = P;
-    report_progress(progress, "decode", hi, texels.size());
-  }
-  for (Eigen::Index i = 0; i < N; ++i) out.root_uv.row(i) << roots.uv[2 * std::size_t(i)], roots.uv[2 * std::size_t(i) + 1];
-  return out;
-}
-
-}  // namespace geomhair
-// ---- end geomhair/recon/reconstruct.hpp
-
-namespace geomhair {
-
-/// Settings of the 2D guides.
-struct guides_2d_params {
-  int views = 24;
-  int size = 512;
-  head_axes axes;  ///< the rings go round the up axis
-};
-
-/// The multi-view extractor with a given detector (default: ridges).
-inline guide_extractor multiview_guides(const guides_2d_params& p = {}, edge_detector detector = {}) {
-  multiview_params mp;
-  mp.rig.views = p.views;
-  mp.rig.width = mp.rig.height = p.size;
-  mp.rig.up = p.axes.up;
-  mp.rig.front = p.axes.front;
-  if (!detector) detector = ridge_detector();
-  return [mp, detector](const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const progress_callback& progress) {
-    return multiview_orientations(V, F, Eigen::MatrixXd(), detector, mp, progress);
+  /// Activations of a forward pass (pre-activations kept for the backward pass).
+  struct cache {
+    std::vector<std::vector<float>> pre;   ///< layer outputs before SiLU (last: the output)
+    std::vector<std::vector<float>> post;  ///< inputs of each layer (post[0] = the input)
+    int rows = 0;
   };
+
+  /// Y (rows by out) = MLP(X) for X rows by in; fills `c` for `backward`. Serial when called
+  /// inside a parallel region.
+  void forward(const float* theta, const float* X, int rows, cache& c) const {
+    c.rows = rows;
+    c.pre.resize(std::size_t(layers()));
+    c.post.resize(std::size_t(layers()));
+    c.post[0].assign(X, X + std::size_t(rows) * std::size_t(in()));
+    for (int l = 0; l < layers(); ++l) {
+      const int a = dims_[std::size_t(l)], b = dims_[std::size_t(l) + 1];
+      std::vector<float>& y = c.pre[std::size_t(l)];
+      y.resize(std::size_t(rows) * std::size_t(b));
+      nn::gemm(false, true, rows, b, a, 1.0f, c.post[std::size_t(l)].data(), a, theta + w_offset_[std::size_t(l)], a, 0.0f,
+               y.data(), b);
+      const float* bias = theta + b_offset_[std::size_t(l)];
+      for (int r = 0; r < rows; ++r)
+        for (int j = 0; j < b; ++j) y[std::size_t(r) * std::size_t(b) + std::size_t(j)] += bias[j];
+      if (l + 1 < layers()) {
+        std::vector<float>& z = c.post[std::size_t(l) + 1];
+        z.resize(y.size());
+        for (std::size_t i = 0; i < y.size(); ++i) z[i] = y[i] / (1.0f + std::exp(-y[i]));
+      }
+    }
+    if (skip_)
+      nn::gemm(false, true, rows, out(), in(), 1.0f, c.post[0].data(), in(), theta + skip_offset_, in(), 1.0f,
+               c.pre.back().data(), out());
+  }
+  const std::vector<float>& output(const cache& c) const { return c.pre.back(); }
+
+  /// Back-propagates dY (rows by out): dX (rows by in, resized) when wanted, and adds the
+  /// parameter gradient to grad when given.
+  void backward(const float* theta, const cache& c, const float* dY, std::vector<float>* dX, float* grad) const {
+    const int rows = c.rows;
+    std::vector<float> d(dY, dY + std::size_t(rows) * std::size_t(out())), prev;
+    if (skip_ && grad)
+      nn::gemm(true, false, out(), in(), rows, 1.0f, dY, out(), c.post[0].data(), in(), 1.0f, grad + skip_offset_, in());
+    for (int l = layers() - 1; l >= 0; --l) {
+      const int a = dims_[std::size_t(l)], b = dims_[std::size_t(l) + 1];
+      if (grad) {
+        nn::gemm(true, false, b, a, rows, 1.0f, d.data(), b, c.post[std::size_t(l)].data(), a, 1.0f,
+                 grad + w_offset_[std::size_t(l)], a);
+        float* gb = grad + b_offset_[std::size_t(l)];
+        for (int r = 0; r < rows; ++r)
+          for (int j = 0; j < b; ++j) gb[j] += d[std::size_t(r) * std::size_t(b) + std::size_t(j)];
+      }
+      if (l == 0 && !dX) break;
+      prev.resize(std::size_t(rows) * std::size_t(a));
+      nn::gemm(false, false, rows, a, b, 1.0f, d.data(), b, theta + w_offset_[std::size_t(l)], a, 0.0f, prev.data(), a);
+      if (l > 0) {
+        const std::vector<float>& x = c.pre[std::size_t(l) - 1];
+        for (std::size_t i = 0; i < prev.size(); ++i) {
+          const float s = 1.0f / (1.0f + std::exp(-x[i]));
+          prev[i] *= s * (1.0f + x[i] * (1.0f - s));
+        }
+      }
+      d.swap(prev);
+    }
+    if (dX) {
+      if (skip_) nn::gemm(false, false, rows, in(), out(), 1.0f, dY, out(), theta + skip_offset_, in(), 1.0f, d.data(), in());
+      *dX = std::move(d);
+    }
+  }
+
+ private:
+  std::vector<int> dims_;
+  std::vector<std::size_t> w_offset_, b_offset_;
+  bool skip_ = false;
+  std::size_t skip_offset_ = 0;
+  std::size_t size_ = 0;
+};
+
+/// The shape of a learned codec.
+struct learned_codec_config {
+  int points_per_strand = 100;
+  int latent = 64;
+  int hidden = 256;
+  int encoder_hidden_layers = 2;
+  int decoder_hidden_layers = 3;
+  float offset_scale = 0.004f;  ///< metres per unit of the networks' segment values
+};
+
+/// The learned strand codec (see the file comment).
+class learned_strand_codec final : public strand_codec {
+ public:
+  learned_strand_codec() = default;
+  explicit learned_strand_codec(const learned_codec_config& config, std::string name = "learned")
+      : config_(config), name_(std::move(name)) {
+    const learned_codec_config& c = config_;
+    if (c.points_per_strand < 2 || c.latent < 1 || c.hidden < 1 || c.encoder_hidden_layers < 0 ||
+        c.decoder_hidden_layers < 0 || !(c.offset_scale > 0) || !std::isfinite(c.offset_scale))
+      throw error("invalid learned codec settings", "learned_strand_codec");
+    const int S = 3 * (c.points_per_strand - 1);
+    std::vector<int> e{S}, d{c.latent};
+    for (int i = 0; i < c.encoder_hidden_layers; ++i) e.push_back(c.hidden);
+    e.push_back(2 * c.latent);
+    for (int i = 0; i < c.decoder_hidden_layers; ++i) d.push_back(c.hidden);
+    d.push_back(S);
+    encoder_ = codec_mlp(e, true);
+    decoder_ = codec_mlp(d, true);
+    theta_.assign(encoder_.parameter_count() + decoder_.parameter_count(), 0.0f);
+  }
+
+  const learned_codec_config& config() const { return config_; }
+  const codec_mlp& encoder_net() const { return encoder_; }
+  const codec_mlp& decoder_net() const { return decoder_; }
+  /// All parameters: the encoder's, then the decoder's.
+  std::vector<float>& parameters() { return theta_; }
+  const std::vector<float>& parameters() const { return theta_; }
+  const float* encoder_parameters() const { return theta_.data(); }
+  const float* decoder_parameters() const { return theta_.data() + encoder_.parameter_count(); }
+  std::size_t encoder_parameter_count() const { return encoder_.parameter_count(); }
+
+  void init(rng& g) {
+    encoder_.init(theta_.data(), g);
+    decoder_.init(theta_.data() + encoder_.parameter_count(), g);
+  }
+
+  int latent_size() const override { return config_.latent; }
+  int points_per_strand() const override { return config_.points_per_strand; }
+  std::string name() const override { return name_; }
+  void set_name(std::string n) { name_ = std::move(n); }
+
+  /// Segment values (rows by 3(L−1), in units of offset_scale) → points (rows by 3L).
+  void segments_to_points(const float* y, int rows, float* X) const {
+    const int L = config_.points_per_strand;
+    const float s = config_.offset_scale;
+    for (int r = 0; r < rows; ++r) {
+      float* x = X + std::size_t(r) * std::size_t(3 * L);
+      const float* yr = y + std::size_t(r) * std::size_t(3 * (L - 1));
+      x[0] = x[1] = x[2] = 0.0f;
+      for (int j = 1; j < L; ++j)
+        for (int c = 0; c < 3; ++c) x[3 * j + c] = x[3 * (j - 1) + c] + s * yr[3 * (j - 1) + c];
+    }
+  }
+  /// dLoss/dpoints (rows by 3L) → dLoss/dsegment values (rows by 3(L−1)): reverse cumulative sums.
+  void points_grad_to_segments(const float* dX, int rows, float* dy) const {
+    const int L = config_.points_per_strand;
+    const float s = config_.offset_scale;
+    for (int r = 0; r < rows; ++r) {
+      const float* g = dX + std::size_t(r) * std::size_t(3 * L);
+      float* d = dy + std::size_t(r) * std::size_t(3 * (L - 1));
+      float acc[3] = {0, 0, 0};
+      for (int j = L - 1; j >= 1; --j)
+        for (int c = 0; c < 3; ++c) {
+          acc[c] += g[3 * j + c];
+          d[3 * (j - 1) + c] = s * acc[c];
+        }
+    }
+  }
+  /// Points (rows by 3L) → encoder input (rows by 3(L−1)).
+  void points_to_segments(const float* X, int rows, float* y) const {
+    const int L = config_.points_per_strand;
+    const float inv = 1.0f / config_.offset_scale;
+    for (int r = 0; r < rows; ++r) {
+      const float* x = X + std::size_t(r) * std::size_t(3 * L);
+      float* yr = y + std::size_t(r) * std::size_t(3 * (L - 1));
+      for (int i = 0; i < 3 * (L - 1); ++i) yr[i] = (x[i + 3] - x[i]) * inv;
+    }
+  }
+
+  void decode(const strand_rows& Z, strand_rows& X) const override {
+    check(Z.cols() == config_.latent, "latents have the wrong width", "learned_strand_codec::decode");
+    const int K = int(Z.rows()), L = config_.points_per_strand;
+    X.resize(K, 3 * L);
+    for_blocks(K, [&](int lo, int hi) {
+      codec_mlp::cache c;
+      decoder_.forward(decoder_parameters(), Z.data() + std::size_t(lo) * std::size_t(config_.latent), hi - lo, c);
+      segments_to_points(decoder_.output(c).data(), hi - lo, X.data() + std::size_t(lo) * std::size_t(3 * L));
+    });
+  }
+  void decode_backward(const strand_rows& Z, const strand_rows& dX, strand_rows& dZ) const override {
+    const int K = int(Z.rows()), L = config_.points_per_strand, C = config_.latent;
+    check(Z.cols() == C, "latents have the wrong width", "learned_strand_codec::decode_backward");
+    check(dX.rows() == K && dX.cols() == 3 * L, "dX has the wrong shape", "learned_strand_codec::decode_backward");
+    dZ.resize(K, C);
+    for_blocks(K, [&](int lo, int hi) {
+      codec_mlp::cache c;
+      decoder_.forward(decoder_parameters(), Z.data() + std::size_t(lo) * std::size_t(C), hi - lo, c);
+      std::vector<float> dy(std::size_t(hi - lo) * std::size_t(3 * (L - 1))), dz;
+      points_grad_to_segments(dX.data() + std::size_t(lo) * std::size_t(3 * L), hi - lo, dy.data());
+      decoder_.backward(decoder_parameters(), c, dy.data(), &dz, nullptr);
+      std::copy(dz.begin(), dz.end(), dZ.data() + std::size_t(lo) * std::size_t(C));
+    });
+  }
+  void encode(const strand_rows& X, strand_rows& Z) const override {
+    const int K = int(X.rows()), L = config_.points_per_strand, C = config_.latent;
+    check(X.cols() == 3 * L, "X has the wrong width", "learned_strand_codec::encode");
+    Z.resize(K, C);
+    for_blocks(K, [&](int lo, int hi) {
+      std::vector<float> seg(std::size_t(hi - lo) * std::size_t(3 * (L - 1)));
+      points_to_segments(X.data() + std::size_t(lo) * std::size_t(3 * L), hi - lo, seg.data());
+      codec_mlp::cache c;
+      encoder_.forward(encoder_parameters(), seg.data(), hi - lo, c);
+      const std::vector<float>& out = encoder_.output(c);
+      for (int r = 0; r < hi - lo; ++r)
+        for (int k = 0; k < C; ++k) Z(lo + r, k) = out[std::size_t(r) * std::size_t(2 * C) + std::size_t(k)];
+    });
+  }
+
+ private:
+  static void check(bool ok, const char* what, const char* where) {
+    if (!ok) throw error(what, where);
+  }
+  /// Runs body(lo, hi) on blocks of rows, in parallel over blocks (each block's GEMMs serial);
+  /// a block's result does not depend on the thread count.
+  template <class Body>
+  static void for_blocks(int K, Body&& body) {
+    const int block = 256;
+    const int blocks = (K + block - 1) / block;
+    parallel_for(0, std::size_t(blocks), [&](std::size_t b) {
+      const int lo = int(b) * block;
+      body(lo, std::min(K, lo + block));
+    });
+  }
+
+  learned_codec_config config_;
+  std::string name_ = "learned";
+  codec_mlp encoder_, decoder_;
+  std::vector<float> theta_;
+};
+
+/// The tensors of a codec's parameters, named like a PyTorch state_dict.
+inline std::vector<std::pair<std::string, nn::tensor>> learned_codec_tensors(const learned_strand_codec& codec,
+                                                                             const std::vector<float>& theta) {
+  std::vector<std::pair<std::string, nn::tensor>> t;
+  auto add = [&](const codec_mlp& net, const float* p, const std::string& prefix) {
+    for (int l = 0; l < net.layers(); ++l) {
+      const int a = net.dims()[std::size_t(l)], b = net.dims()[std::size_t(l) + 1];
+      const float* w = p + net.weight_offset(l);
+      const float* bias = p + net.bias_offset(l);
+      t.emplace_back(prefix + "." + std::to_string(l) + ".weight",
+                     nn::tensor(nn::tensor_shape{b, a}, std::vector<float>(w, w + std::size_t(a) * std::size_t(b))));
+      t.emplace_back(prefix + "." + std::to_string(l) + ".bias", nn::tensor(nn::tensor_shape{b}, std::vector<float>(bias, bias + b)));
+    }
+    if (net.has_skip()) {
+      const float* w = p + net.skip_offset();
+      t.emplace_back(prefix + ".skip.weight", nn::tensor(nn::tensor_shape{net.out(), net.in()},
+                                                         std::vector<float>(w, w + std::size_t(net.in()) * std::size_t(net.out()))));
+    }
+  };
+  add(codec.encoder_net(), theta.data(), "encoder");
+  add(codec.decoder_net(), theta.data() + codec.encoder_parameter_count(), "decoder");
+  return t;
+}
+
+inline std::vector<std::pair<std::string, std::string>> learned_codec_metadata(const learned_strand_codec& codec) {
+  const learned_codec_config& c = codec.config();
+  char scale[32];
+  std::snprintf(scale, sizeof scale, "%.9g", double(c.offset_scale));
+  return {{"format", "geomhair-learned-strand-codec"},
+          {"version", "1"},
+          {"name", codec.name()},
+          {"points_per_strand", std::to_string(c.points_per_strand)},
+          {"latent", std::to_string(c.latent)},
+          {"hidden", std::to_string(c.hidden)},
+          {"encoder_hidden_layers", std::to_string(c.encoder_hidden_layers)},
+          {"decoder_hidden_layers", std::to_string(c.decoder_hidden_layers)},
+          {"offset_scale", scale},
+          {"activation", "silu"},
+          {"units", "metres"}};
+}
+
+/// The bytes of a codec's safetensors file; `extra` metadata is appended.
+inline std::string learned_codec_bytes(const learned_strand_codec& codec,
+                                       const std::vector<std::pair<std::string, std::string>>& extra = {}) {
+  auto meta = learned_codec_metadata(codec);
+  for (const auto& kv : extra) meta.push_back(kv);
+  return nn::safetensors_bytes(learned_codec_tensors(codec, codec.parameters()), meta);
+}
+
+/// The value of metadata `key` ("" when absent).
+inline std::string safetensors_meta(const nn::safetensors_content& content, const std::string& key) {
+  for (const auto& kv : content.metadata)
+    if (kv.first == key) return kv.second;
+  return {};
+}
+
+/// True when the safetensors content is a learned codec.
+inline bool is_learned_codec(const nn::safetensors_content& content) {
+  return safetensors_meta(content, "format") == "geomhair-learned-strand-codec";
+}
+
+/// A learned codec from parsed safetensors, validated (metadata, shapes, finite values);
+/// `source` names the file in errors.
+inline learned_strand_codec learned_codec_from_content(const nn::safetensors_content& content, const std::string& source) {
+  if (!is_learned_codec(content)) throw error("not a geomhair learned strand codec (metadata format)", source);
+  auto integer = [&](const char* key) {
+    const std::string v = safetensors_meta(content, key);
+    try {
+      std::size_t used = 0;
+      const long x = std::stol(v, &used);
+      if (used != v.size() || x < 0 || x > 100000) throw 0;
+      return int(x);
+    } catch (...) {
+      throw error(std::string("metadata ") + key + " is missing or not a small integer ('" + v + "')", source);
+    }
+  };
+  learned_codec_config c;
+  c.points_per_strand = integer("points_per_strand");
+  c.latent = integer("latent");
+  c.hidden = integer("hidden");
+  c.encoder_hidden_layers = integer("encoder_hidden_layers");
+  c.decoder_hidden_layers = integer("decoder_hidden_layers");
+  try {
+    c.offset_scale = std::stof(safetensors_meta(content, "offset_scale"));
+  } catch (...) {
+    throw error("metadata offset_scale is missing or not a number", source);
+  }
+  if (safetensors_meta(content, "activation") != "silu") throw error("unsupported activation (need silu)", source);
+  std::string name = safetensors_meta(content, "name");
+  learned_strand_codec codec = [&] {
+    try {
+      return learned_strand_codec(c, name.empty() ? "learned" : name);
+    } catch (const error& e) {
+      throw error(e.message(), source);
+    }
+  }();
+  // Every expected tensor present with its shape, finite; nothing else.
+  const auto expected = learned_codec_tensors(codec, codec.parameters());
+  if (content.tensors.size() != expected.size())
+    throw error("expected " + std::to_string(expected.size()) + " tensors, found " + std::to_string(content.tensors.size()), source);
+  std::vector<float>& theta = codec.parameters();
+  std::size_t at = 0;
+  for (const auto& e : expected) {
+    const nn::tensor* t = content.find(e.first);
+    if (!t) throw error("missing tensor " + e.first, source);
+    if (!(t->shape() == e.second.shape()))
+      throw error("tensor " + e.first + " has shape " + t->shape().str() + ", expected " + e.second.shape().str(), source);
+    for (nn::index_t i = 0; i < t->numel(); ++i)
+      if (!std::isfinite(t->data()[i])) throw error("tensor " + e.first + " has a non-finite value", source);
+    // learned_codec_tensors lists each net's layers in parameter order (weight, bias, ...).
+    std::copy(t->data(), t->data() + t->numel(), theta.begin() + std::ptrdiff_t(at));
+    at += std::size_t(t->numel());
+  }
+  return codec;
+}
+
+inline learned_strand_codec parse_learned_codec(std::string_view bytes, const std::string& source) {
+  return learned_codec_from_content(nn::parse_safetensors(bytes, source), source);
+}
+inline learned_strand_codec read_learned_codec(const std::string& path) { return parse_learned_codec(read_file(path), path); }
+inline void write_learned_codec(const std::string& path, const learned_strand_codec& codec,
+                                const std::vector<std::pair<std::string, std::string>>& extra = {}) {
+  write_file_atomically(path, learned_codec_bytes(codec, extra));
 }
 
 }  // namespace geomhair
-// ---- end geomhair/recon/guides_2d.hpp
+// ---- end geomhair/recon/learned_codec.hpp
 // ---- begin geomhair/recon/pca_codec_io.hpp
 /// \file pca_codec_io.hpp
 /// PCA strand codecs as safetensors files, and the codec v0 that ships inside the library.
@@ -27680,7 +28212,24 @@ inline pca_strand_codec parse_pca_codec(std::string_view bytes, const std::strin
   Eigen::MatrixXf B(D, C);
   for (Eigen::Index k = 0; k < C; ++k) B.col(k) = Eigen::Map<const Eigen::VectorXf>(basis->data() + k * D, D);
   Eigen::VectorXf s = Eigen::Map<const Eigen::VectorXf>(stddev->data(), C);
-  return pca_strand_codec(std::move(m), std::move(B), std::move(s), name);
+  // Validated on load, so a damaged codec fails here and not in the middle of a reconstruction.
+  if (!m.allFinite() || !B.allFinite() || !s.allFinite()) throw error("the codec holds values that are not finite", source);
+  if ((s.array() < 0).any()) throw error("the codec has a negative standard deviation", source);
+  if (mean->dim(0) < 2) throw error("the codec's strands need at least 2 points", source);
+  for (const auto& kv : content.metadata) {
+    if (kv.first == "points_per_strand" && kv.second != std::to_string(mean->dim(0)))
+      throw error("metadata points_per_strand '" + kv.second + "' differs from the tensors' " + std::to_string(mean->dim(0)),
+                  source);
+    if (kv.first == "components" && kv.second != std::to_string(C))
+      throw error("metadata components '" + kv.second + "' differs from the tensors' " + std::to_string(C), source);
+    if (kv.first == "version" && kv.second != "1") throw error("unsupported codec version '" + kv.second + "'", source);
+  }
+  if (name.empty() || name.size() > 256) throw error("the codec's name is empty or too long", source);
+  try {
+    return pca_strand_codec(std::move(m), std::move(B), std::move(s), name);
+  } catch (const error& e) {
+    throw error(e.message(), source);
+  }
 }
 
 inline pca_strand_codec read_pca_codec(const std::string& path) { return parse_pca_codec(read_file(path), path); }
@@ -27768,14 +28317,2039 @@ inline pca_strand_codec default_pca_codec() {
 
 }  // namespace geomhair
 // ---- end geomhair/recon/pca_codec_io.hpp
+
+namespace geomhair {
+
+/// A codec from safetensors bytes (`source` names them in errors).
+inline std::unique_ptr<strand_codec> parse_strand_codec(std::string_view bytes, const std::string& source) {
+  const nn::safetensors_content content = nn::parse_safetensors(bytes, source);
+  const std::string format = safetensors_meta(content, "format");
+  if (format == "geomhair-learned-strand-codec")
+    return std::make_unique<learned_strand_codec>(learned_codec_from_content(content, source));
+  if (format == "geomhair-pca-codec") return std::make_unique<pca_strand_codec>(parse_pca_codec(bytes, source));
+  throw error("not a geomhair strand codec (metadata format '" + format + "')", source);
+}
+
+inline std::unique_ptr<strand_codec> read_strand_codec(const std::string& path) {
+  return parse_strand_codec(read_file(path), path);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/codec_io.hpp
+// ---- begin geomhair/recon/codec_train.hpp
+/// \file codec_train.hpp
+/// Training the learned strand codec (learned_codec.hpp) on streamed procedural strands
+/// (strand_families.hpp), and measuring a codec's reconstruction error.
+///
+/// Step t trains on training strands [t·B, (t+1)·B) of the seed's stream with VAE noise from
+/// the same seed, so the run is a function of (seed, steps, settings) only: a run resumed from a
+/// checkpoint (parameters, Adam moments, step) takes exactly the steps an uninterrupted one takes.
+/// Loss per batch (lengths in mm):
+///   mean over points |p̂ − p|² + w_seg · mean over segments |ŝ − s|² + β · KL(q(z|x) ‖ N(0, I)),
+/// with the KL summed over latent components and averaged over strands. Learning rate: linear
+/// warm-up for 200 steps, then cosine decay to 2 % of the peak.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+struct codec_train_params {
+  std::int64_t steps = 12000;
+  int batch = 512;
+  double lr = 1e-3;
+  double kl_weight = 3e-4;
+  double segment_weight = 30;
+  std::uint64_t seed = 1;
+  bool pca_init = false;  ///< start at the PCA codec v0's solution (init_codec_from_pca)
+  learned_codec_config config;
+};
+
+struct codec_train_state {
+  learned_strand_codec codec;
+  adam_state adam;
+  std::int64_t step = 0;  ///< steps taken
+};
+
+struct codec_step_report {
+  double loss = 0;
+  double mean_mm = 0;  ///< mean point distance on the batch (with the VAE's noise)
+  double kl = 0;
+};
+
+inline double codec_learning_rate(const codec_train_params& p, std::int64_t step) {
+  const double warm = 200;
+  if (double(step) < warm) return p.lr * double(step + 1) / warm;
+  const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
+  const double lo = 0.02 * p.lr;
+  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(3.14159265358979323846 * t));
+}
+
+/// Starts a codec at a PCA codec's solution: the decoder's and encoder's linear skip maps are
+/// the PCA basis and its least-squares encoder (in segment space), the MLPs' last layers are
+/// zero (so the MLPs start as no-ops and learn a non-linear correction), the log-variance
+/// starts at `logvar0`. The latents then start with the PCA codec's (unit-variance) scale.
+inline void init_codec_from_pca(learned_strand_codec& codec, const pca_strand_codec& pca, float logvar0 = -8.0f) {
+  const int L = codec.points_per_strand(), C = codec.latent_size(), S = 3 * (L - 1);
+  if (pca.points_per_strand() != L || pca.latent_size() != C) throw error("PCA codec of another shape", "init_codec_from_pca");
+  const double s = codec.config().offset_scale;
+  const Eigen::MatrixXd B = pca.basis().cast<double>();  // 3L by C
+  const Eigen::VectorXd mean = pca.mean().cast<double>();
+  const Eigen::MatrixXd E = (B.transpose() * B).ldlt().solve(B.transpose());  // C by 3L
+  float* theta = codec.parameters().data();
+  const codec_mlp& dec = codec.decoder_net();
+  const codec_mlp& enc = codec.encoder_net();
+  float* td = theta + codec.encoder_parameter_count();
+  {
+    const int l = dec.layers() - 1, in = dec.dims()[std::size_t(l)];
+    std::fill(td + dec.weight_offset(l), td + dec.weight_offset(l) + std::size_t(in) * std::size_t(S), 0.0f);
+    float* b = td + dec.bias_offset(l);
+    float* w = td + dec.skip_offset();  // S by C
+    for (int i = 0; i < S; ++i) {
+      b[i] = float((mean[i + 3] - mean[i]) / s);
+      for (int k = 0; k < C; ++k) w[std::size_t(i) * std::size_t(C) + std::size_t(k)] = float((B(i + 3, k) - B(i, k)) / s);
+    }
+  }
+  {
+    const int l = enc.layers() - 1, in = enc.dims()[std::size_t(l)];
+    std::fill(theta + enc.weight_offset(l), theta + enc.weight_offset(l) + std::size_t(in) * std::size_t(2 * C), 0.0f);
+    float* b = theta + enc.bias_offset(l);
+    float* w = theta + enc.skip_offset();  // 2C by S
+    const Eigen::VectorXd Em = E * mean;
+    for (int k = 0; k < C; ++k) {
+      b[k] = float(-Em[k]);
+      b[C + k] = logvar0;
+      // z_k = Σ_p E(k, p) X_p − E·mean, X_{3j+c} = s Σ_{m<=j} u_{3(m−1)+c}: the coefficient of
+      // u_i (i = 3(m−1)+c) is s Σ_{j>=m} E(k, 3j+c), a reverse cumulative sum.
+      double acc[3] = {0, 0, 0};
+      for (int j = L - 1; j >= 1; --j)
+        for (int c = 0; c < 3; ++c) {
+          acc[c] += E(k, 3 * j + c);
+          w[std::size_t(k) * std::size_t(S) + std::size_t(3 * (j - 1) + c)] = float(s * acc[c]);
+        }
+      for (int i = 0; i < S; ++i) w[std::size_t(C + k) * std::size_t(S) + std::size_t(i)] = 0.0f;
+    }
+  }
+}
+
+/// A fresh state: the codec initialised from the seed.
+inline codec_train_state start_codec_training(const codec_train_params& p) {
+  codec_train_state s;
+  s.codec = learned_strand_codec(p.config, "learned-v1");
+  rng g = rng::stream(p.seed, 0xc0dec1417ULL);
+  s.codec.init(g);
+  if (p.pca_init) init_codec_from_pca(s.codec, default_pca_codec());
+  return s;
+}
+
+/// Loss and parameter gradient (grad, resized and overwritten) on the local strands X (K by
+/// 3L, metres) with VAE noise eps (K by C; all zero: the posterior mean).
+inline codec_step_report codec_loss_and_gradient(const learned_strand_codec& codec, const codec_train_params& p,
+                                                 const strand_rows& X, const strand_rows& eps, std::vector<float>& grad) {
+  const int K = int(X.rows()), L = codec.points_per_strand(), C = codec.latent_size(), S = 3 * (L - 1);
+  if (X.cols() != 3 * L || eps.rows() != K || eps.cols() != C) throw error("batch has the wrong shape", "codec_loss_and_gradient");
+  grad.assign(codec.parameters().size(), 0.0f);
+  const float* theta = codec.parameters().data();
+  float* genc = grad.data();
+  float* gdec = grad.data() + codec.encoder_parameter_count();
+  const float* tdec = theta + codec.encoder_parameter_count();
+  std::vector<float> seg(std::size_t(K) * std::size_t(S));
+  codec.points_to_segments(X.data(), K, seg.data());
+  codec_mlp::cache ce, cd;
+  codec.encoder_net().forward(theta, seg.data(), K, ce);
+  const std::vector<float>& out = codec.encoder_net().output(ce);
+  std::vector<float> z(std::size_t(K) * std::size_t(C)), sigma(z.size());
+  double kl = 0;
+  const double lv_lo = -20, lv_hi = 8;
+  for (int r = 0; r < K; ++r)
+    for (int k = 0; k < C; ++k) {
+      const float mu = out[std::size_t(r) * std::size_t(2 * C) + std::size_t(k)];
+      const float lv = float(std::clamp(double(out[std::size_t(r) * std::size_t(2 * C) + std::size_t(C + k)]), lv_lo, lv_hi));
+      const float sg = std::exp(0.5f * lv);
+      sigma[std::size_t(r) * std::size_t(C) + std::size_t(k)] = sg;
+      z[std::size_t(r) * std::size_t(C) + std::size_t(k)] = mu + sg * eps(r, k);
+      kl += 0.5 * (double(mu) * mu + double(sg) * sg - 1.0 - lv);
+    }
+  kl /= K;
+  codec.decoder_net().forward(tdec, z.data(), K, cd);
+  const std::vector<float>& y = codec.decoder_net().output(cd);
+  std::vector<float> P(std::size_t(K) * std::size_t(3 * L));
+  codec.segments_to_points(y.data(), K, P.data());
+  // Point term (mm²) and its gradient w.r.t. the points.
+  const double mm2 = 1e6;
+  std::vector<float> dP(P.size());
+  double point_sq = 0, point_dist = 0;
+  const double wp = 2.0 * mm2 / double(K * L);
+  for (int r = 0; r < K; ++r)
+    for (int j = 0; j < L; ++j) {
+      double d2 = 0;
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t i = std::size_t(r) * std::size_t(3 * L) + std::size_t(3 * j + c);
+        const double e = double(P[i]) - double(X(r, 3 * j + c));
+        d2 += e * e;
+        dP[i] = float(wp * e);
+      }
+      point_sq += d2;
+      point_dist += std::sqrt(d2);
+    }
+  std::vector<float> dy(std::size_t(K) * std::size_t(S));
+  codec.points_grad_to_segments(dP.data(), K, dy.data());
+  // Segment term: values are in units of offset_scale.
+  const double s_mm = double(codec.config().offset_scale) * 1000.0;
+  const double ws = p.segment_weight * 2.0 * s_mm * s_mm / double(K * (L - 1));
+  double seg_sq = 0;
+  for (std::size_t i = 0; i < dy.size(); ++i) {
+    const double e = double(y[i]) - double(seg[i]);
+    seg_sq += e * e * s_mm * s_mm;
+    dy[i] += float(ws * e);
+  }
+  std::vector<float> dz;
+  codec.decoder_net().backward(tdec, cd, dy.data(), &dz, gdec);
+  // Through the reparameterisation and the KL term.
+  std::vector<float> dout(std::size_t(K) * std::size_t(2 * C));
+  const double b = p.kl_weight / K;
+  for (int r = 0; r < K; ++r)
+    for (int k = 0; k < C; ++k) {
+      const std::size_t i = std::size_t(r) * std::size_t(C) + std::size_t(k);
+      const float mu = out[std::size_t(r) * std::size_t(2 * C) + std::size_t(k)];
+      const double lv_raw = out[std::size_t(r) * std::size_t(2 * C) + std::size_t(C + k)];
+      const double sg = sigma[i];
+      dout[std::size_t(r) * std::size_t(2 * C) + std::size_t(k)] = float(dz[i] + b * mu);
+      const bool inside = lv_raw > lv_lo && lv_raw < lv_hi;
+      dout[std::size_t(r) * std::size_t(2 * C) + std::size_t(C + k)] =
+          inside ? float(dz[i] * eps(r, k) * 0.5 * sg + b * 0.5 * (sg * sg - 1.0)) : 0.0f;
+    }
+  codec.encoder_net().backward(theta, ce, dout.data(), nullptr, genc);
+  codec_step_report rep;
+  rep.kl = kl;
+  rep.loss = point_sq * mm2 / double(K * L) + p.segment_weight * seg_sq / double(K * (L - 1)) + p.kl_weight * kl;
+  rep.mean_mm = point_dist * 1000.0 / double(K * L);
+  return rep;
+}
+
+/// The batch and noise of step t (see the file comment).
+inline void codec_training_batch(const codec_train_params& p, std::int64_t step, strand_rows& X, strand_rows& eps) {
+  const int L = p.config.points_per_strand, C = p.config.latent;
+  training_strands(p.seed, std::uint64_t(step) * std::uint64_t(p.batch), p.batch, L, X);
+  eps.resize(p.batch, C);
+  rng g = rng::stream(p.seed ^ 0x9015e5ULL, std::uint64_t(step));
+  for (int r = 0; r < p.batch; ++r)
+    for (int k = 0; k < C; ++k) eps(r, k) = float(g.normal());
+}
+
+/// One training step.
+inline codec_step_report codec_train_step(codec_train_state& s, const codec_train_params& p) {
+  strand_rows X, eps;
+  codec_training_batch(p, s.step, X, eps);
+  std::vector<float> grad;
+  const codec_step_report rep = codec_loss_and_gradient(s.codec, p, X, eps, grad);
+  adam_step(s.codec.parameters(), grad, s.adam, codec_learning_rate(p, s.step));
+  ++s.step;
+  return rep;
+}
+
+/// The training settings as metadata (checked on resume).
+inline std::vector<std::pair<std::string, std::string>> codec_train_metadata(const codec_train_params& p) {
+  char buf[64];
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return std::string(buf);
+  };
+  return {{"train_steps", std::to_string(p.steps)}, {"train_batch", std::to_string(p.batch)},
+          {"train_lr", num(p.lr)},                  {"train_kl_weight", num(p.kl_weight)},
+          {"train_segment_weight", num(p.segment_weight)}, {"train_seed", std::to_string(p.seed)},
+          {"train_init", p.pca_init ? "pca-v0" : "random"}};
+}
+
+/// A checkpoint: the codec, Adam's moments and step count, the settings.
+inline std::string codec_checkpoint_bytes(const codec_train_state& s, const codec_train_params& p) {
+  auto tensors = learned_codec_tensors(s.codec, s.codec.parameters());
+  const nn::index_t n = nn::index_t(s.codec.parameters().size());
+  std::vector<float> m = s.adam.m, v = s.adam.v;
+  m.resize(std::size_t(n), 0.0f);
+  v.resize(std::size_t(n), 0.0f);
+  tensors.emplace_back("adam.m", nn::tensor(nn::tensor_shape{n}, m));
+  tensors.emplace_back("adam.v", nn::tensor(nn::tensor_shape{n}, v));
+  auto meta = learned_codec_metadata(s.codec);
+  for (const auto& kv : codec_train_metadata(p)) meta.push_back(kv);
+  meta.emplace_back("checkpoint_step", std::to_string(s.step));
+  meta.emplace_back("adam_step", std::to_string(s.adam.step));
+  return nn::safetensors_bytes(tensors, meta);
+}
+
+/// Restores a checkpoint written with the same settings (else one-line error naming `source`).
+inline codec_train_state load_codec_checkpoint(std::string_view bytes, const codec_train_params& p, const std::string& source) {
+  nn::safetensors_content content = nn::parse_safetensors(bytes, source);
+  for (const auto& kv : codec_train_metadata(p))
+    if (safetensors_meta(content, kv.first) != kv.second)
+      throw error("checkpoint was written with " + kv.first + "=" + safetensors_meta(content, kv.first) + ", this run has " +
+                      kv.second, source);
+  const nn::tensor* m = content.find("adam.m");
+  const nn::tensor* v = content.find("adam.v");
+  if (!m || !v) throw error("checkpoint lacks Adam state", source);
+  codec_train_state out;
+  std::vector<float> mv(m->data(), m->data() + m->numel()), vv(v->data(), v->data() + v->numel());
+  content.tensors.erase(std::remove_if(content.tensors.begin(), content.tensors.end(),
+                                       [](const auto& t) { return t.first == "adam.m" || t.first == "adam.v"; }),
+                        content.tensors.end());
+  out.codec = learned_codec_from_content(content, source);
+  if (mv.size() != out.codec.parameters().size() || vv.size() != mv.size()) throw error("Adam state has the wrong size", source);
+  out.adam.m = std::move(mv);
+  out.adam.v = std::move(vv);
+  try {
+    out.step = std::stoll(safetensors_meta(content, "checkpoint_step"));
+    out.adam.step = std::stoll(safetensors_meta(content, "adam_step"));
+  } catch (...) {
+    throw error("checkpoint step is missing", source);
+  }
+  if (out.step < 0 || out.step > p.steps) throw error("checkpoint step is out of range", source);
+  return out;
+}
+
+/// Reconstruction error of a codec on local strands (encode then decode).
+struct codec_error {
+  std::size_t strands = 0;
+  double mean_mm = 0, median_mm = 0, p90_mm = 0, max_mm = 0;  ///< over all non-root points
+  double median_angle_deg = 0;  ///< angle between true and decoded segment directions, median over segments
+};
+
+/// Encodes and decodes X (K by 3L, in units where mm_per_unit mm is one unit) and measures the
+/// point distances (roots excluded: both are at the origin) and segment angles.
+inline codec_error measure_codec(const strand_codec& codec, const strand_rows& X, double mm_per_unit = 1000.0) {
+  const int L = codec.points_per_strand();
+  if (X.cols() != 3 * L) throw error("strands have the wrong width", "measure_codec");
+  strand_rows Z, Y;
+  codec.encode(X, Z);
+  codec.decode(Z, Y);
+  const std::size_t K = std::size_t(X.rows());
+  std::vector<float> dist, ang;
+  dist.reserve(K * std::size_t(L - 1));
+  ang.reserve(K * std::size_t(L - 1));
+  double sum = 0;
+  for (std::size_t r = 0; r < K; ++r)
+    for (int j = 1; j < L; ++j) {
+      Eigen::Vector3d a, b, da, db;
+      for (int c = 0; c < 3; ++c) {
+        a[c] = X(Eigen::Index(r), 3 * j + c);
+        b[c] = Y(Eigen::Index(r), 3 * j + c);
+        da[c] = a[c] - X(Eigen::Index(r), 3 * (j - 1) + c);
+        db[c] = b[c] - Y(Eigen::Index(r), 3 * (j - 1) + c);
+      }
+      const double d = (a - b).norm() * mm_per_unit;
+      dist.push_back(float(d));
+      sum += d;
+      const double na = da.norm(), nb = db.norm();
+      if (na > 0 && nb > 0) ang.push_back(float(std::acos(std::clamp(da.dot(db) / (na * nb), -1.0, 1.0)) * 180.0 / 3.14159265358979323846));
+    }
+  codec_error e;
+  e.strands = K;
+  if (dist.empty()) return e;
+  auto quantile = [](std::vector<float>& v, double q) {
+    const std::size_t i = std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5));
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(i), v.end());
+    return double(v[i]);
+  };
+  e.mean_mm = sum / double(dist.size());
+  e.max_mm = *std::max_element(dist.begin(), dist.end());
+  e.median_mm = quantile(dist, 0.5);
+  e.p90_mm = quantile(dist, 0.9);
+  e.median_angle_deg = ang.empty() ? 0.0 : quantile(ang, 0.5);
+  return e;
+}
+
+/// The frame of a strand from the strand alone (no scalp): normal = the direction of its first
+/// segment, t = world +x made tangent (+y when +x is nearly along the normal).
+inline root_frame strand_only_frame(const Eigen::Vector3d& root, const Eigen::Vector3d& second_point) {
+  Eigen::Vector3d first = second_point - root;
+  if (!(first.norm() > 0)) first = Eigen::Vector3d::UnitZ();
+  return make_root_frame(root, first, Eigen::Vector3d::UnitX());
+}
+
+/// Codec rows (#S by 3L, metres, root frames) of strands: resampled to L points, in the given
+/// frames (one per strand) or, when frames is null, in `strand_only_frame`s.
+/// \param mm_per_unit  millimetres per unit of the strands' coordinates
+inline strand_rows codec_rows_from_strands(const strand_set& strands, int L, double mm_per_unit,
+                                           const std::vector<root_frame>* frames = nullptr) {
+  for (std::size_t s = 0; s < strands.num_strands(); ++s)
+    if (strands.counts[s] < 2) throw error("strand " + std::to_string(s) + " has fewer than 2 points", "codec_rows_from_strands");
+  const strand_set set = resample_strands(strands, L);
+  const std::size_t S = set.num_strands();
+  std::vector<root_frame> own;
+  if (!frames) {
+    own.resize(S);
+    for (std::size_t s = 0; s < S; ++s)
+      own[s] = strand_only_frame(set.points.row(Eigen::Index(s) * L).transpose(), set.points.row(Eigen::Index(s) * L + 1).transpose());
+    frames = &own;
+  }
+  if (frames->size() != S) throw error("one frame per strand is needed", "codec_rows_from_strands");
+  const strand_set local = strands_to_local(set, *frames);
+  const double to_m = mm_per_unit / 1000.0;
+  strand_rows X(Eigen::Index(S), 3 * L);
+  for (std::size_t s = 0; s < S; ++s)
+    for (int j = 0; j < L; ++j)
+      for (int c = 0; c < 3; ++c) X(Eigen::Index(s), 3 * j + c) = float(local.points(Eigen::Index(s) * L + j, c) * to_m);
+  return X;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/codec_train.hpp
+// ---- begin geomhair/recon/guides_2d.hpp
+/// \file guides_2d.hpp
+/// The 2D orientation guides of a reconstruction: head-light renders from a ring of views, a
+/// line detector, skeleton paths and their lifting to 3D (the image area's
+/// multiview_orientations), packaged as a `guide_extractor`.
+///
+/// The default detector is the multi-scale Hessian ridge detector (TEED, the paper's choice,
+/// plugs in as another `edge_detector`). The rig is lighter than the image area's default (54
+/// views of 512²): `views` views keep the extraction to seconds on a laptop; the merge on a
+/// voxel grid removes what views see twice.
+
+#include <cstddef>
+
+#include <Eigen/Core>
+
+
+// ---- begin geomhair/recon/reconstruct.hpp
+/// \file reconstruct.hpp
+/// The reconstruction of strands from a scan, as stages:
+///   1. mesh:      the scan repaired into a manifold triangle mesh (HalfedgeMesh);
+///   2. segment:   with a scalp mesh, the scan's faces lying on it (the head) are dropped:
+///                 what remains is the hair the losses see;
+///   3. distance:  the exact unsigned distance to the hair (AABB tree) and a pool of surface
+///                 samples for the coverage loss;
+///   4. scalp:     the hair map on the user's scalp or on a head proxy fitted under the hair,
+///                 and the hair region (scalp_map.hpp);
+///   5. guides:    3D orientation guides from crest lines and 2D ones from multi-view renders
+///                 (any `guide_extractor`: see guides_2d.hpp);
+///   6. optimise:  the latent map (strand_optimizer.hpp), started from strands traced along
+///                 the guides (initial_strands.hpp);
+///   7. decode:    every texel of the hair region, at a resolution giving at least
+///                 `min_output_strands` strands.
+/// `reconstruction_session` holds what the stages made; the driver adds checkpoints, outputs
+/// and the report.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+// ---- begin geomhair/recon/initial_strands.hpp
+/// \file initial_strands.hpp
+/// A starting point for the optimisation: strands traced from each root along the orientation
+/// guides, encoded by the codec into the finest level of the latent pyramid.
+///
+/// A strand leaves its root along the scalp normal until it meets the scan (sphere tracing; on a
+/// closed hair shell, whose inner side lies on the scalp, it goes on to the outer side when that
+/// is met within `layer` further on), then walks over the scan: each step goes `step` along the nearest guide direction (signed
+/// to continue the previous step; the first one downwards, or away from the scalp's centre
+/// when the guide is level), and is projected back onto the surface. The walk ends at
+/// `max_length`, where no guide lies within `guide_radius` (the guides stop, so does the
+/// hair), or where the walk turns back upwards after having gone down (it went round a tip).
+/// Without guides the strands are left at the codec's mean. The traced polyline is resampled
+/// to the codec's L points, expressed in the root frame and encoded.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Settings of the trace (lengths are fractions of the scan's bounding-box diagonal).
+struct initial_strand_params {
+  double step = 0.004;          ///< walk step
+  double max_length = 0.7;      ///< longest strand
+  double guide_radius = 0.03;   ///< stop where the nearest guide is farther than this
+  double turn_back = 0.6;       ///< stop where the smoothed walk direction rises this much (dot with up)
+  double ray_max = 0.15;        ///< the scan must be met within this distance along the root normal
+  double layer = 0.08;          ///< a second meeting this soon after the first is the hair's outer side
+  double smoothing = 0.95;      ///< of the walk direction that the turn-back test looks at
+};
+
+/// What the fields and the scan are (non-owning).
+struct initial_strand_context {
+  const distance_field* distance = nullptr;
+  const orientation_field* field_3d = nullptr;
+  const orientation_field* field_2d = nullptr;
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  double diagonal = 1;
+};
+
+struct initial_strand_report {
+  std::size_t traced = 0;        ///< strands that reached the scan and walked on it
+  double mean_length = 0;        ///< of the traced strands (scan units)
+  double encode_rms = 0;         ///< rms point distance between traced strands and their encoding
+  double seconds = 0;
+};
+
+namespace initial_detail {
+
+// The direction of the nearest guide of either field (the nearer one wins), with its distance.
+inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d& p, Eigen::Vector3d& dir, double& dist) {
+  bool found = false;
+  dist = 1e300;
+  for (const orientation_field* f : {c.field_3d, c.field_2d}) {
+    if (!f || f->empty()) continue;
+    double d2 = 0;
+    const Eigen::Vector3d d = f->nearest(p, &d2);
+    if (d2 < dist * dist) {
+      dist = std::sqrt(d2);
+      dir = d;
+      found = true;
+    }
+  }
+  return found;
+}
+
+inline std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& line, int L) {
+  std::vector<double> arc(line.size(), 0.0);
+  for (std::size_t i = 1; i < line.size(); ++i) arc[i] = arc[i - 1] + (line[i] - line[i - 1]).norm();
+  std::vector<Eigen::Vector3d> out(std::size_t(L), line.front());
+  if (line.size() < 2 || !(arc.back() > 0)) return out;
+  std::size_t j = 0;
+  for (int k = 0; k < L; ++k) {
+    const double s = arc.back() * k / (L - 1);
+    while (j + 2 < line.size() && arc[j + 1] < s) ++j;
+    const double span = arc[j + 1] - arc[j];
+    const double t = span > 0 ? std::clamp((s - arc[j]) / span, 0.0, 1.0) : 0.0;
+    out[std::size_t(k)] = (1 - t) * line[j] + t * line[j + 1];
+  }
+  return out;
+}
+
+}  // namespace initial_detail
+
+/// Traces one strand from a root (see the file comment); empty when it never meets the scan.
+inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_context& c, const Eigen::Vector3d& root,
+                                                         const Eigen::Vector3d& normal, const Eigen::Vector3d& scalp_centre,
+                                                         const initial_strand_params& p) {
+  std::vector<Eigen::Vector3d> line;
+  const double D = c.diagonal, step = p.step * D;
+  ray_hit hit = sphere_trace(*c.distance, root, normal, 0.0, p.ray_max * D, 0.05 * step);
+  if (!hit.hit) return line;
+  const ray_hit outer = sphere_trace_next(*c.distance, root, normal, hit.t, hit.t + p.layer * D, 0.05 * step);
+  if (outer.hit) hit = outer;
+  line.push_back(root);
+  const int rise = std::max(1, int(hit.t / step));
+  for (int i = 1; i <= rise; ++i) line.push_back(root + normal * (hit.t * i / rise));
+  Eigen::Vector3d x = line.back(), previous = Eigen::Vector3d::Zero(), smooth = Eigen::Vector3d::Zero();
+  double length = hit.t;
+  bool went_down = false;
+  const Eigen::Vector3d up = c.up.normalized();
+  while (length < p.max_length * D) {
+    Eigen::Vector3d beta = Eigen::Vector3d::Zero();
+    double dist = 0;
+    if (!initial_detail::nearest_guide(c, x, beta, dist) || dist > p.guide_radius * D) break;
+    double sign;
+    if (previous.squaredNorm() > 0) {
+      sign = beta.dot(previous) >= 0 ? 1.0 : -1.0;
+    } else if (std::abs(beta.dot(up)) > 0.3) {
+      sign = beta.dot(up) <= 0 ? 1.0 : -1.0;
+    } else {
+      sign = beta.dot(x - scalp_centre) >= 0 ? 1.0 : -1.0;
+    }
+    Eigen::Vector3d next = x + sign * step * beta;
+    // Back onto the surface: one step along the distance gradient.
+    Eigen::Vector3d g;
+    const double d = c.distance->distance(next, &g);
+    next -= d * g;
+    const Eigen::Vector3d moved = next - x;
+    const double m = moved.norm();
+    if (!(m > 0.05 * step)) break;
+    previous = moved / m;
+    smooth = p.smoothing * smooth + (1 - p.smoothing) * previous;
+    if (smooth.dot(up) < -0.3 * smooth.norm()) went_down = true;
+    if (went_down && smooth.dot(up) > p.turn_back * smooth.norm()) break;
+    line.push_back(next);
+    length += m;
+    x = next;
+  }
+  return line;
+}
+
+/// Traces every root, encodes the strands and sets the optimiser's finest latent level to
+/// them (see the file comment). Roots whose trace fails keep the codec's encoding of the
+/// straight rise they made, or the mean strand.
+inline initial_strand_report initialize_latents(strand_optimizer& optimizer, const strand_roots& roots, const strand_codec& codec,
+                                                const initial_strand_context& c, const initial_strand_params& p = {},
+                                                const progress_callback& progress = {}) {
+  initial_strand_report report;
+  stopwatch clock;
+  if (!c.distance) throw error("initial strands need the scan's distance field", "initialize_latents");
+  const bool guided = (c.field_3d && !c.field_3d->empty()) || (c.field_2d && !c.field_2d->empty());
+  if (!guided) return report;
+  const std::size_t N = roots.size();
+  const int L = codec.points_per_strand();
+  const Eigen::Vector3d centre = roots.positions.colwise().mean().transpose();
+  strand_rows X = strand_rows::Zero(Eigen::Index(N), 3 * L);
+  std::vector<unsigned char> ok(N, 0);
+  std::vector<double> lengths(N, 0.0);
+  const std::size_t chunk = 1024;
+  for (std::size_t lo = 0; lo < N; lo += chunk) {
+    const std::size_t hi = std::min(N, lo + chunk);
+    parallel_for(lo, hi, [&](std::size_t r) {
+      const auto i = Eigen::Index(r);
+      const Eigen::Vector3d o = roots.positions.row(i).transpose(), n = roots.n.row(i).transpose();
+      const std::vector<Eigen::Vector3d> line = trace_initial_strand(c, o, n, centre, p);
+      if (line.size() < 2) return;
+      double len = 0;
+      for (std::size_t k = 1; k < line.size(); ++k) len += (line[k] - line[k - 1]).norm();
+      lengths[r] = len;
+      const std::vector<Eigen::Vector3d> pts = initial_detail::resample(line, L);
+      Eigen::Matrix3d B;
+      B.col(0) = roots.t.row(i).transpose();
+      B.col(1) = roots.b.row(i).transpose();
+      B.col(2) = roots.n.row(i).transpose();
+      for (int j = 0; j < L; ++j) {
+        const Eigen::Vector3d q = B.transpose() * (pts[std::size_t(j)] - o);
+        for (int k = 0; k < 3; ++k) X(i, 3 * j + k) = float(q[k]);
+      }
+      ok[r] = 1;
+    }, 16);
+    report_progress(progress, "initial strands", hi, N);
+  }
+  // Roots without a trace get the mean strand (latent 0): encode only the traced ones.
+  strand_rows Z, Y;
+  codec.encode(X, Z);
+  codec.decode(Z, Y);
+  double sq = 0, total = 0;
+  std::vector<double> uv;
+  std::vector<float> used;
+  for (std::size_t r = 0; r < N; ++r) {
+    if (!ok[r]) continue;
+    ++report.traced;
+    total += lengths[r];
+    sq += double((Y.row(Eigen::Index(r)) - X.row(Eigen::Index(r))).squaredNorm());
+    uv.push_back(roots.uv[2 * r]);
+    uv.push_back(roots.uv[2 * r + 1]);
+    used.insert(used.end(), Z.row(Eigen::Index(r)).data(), Z.row(Eigen::Index(r)).data() + codec.latent_size());
+  }
+  if (report.traced > 0) {
+    optimizer.latents().set_finest(uv, used);
+    report.mean_length = total / double(report.traced);
+    report.encode_rms = std::sqrt(sq / double(report.traced * std::size_t(L)));
+  }
+  report.seconds = clock.seconds();
+  return report;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/initial_strands.hpp
+// ---- begin geomhair/recon/grid_distance_field.hpp
+/// \file grid_distance_field.hpp
+/// A cached distance field: trilinear interpolation of another (exact) field's values at the
+/// corners of a regular grid, each corner computed once, when a query first needs it.
+///
+/// The volume loss asks for the distance of every strand point at every iteration: about 50k
+/// exact closest-point searches per iteration in a tree of a million triangles, two thirds of a
+/// default reconstruction's time. Strand points move little between iterations and stay near the
+/// scan, so the same few grid cells serve thousands of queries: after the first iterations a query
+/// is eight cached values and a trilinear blend. Only cells that queries touch are ever
+/// computed (the grid is sparse in effect; the corner array is dense but lazily filled).
+///
+/// Accuracy: an unsigned distance d is 1-Lipschitz, so every corner value lies within the
+/// corner's distance from q of d(q), and so does their convex blend: |d_grid(q) − d(q)| ≤ √3·step
+/// (the cell diagonal). In practice the error is far smaller (a tenth of the step on average on
+/// scans; tests/recon/grid_distance_field.cpp measures it against the exact field). Points outside
+/// the grid's box are answered by the exact field. Corner values do not depend on which thread
+/// computes them first, so results are the same with any thread count.
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// See the file comment. `exact` must outlive this object.
+class grid_distance_field final : public distance_field {
+ public:
+  /// Largest number of grid corners (4 bytes each: 128 MB); a finer step is coarsened to fit.
+  static constexpr std::size_t max_corners = std::size_t(1) << 25;
+
+  /// \param exact  the field to sample (thread-safe, as every distance_field)
+  /// \param lo, hi the box the grid covers (queries outside go to `exact`)
+  /// \param step   the grid spacing (> 0)
+  grid_distance_field(const distance_field& exact, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double step)
+      : exact_(exact), lo_(lo) {
+    if (!(step > 0) || !std::isfinite(step)) throw error("the grid step must be positive", "grid_distance_field");
+    if (!lo.allFinite() || !hi.allFinite() || (hi - lo).minCoeff() < 0) throw error("the grid box is empty", "grid_distance_field");
+    for (;;) {
+      std::size_t total = 1;
+      for (int k = 0; k < 3; ++k) {
+        n_[k] = std::max<std::int64_t>(2, std::int64_t(std::ceil((hi[k] - lo[k]) / step)) + 1);
+        total *= std::size_t(n_[k]);
+      }
+      if (total <= max_corners) {
+        corner_count_ = total;
+        break;
+      }
+      step *= 1.25;
+    }
+    step_ = step;
+    corners_.reset(new std::atomic<float>[corner_count_]);
+    for (std::size_t i = 0; i < corner_count_; ++i) corners_[i].store(unknown(), std::memory_order_relaxed);
+  }
+
+  /// The grid spacing actually used.
+  double step() const { return step_; }
+  /// The guaranteed bound on |distance − exact distance| inside the box.
+  double error_bound() const { return std::sqrt(3.0) * step_; }
+  /// Corners computed so far (a measure of how much of the grid the queries touched).
+  std::size_t corners_computed() const { return computed_.load(std::memory_order_relaxed); }
+  std::size_t corner_count() const { return corner_count_; }
+
+  double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const override {
+    const Eigen::Vector3d u = (q - lo_) / step_;
+    std::int64_t c[3];
+    double f[3];
+    for (int k = 0; k < 3; ++k) {
+      const double x = std::floor(u[k]);
+      if (!(x >= 0) || x > double(n_[k] - 2)) return exact_.distance(q, gradient);  // outside (or NaN)
+      c[k] = std::int64_t(x);
+      f[k] = u[k] - x;
+    }
+    double v[8];
+    for (int corner = 0; corner < 8; ++corner)
+      v[corner] = value(c[0] + (corner & 1), c[1] + ((corner >> 1) & 1), c[2] + ((corner >> 2) & 1));
+    // Trilinear blend, x then y then z.
+    const double fx = f[0], fy = f[1], fz = f[2];
+    const double x00 = v[0] + fx * (v[1] - v[0]), x10 = v[2] + fx * (v[3] - v[2]);
+    const double x01 = v[4] + fx * (v[5] - v[4]), x11 = v[6] + fx * (v[7] - v[6]);
+    const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
+    const double d = y0 + fz * (y1 - y0);
+    if (gradient) {
+      const double gx0 = (1 - fy) * (v[1] - v[0]) + fy * (v[3] - v[2]);
+      const double gx1 = (1 - fy) * (v[5] - v[4]) + fy * (v[7] - v[6]);
+      const double gy0 = (1 - fx) * (v[2] - v[0]) + fx * (v[3] - v[1]);
+      const double gy1 = (1 - fx) * (v[6] - v[4]) + fx * (v[7] - v[5]);
+      *gradient = Eigen::Vector3d((1 - fz) * gx0 + fz * gx1, (1 - fz) * gy0 + fz * gy1, y1 - y0) / step_;
+    }
+    return d;
+  }
+
+ private:
+  static float unknown() { return std::numeric_limits<float>::quiet_NaN(); }
+
+  double value(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    const std::size_t index = std::size_t(i + n_[0] * (j + n_[1] * k));
+    float v = corners_[index].load(std::memory_order_relaxed);
+    if (v != v) {
+      const Eigen::Vector3d p = lo_ + step_ * Eigen::Vector3d(double(i), double(j), double(k));
+      v = float(exact_.distance(p));
+      // Two threads may compute the same corner; both store the same value.
+      corners_[index].store(v, std::memory_order_relaxed);
+      computed_.fetch_add(1, std::memory_order_relaxed);
+    }
+    return double(v);
+  }
+
+  const distance_field& exact_;
+  Eigen::Vector3d lo_;
+  double step_ = 0;
+  std::int64_t n_[3] = {0, 0, 0};
+  std::size_t corner_count_ = 0;
+  std::unique_ptr<std::atomic<float>[]> corners_;
+  mutable std::atomic<std::size_t> computed_{0};
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/grid_distance_field.hpp
+// ---- begin geomhair/recon/mesh_distance_field.hpp
+/// \file mesh_distance_field.hpp
+/// The exact unsigned distance to a triangle mesh (the mesh area's AABB tree) as a
+/// `distance_field`: what the volume loss and the hair-region search use by default.
+///
+/// Batch queries run in blocks of consecutive rows, each query bounded by its distance to the
+/// previous row's closest point (a point of the surface, so the bound is safe): consecutive
+/// points of a strand are close, the bound is tight and the tree search prunes early (about
+/// twice as fast on strands as unbounded queries). The result is the same as unbounded queries.
+
+#include <algorithm>
+#include <cstddef>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+/// Unsigned distance to a mesh (the tree is built at construction; queries are thread-safe).
+class mesh_distance_field final : public distance_field {
+ public:
+  /// \param V  #V by 3 positions, F  #F by 3 triangles (kept only inside the tree)
+  mesh_distance_field(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) : tree_(V, F) {
+    if (tree_.empty()) throw error("a distance field needs at least one triangle", "mesh_distance_field");
+  }
+  double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const override {
+    return tree_.unsigned_distance(q, gradient);
+  }
+  void distances(const point_rows& P, Eigen::VectorXd& D, point_rows* G = nullptr) const override {
+    const std::size_t n = std::size_t(P.rows()), block = 100;
+    D.resize(P.rows());
+    if (G) G->resize(P.rows(), 3);
+    parallel_for(0, (n + block - 1) / block, [&](std::size_t b) {
+      Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+      bool hint = false;
+      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) {
+        const auto r = Eigen::Index(i);
+        const Eigen::Vector3d q = P.row(r).transpose();
+        closest_point_result hit;
+        if (hint) hit = tree_.closest_point(q, (q - previous).squaredNorm() * (1 + 1e-9) + 1e-300);
+        if (hit.face < 0) hit = tree_.closest_point(q);
+        const double d = hit.distance();
+        D[r] = d;
+        if (G) G->row(r) = (d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero()).transpose();
+        previous = hit.point;
+        hint = hit.face >= 0;
+      }
+    }, 1);
+  }
+  const aabb_tree& tree() const { return tree_; }
+
+ private:
+  aabb_tree tree_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/mesh_distance_field.hpp
+// ---- begin geomhair/recon/hair_region.hpp
+/// \file hair_region.hpp
+/// Roots only where hair grows: a refinement of the hair region (scalp_map.hpp) for heads that
+/// are more than a scalp, and the region as a picture.
+///
+/// `find_hair_region` keeps every scalp texel whose normal ray meets the scan within t_max. On a
+/// full head mesh (face, ears, neck, shoulders) that also keeps skin texels that merely *see*
+/// hair: a forehead under bangs, a cheek beside hanging hair, a chin or shoulder under long
+/// hair. What tells them apart is on which side of the hair surface the ray starts. A texel
+/// under hair lies inside the hair volume: its ray *leaves* the volume at the first hit (the
+/// hit face's outward normal points along the ray). A skin texel in the open lies in air: its
+/// ray *enters* the hair (the outward normal faces the ray). `refine_hair_region` drops the
+/// texels whose first hit is an entry, i.e. dot(outward normal, ray) < -`entry_cosine`, unless
+/// all 4 neighbours stay hair (a ray slipping into a groove between wisps).
+///
+/// Outward: a scan's faces are oriented consistently by the mesh layer but not always
+/// outward; the orientation is decided once for the whole scan, from the sign of the
+/// area-weighted sum of dot(face normal, face centroid − head centre) (positive for a surface
+/// around the head with outward normals), and flipped when negative. Texels dropped this way are
+/// counted (`hair_region_refinement`).
+///
+/// `hair_region_picture` paints the scalp map: black off the scalp, grey on the scalp, the
+/// hair region in orange, texels the refinement dropped in blue.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+// ---- begin geomhair/recon/scalp_map.hpp
+/// \file scalp_map.hpp
+/// Where a reconstruction's strands grow: a hair map (texels with a root and a frame, see
+/// strands/hair_map.hpp) on a scalp, and the hair region, the texels under the scan's hair.
+///
+/// Two scalps:
+/// - a user's scalp or head mesh with UVs (`--scalp`): texels are rasterised in UV space, the
+///   frame is t = the UV +u direction, n = the face normal (faces are first oriented so that
+///   normals point away from the mesh's centre), b = n × t;
+/// - an automatic head proxy: an ellipsoid fitted under the hair (`fit_head_proxy`), with the
+///   strands area's equal-area parametrisation, so that texels cover it evenly. The proxy lives
+///   in a canonical frame (x to the side, y up, z to the front) rotated into the scan's axes.
+///
+/// The hair region is the set of scalp texels whose outward normal ray meets the scan
+/// (sphere tracing of the scan's unsigned distance) between `t_min` and `t_max`; a ray that
+/// starts on a surface (a head included in the scan) ignores it for the first `t_min`. One-
+/// texel holes (rays slipping through a gap of a holey scan) are closed.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+
+
+namespace geomhair {
+
+/// The scan's head axes: world = rotation() · canonical, canonical x = side, y = up, z = front.
+struct head_axes {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d front = Eigen::Vector3d::UnitZ();
+  Eigen::Matrix3d rotation() const {
+    const Eigen::Vector3d u = up.normalized();
+    Eigen::Vector3d f = front - front.dot(u) * u;
+    if (!(f.norm() > 1e-9)) throw error("the up and front axes must not be parallel", "head_axes");
+    f.normalize();
+    Eigen::Matrix3d R;
+    R.col(0) = u.cross(f);
+    R.col(1) = u;
+    R.col(2) = f;
+    return R;
+  }
+};
+
+/// Settings of the head-proxy fit. Distances are fractions of the scan's bounding-box diagonal.
+struct head_fit_params {
+  int rays = 1500;                     ///< rays cast from the head's centre per round
+  int rounds = 3;                      ///< re-centre and re-fit this many times
+  double trim = 0.15;                  ///< share of the worst-fitting hits dropped before the final fit
+  double open_scan_thickness = 0.12;   ///< an open scan's hair thickness, as a share of the head radius
+  double epsilon = 0.0008;             ///< hit tolerance of the sphere tracing (× diagonal)
+};
+
+/// The fitted proxy and what the fit saw.
+struct head_fit_result {
+  head_proxy proxy;              ///< in the canonical frame (see head_axes)
+  std::size_t hits = 0;          ///< rays that met the scan in the last round
+  double closed_share = 0;       ///< share of those that met it a second time (a closed hair shell)
+  bool closed_shell = false;     ///< true: the first hits are the inner side of the hair
+};
+
+namespace scalp_detail {
+
+// Directions of a Fibonacci sphere.
+inline std::vector<Eigen::Vector3d> fibonacci_directions(int n) {
+  std::vector<Eigen::Vector3d> d;
+  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double y = 1 - 2 * (i + 0.5) / n, r = std::sqrt(std::max(0.0, 1 - y * y)), a = golden * i;
+    d.emplace_back(r * std::cos(a), y, r * std::sin(a));
+  }
+  return d;
+}
+
+// Least-squares axis-aligned ellipsoid A x² + B y² + C z² + D x + E y + F z = 1 through points
+// (relative to `origin` for conditioning). False when the quadric is not an ellipsoid.
+inline bool fit_ellipsoid(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origin, Eigen::Vector3d& center,
+                          Eigen::Vector3d& radii) {
+  if (points.size() < 12) return false;
+  Eigen::MatrixXd M(Eigen::Index(points.size()), 6);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d p = points[i] - origin;
+    M.row(Eigen::Index(i)) << p.x() * p.x(), p.y() * p.y(), p.z() * p.z(), p.x(), p.y(), p.z();
+  }
+  const Eigen::VectorXd c = M.colPivHouseholderQr().solve(Eigen::VectorXd::Ones(M.rows()));
+  if (!(c[0] > 0 && c[1] > 0 && c[2] > 0)) return false;
+  const Eigen::Vector3d q(c[0], c[1], c[2]), l(c[3], c[4], c[5]);
+  const Eigen::Vector3d ctr = -l.cwiseQuotient(2 * q);
+  const double rhs = 1 + (l.cwiseProduct(l).cwiseQuotient(4 * q)).sum();
+  if (!(rhs > 0)) return false;
+  radii = (Eigen::Vector3d::Constant(rhs).cwiseQuotient(q)).cwiseSqrt();
+  center = origin + ctr;
+  return radii.allFinite() && center.allFinite();
+}
+
+}  // namespace scalp_detail
+
+/// Fits an ellipsoidal head under the hair of a scan (see the file comment): rays from an
+/// estimated head centre over the hair-covered directions (up, back and sides; not the face)
+/// meet the scan; an axis-aligned ellipsoid is fitted to the first hits, trimmed, re-centred.
+/// When most rays meet the scan twice (the scan is a closed hair shell) the first hits are the
+/// hair's inner side and the ellipsoid is the scalp; otherwise (an open outer surface) it is
+/// shrunk by `open_scan_thickness`.
+/// \param samples  #S by 3 points on the scan (world)
+inline head_fit_result fit_head_proxy(const distance_field& scan, const point_rows& samples, const head_axes& axes,
+                                      double diagonal, const head_fit_params& params = {}) {
+  if (samples.rows() < 16) throw error("too few scan samples to fit a head", "fit_head_proxy");
+  if (!(diagonal > 0)) throw error("the diagonal must be positive", "fit_head_proxy");
+  const Eigen::Matrix3d R = axes.rotation();
+  const point_rows S = samples * R;  // canonical coordinates (rows: Rᵀ·p)
+  const Eigen::Vector3d lo = S.colwise().minCoeff().transpose(), hi = S.colwise().maxCoeff().transpose();
+  // Initial guess: a sphere touching the top of the scan, as wide as the upper part of it.
+  double radius = 0.4 * std::max(hi.x() - lo.x(), 1e-9);
+  Eigen::Vector3d center(0.5 * (lo.x() + hi.x()), hi.y() - radius, 0.5 * (lo.z() + hi.z()));
+  {
+    Eigen::Vector3d slo = Eigen::Vector3d::Constant(1e300), shi = -slo;
+    for (Eigen::Index i = 0; i < S.rows(); ++i)
+      if (S(i, 1) > hi.y() - radius) {
+        slo = slo.cwiseMin(S.row(i).transpose());
+        shi = shi.cwiseMax(S.row(i).transpose());
+      }
+    if (shi.x() > slo.x()) {
+      radius = 0.45 * std::max(shi.x() - slo.x(), shi.z() - slo.z());
+      center = Eigen::Vector3d(0.5 * (slo.x() + shi.x()), hi.y() - radius, 0.5 * (slo.z() + shi.z()));
+    }
+  }
+  Eigen::Vector3d radii = Eigen::Vector3d::Constant(radius);
+  const std::vector<Eigen::Vector3d> all = scalp_detail::fibonacci_directions(std::max(64, params.rays));
+  std::vector<Eigen::Vector3d> dirs;
+  for (const auto& d : all)
+    if (d.y() > -0.3 && !(d.z() > 0.55 && d.y() < 0.45)) dirs.push_back(d);  // hair-covered: not the face
+  const double eps = params.epsilon * diagonal;
+  head_fit_result result;
+  for (int round = 0; round < std::max(1, params.rounds); ++round) {
+    const double t_max = 3.0 * radii.maxCoeff();
+    std::vector<double> first(dirs.size(), -1), second(dirs.size(), -1);
+    parallel_for(0, dirs.size(), [&](std::size_t i) {
+      const Eigen::Vector3d d = R * dirs[i], o = R * center;
+      const ray_hit h = sphere_trace(scan, o, d, 0.0, t_max, eps);
+      if (!h.hit) return;
+      first[i] = h.t;
+      const ray_hit h2 = sphere_trace_next(scan, o, d, h.t, h.t + 0.6 * radii.maxCoeff(), eps);
+      if (h2.hit) second[i] = h2.t;
+    }, 16);
+    std::vector<Eigen::Vector3d> hits;
+    std::size_t twice = 0;
+    for (std::size_t i = 0; i < dirs.size(); ++i)
+      if (first[i] > 0) {
+        hits.push_back(center + first[i] * dirs[i]);
+        twice += second[i] > 0;
+      }
+    result.hits = hits.size();
+    result.closed_share = hits.empty() ? 0.0 : double(twice) / double(hits.size());
+    Eigen::Vector3d c, r;
+    if (!scalp_detail::fit_ellipsoid(hits, center, c, r)) break;
+    // Trim the worst fits (rays through gaps, far hair) and fit again.
+    std::vector<std::pair<double, std::size_t>> residual;
+    for (std::size_t i = 0; i < hits.size(); ++i)
+      residual.emplace_back(std::abs((hits[i] - c).cwiseQuotient(r).norm() - 1), i);
+    std::sort(residual.begin(), residual.end());
+    std::vector<Eigen::Vector3d> kept;
+    const std::size_t keep = std::size_t(double(hits.size()) * (1 - params.trim));
+    for (std::size_t k = 0; k < keep; ++k) kept.push_back(hits[residual[k].second]);
+    const Eigen::Vector3d origin = c;
+    if (scalp_detail::fit_ellipsoid(kept, origin, c, r)) {
+      // Heads are not needles: keep the axes within a factor 1.6 of their mean.
+      const double mean = r.mean();
+      r = r.cwiseMax(Eigen::Vector3d::Constant(mean / 1.6)).cwiseMin(Eigen::Vector3d::Constant(mean * 1.6));
+      center = c;
+      radii = r;
+    }
+  }
+  result.closed_shell = result.closed_share >= 0.5;
+  if (!result.closed_shell) radii *= std::max(0.3, 1 - params.open_scan_thickness);
+  result.proxy.center = center;
+  result.proxy.radii = radii;
+  // A neck below the cranium, for previews and collision tests; the reconstruction uses only
+  // the ellipsoid.
+  result.proxy.neck_top = center + Eigen::Vector3d(0, -0.5 * radii.y(), -0.2 * radii.z());
+  result.proxy.neck_bottom = center + Eigen::Vector3d(0, -2.5 * radii.y(), -0.3 * radii.z());
+  result.proxy.neck_radius = 0.68 * radii.x();
+  return result;
+}
+
+/// How to make hair maps of any resolution on one scalp.
+struct scalp_source {
+  enum class kind { mesh, proxy };
+  kind type = kind::proxy;
+  // kind::mesh
+  Eigen::MatrixXd V;   ///< #V by 3
+  Eigen::MatrixXi F;   ///< #F by 3, oriented outwards
+  Eigen::MatrixXd UV;  ///< #V by 2
+  // kind::proxy
+  head_proxy proxy;               ///< canonical frame
+  scalp_region region;            ///< where texels may be (the hair region is found by rays)
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< world = rotation · canonical
+
+  /// A scalp mesh with UVs; faces are flipped if their normals point inwards on average.
+  static scalp_source from_mesh(const Eigen::MatrixXd& V, Eigen::MatrixXi F, const Eigen::MatrixXd& UV) {
+    if (V.rows() == 0 || F.rows() == 0) throw error("the scalp mesh is empty", "scalp_source");
+    if (UV.rows() != V.rows() || UV.cols() != 2) throw error("the scalp mesh has no per-vertex UVs", "scalp_source");
+    const Eigen::RowVector3d centre = V.colwise().mean();
+    double outward = 0;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k)
+        if (F(f, k) < 0 || F(f, k) >= V.rows()) throw error("scalp face index out of range", "scalp_source");
+      const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+      outward += (b - a).cross(c - a).dot((a + b + c) / 3 - centre);
+    }
+    if (outward < 0) F.col(1).swap(F.col(2));
+    scalp_source s;
+    s.type = kind::mesh;
+    s.V = V;
+    s.F = std::move(F);
+    s.UV = UV;
+    return s;
+  }
+  /// A fitted head proxy with a generous region (up to the forehead, down to the nape).
+  static scalp_source from_proxy(const head_proxy& proxy, const head_axes& axes) {
+    scalp_source s;
+    s.type = kind::proxy;
+    s.proxy = proxy;
+    s.region.front_degrees = 12;
+    s.region.back_degrees = 245;
+    s.region.side_limit = 0.93;
+    s.rotation = axes.rotation();
+    return s;
+  }
+};
+
+/// The hair map of a scalp at a resolution (roots and frames in world coordinates).
+inline hair_map make_scalp_hair_map(const scalp_source& source, int resolution) {
+  if (resolution < 2 || resolution > 4096) throw error("hair map resolution must be in [2, 4096]", "make_scalp_hair_map");
+  if (source.type == scalp_source::kind::mesh) return make_hair_map(source.V, source.F, source.UV, resolution);
+  hair_map map = make_hair_map(ellipsoid_scalp(source.proxy, source.region), resolution);
+  const Eigen::Matrix3d Rt = source.rotation.transpose();
+  map.roots = map.roots * Rt;
+  map.tangents = map.tangents * Rt;
+  map.bitangents = map.bitangents * Rt;
+  map.normals = map.normals * Rt;
+  return map;
+}
+
+/// Settings of the hair-region search (fractions of the scan's bounding-box diagonal).
+struct hair_region_params {
+  double t_min = 0.004;    ///< surfaces closer than this along the ray are the scalp itself
+  double t_max = 0.15;     ///< hair farther than this above the scalp does not grow here
+  double epsilon = 0.0008; ///< sphere-tracing hit tolerance
+  bool close_holes = true; ///< fill texels whose 4 neighbours are all hair
+};
+
+/// The hair region of a map (see the file comment).
+struct hair_region {
+  std::vector<unsigned char> hair;  ///< #T: 1 where a strand grows
+  std::vector<float> thickness;     ///< #T: distance along the normal to the scan (hair texels)
+  std::size_t count = 0;
+};
+
+inline hair_region find_hair_region(const hair_map& map, const distance_field& scan, double diagonal,
+                                    const hair_region_params& params = {}, const progress_callback& progress = {}) {
+  if (!(diagonal > 0)) throw error("the diagonal must be positive", "find_hair_region");
+  hair_region out;
+  const std::size_t T = map.texels();
+  out.hair.assign(T, 0);
+  out.thickness.assign(T, 0.0f);
+  const double t_min = params.t_min * diagonal, t_max = params.t_max * diagonal, eps = params.epsilon * diagonal;
+  const std::size_t rows = std::size_t(map.height), W = std::size_t(map.width);
+  for (std::size_t r0 = 0; r0 < rows; r0 += 16) {
+    const std::size_t r1 = std::min(rows, r0 + 16);
+    parallel_for(r0 * W, r1 * W, [&](std::size_t t) {
+      if (!map.valid[t]) return;
+      const Eigen::Vector3d o = map.roots.row(Eigen::Index(t)).transpose(), n = map.normals.row(Eigen::Index(t)).transpose();
+      const ray_hit h = sphere_trace(scan, o, n, t_min, t_max, eps);
+      if (h.hit) {
+        out.hair[t] = 1;
+        out.thickness[t] = float(h.t);
+      }
+    }, 64);
+    report_progress(progress, "hair region", r1, rows);
+  }
+  if (params.close_holes) {
+    std::vector<unsigned char> filled = out.hair;
+    for (int r = 0; r < map.height; ++r)
+      for (int c = 0; c < map.width; ++c) {
+        const std::size_t t = map.texel(c, r);
+        if (out.hair[t] || !map.valid[t]) continue;
+        int around = 0;
+        float thick = 0;
+        const int dc[4] = {-1, 1, 0, 0}, dr[4] = {0, 0, -1, 1};
+        for (int k = 0; k < 4; ++k) {
+          const int cc = c + dc[k], rr = r + dr[k];
+          if (cc < 0 || rr < 0 || cc >= map.width || rr >= map.height) continue;
+          const std::size_t n = map.texel(cc, rr);
+          if (out.hair[n]) ++around, thick += out.thickness[n];
+        }
+        if (around == 4) {
+          filled[t] = 1;
+          out.thickness[t] = thick / 4;
+        }
+      }
+    out.hair.swap(filled);
+  }
+  for (unsigned char h : out.hair) out.count += h;
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/scalp_map.hpp
+// ---- begin geomhair/recon/stray_pruning.hpp
+/// \file stray_pruning.hpp
+/// Stray strands: decoded strand points outside the scan's hair volume, and what is done about
+/// them after decoding.
+///
+/// The losses hold the strands that the optimiser draws on the scan (volume loss) but the
+/// output decodes every hair texel, including texels no iteration supervised well: texels at the
+/// border of the hair region, whose latents the pyramid interpolates between trained and
+/// untrained cells, and texels whose roots lie far under the hair (their strands reach the scan
+/// late, or not at all). Their strands leave the hair volume in spikes, which F1 forgives but a
+/// viewer does not. After decoding, every strand point gets its distance to the scan (the same
+/// unsigned distance the volume loss uses) and, with `tolerance` = `params.tolerance` × the
+/// scene's length scale, a point is outside the hair when it lies farther than the tolerance
+/// from the scan *and* on the outer side of the closest face (its outward normal facing the
+/// point; when the scan's mesh is given as a `hair_volume`): a strand deep inside a solid hair
+/// volume is no stray. A point deeper than the tolerance inside the head (`hair_volume::
+/// head_depth`: the scalp mesh or the head proxy) is outside the hair wherever it is. Then:
+///   - a strand none of whose points comes within the tolerance (or inside) is dropped (it is
+///     nowhere near hair: an unsupervised texel);
+///   - otherwise the points before the first one within the tolerance stay (the root may lie
+///     under thick hair, away from the scan's surface) and the strand is cut before the first
+///     later point outside (the spike and everything after it go);
+///   - a cut strand keeping fewer than `params.min_kept` of its points (and fewer than 2) is
+///     dropped.
+/// Counts of each case go to the run's report (`report.json`, "stray_pruning").
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+/// +1 when the faces of (V, F) point away from `centre` overall (area-weighted sum of
+/// dot(face normal, face centroid - centre) >= 0), -1 otherwise.
+inline double outward_orientation(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& centre) {
+  double sum = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    sum += (b - a).cross(c - a).dot((a + b + c) / 3 - centre);
+  }
+  return sum >= 0 ? 1.0 : -1.0;
+}
+
+/// The scan as a volume: a point is inside when it lies behind the closest face (against its
+/// outward normal, `orientation` × the face's winding normal).
+struct hair_volume {
+  const aabb_tree* tree = nullptr;
+  const Eigen::MatrixXd* V = nullptr;
+  const Eigen::MatrixXi* F = nullptr;
+  double orientation = 1;
+  /// Optional: how deep a point lies inside the head (> 0 inside); a point deeper than the
+  /// tolerance is a stray wherever the hair's surface is (strands must not enter the head).
+  std::function<double(const Eigen::Vector3d&)> head_depth;
+  bool inside(const Eigen::Vector3d& p) const {
+    const closest_point_result c = tree->closest_point(p);
+    if (c.face < 0) return false;
+    const Eigen::Vector3d a = V->row((*F)(c.face, 0)).transpose(), b = V->row((*F)(c.face, 1)).transpose(),
+                          d = V->row((*F)(c.face, 2)).transpose();
+    return orientation * (b - a).cross(d - a).dot(p - c.point) < 0;
+  }
+};
+
+struct stray_pruning_params {
+  bool enabled = true;
+  double tolerance = 0.01;  ///< × length scale: points farther than this from the scan are outside the hair
+  double min_kept = 0.25;   ///< share of its points a cut strand must keep, else it is dropped
+};
+
+struct stray_pruning_report {
+  std::size_t strands_in = 0, strands_out = 0;
+  std::size_t never_near = 0;     ///< dropped: no point within the tolerance of the scan
+  std::size_t cut = 0;            ///< kept, cut before a point that left the hair
+  std::size_t dropped_short = 0;  ///< dropped: the cut left too few points
+  std::size_t points_in = 0, points_out = 0;
+  double tolerance = 0;           ///< in scene units
+
+  json to_json() const {
+    json j = json::object();
+    j["strands_in"] = strands_in;
+    j["strands_out"] = strands_out;
+    j["dropped_never_near_scan"] = never_near;
+    j["cut"] = cut;
+    j["dropped_too_short"] = dropped_short;
+    j["points_in"] = points_in;
+    j["points_out"] = points_out;
+    j["tolerance"] = tolerance;
+    return j;
+  }
+};
+
+/// The points of strand [begin, end) to keep under the rule of the file comment (0: drop).
+/// \param d  the distances of its points to the scan
+inline std::size_t stray_kept_points(const double* d, std::size_t n, double tolerance, double min_kept, bool* cut = nullptr,
+                                     bool* never_near = nullptr) {
+  if (cut) *cut = false;
+  if (never_near) *never_near = false;
+  std::size_t first = 0;
+  while (first < n && !(d[first] <= tolerance)) ++first;
+  if (first == n) {
+    if (never_near) *never_near = n > 0;
+    return 0;
+  }
+  std::size_t end = first;
+  while (end < n && d[end] <= tolerance) ++end;
+  if (end == n) return n;
+  if (cut) *cut = true;
+  const double need = std::max(2.0, std::ceil(min_kept * double(n)));
+  return double(end) >= need ? end : 0;
+}
+
+/// Prunes stray points and strands of `in` against the scan's distance field (see the file
+/// comment). Per-point and per-strand attributes follow the kept points.
+inline strand_set prune_stray_strands(const strand_set& in, const distance_field& scan, double length_scale,
+                                      const stray_pruning_params& params = {}, stray_pruning_report* report = nullptr,
+                                      const hair_volume* volume = nullptr) {
+  if (!(length_scale > 0)) throw error("the length scale must be positive", "prune_stray_strands");
+  if (!(params.tolerance > 0)) throw error("the tolerance must be positive", "prune_stray_strands");
+  stray_pruning_report r;
+  r.strands_in = in.num_strands();
+  r.points_in = in.num_points();
+  r.tolerance = params.tolerance * length_scale;
+  Eigen::VectorXd D;
+  const point_rows P = in.points;
+  scan.distances(P, D);
+  if (volume) {
+    // Points inside the hair count as on it (distance 0); points inside the head as strays.
+    parallel_for(0, std::size_t(D.size()), [&](std::size_t i) {
+      const auto e = Eigen::Index(i);
+      const Eigen::Vector3d p = P.row(e).transpose();
+      if (volume->head_depth && volume->head_depth(p) > r.tolerance) {
+        D[e] = std::numeric_limits<double>::infinity();
+        return;
+      }
+      if (volume->tree && D[e] > r.tolerance && volume->inside(p)) D[e] = 0;
+    }, 1024);
+  }
+  const auto offsets = in.offsets();
+  std::vector<std::size_t> keep(in.num_strands(), 0);
+  for (std::size_t s = 0; s < in.num_strands(); ++s) {
+    bool cut = false, never = false;
+    const std::size_t n = offsets[s + 1] - offsets[s];
+    keep[s] = stray_kept_points(D.data() + offsets[s], n, r.tolerance, params.min_kept, &cut, &never);
+    if (never) ++r.never_near;
+    if (cut && keep[s] > 0) ++r.cut;
+    if (cut && keep[s] == 0) ++r.dropped_short;
+  }
+  strand_set out;
+  out.up_axis = in.up_axis;
+  out.meters_per_unit = in.meters_per_unit;
+  std::size_t kept_points = 0, S = 0;
+  for (std::size_t k : keep) kept_points += k, S += k > 0 ? 1 : 0;
+  const auto KP = Eigen::Index(kept_points);
+  out.points.resize(KP, 3);
+  const bool thick = in.thickness.size() > 0, transp = in.transparency.size() > 0, colors = in.colors.rows() > 0,
+             uv = in.root_uv.rows() > 0;
+  if (thick) out.thickness.resize(KP);
+  if (transp) out.transparency.resize(KP);
+  if (colors) out.colors.resize(KP, 3);
+  if (uv) out.root_uv.resize(Eigen::Index(S), 2);
+  out.counts.reserve(S);
+  Eigen::Index row = 0, srow = 0;
+  for (std::size_t s = 0; s < in.num_strands(); ++s) {
+    const auto k = Eigen::Index(keep[s]);
+    if (k == 0) continue;
+    const auto from = Eigen::Index(offsets[s]);
+    out.points.middleRows(row, k) = in.points.middleRows(from, k);
+    if (thick) out.thickness.segment(row, k) = in.thickness.segment(from, k);
+    if (transp) out.transparency.segment(row, k) = in.transparency.segment(from, k);
+    if (colors) out.colors.middleRows(row, k) = in.colors.middleRows(from, k);
+    if (uv) out.root_uv.row(srow) = in.root_uv.row(Eigen::Index(s));
+    out.counts.push_back(int(k));
+    row += k;
+    ++srow;
+  }
+  r.strands_out = out.num_strands();
+  r.points_out = out.num_points();
+  if (report) *report = r;
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/stray_pruning.hpp
+
+namespace geomhair {
+
+struct hair_region_refinement_params {
+  bool enabled = true;
+  /// A first hit counts as an entry into the hair when dot(outward normal, ray) is below
+  /// -entry_cosine (0: any face turned towards the ray).
+  double entry_cosine = 0.0;
+};
+
+struct hair_region_refinement {
+  std::size_t texels_in = 0, texels_out = 0, entered_from_air = 0;
+  bool flipped_orientation = false;  ///< the scan's faces pointed inward overall
+  std::vector<unsigned char> dropped;  ///< #T: 1 where the refinement dropped a texel
+
+  json to_json() const {
+    json j = json::object();
+    j["texels_in"] = texels_in;
+    j["texels_out"] = texels_out;
+    j["dropped_rays_entering_hair"] = entered_from_air;
+    j["scan_orientation_flipped"] = flipped_orientation;
+    return j;
+  }
+};
+
+/// Drops from `region` the texels whose normal ray enters the hair at its first hit (see the
+/// file comment). `tree` is the scan's AABB tree over (V, F); `centre` the head's centre.
+inline hair_region_refinement refine_hair_region(hair_region& region, const hair_map& map, const aabb_tree& tree,
+                                                 const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                                 const Eigen::Vector3d& centre,
+                                                 const hair_region_refinement_params& params = {}) {
+  hair_region_refinement out;
+  const std::size_t T = map.texels();
+  if (region.hair.size() != T) throw error("the region does not match the map", "refine_hair_region");
+  out.dropped.assign(T, 0);
+  for (unsigned char h : region.hair) out.texels_in += h;
+  out.texels_out = out.texels_in;
+  if (!params.enabled || F.rows() == 0) return out;
+  const double sign = outward_orientation(V, F, centre);
+  out.flipped_orientation = sign < 0;
+  parallel_for(0, T, [&](std::size_t t) {
+    if (!region.hair[t]) return;
+    const auto i = Eigen::Index(t);
+    const Eigen::Vector3d n = map.normals.row(i).transpose();
+    const Eigen::Vector3d hit = map.roots.row(i).transpose() + double(region.thickness[t]) * n;
+    const closest_point_result c = tree.closest_point(hit);
+    if (c.face < 0) return;
+    const Eigen::Vector3d a = V.row(F(c.face, 0)).transpose(), b = V.row(F(c.face, 1)).transpose(),
+                          d = V.row(F(c.face, 2)).transpose();
+    const Eigen::Vector3d fn = (b - a).cross(d - a);
+    const double len = fn.norm();
+    if (!(len > 0)) return;
+    if (sign * fn.dot(n) / len < -params.entry_cosine) out.dropped[t] = 1;
+  }, 256);
+  // A lone entry amid hair (a ray slipping into a groove or a gap between wisps) is no skin:
+  // texels whose 4 neighbours all stay hair are kept.
+  for (int r = 0; r < map.height; ++r)
+    for (int c = 0; c < map.width; ++c) {
+      const std::size_t t = map.texel(c, r);
+      if (!out.dropped[t]) continue;
+      int around = 0;
+      const int dc[4] = {-1, 1, 0, 0}, dr[4] = {0, 0, -1, 1};
+      for (int k = 0; k < 4; ++k) {
+        const int cc = c + dc[k], rr = r + dr[k];
+        if (cc < 0 || rr < 0 || cc >= map.width || rr >= map.height) continue;
+        const std::size_t u = map.texel(cc, rr);
+        around += region.hair[u] && !out.dropped[u] ? 1 : 0;
+      }
+      if (around == 4) out.dropped[t] = 2;  // kept
+    }
+  for (std::size_t t = 0; t < T; ++t) {
+    if (out.dropped[t] == 2) {
+      out.dropped[t] = 0;
+      continue;
+    }
+    if (out.dropped[t]) {
+      region.hair[t] = 0;
+      region.thickness[t] = 0;
+      ++out.entered_from_air;
+    }
+  }
+  region.count = 0;
+  for (unsigned char h : region.hair) region.count += h;
+  out.texels_out = region.count;
+  return out;
+}
+
+/// The scalp map as an RGB picture (see the file comment); row 0 is v = 0 (top of the picture).
+/// Each texel is a square of `scale` pixels a side.
+inline byte_image hair_region_picture(const hair_map& map, const hair_region& region,
+                                      const std::vector<unsigned char>* dropped = nullptr, int scale = 1) {
+  if (scale < 1 || scale > 64) throw error("the picture's scale must be in [1, 64]", "hair_region_picture");
+  byte_image img(map.width * scale, map.height * scale, 3, 0);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const std::size_t t = map.texel(x / scale, y / scale);
+      std::uint8_t rgb[3] = {0, 0, 0};
+      if (region.hair.size() == map.texels() && region.hair[t]) {
+        rgb[0] = 240, rgb[1] = 140, rgb[2] = 30;
+      } else if (dropped && dropped->size() == map.texels() && (*dropped)[t]) {
+        rgb[0] = 40, rgb[1] = 90, rgb[2] = 230;
+      } else if (map.valid[t]) {
+        rgb[0] = rgb[1] = rgb[2] = 110;
+      }
+      for (int k = 0; k < 3; ++k) img(x, y, k) = rgb[k];
+    }
+  return img;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/hair_region.hpp
+// ---- begin geomhair/recon/unet_latent_map.hpp
+/// \file unet_latent_map.hpp
+/// The research code's latent map: a U-Net (nn area) maps a positional encoding of the UV grid
+/// (NeRF-style, `frequencies` octaves of u and v) to an S × S × C latent map; the optimiser
+/// trains the network's weights (Adam of the nn area), and latents are bilinear lookups in its
+/// output. Each iteration runs the whole network forwards and backwards, which is what makes
+/// this parametrisation expensive on a CPU; bench_reconstruct measures it against the free
+/// latent pyramid. Not resumable from checkpoints (the nn optimiser keeps its moments private).
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+
+
+namespace geomhair {
+
+struct unet_latent_map_params {
+  int resolution = 64;                          ///< S, side of the output map
+  int frequencies = 6;                          ///< octaves of the positional encoding
+  std::vector<nn::index_t> channels = {32, 64};  ///< U-Net widths per level
+  int res_blocks = 1;
+  int norm_groups = 8;
+  std::uint64_t seed = 3;
+};
+
+class unet_latent_map final : public latent_map_model {
+ public:
+  unet_latent_map(int latent_channels, const unet_latent_map_params& p = {}) : C_(latent_channels), S_(p.resolution) {
+    if (S_ < 4 || latent_channels < 1) throw error("invalid U-Net latent map settings", "unet_latent_map");
+    const int F = p.frequencies, E = 2 * (2 * F + 1);
+    nn::unet_options o;
+    o.in_channels = E;
+    o.out_channels = latent_channels;
+    o.channels = p.channels;
+    o.res_blocks = p.res_blocks;
+    o.attention_levels = {};
+    o.mid_attention = false;
+    o.norm_groups = p.norm_groups;
+    rng init(p.seed);
+    net_ = nn::unet(store_, "unet", o, init);
+    adam_ = std::make_unique<nn::adam>(store_.trainable(), nn::adam_options{});
+    // The encoding of texel centres: [x, sin(2^k π x), cos(2^k π x)] for x = u and x = v.
+    std::vector<float> pe(std::size_t(S_) * std::size_t(S_) * std::size_t(E));
+    for (int r = 0; r < S_; ++r)
+      for (int c = 0; c < S_; ++c) {
+        float* e = pe.data() + (std::size_t(r) * std::size_t(S_) + std::size_t(c)) * std::size_t(E);
+        const double x[2] = {(c + 0.5) / S_, (r + 0.5) / S_};
+        int k = 0;
+        for (int d = 0; d < 2; ++d) e[k++] = float(x[d]);
+        for (int f = 0; f < F; ++f)
+          for (int d = 0; d < 2; ++d) {
+            const double a = std::ldexp(3.14159265358979323846, f) * x[d];
+            e[k++] = float(std::sin(a));
+            e[k++] = float(std::cos(a));
+          }
+      }
+    encoding_ = nn::tensor(nn::tensor_shape{1, S_, S_, E}, pe);
+    noise_ = nn::tensor(nn::tensor_shape{1});
+    seed_ = nn::tensor(nn::tensor_shape{1, S_, S_, C_});
+  }
+
+  int channels() const override { return C_; }
+  std::size_t parameters() const override { return std::size_t(store_.numel()); }
+  void begin_iteration() override {
+    tape_.reset();
+    const nn::var x = tape_.input(encoding_);
+    const nn::var t = tape_.input(noise_);
+    out_ = net_(x, t);
+  }
+  void evaluate(double u, double v, float* out) const override {
+    const bilinear_taps t = bilinear_lookup(S_, u, v);
+    const float* map = out_.value().data();
+    for (int c = 0; c < C_; ++c) out[c] = 0;
+    for (int k = 0; k < 4; ++k) {
+      const float* cell = map + t.cell[k] * std::size_t(C_);
+      for (int c = 0; c < C_; ++c) out[c] += t.weight[k] * cell[c];
+    }
+  }
+  void zero_gradient() override { seed_.set_zero(); }
+  void accumulate_gradient(double u, double v, const float* g) override {
+    const bilinear_taps t = bilinear_lookup(S_, u, v);
+    float* map = seed_.data();
+    for (int k = 0; k < 4; ++k) {
+      float* cell = map + t.cell[k] * std::size_t(C_);
+      for (int c = 0; c < C_; ++c) cell[c] += t.weight[k] * g[c];
+    }
+  }
+  void step(double learning_rate) override {
+    tape_.backward(out_, seed_);
+    adam_->set_lr(learning_rate);
+    adam_->step();
+    adam_->zero_grad();
+  }
+  std::string name() const override { return "unet"; }
+
+ private:
+  int C_, S_;
+  nn::parameter_store store_;
+  nn::unet net_;
+  std::unique_ptr<nn::adam> adam_;
+  nn::tape tape_;
+  nn::tensor encoding_, noise_, seed_;
+  nn::var out_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/unet_latent_map.hpp
+
+namespace geomhair {
+
+/// Orientation guides extracted from a mesh (V #V by 3, F #F by 3).
+using guide_extractor =
+    std::function<oriented_points(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const progress_callback& progress)>;
+
+/// 3D guides: the crest lines of the mesh and their directions (crest area).
+inline oriented_points crest_line_guides(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const crest_params& params = {},
+                                         const progress_callback& progress = {}) {
+  const HalfedgeMesh mesh(V, F);
+  if (mesh.empty()) return oriented_points{};
+  const crest_lines_result lines = crest_lines(mesh, params, progress);
+  return crest_orientations(lines.lines);
+}
+
+/// The codec, the losses' distances and the evaluation work in metres: a scan whose hair
+/// bounding box diagonal (`diagonal`, scan units) is far from a head's (about 0.3–0.5 m) is
+/// probably in other units. Returns a warning suggesting a scale, or "" when the size is plausible.
+inline std::string scan_size_warning(double diagonal) {
+  if (diagonal <= 5 && diagonal >= 0.05) return std::string();
+  // The power of ten that brings the diagonal nearest to 0.4 m.
+  const double s = std::pow(10.0, std::round(std::log10(0.4 / diagonal)));
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "the scan's bounding box diagonal is %g units, far from a head's (about 0.4 m): the reconstruction assumes "
+                "metres; rescale the input (geomhair reconstruct --scale %g)",
+                diagonal, s);
+  return buf;
+}
+
+/// Settings of the reconstruction (defaults: see the README's measurements).
+struct reconstruct_params {
+  strand_optimizer_params optimizer;
+  int resolution = 256;                    ///< hair map side
+  std::size_t min_output_strands = 50000;  ///< the output map is refined until it has this many hair texels
+  bool use_3d = true;                      ///< crest-line guides
+  bool use_2d = true;                      ///< multi-view guides
+  bool initialize_from_guides = true;      ///< start from strands traced along the guides
+  head_axes axes;                          ///< up and front of the scan (for the head proxy and the drape)
+  head_fit_params head_fit;
+  hair_region_params region;
+  hair_region_refinement_params region_refinement;  ///< drop texels whose ray enters the hair from air
+  std::size_t sample_pool = 60000;         ///< scan samples for the coverage loss
+  /// A warning says the scan has few hair-like features when less than this share of its
+  /// surface lies within guide_coverage_radius × diagonal of an orientation guide.
+  double min_guide_coverage = 0.2;
+  double guide_coverage_radius = 0.02;
+  double head_distance = 0.002;            ///< × diagonal: scan faces this close to the scalp mesh are head
+  /// The orientation extractors see the hair decimated to about this many faces when it has
+  /// more (vertex clustering); the distance field always uses every face.
+  std::size_t max_guide_faces = 400000;
+  /// The volume loss reads the scan's distance from a lazily filled grid of exact distances
+  /// (grid_distance_field.hpp) with this spacing × diagonal; 0 asks the exact field every time.
+  double volume_grid_step = 1.0 / 300.0;
+  crest_params crest;
+  initial_strand_params initial;
+  /// "pyramid" (free latents, the default) or "unet" (the research code's U-Net over a
+  /// positional encoding; no checkpoints, no initialisation from guides).
+  std::string latent_model = "pyramid";
+  unet_latent_map_params unet;
+};
+
+/// A named, timed stage.
+struct stage_time {
+  std::string name;
+  double seconds = 0;
+};
+
+/// What the stages made (see the file comment). Not copyable: fields refer to each other.
+struct reconstruction_session {
+  reconstruct_params params;
+  // The scan and the hair the losses see.
+  Eigen::MatrixXd hair_V;
+  Eigen::MatrixXi hair_F;
+  double diagonal = 0;
+  std::unique_ptr<mesh_distance_field> distance;
+  std::unique_ptr<grid_distance_field> volume_distance;  ///< null: the volume loss asks `distance`
+  point_rows samples;
+  // Guides.
+  oriented_points guides_3d, guides_2d;
+  std::unique_ptr<orientation_field> field_3d, field_2d;
+  // Scalp.
+  scalp_source scalp;
+  bool scalp_from_mesh = false;
+  head_fit_result head_fit;
+  hair_map map;
+  hair_region region;
+  hair_region_refinement region_refinement;
+  Eigen::Vector3d region_centre = Eigen::Vector3d::Zero();  ///< centroid of the scalp texels
+  strand_roots roots;
+  std::vector<std::size_t> root_texels;  ///< #roots: the texel each root sits in
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  // Strand model and optimiser.
+  std::unique_ptr<strand_codec> codec;
+  std::unique_ptr<latent_prior> prior;
+  std::unique_ptr<latent_map_model> latent_model;  ///< null: the optimiser's own pyramid
+  std::unique_ptr<strand_optimizer> optimizer;
+  initial_strand_report initial;
+  // Bookkeeping.
+  std::vector<stage_time> stages;
+  std::vector<std::string> warnings;
+  json counts = json::object();
+
+  reconstruction_session() = default;
+  reconstruction_session(const reconstruction_session&) = delete;
+  reconstruction_session& operator=(const reconstruction_session&) = delete;
+};
+
+namespace recon_detail {
+
+inline void keep_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<char>& keep, Eigen::MatrixXd& outV,
+                       Eigen::MatrixXi& outF) {
+  std::vector<int> remap(std::size_t(V.rows()), -1);
+  Eigen::Index nf = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) nf += keep[std::size_t(f)] ? 1 : 0;
+  outF.resize(nf, 3);
+  int nv = 0;
+  Eigen::Index r = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    if (!keep[std::size_t(f)]) continue;
+    for (int k = 0; k < 3; ++k) {
+      int& m = remap[std::size_t(F(f, k))];
+      if (m < 0) m = nv++;
+      outF(r, k) = m;
+    }
+    ++r;
+  }
+  outV.resize(nv, 3);
+  for (Eigen::Index v = 0; v < V.rows(); ++v)
+    if (remap[std::size_t(v)] >= 0) outV.row(remap[std::size_t(v)]) = V.row(v);
+}
+
+// The share of the surface samples P (every k-th, about 2000) with a guide of either field
+// within `radius`.
+inline double guide_coverage(const point_rows& P, const orientation_field& a, const orientation_field& b, double radius) {
+  if (P.rows() == 0) return 0;
+  const Eigen::Index step = std::max<Eigen::Index>(1, P.rows() / 2000);
+  std::size_t near = 0, total = 0;
+  for (Eigen::Index i = 0; i < P.rows(); i += step, ++total) {
+    const Eigen::Vector3d p = P.row(i).transpose();
+    double d2 = 0;
+    bool hit = false;
+    if (!a.empty()) a.nearest(p, &d2), hit = d2 <= radius * radius;
+    if (!hit && !b.empty()) b.nearest(p, &d2), hit = d2 <= radius * radius;
+    near += hit ? 1 : 0;
+  }
+  return double(near) / double(total);
+}
+
+}  // namespace recon_detail
+
+/// Stages 1–6 (see the file comment) up to a ready optimiser.
+/// \param scan_V, scan_F  the scan (#V by 3, #F by 3 triangles; any mess the mesh layer repairs)
+/// \param scalp           optional scalp or head mesh with per-vertex UVs (nullptr: head proxy)
+/// \param codec           the strand codec (owned by the session from here on)
+/// \param guides_2d       extractor of the 2D guides (empty: none)
+inline void prepare_reconstruction(reconstruction_session& s, const Eigen::MatrixXd& scan_V, const Eigen::MatrixXi& scan_F,
+                                   const mesh_arrays* scalp, std::unique_ptr<strand_codec> codec,
+                                   const guide_extractor& guides_2d, const reconstruct_params& params,
+                                   const progress_callback& progress = {}, std::unique_ptr<latent_prior> prior = nullptr) {
+  if (!codec) throw error("no strand codec", "prepare_reconstruction");
+  s.params = params;
+  s.codec = std::move(codec);
+  s.prior = std::move(prior);
+  stopwatch clock;
+  auto stage = [&](const char* name) { s.stages.push_back(stage_time{name, clock.lap()}); };
+
+  // 1. mesh
+  report_progress(progress, "mesh", 0, 1);
+  const HalfedgeMesh mesh(scan_V, scan_F);
+  if (mesh.empty()) throw error("the scan has no usable triangles", "reconstruct");
+  s.counts["scan_vertices"] = std::size_t(scan_V.rows());
+  s.counts["scan_faces"] = std::size_t(scan_F.rows());
+  s.counts["mesh_repairs"] = mesh.repairs().to_json();
+  Eigen::MatrixXd V = mesh.V();
+  Eigen::MatrixXi F = mesh.F();
+  report_progress(progress, "mesh", 1, 1);
+  stage("mesh");
+
+  // 2. segment
+  if (scalp) {
+    if (!scalp->has_uv()) throw error("the scalp mesh has no per-vertex texture coordinates", "reconstruct --scalp");
+    const double d0 = bounding_box(V).diagonal();
+    const aabb_tree head(scalp->V, scalp->F);
+    const double tol2 = std::pow(params.head_distance * d0, 2);
+    std::vector<char> keep(std::size_t(F.rows()), 1);
+    parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
+      bool on_head = true;
+      for (int k = 0; k < 3 && on_head; ++k)
+        on_head = head.closest_point(V.row(F(Eigen::Index(f), k)).transpose(), tol2).face >= 0;
+      keep[f] = !on_head;
+    }, 1024);
+    Eigen::MatrixXd hv;
+    Eigen::MatrixXi hf;
+    recon_detail::keep_faces(V, F, keep, hv, hf);
+    s.counts["head_faces_removed"] = std::size_t(F.rows() - hf.rows());
+    if (hf.rows() == 0) throw error("every face of the scan lies on the scalp mesh: there is no hair to reconstruct", "reconstruct");
+    V = std::move(hv);
+    F = std::move(hf);
+  }
+  s.hair_V = std::move(V);
+  s.hair_F = std::move(F);
+  s.counts["hair_faces"] = std::size_t(s.hair_F.rows());
+  s.diagonal = bounding_box(s.hair_V).diagonal();
+  if (!(s.diagonal > 0)) throw error("the hair has no extent", "reconstruct");
+  if (const std::string w = scan_size_warning(s.diagonal); !w.empty()) s.warnings.push_back(w);
+  stage("segment");
+
+  // 3. distance and samples
+  report_progress(progress, "distance field", 0, 1);
+  s.distance = std::make_unique<mesh_distance_field>(s.hair_V, s.hair_F);
+  if (params.volume_grid_step > 0) {
+    const Eigen::Vector3d pad = Eigen::Vector3d::Constant(0.05 * s.diagonal);
+    s.volume_distance = std::make_unique<grid_distance_field>(*s.distance, s.hair_V.colwise().minCoeff().transpose() - pad,
+                                                              s.hair_V.colwise().maxCoeff().transpose() + pad,
+                                                              params.volume_grid_step * s.diagonal);
+  }
+  const surface_samples pool = sample_surface(s.hair_V, s.hair_F, params.sample_pool, params.optimizer.seed ^ 0x73616d70ULL);
+  s.samples = pool.positions;
+  s.counts["samples"] = std::size_t(s.samples.rows());
+  report_progress(progress, "distance field", 1, 1);
+  stage("distance");
+
+  // 4. scalp and hair region
+  if (scalp) {
+    s.scalp = scalp_source::from_mesh(scalp->V, scalp->F, scalp->UV);
+    s.scalp_from_mesh = true;
+  } else {
+    report_progress(progress, "head proxy", 0, 1);
+    s.head_fit = fit_head_proxy(*s.distance, s.samples, params.axes, s.diagonal, params.head_fit);
+    s.scalp = scalp_source::from_proxy(s.head_fit.proxy, params.axes);
+    report_progress(progress, "head proxy", 1, 1);
+  }
+  s.map = make_scalp_hair_map(s.scalp, params.resolution);
+  s.region = find_hair_region(s.map, *s.distance, s.diagonal, params.region, progress);
+  {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    for (std::size_t t = 0; t < s.map.texels(); ++t)
+      if (s.map.valid[t]) centre += s.map.roots.row(Eigen::Index(t)).transpose(), ++n;
+    if (n) centre /= double(n);
+    s.region_centre = centre;
+    // On a user's head mesh, roots only under the hair, not on skin that sees hair across air
+    // (hair_region.hpp). The fitted proxy lies under the hair by construction, and where it
+    // pokes through the scan's inner surface its rays start in air: it is not refined.
+    hair_region_refinement_params rp = params.region_refinement;
+    rp.enabled = rp.enabled && scalp != nullptr;
+    s.region_refinement = refine_hair_region(s.region, s.map, s.distance->tree(), s.hair_V, s.hair_F, centre, rp);
+    json rj = s.region_refinement.to_json();
+    rj["enabled"] = rp.enabled;
+    s.counts["hair_region_refinement"] = rj;
+  }
+  s.counts["scalp_texels"] = s.map.valid_count();
+  s.counts["hair_texels"] = s.region.count;
+  if (s.region.count == 0) throw error("no scalp texel lies under the scan: is the scalp (or the up axis) right?", "reconstruct");
+  {
+    const std::size_t N = s.region.count;
+    s.roots.positions.resize(Eigen::Index(N), 3);
+    s.roots.t.resize(Eigen::Index(N), 3);
+    s.roots.b.resize(Eigen::Index(N), 3);
+    s.roots.n.resize(Eigen::Index(N), 3);
+    s.roots.uv.clear();
+    s.root_texels.clear();
+    Eigen::Vector3d mean_normal = Eigen::Vector3d::Zero();
+    Eigen::Index r = 0;
+    for (std::size_t t = 0; t < s.map.texels(); ++t) {
+      if (!s.region.hair[t]) continue;
+      const auto i = Eigen::Index(t);
+      s.roots.positions.row(r) = s.map.roots.row(i);
+      s.roots.t.row(r) = s.map.tangents.row(i);
+      s.roots.b.row(r) = s.map.bitangents.row(i);
+      s.roots.n.row(r) = s.map.normals.row(i);
+      const Eigen::Vector2d uv = s.map.texel_uv(t);
+      s.roots.uv.push_back(uv.x());
+      s.roots.uv.push_back(uv.y());
+      s.root_texels.push_back(t);
+      mean_normal += s.map.normals.row(i).transpose();
+      ++r;
+    }
+    // Up: the axis given for a proxy; on a user's scalp, the mean normal of the hair region
+    // (hair covers the top of the head).
+    s.up = scalp ? Eigen::Vector3d(mean_normal.normalized()) : Eigen::Vector3d(params.axes.up.normalized());
+  }
+  stage("scalp");
+
+  // 5. guides
+  Eigen::MatrixXd guide_V;
+  Eigen::MatrixXi guide_F;
+  const bool decimate = std::size_t(s.hair_F.rows()) > params.max_guide_faces;
+  if (decimate) cluster_decimate(s.hair_V, s.hair_F, params.max_guide_faces, guide_V, guide_F);
+  const Eigen::MatrixXd& gV = decimate ? guide_V : s.hair_V;
+  const Eigen::MatrixXi& gF = decimate ? guide_F : s.hair_F;
+  s.counts["guide_faces"] = std::size_t(gF.rows());
+  if (params.use_3d) {
+    s.guides_3d = crest_line_guides(gV, gF, params.crest, progress);
+    if (s.guides_3d.empty()) s.warnings.push_back("no crest lines were found on the scan: no 3D orientation guides");
+  }
+  s.counts["guides_3d"] = s.guides_3d.size();
+  stage("guides_3d");
+  if (params.use_2d && guides_2d) {
+    s.guides_2d = guides_2d(gV, gF, progress);
+    if (s.guides_2d.empty()) s.warnings.push_back("no hair-like lines were found in the renders: no 2D orientation guides");
+  }
+  s.counts["guides_2d"] = s.guides_2d.size();
+  // A set left empty (--no-3d, --no-2d) is written as an empty point file: 0 by 3.
+  for (oriented_points* g : {&s.guides_3d, &s.guides_2d})
+    if (g->empty()) g->positions.resize(0, 3), g->directions.resize(0, 3), g->weights.resize(0), g->line_ids.clear();
+  s.field_3d = std::make_unique<orientation_field>();
+  s.field_2d = std::make_unique<orientation_field>();
+  if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d);
+  if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d);
+  if ((params.use_3d || params.use_2d) && s.guides_3d.empty() && s.guides_2d.empty()) {
+    s.warnings.push_back("the scan has no hair-like features: strands follow the volume and coverage losses only");
+  } else if (params.use_3d || params.use_2d) {
+    // A few stray guides (a smooth shape's silhouette seen by the line detector) are no hair
+    // features either: what counts is how much of the surface has a guide nearby.
+    const double share = recon_detail::guide_coverage(s.samples, *s.field_3d, *s.field_2d, params.guide_coverage_radius * s.diagonal);
+    s.counts["guide_coverage"] = share;
+    if (share < params.min_guide_coverage) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "the scan has few hair-like features: %.0f%% of its surface lies within %.3g of an orientation guide; "
+                    "strands follow mostly the volume and coverage losses",
+                    100 * share, params.guide_coverage_radius * s.diagonal);
+      s.warnings.push_back(buf);
+    }
+  }
+  stage("guides_2d");
+
+  // 6. optimiser
+  strand_optimizer_inputs in;
+  in.codec = s.codec.get();
+  in.scan_distance = s.volume_distance ? static_cast<const distance_field*>(s.volume_distance.get()) : s.distance.get();
+  in.scan_samples = &s.samples;
+  in.field_3d = s.field_3d.get();
+  in.field_2d = s.field_2d.get();
+  in.prior = s.prior.get();
+  in.roots = &s.roots;
+  in.map_resolution = params.resolution;
+  in.hair_mask = &s.region.hair;
+  in.length_scale = s.diagonal;
+  if (params.latent_model == "unet") {
+    s.latent_model = std::make_unique<unet_latent_map>(s.codec->latent_size(), params.unet);
+    in.latent_model = s.latent_model.get();
+  } else if (params.latent_model != "pyramid") {
+    throw error("unknown latent model '" + params.latent_model + "' (pyramid, unet)", "reconstruct");
+  }
+  s.counts["latent_parameters"] = s.latent_model ? s.latent_model->parameters()
+                                                  : pyramid_latent_map(s.codec->latent_size(), params.optimizer.latent_sizes).parameters();
+  s.optimizer = std::make_unique<strand_optimizer>(in, params.optimizer);
+  if (params.initialize_from_guides && s.latent_model) {
+    s.warnings.push_back("the U-Net latent model starts from its initial weights, not from traced strands");
+  } else if (params.initialize_from_guides) {
+    initial_strand_context ctx{s.distance.get(), s.field_3d.get(), s.field_2d.get(), s.up, s.diagonal};
+    s.initial = initialize_latents(*s.optimizer, s.roots, *s.codec, ctx, params.initial, progress);
+  }
+  stage("initialise");
+}
+
+/// Stage 7: decodes every hair texel of a map at a resolution giving at least
+/// params.min_output_strands strands (the latent pyramid is continuous over the UV square, so
+/// any resolution can be decoded). Root UVs are set.
+inline strand_set decode_hair(const reconstruction_session& s, const progress_callback& progress = {}) {
+  const int R = s.params.resolution;
+  const double have = double(std::max<std::size_t>(1, s.region.count));
+  // The smallest side whose hair texels (the region's, looked up at the nearest texel) reach the
+  // requested count; one more texel of side per round, as the scalp's valid area varies.
+  int side = R;
+  if (have < double(s.params.min_output_strands))
+    side = std::min(8 * R, int(std::ceil(R * std::sqrt(double(s.params.min_output_strands) / have))));
+  hair_map out_map;
+  const hair_map* map = &s.map;
+  std::vector<std::size_t> texels;
+  for (;;) {
+    if (side != R) {
+      out_map = make_scalp_hair_map(s.scalp, side);
+      map = &out_map;
+    }
+    texels.clear();
+    for (std::size_t t = 0; t < map->texels(); ++t) {
+      if (!map->valid[t]) continue;
+      const std::size_t c = std::min(std::size_t(R) - 1, (t % std::size_t(side)) * std::size_t(R) / std::size_t(side));
+      const std::size_t r = std::min(std::size_t(R) - 1, (t / std::size_t(side)) * std::size_t(R) / std::size_t(side));
+      if (s.region.hair[r * std::size_t(R) + c]) texels.push_back(t);
+    }
+    if (texels.size() >= s.params.min_output_strands || side >= 8 * R) break;
+    side += std::max(1, side / 64);
+  }
+  strand_roots roots;
+  const auto N = Eigen::Index(texels.size());
+  roots.positions.resize(N, 3);
+  roots.t.resize(N, 3);
+  roots.b.resize(N, 3);
+  roots.n.resize(N, 3);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const auto t = Eigen::Index(texels[std::size_t(i)]);
+    roots.positions.row(i) = map->roots.row(t);
+    roots.t.row(i) = map->tangents.row(t);
+    roots.b.row(i) = map->bitangents.row(t);
+    roots.n.row(i) = map->normals.row(t);
+    const Eigen::Vector2d uv = map->texel_uv(std::size_t(t));
+    roots.uv.push_back(uv.x());
+    roots.uv.push_back(uv.y());
+  }
+  const int L = s.codec->points_per_strand();
+  strand_set out;
+  out.points.resize(N * L, 3);
+  out.counts.assign(std::size_t(N), L);
+  out.root_uv.resize(N, 2);
+  const std::size_t batch = 4096;
+  for (std::size_t lo = 0; lo < texels.size(); lo += batch) {
+    const std::size_t hi = std::min(texels.size(), lo + batch);
+    std::vector<std::size_t> which(hi - lo);
+    for (std::size_t i = lo; i < hi; ++i) which[i - lo] = i;
+    const point_rows P = s.optimizer->decode(roots, which);
+    out.points.middleRows(Eigen::Index(lo) * L, Eigen::Index(hi - lo) * L) = P;
+    report_progress(progress, "decode", hi, texels.size());
+  }
+  for (Eigen::Index i = 0; i < N; ++i) out.root_uv.row(i) << roots.uv[2 * std::size_t(i)], roots.uv[2 * std::size_t(i) + 1];
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/reconstruct.hpp
+
+namespace geomhair {
+
+/// Settings of the 2D guides.
+struct guides_2d_params {
+  int views = 24;
+  int size = 512;
+  head_axes axes;  ///< the rings go round the up axis
+};
+
+/// The multi-view extractor with a given detector (default: ridges).
+inline guide_extractor multiview_guides(const guides_2d_params& p = {}, edge_detector detector = {}) {
+  multiview_params mp;
+  mp.rig.views = p.views;
+  mp.rig.width = mp.rig.height = p.size;
+  mp.rig.up = p.axes.up;
+  mp.rig.front = p.axes.front;
+  if (!detector) detector = ridge_detector();
+  return [mp, detector](const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const progress_callback& progress) {
+    return multiview_orientations(V, F, Eigen::MatrixXd(), detector, mp, progress);
+  };
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/guides_2d.hpp
 // ---- begin geomhair/recon/reconstruct_run.hpp
 /// \file reconstruct_run.hpp
 /// A whole reconstruction run into an output folder, as `geomhair reconstruct` does it:
 /// prepare (reconstruct.hpp), optimise with a checkpoint every `checkpoint_every` iterations
-/// (`resume` continues from it), decode, and write, each file atomically:
+/// (`resume` continues from it), decode, prune stray strands (stray_pruning.hpp; the counts go
+/// to the report's "stray_pruning"), and write, each file atomically:
 ///   strands.hair, strands.usda, strands.ply      the strands (scan units and axes)
 ///   orientations_3d.ply, orientations_2d.ply     the guides (positions, directions in nx ny nz)
 ///   previews/{front,side,back}.png               pictures of the strands on the scalp
+///   previews/hair_region.png                     the scalp map with the hair region (hair_region.hpp)
 ///   checkpoint.safetensors                       the optimiser's state
 ///   report.json                                  settings, per-stage seconds, loss curves, counts,
 ///                                                warnings (written last: a run is complete when
@@ -27784,6 +30358,7 @@ inline pca_strand_codec default_pca_codec() {
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27803,7 +30378,10 @@ struct reconstruct_run_options {
   long long stop_after = -1;          ///< testing: stop after this iteration as if killed (no outputs)
   bool previews = true;
   int preview_size = 512;
-  std::string codec_path;             ///< empty: the embedded codec v0
+  std::string codec_path;             ///< empty: the embedded codec v0 (or codec_bytes)
+  std::string codec_bytes;            ///< a codec file's bytes (used when codec_path is empty)
+  std::string codec_source;           ///< names codec_bytes in errors
+  stray_pruning_params pruning;       ///< applied to the decoded strands (enabled: false keeps them all)
   json settings = json::object();     ///< extra settings recorded in the report
 };
 
@@ -27843,6 +30421,8 @@ inline json params_json(const reconstruct_params& p) {
   j["use_2d"] = p.use_2d;
   j["initialize_from_guides"] = p.initialize_from_guides;
   j["sample_pool"] = p.sample_pool;
+  j["volume_grid_step"] = p.volume_grid_step;
+  j["region_refinement"] = p.region_refinement.enabled;
   json up = json::array(), front = json::array();
   for (int k = 0; k < 3; ++k) up.push_back(p.axes.up[k]), front.push_back(p.axes.front[k]);
   j["up"] = up;
@@ -27907,8 +30487,9 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   const std::string dir = o.output_dir + "/";
 
   std::unique_ptr<strand_codec> codec;
-  if (o.codec_path.empty()) codec = std::make_unique<pca_strand_codec>(default_pca_codec());
-  else codec = std::make_unique<pca_strand_codec>(read_pca_codec(o.codec_path));
+  if (!o.codec_path.empty()) codec = read_strand_codec(o.codec_path);
+  else if (!o.codec_bytes.empty()) codec = parse_strand_codec(o.codec_bytes, o.codec_source.empty() ? "codec" : o.codec_source);
+  else codec = std::make_unique<pca_strand_codec>(default_pca_codec());
   const std::string codec_name = codec->name();
 
   reconstruction_session s;
@@ -27960,6 +30541,37 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   // Decode and write.
   result.strands = decode_hair(s, progress);
   s.stages.push_back(stage_time{"decode", clock.lap()});
+  stray_pruning_report pruned;
+  if (o.pruning.enabled) {
+    report_progress(progress, "prune strays", 0, 1);
+    hair_volume volume;
+    volume.tree = &s.distance->tree();
+    volume.V = &s.hair_V;
+    volume.F = &s.hair_F;
+    volume.orientation = outward_orientation(s.hair_V, s.hair_F, s.region_centre);
+    std::unique_ptr<aabb_tree> head_tree;
+    if (s.scalp.type == scalp_source::kind::mesh) {
+      // Behind the closest face of the head mesh (oriented outward by scalp_source), away from
+      // its border (an open scalp's edge says nothing about inside).
+      head_tree = std::make_unique<aabb_tree>(s.scalp.V, s.scalp.F);
+      volume.head_depth = [&s, &head_tree](const Eigen::Vector3d& p) {
+        const closest_point_result c = head_tree->closest_point(p);
+        if (c.face < 0 || c.barycentric.minCoeff() <= 1e-9) return 0.0;
+        const Eigen::Vector3d a = s.scalp.V.row(s.scalp.F(c.face, 0)).transpose(),
+                              b = s.scalp.V.row(s.scalp.F(c.face, 1)).transpose(),
+                              d = s.scalp.V.row(s.scalp.F(c.face, 2)).transpose();
+        return (b - a).cross(d - a).dot(p - c.point) < 0 ? c.distance() : 0.0;
+      };
+    } else {
+      volume.head_depth = [&s](const Eigen::Vector3d& p) {
+        return s.scalp.proxy.solid_field(s.scalp.rotation.transpose() * p);
+      };
+    }
+    result.strands = prune_stray_strands(result.strands, *s.distance, s.diagonal, o.pruning, &pruned, &volume);
+    report_progress(progress, "prune strays", 1, 1);
+    s.stages.push_back(stage_time{"prune", clock.lap()});
+    if (result.strands.empty()) throw error("every decoded strand left the scan's hair volume: nothing to write", "reconstruct");
+  }
   write_strands(dir + "strands.hair", result.strands);
   write_strands(dir + "strands.usda", result.strands);
   write_strands(dir + "strands.ply", result.strands);
@@ -27983,6 +30595,11 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
       write_strand_preview(path, view, HV, HF, po);
       previews.push_back(path);
     }
+    // The scalp map with the hair region (hair_region.hpp).
+    const std::string region_path = dir + "previews/hair_region.png";
+    const int scale = std::clamp(o.preview_size / std::max(1, s.map.width), 1, 64);
+    write_png(region_path, hair_region_picture(s.map, s.region, &s.region_refinement.dropped, scale));
+    previews.push_back(region_path);
     s.stages.push_back(stage_time{"previews", clock.lap()});
   }
 
@@ -27991,6 +30608,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   json settings = run_detail::params_json(o.params);
   for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
   settings["codec"] = codec_name;
+  settings["prune_strays"] = o.pruning.enabled;
+  settings["stray_tolerance"] = o.pruning.tolerance;
   settings["latent_model"] = o.params.latent_model;
   settings["prior"] = s.prior ? s.prior->name() : std::string("none");
   report["settings"] = settings;
@@ -28018,6 +30637,10 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   counts["initial_mean_length"] = s.initial.mean_length;
   counts["initial_encode_rms"] = s.initial.encode_rms;
   counts["diagonal"] = s.diagonal;
+  if (s.volume_distance) {
+    counts["volume_grid_step"] = s.volume_distance->step();
+    counts["volume_grid_corners_computed"] = s.volume_distance->corners_computed();
+  }
   report["counts"] = counts;
   json scalp_j = json::object();
   scalp_j["source"] = s.scalp_from_mesh ? "scalp mesh" : "head proxy";
@@ -28030,6 +30653,11 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     scalp_j["closed_share"] = s.head_fit.closed_share;
   }
   report["scalp"] = scalp_j;
+  {
+    json pj = o.pruning.enabled ? pruned.to_json() : json::object();
+    pj["enabled"] = o.pruning.enabled;
+    report["stray_pruning"] = pj;
+  }
   report["loss_curves"] = run_detail::curves_json(opt.history());
   json w = json::array();
   for (const auto& x : s.warnings) w.push_back(x);
