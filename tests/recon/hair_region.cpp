@@ -10,7 +10,7 @@
 
 namespace {
 
-const double pi = 3.14159265358979323846;
+const double region_pi = 3.14159265358979323846;
 
 // A latitude-longitude hair map on the sphere of radius r (y up): every texel valid, root on
 // the sphere, normal outward.
@@ -25,7 +25,7 @@ geomhair::hair_map sphere_map(double r, int n) {
   m.bitangents.resize(T, 3);
   for (int row = 0; row < n; ++row)
     for (int c = 0; c < n; ++c) {
-      const double theta = pi * (row + 0.5) / n, phi = 2 * pi * (c + 0.5) / n;
+      const double theta = region_pi * (row + 0.5) / n, phi = 2 * region_pi * (c + 0.5) / n;
       const Eigen::Vector3d d(std::sin(theta) * std::sin(phi), std::cos(theta), std::sin(theta) * std::cos(phi));
       const auto t = Eigen::Index(m.texel(c, row));
       m.roots.row(t) = r * d.transpose();
@@ -46,7 +46,7 @@ void hair_scan(double R, double theta_max, double z0, Eigen::MatrixXd& V, Eigen:
   v.emplace_back(0, R, 0);
   for (int i = 1; i <= rings; ++i)
     for (int j = 0; j < seg; ++j) {
-      const double th = theta_max * i / rings, ph = 2 * pi * j / seg;
+      const double th = theta_max * i / rings, ph = 2 * region_pi * j / seg;
       v.emplace_back(R * std::sin(th) * std::sin(ph), R * std::cos(th), R * std::sin(th) * std::cos(ph));
     }
   auto id = [&](int i, int j) { return 1 + (i - 1) * seg + (j % seg); };
