@@ -140,3 +140,27 @@ TEST_CASE("stray pruning: a strand deep inside a solid hair volume is no stray; 
   REQUIRE(with_head.num_strands() == 1);
   CHECK(with_head.counts[0] == 7);
 }
+
+TEST_CASE("stray pruning: with an inside test, a strand rooted outside the hair (skin in the open) is dropped") {
+  Eigen::MatrixXd V(8, 3);
+  for (int k = 0; k < 8; ++k) V.row(k) << ((k & 1) ? 0.1 : -0.1), ((k & 2) ? 0.1 : -0.1), ((k & 4) ? 0.1 : -0.1);
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  Eigen::MatrixXi F(12, 3);
+  for (int q = 0; q < 6; ++q) {
+    F.row(2 * q) << quads[q][0], quads[q][1], quads[q][2];
+    F.row(2 * q + 1) << quads[q][0], quads[q][2], quads[q][3];
+  }
+  const geomhair::mesh_distance_field scan(V, F);
+  geomhair::hair_volume volume;
+  volume.tree = &scan.tree();
+  volume.V = &V;
+  volume.F = &F;
+  // Rooted 5 cm in front of the hair (on a face), shooting through air into the hair: without
+  // the inside test its off-scan start is taken for a root under hair and kept.
+  const Eigen::MatrixXd s = radial(Eigen::Vector3d(0, 0, -1), -0.15, 0.0, 16);
+  const geomhair::strand_set in = geomhair::make_strand_set({s});
+  geomhair::stray_pruning_report r;
+  CHECK(geomhair::prune_stray_strands(in, scan, 1.0, {}, &r).num_strands() == 1);
+  CHECK(geomhair::prune_stray_strands(in, scan, 1.0, {}, &r, &volume).num_strands() == 0);
+  CHECK(r.dropped_short == 1);
+}

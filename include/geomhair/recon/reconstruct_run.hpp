@@ -216,6 +216,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     volume.V = &s.hair_V;
     volume.F = &s.hair_F;
     volume.orientation = outward_orientation(s.hair_V, s.hair_F, s.region_centre);
+    volume.judge_roots = s.scalp.type == scalp_source::kind::mesh;
     std::unique_ptr<aabb_tree> head_tree;
     if (s.scalp.type == scalp_source::kind::mesh) {
       // Behind the closest face of the head mesh (oriented outward by scalp_source), away from
