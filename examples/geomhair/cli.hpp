@@ -95,20 +95,17 @@ inline void check_output_file(const std::string& label, const std::string& path,
 }
 
 /// Refuses an output folder before any work: it must be a writable folder, or not exist yet
-/// with a writable parent folder (it is created then).
+/// with its nearest existing ancestor a writable folder (the command creates it then).
 inline void check_output_folder(const std::string& label, const std::string& path) {
   namespace fs = std::filesystem;
   if (path.empty()) throw usage_error(label + ": empty output folder");
   std::error_code ec;
-  fs::path folder(path);
-  if (fs::exists(folder, ec)) {
-    if (!fs::is_directory(folder, ec)) throw usage_error(label + " " + path + ": exists and is not a folder");
-  } else {
-    const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
-    if (!fs::is_directory(parent, ec))
-      throw usage_error(label + " " + path + ": the folder " + parent.string() + " does not exist");
-    folder = parent;
-  }
+  fs::path folder = fs::absolute(fs::path(path), ec).lexically_normal();
+  if (fs::exists(folder, ec) && !fs::is_directory(folder, ec))
+    throw usage_error(label + " " + path + ": exists and is not a folder");
+  while (!fs::exists(folder, ec) && folder.has_parent_path() && folder.parent_path() != folder) folder = folder.parent_path();
+  if (!fs::is_directory(folder, ec))
+    throw usage_error(label + " " + path + ": " + folder.string() + " is not a folder");
 #if !defined(_WIN32)
   if (::access(folder.c_str(), W_OK) != 0) throw usage_error(label + " " + path + ": the folder " + folder.string() + " is not writable");
 #endif

@@ -129,8 +129,10 @@ TEST_CASE("cli hostile: arguments and output paths are checked before anything i
   expect_refused(dir, "scan-mesh s.hair -o scan.ply --strands-out x.abc", 2, "x.abc");
   expect_refused(dir, "eval s.hair s.hair --json nowhere/e.json", 2, "nowhere/e.json");
   expect_refused(dir, "info s.hair --json out.txt", 2, "out.txt");
-  expect_refused(dir, "reconstruct s.ply -o nowhere/deeper/out", 2, "nowhere/deeper/out");
-  expect_refused(dir, "orient2d s.ply -o o.ply --debug nowhere/deeper", 2, "nowhere/deeper");
+  // Output folders may be new (their parents are created), but not inside a file.
+  expect_refused(dir, "reconstruct s.ply -o s.hair/out", 2, "s.hair/out");
+  expect_refused(dir, "orient2d s.ply -o o.ply --debug s.hair/deeper", 2, "s.hair/deeper");
+  expect_refused(dir, "orient2d s.ply -o o.ply --debug new/deeper", 1, "s.ply");
   expect_refused(dir, "demo --quick -o out --style nope", 2, "--style");
   expect_refused(dir, "demo --quick -o out --iterations -3", 2, "--iterations");
 }
