@@ -29500,9 +29500,12 @@ inline hair_region find_hair_region(const hair_map& map, const distance_field& s
 /// head_depth`: the scalp mesh or the head proxy) is outside the hair wherever it is. Then:
 ///   - a strand none of whose points comes within the tolerance (or inside) is dropped (it is
 ///     nowhere near hair: an unsupervised texel);
-///   - otherwise the points before the first one within the tolerance stay (the root may lie
-///     under thick hair, away from the scan's surface) and the strand is cut before the first
-///     later point outside (the spike and everything after it go);
+///   - without an inside test, the points before the first one within the tolerance stay (the
+///     root may lie under thick hair, away from the scan's surface); with one, a root under hair
+///     is inside, and a strand whose root lies outside the hair (skin in the open: a strand
+///     shooting off the face towards bangs) is dropped;
+///   - the strand is cut before the first later point outside (the spike and everything after
+///     it go);
 ///   - a cut strand keeping fewer than `params.min_kept` of its points (and fewer than 2) is
 ///     dropped.
 /// Counts of each case go to the run's report (`report.json`, "stray_pruning").
@@ -29541,6 +29544,10 @@ struct hair_volume {
   /// Optional: how deep a point lies inside the head (> 0 inside); a point deeper than the
   /// tolerance is a stray wherever the hair's surface is (strands must not enter the head).
   std::function<double(const Eigen::Vector3d&)> head_depth;
+  /// Drop strands whose root lies outside the hair (false: keep an off-scan start, as without
+  /// an inside test; reconstruct judges roots on a user's head mesh only, where skin in the open
+  /// grows roots, and not on the fitted proxy, whose roots lie under the hair by construction).
+  bool judge_roots = true;
   bool inside(const Eigen::Vector3d& p) const {
     const closest_point_result c = tree->closest_point(p);
     if (c.face < 0) return false;
@@ -29580,12 +29587,19 @@ struct stray_pruning_report {
 
 /// The points of strand [begin, end) to keep under the rule of the file comment (0: drop).
 /// \param d  the distances of its points to the scan
+/// \param off_scan_root  keep the points before the first one near the scan (a root under thick
+///                       hair, when no inside test tells that it lies in the hair volume)
 inline std::size_t stray_kept_points(const double* d, std::size_t n, double tolerance, double min_kept, bool* cut = nullptr,
-                                     bool* never_near = nullptr) {
+                                     bool* never_near = nullptr, bool off_scan_root = true) {
   if (cut) *cut = false;
   if (never_near) *never_near = false;
   std::size_t first = 0;
   while (first < n && !(d[first] <= tolerance)) ++first;
+  if (!off_scan_root && first > 0 && first < n) {
+    // The root lies outside the hair: the strand is cut before its first point.
+    if (cut) *cut = true;
+    return 0;
+  }
   if (first == n) {
     if (never_near) *never_near = n > 0;
     return 0;
@@ -29629,7 +29643,8 @@ inline strand_set prune_stray_strands(const strand_set& in, const distance_field
   for (std::size_t s = 0; s < in.num_strands(); ++s) {
     bool cut = false, never = false;
     const std::size_t n = offsets[s + 1] - offsets[s];
-    keep[s] = stray_kept_points(D.data() + offsets[s], n, r.tolerance, params.min_kept, &cut, &never);
+    keep[s] = stray_kept_points(D.data() + offsets[s], n, r.tolerance, params.min_kept, &cut, &never,
+                                !(volume && volume->tree && volume->judge_roots));
     if (never) ++r.never_near;
     if (cut && keep[s] > 0) ++r.cut;
     if (cut && keep[s] == 0) ++r.dropped_short;
@@ -30549,6 +30564,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     volume.V = &s.hair_V;
     volume.F = &s.hair_F;
     volume.orientation = outward_orientation(s.hair_V, s.hair_F, s.region_centre);
+    volume.judge_roots = s.scalp.type == scalp_source::kind::mesh;
     std::unique_ptr<aabb_tree> head_tree;
     if (s.scalp.type == scalp_source::kind::mesh) {
       // Behind the closest face of the head mesh (oriented outward by scalp_source), away from
