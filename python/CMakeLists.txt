@@ -7,6 +7,9 @@ set(package_dir ${PROJECT_BINARY_DIR}/python/geomhair)
 
 pybind11_add_module(geomhair_python MODULE NO_EXTRAS geomhair_module.cpp)
 target_link_libraries(geomhair_python PRIVATE geomhair::geomhair geomhair_build_flags)
+# The shipped weights (models/*.safetensors) are built in, as in the driver (codec and prior choices).
+include(geomhair_embed_models)
+geomhair_embed_models(geomhair_python)
 # The CLI's reconstruct options (examples/geomhair/commands/recon_run_options.hpp).
 target_include_directories(geomhair_python PRIVATE ${PROJECT_SOURCE_DIR}/examples/geomhair)
 set_target_properties(geomhair_python PROPERTIES OUTPUT_NAME _geomhair LIBRARY_OUTPUT_DIRECTORY ${package_dir}

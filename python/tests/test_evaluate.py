@@ -24,7 +24,8 @@ def test_keys_and_analytic_thresholds():
     pred = straight_strands(offset_mm=2.5)  # every point 2.5 mm from the truth, same direction
     m = geomhair.evaluate(pred, gt, mm_per_unit=1000)
     assert set(m) == {"thresholds", "bidirectional", "predicted_points", "ground_truth_points", "consistency_strands",
-                      "seconds"}
+                      "seconds", "far_points_10mm", "stray_strands_10mm", "stray_roots_15mm", "far_mm", "root_mm"}
+    assert m["far_points_10mm"] == 0 and m["stray_strands_10mm"] == 0 and m["stray_roots_15mm"] == 0
     t = m["thresholds"]
     assert [(x["mm"], x["deg"]) for x in t] == [(2, 20), (3, 30), (4, 40), (4, 90)]
     assert t[0]["precision"] == 0 and t[0]["recall"] == 0 and t[0]["f1"] == 0

@@ -60,7 +60,8 @@ def test_reconstruct_matches_cli(tmp_path, scan, cli):
     events = []
     r = geomhair.reconstruct(tmp_path / "scan.ply", tmp_path / "py", progress=lambda *e: events.append(e), **TINY)
     assert not r["stopped"] and r["points"].dtype == np.float32 and r["counts"].sum() == len(r["points"])
-    assert len(r["counts"]) >= 200
+    # --min-strands counts the strands decoded; stray pruning may then drop a few
+    assert len(r["counts"]) >= 150
     report = r["report"]
     for key in ("settings", "stages", "loss_curves", "counts", "warnings", "outputs"):
         assert key in report

@@ -195,7 +195,7 @@ TEST_CASE("OBJ: a negative index of -2^63 is refused, not wrapped around") {
   CHECK(geomhair::parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n", "ok.obj").F.rows() == 1);
 }
 
-TEST_CASE("stale temporaries of a killed run are removed; a live process's are kept") {
+TEST_CASE("stale temporaries of a killed run are removed but a live process's are kept") {
   geomhair_test::temp_dir dir("hostile_stale");
   const std::string out = dir / "g.hair";
   // PIDs of 8 digits are above Linux's pid_max (4194304): certainly no running process.

@@ -281,7 +281,7 @@ TEST_CASE("path orientations: straight lines at known angles, circles, axial mea
   CHECK(geomhair::extract_orientation_paths(small).paths.empty());
 }
 
-TEST_CASE("skeleton JSON: the streamed text equals the tree's dump; --compact keeps every pixel") {
+TEST_CASE("skeleton JSON: the streamed text equals the tree's dump and --compact keeps every pixel") {
   // A cross with a ring beside it: tips, a junction, a cycle and two components.
   const byte_image img = picture({"0000000000000000",
                                   "0001000000000000",

@@ -120,8 +120,12 @@ TEST_CASE("driver: reconstruct --resume after a stop or a kill gives the uninter
   // A damaged checkpoint (NaN latent, negative Adam second moment) is refused on load, naming it.
   const std::string checkpoint = dir / "stop/checkpoint.safetensors";
   REQUIRE(std::filesystem::exists(checkpoint));
-  const geomhair::nn::safetensors_content saved = geomhair::nn::read_safetensors(checkpoint);
+  const std::string pristine = geomhair::read_file(checkpoint);
   for (const char* damage : {"latents", "adam_v"}) {
+    // A fresh copy each time (tensors share their buffers, so copying the map would keep the
+    // previous round's damage).
+    geomhair::write_file_atomically(checkpoint, pristine);
+    const geomhair::nn::safetensors_content saved = geomhair::nn::read_safetensors(checkpoint);
     auto tensors = saved.tensors;
     for (auto& t : tensors)
       if (t.first == damage) t.second.data()[0] = std::string(damage) == "latents" ? std::nanf("") : -1.0f;

@@ -77,7 +77,7 @@ TEST_CASE("grid distance field: the gradient is the derivative of the interpolat
   }
 }
 
-TEST_CASE("grid distance field: outside the box the exact field answers; the same values on any thread count") {
+TEST_CASE("grid distance field: outside the box the exact field answers and the values are the same on any thread count") {
   const geomhair::triangle_mesh torus = geomhair::torus(1.0, 0.3, 48, 24);
   const geomhair::mesh_distance_field exact(torus.V, torus.F);
   const point_rows P = near_surface(torus, 5000, 0.05, 9);

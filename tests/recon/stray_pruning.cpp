@@ -96,7 +96,7 @@ TEST_CASE("stray pruning: kept, cut at a spike, rooted under the hair, and dropp
   CHECK_THROWS(geomhair::prune_stray_strands(in, scan, 1.0, loose));
 }
 
-TEST_CASE("stray pruning: a strand deep inside a solid hair volume is no stray; outside it is") {
+TEST_CASE("stray pruning: a strand deep inside a solid hair volume is no stray but outside it is") {
   // A closed cube [-0.1, 0.1]³ with outward faces, as the scan.
   Eigen::MatrixXd V(8, 3);
   for (int k = 0; k < 8; ++k) V.row(k) << ((k & 1) ? 0.1 : -0.1), ((k & 2) ? 0.1 : -0.1), ((k & 4) ? 0.1 : -0.1);
