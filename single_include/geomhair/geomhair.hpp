@@ -3816,10 +3816,13 @@ inline void read_ply_ascii_element(text_cursor& text, std::size_t remaining_byte
 inline ply_data parse_ply(std::string_view bytes, const std::string& path, const ply_read_options& options = {}) {
   byte_reader reader(bytes, path);
   ply_data ply = detail::parse_ply_header(reader, path);
+  // The limit applies to counts the file could hold (at least a byte per item); larger counts get
+  // the reader's own "truncated file or wrong count" error, which says where.
   if (options.max_element_count > 0)
     for (const auto& e : ply.elements)
-      limits::check(e.count, options.max_element_count, ("count of element '" + e.name + "'").c_str(),
-                    options.limit_variable, path);
+      if (e.count <= reader.remaining())
+        limits::check(e.count, options.max_element_count, ("count of element '" + e.name + "'").c_str(),
+                      options.limit_variable, error::at_line(path, reader.line()));
   const auto plans = detail::plan_ply(ply, options);
   if (ply.format == ply_format::ascii) {
     text_cursor text(bytes.substr(reader.offset()), path, reader.line() + 1);
