@@ -23,11 +23,12 @@
 #include <geomhair/strands/obj_strands_format.hpp>
 #include <geomhair/strands/ply_strands_format.hpp>
 #include <geomhair/strands/usc_data_format.hpp>
+#include <geomhair/strands/tfx_format.hpp>
 #include <geomhair/strands/usda_format.hpp>
 
 namespace geomhair_fuzz {
 
-enum class target { obj, ply, off, hair, data, bin, npy, usda, ply_strands, obj_strands, safetensors, png, json, codec };
+enum class target { obj, ply, off, hair, data, bin, npy, usda, ply_strands, obj_strands, safetensors, png, json, codec, tfx };
 
 /// Parses a target name; false when unknown.
 inline bool choose(const char* name, target& chosen) {
@@ -47,7 +48,8 @@ inline bool choose(const char* name, target& chosen) {
                {"safetensors", target::safetensors},
                {"png", target::png},
                {"json", target::json},
-               {"codec", target::codec}};
+               {"codec", target::codec},
+               {"tfx", target::tfx}};
   for (const auto& e : table)
     if (std::strcmp(e.name, name) == 0) {
       chosen = e.t;
@@ -72,6 +74,7 @@ inline void run(target chosen, std::string_view bytes) {
     case target::bin: (void)geomhair::read_ct2hair_bytes(bytes, name); break;
     case target::npy: (void)geomhair::read_npy_strands_bytes(bytes, name, 0); break;
     case target::usda: (void)geomhair::read_usda_strands_text(bytes, name); break;
+    case target::tfx: (void)geomhair::read_tfx_bytes(bytes, name); break;
     case target::ply_strands: (void)geomhair::read_ply_strands_bytes(bytes, name, 4); break;
     case target::obj_strands: (void)geomhair::read_obj_strands_text(bytes, name); break;
     case target::safetensors: (void)geomhair::nn::parse_safetensors(bytes, name); break;
