@@ -113,13 +113,12 @@ int main(int argc, char** argv) {
     for (Eigen::Index i = 0; i < Q.rows(); ++i)
       D_peer[i] = std::sqrt(peer_tree->squared_distance(kernel::Point_3(Q(i, 0), Q(i, 1), Q(i, 2))));
   }, "CGAL squared_distance, 1 thread");
+  Eigen::VectorXd D_unsorted(unsorted_queries.rows());
   const double query_peer_unsorted = best_of(repeat, [&] {
     for (Eigen::Index i = 0; i < unsorted_queries.rows(); ++i)
-      D_peer[i] = std::sqrt(peer_tree->squared_distance(
+      D_unsorted[i] = std::sqrt(peer_tree->squared_distance(
           kernel::Point_3(unsorted_queries(i, 0), unsorted_queries(i, 1), unsorted_queries(i, 2))));
   }, "CGAL squared_distance, 1 thread, unsorted queries");
-  for (Eigen::Index i = 0; i < Q.rows(); ++i)
-    D_peer[i] = std::sqrt(peer_tree->squared_distance(kernel::Point_3(Q(i, 0), Q(i, 1), Q(i, 2))));
   std::printf("both sides: queries in Morton order, 1 thread for the ratio (CGAL on unsorted queries: %.4f s)\n",
               query_peer_unsorted);
   const double disagreement = (D_ours - D_peer).cwiseAbs().maxCoeff();

@@ -37,14 +37,6 @@
 
 namespace {
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  return out;
-}
-
 struct data_set {
   std::string name;
   std::string strands;   // relative to ../shared/data
@@ -87,7 +79,7 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--quick") quick = true;
-    else if (a == "--runs") runs = split(value());
+    else if (a == "--runs") runs = geomhair_test::split_list(value());
     else if (a == "--keep") keep = value();
     else if (a == "--args") extra += " " + value();
     else if (a == "--recon") recon = " " + value(), recon_given = true;

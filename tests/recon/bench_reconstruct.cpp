@@ -40,14 +40,6 @@
 
 namespace {
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  return out;
-}
-
 struct run_result {
   std::string style, config;
   double f1[4] = {0, 0, 0, 0};
@@ -95,8 +87,8 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--quick") quick = true;
-    else if (a == "--styles") styles = split(value()), styles_given = true;
-    else if (a == "--configs") configs = split(value()), configs_given = true;
+    else if (a == "--styles") styles = geomhair_test::split_list(value()), styles_given = true;
+    else if (a == "--configs") configs = geomhair_test::split_list(value()), configs_given = true;
     else if (a == "--iterations") iterations = std::stoll(value());
     else if (a == "--threads") threads = value();
     else if (a == "--keep") keep = value();

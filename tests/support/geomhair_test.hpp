@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 #include <string>
 
 namespace geomhair_test {
@@ -48,6 +49,15 @@ inline int run(const std::string& command, std::string* output = nullptr) {
   if (output) *output = text;
   if (status == -1) return -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+/// The comma-separated items of `s` ("a,b,c"), as benchmarks take --styles and --runs.
+inline std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
 }
 
 /// True when `python()` can import every module in the space-separated list.
