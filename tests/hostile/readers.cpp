@@ -19,6 +19,7 @@
 #include <geomhair/nn/safetensors.hpp>
 #include <geomhair/recon/pca_codec_io.hpp>
 #include <geomhair/render/png.hpp>
+#include <geomhair/strands/npy_format.hpp>
 #include <geomhair/strands/strand_io.hpp>
 #include <geomhair/strands/usda_format.hpp>
 
@@ -109,6 +110,16 @@ TEST_CASE("decompression bomb: a PNG claiming 16384^2 pixels is refused from its
   // A forged IHDR (zero or absurd size, or no IHDR at all) is refused before stb sees it.
   CHECK(has(error_of([&] { geomhair::decode_image(hostile_test::png_claiming(0, 5), "z.png"); }), "bad PNG size 0x5"));
   CHECK(has(error_of([&] { geomhair::decode_image(std::string("\x89PNG\r\n\x1a\n", 8) + "junk", "j.png"); }), "IHDR"));
+  // A chunk header at the end with no room for its CRC is screened as well (found by the fuzzer:
+  // stb grew its buffer by the 1 GB this IDAT claims before finding the file ended).
+  const std::string cut("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\0\x04\0\0\0\x04\x08\x06\0\0\0\xa9\x7e\x9e\xf1"
+                        "\x41\0\0\0IDAT\x89\x78\x96", 44);
+  const std::string m3 = error_of([&] { geomhair::decode_image(cut, "cut.png"); });
+  CHECK_MESSAGE(has(m3, "cut.png: PNG chunk 'IDAT' at byte 33 claims 1090519040 bytes, more than the file holds"), m3);
+  // A JPEG Huffman table of more than 256 codes is refused before stb overflows its table.
+  const std::string dht("\xff\xd8\xff\xc4\x00\x0b\x00\xd8\xff\xee\xee\x89PNG\x0d\xf5\xe5\xff\xb2\xff\xff\xfc\x34", 24);
+  const std::string m4 = error_of([&] { geomhair::decode_image(dht, "dht.jpg"); });
+  CHECK_MESSAGE(has(m4, "dht.jpg: JPEG Huffman table at byte 6 claims"), m4);
   // A corrupt image's message says what is wrong, never an empty "cannot decode image: ".
   const std::string bad = hostile_test::png_claiming(4, 4, "not zlib data");
   const std::string m2 = error_of([&] { geomhair::decode_image(bad, "bad.png"); });
@@ -117,6 +128,88 @@ TEST_CASE("decompression bomb: a PNG claiming 16384^2 pixels is refused from its
   // Within the limit when raised by the variable: the header passes and the (empty) data fails.
   scoped_env env("GEOMHAIR_MAX_IMAGE_PIXELS", std::to_string(16384ull * 16384ull));
   CHECK_FALSE(has(error_of([&] { geomhair::decode_image(bomb, "bomb.png"); }), "GEOMHAIR_MAX_IMAGE_PIXELS"));
+}
+
+namespace {
+// A zlib stream of one fixed-Huffman block: a zero byte, then `copies` copies of 258 bytes at
+// distance 1 (13 bits each), so 1 + 258 * copies zero bytes from a file of about 1.6 bits per byte.
+std::string zlib_zero_run(std::uint32_t copies) {
+  std::string out("\x78\x01", 2);
+  std::uint32_t buffer = 0;
+  int used = 0;
+  auto bits = [&](std::uint32_t value, int count) {  // LSB first, as deflate packs fields
+    for (int i = 0; i < count; ++i) {
+      buffer |= ((value >> i) & 1u) << used;
+      if (++used == 8) {
+        out += char(buffer);
+        buffer = 0;
+        used = 0;
+      }
+    }
+  };
+  auto code = [&](std::uint32_t value, int count) {  // Huffman codes go most significant bit first
+    for (int i = count - 1; i >= 0; --i) bits((value >> i) & 1u, 1);
+  };
+  bits(1, 1);  // the final block
+  bits(1, 2);  // fixed Huffman codes
+  code(0x30, 8);  // literal 0
+  for (std::uint32_t k = 0; k < copies; ++k) {
+    code(0xC5, 8);  // length 258 (symbol 285)
+    code(0, 5);     // distance 1
+  }
+  code(0, 7);  // end of block
+  if (used > 0) out += char(buffer);
+  const std::uint64_t n = 1 + 258ull * copies;
+  const std::uint32_t adler = std::uint32_t((n % 65521u) << 16) | 1u;
+  for (int shift = 24; shift >= 0; shift -= 8) out += char((adler >> shift) & 0xffu);
+  return out;
+}
+}  // namespace
+
+TEST_CASE("zlib bomb: a 1x1 PNG whose data inflates to 50 MB is refused, not buffered") {
+  // stb grows its output buffer by doubling, as far as the stream goes; the decoder may allocate
+  // only what the header's pixels need (found by the fuzzer as a 2 GB request).
+  const std::string bomb = hostile_test::png_claiming(1, 1, zlib_zero_run(200000));
+  CHECK(bomb.size() < 400000);
+  const auto start = std::chrono::steady_clock::now();
+  const std::string m = error_of([&] { geomhair::decode_image(bomb, "zbomb.png"); });
+  CHECK_MESSAGE(has(m, "zbomb.png: cannot decode the image: corrupt data (decoding it needs more memory than a 1x1 image can)"), m);
+  CHECK(has(error_of([&] { geomhair::decode_image_float(bomb, "zbomb.png"); }), "more memory than a 1x1 image"));
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 5.0);
+  // The same stream, cut to what the pixels need plus a little, decodes (stb accepts trailing data).
+  const geomhair::byte_image ok = geomhair::decode_image(hostile_test::png_claiming(1, 1, zlib_zero_run(1000)), "ok.png");
+  CHECK(ok.width == 1);
+  CHECK(ok.data.size() == 1);
+  CHECK(ok.data[0] == 0);
+}
+
+TEST_CASE("png: a grey image with a tRNS colour decodes with its alpha channel") {
+  std::string png = "\x89PNG\r\n\x1a\n";
+  std::string ihdr;
+  hostile_test::put_be32(ihdr, 2);
+  hostile_test::put_be32(ihdr, 1);
+  ihdr += std::string("\x08\x00\x00\x00\x00", 5);
+  hostile_test::png_chunk(png, "IHDR", ihdr);
+  hostile_test::png_chunk(png, "tRNS", std::string("\x00\x07", 2));  // grey 7 is transparent
+  // A stored (uncompressed) deflate block with the row: filter 0, grey 7, grey 200.
+  const std::string row("\x00\x07\xc8", 3);
+  std::string z("\x78\x01\x01\x03\x00\xfc\xff", 7);
+  z += row;
+  std::uint32_t a = 1, b = 0;
+  for (unsigned char c : row) {
+    a = (a + c) % 65521u;
+    b = (b + a) % 65521u;
+  }
+  for (int shift = 24; shift >= 0; shift -= 8) z += char((((b << 16) | a) >> shift) & 0xffu);
+  hostile_test::png_chunk(png, "IDAT", z);
+  hostile_test::png_chunk(png, "IEND", "");
+  const geomhair::byte_image img = geomhair::decode_image(png, "trns.png");
+  REQUIRE(img.channels == 2);
+  CHECK(int(img.data[0]) == 7);
+  CHECK(int(img.data[1]) == 0);
+  CHECK(int(img.data[2]) == 200);
+  CHECK(int(img.data[3]) == 255);
+  CHECK(geomhair::decode_image_float(png, "trns.png").channels == 2);
 }
 
 TEST_CASE("mesh element limit: OBJ, OFF and PLY refuse more vertices or faces than the limit") {
@@ -150,6 +243,10 @@ TEST_CASE("strand point limit: every strand format refuses more points than the 
   uniform.counts = {3, 3};
   geomhair::write_strands(dir / "u.npy", uniform);
   CHECK(geomhair::read_strands(dir / "u.npy").num_points() == 6);
+  // A billion strands of no points each: refused from the shape, before any allocation.
+  const std::string empty_strands = geomhair::npy_bytes({944444444, 0, 3}, "<f4", "");
+  const std::string m0 = error_of([&] { geomhair::read_npy_strands_bytes(empty_strands, "zero.npy"); });
+  CHECK_MESSAGE(has(m0, "zero.npy: strands of 0 points (shape 944444444 x 0 x 3)"), m0);
   scoped_env env("GEOMHAIR_MAX_STRAND_POINTS", "4");
   CHECK(has(error_of([&] { geomhair::read_strands(dir / "u.npy"); }), "GEOMHAIR_MAX_STRAND_POINTS"));
   for (const auto& name : names) {

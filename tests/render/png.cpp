@@ -1,5 +1,7 @@
 #include <geomhair/render/png.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 // GCC 12 at -O3 reports a false -Warray-bounds inside std::string when it inlines
@@ -90,4 +92,27 @@ open(sys.argv[1], 'wb').write(png)
   CHECK(img.data[1] == doctest::Approx(1.0 / 65535).epsilon(1e-6));
   CHECK(img.data[2] == 1.0f);
   CHECK(geomhair::read_image(path).data[2] == 255);
+}
+
+TEST_CASE("jpeg: a baseline JPEG (stb's encoder) passes the Huffman-table screen and decodes") {
+  geomhair::byte_image img(24, 16, 3);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 24; ++x) {
+      img.data[std::size_t(y * 24 + x) * 3 + 0] = std::uint8_t(10 * x);
+      img.data[std::size_t(y * 24 + x) * 3 + 1] = std::uint8_t(15 * y);
+      img.data[std::size_t(y * 24 + x) * 3 + 2] = 128;
+    }
+  std::string jpeg;
+  auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
+  };
+  REQUIRE(geomhair::detail::stb::geomhair_stbi_write_jpg_to_func(append, &jpeg, 24, 16, 3, img.data.data(), 95) != 0);
+  const geomhair::byte_image back = geomhair::decode_image(jpeg, "gradient.jpg");
+  REQUIRE(back.width == 24);
+  REQUIRE(back.height == 16);
+  REQUIRE(back.channels == 3);
+  double worst = 0;
+  for (std::size_t i = 0; i < img.data.size(); ++i)
+    worst = std::max(worst, std::abs(double(img.data[i]) - double(back.data[i])));
+  CHECK(worst < 24);
 }

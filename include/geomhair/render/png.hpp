@@ -35,8 +35,10 @@ inline std::string printable(std::string_view s) {
   return out;
 }
 
-inline void check_decodable(std::string_view bytes, const std::string& name, int& width, int& height, int& channels,
-                            bool& sixteen_bit) {
+/// Screens an encoded image before stb decodes it; returns the largest single allocation a
+/// decoder of an image of this header's size may make (see stb_budget_scope).
+inline std::size_t check_decodable(std::string_view bytes, const std::string& name, int& width, int& height,
+                                   int& channels, bool& sixteen_bit) {
   if (bytes.size() > std::size_t(INT32_MAX)) throw error("file is too large to decode (over 2 GB)", name);
   // A PNG's dimensions are screened from its IHDR chunk before stb looks at the data at all.
   static const unsigned char png_signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
@@ -53,15 +55,62 @@ inline void check_decodable(std::string_view bytes, const std::string& name, int
     limits::check_image_pixels(w, h, name);
     // Every chunk must fit in the file: stb grows its buffer by a chunk's claimed length before
     // reading it (a 100-byte file claiming a 1.3 GB IDAT chunk; found by the fuzzer).
+    // A chunk header whose CRC is cut off counts too (stb reads the 8-byte header alone).
     std::size_t at = 8;
-    while (at + 12 <= bytes.size()) {
+    while (at + 8 <= bytes.size()) {
       const std::uint32_t length = be32(at);
-      if (length > bytes.size() - at - 12)
+      if (at + 12 > bytes.size() || length > bytes.size() - at - 12)
         throw error("PNG chunk '" + printable(bytes.substr(at + 4, 4)) + "' at byte " + std::to_string(at) + " claims " +
                         std::to_string(length) + " bytes, more than the file holds",
                     name);
       if (bytes.substr(at + 4, 4) == "IEND") break;
       at += 12 + std::size_t(length);
+    }
+  }
+  // JPEG: every Huffman table (DHT segment) must hold at most 256 codes, inside its segment;
+  // stb writes a table's code sizes into a 257-entry array unchecked (found by the fuzzer).
+  // Segments are walked as stb walks them: marker, 16-bit length, payload; after a scan header
+  // (SOS) the entropy-coded data runs to the next marker that is not a stuffed 0xFF00 or RSTn.
+  if (bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0xFF &&
+      static_cast<unsigned char>(bytes[1]) == 0xD8) {
+    auto byte = [&](std::size_t at) { return static_cast<unsigned>(static_cast<unsigned char>(bytes[at])); };
+    std::size_t at = 2;
+    while (at + 1 < bytes.size()) {
+      if (byte(at) != 0xFF) break;  // not at a marker: stb refuses the file itself
+      const unsigned marker = byte(at + 1);
+      if (marker == 0xFF) {  // fill byte
+        ++at;
+        continue;
+      }
+      if (marker == 0xD8 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {  // no payload
+        at += 2;
+        continue;
+      }
+      if (marker == 0xD9 || at + 4 > bytes.size()) break;  // end of image
+      const std::size_t length = (std::size_t(byte(at + 2)) << 8) | byte(at + 3);
+      if (length < 2) break;
+      if (marker == 0xC4) {  // stb reads the 16 counts even past the segment's end, as here
+        std::size_t p = at + 4;
+        while (p < at + 2 + length) {
+          std::size_t codes = 0;
+          for (std::size_t i = 0; i < 16; ++i) codes += p + 1 + i < bytes.size() ? byte(p + 1 + i) : 0;
+          if (codes > 256)
+            throw error("JPEG Huffman table at byte " + std::to_string(p) + " claims " + std::to_string(codes) +
+                            " codes, more than 256",
+                        name);
+          p += 17 + codes;
+        }
+      }
+      at = at + 2 + length;
+      if (marker == 0xDA) {  // entropy-coded data up to the next real marker
+        while (at + 1 < bytes.size()) {
+          if (byte(at) == 0xFF) {
+            const unsigned next = byte(at + 1);
+            if (next != 0x00 && next != 0xFF && !(next >= 0xD0 && next <= 0xD7)) break;
+          }
+          ++at;
+        }
+      }
     }
   }
   // PNM (P5, P6): the header's numbers are read here first, so that stb never parses one with
@@ -106,11 +155,23 @@ inline void check_decodable(std::string_view bytes, const std::string& name, int
     throw error("the header claims " + std::to_string(width) + "x" + std::to_string(height) +
                     " pixels, more than a file of " + std::to_string(bytes.size()) + " bytes can hold",
                 name);
+  // The decoded pixels (at most one channel more, a PNG's tRNS alpha, so twice the bytes), the
+  // compressed rows with their filter bytes (interlaced: a filter byte per row of each of 7
+  // passes), once grown by doubling; JPEG's coefficient planes are padded to 32 pixels.
+  const std::uint64_t rows = std::uint64_t(height) * 8u + 64u * (std::uint64_t(width) + std::uint64_t(height));
+  return std::size_t(2u * (2u * decoded + rows) + (std::uint64_t(32) << 20));
 }
-inline std::string decode_failure() {
+inline std::string decode_failure(int width, int height) {
+  if (stb_budget().refused)
+    return "cannot decode the image: corrupt data (decoding it needs more memory than a " + std::to_string(width) +
+           "x" + std::to_string(height) + " image can)";
   const char* reason = stb::geomhair_stbi_failure_reason();
   return std::string("cannot decode the image: ") +
          (reason && *reason ? reason : "corrupt or truncated data");
+}
+// The decoded image must have the header's size; a PNG may gain one channel (tRNS alpha).
+inline bool decoded_as_announced(int w, int h, int c, int width, int height, int channels) {
+  return w == width && h == height && (c == channels || c == channels + 1) && c >= 1 && c <= 4;
 }
 }  // namespace detail
 
@@ -120,12 +181,12 @@ inline std::string decode_failure() {
 inline byte_image decode_image(std::string_view bytes, const std::string& name = "image data") {
   int width = 0, height = 0, channels = 0;
   bool sixteen_bit = false;
-  detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
+  const detail::stb_budget_scope budget(detail::check_decodable(bytes, name, width, height, channels, sixteen_bit));
   int w = 0, h = 0, c = 0;
-  detail::stb::stbi_uc* pixels = detail::stb::geomhair_stbi_load_from_memory(reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()),
-                                                       int(bytes.size()), &w, &h, &c, 0);
-  if (!pixels) throw error(detail::decode_failure(), name);
-  if (w != width || h != height || c != channels) {
+  detail::stb::stbi_uc* pixels = detail::stb::geomhair_stbi_load_from_memory(
+      reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()), int(bytes.size()), &w, &h, &c, 0);
+  if (!pixels) throw error(detail::decode_failure(width, height), name);
+  if (!detail::decoded_as_announced(w, h, c, width, height, channels)) {
     detail::stb::geomhair_stbi_image_free(pixels);
     throw error("decoded size differs from the header", name);
   }
@@ -140,13 +201,14 @@ inline byte_image decode_image(std::string_view bytes, const std::string& name =
 inline float_image decode_image_float(std::string_view bytes, const std::string& name = "image data") {
   int width = 0, height = 0, channels = 0;
   bool sixteen_bit = false;
-  detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
+  const std::size_t limit = detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
   if (!sixteen_bit) return to_float_image(decode_image(bytes, name));
+  const detail::stb_budget_scope budget(limit);
   int w = 0, h = 0, c = 0;
   std::uint16_t* pixels = detail::stb::geomhair_stbi_load_16_from_memory(
       reinterpret_cast<const detail::stb::stbi_uc*>(bytes.data()), int(bytes.size()), &w, &h, &c, 0);
-  if (!pixels) throw error(detail::decode_failure(), name);
-  if (w != width || h != height || c != channels) {
+  if (!pixels) throw error(detail::decode_failure(width, height), name);
+  if (!detail::decoded_as_announced(w, h, c, width, height, channels)) {
     detail::stb::geomhair_stbi_image_free(pixels);
     throw error("decoded size differs from the header", name);
   }

@@ -285,10 +285,13 @@ inline strand_set read_npy_strands_bytes(std::string_view bytes, const std::stri
   }
   if (length > 0x7fffffff || strands > 0x7fffffff) throw error("too many strands or points per strand", path);
   const std::size_t item = npy_detail::item_size(a.descr);
-  strand_set set;
-  set.counts.assign(std::size_t(strands), int(length));
+  // Strands of no points would make the strand count unbounded by the data (found by the
+  // fuzzer: a shape of (944444444, 0, 3) asked for 3.8 GB of counts).
+  if (length == 0 && strands > 0) throw error("strands of 0 points (shape " + std::to_string(strands) + " x 0 x 3)", path);
   const std::uint64_t rows = strands * length;
   limits::check_strand_points(rows, path);
+  strand_set set;
+  set.counts.assign(std::size_t(strands), int(length));
   set.points.resize(Eigen::Index(rows), 3);
   for (std::uint64_t r = 0; r < rows; ++r)
     for (std::uint64_t k = 0; k < 3; ++k) {

@@ -24,6 +24,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cstddef>
+#include <cstdlib>
+
 #if __has_include(<stb/stb_image.h>)
 #define GEOMHAIR_STB_IMAGE_HEADER <stb/stb_image.h>
 #define GEOMHAIR_STB_IMAGE_WRITE_HEADER <stb/stb_image_write.h>
@@ -512,6 +515,9 @@
 #define STBI_ONLY_PNM
 #define STBI_ASSERT(x) assert(x)
 #define STBIW_ASSERT(x) assert(x)
+#define STBI_MALLOC(size) ::geomhair::detail::stb_budget_malloc(size)
+#define STBI_REALLOC(pointer, size) ::geomhair::detail::stb_budget_realloc(pointer, size)
+#define STBI_FREE(pointer) ::std::free(pointer)
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
@@ -532,6 +538,46 @@
 
 namespace geomhair {
 namespace detail {
+/// The largest single block the decoder may allocate on this thread (0: no limit), set by the
+/// caller from the image's header (stb_budget_scope); `refused` records that a block was refused.
+/// A corrupt stream cannot then make stb grow a buffer far beyond what its header's pixels need
+/// (its zlib output buffer grows by doubling; found by the fuzzer: a 2 GB request).
+struct stb_budget_state {
+  std::size_t limit = 0;
+  bool refused = false;
+};
+inline stb_budget_state& stb_budget() {
+  static thread_local stb_budget_state state;
+  return state;
+}
+inline void* stb_budget_malloc(std::size_t size) {
+  stb_budget_state& budget = stb_budget();
+  if (budget.limit != 0 && size > budget.limit) {
+    budget.refused = true;
+    return nullptr;
+  }
+  return std::malloc(size);
+}
+inline void* stb_budget_realloc(void* pointer, std::size_t size) {
+  stb_budget_state& budget = stb_budget();
+  if (budget.limit != 0 && size > budget.limit) {
+    budget.refused = true;
+    return nullptr;
+  }
+  return std::realloc(pointer, size);
+}
+/// Sets the per-allocation limit for the decoder calls in its lifetime; restores the previous one.
+class stb_budget_scope {
+ public:
+  explicit stb_budget_scope(std::size_t limit) : saved_(stb_budget()) { stb_budget() = stb_budget_state{limit, false}; }
+  ~stb_budget_scope() { stb_budget() = saved_; }
+  stb_budget_scope(const stb_budget_scope&) = delete;
+  stb_budget_scope& operator=(const stb_budget_scope&) = delete;
+
+ private:
+  stb_budget_state saved_;
+};
+
 namespace stb {
 #include GEOMHAIR_STB_IMAGE_HEADER
 #include GEOMHAIR_STB_IMAGE_WRITE_HEADER
