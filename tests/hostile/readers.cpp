@@ -183,6 +183,33 @@ TEST_CASE("zlib bomb: a 1x1 PNG whose data inflates to 50 MB is refused, not buf
   CHECK(ok.data[0] == 0);
 }
 
+TEST_CASE("png: empty IDAT chunks (legal) are skipped, also before the first data") {
+  const std::string row("\x00\x2a", 2);  // filter 0, grey 42
+  std::string z("\x78\x01\x01\x02\x00\xfd\xff", 7);
+  z += row;
+  std::uint32_t a = 1, b = 0;
+  for (unsigned char c : row) {
+    a = (a + c) % 65521u;
+    b = (b + a) % 65521u;
+  }
+  for (int shift = 24; shift >= 0; shift -= 8) z += char((((b << 16) | a) >> shift) & 0xffu);
+  std::string png = "\x89PNG\r\n\x1a\n";
+  std::string ihdr;
+  hostile_test::put_be32(ihdr, 1);
+  hostile_test::put_be32(ihdr, 1);
+  ihdr += std::string("\x08\x00\x00\x00\x00", 5);
+  hostile_test::png_chunk(png, "IHDR", ihdr);
+  hostile_test::png_chunk(png, "IDAT", "");
+  hostile_test::png_chunk(png, "IDAT", z.substr(0, 5));
+  hostile_test::png_chunk(png, "IDAT", "");
+  hostile_test::png_chunk(png, "IDAT", z.substr(5));
+  hostile_test::png_chunk(png, "IEND", "");
+  const geomhair::byte_image img = geomhair::decode_image(png, "empty_idat.png");
+  REQUIRE(img.data.size() == 1);
+  CHECK(int(img.data[0]) == 42);
+  CHECK(geomhair::decode_image_float(png, "empty_idat.png").data[0] == doctest::Approx(42.0 / 255));
+}
+
 TEST_CASE("png: a grey image with a tRNS colour decodes with its alpha channel") {
   std::string png = "\x89PNG\r\n\x1a\n";
   std::string ihdr;

@@ -35,6 +35,32 @@ inline std::string printable(std::string_view s) {
   return out;
 }
 
+/// A PNG's bytes without its empty IDAT chunks (legal, but stb copies into a buffer it has not
+/// allocated yet when one comes first; found by the fuzzer), or an empty string when it has none.
+inline std::string png_without_empty_idat(std::string_view bytes) {
+  static const char signature[8] = {'\x89', 'P', 'N', 'G', '\r', '\n', '\x1a', '\n'};
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), signature, 8) != 0) return std::string();
+  auto be32 = [&](std::size_t at) {
+    const auto* b = reinterpret_cast<const unsigned char*>(bytes.data()) + at;
+    return (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) | (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]);
+  };
+  std::string out;
+  std::size_t at = 8, kept = 0;
+  while (at + 12 <= bytes.size()) {
+    const std::uint32_t length = be32(at);
+    if (length > bytes.size() - at - 12) break;  // refused by check_decodable
+    if (length == 0 && bytes.substr(at + 4, 4) == "IDAT") {
+      out.append(bytes.substr(kept, at - kept));
+      kept = at + 12;
+    }
+    if (bytes.substr(at + 4, 4) == "IEND") break;
+    at += 12 + std::size_t(length);
+  }
+  if (kept == 0) return std::string();
+  out.append(bytes.substr(kept));
+  return out;
+}
+
 /// Screens an encoded image before stb decodes it; returns the largest single allocation a
 /// decoder of an image of this header's size may make (see stb_budget_scope).
 inline std::size_t check_decodable(std::string_view bytes, const std::string& name, int& width, int& height,
@@ -179,6 +205,8 @@ inline bool decoded_as_announced(int w, int h, int c, int width, int height, int
 /// (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA); 16-bit PNGs are rounded to 8 bits.
 /// `name` names the source in error messages.
 inline byte_image decode_image(std::string_view bytes, const std::string& name = "image data") {
+  const std::string cleaned = detail::png_without_empty_idat(bytes);
+  if (!cleaned.empty()) bytes = cleaned;
   int width = 0, height = 0, channels = 0;
   bool sixteen_bit = false;
   const detail::stb_budget_scope budget(detail::check_decodable(bytes, name, width, height, channels, sixteen_bit));
@@ -199,6 +227,8 @@ inline byte_image decode_image(std::string_view bytes, const std::string& name =
 /// Decodes an encoded image held in memory to floats in [0, 1] (16-bit PNGs keep their
 /// precision), with the file's channels.
 inline float_image decode_image_float(std::string_view bytes, const std::string& name = "image data") {
+  const std::string cleaned = detail::png_without_empty_idat(bytes);
+  if (!cleaned.empty()) bytes = cleaned;
   int width = 0, height = 0, channels = 0;
   bool sixteen_bit = false;
   const std::size_t limit = detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
