@@ -8336,6 +8336,32 @@ inline std::string printable(std::string_view s) {
   return out;
 }
 
+/// A PNG's bytes without its empty IDAT chunks (legal, but stb copies into a buffer it has not
+/// allocated yet when one comes first; found by the fuzzer), or an empty string when it has none.
+inline std::string png_without_empty_idat(std::string_view bytes) {
+  static const char signature[8] = {'\x89', 'P', 'N', 'G', '\r', '\n', '\x1a', '\n'};
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), signature, 8) != 0) return std::string();
+  auto be32 = [&](std::size_t at) {
+    const auto* b = reinterpret_cast<const unsigned char*>(bytes.data()) + at;
+    return (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) | (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]);
+  };
+  std::string out;
+  std::size_t at = 8, kept = 0;
+  while (at + 12 <= bytes.size()) {
+    const std::uint32_t length = be32(at);
+    if (length > bytes.size() - at - 12) break;  // refused by check_decodable
+    if (length == 0 && bytes.substr(at + 4, 4) == "IDAT") {
+      out.append(bytes.substr(kept, at - kept));
+      kept = at + 12;
+    }
+    if (bytes.substr(at + 4, 4) == "IEND") break;
+    at += 12 + std::size_t(length);
+  }
+  if (kept == 0) return std::string();
+  out.append(bytes.substr(kept));
+  return out;
+}
+
 /// Screens an encoded image before stb decodes it; returns the largest single allocation a
 /// decoder of an image of this header's size may make (see stb_budget_scope).
 inline std::size_t check_decodable(std::string_view bytes, const std::string& name, int& width, int& height,
@@ -8368,48 +8394,48 @@ inline std::size_t check_decodable(std::string_view bytes, const std::string& na
       at += 12 + std::size_t(length);
     }
   }
-  // JPEG: every Huffman table (DHT segment) must hold at most 256 codes, inside its segment;
-  // stb writes a table's code sizes into a 257-entry array unchecked (found by the fuzzer).
-  // Segments are walked as stb walks them: marker, 16-bit length, payload; after a scan header
-  // (SOS) the entropy-coded data runs to the next marker that is not a stuffed 0xFF00 or RSTn.
-  if (bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0xFF &&
-      static_cast<unsigned char>(bytes[1]) == 0xD8) {
+  // JPEG: every Huffman table (DHT segment) must hold at most 256 codes; stb writes a table's
+  // code sizes into a 257-entry array unchecked (found by the fuzzer). Markers are found as stb
+  // finds them, or more: 0xFF fill bytes before a marker code are skipped, bytes between segments
+  // that are not 0xFF are skipped (stb's header parser does so), a segment is its 16-bit length,
+  // and after a scan header (SOS) the entropy-coded data runs to the next 0xFF that is not a
+  // stuffed 0xFF00 or a restart marker.
+  if (bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0xFF) {
     auto byte = [&](std::size_t at) { return static_cast<unsigned>(static_cast<unsigned char>(bytes[at])); };
-    std::size_t at = 2;
-    while (at + 1 < bytes.size()) {
-      if (byte(at) != 0xFF) break;  // not at a marker: stb refuses the file itself
-      const unsigned marker = byte(at + 1);
-      if (marker == 0xFF) {  // fill byte
-        ++at;
-        continue;
-      }
-      if (marker == 0xD8 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {  // no payload
-        at += 2;
-        continue;
-      }
-      if (marker == 0xD9 || at + 4 > bytes.size()) break;  // end of image
-      const std::size_t length = (std::size_t(byte(at + 2)) << 8) | byte(at + 3);
-      if (length < 2) break;
-      if (marker == 0xC4) {  // stb reads the 16 counts even past the segment's end, as here
-        std::size_t p = at + 4;
-        while (p < at + 2 + length) {
-          std::size_t codes = 0;
-          for (std::size_t i = 0; i < 16; ++i) codes += p + 1 + i < bytes.size() ? byte(p + 1 + i) : 0;
-          if (codes > 256)
-            throw error("JPEG Huffman table at byte " + std::to_string(p) + " claims " + std::to_string(codes) +
-                            " codes, more than 256",
-                        name);
-          p += 17 + codes;
-        }
-      }
-      at = at + 2 + length;
-      if (marker == 0xDA) {  // entropy-coded data up to the next real marker
-        while (at + 1 < bytes.size()) {
-          if (byte(at) == 0xFF) {
-            const unsigned next = byte(at + 1);
-            if (next != 0x00 && next != 0xFF && !(next >= 0xD0 && next <= 0xD7)) break;
+    std::size_t at = 0;
+    while (at < bytes.size() && byte(at) == 0xFF) ++at;
+    if (at < bytes.size() && byte(at) == 0xD8) {  // SOI: a JPEG to stb
+      ++at;
+      while (at < bytes.size()) {
+        while (at < bytes.size() && byte(at) != 0xFF) ++at;  // junk between segments
+        while (at < bytes.size() && byte(at) == 0xFF) ++at;  // fill bytes
+        if (at >= bytes.size()) break;
+        const unsigned marker = byte(at++);
+        if (marker == 0xD8 || marker == 0x01 || marker == 0x00 || (marker >= 0xD0 && marker <= 0xD7)) continue;
+        if (marker == 0xD9) break;  // end of image
+        if (at + 2 > bytes.size()) break;
+        const std::size_t length = (std::size_t(byte(at)) << 8) | byte(at + 1);
+        if (marker == 0xC4) {  // stb reads a table's 16 counts even past the segment's end, as here
+          std::size_t p = at + 2;
+          while (p < at + length) {
+            std::size_t codes = 0;
+            for (std::size_t i = 0; i < 16; ++i) codes += p + 1 + i < bytes.size() ? byte(p + 1 + i) : 0;
+            if (codes > 256)
+              throw error("JPEG Huffman table at byte " + std::to_string(p) + " claims " + std::to_string(codes) +
+                              " codes, more than 256",
+                          name);
+            p += 17 + codes;
           }
-          ++at;
+        }
+        at += std::max<std::size_t>(length, 2);
+        if (marker == 0xDA) {  // entropy-coded data up to the next real marker
+          while (at + 1 < bytes.size()) {
+            if (byte(at) == 0xFF) {
+              const unsigned next = byte(at + 1);
+              if (next != 0x00 && next != 0xFF && !(next >= 0xD0 && next <= 0xD7)) break;
+            }
+            ++at;
+          }
         }
       }
     }
@@ -8480,6 +8506,8 @@ inline bool decoded_as_announced(int w, int h, int c, int width, int height, int
 /// (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA); 16-bit PNGs are rounded to 8 bits.
 /// `name` names the source in error messages.
 inline byte_image decode_image(std::string_view bytes, const std::string& name = "image data") {
+  const std::string cleaned = detail::png_without_empty_idat(bytes);
+  if (!cleaned.empty()) bytes = cleaned;
   int width = 0, height = 0, channels = 0;
   bool sixteen_bit = false;
   const detail::stb_budget_scope budget(detail::check_decodable(bytes, name, width, height, channels, sixteen_bit));
@@ -8500,6 +8528,8 @@ inline byte_image decode_image(std::string_view bytes, const std::string& name =
 /// Decodes an encoded image held in memory to floats in [0, 1] (16-bit PNGs keep their
 /// precision), with the file's channels.
 inline float_image decode_image_float(std::string_view bytes, const std::string& name = "image data") {
+  const std::string cleaned = detail::png_without_empty_idat(bytes);
+  if (!cleaned.empty()) bytes = cleaned;
   int width = 0, height = 0, channels = 0;
   bool sixteen_bit = false;
   const std::size_t limit = detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
@@ -8519,11 +8549,40 @@ inline float_image decode_image_float(std::string_view bytes, const std::string&
   return out;
 }
 
+/// The pixels whose first channel is not zero, as a single-channel image of 1 (foreground) and 0:
+/// how edge and mask images are read. 16-bit images are tested at full precision (a value of 1
+/// out of 65535 counts), 8-bit ones without a float copy.
+inline byte_image decode_image_mask(std::string_view bytes, const std::string& name = "image data") {
+  const std::string cleaned = detail::png_without_empty_idat(bytes);
+  if (!cleaned.empty()) bytes = cleaned;
+  int width = 0, height = 0, channels = 0;
+  bool sixteen_bit = false;
+  (void)detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
+  byte_image mask;
+  if (sixteen_bit) {
+    const float_image full = decode_image_float(bytes, name);
+    mask = byte_image(full.width, full.height, 1, 0);
+    for (std::size_t i = 0; i < mask.data.size(); ++i) mask.data[i] = full.at_index(i, 0) != 0.0f;
+    return mask;
+  }
+  byte_image full = decode_image(bytes, name);
+  if (full.channels == 1) {
+    for (auto& v : full.data) v = v != 0;
+    return full;
+  }
+  mask = byte_image(full.width, full.height, 1, 0);
+  for (std::size_t i = 0; i < mask.data.size(); ++i) mask.data[i] = full.at_index(i, 0) != 0;
+  return mask;
+}
+
 /// Reads an image file (PNG, JPEG, BMP, TGA, PNM) to 8 bits per channel.
 inline byte_image read_image(const std::string& path) { return decode_image(read_file(path), path); }
 
 /// Reads an image file to floats in [0, 1].
 inline float_image read_image_float(const std::string& path) { return decode_image_float(read_file(path), path); }
+
+/// Reads an image file as the 0/1 mask of its first channel's non-zero pixels (decode_image_mask).
+inline byte_image read_image_mask(const std::string& path) { return decode_image_mask(read_file(path), path); }
 
 /// Encodes an 8-bit image (1 to 4 channels) as PNG bytes.
 inline std::string encode_png(const byte_image& img) {
@@ -10669,18 +10728,33 @@ inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
   for (std::size_t i = 0; i < skeleton.data.size(); ++i)
     if (skeleton.data[i]) g.pixels.push_back(std::uint32_t(i));
   const std::size_t n = g.pixels.size();
-  std::vector<std::int32_t> id_of(skeleton.pixel_count(), -1);
-  for (std::size_t k = 0; k < n; ++k) id_of[g.pixels[k]] = std::int32_t(k);
-  const auto& dirs = direction_offsets();
-  auto neighbour_id = [&](std::size_t k, int d) -> std::int32_t {
-    const int x = int(g.pixels[k] % std::uint32_t(W)) + dirs[d][0], y = int(g.pixels[k] / std::uint32_t(W)) + dirs[d][1];
+  // Pixel ids by row (the pixels are sorted, so each row is a sorted run): a lookup is a binary
+  // search within one row, and no image-sized table is allocated and cleared per graph (a dense
+  // 2048^2 skeleton has 125k pixels in 4M).
+  std::vector<std::uint32_t> row_start(std::size_t(H) + 1, 0);
+  for (std::uint32_t p : g.pixels) ++row_start[p / std::uint32_t(W) + 1];
+  for (std::size_t y = 0; y < std::size_t(H); ++y) row_start[y + 1] += row_start[y];
+  auto id_at = [&](int x, int y) -> std::int32_t {
     if (x < 0 || y < 0 || x >= W || y >= H) return -1;
-    return id_of[std::size_t(y) * std::size_t(W) + std::size_t(x)];
+    const auto first = g.pixels.begin() + std::ptrdiff_t(row_start[std::size_t(y)]);
+    const auto last = g.pixels.begin() + std::ptrdiff_t(row_start[std::size_t(y) + 1]);
+    const std::uint32_t target = std::uint32_t(y) * std::uint32_t(W) + std::uint32_t(x);
+    const auto it = std::lower_bound(first, last, target);
+    return it != last && *it == target ? std::int32_t(it - g.pixels.begin()) : -1;
   };
+  auto id_of_pixel = [&](std::uint32_t p) { return id_at(int(p % std::uint32_t(W)), int(p / std::uint32_t(W))); };
+  const auto& dirs = direction_offsets();
+  std::vector<std::int32_t> neighbour_ids(8 * n, -1);
   g.neighbours.assign(n, 0);
-  for (std::size_t k = 0; k < n; ++k)
-    for (int d = 0; d < 8; ++d)
-      if (neighbour_id(k, d) >= 0) g.neighbours[k] |= std::uint8_t(1u << d);
+  for (std::size_t k = 0; k < n; ++k) {
+    const int x = int(g.pixels[k] % std::uint32_t(W)), y = int(g.pixels[k] / std::uint32_t(W));
+    for (int d = 0; d < 8; ++d) {
+      const std::int32_t j = id_at(x + dirs[d][0], y + dirs[d][1]);
+      neighbour_ids[8 * k + std::size_t(d)] = j;
+      if (j >= 0) g.neighbours[k] |= std::uint8_t(1u << d);
+    }
+  }
+  auto neighbour_id = [&](std::size_t k, int d) -> std::int32_t { return neighbour_ids[8 * k + std::size_t(d)]; };
 
   // skan's _mst_junctions: among edges joining two junction pixels keep a minimum spanning tree.
   {
@@ -10795,14 +10869,14 @@ inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
   };
   for (std::size_t node = 0; node < g.nodes.size(); ++node)
     for (std::uint32_t pixel : g.nodes[node].pixels) {
-      const std::size_t k = std::size_t(id_of[pixel]);
+      const std::size_t k = std::size_t(id_of_pixel(pixel));
       for (int d = 0; d < 8; ++d) {
         if (!((g.neighbours[k] >> d) & 1) || ((visited[k] >> d) & 1)) continue;
         const std::size_t j = std::size_t(neighbour_id(k, d));
         if (g.node_of_pixel[j] == std::int32_t(node)) continue;  // inside a junction cluster
         skeleton_branch b = walk(k, d, false);
         b.source = std::int32_t(node);
-        b.target = g.node_of_pixel[std::size_t(id_of[b.pixels.back()])];
+        b.target = g.node_of_pixel[std::size_t(id_of_pixel(b.pixels.back()))];
         g.branches.push_back(std::move(b));
       }
     }
@@ -11203,6 +11277,15 @@ struct skeleton_json_options {
 inline void write_skeleton_json(std::string& out, const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
                                 const std::vector<std::vector<float>>& angles = {}, const json* extra = nullptr,
                                 const skeleton_json_options& options = {}) {
+  {  // one allocation for the whole text: about 16 bytes a pixel (indented), 20 an angle
+    std::size_t pixels = 0, numbers = 0;
+    for (const auto& n : g.nodes) pixels += n.pixels.size();
+    for (const auto& b : g.branches) pixels += b.pixels.size();
+    for (const auto& p : paths) pixels += p.pixels.size();
+    for (const auto& a : angles) numbers += a.size();
+    const std::size_t per_pixel = options.compact ? 10 : options.indent < 0 ? 12 : 16 + 2 * std::size_t(options.indent);
+    out.reserve(out.size() + per_pixel * pixels + 20 * numbers + 200 * (g.nodes.size() + g.branches.size() + paths.size()) + 4096);
+  }
   json_writer w(out, options.indent);
   w.begin_object();
   w.key("width");
@@ -11330,6 +11413,7 @@ struct orientation_path_params {
   double spur_length = 4;                 ///< tip branches shorter than this are pruned first (0: none)
   longest_path_params paths;              ///< which paths are kept
   int window = 3;                         ///< a pixel's direction joins the path points this many steps before and after it
+  bool angle_image = true;                ///< also the per-pixel image of the paths' angles (false: `angle` stays empty)
 };
 
 /// Paths and orientations of a skeleton.
@@ -11379,10 +11463,13 @@ inline orientation_paths extract_orientation_paths(const byte_image& skeleton, c
   out.graph = build_skeleton_graph(clean);
   out.paths = extract_longest_paths(out.graph, params.paths);
   const int W = skeleton.width;
+  out.angles.reserve(out.paths.size());
+  for (const auto& path : out.paths) out.angles.push_back(path_angles(path, W, params.window));
+  if (!params.angle_image) return out;
   std::vector<double> c(skeleton.pixel_count(), 0.0), s(skeleton.pixel_count(), 0.0);
-  for (const auto& path : out.paths) {
-    out.angles.push_back(path_angles(path, W, params.window));
-    const auto& a = out.angles.back();
+  for (std::size_t k = 0; k < out.paths.size(); ++k) {
+    const auto& path = out.paths[k];
+    const auto& a = out.angles[k];
     const std::size_t n = path.closed && path.pixels.size() > 1 ? path.pixels.size() - 1 : path.pixels.size();
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(a[i])) continue;

@@ -120,6 +120,12 @@ TEST_CASE("decompression bomb: a PNG claiming 16384^2 pixels is refused from its
   const std::string dht("\xff\xd8\xff\xc4\x00\x0b\x00\xd8\xff\xee\xee\x89PNG\x0d\xf5\xe5\xff\xb2\xff\xff\xfc\x34", 24);
   const std::string m4 = error_of([&] { geomhair::decode_image(dht, "dht.jpg"); });
   CHECK_MESSAGE(has(m4, "dht.jpg: JPEG Huffman table at byte 6 claims"), m4);
+  // ... also after fill bytes before the start-of-image marker, which stb skips.
+  const std::string filled = "\xff" + dht;
+  CHECK(has(error_of([&] { geomhair::decode_image(filled, "filled.jpg"); }), "filled.jpg: JPEG Huffman table at byte 7 claims"));
+  // ... and after junk between segments, which stb's header parser skips.
+  const std::string junk = std::string("\xff\xd8\xff\xfe\x00\x04" "ab", 8) + "junk" + dht.substr(2);
+  CHECK(has(error_of([&] { geomhair::decode_image(junk, "junk.jpg"); }), "junk.jpg: JPEG Huffman table at byte 16 claims"));
   // A corrupt image's message says what is wrong, never an empty "cannot decode image: ".
   const std::string bad = hostile_test::png_claiming(4, 4, "not zlib data");
   const std::string m2 = error_of([&] { geomhair::decode_image(bad, "bad.png"); });

@@ -24,17 +24,15 @@ int run_skeleton(geomhair_cli::arguments& args) {
   const std::string output = args.output_file("--output", {"json"});
   args.output_file("--skeleton", {"png"});
 
-  // Any non-zero pixel of the first channel is foreground (read as floats, so 16-bit images
-  // keep their small values).
-  const geomhair::float_image file = geomhair::read_image_float(input);
-  geomhair::byte_image binary(file.width, file.height, 1, 0);
-  for (std::size_t i = 0; i < binary.data.size(); ++i) binary.data[i] = file.at_index(i, 0) != 0.0f;
+  // Any non-zero pixel of the first channel is foreground (16-bit images keep their small values).
+  const geomhair::byte_image binary = geomhair::read_image_mask(input);
 
   geomhair::stopwatch clock;
   const geomhair::byte_image skeleton = geomhair::skeletonize(binary);
   const geomhair::skeleton_graph graph = geomhair::build_skeleton_graph(skeleton);
   // Paths as in the paper: small components dropped, spurs pruned, longest continuous paths.
-  const geomhair::orientation_path_params path_params;
+  geomhair::orientation_path_params path_params;
+  path_params.angle_image = false;  // the JSON holds the angles per path, not as an image
   const geomhair::orientation_paths paths = geomhair::extract_orientation_paths(skeleton, path_params);
   const double seconds = clock.seconds();
 

@@ -29,6 +29,7 @@ struct orientation_path_params {
   double spur_length = 4;                 ///< tip branches shorter than this are pruned first (0: none)
   longest_path_params paths;              ///< which paths are kept
   int window = 3;                         ///< a pixel's direction joins the path points this many steps before and after it
+  bool angle_image = true;                ///< also the per-pixel image of the paths' angles (false: `angle` stays empty)
 };
 
 /// Paths and orientations of a skeleton.
@@ -78,10 +79,13 @@ inline orientation_paths extract_orientation_paths(const byte_image& skeleton, c
   out.graph = build_skeleton_graph(clean);
   out.paths = extract_longest_paths(out.graph, params.paths);
   const int W = skeleton.width;
+  out.angles.reserve(out.paths.size());
+  for (const auto& path : out.paths) out.angles.push_back(path_angles(path, W, params.window));
+  if (!params.angle_image) return out;
   std::vector<double> c(skeleton.pixel_count(), 0.0), s(skeleton.pixel_count(), 0.0);
-  for (const auto& path : out.paths) {
-    out.angles.push_back(path_angles(path, W, params.window));
-    const auto& a = out.angles.back();
+  for (std::size_t k = 0; k < out.paths.size(); ++k) {
+    const auto& path = out.paths[k];
+    const auto& a = out.angles[k];
     const std::size_t n = path.closed && path.pixels.size() > 1 ? path.pixels.size() - 1 : path.pixels.size();
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(a[i])) continue;

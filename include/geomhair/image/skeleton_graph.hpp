@@ -129,18 +129,33 @@ inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
   for (std::size_t i = 0; i < skeleton.data.size(); ++i)
     if (skeleton.data[i]) g.pixels.push_back(std::uint32_t(i));
   const std::size_t n = g.pixels.size();
-  std::vector<std::int32_t> id_of(skeleton.pixel_count(), -1);
-  for (std::size_t k = 0; k < n; ++k) id_of[g.pixels[k]] = std::int32_t(k);
-  const auto& dirs = direction_offsets();
-  auto neighbour_id = [&](std::size_t k, int d) -> std::int32_t {
-    const int x = int(g.pixels[k] % std::uint32_t(W)) + dirs[d][0], y = int(g.pixels[k] / std::uint32_t(W)) + dirs[d][1];
+  // Pixel ids by row (the pixels are sorted, so each row is a sorted run): a lookup is a binary
+  // search within one row, and no image-sized table is allocated and cleared per graph (a dense
+  // 2048^2 skeleton has 125k pixels in 4M).
+  std::vector<std::uint32_t> row_start(std::size_t(H) + 1, 0);
+  for (std::uint32_t p : g.pixels) ++row_start[p / std::uint32_t(W) + 1];
+  for (std::size_t y = 0; y < std::size_t(H); ++y) row_start[y + 1] += row_start[y];
+  auto id_at = [&](int x, int y) -> std::int32_t {
     if (x < 0 || y < 0 || x >= W || y >= H) return -1;
-    return id_of[std::size_t(y) * std::size_t(W) + std::size_t(x)];
+    const auto first = g.pixels.begin() + std::ptrdiff_t(row_start[std::size_t(y)]);
+    const auto last = g.pixels.begin() + std::ptrdiff_t(row_start[std::size_t(y) + 1]);
+    const std::uint32_t target = std::uint32_t(y) * std::uint32_t(W) + std::uint32_t(x);
+    const auto it = std::lower_bound(first, last, target);
+    return it != last && *it == target ? std::int32_t(it - g.pixels.begin()) : -1;
   };
+  auto id_of_pixel = [&](std::uint32_t p) { return id_at(int(p % std::uint32_t(W)), int(p / std::uint32_t(W))); };
+  const auto& dirs = direction_offsets();
+  std::vector<std::int32_t> neighbour_ids(8 * n, -1);
   g.neighbours.assign(n, 0);
-  for (std::size_t k = 0; k < n; ++k)
-    for (int d = 0; d < 8; ++d)
-      if (neighbour_id(k, d) >= 0) g.neighbours[k] |= std::uint8_t(1u << d);
+  for (std::size_t k = 0; k < n; ++k) {
+    const int x = int(g.pixels[k] % std::uint32_t(W)), y = int(g.pixels[k] / std::uint32_t(W));
+    for (int d = 0; d < 8; ++d) {
+      const std::int32_t j = id_at(x + dirs[d][0], y + dirs[d][1]);
+      neighbour_ids[8 * k + std::size_t(d)] = j;
+      if (j >= 0) g.neighbours[k] |= std::uint8_t(1u << d);
+    }
+  }
+  auto neighbour_id = [&](std::size_t k, int d) -> std::int32_t { return neighbour_ids[8 * k + std::size_t(d)]; };
 
   // skan's _mst_junctions: among edges joining two junction pixels keep a minimum spanning tree.
   {
@@ -255,14 +270,14 @@ inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
   };
   for (std::size_t node = 0; node < g.nodes.size(); ++node)
     for (std::uint32_t pixel : g.nodes[node].pixels) {
-      const std::size_t k = std::size_t(id_of[pixel]);
+      const std::size_t k = std::size_t(id_of_pixel(pixel));
       for (int d = 0; d < 8; ++d) {
         if (!((g.neighbours[k] >> d) & 1) || ((visited[k] >> d) & 1)) continue;
         const std::size_t j = std::size_t(neighbour_id(k, d));
         if (g.node_of_pixel[j] == std::int32_t(node)) continue;  // inside a junction cluster
         skeleton_branch b = walk(k, d, false);
         b.source = std::int32_t(node);
-        b.target = g.node_of_pixel[std::size_t(id_of[b.pixels.back()])];
+        b.target = g.node_of_pixel[std::size_t(id_of_pixel(b.pixels.back()))];
         g.branches.push_back(std::move(b));
       }
     }

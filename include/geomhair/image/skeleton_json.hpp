@@ -75,6 +75,15 @@ struct skeleton_json_options {
 inline void write_skeleton_json(std::string& out, const skeleton_graph& g, const std::vector<skeleton_path>& paths = {},
                                 const std::vector<std::vector<float>>& angles = {}, const json* extra = nullptr,
                                 const skeleton_json_options& options = {}) {
+  {  // one allocation for the whole text: about 16 bytes a pixel (indented), 20 an angle
+    std::size_t pixels = 0, numbers = 0;
+    for (const auto& n : g.nodes) pixels += n.pixels.size();
+    for (const auto& b : g.branches) pixels += b.pixels.size();
+    for (const auto& p : paths) pixels += p.pixels.size();
+    for (const auto& a : angles) numbers += a.size();
+    const std::size_t per_pixel = options.compact ? 10 : options.indent < 0 ? 12 : 16 + 2 * std::size_t(options.indent);
+    out.reserve(out.size() + per_pixel * pixels + 20 * numbers + 200 * (g.nodes.size() + g.branches.size() + paths.size()) + 4096);
+  }
   json_writer w(out, options.indent);
   w.begin_object();
   w.key("width");

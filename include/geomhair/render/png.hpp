@@ -93,48 +93,48 @@ inline std::size_t check_decodable(std::string_view bytes, const std::string& na
       at += 12 + std::size_t(length);
     }
   }
-  // JPEG: every Huffman table (DHT segment) must hold at most 256 codes, inside its segment;
-  // stb writes a table's code sizes into a 257-entry array unchecked (found by the fuzzer).
-  // Segments are walked as stb walks them: marker, 16-bit length, payload; after a scan header
-  // (SOS) the entropy-coded data runs to the next marker that is not a stuffed 0xFF00 or RSTn.
-  if (bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0xFF &&
-      static_cast<unsigned char>(bytes[1]) == 0xD8) {
+  // JPEG: every Huffman table (DHT segment) must hold at most 256 codes; stb writes a table's
+  // code sizes into a 257-entry array unchecked (found by the fuzzer). Markers are found as stb
+  // finds them, or more: 0xFF fill bytes before a marker code are skipped, bytes between segments
+  // that are not 0xFF are skipped (stb's header parser does so), a segment is its 16-bit length,
+  // and after a scan header (SOS) the entropy-coded data runs to the next 0xFF that is not a
+  // stuffed 0xFF00 or a restart marker.
+  if (bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0xFF) {
     auto byte = [&](std::size_t at) { return static_cast<unsigned>(static_cast<unsigned char>(bytes[at])); };
-    std::size_t at = 2;
-    while (at + 1 < bytes.size()) {
-      if (byte(at) != 0xFF) break;  // not at a marker: stb refuses the file itself
-      const unsigned marker = byte(at + 1);
-      if (marker == 0xFF) {  // fill byte
-        ++at;
-        continue;
-      }
-      if (marker == 0xD8 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {  // no payload
-        at += 2;
-        continue;
-      }
-      if (marker == 0xD9 || at + 4 > bytes.size()) break;  // end of image
-      const std::size_t length = (std::size_t(byte(at + 2)) << 8) | byte(at + 3);
-      if (length < 2) break;
-      if (marker == 0xC4) {  // stb reads the 16 counts even past the segment's end, as here
-        std::size_t p = at + 4;
-        while (p < at + 2 + length) {
-          std::size_t codes = 0;
-          for (std::size_t i = 0; i < 16; ++i) codes += p + 1 + i < bytes.size() ? byte(p + 1 + i) : 0;
-          if (codes > 256)
-            throw error("JPEG Huffman table at byte " + std::to_string(p) + " claims " + std::to_string(codes) +
-                            " codes, more than 256",
-                        name);
-          p += 17 + codes;
-        }
-      }
-      at = at + 2 + length;
-      if (marker == 0xDA) {  // entropy-coded data up to the next real marker
-        while (at + 1 < bytes.size()) {
-          if (byte(at) == 0xFF) {
-            const unsigned next = byte(at + 1);
-            if (next != 0x00 && next != 0xFF && !(next >= 0xD0 && next <= 0xD7)) break;
+    std::size_t at = 0;
+    while (at < bytes.size() && byte(at) == 0xFF) ++at;
+    if (at < bytes.size() && byte(at) == 0xD8) {  // SOI: a JPEG to stb
+      ++at;
+      while (at < bytes.size()) {
+        while (at < bytes.size() && byte(at) != 0xFF) ++at;  // junk between segments
+        while (at < bytes.size() && byte(at) == 0xFF) ++at;  // fill bytes
+        if (at >= bytes.size()) break;
+        const unsigned marker = byte(at++);
+        if (marker == 0xD8 || marker == 0x01 || marker == 0x00 || (marker >= 0xD0 && marker <= 0xD7)) continue;
+        if (marker == 0xD9) break;  // end of image
+        if (at + 2 > bytes.size()) break;
+        const std::size_t length = (std::size_t(byte(at)) << 8) | byte(at + 1);
+        if (marker == 0xC4) {  // stb reads a table's 16 counts even past the segment's end, as here
+          std::size_t p = at + 2;
+          while (p < at + length) {
+            std::size_t codes = 0;
+            for (std::size_t i = 0; i < 16; ++i) codes += p + 1 + i < bytes.size() ? byte(p + 1 + i) : 0;
+            if (codes > 256)
+              throw error("JPEG Huffman table at byte " + std::to_string(p) + " claims " + std::to_string(codes) +
+                              " codes, more than 256",
+                          name);
+            p += 17 + codes;
           }
-          ++at;
+        }
+        at += std::max<std::size_t>(length, 2);
+        if (marker == 0xDA) {  // entropy-coded data up to the next real marker
+          while (at + 1 < bytes.size()) {
+            if (byte(at) == 0xFF) {
+              const unsigned next = byte(at + 1);
+              if (next != 0x00 && next != 0xFF && !(next >= 0xD0 && next <= 0xD7)) break;
+            }
+            ++at;
+          }
         }
       }
     }
@@ -248,11 +248,40 @@ inline float_image decode_image_float(std::string_view bytes, const std::string&
   return out;
 }
 
+/// The pixels whose first channel is not zero, as a single-channel image of 1 (foreground) and 0:
+/// how edge and mask images are read. 16-bit images are tested at full precision (a value of 1
+/// out of 65535 counts), 8-bit ones without a float copy.
+inline byte_image decode_image_mask(std::string_view bytes, const std::string& name = "image data") {
+  const std::string cleaned = detail::png_without_empty_idat(bytes);
+  if (!cleaned.empty()) bytes = cleaned;
+  int width = 0, height = 0, channels = 0;
+  bool sixteen_bit = false;
+  (void)detail::check_decodable(bytes, name, width, height, channels, sixteen_bit);
+  byte_image mask;
+  if (sixteen_bit) {
+    const float_image full = decode_image_float(bytes, name);
+    mask = byte_image(full.width, full.height, 1, 0);
+    for (std::size_t i = 0; i < mask.data.size(); ++i) mask.data[i] = full.at_index(i, 0) != 0.0f;
+    return mask;
+  }
+  byte_image full = decode_image(bytes, name);
+  if (full.channels == 1) {
+    for (auto& v : full.data) v = v != 0;
+    return full;
+  }
+  mask = byte_image(full.width, full.height, 1, 0);
+  for (std::size_t i = 0; i < mask.data.size(); ++i) mask.data[i] = full.at_index(i, 0) != 0;
+  return mask;
+}
+
 /// Reads an image file (PNG, JPEG, BMP, TGA, PNM) to 8 bits per channel.
 inline byte_image read_image(const std::string& path) { return decode_image(read_file(path), path); }
 
 /// Reads an image file to floats in [0, 1].
 inline float_image read_image_float(const std::string& path) { return decode_image_float(read_file(path), path); }
+
+/// Reads an image file as the 0/1 mask of its first channel's non-zero pixels (decode_image_mask).
+inline byte_image read_image_mask(const std::string& path) { return decode_image_mask(read_file(path), path); }
 
 /// Encodes an 8-bit image (1 to 4 channels) as PNG bytes.
 inline std::string encode_png(const byte_image& img) {
