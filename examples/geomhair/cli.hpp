@@ -304,6 +304,14 @@ class arguments {
     return positionals_[i];
   }
 
+  /// The declared options' names, in declaration order (for commands that pass options on).
+  const std::vector<std::string>& declared_options() const { return order_; }
+  /// True when the declared option `name` takes a value.
+  bool takes_value(const std::string& name) const {
+    auto it = specs_.find(name);
+    return it != specs_.end() && it->second.takes_value;
+  }
+
   bool quiet() const { return has("--quiet"); }
   /// A progress display on stderr (silent with --quiet).
   geomhair::progress_bar& progress() {

@@ -19,7 +19,8 @@ void print_overview() {
   for (const auto& [name, c] : geomhair_cli::command_table()) {
     std::string left = "  " + name;
     if (left.size() < 18) left.append(18 - left.size(), ' ');
-    std::printf("%s%s\n", left.c_str(), c.summary.c_str());
+    // The first line of the summary (the rest is for `geomhair <command> --help`).
+    std::printf("%s%s\n", left.c_str(), c.summary.substr(0, c.summary.find('\n')).c_str());
   }
   std::printf("\n`geomhair <command> --help` describes a command's arguments.\n");
 }
