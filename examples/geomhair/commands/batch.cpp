@@ -307,7 +307,8 @@ bool outputs_complete(const scan_plan& p) {
 }
 
 // The canonical settings: options by name (a per-scan value overriding the batch-wide one),
-// the scale, the scalp's bytes and the geomhair version.
+// the scale and the geomhair version (the scalp's bytes are in the input hash; the thread count
+// and --stop-after are not settings of the result).
 std::string canonical_settings(const std::vector<std::string>& tokens, const geomhair_cli::arguments& probe, double scale) {
   std::map<std::string, std::string> merged;
   for (std::size_t i = 0; i < tokens.size(); ++i) {
@@ -322,7 +323,9 @@ std::string canonical_settings(const std::vector<std::string>& tokens, const geo
     merged[name] = value;
   }
   std::string s = std::string("geomhair ") + geomhair::version_string + "; scale " + format_number(scale);
-  for (const auto& [k, v] : merged) s += "; " + k + " " + v;
+  // How often checkpoints are written does not change the outputs.
+  for (const auto& [k, v] : merged)
+    if (k != "--checkpoint-every") s += "; " + k + " " + v;
   return s;
 }
 
@@ -740,6 +743,9 @@ int run_batch_summary(geomhair_cli::arguments& args) {
                 t.at("status").at("interrupted").as_number(), t.at("status").at("running").as_number(),
                 t.at("status").at("pending").as_number(), t.at("strands").as_number(), t.at("seconds").as_number(),
                 t.at("peak_memory_mb_max").as_number());
+    if (t.at("suggested_mem_mb").as_number() > 0)
+      std::printf("memory:   sbatch --mem=%.0fM per task running one scan at a time (largest peak + 25%%)\n",
+                  t.at("suggested_mem_mb").as_number());
     std::printf("summary:  %s/summary.csv, summary.json\npictures: %s/contact_sheet.png\n", outdir.c_str(), outdir.c_str());
   }
   return 0;
@@ -750,12 +756,14 @@ int run_batch_summary(geomhair_cli::arguments& args) {
 geomhair_cli::registrar reg_batch{
     {"batch",
      "INPUTS -o OUTDIR [--shard I/N] [--jobs J] [--threads T] [--scalp MESH] [--scale S] [reconstruct options]",
-     "reconstruct a folder of scans or a CSV manifest (scan, scalp, scale, options, ground_truth), one process per scan:\n"
-     "OUTDIR/<scan>/ gets reconstruct's outputs, summary.csv/.json and contact_sheet.png every scan's row and picture.\n"
-     "A scan done before with the same input and settings is skipped, an interrupted one resumes from its checkpoint,\n"
-     "a failing one does not stop the others. --shard I/N takes every N-th scan from the I-th (0-based), so N\n"
-     "processes (GNU parallel, a Slurm job array: docs/cluster.md) cover the list exactly once. A folder's scans are its\n"
-     ".ply .obj .off files, with <stem>.hair beside one as its ground truth (then F1 is in the summary).",
+     "reconstruct many scans, one child process per scan, in deterministic shards (GNU parallel, Slurm)\n"
+     "INPUTS: a folder (its .ply .obj .off files; <stem>.hair beside a scan is its ground truth: F1 in the summary) or a\n"
+     "CSV manifest (columns scan, scalp, scale, options, ground_truth in that order, or named by a header line).\n"
+     "Each scan goes to OUTDIR/<scan>/ (reconstruct's outputs); OUTDIR/summary.csv, summary.json and contact_sheet.png\n"
+     "list every scan. A scan done before with the same input and settings is skipped, an interrupted one resumes from\n"
+     "its checkpoint, a failing one does not stop the others (exit 1 at the end). --shard I/N takes every N-th scan\n"
+     "from the I-th (0-based): N processes cover the list exactly once (docs/cluster.md). --threads is per scan\n"
+     "(default: the cores shared by the --jobs).",
      batch_impl::run_batch}};
 
 geomhair_cli::registrar reg_batch_summary{

@@ -342,6 +342,8 @@ inline geomhair::json write_summary(const std::string& outdir) {
   totals["strands"] = strands;
   totals["seconds"] = seconds;
   totals["peak_memory_mb_max"] = peak;
+  // A Slurm memory request for one scan at a time: the largest peak + 25%, rounded up to 100 MB.
+  totals["suggested_mem_mb"] = peak > 0 ? std::ceil(peak * 1.25 / 100) * 100 : 0.0;
   geomhair::json summary = geomhair::json::object();
   summary["scans"] = rows;
   summary["totals"] = totals;
