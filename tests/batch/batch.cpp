@@ -196,14 +196,16 @@ TEST_CASE("batch: interrupted scans resume from their checkpoints, a killed batc
     CHECK(report.at("resumed_from_iteration").as_number() == 12);
   }
 
+#ifndef GEOMHAIR_SANITIZED
   // A real kill: the batch is SIGKILLed once its first scan is done (its child dies with it).
+  // (Not under the sanitizers: process handling, not memory, and slow there.)
   const std::string killed = dir / "killed";
   const std::string command = cli + " batch " + (dir / "scans") + " -o " + killed + batch_tiny + " > /dev/null 2>&1 & echo $!";
   std::string pid_text;
   REQUIRE(geomhair_test::run(command, &pid_text) == 0);
   const std::string pid = pid_text.substr(0, pid_text.find_first_of("\r\n"));
   bool first_done = false;
-  for (int i = 0; i < 600 && !first_done; ++i) {
+  for (int i = 0; i < 2400 && !first_done; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     std::error_code ec;
     if (fs::exists(killed + "/scan01/batch_status.json", ec)) {
@@ -232,6 +234,7 @@ TEST_CASE("batch: interrupted scans resume from their checkpoints, a killed batc
     CHECK(status == "done");
   }
   CHECK(attempts(killed + "/scan01", "reconstruct") == 1);
+#endif
 }
 
 TEST_CASE("batch: a broken scan gives a failed row and the others succeed, bad manifest lines name file:line") {
@@ -284,6 +287,9 @@ TEST_CASE("batch: a broken scan gives a failed row and the others succeed, bad m
 }
 
 TEST_CASE("batch: GNU parallel runs the shards") {
+#if defined(GEOMHAIR_SANITIZED)
+  GEOMHAIR_SKIP("process handling, covered by the Release build (slow under the sanitizers)");
+#endif
   if (geomhair_test::run("parallel --version > /dev/null") != 0) GEOMHAIR_SKIP("GNU parallel is not installed (Debian: parallel)");
   const geomhair_test::temp_dir dir("batch_parallel");
   make_scans(dir / "scans", 3, false);
