@@ -303,3 +303,42 @@ TEST_CASE("batch: GNU parallel runs the shards") {
   CHECK_MESSAGE(out.find("3 scans: 3 done") != std::string::npos, out);
   for (int i = 1; i <= 3; ++i) CHECK(attempts(dir / ("out/scan0" + std::to_string(i)), "reconstruct") == 1);
 }
+
+TEST_CASE("batch: a scan whose process crashes gives a failed row naming the signal, and the others finish") {
+#if defined(GEOMHAIR_SANITIZED)
+  GEOMHAIR_SKIP("process handling, covered by the Release build (slow under the sanitizers)");
+#endif
+  const geomhair_test::temp_dir dir("batch_crash");
+  make_scans(dir / "scans", 2, false);
+  // The first scan runs long enough to be caught (400 iterations); its process gets SIGSEGV.
+  geomhair_test::write_text(dir / "manifest.csv", "name,scan,options\ncrash,scans/scan01.ply,--iterations 400 --milestones 300\n"
+                                                  "fine,scans/scan02.ply,\n");
+  std::string pid_text;
+  REQUIRE(geomhair_test::run(cli + " batch " + (dir / "manifest.csv") + " -o " + (dir / "out") + batch_tiny +
+                                 " > /dev/null 2>&1 & echo $!",
+                             &pid_text) == 0);
+  const std::string batch_pid = pid_text.substr(0, pid_text.find_first_of("\r\n"));
+  const std::string child = "pgrep -f '[r]econstruct " + (dir / "scans/scan01.ply") + "'";
+  std::string child_pid;
+  for (int i = 0; i < 2400 && child_pid.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    std::string found;
+    if (geomhair_test::run(child, &found) == 0) child_pid = found.substr(0, found.find_first_of("\r\n"));
+  }
+  REQUIRE(!child_pid.empty());
+  CHECK(geomhair_test::run("kill -SEGV " + child_pid) == 0);
+  // The batch goes on with the other scan and ends.
+  bool ended = false;
+  for (int i = 0; i < 2400 && !ended; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ended = geomhair_test::run("kill -0 " + batch_pid + " 2> /dev/null") != 0;
+  }
+  REQUIRE(ended);
+  const auto rows = csv_rows(dir / "out/summary.csv");
+  REQUIRE(rows.size() == 3);
+  CHECK(rows[1][0] == "crash");
+  CHECK(rows[1][1] == "failed");
+  CHECK_MESSAGE(rows[1].back().find("reconstruct was killed by signal 11") != std::string::npos, rows[1].back());
+  CHECK(rows[2][0] == "fine");
+  CHECK(rows[2][1] == "done");
+}
