@@ -162,6 +162,17 @@ TEST_CASE("batch: two shards cover a folder exactly once, a rerun skips it, batc
                              &out) == 0);
   CHECK(attempts(dir / "out/scan01", "reconstruct") == 2);
   CHECK(status_of(dir / "out/scan01").at("settings").as_string().find("--seed 2") != std::string::npos);
+  // A changed ground truth only re-evaluates (the reconstruction's seconds are kept).
+  const double seconds_before = status_of(dir / "out/scan04").at("seconds").as_number();
+  REQUIRE(geomhair_test::run(cli + " synth --style wavy --seed 99 --strands 300 --length short -o " + (dir / "scans/scan04.hair") +
+                             " --quiet") == 0);
+  REQUIRE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 1/2" + tiny_settings, &out) == 0);
+  CHECK_MESSAGE(out.find("scan04: done") != std::string::npos, out);
+  CHECK_MESSAGE(out.find("(evaluated only)") != std::string::npos, out);
+  CHECK(attempts(dir / "out/scan04", "reconstruct") == 1);
+  CHECK(attempts(dir / "out/scan04", "eval") == 2);
+  CHECK(attempts(dir / "out/scan02", "eval") == 1);
+  CHECK(status_of(dir / "out/scan04").at("seconds").as_number() > seconds_before);
   // batch-summary rebuilds the same files from the scans' records.
   const std::string csv = geomhair_test::read_text(dir / "out/summary.csv");
   const std::string json = geomhair_test::read_text(dir / "out/summary.json");

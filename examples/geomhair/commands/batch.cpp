@@ -597,10 +597,16 @@ int run_batch(geomhair_cli::arguments& args) {
 
   // Writes a scan's final record after its last step (or its first failing one).
   auto conclude = [&](scan_plan& p, bool ok, const std::string& failure) {
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - p.started).count();
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - p.started).count();
+    double peak_mb = std::round(p.peak_kb / 1024.0 * 10) / 10;
+    if (!p.reconstruct) {
+      // Only re-evaluated: the reconstruction's time and memory still count.
+      seconds += batch_records::number_of(p.previous, "seconds", 0);
+      peak_mb = std::max(peak_mb, batch_records::number_of(p.previous, "peak_memory_mb", 0));
+    }
     geomhair::json extra = geomhair::json::object();
     extra["seconds"] = seconds;
-    extra["peak_memory_mb"] = std::round(p.peak_kb / 1024.0 * 10) / 10;
+    extra["peak_memory_mb"] = peak_mb;
     extra["threads"] = threads;
     extra["finished"] = utc_now();
     extra["attempts"] = batch_records::number_of(p.previous, "attempts", 0) + 1;
@@ -647,7 +653,7 @@ int run_batch(geomhair_cli::arguments& args) {
     char line[256];
     if (status == "done")
       std::snprintf(line, sizeof line, "done, %.0f strands, %.1f s, %.0f MB peak%s", batch_records::number_of(extra, "strands", 0),
-                    seconds, p.peak_kb / 1024, p.reconstruct ? "" : " (evaluated only)");
+                    seconds, peak_mb, p.reconstruct ? "" : " (evaluated only)");
     announce(p, status == "done" ? std::string(line) : status + ": " + batch_records::text_of(extra, "error"));
     p.lock.release();
   };
