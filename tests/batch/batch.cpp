@@ -293,6 +293,8 @@ TEST_CASE("batch: a broken scan gives a failed row and the others succeed, bad m
     CHECK_MESSAGE(out.find(message) != std::string::npos, out);
     CHECK_FALSE(fs::exists(dir / "bad_out"));
   }
+  CHECK(geomhair_test::run(cli + " batch " + (dir / "scans/scan01.ply") + " -o " + (dir / "bad_out"), &out) == 1);
+  CHECK_MESSAGE(out.find("scan01.ply: a scan, not a folder of scans or a CSV manifest") != std::string::npos, out);
   CHECK(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "x") + " --shard 2/2", &out) == 2);
   CHECK_MESSAGE(out.find("--shard") != std::string::npos, out);
 }

@@ -134,7 +134,14 @@ void check_scan_options(const std::vector<std::string>& tokens, const std::strin
 // order, or named by a header line (`scan` required; also `name`). '#' lines and blank lines
 // are skipped; relative paths are from the manifest's folder.
 std::vector<scan_entry> read_manifest(const std::string& path) {
+  {
+    const std::string ext = geomhair_cli::lower_extension(path);
+    const auto& meshes = geomhair_cli::mesh_extensions();
+    if (std::find(meshes.begin(), meshes.end(), ext) != meshes.end())
+      throw geomhair::error("a scan, not a folder of scans or a CSV manifest (put it in a folder, or list it in a manifest)", path);
+  }
   const std::string text = geomhair::read_file(path);
+  if (text.find('\0') != std::string::npos) throw geomhair::error("a binary file, not a CSV manifest", path);
   const fs::path base = fs::absolute(fs::path(path)).parent_path();
   std::vector<std::string> columns{"scan", "scalp", "scale", "options", "ground_truth"};
   bool header_seen = false;
