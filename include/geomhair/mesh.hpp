@@ -14,6 +14,7 @@
 #include "mesh/oriented_points_ply.hpp"
 #include "mesh/obj.hpp"
 #include "mesh/off.hpp"
+#include "mesh/mhclo.hpp"
 #include "mesh/read_mesh.hpp"
 #include "mesh/mesh_data.hpp"
 #include "mesh/bounding_box.hpp"

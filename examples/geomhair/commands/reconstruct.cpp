@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <geomhair/mesh/bounding_box.hpp>
+#include <geomhair/mesh/obj.hpp>
 #include <geomhair/mesh/read_mesh.hpp>
 #include <geomhair/recon/reconstruct_run.hpp>
 #include <geomhair/strands/strand_io.hpp>
@@ -25,6 +26,11 @@ void pipeline_print_summary(const geomhair::reconstruct_run_result& r, const geo
               r.strands.num_strands() ? r.strands.num_points() / r.strands.num_strands() : std::size_t(0),
               r.report.at("seconds_total").as_number(), c.at("hair_texels").as_number(), c.at("guides_3d").as_number(),
               c.at("guides_2d").as_number());
+  if (r.report.contains("mode")) {
+    const geomhair::json& m = r.report.at("mode");
+    std::printf("mode %s (%s): %s\n", m.at("mode").as_string().c_str(), m.at("chosen_by").as_string().c_str(),
+                m.at("reason").as_string().c_str());
+  }
   for (const auto& w : r.report.at("warnings").as_array()) std::printf("warning: %s\n", w.as_string().c_str());
   std::printf("strands:  %s/strands.hair, strands.usda, strands.ply\n", o.output_dir.c_str());
   if (o.previews) std::printf("pictures: %s/previews/front.png, side.png, back.png\n", o.output_dir.c_str());
@@ -38,6 +44,8 @@ int run_reconstruct(geomhair_cli::arguments& args) {
   args.value_option("--scale", "S",
                     "multiply the scan's and the scalp's coordinates by S on input (the reconstruction assumes metres; "
                     "e.g. 0.001 for millimetres); the outputs are in the scaled units");
+  args.value_option("--mode", "scan|cards|sculpt",
+                    "what the mesh is (default: detected; hair cards are many thin open strips with UVs, a sculpt one closed surface)");
   recon_cli::declare_options(args);
   if (!args.parse(1, 1)) return 0;
   const std::string scan_path = args.positional(0);
@@ -45,12 +53,23 @@ int run_reconstruct(geomhair_cli::arguments& args) {
   args.require("--output");
   const double scale = args.number("--scale", 1.0, 1e-12, 1e12);
   o.output_dir = args.output_folder("--output");
+  o.mode = args.choice("--mode", {"scan", "cards", "sculpt"}, "auto");
   geomhair::mesh_arrays scan = geomhair::read_mesh(scan_path);
+  // Cards need every corner's own UV: an OBJ whose vertices carry several is read again with
+  // its seams split (for the card detection and the UV flow only; the losses see the welded mesh).
+  geomhair::mesh_arrays textured;
+  if (scan.has_uv() && scan.attribute_conflicts > 0 && geomhair::detail::lower_extension(scan_path) == "obj") {
+    geomhair::obj_read_options ro;
+    ro.split_attribute_seams = true;
+    textured = geomhair::read_obj(scan_path, ro);
+    o.uv_mesh = &textured;
+  }
   geomhair::mesh_arrays scalp;
   if (args.has("--scalp")) scalp = geomhair::read_mesh(args.get("--scalp"));
   if (scale != 1) {
     scan.V *= scale;
     scalp.V *= scale;
+    textured.V *= scale;
   }
   // Said up front too (the report has it as well): a run in the wrong units is wasted minutes.
   if (const std::string w = scan.V.rows() ? geomhair::scan_size_warning(geomhair::bounding_box(scan.V).diagonal()) : std::string();
@@ -73,7 +92,7 @@ int run_reconstruct(geomhair_cli::arguments& args) {
 geomhair_cli::registrar reg_reconstruct{
     {"reconstruct",
      "SCAN -o OUTDIR [--scalp MESH] [--iterations N] [--strands-per-iter K] [--seed S] [--threads T] [--alpha A] [--no-3d] "
-     "[--no-2d] [--resume] [--scale S]",
+     "[--no-2d] [--resume] [--scale S] [--mode scan|cards|sculpt]",
      "reconstruct strands from a colourless hair scan (in metres; see --scale)", run_reconstruct}};
 
 }  // namespace

@@ -40,6 +40,10 @@ struct initial_strand_params {
   double ray_max = 0.15;        ///< the scan must be met within this distance along the root normal
   double layer = 0.08;          ///< a second meeting this soon after the first is the hair's outer side
   double smoothing = 0.95;      ///< of the walk direction that the turn-back test looks at
+  /// The 3D guides are signed root to tip (the UV flow of hair cards): where the nearest guide
+  /// is one of them, the walk goes its way, and the turn-back test is off (the flow knows where
+  /// the tip is).
+  bool directed_3d = false;
 };
 
 /// What the fields and the scan are (non-owning).
@@ -61,7 +65,8 @@ struct initial_strand_report {
 namespace initial_detail {
 
 // The direction of the nearest guide of either field (the nearer one wins), with its distance.
-inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d& p, Eigen::Vector3d& dir, double& dist) {
+inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d& p, Eigen::Vector3d& dir, double& dist,
+                          bool* from_3d = nullptr) {
   bool found = false;
   dist = 1e300;
   for (const orientation_field* f : {c.field_3d, c.field_2d}) {
@@ -72,6 +77,7 @@ inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d
       dist = std::sqrt(d2);
       dir = d;
       found = true;
+      if (from_3d) *from_3d = f == c.field_3d;
     }
   }
   return found;
@@ -115,9 +121,13 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
   while (length < p.max_length * D) {
     Eigen::Vector3d beta = Eigen::Vector3d::Zero();
     double dist = 0;
-    if (!initial_detail::nearest_guide(c, x, beta, dist) || dist > p.guide_radius * D) break;
+    bool from_3d = false;
+    if (!initial_detail::nearest_guide(c, x, beta, dist, &from_3d) || dist > p.guide_radius * D) break;
+    const bool directed = p.directed_3d && from_3d;
     double sign;
-    if (previous.squaredNorm() > 0) {
+    if (directed) {
+      sign = 1;
+    } else if (previous.squaredNorm() > 0) {
       sign = beta.dot(previous) >= 0 ? 1.0 : -1.0;
     } else if (std::abs(beta.dot(up)) > 0.3) {
       sign = beta.dot(up) <= 0 ? 1.0 : -1.0;
@@ -135,7 +145,7 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
     previous = moved / m;
     smooth = p.smoothing * smooth + (1 - p.smoothing) * previous;
     if (smooth.dot(up) < -0.3 * smooth.norm()) went_down = true;
-    if (went_down && smooth.dot(up) > p.turn_back * smooth.norm()) break;
+    if (!directed && went_down && smooth.dot(up) > p.turn_back * smooth.norm()) break;
     line.push_back(next);
     length += m;
     x = next;

@@ -47,6 +47,7 @@
 #include "initial_strands.hpp"
 #include "latent_prior.hpp"
 #include "grid_distance_field.hpp"
+#include "hair_cards.hpp"
 #include "mesh_distance_field.hpp"
 #include "orientation_loss.hpp"
 #include "hair_region.hpp"
@@ -85,6 +86,17 @@ inline std::string scan_size_warning(double diagonal) {
   return buf;
 }
 
+/// Crest lines at a coarser feature scale (sculpts carve locks, not strands): wider fits, more
+/// smoothing of the extremality, longer lines only.
+inline crest_params sculpt_crest_params(crest_params p, double scale) {
+  p.curvature.min_rings = std::max(p.curvature.min_rings, int(std::lround(p.curvature.min_rings * scale)));
+  p.curvature.max_rings = std::max(p.curvature.max_rings, int(std::lround(p.curvature.max_rings * scale)));
+  p.curvature.min_points = std::size_t(double(p.curvature.min_points) * scale * scale);
+  p.smoothing_iterations = std::max(p.smoothing_iterations, int(std::lround(2 * scale)));
+  p.filter.min_length *= scale;
+  return p;
+}
+
 /// Settings of the reconstruction (defaults: see the README's measurements).
 struct reconstruct_params {
   strand_optimizer_params optimizer;
@@ -115,6 +127,13 @@ struct reconstruct_params {
   /// positional encoding; no checkpoints, no initialisation from guides).
   std::string latent_model = "pyramid";
   unet_latent_map_params unet;
+  /// What the scan is (hair_cards.hpp). cards: the 3D guides are the cards' UV flow (`cards`
+  /// must hold the card mesh with UVs), the initial strands follow its root-to-tip sign;
+  /// sculpt: as a scan, with crest lines at `sculpt_crest_scale` times the scan's feature scale.
+  hair_mesh_mode mode = hair_mesh_mode::scan;
+  std::shared_ptr<const mesh_arrays> cards;  ///< mode cards: V, F, UV (seams split)
+  std::size_t card_guide_points = 40000;     ///< UV-flow guide points spread over the cards
+  double sculpt_crest_scale = 2;
 };
 
 /// A named, timed stage.
@@ -153,6 +172,7 @@ struct reconstruction_session {
   std::unique_ptr<latent_map_model> latent_model;  ///< null: the optimiser's own pyramid
   std::unique_ptr<strand_optimizer> optimizer;
   initial_strand_report initial;
+  card_flow cards;  ///< mode cards: the UV flow
   // Bookkeeping.
   std::vector<stage_time> stages;
   std::vector<std::string> warnings;
@@ -285,6 +305,13 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   } else {
     report_progress(progress, "head proxy", 0, 1);
     s.head_fit = fit_head_proxy(*s.distance, s.samples, params.axes, s.diagonal, params.head_fit);
+    if (params.mode == hair_mesh_mode::cards && params.cards && params.cards->has_uv()) {
+      // The cards' root ends are on the scalp: the proxy goes through them.
+      const Eigen::Matrix3d R = params.axes.rotation();
+      const card_flow flow = make_card_flow(params.cards->V, params.cards->F, params.cards->UV, R * s.head_fit.proxy.center,
+                                            params.axes.up);
+      s.counts["proxy_scaled_to_card_roots"] = scale_proxy_to_card_roots(s.head_fit, flow, R);
+    }
     s.scalp = scalp_source::from_proxy(s.head_fit.proxy, params.axes);
     report_progress(progress, "head proxy", 1, 1);
   }
@@ -348,8 +375,19 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   const Eigen::MatrixXd& gV = decimate ? guide_V : s.hair_V;
   const Eigen::MatrixXi& gF = decimate ? guide_F : s.hair_F;
   s.counts["guide_faces"] = std::size_t(gF.rows());
-  if (params.use_3d) {
-    s.guides_3d = crest_line_guides(gV, gF, params.crest, progress);
+  if (params.mode == hair_mesh_mode::cards) {
+    if (!params.cards || !params.cards->has_uv()) throw error("cards mode needs the card mesh with its UVs", "reconstruct");
+    report_progress(progress, "card flow", 0, 1);
+    // The root end of a card is the end nearer the scalp (the centroid of its texels lies inside the head).
+    s.cards = make_card_flow(params.cards->V, params.cards->F, params.cards->UV, s.region_centre, s.up);
+    s.guides_3d = card_flow_guides(s.cards, params.card_guide_points, params.optimizer.seed ^ 0x63617264ULL);
+    s.counts["card_flow"] = s.cards.to_json();
+    if (s.guides_3d.empty()) s.warnings.push_back("the cards' UVs give no direction on any face: no 3D orientation guides");
+    report_progress(progress, "card flow", 1, 1);
+  } else if (params.use_3d) {
+    crest_params cp = params.crest;
+    if (params.mode == hair_mesh_mode::sculpt) cp = sculpt_crest_params(cp, params.sculpt_crest_scale);
+    s.guides_3d = crest_line_guides(gV, gF, cp, progress);
     if (s.guides_3d.empty()) s.warnings.push_back("no crest lines were found on the scan: no 3D orientation guides");
   }
   s.counts["guides_3d"] = s.guides_3d.size();
@@ -409,7 +447,9 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     s.warnings.push_back("the U-Net latent model starts from its initial weights, not from traced strands");
   } else if (params.initialize_from_guides) {
     initial_strand_context ctx{s.distance.get(), s.field_3d.get(), s.field_2d.get(), s.up, s.diagonal};
-    s.initial = initialize_latents(*s.optimizer, s.roots, *s.codec, ctx, params.initial, progress);
+    initial_strand_params ip = params.initial;
+    if (params.mode == hair_mesh_mode::cards) ip.directed_3d = true;
+    s.initial = initialize_latents(*s.optimizer, s.roots, *s.codec, ctx, ip, progress);
   }
   stage("initialise");
 }

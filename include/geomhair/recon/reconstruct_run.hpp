@@ -55,6 +55,14 @@ struct reconstruct_run_options {
   std::string codec_source;           ///< names codec_bytes in errors
   stray_pruning_params pruning;       ///< applied to the decoded strands (enabled: false keeps them all)
   json settings = json::object();     ///< extra settings recorded in the report
+  /// "auto" (classify_hair_mesh decides), "scan", "cards" or "sculpt" (hair_cards.hpp).
+  std::string mode = "auto";
+  /// The scan with every corner's own UV (OBJ seams split), for the card detection and the UV
+  /// flow; null: the scan itself.
+  const mesh_arrays* uv_mesh = nullptr;
+  /// The stray tolerance (× diagonal) in cards mode: cards are single sheets with no inside
+  /// between layers to keep strands in, so strands are cut nearer them.
+  double cards_stray_tolerance = 0.005;
 };
 
 struct reconstruct_run_result {
@@ -164,8 +172,31 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   else codec = std::make_unique<pca_strand_codec>(default_pca_codec());
   const std::string codec_name = codec->name();
 
+  // The mode: what the scan is (hair_cards.hpp), unless the caller says.
+  reconstruct_params params = o.params;
+  const mesh_arrays& textured = o.uv_mesh ? *o.uv_mesh : scan;
+  const hair_mesh_classification kind = classify_hair_mesh(textured);
+  json mode_j = kind.to_json();
+  if (o.mode == "auto") {
+    params.mode = kind.mode;
+    mode_j["chosen_by"] = "auto";
+  } else {
+    params.mode = parse_hair_mesh_mode(o.mode);
+    mode_j["chosen_by"] = "--mode";
+    mode_j["detected"] = hair_mesh_mode_name(kind.mode);
+  }
+  mode_j["mode"] = hair_mesh_mode_name(params.mode);
+  if (params.mode == hair_mesh_mode::cards) {
+    if (!textured.has_uv()) throw error("--mode cards needs a mesh with texture coordinates (its v axis runs along the hair)", "reconstruct");
+    params.cards = std::make_shared<const mesh_arrays>(textured);
+  }
+  // Renders of cards say nothing their texture's v axis does not: the UV flow is the guide.
+  const guide_extractor no_guides;
+  const guide_extractor& extract_2d = params.mode == hair_mesh_mode::cards ? no_guides : o.guides_2d;
+  if (params.mode == hair_mesh_mode::cards) params.use_2d = false;
+
   reconstruction_session s;
-  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), o.guides_2d, o.params, progress);
+  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), extract_2d, params, progress);
   stopwatch clock;
   write_oriented_points_ply(dir + "orientations_3d.ply", s.guides_3d);
   write_oriented_points_ply(dir + "orientations_2d.ply", s.guides_2d);
@@ -240,7 +271,13 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
         return s.scalp.proxy.solid_field(s.scalp.rotation.transpose() * p);
       };
     }
-    result.strands = prune_stray_strands(result.strands, *s.distance, s.diagonal, o.pruning, &pruned, &volume);
+    stray_pruning_params pp = o.pruning;
+    if (params.mode == hair_mesh_mode::cards) {
+      // No inside test: a card's two sides are both outside (the head's inside still counts).
+      volume.tree = nullptr;
+      pp.tolerance = o.cards_stray_tolerance;
+    }
+    result.strands = prune_stray_strands(result.strands, *s.distance, s.diagonal, pp, &pruned, &volume);
     report_progress(progress, "prune strays", 1, 1);
     s.stages.push_back(stage_time{"prune", clock.lap()});
     if (result.strands.empty()) throw error("every decoded strand left the scan's hair volume: nothing to write", "reconstruct");
@@ -278,11 +315,11 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
 
   // Report.
   json report = json::object();
-  json settings = run_detail::params_json(o.params);
+  json settings = run_detail::params_json(params);
   for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
   settings["codec"] = codec_name;
   settings["prune_strays"] = o.pruning.enabled;
-  settings["stray_tolerance"] = o.pruning.tolerance;
+  settings["stray_tolerance"] = params.mode == hair_mesh_mode::cards ? o.cards_stray_tolerance : o.pruning.tolerance;
   settings["latent_model"] = o.params.latent_model;
   settings["prior"] = s.prior ? s.prior->name() : std::string("none");
   report["settings"] = settings;
@@ -326,6 +363,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     scalp_j["closed_share"] = s.head_fit.closed_share;
   }
   report["scalp"] = scalp_j;
+  if (params.mode == hair_mesh_mode::cards) mode_j["card_flow"] = s.cards.to_json();
+  report["mode"] = mode_j;
   {
     json pj = o.pruning.enabled ? pruned.to_json() : json::object();
     pj["enabled"] = o.pruning.enabled;
