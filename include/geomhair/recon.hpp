@@ -13,6 +13,7 @@
 #include "recon/distance_field.hpp"
 #include "recon/flat_adam.hpp"
 #include "recon/guides_2d.hpp"
+#include "recon/guide_agreement.hpp"
 #include "recon/hair_cards.hpp"
 #include "recon/hair_region.hpp"
 #include "recon/initial_strands.hpp"
