@@ -182,7 +182,7 @@ TEST_CASE("hair cards: agreement of strands laid along the cards, and across the
   for (int i = 0; i <= 10; ++i) across.points.row(i) = (a + (b - a) * (i / 10.0)).transpose();
   across.counts = {11};
   const geomhair::card_agreement x = geomhair::measure_card_agreement(across, flow, p);
-  CHECK(x.median_angle_degrees > 85);
+  CHECK(x.median_angle_degrees > 80);  // the card bends a little across its width
   CHECK(x.coverage < 0.05);
 }
 

@@ -51,7 +51,7 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.flag_option("--no-previews", "skip the preview pictures");
   args.flag_option("--no-region-refinement", "keep scalp texels whose ray meets the hair from outside it (skin that sees hair)");
   args.flag_option("--no-prune", "keep decoded strands that leave the scan's hair volume (no stray pruning)");
-  args.value_option("--stray-tolerance", "X", "x diagonal: strand points farther from the scan are strays (default 0.01; cards 0.005)");
+  args.value_option("--stray-tolerance", "X", "x diagonal: strand points farther from the scan are strays (default 0.01)");
   args.value_option("--stop-after", "N", "testing: stop after iteration N as if killed (checkpoint kept, no outputs)");
 }
 
@@ -135,7 +135,6 @@ inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli
   o.pruning.enabled = !args.has("--no-prune");
   p.region_refinement.enabled = !args.has("--no-region-refinement");
   o.pruning.tolerance = args.number("--stray-tolerance", o.pruning.tolerance, 1e-9, 10);
-  if (args.has("--stray-tolerance")) o.cards_stray_tolerance = o.pruning.tolerance;
   p.latent_model = args.choice("--latent-model", {"pyramid", "unet"}, "pyramid");
   o.settings["views_2d"] = g.views;
   o.settings["view_size_2d"] = g.size;

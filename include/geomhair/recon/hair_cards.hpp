@@ -433,13 +433,14 @@ inline oriented_points card_flow_guides(const card_flow& flow, std::size_t count
   return g;
 }
 
-/// The cards' root ends lie on the scalp: scales a fitted head proxy about its centre so that
+/// The cards' root ends lie on the scalp: shrinks a fitted head proxy about its centre so that
 /// the median of the root ends' ellipsoidal radius |(p - c) / r| is 1 (a proxy fitted to cards
 /// sees their overlapping layers as a closed shell and comes out too large). The factor is
-/// kept within [min_factor, max_factor]; returns it.
+/// kept within [min_factor, max_factor]; returns it. It never grows the proxy by default: cards
+/// rooted away from the scalp (a ponytail's, at its tie) would blow it up.
 /// \param R  the canonical frame's rotation (head_axes::rotation; the proxy lives in it)
 inline double scale_proxy_to_card_roots(head_fit_result& fit, const card_flow& flow, const Eigen::Matrix3d& R,
-                                        double min_factor = 0.6, double max_factor = 1.25) {
+                                        double min_factor = 0.6, double max_factor = 1.0) {
   std::vector<double> radius;
   for (std::size_t k = 0; k < flow.cards; ++k) {
     const Eigen::Vector3d p = R.transpose() * flow.root_end[k];

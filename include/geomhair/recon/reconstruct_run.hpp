@@ -60,9 +60,6 @@ struct reconstruct_run_options {
   /// The scan with every corner's own UV (OBJ seams split), for the card detection and the UV
   /// flow; null: the scan itself.
   const mesh_arrays* uv_mesh = nullptr;
-  /// The stray tolerance (× diagonal) in cards mode: cards are single sheets with no inside
-  /// between layers to keep strands in, so strands are cut nearer them.
-  double cards_stray_tolerance = 0.005;
 };
 
 struct reconstruct_run_result {
@@ -271,13 +268,9 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
         return s.scalp.proxy.solid_field(s.scalp.rotation.transpose() * p);
       };
     }
-    stray_pruning_params pp = o.pruning;
-    if (params.mode == hair_mesh_mode::cards) {
-      // No inside test: a card's two sides are both outside (the head's inside still counts).
-      volume.tree = nullptr;
-      pp.tolerance = o.cards_stray_tolerance;
-    }
-    result.strands = prune_stray_strands(result.strands, *s.distance, s.diagonal, pp, &pruned, &volume);
+    // Cards: no inside test, a card's two sides are both outside (the head's inside still counts).
+    if (params.mode == hair_mesh_mode::cards) volume.tree = nullptr;
+    result.strands = prune_stray_strands(result.strands, *s.distance, s.diagonal, o.pruning, &pruned, &volume);
     report_progress(progress, "prune strays", 1, 1);
     s.stages.push_back(stage_time{"prune", clock.lap()});
     if (result.strands.empty()) throw error("every decoded strand left the scan's hair volume: nothing to write", "reconstruct");
@@ -319,7 +312,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
   settings["codec"] = codec_name;
   settings["prune_strays"] = o.pruning.enabled;
-  settings["stray_tolerance"] = params.mode == hair_mesh_mode::cards ? o.cards_stray_tolerance : o.pruning.tolerance;
+  settings["stray_tolerance"] = o.pruning.tolerance;
   settings["latent_model"] = o.params.latent_model;
   settings["prior"] = s.prior ? s.prior->name() : std::string("none");
   report["settings"] = settings;
