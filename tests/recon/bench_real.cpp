@@ -142,7 +142,9 @@ int main(int argc, char** argv) {
       fs::rename(scan_dir + "/scan_units.ply", scan_dir + "/scan.ply");
     }
     fs::remove_all(dir + "/recon");
-    std::string cmd = cli + " reconstruct " + scan_dir + "/scan.ply -o " + dir + "/recon --quiet --threads 2";
+    // --mode scan: these scans include the head (a closed head-and-hair surface, which reconstruct
+    // would otherwise take for a sculpt when no scalp is given); this benchmark measures the scan path.
+    std::string cmd = cli + " reconstruct " + scan_dir + "/scan.ply -o " + dir + "/recon --quiet --threads 2 --mode scan";
     if (d->scale != 1) cmd += " --scale " + fmt(d->scale);
     if (d->scalp) cmd += " --scalp " + data + d->head;
     cmd += recon + d->recon_args + extra;

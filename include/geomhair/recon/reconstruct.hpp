@@ -134,6 +134,7 @@ struct reconstruct_params {
   std::shared_ptr<const mesh_arrays> cards;  ///< mode cards: V, F, UV (seams split)
   std::size_t card_guide_points = 40000;     ///< UV-flow guide points spread over the cards
   double sculpt_crest_scale = 2;
+  double sculpt_lock_radius = 0.015;  ///< × diagonal: sculpt roots need a crest line this near above them
 };
 
 /// A named, timed stage.
@@ -337,7 +338,7 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   s.counts["scalp_texels"] = s.map.valid_count();
   s.counts["hair_texels"] = s.region.count;
   if (s.region.count == 0) throw error("no scalp texel lies under the scan: is the scalp (or the up axis) right?", "reconstruct");
-  {
+  auto make_roots = [&] {
     const std::size_t N = s.region.count;
     s.roots.positions.resize(Eigen::Index(N), 3);
     s.roots.t.resize(Eigen::Index(N), 3);
@@ -364,7 +365,8 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     // Up: the axis given for a proxy; on a user's scalp, the mean normal of the hair region
     // (hair covers the top of the head).
     s.up = scalp ? Eigen::Vector3d(mean_normal.normalized()) : Eigen::Vector3d(params.axes.up.normalized());
-  }
+  };
+  make_roots();
   stage("scalp");
 
   // 5. guides
@@ -404,6 +406,24 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   s.field_2d = std::make_unique<orientation_field>();
   if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d);
   if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d);
+  if (params.mode == hair_mesh_mode::sculpt && !s.field_3d->empty()) {
+    // A sculpt's surface lies all round the proxy, the face and neck too: roots grow only under
+    // carved locks, where a crest line passes near the surface point above the texel.
+    const double r2 = std::pow(params.sculpt_lock_radius * s.diagonal, 2);
+    std::size_t dropped = 0;
+    for (std::size_t t = 0; t < s.map.texels(); ++t) {
+      if (!s.region.hair[t]) continue;
+      const auto i = Eigen::Index(t);
+      const Eigen::Vector3d p = (s.map.roots.row(i) + double(s.region.thickness[t]) * s.map.normals.row(i)).transpose();
+      double d2 = 0;
+      s.field_3d->nearest(p, &d2);
+      if (d2 > r2) s.region.hair[t] = 0, --s.region.count, ++dropped;
+    }
+    s.counts["sculpt_texels_without_locks"] = dropped;
+    if (s.region.count == 0) throw error("no scalp texel lies under a crest line of the sculpt", "reconstruct");
+    s.counts["hair_texels"] = s.region.count;
+    make_roots();
+  }
   if ((params.use_3d || params.use_2d) && s.guides_3d.empty() && s.guides_2d.empty()) {
     s.warnings.push_back("the scan has no hair-like features: strands follow the volume and coverage losses only");
   } else if (params.use_3d || params.use_2d) {

@@ -177,6 +177,12 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   if (o.mode == "auto") {
     params.mode = kind.mode;
     mode_j["chosen_by"] = "auto";
+    // A sculpt has no separate scalp: a closed head-and-hair surface given with its scalp mesh
+    // is a scan of hair on that head (the scalp segments the head away).
+    if (scalp && params.mode == hair_mesh_mode::sculpt) {
+      params.mode = hair_mesh_mode::scan;
+      mode_j["reason"] = kind.reason + "; with a scalp mesh given: a scan of hair on that head";
+    }
   } else {
     params.mode = parse_hair_mesh_mode(o.mode);
     mode_j["chosen_by"] = "--mode";
