@@ -43,7 +43,7 @@ for m in $meshes; do
       # shellcheck disable=SC2086
       "$cli" reconstruct "$cards" -o "$run" --scale 0.1 $quick $mode_option "$@" --quiet >"$run.log" 2>&1 ||
         { echo "reconstruct failed: $run.log" >&2; exit 1; }
-      "$cli" card-eval "$cards" "$run/strands.hair" --scale 0.1 --json "$run/card_eval.json" --quiet >>"$run.log"
+      "$cli" card-eval "$cards" "$run/strands.hair" --scale 0.1 --json "$run/card_eval.json" --quiet --threads 1 >>"$run.log"
       python3 - "$run" "$m" "$placement" "$mode" <<'PY'
 import json, sys
 run, m, placement, mode = sys.argv[1:]
