@@ -55,6 +55,11 @@ struct reconstruct_run_options {
   std::string codec_source;           ///< names codec_bytes in errors
   stray_pruning_params pruning;       ///< applied to the decoded strands (enabled: false keeps them all)
   json settings = json::object();     ///< extra settings recorded in the report
+  /// "auto" (classify_hair_mesh decides), "scan", "cards" or "sculpt" (hair_cards.hpp).
+  std::string mode = "auto";
+  /// The scan with every corner's own UV (OBJ seams split), for the card detection and the UV
+  /// flow; null: the scan itself.
+  const mesh_arrays* uv_mesh = nullptr;
 };
 
 struct reconstruct_run_result {
@@ -164,8 +169,37 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   else codec = std::make_unique<pca_strand_codec>(default_pca_codec());
   const std::string codec_name = codec->name();
 
+  // The mode: what the scan is (hair_cards.hpp), unless the caller says.
+  reconstruct_params params = o.params;
+  const mesh_arrays& textured = o.uv_mesh ? *o.uv_mesh : scan;
+  const hair_mesh_classification kind = classify_hair_mesh(textured);
+  json mode_j = kind.to_json();
+  if (o.mode == "auto") {
+    params.mode = kind.mode;
+    mode_j["chosen_by"] = "auto";
+    // A sculpt has no separate scalp: a closed head-and-hair surface given with its scalp mesh
+    // is a scan of hair on that head (the scalp segments the head away).
+    if (scalp && params.mode == hair_mesh_mode::sculpt) {
+      params.mode = hair_mesh_mode::scan;
+      mode_j["reason"] = kind.reason + "; with a scalp mesh given: a scan of hair on that head";
+    }
+  } else {
+    params.mode = parse_hair_mesh_mode(o.mode);
+    mode_j["chosen_by"] = "--mode";
+    mode_j["detected"] = hair_mesh_mode_name(kind.mode);
+  }
+  mode_j["mode"] = hair_mesh_mode_name(params.mode);
+  if (params.mode == hair_mesh_mode::cards) {
+    if (!textured.has_uv()) throw error("--mode cards needs a mesh with texture coordinates (its v axis runs along the hair)", "reconstruct");
+    params.cards = std::make_shared<const mesh_arrays>(textured);
+  }
+  // Renders of cards say nothing their texture's v axis does not: the UV flow is the guide.
+  const guide_extractor no_guides;
+  const guide_extractor& extract_2d = params.mode == hair_mesh_mode::cards ? no_guides : o.guides_2d;
+  if (params.mode == hair_mesh_mode::cards) params.use_2d = false;
+
   reconstruction_session s;
-  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), o.guides_2d, o.params, progress);
+  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), extract_2d, params, progress);
   stopwatch clock;
   write_oriented_points_ply(dir + "orientations_3d.ply", s.guides_3d);
   write_oriented_points_ply(dir + "orientations_2d.ply", s.guides_2d);
@@ -240,6 +274,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
         return s.scalp.proxy.solid_field(s.scalp.rotation.transpose() * p);
       };
     }
+    // Cards: no inside test, a card's two sides are both outside (the head's inside still counts).
+    if (params.mode == hair_mesh_mode::cards) volume.tree = nullptr;
     result.strands = prune_stray_strands(result.strands, *s.distance, s.diagonal, o.pruning, &pruned, &volume);
     report_progress(progress, "prune strays", 1, 1);
     s.stages.push_back(stage_time{"prune", clock.lap()});
@@ -278,7 +314,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
 
   // Report.
   json report = json::object();
-  json settings = run_detail::params_json(o.params);
+  json settings = run_detail::params_json(params);
   for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
   settings["codec"] = codec_name;
   settings["prune_strays"] = o.pruning.enabled;
@@ -326,6 +362,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     scalp_j["closed_share"] = s.head_fit.closed_share;
   }
   report["scalp"] = scalp_j;
+  if (params.mode == hair_mesh_mode::cards) mode_j["card_flow"] = s.cards.to_json();
+  report["mode"] = mode_j;
   {
     json pj = o.pruning.enabled ? pruned.to_json() : json::object();
     pj["enabled"] = o.pruning.enabled;
