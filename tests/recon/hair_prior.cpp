@@ -9,6 +9,7 @@
 
 #include <geomhair/recon/codec_io.hpp>
 #include <geomhair/recon/hair_prior.hpp>
+#include <geomhair/recon/hair_prompt.hpp>
 #include <geomhair/recon/prior_data.hpp>
 #include <geomhair/recon/prior_train.hpp>
 #include <geomhair/strands/resample_strands.hpp>
@@ -193,3 +194,79 @@ TEST_CASE("the shipped hair prior loads and reproduces its recorded validation f
   const double recorded = -1;  // filled in when the shipped prior is trained
   CHECK(v[0] == doctest::Approx(recorded).epsilon(0.01));
 }
+
+TEST_CASE("hair prompts: keywords to attributes, unknown words reported") {
+  const geomhair::hair_prompt_result a = geomhair::parse_hair_prompt("Long CURLY hair, centre-parted, voluminous!");
+  REQUIRE(a.attributes.size() == std::size_t(geomhair::hair_attribute_count));
+  CHECK(a.attributes[0] == 1.0f);
+  CHECK(a.attributes[2] == 1.0f);
+  CHECK(a.attributes[6] == 0.0f);
+  CHECK(a.attributes[7] == doctest::Approx(1.4));
+  CHECK(a.unknown.empty());
+  const geomhair::hair_prompt_result b = geomhair::parse_hair_prompt("short ponytail with sparkly ribbons");
+  CHECK(b.attributes[0] == 0.0f);
+  CHECK(b.attributes[4] == 1.0f);
+  CHECK(b.attributes[6] == -1.0f);
+  CHECK(b.options.style == geomhair::hairstyle::ponytail);
+  REQUIRE(b.unknown.size() == 2);
+  CHECK(b.unknown[0] == "sparkly");
+  CHECK(b.unknown[1] == "ribbons");
+  const geomhair::hair_prompt_result c = geomhair::parse_hair_prompt("");
+  CHECK(c.attributes == geomhair::hairstyle_attributes(geomhair::hairstyle_options{}));
+}
+
+TEST_CASE("sampling a hair map and decoding it: deterministic, finite, on the proxy's roots") {
+  const geomhair::strand_codec& codec = shipped_codec();
+  geomhair::prior_train_params p = tiny_prior_params();
+  p.stat_maps = 1;
+  const geomhair::prior_train_state s = geomhair::start_prior_training(codec, p);
+  const std::vector<float> attrs = geomhair::parse_hair_prompt("long wavy").attributes;
+  const std::vector<float> a = geomhair::sample_hair_map(s.prior, attrs, 3, 2);
+  CHECK(a == geomhair::sample_hair_map(s.prior, attrs, 3, 2));
+  CHECK(a != geomhair::sample_hair_map(s.prior, attrs, 4, 2));
+  CHECK(a != geomhair::sample_hair_map(s.prior, {}, 3, 2));
+  const geomhair::strand_set strands = geomhair::decode_hair_map(codec, a, 8, 4);
+  REQUIRE(strands.num_strands() == 16);
+  CHECK(strands.points.allFinite());
+  const geomhair::root_frame f = geomhair::prior_data_scalp().frame(0.125, 0.125);
+  CHECK((strands.points.row(0).transpose() - f.root).norm() < 1e-6);
+}
+
+#ifdef GEOMHAIR_CLI
+TEST_CASE("driver: prior-train resumes to the same bytes; reconstruct --prior and sample use the prior") {
+  const geomhair_test::temp_dir dir("hair_prior_driver");
+  const std::string cli = std::string("OMP_WAIT_POLICY=PASSIVE ") + GEOMHAIR_CLI;
+  const std::string tiny = " --steps 4 --size 8 --widths 8,16 --batch 2 --reuse 2 --stat-maps 1 --validate 1 --checkpoint-every 2"
+                           " --seed 3 --quiet --threads 1";
+  std::string out;
+  REQUIRE(geomhair_test::run(cli + " prior-train -o " + (dir / "a.safetensors") + tiny, &out) == 0);
+  CHECK(out.find("held-out relative denoising error") != std::string::npos);
+  const std::string a = geomhair_test::read_text(dir / "a.safetensors");
+  CHECK(!a.empty());
+  // The run left its step-2 checkpoint behind (none is written at the last step): resumed from
+  // it, the same command writes the same bytes (the file records its command, so same path).
+  REQUIRE(std::filesystem::exists(dir / "a.safetensors.ckpt"));
+  std::filesystem::remove(dir / "a.safetensors");
+  REQUIRE(geomhair_test::run(cli + " prior-train -o " + (dir / "a.safetensors") + tiny + " --resume", &out) == 0);
+  CHECK(geomhair_test::read_text(dir / "a.safetensors") == a);
+  // Other settings refuse the checkpoint.
+  CHECK(geomhair_test::run(cli + " prior-train -o " + (dir / "a.safetensors") + tiny + " --resume --lr 0.01 > /dev/null 2>&1") != 0);
+  // reconstruct with the prior: needs its codec; the report names the prior.
+  REQUIRE(geomhair_test::run(cli + " demo --quick --quiet --no-previews --iterations 1 -o " + (dir / "demo")) == 0);
+  const std::string scan = dir / "demo/input/scan.ply";
+  const std::string recon = " --iterations 8 --strands-per-iter 64 --latent-sizes 4,8 --resolution 16 --min-strands 300 --views 2"
+                            " --no-previews --quiet --threads 1 --prior " + (dir / "a.safetensors");
+  CHECK(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "r0") + recon + " > /dev/null 2>&1") == 1);
+  REQUIRE(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "r") + recon + " --codec learned --attributes curliness=1,length=0.5", &out) == 0);
+  const geomhair::json report = geomhair::json::parse(geomhair_test::read_text(dir / "r/report.json"));
+  CHECK(report.at("settings").at("prior").as_string() == dir / "a.safetensors");
+  CHECK(report.at("settings").at("prior_warmup_iterations").as_number() == 1);
+  CHECK(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "r1") + recon + " --codec learned --attributes curls=1 > /dev/null 2>&1") == 2);
+  // sample: text to strands.
+  REQUIRE(geomhair_test::run(cli + " sample --prompt \"long curly hair with glitter\" --steps 2 --resolution 4 --prior " +
+                                 (dir / "a.safetensors") + " -o " + (dir / "s.hair") + " 2>&1", &out) == 0);
+  CHECK(out.find("unknown words ignored: 'glitter'") != std::string::npos);
+  CHECK(out.find("curliness=1") != std::string::npos);
+  CHECK(std::filesystem::file_size(dir / "s.hair") > 0);
+}
+#endif

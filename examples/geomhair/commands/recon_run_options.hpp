@@ -4,6 +4,7 @@
 // geomhair.reconstruct(..., **options) takes exactly the CLI's options with the CLI's checks.
 // Heavy (the whole pipeline): include it only where the reconstruction is compiled.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <sstream>
@@ -47,6 +48,11 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.flag_option("--exact-volume", "exact distances for the volume loss (the same as --volume-grid 0)");
   args.flag_option("--no-init", "start from the mean strand instead of strands traced along the guides");
   args.value_option("--codec", "FILE|pca-v0|learned|default", "strand codec: a codec file (PCA or learned), pca-v0, learned (built in) or default");
+  args.value_option("--prior", "FILE|builtin|none", "hair prior over latent maps (prior-train; needs its codec, e.g. --codec learned): "
+                    "a prior file, builtin (models/hair_prior.safetensors) or none (default)");
+  args.value_option("--prior-weight", "W", "weight of the prior loss (default 0.003, the paper's)");
+  args.value_option("--attributes", "K=V,...", "condition of the prior: length, waviness, curliness, bangs, ponytail, bun, "
+                    "parting, volume (unset: 0; parting 1 side, 0 centre, -1 none); default: unconditional");
   args.value_option("--latent-model", "NAME", "pyramid (free latents, default) or unet (the research code's; slow, no --resume)");
   args.flag_option("--no-previews", "skip the preview pictures");
   args.flag_option("--no-region-refinement", "keep scalp texels whose ray meets the hair from outside it (skin that sees hair)");
@@ -81,6 +87,26 @@ inline std::vector<T> pipeline_list(const geomhair_cli::arguments& args, const s
   return out;
 }
 
+
+/// "k=v,..." → the attribute vector (recon/prior_data.hpp's names; unset entries 0).
+inline std::vector<float> parse_hair_attributes(const std::string& text) {
+  std::vector<float> a(geomhair::hair_attribute_count, 0.0f);
+  const std::vector<std::string>& names = geomhair::hair_attribute_names();
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const std::size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    double v = 0;
+    if (eq == std::string::npos || !geomhair::text_cursor::parse_number(item.substr(eq + 1), v))
+      throw geomhair_cli::usage_error("--attributes: '" + item + "' is not KEY=NUMBER");
+    const auto it = std::find(names.begin(), names.end(), key);
+    if (it == names.end())
+      throw geomhair_cli::usage_error("--attributes: unknown attribute '" + key + "' (known: length, waviness, curliness, bangs, ponytail, bun, parting, volume)");
+    a[std::size_t(it - names.begin())] = float(v);
+  }
+  return a;
+}
 
 inline geomhair::guide_extractor pipeline_guides(int views, int size, const geomhair::head_axes& axes) {
   geomhair::guides_2d_params g;
@@ -131,6 +157,19 @@ inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli
     o.codec_path = c.path;
     o.codec_bytes = c.bytes;
     o.codec_source = c.source;
+  }
+  {
+    const std::string prior = args.get("--prior", "none");
+    if (prior == "builtin") {
+      const auto m = geomhair_cli::embedded_model("hair_prior");
+      if (!m) throw geomhair_cli::usage_error("--prior builtin: this build has no built-in prior (models/hair_prior.safetensors)");
+      o.prior_bytes = std::string(*m);
+      o.prior_source = "builtin hair_prior.safetensors";
+    } else if (prior != "none") {
+      o.prior_path = prior;
+    }
+    q.prior_weight = args.number("--prior-weight", q.prior_weight, 0, 1e6);
+    if (args.has("--attributes")) o.prior_usage.attributes = parse_hair_attributes(args.get("--attributes"));
   }
   o.pruning.enabled = !args.has("--no-prune");
   p.region_refinement.enabled = !args.has("--no-region-refinement");

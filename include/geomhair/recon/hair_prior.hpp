@@ -325,4 +325,67 @@ class diffusion_latent_prior final : public latent_prior {
   int last_phase_ = 0;
 };
 
+/// A latent hair map sampled from the prior: `steps` Euler-ancestral steps along Karras
+/// noise levels (σ 80 → 0.002) with classifier-free guidance `guidance` towards `attributes`
+/// (empty: unconditional). Returns the S×S×C map in the codec's latent units.
+inline std::vector<float> sample_hair_map(const hair_prior& prior, const std::vector<float>& attributes, std::uint64_t seed,
+                                          int steps = 40, double guidance = 4.0) {
+  const int E = hair_attribute_count + 1;
+  const hair_prior_config& cfg = prior.config();
+  diffusion_batch<float> cond = diffusion_batch<float>::Zero(1, E), uncond = diffusion_batch<float>::Zero(1, E);
+  if (!attributes.empty()) {
+    if (int(attributes.size()) != hair_attribute_count) throw error("attribute vector of the wrong size", "sample_hair_map");
+    for (int k = 0; k < hair_attribute_count; ++k) cond(0, k) = attributes[std::size_t(k)];
+    cond(0, hair_attribute_count) = 1.0f;
+  }
+  const std::vector<double> sigmas = karras_sigmas(std::max(1, steps), 0.002, 80.0, 7.0);
+  rng r = rng::stream(seed, 0x73616d70ULL);
+  diffusion_batch<float> x(1, Eigen::Index(prior.features()));
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = float(sigmas.front() * r.normal());
+  const denoiser_function<float> D = prior.denoiser().denoise;
+  const denoiser_function<float> guided = attributes.empty() ? D : classifier_free_guidance<float>(D, uncond, guidance);
+  sample_euler_ancestral(guided, x, sigmas, noise_source(r), attributes.empty() ? uncond : cond);
+  std::vector<float> out(x.data(), x.data() + x.size());
+  prior.denormalise(out.data(), std::size_t(cfg.size) * std::size_t(cfg.size));
+  return out;
+}
+
+/// Strands of a latent hair map on the default head proxy (prior_data_scalp): the map is
+/// looked up bilinearly at the centres of a `resolution`² grid and every texel decoded in its
+/// root frame (metres, Y-up).
+inline strand_set decode_hair_map(const strand_codec& codec, const std::vector<float>& map, int size, int resolution) {
+  const int C = codec.latent_size(), L = codec.points_per_strand();
+  if (map.size() != std::size_t(size) * std::size_t(size) * std::size_t(C)) throw error("map of the wrong size", "decode_hair_map");
+  const ellipsoid_scalp& scalp = prior_data_scalp();
+  const std::size_t T = std::size_t(resolution) * std::size_t(resolution);
+  strand_rows Z(Eigen::Index(T), C), X;
+  std::vector<root_frame> frames(T);
+  Eigen::MatrixXd uv(Eigen::Index(T), 2);
+  for (std::size_t t = 0; t < T; ++t) {
+    const double u = (double(t % std::size_t(resolution)) + 0.5) / resolution, v = (double(t / std::size_t(resolution)) + 0.5) / resolution;
+    uv(Eigen::Index(t), 0) = u;
+    uv(Eigen::Index(t), 1) = v;
+    frames[t] = scalp.frame(u, v);
+    const double fx = std::clamp(u * size - 0.5, 0.0, double(size - 1)), fy = std::clamp(v * size - 0.5, 0.0, double(size - 1));
+    const int x0 = int(fx), y0 = int(fy), x1 = std::min(size - 1, x0 + 1), y1 = std::min(size - 1, y0 + 1);
+    const double ax = fx - x0, ay = fy - y0;
+    for (int c = 0; c < C; ++c) {
+      auto at = [&](int x, int y) { return double(map[(std::size_t(y) * std::size_t(size) + std::size_t(x)) * std::size_t(C) + std::size_t(c)]); };
+      Z(Eigen::Index(t), c) = float((1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x1, y0)) + ay * ((1 - ax) * at(x0, y1) + ax * at(x1, y1)));
+    }
+  }
+  codec.decode(Z, X);
+  strand_set local;
+  local.counts.assign(T, L);
+  local.points.resize(Eigen::Index(T) * L, 3);
+  for (std::size_t t = 0; t < T; ++t)
+    for (int j = 0; j < L; ++j)
+      for (int k = 0; k < 3; ++k) local.points(Eigen::Index(t) * L + j, k) = X(Eigen::Index(t), 3 * j + k);
+  strand_set out = strands_to_world(local, frames);
+  out.root_uv = uv;
+  out.up_axis = 'y';
+  out.meters_per_unit = 1.0;
+  return out;
+}
+
 }  // namespace geomhair

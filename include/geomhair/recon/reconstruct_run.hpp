@@ -35,6 +35,7 @@
 #include "../core/stopwatch.hpp"
 #include "checkpoint.hpp"
 #include "codec_io.hpp"
+#include "hair_prior.hpp"
 #include "pca_codec_io.hpp"
 #include "reconstruct.hpp"
 #include "stray_pruning.hpp"
@@ -53,6 +54,10 @@ struct reconstruct_run_options {
   std::string codec_path;             ///< empty: the embedded codec v0 (or codec_bytes)
   std::string codec_bytes;            ///< a codec file's bytes (used when codec_path is empty)
   std::string codec_source;           ///< names codec_bytes in errors
+  std::string prior_path;             ///< a hair prior file (hair_prior.hpp); empty: prior_bytes or none
+  std::string prior_bytes;            ///< a hair prior file's bytes (used when prior_path is empty)
+  std::string prior_source;           ///< names prior_bytes in errors and in the report
+  hair_prior_usage prior_usage;       ///< schedule and condition of the prior
   stray_pruning_params pruning;       ///< applied to the decoded strands (enabled: false keeps them all)
   json settings = json::object();     ///< extra settings recorded in the report
 };
@@ -164,8 +169,20 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   else codec = std::make_unique<pca_strand_codec>(default_pca_codec());
   const std::string codec_name = codec->name();
 
+  std::unique_ptr<latent_prior> prior;
+  std::string prior_label = "none";
+  if (!o.prior_path.empty() || !o.prior_bytes.empty()) {
+    const std::string source = !o.prior_path.empty() ? o.prior_path : (o.prior_source.empty() ? "prior" : o.prior_source);
+    auto hp = std::make_shared<hair_prior>(!o.prior_path.empty() ? read_hair_prior(o.prior_path) : parse_hair_prior(o.prior_bytes, source));
+    check_prior_codec(*hp, *codec, source);
+    auto dp = std::make_unique<diffusion_latent_prior>(hp, o.prior_usage, o.params.optimizer.iterations);
+    dp->set_name(source);
+    prior_label = source;
+    prior = std::move(dp);
+  }
+
   reconstruction_session s;
-  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), o.guides_2d, o.params, progress);
+  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), o.guides_2d, o.params, progress, std::move(prior));
   stopwatch clock;
   write_oriented_points_ply(dir + "orientations_3d.ply", s.guides_3d);
   write_oriented_points_ply(dir + "orientations_2d.ply", s.guides_2d);
@@ -284,7 +301,13 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   settings["prune_strays"] = o.pruning.enabled;
   settings["stray_tolerance"] = o.pruning.tolerance;
   settings["latent_model"] = o.params.latent_model;
-  settings["prior"] = s.prior ? s.prior->name() : std::string("none");
+  settings["prior"] = prior_label;
+  if (auto* dp = dynamic_cast<const diffusion_latent_prior*>(s.prior.get())) {
+    settings["prior_warmup_iterations"] = dp->schedule().warmup_iterations;
+    json attrs = json::array();
+    for (float a : o.prior_usage.attributes) attrs.push_back(double(a));
+    settings["prior_attributes"] = attrs;
+  }
   report["settings"] = settings;
   json stages = json::object();
   for (const auto& st : s.stages) stages[st.name] = st.seconds;
