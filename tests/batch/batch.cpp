@@ -25,7 +25,15 @@ const std::string cli = GEOMHAIR_CLI;
 
 // Tiny reconstruct settings (about a second a scan in Release); previews are kept for the
 // contact sheet.
-const std::string tiny_settings = " --iterations 24 --milestones 16 --strands-per-iter 96 --latent-sizes 4,8,16 --resolution 24"
+// (Fewer iterations under the sanitizers, where a reconstruction is several times slower.)
+#if defined(GEOMHAIR_SANITIZED)
+const std::string tiny_iterations = " --iterations 8 --milestones 6";
+constexpr int stop_iteration = 4;
+#else
+const std::string tiny_iterations = " --iterations 24 --milestones 16";
+constexpr int stop_iteration = 12;
+#endif
+const std::string tiny_settings = tiny_iterations + " --strands-per-iter 96 --latent-sizes 4,8,16 --resolution 24"
                                   " --min-strands 600 --views 2 --view-size 96 --sample-pool 3000 --checkpoint-every 4 --threads 1";
 const std::string batch_tiny = tiny_settings + " --quiet";
 
@@ -190,7 +198,9 @@ TEST_CASE("batch: interrupted scans resume from their checkpoints, a killed batc
   make_scans(dir / "scans", 3, false);
   std::string out;
   // Every scan stopped after iteration 12 (as if killed there): interrupted, checkpoints kept.
-  REQUIRE_MESSAGE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + batch_tiny + " --stop-after 12", &out) == 0,
+  REQUIRE_MESSAGE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + batch_tiny + " --stop-after " +
+                                         std::to_string(stop_iteration),
+                                     &out) == 0,
                   out);
   for (const auto& [name, status] : status_by_scan(dir / "out/summary.csv")) {
     CAPTURE(name);
@@ -204,7 +214,7 @@ TEST_CASE("batch: interrupted scans resume from their checkpoints, a killed batc
     CAPTURE(name);
     CHECK(status == "done");
     const geomhair::json report = geomhair::json::parse(geomhair_test::read_text(dir / ("out/" + name + "/report.json")));
-    CHECK(report.at("resumed_from_iteration").as_number() == 12);
+    CHECK(report.at("resumed_from_iteration").as_number() == stop_iteration);
   }
 
 #ifndef GEOMHAIR_SANITIZED
