@@ -5,5 +5,5 @@ if(TARGET geomhair_cli AND NOT GEOMHAIR_SANITIZE)
   add_test(NAME batch/slurm_array
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/slurm_array.sh $<TARGET_FILE:geomhair_cli> ${PROJECT_BINARY_DIR}/test-tmp/slurm_array)
   set_tests_properties(batch/slurm_array PROPERTIES LABELS "batch;cluster" SKIP_REGULAR_EXPRESSION "GEOMHAIR_SKIPPED"
-                       TIMEOUT 400 RUN_SERIAL ON)
+                       TIMEOUT 400)
 endif()
