@@ -31,6 +31,9 @@ rm -rf "$work"
 mkdir -p "$work/state" "$work/spool" "$work/munge" || fail "cannot create $work"
 work=$(readlink -f "$work")
 chmod 700 "$work/munge"
+# munge's socket in a short folder of its own (a Unix socket path has at most 107 characters).
+sockets=$(mktemp -d /tmp/geomhair-munge.XXXXXX) || fail "mktemp"
+chmod 755 "$sockets"
 
 cleanup() {
   for pidfile in "$work/slurmd.pid" "$work/slurmctld.pid" "$work/munge/munged.pid"; do
@@ -41,6 +44,7 @@ cleanup() {
       kill -9 "$pid" 2> /dev/null
     fi
   done
+  if [ -n "${sockets:-}" ]; then rm -rf "$sockets"; fi
 }
 trap cleanup EXIT
 trap "exit 1" INT TERM HUP PIPE
@@ -48,7 +52,7 @@ trap "exit 1" INT TERM HUP PIPE
 # munge: its own key and socket, so that no system daemon is touched.
 dd if=/dev/urandom of="$work/munge/munge.key" bs=1024 count=1 2> /dev/null
 chmod 400 "$work/munge/munge.key"
-munged --force --key-file="$work/munge/munge.key" --socket="$work/munge/munge.sock" --pid-file="$work/munge/munged.pid" \
+munged --force --key-file="$work/munge/munge.key" --socket="$sockets/munge.sock" --pid-file="$work/munge/munged.pid" \
   --log-file="$work/munged.log" --seed-file="$work/munge/munged.seed" > "$work/munged.out" 2>&1 ||
   skip "munged does not start here: $(tail -n 1 "$work/munged.out")"
 
@@ -65,7 +69,7 @@ cat > "$work/slurm.conf" << EOF
 ClusterName=geomhairtest
 SlurmctldHost=$node(127.0.0.1)
 AuthType=auth/munge
-AuthInfo=socket=$work/munge/munge.sock
+AuthInfo=socket=$sockets/munge.sock
 CredType=cred/munge
 SlurmUser=root
 SlurmdUser=root
