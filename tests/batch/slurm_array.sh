@@ -7,6 +7,9 @@
 # stops the daemons. Prints GEOMHAIR_SKIPPED and exits 0 when the daemons cannot start here
 # (not root, Slurm or munge not installed, no usable ports).
 set -u
+# The daemons live in /usr/sbin, which a non-login environment may not have on its PATH.
+PATH=$PATH:/usr/sbin:/sbin
+export PATH
 cli=$(readlink -f "$1")
 work=$2
 here=$(cd "$(dirname "$0")" && pwd)
