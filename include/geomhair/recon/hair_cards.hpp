@@ -433,22 +433,33 @@ inline oriented_points card_flow_guides(const card_flow& flow, std::size_t count
   return g;
 }
 
-/// The cards' root ends lie on the scalp: shrinks a fitted head proxy about its centre so that
-/// the median of the root ends' ellipsoidal radius |(p - c) / r| is 1 (a proxy fitted to cards
-/// sees their overlapping layers as a closed shell and comes out too large). The factor is
-/// kept within [min_factor, max_factor]; returns it. It never grows the proxy by default: cards
-/// rooted away from the scalp (a ponytail's, at its tie) would blow it up.
-/// \param R  the canonical frame's rotation (head_axes::rotation; the proxy lives in it)
+/// The cards' root ends lie on the scalp: scales a fitted head proxy about its centre so that
+/// the `quantile` of the root ends' ellipsoidal radius |(p - c) / r| is 1 (a proxy fitted to
+/// cards sees their overlapping layers as a closed shell and comes out too large; one under a
+/// cap hugging the head, as an open scan's, too small). A low quantile: cards rooted away from
+/// the scalp (a ponytail's, at its tie) must not blow it up; and the proxy stays under the
+/// cards: at most `inside_share` of the card vertices may end up inside it. The factor is kept
+/// within [min_factor, max_factor]; returns it.
 inline double scale_proxy_to_card_roots(head_fit_result& fit, const card_flow& flow, const Eigen::Matrix3d& R,
-                                        double min_factor = 0.6, double max_factor = 1.0) {
+                                        double quantile = 0.25, double inside_share = 0.05, double min_factor = 0.6,
+                                        double max_factor = 1.15) {
   std::vector<double> radius;
   for (std::size_t k = 0; k < flow.cards; ++k) {
     const Eigen::Vector3d p = R.transpose() * flow.root_end[k];
     radius.push_back((p - fit.proxy.center).cwiseQuotient(fit.proxy.radii).norm());
   }
   if (radius.empty()) return 1;
-  std::nth_element(radius.begin(), radius.begin() + std::ptrdiff_t(radius.size() / 2), radius.end());
-  const double f = std::clamp(radius[radius.size() / 2], min_factor, max_factor);
+  auto quantile_of = [](std::vector<double>& x, double q) {
+    const std::size_t k = std::min(x.size() - 1, std::size_t(std::clamp(q, 0.0, 1.0) * double(x.size())));
+    std::nth_element(x.begin(), x.begin() + std::ptrdiff_t(k), x.end());
+    return x[k];
+  };
+  std::vector<double> vertex_radius;
+  for (Eigen::Index v = 0; v < flow.V.rows(); ++v)
+    vertex_radius.push_back((R.transpose() * flow.V.row(v).transpose() - fit.proxy.center).cwiseQuotient(fit.proxy.radii).norm());
+  double f = quantile_of(radius, quantile);
+  if (!vertex_radius.empty()) f = std::min(f, quantile_of(vertex_radius, inside_share));
+  f = std::clamp(f, min_factor, max_factor);
   head_proxy& h = fit.proxy;
   const Eigen::Vector3d c = h.center;
   h.radii *= f;
