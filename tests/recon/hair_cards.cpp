@@ -199,3 +199,20 @@ TEST_CASE("hair cards: the MakeHuman meshes are cards, the Demosthenes bust is a
   INFO(s.reason);
   CHECK(s.mode == geomhair::hair_mesh_mode::sculpt);
 }
+
+TEST_CASE("hair cards: a proxy too large for the cards is scaled through their root ends, not past the cards") {
+  // Cards rooted on a sphere of radius 0.1 (hanging_cards: roots at 0.1 out, 0.05 up), a proxy
+  // of radius 0.15 round the origin: shrunk to about the roots' radius.
+  const geomhair::mesh_arrays m = hanging_cards();
+  const geomhair::card_flow flow = geomhair::make_card_flow(m.V, m.F, m.UV, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  geomhair::head_fit_result fit;
+  fit.proxy.center = Eigen::Vector3d::Zero();
+  fit.proxy.radii = Eigen::Vector3d::Constant(0.15);
+  const double f = geomhair::scale_proxy_to_card_roots(fit, flow, Eigen::Matrix3d::Identity());
+  const double root_radius = flow.root_end[0].norm();
+  CHECK(f == doctest::Approx(root_radius / 0.15).epsilon(0.02));
+  CHECK(fit.proxy.radii.x() == doctest::Approx(root_radius).epsilon(0.02));
+  // Too small: grown at most x1.15.
+  fit.proxy.radii = Eigen::Vector3d::Constant(0.05);
+  CHECK(geomhair::scale_proxy_to_card_roots(fit, flow, Eigen::Matrix3d::Identity()) == doctest::Approx(1.15));
+}
