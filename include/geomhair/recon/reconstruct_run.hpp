@@ -182,11 +182,13 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   if (o.mode == "auto") {
     params.mode = kind.mode;
     mode_j["chosen_by"] = "auto";
-    // A sculpt has no separate scalp: a closed head-and-hair surface given with its scalp mesh
-    // is a scan of hair on that head (the scalp segments the head away).
-    if (scalp && params.mode == hair_mesh_mode::sculpt) {
+    // Detection picks cards or a scan. A closed head-and-hair surface is also what a real head
+    // scan is (face and all), so it stays a scan unless the caller asks for a sculpt: the sculpt
+    // path is preliminary, and with a scalp mesh given the scalp segments the head away anyway.
+    if (params.mode == hair_mesh_mode::sculpt) {
       params.mode = hair_mesh_mode::scan;
-      mode_j["reason"] = kind.reason + "; with a scalp mesh given: a scan of hair on that head";
+      mode_j["reason"] = kind.reason + (scalp ? "; with a scalp mesh given: a scan of hair on that head"
+                                              : "; reconstructed as a scan (--mode sculpt for carved hair)");
     }
   } else {
     params.mode = parse_hair_mesh_mode(o.mode);
