@@ -4704,6 +4704,135 @@ inline void write_off(const std::string& path, const mesh_arrays& m) { write_fil
 
 }  // namespace geomhair
 // ---- end geomhair/mesh/off.hpp
+// ---- begin geomhair/mesh/mhclo.hpp
+/// \file mhclo.hpp
+/// MakeHuman's `.mhclo` fitting files: each vertex of a clothes or hair mesh as barycentric
+/// weights of three body vertices plus an offset scaled by the body's size (the `x_scale`,
+/// `y_scale`, `z_scale` lines: two body vertices and the distance between them on the body
+/// the asset was made on), so that the asset follows any body. `fit_mhclo` places it on a body.
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// A parsed .mhclo: per asset vertex three body vertices, their weights and an offset.
+struct mhclo_fit {
+  Eigen::MatrixXi body_vertices;  ///< #V by 3 (a single-vertex row repeats its vertex)
+  Eigen::MatrixXd weights;        ///< #V by 3
+  Eigen::MatrixXd offsets;        ///< #V by 3, in units of the scale references
+  int scale_vertices[3][2] = {{-1, -1}, {-1, -1}, {-1, -1}};  ///< per axis x, y, z: two body vertices
+  double scale_lengths[3] = {1, 1, 1};                        ///< their distance on the reference body
+  std::string obj_file;                                      ///< the asset's mesh, as named in the file
+};
+
+/// Parses a .mhclo file's text (`path` names it in errors).
+inline mhclo_fit parse_mhclo(const std::string& text, const std::string& path) {
+  mhclo_fit m;
+  std::istringstream in(text);
+  std::string line;
+  bool in_verts = false;
+  std::size_t line_no = 0;
+  std::vector<std::array<double, 9>> rows;
+  std::vector<char> single;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string key;
+    if (!(ls >> key) || key[0] == '#') continue;
+    const char c0 = key[0];
+    const bool numeric = (c0 >= '0' && c0 <= '9') || c0 == '-';
+    if (!numeric) {
+      if (key == "verts") in_verts = true;
+      else if (key == "obj_file") ls >> m.obj_file;
+      else if (key == "x_scale" || key == "y_scale" || key == "z_scale") {
+        const int axis = key[0] - 'x';
+        if (!(ls >> m.scale_vertices[axis][0] >> m.scale_vertices[axis][1] >> m.scale_lengths[axis]) ||
+            !(m.scale_lengths[axis] > 0))
+          throw error("line " + std::to_string(line_no) + ": " + key + " needs two vertex indices and a positive length", path);
+      }
+      continue;
+    }
+    if (!in_verts) continue;
+    std::vector<double> values;
+    std::istringstream vs(line);
+    double x = 0;
+    while (vs >> x) values.push_back(x);
+    if (!vs.eof()) throw error("line " + std::to_string(line_no) + ": not a number", path);
+    std::array<double, 9> r{};
+    if (values.size() == 9) {
+      for (int k = 0; k < 9; ++k) r[std::size_t(k)] = values[std::size_t(k)];
+      single.push_back(0);
+    } else if (values.size() == 1) {
+      r = {values[0], values[0], values[0], 1, 0, 0, 0, 0, 0};
+      single.push_back(1);
+    } else {
+      throw error("line " + std::to_string(line_no) + ": a vertex row needs 9 numbers (3 vertices, 3 weights, 3 offsets) or 1",
+                  path);
+    }
+    rows.push_back(r);
+  }
+  if (rows.empty()) throw error("no vertex rows after 'verts'", path);
+  const auto n = Eigen::Index(rows.size());
+  m.body_vertices.resize(n, 3);
+  m.weights.resize(n, 3);
+  m.offsets.resize(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& r = rows[std::size_t(i)];
+    for (int k = 0; k < 3; ++k) {
+      if (r[std::size_t(k)] < 0 || r[std::size_t(k)] != std::floor(r[std::size_t(k)]))
+        throw error("vertex row " + std::to_string(i) + ": body vertex indices must be non-negative integers", path);
+      m.body_vertices(i, k) = int(r[std::size_t(k)]);
+      m.weights(i, k) = r[std::size_t(3 + k)];
+      m.offsets(i, k) = r[std::size_t(6 + k)];
+    }
+  }
+  return m;
+}
+
+inline mhclo_fit read_mhclo(const std::string& path) { return parse_mhclo(read_file(path), path); }
+
+/// The asset's vertices on a body: sum of w_k · body(v_k) + offset · (the body's scale
+/// reference distance / the file's), per axis.
+/// \param body_V  #B by 3 the body's vertices (the base mesh the file names, in its order)
+/// \return #V by 3
+inline Eigen::MatrixXd fit_mhclo(const mhclo_fit& m, const Eigen::MatrixXd& body_V) {
+  const auto nb = body_V.rows();
+  auto check = [&](int v, const char* what) {
+    if (v < 0 || v >= nb)
+      throw error(std::string(what) + " refers to body vertex " + std::to_string(v) + ", the body has " + std::to_string(nb),
+                  "fit_mhclo");
+  };
+  double scale[3] = {1, 1, 1};
+  for (int a = 0; a < 3; ++a) {
+    if (m.scale_vertices[a][0] < 0) continue;
+    check(m.scale_vertices[a][0], "a scale line");
+    check(m.scale_vertices[a][1], "a scale line");
+    scale[a] = std::abs(body_V(m.scale_vertices[a][0], a) - body_V(m.scale_vertices[a][1], a)) / m.scale_lengths[a];
+  }
+  Eigen::MatrixXd V(m.body_vertices.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      check(m.body_vertices(i, k), "a vertex row");
+      p += m.weights(i, k) * body_V.row(m.body_vertices(i, k));
+    }
+    for (int a = 0; a < 3; ++a) p[a] += m.offsets(i, a) * scale[a];
+    V.row(i) = p;
+  }
+  return V;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/mhclo.hpp
 // ---- begin geomhair/mesh/read_mesh.hpp
 /// \file read_mesh.hpp
 /// `read_mesh` / `write_mesh`: mesh files by extension (.obj, .ply, .off; any letter case).
@@ -28981,6 +29110,10 @@ struct initial_strand_params {
   double ray_max = 0.15;        ///< the scan must be met within this distance along the root normal
   double layer = 0.08;          ///< a second meeting this soon after the first is the hair's outer side
   double smoothing = 0.95;      ///< of the walk direction that the turn-back test looks at
+  /// The 3D guides are signed root to tip (the UV flow of hair cards): where the nearest guide
+  /// is one of them, the walk goes its way, and the turn-back test is off (the flow knows where
+  /// the tip is).
+  bool directed_3d = false;
 };
 
 /// What the fields and the scan are (non-owning).
@@ -29002,7 +29135,8 @@ struct initial_strand_report {
 namespace initial_detail {
 
 // The direction of the nearest guide of either field (the nearer one wins), with its distance.
-inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d& p, Eigen::Vector3d& dir, double& dist) {
+inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d& p, Eigen::Vector3d& dir, double& dist,
+                          bool* from_3d = nullptr) {
   bool found = false;
   dist = 1e300;
   for (const orientation_field* f : {c.field_3d, c.field_2d}) {
@@ -29013,6 +29147,7 @@ inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d
       dist = std::sqrt(d2);
       dir = d;
       found = true;
+      if (from_3d) *from_3d = f == c.field_3d;
     }
   }
   return found;
@@ -29056,9 +29191,13 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
   while (length < p.max_length * D) {
     Eigen::Vector3d beta = Eigen::Vector3d::Zero();
     double dist = 0;
-    if (!initial_detail::nearest_guide(c, x, beta, dist) || dist > p.guide_radius * D) break;
+    bool from_3d = false;
+    if (!initial_detail::nearest_guide(c, x, beta, dist, &from_3d) || dist > p.guide_radius * D) break;
+    const bool directed = p.directed_3d && from_3d;
     double sign;
-    if (previous.squaredNorm() > 0) {
+    if (directed) {
+      sign = 1;
+    } else if (previous.squaredNorm() > 0) {
       sign = beta.dot(previous) >= 0 ? 1.0 : -1.0;
     } else if (std::abs(beta.dot(up)) > 0.3) {
       sign = beta.dot(up) <= 0 ? 1.0 : -1.0;
@@ -29076,7 +29215,7 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
     previous = moved / m;
     smooth = p.smoothing * smooth + (1 - p.smoothing) * previous;
     if (smooth.dot(up) < -0.3 * smooth.norm()) went_down = true;
-    if (went_down && smooth.dot(up) > p.turn_back * smooth.norm()) break;
+    if (!directed && went_down && smooth.dot(up) > p.turn_back * smooth.norm()) break;
     line.push_back(next);
     length += m;
     x = next;
@@ -29278,95 +29417,26 @@ class grid_distance_field final : public distance_field {
 
 }  // namespace geomhair
 // ---- end geomhair/recon/grid_distance_field.hpp
-// ---- begin geomhair/recon/mesh_distance_field.hpp
-/// \file mesh_distance_field.hpp
-/// The exact unsigned distance to a triangle mesh (the mesh area's AABB tree) as a
-/// `distance_field`: what the volume loss and the hair-region search use by default.
-///
-/// Batch queries run in blocks of consecutive rows, each query bounded by its distance to the
-/// previous row's closest point (a point of the surface, so the bound is safe): consecutive
-/// points of a strand are close, the bound is tight and the tree search prunes early (about
-/// twice as fast on strands as unbounded queries). The result is the same as unbounded queries.
+// ---- begin geomhair/recon/hair_cards.hpp
+/// \file hair_cards.hpp
+/// Artists' hair meshes. Game hair is made of *hair cards*: many thin open strips whose
+/// texture's v axis runs along the hair, root to tip. A *sculpt* is one closed surface (a
+/// statue, a stylised or generated head); a *scan* is the open shell a scanner sees, segmented
+/// to the hair. This header tells the three apart (`classify_hair_mesh`), takes the strand
+/// directions of cards from their UVs (`card_flow`: per face the 3D direction of increasing
+/// v, signed root to tip per card) and measures how well strands follow cards (`card_agreement`).
 
 #include <algorithm>
-#include <cstddef>
-
-#include <Eigen/Core>
-
-
-
-namespace geomhair {
-
-/// Unsigned distance to a mesh (the tree is built at construction; queries are thread-safe).
-class mesh_distance_field final : public distance_field {
- public:
-  /// \param V  #V by 3 positions, F  #F by 3 triangles (kept only inside the tree)
-  mesh_distance_field(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) : tree_(V, F) {
-    if (tree_.empty()) throw error("a distance field needs at least one triangle", "mesh_distance_field");
-  }
-  double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const override {
-    return tree_.unsigned_distance(q, gradient);
-  }
-  void distances(const point_rows& P, Eigen::VectorXd& D, point_rows* G = nullptr) const override {
-    const std::size_t n = std::size_t(P.rows()), block = 100;
-    D.resize(P.rows());
-    if (G) G->resize(P.rows(), 3);
-    parallel_for(0, (n + block - 1) / block, [&](std::size_t b) {
-      Eigen::Vector3d previous = Eigen::Vector3d::Zero();
-      bool hint = false;
-      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) {
-        const auto r = Eigen::Index(i);
-        const Eigen::Vector3d q = P.row(r).transpose();
-        closest_point_result hit;
-        if (hint) hit = tree_.closest_point(q, (q - previous).squaredNorm() * (1 + 1e-9) + 1e-300);
-        if (hit.face < 0) hit = tree_.closest_point(q);
-        const double d = hit.distance();
-        D[r] = d;
-        if (G) G->row(r) = (d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero()).transpose();
-        previous = hit.point;
-        hint = hit.face >= 0;
-      }
-    }, 1);
-  }
-  const aabb_tree& tree() const { return tree_; }
-
- private:
-  aabb_tree tree_;
-};
-
-}  // namespace geomhair
-// ---- end geomhair/recon/mesh_distance_field.hpp
-// ---- begin geomhair/recon/hair_region.hpp
-/// \file hair_region.hpp
-/// Roots only where hair grows: a refinement of the hair region (scalp_map.hpp) for heads that
-/// are more than a scalp, and the region as a picture.
-///
-/// `find_hair_region` keeps every scalp texel whose normal ray meets the scan within t_max. On a
-/// full head mesh (face, ears, neck, shoulders) that also keeps skin texels that merely *see*
-/// hair: a forehead under bangs, a cheek beside hanging hair, a chin or shoulder under long
-/// hair. What tells them apart is on which side of the hair surface the ray starts. A texel
-/// under hair lies inside the hair volume: its ray *leaves* the volume at the first hit (the
-/// hit face's outward normal points along the ray). A skin texel in the open lies in air: its
-/// ray *enters* the hair (the outward normal faces the ray). `refine_hair_region` drops the
-/// texels whose first hit is an entry, i.e. dot(outward normal, ray) < -`entry_cosine`, unless
-/// all 4 neighbours stay hair (a ray slipping into a groove between wisps).
-///
-/// Outward: a scan's faces are oriented consistently by the mesh layer but not always
-/// outward; the orientation is decided once for the whole scan, from the sign of the
-/// area-weighted sum of dot(face normal, face centroid − head centre) (positive for a surface
-/// around the head with outward normals), and flipped when negative. Texels dropped this way are
-/// counted (`hair_region_refinement`).
-///
-/// `hair_region_picture` paints the scalp map: black off the scalp, grey on the scalp, the
-/// hair region in orange, texels the refinement dropped in blue.
-
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/Geometry>
 
 
 // ---- begin geomhair/recon/scalp_map.hpp
@@ -29682,6 +29752,633 @@ inline hair_region find_hair_region(const hair_map& map, const distance_field& s
 
 }  // namespace geomhair
 // ---- end geomhair/recon/scalp_map.hpp
+
+namespace geomhair {
+
+/// What kind of hair mesh a reconstruction is given.
+enum class hair_mesh_mode { scan, cards, sculpt };
+
+inline const char* hair_mesh_mode_name(hair_mesh_mode m) {
+  return m == hair_mesh_mode::cards ? "cards" : m == hair_mesh_mode::sculpt ? "sculpt" : "scan";
+}
+
+/// Parses "scan", "cards" or "sculpt"; throws otherwise.
+inline hair_mesh_mode parse_hair_mesh_mode(const std::string& name) {
+  if (name == "scan") return hair_mesh_mode::scan;
+  if (name == "cards") return hair_mesh_mode::cards;
+  if (name == "sculpt") return hair_mesh_mode::sculpt;
+  throw error("unknown mode '" + name + "' (scan, cards, sculpt)", "hair mesh mode");
+}
+
+/// Thresholds of `classify_hair_mesh` (defaults: the MakeHuman cards, synthetic scans and the
+/// Demosthenes bust are told apart with wide margins; see tests/recon/hair_cards.cpp).
+struct hair_mesh_classify_params {
+  std::size_t min_card_components = 8;  ///< cards come in many pieces
+  double min_open_area_share = 0.5;     ///< cards: at least this share of the area lies in open components
+  double max_largest_share = 0.5;       ///< cards: no piece holds more than this share of the area
+  /// ... or, whatever the largest piece (a cap under the cards), at least this many thin strips.
+  std::size_t min_strips = 8;
+  /// A textured open shell whose v runs up or down nearly everywhere (a hair cap painted with
+  /// strands) is taken as cards too: |area-weighted mean of sign(dP/dv . up)| at least this.
+  double min_v_coherence = 0.8;
+  /// A component is a strip when it is open and its width, 2·area / boundary length (exact for
+  /// a long rectangle), is at most this share of its bounding-box diagonal (reported only).
+  double max_strip_width_ratio = 0.3;
+  /// Sculpt: one surface (its largest component at least this share of the area) round a solid
+  /// (a head under the hair), not a hair layer (a scan's, closed by the marching cubes that made
+  /// it, or the open cap a scanner sees): the median depth along the inward normal to the
+  /// surface's other side (a ray that leaves the mesh: 0) is at least `min_solid_depth` x diagonal.
+  double min_sculpt_largest_share = 0.8;
+  /// Sculpt: the largest component's boundary is at most this long relative to the square
+  /// root of its area (a bust's cut base: 0.7; a hair cap's rim round the face: 2 or more).
+  double max_sculpt_boundary_ratio = 1.2;
+  double min_solid_depth = 0.15;
+  std::size_t depth_samples = 400;
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+};
+
+/// The kind of a hair mesh and the figures it was judged on.
+struct hair_mesh_classification {
+  hair_mesh_mode mode = hair_mesh_mode::scan;
+  std::string reason;
+  std::size_t components = 0;       ///< connected through shared vertices (faces only)
+  std::size_t strip_components = 0;
+  double strip_area_share = 0;      ///< of the total area
+  double open_area_share = 0;       ///< in components with a boundary
+  double largest_share = 0;         ///< the largest component's share of the area
+  double boundary_ratio = 0;        ///< boundary length / sqrt(area)
+  double largest_boundary_ratio = 0;  ///< the same of the largest component
+  double v_coherence = 0;           ///< see hair_mesh_classify_params::min_v_coherence (0 without UVs)
+  double solid_depth = -1;          ///< median inward depth / diagonal (-1: not measured)
+  bool has_uv = false;
+
+  json to_json() const {
+    json j = json::object();
+    j["mode"] = hair_mesh_mode_name(mode);
+    j["reason"] = reason;
+    j["components"] = components;
+    j["strip_components"] = strip_components;
+    j["strip_area_share"] = strip_area_share;
+    j["open_area_share"] = open_area_share;
+    j["largest_share"] = largest_share;
+    j["boundary_ratio"] = boundary_ratio;
+    j["largest_boundary_ratio"] = largest_boundary_ratio;
+    j["v_coherence"] = v_coherence;
+    j["solid_depth"] = solid_depth;
+    j["has_uv"] = has_uv;
+    return j;
+  }
+};
+
+namespace cards_detail {
+
+constexpr double degrees_per_radian = 57.29577951308232;
+
+// Per face the lengths of its edges that no other face shares (boundary edges).
+inline std::vector<double> boundary_length_per_face(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  std::vector<std::pair<std::pair<int, int>, int>> edges;  // (sorted edge, face)
+  edges.reserve(std::size_t(F.rows()) * 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      int a = F(f, k), b = F(f, (k + 1) % 3);
+      if (a > b) std::swap(a, b);
+      edges.push_back({{a, b}, int(f)});
+    }
+  std::sort(edges.begin(), edges.end());
+  std::vector<double> out(std::size_t(F.rows()), 0.0);
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+    if (j - i == 1) {
+      const auto& e = edges[i].first;
+      out[std::size_t(edges[i].second)] += (V.row(e.first) - V.row(e.second)).norm();
+    }
+    i = j;
+  }
+  return out;
+}
+
+inline double triangle_area(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Eigen::Index f) {
+  const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+  return 0.5 * (b - a).cross(c - a).norm();
+}
+
+// The median depth of a closed surface along its inward normals (to the first surface met,
+// sphere tracing the unsigned distance), over `count` samples, relative to the diagonal.
+inline double median_inward_depth(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, std::size_t count) {
+  const double D = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  if (!(D > 0)) return 0;
+  // Inward: against the normals when the signed volume is positive (outward orientation).
+  double volume = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    volume += a.dot(b.cross(c));
+  }
+  const double inward = volume >= 0 ? -1 : 1;
+  const aabb_tree tree(V, F);
+  const surface_samples s = sample_surface(V, F, count, 0x6465707468ULL);
+  std::vector<double> depth(std::size_t(s.positions.rows()), 0.0);
+  const double eps = 1e-4 * D, start = 2e-3 * D;
+  parallel_for(0, depth.size(), [&](std::size_t i) {
+    const Eigen::Vector3d o = s.positions.row(Eigen::Index(i)).transpose();
+    const Eigen::Vector3d d = inward * s.normals.row(Eigen::Index(i)).transpose();
+    double t = start;
+    for (int step = 0; step < 400 && t <= D; ++step) {
+      const double r = tree.unsigned_distance(o + t * d);
+      if (r < eps) {
+        depth[i] = t / D;
+        return;
+      }
+      t += r;
+    }
+  }, 16);
+  std::nth_element(depth.begin(), depth.begin() + std::ptrdiff_t(depth.size() / 2), depth.end());
+  return depth.empty() ? 0 : depth[depth.size() / 2];
+}
+
+}  // namespace cards_detail
+
+/// Components of a triangle mesh and, per face, its component (faces that share a vertex are
+/// connected). Returns the number of components.
+inline std::size_t face_components_by_vertex(const Eigen::MatrixXi& F, std::size_t vertex_count, std::vector<int>& face_component) {
+  std::vector<int> vc;
+  vertex_components(F, vertex_count, vc);
+  // Renumber the components that have faces 0, 1, ... in the order of their first face.
+  std::vector<int> renumber(vertex_count, -1);
+  int n = 0;
+  face_component.assign(std::size_t(F.rows()), -1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    int& r = renumber[std::size_t(vc[std::size_t(F(f, 0))])];
+    if (r < 0) r = n++;
+    face_component[std::size_t(f)] = r;
+  }
+  return std::size_t(n);
+}
+
+/// dP/dv of a triangle (positions a, b, c with texture coordinates ta, tb, tc); false when the
+/// texture triangle is degenerate.
+inline bool uv_v_derivative(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, const Eigen::Vector2d& ta,
+                            const Eigen::Vector2d& tb, const Eigen::Vector2d& tc, Eigen::Vector3d& dPdv) {
+  // [e1 e2] = [Pu Pv] [d1 d2]: solve the 2x2 Jacobian for Pv.
+  const Eigen::Vector3d e1 = b - a, e2 = c - a;
+  const Eigen::Vector2d d1 = tb - ta, d2 = tc - ta;
+  const double det = d1.x() * d2.y() - d2.x() * d1.y();
+  const double scale = d1.squaredNorm() * d2.squaredNorm();
+  if (!(std::abs(det) > 1e-12 * std::sqrt(scale)) || !(scale > 0)) return false;
+  dPdv = (d1.x() * e2 - d2.x() * e1) / det;
+  return dPdv.allFinite() && dPdv.squaredNorm() > 0;
+}
+
+/// Tells cards, a scan and a sculpt apart (see hair_mesh_classify_params).
+/// \param V   #V by 3 positions
+/// \param F   #F by 3 triangles
+/// \param UV  #V by 2 texture coordinates, or empty (no UVs: never cards)
+inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                                                   const hair_mesh_classify_params& p = {}) {
+  hair_mesh_classification c;
+  c.has_uv = UV.rows() == V.rows() && UV.rows() > 0 && UV.cols() == 2;
+  if (F.rows() == 0) {
+    c.reason = "no faces";
+    return c;
+  }
+  std::vector<int> comp;
+  c.components = face_components_by_vertex(F, std::size_t(V.rows()), comp);
+  const std::vector<double> border = cards_detail::boundary_length_per_face(V, F);
+  std::vector<double> area(c.components, 0.0), length(c.components, 0.0);
+  std::vector<Eigen::Vector3d> lo(c.components, Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity())),
+      hi(c.components, Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity()));
+  double total_area = 0, total_border = 0, up_area = 0, down_area = 0;
+  const Eigen::Vector3d up = p.up.normalized();
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const std::size_t k = std::size_t(comp[std::size_t(f)]);
+    const double a = cards_detail::triangle_area(V, F, f);
+    area[k] += a;
+    length[k] += border[std::size_t(f)];
+    total_area += a;
+    total_border += border[std::size_t(f)];
+    for (int j = 0; j < 3; ++j) {
+      lo[k] = lo[k].cwiseMin(V.row(F(f, j)).transpose());
+      hi[k] = hi[k].cwiseMax(V.row(F(f, j)).transpose());
+    }
+    Eigen::Vector3d d;
+    if (c.has_uv && uv_v_derivative(V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose(),
+                                    UV.row(F(f, 0)).transpose(), UV.row(F(f, 1)).transpose(), UV.row(F(f, 2)).transpose(), d))
+      (d.dot(up) >= 0 ? up_area : down_area) += a;
+  }
+  double strip_area = 0, open_area = 0, largest = 0;
+  for (std::size_t k = 0; k < c.components; ++k) {
+    if (area[k] > largest) largest = area[k], c.largest_boundary_ratio = length[k] / std::sqrt(area[k]);
+    if (!(length[k] > 0)) continue;
+    open_area += area[k];
+    const double width = 2 * area[k] / length[k], extent = (hi[k] - lo[k]).norm();
+    if (extent > 0 && width <= p.max_strip_width_ratio * extent) ++c.strip_components, strip_area += area[k];
+  }
+  const double A = total_area > 0 ? total_area : 1;
+  c.strip_area_share = strip_area / A;
+  c.open_area_share = open_area / A;
+  c.largest_share = largest / A;
+  c.boundary_ratio = total_border / std::sqrt(A);
+  c.v_coherence = c.has_uv ? std::abs(up_area - down_area) / A : 0;
+  char buf[400];
+  if (c.has_uv && c.components >= p.min_card_components && c.open_area_share >= p.min_open_area_share &&
+      (c.largest_share <= p.max_largest_share || c.strip_components >= p.min_strips)) {
+    c.mode = hair_mesh_mode::cards;
+    std::snprintf(buf, sizeof buf,
+                  "%zu components with UVs, the largest %.0f%% of the area, %.0f%% of it open (%zu thin strips): hair cards",
+                  c.components, 100 * c.largest_share, 100 * c.open_area_share, c.strip_components);
+  } else if (c.has_uv && c.open_area_share >= p.min_open_area_share && c.v_coherence >= p.min_v_coherence) {
+    c.mode = hair_mesh_mode::cards;
+    std::snprintf(buf, sizeof buf,
+                  "an open surface with UVs whose v runs along the up axis nearly everywhere (coherence %.2f): a textured hair "
+                  "shell, taken as cards",
+                  c.v_coherence);
+  } else if (c.largest_share >= p.min_sculpt_largest_share && c.largest_boundary_ratio <= p.max_sculpt_boundary_ratio &&
+             (c.solid_depth = cards_detail::median_inward_depth(V, F, p.depth_samples)) >= p.min_solid_depth) {
+    c.mode = hair_mesh_mode::sculpt;
+    std::snprintf(buf, sizeof buf,
+                  "one surface (%.0f%% of the area, boundary %.3g x sqrt(area)) round a solid (median inward depth %.2f x "
+                  "diagonal): a sculpt",
+                  100 * c.largest_share, c.largest_boundary_ratio, c.solid_depth);
+  } else {
+    c.mode = hair_mesh_mode::scan;
+    std::snprintf(buf, sizeof buf,
+                  "%zu components, the largest %.0f%% of the area (boundary %.3g x sqrt(area)), median inward depth %.2f x "
+                  "diagonal, %s: a hair layer, a scan",
+                  c.components, 100 * c.largest_share, c.largest_boundary_ratio, c.solid_depth,
+                  c.has_uv ? "UVs not along the hair" : "no UVs");
+  }
+  c.reason = buf;
+  return c;
+}
+
+inline hair_mesh_classification classify_hair_mesh(const mesh_arrays& m, const hair_mesh_classify_params& p = {}) {
+  return classify_hair_mesh(m.V, m.F, m.has_uv() ? m.UV : Eigen::MatrixXd(), p);
+}
+
+/// Settings of `card_flow`.
+struct card_flow_params {
+  /// A card's root is the end (lowest or highest v) nearer the head centre when the two ends'
+  /// distances to it differ by more than this share of the card's length; otherwise the card
+  /// takes the convention most decided cards share (or, with none, the higher end along up).
+  double decided_share = 0.15;
+  double end_share = 0.1;  ///< the ends: vertices within this share of the card's v range of its min or max
+};
+
+/// The UV flow of cards: per face the unit 3D direction of increasing texture v, dP/dv (the
+/// tangent of the texture's u = const lines, along which the painted hair runs), signed root
+/// to tip per card.
+struct card_flow {
+  Eigen::MatrixXd V;                    ///< #V by 3 the card mesh
+  Eigen::MatrixXi F;                    ///< #F by 3
+  Eigen::MatrixXd directions;           ///< #F by 3 unit root-to-tip directions (zero where the UVs are degenerate)
+  std::vector<char> valid;              ///< #F: the face has a direction
+  std::vector<int> card;                ///< #F: its card (component)
+  std::vector<char> root_at_high_v;     ///< per card: v decreases from root to tip
+  std::vector<char> decided;            ///< per card: the head centre told its root end
+  std::vector<Eigen::Vector3d> root_end, tip_end;  ///< per card: mean positions of its ends
+  std::size_t cards = 0;
+  std::size_t root_at_high_v_count = 0;  ///< cards whose root is their high-v end
+  std::size_t decided_count = 0;
+
+  json to_json() const {
+    json j = json::object();
+    j["cards"] = cards;
+    std::size_t faces = 0;
+    for (char v : valid) faces += v ? 1 : 0;
+    j["faces_with_flow"] = faces;
+    j["faces"] = std::size_t(F.rows());
+    j["cards_root_at_high_v"] = root_at_high_v_count;
+    j["cards_decided_by_head_distance"] = decided_count;
+    return j;
+  }
+};
+
+/// The UV flow of a card mesh (see card_flow).
+/// \param V, F, UV   the cards (#V by 3, #F by 3, #V by 2; seams split so that each corner's UV is its own)
+/// \param head_centre  a point inside the head (the root ends are nearer it)
+/// \param up         the up axis (ties: the higher end is the root)
+inline card_flow make_card_flow(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                                const Eigen::Vector3d& head_centre, const Eigen::Vector3d& up, const card_flow_params& p = {}) {
+  if (UV.rows() != V.rows() || UV.cols() != 2) throw error("the cards have no per-vertex texture coordinates", "card_flow");
+  card_flow out;
+  out.V = V;
+  out.F = F;
+  out.cards = face_components_by_vertex(F, std::size_t(V.rows()), out.card);
+  const std::size_t C = out.cards, nF = std::size_t(F.rows());
+  out.directions = Eigen::MatrixXd::Zero(F.rows(), 3);
+  out.valid.assign(nF, 0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    Eigen::Vector3d d;
+    if (uv_v_derivative(V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose(), UV.row(F(f, 0)).transpose(),
+                        UV.row(F(f, 1)).transpose(), UV.row(F(f, 2)).transpose(), d)) {
+      out.directions.row(f) = d.normalized().transpose();
+      out.valid[std::size_t(f)] = 1;
+    }
+  }
+  // The ends of each card: its vertices near its lowest and highest v.
+  std::vector<double> vmin(C, std::numeric_limits<double>::infinity()), vmax(C, -std::numeric_limits<double>::infinity());
+  std::vector<int> vertex_card(std::size_t(V.rows()), -1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) vertex_card[std::size_t(F(f, k))] = out.card[std::size_t(f)];
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    const int c = vertex_card[std::size_t(v)];
+    if (c < 0) continue;
+    vmin[std::size_t(c)] = std::min(vmin[std::size_t(c)], UV(v, 1));
+    vmax[std::size_t(c)] = std::max(vmax[std::size_t(c)], UV(v, 1));
+  }
+  std::vector<Eigen::Vector3d> low(C, Eigen::Vector3d::Zero()), high(C, Eigen::Vector3d::Zero());
+  std::vector<double> nlow(C, 0), nhigh(C, 0);
+  std::vector<Eigen::Vector3d> lo(C, Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity())),
+      hi(C, Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity()));
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    const int c = vertex_card[std::size_t(v)];
+    if (c < 0) continue;
+    const std::size_t k = std::size_t(c);
+    const double range = vmax[k] - vmin[k], t = UV(v, 1);
+    const Eigen::Vector3d x = V.row(v).transpose();
+    lo[k] = lo[k].cwiseMin(x);
+    hi[k] = hi[k].cwiseMax(x);
+    if (t <= vmin[k] + p.end_share * range) low[k] += x, nlow[k] += 1;
+    if (t >= vmax[k] - p.end_share * range) high[k] += x, nhigh[k] += 1;
+  }
+  out.root_at_high_v.assign(C, 0);
+  out.decided.assign(C, 0);
+  out.root_end.assign(C, Eigen::Vector3d::Zero());
+  out.tip_end.assign(C, Eigen::Vector3d::Zero());
+  std::size_t vote_high = 0, vote_low = 0;
+  for (std::size_t k = 0; k < C; ++k) {
+    if (nlow[k] > 0) low[k] /= nlow[k];
+    if (nhigh[k] > 0) high[k] /= nhigh[k];
+    const double length = std::max((high[k] - low[k]).norm(), 1e-12 * ((hi[k] - lo[k]).norm() + 1));
+    const double dl = (low[k] - head_centre).norm(), dh = (high[k] - head_centre).norm();
+    if (std::abs(dl - dh) > p.decided_share * length) {
+      out.decided[k] = 1;
+      out.root_at_high_v[k] = dh < dl ? 1 : 0;
+      (dh < dl ? vote_high : vote_low) += 1;
+    }
+  }
+  for (std::size_t k = 0; k < C; ++k) {
+    if (!out.decided[k]) {
+      if (vote_high + vote_low > 0) out.root_at_high_v[k] = vote_high >= vote_low ? 1 : 0;
+      else out.root_at_high_v[k] = high[k].dot(up) >= low[k].dot(up) ? 1 : 0;
+    }
+    out.root_end[k] = out.root_at_high_v[k] ? high[k] : low[k];
+    out.tip_end[k] = out.root_at_high_v[k] ? low[k] : high[k];
+    out.root_at_high_v_count += out.root_at_high_v[k] ? 1 : 0;
+    out.decided_count += out.decided[k] ? 1 : 0;
+  }
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    if (out.root_at_high_v[std::size_t(out.card[std::size_t(f)])]) out.directions.row(f) *= -1;
+  return out;
+}
+
+/// Orientation guides from the UV flow: `count` points spread over the cards by area, each with
+/// its face's root-to-tip direction (line id: the card).
+inline oriented_points card_flow_guides(const card_flow& flow, std::size_t count, std::uint64_t seed = 1) {
+  oriented_points g;
+  const surface_samples s = sample_surface(flow.V, flow.F, count, seed);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < s.positions.rows(); ++i)
+    if (flow.valid[std::size_t(s.faces[i])]) keep.push_back(i);
+  const auto n = Eigen::Index(keep.size());
+  g.positions.resize(n, 3);
+  g.directions.resize(n, 3);
+  g.weights = Eigen::VectorXd::Ones(n);
+  g.line_ids.resize(std::size_t(n));
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const Eigen::Index i = keep[std::size_t(r)];
+    g.positions.row(r) = s.positions.row(i);
+    g.directions.row(r) = flow.directions.row(s.faces[i]);
+    g.line_ids[std::size_t(r)] = flow.card[std::size_t(s.faces[i])];
+  }
+  return g;
+}
+
+/// The cards' root ends lie on the scalp: scales a fitted head proxy about its centre so that
+/// the `quantile` of the root ends' ellipsoidal radius |(p - c) / r| is 1 (a proxy fitted to
+/// cards sees their overlapping layers as a closed shell and comes out too large; one under a
+/// cap hugging the head, as an open scan's, too small). A low quantile: cards rooted away from
+/// the scalp (a ponytail's, at its tie) must not blow it up; and the proxy stays under the
+/// cards: at most `inside_share` of the card vertices may end up inside it. The factor is kept
+/// within [min_factor, max_factor]; returns it.
+inline double scale_proxy_to_card_roots(head_fit_result& fit, const card_flow& flow, const Eigen::Matrix3d& R,
+                                        double quantile = 0.25, double inside_share = 0.05, double min_factor = 0.6,
+                                        double max_factor = 1.15) {
+  std::vector<double> radius;
+  for (std::size_t k = 0; k < flow.cards; ++k) {
+    const Eigen::Vector3d p = R.transpose() * flow.root_end[k];
+    radius.push_back((p - fit.proxy.center).cwiseQuotient(fit.proxy.radii).norm());
+  }
+  if (radius.empty()) return 1;
+  auto quantile_of = [](std::vector<double>& x, double q) {
+    const std::size_t k = std::min(x.size() - 1, std::size_t(std::clamp(q, 0.0, 1.0) * double(x.size())));
+    std::nth_element(x.begin(), x.begin() + std::ptrdiff_t(k), x.end());
+    return x[k];
+  };
+  std::vector<double> vertex_radius;
+  for (Eigen::Index v = 0; v < flow.V.rows(); ++v)
+    vertex_radius.push_back((R.transpose() * flow.V.row(v).transpose() - fit.proxy.center).cwiseQuotient(fit.proxy.radii).norm());
+  double f = quantile_of(radius, quantile);
+  if (!vertex_radius.empty()) f = std::min(f, quantile_of(vertex_radius, inside_share));
+  f = std::clamp(f, min_factor, max_factor);
+  head_proxy& h = fit.proxy;
+  const Eigen::Vector3d c = h.center;
+  h.radii *= f;
+  // The neck as fit_head_proxy places it.
+  h.neck_top = c + Eigen::Vector3d(0, -0.5 * h.radii.y(), -0.2 * h.radii.z());
+  h.neck_bottom = c + Eigen::Vector3d(0, -2.5 * h.radii.y(), -0.3 * h.radii.z());
+  h.neck_radius = 0.68 * h.radii.x();
+  return f;
+}
+
+/// Settings of `card_agreement` (distances in the cards' units: metres by default).
+struct card_agreement_params {
+  double coverage_radius = 0.003;  ///< card area within this of a strand point is covered
+  double on_card_radius = 0.005;   ///< strand points within this of a card are on it
+  std::size_t area_samples = 20000;
+  std::uint64_t seed = 1;
+};
+
+/// How well strands follow cards.
+struct card_agreement {
+  double median_angle_degrees = 0;           ///< undirected: between strand segments and the flow of the nearest face
+  double median_directed_angle_degrees = 0;  ///< the same, with the flow's root-to-tip sign
+  double mean_angle_degrees = 0;             ///< undirected
+  double coverage = 0;                       ///< share of card area within coverage_radius of a strand point
+  double points_on_cards = 0;                ///< share of strand points within on_card_radius of a card
+  std::size_t segments = 0, points = 0;
+
+  json to_json() const {
+    json j = json::object();
+    j["median_angle_degrees"] = median_angle_degrees;
+    j["median_directed_angle_degrees"] = median_directed_angle_degrees;
+    j["mean_angle_degrees"] = mean_angle_degrees;
+    j["coverage"] = coverage;
+    j["points_on_cards"] = points_on_cards;
+    j["segments"] = segments;
+    j["points"] = points;
+    return j;
+  }
+};
+
+/// Measures strands against the cards' UV flow (see card_agreement). Segments whose midpoint
+/// lies farther than on_card_radius from the cards have no nearest face to speak of and are
+/// left out of the angles (points_on_cards says how many points that is).
+inline card_agreement measure_card_agreement(const strand_set& strands, const card_flow& flow, const card_agreement_params& p = {}) {
+  if (strands.empty()) throw error("no strands", "card_agreement");
+  card_agreement r;
+  const aabb_tree tree(flow.V, flow.F);
+  const std::size_t S = strands.num_strands();
+  std::vector<std::size_t> offset(S + 1, 0);
+  for (std::size_t s = 0; s < S; ++s) offset[s + 1] = offset[s] + std::size_t(strands.counts[s]);
+  const std::size_t P = offset[S];
+  std::vector<char> on(P, 0);
+  std::vector<double> undirected(P, -1), directed(P, -1);  // per segment start point; -1: no segment
+  const double on2 = p.on_card_radius * p.on_card_radius;
+  parallel_for(0, S, [&](std::size_t s) {
+    for (std::size_t i = offset[s]; i < offset[s + 1]; ++i) {
+      const Eigen::Vector3d x = strands.points.row(Eigen::Index(i)).transpose();
+      on[i] = tree.closest_point(x, on2).face >= 0 ? 1 : 0;
+      if (i + 1 >= offset[s + 1]) continue;
+      const Eigen::Vector3d y = strands.points.row(Eigen::Index(i + 1)).transpose();
+      const Eigen::Vector3d t = y - x;
+      if (!(t.norm() > 0)) continue;
+      const closest_point_result c = tree.closest_point(0.5 * (x + y), on2);
+      if (c.face < 0 || !flow.valid[std::size_t(c.face)]) continue;
+      const double cosine = std::clamp(t.normalized().dot(flow.directions.row(c.face).transpose()), -1.0, 1.0);
+      directed[i] = std::acos(cosine) * cards_detail::degrees_per_radian;
+      undirected[i] = std::acos(std::abs(cosine)) * cards_detail::degrees_per_radian;
+    }
+  }, 64);
+  std::vector<double> u, d;
+  std::size_t on_count = 0;
+  for (std::size_t i = 0; i < P; ++i) {
+    on_count += on[i] ? 1 : 0;
+    if (undirected[i] >= 0) u.push_back(undirected[i]), d.push_back(directed[i]);
+  }
+  r.points = P;
+  r.segments = u.size();
+  r.points_on_cards = P ? double(on_count) / double(P) : 0;
+  auto median = [](std::vector<double>& x) {
+    if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
+    std::nth_element(x.begin(), x.begin() + std::ptrdiff_t(x.size() / 2), x.end());
+    return x[x.size() / 2];
+  };
+  double sum = 0;
+  for (double a : u) sum += a;
+  r.mean_angle_degrees = u.empty() ? std::numeric_limits<double>::quiet_NaN() : sum / double(u.size());
+  r.median_angle_degrees = median(u);
+  r.median_directed_angle_degrees = median(d);
+  // Coverage: card area samples with a strand point nearby.
+  point_rows points = strands.points;
+  const point_index index(points);
+  const surface_samples a = sample_surface(flow.V, flow.F, p.area_samples, p.seed);
+  std::vector<char> covered(std::size_t(a.positions.rows()), 0);
+  const double c2 = p.coverage_radius * p.coverage_radius;
+  parallel_for(0, std::size_t(a.positions.rows()), [&](std::size_t i) {
+    std::size_t j = 0;
+    double d2 = 0;
+    covered[i] = index.nearest_within(a.positions.row(Eigen::Index(i)).transpose(), c2, j, d2) ? 1 : 0;
+  }, 256);
+  std::size_t cov = 0;
+  for (char c : covered) cov += c ? 1 : 0;
+  r.coverage = covered.empty() ? 0 : double(cov) / double(covered.size());
+  return r;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/hair_cards.hpp
+// ---- begin geomhair/recon/mesh_distance_field.hpp
+/// \file mesh_distance_field.hpp
+/// The exact unsigned distance to a triangle mesh (the mesh area's AABB tree) as a
+/// `distance_field`: what the volume loss and the hair-region search use by default.
+///
+/// Batch queries run in blocks of consecutive rows, each query bounded by its distance to the
+/// previous row's closest point (a point of the surface, so the bound is safe): consecutive
+/// points of a strand are close, the bound is tight and the tree search prunes early (about
+/// twice as fast on strands as unbounded queries). The result is the same as unbounded queries.
+
+#include <algorithm>
+#include <cstddef>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+/// Unsigned distance to a mesh (the tree is built at construction; queries are thread-safe).
+class mesh_distance_field final : public distance_field {
+ public:
+  /// \param V  #V by 3 positions, F  #F by 3 triangles (kept only inside the tree)
+  mesh_distance_field(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) : tree_(V, F) {
+    if (tree_.empty()) throw error("a distance field needs at least one triangle", "mesh_distance_field");
+  }
+  double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const override {
+    return tree_.unsigned_distance(q, gradient);
+  }
+  void distances(const point_rows& P, Eigen::VectorXd& D, point_rows* G = nullptr) const override {
+    const std::size_t n = std::size_t(P.rows()), block = 100;
+    D.resize(P.rows());
+    if (G) G->resize(P.rows(), 3);
+    parallel_for(0, (n + block - 1) / block, [&](std::size_t b) {
+      Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+      bool hint = false;
+      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) {
+        const auto r = Eigen::Index(i);
+        const Eigen::Vector3d q = P.row(r).transpose();
+        closest_point_result hit;
+        if (hint) hit = tree_.closest_point(q, (q - previous).squaredNorm() * (1 + 1e-9) + 1e-300);
+        if (hit.face < 0) hit = tree_.closest_point(q);
+        const double d = hit.distance();
+        D[r] = d;
+        if (G) G->row(r) = (d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero()).transpose();
+        previous = hit.point;
+        hint = hit.face >= 0;
+      }
+    }, 1);
+  }
+  const aabb_tree& tree() const { return tree_; }
+
+ private:
+  aabb_tree tree_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/mesh_distance_field.hpp
+// ---- begin geomhair/recon/hair_region.hpp
+/// \file hair_region.hpp
+/// Roots only where hair grows: a refinement of the hair region (scalp_map.hpp) for heads that
+/// are more than a scalp, and the region as a picture.
+///
+/// `find_hair_region` keeps every scalp texel whose normal ray meets the scan within t_max. On a
+/// full head mesh (face, ears, neck, shoulders) that also keeps skin texels that merely *see*
+/// hair: a forehead under bangs, a cheek beside hanging hair, a chin or shoulder under long
+/// hair. What tells them apart is on which side of the hair surface the ray starts. A texel
+/// under hair lies inside the hair volume: its ray *leaves* the volume at the first hit (the
+/// hit face's outward normal points along the ray). A skin texel in the open lies in air: its
+/// ray *enters* the hair (the outward normal faces the ray). `refine_hair_region` drops the
+/// texels whose first hit is an entry, i.e. dot(outward normal, ray) < -`entry_cosine`, unless
+/// all 4 neighbours stay hair (a ray slipping into a groove between wisps).
+///
+/// Outward: a scan's faces are oriented consistently by the mesh layer but not always
+/// outward; the orientation is decided once for the whole scan, from the sign of the
+/// area-weighted sum of dot(face normal, face centroid − head centre) (positive for a surface
+/// around the head with outward normals), and flipped when negative. Texels dropped this way are
+/// counted (`hair_region_refinement`).
+///
+/// `hair_region_picture` paints the scalp map: black off the scalp, grey on the scalp, the
+/// hair region in orange, texels the refinement dropped in blue.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
 // ---- begin geomhair/recon/stray_pruning.hpp
 /// \file stray_pruning.hpp
 /// Stray strands: decoded strand points outside the scan's hair volume, and what is done about
@@ -30137,6 +30834,17 @@ inline std::string scan_size_warning(double diagonal) {
   return buf;
 }
 
+/// Crest lines at a coarser feature scale (sculpts carve locks, not strands): wider fits, more
+/// smoothing of the extremality, longer lines only.
+inline crest_params sculpt_crest_params(crest_params p, double scale) {
+  p.curvature.min_rings = std::max(p.curvature.min_rings, int(std::lround(p.curvature.min_rings * scale)));
+  p.curvature.max_rings = std::max(p.curvature.max_rings, int(std::lround(p.curvature.max_rings * scale)));
+  p.curvature.min_points = std::size_t(double(p.curvature.min_points) * scale * scale);
+  p.smoothing_iterations = std::max(p.smoothing_iterations, int(std::lround(2 * scale)));
+  p.filter.min_length *= scale;
+  return p;
+}
+
 /// Settings of the reconstruction (defaults: see the README's measurements).
 struct reconstruct_params {
   strand_optimizer_params optimizer;
@@ -30167,6 +30875,14 @@ struct reconstruct_params {
   /// positional encoding; no checkpoints, no initialisation from guides).
   std::string latent_model = "pyramid";
   unet_latent_map_params unet;
+  /// What the scan is (hair_cards.hpp). cards: the 3D guides are the cards' UV flow (`cards`
+  /// must hold the card mesh with UVs), the initial strands follow its root-to-tip sign;
+  /// sculpt: as a scan, with crest lines at `sculpt_crest_scale` times the scan's feature scale.
+  hair_mesh_mode mode = hair_mesh_mode::scan;
+  std::shared_ptr<const mesh_arrays> cards;  ///< mode cards: V, F, UV (seams split)
+  std::size_t card_guide_points = 40000;     ///< UV-flow guide points spread over the cards
+  double sculpt_crest_scale = 2;
+  double sculpt_lock_radius = 0.015;  ///< × diagonal: sculpt roots need a crest line this near above them
 };
 
 /// A named, timed stage.
@@ -30205,6 +30921,7 @@ struct reconstruction_session {
   std::unique_ptr<latent_map_model> latent_model;  ///< null: the optimiser's own pyramid
   std::unique_ptr<strand_optimizer> optimizer;
   initial_strand_report initial;
+  card_flow cards;  ///< mode cards: the UV flow
   // Bookkeeping.
   std::vector<stage_time> stages;
   std::vector<std::string> warnings;
@@ -30337,6 +31054,13 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   } else {
     report_progress(progress, "head proxy", 0, 1);
     s.head_fit = fit_head_proxy(*s.distance, s.samples, params.axes, s.diagonal, params.head_fit);
+    if (params.mode == hair_mesh_mode::cards && params.cards && params.cards->has_uv()) {
+      // The cards' root ends are on the scalp: the proxy goes through them.
+      const Eigen::Matrix3d R = params.axes.rotation();
+      const card_flow flow = make_card_flow(params.cards->V, params.cards->F, params.cards->UV, R * s.head_fit.proxy.center,
+                                            params.axes.up);
+      s.counts["proxy_scaled_to_card_roots"] = scale_proxy_to_card_roots(s.head_fit, flow, R);
+    }
     s.scalp = scalp_source::from_proxy(s.head_fit.proxy, params.axes);
     report_progress(progress, "head proxy", 1, 1);
   }
@@ -30362,7 +31086,7 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   s.counts["scalp_texels"] = s.map.valid_count();
   s.counts["hair_texels"] = s.region.count;
   if (s.region.count == 0) throw error("no scalp texel lies under the scan: is the scalp (or the up axis) right?", "reconstruct");
-  {
+  auto make_roots = [&] {
     const std::size_t N = s.region.count;
     s.roots.positions.resize(Eigen::Index(N), 3);
     s.roots.t.resize(Eigen::Index(N), 3);
@@ -30389,7 +31113,8 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     // Up: the axis given for a proxy; on a user's scalp, the mean normal of the hair region
     // (hair covers the top of the head).
     s.up = scalp ? Eigen::Vector3d(mean_normal.normalized()) : Eigen::Vector3d(params.axes.up.normalized());
-  }
+  };
+  make_roots();
   stage("scalp");
 
   // 5. guides
@@ -30400,8 +31125,19 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   const Eigen::MatrixXd& gV = decimate ? guide_V : s.hair_V;
   const Eigen::MatrixXi& gF = decimate ? guide_F : s.hair_F;
   s.counts["guide_faces"] = std::size_t(gF.rows());
-  if (params.use_3d) {
-    s.guides_3d = crest_line_guides(gV, gF, params.crest, progress);
+  if (params.mode == hair_mesh_mode::cards) {
+    if (!params.cards || !params.cards->has_uv()) throw error("cards mode needs the card mesh with its UVs", "reconstruct");
+    report_progress(progress, "card flow", 0, 1);
+    // The root end of a card is the end nearer the scalp (the centroid of its texels lies inside the head).
+    s.cards = make_card_flow(params.cards->V, params.cards->F, params.cards->UV, s.region_centre, s.up);
+    s.guides_3d = card_flow_guides(s.cards, params.card_guide_points, params.optimizer.seed ^ 0x63617264ULL);
+    s.counts["card_flow"] = s.cards.to_json();
+    if (s.guides_3d.empty()) s.warnings.push_back("the cards' UVs give no direction on any face: no 3D orientation guides");
+    report_progress(progress, "card flow", 1, 1);
+  } else if (params.use_3d) {
+    crest_params cp = params.crest;
+    if (params.mode == hair_mesh_mode::sculpt) cp = sculpt_crest_params(cp, params.sculpt_crest_scale);
+    s.guides_3d = crest_line_guides(gV, gF, cp, progress);
     if (s.guides_3d.empty()) s.warnings.push_back("no crest lines were found on the scan: no 3D orientation guides");
   }
   s.counts["guides_3d"] = s.guides_3d.size();
@@ -30418,6 +31154,24 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   s.field_2d = std::make_unique<orientation_field>();
   if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d);
   if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d);
+  if (params.mode == hair_mesh_mode::sculpt && !s.field_3d->empty()) {
+    // A sculpt's surface lies all round the proxy, the face and neck too: roots grow only under
+    // carved locks, where a crest line passes near the surface point above the texel.
+    const double r2 = std::pow(params.sculpt_lock_radius * s.diagonal, 2);
+    std::size_t dropped = 0;
+    for (std::size_t t = 0; t < s.map.texels(); ++t) {
+      if (!s.region.hair[t]) continue;
+      const auto i = Eigen::Index(t);
+      const Eigen::Vector3d p = (s.map.roots.row(i) + double(s.region.thickness[t]) * s.map.normals.row(i)).transpose();
+      double d2 = 0;
+      s.field_3d->nearest(p, &d2);
+      if (d2 > r2) s.region.hair[t] = 0, --s.region.count, ++dropped;
+    }
+    s.counts["sculpt_texels_without_locks"] = dropped;
+    if (s.region.count == 0) throw error("no scalp texel lies under a crest line of the sculpt", "reconstruct");
+    s.counts["hair_texels"] = s.region.count;
+    make_roots();
+  }
   if ((params.use_3d || params.use_2d) && s.guides_3d.empty() && s.guides_2d.empty()) {
     s.warnings.push_back("the scan has no hair-like features: strands follow the volume and coverage losses only");
   } else if (params.use_3d || params.use_2d) {
@@ -30461,7 +31215,9 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     s.warnings.push_back("the U-Net latent model starts from its initial weights, not from traced strands");
   } else if (params.initialize_from_guides) {
     initial_strand_context ctx{s.distance.get(), s.field_3d.get(), s.field_2d.get(), s.up, s.diagonal};
-    s.initial = initialize_latents(*s.optimizer, s.roots, *s.codec, ctx, params.initial, progress);
+    initial_strand_params ip = params.initial;
+    if (params.mode == hair_mesh_mode::cards) ip.directed_3d = true;
+    s.initial = initialize_latents(*s.optimizer, s.roots, *s.codec, ctx, ip, progress);
   }
   stage("initialise");
 }
@@ -30556,6 +31312,935 @@ inline guide_extractor multiview_guides(const guides_2d_params& p = {}, edge_det
 
 }  // namespace geomhair
 // ---- end geomhair/recon/guides_2d.hpp
+// ---- begin geomhair/recon/guide_agreement.hpp
+/// \file guide_agreement.hpp
+/// How well strands follow orientation guides (crest lines, lifted 2D paths): the median
+/// undirected angle between strand segments and the direction of the nearest guide point, over
+/// the segments whose midpoint has a guide within `radius` (the share of such segments is
+/// reported beside it).
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+struct guide_agreement {
+  double median_angle_degrees = std::numeric_limits<double>::quiet_NaN();
+  double mean_angle_degrees = std::numeric_limits<double>::quiet_NaN();
+  double share_near_guides = 0;  ///< of all segments: a guide within the radius
+  std::size_t segments = 0;      ///< all segments
+
+  json to_json() const {
+    json j = json::object();
+    j["median_angle_degrees"] = median_angle_degrees;
+    j["mean_angle_degrees"] = mean_angle_degrees;
+    j["share_near_guides"] = share_near_guides;
+    j["segments"] = segments;
+    return j;
+  }
+};
+
+/// See the file comment. \param radius  in the strands' units (> 0)
+inline guide_agreement measure_guide_agreement(const strand_set& strands, const oriented_points& guides, double radius) {
+  if (!(radius > 0)) throw error("the radius must be positive", "guide_agreement");
+  guide_agreement r;
+  if (guides.empty() || strands.empty()) return r;
+  const orientation_field field(guides);
+  const std::size_t S = strands.num_strands();
+  std::vector<std::size_t> offset(S + 1, 0);
+  for (std::size_t s = 0; s < S; ++s) offset[s + 1] = offset[s] + std::size_t(strands.counts[s]);
+  std::vector<double> angle(offset[S], -1);
+  const double r2 = radius * radius;
+  parallel_for(0, S, [&](std::size_t s) {
+    for (std::size_t i = offset[s]; i + 1 < offset[s + 1]; ++i) {
+      const Eigen::Vector3d x = strands.points.row(Eigen::Index(i)).transpose(), y = strands.points.row(Eigen::Index(i + 1)).transpose();
+      const Eigen::Vector3d t = y - x;
+      if (!(t.norm() > 0)) continue;
+      double d2 = 0;
+      const Eigen::Vector3d g = field.nearest(0.5 * (x + y), &d2);
+      if (d2 > r2) continue;
+      angle[i] = std::acos(std::min(1.0, std::abs(t.normalized().dot(g)))) * 57.29577951308232;
+    }
+  }, 64);
+  std::vector<double> a;
+  std::size_t segments = 0;
+  for (std::size_t s = 0; s < S; ++s)
+    for (std::size_t i = offset[s]; i + 1 < offset[s + 1]; ++i) {
+      ++segments;
+      if (angle[i] >= 0) a.push_back(angle[i]);
+    }
+  r.segments = segments;
+  r.share_near_guides = segments ? double(a.size()) / double(segments) : 0;
+  if (a.empty()) return r;
+  double sum = 0;
+  for (double x : a) sum += x;
+  r.mean_angle_degrees = sum / double(a.size());
+  std::nth_element(a.begin(), a.begin() + std::ptrdiff_t(a.size() / 2), a.end());
+  r.median_angle_degrees = a[a.size() / 2];
+  return r;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/guide_agreement.hpp
+// ---- begin geomhair/recon/hair_prior.hpp
+/// \file hair_prior.hpp
+/// The hair prior: a conditional U-Net (nn/unet.hpp) denoising S×S×C latent hair maps
+/// (prior_data.hpp) with EDM preconditioning (diffusion/nn_denoiser.hpp), and the
+/// `latent_prior` that plugs it into the reconstruction with GeomHair's two-phase schedule
+/// (diffusion/prior_loss.hpp).
+///
+/// Latent scale: the network sees x = σd·(z − mean_c)/std_c, the codec's latents z normalised
+/// per channel by statistics of the training maps (stored in the file), so that the data have
+/// the standard deviation σd = 0.5 the schedule's σ range (HAAR's) was made for.
+///
+/// Conditioning: the attribute vector a (prior_data.hpp) and a presence flag, [a, 1]; the null
+/// condition is all zeros (the FiLM layers' biases then act as a learned null embedding).
+/// Training drops the condition with probability `cond_dropout`, so one network gives the
+/// conditional and the unconditional denoiser that classifier-free guidance mixes.
+///
+/// File: safetensors with the U-Net's parameters (`unet.*`, nn/unet.hpp names), `norm.mean`,
+/// `norm.std` [C], and metadata format = geomhair-hair-prior, the architecture, the codec it
+/// was trained for (name, latent size, points, and `codec_check`, a number the codec's decoder
+/// gives for fixed latents, compared with a tolerance when the prior is used).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+// ---- begin geomhair/recon/prior_data.hpp
+/// \file prior_data.hpp
+/// Training data of the hair prior (hair_prior.hpp): latent hair maps of procedural
+/// hairstyles, each with its attribute vector.
+///
+/// Map `index` of a seed's stream: a hairstyle with randomised options (style, length, parting,
+/// volume, clumping, noise; `random_prior_hairstyle`) is grown on the default head proxy with
+/// the scalp region `reconstruct` gives a fitted proxy (scalp_source::from_proxy), so that map
+/// UVs mean what they mean in a reconstruction. It has S×S strands whose roots are stratified in
+/// UV, one per cell of an S×S grid (generate_hairstyle's stratification), so cell (row, column)
+/// holds the strand rooted at a random point of that cell: an S×S view of a finer map at a
+/// random phase per cell, like the research code's strided sub-sampling of its 256×256 maps.
+/// Each cell's strand is expressed in its root frame (the proxy's frame at its root UV, as the
+/// hair map gives a texel) and encoded by the strand codec: the map is S×S×C, channel-last.
+///
+/// The attribute vector (`hair_attribute_names`): length (short 0, medium 0.5, long 1),
+/// waviness and curliness (0/1), bangs, ponytail, bun (0/1), parting (side 1, centre 0, none −1)
+/// and volume (the hair layer's thickness / 2 cm). Streamed: nothing is stored, a map is a
+/// function of (codec, seed, index, S).
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+
+
+namespace geomhair {
+
+constexpr int hair_attribute_count = 8;
+
+/// Names of the attribute vector's entries, in order.
+inline const std::vector<std::string>& hair_attribute_names() {
+  static const std::vector<std::string> n = {"length", "waviness", "curliness", "bangs", "ponytail", "bun", "parting", "volume"};
+  return n;
+}
+
+/// The attribute vector of hairstyle options (see the file comment).
+inline std::vector<float> hairstyle_attributes(const hairstyle_options& o) {
+  std::vector<float> a(hair_attribute_count, 0.0f);
+  a[0] = o.length == hair_length::short_hair ? 0.0f : o.length == hair_length::medium ? 0.5f : 1.0f;
+  a[1] = o.style == hairstyle::wavy ? 1.0f : 0.0f;
+  a[2] = o.style == hairstyle::curly ? 1.0f : 0.0f;
+  a[3] = o.style == hairstyle::bangs ? 1.0f : 0.0f;
+  a[4] = o.style == hairstyle::ponytail ? 1.0f : 0.0f;
+  a[5] = o.style == hairstyle::bun ? 1.0f : 0.0f;
+  const hair_parting p = hairstyle_detail::parting_of(o);
+  a[6] = p == hair_parting::side ? 1.0f : p == hair_parting::center ? 0.0f : -1.0f;
+  a[7] = float(hairstyle_detail::style_volume(o) / 0.02);
+  return a;
+}
+
+/// Randomised hairstyle options of map `index` (all styles, lengths and partings; volume,
+/// clump size and strength, noise drawn around the styles' defaults).
+inline hairstyle_options random_prior_hairstyle(std::uint64_t seed, std::uint64_t index, int strands, int points) {
+  rng r = rng::stream(seed ^ 0x68616972ULL, index);
+  hairstyle_options o;
+  const std::vector<hairstyle> styles = all_hairstyles();
+  o.style = styles[std::size_t(r.below(styles.size()))];
+  o.length = std::array<hair_length, 3>{hair_length::short_hair, hair_length::medium, hair_length::long_hair}[std::size_t(r.below(3))];
+  if (o.style == hairstyle::ponytail || o.style == hairstyle::bun)
+    o.parting = hair_parting::none;
+  else
+    o.parting = std::array<hair_parting, 3>{hair_parting::side, hair_parting::side, hair_parting::center}[std::size_t(r.below(3))];
+  o.seed = r();
+  o.strands = strands;
+  o.points_per_strand = points;
+  o.clump_size = r.uniform(0.006, 0.016);
+  o.clump_strength = r.uniform(0.5, 0.95);
+  o.noise = r.uniform(0.5, 1.5);
+  hairstyle_options d = o;
+  d.volume = 0;
+  o.volume = hairstyle_detail::style_volume(d) * r.uniform(0.7, 1.4);
+  return o;
+}
+
+/// One latent hair map (see the file comment).
+struct prior_map {
+  int size = 0, channels = 0;
+  std::vector<float> values;      ///< size·size·channels, cell (row, column) at (row·size + column)·channels
+  std::vector<float> attributes;  ///< hair_attribute_count
+  hairstyle_options options;
+};
+
+/// The scalp a reconstruction's fitted proxy gets (scalp_source::from_proxy), on the default proxy.
+inline const ellipsoid_scalp& prior_data_scalp() {
+  static const ellipsoid_scalp s(head_proxy{}, scalp_source::from_proxy(head_proxy{}, head_axes{}).region);
+  return s;
+}
+
+/// The strands of map `index` (S² strands, world coordinates of the default proxy, metres).
+inline strand_set prior_map_strands(std::uint64_t seed, std::uint64_t index, int size, int points, hairstyle_options* options = nullptr) {
+  const hairstyle_options o = random_prior_hairstyle(seed, index, size * size, points);
+  if (options) *options = o;
+  return generate_hairstyle(head_proxy{}, prior_data_scalp(), o);
+}
+
+/// Map `index` of the seed's stream, encoded by `codec` (see the file comment).
+inline prior_map make_prior_map(const strand_codec& codec, std::uint64_t seed, std::uint64_t index, int size = 32) {
+  if (size < 2 || size > 512) throw error("prior map size must be in [2, 512]", "make_prior_map");
+  const int L = codec.points_per_strand(), C = codec.latent_size();
+  prior_map m;
+  m.size = size;
+  m.channels = C;
+  const strand_set strands = prior_map_strands(seed, index, size, L, &m.options);
+  m.attributes = hairstyle_attributes(m.options);
+  const std::size_t S = strands.num_strands();
+  std::vector<root_frame> frames(S);
+  std::vector<int> cell_strand(std::size_t(size) * std::size_t(size), -1);
+  const ellipsoid_scalp& scalp = prior_data_scalp();
+  for (std::size_t s = 0; s < S; ++s) {
+    const double u = strands.root_uv(Eigen::Index(s), 0), v = strands.root_uv(Eigen::Index(s), 1);
+    frames[s] = scalp.frame(u, v);
+    // The root is where the strand starts (the frame's point may differ by rounding).
+    frames[s].root = strands.points.row(Eigen::Index(s) * L).transpose();
+    const int c = std::clamp(int(std::floor(u * size)), 0, size - 1), r = std::clamp(int(std::floor(v * size)), 0, size - 1);
+    cell_strand[std::size_t(r) * std::size_t(size) + std::size_t(c)] = int(s);
+  }
+  const strand_rows X = codec_rows_from_strands(strands, L, 1000.0, &frames);
+  strand_rows Z;
+  codec.encode(X, Z);
+  m.values.assign(cell_strand.size() * std::size_t(C), 0.0f);
+  for (std::size_t t = 0; t < cell_strand.size(); ++t) {
+    // A cell without a strand (never with the stratified roots) takes its left or upper neighbour's.
+    int s = cell_strand[t];
+    for (std::size_t k = t; s < 0 && k-- > 0;) s = cell_strand[k];
+    if (s < 0) s = 0;
+    for (int c = 0; c < C; ++c) m.values[t * std::size_t(C) + std::size_t(c)] = Z(s, c);
+  }
+  return m;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/prior_data.hpp
+
+namespace geomhair {
+
+struct hair_prior_config {
+  int size = 32;                                ///< S
+  int channels = 64;                            ///< C, the codec's latent size
+  std::vector<nn::index_t> widths = {32, 64};   ///< U-Net channels per level
+  int res_blocks = 1;
+  int norm_groups = 8;
+  bool attention = false;  ///< self-attention at the lowest level and in the middle block
+  double sigma_data = 0.5;
+};
+
+/// A number that identifies a codec's decoder: the mean absolute coordinate (mm) of the
+/// decodings of 8 fixed latents.
+inline double codec_check_value(const strand_codec& codec) {
+  const int C = codec.latent_size();
+  strand_rows Z(8, C);
+  for (int r = 0; r < 8; ++r)
+    for (int c = 0; c < C; ++c) Z(r, c) = float(0.5 * std::sin(0.7 * (r + 1) + 1.3 * c));
+  strand_rows X;
+  codec.decode(Z, X);
+  double s = 0;
+  for (Eigen::Index i = 0; i < X.size(); ++i) s += std::abs(double(X.data()[i]));
+  return 1000.0 * s / double(X.size());
+}
+
+class hair_prior {
+ public:
+  hair_prior() = default;
+  explicit hair_prior(const hair_prior_config& cfg, std::uint64_t init_seed = 1) : config_(cfg) {
+    if (cfg.size < 4 || cfg.channels < 1 || cfg.widths.empty()) throw error("invalid hair prior settings", "hair_prior");
+    nn::unet_options o;
+    o.in_channels = cfg.channels;
+    o.out_channels = cfg.channels;
+    o.channels = cfg.widths;
+    o.res_blocks = cfg.res_blocks;
+    o.norm_groups = cfg.norm_groups;
+    o.heads = 1;
+    if (cfg.attention) o.attention_levels = {int(cfg.widths.size()) - 1};
+    else o.attention_levels = {};
+    o.mid_attention = cfg.attention;
+    o.cond_dim = hair_attribute_count + 1;
+    o.film = true;
+    o.cross_attention = false;
+    rng g = rng::stream(init_seed, 0x756e6574ULL);
+    store_ = std::make_unique<nn::parameter_store>();
+    net_ = nn::unet(*store_, "unet", o, g);
+    mean_.assign(std::size_t(cfg.channels), 0.0f);
+    std_.assign(std::size_t(cfg.channels), 1.0f);
+  }
+
+  const hair_prior_config& config() const { return config_; }
+  nn::parameter_store& store() { return *store_; }
+  const nn::parameter_store& store() const { return *store_; }
+  std::size_t features() const { return std::size_t(config_.size) * std::size_t(config_.size) * std::size_t(config_.channels); }
+  std::vector<float>& channel_mean() { return mean_; }
+  std::vector<float>& channel_std() { return std_; }
+  const std::vector<float>& channel_mean() const { return mean_; }
+  const std::vector<float>& channel_std() const { return std_; }
+  std::string codec_name, codec_check;  ///< the codec it was trained for (metadata)
+
+  /// The network as nn_denoiser.hpp wants it (input [B, F] → output [B, F]).
+  nn_network network() const {
+    const nn::unet* net = &net_;
+    const int S = config_.size, C = config_.channels;
+    return [net, S, C](nn::tape&, const nn::var& input, const nn::var& noise, const nn::var& cond) {
+      const nn::index_t B = input.dim(0);
+      const nn::var x = nn::reshape(input, {B, S, S, C});
+      const nn::var t = nn::reshape(noise, {B});
+      const nn::var y = (*net)(x, t, cond);
+      return nn::reshape(y, {B, nn::index_t(S) * S * C});
+    };
+  }
+  nn_denoiser_params denoiser_params() const {
+    nn_denoiser_params p;
+    p.sigma_data = config_.sigma_data;
+    return p;
+  }
+  /// The preconditioned denoiser (inputs normalised, see the file comment).
+  differentiable_denoiser<float> denoiser() const { return nn_edm_denoiser(network(), denoiser_params()); }
+
+  /// z (channel-last, any number of cells) → x, in place.
+  void normalise(float* v, std::size_t cells) const {
+    const std::size_t C = std::size_t(config_.channels);
+    for (std::size_t i = 0; i < cells; ++i)
+      for (std::size_t c = 0; c < C; ++c) v[i * C + c] = float(config_.sigma_data * (v[i * C + c] - mean_[c]) / std_[c]);
+  }
+  void denormalise(float* v, std::size_t cells) const {
+    const std::size_t C = std::size_t(config_.channels);
+    for (std::size_t i = 0; i < cells; ++i)
+      for (std::size_t c = 0; c < C; ++c) v[i * C + c] = float(v[i * C + c] * std_[c] / config_.sigma_data + mean_[c]);
+  }
+
+  /// All parameters in one flat array (store order) and back; the gradients likewise.
+  std::size_t parameter_count() const { return std::size_t(store_->numel()); }
+  void get_parameters(std::vector<float>& out) const { gather(out, false); }
+  void get_gradients(std::vector<float>& out) const { gather(out, true); }
+  void set_parameters(const std::vector<float>& in) {
+    if (in.size() != parameter_count()) throw error("parameter array of the wrong size", "hair_prior");
+    std::size_t k = 0;
+    for (nn::parameter* p : store_->all()) {
+      std::copy(in.begin() + std::ptrdiff_t(k), in.begin() + std::ptrdiff_t(k + std::size_t(p->value.numel())), p->value.data());
+      k += std::size_t(p->value.numel());
+    }
+  }
+
+  /// Tensors and metadata of the file (see the file comment).
+  std::vector<std::pair<std::string, nn::tensor>> tensors() const {
+    auto t = nn::state_dict(*store_);
+    const nn::index_t C = config_.channels;
+    t.emplace_back("norm.mean", nn::tensor(nn::tensor_shape{C}, mean_));
+    t.emplace_back("norm.std", nn::tensor(nn::tensor_shape{C}, std_));
+    return t;
+  }
+  std::vector<std::pair<std::string, std::string>> metadata() const {
+    std::string w;
+    for (std::size_t i = 0; i < config_.widths.size(); ++i) w += (i ? "," : "") + std::to_string(config_.widths[i]);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", config_.sigma_data);
+    std::string names;
+    for (std::size_t i = 0; i < hair_attribute_names().size(); ++i) names += (i ? "," : "") + hair_attribute_names()[i];
+    return {{"format", "geomhair-hair-prior"},
+            {"size", std::to_string(config_.size)},
+            {"channels", std::to_string(config_.channels)},
+            {"widths", w},
+            {"res_blocks", std::to_string(config_.res_blocks)},
+            {"norm_groups", std::to_string(config_.norm_groups)},
+            {"attention", config_.attention ? "1" : "0"},
+            {"sigma_data", buf},
+            {"attributes", names},
+            {"codec", codec_name},
+            {"codec_check", codec_check}};
+  }
+
+ private:
+  void gather(std::vector<float>& out, bool grad) const {
+    out.resize(parameter_count());
+    std::size_t k = 0;
+    for (const nn::parameter* p : store_->all()) {
+      const nn::tensor& t = grad ? p->grad : p->value;
+      if (grad && !t.defined()) std::fill(out.begin() + std::ptrdiff_t(k), out.begin() + std::ptrdiff_t(k + std::size_t(p->value.numel())), 0.0f);
+      else std::copy(t.data(), t.data() + t.numel(), out.begin() + std::ptrdiff_t(k));
+      k += std::size_t(p->value.numel());
+    }
+  }
+
+  hair_prior_config config_;
+  std::unique_ptr<nn::parameter_store> store_;
+  nn::unet net_;
+  std::vector<float> mean_, std_;
+};
+
+/// A prior from parsed safetensors content (`source` names it in errors).
+inline hair_prior hair_prior_from_content(const nn::safetensors_content& content, const std::string& source) {
+  if (safetensors_meta(content, "format") != "geomhair-hair-prior")
+    throw error("not a geomhair hair prior (metadata format '" + safetensors_meta(content, "format") + "')", source);
+  hair_prior_config cfg;
+  try {
+    cfg.size = std::stoi(safetensors_meta(content, "size"));
+    cfg.channels = std::stoi(safetensors_meta(content, "channels"));
+    cfg.res_blocks = std::stoi(safetensors_meta(content, "res_blocks"));
+    cfg.norm_groups = std::stoi(safetensors_meta(content, "norm_groups"));
+    cfg.attention = safetensors_meta(content, "attention") == "1";
+    cfg.sigma_data = std::stod(safetensors_meta(content, "sigma_data"));
+    cfg.widths.clear();
+    std::stringstream ss(safetensors_meta(content, "widths"));
+    std::string item;
+    while (std::getline(ss, item, ',')) cfg.widths.push_back(nn::index_t(std::stoll(item)));
+  } catch (const std::exception&) {
+    throw error("hair prior metadata is missing or malformed", source);
+  }
+  hair_prior p(cfg);
+  nn::safetensors_content net;
+  net.metadata = content.metadata;
+  for (const auto& t : content.tensors)
+    if (t.first.rfind("unet.", 0) == 0) net.tensors.push_back(t);
+  nn::load_state_dict(p.store(), net, true, source);
+  const nn::tensor* m = content.find("norm.mean");
+  const nn::tensor* s = content.find("norm.std");
+  if (!m || !s || m->numel() != cfg.channels || s->numel() != cfg.channels) throw error("hair prior lacks its normalisation", source);
+  p.channel_mean().assign(m->data(), m->data() + m->numel());
+  p.channel_std().assign(s->data(), s->data() + s->numel());
+  for (float v : p.channel_std())
+    if (!(v > 0)) throw error("hair prior normalisation has a non-positive deviation", source);
+  p.codec_name = safetensors_meta(content, "codec");
+  p.codec_check = safetensors_meta(content, "codec_check");
+  return p;
+}
+
+inline hair_prior parse_hair_prior(std::string_view bytes, const std::string& source) {
+  return hair_prior_from_content(nn::parse_safetensors(bytes, source), source);
+}
+inline hair_prior read_hair_prior(const std::string& path) { return parse_hair_prior(read_file(path), path); }
+
+/// The codec_check string of a codec (as written to the prior file).
+inline std::string codec_check_string(const strand_codec& codec) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", codec_check_value(codec));
+  return buf;
+}
+
+/// Throws (naming `source`) unless the prior was trained for this codec.
+inline void check_prior_codec(const hair_prior& prior, const strand_codec& codec, const std::string& source) {
+  if (prior.config().channels != codec.latent_size())
+    throw error("the prior is for " + std::to_string(prior.config().channels) + "-d latents, the codec has " +
+                    std::to_string(codec.latent_size()) + " (train a prior for this codec with prior-train --codec)",
+                source);
+  const double want = std::atof(prior.codec_check.c_str()), have = codec_check_value(codec);
+  if (!(std::abs(want - have) <= 1e-3 * std::max(1.0, std::abs(want))))
+    throw error("the prior was trained for codec '" + prior.codec_name + "', not this " + codec.name() +
+                    " codec (train a prior for this codec with prior-train --codec)",
+                source);
+}
+
+/// Settings of the prior in a reconstruction.
+struct hair_prior_usage {
+  geomhair_prior_params schedule;        ///< warmup_iterations is set from the run's iteration count
+  double warmup_fraction = 10000.0 / 75000.0;  ///< the research code's 10k of 75k iterations
+  std::vector<float> attributes;          ///< empty: unconditional (the null condition)
+};
+
+/// GeomHair's prior (prior_loss.hpp) on the hair prior's denoiser, as a `latent_prior`.
+/// The grid is normalised like the training maps; the gradient is chained back through the
+/// normalisation. With attributes, phase 1 and 2 guide towards them with the schedule's scales;
+/// without, the unconditional denoiser alone is used.
+class diffusion_latent_prior final : public latent_prior {
+ public:
+  diffusion_latent_prior(std::shared_ptr<const hair_prior> prior, hair_prior_usage usage, long long iterations)
+      : prior_(std::move(prior)), usage_(std::move(usage)) {
+    if (!prior_) throw error("no hair prior", "diffusion_latent_prior");
+    usage_.schedule.warmup_iterations = std::max<long long>(0, (long long)std::llround(usage_.warmup_fraction * double(iterations)));
+    model_ = prior_->denoiser().denoise;
+    const int E = hair_attribute_count + 1;
+    uncond_ = diffusion_batch<float>::Zero(1, E);
+    if (!usage_.attributes.empty()) {
+      if (int(usage_.attributes.size()) != hair_attribute_count) throw error("attribute vector of the wrong size", "diffusion_latent_prior");
+      cond_.resize(1, E);
+      for (int k = 0; k < hair_attribute_count; ++k) cond_(0, k) = usage_.attributes[std::size_t(k)];
+      cond_(0, hair_attribute_count) = 1.0f;
+    }
+  }
+  int resolution() const override { return prior_->config().size; }
+  std::string name() const override { return name_; }
+  void set_name(std::string n) { name_ = std::move(n); }
+  const geomhair_prior_params& schedule() const { return usage_.schedule; }
+
+  double loss_and_gradient(const latent_grid& map, long long iteration, std::uint64_t seed, std::vector<float>& gradient) override {
+    const hair_prior_config& cfg = prior_->config();
+    if (map.width != cfg.size || map.height != cfg.size || map.channels != cfg.channels)
+      throw error("the prior wants " + std::to_string(cfg.size) + "x" + std::to_string(cfg.size) + "x" + std::to_string(cfg.channels) +
+                      " maps, got " + std::to_string(map.width) + "x" + std::to_string(map.height) + "x" + std::to_string(map.channels),
+                  "diffusion_latent_prior");
+    const std::size_t cells = std::size_t(cfg.size) * std::size_t(cfg.size), C = std::size_t(cfg.channels);
+    diffusion_batch<float> x(1, Eigen::Index(cells * C));
+    std::copy(map.values.begin(), map.values.end(), x.data());
+    prior_->normalise(x.data(), cells);
+    diffusion_batch<float> mask;
+    if (!map.mask.empty()) {
+      mask.resize(1, x.cols());
+      for (std::size_t i = 0; i < cells; ++i)
+        for (std::size_t c = 0; c < C; ++c) mask(0, Eigen::Index(i * C + c)) = map.mask[i] ? 1.0f : 0.0f;
+    }
+    rng r(seed);
+    geomhair_prior_params sp = usage_.schedule;
+    const diffusion_batch<float>& cond = cond_.size() ? cond_ : uncond_;
+    if (!cond_.size()) sp.guidance = sp.warmup_guidance = 1.0;  // unconditional: the null branch alone
+    const prior_loss_result<float> res = geomhair_prior_loss(model_, x, iteration, r, cond, uncond_, mask, sp);
+    gradient.assign(map.values.size(), 0.0f);
+    for (std::size_t i = 0; i < cells; ++i)
+      for (std::size_t c = 0; c < C; ++c)
+        gradient[i * C + c] = float(res.gradient(0, Eigen::Index(i * C + c)) * cfg.sigma_data / prior_->channel_std()[c]);
+    last_phase_ = res.phase;
+    return res.loss;
+  }
+  int last_phase() const { return last_phase_; }
+
+ private:
+  std::shared_ptr<const hair_prior> prior_;
+  hair_prior_usage usage_;
+  denoiser_function<float> model_;
+  diffusion_batch<float> cond_, uncond_;
+  std::string name_ = "hair-prior";
+  int last_phase_ = 0;
+};
+
+/// A latent hair map sampled from the prior: `steps` Euler-ancestral steps along Karras
+/// noise levels (σ 80 → 0.002) with classifier-free guidance `guidance` towards `attributes`
+/// (empty: unconditional). Returns the S×S×C map in the codec's latent units.
+inline std::vector<float> sample_hair_map(const hair_prior& prior, const std::vector<float>& attributes, std::uint64_t seed,
+                                          int steps = 40, double guidance = 4.0) {
+  const int E = hair_attribute_count + 1;
+  const hair_prior_config& cfg = prior.config();
+  diffusion_batch<float> cond = diffusion_batch<float>::Zero(1, E), uncond = diffusion_batch<float>::Zero(1, E);
+  if (!attributes.empty()) {
+    if (int(attributes.size()) != hair_attribute_count) throw error("attribute vector of the wrong size", "sample_hair_map");
+    for (int k = 0; k < hair_attribute_count; ++k) cond(0, k) = attributes[std::size_t(k)];
+    cond(0, hair_attribute_count) = 1.0f;
+  }
+  const std::vector<double> sigmas = karras_sigmas(std::max(1, steps), 0.002, 80.0, 7.0);
+  rng r = rng::stream(seed, 0x73616d70ULL);
+  diffusion_batch<float> x(1, Eigen::Index(prior.features()));
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = float(sigmas.front() * r.normal());
+  const denoiser_function<float> D = prior.denoiser().denoise;
+  const denoiser_function<float> guided = attributes.empty() ? D : classifier_free_guidance<float>(D, uncond, guidance);
+  sample_euler_ancestral(guided, x, sigmas, noise_source(r), attributes.empty() ? uncond : cond);
+  std::vector<float> out(x.data(), x.data() + x.size());
+  prior.denormalise(out.data(), std::size_t(cfg.size) * std::size_t(cfg.size));
+  return out;
+}
+
+/// Strands of a latent hair map on the default head proxy (prior_data_scalp): the map is
+/// looked up bilinearly at the centres of a `resolution`² grid and every texel decoded in its
+/// root frame (metres, Y-up).
+inline strand_set decode_hair_map(const strand_codec& codec, const std::vector<float>& map, int size, int resolution) {
+  const int C = codec.latent_size(), L = codec.points_per_strand();
+  if (map.size() != std::size_t(size) * std::size_t(size) * std::size_t(C)) throw error("map of the wrong size", "decode_hair_map");
+  const ellipsoid_scalp& scalp = prior_data_scalp();
+  const std::size_t T = std::size_t(resolution) * std::size_t(resolution);
+  strand_rows Z(Eigen::Index(T), C), X;
+  std::vector<root_frame> frames(T);
+  Eigen::MatrixXd uv(Eigen::Index(T), 2);
+  for (std::size_t t = 0; t < T; ++t) {
+    const double u = (double(t % std::size_t(resolution)) + 0.5) / resolution, v = (double(t / std::size_t(resolution)) + 0.5) / resolution;
+    uv(Eigen::Index(t), 0) = u;
+    uv(Eigen::Index(t), 1) = v;
+    frames[t] = scalp.frame(u, v);
+    const double fx = std::clamp(u * size - 0.5, 0.0, double(size - 1)), fy = std::clamp(v * size - 0.5, 0.0, double(size - 1));
+    const int x0 = int(fx), y0 = int(fy), x1 = std::min(size - 1, x0 + 1), y1 = std::min(size - 1, y0 + 1);
+    const double ax = fx - x0, ay = fy - y0;
+    for (int c = 0; c < C; ++c) {
+      auto at = [&](int x, int y) { return double(map[(std::size_t(y) * std::size_t(size) + std::size_t(x)) * std::size_t(C) + std::size_t(c)]); };
+      Z(Eigen::Index(t), c) = float((1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x1, y0)) + ay * ((1 - ax) * at(x0, y1) + ax * at(x1, y1)));
+    }
+  }
+  codec.decode(Z, X);
+  strand_set local;
+  local.counts.assign(T, L);
+  local.points.resize(Eigen::Index(T) * L, 3);
+  for (std::size_t t = 0; t < T; ++t)
+    for (int j = 0; j < L; ++j)
+      for (int k = 0; k < 3; ++k) local.points(Eigen::Index(t) * L + j, k) = X(Eigen::Index(t), 3 * j + k);
+  strand_set out = strands_to_world(local, frames);
+  out.root_uv = uv;
+  out.up_axis = 'y';
+  out.meters_per_unit = 1.0;
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/hair_prior.hpp
+// ---- begin geomhair/recon/hair_prompt.hpp
+/// \file hair_prompt.hpp
+/// Text → the hair prior's attribute vector (prior_data.hpp) by a keyword parser: no language
+/// model, a documented vocabulary, and the words it did not know reported back.
+///
+/// Vocabulary (case-insensitive; punctuation and hyphens separate words):
+///   length     short | medium, mid-length, shoulder | long
+///   texture    straight | wavy, waves, wave | curly, curls, curl
+///   styles     bangs, fringe | ponytail, pony | bun
+///   parting    side, side-parted | centre, center, middle | back, slicked, combed (no parting)
+///   volume     voluminous, thick, big, full (×1.4 the style's) | flat, thin, sleek (×0.7)
+///   ignored    hair, hairstyle, with, and, a, an, the, of, in, parting, parted, part, style, her, his
+/// Unset entries take the procedural styles' defaults: medium length, a side parting (none for
+/// a ponytail or bun), the style's volume. One procedural style per prompt: of several texture
+/// or style words (curly, bangs, bun, ...) the last wins.
+
+#include <algorithm>
+#include <cctype>
+#include <set>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+struct hair_prompt_result {
+  std::vector<float> attributes;       ///< hair_attribute_count values
+  std::vector<std::string> unknown;    ///< words not in the vocabulary, in order
+  hairstyle_options options;           ///< the procedural style the attributes describe
+};
+
+inline hair_prompt_result parse_hair_prompt(const std::string& text) {
+  std::vector<std::string> words;
+  std::string w;
+  for (char ch : text + " ") {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (std::isalnum(c)) w += char(std::tolower(c));
+    else if (!w.empty()) words.push_back(w), w.clear();
+  }
+  static const std::set<std::string> ignored = {"hair", "hairstyle", "with", "and", "a", "an", "the", "of", "in",
+                                                "parting", "parted", "part", "style", "her", "his"};
+  hairstyle_options o;
+  bool parting_set = false;
+  double volume_factor = 1.0;
+  hair_prompt_result r;
+  for (const std::string& x : words) {
+    if (x == "short") o.length = hair_length::short_hair;
+    else if (x == "medium" || x == "mid" || x == "length" || x == "shoulder") o.length = hair_length::medium;
+    else if (x == "long") o.length = hair_length::long_hair;
+    else if (x == "straight") o.style = hairstyle::straight;
+    else if (x == "wavy" || x == "waves" || x == "wave") o.style = hairstyle::wavy;
+    else if (x == "curly" || x == "curls" || x == "curl") o.style = hairstyle::curly;
+    else if (x == "bangs" || x == "fringe") o.style = hairstyle::bangs;
+    else if (x == "ponytail" || x == "pony") o.style = hairstyle::ponytail;
+    else if (x == "bun") o.style = hairstyle::bun;
+    else if (x == "side") o.parting = hair_parting::side, parting_set = true;
+    else if (x == "centre" || x == "center" || x == "middle") o.parting = hair_parting::center, parting_set = true;
+    else if (x == "back" || x == "slicked" || x == "combed") o.parting = hair_parting::none, parting_set = true;
+    else if (x == "voluminous" || x == "thick" || x == "big" || x == "full") volume_factor = 1.4;
+    else if (x == "flat" || x == "thin" || x == "sleek") volume_factor = 0.7;
+    else if (!ignored.count(x)) r.unknown.push_back(x);
+  }
+  if (!parting_set) o.parting = hair_parting::automatic;
+  hairstyle_options d = o;
+  d.volume = 0;
+  o.volume = hairstyle_detail::style_volume(d) * volume_factor;
+  r.options = o;
+  r.attributes = hairstyle_attributes(o);
+  return r;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/hair_prompt.hpp
+// ---- begin geomhair/recon/prior_train.hpp
+/// \file prior_train.hpp
+/// Training the hair prior (hair_prior.hpp) on streamed latent hair maps (prior_data.hpp).
+///
+/// Maps are slow to make (a hairstyle of S² strands each), so each is used about `reuse` times:
+/// step t makes maps [t·k, (t+1)·k) of the seed's stream (k = ⌈B/reuse⌉) and draws its B maps
+/// from the last `pool` made (a window; draws from the stream rng::stream(seed, t)). The EDM
+/// noise, σ and the condition dropout of step t come from their own stream of (seed, t). So the
+/// run is a function of (seed, steps, settings) only: a resumed run (parameters, Adam moments,
+/// step and normalisation from the checkpoint; the window's maps remade) takes exactly the steps
+/// an uninterrupted one takes.
+///
+/// Before step 0, the per-channel normalisation is measured on `stat_maps` maps of a separate
+/// stream. Loss: EDM's (edm_training_loss.hpp) with HAAR's training density (cosine-interpolated)
+/// and soft-min-SNR weighting. Learning rate: linear warm-up, then cosine decay to 2 % of the peak.
+///
+/// Validation (`prior_validation`): on held-out maps (a stream no training seed reaches), the
+/// relative denoising error mean((D(x0 + σε, σ, a) − x0)²)/σd² at fixed σ, conditional on each
+/// map's attributes; 1 is what always answering the mean would score at large σ.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+
+namespace geomhair {
+
+struct prior_train_params {
+  std::int64_t steps = 3000;
+  int batch = 8;
+  int reuse = 4;       ///< uses per map (on average)
+  int pool = 64;       ///< window of maps drawn from
+  int stat_maps = 32;  ///< maps for the normalisation
+  double lr = 1e-3;
+  int warmup = 200;
+  double cond_dropout = 0.1;
+  std::uint64_t seed = 1;
+  hair_prior_config config;
+};
+
+struct prior_train_state {
+  hair_prior prior;
+  std::vector<float> theta;  ///< the prior's parameters, flat (what Adam updates)
+  adam_state adam;
+  std::int64_t step = 0;
+};
+
+inline double prior_learning_rate(const prior_train_params& p, std::int64_t step) {
+  const double warm = std::max(1, p.warmup);
+  if (double(step) < warm) return p.lr * double(step + 1) / warm;
+  const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
+  const double lo = 0.02 * p.lr;
+  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(3.14159265358979323846 * t));
+}
+
+inline edm_training_params prior_edm_params(const hair_prior_config& cfg) {
+  edm_training_params e;
+  e.density = cosine_interpolated_density(32, 32, 32, cfg.sigma_data, 1e-3, 1e3);
+  e.weighting = loss_weighting::soft_min_snr;
+  e.sigma_data = cfg.sigma_data;
+  return e;
+}
+
+/// Maps by index, made on demand and kept while they are in the window.
+class prior_map_cache {
+ public:
+  const prior_map& get(const strand_codec& codec, std::uint64_t seed, std::uint64_t index, int size) {
+    auto it = maps_.find(index);
+    if (it == maps_.end()) it = maps_.emplace(index, make_prior_map(codec, seed, index, size)).first;
+    return it->second;
+  }
+  void forget_below(std::uint64_t index) { maps_.erase(maps_.begin(), maps_.lower_bound(index)); }
+
+ private:
+  std::map<std::uint64_t, prior_map> maps_;
+};
+
+/// Per-channel mean and standard deviation of the codec's latents over `n` statistics maps.
+inline void measure_prior_normalisation(const strand_codec& codec, const prior_train_params& p, std::vector<float>& mean,
+                                        std::vector<float>& stddev) {
+  const int C = codec.latent_size();
+  std::vector<double> s(std::size_t(C), 0.0), q(std::size_t(C), 0.0);
+  double n = 0;
+  for (int i = 0; i < std::max(1, p.stat_maps); ++i) {
+    const prior_map m = make_prior_map(codec, p.seed ^ 0x5747415453ULL, std::uint64_t(i), p.config.size);
+    for (std::size_t k = 0; k < m.values.size(); ++k) {
+      const double v = m.values[k];
+      s[k % std::size_t(C)] += v;
+      q[k % std::size_t(C)] += v * v;
+    }
+    n += double(m.values.size() / std::size_t(C));
+  }
+  mean.resize(std::size_t(C));
+  stddev.resize(std::size_t(C));
+  for (int c = 0; c < C; ++c) {
+    const double mu = s[std::size_t(c)] / n;
+    mean[std::size_t(c)] = float(mu);
+    stddev[std::size_t(c)] = float(std::sqrt(std::max(1e-12, q[std::size_t(c)] / n - mu * mu)));
+  }
+}
+
+/// A fresh state: the prior initialised from the seed, the normalisation measured.
+inline prior_train_state start_prior_training(const strand_codec& codec, const prior_train_params& p) {
+  prior_train_state s;
+  hair_prior_config cfg = p.config;
+  cfg.channels = codec.latent_size();
+  s.prior = hair_prior(cfg, p.seed);
+  s.prior.codec_name = codec.name();
+  s.prior.codec_check = codec_check_string(codec);
+  measure_prior_normalisation(codec, p, s.prior.channel_mean(), s.prior.channel_std());
+  s.prior.get_parameters(s.theta);
+  return s;
+}
+
+/// The map indices of step t's batch (see the file comment).
+inline std::vector<std::uint64_t> prior_batch_indices(const prior_train_params& p, std::int64_t step) {
+  const std::uint64_t k = std::uint64_t(std::max(1, (p.batch + std::max(1, p.reuse) - 1) / std::max(1, p.reuse)));
+  const std::uint64_t hi = (std::uint64_t(step) + 1) * k;
+  const std::uint64_t lo = hi > std::uint64_t(std::max(1, p.pool)) ? hi - std::uint64_t(std::max(1, p.pool)) : 0;
+  rng r = rng::stream(p.seed ^ 0x706f6f6cULL, std::uint64_t(step));
+  std::vector<std::uint64_t> out(std::size_t(p.batch));
+  // The maps made at this step are always used once; the rest of the batch is drawn.
+  for (std::size_t b = 0; b < out.size(); ++b) out[b] = b < k ? hi - k + b : lo + r.below(hi - lo);
+  return out;
+}
+
+struct prior_step_report {
+  double loss = 0;
+};
+
+/// One training step (the cache keeps maps between steps; any cache gives the same result).
+inline prior_step_report prior_train_step(prior_train_state& s, const prior_train_params& p, const strand_codec& codec,
+                                          prior_map_cache& cache) {
+  const hair_prior_config& cfg = s.prior.config();
+  const std::vector<std::uint64_t> idx = prior_batch_indices(p, s.step);
+  const Eigen::Index F = Eigen::Index(s.prior.features()), E = hair_attribute_count + 1;
+  diffusion_batch<float> x0(Eigen::Index(idx.size()), F), cond(Eigen::Index(idx.size()), E);
+  rng r = rng::stream(p.seed ^ 0x65646d6eULL, std::uint64_t(s.step));
+  for (std::size_t b = 0; b < idx.size(); ++b) {
+    const prior_map& m = cache.get(codec, p.seed, idx[b], cfg.size);
+    std::copy(m.values.begin(), m.values.end(), x0.row(Eigen::Index(b)).data());
+    s.prior.normalise(x0.row(Eigen::Index(b)).data(), std::size_t(cfg.size) * std::size_t(cfg.size));
+    const bool drop = r.uniform() < p.cond_dropout;
+    for (int k = 0; k < hair_attribute_count; ++k) cond(Eigen::Index(b), k) = drop ? 0.0f : m.attributes[std::size_t(k)];
+    cond(Eigen::Index(b), hair_attribute_count) = drop ? 0.0f : 1.0f;
+  }
+  const std::uint64_t k = std::uint64_t(std::max(1, (p.batch + std::max(1, p.reuse) - 1) / std::max(1, p.reuse)));
+  const std::uint64_t hi = (std::uint64_t(s.step) + 1) * k;
+  if (hi > std::uint64_t(p.pool)) cache.forget_below(hi - std::uint64_t(p.pool));
+  s.prior.set_parameters(s.theta);
+  s.prior.store().zero_grad();
+  prior_step_report rep;
+  rep.loss = nn_edm_training_step(s.prior.network(), x0, r, prior_edm_params(cfg), cond);
+  std::vector<float> g;
+  s.prior.get_gradients(g);
+  adam_step(s.theta, g, s.adam, prior_learning_rate(p, s.step));
+  s.prior.set_parameters(s.theta);
+  ++s.step;
+  return rep;
+}
+
+/// The training settings as metadata (checked on resume).
+inline std::vector<std::pair<std::string, std::string>> prior_train_metadata(const prior_train_params& p) {
+  char buf[64];
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return std::string(buf);
+  };
+  return {{"train_steps", std::to_string(p.steps)},   {"train_batch", std::to_string(p.batch)},
+          {"train_reuse", std::to_string(p.reuse)},   {"train_pool", std::to_string(p.pool)},
+          {"train_stat_maps", std::to_string(p.stat_maps)}, {"train_lr", num(p.lr)},
+          {"train_warmup", std::to_string(p.warmup)}, {"train_cond_dropout", num(p.cond_dropout)},
+          {"train_seed", std::to_string(p.seed)}};
+}
+
+inline std::string prior_checkpoint_bytes(const prior_train_state& s, const prior_train_params& p) {
+  auto tensors = s.prior.tensors();
+  const nn::index_t n = nn::index_t(s.theta.size());
+  std::vector<float> m = s.adam.m, v = s.adam.v;
+  m.resize(std::size_t(n), 0.0f);
+  v.resize(std::size_t(n), 0.0f);
+  tensors.emplace_back("adam.m", nn::tensor(nn::tensor_shape{n}, m));
+  tensors.emplace_back("adam.v", nn::tensor(nn::tensor_shape{n}, v));
+  auto meta = s.prior.metadata();
+  for (const auto& kv : prior_train_metadata(p)) meta.push_back(kv);
+  meta.emplace_back("checkpoint_step", std::to_string(s.step));
+  meta.emplace_back("adam_step", std::to_string(s.adam.step));
+  return nn::safetensors_bytes(tensors, meta);
+}
+
+/// Restores a checkpoint written with the same settings and codec (else one-line error naming `source`).
+inline prior_train_state load_prior_checkpoint(std::string_view bytes, const prior_train_params& p, const strand_codec& codec,
+                                               const std::string& source) {
+  nn::safetensors_content content = nn::parse_safetensors(bytes, source);
+  for (const auto& kv : prior_train_metadata(p))
+    if (safetensors_meta(content, kv.first) != kv.second)
+      throw error("checkpoint was written with " + kv.first + "=" + safetensors_meta(content, kv.first) + ", this run has " +
+                      kv.second,
+                  source);
+  const nn::tensor* m = content.find("adam.m");
+  const nn::tensor* v = content.find("adam.v");
+  if (!m || !v) throw error("checkpoint lacks Adam state", source);
+  prior_train_state out;
+  std::vector<float> mv(m->data(), m->data() + m->numel()), vv(v->data(), v->data() + v->numel());
+  content.tensors.erase(std::remove_if(content.tensors.begin(), content.tensors.end(),
+                                       [](const auto& t) { return t.first == "adam.m" || t.first == "adam.v"; }),
+                        content.tensors.end());
+  out.prior = hair_prior_from_content(content, source);
+  check_prior_codec(out.prior, codec, source);
+  const hair_prior_config& c = out.prior.config();
+  if (c.size != p.config.size || c.widths != p.config.widths || c.res_blocks != p.config.res_blocks ||
+      c.norm_groups != p.config.norm_groups || c.attention != p.config.attention)
+    throw error("checkpoint has another architecture than this run", source);
+  out.prior.get_parameters(out.theta);
+  if (mv.size() != out.theta.size() || vv.size() != mv.size()) throw error("Adam state has the wrong size", source);
+  out.adam.m = std::move(mv);
+  out.adam.v = std::move(vv);
+  try {
+    out.step = std::stoll(safetensors_meta(content, "checkpoint_step"));
+    out.adam.step = std::stoll(safetensors_meta(content, "adam_step"));
+  } catch (...) {
+    throw error("checkpoint step is missing", source);
+  }
+  if (out.step < 0 || out.step > p.steps) throw error("checkpoint step is out of range", source);
+  return out;
+}
+
+/// Held-out validation (see the file comment): the relative denoising error at each σ.
+inline std::vector<double> prior_validation(const hair_prior& prior, const strand_codec& codec, int maps,
+                                            const std::vector<double>& sigmas) {
+  const hair_prior_config& cfg = prior.config();
+  const Eigen::Index F = Eigen::Index(prior.features()), E = hair_attribute_count + 1;
+  diffusion_batch<float> x0(maps, F), cond(maps, E);
+  for (int i = 0; i < maps; ++i) {
+    const prior_map m = make_prior_map(codec, 0x7a11da7eULL, std::uint64_t(i), cfg.size);
+    std::copy(m.values.begin(), m.values.end(), x0.row(i).data());
+    prior.normalise(x0.row(i).data(), std::size_t(cfg.size) * std::size_t(cfg.size));
+    for (int k = 0; k < hair_attribute_count; ++k) cond(i, k) = m.attributes[std::size_t(k)];
+    cond(i, hair_attribute_count) = 1.0f;
+  }
+  const denoiser_function<float> D = prior.denoiser().denoise;
+  std::vector<double> out;
+  for (std::size_t j = 0; j < sigmas.size(); ++j) {
+    rng r = rng::stream(0x7a11da7eULL, j);
+    diffusion_batch<float> xn(maps, F);
+    for (Eigen::Index i = 0; i < xn.size(); ++i) xn.data()[i] = x0.data()[i] + float(sigmas[j] * r.normal());
+    double err = 0;
+    for (int i = 0; i < maps; ++i) {  // one map at a time (memory)
+      const diffusion_vector<float> sg = diffusion_vector<float>::Constant(1, float(sigmas[j]));
+      const diffusion_batch<float> d = D(xn.row(i), sg, cond.row(i));
+      err += double((d - x0.row(i)).squaredNorm());
+    }
+    out.push_back(err / double(xn.size()) / (cfg.sigma_data * cfg.sigma_data));
+  }
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/prior_train.hpp
 // ---- begin geomhair/recon/reconstruct_run.hpp
 /// \file reconstruct_run.hpp
 /// A whole reconstruction run into an output folder, as `geomhair reconstruct` does it:
@@ -30597,8 +32282,17 @@ struct reconstruct_run_options {
   std::string codec_path;             ///< empty: the embedded codec v0 (or codec_bytes)
   std::string codec_bytes;            ///< a codec file's bytes (used when codec_path is empty)
   std::string codec_source;           ///< names codec_bytes in errors
+  std::string prior_path;             ///< a hair prior file (hair_prior.hpp); empty: prior_bytes or none
+  std::string prior_bytes;            ///< a hair prior file's bytes (used when prior_path is empty)
+  std::string prior_source;           ///< names prior_bytes in errors and in the report
+  hair_prior_usage prior_usage;       ///< schedule and condition of the prior
   stray_pruning_params pruning;       ///< applied to the decoded strands (enabled: false keeps them all)
   json settings = json::object();     ///< extra settings recorded in the report
+  /// "auto" (classify_hair_mesh decides), "scan", "cards" or "sculpt" (hair_cards.hpp).
+  std::string mode = "auto";
+  /// The scan with every corner's own UV (OBJ seams split), for the card detection and the UV
+  /// flow; null: the scan itself.
+  const mesh_arrays* uv_mesh = nullptr;
 };
 
 struct reconstruct_run_result {
@@ -30708,8 +32402,51 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   else codec = std::make_unique<pca_strand_codec>(default_pca_codec());
   const std::string codec_name = codec->name();
 
+  // The mode: what the scan is (hair_cards.hpp), unless the caller says.
+  reconstruct_params params = o.params;
+  const mesh_arrays& textured = o.uv_mesh ? *o.uv_mesh : scan;
+  const hair_mesh_classification kind = classify_hair_mesh(textured);
+  json mode_j = kind.to_json();
+  if (o.mode == "auto") {
+    params.mode = kind.mode;
+    mode_j["chosen_by"] = "auto";
+    // Detection picks cards or a scan. A closed head-and-hair surface is also what a real head
+    // scan is (face and all), so it stays a scan unless the caller asks for a sculpt: the sculpt
+    // path is preliminary, and with a scalp mesh given the scalp segments the head away anyway.
+    if (params.mode == hair_mesh_mode::sculpt) {
+      params.mode = hair_mesh_mode::scan;
+      mode_j["reason"] = kind.reason + (scalp ? "; with a scalp mesh given: a scan of hair on that head"
+                                              : "; reconstructed as a scan (--mode sculpt for carved hair)");
+    }
+  } else {
+    params.mode = parse_hair_mesh_mode(o.mode);
+    mode_j["chosen_by"] = "--mode";
+    mode_j["detected"] = hair_mesh_mode_name(kind.mode);
+  }
+  mode_j["mode"] = hair_mesh_mode_name(params.mode);
+  if (params.mode == hair_mesh_mode::cards) {
+    if (!textured.has_uv()) throw error("--mode cards needs a mesh with texture coordinates (its v axis runs along the hair)", "reconstruct");
+    params.cards = std::make_shared<const mesh_arrays>(textured);
+  }
+  // Renders of cards say nothing their texture's v axis does not: the UV flow is the guide.
+  const guide_extractor no_guides;
+  const guide_extractor& extract_2d = params.mode == hair_mesh_mode::cards ? no_guides : o.guides_2d;
+  if (params.mode == hair_mesh_mode::cards) params.use_2d = false;
+
+  std::unique_ptr<latent_prior> prior;
+  std::string prior_label = "none";
+  if (!o.prior_path.empty() || !o.prior_bytes.empty()) {
+    const std::string source = !o.prior_path.empty() ? o.prior_path : (o.prior_source.empty() ? "prior" : o.prior_source);
+    auto hp = std::make_shared<hair_prior>(!o.prior_path.empty() ? read_hair_prior(o.prior_path) : parse_hair_prior(o.prior_bytes, source));
+    check_prior_codec(*hp, *codec, source);
+    auto dp = std::make_unique<diffusion_latent_prior>(hp, o.prior_usage, params.optimizer.iterations);
+    dp->set_name(source);
+    prior_label = source;
+    prior = std::move(dp);
+  }
+
   reconstruction_session s;
-  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), o.guides_2d, o.params, progress);
+  prepare_reconstruction(s, scan.V, scan.F, scalp, std::move(codec), extract_2d, params, progress, std::move(prior));
   stopwatch clock;
   write_oriented_points_ply(dir + "orientations_3d.ply", s.guides_3d);
   write_oriented_points_ply(dir + "orientations_2d.ply", s.guides_2d);
@@ -30784,6 +32521,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
         return s.scalp.proxy.solid_field(s.scalp.rotation.transpose() * p);
       };
     }
+    // Cards: no inside test, a card's two sides are both outside (the head's inside still counts).
+    if (params.mode == hair_mesh_mode::cards) volume.tree = nullptr;
     result.strands = prune_stray_strands(result.strands, *s.distance, s.diagonal, o.pruning, &pruned, &volume);
     report_progress(progress, "prune strays", 1, 1);
     s.stages.push_back(stage_time{"prune", clock.lap()});
@@ -30822,13 +32561,19 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
 
   // Report.
   json report = json::object();
-  json settings = run_detail::params_json(o.params);
+  json settings = run_detail::params_json(params);
   for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
   settings["codec"] = codec_name;
   settings["prune_strays"] = o.pruning.enabled;
   settings["stray_tolerance"] = o.pruning.tolerance;
   settings["latent_model"] = o.params.latent_model;
-  settings["prior"] = s.prior ? s.prior->name() : std::string("none");
+  settings["prior"] = prior_label;
+  if (auto* dp = dynamic_cast<const diffusion_latent_prior*>(s.prior.get())) {
+    settings["prior_warmup_iterations"] = dp->schedule().warmup_iterations;
+    json attrs = json::array();
+    for (float a : o.prior_usage.attributes) attrs.push_back(double(a));
+    settings["prior_attributes"] = attrs;
+  }
   report["settings"] = settings;
   json stages = json::object();
   for (const auto& st : s.stages) stages[st.name] = st.seconds;
@@ -30870,6 +32615,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     scalp_j["closed_share"] = s.head_fit.closed_share;
   }
   report["scalp"] = scalp_j;
+  if (params.mode == hair_mesh_mode::cards) mode_j["card_flow"] = s.cards.to_json();
+  report["mode"] = mode_j;
   {
     json pj = o.pruning.enabled ? pruned.to_json() : json::object();
     pj["enabled"] = o.pruning.enabled;
