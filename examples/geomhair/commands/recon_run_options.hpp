@@ -22,6 +22,9 @@ namespace recon_cli {
 
 /// Declares the reconstruction options on `args` (reconstruct, demo and the Python module).
 inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
+  args.value_option("--mode", "scan|cards|sculpt",
+                    "what the mesh is (default: detected; hair cards are many thin open strips with UVs, a sculpt one closed "
+                    "surface: only when asked)");
   args.value_option("--iterations", "N", "optimisation iterations (default 1500)");
   args.value_option("--strands-per-iter", "K", "strands drawn per iteration (default 512)");
   args.value_option("--seed", "S", "seed of every random choice (default 1)");
@@ -118,6 +121,7 @@ inline geomhair::guide_extractor pipeline_guides(int views, int size, const geom
 
 inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli::arguments& args) {
   geomhair::reconstruct_run_options o;
+  o.mode = args.choice("--mode", {"scan", "cards", "sculpt"}, "auto");
   geomhair::reconstruct_params& p = o.params;
   geomhair::strand_optimizer_params& q = p.optimizer;
   q.iterations = args.integer("--iterations", q.iterations, 0, 10000000);

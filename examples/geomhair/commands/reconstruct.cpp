@@ -44,8 +44,6 @@ int run_reconstruct(geomhair_cli::arguments& args) {
   args.value_option("--scale", "S",
                     "multiply the scan's and the scalp's coordinates by S on input (the reconstruction assumes metres; "
                     "e.g. 0.001 for millimetres); the outputs are in the scaled units");
-  args.value_option("--mode", "scan|cards|sculpt",
-                    "what the mesh is (default: detected; hair cards are many thin open strips with UVs, a sculpt one closed surface)");
   recon_cli::declare_options(args);
   if (!args.parse(1, 1)) return 0;
   const std::string scan_path = args.positional(0);
@@ -53,7 +51,6 @@ int run_reconstruct(geomhair_cli::arguments& args) {
   args.require("--output");
   const double scale = args.number("--scale", 1.0, 1e-12, 1e12);
   o.output_dir = args.output_folder("--output");
-  o.mode = args.choice("--mode", {"scan", "cards", "sculpt"}, "auto");
   geomhair::mesh_arrays scan = geomhair::read_mesh(scan_path);
   // Cards need every corner's own UV: an OBJ whose vertices carry several is read again with
   // its seams split (for the card detection and the UV flow only; the losses see the welded mesh).
