@@ -189,9 +189,9 @@ TEST_CASE("the shipped hair prior loads and reproduces its recorded validation f
   const geomhair::hair_prior prior = geomhair::read_hair_prior(path);
   CHECK(std::filesystem::file_size(path) <= 10u * 1024u * 1024u);
   CHECK_NOTHROW(geomhair::check_prior_codec(prior, shipped_codec(), path));
-  // models/README.md: held-out relative denoising error at sigma 0.5 on 4 maps.
-  const std::vector<double> v = geomhair::prior_validation(prior, shipped_codec(), 4, {0.5});
-  const double recorded = -1;  // filled in when the shipped prior is trained
+  // models/README.md: held-out relative denoising error at sigma 0.5 on 16 maps (what prior-train prints).
+  const std::vector<double> v = geomhair::prior_validation(prior, shipped_codec(), 16, {0.5});
+  const double recorded = 0.3505;
   CHECK(v[0] == doctest::Approx(recorded).epsilon(0.01));
 }
 
