@@ -233,7 +233,7 @@ TEST_CASE("sampling a hair map and decoding it: deterministic, finite, on the pr
 }
 
 #ifdef GEOMHAIR_CLI
-TEST_CASE("driver: prior-train resumes to the same bytes; reconstruct --prior and sample use the prior") {
+TEST_CASE("driver: prior-train resumes to the same bytes, reconstruct --prior and sample use the prior") {
   const geomhair_test::temp_dir dir("hair_prior_driver");
   const std::string cli = std::string("OMP_WAIT_POLICY=PASSIVE ") + GEOMHAIR_CLI;
   const std::string tiny = " --steps 4 --size 8 --widths 8,16 --batch 2 --reuse 2 --stat-maps 1 --validate 1 --checkpoint-every 2"
