@@ -189,9 +189,9 @@ TEST_CASE("the shipped hair prior loads and reproduces its recorded validation f
   const geomhair::hair_prior prior = geomhair::read_hair_prior(path);
   CHECK(std::filesystem::file_size(path) <= 10u * 1024u * 1024u);
   CHECK_NOTHROW(geomhair::check_prior_codec(prior, shipped_codec(), path));
-  // models/README.md: held-out relative denoising error at sigma 0.5 on 4 maps.
-  const std::vector<double> v = geomhair::prior_validation(prior, shipped_codec(), 4, {0.5});
-  const double recorded = -1;  // filled in when the shipped prior is trained
+  // models/README.md: held-out relative denoising error at sigma 0.5 on 16 maps (what prior-train prints).
+  const std::vector<double> v = geomhair::prior_validation(prior, shipped_codec(), 16, {0.5});
+  const double recorded = 0.3505;
   CHECK(v[0] == doctest::Approx(recorded).epsilon(0.01));
 }
 
@@ -233,7 +233,7 @@ TEST_CASE("sampling a hair map and decoding it: deterministic, finite, on the pr
 }
 
 #ifdef GEOMHAIR_CLI
-TEST_CASE("driver: prior-train resumes to the same bytes; reconstruct --prior and sample use the prior") {
+TEST_CASE("driver: prior-train resumes to the same bytes, reconstruct --prior and sample use the prior") {
   const geomhair_test::temp_dir dir("hair_prior_driver");
   const std::string cli = std::string("OMP_WAIT_POLICY=PASSIVE ") + GEOMHAIR_CLI;
   const std::string tiny = " --steps 4 --size 8 --widths 8,16 --batch 2 --reuse 2 --stat-maps 1 --validate 1 --checkpoint-every 2"
