@@ -8465,15 +8465,21 @@ inline std::string printable(std::string_view s) {
   return out;
 }
 
+inline bool is_png(std::string_view bytes) {
+  static const char signature[8] = {'\x89', 'P', 'N', 'G', '\r', '\n', '\x1a', '\n'};
+  return bytes.size() >= 8 && std::memcmp(bytes.data(), signature, 8) == 0;
+}
+// The big-endian 32-bit number at `at` (the caller checks that 4 bytes are there).
+inline std::uint32_t png_be32(std::string_view bytes, std::size_t at) {
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data()) + at;
+  return (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) | (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]);
+}
+
 /// A PNG's bytes without its empty IDAT chunks (legal, but stb copies into a buffer it has not
 /// allocated yet when one comes first; found by the fuzzer), or an empty string when it has none.
 inline std::string png_without_empty_idat(std::string_view bytes) {
-  static const char signature[8] = {'\x89', 'P', 'N', 'G', '\r', '\n', '\x1a', '\n'};
-  if (bytes.size() < 8 || std::memcmp(bytes.data(), signature, 8) != 0) return std::string();
-  auto be32 = [&](std::size_t at) {
-    const auto* b = reinterpret_cast<const unsigned char*>(bytes.data()) + at;
-    return (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) | (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]);
-  };
+  if (!is_png(bytes)) return std::string();
+  auto be32 = [&](std::size_t at) { return png_be32(bytes, at); };
   std::string out;
   std::size_t at = 8, kept = 0;
   while (at + 12 <= bytes.size()) {
@@ -8497,14 +8503,10 @@ inline std::size_t check_decodable(std::string_view bytes, const std::string& na
                                    int& channels, bool& sixteen_bit) {
   if (bytes.size() > std::size_t(INT32_MAX)) throw error("file is too large to decode (over 2 GB)", name);
   // A PNG's dimensions are screened from its IHDR chunk before stb looks at the data at all.
-  static const unsigned char png_signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (bytes.size() >= 8 && std::memcmp(bytes.data(), png_signature, 8) == 0) {
+  if (is_png(bytes)) {
     if (bytes.size() < 33 || bytes.substr(12, 4) != "IHDR")
       throw error("not a readable PNG image (no IHDR chunk after the signature)", name);
-    auto be32 = [&](std::size_t at) {
-      const auto* b = reinterpret_cast<const unsigned char*>(bytes.data()) + at;
-      return (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) | (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]);
-    };
+    auto be32 = [&](std::size_t at) { return png_be32(bytes, at); };
     const std::uint32_t w = be32(16), h = be32(20);
     if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu)
       throw error("bad PNG size " + std::to_string(w) + "x" + std::to_string(h), name);

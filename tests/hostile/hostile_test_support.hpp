@@ -60,14 +60,36 @@ inline void png_chunk(std::string& png, const char* type, const std::string& dat
   png += body;
   put_be32(png, crc32_of(body));
 }
-/// A PNG whose header claims width x height grey pixels, followed by `idat` as its only data.
-inline std::string png_claiming(std::uint32_t width, std::uint32_t height, const std::string& idat = std::string(16, '\0')) {
+/// The signature and the IHDR chunk of a PNG of width x height 8-bit grey pixels.
+inline std::string png_start(std::uint32_t width, std::uint32_t height) {
   std::string png = "\x89PNG\r\n\x1a\n";
   std::string ihdr;
   put_be32(ihdr, width);
   put_be32(ihdr, height);
   ihdr += std::string("\x08\x00\x00\x00\x00", 5);
   png_chunk(png, "IHDR", ihdr);
+  return png;
+}
+/// A zlib stream holding `data` in one stored (uncompressed) deflate block (at most 65535 bytes).
+inline std::string zlib_stored(const std::string& data) {
+  const auto n = std::uint32_t(data.size());
+  std::string z("\x78\x01\x01", 3);
+  for (std::uint32_t v : {n, n ^ 0xffffu}) {
+    z += char(v & 0xffu);
+    z += char((v >> 8) & 0xffu);
+  }
+  z += data;
+  std::uint32_t a = 1, b = 0;
+  for (unsigned char c : data) {
+    a = (a + c) % 65521u;
+    b = (b + a) % 65521u;
+  }
+  put_be32(z, (b << 16) | a);
+  return z;
+}
+/// A PNG whose header claims width x height grey pixels, followed by `idat` as its only data.
+inline std::string png_claiming(std::uint32_t width, std::uint32_t height, const std::string& idat = std::string(16, '\0')) {
+  std::string png = png_start(width, height);
   png_chunk(png, "IDAT", idat);
   png_chunk(png, "IEND", "");
   return png;

@@ -190,21 +190,8 @@ TEST_CASE("zlib bomb: a 1x1 PNG whose data inflates to 50 MB is refused, not buf
 }
 
 TEST_CASE("png: empty IDAT chunks (legal) are skipped, also before the first data") {
-  const std::string row("\x00\x2a", 2);  // filter 0, grey 42
-  std::string z("\x78\x01\x01\x02\x00\xfd\xff", 7);
-  z += row;
-  std::uint32_t a = 1, b = 0;
-  for (unsigned char c : row) {
-    a = (a + c) % 65521u;
-    b = (b + a) % 65521u;
-  }
-  for (int shift = 24; shift >= 0; shift -= 8) z += char((((b << 16) | a) >> shift) & 0xffu);
-  std::string png = "\x89PNG\r\n\x1a\n";
-  std::string ihdr;
-  hostile_test::put_be32(ihdr, 1);
-  hostile_test::put_be32(ihdr, 1);
-  ihdr += std::string("\x08\x00\x00\x00\x00", 5);
-  hostile_test::png_chunk(png, "IHDR", ihdr);
+  const std::string z = hostile_test::zlib_stored(std::string("\x00\x2a", 2));  // filter 0, grey 42
+  std::string png = hostile_test::png_start(1, 1);
   hostile_test::png_chunk(png, "IDAT", "");
   hostile_test::png_chunk(png, "IDAT", z.substr(0, 5));
   hostile_test::png_chunk(png, "IDAT", "");
@@ -217,23 +204,10 @@ TEST_CASE("png: empty IDAT chunks (legal) are skipped, also before the first dat
 }
 
 TEST_CASE("png: a grey image with a tRNS colour decodes with its alpha channel") {
-  std::string png = "\x89PNG\r\n\x1a\n";
-  std::string ihdr;
-  hostile_test::put_be32(ihdr, 2);
-  hostile_test::put_be32(ihdr, 1);
-  ihdr += std::string("\x08\x00\x00\x00\x00", 5);
-  hostile_test::png_chunk(png, "IHDR", ihdr);
+  std::string png = hostile_test::png_start(2, 1);
   hostile_test::png_chunk(png, "tRNS", std::string("\x00\x07", 2));  // grey 7 is transparent
-  // A stored (uncompressed) deflate block with the row: filter 0, grey 7, grey 200.
-  const std::string row("\x00\x07\xc8", 3);
-  std::string z("\x78\x01\x01\x03\x00\xfc\xff", 7);
-  z += row;
-  std::uint32_t a = 1, b = 0;
-  for (unsigned char c : row) {
-    a = (a + c) % 65521u;
-    b = (b + a) % 65521u;
-  }
-  for (int shift = 24; shift >= 0; shift -= 8) z += char((((b << 16) | a) >> shift) & 0xffu);
+  // The row: filter 0, grey 7, grey 200.
+  const std::string z = hostile_test::zlib_stored(std::string("\x00\x07\xc8", 3));
   hostile_test::png_chunk(png, "IDAT", z);
   hostile_test::png_chunk(png, "IEND", "");
   const geomhair::byte_image img = geomhair::decode_image(png, "trns.png");
