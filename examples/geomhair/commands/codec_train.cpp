@@ -12,6 +12,7 @@
 #include <geomhair/recon/pca_codec_io.hpp>
 
 #include "cli.hpp"
+#include "training_loop.hpp"
 
 namespace {
 
@@ -54,30 +55,25 @@ int run_codec_train(geomhair_cli::arguments& args) {
               (unsigned long long)p.seed, geomhair::thread_count());
   std::fflush(stdout);
   geomhair::stopwatch clock;
-  const std::int64_t first = s.step;
-  double avg_loss = 0, avg_mm = 0;
+  double avg_loss = 0, avg_mm = 0, last_kl = 0;
   int avg_n = 0;
-  double last_print = -1e9;
-  while (s.step < p.steps) {
-    const geomhair::codec_step_report r = geomhair::codec_train_step(s, p);
-    avg_loss += r.loss;
-    avg_mm += r.mean_mm;
-    ++avg_n;
-    const double t = clock.seconds();
-    const bool final_step = s.step == p.steps;
-    if (!args.quiet() && (t - last_print >= 10 || final_step || s.step == first + 1)) {
-      const double rate = double(s.step - first) / std::max(t, 1e-9);
-      const double eta = double(p.steps - s.step) / std::max(rate, 1e-9);
-      std::fprintf(stderr, "step %lld/%lld  loss %.4g  mean %.3f mm  kl %.1f  lr %.2e  %.1f steps/s  ETA %s\n",
-                   (long long)s.step, (long long)p.steps, avg_loss / avg_n, avg_mm / avg_n, r.kl,
-                   geomhair::codec_learning_rate(p, s.step - 1), rate,
-                   geomhair::progress_bar::format_seconds(eta).c_str());
-      avg_loss = avg_mm = 0;
-      avg_n = 0;
-      last_print = t;
-    }
-    if (s.step % every == 0 && !final_step) geomhair::write_file_atomically(ckpt, geomhair::codec_checkpoint_bytes(s, p));
-  }
+  geomhair_cli::training_loop(
+      s.step, p.steps, every, args.quiet(),
+      [&] {
+        const geomhair::codec_step_report r = geomhair::codec_train_step(s, p);
+        avg_loss += r.loss;
+        avg_mm += r.mean_mm;
+        last_kl = r.kl;
+        ++avg_n;
+      },
+      [&](double rate, const std::string& eta) {
+        std::fprintf(stderr, "step %lld/%lld  loss %.4g  mean %.3f mm  kl %.1f  lr %.2e  %.1f steps/s  ETA %s\n",
+                     (long long)s.step, (long long)p.steps, avg_loss / avg_n, avg_mm / avg_n, last_kl,
+                     geomhair::codec_learning_rate(p, s.step - 1), rate, eta.c_str());
+        avg_loss = avg_mm = 0;
+        avg_n = 0;
+      },
+      [&] { geomhair::write_file_atomically(ckpt, geomhair::codec_checkpoint_bytes(s, p)); });
   // The result: the codec and its settings (no timing, so the bytes depend on the settings only).
   auto meta = geomhair::codec_train_metadata(p);
   meta.emplace_back("training_data", "procedural strand families (strand_families.hpp), streamed");

@@ -13,6 +13,7 @@
 
 #include "cli.hpp"
 #include "codec_choice.hpp"
+#include "training_loop.hpp"
 
 namespace {
 
@@ -81,28 +82,21 @@ int run_prior_train(geomhair_cli::arguments& args) {
   std::fflush(stdout);
   geomhair::prior_map_cache cache;
   geomhair::stopwatch clock;
-  const std::int64_t first = s.step;
   double avg = 0;
   int avg_n = 0;
-  double last_print = -1e9;
-  while (s.step < p.steps) {
-    const geomhair::prior_step_report r = geomhair::prior_train_step(s, p, *codec, cache);
-    avg += r.loss;
-    ++avg_n;
-    const double t = clock.seconds();
-    const bool final_step = s.step == p.steps;
-    if (!args.quiet() && (t - last_print >= 10 || final_step || s.step == first + 1)) {
-      const double rate = double(s.step - first) / std::max(t, 1e-9);
-      const double eta = double(p.steps - s.step) / std::max(rate, 1e-9);
-      std::fprintf(stderr, "step %lld/%lld  loss %.4g  lr %.2e  %.2f steps/s  ETA %s\n", (long long)s.step, (long long)p.steps,
-                   avg / avg_n, geomhair::prior_learning_rate(p, s.step - 1), rate,
-                   geomhair::progress_bar::format_seconds(eta).c_str());
-      avg = 0;
-      avg_n = 0;
-      last_print = t;
-    }
-    if (s.step % every == 0 && !final_step) geomhair::write_file_atomically(ckpt, geomhair::prior_checkpoint_bytes(s, p));
-  }
+  geomhair_cli::training_loop(
+      s.step, p.steps, every, args.quiet(),
+      [&] {
+        avg += geomhair::prior_train_step(s, p, *codec, cache).loss;
+        ++avg_n;
+      },
+      [&](double rate, const std::string& eta) {
+        std::fprintf(stderr, "step %lld/%lld  loss %.4g  lr %.2e  %.2f steps/s  ETA %s\n", (long long)s.step,
+                     (long long)p.steps, avg / avg_n, geomhair::prior_learning_rate(p, s.step - 1), rate, eta.c_str());
+        avg = 0;
+        avg_n = 0;
+      },
+      [&] { geomhair::write_file_atomically(ckpt, geomhair::prior_checkpoint_bytes(s, p)); });
   auto meta = s.prior.metadata();
   for (const auto& kv : geomhair::prior_train_metadata(p)) meta.push_back(kv);
   meta.emplace_back("training_data", "latent hair maps of procedural hairstyles (recon/prior_data.hpp), streamed");
