@@ -26,7 +26,6 @@
 #include "recon/mesh_distance_field.hpp"
 #include "recon/orientation_loss.hpp"
 #include "recon/pca_codec_io.hpp"
-#include "recon/pca_codec_v0_data.hpp"
 #include "recon/point_index.hpp"
 #include "recon/prior_data.hpp"
 #include "recon/prior_train.hpp"

@@ -487,6 +487,37 @@ class rng {
 
 }  // namespace geomhair
 // ---- end geomhair/core/random.hpp
+// ---- begin geomhair/core/math.hpp
+/// \file math.hpp
+/// Small math shared by every area: π, and the two vector helpers that the procedural hair
+/// generators both need (a random direction, a perpendicular of a direction).
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// π to double precision (the value of POSIX's M_PI, which C++17 does not have).
+inline constexpr double pi = 3.14159265358979323846;
+
+/// A direction uniformly distributed on the unit sphere (three normal draws, normalised);
+/// +z in the measure-zero case of a zero draw.
+inline Eigen::Vector3d random_unit_vector(rng& g) {
+  const Eigen::Vector3d v(g.normal(), g.normal(), g.normal());
+  const double n = v.norm();
+  return n > 0 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitZ();
+}
+
+/// A unit vector perpendicular to the unit vector t (from x, or y when t is close to x).
+inline Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& t) {
+  const Eigen::Vector3d a = std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return (a - a.dot(t) * t).normalized();
+}
+
+}  // namespace geomhair
+// ---- end geomhair/core/math.hpp
 // ---- begin geomhair/core/parallel.hpp
 /// \file parallel.hpp
 /// Parallel loops whose results do not depend on scheduling.
@@ -694,6 +725,22 @@ inline bool host_is_little_endian() {
   std::memcpy(&first, &probe, 1);
   return first == 1;
 }
+
+namespace detail {
+/// Little-endian writers for binary formats (the counterpart of byte_reader's reads).
+inline void put_u16(std::string& out, std::uint16_t v) {
+  out.push_back(static_cast<char>(v & 0xff));
+  out.push_back(static_cast<char>(v >> 8));
+}
+inline void put_u32(std::string& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+inline void put_f32(std::string& out, float v) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &v, 4);
+  put_u32(out, bits);
+}
+}  // namespace detail
 
 /// Bounds-checked cursor over binary data.
 class byte_reader {
@@ -1586,6 +1633,68 @@ class stopwatch {
 
 }  // namespace geomhair
 // ---- end geomhair/core/stopwatch.hpp
+// ---- begin geomhair/core/union_find.hpp
+/// \file union_find.hpp
+/// Disjoint sets over the indices 0 .. n-1 (union by lowest index, path halving), used for mesh
+/// components, skeleton graphs and scan meshes.
+///
+/// The root of a set is always its lowest member, so roots and labels depend only on which
+/// elements were joined, not on the order of the joins: results are canonical.
+
+#include <cstddef>
+#include <numeric>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace geomhair {
+
+/// \tparam Index  the element type (std::size_t by default; std::uint32_t or int halve the
+///                memory of large sets)
+template <class Index = std::size_t>
+class union_find {
+  static_assert(std::is_integral_v<Index>, "union_find needs an integral index type");
+
+ public:
+  explicit union_find(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), Index(0)); }
+
+  std::size_t size() const { return parent_.size(); }
+
+  /// The lowest member of x's set.
+  Index find(Index x) {
+    while (parent_[std::size_t(x)] != x) x = parent_[std::size_t(x)] = parent_[std::size_t(parent_[std::size_t(x)])];
+    return x;
+  }
+
+  /// Joins the sets of a and b; false when they were one set already.
+  bool unite(Index a, Index b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return false;
+    if (a < b) std::swap(a, b);
+    parent_[std::size_t(a)] = b;
+    return true;
+  }
+
+  /// Labels 0, 1, ... in order of each set's lowest member; returns the number of sets.
+  std::size_t labels(std::vector<int>& out) {
+    out.assign(parent_.size(), -1);
+    std::vector<int> label_of_root(parent_.size(), -1);
+    int next = 0;
+    for (std::size_t i = 0; i < parent_.size(); ++i) {
+      const std::size_t r = std::size_t(find(Index(i)));
+      if (label_of_root[r] < 0) label_of_root[r] = next++;
+      out[i] = label_of_root[r];
+    }
+    return std::size_t(next);
+  }
+
+ private:
+  std::vector<Index> parent_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/core/union_find.hpp
 // ---- begin geomhair/core/oriented_points.hpp
 /// \file oriented_points.hpp
 /// Oriented points: the common output of the 3D (crest-line) and 2D (lifted image path)
@@ -2873,7 +2982,6 @@ inline triangle_mesh uv_sphere(int rings = 16, int segments = 32, double radius 
   detail::require_at_least(rings, 2, "uv_sphere rings");
   detail::require_at_least(segments, 3, "uv_sphere segments");
   detail::require_positive(radius, "uv_sphere radius");
-  const double pi = 3.14159265358979323846;
   triangle_mesh m;
   const int nv = (rings - 1) * segments + 2;
   m.V.resize(nv, 3);
@@ -2922,7 +3030,6 @@ inline triangle_mesh torus(double major_radius = 1.0, double minor_radius = 0.3,
   if (!(minor_radius < major_radius)) throw error("torus minor radius must be below the major radius", "primitives");
   detail::require_at_least(major_segments, 3, "torus major segments");
   detail::require_at_least(minor_segments, 3, "torus minor segments");
-  const double pi = 3.14159265358979323846;
   triangle_mesh m;
   m.V.resize(major_segments * minor_segments, 3);
   auto index = [&](int i, int j) { return (i % major_segments) * minor_segments + (j % minor_segments); };
@@ -2954,7 +3061,6 @@ inline triangle_mesh cylinder(double radius = 1.0, double height = 2.0, int segm
   detail::require_positive(height, "cylinder height");
   detail::require_at_least(segments, 3, "cylinder segments");
   detail::require_at_least(stacks, 1, "cylinder stacks");
-  const double pi = 3.14159265358979323846;
   const int rows = stacks + 1;
   triangle_mesh m;
   m.V.resize(rows * segments + (capped ? 2 : 0), 3);
@@ -5426,38 +5532,6 @@ std::vector<std::vector<std::size_t>> boundary_loops(const Mesh& mesh) {
 
 namespace geomhair {
 
-namespace detail {
-struct union_find {
-  std::vector<std::size_t> parent;
-  explicit union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), std::size_t(0)); }
-  std::size_t find(std::size_t x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void unite(std::size_t a, std::size_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (a < b) parent[b] = a;  // the lowest index is the root: labels are canonical
-    else parent[a] = b;
-  }
-  // Labels 0, 1, ... in order of each set's lowest member; returns the number of sets.
-  std::size_t labels(std::vector<int>& out) {
-    out.assign(parent.size(), -1);
-    std::vector<int> label_of_root(parent.size(), -1);
-    int next = 0;
-    for (std::size_t i = 0; i < parent.size(); ++i) {
-      const std::size_t r = find(i);
-      if (label_of_root[r] < 0) label_of_root[r] = next++;
-      out[i] = label_of_root[r];
-    }
-    return std::size_t(next);
-  }
-};
-}  // namespace detail
 
 /// Components of faces connected through interior edges.
 /// \param face_component  #F output: component of each face, numbered in order of the
@@ -5467,7 +5541,7 @@ template <class Mesh>
 std::size_t connected_components(const Mesh& mesh, std::vector<int>& face_component) {
   GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
   using T = halfedge_mesh_traits<Mesh>;
-  detail::union_find sets(T::num_faces(mesh));
+  union_find<> sets(T::num_faces(mesh));
   const std::size_t nh = T::num_halfedges(mesh);
   for (std::size_t i = 0; i < nh; ++i) {
     const auto h = T::halfedge_at(mesh, i);
@@ -5486,7 +5560,7 @@ inline std::size_t vertex_components(const Eigen::MatrixXi& F, std::size_t verte
                                      std::vector<int>& vertex_component) {
   if (F.size() > 0 && (F.minCoeff() < 0 || std::size_t(F.maxCoeff()) >= vertex_count))
     throw error("F references a vertex outside [0, #V)", "vertex_components");
-  detail::union_find sets(vertex_count);
+  union_find<> sets(vertex_count);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (Eigen::Index c = 1; c < F.cols(); ++c) sets.unite(std::size_t(F(f, 0)), std::size_t(F(f, c)));
   return sets.labels(vertex_component);
@@ -8838,7 +8912,6 @@ inline camera look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
   cam.rotation.row(1) = down.transpose();
   cam.rotation.row(2) = forward.transpose();
   cam.center = eye;
-  const double pi = 3.14159265358979323846;
   cam.fy = 0.5 * height / std::tan(0.5 * vertical_fov_degrees * pi / 180.0);
   cam.fx = cam.fy;
   cam.cx = 0.5 * width;
@@ -8962,7 +9035,6 @@ inline std::vector<camera> view_rig(const Eigen::Vector3d& box_min, const Eigen:
   const Eigen::Vector3d centre = 0.5 * (box_min + box_max);
   double radius = 0.5 * (box_max - box_min).norm();
   if (!(radius > 0)) radius = 1;  // a single point: any distance frames it
-  const double pi = 3.14159265358979323846;
   const double half_v = 0.5 * params.vertical_fov_degrees * pi / 180.0;
   if (!(half_v > 0 && half_v < 0.5 * pi)) throw error("field of view must be in (0, 180) degrees", "view_rig");
   if (params.width <= 0 || params.height <= 0) throw error("image size must be positive", "view_rig");
@@ -10324,7 +10396,6 @@ inline edge_response detect_ridges(const float_image& image, const ridge_params&
   out.strength = float_image(W, H, 1, 0.0f);
   out.orientation = float_image(W, H, 1, std::numeric_limits<float>::quiet_NaN());
   std::vector<float> normal_x(n, 0.0f), normal_y(n, 0.0f);  // across the line
-  const double pi = 3.14159265358979323846;
   for (double sigma : params.scales) {
     float_image xx, xy, yy;
     gaussian_hessian(image, sigma, xx, xy, yy);
@@ -10446,7 +10517,6 @@ inline std::vector<double> gabor_kernel_real(double frequency, double theta, dou
   const double ct = std::cos(theta), st = std::sin(theta);
   half_width = int(std::ceil(std::max({std::abs(n_stds * sigma_x * ct), std::abs(n_stds * sigma_y * st), 1.0})));
   half_height = int(std::ceil(std::max({std::abs(n_stds * sigma_y * ct), std::abs(n_stds * sigma_x * st), 1.0})));
-  const double pi = 3.14159265358979323846;
   std::vector<double> k(std::size_t(2 * half_width + 1) * std::size_t(2 * half_height + 1));
   std::size_t i = 0;
   for (int y = -half_height; y <= half_height; ++y)
@@ -10470,7 +10540,6 @@ struct gabor_bank {
 inline gabor_bank make_gabor_bank(const gabor_params& p) {
   if (p.orientations < 2 || p.orientations > 3600) throw error("orientations must be in [2, 3600]", "gabor");
   if (!(p.frequency > 0 && p.sigma_x > 0 && p.sigma_y > 0 && p.n_stds > 0)) throw error("bad Gabor parameters", "gabor");
-  const double pi = 3.14159265358979323846;
   gabor_bank bank;
   for (int i = 0; i < p.orientations; ++i) {
     const double theta = pi * i / p.orientations;
@@ -10511,7 +10580,6 @@ inline void gabor_pick(const gabor_bank& bank, const float* response, float& ori
     if (response[i] > response[best]) best = i;
     total += response[i];
   }
-  const double pi = 3.14159265358979323846;
   const double theta = bank.theta[best];
   double variance = 0;
   if (total > 0)
@@ -10822,22 +10890,6 @@ inline double pixel_path_length(const std::vector<std::uint32_t>& path, int widt
 
 namespace detail {
 
-struct skeleton_union_find {
-  std::vector<std::uint32_t> parent;
-  explicit skeleton_union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  bool unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return false;
-    if (a < b) std::swap(a, b);
-    parent[a] = b;
-    return true;
-  }
-};
 
 inline int popcount8(std::uint8_t v) {
   int n = 0;
@@ -10908,7 +10960,7 @@ inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
       if (p.a != q.a) return p.a < q.a;
       return p.b < q.b;
     });
-    detail::skeleton_union_find sets(n);
+    union_find<std::uint32_t> sets(n);
     for (const edge& e : edges)
       if (!sets.unite(e.a, e.b)) {
         g.neighbours[e.a] &= std::uint8_t(~(1u << e.d));
@@ -10918,7 +10970,7 @@ inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
 
   // Components of the pixel graph.
   {
-    detail::skeleton_union_find sets(n);
+    union_find<std::uint32_t> sets(n);
     for (std::size_t k = 0; k < n; ++k)
       for (int d = 0; d < 4; ++d)  // each edge once: from its end that sees it in directions 0..3
         if ((g.neighbours[k] >> (d + 4)) & 1) sets.unite(std::uint32_t(k), std::uint32_t(neighbour_id(k, d + 4)));
@@ -11557,7 +11609,6 @@ struct orientation_paths {
 
 /// Folds an angle into [0, pi).
 inline double fold_angle(double theta) {
-  const double pi = 3.14159265358979323846;
   theta = std::fmod(theta, pi);
   if (theta < 0) theta += pi;
   if (theta >= pi) theta -= pi;
@@ -15551,7 +15602,7 @@ inline var positional_encoding(const var& x, int frequencies, bool include_input
   std::vector<var> parts;
   if (include_input) parts.push_back(x);
   for (int k = 0; k < frequencies; ++k) {
-    const var a = scale(x, static_cast<float>(std::ldexp(3.14159265358979323846, k)));
+    const var a = scale(x, static_cast<float>(std::ldexp(pi, k)));
     parts.push_back(sin(a));
     parts.push_back(sin(add_scalar(a, 1.57079632679489662f)));
   }
@@ -16904,7 +16955,6 @@ inline double cosine_lr(double base, std::int64_t step, std::int64_t total_steps
   const std::int64_t t = step - warmup_steps;
   const std::int64_t span = std::max<std::int64_t>(1, total_steps - warmup_steps);
   if (t >= span) return min_lr;
-  const double pi = 3.14159265358979323846;
   return min_lr + (base - min_lr) * 0.5 * (1.0 + std::cos(pi * double(t) / double(span)));
 }
 
@@ -17899,7 +17949,6 @@ inline double logsnr_schedule_cosine_shifted(double t, double image_d, double no
 inline double sigma_from_uniform(const sigma_density& d, double u) {
   if (!(u >= 0.0 && u <= 1.0)) throw error("u must be in [0, 1], got " + std::to_string(u), "sigma_from_uniform");
   detail::check_density(d);
-  constexpr double pi = 3.14159265358979323846;
   switch (d.kind) {
     case sigma_density_kind::log_normal:
       return std::exp(d.p_mean + d.p_std * normal_quantile(u));
@@ -19863,24 +19912,14 @@ inline std::vector<strand_family> all_strand_families() {
   return v;
 }
 
-namespace family_detail {
+namespace detail {
 
-constexpr double pi = 3.14159265358979323846;
 
 inline double log_uniform(rng& g, double lo, double hi) { return std::exp(g.uniform(std::log(lo), std::log(hi))); }
 inline double smoothstep(double a, double b, double x) {
   if (b <= a) return x >= a ? 1.0 : 0.0;
   const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
   return t * t * (3 - 2 * t);
-}
-inline Eigen::Vector3d random_unit(rng& g) {
-  Eigen::Vector3d v(g.normal(), g.normal(), g.normal());
-  const double n = v.norm();
-  return n > 1e-12 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitZ();
-}
-inline Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& t) {
-  const Eigen::Vector3d a = std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  return (a - a.dot(t) * t).normalized();
 }
 
 /// Resamples the polyline P (rows) to L points evenly spaced by arc length and scales it to
@@ -19903,11 +19942,11 @@ inline void resample_scaled(const std::vector<Eigen::Vector3d>& P, int L, double
   }
 }
 
-}  // namespace family_detail
+}  // namespace detail
 
 /// One strand of family `f` drawn with g; writes 3L floats (metres, root frame) to out.
 inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
-  using namespace family_detail;
+  using namespace detail;
   if (L < 2) throw error("strands need at least 2 points", "generate_family_strand");
   const int M = 8 * L;  // fine samples of the curve before resampling
   // Family details first: helices bound the length (see the file comment).
@@ -19956,7 +19995,7 @@ inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
   const double gravity = g.uniform() < 0.15 ? 0.0 : g.uniform(0.2, 1.0);
   const double stiff = log_uniform(g, 0.01, 0.3);
   // Slow bend: a direction perturbation of two low frequencies.
-  const Eigen::Vector3d bend_a = random_unit(g), bend_b = random_unit(g);
+  const Eigen::Vector3d bend_a = random_unit_vector(g), bend_b = random_unit_vector(g);
   const double bend_amp = g.uniform(0, 0.6), bend_fa = g.uniform(0.3, 2.0), bend_fb = g.uniform(0.3, 2.0);
   const double bend_pa = g.uniform(0, 2 * pi), bend_pb = g.uniform(0, 2 * pi);
   // Ponytail: towards a gather point, then down.
@@ -19969,7 +20008,7 @@ inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
   }
   // Clumping: a sideways pull of the tip.
   Eigen::Vector3d clump = Eigen::Vector3d::Zero();
-  if (f == strand_family::clumped) clump = random_unit(g) * g.uniform(0.005, 0.04);
+  if (f == strand_family::clumped) clump = random_unit_vector(g) * g.uniform(0.005, 0.04);
   // Detail phases and ramps.
   const double phase = g.uniform(0, 2 * pi);
   const double handed = g.uniform() < 0.5 ? -1.0 : 1.0;
@@ -20043,7 +20082,7 @@ inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
     }
     P[std::size_t(i)] = p;
   }
-  family_detail::resample_scaled(P, L, length, out);
+  detail::resample_scaled(P, L, length, out);
 }
 
 /// The family of training strand `index` (uniform over the families).
@@ -20117,7 +20156,7 @@ struct hair_file_header {
   std::string info;                 ///< up to 88 bytes of free text
 };
 
-namespace hair_detail {
+namespace detail {
 constexpr std::uint32_t segments_bit = 1, points_bit = 2, thickness_bit = 4, transparency_bit = 8, colors_bit = 16;
 
 inline double checked_float(byte_reader& in, const char* what) {
@@ -20127,25 +20166,13 @@ inline double checked_float(byte_reader& in, const char* what) {
     throw error(std::string(what) + " is not finite", error::at_offset(in.path(), at));
   return double(v);
 }
-inline void put_u32(std::string& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
-}
-inline void put_u16(std::string& out, std::uint16_t v) {
-  out.push_back(static_cast<char>(v & 0xff));
-  out.push_back(static_cast<char>(v >> 8));
-}
-inline void put_f32(std::string& out, float v) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &v, 4);
-  put_u32(out, bits);
-}
-}  // namespace hair_detail
+}  // namespace detail
 
 /// Parses HAIR bytes; `path` names the source in errors. `header` (optional) receives the
 /// header fields. Absent thickness/transparency/colour arrays leave those attributes empty.
 inline strand_set read_hair_bytes(std::string_view bytes, const std::string& path,
                                   hair_file_header* header = nullptr) {
-  using namespace hair_detail;
+  using namespace detail;
   byte_reader in(bytes, path);
   in.require(128, "the 128-byte HAIR header");
   if (in.read_bytes(4) != std::string_view("HAIR", 4)) in.fail("not a HAIR file (the signature is not \"HAIR\")");
@@ -20221,7 +20248,7 @@ inline strand_set read_hair(const std::string& path, hair_file_header* header = 
 /// colours when present. Header defaults are cyHairFile's (thickness 1, transparency 0, white),
 /// `info` goes into the 88-byte info field (truncated). Points are stored as float32.
 inline std::string hair_bytes(const strand_set& set, const std::string& info = {}) {
-  using namespace hair_detail;
+  using namespace detail;
   set.validate("write_hair");
   std::uint32_t arrays = segments_bit | points_bit;
   if (set.thickness.size()) arrays |= thickness_bit;
@@ -20284,7 +20311,7 @@ inline void write_hair(const std::string& path, const strand_set& set, const std
 
 namespace geomhair {
 
-namespace usc_detail {
+namespace detail {
 inline strand_set read_counted_strands(std::string_view bytes, const std::string& path, int floats_per_point) {
   byte_reader in(bytes, path);
   const std::size_t header_at = in.offset();
@@ -20354,17 +20381,17 @@ inline std::string counted_strand_bytes(const strand_set& set, int floats_per_po
   }
   return out;
 }
-}  // namespace usc_detail
+}  // namespace detail
 
 /// Parses USC-HairSalon `.data` bytes (see the file comment).
 inline strand_set read_usc_data_bytes(std::string_view bytes, const std::string& path) {
-  return usc_detail::read_counted_strands(bytes, path, 3);
+  return detail::read_counted_strands(bytes, path, 3);
 }
 /// Reads a USC-HairSalon `.data` file; throws `error` naming the file and byte offset.
 inline strand_set read_usc_data(const std::string& path) { return read_usc_data_bytes(read_file(path), path); }
 /// USC-HairSalon `.data` bytes of `set` (points as float32).
 inline std::string usc_data_bytes(const strand_set& set) {
-  return usc_detail::counted_strand_bytes(set, 3, "write_usc_data");
+  return detail::counted_strand_bytes(set, 3, "write_usc_data");
 }
 /// Writes `set` as a USC-HairSalon `.data` file (atomically).
 inline void write_usc_data(const std::string& path, const strand_set& set) {
@@ -20373,13 +20400,13 @@ inline void write_usc_data(const std::string& path, const strand_set& set) {
 
 /// Parses CT2Hair `.bin` bytes (see the file comment); the four extra values are ignored.
 inline strand_set read_ct2hair_bytes(std::string_view bytes, const std::string& path) {
-  return usc_detail::read_counted_strands(bytes, path, 7);
+  return detail::read_counted_strands(bytes, path, 7);
 }
 /// Reads a CT2Hair `.bin` file; throws `error` naming the file and byte offset.
 inline strand_set read_ct2hair(const std::string& path) { return read_ct2hair_bytes(read_file(path), path); }
 /// CT2Hair `.bin` bytes of `set` (extra values zero).
 inline std::string ct2hair_bytes(const strand_set& set) {
-  return usc_detail::counted_strand_bytes(set, 7, "write_ct2hair");
+  return detail::counted_strand_bytes(set, 7, "write_ct2hair");
 }
 /// Writes `set` as a CT2Hair `.bin` file (atomically).
 inline void write_ct2hair(const std::string& path, const strand_set& set) {
@@ -20562,7 +20589,7 @@ struct npy_array {
   }
 };
 
-namespace npy_detail {
+namespace detail {
 inline std::size_t item_size(const std::string& descr) {
   if (descr.size() < 3) return 0;
   const std::string t = descr.substr(1);
@@ -20620,14 +20647,7 @@ inline std::uint32_t crc32(std::string_view bytes, std::uint32_t crc = 0) {
   for (unsigned char b : bytes) crc = table[(crc ^ b) & 0xff] ^ (crc >> 8);
   return ~crc;
 }
-inline void put_u16(std::string& out, std::uint32_t v) {
-  out.push_back(static_cast<char>(v & 0xff));
-  out.push_back(static_cast<char>((v >> 8) & 0xff));
-}
-inline void put_u32(std::string& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
-}
-}  // namespace npy_detail
+}  // namespace detail
 
 /// Parses `.npy` bytes; the returned `data` views into `bytes` (keep them alive).
 inline npy_array parse_npy(std::string_view bytes, const std::string& path) {
@@ -20646,11 +20666,11 @@ inline npy_array parse_npy(std::string_view bytes, const std::string& path) {
   }
   const std::string_view header = in.read_bytes(std::size_t(header_len));
   npy_array a;
-  a.descr = std::string(npy_detail::dict_value(header, "descr", path));
-  const std::string_view fortran = npy_detail::dict_value(header, "fortran_order", path);
+  a.descr = std::string(detail::dict_value(header, "descr", path));
+  const std::string_view fortran = detail::dict_value(header, "fortran_order", path);
   if (fortran == "True") a.fortran_order = true;
   else if (fortran != "False") throw error("bad fortran_order in the .npy header", path);
-  std::string_view shape = npy_detail::dict_value(header, "shape", path);
+  std::string_view shape = detail::dict_value(header, "shape", path);
   if (shape.size() < 2 || shape.front() != '(') throw error("bad shape in the .npy header", path);
   shape = shape.substr(1, shape.size() - 2);
   text_cursor cur(shape, path);
@@ -20662,7 +20682,7 @@ inline npy_array parse_npy(std::string_view bytes, const std::string& path) {
     text_cursor one(t, path);
     a.shape.push_back(std::uint64_t(one.integer("a dimension", 0, (1LL << 62))));
   }
-  const std::size_t item = npy_detail::item_size(a.descr);
+  const std::size_t item = detail::item_size(a.descr);
   if (item == 0) throw error("unsupported .npy dtype '" + a.descr + "'", path);
   std::uint64_t n = 1;
   for (auto d : a.shape) {
@@ -20677,7 +20697,7 @@ inline npy_array parse_npy(std::string_view bytes, const std::string& path) {
 
 /// Element `i` (in storage order) of a numeric array as a double.
 inline double npy_value(const npy_array& a, std::uint64_t i) {
-  const std::size_t item = npy_detail::item_size(a.descr);
+  const std::size_t item = detail::item_size(a.descr);
   const bool swap = (a.descr[0] == '>') == host_is_little_endian() && item > 1;
   unsigned char b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   std::memcpy(b, a.data.data() + std::size_t(i) * item, item);
@@ -20712,7 +20732,7 @@ inline std::string npy_bytes(const std::vector<std::uint64_t>& shape, const std:
   header += '\n';
   if (header.size() > 0xffff) throw error("npy header too long");
   std::string out("\x93NUMPY\x01\x00", 8);
-  npy_detail::put_u16(out, std::uint32_t(header.size()));
+  detail::put_u16(out, std::uint16_t(header.size()));
   out += header;
   out.append(raw.data(), raw.size());
   return out;
@@ -20731,7 +20751,7 @@ inline std::string float32_bytes(const float* values, std::size_t count) {
 
 /// Bytes of an uncompressed `.npz` archive holding `members` (name without ".npy", npy bytes).
 inline std::string npz_bytes(const std::vector<std::pair<std::string, std::string>>& members) {
-  using namespace npy_detail;
+  using namespace detail;
   std::string out, directory;
   for (const auto& [stem, data] : members) {
     const std::string name = stem + ".npy";
@@ -20806,7 +20826,7 @@ inline strand_set read_npy_strands_bytes(std::string_view bytes, const std::stri
     throw error("strands must be an N x L x 3 array (or N*L x 3 with a points-per-strand count)", path);
   }
   if (length > 0x7fffffff || strands > 0x7fffffff) throw error("too many strands or points per strand", path);
-  const std::size_t item = npy_detail::item_size(a.descr);
+  const std::size_t item = detail::item_size(a.descr);
   // Strands of no points would make the strand count unbounded by the data (found by the
   // fuzzer: a shape of (944444444, 0, 3) asked for 3.8 GB of counts).
   if (length == 0 && strands > 0) throw error("strands of 0 points (shape " + std::to_string(strands) + " x 0 x 3)", path);
@@ -20883,7 +20903,7 @@ inline void write_npy_strands(const std::string& path, const strand_set& set) {
 
 namespace geomhair {
 
-namespace usda_detail {
+namespace detail {
 
 struct token {
   enum kind_t { end, word, string, number, punct } kind = end;
@@ -21171,11 +21191,11 @@ inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found, st
 
 inline void put_float(std::string& out, double v) { append_number(out, float(v)); }
 
-}  // namespace usda_detail
+}  // namespace detail
 
 /// Parses `.usda` text (see the file comment); `path` names it in errors.
 inline strand_set read_usda_strands_text(std::string_view text, const std::string& path) {
-  using namespace usda_detail;
+  using namespace detail;
   if (text.substr(0, 5) != "#usda") throw error("not a text USD layer (no \"#usda\" header)", error::at_line(path, 1));
   lexer lex(text, path);
   strand_set set;
@@ -21279,7 +21299,7 @@ inline double usda_default_width(const strand_set& set) {
 
 /// `.usda` text of `set` (see the file comment).
 inline std::string usda_strands_text(const strand_set& set) {
-  using namespace usda_detail;
+  using namespace detail;
   set.validate("write_usda_strands");
   for (std::size_t s = 0; s < set.counts.size(); ++s)
     if (set.counts[s] < 2)
@@ -21580,7 +21600,7 @@ struct tfx_asset {
   std::vector<float> vertex_color;      ///< 4 × vertices (RGBA), or empty
 };
 
-namespace tfx_detail {
+namespace detail {
 constexpr std::size_t v4_header_bytes = 160, v3_header_bytes = 296;
 constexpr std::uint32_t max_points_per_strand = 4096;
 
@@ -21593,11 +21613,11 @@ inline void read_floats(byte_reader& in, std::size_t offset, std::size_t count, 
     if (!std::isfinite(out[i]))
       throw error(std::string("a value of the ") + what + " is not finite", error::at_offset(in.path(), offset + 4 * i));
 }
-}  // namespace tfx_detail
+}  // namespace detail
 
 /// Parses .tfx bytes (TressFX 4 or 3); throws `error` naming `path` and the byte offset.
 inline tfx_asset read_tfx_asset_bytes(std::string_view bytes, const std::string& path) {
-  using namespace tfx_detail;
+  using namespace detail;
   byte_reader in(bytes, path);
   tfx_asset a;
   in.require(12, "the .tfx header");
@@ -21646,7 +21666,7 @@ inline tfx_asset read_tfx_asset_bytes(std::string_view bytes, const std::string&
       if (a0 < b1 && b0 < a1)
         throw error(std::string("the ") + what[k] + " overlap the " + what[j], error::at_offset(path, 12 + 4 * std::size_t(k)));
     }
-    tfx_detail::read_floats(in, offsets[k], std::size_t(floats[k]), *arrays[k], what[k]);
+    detail::read_floats(in, offsets[k], std::size_t(floats[k]), *arrays[k], what[k]);
   }
   return a;
 }
@@ -21661,7 +21681,7 @@ inline std::string tfx_asset_bytes(const tfx_asset& a) {
   const std::vector<float>* arrays[5] = {&a.positions, &a.strand_uv, &a.vertex_uv, &a.strand_thickness, &a.vertex_color};
   const std::uint64_t expected[5] = {4 * vertices, 2ull * a.strands, 2 * vertices, a.strands, 4 * vertices};
   const char* what[5] = {"positions", "strand UVs", "vertex UVs", "strand thicknesses", "vertex colours"};
-  std::uint64_t total = tfx_detail::v4_header_bytes;
+  std::uint64_t total = detail::v4_header_bytes;
   for (int k = 0; k < 5; ++k) {
     if (k > 0 && arrays[k]->empty()) continue;
     if (arrays[k]->size() != expected[k])
@@ -21684,7 +21704,7 @@ inline std::string tfx_asset_bytes(const tfx_asset& a) {
   put_f32(4.0f);
   put_u32(a.strands);
   put_u32(a.points_per_strand);
-  std::uint64_t at = tfx_detail::v4_header_bytes;
+  std::uint64_t at = detail::v4_header_bytes;
   for (int k = 0; k < 5; ++k) {
     if (k > 0 && arrays[k]->empty()) {
       put_u32(0);
@@ -21693,7 +21713,7 @@ inline std::string tfx_asset_bytes(const tfx_asset& a) {
     put_u32(std::uint32_t(at));
     at += 4 * arrays[k]->size();
   }
-  while (out.size() < tfx_detail::v4_header_bytes) put_u32(0);
+  while (out.size() < detail::v4_header_bytes) put_u32(0);
   for (const auto* array : arrays)
     for (float f : *array) put_f32(f);
   return out;
@@ -22021,7 +22041,7 @@ struct strand_metrics {
   }
 };
 
-namespace metrics_detail {
+namespace detail {
 
 /// Oriented segment starts of a strand set, float32, contiguous.
 struct oriented_cloud {
@@ -22487,7 +22507,7 @@ inline void stray_figures(const strand_set& predicted, const strand_set& ground_
   stray_roots = c.with_root ? double(c.roots) / double(c.with_root) : 0.0;
 }
 
-}  // namespace metrics_detail
+}  // namespace detail
 
 /// Evaluates predicted strands against ground-truth strands (see the file comment).
 /// \param predicted     strands to judge
@@ -22496,7 +22516,7 @@ inline void stray_figures(const strand_set& predicted, const strand_set& ground_
 inline strand_metrics evaluate_strands(const strand_set& predicted, const strand_set& ground_truth,
                                        const strand_metrics_options& options = {},
                                        const progress_callback& progress = {}) {
-  using namespace metrics_detail;
+  using namespace detail;
   stopwatch clock;
   if (options.thresholds.empty() || options.thresholds.size() > 32)
     throw error("between 1 and 32 thresholds are needed", "evaluate_strands");
@@ -22512,7 +22532,7 @@ inline strand_metrics evaluate_strands(const strand_set& predicted, const strand
       throw error("a threshold needs a positive distance and an angle in [0, 180] degrees", "evaluate_strands");
     const double r = th.mm / options.mm_per_unit;
     t.radius2.push_back(float(r * r));
-    t.cosine.push_back(float(std::cos(th.degrees * 3.14159265358979323846 / 180.0)));
+    t.cosine.push_back(float(std::cos(th.degrees * pi / 180.0)));
     t.max_radius2 = std::max(t.max_radius2, t.radius2.back());
   }
   oriented_cloud pred, gt;
@@ -22721,7 +22741,7 @@ class sparse_grid {
   std::unordered_map<key, std::unique_ptr<float[]>> blocks_;
 };
 
-namespace mc_detail {
+namespace detail {
 // Corner c of a cube is (c & 1, (c >> 1) & 1, (c >> 2) & 1).
 // Faces: corners counter-clockwise seen from outside the cube.
 constexpr int face_corners[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
@@ -22731,7 +22751,7 @@ inline std::uint64_t edge_key(std::int64_t i, std::int64_t j, std::int64_t k, in
   const auto b = [](std::int64_t v) { return std::uint64_t(v + (1 << 19)) & 0xfffff; };
   return (b(k) << 42) | (b(j) << 22) | (b(i) << 2) | std::uint64_t(axis);
 }
-}  // namespace mc_detail
+}  // namespace detail
 
 /// Options of `marching_cubes`.
 struct marching_cubes_options {
@@ -22747,7 +22767,7 @@ struct marching_cubes_options {
 /// \param F     #F by 3 output triangles, counter-clockwise seen from outside (f < iso)
 inline void marching_cubes(const sparse_grid& grid, const marching_cubes_options& options, Eigen::MatrixXd& V,
                            Eigen::MatrixXi& F) {
-  using namespace mc_detail;
+  using namespace detail;
   const double iso = options.iso;
   const double eps = std::clamp(options.min_edge_fraction, 0.0, 0.49);
   // Blocks to visit: the allocated ones and their neighbours, since a cell whose lowest corner
@@ -23129,7 +23149,7 @@ class ellipsoid_scalp {
   }
 
  private:
-  static double radians(double d) { return d * 3.14159265358979323846 / 180.0; }
+  static double radians(double d) { return d * pi / 180.0; }
   Eigen::Vector3d base_point(double a, double b) const {
     return head_.center + head_.radii.cwiseProduct(base_direction(a, b));
   }
@@ -23345,7 +23365,7 @@ class proxy_head_model : public head_model {
   head_proxy head_;
 };
 
-namespace head_model_detail {
+namespace detail {
 
 inline std::uint64_t edge_key(int a, int b) {
   if (a > b) std::swap(a, b);
@@ -23374,7 +23394,7 @@ inline Eigen::MatrixXi outward_faces(const Eigen::MatrixXd& V, const Eigen::Matr
   return G;
 }
 
-}  // namespace head_model_detail
+}  // namespace detail
 
 /// The frame of a head given as a mesh: axes from the up axis (`head_frame_axes`), the centre and
 /// half-extents from `scalp_vertices` (the region hair grows on: its box sets the width and
@@ -23408,7 +23428,7 @@ class mesh_head_model : public head_model {
   /// \param F  #F by 3 triangles (either winding; reoriented outwards)
   /// \param frame  the head's frame (`mesh_head_frame`)
   mesh_head_model(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const head_frame& frame) {
-    using namespace head_model_detail;
+    using namespace detail;
     check_mesh(V, F, "mesh_head_model");
     frame_ = frame;
     std::unordered_map<std::uint64_t, int> uses;
@@ -23441,7 +23461,7 @@ class mesh_head_model : public head_model {
   }
 
   head_probe probe(const Eigen::Vector3d& p) const override {
-    using namespace head_model_detail;
+    using namespace detail;
     const closest_point_result hit = tree_->closest_point(p);
     head_probe h;
     h.closest = hit.point;
@@ -23532,10 +23552,10 @@ class mesh_scalp_model : public scalp_model {
   mesh_scalp_model(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
                    const Eigen::Vector3d& center, int table_size = 256)
       : V_(V), UV_(UV), n_(table_size) {
-    head_model_detail::check_mesh(V, F, "mesh_scalp_model");
+    detail::check_mesh(V, F, "mesh_scalp_model");
     if (UV.rows() != V.rows() || UV.cols() != 2 || !UV.allFinite()) throw error("the scalp mesh needs finite UVs per vertex", "mesh_scalp_model");
     if (table_size < 8 || table_size > 4096) throw error("invalid table size", "mesh_scalp_model");
-    F_ = head_model_detail::outward_faces(V, F, false, center);
+    F_ = detail::outward_faces(V, F, false, center);
     const int n = n_;
     cells_.assign(std::size_t(n) * std::size_t(n), {});
     face_density_.assign(std::size_t(F_.rows()), 0.0);
@@ -23951,9 +23971,8 @@ struct hairstyle_options {
   double margin = 0.0015;
 };
 
-namespace hairstyle_detail {
+namespace detail {
 
-constexpr double pi = 3.14159265358979323846;
 
 inline double base_length(const hairstyle_options& o) {
   switch (o.length) {
@@ -23976,15 +23995,6 @@ inline double style_volume(const hairstyle_options& o) {
 inline hair_parting parting_of(const hairstyle_options& o) {
   if (o.parting != hair_parting::automatic) return o.parting;
   return (o.style == hairstyle::ponytail || o.style == hairstyle::bun) ? hair_parting::none : hair_parting::side;
-}
-inline Eigen::Vector3d random_unit(rng& r) {
-  Eigen::Vector3d v(r.normal(), r.normal(), r.normal());
-  const double n = v.norm();
-  return n > 0 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitX();
-}
-inline Eigen::Vector3d perpendicular(const Eigen::Vector3d& d) {
-  const Eigen::Vector3d a = std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  return (a - a.dot(d) * d).normalized();
 }
 
 /// Everything strands of one hairstyle share.
@@ -24082,14 +24092,14 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
   p.reserve(std::size_t(steps) + 1);
   p.push_back(f.root);
   Eigen::Vector3d d = (0.3 * f.n + flow_field(sh, f.root, head.probe(f.root).normal, fringe)).normalized();
-  Eigen::Vector3d wander = random_unit(r);
+  Eigen::Vector3d wander = random_unit_vector(r);
   const Eigen::Vector3d gravity = -sh.frame.up;
   const double brow_front = 0.3 * sh.frame.radii.z(), brow_height = (0.012 / 0.095) * sh.frame.radii.y();
   double arc = 0;
   for (int k = 0; k < steps; ++k) {
     const Eigen::Vector3d& x = p.back();
     // Slowly varying random direction: a per-strand wander, not white noise.
-    wander = (wander + 0.25 * random_unit(r)).normalized();
+    wander = (wander + 0.25 * random_unit_vector(r)).normalized();
     // Where the head supports it (its surface faces up) and the strand lies on it, the strand
     // is combed along the flow and pressed onto its layer; elsewhere it hangs under gravity.
     const head_probe at = head.probe(x);
@@ -24129,7 +24139,7 @@ inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& 
   std::vector<Eigen::Vector3d> p{f.root};
   Eigen::Vector3d q = f.root;
   used = 0;
-  const Eigen::Vector3d jitter = 0.002 * sh.options.noise * random_unit(r);
+  const Eigen::Vector3d jitter = 0.002 * sh.options.noise * random_unit_vector(r);
   for (int k = 0; k < 400; ++k) {
     const Eigen::Vector3d to = sh.tie + jitter - q;
     if (to.norm() < sh.tie_radius) break;
@@ -24159,7 +24169,7 @@ inline void transport(const std::vector<Eigen::Vector3d>& c, const Eigen::Vector
   if (n < 2) return;
   Eigen::Vector3d t = (c[1] - c[0]).normalized();
   Eigen::Vector3d a = start - start.dot(t) * t;
-  a = a.norm() > 1e-9 ? Eigen::Vector3d(a.normalized()) : perpendicular(t);
+  a = a.norm() > 1e-9 ? Eigen::Vector3d(a.normalized()) : any_perpendicular(t);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d ti = i + 1 < n ? Eigen::Vector3d((c[i + 1] - c[i]).normalized()) : t;
     const Eigen::Vector3d axis = t.cross(ti);
@@ -24272,7 +24282,7 @@ inline Eigen::MatrixXd to_points(const std::vector<Eigen::Vector3d>& fine, int L
   return resample_strands(one, L).points;
 }
 
-}  // namespace hairstyle_detail
+}  // namespace detail
 
 /// Generates a hairstyle growing from `scalp` and colliding with `head` (see the file comment;
 /// head_model.hpp for a user's head and scalp meshes). Lengths of `options` are in the head's
@@ -24281,7 +24291,7 @@ inline Eigen::MatrixXd to_points(const std::vector<Eigen::Vector3d>& fine, int L
 ///         scalp's texture UVs), in the head's units, up axis 'y' or 'z' after the head frame's
 inline strand_set generate_hairstyle(const head_model& head, const scalp_model& scalp,
                                      const hairstyle_options& options = {}, const progress_callback& progress = {}) {
-  using namespace hairstyle_detail;
+  using namespace detail;
   if (options.strands < 1 || options.strands > 10000000) throw error("strand count must be in [1, 1e7]", "generate_hairstyle");
   if (options.points_per_strand < 2) throw error("points per strand must be >= 2", "generate_hairstyle");
   if (!(options.clump_size > 0) || !(options.clump_strength >= 0 && options.clump_strength <= 1) || !(options.noise >= 0) ||
@@ -24409,7 +24419,7 @@ inline strand_set generate_hairstyle(const head_model& head, const scalp_model& 
       // Frizz, then the head must stay clear.
       const double frizz = 0.0002 * options.noise;
       for (int k = 1; k < L; ++k) {
-        Eigen::Vector3d q = p.row(k).transpose() + frizz * double(k) / (L - 1) * random_unit(r);
+        Eigen::Vector3d q = p.row(k).transpose() + frizz * double(k) / (L - 1) * random_unit_vector(r);
         q = outside(head, q, options.margin);
         p.row(k) = q.transpose();
       }
@@ -24526,7 +24536,7 @@ inline strand_set densify_strands(const strand_set& guides, const densify_option
     const double spacing = near[s].size() > 1 ? (roots[near[s][1]] - roots[s]).norm() : 0.0;
     for (int k = 0; k < options.per_guide; ++k) {
       // Uniform in a disc of radius spread * spacing.
-      const double rad = options.spread * spacing * std::sqrt(r.uniform()), ang = 2 * 3.14159265358979323846 * r.uniform();
+      const double rad = options.spread * spacing * std::sqrt(r.uniform()), ang = 2 * pi * r.uniform();
       const Eigen::Vector3d root = roots[s] + rad * (std::cos(ang) * e1 + std::sin(ang) * e2);
       // Inverse-distance blend of the nearest guides' shapes relative to their roots.
       std::vector<std::pair<double, std::size_t>> d;
@@ -24689,7 +24699,7 @@ inline scan_head mesh_scan_head(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
   return h;
 }
 
-namespace scan_detail {
+namespace detail {
 
 inline std::uint64_t hash3(std::int64_t i, std::int64_t j, std::int64_t k, std::uint64_t seed) {
   std::uint64_t s = seed ^ (std::uint64_t(i) * 0x9e3779b97f4a7c15ULL) ^ (std::uint64_t(j) * 0xc2b2ae3d27d4eb4fULL) ^
@@ -24712,19 +24722,6 @@ inline double value_noise(const Eigen::Vector3d& p, double wavelength, std::uint
   return v;
 }
 
-struct union_find {
-  std::vector<int> parent;
-  explicit union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
-    return x;
-  }
-  void join(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
-  }
-};
 
 // Keeps the faces with keep[f], then drops unreferenced vertices.
 inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<char>& keep) {
@@ -24760,14 +24757,14 @@ inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
       const auto& fs = faces_of[v];
       if (fs.size() < 2) continue;
       // Fans: faces around v joined when they share an edge through v.
-      union_find uf(fs.size());
+      union_find<int> uf(fs.size());
       for (std::size_t a = 0; a < fs.size(); ++a)
         for (std::size_t b = a + 1; b < fs.size(); ++b) {
           int shared = 0;
           for (int x = 0; x < 3; ++x)
             for (int y = 0; y < 3; ++y)
               if (F(fs[a], x) == F(fs[b], y) && std::size_t(F(fs[a], x)) != v) ++shared;
-          if (shared) uf.join(int(a), int(b));
+          if (shared) uf.unite(int(a), int(b));
         }
       std::vector<int> size(fs.size(), 0);
       for (std::size_t a = 0; a < fs.size(); ++a) ++size[std::size_t(uf.find(int(a)))];
@@ -24783,14 +24780,14 @@ inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
   }
 }
 
-}  // namespace scan_detail
+}  // namespace detail
 
 /// A scan-like mesh of `strands` (see the file comment), joined with `head` when it is not null.
 /// \param V  #V by 3 output vertices
 /// \param F  #F by 3 output triangles, counter-clockwise seen from outside
 inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_head* head, const scan_mesh_options& options,
                                        Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
-  using namespace scan_detail;
+  using namespace detail;
   strands.validate("make_scan_mesh");
   if (strands.num_points() == 0) throw error("no strand points", "make_scan_mesh");
   if (!(options.voxel >= 0) || !(options.strand_radius >= 0) || !(options.iso_fraction > 0) || !(options.noise >= 0) ||
@@ -24988,10 +24985,10 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
 
   // 5. Components: drop the inward-facing surfaces of cavities (negative enclosed volume).
   {
-    union_find uf(std::size_t(V.rows()));
+    union_find<int> uf(std::size_t(V.rows()));
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      uf.join(F(f, 0), F(f, 1));
-      uf.join(F(f, 0), F(f, 2));
+      uf.unite(F(f, 0), F(f, 1));
+      uf.unite(F(f, 0), F(f, 2));
     }
     std::unordered_map<int, double> volume;
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
@@ -25127,7 +25124,7 @@ inline camera preview_camera(const std::string& view, const Eigen::Vector3d& lo,
   double radius = 0.5 * (hi - lo).norm();
   if (!(radius > 0)) radius = 1;
   const double fov = 30;
-  const double distance = 1.02 * radius / std::sin(0.5 * fov * 3.14159265358979323846 / 180.0);
+  const double distance = 1.02 * radius / std::sin(0.5 * fov * pi / 180.0);
   return look_at(centre + distance * dir, centre, cam_up, fov, size, size);
 }
 
@@ -26657,7 +26654,7 @@ inline std::string optimizer_fingerprint(const strand_optimizer_inputs& in, cons
   return text;
 }
 
-namespace checkpoint_detail {
+namespace detail {
 inline json history_json(const std::vector<iteration_losses>& h) {
   json j = json::array();
   for (const auto& r : h) {
@@ -26692,7 +26689,7 @@ inline std::vector<iteration_losses> history_from_json(const json& j) {
   }
   return h;
 }
-}  // namespace checkpoint_detail
+}  // namespace detail
 
 /// Saves the optimiser's state to `path` (atomically).
 inline void save_checkpoint(const std::string& path, const strand_optimizer& opt, const std::string& fingerprint) {
@@ -26708,7 +26705,7 @@ inline void save_checkpoint(const std::string& path, const strand_optimizer& opt
       {"iteration", std::to_string(opt.iteration())},
       {"adam_step", std::to_string(a.step)},
       {"fingerprint", fingerprint},
-      {"history", checkpoint_detail::history_json(opt.history()).dump(-1)}};
+      {"history", detail::history_json(opt.history()).dump(-1)}};
   nn::write_safetensors(path, tensors, meta);
 }
 
@@ -26761,7 +26758,7 @@ inline void load_checkpoint(const std::string& path, strand_optimizer& opt, cons
   try {
     const json h = json::parse(history, path + " (loss history)");
     if (!h.is_array()) throw error("the loss history is not an array", path);
-    losses = checkpoint_detail::history_from_json(h);
+    losses = detail::history_from_json(h);
   } catch (const error& e) {
     throw error(e.message(), path);
   }
@@ -26928,7 +26925,7 @@ inline Eigen::MatrixXd procedural_local_strands(const codec_fit_params& params, 
           if (set.counts[s] != L) throw error("procedural strands must have L points", "procedural_local_strands");
           const Eigen::Vector2d uv = set.root_uv.row(Eigen::Index(s)).transpose();
           const root_frame f = scalp.frame(uv.x(), uv.y());
-          const double a = params.rotate_about_normal ? turn.uniform(0, 2 * 3.14159265358979323846) : 0.0;
+          const double a = params.rotate_about_normal ? turn.uniform(0, 2 * pi) : 0.0;
           const double ca = std::cos(a), sa = std::sin(a);
           const Eigen::Vector3d first = set.points.row(Eigen::Index(offsets[s])).transpose();
           for (int j = 0; j < L; ++j) {
@@ -27399,16 +27396,15 @@ inline void write_learned_codec(const std::string& path, const learned_strand_co
 // ---- end geomhair/recon/learned_codec.hpp
 // ---- begin geomhair/recon/pca_codec_io.hpp
 /// \file pca_codec_io.hpp
-/// PCA strand codecs as safetensors files, and the codec v0 that ships inside the library.
+/// PCA strand codecs as safetensors files.
 ///
 /// File layout (float32): `mean` [L, 3], `basis` [C, L, 3] (component k = unit direction ·
 /// standard deviation k, in the root frame), `stddev` [C]; metadata `format` =
 /// "geomhair-pca-codec", `version`, `points_per_strand`, `components`, and whatever the fit
 /// recorded (styles, strands, explained variance).
 ///
-/// `default_pca_codec()` decodes the v0 codec embedded in pca_codec_v0_data.hpp (base64 of its
-/// safetensors file, generated by `geomhair codec-fit --header`), so the library works
-/// offline out of the box and the same bytes can be checked against a fresh fit.
+/// The codec v0 that ships with geomhair (117 KB of data) is opt-in: include
+/// pca_codec_v0.hpp for `default_pca_codec()`.
 
 #include <cstddef>
 #include <cstdint>
@@ -27418,1083 +27414,6 @@ inline void write_learned_codec(const std::string& path, const learned_strand_co
 #include <vector>
 
 
-// ---- begin geomhair/recon/pca_codec_v0_data.hpp
-/// \file pca_codec_v0_data.hpp
-/// GENERATED by `geomhair codec-fit -o /work/scratch-recon/pca_codec_v0.safetensors --header include/geomhair/recon/pca_codec_v0_data.hpp`; do not edit.
-/// The safetensors file of the PCA strand codec v0, base64, read by default_pca_codec().
-
-namespace geomhair {
-namespace codec_detail {
-
-/// Base64 lines of the embedded codec file; the last entry is null.
-inline const char* const* pca_codec_v0_base64() {
-  static const char* const lines[] = {
-      "QAQAAAAAAAB7Il9fbWV0YWRhdGFfXyI6eyJmb3JtYXQiOiJnZW9taGFpci1wY2EtY29kZWMiLCJ2ZXJzaW9uIjoiMSIsIm5hbWUi",
-      "OiJwY2EtdjAiLCJwb2ludHNfcGVyX3N0cmFuZCI6IjEwMCIsImNvbXBvbmVudHMiOiI2NCIsInRyYWluaW5nX2hhaXJzdHlsZXMi",
-      "OiJzdHJhaWdodC9zaG9ydC8xMDEsc3RyYWlnaHQvc2hvcnQvMjAyLHN0cmFpZ2h0L21lZGl1bS8xMDEsc3RyYWlnaHQvbWVkaXVt",
-      "LzIwMixzdHJhaWdodC9sb25nLzEwMSxzdHJhaWdodC9sb25nLzIwMix3YXZ5L3Nob3J0LzEwMSx3YXZ5L3Nob3J0LzIwMix3YXZ5",
-      "L21lZGl1bS8xMDEsd2F2eS9tZWRpdW0vMjAyLHdhdnkvbG9uZy8xMDEsd2F2eS9sb25nLzIwMixjdXJseS9zaG9ydC8xMDEsY3Vy",
-      "bHkvc2hvcnQvMjAyLGN1cmx5L21lZGl1bS8xMDEsY3VybHkvbWVkaXVtLzIwMixjdXJseS9sb25nLzEwMSxjdXJseS9sb25nLzIw",
-      "Mixwb255dGFpbC9zaG9ydC8xMDEscG9ueXRhaWwvc2hvcnQvMjAyLHBvbnl0YWlsL21lZGl1bS8xMDEscG9ueXRhaWwvbWVkaXVt",
-      "LzIwMixwb255dGFpbC9sb25nLzEwMSxwb255dGFpbC9sb25nLzIwMixidW4vc2hvcnQvMTAxLGJ1bi9zaG9ydC8yMDIsYnVuL21l",
-      "ZGl1bS8xMDEsYnVuL21lZGl1bS8yMDIsYnVuL2xvbmcvMTAxLGJ1bi9sb25nLzIwMixiYW5ncy9zaG9ydC8xMDEsYmFuZ3Mvc2hv",
-      "cnQvMjAyLGJhbmdzL21lZGl1bS8xMDEsYmFuZ3MvbWVkaXVtLzIwMixiYW5ncy9sb25nLzEwMSxiYW5ncy9sb25nLzIwMiIsInRy",
-      "YWluaW5nX3N0cmFuZHMiOiI1NDAwMCIsInJvdGF0ZV9hYm91dF9ub3JtYWwiOiIxIiwiZXhwbGFpbmVkX3ZhcmlhbmNlIjoiMC45",
-      "OTk5ODkiLCJybXNfZXJyb3IiOiIwLjAwMDM4MTIxMSIsInVuaXRzIjoibWV0cmVzIChoZWFkIHByb3h5KSJ9LCJtZWFuIjp7ImR0",
-      "eXBlIjoiRjMyIiwic2hhcGUiOlsxMDAsM10sImRhdGFfb2Zmc2V0cyI6WzAsMTIwMF19LCJiYXNpcyI6eyJkdHlwZSI6IkYzMiIs",
-      "InNoYXBlIjpbNjQsMTAwLDNdLCJkYXRhX29mZnNldHMiOlsxMjAwLDc4MDAwXX0sInN0ZGRldiI6eyJkdHlwZSI6IkYzMiIsInNo",
-      "YXBlIjpbNjRdLCJkYXRhX29mZnNldHMiOls3ODAwMCw3ODI1Nl19fSAgICAgIAAAAAAAAAAAAAAAAPIFszR/Jo6yXoHXOk/NQzWQ",
-      "gGu1raUlOyfJZDWzNli2ZYtdO2bcTDX3TNq2asKHO1HsyDQ98y+3BNibO2DGwrLVSnW3BOurOxB1MjQdsJe3UYG4Ox1mLzXIgq63",
-      "WfzBO8ed6jXUtLq3N8LIO0xYeDZRory3+DXNOxMjzTZTTLq3rZHPO5WMFzdt0bS3nhLQOyXVPzc4jrK3v+/OO1CBTjdhFqu3QkXM",
-      "O3iyOzf766S3mUrIO+P8FzeCXKC3FTLDO6kM6zYi16S3tDe9O9SNxTYlAbW3xIm2O6IK4jZUn9m3jTSvOzNWJTfdzAK4rhSnO2N/",
-      "cjcBNBy4lB+eO4buqTc++ze4WlyUOx6c1DewPlK4sL6JO2GY9Td8s2a4q7h8O9JKBDjrw224E5hkO9/9CThzOmm4zFdLOxjsDTiH",
-      "Mlm4XywxO35KFTgjCEK4c2cWO5g/IzgwryW4mTv2OmbVODiD6QW4N2u+OvYjVTgAfM63XGOFOnxweDgSHJS3Bc0WOpJojTgHXVG3",
-      "2pcCOWqMnDj3Dim3iuytuYnNpzjnnxi3UZ1QugPQrziGECO3zMaluinRszhAOjC3htDjusjJszitOSO3W/0Qu/PysTjDCvW2CV4w",
-      "u7Zbsjhg2x+2MR9QuwaNtjjyiHo2GS1wu9x1vjjLdFA330OIuw9fyzhGd6U39o2Yu1km2jgtCdk3m/Wou1dE7TgrmfY3YXK5u3wf",
-      "/TjYRuw3GgHKu5S3BTmnpNQ3op3au8RbCznNR683MFzru9KzDTm69pU36UX8u8rTDjmYO403t6gGvJAiDjkXo443Y08PvLzxDTkj",
-      "/q83wwQYvM5tDjn0VeA3U9ogvFonEDnK5Qk49ropvPFuFDm/piI45bIyvHv3GDnDnTo4gKs7vJ87HjkVOU44HbJEvCNoITk36WA4",
-      "gMZNvKp0Izn4ang4DutWvEaMIjlneYk4/ChgvFQWHzlezJg4d4ppvGy+GTliqKs4CwZzvBW2Ezmp9b04D6N8vK25DDkcatI4ky6D",
-      "vNtlCDmjQOY4oBeIvDHCBDliEvY4uQyNvNd1ADnJxgE5FRSSvBc8+zg6PAg5Ux6XvBQ9+TjiFw85TDmcvJ8X9zjpUBU5m1mhvKgg",
-      "9DhLEBw5g4emvGlO8ziVFCU5qbqrvItn9jjcJi45fPGwvJ9m9TiY9zY5IS22vLq++DgZskE54ma7vLuf+TjbrUs5iJzAvGWR+Thk",
-      "C1c5QtfFvPVy9DgaDF85TgnLvLxe7jhpgWg5YDnQvF126jhPRXA5yl/VvHyR4Th/nHY5goLavKDI3DjH1nk5L5TfvLRI2jhmEH05",
-      "op/kvCoG1Thydn45RJvpvLZz0jg4M345F4PuvONH0jiD7no5SljzvPc8zjieC3g50B34vMQVzzgPmHM57cr8vHs2zzgbEW45dq8A",
-      "vYb+0TggAmo5v/MCve6t1Tjr3mY5ZDIFvVfk3zjnzmU50nAHvbLb5zhI7WY5VK4Jvc//8DivW2o5JPULvagr+zjEWHA5T0EOvYgE",
-      "ADkGEnY5tJcQvWxZADkRen05Q/cSvVtb/DgUqIE5w2EVvU+99zgtBoU5CNEXvQAAAAAAAAAAAAAAABNZljqwMF65nyWZNQ/ODjuk",
-      "ddS5uuCLNYOUVzvpPR+6RFIwtDjwkjvCzle6TFa/tZfzuzuVz4m6lFdItm0r5jv8MKm60UOwtnmQCDwRzcm66W0Ot5xCHjzbYeu6",
-      "FwE6t6cTNDyyxwa7GXdQt233STxW/Re7lbBNt9vjXzx7SCm7cy5Qt4/QdTxTpTq7v3pdt0rehTwvBUy7DoJftw/TkDwZVl27R/BQ",
-      "t4bEmzz3iW679aNNtyywpjxll3+7eJIyt8uOsTyHUIi79g6dts9evDy575C7bjSqNusbxzyPv5m7Pa2MNz3G0TzIyKK78UX5N4Ne",
-      "3Dxp/au7gYUsOA3p5jzoPbW71EpSOGRp8Tyqbr67rRRrOPrk+zyhbse7JEp0OK0vAz0bJdC7j/htOLdrCD3CoNi7x0VdOCKnDT3E",
-      "7+C7YjNHONzfEj0gNOm7QK0tOK0UGD1HfvG7mCYVOERCHT2G6vm79jMJOLJnIj3KMwG8U+8LOKiEJz1ZcwW84AsdOEqYLD1bsAm8",
-      "Urg1OKqjMT2I3Q28wW1ROMioNj0C8xG8z+trOKCoOz398RW8vXuCOCGmQD0W1xm8j2GIOG2hRT0TrR28vQ6LOOObSj3jfyG8+FOI",
-      "OIiTTz2/RSW8m2OEOFGJVD22CCm8I/6FOK18WT3UyCy8EZeKOCJtXj2ihTC8lf+UOEpaYz0LOTS8uHihODJFaD0X7Te8X1yuOLAr",
-      "bT0Xlzu85wy2OEoNcj00PD+8qxO1OArqdj2A3EK8akisONvEez1sdUa8WDecOJpOgD0gBkq8YqKFOJe3gj2tkk28LddbOG8fhT35",
-      "FVG8m3UvODmFhz0wm1S8Rz4OOHLoiT0WGli8uEz5N71JjD3yk1u8L0foN8Cojj29FV+8ynPlN+QDkT21omK8pY3qN0Jdkz04LWa8",
-      "cfruN8+xlT3yv2m8tDfZN2UEmD1AV228X6auNyNUmj1783C8+RhWN1ainD0NjnS8GeAENhLvnj2fKni8Imkzt+Q4oT3Kxnu87kLK",
-      "t+9/oz2QW3+8kB4ZuJXEpT0peYG8rv9GuOwFqD3WR4O85aNouDFDqj3BFYW8t3Z+uM98rD0e4Ya89iyHuDmzrj2Ipoi8OweLuADo",
-      "sD1WYIq8+/KNuPwZsz1LDYy8QwaRuCZKtT3cro2803yWuKt4tz0iQI+8pqaguFOluT1gxZC8S5eouB/Puz2tQJK8YACwuAf2vT2w",
-      "uZO8KsazuGgZwD2JNpW8ZXy1uLg6wj1dr5a8JsmzuL5ZxD1sLZi82RewuFh2xj0Ap5m8P3WsuLeQyD3nJJu84bepuHuqyj1Lo5y8",
-      "awWsuJLCzD3QGZ68jaeuuMDZzj2Gk5+8KLqzuB3v0D1MEKG8E3i6uDcD0z2EjaK8tv7BuHgY1T1zFaS8roHLuJIu1z35n6W8nJ7U",
-      "uGZH2T3JOKe8/UDhuBtk2z1S2ai8pWzruImA3T28haq8Irr6uMqc3z1CNqy82QcEuXC44T3w7a28h+EKudTT4z2qrq+8fGoOudfu",
-      "5T2PdrG8fRESuV4I6D2ZPbO8TCgTudsh6j1IDLW8+PIWufk77D1W4La871QauQAAAAAAAAAAAAAAADSETTnGM5c6lBQLtou3xDmY",
-      "iw87zzpltdNcFDrni1g7VQsyNibqSTqMfpM7JNYIN5ZBgTqglLw7HmWDNxXvnjoQ4OY7KpPTN6q3vTrc9wg81W8QOBZR3To+uh48",
-      "dwA+OMxD/TpvnDQ86KxqOLuqDjvWjUo884uNOOe7HjvQgWA8o4qpOAbgLjsabHY8uzHIOOIWPzt3JYY86CjlOIhiTztlDpE8GdMA",
-      "OefDXztJ7ps88coPOSVFcDv4xaY8eYghOROBgDtrkLE8Gjo4OXkLiTt+Tbw8wJBSOeHGkTvX/8Y8xUpwOcOvmjv6p9E8vWaGOfOv",
-      "oztESNw8tiWUOaKtrDv54eY8rrifOYSOtTtid/E8j6WoOYU7vjuUBfw8yIiwOduwxjtsRgM9/hK5OW74zjsghAg9TlPDOdge1zsg",
-      "vA09kZbOOQ8+3zt97hI9OujaOZ905ztJGRg9pVnoOZPM7zu1Ph09N3L2Od9A+DtGXyI91OoBOphjADyueic9iewHOqCnBDzXkSw9",
-      "ehcNOgTbCDwqozE9hroROhD6DDwXrzY9fLsVOqv8EDxgtDs9B3QZOjvlFDxjs0A9R/8cOhq3GDxzrUU9TBohOol9HDxdo0o9g2Yl",
-      "OlI6IDw7lE89o/spOu7yIzwxg1Q9mkEvOiiqJzwOb1k9eDc1OiJdKzxIWl49u5I7Oo0HLzwnQmM9581BOs+rMjziJmg9VTNIOlRN",
-      "NjxoB209gsFNOvLpOTyN4XE9lcJSOkyNPTwItnY9MNJWOk4xQTyOh3s9eA1aOnzfRDzeKYA9bRddOi+ZSDz9jII98RRgOgNTTDxQ",
-      "7oQ9LidjOkYXUDz8TIc9BoNmOqDYUzxxqok9aVVqOjKQVzwiBYw9v4tuOi5JWzx4Xo49VQ9zOjsHXzx0tJA94VB3Om+2YjzUB5M9",
-      "3j17Os9kZjxBV5U9aRN/Og8YajzUo5c9ZjaBOgzPbTz47Jk9jR6DOn6LcTz2Mpw9CSiFOjVSdTzZdp49ZmyHOi8jeTz6t6A9nx2K",
-      "OjDzfDw79qI9GRuNOo9kgDxzMqU9M0+QOtJPgjxPbac9LYOTOsEyhDzFo6k9W6GWOrQNhjxj16s9GpyZOmffhzyRB649s5ecOpKi",
-      "iTy5NbA99KKfOo9aizyCYLI9yp6iOvQHjTy/irQ9M5+lOr+yjjxisrY9nHaoOg9gkDwL2Lg99GurOg8Kkjzl/Lo9glSuOim4kzys",
-      "H709g/WwOklplTzUPr89zLyzOo8VlzyCW8E9yhy2Onq9mDyadcM9uKe4OuBcmjxBjMU9CQO7Opj1mzz+oMc9N3C9OhaJnTyQs8k9",
-      "k7y/OmQTnzwCxcs9UgXCOiufoDy/1s09ySzEOnEuojz/5s895C/GOpfIozyP99E9RjvIOh9rpTxWCNQ9TGHKOvscpzxpG9Y98J7M",
-      "OgjgqDyiMdg9lhrPOjOrqjwSTNo9ZZPROu+DrDzuZNw96xHUOqhgrjxSft49DQvWOhNBsDyVlOA9RcjXOg4gsjy0quI9r/7YOr39",
-      "szzEv+Q9wwTaOtnbtTzo0eY9ZwDbOtmztzx14+g9aCrcOmaSuTzH9Oo9wwPeOgAAAAAAAAAAAAAAABjJkbaU3Xi3Rh/JuK29DLfd",
-      "vvi3Wk3QuQc5UbcyLEC4lyD3uSHLibdL6YK4QoO0uUwvrLexsaa4mJumuB+3y7dbuMq4kQqgOaR84rcv3e+42XhPOsLe9rcgWAu5",
-      "VPOyOisHBLguUB+5pAIEO8XfCrgQbTK5E8EyO+fTErgN+EO5cRRlO3k+GrhxHVO5aiqNOxU8Jbhx3F+5DPGoOzvjMbh+tWq53Z7F",
-      "O3ZPQriQHHW5MxPjO1cgV7iIU4C5BKsAPKzYbbjLuYa5ET4QPO68gLgol425OE4gPO/ph7jngpS5tdQwPDiFjLjjhJu5HMZBPL05",
-      "j7jbcqK55xFTPPixkrjYnam5TptkPHe8lrgbu7C5OFR2PJS0nLhnYri5phOEPMyYpbjK4sC5CASNPJQmsLh/E8q5EPmVPG8ourjo",
-      "NdO5E/OePANhwbj2a9y5LOunPPXqxLhH3+S5RuawPMNFwriaKuy5LuO5PJ7TvLjhFPK5XuHCPPdDtriwQPe5pt3LPDL7r7iPivu5",
-      "p9rUPOcbr7jQI/+5F9fdPLizs7jYGQG6N9fmPFxBvrgT6QK6R9XvPMy9y7h/HgW6xsz4PNCj2LgTEAi6cNkAPTkf4rijQgu6HEYF",
-      "PVz46Li0Yw66jakJPftx7rje+xG6bgIOPdTw9LhSfBW6ylASPVGy+rijKBm6gpQWPdNHArk39Ry6QNMaPcLrB7mEjCC6mQwfPecv",
-      "DblYsSO6n0MjPXpIErk7iia6DHknPdVsFbmKBim6lKwrPdwwFrl1cCu6V9ovPcOaFrn8Ay661QU0PZH3FLnVpDC6jig4PbwCE7lI",
-      "ADO6OUQ8PchyEbm+jTW6MFlAPUhlEbmb4Te69mpEPeKlEbnoazq6r3lIPWCfErkjejy6uIlMPU34E7lq/j66Op1QPZHFFbmn3UG6",
-      "ELRUPR2VFrmBLUW65M1YPYaDGLkmk0i64epcPe0NGrmtWEy6egRhPSghGrlx9E+68htlPWE5GblyA1O6/i9pPWuKFrkCw1W61j5t",
-      "PflcFLk5RFi6r0xxPZ7FELnMqFq6hFp1PdBCDLm3oVy6a2t5PUXbCbnnTV+6jn59PT/sCLkOqmG6DMyAPVz2CrnXrGS6xNiCPYpp",
-      "DrnvK2i6S+iEPZXRE7kRl2u62/eGPaliG7mA3W667QaJPd2UILnK+XG6ehaLPY2nI7mLT3W6OyaNPdV8JLkAQni6KDaPPaMOI7kY",
-      "RXu6vESRPUFrH7nx+326dFSTPaHaGbnNgIC6Q2SVPZ0UFLk8n4G6c3OXPbQrDrkrtoK6yn+ZPQgLC7nzj4O69YqbPQDHCrmkaIS6",
-      "qJKdPcuOC7nc+oS6vZafPfu7D7nuw4W6y5ihPfMDFLnV14a6n5ajPaZJGLkCMYi6642lPeXiG7kVvIm67oGnPevOHrlZX4u6pm+p",
-      "PRssHbnwHo26y1WrPSbHG7l8x4666TetPT9oGLnoJ5C6uxWvPeKHE7nYYpG6r++wPeS2DblaIpK6KseyPYsACbk8ppK6Wpy0PbIr",
-      "B7ncHJO6am+2PUt9A7kfpZO6kUG4PWvh/7iCNpS6lhK6PegY97iPBpW6+eK7PQAAAAAAAAAAAAAAABS9J7qaDTK4XP+JNm3xsLqs",
-      "LNG4NM8MNkFrCrvp8SW5KYX3tol4PbvPCWK59jmHt0pvcLt9NY653q++t7hGkbt5gaq5aevmtzWfqbsgKMW5gvzvt0UZwbvAz925",
-      "2zPkt1KX17u/1/O55kDat6AJ7btwFgO6/RPSt2+3ALzRtAq6eMz3t/lxCry+1RC6LjAOuLW4E7zfpRW6vE4guKeVHLyQaxm68Ac2",
-      "uJsFJbzqORy6WjlXuG0OLbw2BR66PVmAuCOlNLy9GR+6hSCWuAbJO7zWYB+6YsSkuG92Qrx9ux669tOtuMegSLzicR26nA6zuIhI",
-      "TryaURu6WWGzuFZpU7znURi6JH6tuN4EWLynjRS6vAaouMkdXLx9xQ+683+juPyyX7x3bwq6/T6iuEHCYrwTHgW6NdyeuBxPZbw2",
-      "JwC6KpieuElfZ7w63fi5YYCcuEzwaLwvvfO5iWKWuOIHarzvE/G5YqCNuNabaryPNfC5TV2GuHy0arwCYvG5EaWEuL1GarxAD/S5",
-      "7ZWDuA1Vabz6Gfi5lXmGuPvYZ7yqVv656wSNuO3eZbxSSQO6TX+XuPhlY7yQ2Qi6jfeluFN8YLwrrg+63wW0uJgpXbwoVBe6Mma/",
-      "uGx0WbyLhR+6AhTOuLxlVbzO1Ce6QmrauOz7ULxWFTC6QxDnuIdOTLxXUDe6QMnvuNRUR7zwZT26Jd73uCUeQryco0G6JeX+uLux",
-      "PLyrM0S62XUAudEKN7zaf0W61K4AufIvMbyB5EW6YXEAufMmK7ynP0W620L/uBX0JLxG4kO6PZr7uFyGHrxSCkK6jbbzuBnlF7wU",
-      "Q0C6DIvouO8XEby5Aj66BNnduGgeCrx1tju6lC3NuF8DA7xtZji6S6a5uOuT97s6rTS6LnSkuCbt6LtVhS+6UveJuCED2ru0sym6",
-      "G+VguHzayrtdbCK6avQnuG9uu7vIRRq69Inat7i7q7tytBC6ZLJktzKvm7tdRga6yLhetmxWi7tGq/W57V75NgRHdbvKIt65JdiD",
-      "NzMTU7tfnMa5eIzBN1hSMLunGrC5Vk3uN9XfDLtyTJq5YsQIOPx20bpbeIa5iFAZOFzih7otlGm5mZogOBtW9LlHBki5Iv8kOPlq",
-      "7ThtNyu5uDYiOMdsODrrig25yTQdOJl4qjoSX9+4yD8UOIlT+jrZ9KK4F2cJOCCCJTtnGke4NrfzN0tPTju/voC3bHTMN3uodzsF",
-      "z5g30uuhN/S0kDtdH2Y4JPNoNyzOpTvyHsI4NCjvNoUmuzuFGwo5QSYbNv6o0Ds1DDY5bso9tipe5jsyBGM5x0Lbtiws/Dvo1ok5",
-      "NBQSt+z7CDxnGaM5wOAbtzXeEzzhP785118Tt6KxHjywdd05t4LYtnpkKTzLL/853MxatuHxMzz5ZBI6kuwjNUlUPjx6fiY6vO3K",
-      "No9uSDwtiTw6TLFxN8tEUjwlO1Q6V8rUN8DvWzzWE206sKkiOHd0ZTyAroM6rAVlOPbUbjybq5A64cWUOAYfeDwR7p06hkm6OEKm",
-      "gDxNyao6ZH/dOMoyhTxQcrc61AX/OKW9iTxcUcM6D2EMOY1Jjjzhg846tdIXOQAAAAAAAAAAAAAAALbcGDjqyye6g9Y2Nvr7wDh0",
-      "mbG6ygr2NoR8GzkQFAu7d8cqNw0WVDmucz67NTJaNyWthDmDrHG7h36GN0j7nTnf95G7H3qvN37etTmUXaq72a/eNwgSzDnr0sG7",
-      "GJ0GOLga4Dm8Oti7WVcbOPgs8Tk4i+27sDA9OGuH/zk94wC80KhYOF+hBTqbggq8efdyOGBdCjogrRO8g6eDOCL6DTpNbxy8VMKP",
-      "OHqqEDpoyCS8waKbOL5CEjq2sSy8ztCoOA8tEzq2KzS8wl+/OEZJEzrzKju8ElvYOGpCEjptskG8yCbuOJi9EDoWv0e8+QkBOVLP",
-      "Djp5TU28yZ4GOZRFDDpZV1K84ysHOQ7YCDpx31a8VAEJObnSBDqi5lq8/AEJOTWK/zkjaF68JaAJOfIp9DnbZmG8JfEJOWR46Dm2",
-      "4mO8R20PORAi3jnx4WW8tWcWOU9k1jkkZ2e86VMcOXM70jl2dWi8BPMhOQIe0TmCCmm8hHwnOUmx0zkyIWm8fL4sOTfZ2DlUtGi8",
-      "w6YyOcNJ4Tmsxme8nNw4Oeee6znXV2a8KPQ9OUe89znxbWS8aOpCOWrEAjpVEWK8RYFGOQpqCjoxSl+8945HOU5pEjpaIly8gaNH",
-      "OdazGjpMm1i8wSVGOROdIjpQvVS8ddVBOdc1KjoTilC8fCg7OcC4MDpGEEy8DvszOdhGNjpdTEe8wSkuOYWlOjrmPEK8QM0pOcLu",
-      "PTrF5zy8XlomOYVXQDqcTje8zg8lOXjnQTpAfDG8QOUkOQ2/QjpSbCu8lA0lOUVVQzoSJSW8JBUmOTedQzqtpB68INMmOXYlQzoM",
-      "8Re8pAkpOecoQjp8FhG8yQ8tOYVBQDrdCQq8o7gxOYGwPDon3AK8L7k2OWPyNzo8EPe7No06OW6TMTqIMui7eYY8OdctKjoI9ti7",
-      "rFk8OaWeITp/eMm7tpU4Oco3GDq9rrm7hi8xOZNGDjoroKm7y78mOSLyAzqwP5m7GHAaOWaa8zk6poi7QE8MOdg/3zk5lm+7lhP4",
-      "OBoKyzkiXE27jzrXONVytzlBmSq7qfO0OFLWozmbSge72aSTOA+ikDlvwsa6It1eOBnxejkTd3u6B68ZOAU2VTn/4s25RVW8Nx8K",
-      "MDksjz45G5/hNgC/CzkQ70g6tITYts2XzjgRTrI6heOdt/7ShzgonwA77OH3t6kI/zdxuSg7wlwluEdoebYnXVE7v/FMuLrsGbi8",
-      "gXo7LrNruFyXlrgaAJI7/aWKuKZN3bhG96Y7kj6auHYrFbl5GLw7ucetuENzP7n5YdE7QOfAuCjabblRzOY78BLVuBaDkbm1Qfw7",
-      "Z4zpuE3Crrl93Qg8gu8AucVR0bm/qRM8WRIMuc1T97nqbR48DacWuds+ELroGyk835AhuXCcJrqrtjM8y5MquYskProsLT48D0g0",
-      "uUb/VbpMW0g8DP47uduzbrrIOlI8jEhDuXXSg7r761s8HudJuReEkLpvbmU8akhQuZHwnLrHwm486PtXuQNYqbo793c8hkJfuRA5",
-      "tbobiIA8wjlnuVjOwLrnBIU8HIduuZiSy7rBfIk85b50ueBv1bra7408sLd4uQAAAAAAAAAAAAAAAIt19zWAiga3Yh58OFs9sjXB",
-      "Qn+3eANFuefvizUShry3hYUpuuRUKzVo/fe3YzWTugp+szWeChi4drrRuheYLjZLHza4XIoHu3NbXjacz1e4ZaUlu1IirjaO3He4",
-      "f8dDu//l+TaA1ou4OQliu8O8KTcsdJm4IUuAu99wUDdETKa49auPu+SdczfsW7K4zyOfu3pYjzfbKb+4p6Ouu7Cfqzc0lMu4/QK+",
-      "uyCczDccBtm4aiHNu+i25zfbU+e4kP/buwMe+zfmWPe45obqu5/vADiYRgS5JYv4u9pXADhodQ25I/oCvD/Z/Tf9yBS5xU4JvIsG",
-      "AzjFPRq51zoPvGktEzjOoB252aEUvBh8LjjCJSC5rXcZvAFdTzga3SG5+ckdvC7vbTja7iG5sa8hvOTXhTjPwh+5SUUlvAisjzgZ",
-      "JBy5daIovCLekziLzhe5S8ErvLTfkTgCIBO57pwuvO0kizh0KAy5CDExvKNUgjjncgW5PnUzvBDacjgz3fu4c1M1vOR9ZDjPgO+4",
-      "src2vGAdWjhAE+W4rZE3vAfmTTi3ctq4dAA4vK7ZTDh7ydK4Ye03vELlUzhLKs64cGA3vLcJXjju7sy4ykU2vG2dbzhlxM243rQ0",
-      "vD3VgTjhstW4I8QyvJcYijgQEd+4dXUwvEV6kTgmiOm4A8EtvAmnljgT6PC4K6QqvAAzmzi+A/e4wConvCYEpTj79PW4flkjvHyF",
-      "rDgAI/G49SwfvFLeuTgb4uq4O7MavNS3zDigiuG4ZeIVvHsc4jjlfdu48LoQvBTs+TgVINe4mT4LvGF3CDlwPta4Y3IFvPJNEDkq",
-      "mNm4Tsz+u9QqFDmyYd64xD/yu4PUEzn7pOO4IVrlu5GWDjlb5OK4NynYu9KUBDl4It64LNXKu0fH7zhrUNO4K0u9u2kA1DjfJce4",
-      "QqKvuzO8tzjxnre4iOuhuynemzh5v6W4qSaUuz7mfzhCipO4Ck2Gu89ZSTgDy4G4RA1xu+SWGDgLRFy4TqBVu+SJxjdfGjS4g3o6",
-      "u1XPNTcTmAK4b5Ifu/R7AraCiqW3IA4Fu7l1bLfJ4Qi3987VurhPyLcXP7s2+yKiurAmDbgrX6M3asJeup7UKrjNvgg4R7H1uS16",
-      "RLioiT44r6K6uAILVrhBwnM4yJmUOSt/ZrjeJZM4V1crOpFSbLg5Aaw4SMaFOueMdLiWSMI4esq1OrZpdbii39U4Et/lOpb/cbiS",
-      "oOM4DHkLO6q0brhvy+w4a1YkOyxCZrh3au44qMc9O+Z8Y7iXCe44Kg1YO1jFW7gJUOk4qBtzO2gSW7hHqOE47GmHOz+dWbjDH904",
-      "A6OVO5vqVbhT39U4qzikOyCcU7j8u844axizO8SGR7jn28k4PErCOxd8OrgVBMQ4erTRO4i4MLiN4704l1rhOx6MH7hZ7bo4gRLx",
-      "O0n0FLgcsbY4kG8APJU2DLhDC7E4I0YIPNFfB7j3oKw4ExkQPA4gELi/l6g4/8UXPC/HGrh4mKc4lkEfPD39NLg8Fq04qHsmPBjJ",
-      "TbisCrg4A1otPKC3bbhbO804++UzPJrRjLjVdO04kQg6PAG2o7i0Bwk5Gdc/PAAAAAAAAAAAAAAAAI8HHzcwD4g3TihcuL80jTez",
-      "HQM4JRmJOa1H1jebQ0c4ym45OoQYGDhHaIU4+L2TOu5QSDjx+aU4QVHHOt2rdzg69cQ4Fdj3OrolkjhWO+E4NAoTOwjhpzgvivs4",
-      "iywpO9AywDgkxQk5qWo+OzVA2Tha8RM5c5VSOzTp9Tivmxw5FH1lO+5uCTlG9SQ507d2OyyMFzlpgSw5zeyCO2U9JDl8izM5RXqJ",
-      "Oy9DLjkmUjo5Gv6OOxFrNjm0qUA5pGWTO5ZbPTkHuEY5touWOwBlRDnYlkw5EzCYO7kQTDm/lFI5Oh6YOyvvVDmBy1c5P5iWO2Sn",
-      "XTkgC1w5AK6TOyQKZjkMCWA5k3OPO+jHbDm5NWQ5pg+KO9U+cTmdzWc5RcqDOwfdcjnPG2o5EHd5O7mlcTlxzWk5sytqO5NRbTnH",
-      "aGg5/whaO/MFZzkpT2Y56fFIO0FeXznMzmE5TSk3O6F3VTn1r1s5fcQkO4U6STllflQ5edkRO4v/OTlfH0w5ZU39Otj6JznElkI5",
-      "JsjWOoRzEjkUujc5o5ewOopJ8DhPWy05b5aKOq89tjgYaSE5N51KOihLbzgZ6hM5gyMBOqxa2DdqKAU564tkOQu7xbZkpuo4BZJQ",
-      "uKlwHLjFpMo4t7mluXk3jbiQBqo4XLsXut//x7gB2Ic432Zbuta3/LhIyEc4vMCOulZDFbnoS+w3pP6uuqwpKbm+4/Y2+T3Oujav",
-      "OrlqEIK3do3sui1IS7nL5i24/O4Eu88NWrndaY24ovMSu6EcZ7mykca4zUAgu1+oc7lrP/64DLwsu/QgfrkpAxq5KlI4u9uog7kV",
-      "ETO5FedCuyw2hrkktku5xE1Mu9gOh7kF0mK5j3ZUu88YhrmNC3q5Yjlbu39Yg7kj+Ye5I2tguzyifbntYZK5Mgpku5gFcrk3+pu5",
-      "YAlmu5pIY7kG6aS5hmZmu+6yU7kFs6y5MSdlu8IHQrm9K7O5s1xiuybSMbl6q7i5GwNeu70aH7k3G7y5byBYu7GxDLmSpL658MhQ",
-      "u6oH87h2JsC52PJHu5M1zLg79r+5a749u3Zdpbiow725sV8yu8hhgbiFKbq5u+AluwBSPLi27LW5mHwYu87h6Lc8Ha+5gWsKu+Pf",
-      "N7ft5aa5ncz3ulx7gjYvvZy5xjTaumrspTf8k5G5tUG8uvaKDjhEiYS5FSueut7MQjiMhW25oD6AupiOdDiTlE+57mdEuiQHkDgx",
-      "ki+501EJugAQozhlsg65jAyduYwpszgvwde4qaqkuFVDwThNbo64tPwPOdz0zDg+BBG4/jq3OTbq0zi+3Jc1ke0ROgb63Djf5hg4",
-      "CN5GOqLy3ji1KpQ4Wz96Om204jjk29k453mWOiyF4TirnA45aRavOp6e3DiqgC455l3HOjkH1DgeXkw5xgPfOvZwyThyx2k58Jz2",
-      "Ol2GvDiesII5p+cGO+SirTjFbI85QKcSO3eYoDj7QZs537UeO2hEkjic5qY5efYqO/Mlgji1y7A5zIU3O7faZjjhZ7k5o1lEO3kP",
-      "PjiuMcA5s1lRO4QrDziWhcQ5yGleO00DtTcdhcY53YFrOz097zYAMMg5yXF4OwAAAAAAAAAAAAAAAIfzsLgiuhe5qoWItgsRNLmK",
-      "w5G50nDmN8Y9kbkUO+S5lweQOLe6yrmZVxy6IuHaOGZMAroyt0W6520QOferHrovU2y6uKszOdx0Orrmyoe6P8NZOWCpVbrwg5e6",
-      "U3F+OSoXcLqPM6W6wvaQOey+hLrQ/LC6OrOjOeD+kLpDDbu6lv60OYv5nLqHy8O6CJ3FOavIqLrpaMu6nRzVOaiKtLp8fdK6EkXj",
-      "OcdFwLr3ONm6cuTvOeLzy7pa2t+6iV76OQtg17rnLOa620oAOls74rpU+Ou6S2QBOgtT7LoOBfG60GoAOmll9br0ffW6rWv9Occo",
-      "/bo+X/m6wfT3ObPIAbuPnfy6U/PvOW9ABLvhPv+6k33lOT3yBbu2oAC7G1TaOdvPBrtwUAG7MbHPOS3MBrsHswG7ZRLEOaTABbvX",
-      "0wG79iO4OR6SA7vZowG7wr+qOcUuALt+IgG7YZacORkV97rLOgC7UVuOOZXj6rp5pP260JF+OWu027p35vm6PbpfObx4ybrkNPW6",
-      "UjlBOVcttLpjuO+64+seOckTnLpgHem6VfbwOCJ5gbqzluG6sMygOMM4SbrUwti6SNobOAPEC7odFs66K0xwtpBil7k8i8G6FHQ6",
-      "uBZdFbj9q7K6v6usuD3YajmYN6G6/nj3uMbj/jnuAI26xPIbuWzFQzo65mu60I86ufywgzrWzTi6HbhVuRagpDr3OwG6PL9wuVhN",
-      "xDqJK4u5T22EuRwA4jpApdi3G7SOudpg/ToZgmw5W5mXuSHnCjvFov45zlueubtrFTsUJEU6pMeiuaQBHjufEoY6yQGluf6lJDvc",
-      "u6k630eluc1MKTtza806H0qkucUBLDsPr/A6ybaiuY3hLDswjAk7YtGfuTvyKzvvDBo7BV6cueFOKTutryk7Tp+XuSUFJTsVPjg7",
-      "iJuSuWcHHztAnUU7OMiMufV7FzsglFE7rjyHuUp2DjuU5Vs7gVWBuQMBBDudp2Q78iJ3ueGs8Dr3nGs7yYpquXdI1zpgoHA7Kqhd",
-      "udBRvDqMlnM7J9pPudoLoDrxbXQ7to9Bub4CgzrE83I7fYUyuVQESzr0MG87nz0juU1pDzozLGk7Gz0TuZygqDnEBGE72WIFuZj1",
-      "0zhsx1Y7tQruuP0d5rjzkko7d3rVuGDporkQijw7mMi/uGt1AbqewSw7pH6suEctLbqLeRs7DIaXuPJsU7qprQg7dY6EuMkgdLqh",
-      "POk6K+BguDuKh7oQzb469Xk0uNAnkro8qZI6vVsDuHICmrqmO0o6c3WYt7JEn7qf+do5d7dUtsoHorpfdoQ40lU7N0NzoroklZe5",
-      "Z9PgN+7roLqPfia6U6UxONU1nbrGcX66gaJ2OP0KmLp9fKm6rb6eOMPvkLpPytG6hmzCOBVriLqO+/e6gNHnOHPdfLqozw27svMG",
-      "Obv7ZbpYGh67CvYYOb1ITLo7uSy74cEtOT3wMLooBjq7CoZDOa/lFLrUEka7AYVcOdTD8bmrqFC7O4F2ObhMublr2lm7wHuJOTcx",
-      "gbl1gGG7NlGZObpyFLmkmme7GyCpOZJ2Gbj6Rmy7Utm5OT4LjThZqG+7EvnIOQAAAAAAAAAAAAAAAPkZD7mII7g4wnmSMxYBibnd",
-      "MjQ5XHVdtRsr2LmboY45Gx5ptlxeFbpohsU5BAuxtkGyPbphofw5m1L4tpO5Y7oInRk6wxQot5YZg7oXuTQ6Xdgat+SxkrruT086",
-      "0Mu/tnx5oLrhcWk6cFAYtvGUrLoMeoE69FGzM8sut7pzuo06C4EANpOhwLrljZk6h22cNicEyboG76Q6ZfsSNwK+0LqG2K86G5s/",
-      "Nx3I17pHh7o6+2ktN49X3rpGL8U6iubmNuRP5LongM86AkBXNlSb6bpzgtk6LTRktooX7rqtC+M6D/tNt+/r8bp75es6ezOet+gK",
-      "9boovfM6NGWttyW+97quYPo6DJmat+8M+rrok/86lcaEt6Ds+7rQnAE7YuuHt19C/bq5nAI7KJJxt1Pt/bp1ugI7TcMutzP6/boj",
-      "5gE7ecfLtuBv/boTBQA7fkektRY7/LonD/o62sFENioy+rowo/E6MB9ENoR/97rteuY6slS8NZER9Lpnc9g6X+Z8tN058Lq9pMc6",
-      "EyZ/tqRu67qW6bM6cFHrtq+25bqEqp06kdAAt9nm3roA8YQ6P7IPt/SY1rq5FFQ6pFzxtlCbzLqGBBo6Jy7HtuzWwLr/0rg5l65z",
-      "tpX2srp/EuA4a8n4tHrNorresxe5XRp6NhggkLoTnNG5/lj1Nn2edbqOMSy6qCU+N4FNRrqd1266F/h8N+IHErosN5i6AhiNN/kv",
-      "srmiz7e6ageCN6Hj4bgJrdW6gXJPNzcRDTnUfPG6VALqNnlvyzlGTgW7WcErNUIfKjq8bRC7Kav9tvnZbzqZ9Bm7PS1/t0UImzpX",
-      "vyG7QczEt25hvjrBnye7F9r5t0iQ4TprcCu7qhwPuFsYAjt1dS27LqgbuOv9EjvJnS27amcguLxFIzvg7iu7Yw8euC2eMjt8gyi7",
-      "AEMYuHDwQDvaOiO7iLoOuIrsTTuhNRy7gTf2t5BUWTuncxO78Nm9txsTYzsqGAm7vCl6t74AazuHR/q6Azy+tpjucDtZ2t+6tDuT",
-      "NiTUdDusY8O6DH+DN2qDdjtSMKW65qbVN1fxdTvF6IW6vy4cOL8YczvFTUy6YSBJOPfrbTsJlQy697NzOJRoZjvR1Jq58UOMOJOe",
-      "XDvsf364o3+bOFqXUDunvCw50XakOA5rQjtYzMU5DyCuOHtEMjvqrBY6QZSvOPVEIDvKskU6sDisOEnCDDutgG86FTCkOCWs7zoX",
-      "lYk6T72WOHOnwzqIOJg6IoeEON3QlTqKwaM6pplgOP+XTTof0Ks6OfgzOM9U3DlGwLA6lWkEOGn5ZjjWabI6l7OjN9rhoLnRN7E6",
-      "fqcQN6KnLbrycK06zDOFtiTog7r2OKc6ge2At1Asr7oAx5466DDctyYj2Lobz5Q6s0EcuKNx/rqO+og6OjJAuGDgELsvSnc6Mv9a",
-      "uFvNILuNzFk6gnhuuAvALrsVETo68491uPtVO7vGRRk6vIl0uCtgRrtEuPA57pJouDTXT7u02K85T+pRuI/SV7vy7GI5Mzw5uLRS",
-      "XrvjANM4SegSuPdDY7t+oh23VnTMtzXVZruN5PS4AaZpt99XabsVXmi5OMqktQAAAAAAAAAAAAAAAKjqsbjsDrS4MSn+NZGtLbkr",
-      "8z65qtpIN497ibkWqpm53RDMN1vbvbkADdS5ezAUOImT77n7RQW6duVJOBkzD7rntB66k5KBOOUaJLpu/zS6AjqhON/6NrpZhEe6",
-      "chLGOH0wSLruD1a6u6foOGB2WLoycGC6i30HORpcaLra42a699AVOezqeLoh1Gm6f8MfOY9EhbqovWm6JnIkOa0Bj7rkqWe6q8gm",
-      "ORGwmbqDFGW6ROgkOV0YpbpJpmK63accOWc4sbparGG6k1IPOeN6vbrFYWO6ooQAOUNKybowLGm6lwvjONzg07pYd3O6sAi9OKlJ",
-      "3Lqh6YC6KgOMOGWj4bo+5om6Gm0sOL/24rq2ZZS6H7yaNwHF37oq2p+6ckiOtDyX17oThKu66VOWt0cjyrouY7a6QeoAuK2Ot7qc",
-      "Hr+6dHMxuMDrn7qMq8S6wGBPuMWPg7oCKsa6B0tNuDraRbqlzsK600o4uJL++7mBQbq6hMkTuAu4RrkZR6y6eczet0zf4jjck5i6",
-      "dpeqt33h0jkmon66ouZqt2dCMzomZUG6HF0Ht4EzdzoAwPW5+q+TtohumTr3nS+5dR3QtrZFsjr4XSc5CA1CtxKDxTorkgQ6v/KZ",
-      "t/DR0jr/Z2E65vLit0DL2TrzEJ86yMgfuKRx2joDS8w6iSlduCSp1Dp60/Y6CkiOuJfmyDp/6g47Qw61uNKbtzqD9R87m6XhuLYt",
-      "oToGHy47UREIuTpghjpcGTk7veEfudkWUDpqgkA7P3w1uU/mDTpLPkQ7S3BKubyBkDmmMUQ7Lo1cudLhXzZBdkA7hnpruQAvi7k0",
-      "Czk7iKV0uZS5CLpLFy47HIV4udA9RrpN2R87Tnp2ubNMfLoiig476ZFuueinlLqDFvU6InVhuRejpbo3ocg6J+hNuWTssLoHyZg6",
-      "MMw1uV64tbqVRU061GoYubQztLo0gM05mnnsuOgRrLqepQ81RAKhuCNrnbpI6se5rNQcuJ6FiLpLXUO6wuGUNtHSW7pVF466KABJ",
-      "OCnhG7pw6bW6Pp3AOBBPprnivti6+OINOS6YWbeUqPW6JUA7OT36ojl2Jwa7q3llOeNNKTqk6A274AaGOXTFgDr0KhK7QdKWOS3F",
-      "qzoGuBK7ZZykOU2k1DpztQ+7PomvOWkg+jrXMAm72gK2OS20DTvS2v66usu4OfuPGzsrmOW6zhe3OQNNJjtDXse6poayOduHLTta",
-      "RKW6kACqOVLZMDvwdYC6WsudOb38LzudhTO6LgCPOb/dKju2ncq59T16OSdSITvkPse4GNlSOUqkEztVfT85/icoOc0VAjucR+U5",
-      "PKn1OLjA2Tptpy06/+SWOKKSqTpvGV46NnfeNyGoaDqLZ4E65J6Qt+MS7jlGBY06LKF7uBxo2DZifJE6U7TOuIay6rnCgI46rP0L",
-      "ubbyaboGIIQ6m0AruR9ArLpJgmU6dB1FuSWS37q11TU60p9WucB0Brt/XPY56elguRixGbu8ZGI57WRjuQgZKbtWW3G4nr5duerk",
-      "M7vJ+7G5JfdQufeJOrt12CG6TfQ8uQW/PLv4Dme6+tEkuUssO7vNHpO60ZgGuQAAAAAAAAAAAAAAAPsAv7gox784MDeHtU4YTrl2",
-      "5DU5f1SntoT4pbnpc485Bxjqtvw947n9J8Y5S4j/tuXKDbo6Gvo538ALtzGIJrrfFxU6sCsnt4uBO7rCjCs6Qhxnt0nMTLrBYkA6",
-      "1b2St6ZjWrqf0lM6XyK7t5HjY7pK1mY6Bc3qt5pRabrIonk6TekQuLnta7o/HIY6NGMmuL1DbLpGrI86zjg1uPoSa7pk5Zk6GWJH",
-      "uGRxabq9A6U6m7NIuFMCabpWv7A6Id0/uBQ1a7rGLr06c6ZAuPyYcLra88k6UsQ5uLbWebqfINY68JoruISGg7ohqOA6dmwPuEf5",
-      "i7qRg+g6LMK6t7ntlbpV/Ow6cVcBt10oobpYQe06HtyVNgvTrLoe6Og6fcmDN+AtuLqNod869FvEN5oxwrraGdE6Chq6NyHDybql",
-      "SL06AzucNyW6zbpyTKQ6B1c7NyKGzbqbm4Y6SBM/M+JhyLrnn0k67GE9twf9vbr4sP858NPHtxkVrrqmLEc5lW0RuJTlmLqVIO24",
-      "HAE5uDPRfLpdEti5nxNKuG7ZPbqexDa6wvxHuAip7Ll9PHu64645uLhQHblyn5u6sHEjuFd/NzmKdLS64XAOuDhxBzr2ese6LKPT",
-      "t1a9YjqMptS6hrhgt+DTnjqfZNu6FGIiNhDXyjoTzdu6ZgezN0pk9DqL39W67KsvOFw2DTtyzMm6geqEOCXUHTsWFLi6YOWyOP2+",
-      "KztPTKG6aTDiOEG3NjuNKYa6YUQGOfwyPjuhT0+6LLcZOc8cQjtUXg26upsqOZNPQjvvIpG5IPQ3OWnhPjuD20y3dn9BOXTeNzuz",
-      "aoE5s01IOVVtLTvQ+QA6ydlKOc25HzvSsDs67TNLOTATDzsCwW46DM5HOYG99zotL4w6xGo+OakozTq6rps6aEIwOdxEnzp/d6U6",
-      "2SoeOXqlXjp0Oqk6iSwHOQXM+DlsmqY6XLTWOJyu0DiV1p06wSuZOGM3jLlQ0o46OM0nOCZYIrqqCXQ65ZTdNtFReLpMrj860KH4",
-      "t41vo7qUsgE6UFaKuPXNxboRn245a9bXuPu14rpXXoi4u9gQuXyC+boop8S5u70zucrnBLs7xTa6/xpUuVOTCbtnkYW6KnJwufyy",
-      "Crt5Eq+6OPaDuaFpCLu1lda6JlKNuSbPArv8pPq6S3mUuTsv9Lq2Tg27L8aYuQcq3bqDlhq7TpCZucVBwboOuyS7P/qXuV92obpx",
-      "RSu7dDGTuR4gfbqLBC675E2LuTxuM7rulCy7wdqAuWW80LmeCie7LRZnuUVr8LiXTx27TuxGuSQZIjmKjA+7fdUiudEi1Dl53/u6",
-      "ll35uC2JIzo5ytG6Fu6ouBnjUjqHAKK6Hq0uuFR/djrshVq643hDtilmhjpVFNW5uU4NOFJrijoVhxU4c9aQOE7ohjqIHv05UCvW",
-      "ONrhdzqLHHE6XggKOdRcVDoe3q46X7QjOWLQIzpmK+E6Szw5Oa8s0TmZCwc7+2ZJOR+jFDmxJxo7ST1TORubDbn6Wyk7dgBVOQsg",
-      "3LkVbDQ7V+5TOX7DN7pCKDs7ewRLOWTWfbpYoz07VIo9OXVRn7rdUTw7vgYtOQAAAAAAAAAAAAAAAKYJMzYAWIA3k43rN9lBIbLf",
-      "q/434i88OWxTxrXeFkk4v9KuOTz5krXrPok4OVL5OT8sjDWj06o4HbcgOkpKnjZxTMg4llhDOt0mJje4C+U4JkBjOv1ngDc/Bv84",
-      "ZkOAOs59rze8mAw5FuaNOubr2zfx8Bk5Lh+aOgNUBThEGCc597akOmnbGTgAqzM5alWtOv7KJziY9T85vO6zOr56LzgO9Uo5+Mi3",
-      "OjgoMzgxz1Q5DuC4OuTfMjjH6Vw5Ygi3OmmVLjj+jmQ5o9CxOtryKzgecms5ft6oOisZKzjGwm85+OycOjI1KDi2BHI5EWKOOo3z",
-      "HzivM3E5/hB7OgEVDzgMQW458MFWOt4E7zdtWmg5gVYxOt1JuDccOGA519MJOnJifDfaOVU5rVPFOX6Z9DZ7u0c5xaxzOZJhzLRC",
-      "Gjg5YODPODWO9raLXyc5pgCpt9JtX7cvpxQ5B3ACuXqjkbeefgA5lZlluZf0prcG+tI40GSfuQu6p7c/kp44YPrIuYhMhrdB9kI4",
-      "s0HxuVGlILclVV83ZiYMujjIGbZnSsW38NEhuj+y0jbMsoG4V6o5ujwbbDdvsNG48RVUuu+4sTd8DQ65HyFwuoPn6jf4bC65eZSH",
-      "ugarGTg8mkm5kmiZug2kRTh1z1658AKtutIGeTi5t265m8DBui5MmjgSdnm5oLHWurp9uzh//H65FAbruqSI3ji1cYC5m07+ug+/",
-      "/ThZfH+5wroHu9YeDTk7UHq5obUOuy7KFzmhgnG5ab0Tux3LHjkFJWa5oH4Wu+ueIjn/P1i5RsEWu9KzITkTAEe59FYUu6zfHTnL",
-      "HzS5ZBwPu9KCFzkVQB+5//oGu42LDjmA6Qq5sqP3uomZATntl+m4gpDbupKT5jjawLy4WKK5uiC9wjiz9I+48n6SurKDmzh8mUq4",
-      "iGhNupOzYDi6dO63LC/buesW+Td6mia3RMzwt6ClozYSSc42c9PEOV+Et7cHg7M36oJOOkz5UbjBEgw4STqdOsBrpLin6Dg4SjnS",
-      "OpzX37jRA1c4SZQCOztODblE5ms4RWQaO6TRKLk2+ng4VEYwO/sXQ7mesXw4qIZDO/ikWrnNqHM4N/VTOyYXbrn9xWk45RthOwOD",
-      "f7lwEVA4J4RqOxpihrmRtjE48i9wOx63irn82w44XdxxOyl9jbkTgdI3n4dvO3Hrjbk2um03rhhpO4xojLkmaIA27rJeO5HYiLnK",
-      "Rei2AYZQO1R3grk7j423s8s+O6dGdLmxEtW3rdkpO1SsYblKbwi42CISO4XdSbnAxx24SxjwOmeBL7nJRiy4fom4OiSCErnQBC24",
-      "pAR+Ohb05LiSFii4i2IJOlacoLj9YCK4dCOtOGqdN7hECxK4+1e0uS+dDbc1Mfi32bNEuq+v1TfGDrq3FAOUulcEgTjlnj+3ilXB",
-      "utnGxzjr3aY1Tm/pup4VBjkk8Yg3vMkFu9jJKDnQ1hY4q78Tu9JMSTkufXA4Piseu7D+ZjkKLqc4xjMluwJIfzkCR9Q4J84ou+CC",
-      "ijm0VwE5USopu+pEkznwIBc5cMcmuwIgmTmn8Sk54A8iuwEPnTng9zg5s+4buwAAAAAAAAAAAAAAAD5oDDerx+O27Z1NN4FddDek",
-      "RJi3C6EaOVQ2szcoG/G3JaWkObfQ7jfRXSG4ppL1OQyGEjjHEki4LughOjhSLDjcMmq4NJ5GOl1rRTgNF4a4xhxoOl8iWziSRJe4",
-      "yfaCOpdpbzge8ae4r8qPOsMZgTj6YLi4rlqaOuoqiTiiYce41hGiOlRZjjh7Lda4ODqmOuzLkDifF+K4bVqmOj1akjjMG+64Qfyi",
-      "Okv+kjgkG/a4EuqcOjJfkjgo7fm4yzWUOrAAkjjCePy42DCKOpd6kjhYvv24Jcl9Ojuiljhh6v+4fOZlOgvemjizCgC5dkNPOtKS",
-      "oDiFH/24t0w5OhAEpTj1CPO4Q2MlOuhZpDjbzeO4DmoUOkukmzipQM649yQFOt1ViTi/Ra+4tinsOWqIYjjecoa4pzTIOTHiIzgc",
-      "ESu44NKbORX3uDexTGe3th9SOS8/uDb5gW83yoiwOK62PbctbjE4WKJLuEZO5rcyqpI41m1SuZDaM7gn9co4AY3BuXLDc7iPjfo4",
-      "n2gSuvZTl7jTTRI53E9IuvX3sLisTSE5ja1/upl0xrjb1yo5GfSbug0x2rjKDjA5gNK2ugUk6rhKDTM5rzfPui3987hg9zI5ky/k",
-      "us9h9rgNoC85E//zur/27bhSeyg5bA/+ukaZ3LjYgB4568oAu7LwwrjNcBE5DtH+unnBorgFVQI5SAf1usXPfrjuLuA40xHkugXr",
-      "Mrglp7c4/AjMut6KybcVc4048YmtukXe8La0FkQ4Oz6JugO8ADcKxdU3NIg/usCGnTfgNqc2YzbIueon5je5/me3bpYjt302Cjjx",
-      "AQK4+ZPFOZ8jFDj5t0G4az1JOsKLEjgyFnS4mNiWOpGcBjgaPY+497PGOi9X5DcrU6C4eTXzOnIjuDeeiau4UYoNOxoCcjdSJrS4",
-      "gpMeOx3Cojar4La4yzksO8EMxLbrobS4OxU2OydBhrev7664BOc7O7R+47e3HqS4WlE9O7Q7GbjnBJO4tYY6O8EsPLjnhIC4nlQz",
-      "O8osWbjo/Fa42wMoO7KCbLiL7CO4KckYO+zdbLi6KPC39dQFO0/cZrhwWpS3a7bfOlFmTrjU4OC2+vKtOp9LLrjw0hM2ATRvOp+O",
-      "/rcnGzA3kPX3Och7ireDGow3UUWZN7dM+zMqkr43ANjluXE1ljeNGuM3iYloumqmHzj6AQI4RCasuvl4eDhrcgo4vdHfut/MqjjD",
-      "XQ04EtoGu2Xg1DjjyAw4VkAau/Ra/jimrAM4Uo8puzGiETn/Qfw3jVw0uxG0IDmPKt433Ug6u/RuKjmE36432g47u1rKMDk9PoQ3",
-      "BfY2u2/9MDnRzyU3Rs8tuyJBLDm8C3c2yO0fu+9mITkWd2S2ap4Nu3DrEDkIUD63V53uugXR8zhP1p238127uo9AvTgWFNi3AoaC",
-      "ujhxezg6KAG4C3MLuhhdzTe4XQm4iU1buEI/abeLRQi4BcDfOR7eW7iXFPG3Aw1pOlNWwriNEcW3BL+sOq+uCrmaX4q3GajeOodP",
-      "NLkJRBK3CDYEO/22WrlqZoK1yYoUOx9GfbnOMqk29BggOxVFjrlACCU3PyEnOwAAAAAAAAAAAAAAADxiV7idBMO4zGwiNu+x87iK",
-      "cma5dBYnNomFUbknY7e5hDsktU0KmLm7o/S5/GRztsniybnT7BS6fPYUtxTJ/bn5xiu6ezVHtweHGro3LUC6bFlLt2viNrq1DFO6",
-      "OvJst5zOU7rkKWW6tAg8txB9cLp1xXe6YCK+tjb5hbooqIW6JAsvthYzkrpTHJC6jJBwtWJrnLqiKZu6dNYqtg+9o7r3maa6h/Jd",
-      "tgqcp7pw1rG61A2UtrN5p7q9Lry6QP99ti7IorohB8W632y1tfhtmbq5hsu6+rAxNnini7qvzs66CfARN2njc7p1LM66RDZfN3Tm",
-      "Sbo3Fsm6/RSgN3wEG7pAGr+67xDzNzO50rmry6+6p6cXOLJRXbl855q6c/onOKGG1beD2IC6Avg1OAQDHDl1LES6TJ84OHCQoDnc",
-      "U/65mro3OEik5zmea1G5OkU0OCtrEDq2y884e2wyOGvwJDoWCtM5nfYhOK+DMTpasjc6K0kLOJLJNTqOGoE6LdPYN9q4MTpkf6M6",
-      "I1ebN6P0JTotHMI62fFFN2suEzoZPdw6quyVNu4/9TmIV/E6dPVvttPEuznJjQA7PYhct1i+ezn/hQU7QmbTt8K6/Ti2oQc7E78W",
-      "uCDC1Da+3wY7Y7U9uImGyrh1cQM7PUNhuLJdP7kdJPs68nh4uHFxgbm7aOo6CPaCuCjSlrmjwdU61A2DuBmznrlCy706A4J8uE3v",
-      "l7kMS6M6HxFnuPPEgrnZVoc6XhFNuC7yQbng2lQ60CotuDDnyriwFBs6fPAQuM1JcDcTv8Y5RZPut9QSFTnaOT05dW/Kt9+6lDlS",
-      "cpa1eGmnt4X34znXTie5hP1tt4HlGTr4kZm5Ue8Wt1LQQDqzW9K5iBBGto4zZToepfy5K6MeNjHpgjpC7Ay6abu7NoukkDrS5xS6",
-      "6xoSN2lUmzq4TRe6ue03NySHojoGJhW6zGE/N1LLpToNxA66CuQ4N6AFpTpymAW62lgcN3wLoDo+8fW5k+PyNmMClzofiN65S666",
-      "NqH+iTrPeMe5ymI7Nqtkcjo8ILS5cM2JNVxjSjphmKW5dJXUNK5iHDooXZ65opRzNNoh0znm9p+5P4DbNRyLTTnc6Kq5/isuNuS+",
-      "k7fuy7+5xoyVNjOrdbmmMt65METpNkq+6blIRAK6qrosN7EFKrpGahi6wGtwN12QWrpNRzG629GjNzjVgrrA1ku6gl7dNx8Olbp2",
-      "KWa6ezcOOFRGo7q1OIC6I+AxOGQerbr7WYy6V/ZaOKCCsrq68Za6JhGBOPI3s7q6lZ+6TMuTOID/rrpJe6W60JafONRkprpeRai6",
-      "yaGoOCIFmbrzLae6XVStOCzph7rO76G6QZOrOJjcZrog05e6OnGkOFxeOLpMaoi6wtaXODbmBbq692W6gFSFOFnEobka4C66/5RW",
-      "OLpw1Lgv7NW5Ja0WOEt32DhNqdm4IuqWNx4bmjne4nk5IRIatp6E8TmWGR866UnUt0LaHDrfyoE6hgdTuP45NzoQPrQ6gL6euASw",
-      "RjroGuU6b0TVuNlgSTpDcAk7Ee0EubYZPzqRaB475dEcue8mKDqZLTE7lr4xuQAAAAAAAAAAAAAAAPBJtLibzDo4P1e7NZwTWbk2",
-      "r884KRMENx8ArrnosjM5S+MmN2fk6bltZIM52CUhN0tLD7rzOK85DbZCN7C+JrrbKd059TJlN/xyO7p3uQY69W2pN1OGTrrkQSA6",
-      "yK7mN/j6YLqZ0jo6ktkIOE6Gc7p+S1U6OjokONBmg7pLr246DhY5OJa3jbqP8YI6YxNGOPuqmLox7Iw6qu5MOEv5o7rcb5Q6ET5F",
-      "OIQur7oXuJg6LNc4ON+aubrjSJk6PdgmOFiBwrofwpU6iNQROOXtyLp58I069zYDOCIqzLogA4I69Lr8N/uOy7qrjWQ6USIBOHOe",
-      "xro8wj46znwHOJe7vLoU9BM6aOkEOHicrbp09Mw5Rgr0N6dCmbqjSWA5SnO/N+PAf7rP9y04P0ecN+ahQ7pdH/y4tNt/N29M/7lo",
-      "voq54fw0NwxZVrmES8u5xQjhNsGqwjik2/65vxYTNuExzzl0NRK6OwGEtlOQNToi8B26sNxMtyHufzoO5SG60g/Lt99cojr0QR66",
-      "zRUnuKv4wDqFwRO6CfRquOAh2zoF0gK6OrGUuHeN8DoALtm5A+ywuH9IADs2U6W5l+HEuPZ8BTsuNlq5FLbOuMPoBzvoIc+4iJ3M",
-      "uCpwBzutcpA26vW+uIovBDuL38c4PVyouMiV/DrIKDM5HL6JuI8o7DqktG05tSpIuEi+1zqdVog5mvfht8mxvzppHY457h2yttsE",
-      "pTq4ZIc5pAiPNy/ziDrgiGg5RakiOL2eVzom6ig5mG90OII2HToh4KQ4S62hOPyKyDnS/cO3SKbCOIrCOjmvrxW5na7fOFYrDred",
-      "cpC5P4j3OOaTNrklA9q5bZwFOXFRpbmR1BK6TLEMOaoR4rmiZji6FBEROWBaCLpIjVu6WwUTOXmXGLrkhHu6cOQROc4UIroFlYu6",
-      "I2sNOUgpJbqKe5a65rkEOb5YIrobBJ66FZzxOI37GrqLCaK6NA3RONP1D7rWAaK6KwWsOIi5ArpP+526suKAOAAS6bkY45W6BJco",
-      "OF2+zbki54m6I4+QN54NtrkXuXS6uf+gtgpvpLmMCk+6/QHTt9sTmrl/ZyO6dJo9uFGnmLljNOW5SLuEuIVYobn/sHi52AmouKpr",
-      "s7mZSt+3ABTJuJbaz7kHwUU54z7luLQU9blAZtM5rkEAufW9ELpwGCA6LAsLucMsKrqF+lI6assTueVkRbrcqYA6abQZuR8xYboc",
-      "mZQ6Trwcubp1fLpuq6Q68I8auYASi7qzjLA6kEYVuV5SlrpXtLc67HcMuX1Qn7oG6Lk6z6YAuYKwpbojybY6oG7luCbxqLrwnq46",
-      "urbEuFlyqLqRhKE6nkukuLOyo7ruHJA6RZKBuAc2mroRhXU62hoyuN5ai7ql3UQ6dPvGt4D7bLpkwQ86dvKAtsBlNrp6/q45NWGF",
-      "N/7K47kUyu842GwWOBWaArn4v9q4c5lfOLtxbDlxhKG5DUuTOBMOHjpZGgC60g+wONG3gjq+Mye66xPHOIiitjrKKUS6k8rVOA3R",
-      "6DrRm1W6aMLdOCnwCzsMVlq6fHDjOOtbITtXelG6jFLdOBGENDstmzu6FfbTOAAAAAAAAAAAAAAAAFpembYEug62yp5CuLNsV7ch",
-      "AoO20e+suTKFrLeGrsO21SMZuq5f3bdy1ua2bRVPuhRIA7jU4wW3bUN9uoVcE7gVXQW3namRunoxIbjEI/22gSmhuld6MLh6ufy2",
-      "i02tuomwQLg5Egu3rkG2uoouULhCdiO3PVO8ujBSV7hoSke3J7S/ulTHWLjxRmC3gj3AuvmMULi2Cmi3ouq9uvQMQ7itpXS3oXW5",
-      "usPtMbgMNHa3F2uzumJmH7hEcG+3snGrukESDbgrNE23bP+hujWn87cpkRG3IR+XuqyFzLcNBVe2TimKuprNq7d6ozs2/iZ1ul+w",
-      "jbdOTwE3EUZQut1Hcrdj2jQ34uYjuoHeYLc45E43403huR/xX7fhN1I3RcFduaG2Y7fKPT43gHsAOLdSardaphw35jucOSlVb7dr",
-      "Bxc3pFcYOm+Mc7d0fS83uYJkOq92b7eE8mo3MtuXOjjxS7dj+Zw32VW7Oql8FLcUotU3iT7bOg//OrZC1Q04AK32OplfqDYmTC04",
-      "5cQFO7HQgjcTV0w4XW4MO0BL3zcqXGg44gIPO3TLIDjGwn04SDcNO08bUjh9nYY4WhAHO2hPfjh9IIo4Oyv6OnoclTigiIs4Ceze",
-      "Ojc7qDjl/Ig4ITm9OkkvuTht+Hg44jOWOiMNxDhL9FQ4mmlWOgl5yjgTXiM47qn2OYtyzTgEf9E30fL0OB2lyDjJHyU3a2Z0uXiE",
-      "wDi84rG208EUut1NtTiAHKi3bplluhwbqDgT+g64hbiWuvjYlzgZhEe4M+u0uhgKiDgHrHm4/YPMuoEHajh9aZO4ZwDdukW6Qzhj",
-      "GKe4BezlusmmFDhCjbW4pXfnupZQyTf2ur+4Zx3iutDsPDf5G8K45WTWumIZxrVNOMG4TsHEuvD1dbfotrq4VQ2uulo75Lfzd7C4",
-      "DV6Tule8ILjSPqG4aepqulaGR7jq4pC4yYkqul83abhsYHW4tLnOuZHVgbgLMUe4kHcPudCWibhN1RO4cND3OPHykLiSTbe33b28",
-      "OQz5mLjNYAO30p8YOvWEnbiCKNA2KWdLOspGn7jdwqg34Ex1OsIln7hGZwk4nDOKOpCUnLhxsjY41c6TOiD2l7gSzVY4AeCWOnt9",
-      "jrirbHE4JneTOpMJhLhrQX44dEqJOtaWcbiM9Hg4ydhxOkMhUbgB9HA4zFlFOhwcNrjz6Fg4BOoOOtP9FbglgT44AlygORSc6re4",
-      "Uh04AudBOD1iqbdZQ/k3tyhsuWgAO7fbA6E3mVICuqEGH7Y6qyU3M+5GumSIuTZIBwe2TdqCuhgVWzeyHT23JlyeujcAnzfz5LS3",
-      "2eW0utLQxTfz1/C3qVbFus2c5DdwARC4F//OusGkADgw+he4GNrQugUxCDiddBi4zTvKuuGCCjhBgw+4WGO6ussaCziOtPS3puyg",
-      "urqJCTj0LtC3uMt7uq4M/TfOWJC3RAQlunbh0zdnNzW3tnl/uYewrDfkEIy1+l4+Of3qgDfMYvU2P7skOkj+NTf6JJM3exyNOiE/",
-      "nTamXOM3KKjFOlON1DXJ9h84HPn5OhHVCrUDJVU4kQoUO/7EgLWDtIM4LNsnOwAAAAAAAAAAAAAAAAnT6bZUdha2seh7t2jMk7d0",
-      "B142yGhWuTkdArgDWzM3ZGfQuaUrNLhQi483cksSunJtYriXD8c3ZaI3upFchrgBLf83gmFYus1dmbgbJR04vxF2um3Yr7gguTs4",
-      "GYSIuk+Yxbgau1g4sKGUuk9v3bgzQG44OtSeuv6B9bg5bn84YgKnugmaBrntjYM4G7CrusAfErnLrIE4Tq6rug6tGrkn+XI43YCm",
-      "urmDILnkDVQ4UAObunOPIrnK3io4DxKJupzlH7k63uw3vkZhuh9hGbmZ5no3lCwkuo/NDrkMXZE1Olu5uXUNAbmCgzK3iD5HuL/O",
-      "3rgyzKm3imyUOeFBsrg+vPG33qQjOs86ergUvxC4AKt7OtGYA7gxJR64P+amOrLho7UQ8x+4EMPKOhzj+DdEjBa4ek3nOmRAezjZ",
-      "Rfm3DxX7OqUSujjLUKa3N00CO+9P8TjNmee20WEBO7URETng/OM2bH31OlisIzmWD6s3I77cOusQMDnfbwk4VXu5Ol9dNjmgszc4",
-      "KfWNOp3YNzlJXV44smI4OkmqNDmeeXo44vacOejsLTlVLYU4ovXhuIkHJDkq/YY40tgCuqbTFzmy9oA4crRguts1CTlx/184GdeY",
-      "ulXs7jhChyg4fMK4ukn4xTgwEMA3CT7PuvQymjhzQT02Lbrbuv98WTjMBqG3MVfeurSsATiwVDC4y6XXugdORjcDZYq4QZPIuk0t",
-      "wbY6XL+4v6iyulVSs7fyB/S4DF6XuuLxDbg7gBG5D0NwuhIVO7hmLCa51yQtunDfXbjTyDW59E3RuRI0fbiM4z+5FrMWuRj8jLiT",
-      "RES5OuvGOJoKm7i62kG5jVGhOcjDrLgebjm5ECX/OYlxvrg9mym5fZskOm5L0rhucRW5z3A+OiWw5bhpRfa4CBRNOlT/+LitrLm4",
-      "oYtQOuBXBbl/I2+4W3VJOs6nDbkiucW3V/o4OkTUE7lJPy83amcgOvZaF7nFcTk48F8BOplKGblR3aE4qNC6Oa6lGLnjheE4wUFZ",
-      "OR9SFbmYuQ45M0BhOL9aDrlJxio5qbHLuME9BbmpskI5XXl6uQL27bhv6VU5yTm+uY1yyLjX3GM55S/zub8cm7j2smw5rEIMuuaR",
-      "ULiFFW45GWEWujzar7em5mc5lGYXugwPHDdeEFo56EQPutuVLzijIkU5igP+uZGinTjHDis5DdfNuXY25DgK4Ao54pGQubdfEzl9",
-      "+844AfQSuVezNDlmO4U4h6bxNjyAUDnQzuw3u5MoOSdaaTk9TwC3lnOkOR5FfDmMHSm4cnTwOUMbhTm7jpK4lQIbOgJBiDmUY8m4",
-      "Fvw4OqsTiDkihPS4CR1ROhF6gzk80Qq5ZiBiOkAveDnlmBS5nOhqOmcvXzlFQRi5s4tqOkwZPzk/kxS5xIVfOqPrFTlSqwq5GV9J",
-      "OhTgxThanPq4TuAnOuMBHzj5rdC4BUH1OVX6ubdFJZ+451iHOemUrrhRLVm4+waHN4dhGLlFhr23w2d+uUu/UblcpXo2CRQFuswY",
-      "grmuSPc3/5dIug2blrnQOU44scqDuuF9pbl+jIY4bJCfuvUPsLmgOZc4u5O3ugAAAAAAAAAAAAAAAGKPNzizUv+3Zmr8NEdZmziN",
-      "S7y4wwvEt01O5jjzWyO5XnA4uEUcGTn2D2O5iw6CuLmUOzm3G4+5GdqjuK0xWjkepqu5iGjAuOz7dDk3ise5pgbeuE8Ehzm2NOO5",
-      "FGD3uCzXkzn+Pf65LnoGuUY2oTmxzwu6nzwPuVX7rzmhNRe6UCASuYMJwTn+YSC6XkoPuZ/v1DnHhSa6vfsDuQRC6jkA6ii6IUDo",
-      "uBguADqrFie6VzjBuJKyCjpM9CC6bA+UuBBGEzparxa6Jg5IuIt9GDq2nwi64g3Gt4MZGTp4Nu65nETMtX+dFDpq28W5SFylNyBR",
-      "CjpLsZq5qeYROL6s9DlmE125FDRLOF00yDniDwa5uTKJOD0Jjzn8S064bMmoOND1FTmRqMY3u9TJOL13j7aRSLs4FBjqOAasKrlf",
-      "ohg5wiUDOTOoq7mu9Ek5vwYOOYGTALqDyXM53p0WOVaQKbpEYos5HR4aOVfrTroITZo55LUTOSnhbroiJKg5OogDOez3g7rq1bQ5",
-      "ENnPOIeRjLouxME5L9uLOECckLp7uc45PpMUOAztj7oMX9w5wgduNgY/irrP++o5ge7etyvdf7qwWfo56tleuBDXYbp/YAU6RLyY",
-      "uJHmOrosfQ06nVizuH+VDLqtaRU6wSy/uCAJsbn7fBw64R+9uGokArnbVCI6cr+tuG+RyzhbqyY6McGcuCyHpzkhvyg6ROCGuMcv",
-      "DDpe6ic6L+9ZuL8KQTqQpSM6+AQruLL+bzrRyRo6iTvzt87JizpWgA06myyKt38xmzp0Gfc5mrORtukdpjqEPco50SviNgkTrDpm",
-      "xJM5qjCPN5sArToM2ys5xZ7RN63+qDp43gk4UST2N3fnnzo7gd24z/IHOKItkjqGcoO5TpT9N1upgDqg/c+5PFXhN/ubVzo9gg26",
-      "kTitN1QEKTq/zjG6ZNJMN4v97TnUM1O6dzgINtkGhjnaaHG6IgQdt3JHZjheqoW6BUu1t934FbksDpC6fzkJuJQGrrl6jJe6Ra85",
-      "uJG2BbqpkZu6G8hjuE8YMLoMmZu6LBiCuFkxVbomcJe6hJ2LuMeRdLoQ2466aGGSuN5hhrqvyIG6MuGQuLHYjrra7GC6OniMuORp",
-      "k7pCsza6FZiCuFzAk7pwogW6TwdfuGYFkLrEzZ+51VEzuCE6iLpovbi4lrb/t9fFebpMAgw5xyVptyGNXLreJbg5JdoTNmUzOrqU",
-      "JBI6IcaxN1kfFLrhHkQ6LkMnOCcu2LnncW86VKpxOD7gh7nIzok62hCbOP6647gMYpc6w6u4OEzlCjiji6A6aKzROE3fKTka1qQ6",
-      "BBPmONxPkDmXCKQ6DYjxOKCTwjncIZ461uH0OOwP6jnjQ5M6z9TwOINjAzoPuoM6ZtXjOD90DDpEQV46uo/POIRDDzqWXiw6VlKz",
-      "OKaYDDpHLuU5aLOKOJhSAzqxM0w5Qt8zOPKF6TnMWXW4exl1N3IUxDn8YaG57Y9ztwV5lzmv5g26MkQ6uDWyTzlYN0S6aZ6fuOV0",
-      "5DgzR3C6X1vZuPG69DcBl4i6XB4JueJRALge4ZK6x+weudpdhrhm35e6+7cxuQAAAAAAAAAAAAAAAL1xETiTKyo4D/bmtl3+2jgW",
-      "eZI4lU1duMkvQDmPFdk4XbDPuP7mhTmoWA45bB0Quf7cqDkHNis5L8swuWmgyTnu9EM5CTBNuexG6Tl76lk5F5hnuarMAzr6/W45",
-      "lRJ9uU5gEjpiroI5S4KIuWHvHzrfXY85P4OQufMULDpxsJ45aNaUuXB/NTrWhbE5WNaUuVg9Ozo6Hcg5546Oud6JPDr/luA5MxuE",
-      "ucTlODq1TPk5Jz9qubhMMDrt9Ac6x15CuaLAIjrTrhA6NUITudDxEDr0cRU6Fz+2uDSb9jnqPRU6pBPhtzKsxDmP8Q869KgcOH2O",
-      "jjm8GQU65JrYOPLpLjm9C+k5SPQwOQFmiDhw7rs5iKJvOYFO7reRLIM502ySOX3E5rijDP84OkenORxsO7k+Db23M/qzOcM8drmj",
-      "6jq5/hy4Of0lkblGr7K5Mt2zOfruobl1CwS6JrunOYMHrrnsuSy6yL6UOSS3trnU51C6pYR5ObKWvLmodW+68zFBORk6wblMX4O6",
-      "TL4FOYrwxbkC/oq6RIqTOHDTyrm46o26fVdVN3pc0bm8B4y6DecnuFM02bm6c4W6N9i+uDCw47nkZ3S6IoUSucLF8Lm6GlW69DA9",
-      "uRoO/7lYfS26vxJguWL7BrrP5f25x098udhcDroNCZa5hkyHud4KFbohMp+4BcuKuW8WG7r2yRI5hECJuTvoHrqXMLo5d8eCuUqW",
-      "ILrkHRM6u8dsuVMJH7rUcUU6HXNNuSPLGbroC3I69fgnucD/D7pLjYs6r2P+uLAiAbpkEJo6nKWruEE+2rnn2qM6yMsxuICbqLmr",
-      "mqg6XjTXtkFPWbl4Nag6NnzhN+uho7gRuKI66+pqOBDzgjgaTJg6X66oOB5wWzlPuYk6y/HPOESUvDk8TW86jRftOHuPBTqGv0U6",
-      "PE3/OO7MKzovFRg6WJEEOUSGTzqBj885lr8EOQXHbzpZHVk5LSABOVKqhToa8583FXLyOJC4kDpnqSu56CfbOISEmDpX4rC5qqu8",
-      "OK6ynDpWCgO6GGCXOGvbnDqC4ii6Af5bOGyxmDplw0m6gQIIOGRLkDr2BWW6jL9DN9Fcgzre+3m6dYnKtoC+ZDrNWIS60CXAt2Y9",
-      "OzpaLoi6G0EYuOERCzpnnoi6CyNCuC2+qzlKrIW6RdBcuK446DjqNX668IRouJJq6bjpEmu6GehluJGvrblZEVK6H7leuAXpDbqV",
-      "QDS6DPFHuDKhQLra8RK6hxEyuEXbbLqVDN65fXMSuJPPiLp0CpW54xnot8z2lrphbhe5/rGgt0xMoLoTb1O3AT4/t03bpLp/RuY4",
-      "meo+toxRpLqlZGM51bCnNqEOn7oe06E5Rg5LN1KqlLpqz8g5lHOXN6Vyhbp+XeY5/bu7N/43Y7rc6Pk55knXN7iUMbpo+wE6mn/V",
-      "Nz4D77lmtAE61RrON6ZmXLnLWfc5vkm2NytsQDjmR+E5DmqUNy12nDnKgMM5MJ5VNxUiDTqDv505zj/tNsVjRDoSo2o56bsUNB+P",
-      "cTry+hg5XuPQtpvOiToUq6E41jdMt+MPlTpal843HPmNtykcmzoaKJi2QKCttwAAAAAAAAAAAAAAAHF0Tbjrk9U2J7WztsUP6LhL",
-      "JQE4IWSGuC6xQrk19nQ4yg/0uOv/h7nFabg4eTEkuUHlrLk2dQA5n8FIucOL0LndEik5aC5luZ9187mb31Q5vUp3uRxxC7p9ioA5",
-      "TKmBuSJ+HbqspZU5GtaCufXuL7oVLKg5Pj9+uf5hQrqP1rU5swdwudqiU7qHHLw5ddxWuVuEYrrE2bg57BkzuTC3bbrKXKw5FmMI",
-      "uZZ2c7oE5pY5WUyhuJrlcbp4fXM55htxtwnuZroC0S05DsVmOMT3Ubrbq8E4w/YDOUNzM7q+RYc3Zp5KOSx4DLoyf2u4ZNKCObNK",
-      "vLnP+fm4A8yZOY8XKblaBDG5PMOnOfswVjgXC1S50+2rOWnGjTnXiWS5i3SlOZ9U/zmiXWK5NCOUOSVgNTphxU65MvhvOQjgZTq7",
-      "RSu5zScnORJthzpzq/m48xeiOJAxlzpdiZC4guRrt+F0oTpR2pm3heDZuN51pTp0TdM3eRhDuW/xojrfsmY4LQGFuUHcmTpP8404",
-      "tlGeudaAijrKHX047tGsuYmrajoVowc4gUuxubTRNjqAC4u3/lSqucUr9jk3V6u4yciZuX9mZjn0biW51HyAuRjAJ7jt8Hu584BA",
-      "uSDZmrm7nqe5BU/wuHPhC7qk2cy5R1QquPDgQrq1Ieq5pygROCCub7ozU/y5o1PdOKf6h7ofLwG6w54uOUSvkLrm5fq5NadhObDF",
-      "kboNZ+a5FiiCOU60i7qSz8W5XM2KOYKWfbqNz5q5rSuLOYzfV7rZ0k25MYaDObRAKboJvrS49VlrOZSr6blYcAE4pelEOVC4dLkn",
-      "+Rw5UPwVOQ0FobeAloo5ZqLEONwwQznQ98A5IBUqOJI2xDkIHfA5Wzs6t760DDp1dgo6nb+AuCRSLzoEGBc6m17fuJx1SDpGNx06",
-      "M04XuQ7dVjq9WBw6Tig2udLPWjozhBQ6qAZJuWzDUzpkwAU64wBPuRppQjrVq+A5+FdHubNzJzplbqo5oV8zuZE+BDpBHlY5FVAS",
-      "uc+xtDmW/5U4aAbQuB+jLzkq7Yi48KZZuC1qnLdfe1G5hGAQNScPV7n+zqi56CteOOeLxrmklN65B6DWOOviC7rEhAO6B78WOXW5",
-      "LLpNpQ+6oAc6OR4NRLpoixO6LipQOfdEUbpV+w66XwJaOT1wUroijwK6aI9WOQuDSLrP59651pJFOTgZNLpnYK25pyMqOXGXFrp6",
-      "3ma5sc4FOc3l4rk9DM24n+G2OG/xjblNFQE4r7cuOCKjxriJRyo56iqNtoDJrzi0eZk5pJ1OuCgBiDnXNNs5AiXGuBZ73jn/0Aw6",
-      "oVMNuTOSFTo3zic6HYc1uZznNTqClz06XplVuZVwTjrRKUw6jJ9uuap8XTphYFE6Fcl8uWN/YTqD+0o6eyp+uVy0WDrg/Tc6DZVy",
-      "uZLXQTp9rhc6LoFYuUXHHDoy9NQ58YovuekG2DnOOVQ5JiT3uGL6Rzk0x723yQdruPsSXbhD04K5XlUfN5VBnrkiJPS5t7unOEFa",
-      "DboZ5iy6ENcaOaCERLouoFe6KEVfOQzKcbqht3q6StKOOTj7ibq+3Iu6GeSpOQAAAAAAAAAAAAAAAEEa1jYewhe4QQ7stxVFjDb+",
-      "uaq4RG6LuQIBaTaWXw65Owv2uZ0CSDanUUa5fiQlut8owLQwV3u5dGxIugIY3Lajb5e5/U1luooYfbcR17C5hpx8ummqzrewJMq5",
-      "krqGukQADriRSuO5o3uLus8BKrhi0vu5T8qLusezLrilJgm6L2eGuv3bFbiYchK6qCJ1uvlPr7fu4Bi6fd5Nuu9nhDV3nBu69uIY",
-      "uqTu7zdKXRq6kQewuchRdziEGRS6+m5luI8PujieVgi62EB9OU6Y8TjN0O659pcLOqR3DTnRzMO5pMBQOuoVGTkz85C5iJiFOh3A",
-      "GDk12y+5/lCbOmkrCjmdYk+4JSSoOnmB4DhG0Js4k1yrOqiCljgxnU85ZKikOrN/4Tc0EqY5nEmUOt7ty7fuhd85X0J2Okvfpbj2",
-      "/Ag6DTg1OuhaC7kbfR06BFnSOTjgPrn2mCw613qzOAUhabkCmDU65yN2uWsXg7lNpjc66cQMulc/ibnA5TI6dxVSuufKhbk3rCc6",
-      "i9iEujUMcblSPxY6VpmXur0ERLkO0P45EOCgurx7BrmLdMg5H42gulmCcbjm+os5eYGWuuucvDdG2Rc5RnGDuqHv4jiTFbE3aHxS",
-      "ums6SjllR864bagUuoHtjjn9hlq5E3iiuQHoszlOUp+5XO1JuCXk0Dnf/ce5AeJVOcsD5DkGiea5qJ3iOXZs6zmzk/i5N+oiOsOa",
-      "5jn0cf65PDZIOvLw1TlK8Pe5sbRfOjfuuTnI1OW5OQdpOtRNlDk5vcm5REZkOlsGTjkkqKW5079SOp6c1Tj613i5gRY2Og9X3zVN",
-      "5x+5XbMQOq8Ez7iipoq4s27KOfMgTLk/bIk3/yBYOaEVlLlZw8Q43JXKN8u9u7mN7Sg5bQcduUD02rlYGGU5CemgudUJ8LkSrYg5",
-      "hQDmuQv4+bmowJc53/AMuprP97lDLp85xlwdurJ06bkr2505IkwjutEuz7lgZZU5dI0eulfYqrlKhYU5HoMPulCqfLm51F45l37u",
-      "uXYpF7kzrCc5a16uuYN9K7hmwtA4A9NHuR7VhDgIcw84Mj0ZuKTLKDntkQi4jyD4OAhBgjm/1sy4diuKObW0pzlpmCW5/kbNOfJH",
-      "xDn/xFy5BicBOtI61TknCIS5NCcTOqqD2jle25G54R4cOv5T1DkCJZi5cX8bOq2hwzlZ15W5dpIROtbEqDmh8Yu5LI3/OWtDhTlt",
-      "HHS5I+PNOZ05NznifkO5t+yQObXMsTjhcgq5+BgZOWY/UbfMCJe42RYGNx766bhC6D23m4UIudOrWrmxpUo4WUaKufTHnrkGk9g4",
-      "TN/JuXjSy7nB7R455dMAuscf8bkHjEo5K+kWukBwBrp1i2w5ZoAmuj2gDrrPHII5+xQuuikADrrX44c5Dw0turTbBLorGoc57sQh",
-      "utZB5LkX1Xo5n6gMuitVrLld1Fg5m4rduQ9OTbmk5SM5pNaTubSvObjGx8I4PxD3uMB+7jiEoKA3+WZsOGU7jTm0b364nutyORpI",
-      "1zmWoBK540vROV/LCzqJ4lu5cmAROhcWJjrJmIy5ZVQ1OpbhOjoXWqO5LWhVOgAAAAAAAAAAAAAAAKMGP7e85Sy4fPGCN3XiL7ht",
-      "Mce4ltcaOYQZorgqTSm5AJyGOXJI7bik+my5FEGzOePLHbkvV5a5JtLXOb0vR7n5erW5dxv2OTtUcrl7YdS5EF8HOsJzjrmMWvO5",
-      "MTkQOo8TorlkZQm64QkVOs6Ys7mbDxm6XoQUOmqrwLnmbSi6UokNOisAx7nDnza682n+Oe77xLm/sUK6cl7ROXhsurnRSUu6ydKV",
-      "Ofwlp7mxNE+6j2YaOat0jLmA3ky6ZFUht7TQVbnb2kK6MeA3uQFTCLkHmzC6if6xuSsnUbidcxa6l/3+uWknAjhgKuq5cpYeuhGO",
-      "4ji4spq5RwIzusU7ODmi4QK5Ytc8ujMBcTnFm3M4OG47uqEIjDnqAYE55nkuukmNlTlLqOI5J6wXuhe3lDnLmx86NlvwuWsYijmZ",
-      "gkk6miGjufALbzkC0Ww6/1QWue5uPzldD4Q6bl8SOGX8Czld2Iw6J9VgOcoYtTjU9I86kiHHOb0SRjiWLo06d/kIOlJ3qDcGW4Q6",
-      "naklOio23jbdtWs62Ug4Ol0ACTewSUQ6KI0/OgU6yjfa1BM6qI87OmHXWzgJ/rg599crOoAzvjiB/wI5nJgROk94DTmXPeW49eje",
-      "OSUUOzn1HbC54L2QOZ7RYzlLqg66OcLyOO9hgTlUkj26H/8/uACNijlUmWG67t1OuerOjDltp3m6qPKsudPxhjmK8IG6tRHmuXm+",
-      "cjl8VIC6MZQHut0BSznDc3C6eYsTuoyBFzmMGVS6jh0XuvfZtDgRSC662x4SumhLtDd+TwG64WUFuq2pSLiyy5+5pqLkuege+LiP",
-      "eua4MM2zuaJmRLmDuaw4NxV2uZ3Ng7l3WYk5JLr4uHXzoLnL6Nw5emGhtfrDuLmGBRI6u1TrOECuyLlX0C06PtVhOVx+0Ll46UA6",
-      "8xueOcjqzblwh0o6a3TAObVCwbnzwEo6A4rWOVx8qrm2G0E6DpjeOZCNibnvJy46/lLYOckpQbn1QxI6YKbEORnuxrhSB905Pdak",
-      "OdjcbjWjFIk5gJN3OVwPzDiKQ7U428sWOasfQzlGz8W4FXY+ONN4iTmGlo65veBguCi8qDnFPeO5BPoauZ5ivDknuBW6ak1yubAC",
-      "xTkBXjG6MYSdudsGwjlXVkO6ppS4ue0jtTmeTUq6nCbIuet1nznnuka65U7MuU9mgjnidzm6rkbFudQ6QTnbyyK6Qg2yuUMu5zjR",
-      "eAS6bgOVuWt1/TeU3MC5wiJfuXOcZbgjYGG5jJ4HufrUFLkBH1m4pIYkuEMKc7m5t+w4b2pdOClgp7kJuY85i94TOZq90rl4Mt85",
-      "vTprOZ0I+rmDvBM6ZNybOaGbDLr+gjI67ay7OWuyFroUDko6op7TOedSGbo9F1k6McThOecWE7pBaV06N8zkOcoYA7qX9VQ6az3b",
-      "OVXp0LlNwT46edTDOd8Nirnprxk6BPefOUC83bjZfNI5a/xeOeODgDiBqzw5+LzbONJKbDkTxIi4x7GCt+jExDmQH6S5dj8SuTzt",
-      "Ajrq1w+6Ek2HualnHTqmKEa6d0zBuTuQMTque3K62gn0ubleQTowM4q6XfMPugAAAAAAAAAAAAAAAMkb8jfQjl63XGAitu+vhzg4",
-      "4TG4rhw1tgjn5TjX26q4SRctNhzFIznTtQG5klsDN3TGVjkcdjC5nBNqN2oohzkyQF65KQSpN/2tpTl1sYS5GPbON63bxjn435e5",
-      "uB3tNx9o6jn/oKa5vtIIOK34BzoVma254yEgOCMZGjo2DKq5YE8sOM2iKTrSHJu5ntAqOKE9NDppgoC549gQOMbYNzolQDm5iLLi",
-      "N+JuMjrM48e4TLmDN5lwIjrM5ga3dcMuNtqpBzoXMp44/itDt4G2xjmOcho5QE/Xt1w1XzkiclA5FdgluC4X8Deb3Wk54X5UuNnQ",
-      "K7mV0GI5WtB6uD7vublKWjs51yJ/uDY7DLohvOw4jB1ouFNiNrriROQ3cjUxuFowWbqasZG4VCuwt03bcrpyCy25/dNgNtnYgLpK",
-      "g4G5enTmNwfzgbpZCp65OjhJOGVPeLrWa6a5W+OBOHKAXrpzEpi57tiLOFA4N7obWGe5w/mDOOaFBLoMTe+40oJVOAwJk7kGEpc3",
-      "wR39N8wlHrhcaSs5MO7FNvP3WTnmM6E5zJ6Wt5fC5TlL++Q5KlUhuBC4JzrUaA06HlFfuPotUToGzR46EXx/uI9zbDqwiSU63NaA",
-      "uJjEdzr9cSE6a2hsuJmMcjqvHRM6r51FuI0kXjoJzPc5/cAOuMRuPDqYt7o5Iraltw1+EDqEMmY5MAmEtsFbuzmvuJM4jXExN3ck",
-      "HjnAw6648jTBN8diaLj5EnW5Un4MOH4mg7lhQcO5NqgxOHAl3bndPgG6zq1QODzjE7rJ1hm6BLljOE4mMLoHGSq6I3NtOG/TQbrA",
-      "cDC6kOJlODlqSLow6Cu6fYRIOEE5Q7rOzBy6FJ0bOEViMrocnQO6+MK4N9F1FrrxLMS5uXNONhNS4LmtPmu5EzaLtxvRg7ls5YO4",
-      "FxwWuBllZ7gAK8g4AZhUuOpbHTmw+no5hIWBuJz2tTkPDLs55uyMuCZqCToqv+Y5NpyMuOuWLjovr/05ddN+uFJ6Rzr8GgA6RI9L",
-      "uKo8Ujozoe855FsKuGiYTTpj/s45v8F/t/1OOjoG8KE5pj50NaSBGTrDqFw5tluFN9wS3DmRXd84uufgNxS9azl34L82wqIZOOrz",
-      "iTcloLi4UpowOImCSbkdiTO5pfM6OMDoyrmBgHy5Jm02OL0SEroYzJq5fh0kOJw6NboaYq+5wfkNOI+5TbqK1bq50NvgN6w9WrrH",
-      "kbu5zp6UN56pWbrfFLG5cXcGNxDQTLotbJq5iPDLtQpIM7rg3225U6Qpt2D2DbrDJg25ufuUt8f/vLnNfMW38Ii3t4laGblbtdc4",
-      "qJ/Tt1Vpvjj1znI5xjfJt2+Urjmtnbg5hJGrt7ZLFDrt2ew5cUSEtztMSTp6Lwg6QMkYt19VcDqneg46XJIwtl5sgjqduQg6nG0b",
-      "NnJLgTqZ1us577kIN4zUZzqlmbE5/T48N/gcODpdFFE5KrJbNwS+7TlXXko4LIGAN7zLLDnfDMy4YIxRN4OWD7kloG65620aN0Kp",
-      "3bnFta65XqxdNsOYLrpsCNi51jAWtujyXrqPvfW566krt+XxfbosFAW6d0intwAAAAAAAAAAAAAAANDxLrdEPvW3lv9YNuihJ7gF",
-      "0Iq46LQXOAS6nrhNIu24MeWMOJOb67i5ZSu5HBTBOPYUHrmwLGW5hPvrOAK8Rrll+JG59ZIFOX3MbrnJ/rO5N2IOOSDviLlglti5",
-      "VysTOeS6lrnJ1/+54h4SOefUnLnUPRS60QYLORiyl7kFWCe66lD+OKWRh7lkRze6+JvYOBrbV7lPc0G60UKpOAkdDrm74UO6YwVd",
-      "OJuPYbhcMTy6J7qQN2NR/zcjnCi6eWzGt5F04jhkZAm6m/2PuJC4MzkKj8C5rZn0uM3GYDlGoz65M6wmudc1cTms/qM3QAlEudZ9",
-      "YjlQ7ms518tOuagsNTm4xN054lVEuRnx2zhfVR46iRonuTWMlzfAs0Y6DPrzuAOvobh5LWY6yzqAuLpeMrlZ53o67BSpNE7PgblK",
-      "4YE6jXN5ONUSnLlxon864ivnOOjnorl3BG46lYUZOd0VlLnCSE86LvsrObFsYLnfaSQ6WfosOXgc67gL8d85HfIaOXq+ZzdOUFU5",
-      "jSL2OMtFHjlJwwO4lZCiOJHRlTlHoom5rykBOH0Y1Tk9Wfm56lCIt/hjAzpv8iu64vt1uGJBEzpMVk+6+8bCuLMBGTqqoWS6UUv2",
-      "uFtjFDruf2q66lMKuekkBjqr+mC6oTIPuZM/3zlnZUm6I9YIuaY1pDnSryW6OrTwuBkoPjkBDvK5Ko3AuI/WKzggRI65RP59uGqL",
-      "17hqj5y4n7fSt44nfbn6jvM40vFgN5t/wLn7JZg5PQlaOARz97mPReY5aGy5OFRkELpvShI639j8ODJNHbpYpCg60s0YOUIMIbrS",
-      "pzU6mocqOW5eG7romDg6mWYxOWj+C7pCbDE61NgrOU7z57mTPyA69VwZOb28qLn+UQU6sdf7ONklP7mUj8I5jH2wOD2cDbinGlg5",
-      "7owuOOVw7Dj6sLI32hiFtpFLfzmJxTW5U+xPuNOYtzlCKr65SPrAuFVJ3jnKgQu6A6QEuZi38TlOHy+6/tsfuZPU8Dm0gEa6zA4v",
-      "ucrB3TnQSk+6t/kwufT6uznOAEm6/rcmuWXsjjlN2jO6TUsQuW5zNzkoRRG6rIjhuBFNmzjwRMm58HGVuEQsybc4lUS5rc8HuIAr",
-      "77iBPJ43wagWN29sSrmETWk5yDpKOPFVh7kANtc59/SrOJidobm3zxU6h2zoOBHdsrlkBDc6eJ8KOWzlurmhPU06b5YWOTd0uLnZ",
-      "Blg67T4aOdU4qrmNhVY6xBkVOVapj7lJOEg6UScFOaaUUblr2i063C3cOH+43LhcOAg61/udODQ4/TafgbE5XR0oONiLCTlxVgQ5",
-      "R4QuNv9rhTn/Y9q4738guHmpwDmBZbK51dOmuMi57zkD1BO6+VzyuJQ6BjqKN0a6Y+MZuWXPCTpAEmu6fMovuSySADqshX26LG45",
-      "uZE32DnUI3q6phczuQA7mjlqKl+6O4ceua7OJDlxwi+6oK/yuOebVDfy8OC57XmRuCjW/rhyNxy5F/6OtzP5dLmQ1hM5AXEeOO9H",
-      "prmdJtc5hsi7OIPvxLmP+SY6DXgMOXTj17mx71I6vgg0OTDg4rl1pG06RvpSOQAAAAAAAAAAAAAAAECUILYi+Kq27om1t1X/47bv",
-      "ZjC3FuxnuQv/Ure9uoy38YTPuWLYlbf9MMS3eeMJuipRw7fenv+3VFsmurfh8bcxNxy4jV49uhpmEbh0fja4tmFPunUWLbjuaFC4",
-      "DStbuk1XS7h8uWi4Ss5euhv1ZLjbDYK48e5WulzpcriBuJG4nCtBusI/cLjzW6K451kduqezWri6PLC4IjPXufisKriXbbe4+9Q4",
-      "uc6Iy7eMI7S4Jom/OBoysrbB8aK4HNrBOT6VbTeWwIS4K3clOq0xAzjWMTO41KheOmXPNjh+Spe3J/SCOvPuTDh8DhQ3Y7+LOjwe",
-      "QzhhSxY46kWIOhoNGTg9kIE4ATBxOtCqtTcun7E46xQ8Or4PUjbqtdg4U1btORoIkLeWyfM4/mAdOWHFHLh8qQE5SUAouS5LZbg4",
-      "SgM5bPXquRepi7hjwf04XO0zurkXlrjg/Ok4xe5euhm1kLjs28o48MVyuoH8eLh3nKE4RYBuuphvL7iCR2E4sopTuvBlmbfn1+Q3",
-      "J8oluvmWIDdp4WO1jfvUuXoqLzj+DPS34qkguRymmDj3Smq4NAbVON4j1Th8eae4YuewOZZTATmgac+45GoMOuQsDzl0Luq4lRkz",
-      "OmDHEjmmk/i4rMpKOqh+CjnfwPi4YShSOrKL7zieJ+u4Oa1IOvOttjiiyM+4zUYvOli/YDgogqW4BuIHOpZGijeZKGa48uirOW+u",
-      "qrd7ZPG3dXDmOHKHZLitZeW16VP8uNEAr7jEWso37DC2udna3rg8kEk44JMRunps/LjeZpA4mes+uhQCBbmxzrE4lkhguvA2A7kH",
-      "h8g4wHxyuoHp9Li349I4uXF0umNk17g8O9E4041lupLTr7gbrsM47tRGumkvhLhTvqc4izEauqnYJrg8/384oMPEuX/ujreCsCA4",
-      "TR4Oucx1nDZrHTI3rrXwONe40zeG+pq38uG7ORspNTjKhEm4u1MXOgYWazi8mZ+4GSpGOmutjDigctG496pmOp9dmzjW4/i4o+Z2",
-      "OqMqnziipAW5IZV1OvwTmzgqrAa5zUVjOmsljjg/M/e4n7ZBOnhPcjiFKc24Z38TOgh2QDhGKpO4S7a4Of3pCjgF7xe4t9cCOdB+",
-      "iDdY+Jo0RK/duGclobThCR0453youWaWl7dLvJQ4q8oGuvP+GLgNVc84avouuiQqXbjNgPw4ik5LurMbkrj0bg05KCJauscMrbi1",
-      "EBU59IhbuvDgvrhEZhQ5tDxPusPBw7gjDA055FU2ulwbubi1Iv84h6URumjCl7hyftQ4pOTHuSfHSLi74Jw4Oy0+uaB7g7c+gzY4",
-      "VoQUOIE6wjc/heY2nxeHOdDdiTgwjAu4FSP2OWFT4Di/+Ja4hJ4sOs7BFTlBQOa4M4NTOv92Ljmh3RK5BKBsOiOaOTm3qyi5dZRz",
-      "OtI3MTnKaDC54DVnOtmUFzk+9ia5lvJGOnr03Tj52g25R3EVOvSgdTgCdc24l5GsOeFvgDbOllK4tM91OKyEUrgUayE2UttjuYFV",
-      "0ri2Ml44j9n5uWxEFrlOp9E4YTg3uneHPLkrPA85FNJkuuQgXLlDwig5iqKCugAAAAAAAAAAAAAAAPkZvrcmqhG4QUjKtoHZhrhI",
-      "h7e4tmYuuAu65rjdbiG53NCQuIG9JLkqaGi5eES2uBqyWLlc4Je5GsTQuDqUhrkXs7u5iY7guHo8n7ly8t+5p2rmuKLVs7mxxgK6",
-      "W5fiuAZzwLlsMBa61lnSuMbtvrn7DCi6Ga2xuDSzrbnfnTW6KvKCuFTMjrm4DDy6Sc0PuGrMSbk3Bjm6CNOntS+41rghyiq6sQkW",
-      "OHzbcre2HRC6HPGcOJEIdTjTMNG5+I7sOC886DjM31e5gpgTOQH2EjlFu4I31fAgOaMWGzkCj4E5mHMbOUeDEDlJx/U515oEORsx",
-      "9Dj1IS06WYjAOG25uzipnVI6NHtJOGBOhDilZWc6huPLtOyOKzjgG2k6NkNEuKZFyTe3a1c6tYCzuMuRRDe9ljQ6PxPyuBO8fDZo",
-      "iQQ6Yp0JuZBnuDVLYpo5eXkJuSZszDYzGKc4tz/0uG2qsDdFJ/K4APm3uIDJUTgEmI65qPxVuPwexTicgMe5bXU0t/ydHjl9k+a5",
-      "1sTiN/goZjl/Se+50N5sODu5ljk2w+a5yt+cOLDVtDmRYtS5ta+sOBjfxTnAyry5glCnOIqcwzntjqS5MHGPOE7UqDnIvYu5YOdW",
-      "OAwyaTkfcmC59cMAOP3CqTjahhy58FUSNzNxt7g+TYq4ePFbt1Vtibm2aC84OEQNuClT2rms6zM57VteuODVCboXQqU52GWSuHp4",
-      "Fbo98+45ZkyvuD0aDrpz3hU66onBuOLA57nOeCg6efnDuLLWlbnl/yk6vnKzuIwXx7hebRc6EW6SuHp00jjoX+E5lYk9uAlfjTkE",
-      "tmQ5UgFit6eMyjn7SBC4K+bAN/Ps5Dl94Zq5s8Z1OFb/2TkoUgu6X2i+OAN7rjkr/Tm6h+zyOI08WzmRoFO6Q6kJOXXKkDii7lW6",
-      "D04MOYmlgLhNjUG6DasCOS8xJrkKvhq6VFPcOCcwXLk/ldC5kHigOML0XbmpYki5cJUuOGCiNbnufYM2YImuNjNq6bij2io5S47v",
-      "t9lWQLhaRZI52lJyuDkXFDbOSrg5lmenuJLrsDewIs05tfrDuGH6njaq6tc5nhnOuPXGKriNaOA5tm3IuKAf0Ljk+eo5Pci2uDy9",
-      "ILle0/g5hxqbuGYJQLlhVQI6tdZvuGezNrlM1AI63DYcuDz3/rh3hvI5MRmLt+cyA7jm4sI51HydNlwTpDhu02Y5wjfTNySfQzk0",
-      "Hwo3xUg3OI+SijlvWH+5T1N/OHr/mTlPJwS6syCaOFfxiTli+EC6OkCrOIT0NTm3Xmu6LHiwOILdLDjF1Xq6laGlOAHj6rgZ82m6",
-      "nuiOOARlhLmfMTi6kYlVODO2uLn9ida5z+7kN7QszLmQu0K4P+TVtIrsuLl3IK85tSr5t17Jgbkt9TE6pbpvuNAix7jolnQ6Qc+r",
-      "uLoAmjio0oo6A2fOuGewbTlnX4g6wAnZuCo1rzl53mg6QfTPuMgswznftiQ68j+yuGn7sTkpC545c7R5uIoWfzmAuzi4U/fNt3NW",
-      "3Dg5e8G595VrN5jnObjAISi6ZbpoONuZNrlejl665O3LOB/OirnBUoK6+I4POQAAAAAAAAAAAAAAAMaDK7g/I8M3ieZiN8Dj0riL",
-      "Yog4YS7SOAKFNbl5+Os4KK0yOT60gLmz4Sg5IMloOSR+prmSoVw5jk6IOcjgzLlf1oc5FVaVOY3t9LlCh585JCOcOXO5DrrH9bI5",
-      "hwucObTvIroNmr05cauSORbzNLpv4rk5H+d8OcpeQbr0TaY5CLdAOYeqRbqY4YM5az7mOBeHP7ofVys5dp26N313LbrpI4U4zsOk",
-      "uFQ/D7qz0Qi4wcY8uVZ8y7nA2OS4oYqOuSoJTLlAOCS5ngCzuZUvqzd4kDO52jrGufFJfTnfXyK5s67DuVLP7TnA8+24rUqrufyK",
-      "Jzr7Fnm4CzaAufVaTToggZi2Vx8Mue+4ZDpi0CQ4+ZPetigEazqcfoc4pDD4OLdVXzowJJE4RlRrOWe6Qjoj0GA4r8OdOVjDFzrx",
-      "Ybk3W+exORcUxjljNKe3lKqvOXdpKDk0zIq48YuYOXC+Ubi3O+y4e9ZiOb74dLkAqyO5BtYAOfR5xLmSsEy5cta9N6JZ9Lla3HC5",
-      "PUWYuArhBLrjMIi5IukfubszA7og5JW5RcJbuQrY8blFKqC5SZV8uVtr0LnQqaO5pBWAuRrSqLlJXp25215oue4Sf7k1NYm5X4o6",
-      "ua1LLLmWhEu5jDD7uL7WtLhU5cq4D0dcuBh0m7asWNg3rROQN610rTjR/yc5guWxOLbrODlD+pg5W28ZOTJvkDlbO9I5vyhOORvk",
-      "wjke4vY5Bzp0OWrx7TnrFwA6K7eEOYOhBDqIVuo5H6CFOdLzBjrTsbg5jd53OcRh9jkE5mI5u81OOTnkwDnEiHw4f3oQOat9YTl5",
-      "OsK4DJOCOKmGwTffr2a54rLVt8KXQbkE5Z+5PYH5uJchyblhp7C5l6RauRWjD7oFC6a5qWmVuQJ2LLq53oO5GRmzuRaKN7pzQye5",
-      "znHBucLwL7q4mXq48ri+uVXnF7pj8Pg3yMiqubFR5rm+28c4wnyHuVUFjrnzOQg5wSQuuYngxriWZAw53Fh6uG5VlDg2LfM4iVdX",
-      "OFpfXzmlBLQ4fDwjOb9Jqjlul3I4weF/OVUh1TkeiSM42xmiOXPG8Tk8bSQ45HK1Ob3cATqOE2Y4wzO5OayCBjq22qg4MCOuOYFZ",
-      "Bzreqt845jiWOcsYAzrF6Pw4dTdmOQfl7zkrhus4ibsTOTgFyDmBzaQ44lBlOBTJijlVA7U3xtACuJeD4Tir4024qLjouExpr7jB",
-      "Rvq47+U9uds1mrkYTze5h9J3uYOSA7oNOVK5oPqOuWuuMbq3sUS5JA2YufQhULpHawy5WMSVuejGWLoVTki4YE2HuXKCR7oVfXY4",
-      "FVpeudHhG7oc9yg53rgXudA4tLkbfHw5s6WAuLhlG7iWrJI5N2MBOBc+lzmJ44w5LCMCOTvyGDo5m1c5qQlbOa8zUzontdQ4cfeQ",
-      "Ofd1cTqgmLy3MROmOZl8bzqGHhG5I9OpOS84TzrwPm25QoyaOYf6FDrpV4255PxzOWp/ljkNXIa5oJcVOSDckrc3/Uy5nFkROKNJ",
-      "oblDBtK4S1OmuMlYEro98Ak3U2hJuQP7RLp2cNk4+Tiauf9labqmNDI5a7vJuQAAAAAAAAAAAAAAAPVmTLdYmYE3qJTot71izbcR",
-      "cBM4Kbpnuc2sGbjyAHc42g/CufA8RbjiH7M4OKr2uQ0zbbizcfE4YXcPugetjLgwixo5LbAeunxPqrijszw53m8purLn0rj2L1o5",
-      "dzwuulSxBrmSZW45YeUpukQQKbmEoXM5IaAYuqyJS7mNSGY5yz7wuYdlaLmjgUY5HRaRuegMe7k8ARg5/BIzuAfFfrlnHMQ4lVtq",
-      "OVhBbrkkaDI423QBOqbnRLn1ghE1XNo/Oq7tArlUe/O3iy1rOmagLrgy8UC4Npx6OoSBZzhL8V64iONqOisgJDksnnS4so0+OtlX",
-      "gzlTYou4sl74OUiSqTnooqq4MhoxOZNUvzm2ste4d28WuXLVwDk7Xga5yMHcuZITrTmYFh65aAYlurrjhjk9Tyu5iDREuiLwJTm/",
-      "lCa5NMVJukk4RzhqSQ25PgI2uh9IdrjFc8K4WwoOujjBF7n0mCK4wGOzuaOCUbkMi443B3IEuYxGaLkd1Ic4JEujOM+OXblLlsQ4",
-      "t0KCORUVO7m1rss470HDOTpZDblCgJ041W3oOfA6v7ixRAo4QHnyOUiNcbjVz6m3g9/jOS3KIrgqtpK4oojBOUlnEbg5DNu4gZCP",
-      "Od7eJrjFaPC4Q50nOZs5PbjdM8q4VhIMOLWXJrjsY1e4lDXLuNi/j7dNWkI3nxdsuYrc0TeQQqQ4CSy0ueQ0tDgwRww5ZMvoufNQ",
-      "ITkrayo50AAIujCvYzkXPCU5HyESuiwLiDl+o/U4J6cQuj67jTk9MlA4Am8ButFZezlPyvq3fmnIubxXMjmiy9q4yftnuXKRkjhV",
-      "NiW53Wq4tyGUQbjPXji5KP9NObU+J7mlmiG5OBrZOfZAgrk35sy4orAeOvZlnbl9oZC3H1dEOut+oLnIgJA4YJ9YOsNAjbl+ohQ5",
-      "HBNZOh+YULmRbEI5O0pFOlvN6bg3f0c5kR4fOnz87Lfk1CM5PRrWOQE8HDizScA4OMI5OQIAljj+A003JnN9uEwHnDj9oIG4ph2U",
-      "ufEwWThzhO+4vj71uUDNkjfABg253fodumclPbdT7fi4zXgyussOmbfGwZW4ayQ4uo4RBTcg79C2UZAvuo+aizgCBnc4YIQburBM",
-      "HDketuI4jAT9ucQGeTkYWgI5Tbm2uR+PojmitNk444JSufRQtDl7eU043LpLuJ/Nqjm3pt+3FojTOF2tgTn3MN24NnZ+OQ4g8zia",
-      "VC+5M7LCOSccV7iWG025CTH8OUpFbbloij+5ftkTOhYHx7mZqgO5A6EgOuV1/Ln2BhO4g+AiOpVzBroQ55Q4CksYOt2787nj5TM5",
-      "sAsAOpbltbmNFYA5rBC1OYzpN7l5HI85gQ4kOb3iozdsXIM5vEuHuHIPVzl3Kz05jzqauUY2uTmYkJo4600FutF95znWoz64HIMx",
-      "un1r8Dm2xSG5doVLurss1TndwHK5M5dPulBRnzmUTIq51s47unLzMzmzRYG54BsSukMJETg5qEC5UcWtuRh/trh1sMG4x6+OuKCY",
-      "O7lgFTA3fyRaOUtIebkUYdg4cpb3OUNKjLleszE5Msc4OiFhk7mUCVc5zmpsOgAAAAAAAAAAAAAAAGeDirdHekG3JUMNtm3DO7jC",
-      "UPa3dPcxtx5Ym7jgel+4IgxktxuizrhiV6m459Jlt4jz+bglz+q4P51ht4bEEbn8uxq55rVgt4r1Kbmmc0O5KZBmt7heSbnS82y5",
-      "nL1qt112brntWYi5HA1Xt+dEiLmK+pK5dZ4ctxbyk7lAe5O5L3mMtipslrlotYa56pPCNSNnirlmQVe5RDDHNiOCWLlPLAm5oEv6",
-      "NmVw57goTDy46RjmNuy+lDccn/83uM61Nv0OITlt5KE4F3vCNvmejTlhjro4vs4WNzkBtDmo2JA4ChZ6N21lujl1bgE4zsi4N2JW",
-      "nTmTOpC29eXmNyxAQjl2W2K3Q6TvN0GHDDili6E39Su/N1AM/rjSptE4trgmN9HNfbm2Cmc56C4AtwuNnLmpwLk5z/vit3m+jrlL",
-      "9/U51yM5uAozLLmVago6m2BnuJ6npTYNtgM6htBouG/JTznKdcc5OFw/uALmwjntQDI57MPbt6ci/jk7kNG4hb10tbQDBTrTNsm5",
-      "ZETYNyBh4DnLyCS6JxhJOIwfiDk1g026B6F7OIRoDzh/qlW64TV3OL+BVLkqaTm6fH8/OK1f0rmEVfi5Qs/HN5AXB7p+HCC5M7ky",
-      "tm77B7oK0U45tNrft91+1rnixgU6HIM6uG+aWrmEXD46pjJUuLKDIjjif1I6r9ZDuCGCkDkrBT86E4IQuBCO6jlFqAg6YzaWt3rD",
-      "BTrwam45OwsrNWNf6zk9Hre4tUyEN42OkDmOQ7q55aS+NxKy6jdodgi6tO+zN7AAebkArhC6UTBnN4Q48bkQEuu5wyAaNlvNGLpX",
-      "7325v50btwgYFrptPSw3sDaTt+iB4LlHzX05hdOut+m6Orn3rM05MXuPt4RN/ThVP9s5DAfmtm2o0TmZUqI5b0XXNrqMGzoKpbw4",
-      "cpuzN8VKKzprkke5L5AJOJAGFDqG3fG59twhOGdFtDlSpCq6dWIZOBFGGDhWBDq6EwrfNwzWlrmRTCC6iIBWN71XEbrfwL+5yeBD",
-      "tvk8OLry85i3f7iVtzqxNbptor05iffrt8JzCroJGzY6YwwDuD/6fLnz0W46Vzfpt8MH3Dg5E3w6eNSSt/A44jlWxVo67P25thrX",
-      "Ljq6hxE6XVL7NlyWRzq4VT45T/N+N5GANTohbV651QmeN32v+DlOBRC6THtyN10NIDmg8ki6XFcEN5O+UrluxVm6Fo7HtVFHBrrd",
-      "MkC6xFA2t/tlO7pq2wW6AMGQt3lrSbpyTGO5GymUtwiCLrosAqg4Z7BWt/Yn5bmjmaU5nYePtsgBDLnStOo56nHkNvU0OTlx9vA5",
-      "VQ6WN9//3zk0fr85tWHKN4PGFTqcV1k5sfXbN/mhGTpuugU40Yq8Nxd8+zmqJeS4rrp1N4hTljkJcjq5rLSeNhOWbjizxSq5zn7h",
-      "tp4qIbk1Fpm4D9uDtyI3nbkh1nQ4CxHDt3vmurkKLUY5lr3Pt8FjqbkIv5E5yFq/t0+KZ7lSfZk5x/CMt1zKs7gXvWo56gkDt0uu",
-      "RTi35p44CR+KNYpWFTlm6gG5ohEPNwhFPjka0bG5myuCNydQKTmj9Ay6JLyeNwAAAAAAAAAAAAAAACzVdrejpqA3rUG8ttIpHLjD",
-      "4VM4HPUouLtoiri3jq04hquMuIidxbiJ/+I4suOsuPNg/LiKVgQ5AXm9uNiBF7mYpBE5k6e+uGOOL7mzSx45gmyzuAgrRrmiTi85",
-      "VoqhuD0kWrnJ1kc5ZrSSuJwEa7mIlWM5nxWKuDhMc7miyn45SimCuKQBbbn2K4k52y9wuAXHUrnpqYk5vH9EuJIDI7nUOnY5f3fv",
-      "twPkwLivSjE5XeSbNqXjvLcbiIM4p7BhOPXlGDhOi5C4VwfqOCP6oTgIjFO5iSAtOWnkxjg7IqK5JgBTOYAuwjiWSMC5YBBdOWDr",
-      "qTg4ibu5VrZEOSEGmziEO5K5n8cKOUaxtDghHha5lpViODK7BDknOrE38DAbuAmpSzkfMjk5j3QCuSKSkTmklpU5s7xKuai/uTlx",
-      "Y6Y5R55yuYvY0Dl9hIg5G5VyuXJPyTleDgA5Mo9KuWK7mzndbZC4e1ADuYAHETmVdo25T44ouKRSnbisCeO5a0dAOClnornVuQe6",
-      "7UL3OMTTCLpk9wK6/hkrOY1SL7ofocS5+gY8OZMkO7qOKjC5mYosOcgIKLrH0Ko4gCgBOZrh7bmJp6Y5BAiHOChjPLkHJgA6IHDv",
-      "NaJcCjkkpxE6VehluL4j3jlQaAM6bqDIuIcjJzpFOLA5pHr2uBjVPzrvsMw4MLH5uOh4NDoaJCi5GUncuKHUBzozLcW5teyuuJny",
-      "hzkK5gK62Qx4uKxoAbiOtAK6Dj8duPuHl7kIQcO5zAuqt01Y8bn1JiC57P0etxCXBbrTieY4d6OPth+i47lYlLc53ZYcNboOh7mJ",
-      "kgU68xL/Nu/s8LeoNQ86+RKrN2j+RDkSYes5Cn4iOEirrjmInXs5jGaEOA+ZvznzeQm4uue5OPL1jTmu7p65I8frOKeNkzhVtgO6",
-      "+iAHOR+gRLl4whe6yM0LOVZC5LmLtAW6cbgCORz9HrrkR6K5oLLTOL2ZKboO+Le3bxWFOF4dDLpUAZU5xdKIN3cSlLmzEww6ndgT",
-      "uKZhgjhvQS46O7C1uDr44DlMVCg6IbMHuYtCQTpz1/M53TUouW6DcDrN0zI5GOU1uSupcjqp2jm5xtMvuWDRRTpkkgK6gmIXuSRp",
-      "5TksWTy6IUTduO+FJDgPvU26qTBsuJ8nvLlT6DK6UM4qtnc2MbqQmuK5DUdQOITYXrqum7K47QTCOGwaX7qdppM5BnQAOYNLNLoe",
-      "aho6HUgQOXLn07kTnko6EccPOWQ9i7jqFFE6kksAOWpkgjnq5i06dBPPOGNZ+TmvSNM56gWTOGu2FTrPU6M4ZMsmOKFOCjq9cH65",
-      "sXFLN+RFwzmRTgC6cbQ+t8tLIDkltyG60PT+t5iyj7jhXh+6EE5BuLendrkk1Pq5pCSAuOIYornBLoy5pI6ZuOm5kbkKffm32Hmy",
-      "uO/EJ7md9js5J/fEuNaCDDcJJKY5y8fKuNAgODlqn705p1PFuKFymjngVKc5Vx6quBUYrTnJRl05LzNuuIKxjDnEqJk4fUnHt/TS",
-      "ADnT+Fm4ECKZN/CXprj5Cg+5HXOJOJC6nLnFPSi5UsLuOM/2ArqjLgS5zssoOQAAAAAAAAAAAAAAAGI+cjdp+ZA34RewNi6LRzhS",
-      "rRg47kLON4S5ujgI6V84lmMvOMmcDDmBo4M4eAxeONwxPzmcD4Q4ZClwOKuQcjl+Tmg4+rNeOFe3kDkXxTc4vw0mOGwCojl6mRU4",
-      "BnKaN7hspTnINS04oAnQtg7nmDmvD5U4IMrkt7NJfznq3PQ48hk0uJokNzlfHzE50ElNuHySwDjJjWI5kfoyuNh0wzYQnoA5dsrB",
-      "twgxl7hJNYA5pPIANzeRC7mFc1g56rY0OKl3NLmo3gw5z3OaOHqpQblCcyE4aC+4OJBkMrnRTo64pbeqOLqkC7ncxjO5wHteOM17",
-      "qrj5OYi5UBn0NrHK1bdt3ai55HtBuEwi0Td95ri5ubvHuKpJdThrWLe5qb0HuZSNkDjFWaa5xjERuVgAVDiAR4m5/6b8uN9dmja5",
-      "nki5cNKkuAdahLhqwuq4BqCztxXvF7m7z/W3cektOGY0brl2pV84N0nLOFx9m7nzwAs5JLgNOXpasblrOVw5QQgdOWbdsbkL45M5",
-      "03AROSllmLlF5LQ5iDPeOOK4SLn0es05+CBzONu7TLhGJNg5JFucNpZK/Tiu4845Cyc/uPH7mjnCRq050qeyuPGL6zm6nGM57Rjk",
-      "uKM5ETo61XQ4DMryuBQSGjrC3ge586rduHwiDDrjJqu5lyiuuM5GzzlPyAO60QVcuIWkQzn1QCS6Unajt1GxiLirlTC6TnFLNxYN",
-      "qLmHgCS6bIIlOJfMDLqAiP+5g+Z9OPCXMboAuIu5KQ+fOHDxOrr0yKg2RDOxOAoYJrrkOZY5LPi0OC9e6rkyYAw6bTutOPBuPblc",
-      "aDo6OBqZOAMrATl39006DWdzOP++2TnRu0M6VhYbOPzyKTogbR06xSBGNzBBTTqmuMI5YciLt5ZBUToOysk4Tv9EuDHcNTrrvT65",
-      "vcOcuEwu/jnI19y5V8vMuBnAWDmhnRq61YbquA0Uzrg8Ty+6ROjyuBagyLnSeiu6SPTluCXdHrq6JBK6w5HAuJvVQbr3WdG5dQ2O",
-      "uOKCSbpvu1u5ZyMauBpqNrqZGJO348KVtjrsDLrMRyI5xnzoN4qrprmCeZY5QTduOJ7GkLinp8E5Of6qOJykODkkCNM5/G3ROJ3O",
-      "yzkTCsw5LfbpOJ+CDzrbNLE52NjwOAcAJzqUmoc5pTznODeDKjr0rik5FhnLOB1ZGzo6XGs4x9qbONPY9DkBhUS4x0w3OKz3lznK",
-      "IxK5pMzINv+xqDiInF+5QuwQuN37EbmZmoa5Yl6duKY9tLk5kIy59i3nuDviBLqqdX25i9INuVlXH7pIQj+5zBcWuTxDJbpYi8q4",
-      "SJcOuWoFFbr/ukk2GA7ruJa14Lke6884Iv6XuCiSbrmQRzk5XlfHt9NigTaPJGc5WXT0NyjvczlGu2o5OBCkOLps3jmSEEM5tvby",
-      "OCk6DzqasPU4RUATOeYlGDrD+ws4P34WOZNHCjq7Rk24Mo0IOVMi0zlPneS4Oy7ROCnXbDnysA+5xh90OEjXATgzxAm51+FANwEh",
-      "H7lA8cW4qv4QuHSynLleaBu4MgWhuG75zrlCLds34XvnuHkE57mcoq84quUOuQAAAAAAAAAAAAAAACk/ijdW2Nu2biExMvohMzja",
-      "Sfy3ryEktzyIljjBgo+4QzKNt21J0DirI/a4+pC3t2nuAjlkcTW5oDXntwAfGzmaRW65OssRuFdAMDmOMI25YWU3uAS3QDnwmZa5",
-      "C5FduNxnSjnlfIq5l0NxuAQ8Uzmx61G5BrpguC9oVTnxkeq49BkmuHDDTDnFCzm3jO2Gt3zXNTmmiLo4vw6AN+aBEDmT0DU5RkZZ",
-      "OPvZvjgBzXA5KPewOIYwHzhClII5JCLcOPFLMbeoM3A5QPPfOL/mR7iJojE5hA25OMfkmriKjKI4gvpaOMiNvbi1DAi42ceANqen",
-      "2riR7BW5wghGuAOZ/7hdJ3e5oke7uOjyGrnuApq5bGL0uGVOQLnuQJ+54rkAuXpQbLl+A4i5HbvfuDnPirk8vyq5D+qWuD5NmLlB",
-      "I8i3Zo7Ut2samLlpEhE5sOLEN24Ahbkigp05HUuGOEYYObknguQ5cQC9ON5pgLismwg6ryHQOJ8/qDhtgQ06lkS+OFu1cTmUrv05",
-      "ZJ+LOFtPwTmgIbs5Tm4KOMAn9zmuvTQ5LDxEthI2CDo/vju4daoTuDNLAzqfjIq5m9tyuJiG1zlXye25Tk6NuBjbhzlT8Ri6ZgyE",
-      "uK70gjhSqya6AeBKuIH5ILnJKB26l53dtzGzu7lxFfu53aUStoKFCLpjIZe5W+qpN5K7IbobxGa4n2MaOJxsJboBqUU5Ar4/OKO/",
-      "Ebob8tQ55eg+OOMH1LnD4BQ6iZsfOIh3Sbm+BSo6aPzYN4WZUjhHEyc6X9JNN+p1lzmYzQs6gb7itbnfADrZLbg5BD9Ht+NbJTqx",
-      "qPM4+2matypSMzpdIhK5uy6mt4KwKTqvgca5WmeWt8QuCTopbRW6w0hgt9GhrTnMTTO6Ca8Nt9XpyTgIxDi6f+WLtlwdHbm2QSW6",
-      "KdzCtTqZw7nHwPW5OYz+tf7bDroc93u58wI+tpaMKLouTak3RQq9tuC9K7qAJJM5qbf1tpWIGLr9WgQ6MYv9tjiZ5LmN7yw6l7nE",
-      "trqpeLkFuT46BriwtfGaY7eqQzY6vR6ANl1rVTmMHBU6b6kXN5zlyDmK5b85vgp6N+oIBDoTjPE4RsqSN7MsEDq+AR25JHibNzs2",
-      "CDp86sy5gEiDN2uv2zlFBxe69PUrN4bLizkV2zG6I1MENnJmsjgpvjO6zLD4tgigzLhoNR26N+CJt+gDhbmbvuG5vaTJt4sdvrlX",
-      "glq5XnL2t2f51rkrSRQ4qwTzt4I7zrl2B4o5A/bPtzy7prkGy+k5TQ2Zt3v+UrmMqxE6qRoLtw+QgrixZxg6rwiONiPGmDjz6wk6",
-      "F416N6pnQjkFydE5OUnAN1U7hzkmlm45FxDvN8TalDnYWxc4hgvpN1f6iDlS7xm51lbKN9TkUzkmk5m5wjGFNzHb+jjstMm5w53t",
-      "NpfG8Tcl9de5TzguthkBWLj7xcW5B+outy6R47iT75q5IS9yt7phDrmY7UK59J6Dt3G7Crnex4u4cVVctxBH2rjUQzQ43Fcdtwb2",
-      "gLg/1Qg5OuFatlKeUbee8EY5Z7F0ND/8+zeT92c5aNPONi8hfjieKnU5c68gNwAAAAAAAAAAAAAAAK6F1zbQSzU26aI9Nw8pbTed",
-      "09U2u/EFOUF9oDeuHQ03K4NqOfi2tDcZR6g2YDyXOUvXvzealdG2r+S3OabN0TfFcci3pv/aOcZP+jdfCzi4EBMAOua8JDh9UXe4",
-      "ejYQOheeZjgFcn6403gVOtf8mzg3qjy4fKIHOmsZwzjmXXq3IonHOVIM3zjUa9I3XacjOTQB6Th7ro44zwcZuRY63DhEUNs4qksB",
-      "uumGtjglOwM5ajZZuqIWdzgpLgE5F9mLujS+wzf3FMY4sIKTulAli7eW6S44yUJ+un0yb7jYB+O32BAjul3Nwrg/J9K4lOsZuVHe",
-      "+7gpZyy5roe+OaaAD7mNMlm5kMVTOum/E7kpX2a5K/yPOv2pCbk+6E+5j8maOgxT6LiOXxi5AsmIOoXYqLjB4ZC4exE9OjntObj6",
-      "u5s3LXmTOaB18raeqds4SkxGuX334TcWszc5pZIcun7JXzgzSGY5zWZkuunUkTg3cHQ5aXt9umnimTg5mGE5qvNluqANijixaDI5",
-      "JnwlulfYTDj7Td84sXyXuZSK0jf8mBU4ZducONxRt7VG8wK4K4rMOesZ0LfHVLS4Jh0eOtYvL7hQq/+4iokzOtXXR7gy4A+5IL4m",
-      "OhRTMbi42wu5xcz9OTKW3rfhAfO4HNCOOcb6u7aIUb24A8lTOM0wkDflioG44sMPuTdhHTg44A64nTCIuSyXVTgZZwu3zaCfudAH",
-      "cThsWGk3W1qTuc24bzgEzA84X3ZcuSX5UzjVWV84BHD/uF/LKDg2YZg4DJhDuGEb9jcfhro4ftqStglbrDeAzdQ4tprDtml6Yzee",
-      "e9w4+jE/uFc75Db/Lc44PfXcuNe4aTRr56E4l+Aouci7+raRVzE4NdxFuR++nrdqCXy2cRowubFYCLgudWK4sO3BuNV2RbhXKtW4",
-      "BNMAODWGfLhMYRG5FIc/OYGMkbhEGie5diOvOQxklLgmZya5y27uOfy8hLhkBhG5T60HOugQQ7gsp8+4xgcEOlbgvrdZkEe4knDW",
-      "OVouSTZO7vo2aQCAOQ/d4zfFfnI4zWQHOMY5PTjS0ck44gRLueL1XziGSvg4sBrRuSkWVjhTMAA53nAQuod7LTgsOOY4BjwkumCq",
-      "6DdjOrM4SkUhut9RdTd12GY458sIulW49zbPecg3gEa+uZpvBTe1dKC2QYosuTkdkjcp+Nm3MLEyOL1d+Tc/LDG4M6hvOTsTLjjv",
-      "LFu4xOHBOQhqNTh2rXK4ajPtObYUBTggOWy44Gf4OWWa2TUl6FW4W7zmOah2LbgSViG4Bl+/Ocfzvrg12Jq38baJOYV1Drm9Ogw3",
-      "lfwdOfcEK7nHBB84MMAmOFqGKbmeyYg4n7t/uId0BLk3UbM4gRQduXxmebigjcM44/lpuWzm7DdAcLA40ZySuZrO/jiDH3U4rg+n",
-      "uVWyUDnTYao3RnCvuQFlgDlI2cG3PByquZ7qhDlyF4O4yQWWueDgZDn0Aru4pLBkudLwGTlRBc649vECueLyWzjQTbC4NvVEt+ny",
-      "ULjfQ1m4uL7mOCDkFrnA4AC33lt2OWBaZblNVCI4rYa3OZRWjLkWtaQ4XqzsOQAAAAAAAAAAAAAAAM7M3jedT4a3DNbDtX36YziD",
-      "lx24G8qTt+vhmjgnOXy4LGQSuI+6oTgWqrG4OfxBuCpkhzjQoPe4ghVmuL83PTh7ISu5oYaDuFfADDiJY2O5EQqWuKX2OzjcBI25",
-      "m3OouOpzxzjOxJy5zA2yuPmLPjnuZJe5b+OluMomkjkONXe5mAd7uHCuwDk/pxS5na20t17t4Dl7+4W3AdgYOL/w6jllLv04Xz/n",
-      "ONSe2Tm8OX05jzlAOQVdqzl496Q5qDJwOXLWQDkeiKY5n+BrOef9Z7ZYcIA5DW8qOb68YrnF5ug4bBVdOKSQ4rnzy2u4sWequNdl",
-      "I7p3A2a5+lJauRmaR7rkc7G5F1ubuYXOVro4Bcm5/pSquTghTLoYVLK5qvyUuVpJJbqbuV+5N2M4uWiGybkCWOy3dSW5t/zajrip",
-      "ezg5JzsWOUiEjzlC07o51dmUOXD3GTqJZvk5JFnAOSqdVjr9+QU6t7bCObencjq3M/A5bh2aOWxPaDoXaa45I2YdOZzPODpTOyw5",
-      "bonwt9ZG1zldpxG3dYNVubRgZDgFfB+5Q7GwufNhnrl7Fn25sJDRuSuIHLrswIy5gAbHub7CTLr3iHy5LrmTufmSWLpYfTu5m/gF",
-      "uVhdP7q0i+a4zuhJOBvdB7qms3K4SeVcOUCvd7mXnB+4bHWrOaOWfzj1F1m4iTrEOZuPpjkhIru4Y521Ob+yATqA4wm5hS6EOdxD",
-      "FjpMciG5eMTyONiIETqW/hC5rZoDuBEl8TnG2aC43RkoufSApzk/5MM3d6R/uXj6MDm9phY5xxeOuY3UDzhKKIY5IJN8uX/gjLjt",
-      "hK45C38tuT28CrkUobg5gbKJuA0ZM7kJdqA5rnwHOIzKS7lHjVM5+ePgOKonYrl1pYA4QtAXOVGFfLlp87a4XMwROVatirmqqVy5",
-      "PxbLOFwikrlNz5a5DvwLOP6YjLlvkKC5c9AHuO1+aLlN5I25xXeruG/HDrlZ/U+5LdDUuKD3oLfJb+m41ya0uHG55TgyihG4lBQn",
-      "uKOxaznhb4o3QIfbN7NXnjkL3hY479jIOCUCqTmqV+c3mQQdObuPkjk48SY3+b02OadHQTloIy61gbspOcH1eTj0XWQ3zRzuOFjq",
-      "hLhaymo4Gs0ZOG4wH7mpDwA58aFcuCAOQrkGEEw5McgPuVMWILkVZII5cfBTuYwqj7iO9ok5Sp11uSR1MTh6MGk5Pw5wuUGKFjkI",
-      "bgQ59WRCubIRVDmBYwW3qpLpuPwLTTliNR+55mmwt3ve8zg3z465NlKXOPN3lbc4gbC5xlwfOR3NOrnxU6u56PRZOSLOprloxH25",
-      "yKVwOVP20bmyc9S4mstjOS4T0LkeeoA4TYszOcbynLlZOlg5/cTSOMOgArlluZw5JgygN085vjjgBqU5d+J+uBPenjlkEoQ5VgUF",
-      "uSxB8jlclQc5sGgvuZpJDDq1vr63hL07uRVKBjopKyq5MOkquW9h0Tnr3IW5f1MAuVJFajkINpK5HsWOuG2FzDfFHHO5eMEzt0q2",
-      "KbnmFwK5nzErOAZpobkz4Zg3fpWnOJmsz7mx+SU5kePcOHLo4bl+XI45XFv1OAAAAAAAAAAAAAAAAE0lprWdvOu3yqySNurxBbfW",
-      "fY24oAHzN7r/trfSqem49WFTONxOPrg7zCK5VvGTOCQ8oLjKZFG5eVDBOFMS4biD3H65EQTrOBYnBLm2NZO5CsECOThR+7g+LqG5",
-      "8yz/OJ0WoridLKe55rjJOIkYvLaDLqa5QVFNOChArTi0l525+/qWtwVaNTm4J4655RLJuB8bgjnn0HW5qHsxuQzLljk1hE65Ip1l",
-      "uQdljzkbZyu5fHBuuXwQSTn+Ggy5tvA7uQ4nRTgDwc+4NtOquDc+ELmuqkO4vhg2OCI0rLlfRg445hssOfyx/7k29Rk59QqEOaVj",
-      "F7qtTJY5fhyVOUqpFbqsquQ5kNOEOayU77kEEhU6CcsqOWdKgbnFRis6yh4LOJI+5jeX9S06U4vhuKuwpTkF/hg6qaJtufPQEzoo",
-      "Ftk5PtWbuWLfPDpE5jg59QGfuQhwRTokc8C4eSeAuddpKzpgErS5480NuZWb5jmruQu6y5JuNY5cIjn1jiS65x4NOf1TFrnVbCC6",
-      "YkV5OQNczrmjSwG6Cd6XORLuD7o9l525oHKVORF/GLpw+p+4nW5sOQngALoOHgw52I0EOXpKn7mEN5Y5QpILN2wLi7gTCrs523Lb",
-      "uMZfLTkafLE5Uy5JuQ9ssDlHMoI5gN55uR0x1zkIwPY4Yy56uYX6xDlRMnm30TBNuWlMgTl65+i4l0L7uHUOeDglDR25nA7ot0fQ",
-      "Drn9zwK5QYGCOHLJmLm1UlW4P9cIOdlOwrljeTo4UkMwOULgu7kBdgQ5ATUzOUXhibkiDyw5nygTOQEP7bgaXxM5IpKxODuOSziF",
-      "2244q6WeN7jNPTmvU464KPAzuJa1hDmQWlO50ru1uHfMhDmmnKG5KZPauE1SSDnNybq5qVTGuPtAwjgpK6y5Xn2EuJlizrZukG65",
-      "7Q2gt7d5n7j1TqG4RPTaNwK1zricObs4bbh7OOzPl7hgz3Q5+TufOMBpOLdXias5PDyROEx8ezjj17o5FpwvOMWn4zjNgqk5EpUX",
-      "tlld6ziFaoE5RDtPuLmFgzi0MSE5/lq7uKph97eZTpY4Z9fsuNWhErnwyaE3AYbvuFU4dLkUwbk18I7AuIwLkrklixc3SW5NuJu2",
-      "hrlXDp436gfyNheOL7lPfag2aNWKOAa+87ftjFW4J/n3OPT+ATmYhR25XwoiOYghhTlvLpK5uIkrOetVqzliUdS5n7AaOaqRqDkE",
-      "oAC6uAzfOBsYezkBJQK6lGhIOLVP1jgv49G5ra2gt7jwV7hQDVW5y0WuuAiCOrmGxo04M5IMuR81fblaV705bqorubKZbrnj7yA6",
-      "JkIuuWb4FLmwtEg6CggVuSd9MrcLb0s69DLOuKENAjnEuSY65OwruPJmaDlHsL85/U6hNyiBgzna6643BkmXOKY/VDlKEKy5h5zm",
-      "OIS8sDho6x+6InoEOXyekbheGEm6GZ/8OJl3YLkin0q6gY/KOMhro7ktACe6ULGCOIWbrbnFZs+58sq3N1Q0i7lFiN64O7lRt+rP",
-      "Brno5zM5zCsnuDehVDihjcs5ZhRjuN/keTmZXgc6j8Z7uDX0zznIBBE67vF4uAAAAAAAAAAAAAAAAInQKjdmMSo3jtQGNm/AqDe0",
-      "A6c3qmxqN5Xzxjcy0Ls3fPTXNyofyTcvgmE3KistOE5o8zfwZSS3otSBOI17TTgytza40M6vOC0KwDiGqaK4WGzSOE/1JDn6ms24",
-      "G5jRODyidjl5BrG47EeXODXymjm+A/i3rWGdN6XKpzm441g4jyVwuHZDnDl34Bg5ZV8auc5eajktkXY5Krdzue3m0zhOoJ050BKW",
-      "uUdBX7jOk6o59WSTuX87X7lZOJw5jAVNuY2htLmZXGE5oJcYuJTx3LkAq7E4usUnOad+4LmOn524SnSzOVhJvrkQxXy5c8jyOVdJ",
-      "ebkb2sq5KpX/OZCGn7hd6P+59qPTOaczwDiCDwq6/uVpOXxDdzlFwQC6X1GWt10hrTmM8ce5ayeNuek7vTm4slq5yOb5uSemqjlA",
-      "vs82aJEbujQqdzm52XE52VAbuiYO6TgCr+E5L9f2uXtfurfYNRY6EtqDuV8JFblN+SU6lm6xN23Zcbn2/Rw6eZSYOQzLkrk0FPg5",
-      "sUIDOj+sl7lRwo853RUgOuDoirmOdAs4F0geOtxKY7n1eV+5Bx/9OVSfI7nBN9+56gmROcu+vbhMxBW6OKfwN438xbeQtCS6f89e",
-      "ubeCMzjnkRq6WjzSubte5jgU6/O5uXwEuim1OzmUUpG5XlsGuvpngTkT/Hq48fXfucosoDlSgB45LIWQuRVztDn0IKo5oQ3BuNG0",
-      "tzntD+U51fezOGz8pDlsQ/s5ZPVsOQ6AcjkMUO45khehObDL2TiLPsU5V0ipOXXgZLh3Q4s5n1WSOYa3a7mwyRc5Qa5MOQGQxrnv",
-      "/QA4Xy/HODRiALpqZom4+hJLNnK+DLqaIxG53BSBuEVhBbo/cka5sfm7uAw11bk822q54U6quBaQgLmxB4G5LIVKuMNqTLhpg4i5",
-      "osHNtuYdIDmg4oq5FR7YN799rDmXhIW5aEESOEDg7jl+8Wy5IKYlN6VOBzrPdTa5tn86uCB1BDp0c9G4DRj6uFgs4jnx/vC2+LtM",
-      "udvIojm0icE4NDeFua07Kjm9TEM5Bs2QuTcEEDea5oc5lIeCuaB6Cbn88pw5PxgyuapJfrmffZw5uEZFuDR1prm6toc5YdTWOCCz",
-      "uLnPnEU592mEOQextrkbctE4bcTFOdyPo7md+DQ31intOUMBgrnlNIm47GDxORb4K7km4Pi4LofQOWS1kLhx6Ba5AtGOOXB38TdO",
-      "nxm5iBfXOG11+jgQHgi5oL2wuFGxSzniHOW4MBqHuReXfTkT0cG4IDfMuVU2hzl/B7W48JvyubbaeDlQNrm4DZnzuQ1RQjlKkMa4",
-      "VZnRufUZ3zigX8W449uTuZpykjcsW6e4p44JuWWdkLgWuiq4ZmPjN9XiDbkwI6I3UgUxOSBEM7kOF8k4KUmQOf+XM7lcxzQ5y/qu",
-      "ORHcD7kMNXY5mS+0OfD7oLiZYos5a7ugObJ9FLfpgIc5QXZ5OTf9WzhnsV05v70dOTILwjgKeAk5FmJyOEXS2jg7uAA4WJzct+zS",
-      "rTg+Npu4VTXRuC1LHzjQOjG57MEkuQedrbf8h4C53BFXuVPXrLgmp5u5lM6AuQAAAAAAAAAAAAAAADNAb7ZjxzE3rsHvtlK9wLbk",
-      "sZ43Q2IyuEdkGbcJIaU3mQmbuHgoKbfwtyk3DjzcuIdV0bPH5i23ZPEUud5q7TdiABu49/o/ub/vozgpGX24pkljuRzEFzlHi5O4",
-      "X3xvuUJNWzkR62e4u3NPuQY9fTnmuoO38Mv2uD4qdjl8pxg4xRQDN0HLQjlrYrw45ssrOQemxDikigk5ZpynOSyuCbhiAho5wDLk",
-      "OfTVObnffwc5Hs3zObU7pbn9SaE4tCfFOZ8o3LnQHuk1O6o4Ocwt9Ll5GKW4AAe2uK5t5blX8Ri5+TK2uST4rrlKkEO5At8Nun2A",
-      "LbmR6Ui5o3UhuijiNTgmUim5jg8QujVyiDmSptm4gJ64uUb36jkMC/e3KdyKuPH9FTqkWEU4tzSAOdAUHzqJ/O04K2AFOqOWDjqY",
-      "kic5OysvOq5kzDkPIT85WTI0Oj5WMTksWD05FW8TOus8rLitQSY5fzqoOZYdqbmgbAA5g4VZNw5FBrqxb6I4Hl2aubaxIrrRXug3",
-      "618NujeBJbpcWNe3kSowutslD7qJJ6e4CtAvuoL1xrl4Ywu5bcYNuo5BKrmZgz65ADelubUEkTimcGa5m78wuCvFkjkpb3q5CFBp",
-      "Odix5jmNvXS5trbgORHYCjoAbk65cNYNOlpiDjryuQa5hB0POjeg/jmPQwi4jIjtORKXxDkXW6c41pmXOQt6bzmPN0o55+zCOBaZ",
-      "kzimXpg53FTJuDd9qrjw87k5eIh9ubk+X7nOfcM5UZ+puRGypLkaM7M52/2uuUn2x7lZpYo5+PuTufXN2LkyYR45iPdFuUzJ1rmu",
-      "MpY3VAasuJXCwbmxjPC4ACdcN4QWmrn+wXG5AJ2eOH6YRLm5H6W5QIHJOJT1abjHdry56hyhOKM8uDiZo765w88FOGqMcDk2va25",
-      "qIykt0bxtzkKZ425uVFyuFs74zlq0UO5E+iLuJl88zko2r+4Fe0iuE+B5DnBOR83PozUNz2AtzkoF+Y4oerpOFBDZjlq2lE5OIdT",
-      "OZrQhjh9rJA5rlKPOVRxwbi62as54nmfOU5ia7ktyrY54kOTOUe4pbmBy6453tNTOd5cu7lpT5I5PM2eOAsktblfd0U5f4ipuGSg",
-      "mbkw3pI4bbx7uSLzXrmPOoG4UYnDuXbRALnrWES5+untudMNIbjzHZa5EQD2ud057TdXNrS5T/bWuclzmjgUhLe5cCmWueyV0TiX",
-      "Kp65koH0uH/G7zhjrF655IOUOHaBAjldj8e4TmqAOWlVCzkE/M8333DGOY+nFDkvhAU5C5jrOW6DHDkYw0k54z/sOZoQGzmUgGE5",
-      "VBjKOYZDCTldpkw5Hw+LOQ8hwziJ3BY5wJf1OH+JEzjE0p84TlMeuCmwE7jyzXI30ekyuewS4LgkIgK4AKaLuURILbmzIVO4HNGj",
-      "uZ+VUbnukTa4mRehuV+nVLkjC4y3tt6IuXh9NbnfGoc3lYxEuYRT9rgejUA4SrLVuHthT7jVB3U4NNmut506pTdu5lU4xz9GOO2Z",
-      "oDj2YbI3c5jLONJ98zhXj9u3Y3oGOVOFCTkqlKi45qkcOTyRBzmbjhC5L8gvOQAAAAAAAAAAAAAAAJaNkTZkA3s3VeCINzT6FDc8",
-      "mu83jMIQOQ8dmjc8+BY4HsGAOUW7FTj6phc4+T2uOY73gjiOuxA4ijnYOcWbxjjoeCI4QKT6OTuhATnmhWg4yUAGOvYoETluNL04",
-      "XAcBOh1aAzmgrRQ5LIDQOWNXpzgWxkg5GqVsOW5VTDd7fW05rfyatm00jbhnfXk5YViGuUnRFrnnGGQ5mED7uYlIULkmiSk52Ecj",
-      "usUoYLmxc5g4aX0outbCOLkHxie4v1AJuhvUtbhr1ii5ykuduekvHjgRvI250QYMuPytMTkxYLe54z1YOQYGkjk4m8q5oJ69Oa8Q",
-      "sTltvMK5lxvSOa7xrDlthJ65u+qpOVNyhDm7gUK5JcksOWnk+Tjd6xO40zPCt4KaOrgT0AQ59fE7uelHWLn5oY85IEOHuS8xr7lF",
-      "HMc5LH52udZc07n5tt05bM73uCGW0rnt+c05iMZ0OKRjr7n09pg57NN+OZNNZrk+wA05wR3FOUENr7hCu0q40/DYORl6Qzijjmu5",
-      "PpywOQLgHDmQLL25AQkmOZnfXjmH4+G5sgGsuN+XdDn3g9y567qqud9UaDlOBq+5wEkGurPWRjm1tkS5mlsbusuHHzkJLz23MOIN",
-      "ujUQ+jj1sCc5c1LAuUWxxjin/5o5G7rVuMEvnjgKq8I5wTpQOZvQWjg69MU5m+v1OfMdmTfmI6k5GsEqOq/QB7gD3mg5/jE5OgQ5",
-      "zbimONg4q50jOiC5MLnRiyy3a0fdOR8Cc7lR0c+4zIsUOamijbm+UyO5PDYouaDejrk/lTy5rxzeuV8Ic7lLcj65Ag0dupyMILl1",
-      "JzW5Ac4rumg6QLhxJSu5JSIauv1qkTidpSW58xjauc40NTk1RiK5h7w+ua5RgjmvVxe5OJKGOJrSlTlV8PG4sHyPOUQOlTltoXy4",
-      "29vUOa9HgzlLQME37WboOcI5SzlJvgI5hFTLOYriBjmFFG85Q9CJOQtKiDgQPKM5wO/UOGOh/DalhLg5/6RduMoVNrh4eLA5Mz8t",
-      "uRuVv7izY4k5T3RduS57E7l1whA5H3FBuR+9SblJDTa3wvrMuKoie7mi9yW5vuGoN4oJkLkpo4+5JWYQOQF6lLkviq+51NFkOQ5X",
-      "hbkXEa25c8N5OdG5PrnGvou55u9DORc+k7gL0yq5DdSSOCnOjThYpze45ri3uKs3WzlNLYA4iSyDuUsRqzmf2gk5YlfIueJ2zjn5",
-      "ZCI50KbquYzuzznsjg45u5LfuQierDkA0bg48gimuZwnVjlPVgY4HGEKuZklRThcGmi3BzHBOJER57ibDg24c/WiOYfEeLmpJMq3",
-      "5GL8Oerjobll7go3SrQUOqBdpbn4TlY4hbgPOnqdibmnDrA4iRbfOSuSMLkPtsc4eRxpOWCoc7hZ46E4Wt2it5fFIjhqHwo4ppOF",
-      "uUf02zixP+K3qwPluVSFBznZMLK46BILuhCS7Dhz0wS5vf0IuhHYkDh94xC51wLeuWsGmjfMJvq4f8iFuYgFv7fqkJq441Z+uMUD",
-      "Iri5qkG3PH4FOc9I2LdQ4Fo4IqWNOeurXzcrcdQ4AN25OaIpljhN9gk5gxPFOQAAAAAAAAAAAAAAAFfNKjd+r043gdYpt2UxzTem",
-      "VJQ3x/aquGvkLzhS2mw3j08VuZw3hjg2m4c1bUBHud+qwjg0uIS3jhpyuQUjAzmrT9+35p+IuW0vHzlFYa23OsqOuabAKTkVWj43",
-      "evGGuWEzFjngOpo4ETNaud81xjhdoBg5D2EAuWbRxDfbr1s50Kk0tz25d7jER4Q5lmHlOAm6DblLg4k5O4ljORQlQbkut3I5aPOX",
-      "OeFDQ7mb1yU57g6iOey0Brnk7zk4DtGMORxop7dg98y4mgk/OaTZ7Th8OoG5ZJecOEZHeDlSEsa5DC/st3TEpTlCkPS53i7XuFqw",
-      "qjkE/QC6JzcOubCDhTl4/ea5HicDuQAo7jgBtqK5qmmquJNtlLj2I/G4Zd+yt5h6hrkMePY4/toIOIJa07n/PbY5W657OHjd+bmr",
-      "Lgs6DJZMOKyY8bk+mCQ67S7Es28OvbkcTyE6ABieuIFEULneTgA6mFMhuS3/WrcZ4405tMFcuUoZJTkdtj+1QytpueF0kTlMDo+5",
-      "64A4uZVCrDnbOQG6bMaYuBCYojk8FyK6PQyVOHS8eTlR0SO68R9sORtfEjkGIQe6gpe5OR/gPDhUMqW5J9PdOVIysbc5nYq4xv7W",
-      "OWS6QrhweTw5Jh+iOXipCriNAsU5FoEMOSv0GjaX5f858TGzuBO1Iji4rQM6QrmguQcxWzhRd+A5UBL+uTWV/zf5i5g5+QEYukpz",
-      "9reW+QU5wHcVupJz7rgbi+C3UurtuQ7WUbneIhi5jvmBuTVLirnVf2G5aRMBN5ADk7k9gnu5KAaKObcnfLnb8nG5Oyz2OXKiGLkp",
-      "YFm5tLEaOrV2jbdfR0K5CDQdOveJ+zgO+jS5X2wDOp8HdTntdi25LUWmOc/dnjm7GCG5JjizOA93pTlyHQC5rf8Zuc1kkDnRSHi4",
-      "YPevuZiJTzlXDCE4kePpubcw3jj25Sc5H/TyuWjivjfCtJQ5vUHOueGbFrj+zcY5ReqHua5iiLgg8tw5R8zIuIjJk7iwS845L/xw",
-      "OBv7kLiWepg5/ZgvOZhdn7jc/wg5uvlfOV6C2bhrdG+4CB5LOeIwIbkj2XS5gC78OKxCYrkRtLy50RKxNxbgjLn1LNe56IuWuLsr",
-      "l7mHPsa5nkMGuTnjhblCqo+5UNEIuYFGJ7meuAW5VZCcuKgjI7eMk7o3lR7qN5QXMzkRphE5DH0eOUCKsznr8kw5HtKIORGX9TmU",
-      "jkI5/XurOYgaBzrSdf04tO2qOb1E9DkjWt43ypCCOSDjqjmur364mBreOJUhADktOua4mnGhuGz317hctNe46TKJubMEnrmCsCi4",
-      "gDTXuaBv4rkR4nU4BFkAujoV9rkRWSs5rcP5udo217n5JXk5sGXDuUfYkLkcKYY50ClNue7X07jTvFU5eWWgNwQbkjhnkL44vgNx",
-      "OSkcUTmESG+4gSjOObiliTlWWVS5a6r8OcY3hjlHa6G52Lv7OTXdRznE0bW5+57OOSRnwjgHo6G5BWaAOQSrlbYeglO5ShSMOA3L",
-      "m7hkm024xh/duDdy0LgKuvI4XFh/ucr8pbj8C4g53L+tuUd8mrc8ILw5jvi/uQAAAAAAAAAAAAAAAK6NAjjILl02TE/QtgbPizhd",
-      "sB61piNIuHzI3Th0XJK3fXi0uI3jGTmyCEa4iNv1uBdgUDls9qy4+T4WuR+JjTkRWOC4l2cmuSzhvTl9DNW4Uo8muZVd9DkquU+4",
-      "aZ4PudfiEjpApFw4ocG4uHHtIDqk5Tw5sSmOt4q6HjrZnqA5eR2HONmHCjom+dE5L8ASOWUjyTkBVuE53/lKOSUGQjl8QsE56D9f",
-      "OdeWPLgKGFo5zF9EOfpAkLmULhS4Cj/7OM4S9bm4XqS5rlTxNxW5G7rs8BO6nPaGuIE/KLrtEj+6w70OuTYSILqwDUm62o0wuSR3",
-      "BbolBi66BAkjudlqurl3/eO5CobduNDGObk7Av+41v8auMs56LW7YWE5F2P7N/L1FTn+ZgU6E4GjOLh+dzmi7jg6NrvGOA4+iznf",
-      "q0k6KtKmOK0sdDlk1jU6fq4nOACtHTm3wgM6DcgOt3ZVMTgPd3s52CRHuOuKgLg/YCW4aMyGuNlQC7kChJK575xguPxAILnCWua5",
-      "PtGet3qw8bisJgK6fNThN/+y97egfO25LaWMOPgVrDjPh625FC20ONSNRDlaci256W2cONsJhjkBFso2/CMTODHViTn9pBw5vp/N",
-      "t0z5UDkAV305tb21uJahmzhPt485BukNuVQptbgERoQ5hlsguYhigLnzC0g5VEwLuYoZvbkcFeQ4GKafuBWu0rm0lMI3zAOaNqh0",
-      "uLkxI1m4OwC/OH/fYrkia+W40pEpOVU6q7ew3hq5rtpQObXySjksMTC58WVMOXeSxznOTzO5k/0bOdefAjpU9SS5yNGROLaVCDqY",
-      "4gO5E1vIt45+6Dk8uZy4voDpuCnckzknLpq2rFg2ufPUmDiBH6U4ZUBQucceErn3tCs5ThY9ucRmpLlSx3Y5JycEuWcc27nXeI85",
-      "fsZNuB4p5rmzf4s5Xt0DOPHIybn/JFU5Xw3POEHykLlshr44g2ASOeZyGbl0qWK4vE4ZOUYpyLeqgFi59mQBOYrckDgF0a+59P2d",
-      "OHVzATk6fNi5nkusN73YFzmTZdy5pZX1t9ZWGDnxl7m59VOBuBAMFjlz12y5B5eWuOSBHjlce3a4yvZ8uI63NDkL9Os4iQkLuHRU",
-      "UjmkuYY5TUpstYmsYzkadbY5i1XXNxNYVzlEx8U513gjOB9dHTl+O7Q5hRkPOBnBTjj6B4s5klBeN4XZsriMPSs5uhiXt/qAcrlO",
-      "SoA44cNUuBuCurmbe+C3kjWZuHxF4Lmpubq4gc6nuONr4LkMmQi5oPiKuBTftrkH+yK5QfAMuFP/VLkd8Ta5+OgpN0RMrrf+Y0e5",
-      "fD1yONesKDl8WFS5Xy3KOJ9Hnzm5NFS5Qo/2OP8pyDltCzy5O9nwOF6iyDnV/wK5WI28OJ8OpDlC+xe4f5U/OAz6STnGq5846hsa",
-      "t6gbcDgwvUo5EO19uCNojrj3c5k5zRnTuLrVIbluy7Y5+JL+uFZvRrlfarY5LUb3uAtwObkNtpM5yTDIuFfPA7nRUSk5EoppuK/j",
-      "erh6YqE237nstgeZ2DbcXyi578kzOMV/eDhWhKK5Pda4ONinvDhsId65ClUDOQAAAAAAAAAAAAAAAMiZtzbo6v+3RFy8tplWATeo",
-      "LY64LJJJuDj3BzeALd64eJuzuJvZNDYHnBS5FI77uEQw7LYDWz65sB0guVl7b7c7nnK5T7Q4ud18C7ePS5q56C0/uSJ1rTfBbcC5",
-      "/eAoudOdmzjVquS5vBDcuBSsEzkwwPy57weht8RQWzmf3f65uxCjOARIiDlYwea5Ib8vORtxjznleLK5xqtxOZ3KdDk2Oku5qqCC",
-      "OeUxCjlzNX+3usFgOeJIwrdfLTQ5FQ0LOTLUU7l7BbE5Oj3CN+sEwLk+OfA5zbyzuJkI+rknigg6XRUvuV0qBbrthgg6fBxTudNY",
-      "67kuOfI5Tsk/uXCroblFuro5ZHX8uCjb7bjby2g5uhMVuOJ+yTg/y6s468g5OA5KkjkOXjG4opnKOEaw0TkuHQq5UD7mOMgH5jn1",
-      "Szi5GnuxOJ27zjn44TO54FILOAuLlDnGgwW5rJjVt6dtEDk3PYG4ViaTuD1lALfMvhU2hl6wuM59+7jyhzc4TRCCuNjsO7mvCEQ4",
-      "Ep0ltxvjPrm/nwU3k9VnODQfEbl0Qoe4dJfmONJgkbjrthu57RQNOZgD57SevmO5pqj3OI8yRziaMX+550yBOKC6hDj02Vq5VlzB",
-      "t2pAQzhpxeW42QTxuBsMHDe2xSc41WZFucZvA7gmi1s5gNtnucQGfLjUHLw55IBUuU49i7grvOo5uKcMuQ/lUbiqxeo5jev2t+SA",
-      "srcM8bY5lGO2OLef2TbAqys5p4lGOfKjlze+z5e4eXqEOUtcBDfmE6O5dTyKOR63v7enJgO6Np1lORfhgrhjbh269wgHOXz4wbgC",
-      "dhq6iUlyN1dIxLhei/a5mffNuNX7YbizSo65k01CuYqt0je4TBa4/+RwufBVCDluO0M5eYFqua07dDk/Ebk5jokxuQfmnTlYm+c5",
-      "k02tuEN+ojnqN+s5MjN9N/xbgTkeXMw5ZGDTOByr7zh6B5o5pu4jOb5cgbi0pEg5CRIzOT4EgblIEN84oKcVOZaX0LnFykQ453yx",
-      "OIe1/LmlJxA3i3EoN+bn+rmIl963VwN3uONOzLmg5524sJ/duPjdeLk+xh65bkn4uDr/arizVoS5iGbGuAob7zjnfby5unQvuDi1",
-      "fzmI1+i5D53RN4TgpTnZpfa5WVO4OLDQrTnfm9m5MsUEOQt4nzmzoI25gPIHOaXWhTlokV24aT/DONgpWTlnVlE5C3nMNzuRMDmR",
-      "5eM5oT17uDiVEzkLuh06lBwTuWKi5zhnSC06kA9LudEvfjgfGB06v3dUuXi8rbftPt85lPsqufwMDrk26EA538CquNJBjbn5WJu4",
-      "k/jKN7akzbnvC5m5K88JOSIM9blhKuG5NwRhOXKy87nacvS5XCeEOdrawLllVNe5Y951OdMAQrmjdZe5Dh8uOZgCYDiQRhO58+J7",
-      "OFYGnTnG8X+27OJouEN9Ajq8xbk4Qbckubw6Hjo03gQ5gGNpuZrnGjq/Je44PjF6uTGP8znrU5M4BJ9WuaYTgznv0MY3yEgIuUbR",
-      "NbdM91G2n7ABuEA0irlWThk16r6TOJ3n9bmbBRk42MMmOY7MHLowGMo43KdpOQAAAAAAAAAAAAAAAHd0QTXouJK3RlC8N4PbWbb8",
-      "Ixq4D0IkOSNlgbe+bHa4Dk2NOe0KFLg9aLS4g8S6OeLVarjPcQa55v7fORgyh7hMtUe5rj33OUzTQbhqZo25HCP3OUOEsza12bi5",
-      "aQrVOZiRrjjmStq5Z9OJObRmKzkwguS5LslxOK3ibTlindC5E+o7uW4Lgzm6rZ65kuHUuRCwYTk2+Se5qwsWuogM9Djo3So3u3om",
-      "umZvGbgDoD05yAYUujIpXrkonKg5npHBua20vrmcctU5vizNuNlu7LnMBuA5oTs9OcbW67l4hMo5NpfPOXcwu7lCLpw50rQCOmxe",
-      "SLlalT45Cl73Of/pYze9FoA4VNyvOatbYDkxeje4AFgPOVjvwDkWKvC4+LKIuK8Y6jmt1RW5T2NjuYd05TkBAwe5LJOTuRgmtzmX",
-      "rai4CNCDuYKgVzl48IC39Y0auVGLLzi+Wkk46sFNt61C37hwBL44kjTbOI7jW7nNxs04NWEqOR+jhLk+Dow4rpsWOfX5drlB5lY2",
-      "odhjOGw6NLlpbqG4tVCWuDLzrrjdeB+5LnJDuaoIxDYp/lG58jWAuQVAnjjHgFe5mCtjucrs6zjJcCi5YbvTuEX37TjrPZa4V2qh",
-      "OPB7rzj47zg4cx6OOVt2FjjaCCg5NHHeORIsgLeKhoI5Nxj/OdnAeLieGJc5nqnhOVOEuLie3os5hHKIOekcz7j7LEQ5ygUwN1gH",
-      "w7jU6Yg4gCSLuQPjmLhc/5m4uuICuqPZMrj8HlG5pmQmumpy0LaGaZa5FuomuvNmBzj+Nae5v9kCurxelDhAqJi5fxuEuSTn2zjY",
-      "WV25JBhUOMEuCTlZ2cy4EZmyOcJgFTlcyNo3cU8ROiX0CjmtVw45Ju4oOnPDzjhaq2E5PtcbOpjsLzh5DoU5b0TcOeW2BLj3EoM5",
-      "TGMuOVcB5rjYZV05G2PiuFuaO7nmKxw59GmyuajearlsJJ84Ctn7uWcIdbn2juQ1UFYEuhaHVLnqmoi4vdHZuXePDbkVt/i4029/",
-      "uQXKMbjbkSS5KdQauGSVdTgauTq5uxIfOY7fHTk9RD25XjKROR8wYjktziy5byOkORhAfzlLEAe5YZuHOT2McTl32aC4nk8NOUbp",
-      "PTlsknC32ZCMt6VZ4zip5lo4oOUhuW+d0zemkek4OmJ3ue7+Ybgb5yE5PLp4ubDL9Lh2ljU5oT8nuanLI7mdDC05Oeeoty4uNLlI",
-      "Ggo5FpATOUaZK7k6gao4ioWTOaLbDrnIvb03CRq+ObJTx7hgUQi4Qfu6OZiiOriZ1Z24YEKJOerQLTc/aNK4M1PIOEwifTiy6uG4",
-      "iSnguEX50jjcJ9C46K2buTAEBzn/q6m4Mh3iuYUCDznoAXW4ubH6uVXR/zjhChW4wjHeudV8ujgRYnu3Ku6SucatKzj+v0E2QTqk",
-      "uEH0RrcatqA3YLsQOWKUgLjefgs4M86oOfOvyLgSuDo4q0blOS1X5rjIA1g4y+nwOTYg07hg1FE4xsXLOehrlLjc+jM4hpuAOYpU",
-      "37eJ9to3x5drOGhgrjexWQ82kB0SubBeiTitBM63pr2juSmPzDipoVq4IJzmuQAAAAAAAAAAAAAAAOOi6zYQBmu3a460NmNAYTcZ",
-      "rCq4iyL/NwLowTcaUJ+4829JOOv8OTh8Wu64RWl+OP8kujiHYhm5AIOWOIU5KTlu6Sm5kqCoOOEthjmfsB25VCqtOLaFuTnyeN+4",
-      "AyucOKKn3jk7gSi4+2FaOAYS5Tk2gfU3A6GCN8jCxzkP7bQ4Nkn8txctiDmirek4gpSjuMLvuzhe4bg4HH/1uDGa1bgeo1E3BZAN",
-      "ub3ekrnrR9y4hK0CuVbJ1LkdQXS5YsqyuGkX7rlFMKm59KnLt6D23bniR7G5KXAzOCkoq7kCNIq5HVTPOAznRLmgDOK4RR4JOaN3",
-      "Hbh8C9I42+AKOcICwDjDD6U5XTvcOE+UNjnUpf45pMpnOJNyTDmRZxU6XxyhtvBJIDmWHw86nRd9uKRvgzjWXtk5e7TOuLw6Uri2",
-      "31M5e+TquOsUH7k77z641ODOuLg7Xblxn5C5y1WJuHVHV7mwBue50XzCt/B4B7n6NwW6+YuWN6OFgjZ57PS5CLhIOHwsLTlOdq65",
-      "LhiCOLgZpDnfFhG5U/N6OKLN1TkWe5g4gOBAOOcS2jk+XoY5p0TlNyCmqjkuLsU5u4hIN+E4GjnUntg5YaGGNk6NrrjMPL85B2SX",
-      "NhgbpbnOTYE5gBFMNyocAbpj1bQ4jEenN1G0Fbqhc7C4P4m7N+4NCrqo33K53etrN03xvbmhRa+5nMmxthE26rg8J8W5QWEOuBir",
-      "Mzknqbm5MCmIuDlj3TmB+Y+5CWi5uB9gGTqnfh25ZqXLuHzgIjrXWdi1IkyuuE3VCDrVzBs58ExIuIs0pDntapE5faOWNiIRLDj8",
-      "eL05mFuEOHZPcLnZD8o5RFTyOFfb5bkJmbI5DtMaOU74Dbq+yXE5eaEbOdPUCLoPGI44C5L3OEkrzbmip/i4kkx3OAY5RLktuZq5",
-      "eFp6t9CuJDhGy965ZU68uPj9djlW8Pm53qgZuUzOvDnWgOO54l43uZyzzTkUP5y5VWwuuTUTrzk8y8C4tLoBuQ42WjlSYBY5gAVw",
-      "uAR8WThq/7s5LFqnNxdGz7j1aAQ6yKi7OEcPXbn0tw86w1QOOZgGjLnI5fg5/mkcOTXDi7mxHJw5KMcIOZCUZbnT0mk47QqvOHOB",
-      "E7lGzk+59c2uN6KVVbiPZNW5ZyUwuP7HEziccAm6slG8uM6y3jhC8Qm6Ly3ruI72JTmm8Nm5dO7auPTTSDkLMmi5k/uSuJQMVzkU",
-      "thk3s66Kt5DbTzlQkmk5NK8vOKNeLzmsxcM5HOC9ONWl6Djy9OI5Yb31OINr/zdxE9E5GnfuOMouirjd2ZY55QyoOPdmKrl1cw05",
-      "HvLNNxx1fLkC4p63xj8wuJy9krkMoxK5FnzYuNEbjLnUYFi5/0EVuZySULl8e2K5MW4ducOOsbgDSD25AmP+uKYKXjgQFvy40SGJ",
-      "uNnwQjmwS2u43pIdN3urkzkCqQm3HMq1OHlPqTnz6Ws3Fx4WObIgnTkdCYA37IozOZfMZjkqQ2c24GEnOWEB1TjOwd2281TuOFri",
-      "Abis5Zq26QUwOGS9ILlQD2A3Nu00uEt8f7mU90Y4X7MDuaKinLkaKsQ4qwhJuQAAAAAAAAAAAAAAAKLqdbd9eQe3e5Y0t8E7Rrg6",
-      "m2O3iY+ouPp0xbiTNLe3RD8TuXaLGrmyijK46TxDuS0zT7mEkbm4x5JjuXhbcbl2Si25GyxsuQ2lcLnzZYu53f1UuUDxRrnub8O5",
-      "usIcuWMl+bgNae25K8ONuGW4GLjikPa5e7XiN8LZEzjJvNm5z3z1ONmQlDg8ipi5wwFEOdaYXzgvTuq4+EVpOZuVo7fiysk4orFk",
-      "OYQJCLnZ6Jw5T5Q4OR6ZebnBne85DoTiOGc+mrlkMQ06yon5N+xOi7n5Ogw6YuA9uPFWGrkhPOw5B07WuIXeLzjTyp85d+EMuX6E",
-      "iDkjgwQ5+LwSua9U7zn/eFa47RMCuZbxFzoghUq5KkjCuKIeHDomCJC5vFZeuKbBATq7WZS5yUVpt2r3nDktnWq5EZieN115Wzhq",
-      "DPi41W82OE+USbmKMoc19Rp4OGGux7ncZ8w4z7OLOHSV+bku2RU53eKMOGLm8rnfLwI5biuGOGq6ublls0Q454huOOJnPbkkUIu4",
-      "Dq5BOHLBTjeNDDy5xzgGOFT9PDmDRIW53vNSNyeCljkLiIi5w3BNt8ANpjlH20O5H2oyuDi6jjk7PTy4c+mduJu5NDmuvgo5mmfd",
-      "uIcKPzg3Ap05BMUGucPqn7jkIdc5+c0OuUx4MrnZ+N859TMAubqKabl8l7E5U6mvuLIgc7lLGyY5onLJt2cJVbmiEJy4up9QOLPg",
-      "G7mwZKC5y1IFOfjBpbiTxfq5WoJJOYQ0e7YhXg+6FJhxOcujkDjy3wC6glVxOVKPDDmIaqq5cspEOYCDQjlCD6u4DozeOAgNYTl3",
-      "7Ts5gYJbtY60XzkWH9I5JcDtuGQwNTl0uwo656NcuTCpwTgR1w063VyOuSVTrrdWBOU5EROUuaQ8HbmQpoA5ivt7ub4ajbkTbnE3",
-      "4U4fucJMt7lA1VO5I/4OuIFWv7mXybu5liW8OJrQnbmujd+5IbpLOYyoKrk5l9K5WKSHOV+w4zcppJy57OuNOXttcTnAoBq5bM1x",
-      "OZyM0TmlVUw3y9IcOfHnATq0rxw5B35AOEkzADoaa3s5YG5ouFomxTmzzJE5xNQMuf8FOjlzp4w5a3s3uc3ghrjVsGs5aWQzubqW",
-      "mrk/Myk5R1kIudpX8rm4aMA4bhyJuHtCCrpK+7c3m2DLNeD6+rnHFkG49QdfOKC1rLlX+Ou494iZOCL7+rjUizm5ik98ODjp1Thj",
-      "CXO5y5idNy5MlTl08Yu5D50ZuNmLzDksBo25fkG2uH5k0znre225VzfruAunrjnYbhC5rX/VuCuIWDnxGCK3ipRguGBmgzgvNw05",
-      "c1S3NxqVf7i2oYo5z/7fOPm0FLkezrc55eE5OXp9L7nPkMA57N5eORNvHLkotZ85uS1TOXIg3bjZeDY5smcUOYDPerhBjHM05Ek8",
-      "OC7H87fe5ja5urqFuN4kvLfB1qK5pq0quZ3OHbgiHMi5vaBuuZbMgbizOcK5LL5+ueqCn7hon5S5D1RZuWpgkLiVEhi54OMHuWJQ",
-      "Crin04I3Ifrgt1Nt+DfVLi859tenOAQb3jh9LZQ5Kv0zORNPPjk9/rg5FFF3OQAAAAAAAAAAAAAAAMnRu7XPCZY3hNNANh6KcbZ/",
-      "K0Q49WA1N3M+YrfQDLU4ZZuWNwhsGrirLwk5Rx/ON2QCrbj8ujg5UuHgN+ecIrlM1WE5Hhq3N399grmndXw5F6cZN4hItLmDp4E5",
-      "NeQAt9zq07lWqXQ5oP/Xt0+8z7mxnk85UGsbuNABpLlJLB45jmUVuCVaJbkk4tk4iDevt+VkVjgpL4c42CiWNZY8kjlKsAU4UHi0",
-      "N9Kb+Tm84aa1L5P8Nx5ZGjo3J0W4WqelN91NGTrTU+i4qqKathPs8jnZv0G5H/zxt2uwhDmkL4W5YBMsuEU8VjY0kpy5OsUNuML3",
-      "brnNXJ65XfX5tlkWy7msC4e5bbQBODj55rkMQzK5Yt6PODJqyLmlFG24+NPAONZ1eLnKi3E47mvAONCgXLh+wBo5vbmFOBfj7jii",
-      "YU05JzVeN3krXzl6TE45Ly1IuIxlZDk+ayU5TWfXuEDCCjl/0sc4nOcNuVrWQreZQPY3FpsMuXi2K7mss8G3onfQuAmijblkkGK4",
-      "XAEouJgOmLkQIIS4eLLlNyShW7mgi3S4VSSyOBE2OrgvqlG4PXv7OJK5KDnKFDq4R70COV6ntTm3jT24/vPXOJ6q7znjxEa4F/KI",
-      "ONxY7zn7HTC4OlXWNywlsTnfvqa3P9jstjMjBjn4+r035ePNt3Qj+7huaKc4ULvsty/ZsrnQQA85v0nZt7tP+rmPpDM5zW7gt7FW",
-      "AroBUi45NdIiuPhY0Lme3eU4eJWJuIc9Wrnw1Ag3Y43SuO6AojeSsPG4BZsIuU4maznhXm25YfwRuRPZujmo75e5SSXxuHZLzDnA",
-      "GZK5wj1fuHiZqTle/EK5/6YoOGdRRDn+De23hh4ZOe4qxzeMbCI5vLt7OQsEALlL8qM5vFObOXAJX7nKDNA5zdeZObrmdLluScU5",
-      "BrxrOd9aR7kCQYI5a73NOFGn27h3yy84KnyFuEQe+rbhcEe5wIBruUbdmTi0BMm5OLG3ufMK/zh0e/y5jWPWubVKCTk6/e2583/J",
-      "uV4K5zgKF565Y4iSuWQqmDjVUIG4b9PwuO1nBDinvVU5T6+ZOJnHdLZn6d45H2GBOVb8CbjIew06T2y/OSipgLj0Kwg6iWvUOUrV",
-      "xLiKjcA52BS9OY3sB7khqQM5esJ/OWY4Krly6xa5bFCvOOZwOLkF0sK5uu+uuOM9IrncugO6Gbdlua48triIRQW6X6qZuRfr0Dcl",
-      "N9C5URqauWI+KTmblVS5E5ptuSfZmTls0ag3GETvuArhxzlUeGE5DiBgN1TrzTknMLI51eP/OA9kojnQVcQ5yBpBOdTKFDnoC6o5",
-      "XfdEOZk7pbjV/mY5UncQOXs0nLmvLcY4vi5ROEYd8rlampq3088/uOLvCLqVU8a4MFT+uEeV8bn4ege5mwcjuUS+lrkAMwa5qogQ",
-      "ucC+P7hGsd2426icuDA3WTmjO6i4pEN6N1vV1TljuYW40Y3dOKfjBDqDumq4ylwyObI0/TmNW2G4wYFHORvwtDnrPEC4lkgnOQUR",
-      "CDmlmtC3Ka2sOLHP9bijNGs3GFHkt2jTsrlWD4s4XpcYuV/FBLrnFgA5Q5OEuQAAAAAAAAAAAAAAAEnGlbcY5JW2QQe2tRNXZLjw",
-      "Yh23BaOit1113Lhelby3mvQouBj9KrkKNle42eCCuC9Ja7leud+4EbS3uLEXk7l0eEq5yL7kuFaCp7lNt525Zn71uBvFrbnsgNW5",
-      "2VHXuEsbormeqPe5Hh+BuB6rg7mSRPG5nP85NrQ3M7kqIr+58AmmOLcTt7h350m5WzUcOeV7crdA3A44QFBHOc/4KTj0t5E5e4g/",
-      "OVcHpjjuBgA6Q+b6OHS06DjLViE6g6M2N8g/FjmRbSQ6eEvnuFr3Ojmn8wg6bSpUuS75XDmamqo55cd2uaRvcTkUuqo4HyNPudb6",
-      "bDmNUSO5dxTPuP56SDkeeq+5fLYNOJ9PCDkR69u5c/cqOfGjXzjiW9G5JQiEOUXXqbdawpe5DimPOb/DmLjPsAe54hdnOeEfw7hQ",
-      "FgU4Ii3hOJGWp7h5nRo5I8sbuC2UMLiEOEU5xoo1uXlGNDZKChs5GWuLuaR3HDjzOkM4foWZuWOoRDify6G4joiBueht6zcm8jm5",
-      "RykXuaSCYbeL02K5g1w6t0KlgbiBmDe5BWH0ODhjzrg+ZIC4H0paOb0Z5LhKF8Y4hLSBOWG0tLiG1IA5M3NwObs7E7hPu7Q56ugu",
-      "OY9q6jeG8Lo5l2CsOPz2qDjIqo45VUYttnrn2zgWruI4h76SuCT0uzi7McO4YRHouLabJzh/l5C5nW4Auber7bciFMy5eoXxuNm8",
-      "urilhNK5a9/RuH7K+bh5kaG5ZOK4uP802LhtbQ65gWGvuDxoOLg2io44qFSyuLhhMTjZsIA5foisuHuzATl/s7Y5oE+KuLYaMzn/",
-      "obc54Y7utyuOJjnOk4U5a0cPOK1ZtTgCisE4GersONdiAriE07W4z8JMORgeJbkFQ3C5erKHOSZxhLnsy5q5hmmUOfuPkbnThoy5",
-      "LamEOU3SYbn4XCi5EbUsObado7hjIwS3Pz/uN1MI1zjushU5Ep8KuSBejznBW4I5zk6UuXlyxzlpy5E5hRbNuRhMyjnFHXA5OuHg",
-      "uSP1kTlDAPs4cAPIudaCrjipdXu3NEuGuc30HrkQFhC544icuNLwu7lNXmK5FqEEOVvj+bm6HXe5XbyfOQhQ9blxQ1S5o9PdOWsU",
-      "rbn/dQ256hXuOTYhzbjIrIG4t2zOOW7PKzlFv3C1nlWGObb9yTnsIBM4c+GcOFA5BDqEK1k4Xx7ouKIeADp3doA4FtWHuQPesznM",
-      "SKk4TJ6yuect5zjRyvQ4W0O0uVOnFrmbWi45EaCPuQMDtrkT61w5d2QiuRi567krz2w5vBCXt6Dh4Lmn/kU5hc3UOJOknbnYWbw4",
-      "CTI5ORTB4Lg2UHW4kVhNORwIvzgZdmy54hsrOfbAezmmjr+5vKzJOC6GnzmuWOS5/hCKN23mjznjqNS53GNQuAEUNDniTI+53Fyw",
-      "uJgjFzgh+4i429WouKIot7gsETE5gno3uILnK7nhWcE5OvMyN+R+O7krSf05QpKGOPwiD7loSvw5yCDMOLp3frjit7w56ErQOHf8",
-      "lTezDR05vUCIOCuLnjhT/9K4Bv+StC2ryjip4rC57Z2zuDaMqDjfZwe6P+o3uQAAAAAAAAAAAAAAAGY4Bjfd5Ru3Iotft1Wg8jc5",
-      "nAq4sinDuO1hhjgFZoW4UxUuubtm8DhTDL+4s7FsuSdfPjkPZN+4Z9qNuTnShznUANa4ueiVufHarjkBdJ+4lImGuVCDyTnISxO4",
-      "BP43uXKSyjnkQdg2TORDuGg+qjmYWA04++XcOE1uWzmGIRk4q6OCOS3WdTgSfCg3Wq20Od1Y2LifCSu4hUq8OfusgbmT+9W4iDyS",
-      "OUF5tbkMqh+5CY7xOA8LyLkfRS+5Nju3uOtMuLlvQQy5RTKIuXkZjbnWymy4hcu0uZzGJLlU0kg4OxOnuTEJJrhVqiE5mKBIuYit",
-      "fTiaN3c5HrI4tp4lBDltEo450YlHOZUOHjkgVYM5Rl+sOUh2Dzn4GD05QVXCObtdxjgWlaQ4WPqdOQXTLTi0j/K3LmgTOb3twLYu",
-      "gfO4AKKOuJIAC7ih5ym5TG6LuUzAErgO6ya5USHRuVjsU7eWnOq4YmviuQujyjcbjBm4Ope5uSHYeji/QzA4AmpDuY0fpjjOgNM4",
-      "Oi3tN3IAljhddwE584hzOcFYEzhV+tw4EWTFOe1/yrey0Vk4+zjgORAFvLie/5y3mnjGOXpfFrmuL7S4MDOCOT0dLrnHYwi5zQaZ",
-      "OKpVHLlrahO5HrTVuAs8vrhbfPC4DXd2ub6PjLYIcIK4ZASfuZXrvDhQQZ01zTmeuZsWMDlLT3I4pp1/uW+0WTmPF8U4C/IhueGK",
-      "TTm+ytY4fVCDuOIbDDncbq448oD+NiWoEDjqsEQ48hxJODHVmrgpaNo2uTWAOM2vK7nCTe+3nKV4OMZfWbmop0a46Z59OHUuS7mf",
-      "Z0+4NHqnOHo6A7lBPx64MZT+OH5Dpbdx25y3ENU6OWtwwTjua0i1dnhyObswPDmTshg3v/qFOTTEYjl/Gyo3dopwOW9oRjl2xaI2",
-      "24gTOaNz2DgVHxW23ya6tlmTnrcm//W2OP1CuYzSFrkMZ8m2pCy/uRoRdrm/oqi1pk4CuknJi7kdJvs2HzoPuslTbbkht1A3xpD/",
-      "uUzaALmHTQ03CtqnufEhlDfWFZm29GGSuFf0KDlDdNK3YBVkOU4ljTnT9S64dH78ObB7pDlyUki49JgtOs64kzldyhC4Q0s8OlN3",
-      "QDld4JC085okOoQaPjifJk84B+bVOWo607gOzNQ40xvTOKEcY7lzWhE5BOhvuYq5kbmmMBg5PaUFuoBbkLlQTuc4MtEyupHlXrkq",
-      "gxQ4MEU6uim37bih1Ia4G1QautCIFLZ+Ii25Bbe3uVG/wTjMz3m5PTlXuC6JIDkvD4i5wgZ5OXe0NTkP8mO57+TtOQFFKDmVbvK4",
-      "/AoROgZYBDlRXr03mvYIOqmIsjgb0Cw549jHOVaZSjhzDI45sPQzOTJBrDcTWKQ5HWJHuDQ7pzXlWZE5OhlruZGMmLfbuTI5oP6m",
-      "uU3BKriOOKk38OGlubshkLhuiQ25LQF1udSiybiY9oW5bPzSuOor9bhMRqS55TQeOLWH+7hRSZq5g8cTOTUWzbijrla5cVlBOdmB",
-      "S7gP+4u4NnskOSysnTeBDrM4OUuROIDAyTgzjms5qb5fuDhgNDkXzqo589o9uQAAAAAAAAAAAAAAAFGuDjZzEXC2FWiGN2Xu1DbN",
-      "iWe3csrAOPMEXTfecPK3K+sbOfX40DdrcEO4xzs+OXlIOTil4oG4qx1EOV9WkzhOLI+4opImORGtzzhOY3+41TLNOJ/GADlM1CC4",
-      "xrB2N+IJDDnMLLm2F+mUuAu6AjlpoOE39pQNucUHyThV7lI4si4kuanoVzgKHG84ugQFuVJie7X7XTI4VOVhuHY+W7hr4gc3h8wj",
-      "OOP0xri1hx24leLxOLuo/rhr3ai4lj8OObBCBrkwNOC4fMGtOJ5C8rhv7N64yu25txNXubhZX6C4s3ATuVqSWbht9sS3xMdyuXkX",
-      "YbdQzyk4cWKIuQMetzeNXtA4Dp9ZuXPlSThtaBI5kQ+muMtXgTiw7x45F/rGOM1YfDhuoAs5a3uMOUFdPjgsi7045BDOOfYkuDdl",
-      "Mg44kF3iOQxSiLatYba3ApXAOZ552LdUB4a4RdlaOfSCIbipl7G4T5gptz7qHLgiQa247C95uYvLybcadoK4l8rbuUeh1LXbJAa4",
-      "rWAGuqioxzdt7222ATcCuiqBODg0NYU3jdvFudMzWTiagbE3pOg+uc51NzinbnM3eq1CODxcrzeBHTk1+huIOXd5Pbf5mUC3N6Xa",
-      "OcfQMLiwCJO3RJwBOjUuh7hBhVi36Hn+OTOPkbihu6kzNi3ROXEtZbjiUpE3qLaHOX2vzLelCwY482XFOLf7YTd8VBo4sBmOuM0M",
-      "STjz4/o3jP5auZofjzhdEj03eJGluYf9jjjaMle3Lu/JuYZiSjgvIBK4l7XZuWcJZjfQPEC4HbHVuVndv7dZlC64s2O9udcAVrhP",
-      "Lrm3sA2Qud1xf7hUf+A2rbIeuQTmQ7iZ9RE46VHWNsKChLfV5l44QwBAOUnMwjcl61846rO8OdZabTiQUA4481gFOkAwkzhefsuz",
-      "hzodOgtQdDi2HSK4YWgfOr5+vzfk15G47lgHOt+u3bcpwaq47W2rOWFqmriUJ5K4qh2DOM/M2LhsUhe4EhF4uaE62bgnqiA32v4H",
-      "uv1dlrgGNWE4pTs/uhbugbeuDK841ixYutuQVjhpJbs4ixdMumrx4Thmo5U4XZYbusBGEDkSsRA4ofabuYDIBzmtEOG2IzZqOEld",
-      "szimBSe4K+vSOW1PnDdgDmK46hExOiSTW7hvDT246oRYOonE5Lhrbqi339VYOq4uDbkLfi03kuoyOu+nArmsBPw3mJLeOSGMr7gL",
-      "YwE4gcniOPVPx7fUQAw3nW5XuQWMFjjQFf23YznwufLfpjjeKZW4JqcfuoIKyziJ8cm4AVsnuojYtjgIX8K4ElURuvMidDjyUmy4",
-      "tsDKuUzGtzfixgU3VNI6ub0XALcttKk4GLbsN+G/x7ej3RU5rrNMOSzYtbclTzU5RtmcOdhCFrda6iY5MLiuOXKazjbg59I4Xi+g",
-      "OadObTdv0T03dGp5OV7fFTdKvrS43mohOf3VErf3ES+5ejqaOMOKD7jbDVu5XqhSN4d6ZLiRm1G5KeXhtwolfrg3Rxe5mt5DuAIq",
-      "S7j8CFu4tpxvuBQITrdRG2k4XNGWuF8cGzjt1iI5gxHSuMT2vDj6q3Q5n3ceuQAAAAAAAAAAAAAAAPOC7jYxKv02zMusNyUtijdM",
-      "y8c39KgMOcOHzDdU9kY4Y0JqOSTZ1jdpraA4gy+XOUCKijeImuY4CrmuObZORbbBrBQ5Mpq1OVn/8rcoQS05oSWlOTJ0WbgJ3zU5",
-      "RYtwOStKfrg0FyY5bsy+ODFZTrjN3/g4nlqeuAbujbf0tX84hxB8uZmz/jda3qS2ttLAuV+TqThBfJK4zMLdubJS+Tgs/AC5VYXK",
-      "uXtWBzk2eiK5kG+HubEA2zgA9ya5oamXuKMiUDisYA65Ocb+OO+eo7cBvcC4NNCMOXrmr7jrHCG4uiasOfC3A7nYqEc3mEaYOXga",
-      "Drkb6kQ4ggc5OdKC7Lgwcn046c7iN8i1jLjvH1Y40u/guLgKQbcaE843zCNCuS3BGziJwhG3IRFEud0GizgG2hq4Ren7uDbHkjht",
-      "L1C43kKHtyP2WTiGoTG4CA+tOOYprjfxV5W3NMMOOQVaQrc8J4M3dtn9OM20Ebh2nkU4nEsqOKNSLrg7FIk49JKduJ0BC7iltIY4",
-      "qiM8uc9OareiOTg4qeBsuVrgBjfNtzI3KrpDuYdv0jdGgtO38n2AuH0JCThprVO4oFf3OJ4h8Tdyg264SDicOaQyljehMzO4ns7c",
-      "OSsRpjZsN1q31FvmOZYdsLaFpK432lGuORkbErc7VUU44sX1OOug07Z8o284fBMluQanerV8uEM4bL7cuftIjzZa0Z43IdkdumRj",
-      "pjYbAZK31SsquiXz1zRwpU+4b10Ourfj57bD/Ie4XdGeuQDBRbfVJHS4ADCENwj1QrfcCPK3SfCwObjqkbYh51o3Wy0aOvwPKzd/",
-      "iWM4O845OjvR3Teo86o43aYwOsOLIjhPx7Q4skQCOjFiJTh/Y4k4ah9rOZ433zdHPck3E5ahuPtUvjXYgti3SfyxuWJR7LcwrZO4",
-      "3yYFuoDwZbg7SMy4Cn8RuobMjLh8rdC4O8H+uffhcbgHeqK479Wtub0F97fObSa4X3IRuXcRPjfC4lY2xY0yOLANXzhh/x44Jig2",
-      "OeGnqzgRGHo4wuJ5OdD/uDh1SoM4Gw97ORoDkTip6lE4JSFSOVmA9Ddf6AI4DKIeOTVepLe4JFA3lEr1OFOug7hBAwu2Jj/qOKK6",
-      "srjCoga3j00KOVHyrbgd9SS3GfYkOTCwYLjBKS23ewYpOSw+OrcK7Fi3g6H3OAIf9DdeRZm3ayOEN+eXZzjEFdW3uOQPuefMdTiR",
-      "Ifu380iiuXC2Jzg4+9O3MivwueCdcDaoAk63jqAMum+dErjUnCY3iT8FumgzgrjHYQ04Eoq+uf4qkLhevlY4mq78uDiKV7gmHmk4",
-      "4vwzOYpcc7fyDCw44k/rOSqS8TflHxg3XywpOr0CiDj8cfm37y46Ov/yqDgcMoe42TQjOnfamDhd6a6475XROf42MzgevZ24ifa9",
-      "OMkOHjYL5i24YUFyuSajI7i0UyI3vHYButMLi7ij1Is4qJYnuvqCnbhoi+c4Fh4ouhnAg7j9qAU5qTsFutfLDrhEsOQ4sKKSuXJg",
-      "17W13Hg4ZuM+t2vh6Dewa3e36B99OcAvUTiGFcy4X2/iOa+TeDgCsjK59ZQOOgAAAAAAAAAAAAAAAMgBvTdwEBi35ILytXwDnzhM",
-      "JJK3P+e4tgXZJTktZI+35NDZtk2yhzmNkbU215HgthgtwDlvOng46IjDtr2D8jk9GhU551E/trQFCToJC3c5W5LutKAzCjoiBqI5",
-      "qqHwNVMK8Tl1fak5lxWENmVyqjm2wIY56g6mNvfwHjkiZvY4LfjPNpDjArgItp64OvnzNq8/TbmuO5S5M+caN6spp7keL+y5qrZL",
-      "N9BeyblsAQm6hf5ZN4CRyrkrKPS55mYtN4R2rbm3wpe5XRRVNpw4drl+hTm4sm7qtlpC/rhdOFM5J72Lt2KRgrcIq8c57PK3t17X",
-      "ejgljeo5lwi9t8/lvjhEYss5BwaRt2dLmDhbFG45pqset1KFdzefApw31PSRtdg0e7g8ZDO5Lz/+NoQwAbn1CJW5nNB4NxGcG7lQ",
-      "jJi5x3mrN7go/LhQY065zie4NwUnL7hY9SG4ZgGsN0S0jThRhAU5EjCWN/GoNTlTroA545BEN8/9ezmgJZE5mTQ5NsYsfjnHTl45",
-      "QY0otzypNDk0ep44ac/It4UHQziEqbi4kK8XuJpEzrjIKGu5REY2uBzZY7kuCJe59tguuHk6jrkWQYm5HVv/t2F1e7ktMiK5L/E5",
-      "t3kJB7lvLZe2YBtWN/Q97jf7IBI5G8EWOPFgPzkCvXM5F19dOGXdkznkA4E5Q2R8OEABmTl7tj85FyRvOEBUVzm6bJE40MM4OLph",
-      "SDhKrma4j6HTN302B7m8lBq5Cb+RNiMMi7nXpz65ohiLt4edo7lXQyG57fMTuC2fgrk0iKe4mKdMuA+Mw7hkPOs2N2lyuMuT4jgA",
-      "Fpw45T6BuGs/lzkDS9E4Pxp8uH0tyznw+aY4j51VuNH6vzmosu83PYEGuIugbDmWBOO3BvKbtnlBmjZixoO49D7qN7c1cbm6YYO4",
-      "dNSAOKpC1LmzUf+3R222OFbs8rn53Y43bWrOOLjByrkF9GE4aDe+OKchULmAfXI4mCqEOIv7Ojg6j6Y3I6+sN3yEjDmjRUK4Hdnw",
-      "t4FZ1DnXYO+4KXKYuFP82jnDmB65a77WuIZHoDl2xAq55J3puOkE5zhC4V240KLMuCAr3bgVbIs4LUqIuKZ+j7naw0M5TTXMt4Wg",
-      "trmL24g58DKCN+7Fo7m/qYU5sGw/OHW0Rbm+XiY55auBOOGMtLfNJaO2XE2IOJLBDDkcWUO5/Ht2OIrUdDmJcKm58GFJOIWfhDl4",
-      "sr65t3QpOH6cUjkow5W5f6EROIBG1DjNZtu4pkYHOFnSh7ZSKgc5+vPaN4cKsrjcurI5rvZlNxvaArmxzPI5zqbstluiA7kczuw5",
-      "NXsXuN1l27jB+545GQuNuHnqpLhAsYA4XP3BuPdhhbjhNFS57SDXuIbef7gR2Na5r4a/uAo3gLj+CgK6D0Z3uJc+OLjPtuS54jw8",
-      "t9WwdDU2O4O5bpg0OEK5mjiGLsk270K6OBSsKjkWh4U5OVr0OGHcezkVeN85Wqn5OACIkDnqHPg53yrNOFiVfjk+bMk5e4FxOMhD",
-      "DDkDh0U5ekC9NoNgG7j4woO4mU08uOz2fLkt6aK54Pm0uFKO5bnDnQS6NkrwuAAAAAAAAAAAAAAAAAby2DZJ8803z623t4UgSzfB",
-      "GL04ItQJufT+8zacJEY5RlpmuakSxLeM4qA5pheVuZ5WtrhDhOA54tGquSIhObm5wQo6y+6ruZLnjbncDhk6uUeQuUicrrnNfBU6",
-      "wOcnub7sqbkFMfg5AY47NskxcLmKoKA5myE3OXOlg7inJ944T5KlOR/uGDmPtcK4Mr3KORtStznC3oe5/Eq8OV5vATqsocK5Tad4",
-      "OSm6Cjrhzdq5m2hYOFJV4zluKdC5kzMRuZf7cDlhz6m5s4eNuZWYxrcBxmW5ApGguRiNhrmvGd+46ox/uXw+1rmXVfu2EXjnuLHv",
-      "57myB344dyw7OCkIu7n2S7Y4IHAwOWXQQLkunZQ4KuJpOcYNnTd14bo3RXBOOQPpRTnF0iO4o2LdODj9kDksgLu4hctzt2DxiDnY",
-      "AeK40rf6uAwsIzkZ8K24WoY2uUVXDTXOM5O3axoquRb+G7kA6pI4g1q/uMoWfbmkMSA5mLIAN8zXgrlneFM5Sa7NOJ6+NLmmik45",
-      "Q+8XORi3HbiLsws5/2gJOXs/5ji2VNE3v5mEONXIZzm76sy4pBcMuK0FiTnx4065pSf+uGarZTlycHu5ccgwuR8k6zgb3lu5MYUm",
-      "uWTpt7dFsOm4EU2/uHI7ELlDjdc3+zVCNy46ULlcySc5k7rzOG5mRrlFo4E59BxGOctU9bi2Poc5/8VYOd4CV7fcr0M5s0YqOTM5",
-      "rzh4KGM4KiaSOPcREDm74ce4o1E9uFXkCznoF1y5oSobuQjUoDgj94K5BSZdub4EA7fDglG5dz1luTZwsrhTvZ24WCsyubBnAblv",
-      "2684reSquOHM47gBu2o5IVW5NxEARriWUJo5/FPyOAIIHjgQJIw57lI4OUxC7TgZoBk5HgpIOZUBHjlDq/635GsqOZKzDjlhcFu5",
-      "DKvXOPywnDhyTK25ZXjjN0QDFbcUxrq5rOo6uE+bqrjs05C5VunJuARU8bg0Weu4lBL6uNFmy7gCCLA4ThzuuB1+F7jwPIU5inqy",
-      "uBsbIjikprU5jq1AuJU+zzh5+a85WSbutk6U8DghIG8512+1NwWBoji/aYE4og8POPQJlraTdeO4TXEGOFpZ0LiodXa5m9mXN2/l",
-      "L7ndapO5vOV8NsGCOrk0OX+5XBWbtkdH+7j42BK5EK7Ltc5wAbdgMEa3UxVKNw/yADmSnNg42kMQOMenbDlgNzE5uEdvOFNniDl7",
-      "mzU5D62UOED6WDlhhAI5D72IOK+8nDisFVA43AooOIlIyLgPKsK3pwW0tU1GhLkGepW4pn9VuMHXs7nyPLO43ArEuMxmrrnRYZK4",
-      "yNv3uIxHablxrCu4ZuTxuJbeLri9koi3TEizuCPfITmGHca2UDkNuHdKojmKDTm30vThNx84xDm9Q8i3BFqoOK8zrDn7Je+3E9Hr",
-      "ON0dQjmHKGa3DwnzODmLLbdXCdE3x3jBOB6kU7kDH6A4ThpROP3Wr7nsfQM5HazxNUhgxLlymx858ewauIY6orla/BA5P/d0uFZA",
-      "JLkm4Kg4pqV0uLCKQDgD4oa38AYquP1DhDnisgq57sB6t2wG3jk3tIC5/RGvNgAAAAAAAAAAAAAAACBS7DXMgQm3ALPmt55YGDcp",
-      "z9G39XAlueuDoDdyeEG4MzWKuQkNAjiwXY+4rDeyucJ6PTjNz7y4Z2PJueT9fDiuieC4tMHEubY1mzjpj/G4ySGbufpmqjhRRui4",
-      "VnYWuTyKnTjFer64we57OExcZDje+HS4pnaLOSYguTevT6e3KejdOWECobf1k5o3iZP9OWMPhLiROVs4oH3bOU0e1Lj//p84/yt4",
-      "ORqSALkkdbc4a7Z5t0JE+bhNTK84IROFuVkHtbjHcok4qczRubzWBbjrPR84MKvXucb1+Df+EAA3gMiYuS6drDhaaZq3A5C6uOqt",
-      "6TihHBC4CiMCOebw5TjN8BO4FAGROd7WoTib26a3Ap6oOfru0DezIfU2Y3WDOUETArjiAiE40mXJOBiJmriqFIU42tywuKO9vbgS",
-      "j5c4yqxsuUXBobhrI3U4w+2RuboNIri1DMU3Y69ruer0Sjcz9ta3T3+5uIl1cTgoypq4KoCnOJOqqzh0Ot64U0RiOX2doDhOHua4",
-      "QUeNOcwzPTixEaq4iYxkOWUuUbatYdK3UJ6hOIEAU7grIjM4sWLXuBTjqLiTz9Y46q2HubaHrrjJuQ05SbCtubHzb7gvygU5y5KY",
-      "ua8LUrc6laY4xpcYucoJGTgME4A2kQKBOCOPlTgP3qO4h1yKOUUipzjOnxK5EeTOOYsYfDi0/yi5CcjUOSZrrTeseAu5mfqXOYgY",
-      "yrdfRIK4amebOI43a7jcIfc3qvg4uU57iLg0WOw4HOjKuW8dTbj59ic5HfMAujlTaLeHUiI5v9vuuQB6yTe+Hss45RKWuXc5WDjQ",
-      "CK42sAYCuCiwbDiQRbu4IEB4OV/ZGTiyQSS5wCToOX945DRdVTS5bPEJOmuAG7j4Twe5mnL0OQC9fLiHwSm4LA+UOYBvebho8IU4",
-      "KUAAOGHvCrgZ6x056Flhub1U1zb/eUU5AK3JuZaDOjjewis58PLjuT1EhDjUW7E4Kuu6uWHnXzhst8e3/mJAuVstojfZmgO5qHPN",
-      "Nx0P5Lf9Z0O5Z5xTOWblj7iOOkO5gUmZOdaCtbiX9QO5l3qQOdWyk7h8B9q3vewqOQQo0re7iKk48aBYNfVvFziTgic5N8QduTaO",
-      "ujiSTkM5JVB2ubo37DgjyiA5CVVluabuxzhLL5w4kjbluIr+JzjRDsy3Y8pxOKNEC7iEM+W4XT9nOVzyz7jLZyO5RIqmOcz5C7kX",
-      "2x65YzWhOf1L/7j95tW4wiA/OT/ChLgvT+O3UcfRt/abvjdoSEI40CuEufN94jhFLs84eHHfuebkLDkgN/Q4Q27/uW/uMjnfvNA4",
-      "bgzWuQ7B/Dj7Ank4sBtUuYBm+jfiFV833/yYOHFXmrj/5NK338uyORrLJblGBDi4OrkJOu0gTbmuETe4UtoVOmL3Nbm42AC4RXLy",
-      "Oc4E1rgXtZG33zJyOSTEJTaxiB23R9BzuG9D3TiM4lG3MtaquZOsPDkEN8u3IlkDur5nUzmejhW4YnINujAbMDmCbyK40iXkuWc4",
-      "tzjK+Nm3PUFmuUbkq7d++h42+u9oOPNkC7kq6C04YYCrOSYQbrkiMq04MoYOOgAAAAAAAAAAAAAAAC20z7ciT2G396mPtx7DpLgH",
-      "92u4fvvLuKeBGLnmrwm5tXsouQQFV7nOZnW5C9lUubegfLkB8re5pcxoub50frlK5ey5EApXuSUpWrnrpgK6hzMXuQ1tHLkNOvC5",
-      "+J48uJvurrh1TaW5qTeYOMda37cs+MW4LyQ6OY85Ajec+SM5rWB6OTmwmDfKzMc5d6Z1OTr+jzfSewk6i8coOVU1tjfP5g4647sh",
-      "ONULOjiZheI587u5uJOFsDg7/WA5/cA0uZ/ABDk7siK4jVtBuYDNHTk5MIO5MzcDuekPFzmGnL25eyvEtxUl3ziJKbW5fnGnODje",
-      "TjjoDWK5ab4WOVZR5bbcfqq3L2cYOWnfN7iteTM51d2xOIlLWLhNlJk55E1Yt938DLhOr545pp/luC2Fbbbpqk85iEcvuT5kqjeI",
-      "sYk35qgouRSmzzcl9Du5M+K9uKhwAjcOt6a5zyCfN8sNube0Qri5uQIGOU6sUbiuvYu5/w5LOc4Jdrihor24B6BGORNHJ7g2Lfc4",
-      "IR7uOFZkpzXpXpY5TxoSt/udUDjyy7w5HPAMuSLWrjiFMqU5ZMdjuTbDrzhHWDI5YgNtuX8TPTit3NG30EEiueWqtre95VK5Pbbx",
-      "t7/AwbjTHJ25+W3gOGdBD7kw1pi59wRYOYkRCrn9vkG5kCR0ORWMmbgutLC31OM7OVpiwDeTTA85kUOIOE12ADkGi3Y5PvyPuMxX",
-      "RDn1qHw5Z/82ufYpRDmsFic5j0xhuXDW8DguVMs3FMI6uYIkCbfIeea4DbijuMH4E7kFLU65vixEOCARdrm/4lm5OAUeOafTg7ka",
-      "uxi5yOFMOUc2PblsPCK4iysuOQxAM7j8GZI4RpmbOKKy7ziHHhM5LUJBuHL8eDnqViA5mEYbuXPwkjlDGOs44TFNuZxFbTm7ejE4",
-      "P5QzudmewzigPcC3XwOtuAJUmbjHdG64K/AcOCLfX7nPzla4TMkZOYJwkrmygom3dL1XORSrgbmuUcA3ai5JOTPzCbn+dSU4uZ/q",
-      "ONX50zdN+6E3RUwAt7wSLzkBag64uZUCuUx/gDm7T8u4rdNQudqhczlEbRC5atZYuQiLDzmmFAm5ZwsYuXdZMLbeLpO4plkduKeh",
-      "DrnxO+83nC+jOOHNYLmQSAg5vgEoOT0oYLnNkUs57klCOZuHEblOj0k5fKEYOT3ap7dAr/04nTF6OPPU0Dgte5I14pEpuFBGPDlG",
-      "7/64Mrn4uLdBSzky4lG5doobuexYGDlcMlO5lof/uK/zbzjKa/y4NTlOuP0QGLg5sHk3WrIlODma2rjTuiE5xATqOG2YB7lQeIA5",
-      "Aa8VOeBy7rjBFoM5HOL6OCwhmrgBdCc5JS5YOJI1AriGcao2UPEUuNoZNbYe8yq5bTHsuP/53jaNW5a5GOkeuaL7CrVszqe5BxoT",
-      "uWJCArez5oG5uDSvuN3qpTQ7KMC4/qPKNBknBDiyN8s4EC2wOCKRoTincYg5ERAVOQmG+jhcI7U5rZQkORzeDTlbeKo5h0oEOZm4",
-      "4zgPAFQ5j2J5OF/7/jcdXAI3RJO8tx3yurjZa125C6zZuH/+bLl/R9e5bHEvuQAAAAAAAAAAAAAAAHt1fjcWCs63VqestSo9aDj5",
-      "RaS4gMaetVKkBjmzJxW50UyEtfSocDkN5ku5/m2BtZPZszlWwWW5RNL6tKk15jmSi1q5CQICNn8t/DkvzS+5xOzHNmng5DkuFOq4",
-      "UggyN4C0mDkotHG4Txh+N8vflTgDnKO3V/qUN1OyNbklc462+0GMN8hNy7kUhsa26tU2N03kB7oMfvC2HVHpNVAICrpQXA032+IT",
-      "t3i907k7AE04vFWUt0ynQLk119s46AO6t3hRiDhkZyA5q7Wtt4ezizlDwTM5IM5htwsMvzmZ/hs58smLthftrzmfbb44mJqCNlSS",
-      "TjnSKJA3KuAKN7IirbRKfkG4y2APN88ARLnY9qO4guPLNqJVm7lUEZe4gioONsp2mLl5tBm4ehUEtYX8NLmKa9s2YLnItTgLizdy",
-      "8xE4/94ttb+uWjmxcAs41WacNRbPrzn4OYY2KRRDNrEUuDnOqx+4IrpJNssugTnt+JG4A8vhNS3WbTjpqpe451dRtDrAIbmagSK4",
-      "6WnKtSl2pbkNArI3rPWdtZAkxLnpYrE4mAM1tMi7o7kWggA5SwQBNB4CIbkL5O84PDwftVYsQTjM8204cD0htiB/ZDlKJwm4OUCh",
-      "tiSrnzl0Yf24itHnthxGkzlMAzO53KkAt5NTKjl4RCW5RQ6Ptm9O/bVcC6m488soNtgeHrlDERc4TQpBN9jxcrm9PRw5lUqUN6Ip",
-      "ZbknZWA5x9meNzO2ALlUQlE5tzxnN5G+bDeIN944hXvaNbPvETmf3B64QQFit42gWDmfIDy5Huzet7E3TTmiRYq57YkJuOxz8jiu",
-      "6YW53Qzut7kkUjbtkB654VNZt2GBz7hjcIY3ZIUpN1nvIbm/MkM5/WkKONWiG7lkD5w57CFLOJ8oxrgDoaA5t9NQOK5mqbccH1c5",
-      "OiwROIXkHji5JuQ3hITaNr+vbTiVtC25H0Dkt+kQFjiszqC5HRpluFWWubbORrS5bjaJuFfGHbgluYq5V9FmuHcJELixs8u4hcfa",
-      "t29MOzcfHNA4/TB9N1dlrziQYoU5Q+ljOIAuHzkI8KU5z9+mOC1JOzkn5Is50CKoOM95ETkR8gU5r8lnOEJmHDj5cUi4jeVMN6xR",
-      "zrhCrk25ybMguKJHZbkfZIy5fmWjuApTkLkFq3y5cCXBuGocfbkxKQu5bUOiuL33/LitS1M3SEEbuIToSjiExBU5uQiMN+PqVzkZ",
-      "+Vw5pjqHOPWOmTnD71Q5wuO+OHOCjznInwc59LWuOO/yHDkq0Ng3CwA4OJKxHLhtYpK4i9d1t4STZ7me0wO5NkiWuNbErrlSNwi5",
-      "gaXduM6arbmZt8a42/bZuO2CW7m66j64XpqHuALu57ZEPC+3lyi+NfeCWznw8Ty2LcOZOMRXvjna5aO3fWMDOdW70jmOhzK4yHwT",
-      "OSfYoTm3HUi4NL7mOHnz6TiO3qW3u4IuOCxIBLk0ETw44EpAuEb+rLk6uAU5hI/9uJ245LmiB045/zgruf9L1rk1PWM5Om8iuW+1",
-      "hLlm1iw5XnLMuBdW27bwGSM4fIO6trMvjzmOyRS5nwHXOGzACjp33LO5MFNQOQAAAAAAAAAAAAAAAHjOKbcskU+1DhnlN3SuIbi/",
-      "1O+2i5EiORG+pLhkjbq34q2DObp4+7hOEkS4/6miOcifIbnO/qS4pDetOWxZNLmKXui4hqybOVTOLbmZMgi5WkFVORf6C7nG9QC5",
-      "QENrOG/gpbjDJa24o7PxuLl+c7fXa4a3mEOKucbkQjj6TYE4sEa2uasvwzgqsAs5EUmwuXqH+ThCcjo54gpsuWeZ/Tiqjjw5H1JG",
-      "uHTn0jgutws5eTkPOVE8gzgc/Uw4M8eGOa0bkDcHbUi4k1qOORcNxbebogS5QUQ+OUDsTri5ZCu5HjDiN8DsYbiZ1Bu5Qx0IuWbW",
-      "FbikuLi4Gotvue/QtrWybCi2Out0uVXbIDgrpKc4418WuVFIkTgPIgk5HiTJNmJYpDgopAs5rtwkObKveTjjZrc4Z0iEOdUqhTeW",
-      "gxA3hcmEOS0JKbhROJ24QsElOesQvbh2kg25/GfztMve8bhfaR650FAruQgG27gf6PO4k3uNuU0MbbhNlzG4c1uRuScrcTdL+kA4",
-      "lKQ8uQ0Ptjgxwfg43Usst8foDTn33R458iQyOcehFDnNJQ050vCaOfzh0jgX/Z44eAenOdVJvjdxY2q2VElwObNej7hdBZ+4jV5v",
-      "OH8XE7loRvS4WNsRuf1DMLlV/+24uGSXud5KELkw/JO43W2yufTqdbhyyrS2usKPuUeCOzje7m44cUTvuBGCDzmWIMI4zZmvOHci",
-      "QjnwPL044bSDOXTTMTmAaWM4RTmsOX7WxDgUEs803+2XOYNok7fJAVC46w8cOcviBbnhMaG4L0k0uEZXTrkRCpm4j8NiuaBjT7m4",
-      "ly+4ig2iuZCaCLmwJAY2PZWWuXIHjbfSQyY4H3ckuXc/2zj07m84FOMUOPQoSDnU5Ek48oJoOblZXTkymKI3Y8GuOS5QJTmk0ly3",
-      "RMOsOb9tTzhbfQ24qgdXOXPQnriilAq4vqpkNjMSNblIbki31slauRtcWrledJo3+z26uZDuMrlSKy44+nnJuUj9nri0azU4d/+T",
-      "uQNmMDjYdqc3b+qruLEdEzm0/r63WOEdOcIGRDnARo24dY6xOUlGLTkkaMG4W0naOUVctDixdK245vK7OZ/zk7dnZCO4f5dAORIw",
-      "57hcVd83UP9DuI4ZJ7nombs4deqGuc02HLkNgwM5i9bEuVueu7jqX/Y4vW2/uV71trbG1oo45eV0uemjmDi4GUy3Jun+t5uE+DiG",
-      "7ru4sQw0OUfC9zi6zw65XeGcOZuopTiW2Au5p/ehOf3amjdrfKa4c6dTObiPHri2YfQ2k7qIN07SlbiadMY4KIY2uXCpl7g+vR85",
-      "oiSduepDS7j1eSM5ytqjuaN7hbcZAts4GJNXucoIHjdvIW83JE1gtwkPnDdDBK64MT9NOQ1/DTfuNiK5rC22OZQkKbdaLTi5ItXJ",
-      "OZr6w7c7HA+5le2YOViixLcc+Fi4CA3LOFBjTbbQJ1A4nrYSufK7ATj4Rw05ZpiyuSg9hDhinjs5d4fouWuPqDjZ4i45AkPXufxa",
-      "izgYwtY4qe2CuSCDyTdptvY1ZLYWNkEBNLgkoOS4b4iUOXbC9bhHsFy5gtkLOgAAAAAAAAAAAAAAAKB6Szf1LNK1GywjuDeCHzhp",
-      "EAm2MKNOuXUWlDi0VeI12KSguZXi2TgZ3FQ37JC+uTPhCTlowf03Y0S/uQtSGDmazlE4pJiZubNeEDmGDIM4AwIYuSRq3TiEMnE4",
-      "6SJxOOX4WDhiyvw3fw2JOT9wWLdJhnG3ig7QOdJhl7gMWIW4eeTZOaCf6bg0pNO4VQueOTcB/LitNee4Tv6wOAyLx7iB5LC4emEm",
-      "ucO5OrhSxO63vH+tudNFSjcyFx04pg27ueOtXDidR7Y4geJ1udfGgzi159c4I1Tht49vLDhhka04FaU5Od5KQLazdxc49XSZOZZc",
-      "VrjKkpK3nSyQOZ1ar7jHfG+4W1MOObjXtLhTWJG4tcmGuOKlaLiizlq4eU98uUWlA7aY2Hi3+X6muVdsaTiEt903Pn+Juf5IyDjJ",
-      "1Gw4b/fJuM0j0zgcZYg4KSnxOPkokDhc8FY42q6VOTjSLDexaMA3e7W0OZBPX7gbuxq3BzmKOXAwz7jHjhC46aqWOMpz5LiiMT+4",
-      "MdAiuWqWpbgShDW4WaGruY8/obfGugK40CDFua/1Rjh99H+3wcSSuSq5yzgAoXG1GLmeuJdr6TgUUBU3RXcmOSxhtTgRDYI3kuCt",
-      "OQLKBDi4uaM3kZjFOfinBLjzusU3d+qRORKIqrisVcc3QoicOJO60bjJVZs3A08huR/PrLhRYMU25N+mucDRG7h9VFi3qmC6uS9d",
-      "kzc+hQi4oOmFuQ1rhDjR3EK4cbByuJhKrzio/kW4fd8kOdsqnDjR7AK4xH2gOch6NDhsPiO0h7isOSu9IjbnpxE4toZnOdXJCbhw",
-      "n4I4GXbQNxCQXLjpOJQ4nAg+ueQ5Xbg5j104coKjuVvFILghlnQ3v8aluUwkmLfthAi4MHVHuQh0izUj+Ja4CPiON2ETXjef67i4",
-      "ZgNsOQIZojf/vJy4gsK4OdfhtTcFHAq4F0i2OfvmtjdiTKw3bKxcOTaitjeFEZA4r3kQt+PXpDeLu8M46AduueaNRzeeybM4TBy/",
-      "uTE5ELaJQEs4vL3BuVL9xrcOpJa2ATp9ufejO7ifQV+49ar0t77+a7i+Nqq4vCpFOVhvWLiw96e4HNStOQSa57fNo1K4WOi3OcZB",
-      "OzdXAJW27OB+OQojXjiNzCk4UVNgOGCUqDgDUJA4IAMYueTGrjj7aZM4D0qRub9Hbjjzhkg4sv6cuVuBKjelkjQ38E5ZuUuvQ7hw",
-      "I+23cWYxuEkEurh6cFy4Vx0GOaN40rheZXG4qW16OTuRnbhrGDS4J8iAOXwYp7chZpW3RvseOUROQDhphB83kQ9qtnXkzzgMTQQ4",
-      "/5gluQG1/ThO2Ck4Ot6CuYB60TiZQB04wa1+uchfOjiPd/U3QJERuUGm97cZKJ83+ZDNN026y7haYBo3iidBOe/jC7k4KSU296+T",
-      "OWZ9AbmlwD62isuSOXKGlLjaHDy3to47ORC9Ajf9UM+3Skc/NydwuzhEYyq48/QnucLvFjnfpWC4lHGSuXHHIDmTVWi4OtaeuXX4",
-      "6DjqRzK4fZppub0SyTe/eSG3GApruPJ9vLj/0C44vXUbOZGYV7klHt84y5izOQAAAAAAAAAAAAAAAFtLD7jQc1G1bcOOtznC6bjo",
-      "VmC38ImyuC+GWbkH6TG4l/IKuemEnLnonMC4pUQjua2DvblM7iG5ARwhuRV9xLl/rFq54bj7uP03qrmOAWu5KgNfuDfzYrk2wTq5",
-      "b2ANOMmclrina4+41l7zOI2amTgWVqQ4BnUuOUf7QDkOK2k53DguOUPpeznu7aU5f9noOGIBdznaFqg5s2qUN6OPOjkLuWc5X+Ko",
-      "uNmbuDiuYDQ4LloTuQMpM7aNcRu5fGgQuQC7i7gDaZG5i3KguJHJtrjnVp25HQ9fNyvqgLjs316553q/OMV6rLNKzV24seUDOeoc",
-      "nDjpvfQ4lCrXOFMwCzmA5nI5GwkKOJDuHDkzJoM55S5YuCQa7jgoKzA58OnuuJxoBDj56qI3KowFucCskbidSQ65TmG2uC8dH7ni",
-      "XXm5kJUWt3ElPrl76YK54S+cOMUSFbl98zG5xz0HOSngN7i9IQS4pr4IOTghpDh5cuk4bf6gOHEHOzn0G1g5mk87tyZyYTm58Wg5",
-      "UTfKuFlcMjm5NCc5iGwXuVdOYzi1VUY4GE4Ouc45wriZB4640ZiYuIFHY7kzkhS5ZbWXN2K4jLmZuB+5+CTUOBbQa7m3/9m43SgV",
-      "ORhByriX9MS3jcIFOUrwljhVcVY4nDSDOKkQZjlCxLs4G0bWt7a6lzk1G6o4Ex/SuLVKhTm14B045RYKuZWNATme61W3qhbmuOmd",
-      "Y7g83jK4Yiw7uOo2YbmJayS4W8cROB06nLnTYtC2zHfKON3rj7nLHRM4pbTyOCK8IblzKnI4KUmzOEx9jjetOTo4XzCpNzgPODny",
-      "IDK20qheuJjQiTnUs4G4Il/WuA57gzkuvNW4u/LguAGwGzlZyMm4Ic+KuFJgxjUx3R24nu5hNlJnCrl9jWI4gYGbOJ38VLkS3xY5",
-      "f4bzONeJR7lUCkM5/FnrOLnk27htpCM54+CGOPCBSDd01Gk4pyEUt3uB6DirnKu4DH6muAiRIzk5iVS5NzP3uFNODTmWqYW53Djr",
-      "uKaNiDi0kF65CBOIuEG6krfV6a64LiKYNn9RpbhLBLM4vYGTOFy7xbizq3I5+uDeOGvKhriQ/Jk51/7UOCJ0MbcmwIE5DZR8OGlI",
-      "Ezjkct44hFL8tapLWDgJ9Ka4CK9xuLhlBjg3XXq5R1m2uFsJKrc1m6K5ngOquLCXSLhQ5Yq5hRxDuDchb7if8gC5CLaaNrrG57d5",
-      "hIM4r3dNODyJ5jeE8mc5jrOUOJvbqTh+dJo5RtyDOCGM2DjsDIc58QH/N6JnmTiV4QQ5OeBEt/0xSLafrj24yLNGuGANz7ikekq5",
-      "uaSCuOmnMrk6wIu5jblhuKwBPrm2EoC5Ygnct0cV97hSahO5IEAuN7BBszZRtBy2bLwlOI1UGDkOf/k4aw5dOB6EgTlyDj85VBxC",
-      "OIRVijlzGTI5KnPXN8ZnPDnRItU4RyjDM1vUljfTPWI3VoOwtxf3M7nh0WG4OoIEuCl1prlwrai4kqPnt2JovrntVoC4XB17tzwt",
-      "k7k/p4y3NpkYtnzRorjGZL03gePNNlHaUznHw+03S5UUN9grAjp7Nwa3HYvBNgAAAAAAAAAAAAAAAKJOlLRgFx24lZwtN+K+hjcL",
-      "8/u4BqVfOBkbXTikXWe5xymrOFtB5zhqqqS5OO/DOP41Ozkm/sW52QG6ODvmdDmwncy5ZxmIOFTUgDk11rK5BgHPN6eQRjlvdnS5",
-      "NXbOtxl8gzg+0a64+6ONuFDZ1LiRhZg49f24uK15h7mRzE85pgaouDiDurnOoYw5SpdAuA8cuLn6yY05CeZPNqJkdLnbgls5o+lH",
-      "OB5yB7h+1Nw4W5WOODhdOjmhZgK33KhyOEFtpDmXL8C4ZuDGN88hrDlRBAG5jBaRtxWLajlcVse4NSFJuFfLOjj86Ji3rlpsuA26",
-      "Ebk0pKU4hgonuCuRhrmMHCc52B7Utnuci7kjr0U58Cj6Nw/eMLk8JRw5GdldOEMwxrbtIUw4VkZfOGepJTkoIaa46z0GOHsciDmr",
-      "BEO5Y4sEtscIijnmR2+54YASuIG9MzmmtEG56q5huO99uzfmrIq4k3VZuEGIBLmjarI4FUryt9kNaLlayF45lmHDNnbZcrmKVIo5",
-      "JHwoOCbZJ7lf62I5gfd7OEYaMbjQJKo45k92OJ1HnDhfhsS4D7sUOKKhGDk45X+5M5KmtfkWHDm6/6K5ADsguFadxDh6K4u5DRJ9",
-      "uIbfMTf5x/y41EKBuDqcfLi2lpY4UI4vuFh9vrgjpHw54DcDtyNJmLhmc6k58fPwN4yhubfCKpY5d/ZjOE8EAzidsRQ5YUd9OEkF",
-      "eTiVcWq4Sjc/OLvgRjiw53S5HM1yN+szfDbJq6q5yhCpt+GCP7j4sZy5eYxCuPH7l7ge/Sy5kgZouJzvcrh5dcI3DpMyuB7VvLah",
-      "MUw5Llh1t0fpfDiAKZc5V4KWNxWH3TgWu485SdM2OPfm1zh/his50s9eOLeuNzg7g5021oUwOGEUV7ieOBO5wZyKNwzkFbk6DmW5",
-      "guyEt78cR7mvGFq5R/A1uI8rKrnXKgC5RTBouMAnhLhUfVG2VxFPuKQKmzji/NA4fCLWt2d2Tzly3xs5j4DqNh9Uhjlvzws56tgc",
-      "OP5+ZzkImZA4tpRrOPXh1Dj2XQ23XVBuODFcgbi4WYW4zRInOGl/V7mYGp+48itDN+YckLlxPEe4uOqbt2Msf7l8eby1cxosuGcJ",
-      "/rgyfRE43gVQuJ1DNjh4zio4/OAyuMXnRzmdmmg3YcHTt7vyiTm7e/O3qxYvtj0OeDkqJn64o0+VN6mPADmqrXi4W+roNxP/Cbhh",
-      "LaO3bEPkN/nfMbmdMTQ4H1iaN0wld7l7+M84pqiwNkTLXrlHx/I4LnnatoIi6rgaTqA4qLx7t8eEyTczziO3vJB5t9XLFjkZX+q4",
-      "hHUZt/4/WTloK0K5DmzAtVsmTDnvvUm52QD8NqOy/DicsQC5cLdZN1HPjjdc6+426PhmN8/xm7i+SR05z1lKN6eSArn994M5E/vf",
-      "NpjwALl2K4s5rbVmtA7+qLhwED05/drwtvTa0rce5bA39DhKt4H+nzcrVyu59/qWt8G9EDgf9J65uJ+ut4KOwzdA67S5AIOmt/8O",
-      "d7V30Iq58RJit6lQb7crypi43FhdtSNxfrbsM0Q5MD+dN6CqFzhRT/A5lcEtOAAAAAAAAAAAAAAAANmJDrd+B9425nA5OMzE9bfm",
-      "PH43hT9nOTE/YrgnOqg3M0KtObvOnLjEBak3Ose/ORWNtLjcP5A3ejKrOUUurrhp51k3s/BXOUE5hbglAyQ31VnAN0E3/bcAmAo3",
-      "DnI4uX5EHDd4dQU3fe+ouTG1OTi9yug2vyS7uXNUiTid7Ic2Z6+LuftAkjjHoL20NsWruGd4bDg4+6a25u8COdhV+jdrwwu3x1qL",
-      "OZ+F/bWbDiu3XTuQOa6Q97dk4kS3mN4eOVanM7gipE+3OS0SuLW9JLjQk0K3tBZKuVtNtrfd3RW3jiSEuQNcjjYt9Ie2jQVIudVv",
-      "+Tda6A02UocmuC2nPziW5wM3CbIIOet3QDh4hzA3Xox+OfSZ9TcD2SQ3lj+CObf+UzWRKaA2RIUYOVhg/rcvw0W2H0qut49CWLiw",
-      "3Cm34XQ6uVbvZ7jss2+3sR+HuURQIbhRf2S3mTVsuXX41rb3nwK3eqbEuFrZ+Tfu7bY1zp+oOKDbaTjCHzM34WJoOaKWgThd1o03",
-      "05SNOQrlOjiu+os3Y19WOYzuGzdWBjs3BIRfOM1s/Lel9MM1Jm76uG/TdbjIhxa3baR7uT+nibjcK4K323KHuWPuQ7hWq3i39x0v",
-      "ufPJF7cY3hG3Tw/UtnllBziIO5I1aS4jOSytgDg5GCg3auWCOduLizju73g3hy93OfrNOjjVOGY3NdX7OBlaizb6VwQ3GY5JuGi7",
-      "IrhgPWY0dllOuSGHjbgRlda2L5yJuapYkrhHNSG3IBpjuQLXOriwFxS38NijuLu5zLW/Fai2eGfLOHSxLzjzbYu0axl2OfSEkDhz",
-      "HjM2+cCQOdVKkDhuH0s2ob9VOavmMjhfadY1nABJOAdp+LRr9VW0gwYHufrjL7ga9T+1LW6DuccNiribbzU2puOLufPhg7iRxvI2",
-      "SSMzuWpcF7j4ySQ3I7Yktg7lhzaP9g43VRwvOSmvKThWFu81L0mMOcx1ezhw/ei2H9SFOVfRYThbyIa3pu4NOaCb5Tc70qm3q6Y0",
-      "uMoFLLfPLIW30QNXuecnJbgA9pW27NaTuW3fUbimjjY3yrN7uW5xILgSrsw3IW7JuFmlKLe4kAI4SLjCOL2Ktzdg1dI3JfiBOULU",
-      "Ljg9jC43jUifOdSqNzhQ0CW3G1l3OUKy2DcFhui3ufaSOJKlZ7YAVhO4DYgFuaW5BrjD9/q30KCQuYXSPbi+oGK3T/uluTjqKriG",
-      "ldw2rFdzuQ3Rlbdk8MU3ItF7uBuPNDcstPo3HhkLOfCpFDiRZck3/yeLOYMjNTiVxSU3JXOWOScACzhquii3PG9EOfPLEzfFU823",
-      "VfJXNyXimLe0mvq3hoYtucmNF7hI3Mm3UGmOuewqHLiKZSO32UOIuZYtu7fPsQM3XwMOuRs1TDZh9bg38PBkOLfp7TcqRfA3xrpv",
-      "OVmcKzgX5tE3BjKlOd0cFTjAQWU30PmPOUcgbTeL1qW1APjvOK8CbbdTX4q3WTfauGfCIriNpd23QuCbuXJJWLg1Beu3ku7LuSQR",
-      "NbhZ7bq3u7ytuaYuhLctksm20DIFucGWvzcGiX43sdU7OT2ujjiWyi84l+AFOgAAAAAAAAAAAAAAADqOwLfKhxY4Zf8Ht4IVk7hf",
-      "2c04338yuLDIDLlfayg5tzp/uAUrU7nuAFU5zbaDuKECg7n4nF45cppMuIOihblnxD853FW5t0hRULn25vw4Jg4/N9pTqbj3+ig4",
-      "gLYtOFa1lTggQiO4+gtsOOaSXDkiAse4FPBOONzTmDnOFPG4jlzVN6u/lDnLtNS44/uttpNdPzm14ou4Pgr8t5D/mDcOjN+3xdQj",
-      "uFXUGrlt7ic2k9r1t9YZgLmTe0Y355njtj1IdbnkVgc2wPWEN5IVBbl9DZq3xjfmN98c9zeHbiK4bzLKNwg/MznA+1K4l5sVN8Uz",
-      "fDnNtD+4RGYlt92QXDnS6LW3Mx/Ct0chwzgmHpE3dGLOtwhDiLiBE3o4rO1xtxNDUrk6ybg4L4ARNk+miLm4Q7g4sp+UN0scarkw",
-      "3Fw4fnXKN4BL2Li/CxS3ACacN6aWXjgnUKC4m6WJNvpKQznxwf64jSdTtxTWgTkW1P64oTrKt+UaYzlVV5S4fXbMtwUu4jgITog3",
-      "bS9itz7ME7iv1eI4+At5NpLvJbmooy85AEGYN+GbYrknlS45j/vON47FSLk8aM047j6nNy9BzbgtTpO3PI/INnRt3TcPFRG5Wpwu",
-      "tzDjDDmjIGO5F9m1t5cSRTl6EGS5j93At1jBNDkaCgy5beBut+dz0DhS4wc3Say8NX3GwLW9SSQ5Ch+HN1vew7hC9YQ57zHINzel",
-      "G7kcAYk5Y9WzN4mtIblJOTI5LLclN62V77gPAz83amz3tlJHSLjjpCO5oRa7t9sIxTfT3oy54snytzRBpzgbypO5CALItzSw6Ti2",
-      "BUa5k50Yt4AZ8jhOoM231bEtN7KtxTjRVxw545jVNzFjZTiZjIs5c8YKOLxqQDaTDJQ5yqL5N/scXbimbUs5UsiKN0wA0biYbw44",
-      "z23gtUNaAbmLjgy5Wqqbt75u8LgZuIG54Sjpt+njk7jaLYq5RZXptzOsDzYBrD65vJWit7PnsDhoqRa4Xm28tiFOGDm9tvY4NyL8",
-      "Nqr6KDmMc2c5v+WHN4o4+DjMBHs5ce2bN3gX3zfMhjQ5jq5mNwrFtLgdhFI4GlXCNjedO7kMeaS4E8ZRth7tX7me7C65Wqcft/jJ",
-      "M7m2SEW5Iwg9t/Dxe7gViha5HPwQt4JdrDiZE2y4Ny5ktrvqVTm/ExY4G02KNgzvhjm11dA42LobN7KdYzkqavg4y3I/N1D2zTiQ",
-      "/sg41GcnNwRKebinr0c4irClNivcTrmnx3O2aXbgtTiMiLlNrjK4n/sDt6s+bbmdqXW4nvRot/q84LhyQnO4OniBt1a2XDikOEG4",
-      "ELJSt2lySjmEnf+33cMEtysyhzk68ma3A2g+NXRIazkjCwI3gLESN+En4DhjIBk4PUaBN89qTbg9XI041B6WN4oeQrnoOsI4sWiY",
-      "Nw2igbmT68s4vCBaN4NFX7lQeY846MqYNkAOy7gic9o2CUvMtmR7XzhW8ai4bFpvt7zdPTnWtyq56j26t9xaeDm+Nlm5Y+XItwIF",
-      "UTmmZEC5dfmft8CcmzgHdKK463TltqF5zrikdNg4ZgRLNyG2kLkXEK05yQkSOAAAAAAAAAAAAAAAABXeW7jQ1/K3xNfhtigbD7na",
-      "Or64/+QEuAlaZLlwRja5DW5IuGxtjbkZyoe519NbuE/fkLnMt6a5aLY7uBKydbmtRae5vPi9t1ViHrkt2ny5QsQ3N/JaSbgMmLm4",
-      "41UyOAVkTzgOEdU4TiJ0OPvh8TjAcIw5QexSOJB9EDmM5bo5VEu8N1H1/zhwHK85dFlet+HQrjjm6lI59vsnuIHVKDicdGEznEg/",
-      "uNvpFTdRgEq5j83ct3gWC7YvLpu5tsGbNnQpnDZ1oo25gSv/N+lSozdpAw25lTgaOBhOEzj84lg4Jxi6NybwODhY/V45q8SetltO",
-      "JDijppQ5e/8BuNmulTfjLnk54X8yuD7Og7fRD8c4EuIMuMaWWbjFOra4SzwXt8knn7gBMna5bbCrNwLsmrgcG5m5QicvOACCKrj3",
-      "aHi5NMo8OOe0gTcQ58O4AonvN6ignDgDZqw4iwB6tUSg6jiJzWg5bZX9t5il3jiAjY85UYtAuLyNZDhOm2g5aWUvuKAX9LfcI7w4",
-      "4Dmlt6767LhZBI64VJc7NwJiKrk7DUm5jFcUOARQILmT/Xe5Kpc6OFp8qLhtWUi51qwNOOHWBjg+Vaa4s0MCNxdTFjkzU2E4Luiw",
-      "t04aWzkH3CQ5J5souMHyUDmqdk45/louuOno5jjz8Co5xqLat85I57eESaA4w4/NNewbK7nc/eW3KXPiN4P5frnMHOW4SeYuOP88",
-      "drn35Be5q6IiOJWzD7mXEwi5pyaeN4y/eTfnNKa4BrwXtzf4KjlaKIW3K3gIuAemgjmLjyM4SgMxuFdkezkorJk4EXUQuEYzEDkd",
-      "G7A4SjNMt6VkmLcyu6I41j1qN8gpLrkfhHk4YcoSOG1fgrnqNRA4ngwvOL7idblR5442opUJOO+gCLk3Mvu3oZxZN+Qpsjdm2Ia4",
-      "DtITt3wbKDlBor24mDbRt8F0djlVlcS4LKzzt5bYZDkbPIu42gm3t5/o+ji1ex63M5n9tlR/lreqEX44vr+sNj5qFbnZlPw4hRRT",
-      "N40gWbmq9xU5UMY2N1h/Srmryuw4HqEqNgs87LjOoA84q8PEtuENTLW8Do24DJYft1esyziwYyO50PDEtqnzGjkQpEi5leCBNguO",
-      "ETnOBSW5mdJxN3P/sDgW93u4NwKjN0VAUDcm/Is4dC6IN9XoS7iTcDc55zOPNuckobjntWg50AlFtwJ7kbhEK0Q5hg3Qt3QKLbjS",
-      "pKo4YGnnt1Sd2La+72i4DtGct596gzeYHzO5mmT7tWrAvDfdv2a5/bt0N9/gkDfSt0G5UzLaNzXrPTeRQaO4PT/RNy/2OjeRomo4",
-      "l9hHN7JVpzexhC85/yHgtvLw4zfKTV85/tbCtzDb0zdkaTg5Pgfxt+D6xDXCI504aPartyi6GrhpDlm4i1nuNUcDo7iUKCG5pJnQ",
-      "NyuEzrgUQkq5HiQwOO41r7h8ViS5kioyOGdE9bcaSIi4cFTBNzzLYTgQfz84krYmtwUeDznFfgo5rD03uMLxQDnASik5HeSIuNHh",
-      "MDkM7wQ5I16CuKZInjh4XS04Ai0CuNA2sbijm424/nnaN3l5k7kIyS+5BUfFOAAAAAAAAAAAAAAAAEwLAbhrZn44KczTNmYZzrhZ",
-      "IiU5q7zaNwlfPbnxXX85kM8UOIP7hLkM2JY5IQ4WOK87lrlOCZE5/9bkN4Y1hLkCYV45gV8eN2KBFbnbCOw44mpMtx34uTcAyoI2",
-      "AiP3tyWYRjnpwbS4GpYRuKEXmjnIiQy5YgDZt+a9mzkSbg+5v1rttqxlSzlDs+G4efFLN8n3qTdrJIW4KJe/N/yjI7m2TK6397Co",
-      "NzQqhrnO6fE2oAbyNnladLkSS4A34LISt8yj3Lgd+vQ2BcGUt8O+hjhj1RK3t8F9t51VUjnRotG3zRputn4BgTkL+Qu4SMo9N/dg",
-      "QDnv6e+3gQepN2d7Kzi8wya3q1ebNzd/+bjemH03LcADNysvb7kdBBY4QNHYtnq/fLklsyY4DdSSt7nrILm+Ark3nfqatxlmQ7bO",
-      "8ji3IWYzt7QMGDkNET24p70ONoLucDnByoG4YmlnN1eCZDnXsk+4DMeYN5bJ9DhHIyO3XWNRNztL8reU9C84czQ8NYwRJbk/h604",
-      "DNRIt88gYbkWVcA4m2ydtyyCPLnFon847FCCtwQvkbj9wDu0DC+TtvkHjTiwBo24ipsqN6mgMzkOD+m4OimqN++yUzmSCOO4jPey",
-      "Nyk/GjkDG3C4ZUJIN9fMCjgSItU36zZTtltMwLh4jtw4lOyPt/7dN7k9Dxk581zQt5i7QrmOnwQ5QYmstz5bALmtxFU4keT8tj7i",
-      "hrdUU1m435oRN/0cvDjqnRC5BCGyNxAdHznF3jC5fCDKN442HjmktQS5ffKFN+kzwjhMydu3v/qeNPqAmTZpNcM4b2+Ftx2Qm7iu",
-      "Cjw5JuLSt7kS8riOf0s5gIS9t1qI5LgkQAM5eyQUtw3+f7iG/JO19msVN+LrkjbcXgy5/7fFNyoAfDgu42G5tdjmNwuQuzjDWF25",
-      "YxCnNz+tsziTA/m4bmpFNkiWZziywNI3/QF+t3ChYDfHoSk5lD/mt8sQ6reZb3Y5XErot7n4Zri4zGA57HCIt9UEi7jFOtw4wn5C",
-      "Ntv2e7g0vjy487+lN5FDLLgi5zi5+BrsN2SpOrdPb3W5k9rRN+s1wTdKYk25V8cwNw86bjhGs6W4HY4Tt7GgozjD84s4BHnFt9uz",
-      "pzhtdz45EfHtt5SLZziGg2Y5UOOotw63ADfcyy4530FItruRT7jerkc4LWKBN4mJzLiEerS4tzTeN+W/8bhVIj65givvNwgxv7hd",
-      "gFG5A46CNy9hALgjhhG5QaoZtnt/Rjh4b+G3N7Wkt1nQ6TiH7rc4CPfst5uIDjlMHSc5U8Lct7cR3TgnBSs5xTdct0UA9DcqfNU4",
-      "ff43NtoCibjuu9o2eyeZN7XQELlbfq24/DjEN6aWJrn19gi5WQWgN4zz8LiWwQC5fGH6NklOnLcdD5C4U4G6tj54vjiNS6g2Bz5s",
-      "t4A4MTkXeos4Dul/t0T6OzkuWMI4C3MTt9Ik8TiWSqA4doy1tN7yirZ9MBI47AjoNskDCrngG063uAMcNy8vYLn/bS+4TADANmYx",
-      "XrlJBz64WZQfNBek5rhpWce3xMOPtunqmjjonMA2HE2MttHMnDkGXN03aFZ6NgAAAAAAAAAAAAAAADI98zebAXc3kSZcOHeCojjg",
-      "oEQ44zxzOQHp/TjDSbQ4kw+lOZuvFTmXAP04MBifOcRBDDkwKg45+4heOSqxyjg/F/M4cjp5OKm7MDgUvnE4H4DvuOf7U7c81dy3",
-      "bOaCuV0wWrikU924HiKZuTBWhrjX2xi5bKJnuYLmY7hXqQm51sqUuID3CrhZpYq4gZ7FOD+OUrdoPNA3P6dVOfp4cbWNltY4fE1d",
-      "OThCCLTp8QY5ZNPzOB1vy7Zryr84gADRt4mfT7dLcEE30o4PudEPdbf3vJi4nTwxuTYiSrdCmQG53HLtuG9UwbYtpPm4UJgktu1Y",
-      "HTZJz4C4DBbgOIMGJDfZ98U35NgrOZyGXDfYLc845PAVOfcQHjcx/Qk5nXJuOHB42bVrveM4enNduAgBiLfnVCc4EcoNuePl67dL",
-      "UUK4JoEhuXMPBLgUP+24O8vWuFPHtbcNAAu5S8WltibcjzQuX8u4ivbCOL4g4Te50rG3Rh4aOabxSDhq/4E4P0YMOcBZXTh6Dvg4",
-      "6K58OGfiGDiqRwM5B5gfuIhuRTY+9aY4tkryuI+CE7jxRgY2ERkPufHHgrj4JZ24xsi/uAqji7j3K/6466iwtuMJLbjJbfS40AOs",
-      "OBwlqTa5Jom4ArUGOeI1aDjTiz03iDDuOHLWtjgmaKo4XXI3OKLHsjiaY/c4/zJGuA4dRjjFb+Q4cdbzuHh6bbfgO3Y4cnIIuf9J",
-      "nriS4iq3SwquuHe55bhymZi4hiq7Npjwz7iQJti44rHFOJa5OrhA48W4qv0UORKYCjh+kV24qGQEOez51zh4RhU2AnFXOLvkDjli",
-      "llc4hoVRuIWx8TiLh6I4FUMKub+lQTimTp44Sbsluc3hP7hT+E04AojyuAr4ALkTkw83sGbMt3htIbkbHfW3xSuhOMXlArk/dm64",
-      "crgUOSPhPLih44q4+7sUOeOQWTiUoW+4o8KiOKaJBzkrLg+47IO1t4jYIjmjSNy1lg3muKjE+DgiAwc4x8kauUioFjjY+HU4wvby",
-      "uBk7frh6jZU47Q/1t+8dCbmq/4A4tSuYOP2tGrkRRQM4VigYOWCR27jNbFm38MofORF0wLee/ni4qaq9ONnohjjL48G4glN9t2pJ",
-      "/zisyMq4E631uC+cBzk9pIy4CrI0uakbtDhm4Q+3EWMhubz+NjfFuH04pBCRuHi+grix1e84mIBGOL3H4LhRHwk57pgXObsu4LiW",
-      "/844hIo/OVFzi7gkEtw3eA4WOTHbtbb2mnW4cslAOBPzUzgT2AO5jceNuD21qDjqPBi5FGQcufHcpDh+JuG4o5cquQiaRDjp6NG3",
-      "Me7ZuMs1rTaTg5c4lW10Ms3sBbi+Ihg5oZrWOIQfVrgvCSo5J8IjOXAEUriVWu44YdsOOb4LGrjgVIk3++lSOKYlo7dY7L+4dcSH",
-      "uDDUh7ZsJS65VNYluc9ItzbEVTe5nLhCuVPIajfwW+m4/zcJuYMy4jdlATM2nFJZt/iZNzg/qAA5XCkBORmecziyDVI5Vn5kOeaG",
-      "fTg7rU85qmFsOZSbDzimptM4vhUEOQmS5rdrUJG4lRCJuKTZALlTyJC5P9WeuQAAAAAAAAAAAAAAAFZzWbjCat+3MD5DOIaxB7lp",
-      "4rC4NQJWORleS7mV3B+5OHSPOTyJark4Elq5MvGHOauRXbkQGmy5kYA4OZcyKLn0h0K52d4vODWwrLhZjbe42fbYuCEEMjbkJj84",
-      "aLNfuWLZlzhKVjA55SiAufUJ4zhhyXI5Zsc9ucQG4Th86105gp9buF5upzgIFPE4fXO0OMUyKDgCpMC3gAc4OberYTbIVxi5plc6",
-      "OVwTlre3h025PVbEOPermrf2bx+5ZMfvt6xJgraMrSa4cjcCufyHizeflLM4PyccuWP9DTiUzTA5NArMuEfcJDjOWzg5Gxy0NTPZ",
-      "8TcZgdw42VDPOPZovTYp2D+3KQYcOZDasrcedQC5a/gHOewxJ7htrT25wmVcOGn4JbiWFiq5uF5EuGUAorcDXJ24HWcBuXJlYjez",
-      "WDM4CA4WuUijMDjK+hM5whLOuC8GWzg00js5IpUrtwJtGzj28hU5Mb2qOMEVsTWSdEk41C8OOeCaJrg9HIW4UDIIObrrjLh+dRe5",
-      "W5eKOJELjbirJyu5KmvTt8nMFri/ge24Td3VuFSzczfvuY63aXMJuR0igzhiMa04CnnQuG7WtTi/nxc5tu/Dt5ldmjiRvBY5jYaA",
-      "OCyx2TeynK04KSH1OF7DHriu1jS3GCD5OOFmu7g8LM24yHiJOM1X3rjQqxS5yuuRt4jFobgvyAS5+OW+uPYbR7cST4K47CAAuSFu",
-      "fzgfY8s34ynLuJZS5jhwCMk46d7qt0m16zg/UgM5VbpgOFVNhjjwBdo4VhHoONCnjbe27zY4pYr1ODv3yrjYqe+3KPqSOLViErlr",
-      "YK24NlIOt0uYBLndttK4P+avuI29b7ivv6O4sDQAuRrOJjge/+i3HL3huCQfAzlLPuo3Xz1AuA+UKTkHHI44B9cLOPbyCjnyuKg4",
-      "+R/HOPGDSzgbWoY4LenoOIupcLiw3f43O3KeONOFFLmKnBC3OfXUNv3NL7nioiO4qMGGuK0ZBbmKMly4QbfXuNHAELgsJVK4Q4fB",
-      "uGa4ljhnnBS4tEMcuFSSGjkzimG3I6IgOLfkKDmApSM3uUXKOGbh5TiXVgA4RyjnOHqGgDehuzs4Nx2ZOAZfrrgDJVM4X1M+M2/+",
-      "F7k5CTY4GRGfuJwGGLkQHrY3dkr+uDEot7jXkyC3XMjvuHD4izaxcjm4fLJquEu4wThp8I64WIPkN41iEjk8RJS4cLvTOJmsBjmS",
-      "i0m4hJkKObttkDjxpaS2QrXeOCTMb7e8kDc47C8YOEeztLiTQKc4eEpGuILY9bgOELY4HADhuJZF1biBA3k45Fz4uFuRQ7hAP6Q2",
-      "wuScuPJutDfK6m24bsyvNWbpnTizxtG47oWmOIigxTi6Kdu4Fe35OKImoDjABIy4emTXONi8+Tdx5sA1CVESOAyRubfA2J04j7Bo",
-      "uMoecLjGHQE5rpYGuR5zh7hmYwA56UMcuXtsQLg2xpY4k3nauI2cVbeNVl23NoUJt5/wlzfIwtK4kpDXOBm9DjidhiO5zV4+OaL6",
-      "8DcfdB+5CG1EOWKqKDc5K6W4n5DeOOPDHre0Jmo4XSRguI5ClrctL2c5RnmHuQWDND9U3jM/Ds4EP1rdzz0KTM89iUWXPbbW2zzW",
-      "lNQ8QrDSPOSipjybvqU8g5WTPDYJgjyUaF48QEddPIe+SDydmhs8gqMaPBokGjwWQgU8hxYDPKu7ATzZp+E7u+rdO93R1jvdhcA7",
-      "1pa/O2y1uTsfLrY7sg60O4HqpTvgEqI7LuqeO0C8mju+I5g7nRCXO+VNljsdVpQ7BzmTO7+9izvZaIo7ri2GO08khDvX3YI7UK19",
-      "Oy6rezvUknM7MeFwO3xIZTtyKV87CCVZO1VlVDukDUE77UQ+OwzaOTsILSk7UEQjO4D/IDsUoA873jAKO7jqBzuzI/I67DLrOmg8",
-      "5zo=",
-      nullptr};
-  return lines;
-}
-
-}  // namespace codec_detail
-}  // namespace geomhair
-// ---- end geomhair/recon/pca_codec_v0_data.hpp
 
 namespace geomhair {
 
@@ -28571,7 +27490,7 @@ inline void write_pca_codec(const std::string& path, const pca_strand_codec& cod
   write_file_atomically(path, pca_codec_bytes(codec, metadata));
 }
 
-namespace codec_detail {
+namespace detail {
 
 inline std::string base64_decode(std::string_view text) {
   auto value = [](char c) -> int {
@@ -28621,30 +27540,22 @@ inline std::string base64_encode(std::string_view bytes) {
   return out;
 }
 
-}  // namespace codec_detail
+}  // namespace detail
 
 /// The text of a header that embeds a codec file (what `geomhair codec-fit --header` writes).
 inline std::string pca_codec_header_text(const std::string& safetensors, const std::string& command) {
-  const std::string b64 = codec_detail::base64_encode(safetensors);
+  const std::string b64 = detail::base64_encode(safetensors);
   std::string out =
       "#pragma once\n"
       "/// \\file pca_codec_v0_data.hpp\n"
       "/// GENERATED by `" + command + "`; do not edit.\n"
-      "/// The safetensors file of the PCA strand codec v0, base64, read by default_pca_codec().\n\n"
-      "namespace geomhair {\nnamespace codec_detail {\n\n"
+      "/// The safetensors file of the PCA strand codec v0, base64, read by default_pca_codec() (pca_codec_v0.hpp).\n\n"
+      "namespace geomhair {\nnamespace detail {\n\n"
       "/// Base64 lines of the embedded codec file; the last entry is null.\n"
       "inline const char* const* pca_codec_v0_base64() {\n  static const char* const lines[] = {\n";
   for (std::size_t i = 0; i < b64.size(); i += 100) out += "      \"" + b64.substr(i, 100) + "\",\n";
-  out += "      nullptr};\n  return lines;\n}\n\n}  // namespace codec_detail\n}  // namespace geomhair\n";
+  out += "      nullptr};\n  return lines;\n}\n\n}  // namespace detail\n}  // namespace geomhair\n";
   return out;
-}
-
-/// The codec v0 shipped with the library (see the file comment).
-inline pca_strand_codec default_pca_codec() {
-  std::string text;
-  for (const char* const* line = codec_detail::pca_codec_v0_base64(); *line; ++line) text += *line;
-  if (text.empty()) throw error("this build has no embedded strand codec", "default_pca_codec");
-  return parse_pca_codec(codec_detail::base64_decode(text), "embedded codec v0");
 }
 
 }  // namespace geomhair
@@ -28719,7 +27630,7 @@ inline double codec_learning_rate(const codec_train_params& p, std::int64_t step
   if (double(step) < warm) return p.lr * double(step + 1) / warm;
   const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
   const double lo = 0.02 * p.lr;
-  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(3.14159265358979323846 * t));
+  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(pi * t));
 }
 
 /// Starts a codec at a PCA codec's solution: the decoder's and encoder's linear skip maps are
@@ -28769,13 +27680,15 @@ inline void init_codec_from_pca(learned_strand_codec& codec, const pca_strand_co
   }
 }
 
-/// A fresh state: the codec initialised from the seed.
-inline codec_train_state start_codec_training(const codec_train_params& p) {
+/// A fresh state: the codec initialised from the seed, its linear part from `pca` when
+/// p.pca_init (the PCA codec v0, default_pca_codec() of pca_codec_v0.hpp).
+inline codec_train_state start_codec_training(const codec_train_params& p, const pca_strand_codec* pca = nullptr) {
+  if (p.pca_init && !pca) throw error("the codec starts from a PCA codec (pca_init) but none was given", "codec training");
   codec_train_state s;
   s.codec = learned_strand_codec(p.config, "learned-v1");
   rng g = rng::stream(p.seed, 0xc0dec1417ULL);
   s.codec.init(g);
-  if (p.pca_init) init_codec_from_pca(s.codec, default_pca_codec());
+  if (p.pca_init) init_codec_from_pca(s.codec, *pca);
   return s;
 }
 
@@ -28976,7 +27889,7 @@ inline codec_error measure_codec(const strand_codec& codec, const strand_rows& X
       dist.push_back(float(d));
       sum += d;
       const double na = da.norm(), nb = db.norm();
-      if (na > 0 && nb > 0) ang.push_back(float(std::acos(std::clamp(da.dot(db) / (na * nb), -1.0, 1.0)) * 180.0 / 3.14159265358979323846));
+      if (na > 0 && nb > 0) ang.push_back(float(std::acos(std::clamp(da.dot(db) / (na * nb), -1.0, 1.0)) * 180.0 / pi));
     }
   codec_error e;
   e.strands = K;
@@ -29134,7 +28047,7 @@ struct initial_strand_report {
   double seconds = 0;
 };
 
-namespace initial_detail {
+namespace detail {
 
 // The direction of the nearest guide of either field (the nearer one wins), with its distance.
 inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d& p, Eigen::Vector3d& dir, double& dist,
@@ -29171,7 +28084,7 @@ inline std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>&
   return out;
 }
 
-}  // namespace initial_detail
+}  // namespace detail
 
 /// Traces one strand from a root (see the file comment); empty when it never meets the scan.
 inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_context& c, const Eigen::Vector3d& root,
@@ -29194,7 +28107,7 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
     Eigen::Vector3d beta = Eigen::Vector3d::Zero();
     double dist = 0;
     bool from_3d = false;
-    if (!initial_detail::nearest_guide(c, x, beta, dist, &from_3d) || dist > p.guide_radius * D) break;
+    if (!detail::nearest_guide(c, x, beta, dist, &from_3d) || dist > p.guide_radius * D) break;
     const bool directed = p.directed_3d && from_3d;
     double sign;
     if (directed) {
@@ -29253,7 +28166,7 @@ inline initial_strand_report initialize_latents(strand_optimizer& optimizer, con
       double len = 0;
       for (std::size_t k = 1; k < line.size(); ++k) len += (line[k] - line[k - 1]).norm();
       lengths[r] = len;
-      const std::vector<Eigen::Vector3d> pts = initial_detail::resample(line, L);
+      const std::vector<Eigen::Vector3d> pts = detail::resample(line, L);
       Eigen::Matrix3d B;
       B.col(0) = roots.t.row(i).transpose();
       B.col(1) = roots.b.row(i).transpose();
@@ -29507,12 +28420,12 @@ struct head_fit_result {
   bool closed_shell = false;     ///< true: the first hits are the inner side of the hair
 };
 
-namespace scalp_detail {
+namespace detail {
 
 // Directions of a Fibonacci sphere.
 inline std::vector<Eigen::Vector3d> fibonacci_directions(int n) {
   std::vector<Eigen::Vector3d> d;
-  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+  const double golden = pi * (3.0 - std::sqrt(5.0));
   for (int i = 0; i < n; ++i) {
     const double y = 1 - 2 * (i + 0.5) / n, r = std::sqrt(std::max(0.0, 1 - y * y)), a = golden * i;
     d.emplace_back(r * std::cos(a), y, r * std::sin(a));
@@ -29541,7 +28454,7 @@ inline bool fit_ellipsoid(const std::vector<Eigen::Vector3d>& points, const Eige
   return radii.allFinite() && center.allFinite();
 }
 
-}  // namespace scalp_detail
+}  // namespace detail
 
 /// Fits an ellipsoidal head under the hair of a scan (see the file comment): rays from an
 /// estimated head centre over the hair-covered directions (up, back and sides; not the face)
@@ -29573,7 +28486,7 @@ inline head_fit_result fit_head_proxy(const distance_field& scan, const point_ro
     }
   }
   Eigen::Vector3d radii = Eigen::Vector3d::Constant(radius);
-  const std::vector<Eigen::Vector3d> all = scalp_detail::fibonacci_directions(std::max(64, params.rays));
+  const std::vector<Eigen::Vector3d> all = detail::fibonacci_directions(std::max(64, params.rays));
   std::vector<Eigen::Vector3d> dirs;
   for (const auto& d : all)
     if (d.y() > -0.3 && !(d.z() > 0.55 && d.y() < 0.45)) dirs.push_back(d);  // hair-covered: not the face
@@ -29600,7 +28513,7 @@ inline head_fit_result fit_head_proxy(const distance_field& scan, const point_ro
     result.hits = hits.size();
     result.closed_share = hits.empty() ? 0.0 : double(twice) / double(hits.size());
     Eigen::Vector3d c, r;
-    if (!scalp_detail::fit_ellipsoid(hits, center, c, r)) break;
+    if (!detail::fit_ellipsoid(hits, center, c, r)) break;
     // Trim the worst fits (rays through gaps, far hair) and fit again.
     std::vector<std::pair<double, std::size_t>> residual;
     for (std::size_t i = 0; i < hits.size(); ++i)
@@ -29610,7 +28523,7 @@ inline head_fit_result fit_head_proxy(const distance_field& scan, const point_ro
     const std::size_t keep = std::size_t(double(hits.size()) * (1 - params.trim));
     for (std::size_t k = 0; k < keep; ++k) kept.push_back(hits[residual[k].second]);
     const Eigen::Vector3d origin = c;
-    if (scalp_detail::fit_ellipsoid(kept, origin, c, r)) {
+    if (detail::fit_ellipsoid(kept, origin, c, r)) {
       // Heads are not needles: keep the axes within a factor 1.6 of their mean.
       const double mean = r.mean();
       r = r.cwiseMax(Eigen::Vector3d::Constant(mean / 1.6)).cwiseMin(Eigen::Vector3d::Constant(mean * 1.6));
@@ -29832,7 +28745,7 @@ struct hair_mesh_classification {
   }
 };
 
-namespace cards_detail {
+namespace detail {
 
 constexpr double degrees_per_radian = 57.29577951308232;
 
@@ -29898,7 +28811,7 @@ inline double median_inward_depth(const Eigen::MatrixXd& V, const Eigen::MatrixX
   return depth.empty() ? 0 : depth[depth.size() / 2];
 }
 
-}  // namespace cards_detail
+}  // namespace detail
 
 /// Components of a triangle mesh and, per face, its component (faces that share a vertex are
 /// connected). Returns the number of components.
@@ -29945,7 +28858,7 @@ inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, con
   }
   std::vector<int> comp;
   c.components = face_components_by_vertex(F, std::size_t(V.rows()), comp);
-  const std::vector<double> border = cards_detail::boundary_length_per_face(V, F);
+  const std::vector<double> border = detail::boundary_length_per_face(V, F);
   std::vector<double> area(c.components, 0.0), length(c.components, 0.0);
   std::vector<Eigen::Vector3d> lo(c.components, Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity())),
       hi(c.components, Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity()));
@@ -29953,7 +28866,7 @@ inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, con
   const Eigen::Vector3d up = p.up.normalized();
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const std::size_t k = std::size_t(comp[std::size_t(f)]);
-    const double a = cards_detail::triangle_area(V, F, f);
+    const double a = detail::triangle_area(V, F, f);
     area[k] += a;
     length[k] += border[std::size_t(f)];
     total_area += a;
@@ -29995,7 +28908,7 @@ inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, con
                   "shell, taken as cards",
                   c.v_coherence);
   } else if (c.largest_share >= p.min_sculpt_largest_share && c.largest_boundary_ratio <= p.max_sculpt_boundary_ratio &&
-             (c.solid_depth = cards_detail::median_inward_depth(V, F, p.depth_samples)) >= p.min_solid_depth) {
+             (c.solid_depth = detail::median_inward_depth(V, F, p.depth_samples)) >= p.min_solid_depth) {
     c.mode = hair_mesh_mode::sculpt;
     std::snprintf(buf, sizeof buf,
                   "one surface (%.0f%% of the area, boundary %.3g x sqrt(area)) round a solid (median inward depth %.2f x "
@@ -30248,8 +29161,8 @@ inline card_agreement measure_card_agreement(const strand_set& strands, const ca
       const closest_point_result c = tree.closest_point(0.5 * (x + y), on2);
       if (c.face < 0 || !flow.valid[std::size_t(c.face)]) continue;
       const double cosine = std::clamp(t.normalized().dot(flow.directions.row(c.face).transpose()), -1.0, 1.0);
-      directed[i] = std::acos(cosine) * cards_detail::degrees_per_radian;
-      undirected[i] = std::acos(std::abs(cosine)) * cards_detail::degrees_per_radian;
+      directed[i] = std::acos(cosine) * detail::degrees_per_radian;
+      undirected[i] = std::acos(std::abs(cosine)) * detail::degrees_per_radian;
     }
   }, 64);
   std::vector<double> u, d;
@@ -30749,7 +29662,7 @@ class unet_latent_map final : public latent_map_model {
         for (int d = 0; d < 2; ++d) e[k++] = float(x[d]);
         for (int f = 0; f < F; ++f)
           for (int d = 0; d < 2; ++d) {
-            const double a = std::ldexp(3.14159265358979323846, f) * x[d];
+            const double a = std::ldexp(pi, f) * x[d];
             e[k++] = float(std::sin(a));
             e[k++] = float(std::cos(a));
           }
@@ -30934,7 +29847,7 @@ struct reconstruction_session {
   reconstruction_session& operator=(const reconstruction_session&) = delete;
 };
 
-namespace recon_detail {
+namespace detail {
 
 inline void keep_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<char>& keep, Eigen::MatrixXd& outV,
                        Eigen::MatrixXi& outF) {
@@ -30975,7 +29888,7 @@ inline double guide_coverage(const point_rows& P, const orientation_field& a, co
   return double(near) / double(total);
 }
 
-}  // namespace recon_detail
+}  // namespace detail
 
 /// Stages 1–6 (see the file comment) up to a ready optimiser.
 /// \param scan_V, scan_F  the scan (#V by 3, #F by 3 triangles; any mess the mesh layer repairs)
@@ -31020,7 +29933,7 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     }, 1024);
     Eigen::MatrixXd hv;
     Eigen::MatrixXi hf;
-    recon_detail::keep_faces(V, F, keep, hv, hf);
+    detail::keep_faces(V, F, keep, hv, hf);
     s.counts["head_faces_removed"] = std::size_t(F.rows() - hf.rows());
     if (hf.rows() == 0) throw error("every face of the scan lies on the scalp mesh: there is no hair to reconstruct", "reconstruct");
     V = std::move(hv);
@@ -31179,7 +30092,7 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   } else if (params.use_3d || params.use_2d) {
     // A few stray guides (a smooth shape's silhouette seen by the line detector) are no hair
     // features either: what counts is how much of the surface has a guide nearby.
-    const double share = recon_detail::guide_coverage(s.samples, *s.field_3d, *s.field_2d, params.guide_coverage_radius * s.diagonal);
+    const double share = detail::guide_coverage(s.samples, *s.field_3d, *s.field_2d, params.guide_coverage_radius * s.diagonal);
     s.counts["guide_coverage"] = share;
     if (share < params.min_guide_coverage) {
       char buf[256];
@@ -31469,9 +30382,9 @@ inline std::vector<float> hairstyle_attributes(const hairstyle_options& o) {
   a[3] = o.style == hairstyle::bangs ? 1.0f : 0.0f;
   a[4] = o.style == hairstyle::ponytail ? 1.0f : 0.0f;
   a[5] = o.style == hairstyle::bun ? 1.0f : 0.0f;
-  const hair_parting p = hairstyle_detail::parting_of(o);
+  const hair_parting p = detail::parting_of(o);
   a[6] = p == hair_parting::side ? 1.0f : p == hair_parting::center ? 0.0f : -1.0f;
-  a[7] = float(hairstyle_detail::style_volume(o) / 0.02);
+  a[7] = float(detail::style_volume(o) / 0.02);
   return a;
 }
 
@@ -31495,7 +30408,7 @@ inline hairstyle_options random_prior_hairstyle(std::uint64_t seed, std::uint64_
   o.noise = r.uniform(0.5, 1.5);
   hairstyle_options d = o;
   d.volume = 0;
-  o.volume = hairstyle_detail::style_volume(d) * r.uniform(0.7, 1.4);
+  o.volume = detail::style_volume(d) * r.uniform(0.7, 1.4);
   return o;
 }
 
@@ -31973,7 +30886,7 @@ inline hair_prompt_result parse_hair_prompt(const std::string& text) {
   if (!parting_set) o.parting = hair_parting::automatic;
   hairstyle_options d = o;
   d.volume = 0;
-  o.volume = hairstyle_detail::style_volume(d) * volume_factor;
+  o.volume = detail::style_volume(d) * volume_factor;
   r.options = o;
   r.attributes = hairstyle_attributes(o);
   return r;
@@ -32036,7 +30949,7 @@ inline double prior_learning_rate(const prior_train_params& p, std::int64_t step
   if (double(step) < warm) return p.lr * double(step + 1) / warm;
   const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
   const double lo = 0.02 * p.lr;
-  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(3.14159265358979323846 * t));
+  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(pi * t));
 }
 
 inline edm_training_params prior_edm_params(const hair_prior_config& cfg) {
@@ -32281,7 +31194,7 @@ struct reconstruct_run_options {
   long long stop_after = -1;          ///< testing: stop after this iteration as if killed (no outputs)
   bool previews = true;
   int preview_size = 512;
-  std::string codec_path;             ///< empty: the embedded codec v0 (or codec_bytes)
+  std::string codec_path;             ///< a codec file (PCA or learned); empty: codec_bytes
   std::string codec_bytes;            ///< a codec file's bytes (used when codec_path is empty)
   std::string codec_source;           ///< names codec_bytes in errors
   std::string prior_path;             ///< a hair prior file (hair_prior.hpp); empty: prior_bytes or none
@@ -32304,7 +31217,7 @@ struct reconstruct_run_result {
   std::size_t resumed_from = 0;
 };
 
-namespace run_detail {
+namespace detail {
 
 inline json params_json(const reconstruct_params& p) {
   json j = json::object();
@@ -32385,7 +31298,7 @@ inline void preview_head(const reconstruction_session& s, Eigen::MatrixXd& V, Ei
   V = V * s.scalp.rotation.transpose();
 }
 
-}  // namespace run_detail
+}  // namespace detail
 
 /// Runs a reconstruction (see the file comment).
 inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const mesh_arrays* scalp,
@@ -32401,7 +31314,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   std::unique_ptr<strand_codec> codec;
   if (!o.codec_path.empty()) codec = read_strand_codec(o.codec_path);
   else if (!o.codec_bytes.empty()) codec = parse_strand_codec(o.codec_bytes, o.codec_source.empty() ? "codec" : o.codec_source);
-  else codec = std::make_unique<pca_strand_codec>(default_pca_codec());
+  else throw error("no strand codec given (a codec file or its bytes; the codec v0 is pca_codec_v0_bytes() of pca_codec_v0.hpp)", "run_reconstruction");
   const std::string codec_name = codec->name();
 
   // The mode: what the scan is (hair_cards.hpp), unless the caller says.
@@ -32542,7 +31455,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     view.points = view.points * R;
     Eigen::MatrixXd HV;
     Eigen::MatrixXi HF;
-    run_detail::preview_head(s, HV, HF);
+    detail::preview_head(s, HV, HF);
     HV = HV * R;
     for (const char* name : {"front", "side", "back"}) {
       strand_preview_options po;
@@ -32563,7 +31476,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
 
   // Report.
   json report = json::object();
-  json settings = run_detail::params_json(params);
+  json settings = detail::params_json(params);
   for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
   settings["codec"] = codec_name;
   settings["prune_strays"] = o.pruning.enabled;
@@ -32624,7 +31537,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     pj["enabled"] = o.pruning.enabled;
     report["stray_pruning"] = pj;
   }
-  report["loss_curves"] = run_detail::curves_json(opt.history());
+  report["loss_curves"] = detail::curves_json(opt.history());
   json w = json::array();
   for (const auto& x : s.warnings) w.push_back(x);
   report["warnings"] = w;

@@ -28,7 +28,7 @@
 #include <geomhair/core/stopwatch.hpp>
 #include <geomhair/recon/codec_train.hpp>
 #include <geomhair/recon/learned_codec.hpp>
-#include <geomhair/recon/pca_codec_io.hpp>
+#include <geomhair/recon/pca_codec_v0.hpp>
 #include <geomhair/strands/strand_io.hpp>
 
 #include "geomhair_test.hpp"

@@ -149,7 +149,7 @@ TEST_CASE("Adam: matches the PyTorch formula step by step") {
   CHECK_THROWS_AS(geomhair::adam_step(x, bad, s, 0.1), geomhair::error);
 }
 
-#include <geomhair/recon/pca_codec_io.hpp>
+#include <geomhair/recon/pca_codec_v0.hpp>
 
 TEST_CASE("PCA codec: safetensors round trip and the embedded codec v0") {
   const Eigen::MatrixXd X = family(300, 10, 8, 1e-3);

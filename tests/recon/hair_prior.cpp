@@ -8,6 +8,7 @@
 #include <string>
 
 #include <geomhair/recon/codec_io.hpp>
+#include <geomhair/recon/pca_codec_v0.hpp>
 #include <geomhair/recon/hair_prior.hpp>
 #include <geomhair/recon/hair_prompt.hpp>
 #include <geomhair/recon/prior_data.hpp>

@@ -12,7 +12,7 @@
 #include <geomhair/core/random.hpp>
 #include <geomhair/recon/codec_train.hpp>
 #include <geomhair/recon/learned_codec.hpp>
-#include <geomhair/recon/pca_codec_io.hpp>
+#include <geomhair/recon/pca_codec_v0.hpp>
 #include <geomhair/strands/strand_families.hpp>
 
 namespace {

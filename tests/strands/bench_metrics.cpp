@@ -29,7 +29,7 @@ geomhair::strand_set displaced(const geomhair::strand_set& s, double amplitude, 
   for (Eigen::Index i = 0; i < s.points.rows(); ++i) {
     const Eigen::Vector3d p = s.points.row(i).transpose();
     for (int k = 0; k < 3; ++k)
-      out.points(i, k) += amplitude * geomhair::scan_detail::value_noise(p, wavelength, 100 + std::uint64_t(k));
+      out.points(i, k) += amplitude * geomhair::detail::value_noise(p, wavelength, 100 + std::uint64_t(k));
   }
   return out;
 }

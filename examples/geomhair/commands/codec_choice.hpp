@@ -7,6 +7,7 @@
 #include <string>
 
 #include <geomhair/recon/codec_io.hpp>
+#include <geomhair/recon/pca_codec_v0.hpp>
 
 #include "embedded_models.hpp"
 
@@ -17,7 +18,7 @@ inline const char* default_codec_name() { return "pca-v0"; }
 
 struct codec_choice {
   std::string path;    ///< a file, or empty
-  std::string bytes;   ///< built-in bytes, or empty (both empty: PCA v0)
+  std::string bytes;   ///< built-in bytes (the learned codec or PCA v0), or empty
   std::string source;  ///< for errors
   std::string label;   ///< what was chosen
 };
@@ -26,7 +27,11 @@ inline codec_choice resolve_codec_choice(std::string name) {
   codec_choice c;
   if (name.empty() || name == "default") name = default_codec_name();
   c.label = name;
-  if (name == "pca-v0") return c;
+  if (name == "pca-v0") {
+    c.bytes = geomhair::pca_codec_v0_bytes();
+    c.source = "embedded codec v0";
+    return c;
+  }
   if (name == "learned") {
     const auto m = embedded_model("strand_codec");
     if (!m) throw geomhair::error("this build has no built-in learned codec (models/strand_codec.safetensors)", "--codec learned");
@@ -41,8 +46,7 @@ inline codec_choice resolve_codec_choice(std::string name) {
 inline std::unique_ptr<geomhair::strand_codec> load_codec_choice(const std::string& name) {
   const codec_choice c = resolve_codec_choice(name);
   if (!c.path.empty()) return geomhair::read_strand_codec(c.path);
-  if (!c.bytes.empty()) return geomhair::parse_strand_codec(c.bytes, c.source);
-  return std::make_unique<geomhair::pca_strand_codec>(geomhair::default_pca_codec());
+  return geomhair::parse_strand_codec(c.bytes, c.source);
 }
 
 }  // namespace geomhair_cli

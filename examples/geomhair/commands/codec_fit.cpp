@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -49,7 +50,8 @@ int run_codec_fit(geomhair_cli::arguments& args) {
   const std::string bytes = geomhair::pca_codec_bytes(codec, meta);
   geomhair::write_file_atomically(out, bytes);
   if (args.has("--header")) {
-    std::string command = "geomhair codec-fit -o " + out;
+    // The output file by name only: a scratch folder is no part of how the codec was made.
+    std::string command = "geomhair codec-fit -o " + std::filesystem::path(out).filename().string();
     if (args.has("--components")) command += " --components " + std::to_string(p.components);
     if (args.has("--strands")) command += " --strands " + std::to_string(p.strands_per_hairstyle);
     if (!p.rotate_about_normal) command += " --no-rotate";

@@ -9,7 +9,7 @@
 #include <geomhair/core/file_io.hpp>
 #include <geomhair/core/stopwatch.hpp>
 #include <geomhair/recon/codec_train.hpp>
-#include <geomhair/recon/pca_codec_io.hpp>
+#include <geomhair/recon/pca_codec_v0.hpp>
 
 #include "cli.hpp"
 #include "training_loop.hpp"
@@ -48,7 +48,8 @@ int run_codec_train(geomhair_cli::arguments& args) {
     if (!args.quiet()) std::fprintf(stderr, "resuming %s at step %lld\n", ckpt.c_str(), (long long)s.step);
   } else {
     if (args.has("--resume") && !args.quiet()) std::fprintf(stderr, "no checkpoint %s: starting afresh\n", ckpt.c_str());
-    s = geomhair::start_codec_training(p);
+    const geomhair::pca_strand_codec pca = geomhair::default_pca_codec();
+    s = geomhair::start_codec_training(p, &pca);
   }
   std::printf("codec-train: %zu parameters (latent %d, hidden %d), %lld steps of %d strands, seed %llu, %d threads\n",
               s.codec.parameters().size(), p.config.latent, p.config.hidden, (long long)p.steps, p.batch,

@@ -21,8 +21,7 @@ namespace {
 
 // A colour wheel over line angles in [0, pi): 0 red, 60 degrees green, 120 degrees blue.
 void angle_colour(double theta, float rgb[3]) {
-  const double pi = 3.14159265358979323846;
-  const double h = std::fmod(theta / pi * 3.0, 3.0);  // 0..3 over the half turn
+  const double h = std::fmod(theta / geomhair::pi * 3.0, 3.0);  // 0..3 over the half turn
   for (int c = 0; c < 3; ++c) {
     double d = std::abs(h - c);
     d = std::min(d, 3.0 - d);  // distance on the wheel, 0..1.5

@@ -84,6 +84,22 @@ inline bool host_is_little_endian() {
   return first == 1;
 }
 
+namespace detail {
+/// Little-endian writers for binary formats (the counterpart of byte_reader's reads).
+inline void put_u16(std::string& out, std::uint16_t v) {
+  out.push_back(static_cast<char>(v & 0xff));
+  out.push_back(static_cast<char>(v >> 8));
+}
+inline void put_u32(std::string& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
+}
+inline void put_f32(std::string& out, float v) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &v, 4);
+  put_u32(out, bits);
+}
+}  // namespace detail
+
 /// Bounds-checked cursor over binary data.
 class byte_reader {
  public:

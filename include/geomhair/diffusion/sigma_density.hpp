@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/random.hpp"
 
@@ -203,7 +204,6 @@ inline double logsnr_schedule_cosine_shifted(double t, double image_d, double no
 inline double sigma_from_uniform(const sigma_density& d, double u) {
   if (!(u >= 0.0 && u <= 1.0)) throw error("u must be in [0, 1], got " + std::to_string(u), "sigma_from_uniform");
   detail::check_density(d);
-  constexpr double pi = 3.14159265358979323846;
   switch (d.kind) {
     case sigma_density_kind::log_normal:
       return std::exp(d.p_mean + d.p_std * normal_quantile(u));

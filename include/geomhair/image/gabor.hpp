@@ -18,6 +18,7 @@
 #include <limits>
 #include <vector>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../render/image.hpp"
@@ -42,7 +43,6 @@ inline std::vector<double> gabor_kernel_real(double frequency, double theta, dou
   const double ct = std::cos(theta), st = std::sin(theta);
   half_width = int(std::ceil(std::max({std::abs(n_stds * sigma_x * ct), std::abs(n_stds * sigma_y * st), 1.0})));
   half_height = int(std::ceil(std::max({std::abs(n_stds * sigma_y * ct), std::abs(n_stds * sigma_x * st), 1.0})));
-  const double pi = 3.14159265358979323846;
   std::vector<double> k(std::size_t(2 * half_width + 1) * std::size_t(2 * half_height + 1));
   std::size_t i = 0;
   for (int y = -half_height; y <= half_height; ++y)
@@ -66,7 +66,6 @@ struct gabor_bank {
 inline gabor_bank make_gabor_bank(const gabor_params& p) {
   if (p.orientations < 2 || p.orientations > 3600) throw error("orientations must be in [2, 3600]", "gabor");
   if (!(p.frequency > 0 && p.sigma_x > 0 && p.sigma_y > 0 && p.n_stds > 0)) throw error("bad Gabor parameters", "gabor");
-  const double pi = 3.14159265358979323846;
   gabor_bank bank;
   for (int i = 0; i < p.orientations; ++i) {
     const double theta = pi * i / p.orientations;
@@ -107,7 +106,6 @@ inline void gabor_pick(const gabor_bank& bank, const float* response, float& ori
     if (response[i] > response[best]) best = i;
     total += response[i];
   }
-  const double pi = 3.14159265358979323846;
   const double theta = bank.theta[best];
   double variance = 0;
   if (total > 0)

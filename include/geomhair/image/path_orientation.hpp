@@ -16,6 +16,7 @@
 #include <limits>
 #include <vector>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../render/image.hpp"
 #include "morphology.hpp"
@@ -42,7 +43,6 @@ struct orientation_paths {
 
 /// Folds an angle into [0, pi).
 inline double fold_angle(double theta) {
-  const double pi = 3.14159265358979323846;
   theta = std::fmod(theta, pi);
   if (theta < 0) theta += pi;
   if (theta >= pi) theta -= pi;

@@ -21,6 +21,7 @@
 #include <limits>
 #include <vector>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../render/image.hpp"
@@ -53,7 +54,6 @@ inline edge_response detect_ridges(const float_image& image, const ridge_params&
   out.strength = float_image(W, H, 1, 0.0f);
   out.orientation = float_image(W, H, 1, std::numeric_limits<float>::quiet_NaN());
   std::vector<float> normal_x(n, 0.0f), normal_y(n, 0.0f);  // across the line
-  const double pi = 3.14159265358979323846;
   for (double sigma : params.scales) {
     float_image xx, xy, yy;
     gaussian_hessian(image, sigma, xx, xy, yy);

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "../core/error.hpp"
+#include "../core/union_find.hpp"
 #include "../render/image.hpp"
 #include "skeletonize.hpp"
 
@@ -92,22 +93,6 @@ inline double pixel_path_length(const std::vector<std::uint32_t>& path, int widt
 
 namespace detail {
 
-struct skeleton_union_find {
-  std::vector<std::uint32_t> parent;
-  explicit skeleton_union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  bool unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return false;
-    if (a < b) std::swap(a, b);
-    parent[a] = b;
-    return true;
-  }
-};
 
 inline int popcount8(std::uint8_t v) {
   int n = 0;
@@ -178,7 +163,7 @@ inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
       if (p.a != q.a) return p.a < q.a;
       return p.b < q.b;
     });
-    detail::skeleton_union_find sets(n);
+    union_find<std::uint32_t> sets(n);
     for (const edge& e : edges)
       if (!sets.unite(e.a, e.b)) {
         g.neighbours[e.a] &= std::uint8_t(~(1u << e.d));
@@ -188,7 +173,7 @@ inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
 
   // Components of the pixel graph.
   {
-    detail::skeleton_union_find sets(n);
+    union_find<std::uint32_t> sets(n);
     for (std::size_t k = 0; k < n; ++k)
       for (int d = 0; d < 4; ++d)  // each edge once: from its end that sees it in directions 0..3
         if ((g.neighbours[k] >> (d + 4)) & 1) sets.unite(std::uint32_t(k), std::uint32_t(neighbour_id(k, d + 4)));

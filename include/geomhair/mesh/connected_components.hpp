@@ -10,42 +10,11 @@
 #include <Eigen/Core>
 
 #include "../core/error.hpp"
+#include "../core/union_find.hpp"
 #include "halfedge_mesh_concept.hpp"
 
 namespace geomhair {
 
-namespace detail {
-struct union_find {
-  std::vector<std::size_t> parent;
-  explicit union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), std::size_t(0)); }
-  std::size_t find(std::size_t x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void unite(std::size_t a, std::size_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (a < b) parent[b] = a;  // the lowest index is the root: labels are canonical
-    else parent[a] = b;
-  }
-  // Labels 0, 1, ... in order of each set's lowest member; returns the number of sets.
-  std::size_t labels(std::vector<int>& out) {
-    out.assign(parent.size(), -1);
-    std::vector<int> label_of_root(parent.size(), -1);
-    int next = 0;
-    for (std::size_t i = 0; i < parent.size(); ++i) {
-      const std::size_t r = find(i);
-      if (label_of_root[r] < 0) label_of_root[r] = next++;
-      out[i] = label_of_root[r];
-    }
-    return std::size_t(next);
-  }
-};
-}  // namespace detail
 
 /// Components of faces connected through interior edges.
 /// \param face_component  #F output: component of each face, numbered in order of the
@@ -55,7 +24,7 @@ template <class Mesh>
 std::size_t connected_components(const Mesh& mesh, std::vector<int>& face_component) {
   GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
   using T = halfedge_mesh_traits<Mesh>;
-  detail::union_find sets(T::num_faces(mesh));
+  union_find<> sets(T::num_faces(mesh));
   const std::size_t nh = T::num_halfedges(mesh);
   for (std::size_t i = 0; i < nh; ++i) {
     const auto h = T::halfedge_at(mesh, i);
@@ -74,7 +43,7 @@ inline std::size_t vertex_components(const Eigen::MatrixXi& F, std::size_t verte
                                      std::vector<int>& vertex_component) {
   if (F.size() > 0 && (F.minCoeff() < 0 || std::size_t(F.maxCoeff()) >= vertex_count))
     throw error("F references a vertex outside [0, #V)", "vertex_components");
-  detail::union_find sets(vertex_count);
+  union_find<> sets(vertex_count);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (Eigen::Index c = 1; c < F.cols(); ++c) sets.unite(std::size_t(F(f, 0)), std::size_t(F(f, c)));
   return sets.labels(vertex_component);

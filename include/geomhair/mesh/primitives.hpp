@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 
 namespace geomhair {
@@ -84,7 +85,6 @@ inline triangle_mesh uv_sphere(int rings = 16, int segments = 32, double radius 
   detail::require_at_least(rings, 2, "uv_sphere rings");
   detail::require_at_least(segments, 3, "uv_sphere segments");
   detail::require_positive(radius, "uv_sphere radius");
-  const double pi = 3.14159265358979323846;
   triangle_mesh m;
   const int nv = (rings - 1) * segments + 2;
   m.V.resize(nv, 3);
@@ -133,7 +133,6 @@ inline triangle_mesh torus(double major_radius = 1.0, double minor_radius = 0.3,
   if (!(minor_radius < major_radius)) throw error("torus minor radius must be below the major radius", "primitives");
   detail::require_at_least(major_segments, 3, "torus major segments");
   detail::require_at_least(minor_segments, 3, "torus minor segments");
-  const double pi = 3.14159265358979323846;
   triangle_mesh m;
   m.V.resize(major_segments * minor_segments, 3);
   auto index = [&](int i, int j) { return (i % major_segments) * minor_segments + (j % minor_segments); };
@@ -165,7 +164,6 @@ inline triangle_mesh cylinder(double radius = 1.0, double height = 2.0, int segm
   detail::require_positive(height, "cylinder height");
   detail::require_at_least(segments, 3, "cylinder segments");
   detail::require_at_least(stacks, 1, "cylinder stacks");
-  const double pi = 3.14159265358979323846;
   const int rows = stacks + 1;
   triangle_mesh m;
   m.V.resize(rows * segments + (capped ? 2 : 0), 3);

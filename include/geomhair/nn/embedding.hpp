@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "ops.hpp"
 #include "tape.hpp"
@@ -72,7 +73,7 @@ inline var positional_encoding(const var& x, int frequencies, bool include_input
   std::vector<var> parts;
   if (include_input) parts.push_back(x);
   for (int k = 0; k < frequencies; ++k) {
-    const var a = scale(x, static_cast<float>(std::ldexp(3.14159265358979323846, k)));
+    const var a = scale(x, static_cast<float>(std::ldexp(pi, k)));
     parts.push_back(sin(a));
     parts.push_back(sin(add_scalar(a, 1.57079632679489662f)));
   }

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "module.hpp"
 #include "ops.hpp"
@@ -173,7 +174,6 @@ inline double cosine_lr(double base, std::int64_t step, std::int64_t total_steps
   const std::int64_t t = step - warmup_steps;
   const std::int64_t span = std::max<std::int64_t>(1, total_steps - warmup_steps);
   if (t >= span) return min_lr;
-  const double pi = 3.14159265358979323846;
   return min_lr + (base - min_lr) * 0.5 * (1.0 + std::cos(pi * double(t) / double(span)));
 }
 

@@ -77,7 +77,7 @@ inline std::string optimizer_fingerprint(const strand_optimizer_inputs& in, cons
   return text;
 }
 
-namespace checkpoint_detail {
+namespace detail {
 inline json history_json(const std::vector<iteration_losses>& h) {
   json j = json::array();
   for (const auto& r : h) {
@@ -112,7 +112,7 @@ inline std::vector<iteration_losses> history_from_json(const json& j) {
   }
   return h;
 }
-}  // namespace checkpoint_detail
+}  // namespace detail
 
 /// Saves the optimiser's state to `path` (atomically).
 inline void save_checkpoint(const std::string& path, const strand_optimizer& opt, const std::string& fingerprint) {
@@ -128,7 +128,7 @@ inline void save_checkpoint(const std::string& path, const strand_optimizer& opt
       {"iteration", std::to_string(opt.iteration())},
       {"adam_step", std::to_string(a.step)},
       {"fingerprint", fingerprint},
-      {"history", checkpoint_detail::history_json(opt.history()).dump(-1)}};
+      {"history", detail::history_json(opt.history()).dump(-1)}};
   nn::write_safetensors(path, tensors, meta);
 }
 
@@ -181,7 +181,7 @@ inline void load_checkpoint(const std::string& path, strand_optimizer& opt, cons
   try {
     const json h = json::parse(history, path + " (loss history)");
     if (!h.is_array()) throw error("the loss history is not an array", path);
-    losses = checkpoint_detail::history_from_json(h);
+    losses = detail::history_from_json(h);
   } catch (const error& e) {
     throw error(e.message(), path);
   }

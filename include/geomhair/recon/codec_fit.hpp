@@ -21,6 +21,7 @@
 #include <geomhair/strands/scalp.hpp>
 #include <geomhair/strands/strand_frames.hpp>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/progress.hpp"
 #include "../core/random.hpp"
@@ -69,7 +70,7 @@ inline Eigen::MatrixXd procedural_local_strands(const codec_fit_params& params, 
           if (set.counts[s] != L) throw error("procedural strands must have L points", "procedural_local_strands");
           const Eigen::Vector2d uv = set.root_uv.row(Eigen::Index(s)).transpose();
           const root_frame f = scalp.frame(uv.x(), uv.y());
-          const double a = params.rotate_about_normal ? turn.uniform(0, 2 * 3.14159265358979323846) : 0.0;
+          const double a = params.rotate_about_normal ? turn.uniform(0, 2 * pi) : 0.0;
           const double ca = std::cos(a), sa = std::sin(a);
           const Eigen::Vector3d first = set.points.row(Eigen::Index(offsets[s])).transpose();
           for (int j = 0; j < L; ++j) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../core/random.hpp"
@@ -59,7 +60,7 @@ inline double codec_learning_rate(const codec_train_params& p, std::int64_t step
   if (double(step) < warm) return p.lr * double(step + 1) / warm;
   const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
   const double lo = 0.02 * p.lr;
-  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(3.14159265358979323846 * t));
+  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(pi * t));
 }
 
 /// Starts a codec at a PCA codec's solution: the decoder's and encoder's linear skip maps are
@@ -109,13 +110,15 @@ inline void init_codec_from_pca(learned_strand_codec& codec, const pca_strand_co
   }
 }
 
-/// A fresh state: the codec initialised from the seed.
-inline codec_train_state start_codec_training(const codec_train_params& p) {
+/// A fresh state: the codec initialised from the seed, its linear part from `pca` when
+/// p.pca_init (the PCA codec v0, default_pca_codec() of pca_codec_v0.hpp).
+inline codec_train_state start_codec_training(const codec_train_params& p, const pca_strand_codec* pca = nullptr) {
+  if (p.pca_init && !pca) throw error("the codec starts from a PCA codec (pca_init) but none was given", "codec training");
   codec_train_state s;
   s.codec = learned_strand_codec(p.config, "learned-v1");
   rng g = rng::stream(p.seed, 0xc0dec1417ULL);
   s.codec.init(g);
-  if (p.pca_init) init_codec_from_pca(s.codec, default_pca_codec());
+  if (p.pca_init) init_codec_from_pca(s.codec, *pca);
   return s;
 }
 
@@ -316,7 +319,7 @@ inline codec_error measure_codec(const strand_codec& codec, const strand_rows& X
       dist.push_back(float(d));
       sum += d;
       const double na = da.norm(), nb = db.norm();
-      if (na > 0 && nb > 0) ang.push_back(float(std::acos(std::clamp(da.dot(db) / (na * nb), -1.0, 1.0)) * 180.0 / 3.14159265358979323846));
+      if (na > 0 && nb > 0) ang.push_back(float(std::acos(std::clamp(da.dot(db) / (na * nb), -1.0, 1.0)) * 180.0 / pi));
     }
   codec_error e;
   e.strands = K;

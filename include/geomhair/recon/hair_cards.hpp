@@ -109,7 +109,7 @@ struct hair_mesh_classification {
   }
 };
 
-namespace cards_detail {
+namespace detail {
 
 constexpr double degrees_per_radian = 57.29577951308232;
 
@@ -175,7 +175,7 @@ inline double median_inward_depth(const Eigen::MatrixXd& V, const Eigen::MatrixX
   return depth.empty() ? 0 : depth[depth.size() / 2];
 }
 
-}  // namespace cards_detail
+}  // namespace detail
 
 /// Components of a triangle mesh and, per face, its component (faces that share a vertex are
 /// connected). Returns the number of components.
@@ -222,7 +222,7 @@ inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, con
   }
   std::vector<int> comp;
   c.components = face_components_by_vertex(F, std::size_t(V.rows()), comp);
-  const std::vector<double> border = cards_detail::boundary_length_per_face(V, F);
+  const std::vector<double> border = detail::boundary_length_per_face(V, F);
   std::vector<double> area(c.components, 0.0), length(c.components, 0.0);
   std::vector<Eigen::Vector3d> lo(c.components, Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity())),
       hi(c.components, Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity()));
@@ -230,7 +230,7 @@ inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, con
   const Eigen::Vector3d up = p.up.normalized();
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const std::size_t k = std::size_t(comp[std::size_t(f)]);
-    const double a = cards_detail::triangle_area(V, F, f);
+    const double a = detail::triangle_area(V, F, f);
     area[k] += a;
     length[k] += border[std::size_t(f)];
     total_area += a;
@@ -272,7 +272,7 @@ inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, con
                   "shell, taken as cards",
                   c.v_coherence);
   } else if (c.largest_share >= p.min_sculpt_largest_share && c.largest_boundary_ratio <= p.max_sculpt_boundary_ratio &&
-             (c.solid_depth = cards_detail::median_inward_depth(V, F, p.depth_samples)) >= p.min_solid_depth) {
+             (c.solid_depth = detail::median_inward_depth(V, F, p.depth_samples)) >= p.min_solid_depth) {
     c.mode = hair_mesh_mode::sculpt;
     std::snprintf(buf, sizeof buf,
                   "one surface (%.0f%% of the area, boundary %.3g x sqrt(area)) round a solid (median inward depth %.2f x "
@@ -525,8 +525,8 @@ inline card_agreement measure_card_agreement(const strand_set& strands, const ca
       const closest_point_result c = tree.closest_point(0.5 * (x + y), on2);
       if (c.face < 0 || !flow.valid[std::size_t(c.face)]) continue;
       const double cosine = std::clamp(t.normalized().dot(flow.directions.row(c.face).transpose()), -1.0, 1.0);
-      directed[i] = std::acos(cosine) * cards_detail::degrees_per_radian;
-      undirected[i] = std::acos(std::abs(cosine)) * cards_detail::degrees_per_radian;
+      directed[i] = std::acos(cosine) * detail::degrees_per_radian;
+      undirected[i] = std::acos(std::abs(cosine)) * detail::degrees_per_radian;
     }
   }, 64);
   std::vector<double> u, d;

@@ -64,7 +64,7 @@ inline hair_prompt_result parse_hair_prompt(const std::string& text) {
   if (!parting_set) o.parting = hair_parting::automatic;
   hairstyle_options d = o;
   d.volume = 0;
-  o.volume = hairstyle_detail::style_volume(d) * volume_factor;
+  o.volume = detail::style_volume(d) * volume_factor;
   r.options = o;
   r.attributes = hairstyle_attributes(o);
   return r;

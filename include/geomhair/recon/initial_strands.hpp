@@ -62,7 +62,7 @@ struct initial_strand_report {
   double seconds = 0;
 };
 
-namespace initial_detail {
+namespace detail {
 
 // The direction of the nearest guide of either field (the nearer one wins), with its distance.
 inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d& p, Eigen::Vector3d& dir, double& dist,
@@ -99,7 +99,7 @@ inline std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>&
   return out;
 }
 
-}  // namespace initial_detail
+}  // namespace detail
 
 /// Traces one strand from a root (see the file comment); empty when it never meets the scan.
 inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_context& c, const Eigen::Vector3d& root,
@@ -122,7 +122,7 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
     Eigen::Vector3d beta = Eigen::Vector3d::Zero();
     double dist = 0;
     bool from_3d = false;
-    if (!initial_detail::nearest_guide(c, x, beta, dist, &from_3d) || dist > p.guide_radius * D) break;
+    if (!detail::nearest_guide(c, x, beta, dist, &from_3d) || dist > p.guide_radius * D) break;
     const bool directed = p.directed_3d && from_3d;
     double sign;
     if (directed) {
@@ -181,7 +181,7 @@ inline initial_strand_report initialize_latents(strand_optimizer& optimizer, con
       double len = 0;
       for (std::size_t k = 1; k < line.size(); ++k) len += (line[k] - line[k - 1]).norm();
       lengths[r] = len;
-      const std::vector<Eigen::Vector3d> pts = initial_detail::resample(line, L);
+      const std::vector<Eigen::Vector3d> pts = detail::resample(line, L);
       Eigen::Matrix3d B;
       B.col(0) = roots.t.row(i).transpose();
       B.col(1) = roots.b.row(i).transpose();

@@ -55,9 +55,9 @@ inline std::vector<float> hairstyle_attributes(const hairstyle_options& o) {
   a[3] = o.style == hairstyle::bangs ? 1.0f : 0.0f;
   a[4] = o.style == hairstyle::ponytail ? 1.0f : 0.0f;
   a[5] = o.style == hairstyle::bun ? 1.0f : 0.0f;
-  const hair_parting p = hairstyle_detail::parting_of(o);
+  const hair_parting p = detail::parting_of(o);
   a[6] = p == hair_parting::side ? 1.0f : p == hair_parting::center ? 0.0f : -1.0f;
-  a[7] = float(hairstyle_detail::style_volume(o) / 0.02);
+  a[7] = float(detail::style_volume(o) / 0.02);
   return a;
 }
 
@@ -81,7 +81,7 @@ inline hairstyle_options random_prior_hairstyle(std::uint64_t seed, std::uint64_
   o.noise = r.uniform(0.5, 1.5);
   hairstyle_options d = o;
   d.volume = 0;
-  o.volume = hairstyle_detail::style_volume(d) * r.uniform(0.7, 1.4);
+  o.volume = detail::style_volume(d) * r.uniform(0.7, 1.4);
   return o;
 }
 

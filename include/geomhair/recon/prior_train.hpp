@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../core/random.hpp"
@@ -59,7 +60,7 @@ inline double prior_learning_rate(const prior_train_params& p, std::int64_t step
   if (double(step) < warm) return p.lr * double(step + 1) / warm;
   const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
   const double lo = 0.02 * p.lr;
-  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(3.14159265358979323846 * t));
+  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(pi * t));
 }
 
 inline edm_training_params prior_edm_params(const hair_prior_config& cfg) {

@@ -184,7 +184,7 @@ struct reconstruction_session {
   reconstruction_session& operator=(const reconstruction_session&) = delete;
 };
 
-namespace recon_detail {
+namespace detail {
 
 inline void keep_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<char>& keep, Eigen::MatrixXd& outV,
                        Eigen::MatrixXi& outF) {
@@ -225,7 +225,7 @@ inline double guide_coverage(const point_rows& P, const orientation_field& a, co
   return double(near) / double(total);
 }
 
-}  // namespace recon_detail
+}  // namespace detail
 
 /// Stages 1–6 (see the file comment) up to a ready optimiser.
 /// \param scan_V, scan_F  the scan (#V by 3, #F by 3 triangles; any mess the mesh layer repairs)
@@ -270,7 +270,7 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     }, 1024);
     Eigen::MatrixXd hv;
     Eigen::MatrixXi hf;
-    recon_detail::keep_faces(V, F, keep, hv, hf);
+    detail::keep_faces(V, F, keep, hv, hf);
     s.counts["head_faces_removed"] = std::size_t(F.rows() - hf.rows());
     if (hf.rows() == 0) throw error("every face of the scan lies on the scalp mesh: there is no hair to reconstruct", "reconstruct");
     V = std::move(hv);
@@ -429,7 +429,7 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   } else if (params.use_3d || params.use_2d) {
     // A few stray guides (a smooth shape's silhouette seen by the line detector) are no hair
     // features either: what counts is how much of the surface has a guide nearby.
-    const double share = recon_detail::guide_coverage(s.samples, *s.field_3d, *s.field_2d, params.guide_coverage_radius * s.diagonal);
+    const double share = detail::guide_coverage(s.samples, *s.field_3d, *s.field_2d, params.guide_coverage_radius * s.diagonal);
     s.counts["guide_coverage"] = share;
     if (share < params.min_guide_coverage) {
       char buf[256];

@@ -51,7 +51,7 @@ struct reconstruct_run_options {
   long long stop_after = -1;          ///< testing: stop after this iteration as if killed (no outputs)
   bool previews = true;
   int preview_size = 512;
-  std::string codec_path;             ///< empty: the embedded codec v0 (or codec_bytes)
+  std::string codec_path;             ///< a codec file (PCA or learned); empty: codec_bytes
   std::string codec_bytes;            ///< a codec file's bytes (used when codec_path is empty)
   std::string codec_source;           ///< names codec_bytes in errors
   std::string prior_path;             ///< a hair prior file (hair_prior.hpp); empty: prior_bytes or none
@@ -74,7 +74,7 @@ struct reconstruct_run_result {
   std::size_t resumed_from = 0;
 };
 
-namespace run_detail {
+namespace detail {
 
 inline json params_json(const reconstruct_params& p) {
   json j = json::object();
@@ -155,7 +155,7 @@ inline void preview_head(const reconstruction_session& s, Eigen::MatrixXd& V, Ei
   V = V * s.scalp.rotation.transpose();
 }
 
-}  // namespace run_detail
+}  // namespace detail
 
 /// Runs a reconstruction (see the file comment).
 inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const mesh_arrays* scalp,
@@ -171,7 +171,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   std::unique_ptr<strand_codec> codec;
   if (!o.codec_path.empty()) codec = read_strand_codec(o.codec_path);
   else if (!o.codec_bytes.empty()) codec = parse_strand_codec(o.codec_bytes, o.codec_source.empty() ? "codec" : o.codec_source);
-  else codec = std::make_unique<pca_strand_codec>(default_pca_codec());
+  else throw error("no strand codec given (a codec file or its bytes; the codec v0 is pca_codec_v0_bytes() of pca_codec_v0.hpp)", "run_reconstruction");
   const std::string codec_name = codec->name();
 
   // The mode: what the scan is (hair_cards.hpp), unless the caller says.
@@ -312,7 +312,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     view.points = view.points * R;
     Eigen::MatrixXd HV;
     Eigen::MatrixXi HF;
-    run_detail::preview_head(s, HV, HF);
+    detail::preview_head(s, HV, HF);
     HV = HV * R;
     for (const char* name : {"front", "side", "back"}) {
       strand_preview_options po;
@@ -333,7 +333,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
 
   // Report.
   json report = json::object();
-  json settings = run_detail::params_json(params);
+  json settings = detail::params_json(params);
   for (const auto& kv : o.settings.as_object()) settings[kv.first] = kv.second;
   settings["codec"] = codec_name;
   settings["prune_strays"] = o.pruning.enabled;
@@ -394,7 +394,7 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     pj["enabled"] = o.pruning.enabled;
     report["stray_pruning"] = pj;
   }
-  report["loss_curves"] = run_detail::curves_json(opt.history());
+  report["loss_curves"] = detail::curves_json(opt.history());
   json w = json::array();
   for (const auto& x : s.warnings) w.push_back(x);
   report["warnings"] = w;

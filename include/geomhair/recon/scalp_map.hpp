@@ -30,6 +30,7 @@
 #include <geomhair/strands/head_proxy.hpp>
 #include <geomhair/strands/scalp.hpp>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
@@ -71,12 +72,12 @@ struct head_fit_result {
   bool closed_shell = false;     ///< true: the first hits are the inner side of the hair
 };
 
-namespace scalp_detail {
+namespace detail {
 
 // Directions of a Fibonacci sphere.
 inline std::vector<Eigen::Vector3d> fibonacci_directions(int n) {
   std::vector<Eigen::Vector3d> d;
-  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+  const double golden = pi * (3.0 - std::sqrt(5.0));
   for (int i = 0; i < n; ++i) {
     const double y = 1 - 2 * (i + 0.5) / n, r = std::sqrt(std::max(0.0, 1 - y * y)), a = golden * i;
     d.emplace_back(r * std::cos(a), y, r * std::sin(a));
@@ -105,7 +106,7 @@ inline bool fit_ellipsoid(const std::vector<Eigen::Vector3d>& points, const Eige
   return radii.allFinite() && center.allFinite();
 }
 
-}  // namespace scalp_detail
+}  // namespace detail
 
 /// Fits an ellipsoidal head under the hair of a scan (see the file comment): rays from an
 /// estimated head centre over the hair-covered directions (up, back and sides; not the face)
@@ -137,7 +138,7 @@ inline head_fit_result fit_head_proxy(const distance_field& scan, const point_ro
     }
   }
   Eigen::Vector3d radii = Eigen::Vector3d::Constant(radius);
-  const std::vector<Eigen::Vector3d> all = scalp_detail::fibonacci_directions(std::max(64, params.rays));
+  const std::vector<Eigen::Vector3d> all = detail::fibonacci_directions(std::max(64, params.rays));
   std::vector<Eigen::Vector3d> dirs;
   for (const auto& d : all)
     if (d.y() > -0.3 && !(d.z() > 0.55 && d.y() < 0.45)) dirs.push_back(d);  // hair-covered: not the face
@@ -164,7 +165,7 @@ inline head_fit_result fit_head_proxy(const distance_field& scan, const point_ro
     result.hits = hits.size();
     result.closed_share = hits.empty() ? 0.0 : double(twice) / double(hits.size());
     Eigen::Vector3d c, r;
-    if (!scalp_detail::fit_ellipsoid(hits, center, c, r)) break;
+    if (!detail::fit_ellipsoid(hits, center, c, r)) break;
     // Trim the worst fits (rays through gaps, far hair) and fit again.
     std::vector<std::pair<double, std::size_t>> residual;
     for (std::size_t i = 0; i < hits.size(); ++i)
@@ -174,7 +175,7 @@ inline head_fit_result fit_head_proxy(const distance_field& scan, const point_ro
     const std::size_t keep = std::size_t(double(hits.size()) * (1 - params.trim));
     for (std::size_t k = 0; k < keep; ++k) kept.push_back(hits[residual[k].second]);
     const Eigen::Vector3d origin = c;
-    if (scalp_detail::fit_ellipsoid(kept, origin, c, r)) {
+    if (detail::fit_ellipsoid(kept, origin, c, r)) {
       // Heads are not needles: keep the axes within a factor 1.6 of their mean.
       const double mean = r.mean();
       r = r.cwiseMax(Eigen::Vector3d::Constant(mean / 1.6)).cwiseMin(Eigen::Vector3d::Constant(mean * 1.6));

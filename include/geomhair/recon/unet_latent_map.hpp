@@ -17,6 +17,7 @@
 #include <geomhair/nn/tape.hpp>
 #include <geomhair/nn/unet.hpp>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/random.hpp"
 #include "latent_map_model.hpp"
@@ -58,7 +59,7 @@ class unet_latent_map final : public latent_map_model {
         for (int d = 0; d < 2; ++d) e[k++] = float(x[d]);
         for (int f = 0; f < F; ++f)
           for (int d = 0; d < 2; ++d) {
-            const double a = std::ldexp(3.14159265358979323846, f) * x[d];
+            const double a = std::ldexp(pi, f) * x[d];
             e[k++] = float(std::sin(a));
             e[k++] = float(std::cos(a));
           }

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/json.hpp"
 
@@ -91,7 +92,6 @@ inline camera look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
   cam.rotation.row(1) = down.transpose();
   cam.rotation.row(2) = forward.transpose();
   cam.center = eye;
-  const double pi = 3.14159265358979323846;
   cam.fy = 0.5 * height / std::tan(0.5 * vertical_fov_degrees * pi / 180.0);
   cam.fx = cam.fy;
   cam.cx = 0.5 * width;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "camera.hpp"
 
@@ -63,7 +64,6 @@ inline std::vector<camera> view_rig(const Eigen::Vector3d& box_min, const Eigen:
   const Eigen::Vector3d centre = 0.5 * (box_min + box_max);
   double radius = 0.5 * (box_max - box_min).norm();
   if (!(radius > 0)) radius = 1;  // a single point: any distance frames it
-  const double pi = 3.14159265358979323846;
   const double half_v = 0.5 * params.vertical_fov_degrees * pi / 180.0;
   if (!(half_v > 0 && half_v < 0.5 * pi)) throw error("field of view must be in (0, 180) degrees", "view_rig");
   if (params.width <= 0 || params.height <= 0) throw error("image size must be positive", "view_rig");

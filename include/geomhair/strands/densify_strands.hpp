@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../core/random.hpp"
@@ -89,7 +90,7 @@ inline strand_set densify_strands(const strand_set& guides, const densify_option
     const double spacing = near[s].size() > 1 ? (roots[near[s][1]] - roots[s]).norm() : 0.0;
     for (int k = 0; k < options.per_guide; ++k) {
       // Uniform in a disc of radius spread * spacing.
-      const double rad = options.spread * spacing * std::sqrt(r.uniform()), ang = 2 * 3.14159265358979323846 * r.uniform();
+      const double rad = options.spread * spacing * std::sqrt(r.uniform()), ang = 2 * pi * r.uniform();
       const Eigen::Vector3d root = roots[s] + rad * (std::cos(ang) * e1 + std::sin(ang) * e2);
       // Inverse-distance blend of the nearest guides' shapes relative to their roots.
       std::vector<std::pair<double, std::size_t>> d;

@@ -35,7 +35,7 @@ struct hair_file_header {
   std::string info;                 ///< up to 88 bytes of free text
 };
 
-namespace hair_detail {
+namespace detail {
 constexpr std::uint32_t segments_bit = 1, points_bit = 2, thickness_bit = 4, transparency_bit = 8, colors_bit = 16;
 
 inline double checked_float(byte_reader& in, const char* what) {
@@ -45,25 +45,13 @@ inline double checked_float(byte_reader& in, const char* what) {
     throw error(std::string(what) + " is not finite", error::at_offset(in.path(), at));
   return double(v);
 }
-inline void put_u32(std::string& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
-}
-inline void put_u16(std::string& out, std::uint16_t v) {
-  out.push_back(static_cast<char>(v & 0xff));
-  out.push_back(static_cast<char>(v >> 8));
-}
-inline void put_f32(std::string& out, float v) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &v, 4);
-  put_u32(out, bits);
-}
-}  // namespace hair_detail
+}  // namespace detail
 
 /// Parses HAIR bytes; `path` names the source in errors. `header` (optional) receives the
 /// header fields. Absent thickness/transparency/colour arrays leave those attributes empty.
 inline strand_set read_hair_bytes(std::string_view bytes, const std::string& path,
                                   hair_file_header* header = nullptr) {
-  using namespace hair_detail;
+  using namespace detail;
   byte_reader in(bytes, path);
   in.require(128, "the 128-byte HAIR header");
   if (in.read_bytes(4) != std::string_view("HAIR", 4)) in.fail("not a HAIR file (the signature is not \"HAIR\")");
@@ -139,7 +127,7 @@ inline strand_set read_hair(const std::string& path, hair_file_header* header = 
 /// colours when present. Header defaults are cyHairFile's (thickness 1, transparency 0, white),
 /// `info` goes into the 88-byte info field (truncated). Points are stored as float32.
 inline std::string hair_bytes(const strand_set& set, const std::string& info = {}) {
-  using namespace hair_detail;
+  using namespace detail;
   set.validate("write_hair");
   std::uint32_t arrays = segments_bit | points_bit;
   if (set.thickness.size()) arrays |= thickness_bit;

@@ -34,6 +34,7 @@
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
+#include "../core/math.hpp"
 #include "../core/random.hpp"
 #include "head_model.hpp"
 #include "head_proxy.hpp"
@@ -102,9 +103,8 @@ struct hairstyle_options {
   double margin = 0.0015;
 };
 
-namespace hairstyle_detail {
+namespace detail {
 
-constexpr double pi = 3.14159265358979323846;
 
 inline double base_length(const hairstyle_options& o) {
   switch (o.length) {
@@ -127,15 +127,6 @@ inline double style_volume(const hairstyle_options& o) {
 inline hair_parting parting_of(const hairstyle_options& o) {
   if (o.parting != hair_parting::automatic) return o.parting;
   return (o.style == hairstyle::ponytail || o.style == hairstyle::bun) ? hair_parting::none : hair_parting::side;
-}
-inline Eigen::Vector3d random_unit(rng& r) {
-  Eigen::Vector3d v(r.normal(), r.normal(), r.normal());
-  const double n = v.norm();
-  return n > 0 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitX();
-}
-inline Eigen::Vector3d perpendicular(const Eigen::Vector3d& d) {
-  const Eigen::Vector3d a = std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  return (a - a.dot(d) * d).normalized();
 }
 
 /// Everything strands of one hairstyle share.
@@ -233,14 +224,14 @@ inline std::vector<Eigen::Vector3d> grow(const shared& sh, const strand_seed& se
   p.reserve(std::size_t(steps) + 1);
   p.push_back(f.root);
   Eigen::Vector3d d = (0.3 * f.n + flow_field(sh, f.root, head.probe(f.root).normal, fringe)).normalized();
-  Eigen::Vector3d wander = random_unit(r);
+  Eigen::Vector3d wander = random_unit_vector(r);
   const Eigen::Vector3d gravity = -sh.frame.up;
   const double brow_front = 0.3 * sh.frame.radii.z(), brow_height = (0.012 / 0.095) * sh.frame.radii.y();
   double arc = 0;
   for (int k = 0; k < steps; ++k) {
     const Eigen::Vector3d& x = p.back();
     // Slowly varying random direction: a per-strand wander, not white noise.
-    wander = (wander + 0.25 * random_unit(r)).normalized();
+    wander = (wander + 0.25 * random_unit_vector(r)).normalized();
     // Where the head supports it (its surface faces up) and the strand lies on it, the strand
     // is combed along the flow and pressed onto its layer; elsewhere it hangs under gravity.
     const head_probe at = head.probe(x);
@@ -280,7 +271,7 @@ inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& 
   std::vector<Eigen::Vector3d> p{f.root};
   Eigen::Vector3d q = f.root;
   used = 0;
-  const Eigen::Vector3d jitter = 0.002 * sh.options.noise * random_unit(r);
+  const Eigen::Vector3d jitter = 0.002 * sh.options.noise * random_unit_vector(r);
   for (int k = 0; k < 400; ++k) {
     const Eigen::Vector3d to = sh.tie + jitter - q;
     if (to.norm() < sh.tie_radius) break;
@@ -310,7 +301,7 @@ inline void transport(const std::vector<Eigen::Vector3d>& c, const Eigen::Vector
   if (n < 2) return;
   Eigen::Vector3d t = (c[1] - c[0]).normalized();
   Eigen::Vector3d a = start - start.dot(t) * t;
-  a = a.norm() > 1e-9 ? Eigen::Vector3d(a.normalized()) : perpendicular(t);
+  a = a.norm() > 1e-9 ? Eigen::Vector3d(a.normalized()) : any_perpendicular(t);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d ti = i + 1 < n ? Eigen::Vector3d((c[i + 1] - c[i]).normalized()) : t;
     const Eigen::Vector3d axis = t.cross(ti);
@@ -423,7 +414,7 @@ inline Eigen::MatrixXd to_points(const std::vector<Eigen::Vector3d>& fine, int L
   return resample_strands(one, L).points;
 }
 
-}  // namespace hairstyle_detail
+}  // namespace detail
 
 /// Generates a hairstyle growing from `scalp` and colliding with `head` (see the file comment;
 /// head_model.hpp for a user's head and scalp meshes). Lengths of `options` are in the head's
@@ -432,7 +423,7 @@ inline Eigen::MatrixXd to_points(const std::vector<Eigen::Vector3d>& fine, int L
 ///         scalp's texture UVs), in the head's units, up axis 'y' or 'z' after the head frame's
 inline strand_set generate_hairstyle(const head_model& head, const scalp_model& scalp,
                                      const hairstyle_options& options = {}, const progress_callback& progress = {}) {
-  using namespace hairstyle_detail;
+  using namespace detail;
   if (options.strands < 1 || options.strands > 10000000) throw error("strand count must be in [1, 1e7]", "generate_hairstyle");
   if (options.points_per_strand < 2) throw error("points per strand must be >= 2", "generate_hairstyle");
   if (!(options.clump_size > 0) || !(options.clump_strength >= 0 && options.clump_strength <= 1) || !(options.noise >= 0) ||
@@ -560,7 +551,7 @@ inline strand_set generate_hairstyle(const head_model& head, const scalp_model& 
       // Frizz, then the head must stay clear.
       const double frizz = 0.0002 * options.noise;
       for (int k = 1; k < L; ++k) {
-        Eigen::Vector3d q = p.row(k).transpose() + frizz * double(k) / (L - 1) * random_unit(r);
+        Eigen::Vector3d q = p.row(k).transpose() + frizz * double(k) / (L - 1) * random_unit_vector(r);
         q = outside(head, q, options.margin);
         p.row(k) = q.transpose();
       }

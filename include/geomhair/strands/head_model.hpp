@@ -155,7 +155,7 @@ class proxy_head_model : public head_model {
   head_proxy head_;
 };
 
-namespace head_model_detail {
+namespace detail {
 
 inline std::uint64_t edge_key(int a, int b) {
   if (a > b) std::swap(a, b);
@@ -184,7 +184,7 @@ inline Eigen::MatrixXi outward_faces(const Eigen::MatrixXd& V, const Eigen::Matr
   return G;
 }
 
-}  // namespace head_model_detail
+}  // namespace detail
 
 /// The frame of a head given as a mesh: axes from the up axis (`head_frame_axes`), the centre and
 /// half-extents from `scalp_vertices` (the region hair grows on: its box sets the width and
@@ -218,7 +218,7 @@ class mesh_head_model : public head_model {
   /// \param F  #F by 3 triangles (either winding; reoriented outwards)
   /// \param frame  the head's frame (`mesh_head_frame`)
   mesh_head_model(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const head_frame& frame) {
-    using namespace head_model_detail;
+    using namespace detail;
     check_mesh(V, F, "mesh_head_model");
     frame_ = frame;
     std::unordered_map<std::uint64_t, int> uses;
@@ -251,7 +251,7 @@ class mesh_head_model : public head_model {
   }
 
   head_probe probe(const Eigen::Vector3d& p) const override {
-    using namespace head_model_detail;
+    using namespace detail;
     const closest_point_result hit = tree_->closest_point(p);
     head_probe h;
     h.closest = hit.point;
@@ -342,10 +342,10 @@ class mesh_scalp_model : public scalp_model {
   mesh_scalp_model(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
                    const Eigen::Vector3d& center, int table_size = 256)
       : V_(V), UV_(UV), n_(table_size) {
-    head_model_detail::check_mesh(V, F, "mesh_scalp_model");
+    detail::check_mesh(V, F, "mesh_scalp_model");
     if (UV.rows() != V.rows() || UV.cols() != 2 || !UV.allFinite()) throw error("the scalp mesh needs finite UVs per vertex", "mesh_scalp_model");
     if (table_size < 8 || table_size > 4096) throw error("invalid table size", "mesh_scalp_model");
-    F_ = head_model_detail::outward_faces(V, F, false, center);
+    F_ = detail::outward_faces(V, F, false, center);
     const int n = n_;
     cells_.assign(std::size_t(n) * std::size_t(n), {});
     face_density_.assign(std::size_t(F_.rows()), 0.0);

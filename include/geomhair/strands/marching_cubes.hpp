@@ -135,7 +135,7 @@ class sparse_grid {
   std::unordered_map<key, std::unique_ptr<float[]>> blocks_;
 };
 
-namespace mc_detail {
+namespace detail {
 // Corner c of a cube is (c & 1, (c >> 1) & 1, (c >> 2) & 1).
 // Faces: corners counter-clockwise seen from outside the cube.
 constexpr int face_corners[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
@@ -145,7 +145,7 @@ inline std::uint64_t edge_key(std::int64_t i, std::int64_t j, std::int64_t k, in
   const auto b = [](std::int64_t v) { return std::uint64_t(v + (1 << 19)) & 0xfffff; };
   return (b(k) << 42) | (b(j) << 22) | (b(i) << 2) | std::uint64_t(axis);
 }
-}  // namespace mc_detail
+}  // namespace detail
 
 /// Options of `marching_cubes`.
 struct marching_cubes_options {
@@ -161,7 +161,7 @@ struct marching_cubes_options {
 /// \param F     #F by 3 output triangles, counter-clockwise seen from outside (f < iso)
 inline void marching_cubes(const sparse_grid& grid, const marching_cubes_options& options, Eigen::MatrixXd& V,
                            Eigen::MatrixXi& F) {
-  using namespace mc_detail;
+  using namespace detail;
   const double iso = options.iso;
   const double eps = std::clamp(options.min_edge_fraction, 0.0, 0.49);
   // Blocks to visit: the allocated ones and their neighbours, since a cell whose lowest corner

@@ -40,7 +40,7 @@ struct npy_array {
   }
 };
 
-namespace npy_detail {
+namespace detail {
 inline std::size_t item_size(const std::string& descr) {
   if (descr.size() < 3) return 0;
   const std::string t = descr.substr(1);
@@ -98,14 +98,7 @@ inline std::uint32_t crc32(std::string_view bytes, std::uint32_t crc = 0) {
   for (unsigned char b : bytes) crc = table[(crc ^ b) & 0xff] ^ (crc >> 8);
   return ~crc;
 }
-inline void put_u16(std::string& out, std::uint32_t v) {
-  out.push_back(static_cast<char>(v & 0xff));
-  out.push_back(static_cast<char>((v >> 8) & 0xff));
-}
-inline void put_u32(std::string& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
-}
-}  // namespace npy_detail
+}  // namespace detail
 
 /// Parses `.npy` bytes; the returned `data` views into `bytes` (keep them alive).
 inline npy_array parse_npy(std::string_view bytes, const std::string& path) {
@@ -124,11 +117,11 @@ inline npy_array parse_npy(std::string_view bytes, const std::string& path) {
   }
   const std::string_view header = in.read_bytes(std::size_t(header_len));
   npy_array a;
-  a.descr = std::string(npy_detail::dict_value(header, "descr", path));
-  const std::string_view fortran = npy_detail::dict_value(header, "fortran_order", path);
+  a.descr = std::string(detail::dict_value(header, "descr", path));
+  const std::string_view fortran = detail::dict_value(header, "fortran_order", path);
   if (fortran == "True") a.fortran_order = true;
   else if (fortran != "False") throw error("bad fortran_order in the .npy header", path);
-  std::string_view shape = npy_detail::dict_value(header, "shape", path);
+  std::string_view shape = detail::dict_value(header, "shape", path);
   if (shape.size() < 2 || shape.front() != '(') throw error("bad shape in the .npy header", path);
   shape = shape.substr(1, shape.size() - 2);
   text_cursor cur(shape, path);
@@ -140,7 +133,7 @@ inline npy_array parse_npy(std::string_view bytes, const std::string& path) {
     text_cursor one(t, path);
     a.shape.push_back(std::uint64_t(one.integer("a dimension", 0, (1LL << 62))));
   }
-  const std::size_t item = npy_detail::item_size(a.descr);
+  const std::size_t item = detail::item_size(a.descr);
   if (item == 0) throw error("unsupported .npy dtype '" + a.descr + "'", path);
   std::uint64_t n = 1;
   for (auto d : a.shape) {
@@ -155,7 +148,7 @@ inline npy_array parse_npy(std::string_view bytes, const std::string& path) {
 
 /// Element `i` (in storage order) of a numeric array as a double.
 inline double npy_value(const npy_array& a, std::uint64_t i) {
-  const std::size_t item = npy_detail::item_size(a.descr);
+  const std::size_t item = detail::item_size(a.descr);
   const bool swap = (a.descr[0] == '>') == host_is_little_endian() && item > 1;
   unsigned char b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   std::memcpy(b, a.data.data() + std::size_t(i) * item, item);
@@ -190,7 +183,7 @@ inline std::string npy_bytes(const std::vector<std::uint64_t>& shape, const std:
   header += '\n';
   if (header.size() > 0xffff) throw error("npy header too long");
   std::string out("\x93NUMPY\x01\x00", 8);
-  npy_detail::put_u16(out, std::uint32_t(header.size()));
+  detail::put_u16(out, std::uint16_t(header.size()));
   out += header;
   out.append(raw.data(), raw.size());
   return out;
@@ -209,7 +202,7 @@ inline std::string float32_bytes(const float* values, std::size_t count) {
 
 /// Bytes of an uncompressed `.npz` archive holding `members` (name without ".npy", npy bytes).
 inline std::string npz_bytes(const std::vector<std::pair<std::string, std::string>>& members) {
-  using namespace npy_detail;
+  using namespace detail;
   std::string out, directory;
   for (const auto& [stem, data] : members) {
     const std::string name = stem + ".npy";
@@ -284,7 +277,7 @@ inline strand_set read_npy_strands_bytes(std::string_view bytes, const std::stri
     throw error("strands must be an N x L x 3 array (or N*L x 3 with a points-per-strand count)", path);
   }
   if (length > 0x7fffffff || strands > 0x7fffffff) throw error("too many strands or points per strand", path);
-  const std::size_t item = npy_detail::item_size(a.descr);
+  const std::size_t item = detail::item_size(a.descr);
   // Strands of no points would make the strand count unbounded by the data (found by the
   // fuzzer: a shape of (944444444, 0, 3) asked for 3.8 GB of counts).
   if (length == 0 && strands > 0) throw error("strands of 0 points (shape " + std::to_string(strands) + " x 0 x 3)", path);

@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "head_proxy.hpp"
 #include "strand_frames.hpp"
@@ -88,7 +89,7 @@ class ellipsoid_scalp {
   }
 
  private:
-  static double radians(double d) { return d * 3.14159265358979323846 / 180.0; }
+  static double radians(double d) { return d * pi / 180.0; }
   Eigen::Vector3d base_point(double a, double b) const {
     return head_.center + head_.radii.cwiseProduct(base_direction(a, b));
   }

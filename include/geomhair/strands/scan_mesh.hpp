@@ -33,6 +33,7 @@
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
 #include "../core/random.hpp"
+#include "../core/union_find.hpp"
 #include "../mesh/aabb_tree.hpp"
 #include "head_proxy.hpp"
 #include "marching_cubes.hpp"
@@ -139,7 +140,7 @@ inline scan_head mesh_scan_head(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
   return h;
 }
 
-namespace scan_detail {
+namespace detail {
 
 inline std::uint64_t hash3(std::int64_t i, std::int64_t j, std::int64_t k, std::uint64_t seed) {
   std::uint64_t s = seed ^ (std::uint64_t(i) * 0x9e3779b97f4a7c15ULL) ^ (std::uint64_t(j) * 0xc2b2ae3d27d4eb4fULL) ^
@@ -162,19 +163,6 @@ inline double value_noise(const Eigen::Vector3d& p, double wavelength, std::uint
   return v;
 }
 
-struct union_find {
-  std::vector<int> parent;
-  explicit union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
-    return x;
-  }
-  void join(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
-  }
-};
 
 // Keeps the faces with keep[f], then drops unreferenced vertices.
 inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<char>& keep) {
@@ -210,14 +198,14 @@ inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
       const auto& fs = faces_of[v];
       if (fs.size() < 2) continue;
       // Fans: faces around v joined when they share an edge through v.
-      union_find uf(fs.size());
+      union_find<int> uf(fs.size());
       for (std::size_t a = 0; a < fs.size(); ++a)
         for (std::size_t b = a + 1; b < fs.size(); ++b) {
           int shared = 0;
           for (int x = 0; x < 3; ++x)
             for (int y = 0; y < 3; ++y)
               if (F(fs[a], x) == F(fs[b], y) && std::size_t(F(fs[a], x)) != v) ++shared;
-          if (shared) uf.join(int(a), int(b));
+          if (shared) uf.unite(int(a), int(b));
         }
       std::vector<int> size(fs.size(), 0);
       for (std::size_t a = 0; a < fs.size(); ++a) ++size[std::size_t(uf.find(int(a)))];
@@ -233,14 +221,14 @@ inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
   }
 }
 
-}  // namespace scan_detail
+}  // namespace detail
 
 /// A scan-like mesh of `strands` (see the file comment), joined with `head` when it is not null.
 /// \param V  #V by 3 output vertices
 /// \param F  #F by 3 output triangles, counter-clockwise seen from outside
 inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_head* head, const scan_mesh_options& options,
                                        Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
-  using namespace scan_detail;
+  using namespace detail;
   strands.validate("make_scan_mesh");
   if (strands.num_points() == 0) throw error("no strand points", "make_scan_mesh");
   if (!(options.voxel >= 0) || !(options.strand_radius >= 0) || !(options.iso_fraction > 0) || !(options.noise >= 0) ||
@@ -438,10 +426,10 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
 
   // 5. Components: drop the inward-facing surfaces of cavities (negative enclosed volume).
   {
-    union_find uf(std::size_t(V.rows()));
+    union_find<int> uf(std::size_t(V.rows()));
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      uf.join(F(f, 0), F(f, 1));
-      uf.join(F(f, 0), F(f, 2));
+      uf.unite(F(f, 0), F(f, 1));
+      uf.unite(F(f, 0), F(f, 2));
     }
     std::unordered_map<int, double> volume;
     for (Eigen::Index f = 0; f < F.rows(); ++f) {

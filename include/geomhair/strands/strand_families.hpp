@@ -38,6 +38,7 @@
 
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
+#include "../core/math.hpp"
 #include "../core/random.hpp"
 
 namespace geomhair {
@@ -65,24 +66,14 @@ inline std::vector<strand_family> all_strand_families() {
   return v;
 }
 
-namespace family_detail {
+namespace detail {
 
-constexpr double pi = 3.14159265358979323846;
 
 inline double log_uniform(rng& g, double lo, double hi) { return std::exp(g.uniform(std::log(lo), std::log(hi))); }
 inline double smoothstep(double a, double b, double x) {
   if (b <= a) return x >= a ? 1.0 : 0.0;
   const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
   return t * t * (3 - 2 * t);
-}
-inline Eigen::Vector3d random_unit(rng& g) {
-  Eigen::Vector3d v(g.normal(), g.normal(), g.normal());
-  const double n = v.norm();
-  return n > 1e-12 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitZ();
-}
-inline Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& t) {
-  const Eigen::Vector3d a = std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  return (a - a.dot(t) * t).normalized();
 }
 
 /// Resamples the polyline P (rows) to L points evenly spaced by arc length and scales it to
@@ -105,11 +96,11 @@ inline void resample_scaled(const std::vector<Eigen::Vector3d>& P, int L, double
   }
 }
 
-}  // namespace family_detail
+}  // namespace detail
 
 /// One strand of family `f` drawn with g; writes 3L floats (metres, root frame) to out.
 inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
-  using namespace family_detail;
+  using namespace detail;
   if (L < 2) throw error("strands need at least 2 points", "generate_family_strand");
   const int M = 8 * L;  // fine samples of the curve before resampling
   // Family details first: helices bound the length (see the file comment).
@@ -158,7 +149,7 @@ inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
   const double gravity = g.uniform() < 0.15 ? 0.0 : g.uniform(0.2, 1.0);
   const double stiff = log_uniform(g, 0.01, 0.3);
   // Slow bend: a direction perturbation of two low frequencies.
-  const Eigen::Vector3d bend_a = random_unit(g), bend_b = random_unit(g);
+  const Eigen::Vector3d bend_a = random_unit_vector(g), bend_b = random_unit_vector(g);
   const double bend_amp = g.uniform(0, 0.6), bend_fa = g.uniform(0.3, 2.0), bend_fb = g.uniform(0.3, 2.0);
   const double bend_pa = g.uniform(0, 2 * pi), bend_pb = g.uniform(0, 2 * pi);
   // Ponytail: towards a gather point, then down.
@@ -171,7 +162,7 @@ inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
   }
   // Clumping: a sideways pull of the tip.
   Eigen::Vector3d clump = Eigen::Vector3d::Zero();
-  if (f == strand_family::clumped) clump = random_unit(g) * g.uniform(0.005, 0.04);
+  if (f == strand_family::clumped) clump = random_unit_vector(g) * g.uniform(0.005, 0.04);
   // Detail phases and ramps.
   const double phase = g.uniform(0, 2 * pi);
   const double handed = g.uniform() < 0.5 ? -1.0 : 1.0;
@@ -245,7 +236,7 @@ inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
     }
     P[std::size_t(i)] = p;
   }
-  family_detail::resample_scaled(P, L, length, out);
+  detail::resample_scaled(P, L, length, out);
 }
 
 /// The family of training strand `index` (uniform over the families).

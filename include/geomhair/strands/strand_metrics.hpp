@@ -36,6 +36,7 @@
 #include <Eigen/Core>
 #include <nanoflann.hpp>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/json.hpp"
 #include "../core/parallel.hpp"
@@ -124,7 +125,7 @@ struct strand_metrics {
   }
 };
 
-namespace metrics_detail {
+namespace detail {
 
 /// Oriented segment starts of a strand set, float32, contiguous.
 struct oriented_cloud {
@@ -590,7 +591,7 @@ inline void stray_figures(const strand_set& predicted, const strand_set& ground_
   stray_roots = c.with_root ? double(c.roots) / double(c.with_root) : 0.0;
 }
 
-}  // namespace metrics_detail
+}  // namespace detail
 
 /// Evaluates predicted strands against ground-truth strands (see the file comment).
 /// \param predicted     strands to judge
@@ -599,7 +600,7 @@ inline void stray_figures(const strand_set& predicted, const strand_set& ground_
 inline strand_metrics evaluate_strands(const strand_set& predicted, const strand_set& ground_truth,
                                        const strand_metrics_options& options = {},
                                        const progress_callback& progress = {}) {
-  using namespace metrics_detail;
+  using namespace detail;
   stopwatch clock;
   if (options.thresholds.empty() || options.thresholds.size() > 32)
     throw error("between 1 and 32 thresholds are needed", "evaluate_strands");
@@ -615,7 +616,7 @@ inline strand_metrics evaluate_strands(const strand_set& predicted, const strand
       throw error("a threshold needs a positive distance and an angle in [0, 180] degrees", "evaluate_strands");
     const double r = th.mm / options.mm_per_unit;
     t.radius2.push_back(float(r * r));
-    t.cosine.push_back(float(std::cos(th.degrees * 3.14159265358979323846 / 180.0)));
+    t.cosine.push_back(float(std::cos(th.degrees * pi / 180.0)));
     t.max_radius2 = std::max(t.max_radius2, t.radius2.back());
   }
   oriented_cloud pred, gt;

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../render/camera.hpp"
@@ -67,7 +68,7 @@ inline camera preview_camera(const std::string& view, const Eigen::Vector3d& lo,
   double radius = 0.5 * (hi - lo).norm();
   if (!(radius > 0)) radius = 1;
   const double fov = 30;
-  const double distance = 1.02 * radius / std::sin(0.5 * fov * 3.14159265358979323846 / 180.0);
+  const double distance = 1.02 * radius / std::sin(0.5 * fov * pi / 180.0);
   return look_at(centre + distance * dir, centre, cam_up, fov, size, size);
 }
 

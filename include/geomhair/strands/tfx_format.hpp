@@ -48,7 +48,7 @@ struct tfx_asset {
   std::vector<float> vertex_color;      ///< 4 × vertices (RGBA), or empty
 };
 
-namespace tfx_detail {
+namespace detail {
 constexpr std::size_t v4_header_bytes = 160, v3_header_bytes = 296;
 constexpr std::uint32_t max_points_per_strand = 4096;
 
@@ -61,11 +61,11 @@ inline void read_floats(byte_reader& in, std::size_t offset, std::size_t count, 
     if (!std::isfinite(out[i]))
       throw error(std::string("a value of the ") + what + " is not finite", error::at_offset(in.path(), offset + 4 * i));
 }
-}  // namespace tfx_detail
+}  // namespace detail
 
 /// Parses .tfx bytes (TressFX 4 or 3); throws `error` naming `path` and the byte offset.
 inline tfx_asset read_tfx_asset_bytes(std::string_view bytes, const std::string& path) {
-  using namespace tfx_detail;
+  using namespace detail;
   byte_reader in(bytes, path);
   tfx_asset a;
   in.require(12, "the .tfx header");
@@ -114,7 +114,7 @@ inline tfx_asset read_tfx_asset_bytes(std::string_view bytes, const std::string&
       if (a0 < b1 && b0 < a1)
         throw error(std::string("the ") + what[k] + " overlap the " + what[j], error::at_offset(path, 12 + 4 * std::size_t(k)));
     }
-    tfx_detail::read_floats(in, offsets[k], std::size_t(floats[k]), *arrays[k], what[k]);
+    detail::read_floats(in, offsets[k], std::size_t(floats[k]), *arrays[k], what[k]);
   }
   return a;
 }
@@ -129,7 +129,7 @@ inline std::string tfx_asset_bytes(const tfx_asset& a) {
   const std::vector<float>* arrays[5] = {&a.positions, &a.strand_uv, &a.vertex_uv, &a.strand_thickness, &a.vertex_color};
   const std::uint64_t expected[5] = {4 * vertices, 2ull * a.strands, 2 * vertices, a.strands, 4 * vertices};
   const char* what[5] = {"positions", "strand UVs", "vertex UVs", "strand thicknesses", "vertex colours"};
-  std::uint64_t total = tfx_detail::v4_header_bytes;
+  std::uint64_t total = detail::v4_header_bytes;
   for (int k = 0; k < 5; ++k) {
     if (k > 0 && arrays[k]->empty()) continue;
     if (arrays[k]->size() != expected[k])
@@ -152,7 +152,7 @@ inline std::string tfx_asset_bytes(const tfx_asset& a) {
   put_f32(4.0f);
   put_u32(a.strands);
   put_u32(a.points_per_strand);
-  std::uint64_t at = tfx_detail::v4_header_bytes;
+  std::uint64_t at = detail::v4_header_bytes;
   for (int k = 0; k < 5; ++k) {
     if (k > 0 && arrays[k]->empty()) {
       put_u32(0);
@@ -161,7 +161,7 @@ inline std::string tfx_asset_bytes(const tfx_asset& a) {
     put_u32(std::uint32_t(at));
     at += 4 * arrays[k]->size();
   }
-  while (out.size() < tfx_detail::v4_header_bytes) put_u32(0);
+  while (out.size() < detail::v4_header_bytes) put_u32(0);
   for (const auto* array : arrays)
     for (float f : *array) put_f32(f);
   return out;

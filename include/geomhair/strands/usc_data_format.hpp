@@ -21,7 +21,7 @@
 
 namespace geomhair {
 
-namespace usc_detail {
+namespace detail {
 inline strand_set read_counted_strands(std::string_view bytes, const std::string& path, int floats_per_point) {
   byte_reader in(bytes, path);
   const std::size_t header_at = in.offset();
@@ -91,17 +91,17 @@ inline std::string counted_strand_bytes(const strand_set& set, int floats_per_po
   }
   return out;
 }
-}  // namespace usc_detail
+}  // namespace detail
 
 /// Parses USC-HairSalon `.data` bytes (see the file comment).
 inline strand_set read_usc_data_bytes(std::string_view bytes, const std::string& path) {
-  return usc_detail::read_counted_strands(bytes, path, 3);
+  return detail::read_counted_strands(bytes, path, 3);
 }
 /// Reads a USC-HairSalon `.data` file; throws `error` naming the file and byte offset.
 inline strand_set read_usc_data(const std::string& path) { return read_usc_data_bytes(read_file(path), path); }
 /// USC-HairSalon `.data` bytes of `set` (points as float32).
 inline std::string usc_data_bytes(const strand_set& set) {
-  return usc_detail::counted_strand_bytes(set, 3, "write_usc_data");
+  return detail::counted_strand_bytes(set, 3, "write_usc_data");
 }
 /// Writes `set` as a USC-HairSalon `.data` file (atomically).
 inline void write_usc_data(const std::string& path, const strand_set& set) {
@@ -110,13 +110,13 @@ inline void write_usc_data(const std::string& path, const strand_set& set) {
 
 /// Parses CT2Hair `.bin` bytes (see the file comment); the four extra values are ignored.
 inline strand_set read_ct2hair_bytes(std::string_view bytes, const std::string& path) {
-  return usc_detail::read_counted_strands(bytes, path, 7);
+  return detail::read_counted_strands(bytes, path, 7);
 }
 /// Reads a CT2Hair `.bin` file; throws `error` naming the file and byte offset.
 inline strand_set read_ct2hair(const std::string& path) { return read_ct2hair_bytes(read_file(path), path); }
 /// CT2Hair `.bin` bytes of `set` (extra values zero).
 inline std::string ct2hair_bytes(const strand_set& set) {
-  return usc_detail::counted_strand_bytes(set, 7, "write_ct2hair");
+  return detail::counted_strand_bytes(set, 7, "write_ct2hair");
 }
 /// Writes `set` as a CT2Hair `.bin` file (atomically).
 inline void write_ct2hair(const std::string& path, const strand_set& set) {

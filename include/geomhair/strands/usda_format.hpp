@@ -30,7 +30,7 @@
 
 namespace geomhair {
 
-namespace usda_detail {
+namespace detail {
 
 struct token {
   enum kind_t { end, word, string, number, punct } kind = end;
@@ -318,11 +318,11 @@ inline void prim_body(lexer& lex, bool is_curves, std::vector<curves>& found, st
 
 inline void put_float(std::string& out, double v) { append_number(out, float(v)); }
 
-}  // namespace usda_detail
+}  // namespace detail
 
 /// Parses `.usda` text (see the file comment); `path` names it in errors.
 inline strand_set read_usda_strands_text(std::string_view text, const std::string& path) {
-  using namespace usda_detail;
+  using namespace detail;
   if (text.substr(0, 5) != "#usda") throw error("not a text USD layer (no \"#usda\" header)", error::at_line(path, 1));
   lexer lex(text, path);
   strand_set set;
@@ -426,7 +426,7 @@ inline double usda_default_width(const strand_set& set) {
 
 /// `.usda` text of `set` (see the file comment).
 inline std::string usda_strands_text(const strand_set& set) {
-  using namespace usda_detail;
+  using namespace detail;
   set.validate("write_usda_strands");
   for (std::size_t s = 0; s < set.counts.size(); ++s)
     if (set.counts[s] < 2)
