@@ -105,6 +105,12 @@ if(Python3_Interpreter_FOUND AND GEOMHAIR_CHECK_SINGLE_INCLUDE)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
 
+# The areas depend downwards only, as docs/architecture.md's table says.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME compile/layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/.ci/check_layers.py
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
+
 # find_package(geomhair) from an installed copy, in a project outside this tree.
 if(NOT GEOMHAIR_SANITIZE)
   add_test(NAME package/find_package_consumer

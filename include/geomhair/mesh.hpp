@@ -6,6 +6,7 @@
 
 #include "mesh/halfedge_mesh_concept.hpp"
 #include "mesh/polygons.hpp"
+#include "mesh/repair_triangle_soup.hpp"
 #include "mesh/halfedge_mesh.hpp"
 #include "mesh/primitives.hpp"
 #include "mesh/mesh_arrays.hpp"
@@ -16,7 +17,6 @@
 #include "mesh/off.hpp"
 #include "mesh/mhclo.hpp"
 #include "mesh/read_mesh.hpp"
-#include "mesh/mesh_data.hpp"
 #include "mesh/bounding_box.hpp"
 #include "mesh/face_areas.hpp"
 #include "mesh/vertex_normals.hpp"

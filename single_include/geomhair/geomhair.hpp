@@ -2057,12 +2057,10 @@ inline void triangulate_polygons(const Eigen::MatrixXd& V, const polygon_list& P
 
 }  // namespace geomhair
 // ---- end geomhair/mesh/polygons.hpp
-// ---- begin geomhair/mesh/halfedge_mesh.hpp
-/// \file halfedge_mesh.hpp
-/// `geomhair::HalfedgeMesh`: the built-in model of the half-edge mesh concept, built from
-/// vertex and face arrays that may come from a messy scan.
-///
-/// Construction repairs what would otherwise break half-edge connectivity, in this order:
+// ---- begin geomhair/mesh/repair_triangle_soup.hpp
+/// \file repair_triangle_soup.hpp
+/// Repairs vertex and face arrays that may come from a messy scan into a valid, possibly open,
+/// oriented 2-manifold triangle mesh (CGAL's `repair_polygon_soup` is the model), in this order:
 ///  1. polygons are triangulated (ear clipping in the polygon's plane);
 ///  2. optionally, vertices closer than `weld_tolerance` are merged;
 ///  3. degenerate faces (a repeated corner) and, by default, faces of zero area are dropped;
@@ -2071,16 +2069,11 @@ inline void triangulate_polygons(const Eigen::MatrixXd& V, const polygon_list& P
 ///     at most one consistently oriented pair of faces glued and is cut open for the others;
 ///  6. a vertex whose faces form several fans (a "bow tie") is split into one vertex per fan;
 ///  7. vertices used by no face are dropped.
-/// The result is a valid, possibly open, oriented 2-manifold triangle mesh; `repairs()` counts
-/// every change, and `vertex_origin()` / `face_origin()` map the result back to the input.
+/// The result holds clean arrays, the summary of every change and maps back to the input; a
+/// `HalfedgeMesh` is built from it (and its constructors from raw arrays repair first).
 ///
-/// Layout (fast and compact for triangle meshes): the halfedges of face f are 3f, 3f+1, 3f+2
-/// (halfedge 3f+k runs from corner k to corner k+1 of F.row(f)), so `next`, `prev` and `face` are
-/// arithmetic; border halfedges follow from index 3·#F on. Every edge matching step sorts with
-/// buckets keyed by vertex index (linear time), never with a tree or hash map.
-///
-/// Thread safety: a constructed mesh is immutable; every member is const and may be called from
-/// many threads at once.
+/// Every edge matching step sorts with buckets keyed by vertex index (linear time), never with a
+/// tree or hash map.
 
 #include <algorithm>
 #include <cmath>
@@ -2092,7 +2085,6 @@ inline void triangulate_polygons(const Eigen::MatrixXd& V, const polygon_list& P
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/Geometry>
 
 // ---- begin geomhair/mesh/detail/huge_pages.hpp
 /// \file huge_pages.hpp
@@ -2198,9 +2190,9 @@ inline std::vector<char> read_file_buffer(const std::string& path) {
 
 namespace geomhair {
 
-/// Options of `HalfedgeMesh` construction. The defaults suit real scans: nothing is welded
-/// (welding changes topology, so it is asked for explicitly), everything else is repaired.
-struct halfedge_mesh_options {
+/// Options of the repair. The defaults suit real scans: nothing is welded (welding changes
+/// topology, so it is asked for explicitly), everything else is repaired.
+struct mesh_repair_options {
   /// Merge vertices within `weld_tolerance` (absolute distance; 0 merges exact duplicates).
   bool weld_vertices = false;
   double weld_tolerance = 0.0;
@@ -2209,8 +2201,8 @@ struct halfedge_mesh_options {
   double min_face_area = 0.0;
 };
 
-/// What the construction of a `HalfedgeMesh` changed. Zero everywhere means the input was a
-/// clean oriented manifold triangle mesh without unused vertices.
+/// What the repair changed. Zero everywhere means the input was a clean oriented manifold
+/// triangle mesh without unused vertices.
 struct mesh_repair_summary {
   std::size_t input_vertices = 0;
   std::size_t input_faces = 0;              ///< input faces (polygons count once)
@@ -2254,6 +2246,544 @@ struct mesh_repair_summary {
   }
 };
 
+/// The options name of `HalfedgeMesh`'s constructors.
+using halfedge_mesh_options = mesh_repair_options;
+
+namespace detail {
+/// The interior half-edge connectivity of repaired triangles: halfedge 3f+k runs from corner k to
+/// corner k+1 of F.row(f); `to_vertex` its target, `opposite` its twin or -1 on a border.
+struct triangle_halfedges {
+  std::vector<int> to_vertex;
+  std::vector<int> opposite;
+};
+}  // namespace detail
+
+/// Clean triangle arrays and what the repair did to get them.
+struct repaired_mesh {
+  Eigen::MatrixXd V;                ///< #V by 3 positions
+  Eigen::MatrixXi F;                ///< #F by 3 triangles, counter-clockwise
+  std::vector<int> vertex_origin;   ///< #V: the input vertex each vertex came from (split copies share it)
+  std::vector<int> face_origin;     ///< #F: the input face (polygon) each triangle came from
+  mesh_repair_summary repairs;      ///< every change
+  /// The connectivity the repair found, which `HalfedgeMesh` reuses when it still matches F
+  /// (when it does not, e.g. after F was edited, the mesh matches the edges again).
+  detail::triangle_halfedges halfedges;
+};
+
+namespace detail {
+
+inline std::size_t nxt(std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
+inline std::size_t prv(std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
+
+inline void check_positions(const Eigen::MatrixXd& V) {
+  if (V.cols() != 3 && V.rows() > 0)
+    throw error("vertex positions need 3 columns, got " + std::to_string(V.cols()), "mesh repair");
+  if (V.rows() >= std::numeric_limits<int>::max() / 2) throw error("too many vertices", "mesh repair");
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    if (!std::isfinite(V(i, 0)) || !std::isfinite(V(i, 1)) || !std::isfinite(V(i, 2)))
+      throw error("vertex " + std::to_string(i) + " has a non-finite coordinate", "mesh repair");
+}
+
+// Maps every vertex to a representative: the lowest-index earlier representative within
+// `tolerance` (exact equality when tolerance is 0). Returns the number of merged vertices.
+inline std::size_t weld(const Eigen::MatrixXd& V, double tolerance, std::vector<int>& representative) {
+  const std::size_t n = static_cast<std::size_t>(V.rows());
+  representative.resize(n);
+  for (std::size_t i = 0; i < n; ++i) representative[i] = static_cast<int>(i);
+  if (n == 0) return 0;
+  const double cell = tolerance > 0 ? tolerance : 1.0;
+  struct keyed {
+    std::int64_t x, y, z;
+    int vertex;
+  };
+  auto key_of = [&](std::size_t i) {
+    if (tolerance > 0)
+      return keyed{static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 0) / cell)),
+                   static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 1) / cell)),
+                   static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 2) / cell)), static_cast<int>(i)};
+    return keyed{0, 0, 0, static_cast<int>(i)};
+  };
+  auto less_cell = [](const keyed& a, const keyed& b) {
+    if (a.x != b.x) return a.x < b.x;
+    if (a.y != b.y) return a.y < b.y;
+    return a.z < b.z;
+  };
+  std::size_t merged = 0;
+  if (!(tolerance > 0)) {
+    // Exact duplicates: sort by position, each run maps to its lowest index.
+    std::vector<int> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      for (int c = 0; c < 3; ++c)
+        if (V(a, c) != V(b, c)) return V(a, c) < V(b, c);
+      return a < b;
+    });
+    for (std::size_t i = 1; i < n; ++i) {
+      const int a = order[i - 1], b = order[i];
+      if (V(a, 0) == V(b, 0) && V(a, 1) == V(b, 1) && V(a, 2) == V(b, 2)) {
+        representative[static_cast<std::size_t>(b)] = representative[static_cast<std::size_t>(a)];
+        ++merged;
+      }
+    }
+    return merged;
+  }
+  if (!std::isfinite(1.0 / cell) || V.cwiseAbs().maxCoeff() / cell > 1e15)
+    throw error("weld tolerance " + std::to_string(tolerance) + " is too small for these coordinates", "mesh repair");
+  std::vector<keyed> cells(n);
+  for (std::size_t i = 0; i < n; ++i) cells[i] = key_of(i);
+  std::sort(cells.begin(), cells.end(), [&](const keyed& a, const keyed& b) {
+    if (less_cell(a, b)) return true;
+    if (less_cell(b, a)) return false;
+    return a.vertex < b.vertex;
+  });
+  const double t2 = tolerance * tolerance;
+  for (std::size_t i = 0; i < n; ++i) {
+    const keyed k = key_of(i);
+    int best = static_cast<int>(i);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const keyed probe{k.x + dx, k.y + dy, k.z + dz, -1};
+          auto it = std::lower_bound(cells.begin(), cells.end(), probe, less_cell);
+          for (; it != cells.end() && !less_cell(probe, *it); ++it) {
+            const int j = it->vertex;
+            if (j >= best) break;  // sorted by index within a cell
+            if (representative[static_cast<std::size_t>(j)] != j) continue;
+            if ((V.row(j) - V.row(Eigen::Index(i))).squaredNorm() <= t2) best = j;
+          }
+        }
+    if (best != static_cast<int>(i)) {
+      representative[i] = best;
+      ++merged;
+    }
+  }
+  return merged;
+}
+
+// Small runs are insertion-sorted (they have a handful of items on real meshes), large ones
+// (a vertex of huge valence) use std::sort, so no input is quadratic.
+template <class T, class Less>
+void sort_run(T* first, T* last, Less less) {
+  if (last - first > 32) {
+    std::sort(first, last, less);
+    return;
+  }
+  for (T* i = first + 1; i < last; ++i) {
+    T x = *i;
+    T* j = i;
+    for (; j > first && less(x, *(j - 1)); --j) *j = *(j - 1);
+    *j = x;
+  }
+}
+
+// Buckets items by a key in [0, nv) with a counting sort, stable in item order: afterwards
+// bucket v holds items[start(v) .. offsets[v]) with start(v) = v ? offsets[v-1] : 0.
+template <class Item, class Key, class Make>
+void bucket(std::size_t nv, std::size_t count, Key key, Make make, std::vector<int>& offsets,
+                   std::vector<Item>& items) {
+  offsets.assign(nv + 1, 0);
+  for (std::size_t i = 0; i < count; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
+  for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+  items.resize(count);
+  for (std::size_t i = 0; i < count; ++i) items[static_cast<std::size_t>(offsets[static_cast<std::size_t>(key(i))]++)] = make(i);
+}
+
+// Drops faces with the same three vertices as an earlier face; true when any was dropped.
+inline bool drop_duplicate_faces(std::size_t nv, std::vector<int>& to_vertex, std::vector<int>& origin,
+                                 mesh_repair_summary& repairs) {
+  const std::size_t nf = origin.size();
+  if (nf < 2) return false;
+  struct sorted_face {
+    int b, c, face;  // the two larger vertices; the smallest is the bucket
+  };
+  auto sorted = [&](std::size_t f, int& x, int& y, int& z) {
+    x = to_vertex[3 * f];
+    y = to_vertex[3 * f + 1];
+    z = to_vertex[3 * f + 2];
+    if (x > y) std::swap(x, y);
+    if (y > z) std::swap(y, z);
+    if (x > y) std::swap(x, y);
+  };
+  std::vector<int> offsets;
+  std::vector<sorted_face> items;
+  bucket(
+      nv, nf,
+      [&](std::size_t f) {
+        int x, y, z;
+        sorted(f, x, y, z);
+        return x;
+      },
+      [&](std::size_t f) {
+        int x, y, z;
+        sorted(f, x, y, z);
+        return sorted_face{y, z, static_cast<int>(f)};
+      },
+      offsets, items);
+  std::vector<unsigned char> drop(nf, 0);
+  std::size_t dropped = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    const int lo = v ? offsets[v - 1] : 0, hi = offsets[v];
+    if (hi - lo < 2) continue;
+    sorted_face* run = items.data() + lo;
+    sort_run(run, run + (hi - lo), [](const sorted_face& p, const sorted_face& q) {
+      if (p.b != q.b) return p.b < q.b;
+      if (p.c != q.c) return p.c < q.c;
+      return p.face < q.face;
+    });
+    for (int i = 1; i < hi - lo; ++i)
+      if (run[i].b == run[i - 1].b && run[i].c == run[i - 1].c) {
+        drop[static_cast<std::size_t>(run[i].face)] = 1;
+        ++dropped;
+      }
+  }
+  if (dropped == 0) return false;
+  repairs.duplicate_faces += dropped;
+  std::size_t out = 0;
+  for (std::size_t f = 0; f < nf; ++f) {
+    if (drop[f]) continue;
+    for (int k = 0; k < 3; ++k) to_vertex[3 * out + std::size_t(k)] = to_vertex[3 * f + std::size_t(k)];
+    origin[out++] = origin[f];
+  }
+  to_vertex.resize(3 * out);
+  origin.resize(out);
+  return true;
+}
+
+struct edge_entry {
+  int other;  // the larger endpoint
+  int h;
+};
+
+// Pairs every halfedge with its opposite (-1: border). Halfedges are bucketed by their smaller
+// endpoint (a counting sort), each bucket sorted by the larger endpoint, and in a group of
+// halfedges on one edge forward and backward ones are paired in index order; the rest stay
+// unmatched. Returns true when some edge is irregular (more than two halfedges, or two running
+// the same way); with `count`, such edges are added to the repair summary.
+// With `repairs`, irregular edges are counted there.
+inline bool match_edges(std::size_t nv, const std::vector<int>& to_vertex, std::vector<int>& opposite,
+                        mesh_repair_summary* repairs) {
+  const std::size_t nh = to_vertex.size();
+  assign_huge(opposite, nh, -1);
+  std::vector<int> order_storage, offsets;
+  resize_huge(order_storage, nh);
+  int* order = order_storage.data();
+  assign_huge(offsets, nv + 1, 0);
+  auto key = [&](std::size_t h) { return std::size_t(std::min(to_vertex[prv(h)], to_vertex[h])); };
+  for (std::size_t h = 0; h < nh; ++h) ++offsets[key(h) + 1];
+  for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+  for (std::size_t h = 0; h < nh; ++h) order[offsets[key(h)]++] = static_cast<int>(h);
+  // Now bucket v is order[(v ? offsets[v-1] : 0) .. offsets[v]).
+  struct tally {
+    std::size_t non_manifold = 0, conflicts = 0;
+  };
+  const tally total = parallel_reduce(
+      std::size_t(0), nv, std::size_t(16384), tally{},
+      [&](std::size_t v_lo, std::size_t v_hi) {
+        tally t;
+        std::vector<edge_entry> run;
+        std::vector<int> forward, backward;
+        for (std::size_t v = v_lo; v < v_hi; ++v) {
+          const std::size_t lo = v ? std::size_t(offsets[v - 1]) : 0, hi = std::size_t(offsets[v]);
+          if (hi - lo < 2) continue;
+          run.clear();
+          for (std::size_t i = lo; i < hi; ++i) {
+            const std::size_t h = std::size_t(order[i]);
+            run.push_back({std::max(to_vertex[prv(h)], to_vertex[h]), static_cast<int>(h)});
+          }
+          sort_run(run.data(), run.data() + run.size(), [](const edge_entry& p, const edge_entry& q) {
+            return p.other != q.other ? p.other < q.other : p.h < q.h;
+          });
+          for (std::size_t i = 0; i < run.size();) {
+            std::size_t j = i + 1;
+            while (j < run.size() && run[j].other == run[i].other) ++j;
+            if (j - i == 2) {
+              const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
+              if (to_vertex[a] != to_vertex[c]) {  // opposite directions
+                opposite[a] = static_cast<int>(c);
+                opposite[c] = static_cast<int>(a);
+              } else {
+                ++t.conflicts;
+              }
+            } else if (j - i > 2) {
+              ++t.non_manifold;
+              forward.clear();
+              backward.clear();
+              for (std::size_t k = i; k < j; ++k)
+                (to_vertex[std::size_t(run[k].h)] == run[k].other ? forward : backward).push_back(run[k].h);
+              for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
+                opposite[std::size_t(forward[k])] = backward[k];
+                opposite[std::size_t(backward[k])] = forward[k];
+              }
+            }
+            i = j;
+          }
+        }
+        return t;
+      },
+      [](tally a, const tally& b) {
+        a.non_manifold += b.non_manifold;
+        a.conflicts += b.conflicts;
+        return a;
+      });
+  if (repairs) {
+    repairs->non_manifold_edges += total.non_manifold;
+    repairs->orientation_conflicts += total.conflicts;
+  }
+  return total.non_manifold + total.conflicts > 0;
+}
+
+// The repair of triangles F_in (after triangulation); `face_origin`: the input face of each
+// row of F_in, or empty for the identity. `out.repairs` holds the counts so far.
+inline void repair_triangles(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F_in, std::vector<int> face_origin,
+                             const mesh_repair_options& options, const progress_callback& progress, repaired_mesh& out) {
+  mesh_repair_summary& repairs = out.repairs;
+  check_positions(V_in);
+  const std::size_t nv_in = static_cast<std::size_t>(V_in.rows());
+  repairs.input_vertices = nv_in;
+  const int nv_int = static_cast<int>(nv_in);
+  if (F_in.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "mesh repair");
+  report_progress(progress, "mesh repair", 0, 3, "checking faces");
+
+  std::vector<int> weld_map;
+  if (options.weld_vertices) {
+    if (!(options.weld_tolerance >= 0) || !std::isfinite(options.weld_tolerance))
+      throw error("weld tolerance must be finite and >= 0", "mesh repair");
+    repairs.vertices_welded = weld(V_in, options.weld_tolerance, weld_map);
+  }
+  // Halfedge 3f+k runs from corner k to corner k+1 of kept face f and stores its target, so
+  // corner k of face f is to_vertex[3f + (k+2) % 3]. Faces that fail a check are skipped.
+  const std::size_t nf_in = static_cast<std::size_t>(F_in.rows());
+  std::vector<int> to_vertex, kept_origin;
+  resize_huge(to_vertex, 3 * nf_in);
+  resize_huge(kept_origin, nf_in);
+  const double area_limit2 = 4.0 * options.min_face_area * std::max(options.min_face_area, 0.0);
+  std::size_t kept = 0;
+  const int* col0 = F_in.data();
+  const int* col1 = col0 + nf_in;
+  const int* col2 = col1 + nf_in;
+  for (std::size_t f = 0; f < nf_in; ++f) {
+    int c[3] = {col0[f], col1[f], col2[f]};
+    for (int k = 0; k < 3; ++k) {
+      if (c[k] < 0 || c[k] >= nv_int)
+        throw error("face " + std::to_string(face_origin.empty() ? int(f) : face_origin[f]) + " references vertex " +
+                        std::to_string(c[k]) +
+                        ", but there are " + std::to_string(nv_in) + " vertices",
+                    "mesh repair");
+      if (options.weld_vertices) c[k] = weld_map[static_cast<std::size_t>(c[k])];
+    }
+    if (c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) {
+      ++repairs.degenerate_faces;
+      continue;
+    }
+    if (options.drop_zero_area_faces) {
+      const double ax = V_in(c[0], 0), ay = V_in(c[0], 1), az = V_in(c[0], 2);
+      const double ux = V_in(c[1], 0) - ax, uy = V_in(c[1], 1) - ay, uz = V_in(c[1], 2) - az;
+      const double wx = V_in(c[2], 0) - ax, wy = V_in(c[2], 1) - ay, wz = V_in(c[2], 2) - az;
+      const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+      if (nx * nx + ny * ny + nz * nz <= area_limit2) {
+        ++repairs.zero_area_faces;
+        continue;
+      }
+    }
+    to_vertex[3 * kept] = c[1];
+    to_vertex[3 * kept + 1] = c[2];
+    to_vertex[3 * kept + 2] = c[0];
+    kept_origin[kept] = face_origin.empty() ? static_cast<int>(f) : face_origin[f];
+    ++kept;
+  }
+  to_vertex.resize(3 * kept);
+  kept_origin.resize(kept);
+  face_origin = std::vector<int>();
+  report_progress(progress, "mesh repair", 1, 3, "matching edges");
+
+  // Duplicate faces show up in edge matching: the same orientation makes edges with more than
+  // two halfedges or with two running the same way; the reverse orientation makes a face whose
+  // three edges all pair with one other face. Only then is the full duplicate search needed.
+  std::vector<int> opposite;
+  const bool irregular = match_edges(nv_in, to_vertex, opposite, nullptr);
+  bool reversed_duplicate = false;
+  for (std::size_t f = 0; f < kept && !reversed_duplicate; ++f) {
+    const int a = opposite[3 * f], b = opposite[3 * f + 1], c = opposite[3 * f + 2];
+    reversed_duplicate = a >= 0 && b >= 0 && c >= 0 && a / 3 == b / 3 && b / 3 == c / 3;
+  }
+  if (irregular || reversed_duplicate) {
+    // Rare: drop duplicates, then match again, this time counting the irregular edges.
+    drop_duplicate_faces(nv_in, to_vertex, kept_origin, repairs);
+    match_edges(nv_in, to_vertex, opposite, &repairs);
+  }
+  report_progress(progress, "mesh repair", 2, 3, "splitting vertices");
+  const std::size_t nf = kept_origin.size();
+  const std::size_t nh = 3 * nf;
+
+  // Fans around each vertex: walk incoming halfedges h -> opposite(next(h)) (and back with
+  // prev(opposite(h))). The first fan met (lowest halfedge index) keeps the vertex; every
+  // further fan of the same vertex gets a copy.
+  std::vector<int> copy_origin;  // origin of each copy, in order
+  std::vector<unsigned char> has_fan(nv_in, 0);
+  std::vector<unsigned char> visited_storage;
+  assign_huge(visited_storage, nh, (unsigned char)0);
+  unsigned char* visited = visited_storage.data();
+  std::vector<std::size_t> fan;
+  for (std::size_t h0 = 0; h0 < nh; ++h0) {
+    if (visited[h0]) continue;
+    const int v = to_vertex[h0];
+    fan.clear();
+    std::size_t h = h0;
+    bool closed = false;
+    while (true) {  // forward: h -> opposite(next(h))
+      visited[h] = 1;
+      fan.push_back(h);
+      const int o = opposite[nxt(h)];
+      if (o < 0) break;
+      h = static_cast<std::size_t>(o);
+      if (h == h0) {
+        closed = true;
+        break;
+      }
+    }
+    if (!closed) {
+      h = h0;
+      while (opposite[h] >= 0) {  // backward: h -> prev(opposite(h))
+        h = prv(static_cast<std::size_t>(opposite[h]));
+        visited[h] = 1;
+        fan.push_back(h);
+      }
+    }
+    const std::size_t vi = static_cast<std::size_t>(v);
+    if (vi < nv_in) {
+      if (!has_fan[vi]) {
+        has_fan[vi] = 1;
+        continue;
+      }
+      if (has_fan[vi] == 1) {
+        has_fan[vi] = 2;
+        ++repairs.non_manifold_vertices;
+      }
+    }
+    ++repairs.vertices_added_by_splits;
+    if (nv_in + copy_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+      throw error("too many vertices after splitting", "mesh repair");
+    const int copy = static_cast<int>(nv_in + copy_origin.size());
+    copy_origin.push_back(v);
+    for (std::size_t g : fan) to_vertex[g] = copy;
+  }
+  
+  // Drop vertices no face uses, renumbering in order of the original index (copies last).
+  std::size_t referenced = copy_origin.size();
+  for (std::size_t v = 0; v < nv_in; ++v) referenced += has_fan[v] != 0;
+  // Welded-away vertices are counted as welded, not as unreferenced.
+  repairs.unreferenced_vertices = nv_in + copy_origin.size() - referenced - repairs.vertices_welded;
+  const std::size_t nv = referenced;
+  if (copy_origin.empty() && referenced == nv_in) {  // nothing dropped or split: the input order stays
+    resize_huge(out.V, V_in.rows(), 3);
+    out.V = V_in;
+    resize_huge(out.vertex_origin, nv);
+    for (std::size_t v = 0; v < nv; ++v) out.vertex_origin[v] = static_cast<int>(v);
+  } else {
+    std::vector<int> renumber(nv_in + copy_origin.size(), -1);
+    int next_index = 0;
+    for (std::size_t v = 0; v < nv_in; ++v)
+      if (has_fan[v]) renumber[v] = next_index++;
+    for (std::size_t c = 0; c < copy_origin.size(); ++c) renumber[nv_in + c] = next_index++;
+    resize_huge(out.V, Eigen::Index(nv), 3);
+    assign_huge(out.vertex_origin, nv, -1);
+    for (std::size_t v = 0; v < renumber.size(); ++v) {
+      const int r = renumber[v];
+      if (r < 0) continue;
+      const int origin = v < nv_in ? static_cast<int>(v) : copy_origin[v - nv_in];
+      out.vertex_origin[static_cast<std::size_t>(r)] = origin;
+      out.V.row(r) = V_in.row(origin);
+    }
+    for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
+  }
+  visited_storage = std::vector<unsigned char>();
+  has_fan = std::vector<unsigned char>();
+  resize_huge(out.F, Eigen::Index(nf), 3);
+  int* out0 = out.F.data();
+  int* out1 = out0 + nf;
+  int* out2 = out1 + nf;
+  for (std::size_t f = 0; f < nf; ++f) {
+    out0[f] = to_vertex[3 * f + 2];
+    out1[f] = to_vertex[3 * f];
+    out2[f] = to_vertex[3 * f + 1];
+  }
+  out.face_origin = std::move(kept_origin);
+  out.halfedges.to_vertex = std::move(to_vertex);
+  out.halfedges.opposite = std::move(opposite);
+  report_progress(progress, "mesh repair", 3, 3, "done");
+}
+
+}  // namespace detail
+
+/// Repairs triangles (F #F by 3; #F by k > 3 is read as k-gons) over positions V (#V by 3).
+/// \throw error on a non-finite position, an index outside [0, #V) or too large an input
+inline repaired_mesh repair_triangle_soup(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                          const mesh_repair_options& options = {}, const progress_callback& progress = {});
+
+/// Repairs polygons of any degree (triangulated first).
+inline repaired_mesh repair_polygon_soup(const Eigen::MatrixXd& V, const polygon_list& polygons,
+                                         const mesh_repair_options& options = {}, const progress_callback& progress = {}) {
+  detail::check_positions(V);
+  repaired_mesh out;
+  out.repairs.input_faces = polygons.size();
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    const int d = polygons.degree(f);
+    if (d > 3) ++out.repairs.polygons_triangulated;
+    if (d < 3) ++out.repairs.small_polygons_dropped;
+  }
+  Eigen::MatrixXi F;
+  std::vector<int> origin;
+  triangulate_polygons(V, polygons, F, origin);
+  detail::repair_triangles(V, F, std::move(origin), options, progress, out);
+  return out;
+}
+
+inline repaired_mesh repair_triangle_soup(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                          const mesh_repair_options& options, const progress_callback& progress) {
+  if (F.cols() != 3 && F.rows() > 0) {
+    if (F.cols() < 3) throw error("faces need at least 3 columns, got " + std::to_string(F.cols()), "mesh repair");
+    return repair_polygon_soup(V, polygon_list::from_matrix(F), options, progress);
+  }
+  repaired_mesh out;
+  out.repairs.input_faces = static_cast<std::size_t>(F.rows());
+  detail::repair_triangles(V, F, {}, options, progress, out);  // no origin map: face f is input face f
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/mesh/repair_triangle_soup.hpp
+// ---- begin geomhair/mesh/halfedge_mesh.hpp
+/// \file halfedge_mesh.hpp
+/// `geomhair::HalfedgeMesh`: the built-in model of the half-edge mesh concept, built from
+/// vertex and face arrays that may come from a messy scan.
+///
+/// A mesh is built from clean arrays only: `repair_triangle_soup` (repair_triangle_soup.hpp) makes
+/// them from whatever a file holds, and the constructors from raw arrays call it first, so
+/// `repairs()` counts every change and `vertex_origin()` / `face_origin()` map the result back to
+/// the input. The result is a valid, possibly open, oriented 2-manifold triangle mesh.
+///
+/// Layout (fast and compact for triangle meshes): the halfedges of face f are 3f, 3f+1, 3f+2
+/// (halfedge 3f+k runs from corner k to corner k+1 of F.row(f)), so `next`, `prev` and `face` are
+/// arithmetic; border halfedges follow from index 3·#F on.
+///
+/// Thread safety: a constructed mesh is immutable; every member is const and may be called from
+/// many threads at once.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+
+namespace geomhair {
+
 namespace detail {
 /// A typed dense index: three distinct handle types that cannot be mixed up.
 template <class Tag>
@@ -2285,27 +2815,23 @@ class HalfedgeMesh {
   /// An empty mesh.
   HalfedgeMesh() = default;
 
-  /// Builds from triangles.
+  /// Builds from repaired arrays (repair_triangle_soup), reusing the connectivity the repair found.
+  /// \throw error when the arrays are not clean: an index outside [0, #V), a vertex of several
+  ///        fans of faces or of none (repair them first)
+  explicit HalfedgeMesh(repaired_mesh clean, const progress_callback& progress = {}) { build(std::move(clean), progress); }
+
+  /// Repairs and builds from triangles.
   /// \param V  #V by 3 vertex positions (finite)
   /// \param F  #F by 3 vertex indices into V (0-based); #F by k > 3 is read as k-gons
   /// \throw error on a non-finite position or an index outside [0, #V)
   HalfedgeMesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const halfedge_mesh_options& options = {},
-               const progress_callback& progress = {}) {
-    if (F.cols() != 3 && F.rows() > 0) {
-      if (F.cols() < 3) throw error("faces need at least 3 columns, got " + std::to_string(F.cols()), "HalfedgeMesh");
-      build_from_polygons(V, polygon_list::from_matrix(F), options, progress);
-    } else {
-      repairs_ = {};
-      repairs_.input_faces = static_cast<std::size_t>(F.rows());
-      build(V, F, {}, options, progress);  // no origin map: face f is input face f
-    }
-  }
+               const progress_callback& progress = {})
+      : HalfedgeMesh(repair_triangle_soup(V, F, options, progress), progress) {}
 
-  /// Builds from polygons of any degree (triangulated first).
+  /// Repairs and builds from polygons of any degree (triangulated first).
   HalfedgeMesh(const Eigen::MatrixXd& V, const polygon_list& polygons, const halfedge_mesh_options& options = {},
-               const progress_callback& progress = {}) {
-    build_from_polygons(V, polygons, options, progress);
-  }
+               const progress_callback& progress = {})
+      : HalfedgeMesh(repair_polygon_soup(V, polygons, options, progress), progress) {}
 
   // --- counts ---------------------------------------------------------------------------
   std::size_t num_vertices() const { return static_cast<std::size_t>(V_.rows()); }
@@ -2356,285 +2882,93 @@ class HalfedgeMesh {
   const std::vector<int>& vertex_origin() const { return vertex_origin_; }
   /// #F: the input face (polygon) each triangle came from.
   const std::vector<int>& face_origin() const { return face_origin_; }
-  /// What construction repaired.
+  /// What the repair changed (all zero for a mesh built from arrays that were already clean).
   const mesh_repair_summary& repairs() const { return repairs_; }
 
  private:
   int interior_count() const { return static_cast<int>(3 * F_.rows()); }
 
-  void build_from_polygons(const Eigen::MatrixXd& V, const polygon_list& polygons,
-                           const halfedge_mesh_options& options, const progress_callback& progress) {
-    check_positions(V);
-    repairs_ = {};
-    repairs_.input_faces = polygons.size();
-    for (std::size_t f = 0; f < polygons.size(); ++f) {
-      const int d = polygons.degree(f);
-      if (d > 3) ++repairs_.polygons_triangulated;
-      if (d < 3) ++repairs_.small_polygons_dropped;
+  // True when `h` holds the interior connectivity of F (as the repair leaves it).
+  static bool halfedges_match(const Eigen::MatrixXi& F, std::size_t nv, const detail::triangle_halfedges& h) {
+    const std::size_t nf = static_cast<std::size_t>(F.rows()), nh = 3 * nf;
+    if (h.to_vertex.size() != nh || h.opposite.size() != nh) return false;
+    for (std::size_t f = 0; f < nf; ++f)
+      if (h.to_vertex[3 * f] != F(Eigen::Index(f), 1) || h.to_vertex[3 * f + 1] != F(Eigen::Index(f), 2) ||
+          h.to_vertex[3 * f + 2] != F(Eigen::Index(f), 0))
+        return false;
+    for (std::size_t e = 0; e < nh; ++e) {
+      const int t = h.to_vertex[e];
+      if (t < 0 || std::size_t(t) >= nv) return false;
+      const int o = h.opposite[e];
+      if (o < 0) continue;
+      const std::size_t u = std::size_t(o);
+      if (u >= nh || h.opposite[u] != int(e) || h.to_vertex[u] != h.to_vertex[detail::prv(e)] ||
+          h.to_vertex[detail::prv(u)] != t)
+        return false;
     }
-    Eigen::MatrixXi F;
-    std::vector<int> origin;
-    triangulate_polygons(V, polygons, F, origin);
-    build(V, F, std::move(origin), options, progress);
+    return true;
   }
 
-  static void check_positions(const Eigen::MatrixXd& V) {
-    if (V.cols() != 3 && V.rows() > 0)
-      throw error("vertex positions need 3 columns, got " + std::to_string(V.cols()), "HalfedgeMesh");
-    if (V.rows() >= std::numeric_limits<int>::max() / 2) throw error("too many vertices", "HalfedgeMesh");
-    for (Eigen::Index i = 0; i < V.rows(); ++i)
-      if (!std::isfinite(V(i, 0)) || !std::isfinite(V(i, 1)) || !std::isfinite(V(i, 2)))
-        throw error("vertex " + std::to_string(i) + " has a non-finite coordinate", "HalfedgeMesh");
-  }
-
-  // Maps every vertex to a representative: the lowest-index earlier representative within
-  // `tolerance` (exact equality when tolerance is 0). Returns the number of merged vertices.
-  static std::size_t weld(const Eigen::MatrixXd& V, double tolerance, std::vector<int>& representative) {
-    const std::size_t n = static_cast<std::size_t>(V.rows());
-    representative.resize(n);
-    for (std::size_t i = 0; i < n; ++i) representative[i] = static_cast<int>(i);
-    if (n == 0) return 0;
-    const double cell = tolerance > 0 ? tolerance : 1.0;
-    struct keyed {
-      std::int64_t x, y, z;
-      int vertex;
-    };
-    auto key_of = [&](std::size_t i) {
-      if (tolerance > 0)
-        return keyed{static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 0) / cell)),
-                     static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 1) / cell)),
-                     static_cast<std::int64_t>(std::floor(V(Eigen::Index(i), 2) / cell)), static_cast<int>(i)};
-      return keyed{0, 0, 0, static_cast<int>(i)};
-    };
-    auto less_cell = [](const keyed& a, const keyed& b) {
-      if (a.x != b.x) return a.x < b.x;
-      if (a.y != b.y) return a.y < b.y;
-      return a.z < b.z;
-    };
-    std::size_t merged = 0;
-    if (!(tolerance > 0)) {
-      // Exact duplicates: sort by position, each run maps to its lowest index.
-      std::vector<int> order(n);
-      for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
-      std::sort(order.begin(), order.end(), [&](int a, int b) {
-        for (int c = 0; c < 3; ++c)
-          if (V(a, c) != V(b, c)) return V(a, c) < V(b, c);
-        return a < b;
-      });
-      for (std::size_t i = 1; i < n; ++i) {
-        const int a = order[i - 1], b = order[i];
-        if (V(a, 0) == V(b, 0) && V(a, 1) == V(b, 1) && V(a, 2) == V(b, 2)) {
-          representative[static_cast<std::size_t>(b)] = representative[static_cast<std::size_t>(a)];
-          ++merged;
-        }
-      }
-      return merged;
-    }
-    if (!std::isfinite(1.0 / cell) || V.cwiseAbs().maxCoeff() / cell > 1e15)
-      throw error("weld tolerance " + std::to_string(tolerance) + " is too small for these coordinates", "HalfedgeMesh");
-    std::vector<keyed> cells(n);
-    for (std::size_t i = 0; i < n; ++i) cells[i] = key_of(i);
-    std::sort(cells.begin(), cells.end(), [&](const keyed& a, const keyed& b) {
-      if (less_cell(a, b)) return true;
-      if (less_cell(b, a)) return false;
-      return a.vertex < b.vertex;
-    });
-    const double t2 = tolerance * tolerance;
-    for (std::size_t i = 0; i < n; ++i) {
-      const keyed k = key_of(i);
-      int best = static_cast<int>(i);
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            const keyed probe{k.x + dx, k.y + dy, k.z + dz, -1};
-            auto it = std::lower_bound(cells.begin(), cells.end(), probe, less_cell);
-            for (; it != cells.end() && !less_cell(probe, *it); ++it) {
-              const int j = it->vertex;
-              if (j >= best) break;  // sorted by index within a cell
-              if (representative[static_cast<std::size_t>(j)] != j) continue;
-              if ((V.row(j) - V.row(Eigen::Index(i))).squaredNorm() <= t2) best = j;
-            }
-          }
-      if (best != static_cast<int>(i)) {
-        representative[i] = best;
-        ++merged;
-      }
-    }
-    return merged;
-  }
-
-  static std::size_t nxt(std::size_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
-  static std::size_t prv(std::size_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
-
-  // `face_origin`: the input face of each row of F_in, or empty for the identity.
-  void build(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F_in, std::vector<int> face_origin,
-             const halfedge_mesh_options& options, const progress_callback& progress) {
-    check_positions(V_in);
-    const std::size_t nv_in = static_cast<std::size_t>(V_in.rows());
-    repairs_.input_vertices = nv_in;
-    const int nv_int = static_cast<int>(nv_in);
-    if (F_in.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "HalfedgeMesh");
-    report_progress(progress, "half-edge mesh", 0, 4, "checking faces");
-
-    std::vector<int> weld_map;
-    if (options.weld_vertices) {
-      if (!(options.weld_tolerance >= 0) || !std::isfinite(options.weld_tolerance))
-        throw error("weld tolerance must be finite and >= 0", "HalfedgeMesh");
-      repairs_.vertices_welded = weld(V_in, options.weld_tolerance, weld_map);
-    }
-    // Halfedge 3f+k runs from corner k to corner k+1 of kept face f and stores its target, so
-    // corner k of face f is to_vertex[3f + (k+2) % 3]. Faces that fail a check are skipped.
-    const std::size_t nf_in = static_cast<std::size_t>(F_in.rows());
-    std::vector<int> to_vertex, kept_origin;
-    detail::resize_huge(to_vertex, 3 * nf_in);
-    detail::resize_huge(kept_origin, nf_in);
-    const double area_limit2 = 4.0 * options.min_face_area * std::max(options.min_face_area, 0.0);
-    std::size_t kept = 0;
-    const int* col0 = F_in.data();
-    const int* col1 = col0 + nf_in;
-    const int* col2 = col1 + nf_in;
-    for (std::size_t f = 0; f < nf_in; ++f) {
-      int c[3] = {col0[f], col1[f], col2[f]};
+  // Connectivity of arrays that did not come straight from the repair; refuses unclean ones.
+  static detail::triangle_halfedges match_clean(const Eigen::MatrixXi& F, std::size_t nv) {
+    const std::size_t nf = static_cast<std::size_t>(F.rows()), nh = 3 * nf;
+    detail::triangle_halfedges h;
+    h.to_vertex.resize(nh);
+    for (std::size_t f = 0; f < nf; ++f)
       for (int k = 0; k < 3; ++k) {
-        if (c[k] < 0 || c[k] >= nv_int)
-          throw error("face " + std::to_string(face_origin.empty() ? int(f) : face_origin[f]) + " references vertex " +
-                          std::to_string(c[k]) +
-                          ", but there are " + std::to_string(nv_in) + " vertices",
+        const int v = F(Eigen::Index(f), (k + 1) % 3);
+        if (v < 0 || std::size_t(v) >= nv)
+          throw error("face " + std::to_string(f) + " references vertex " + std::to_string(v) + ", but there are " +
+                          std::to_string(nv) + " vertices",
                       "HalfedgeMesh");
-        if (options.weld_vertices) c[k] = weld_map[static_cast<std::size_t>(c[k])];
+        h.to_vertex[3 * f + std::size_t(k)] = v;
       }
-      if (c[0] == c[1] || c[1] == c[2] || c[2] == c[0]) {
-        ++repairs_.degenerate_faces;
-        continue;
-      }
-      if (options.drop_zero_area_faces) {
-        const double ax = V_in(c[0], 0), ay = V_in(c[0], 1), az = V_in(c[0], 2);
-        const double ux = V_in(c[1], 0) - ax, uy = V_in(c[1], 1) - ay, uz = V_in(c[1], 2) - az;
-        const double wx = V_in(c[2], 0) - ax, wy = V_in(c[2], 1) - ay, wz = V_in(c[2], 2) - az;
-        const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
-        if (nx * nx + ny * ny + nz * nz <= area_limit2) {
-          ++repairs_.zero_area_faces;
-          continue;
-        }
-      }
-      to_vertex[3 * kept] = c[1];
-      to_vertex[3 * kept + 1] = c[2];
-      to_vertex[3 * kept + 2] = c[0];
-      kept_origin[kept] = face_origin.empty() ? static_cast<int>(f) : face_origin[f];
-      ++kept;
-    }
-    to_vertex.resize(3 * kept);
-    kept_origin.resize(kept);
-    face_origin = std::vector<int>();
-    report_progress(progress, "half-edge mesh", 1, 4, "matching edges");
-
-    // Duplicate faces show up in edge matching: the same orientation makes edges with more than
-    // two halfedges or with two running the same way; the reverse orientation makes a face whose
-    // three edges all pair with one other face. Only then is the full duplicate search needed.
-    std::vector<int> opposite;
-    const bool irregular = match_edges(nv_in, to_vertex, opposite, false);
-    bool reversed_duplicate = false;
-    for (std::size_t f = 0; f < kept && !reversed_duplicate; ++f) {
-      const int a = opposite[3 * f], b = opposite[3 * f + 1], c = opposite[3 * f + 2];
-      reversed_duplicate = a >= 0 && b >= 0 && c >= 0 && a / 3 == b / 3 && b / 3 == c / 3;
-    }
-    if (irregular || reversed_duplicate) {
-      // Rare: drop duplicates, then match again, this time counting the irregular edges.
-      drop_duplicate_faces(nv_in, to_vertex, kept_origin);
-      match_edges(nv_in, to_vertex, opposite, true);
-    }
-    report_progress(progress, "half-edge mesh", 2, 4, "splitting vertices");
-    const std::size_t nf = kept_origin.size();
-    const std::size_t nh = 3 * nf;
-
-    // Fans around each vertex: walk incoming halfedges h -> opposite(next(h)) (and back with
-    // prev(opposite(h))). The first fan met (lowest halfedge index) keeps the vertex; every
-    // further fan of the same vertex gets a copy.
-    std::vector<int> copy_origin;  // origin of each copy, in order
-    std::vector<unsigned char> has_fan(nv_in, 0);
-    // F_ is free until the end (match_edges used it as scratch too): it holds the visited marks,
-    // which saves a fresh allocation (page faults dominate on large meshes).
-    detail::resize_huge(F_, Eigen::Index(nf), 3);
-    int* visited = F_.data();
-    std::fill(visited, visited + nh, 0);
-    std::vector<std::size_t> fan;
+    // Edges of more than two halfedges (the repair leaves such edges cut open where the faces on
+    // them stay in one fan) pair as the repair pairs them; what must hold is one fan per vertex.
+    detail::match_edges(nv, h.to_vertex, h.opposite, nullptr);
+    std::vector<unsigned char> visited(nh, 0), fans(nv, 0);
     for (std::size_t h0 = 0; h0 < nh; ++h0) {
       if (visited[h0]) continue;
-      const int v = to_vertex[h0];
-      fan.clear();
-      std::size_t h = h0;
+      std::size_t e = h0;
       bool closed = false;
-      while (true) {  // forward: h -> opposite(next(h))
-        visited[h] = 1;
-        fan.push_back(h);
-        const int o = opposite[nxt(h)];
+      while (true) {
+        visited[e] = 1;
+        const int o = h.opposite[detail::nxt(e)];
         if (o < 0) break;
-        h = static_cast<std::size_t>(o);
-        if (h == h0) {
+        e = std::size_t(o);
+        if (e == h0) {
           closed = true;
           break;
         }
       }
-      if (!closed) {
-        h = h0;
-        while (opposite[h] >= 0) {  // backward: h -> prev(opposite(h))
-          h = prv(static_cast<std::size_t>(opposite[h]));
-          visited[h] = 1;
-          fan.push_back(h);
+      if (!closed)
+        for (e = h0; h.opposite[e] >= 0;) {
+          e = detail::prv(std::size_t(h.opposite[e]));
+          visited[e] = 1;
         }
-      }
-      const std::size_t vi = static_cast<std::size_t>(v);
-      if (vi < nv_in) {
-        if (!has_fan[vi]) {
-          has_fan[vi] = 1;
-          continue;
-        }
-        if (has_fan[vi] == 1) {
-          has_fan[vi] = 2;
-          ++repairs_.non_manifold_vertices;
-        }
-      }
-      ++repairs_.vertices_added_by_splits;
-      if (nv_in + copy_origin.size() >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
-        throw error("too many vertices after splitting", "HalfedgeMesh");
-      const int copy = static_cast<int>(nv_in + copy_origin.size());
-      copy_origin.push_back(v);
-      for (std::size_t g : fan) to_vertex[g] = copy;
+      const std::size_t v = std::size_t(h.to_vertex[h0]);
+      if (fans[v]++)
+        throw error("vertex " + std::to_string(v) + " has several fans of faces: repair the mesh first", "HalfedgeMesh");
     }
-    report_progress(progress, "half-edge mesh", 3, 4, "borders");
+    for (std::size_t v = 0; v < nv; ++v)
+      if (!fans[v]) throw error("vertex " + std::to_string(v) + " is used by no face: repair the mesh first", "HalfedgeMesh");
+    return h;
+  }
 
-    // Drop vertices no face uses, renumbering in order of the original index (copies last).
-    std::size_t referenced = copy_origin.size();
-    for (std::size_t v = 0; v < nv_in; ++v) referenced += has_fan[v] != 0;
-    // Welded-away vertices are counted as welded, not as unreferenced.
-    repairs_.unreferenced_vertices = nv_in + copy_origin.size() - referenced - repairs_.vertices_welded;
-    const std::size_t nv = referenced;
-    if (copy_origin.empty() && referenced == nv_in) {  // nothing dropped or split: the input order stays
-      detail::resize_huge(V_, V_in.rows(), 3);
-      V_ = V_in;
-      detail::resize_huge(vertex_origin_, nv);
-      for (std::size_t v = 0; v < nv; ++v) vertex_origin_[v] = static_cast<int>(v);
-    } else {
-      std::vector<int> renumber(nv_in + copy_origin.size(), -1);
-      int next_index = 0;
-      for (std::size_t v = 0; v < nv_in; ++v)
-        if (has_fan[v]) renumber[v] = next_index++;
-      for (std::size_t c = 0; c < copy_origin.size(); ++c) renumber[nv_in + c] = next_index++;
-      detail::resize_huge(V_, Eigen::Index(nv), 3);
-      detail::assign_huge(vertex_origin_, nv, -1);
-      for (std::size_t v = 0; v < renumber.size(); ++v) {
-        const int r = renumber[v];
-        if (r < 0) continue;
-        const int origin = v < nv_in ? static_cast<int>(v) : copy_origin[v - nv_in];
-        vertex_origin_[static_cast<std::size_t>(r)] = origin;
-        V_.row(r) = V_in.row(origin);
-      }
-      for (auto& t : to_vertex) t = renumber[static_cast<std::size_t>(t)];
-    }
-    has_fan = std::vector<unsigned char>();
+  void build(repaired_mesh m, const progress_callback& progress) {
+    report_progress(progress, "half-edge mesh", 0, 1, "borders");
+    detail::check_positions(m.V);
+    if (m.F.rows() > 0 && m.F.cols() != 3)
+      throw error("faces need 3 columns, got " + std::to_string(m.F.cols()) + ": repair the mesh first", "HalfedgeMesh");
+    if (m.F.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "HalfedgeMesh");
+    const std::size_t nv = static_cast<std::size_t>(m.V.rows()), nf = static_cast<std::size_t>(m.F.rows()), nh = 3 * nf;
+    detail::triangle_halfedges hs = std::move(m.halfedges);
+    if (!halfedges_match(m.F, nv, hs)) hs = match_clean(m.F, nv);
+    std::vector<int>& to_vertex = hs.to_vertex;
+    std::vector<int>& opposite = hs.opposite;
 
-    // Border halfedges: one opposite each unmatched interior halfedge. After the splits every
-    // vertex has at most one fan, hence at most one outgoing border halfedge, which links them.
+    // Border halfedges: one opposite each unmatched interior halfedge. Every vertex has one fan,
+    // hence at most one outgoing border halfedge, which links them.
     std::size_t nb = 0;
     for (std::size_t h = 0; h < nh; ++h) nb += opposite[h] < 0;
     if (nh + nb >= static_cast<std::size_t>(std::numeric_limits<int>::max()))
@@ -2648,10 +2982,14 @@ class HalfedgeMesh {
       std::size_t b = nh;
       for (std::size_t h = 0; h < nh; ++h) {
         if (opposite[h] >= 0) continue;
-        to_vertex[b] = to_vertex[prv(h)];  // the border halfedge runs target(h) -> source(h)
+        to_vertex[b] = to_vertex[detail::prv(h)];  // the border halfedge runs target(h) -> source(h)
         opposite[b] = static_cast<int>(h);
         opposite[h] = static_cast<int>(b);
-        border_out[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(b);
+        int& out = border_out[static_cast<std::size_t>(to_vertex[h])];
+        if (out >= 0)
+          throw error("vertex " + std::to_string(to_vertex[h]) + " has several fans of faces: repair the mesh first",
+                      "HalfedgeMesh");
+        out = static_cast<int>(b);
         ++b;
       }
       for (std::size_t i = 0; i < nb; ++i) {
@@ -2664,190 +3002,25 @@ class HalfedgeMesh {
     detail::assign_huge(vertex_halfedge_, nv, -1);
     for (std::size_t h = nh; h-- > 0;) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
     for (std::size_t h = nh; h < nh + nb; ++h) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
-    detail::resize_huge(F_, Eigen::Index(nf), 3);
-    int* out0 = F_.data();
-    int* out1 = out0 + nf;
-    int* out2 = out1 + nf;
-    for (std::size_t f = 0; f < nf; ++f) {
-      out0[f] = to_vertex[3 * f + 2];
-      out1[f] = to_vertex[3 * f];
-      out2[f] = to_vertex[3 * f + 1];
-    }
+    for (std::size_t v = 0; v < nv; ++v)
+      if (vertex_halfedge_[v] < 0)
+        throw error("vertex " + std::to_string(v) + " is used by no face: repair the mesh first", "HalfedgeMesh");
+    V_ = std::move(m.V);
+    F_ = std::move(m.F);
     to_vertex_ = std::move(to_vertex);
     opposite_ = std::move(opposite);
-    face_origin_ = std::move(kept_origin);
-    report_progress(progress, "half-edge mesh", 4, 4, "done");
-  }
-
-  // Small runs are insertion-sorted (they have a handful of items on real meshes), large ones
-  // (a vertex of huge valence) use std::sort, so no input is quadratic.
-  template <class T, class Less>
-  static void sort_run(T* first, T* last, Less less) {
-    if (last - first > 32) {
-      std::sort(first, last, less);
-      return;
+    vertex_origin_ = std::move(m.vertex_origin);
+    face_origin_ = std::move(m.face_origin);
+    if (vertex_origin_.size() != nv) {  // arrays made elsewhere: the identity
+      vertex_origin_.resize(nv);
+      for (std::size_t v = 0; v < nv; ++v) vertex_origin_[v] = static_cast<int>(v);
     }
-    for (T* i = first + 1; i < last; ++i) {
-      T x = *i;
-      T* j = i;
-      for (; j > first && less(x, *(j - 1)); --j) *j = *(j - 1);
-      *j = x;
+    if (face_origin_.size() != nf) {
+      face_origin_.resize(nf);
+      for (std::size_t f = 0; f < nf; ++f) face_origin_[f] = static_cast<int>(f);
     }
-  }
-
-  // Buckets items by a key in [0, nv) with a counting sort, stable in item order: afterwards
-  // bucket v holds items[start(v) .. offsets[v]) with start(v) = v ? offsets[v-1] : 0.
-  template <class Item, class Key, class Make>
-  static void bucket(std::size_t nv, std::size_t count, Key key, Make make, std::vector<int>& offsets,
-                     std::vector<Item>& items) {
-    offsets.assign(nv + 1, 0);
-    for (std::size_t i = 0; i < count; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
-    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
-    items.resize(count);
-    for (std::size_t i = 0; i < count; ++i) items[static_cast<std::size_t>(offsets[static_cast<std::size_t>(key(i))]++)] = make(i);
-  }
-
-  // Drops faces with the same three vertices as an earlier face; true when any was dropped.
-  bool drop_duplicate_faces(std::size_t nv, std::vector<int>& to_vertex, std::vector<int>& origin) {
-    const std::size_t nf = origin.size();
-    if (nf < 2) return false;
-    struct sorted_face {
-      int b, c, face;  // the two larger vertices; the smallest is the bucket
-    };
-    auto sorted = [&](std::size_t f, int& x, int& y, int& z) {
-      x = to_vertex[3 * f];
-      y = to_vertex[3 * f + 1];
-      z = to_vertex[3 * f + 2];
-      if (x > y) std::swap(x, y);
-      if (y > z) std::swap(y, z);
-      if (x > y) std::swap(x, y);
-    };
-    std::vector<int> offsets;
-    std::vector<sorted_face> items;
-    bucket(
-        nv, nf,
-        [&](std::size_t f) {
-          int x, y, z;
-          sorted(f, x, y, z);
-          return x;
-        },
-        [&](std::size_t f) {
-          int x, y, z;
-          sorted(f, x, y, z);
-          return sorted_face{y, z, static_cast<int>(f)};
-        },
-        offsets, items);
-    std::vector<unsigned char> drop(nf, 0);
-    std::size_t dropped = 0;
-    for (std::size_t v = 0; v < nv; ++v) {
-      const int lo = v ? offsets[v - 1] : 0, hi = offsets[v];
-      if (hi - lo < 2) continue;
-      sorted_face* run = items.data() + lo;
-      sort_run(run, run + (hi - lo), [](const sorted_face& p, const sorted_face& q) {
-        if (p.b != q.b) return p.b < q.b;
-        if (p.c != q.c) return p.c < q.c;
-        return p.face < q.face;
-      });
-      for (int i = 1; i < hi - lo; ++i)
-        if (run[i].b == run[i - 1].b && run[i].c == run[i - 1].c) {
-          drop[static_cast<std::size_t>(run[i].face)] = 1;
-          ++dropped;
-        }
-    }
-    if (dropped == 0) return false;
-    repairs_.duplicate_faces += dropped;
-    std::size_t out = 0;
-    for (std::size_t f = 0; f < nf; ++f) {
-      if (drop[f]) continue;
-      for (int k = 0; k < 3; ++k) to_vertex[3 * out + std::size_t(k)] = to_vertex[3 * f + std::size_t(k)];
-      origin[out++] = origin[f];
-    }
-    to_vertex.resize(3 * out);
-    origin.resize(out);
-    return true;
-  }
-
-  struct edge_entry {
-    int other;  // the larger endpoint
-    int h;
-  };
-
-  // Pairs every halfedge with its opposite (-1: border). Halfedges are bucketed by their smaller
-  // endpoint (a counting sort), each bucket sorted by the larger endpoint, and in a group of
-  // halfedges on one edge forward and backward ones are paired in index order; the rest stay
-  // unmatched. Returns true when some edge is irregular (more than two halfedges, or two running
-  // the same way); with `count`, such edges are added to the repair summary.
-  // Scratch memory: F_ holds the bucketed halfedges and vertex_halfedge_ the bucket offsets
-  // (both are overwritten at the end of build), which spares large fresh allocations.
-  bool match_edges(std::size_t nv, const std::vector<int>& to_vertex, std::vector<int>& opposite, bool count) {
-    const std::size_t nh = to_vertex.size();
-    detail::assign_huge(opposite, nh, -1);
-    detail::resize_huge(F_, Eigen::Index(nh / 3), 3);
-    int* order = F_.data();
-    std::vector<int>& offsets = vertex_halfedge_;
-    detail::assign_huge(offsets, nv + 1, 0);
-    auto key = [&](std::size_t h) { return std::size_t(std::min(to_vertex[prv(h)], to_vertex[h])); };
-    for (std::size_t h = 0; h < nh; ++h) ++offsets[key(h) + 1];
-    for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
-    for (std::size_t h = 0; h < nh; ++h) order[offsets[key(h)]++] = static_cast<int>(h);
-    // Now bucket v is order[(v ? offsets[v-1] : 0) .. offsets[v]).
-    struct tally {
-      std::size_t non_manifold = 0, conflicts = 0;
-    };
-    const tally total = parallel_reduce(
-        std::size_t(0), nv, std::size_t(16384), tally{},
-        [&](std::size_t v_lo, std::size_t v_hi) {
-          tally t;
-          std::vector<edge_entry> run;
-          std::vector<int> forward, backward;
-          for (std::size_t v = v_lo; v < v_hi; ++v) {
-            const std::size_t lo = v ? std::size_t(offsets[v - 1]) : 0, hi = std::size_t(offsets[v]);
-            if (hi - lo < 2) continue;
-            run.clear();
-            for (std::size_t i = lo; i < hi; ++i) {
-              const std::size_t h = std::size_t(order[i]);
-              run.push_back({std::max(to_vertex[prv(h)], to_vertex[h]), static_cast<int>(h)});
-            }
-            sort_run(run.data(), run.data() + run.size(), [](const edge_entry& p, const edge_entry& q) {
-              return p.other != q.other ? p.other < q.other : p.h < q.h;
-            });
-            for (std::size_t i = 0; i < run.size();) {
-              std::size_t j = i + 1;
-              while (j < run.size() && run[j].other == run[i].other) ++j;
-              if (j - i == 2) {
-                const std::size_t a = std::size_t(run[i].h), c = std::size_t(run[i + 1].h);
-                if (to_vertex[a] != to_vertex[c]) {  // opposite directions
-                  opposite[a] = static_cast<int>(c);
-                  opposite[c] = static_cast<int>(a);
-                } else {
-                  ++t.conflicts;
-                }
-              } else if (j - i > 2) {
-                ++t.non_manifold;
-                forward.clear();
-                backward.clear();
-                for (std::size_t k = i; k < j; ++k)
-                  (to_vertex[std::size_t(run[k].h)] == run[k].other ? forward : backward).push_back(run[k].h);
-                for (std::size_t k = 0; k < std::min(forward.size(), backward.size()); ++k) {
-                  opposite[std::size_t(forward[k])] = backward[k];
-                  opposite[std::size_t(backward[k])] = forward[k];
-                }
-              }
-              i = j;
-            }
-          }
-          return t;
-        },
-        [](tally a, const tally& b) {
-          a.non_manifold += b.non_manifold;
-          a.conflicts += b.conflicts;
-          return a;
-        });
-    if (count) {
-      repairs_.non_manifold_edges += total.non_manifold;
-      repairs_.orientation_conflicts += total.conflicts;
-    }
-    return total.non_manifold + total.conflicts > 0;
+    repairs_ = m.repairs;
+    report_progress(progress, "half-edge mesh", 1, 1, "done");
   }
 
   Eigen::MatrixXd V_;
@@ -4991,121 +5164,6 @@ inline void write_mesh(const std::string& path, const Eigen::MatrixXd& V, const 
 
 }  // namespace geomhair
 // ---- end geomhair/mesh/read_mesh.hpp
-// ---- begin geomhair/mesh/mesh_data.hpp
-/// \file mesh_data.hpp
-/// Per-element data: `vertex_data<T>`, `face_data<T>`, `halfedge_data<T>`.
-///
-/// A container of one T per vertex (face, halfedge) of a mesh, indexed by the dense index or by
-/// a `HalfedgeMesh` handle, convertible to and from Eigen: a scalar T gives an #n vector, a
-/// fixed-size Eigen vector T (e.g. Eigen::Vector3d) an #n by k matrix.
-///
-/// \code
-///   geomhair::vertex_data<double> curvature(mesh);      // one value per vertex, 0
-///   curvature[v] = 1.5;                                 // v: HalfedgeMesh::vertex_handle
-///   Eigen::VectorXd k = curvature.to_eigen();
-///   geomhair::vertex_data<Eigen::Vector3d> normals = geomhair::vertex_data<Eigen::Vector3d>::from_eigen(N);
-/// \endcode
-
-#include <algorithm>
-#include <cstddef>
-#include <type_traits>
-#include <vector>
-
-#include <Eigen/Core>
-
-
-namespace geomhair {
-
-/// One T per element of kind Tag (detail::vertex_tag, face_tag or halfedge_tag).
-template <class T, class Tag>
-class mesh_element_data {
- public:
-  using value_type = T;
-  using handle = detail::mesh_index<Tag>;
-
-  mesh_element_data() = default;
-  explicit mesh_element_data(std::size_t n, const T& value = zero()) : values_(n, value) {}
-  /// Sized for `mesh` (any model of the half-edge mesh concept).
-  template <class Mesh, class = std::enable_if_t<is_halfedge_mesh_v<Mesh>>>
-  explicit mesh_element_data(const Mesh& mesh, const T& value = zero()) : values_(count(mesh), value) {}
-
-  /// The default value: zero for numbers and Eigen types (whose default constructor leaves
-  /// them uninitialized), T{} otherwise.
-  static T zero() {
-    if constexpr (std::is_base_of_v<Eigen::EigenBase<T>, T>) return T::Zero();
-    else return T{};
-  }
-
-  std::size_t size() const { return values_.size(); }
-  bool empty() const { return values_.empty(); }
-  T& operator[](std::size_t i) { return values_[i]; }
-  const T& operator[](std::size_t i) const { return values_[i]; }
-  T& operator[](handle h) { return values_[static_cast<std::size_t>(h.idx())]; }
-  const T& operator[](handle h) const { return values_[static_cast<std::size_t>(h.idx())]; }
-  void fill(const T& value) { std::fill(values_.begin(), values_.end(), value); }
-  T* data() { return values_.data(); }
-  const T* data() const { return values_.data(); }
-  auto begin() { return values_.begin(); }
-  auto end() { return values_.end(); }
-  auto begin() const { return values_.begin(); }
-  auto end() const { return values_.end(); }
-  std::vector<T>& values() { return values_; }
-  const std::vector<T>& values() const { return values_; }
-
-  /// The number of elements of this kind in `mesh`.
-  template <class Mesh>
-  static std::size_t count(const Mesh& mesh) {
-    using traits = halfedge_mesh_traits<Mesh>;
-    if constexpr (std::is_same_v<Tag, detail::vertex_tag>) return traits::num_vertices(mesh);
-    else if constexpr (std::is_same_v<Tag, detail::face_tag>) return traits::num_faces(mesh);
-    else return traits::num_halfedges(mesh);
-  }
-
-  /// As Eigen: #n vector for arithmetic T, #n by k matrix for a fixed-size Eigen vector T.
-  auto to_eigen() const {
-    if constexpr (std::is_arithmetic_v<T>) {
-      Eigen::Matrix<T, Eigen::Dynamic, 1> out(static_cast<Eigen::Index>(values_.size()));
-      for (std::size_t i = 0; i < values_.size(); ++i) out[static_cast<Eigen::Index>(i)] = values_[i];
-      return out;
-    } else {
-      static_assert(T::ColsAtCompileTime == 1 && T::RowsAtCompileTime > 0,
-                    "to_eigen needs an arithmetic T or a fixed-size Eigen column vector T");
-      Eigen::Matrix<typename T::Scalar, Eigen::Dynamic, Eigen::Dynamic> out(static_cast<Eigen::Index>(values_.size()),
-                                                                            T::RowsAtCompileTime);
-      for (std::size_t i = 0; i < values_.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = values_[i].transpose();
-      return out;
-    }
-  }
-
-  /// From an #n vector (arithmetic T) or an #n by k matrix (fixed-size Eigen vector T).
-  template <class Derived>
-  static mesh_element_data from_eigen(const Eigen::MatrixBase<Derived>& M) {
-    mesh_element_data d(static_cast<std::size_t>(M.rows()));
-    if constexpr (std::is_arithmetic_v<T>) {
-      if (M.cols() != 1) throw error("from_eigen needs a column vector", "mesh data");
-      for (Eigen::Index i = 0; i < M.rows(); ++i) d.values_[static_cast<std::size_t>(i)] = static_cast<T>(M(i, 0));
-    } else {
-      if (M.cols() != T::RowsAtCompileTime)
-        throw error("from_eigen needs " + std::to_string(T::RowsAtCompileTime) + " columns", "mesh data");
-      for (Eigen::Index i = 0; i < M.rows(); ++i)
-        d.values_[static_cast<std::size_t>(i)] = M.row(i).transpose().template cast<typename T::Scalar>();
-    }
-    return d;
-  }
-
- private:
-  std::vector<T> values_;
-};
-
-template <class T>
-using vertex_data = mesh_element_data<T, detail::vertex_tag>;
-template <class T>
-using face_data = mesh_element_data<T, detail::face_tag>;
-template <class T>
-using halfedge_data = mesh_element_data<T, detail::halfedge_tag>;
-
-}  // namespace geomhair
-// ---- end geomhair/mesh/mesh_data.hpp
 // ---- begin geomhair/mesh/bounding_box.hpp
 /// \file bounding_box.hpp
 /// Axis-aligned bounding box of points.

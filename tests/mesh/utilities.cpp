@@ -6,7 +6,6 @@
 #include <geomhair/mesh/connected_components.hpp>
 #include <geomhair/mesh/face_areas.hpp>
 #include <geomhair/mesh/halfedge_mesh.hpp>
-#include <geomhair/mesh/mesh_data.hpp>
 #include <geomhair/mesh/one_ring.hpp>
 #include <geomhair/mesh/primitives.hpp>
 #include <geomhair/mesh/sample_surface.hpp>
@@ -52,26 +51,6 @@ geomhair::triangle_mesh test_surface() {
   return m;
 }
 }  // namespace
-
-TEST_CASE("mesh_data: per-element containers convert to Eigen") {
-  const auto ico = geomhair::icosphere(1);
-  const HalfedgeMesh m(ico.V, ico.F);
-  geomhair::vertex_data<double> value(m, 2.0);
-  CHECK(value.size() == m.num_vertices());
-  value[HalfedgeMesh::vertex_handle(3)] = 5;
-  const Eigen::VectorXd v = value.to_eigen();
-  CHECK(v[3] == 5);
-  CHECK(v.sum() == doctest::Approx(2.0 * double(m.num_vertices()) + 3));
-  auto positions = geomhair::vertex_data<Eigen::Vector3d>::from_eigen(ico.V);
-  CHECK(positions[std::size_t(7)] == Eigen::Vector3d(ico.V.row(7).transpose()));
-  CHECK(positions.to_eigen() == ico.V);
-  geomhair::face_data<int> label(m, -1);
-  geomhair::halfedge_data<float> weight(m);
-  CHECK(label.size() == m.num_faces());
-  CHECK(weight.size() == m.num_halfedges());
-  CHECK(label.to_eigen().minCoeff() == -1);
-  CHECK_THROWS_AS(geomhair::vertex_data<Eigen::Vector3d>::from_eigen(Eigen::MatrixXd(3, 2)), geomhair::error);
-}
 
 TEST_CASE("face_areas, face_normals, bounding_box") {
   Eigen::MatrixXd V(4, 3);

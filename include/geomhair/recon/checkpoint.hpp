@@ -15,7 +15,7 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/nn/safetensors.hpp>
+#include "../nn/safetensors.hpp"
 
 #include "../core/error.hpp"
 #include "../core/file_io.hpp"

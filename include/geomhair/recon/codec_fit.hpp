@@ -16,10 +16,10 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/strands/hairstyle.hpp>
-#include <geomhair/strands/head_proxy.hpp>
-#include <geomhair/strands/scalp.hpp>
-#include <geomhair/strands/strand_frames.hpp>
+#include "../strands/hairstyle.hpp"
+#include "../strands/head_proxy.hpp"
+#include "../strands/scalp.hpp"
+#include "../strands/strand_frames.hpp"
 
 #include "../core/math.hpp"
 #include "../core/error.hpp"

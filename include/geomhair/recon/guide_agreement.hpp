@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/strands/strand_set.hpp>
+#include "../strands/strand_set.hpp"
 
 #include "../core/error.hpp"
 #include "../core/json.hpp"

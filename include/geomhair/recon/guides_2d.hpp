@@ -13,8 +13,8 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/image/multiview_orientations.hpp>
-#include <geomhair/image/ridge_detector.hpp>
+#include "../image/multiview_orientations.hpp"
+#include "../image/ridge_detector.hpp"
 
 #include "reconstruct.hpp"
 

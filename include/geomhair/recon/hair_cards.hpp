@@ -19,11 +19,11 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/mesh/aabb_tree.hpp>
-#include <geomhair/mesh/connected_components.hpp>
-#include <geomhair/mesh/mesh_arrays.hpp>
-#include <geomhair/mesh/sample_surface.hpp>
-#include <geomhair/strands/strand_set.hpp>
+#include "../mesh/aabb_tree.hpp"
+#include "../mesh/connected_components.hpp"
+#include "../mesh/mesh_arrays.hpp"
+#include "../mesh/sample_surface.hpp"
+#include "../strands/strand_set.hpp"
 
 #include "../core/error.hpp"
 #include "../core/json.hpp"

@@ -30,9 +30,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include <geomhair/mesh/aabb_tree.hpp>
-#include <geomhair/render/image.hpp>
-#include <geomhair/strands/hair_map.hpp>
+#include "../mesh/aabb_tree.hpp"
+#include "../render/image.hpp"
+#include "../strands/hair_map.hpp"
 
 #include "../core/error.hpp"
 #include "../core/json.hpp"

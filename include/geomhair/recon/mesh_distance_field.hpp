@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/mesh/aabb_tree.hpp>
+#include "../mesh/aabb_tree.hpp"
 
 #include "distance_field.hpp"
 

@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-#include <geomhair/nn/safetensors.hpp>
+#include "../nn/safetensors.hpp"
 
 #include "../core/error.hpp"
 #include "strand_codec.hpp"

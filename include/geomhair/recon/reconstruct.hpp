@@ -29,14 +29,14 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/crest/crest_lines.hpp>
-#include <geomhair/crest/crest_orientations.hpp>
-#include <geomhair/mesh/aabb_tree.hpp>
-#include <geomhair/mesh/bounding_box.hpp>
-#include <geomhair/mesh/halfedge_mesh.hpp>
-#include <geomhair/mesh/mesh_arrays.hpp>
-#include <geomhair/mesh/sample_surface.hpp>
-#include <geomhair/strands/strand_set.hpp>
+#include "../crest/crest_lines.hpp"
+#include "../crest/crest_orientations.hpp"
+#include "../mesh/aabb_tree.hpp"
+#include "../mesh/bounding_box.hpp"
+#include "../mesh/halfedge_mesh.hpp"
+#include "../mesh/mesh_arrays.hpp"
+#include "../mesh/sample_surface.hpp"
+#include "../strands/strand_set.hpp"
 
 #include "../core/error.hpp"
 #include "../core/json.hpp"

@@ -23,11 +23,11 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/mesh/mesh_arrays.hpp>
-#include <geomhair/mesh/oriented_points_ply.hpp>
-#include <geomhair/strands/strand_io.hpp>
-#include <geomhair/render/png.hpp>
-#include <geomhair/strands/strand_preview.hpp>
+#include "../mesh/mesh_arrays.hpp"
+#include "../mesh/oriented_points_ply.hpp"
+#include "../strands/strand_io.hpp"
+#include "../render/png.hpp"
+#include "../strands/strand_preview.hpp"
 
 #include "../core/error.hpp"
 #include "../core/json.hpp"

@@ -26,9 +26,9 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
-#include <geomhair/strands/hair_map.hpp>
-#include <geomhair/strands/head_proxy.hpp>
-#include <geomhair/strands/scalp.hpp>
+#include "../strands/hair_map.hpp"
+#include "../strands/head_proxy.hpp"
+#include "../strands/scalp.hpp"
 
 #include "../core/math.hpp"
 #include "../core/error.hpp"

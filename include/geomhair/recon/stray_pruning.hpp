@@ -36,7 +36,7 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/mesh/aabb_tree.hpp>
+#include "../mesh/aabb_tree.hpp"
 
 #include "../core/error.hpp"
 #include "../core/json.hpp"

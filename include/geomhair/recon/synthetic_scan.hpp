@@ -10,11 +10,11 @@
 
 #include <Eigen/Core>
 
-#include <geomhair/mesh/mesh_arrays.hpp>
-#include <geomhair/strands/hairstyle.hpp>
-#include <geomhair/strands/head_proxy.hpp>
-#include <geomhair/strands/scalp.hpp>
-#include <geomhair/strands/scan_mesh.hpp>
+#include "../mesh/mesh_arrays.hpp"
+#include "../strands/hairstyle.hpp"
+#include "../strands/head_proxy.hpp"
+#include "../strands/scalp.hpp"
+#include "../strands/scan_mesh.hpp"
 
 #include "../core/error.hpp"
 #include "../core/progress.hpp"

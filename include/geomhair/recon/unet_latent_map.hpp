@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include <geomhair/nn/module.hpp>
-#include <geomhair/nn/optim.hpp>
-#include <geomhair/nn/tape.hpp>
-#include <geomhair/nn/unet.hpp>
+#include "../nn/module.hpp"
+#include "../nn/optim.hpp"
+#include "../nn/tape.hpp"
+#include "../nn/unet.hpp"
 
 #include "../core/math.hpp"
 #include "../core/error.hpp"
