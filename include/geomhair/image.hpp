@@ -16,3 +16,4 @@
 #include "image/path_orientation.hpp"
 #include "image/lift.hpp"
 #include "image/multiview_orientations.hpp"
+#include "image/teed_detector.hpp"

@@ -37,5 +37,7 @@
 #include "recon/strand_optimizer.hpp"
 #include "recon/stray_pruning.hpp"
 #include "recon/synthetic_scan.hpp"
+#include "recon/teed_data.hpp"
+#include "recon/teed_train.hpp"
 #include "recon/unet_latent_map.hpp"
 #include "recon/volume_loss.hpp"

@@ -1,9 +1,11 @@
 """Accuracy of `geomhair orient2d` on a synthetic scan against the strands it was made from.
 
   orient2d_vs_strands.py GEOMHAIR WORKDIR [--style wavy] [--seed 3] [--strands 2000] [--views 6] [--size 512]
+                         [--detectors ridge,gabor] [--teed FILE] [--threads T]
 
-Runs `geomhair synth` (strands and their scan-like mesh), `geomhair orient2d` with the ridge
-detector and with the Gabor baseline, and reports for each the lifted points' distance to the
+Runs `geomhair synth` (strands and their scan-like mesh), `geomhair orient2d` with each detector
+(default: the ridge detector and the Gabor baseline; `teed` uses the built-in weights or
+--teed FILE), and reports for each the lifted points' distance to the
 nearest ground-truth strand point and the angle between the lifted direction and that strand's
 tangent (as axes: 0 to 90 degrees). Points that land on the bald head proxy count too, so this
 is a lower bound on what a clean hair-only scan gives.
@@ -58,23 +60,28 @@ def main():
     a.add_argument('--strands', default='2000')
     a.add_argument('--views', default='6')
     a.add_argument('--size', default='512')
+    a.add_argument('--detectors', default='ridge,gabor')
+    a.add_argument('--teed', default=None)
+    a.add_argument('--threads', default=None)
     args = a.parse_args()
     os.makedirs(args.workdir, exist_ok=True)
     w = lambda name: os.path.join(args.workdir, name)
-    run = lambda *c: subprocess.run([args.geomhair, *c, '--quiet'], check=True)
+    threads = ['--threads', args.threads] if args.threads else []
+    run = lambda *c: subprocess.run([args.geomhair, *c, '--quiet', *threads], check=True)
     run('synth', '--style', args.style, '--seed', args.seed, '--strands', args.strands, '-o', w('gt.hair'),
         '--scan', w('scan.ply'))
     run('convert', w('gt.hair'), w('gt.data'))
     P, T = read_usc_data(w('gt.data'))
     tree = cKDTree(P)
-    for detector in ('ridge', 'gabor'):
+    for detector in args.detectors.split(','):
+        extra = ['--teed', args.teed] if detector == 'teed' and args.teed else []
         run('orient2d', w('scan.ply'), '-o', w(f'orient_{detector}.ply'), '--views', args.views, '--size', args.size,
-            '--detector', detector)
+            '--detector', detector, *extra)
         q, d = read_oriented_ply(w(f'orient_{detector}.ply'))
         dist, idx = tree.query(q)
         err = np.degrees(np.arccos(np.clip(np.abs((d * T[idx]).sum(1)), 0, 1)))
         print(f'{detector}: {len(q)} points; nearest strand point median {1000 * np.median(dist):.2f} mm; '
-              f'angle to its tangent: median {np.median(err):.2f} deg, {100 * np.mean(err < 10):.1f}% within 10 deg, '
+              f'angle to its tangent: median {np.median(err):.2f} deg, p90 {np.percentile(err, 90):.2f} deg, {100 * np.mean(err < 10):.1f}% within 10 deg, '
               f'{100 * np.mean(err < 20):.1f}% within 20 deg')
 
 

@@ -16,6 +16,7 @@
 #include <geomhair/render/png.hpp>
 
 #include "cli.hpp"
+#include "detector_choice.hpp"
 
 namespace {
 
@@ -56,7 +57,8 @@ int run_orient2d(geomhair_cli::arguments& args) {
   args.value_option("--output", "ORIENT.ply", "oriented points: positions, unit directions as nx ny nz, weight, line", "-o");
   args.value_option("--views", "N", "number of views, on rings at elevations -15, 15 and 30 degrees (default 54)");
   args.value_option("--size", "PX", "render width and height in pixels (default 512)");
-  args.value_option("--detector", "ridge|gabor", "edge detector: multi-scale Hessian ridges (default) or the Gabor bank");
+  args.value_option("--detector", "ridge|gabor|teed", "edge detector: multi-scale Hessian ridges (default), the Gabor bank or TEED");
+  args.value_option("--teed", "FILE", "TEED weights (safetensors; default: the built-in ones, models/teed.safetensors)");
   args.value_option("--up", "x|y|z", "the mesh's up axis, around which the rings of views turn (default y)");
   args.value_option("--debug", "DIR", "write per view: render, edge map, skeleton and paths coloured by angle (PNG)");
   if (!args.parse(1, 1)) return 0;
@@ -68,7 +70,8 @@ int run_orient2d(geomhair_cli::arguments& args) {
   geomhair::multiview_params params;
   params.rig.views = int(args.integer("--views", params.rig.views, 1, 10000));
   params.rig.width = params.rig.height = int(args.integer("--size", 512, 16, 8192));
-  const std::string detector_name = args.choice("--detector", {"ridge", "gabor"}, "ridge");
+  const std::string detector_name = args.choice("--detector", {"ridge", "gabor", "teed"}, geomhair_cli::default_detector_name());
+  const geomhair::edge_detector detector = geomhair_cli::make_detector_choice(detector_name, args.get("--teed", ""));
   const std::string up = args.choice("--up", {"x", "y", "z"}, "y");
   if (up == "x") {
     params.rig.up = Eigen::Vector3d::UnitX();
@@ -89,8 +92,6 @@ int run_orient2d(geomhair_cli::arguments& args) {
   }
   geomhair::stopwatch clock;
   const Eigen::MatrixXd N = geomhair::vertex_normals(mesh.V, mesh.F);
-  const geomhair::edge_detector detector =
-      detector_name == "gabor" ? geomhair::gabor_detector() : geomhair::ridge_detector();
   std::size_t skeleton_pixels = 0, paths = 0;
   const geomhair::oriented_points points = geomhair::multiview_orientations(
       mesh.V, mesh.F, N, detector, params, progress, [&](std::size_t k, const geomhair::multiview_view& view) {
@@ -108,7 +109,7 @@ int run_orient2d(geomhair_cli::arguments& args) {
 }
 
 geomhair_cli::registrar reg_orient2d{
-    {"orient2d", "MESH -o ORIENT.ply [--views N] [--size PX] [--detector ridge|gabor] [--debug DIR]",
+    {"orient2d", "MESH -o ORIENT.ply [--views N] [--size PX] [--detector ridge|gabor|teed] [--debug DIR]",
      "2D strand orientations from head-light renders, lifted to 3D oriented points", run_orient2d}};
 
 }  // namespace

@@ -17,6 +17,7 @@
 
 #include "../cli.hpp"
 #include "codec_choice.hpp"
+#include "detector_choice.hpp"
 
 namespace recon_cli {
 
@@ -45,6 +46,8 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.value_option("--front", "AXIS", "the face's side (default z)");
   args.value_option("--views", "N", "views of the 2D guides (default 24)");
   args.value_option("--view-size", "PX", "side of the 2D guides' renders in pixels (default 512)");
+  args.value_option("--detector", "ridge|gabor|teed", "line detector of the 2D guides (default ridge)");
+  args.value_option("--teed", "FILE", "TEED weights for --detector teed (default: the built-in ones)");
   args.value_option("--sample-pool", "N", "scan surface samples of the coverage loss (default 60000)");
   args.value_option("--volume-grid", "STEP", "volume loss distances from a lazily filled grid of this spacing x diagonal "
                     "(default 1/300 = 0.00333; error at most 1.73 x spacing); 0: exact distances every time");
@@ -111,12 +114,19 @@ inline std::vector<float> parse_hair_attributes(const std::string& text) {
   return a;
 }
 
-inline geomhair::guide_extractor pipeline_guides(int views, int size, const geomhair::head_axes& axes) {
+/// The 2D guides' line detector of --detector and --teed.
+inline geomhair::edge_detector pipeline_detector(const geomhair_cli::arguments& args) {
+  return geomhair_cli::make_detector_choice(args.choice("--detector", {"ridge", "gabor", "teed"}, geomhair_cli::default_detector_name()),
+                                            args.get("--teed", ""));
+}
+
+inline geomhair::guide_extractor pipeline_guides(int views, int size, const geomhair::head_axes& axes,
+                                                 geomhair::edge_detector detector = {}) {
   geomhair::guides_2d_params g;
   g.views = views;
   g.size = size;
   g.axes = axes;
-  return geomhair::multiview_guides(g);
+  return geomhair::multiview_guides(g, std::move(detector));
 }
 
 inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli::arguments& args) {
@@ -151,7 +161,7 @@ inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli
   p.volume_grid_step = args.number("--volume-grid", p.volume_grid_step, 0.0, 0.1);
   if (args.has("--exact-volume")) p.volume_grid_step = 0;
   g.axes = p.axes;
-  if (p.use_2d) o.guides_2d = geomhair::multiview_guides(g);
+  if (p.use_2d) o.guides_2d = geomhair::multiview_guides(g, pipeline_detector(args));
   o.resume = args.has("--resume");
   o.checkpoint_every = args.integer("--checkpoint-every", o.checkpoint_every, 0);
   o.stop_after = args.integer("--stop-after", -1, 0);

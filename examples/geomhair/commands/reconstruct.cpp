@@ -124,7 +124,7 @@ run_outcome run_demo_reconstruction(const geomhair_cli::arguments& args, const g
     if (!args.has("--views") && o.params.use_2d) {
       const int views = quick ? 4 : 8;
       const int size = args.has("--view-size") ? int(o.settings.at("view_size_2d").as_number()) : quick ? 192 : 384;
-      o.guides_2d = pipeline_guides(views, size, o.params.axes);
+      o.guides_2d = pipeline_guides(views, size, o.params.axes, pipeline_detector(args));
       o.settings["views_2d"] = views;
       o.settings["view_size_2d"] = size;
     }
