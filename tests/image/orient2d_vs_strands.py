@@ -2,12 +2,14 @@
 
   orient2d_vs_strands.py GEOMHAIR WORKDIR [--style wavy] [--seed 3] [--strands 2000] [--views 6] [--size 512]
                          [--detectors ridge,gabor] [--teed FILE] [--threads T]
+                         [--strands-file FILE [--head MESH] [--scan-args "..."]]
 
 Runs `geomhair synth` (strands and their scan-like mesh), `geomhair orient2d` with each detector
 (default: the ridge detector and the Gabor baseline; `teed` uses the built-in weights or
 --teed FILE), and reports for each the lifted points' distance to the
 nearest ground-truth strand point and the angle between the lifted direction and that strand's
-tangent (as axes: 0 to 90 degrees). Points that land on the bald head proxy count too, so this
+tangent (as axes: 0 to 90 degrees). With --strands-file, the strands are a file (e.g. the real strands
+of ../shared/data/real/) and `geomhair scan-mesh` makes their scan (with --head, joined with it). Points that land on the bald head proxy count too, so this
 is a lower bound on what a clean hair-only scan gives.
 """
 import argparse
@@ -63,14 +65,22 @@ def main():
     a.add_argument('--detectors', default='ridge,gabor')
     a.add_argument('--teed', default=None)
     a.add_argument('--threads', default=None)
+    a.add_argument('--strands-file', default=None)
+    a.add_argument('--head', default=None)
+    a.add_argument('--scan-args', default='')
     args = a.parse_args()
     os.makedirs(args.workdir, exist_ok=True)
     w = lambda name: os.path.join(args.workdir, name)
     threads = ['--threads', args.threads] if args.threads else []
     run = lambda *c: subprocess.run([args.geomhair, *c, '--quiet', *threads], check=True)
-    run('synth', '--style', args.style, '--seed', args.seed, '--strands', args.strands, '-o', w('gt.hair'),
-        '--scan', w('scan.ply'))
-    run('convert', w('gt.hair'), w('gt.data'))
+    if args.strands_file:
+        head = ['--head', args.head] if args.head else []
+        run('scan-mesh', args.strands_file, '-o', w('scan.ply'), '--strands-out', w('gt.data'), *head,
+            *args.scan_args.split())
+    else:
+        run('synth', '--style', args.style, '--seed', args.seed, '--strands', args.strands, '-o', w('gt.hair'),
+            '--scan', w('scan.ply'))
+        run('convert', w('gt.hair'), w('gt.data'))
     P, T = read_usc_data(w('gt.data'))
     tree = cKDTree(P)
     for detector in args.detectors.split(','):
