@@ -119,7 +119,23 @@ TEST_CASE("driver: geomhair orient2d writes oriented points on the mesh and the 
                                      &out) == 0,
                   out);
   CHECK(geomhair::read_oriented_points_ply(dir / "gabor.ply").size() > 10);
-  CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") + "--detector teed",
+  // TEED with the built-in weights (models/teed.safetensors) too, when this build has them.
+  if (std::filesystem::exists(geomhair_test::source_dir() + "/models/teed.safetensors")) {
+    REQUIRE_MESSAGE(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "teed.ply") +
+                                           "--views 1 --size 64 --up z --detector teed --quiet",
+                                       &out) == 0,
+                    out);
+    CHECK(geomhair::read_oriented_points_ply(dir / "teed.ply").size() > 10);
+  }
+  CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") + "--detector canny",
                            &out) == 2);
+  CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") + "--teed " +
+                               q(dir / "gabor.ply"),
+                           &out) == 2);
+  CHECK(out.find("--teed needs --detector teed") != std::string::npos);
+  CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") +
+                               "--detector teed --teed " + q(dir / "gabor.ply"),
+                           &out) == 1);
+  CHECK(out.find("gabor.ply") != std::string::npos);
   CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "missing.ply") + "-o " + q(dir / "x.ply"), &out) == 1);
 }
