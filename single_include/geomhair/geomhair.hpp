@@ -12071,18 +12071,103 @@ inline oriented_points multiview_orientations(const Eigen::MatrixXd& V, const Ei
 
 }  // namespace geomhair
 // ---- end geomhair/image/multiview_orientations.hpp
-// ---- end geomhair/image.hpp
-// ---- begin geomhair/nn.hpp
-/// \file nn.hpp
-/// The nn area: a small neural-network engine with no knowledge of hair.
+// ---- begin geomhair/image/teed_detector.hpp
+/// \file teed_detector.hpp
+/// TEED (nn/teed.hpp) as an `edge_detector`: the head-light render in, TEED's fused edge
+/// probability out.
 ///
-/// Tensors (float32, contiguous, channel-last images) and their memory pool; a tensor-level
-/// reverse-mode tape with no_grad inference and captured graphs; a packed SIMD GEMM; ops
-/// (arithmetic with broadcasting, activations, reductions, losses, linear, matmul, softmax,
-/// shapes, convolutions, pooling, upsampling, norms, attention, embeddings); modules by
-/// state_dict name (linear, conv, norms, MLP, modulated SIREN, conditional U-Net, TEED);
-/// optimizers, schedules, clipping and EMA; safetensors IO; AutoDiffScalar helpers that feed
-/// per-point gradients into the tape.
+/// The grey render in [0, 1] becomes TEED's input as TEED prepares a photograph: the grey
+/// value times 255 in all three channels, minus the BGR mean [104.007, 116.669, 122.679]. The
+/// image is padded with background (0) to a multiple of 8 on the right and bottom, and the
+/// output cropped back. `strength` is the sigmoid of the fused map; TEED gives no orientation
+/// (the skeleton paths give it, as in the paper).
+///
+/// Weights: any safetensors file with TEED's parameter names (the released PyTorch checkpoints,
+/// converted with python/teed_convert.py, or what `geomhair teed-train` writes).
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+// ---- begin geomhair/nn/safetensors.hpp
+/// \file safetensors.hpp
+/// Reading and writing safetensors files, and loading them into a parameter_store by name.
+///
+/// Format (huggingface/safetensors): u64 little-endian header length N, N bytes of JSON
+/// {"name": {"dtype": "F32", "shape": [...], "data_offsets": [begin, end]}, ...,
+///  "__metadata__": {"key": "value"}}, then the data; offsets are relative to the data start.
+/// F32, F16 and BF16 (and F64) are read into float32; files are written as F32, F16 or BF16.
+/// The reader trusts nothing: a header longer than the file, malformed JSON, a bad dtype or shape,
+/// offsets outside the data or not matching the shape all raise geomhair::error naming the file
+/// and the tensor. Names are those of a PyTorch `state_dict`, so
+/// `safetensors.torch.save_file(model.state_dict(), path)` (or an equivalent writer) gives a file
+/// that `load_state_dict` reads into the matching geomhair modules.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+// ---- begin geomhair/nn/module.hpp
+/// \file module.hpp
+/// Parameters by name, initialisers, and the simplest modules (linear layer, MLP).
+///
+/// A model's parameters live in a `parameter_store` under their PyTorch `state_dict` names
+/// ("encoder.0.weight"); a module is a small struct that creates its parameters in the store at
+/// construction (under a prefix) and keeps pointers to them. Calling a module records ops on the
+/// tape of its input: `var y = layer(x);`. The store is what optimizers, EMA and safetensors IO
+/// work on, so a PyTorch checkpoint converted to safetensors loads by name.
+
+#include <cmath>
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+// ---- begin geomhair/nn/ops.hpp
+/// \file ops.hpp
+/// Differentiable tensor operations: arithmetic with broadcasting, activations, reductions,
+/// losses, linear layers, matrix products, softmax and shape operations.
+///
+/// Every function takes `var`s recorded on one tape and returns a new `var` (one node).
+/// Broadcasting follows NumPy/PyTorch: shapes are aligned on the right and a dimension of 1
+/// stretches. Reductions sum in double within fixed chunks and combine the chunks in order, so
+/// results do not depend on the thread count.
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+// ---- begin geomhair/nn/gemm.hpp
+/// \file gemm.hpp
+/// Single-precision matrix multiplication: C = alpha·op(A)·op(B) + beta·C, row-major.
+///
+/// A packed, cache-blocked GEMM (the BLIS loop order) with register-blocked micro-kernels for
+/// AVX-512, AVX2+FMA and plain C++ (any CPU). The library is compiled for baseline x86-64; the
+/// vector kernels are compiled per function with `__attribute__((target(...)))` and chosen at run
+/// time with `__builtin_cpu_supports`, so no -march flag is needed for speed or correctness.
+/// The environment variable GEOMHAIR_SIMD=portable|avx2|avx512 caps the level (for testing).
+///
+/// Determinism: the sum over k always runs in the same order (blocks of `gemm_kc` in sequence,
+/// each accumulated in registers in order), and threads split only the rows and columns of C,
+/// so results are bitwise identical for every thread count on a given SIMD level. Different
+/// SIMD levels round differently (fused multiply-add versus separate operations).
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
 
 // ---- begin geomhair/nn/tensor.hpp
 /// \file tensor.hpp
@@ -12451,28 +12536,6 @@ inline Eigen::MatrixXd to_matrixd(const tensor& t) { return t.matrix().cast<doub
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/tensor.hpp
-// ---- begin geomhair/nn/gemm.hpp
-/// \file gemm.hpp
-/// Single-precision matrix multiplication: C = alpha·op(A)·op(B) + beta·C, row-major.
-///
-/// A packed, cache-blocked GEMM (the BLIS loop order) with register-blocked micro-kernels for
-/// AVX-512, AVX2+FMA and plain C++ (any CPU). The library is compiled for baseline x86-64; the
-/// vector kernels are compiled per function with `__attribute__((target(...)))` and chosen at run
-/// time with `__builtin_cpu_supports`, so no -march flag is needed for speed or correctness.
-/// The environment variable GEOMHAIR_SIMD=portable|avx2|avx512 caps the level (for testing).
-///
-/// Determinism: the sum over k always runs in the same order (blocks of `gemm_kc` in sequence,
-/// each accumulated in registers in order), and threads split only the rows and columns of C,
-/// so results are bitwise identical for every thread count on a given SIMD level. Different
-/// SIMD levels round differently (fused multiply-add versus separate operations).
-
-#include <algorithm>
-#include <cstdint>
-#include <cstdlib>
-#include <cstring>
-#include <memory>
-#include <string>
-
 
 #if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
 #define GEOMHAIR_NN_X86 1
@@ -12918,261 +12981,6 @@ inline void gemm_reference(bool trans_a, bool trans_b, index_t m, index_t n, ind
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/gemm.hpp
-// ---- begin geomhair/nn/vmath.hpp
-/// \file vmath.hpp
-/// Vectorised exp and sin over arrays (the transcendental parts of activations and softmax).
-///
-/// Cephes-style range reduction and minimax polynomials, accurate to about 2 ulp for exp and
-/// 3e-7 absolute for sin; AVX-512 and AVX2 versions are chosen at run time (see gemm.hpp), the
-/// scalar version evaluates the same polynomials. Other elementwise maths is written as plain
-/// loops over fixed-size chunks that the compiler vectorises.
-
-#include <cmath>
-#include <cstdint>
-#include <cstring>
-
-
-namespace geomhair {
-namespace nn {
-
-namespace detail {
-
-constexpr float exp_hi = 88.3762626647949f;
-constexpr float exp_lo = -88.3762626647949f;
-constexpr float log2e = 1.44269504088896341f;
-constexpr float ln2_hi = 0.693359375f;
-constexpr float ln2_lo = -2.12194440e-4f;
-constexpr float exp_p0 = 1.9875691500E-4f;
-constexpr float exp_p1 = 1.3981999507E-3f;
-constexpr float exp_p2 = 8.3334519073E-3f;
-constexpr float exp_p3 = 4.1665795894E-2f;
-constexpr float exp_p4 = 1.6666665459E-1f;
-constexpr float exp_p5 = 5.0000001201E-1f;
-
-inline float exp_scalar(float x) {
-  x = std::fmin(std::fmax(x, exp_lo), exp_hi);
-  const float fx = std::floor(x * log2e + 0.5f);
-  float r = x - fx * ln2_hi;
-  r = r - fx * ln2_lo;
-  float p = exp_p0;
-  p = p * r + exp_p1;
-  p = p * r + exp_p2;
-  p = p * r + exp_p3;
-  p = p * r + exp_p4;
-  p = p * r + exp_p5;
-  p = p * r * r + r + 1.0f;
-  const std::int32_t n = static_cast<std::int32_t>(fx) + 127;
-  const std::int32_t bits = n << 23;
-  float scale;
-  std::memcpy(&scale, &bits, sizeof scale);
-  return p * scale;
-}
-
-// sin: reduce by pi/2 (three-part Cody-Waite), then the Cephes polynomials for sin and cos.
-constexpr float two_over_pi = 0.636619772367581343f;
-constexpr float pio2_1 = 1.5703125f;
-constexpr float pio2_2 = 4.837512969970703125e-4f;
-constexpr float pio2_3 = 7.54978995489188216e-8f;
-constexpr float sin_c1 = -1.9515295891E-4f;
-constexpr float sin_c2 = 8.3321608736E-3f;
-constexpr float sin_c3 = -1.6666654611E-1f;
-constexpr float cos_c1 = 2.443315711809948E-005f;
-constexpr float cos_c2 = -1.388731625493765E-003f;
-constexpr float cos_c3 = 4.166664568298827E-002f;
-/// Beyond this the three-part reduction loses accuracy; such values go to std::sin.
-constexpr float sin_reduce_limit = 8192.0f;
-
-inline float sin_scalar(float x) {
-  if (!(std::fabs(x) <= sin_reduce_limit)) return std::sin(x);
-  const float q = std::nearbyint(x * two_over_pi);
-  float r = x - q * pio2_1;
-  r = r - q * pio2_2;
-  r = r - q * pio2_3;
-  const float z = r * r;
-  const float s = ((sin_c1 * z + sin_c2) * z + sin_c3) * z * r + r;
-  const float c = ((cos_c1 * z + cos_c2) * z + cos_c3) * z * z - 0.5f * z + 1.0f;
-  const int k = static_cast<int>(static_cast<std::int64_t>(q) & 3);
-  return k == 0 ? s : k == 1 ? c : k == 2 ? -s : -c;
-}
-
-#if GEOMHAIR_NN_X86
-// GCC 12 reports its own _mm512_undefined_* placeholders inside the intrinsics as "maybe
-// uninitialized" once they are inlined here; the values are never read.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-__attribute__((target("avx2,fma"))) inline __m256 exp_avx2(__m256 x) {
-  x = _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(exp_lo)), _mm256_set1_ps(exp_hi));
-  const __m256 fx = _mm256_floor_ps(_mm256_fmadd_ps(x, _mm256_set1_ps(log2e), _mm256_set1_ps(0.5f)));
-  __m256 r = _mm256_fnmadd_ps(fx, _mm256_set1_ps(ln2_hi), x);
-  r = _mm256_fnmadd_ps(fx, _mm256_set1_ps(ln2_lo), r);
-  __m256 p = _mm256_set1_ps(exp_p0);
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p1));
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p2));
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p3));
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p4));
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p5));
-  p = _mm256_fmadd_ps(_mm256_mul_ps(p, r), r, _mm256_add_ps(r, _mm256_set1_ps(1.0f)));
-  const __m256i n = _mm256_add_epi32(_mm256_cvtps_epi32(fx), _mm256_set1_epi32(127));
-  return _mm256_mul_ps(p, _mm256_castsi256_ps(_mm256_slli_epi32(n, 23)));
-}
-__attribute__((target("avx2,fma"))) inline void exp_array_avx2(const float* x, float* y, index_t n) {
-  index_t i = 0;
-  for (; i + 8 <= n; i += 8) _mm256_storeu_ps(y + i, exp_avx2(_mm256_loadu_ps(x + i)));
-  for (; i < n; ++i) y[i] = exp_scalar(x[i]);
-}
-__attribute__((target("avx512f"))) inline __m512 exp_avx512(__m512 x) {
-  x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(exp_lo)), _mm512_set1_ps(exp_hi));
-  const __m512 fx = _mm512_roundscale_ps(_mm512_fmadd_ps(x, _mm512_set1_ps(log2e), _mm512_set1_ps(0.5f)),
-                                         _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-  __m512 r = _mm512_fnmadd_ps(fx, _mm512_set1_ps(ln2_hi), x);
-  r = _mm512_fnmadd_ps(fx, _mm512_set1_ps(ln2_lo), r);
-  __m512 p = _mm512_set1_ps(exp_p0);
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p1));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p2));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p3));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p4));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p5));
-  p = _mm512_fmadd_ps(_mm512_mul_ps(p, r), r, _mm512_add_ps(r, _mm512_set1_ps(1.0f)));
-  const __m512i n = _mm512_add_epi32(_mm512_cvtps_epi32(fx), _mm512_set1_epi32(127));
-  return _mm512_mul_ps(p, _mm512_castsi512_ps(_mm512_slli_epi32(n, 23)));
-}
-__attribute__((target("avx512f"))) inline void exp_array_avx512(const float* x, float* y, index_t n) {
-  index_t i = 0;
-  for (; i + 16 <= n; i += 16) _mm512_storeu_ps(y + i, exp_avx512(_mm512_loadu_ps(x + i)));
-  if (i < n) {
-    const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1u);
-    _mm512_mask_storeu_ps(y + i, m, exp_avx512(_mm512_maskz_loadu_ps(m, x + i)));
-  }
-}
-
-__attribute__((target("avx2,fma"))) inline void sin_array_avx2(const float* x, float* y, index_t n) {
-  index_t i = 0;
-  const __m256 limit = _mm256_set1_ps(sin_reduce_limit);
-  const __m256 sign_mask = _mm256_set1_ps(-0.0f);
-  for (; i + 8 <= n; i += 8) {
-    const __m256 v = _mm256_loadu_ps(x + i);
-    const __m256 a = _mm256_andnot_ps(sign_mask, v);
-    if (_mm256_movemask_ps(_mm256_cmp_ps(a, limit, _CMP_NLE_UQ)) != 0) {
-      for (int j = 0; j < 8; ++j) y[i + j] = sin_scalar(x[i + j]);
-      continue;
-    }
-    const __m256 q = _mm256_round_ps(_mm256_mul_ps(v, _mm256_set1_ps(two_over_pi)),
-                                     _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-    __m256 r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_1), v);
-    r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_2), r);
-    r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_3), r);
-    const __m256 z = _mm256_mul_ps(r, r);
-    __m256 s = _mm256_fmadd_ps(_mm256_set1_ps(sin_c1), z, _mm256_set1_ps(sin_c2));
-    s = _mm256_fmadd_ps(s, z, _mm256_set1_ps(sin_c3));
-    s = _mm256_fmadd_ps(_mm256_mul_ps(s, z), r, r);
-    __m256 c = _mm256_fmadd_ps(_mm256_set1_ps(cos_c1), z, _mm256_set1_ps(cos_c2));
-    c = _mm256_fmadd_ps(c, z, _mm256_set1_ps(cos_c3));
-    c = _mm256_fmadd_ps(_mm256_mul_ps(c, z), z, _mm256_fnmadd_ps(_mm256_set1_ps(0.5f), z, _mm256_set1_ps(1.0f)));
-    const __m256i k = _mm256_cvtps_epi32(q);
-    const __m256i odd = _mm256_and_si256(k, _mm256_set1_epi32(1));
-    const __m256i neg = _mm256_and_si256(k, _mm256_set1_epi32(2));
-    const __m256 use_cos = _mm256_castsi256_ps(_mm256_cmpeq_epi32(odd, _mm256_set1_epi32(1)));
-    __m256 res = _mm256_blendv_ps(s, c, use_cos);
-    const __m256 flip = _mm256_castsi256_ps(_mm256_slli_epi32(neg, 30));
-    res = _mm256_xor_ps(res, flip);
-    _mm256_storeu_ps(y + i, res);
-  }
-  for (; i < n; ++i) y[i] = sin_scalar(x[i]);
-}
-__attribute__((target("avx512f"))) inline void sin_array_avx512(const float* x, float* y, index_t n) {
-  index_t i = 0;
-  const __m512 limit = _mm512_set1_ps(sin_reduce_limit);
-  for (; i + 16 <= n; i += 16) {
-    const __m512 v = _mm512_loadu_ps(x + i);
-    const __m512 a = _mm512_abs_ps(v);
-    // NaN or beyond the reduction's range: the scalar path (which defers to std::sin).
-    if (_mm512_cmp_ps_mask(a, limit, _CMP_NLE_UQ) != 0) {
-      for (int j = 0; j < 16; ++j) y[i + j] = sin_scalar(x[i + j]);
-      continue;
-    }
-    const __m512 q = _mm512_roundscale_ps(_mm512_mul_ps(v, _mm512_set1_ps(two_over_pi)),
-                                          _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-    __m512 r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_1), v);
-    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_2), r);
-    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_3), r);
-    const __m512 z = _mm512_mul_ps(r, r);
-    __m512 s = _mm512_fmadd_ps(_mm512_set1_ps(sin_c1), z, _mm512_set1_ps(sin_c2));
-    s = _mm512_fmadd_ps(s, z, _mm512_set1_ps(sin_c3));
-    s = _mm512_fmadd_ps(_mm512_mul_ps(s, z), r, r);
-    __m512 c = _mm512_fmadd_ps(_mm512_set1_ps(cos_c1), z, _mm512_set1_ps(cos_c2));
-    c = _mm512_fmadd_ps(c, z, _mm512_set1_ps(cos_c3));
-    c = _mm512_fmadd_ps(_mm512_mul_ps(c, z), z, _mm512_fnmadd_ps(_mm512_set1_ps(0.5f), z, _mm512_set1_ps(1.0f)));
-    const __m512i k = _mm512_cvtps_epi32(q);
-    const __mmask16 use_cos = _mm512_test_epi32_mask(k, _mm512_set1_epi32(1));
-    __m512 res = _mm512_mask_blend_ps(use_cos, s, c);
-    const __m512i flip = _mm512_slli_epi32(_mm512_and_si512(k, _mm512_set1_epi32(2)), 30);
-    res = _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(res), flip));
-    _mm512_storeu_ps(y + i, res);
-  }
-  for (; i < n; ++i) y[i] = sin_scalar(x[i]);
-}
-__attribute__((target("avx2,fma"))) inline void multiply_add_avx2(float* acc, const float* x, const float* w, index_t n) {
-  index_t i = 0;
-  for (; i + 8 <= n; i += 8)
-    _mm256_storeu_ps(acc + i, _mm256_fmadd_ps(_mm256_loadu_ps(x + i), _mm256_loadu_ps(w + i), _mm256_loadu_ps(acc + i)));
-  for (; i < n; ++i) acc[i] = std::fma(x[i], w[i], acc[i]);
-}
-__attribute__((target("avx512f"))) inline void multiply_add_avx512(float* acc, const float* x, const float* w, index_t n) {
-  index_t i = 0;
-  for (; i + 16 <= n; i += 16)
-    _mm512_storeu_ps(acc + i, _mm512_fmadd_ps(_mm512_loadu_ps(x + i), _mm512_loadu_ps(w + i), _mm512_loadu_ps(acc + i)));
-  if (i < n) {
-    const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1u);
-    _mm512_mask_storeu_ps(acc + i, m,
-                          _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, x + i), _mm512_maskz_loadu_ps(m, w + i),
-                                          _mm512_maskz_loadu_ps(m, acc + i)));
-  }
-}
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
-#endif
-
-}  // namespace detail
-
-/// acc[i] += x[i]·w[i] for i < n (fused on SIMD levels; the portable loop rounds twice).
-inline void multiply_add(float* acc, const float* x, const float* w, index_t n, simd_level level = cpu_simd_level()) {
-#if GEOMHAIR_NN_X86
-  if (level == simd_level::avx512) return detail::multiply_add_avx512(acc, x, w, n);
-  if (level == simd_level::avx2) return detail::multiply_add_avx2(acc, x, w, n);
-#else
-  (void)level;
-#endif
-  for (index_t i = 0; i < n; ++i) acc[i] += x[i] * w[i];
-}
-
-/// y[i] = exp(x[i]) for i < n (x and y may be the same array).
-inline void exp_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
-#if GEOMHAIR_NN_X86
-  if (level == simd_level::avx512) return detail::exp_array_avx512(x, y, n);
-  if (level == simd_level::avx2) return detail::exp_array_avx2(x, y, n);
-#else
-  (void)level;
-#endif
-  for (index_t i = 0; i < n; ++i) y[i] = detail::exp_scalar(x[i]);
-}
-
-/// y[i] = sin(x[i]) for i < n (x and y may be the same array).
-inline void sin_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
-#if GEOMHAIR_NN_X86
-  if (level == simd_level::avx512) return detail::sin_array_avx512(x, y, n);
-  if (level == simd_level::avx2) return detail::sin_array_avx2(x, y, n);
-#else
-  (void)level;
-#endif
-  for (index_t i = 0; i < n; ++i) y[i] = detail::sin_scalar(x[i]);
-}
-
-}  // namespace nn
-}  // namespace geomhair
-// ---- end geomhair/nn/vmath.hpp
 // ---- begin geomhair/nn/tape.hpp
 /// \file tape.hpp
 /// Reverse-mode automatic differentiation at the tensor level.
@@ -13511,21 +13319,261 @@ class graph {
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/tape.hpp
-// ---- begin geomhair/nn/ops.hpp
-/// \file ops.hpp
-/// Differentiable tensor operations: arithmetic with broadcasting, activations, reductions,
-/// losses, linear layers, matrix products, softmax and shape operations.
+// ---- begin geomhair/nn/vmath.hpp
+/// \file vmath.hpp
+/// Vectorised exp and sin over arrays (the transcendental parts of activations and softmax).
 ///
-/// Every function takes `var`s recorded on one tape and returns a new `var` (one node).
-/// Broadcasting follows NumPy/PyTorch: shapes are aligned on the right and a dimension of 1
-/// stretches. Reductions sum in double within fixed chunks and combine the chunks in order, so
-/// results do not depend on the thread count.
+/// Cephes-style range reduction and minimax polynomials, accurate to about 2 ulp for exp and
+/// 3e-7 absolute for sin; AVX-512 and AVX2 versions are chosen at run time (see gemm.hpp), the
+/// scalar version evaluates the same polynomials. Other elementwise maths is written as plain
+/// loops over fixed-size chunks that the compiler vectorises.
 
-#include <algorithm>
 #include <cmath>
-#include <string>
-#include <vector>
+#include <cstdint>
+#include <cstring>
 
+
+namespace geomhair {
+namespace nn {
+
+namespace detail {
+
+constexpr float exp_hi = 88.3762626647949f;
+constexpr float exp_lo = -88.3762626647949f;
+constexpr float log2e = 1.44269504088896341f;
+constexpr float ln2_hi = 0.693359375f;
+constexpr float ln2_lo = -2.12194440e-4f;
+constexpr float exp_p0 = 1.9875691500E-4f;
+constexpr float exp_p1 = 1.3981999507E-3f;
+constexpr float exp_p2 = 8.3334519073E-3f;
+constexpr float exp_p3 = 4.1665795894E-2f;
+constexpr float exp_p4 = 1.6666665459E-1f;
+constexpr float exp_p5 = 5.0000001201E-1f;
+
+inline float exp_scalar(float x) {
+  x = std::fmin(std::fmax(x, exp_lo), exp_hi);
+  const float fx = std::floor(x * log2e + 0.5f);
+  float r = x - fx * ln2_hi;
+  r = r - fx * ln2_lo;
+  float p = exp_p0;
+  p = p * r + exp_p1;
+  p = p * r + exp_p2;
+  p = p * r + exp_p3;
+  p = p * r + exp_p4;
+  p = p * r + exp_p5;
+  p = p * r * r + r + 1.0f;
+  const std::int32_t n = static_cast<std::int32_t>(fx) + 127;
+  const std::int32_t bits = n << 23;
+  float scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return p * scale;
+}
+
+// sin: reduce by pi/2 (three-part Cody-Waite), then the Cephes polynomials for sin and cos.
+constexpr float two_over_pi = 0.636619772367581343f;
+constexpr float pio2_1 = 1.5703125f;
+constexpr float pio2_2 = 4.837512969970703125e-4f;
+constexpr float pio2_3 = 7.54978995489188216e-8f;
+constexpr float sin_c1 = -1.9515295891E-4f;
+constexpr float sin_c2 = 8.3321608736E-3f;
+constexpr float sin_c3 = -1.6666654611E-1f;
+constexpr float cos_c1 = 2.443315711809948E-005f;
+constexpr float cos_c2 = -1.388731625493765E-003f;
+constexpr float cos_c3 = 4.166664568298827E-002f;
+/// Beyond this the three-part reduction loses accuracy; such values go to std::sin.
+constexpr float sin_reduce_limit = 8192.0f;
+
+inline float sin_scalar(float x) {
+  if (!(std::fabs(x) <= sin_reduce_limit)) return std::sin(x);
+  const float q = std::nearbyint(x * two_over_pi);
+  float r = x - q * pio2_1;
+  r = r - q * pio2_2;
+  r = r - q * pio2_3;
+  const float z = r * r;
+  const float s = ((sin_c1 * z + sin_c2) * z + sin_c3) * z * r + r;
+  const float c = ((cos_c1 * z + cos_c2) * z + cos_c3) * z * z - 0.5f * z + 1.0f;
+  const int k = static_cast<int>(static_cast<std::int64_t>(q) & 3);
+  return k == 0 ? s : k == 1 ? c : k == 2 ? -s : -c;
+}
+
+#if GEOMHAIR_NN_X86
+// GCC 12 reports its own _mm512_undefined_* placeholders inside the intrinsics as "maybe
+// uninitialized" once they are inlined here; the values are never read.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+__attribute__((target("avx2,fma"))) inline __m256 exp_avx2(__m256 x) {
+  x = _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(exp_lo)), _mm256_set1_ps(exp_hi));
+  const __m256 fx = _mm256_floor_ps(_mm256_fmadd_ps(x, _mm256_set1_ps(log2e), _mm256_set1_ps(0.5f)));
+  __m256 r = _mm256_fnmadd_ps(fx, _mm256_set1_ps(ln2_hi), x);
+  r = _mm256_fnmadd_ps(fx, _mm256_set1_ps(ln2_lo), r);
+  __m256 p = _mm256_set1_ps(exp_p0);
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p1));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p2));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p3));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p4));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(exp_p5));
+  p = _mm256_fmadd_ps(_mm256_mul_ps(p, r), r, _mm256_add_ps(r, _mm256_set1_ps(1.0f)));
+  const __m256i n = _mm256_add_epi32(_mm256_cvtps_epi32(fx), _mm256_set1_epi32(127));
+  return _mm256_mul_ps(p, _mm256_castsi256_ps(_mm256_slli_epi32(n, 23)));
+}
+__attribute__((target("avx2,fma"))) inline void exp_array_avx2(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  for (; i + 8 <= n; i += 8) _mm256_storeu_ps(y + i, exp_avx2(_mm256_loadu_ps(x + i)));
+  for (; i < n; ++i) y[i] = exp_scalar(x[i]);
+}
+__attribute__((target("avx512f"))) inline __m512 exp_avx512(__m512 x) {
+  x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(exp_lo)), _mm512_set1_ps(exp_hi));
+  const __m512 fx = _mm512_roundscale_ps(_mm512_fmadd_ps(x, _mm512_set1_ps(log2e), _mm512_set1_ps(0.5f)),
+                                         _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+  __m512 r = _mm512_fnmadd_ps(fx, _mm512_set1_ps(ln2_hi), x);
+  r = _mm512_fnmadd_ps(fx, _mm512_set1_ps(ln2_lo), r);
+  __m512 p = _mm512_set1_ps(exp_p0);
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p1));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p2));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p3));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p4));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(exp_p5));
+  p = _mm512_fmadd_ps(_mm512_mul_ps(p, r), r, _mm512_add_ps(r, _mm512_set1_ps(1.0f)));
+  const __m512i n = _mm512_add_epi32(_mm512_cvtps_epi32(fx), _mm512_set1_epi32(127));
+  return _mm512_mul_ps(p, _mm512_castsi512_ps(_mm512_slli_epi32(n, 23)));
+}
+__attribute__((target("avx512f"))) inline void exp_array_avx512(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  for (; i + 16 <= n; i += 16) _mm512_storeu_ps(y + i, exp_avx512(_mm512_loadu_ps(x + i)));
+  if (i < n) {
+    const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1u);
+    _mm512_mask_storeu_ps(y + i, m, exp_avx512(_mm512_maskz_loadu_ps(m, x + i)));
+  }
+}
+
+__attribute__((target("avx2,fma"))) inline void sin_array_avx2(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  const __m256 limit = _mm256_set1_ps(sin_reduce_limit);
+  const __m256 sign_mask = _mm256_set1_ps(-0.0f);
+  for (; i + 8 <= n; i += 8) {
+    const __m256 v = _mm256_loadu_ps(x + i);
+    const __m256 a = _mm256_andnot_ps(sign_mask, v);
+    if (_mm256_movemask_ps(_mm256_cmp_ps(a, limit, _CMP_NLE_UQ)) != 0) {
+      for (int j = 0; j < 8; ++j) y[i + j] = sin_scalar(x[i + j]);
+      continue;
+    }
+    const __m256 q = _mm256_round_ps(_mm256_mul_ps(v, _mm256_set1_ps(two_over_pi)),
+                                     _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    __m256 r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_1), v);
+    r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_2), r);
+    r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_3), r);
+    const __m256 z = _mm256_mul_ps(r, r);
+    __m256 s = _mm256_fmadd_ps(_mm256_set1_ps(sin_c1), z, _mm256_set1_ps(sin_c2));
+    s = _mm256_fmadd_ps(s, z, _mm256_set1_ps(sin_c3));
+    s = _mm256_fmadd_ps(_mm256_mul_ps(s, z), r, r);
+    __m256 c = _mm256_fmadd_ps(_mm256_set1_ps(cos_c1), z, _mm256_set1_ps(cos_c2));
+    c = _mm256_fmadd_ps(c, z, _mm256_set1_ps(cos_c3));
+    c = _mm256_fmadd_ps(_mm256_mul_ps(c, z), z, _mm256_fnmadd_ps(_mm256_set1_ps(0.5f), z, _mm256_set1_ps(1.0f)));
+    const __m256i k = _mm256_cvtps_epi32(q);
+    const __m256i odd = _mm256_and_si256(k, _mm256_set1_epi32(1));
+    const __m256i neg = _mm256_and_si256(k, _mm256_set1_epi32(2));
+    const __m256 use_cos = _mm256_castsi256_ps(_mm256_cmpeq_epi32(odd, _mm256_set1_epi32(1)));
+    __m256 res = _mm256_blendv_ps(s, c, use_cos);
+    const __m256 flip = _mm256_castsi256_ps(_mm256_slli_epi32(neg, 30));
+    res = _mm256_xor_ps(res, flip);
+    _mm256_storeu_ps(y + i, res);
+  }
+  for (; i < n; ++i) y[i] = sin_scalar(x[i]);
+}
+__attribute__((target("avx512f"))) inline void sin_array_avx512(const float* x, float* y, index_t n) {
+  index_t i = 0;
+  const __m512 limit = _mm512_set1_ps(sin_reduce_limit);
+  for (; i + 16 <= n; i += 16) {
+    const __m512 v = _mm512_loadu_ps(x + i);
+    const __m512 a = _mm512_abs_ps(v);
+    // NaN or beyond the reduction's range: the scalar path (which defers to std::sin).
+    if (_mm512_cmp_ps_mask(a, limit, _CMP_NLE_UQ) != 0) {
+      for (int j = 0; j < 16; ++j) y[i + j] = sin_scalar(x[i + j]);
+      continue;
+    }
+    const __m512 q = _mm512_roundscale_ps(_mm512_mul_ps(v, _mm512_set1_ps(two_over_pi)),
+                                          _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    __m512 r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_1), v);
+    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_2), r);
+    r = _mm512_fnmadd_ps(q, _mm512_set1_ps(pio2_3), r);
+    const __m512 z = _mm512_mul_ps(r, r);
+    __m512 s = _mm512_fmadd_ps(_mm512_set1_ps(sin_c1), z, _mm512_set1_ps(sin_c2));
+    s = _mm512_fmadd_ps(s, z, _mm512_set1_ps(sin_c3));
+    s = _mm512_fmadd_ps(_mm512_mul_ps(s, z), r, r);
+    __m512 c = _mm512_fmadd_ps(_mm512_set1_ps(cos_c1), z, _mm512_set1_ps(cos_c2));
+    c = _mm512_fmadd_ps(c, z, _mm512_set1_ps(cos_c3));
+    c = _mm512_fmadd_ps(_mm512_mul_ps(c, z), z, _mm512_fnmadd_ps(_mm512_set1_ps(0.5f), z, _mm512_set1_ps(1.0f)));
+    const __m512i k = _mm512_cvtps_epi32(q);
+    const __mmask16 use_cos = _mm512_test_epi32_mask(k, _mm512_set1_epi32(1));
+    __m512 res = _mm512_mask_blend_ps(use_cos, s, c);
+    const __m512i flip = _mm512_slli_epi32(_mm512_and_si512(k, _mm512_set1_epi32(2)), 30);
+    res = _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(res), flip));
+    _mm512_storeu_ps(y + i, res);
+  }
+  for (; i < n; ++i) y[i] = sin_scalar(x[i]);
+}
+__attribute__((target("avx2,fma"))) inline void multiply_add_avx2(float* acc, const float* x, const float* w, index_t n) {
+  index_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    _mm256_storeu_ps(acc + i, _mm256_fmadd_ps(_mm256_loadu_ps(x + i), _mm256_loadu_ps(w + i), _mm256_loadu_ps(acc + i)));
+  for (; i < n; ++i) acc[i] = std::fma(x[i], w[i], acc[i]);
+}
+__attribute__((target("avx512f"))) inline void multiply_add_avx512(float* acc, const float* x, const float* w, index_t n) {
+  index_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    _mm512_storeu_ps(acc + i, _mm512_fmadd_ps(_mm512_loadu_ps(x + i), _mm512_loadu_ps(w + i), _mm512_loadu_ps(acc + i)));
+  if (i < n) {
+    const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1u);
+    _mm512_mask_storeu_ps(acc + i, m,
+                          _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, x + i), _mm512_maskz_loadu_ps(m, w + i),
+                                          _mm512_maskz_loadu_ps(m, acc + i)));
+  }
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
+}  // namespace detail
+
+/// acc[i] += x[i]·w[i] for i < n (fused on SIMD levels; the portable loop rounds twice).
+inline void multiply_add(float* acc, const float* x, const float* w, index_t n, simd_level level = cpu_simd_level()) {
+#if GEOMHAIR_NN_X86
+  if (level == simd_level::avx512) return detail::multiply_add_avx512(acc, x, w, n);
+  if (level == simd_level::avx2) return detail::multiply_add_avx2(acc, x, w, n);
+#else
+  (void)level;
+#endif
+  for (index_t i = 0; i < n; ++i) acc[i] += x[i] * w[i];
+}
+
+/// y[i] = exp(x[i]) for i < n (x and y may be the same array).
+inline void exp_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
+#if GEOMHAIR_NN_X86
+  if (level == simd_level::avx512) return detail::exp_array_avx512(x, y, n);
+  if (level == simd_level::avx2) return detail::exp_array_avx2(x, y, n);
+#else
+  (void)level;
+#endif
+  for (index_t i = 0; i < n; ++i) y[i] = detail::exp_scalar(x[i]);
+}
+
+/// y[i] = sin(x[i]) for i < n (x and y may be the same array).
+inline void sin_array(const float* x, float* y, index_t n, simd_level level = cpu_simd_level()) {
+#if GEOMHAIR_NN_X86
+  if (level == simd_level::avx512) return detail::sin_array_avx512(x, y, n);
+  if (level == simd_level::avx2) return detail::sin_array_avx2(x, y, n);
+#else
+  (void)level;
+#endif
+  for (index_t i = 0; i < n; ++i) y[i] = detail::sin_scalar(x[i]);
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/vmath.hpp
 
 namespace geomhair {
 namespace nn {
@@ -14535,6 +14583,595 @@ inline var detach(const var& x) { return x.owner().constant(x.value()); }
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/ops.hpp
+
+namespace geomhair {
+namespace nn {
+
+/// "prefix.name", or "name" when the prefix is empty.
+inline std::string join_name(const std::string& prefix, const std::string& name) {
+  return prefix.empty() ? name : prefix + "." + name;
+}
+
+/// Owns named parameters (stable addresses, insertion order).
+class parameter_store {
+ public:
+  parameter_store() = default;
+  parameter_store(const parameter_store&) = delete;
+  parameter_store& operator=(const parameter_store&) = delete;
+
+  /// A new zero-filled parameter; the name must be new.
+  parameter& add(const std::string& name, const tensor_shape& shape, bool trainable = true) {
+    if (index_.count(name)) throw error("parameter '" + name + "' exists already", "parameter_store");
+    params_.push_back(parameter{name, tensor(shape), tensor(shape), trainable});
+    index_[name] = params_.size() - 1;
+    return params_.back();
+  }
+  parameter* find(const std::string& name) {
+    auto it = index_.find(name);
+    return it == index_.end() ? nullptr : &params_[it->second];
+  }
+  const parameter* find(const std::string& name) const {
+    auto it = index_.find(name);
+    return it == index_.end() ? nullptr : &params_[it->second];
+  }
+  parameter& get(const std::string& name) {
+    parameter* p = find(name);
+    if (!p) throw error("no parameter named '" + name + "'", "parameter_store");
+    return *p;
+  }
+  /// All parameters in creation order.
+  std::vector<parameter*> all() {
+    std::vector<parameter*> out;
+    for (auto& p : params_) out.push_back(&p);
+    return out;
+  }
+  std::vector<const parameter*> all() const {
+    std::vector<const parameter*> out;
+    for (auto& p : params_) out.push_back(&p);
+    return out;
+  }
+  /// Trainable parameters in creation order.
+  std::vector<parameter*> trainable() {
+    std::vector<parameter*> out;
+    for (auto& p : params_)
+      if (p.trainable) out.push_back(&p);
+    return out;
+  }
+  void zero_grad() {
+    for (auto& p : params_) p.grad.set_zero();
+  }
+  std::size_t size() const { return params_.size(); }
+  /// Total number of scalar parameters.
+  index_t numel() const {
+    index_t n = 0;
+    for (auto& p : params_) n += p.value.numel();
+    return n;
+  }
+
+ private:
+  std::deque<parameter> params_;
+  std::map<std::string, std::size_t> index_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Initialisers (PyTorch's formulas; geomhair's own random stream)
+
+/// Fan-in and fan-out as torch.nn.init computes them: dims 1 and 0 times the receptive field.
+inline void fans(const tensor_shape& s, double& fan_in, double& fan_out) {
+  if (s.rank() < 2) {
+    fan_in = fan_out = static_cast<double>(s.rank() ? s[0] : 1);
+    return;
+  }
+  const double receptive = static_cast<double>(s.product(2, s.rank()));
+  fan_in = static_cast<double>(s[1]) * receptive;
+  fan_out = static_cast<double>(s[0]) * receptive;
+}
+inline void init_uniform(tensor& t, double lo, double hi, rng& g) {
+  for (float& v : t) v = static_cast<float>(g.uniform(lo, hi));
+}
+inline void init_normal(tensor& t, double mean, double stddev, rng& g) {
+  for (float& v : t) v = static_cast<float>(g.normal(mean, stddev));
+}
+/// PyTorch's default for Linear and Conv weights: U(±1/√fan_in) (kaiming_uniform, a = √5).
+inline void init_default_weight(tensor& t, rng& g) {
+  double fi, fo;
+  fans(t.shape(), fi, fo);
+  const double bound = fi > 0 ? 1.0 / std::sqrt(fi) : 0.0;
+  init_uniform(t, -bound, bound, g);
+}
+/// Xavier (Glorot) normal: N(0, gain²·2/(fan_in + fan_out)), as TEED initialises its convs.
+inline void init_xavier_normal(tensor& t, rng& g, double gain = 1.0) {
+  double fi, fo;
+  fans(t.shape(), fi, fo);
+  init_normal(t, 0.0, gain * std::sqrt(2.0 / std::max(1.0, fi + fo)), g);
+}
+/// Xavier uniform: U(±gain·√(6/(fan_in + fan_out))).
+inline void init_xavier_uniform(tensor& t, rng& g, double gain = 1.0) {
+  double fi, fo;
+  fans(t.shape(), fi, fo);
+  const double bound = gain * std::sqrt(6.0 / std::max(1.0, fi + fo));
+  init_uniform(t, -bound, bound, g);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Activations by name
+
+enum class activation { none, relu, leaky_relu, silu, gelu, tanh, sigmoid, sin, smish, softplus };
+
+inline var apply_activation(const var& x, activation a) {
+  switch (a) {
+    case activation::relu: return relu(x);
+    case activation::leaky_relu: return leaky_relu(x);
+    case activation::silu: return silu(x);
+    case activation::gelu: return gelu(x);
+    case activation::tanh: return tanh(x);
+    case activation::sigmoid: return sigmoid(x);
+    case activation::sin: return sin(x);
+    case activation::smish: return smish(x);
+    case activation::softplus: return softplus(x);
+    default: return x;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Modules
+
+/// y = x·Wᵀ + b (torch.nn.Linear): "<name>.weight" [out, in], "<name>.bias" [out].
+struct linear_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+
+  linear_layer() = default;
+  linear_layer(parameter_store& store, const std::string& name, index_t in, index_t out, rng& g, bool with_bias = true) {
+    weight = &store.add(join_name(name, "weight"), {out, in});
+    init_default_weight(weight->value, g);
+    if (with_bias) {
+      bias = &store.add(join_name(name, "bias"), {out});
+      const double bound = in > 0 ? 1.0 / std::sqrt(double(in)) : 0.0;
+      init_uniform(bias->value, -bound, bound, g);
+    }
+  }
+  index_t in_features() const { return weight->value.dim(1); }
+  index_t out_features() const { return weight->value.dim(0); }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return linear(x, t.param(*weight), bias ? t.param(*bias) : var());
+  }
+};
+
+/// Multi-layer perceptron options: sizes = {in, hidden..., out}.
+struct mlp_options {
+  std::vector<index_t> sizes;
+  activation hidden_activation = activation::relu;
+  activation output_activation = activation::none;
+  bool bias = true;
+};
+
+/// A stack of linear layers with activations between them, named like torch.nn.Sequential of
+/// (Linear, activation) pairs: layers at "<name>.0", "<name>.2", "<name>.4", ...
+struct mlp {
+  std::vector<linear_layer> layers;
+  mlp_options options;
+
+  mlp() = default;
+  mlp(parameter_store& store, const std::string& name, const mlp_options& opt, rng& g) : options(opt) {
+    if (opt.sizes.size() < 2) throw error("an MLP needs at least input and output sizes", "nn::mlp");
+    for (std::size_t i = 0; i + 1 < opt.sizes.size(); ++i)
+      layers.emplace_back(store, join_name(name, std::to_string(2 * i)), opt.sizes[i], opt.sizes[i + 1], g, opt.bias);
+  }
+  var operator()(var x) const {
+    for (std::size_t i = 0; i < layers.size(); ++i) {
+      x = layers[i](x);
+      x = apply_activation(x, i + 1 < layers.size() ? options.hidden_activation : options.output_activation);
+    }
+    return x;
+  }
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/module.hpp
+
+namespace geomhair {
+namespace nn {
+
+/// Storage type of a tensor in a file.
+enum class storage_dtype { f32, f16, bf16, f64 };
+
+inline const char* dtype_name(storage_dtype d) {
+  switch (d) {
+    case storage_dtype::f16: return "F16";
+    case storage_dtype::bf16: return "BF16";
+    case storage_dtype::f64: return "F64";
+    default: return "F32";
+  }
+}
+inline std::size_t dtype_bytes(storage_dtype d) {
+  switch (d) {
+    case storage_dtype::f16:
+    case storage_dtype::bf16: return 2;
+    case storage_dtype::f64: return 8;
+    default: return 4;
+  }
+}
+
+/// IEEE half → float (subnormals, infinities and NaN included).
+inline float half_to_float(std::uint16_t h) {
+  const std::uint32_t sign = std::uint32_t(h & 0x8000u) << 16;
+  const std::uint32_t exponent = (h >> 10) & 0x1fu;
+  std::uint32_t mantissa = h & 0x3ffu;
+  std::uint32_t bits;
+  if (exponent == 0) {
+    if (mantissa == 0) {
+      bits = sign;
+    } else {
+      int e = -1;
+      do {
+        ++e;
+        mantissa <<= 1;
+      } while ((mantissa & 0x400u) == 0);
+      bits = sign | (std::uint32_t(127 - 15 - e) << 23) | ((mantissa & 0x3ffu) << 13);
+    }
+  } else if (exponent == 31) {
+    bits = sign | 0x7f800000u | (mantissa << 13);
+  } else {
+    bits = sign | ((exponent + 127 - 15) << 23) | (mantissa << 13);
+  }
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
+
+/// float → IEEE half, rounding to nearest even (overflow gives infinity).
+inline std::uint16_t float_to_half(float f) {
+  std::uint32_t x;
+  std::memcpy(&x, &f, 4);
+  const std::uint16_t sign = static_cast<std::uint16_t>((x >> 16) & 0x8000u);
+  const std::uint32_t abs = x & 0x7fffffffu;
+  if (abs >= 0x7f800000u) return static_cast<std::uint16_t>(sign | 0x7c00u | (abs > 0x7f800000u ? 0x200u : 0u));
+  if (abs >= 0x477ff000u) return static_cast<std::uint16_t>(sign | 0x7c00u);  // rounds above 65504
+  if (abs < 0x38800000u) {
+    // Subnormal half (or zero): value = abs_float / 2^-24, rounded to nearest even.
+    if (abs < 0x33000000u) return sign;  // below half of the smallest subnormal
+    const std::uint32_t e = abs >> 23;
+    const std::uint32_t m = (abs & 0x7fffffu) | 0x800000u;
+    const std::uint32_t shift = 126 - e;  // 14 - (e - 127) + 10 - 23 + 23
+    std::uint32_t r = m >> shift;
+    const std::uint32_t rem = m & ((1u << shift) - 1u);
+    const std::uint32_t half = 1u << (shift - 1);
+    if (rem > half || (rem == half && (r & 1u))) ++r;
+    return static_cast<std::uint16_t>(sign | r);
+  }
+  std::uint32_t r = abs - 0x38000000u;  // rebias exponent 127 → 15
+  const std::uint32_t rem = r & 0x1fffu;
+  r >>= 13;
+  if (rem > 0x1000u || (rem == 0x1000u && (r & 1u))) ++r;
+  return static_cast<std::uint16_t>(sign | r);
+}
+
+/// bfloat16 → float (exact).
+inline float bf16_to_float(std::uint16_t b) {
+  const std::uint32_t bits = std::uint32_t(b) << 16;
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
+/// float → bfloat16, rounding to nearest even (NaN stays NaN).
+inline std::uint16_t float_to_bf16(float f) {
+  std::uint32_t x;
+  std::memcpy(&x, &f, 4);
+  if ((x & 0x7fffffffu) > 0x7f800000u) return static_cast<std::uint16_t>((x >> 16) | 0x40u);
+  const std::uint32_t rounding = 0x7fffu + ((x >> 16) & 1u);
+  return static_cast<std::uint16_t>((x + rounding) >> 16);
+}
+
+/// True when `text` is well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
+inline bool valid_utf8(std::string_view text) {
+  std::size_t i = 0;
+  const std::size_t n = text.size();
+  while (i < n) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    std::size_t len = 0;
+    std::uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xe0) == 0xc0) {
+      len = 2;
+      cp = c & 0x1fu;
+    } else if ((c & 0xf0) == 0xe0) {
+      len = 3;
+      cp = c & 0x0fu;
+    } else if ((c & 0xf8) == 0xf0) {
+      len = 4;
+      cp = c & 0x07u;
+    } else {
+      return false;
+    }
+    if (i + len > n) return false;
+    for (std::size_t k = 1; k < len; ++k) {
+      const unsigned char d = static_cast<unsigned char>(text[i + k]);
+      if ((d & 0xc0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3fu);
+    }
+    if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) || cp > 0x10ffff ||
+        (cp >= 0xd800 && cp <= 0xdfff))
+      return false;
+    i += len;
+  }
+  return true;
+}
+
+/// The tensors of a safetensors file, converted to float32, in file order.
+struct safetensors_content {
+  std::vector<std::pair<std::string, tensor>> tensors;
+  std::vector<std::pair<std::string, std::string>> metadata;
+  std::map<std::string, storage_dtype> dtypes;
+
+  const tensor* find(const std::string& name) const {
+    for (const auto& t : tensors)
+      if (t.first == name) return &t.second;
+    return nullptr;
+  }
+};
+
+/// Parses safetensors bytes; `path` names the source in errors.
+inline safetensors_content parse_safetensors(std::string_view bytes, const std::string& path) {
+  byte_reader reader(bytes, path);
+  const std::uint64_t header_len = reader.read<std::uint64_t>();
+  if (header_len > reader.remaining())
+    reader.fail("header length " + std::to_string(header_len) + " is beyond the end of the file (" +
+                std::to_string(reader.remaining()) + " bytes follow)");
+  // The format's own limit: a header over 100 MB is refused before it is parsed.
+  if (header_len > (std::uint64_t(100) << 20))
+    reader.fail("header length " + std::to_string(header_len) + " is above the safetensors limit of 100 MB");
+  const std::string_view header_text = reader.read_bytes(static_cast<std::size_t>(header_len));
+  if (!valid_utf8(header_text)) throw error("the safetensors header is not valid UTF-8", path);
+  const std::size_t data_start = reader.offset();
+  const std::size_t data_size = bytes.size() - data_start;
+  const json header = json::parse(header_text, path + " (safetensors header)");
+  if (!header.is_object()) throw error("safetensors header is not a JSON object", path);
+  safetensors_content out;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;  // [begin, end) of every tensor, to refuse overlaps
+  std::vector<std::string> range_names;
+  for (const auto& member : header.as_object()) {
+    const std::string& name = member.first;
+    const json& entry = member.second;
+    const std::string where = path + ": tensor '" + name + "'";
+    if (name == "__metadata__") {
+      if (!entry.is_object()) throw error("__metadata__ is not an object", path);
+      for (const auto& kv : entry.as_object()) {
+        if (!kv.second.is_string()) throw error("metadata value of '" + kv.first + "' is not a string", path);
+        if (kv.first.empty() || kv.first.size() > 256)
+          throw error("a metadata key is empty or longer than 256 bytes", path);
+        for (char ch : kv.first)
+          if (static_cast<unsigned char>(ch) < 0x20) throw error("a metadata key holds a control character", path);
+        out.metadata.emplace_back(kv.first, kv.second.as_string());
+      }
+      continue;
+    }
+    if (!entry.is_object()) throw error("entry is not an object", where);
+    if (out.dtypes.count(name)) throw error("appears twice in the header", where);
+    const json* dtype = entry.find("dtype");
+    const json* shape = entry.find("shape");
+    const json* offsets = entry.find("data_offsets");
+    if (!dtype || !dtype->is_string() || !shape || !shape->is_array() || !offsets || !offsets->is_array() ||
+        offsets->size() != 2)
+      throw error("needs a string dtype, a shape array and two data_offsets", where);
+    storage_dtype dt;
+    const std::string& dname = dtype->as_string();
+    if (dname == "F32") dt = storage_dtype::f32;
+    else if (dname == "F16") dt = storage_dtype::f16;
+    else if (dname == "BF16") dt = storage_dtype::bf16;
+    else if (dname == "F64") dt = storage_dtype::f64;
+    else throw error("dtype " + dname + " is not supported (F32, F16, BF16, F64 are)", where);
+    tensor_shape s;
+    std::uint64_t count = 1;
+    if (shape->size() > static_cast<std::size_t>(tensor_shape::max_rank))
+      throw error("rank " + std::to_string(shape->size()) + " is above " + std::to_string(tensor_shape::max_rank), where);
+    for (std::size_t i = 0; i < shape->size(); ++i) {
+      const json& d = (*shape)[i];
+      if (!d.is_number() || d.as_number() < 0 || d.as_number() != std::floor(d.as_number()) || d.as_number() > 9.0e15)
+        throw error("shape entries must be non-negative integers", where);
+      const std::uint64_t v = static_cast<std::uint64_t>(d.as_number());
+      if (v != 0 && count > (std::uint64_t(1) << 50) / v) throw error("shape is too large", where);
+      count *= v;
+      s.push_back(static_cast<index_t>(v));
+    }
+    std::uint64_t range[2];
+    for (std::size_t i = 0; i < 2; ++i) {
+      const json& o = (*offsets)[i];
+      if (!o.is_number() || o.as_number() < 0 || o.as_number() != std::floor(o.as_number()) || o.as_number() > 9.0e15)
+        throw error("data_offsets must be non-negative integers", where);
+      range[i] = static_cast<std::uint64_t>(o.as_number());
+    }
+    if (range[0] > range[1] || range[1] > data_size)
+      throw error("data_offsets [" + std::to_string(range[0]) + ", " + std::to_string(range[1]) +
+                      ") are outside the data (" + std::to_string(data_size) + " bytes)",
+                  where);
+    if (range[1] - range[0] != count * dtype_bytes(dt))
+      throw error("data_offsets cover " + std::to_string(range[1] - range[0]) + " bytes but shape " + s.str() + " of " +
+                      dname + " needs " + std::to_string(count * dtype_bytes(dt)),
+                  where);
+    if (range[1] > range[0]) {
+      ranges.emplace_back(range[0], range[1]);
+      range_names.push_back(name);
+    }
+    tensor t(s);
+    const unsigned char* src = reinterpret_cast<const unsigned char*>(bytes.data()) + data_start + range[0];
+    float* dst = t.data();
+    for (std::uint64_t i = 0; i < count; ++i) {
+      switch (dt) {
+        case storage_dtype::f32: {
+          std::uint32_t u = std::uint32_t(src[4 * i]) | std::uint32_t(src[4 * i + 1]) << 8 |
+                            std::uint32_t(src[4 * i + 2]) << 16 | std::uint32_t(src[4 * i + 3]) << 24;
+          std::memcpy(&dst[i], &u, 4);
+          break;
+        }
+        case storage_dtype::f16: dst[i] = half_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8)); break;
+        case storage_dtype::bf16: dst[i] = bf16_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8)); break;
+        case storage_dtype::f64: {
+          std::uint64_t u = 0;
+          for (int b = 7; b >= 0; --b) u = (u << 8) | src[8 * i + static_cast<std::uint64_t>(b)];
+          double d;
+          std::memcpy(&d, &u, 8);
+          dst[i] = static_cast<float>(d);
+          break;
+        }
+      }
+    }
+    out.dtypes[name] = dt;
+    out.tensors.emplace_back(name, std::move(t));
+  }
+  // Tensors must not share bytes (a forged header could alias one tensor's data as another's).
+  std::vector<std::size_t> order(ranges.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ranges[a] < ranges[b]; });
+  for (std::size_t i = 1; i < order.size(); ++i)
+    if (ranges[order[i]].first < ranges[order[i - 1]].second)
+      throw error("the data of tensors '" + range_names[order[i - 1]] + "' and '" + range_names[order[i]] + "' overlap",
+                  path);
+  return out;
+}
+
+/// Reads a safetensors file (see the file comment).
+inline safetensors_content read_safetensors(const std::string& path) { return parse_safetensors(read_file(path), path); }
+
+/// The bytes of a safetensors file holding `tensors` (in this order) stored as `dtype`.
+inline std::string safetensors_bytes(const std::vector<std::pair<std::string, tensor>>& tensors,
+                                     const std::vector<std::pair<std::string, std::string>>& metadata = {},
+                                     storage_dtype dtype = storage_dtype::f32) {
+  json header = json::object();
+  if (!metadata.empty()) {
+    json meta = json::object();
+    for (const auto& kv : metadata) meta[kv.first] = kv.second;
+    header["__metadata__"] = meta;
+  }
+  std::uint64_t offset = 0;
+  for (const auto& t : tensors) {
+    if (t.first == "__metadata__" || header.contains(t.first))
+      throw error("duplicate or reserved tensor name '" + t.first + "'", "safetensors writer");
+    json entry = json::object();
+    entry["dtype"] = dtype_name(dtype);
+    json shape = json::array();
+    for (int i = 0; i < t.second.rank(); ++i) shape.push_back(t.second.dim(i));
+    entry["shape"] = shape;
+    const std::uint64_t bytes = static_cast<std::uint64_t>(t.second.numel()) * dtype_bytes(dtype);
+    json offs = json::array();
+    offs.push_back(offset);
+    offs.push_back(offset + bytes);
+    entry["data_offsets"] = offs;
+    header[t.first] = entry;
+    offset += bytes;
+  }
+  std::string text = header.dump(-1);
+  while ((8 + text.size()) % 8 != 0) text += ' ';
+  std::string out;
+  out.reserve(8 + text.size() + offset);
+  const std::uint64_t n = text.size();
+  for (int b = 0; b < 8; ++b) out.push_back(static_cast<char>((n >> (8 * b)) & 0xffu));
+  out += text;
+  for (const auto& t : tensors) {
+    const float* src = t.second.data();
+    for (index_t i = 0; i < t.second.numel(); ++i) {
+      if (dtype == storage_dtype::f32 || dtype == storage_dtype::f64) {
+        if (dtype == storage_dtype::f64) {
+          const double d = src[i];
+          std::uint64_t u;
+          std::memcpy(&u, &d, 8);
+          for (int b = 0; b < 8; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
+        } else {
+          std::uint32_t u;
+          std::memcpy(&u, &src[i], 4);
+          for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
+        }
+      } else {
+        const std::uint16_t h = dtype == storage_dtype::f16 ? float_to_half(src[i]) : float_to_bf16(src[i]);
+        out.push_back(static_cast<char>(h & 0xffu));
+        out.push_back(static_cast<char>(h >> 8));
+      }
+    }
+  }
+  return out;
+}
+
+/// Writes a safetensors file atomically.
+inline void write_safetensors(const std::string& path, const std::vector<std::pair<std::string, tensor>>& tensors,
+                              const std::vector<std::pair<std::string, std::string>>& metadata = {},
+                              storage_dtype dtype = storage_dtype::f32) {
+  write_file_atomically(path, safetensors_bytes(tensors, metadata, dtype));
+}
+
+/// The store's parameters as (name, value) pairs, like a PyTorch state_dict.
+inline std::vector<std::pair<std::string, tensor>> state_dict(const parameter_store& store) {
+  std::vector<std::pair<std::string, tensor>> out;
+  for (const parameter* p : store.all()) out.emplace_back(p->name, p->value);
+  return out;
+}
+
+/// Copies tensors into the store's parameters by name. Every parameter must be present with its
+/// shape (else an error names the tensor and both shapes); with `strict`, the file may not hold
+/// tensors the store lacks. `source` names the file in errors.
+inline void load_state_dict(parameter_store& store, const safetensors_content& content, bool strict = true,
+                            const std::string& source = "state dict") {
+  std::map<std::string, const tensor*> by_name;
+  for (const auto& t : content.tensors) by_name[t.first] = &t.second;
+  for (parameter* p : store.all()) {
+    auto it = by_name.find(p->name);
+    if (it == by_name.end())
+      throw error("missing tensor '" + p->name + "' (the model expects shape " + p->value.shape().str() + ")", source);
+    if (it->second->shape() != p->value.shape())
+      throw error("tensor '" + p->name + "' has shape " + it->second->shape().str() + " but the model expects " +
+                      p->value.shape().str(),
+                  source);
+  }
+  if (strict) {
+    for (const auto& t : content.tensors)
+      if (!store.find(t.first)) throw error("unexpected tensor '" + t.first + "' (shape " + t.second.shape().str() + ")", source);
+  }
+  for (parameter* p : store.all()) p->value.copy_from(*by_name[p->name]);
+}
+
+/// Reads a safetensors file into the store (see load_state_dict).
+inline void load_safetensors(parameter_store& store, const std::string& path, bool strict = true) {
+  load_state_dict(store, read_safetensors(path), strict, path);
+}
+/// Writes the store's parameters to a safetensors file.
+inline void save_safetensors(const parameter_store& store, const std::string& path,
+                             const std::vector<std::pair<std::string, std::string>>& metadata = {},
+                             storage_dtype dtype = storage_dtype::f32) {
+  write_safetensors(path, state_dict(store), metadata, dtype);
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/safetensors.hpp
+// ---- begin geomhair/nn/teed.hpp
+/// \file teed.hpp
+/// TEED, the Tiny and Efficient Edge Detector (xavysp/TEED, `ted.py`, class TED): 58,910
+/// parameters, smish activations, depthwise-convolution fusion.
+///
+/// Parameter names are those of the released PyTorch checkpoints (block_1.conv1.weight,
+/// dblock_3.denselayer1.conv1.weight, up_block_3.features.2.weight, block_cat.DWconv1.weight,
+/// ...), so a checkpoint converted to safetensors loads with load_safetensors(store, path).
+/// Weights start as TEED initialises them: Xavier-normal weights, zero biases.
+///
+/// Input: [N, H, W, 3] with H and W multiples of 4 (TEED resizes to multiples of 8), BGR with
+/// the mean [104.007, 116.669, 122.679] subtracted and not divided by 255 (the caller prepares
+/// it). Output: four edge logit maps [N, H, W, 1] (three scales and the fused one, last).
+
+#include <string>
+#include <vector>
+
+// ---- begin geomhair/nn/layers.hpp
+/// \file layers.hpp
+/// Modules around the image ops: conv2d_layer, conv_transpose2d_layer, group_norm_layer,
+/// layer_norm_layer, named like their torch.nn counterparts ("<name>.weight", "<name>.bias").
+
+#include <cmath>
+#include <numeric>
+#include <string>
+
 // ---- begin geomhair/nn/conv.hpp
 /// \file conv.hpp
 /// Convolutions on channel-last images: conv2d (stride, padding, dilation, groups, depthwise)
@@ -15589,6 +16226,287 @@ inline var layer_norm(const var& x, const var& weight = var(), const var& bias =
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/norm.hpp
+
+namespace geomhair {
+namespace nn {
+
+/// torch.nn.Conv2d: weight [Cout, Cin/groups, k, k], bias [Cout]; PyTorch's default init.
+struct conv2d_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+  conv2d_options options;
+
+  conv2d_layer() = default;
+  conv2d_layer(parameter_store& store, const std::string& name, index_t in, index_t out, int kernel, rng& g,
+               conv2d_options opt = {}, bool with_bias = true)
+      : options(opt) {
+    if (opt.groups < 1 || in % opt.groups || out % opt.groups)
+      throw error("channels " + std::to_string(in) + " -> " + std::to_string(out) + " not divisible by groups", name);
+    weight = &store.add(join_name(name, "weight"), {out, in / opt.groups, kernel, kernel});
+    init_default_weight(weight->value, g);
+    if (with_bias) {
+      bias = &store.add(join_name(name, "bias"), {out});
+      const double fan_in = double(in / opt.groups) * kernel * kernel;
+      init_uniform(bias->value, -1.0 / std::sqrt(fan_in), 1.0 / std::sqrt(fan_in), g);
+    }
+  }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return conv2d(x, t.param(*weight), bias ? t.param(*bias) : var(), options);
+  }
+};
+
+/// torch.nn.ConvTranspose2d: weight [Cin, Cout/groups, k, k], bias [Cout].
+struct conv_transpose2d_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+  conv2d_options options;
+
+  conv_transpose2d_layer() = default;
+  conv_transpose2d_layer(parameter_store& store, const std::string& name, index_t in, index_t out, int kernel, rng& g,
+                         conv2d_options opt = {}, bool with_bias = true)
+      : options(opt) {
+    if (opt.groups < 1 || in % opt.groups || out % opt.groups)
+      throw error("channels " + std::to_string(in) + " -> " + std::to_string(out) + " not divisible by groups", name);
+    weight = &store.add(join_name(name, "weight"), {in, out / opt.groups, kernel, kernel});
+    init_default_weight(weight->value, g);
+    if (with_bias) {
+      bias = &store.add(join_name(name, "bias"), {out});
+      const double fan_in = double(out / opt.groups) * kernel * kernel;
+      init_uniform(bias->value, -1.0 / std::sqrt(fan_in), 1.0 / std::sqrt(fan_in), g);
+    }
+  }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return conv_transpose2d(x, t.param(*weight), bias ? t.param(*bias) : var(), options);
+  }
+};
+
+/// torch.nn.GroupNorm(groups, C): weight (ones) and bias (zeros) [C].
+struct group_norm_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+  int groups = 32;
+  float eps = 1e-5f;
+
+  group_norm_layer() = default;
+  group_norm_layer(parameter_store& store, const std::string& name, int groups_, index_t channels, float eps_ = 1e-5f)
+      : groups(groups_), eps(eps_) {
+    weight = &store.add(join_name(name, "weight"), {channels});
+    weight->value.fill(1.0f);
+    bias = &store.add(join_name(name, "bias"), {channels});
+  }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return group_norm(x, groups, t.param(*weight), t.param(*bias), eps);
+  }
+};
+
+/// torch.nn.LayerNorm(C): weight (ones) and bias (zeros) [C].
+struct layer_norm_layer {
+  parameter* weight = nullptr;
+  parameter* bias = nullptr;
+  float eps = 1e-5f;
+
+  layer_norm_layer() = default;
+  layer_norm_layer(parameter_store& store, const std::string& name, index_t channels, float eps_ = 1e-5f) : eps(eps_) {
+    weight = &store.add(join_name(name, "weight"), {channels});
+    weight->value.fill(1.0f);
+    bias = &store.add(join_name(name, "bias"), {channels});
+  }
+  var operator()(const var& x) const {
+    tape& t = x.owner();
+    return layer_norm(x, t.param(*weight), t.param(*bias), eps);
+  }
+};
+
+/// The largest group count ≤ wanted that divides channels (for GroupNorm on odd widths).
+inline int norm_groups_for(index_t channels, int wanted) {
+  int g = std::max(1, wanted);
+  while (g > 1 && channels % g) --g;
+  return g;
+}
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/layers.hpp
+
+namespace geomhair {
+namespace nn {
+
+struct teed {
+  struct double_conv {
+    conv2d_layer conv1, conv2;
+    bool use_act = true;
+  };
+  double_conv block_1, block_2;
+  conv2d_layer dense_conv1, dense_conv2;  // dblock_3.denselayer1
+  conv2d_layer side_1, pre_dense_3;
+  std::vector<conv2d_layer> up_conv[3];
+  std::vector<conv_transpose2d_layer> up_deconv[3];
+  conv2d_layer dw_conv1, dw_conv2;
+
+  teed() = default;
+  teed(parameter_store& s, const std::string& name, rng& g) {
+    auto conv = [&](const std::string& n, index_t in, index_t out, int k, conv2d_options o) {
+      conv2d_layer c(s, join_name(name, n), in, out, k, g, o);
+      init_xavier_normal(c.weight->value, g);
+      c.bias->value.set_zero();
+      return c;
+    };
+    block_1 = {conv("block_1.conv1", 3, 16, 3, conv2d_options::make(2, 1)),
+               conv("block_1.conv2", 16, 16, 3, conv2d_options::make(1, 1)), true};
+    block_2 = {conv("block_2.conv1", 16, 32, 3, conv2d_options::make(1, 1)),
+               conv("block_2.conv2", 32, 32, 3, conv2d_options::make(1, 1)), false};
+    dense_conv1 = conv("dblock_3.denselayer1.conv1", 32, 48, 3, conv2d_options::make(1, 2));
+    dense_conv2 = conv("dblock_3.denselayer1.conv2", 48, 48, 3, conv2d_options::make(1, 0));
+    side_1 = conv("side_1.conv", 16, 32, 1, conv2d_options::make(2, 0));
+    pre_dense_3 = conv("pre_dense_3.conv", 32, 48, 1, conv2d_options::make(1, 0));
+    const index_t up_in[3] = {16, 32, 48};
+    const int up_scale[3] = {1, 1, 2};
+    const int all_pads[5] = {0, 0, 1, 3, 7};
+    for (int b = 0; b < 3; ++b) {
+      index_t in = up_in[b];
+      const int k = 1 << up_scale[b];
+      for (int i = 0; i < up_scale[b]; ++i) {
+        const index_t out = i == up_scale[b] - 1 ? 1 : 16;
+        const std::string base = "up_block_" + std::to_string(b + 1) + ".features.";
+        up_conv[b].push_back(conv(base + std::to_string(3 * i), in, out, 1, conv2d_options::make(1, 0)));
+        conv_transpose2d_layer t(s, join_name(name, base + std::to_string(3 * i + 2)), out, out, k, g,
+                                 conv2d_options::make(2, all_pads[up_scale[b]]));
+        init_xavier_normal(t.weight->value, g);
+        t.bias->value.set_zero();
+        up_deconv[b].push_back(t);
+        in = out;
+      }
+    }
+    dw_conv1 = conv("block_cat.DWconv1", 3, 24, 3, conv2d_options::make(1, 1, 1, 3));
+    dw_conv2 = conv("block_cat.DWconv2", 24, 24, 3, conv2d_options::make(1, 1, 1, 24));
+  }
+
+  /// The four edge maps [N, H, W, 1]: three scales, then the fused map.
+  std::vector<var> operator()(const var& x) const {
+    if (x.rank() != 4 || x.dim(3) != 3 || x.dim(1) % 4 || x.dim(2) % 4)
+      throw error("input must be [N, H, W, 3] with H and W multiples of 4, got " + x.shape().str(), "nn::teed");
+    // Intermediate results are dropped as soon as they are used, so that inference (no_grad)
+    // holds only what later stages need.
+    var b1 = smish(block_1.conv2(smish(block_1.conv1(x))));
+    var b2 = block_2.conv2(smish(block_2.conv1(b1)));
+    var b3;
+    {
+      const var b2_down = max_pool2d(b2, 3, 2, 1);
+      const var b2_add = b2_down + side_1(b1);
+      b3 = scale(dense_conv2(smish(dense_conv1(smish(b2_add)))) + pre_dense_3(b2_down), 0.5f);
+    }
+    std::vector<var> outs;
+    var* sources[3] = {&b1, &b2, &b3};
+    for (int b = 0; b < 3; ++b) {
+      var h = *sources[b];
+      *sources[b] = var();
+      for (std::size_t i = 0; i < up_conv[b].size(); ++i) h = up_deconv[b][i](smish(up_conv[b][i](h)));
+      outs.push_back(h);
+    }
+    // Fusion: smish(Σ_c (DWconv2(a) + a)) with a = DWconv1(smish(cat)), summed per term so that
+    // no third full-resolution 24-channel map is needed.
+    var a = dw_conv1(smish(concat({outs[0], outs[1], outs[2]}, -1)));
+    const var sum_a = sum(a, -1, true);
+    const var sum_b = sum(dw_conv2(a), -1, true);
+    a = var();
+    outs.push_back(smish(sum_b + sum_a));
+    return outs;
+  }
+};
+
+}  // namespace nn
+}  // namespace geomhair
+// ---- end geomhair/nn/teed.hpp
+
+namespace geomhair {
+
+/// TEED's parameters and network (one object: the network points into its store).
+struct teed_model {
+  nn::parameter_store store;
+  nn::teed net;
+  explicit teed_model(std::uint64_t seed = 0) {
+    rng g(seed);
+    net = nn::teed(store, "", g);
+  }
+  teed_model(const teed_model&) = delete;
+  teed_model& operator=(const teed_model&) = delete;
+};
+
+/// TEED with the weights in safetensors `bytes` (every TEED tensor, no other; `source` names
+/// them in errors).
+inline std::shared_ptr<teed_model> load_teed_model(std::string_view bytes, const std::string& source) {
+  auto m = std::make_shared<teed_model>();
+  nn::load_state_dict(m->store, nn::parse_safetensors(bytes, source), true, source);
+  return m;
+}
+
+/// Writes TEED's input for grey image `grey` (values in [0, 1]) into dst [H, W, 3] at the top
+/// left of a W by H frame (the rest is background); see the file comment.
+inline void teed_prepare_input(const float_image& grey, float* dst, int W, int H) {
+  const float mean[3] = {104.007f, 116.669f, 122.679f};
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float v = x < grey.width && y < grey.height ? 255.0f * grey(x, y) : 0.0f;
+      float* o = dst + (std::size_t(y) * std::size_t(W) + std::size_t(x)) * 3;
+      for (int c = 0; c < 3; ++c) o[c] = v - mean[c];
+    }
+}
+
+/// The fused edge probabilities of same-sized grey images, in one batch.
+inline std::vector<float_image> teed_edge_maps(const teed_model& model, const std::vector<const float_image*>& images) {
+  if (images.empty()) return {};
+  const int w = images[0]->width, h = images[0]->height;
+  for (const float_image* im : images)
+    if (!im || im->width != w || im->height != h || im->channels != 1 || im->empty())
+      throw error("images must be single-channel, non-empty and of one size", "teed_edge_maps");
+  const int W = (w + 7) / 8 * 8, H = (h + 7) / 8 * 8;
+  const nn::index_t N = nn::index_t(images.size());
+  nn::tensor x({N, H, W, 3});
+  for (nn::index_t b = 0; b < N; ++b) teed_prepare_input(*images[std::size_t(b)], x.data() + std::size_t(b) * std::size_t(H) * W * 3, W, H);
+  nn::tape t;
+  nn::no_grad guard(t);
+  const std::vector<nn::var> outs = model.net(t.input(x));
+  const nn::tensor& fused = outs.back().value();
+  std::vector<float_image> maps;
+  for (nn::index_t b = 0; b < N; ++b) {
+    float_image m(w, h, 1, 0.0f);
+    const float* f = fused.data() + std::size_t(b) * std::size_t(H) * std::size_t(W);
+    for (int y = 0; y < h; ++y)
+      for (int xx = 0; xx < w; ++xx) m(xx, y) = 1.0f / (1.0f + std::exp(-f[std::size_t(y) * std::size_t(W) + std::size_t(xx)]));
+    maps.push_back(std::move(m));
+  }
+  return maps;
+}
+
+/// The detector (strength: TEED's fused edge probability).
+inline edge_detector teed_detector(std::shared_ptr<const teed_model> model) {
+  if (!model) throw error("no TEED model", "teed_detector");
+  return [model](const float_image& image) {
+    const float_image grey = image.channels == 1 ? image : to_grey(image);
+    edge_response r;
+    r.strength = std::move(teed_edge_maps(*model, {&grey})[0]);
+    return r;
+  };
+}
+
+}  // namespace geomhair
+// ---- end geomhair/image/teed_detector.hpp
+// ---- end geomhair/image.hpp
+// ---- begin geomhair/nn.hpp
+/// \file nn.hpp
+/// The nn area: a small neural-network engine with no knowledge of hair.
+///
+/// Tensors (float32, contiguous, channel-last images) and their memory pool; a tensor-level
+/// reverse-mode tape with no_grad inference and captured graphs; a packed SIMD GEMM; ops
+/// (arithmetic with broadcasting, activations, reductions, losses, linear, matmul, softmax,
+/// shapes, convolutions, pooling, upsampling, norms, attention, embeddings); modules by
+/// state_dict name (linear, conv, norms, MLP, modulated SIREN, conditional U-Net, TEED);
+/// optimizers, schedules, clipping and EMA; safetensors IO; AutoDiffScalar helpers that feed
+/// per-point gradients into the tape.
+
 // ---- begin geomhair/nn/embedding.hpp
 /// \file embedding.hpp
 /// Embeddings: sinusoidal (noise level / timestep), Fourier features, NeRF-style positional
@@ -15803,210 +16721,6 @@ inline var clamp(const var& x, float lo, float hi) {
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/sampling.hpp
-// ---- begin geomhair/nn/module.hpp
-/// \file module.hpp
-/// Parameters by name, initialisers, and the simplest modules (linear layer, MLP).
-///
-/// A model's parameters live in a `parameter_store` under their PyTorch `state_dict` names
-/// ("encoder.0.weight"); a module is a small struct that creates its parameters in the store at
-/// construction (under a prefix) and keeps pointers to them. Calling a module records ops on the
-/// tape of its input: `var y = layer(x);`. The store is what optimizers, EMA and safetensors IO
-/// work on, so a PyTorch checkpoint converted to safetensors loads by name.
-
-#include <cmath>
-#include <deque>
-#include <map>
-#include <string>
-#include <vector>
-
-
-namespace geomhair {
-namespace nn {
-
-/// "prefix.name", or "name" when the prefix is empty.
-inline std::string join_name(const std::string& prefix, const std::string& name) {
-  return prefix.empty() ? name : prefix + "." + name;
-}
-
-/// Owns named parameters (stable addresses, insertion order).
-class parameter_store {
- public:
-  parameter_store() = default;
-  parameter_store(const parameter_store&) = delete;
-  parameter_store& operator=(const parameter_store&) = delete;
-
-  /// A new zero-filled parameter; the name must be new.
-  parameter& add(const std::string& name, const tensor_shape& shape, bool trainable = true) {
-    if (index_.count(name)) throw error("parameter '" + name + "' exists already", "parameter_store");
-    params_.push_back(parameter{name, tensor(shape), tensor(shape), trainable});
-    index_[name] = params_.size() - 1;
-    return params_.back();
-  }
-  parameter* find(const std::string& name) {
-    auto it = index_.find(name);
-    return it == index_.end() ? nullptr : &params_[it->second];
-  }
-  const parameter* find(const std::string& name) const {
-    auto it = index_.find(name);
-    return it == index_.end() ? nullptr : &params_[it->second];
-  }
-  parameter& get(const std::string& name) {
-    parameter* p = find(name);
-    if (!p) throw error("no parameter named '" + name + "'", "parameter_store");
-    return *p;
-  }
-  /// All parameters in creation order.
-  std::vector<parameter*> all() {
-    std::vector<parameter*> out;
-    for (auto& p : params_) out.push_back(&p);
-    return out;
-  }
-  std::vector<const parameter*> all() const {
-    std::vector<const parameter*> out;
-    for (auto& p : params_) out.push_back(&p);
-    return out;
-  }
-  /// Trainable parameters in creation order.
-  std::vector<parameter*> trainable() {
-    std::vector<parameter*> out;
-    for (auto& p : params_)
-      if (p.trainable) out.push_back(&p);
-    return out;
-  }
-  void zero_grad() {
-    for (auto& p : params_) p.grad.set_zero();
-  }
-  std::size_t size() const { return params_.size(); }
-  /// Total number of scalar parameters.
-  index_t numel() const {
-    index_t n = 0;
-    for (auto& p : params_) n += p.value.numel();
-    return n;
-  }
-
- private:
-  std::deque<parameter> params_;
-  std::map<std::string, std::size_t> index_;
-};
-
-// ---------------------------------------------------------------------------------------------
-// Initialisers (PyTorch's formulas; geomhair's own random stream)
-
-/// Fan-in and fan-out as torch.nn.init computes them: dims 1 and 0 times the receptive field.
-inline void fans(const tensor_shape& s, double& fan_in, double& fan_out) {
-  if (s.rank() < 2) {
-    fan_in = fan_out = static_cast<double>(s.rank() ? s[0] : 1);
-    return;
-  }
-  const double receptive = static_cast<double>(s.product(2, s.rank()));
-  fan_in = static_cast<double>(s[1]) * receptive;
-  fan_out = static_cast<double>(s[0]) * receptive;
-}
-inline void init_uniform(tensor& t, double lo, double hi, rng& g) {
-  for (float& v : t) v = static_cast<float>(g.uniform(lo, hi));
-}
-inline void init_normal(tensor& t, double mean, double stddev, rng& g) {
-  for (float& v : t) v = static_cast<float>(g.normal(mean, stddev));
-}
-/// PyTorch's default for Linear and Conv weights: U(±1/√fan_in) (kaiming_uniform, a = √5).
-inline void init_default_weight(tensor& t, rng& g) {
-  double fi, fo;
-  fans(t.shape(), fi, fo);
-  const double bound = fi > 0 ? 1.0 / std::sqrt(fi) : 0.0;
-  init_uniform(t, -bound, bound, g);
-}
-/// Xavier (Glorot) normal: N(0, gain²·2/(fan_in + fan_out)), as TEED initialises its convs.
-inline void init_xavier_normal(tensor& t, rng& g, double gain = 1.0) {
-  double fi, fo;
-  fans(t.shape(), fi, fo);
-  init_normal(t, 0.0, gain * std::sqrt(2.0 / std::max(1.0, fi + fo)), g);
-}
-/// Xavier uniform: U(±gain·√(6/(fan_in + fan_out))).
-inline void init_xavier_uniform(tensor& t, rng& g, double gain = 1.0) {
-  double fi, fo;
-  fans(t.shape(), fi, fo);
-  const double bound = gain * std::sqrt(6.0 / std::max(1.0, fi + fo));
-  init_uniform(t, -bound, bound, g);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Activations by name
-
-enum class activation { none, relu, leaky_relu, silu, gelu, tanh, sigmoid, sin, smish, softplus };
-
-inline var apply_activation(const var& x, activation a) {
-  switch (a) {
-    case activation::relu: return relu(x);
-    case activation::leaky_relu: return leaky_relu(x);
-    case activation::silu: return silu(x);
-    case activation::gelu: return gelu(x);
-    case activation::tanh: return tanh(x);
-    case activation::sigmoid: return sigmoid(x);
-    case activation::sin: return sin(x);
-    case activation::smish: return smish(x);
-    case activation::softplus: return softplus(x);
-    default: return x;
-  }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Modules
-
-/// y = x·Wᵀ + b (torch.nn.Linear): "<name>.weight" [out, in], "<name>.bias" [out].
-struct linear_layer {
-  parameter* weight = nullptr;
-  parameter* bias = nullptr;
-
-  linear_layer() = default;
-  linear_layer(parameter_store& store, const std::string& name, index_t in, index_t out, rng& g, bool with_bias = true) {
-    weight = &store.add(join_name(name, "weight"), {out, in});
-    init_default_weight(weight->value, g);
-    if (with_bias) {
-      bias = &store.add(join_name(name, "bias"), {out});
-      const double bound = in > 0 ? 1.0 / std::sqrt(double(in)) : 0.0;
-      init_uniform(bias->value, -bound, bound, g);
-    }
-  }
-  index_t in_features() const { return weight->value.dim(1); }
-  index_t out_features() const { return weight->value.dim(0); }
-  var operator()(const var& x) const {
-    tape& t = x.owner();
-    return linear(x, t.param(*weight), bias ? t.param(*bias) : var());
-  }
-};
-
-/// Multi-layer perceptron options: sizes = {in, hidden..., out}.
-struct mlp_options {
-  std::vector<index_t> sizes;
-  activation hidden_activation = activation::relu;
-  activation output_activation = activation::none;
-  bool bias = true;
-};
-
-/// A stack of linear layers with activations between them, named like torch.nn.Sequential of
-/// (Linear, activation) pairs: layers at "<name>.0", "<name>.2", "<name>.4", ...
-struct mlp {
-  std::vector<linear_layer> layers;
-  mlp_options options;
-
-  mlp() = default;
-  mlp(parameter_store& store, const std::string& name, const mlp_options& opt, rng& g) : options(opt) {
-    if (opt.sizes.size() < 2) throw error("an MLP needs at least input and output sizes", "nn::mlp");
-    for (std::size_t i = 0; i + 1 < opt.sizes.size(); ++i)
-      layers.emplace_back(store, join_name(name, std::to_string(2 * i)), opt.sizes[i], opt.sizes[i + 1], g, opt.bias);
-  }
-  var operator()(var x) const {
-    for (std::size_t i = 0; i < layers.size(); ++i) {
-      x = layers[i](x);
-      x = apply_activation(x, i + 1 < layers.size() ? options.hidden_activation : options.output_activation);
-    }
-    return x;
-  }
-};
-
-}  // namespace nn
-}  // namespace geomhair
-// ---- end geomhair/nn/module.hpp
 // ---- begin geomhair/nn/attention.hpp
 /// \file attention.hpp
 /// Scaled dot-product attention (multi-head, self and cross) as one op, and the attention
@@ -16124,119 +16838,6 @@ struct attention_layer {
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/attention.hpp
-// ---- begin geomhair/nn/layers.hpp
-/// \file layers.hpp
-/// Modules around the image ops: conv2d_layer, conv_transpose2d_layer, group_norm_layer,
-/// layer_norm_layer, named like their torch.nn counterparts ("<name>.weight", "<name>.bias").
-
-#include <cmath>
-#include <numeric>
-#include <string>
-
-
-namespace geomhair {
-namespace nn {
-
-/// torch.nn.Conv2d: weight [Cout, Cin/groups, k, k], bias [Cout]; PyTorch's default init.
-struct conv2d_layer {
-  parameter* weight = nullptr;
-  parameter* bias = nullptr;
-  conv2d_options options;
-
-  conv2d_layer() = default;
-  conv2d_layer(parameter_store& store, const std::string& name, index_t in, index_t out, int kernel, rng& g,
-               conv2d_options opt = {}, bool with_bias = true)
-      : options(opt) {
-    if (opt.groups < 1 || in % opt.groups || out % opt.groups)
-      throw error("channels " + std::to_string(in) + " -> " + std::to_string(out) + " not divisible by groups", name);
-    weight = &store.add(join_name(name, "weight"), {out, in / opt.groups, kernel, kernel});
-    init_default_weight(weight->value, g);
-    if (with_bias) {
-      bias = &store.add(join_name(name, "bias"), {out});
-      const double fan_in = double(in / opt.groups) * kernel * kernel;
-      init_uniform(bias->value, -1.0 / std::sqrt(fan_in), 1.0 / std::sqrt(fan_in), g);
-    }
-  }
-  var operator()(const var& x) const {
-    tape& t = x.owner();
-    return conv2d(x, t.param(*weight), bias ? t.param(*bias) : var(), options);
-  }
-};
-
-/// torch.nn.ConvTranspose2d: weight [Cin, Cout/groups, k, k], bias [Cout].
-struct conv_transpose2d_layer {
-  parameter* weight = nullptr;
-  parameter* bias = nullptr;
-  conv2d_options options;
-
-  conv_transpose2d_layer() = default;
-  conv_transpose2d_layer(parameter_store& store, const std::string& name, index_t in, index_t out, int kernel, rng& g,
-                         conv2d_options opt = {}, bool with_bias = true)
-      : options(opt) {
-    if (opt.groups < 1 || in % opt.groups || out % opt.groups)
-      throw error("channels " + std::to_string(in) + " -> " + std::to_string(out) + " not divisible by groups", name);
-    weight = &store.add(join_name(name, "weight"), {in, out / opt.groups, kernel, kernel});
-    init_default_weight(weight->value, g);
-    if (with_bias) {
-      bias = &store.add(join_name(name, "bias"), {out});
-      const double fan_in = double(out / opt.groups) * kernel * kernel;
-      init_uniform(bias->value, -1.0 / std::sqrt(fan_in), 1.0 / std::sqrt(fan_in), g);
-    }
-  }
-  var operator()(const var& x) const {
-    tape& t = x.owner();
-    return conv_transpose2d(x, t.param(*weight), bias ? t.param(*bias) : var(), options);
-  }
-};
-
-/// torch.nn.GroupNorm(groups, C): weight (ones) and bias (zeros) [C].
-struct group_norm_layer {
-  parameter* weight = nullptr;
-  parameter* bias = nullptr;
-  int groups = 32;
-  float eps = 1e-5f;
-
-  group_norm_layer() = default;
-  group_norm_layer(parameter_store& store, const std::string& name, int groups_, index_t channels, float eps_ = 1e-5f)
-      : groups(groups_), eps(eps_) {
-    weight = &store.add(join_name(name, "weight"), {channels});
-    weight->value.fill(1.0f);
-    bias = &store.add(join_name(name, "bias"), {channels});
-  }
-  var operator()(const var& x) const {
-    tape& t = x.owner();
-    return group_norm(x, groups, t.param(*weight), t.param(*bias), eps);
-  }
-};
-
-/// torch.nn.LayerNorm(C): weight (ones) and bias (zeros) [C].
-struct layer_norm_layer {
-  parameter* weight = nullptr;
-  parameter* bias = nullptr;
-  float eps = 1e-5f;
-
-  layer_norm_layer() = default;
-  layer_norm_layer(parameter_store& store, const std::string& name, index_t channels, float eps_ = 1e-5f) : eps(eps_) {
-    weight = &store.add(join_name(name, "weight"), {channels});
-    weight->value.fill(1.0f);
-    bias = &store.add(join_name(name, "bias"), {channels});
-  }
-  var operator()(const var& x) const {
-    tape& t = x.owner();
-    return layer_norm(x, t.param(*weight), t.param(*bias), eps);
-  }
-};
-
-/// The largest group count ≤ wanted that divides channels (for GroupNorm on odd widths).
-inline int norm_groups_for(index_t channels, int wanted) {
-  int g = std::max(1, wanted);
-  while (g > 1 && channels % g) --g;
-  return g;
-}
-
-}  // namespace nn
-}  // namespace geomhair
-// ---- end geomhair/nn/layers.hpp
 // ---- begin geomhair/nn/siren.hpp
 /// \file siren.hpp
 /// SIREN layers (sin(ω0·(Wx + b))) and the modulated SIREN of the Neural Strands / Neural
@@ -16591,113 +17192,6 @@ struct unet {
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/unet.hpp
-// ---- begin geomhair/nn/teed.hpp
-/// \file teed.hpp
-/// TEED, the Tiny and Efficient Edge Detector (xavysp/TEED, `ted.py`, class TED): 58,910
-/// parameters, smish activations, depthwise-convolution fusion.
-///
-/// Parameter names are those of the released PyTorch checkpoints (block_1.conv1.weight,
-/// dblock_3.denselayer1.conv1.weight, up_block_3.features.2.weight, block_cat.DWconv1.weight,
-/// ...), so a checkpoint converted to safetensors loads with load_safetensors(store, path).
-/// Weights start as TEED initialises them: Xavier-normal weights, zero biases.
-///
-/// Input: [N, H, W, 3] with H and W multiples of 4 (TEED resizes to multiples of 8), BGR with
-/// the mean [104.007, 116.669, 122.679] subtracted and not divided by 255 (the caller prepares
-/// it). Output: four edge logit maps [N, H, W, 1] (three scales and the fused one, last).
-
-#include <string>
-#include <vector>
-
-
-namespace geomhair {
-namespace nn {
-
-struct teed {
-  struct double_conv {
-    conv2d_layer conv1, conv2;
-    bool use_act = true;
-  };
-  double_conv block_1, block_2;
-  conv2d_layer dense_conv1, dense_conv2;  // dblock_3.denselayer1
-  conv2d_layer side_1, pre_dense_3;
-  std::vector<conv2d_layer> up_conv[3];
-  std::vector<conv_transpose2d_layer> up_deconv[3];
-  conv2d_layer dw_conv1, dw_conv2;
-
-  teed() = default;
-  teed(parameter_store& s, const std::string& name, rng& g) {
-    auto conv = [&](const std::string& n, index_t in, index_t out, int k, conv2d_options o) {
-      conv2d_layer c(s, join_name(name, n), in, out, k, g, o);
-      init_xavier_normal(c.weight->value, g);
-      c.bias->value.set_zero();
-      return c;
-    };
-    block_1 = {conv("block_1.conv1", 3, 16, 3, conv2d_options::make(2, 1)),
-               conv("block_1.conv2", 16, 16, 3, conv2d_options::make(1, 1)), true};
-    block_2 = {conv("block_2.conv1", 16, 32, 3, conv2d_options::make(1, 1)),
-               conv("block_2.conv2", 32, 32, 3, conv2d_options::make(1, 1)), false};
-    dense_conv1 = conv("dblock_3.denselayer1.conv1", 32, 48, 3, conv2d_options::make(1, 2));
-    dense_conv2 = conv("dblock_3.denselayer1.conv2", 48, 48, 3, conv2d_options::make(1, 0));
-    side_1 = conv("side_1.conv", 16, 32, 1, conv2d_options::make(2, 0));
-    pre_dense_3 = conv("pre_dense_3.conv", 32, 48, 1, conv2d_options::make(1, 0));
-    const index_t up_in[3] = {16, 32, 48};
-    const int up_scale[3] = {1, 1, 2};
-    const int all_pads[5] = {0, 0, 1, 3, 7};
-    for (int b = 0; b < 3; ++b) {
-      index_t in = up_in[b];
-      const int k = 1 << up_scale[b];
-      for (int i = 0; i < up_scale[b]; ++i) {
-        const index_t out = i == up_scale[b] - 1 ? 1 : 16;
-        const std::string base = "up_block_" + std::to_string(b + 1) + ".features.";
-        up_conv[b].push_back(conv(base + std::to_string(3 * i), in, out, 1, conv2d_options::make(1, 0)));
-        conv_transpose2d_layer t(s, join_name(name, base + std::to_string(3 * i + 2)), out, out, k, g,
-                                 conv2d_options::make(2, all_pads[up_scale[b]]));
-        init_xavier_normal(t.weight->value, g);
-        t.bias->value.set_zero();
-        up_deconv[b].push_back(t);
-        in = out;
-      }
-    }
-    dw_conv1 = conv("block_cat.DWconv1", 3, 24, 3, conv2d_options::make(1, 1, 1, 3));
-    dw_conv2 = conv("block_cat.DWconv2", 24, 24, 3, conv2d_options::make(1, 1, 1, 24));
-  }
-
-  /// The four edge maps [N, H, W, 1]: three scales, then the fused map.
-  std::vector<var> operator()(const var& x) const {
-    if (x.rank() != 4 || x.dim(3) != 3 || x.dim(1) % 4 || x.dim(2) % 4)
-      throw error("input must be [N, H, W, 3] with H and W multiples of 4, got " + x.shape().str(), "nn::teed");
-    // Intermediate results are dropped as soon as they are used, so that inference (no_grad)
-    // holds only what later stages need.
-    var b1 = smish(block_1.conv2(smish(block_1.conv1(x))));
-    var b2 = block_2.conv2(smish(block_2.conv1(b1)));
-    var b3;
-    {
-      const var b2_down = max_pool2d(b2, 3, 2, 1);
-      const var b2_add = b2_down + side_1(b1);
-      b3 = scale(dense_conv2(smish(dense_conv1(smish(b2_add)))) + pre_dense_3(b2_down), 0.5f);
-    }
-    std::vector<var> outs;
-    var* sources[3] = {&b1, &b2, &b3};
-    for (int b = 0; b < 3; ++b) {
-      var h = *sources[b];
-      *sources[b] = var();
-      for (std::size_t i = 0; i < up_conv[b].size(); ++i) h = up_deconv[b][i](smish(up_conv[b][i](h)));
-      outs.push_back(h);
-    }
-    // Fusion: smish(Σ_c (DWconv2(a) + a)) with a = DWconv1(smish(cat)), summed per term so that
-    // no third full-resolution 24-channel map is needed.
-    var a = dw_conv1(smish(concat({outs[0], outs[1], outs[2]}, -1)));
-    const var sum_a = sum(a, -1, true);
-    const var sum_b = sum(dw_conv2(a), -1, true);
-    a = var();
-    outs.push_back(smish(sum_b + sum_a));
-    return outs;
-  }
-};
-
-}  // namespace nn
-}  // namespace geomhair
-// ---- end geomhair/nn/teed.hpp
 // ---- begin geomhair/nn/autodiff.hpp
 /// \file autodiff.hpp
 /// Geometry autodiff: small per-point functions written once with Eigen's AutoDiffScalar
@@ -17016,6 +17510,17 @@ inline double cosine_lr(double base, std::int64_t step, std::int64_t total_steps
   return min_lr + (base - min_lr) * 0.5 * (1.0 + std::cos(pi * double(t) / double(span)));
 }
 
+/// The schedule of geomhair's trainers: linear warm-up over `warmup` steps, then cosine from base
+/// to floor_fraction · base at total_steps (and there after the end). The arithmetic is fixed:
+/// the shipped weights are the bytes it gives.
+inline double warmup_cosine_lr(double base, std::int64_t step, std::int64_t total_steps, double warmup,
+                               double floor_fraction = 0.02) {
+  if (double(step) < warmup) return base * double(step + 1) / warmup;
+  const double t = std::clamp((double(step) - warmup) / std::max(1.0, double(total_steps) - warmup), 0.0, 1.0);
+  const double lo = floor_fraction * base;
+  return lo + 0.5 * (base - lo) * (1 + std::cos(pi * t));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Gradient clipping
 
@@ -17110,405 +17615,6 @@ class ema {
 }  // namespace nn
 }  // namespace geomhair
 // ---- end geomhair/nn/optim.hpp
-// ---- begin geomhair/nn/safetensors.hpp
-/// \file safetensors.hpp
-/// Reading and writing safetensors files, and loading them into a parameter_store by name.
-///
-/// Format (huggingface/safetensors): u64 little-endian header length N, N bytes of JSON
-/// {"name": {"dtype": "F32", "shape": [...], "data_offsets": [begin, end]}, ...,
-///  "__metadata__": {"key": "value"}}, then the data; offsets are relative to the data start.
-/// F32, F16 and BF16 (and F64) are read into float32; files are written as F32, F16 or BF16.
-/// The reader trusts nothing: a header longer than the file, malformed JSON, a bad dtype or shape,
-/// offsets outside the data or not matching the shape all raise geomhair::error naming the file
-/// and the tensor. Names are those of a PyTorch `state_dict`, so
-/// `safetensors.torch.save_file(model.state_dict(), path)` (or an equivalent writer) gives a file
-/// that `load_state_dict` reads into the matching geomhair modules.
-
-#include <algorithm>
-#include <cmath>
-#include <cstdint>
-#include <cstring>
-#include <map>
-#include <string>
-#include <string_view>
-#include <utility>
-#include <vector>
-
-
-namespace geomhair {
-namespace nn {
-
-/// Storage type of a tensor in a file.
-enum class storage_dtype { f32, f16, bf16, f64 };
-
-inline const char* dtype_name(storage_dtype d) {
-  switch (d) {
-    case storage_dtype::f16: return "F16";
-    case storage_dtype::bf16: return "BF16";
-    case storage_dtype::f64: return "F64";
-    default: return "F32";
-  }
-}
-inline std::size_t dtype_bytes(storage_dtype d) {
-  switch (d) {
-    case storage_dtype::f16:
-    case storage_dtype::bf16: return 2;
-    case storage_dtype::f64: return 8;
-    default: return 4;
-  }
-}
-
-/// IEEE half → float (subnormals, infinities and NaN included).
-inline float half_to_float(std::uint16_t h) {
-  const std::uint32_t sign = std::uint32_t(h & 0x8000u) << 16;
-  const std::uint32_t exponent = (h >> 10) & 0x1fu;
-  std::uint32_t mantissa = h & 0x3ffu;
-  std::uint32_t bits;
-  if (exponent == 0) {
-    if (mantissa == 0) {
-      bits = sign;
-    } else {
-      int e = -1;
-      do {
-        ++e;
-        mantissa <<= 1;
-      } while ((mantissa & 0x400u) == 0);
-      bits = sign | (std::uint32_t(127 - 15 - e) << 23) | ((mantissa & 0x3ffu) << 13);
-    }
-  } else if (exponent == 31) {
-    bits = sign | 0x7f800000u | (mantissa << 13);
-  } else {
-    bits = sign | ((exponent + 127 - 15) << 23) | (mantissa << 13);
-  }
-  float f;
-  std::memcpy(&f, &bits, 4);
-  return f;
-}
-
-/// float → IEEE half, rounding to nearest even (overflow gives infinity).
-inline std::uint16_t float_to_half(float f) {
-  std::uint32_t x;
-  std::memcpy(&x, &f, 4);
-  const std::uint16_t sign = static_cast<std::uint16_t>((x >> 16) & 0x8000u);
-  const std::uint32_t abs = x & 0x7fffffffu;
-  if (abs >= 0x7f800000u) return static_cast<std::uint16_t>(sign | 0x7c00u | (abs > 0x7f800000u ? 0x200u : 0u));
-  if (abs >= 0x477ff000u) return static_cast<std::uint16_t>(sign | 0x7c00u);  // rounds above 65504
-  if (abs < 0x38800000u) {
-    // Subnormal half (or zero): value = abs_float / 2^-24, rounded to nearest even.
-    if (abs < 0x33000000u) return sign;  // below half of the smallest subnormal
-    const std::uint32_t e = abs >> 23;
-    const std::uint32_t m = (abs & 0x7fffffu) | 0x800000u;
-    const std::uint32_t shift = 126 - e;  // 14 - (e - 127) + 10 - 23 + 23
-    std::uint32_t r = m >> shift;
-    const std::uint32_t rem = m & ((1u << shift) - 1u);
-    const std::uint32_t half = 1u << (shift - 1);
-    if (rem > half || (rem == half && (r & 1u))) ++r;
-    return static_cast<std::uint16_t>(sign | r);
-  }
-  std::uint32_t r = abs - 0x38000000u;  // rebias exponent 127 → 15
-  const std::uint32_t rem = r & 0x1fffu;
-  r >>= 13;
-  if (rem > 0x1000u || (rem == 0x1000u && (r & 1u))) ++r;
-  return static_cast<std::uint16_t>(sign | r);
-}
-
-/// bfloat16 → float (exact).
-inline float bf16_to_float(std::uint16_t b) {
-  const std::uint32_t bits = std::uint32_t(b) << 16;
-  float f;
-  std::memcpy(&f, &bits, 4);
-  return f;
-}
-/// float → bfloat16, rounding to nearest even (NaN stays NaN).
-inline std::uint16_t float_to_bf16(float f) {
-  std::uint32_t x;
-  std::memcpy(&x, &f, 4);
-  if ((x & 0x7fffffffu) > 0x7f800000u) return static_cast<std::uint16_t>((x >> 16) | 0x40u);
-  const std::uint32_t rounding = 0x7fffu + ((x >> 16) & 1u);
-  return static_cast<std::uint16_t>((x + rounding) >> 16);
-}
-
-/// True when `text` is well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF).
-inline bool valid_utf8(std::string_view text) {
-  std::size_t i = 0;
-  const std::size_t n = text.size();
-  while (i < n) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    std::size_t len = 0;
-    std::uint32_t cp = 0;
-    if (c < 0x80) {
-      ++i;
-      continue;
-    } else if ((c & 0xe0) == 0xc0) {
-      len = 2;
-      cp = c & 0x1fu;
-    } else if ((c & 0xf0) == 0xe0) {
-      len = 3;
-      cp = c & 0x0fu;
-    } else if ((c & 0xf8) == 0xf0) {
-      len = 4;
-      cp = c & 0x07u;
-    } else {
-      return false;
-    }
-    if (i + len > n) return false;
-    for (std::size_t k = 1; k < len; ++k) {
-      const unsigned char d = static_cast<unsigned char>(text[i + k]);
-      if ((d & 0xc0) != 0x80) return false;
-      cp = (cp << 6) | (d & 0x3fu);
-    }
-    if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) || cp > 0x10ffff ||
-        (cp >= 0xd800 && cp <= 0xdfff))
-      return false;
-    i += len;
-  }
-  return true;
-}
-
-/// The tensors of a safetensors file, converted to float32, in file order.
-struct safetensors_content {
-  std::vector<std::pair<std::string, tensor>> tensors;
-  std::vector<std::pair<std::string, std::string>> metadata;
-  std::map<std::string, storage_dtype> dtypes;
-
-  const tensor* find(const std::string& name) const {
-    for (const auto& t : tensors)
-      if (t.first == name) return &t.second;
-    return nullptr;
-  }
-};
-
-/// Parses safetensors bytes; `path` names the source in errors.
-inline safetensors_content parse_safetensors(std::string_view bytes, const std::string& path) {
-  byte_reader reader(bytes, path);
-  const std::uint64_t header_len = reader.read<std::uint64_t>();
-  if (header_len > reader.remaining())
-    reader.fail("header length " + std::to_string(header_len) + " is beyond the end of the file (" +
-                std::to_string(reader.remaining()) + " bytes follow)");
-  // The format's own limit: a header over 100 MB is refused before it is parsed.
-  if (header_len > (std::uint64_t(100) << 20))
-    reader.fail("header length " + std::to_string(header_len) + " is above the safetensors limit of 100 MB");
-  const std::string_view header_text = reader.read_bytes(static_cast<std::size_t>(header_len));
-  if (!valid_utf8(header_text)) throw error("the safetensors header is not valid UTF-8", path);
-  const std::size_t data_start = reader.offset();
-  const std::size_t data_size = bytes.size() - data_start;
-  const json header = json::parse(header_text, path + " (safetensors header)");
-  if (!header.is_object()) throw error("safetensors header is not a JSON object", path);
-  safetensors_content out;
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;  // [begin, end) of every tensor, to refuse overlaps
-  std::vector<std::string> range_names;
-  for (const auto& member : header.as_object()) {
-    const std::string& name = member.first;
-    const json& entry = member.second;
-    const std::string where = path + ": tensor '" + name + "'";
-    if (name == "__metadata__") {
-      if (!entry.is_object()) throw error("__metadata__ is not an object", path);
-      for (const auto& kv : entry.as_object()) {
-        if (!kv.second.is_string()) throw error("metadata value of '" + kv.first + "' is not a string", path);
-        if (kv.first.empty() || kv.first.size() > 256)
-          throw error("a metadata key is empty or longer than 256 bytes", path);
-        for (char ch : kv.first)
-          if (static_cast<unsigned char>(ch) < 0x20) throw error("a metadata key holds a control character", path);
-        out.metadata.emplace_back(kv.first, kv.second.as_string());
-      }
-      continue;
-    }
-    if (!entry.is_object()) throw error("entry is not an object", where);
-    if (out.dtypes.count(name)) throw error("appears twice in the header", where);
-    const json* dtype = entry.find("dtype");
-    const json* shape = entry.find("shape");
-    const json* offsets = entry.find("data_offsets");
-    if (!dtype || !dtype->is_string() || !shape || !shape->is_array() || !offsets || !offsets->is_array() ||
-        offsets->size() != 2)
-      throw error("needs a string dtype, a shape array and two data_offsets", where);
-    storage_dtype dt;
-    const std::string& dname = dtype->as_string();
-    if (dname == "F32") dt = storage_dtype::f32;
-    else if (dname == "F16") dt = storage_dtype::f16;
-    else if (dname == "BF16") dt = storage_dtype::bf16;
-    else if (dname == "F64") dt = storage_dtype::f64;
-    else throw error("dtype " + dname + " is not supported (F32, F16, BF16, F64 are)", where);
-    tensor_shape s;
-    std::uint64_t count = 1;
-    if (shape->size() > static_cast<std::size_t>(tensor_shape::max_rank))
-      throw error("rank " + std::to_string(shape->size()) + " is above " + std::to_string(tensor_shape::max_rank), where);
-    for (std::size_t i = 0; i < shape->size(); ++i) {
-      const json& d = (*shape)[i];
-      if (!d.is_number() || d.as_number() < 0 || d.as_number() != std::floor(d.as_number()) || d.as_number() > 9.0e15)
-        throw error("shape entries must be non-negative integers", where);
-      const std::uint64_t v = static_cast<std::uint64_t>(d.as_number());
-      if (v != 0 && count > (std::uint64_t(1) << 50) / v) throw error("shape is too large", where);
-      count *= v;
-      s.push_back(static_cast<index_t>(v));
-    }
-    std::uint64_t range[2];
-    for (std::size_t i = 0; i < 2; ++i) {
-      const json& o = (*offsets)[i];
-      if (!o.is_number() || o.as_number() < 0 || o.as_number() != std::floor(o.as_number()) || o.as_number() > 9.0e15)
-        throw error("data_offsets must be non-negative integers", where);
-      range[i] = static_cast<std::uint64_t>(o.as_number());
-    }
-    if (range[0] > range[1] || range[1] > data_size)
-      throw error("data_offsets [" + std::to_string(range[0]) + ", " + std::to_string(range[1]) +
-                      ") are outside the data (" + std::to_string(data_size) + " bytes)",
-                  where);
-    if (range[1] - range[0] != count * dtype_bytes(dt))
-      throw error("data_offsets cover " + std::to_string(range[1] - range[0]) + " bytes but shape " + s.str() + " of " +
-                      dname + " needs " + std::to_string(count * dtype_bytes(dt)),
-                  where);
-    if (range[1] > range[0]) {
-      ranges.emplace_back(range[0], range[1]);
-      range_names.push_back(name);
-    }
-    tensor t(s);
-    const unsigned char* src = reinterpret_cast<const unsigned char*>(bytes.data()) + data_start + range[0];
-    float* dst = t.data();
-    for (std::uint64_t i = 0; i < count; ++i) {
-      switch (dt) {
-        case storage_dtype::f32: {
-          std::uint32_t u = std::uint32_t(src[4 * i]) | std::uint32_t(src[4 * i + 1]) << 8 |
-                            std::uint32_t(src[4 * i + 2]) << 16 | std::uint32_t(src[4 * i + 3]) << 24;
-          std::memcpy(&dst[i], &u, 4);
-          break;
-        }
-        case storage_dtype::f16: dst[i] = half_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8)); break;
-        case storage_dtype::bf16: dst[i] = bf16_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8)); break;
-        case storage_dtype::f64: {
-          std::uint64_t u = 0;
-          for (int b = 7; b >= 0; --b) u = (u << 8) | src[8 * i + static_cast<std::uint64_t>(b)];
-          double d;
-          std::memcpy(&d, &u, 8);
-          dst[i] = static_cast<float>(d);
-          break;
-        }
-      }
-    }
-    out.dtypes[name] = dt;
-    out.tensors.emplace_back(name, std::move(t));
-  }
-  // Tensors must not share bytes (a forged header could alias one tensor's data as another's).
-  std::vector<std::size_t> order(ranges.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ranges[a] < ranges[b]; });
-  for (std::size_t i = 1; i < order.size(); ++i)
-    if (ranges[order[i]].first < ranges[order[i - 1]].second)
-      throw error("the data of tensors '" + range_names[order[i - 1]] + "' and '" + range_names[order[i]] + "' overlap",
-                  path);
-  return out;
-}
-
-/// Reads a safetensors file (see the file comment).
-inline safetensors_content read_safetensors(const std::string& path) { return parse_safetensors(read_file(path), path); }
-
-/// The bytes of a safetensors file holding `tensors` (in this order) stored as `dtype`.
-inline std::string safetensors_bytes(const std::vector<std::pair<std::string, tensor>>& tensors,
-                                     const std::vector<std::pair<std::string, std::string>>& metadata = {},
-                                     storage_dtype dtype = storage_dtype::f32) {
-  json header = json::object();
-  if (!metadata.empty()) {
-    json meta = json::object();
-    for (const auto& kv : metadata) meta[kv.first] = kv.second;
-    header["__metadata__"] = meta;
-  }
-  std::uint64_t offset = 0;
-  for (const auto& t : tensors) {
-    if (t.first == "__metadata__" || header.contains(t.first))
-      throw error("duplicate or reserved tensor name '" + t.first + "'", "safetensors writer");
-    json entry = json::object();
-    entry["dtype"] = dtype_name(dtype);
-    json shape = json::array();
-    for (int i = 0; i < t.second.rank(); ++i) shape.push_back(t.second.dim(i));
-    entry["shape"] = shape;
-    const std::uint64_t bytes = static_cast<std::uint64_t>(t.second.numel()) * dtype_bytes(dtype);
-    json offs = json::array();
-    offs.push_back(offset);
-    offs.push_back(offset + bytes);
-    entry["data_offsets"] = offs;
-    header[t.first] = entry;
-    offset += bytes;
-  }
-  std::string text = header.dump(-1);
-  while ((8 + text.size()) % 8 != 0) text += ' ';
-  std::string out;
-  out.reserve(8 + text.size() + offset);
-  const std::uint64_t n = text.size();
-  for (int b = 0; b < 8; ++b) out.push_back(static_cast<char>((n >> (8 * b)) & 0xffu));
-  out += text;
-  for (const auto& t : tensors) {
-    const float* src = t.second.data();
-    for (index_t i = 0; i < t.second.numel(); ++i) {
-      if (dtype == storage_dtype::f32 || dtype == storage_dtype::f64) {
-        if (dtype == storage_dtype::f64) {
-          const double d = src[i];
-          std::uint64_t u;
-          std::memcpy(&u, &d, 8);
-          for (int b = 0; b < 8; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
-        } else {
-          std::uint32_t u;
-          std::memcpy(&u, &src[i], 4);
-          for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>((u >> (8 * b)) & 0xffu));
-        }
-      } else {
-        const std::uint16_t h = dtype == storage_dtype::f16 ? float_to_half(src[i]) : float_to_bf16(src[i]);
-        out.push_back(static_cast<char>(h & 0xffu));
-        out.push_back(static_cast<char>(h >> 8));
-      }
-    }
-  }
-  return out;
-}
-
-/// Writes a safetensors file atomically.
-inline void write_safetensors(const std::string& path, const std::vector<std::pair<std::string, tensor>>& tensors,
-                              const std::vector<std::pair<std::string, std::string>>& metadata = {},
-                              storage_dtype dtype = storage_dtype::f32) {
-  write_file_atomically(path, safetensors_bytes(tensors, metadata, dtype));
-}
-
-/// The store's parameters as (name, value) pairs, like a PyTorch state_dict.
-inline std::vector<std::pair<std::string, tensor>> state_dict(const parameter_store& store) {
-  std::vector<std::pair<std::string, tensor>> out;
-  for (const parameter* p : store.all()) out.emplace_back(p->name, p->value);
-  return out;
-}
-
-/// Copies tensors into the store's parameters by name. Every parameter must be present with its
-/// shape (else an error names the tensor and both shapes); with `strict`, the file may not hold
-/// tensors the store lacks. `source` names the file in errors.
-inline void load_state_dict(parameter_store& store, const safetensors_content& content, bool strict = true,
-                            const std::string& source = "state dict") {
-  std::map<std::string, const tensor*> by_name;
-  for (const auto& t : content.tensors) by_name[t.first] = &t.second;
-  for (parameter* p : store.all()) {
-    auto it = by_name.find(p->name);
-    if (it == by_name.end())
-      throw error("missing tensor '" + p->name + "' (the model expects shape " + p->value.shape().str() + ")", source);
-    if (it->second->shape() != p->value.shape())
-      throw error("tensor '" + p->name + "' has shape " + it->second->shape().str() + " but the model expects " +
-                      p->value.shape().str(),
-                  source);
-  }
-  if (strict) {
-    for (const auto& t : content.tensors)
-      if (!store.find(t.first)) throw error("unexpected tensor '" + t.first + "' (shape " + t.second.shape().str() + ")", source);
-  }
-  for (parameter* p : store.all()) p->value.copy_from(*by_name[p->name]);
-}
-
-/// Reads a safetensors file into the store (see load_state_dict).
-inline void load_safetensors(parameter_store& store, const std::string& path, bool strict = true) {
-  load_state_dict(store, read_safetensors(path), strict, path);
-}
-/// Writes the store's parameters to a safetensors file.
-inline void save_safetensors(const parameter_store& store, const std::string& path,
-                             const std::vector<std::pair<std::string, std::string>>& metadata = {},
-                             storage_dtype dtype = storage_dtype::f32) {
-  write_safetensors(path, state_dict(store), metadata, dtype);
-}
-
-}  // namespace nn
-}  // namespace geomhair
-// ---- end geomhair/nn/safetensors.hpp
 // ---- end geomhair/nn.hpp
 // ---- begin geomhair/diffusion.hpp
 /// \file diffusion.hpp
@@ -27684,11 +27790,7 @@ struct codec_step_report {
 };
 
 inline double codec_learning_rate(const codec_train_params& p, std::int64_t step) {
-  const double warm = 200;
-  if (double(step) < warm) return p.lr * double(step + 1) / warm;
-  const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
-  const double lo = 0.02 * p.lr;
-  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(pi * t));
+  return nn::warmup_cosine_lr(p.lr, step, p.steps, double(200));
 }
 
 /// Starts a codec at a PCA codec's solution: the decoder's and encoder's linear skip maps are
@@ -31003,11 +31105,7 @@ struct prior_train_state {
 };
 
 inline double prior_learning_rate(const prior_train_params& p, std::int64_t step) {
-  const double warm = std::max(1, p.warmup);
-  if (double(step) < warm) return p.lr * double(step + 1) / warm;
-  const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
-  const double lo = 0.02 * p.lr;
-  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(pi * t));
+  return nn::warmup_cosine_lr(p.lr, step, p.steps, double(std::max(1, p.warmup)));
 }
 
 inline edm_training_params prior_edm_params(const hair_prior_config& cfg) {
@@ -31684,5 +31782,580 @@ inline synthetic_scan make_synthetic_scan(const synthetic_scan_params& p, const 
 
 }  // namespace geomhair
 // ---- end geomhair/recon/synthetic_scan.hpp
+// ---- begin geomhair/recon/teed_data.hpp
+/// \file teed_data.hpp
+/// Training data for the TEED edge detector (nn/teed.hpp) made from procedural hair: head-light
+/// renders of scan-like meshes of procedural hairstyles, labelled from the strands they were
+/// made from.
+///
+/// A scene (`make_teed_scene`) is a randomised hairstyle (random_prior_hairstyle: every style,
+/// length and parting, clump size and strength, noise, volume) on the head proxy and its
+/// scan-like mesh (make_scan_mesh; half the scenes with the head, random smooth noise and
+/// holes). A view (`make_teed_view`) is a camera framed as the 2D guides' view rig frames the
+/// mesh (field of view 30°, margin 1.08) at a random direction and at a random full-view size
+/// (384 to 640 pixels, the sizes the guides use), cropped to a `size`² window around a random
+/// strand point; its input is the head-light render (the paper's light: Lambert shading from
+/// the camera, black background; vertex or face normals at random, as orient2d and
+/// reconstruct use each).
+///
+/// The label (`teed_strand_label`): where visible strand clumps run in the image. Every strand
+/// segment is sampled at half-pixel steps; a sample counts in its pixel when the render sees a
+/// surface there and the sample lies no deeper than `tolerance` behind it (the strands under
+/// the scanned surface, not those behind the head or deep inside the hair). The count image,
+/// blurred at the clump scale, keeps its ridges across the flow (the local direction from the
+/// structure tensor of the projected strand directions; above its blur at a wider scale); they are thinned to one-pixel lines (skeletonize) and short bits removed: TEED's
+/// labels are one-pixel edges.
+///
+/// Everything is a function of (seed, index): scenes and views are streamed, never stored.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// How the label is made from the strands (see the file comment). Lengths in pixels.
+struct teed_label_params {
+  double sample_step = 0.5;       ///< strand samples per pixel of image length (inverse)
+  double clump_sigma = 1.5;       ///< blur of the count image
+  double background_sigma = 4.0;  ///< the wider blur its ridges must stand above
+  double min_count = 0.05;        ///< blurred count below this is no line
+  double across = 2.0;            ///< a ridge pixel beats the count this far to either side across the flow
+  int min_pixels = 6;             ///< shorter line pieces are dropped
+};
+
+/// The label of one view: 1 where a visible strand clump runs, else 0 (`tolerance` in the
+/// strands' units: how far behind the rendered surface a strand still counts as visible).
+inline float_image teed_strand_label(const strand_set& strands, const camera& cam, const raster_buffers& buffers,
+                                     double tolerance, const teed_label_params& p = {}) {
+  const int W = cam.width, H = cam.height;
+  if (buffers.width != W || buffers.height != H) throw error("raster buffers do not match the camera", "teed_strand_label");
+  // Sample counts and the structure tensor of the projected strand directions, per pixel.
+  float_image count(W, H, 1, 0.0f), txx(W, H, 1, 0.0f), txy(W, H, 1, 0.0f), tyy(W, H, 1, 0.0f);
+  const std::vector<std::size_t> off = strands.offsets();
+  for (std::size_t s = 0; s + 1 < off.size(); ++s)
+    for (std::size_t i = off[s]; i + 1 < off[s + 1]; ++i) {
+      const Eigen::Vector3d a = strands.points.row(Eigen::Index(i)).transpose();
+      const Eigen::Vector3d b = strands.points.row(Eigen::Index(i + 1)).transpose();
+      const Eigen::Vector3d pa = cam.project(a), pb = cam.project(b);
+      if (!(pa.z() > 0) || !(pb.z() > 0)) continue;
+      const double dx = pb.x() - pa.x(), dy = pb.y() - pa.y(), len = std::hypot(dx, dy);
+      if (!(len > 0)) continue;
+      const float ux = float(dx / len), uy = float(dy / len);
+      const int n = std::max(1, int(std::ceil(len / p.sample_step)));
+      for (int k = 0; k < n; ++k) {
+        const double t = (double(k) + 0.5) / double(n);
+        const Eigen::Vector3d q = cam.project(a + t * (b - a));
+        const int x = int(std::floor(q.x())), y = int(std::floor(q.y()));
+        if (x < 0 || y < 0 || x >= W || y >= H) continue;
+        const std::size_t px = buffers.index(x, y);
+        if (buffers.face[px] < 0 || !(q.z() <= double(buffers.depth[px]) + tolerance)) continue;
+        count.data[px] += 1.0f;
+        txx.data[px] += ux * ux;
+        txy.data[px] += ux * uy;
+        tyy.data[px] += uy * uy;
+      }
+    }
+  // Ridges of the blurred count across the flow: at least its values half a clump to either
+  // side (bilinear), and above the wider blur.
+  const float_image fine = gaussian_blur(count, p.clump_sigma), wide = gaussian_blur(count, p.background_sigma);
+  const float_image sxx = gaussian_blur(txx, p.clump_sigma), sxy = gaussian_blur(txy, p.clump_sigma),
+                    syy = gaussian_blur(tyy, p.clump_sigma);
+  auto sample = [&](double x, double y) {
+    x = std::clamp(x, 0.0, double(W - 1));
+    y = std::clamp(y, 0.0, double(H - 1));
+    const int x0 = std::min(int(x), W - 2 < 0 ? 0 : W - 2), y0 = std::min(int(y), H - 2 < 0 ? 0 : H - 2);
+    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
+    const double fx = x - x0, fy = y - y0;
+    return (1 - fy) * ((1 - fx) * fine(x0, y0) + fx * fine(x1, y0)) + fy * ((1 - fx) * fine(x0, y1) + fx * fine(x1, y1));
+  };
+  byte_image ridge(W, H, 1, 0);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = ridge.index(x, y);
+      if (buffers.face[i] < 0 || !(fine.data[i] > float(p.min_count)) || !(fine.data[i] > wide.data[i])) continue;
+      // The flow's angle: the structure tensor's major axis; the normal is perpendicular.
+      const double theta = 0.5 * std::atan2(2.0 * sxy.data[i], double(sxx.data[i]) - double(syy.data[i]));
+      const double nx = -std::sin(theta) * p.across, ny = std::cos(theta) * p.across;
+      const double v = fine.data[i];
+      ridge.data[i] = v >= sample(x + nx, y + ny) && v >= sample(x - nx, y - ny);
+    }
+  const byte_image lines = remove_small_components(skeletonize(ridge), std::size_t(std::max(1, p.min_pixels)));
+  float_image label(W, H, 1, 0.0f);
+  for (std::size_t i = 0; i < label.data.size(); ++i) label.data[i] = lines.data[i] ? 1.0f : 0.0f;
+  return label;
+}
+
+/// Settings of the training data.
+struct teed_data_params {
+  int size = 128;         ///< side of a view's window in pixels (a multiple of 4)
+  int strands = 3000;     ///< strands per hairstyle
+  int points = 32;        ///< points per strand
+  double voxel = 0.0016;  ///< scan mesh voxel in metres (the scan's detail; 0: make_scan_mesh's default)
+  teed_label_params label;
+};
+
+/// One scene: strands and the scan-like mesh made from them.
+struct teed_scene {
+  strand_set strands;
+  Eigen::MatrixXd V, N;  ///< N: vertex normals
+  Eigen::MatrixXi F;
+  double tolerance = 0;  ///< visibility tolerance of the labels (strands' units)
+};
+
+/// Scene `index` of the stream `seed` (see the file comment).
+inline teed_scene make_teed_scene(std::uint64_t seed, std::uint64_t index, const teed_data_params& p = {}) {
+  rng r = rng::stream(seed ^ 0x7465656453ULL, index);
+  const hairstyle_options o = random_prior_hairstyle(seed ^ 0x74656564ULL, index, p.strands, p.points);
+  const head_proxy head;
+  const ellipsoid_scalp scalp(head);
+  teed_scene s;
+  s.strands = generate_hairstyle(head, scalp, o);
+  scan_mesh_options so;
+  so.voxel = p.voxel;
+  so.iso_fraction = r.uniform(0.2, 0.45);
+  so.seed = r();
+  if (r.uniform() < 0.7) {
+    so.noise = r.uniform(0.0, 0.0015);
+    so.noise_wavelength = r.uniform(0.005, 0.03);
+  }
+  so.holes = int(r.below(4));
+  so.hole_radius = r.uniform(0.005, 0.02);
+  const bool with_head = r.uniform() < 0.5;
+  const scan_mesh_report rep = make_scan_mesh(s.strands, with_head ? &head : nullptr, so, s.V, s.F);
+  s.N = vertex_normals(s.V, s.F);
+  s.tolerance = 1.5 * rep.strand_radius + so.noise;
+  return s;
+}
+
+/// One training view: the render (in [0, 1], single channel) and its label.
+struct teed_view {
+  camera cam;
+  float_image render, label;
+};
+
+/// View `index` of a scene (see the file comment); `r` draws the camera.
+inline teed_view make_teed_view(const teed_scene& s, rng& r, const teed_data_params& p = {}) {
+  if (p.size < 8 || p.size % 4) throw error("the view size must be a multiple of 4, at least 8", "make_teed_view");
+  const Eigen::Vector3d lo = s.V.colwise().minCoeff().transpose(), hi = s.V.colwise().maxCoeff().transpose();
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * (hi - lo).norm();
+  const double elevation = r.uniform(-20.0, 50.0) * pi / 180, azimuth = r.uniform(0.0, 2 * pi);
+  const Eigen::Vector3d dir(std::cos(elevation) * std::sin(azimuth), std::sin(elevation), std::cos(elevation) * std::cos(azimuth));
+  const double fov = 30, distance = 1.08 * radius / std::sin(0.5 * fov * pi / 180);
+  const int full = int(r.uniform(384.0, 640.0));
+  camera cam = look_at(centre + distance * dir, centre, Eigen::Vector3d::UnitY(), fov, full, full);
+  // The window's centre: a random strand point in front of the camera (the image centre if none).
+  double u = 0.5 * full, v = 0.5 * full;
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    const Eigen::Vector3d q = cam.project(s.strands.points.row(Eigen::Index(r.below(s.strands.num_points()))).transpose());
+    if (q.z() > 0 && q.x() >= 0 && q.y() >= 0 && q.x() < full && q.y() < full && (q - cam.project(centre)).head<2>().norm() < 0.45 * full) {
+      u = q.x();
+      v = q.y();
+      break;
+    }
+  }
+  const double x0 = std::floor(u - 0.5 * p.size), y0 = std::floor(v - 0.5 * p.size);
+  cam.cx -= x0;
+  cam.cy -= y0;
+  cam.width = cam.height = p.size;
+  headlight_renderer renderer;
+  const bool vertex_normals_view = r.uniform() < 0.5;
+  teed_view out;
+  out.cam = cam;
+  out.render = renderer.render(s.V, s.F, vertex_normals_view ? s.N : Eigen::MatrixXd(), cam);
+  out.label = teed_strand_label(s.strands, cam, renderer.buffers, s.tolerance, p.label);
+  return out;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/teed_data.hpp
+// ---- begin geomhair/recon/teed_train.hpp
+/// \file teed_train.hpp
+/// Training TEED (nn/teed.hpp, image/teed_detector.hpp) on streamed head-light renders of
+/// procedural hair labelled from their strands (teed_data.hpp).
+///
+/// Data: global view g = t·B + b of step t (batch B) is view g mod `views_per_scene` of scene
+/// ⌊g / views_per_scene⌋ of the seed's stream, its camera drawn from rng::stream(seed, g). A
+/// scene is made once and kept while its views are drawn (scene making dominates otherwise),
+/// so the run is a function of (seed, steps, settings): a resumed run (parameters, Adam moments
+/// and step from the checkpoint; the current scene remade) takes exactly the steps an
+/// uninterrupted one takes.
+///
+/// Loss, as TEED's training (xavysp/TEED): the three side outputs get the class-balanced
+/// binary cross-entropy of BDCN/DexiNed (positives weighted by the fraction of negatives,
+/// negatives by 1.1 times the fraction of positives, over the batch) with weights 1.1, 0.7,
+/// 1.1; the fused output gets CATS's loss: the same balanced cross-entropy, plus 0.01 times the
+/// texture suppression term (−log(1 − mean 3×3 prediction) at pixels with no label within 4
+/// pixels) plus 4 times the boundary tracing term (−log of the share of a label pixel's 9×9
+/// prediction sum that falls on label pixels, against the non-label pixels within 4 pixels of
+/// a label). Unlike upstream (per-image means for the sides, sums for the fused map), every
+/// term is divided by the batch's pixel count, so that the four terms keep their weights at
+/// any image size. Adam (torch's), linear warm-up then cosine decay to 2 % of the peak.
+///
+/// Validation (`teed_validation`): on views of held-out scenes (a stream no training seed
+/// reaches), the mean fused loss and the best F1 over thresholds of the fused probability
+/// against the labels with a 1-pixel tolerance (a prediction within the 3×3 neighbourhood of a
+/// label pixel is a hit, and a label pixel with a prediction there is found).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+
+
+namespace geomhair {
+
+struct teed_train_params {
+  std::int64_t steps = 2000;
+  int batch = 4;
+  int views_per_scene = 48;
+  double lr = 1e-3;
+  int warmup = 50;
+  std::uint64_t seed = 1;
+  teed_data_params data;
+};
+
+struct teed_train_state {
+  std::shared_ptr<teed_model> model = std::make_shared<teed_model>();
+  std::vector<float> theta;
+  adam_state adam;
+  std::int64_t step = 0;
+};
+
+inline double teed_learning_rate(const teed_train_params& p, std::int64_t step) {
+  return nn::warmup_cosine_lr(p.lr, step, p.steps, double(std::max(1, p.warmup)));
+}
+
+inline void teed_get_parameters(const teed_model& m, std::vector<float>& out) {
+  out.clear();
+  for (const nn::parameter* p : m.store.all()) out.insert(out.end(), p->value.data(), p->value.data() + p->value.numel());
+}
+inline void teed_set_parameters(teed_model& m, const std::vector<float>& in) {
+  std::size_t at = 0;
+  for (nn::parameter* p : m.store.all()) {
+    const std::size_t n = std::size_t(p->value.numel());
+    if (at + n > in.size()) throw error("too few parameters", "teed_set_parameters");
+    std::copy(in.begin() + std::ptrdiff_t(at), in.begin() + std::ptrdiff_t(at + n), p->value.data());
+    at += n;
+  }
+  if (at != in.size()) throw error("too many parameters", "teed_set_parameters");
+}
+inline void teed_get_gradients(teed_model& m, std::vector<float>& out) {
+  out.clear();
+  for (nn::parameter* p : m.store.all()) {
+    if (p->grad.defined() && p->grad.numel() == p->value.numel())
+      out.insert(out.end(), p->grad.data(), p->grad.data() + p->grad.numel());
+    else
+      out.insert(out.end(), std::size_t(p->value.numel()), 0.0f);
+  }
+}
+
+namespace detail {
+
+/// Box sum over a (2r+1)² window, zero outside (on the tape).
+inline nn::var box_sum(const nn::var& x, int r) { return nn::scale(nn::avg_pool2d(x, 2 * r + 1, 1, r), float((2 * r + 1) * (2 * r + 1))); }
+
+/// Box sum of a constant image [N, H, W, 1] (no tape).
+inline std::vector<float> box_sum_values(const std::vector<float>& v, int N, int H, int W, int r) {
+  std::vector<float> out(v.size(), 0.0f);
+  for (int b = 0; b < N; ++b)
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        float s = 0;
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) {
+            const int yy = y + dy, xx = x + dx;
+            if (yy >= 0 && xx >= 0 && yy < H && xx < W) s += v[(std::size_t(b) * H + yy) * W + xx];
+          }
+        out[(std::size_t(b) * H + y) * W + x] = s;
+      }
+  return out;
+}
+
+}  // namespace detail
+
+/// The constant images a batch's loss needs, from labels [N, H, W] (0 or 1).
+struct teed_loss_inputs {
+  nn::tensor label, weight;     ///< y; the balanced cross-entropy's per-pixel weight
+  nn::tensor near_not_label;    ///< non-label pixels within 4 of a label (tracing term)
+  nn::tensor far_from_label;    ///< pixels with no label within 4 (texture term)
+  double pixels = 0;
+};
+
+inline teed_loss_inputs teed_make_loss_inputs(const std::vector<float>& labels, int N, int H, int W) {
+  teed_loss_inputs in;
+  const nn::tensor_shape shape{N, H, W, 1};
+  in.label = nn::tensor(shape, labels);
+  double pos = 0;
+  for (float v : labels) pos += v > 0;
+  const double total = double(labels.size());
+  const float wp = float((total - pos) / total), wn = float(1.1 * pos / total);
+  std::vector<float> w(labels.size()), near(labels.size()), far(labels.size());
+  const std::vector<float> around = detail::box_sum_values(labels, N, H, W, 4);
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const bool y = labels[i] > 0;
+    w[i] = y ? wp : wn;
+    near[i] = !y && around[i] > 0 ? 1.0f : 0.0f;
+    far[i] = around[i] > 0 ? 0.0f : 1.0f;
+  }
+  in.weight = nn::tensor(shape, w);
+  in.near_not_label = nn::tensor(shape, near);
+  in.far_from_label = nn::tensor(shape, far);
+  in.pixels = total;
+  return in;
+}
+
+/// Balanced cross-entropy of logits z (per pixel: weight·(y·softplus(−z) + (1 − y)·softplus(z))),
+/// summed and divided by the pixel count.
+inline nn::var teed_balanced_bce(const nn::var& z, const teed_loss_inputs& in) {
+  nn::tape& t = z.owner();
+  const nn::var y = t.constant(in.label), w = t.constant(in.weight);
+  const nn::var one_minus_y = nn::add_scalar(nn::neg(y), 1.0f);
+  const nn::var per = nn::mul(w, nn::add(nn::mul(y, nn::softplus(nn::neg(z))), nn::mul(one_minus_y, nn::softplus(z))));
+  return nn::scale(nn::sum(per), float(1.0 / in.pixels));
+}
+
+/// CATS's tracing and texture terms of probabilities P (see the file comment), each summed and
+/// divided by the pixel count.
+inline std::pair<nn::var, nn::var> teed_cats_terms(const nn::var& P, const teed_loss_inputs& in) {
+  nn::tape& t = P.owner();
+  const nn::var y = t.constant(in.label), near = t.constant(in.near_not_label), far = t.constant(in.far_from_label);
+  const nn::var on = detail::box_sum(nn::mul(P, y), 4);
+  const nn::var off = detail::box_sum(nn::mul(P, near), 4);
+  const nn::var share = nn::clamp(nn::div(on, nn::add_scalar(nn::add(on, off), 1e-10f)), 1e-10f, 1.0f - 1e-7f);
+  const nn::var tracing = nn::scale(nn::sum(nn::mul(y, nn::neg(nn::log(share)))), float(1.0 / in.pixels));
+  const nn::var local = nn::scale(detail::box_sum(P, 1), 1.0f / 9.0f);
+  const nn::var free = nn::clamp(nn::add_scalar(nn::neg(local), 1.0f), 1e-10f, 1.0f - 1e-7f);
+  const nn::var texture = nn::scale(nn::sum(nn::mul(far, nn::neg(nn::log(free)))), float(1.0 / in.pixels));
+  return {tracing, texture};
+}
+
+/// TEED's training loss of the four outputs (see the file comment); `fused_loss` receives the
+/// fused output's term alone.
+inline nn::var teed_loss(const std::vector<nn::var>& outs, const teed_loss_inputs& in, double* fused_loss = nullptr) {
+  if (outs.size() != 4) throw error("TEED has four outputs", "teed_loss");
+  const float side_w[3] = {1.1f, 0.7f, 1.1f};
+  nn::var total = nn::scale(teed_balanced_bce(outs[0], in), side_w[0]);
+  for (int i = 1; i < 3; ++i) total = nn::add(total, nn::scale(teed_balanced_bce(outs[std::size_t(i)], in), side_w[i]));
+  const auto [tracing, texture] = teed_cats_terms(nn::sigmoid(outs[3]), in);
+  const nn::var fused = nn::add(teed_balanced_bce(outs[3], in), nn::add(nn::scale(texture, 0.01f), nn::scale(tracing, 4.0f)));
+  if (fused_loss) *fused_loss = fused.item();
+  return nn::add(total, fused);
+}
+
+/// A batch: TEED's inputs [N, S, S, 3] and labels [N·S·S].
+struct teed_batch {
+  nn::tensor input;
+  std::vector<float> labels;
+  int n = 0, size = 0;
+};
+
+/// The scene a run is drawing views from (any cache gives the same result).
+class teed_scene_cache {
+ public:
+  const teed_scene& get(std::uint64_t seed, std::uint64_t index, const teed_data_params& p) {
+    if (!scene_ || index != index_ || seed != seed_) {
+      scene_ = std::make_unique<teed_scene>(make_teed_scene(seed, index, p));
+      index_ = index;
+      seed_ = seed;
+    }
+    return *scene_;
+  }
+
+ private:
+  std::unique_ptr<teed_scene> scene_;
+  std::uint64_t index_ = 0, seed_ = 0;
+};
+
+/// Views [first, first + count) of the stream `seed` (see the file comment) as a batch.
+inline teed_batch teed_make_batch(std::uint64_t seed, std::uint64_t first, int count, int views_per_scene,
+                                  const teed_data_params& p, teed_scene_cache& cache) {
+  teed_batch b;
+  b.n = count;
+  b.size = p.size;
+  const int S = p.size;
+  b.input = nn::tensor({count, S, S, 3});
+  b.labels.assign(std::size_t(count) * std::size_t(S) * std::size_t(S), 0.0f);
+  for (int k = 0; k < count; ++k) {
+    const std::uint64_t g = first + std::uint64_t(k);
+    const teed_scene& scene = cache.get(seed, g / std::uint64_t(std::max(1, views_per_scene)), p);
+    rng r = rng::stream(seed ^ 0x7669657773ULL, g);
+    const teed_view v = make_teed_view(scene, r, p);
+    teed_prepare_input(v.render, b.input.data() + std::size_t(k) * std::size_t(S) * std::size_t(S) * 3, S, S);
+    std::copy(v.label.data.begin(), v.label.data.end(), b.labels.begin() + std::ptrdiff_t(std::size_t(k) * std::size_t(S) * std::size_t(S)));
+  }
+  return b;
+}
+
+inline teed_train_state start_teed_training(const teed_train_params& p) {
+  teed_train_state s;
+  s.model = std::make_shared<teed_model>(p.seed);
+  teed_get_parameters(*s.model, s.theta);
+  return s;
+}
+
+struct teed_step_report {
+  double loss = 0, fused = 0;
+};
+
+/// One training step.
+inline teed_step_report teed_train_step(teed_train_state& s, const teed_train_params& p, teed_scene_cache& cache) {
+  const teed_batch b = teed_make_batch(p.seed, std::uint64_t(s.step) * std::uint64_t(p.batch), p.batch, p.views_per_scene, p.data, cache);
+  const teed_loss_inputs in = teed_make_loss_inputs(b.labels, b.n, b.size, b.size);
+  teed_set_parameters(*s.model, s.theta);
+  s.model->store.zero_grad();
+  teed_step_report rep;
+  {
+    nn::tape t;
+    const nn::var loss = teed_loss(s.model->net(t.input(b.input)), in, &rep.fused);
+    rep.loss = loss.item();
+    t.backward(loss);
+  }
+  std::vector<float> g;
+  teed_get_gradients(*s.model, g);
+  adam_step(s.theta, g, s.adam, teed_learning_rate(p, s.step));
+  teed_set_parameters(*s.model, s.theta);
+  ++s.step;
+  return rep;
+}
+
+/// The training settings as metadata (checked on resume).
+inline std::vector<std::pair<std::string, std::string>> teed_train_metadata(const teed_train_params& p) {
+  char buf[64];
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return std::string(buf);
+  };
+  return {{"train_steps", std::to_string(p.steps)},
+          {"train_batch", std::to_string(p.batch)},
+          {"train_views_per_scene", std::to_string(p.views_per_scene)},
+          {"train_lr", num(p.lr)},
+          {"train_warmup", std::to_string(p.warmup)},
+          {"train_seed", std::to_string(p.seed)},
+          {"train_size", std::to_string(p.data.size)},
+          {"train_strands", std::to_string(p.data.strands)},
+          {"train_voxel", num(p.data.voxel)}};
+}
+
+inline std::string teed_checkpoint_bytes(const teed_train_state& s, const teed_train_params& p) {
+  auto tensors = nn::state_dict(s.model->store);
+  const nn::index_t n = nn::index_t(s.theta.size());
+  std::vector<float> m = s.adam.m, v = s.adam.v;
+  m.resize(std::size_t(n), 0.0f);
+  v.resize(std::size_t(n), 0.0f);
+  tensors.emplace_back("adam.m", nn::tensor(nn::tensor_shape{n}, m));
+  tensors.emplace_back("adam.v", nn::tensor(nn::tensor_shape{n}, v));
+  auto meta = teed_train_metadata(p);
+  meta.emplace_back("checkpoint_step", std::to_string(s.step));
+  meta.emplace_back("adam_step", std::to_string(s.adam.step));
+  return nn::safetensors_bytes(tensors, meta);
+}
+
+/// Restores a checkpoint written with the same settings (else a one-line error naming `source`).
+inline teed_train_state load_teed_checkpoint(std::string_view bytes, const teed_train_params& p, const std::string& source) {
+  nn::safetensors_content content = nn::parse_safetensors(bytes, source);
+  for (const auto& kv : teed_train_metadata(p))
+    if (safetensors_meta(content, kv.first) != kv.second)
+      throw error("checkpoint was written with " + kv.first + "=" + safetensors_meta(content, kv.first) + ", this run has " + kv.second, source);
+  const nn::tensor* m = content.find("adam.m");
+  const nn::tensor* v = content.find("adam.v");
+  if (!m || !v) throw error("checkpoint lacks Adam state", source);
+  teed_train_state out;
+  std::vector<float> mv(m->data(), m->data() + m->numel()), vv(v->data(), v->data() + v->numel());
+  content.tensors.erase(std::remove_if(content.tensors.begin(), content.tensors.end(),
+                                       [](const auto& t) { return t.first == "adam.m" || t.first == "adam.v"; }),
+                        content.tensors.end());
+  nn::load_state_dict(out.model->store, content, true, source);
+  teed_get_parameters(*out.model, out.theta);
+  if (mv.size() != out.theta.size() || vv.size() != mv.size()) throw error("Adam state has the wrong size", source);
+  out.adam.m = std::move(mv);
+  out.adam.v = std::move(vv);
+  try {
+    out.step = std::stoll(safetensors_meta(content, "checkpoint_step"));
+    out.adam.step = std::stoll(safetensors_meta(content, "adam_step"));
+  } catch (...) {
+    throw error("checkpoint step is missing", source);
+  }
+  if (out.step < 0 || out.step > p.steps) throw error("checkpoint step is out of range", source);
+  return out;
+}
+
+/// Held-out validation figures (see the file comment).
+struct teed_validation_result {
+  double fused_loss = 0;  ///< mean fused loss
+  double best_f1 = 0;     ///< best F1 over thresholds 0.05, 0.10, ..., 0.95 (1-pixel tolerance)
+  double threshold = 0;   ///< where it is reached
+};
+
+/// `views` views of held-out scenes (`views_per_scene` each) at the data settings `p`.
+inline teed_validation_result teed_validation(const teed_model& model, int views, int views_per_scene, const teed_data_params& p) {
+  const std::uint64_t seed = 0x7a11da7eULL;
+  teed_scene_cache cache;
+  teed_validation_result res;
+  const int S = p.size;
+  std::vector<double> tp_pred(19, 0), n_pred(19, 0), tp_label(19, 0);
+  double n_label = 0;
+  for (int k = 0; k < views; ++k) {
+    const teed_batch b = teed_make_batch(seed, std::uint64_t(k), 1, views_per_scene, p, cache);
+    const teed_loss_inputs in = teed_make_loss_inputs(b.labels, 1, S, S);
+    nn::tape t;
+    nn::no_grad guard(t);
+    const std::vector<nn::var> outs = model.net(t.input(b.input));
+    double fused = 0;
+    (void)teed_loss(outs, in, &fused);
+    res.fused_loss += fused / views;
+    const float* z = outs[3].value().data();
+    auto near = [&](const std::vector<char>& m, int x, int y) {
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx >= 0 && yy >= 0 && xx < S && yy < S && m[std::size_t(yy) * S + xx]) return true;
+        }
+      return false;
+    };
+    std::vector<char> lab(std::size_t(S) * S);
+    for (std::size_t i = 0; i < lab.size(); ++i) {
+      lab[i] = b.labels[i] > 0;
+      n_label += lab[i];
+    }
+    for (int j = 0; j < 19; ++j) {
+      const float th = 0.05f * float(j + 1);
+      std::vector<char> pred(lab.size());
+      for (std::size_t i = 0; i < lab.size(); ++i) pred[i] = 1.0f / (1.0f + std::exp(-z[i])) > th;
+      for (int y = 0; y < S; ++y)
+        for (int x = 0; x < S; ++x) {
+          const std::size_t i = std::size_t(y) * S + x;
+          if (pred[i]) {
+            n_pred[std::size_t(j)] += 1;
+            tp_pred[std::size_t(j)] += near(lab, x, y);
+          }
+          if (lab[i]) tp_label[std::size_t(j)] += near(pred, x, y);
+        }
+    }
+  }
+  for (int j = 0; j < 19; ++j) {
+    const double prec = n_pred[std::size_t(j)] > 0 ? tp_pred[std::size_t(j)] / n_pred[std::size_t(j)] : 0;
+    const double rec = n_label > 0 ? tp_label[std::size_t(j)] / n_label : 0;
+    const double f1 = prec + rec > 0 ? 2 * prec * rec / (prec + rec) : 0;
+    if (f1 > res.best_f1) {
+      res.best_f1 = f1;
+      res.threshold = 0.05 * (j + 1);
+    }
+  }
+  return res;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/teed_train.hpp
 // ---- end geomhair/recon.hpp
 // ---- end geomhair/geomhair.hpp

@@ -177,6 +177,17 @@ inline double cosine_lr(double base, std::int64_t step, std::int64_t total_steps
   return min_lr + (base - min_lr) * 0.5 * (1.0 + std::cos(pi * double(t) / double(span)));
 }
 
+/// The schedule of geomhair's trainers: linear warm-up over `warmup` steps, then cosine from base
+/// to floor_fraction · base at total_steps (and there after the end). The arithmetic is fixed:
+/// the shipped weights are the bytes it gives.
+inline double warmup_cosine_lr(double base, std::int64_t step, std::int64_t total_steps, double warmup,
+                               double floor_fraction = 0.02) {
+  if (double(step) < warmup) return base * double(step + 1) / warmup;
+  const double t = std::clamp((double(step) - warmup) / std::max(1.0, double(total_steps) - warmup), 0.0, 1.0);
+  const double lo = floor_fraction * base;
+  return lo + 0.5 * (base - lo) * (1 + std::cos(pi * t));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Gradient clipping
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "../core/math.hpp"
+#include "../nn/optim.hpp"
 #include "../core/error.hpp"
 #include "../core/parallel.hpp"
 #include "../core/random.hpp"
@@ -56,11 +57,7 @@ struct codec_step_report {
 };
 
 inline double codec_learning_rate(const codec_train_params& p, std::int64_t step) {
-  const double warm = 200;
-  if (double(step) < warm) return p.lr * double(step + 1) / warm;
-  const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
-  const double lo = 0.02 * p.lr;
-  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(pi * t));
+  return nn::warmup_cosine_lr(p.lr, step, p.steps, double(200));
 }
 
 /// Starts a codec at a PCA codec's solution: the decoder's and encoder's linear skip maps are

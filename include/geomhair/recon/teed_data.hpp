@@ -31,6 +31,7 @@
 
 #include <Eigen/Core>
 
+#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/random.hpp"
 #include "../image/filters.hpp"
@@ -169,7 +170,6 @@ struct teed_view {
 /// View `index` of a scene (see the file comment); `r` draws the camera.
 inline teed_view make_teed_view(const teed_scene& s, rng& r, const teed_data_params& p = {}) {
   if (p.size < 8 || p.size % 4) throw error("the view size must be a multiple of 4, at least 8", "make_teed_view");
-  const double pi = 3.14159265358979323846;
   const Eigen::Vector3d lo = s.V.colwise().minCoeff().transpose(), hi = s.V.colwise().maxCoeff().transpose();
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   const double radius = 0.5 * (hi - lo).norm();

@@ -35,11 +35,13 @@
 #include <utility>
 #include <vector>
 
-#include <geomhair/image/teed_detector.hpp>
-#include <geomhair/nn/conv.hpp>
-#include <geomhair/nn/ops.hpp>
-#include <geomhair/nn/safetensors.hpp>
-#include <geomhair/nn/sampling.hpp>
+#include "../core/math.hpp"
+#include "../nn/optim.hpp"
+#include "../image/teed_detector.hpp"
+#include "../nn/conv.hpp"
+#include "../nn/ops.hpp"
+#include "../nn/safetensors.hpp"
+#include "../nn/sampling.hpp"
 
 #include "../core/error.hpp"
 #include "../core/random.hpp"
@@ -67,11 +69,7 @@ struct teed_train_state {
 };
 
 inline double teed_learning_rate(const teed_train_params& p, std::int64_t step) {
-  const double warm = std::max(1, p.warmup);
-  if (double(step) < warm) return p.lr * double(step + 1) / warm;
-  const double t = std::clamp((double(step) - warm) / std::max(1.0, double(p.steps) - warm), 0.0, 1.0);
-  const double lo = 0.02 * p.lr;
-  return lo + 0.5 * (p.lr - lo) * (1 + std::cos(3.14159265358979323846 * t));
+  return nn::warmup_cosine_lr(p.lr, step, p.steps, double(std::max(1, p.warmup)));
 }
 
 inline void teed_get_parameters(const teed_model& m, std::vector<float>& out) {
@@ -98,7 +96,7 @@ inline void teed_get_gradients(teed_model& m, std::vector<float>& out) {
   }
 }
 
-namespace teed_detail {
+namespace detail {
 
 /// Box sum over a (2r+1)² window, zero outside (on the tape).
 inline nn::var box_sum(const nn::var& x, int r) { return nn::scale(nn::avg_pool2d(x, 2 * r + 1, 1, r), float((2 * r + 1) * (2 * r + 1))); }
@@ -120,7 +118,7 @@ inline std::vector<float> box_sum_values(const std::vector<float>& v, int N, int
   return out;
 }
 
-}  // namespace teed_detail
+}  // namespace detail
 
 /// The constant images a batch's loss needs, from labels [N, H, W] (0 or 1).
 struct teed_loss_inputs {
@@ -139,7 +137,7 @@ inline teed_loss_inputs teed_make_loss_inputs(const std::vector<float>& labels, 
   const double total = double(labels.size());
   const float wp = float((total - pos) / total), wn = float(1.1 * pos / total);
   std::vector<float> w(labels.size()), near(labels.size()), far(labels.size());
-  const std::vector<float> around = teed_detail::box_sum_values(labels, N, H, W, 4);
+  const std::vector<float> around = detail::box_sum_values(labels, N, H, W, 4);
   for (std::size_t i = 0; i < labels.size(); ++i) {
     const bool y = labels[i] > 0;
     w[i] = y ? wp : wn;
@@ -168,11 +166,11 @@ inline nn::var teed_balanced_bce(const nn::var& z, const teed_loss_inputs& in) {
 inline std::pair<nn::var, nn::var> teed_cats_terms(const nn::var& P, const teed_loss_inputs& in) {
   nn::tape& t = P.owner();
   const nn::var y = t.constant(in.label), near = t.constant(in.near_not_label), far = t.constant(in.far_from_label);
-  const nn::var on = teed_detail::box_sum(nn::mul(P, y), 4);
-  const nn::var off = teed_detail::box_sum(nn::mul(P, near), 4);
+  const nn::var on = detail::box_sum(nn::mul(P, y), 4);
+  const nn::var off = detail::box_sum(nn::mul(P, near), 4);
   const nn::var share = nn::clamp(nn::div(on, nn::add_scalar(nn::add(on, off), 1e-10f)), 1e-10f, 1.0f - 1e-7f);
   const nn::var tracing = nn::scale(nn::sum(nn::mul(y, nn::neg(nn::log(share)))), float(1.0 / in.pixels));
-  const nn::var local = nn::scale(teed_detail::box_sum(P, 1), 1.0f / 9.0f);
+  const nn::var local = nn::scale(detail::box_sum(P, 1), 1.0f / 9.0f);
   const nn::var free = nn::clamp(nn::add_scalar(nn::neg(local), 1.0f), 1e-10f, 1.0f - 1e-7f);
   const nn::var texture = nn::scale(nn::sum(nn::mul(far, nn::neg(nn::log(free)))), float(1.0 / in.pixels));
   return {tracing, texture};
