@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include <geomhair/core/parallel.hpp>
 #include <geomhair/core/random.hpp>
 #include <geomhair/mesh/aabb_tree.hpp>
@@ -93,17 +95,25 @@ TEST_CASE("vertex_normals: sphere normals, arrays and half-edge versions agree b
   CHECK(G.row(4).norm() == doctest::Approx(1.0));
 }
 
-TEST_CASE("one_ring, k_ring and vertex_adjacency") {
+TEST_CASE("one_ring and k_ring") {
   const auto ico = geomhair::icosphere(2);
   const HalfedgeMesh m(ico.V, ico.F);
   std::vector<std::size_t> ring;
-  const geomhair::vertex_adjacency adjacency(ico.F, std::size_t(ico.V.rows()));
+  // The truth: every vertex sharing a face edge with v, from the face list.
+  std::vector<std::vector<std::size_t>> truth(std::size_t(ico.V.rows()));
+  for (Eigen::Index f = 0; f < ico.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      truth[std::size_t(ico.F(f, k))].push_back(std::size_t(ico.F(f, (k + 1) % 3)));
+      truth[std::size_t(ico.F(f, (k + 1) % 3))].push_back(std::size_t(ico.F(f, k)));
+    }
   std::size_t valence5 = 0;
   for (std::size_t v = 0; v < m.num_vertices(); ++v) {
     geomhair::one_ring(m, v, ring);
     valence5 += ring.size() == 5;
     CHECK((ring.size() == 5 || ring.size() == 6));
-    CHECK(std::vector<std::size_t>(adjacency.begin(v), adjacency.end(v)) == ring);
+    std::sort(truth[v].begin(), truth[v].end());
+    truth[v].erase(std::unique(truth[v].begin(), truth[v].end()), truth[v].end());
+    CHECK(truth[v] == ring);
   }
   CHECK(valence5 == 12);
   const auto grid = geomhair::height_field_grid({}, 9, 9);

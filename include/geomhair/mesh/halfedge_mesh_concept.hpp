@@ -55,6 +55,13 @@
 ///   accumulates over a one-ring orders the neighbours by dense index (or otherwise
 ///   canonically) first, so all three models give bit-identical output on the same mesh.
 /// - Thread safety: the traits functions are const and may be called from many threads at once.
+///
+/// Who walks the concept: the mesh algorithms (vertex_normals, boundary_loops,
+/// connected_components, one_ring and k_ring) do, on any model. Curvatures and crest lines do
+/// not: they import the mesh once into flat arrays (`to_canonical_mesh`,
+/// geometry/canonical_mesh.hpp, which circulates every vertex and reads every face) and work on
+/// those, so for them the concept is generic at that import only; a model that gives the same
+/// canonical arrays gives bit-identical crest lines.
 
 #include <cstddef>
 #include <type_traits>

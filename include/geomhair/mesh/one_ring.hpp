@@ -1,7 +1,7 @@
 #pragma once
 /// \file one_ring.hpp
 /// Neighbourhoods: halfedges around a vertex, one-rings and k-rings, generic over the
-/// half-edge mesh concept; and `vertex_adjacency` for plain V/F arrays.
+/// half-edge mesh concept (geometry/canonical_mesh.hpp imports all one-rings at once, as CSR).
 ///
 /// Neighbour lists are sorted by vertex index, so that algorithms built on them give the same
 /// result on every model of the concept (see halfedge_mesh_concept.hpp).
@@ -10,8 +10,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "../core/error.hpp"
 #include "halfedge_mesh_concept.hpp"
@@ -105,52 +103,5 @@ std::vector<std::size_t> k_ring(const Mesh& mesh, std::size_t v, int k) {
   k_ring_finder<Mesh> finder(mesh);
   return finder(v, k);
 }
-
-/// Vertex adjacency of plain triangle (or polygon edge) arrays, in compressed rows:
-/// the neighbours of vertex v are `neighbours[offsets[v] .. offsets[v+1])`, sorted ascending.
-struct vertex_adjacency {
-  std::vector<int> offsets;     ///< #V + 1
-  std::vector<int> neighbours;
-
-  vertex_adjacency() = default;
-  /// \param F  #F by 3 triangles
-  /// \param vertex_count  #V (at least F.maxCoeff() + 1)
-  vertex_adjacency(const Eigen::MatrixXi& F, std::size_t vertex_count) {
-    if (F.size() > 0 && (F.minCoeff() < 0 || std::size_t(F.maxCoeff()) >= vertex_count))
-      throw error("F references a vertex outside [0, #V)", "vertex_adjacency");
-    const Eigen::Index k = F.cols();
-    offsets.assign(vertex_count + 1, 0);
-    for (Eigen::Index f = 0; f < F.rows(); ++f)
-      for (Eigen::Index c = 0; c < k; ++c) {
-        ++offsets[std::size_t(F(f, c)) + 1];
-        ++offsets[std::size_t(F(f, (c + 1) % k)) + 1];
-      }
-    for (std::size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
-    neighbours.resize(std::size_t(offsets.back()));
-    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-    for (Eigen::Index f = 0; f < F.rows(); ++f)
-      for (Eigen::Index c = 0; c < k; ++c) {
-        const int a = F(f, c), b = F(f, (c + 1) % k);
-        neighbours[std::size_t(fill[std::size_t(a)]++)] = b;
-        neighbours[std::size_t(fill[std::size_t(b)]++)] = a;
-      }
-    // Sort and deduplicate each row, compacting in place.
-    std::size_t out = 0;
-    for (std::size_t v = 0; v < vertex_count; ++v) {
-      const auto first = neighbours.begin() + offsets[v], last = neighbours.begin() + offsets[v + 1];
-      std::sort(first, last);
-      const auto unique_end = std::unique(first, last);
-      const std::size_t start = out;
-      for (auto it = first; it != unique_end; ++it) neighbours[out++] = *it;
-      offsets[v] = int(start);
-    }
-    offsets[vertex_count] = int(out);
-    neighbours.resize(out);
-  }
-  std::size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
-  std::size_t degree(std::size_t v) const { return std::size_t(offsets[v + 1] - offsets[v]); }
-  const int* begin(std::size_t v) const { return neighbours.data() + offsets[v]; }
-  const int* end(std::size_t v) const { return neighbours.data() + offsets[v + 1]; }
-};
 
 }  // namespace geomhair
