@@ -12,6 +12,7 @@
 #include "recon/codec_train.hpp"
 #include "recon/distance_field.hpp"
 #include "recon/flat_adam.hpp"
+#include "recon/training_checkpoint.hpp"
 #include "recon/guides_2d.hpp"
 #include "recon/guide_agreement.hpp"
 #include "recon/hair_cards.hpp"

@@ -1813,6 +1813,13 @@ struct oriented_points {
 ///   accumulates over a one-ring orders the neighbours by dense index (or otherwise
 ///   canonically) first, so all three models give bit-identical output on the same mesh.
 /// - Thread safety: the traits functions are const and may be called from many threads at once.
+///
+/// Who walks the concept: the mesh algorithms (vertex_normals, boundary_loops,
+/// connected_components, one_ring and k_ring) do, on any model. Curvatures and crest lines do
+/// not: they import the mesh once into flat arrays (`to_canonical_mesh`,
+/// geometry/canonical_mesh.hpp, which circulates every vertex and reads every face) and work on
+/// those, so for them the concept is generic at that import only; a model that gives the same
+/// canonical arrays gives bit-identical crest lines.
 
 #include <cstddef>
 #include <type_traits>
@@ -5380,7 +5387,7 @@ Eigen::MatrixXd vertex_normals(const Mesh& mesh) {
 // ---- begin geomhair/mesh/one_ring.hpp
 /// \file one_ring.hpp
 /// Neighbourhoods: halfedges around a vertex, one-rings and k-rings, generic over the
-/// half-edge mesh concept; and `vertex_adjacency` for plain V/F arrays.
+/// half-edge mesh concept (geometry/canonical_mesh.hpp imports all one-rings at once, as CSR).
 ///
 /// Neighbour lists are sorted by vertex index, so that algorithms built on them give the same
 /// result on every model of the concept (see halfedge_mesh_concept.hpp).
@@ -5389,8 +5396,6 @@ Eigen::MatrixXd vertex_normals(const Mesh& mesh) {
 #include <cstddef>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 
 namespace geomhair {
@@ -5482,53 +5487,6 @@ std::vector<std::size_t> k_ring(const Mesh& mesh, std::size_t v, int k) {
   k_ring_finder<Mesh> finder(mesh);
   return finder(v, k);
 }
-
-/// Vertex adjacency of plain triangle (or polygon edge) arrays, in compressed rows:
-/// the neighbours of vertex v are `neighbours[offsets[v] .. offsets[v+1])`, sorted ascending.
-struct vertex_adjacency {
-  std::vector<int> offsets;     ///< #V + 1
-  std::vector<int> neighbours;
-
-  vertex_adjacency() = default;
-  /// \param F  #F by 3 triangles
-  /// \param vertex_count  #V (at least F.maxCoeff() + 1)
-  vertex_adjacency(const Eigen::MatrixXi& F, std::size_t vertex_count) {
-    if (F.size() > 0 && (F.minCoeff() < 0 || std::size_t(F.maxCoeff()) >= vertex_count))
-      throw error("F references a vertex outside [0, #V)", "vertex_adjacency");
-    const Eigen::Index k = F.cols();
-    offsets.assign(vertex_count + 1, 0);
-    for (Eigen::Index f = 0; f < F.rows(); ++f)
-      for (Eigen::Index c = 0; c < k; ++c) {
-        ++offsets[std::size_t(F(f, c)) + 1];
-        ++offsets[std::size_t(F(f, (c + 1) % k)) + 1];
-      }
-    for (std::size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
-    neighbours.resize(std::size_t(offsets.back()));
-    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
-    for (Eigen::Index f = 0; f < F.rows(); ++f)
-      for (Eigen::Index c = 0; c < k; ++c) {
-        const int a = F(f, c), b = F(f, (c + 1) % k);
-        neighbours[std::size_t(fill[std::size_t(a)]++)] = b;
-        neighbours[std::size_t(fill[std::size_t(b)]++)] = a;
-      }
-    // Sort and deduplicate each row, compacting in place.
-    std::size_t out = 0;
-    for (std::size_t v = 0; v < vertex_count; ++v) {
-      const auto first = neighbours.begin() + offsets[v], last = neighbours.begin() + offsets[v + 1];
-      std::sort(first, last);
-      const auto unique_end = std::unique(first, last);
-      const std::size_t start = out;
-      for (auto it = first; it != unique_end; ++it) neighbours[out++] = *it;
-      offsets[v] = int(start);
-    }
-    offsets[vertex_count] = int(out);
-    neighbours.resize(out);
-  }
-  std::size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
-  std::size_t degree(std::size_t v) const { return std::size_t(offsets[v + 1] - offsets[v]); }
-  const int* begin(std::size_t v) const { return neighbours.data() + offsets[v]; }
-  const int* end(std::size_t v) const { return neighbours.data() + offsets[v + 1]; }
-};
 
 }  // namespace geomhair
 // ---- end geomhair/mesh/one_ring.hpp
@@ -27763,6 +27721,85 @@ inline std::unique_ptr<strand_codec> read_strand_codec(const std::string& path) 
 #include <string>
 #include <vector>
 
+// ---- begin geomhair/recon/training_checkpoint.hpp
+/// \file training_checkpoint.hpp
+/// What the checkpoint of every trainer (codec-train, prior-train, teed-train) holds beside its
+/// model: Adam's moments ("adam.m", "adam.v", padded to the parameter count), Adam's step
+/// ("adam_step"), the training step ("checkpoint_step"), and the run's settings, which a resumed
+/// run must match exactly.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+
+namespace geomhair {
+
+/// Key-value settings of a training run, as its metadata records them.
+using training_settings = std::vector<std::pair<std::string, std::string>>;
+
+/// Appends Adam's state and the training step to a checkpoint's tensors and metadata.
+inline void add_training_state(std::vector<std::pair<std::string, nn::tensor>>& tensors, training_settings& meta,
+                               const adam_state& adam, std::size_t parameters, std::int64_t step) {
+  const nn::index_t n = nn::index_t(parameters);
+  std::vector<float> m = adam.m, v = adam.v;
+  m.resize(parameters, 0.0f);
+  v.resize(parameters, 0.0f);
+  tensors.emplace_back("adam.m", nn::tensor(nn::tensor_shape{n}, m));
+  tensors.emplace_back("adam.v", nn::tensor(nn::tensor_shape{n}, v));
+  meta.emplace_back("checkpoint_step", std::to_string(step));
+  meta.emplace_back("adam_step", std::to_string(adam.step));
+}
+
+/// Throws (naming `source` and the first setting that differs) unless the checkpoint was
+/// written with `settings`.
+inline void check_training_settings(const nn::safetensors_content& content, const training_settings& settings,
+                                    const std::string& source) {
+  for (const auto& kv : settings)
+    if (safetensors_meta(content, kv.first) != kv.second)
+      throw error("checkpoint was written with " + kv.first + "=" + safetensors_meta(content, kv.first) +
+                      ", this run has " + kv.second,
+                  source);
+}
+
+/// Adam's state and the step of a checkpoint.
+struct training_state {
+  adam_state adam;
+  std::int64_t step = 0;
+};
+
+/// Takes Adam's state out of `content` (its tensors are removed, so that the model's remain) and
+/// reads the steps; throws naming `source` when they are missing or the step is not in [0, max_step].
+inline training_state take_training_state(nn::safetensors_content& content, std::int64_t max_step,
+                                          const std::string& source) {
+  const nn::tensor* m = content.find("adam.m");
+  const nn::tensor* v = content.find("adam.v");
+  if (!m || !v) throw error("checkpoint lacks Adam state", source);
+  training_state out;
+  out.adam.m.assign(m->data(), m->data() + m->numel());
+  out.adam.v.assign(v->data(), v->data() + v->numel());
+  content.tensors.erase(std::remove_if(content.tensors.begin(), content.tensors.end(),
+                                       [](const auto& t) { return t.first == "adam.m" || t.first == "adam.v"; }),
+                        content.tensors.end());
+  try {
+    out.step = std::stoll(safetensors_meta(content, "checkpoint_step"));
+    out.adam.step = std::stoll(safetensors_meta(content, "adam_step"));
+  } catch (...) {
+    throw error("checkpoint step is missing", source);
+  }
+  if (out.step < 0 || out.step > max_step) throw error("checkpoint step is out of range", source);
+  return out;
+}
+
+/// Throws unless Adam's state fits a model of `parameters` parameters.
+inline void check_adam_size(const adam_state& adam, std::size_t parameters, const std::string& source) {
+  if (adam.m.size() != parameters || adam.v.size() != adam.m.size()) throw error("Adam state has the wrong size", source);
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/training_checkpoint.hpp
 
 namespace geomhair {
 
@@ -27974,45 +28011,22 @@ inline std::vector<std::pair<std::string, std::string>> codec_train_metadata(con
 /// A checkpoint: the codec, Adam's moments and step count, the settings.
 inline std::string codec_checkpoint_bytes(const codec_train_state& s, const codec_train_params& p) {
   auto tensors = learned_codec_tensors(s.codec, s.codec.parameters());
-  const nn::index_t n = nn::index_t(s.codec.parameters().size());
-  std::vector<float> m = s.adam.m, v = s.adam.v;
-  m.resize(std::size_t(n), 0.0f);
-  v.resize(std::size_t(n), 0.0f);
-  tensors.emplace_back("adam.m", nn::tensor(nn::tensor_shape{n}, m));
-  tensors.emplace_back("adam.v", nn::tensor(nn::tensor_shape{n}, v));
   auto meta = learned_codec_metadata(s.codec);
   for (const auto& kv : codec_train_metadata(p)) meta.push_back(kv);
-  meta.emplace_back("checkpoint_step", std::to_string(s.step));
-  meta.emplace_back("adam_step", std::to_string(s.adam.step));
+  add_training_state(tensors, meta, s.adam, s.codec.parameters().size(), s.step);
   return nn::safetensors_bytes(tensors, meta);
 }
 
 /// Restores a checkpoint written with the same settings (else one-line error naming `source`).
 inline codec_train_state load_codec_checkpoint(std::string_view bytes, const codec_train_params& p, const std::string& source) {
   nn::safetensors_content content = nn::parse_safetensors(bytes, source);
-  for (const auto& kv : codec_train_metadata(p))
-    if (safetensors_meta(content, kv.first) != kv.second)
-      throw error("checkpoint was written with " + kv.first + "=" + safetensors_meta(content, kv.first) + ", this run has " +
-                      kv.second, source);
-  const nn::tensor* m = content.find("adam.m");
-  const nn::tensor* v = content.find("adam.v");
-  if (!m || !v) throw error("checkpoint lacks Adam state", source);
+  check_training_settings(content, codec_train_metadata(p), source);
+  const training_state t = take_training_state(content, p.steps, source);
   codec_train_state out;
-  std::vector<float> mv(m->data(), m->data() + m->numel()), vv(v->data(), v->data() + v->numel());
-  content.tensors.erase(std::remove_if(content.tensors.begin(), content.tensors.end(),
-                                       [](const auto& t) { return t.first == "adam.m" || t.first == "adam.v"; }),
-                        content.tensors.end());
   out.codec = learned_codec_from_content(content, source);
-  if (mv.size() != out.codec.parameters().size() || vv.size() != mv.size()) throw error("Adam state has the wrong size", source);
-  out.adam.m = std::move(mv);
-  out.adam.v = std::move(vv);
-  try {
-    out.step = std::stoll(safetensors_meta(content, "checkpoint_step"));
-    out.adam.step = std::stoll(safetensors_meta(content, "adam_step"));
-  } catch (...) {
-    throw error("checkpoint step is missing", source);
-  }
-  if (out.step < 0 || out.step > p.steps) throw error("checkpoint step is out of range", source);
+  check_adam_size(t.adam, out.codec.parameters().size(), source);
+  out.adam = t.adam;
+  out.step = t.step;
   return out;
 }
 
@@ -31230,16 +31244,9 @@ inline std::vector<std::pair<std::string, std::string>> prior_train_metadata(con
 
 inline std::string prior_checkpoint_bytes(const prior_train_state& s, const prior_train_params& p) {
   auto tensors = s.prior.tensors();
-  const nn::index_t n = nn::index_t(s.theta.size());
-  std::vector<float> m = s.adam.m, v = s.adam.v;
-  m.resize(std::size_t(n), 0.0f);
-  v.resize(std::size_t(n), 0.0f);
-  tensors.emplace_back("adam.m", nn::tensor(nn::tensor_shape{n}, m));
-  tensors.emplace_back("adam.v", nn::tensor(nn::tensor_shape{n}, v));
   auto meta = s.prior.metadata();
   for (const auto& kv : prior_train_metadata(p)) meta.push_back(kv);
-  meta.emplace_back("checkpoint_step", std::to_string(s.step));
-  meta.emplace_back("adam_step", std::to_string(s.adam.step));
+  add_training_state(tensors, meta, s.adam, s.theta.size(), s.step);
   return nn::safetensors_bytes(tensors, meta);
 }
 
@@ -31247,19 +31254,9 @@ inline std::string prior_checkpoint_bytes(const prior_train_state& s, const prio
 inline prior_train_state load_prior_checkpoint(std::string_view bytes, const prior_train_params& p, const strand_codec& codec,
                                                const std::string& source) {
   nn::safetensors_content content = nn::parse_safetensors(bytes, source);
-  for (const auto& kv : prior_train_metadata(p))
-    if (safetensors_meta(content, kv.first) != kv.second)
-      throw error("checkpoint was written with " + kv.first + "=" + safetensors_meta(content, kv.first) + ", this run has " +
-                      kv.second,
-                  source);
-  const nn::tensor* m = content.find("adam.m");
-  const nn::tensor* v = content.find("adam.v");
-  if (!m || !v) throw error("checkpoint lacks Adam state", source);
+  check_training_settings(content, prior_train_metadata(p), source);
+  const training_state t = take_training_state(content, p.steps, source);
   prior_train_state out;
-  std::vector<float> mv(m->data(), m->data() + m->numel()), vv(v->data(), v->data() + v->numel());
-  content.tensors.erase(std::remove_if(content.tensors.begin(), content.tensors.end(),
-                                       [](const auto& t) { return t.first == "adam.m" || t.first == "adam.v"; }),
-                        content.tensors.end());
   out.prior = hair_prior_from_content(content, source);
   check_prior_codec(out.prior, codec, source);
   const hair_prior_config& c = out.prior.config();
@@ -31267,16 +31264,9 @@ inline prior_train_state load_prior_checkpoint(std::string_view bytes, const pri
       c.norm_groups != p.config.norm_groups || c.attention != p.config.attention)
     throw error("checkpoint has another architecture than this run", source);
   out.prior.get_parameters(out.theta);
-  if (mv.size() != out.theta.size() || vv.size() != mv.size()) throw error("Adam state has the wrong size", source);
-  out.adam.m = std::move(mv);
-  out.adam.v = std::move(vv);
-  try {
-    out.step = std::stoll(safetensors_meta(content, "checkpoint_step"));
-    out.adam.step = std::stoll(safetensors_meta(content, "adam_step"));
-  } catch (...) {
-    throw error("checkpoint step is missing", source);
-  }
-  if (out.step < 0 || out.step > p.steps) throw error("checkpoint step is out of range", source);
+  check_adam_size(t.adam, out.theta.size(), source);
+  out.adam = t.adam;
+  out.step = t.step;
   return out;
 }
 
@@ -32249,44 +32239,22 @@ inline std::vector<std::pair<std::string, std::string>> teed_train_metadata(cons
 
 inline std::string teed_checkpoint_bytes(const teed_train_state& s, const teed_train_params& p) {
   auto tensors = nn::state_dict(s.model->store);
-  const nn::index_t n = nn::index_t(s.theta.size());
-  std::vector<float> m = s.adam.m, v = s.adam.v;
-  m.resize(std::size_t(n), 0.0f);
-  v.resize(std::size_t(n), 0.0f);
-  tensors.emplace_back("adam.m", nn::tensor(nn::tensor_shape{n}, m));
-  tensors.emplace_back("adam.v", nn::tensor(nn::tensor_shape{n}, v));
   auto meta = teed_train_metadata(p);
-  meta.emplace_back("checkpoint_step", std::to_string(s.step));
-  meta.emplace_back("adam_step", std::to_string(s.adam.step));
+  add_training_state(tensors, meta, s.adam, s.theta.size(), s.step);
   return nn::safetensors_bytes(tensors, meta);
 }
 
 /// Restores a checkpoint written with the same settings (else a one-line error naming `source`).
 inline teed_train_state load_teed_checkpoint(std::string_view bytes, const teed_train_params& p, const std::string& source) {
   nn::safetensors_content content = nn::parse_safetensors(bytes, source);
-  for (const auto& kv : teed_train_metadata(p))
-    if (safetensors_meta(content, kv.first) != kv.second)
-      throw error("checkpoint was written with " + kv.first + "=" + safetensors_meta(content, kv.first) + ", this run has " + kv.second, source);
-  const nn::tensor* m = content.find("adam.m");
-  const nn::tensor* v = content.find("adam.v");
-  if (!m || !v) throw error("checkpoint lacks Adam state", source);
+  check_training_settings(content, teed_train_metadata(p), source);
+  const training_state t = take_training_state(content, p.steps, source);
   teed_train_state out;
-  std::vector<float> mv(m->data(), m->data() + m->numel()), vv(v->data(), v->data() + v->numel());
-  content.tensors.erase(std::remove_if(content.tensors.begin(), content.tensors.end(),
-                                       [](const auto& t) { return t.first == "adam.m" || t.first == "adam.v"; }),
-                        content.tensors.end());
   nn::load_state_dict(out.model->store, content, true, source);
   teed_get_parameters(*out.model, out.theta);
-  if (mv.size() != out.theta.size() || vv.size() != mv.size()) throw error("Adam state has the wrong size", source);
-  out.adam.m = std::move(mv);
-  out.adam.v = std::move(vv);
-  try {
-    out.step = std::stoll(safetensors_meta(content, "checkpoint_step"));
-    out.adam.step = std::stoll(safetensors_meta(content, "adam_step"));
-  } catch (...) {
-    throw error("checkpoint step is missing", source);
-  }
-  if (out.step < 0 || out.step > p.steps) throw error("checkpoint step is out of range", source);
+  check_adam_size(t.adam, out.theta.size(), source);
+  out.adam = t.adam;
+  out.step = t.step;
   return out;
 }
 

@@ -28,6 +28,7 @@
 #include "../strands/strand_frames.hpp"
 #include "../strands/strand_set.hpp"
 #include "flat_adam.hpp"
+#include "training_checkpoint.hpp"
 #include "learned_codec.hpp"
 #include "pca_codec_io.hpp"
 
@@ -241,45 +242,22 @@ inline std::vector<std::pair<std::string, std::string>> codec_train_metadata(con
 /// A checkpoint: the codec, Adam's moments and step count, the settings.
 inline std::string codec_checkpoint_bytes(const codec_train_state& s, const codec_train_params& p) {
   auto tensors = learned_codec_tensors(s.codec, s.codec.parameters());
-  const nn::index_t n = nn::index_t(s.codec.parameters().size());
-  std::vector<float> m = s.adam.m, v = s.adam.v;
-  m.resize(std::size_t(n), 0.0f);
-  v.resize(std::size_t(n), 0.0f);
-  tensors.emplace_back("adam.m", nn::tensor(nn::tensor_shape{n}, m));
-  tensors.emplace_back("adam.v", nn::tensor(nn::tensor_shape{n}, v));
   auto meta = learned_codec_metadata(s.codec);
   for (const auto& kv : codec_train_metadata(p)) meta.push_back(kv);
-  meta.emplace_back("checkpoint_step", std::to_string(s.step));
-  meta.emplace_back("adam_step", std::to_string(s.adam.step));
+  add_training_state(tensors, meta, s.adam, s.codec.parameters().size(), s.step);
   return nn::safetensors_bytes(tensors, meta);
 }
 
 /// Restores a checkpoint written with the same settings (else one-line error naming `source`).
 inline codec_train_state load_codec_checkpoint(std::string_view bytes, const codec_train_params& p, const std::string& source) {
   nn::safetensors_content content = nn::parse_safetensors(bytes, source);
-  for (const auto& kv : codec_train_metadata(p))
-    if (safetensors_meta(content, kv.first) != kv.second)
-      throw error("checkpoint was written with " + kv.first + "=" + safetensors_meta(content, kv.first) + ", this run has " +
-                      kv.second, source);
-  const nn::tensor* m = content.find("adam.m");
-  const nn::tensor* v = content.find("adam.v");
-  if (!m || !v) throw error("checkpoint lacks Adam state", source);
+  check_training_settings(content, codec_train_metadata(p), source);
+  const training_state t = take_training_state(content, p.steps, source);
   codec_train_state out;
-  std::vector<float> mv(m->data(), m->data() + m->numel()), vv(v->data(), v->data() + v->numel());
-  content.tensors.erase(std::remove_if(content.tensors.begin(), content.tensors.end(),
-                                       [](const auto& t) { return t.first == "adam.m" || t.first == "adam.v"; }),
-                        content.tensors.end());
   out.codec = learned_codec_from_content(content, source);
-  if (mv.size() != out.codec.parameters().size() || vv.size() != mv.size()) throw error("Adam state has the wrong size", source);
-  out.adam.m = std::move(mv);
-  out.adam.v = std::move(vv);
-  try {
-    out.step = std::stoll(safetensors_meta(content, "checkpoint_step"));
-    out.adam.step = std::stoll(safetensors_meta(content, "adam_step"));
-  } catch (...) {
-    throw error("checkpoint step is missing", source);
-  }
-  if (out.step < 0 || out.step > p.steps) throw error("checkpoint step is out of range", source);
+  check_adam_size(t.adam, out.codec.parameters().size(), source);
+  out.adam = t.adam;
+  out.step = t.step;
   return out;
 }
 

@@ -31,6 +31,7 @@
 #include "../core/parallel.hpp"
 #include "../core/random.hpp"
 #include "flat_adam.hpp"
+#include "training_checkpoint.hpp"
 #include "hair_prior.hpp"
 #include "prior_data.hpp"
 
@@ -182,16 +183,9 @@ inline std::vector<std::pair<std::string, std::string>> prior_train_metadata(con
 
 inline std::string prior_checkpoint_bytes(const prior_train_state& s, const prior_train_params& p) {
   auto tensors = s.prior.tensors();
-  const nn::index_t n = nn::index_t(s.theta.size());
-  std::vector<float> m = s.adam.m, v = s.adam.v;
-  m.resize(std::size_t(n), 0.0f);
-  v.resize(std::size_t(n), 0.0f);
-  tensors.emplace_back("adam.m", nn::tensor(nn::tensor_shape{n}, m));
-  tensors.emplace_back("adam.v", nn::tensor(nn::tensor_shape{n}, v));
   auto meta = s.prior.metadata();
   for (const auto& kv : prior_train_metadata(p)) meta.push_back(kv);
-  meta.emplace_back("checkpoint_step", std::to_string(s.step));
-  meta.emplace_back("adam_step", std::to_string(s.adam.step));
+  add_training_state(tensors, meta, s.adam, s.theta.size(), s.step);
   return nn::safetensors_bytes(tensors, meta);
 }
 
@@ -199,19 +193,9 @@ inline std::string prior_checkpoint_bytes(const prior_train_state& s, const prio
 inline prior_train_state load_prior_checkpoint(std::string_view bytes, const prior_train_params& p, const strand_codec& codec,
                                                const std::string& source) {
   nn::safetensors_content content = nn::parse_safetensors(bytes, source);
-  for (const auto& kv : prior_train_metadata(p))
-    if (safetensors_meta(content, kv.first) != kv.second)
-      throw error("checkpoint was written with " + kv.first + "=" + safetensors_meta(content, kv.first) + ", this run has " +
-                      kv.second,
-                  source);
-  const nn::tensor* m = content.find("adam.m");
-  const nn::tensor* v = content.find("adam.v");
-  if (!m || !v) throw error("checkpoint lacks Adam state", source);
+  check_training_settings(content, prior_train_metadata(p), source);
+  const training_state t = take_training_state(content, p.steps, source);
   prior_train_state out;
-  std::vector<float> mv(m->data(), m->data() + m->numel()), vv(v->data(), v->data() + v->numel());
-  content.tensors.erase(std::remove_if(content.tensors.begin(), content.tensors.end(),
-                                       [](const auto& t) { return t.first == "adam.m" || t.first == "adam.v"; }),
-                        content.tensors.end());
   out.prior = hair_prior_from_content(content, source);
   check_prior_codec(out.prior, codec, source);
   const hair_prior_config& c = out.prior.config();
@@ -219,16 +203,9 @@ inline prior_train_state load_prior_checkpoint(std::string_view bytes, const pri
       c.norm_groups != p.config.norm_groups || c.attention != p.config.attention)
     throw error("checkpoint has another architecture than this run", source);
   out.prior.get_parameters(out.theta);
-  if (mv.size() != out.theta.size() || vv.size() != mv.size()) throw error("Adam state has the wrong size", source);
-  out.adam.m = std::move(mv);
-  out.adam.v = std::move(vv);
-  try {
-    out.step = std::stoll(safetensors_meta(content, "checkpoint_step"));
-    out.adam.step = std::stoll(safetensors_meta(content, "adam_step"));
-  } catch (...) {
-    throw error("checkpoint step is missing", source);
-  }
-  if (out.step < 0 || out.step > p.steps) throw error("checkpoint step is out of range", source);
+  check_adam_size(t.adam, out.theta.size(), source);
+  out.adam = t.adam;
+  out.step = t.step;
   return out;
 }
 
