@@ -10314,6 +10314,17 @@ inline void gaussian_hessian(const float_image& img, double sigma, float_image& 
   xy = detail::separable_filter(img, g1, g1);
 }
 
+/// The single-channel image bilinearly interpolated at (x, y), clamped to the image.
+inline double sample_bilinear(const float_image& img, double x, double y) {
+  const int W = img.width, H = img.height;
+  x = std::clamp(x, 0.0, double(W - 1));
+  y = std::clamp(y, 0.0, double(H - 1));
+  const int x0 = std::min(int(x), W - 2 < 0 ? 0 : W - 2), y0 = std::min(int(y), H - 2 < 0 ? 0 : H - 2);
+  const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
+  const double fx = x - x0, fy = y - y0;
+  return (1 - fy) * ((1 - fx) * img(x0, y0) + fx * img(x1, y0)) + fy * ((1 - fx) * img(x0, y1) + fx * img(x1, y1));
+}
+
 }  // namespace geomhair
 // ---- end geomhair/image/filters.hpp
 // ---- begin geomhair/image/edge_detector.hpp
@@ -10458,15 +10469,7 @@ inline edge_response detect_ridges(const float_image& image, const ridge_params&
   }
   if (!params.non_maximum_suppression) return out;
   // Keep pixels whose strength is a maximum across the line (bilinear samples one pixel away).
-  auto sample = [&](double x, double y) {
-    x = std::clamp(x, 0.0, double(W - 1));
-    y = std::clamp(y, 0.0, double(H - 1));
-    const int x0 = std::min(int(x), W - 2 < 0 ? 0 : W - 2), y0 = std::min(int(y), H - 2 < 0 ? 0 : H - 2);
-    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
-    const double fx = x - x0, fy = y - y0;
-    const auto& s = out.strength;
-    return (1 - fy) * ((1 - fx) * s(x0, y0) + fx * s(x1, y0)) + fy * ((1 - fx) * s(x0, y1) + fx * s(x1, y1));
-  };
+  auto sample = [&](double x, double y) { return sample_bilinear(out.strength, x, y); };
   float_image suppressed(W, H, 1, 0.0f);
   parallel_for(0, std::size_t(H), [&](std::size_t yy) {
     const int y = int(yy);
@@ -31855,14 +31858,7 @@ inline float_image teed_strand_label(const strand_set& strands, const camera& ca
   const float_image fine = gaussian_blur(count, p.clump_sigma), wide = gaussian_blur(count, p.background_sigma);
   const float_image sxx = gaussian_blur(txx, p.clump_sigma), sxy = gaussian_blur(txy, p.clump_sigma),
                     syy = gaussian_blur(tyy, p.clump_sigma);
-  auto sample = [&](double x, double y) {
-    x = std::clamp(x, 0.0, double(W - 1));
-    y = std::clamp(y, 0.0, double(H - 1));
-    const int x0 = std::min(int(x), W - 2 < 0 ? 0 : W - 2), y0 = std::min(int(y), H - 2 < 0 ? 0 : H - 2);
-    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
-    const double fx = x - x0, fy = y - y0;
-    return (1 - fy) * ((1 - fx) * fine(x0, y0) + fx * fine(x1, y0)) + fy * ((1 - fx) * fine(x0, y1) + fx * fine(x1, y1));
-  };
+  auto sample = [&](double x, double y) { return sample_bilinear(fine, x, y); };
   byte_image ridge(W, H, 1, 0);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {

@@ -114,4 +114,15 @@ inline void gaussian_hessian(const float_image& img, double sigma, float_image& 
   xy = detail::separable_filter(img, g1, g1);
 }
 
+/// The single-channel image bilinearly interpolated at (x, y), clamped to the image.
+inline double sample_bilinear(const float_image& img, double x, double y) {
+  const int W = img.width, H = img.height;
+  x = std::clamp(x, 0.0, double(W - 1));
+  y = std::clamp(y, 0.0, double(H - 1));
+  const int x0 = std::min(int(x), W - 2 < 0 ? 0 : W - 2), y0 = std::min(int(y), H - 2 < 0 ? 0 : H - 2);
+  const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
+  const double fx = x - x0, fy = y - y0;
+  return (1 - fy) * ((1 - fx) * img(x0, y0) + fx * img(x1, y0)) + fy * ((1 - fx) * img(x0, y1) + fx * img(x1, y1));
+}
+
 }  // namespace geomhair

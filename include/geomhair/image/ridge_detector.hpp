@@ -100,15 +100,7 @@ inline edge_response detect_ridges(const float_image& image, const ridge_params&
   }
   if (!params.non_maximum_suppression) return out;
   // Keep pixels whose strength is a maximum across the line (bilinear samples one pixel away).
-  auto sample = [&](double x, double y) {
-    x = std::clamp(x, 0.0, double(W - 1));
-    y = std::clamp(y, 0.0, double(H - 1));
-    const int x0 = std::min(int(x), W - 2 < 0 ? 0 : W - 2), y0 = std::min(int(y), H - 2 < 0 ? 0 : H - 2);
-    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
-    const double fx = x - x0, fy = y - y0;
-    const auto& s = out.strength;
-    return (1 - fy) * ((1 - fx) * s(x0, y0) + fx * s(x1, y0)) + fy * ((1 - fx) * s(x0, y1) + fx * s(x1, y1));
-  };
+  auto sample = [&](double x, double y) { return sample_bilinear(out.strength, x, y); };
   float_image suppressed(W, H, 1, 0.0f);
   parallel_for(0, std::size_t(H), [&](std::size_t yy) {
     const int y = int(yy);

@@ -94,14 +94,7 @@ inline float_image teed_strand_label(const strand_set& strands, const camera& ca
   const float_image fine = gaussian_blur(count, p.clump_sigma), wide = gaussian_blur(count, p.background_sigma);
   const float_image sxx = gaussian_blur(txx, p.clump_sigma), sxy = gaussian_blur(txy, p.clump_sigma),
                     syy = gaussian_blur(tyy, p.clump_sigma);
-  auto sample = [&](double x, double y) {
-    x = std::clamp(x, 0.0, double(W - 1));
-    y = std::clamp(y, 0.0, double(H - 1));
-    const int x0 = std::min(int(x), W - 2 < 0 ? 0 : W - 2), y0 = std::min(int(y), H - 2 < 0 ? 0 : H - 2);
-    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
-    const double fx = x - x0, fy = y - y0;
-    return (1 - fy) * ((1 - fx) * fine(x0, y0) + fx * fine(x1, y0)) + fy * ((1 - fx) * fine(x0, y1) + fx * fine(x1, y1));
-  };
+  auto sample = [&](double x, double y) { return sample_bilinear(fine, x, y); };
   byte_image ridge(W, H, 1, 0);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
