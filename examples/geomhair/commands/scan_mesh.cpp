@@ -4,6 +4,7 @@
 #include <string>
 
 #include <geomhair/mesh/read_mesh.hpp>
+#include <geomhair/recon/hair_mask_io.hpp>
 #include <geomhair/strands/densify_strands.hpp>
 #include <geomhair/strands/scan_mesh.hpp>
 #include <geomhair/strands/strand_io.hpp>
@@ -24,11 +25,15 @@ int run_scan_mesh(geomhair_cli::arguments& args) {
   args.value_option("--seed", "N", "seed of densification, noise and holes (default 0)");
   args.value_option("--strands-out", "FILE",
                     "also write the strands the scan is made of (after --densify; any strand format by extension)");
+  args.value_option("--hair-faces", "FILE.ply",
+                    "also write the scan with a per-face label 'hair' (1 where the hair made the surface, 0 the head): "
+                    "the truth of a hair mask");
   if (!args.parse(1, 1)) return 0;
   args.require("-o");
   // Every output path is checked before the (long) scan, not after it.
   const std::string out = args.output_file("-o", geomhair_cli::mesh_extensions());
   args.output_file("--strands-out", geomhair_cli::strand_extensions());
+  args.output_file("--hair-faces", {"ply"});
   geomhair::strand_set strands = geomhair::read_strands(args.positional(0));
   const std::uint64_t seed = std::uint64_t(args.integer("--seed", 0, 0));
   if (args.has("--densify")) {
@@ -57,13 +62,14 @@ int run_scan_mesh(geomhair_cli::arguments& args) {
   // The ground truth of a reconstruction from this scan: the densified strands, in the input's
   // units and axes (write_strands is atomic, like write_mesh).
   if (args.has("--strands-out")) geomhair::write_strands(args.get("--strands-out"), strands);
+  if (args.has("--hair-faces")) geomhair::write_hair_mask_ply(args.get("--hair-faces"), V, F, report.hair_faces);
   if (!args.quiet())
     std::printf("%s: %ld vertices, %ld faces from %zu strands (voxel %g, strand radius %g)\n", out.c_str(), long(V.rows()),
                 long(F.rows()), strands.num_strands(), report.voxel, report.strand_radius);
   return 0;
 }
 
-geomhair_cli::registrar reg_scan_mesh{{"scan-mesh", "STRANDS -o SCAN.ply [--head MESH] [--densify K] [--strands-out FILE]",
+geomhair_cli::registrar reg_scan_mesh{{"scan-mesh", "STRANDS -o SCAN.ply [--head MESH] [--densify K] [--strands-out FILE] [--hair-faces FILE.ply]",
                                        "a scan-like mesh from any strand file", run_scan_mesh}};
 
 }  // namespace

@@ -2,8 +2,11 @@
 /// \file reconstruct.hpp
 /// The reconstruction of strands from a scan, as stages:
 ///   1. mesh:      the scan repaired into a manifold triangle mesh (HalfedgeMesh);
-///   2. segment:   with a scalp mesh, the scan's faces lying on it (the head) are dropped:
-///                 what remains is the hair the losses see;
+///   2. segment:   with a scalp mesh, the scan's faces lying on it (the head) are dropped;
+///                 without one, a scan (not cards or a sculpt) is segmented into hair and
+///                 skin from its geometry (hair_mask.hpp) and the skin dropped: what remains
+///                 is the hair every loss, the guides and the hair region see (`hair_mask`
+///                 keeps the label of every face of the repaired scan);
 ///   3. distance:  the exact unsigned distance to the hair (AABB tree) and a pool of surface
 ///                 samples for the coverage loss;
 ///   4. scalp:     the hair map on the user's scalp or on a head proxy fitted under the hair,
@@ -50,6 +53,7 @@
 #include "hair_cards.hpp"
 #include "mesh_distance_field.hpp"
 #include "orientation_loss.hpp"
+#include "hair_mask.hpp"
 #include "hair_region.hpp"
 #include "scalp_map.hpp"
 #include "strand_codec.hpp"
@@ -115,6 +119,7 @@ struct reconstruct_params {
   double min_guide_coverage = 0.2;
   double guide_coverage_radius = 0.02;
   double head_distance = 0.002;            ///< × diagonal: scan faces this close to the scalp mesh are head
+  hair_mask_params hair_mask;              ///< without a scalp mesh: hair against skin (hair_mask.hpp)
   /// The orientation extractors see the hair decimated to about this many faces when it has
   /// more (vertex clustering); the distance field always uses every face.
   std::size_t max_guide_faces = 400000;
@@ -147,6 +152,9 @@ struct stage_time {
 struct reconstruction_session {
   reconstruct_params params;
   // The scan and the hair the losses see.
+  Eigen::MatrixXd scan_V;              ///< the repaired scan
+  Eigen::MatrixXi scan_F;
+  std::vector<std::uint8_t> hair_mask; ///< #scan_F: 1 hair (kept), 0 head or skin (dropped)
   Eigen::MatrixXd hair_V;
   Eigen::MatrixXi hair_F;
   double diagonal = 0;
@@ -256,25 +264,44 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   stage("mesh");
 
   // 2. segment
+  std::vector<char> keep(std::size_t(F.rows()), 1);
   if (scalp) {
     if (!scalp->has_uv()) throw error("the scalp mesh has no per-vertex texture coordinates", "reconstruct --scalp");
     const double d0 = bounding_box(V).diagonal();
     const aabb_tree head(scalp->V, scalp->F);
     const double tol2 = std::pow(params.head_distance * d0, 2);
-    std::vector<char> keep(std::size_t(F.rows()), 1);
     parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
       bool on_head = true;
       for (int k = 0; k < 3 && on_head; ++k)
         on_head = head.closest_point(V.row(F(Eigen::Index(f), k)).transpose(), tol2).face >= 0;
       keep[f] = !on_head;
     }, 1024);
+  } else if (params.hair_mask.enabled && params.mode == hair_mesh_mode::scan) {
+    report_progress(progress, "hair mask", 0, 1);
+    hair_mask_report mr;
+    const std::vector<std::uint8_t> m = segment_hair_faces(V, F, params.hair_mask, &mr);
+    for (std::size_t f = 0; f < m.size(); ++f) keep[f] = char(m[f]);
+    s.counts["hair_mask"] = mr.to_json();
+    report_progress(progress, "hair mask", 1, 1);
+  }
+  s.hair_mask.assign(keep.begin(), keep.end());
+  if (std::find(keep.begin(), keep.end(), 0) != keep.end()) {
     Eigen::MatrixXd hv;
     Eigen::MatrixXi hf;
     recon_detail::keep_faces(V, F, keep, hv, hf);
-    s.counts["head_faces_removed"] = std::size_t(F.rows() - hf.rows());
-    if (hf.rows() == 0) throw error("every face of the scan lies on the scalp mesh: there is no hair to reconstruct", "reconstruct");
+    s.counts[scalp ? "head_faces_removed" : "skin_faces_removed"] = std::size_t(F.rows() - hf.rows());
+    if (hf.rows() == 0)
+      throw error(scalp ? "every face of the scan lies on the scalp mesh: there is no hair to reconstruct"
+                        : "the hair mask found no hair on the scan (--no-hair-mask keeps every face)",
+                  "reconstruct");
+    s.scan_V = std::move(V);
+    s.scan_F = std::move(F);
     V = std::move(hv);
     F = std::move(hf);
+  } else {
+    if (scalp) s.counts["head_faces_removed"] = 0;
+    s.scan_V = V;
+    s.scan_F = F;
   }
   s.hair_V = std::move(V);
   s.hair_F = std::move(F);

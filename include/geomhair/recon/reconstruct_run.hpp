@@ -6,6 +6,8 @@
 /// to the report's "stray_pruning"), and write, each file atomically:
 ///   strands.hair, strands.usda, strands.ply      the strands (scan units and axes)
 ///   orientations_3d.ply, orientations_2d.ply     the guides (positions, directions in nx ny nz)
+///   hair_mask.ply                                the repaired scan, per-face 'hair' label (1 hair,
+///                                                0 head or skin the losses do not see; hair_mask.hpp)
 ///   previews/{front,side,back}.png               pictures of the strands on the scalp
 ///   previews/hair_region.png                     the scalp map with the hair region (hair_region.hpp)
 ///   checkpoint.safetensors                       the optimiser's state
@@ -38,6 +40,7 @@
 #include "hair_prior.hpp"
 #include "pca_codec_io.hpp"
 #include "reconstruct.hpp"
+#include "hair_mask_io.hpp"
 #include "stray_pruning.hpp"
 
 namespace geomhair {
@@ -303,6 +306,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   write_strands(dir + "strands.hair", result.strands);
   write_strands(dir + "strands.usda", result.strands);
   write_strands(dir + "strands.ply", result.strands);
+  // The hair mask: the repaired scan with a per-face label (1 hair, 0 head or skin dropped).
+  if (s.scan_F.rows() > 0) write_hair_mask_ply(dir + "hair_mask.ply", s.scan_V, s.scan_F, s.hair_mask);
   s.stages.push_back(stage_time{"write", clock.lap()});
   std::vector<std::string> previews;
   if (o.previews) {

@@ -61,6 +61,10 @@ struct scan_mesh_options {
 struct scan_mesh_report {
   double voxel = 0, strand_radius = 0, iso_density = 0;
   std::size_t blocks = 0, components = 0, dropped_components = 0, hole_faces = 0;
+  /// Per output face: 1 where the hair made the surface, 0 where the head did (the head's
+  /// field is within half a voxel of zero at the face's centre, before noise). All 1 without
+  /// a head. The ground truth of a hair/skin segmentation of the scan.
+  std::vector<std::uint8_t> hair_faces;
 };
 
 /// The head a scan mesh joins the hair with: a solid field (> 0 inside, about minus the
@@ -176,13 +180,18 @@ struct union_find {
   }
 };
 
-// Keeps the faces with keep[f], then drops unreferenced vertices.
-inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<char>& keep) {
+// Keeps the faces with keep[f] (and their labels, when given), then drops unreferenced vertices.
+inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<char>& keep,
+                    std::vector<std::uint8_t>* labels = nullptr) {
   std::vector<int> remap(std::size_t(V.rows()), -1);
   Eigen::Index nf = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    if (keep[std::size_t(f)]) F.row(nf++) = F.row(f);
+    if (keep[std::size_t(f)]) {
+      if (labels) (*labels)[std::size_t(nf)] = (*labels)[std::size_t(f)];
+      F.row(nf++) = F.row(f);
+    }
   F.conservativeResize(nf, 3);
+  if (labels) labels->resize(std::size_t(nf));
   int nv = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int c = 0; c < 3; ++c) {
@@ -198,7 +207,7 @@ inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<ch
 
 // Removes faces until no vertex has more than one fan of faces (what removing faces around a
 // vertex from two sides leaves behind).
-inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F, std::vector<std::uint8_t>* labels = nullptr) {
   for (int pass = 0; pass < 16; ++pass) {
     const std::size_t nv = std::size_t(V.rows());
     std::vector<std::vector<int>> faces_of(nv);
@@ -229,7 +238,7 @@ inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
         }
     }
     if (!changed) return;
-    compact(V, F, keep);
+    compact(V, F, keep, labels);
   }
 }
 
@@ -435,6 +444,35 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
   report_progress(progress, "scan mesh: marching cubes", 0, 1);
   marching_cubes(grid, {}, V, F);
   report_progress(progress, "scan mesh: marching cubes", 1, 1);
+  // The truth of hair against head, per face (see scan_mesh_report::hair_faces): at the
+  // face's centre, the term nearer zero (the surface is where the larger one crosses it)
+  // made the face (where the head's field jumps, near the rim of an open head mesh, the
+  // surface is the head's though neither term is near zero).
+  report.hair_faces.assign(std::size_t(F.rows()), 1);
+  if (head)
+    parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
+      const auto r = Eigen::Index(f);
+      const Eigen::Vector3d c = (V.row(F(r, 0)) + V.row(F(r, 1)) + V.row(F(r, 2))).transpose() / 3.0;
+      const double head_value = head_term(c);
+      // The hair's term at c, from the kernel samples of the blocks around it.
+      double density = 0;
+      const auto b = sparse_grid::unpack(block_key_of(c));
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            auto it = ranges.find(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
+            if (it == ranges.end()) continue;
+            for (std::size_t k = it->second.first; k < it->second.second; ++k) {
+              const std::uint32_t idx = order[k];
+              const double d2 = (samples[idx] - c).squaredNorm();
+              if (d2 >= h2) continue;
+              const double t = 1 - d2 / h2;
+              density += weights[idx] * t * t * t;
+            }
+          }
+      const double hair_value = density / tau - 1.0;
+      report.hair_faces[f] = hair_value >= head_value && hair_value > -0.5 ? 1 : 0;
+    }, 256);
 
   // 5. Components: drop the inward-facing surfaces of cavities (negative enclosed volume).
   {
@@ -454,7 +492,7 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
       std::vector<char> keep(std::size_t(F.rows()), 1);
       for (Eigen::Index f = 0; f < F.rows(); ++f) keep[std::size_t(f)] = volume[uf.find(F(f, 0))] > 0;
       for (const auto& c : volume) report.dropped_components += c.second <= 0;
-      compact(V, F, keep);
+      compact(V, F, keep, &report.hair_faces);
     }
   }
   // 6. Scanner artefacts: smooth noise along the normals, holes.
@@ -491,8 +529,8 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
           break;
         }
     }
-    compact(V, F, keep);
-    remove_bowties(V, F);
+    compact(V, F, keep, &report.hair_faces);
+    remove_bowties(V, F, &report.hair_faces);
   }
   return report;
 }
