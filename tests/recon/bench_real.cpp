@@ -2,7 +2,9 @@
 // (`geomhair scan-mesh`, with the set's head where it has one) → `geomhair reconstruct` →
 // `geomhair eval` against the strands the scan was made of, both resampled to 100 points:
 // F1 / precision / recall at (3 mm, 30°) and the stray figures of issue 12 (points and strands
-// > 10 mm from the truth, roots > 15 mm from true roots), plus the stray pruning's counts.
+// > 10 mm from the truth, roots > 15 mm from true roots), the IoU of the run's hair_mask.ply with
+// the scan's true hair faces (`scan-mesh --hair-faces`, `geomhair hair-mask`), plus the stray
+// pruning's counts.
 //
 // Every step is the driver built next to this benchmark. Runs:
 //   sintel-scalp   Sintel's 11,400 strands joined with her head (2 mm grid: 702k faces), reconstructed on her head
@@ -101,8 +103,8 @@ int main(int argc, char** argv) {
   const std::string root = keep.empty() ? (fs::temp_directory_path() / "geomhair_bench_real").string() : keep;
   const std::string cli = std::getenv("GEOMHAIR_BENCH_CLI") ? std::getenv("GEOMHAIR_BENCH_CLI") : GEOMHAIR_CLI;
   const std::vector<data_set> known = all_runs();
-  std::printf("| run | F1 3mm/30° | precision | recall | far points 10mm | stray strands 10mm | stray roots 15mm | strands | pruned | seconds |\n"
-              "|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| run | F1 3mm/30° | precision | recall | far points 10mm | stray strands 10mm | stray roots 15mm | hair mask IoU | strands | pruned | seconds |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (const std::string& name : runs) {
     const data_set* d = nullptr;
@@ -131,10 +133,10 @@ int main(int argc, char** argv) {
     const std::string scan_key = d->strands + d->head + d->scan_args;
     const std::string scan_dir = root + "/scan-" + std::to_string(std::hash<std::string>{}(scan_key) % 1000000);
     fs::create_directories(scan_dir);
-    if (!fs::exists(scan_dir + "/scan.ply")) {
+    if (!fs::exists(scan_dir + "/scan.ply") || !fs::exists(scan_dir + "/hair_faces.ply")) {
       const std::string strands = data + d->strands;  // .tfx files are read by the driver itself
       std::string cmd = cli + " scan-mesh " + strands + " -o " + scan_dir + "/scan_units.ply --strands-out " + scan_dir +
-                        "/truth_units.hair --quiet" + d->scan_args;
+                        "/truth_units.hair --hair-faces " + scan_dir + "/hair_faces.ply --quiet" + d->scan_args;
       if (!d->head.empty()) cmd += " --head " + data + d->head;
       run(cmd);
       run(cli + " convert " + scan_dir + "/truth_units.hair " + scan_dir + "/truth.hair --points-per-strand 100 --scale " +
@@ -153,15 +155,19 @@ int main(int argc, char** argv) {
     const double seconds = clock.seconds();
     run(cli + " convert " + dir + "/recon/strands.hair " + dir + "/result.hair --points-per-strand 100 --quiet");
     run(cli + " eval " + dir + "/result.hair " + scan_dir + "/truth.hair --json " + dir + "/eval.json --quiet");
+    // The hair mask the reconstruction used against the scan's true hair faces.
+    run(cli + " hair-mask " + scan_dir + "/scan.ply --mask " + dir + "/recon/hair_mask.ply --truth " + scan_dir +
+        "/hair_faces.ply --json " + dir + "/mask.json --quiet");
+    const double mask_iou = geomhair::json::parse_file(dir + "/mask.json").at("iou").as_number();
     const geomhair::json e = geomhair::json::parse_file(dir + "/eval.json");
     const geomhair::json r = geomhair::json::parse_file(dir + "/recon/report.json");
     const geomhair::json& t = e.at("thresholds")[1];
     const geomhair::json* p = r.find("stray_pruning");
     double pruned = 0;
     if (p && p->find("strands_in")) pruned = p->at("strands_in").as_number() - p->at("strands_out").as_number();
-    std::printf("| %s | %.3f | %.3f | %.3f | %.4f | %.4f | %.4f | %.0f | %.0f | %.0f |\n", name.c_str(), t.at("f1").as_number(),
+    std::printf("| %s | %.3f | %.3f | %.3f | %.4f | %.4f | %.4f | %.3f | %.0f | %.0f | %.0f |\n", name.c_str(), t.at("f1").as_number(),
                 t.at("precision").as_number(), t.at("recall").as_number(), e.at("far_points_10mm").as_number(),
-                e.at("stray_strands_10mm").as_number(), e.at("stray_roots_15mm").as_number(),
+                e.at("stray_strands_10mm").as_number(), e.at("stray_roots_15mm").as_number(), mask_iou,
                 r.at("counts").at("output_strands").as_number(), pruned, seconds);
     std::fflush(stdout);
     if (keep.empty()) fs::remove_all(dir);

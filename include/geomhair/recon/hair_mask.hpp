@@ -46,16 +46,18 @@ struct hair_mask_params {
   /// Hair components smaller than this share of the largest are skin (rough faces: eyes,
   /// lips, the cut rim of a bust; a hairstyle is one piece over the scalp).
   double min_hair_component = 0.15;
+  /// Skin components smaller than this share of the whole surface are hair (smooth locks).
+  double min_skin_component = 0.02;
   /// When less than this share of the surface comes out skin, the scan is taken for hair
   /// alone (its smoothest locks are not skin) and every face is hair.
-  double min_skin_share = 0.1;
+  double min_skin_share = 0.13;
 };
 
 /// What `segment_hair_faces` found.
 struct hair_mask_report {
   double threshold = 0;          ///< the log-roughness level used
   double hair_area_share = 0;    ///< share of the surface labelled hair
-  std::size_t hair_faces = 0, faces = 0, islands_flipped = 0, small_hair_components = 0;
+  std::size_t hair_faces = 0, faces = 0, islands_flipped = 0, small_hair_components = 0, small_skin_components = 0;
   bool no_skin = false;          ///< too little skin: every face is hair (min_skin_share)
   json to_json() const {
     json j = json::object();
@@ -65,6 +67,7 @@ struct hair_mask_report {
     j["faces"] = faces;
     j["islands_flipped"] = islands_flipped;
     j["small_hair_components"] = small_hair_components;
+    j["small_skin_components"] = small_skin_components;
     j["no_skin"] = no_skin;
     return j;
   }
@@ -262,13 +265,18 @@ inline std::vector<std::uint8_t> segment_hair_faces(const Eigen::MatrixXd& V, co
       }
     rep.islands_flipped += flipped;
   }
-  // Hair components much smaller than the largest one are skin.
-  if (p.min_hair_component > 0) {
+  // Skin is one large piece (face, neck, shoulders): skin components under min_skin_component
+  // of the area are smooth hair; then hair components much smaller than the largest are skin.
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::uint8_t label = pass == 0 ? 0 : 1;
+    const double limit = pass == 0 ? p.min_skin_component * total : -1;
+    if (pass == 1 && !(p.min_hair_component > 0)) break;
+    if (pass == 0 && !(p.min_skin_component > 0)) continue;
     std::vector<int> comp(nf, -1);
     std::vector<double> comp_area;
     std::vector<std::size_t> stack;
     for (std::size_t s0 = 0; s0 < nf; ++s0) {
-      if (comp[s0] >= 0 || !hair[s0]) continue;
+      if (comp[s0] >= 0 || hair[s0] != label) continue;
       const int c = int(comp_area.size());
       comp_area.push_back(0);
       comp[s0] = c;
@@ -279,16 +287,18 @@ inline std::vector<std::uint8_t> segment_hair_faces(const Eigen::MatrixXd& V, co
         comp_area.back() += area[f];
         for (int k = 0; k < 3; ++k) {
           const int g = adj[3 * f + std::size_t(k)];
-          if (g < 0 || comp[std::size_t(g)] >= 0 || !hair[std::size_t(g)]) continue;
+          if (g < 0 || comp[std::size_t(g)] >= 0 || hair[std::size_t(g)] != label) continue;
           comp[std::size_t(g)] = c;
           stack.push_back(std::size_t(g));
         }
       }
     }
     const double largest = comp_area.empty() ? 0 : *std::max_element(comp_area.begin(), comp_area.end());
-    for (std::size_t c = 0; c < comp_area.size(); ++c) rep.small_hair_components += comp_area[c] < p.min_hair_component * largest;
+    const double cut = pass == 0 ? limit : p.min_hair_component * largest;
+    for (std::size_t c = 0; c < comp_area.size(); ++c)
+      (pass == 0 ? rep.small_skin_components : rep.small_hair_components) += comp_area[c] < cut;
     for (std::size_t f = 0; f < nf; ++f)
-      if (hair[f] && comp_area[std::size_t(comp[f])] < p.min_hair_component * largest) hair[f] = 0;
+      if (hair[f] == label && comp_area[std::size_t(comp[f])] < cut) hair[f] = label ? 0 : 1;
   }
   double hair_area = 0;
   for (std::size_t f = 0; f < nf; ++f) {
