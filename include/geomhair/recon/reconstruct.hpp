@@ -276,11 +276,12 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
         on_head = head.closest_point(V.row(F(Eigen::Index(f), k)).transpose(), tol2).face >= 0;
       keep[f] = !on_head;
     }, 1024);
-  } else if (params.hair_mask.enabled && params.mode == hair_mesh_mode::scan) {
+  }
+  if (params.hair_mask.enabled && params.mode == hair_mesh_mode::scan && (!scalp || params.hair_mask.with_scalp)) {
     report_progress(progress, "hair mask", 0, 1);
     hair_mask_report mr;
     const std::vector<std::uint8_t> m = segment_hair_faces(V, F, params.hair_mask, &mr);
-    for (std::size_t f = 0; f < m.size(); ++f) keep[f] = char(m[f]);
+    for (std::size_t f = 0; f < m.size(); ++f) keep[f] = char(keep[f] && m[f]);
     s.counts["hair_mask"] = mr.to_json();
     report_progress(progress, "hair mask", 1, 1);
   }
