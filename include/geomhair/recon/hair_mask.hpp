@@ -52,6 +52,9 @@ struct hair_mask_params {
   /// When less than this share of the surface comes out skin, the scan is taken for hair
   /// alone (its smoothest locks are not skin) and every face is hair.
   double min_skin_share = 0.13;
+  /// When less than this share comes out hair, the mesh has no grooved hair to tell from skin
+  /// (a smooth sculpt or test shape): every face is hair, with a warning from reconstruct.
+  double min_hair_share = 0.1;
 };
 
 /// What `segment_hair_faces` found.
@@ -60,6 +63,7 @@ struct hair_mask_report {
   double hair_area_share = 0;    ///< share of the surface labelled hair
   std::size_t hair_faces = 0, faces = 0, islands_flipped = 0, small_hair_components = 0, small_skin_components = 0;
   bool no_skin = false;          ///< too little skin: every face is hair (min_skin_share)
+  bool no_hair = false;          ///< too little hair (a smooth mesh): every face is hair (min_hair_share)
   json to_json() const {
     json j = json::object();
     j["threshold"] = threshold;
@@ -70,6 +74,7 @@ struct hair_mask_report {
     j["small_hair_components"] = small_hair_components;
     j["small_skin_components"] = small_skin_components;
     j["no_skin"] = no_skin;
+    j["no_hair"] = no_hair;
     return j;
   }
 };
@@ -307,11 +312,14 @@ inline std::vector<std::uint8_t> segment_hair_faces(const Eigen::MatrixXd& V, co
     hair_area += hair[f] ? area[f] : 0;
   }
   rep.hair_area_share = total > 0 ? hair_area / total : 0;
-  if (1 - rep.hair_area_share < p.min_skin_share) {
+  // Too little skin (hair alone), or too little hair (a smooth mesh with no grooved hair at
+  // all: nothing to tell hair from): every face is hair.
+  rep.no_hair = rep.hair_area_share < p.min_hair_share;
+  if (1 - rep.hair_area_share < p.min_skin_share || rep.no_hair) {
     std::fill(hair.begin(), hair.end(), std::uint8_t(1));
     rep.hair_faces = nf;
     rep.hair_area_share = 1;
-    rep.no_skin = true;
+    rep.no_skin = !rep.no_hair;
   }
   if (report) *report = rep;
   return hair;

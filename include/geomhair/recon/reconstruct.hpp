@@ -283,6 +283,8 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     const std::vector<std::uint8_t> m = segment_hair_faces(V, F, params.hair_mask, &mr);
     for (std::size_t f = 0; f < m.size(); ++f) keep[f] = char(keep[f] && m[f]);
     s.counts["hair_mask"] = mr.to_json();
+    if (mr.no_hair)
+      s.warnings.push_back("the hair mask found almost no grooved, hair-like surface on the scan: every face is taken for hair");
     report_progress(progress, "hair mask", 1, 1);
   }
   s.hair_mask.assign(keep.begin(), keep.end());
