@@ -60,7 +60,7 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.flag_option("--no-previews", "skip the preview pictures");
   args.flag_option("--no-region-refinement", "keep scalp texels whose ray meets the hair from outside it (skin that sees hair)");
   args.flag_option("--no-hair-mask", "without --scalp, keep every scan face (no hair/skin segmentation: the scan is all hair)");
-  args.flag_option("--hair-mask-with-scalp", "with --scalp, also drop the faces the hair mask calls skin");
+  args.flag_option("--no-hair-mask-with-scalp", "with --scalp, drop only the faces on the scalp mesh, not those the hair mask calls skin");
   args.value_option("--skin-roughness", "L", "log normal roughness under which a scan face is skin (default -5.5; hair_mask.hpp)");
   args.flag_option("--no-prune", "keep decoded strands that leave the scan's hair volume (no stray pruning)");
   args.value_option("--stray-tolerance", "X", "x diagonal: strand points farther from the scan are strays (default 0.01)");
@@ -180,7 +180,7 @@ inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli
   }
   o.pruning.enabled = !args.has("--no-prune");
   p.hair_mask.enabled = !args.has("--no-hair-mask");
-  p.hair_mask.with_scalp = args.has("--hair-mask-with-scalp");
+  p.hair_mask.with_scalp = !args.has("--no-hair-mask-with-scalp");
   p.hair_mask.threshold = args.number("--skin-roughness", p.hair_mask.threshold, -30, -0.01);
   p.region_refinement.enabled = !args.has("--no-region-refinement");
   o.pruning.tolerance = args.number("--stray-tolerance", o.pruning.tolerance, 1e-9, 10);

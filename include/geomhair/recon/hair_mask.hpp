@@ -37,7 +37,7 @@ namespace geomhair {
 /// Settings of `segment_hair_faces` (radii as fractions of the bounding box diagonal).
 struct hair_mask_params {
   bool enabled = true;
-  bool with_scalp = false;       ///< reconstruct: also with a scalp mesh (after dropping the faces on it)
+  bool with_scalp = true;        ///< reconstruct: also with a scalp mesh (after dropping the faces on it)
   double fine_radius = 0.005;    ///< the normal smoothed over this radius is the reference
   double coarse_radius = 0.015;  ///< roughness averaged over this radius
   double flat_level = 0;         ///< experimental: >0 averages the share of faces rougher than this (1-cos)

@@ -3,8 +3,8 @@
 /// The reconstruction of strands from a scan, as stages:
 ///   1. mesh:      the scan repaired into a manifold triangle mesh (HalfedgeMesh);
 ///   2. segment:   with a scalp mesh, the scan's faces lying on it (the head) are dropped;
-///                 without one, a scan (not cards or a sculpt) is segmented into hair and
-///                 skin from its geometry (hair_mask.hpp) and the skin dropped: what remains
+///                 and a scan (not cards or a sculpt) is segmented into hair and skin from
+///                 its geometry (hair_mask.hpp) and the skin dropped too: what remains
 ///                 is the hair every loss, the guides and the hair region see (`hair_mask`
 ///                 keeps the label of every face of the repaired scan);
 ///   3. distance:  the exact unsigned distance to the hair (AABB tree) and a pool of surface
