@@ -25,6 +25,14 @@ int run_hair_mask(geomhair_cli::arguments& args) {
   geomhair::mesh_arrays scan = geomhair::read_mesh(args.positional(0));
   if (!scan.polygons.empty() || scan.F.rows() == 0)
     throw geomhair::error("needs a triangle mesh with faces", args.positional(0));
+  // The truth is read (and checked) before the segmentation.
+  geomhair::labelled_mesh t;
+  if (args.has("--truth")) {
+    t = geomhair::read_hair_mask_ply(args.get("--truth"));
+    if (t.mesh.F.rows() != scan.F.rows())
+      throw geomhair::error("has " + std::to_string(t.mesh.F.rows()) + " faces, the scan " + std::to_string(scan.F.rows()),
+                            args.get("--truth"));
+  }
   geomhair::json j = geomhair::json::object();
   std::vector<std::uint8_t> mask;
   if (args.has("--mask")) {
@@ -45,10 +53,6 @@ int run_hair_mask(geomhair_cli::arguments& args) {
   }
   if (!out.empty()) geomhair::write_hair_mask_ply(out, scan.V, scan.F, mask);
   if (args.has("--truth")) {
-    const geomhair::labelled_mesh t = geomhair::read_hair_mask_ply(args.get("--truth"));
-    if (t.mesh.F.rows() != scan.F.rows())
-      throw geomhair::error("has " + std::to_string(t.mesh.F.rows()) + " faces, the scan " + std::to_string(scan.F.rows()),
-                            args.get("--truth"));
     const geomhair::hair_mask_agreement a = geomhair::hair_mask_iou(scan.V, scan.F, t.hair, mask);
     j["iou"] = a.iou;
     j["precision"] = a.precision;
