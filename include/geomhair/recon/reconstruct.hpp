@@ -119,7 +119,7 @@ struct reconstruct_params {
   double min_guide_coverage = 0.2;
   double guide_coverage_radius = 0.02;
   double head_distance = 0.002;            ///< × diagonal: scan faces this close to the scalp mesh are head
-  hair_mask_params hair_mask;              ///< without a scalp mesh: hair against skin (hair_mask.hpp)
+  hair_mask_params hair_mask;              ///< hair against skin on scans (hair_mask.hpp; with a scalp: with_scalp)
   /// The orientation extractors see the hair decimated to about this many faces when it has
   /// more (vertex clustering); the distance field always uses every face.
   std::size_t max_guide_faces = 400000;
@@ -276,12 +276,18 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
         on_head = head.closest_point(V.row(F(Eigen::Index(f), k)).transpose(), tol2).face >= 0;
       keep[f] = !on_head;
     }, 1024);
+    s.counts["head_faces_removed"] = std::size_t(std::count(keep.begin(), keep.end(), char(0)));
   }
   if (params.hair_mask.enabled && params.mode == hair_mesh_mode::scan && (!scalp || params.hair_mask.with_scalp)) {
     report_progress(progress, "hair mask", 0, 1);
     hair_mask_report mr;
     const std::vector<std::uint8_t> m = segment_hair_faces(V, F, params.hair_mask, &mr);
-    for (std::size_t f = 0; f < m.size(); ++f) keep[f] = char(keep[f] && m[f]);
+    std::size_t skin = 0;
+    for (std::size_t f = 0; f < m.size(); ++f) {
+      skin += keep[f] && !m[f] ? 1 : 0;
+      keep[f] = char(keep[f] && m[f]);
+    }
+    s.counts["skin_faces_removed"] = skin;
     s.counts["hair_mask"] = mr.to_json();
     if (mr.no_hair)
       s.warnings.push_back("the hair mask found almost no grooved, hair-like surface on the scan: every face is taken for hair");
@@ -292,7 +298,6 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     Eigen::MatrixXd hv;
     Eigen::MatrixXi hf;
     recon_detail::keep_faces(V, F, keep, hv, hf);
-    s.counts[scalp ? "head_faces_removed" : "skin_faces_removed"] = std::size_t(F.rows() - hf.rows());
     if (hf.rows() == 0)
       throw error(scalp ? "every face of the scan lies on the scalp mesh: there is no hair to reconstruct"
                         : "the hair mask found no hair on the scan (--no-hair-mask keeps every face)",
@@ -302,7 +307,6 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     V = std::move(hv);
     F = std::move(hf);
   } else {
-    if (scalp) s.counts["head_faces_removed"] = 0;
     s.scan_V = V;
     s.scan_F = F;
   }
