@@ -18,6 +18,8 @@
 #include "recon/hair_cards.hpp"
 #include "recon/hair_prior.hpp"
 #include "recon/hair_prompt.hpp"
+#include "recon/hair_mask.hpp"
+#include "recon/hair_mask_io.hpp"
 #include "recon/hair_region.hpp"
 #include "recon/initial_strands.hpp"
 #include "recon/latent_map_model.hpp"

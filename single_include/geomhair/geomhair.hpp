@@ -24746,6 +24746,10 @@ struct scan_mesh_options {
 struct scan_mesh_report {
   double voxel = 0, strand_radius = 0, iso_density = 0;
   std::size_t blocks = 0, components = 0, dropped_components = 0, hole_faces = 0;
+  /// Per output face: 1 where the hair made the surface, 0 where the head did (the head's
+  /// field is within half a voxel of zero at the face's centre, before noise). All 1 without
+  /// a head. The ground truth of a hair/skin segmentation of the scan.
+  std::vector<std::uint8_t> hair_faces;
 };
 
 /// The head a scan mesh joins the hair with: a solid field (> 0 inside, about minus the
@@ -24848,13 +24852,18 @@ inline double value_noise(const Eigen::Vector3d& p, double wavelength, std::uint
 }
 
 
-// Keeps the faces with keep[f], then drops unreferenced vertices.
-inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<char>& keep) {
+// Keeps the faces with keep[f] (and their labels, when given), then drops unreferenced vertices.
+inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<char>& keep,
+                    std::vector<std::uint8_t>* labels = nullptr) {
   std::vector<int> remap(std::size_t(V.rows()), -1);
   Eigen::Index nf = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f)
-    if (keep[std::size_t(f)]) F.row(nf++) = F.row(f);
+    if (keep[std::size_t(f)]) {
+      if (labels) (*labels)[std::size_t(nf)] = (*labels)[std::size_t(f)];
+      F.row(nf++) = F.row(f);
+    }
   F.conservativeResize(nf, 3);
+  if (labels) labels->resize(std::size_t(nf));
   int nv = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int c = 0; c < 3; ++c) {
@@ -24870,7 +24879,7 @@ inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<ch
 
 // Removes faces until no vertex has more than one fan of faces (what removing faces around a
 // vertex from two sides leaves behind).
-inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
+inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F, std::vector<std::uint8_t>* labels = nullptr) {
   for (int pass = 0; pass < 16; ++pass) {
     const std::size_t nv = std::size_t(V.rows());
     std::vector<std::vector<int>> faces_of(nv);
@@ -24901,7 +24910,7 @@ inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
         }
     }
     if (!changed) return;
-    compact(V, F, keep);
+    compact(V, F, keep, labels);
   }
 }
 
@@ -25107,6 +25116,35 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
   report_progress(progress, "scan mesh: marching cubes", 0, 1);
   marching_cubes(grid, {}, V, F);
   report_progress(progress, "scan mesh: marching cubes", 1, 1);
+  // The truth of hair against head, per face (see scan_mesh_report::hair_faces): at the
+  // face's centre, the term nearer zero (the surface is where the larger one crosses it)
+  // made the face (where the head's field jumps, near the rim of an open head mesh, the
+  // surface is the head's though neither term is near zero).
+  report.hair_faces.assign(std::size_t(F.rows()), 1);
+  if (head)
+    parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
+      const auto r = Eigen::Index(f);
+      const Eigen::Vector3d c = (V.row(F(r, 0)) + V.row(F(r, 1)) + V.row(F(r, 2))).transpose() / 3.0;
+      const double head_value = head_term(c);
+      // The hair's term at c, from the kernel samples of the blocks around it.
+      double density = 0;
+      const auto b = sparse_grid::unpack(block_key_of(c));
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            auto it = ranges.find(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
+            if (it == ranges.end()) continue;
+            for (std::size_t k = it->second.first; k < it->second.second; ++k) {
+              const std::uint32_t idx = order[k];
+              const double d2 = (samples[idx] - c).squaredNorm();
+              if (d2 >= h2) continue;
+              const double t = 1 - d2 / h2;
+              density += weights[idx] * t * t * t;
+            }
+          }
+      const double hair_value = density / tau - 1.0;
+      report.hair_faces[f] = hair_value >= head_value && hair_value > -0.5 ? 1 : 0;
+    }, 256);
 
   // 5. Components: drop the inward-facing surfaces of cavities (negative enclosed volume).
   {
@@ -25126,7 +25164,7 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
       std::vector<char> keep(std::size_t(F.rows()), 1);
       for (Eigen::Index f = 0; f < F.rows(); ++f) keep[std::size_t(f)] = volume[uf.find(F(f, 0))] > 0;
       for (const auto& c : volume) report.dropped_components += c.second <= 0;
-      compact(V, F, keep);
+      compact(V, F, keep, &report.hair_faces);
     }
   }
   // 6. Scanner artefacts: smooth noise along the normals, holes.
@@ -25163,8 +25201,8 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
           break;
         }
     }
-    compact(V, F, keep);
-    remove_bowties(V, F);
+    compact(V, F, keep, &report.hair_faces);
+    remove_bowties(V, F, &report.hair_faces);
   }
   return report;
 }
@@ -28140,8 +28178,11 @@ inline strand_rows codec_rows_from_strands(const strand_set& strands, int L, dou
 /// \file reconstruct.hpp
 /// The reconstruction of strands from a scan, as stages:
 ///   1. mesh:      the scan repaired into a manifold triangle mesh (HalfedgeMesh);
-///   2. segment:   with a scalp mesh, the scan's faces lying on it (the head) are dropped:
-///                 what remains is the hair the losses see;
+///   2. segment:   with a scalp mesh, the scan's faces lying on it (the head) are dropped;
+///                 and a scan (not cards or a sculpt) is segmented into hair and skin from
+///                 its geometry (hair_mask.hpp) and the skin dropped too: what remains
+///                 is the hair every loss, the guides and the hair region see (`hair_mask`
+///                 keeps the label of every face of the repaired scan);
 ///   3. distance:  the exact unsigned distance to the hair (AABB tree) and a pool of surface
 ///                 samples for the coverage loss;
 ///   4. scalp:     the hair map on the user's scalp or on a head proxy fitted under the hair,
@@ -29438,6 +29479,332 @@ class mesh_distance_field final : public distance_field {
 
 }  // namespace geomhair
 // ---- end geomhair/recon/mesh_distance_field.hpp
+// ---- begin geomhair/recon/hair_mask.hpp
+/// \file hair_mask.hpp
+/// Hair against skin in a scan, from its geometry alone: a per-face label (1 hair, 0 face,
+/// ears, neck, shoulders) for scans of a whole head.
+///
+/// Hair is grooved: wisps leave ridges and grooves a few millimetres apart, so the faces'
+/// normals turn fast across the flow. Skin is smooth at that scale (the nose, lips and ears
+/// bend it, but over centimetres, not millimetres). The measure is the normal's roughness: how
+/// far each face's normal is from the normal smoothed over `fine_radius` (a fraction of the
+/// diagonal), averaged over `coarse_radius` (both by diffusion over the face adjacency, so the
+/// cost is linear in the faces). Faces are hair where the averaged roughness exceeds a fixed
+/// level (its log above -5.5: the normals turn by more than about 5 degrees from their
+/// smoothed direction; skin scanned at a millimetre or two stays under 3, grooved hair is at
+/// 10 to 15), so that a scan of hair alone stays all hair; then the labelling is regularised: a few rounds of area-weighted majority over the face
+/// adjacency, and islands of either label smaller than `min_island` of the surface are merged
+/// into their surroundings (a smooth hair lock inside the hair stays hair; a rough ear on
+/// the skin stays skin); hair components much smaller than the largest are skin (eyes, lips,
+/// the cut rim of a bust), and a scan that comes out less than `min_skin_share` skin is all
+/// hair (a scan of hair alone has smooth locks, not a face).
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <numeric>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+namespace geomhair {
+
+/// Settings of `segment_hair_faces` (radii as fractions of the bounding box diagonal).
+struct hair_mask_params {
+  bool enabled = true;
+  bool with_scalp = true;        ///< reconstruct: also with a scalp mesh (after dropping the faces on it)
+  double fine_radius = 0.005;    ///< the normal smoothed over this radius is the reference
+  double coarse_radius = 0.015;  ///< roughness averaged over this radius
+  double flat_level = 0;         ///< experimental: >0 averages the share of faces rougher than this (1-cos)
+  double threshold = -5.5;       ///< log-roughness level; 0: Otsu's between the two modes
+  int majority_rounds = 4;       ///< rounds of majority smoothing over the face adjacency
+  double min_island = 0.01;      ///< share of the area under which a connected island flips
+  /// Hair components smaller than this share of the largest are skin (rough faces: eyes,
+  /// lips, the cut rim of a bust; a hairstyle is one piece over the scalp).
+  double min_hair_component = 0.15;
+  /// Skin components smaller than this share of the whole surface are hair (smooth locks).
+  double min_skin_component = 0.02;
+  /// When less than this share of the surface comes out skin, the scan is taken for hair
+  /// alone (its smoothest locks are not skin) and every face is hair.
+  double min_skin_share = 0.13;
+  /// When less than this share comes out hair, the mesh has no grooved hair to tell from skin
+  /// (a smooth sculpt or test shape): every face is hair, with a warning from reconstruct.
+  double min_hair_share = 0.1;
+};
+
+/// What `segment_hair_faces` found.
+struct hair_mask_report {
+  double threshold = 0;          ///< the log-roughness level used
+  double hair_area_share = 0;    ///< share of the surface labelled hair
+  std::size_t hair_faces = 0, faces = 0, islands_flipped = 0, small_hair_components = 0, small_skin_components = 0;
+  bool no_skin = false;          ///< too little skin: every face is hair (min_skin_share)
+  bool no_hair = false;          ///< too little hair (a smooth mesh): every face is hair (min_hair_share)
+  json to_json() const {
+    json j = json::object();
+    j["threshold"] = threshold;
+    j["hair_area_share"] = hair_area_share;
+    j["hair_faces"] = hair_faces;
+    j["faces"] = faces;
+    j["islands_flipped"] = islands_flipped;
+    j["small_hair_components"] = small_hair_components;
+    j["small_skin_components"] = small_skin_components;
+    j["no_skin"] = no_skin;
+    j["no_hair"] = no_hair;
+    return j;
+  }
+};
+
+namespace detail {
+
+// The up-to-3 faces sharing an edge with each face (-1: none; non-manifold edges join the
+// first two faces seen).
+inline std::vector<int> face_adjacency(const Eigen::MatrixXi& F) {
+  const std::size_t nf = std::size_t(F.rows());
+  std::vector<std::pair<std::uint64_t, int>> edges;
+  edges.reserve(3 * nf);
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t a = std::uint32_t(F(Eigen::Index(f), k)), b = std::uint32_t(F(Eigen::Index(f), (k + 1) % 3));
+      if (a > b) std::swap(a, b);
+      edges.emplace_back((std::uint64_t(a) << 32) | b, int(3 * f + std::size_t(k)));
+    }
+  std::sort(edges.begin(), edges.end());
+  std::vector<int> adj(3 * nf, -1);
+  for (std::size_t i = 0; i + 1 < edges.size();) {
+    std::size_t e = i + 1;
+    while (e < edges.size() && edges[e].first == edges[i].first) ++e;
+    if (e - i >= 2) {
+      const int x = edges[i].second, y = edges[i + 1].second;
+      adj[std::size_t(x)] = y / 3;
+      adj[std::size_t(y)] = x / 3;
+    }
+    i = e;
+  }
+  return adj;
+}
+
+// `iterations` rounds of area-weighted averaging of the rows of X over each face and its
+// neighbours (a diffusion reaching about sqrt(iterations) faces).
+inline void diffuse(Eigen::MatrixXd& X, const std::vector<int>& adj, const std::vector<double>& area, int iterations) {
+  Eigen::MatrixXd Y(X.rows(), X.cols());
+  for (int it = 0; it < iterations; ++it) {
+    parallel_for(0, std::size_t(X.rows()), [&](std::size_t f) {
+      const auto r = Eigen::Index(f);
+      Eigen::RowVectorXd s = area[f] * X.row(r);
+      double w = area[f];
+      for (int k = 0; k < 3; ++k) {
+        const int g = adj[3 * f + std::size_t(k)];
+        if (g < 0) continue;
+        s += area[std::size_t(g)] * X.row(g);
+        w += area[std::size_t(g)];
+      }
+      Y.row(r) = w > 0 ? Eigen::RowVectorXd(s / w) : Eigen::RowVectorXd(X.row(r));
+    }, 4096);
+    X.swap(Y);
+  }
+}
+
+// Otsu's threshold of the area-weighted values (256 bins between their 1st and 99th percentile).
+inline double otsu(const std::vector<double>& x, const std::vector<double>& w) {
+  std::vector<std::size_t> order(x.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  const double lo = x[order[order.size() / 100]], hi = x[order[order.size() - 1 - order.size() / 100]];
+  if (!(hi > lo)) return lo;
+  constexpr int bins = 256;
+  std::vector<double> hist(bins, 0.0);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const int b = std::clamp(int((x[i] - lo) / (hi - lo) * bins), 0, bins - 1);
+    hist[std::size_t(b)] += w[i];
+  }
+  double total = 0, sum = 0;
+  for (int b = 0; b < bins; ++b) total += hist[std::size_t(b)], sum += b * hist[std::size_t(b)];
+  double w0 = 0, s0 = 0, best = -1;
+  int cut = bins / 2;
+  for (int b = 0; b < bins - 1; ++b) {
+    w0 += hist[std::size_t(b)];
+    s0 += b * hist[std::size_t(b)];
+    const double w1 = total - w0;
+    if (w0 <= 0 || w1 <= 0) continue;
+    const double m0 = s0 / w0, m1 = (sum - s0) / w1;
+    const double between = w0 * w1 * (m0 - m1) * (m0 - m1);
+    if (between > best) best = between, cut = b;
+  }
+  return lo + (hi - lo) * (cut + 1) / bins;
+}
+
+}  // namespace detail
+
+/// Per-face roughness of the normals (see the file comment): 1 - n·n_fine averaged over the
+/// coarse radius, as its logarithm.
+inline std::vector<double> face_log_roughness(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const hair_mask_params& p,
+                                              std::vector<double>* areas = nullptr, std::vector<int>* adjacency = nullptr) {
+  using namespace detail;
+  const Eigen::Index nf = F.rows();
+  Eigen::MatrixXd N(nf, 3);
+  std::vector<double> area(static_cast<std::size_t>(nf));
+  double edge_sum = 0;
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    area[std::size_t(f)] = 0.5 * n.norm();
+    N.row(f) = n.norm() > 0 ? Eigen::RowVector3d(n.normalized().transpose()) : Eigen::RowVector3d::Zero();
+    edge_sum += (b - a).norm() + (c - b).norm() + (a - c).norm();
+  }
+  const double edge = nf > 0 ? edge_sum / (3.0 * double(nf)) : 0;
+  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  // A diffusion of k rounds spreads over about sqrt(k) faces of about `edge` / 1.5 across.
+  auto rounds = [&](double radius) {
+    const double faces = radius * diagonal / std::max(edge / 1.5, 1e-300);
+    return std::clamp(int(std::lround(faces * faces)), 1, 4000);
+  };
+  const std::vector<int> adj = face_adjacency(F);
+  Eigen::MatrixXd S = N;
+  diffuse(S, adj, area, rounds(p.fine_radius));
+  Eigen::MatrixXd R(nf, 1);
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const double len = S.row(f).norm();
+    R(f, 0) = len > 0 ? std::max(0.0, 1 - N.row(f).dot(S.row(f)) / len) : 0;
+    if (p.flat_level > 0) R(f, 0) = R(f, 0) > p.flat_level ? 1.0 : 0.0;
+  }
+  diffuse(R, adj, area, rounds(p.coarse_radius));
+  std::vector<double> out(static_cast<std::size_t>(nf));
+  for (Eigen::Index f = 0; f < nf; ++f) out[std::size_t(f)] = std::log(R(f, 0) + 1e-6);
+  if (areas) *areas = std::move(area);
+  if (adjacency) *adjacency = adj;
+  return out;
+}
+
+/// Labels the faces of (V, F) hair (1) or not (0) from their geometry (see the file comment).
+inline std::vector<std::uint8_t> segment_hair_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const hair_mask_params& p = {},
+                                                    hair_mask_report* report = nullptr) {
+  using namespace detail;
+  if (!(p.fine_radius > 0) || !(p.coarse_radius > 0) || p.majority_rounds < 0 || !(p.min_island >= 0))
+    throw error("invalid hair mask settings", "segment_hair_faces");
+  const std::size_t nf = std::size_t(F.rows());
+  hair_mask_report rep;
+  rep.faces = nf;
+  std::vector<std::uint8_t> hair(nf, 1);
+  if (nf == 0) {
+    if (report) *report = rep;
+    return hair;
+  }
+  std::vector<double> area;
+  std::vector<int> adj;
+  const std::vector<double> x = face_log_roughness(V, F, p, &area, &adj);
+  const double level = p.threshold != 0 ? p.threshold : otsu(x, area);
+  rep.threshold = level;
+  for (std::size_t f = 0; f < nf; ++f) hair[f] = x[f] > level ? 1 : 0;
+  // Majority over each face and its neighbours (area-weighted; ties keep the label).
+  for (int it = 0; it < p.majority_rounds; ++it) {
+    std::vector<std::uint8_t> next(hair);
+    for (std::size_t f = 0; f < nf; ++f) {
+      double yes = hair[f] ? area[f] : 0, no = hair[f] ? 0 : area[f];
+      for (int k = 0; k < 3; ++k) {
+        const int g = adj[3 * f + std::size_t(k)];
+        if (g < 0) continue;
+        (hair[std::size_t(g)] ? yes : no) += area[std::size_t(g)];
+      }
+      if (yes != no) next[f] = yes > no ? 1 : 0;
+    }
+    hair.swap(next);
+  }
+  // Islands: connected runs of one label smaller than min_island of the area flip, smallest
+  // first, until none is left (flipping merges an island into its surroundings).
+  const double total = std::accumulate(area.begin(), area.end(), 0.0);
+  for (int pass = 0; pass < 4; ++pass) {
+    std::vector<int> comp(nf, -1);
+    std::vector<double> comp_area;
+    std::vector<std::size_t> stack;
+    for (std::size_t s = 0; s < nf; ++s) {
+      if (comp[s] >= 0) continue;
+      const int c = int(comp_area.size());
+      comp_area.push_back(0);
+      comp[s] = c;
+      stack.push_back(s);
+      while (!stack.empty()) {
+        const std::size_t f = stack.back();
+        stack.pop_back();
+        comp_area.back() += area[f];
+        for (int k = 0; k < 3; ++k) {
+          const int g = adj[3 * f + std::size_t(k)];
+          if (g < 0 || comp[std::size_t(g)] >= 0 || hair[std::size_t(g)] != hair[f]) continue;
+          comp[std::size_t(g)] = c;
+          stack.push_back(std::size_t(g));
+        }
+      }
+    }
+    // Flip the small islands of one label per pass (hair first, then skin), so that two
+    // touching small islands do not swap.
+    const std::uint8_t label = pass % 2 == 0 ? 1 : 0;
+    std::size_t flipped = 0;
+    std::vector<char> counted(comp_area.size(), 0);
+    for (std::size_t f = 0; f < nf; ++f)
+      if (hair[f] == label && comp_area[std::size_t(comp[f])] < p.min_island * total) {
+        hair[f] = label ? 0 : 1;
+        if (!counted[std::size_t(comp[f])]) counted[std::size_t(comp[f])] = 1, ++flipped;
+      }
+    rep.islands_flipped += flipped;
+  }
+  // Skin is one large piece (face, neck, shoulders): skin components under min_skin_component
+  // of the area are smooth hair; then hair components much smaller than the largest are skin.
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::uint8_t label = pass == 0 ? 0 : 1;
+    const double limit = pass == 0 ? p.min_skin_component * total : -1;
+    if (pass == 1 && !(p.min_hair_component > 0)) break;
+    if (pass == 0 && !(p.min_skin_component > 0)) continue;
+    std::vector<int> comp(nf, -1);
+    std::vector<double> comp_area;
+    std::vector<std::size_t> stack;
+    for (std::size_t s0 = 0; s0 < nf; ++s0) {
+      if (comp[s0] >= 0 || hair[s0] != label) continue;
+      const int c = int(comp_area.size());
+      comp_area.push_back(0);
+      comp[s0] = c;
+      stack.push_back(s0);
+      while (!stack.empty()) {
+        const std::size_t f = stack.back();
+        stack.pop_back();
+        comp_area.back() += area[f];
+        for (int k = 0; k < 3; ++k) {
+          const int g = adj[3 * f + std::size_t(k)];
+          if (g < 0 || comp[std::size_t(g)] >= 0 || hair[std::size_t(g)] != label) continue;
+          comp[std::size_t(g)] = c;
+          stack.push_back(std::size_t(g));
+        }
+      }
+    }
+    const double largest = comp_area.empty() ? 0 : *std::max_element(comp_area.begin(), comp_area.end());
+    const double cut = pass == 0 ? limit : p.min_hair_component * largest;
+    for (std::size_t c = 0; c < comp_area.size(); ++c)
+      (pass == 0 ? rep.small_skin_components : rep.small_hair_components) += comp_area[c] < cut;
+    for (std::size_t f = 0; f < nf; ++f)
+      if (hair[f] == label && comp_area[std::size_t(comp[f])] < cut) hair[f] = label ? 0 : 1;
+  }
+  double hair_area = 0;
+  for (std::size_t f = 0; f < nf; ++f) {
+    rep.hair_faces += hair[f];
+    hair_area += hair[f] ? area[f] : 0;
+  }
+  rep.hair_area_share = total > 0 ? hair_area / total : 0;
+  // Too little skin (hair alone), or too little hair (a smooth mesh with no grooved hair at
+  // all: nothing to tell hair from): every face is hair.
+  rep.no_hair = rep.hair_area_share < p.min_hair_share;
+  if (1 - rep.hair_area_share < p.min_skin_share || rep.no_hair) {
+    std::fill(hair.begin(), hair.end(), std::uint8_t(1));
+    rep.hair_faces = nf;
+    rep.hair_area_share = 1;
+    rep.no_skin = !rep.no_hair;
+  }
+  if (report) *report = rep;
+  return hair;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/hair_mask.hpp
 // ---- begin geomhair/recon/hair_region.hpp
 /// \file hair_region.hpp
 /// Roots only where hair grows: a refinement of the hair region (scalp_map.hpp) for heads that
@@ -29955,6 +30322,7 @@ struct reconstruct_params {
   double min_guide_coverage = 0.2;
   double guide_coverage_radius = 0.02;
   double head_distance = 0.002;            ///< × diagonal: scan faces this close to the scalp mesh are head
+  hair_mask_params hair_mask;              ///< hair against skin on scans (hair_mask.hpp; with a scalp: with_scalp)
   /// The orientation extractors see the hair decimated to about this many faces when it has
   /// more (vertex clustering); the distance field always uses every face.
   std::size_t max_guide_faces = 400000;
@@ -29987,6 +30355,9 @@ struct stage_time {
 struct reconstruction_session {
   reconstruct_params params;
   // The scan and the hair the losses see.
+  Eigen::MatrixXd scan_V;              ///< the repaired scan
+  Eigen::MatrixXi scan_F;
+  std::vector<std::uint8_t> hair_mask; ///< #scan_F: 1 hair (kept), 0 head or skin (dropped)
   Eigen::MatrixXd hair_V;
   Eigen::MatrixXi hair_F;
   double diagonal = 0;
@@ -30096,25 +30467,51 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   stage("mesh");
 
   // 2. segment
+  std::vector<char> keep(std::size_t(F.rows()), 1);
   if (scalp) {
     if (!scalp->has_uv()) throw error("the scalp mesh has no per-vertex texture coordinates", "reconstruct --scalp");
     const double d0 = bounding_box(V).diagonal();
     const aabb_tree head(scalp->V, scalp->F);
     const double tol2 = std::pow(params.head_distance * d0, 2);
-    std::vector<char> keep(std::size_t(F.rows()), 1);
     parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
       bool on_head = true;
       for (int k = 0; k < 3 && on_head; ++k)
         on_head = head.closest_point(V.row(F(Eigen::Index(f), k)).transpose(), tol2).face >= 0;
       keep[f] = !on_head;
     }, 1024);
+    s.counts["head_faces_removed"] = std::size_t(std::count(keep.begin(), keep.end(), char(0)));
+  }
+  if (params.hair_mask.enabled && params.mode == hair_mesh_mode::scan && (!scalp || params.hair_mask.with_scalp)) {
+    report_progress(progress, "hair mask", 0, 1);
+    hair_mask_report mr;
+    const std::vector<std::uint8_t> m = segment_hair_faces(V, F, params.hair_mask, &mr);
+    std::size_t skin = 0;
+    for (std::size_t f = 0; f < m.size(); ++f) {
+      skin += keep[f] && !m[f] ? 1 : 0;
+      keep[f] = char(keep[f] && m[f]);
+    }
+    s.counts["skin_faces_removed"] = skin;
+    s.counts["hair_mask"] = mr.to_json();
+    if (mr.no_hair)
+      s.warnings.push_back("the hair mask found almost no grooved, hair-like surface on the scan: every face is taken for hair");
+    report_progress(progress, "hair mask", 1, 1);
+  }
+  s.hair_mask.assign(keep.begin(), keep.end());
+  if (std::find(keep.begin(), keep.end(), 0) != keep.end()) {
     Eigen::MatrixXd hv;
     Eigen::MatrixXi hf;
     detail::keep_faces(V, F, keep, hv, hf);
-    s.counts["head_faces_removed"] = std::size_t(F.rows() - hf.rows());
-    if (hf.rows() == 0) throw error("every face of the scan lies on the scalp mesh: there is no hair to reconstruct", "reconstruct");
+    if (hf.rows() == 0)
+      throw error(scalp ? "every face of the scan lies on the scalp mesh: there is no hair to reconstruct"
+                        : "the hair mask found no hair on the scan (--no-hair-mask keeps every face)",
+                  "reconstruct");
+    s.scan_V = std::move(V);
+    s.scan_F = std::move(F);
     V = std::move(hv);
     F = std::move(hf);
+  } else {
+    s.scan_V = V;
+    s.scan_F = F;
   }
   s.hair_V = std::move(V);
   s.hair_F = std::move(F);
@@ -31071,6 +31468,100 @@ inline hair_prompt_result parse_hair_prompt(const std::string& text) {
 
 }  // namespace geomhair
 // ---- end geomhair/recon/hair_prompt.hpp
+// ---- begin geomhair/recon/hair_mask_io.hpp
+/// \file hair_mask_io.hpp
+/// Per-face hair labels of a mesh, as a PLY file: the mesh (vertex x y z, face
+/// vertex_indices) with a face property `hair` (uchar, 1 = hair, 0 = not hair: face, ears,
+/// neck, shoulders). `scan-mesh --hair-faces` writes the truth of a scan this way, and
+/// `reconstruct` the segmentation it used (`hair_mask.ply`, hair_mask.hpp). `hair_mask_iou`
+/// compares two labellings of the same mesh.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+/// A mesh with one label per face.
+struct labelled_mesh {
+  mesh_arrays mesh;
+  std::vector<std::uint8_t> hair;  ///< #F: 1 hair, 0 not hair
+};
+
+/// Writes V, F and the per-face labels (atomically, binary PLY).
+inline void write_hair_mask_ply(const std::string& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                const std::vector<std::uint8_t>& hair) {
+  if (hair.size() != std::size_t(F.rows()))
+    throw error(std::to_string(hair.size()) + " labels for " + std::to_string(F.rows()) + " faces", path);
+  mesh_arrays m;
+  m.V = V;
+  m.F = F;
+  ply_data ply = mesh_to_ply(m);
+  ply.comments.push_back("face property hair: 1 hair, 0 not hair (geomhair)");
+  ply_element* face = ply.find("face");
+  face->add_scalar("hair", ply_type::uint8, hair);
+  write_ply(path, ply);
+}
+
+/// Reads a mesh with a per-face `hair` property (any scalar type; non-zero is hair).
+/// \throw error naming the file when it has no triangles or no such property
+inline labelled_mesh read_hair_mask_ply(const std::string& path) {
+  const ply_data ply = read_ply(path, ply_mesh_read_options());
+  labelled_mesh out;
+  out.mesh = mesh_from_ply(ply, path);
+  const ply_element* face = ply.find("face");
+  const ply_property* p = face ? face->find("hair") : nullptr;
+  if (!p || p->is_list) throw error("the face element has no scalar property 'hair' (a per-face hair label)", path);
+  if (!out.mesh.polygons.empty() || std::size_t(out.mesh.F.rows()) != face->count)
+    throw error("the hair labels need a triangle mesh", path);
+  const std::vector<double> v = p->values<double>();
+  out.hair.resize(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out.hair[i] = v[i] != 0 ? 1 : 0;
+  return out;
+}
+
+/// Agreement of two labellings of the same faces.
+struct hair_mask_agreement {
+  double iou = 0;        ///< |truth ∩ mask| / |truth ∪ mask| (of the hair labels; area-weighted)
+  double precision = 0;  ///< |truth ∩ mask| / |mask|
+  double recall = 0;     ///< |truth ∩ mask| / |truth|
+  double accuracy = 0;   ///< share of the area labelled the same
+};
+
+/// Area-weighted agreement of `mask` with `truth` over the faces of (V, F).
+inline hair_mask_agreement hair_mask_iou(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<std::uint8_t>& truth,
+                                         const std::vector<std::uint8_t>& mask) {
+  if (truth.size() != std::size_t(F.rows()) || mask.size() != std::size_t(F.rows()))
+    throw error("the labellings do not have one label per face (" + std::to_string(truth.size()) + " and " +
+                    std::to_string(mask.size()) + " for " + std::to_string(F.rows()) + " faces)",
+                "hair_mask_iou");
+  double both = 0, t = 0, m = 0, same = 0, total = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const bool x = truth[std::size_t(f)] != 0, y = mask[std::size_t(f)] != 0;
+    both += x && y ? area : 0;
+    t += x ? area : 0;
+    m += y ? area : 0;
+    same += x == y ? area : 0;
+    total += area;
+  }
+  hair_mask_agreement r;
+  const double uni = t + m - both;
+  r.iou = uni > 0 ? both / uni : 1;
+  r.precision = m > 0 ? both / m : 1;
+  r.recall = t > 0 ? both / t : 1;
+  r.accuracy = total > 0 ? same / total : 1;
+  return r;
+}
+
+}  // namespace geomhair
+// ---- end geomhair/recon/hair_mask_io.hpp
 // ---- begin geomhair/recon/prior_train.hpp
 /// \file prior_train.hpp
 /// Training the hair prior (hair_prior.hpp) on streamed latent hair maps (prior_data.hpp).
@@ -31313,6 +31804,8 @@ inline std::vector<double> prior_validation(const hair_prior& prior, const stran
 /// to the report's "stray_pruning"), and write, each file atomically:
 ///   strands.hair, strands.usda, strands.ply      the strands (scan units and axes)
 ///   orientations_3d.ply, orientations_2d.ply     the guides (positions, directions in nx ny nz)
+///   hair_mask.ply                                the repaired scan, per-face 'hair' label (1 hair,
+///                                                0 head or skin the losses do not see; hair_mask.hpp)
 ///   previews/{front,side,back}.png               pictures of the strands on the scalp
 ///   previews/hair_region.png                     the scalp map with the hair region (hair_region.hpp)
 ///   checkpoint.safetensors                       the optimiser's state
@@ -31595,6 +32088,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   write_strands(dir + "strands.hair", result.strands);
   write_strands(dir + "strands.usda", result.strands);
   write_strands(dir + "strands.ply", result.strands);
+  // The hair mask: the repaired scan with a per-face label (1 hair, 0 head or skin dropped).
+  if (s.scan_F.rows() > 0) write_hair_mask_ply(dir + "hair_mask.ply", s.scan_V, s.scan_F, s.hair_mask);
   s.stages.push_back(stage_time{"write", clock.lap()});
   std::vector<std::string> previews;
   if (o.previews) {
