@@ -49,6 +49,7 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.value_option("--volume-grid", "STEP", "volume loss distances from a lazily filled grid of this spacing x diagonal "
                     "(default 1/300 = 0.00333; error at most 1.73 x spacing); 0: exact distances every time");
   args.flag_option("--exact-volume", "exact distances for the volume loss (the same as --volume-grid 0)");
+  args.flag_option("--exact-orientation", "nearest guides from the k-d tree every time instead of its cached grid (same answers, slower)");
   args.flag_option("--no-init", "start from the mean strand instead of strands traced along the guides");
   args.value_option("--codec", "FILE|pca-v0|learned|default", "strand codec: a codec file (PCA or learned), pca-v0, learned (built in) or default");
   args.value_option("--prior", "FILE|builtin|none", "hair prior over latent maps (prior-train; needs its codec, e.g. --codec learned): "
@@ -150,6 +151,7 @@ inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli
   p.sample_pool = std::size_t(args.integer("--sample-pool", (long long)p.sample_pool, 1, 100000000));
   p.volume_grid_step = args.number("--volume-grid", p.volume_grid_step, 0.0, 0.1);
   if (args.has("--exact-volume")) p.volume_grid_step = 0;
+  p.exact_orientation = args.has("--exact-orientation");
   g.axes = p.axes;
   if (p.use_2d) o.guides_2d = geomhair::multiview_guides(g);
   o.resume = args.has("--resume");

@@ -25,6 +25,7 @@
 #include "../core/progress.hpp"
 #include "../core/stopwatch.hpp"
 #include "distance_field.hpp"
+#include "mesh_distance_field.hpp"
 #include "orientation_loss.hpp"
 #include "strand_codec.hpp"
 #include "strand_optimizer.hpp"
@@ -83,6 +84,22 @@ inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d
   return found;
 }
 
+// The distance to the scan at q and its gradient. On the exact mesh field the tree search is
+// bounded by the distance to the walk's previous closest point `near` (a point of the surface:
+// the bound is safe and the answer the same, as in mesh_distance_field's batches).
+inline double walk_distance(const distance_field& field, const mesh_distance_field* mesh, const Eigen::Vector3d& q,
+                            Eigen::Vector3d& gradient, Eigen::Vector3d& near, bool& have_near) {
+  if (!mesh) return field.distance(q, &gradient);
+  closest_point_result hit;
+  if (have_near) hit = mesh->tree().closest_point(q, (q - near).squaredNorm() * (1 + 1e-9) + 1e-300);
+  if (hit.face < 0) hit = mesh->tree().closest_point(q);
+  const double d = hit.distance();
+  gradient = d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero();
+  near = hit.point;
+  have_near = hit.face >= 0;
+  return d;
+}
+
 inline std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& line, int L) {
   std::vector<double> arc(line.size(), 0.0);
   for (std::size_t i = 1; i < line.size(); ++i) arc[i] = arc[i - 1] + (line[i] - line[i - 1]).norm();
@@ -118,6 +135,9 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
   double length = hit.t;
   bool went_down = false;
   const Eigen::Vector3d up = c.up.normalized();
+  const auto* mesh = dynamic_cast<const mesh_distance_field*>(c.distance);
+  Eigen::Vector3d near = Eigen::Vector3d::Zero();
+  bool have_near = false;
   while (length < p.max_length * D) {
     Eigen::Vector3d beta = Eigen::Vector3d::Zero();
     double dist = 0;
@@ -137,7 +157,7 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
     Eigen::Vector3d next = x + sign * step * beta;
     // Back onto the surface: one step along the distance gradient.
     Eigen::Vector3d g;
-    const double d = c.distance->distance(next, &g);
+    const double d = initial_detail::walk_distance(*c.distance, mesh, next, g, near, have_near);
     next -= d * g;
     const Eigen::Vector3d moved = next - x;
     const double m = moved.norm();

@@ -22,49 +22,63 @@
 #include "../core/error.hpp"
 #include "../core/oriented_points.hpp"
 #include "../core/parallel.hpp"
+#include "nearest_point_grid.hpp"
 #include "point_index.hpp"
 #include "volume_loss.hpp"
 
 namespace geomhair {
 
-/// Nearest-guide directions: oriented points in a k-d tree.
+/// Nearest-guide directions: oriented points in a k-d tree, queried through a grid of candidate
+/// lists (nearest_point_grid.hpp: the same exact answers, faster); `exact_tree` asks the tree
+/// every time.
 class orientation_field {
  public:
   orientation_field() = default;
-  explicit orientation_field(const oriented_points& guides) { assign(guides); }
+  explicit orientation_field(const oriented_points& guides, bool exact_tree = false) { assign(guides, exact_tree); }
   orientation_field(const orientation_field&) = delete;
   orientation_field& operator=(const orientation_field&) = delete;
 
-  void assign(const oriented_points& guides) {
+  void assign(const oriented_points& guides, bool exact_tree = false, const nearest_point_grid_params& grid = {}) {
     guides.validate("orientation_field");
     positions_ = guides.positions;
     directions_ = guides.directions;
     index_.build(positions_);
+    use_grid_ = !exact_tree;
+    if (use_grid_) grid_.build(positions_, index_, grid);
   }
   bool empty() const { return index_.empty(); }
   std::size_t size() const { return std::size_t(positions_.rows()); }
+  const nearest_point_grid* grid() const { return use_grid_ && !empty() ? &grid_ : nullptr; }
+  /// The index of the guide point nearest p (requires !empty()).
+  std::size_t nearest_index(const Eigen::Vector3d& p) const { return use_grid_ ? grid_.nearest(p) : index_.nearest(p); }
   /// The unit direction of the guide point nearest p (requires !empty()).
   Eigen::Vector3d direction_at(const Eigen::Vector3d& p) const {
-    return directions_.row(Eigen::Index(index_.nearest(p))).transpose();
+    return directions_.row(Eigen::Index(nearest_index(p))).transpose();
   }
   /// Like direction_at, with a hint: `hint` is the position of a guide point near p (or NaN for
-  /// none) and is updated to the position of the one found.
+  /// none) and is updated to the position of the one found (the tree's search starts from it;
+  /// the grid needs none).
   Eigen::Vector3d direction_near(const Eigen::Vector3d& p, Eigen::Vector3d& hint) const {
     std::size_t i = 0;
     double d2 = 0;
-    if (!(hint.allFinite() && index_.nearest_within(p, (p - hint).squaredNorm() * (1 + 1e-9) + 1e-300, i, d2)))
+    if (use_grid_) i = grid_.nearest(p);
+    else if (!(hint.allFinite() && index_.nearest_within(p, (p - hint).squaredNorm() * (1 + 1e-9) + 1e-300, i, d2)))
       i = index_.nearest(p);
     hint = positions_.row(Eigen::Index(i)).transpose();
     return directions_.row(Eigen::Index(i)).transpose();
   }
   /// The direction of the guide point nearest p and its squared distance (requires !empty()).
   Eigen::Vector3d nearest(const Eigen::Vector3d& p, double* squared_distance) const {
-    return directions_.row(Eigen::Index(index_.nearest(p, squared_distance))).transpose();
+    const std::size_t i = nearest_index(p);
+    if (squared_distance) *squared_distance = (positions_.row(Eigen::Index(i)).transpose() - p).squaredNorm();
+    return directions_.row(Eigen::Index(i)).transpose();
   }
 
  private:
   point_rows positions_, directions_;
   point_index index_;
+  nearest_point_grid grid_;
+  bool use_grid_ = false;
 };
 
 /// Settings of the orientation loss.

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 #include <nanoflann.hpp>
@@ -44,6 +46,14 @@ class point_index {
     index = result.index;
     squared_distance = result.best;
     return true;
+  }
+
+  /// Every point closer than sqrt(radius2) to q as (index, squared distance), in no order.
+  void within(const Eigen::Vector3d& q, double radius2, std::vector<std::pair<std::size_t, double>>& out) const {
+    if (!tree_) throw error("points near a query in an empty set", "point_index");
+    nanoflann::RadiusResultSet<double, std::size_t> result(radius2, out);
+    const double query[3] = {q.x(), q.y(), q.z()};
+    tree_->findNeighbors(result, query, nanoflann::SearchParams());
   }
 
   /// The index of the point nearest q and its squared distance (requires !empty()).

@@ -121,6 +121,9 @@ struct reconstruct_params {
   /// The volume loss reads the scan's distance from a lazily filled grid of exact distances
   /// (grid_distance_field.hpp) with this spacing × diagonal; 0 asks the exact field every time.
   double volume_grid_step = 1.0 / 300.0;
+  /// Nearest-guide lookups through the k-d tree every time instead of the grid of candidate
+  /// lists (nearest_point_grid.hpp; the same answers, slower): for comparisons.
+  bool exact_orientation = false;
   crest_params crest;
   initial_strand_params initial;
   /// "pyramid" (free latents, the default) or "unet" (the research code's U-Net over a
@@ -404,8 +407,8 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     if (g->empty()) g->positions.resize(0, 3), g->directions.resize(0, 3), g->weights.resize(0), g->line_ids.clear();
   s.field_3d = std::make_unique<orientation_field>();
   s.field_2d = std::make_unique<orientation_field>();
-  if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d);
-  if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d);
+  if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d, params.exact_orientation);
+  if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d, params.exact_orientation);
   if (params.mode == hair_mesh_mode::sculpt && !s.field_3d->empty()) {
     // A sculpt's surface lies all round the proxy, the face and neck too: roots grow only under
     // carved locks, where a crest line passes near the surface point above the texel.

@@ -104,6 +104,7 @@ inline json params_json(const reconstruct_params& p) {
   j["initialize_from_guides"] = p.initialize_from_guides;
   j["sample_pool"] = p.sample_pool;
   j["volume_grid_step"] = p.volume_grid_step;
+  j["exact_orientation"] = p.exact_orientation;
   j["region_refinement"] = p.region_refinement.enabled;
   json up = json::array(), front = json::array();
   for (int k = 0; k < 3; ++k) up.push_back(p.axes.up[k]), front.push_back(p.axes.front[k]);
@@ -375,6 +376,15 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     counts["volume_grid_step"] = s.volume_distance->step();
     counts["volume_grid_corners_computed"] = s.volume_distance->corners_computed();
   }
+  for (const auto& [name, field] : {std::pair{"orientation_grid_3d", s.field_3d.get()}, std::pair{"orientation_grid_2d", s.field_2d.get()}})
+    if (const nearest_point_grid* g = field ? field->grid() : nullptr) {
+      json gj = json::object();
+      gj["cell"] = g->cell_size();
+      gj["cells"] = g->cells();
+      gj["lists_made"] = g->lists_made();
+      gj["mean_candidates"] = g->lists_made() ? double(g->candidates_kept()) / double(g->lists_made()) : 0.0;
+      counts[name] = gj;
+    }
   report["counts"] = counts;
   json scalp_j = json::object();
   scalp_j["source"] = s.scalp_from_mesh ? "scalp mesh" : "head proxy";
