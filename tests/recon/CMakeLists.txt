@@ -14,3 +14,9 @@ if(TARGET bench_real)
   add_dependencies(bench_real geomhair_cli)
   target_compile_definitions(bench_real PRIVATE GEOMHAIR_CLI="$<TARGET_FILE:geomhair_cli>")
 endif()
+# The scaling benchmark (time and peak memory against scan faces and output strands; the full
+# sizes are a manual command, see the README): its quick mode, one tiny run.
+if(GEOMHAIR_BUILD_BENCHMARKS AND NOT GEOMHAIR_SANITIZE AND TARGET geomhair_cli)
+  add_test(NAME bench/bench_scaling COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bench_scaling.sh --quick --cli $<TARGET_FILE:geomhair_cli>)
+  set_tests_properties(bench/bench_scaling PROPERTIES LABELS bench TIMEOUT 300)
+endif()

@@ -57,12 +57,12 @@ class orientation_field {
   }
   /// Like direction_at, with a hint: `hint` is the position of a guide point near p (or NaN for
   /// none) and is updated to the position of the one found (the tree's search starts from it;
-  /// the grid needs none).
+  /// the grid needs none and leaves it).
   Eigen::Vector3d direction_near(const Eigen::Vector3d& p, Eigen::Vector3d& hint) const {
     std::size_t i = 0;
     double d2 = 0;
-    if (use_grid_) i = grid_.nearest(p);
-    else if (!(hint.allFinite() && index_.nearest_within(p, (p - hint).squaredNorm() * (1 + 1e-9) + 1e-300, i, d2)))
+    if (use_grid_) return directions_.row(Eigen::Index(grid_.nearest(p))).transpose();  // no hint needed (nor updated)
+    if (!(hint.allFinite() && index_.nearest_within(p, (p - hint).squaredNorm() * (1 + 1e-9) + 1e-300, i, d2)))
       i = index_.nearest(p);
     hint = positions_.row(Eigen::Index(i)).transpose();
     return directions_.row(Eigen::Index(i)).transpose();

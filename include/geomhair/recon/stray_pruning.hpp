@@ -70,8 +70,12 @@ struct hair_volume {
   /// an inside test; reconstruct judges roots on a user's head mesh only, where skin in the open
   /// grows roots, and not on the fitted proxy, whose roots lie under the hair by construction).
   bool judge_roots = true;
-  bool inside(const Eigen::Vector3d& p) const {
-    const closest_point_result c = tree->closest_point(p);
+  /// \param distance  p's distance to the scan when known: the search is bounded by it (the same
+  ///                  closest face, ties go by face index; a bound too small falls back)
+  bool inside(const Eigen::Vector3d& p, double distance = std::numeric_limits<double>::infinity()) const {
+    closest_point_result c;
+    if (std::isfinite(distance)) c = tree->closest_point(p, distance * distance * (1 + 1e-9) + 1e-300);
+    if (c.face < 0) c = tree->closest_point(p);
     if (c.face < 0) return false;
     const Eigen::Vector3d a = V->row((*F)(c.face, 0)).transpose(), b = V->row((*F)(c.face, 1)).transpose(),
                           d = V->row((*F)(c.face, 2)).transpose();
@@ -157,7 +161,7 @@ inline strand_set prune_stray_strands(const strand_set& in, const distance_field
         D[e] = std::numeric_limits<double>::infinity();
         return;
       }
-      if (volume->tree && D[e] > r.tolerance && volume->inside(p)) D[e] = 0;
+      if (volume->tree && D[e] > r.tolerance && volume->inside(p, D[e])) D[e] = 0;
     }, 1024);
   }
   const auto offsets = in.offsets();
