@@ -70,7 +70,7 @@ TEST_CASE("nearest point grid: the same point as the k-d tree, near and far, on 
   }
 }
 
-TEST_CASE("nearest point grid: ties go to the lowest index; bad settings throw") {
+TEST_CASE("nearest point grid: ties go to the lowest index, bad settings throw") {
   point_rows P(4, 3);
   P << 0, 0, 0, 1, 0, 0, 1, 0, 0, 0, 1, 0;  // points 1 and 2 coincide
   const geomhair::point_index tree(P);
