@@ -9,14 +9,15 @@
 #   tests/recon/bench_scaling.sh [--quick] [--cli PATH] [--threads T] [--iterations N]
 #                                [--voxels "V1 V2 .."] [--strands "S1 S2 .."] [--keep DIR]
 #
-# Defaults: voxels 0.0035 0.0011 0.0005 (about 100k, 1M, 5M faces), strands 20000 60000 200000
-# (the first voxel with each strand count, then each voxel at 60000), reconstruct's 1500
-# iterations. --quick: one tiny run (ctest: the script works and prints its table).
+# Defaults: voxels 0.0035 0.0016 0.0007 (about 0.1M, 1M, 5M faces), strands 20000 60000 200000
+# (the first voxel with each strand count, then each voxel at 60000; below 50k strands the hair
+# map is made smaller than the default 256², which gives ~57k), reconstruct's 1500 iterations.
+# --quick: one tiny run (ctest: the script works and prints its table).
 set -eu
 cli=""
 threads=1
 iterations=""
-voxels="0.0035 0.0011 0.0005"
+voxels="0.0035 0.0016 0.0007"
 strands="20000 60000 200000"
 quick=0
 keep=""
@@ -49,7 +50,7 @@ else
   for v in $voxels; do [ "$v" = "$first" ] || runs="$runs $v:60000"; done
 fi
 
-printf '| scan faces | output strands | seconds | CPU s | initialise | optimise | decode+prune+write | peak MB |\n|---|---|---|---|---|---|---|---|\n'
+printf '| scan faces | strands decoded → kept | seconds | CPU s | initialise | optimise | decode+prune+write | peak MB |\n|---|---|---|---|---|---|---|---|\n'
 for r in $runs; do
   v=${r%%:*}
   s=${r##*:}
@@ -58,6 +59,8 @@ for r in $runs; do
     opts="--quick --hair-strands 2000 --iterations 20 --milestones 10 --min-strands $s"
   else
     opts="--reconstruct-defaults --hair-strands 20000 --voxel $v --min-strands $s"
+    # The default 256² hair map gives ~57k strands; fewer need a smaller map (decode only adds).
+    [ "$s" -ge 50000 ] || opts="$opts --resolution $(python3 -c "print(round(256 * ($s / 57000) ** 0.5))")"
     [ -z "$iterations" ] || opts="$opts --iterations $iterations --milestones $((iterations * 6 / 10)),$((iterations * 8 / 10))"
   fi
   OMP_WAIT_POLICY=PASSIVE /usr/bin/time -f '%e %U %S %M' -o "$work/time.txt" \
@@ -69,8 +72,9 @@ r = json.load(open(sys.argv[1]))
 wall, user, sys_, rss = open(sys.argv[2]).read().split()[-4:]
 st, c = r["stages"], r["counts"]
 post = sum(st.get(k, 0) for k in ("decode", "prune", "write"))
-print("| %d | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f |" % (
-    c["scan_faces"], c["output_strands"], r["seconds_total"], float(user) + float(sys_),
+decoded = r.get("stray_pruning", {}).get("strands_in", c["output_strands"])
+print("| %d | %d → %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f |" % (
+    c["scan_faces"], decoded, c["output_strands"], r["seconds_total"], float(user) + float(sys_),
     st.get("initialise", 0), st.get("optimise", 0), post, int(rss) / 1024))
 EOF
 done
