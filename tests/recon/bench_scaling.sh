@@ -9,7 +9,7 @@
 #   tests/recon/bench_scaling.sh [--quick] [--cli PATH] [--threads T] [--iterations N]
 #                                [--voxels "V1 V2 .."] [--strands "S1 S2 .."] [--keep DIR]
 #
-# Defaults: voxels 0.0035 0.0016 0.0007 (about 0.1M, 1M, 5M faces), strands 20000 60000 200000
+# Defaults: voxels 0.0035 0.0016 0.0007 (0.12M, 0.76M, 9.2M faces on the straight scan), strands 20000 60000 200000
 # (the first voxel with each strand count, then each voxel at 60000; below 50k strands the hair
 # map is made smaller than the default 256², which gives ~57k), reconstruct's 1500 iterations.
 # --quick: one tiny run (ctest: the script works and prints its table).
