@@ -27,6 +27,7 @@
 #include "recon/learned_codec.hpp"
 #include "recon/latent_pyramid.hpp"
 #include "recon/mesh_distance_field.hpp"
+#include "recon/nearest_point_grid.hpp"
 #include "recon/orientation_loss.hpp"
 #include "recon/pca_codec_io.hpp"
 #include "recon/point_index.hpp"

@@ -25420,6 +25420,8 @@ inline void write_strand_preview(const std::string& path, const strand_set& stra
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 #include <nanoflann.hpp>
@@ -25541,6 +25543,14 @@ class point_index {
     index = result.index;
     squared_distance = result.best;
     return true;
+  }
+
+  /// Every point closer than sqrt(radius2) to q as (index, squared distance), in no order.
+  void within(const Eigen::Vector3d& q, double radius2, std::vector<std::pair<std::size_t, double>>& out) const {
+    if (!tree_) throw error("points near a query in an empty set", "point_index");
+    nanoflann::RadiusResultSet<double, std::size_t> result(radius2, out);
+    const double query[3] = {q.x(), q.y(), q.z()};
+    tree_->findNeighbors(result, query, nanoflann::SearchParams());
   }
 
   /// The index of the point nearest q and its squared distance (requires !empty()).
@@ -26113,34 +26123,247 @@ class pyramid_latent_map final : public latent_map_model {
 
 #include <Eigen/Core>
 
+// ---- begin geomhair/recon/nearest_point_grid.hpp
+/// \file nearest_point_grid.hpp
+/// Exact nearest-point queries on a fixed point set through a regular grid of candidate lists,
+/// for the many queries of the orientation loss (consecutive strand midpoints, 150M a run).
+///
+/// Each grid cell keeps the points that can be the nearest to some point of the cell, and a
+/// query compares only those. The list of a cell is made the first time a query needs it:
+///  1. d0 = distance from the cell's centre c to the nearest point (k-d tree); any point of the
+///     cell has its nearest within d0 + r (r = half the cell's diagonal), so every candidate lies
+///     within d0 + 2r of c (radius search);
+///  2. a candidate g is dropped when another point g' is strictly nearer than g to every point of
+///     the cell: |q−g|² − |q−g'|² is linear in q, so its minimum over the cell (a box) is exact:
+///     |g−c|² − |g'−c|² − 2·Σ_k r_k·|g_k − g'_k| > 0 (with a relative margin against rounding;
+///     the box is taken a little larger than the cell). The g' tried are the candidates kept so
+///     far, nearest to c first.
+/// So the answer is the exact nearest point (among points at the same distance the lowest index),
+/// not an approximation. Cells whose centre is farther than `band_cells` cells from every point,
+/// and queries outside the grid, ask the k-d tree (those lists would be long).
+///
+/// Lists are made by whichever thread needs them first and published with a compare-and-swap;
+/// a list is a function of its cell alone, so answers do not depend on the threads.
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
 
 namespace geomhair {
 
-/// Nearest-guide directions: oriented points in a k-d tree.
+/// Settings of a nearest_point_grid.
+struct nearest_point_grid_params {
+  /// Cell side as a multiple of cbrt(bounding-box volume / points) (the mean spacing of points
+  /// filling the box; points on a surface are closer than that).
+  double cell_factor = 0.5;
+  double band_cells = 8;              ///< cells farther than this from every point use the tree
+  std::size_t max_cells = 1u << 22;   ///< a finer grid is coarsened (8 bytes a cell)
+};
+
+/// See the file comment. The points and the tree must outlive the grid and must not change.
+class nearest_point_grid {
+ public:
+  nearest_point_grid() = default;
+  nearest_point_grid(const nearest_point_grid&) = delete;
+  nearest_point_grid& operator=(const nearest_point_grid&) = delete;
+  ~nearest_point_grid() { clear(); }
+
+  /// (Re)builds the (empty) grid over `points`, which `index` indexes.
+  void build(const point_rows& points, const point_index& index, const nearest_point_grid_params& p = {}) {
+    clear();
+    if (!(p.cell_factor > 0) || !(p.band_cells >= 0) || p.max_cells < 1) throw error("bad grid settings", "nearest_point_grid");
+    points_ = &points;
+    index_ = &index;
+    if (points.rows() == 0) return;
+    if (points.rows() > Eigen::Index(std::numeric_limits<std::uint32_t>::max() - 1))
+      throw error("too many points for the grid", "nearest_point_grid");
+    const Eigen::Vector3d lo = points.colwise().minCoeff().transpose(), hi = points.colwise().maxCoeff().transpose();
+    const Eigen::Vector3d ext = (hi - lo).cwiseMax(1e-12 * std::max(1.0, (hi - lo).maxCoeff()));
+    double h = p.cell_factor * std::cbrt(ext.prod() / double(points.rows()));
+    if (!(h > 0) || !std::isfinite(h)) h = ext.maxCoeff();
+    const double pad = p.band_cells * h;
+    for (;;) {
+      double cells = 1;
+      for (int k = 0; k < 3; ++k) cells *= std::floor((ext[k] + 2 * pad) / h) + 1;
+      if (cells <= double(p.max_cells)) break;
+      h *= 1.25;
+    }
+    h_ = h;
+    origin_ = lo - Eigen::Vector3d::Constant(p.band_cells * h);
+    for (int k = 0; k < 3; ++k) n_[k] = Eigen::Index(std::floor((ext[k] + 2 * p.band_cells * h) / h)) + 1;
+    band_ = p.band_cells * h;
+    const std::size_t total = std::size_t(n_[0] * n_[1] * n_[2]);
+    cells_.reset(new std::atomic<const double*>[total]);
+    for (std::size_t i = 0; i < total; ++i) cells_[i].store(nullptr, std::memory_order_relaxed);
+    total_ = total;
+  }
+
+  bool empty() const { return !points_ || points_->rows() == 0; }
+  double cell_size() const { return h_; }
+  std::size_t cells() const { return total_; }
+  /// Cells whose list was made so far, and their candidates (for reports and tests).
+  std::size_t lists_made() const { return made_.load(std::memory_order_relaxed); }
+  std::size_t candidates_kept() const { return kept_.load(std::memory_order_relaxed); }
+
+  /// The index of the point nearest q (requires !empty()).
+  std::size_t nearest(const Eigen::Vector3d& q) const {
+    if (empty()) throw error("nearest point of an empty set", "nearest_point_grid");
+    Eigen::Index c[3];
+    for (int k = 0; k < 3; ++k) {
+      const double x = std::floor((q[k] - origin_[k]) / h_);
+      if (!(x >= 0 && x < double(n_[k]))) return index_->nearest(q);
+      c[k] = Eigen::Index(x);
+    }
+    const std::size_t cell = std::size_t((c[2] * n_[1] + c[1]) * n_[0] + c[0]);
+    const double* list = cells_[cell].load(std::memory_order_acquire);
+    if (!list) list = make(cell, c);
+    if (list == far()) return index_->nearest(q);
+    const std::size_t count = std::size_t(list[0]);
+    const double* e = list + 1;
+    double bd = sq(q, e), best = e[3];
+    for (std::size_t j = 1; j < count; ++j) {
+      e += 4;
+      const double d = sq(q, e);
+      if (d < bd || (d == bd && e[3] < best)) bd = d, best = e[3];
+    }
+    return std::size_t(best);
+  }
+
+ private:
+  static double sq(const Eigen::Vector3d& q, const double* g) {
+    const double x = q[0] - g[0], y = q[1] - g[1], z = q[2] - g[2];
+    return x * x + y * y + z * z;
+  }
+  static const double* far() {
+    static const double marker[1] = {0};
+    return marker;
+  }
+  void clear() {
+    for (std::size_t i = 0; i < total_; ++i) {
+      const double* l = cells_[i].load(std::memory_order_relaxed);
+      if (l && l != far()) delete[] l;
+    }
+    cells_.reset();
+    total_ = 0;
+    made_ = 0;
+    kept_ = 0;
+  }
+
+  const double* make(std::size_t cell, const Eigen::Index c[3]) const {
+    const Eigen::Vector3d centre = origin_ + h_ * Eigen::Vector3d(double(c[0]) + 0.5, double(c[1]) + 0.5, double(c[2]) + 0.5);
+    const double half = 0.5 * h_ * (1 + 1e-6);  // a little more than the cell
+    const double r = std::sqrt(3.0) * half;
+    double d2 = 0;
+    index_->nearest(centre, &d2);
+    const double d0 = std::sqrt(d2);
+    const double* list = nullptr;
+    double* made = nullptr;
+    if (d0 > band_ + r) {
+      list = far();
+    } else {
+      const double R = (d0 + 2 * r) * (1 + 1e-9) + 1e-300;
+      std::vector<std::pair<std::size_t, double>> found;
+      index_->within(centre, R * R, found);
+      std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
+        return a.second < b.second || (a.second == b.second && a.first < b.first);
+      });
+      const double* P = points_->data();
+      std::vector<std::uint32_t> keep;
+      std::vector<Eigen::Vector3d> kept;  // relative to the centre
+      for (const auto& f : found) {
+        const double* g = P + 3 * f.first;
+        const Eigen::Vector3d a(g[0] - centre[0], g[1] - centre[1], g[2] - centre[2]);
+        const double aa = a.squaredNorm();
+        bool dominated = false;
+        for (const Eigen::Vector3d& b : kept) {
+          const double m = aa - b.squaredNorm() - 2 * half * (a - b).cwiseAbs().sum();
+          if (m > 1e-9 * (aa + r * r)) {
+            dominated = true;
+            break;
+          }
+        }
+        if (dominated) continue;
+        keep.push_back(std::uint32_t(f.first));
+        kept.push_back(a);
+      }
+      if (keep.empty()) keep.push_back(std::uint32_t(index_->nearest(centre)));  // cannot happen: d0's point is within R
+      made = new double[4 * keep.size() + 1];
+      made[0] = double(keep.size());
+      for (std::size_t j = 0; j < keep.size(); ++j) {
+        const double* g = P + 3 * std::size_t(keep[j]);
+        double* e = made + 1 + 4 * j;
+        e[0] = g[0], e[1] = g[1], e[2] = g[2], e[3] = double(keep[j]);
+      }
+      list = made;
+    }
+    const double* expected = nullptr;
+    if (cells_[cell].compare_exchange_strong(expected, list, std::memory_order_acq_rel, std::memory_order_acquire)) {
+      made_.fetch_add(1, std::memory_order_relaxed);
+      if (made) kept_.fetch_add(std::size_t(made[0]), std::memory_order_relaxed);
+      return list;
+    }
+    delete[] made;  // another thread made the same list first
+    return expected;
+  }
+
+  const point_rows* points_ = nullptr;
+  const point_index* index_ = nullptr;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  double h_ = 1, band_ = 0;
+  Eigen::Index n_[3] = {0, 0, 0};
+  std::unique_ptr<std::atomic<const double*>[]> cells_;
+  std::size_t total_ = 0;
+  mutable std::atomic<std::size_t> made_{0}, kept_{0};
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/nearest_point_grid.hpp
+
+namespace geomhair {
+
+/// Nearest-guide directions: oriented points in a k-d tree, queried through a grid of candidate
+/// lists (nearest_point_grid.hpp: the same exact answers, faster); `exact_tree` asks the tree
+/// every time.
 class orientation_field {
  public:
   orientation_field() = default;
-  explicit orientation_field(const oriented_points& guides) { assign(guides); }
+  explicit orientation_field(const oriented_points& guides, bool exact_tree = false) { assign(guides, exact_tree); }
   orientation_field(const orientation_field&) = delete;
   orientation_field& operator=(const orientation_field&) = delete;
 
-  void assign(const oriented_points& guides) {
+  void assign(const oriented_points& guides, bool exact_tree = false, const nearest_point_grid_params& grid = {}) {
     guides.validate("orientation_field");
     positions_ = guides.positions;
     directions_ = guides.directions;
     index_.build(positions_);
+    use_grid_ = !exact_tree;
+    if (use_grid_) grid_.build(positions_, index_, grid);
   }
   bool empty() const { return index_.empty(); }
   std::size_t size() const { return std::size_t(positions_.rows()); }
+  const nearest_point_grid* grid() const { return use_grid_ && !empty() ? &grid_ : nullptr; }
+  /// The index of the guide point nearest p (requires !empty()).
+  std::size_t nearest_index(const Eigen::Vector3d& p) const { return use_grid_ ? grid_.nearest(p) : index_.nearest(p); }
   /// The unit direction of the guide point nearest p (requires !empty()).
   Eigen::Vector3d direction_at(const Eigen::Vector3d& p) const {
-    return directions_.row(Eigen::Index(index_.nearest(p))).transpose();
+    return directions_.row(Eigen::Index(nearest_index(p))).transpose();
   }
   /// Like direction_at, with a hint: `hint` is the position of a guide point near p (or NaN for
-  /// none) and is updated to the position of the one found.
+  /// none) and is updated to the position of the one found (the tree's search starts from it;
+  /// the grid needs none and leaves it).
   Eigen::Vector3d direction_near(const Eigen::Vector3d& p, Eigen::Vector3d& hint) const {
     std::size_t i = 0;
     double d2 = 0;
+    if (use_grid_) return directions_.row(Eigen::Index(grid_.nearest(p))).transpose();  // no hint needed (nor updated)
     if (!(hint.allFinite() && index_.nearest_within(p, (p - hint).squaredNorm() * (1 + 1e-9) + 1e-300, i, d2)))
       i = index_.nearest(p);
     hint = positions_.row(Eigen::Index(i)).transpose();
@@ -26148,12 +26371,16 @@ class orientation_field {
   }
   /// The direction of the guide point nearest p and its squared distance (requires !empty()).
   Eigen::Vector3d nearest(const Eigen::Vector3d& p, double* squared_distance) const {
-    return directions_.row(Eigen::Index(index_.nearest(p, squared_distance))).transpose();
+    const std::size_t i = nearest_index(p);
+    if (squared_distance) *squared_distance = (positions_.row(Eigen::Index(i)).transpose() - p).squaredNorm();
+    return directions_.row(Eigen::Index(i)).transpose();
   }
 
  private:
   point_rows positions_, directions_;
   point_index index_;
+  nearest_point_grid grid_;
+  bool use_grid_ = false;
 };
 
 /// Settings of the orientation loss.
@@ -28231,6 +28458,64 @@ inline strand_rows codec_rows_from_strands(const strand_set& strands, int L, dou
 
 #include <Eigen/Core>
 
+// ---- begin geomhair/recon/mesh_distance_field.hpp
+/// \file mesh_distance_field.hpp
+/// The exact unsigned distance to a triangle mesh (the mesh area's AABB tree) as a
+/// `distance_field`: what the volume loss and the hair-region search use by default.
+///
+/// Batch queries run in blocks of consecutive rows, each query bounded by its distance to the
+/// previous row's closest point (a point of the surface, so the bound is safe): consecutive
+/// points of a strand are close, the bound is tight and the tree search prunes early (about
+/// twice as fast on strands as unbounded queries). The result is the same as unbounded queries.
+
+#include <algorithm>
+#include <cstddef>
+
+#include <Eigen/Core>
+
+
+
+namespace geomhair {
+
+/// Unsigned distance to a mesh (the tree is built at construction; queries are thread-safe).
+class mesh_distance_field final : public distance_field {
+ public:
+  /// \param V  #V by 3 positions, F  #F by 3 triangles (kept only inside the tree)
+  mesh_distance_field(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) : tree_(V, F) {
+    if (tree_.empty()) throw error("a distance field needs at least one triangle", "mesh_distance_field");
+  }
+  double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const override {
+    return tree_.unsigned_distance(q, gradient);
+  }
+  void distances(const point_rows& P, Eigen::VectorXd& D, point_rows* G = nullptr) const override {
+    const std::size_t n = std::size_t(P.rows()), block = 100;
+    D.resize(P.rows());
+    if (G) G->resize(P.rows(), 3);
+    parallel_for(0, (n + block - 1) / block, [&](std::size_t b) {
+      Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+      bool hint = false;
+      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) {
+        const auto r = Eigen::Index(i);
+        const Eigen::Vector3d q = P.row(r).transpose();
+        closest_point_result hit;
+        if (hint) hit = tree_.closest_point(q, (q - previous).squaredNorm() * (1 + 1e-9) + 1e-300);
+        if (hit.face < 0) hit = tree_.closest_point(q);
+        const double d = hit.distance();
+        D[r] = d;
+        if (G) G->row(r) = (d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero()).transpose();
+        previous = hit.point;
+        hint = hit.face >= 0;
+      }
+    }, 1);
+  }
+  const aabb_tree& tree() const { return tree_; }
+
+ private:
+  aabb_tree tree_;
+};
+
+}  // namespace geomhair
+// ---- end geomhair/recon/mesh_distance_field.hpp
 
 namespace geomhair {
 
@@ -28286,6 +28571,22 @@ inline bool nearest_guide(const initial_strand_context& c, const Eigen::Vector3d
   return found;
 }
 
+// The distance to the scan at q and its gradient. On the exact mesh field the tree search is
+// bounded by the distance to the walk's previous closest point `near` (a point of the surface:
+// the bound is safe and the answer the same, as in mesh_distance_field's batches).
+inline double walk_distance(const distance_field& field, const mesh_distance_field* mesh, const Eigen::Vector3d& q,
+                            Eigen::Vector3d& gradient, Eigen::Vector3d& near, bool& have_near) {
+  if (!mesh) return field.distance(q, &gradient);
+  closest_point_result hit;
+  if (have_near) hit = mesh->tree().closest_point(q, (q - near).squaredNorm() * (1 + 1e-9) + 1e-300);
+  if (hit.face < 0) hit = mesh->tree().closest_point(q);
+  const double d = hit.distance();
+  gradient = d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero();
+  near = hit.point;
+  have_near = hit.face >= 0;
+  return d;
+}
+
 inline std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& line, int L) {
   std::vector<double> arc(line.size(), 0.0);
   for (std::size_t i = 1; i < line.size(); ++i) arc[i] = arc[i - 1] + (line[i] - line[i - 1]).norm();
@@ -28321,6 +28622,9 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
   double length = hit.t;
   bool went_down = false;
   const Eigen::Vector3d up = c.up.normalized();
+  const auto* mesh = dynamic_cast<const mesh_distance_field*>(c.distance);
+  Eigen::Vector3d near = Eigen::Vector3d::Zero();
+  bool have_near = false;
   while (length < p.max_length * D) {
     Eigen::Vector3d beta = Eigen::Vector3d::Zero();
     double dist = 0;
@@ -28340,7 +28644,7 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
     Eigen::Vector3d next = x + sign * step * beta;
     // Back onto the surface: one step along the distance gradient.
     Eigen::Vector3d g;
-    const double d = c.distance->distance(next, &g);
+    const double d = detail::walk_distance(*c.distance, mesh, next, g, near, have_near);
     next -= d * g;
     const Eigen::Vector3d moved = next - x;
     const double m = moved.norm();
@@ -29421,64 +29725,6 @@ inline card_agreement measure_card_agreement(const strand_set& strands, const ca
 
 }  // namespace geomhair
 // ---- end geomhair/recon/hair_cards.hpp
-// ---- begin geomhair/recon/mesh_distance_field.hpp
-/// \file mesh_distance_field.hpp
-/// The exact unsigned distance to a triangle mesh (the mesh area's AABB tree) as a
-/// `distance_field`: what the volume loss and the hair-region search use by default.
-///
-/// Batch queries run in blocks of consecutive rows, each query bounded by its distance to the
-/// previous row's closest point (a point of the surface, so the bound is safe): consecutive
-/// points of a strand are close, the bound is tight and the tree search prunes early (about
-/// twice as fast on strands as unbounded queries). The result is the same as unbounded queries.
-
-#include <algorithm>
-#include <cstddef>
-
-#include <Eigen/Core>
-
-
-
-namespace geomhair {
-
-/// Unsigned distance to a mesh (the tree is built at construction; queries are thread-safe).
-class mesh_distance_field final : public distance_field {
- public:
-  /// \param V  #V by 3 positions, F  #F by 3 triangles (kept only inside the tree)
-  mesh_distance_field(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) : tree_(V, F) {
-    if (tree_.empty()) throw error("a distance field needs at least one triangle", "mesh_distance_field");
-  }
-  double distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const override {
-    return tree_.unsigned_distance(q, gradient);
-  }
-  void distances(const point_rows& P, Eigen::VectorXd& D, point_rows* G = nullptr) const override {
-    const std::size_t n = std::size_t(P.rows()), block = 100;
-    D.resize(P.rows());
-    if (G) G->resize(P.rows(), 3);
-    parallel_for(0, (n + block - 1) / block, [&](std::size_t b) {
-      Eigen::Vector3d previous = Eigen::Vector3d::Zero();
-      bool hint = false;
-      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) {
-        const auto r = Eigen::Index(i);
-        const Eigen::Vector3d q = P.row(r).transpose();
-        closest_point_result hit;
-        if (hint) hit = tree_.closest_point(q, (q - previous).squaredNorm() * (1 + 1e-9) + 1e-300);
-        if (hit.face < 0) hit = tree_.closest_point(q);
-        const double d = hit.distance();
-        D[r] = d;
-        if (G) G->row(r) = (d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero()).transpose();
-        previous = hit.point;
-        hint = hit.face >= 0;
-      }
-    }, 1);
-  }
-  const aabb_tree& tree() const { return tree_; }
-
- private:
-  aabb_tree tree_;
-};
-
-}  // namespace geomhair
-// ---- end geomhair/recon/mesh_distance_field.hpp
 // ---- begin geomhair/recon/hair_mask.hpp
 /// \file hair_mask.hpp
 /// Hair against skin in a scan, from its geometry alone: a per-face label (1 hair, 0 face,
@@ -29905,8 +30151,12 @@ struct hair_volume {
   /// an inside test; reconstruct judges roots on a user's head mesh only, where skin in the open
   /// grows roots, and not on the fitted proxy, whose roots lie under the hair by construction).
   bool judge_roots = true;
-  bool inside(const Eigen::Vector3d& p) const {
-    const closest_point_result c = tree->closest_point(p);
+  /// \param distance  p's distance to the scan when known: the search is bounded by it (the same
+  ///                  closest face, ties go by face index; a bound too small falls back)
+  bool inside(const Eigen::Vector3d& p, double distance = std::numeric_limits<double>::infinity()) const {
+    closest_point_result c;
+    if (std::isfinite(distance)) c = tree->closest_point(p, distance * distance * (1 + 1e-9) + 1e-300);
+    if (c.face < 0) c = tree->closest_point(p);
     if (c.face < 0) return false;
     const Eigen::Vector3d a = V->row((*F)(c.face, 0)).transpose(), b = V->row((*F)(c.face, 1)).transpose(),
                           d = V->row((*F)(c.face, 2)).transpose();
@@ -29992,7 +30242,7 @@ inline strand_set prune_stray_strands(const strand_set& in, const distance_field
         D[e] = std::numeric_limits<double>::infinity();
         return;
       }
-      if (volume->tree && D[e] > r.tolerance && volume->inside(p)) D[e] = 0;
+      if (volume->tree && D[e] > r.tolerance && volume->inside(p, D[e])) D[e] = 0;
     }, 1024);
   }
   const auto offsets = in.offsets();
@@ -30329,6 +30579,9 @@ struct reconstruct_params {
   /// The volume loss reads the scan's distance from a lazily filled grid of exact distances
   /// (grid_distance_field.hpp) with this spacing × diagonal; 0 asks the exact field every time.
   double volume_grid_step = 1.0 / 300.0;
+  /// Nearest-guide lookups through the k-d tree every time instead of the grid of candidate
+  /// lists (nearest_point_grid.hpp; the same answers, slower): for comparisons.
+  bool exact_orientation = false;
   crest_params crest;
   initial_strand_params initial;
   /// "pyramid" (free latents, the default) or "unet" (the research code's U-Net over a
@@ -30641,8 +30894,8 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     if (g->empty()) g->positions.resize(0, 3), g->directions.resize(0, 3), g->weights.resize(0), g->line_ids.clear();
   s.field_3d = std::make_unique<orientation_field>();
   s.field_2d = std::make_unique<orientation_field>();
-  if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d);
-  if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d);
+  if (!s.guides_3d.empty()) s.field_3d->assign(s.guides_3d, params.exact_orientation);
+  if (!s.guides_2d.empty()) s.field_2d->assign(s.guides_2d, params.exact_orientation);
   if (params.mode == hair_mesh_mode::sculpt && !s.field_3d->empty()) {
     // A sculpt's surface lies all round the proxy, the face and neck too: roots grow only under
     // carved locks, where a crest line passes near the surface point above the texel.
@@ -31889,6 +32142,7 @@ inline json params_json(const reconstruct_params& p) {
   j["initialize_from_guides"] = p.initialize_from_guides;
   j["sample_pool"] = p.sample_pool;
   j["volume_grid_step"] = p.volume_grid_step;
+  j["exact_orientation"] = p.exact_orientation;
   j["region_refinement"] = p.region_refinement.enabled;
   json up = json::array(), front = json::array();
   for (int k = 0; k < 3; ++k) up.push_back(p.axes.up[k]), front.push_back(p.axes.front[k]);
@@ -32162,6 +32416,15 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     counts["volume_grid_step"] = s.volume_distance->step();
     counts["volume_grid_corners_computed"] = s.volume_distance->corners_computed();
   }
+  for (const auto& [name, field] : {std::pair{"orientation_grid_3d", s.field_3d.get()}, std::pair{"orientation_grid_2d", s.field_2d.get()}})
+    if (const nearest_point_grid* g = field ? field->grid() : nullptr) {
+      json gj = json::object();
+      gj["cell"] = g->cell_size();
+      gj["cells"] = g->cells();
+      gj["lists_made"] = g->lists_made();
+      gj["mean_candidates"] = g->lists_made() ? double(g->candidates_kept()) / double(g->lists_made()) : 0.0;
+      counts[name] = gj;
+    }
   report["counts"] = counts;
   json scalp_j = json::object();
   scalp_j["source"] = s.scalp_from_mesh ? "scalp mesh" : "head proxy";
