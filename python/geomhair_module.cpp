@@ -170,7 +170,8 @@ geomhair::strand_set strand_arrays(py::handle points, py::handle counts) {
   s.counts.resize(std::size_t(c.shape(0)));
   for (py::ssize_t i = 0; i < c.shape(0); ++i) {
     const std::int64_t n = c.at(i);
-    if (n < 0 || n > INT32_MAX) throw py::value_error("counts[" + std::to_string(i) + "] = " + std::to_string(n) + " is out of range");
+    if (n < 0 || n > INT32_MAX)
+      throw py::value_error("counts[" + std::to_string(i) + "] = " + std::to_string(n) + " is out of range");
     s.counts[std::size_t(i)] = int(n);
   }
   return s;
@@ -243,8 +244,8 @@ py::dict read_strand_set(py::object path, int points_per_strand) {
 }
 
 void write_strands(py::object path, py::object points, py::object counts, py::object thickness, py::object transparency,
-                   py::object colors, py::object root_uv, const std::string& up_axis, double meters_per_unit, bool ply_binary,
-                   bool ply_point_cloud) {
+                   py::object colors, py::object root_uv, const std::string& up_axis, double meters_per_unit,
+                   bool ply_binary, bool ply_point_cloud) {
   const std::string p = path_of(path);
   geomhair::strand_set s = strand_arrays(points, counts);
   if (!thickness.is_none()) s.thickness = to_vector(thickness, "thickness");
@@ -290,7 +291,8 @@ py::object evaluate(py::object pred, py::object gt, double mm_per_unit, bool bid
     o.thresholds.clear();
     for (py::handle t : thresholds) {
       const auto pair = t.cast<std::pair<double, double>>();
-      if (!(pair.first > 0) || !(pair.second > 0)) throw py::value_error("thresholds must be positive (mm, degrees) pairs");
+      if (!(pair.first > 0) || !(pair.second > 0))
+        throw py::value_error("thresholds must be positive (mm, degrees) pairs");
       o.thresholds.push_back({pair.first, pair.second});
     }
     if (o.thresholds.empty()) throw py::value_error("thresholds must not be empty");
@@ -337,8 +339,8 @@ geomhair::mesh_arrays mesh_from(py::handle obj, const char* name) {
   }
   for (Eigen::Index i = 0; i < m.F.size(); ++i)
     if (m.F.data()[i] >= m.V.rows())
-      throw py::value_error(std::string(name) + ": face index " + std::to_string(m.F.data()[i]) + " >= " +
-                            std::to_string(m.V.rows()) + " vertices");
+      throw py::value_error(std::string(name) + ": face index " + std::to_string(m.F.data()[i]) +
+                            " >= " + std::to_string(m.V.rows()) + " vertices");
   return m;
 }
 
@@ -471,7 +473,8 @@ py::array_t<float> image_array(geomhair::float_image&& img) {
 
 py::dict orientations_2d(py::object image, const std::string& detector) {
   const geomhair::float_image img = to_float_image(image, "image");
-  if (detector != "ridge" && detector != "gabor") throw py::value_error("detector must be 'ridge' or 'gabor', got '" + detector + "'");
+  if (detector != "ridge" && detector != "gabor")
+    throw py::value_error("detector must be 'ridge' or 'gabor', got '" + detector + "'");
   geomhair::edge_response r;
   {
     py::gil_scoped_release nogil;
@@ -538,7 +541,8 @@ py::dict skeleton(py::object image) {
 // ---------------------------------------------------------------------------------------------
 // Synthetic hair and scans
 
-geomhair::hairstyle_options hair_options(const std::string& style, std::uint64_t seed, int strands, const std::string& length) {
+geomhair::hairstyle_options hair_options(const std::string& style, std::uint64_t seed, int strands,
+                                         const std::string& length) {
   geomhair::hairstyle_options o;
   o.style = geomhair::hairstyle_from_name(style);
   o.length = geomhair::hair_length_from_name(length);
@@ -548,8 +552,8 @@ geomhair::hairstyle_options hair_options(const std::string& style, std::uint64_t
   return o;
 }
 
-py::tuple synth(const std::string& style, std::uint64_t seed, int strands, const std::string& length, const std::string& up,
-                py::object progress) {
+py::tuple synth(const std::string& style, std::uint64_t seed, int strands, const std::string& length,
+                const std::string& up, py::object progress) {
   const geomhair::hairstyle_options o = hair_options(style, seed, strands, length);
   if (up != "y" && up != "z") throw py::value_error("up must be 'y' or 'z'");
   const auto cb = progress_from(std::move(progress));
@@ -572,8 +576,8 @@ py::dict head_proxy_mesh(double spacing) {
   return mesh_dict(std::move(m));
 }
 
-py::dict synthetic_scan(const std::string& style, std::uint64_t seed, int strands, const std::string& length, double voxel,
-                        py::object progress) {
+py::dict synthetic_scan(const std::string& style, std::uint64_t seed, int strands, const std::string& length,
+                        double voxel, py::object progress) {
   geomhair::synthetic_scan_params p;
   p.hair = hair_options(style, seed, strands, length);
   if (!(voxel >= 0)) throw py::value_error("voxel must be >= 0");
@@ -635,8 +639,9 @@ py::dict scan_mesh(py::object strands, py::object head, int densify, double voxe
 std::string reconstruct_help() {
   geomhair_cli::arguments args("reconstruct", {});
   recon_cli::declare_reconstruct_options(args);
-  args.set_usage("", "the options of geomhair.reconstruct(scan, output, scalp=None, scale=1.0, progress=None, **options):\n"
-                     "option --name-with-dashes is the keyword name_with_dashes; flags take True");
+  args.set_usage("",
+                 "the options of geomhair.reconstruct(scan, output, scalp=None, scale=1.0, progress=None, **options):\n"
+                 "option --name-with-dashes is the keyword name_with_dashes; flags take True");
   return args.help_text();
 }
 
@@ -659,7 +664,9 @@ py::dict reconstruct(py::object scan, py::object scalp, const std::string& outpu
     scalp_mesh.V *= scale;
   }
   o.settings["scan"] = is_path(scan) ? path_of(scan) : std::string("(arrays)");
-  o.settings["scalp_mesh"] = scalp.is_none() ? std::string() : is_path(scalp) ? path_of(scalp) : std::string("(arrays)");
+  o.settings["scalp_mesh"] = scalp.is_none()  ? std::string()
+                             : is_path(scalp) ? path_of(scalp)
+                                              : std::string("(arrays)");
   o.settings["scale"] = scale;
   o.settings["from"] = "python";
   const auto cb = progress_from(std::move(progress));
@@ -697,10 +704,13 @@ PYBIND11_MODULE(_geomhair, m) {
     }
   });
 
-  m.def("set_threads", [](int n) {
-    if (n < 0 || n > 4096) throw py::value_error("threads must be in [0, 4096] (0: all cores)");
-    geomhair::set_thread_count(n);
-  }, "n"_a, "Threads of parallel work (0: all cores).");
+  m.def(
+      "set_threads",
+      [](int n) {
+        if (n < 0 || n > 4096) throw py::value_error("threads must be in [0, 4096] (0: all cores)");
+        geomhair::set_thread_count(n);
+      },
+      "n"_a, "Threads of parallel work (0: all cores).");
   m.def("threads", &geomhair::thread_count, "Threads parallel work uses.");
 
   m.def("read_strands", &read_strands, "path"_a, "points_per_strand"_a = 100);
@@ -709,8 +719,12 @@ PYBIND11_MODULE(_geomhair, m) {
         "transparency"_a = py::none(), "colors"_a = py::none(), "root_uv"_a = py::none(), "up_axis"_a = "",
         "meters_per_unit"_a = 0.0, "ply_binary"_a = true, "ply_point_cloud"_a = false);
   m.def("strand_info", &strand_info, "path"_a);
-  m.def("strand_format", [](py::object path) { return std::string(geomhair::strand_format_name(geomhair::strand_format_from_path(path_of(path)))); },
-        "path"_a, "The strand format a file name's extension names (Error for an unknown one).");
+  m.def(
+      "strand_format",
+      [](py::object path) {
+        return std::string(geomhair::strand_format_name(geomhair::strand_format_from_path(path_of(path))));
+      },
+      "path"_a, "The strand format a file name's extension names (Error for an unknown one).");
   m.def("evaluate", &evaluate, "pred"_a, "gt"_a, "mm_per_unit"_a = 1.0, py::kw_only(), "bidirectional"_a = false,
         "thresholds"_a = py::none(), "strand_consistency"_a = true, "consistency_strands"_a = 1000,
         "progress"_a = py::none());
@@ -729,7 +743,8 @@ PYBIND11_MODULE(_geomhair, m) {
   m.def("synthetic_scan", &synthetic_scan, "style"_a = "wavy", "seed"_a = 7, py::kw_only(), "strands"_a = 10000,
         "length"_a = "medium", "voxel"_a = 0.003, "progress"_a = py::none());
   m.def("scan_mesh", &scan_mesh, "strands"_a, py::kw_only(), "head"_a = py::none(), "densify"_a = 0, "voxel"_a = 0.0,
-        "strand_radius"_a = 0.0, "iso"_a = 0.3, "noise"_a = 0.0, "holes"_a = 0, "seed"_a = 0, "progress"_a = py::none());
+        "strand_radius"_a = 0.0, "iso"_a = 0.3, "noise"_a = 0.0, "holes"_a = 0, "seed"_a = 0,
+        "progress"_a = py::none());
   m.def("reconstruct_help", &reconstruct_help);
   m.def("reconstruct", &reconstruct, "scan"_a, "scalp"_a, "output"_a, "scale"_a, "tokens"_a, "progress"_a);
 }

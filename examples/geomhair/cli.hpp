@@ -79,15 +79,18 @@ inline void check_output_file(const std::string& label, const std::string& path,
       list += (list.empty() ? "." : " .") + e;
     }
     if (!known)
-      throw usage_error(label + " " + path + ": " + (ext.empty() ? "no file extension" : "cannot write '." + ext + "' files") +
-                        " (expected " + list + ")");
+      throw usage_error(label + " " + path + ": " +
+                        (ext.empty() ? "no file extension" : "cannot write '." + ext + "' files") + " (expected " +
+                        list + ")");
   }
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw usage_error(label + " " + path + ": is a directory, not a file");
   const fs::path parent = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
-  if (!fs::is_directory(parent, ec)) throw usage_error(label + " " + path + ": the folder " + parent.string() + " does not exist");
+  if (!fs::is_directory(parent, ec))
+    throw usage_error(label + " " + path + ": the folder " + parent.string() + " does not exist");
 #if !defined(_WIN32)
-  if (::access(parent.c_str(), W_OK) != 0) throw usage_error(label + " " + path + ": the folder " + parent.string() + " is not writable");
+  if (::access(parent.c_str(), W_OK) != 0)
+    throw usage_error(label + " " + path + ": the folder " + parent.string() + " is not writable");
   if (fs::exists(path, ec) && ::access(path.c_str(), W_OK) != 0)
     throw usage_error(label + " " + path + ": the file exists and is not writable");
 #endif
@@ -103,11 +106,13 @@ inline void check_output_folder(const std::string& label, const std::string& pat
   fs::path folder = fs::absolute(fs::path(path), ec).lexically_normal();
   if (fs::exists(folder, ec) && !fs::is_directory(folder, ec))
     throw usage_error(label + " " + path + ": exists and is not a folder");
-  while (!fs::exists(folder, ec) && folder.has_parent_path() && folder.parent_path() != folder) folder = folder.parent_path();
+  while (!fs::exists(folder, ec) && folder.has_parent_path() && folder.parent_path() != folder)
+    folder = folder.parent_path();
   if (!fs::is_directory(folder, ec))
     throw usage_error(label + " " + path + ": " + folder.string() + " is not a folder");
 #if !defined(_WIN32)
-  if (::access(folder.c_str(), W_OK) != 0) throw usage_error(label + " " + path + ": the folder " + folder.string() + " is not writable");
+  if (::access(folder.c_str(), W_OK) != 0)
+    throw usage_error(label + " " + path + ": the folder " + folder.string() + " is not writable");
 #endif
   // Leftovers of a run killed while writing its outputs here (and in previews/).
   geomhair::remove_stale_temporaries_in(path);
@@ -204,7 +209,8 @@ class arguments {
           if (inline_value) {
             values_[name] = *inline_value;
           } else {
-            if (i + 1 >= tokens_.size()) throw usage_error("option " + name + " needs a value (" + spec->second.metavar + ")");
+            if (i + 1 >= tokens_.size())
+              throw usage_error("option " + name + " needs a value (" + spec->second.metavar + ")");
             values_[name] = tokens_[++i];
           }
         } else {
@@ -260,11 +266,13 @@ class arguments {
     }
     if (used == 0 || used != v.size()) throw usage_error("option " + name + " needs an integer, got '" + v + "'");
     if (value < lo || value > hi)
-      throw usage_error("option " + name + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v);
+      throw usage_error("option " + name + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                        "], got " + v);
     return value;
   }
   /// One of the allowed words.
-  std::string choice(const std::string& name, const std::vector<std::string>& allowed, const std::string& fallback) const {
+  std::string choice(const std::string& name, const std::vector<std::string>& allowed,
+                     const std::string& fallback) const {
     if (!has(name)) return fallback;
     const std::string v = get(name);
     for (const auto& a : allowed)
@@ -284,7 +292,8 @@ class arguments {
     return path;
   }
   /// The positional output `i`, checked like output_file.
-  std::string output_positional(std::size_t i, const std::string& label, const std::vector<std::string>& extensions = {}) {
+  std::string output_positional(std::size_t i, const std::string& label,
+                                const std::vector<std::string>& extensions = {}) {
     const std::string path = positional(i);
     check_output_file(label, path, extensions);
     note_output(label, path);
@@ -377,7 +386,8 @@ class arguments {
 
   void note_output(const std::string& label, const std::string& path) {
     std::error_code ec;
-    std::filesystem::path canonical = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec).lexically_normal(), ec);
+    std::filesystem::path canonical =
+        std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec).lexically_normal(), ec);
     const std::string key = ec ? path : canonical.string();
     auto it = outputs_.find(key);
     if (it != outputs_.end() && it->second != label)

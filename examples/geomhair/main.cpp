@@ -14,8 +14,9 @@
 namespace {
 
 void print_overview() {
-  std::printf("geomhair %s: hair strands from colorless 3D geometry\n\nusage: geomhair <command> [arguments]\n\ncommands:\n",
-              geomhair::version_string);
+  std::printf(
+      "geomhair %s: hair strands from colorless 3D geometry\n\nusage: geomhair <command> [arguments]\n\ncommands:\n",
+      geomhair::version_string);
   for (const auto& [name, c] : geomhair_cli::command_table()) {
     std::string left = "  " + name;
     if (left.size() < 18) left.append(18 - left.size(), ' ');

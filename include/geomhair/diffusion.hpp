@@ -5,14 +5,14 @@
 /// Neural Haircut prior losses, all on any denoiser callable (x, sigma, cond) -> denoised, and
 /// adapters for networks built on the neural engine (nn_denoiser.hpp).
 
-#include "diffusion/denoiser.hpp"
-#include "diffusion/karras_sigmas.hpp"
-#include "diffusion/edm_preconditioning.hpp"
-#include "diffusion/sigma_density.hpp"
-#include "diffusion/samplers.hpp"
 #include "diffusion/classifier_free_guidance.hpp"
-#include "diffusion/gaussian_mixture_denoiser.hpp"
+#include "diffusion/denoiser.hpp"
+#include "diffusion/edm_preconditioning.hpp"
 #include "diffusion/edm_training_loss.hpp"
-#include "diffusion/prior_loss.hpp"
+#include "diffusion/gaussian_mixture_denoiser.hpp"
+#include "diffusion/karras_sigmas.hpp"
 #include "diffusion/latent_subsample.hpp"
 #include "diffusion/nn_denoiser.hpp"
+#include "diffusion/prior_loss.hpp"
+#include "diffusion/samplers.hpp"
+#include "diffusion/sigma_density.hpp"

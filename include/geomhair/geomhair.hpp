@@ -7,12 +7,12 @@
 /// core ← nn ← diffusion (through a denoiser concept only); mesh, nn ← strands; all ← recon.
 
 #include "core.hpp"
-#include "mesh.hpp"
-#include "geometry.hpp"
 #include "crest.hpp"
-#include "render.hpp"
-#include "image.hpp"
-#include "nn.hpp"
 #include "diffusion.hpp"
-#include "strands.hpp"
+#include "geometry.hpp"
+#include "image.hpp"
+#include "mesh.hpp"
+#include "nn.hpp"
 #include "recon.hpp"
+#include "render.hpp"
+#include "strands.hpp"

@@ -4,10 +4,10 @@
 /// rasterizer (depth, face id, barycentric and normal buffers), head-light shading and a line
 /// rasterizer with depth test.
 
-#include "render/image.hpp"
-#include "render/png.hpp"
 #include "render/camera.hpp"
-#include "render/view_rig.hpp"
+#include "render/image.hpp"
+#include "render/lines.hpp"
+#include "render/png.hpp"
 #include "render/rasterize.hpp"
 #include "render/shading.hpp"
-#include "render/lines.hpp"
+#include "render/view_rig.hpp"

@@ -33,8 +33,10 @@ constexpr int stop_iteration = 4;
 const std::string tiny_iterations = " --iterations 24 --milestones 16";
 constexpr int stop_iteration = 12;
 #endif
-const std::string tiny_settings = tiny_iterations + " --strands-per-iter 96 --latent-sizes 4,8,16 --resolution 24"
-                                  " --min-strands 600 --views 2 --view-size 96 --sample-pool 3000 --checkpoint-every 4 --threads 1";
+const std::string tiny_settings =
+    tiny_iterations +
+    " --strands-per-iter 96 --latent-sizes 4,8,16 --resolution 24"
+    " --min-strands 600 --views 2 --view-size 96 --sample-pool 3000 --checkpoint-every 4 --threads 1";
 const std::string batch_tiny = tiny_settings + " --quiet";
 
 // n tiny synthetic scans (and their ground truths, <name>.hair beside them when `truth`) in `folder`.
@@ -47,8 +49,9 @@ void make_scans(const std::string& folder, int n, bool truth = true, int first_s
     const std::string base = folder + "/" + name;
     const std::string gt = truth ? base + ".hair" : base + "_gt.hair";
     std::string out;
-    const int rc = geomhair_test::run(cli + " synth --style " + styles[i % 3] + " --seed " + std::to_string(first_seed + i) +
-                                          " --strands 300 --length short -o " + gt + " --scan " + base + ".ply --voxel 0.008 --quiet",
+    const int rc = geomhair_test::run(cli + " synth --style " + styles[i % 3] + " --seed " +
+                                          std::to_string(first_seed + i) + " --strands 300 --length short -o " + gt +
+                                          " --scan " + base + ".ply --voxel 0.008 --quiet",
                                       &out);
     INFO(out);
     REQUIRE(rc == 0);
@@ -104,8 +107,10 @@ TEST_CASE("batch: two shards cover a folder exactly once, a rerun skips it, batc
   make_scans(dir / "scans", 4);
   std::string out;
   // Shard 0 one scan at a time, shard 1 both of its scans at once.
-  REQUIRE_MESSAGE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 0/2" + batch_tiny, &out) == 0,
-                  out);
+  REQUIRE_MESSAGE(
+      geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 0/2" + batch_tiny,
+                         &out) == 0,
+      out);
   {
     // Between the shards: shard 1's scans are pending.
     const auto s = status_by_scan(dir / "out/summary.csv");
@@ -115,12 +120,14 @@ TEST_CASE("batch: two shards cover a folder exactly once, a rerun skips it, batc
     CHECK(s.at("scan04") == "pending");
   }
   REQUIRE_MESSAGE(
-      geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 1/2 --jobs 2" + batch_tiny, &out) == 0,
+      geomhair_test::run(
+          cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 1/2 --jobs 2" + batch_tiny, &out) == 0,
       out);
   const auto rows = csv_rows(dir / "out/summary.csv");
   REQUIRE(rows.size() == 5);
-  const std::vector<std::string> header{"scan",         "status",       "strands",      "seconds",      "peak_memory_mb", "warnings",
-                                        "f1_2mm_20deg", "f1_3mm_30deg", "f1_4mm_40deg", "f1_4mm_90deg", "error"};
+  const std::vector<std::string> header{"scan",           "status",       "strands",      "seconds",
+                                        "peak_memory_mb", "warnings",     "f1_2mm_20deg", "f1_3mm_30deg",
+                                        "f1_4mm_40deg",   "f1_4mm_90deg", "error"};
   CHECK(rows[0] == header);
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const auto& r = rows[i];
@@ -128,16 +135,17 @@ TEST_CASE("batch: two shards cover a folder exactly once, a rerun skips it, batc
     REQUIRE(r.size() == header.size());
     CHECK(r[0] == "scan0" + std::to_string(i));
     CHECK(r[1] == "done");
-    CHECK(std::stod(r[2]) >= 100);         // strands
-    CHECK(std::stod(r[3]) > 0);            // seconds
-    CHECK(std::stod(r[4]) > 10);           // peak memory of the child, MB
-    CHECK(std::stod(r[9]) > 0.05);         // F1 at (4 mm, 90 deg) against the synthetic truth
+    CHECK(std::stod(r[2]) >= 100);  // strands
+    CHECK(std::stod(r[3]) > 0);     // seconds
+    CHECK(std::stod(r[4]) > 10);    // peak memory of the child, MB
+    CHECK(std::stod(r[9]) > 0.05);  // F1 at (4 mm, 90 deg) against the synthetic truth
     CHECK(std::stod(r[9]) <= 1);
     CHECK(r[10].empty());
     const std::string folder = dir / ("out/" + r[0]);
     CHECK(attempts(folder, "reconstruct") == 1);
     CHECK(attempts(folder, "eval") == 1);
-    for (const char* f : {"strands.hair", "strands.usda", "strands.ply", "report.json", "previews/front.png", "eval.json"})
+    for (const char* f :
+         {"strands.hair", "strands.usda", "strands.ply", "report.json", "previews/front.png", "eval.json"})
       CHECK(fs::exists(folder + "/" + f));
   }
   const geomhair::json summary = geomhair::json::parse(geomhair_test::read_text(dir / "out/summary.json"));
@@ -160,21 +168,24 @@ TEST_CASE("batch: two shards cover a folder exactly once, a rerun skips it, batc
   CHECK(lit > 500);
 
   // A rerun of both shards redoes nothing.
-  REQUIRE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 0/2" + batch_tiny, &out) == 0);
-  REQUIRE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 1/2" + tiny_settings, &out) == 0);
+  REQUIRE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 0/2" + batch_tiny,
+                             &out) == 0);
+  REQUIRE(geomhair_test::run(
+              cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 1/2" + tiny_settings, &out) == 0);
   CHECK_MESSAGE(out.find("skipped") != std::string::npos, out);
   for (int i = 1; i <= 4; ++i) CHECK(attempts(dir / ("out/scan0" + std::to_string(i)), "reconstruct") == 1);
   // Other settings redo a scan (and drop its old checkpoint).
-  REQUIRE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 0/4" + batch_tiny +
-                                 " --seed 2",
-                             &out) == 0);
+  REQUIRE(geomhair_test::run(
+              cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 0/4" + batch_tiny + " --seed 2",
+              &out) == 0);
   CHECK(attempts(dir / "out/scan01", "reconstruct") == 2);
   CHECK(status_of(dir / "out/scan01").at("settings").as_string().find("--seed 2") != std::string::npos);
   // A changed ground truth only re-evaluates (the reconstruction's seconds are kept).
   const double seconds_before = status_of(dir / "out/scan04").at("seconds").as_number();
-  REQUIRE(geomhair_test::run(cli + " synth --style wavy --seed 99 --strands 300 --length short -o " + (dir / "scans/scan04.hair") +
-                             " --quiet") == 0);
-  REQUIRE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 1/2" + tiny_settings, &out) == 0);
+  REQUIRE(geomhair_test::run(cli + " synth --style wavy --seed 99 --strands 300 --length short -o " +
+                             (dir / "scans/scan04.hair") + " --quiet") == 0);
+  REQUIRE(geomhair_test::run(
+              cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + " --shard 1/2" + tiny_settings, &out) == 0);
   CHECK_MESSAGE(out.find("scan04: done") != std::string::npos, out);
   CHECK_MESSAGE(out.find("(evaluated only)") != std::string::npos, out);
   CHECK(attempts(dir / "out/scan04", "reconstruct") == 1);
@@ -198,8 +209,8 @@ TEST_CASE("batch: interrupted scans resume from their checkpoints, a killed batc
   make_scans(dir / "scans", 3, false);
   std::string out;
   // Every scan stopped after iteration 12 (as if killed there): interrupted, checkpoints kept.
-  REQUIRE_MESSAGE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + batch_tiny + " --stop-after " +
-                                         std::to_string(stop_iteration),
+  REQUIRE_MESSAGE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + batch_tiny +
+                                         " --stop-after " + std::to_string(stop_iteration),
                                      &out) == 0,
                   out);
   for (const auto& [name, status] : status_by_scan(dir / "out/summary.csv")) {
@@ -209,11 +220,13 @@ TEST_CASE("batch: interrupted scans resume from their checkpoints, a killed batc
     CHECK_FALSE(fs::exists(dir / ("out/" + name + "/strands.hair")));
   }
   // The rerun continues each from iteration 12.
-  REQUIRE_MESSAGE(geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + batch_tiny, &out) == 0, out);
+  REQUIRE_MESSAGE(
+      geomhair_test::run(cli + " batch " + (dir / "scans") + " -o " + (dir / "out") + batch_tiny, &out) == 0, out);
   for (const auto& [name, status] : status_by_scan(dir / "out/summary.csv")) {
     CAPTURE(name);
     CHECK(status == "done");
-    const geomhair::json report = geomhair::json::parse(geomhair_test::read_text(dir / ("out/" + name + "/report.json")));
+    const geomhair::json report =
+        geomhair::json::parse(geomhair_test::read_text(dir / ("out/" + name + "/report.json")));
     CHECK(report.at("resumed_from_iteration").as_number() == stop_iteration);
   }
 
@@ -221,7 +234,8 @@ TEST_CASE("batch: interrupted scans resume from their checkpoints, a killed batc
   // A real kill: the batch is SIGKILLed once its first scan is done (its child dies with it).
   // (Not under the sanitizers: process handling, not memory, and slow there.)
   const std::string killed = dir / "killed";
-  const std::string command = cli + " batch " + (dir / "scans") + " -o " + killed + batch_tiny + " > /dev/null 2>&1 & echo $!";
+  const std::string command =
+      cli + " batch " + (dir / "scans") + " -o " + killed + batch_tiny + " > /dev/null 2>&1 & echo $!";
   std::string pid_text;
   REQUIRE(geomhair_test::run(command, &pid_text) == 0);
   const std::string pid = pid_text.substr(0, pid_text.find_first_of("\r\n"));
@@ -232,8 +246,7 @@ TEST_CASE("batch: interrupted scans resume from their checkpoints, a killed batc
     if (fs::exists(killed + "/scan01/batch_status.json", ec)) {
       try {
         first_done = status_of(killed + "/scan01").at("status").as_string() == "done";
-      } catch (...) {
-      }
+      } catch (...) {}
     }
   }
   REQUIRE(first_done);
@@ -313,12 +326,13 @@ TEST_CASE("batch: GNU parallel runs the shards") {
 #if defined(GEOMHAIR_SANITIZED)
   GEOMHAIR_SKIP("process handling, covered by the Release build (slow under the sanitizers)");
 #endif
-  if (geomhair_test::run("parallel --version > /dev/null") != 0) GEOMHAIR_SKIP("GNU parallel is not installed (Debian: parallel)");
+  if (geomhair_test::run("parallel --version > /dev/null") != 0)
+    GEOMHAIR_SKIP("GNU parallel is not installed (Debian: parallel)");
   const geomhair_test::temp_dir dir("batch_parallel");
   make_scans(dir / "scans", 3, false);
   std::string out;
-  const int rc = geomhair_test::run("parallel --will-cite --halt never -j 2 " + cli + " batch " + (dir / "scans") + " -o " + (dir / "out") +
-                                        " --shard {}/3" + batch_tiny + " ::: 0 1 2",
+  const int rc = geomhair_test::run("parallel --will-cite --halt never -j 2 " + cli + " batch " + (dir / "scans") +
+                                        " -o " + (dir / "out") + " --shard {}/3" + batch_tiny + " ::: 0 1 2",
                                     &out);
   INFO(out);
   REQUIRE(rc == 0);
@@ -334,8 +348,9 @@ TEST_CASE("batch: a scan whose process crashes gives a failed row naming the sig
   const geomhair_test::temp_dir dir("batch_crash");
   make_scans(dir / "scans", 2, false);
   // The first scan runs long enough to be caught (400 iterations); its process gets SIGSEGV.
-  geomhair_test::write_text(dir / "manifest.csv", "name,scan,options\ncrash,scans/scan01.ply,--iterations 400 --milestones 300\n"
-                                                  "fine,scans/scan02.ply,\n");
+  geomhair_test::write_text(dir / "manifest.csv",
+                            "name,scan,options\ncrash,scans/scan01.ply,--iterations 400 --milestones 300\n"
+                            "fine,scans/scan02.ply,\n");
   std::string pid_text;
   REQUIRE(geomhair_test::run(cli + " batch " + (dir / "manifest.csv") + " -o " + (dir / "out") + batch_tiny +
                                  " > /dev/null 2>&1 & echo $!",

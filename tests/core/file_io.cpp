@@ -54,8 +54,7 @@ TEST_CASE("atomic_file: committed files appear whole, aborted ones not at all") 
     geomhair::atomic_file f(path);
     f.write("partial");
     throw std::runtime_error("crash while writing");
-  } catch (const std::runtime_error&) {
-  }
+  } catch (const std::runtime_error&) {}
   CHECK(geomhair::read_file(path) == "hello");
   int entries = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.str())) entries += e.is_regular_file();

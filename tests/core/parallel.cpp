@@ -9,7 +9,8 @@
 
 TEST_CASE("parallel_for visits every index once") {
   std::vector<int> hits(10007, 0);
-  geomhair::parallel_for(0, hits.size(), [&](std::size_t i) { hits[i] += 1; }, 13);
+  geomhair::parallel_for(
+      0, hits.size(), [&](std::size_t i) { hits[i] += 1; }, 13);
   for (int h : hits) REQUIRE(h == 1);
 }
 
@@ -50,8 +51,7 @@ TEST_CASE("parallel_for rethrows the exception of the lowest failing index") {
 
 TEST_CASE("nested parallel_for runs inner loops serially and completes") {
   std::vector<int> hits(64 * 64, 0);
-  geomhair::parallel_for(0, 64, [&](std::size_t i) {
-    geomhair::parallel_for(0, 64, [&](std::size_t j) { hits[i * 64 + j] += 1; });
-  });
+  geomhair::parallel_for(
+      0, 64, [&](std::size_t i) { geomhair::parallel_for(0, 64, [&](std::size_t j) { hits[i * 64 + j] += 1; }); });
   for (int h : hits) REQUIRE(h == 1);
 }

@@ -51,11 +51,11 @@ using Ridge_line = CGAL::Ridge_line<Surface>;
 double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
 
 struct run_result {
-  double seconds = 0;      // wall
-  double cpu = 0;          // process CPU time
-  double strongest = 0;    // strength of the strongest line
-  double max_abs_z = 0;    // its largest distance from the z = 0 plane
-  std::size_t lines = 0;   // lines reported
+  double seconds = 0;                   // wall
+  double cpu = 0;                       // process CPU time
+  double strongest = 0;                 // strength of the strongest line
+  double max_abs_z = 0;                 // its largest distance from the z = 0 plane
+  std::size_t lines = 0;                // lines reported
   std::vector<Eigen::Vector3d> points;  // the strongest line
 };
 
@@ -89,7 +89,8 @@ run_result run_cgal(const Surface& mesh) {
   const double cpu0 = cpu_seconds();
   for (face_descriptor f : faces(P)) {
     auto h = halfedge(f, P);
-    const Point_3 p = P.point(target(h, P)), q = P.point(target(next(h, P), P)), r = P.point(target(next(next(h, P), P), P));
+    const Point_3 p = P.point(target(h, P)), q = P.point(target(next(h, P), P)),
+                  r = P.point(target(next(next(h, P), P), P));
     Vector_3 n = CGAL::cross_product(q - p, r - p);
     face_normal[f] = n / std::sqrt(n.squared_length());
   }
@@ -184,8 +185,7 @@ void print_row(const char* mesh, std::size_t vertices, const char* who, const ru
               r.seconds, r.cpu, r.lines, r.strongest);
   if (truth > 0 && diagonal > 0)
     std::printf("  error %.4f%%  max|z|/D %.6f", 100 * std::abs(r.strongest / truth - 1), r.max_abs_z / diagonal);
-  else if (truth > 0)
-    std::printf("  error %.4f%%", 100 * std::abs(r.strongest / truth - 1));
+  else if (truth > 0) std::printf("  error %.4f%%", 100 * std::abs(r.strongest / truth - 1));
   std::printf("\n");
 }
 
@@ -195,7 +195,8 @@ std::vector<std::string> cgal_data_meshes(bool quick) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "geomhair_bench_crest_data";
   std::vector<std::string> names = {"ellipsoid.off", "poly2x^2+y^2-0.062500.off"};
   if (!quick)
-    for (const char* n : {"fandisk.off", "elephant.off", "bunny00.off", "anchor_dense.off", "dragknob.off"}) names.push_back(n);
+    for (const char* n : {"fandisk.off", "elephant.off", "bunny00.off", "anchor_dense.off", "dragknob.off"})
+      names.push_back(n);
   std::vector<std::string> found;
   if (!std::filesystem::exists(tarball)) return found;
   std::filesystem::create_directories(dir);
@@ -232,15 +233,16 @@ int main(int argc, char** argv) {
   const double diagonal = geomhair_test::diagonal(ellipsoid);
   const geomhair::HalfedgeMesh mesh(ellipsoid.V, ellipsoid.F);
   const Surface surface = to_surface(ellipsoid);
-  std::printf("ellipsoid a=%g b=%g c=%g, %ld vertices, truth strength %.4f\n", a, b, c, long(ellipsoid.V.rows()), truth);
+  std::printf("ellipsoid a=%g b=%g c=%g, %ld vertices, truth strength %.4f\n", a, b, c, long(ellipsoid.V.rows()),
+              truth);
   const run_result ours1 = run_geomhair(mesh, 1);
   const run_result oursN = run_geomhair(mesh, all_threads);
   const run_result cgal = run_cgal(surface);
   print_row("ellipsoid", std::size_t(ellipsoid.V.rows()), "geomhair 1t", ours1, truth, diagonal);
   print_row("ellipsoid", std::size_t(ellipsoid.V.rows()), "geomhair", oursN, truth, diagonal);
   print_row("ellipsoid", std::size_t(ellipsoid.V.rows()), "CGAL", cgal, truth, diagonal);
-  std::printf("  time ratio CGAL/geomhair: %.1fx on one thread, %.1fx with %d threads\n\n", cgal.seconds / ours1.seconds,
-              cgal.seconds / oursN.seconds, all_threads);
+  std::printf("  time ratio CGAL/geomhair: %.1fx on one thread, %.1fx with %d threads\n\n",
+              cgal.seconds / ours1.seconds, cgal.seconds / oursN.seconds, all_threads);
 
   // 2. CGAL's data meshes.
   const auto files = cgal_data_meshes(quick);
@@ -283,22 +285,26 @@ int main(int argc, char** argv) {
     cgal_total += cg.seconds;
   }
   if (!files.empty())
-    std::printf("  data meshes in all, same 2-ring neighbourhoods (geomhair 2r = --fixed-scale, 1 thread): geomhair %.3f s, "
-                "CGAL %.3f s, ratio %.1fx\n  (geomhair 1t / geomhair: default noise-adaptive scale, one / all threads; "
-                "geomhair filters its lines, CGAL reports all)\n\n",
-                ours_total, cgal_total, cgal_total / ours_total);
+    std::printf(
+        "  data meshes in all, same 2-ring neighbourhoods (geomhair 2r = --fixed-scale, 1 thread): geomhair %.3f s, "
+        "CGAL %.3f s, ratio %.1fx\n  (geomhair 1t / geomhair: default noise-adaptive scale, one / all threads; "
+        "geomhair filters its lines, CGAL reports all)\n\n",
+        ours_total, cgal_total, cgal_total / ours_total);
 
   // 3. Scaling of geomhair (all threads).
-  std::printf("geomhair scaling (all %d threads; wall and CPU seconds, microseconds of CPU per vertex):\n", all_threads);
+  std::printf("geomhair scaling (all %d threads; wall and CPU seconds, microseconds of CPU per vertex):\n",
+              all_threads);
   const std::vector<int> frequencies = quick ? std::vector<int>{10, 20} : std::vector<int>{79, 158, 316};
   for (int n : frequencies) {
     const auto e = geomhair_test::geodesic_ellipsoid(a, b, c, n);
     const geomhair::HalfedgeMesh h(e.V, e.F);
     const run_result r = run_geomhair(h, all_threads);
-    std::printf("  %8ld vertices  %7.3f s wall  %7.3f s cpu  %6.2f us/vertex  strength error %6.3f%%\n", long(e.V.rows()),
-                r.seconds, r.cpu, 1e6 * r.cpu / double(e.V.rows()), 100 * std::abs(r.strongest / truth - 1));
+    std::printf("  %8ld vertices  %7.3f s wall  %7.3f s cpu  %6.2f us/vertex  strength error %6.3f%%\n",
+                long(e.V.rows()), r.seconds, r.cpu, 1e6 * r.cpu / double(e.V.rows()),
+                100 * std::abs(r.strongest / truth - 1));
   }
   std::printf("\n");
-  std::printf("bench_crest: ours=%.4f peer=%.4f ratio=%.2f\n", ours1.seconds, cgal.seconds, cgal.seconds / ours1.seconds);
+  std::printf("bench_crest: ours=%.4f peer=%.4f ratio=%.2f\n", ours1.seconds, cgal.seconds,
+              cgal.seconds / ours1.seconds);
   return 0;
 }

@@ -1,6 +1,6 @@
 // Crest lines against analytic truth, over the mesh concept.
-#include "geomhair_test.hpp"
 #include "../geometry/test_meshes.hpp"
+#include "geomhair_test.hpp"
 
 #include <geomhair/crest/crest_lines.hpp>
 #include <geomhair/crest/crest_orientations.hpp>
@@ -65,9 +65,9 @@ TEST_CASE("noisy ellipsoid: the crest is still found with auto scale") {
     REQUIRE(!result.lines.empty());
     const auto& line = result.lines[0];
     MESSAGE(m.V.rows() << " vertices: noise estimated " << result.noise << " (true " << sigma << "), fits over "
-                       << result.rings << " rings, " << result.smoothing_iterations << " smoothing iterations; strongest line "
-                       << line.points.size() << " points, strength error " << 100 * (line.strength / truth - 1)
-                       << "%, max |z| / D " << max_abs_z(line) / result.diagonal);
+                       << result.rings << " rings, " << result.smoothing_iterations
+                       << " smoothing iterations; strongest line " << line.points.size() << " points, strength error "
+                       << 100 * (line.strength / truth - 1) << "%, max |z| / D " << max_abs_z(line) / result.diagonal);
     CHECK(result.noise == doctest::Approx(sigma).epsilon(0.1));
     CHECK(result.rings > 2);
     CHECK(line.type == geomhair::crest_type::ridge);
@@ -98,7 +98,8 @@ TEST_CASE("inward normals turn the ellipsoid's ridge into a ravine of the same s
 }
 
 TEST_CASE("paraboloid z = 2x2 + y2: a crest on x = 0 and ridges on x = 0 and y = 0") {
-  auto patch = geomhair_test::graph_patch([](double x, double y) { return 2 * x * x + y * y; }, -1, 1, -1, 1, 60, 60, 0.2);
+  auto patch =
+      geomhair_test::graph_patch([](double x, double y) { return 2 * x * x + y * y; }, -1, 1, -1, 1, 60, 60, 0.2);
   for (Eigen::Index f = 0; f < patch.F.rows(); ++f) std::swap(patch.F(f, 1), patch.F(f, 2));  // normals down: convex
   const auto arrays = geomhair::to_canonical_mesh(builtin(patch));
   const auto crest = geomhair::crest_lines(arrays, arrays.normals);
@@ -131,7 +132,8 @@ TEST_CASE("paraboloid z = 2x2 + y2: a crest on x = 0 and ridges on x = 0 and y =
       max_y = std::max(max_y, std::abs(p.y()));
     }
     const bool on_x0 = max_x < tolerance, on_y0 = max_y < tolerance;
-    INFO("line of type " << int(line.type) << " length " << line.length << " max |x| " << max_x << " max |y| " << max_y);
+    INFO("line of type " << int(line.type) << " length " << line.length << " max |x| " << max_x << " max |y| "
+                         << max_y);
     CHECK((on_x0 || on_y0));
     if (on_x0) covered_y_axis += line.length;
     if (on_y0) {
@@ -149,7 +151,9 @@ TEST_CASE("Dupin cyclides: torus and cylinder give no line after filtering") {
   for (int which = 0; which < 2; ++which) {
     const auto m = which == 0 ? geomhair_test::torus(1.0, 0.35, 160, 60) : geomhair_test::cylinder(0.5, 2.0, 80, 80);
     const auto result = geomhair::crest_lines(builtin(m));
-    MESSAGE(std::string(which == 0 ? "torus" : "cylinder") << ":" << ": traced " << result.traced << ", kept " << result.lines.size());
+    MESSAGE(std::string(which == 0 ? "torus" : "cylinder")
+            << ":"
+            << ": traced " << result.traced << ", kept " << result.lines.size());
     CHECK(result.lines.empty());
     // They are removed by the cyclideness filter, not for want of candidates.
     geomhair::crest_params loose;
@@ -178,8 +182,8 @@ TEST_CASE("crest lines do not depend on the halfedge numbering or the thread cou
 
 TEST_CASE("open and tiny and degenerate meshes run without errors") {
   // An open patch with a hole-free border, an isolated vertex and a sliver.
-  auto patch = geomhair_test::graph_patch([](double x, double y) { return std::sin(3 * x) * std::cos(2 * y); }, -1, 1, -1,
-                                          1, 20, 20, 0.3);
+  auto patch = geomhair_test::graph_patch([](double x, double y) { return std::sin(3 * x) * std::cos(2 * y); }, -1, 1,
+                                          -1, 1, 20, 20, 0.3);
   patch.V.conservativeResize(patch.V.rows() + 1, 3);
   patch.V.row(patch.V.rows() - 1) << 9, 9, 9;
   CHECK_NOTHROW(geomhair::crest_lines(test_mesh(patch)));
@@ -238,8 +242,9 @@ TEST_CASE("hair-like grooves: ridges and ravines along the grooves give guides a
     }
     REQUIRE(near > 500);
     mean /= double(near);
-    MESSAGE("noise " << noise << ": distance of line points to their meridian: mean " << mean / geomhair_test::diagonal(m)
-                     << " D, worst " << worst / geomhair_test::diagonal(m) << " D (groove period " << 2 * M_PI / 16 << ")");
+    MESSAGE("noise " << noise << ": distance of line points to their meridian: mean "
+                     << mean / geomhair_test::diagonal(m) << " D, worst " << worst / geomhair_test::diagonal(m)
+                     << " D (groove period " << 2 * M_PI / 16 << ")");
     CHECK(mean < 0.002 * geomhair_test::diagonal(m));
     CHECK(worst < 0.01 * geomhair_test::diagonal(m));
     for (std::size_t i = 0; i < guides.size(); ++i) {

@@ -1,6 +1,6 @@
 // The `geomhair crest-lines` driver command: files it writes, errors it gives.
-#include "geomhair_test.hpp"
 #include "../geometry/test_meshes.hpp"
+#include "geomhair_test.hpp"
 
 #include <geomhair/core/json.hpp>
 #include <geomhair/mesh/oriented_points_ply.hpp>
@@ -73,8 +73,8 @@ TEST_CASE("crest-lines: usage errors exit 2 and bad files exit 1") {
   CHECK(geomhair_test::run(cli + " crest-lines " + dir / "missing.ply" + " -o " + dir / "l.ply --quiet", &out) == 1);
   CHECK(geomhair_test::run(cli + " crest-lines " + dir / "bad.obj" + " -o " + dir / "l.ply --smoothing -3", &out) == 2);
   // An open, non-manifold, noisy patch (the mesh layer repairs it) runs and writes its files.
-  auto patch = geomhair_test::graph_patch([](double x, double y) { return std::sin(4 * x) * std::cos(3 * y); }, -1, 1, -1, 1,
-                                          30, 30, 0.3);
+  auto patch = geomhair_test::graph_patch([](double x, double y) { return std::sin(4 * x) * std::cos(3 * y); }, -1, 1,
+                                          -1, 1, 30, 30, 0.3);
   geomhair_test::add_noise(patch, 0.002, 9);
   // A fin: a triangle glued to an interior edge makes that edge non-manifold.
   patch.V.conservativeResize(patch.V.rows() + 1, 3);
@@ -82,7 +82,8 @@ TEST_CASE("crest-lines: usage errors exit 2 and bad files exit 1") {
   patch.F.conservativeResize(patch.F.rows() + 1, 3);
   patch.F.row(patch.F.rows() - 1) << patch.F(100, 0), patch.F(100, 1), int(patch.V.rows() - 1);
   geomhair::write_mesh(dir / "scan.obj", patch.V, patch.F);
-  CHECK(geomhair_test::run(cli + " crest-lines " + dir / "scan.obj" + " -o " + dir / "l.ply --json " + dir / "s.json", &out) == 0);
+  CHECK(geomhair_test::run(cli + " crest-lines " + dir / "scan.obj" + " -o " + dir / "l.ply --json " + dir / "s.json",
+                           &out) == 0);
   INFO(out);
   CHECK(out.find("mesh repairs") != std::string::npos);
   CHECK(geomhair::json::parse_file(dir / "s.json").at("vertices").as_number() > 900);

@@ -1,7 +1,7 @@
 // The same crest lines on the three models of the concept: HalfedgeMesh, OpenMesh and CGAL's
 // Surface_mesh (copies of the same V, F), bit for bit.
-#include "geomhair_test.hpp"
 #include "../geometry/test_meshes.hpp"
+#include "geomhair_test.hpp"
 
 #include <geomhair/crest/crest_lines.hpp>
 #include <geomhair/mesh/halfedge_mesh.hpp>
@@ -43,7 +43,8 @@ TEST_CASE("crest lines are identical on HalfedgeMesh and OpenMesh and CGAL Surfa
   auto noisy = geomhair_test::ellipsoid(1.0, 0.7, 0.4, 4);
   geomhair_test::add_noise(noisy, 0.0005 * geomhair_test::diagonal(noisy), 3);
   meshes.emplace_back("noisy ellipsoid", noisy);
-  auto patch = geomhair_test::graph_patch([](double x, double y) { return 2 * x * x + y * y; }, -1, 1, -1, 1, 40, 40, 0.2);
+  auto patch =
+      geomhair_test::graph_patch([](double x, double y) { return 2 * x * x + y * y; }, -1, 1, -1, 1, 40, 40, 0.2);
   for (Eigen::Index f = 0; f < patch.F.rows(); ++f) std::swap(patch.F(f, 1), patch.F(f, 2));
   meshes.emplace_back("paraboloid patch", patch);
   meshes.emplace_back("torus", geomhair_test::torus(1.0, 0.35, 80, 30));

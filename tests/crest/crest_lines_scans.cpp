@@ -1,7 +1,7 @@
 // Crest lines on scan-like input: open, noisy, non-manifold meshes that the mesh layer repairs,
 // and the real head mesh of the shared test data.
-#include "geomhair_test.hpp"
 #include "../geometry/test_meshes.hpp"
+#include "geomhair_test.hpp"
 
 #include <geomhair/crest/crest_lines.hpp>
 #include <geomhair/crest/crest_orientations.hpp>
@@ -39,14 +39,14 @@ TEST_CASE("messy scan: an open noisy ellipsoid with a fin, a bow tie, duplicates
     if (m.V(faces[f](0), 2) < m.V(faces[low](0), 2)) low = f;
   const Eigen::RowVector3i base = faces[low];
   m.V.conservativeResize(n + 4, 3);
-  m.V.row(n) << 0, 0, -1;            // fin tip: a third face on an edge
+  m.V.row(n) << 0, 0, -1;                                                  // fin tip: a third face on an edge
   m.V.row(n + 1) = m.V.row(base(0)) + Eigen::RowVector3d(0.05, 0, -0.05);  // bow tie: a triangle
   m.V.row(n + 2) = m.V.row(base(0)) + Eigen::RowVector3d(0, 0.05, -0.05);  // touching at one vertex
-  m.V.row(n + 3) = m.V.row(base(1));  // a duplicated vertex (welded)
+  m.V.row(n + 3) = m.V.row(base(1));                                       // a duplicated vertex (welded)
   faces.push_back(Eigen::RowVector3i(base(0), base(1), int(n)));
   faces.push_back(Eigen::RowVector3i(base(0), int(n + 1), int(n + 2)));
   for (int k = 0; k < 20; ++k) faces.push_back(faces[std::size_t(k) * 97]);  // duplicate faces
-  faces.push_back(Eigen::RowVector3i(base(1), base(1), base(2)));           // a degenerate face
+  faces.push_back(Eigen::RowVector3i(base(1), base(1), base(2)));            // a degenerate face
   // Flipped faces (their edges disagree with the neighbours', so the mesh layer cuts them open),
   // away from the crest so that it stays one closed line.
   for (std::size_t f = 7, flipped = 0; f < faces.size() && flipped < 5; f += 13) {

@@ -63,8 +63,8 @@ int main(int argc, char** argv) {
   }
   std::string out;
   std::ostringstream cmd;
-  cmd << "'" << geomhair_test::python() << "' '" << geomhair_test::source_dir() << "/tests/diffusion/bench_samplers_peer.py' "
-      << n << " " << steps << " " << threads << " " << repeats;
+  cmd << "'" << geomhair_test::python() << "' '" << geomhair_test::source_dir()
+      << "/tests/diffusion/bench_samplers_peer.py' " << n << " " << steps << " " << threads << " " << repeats;
   if (geomhair_test::run(cmd.str(), &out) != 0) {
     std::printf("peer failed: %s\n", out.c_str());
     return 1;

@@ -28,8 +28,8 @@ struct class_model {
     for (Eigen::Index b = 0; b < x.rows(); ++b) {
       Eigen::Index k = -1;
       const bool conditional = cond.row(b).maxCoeff(&k) > 0;
-      out.row(b) = geomhair::gaussian_mixture_denoise<double>(conditional ? components[std::size_t(k)] : mixture, x.row(b),
-                                                             sigma.segment(b, 1));
+      out.row(b) = geomhair::gaussian_mixture_denoise<double>(conditional ? components[std::size_t(k)] : mixture,
+                                                              x.row(b), sigma.segment(b, 1));
     }
     return out;
   }
@@ -79,7 +79,8 @@ TEST_CASE("classifier-free guidance is uncond + (cond - uncond) * scale in one b
   const auto wrapped = geomhair::classifier_free_guidance<double>(model, batch(), 2.0);
   const batch shared = wrapped(x, sigma, cond.topRows(1));
   batch repeated = cond.topRows(1).replicate(4, 1);
-  CHECK((shared - geomhair::guided_denoise<double>(model, x, sigma, repeated, uncond, 2.0)).cwiseAbs().maxCoeff() == 0.0);
+  CHECK((shared - geomhair::guided_denoise<double>(model, x, sigma, repeated, uncond, 2.0)).cwiseAbs().maxCoeff() ==
+        0.0);
   CHECK_THROWS_AS(geomhair::guided_denoise<double>(model, x, sigma, cond.topRows(2), uncond, 2.0), geomhair::error);
   CHECK_THROWS_AS(geomhair::guided_denoise<double>(model, x, sigma, cond, batch::Zero(1, 2), 2.0), geomhair::error);
 }
@@ -87,7 +88,9 @@ TEST_CASE("classifier-free guidance is uncond + (cond - uncond) * scale in one b
 TEST_CASE("guided sampling follows the condition, and guidance above 1 sharpens it") {
   class_model m;
   m.mixture = blobs();
-  const geomhair::denoiser_function<double> model = [&m](const auto& x, const auto& s, const auto& c) { return m(x, s, c); };
+  const geomhair::denoiser_function<double> model = [&m](const auto& x, const auto& s, const auto& c) {
+    return m(x, s, c);
+  };
   batch cond = batch::Zero(1, 3);
   cond(0, 2) = 1;  // component 2: N((0.25, 2), 0.45²)
   Eigen::RowVector2d means[2];

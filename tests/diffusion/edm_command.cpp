@@ -81,9 +81,11 @@ TEST_CASE("geomhair edm toy runs the samplers on N(0, sigma_data^2) with the exa
       {"--sampler heun --noise 0", geomhair::sampler_kind::heun, 1.0, 0.0},
       {"--sampler euler-ancestral --noise 0.5", geomhair::sampler_kind::euler_ancestral, 1.0, 0.5},
       {"--sampler euler-ancestral --eta 0.5 --noise -1", geomhair::sampler_kind::euler_ancestral, 0.5, -1.0}};
-  const auto model = geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(1), 0.5));
+  const auto model =
+      geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(1), 0.5));
   for (const expectation& e : cases) {
-    REQUIRE(geomhair_test::run(cli() + " edm toy " + e.args + " --n 18 --sigma-min 0.002 --sigma-max 80 --x 37", &out) == 0);
+    REQUIRE(geomhair_test::run(cli() + " edm toy " + e.args + " --n 18 --sigma-min 0.002 --sigma-max 80 --x 37",
+                               &out) == 0);
     geomhair::diffusion_batch<double> x = geomhair::diffusion_batch<double>::Constant(1, 1, 37.0);
     geomhair::sampler_params p;
     p.eta = e.eta;
@@ -94,17 +96,23 @@ TEST_CASE("geomhair edm toy runs the samplers on N(0, sigma_data^2) with the exa
     CHECK(v[0] == x(0, 0));  // %.17g round-trips
   }
   // Heun with many steps approaches the exact flow x·σd/√(σmax² + σd²).
-  REQUIRE(geomhair_test::run(cli() + " edm toy --sampler heun --n 1000 --sigma-min 0.002 --sigma-max 80 --x 80", &out) == 0);
+  REQUIRE(geomhair_test::run(cli() + " edm toy --sampler heun --n 1000 --sigma-min 0.002 --sigma-max 80 --x 80",
+                             &out) == 0);
   CHECK(numbers(out)[0] == doctest::Approx(80 * 0.5 / std::sqrt(6400.25)).epsilon(1e-5));
   // Euler with a single step from σmax to 0 lands on D(x, σmax).
   REQUIRE(geomhair_test::run(cli() + " edm toy --sampler euler --n 1 --sigma-min 1 --sigma-max 2 --x 3", &out) == 0);
   CHECK(numbers(out)[0] == doctest::Approx(3 * 0.25 / 4.25).epsilon(1e-15));
   // Gaussian draws are seeded.
   std::string a, b;
-  REQUIRE(geomhair_test::run(cli() + " edm toy --sampler euler-ancestral --n 10 --sigma-min 0.01 --sigma-max 10 --x 1 --seed 4", &a) == 0);
-  REQUIRE(geomhair_test::run(cli() + " edm toy --sampler euler-ancestral --n 10 --sigma-min 0.01 --sigma-max 10 --x 1 --seed 4", &b) == 0);
+  REQUIRE(geomhair_test::run(
+              cli() + " edm toy --sampler euler-ancestral --n 10 --sigma-min 0.01 --sigma-max 10 --x 1 --seed 4", &a) ==
+          0);
+  REQUIRE(geomhair_test::run(
+              cli() + " edm toy --sampler euler-ancestral --n 10 --sigma-min 0.01 --sigma-max 10 --x 1 --seed 4", &b) ==
+          0);
   CHECK(a == b);
-  CHECK(geomhair_test::run(cli() + " edm toy --sampler heun --n 10 --sigma-min 0.01 --sigma-max 10 --x 1 --eta 0.5", &out) == 2);
+  CHECK(geomhair_test::run(cli() + " edm toy --sampler heun --n 10 --sigma-min 0.01 --sigma-max 10 --x 1 --eta 0.5",
+                           &out) == 2);
   CHECK(geomhair_test::run(cli() + " edm toy --sampler ddim --n 10 --sigma-min 0.01 --sigma-max 10 --x 1", &out) == 2);
   CHECK(geomhair_test::run(cli() + " edm toy --sampler heun --n 10 --sigma-min 0.01 --sigma-max 10", &out) == 2);
 }

@@ -23,13 +23,14 @@ TEST_CASE("EDM coefficients satisfy the design constraints of Karras et al. Appe
       // Unit variance of the network input: c_in² (σ² + σd²) = 1.
       CHECK(c.c_in * c.c_in * (sigma * sigma + sd * sd) == doctest::Approx(1.0).epsilon(1e-14));
       // Unit variance of the training target F = (x0 − c_skip (x0 + σ ε))/c_out for Var(x0) = σd².
-      const double target_var = ((1 - c.c_skip) * (1 - c.c_skip) * sd * sd + c.c_skip * c.c_skip * sigma * sigma) /
-                                (c.c_out * c.c_out);
+      const double target_var =
+          ((1 - c.c_skip) * (1 - c.c_skip) * sd * sd + c.c_skip * c.c_skip * sigma * sigma) / (c.c_out * c.c_out);
       CHECK(target_var == doctest::Approx(1.0).epsilon(1e-12));
       // c_skip minimises c_out: c_out² = σ²·c_skip·... = σ² σd² / (σ² + σd²).
       CHECK(c.c_out * c.c_out == doctest::Approx(sigma * sigma * c.c_skip).epsilon(1e-14));
       // λ = w_F / c_out² for every weighting; karras is EDM's λ = 1/c_out².
-      for (auto w : {geomhair::loss_weighting::karras, geomhair::loss_weighting::soft_min_snr, geomhair::loss_weighting::snr})
+      for (auto w :
+           {geomhair::loss_weighting::karras, geomhair::loss_weighting::soft_min_snr, geomhair::loss_weighting::snr})
         CHECK(geomhair::edm_loss_weight(w, sigma, sd) ==
               doctest::Approx(geomhair::edm_output_loss_weight(w, sigma, sd) / (c.c_out * c.c_out)).epsilon(1e-12));
       CHECK(geomhair::edm_loss_weight(geomhair::loss_weighting::karras, sigma, sd) ==
@@ -84,6 +85,7 @@ TEST_CASE("edm_precondition wraps a network as c_skip x + c_out F(c_in x, c_nois
       [](const geomhair::diffusion_batch_view<double>& in, const geomhair::diffusion_vector_view<double>&,
          const geomhair::diffusion_batch_view<double>&) { return batch(batch::Zero(in.rows(), in.cols())); },
       0.5);
-  const auto exact = geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(3), 0.5));
+  const auto exact =
+      geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(3), 0.5));
   CHECK((zero(x, sigma, batch()) - exact(x, sigma, batch())).cwiseAbs().maxCoeff() < 1e-14);
 }

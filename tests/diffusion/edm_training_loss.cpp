@@ -46,16 +46,18 @@ TEST_CASE("EDM training batch: inputs, targets and weights are k-diffusion's") {
 
 TEST_CASE("the exact denoiser of N(0, sigma_data^2) has unit expected EDM loss at every sigma") {
   // λ_karras(σ)·E‖D* − x0‖² = (σ² + σd²)/(σσd)² · σ²σd²/(σ² + σd²) = 1 per feature.
-  const auto exact = geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(8), 0.5));
+  const auto exact =
+      geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(8), 0.5));
   geomhair::rng random(12);
-  const Eigen::MatrixXd data = geomhair::sample_gaussian_mixture(geomhair::single_gaussian(Eigen::VectorXd::Zero(8), 0.5),
-                                                                 4000, random);
+  const Eigen::MatrixXd data =
+      geomhair::sample_gaussian_mixture(geomhair::single_gaussian(Eigen::VectorXd::Zero(8), 0.5), 4000, random);
   const batch x0 = data;
   const double loss = geomhair::edm_denoiser_loss(exact, x0, random);
   MESSAGE("Monte Carlo EDM loss of the exact denoiser: " << loss);
   CHECK(loss == doctest::Approx(1.0).epsilon(0.03));
   // A worse denoiser (too little shrinkage) scores higher on the same draws.
-  const auto worse = geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(8), 0.7));
+  const auto worse =
+      geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(8), 0.7));
   geomhair::rng r1(5), r2(5);
   CHECK(geomhair::edm_denoiser_loss(worse, x0, r1) > geomhair::edm_denoiser_loss(exact, x0, r2));
 }

@@ -75,7 +75,8 @@ TEST_CASE("the mixture denoiser's vector-Jacobian product matches finite differe
       plus(r, j) += h;
       minus(r, j) -= h;
       const batch dd = (geomhair::gaussian_mixture_denoise<double>(g, plus, sigma) -
-                        geomhair::gaussian_mixture_denoise<double>(g, minus, sigma)) / (2 * h);
+                        geomhair::gaussian_mixture_denoise<double>(g, minus, sigma)) /
+                       (2 * h);
       // (vᵀ J)_j = Σ_i v_i ∂D_i/∂x_j for the row r.
       CHECK(vjp(r, j) == doctest::Approx(v.row(r).dot(dd.row(r))).epsilon(1e-7));
     }
@@ -98,7 +99,8 @@ TEST_CASE("mixture sampling and validation") {
   bad = g;
   bad.weights.resize(2);
   CHECK_THROWS_AS(geomhair::gaussian_mixture_denoiser<double>(bad), geomhair::error);
-  CHECK_THROWS_AS(geomhair::gaussian_mixture_denoise<double>(g, batch::Zero(2, 3), Eigen::VectorXd::Ones(2)), geomhair::error);
+  CHECK_THROWS_AS(geomhair::gaussian_mixture_denoise<double>(g, batch::Zero(2, 3), Eigen::VectorXd::Ones(2)),
+                  geomhair::error);
   // The probability-flow solution is the identity from σ to σ and scales by √(σ² + s²).
   CHECK(geomhair::gaussian_probability_flow(3.0, 2.0, 2.0, 0.5, 0.7) == doctest::Approx(3.0));
   CHECK(geomhair::gaussian_probability_flow(10.0, 3.0, 0.0, 0.0, 4.0) == doctest::Approx(8.0));

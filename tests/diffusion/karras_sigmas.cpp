@@ -6,8 +6,17 @@
 
 TEST_CASE("karras_sigmas matches k-diffusion's get_sigmas_karras(10, 0.002, 80)") {
   // Reference values from issue 6 (float64 k-diffusion).
-  const double expected[] = {80,           42.41518932, 21.10867674,  9.723201355, 4.066123603, 1.501741979,
-                             0.469979058,  0.1166385635, 0.02043533455, 0.002,      0};
+  const double expected[] = {80,
+                             42.41518932,
+                             21.10867674,
+                             9.723201355,
+                             4.066123603,
+                             1.501741979,
+                             0.469979058,
+                             0.1166385635,
+                             0.02043533455,
+                             0.002,
+                             0};
   const std::vector<double> s = geomhair::karras_sigmas(10, 0.002, 80);
   REQUIRE(s.size() == 11);
   for (int i = 0; i < 11; ++i) CHECK(s[std::size_t(i)] == doctest::Approx(expected[i]).epsilon(5e-10));
@@ -35,7 +44,8 @@ TEST_CASE("karras_sigmas follows eq. 5 of Karras et al. and its edge cases") {
   // Monotone, and karras_sigma gives the same bits element by element.
   const std::vector<double> long_schedule = geomhair::karras_sigmas(10000, 0.5, 80.0);
   for (int i = 0; i + 1 < 10000; ++i) REQUIRE(long_schedule[std::size_t(i)] > long_schedule[std::size_t(i) + 1]);
-  for (int i : {0, 1, 4999, 9998, 9999}) CHECK(geomhair::karras_sigma(i, 10000, 0.5, 80.0) == long_schedule[std::size_t(i)]);
+  for (int i : {0, 1, 4999, 9998, 9999})
+    CHECK(geomhair::karras_sigma(i, 10000, 0.5, 80.0) == long_schedule[std::size_t(i)]);
 }
 
 TEST_CASE("karras_sigmas rejects bad arguments") {

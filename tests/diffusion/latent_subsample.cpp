@@ -51,11 +51,13 @@ TEST_CASE("the GeomHair prior on a latent map: gather, loss, scatter gives the m
   for (double& v : map) v = random.normal();
   const auto phases = geomhair::draw_subsample_phases(4, H / n, random);
   const auto x = geomhair::gather_latent_subsamples(map.data(), H, H, C, n, phases);
-  const auto model = geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(n * n * C), 0.5));
+  const auto model =
+      geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(n * n * C), 0.5));
   geomhair::geomhair_prior_params p;
   p.warmup_iterations = 0;
-  const auto result = geomhair::geomhair_prior_loss(model, x, 0, random, geomhair::diffusion_batch<double>(),
-                                                    geomhair::diffusion_batch<double>(), geomhair::diffusion_batch<double>(), p);
+  const auto result =
+      geomhair::geomhair_prior_loss(model, x, 0, random, geomhair::diffusion_batch<double>(),
+                                    geomhair::diffusion_batch<double>(), geomhair::diffusion_batch<double>(), p);
   std::vector<double> grad(map.size(), 0.0);
   geomhair::scatter_latent_subsamples<double>(result.gradient, H, H, C, n, phases, grad.data());
   const auto loss_of = [&](const std::vector<double>& m) {

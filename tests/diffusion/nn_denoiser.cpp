@@ -1,8 +1,8 @@
-#include "geomhair_test.hpp"
 #include "diffusion_test_support.hpp"
+#include "geomhair_test.hpp"
 
-#include <geomhair/diffusion/nn_denoiser.hpp>
 #include <geomhair/diffusion.hpp>
+#include <geomhair/diffusion/nn_denoiser.hpp>
 #include <geomhair/nn.hpp>
 
 #include <cmath>
@@ -40,7 +40,9 @@ struct small_mlp {
   }
   geomhair::nn_network network() {
     return [this](geomhair::nn::tape&, const geomhair::nn::var& input, const geomhair::nn::var& noise,
-                  const geomhair::nn::var&) { return net(geomhair::nn::concat({input, noise}, 1)); };
+                  const geomhair::nn::var&) {
+      return net(geomhair::nn::concat({input, noise}, 1));
+    };
   }
 };
 

@@ -43,7 +43,8 @@ TEST_CASE("GeomHair prior: phase boundaries and sigma schedules fall where confi
   const std::vector<double> karras = geomhair::karras_sigmas(10000, 0.5, 80);
   CHECK(geomhair::geomhair_prior_warmup_sigma(0, defaults) == 80.0);
   CHECK(geomhair::geomhair_prior_warmup_sigma(9999, defaults) == doctest::Approx(0.5).epsilon(1e-14));
-  for (long long i : {1LL, 1234LL, 9998LL}) CHECK(geomhair::geomhair_prior_warmup_sigma(i, defaults) == karras[std::size_t(i)]);
+  for (long long i : {1LL, 1234LL, 9998LL})
+    CHECK(geomhair::geomhair_prior_warmup_sigma(i, defaults) == karras[std::size_t(i)]);
   CHECK_THROWS_AS(geomhair::geomhair_prior_warmup_sigma(10000, defaults), geomhair::error);
   // get_sigmas_karras(2, 0.5, σ) = [σ, 0.5, 0].
   const std::vector<double> steps = geomhair::geomhair_prior_warmup_steps(17.0, defaults);
@@ -89,7 +90,8 @@ TEST_CASE("GeomHair prior: phase boundaries and sigma schedules fall where confi
 }
 
 TEST_CASE("GeomHair prior: the gradient is mask (x - sg(D)) / N and matches finite differences") {
-  const auto model = geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(3), 0.5));
+  const auto model =
+      geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(3), 0.5));
   batch x(2, 3);
   x << 0.5, -1.0, 2.0, 0.1, 0.2, -0.3;
   batch mask(1, 3);
@@ -111,13 +113,15 @@ TEST_CASE("GeomHair prior: the gradient is mask (x - sg(D)) / N and matches fini
         plus(r, c) += 1e-6;
         minus(r, c) -= 1e-6;
         CHECK(result.gradient(r, c) == doctest::Approx((loss_of(plus) - loss_of(minus)) / 2e-6).epsilon(1e-6));
-        CHECK(result.gradient(r, c) == doctest::Approx(mask(0, c) * (x(r, c) - result.target(r, c)) / 6.0).epsilon(1e-14));
+        CHECK(result.gradient(r, c) ==
+              doctest::Approx(mask(0, c) * (x(r, c) - result.target(r, c)) / 6.0).epsilon(1e-14));
       }
     // Masked-out features get no gradient.
     CHECK(result.gradient.col(1).cwiseAbs().maxCoeff() == 0.0);
   }
   geomhair::rng random(4);
-  CHECK_THROWS_AS(geomhair::geomhair_prior_loss(model, x, 0, random, batch(), batch(), batch::Ones(2, 2)), geomhair::error);
+  CHECK_THROWS_AS(geomhair::geomhair_prior_loss(model, x, 0, random, batch(), batch(), batch::Ones(2, 2)),
+                  geomhair::error);
 }
 
 TEST_CASE("GeomHair prior: gradient descent on the loss alone pulls x to the prior's mode") {
@@ -154,7 +158,8 @@ TEST_CASE("Neural Haircut prior: weighted denoising loss with gradients through 
   batch x(2, 3), mask(2, 3);
   x << 0.3, -0.2, 0.4, -0.8, 0.1, 0.9;
   mask << 1, 1, 0.5, 2, 1, 1;
-  for (auto w : {geomhair::loss_weighting::karras, geomhair::loss_weighting::soft_min_snr, geomhair::loss_weighting::snr}) {
+  for (auto w :
+       {geomhair::loss_weighting::karras, geomhair::loss_weighting::soft_min_snr, geomhair::loss_weighting::snr}) {
     geomhair::neural_haircut_prior_params p;
     p.weighting = w;
     p.density = geomhair::log_uniform_density(0.3, 3.0);

@@ -46,14 +46,15 @@ TEST_CASE("geomhair matches k-diffusion's formulas evaluated by torch in float64
   };
 
   for (const geomhair::json& k : ref.at("karras").as_array()) {
-    const std::vector<double> s = geomhair::karras_sigmas(int(number(k, "n")), number(k, "sigma_min"),
-                                                          number(k, "sigma_max"), number(k, "rho"));
+    const std::vector<double> s =
+        geomhair::karras_sigmas(int(number(k, "n")), number(k, "sigma_min"), number(k, "sigma_max"), number(k, "rho"));
     const std::vector<double> r = to_vector(k.at("sigmas"));
     REQUIRE(s.size() == r.size());
     for (std::size_t i = 0; i < s.size(); ++i) compare(s[i], r[i], 1e-13);
   }
   for (const geomhair::json& a : ref.at("ancestral").as_array()) {
-    const geomhair::ancestral_step s = geomhair::get_ancestral_step(number(a, "from"), number(a, "to"), number(a, "eta"));
+    const geomhair::ancestral_step s =
+        geomhair::get_ancestral_step(number(a, "from"), number(a, "to"), number(a, "eta"));
     compare(s.sigma_down, number(a, "down"), 1e-13);
     compare(s.sigma_up, number(a, "up"), 1e-13);
   }
@@ -64,10 +65,12 @@ TEST_CASE("geomhair matches k-diffusion's formulas evaluated by torch in float64
     compare(s.c_out, number(c, "c_out"), 1e-14);
     compare(s.c_in, number(c, "c_in"), 1e-14);
     compare(s.c_noise, number(c, "c_noise"), 1e-14);
-    compare(geomhair::edm_output_loss_weight(geomhair::loss_weighting::karras, sigma, sd), number(c, "weight_f_karras"), 1e-14);
+    compare(geomhair::edm_output_loss_weight(geomhair::loss_weighting::karras, sigma, sd), number(c, "weight_f_karras"),
+            1e-14);
     compare(geomhair::edm_output_loss_weight(geomhair::loss_weighting::soft_min_snr, sigma, sd),
             number(c, "weight_f_soft-min-snr"), 1e-14);
-    compare(geomhair::edm_output_loss_weight(geomhair::loss_weighting::snr, sigma, sd), number(c, "weight_f_snr"), 1e-14);
+    compare(geomhair::edm_output_loss_weight(geomhair::loss_weighting::snr, sigma, sd), number(c, "weight_f_snr"),
+            1e-14);
   }
   for (const geomhair::json& d : ref.at("densities").as_array()) {
     const std::string name = d.at("name").as_string();
@@ -79,7 +82,8 @@ TEST_CASE("geomhair matches k-diffusion's formulas evaluated by torch in float64
       const double max = p.at("max").is_null() ? std::numeric_limits<double>::infinity() : number(p, "max");
       density = geomhair::log_logistic_density(number(p, "loc"), number(p, "scale"), number(p, "min"), max);
     }
-    if (name == "v-diffusion") density = geomhair::v_diffusion_density(number(p, "sigma_data"), number(p, "min"), number(p, "max"));
+    if (name == "v-diffusion")
+      density = geomhair::v_diffusion_density(number(p, "sigma_data"), number(p, "min"), number(p, "max"));
     if (name == "cosine-interpolated")
       density = geomhair::cosine_interpolated_density(number(p, "image_d"), number(p, "noise_d_low"),
                                                       number(p, "noise_d_high"), number(p, "sigma_data"),

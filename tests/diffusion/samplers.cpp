@@ -1,5 +1,5 @@
-#include "geomhair_test.hpp"
 #include "diffusion_test_support.hpp"
+#include "geomhair_test.hpp"
 
 #include <geomhair/diffusion.hpp>
 
@@ -84,7 +84,8 @@ TEST_CASE("get_ancestral_step matches the reference step 80 -> 0.5") {
 TEST_CASE("Heun converges to the exact probability-flow solution") {
   // Data N(μ, s²): the ODE keeps (x − μ)/√(σ² + s²) constant.
   const double mu = 0.3, s = 0.5, sigma_min = 0.002, sigma_max = 80, x0 = 80 * 1.3;
-  const auto model = geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Constant(1, mu), s));
+  const auto model =
+      geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Constant(1, mu), s));
   geomhair::rng random(0);
   const double exact_min = geomhair::gaussian_probability_flow(x0, sigma_max, sigma_min, mu, s);
   const double exact_zero = geomhair::gaussian_probability_flow(x0, sigma_max, 0.0, mu, s);
@@ -113,7 +114,8 @@ TEST_CASE("Heun converges to the exact probability-flow solution") {
 
 TEST_CASE("samplers are first/second order and agree with each other on the Gaussian ODE") {
   const double s = 0.5, x0 = 37.0;
-  const auto model = geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(1), s));
+  const auto model =
+      geomhair::gaussian_mixture_denoiser<double>(geomhair::single_gaussian(Eigen::VectorXd::Zero(1), s));
   const double exact = geomhair::gaussian_probability_flow(x0, 80, 0.01, 0.0, s);
   const auto error = [&](geomhair::sampler_kind kind, int n) {
     batch x = batch::Constant(1, 1, x0);
@@ -148,13 +150,15 @@ TEST_CASE("samplers report every step and keep float maps in place") {
   REQUIRE(seen.size() == 12);
   for (int i = 0; i < 12; ++i) CHECK(seen[std::size_t(i)] == sigmas[std::size_t(i)]);
   // The samples were written into the caller's memory and landed near the ring.
-  for (int r = 0; r < 6; ++r) CHECK(std::hypot(storage[2 * r], storage[2 * r + 1]) == doctest::Approx(2.0).epsilon(0.3));
+  for (int r = 0; r < 6; ++r)
+    CHECK(std::hypot(storage[2 * r], storage[2 * r + 1]) == doctest::Approx(2.0).epsilon(0.3));
   // Heun reports σ̂ with churn.
   geomhair::sampler_params churn;
   churn.s_churn = 10;
   std::vector<double> hats;
-  geomhair::sample_heun(model, x, sigmas, random, geomhair::diffusion_batch<float>(), churn,
-                        [&](const geomhair::sampler_step<float>& step) { hats.push_back(step.sigma_hat / step.sigma); });
+  geomhair::sample_heun(
+      model, x, sigmas, random, geomhair::diffusion_batch<float>(), churn,
+      [&](const geomhair::sampler_step<float>& step) { hats.push_back(step.sigma_hat / step.sigma); });
   CHECK(hats.front() == doctest::Approx(1.0 + std::fmin(10.0 / 12, std::sqrt(2.0) - 1)).epsilon(1e-12));
 }
 
@@ -169,11 +173,9 @@ TEST_CASE("samplers are deterministic for a seed and reject bad schedules") {
   CHECK_THROWS_AS(geomhair::sample_euler(model, a, {1.0}, r1), geomhair::error);
   CHECK_THROWS_AS(geomhair::sample_euler(model, a, {1.0, 0.0, 0.5}, r1), geomhair::error);
   CHECK_THROWS_AS(geomhair::sample_euler(model, a, {1.0, -0.1}, r1), geomhair::error);
-  const geomhair::denoiser_function<double> wrong = [](const geomhair::diffusion_batch_view<double>& x,
-                                                       const geomhair::diffusion_vector_view<double>&,
-                                                       const geomhair::diffusion_batch_view<double>&) {
-    return batch(batch::Zero(x.rows() + 1, x.cols()));
-  };
+  const geomhair::denoiser_function<double> wrong =
+      [](const geomhair::diffusion_batch_view<double>& x, const geomhair::diffusion_vector_view<double>&,
+         const geomhair::diffusion_batch_view<double>&) { return batch(batch::Zero(x.rows() + 1, x.cols())); };
   CHECK_THROWS_AS(geomhair::sample_dpmpp_2m(wrong, a, sigmas), geomhair::error);
 }
 
@@ -194,8 +196,8 @@ TEST_CASE("every sampler draws from a 1-D Gaussian mixture (KS test, fixed seed)
     Eigen::VectorXd true_mean;
     Eigen::MatrixXd true_cov;
     diffusion_test::mixture_moments(g, true_mean, true_cov);
-    MESSAGE(std::string(c.name) << ": KS D = " << d << " p = " << p << ", mean " << mean << " (" << true_mean[0] << "), var " << m2
-                   << " (" << true_cov(0, 0) << ")");
+    MESSAGE(std::string(c.name) << ": KS D = " << d << " p = " << p << ", mean " << mean << " (" << true_mean[0]
+                                << "), var " << m2 << " (" << true_cov(0, 0) << ")");
     CHECK(p > 0.01);
     CHECK(std::fabs(mean - true_mean[0]) < 4 * std::sqrt(true_cov(0, 0) / n));
     CHECK(std::fabs(m2 / true_cov(0, 0) - 1) < 0.06);
@@ -205,10 +207,12 @@ TEST_CASE("every sampler draws from a 1-D Gaussian mixture (KS test, fixed seed)
   wide.stddevs *= 1.2;
   geomhair::rng random(2024);
   batch x = initial_noise(n, 1, 80, random);
-  geomhair::sample_heun(geomhair::gaussian_mixture_denoiser<double>(wide), x, geomhair::karras_sigmas(40, 0.002, 80), random);
+  geomhair::sample_heun(geomhair::gaussian_mixture_denoiser<double>(wide), x, geomhair::karras_sigmas(40, 0.002, 80),
+                        random);
   std::vector<double> samples(x.data(), x.data() + n);
-  CHECK(diffusion_test::ks_p_value(diffusion_test::ks_statistic(samples, [&](double v) { return diffusion_test::mixture_cdf(g, v); }),
-                                   samples.size()) < 1e-3);
+  CHECK(diffusion_test::ks_p_value(
+            diffusion_test::ks_statistic(samples, [&](double v) { return diffusion_test::mixture_cdf(g, v); }),
+            samples.size()) < 1e-3);
 }
 
 TEST_CASE("every sampler finds all eight modes of a 2-D ring with their weights") {
@@ -233,8 +237,8 @@ TEST_CASE("every sampler finds all eight modes of a 2-D ring with their weights"
     const Eigen::RowVector2d mean = x.colwise().mean();
     const Eigen::MatrixXd centered = x.rowwise() - mean;
     const Eigen::Matrix2d cov = centered.transpose() * centered / (n - 1);
-    MESSAGE(std::string(c.name) << ": chi2 (7 dof) = " << chi << ", mean (" << mean(0) << ", " << mean(1) << ") vs (" << true_mean[0]
-                   << ", " << true_mean[1] << "), cov error " << (cov - true_cov).norm());
+    MESSAGE(std::string(c.name) << ": chi2 (7 dof) = " << chi << ", mean (" << mean(0) << ", " << mean(1) << ") vs ("
+                                << true_mean[0] << ", " << true_mean[1] << "), cov error " << (cov - true_cov).norm());
     CHECK(chi < 24.32);  // 7 degrees of freedom, p = 0.001
     for (int k = 0; k < 8; ++k) CHECK(counts[std::size_t(k)] > 0);
     CHECK((mean.transpose() - true_mean).norm() < 4 * std::sqrt(true_cov.trace() / n));

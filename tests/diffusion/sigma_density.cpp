@@ -1,5 +1,5 @@
-#include "geomhair_test.hpp"
 #include "diffusion_test_support.hpp"
+#include "geomhair_test.hpp"
 
 #include <geomhair/diffusion/sigma_density.hpp>
 
@@ -80,7 +80,8 @@ TEST_CASE("sample_sigma_density draws u uniformly, or one per stratum") {
   MESSAGE("lognormal KS D = " << d << ", p = " << diffusion_test::ks_p_value(d, logs.size()));
   CHECK(diffusion_test::ks_p_value(d, logs.size()) > 0.01);
   // The same draws against a wrong P_std (1.5) fail: the test has power.
-  const double wrong = diffusion_test::ks_statistic(logs, [](double x) { return geomhair::normal_cdf((x + 1.2) / 1.5); });
+  const double wrong =
+      diffusion_test::ks_statistic(logs, [](double x) { return geomhair::normal_cdf((x + 1.2) / 1.5); });
   CHECK(diffusion_test::ks_p_value(wrong, logs.size()) < 1e-3);
   // Stratified: the i-th draw of the cosine-interpolated density lies in the image of [i/n, (i+1)/n).
   const geomhair::sigma_density cos = geomhair::cosine_interpolated_density(32, 32, 32, 0.5);

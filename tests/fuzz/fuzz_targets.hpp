@@ -22,13 +22,29 @@
 #include <geomhair/strands/npy_format.hpp>
 #include <geomhair/strands/obj_strands_format.hpp>
 #include <geomhair/strands/ply_strands_format.hpp>
-#include <geomhair/strands/usc_data_format.hpp>
 #include <geomhair/strands/tfx_format.hpp>
+#include <geomhair/strands/usc_data_format.hpp>
 #include <geomhair/strands/usda_format.hpp>
 
 namespace geomhair_fuzz {
 
-enum class target { obj, ply, off, hair, data, bin, npy, usda, ply_strands, obj_strands, safetensors, png, json, codec, tfx };
+enum class target {
+  obj,
+  ply,
+  off,
+  hair,
+  data,
+  bin,
+  npy,
+  usda,
+  ply_strands,
+  obj_strands,
+  safetensors,
+  png,
+  json,
+  codec,
+  tfx
+};
 
 /// Parses a target name; false when unknown.
 inline bool choose(const char* name, target& chosen) {
@@ -62,25 +78,53 @@ inline bool choose(const char* name, target& chosen) {
 inline void run(target chosen, std::string_view bytes) {
   const std::string name = "fuzz-input";
   switch (chosen) {
-    case target::obj: (void)geomhair::parse_obj(bytes, name); break;
+    case target::obj:
+      (void)geomhair::parse_obj(bytes, name);
+      break;
     case target::ply: {
       const geomhair::ply_data ply = geomhair::parse_ply(bytes, name, geomhair::ply_mesh_read_options());
       (void)geomhair::mesh_from_ply(ply, name);
       break;
     }
-    case target::off: (void)geomhair::parse_off(bytes, name); break;
-    case target::hair: (void)geomhair::read_hair_bytes(bytes, name); break;
-    case target::data: (void)geomhair::read_usc_data_bytes(bytes, name); break;
-    case target::bin: (void)geomhair::read_ct2hair_bytes(bytes, name); break;
-    case target::npy: (void)geomhair::read_npy_strands_bytes(bytes, name, 0); break;
-    case target::usda: (void)geomhair::read_usda_strands_text(bytes, name); break;
-    case target::tfx: (void)geomhair::read_tfx_bytes(bytes, name); break;
-    case target::ply_strands: (void)geomhair::read_ply_strands_bytes(bytes, name, 4); break;
-    case target::obj_strands: (void)geomhair::read_obj_strands_text(bytes, name); break;
-    case target::safetensors: (void)geomhair::nn::parse_safetensors(bytes, name); break;
-    case target::png: (void)geomhair::decode_image_float(bytes, name); break;
-    case target::json: (void)geomhair::json::parse(bytes, name).dump(2); break;
-    case target::codec: (void)geomhair::parse_pca_codec(bytes, name); break;
+    case target::off:
+      (void)geomhair::parse_off(bytes, name);
+      break;
+    case target::hair:
+      (void)geomhair::read_hair_bytes(bytes, name);
+      break;
+    case target::data:
+      (void)geomhair::read_usc_data_bytes(bytes, name);
+      break;
+    case target::bin:
+      (void)geomhair::read_ct2hair_bytes(bytes, name);
+      break;
+    case target::npy:
+      (void)geomhair::read_npy_strands_bytes(bytes, name, 0);
+      break;
+    case target::usda:
+      (void)geomhair::read_usda_strands_text(bytes, name);
+      break;
+    case target::tfx:
+      (void)geomhair::read_tfx_bytes(bytes, name);
+      break;
+    case target::ply_strands:
+      (void)geomhair::read_ply_strands_bytes(bytes, name, 4);
+      break;
+    case target::obj_strands:
+      (void)geomhair::read_obj_strands_text(bytes, name);
+      break;
+    case target::safetensors:
+      (void)geomhair::nn::parse_safetensors(bytes, name);
+      break;
+    case target::png:
+      (void)geomhair::decode_image_float(bytes, name);
+      break;
+    case target::json:
+      (void)geomhair::json::parse(bytes, name).dump(2);
+      break;
+    case target::codec:
+      (void)geomhair::parse_pca_codec(bytes, name);
+      break;
   }
 }
 

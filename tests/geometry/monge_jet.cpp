@@ -12,10 +12,22 @@ namespace {
 struct graph_surface {
   std::function<double(double, double)> f;
   // Derivatives by central differences of f (f is smooth and cheap; step chosen per order).
-  double fx(double x, double y) const { const double h = 1e-5; return (f(x + h, y) - f(x - h, y)) / (2 * h); }
-  double fy(double x, double y) const { const double h = 1e-5; return (f(x, y + h) - f(x, y - h)) / (2 * h); }
-  double fxx(double x, double y) const { const double h = 1e-4; return (f(x + h, y) - 2 * f(x, y) + f(x - h, y)) / (h * h); }
-  double fyy(double x, double y) const { const double h = 1e-4; return (f(x, y + h) - 2 * f(x, y) + f(x, y - h)) / (h * h); }
+  double fx(double x, double y) const {
+    const double h = 1e-5;
+    return (f(x + h, y) - f(x - h, y)) / (2 * h);
+  }
+  double fy(double x, double y) const {
+    const double h = 1e-5;
+    return (f(x, y + h) - f(x, y - h)) / (2 * h);
+  }
+  double fxx(double x, double y) const {
+    const double h = 1e-4;
+    return (f(x + h, y) - 2 * f(x, y) + f(x - h, y)) / (h * h);
+  }
+  double fyy(double x, double y) const {
+    const double h = 1e-4;
+    return (f(x, y + h) - 2 * f(x, y) + f(x, y - h)) / (h * h);
+  }
   double fxy(double x, double y) const {
     const double h = 1e-4;
     return (f(x + h, y + h) - f(x + h, y - h) - f(x - h, y + h) + f(x - h, y - h)) / (4 * h * h);
@@ -73,7 +85,8 @@ TEST_CASE("a cubic graph is fitted exactly in the Monge basis") {
   // h = 1/2 (k1 x² + k2 y²) + 1/6 (e0 x³ + 3 b1 x²y + 3 b2 xy² + e3 y³), seen from the downward normal.
   const double k1 = 3, k2 = -1, e0 = 2, b1 = -0.7, b2 = 0.4, e3 = 5;
   graph_surface s{[=](double x, double y) {
-    return 0.5 * (k1 * x * x + k2 * y * y) + (e0 * x * x * x + 3 * b1 * x * x * y + 3 * b2 * x * y * y + e3 * y * y * y) / 6;
+    return 0.5 * (k1 * x * x + k2 * y * y) +
+           (e0 * x * x * x + 3 * b1 * x * x * y + 3 * b2 * x * y * y + e3 * y * y * y) / 6;
   }};
   const auto points = sample_disk(s, 0, 0, 0.2, 40, 1);
   for (bool linear : {false, true}) {

@@ -25,9 +25,18 @@ struct VF {
 
 // A plain half-edge structure built from V, F (manifold input expected).
 struct test_mesh {
-  struct vh { int i = -1; bool operator==(const vh& o) const { return i == o.i; } };
-  struct hh { int i = -1; bool operator==(const hh& o) const { return i == o.i; } };
-  struct fh { int i = -1; bool operator==(const fh& o) const { return i == o.i; } };
+  struct vh {
+    int i = -1;
+    bool operator==(const vh& o) const { return i == o.i; }
+  };
+  struct hh {
+    int i = -1;
+    bool operator==(const hh& o) const { return i == o.i; }
+  };
+  struct fh {
+    int i = -1;
+    bool operator==(const fh& o) const { return i == o.i; }
+  };
   std::vector<Eigen::Vector3d> positions;
   std::vector<int> next_, prev_, opposite_, target_, face_, vertex_halfedge, face_halfedge;
 
@@ -132,11 +141,11 @@ namespace geomhair_test {
 // so that no edge lines up with a coordinate plane by accident. Outward orientation.
 inline VF icosphere(int levels, const Eigen::Matrix3d& rotation = Eigen::Matrix3d::Identity()) {
   const double t = (1 + std::sqrt(5.0)) / 2;
-  std::vector<Eigen::Vector3d> v{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<std::array<int, 3>> f{{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+  std::vector<Eigen::Vector3d> v{{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<std::array<int, 3>> f{{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
                                     {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                                    {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+                                    {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (auto& p : v) p.normalize();
   for (int l = 0; l < levels; ++l) {
     std::map<std::pair<int, int>, int> mid;
@@ -204,16 +213,20 @@ inline VF geodesic_sphere(int n, const Eigen::Matrix3d& rotation) {
         else if (i == 0) id = along(A, C, j);
         else if (i + j == n) id = along(B, C, j);
         else {
-          v.push_back((double(n - i - j) * v[std::size_t(A)] + double(i) * v[std::size_t(B)] + double(j) * v[std::size_t(C)]).normalized());
+          v.push_back(
+              (double(n - i - j) * v[std::size_t(A)] + double(i) * v[std::size_t(B)] + double(j) * v[std::size_t(C)])
+                  .normalized());
           id = int(v.size()) - 1;
         }
         grid[std::size_t(i)][std::size_t(j)] = id;
       }
     for (int i = 0; i < n; ++i)
       for (int j = 0; i + j < n; ++j) {
-        faces.push_back({grid[std::size_t(i)][std::size_t(j)], grid[std::size_t(i + 1)][std::size_t(j)], grid[std::size_t(i)][std::size_t(j + 1)]});
+        faces.push_back({grid[std::size_t(i)][std::size_t(j)], grid[std::size_t(i + 1)][std::size_t(j)],
+                         grid[std::size_t(i)][std::size_t(j + 1)]});
         if (i + j + 1 < n)
-          faces.push_back({grid[std::size_t(i + 1)][std::size_t(j)], grid[std::size_t(i + 1)][std::size_t(j + 1)], grid[std::size_t(i)][std::size_t(j + 1)]});
+          faces.push_back({grid[std::size_t(i + 1)][std::size_t(j)], grid[std::size_t(i + 1)][std::size_t(j + 1)],
+                           grid[std::size_t(i)][std::size_t(j + 1)]});
       }
   }
   VF m;
@@ -256,7 +269,8 @@ inline VF geodesic_ellipsoid(double a, double b, double c, int n) {
 // interior vertex moved by `jitter` cells at random, lifted by z = f(x, y). Faces are
 // counter-clockwise seen from +z (normals up).
 template <class F>
-VF graph_patch(F f, double x0, double x1, double y0, double y1, int nx, int ny, double jitter = 0.0, std::uint64_t seed = 1) {
+VF graph_patch(F f, double x0, double x1, double y0, double y1, int nx, int ny, double jitter = 0.0,
+               std::uint64_t seed = 1) {
   VF m;
   m.V.resize((nx + 1) * (ny + 1), 3);
   geomhair::rng random(seed);
@@ -295,7 +309,8 @@ inline VF torus(double R, double r, int n, int m) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) {
       const double u = 2 * M_PI * i / n, v = 2 * M_PI * j / m;
-      const Eigen::Vector3d p((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+      const Eigen::Vector3d p((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
+                              r * std::sin(v));
       t.V.row(i * m + j) = (rot * p).transpose();
     }
   t.F.resize(2 * n * m, 3);

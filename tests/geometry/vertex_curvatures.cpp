@@ -33,7 +33,8 @@ TEST_CASE("sphere mesh: k = 1/R everywhere and e small") {
   double worst = 0, worst_e = 0;
   for (std::size_t i = 0; i < field.size(); ++i) {
     CHECK(field.reliable[i] == 1);
-    worst = std::max({worst, std::abs(field.k_max[Eigen::Index(i)] - 0.5), std::abs(field.k_min[Eigen::Index(i)] - 0.5)});
+    worst =
+        std::max({worst, std::abs(field.k_max[Eigen::Index(i)] - 0.5), std::abs(field.k_min[Eigen::Index(i)] - 0.5)});
     worst_e = std::max({worst_e, std::abs(field.e_max[Eigen::Index(i)]), std::abs(field.e_min[Eigen::Index(i)])});
   }
   MESSAGE("sphere R=2: worst curvature error " << worst << ", worst |e| " << worst_e);

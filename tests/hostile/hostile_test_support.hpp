@@ -88,7 +88,8 @@ inline std::string zlib_stored(const std::string& data) {
   return z;
 }
 /// A PNG whose header claims width x height grey pixels, followed by `idat` as its only data.
-inline std::string png_claiming(std::uint32_t width, std::uint32_t height, const std::string& idat = std::string(16, '\0')) {
+inline std::string png_claiming(std::uint32_t width, std::uint32_t height,
+                                const std::string& idat = std::string(16, '\0')) {
   std::string png = png_start(width, height);
   png_chunk(png, "IDAT", idat);
   png_chunk(png, "IEND", "");

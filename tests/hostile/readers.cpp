@@ -85,16 +85,17 @@ TEST_CASE("file size limit: refused before reading, with the variable that raise
   CHECK_NOTHROW(geomhair::read_mesh(dir / "a.obj"));
   CHECK_NOTHROW(geomhair::read_mesh(dir / "a.obj"));
   scoped_env env("GEOMHAIR_MAX_FILE_BYTES", "40");
-  for (const std::string& m : {error_of([&] { geomhair::read_mesh(dir / "a.obj"); }),
-                               error_of([&] { geomhair::read_file(dir / "a.obj"); })}) {
+  for (const std::string& m :
+       {error_of([&] { geomhair::read_mesh(dir / "a.obj"); }), error_of([&] { geomhair::read_file(dir / "a.obj"); })}) {
     CHECK_MESSAGE(has(m, dir / "a.obj"), m);
     CHECK_MESSAGE(has(m, "exceeds the limit of 40"), m);
     CHECK_MESSAGE(has(m, "GEOMHAIR_MAX_FILE_BYTES"), m);
   }
   // The PLY reader's own buffer (huge pages) has the same check.
-  geomhair_test::write_text(dir / "a.ply",
-                            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                            "end_header\n0 0 0\n1 0 0\n0 1 0\n");
+  geomhair_test::write_text(
+      dir / "a.ply",
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "end_header\n0 0 0\n1 0 0\n0 1 0\n");
   CHECK(has(error_of([&] { geomhair::read_mesh(dir / "a.ply"); }), "GEOMHAIR_MAX_FILE_BYTES"));
 }
 
@@ -112,8 +113,10 @@ TEST_CASE("decompression bomb: a PNG claiming 16384^2 pixels is refused from its
   CHECK(has(error_of([&] { geomhair::decode_image(std::string("\x89PNG\r\n\x1a\n", 8) + "junk", "j.png"); }), "IHDR"));
   // A chunk header at the end with no room for its CRC is screened as well (found by the fuzzer:
   // stb grew its buffer by the 1 GB this IDAT claims before finding the file ended).
-  const std::string cut("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\0\x04\0\0\0\x04\x08\x06\0\0\0\xa9\x7e\x9e\xf1"
-                        "\x41\0\0\0IDAT\x89\x78\x96", 44);
+  const std::string cut(
+      "\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\0\x04\0\0\0\x04\x08\x06\0\0\0\xa9\x7e\x9e\xf1"
+      "\x41\0\0\0IDAT\x89\x78\x96",
+      44);
   const std::string m3 = error_of([&] { geomhair::decode_image(cut, "cut.png"); });
   CHECK_MESSAGE(has(m3, "cut.png: PNG chunk 'IDAT' at byte 33 claims 1090519040 bytes, more than the file holds"), m3);
   // A JPEG Huffman table of more than 256 codes is refused before stb overflows its table.
@@ -122,10 +125,16 @@ TEST_CASE("decompression bomb: a PNG claiming 16384^2 pixels is refused from its
   CHECK_MESSAGE(has(m4, "dht.jpg: JPEG Huffman table at byte 6 claims"), m4);
   // ... also after fill bytes before the start-of-image marker, which stb skips.
   const std::string filled = "\xff" + dht;
-  CHECK(has(error_of([&] { geomhair::decode_image(filled, "filled.jpg"); }), "filled.jpg: JPEG Huffman table at byte 7 claims"));
+  CHECK(has(error_of([&] { geomhair::decode_image(filled, "filled.jpg"); }),
+            "filled.jpg: JPEG Huffman table at byte 7 claims"));
   // ... and after junk between segments, which stb's header parser skips.
-  const std::string junk = std::string("\xff\xd8\xff\xfe\x00\x04" "ab", 8) + "junk" + dht.substr(2);
-  CHECK(has(error_of([&] { geomhair::decode_image(junk, "junk.jpg"); }), "junk.jpg: JPEG Huffman table at byte 16 claims"));
+  const std::string junk = std::string(
+                               "\xff\xd8\xff\xfe\x00\x04"
+                               "ab",
+                               8) +
+                           "junk" + dht.substr(2);
+  CHECK(has(error_of([&] { geomhair::decode_image(junk, "junk.jpg"); }),
+            "junk.jpg: JPEG Huffman table at byte 16 claims"));
   // A corrupt image's message says what is wrong, never an empty "cannot decode image: ".
   const std::string bad = hostile_test::png_claiming(4, 4, "not zlib data");
   const std::string m2 = error_of([&] { geomhair::decode_image(bad, "bad.png"); });
@@ -156,8 +165,8 @@ std::string zlib_zero_run(std::uint32_t copies) {
   auto code = [&](std::uint32_t value, int count) {  // Huffman codes go most significant bit first
     for (int i = count - 1; i >= 0; --i) bits((value >> i) & 1u, 1);
   };
-  bits(1, 1);  // the final block
-  bits(1, 2);  // fixed Huffman codes
+  bits(1, 1);     // the final block
+  bits(1, 2);     // fixed Huffman codes
   code(0x30, 8);  // literal 0
   for (std::uint32_t k = 0; k < copies; ++k) {
     code(0xC5, 8);  // length 258 (symbol 285)
@@ -179,11 +188,14 @@ TEST_CASE("zlib bomb: a 1x1 PNG whose data inflates to 50 MB is refused, not buf
   CHECK(bomb.size() < 400000);
   const auto start = std::chrono::steady_clock::now();
   const std::string m = error_of([&] { geomhair::decode_image(bomb, "zbomb.png"); });
-  CHECK_MESSAGE(has(m, "zbomb.png: cannot decode the image: corrupt data (decoding it needs more memory than a 1x1 image can)"), m);
+  CHECK_MESSAGE(
+      has(m, "zbomb.png: cannot decode the image: corrupt data (decoding it needs more memory than a 1x1 image can)"),
+      m);
   CHECK(has(error_of([&] { geomhair::decode_image_float(bomb, "zbomb.png"); }), "more memory than a 1x1 image"));
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 5.0);
   // The same stream, cut to what the pixels need plus a little, decodes (stb accepts trailing data).
-  const geomhair::byte_image ok = geomhair::decode_image(hostile_test::png_claiming(1, 1, zlib_zero_run(1000)), "ok.png");
+  const geomhair::byte_image ok =
+      geomhair::decode_image(hostile_test::png_claiming(1, 1, zlib_zero_run(1000)), "ok.png");
   CHECK(ok.width == 1);
   CHECK(ok.data.size() == 1);
   CHECK(ok.data[0] == 0);
@@ -223,10 +235,11 @@ TEST_CASE("mesh element limit: OBJ, OFF and PLY refuse more vertices or faces th
   geomhair_test::temp_dir dir("hostile_mesh_limit");
   geomhair_test::write_text(dir / "m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n");
   geomhair_test::write_text(dir / "m.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n");
-  geomhair_test::write_text(dir / "m.ply",
-                            "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-                            "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n"
-                            "3 0 1 2\n3 1 3 2\n");
+  geomhair_test::write_text(
+      dir / "m.ply",
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n"
+      "3 0 1 2\n3 1 3 2\n");
   for (const std::string name : {"m.obj", "m.off", "m.ply"}) CHECK_NOTHROW(geomhair::read_mesh(dir / name));
   scoped_env env("GEOMHAIR_MAX_MESH_ELEMENTS", "3");
   for (const std::string name : {"m.obj", "m.off", "m.ply"}) {
@@ -323,11 +336,13 @@ std::string safetensors_with_header(const std::string& header, std::size_t data_
 }  // namespace
 
 TEST_CASE("safetensors: overlapping offsets, invalid UTF-8, huge headers and bad metadata are refused") {
-  const std::string good =
-      safetensors_with_header(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[2],"data_offsets":[8,16]}})", 16);
+  const std::string good = safetensors_with_header(
+      R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[2],"data_offsets":[8,16]}})",
+      16);
   CHECK(geomhair::nn::parse_safetensors(good, "good.safetensors").tensors.size() == 2);
-  const std::string overlap =
-      safetensors_with_header(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})", 16);
+  const std::string overlap = safetensors_with_header(
+      R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[2],"data_offsets":[4,12]}})",
+      16);
   const std::string m = error_of([&] { geomhair::nn::parse_safetensors(overlap, "o.safetensors"); });
   CHECK_MESSAGE(has(m, "o.safetensors: the data of tensors 'a' and 'b' overlap"), m);
   const std::string utf8 = safetensors_with_header("{\"__metadata__\":{\"k\":\"\xc3\x28\"}}", 0);
@@ -365,7 +380,8 @@ std::string tiny_codec(float stddev1, float mean_value, const std::string& compo
 
 TEST_CASE("codec files are validated on load: finite values, stddev >= 0, metadata matching the tensors") {
   CHECK(geomhair::parse_pca_codec(tiny_codec(0.5f, 0.01f), "ok.safetensors").latent_size() == 2);
-  const std::string nan = error_of([] { geomhair::parse_pca_codec(tiny_codec(0.5f, std::nanf("")), "nan.safetensors"); });
+  const std::string nan =
+      error_of([] { geomhair::parse_pca_codec(tiny_codec(0.5f, std::nanf("")), "nan.safetensors"); });
   CHECK_MESSAGE(has(nan, "nan.safetensors: the codec holds values that are not finite"), nan);
   CHECK(has(error_of([] { geomhair::parse_pca_codec(tiny_codec(-0.5f, 0.01f), "neg.safetensors"); }),
             "neg.safetensors: the codec has a negative standard deviation"));

@@ -53,8 +53,8 @@ int main(int argc, char** argv) {
     response = geomhair::detect_gabor(render);
     ours_all = std::min(ours_all, watch.seconds());
   }
-  std::printf("render %dx%d; geomhair detect_gabor: %.4f s (1 thread), %.4f s (%d threads)\n", size, size, ours, ours_all,
-              threads);
+  std::printf("render %dx%d; geomhair detect_gabor: %.4f s (1 thread), %.4f s (%d threads)\n", size, size, ours,
+              ours_all, threads);
   if (!geomhair_test::python_has("numpy scipy skimage")) {
     std::printf("GEOMHAIR_SKIPPED: the peer needs python3 with numpy, scipy and scikit-image\n");
     return 0;
@@ -70,7 +70,11 @@ int main(int argc, char** argv) {
   geomhair::write_file_atomically(dir / "in.bin", bytes);
   std::string output, command = "'";
   command.append(geomhair_test::python()).append("' '").append(geomhair_test::source_dir());
-  command.append("/tests/image/gabor_peer.py' '").append(dir / "in.bin").append("' '").append(dir / "out.bin").append("'");
+  command.append("/tests/image/gabor_peer.py' '")
+      .append(dir / "in.bin")
+      .append("' '")
+      .append(dir / "out.bin")
+      .append("'");
   if (geomhair_test::run(command, &output) != 0) {
     std::printf("peer failed: %s\n", output.c_str());
     return 1;
@@ -92,8 +96,9 @@ int main(int argc, char** argv) {
     within_one += std::min(d, 180 - d) <= 1;
   }
   const double n = double(render.pixel_count());
-  std::printf("NeuralHaircut's Python Gabor: %.4f s; same filter chosen at %.2f%% of pixels, within one filter at %.2f%%\n",
-              peer, 100 * same / n, 100 * within_one / n);
+  std::printf(
+      "NeuralHaircut's Python Gabor: %.4f s; same filter chosen at %.2f%% of pixels, within one filter at %.2f%%\n",
+      peer, 100 * same / n, 100 * within_one / n);
   std::printf("threads: geomhair 1, peer 1 (scipy.ndimage is single-threaded)\n");
   std::printf("gabor_%d: ours=%.6f peer=%.6f ratio=%.3f\n", size, ours, peer, peer / ours);
   return 0;

@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
               const float theta = view.paths.angle.data[i];
               if (!std::isfinite(theta) || r.buffers.face[i] < 0) continue;
               const Eigen::Vector3d n(r.normals.at_index(i, 0), r.normals.at_index(i, 1), r.normals.at_index(i, 2));
-              const Eigen::Vector3d w = view.cam.rotation.transpose() * Eigen::Vector3d(std::cos(theta), std::sin(theta), 1);
+              const Eigen::Vector3d w =
+                  view.cam.rotation.transpose() * Eigen::Vector3d(std::cos(theta), std::sin(theta), 1);
               const Eigen::Vector3d t = w - w.dot(n) * n;
               if (t.norm() < 1e-6) continue;
               research_P.push_back(geomhair::surface_point(V, F, r.buffers, x, y));
@@ -92,12 +93,13 @@ int main(int argc, char** argv) {
       D.push_back(points.directions.row(i).transpose());
     }
     const score s = evaluate(P, D, shape), r = evaluate(research_P, research_D, shape);
-    std::printf("%s: %.3f s per view; %zu merged points, median angular error %.2f deg, %.1f%% within 10 deg; "
-                "research lifting of the same paths (unmerged, %zu pixels): median %.2f deg, %.1f%% within 10 deg\n",
-                which == 0 ? "ridge (default)" : "gabor (baseline)", seconds[which], s.points, s.median,
-                100 * s.within10, r.points, r.median, 100 * r.within10);
+    std::printf(
+        "%s: %.3f s per view; %zu merged points, median angular error %.2f deg, %.1f%% within 10 deg; "
+        "research lifting of the same paths (unmerged, %zu pixels): median %.2f deg, %.1f%% within 10 deg\n",
+        which == 0 ? "ridge (default)" : "gabor (baseline)", seconds[which], s.points, s.median, 100 * s.within10,
+        r.points, r.median, 100 * r.within10);
   }
-  std::printf("orient2d_grooved_%s: ours=%.6f peer=%.6f ratio=%.3f\n", quick ? "quick" : "8x384", seconds[0], seconds[1],
-              seconds[1] / seconds[0]);
+  std::printf("orient2d_grooved_%s: ours=%.6f peer=%.6f ratio=%.3f\n", quick ? "quick" : "8x384", seconds[0],
+              seconds[1], seconds[1] / seconds[0]);
   return 0;
 }

@@ -16,8 +16,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <ctime>
+#include <filesystem>
 
 #include "image_test_support.hpp"
 
@@ -110,17 +110,18 @@ int main(int argc, char** argv) {
       double best = 1e30;
       for (int r = 0; r < (quick ? 1 : 3); ++r) {
         geomhair::stopwatch watch;
-        const std::string cmd = std::string(GEOMHAIR_CLI) + " skeleton '" + dir / "in.png" + "' -o '" + dir / "paths.json" +
-                                "' --quiet --threads 1" + mode;
+        const std::string cmd = std::string(GEOMHAIR_CLI) + " skeleton '" + dir / "in.png" + "' -o '" +
+                                dir / "paths.json" + "' --quiet --threads 1" + mode;
         if (geomhair_test::run(cmd) != 0) {
           std::printf("geomhair skeleton failed: %s\n", cmd.c_str());
           return 1;
         }
         best = std::min(best, watch.seconds());
       }
-      std::printf("geomhair skeleton%s (whole command, 1 thread): %.4f s, %.1f MB of JSON; scikit-image's skeletonize call "
-                  "alone: %.4f s\n",
-                  mode, best, double(std::filesystem::file_size(dir / "paths.json")) / 1e6, peer);
+      std::printf(
+          "geomhair skeleton%s (whole command, 1 thread): %.4f s, %.1f MB of JSON; scikit-image's skeletonize call "
+          "alone: %.4f s\n",
+          mode, best, double(std::filesystem::file_size(dir / "paths.json")) / 1e6, peer);
     }
   }
 #endif

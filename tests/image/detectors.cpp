@@ -28,7 +28,8 @@ double angle_error_degrees(double a, double b) {
 TEST_CASE("filters: Gaussian blur keeps constants and the mean, derivatives are exact on polynomials") {
   geomhair::float_image ramp(32, 24, 1);
   for (int y = 0; y < 24; ++y)
-    for (int x = 0; x < 32; ++x) ramp(x, y) = float(0.5 * (x - 16) * (x - 16) + 0.25 * (y - 12) * (y - 12) + 2 * (x - 16) * (y - 12));
+    for (int x = 0; x < 32; ++x)
+      ramp(x, y) = float(0.5 * (x - 16) * (x - 16) + 0.25 * (y - 12) * (y - 12) + 2 * (x - 16) * (y - 12));
   geomhair::float_image xx, xy, yy;
   geomhair::gaussian_hessian(ramp, 1.5, xx, xy, yy);
   CHECK(xx(16, 12) == doctest::Approx(1.0).epsilon(1e-4));

@@ -58,13 +58,14 @@ TEST_CASE("driver: geomhair skeleton writes the graph, the paths and a skeleton 
   REQUIRE(skel.channels == 1);
   for (std::size_t i = 0; i < skel.data.size(); ++i) CHECK(skel.data[i] == (expected.data[i] ? 255 : 0));
   // The same image gives the same bytes, whatever the thread count.
-  REQUIRE(geomhair_test::run(cli() + "skeleton " + q(dir / "in.png") + "-o " + q(dir / "again.json") +
-                                 "--quiet --threads 1",
-                             &out) == 0);
+  REQUIRE(geomhair_test::run(
+              cli() + "skeleton " + q(dir / "in.png") + "-o " + q(dir / "again.json") + "--quiet --threads 1", &out) ==
+          0);
   CHECK(geomhair::read_file(dir / "again.json") == geomhair::read_file(dir / "paths.json"));
   // --compact: one line, flat pixel lists, the same pixels.
-  REQUIRE(geomhair_test::run(cli() + "skeleton " + q(dir / "in.png") + "-o " + q(dir / "compact.json") + "--compact --quiet",
-                             &out) == 0);
+  REQUIRE(geomhair_test::run(
+              cli() + "skeleton " + q(dir / "in.png") + "-o " + q(dir / "compact.json") + "--compact --quiet", &out) ==
+          0);
   const std::string compact_text = geomhair::read_file(dir / "compact.json");
   CHECK(compact_text.find('\n') == std::string::npos);
   const auto compact = geomhair::json::parse(compact_text);
@@ -91,11 +92,11 @@ TEST_CASE("driver: geomhair orient2d writes oriented points on the mesh and the 
   shape.build(V, F);
   geomhair::write_mesh(dir / "cylinder.ply", V, F);
   std::string out;
-  REQUIRE_MESSAGE(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "orient.ply") +
-                                         "--views 2 --size 96 --up z --detector ridge --debug " + q(dir / "debug") +
-                                         "--threads 1",
-                                     &out) == 0,
-                  out);
+  REQUIRE_MESSAGE(
+      geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "orient.ply") +
+                             "--views 2 --size 96 --up z --detector ridge --debug " + q(dir / "debug") + "--threads 1",
+                         &out) == 0,
+      out);
   CHECK(out.find("oriented points") != std::string::npos);
   const auto points = geomhair::read_oriented_points_ply(dir / "orient.ply");
   points.validate();
@@ -127,11 +128,11 @@ TEST_CASE("driver: geomhair orient2d writes oriented points on the mesh and the 
                     out);
     CHECK(geomhair::read_oriented_points_ply(dir / "teed.ply").size() > 10);
   }
-  CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") + "--detector canny",
-                           &out) == 2);
-  CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") + "--teed " +
-                               q(dir / "gabor.ply"),
-                           &out) == 2);
+  CHECK(geomhair_test::run(
+            cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") + "--detector canny", &out) == 2);
+  CHECK(geomhair_test::run(
+            cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") + "--teed " + q(dir / "gabor.ply"),
+            &out) == 2);
   CHECK(out.find("--teed needs --detector teed") != std::string::npos);
   CHECK(geomhair_test::run(cli() + "orient2d " + q(dir / "cylinder.ply") + "-o " + q(dir / "x.ply") +
                                "--detector teed --teed " + q(dir / "gabor.ply"),

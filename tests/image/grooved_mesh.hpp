@@ -12,8 +12,8 @@ namespace image_test {
 
 struct grooved_cylinder {
   double radius = 1, height = 2;
-  int grooves = 24;         // around the circumference
-  double twist = 0.6;       // helix: theta = theta0 + twist * z
+  int grooves = 24;    // around the circumference
+  double twist = 0.6;  // helix: theta = theta0 + twist * z
   double depth = 0.02, width = 0.03;
   int segments = 320, stacks = 110;
 

@@ -165,7 +165,12 @@ TEST_CASE("otsu matches scikit-image's threshold_otsu to the bit") {
                             "    v = np.array([float(t) for t in line.split()], dtype=np.float32).astype(np.float64)\n"
                             "    print(repr(float(threshold_otsu(v))))\n");
   std::string output, command = "'";
-  command.append(geomhair_test::python()).append("' '").append(dir / "otsu.py").append("' '").append(dir / "values.txt").append("'");
+  command.append(geomhair_test::python())
+      .append("' '")
+      .append(dir / "otsu.py")
+      .append("' '")
+      .append(dir / "values.txt")
+      .append("'");
   REQUIRE(geomhair_test::run(command, &output) == 0);
   std::istringstream in(output);
   for (const auto& v : sets) {

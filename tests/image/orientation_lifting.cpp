@@ -26,13 +26,14 @@ TEST_CASE("lifting: a surface direction projected to the image lifts back to its
     const geomhair::camera cam = geomhair::look_at(eye, {random.uniform(-0.2, 0.2), 0, 0}, {0, 1, 0}, 40, 200, 150);
     // A surface point in front of the camera with a random normal facing it and a tangent.
     const Eigen::Vector3d P(random.uniform(-0.5, 0.5), random.uniform(-0.5, 0.5), random.uniform(-0.5, 0.5));
-    Eigen::Vector3d n = (cam.center - P).normalized() + 0.6 * Eigen::Vector3d(random.normal(), random.normal(), random.normal());
+    Eigen::Vector3d n =
+        (cam.center - P).normalized() + 0.6 * Eigen::Vector3d(random.normal(), random.normal(), random.normal());
     n.normalize();
     Eigen::Vector3d t = n.cross(Eigen::Vector3d(random.normal(), random.normal(), random.normal())).normalized();
     const Eigen::Vector3d p0 = cam.project(P), p1 = cam.project(P + 1e-6 * t);
     const double theta = std::atan2(p1.y() - p0.y(), p1.x() - p0.x());
     const Eigen::Vector3d lifted = geomhair::lift_direction(cam, p0.x(), p0.y(), theta, n, 0.05);
-    if (lifted.squaredNorm() == 0) continue;  // view plane and tangent plane too close: dropped
+    if (lifted.squaredNorm() == 0) continue;                     // view plane and tangent plane too close: dropped
     CHECK(lifted.dot(t) == doctest::Approx(1.0).epsilon(1e-6));  // same line and same sense
     // The folded angle (theta + pi) gives the same line, opposite sense.
     const Eigen::Vector3d folded = geomhair::lift_direction(cam, p0.x(), p0.y(), theta + pi, n, 0.05);
@@ -78,11 +79,11 @@ TEST_CASE("orientations from renders of a grooved cylinder agree with the groove
   params.rig.up = Eigen::Vector3d(0, 0, 1);
   params.rig.front = Eigen::Vector3d(1, 0, 0);
   std::size_t views_seen = 0, skeleton_pixels = 0;
-  const auto points = geomhair::multiview_orientations(
-      V, F, N, geomhair::ridge_detector(), params, {}, [&](std::size_t, const geomhair::multiview_view& view) {
-        ++views_seen;
-        for (auto v : view.skeleton.data) skeleton_pixels += v;
-      });
+  const auto points = geomhair::multiview_orientations(V, F, N, geomhair::ridge_detector(), params, {},
+                                                       [&](std::size_t, const geomhair::multiview_view& view) {
+                                                         ++views_seen;
+                                                         for (auto v : view.skeleton.data) skeleton_pixels += v;
+                                                       });
   points.validate();
   CHECK(views_seen == 4);
   CHECK(points.size() > 500);

@@ -1,8 +1,8 @@
 #include <geomhair/core/random.hpp>
 #include <geomhair/image/morphology.hpp>
 #include <geomhair/image/path_orientation.hpp>
-#include <geomhair/image/skeleton_json.hpp>
 #include <geomhair/image/skeleton_graph.hpp>
+#include <geomhair/image/skeleton_json.hpp>
 #include <geomhair/image/skeletonize.hpp>
 
 #include <map>
@@ -196,7 +196,8 @@ TEST_CASE("longest paths: the exact diameter of skeleton trees, greedy cover, cy
       CHECK(p.length >= diameter[p.component] - 1e-9);
       CHECK(p.length <= diameter[p.component] + 4);
       for (std::size_t i = 1; i < p.pixels.size(); ++i) {
-        const int dx = int(p.pixels[i] % 64) - int(p.pixels[i - 1] % 64), dy = int(p.pixels[i] / 64) - int(p.pixels[i - 1] / 64);
+        const int dx = int(p.pixels[i] % 64) - int(p.pixels[i - 1] % 64),
+                  dy = int(p.pixels[i] / 64) - int(p.pixels[i - 1] / 64);
         CHECK((std::abs(dx) <= 1 && std::abs(dy) <= 1 && (dx || dy)));
       }
     }
@@ -224,7 +225,8 @@ TEST_CASE("path orientations: straight lines at known angles, circles, axial mea
   for (double degrees : {0.0, 17.0, 30.0, 45.0, 60.0, 90.0, 123.0, 165.0}) {
     byte_image img(80, 80, 1, 0);
     const double a = degrees * pi / 180;
-    for (int t = -35; t <= 35; ++t) img(int(std::lround(40 + t * std::cos(a))), int(std::lround(40 + t * std::sin(a)))) = 1;
+    for (int t = -35; t <= 35; ++t)
+      img(int(std::lround(40 + t * std::cos(a))), int(std::lround(40 + t * std::sin(a)))) = 1;
     geomhair::orientation_path_params params;
     params.window = 6;
     const auto result = geomhair::extract_orientation_paths(geomhair::skeletonize(img), params);
@@ -283,13 +285,8 @@ TEST_CASE("path orientations: straight lines at known angles, circles, axial mea
 
 TEST_CASE("skeleton JSON: the streamed text equals the tree's dump and --compact keeps every pixel") {
   // A cross with a ring beside it: tips, a junction, a cycle and two components.
-  const byte_image img = picture({"0000000000000000",
-                                  "0001000000000000",
-                                  "0001000001110000",
-                                  "0111110001010000",
-                                  "0001000001110000",
-                                  "0001000000000000",
-                                  "0000000000000000"});
+  const byte_image img = picture({"0000000000000000", "0001000000000000", "0001000001110000", "0111110001010000",
+                                  "0001000001110000", "0001000000000000", "0000000000000000"});
   const geomhair::skeleton_graph g = geomhair::build_skeleton_graph(img);
   geomhair::orientation_path_params params;
   params.min_component_pixels = 1;

@@ -35,7 +35,8 @@ template <class Mesh>
 std::vector<std::size_t> two_ring_sizes(const Mesh& m) {
   geomhair::k_ring_finder<Mesh> finder(m);
   std::vector<std::size_t> sizes;
-  for (std::size_t v = 0; v < geomhair::halfedge_mesh_traits<Mesh>::num_vertices(m); ++v) sizes.push_back(finder(v, 2).size());
+  for (std::size_t v = 0; v < geomhair::halfedge_mesh_traits<Mesh>::num_vertices(m); ++v)
+    sizes.push_back(finder(v, 2).size());
   return sizes;
 }
 
@@ -77,7 +78,8 @@ void compare_models(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F_in) {
 TEST_CASE("adapters: closed, open and multi-component meshes agree on all three models") {
   const auto ico = geomhair::icosphere(3);
   compare_models(ico.V, ico.F);
-  const auto grid = geomhair::height_field_grid([](double x, double y) { return std::sin(x) * y; }, 12, 9, -1, 1, -1, 1, true);
+  const auto grid =
+      geomhair::height_field_grid([](double x, double y) { return std::sin(x) * y; }, 12, 9, -1, 1, -1, 1, true);
   compare_models(grid.V, grid.F);
   const auto torus = geomhair::torus(1, 0.4, 20, 10);
   compare_models(torus.V, torus.F);

@@ -94,36 +94,48 @@ int main(int argc, char** argv) {
               (long long)torus.F.rows(), count, threads);
 
   geomhair::aabb_tree ours;
-  const double build_ours = best_of(repeat, [&] { ours = geomhair::aabb_tree(torus.V, torus.F); }, "geomhair aabb_tree build");
+  const double build_ours = best_of(
+      repeat, [&] { ours = geomhair::aabb_tree(torus.V, torus.F); }, "geomhair aabb_tree build");
   const geomhair::cgal_surface_mesh sm = geomhair::surface_mesh_from_arrays(torus.V, torus.F);
   std::unique_ptr<cgal_tree> peer_tree;
-  const double build_peer = best_of(repeat, [&] {
-    peer_tree = std::make_unique<cgal_tree>(faces(sm).first, faces(sm).second, sm);
-    peer_tree->build();
-    peer_tree->accelerate_distance_queries();
-  }, "CGAL AABB_tree build + accelerate_distance_queries");
+  const double build_peer = best_of(
+      repeat,
+      [&] {
+        peer_tree = std::make_unique<cgal_tree>(faces(sm).first, faces(sm).second, sm);
+        peer_tree->build();
+        peer_tree->accelerate_distance_queries();
+      },
+      "CGAL AABB_tree build + accelerate_distance_queries");
 
   Eigen::VectorXd D_ours, D_peer(Q.rows());
   geomhair::set_thread_count(1);
-  const double query_ours = best_of(repeat, [&] { ours.unsigned_distances(Q, D_ours); }, "geomhair unsigned_distances, 1 thread");
+  const double query_ours = best_of(
+      repeat, [&] { ours.unsigned_distances(Q, D_ours); }, "geomhair unsigned_distances, 1 thread");
   geomhair::set_thread_count(threads);
-  const double query_ours_mt =
-      best_of(repeat, [&] { ours.unsigned_distances(Q, D_ours); }, "geomhair unsigned_distances, all threads");
-  const double query_peer = best_of(repeat, [&] {
-    for (Eigen::Index i = 0; i < Q.rows(); ++i)
-      D_peer[i] = std::sqrt(peer_tree->squared_distance(kernel::Point_3(Q(i, 0), Q(i, 1), Q(i, 2))));
-  }, "CGAL squared_distance, 1 thread");
+  const double query_ours_mt = best_of(
+      repeat, [&] { ours.unsigned_distances(Q, D_ours); }, "geomhair unsigned_distances, all threads");
+  const double query_peer = best_of(
+      repeat,
+      [&] {
+        for (Eigen::Index i = 0; i < Q.rows(); ++i)
+          D_peer[i] = std::sqrt(peer_tree->squared_distance(kernel::Point_3(Q(i, 0), Q(i, 1), Q(i, 2))));
+      },
+      "CGAL squared_distance, 1 thread");
   Eigen::VectorXd D_unsorted(unsorted_queries.rows());
-  const double query_peer_unsorted = best_of(repeat, [&] {
-    for (Eigen::Index i = 0; i < unsorted_queries.rows(); ++i)
-      D_unsorted[i] = std::sqrt(peer_tree->squared_distance(
-          kernel::Point_3(unsorted_queries(i, 0), unsorted_queries(i, 1), unsorted_queries(i, 2))));
-  }, "CGAL squared_distance, 1 thread, unsorted queries");
+  const double query_peer_unsorted = best_of(
+      repeat,
+      [&] {
+        for (Eigen::Index i = 0; i < unsorted_queries.rows(); ++i)
+          D_unsorted[i] = std::sqrt(peer_tree->squared_distance(
+              kernel::Point_3(unsorted_queries(i, 0), unsorted_queries(i, 1), unsorted_queries(i, 2))));
+      },
+      "CGAL squared_distance, 1 thread, unsorted queries");
   std::printf("both sides: queries in Morton order, 1 thread for the ratio (CGAL on unsorted queries: %.4f s)\n",
               query_peer_unsorted);
   const double disagreement = (D_ours - D_peer).cwiseAbs().maxCoeff();
-  std::printf("build: geomhair %.4f s, CGAL %.4f s; queries: geomhair %.4f s (1 thread), %.4f s (%d threads), CGAL %.4f s\n",
-              build_ours, build_peer, query_ours, query_ours_mt, threads, query_peer);
+  std::printf(
+      "build: geomhair %.4f s, CGAL %.4f s; queries: geomhair %.4f s (1 thread), %.4f s (%d threads), CGAL %.4f s\n",
+      build_ours, build_peer, query_ours, query_ours_mt, threads, query_peer);
   std::printf("%.3f us per query (geomhair, 1 thread); largest distance difference to CGAL %.3g\n",
               1e6 * query_ours / double(count), disagreement);
   if (!(disagreement < 1e-9)) {

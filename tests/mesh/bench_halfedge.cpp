@@ -67,24 +67,36 @@ int main(int argc, char** argv) {
   // runs geomhair on one thread too; geomhair on all threads is printed beside it.
   const int threads = geomhair::thread_count();
   std::size_t check = 0;
-  const double ours_all = best_of(repeat, [&] {
-    const geomhair::HalfedgeMesh m(torus.V, torus.F);
-    check += m.num_halfedges();
-  }, "geomhair HalfedgeMesh, natural order, all threads");
+  const double ours_all = best_of(
+      repeat,
+      [&] {
+        const geomhair::HalfedgeMesh m(torus.V, torus.F);
+        check += m.num_halfedges();
+      },
+      "geomhair HalfedgeMesh, natural order, all threads");
   geomhair::set_thread_count(1);
-  const double ours = best_of(repeat, [&] {
-    const geomhair::HalfedgeMesh m(torus.V, torus.F);
-    check += m.num_halfedges();
-  }, "geomhair HalfedgeMesh, natural order");
-  const double peer = best_of(repeat, [&] {
-    const auto m = geomhair::openmesh_from_arrays(torus.V, torus.F);
-    check += m.n_halfedges();
-  }, "OpenMesh add_face, natural order");
+  const double ours = best_of(
+      repeat,
+      [&] {
+        const geomhair::HalfedgeMesh m(torus.V, torus.F);
+        check += m.num_halfedges();
+      },
+      "geomhair HalfedgeMesh, natural order");
+  const double peer = best_of(
+      repeat,
+      [&] {
+        const auto m = geomhair::openmesh_from_arrays(torus.V, torus.F);
+        check += m.n_halfedges();
+      },
+      "OpenMesh add_face, natural order");
   // CGAL's Surface_mesh for comparison (printed only; the ratio line is against OpenMesh).
-  const double cgal = best_of(repeat, [&] {
-    const auto m = geomhair::surface_mesh_from_arrays(torus.V, torus.F);
-    check += m.number_of_halfedges();
-  }, "CGAL Surface_mesh add_face, natural order");
+  const double cgal = best_of(
+      repeat,
+      [&] {
+        const auto m = geomhair::surface_mesh_from_arrays(torus.V, torus.F);
+        check += m.number_of_halfedges();
+      },
+      "CGAL Surface_mesh add_face, natural order");
   std::printf("half-edge build, natural face order: geomhair %.4f s, OpenMesh %.4f s, CGAL Surface_mesh %.4f s\n", ours,
               peer, cgal);
 
@@ -98,9 +110,11 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < order.size(); ++i) shuffled.row(Eigen::Index(i)) = torus.F.row(order[i]);
   }
   const double ours_shuffled = best_of(
-      repeat, [&] { check += geomhair::HalfedgeMesh(torus.V, shuffled).num_halfedges(); }, "geomhair HalfedgeMesh, shuffled");
+      repeat, [&] { check += geomhair::HalfedgeMesh(torus.V, shuffled).num_halfedges(); },
+      "geomhair HalfedgeMesh, shuffled");
   const double peer_shuffled = best_of(
-      repeat, [&] { check += geomhair::openmesh_from_arrays(torus.V, shuffled).n_halfedges(); }, "OpenMesh add_face, shuffled");
+      repeat, [&] { check += geomhair::openmesh_from_arrays(torus.V, shuffled).n_halfedges(); },
+      "OpenMesh add_face, shuffled");
   std::printf("half-edge build, shuffled face order: geomhair %.4f s, OpenMesh %.4f s\n", ours_shuffled, peer_shuffled);
 
   // Binary PLY reading (float x y z, list uchar int faces, as scanners and trimesh write).
@@ -110,17 +124,24 @@ int main(int argc, char** argv) {
   std::size_t faces_read = 0;
   const double ply_ours = best_of(
       repeat, [&] { faces_read = std::size_t(geomhair::read_ply_mesh(path).F.rows()); }, "geomhair read_ply_mesh");
-  const double ply_build = best_of(repeat, [&] {
-    const auto arrays = geomhair::read_ply_mesh(path);
-    check += geomhair::HalfedgeMesh(arrays.V, arrays.F).num_halfedges();
-  }, "geomhair read_ply_mesh + HalfedgeMesh");
-  const double ply_om = best_of(repeat, [&] {
-    OpenMesh::TriMesh_ArrayKernelT<> m;
-    if (!OpenMesh::IO::read_mesh(m, path)) std::fprintf(stderr, "OpenMesh could not read %s\n", path.c_str());
-    check += m.n_faces();
-  }, "OpenMesh IO::read_mesh");
-  std::printf("binary PLY read (%zu faces): geomhair read_ply_mesh %.4f s, OpenMesh IO::read_mesh %.4f s%s\n", faces_read,
-              ply_ours, ply_om, quick ? "" : (ply_ours < 0.5 ? "  [target < 0.5 s: met]" : "  [target < 0.5 s: MISSED]"));
+  const double ply_build = best_of(
+      repeat,
+      [&] {
+        const auto arrays = geomhair::read_ply_mesh(path);
+        check += geomhair::HalfedgeMesh(arrays.V, arrays.F).num_halfedges();
+      },
+      "geomhair read_ply_mesh + HalfedgeMesh");
+  const double ply_om = best_of(
+      repeat,
+      [&] {
+        OpenMesh::TriMesh_ArrayKernelT<> m;
+        if (!OpenMesh::IO::read_mesh(m, path)) std::fprintf(stderr, "OpenMesh could not read %s\n", path.c_str());
+        check += m.n_faces();
+      },
+      "OpenMesh IO::read_mesh");
+  std::printf("binary PLY read (%zu faces): geomhair read_ply_mesh %.4f s, OpenMesh IO::read_mesh %.4f s%s\n",
+              faces_read, ply_ours, ply_om,
+              quick ? "" : (ply_ours < 0.5 ? "  [target < 0.5 s: met]" : "  [target < 0.5 s: MISSED]"));
   std::printf("binary PLY read + half-edge build: geomhair %.4f s (OpenMesh's read_mesh builds its half-edges too)\n",
               ply_build);
   std::printf("(checksum %zu)\n", check);

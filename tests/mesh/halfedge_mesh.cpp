@@ -12,8 +12,7 @@ namespace {
 
 double signed_volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   double volume = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-  {
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
     volume += a.dot(b.cross(c)) / 6.0;
   }
@@ -114,7 +113,8 @@ TEST_CASE("halfedge_mesh: open grid and cylinder have the right borders") {
   CHECK(mesh_checks::halfedge_invariants(c) == "");
   CHECK(border_halfedges(c) == 20);
   std::size_t border_vertices = 0;
-  for (std::size_t v = 0; v < c.num_vertices(); ++v) border_vertices += c.is_border(HalfedgeMesh::vertex_handle(int(v)));
+  for (std::size_t v = 0; v < c.num_vertices(); ++v)
+    border_vertices += c.is_border(HalfedgeMesh::vertex_handle(int(v)));
   CHECK(border_vertices == 20);
 }
 
@@ -140,8 +140,8 @@ TEST_CASE("halfedge_mesh: degenerate, zero-area and duplicate faces are dropped"
   const HalfedgeMesh m(V, faces({{0, 1, 2}, {1, 3, 2}, {0, 0, 1}, {2, 1, 0}, {1, 2, 3}, {0, 1, 4}}));
   CHECK(mesh_checks::halfedge_invariants(m) == "");
   CHECK(m.repairs().degenerate_faces == 1);
-  CHECK(m.repairs().duplicate_faces == 2);   // {2,1,0} repeats face 0, {1,2,3} face 1
-  CHECK(m.repairs().zero_area_faces == 1);   // 0,1,4 are collinear
+  CHECK(m.repairs().duplicate_faces == 2);  // {2,1,0} repeats face 0, {1,2,3} face 1
+  CHECK(m.repairs().zero_area_faces == 1);  // 0,1,4 are collinear
   CHECK(m.repairs().unreferenced_vertices == 1);
   CHECK(m.num_faces() == 2);
   CHECK(m.num_vertices() == 4);

@@ -29,7 +29,8 @@ std::string halfedge_invariants(const Mesh& m) {
     if (T::vertex_index(m, T::target(m, o)) != T::vertex_index(m, T::source(m, h)))
       return "target(opposite(h)) != source(h) at " + std::to_string(i);
     if (T::is_border(m, h) && T::is_border(m, o)) return "edge with borders on both sides at " + std::to_string(i);
-    if (T::is_border(m, h) != T::is_border(m, T::next(m, h))) return "border flag changes along next at " + std::to_string(i);
+    if (T::is_border(m, h) != T::is_border(m, T::next(m, h)))
+      return "border flag changes along next at " + std::to_string(i);
     if (!T::is_border(m, h) && T::face_index(m, T::face(m, h)) != T::face_index(m, T::face(m, T::next(m, h))))
       return "face changes along next at " + std::to_string(i);
     if (T::vertex_index(m, T::source(m, h)) == T::vertex_index(m, T::target(m, h))) return "loop edge";
@@ -39,7 +40,8 @@ std::string halfedge_invariants(const Mesh& m) {
     if (T::face_index(m, f) != i) return "face_index(face_at(i)) != i";
     auto h = T::halfedge(m, f);
     if (T::is_border(m, h) || T::face_index(m, T::face(m, h)) != i) return "halfedge(f) not on f";
-    if (T::halfedge_index(m, T::next(m, T::next(m, T::next(m, h)))) != T::halfedge_index(m, h)) return "face not a triangle";
+    if (T::halfedge_index(m, T::next(m, T::next(m, T::next(m, h)))) != T::halfedge_index(m, h))
+      return "face not a triangle";
   }
   // Manifold vertices: the rotation around v reaches every halfedge ending at v.
   std::vector<std::size_t> incoming(nv, 0);
@@ -63,7 +65,8 @@ std::string halfedge_invariants(const Mesh& m) {
       if (count > nh) return "rotation does not close";
     } while (T::halfedge_index(m, h) != T::halfedge_index(m, h0));
     if (count != incoming[i]) return "non-manifold vertex " + std::to_string(i);
-    if (border != T::is_border(m, h0)) return "border vertex whose halfedge(v) is not a border one: " + std::to_string(i);
+    if (border != T::is_border(m, h0))
+      return "border vertex whose halfedge(v) is not a border one: " + std::to_string(i);
   }
   return {};
 }

@@ -38,7 +38,8 @@ TEST_CASE("mesh-info: counts of a generated mesh, repairs listed") {
   const auto tube = geomhair::cylinder(1, 2, 10, 3, false);
   geomhair::write_mesh(dir / "tube.obj", tube.V, tube.F);
   std::string out;
-  REQUIRE(geomhair_test::run(cli() + " mesh-info '" + (dir / "tube.obj") + "' --json '" + (dir / "t.json") + "' --quiet", &out) == 0);
+  REQUIRE(geomhair_test::run(
+              cli() + " mesh-info '" + (dir / "tube.obj") + "' --json '" + (dir / "t.json") + "' --quiet", &out) == 0);
   const auto j = geomhair::json::parse_file(dir / "t.json");
   CHECK(j.at("vertices").as_number() == 40);
   CHECK(j.at("faces").as_number() == 60);
@@ -47,16 +48,20 @@ TEST_CASE("mesh-info: counts of a generated mesh, repairs listed") {
   CHECK(j.at("bounding_box").at("max")[2].as_number() == 2.0);
   CHECK(out.find("repairs:        none") != std::string::npos);
   // A soup with a duplicate face, a quad and an unused vertex.
-  geomhair_test::write_text(dir / "messy.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 5 5 5\nf 1 2 3 4\nf 1 2 3\nf 1 2 3\n");
-  REQUIRE(geomhair_test::run(cli() + " mesh-info '" + (dir / "messy.obj") + "' --json '" + (dir / "m.json") + "'", &out) == 0);
+  geomhair_test::write_text(dir / "messy.obj",
+                            "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 5 5 5\nf 1 2 3 4\nf 1 2 3\nf 1 2 3\n");
+  REQUIRE(geomhair_test::run(cli() + " mesh-info '" + (dir / "messy.obj") + "' --json '" + (dir / "m.json") + "'",
+                             &out) == 0);
   const auto m = geomhair::json::parse_file(dir / "m.json");
   CHECK(m.at("repairs").at("polygons_triangulated").as_number() == 1);
   CHECK(m.at("repairs").at("duplicate_faces").as_number() == 1);  // the second "f 1 2 3"
   CHECK(m.at("repairs").at("unreferenced_vertices").as_number() == 1);
   CHECK(out.find("duplicate_faces") != std::string::npos);
   // --weld joins a triangle soup.
-  geomhair_test::write_text(dir / "soup.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 4 5 6\n");
-  REQUIRE(geomhair_test::run(cli() + " mesh-info '" + (dir / "soup.obj") + "' --weld 0 --json '" + (dir / "s.json") + "'", &out) == 0);
+  geomhair_test::write_text(dir / "soup.obj",
+                            "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 4 5 6\n");
+  REQUIRE(geomhair_test::run(
+              cli() + " mesh-info '" + (dir / "soup.obj") + "' --weld 0 --json '" + (dir / "s.json") + "'", &out) == 0);
   const auto s = geomhair::json::parse_file(dir / "s.json");
   CHECK(s.at("vertices").as_number() == 4);
   CHECK(s.at("boundary_edges").as_number() == 4);

@@ -52,20 +52,24 @@ TEST_CASE("obj: texture seams keep the first value, or split vertices when asked
   CHECK(cut.UV(5, 0) == 0.7);
   CHECK(cut.V.row(4) == cut.V.row(0));
   // Equal values under different vt indices are not a seam.
-  const auto same = geomhair::parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 0 0\nf 1/1 2/1 3/1\nf 1/2 3/1 2/1\n", "s.obj");
+  const auto same =
+      geomhair::parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 0 0\nf 1/1 2/1 3/1\nf 1/2 3/1 2/1\n", "s.obj");
   CHECK(same.attribute_conflicts == 0);
 }
 
 TEST_CASE("off: plain, counts on the keyword line, COFF, NOFF, STOFF, comments") {
-  const auto plain = geomhair::parse_off("OFF\n# comment\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n", "a.off");
+  const auto plain =
+      geomhair::parse_off("OFF\n# comment\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n", "a.off");
   CHECK(plain.V.rows() == 4);
   CHECK(plain.F.rows() == 2);
   const auto inline_counts = geomhair::parse_off("OFF 4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3 255 0 0\n", "b.off");
   CHECK(inline_counts.F.rows() == 2);
   CHECK(inline_counts.polygons.size() == 1);
-  const auto coloured = geomhair::parse_off("COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n3 0 1 2\n", "c.off");
+  const auto coloured =
+      geomhair::parse_off("COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n3 0 1 2\n", "c.off");
   CHECK(coloured.V(1, 0) == 1.0);
-  const auto normals = geomhair::parse_off("NOFF\r\n3 1 0\r\n0 0 0 0 0 1\r\n1 0 0 0 0 1\r\n0 1 0 0 0 1\r\n3 0 1 2\r\n", "n.off");
+  const auto normals =
+      geomhair::parse_off("NOFF\r\n3 1 0\r\n0 0 0 0 0 1\r\n1 0 0 0 0 1\r\n0 1 0 0 0 1\r\n3 0 1 2\r\n", "n.off");
   REQUIRE(normals.has_normals());
   CHECK(normals.N(2, 2) == 1.0);
   const auto textured = geomhair::parse_off("STOFF\n3 1 0\n0 0 0 0 0\n1 0 0 1 0\n0 1 0 0 0.5\n3 0 1 2\n", "t.off");

@@ -30,7 +30,8 @@ TEST_CASE("mhclo: parse and fit, offsets scaled per axis by the scale references
   CHECK((V.row(2) - Eigen::RowVector3d(0.2 * 4, 0.3 * 3 + 3 * 1.0, 0.5 * 1 + 2 * 2.0)).norm() < 1e-12);
   // A body with too few vertices, a malformed row: errors naming the problem.
   CHECK_THROWS_WITH_AS(geomhair::fit_mhclo(m, body.topRows(2)), doctest::Contains("body vertex"), geomhair::error);
-  CHECK_THROWS_WITH_AS(geomhair::parse_mhclo("verts 0\n1 2 3 0.5\n", "bad.mhclo"), doctest::Contains("9 numbers"), geomhair::error);
+  CHECK_THROWS_WITH_AS(geomhair::parse_mhclo("verts 0\n1 2 3 0.5\n", "bad.mhclo"), doctest::Contains("9 numbers"),
+                       geomhair::error);
 }
 
 TEST_CASE("mhclo: a MakeHuman hair fitted on its base body lies where its OBJ puts it (short04)") {

@@ -106,7 +106,8 @@ TEST_CASE("ply: every type round-trips through ascii, little and big endian") {
 TEST_CASE("ply: header variants: CRLF, sized type names, comments, unknown elements kept") {
   const std::string text =
       "ply\r\nformat ascii 1.0\r\ncomment made by hand\r\nelement vertex 2\r\nproperty float32 x\r\n"
-      "property float32 y\r\nproperty float32 z\r\nproperty uint8 red\r\nelement weird 1\r\nproperty list int8 uint32 ids\r\n"
+      "property float32 y\r\nproperty float32 z\r\nproperty uint8 red\r\nelement weird 1\r\nproperty list int8 uint32 "
+      "ids\r\n"
       "end_header\r\n0 1 2 255\r\n3.5 -4 5e1 0\r\n2 7 8\r\n";
   const ply_data ply = geomhair::parse_ply(text, "crlf.ply");
   CHECK(ply.comments == std::vector<std::string>{"made by hand"});

@@ -23,7 +23,8 @@ bool same_mesh(const HalfedgeMesh& a, const HalfedgeMesh& b) {
     if (a.opposite(e) != b.opposite(e) || a.next(e) != b.next(e) || a.target(e) != b.target(e)) return false;
   }
   for (std::size_t v = 0; v < a.num_vertices(); ++v)
-    if (a.halfedge(HalfedgeMesh::vertex_handle(int(v))) != b.halfedge(HalfedgeMesh::vertex_handle(int(v)))) return false;
+    if (a.halfedge(HalfedgeMesh::vertex_handle(int(v))) != b.halfedge(HalfedgeMesh::vertex_handle(int(v))))
+      return false;
   return a.repairs().to_json().dump(-1) == b.repairs().to_json().dump(-1);
 }
 std::string what_of(const geomhair::repaired_mesh& m) {

@@ -8,7 +8,6 @@
 #include <geomhair/mesh/primitives.hpp>
 #include <geomhair/mesh/read_mesh.hpp>
 
-
 #include "geomhair_test.hpp"
 
 namespace {
@@ -158,8 +157,9 @@ TEST_CASE("robustness: ply binary NaN and infinite coordinates") {
 TEST_CASE("robustness: ply binary empty body and header-only files") {
   expect_failure("e.ply", "", "not a PLY file");
   expect_failure("p.ply", "ply\n", "end_header");
-  expect_failure("b.ply", binary_ply(square(), square_faces).substr(0, binary_ply(square(), square_faces).find("end_header") + 11),
-                 "truncated file or wrong count");
+  expect_failure(
+      "b.ply", binary_ply(square(), square_faces).substr(0, binary_ply(square(), square_faces).find("end_header") + 11),
+      "truncated file or wrong count");
 }
 TEST_CASE("robustness: ply binary garbage") {
   const std::string s = binary_ply(square(), square_faces);
@@ -179,9 +179,11 @@ TEST_CASE("robustness: ply binary garbage") {
     }
   }
   expect_failure("fmt.ply", "ply\nformat binary_middle_endian 1.0\nend_header\n", "unknown PLY format");
-  expect_failure("type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n", "unknown property type");
+  expect_failure("type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n",
+                 "unknown property type");
   expect_failure("prop.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n", "before any 'element'");
-  expect_failure("flist.ply", "ply\nformat ascii 1.0\nelement face 1\nproperty list float int v\nend_header\n", "length type");
+  expect_failure("flist.ply", "ply\nformat ascii 1.0\nelement face 1\nproperty list float int v\nend_header\n",
+                 "length type");
 }
 
 // --- OBJ ---
@@ -270,10 +272,18 @@ TEST_CASE("robustness: random mutations of valid files raise geomhair::error or 
       for (int e = 0; e < edits; ++e) {
         const std::size_t at = std::size_t(random.below(s.size()));
         switch (random.below(4)) {
-          case 0: s[at] = char(random.below(256)); break;
-          case 1: s[at] = "0123456789-. e\n/"[random.below(16)]; break;
-          case 2: s.resize(at); break;
-          default: s.insert(at, 1, char(random.below(256))); break;
+          case 0:
+            s[at] = char(random.below(256));
+            break;
+          case 1:
+            s[at] = "0123456789-. e\n/"[random.below(16)];
+            break;
+          case 2:
+            s.resize(at);
+            break;
+          default:
+            s.insert(at, 1, char(random.below(256)));
+            break;
         }
         if (s.empty()) break;
       }

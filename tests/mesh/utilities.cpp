@@ -20,13 +20,13 @@ using geomhair::HalfedgeMesh;
 namespace {
 const double pi = 3.14159265358979323846;
 
-geomhair::closest_point_result brute_force(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& q) {
+geomhair::closest_point_result brute_force(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                           const Eigen::Vector3d& q) {
   geomhair::closest_point_result best;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     Eigen::Vector3d w;
-    const Eigen::Vector3d p =
-        geomhair::detail::closest_point_on_triangle(q, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
-                                                    V.row(F(f, 2)).transpose(), w);
+    const Eigen::Vector3d p = geomhair::detail::closest_point_on_triangle(
+        q, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose(), w);
     const double d2 = (p - q).squaredNorm();
     if (d2 < best.squared_distance) {
       best.squared_distance = d2;
@@ -43,8 +43,8 @@ geomhair::triangle_mesh test_surface() {
   auto sphere = geomhair::icosphere(3);
   geomhair::rng random(5);
   for (Eigen::Index i = 0; i < sphere.V.rows(); ++i) sphere.V.row(i) *= 1.0 + 0.05 * random.uniform(-1, 1);
-  auto patch = geomhair::height_field_grid([](double x, double y) { return 0.2 * std::sin(3 * x) * std::cos(2 * y); }, 20, 15,
-                                           1.5, 3.0, -1.0, 1.0);
+  auto patch = geomhair::height_field_grid([](double x, double y) { return 0.2 * std::sin(3 * x) * std::cos(2 * y); },
+                                           20, 15, 1.5, 3.0, -1.0, 1.0);
   geomhair::triangle_mesh m;
   m.V.resize(sphere.V.rows() + patch.V.rows(), 3);
   m.V << sphere.V, patch.V;
@@ -143,7 +143,8 @@ TEST_CASE("boundary_loops and connected_components") {
   CHECK(loops[0].front() == 0);
   double area = 0;  // the border runs clockwise seen from +z, the faces' side
   for (std::size_t i = 0; i < loops[0].size(); ++i) {
-    const Eigen::Vector3d a = grid.V.row(Eigen::Index(loops[0][i])), b = grid.V.row(Eigen::Index(loops[0][(i + 1) % loops[0].size()]));
+    const Eigen::Vector3d a = grid.V.row(Eigen::Index(loops[0][i])),
+                          b = grid.V.row(Eigen::Index(loops[0][(i + 1) % loops[0].size()]));
     area += 0.5 * (a.x() * b.y() - b.x() * a.y());
   }
   CHECK(area == doctest::Approx(-2.0 * 2.0));
@@ -184,7 +185,8 @@ TEST_CASE("sample_surface: on the surface, area-weighted, seeded, thread-indepen
     int inside = 0;
     for (Eigen::Index i = 0; i < samples.positions.rows(); ++i) {
       const auto p = samples.positions.row(i);
-      inside += ((p.x() > 0) == bool(octant & 1)) && ((p.y() > 0) == bool(octant & 2)) && ((p.z() > 0) == bool(octant & 4));
+      inside +=
+          ((p.x() > 0) == bool(octant & 1)) && ((p.y() > 0) == bool(octant & 2)) && ((p.z() > 0) == bool(octant & 4));
     }
     CHECK(double(inside) / 20000 == doctest::Approx(0.125).epsilon(0.08));
   }
@@ -196,7 +198,8 @@ TEST_CASE("sample_surface: on the surface, area-weighted, seeded, thread-indepen
   geomhair::set_thread_count(threads);
   CHECK(serial.positions == samples.positions);
   CHECK(geomhair::sample_surface(sphere.V, sphere.F, 100, 43).positions != samples.positions.topRows(100));
-  CHECK_THROWS_AS(geomhair::sample_surface(Eigen::MatrixXd::Zero(3, 3), Eigen::MatrixXi::Zero(0, 3), 10, 1), geomhair::error);
+  CHECK_THROWS_AS(geomhair::sample_surface(Eigen::MatrixXd::Zero(3, 3), Eigen::MatrixXi::Zero(0, 3), 10, 1),
+                  geomhair::error);
 }
 
 TEST_CASE("aabb_tree: closest points match brute force, also on vertices and edges") {
@@ -205,14 +208,16 @@ TEST_CASE("aabb_tree: closest points match brute force, also on vertices and edg
   CHECK(tree.num_triangles() == std::size_t(m.F.rows()));
   geomhair::rng random(9);
   std::vector<Eigen::Vector3d> queries;
-  for (int i = 0; i < 1500; ++i) queries.emplace_back(random.uniform(-2, 4), random.uniform(-2, 2), random.uniform(-2, 2));
-  for (int i = 0; i < 100; ++i) queries.emplace_back(random.uniform(-50, 50), random.uniform(-50, 50), random.uniform(-50, 50));
+  for (int i = 0; i < 1500; ++i)
+    queries.emplace_back(random.uniform(-2, 4), random.uniform(-2, 2), random.uniform(-2, 2));
+  for (int i = 0; i < 100; ++i)
+    queries.emplace_back(random.uniform(-50, 50), random.uniform(-50, 50), random.uniform(-50, 50));
   for (Eigen::Index v = 0; v < m.V.rows(); v += 7) queries.emplace_back(m.V.row(v).transpose());
   for (Eigen::Index f = 0; f < m.F.rows(); f += 11) {
     const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
-    queries.push_back(0.5 * (a + b));                                   // on an edge
-    queries.push_back((a + b + c) / 3.0);                               // inside a face
-    queries.push_back((a + b + c) / 3.0 + 1e-3 * (b - a).cross(c - a)); // just above it
+    queries.push_back(0.5 * (a + b));                                    // on an edge
+    queries.push_back((a + b + c) / 3.0);                                // inside a face
+    queries.push_back((a + b + c) / 3.0 + 1e-3 * (b - a).cross(c - a));  // just above it
   }
   std::size_t exact_zero = 0;
   for (const auto& q : queries) {
@@ -241,7 +246,8 @@ TEST_CASE("aabb_tree: distance gradient, batches, concurrent queries, degenerate
   const geomhair::aabb_tree tree(m.V, m.F);
   geomhair::rng random(3);
   Eigen::MatrixXd Q(4000, 3);
-  for (Eigen::Index i = 0; i < Q.rows(); ++i) Q.row(i) << random.uniform(-2, 4), random.uniform(-2, 2), random.uniform(-2, 2);
+  for (Eigen::Index i = 0; i < Q.rows(); ++i)
+    Q.row(i) << random.uniform(-2, 4), random.uniform(-2, 2), random.uniform(-2, 2);
   Eigen::VectorXd D, D2;
   Eigen::MatrixXd G, C;
   Eigen::VectorXi I;

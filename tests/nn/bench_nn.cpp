@@ -142,10 +142,11 @@ int main(int argc, char** argv) {
   }
   std::string peer_json;
   for (const char* workload : {"unet", "teed"}) {
-    const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() + "/tests/nn/bench_nn_peer.py' " +
-                            std::to_string(threads) + " " + std::to_string(batch) + " " + std::to_string(size) + " " +
-                            std::to_string(cin) + " " + std::to_string(ch0) + " " + std::to_string(ch1) + " " +
-                            std::to_string(cond) + " " + std::to_string(teed_size) + " " + std::to_string(reps) + " " + workload;
+    const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() +
+                            "/tests/nn/bench_nn_peer.py' " + std::to_string(threads) + " " + std::to_string(batch) +
+                            " " + std::to_string(size) + " " + std::to_string(cin) + " " + std::to_string(ch0) + " " +
+                            std::to_string(ch1) + " " + std::to_string(cond) + " " + std::to_string(teed_size) + " " +
+                            std::to_string(reps) + " " + workload;
     std::string part;
     const int status = geomhair_test::run(cmd, &part);
     if (status != 0 || part.find(std::string("\"") + workload + "_seconds") == std::string::npos) {
@@ -161,20 +162,24 @@ int main(int argc, char** argv) {
     // Which BLAS serves PyTorch and with how many threads: Debian's torch calls the libblas.so.3
     // alternative, the reference BLAS unless OpenBLAS (libopenblas0-pthread, in .ci/deps) is installed.
     const auto at = peer_json.find("\"blas\": \"");
-    const std::string blas = at == std::string::npos ? "unknown" : peer_json.substr(at + 9, peer_json.find('"', at + 9) - at - 9);
+    const std::string blas =
+        at == std::string::npos ? "unknown" : peer_json.substr(at + 9, peer_json.find('"', at + 9) - at - 9);
     std::printf("peer: PyTorch, %d threads, BLAS %s\n", int(number_after(peer_json, "threads") + 0.5), blas.c_str());
   }
   const double peer_unet = number_after(peer_json, "unet_seconds"), peer_teed = number_after(peer_json, "teed_seconds");
-  std::printf("U-Net %dx%dx%d batch %d, channels %d/%d, 2 res blocks/level, attention 16x16: %ld parameters (peer %.0f)\n",
-              size, size, cin, batch, ch0, ch1, unet_params, number_after(peer_json, "unet_parameters"));
+  std::printf(
+      "U-Net %dx%dx%d batch %d, channels %d/%d, 2 res blocks/level, attention 16x16: %ld parameters (peer %.0f)\n",
+      size, size, cin, batch, ch0, ch1, unet_params, number_after(peer_json, "unet_parameters"));
   std::printf("  forward+backward  ours %8.2f ms   peer %8.2f ms   ratio %.2f\n", ours_unet * 1e3, peer_unet * 1e3,
               peer_unet / ours_unet);
-  std::printf("  peak memory added ours %8.1f MB   peer %8.1f MB\n", ours_unet_mb, number_after(peer_json, "unet_peak_mb"));
+  std::printf("  peak memory added ours %8.1f MB   peer %8.1f MB\n", ours_unet_mb,
+              number_after(peer_json, "unet_peak_mb"));
   std::printf("TEED %dx%d inference: %ld parameters (peer %.0f)\n", teed_size, teed_size, teed_params,
               number_after(peer_json, "teed_parameters"));
   std::printf("  forward           ours %8.2f ms   peer %8.2f ms   ratio %.2f\n", ours_teed * 1e3, peer_teed * 1e3,
               peer_teed / ours_teed);
-  std::printf("  peak memory added ours %8.1f MB   peer %8.1f MB\n", ours_teed_mb, number_after(peer_json, "teed_peak_mb"));
+  std::printf("  peak memory added ours %8.1f MB   peer %8.1f MB\n", ours_teed_mb,
+              number_after(peer_json, "teed_peak_mb"));
   std::printf("process peak RSS   ours %8.1f MB   peer %8.1f MB (includes the libraries)\n", ours_process_mb,
               peer_process_mb);
   const double ours = ours_unet + ours_teed, peer = peer_unet + peer_teed;

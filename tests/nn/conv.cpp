@@ -159,7 +159,8 @@ TEST_CASE("pooling, upsampling and pixel shuffle") {
                               for (int c = 0; c < 3; ++c) {
                                 double s = 0;
                                 for (int ky = 0; ky < 2; ++ky)
-                                  for (int kx = 0; kx < 2; ++kx) s += in[0][((n * 5 + oy * 2 + ky) * 6 + ox * 2 + kx) * 3 + c];
+                                  for (int kx = 0; kx < 2; ++kx)
+                                    s += in[0][((n * 5 + oy * 2 + ky) * 6 + ox * 2 + kx) * 3 + c];
                                 y.push_back(s / 4);
                               }
                         return y;
@@ -187,7 +188,8 @@ TEST_CASE("pooling, upsampling and pixel shuffle") {
                               for (int ox = 0; ox < 13; ++ox)
                                 for (int c = 0; c < 3; ++c) {
                                   const double sy = src(oy, 5, 9), sx = src(ox, 6, 13);
-                                  const int y0 = std::min(4, int(std::floor(sy))), x0 = std::min(5, int(std::floor(sx)));
+                                  const int y0 = std::min(4, int(std::floor(sy))),
+                                            x0 = std::min(5, int(std::floor(sx)));
                                   const int y1 = std::min(4, y0 + 1), x1 = std::min(5, x0 + 1);
                                   const double wy = sy - y0, wx = sx - x0;
                                   auto at = [&](int yy, int xx) { return in[0][((n * 5 + yy) * 6 + xx) * 3 + c]; };

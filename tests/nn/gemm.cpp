@@ -15,7 +15,8 @@ TEST_CASE("gemm matches the reference on all kernels and shapes") {
         for (int tb = 0; tb < 2; ++tb)
           for (float beta : {0.0f, 0.5f}) {
             const nn::index_t m = s[0], n = s[1], k = s[2];
-            nn::tensor a = random_tensor({m * k}, 1), b = random_tensor({k * n}, 2), c = random_tensor({m * (n + 3)}, 3);
+            nn::tensor a = random_tensor({m * k}, 1), b = random_tensor({k * n}, 2),
+                       c = random_tensor({m * (n + 3)}, 3);
             nn::tensor r = c.clone();
             const nn::index_t lda = ta ? m : k, ldb = tb ? k : n, ldc = n + 3;
             nn::gemm(ta, tb, m, n, k, 1.5f, a.data(), lda, b.data(), ldb, beta, c.data(), ldc, level);

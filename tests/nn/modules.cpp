@@ -93,8 +93,9 @@ TEST_CASE("AutoDiffScalar per-point functions and external Jacobians feed the ta
     }
     return y;
   };
-  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::pointwise<6, 2>(v[0], orientation_term{}); }, {x}, ref),
-            2e-6, 5e-5);
+  expect_ok(
+      gradcheck([](const std::vector<var>& v) { return nn::pointwise<6, 2>(v[0], orientation_term{}); }, {x}, ref),
+      2e-6, 5e-5);
 
   // f(x) = |x|² per row with its Jacobian 2x, computed outside the tape.
   nn::tensor pts = random_tensor({4, 3}, 8), vals({4, 1}), jac({4, 1, 3});

@@ -32,8 +32,8 @@ TEST_CASE("group_norm and layer_norm with and without affine parameters") {
   };
   for (int groups : {1, 2, 3, 6}) {
     CAPTURE(groups);
-    expect_ok(gradcheck([groups](const std::vector<var>& v) { return nn::group_norm(v[0], groups, v[1], v[2]); }, {x, w, b},
-                        [&](const std::vector<vec>& in) { return ref_gn(in[0], &in[1], &in[2], groups); }),
+    expect_ok(gradcheck([groups](const std::vector<var>& v) { return nn::group_norm(v[0], groups, v[1], v[2]); },
+                        {x, w, b}, [&](const std::vector<vec>& in) { return ref_gn(in[0], &in[1], &in[2], groups); }),
               2e-6, 5e-5);
   }
   expect_ok(gradcheck([](const std::vector<var>& v) { return nn::group_norm(v[0], 2); }, {x},
@@ -66,31 +66,33 @@ TEST_CASE("scaled dot-product attention, self and cross, several heads") {
     CAPTURE(heads);
     const int N = 2, Lq = 3, Lk = 4, D = 4, Dv = 6;
     nn::tensor q = random_tensor({N, Lq, D}, 4), k = random_tensor({N, Lk, D}, 5), v = random_tensor({N, Lk, Dv}, 6);
-    expect_ok(gradcheck([heads](const std::vector<var>& in) { return nn::scaled_dot_product_attention(in[0], in[1], in[2], heads); },
-                        {q, k, v},
-                        [heads](const std::vector<vec>& in) {
-                          const int dh = D / heads, dvh = Dv / heads;
-                          vec out(N * Lq * Dv);
-                          for (int n = 0; n < N; ++n)
-                            for (int h = 0; h < heads; ++h)
-                              for (int i = 0; i < Lq; ++i) {
-                                vec s(Lk);
-                                double mx = -1e300, sum = 0;
-                                for (int j = 0; j < Lk; ++j) {
-                                  double d = 0;
-                                  for (int c = 0; c < dh; ++c) d += in[0][(n * Lq + i) * D + h * dh + c] * in[1][(n * Lk + j) * D + h * dh + c];
-                                  s[j] = d / std::sqrt(double(dh));
-                                  mx = std::max(mx, s[j]);
-                                }
-                                for (double& e : s) sum += (e = std::exp(e - mx));
-                                for (int c = 0; c < dvh; ++c) {
-                                  double o = 0;
-                                  for (int j = 0; j < Lk; ++j) o += s[j] / sum * in[2][(n * Lk + j) * Dv + h * dvh + c];
-                                  out[(n * Lq + i) * Dv + h * dvh + c] = o;
-                                }
-                              }
-                          return out;
-                        }));
+    expect_ok(gradcheck(
+        [heads](const std::vector<var>& in) { return nn::scaled_dot_product_attention(in[0], in[1], in[2], heads); },
+        {q, k, v},
+        [heads](const std::vector<vec>& in) {
+          const int dh = D / heads, dvh = Dv / heads;
+          vec out(N * Lq * Dv);
+          for (int n = 0; n < N; ++n)
+            for (int h = 0; h < heads; ++h)
+              for (int i = 0; i < Lq; ++i) {
+                vec s(Lk);
+                double mx = -1e300, sum = 0;
+                for (int j = 0; j < Lk; ++j) {
+                  double d = 0;
+                  for (int c = 0; c < dh; ++c)
+                    d += in[0][(n * Lq + i) * D + h * dh + c] * in[1][(n * Lk + j) * D + h * dh + c];
+                  s[j] = d / std::sqrt(double(dh));
+                  mx = std::max(mx, s[j]);
+                }
+                for (double& e : s) sum += (e = std::exp(e - mx));
+                for (int c = 0; c < dvh; ++c) {
+                  double o = 0;
+                  for (int j = 0; j < Lk; ++j) o += s[j] / sum * in[2][(n * Lk + j) * Dv + h * dvh + c];
+                  out[(n * Lq + i) * Dv + h * dvh + c] = o;
+                }
+              }
+          return out;
+        }));
   }
 }
 
@@ -133,11 +135,15 @@ TEST_CASE("embeddings: sinusoidal, Fourier features, positional encoding, lookup
                         return y;
                       }));
   nn::tensor table = random_tensor({5, 3}, 9);
-  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::embedding_lookup(v[0], {4, 0, 4}); }, {table},
-                      [](const std::vector<vec>& in) {
-                        vec y;
-                        for (int i : {4, 0, 4})
-                          for (int c = 0; c < 3; ++c) y.push_back(in[0][i * 3 + c]);
-                        return y;
-                      }));
+  expect_ok(gradcheck(
+      [](const std::vector<var>& v) {
+        return nn::embedding_lookup(v[0], {4, 0, 4});
+      },
+      {table},
+      [](const std::vector<vec>& in) {
+        vec y;
+        for (int i : {4, 0, 4})
+          for (int c = 0; c < 3; ++c) y.push_back(in[0][i * 3 + c]);
+        return y;
+      }));
 }

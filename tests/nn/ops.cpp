@@ -36,12 +36,17 @@ TEST_CASE("activations match double references and their gradients") {
     var (*op)(const var&);
     double (*ref)(double);
   };
-  const item items[] = {{"sigmoid", nn::sigmoid, ref_sigmoid}, {"silu", nn::silu, ref_silu},
-                        {"smish", nn::smish, ref_smish},       {"gelu", nn::gelu, ref_gelu},
+  const item items[] = {{"sigmoid", nn::sigmoid, ref_sigmoid},
+                        {"silu", nn::silu, ref_silu},
+                        {"smish", nn::smish, ref_smish},
+                        {"gelu", nn::gelu, ref_gelu},
                         {"gelu_tanh", nn::gelu_tanh, ref_gelu_tanh},
-                        {"relu", nn::relu, ref_relu},          {"tanh", nn::tanh, ref_tanh},
-                        {"sin", nn::sin, ref_sin},             {"softplus", nn::softplus, ref_softplus},
-                        {"exp", nn::exp, ref_exp},             {"square", nn::square, ref_square}};
+                        {"relu", nn::relu, ref_relu},
+                        {"tanh", nn::tanh, ref_tanh},
+                        {"sin", nn::sin, ref_sin},
+                        {"softplus", nn::softplus, ref_softplus},
+                        {"exp", nn::exp, ref_exp},
+                        {"square", nn::square, ref_square}};
   for (const auto& it : items) {
     CAPTURE(it.name);
     auto r = gradcheck([&](const std::vector<var>& v) { return it.op(v[0]); }, {x},
@@ -52,7 +57,9 @@ TEST_CASE("activations match double references and their gradients") {
                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], ref_leaky); });
   expect_ok(r);
   expect_ok(gradcheck([](const std::vector<var>& v) { return nn::sin(v[0], 30.0f); }, {x},
-                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::sin(30 * v); }); }),
+                      [](const std::vector<std::vector<double>>& in) {
+                        return apply1(in[0], [](double v) { return std::sin(30 * v); });
+                      }),
             2e-6, 5e-5);
   {
     nn::tensor y = random_tensor({2, 3, 4}, 41), m = random_tensor({2, 4}, 42);
@@ -61,28 +68,36 @@ TEST_CASE("activations match double references and their gradients") {
                           std::vector<double> o;
                           for (int b = 0; b < 2; ++b)
                             for (int l = 0; l < 3; ++l)
-                              for (int h = 0; h < 4; ++h) o.push_back(std::sin(3 * in[0][(b * 3 + l) * 4 + h]) * in[1][b * 4 + h]);
+                              for (int h = 0; h < 4; ++h)
+                                o.push_back(std::sin(3 * in[0][(b * 3 + l) * 4 + h]) * in[1][b * 4 + h]);
                           return o;
                         }));
   }
-  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::abs(v[0]); }, {x},
-                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::fabs(v); }); }));
-  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::cos(v[0]); }, {x},
-                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::cos(v); }); }));
+  expect_ok(gradcheck(
+      [](const std::vector<var>& v) { return nn::abs(v[0]); }, {x},
+      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::fabs(v); }); }));
+  expect_ok(gradcheck(
+      [](const std::vector<var>& v) { return nn::cos(v[0]); }, {x},
+      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::cos(v); }); }));
   expect_ok(gradcheck([](const std::vector<var>& v) { return 2.5f * v[0] - 1.5f; }, {x},
-                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return 2.5 * v - 1.5; }); }));
-  expect_ok(gradcheck([](const std::vector<var>& v) { return -v[0]; }, {x},
-                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return -v; }); }));
+                      [](const std::vector<std::vector<double>>& in) {
+                        return apply1(in[0], [](double v) { return 2.5 * v - 1.5; });
+                      }));
+  expect_ok(
+      gradcheck([](const std::vector<var>& v) { return -v[0]; }, {x},
+                [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return -v; }); }));
   expect_ok(gradcheck([](const std::vector<var>& v) { return nn::clamp(v[0], -1.0f, 1.5f); }, {x},
                       [](const std::vector<std::vector<double>>& in) {
                         return apply1(in[0], [](double v) { return std::min(1.5, std::max(-1.0, v)); });
                       }));
   nn::tensor pos = x.clone();
   for (float& v : pos) v = std::fabs(v) + 0.2f;
-  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::log(v[0]); }, {pos},
-                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::log(v); }); }));
-  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::sqrt(v[0]); }, {pos},
-                      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::sqrt(v); }); }));
+  expect_ok(gradcheck(
+      [](const std::vector<var>& v) { return nn::log(v[0]); }, {pos},
+      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::log(v); }); }));
+  expect_ok(gradcheck(
+      [](const std::vector<var>& v) { return nn::sqrt(v[0]); }, {pos},
+      [](const std::vector<std::vector<double>>& in) { return apply1(in[0], [](double v) { return std::sqrt(v); }); }));
 }
 
 TEST_CASE("sin and exp kernels are accurate over wide ranges") {
@@ -94,7 +109,8 @@ TEST_CASE("sin and exp kernels are accurate over wide ranges") {
     std::vector<float> y(x.size());
     nn::sin_array(x.data(), y.data(), static_cast<nn::index_t>(x.size()), level);
     double worst = 0;
-    for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::fabs(double(y[i]) - std::sin(double(x[i]))));
+    for (std::size_t i = 0; i < x.size(); ++i)
+      worst = std::max(worst, std::fabs(double(y[i]) - std::sin(double(x[i]))));
     CHECK(worst < 2e-6);
     std::vector<float> e(x.size()), xs(x.size());
     for (std::size_t i = 0; i < x.size(); ++i) xs[i] = x[i] / 100.0f;
@@ -109,8 +125,8 @@ TEST_CASE("sin and exp kernels are accurate over wide ranges") {
 }
 
 TEST_CASE("broadcast arithmetic matches references") {
-  const nn::tensor_shape shapes[][2] = {{{2, 3, 4}, {2, 3, 4}}, {{2, 3, 4}, {4}},       {{2, 3, 4}, {2, 1, 4}},
-                                        {{2, 1, 4}, {3, 1}},    {{1}, {2, 3}},          {{2, 3, 1}, {1, 3, 5}}};
+  const nn::tensor_shape shapes[][2] = {{{2, 3, 4}, {2, 3, 4}}, {{2, 3, 4}, {4}}, {{2, 3, 4}, {2, 1, 4}},
+                                        {{2, 1, 4}, {3, 1}},    {{1}, {2, 3}},    {{2, 3, 1}, {1, 3, 5}}};
   for (const auto& sp : shapes) {
     nn::tensor a = random_tensor(sp[0], 3, 1.0), b = random_tensor(sp[1], 4, 1.0);
     for (float& v : b) v = v > 0 ? v + 0.5f : v - 0.5f;  // away from 0 for div
@@ -188,7 +204,8 @@ TEST_CASE("reductions, losses and softmax") {
   expect_ok(gradcheck([](const std::vector<var>& v) { return nn::mse_loss(v[0], v[1]); }, {x, y},
                       [](const std::vector<std::vector<double>>& in) {
                         double s = 0;
-                        for (std::size_t i = 0; i < in[0].size(); ++i) s += (in[0][i] - in[1][i]) * (in[0][i] - in[1][i]);
+                        for (std::size_t i = 0; i < in[0].size(); ++i)
+                          s += (in[0][i] - in[1][i]) * (in[0][i] - in[1][i]);
                         return std::vector<double>{s / double(in[0].size())};
                       }));
   expect_ok(gradcheck([](const std::vector<var>& v) { return nn::l1_loss(v[0], v[1]); }, {x, y},
@@ -250,12 +267,16 @@ TEST_CASE("linear and matmul") {
 
 TEST_CASE("shape ops: reshape, slice, concat, permute") {
   nn::tensor x = random_tensor({2, 3, 4}, 12), y = random_tensor({2, 2, 4}, 13);
-  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::square(nn::reshape(v[0], {6, 4})); }, {x},
-                      [](const std::vector<std::vector<double>>& in) {
-                        std::vector<double> o = in[0];
-                        for (double& d : o) d *= d;
-                        return o;
-                      }));
+  expect_ok(gradcheck(
+      [](const std::vector<var>& v) {
+        return nn::square(nn::reshape(v[0], {6, 4}));
+      },
+      {x},
+      [](const std::vector<std::vector<double>>& in) {
+        std::vector<double> o = in[0];
+        for (double& d : o) d *= d;
+        return o;
+      }));
   expect_ok(gradcheck([](const std::vector<var>& v) { return nn::slice(v[0], 1, 1, 3); }, {x},
                       [](const std::vector<std::vector<double>>& in) {
                         std::vector<double> o;
@@ -264,21 +285,29 @@ TEST_CASE("shape ops: reshape, slice, concat, permute") {
                             for (int c = 0; c < 4; ++c) o.push_back(in[0][a * 12 + b * 4 + c]);
                         return o;
                       }));
-  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::concat({v[0], v[1]}, 1); }, {x, y},
-                      [](const std::vector<std::vector<double>>& in) {
-                        std::vector<double> o;
-                        for (int a = 0; a < 2; ++a) {
-                          for (int i = 0; i < 12; ++i) o.push_back(in[0][a * 12 + i]);
-                          for (int i = 0; i < 8; ++i) o.push_back(in[1][a * 8 + i]);
-                        }
-                        return o;
-                      }));
-  expect_ok(gradcheck([](const std::vector<var>& v) { return nn::permute(v[0], {2, 0, 1}); }, {x},
-                      [](const std::vector<std::vector<double>>& in) {
-                        std::vector<double> o;
-                        for (int c = 0; c < 4; ++c)
-                          for (int a = 0; a < 2; ++a)
-                            for (int b = 0; b < 3; ++b) o.push_back(in[0][a * 12 + b * 4 + c]);
-                        return o;
-                      }));
+  expect_ok(gradcheck(
+      [](const std::vector<var>& v) {
+        return nn::concat({v[0], v[1]}, 1);
+      },
+      {x, y},
+      [](const std::vector<std::vector<double>>& in) {
+        std::vector<double> o;
+        for (int a = 0; a < 2; ++a) {
+          for (int i = 0; i < 12; ++i) o.push_back(in[0][a * 12 + i]);
+          for (int i = 0; i < 8; ++i) o.push_back(in[1][a * 8 + i]);
+        }
+        return o;
+      }));
+  expect_ok(gradcheck(
+      [](const std::vector<var>& v) {
+        return nn::permute(v[0], {2, 0, 1});
+      },
+      {x},
+      [](const std::vector<std::vector<double>>& in) {
+        std::vector<double> o;
+        for (int c = 0; c < 4; ++c)
+          for (int a = 0; a < 2; ++a)
+            for (int b = 0; b < 3; ++b) o.push_back(in[0][a * 12 + b * 4 + c]);
+        return o;
+      }));
 }

@@ -58,8 +58,8 @@ inline double run_parity(const std::vector<std::pair<nn::parameter_store*, parit
     jobs += " " + spec.case_name + " '" + in_path + "' '" + out_path + "'";
   }
   std::string log;
-  const std::string cmd =
-      "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() + "/tests/nn/torch_peer.py'" + jobs + extra_jobs;
+  const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() +
+                          "/tests/nn/torch_peer.py'" + jobs + extra_jobs;
   const int status = geomhair_test::run(cmd, &log);
   INFO(log);
   REQUIRE(status == 0);
@@ -80,7 +80,8 @@ inline double run_parity(const std::vector<std::pair<nn::parameter_store*, parit
     };
     compare("output", results[c].output);
     for (std::size_t i = 0; i < spec.inputs.size(); ++i)
-      if (spec.inputs[i].first.rfind("const_", 0) != 0) compare("grad.input." + spec.inputs[i].first, results[c].input_grads[i]);
+      if (spec.inputs[i].first.rfind("const_", 0) != 0)
+        compare("grad.input." + spec.inputs[i].first, results[c].input_grads[i]);
     for (const auto& pg : results[c].param_grads) compare("grad." + pg.first, pg.second);
   }
   return worst;

@@ -111,8 +111,12 @@ TEST_CASE("the safetensors reader rejects malformed files") {
   CHECK(error_of(header_file(R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[4,0]}})", 4)).find("outside") !=
         std::string::npos);
   CHECK(error_of(header_file(R"({"w":{"dtype":"F32","shape":[1]}})", 4)).find("data_offsets") != std::string::npos);
-  CHECK(error_of(header_file(R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})", 4))
-            .find("twice") != std::string::npos);
+  CHECK(
+      error_of(
+          header_file(
+              R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})",
+              4))
+          .find("twice") != std::string::npos);
   // A valid file for contrast.
   CHECK(error_of(header_file(R"({"w":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})", 4)).empty());
 }

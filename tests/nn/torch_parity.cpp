@@ -15,12 +15,15 @@ TEST_CASE("PyTorch parity: MLP, modulated SIREN, conditional U-Net, TEED, Adam t
   // MLPs with four activations.
   std::vector<std::unique_ptr<nn::parameter_store>> stores;
   std::vector<std::unique_ptr<nn::mlp>> nets;
-  const std::pair<const char*, nn::activation> acts[] = {
-      {"silu", nn::activation::silu}, {"relu", nn::activation::relu}, {"tanh", nn::activation::tanh}, {"gelu", nn::activation::gelu}};
+  const std::pair<const char*, nn::activation> acts[] = {{"silu", nn::activation::silu},
+                                                         {"relu", nn::activation::relu},
+                                                         {"tanh", nn::activation::tanh},
+                                                         {"gelu", nn::activation::gelu}};
   for (const auto& [act, a] : acts) {
     stores.push_back(std::make_unique<nn::parameter_store>());
     geomhair::rng g(11);
-    nets.push_back(std::make_unique<nn::mlp>(*stores.back(), "net", nn::mlp_options{{5, 16, 16, 3}, a, nn::activation::none, true}, g));
+    nets.push_back(std::make_unique<nn::mlp>(*stores.back(), "net",
+                                             nn::mlp_options{{5, 16, 16, 3}, a, nn::activation::none, true}, g));
     nn::mlp* net = nets.back().get();
     parity_spec spec;
     spec.case_name = "mlp";
@@ -41,8 +44,8 @@ TEST_CASE("PyTorch parity: MLP, modulated SIREN, conditional U-Net, TEED, Adam t
   nn::modulated_siren siren(siren_store, "wrapper", so, g1);
   parity_spec s1;
   s1.case_name = "siren";
-  s1.settings = {{"in", "1"}, {"hidden", "32"}, {"out", "3"}, {"layers", "4"}, {"w0", "1"}, {"w0_initial", "30"},
-                 {"latent", "8"}, {"length", "11"}};
+  s1.settings = {{"in", "1"}, {"hidden", "32"},     {"out", "3"},    {"layers", "4"},
+                 {"w0", "1"}, {"w0_initial", "30"}, {"latent", "8"}, {"length", "11"}};
   s1.inputs = {{"z", random_tensor({3, 8}, 22)}};
   s1.build = [&](const std::vector<var>& v) { return siren(v[0]); };
   cases.emplace_back(&siren_store, s1);
@@ -63,10 +66,12 @@ TEST_CASE("PyTorch parity: MLP, modulated SIREN, conditional U-Net, TEED, Adam t
   nn::unet net(unet_store, "unet", uo, g2);
   parity_spec s2;
   s2.case_name = "unet";
-  s2.settings = {{"in_channels", "4"}, {"out_channels", "3"}, {"channels", "8,16"},   {"res_blocks", "1"},
-                 {"attention_levels", "1"}, {"heads", "2"},    {"norm_groups", "4"}, {"cond_dim", "6"},
-                 {"film", "1"},           {"cross_attention", "1"}};
-  s2.inputs = {{"x", random_tensor({2, 8, 8, 4}, 24)}, {"noise", random_tensor({2}, 25, 1.0)}, {"cond", random_tensor({2, 3, 6}, 26)}};
+  s2.settings = {
+      {"in_channels", "4"}, {"out_channels", "3"}, {"channels", "8,16"}, {"res_blocks", "1"}, {"attention_levels", "1"},
+      {"heads", "2"},       {"norm_groups", "4"},  {"cond_dim", "6"},    {"film", "1"},       {"cross_attention", "1"}};
+  s2.inputs = {{"x", random_tensor({2, 8, 8, 4}, 24)},
+               {"noise", random_tensor({2}, 25, 1.0)},
+               {"cond", random_tensor({2, 3, 6}, 26)}};
   s2.build = [&](const std::vector<var>& v) { return net(v[0], v[1], v[2]); };
   cases.emplace_back(&unet_store, s2);
 
@@ -92,8 +97,9 @@ TEST_CASE("PyTorch parity: MLP, modulated SIREN, conditional U-Net, TEED, Adam t
   file.emplace_back("input.x", x);
   file.emplace_back("input.y", y);
   const int steps = 100;
-  nn::write_safetensors(dir / "in.safetensors", file,
-                        {{"sizes", "2,32,32,1"}, {"activation", "silu"}, {"lr", "0.01"}, {"steps", std::to_string(steps)}});
+  nn::write_safetensors(
+      dir / "in.safetensors", file,
+      {{"sizes", "2,32,32,1"}, {"activation", "silu"}, {"lr", "0.01"}, {"steps", std::to_string(steps)}});
   nn::adam opt(train_store.trainable(), {0.01});
   nn::tape t;
   std::vector<float> losses;
@@ -106,7 +112,8 @@ TEST_CASE("PyTorch parity: MLP, modulated SIREN, conditional U-Net, TEED, Adam t
     t.reset();
   }
 
-  const double worst = run_parity(cases, 1e-5, " train_mlp '" + (dir / "in.safetensors") + "' '" + (dir / "out.safetensors") + "'");
+  const double worst =
+      run_parity(cases, 1e-5, " train_mlp '" + (dir / "in.safetensors") + "' '" + (dir / "out.safetensors") + "'");
   MESSAGE("worst relative error over all outputs and gradients: " << worst);
 
   auto peer = nn::read_safetensors(dir / "out.safetensors");
@@ -114,7 +121,8 @@ TEST_CASE("PyTorch parity: MLP, modulated SIREN, conditional U-Net, TEED, Adam t
   REQUIRE(theirs);
   // Rounding differences grow slowly along a trajectory; after 100 steps they stay tiny.
   const double e = rel_error(nn::tensor({steps}, losses), *theirs);
-  MESSAGE("Adam loss trajectory rel error " << e << ", final loss ours " << losses.back() << " torch " << (*theirs)[steps - 1]);
+  MESSAGE("Adam loss trajectory rel error " << e << ", final loss ours " << losses.back() << " torch "
+                                            << (*theirs)[steps - 1]);
   CHECK(e < 1e-4);
   CHECK(losses.back() < 0.05 * losses.front());
   for (const nn::parameter* p : train_store.all()) {

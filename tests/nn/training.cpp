@@ -43,7 +43,10 @@ TEST_CASE("an MLP regression reaches a low loss, identically for the same seed")
     const double first = train(opt, 3, 1);
     const double l1 = train(opt, 3, 300, &w1);
     const double l2 = train(opt, 3, 300, &w2);
-    MESSAGE(std::string(opt == 0 ? "Adam" : opt == 1 ? "AdamW" : "SGD+momentum") << ": loss " << first << " -> " << l1 << " after 300 steps");
+    MESSAGE(std::string(opt == 0   ? "Adam"
+                        : opt == 1 ? "AdamW"
+                                   : "SGD+momentum")
+            << ": loss " << first << " -> " << l1 << " after 300 steps");
     CHECK(l1 == l2);
     CHECK(std::memcmp(w1.data(), w2.data(), w1.size() * 4) == 0);
     // Known losses: Adam and AdamW fit to below 5e-3 in 300 steps, SGD with momentum to 2e-2.

@@ -111,8 +111,8 @@ int main(int argc, char** argv) {
   const geomhair::learned_strand_codec learned = geomhair::read_learned_codec(codec_path);
   const geomhair::pca_strand_codec pca = geomhair::default_pca_codec();
   const int L = learned.points_per_strand();
-  std::printf("bench_codec: %s (%zu parameters) vs pca-v0, %d threads\n", codec_path.c_str(), learned.parameters().size(),
-              geomhair::thread_count());
+  std::printf("bench_codec: %s (%zu parameters) vs pca-v0, %d threads\n", codec_path.c_str(),
+              learned.parameters().size(), geomhair::thread_count());
   std::printf("held-out reconstruction error, mean point distance (p90) and median segment angle:\n");
   std::printf("  %-18s %7s %9s %18s %18s %7s\n", "set", "strands", "length", "learned", "pca-v0", "pca/ours");
   auto row = [&](const std::string& name, const geomhair::strand_rows& X) {
@@ -142,8 +142,9 @@ int main(int argc, char** argv) {
       std::printf("  %-18s (absent: %s)\n", r.name, r.path.c_str());
       continue;
     }
-    const geomhair::strand_set set = r.path.size() > 4 && r.path.substr(r.path.size() - 4) == ".tfx" ? read_tfx(r.path)
-                                                                                                  : geomhair::read_strands(r.path);
+    const geomhair::strand_set set = r.path.size() > 4 && r.path.substr(r.path.size() - 4) == ".tfx"
+                                         ? read_tfx(r.path)
+                                         : geomhair::read_strands(r.path);
     row(r.name, geomhair::codec_rows_from_strands(set, L, r.mm_per_unit));
   }
 
@@ -173,15 +174,17 @@ int main(int argc, char** argv) {
     std::printf("GEOMHAIR_SKIPPED: no PyTorch peer\n");
     return 0;
   }
-  const std::string dir = (std::filesystem::temp_directory_path() / ("bench_codec_" + std::to_string(::getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("bench_codec_" + std::to_string(::getpid()))).string();
   std::filesystem::create_directories(dir);
   {
     std::string bytes(reinterpret_cast<const char*>(Z.data()), std::size_t(Z.size()) * 4);
     geomhair::write_file_atomically(dir + "/z.f32", bytes);
   }
-  const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() + "/tests/recon/bench_codec_peer.py' " +
-                          std::to_string(geomhair::thread_count()) + " '" + codec_path + "' '" + dir + "/z.f32' " +
-                          std::to_string(decode_n) + " '" + dir + "/x.f32' " + std::to_string(reps);
+  const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() +
+                          "/tests/recon/bench_codec_peer.py' " + std::to_string(geomhair::thread_count()) + " '" +
+                          codec_path + "' '" + dir + "/z.f32' " + std::to_string(decode_n) + " '" + dir + "/x.f32' " +
+                          std::to_string(reps);
   std::string out;
   const int status = geomhair_test::run(cmd, &out);
   const double peer_s = number_after(out, "decode_seconds");

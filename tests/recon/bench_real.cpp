@@ -21,8 +21,8 @@
 
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -41,18 +41,20 @@ namespace {
 
 struct data_set {
   std::string name;
-  std::string strands;   // relative to ../shared/data
-  std::string head;      // relative to ../shared/data, or empty
-  std::string scan_args; // scan-mesh options (units of the strands)
-  double scale = 1;      // to metres
-  bool scalp = false;    // reconstruct on the head mesh
+  std::string strands;    // relative to ../shared/data
+  std::string head;       // relative to ../shared/data, or empty
+  std::string scan_args;  // scan-mesh options (units of the strands)
+  double scale = 1;       // to metres
+  bool scalp = false;     // reconstruct on the head mesh
   std::string recon_args;
 };
 
 std::vector<data_set> all_runs() {
   return {
-      {"sintel-scalp", "real/sintel/sintel_hair.tfx", "real/sintel/sintel.obj", " --voxel 0.002 --noise 0.0002", 1, true, ""},
-      {"sintel-proxy", "real/sintel/sintel_hair.tfx", "real/sintel/sintel.obj", " --voxel 0.002 --noise 0.0002", 1, false, ""},
+      {"sintel-scalp", "real/sintel/sintel_hair.tfx", "real/sintel/sintel.obj", " --voxel 0.002 --noise 0.0002", 1,
+       true, ""},
+      {"sintel-proxy", "real/sintel/sintel_hair.tfx", "real/sintel/sintel.obj", " --voxel 0.002 --noise 0.0002", 1,
+       false, ""},
       {"bangs-scalp", "hairutil/Bangs_100.hair", "hairutil/Bangs_head.ply", " --densify 100", 0.001, true, ""},
       {"ratboy-proxy", "real/tressfx_ratboy/Ratboy_mohawk.tfx", "", "", 0.01, false, ""},
   };
@@ -94,7 +96,9 @@ int main(int argc, char** argv) {
     std::printf("GEOMHAIR_SKIPPED: ../shared/data is absent: %s\n", geomhair_test::shared_dir().c_str());
     return 0;
   }
-  if (runs.empty()) runs = quick ? std::vector<std::string>{"bangs-scalp"} : std::vector<std::string>{"sintel-scalp", "sintel-proxy", "bangs-scalp"};
+  if (runs.empty())
+    runs = quick ? std::vector<std::string>{"bangs-scalp"}
+                 : std::vector<std::string>{"sintel-scalp", "sintel-proxy", "bangs-scalp"};
   if (!recon_given)
     recon = quick ? " --iterations 40 --milestones 30 --strands-per-iter 128 --resolution 48 --latent-sizes 4,8,16"
                     " --min-strands 3000 --views 4 --view-size 256 --sample-pool 20000"
@@ -103,8 +107,10 @@ int main(int argc, char** argv) {
   const std::string root = keep.empty() ? (fs::temp_directory_path() / "geomhair_bench_real").string() : keep;
   const std::string cli = std::getenv("GEOMHAIR_BENCH_CLI") ? std::getenv("GEOMHAIR_BENCH_CLI") : GEOMHAIR_CLI;
   const std::vector<data_set> known = all_runs();
-  std::printf("| run | F1 3mm/30° | precision | recall | far points 10mm | stray strands 10mm | stray roots 15mm | hair mask IoU | strands | pruned | seconds |\n"
-              "|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| run | F1 3mm/30° | precision | recall | far points 10mm | stray strands 10mm | stray roots 15mm | hair mask "
+      "IoU | strands | pruned | seconds |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (const std::string& name : runs) {
     const data_set* d = nullptr;
@@ -135,18 +141,20 @@ int main(int argc, char** argv) {
     fs::create_directories(scan_dir);
     if (!fs::exists(scan_dir + "/scan.ply") || !fs::exists(scan_dir + "/hair_faces.ply")) {
       const std::string strands = data + d->strands;  // .tfx files are read by the driver itself
-      std::string cmd = cli + " scan-mesh " + strands + " -o " + scan_dir + "/scan_units.ply --strands-out " + scan_dir +
-                        "/truth_units.hair --hair-faces " + scan_dir + "/hair_faces.ply --quiet" + d->scan_args;
+      std::string cmd = cli + " scan-mesh " + strands + " -o " + scan_dir + "/scan_units.ply --strands-out " +
+                        scan_dir + "/truth_units.hair --hair-faces " + scan_dir + "/hair_faces.ply --quiet" +
+                        d->scan_args;
       if (!d->head.empty()) cmd += " --head " + data + d->head;
       run(cmd);
-      run(cli + " convert " + scan_dir + "/truth_units.hair " + scan_dir + "/truth.hair --points-per-strand 100 --scale " +
-          fmt(d->scale) + " --quiet");
+      run(cli + " convert " + scan_dir + "/truth_units.hair " + scan_dir +
+          "/truth.hair --points-per-strand 100 --scale " + fmt(d->scale) + " --quiet");
       fs::rename(scan_dir + "/scan_units.ply", scan_dir + "/scan.ply");
     }
     fs::remove_all(dir + "/recon");
     // --mode scan: these scans include the head (a closed head-and-hair surface, which reconstruct
     // would otherwise take for a sculpt when no scalp is given); this benchmark measures the scan path.
-    std::string cmd = cli + " reconstruct " + scan_dir + "/scan.ply -o " + dir + "/recon --quiet --threads 2 --mode scan";
+    std::string cmd =
+        cli + " reconstruct " + scan_dir + "/scan.ply -o " + dir + "/recon --quiet --threads 2 --mode scan";
     if (d->scale != 1) cmd += " --scale " + fmt(d->scale);
     if (d->scalp) cmd += " --scalp " + data + d->head;
     cmd += recon + d->recon_args + extra;
@@ -165,10 +173,11 @@ int main(int argc, char** argv) {
     const geomhair::json* p = r.find("stray_pruning");
     double pruned = 0;
     if (p && p->find("strands_in")) pruned = p->at("strands_in").as_number() - p->at("strands_out").as_number();
-    std::printf("| %s | %.3f | %.3f | %.3f | %.4f | %.4f | %.4f | %.3f | %.0f | %.0f | %.0f |\n", name.c_str(), t.at("f1").as_number(),
-                t.at("precision").as_number(), t.at("recall").as_number(), e.at("far_points_10mm").as_number(),
-                e.at("stray_strands_10mm").as_number(), e.at("stray_roots_15mm").as_number(), mask_iou,
-                r.at("counts").at("output_strands").as_number(), pruned, seconds);
+    std::printf("| %s | %.3f | %.3f | %.3f | %.4f | %.4f | %.4f | %.3f | %.0f | %.0f | %.0f |\n", name.c_str(),
+                t.at("f1").as_number(), t.at("precision").as_number(), t.at("recall").as_number(),
+                e.at("far_points_10mm").as_number(), e.at("stray_strands_10mm").as_number(),
+                e.at("stray_roots_15mm").as_number(), mask_iou, r.at("counts").at("output_strands").as_number(), pruned,
+                seconds);
     std::fflush(stdout);
     if (keep.empty()) fs::remove_all(dir);
   }

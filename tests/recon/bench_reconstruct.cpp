@@ -112,8 +112,8 @@ int main(int argc, char** argv) {
     common += " --reconstruct-defaults --voxel 0 --hair-strands 20000";
   }
   if (iterations >= 0)
-    common += " --iterations " + std::to_string(iterations) + " --milestones " + std::to_string(iterations * 6 / 10) + "," +
-              std::to_string(iterations * 8 / 10);
+    common += " --iterations " + std::to_string(iterations) + " --milestones " + std::to_string(iterations * 6 / 10) +
+              "," + std::to_string(iterations * 8 / 10);
   if (!threads.empty()) common += " --threads " + threads;
   if (keep.empty()) common += " --no-previews";
   common += extra;
@@ -169,32 +169,39 @@ int main(int argc, char** argv) {
     if (config == "pyramid-no-init") ours_peer = row.seconds;
     if (config == "unet-no-init") peer_seconds = row.seconds;
     results.push_back(row);
-    std::printf("%-8s %-15s F1 %.3f %.3f %.3f %.3f  P/R(3mm) %.3f/%.3f  %.0f strands  %.1f s (whole demo %.1f s, cpu %.1f s)\n",
-                style.c_str(), config.c_str(), row.f1[0], row.f1[1], row.f1[2], row.f1[3], row.precision3, row.recall3, row.strands,
-                row.seconds, row.demo_seconds, row.demo_cpu);
+    std::printf(
+        "%-8s %-15s F1 %.3f %.3f %.3f %.3f  P/R(3mm) %.3f/%.3f  %.0f strands  %.1f s (whole demo %.1f s, cpu %.1f s)\n",
+        style.c_str(), config.c_str(), row.f1[0], row.f1[1], row.f1[2], row.f1[3], row.precision3, row.recall3,
+        row.strands, row.seconds, row.demo_seconds, row.demo_cpu);
     std::printf("    far points (10 mm) %.4f, stray strands (10 mm) %.4f, stray roots (15 mm) %.4f\n", row.far_points,
                 row.stray_strands, row.stray_roots);
     std::printf("    stages:");
-    for (const auto& kv : report.at("stages").as_object()) std::printf(" %s %.1f", kv.first.c_str(), kv.second.as_number());
+    for (const auto& kv : report.at("stages").as_object())
+      std::printf(" %s %.1f", kv.first.c_str(), kv.second.as_number());
     std::printf("\n    optimise parts:");
-    for (const auto& kv : report.at("optimise_parts").as_object()) std::printf(" %s %.1f", kv.first.c_str(), kv.second.as_number());
+    for (const auto& kv : report.at("optimise_parts").as_object())
+      std::printf(" %s %.1f", kv.first.c_str(), kv.second.as_number());
     std::printf("\n    scan faces %.0f, hair texels %.0f, guides 3D %.0f / 2D %.0f, traced %.0f (mean length %.3f)\n",
                 c.at("scan_faces").as_number(), c.at("hair_texels").as_number(), c.at("guides_3d").as_number(),
-                c.at("guides_2d").as_number(), c.at("initial_strands_traced").as_number(), c.at("initial_mean_length").as_number());
+                c.at("guides_2d").as_number(), c.at("initial_strands_traced").as_number(),
+                c.at("initial_mean_length").as_number());
     std::fflush(stdout);
     if (keep.empty()) fs::remove_all(dir);
   }
-  std::printf("\n| style | settings | F1 2mm/20° | F1 3mm/30° | F1 4mm/40° | F1 4mm/90° | seconds |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| style | settings | F1 2mm/20° | F1 3mm/30° | F1 4mm/40° | F1 4mm/90° | seconds "
+      "|\n|---|---|---|---|---|---|---|\n");
   for (const auto& r : results)
-    std::printf("| %s | %s | %.3f | %.3f | %.3f | %.3f | %.1f |\n", r.style.c_str(), r.config.c_str(), r.f1[0], r.f1[1], r.f1[2],
-                r.f1[3], r.seconds);
+    std::printf("| %s | %s | %.3f | %.3f | %.3f | %.3f | %.1f |\n", r.style.c_str(), r.config.c_str(), r.f1[0], r.f1[1],
+                r.f1[2], r.f1[3], r.seconds);
   if (ours_default > 0) std::printf("\n%s, default settings: %.1f s\n", styles.front().c_str(), ours_default);
   if (peer && ours_peer > 0)
-    std::printf("peer: geomhair's own U-Net latent map (the research code's parametrisation, not the research code), "
-                "same scan, strands, iterations and threads as ours (the latent pyramid)\n");
+    std::printf(
+        "peer: geomhair's own U-Net latent map (the research code's parametrisation, not the research code), "
+        "same scan, strands, iterations and threads as ours (the latent pyramid)\n");
   if (peer && ours_peer > 0)
-    std::printf("bench_reconstruct: ours=%.3f peer=%.3f ratio=%.3f\n", ours_peer, peer_seconds, peer_seconds / ours_peer);
-  else
-    std::printf("bench_reconstruct: ours=%.3f peer=nan ratio=nan\n", ours_default);
+    std::printf("bench_reconstruct: ours=%.3f peer=%.3f ratio=%.3f\n", ours_peer, peer_seconds,
+                peer_seconds / ours_peer);
+  else std::printf("bench_reconstruct: ours=%.3f peer=nan ratio=nan\n", ours_default);
   return 0;
 }

@@ -29,7 +29,8 @@ TEST_CASE("grid distance field: within the stated bound of the exact distance, a
   const geomhair::triangle_mesh torus = geomhair::torus(1.0, 0.3, 96, 48);
   const geomhair::mesh_distance_field exact(torus.V, torus.F);
   const double step = 0.01;  // the tube's diameter is 60 steps, as a head is ~300 steps at the default
-  const geomhair::grid_distance_field grid(exact, Eigen::Vector3d(-1.4, -1.4, -0.4), Eigen::Vector3d(1.4, 1.4, 0.4), step);
+  const geomhair::grid_distance_field grid(exact, Eigen::Vector3d(-1.4, -1.4, -0.4), Eigen::Vector3d(1.4, 1.4, 0.4),
+                                           step);
   CHECK(grid.step() == step);
   CHECK(grid.error_bound() == doctest::Approx(std::sqrt(3.0) * step));
   const point_rows P = near_surface(torus, 20000, 0.02, 3);
@@ -61,7 +62,8 @@ TEST_CASE("grid distance field: within the stated bound of the exact distance, a
 TEST_CASE("grid distance field: the gradient is the derivative of the interpolated distance") {
   const geomhair::triangle_mesh torus = geomhair::torus(1.0, 0.3, 48, 24);
   const geomhair::mesh_distance_field exact(torus.V, torus.F);
-  const geomhair::grid_distance_field grid(exact, Eigen::Vector3d(-1.5, -1.5, -0.5), Eigen::Vector3d(1.5, 1.5, 0.5), 0.05);
+  const geomhair::grid_distance_field grid(exact, Eigen::Vector3d(-1.5, -1.5, -0.5), Eigen::Vector3d(1.5, 1.5, 0.5),
+                                           0.05);
   geomhair::rng r(5);
   for (int k = 0; k < 50; ++k) {
     const Eigen::Vector3d q(r.uniform(-1.3, 1.3), r.uniform(-1.3, 1.3), r.uniform(-0.4, 0.4));
@@ -77,7 +79,8 @@ TEST_CASE("grid distance field: the gradient is the derivative of the interpolat
   }
 }
 
-TEST_CASE("grid distance field: outside the box the exact field answers and the values are the same on any thread count") {
+TEST_CASE(
+    "grid distance field: outside the box the exact field answers and the values are the same on any thread count") {
   const geomhair::triangle_mesh torus = geomhair::torus(1.0, 0.3, 48, 24);
   const geomhair::mesh_distance_field exact(torus.V, torus.F);
   const point_rows P = near_surface(torus, 5000, 0.05, 9);

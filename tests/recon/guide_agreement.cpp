@@ -15,9 +15,9 @@ TEST_CASE("guide agreement: strands along, across and far from the guides") {
   geomhair::strand_set s;
   s.points.resize(15, 3);
   for (int i = 0; i < 5; ++i) {
-    s.points.row(i) << 0.1 * i, 0.001, 0;                                           // along
-    s.points.row(5 + i) << 0.2, 0.01 * i, 0.001;                                    // across (y)
-    s.points.row(10 + i) << 0.1 * i, 5, 0;                                          // far away
+    s.points.row(i) << 0.1 * i, 0.001, 0;         // along
+    s.points.row(5 + i) << 0.2, 0.01 * i, 0.001;  // across (y)
+    s.points.row(10 + i) << 0.1 * i, 5, 0;        // far away
   }
   s.counts = {5, 5, 5};
   const geomhair::guide_agreement a = geomhair::measure_guide_agreement(s, g, 0.05);

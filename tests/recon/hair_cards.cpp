@@ -15,8 +15,8 @@ namespace {
 
 // A card: a strip of `segments` quads from `root` along `along` (its length), `width` wide
 // along `across`; v runs 0 at the root to 1 at the tip, or the other way (`root_at_high_v`).
-void add_card(geomhair::mesh_arrays& m, const Eigen::Vector3d& root, const Eigen::Vector3d& along, const Eigen::Vector3d& across,
-              int segments, bool root_at_high_v) {
+void add_card(geomhair::mesh_arrays& m, const Eigen::Vector3d& root, const Eigen::Vector3d& along,
+              const Eigen::Vector3d& across, int segments, bool root_at_high_v) {
   const auto base = m.V.rows();
   m.V.conservativeResize(base + 2 * (segments + 1), 3);
   m.UV.conservativeResize(base + 2 * (segments + 1), 2);
@@ -50,7 +50,8 @@ geomhair::mesh_arrays hanging_cards(int cards = 24) {
   for (int k = 0; k < cards; ++k) {
     const double phi = 2 * geomhair_test::pi * k / cards;
     const Eigen::Vector3d out(std::cos(phi), 0, std::sin(phi)), side(-std::sin(phi), 0, std::cos(phi));
-    add_card(m, 0.1 * out + Eigen::Vector3d(0, 0.05, 0), Eigen::Vector3d(0, -0.3, 0) + 0.05 * out, 0.01 * side, 12, k % 3 == 0);
+    add_card(m, 0.1 * out + Eigen::Vector3d(0, 0.05, 0), Eigen::Vector3d(0, -0.3, 0) + 0.05 * out, 0.01 * side, 12,
+             k % 3 == 0);
   }
   return m;
 }
@@ -65,8 +66,10 @@ geomhair::strand_set strands_on(const geomhair::card_flow& flow, bool reversed) 
     for (double u : {0.2, 0.5, 0.8}) {
       std::vector<Eigen::Vector3d> line;
       for (int i = 0; i + 1 < rows; ++i) {
-        const Eigen::Vector3d a0 = flow.V.row(first + 2 * i).transpose(), a1 = flow.V.row(first + 2 * i + 1).transpose();
-        const Eigen::Vector3d b0 = flow.V.row(first + 2 * i + 2).transpose(), b1 = flow.V.row(first + 2 * i + 3).transpose();
+        const Eigen::Vector3d a0 = flow.V.row(first + 2 * i).transpose(),
+                              a1 = flow.V.row(first + 2 * i + 1).transpose();
+        const Eigen::Vector3d b0 = flow.V.row(first + 2 * i + 2).transpose(),
+                              b1 = flow.V.row(first + 2 * i + 3).transpose();
         const Eigen::Vector3d a = (1 - u) * a0 + u * a1, b = (1 - u) * b0 + u * b1;
         const int n = std::max(1, int(std::ceil((b - a).norm() / 0.002)));
         for (int j = 0; j < n; ++j) line.push_back(a + (b - a) * (double(j) / n));
@@ -99,7 +102,8 @@ TEST_CASE("hair cards: dP/dv of a triangle from its UV Jacobian") {
 
 TEST_CASE("hair cards: the UV flow of known strips runs root to tip, whichever end of v the root is") {
   const geomhair::mesh_arrays m = hanging_cards();
-  const geomhair::card_flow flow = geomhair::make_card_flow(m.V, m.F, m.UV, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  const geomhair::card_flow flow =
+      geomhair::make_card_flow(m.V, m.F, m.UV, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
   REQUIRE(flow.cards == 24);
   CHECK(flow.root_at_high_v_count == 8);
   CHECK(flow.decided_count == 24);
@@ -122,10 +126,13 @@ TEST_CASE("hair cards: the UV flow of known strips runs root to tip, whichever e
   // Ends at the same distance from the head: the majority's convention (root at low v).
   geomhair::mesh_arrays flat;
   flat.V.resize(0, 3), flat.UV.resize(0, 2), flat.F.resize(0, 3);
-  add_card(flat, Eigen::Vector3d(0, 0.12, 0), Eigen::Vector3d(0, 0.3, 0), Eigen::Vector3d(0.01, 0, 0), 6, false);  // decided
+  add_card(flat, Eigen::Vector3d(0, 0.12, 0), Eigen::Vector3d(0, 0.3, 0), Eigen::Vector3d(0.01, 0, 0), 6,
+           false);  // decided
   add_card(flat, Eigen::Vector3d(0, 0.12, 0.1), Eigen::Vector3d(0, 0.3, 0), Eigen::Vector3d(0.01, 0, 0), 6, false);
-  add_card(flat, Eigen::Vector3d(-0.1, 0, 0.2), Eigen::Vector3d(0.2, 0, 0), Eigen::Vector3d(0, 0, 0.01), 6, false);  // level
-  const geomhair::card_flow f2 = geomhair::make_card_flow(flat.V, flat.F, flat.UV, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  add_card(flat, Eigen::Vector3d(-0.1, 0, 0.2), Eigen::Vector3d(0.2, 0, 0), Eigen::Vector3d(0, 0, 0.01), 6,
+           false);  // level
+  const geomhair::card_flow f2 =
+      geomhair::make_card_flow(flat.V, flat.F, flat.UV, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
   REQUIRE(f2.cards == 3);
   CHECK(f2.decided[0]);
   CHECK_FALSE(f2.decided[2]);
@@ -164,7 +171,8 @@ TEST_CASE("hair cards: cards, a scan and a sculpt are told apart") {
 
 TEST_CASE("hair cards: agreement of strands laid along the cards, and across them") {
   const geomhair::mesh_arrays m = hanging_cards();
-  const geomhair::card_flow flow = geomhair::make_card_flow(m.V, m.F, m.UV, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  const geomhair::card_flow flow =
+      geomhair::make_card_flow(m.V, m.F, m.UV, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
   geomhair::card_agreement_params p;
   p.area_samples = 4000;
   const geomhair::card_agreement along = geomhair::measure_card_agreement(strands_on(flow, false), flow, p);
@@ -177,7 +185,8 @@ TEST_CASE("hair cards: agreement of strands laid along the cards, and across the
   CHECK(back.median_directed_angle_degrees > 179);
   // One strand across a card: 90 degrees; most of the card area is uncovered.
   geomhair::strand_set across;
-  const Eigen::Vector3d a = 0.5 * (m.V.row(12) + m.V.row(14)).transpose(), b = 0.5 * (m.V.row(13) + m.V.row(15)).transpose();
+  const Eigen::Vector3d a = 0.5 * (m.V.row(12) + m.V.row(14)).transpose(),
+                        b = 0.5 * (m.V.row(13) + m.V.row(15)).transpose();
   across.points.resize(11, 3);
   for (int i = 0; i <= 10; ++i) across.points.row(i) = (a + (b - a) * (i / 10.0)).transpose();
   across.counts = {11};
@@ -204,7 +213,8 @@ TEST_CASE("hair cards: a proxy too large for the cards is scaled through their r
   // Cards rooted on a sphere of radius 0.1 (hanging_cards: roots at 0.1 out, 0.05 up), a proxy
   // of radius 0.15 round the origin: shrunk to about the roots' radius.
   const geomhair::mesh_arrays m = hanging_cards();
-  const geomhair::card_flow flow = geomhair::make_card_flow(m.V, m.F, m.UV, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
+  const geomhair::card_flow flow =
+      geomhair::make_card_flow(m.V, m.F, m.UV, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY());
   geomhair::head_fit_result fit;
   fit.proxy.center = Eigen::Vector3d::Zero();
   fit.proxy.radii = Eigen::Vector3d::Constant(0.15);

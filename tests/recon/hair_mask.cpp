@@ -41,9 +41,11 @@ TEST_CASE("scan-mesh's hair labels: the bare face is head, the hair over the sca
   std::size_t front = 0, front_hair = 0, crown = 0, crown_hair = 0;
   const auto& h = s.head;
   for (Eigen::Index f = 0; f < s.scan.F.rows(); ++f) {
-    const Eigen::Vector3d c = (s.scan.V.row(s.scan.F(f, 0)) + s.scan.V.row(s.scan.F(f, 1)) + s.scan.V.row(s.scan.F(f, 2))).transpose() / 3;
+    const Eigen::Vector3d c =
+        (s.scan.V.row(s.scan.F(f, 0)) + s.scan.V.row(s.scan.F(f, 1)) + s.scan.V.row(s.scan.F(f, 2))).transpose() / 3;
     const Eigen::Vector3d d = c - h.center;
-    if (d.z() > 0.8 * h.radii.z() && d.y() < 0 && std::abs(d.x()) < 0.3 * h.radii.x()) ++front, front_hair += hair[std::size_t(f)];
+    if (d.z() > 0.8 * h.radii.z() && d.y() < 0 && std::abs(d.x()) < 0.3 * h.radii.x())
+      ++front, front_hair += hair[std::size_t(f)];
     if (d.y() > 1.05 * h.radii.y()) ++crown, crown_hair += hair[std::size_t(f)];
   }
   REQUIRE(front > 100);

@@ -8,9 +8,9 @@
 #include <string>
 
 #include <geomhair/recon/codec_io.hpp>
-#include <geomhair/recon/pca_codec_v0.hpp>
 #include <geomhair/recon/hair_prior.hpp>
 #include <geomhair/recon/hair_prompt.hpp>
+#include <geomhair/recon/pca_codec_v0.hpp>
 #include <geomhair/recon/prior_data.hpp>
 #include <geomhair/recon/prior_train.hpp>
 #include <geomhair/strands/resample_strands.hpp>
@@ -18,7 +18,8 @@
 namespace {
 
 const geomhair::strand_codec& shipped_codec() {
-  static const auto codec = geomhair::read_strand_codec(geomhair_test::source_dir() + "/models/strand_codec.safetensors");
+  static const auto codec =
+      geomhair::read_strand_codec(geomhair_test::source_dir() + "/models/strand_codec.safetensors");
   return *codec;
 }
 
@@ -58,12 +59,14 @@ TEST_CASE("prior data: a map's latents decode to its strands, attributes follow 
     const double u = strands.root_uv(Eigen::Index(s), 0), v = strands.root_uv(Eigen::Index(s), 1);
     const int c = int(u * S), r = int(v * S);
     geomhair::strand_rows Z(1, C), X;
-    for (int k = 0; k < C; ++k) Z(0, k) = m.values[(std::size_t(r) * S + std::size_t(c)) * std::size_t(C) + std::size_t(k)];
+    for (int k = 0; k < C; ++k)
+      Z(0, k) = m.values[(std::size_t(r) * S + std::size_t(c)) * std::size_t(C) + std::size_t(k)];
     codec.decode(Z, X);
     const geomhair::root_frame f = scalp.frame(u, v);
     for (int j = 1; j < L; ++j) {
       const Eigen::Vector3d local(X(0, 3 * j), X(0, 3 * j + 1), X(0, 3 * j + 2));
-      const Eigen::Vector3d world = strands.points.row(Eigen::Index(s) * L).transpose() + local.x() * f.t + local.y() * f.b + local.z() * f.n;
+      const Eigen::Vector3d world =
+          strands.points.row(Eigen::Index(s) * L).transpose() + local.x() * f.t + local.y() * f.b + local.z() * f.n;
       sum += (world - strands.points.row(Eigen::Index(s) * L + j).transpose()).norm() * 1000.0;
       ++n;
     }
@@ -154,7 +157,8 @@ TEST_CASE("the diffusion latent prior: two phases, and its gradient is GeomHair'
     for (int k = 0; k < 8; ++k) cond(0, k) = use.attributes[std::size_t(k)];
     cond(0, 8) = 1;
     geomhair::rng r(99);
-    const auto ref = geomhair::geomhair_prior_loss(prior->denoiser().denoise, x, it, r, cond, uncond, mask, lp.schedule());
+    const auto ref =
+        geomhair::geomhair_prior_loss(prior->denoiser().denoise, x, it, r, cond, uncond, mask, lp.schedule());
     CHECK(loss == doctest::Approx(ref.loss).epsilon(1e-6));
     double err = 0, scale = 0;
     for (std::size_t i = 0; i < g.size(); ++i) {
@@ -237,8 +241,9 @@ TEST_CASE("sampling a hair map and decoding it: deterministic, finite, on the pr
 TEST_CASE("driver: prior-train resumes to the same bytes, reconstruct --prior and sample use the prior") {
   const geomhair_test::temp_dir dir("hair_prior_driver");
   const std::string cli = std::string("OMP_WAIT_POLICY=PASSIVE ") + GEOMHAIR_CLI;
-  const std::string tiny = " --steps 4 --size 8 --widths 8,16 --batch 2 --reuse 2 --stat-maps 1 --validate 1 --checkpoint-every 2"
-                           " --seed 3 --quiet --threads 1";
+  const std::string tiny =
+      " --steps 4 --size 8 --widths 8,16 --batch 2 --reuse 2 --stat-maps 1 --validate 1 --checkpoint-every 2"
+      " --seed 3 --quiet --threads 1";
   std::string out;
   REQUIRE(geomhair_test::run(cli + " prior-train -o " + (dir / "a.safetensors") + tiny, &out) == 0);
   CHECK(out.find("held-out relative denoising error") != std::string::npos);
@@ -251,21 +256,29 @@ TEST_CASE("driver: prior-train resumes to the same bytes, reconstruct --prior an
   REQUIRE(geomhair_test::run(cli + " prior-train -o " + (dir / "a.safetensors") + tiny + " --resume", &out) == 0);
   CHECK(geomhair_test::read_text(dir / "a.safetensors") == a);
   // Other settings refuse the checkpoint.
-  CHECK(geomhair_test::run(cli + " prior-train -o " + (dir / "a.safetensors") + tiny + " --resume --lr 0.01 > /dev/null 2>&1") != 0);
+  CHECK(geomhair_test::run(cli + " prior-train -o " + (dir / "a.safetensors") + tiny +
+                           " --resume --lr 0.01 > /dev/null 2>&1") != 0);
   // reconstruct with the prior: needs its codec; the report names the prior.
   REQUIRE(geomhair_test::run(cli + " demo --quick --quiet --no-previews --iterations 1 -o " + (dir / "demo")) == 0);
   const std::string scan = dir / "demo/input/scan.ply";
-  const std::string recon = " --iterations 8 --strands-per-iter 64 --latent-sizes 4,8 --resolution 16 --min-strands 300 --views 2"
-                            " --no-previews --quiet --threads 1 --prior " + (dir / "a.safetensors");
+  const std::string recon =
+      " --iterations 8 --strands-per-iter 64 --latent-sizes 4,8 --resolution 16 --min-strands 300 --views 2"
+      " --no-previews --quiet --threads 1 --prior " +
+      (dir / "a.safetensors");
   CHECK(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "r0") + recon + " > /dev/null 2>&1") == 1);
-  REQUIRE(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "r") + recon + " --codec learned --attributes curliness=1,length=0.5", &out) == 0);
+  REQUIRE(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "r") + recon +
+                                 " --codec learned --attributes curliness=1,length=0.5",
+                             &out) == 0);
   const geomhair::json report = geomhair::json::parse(geomhair_test::read_text(dir / "r/report.json"));
   CHECK(report.at("settings").at("prior").as_string() == dir / "a.safetensors");
   CHECK(report.at("settings").at("prior_warmup_iterations").as_number() == 1);
-  CHECK(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "r1") + recon + " --codec learned --attributes curls=1 > /dev/null 2>&1") == 2);
+  CHECK(geomhair_test::run(cli + " reconstruct " + scan + " -o " + (dir / "r1") + recon +
+                           " --codec learned --attributes curls=1 > /dev/null 2>&1") == 2);
   // sample: text to strands.
-  REQUIRE(geomhair_test::run(cli + " sample --prompt \"long curly hair with glitter\" --steps 2 --resolution 4 --prior " +
-                                 (dir / "a.safetensors") + " -o " + (dir / "s.hair") + " 2>&1", &out) == 0);
+  REQUIRE(geomhair_test::run(cli +
+                                 " sample --prompt \"long curly hair with glitter\" --steps 2 --resolution 4 --prior " +
+                                 (dir / "a.safetensors") + " -o " + (dir / "s.hair") + " 2>&1",
+                             &out) == 0);
   CHECK(out.find("unknown words ignored: 'glitter'") != std::string::npos);
   CHECK(out.find("curliness=1") != std::string::npos);
   CHECK(std::filesystem::file_size(dir / "s.hair") > 0);

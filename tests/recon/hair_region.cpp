@@ -58,8 +58,7 @@ void hair_scan(double R, double theta_max, double z0, Eigen::MatrixXd& V, Eigen:
     }
   // Box corners, then its 12 outward triangles.
   const int b = int(v.size());
-  for (int k = 0; k < 8; ++k)
-    v.emplace_back((k & 1) ? 0.04 : -0.04, (k & 2) ? 0.02 : -0.06, (k & 4) ? z0 + 0.01 : z0);
+  for (int k = 0; k < 8; ++k) v.emplace_back((k & 1) ? 0.04 : -0.04, (k & 2) ? 0.02 : -0.06, (k & 4) ? z0 + 0.01 : z0);
   const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     f.emplace_back(b + q[0], b + q[1], b + q[2]);

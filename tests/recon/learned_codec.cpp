@@ -4,8 +4,8 @@
 #include "geomhair_test.hpp"
 
 #include <cmath>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <string>
 
 #include <geomhair/core/file_io.hpp>
@@ -48,8 +48,8 @@ TEST_CASE("strand families: root at the origin, requested length, reproducible, 
         hi = std::max(hi, seg);
         segs.push_back(seg);
       }
-      const bool smooth =
-          f == geomhair::strand_family::straight || f == geomhair::strand_family::wavy || f == geomhair::strand_family::clumped;
+      const bool smooth = f == geomhair::strand_family::straight || f == geomhair::strand_family::wavy ||
+                          f == geomhair::strand_family::clumped;
       CHECK(len > (smooth ? 0.019 : 0.01));  // chords of detail below the point spacing are shorter than its arc
       CHECK(len < 0.8001);
       // Evenly spaced by arc length of the fine curve: on smooth families most chords equal the
@@ -138,10 +138,14 @@ TEST_CASE("learned codec: save/load round trip and one-line errors") {
   std::string bad = bytes;
   const float nan = std::nanf("");
   std::memcpy(&bad[bad.size() - 4], &nan, 4);
-  CHECK_THROWS_WITH_AS(geomhair::parse_learned_codec(bad, "bad.safetensors"), doctest::Contains("bad.safetensors"), geomhair::error);
-  CHECK_THROWS_WITH_AS(geomhair::parse_learned_codec(bad, "bad.safetensors"), doctest::Contains("non-finite"), geomhair::error);
-  const std::string other = geomhair::nn::safetensors_bytes({{"x", geomhair::nn::tensor(geomhair::nn::tensor_shape{1})}});
-  CHECK_THROWS_WITH_AS(geomhair::parse_learned_codec(other, "x.safetensors"), doctest::Contains("x.safetensors"), geomhair::error);
+  CHECK_THROWS_WITH_AS(geomhair::parse_learned_codec(bad, "bad.safetensors"), doctest::Contains("bad.safetensors"),
+                       geomhair::error);
+  CHECK_THROWS_WITH_AS(geomhair::parse_learned_codec(bad, "bad.safetensors"), doctest::Contains("non-finite"),
+                       geomhair::error);
+  const std::string other =
+      geomhair::nn::safetensors_bytes({{"x", geomhair::nn::tensor(geomhair::nn::tensor_shape{1})}});
+  CHECK_THROWS_WITH_AS(geomhair::parse_learned_codec(other, "x.safetensors"), doctest::Contains("x.safetensors"),
+                       geomhair::error);
 }
 
 TEST_CASE("learned codec: training smoke test (loss decreases, deterministic, exact resume)") {

@@ -82,7 +82,8 @@ TEST_CASE("chamfer loss: value and gradient") {
   const point_rows P = random_strands(4, 6, 11);
   geomhair::rng r(5);
   point_rows S(40, 3);
-  for (Eigen::Index q = 0; q < S.rows(); ++q) S.row(q) = Eigen::RowVector3d(r.uniform(-1.5, 1.5), r.uniform(-1.5, 1.5), r.uniform(-1.5, 1.5));
+  for (Eigen::Index q = 0; q < S.rows(); ++q)
+    S.row(q) = Eigen::RowVector3d(r.uniform(-1.5, 1.5), r.uniform(-1.5, 1.5), r.uniform(-1.5, 1.5));
   const double h = 0.5, w = 0.9;
   point_rows g = point_rows::Zero(P.rows(), 3);
   const auto t = geomhair::chamfer_loss(S, P, h, w, g);

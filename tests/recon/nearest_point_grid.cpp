@@ -63,7 +63,8 @@ TEST_CASE("nearest point grid: the same point as the k-d tree, near and far, on 
     again.build(s.guides, tree, p);
     const int threads = geomhair::thread_count();
     geomhair::set_thread_count(2);
-    geomhair::parallel_for(0, c.size(), [&](std::size_t i) { c[i] = again.nearest(s.queries.row(Eigen::Index(i)).transpose()); }, 64);
+    geomhair::parallel_for(
+        0, c.size(), [&](std::size_t i) { c[i] = again.nearest(s.queries.row(Eigen::Index(i)).transpose()); }, 64);
     geomhair::set_thread_count(threads);
     CHECK(c == b);
     CHECK(again.lists_made() == grid.lists_made());

@@ -27,7 +27,8 @@ void ellipsoid_mesh(const Eigen::Vector3d& c, const Eigen::Vector3d& r, double m
   for (double lat : lats)
     for (int j = 0; j < nlon; ++j) {
       const double lon = 2 * pi * j / nlon;
-      pts.emplace_back(c + Eigen::Vector3d(r.x() * std::cos(lat) * std::cos(lon), r.y() * std::sin(lat), r.z() * std::cos(lat) * std::sin(lon)));
+      pts.emplace_back(c + Eigen::Vector3d(r.x() * std::cos(lat) * std::cos(lon), r.y() * std::sin(lat),
+                                           r.z() * std::cos(lat) * std::sin(lon)));
     }
   const int rows = int(lats.size());
   for (int i = 0; i + 1 < rows; ++i)

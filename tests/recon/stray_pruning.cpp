@@ -47,7 +47,8 @@ TEST_CASE("stray pruning: kept, cut at a spike, rooted under the hair, and dropp
   const Eigen::MatrixXd b = concat(b_surface, radial(b_tip, 0.1 + 0.02, 0.2, 4));
   // c) rooted 3 cm under the hair's surface, rising to it, then along it: kept whole (a root
   //    under thick hair is not a stray).
-  const Eigen::MatrixXd c = concat(radial(Eigen::Vector3d(0, 1, 0.2), 0.07, 0.095, 4), arc(0.1, 12, 2.0).bottomRows(11));
+  const Eigen::MatrixXd c =
+      concat(radial(Eigen::Vector3d(0, 1, 0.2), 0.07, 0.095, 4), arc(0.1, 12, 2.0).bottomRows(11));
   // d) an unsupervised texel's strand, wholly 5 cm outside: dropped.
   const Eigen::MatrixXd d = radial(Eigen::Vector3d(1, 0, 0), 0.15, 0.3, 16);
   // e) touches the surface at one point and leaves: dropped (too short).

@@ -112,21 +112,24 @@ int main(int argc, char** argv) {
       ours_cpu += double(cpu_middle - cpu_start) / CLOCKS_PER_SEC;
       peer_cpu += double(cpu_end - cpu_middle) / CLOCKS_PER_SEC;
     }
-    std::printf("view %zu: head-light render %.4f s (%zu pixels covered, mean %.3f); textbook raster %.4f s (%zu)\n", k,
-                ours, buf.covered_count(), [&] {
-                  double s = 0;
-                  for (float v : img.data) s += v;
-                  return s / double(img.data.size());
-                }(),
-                peer, peer_covered);
+    std::printf(
+        "view %zu: head-light render %.4f s (%zu pixels covered, mean %.3f); textbook raster %.4f s (%zu)\n", k, ours,
+        buf.covered_count(),
+        [&] {
+          double s = 0;
+          for (float v : img.data) s += v;
+          return s / double(img.data.size());
+        }(),
+        peer, peer_covered);
   }
   const double later = double(cams.size() - 1);
   const double ours = ours_total / later, peer = peer_total / later;
   ours_cpu /= later;
   peer_cpu /= later;
-  std::printf("first view (allocating buffers) %.4f s; per later view: ours %.4f s wall (target < 0.3 s at 1M faces, "
-              "1024^2), textbook %.4f s wall; wall-time ratio %.3f\n",
-              first, ours, peer, peer / ours);
+  std::printf(
+      "first view (allocating buffers) %.4f s; per later view: ours %.4f s wall (target < 0.3 s at 1M faces, "
+      "1024^2), textbook %.4f s wall; wall-time ratio %.3f\n",
+      first, ours, peer, peer / ours);
   std::printf("CPU per later view: ours %.4f s over %d threads, textbook %.4f s (serial)\n", ours_cpu,
               geomhair::thread_count(), peer_cpu);
   std::printf("render_headlight_%s_cpu: ours=%.6f peer=%.6f ratio=%.3f\n", quick ? "quick" : "1M_1024", ours_cpu,

@@ -13,7 +13,8 @@ using geomhair::camera;
 namespace {
 
 // Depth (camera z) of the ray through pixel (x, y) hitting the sphere (c, r), or -1 on a miss.
-double sphere_depth(const camera& cam, int x, int y, const Eigen::Vector3d& c, double r, Eigen::Vector3d* hit = nullptr) {
+double sphere_depth(const camera& cam, int x, int y, const Eigen::Vector3d& c, double r,
+                    Eigen::Vector3d* hit = nullptr) {
   const Eigen::Vector3d d = cam.ray(x + 0.5, y + 0.5);
   const Eigen::Vector3d o = cam.center - c;
   const double b = o.dot(d), disc = b * b - (o.squaredNorm() - r * r);

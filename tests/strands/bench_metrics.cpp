@@ -60,17 +60,20 @@ int main(int argc, char** argv) {
   const double wall = clock.lap(), cpu = cpu_seconds() - cpu0;
   // On a shared machine the wall time depends on the load; cpu / threads is what the
   // evaluation takes on otherwise idle cores.
-  std::printf("geomhair %d x 100 vs %d x 100: %.2f s wall, %.2f s cpu on %d threads = %.2f s per thread "
-              "(strand consistency over %zu strands)\n",
-              strands, strands, wall, cpu, geomhair::thread_count(), cpu / geomhair::thread_count(), m.consistency_strands);
+  std::printf(
+      "geomhair %d x 100 vs %d x 100: %.2f s wall, %.2f s cpu on %d threads = %.2f s per thread "
+      "(strand consistency over %zu strands)\n",
+      strands, strands, wall, cpu, geomhair::thread_count(), cpu / geomhair::thread_count(), m.consistency_strands);
   for (const auto& t : m.thresholds)
     std::printf("  %gmm %gdeg: precision %.4f recall %.4f f1 %.4f consistency %.4f\n", t.threshold.mm,
                 t.threshold.degrees, t.precision, t.recall, t.f1, t.strand_consistency);
 
   // Against the peer on a subset.
   std::vector<std::size_t> subset;
-  for (int i = 0; i < peer_strands; ++i) subset.push_back(std::size_t(i) * std::size_t(strands) / std::size_t(peer_strands));
-  const geomhair::strand_set small_gt = geomhair::select_strands(gt, subset), small_pred = geomhair::select_strands(pred, subset);
+  for (int i = 0; i < peer_strands; ++i)
+    subset.push_back(std::size_t(i) * std::size_t(strands) / std::size_t(peer_strands));
+  const geomhair::strand_set small_gt = geomhair::select_strands(gt, subset),
+                             small_pred = geomhair::select_strands(pred, subset);
   clock.restart();
   geomhair::strand_metrics_options all;
   all.consistency_strands = 0;
@@ -104,13 +107,16 @@ int main(int argc, char** argv) {
   for (std::size_t k = 0; k < 4; ++k) {
     worst = std::max(worst, std::abs(peer.at("precision")[k].as_number() - ours.thresholds[k].precision));
     worst = std::max(worst, std::abs(peer.at("recall")[k].as_number() - ours.thresholds[k].recall));
-    worst = std::max(worst, std::abs(peer.at("strand_consistency")[k].as_number() - ours.thresholds[k].strand_consistency));
+    worst =
+        std::max(worst, std::abs(peer.at("strand_consistency")[k].as_number() - ours.thresholds[k].strand_consistency));
   }
-  std::printf("subset %d x 100 vs %d x 100 with consistency over all strands: geomhair %.3f s, peer %.3f s; largest "
-              "difference of any metric %.2e\n",
-              peer_strands, peer_strands, ours_seconds, peer_seconds, worst);
-  std::printf("threads: geomhair %d, peer %d processes (hair-gs's pool over the eight passes)\n", geomhair::thread_count(),
-              int(peer.at("workers").as_number()));
-  std::printf("bench_metrics: ours=%.4f peer=%.4f ratio=%.1f\n", ours_seconds, peer_seconds, peer_seconds / ours_seconds);
+  std::printf(
+      "subset %d x 100 vs %d x 100 with consistency over all strands: geomhair %.3f s, peer %.3f s; largest "
+      "difference of any metric %.2e\n",
+      peer_strands, peer_strands, ours_seconds, peer_seconds, worst);
+  std::printf("threads: geomhair %d, peer %d processes (hair-gs's pool over the eight passes)\n",
+              geomhair::thread_count(), int(peer.at("workers").as_number()));
+  std::printf("bench_metrics: ours=%.4f peer=%.4f ratio=%.1f\n", ours_seconds, peer_seconds,
+              peer_seconds / ours_seconds);
   return worst < 1e-3 ? 0 : 1;
 }

@@ -38,7 +38,8 @@ TEST_CASE("cli synth: strands, head, scan mesh and hair map, deterministic") {
   CHECK(mesh.num_border_halfedges() == 0);
   CHECK(geomhair::read_mesh(dir / "head.ply").F.rows() > 1000);
   CHECK(geomhair::read_file(dir / "map.npz").size() > 256 * 256 * 12);
-  REQUIRE(cli("synth --style curly --seed 7 --strands 300 --length short -o " + (dir / "again.hair") + " --quiet") == 0);
+  REQUIRE(cli("synth --style curly --seed 7 --strands 300 --length short -o " + (dir / "again.hair") + " --quiet") ==
+          0);
   CHECK(geomhair::read_file(dir / "gt.hair") == geomhair::read_file(dir / "again.hair"));
   CHECK(cli("synth --style mohawk --seed 1 -o " + (dir / "x.hair"), &out) == 2);  // a bad argument value
   CHECK(out.find("unknown hairstyle 'mohawk'") != std::string::npos);
@@ -89,7 +90,8 @@ TEST_CASE("cli eval: a set against itself is 1 everywhere, JSON keys, millimetre
   geomhair_test::temp_dir dir("strands_cli_eval");
   std::string out;
   REQUIRE(cli("synth --style straight --seed 2 --strands 200 -o " + (dir / "a.ply") + " --quiet") == 0);
-  REQUIRE(cli("eval " + (dir / "a.ply") + " " + (dir / "a.ply") + " --json " + (dir / "m.json") + " --quiet", &out) == 0);
+  REQUIRE(cli("eval " + (dir / "a.ply") + " " + (dir / "a.ply") + " --json " + (dir / "m.json") + " --quiet", &out) ==
+          0);
   CHECK(out.find("2mm 20deg") != std::string::npos);
   const geomhair::json j = geomhair::json::parse_file(dir / "m.json");
   const auto& t = j.at("thresholds");
@@ -107,7 +109,7 @@ TEST_CASE("cli eval: a set against itself is 1 everywhere, JSON keys, millimetre
   REQUIRE(cli("convert " + (dir / "a.ply") + " " + (dir / "mm.hair") + " --scale 1000 --quiet") == 0);
   REQUIRE(cli("convert " + (dir / "a.ply") + " " + (dir / "b.hair") + " --scale 1010 --quiet") == 0);
   REQUIRE(cli("eval " + (dir / "b.hair") + " " + (dir / "mm.hair") + " --mm-per-unit 1 --bidirectional --json " +
-                  (dir / "b.json") + " --quiet") == 0);
+              (dir / "b.json") + " --quiet") == 0);
   const geomhair::json b = geomhair::json::parse_file(dir / "b.json");
   CHECK(b.at("bidirectional").as_bool());
   CHECK(b.at("thresholds")[0].at("precision").as_number() < 1.0);
@@ -118,8 +120,9 @@ TEST_CASE("cli scan-mesh and preview") {
   geomhair_test::temp_dir dir("strands_cli_scan");
   std::string out;
   REQUIRE(cli("synth --style ponytail --seed 4 --strands 200 -o " + (dir / "p.obj") + " --head " + (dir / "head.ply") +
-                  " --quiet") == 0);
-  REQUIRE(cli("scan-mesh " + (dir / "p.obj") + " -o " + (dir / "scan.obj") + " --densify 2 --voxel 0.005 --holes 3 --noise 0.0005 --quiet") == 0);
+              " --quiet") == 0);
+  REQUIRE(cli("scan-mesh " + (dir / "p.obj") + " -o " + (dir / "scan.obj") +
+              " --densify 2 --voxel 0.005 --holes 3 --noise 0.0005 --quiet") == 0);
   const geomhair::mesh_arrays scan = geomhair::read_mesh(dir / "scan.obj");
   const geomhair::HalfedgeMesh mesh(scan.V, scan.F);
   CHECK(mesh.repairs().total() == 0);
@@ -127,7 +130,7 @@ TEST_CASE("cli scan-mesh and preview") {
   // Joined with a head mesh file (the proxy written by synth): closed, and the same bytes twice.
   for (const char* name : {"joined1.ply", "joined2.ply"})
     REQUIRE(cli("scan-mesh " + (dir / "p.obj") + " -o " + (dir / name) + " --head " + (dir / "head.ply") +
-                    " --voxel 0.01 --quiet") == 0);
+                " --voxel 0.01 --quiet") == 0);
   const geomhair::mesh_arrays joined = geomhair::read_mesh(dir / "joined1.ply");
   const geomhair::HalfedgeMesh joined_mesh(joined.V, joined.F);
   CHECK(joined_mesh.repairs().total() == 0);
@@ -138,13 +141,14 @@ TEST_CASE("cli scan-mesh and preview") {
   CHECK((head.V.colwise().maxCoeff() - joined.V.colwise().maxCoeff()).maxCoeff() < 0.02);
   CHECK(geomhair::read_file(dir / "joined1.ply") == geomhair::read_file(dir / "joined2.ply"));
   REQUIRE(cli("preview " + (dir / "p.obj") + " -o " + (dir / "p.png") + " --head " + (dir / "head.ply") +
-                  " --views front,back --size 96 --quiet") == 0);
+              " --views front,back --size 96 --quiet") == 0);
   const geomhair::byte_image img = geomhair::read_image(dir / "p.png");
   CHECK(img.width == 2 * 96);
   CHECK(img.height == 96);
   CHECK(img.channels == 3);
   // Other up axes and fronts (hairutil's Bangs is x up, facing -y).
-  REQUIRE(cli("preview " + (dir / "p.obj") + " -o " + (dir / "x.png") + " --up x --front -y --views front,back --size 64 --quiet") == 0);
+  REQUIRE(cli("preview " + (dir / "p.obj") + " -o " + (dir / "x.png") +
+              " --up x --front -y --views front,back --size 64 --quiet") == 0);
   const geomhair::byte_image xi = geomhair::read_image(dir / "x.png");
   CHECK(xi.width == 128);
   CHECK(cli("preview " + (dir / "p.obj") + " -o " + (dir / "q.png") + " --up x --front -x", &out) == 2);
@@ -160,7 +164,7 @@ TEST_CASE("cli scan-mesh --strands-out: the densified strands the scan is made o
   REQUIRE(cli("synth --style bangs --seed 5 --strands 60 --length short -o " + (dir / "g.hair") + " --quiet") == 0);
   for (const char* name : {"d1.ply", "d2.ply"})
     REQUIRE(cli("scan-mesh " + (dir / "g.hair") + " -o " + (dir / "scan.ply") + " --densify 3 --seed 9 --voxel 0.01" +
-                    " --strands-out " + (dir / name) + " --quiet") == 0);
+                " --strands-out " + (dir / name) + " --quiet") == 0);
   const geomhair::strand_set guides = geomhair::read_strands(dir / "g.hair");
   const geomhair::strand_set dense = geomhair::read_strands(dir / "d1.ply");
   CHECK(dense.num_strands() == 4 * guides.num_strands());
@@ -184,11 +188,12 @@ TEST_CASE("cli scan-mesh --strands-out: the densified strands the scan is made o
   CHECK((hi - dense.points.colwise().maxCoeff()).maxCoeff() < 0.03);
   // Without --densify the input strands themselves, in another format; a bad extension fails first.
   REQUIRE(cli("scan-mesh " + (dir / "g.hair") + " -o " + (dir / "s2.ply") + " --voxel 0.01 --strands-out " +
-                  (dir / "g.usda") + " --quiet") == 0);
+              (dir / "g.usda") + " --quiet") == 0);
   const geomhair::strand_set usda = geomhair::read_strands(dir / "g.usda");
   REQUIRE(usda.counts == guides.counts);
   CHECK((usda.points - guides.points).cwiseAbs().maxCoeff() < 1e-6);
-  CHECK(cli("scan-mesh " + (dir / "g.hair") + " -o " + (dir / "s3.ply") + " --strands-out " + (dir / "g.abc"), &out) == 2);
+  CHECK(cli("scan-mesh " + (dir / "g.hair") + " -o " + (dir / "s3.ply") + " --strands-out " + (dir / "g.abc"), &out) ==
+        2);
   CHECK(out.find("cannot write '.abc' files") != std::string::npos);
   CHECK(!std::filesystem::exists(dir / "s3.ply"));
 }
@@ -201,9 +206,10 @@ TEST_CASE("cli synth --scalp/--head: growing on a user's meshes, their units and
   geomhair::write_mesh(dir / "scalp.ply", scalp);
   REQUIRE(geomhair::read_mesh(dir / "scalp.ply").has_uv());
   std::string out;
-  const std::string common = " --seed 2 --strands 150 --length short --scalp " + (dir / "scalp.ply") + " --head " + (dir / "head.ply");
-  REQUIRE(cli("synth --style bun" + common + " -o " + (dir / "a.hair") + " --scan " + (dir / "scan.ply") + " --hair-map " +
-                  (dir / "map.npz") + " --voxel 0.008 --quiet") == 0);
+  const std::string common =
+      " --seed 2 --strands 150 --length short --scalp " + (dir / "scalp.ply") + " --head " + (dir / "head.ply");
+  REQUIRE(cli("synth --style bun" + common + " -o " + (dir / "a.hair") + " --scan " + (dir / "scan.ply") +
+              " --hair-map " + (dir / "map.npz") + " --voxel 0.008 --quiet") == 0);
   REQUIRE(cli("synth --style bun" + common + " -o " + (dir / "b.hair") + " --quiet") == 0);
   CHECK(geomhair::read_file(dir / "a.hair") == geomhair::read_file(dir / "b.hair"));
   const geomhair::strand_set a = geomhair::read_strands(dir / "a.hair");
@@ -222,7 +228,7 @@ TEST_CASE("cli synth --scalp/--head: growing on a user's meshes, their units and
   geomhair::write_mesh(dir / "head_mm.ply", head_mm);
   geomhair::write_mesh(dir / "scalp_mm.ply", scalp_mm);
   REQUIRE(cli("synth --style bun --seed 2 --strands 150 --length short --scalp " + (dir / "scalp_mm.ply") + " --head " +
-                  (dir / "head_mm.ply") + " -o " + (dir / "mm.hair") + " --quiet") == 0);
+              (dir / "head_mm.ply") + " -o " + (dir / "mm.hair") + " --quiet") == 0);
   const geomhair::strand_set mm = geomhair::read_strands(dir / "mm.hair");
   CHECK((mm.points.colwise().minCoeff() / 1000 - a.points.colwise().minCoeff()).cwiseAbs().maxCoeff() < 0.01);
   CHECK((mm.points.colwise().maxCoeff() / 1000 - a.points.colwise().maxCoeff()).cwiseAbs().maxCoeff() < 0.01);
@@ -235,8 +241,8 @@ TEST_CASE("cli synth --scalp/--head: growing on a user's meshes, their units and
   }
   geomhair::write_mesh(dir / "head_z.ply", head_z);
   geomhair::write_mesh(dir / "scalp_z.ply", scalp_z);
-  REQUIRE(cli("synth --style bun --seed 2 --strands 150 --length short --up z --scalp " + (dir / "scalp_z.ply") + " --head " +
-                  (dir / "head_z.ply") + " -o " + (dir / "z.usda") + " --quiet") == 0);
+  REQUIRE(cli("synth --style bun --seed 2 --strands 150 --length short --up z --scalp " + (dir / "scalp_z.ply") +
+              " --head " + (dir / "head_z.ply") + " -o " + (dir / "z.usda") + " --quiet") == 0);
   const geomhair::strand_set z = geomhair::read_strands(dir / "z.usda");
   CHECK(z.up_axis == 'z');
   CHECK(std::abs(z.points.col(2).maxCoeff() - a.points.col(1).maxCoeff()) < 0.01);

@@ -26,8 +26,8 @@ TEST_CASE("hairstyle: every style and length grows outside the head, with the as
   const geomhair::ellipsoid_scalp scalp(head);
   for (geomhair::hairstyle style : geomhair::all_hairstyles()) {
     double previous_length = 0;
-    for (geomhair::hair_length length : {geomhair::hair_length::short_hair, geomhair::hair_length::medium,
-                                         geomhair::hair_length::long_hair}) {
+    for (geomhair::hair_length length :
+         {geomhair::hair_length::short_hair, geomhair::hair_length::medium, geomhair::hair_length::long_hair}) {
       geomhair::hairstyle_options o;
       o.style = style;
       o.length = length;

@@ -116,8 +116,9 @@ TEST_CASE("hair map: from the ellipsoid scalp and from a mesh with UVs, npz for 
   std::string out;
   std::string code = "import numpy as np; d = np.load('";
   code += dir / "map.npz";
-  code += "'); print(d['valid'].sum(), d['roots'].shape, d['frames'].shape, d['strands'].shape, "
-          "d['has_strand'].sum(), abs(np.linalg.norm(d['frames'], axis=3) - 1).max() < 1e-6)";
+  code +=
+      "'); print(d['valid'].sum(), d['roots'].shape, d['frames'].shape, d['strands'].shape, "
+      "d['has_strand'].sum(), abs(np.linalg.norm(d['frames'], axis=3) - 1).max() < 1e-6)";
   CHECK(strands_test::run_python(code, &out) == 0);
   CHECK(out.find("256 (16, 16, 3) (16, 16, 3, 3) (16, 16, 3, 3) 2 True") != std::string::npos);
 }

@@ -1,7 +1,7 @@
 #include <geomhair/strands/marching_cubes.hpp>
 
-#include <geomhair/core/random.hpp>
 #include <Eigen/Geometry>
+#include <geomhair/core/random.hpp>
 #include <geomhair/mesh/halfedge_mesh.hpp>
 
 #include "geomhair_test.hpp"
@@ -10,7 +10,8 @@ namespace {
 double signed_volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   double v = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(),
+                          c = V.row(F(f, 2)).transpose();
     v += a.dot(b.cross(c)) / 6.0;
   }
   return v;
@@ -21,8 +22,7 @@ void check_closed_manifold(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, i
   CHECK(mesh.repairs().total() == 0);
   CHECK(mesh.num_border_halfedges() == 0);
   CHECK(mesh.num_faces() == std::size_t(F.rows()));
-  if (euler != 999)
-    CHECK(long(mesh.num_vertices()) - long(mesh.num_edges()) + long(mesh.num_faces()) == euler);
+  if (euler != 999) CHECK(long(mesh.num_vertices()) - long(mesh.num_edges()) + long(mesh.num_faces()) == euler);
 }
 }  // namespace
 

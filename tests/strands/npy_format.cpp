@@ -64,7 +64,8 @@ TEST_CASE("npy strands: float64, big-endian and Fortran order arrays read the sa
 TEST_CASE("npy strands: broken files") {
   const std::string good = geomhair::npy_strands_bytes(strands_test::uniform_set(3, 4));
   CHECK(npy_error_of(good.substr(0, 5)).find("b.npy (byte offset 0): file is truncated") == 0);
-  CHECK(npy_error_of(good.substr(0, good.size() - 4)).find("count 36 of array elements needs more bytes") != std::string::npos);
+  CHECK(npy_error_of(good.substr(0, good.size() - 4)).find("count 36 of array elements needs more bytes") !=
+        std::string::npos);
   std::string bad = good;
   bad.replace(bad.find("(3, 4, 3)"), 9, "(9, 4, 3)");
   CHECK(npy_error_of(bad).find("needs more bytes than the file holds") != std::string::npos);
@@ -87,7 +88,8 @@ TEST_CASE("npy strands: broken files") {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::size_t data = good.size() - 36 * 4;
   std::memcpy(&bad[data + 8], &nan, 4);
-  CHECK(npy_error_of(bad).find("b.npy (byte offset " + std::to_string(data + 8) + "): a point coordinate is not finite") == 0);
+  CHECK(npy_error_of(bad).find("b.npy (byte offset " + std::to_string(data + 8) +
+                               "): a point coordinate is not finite") == 0);
 }
 
 TEST_CASE("npz: a stored ZIP archive that numpy can load") {

@@ -84,7 +84,8 @@ TEST_CASE("ply strands: broken files name the file and offset or line") {
   int big = 50;
   std::memcpy(edges.find("edge")->find("vertex2")->data.data(), &big, 4);
   CHECK(ply_error_of(geomhair::ply_bytes(edges)).find("not an index") != std::string::npos);
-  CHECK(ply_error_of("ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n3 0 1 2\n")
+  CHECK(ply_error_of(
+            "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n3 0 1 2\n")
             .find("no vertex element") != std::string::npos);
 }
 

@@ -1,6 +1,6 @@
+#include <geomhair/mesh/face_areas.hpp>
 #include <geomhair/strands/densify_strands.hpp>
 #include <geomhair/strands/hair_format.hpp>
-#include <geomhair/mesh/face_areas.hpp>
 #include <geomhair/strands/hairstyle.hpp>
 #include <geomhair/strands/head_model.hpp>
 #include <geomhair/strands/scan_mesh.hpp>
@@ -291,6 +291,7 @@ TEST_CASE("hairstyle on a mesh head: every style outside a tilted bumpy head, de
   o.points_per_strand = 20;
   const geomhair::strand_set s = geomhair::generate_hairstyle(open_head, scalp_model, o);
   std::size_t under = 0;
-  for (Eigen::Index i = 0; i < s.points.rows(); ++i) under += open_head.probe(s.points.row(i).transpose()).signed_distance < -1e-7;
+  for (Eigen::Index i = 0; i < s.points.rows(); ++i)
+    under += open_head.probe(s.points.row(i).transpose()).signed_distance < -1e-7;
   CHECK(under == 0);
 }

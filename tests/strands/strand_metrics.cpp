@@ -9,7 +9,8 @@ using geomhair::strand_set;
 
 namespace {
 // A straight strand along +x from `start`, `n` points `step` apart.
-Eigen::MatrixXd line(const Eigen::Vector3d& start, int n, double step, const Eigen::Vector3d& dir = Eigen::Vector3d::UnitX()) {
+Eigen::MatrixXd line(const Eigen::Vector3d& start, int n, double step,
+                     const Eigen::Vector3d& dir = Eigen::Vector3d::UnitX()) {
   Eigen::MatrixXd p(n, 3);
   for (int i = 0; i < n; ++i) p.row(i) = (start + dir.normalized() * step * i).transpose();
   return p;
@@ -81,7 +82,8 @@ TEST_CASE("metrics: hand-computed cases, in millimetres") {
   CHECK(m.to_json().at("bidirectional").as_bool());
   // Angles: a prediction at 35 degrees to the gt, on top of it, matches at 40 and 90 only.
   o.bidirectional = false;
-  const strand_set tilted = geomhair::make_strand_set({line({0, 0, 0}, 2, 0.5, {1, std::tan(35 * 3.14159265358979 / 180), 0})});
+  const strand_set tilted =
+      geomhair::make_strand_set({line({0, 0, 0}, 2, 0.5, {1, std::tan(35 * 3.14159265358979 / 180), 0})});
   m = geomhair::evaluate_strands(tilted, gt, o);
   CHECK(m.thresholds[0].precision == 0.0);
   CHECK(m.thresholds[1].precision == 0.0);
@@ -168,8 +170,10 @@ TEST_CASE("metrics: matches the brute-force definition on random sets") {
   };
   const auto thresholds = geomhair::default_metric_thresholds();
   for (std::size_t k = 0; k < 4; ++k) {
-    CHECK(m.thresholds[k].precision == doctest::Approx(brute(a, b, thresholds[k].mm / 1000, thresholds[k].degrees)).epsilon(1e-9));
-    CHECK(m.thresholds[k].recall == doctest::Approx(brute(b, a, thresholds[k].mm / 1000, thresholds[k].degrees)).epsilon(1e-9));
+    CHECK(m.thresholds[k].precision ==
+          doctest::Approx(brute(a, b, thresholds[k].mm / 1000, thresholds[k].degrees)).epsilon(1e-9));
+    CHECK(m.thresholds[k].recall ==
+          doctest::Approx(brute(b, a, thresholds[k].mm / 1000, thresholds[k].degrees)).epsilon(1e-9));
   }
 }
 

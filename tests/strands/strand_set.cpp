@@ -104,7 +104,8 @@ TEST_CASE("resample: L points evenly spaced by arc length, ends kept, attributes
   CHECK(r.points.row(9) == s.points.row(4));
   CHECK(r.points.row(17) == s.points.row(184));
   const double chord = (r.points.row(10) - r.points.row(9)).norm();
-  for (int j = 10; j < 18; ++j) CHECK((r.points.row(j) - r.points.row(j - 1)).norm() == doctest::Approx(chord).epsilon(1e-3));
+  for (int j = 10; j < 18; ++j)
+    CHECK((r.points.row(j) - r.points.row(j - 1)).norm() == doctest::Approx(chord).epsilon(1e-3));
   // Lengths: the L-shape keeps its length exactly (its corner is a sample), the arc loses little.
   const Eigen::VectorXd len = geomhair::strand_lengths(r);
   CHECK(len[0] == doctest::Approx(4.0));
@@ -180,7 +181,8 @@ TEST_CASE("root frames: orthonormal right-handed, t along UV u, local and world 
   std::vector<geomhair::root_frame> frames;
   for (int i = 0; i < 3; ++i) {
     const Eigen::Vector3d n(g.uniform(-1, 1), g.uniform(-1, 1), g.uniform(-1, 1));
-    const geomhair::root_frame fr = geomhair::make_root_frame(Eigen::Vector3d(i, 0, 0), n, i == 2 ? n : Eigen::Vector3d(1, 1, 0));
+    const geomhair::root_frame fr =
+        geomhair::make_root_frame(Eigen::Vector3d(i, 0, 0), n, i == 2 ? n : Eigen::Vector3d(1, 1, 0));
     const Eigen::Matrix3d m = fr.basis();
     CHECK((m.transpose() * m - Eigen::Matrix3d::Identity()).norm() < 1e-12);
     CHECK(m.determinant() == doctest::Approx(1));

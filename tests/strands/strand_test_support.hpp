@@ -91,9 +91,9 @@ inline int run_python(const std::string& code, std::string* output) {
 /// positions) and a polar UV map (centre (0.5, 0.5) at the crown).
 inline geomhair::mesh_arrays bumpy_head(geomhair::mesh_arrays* scalp = nullptr, int rings = 36, int sectors = 64) {
   const double pi = 3.14159265358979323846;
-  const Eigen::Matrix3d R =
-      (Eigen::AngleAxisd(20 * pi / 180, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(12 * pi / 180, Eigen::Vector3d::UnitZ()))
-          .toRotationMatrix();
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(20 * pi / 180, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(12 * pi / 180, Eigen::Vector3d::UnitZ()))
+                                .toRotationMatrix();
   const Eigen::Vector3d radii(0.082, 0.104, 0.11), shift(0.012, 0.03, -0.008);
   auto point = [&](double theta, double phi) {
     const Eigen::Vector3d dir(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
@@ -104,7 +104,8 @@ inline geomhair::mesh_arrays bumpy_head(geomhair::mesh_arrays* scalp = nullptr, 
   m.V.resize(2 + (rings - 1) * sectors, 3);
   m.V.row(0) = point(0, 0).transpose();
   for (int i = 1; i < rings; ++i)
-    for (int j = 0; j < sectors; ++j) m.V.row(1 + (i - 1) * sectors + j) = point(pi * i / rings, 2 * pi * j / sectors).transpose();
+    for (int j = 0; j < sectors; ++j)
+      m.V.row(1 + (i - 1) * sectors + j) = point(pi * i / rings, 2 * pi * j / sectors).transpose();
   m.V.row(m.V.rows() - 1) = point(pi, 0).transpose();
   auto ring = [&](int i, int j) { return 1 + (i - 1) * sectors + (j % sectors); };
   std::vector<Eigen::Vector3i> faces;
@@ -155,7 +156,7 @@ inline geomhair::mesh_arrays bumpy_head(geomhair::mesh_arrays* scalp = nullptr, 
 
 }  // namespace strands_test
 
-#define STRANDS_REQUIRE_NUMPY()                                                        \
-  do {                                                                                 \
+#define STRANDS_REQUIRE_NUMPY()                                                       \
+  do {                                                                                \
     if (!strands_test::python_has_numpy()) GEOMHAIR_SKIP("python peer lacks: numpy"); \
   } while (0)

@@ -103,7 +103,8 @@ TEST_CASE("tfx: strands of other lengths are resampled to a power-of-two count, 
   geomhair::write_tfx(dir / "b.tfx", s, eight);
   CHECK(geomhair::read_strands(dir / "b.tfx").counts[0] == 8);
   eight.points_per_strand = 12;
-  CHECK_THROWS_WITH_AS(geomhair::write_tfx(dir / "c.tfx", s, eight), doctest::Contains("4, 8, 16, 32 or 64"), geomhair::error);
+  CHECK_THROWS_WITH_AS(geomhair::write_tfx(dir / "c.tfx", s, eight), doctest::Contains("4, 8, 16, 32 or 64"),
+                       geomhair::error);
 }
 
 TEST_CASE("tfx: truncated, overlapping, non-finite and unknown files are refused, naming the file") {

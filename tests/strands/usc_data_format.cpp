@@ -38,7 +38,9 @@ TEST_CASE("usc data and ct2hair bin: write, read, write again gives the same byt
 
 TEST_CASE("usc data: broken files name the file and offset") {
   const std::string good = geomhair::usc_data_bytes(strands_test::small_set(false));
-  auto read = [](const std::string& bytes) { return usc_error_of([&] { geomhair::read_usc_data_bytes(bytes, "b.data"); }); };
+  auto read = [](const std::string& bytes) {
+    return usc_error_of([&] { geomhair::read_usc_data_bytes(bytes, "b.data"); });
+  };
   CHECK(read(good.substr(0, 2)).find("b.data (byte offset 0): file is truncated") == 0);
   CHECK(read(good.substr(0, good.size() - 1)).find("more than the file holds") != std::string::npos);
   std::string bad = good;
@@ -63,7 +65,9 @@ TEST_CASE("usc data: broken files name the file and offset") {
 
 TEST_CASE("ct2hair bin: broken files") {
   const std::string good = geomhair::ct2hair_bytes(strands_test::small_set(false));
-  auto read = [](const std::string& bytes) { return usc_error_of([&] { geomhair::read_ct2hair_bytes(bytes, "b.bin"); }); };
+  auto read = [](const std::string& bytes) {
+    return usc_error_of([&] { geomhair::read_ct2hair_bytes(bytes, "b.bin"); });
+  };
   CHECK(read(good.substr(0, good.size() - 5)).find("more than the file holds") != std::string::npos);
   std::string bad = good;
   const float nan = std::numeric_limits<float>::quiet_NaN();

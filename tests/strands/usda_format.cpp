@@ -103,7 +103,8 @@ TEST_CASE("usda: broken files name the file and line") {
   bad.replace(bad.find("\"linear\""), 8, "\"cubic\"");
   CHECK(usda_error_of(bad).find("only linear BasisCurves") != std::string::npos);
   CHECK(usda_error_of("#usda 1.0\ndef Xform \"x\" {\n}\n").find("no BasisCurves prim") != std::string::npos);
-  CHECK(usda_error_of("#usda 1.0\ndef BasisCurves \"x\" {\n int[] curveVertexCounts = [2]\n point3f[] points = [(1, 2), (3, 4, 5)]\n}\n")
+  CHECK(usda_error_of("#usda 1.0\ndef BasisCurves \"x\" {\n int[] curveVertexCounts = [2]\n point3f[] points = [(1, "
+                      "2), (3, 4, 5)]\n}\n")
             .find("b.usda:4: expected ','") == 0);
   CHECK(usda_error_of("#usda 1.0\ndef BasisCurves \"x\" {\n point3f[] points.timeSamples = { 1: [] }\n}\n")
             .find("time-sampled") != std::string::npos);

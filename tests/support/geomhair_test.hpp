@@ -9,14 +9,13 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <vector>
 #include <string>
+#include <vector>
 
 namespace geomhair_test {
 
 /// pi, for tests (one definition, so that test files of an area can share a unity build).
 inline constexpr double pi = 3.14159265358979323846;
-
 
 /// The ../shared folder (GEOMHAIR_SHARED_DIR in the environment overrides the built-in path).
 inline std::string shared_dir() {
@@ -102,21 +101,21 @@ inline std::string read_text(const std::string& path) {
 }  // namespace geomhair_test
 
 /// Ends the current test case and marks it skipped in CTest (never counted as passed).
-#define GEOMHAIR_SKIP(reason)                                          \
-  do {                                                                 \
+#define GEOMHAIR_SKIP(reason)                                           \
+  do {                                                                  \
     std::printf("GEOMHAIR_SKIPPED: %s\n", std::string(reason).c_str()); \
-    std::fflush(stdout);                                               \
-    return;                                                            \
+    std::fflush(stdout);                                                \
+    return;                                                             \
   } while (0)
 
 /// Skips unless ../shared/data is present.
-#define GEOMHAIR_REQUIRE_SHARED_DATA()                                                                 \
-  do {                                                                                                  \
+#define GEOMHAIR_REQUIRE_SHARED_DATA()                                                                                \
+  do {                                                                                                                \
     if (!geomhair_test::has_shared_data()) GEOMHAIR_SKIP("../shared/data is absent: " + geomhair_test::shared_dir()); \
   } while (0)
 
 /// Skips unless the Python peer has these modules (space-separated).
-#define GEOMHAIR_REQUIRE_PYTHON(modules)                                                    \
-  do {                                                                                       \
+#define GEOMHAIR_REQUIRE_PYTHON(modules)                                                                    \
+  do {                                                                                                      \
     if (!geomhair_test::python_has(modules)) GEOMHAIR_SKIP(std::string("python peer lacks: ") + (modules)); \
   } while (0)

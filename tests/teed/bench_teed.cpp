@@ -46,8 +46,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::string out;
-  const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() + "/tests/teed/bench_teed_peer.py' '" +
-                          weights + "' " + std::to_string(views) + " " + std::to_string(size) + " " + std::to_string(threads);
+  const std::string cmd = "'" + geomhair_test::python() + "' '" + geomhair_test::source_dir() +
+                          "/tests/teed/bench_teed_peer.py' '" + weights + "' " + std::to_string(views) + " " +
+                          std::to_string(size) + " " + std::to_string(threads);
   if (geomhair_test::run(cmd, &out) != 0) {
     std::printf("peer failed:\n%s", out.c_str());
     return 1;

@@ -43,7 +43,8 @@ TEST_CASE("teed labels: visible strands under a plane become one-pixel lines alo
   V << -1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0;
   Eigen::MatrixXi F(2, 3);
   F << 0, 1, 2, 0, 2, 3;
-  const geomhair::camera cam = geomhair::look_at(Eigen::Vector3d(0, 0, 3), Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), 40, 64, 64);
+  const geomhair::camera cam =
+      geomhair::look_at(Eigen::Vector3d(0, 0, 3), Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitY(), 40, 64, 64);
   geomhair::headlight_renderer renderer;
   renderer.render(V, F, Eigen::MatrixXd(), cam);
   geomhair::strand_set strands;
@@ -90,10 +91,8 @@ TEST_CASE("teed labels: visible strands under a plane become one-pixel lines alo
       if (k < 3) CHECK(hits <= 1);
     }
     CAPTURE(k);
-    if (k < 3)
-      CHECK(columns >= 0.9 * total);
-    else
-      CHECK(columns == 0);
+    if (k < 3) CHECK(columns >= 0.9 * total);
+    else CHECK(columns == 0);
   }
 }
 
@@ -186,9 +185,10 @@ TEST_CASE("python/teed_convert.py: a PyTorch TEED's .pth gives geomhair the same
   geomhair_test::temp_dir dir("teed_convert");
   const std::string src = geomhair_test::source_dir();
   std::string out;
-  const int rc = geomhair_test::run("'" + geomhair_test::python() + "' '" + src + "/tests/teed/teed_convert_peer.py' '" + src +
-                                        "/python/teed_convert.py' '" + dir.str() + "'",
-                                    &out);
+  const int rc =
+      geomhair_test::run("'" + geomhair_test::python() + "' '" + src + "/tests/teed/teed_convert_peer.py' '" + src +
+                             "/python/teed_convert.py' '" + dir.str() + "'",
+                         &out);
   INFO(out);
   REQUIRE(rc == 0);
   const auto model = geomhair::load_teed_model(geomhair::read_file(dir / "teed.safetensors"), "converted");
@@ -210,8 +210,8 @@ TEST_CASE("python/teed_convert.py: a PyTorch TEED's .pth gives geomhair the same
   CHECK(diff <= 1e-5 * std::max(1.0, scale));
   // A file that is not TEED's: one line naming it.
   geomhair_test::write_text(dir / "bad.pth", "not a checkpoint");
-  const int bad = geomhair_test::run("'" + geomhair_test::python() + "' '" + src + "/python/teed_convert.py' '" + (dir / "bad.pth") +
-                                         "' '" + (dir / "bad.safetensors") + "'",
+  const int bad = geomhair_test::run("'" + geomhair_test::python() + "' '" + src + "/python/teed_convert.py' '" +
+                                         (dir / "bad.pth") + "' '" + (dir / "bad.safetensors") + "'",
                                      &out);
   CHECK(bad == 1);
   CHECK(out.find("bad.pth") != std::string::npos);

@@ -49,7 +49,7 @@ struct scan_entry {
   std::string name;
   std::string scan, scalp, ground_truth;  // absolute paths ("" when not given)
   double scale = 1;
-  bool has_scale = false;             // the manifest gives the scale
+  bool has_scale = false;            // the manifest gives the scale
   std::vector<std::string> options;  // per-scan reconstruct options (tokens)
   std::string where;                 // "manifest:line" or the scan's path
 };
@@ -115,7 +115,8 @@ std::string absolute_from(const fs::path& base, const std::string& p) {
 // Per-scan options are reconstruct's optimisation options, checked as reconstruct checks them.
 void check_scan_options(const std::vector<std::string>& tokens, const std::string& where) {
   for (const auto& t : tokens)
-    for (const char* refused : {"-o", "--output", "--resume", "--help", "--scalp", "--scale", "--threads", "--quiet", "--stop-after"})
+    for (const char* refused :
+         {"-o", "--output", "--resume", "--help", "--scalp", "--scale", "--threads", "--quiet", "--stop-after"})
       if (t == refused || t.rfind(std::string(refused) + "=", 0) == 0)
         throw geomhair::error(std::string("options: ") + refused + " cannot be set per scan", where);
   geomhair_cli::arguments a("reconstruct", tokens);
@@ -138,7 +139,8 @@ std::vector<scan_entry> read_manifest(const std::string& path) {
     const std::string ext = geomhair_cli::lower_extension(path);
     const auto& meshes = geomhair_cli::mesh_extensions();
     if (std::find(meshes.begin(), meshes.end(), ext) != meshes.end())
-      throw geomhair::error("a scan, not a folder of scans or a CSV manifest (put it in a folder, or list it in a manifest)", path);
+      throw geomhair::error(
+          "a scan, not a folder of scans or a CSV manifest (put it in a folder, or list it in a manifest)", path);
   }
   const std::string text = geomhair::read_file(path);
   if (text.find('\0') != std::string::npos) throw geomhair::error("a binary file, not a CSV manifest", path);
@@ -161,13 +163,15 @@ std::vector<scan_entry> read_manifest(const std::string& path) {
       if (std::find(f.begin(), f.end(), "scan") != f.end()) {
         for (const auto& c : f)
           if (c != "scan" && c != "name" && c != "scalp" && c != "scale" && c != "options" && c != "ground_truth")
-            throw geomhair::error("unknown column '" + c + "' (known: name, scan, scalp, scale, options, ground_truth)", where);
+            throw geomhair::error("unknown column '" + c + "' (known: name, scan, scalp, scale, options, ground_truth)",
+                                  where);
         columns = f;
         continue;
       }
     }
     if (f.size() > columns.size())
-      throw geomhair::error(std::to_string(f.size()) + " fields, at most " + std::to_string(columns.size()) + " expected", where);
+      throw geomhair::error(
+          std::to_string(f.size()) + " fields, at most " + std::to_string(columns.size()) + " expected", where);
     scan_entry e;
     e.where = where;
     std::string name;
@@ -225,7 +229,9 @@ std::vector<scan_entry> read_folder(const std::string& folder) {
     std::error_code e2;
     if (fs::is_regular_file(gt, e2)) e.ground_truth = fs::absolute(gt).lexically_normal().string();
     auto [it, fresh] = path_of_name.emplace(e.name, e.scan);
-    if (!fresh) throw geomhair::error("two scans would share the folder '" + e.name + "': " + it->second + " and " + e.scan, folder);
+    if (!fresh)
+      throw geomhair::error("two scans would share the folder '" + e.name + "': " + it->second + " and " + e.scan,
+                            folder);
     out.push_back(std::move(e));
   }
   if (out.empty()) throw geomhair::error("no scans (.ply .obj .off) in this folder", folder);
@@ -286,20 +292,20 @@ std::string host_name() {
 
 struct scan_plan {
   scan_entry entry;
-  std::string folder;           // OUTDIR/<name>, absolute
+  std::string folder;                // OUTDIR/<name>, absolute
   std::vector<std::string> options;  // batch-wide then per-scan reconstruct options (tokens)
-  std::string settings;         // canonical settings text (the idempotency key with the input hash)
+  std::string settings;              // canonical settings text (the idempotency key with the input hash)
   std::string settings_hash, input_hash, gt_hash;
   bool previews = true;
   // What this run does: reconstruct (and then evaluate), evaluate only, or nothing.
   bool reconstruct = false, evaluate = false;
   std::vector<std::vector<std::string>> steps;
   std::size_t step = 0;
-  geomhair::json previous;      // the record found at the start
+  geomhair::json previous;  // the record found at the start
   batch_records::scan_lock lock;
   std::chrono::steady_clock::time_point started;
   double peak_kb = 0;
-  long log_offset = 0;          // where this attempt's lines start in batch.log
+  long log_offset = 0;  // where this attempt's lines start in batch.log
   std::string error;
   std::string status;
 };
@@ -309,14 +315,16 @@ bool outputs_complete(const scan_plan& p) {
   std::vector<std::string> files{"strands.hair", "strands.usda", "strands.ply", "report.json"};
   if (p.previews) files.push_back("previews/front.png");
   for (const auto& f : files)
-    if (!fs::is_regular_file(fs::path(p.folder) / f, ec) || fs::file_size(fs::path(p.folder) / f, ec) == 0) return false;
+    if (!fs::is_regular_file(fs::path(p.folder) / f, ec) || fs::file_size(fs::path(p.folder) / f, ec) == 0)
+      return false;
   return true;
 }
 
 // The canonical settings: options by name (a per-scan value overriding the batch-wide one),
 // the scale and the geomhair version (the scalp's bytes are in the input hash; the thread count
 // and --stop-after are not settings of the result).
-std::string canonical_settings(const std::vector<std::string>& tokens, const geomhair_cli::arguments& probe, double scale) {
+std::string canonical_settings(const std::vector<std::string>& tokens, const geomhair_cli::arguments& probe,
+                               double scale) {
   std::map<std::string, std::string> merged;
   for (std::size_t i = 0; i < tokens.size(); ++i) {
     std::string name = tokens[i], value = "1";
@@ -404,8 +412,7 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& argv, const 
     }
     ::execv(exe.c_str(), cargv.data());
     const char msg[] = "geomhair batch: error: cannot run the geomhair executable\n";
-    if (::write(2, msg, sizeof msg - 1) < 0) {
-    }
+    if (::write(2, msg, sizeof msg - 1) < 0) {}
     ::_exit(127);
   }
   return pid;
@@ -424,7 +431,8 @@ void append_log_header(scan_plan& p, const std::string& what) {
   std::error_code ec;
   p.log_offset = fs::exists(log, ec) ? long(fs::file_size(log, ec)) : 0;
   if (FILE* f = std::fopen(log.c_str(), "ab")) {
-    std::fprintf(f, "== %s %s on %s (pid %ld)\n", utc_now().c_str(), what.c_str(), host_name().c_str(), long(::getpid()));
+    std::fprintf(f, "== %s %s on %s (pid %ld)\n", utc_now().c_str(), what.c_str(), host_name().c_str(),
+                 long(::getpid()));
     std::fclose(f);
   }
 }
@@ -441,7 +449,8 @@ geomhair::json f1_of(const std::string& eval_path) {
 // ---- the command ---------------------------------------------------------------------------
 
 int run_batch(geomhair_cli::arguments& args) {
-  args.value_option("--output", "OUTDIR", "output folder: OUTDIR/<scan>/ per scan, summary.csv, summary.json, contact_sheet.png", "-o");
+  args.value_option("--output", "OUTDIR",
+                    "output folder: OUTDIR/<scan>/ per scan, summary.csv, summary.json, contact_sheet.png", "-o");
   args.value_option("--shard", "I/N", "only the scans whose index in the list is I modulo N (0 <= I < N; default 0/1)");
   args.value_option("--jobs", "J", "scans reconstructed at once, each in its own process (default 1)");
   args.value_option("--scalp", "MESH", "scalp mesh of every scan without one in the manifest");
@@ -471,7 +480,8 @@ int run_batch(geomhair_cli::arguments& args) {
   const double default_scale = args.number("--scale", 1.0, 1e-12, 1e12);
   // Threads per child: --threads, else the cores shared by the jobs.
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = args.has("--threads") ? int(args.integer("--threads", 1, 1, 4096)) : std::max(1, int(cores) / jobs);
+  const int threads =
+      args.has("--threads") ? int(args.integer("--threads", 1, 1, 4096)) : std::max(1, int(cores) / jobs);
   // The batch-wide reconstruct options, checked as reconstruct checks them, passed on as given.
   (void)recon_cli::check_options(args);
   std::vector<std::string> batch_options;
@@ -496,7 +506,8 @@ int run_batch(geomhair_cli::arguments& args) {
 
   std::error_code ec;
   const std::vector<scan_entry> all = fs::is_directory(inputs, ec) ? read_folder(inputs) : read_manifest(inputs);
-  const std::string default_scalp = args.has("--scalp") ? fs::absolute(args.get("--scalp")).lexically_normal().string() : std::string();
+  const std::string default_scalp =
+      args.has("--scalp") ? fs::absolute(args.get("--scalp")).lexically_normal().string() : std::string();
   fs::create_directories(outdir_arg, ec);
   if (ec) throw geomhair::error("cannot create the folder: " + ec.message(), outdir_arg);
   const std::string outdir = fs::absolute(outdir_arg).lexically_normal().string();
@@ -528,8 +539,8 @@ int run_batch(geomhair_cli::arguments& args) {
       plans.push_back(std::move(p));
     }
   if (!quiet)
-    std::printf("batch: %zu of %zu scans in shard %d/%d, %d at once, %d threads each\n", plans.size(), all.size(), shard, shards,
-                jobs, threads);
+    std::printf("batch: %zu of %zu scans in shard %d/%d, %d at once, %d threads each\n", plans.size(), all.size(),
+                shard, shards, jobs, threads);
 
   std::size_t finished = 0, failed = 0, skipped = 0, busy = 0, interrupted = 0;
   auto announce = [&](const scan_plan& p, const std::string& what) {
@@ -565,10 +576,10 @@ int run_batch(geomhair_cli::arguments& args) {
     const geomhair::json* rec = same ? p.previous.find("reconstructed") : nullptr;
     const bool reconstructed = rec && rec->is_bool() && rec->as_bool() && outputs_complete(p);
     std::error_code e2;
-    const bool evaluated = p.entry.ground_truth.empty() ||
-                           (batch_records::text_of(p.previous, "ground_truth_hash") == p.gt_hash &&
-                            fs::is_regular_file(p.folder + "/eval.json", e2) && p.previous.find("f1") &&
-                            p.previous.at("f1").is_object());
+    const bool evaluated =
+        p.entry.ground_truth.empty() ||
+        (batch_records::text_of(p.previous, "ground_truth_hash") == p.gt_hash &&
+         fs::is_regular_file(p.folder + "/eval.json", e2) && p.previous.find("f1") && p.previous.at("f1").is_object());
     if (reconstructed && evaluated && batch_records::text_of(p.previous, "status") == "done") {
       ++finished;
       ++skipped;
@@ -582,7 +593,8 @@ int run_batch(geomhair_cli::arguments& args) {
       for (const char* f : {"checkpoint.safetensors", "report.json", "eval.json"}) fs::remove(p.folder + "/" + f, e2);
     }
     if (p.reconstruct) {
-      std::vector<std::string> r{exe, "reconstruct", p.entry.scan, "-o", ".", "--quiet", "--threads", std::to_string(threads)};
+      std::vector<std::string> r{exe, "reconstruct", p.entry.scan, "-o",
+                                 ".", "--quiet",     "--threads",  std::to_string(threads)};
       if (!p.entry.scalp.empty()) r.insert(r.end(), {"--scalp", p.entry.scalp});
       if (p.entry.scale != 1) r.insert(r.end(), {"--scale", format_number(p.entry.scale)});
       r.insert(r.end(), p.options.begin(), p.options.end());
@@ -594,10 +606,12 @@ int run_batch(geomhair_cli::arguments& args) {
       std::string gt = p.entry.ground_truth;
       if (p.entry.scale != 1) {
         // The strands come out scaled: so must the truth.
-        p.steps.push_back({exe, "convert", gt, "ground_truth_scaled.hair", "--scale", format_number(p.entry.scale), "--quiet"});
+        p.steps.push_back(
+            {exe, "convert", gt, "ground_truth_scaled.hair", "--scale", format_number(p.entry.scale), "--quiet"});
         gt = "ground_truth_scaled.hair";
       }
-      p.steps.push_back({exe, "eval", "strands.hair", gt, "--json", "eval.json", "--quiet", "--threads", std::to_string(threads)});
+      p.steps.push_back(
+          {exe, "eval", "strands.hair", gt, "--json", "eval.json", "--quiet", "--threads", std::to_string(threads)});
     }
     return true;
   };
@@ -659,8 +673,9 @@ int run_batch(geomhair_cli::arguments& args) {
     write_status(p, status, extra);
     char line[256];
     if (status == "done")
-      std::snprintf(line, sizeof line, "done, %.0f strands, %.1f s, %.0f MB peak%s", batch_records::number_of(extra, "strands", 0),
-                    seconds, peak_mb, p.reconstruct ? "" : " (evaluated only)");
+      std::snprintf(line, sizeof line, "done, %.0f strands, %.1f s, %.0f MB peak%s",
+                    batch_records::number_of(extra, "strands", 0), seconds, peak_mb,
+                    p.reconstruct ? "" : " (evaluated only)");
     announce(p, status == "done" ? std::string(line) : status + ": " + batch_records::text_of(extra, "error"));
     p.lock.release();
   };
@@ -682,8 +697,9 @@ int run_batch(geomhair_cli::arguments& args) {
       const std::size_t i = next++;
       if (!prepare(p)) continue;
       p.started = std::chrono::steady_clock::now();
-      write_status(p, "running", geomhair::json::object({{"reconstructed", !p.reconstruct},
-                                                          {"attempts", batch_records::number_of(p.previous, "attempts", 0)}}));
+      write_status(p, "running",
+                   geomhair::json::object({{"reconstructed", !p.reconstruct},
+                                           {"attempts", batch_records::number_of(p.previous, "attempts", 0)}}));
       start_step(i);
     }
     if (running.empty()) continue;
@@ -713,7 +729,8 @@ int run_batch(geomhair_cli::arguments& args) {
       std::string why;
       if (WIFSIGNALED(wstatus)) {
         const int sig = WTERMSIG(wstatus);
-        why = std::string(p.steps[p.step][1]) + " was killed by signal " + std::to_string(sig) + " (" + strsignal(sig) + ")";
+        why = std::string(p.steps[p.step][1]) + " was killed by signal " + std::to_string(sig) + " (" + strsignal(sig) +
+              ")";
         const std::string last = last_error_line(p);
         if (!last.empty()) why += "; last output: " + last;
       } else {
@@ -727,17 +744,18 @@ int run_batch(geomhair_cli::arguments& args) {
 
   const geomhair::json summary = batch_records::write_summary(outdir);
   if (!quiet) {
-    std::printf("shard %d/%d: %zu done now, %zu done before, %zu failed, %zu interrupted, %zu left to another process\n", shard,
-                shards, finished - skipped - failed - interrupted - busy, skipped, failed, interrupted, busy);
-    std::printf("summary:  %s/summary.csv, summary.json (all scans: %.0f done, %.0f failed, %.0f pending)\n", outdir.c_str(),
-                summary.at("totals").at("status").at("done").as_number(),
+    std::printf(
+        "shard %d/%d: %zu done now, %zu done before, %zu failed, %zu interrupted, %zu left to another process\n", shard,
+        shards, finished - skipped - failed - interrupted - busy, skipped, failed, interrupted, busy);
+    std::printf("summary:  %s/summary.csv, summary.json (all scans: %.0f done, %.0f failed, %.0f pending)\n",
+                outdir.c_str(), summary.at("totals").at("status").at("done").as_number(),
                 summary.at("totals").at("status").at("failed").as_number(),
                 summary.at("totals").at("status").at("pending").as_number());
     std::printf("pictures: %s/contact_sheet.png\n", outdir.c_str());
   }
   if (failed > 0) {
-    std::fprintf(stderr, "geomhair batch: error: %zu of %zu scans failed (their errors are in %s/summary.csv)\n", failed,
-                 plans.size(), outdir.c_str());
+    std::fprintf(stderr, "geomhair batch: error: %zu of %zu scans failed (their errors are in %s/summary.csv)\n",
+                 failed, plans.size(), outdir.c_str());
     return 1;
   }
   return 0;
@@ -751,15 +769,18 @@ int run_batch_summary(geomhair_cli::arguments& args) {
   const geomhair::json summary = batch_records::write_summary(outdir);
   const geomhair::json& t = summary.at("totals");
   if (!args.quiet()) {
-    std::printf("%.0f scans: %.0f done, %.0f failed, %.0f interrupted, %.0f running, %.0f pending; %.0f strands, %.1f s, peak %.0f MB\n",
-                t.at("scans").as_number(), t.at("status").at("done").as_number(), t.at("status").at("failed").as_number(),
-                t.at("status").at("interrupted").as_number(), t.at("status").at("running").as_number(),
-                t.at("status").at("pending").as_number(), t.at("strands").as_number(), t.at("seconds").as_number(),
-                t.at("peak_memory_mb_max").as_number());
+    std::printf(
+        "%.0f scans: %.0f done, %.0f failed, %.0f interrupted, %.0f running, %.0f pending; %.0f strands, %.1f s, peak "
+        "%.0f MB\n",
+        t.at("scans").as_number(), t.at("status").at("done").as_number(), t.at("status").at("failed").as_number(),
+        t.at("status").at("interrupted").as_number(), t.at("status").at("running").as_number(),
+        t.at("status").at("pending").as_number(), t.at("strands").as_number(), t.at("seconds").as_number(),
+        t.at("peak_memory_mb_max").as_number());
     if (t.at("suggested_mem_mb").as_number() > 0)
       std::printf("memory:   sbatch --mem=%.0fM per task running one scan at a time (largest peak + 25%%)\n",
                   t.at("suggested_mem_mb").as_number());
-    std::printf("summary:  %s/summary.csv, summary.json\npictures: %s/contact_sheet.png\n", outdir.c_str(), outdir.c_str());
+    std::printf("summary:  %s/summary.csv, summary.json\npictures: %s/contact_sheet.png\n", outdir.c_str(),
+                outdir.c_str());
   }
   return 0;
 }
@@ -770,10 +791,13 @@ geomhair_cli::registrar reg_batch{
     {"batch",
      "INPUTS -o OUTDIR [--shard I/N] [--jobs J] [--threads T] [--scalp MESH] [--scale S] [reconstruct options]",
      "reconstruct many scans, one child process per scan, in deterministic shards (GNU parallel, Slurm)\n"
-     "INPUTS: a folder (its .ply .obj .off files; <stem>.hair beside a scan is its ground truth: F1 in the summary) or a\n"
+     "INPUTS: a folder (its .ply .obj .off files; <stem>.hair beside a scan is its ground truth: F1 in the summary) or "
+     "a\n"
      "CSV manifest (columns scan, scalp, scale, options, ground_truth in that order, or named by a header line).\n"
-     "Each scan goes to OUTDIR/<scan>/ (reconstruct's outputs); OUTDIR/summary.csv, summary.json and contact_sheet.png\n"
-     "list every scan. A scan done before with the same input and settings is skipped, an interrupted one resumes from\n"
+     "Each scan goes to OUTDIR/<scan>/ (reconstruct's outputs); OUTDIR/summary.csv, summary.json and "
+     "contact_sheet.png\n"
+     "list every scan. A scan done before with the same input and settings is skipped, an interrupted one resumes "
+     "from\n"
      "its checkpoint, a failing one does not stop the others (exit 1 at the end). --shard I/N takes every N-th scan\n"
      "from the I-th (0-based): N processes cover the list exactly once (docs/cluster.md). --threads is per scan\n"
      "(default: the cores shared by the --jobs).",

@@ -92,8 +92,7 @@ inline geomhair::json read_status(const std::string& folder) {
   try {
     geomhair::json j = geomhair::json::parse_file(path);
     if (j.is_object()) return j;
-  } catch (const geomhair::error&) {
-  }
+  } catch (const geomhair::error&) {}
   return {};
 }
 
@@ -206,7 +205,8 @@ inline const std::uint8_t* glyph(char c) {
       {0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A}, {0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11},
       {0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04}, {0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F}};
   static const std::uint8_t dash[7] = {0, 0, 0, 0x1F, 0, 0, 0}, underscore[7] = {0, 0, 0, 0, 0, 0, 0x1F},
-                            dot[7] = {0, 0, 0, 0, 0, 0x0C, 0x0C}, unknown[7] = {0x0E, 0x11, 0x01, 0x02, 0x04, 0x00, 0x04};
+                            dot[7] = {0, 0, 0, 0, 0, 0x0C, 0x0C},
+                            unknown[7] = {0x0E, 0x11, 0x01, 0x02, 0x04, 0x00, 0x04};
   if (c >= '0' && c <= '9') return digits[c - '0'];
   if (c >= 'a' && c <= 'z') return letters[c - 'a'];
   if (c >= 'A' && c <= 'Z') return letters[c - 'A'];
@@ -253,7 +253,8 @@ constexpr int tile_side = 160, tile_gap = 6, label_height = 12, bar_height = 5;
 
 /// `src` (any channels; alpha composited over `background`) box-filtered into a side x side
 /// square at (x0, y0) of `dst`, keeping its aspect ratio.
-inline void draw_scaled(geomhair::byte_image& dst, const geomhair::byte_image& src, int x0, int y0, int side, rgb background) {
+inline void draw_scaled(geomhair::byte_image& dst, const geomhair::byte_image& src, int x0, int y0, int side,
+                        rgb background) {
   if (src.empty()) return;
   const double s = double(std::max(src.width, src.height)) / side;
   const int w = std::max(1, int(src.width / s)), h = std::max(1, int(src.height / s));
@@ -325,8 +326,9 @@ inline geomhair::json write_summary(const std::string& outdir) {
     std::string warnings;
     for (const auto& w : row.at("warnings").as_array())
       if (w.is_string()) warnings += (warnings.empty() ? "" : " | ") + w.as_string();
-    csv += csv_field(text_of(row, "scan")) + "," + text_of(row, "status") + "," + csv_number(row, "strands", "%.0f") + "," +
-           csv_number(row, "seconds", "%.2f") + "," + csv_number(row, "peak_memory_mb", "%.1f") + "," + csv_field(warnings);
+    csv += csv_field(text_of(row, "scan")) + "," + text_of(row, "status") + "," + csv_number(row, "strands", "%.0f") +
+           "," + csv_number(row, "seconds", "%.2f") + "," + csv_number(row, "peak_memory_mb", "%.1f") + "," +
+           csv_field(warnings);
     const geomhair::json* f1 = row.find("f1");
     for (const auto& k : f1s) csv += "," + (f1 && f1->is_object() ? csv_number(*f1, k.c_str(), "%.4f") : std::string());
     csv += "," + csv_field(text_of(row, "error")) + "\n";

@@ -15,7 +15,8 @@
 namespace {
 
 int run_card_eval(geomhair_cli::arguments& args) {
-  args.value_option("--scale", "S", "multiply the cards' coordinates by S (as reconstruct --scale; the strands are read as they are)");
+  args.value_option("--scale", "S",
+                    "multiply the cards' coordinates by S (as reconstruct --scale; the strands are read as they are)");
   args.value_option("--coverage-mm", "X", "card area within X mm of a strand point is covered (default 3)");
   args.value_option("--on-card-mm", "X", "strand points within X mm of a card are on it (default 5)");
   args.value_option("--json", "OUT", "also write the figures as JSON");
@@ -34,7 +35,8 @@ int run_card_eval(geomhair_cli::arguments& args) {
   } else {
     cards = geomhair::read_mesh(cards_path);
   }
-  if (!cards.has_uv()) throw geomhair::error("the mesh has no texture coordinates: no UV flow to compare with", cards_path);
+  if (!cards.has_uv())
+    throw geomhair::error("the mesh has no texture coordinates: no UV flow to compare with", cards_path);
   cards.V *= scale;
   const geomhair::strand_set strands = geomhair::read_strands(args.positional(1));
   if (strands.empty()) throw geomhair::error("no strands", args.positional(1));
@@ -44,14 +46,16 @@ int run_card_eval(geomhair_cli::arguments& args) {
   std::size_t offset = 0;
   for (int c : strands.counts) centre += strands.points.row(Eigen::Index(offset)).transpose(), offset += std::size_t(c);
   centre /= double(strands.num_strands());
-  const geomhair::card_flow flow = geomhair::make_card_flow(cards.V, cards.F, cards.UV, centre, Eigen::Vector3d::UnitY());
+  const geomhair::card_flow flow =
+      geomhair::make_card_flow(cards.V, cards.F, cards.UV, centre, Eigen::Vector3d::UnitY());
   const geomhair::card_agreement a = geomhair::measure_card_agreement(strands, flow, p);
   std::printf("%s: %s\n", cards_path.c_str(), kind.reason.c_str());
   std::printf("%zu cards, %zu with the root at high v\n", flow.cards, flow.root_at_high_v_count);
-  std::printf("median angle to the UV flow %.1f deg (directed %.1f, mean %.1f) over %zu segments\n", a.median_angle_degrees,
-              a.median_directed_angle_degrees, a.mean_angle_degrees, a.segments);
+  std::printf("median angle to the UV flow %.1f deg (directed %.1f, mean %.1f) over %zu segments\n",
+              a.median_angle_degrees, a.median_directed_angle_degrees, a.mean_angle_degrees, a.segments);
   std::printf("coverage (card area within %g mm of a strand point) %.3f\n", p.coverage_radius * 1000, a.coverage);
-  std::printf("strand points within %g mm of a card %.3f (of %zu)\n", p.on_card_radius * 1000, a.points_on_cards, a.points);
+  std::printf("strand points within %g mm of a card %.3f (of %zu)\n", p.on_card_radius * 1000, a.points_on_cards,
+              a.points);
   if (args.has("--json")) {
     geomhair::json j = a.to_json();
     j["classification"] = kind.to_json();
@@ -64,8 +68,8 @@ int run_card_eval(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg_card_eval{{"card-eval", "CARDS STRANDS [--scale S] [--coverage-mm X] [--on-card-mm X] [--json OUT]",
-                                       "strands against hair cards: angle to the UV flow, coverage, points on the cards",
-                                       run_card_eval}};
+geomhair_cli::registrar reg_card_eval{
+    {"card-eval", "CARDS STRANDS [--scale S] [--coverage-mm X] [--on-card-mm X] [--json OUT]",
+     "strands against hair cards: angle to the UV flow, coverage, points on the cards", run_card_eval}};
 
 }  // namespace

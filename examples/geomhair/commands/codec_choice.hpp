@@ -34,7 +34,9 @@ inline codec_choice resolve_codec_choice(std::string name) {
   }
   if (name == "learned") {
     const auto m = embedded_model("strand_codec");
-    if (!m) throw geomhair::error("this build has no built-in learned codec (models/strand_codec.safetensors)", "--codec learned");
+    if (!m)
+      throw geomhair::error("this build has no built-in learned codec (models/strand_codec.safetensors)",
+                            "--codec learned");
     c.bytes = std::string(*m);
     c.source = "built-in strand_codec.safetensors";
     return c;

@@ -47,31 +47,38 @@ int run_codec_eval(geomhair_cli::arguments& args) {
     if (m.F.rows() == 0 || m.F.cols() != 3) throw geomhair::error("the scalp mesh has no triangles", mesh_path);
     const geomhair::aabb_tree tree(m.V, m.F);
     const auto offsets = set.offsets();
-    geomhair::parallel_for(0, S, [&](std::size_t s) {
-      const Eigen::Vector3d root = set.points.row(Eigen::Index(offsets[s])).transpose();
-      const geomhair::closest_point_result c = tree.closest_point(root);
-      if (c.face < 0) throw geomhair::error("no scalp point near strand " + std::to_string(s), mesh_path);
-      const Eigen::Vector3d p0 = m.V.row(m.F(c.face, 0)).transpose(), p1 = m.V.row(m.F(c.face, 1)).transpose(),
-                            p2 = m.V.row(m.F(c.face, 2)).transpose();
-      const Eigen::Vector2d q0 = m.UV.row(m.F(c.face, 0)).transpose(), q1 = m.UV.row(m.F(c.face, 1)).transpose(),
-                            q2 = m.UV.row(m.F(c.face, 2)).transpose();
-      Eigen::Vector3d normal = (p1 - p0).cross(p2 - p0);
-      const double du1 = q1.x() - q0.x(), dv1 = q1.y() - q0.y(), du2 = q2.x() - q0.x(), dv2 = q2.y() - q0.y();
-      const double det = du1 * dv2 - du2 * dv1;
-      const Eigen::Vector3d dpdu =
-          std::abs(det) > 1e-300 ? Eigen::Vector3d(((p1 - p0) * dv2 - (p2 - p0) * dv1) / det) : Eigen::Vector3d(p1 - p0);
-      // Faces are oriented outwards only up to the mesh's convention: the normal is turned to
-      // the side the strand grows to.
-      const Eigen::Vector3d first = set.points.row(Eigen::Index(offsets[s]) + 1).transpose() - root;
-      if (normal.dot(first) < 0) normal = -normal;
-      if (!(normal.norm() > 0)) normal = first.norm() > 0 ? first : Eigen::Vector3d::UnitZ();
-      frames[s] = geomhair::make_root_frame(root, normal, dpdu);
-    }, 64);
+    geomhair::parallel_for(
+        0, S,
+        [&](std::size_t s) {
+          const Eigen::Vector3d root = set.points.row(Eigen::Index(offsets[s])).transpose();
+          const geomhair::closest_point_result c = tree.closest_point(root);
+          if (c.face < 0) throw geomhair::error("no scalp point near strand " + std::to_string(s), mesh_path);
+          const Eigen::Vector3d p0 = m.V.row(m.F(c.face, 0)).transpose(), p1 = m.V.row(m.F(c.face, 1)).transpose(),
+                                p2 = m.V.row(m.F(c.face, 2)).transpose();
+          const Eigen::Vector2d q0 = m.UV.row(m.F(c.face, 0)).transpose(), q1 = m.UV.row(m.F(c.face, 1)).transpose(),
+                                q2 = m.UV.row(m.F(c.face, 2)).transpose();
+          Eigen::Vector3d normal = (p1 - p0).cross(p2 - p0);
+          const double du1 = q1.x() - q0.x(), dv1 = q1.y() - q0.y(), du2 = q2.x() - q0.x(), dv2 = q2.y() - q0.y();
+          const double det = du1 * dv2 - du2 * dv1;
+          const Eigen::Vector3d dpdu = std::abs(det) > 1e-300
+                                           ? Eigen::Vector3d(((p1 - p0) * dv2 - (p2 - p0) * dv1) / det)
+                                           : Eigen::Vector3d(p1 - p0);
+          // Faces are oriented outwards only up to the mesh's convention: the normal is turned to
+          // the side the strand grows to.
+          const Eigen::Vector3d first = set.points.row(Eigen::Index(offsets[s]) + 1).transpose() - root;
+          if (normal.dot(first) < 0) normal = -normal;
+          if (!(normal.norm() > 0)) normal = first.norm() > 0 ? first : Eigen::Vector3d::UnitZ();
+          frames[s] = geomhair::make_root_frame(root, normal, dpdu);
+        },
+        64);
   }
-  const geomhair::strand_rows X = geomhair::codec_rows_from_strands(set, L, mm_per_unit, frames.empty() ? nullptr : &frames);
+  const geomhair::strand_rows X =
+      geomhair::codec_rows_from_strands(set, L, mm_per_unit, frames.empty() ? nullptr : &frames);
   const geomhair::codec_error e = geomhair::measure_codec(*codec, X, 1000.0);
-  std::printf("codec %s on %s: %zu strands, point error mean %.3f mm, median %.3f mm, p90 %.3f mm, max %.3f mm; median angle %.2f deg\n",
-              codec->name().c_str(), path.c_str(), e.strands, e.mean_mm, e.median_mm, e.p90_mm, e.max_mm, e.median_angle_deg);
+  std::printf(
+      "codec %s on %s: %zu strands, point error mean %.3f mm, median %.3f mm, p90 %.3f mm, max %.3f mm; median angle "
+      "%.2f deg\n",
+      codec->name().c_str(), path.c_str(), e.strands, e.mean_mm, e.median_mm, e.p90_mm, e.max_mm, e.median_angle_deg);
   if (args.has("--json")) {
     geomhair::json j = geomhair::json::object();
     j["codec"] = codec->name();
@@ -87,8 +94,8 @@ int run_codec_eval(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg_codec_eval{{"codec-eval", "CODEC STRANDS [--scalp MESH] [--mm-per-unit X] [--json OUT]",
-                                        "encode and decode strands with a codec (file, default, learned or pca-v0) and report the error",
-                                        run_codec_eval}};
+geomhair_cli::registrar reg_codec_eval{
+    {"codec-eval", "CODEC STRANDS [--scalp MESH] [--mm-per-unit X] [--json OUT]",
+     "encode and decode strands with a codec (file, default, learned or pca-v0) and report the error", run_codec_eval}};
 
 }  // namespace

@@ -34,7 +34,8 @@ int run_codec_fit(geomhair_cli::arguments& args) {
   geomhair::stopwatch clock;
   geomhair::pca_fit_summary summary;
   std::vector<std::string> names;
-  const geomhair::pca_strand_codec codec = geomhair::fit_procedural_codec(p, &summary, &names, args.progress().callback());
+  const geomhair::pca_strand_codec codec =
+      geomhair::fit_procedural_codec(p, &summary, &names, args.progress().callback());
   std::string list;
   for (const auto& n : names) list += (list.empty() ? "" : ",") + n;
   char ev[64], rms[64];
@@ -60,7 +61,8 @@ int run_codec_fit(geomhair_cli::arguments& args) {
     geomhair::write_file_atomically(args.get("--header"), geomhair::pca_codec_header_text(bytes, command));
   }
   std::printf("codec %s: %d components, %d points per strand, fitted on %zu strands (%zu hairstyles) in %.1f s\n",
-              out.c_str(), codec.latent_size(), codec.points_per_strand(), summary.strands, names.size(), clock.seconds());
+              out.c_str(), codec.latent_size(), codec.points_per_strand(), summary.strands, names.size(),
+              clock.seconds());
   std::printf("explained variance %.6f, rms point error %.3f mm (training strands)\n", summary.explained_variance,
               summary.rms_error * 1000);
   // Held out: other seeds, per style.
@@ -83,7 +85,8 @@ int run_codec_fit(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg_codec_fit{{"codec-fit", "-o CODEC.safetensors [--header HPP] [--components C] [--strands N] [--no-rotate]",
-                             "fit the PCA strand codec v0 on procedural strands", run_codec_fit}};
+geomhair_cli::registrar reg_codec_fit{
+    {"codec-fit", "-o CODEC.safetensors [--header HPP] [--components C] [--strands N] [--no-rotate]",
+     "fit the PCA strand codec v0 on procedural strands", run_codec_fit}};
 
 }  // namespace

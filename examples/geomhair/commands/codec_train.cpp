@@ -26,7 +26,8 @@ int run_codec_train(geomhair_cli::arguments& args) {
   args.value_option("--kl", "BETA", "KL weight (default 1e-5 with --init pca, 3e-4 random)");
   args.value_option("--hidden", "H", "hidden width of encoder and decoder (default 256)");
   args.value_option("--checkpoint-every", "N", "steps between checkpoints OUT.ckpt (default 500)");
-  args.flag_option("--resume", "continue from OUT.ckpt (same settings; the result has the same bytes as an uninterrupted run)");
+  args.flag_option("--resume",
+                   "continue from OUT.ckpt (same settings; the result has the same bytes as an uninterrupted run)");
   args.value_option("--validate", "N", "held-out strands per family for the final report (default 500)");
   if (!args.parse(0, 0)) return 0;
   const std::string out = args.require("--output");
@@ -47,7 +48,8 @@ int run_codec_train(geomhair_cli::arguments& args) {
     s = geomhair::load_codec_checkpoint(geomhair::read_file(ckpt), p, ckpt);
     if (!args.quiet()) std::fprintf(stderr, "resuming %s at step %lld\n", ckpt.c_str(), (long long)s.step);
   } else {
-    if (args.has("--resume") && !args.quiet()) std::fprintf(stderr, "no checkpoint %s: starting afresh\n", ckpt.c_str());
+    if (args.has("--resume") && !args.quiet())
+      std::fprintf(stderr, "no checkpoint %s: starting afresh\n", ckpt.c_str());
     const geomhair::pca_strand_codec pca = geomhair::default_pca_codec();
     s = geomhair::start_codec_training(p, &pca);
   }
@@ -78,8 +80,8 @@ int run_codec_train(geomhair_cli::arguments& args) {
   // The result: the codec and its settings (no timing, so the bytes depend on the settings only).
   auto meta = geomhair::codec_train_metadata(p);
   meta.emplace_back("training_data", "procedural strand families (strand_families.hpp), streamed");
-  std::string command = "geomhair codec-train -o " + out + " --steps " + std::to_string(p.steps) + " --seed " +
-                        std::to_string(p.seed);
+  std::string command =
+      "geomhair codec-train -o " + out + " --steps " + std::to_string(p.steps) + " --seed " + std::to_string(p.seed);
   if (args.has("--batch")) command += " --batch " + std::to_string(p.batch);
   if (args.has("--lr")) command += " --lr " + args.get("--lr");
   if (args.has("--hidden")) command += " --hidden " + std::to_string(p.config.hidden);
@@ -89,22 +91,26 @@ int run_codec_train(geomhair_cli::arguments& args) {
   geomhair::write_learned_codec(out, s.codec, meta);
   std::printf("wrote %s (%lld steps, %.1f s this run)\n", out.c_str(), (long long)s.step, clock.seconds());
   if (nval > 0) {
-    std::printf("held-out error per family (%d strands each; mean / median / p90 / max point distance, median angle; pca-v0 mean):\n", nval);
+    std::printf(
+        "held-out error per family (%d strands each; mean / median / p90 / max point distance, median angle; pca-v0 "
+        "mean):\n",
+        nval);
     const geomhair::pca_strand_codec pca = geomhair::default_pca_codec();
     for (geomhair::strand_family f : geomhair::all_strand_families()) {
       geomhair::strand_rows X;
       geomhair::validation_strands(f, nval, p.config.points_per_strand, X);
       const geomhair::codec_error e = geomhair::measure_codec(s.codec, X);
       const geomhair::codec_error q = geomhair::measure_codec(pca, X);
-      std::printf("  %-9s %7.3f %7.3f %7.3f %8.3f mm  %6.2f deg   pca-v0 %7.3f mm %6.2f deg\n", geomhair::strand_family_name(f),
-                  e.mean_mm, e.median_mm, e.p90_mm, e.max_mm, e.median_angle_deg, q.mean_mm, q.median_angle_deg);
+      std::printf("  %-9s %7.3f %7.3f %7.3f %8.3f mm  %6.2f deg   pca-v0 %7.3f mm %6.2f deg\n",
+                  geomhair::strand_family_name(f), e.mean_mm, e.median_mm, e.p90_mm, e.max_mm, e.median_angle_deg,
+                  q.mean_mm, q.median_angle_deg);
     }
   }
   return 0;
 }
 
-geomhair_cli::registrar reg_codec_train{
-    {"codec-train", "-o CODEC.safetensors [--steps N] [--seed S] [--threads T] [--resume]",
-     "train the learned strand codec on procedural strands", run_codec_train}};
+geomhair_cli::registrar reg_codec_train{{"codec-train",
+                                         "-o CODEC.safetensors [--steps N] [--seed S] [--threads T] [--resume]",
+                                         "train the learned strand codec on procedural strands", run_codec_train}};
 
 }  // namespace

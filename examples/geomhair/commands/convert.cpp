@@ -12,7 +12,8 @@
 namespace {
 
 int run_convert(geomhair_cli::arguments& args) {
-  args.value_option("--up", "y|z", "up axis of the output; the input is taken to have the other one unless it says (.usda)");
+  args.value_option("--up", "y|z",
+                    "up axis of the output; the input is taken to have the other one unless it says (.usda)");
   args.value_option("--scale", "S", "multiply coordinates and thickness by S (e.g. 0.001 for mm to m)");
   args.value_option("--points-per-strand", "N",
                     "points per strand of vertex-only inputs (default 100); when given, the output is resampled "
@@ -48,6 +49,7 @@ int run_convert(geomhair_cli::arguments& args) {
 }
 
 geomhair_cli::registrar reg_convert{{"convert", "IN OUT [--up y|z] [--scale S] [--points-per-strand N]",
-                             "convert strands between .hair .ply .data .bin .obj .npy .usda .tfx", run_convert}};
+                                     "convert strands between .hair .ply .data .bin .obj .npy .usda .tfx",
+                                     run_convert}};
 
 }  // namespace

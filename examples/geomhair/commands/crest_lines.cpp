@@ -16,11 +16,13 @@ namespace {
 
 int run_crest_lines(geomhair_cli::arguments& args) {
   args.value_option("--output", "LINES.ply", "crest lines: vertices with type, strength, line; edges", "-o");
-  args.value_option("--json", "SUMMARY.json", "summary: vertices, seconds, and per line its type, strength, length, points, closed");
+  args.value_option("--json", "SUMMARY.json",
+                    "summary: vertices, seconds, and per line its type, strength, length, points, closed");
   args.value_option("--orientations", "ORIENT.ply", "orientation guides: points with the unit direction as nx ny nz");
   args.value_option("--min-strength", "S", "drop lines with a strength (integral of |k| ds) below S (default 1)");
   args.value_option("--min-length", "L", "drop lines shorter than L times the bounding-box diagonal (default 0.01)");
-  args.value_option("--min-cyclideness", "C", "drop lines whose mean cyclideness times diagonal squared is below C (default 2)");
+  args.value_option("--min-cyclideness", "C",
+                    "drop lines whose mean cyclideness times diagonal squared is below C (default 2)");
   args.value_option("--smoothing", "N", "iterations of extremality smoothing (default 0; noisy meshes get more)");
   args.value_option("--neighbours", "K", "grow k-rings until each fit has K vertices (default 16)");
   args.flag_option("--fixed-scale", "no noise-adaptive neighbourhoods: fit 2 rings (or --neighbours) everywhere");
@@ -58,17 +60,19 @@ int run_crest_lines(geomhair_cli::arguments& args) {
     std::size_t ridges = 0;
     for (const auto& line : result.lines) ridges += line.type == geomhair::crest_type::ridge;
     std::fprintf(stderr, "%zu vertices: %zu crest lines (%zu ridges, %zu ravines) kept of %zu traced in %.3f s\n",
-                 mesh.num_vertices(), result.lines.size(), ridges, result.lines.size() - ridges, result.traced, seconds);
+                 mesh.num_vertices(), result.lines.size(), ridges, result.lines.size() - ridges, result.traced,
+                 seconds);
     if (result.rings > 0)
-      std::fprintf(stderr, "noise %.3g (%.3g edge lengths): fits over %d rings, %d smoothing iterations\n", result.noise,
-                   result.noise / result.mean_edge_length, result.rings, result.smoothing_iterations);
-    if (mesh.repairs().total() > 0) std::fprintf(stderr, "mesh repairs: %s\n", mesh.repairs().to_json().dump(-1).c_str());
+      std::fprintf(stderr, "noise %.3g (%.3g edge lengths): fits over %d rings, %d smoothing iterations\n",
+                   result.noise, result.noise / result.mean_edge_length, result.rings, result.smoothing_iterations);
+    if (mesh.repairs().total() > 0)
+      std::fprintf(stderr, "mesh repairs: %s\n", mesh.repairs().to_json().dump(-1).c_str());
   }
   return 0;
 }
 
-geomhair_cli::registrar reg_crest_lines{{"crest-lines", "MESH -o LINES.ply [--json SUMMARY.json] [--orientations ORIENT.ply]",
-                             "crest lines (ridges and ravines) of a mesh, and the orientation guides they give",
-                             run_crest_lines}};
+geomhair_cli::registrar reg_crest_lines{
+    {"crest-lines", "MESH -o LINES.ply [--json SUMMARY.json] [--orientations ORIENT.ply]",
+     "crest lines (ridges and ravines) of a mesh, and the orientation guides they give", run_crest_lines}};
 
 }  // namespace

@@ -27,8 +27,11 @@ int run_demo(geomhair_cli::arguments& args) {
   args.value_option("--hair-strands", "N", "strands of the synthetic hairstyle (default 10000)");
   args.flag_option("--with-scalp", "give the reconstruction the scalp mesh (UVs) instead of letting it fit a head");
   args.flag_option("--quick", "a tiny configuration (seconds; for tests)");
-  args.value_option("--voxel", "M", "scan grid spacing in metres (default 0.003, 0.004 with --quick; 0: the scan-mesh default, about 1.1 mm)");
-  args.flag_option("--reconstruct-defaults", "reconstruct's default settings instead of the demo's smaller ones (bench_reconstruct)");
+  args.value_option(
+      "--voxel", "M",
+      "scan grid spacing in metres (default 0.003, 0.004 with --quick; 0: the scan-mesh default, about 1.1 mm)");
+  args.flag_option("--reconstruct-defaults",
+                   "reconstruct's default settings instead of the demo's smaller ones (bench_reconstruct)");
   recon_cli::declare_options(args);
   if (!args.parse(0, 0)) return 0;
   namespace fs = std::filesystem;
@@ -37,7 +40,8 @@ int run_demo(geomhair_cli::arguments& args) {
   const bool quick = args.has("--quick");
   // Every argument is checked before the output folder is made.
   geomhair::synthetic_scan_params sp;
-  sp.hair.style = geomhair_cli::option_value("--style", [&] { return geomhair::hairstyle_from_name(args.get("--style", "wavy")); });
+  sp.hair.style =
+      geomhair_cli::option_value("--style", [&] { return geomhair::hairstyle_from_name(args.get("--style", "wavy")); });
   sp.hair.length = geomhair::hair_length_from_name(args.choice("--length", {"short", "medium", "long"}, "medium"));
   sp.hair.seed = std::uint64_t(args.integer("--hair-seed", 7, 0));
   sp.hair.strands = int(args.integer("--hair-strands", quick ? 3000 : 10000, 100, 1000000));
@@ -54,8 +58,9 @@ int run_demo(geomhair_cli::arguments& args) {
   geomhair::write_mesh(in + "head.ply", syn.head_mesh);
   geomhair::write_mesh(in + "scalp.ply", syn.scalp_mesh);
   recon_cli::write_strands(in + "ground_truth.hair", syn.ground_truth);
-  std::printf("synthetic %s hair: %zu strands; scan %lld vertices, %lld faces (%.1f s)\n", geomhair::hairstyle_name(sp.hair.style),
-              syn.ground_truth.num_strands(), (long long)syn.scan.V.rows(), (long long)syn.scan.F.rows(), clock.seconds());
+  std::printf("synthetic %s hair: %zu strands; scan %lld vertices, %lld faces (%.1f s)\n",
+              geomhair::hairstyle_name(sp.hair.style), syn.ground_truth.num_strands(), (long long)syn.scan.V.rows(),
+              (long long)syn.scan.F.rows(), clock.seconds());
 
   geomhair::json settings = geomhair::json::object();
   settings["demo_style"] = geomhair::hairstyle_name(sp.hair.style);
@@ -70,18 +75,23 @@ int run_demo(geomhair_cli::arguments& args) {
   geomhair::write_file_atomically(out + "/eval.json", m.to_json().dump(2) + "\n");
   recon_cli::write_preview(out + "/previews/ground_truth.png", syn.ground_truth, syn.head_mesh, quick ? 128 : 512);
 
-  std::printf("\nagainst the synthetic ground truth (%zu predicted, %zu true points):\n", m.predicted_points, m.ground_truth_points);
+  std::printf("\nagainst the synthetic ground truth (%zu predicted, %zu true points):\n", m.predicted_points,
+              m.ground_truth_points);
   std::printf("  threshold      precision  recall   F1\n");
   for (const auto& t : m.thresholds)
-    std::printf("  %g mm, %3g deg  %.3f      %.3f    %.3f\n", t.threshold.mm, t.threshold.degrees, t.precision, t.recall, t.f1);
-  std::printf("\npictures: %s/previews/front.png, side.png, back.png (reconstruction), ground_truth.png (truth)\n", out.c_str());
-  std::printf("inputs:   %s/input/scan.ply (the scan), ground_truth.hair; eval: %s/eval.json; %.1f s in all\n", out.c_str(),
-              out.c_str(), clock.seconds());
+    std::printf("  %g mm, %3g deg  %.3f      %.3f    %.3f\n", t.threshold.mm, t.threshold.degrees, t.precision,
+                t.recall, t.f1);
+  std::printf("\npictures: %s/previews/front.png, side.png, back.png (reconstruction), ground_truth.png (truth)\n",
+              out.c_str());
+  std::printf("inputs:   %s/input/scan.ply (the scan), ground_truth.hair; eval: %s/eval.json; %.1f s in all\n",
+              out.c_str(), out.c_str(), clock.seconds());
   return 0;
 }
 
 geomhair_cli::registrar reg_demo{{"demo", "-o OUTDIR [--style NAME] [--quick] [reconstruct options]",
-                             "synthesise a scan, reconstruct its strands, evaluate them and show the pictures (smaller defaults than reconstruct:"
-                             " 400 iterations of 256 strands, a 128² map, 20000 output strands, 8 views)", run_demo}};
+                                  "synthesise a scan, reconstruct its strands, evaluate them and show the pictures "
+                                  "(smaller defaults than reconstruct:"
+                                  " 400 iterations of 256 strands, a 128² map, 20000 output strands, 8 views)",
+                                  run_demo}};
 
 }  // namespace

@@ -23,7 +23,9 @@ inline const char* default_detector_name() { return "ridge"; }
 inline std::shared_ptr<geomhair::teed_model> load_teed_choice(const std::string& file) {
   if (!file.empty()) return geomhair::load_teed_model(geomhair::read_file(file), file);
   const auto m = embedded_model("teed");
-  if (!m) throw usage_error("--detector teed: this build has no built-in TEED weights (models/teed.safetensors); give --teed FILE");
+  if (!m)
+    throw usage_error(
+        "--detector teed: this build has no built-in TEED weights (models/teed.safetensors); give --teed FILE");
   return geomhair::load_teed_model(*m, "built-in teed.safetensors");
 }
 

@@ -26,9 +26,9 @@ const std::vector<std::string>& allowed_options(const std::string& sub) {
   static const std::vector<std::string> density = {"--u",          "--image-d", "--noise-d-low", "--noise-d-high",
                                                    "--sigma-data", "--min",     "--max",         "--p-mean",
                                                    "--p-std",      "--loc",     "--scale"};
-  static const std::vector<std::string> toy = {"--sampler", "--n",       "--sigma-min", "--sigma-max", "--x",
-                                               "--eta",     "--noise",   "--rho",       "--sigma-data", "--seed",
-                                               "--s-churn", "--s-tmin",  "--s-tmax",    "--s-noise"};
+  static const std::vector<std::string> toy = {"--sampler", "--n",      "--sigma-min", "--sigma-max",  "--x",
+                                               "--eta",     "--noise",  "--rho",       "--sigma-data", "--seed",
+                                               "--s-churn", "--s-tmin", "--s-tmax",    "--s-noise"};
   if (sub == "sigmas") return sigmas;
   if (sub == "density") return density;
   if (sub == "toy") return toy;
@@ -37,9 +37,10 @@ const std::vector<std::string>& allowed_options(const std::string& sub) {
 
 void reject_foreign_options(const arguments& args, const std::string& sub) {
   static const std::vector<std::string> every = {
-      "--n",   "--sigma-min", "--sigma-max", "--rho",   "--u",     "--image-d", "--noise-d-low",
-      "--noise-d-high", "--sigma-data", "--min", "--max", "--p-mean", "--p-std", "--loc",
-      "--scale", "--sampler", "--x",  "--eta", "--noise", "--seed",  "--s-churn", "--s-tmin", "--s-tmax", "--s-noise"};
+      "--n",           "--sigma-min",    "--sigma-max",  "--rho",     "--u",      "--image-d",
+      "--noise-d-low", "--noise-d-high", "--sigma-data", "--min",     "--max",    "--p-mean",
+      "--p-std",       "--loc",          "--scale",      "--sampler", "--x",      "--eta",
+      "--noise",       "--seed",         "--s-churn",    "--s-tmin",  "--s-tmax", "--s-noise"};
   const std::vector<std::string>& allowed = allowed_options(sub);
   const std::set<std::string> ok(allowed.begin(), allowed.end());
   for (const auto& name : every)
@@ -56,7 +57,8 @@ void print_number(double value, const char* format) {
 }
 
 int run_sigmas(const arguments& args) {
-  if (args.positionals().size() != 1) throw usage_error("usage: geomhair edm sigmas --n N --sigma-min A --sigma-max B [--rho R]");
+  if (args.positionals().size() != 1)
+    throw usage_error("usage: geomhair edm sigmas --n N --sigma-min A --sigma-max B [--rho R]");
   args.require("--n");
   args.require("--sigma-min");
   args.require("--sigma-max");
@@ -70,8 +72,9 @@ int run_sigmas(const arguments& args) {
 
 int run_density(const arguments& args) {
   if (args.positionals().size() != 2)
-    throw usage_error("usage: geomhair edm density NAME --u U [parameters]; NAME is lognormal, loguniform, "
-                      "loglogistic, v-diffusion or cosine-interpolated");
+    throw usage_error(
+        "usage: geomhair edm density NAME --u U [parameters]; NAME is lognormal, loguniform, "
+        "loglogistic, v-diffusion or cosine-interpolated");
   const geomhair::sigma_density_kind kind = geomhair::parse_sigma_density_kind(args.positional(1));
   args.require("--u");
   const double u = args.number("--u", 0, 0, 1);
@@ -108,16 +111,17 @@ int run_density(const arguments& args) {
   const std::vector<std::string>& used = used_by_kind[int(kind)];
   for (const auto& name : allowed_options("density"))
     if (name != "--u" && args.has(name) && std::find(used.begin(), used.end(), name) == used.end())
-      throw usage_error("option " + name + " does not apply to the " +
-                        std::string(geomhair::sigma_density_name(kind)) + " density");
+      throw usage_error("option " + name + " does not apply to the " + std::string(geomhair::sigma_density_name(kind)) +
+                        " density");
   print_number(geomhair::sigma_from_uniform(d, u), "%.10g");
   return 0;
 }
 
 int run_toy(const arguments& args) {
   if (args.positionals().size() != 1)
-    throw usage_error("usage: geomhair edm toy --sampler euler|euler-ancestral|heun --n N --sigma-min A "
-                      "--sigma-max B --x X [--eta E] [--noise Z]");
+    throw usage_error(
+        "usage: geomhair edm toy --sampler euler|euler-ancestral|heun --n N --sigma-min A "
+        "--sigma-max B --x X [--eta E] [--noise Z]");
   const std::string name = args.choice("--sampler", {"euler", "euler-ancestral", "heun", "dpmpp-2m"}, "");
   if (name.empty()) throw usage_error("option --sampler is required");
   const geomhair::sampler_kind kind = geomhair::parse_sampler_kind(name);
@@ -132,8 +136,8 @@ int run_toy(const arguments& args) {
   const double rho = args.number("--rho", 7.0);
   if (args.has("--eta") && kind != geomhair::sampler_kind::euler_ancestral)
     throw usage_error("option --eta applies to --sampler euler-ancestral only");
-  if ((args.has("--s-churn") || args.has("--s-tmin") || args.has("--s-tmax")) && kind != geomhair::sampler_kind::euler &&
-      kind != geomhair::sampler_kind::heun)
+  if ((args.has("--s-churn") || args.has("--s-tmin") || args.has("--s-tmax")) &&
+      kind != geomhair::sampler_kind::euler && kind != geomhair::sampler_kind::heun)
     throw usage_error("the churn options apply to --sampler euler and heun only");
 
   geomhair::sampler_params params;
@@ -149,8 +153,9 @@ int run_toy(const arguments& args) {
   geomhair::diffusion_batch<double> x(1, 1);
   x(0, 0) = args.number("--x", 0.0);
   geomhair::rng random(std::uint64_t(args.integer("--seed", 0, 0)));
-  const geomhair::noise_source noise =
-      args.has("--noise") ? geomhair::noise_source::constant(args.number("--noise", 0.0)) : geomhair::noise_source(random);
+  const geomhair::noise_source noise = args.has("--noise")
+                                           ? geomhair::noise_source::constant(args.number("--noise", 0.0))
+                                           : geomhair::noise_source(random);
   geomhair::sample(kind, model, x, geomhair::karras_sigmas(int(n), sigma_min, sigma_max, rho), noise,
                    geomhair::diffusion_batch<double>(), params);
   print_number(x(0, 0), "%.17g");
@@ -190,9 +195,8 @@ int run_edm(arguments& args) {
   return run_toy(args);
 }
 
-geomhair_cli::registrar reg_edm{{"edm",
-                             "sigmas|density NAME|toy [options]",
-                             "EDM noise schedules, training densities and samplers (k-diffusion conventions)",
-                             run_edm}};
+geomhair_cli::registrar reg_edm{{"edm", "sigmas|density NAME|toy [options]",
+                                 "EDM noise schedules, training densities and samplers (k-diffusion conventions)",
+                                 run_edm}};
 
 }  // namespace

@@ -33,8 +33,8 @@ int run_guide_eval(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg_guide_eval{{"guide-eval", "STRANDS GUIDES.ply [--radius R] [--json OUT]",
-                                        "median angle between strands and orientation guides (e.g. orientations_3d.ply)",
-                                        run_guide_eval}};
+geomhair_cli::registrar reg_guide_eval{
+    {"guide-eval", "STRANDS GUIDES.ply [--radius R] [--json OUT]",
+     "median angle between strands and orientation guides (e.g. orientations_3d.ply)", run_guide_eval}};
 
 }  // namespace

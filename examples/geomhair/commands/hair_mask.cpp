@@ -30,16 +30,18 @@ int run_hair_mask(geomhair_cli::arguments& args) {
   if (args.has("--truth")) {
     t = geomhair::read_hair_mask_ply(args.get("--truth"));
     if (t.mesh.F.rows() != scan.F.rows())
-      throw geomhair::error("has " + std::to_string(t.mesh.F.rows()) + " faces, the scan " + std::to_string(scan.F.rows()),
-                            args.get("--truth"));
+      throw geomhair::error(
+          "has " + std::to_string(t.mesh.F.rows()) + " faces, the scan " + std::to_string(scan.F.rows()),
+          args.get("--truth"));
   }
   geomhair::json j = geomhair::json::object();
   std::vector<std::uint8_t> mask;
   if (args.has("--mask")) {
     geomhair::labelled_mesh m = geomhair::read_hair_mask_ply(args.get("--mask"));
     if (m.mesh.F.rows() != scan.F.rows())
-      throw geomhair::error("has " + std::to_string(m.mesh.F.rows()) + " faces, the scan " + std::to_string(scan.F.rows()),
-                            args.get("--mask"));
+      throw geomhair::error(
+          "has " + std::to_string(m.mesh.F.rows()) + " faces, the scan " + std::to_string(scan.F.rows()),
+          args.get("--mask"));
     mask = std::move(m.hair);
   } else {
     geomhair::hair_mask_params p;
@@ -66,7 +68,8 @@ int run_hair_mask(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg_hair_mask{{"hair-mask", "SCAN [-o MASK.ply] [--mask MASK.ply] [--truth TRUTH.ply] [--json OUT]",
-                                       "hair against skin on a scan's faces, and its IoU with known labels", run_hair_mask}};
+geomhair_cli::registrar reg_hair_mask{
+    {"hair-mask", "SCAN [-o MASK.ply] [--mask MASK.ply] [--truth TRUTH.ply] [--json OUT]",
+     "hair against skin on a scan's faces, and its IoU with known labels", run_hair_mask}};
 
 }  // namespace

@@ -51,7 +51,7 @@ int run_info(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg_info{{"info", "FILE [--json OUT]", "strands, points, bounding box, length and segment statistics",
-                             run_info}};
+geomhair_cli::registrar reg_info{
+    {"info", "FILE [--json OUT]", "strands, points, bounding box, length and segment statistics", run_info}};
 
 }  // namespace

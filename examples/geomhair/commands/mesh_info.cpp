@@ -35,8 +35,9 @@ int run_mesh_info(geomhair_cli::arguments& args) {
   const double read_seconds = clock.lap();
   auto& bar = args.progress();
   const geomhair::progress_callback progress = bar.callback();
-  const geomhair::HalfedgeMesh mesh = file.polygons.empty() ? geomhair::HalfedgeMesh(file.V, file.F, options, progress)
-                                                            : geomhair::HalfedgeMesh(file.V, file.polygons, options, progress);
+  const geomhair::HalfedgeMesh mesh = file.polygons.empty()
+                                          ? geomhair::HalfedgeMesh(file.V, file.F, options, progress)
+                                          : geomhair::HalfedgeMesh(file.V, file.polygons, options, progress);
   const double build_seconds = clock.lap();
   const auto loops = geomhair::boundary_loops(mesh);
   std::vector<int> component;
@@ -82,8 +83,8 @@ int run_mesh_info(geomhair_cli::arguments& args) {
   if (box.empty()) {
     std::printf("bounding box:   empty\n");
   } else {
-    std::printf("bounding box:   min (%.9g, %.9g, %.9g) max (%.9g, %.9g, %.9g) diagonal %.9g\n", box.min.x(), box.min.y(),
-                box.min.z(), box.max.x(), box.max.y(), box.max.z(), box.diagonal());
+    std::printf("bounding box:   min (%.9g, %.9g, %.9g) max (%.9g, %.9g, %.9g) diagonal %.9g\n", box.min.x(),
+                box.min.y(), box.min.z(), box.max.x(), box.max.y(), box.max.z(), box.diagonal());
   }
   std::printf("area:           %.9g\n", area);
   std::printf("attributes:     %s%s%s\n", file.has_uv() ? "uv " : "", file.has_normals() ? "normals " : "",
@@ -100,8 +101,8 @@ int run_mesh_info(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg_mesh_info{{"mesh-info", "MESH [--json OUT] [--weld TOL]",
-                             "vertices, faces, boundary loops, components, bounding box and repairs of a mesh file",
-                             run_mesh_info}};
+geomhair_cli::registrar reg_mesh_info{
+    {"mesh-info", "MESH [--json OUT] [--weld TOL]",
+     "vertices, faces, boundary loops, components, bounding box and repairs of a mesh file", run_mesh_info}};
 
 }  // namespace

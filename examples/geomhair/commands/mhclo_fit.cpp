@@ -51,11 +51,13 @@ int run_mhclo_fit(geomhair_cli::arguments& args) {
   if (v != V.rows())
     throw geomhair::error("has " + std::to_string(v) + " vertices, the .mhclo " + std::to_string(V.rows()), asset_path);
   geomhair::write_file_atomically(out, result);
-  std::printf("%lld vertices of %s fitted on %s: %s\n", (long long)v, asset_path.c_str(), body_path.c_str(), out.c_str());
+  std::printf("%lld vertices of %s fitted on %s: %s\n", (long long)v, asset_path.c_str(), body_path.c_str(),
+              out.c_str());
   return 0;
 }
 
 geomhair_cli::registrar reg_mhclo_fit{{"mhclo-fit", "ASSET.mhclo BODY.obj -o OUT.obj [--asset ASSET.obj]",
-                                       "place a MakeHuman hair or clothes asset on a body with its .mhclo", run_mhclo_fit}};
+                                       "place a MakeHuman hair or clothes asset on a body with its .mhclo",
+                                       run_mhclo_fit}};
 
 }  // namespace

@@ -53,11 +53,14 @@ void write_debug(const std::string& dir, std::size_t k, const geomhair::multivie
 }
 
 int run_orient2d(geomhair_cli::arguments& args) {
-  args.value_option("--output", "ORIENT.ply", "oriented points: positions, unit directions as nx ny nz, weight, line", "-o");
+  args.value_option("--output", "ORIENT.ply", "oriented points: positions, unit directions as nx ny nz, weight, line",
+                    "-o");
   args.value_option("--views", "N", "number of views, on rings at elevations -15, 15 and 30 degrees (default 54)");
   args.value_option("--size", "PX", "render width and height in pixels (default 512)");
-  args.value_option("--detector", "ridge|gabor|teed", "edge detector: multi-scale Hessian ridges (default), the Gabor bank or TEED");
-  args.value_option("--teed", "FILE", "TEED weights (safetensors; default: the built-in ones, models/teed.safetensors)");
+  args.value_option("--detector", "ridge|gabor|teed",
+                    "edge detector: multi-scale Hessian ridges (default), the Gabor bank or TEED");
+  args.value_option("--teed", "FILE",
+                    "TEED weights (safetensors; default: the built-in ones, models/teed.safetensors)");
   args.value_option("--up", "x|y|z", "the mesh's up axis, around which the rings of views turn (default y)");
   args.value_option("--debug", "DIR", "write per view: render, edge map, skeleton and paths coloured by angle (PNG)");
   if (!args.parse(1, 1)) return 0;
@@ -69,7 +72,8 @@ int run_orient2d(geomhair_cli::arguments& args) {
   geomhair::multiview_params params;
   params.rig.views = int(args.integer("--views", params.rig.views, 1, 10000));
   params.rig.width = params.rig.height = int(args.integer("--size", 512, 16, 8192));
-  const std::string detector_name = args.choice("--detector", {"ridge", "gabor", "teed"}, geomhair_cli::default_detector_name());
+  const std::string detector_name =
+      args.choice("--detector", {"ridge", "gabor", "teed"}, geomhair_cli::default_detector_name());
   const geomhair::edge_detector detector = geomhair_cli::make_detector_choice(detector_name, args.get("--teed", ""));
   const std::string up = args.choice("--up", {"x", "y", "z"}, "y");
   if (up == "x") {
@@ -101,7 +105,8 @@ int run_orient2d(geomhair_cli::arguments& args) {
   const double seconds = clock.seconds();
   geomhair::write_oriented_points_ply(output, points);
   if (!args.quiet())
-    std::fprintf(stderr, "%lld faces, %d views at %dx%d (%s): %zu skeleton pixels, %zu paths, %zu oriented points in %.2f s\n",
+    std::fprintf(stderr,
+                 "%lld faces, %d views at %dx%d (%s): %zu skeleton pixels, %zu paths, %zu oriented points in %.2f s\n",
                  static_cast<long long>(mesh.F.rows()), params.rig.views, params.rig.width, params.rig.height,
                  detector_name.c_str(), skeleton_pixels, paths, points.size(), seconds);
   return 0;

@@ -18,7 +18,8 @@ int run_preview(geomhair_cli::arguments& args) {
   args.value_option("--views", "LIST", "comma-separated views of front, side, back, top (default front,side,back)");
   args.value_option("--size", "PX", "pixels of each (square) view (default 512)");
   args.value_option("--up", "x|y|z", "up axis of the data (default: the file's, else y)");
-  args.value_option("--front", "AXIS", "where the face looks: +x -x +y -y +z -z (default +z for y or x up, -y for z up)");
+  args.value_option("--front", "AXIS",
+                    "where the face looks: +x -x +y -y +z -z (default +z for y or x up, -y for z up)");
   if (!args.parse(1, 1)) return 0;
   args.require("-o");
   // Pictures are PNG: another extension (p.jpg) would put PNG bytes under a misleading name.
@@ -52,11 +53,13 @@ int run_preview(geomhair_cli::arguments& args) {
     F = head.F;
   }
   geomhair_cli::about_file(args.positional(0), [&] { geomhair::write_strand_preview(out, set, V, F, o); });
-  if (!args.quiet()) std::printf("wrote %s (%zu views of %zu strands)\n", out.c_str(), o.views.size(), set.num_strands());
+  if (!args.quiet())
+    std::printf("wrote %s (%zu views of %zu strands)\n", out.c_str(), o.views.size(), set.num_strands());
   return 0;
 }
 
-geomhair_cli::registrar reg_preview{{"preview", "STRANDS -o IMG.png [--head MESH] [--views front,side,back] [--up x|y|z] [--front AXIS]",
-                                     "pictures of strands from the front, side and back", run_preview}};
+geomhair_cli::registrar reg_preview{
+    {"preview", "STRANDS -o IMG.png [--head MESH] [--views front,side,back] [--up x|y|z] [--front AXIS]",
+     "pictures of strands from the front, side and back", run_preview}};
 
 }  // namespace

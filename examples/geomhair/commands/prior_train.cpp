@@ -25,7 +25,8 @@ std::vector<geomhair::nn::index_t> parse_widths(const std::string& s) {
     const std::string item = s.substr(i, j - i);
     char* end = nullptr;
     const long v = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end || v < 4 || v > 1024 || v % 4) throw geomhair_cli::usage_error("--widths: '" + s + "' is not a list of multiples of 4 in [4, 1024]");
+    if (item.empty() || *end || v < 4 || v > 1024 || v % 4)
+      throw geomhair_cli::usage_error("--widths: '" + s + "' is not a list of multiples of 4 in [4, 1024]");
     out.push_back(v);
     i = j + 1;
   }
@@ -37,7 +38,8 @@ int run_prior_train(geomhair_cli::arguments& args) {
   args.value_option("--output", "PRIOR.safetensors", "the prior file to write", "-o");
   args.value_option("--steps", "N", "training steps (default 3000)");
   args.value_option("--seed", "S", "seed of the initialisation, the maps and the noise (default 1)");
-  args.value_option("--codec", "FILE|learned|pca-v0", "the strand codec whose latents the prior models (default learned)");
+  args.value_option("--codec", "FILE|learned|pca-v0",
+                    "the strand codec whose latents the prior models (default learned)");
   args.value_option("--batch", "B", "maps per step (default 8)");
   args.value_option("--reuse", "R", "uses per generated map, on average (default 4)");
   args.value_option("--size", "S", "map side S (S x S x C maps; default 32)");
@@ -45,7 +47,8 @@ int run_prior_train(geomhair_cli::arguments& args) {
   args.value_option("--lr", "LR", "peak learning rate (default 0.001)");
   args.value_option("--stat-maps", "N", "maps for the latent normalisation (default 32)");
   args.value_option("--checkpoint-every", "N", "steps between checkpoints OUT.ckpt (default 200)");
-  args.flag_option("--resume", "continue from OUT.ckpt (same settings; the result has the same bytes as an uninterrupted run)");
+  args.flag_option("--resume",
+                   "continue from OUT.ckpt (same settings; the result has the same bytes as an uninterrupted run)");
   args.value_option("--validate", "N", "held-out maps for the final validation (default 16; 0: none)");
   if (!args.parse(0, 0)) return 0;
   const std::string out = args.require("--output");
@@ -58,7 +61,9 @@ int run_prior_train(geomhair_cli::arguments& args) {
   p.config.size = int(args.integer("--size", p.config.size, 4, 256));
   if (args.has("--widths")) p.config.widths = parse_widths(args.get("--widths"));
   const long long factor = 1LL << (p.config.widths.size() - 1);
-  if (p.config.size % factor) throw geomhair_cli::usage_error("--size must be a multiple of " + std::to_string(factor) + " for " + std::to_string(p.config.widths.size()) + " levels");
+  if (p.config.size % factor)
+    throw geomhair_cli::usage_error("--size must be a multiple of " + std::to_string(factor) + " for " +
+                                    std::to_string(p.config.widths.size()) + " levels");
   p.lr = args.number("--lr", p.lr, 1e-8, 1.0);
   p.stat_maps = int(args.integer("--stat-maps", p.stat_maps, 1, 100000));
   const long long every = args.integer("--checkpoint-every", 200, 1);
@@ -71,14 +76,15 @@ int run_prior_train(geomhair_cli::arguments& args) {
     s = geomhair::load_prior_checkpoint(geomhair::read_file(ckpt), p, *codec, ckpt);
     if (!args.quiet()) std::fprintf(stderr, "resuming %s at step %lld\n", ckpt.c_str(), (long long)s.step);
   } else {
-    if (args.has("--resume") && !args.quiet()) std::fprintf(stderr, "no checkpoint %s: starting afresh\n", ckpt.c_str());
+    if (args.has("--resume") && !args.quiet())
+      std::fprintf(stderr, "no checkpoint %s: starting afresh\n", ckpt.c_str());
     s = geomhair::start_prior_training(*codec, p);
   }
   std::printf("prior-train: %zu parameters (U-Net", s.theta.size());
   for (auto w : p.config.widths) std::printf(" %lld", (long long)w);
-  std::printf(", %dx%dx%d maps of codec %s), %lld steps of %d maps, seed %llu, %d threads\n", p.config.size, p.config.size,
-              codec->latent_size(), codec->name().c_str(), (long long)p.steps, p.batch, (unsigned long long)p.seed,
-              geomhair::thread_count());
+  std::printf(", %dx%dx%d maps of codec %s), %lld steps of %d maps, seed %llu, %d threads\n", p.config.size,
+              p.config.size, codec->latent_size(), codec->name().c_str(), (long long)p.steps, p.batch,
+              (unsigned long long)p.seed, geomhair::thread_count());
   std::fflush(stdout);
   geomhair::prior_map_cache cache;
   geomhair::stopwatch clock;
@@ -100,7 +106,8 @@ int run_prior_train(geomhair_cli::arguments& args) {
   auto meta = s.prior.metadata();
   for (const auto& kv : geomhair::prior_train_metadata(p)) meta.push_back(kv);
   meta.emplace_back("training_data", "latent hair maps of procedural hairstyles (recon/prior_data.hpp), streamed");
-  std::string command = "geomhair prior-train -o " + out + " --steps " + std::to_string(p.steps) + " --seed " + std::to_string(p.seed);
+  std::string command =
+      "geomhair prior-train -o " + out + " --steps " + std::to_string(p.steps) + " --seed " + std::to_string(p.seed);
   for (const char* o : {"--codec", "--batch", "--reuse", "--size", "--widths", "--lr", "--stat-maps"})
     if (args.has(o)) command += std::string(" ") + o + " " + args.get(o);
   meta.emplace_back("command", command);

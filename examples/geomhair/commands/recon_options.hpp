@@ -37,6 +37,7 @@ run_outcome run_demo_reconstruction(const geomhair_cli::arguments& args, const g
 void write_strands(const std::string& path, const geomhair::strand_set& strands);
 
 /// Writes a preview picture (front, side, back) of strands on a head mesh, size² pixels per view.
-void write_preview(const std::string& path, const geomhair::strand_set& strands, const geomhair::mesh_arrays& head, int size);
+void write_preview(const std::string& path, const geomhair::strand_set& strands, const geomhair::mesh_arrays& head,
+                   int size);
 
 }  // namespace recon_cli

@@ -23,9 +23,10 @@ namespace recon_cli {
 
 /// Declares the reconstruction options on `args` (reconstruct, demo and the Python module).
 inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
-  args.value_option("--mode", "scan|cards|sculpt",
-                    "what the mesh is (default: detected; hair cards are many thin open strips with UVs, a sculpt one closed "
-                    "surface: only when asked)");
+  args.value_option(
+      "--mode", "scan|cards|sculpt",
+      "what the mesh is (default: detected; hair cards are many thin open strips with UVs, a sculpt one closed "
+      "surface: only when asked)");
   args.value_option("--iterations", "N", "optimisation iterations (default 1500)");
   args.value_option("--strands-per-iter", "K", "strands drawn per iteration (default 512)");
   args.value_option("--seed", "S", "seed of every random choice (default 1)");
@@ -49,25 +50,36 @@ inline void declare_reconstruct_options(geomhair_cli::arguments& args) {
   args.value_option("--detector", "ridge|gabor|teed", "line detector of the 2D guides (default ridge)");
   args.value_option("--teed", "FILE", "TEED weights for --detector teed (default: the built-in ones)");
   args.value_option("--sample-pool", "N", "scan surface samples of the coverage loss (default 60000)");
-  args.value_option("--volume-grid", "STEP", "volume loss distances from a lazily filled grid of this spacing x diagonal "
+  args.value_option("--volume-grid", "STEP",
+                    "volume loss distances from a lazily filled grid of this spacing x diagonal "
                     "(default 1/300 = 0.00333; error at most 1.73 x spacing); 0: exact distances every time");
   args.flag_option("--exact-volume", "exact distances for the volume loss (the same as --volume-grid 0)");
-  args.flag_option("--exact-orientation", "nearest guides from the k-d tree every time instead of its cached grid (same answers, slower)");
+  args.flag_option("--exact-orientation",
+                   "nearest guides from the k-d tree every time instead of its cached grid (same answers, slower)");
   args.flag_option("--no-init", "start from the mean strand instead of strands traced along the guides");
-  args.value_option("--codec", "FILE|pca-v0|learned|default", "strand codec: a codec file (PCA or learned), pca-v0, learned (built in) or default");
-  args.value_option("--prior", "FILE|builtin|none", "hair prior over latent maps (prior-train; needs its codec, e.g. --codec learned): "
+  args.value_option("--codec", "FILE|pca-v0|learned|default",
+                    "strand codec: a codec file (PCA or learned), pca-v0, learned (built in) or default");
+  args.value_option("--prior", "FILE|builtin|none",
+                    "hair prior over latent maps (prior-train; needs its codec, e.g. --codec learned): "
                     "a prior file, builtin (models/hair_prior.safetensors) or none (default)");
   args.value_option("--prior-weight", "W", "weight of the prior loss (default 0.003, the paper's)");
-  args.value_option("--attributes", "K=V,...", "condition of the prior: length, waviness, curliness, bangs, ponytail, bun, "
+  args.value_option("--attributes", "K=V,...",
+                    "condition of the prior: length, waviness, curliness, bangs, ponytail, bun, "
                     "parting, volume (unset: 0; parting 1 side, 0 centre, -1 none); default: unconditional");
-  args.value_option("--latent-model", "NAME", "pyramid (free latents, default) or unet (the research code's; slow, no --resume)");
+  args.value_option("--latent-model", "NAME",
+                    "pyramid (free latents, default) or unet (the research code's; slow, no --resume)");
   args.flag_option("--no-previews", "skip the preview pictures");
-  args.flag_option("--no-region-refinement", "keep scalp texels whose ray meets the hair from outside it (skin that sees hair)");
-  args.flag_option("--no-hair-mask", "without --scalp, keep every scan face (no hair/skin segmentation: the scan is all hair)");
-  args.flag_option("--no-hair-mask-with-scalp", "with --scalp, drop only the faces on the scalp mesh, not those the hair mask calls skin");
-  args.value_option("--skin-roughness", "L", "log normal roughness under which a scan face is skin (default -5.5; hair_mask.hpp)");
+  args.flag_option("--no-region-refinement",
+                   "keep scalp texels whose ray meets the hair from outside it (skin that sees hair)");
+  args.flag_option("--no-hair-mask",
+                   "without --scalp, keep every scan face (no hair/skin segmentation: the scan is all hair)");
+  args.flag_option("--no-hair-mask-with-scalp",
+                   "with --scalp, drop only the faces on the scalp mesh, not those the hair mask calls skin");
+  args.value_option("--skin-roughness", "L",
+                    "log normal roughness under which a scan face is skin (default -5.5; hair_mask.hpp)");
   args.flag_option("--no-prune", "keep decoded strands that leave the scan's hair volume (no stray pruning)");
-  args.value_option("--stray-tolerance", "X", "x diagonal: strand points farther from the scan are strays (default 0.01)");
+  args.value_option("--stray-tolerance", "X",
+                    "x diagonal: strand points farther from the scan are strays (default 0.01)");
   args.value_option("--stop-after", "N", "testing: stop after iteration N as if killed (checkpoint kept, no outputs)");
 }
 
@@ -82,7 +94,8 @@ inline Eigen::Vector3d pipeline_axis(const std::string& name, const std::string&
 }
 
 template <class T>
-inline std::vector<T> pipeline_list(const geomhair_cli::arguments& args, const std::string& name, const std::vector<T>& fallback) {
+inline std::vector<T> pipeline_list(const geomhair_cli::arguments& args, const std::string& name,
+                                    const std::vector<T>& fallback) {
   if (!args.has(name)) return fallback;
   std::vector<T> out;
   std::stringstream ss(args.get(name));
@@ -96,7 +109,6 @@ inline std::vector<T> pipeline_list(const geomhair_cli::arguments& args, const s
   if (out.empty()) throw geomhair_cli::usage_error("option " + name + " needs at least one value");
   return out;
 }
-
 
 /// "k=v,..." → the attribute vector (recon/prior_data.hpp's names; unset entries 0).
 inline std::vector<float> parse_hair_attributes(const std::string& text) {
@@ -112,7 +124,8 @@ inline std::vector<float> parse_hair_attributes(const std::string& text) {
       throw geomhair_cli::usage_error("--attributes: '" + item + "' is not KEY=NUMBER");
     const auto it = std::find(names.begin(), names.end(), key);
     if (it == names.end())
-      throw geomhair_cli::usage_error("--attributes: unknown attribute '" + key + "' (known: length, waviness, curliness, bangs, ponytail, bun, parting, volume)");
+      throw geomhair_cli::usage_error("--attributes: unknown attribute '" + key +
+                                      "' (known: length, waviness, curliness, bangs, ponytail, bun, parting, volume)");
     a[std::size_t(it - names.begin())] = float(v);
   }
   return a;
@@ -120,8 +133,9 @@ inline std::vector<float> parse_hair_attributes(const std::string& text) {
 
 /// The 2D guides' line detector of --detector and --teed.
 inline geomhair::edge_detector pipeline_detector(const geomhair_cli::arguments& args) {
-  return geomhair_cli::make_detector_choice(args.choice("--detector", {"ridge", "gabor", "teed"}, geomhair_cli::default_detector_name()),
-                                            args.get("--teed", ""));
+  return geomhair_cli::make_detector_choice(
+      args.choice("--detector", {"ridge", "gabor", "teed"}, geomhair_cli::default_detector_name()),
+      args.get("--teed", ""));
 }
 
 inline geomhair::guide_extractor pipeline_guides(int views, int size, const geomhair::head_axes& axes,
@@ -181,7 +195,9 @@ inline geomhair::reconstruct_run_options pipeline_run_options(const geomhair_cli
     const std::string prior = args.get("--prior", "none");
     if (prior == "builtin") {
       const auto m = geomhair_cli::embedded_model("hair_prior");
-      if (!m) throw geomhair_cli::usage_error("--prior builtin: this build has no built-in prior (models/hair_prior.safetensors)");
+      if (!m)
+        throw geomhair_cli::usage_error(
+            "--prior builtin: this build has no built-in prior (models/hair_prior.safetensors)");
       o.prior_bytes = std::string(*m);
       o.prior_source = "builtin hair_prior.safetensors";
     } else if (prior != "none") {

@@ -22,7 +22,8 @@ namespace {
 
 void pipeline_print_summary(const geomhair::reconstruct_run_result& r, const geomhair::reconstruct_run_options& o) {
   const geomhair::json& c = r.report.at("counts");
-  std::printf("%zu strands of %zu points in %.1f s (hair texels %.0f, guides 3D %.0f, 2D %.0f)\n", r.strands.num_strands(),
+  std::printf("%zu strands of %zu points in %.1f s (hair texels %.0f, guides 3D %.0f, 2D %.0f)\n",
+              r.strands.num_strands(),
               r.strands.num_strands() ? r.strands.num_points() / r.strands.num_strands() : std::size_t(0),
               r.report.at("seconds_total").as_number(), c.at("hair_texels").as_number(), c.at("guides_3d").as_number(),
               c.at("guides_2d").as_number());
@@ -37,10 +38,10 @@ void pipeline_print_summary(const geomhair::reconstruct_run_result& r, const geo
   std::printf("report:   %s/report.json\n", o.output_dir.c_str());
 }
 
-
 int run_reconstruct(geomhair_cli::arguments& args) {
   args.value_option("--output", "OUTDIR", "output folder", "-o");
-  args.value_option("--scalp", "MESH", "scalp or head mesh with per-vertex UVs (default: a head proxy fitted under the hair)");
+  args.value_option("--scalp", "MESH",
+                    "scalp or head mesh with per-vertex UVs (default: a head proxy fitted under the hair)");
   args.value_option("--scale", "S",
                     "multiply the scan's and the scalp's coordinates by S on input (the reconstruction assumes metres; "
                     "e.g. 0.001 for millimetres); the outputs are in the scaled units");
@@ -69,7 +70,8 @@ int run_reconstruct(geomhair_cli::arguments& args) {
     textured.V *= scale;
   }
   // Said up front too (the report has it as well): a run in the wrong units is wasted minutes.
-  if (const std::string w = scan.V.rows() ? geomhair::scan_size_warning(geomhair::bounding_box(scan.V).diagonal()) : std::string();
+  if (const std::string w =
+          scan.V.rows() ? geomhair::scan_size_warning(geomhair::bounding_box(scan.V).diagonal()) : std::string();
       !w.empty())
     std::fprintf(stderr, "warning: %s\n", w.c_str());
   o.settings["scan"] = scan_path;
@@ -86,11 +88,12 @@ int run_reconstruct(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg_reconstruct{
-    {"reconstruct",
-     "SCAN -o OUTDIR [--scalp MESH] [--iterations N] [--strands-per-iter K] [--seed S] [--threads T] [--alpha A] [--no-3d] "
-     "[--no-2d] [--resume] [--scale S] [--mode scan|cards|sculpt]",
-     "reconstruct strands from a colourless hair scan (in metres; see --scale)", run_reconstruct}};
+geomhair_cli::registrar reg_reconstruct{{"reconstruct",
+                                         "SCAN -o OUTDIR [--scalp MESH] [--iterations N] [--strands-per-iter K] "
+                                         "[--seed S] [--threads T] [--alpha A] [--no-3d] "
+                                         "[--no-2d] [--resume] [--scale S] [--mode scan|cards|sculpt]",
+                                         "reconstruct strands from a colourless hair scan (in metres; see --scale)",
+                                         run_reconstruct}};
 
 }  // namespace
 
@@ -116,7 +119,8 @@ run_outcome run_demo_reconstruction(const geomhair_cli::arguments& args, const g
     if (!args.has("--iterations")) q.iterations = N;
     if (!args.has("--milestones")) q.milestones = {q.iterations * 6 / 10, q.iterations * 8 / 10};
     if (!args.has("--strands-per-iter")) q.strands_per_iteration = quick ? 128 : 256;
-    if (!args.has("--latent-sizes")) q.latent_sizes = quick ? std::vector<int>{4, 8, 16} : std::vector<int>{8, 16, 32, 64};
+    if (!args.has("--latent-sizes"))
+      q.latent_sizes = quick ? std::vector<int>{4, 8, 16} : std::vector<int>{8, 16, 32, 64};
     if (!args.has("--resolution")) o.params.resolution = quick ? 32 : 128;
     if (!args.has("--min-strands")) o.params.min_output_strands = quick ? 1000 : 20000;
     if (!args.has("--sample-pool")) o.params.sample_pool = quick ? 5000 : 30000;
@@ -139,9 +143,12 @@ run_outcome run_demo_reconstruction(const geomhair_cli::arguments& args, const g
   return outcome;
 }
 
-void write_strands(const std::string& path, const geomhair::strand_set& strands) { geomhair::write_strands(path, strands); }
+void write_strands(const std::string& path, const geomhair::strand_set& strands) {
+  geomhair::write_strands(path, strands);
+}
 
-void write_preview(const std::string& path, const geomhair::strand_set& strands, const geomhair::mesh_arrays& head, int size) {
+void write_preview(const std::string& path, const geomhair::strand_set& strands, const geomhair::mesh_arrays& head,
+                   int size) {
   geomhair::strand_preview_options po;
   po.size = size;
   geomhair::write_strand_preview(path, strands, head.V, head.F, po);

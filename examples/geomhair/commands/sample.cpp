@@ -17,7 +17,8 @@
 namespace {
 
 int run_sample(geomhair_cli::arguments& args) {
-  args.value_option("--prompt", "TEXT", "what to sample, e.g. \"long curly hair\" (vocabulary: recon/hair_prompt.hpp, README)");
+  args.value_option("--prompt", "TEXT",
+                    "what to sample, e.g. \"long curly hair\" (vocabulary: recon/hair_prompt.hpp, README)");
   args.value_option("--output", "HAIR", "output strands (.hair .ply .data .bin .obj .npy .usda)", "-o");
   args.value_option("--seed", "S", "seed of the sampler's noise (default 1)");
   args.value_option("--prior", "FILE|builtin", "the hair prior (default builtin)");
@@ -43,7 +44,9 @@ int run_sample(geomhair_cli::arguments& args) {
   geomhair::hair_prior prior;
   if (prior_name == "builtin") {
     const auto m = geomhair_cli::embedded_model("hair_prior");
-    if (!m) throw geomhair_cli::usage_error("--prior builtin: this build has no built-in prior (models/hair_prior.safetensors)");
+    if (!m)
+      throw geomhair_cli::usage_error(
+          "--prior builtin: this build has no built-in prior (models/hair_prior.safetensors)");
     prior = geomhair::parse_hair_prior(*m, "builtin hair_prior.safetensors");
   } else {
     prior = geomhair::read_hair_prior(prior_name);
@@ -54,8 +57,8 @@ int run_sample(geomhair_cli::arguments& args) {
   std::printf("sample: attributes");
   for (std::size_t k = 0; k < pr.attributes.size(); ++k)
     std::printf(" %s=%g", geomhair::hair_attribute_names()[k].c_str(), double(pr.attributes[k]));
-  std::printf("%s, seed %llu, %d steps, guidance %g\n", attributes.empty() ? " (unconditional)" : "", (unsigned long long)seed,
-              steps, guidance);
+  std::printf("%s, seed %llu, %d steps, guidance %g\n", attributes.empty() ? " (unconditional)" : "",
+              (unsigned long long)seed, steps, guidance);
   const std::vector<float> map = geomhair::sample_hair_map(prior, attributes, seed, steps, guidance);
   const geomhair::strand_set strands = geomhair::decode_hair_map(*codec, map, prior.config().size, resolution);
   geomhair::write_strands(out, strands);

@@ -18,7 +18,8 @@ int run_scan_mesh(geomhair_cli::arguments& args) {
   args.value_option("--head", "MESH", "a head mesh (.ply .obj .off) the hair surface is joined with");
   args.value_option("--densify", "K", "first interpolate K strands around every input strand (for sparse guides)");
   args.value_option("--voxel", "S", "grid spacing in strand units (default: bounding box diagonal / 360)");
-  args.value_option("--strand-radius", "R", "kernel radius around strands (default: 2 voxels); smaller = deeper grooves");
+  args.value_option("--strand-radius", "R",
+                    "kernel radius around strands (default: 2 voxels); smaller = deeper grooves");
   args.value_option("--iso", "F", "iso level as a fraction of the median density in the hair (default 0.3)");
   args.value_option("--noise", "A", "smooth noise of amplitude A along the normals");
   args.value_option("--holes", "N", "cut N holes into the surface");
@@ -64,12 +65,13 @@ int run_scan_mesh(geomhair_cli::arguments& args) {
   if (args.has("--strands-out")) geomhair::write_strands(args.get("--strands-out"), strands);
   if (args.has("--hair-faces")) geomhair::write_hair_mask_ply(args.get("--hair-faces"), V, F, report.hair_faces);
   if (!args.quiet())
-    std::printf("%s: %ld vertices, %ld faces from %zu strands (voxel %g, strand radius %g)\n", out.c_str(), long(V.rows()),
-                long(F.rows()), strands.num_strands(), report.voxel, report.strand_radius);
+    std::printf("%s: %ld vertices, %ld faces from %zu strands (voxel %g, strand radius %g)\n", out.c_str(),
+                long(V.rows()), long(F.rows()), strands.num_strands(), report.voxel, report.strand_radius);
   return 0;
 }
 
-geomhair_cli::registrar reg_scan_mesh{{"scan-mesh", "STRANDS -o SCAN.ply [--head MESH] [--densify K] [--strands-out FILE] [--hair-faces FILE.ply]",
-                                       "a scan-like mesh from any strand file", run_scan_mesh}};
+geomhair_cli::registrar reg_scan_mesh{
+    {"scan-mesh", "STRANDS -o SCAN.ply [--head MESH] [--densify K] [--strands-out FILE] [--hair-faces FILE.ply]",
+     "a scan-like mesh from any strand file", run_scan_mesh}};
 
 }  // namespace

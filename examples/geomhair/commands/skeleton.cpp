@@ -15,7 +15,8 @@
 namespace {
 
 int run_skeleton(geomhair_cli::arguments& args) {
-  args.value_option("--output", "PATHS.json", "nodes, branches (type, pixels) and the longest paths (pixels, angles)", "-o");
+  args.value_option("--output", "PATHS.json", "nodes, branches (type, pixels) and the longest paths (pixels, angles)",
+                    "-o");
   args.value_option("--skeleton", "SKEL.png", "the skeleton as an 8-bit PNG: 255 on the skeleton, 0 elsewhere");
   args.flag_option("--compact", "one-line JSON with flat pixel lists [x0, y0, x1, y1, ...] (about 60% of the size)");
   if (!args.parse(1, 1)) return 0;
@@ -55,13 +56,13 @@ int run_skeleton(geomhair_cli::arguments& args) {
     geomhair::write_png(args.get("--skeleton"), png);
   }
   if (!args.quiet())
-    std::fprintf(stderr, "%dx%d image: %zu skeleton pixels, %zu nodes, %zu branches, %zu paths in %.3f s\n", binary.width,
-                 binary.height, graph.pixels.size(), graph.nodes.size(), graph.branches.size(), paths.paths.size(),
-                 seconds);
+    std::fprintf(stderr, "%dx%d image: %zu skeleton pixels, %zu nodes, %zu branches, %zu paths in %.3f s\n",
+                 binary.width, binary.height, graph.pixels.size(), graph.nodes.size(), graph.branches.size(),
+                 paths.paths.size(), seconds);
   return 0;
 }
 
 geomhair_cli::registrar reg_skeleton{{"skeleton", "IMAGE -o PATHS.json [--skeleton SKEL.png]",
-                             "skeleton of a binary image, its graph and longest paths (JSON)", run_skeleton}};
+                                      "skeleton of a binary image, its graph and longest paths (JSON)", run_skeleton}};
 
 }  // namespace

@@ -44,19 +44,22 @@ int run_synth(geomhair_cli::arguments& args) {
   args.value_option("--length", "L", "short, medium (default) or long");
   args.value_option("-o", "GT.hair", "output strands (.hair .ply .data .bin .obj .npy .usda)", "--output");
   args.value_option("--scan", "SCAN.ply", "also write a scan-like mesh of the hairstyle and the head");
-  args.value_option("--head", "HEAD.ply",
-                    "without --scalp: also write the head proxy mesh; with --scalp: the head mesh to collide with (read)");
+  args.value_option(
+      "--head", "HEAD.ply",
+      "without --scalp: also write the head proxy mesh; with --scalp: the head mesh to collide with (read)");
   args.value_option("--scalp", "SCALP.ply",
                     "grow on this scalp mesh with per-vertex UVs (collide with it too, unless --head is given)");
-  args.value_option("--up", "y|z",
-                    "up axis (gravity is -up; y faces +z, z faces -y): of the --scalp/--head meshes (also x), else of the outputs");
+  args.value_option(
+      "--up", "y|z",
+      "up axis (gravity is -up; y faces +z, z faces -y): of the --scalp/--head meshes (also x), else of the outputs");
   args.value_option("--front", "AXIS", "with --scalp: where the face looks (+x -x +y -y +z -z; default from --up)");
   args.value_option("--mesh-unit", "m|cm|mm", "units of the --scalp/--head meshes (default: guessed from their size)");
   args.value_option("--hair-map", "MAP.npz", "also write the hair map (roots, frames, strands per texel) for training");
   args.value_option("--voxel", "M", "scan mesh grid spacing in metres (default: about 1.1 mm)");
   if (!args.parse(0, 0)) return 0;
   geomhair::hairstyle_options o;
-  o.style = geomhair_cli::option_value("--style", [&] { return geomhair::hairstyle_from_name(args.require("--style")); });
+  o.style =
+      geomhair_cli::option_value("--style", [&] { return geomhair::hairstyle_from_name(args.require("--style")); });
   o.seed = std::uint64_t(args.integer("--seed", 0, 0));
   if (!args.has("--seed")) throw geomhair_cli::usage_error("option --seed is required");
   o.strands = int(args.integer("--strands", 10000, 1, 10000000));
@@ -72,7 +75,8 @@ int run_synth(geomhair_cli::arguments& args) {
   if (args.has("--voxel") && !args.has("--scan")) throw geomhair_cli::usage_error("--voxel needs --scan");
   const char up = on_mesh ? args.choice("--up", {"x", "y", "z"}, "y")[0] : args.choice("--up", {"y", "z"}, "y")[0];
   const std::string unit = args.choice("--mesh-unit", {"m", "cm", "mm"}, "");
-  if (!on_mesh && (!unit.empty() || args.has("--front"))) throw geomhair_cli::usage_error("--mesh-unit and --front need --scalp");
+  if (!on_mesh && (!unit.empty() || args.has("--front")))
+    throw geomhair_cli::usage_error("--mesh-unit and --front need --scalp");
   const geomhair::head_frame axes = geomhair_cli::option_value(
       "--front", [&] { return geomhair::head_frame_axes(std::string(1, up), args.get("--front")); });
   auto& bar = args.progress();
@@ -84,7 +88,8 @@ int run_synth(geomhair_cli::arguments& args) {
   double mpu = 1.0;
   if (on_mesh) {
     scalp_mesh = geomhair::read_mesh(args.get("--scalp"));
-    if (!scalp_mesh.has_uv()) throw geomhair::error("the scalp mesh has no per-vertex UVs (PLY s t / u v, OBJ vt)", args.get("--scalp"));
+    if (!scalp_mesh.has_uv())
+      throw geomhair::error("the scalp mesh has no per-vertex UVs (PLY s t / u v, OBJ vt)", args.get("--scalp"));
     head_mesh = args.has("--head") ? geomhair::read_mesh(args.get("--head")) : scalp_mesh;
     mpu = synth_metres_per_unit(unit, head_mesh.V);
     // Grown in metres (the style's lengths), written in the meshes' units.
@@ -103,9 +108,9 @@ int run_synth(geomhair_cli::arguments& args) {
   }
   geomhair::write_strands(out, strands);
   if (!args.quiet())
-    std::printf("%s: %s %s hair, %zu strands of %d points, seed %llu\n", out.c_str(), geomhair::hair_length_name(o.length),
-                geomhair::hairstyle_name(o.style), strands.num_strands(), o.points_per_strand,
-                static_cast<unsigned long long>(o.seed));
+    std::printf("%s: %s %s hair, %zu strands of %d points, seed %llu\n", out.c_str(),
+                geomhair::hair_length_name(o.length), geomhair::hairstyle_name(o.style), strands.num_strands(),
+                o.points_per_strand, static_cast<unsigned long long>(o.seed));
   if (args.has("--head") && !on_mesh) {
     Eigen::MatrixXd V;
     Eigen::MatrixXi F;

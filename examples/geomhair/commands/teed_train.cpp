@@ -26,7 +26,8 @@ int run_teed_train(geomhair_cli::arguments& args) {
   args.value_option("--voxel", "M", "scan mesh voxel in metres (default 0.0016)");
   args.value_option("--lr", "LR", "peak learning rate (default 0.001)");
   args.value_option("--checkpoint-every", "N", "steps between checkpoints OUT.ckpt (default 100)");
-  args.flag_option("--resume", "continue from OUT.ckpt (same settings; the result has the same bytes as an uninterrupted run)");
+  args.flag_option("--resume",
+                   "continue from OUT.ckpt (same settings; the result has the same bytes as an uninterrupted run)");
   args.value_option("--validate", "N", "held-out views for the final report (default 32; 0: none)");
   if (!args.parse(0, 0)) return 0;
   const std::string out = args.require("--output");
@@ -49,12 +50,15 @@ int run_teed_train(geomhair_cli::arguments& args) {
     s = geomhair::load_teed_checkpoint(geomhair::read_file(ckpt), p, ckpt);
     if (!args.quiet()) std::fprintf(stderr, "resuming %s at step %lld\n", ckpt.c_str(), (long long)s.step);
   } else {
-    if (args.has("--resume") && !args.quiet()) std::fprintf(stderr, "no checkpoint %s: starting afresh\n", ckpt.c_str());
+    if (args.has("--resume") && !args.quiet())
+      std::fprintf(stderr, "no checkpoint %s: starting afresh\n", ckpt.c_str());
     s = geomhair::start_teed_training(p);
   }
-  std::printf("teed-train: %zu parameters, %lld steps of %d views of %dx%d (%d per scene of %d strands), seed %llu, %d threads\n",
-              s.theta.size(), (long long)p.steps, p.batch, p.data.size, p.data.size, p.views_per_scene, p.data.strands,
-              (unsigned long long)p.seed, geomhair::thread_count());
+  std::printf(
+      "teed-train: %zu parameters, %lld steps of %d views of %dx%d (%d per scene of %d strands), seed %llu, %d "
+      "threads\n",
+      s.theta.size(), (long long)p.steps, p.batch, p.data.size, p.data.size, p.views_per_scene, p.data.strands,
+      (unsigned long long)p.seed, geomhair::thread_count());
   std::fflush(stdout);
   geomhair::teed_scene_cache cache;
   geomhair::stopwatch clock;
@@ -69,9 +73,9 @@ int run_teed_train(geomhair_cli::arguments& args) {
         ++avg_n;
       },
       [&](double rate, const std::string& eta) {
-        std::fprintf(stderr, "step %lld/%lld  loss %.4g  fused %.4g  lr %.2e  %.2f steps/s  ETA %s\n", (long long)s.step,
-                     (long long)p.steps, avg / avg_n, avg_fused / avg_n, geomhair::teed_learning_rate(p, s.step - 1), rate,
-                     eta.c_str());
+        std::fprintf(stderr, "step %lld/%lld  loss %.4g  fused %.4g  lr %.2e  %.2f steps/s  ETA %s\n",
+                     (long long)s.step, (long long)p.steps, avg / avg_n, avg_fused / avg_n,
+                     geomhair::teed_learning_rate(p, s.step - 1), rate, eta.c_str());
         avg = avg_fused = 0;
         avg_n = 0;
       },
@@ -81,7 +85,8 @@ int run_teed_train(geomhair_cli::arguments& args) {
   meta.emplace_back("training_data",
                     "head-light renders of scan-like meshes of procedural hairstyles, labelled from their strands "
                     "(recon/teed_data.hpp), streamed");
-  std::string command = "geomhair teed-train -o " + out + " --steps " + std::to_string(p.steps) + " --seed " + std::to_string(p.seed);
+  std::string command =
+      "geomhair teed-train -o " + out + " --steps " + std::to_string(p.steps) + " --seed " + std::to_string(p.seed);
   for (const char* o : {"--batch", "--size", "--views-per-scene", "--strands", "--voxel", "--lr"})
     if (args.has(o)) command += std::string(" ") + o + " " + args.get(o);
   meta.emplace_back("command", command);
@@ -95,8 +100,8 @@ int run_teed_train(geomhair_cli::arguments& args) {
   return 0;
 }
 
-geomhair_cli::registrar reg_teed_train{
-    {"teed-train", "-o TEED.safetensors [--steps N] [--seed S] [--resume]",
-     "train the TEED edge detector on head-light renders of procedural hair", run_teed_train}};
+geomhair_cli::registrar reg_teed_train{{"teed-train", "-o TEED.safetensors [--steps N] [--seed S] [--resume]",
+                                        "train the TEED edge detector on head-light renders of procedural hair",
+                                        run_teed_train}};
 
 }  // namespace

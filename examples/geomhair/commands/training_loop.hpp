@@ -15,8 +15,8 @@ namespace geomhair_cli {
 /// Calls `one_step()` (which advances `step`) until `step` reaches `steps`; `print(rate, eta)` writes a
 /// progress line (steps per second and the ETA as text) unless `quiet`; `checkpoint()` saves the state.
 template <class Step, class Print, class Checkpoint>
-void training_loop(const std::int64_t& step, std::int64_t steps, long long every, bool quiet, Step one_step, Print print,
-                   Checkpoint checkpoint) {
+void training_loop(const std::int64_t& step, std::int64_t steps, long long every, bool quiet, Step one_step,
+                   Print print, Checkpoint checkpoint) {
   geomhair::stopwatch clock;
   const std::int64_t first = step;
   double last_print = -1e9;

@@ -27,9 +27,7 @@ class error : public std::runtime_error {
   const std::string& where() const noexcept { return where_; }
 
   /// "path:line".
-  static std::string at_line(const std::string& path, std::uint64_t line) {
-    return path + ":" + std::to_string(line);
-  }
+  static std::string at_line(const std::string& path, std::uint64_t line) { return path + ":" + std::to_string(line); }
   /// "path (byte offset N)".
   static std::string at_offset(const std::string& path, std::uint64_t offset) {
     return path + " (byte offset " + std::to_string(offset) + ")";

@@ -12,10 +12,10 @@
 /// `atomic_file`: the data goes to a temporary file beside the target that is renamed over it
 /// only when complete, so a crash or an exception never leaves a half-written output.
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -185,9 +185,7 @@ class byte_reader {
   /// Lines read so far with read_line (the number of the last line read).
   std::size_t line() const { return line_; }
 
-  [[noreturn]] void fail(const std::string& message) const {
-    throw error(message, error::at_offset(path_, offset_));
-  }
+  [[noreturn]] void fail(const std::string& message) const { throw error(message, error::at_offset(path_, offset_)); }
 
  private:
   std::string_view data_;

@@ -157,12 +157,9 @@ class json {
   /// Appends `x` as dump() writes a number: integers without a fraction, others in the shortest
   /// text that reads back exactly, non-finite values as null.
   static void append_value(std::string& out, double x) {
-    if (!std::isfinite(x))
-      out += "null";
-    else if (x == std::floor(x) && std::fabs(x) < 9007199254740992.0)
-      append_number(out, static_cast<long long>(x));
-    else
-      append_number(out, x);
+    if (!std::isfinite(x)) out += "null";
+    else if (x == std::floor(x) && std::fabs(x) < 9007199254740992.0) append_number(out, static_cast<long long>(x));
+    else append_number(out, x);
   }
 
  private:
@@ -175,13 +172,27 @@ class json {
     for (const char ch : s) {
       const auto c = static_cast<unsigned char>(ch);
       switch (c) {
-        case '"': out += "\\\""; break;
-        case '\\': out += "\\\\"; break;
-        case '\n': out += "\\n"; break;
-        case '\r': out += "\\r"; break;
-        case '\t': out += "\\t"; break;
-        case '\b': out += "\\b"; break;
-        case '\f': out += "\\f"; break;
+        case '"':
+          out += "\\\"";
+          break;
+        case '\\':
+          out += "\\\\";
+          break;
+        case '\n':
+          out += "\\n";
+          break;
+        case '\r':
+          out += "\\r";
+          break;
+        case '\t':
+          out += "\\t";
+          break;
+        case '\b':
+          out += "\\b";
+          break;
+        case '\f':
+          out += "\\f";
+          break;
         default:
           if (c < 0x20) {
             char buffer[8];
@@ -202,10 +213,18 @@ class json {
       out.append(static_cast<std::size_t>(indent * d), ' ');
     };
     switch (kind_) {
-      case kind::null: out += "null"; break;
-      case kind::boolean: out += boolean_ ? "true" : "false"; break;
-      case kind::number: append_value(out, number_); break;
-      case kind::string: write_string(out, string_); break;
+      case kind::null:
+        out += "null";
+        break;
+      case kind::boolean:
+        out += boolean_ ? "true" : "false";
+        break;
+      case kind::number:
+        append_value(out, number_);
+        break;
+      case kind::string:
+        write_string(out, string_);
+        break;
       case kind::array: {
         if (array_.empty()) {
           out += "[]";
@@ -376,14 +395,30 @@ class json {
         if (pos >= text.size()) fail("unterminated escape");
         const char e = text[pos++];
         switch (e) {
-          case '"': out += '"'; break;
-          case '\\': out += '\\'; break;
-          case '/': out += '/'; break;
-          case 'b': out += '\b'; break;
-          case 'f': out += '\f'; break;
-          case 'n': out += '\n'; break;
-          case 'r': out += '\r'; break;
-          case 't': out += '\t'; break;
+          case '"':
+            out += '"';
+            break;
+          case '\\':
+            out += '\\';
+            break;
+          case '/':
+            out += '/';
+            break;
+          case 'b':
+            out += '\b';
+            break;
+          case 'f':
+            out += '\f';
+            break;
+          case 'n':
+            out += '\n';
+            break;
+          case 'r':
+            out += '\r';
+            break;
+          case 't':
+            out += '\t';
+            break;
           case 'u': {
             std::uint32_t cp = hex4();
             if (cp >= 0xD800 && cp < 0xDC00 && pos + 1 < text.size() && text[pos] == '\\' && text[pos + 1] == 'u') {
@@ -395,7 +430,8 @@ class json {
             append_utf8(out, cp);
             break;
           }
-          default: fail("bad escape in string");
+          default:
+            fail("bad escape in string");
         }
       }
     }
@@ -421,7 +457,6 @@ class json {
   array_type array_;
   object_type object_;
 };
-
 
 /// Writes JSON text straight into a string, in exactly the layout of `json::dump(indent)`, without
 /// building a tree: for large outputs (a skeleton's pixel lists) where the tree costs more than the
@@ -456,12 +491,9 @@ class json_writer {
   template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
   void value(T x) {
     item();
-    if constexpr (std::is_same_v<T, bool>)
-      out_ += x ? "true" : "false";
-    else if constexpr (std::is_integral_v<T>)
-      append_number(out_, static_cast<long long>(x));
-    else
-      json::append_value(out_, double(x));
+    if constexpr (std::is_same_v<T, bool>) out_ += x ? "true" : "false";
+    else if constexpr (std::is_integral_v<T>) append_number(out_, static_cast<long long>(x));
+    else json::append_value(out_, double(x));
   }
   void value(std::string_view s) {
     item();

@@ -15,10 +15,10 @@ namespace geomhair {
 /// A set of surface points with a unit direction each (an undirected line direction: d and -d
 /// mean the same), a confidence weight and the id of the line or path they came from.
 struct oriented_points {
-  Eigen::MatrixXd positions;          ///< #P by 3
-  Eigen::MatrixXd directions;         ///< #P by 3, unit length
-  Eigen::VectorXd weights;            ///< #P, in [0, 1]; 1 when the extractor has no confidence
-  std::vector<std::int64_t> line_ids; ///< #P, the crest line / image path each point belongs to (-1: none)
+  Eigen::MatrixXd positions;           ///< #P by 3
+  Eigen::MatrixXd directions;          ///< #P by 3, unit length
+  Eigen::VectorXd weights;             ///< #P, in [0, 1]; 1 when the extractor has no confidence
+  std::vector<std::int64_t> line_ids;  ///< #P, the crest line / image path each point belongs to (-1: none)
 
   std::size_t size() const { return static_cast<std::size_t>(positions.rows()); }
   bool empty() const { return size() == 0; }

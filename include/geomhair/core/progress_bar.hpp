@@ -46,12 +46,9 @@ class progress_bar {
     char buffer[32];
     if (!(seconds >= 0) || seconds > 1e7) return "--";
     const long total = static_cast<long>(seconds + 0.5);
-    if (total >= 3600)
-      std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", total / 3600, (total / 60) % 60);
-    else if (total >= 60)
-      std::snprintf(buffer, sizeof buffer, "%ldm%02lds", total / 60, total % 60);
-    else
-      std::snprintf(buffer, sizeof buffer, "%.1fs", seconds);
+    if (total >= 3600) std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", total / 3600, (total / 60) % 60);
+    else if (total >= 60) std::snprintf(buffer, sizeof buffer, "%ldm%02lds", total / 60, total % 60);
+    else std::snprintf(buffer, sizeof buffer, "%.1fs", seconds);
     return buffer;
   }
 
@@ -74,8 +71,7 @@ class progress_bar {
     if (event.total > 0)
       std::snprintf(counts, sizeof counts, "%3d%% %llu/%llu", int(100.0 * double(event.done) / double(event.total)),
                     static_cast<unsigned long long>(event.done), static_cast<unsigned long long>(event.total));
-    else
-      std::snprintf(counts, sizeof counts, "%llu", static_cast<unsigned long long>(event.done));
+    else std::snprintf(counts, sizeof counts, "%llu", static_cast<unsigned long long>(event.done));
     std::string detail = event.detail.empty() ? std::string() : "  " + std::string(event.detail);
     if (tty_) {
       std::string bar;

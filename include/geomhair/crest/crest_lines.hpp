@@ -31,15 +31,15 @@ namespace geomhair {
 /// Which traced lines are kept. The defaults keep salient lines on head scans and drop the
 /// noise lines of flat or cyclide-like regions.
 struct crest_filter_params {
-  std::size_t min_points = 3;     ///< fewer polyline points: dropped
-  double min_strength = 1.0;      ///< ∫|k| ds below this: dropped (a quarter circle has π/2)
-  double min_length = 0.01;       ///< length below this fraction of the bounding-box diagonal: dropped
-  double min_cyclideness = 2.0;   ///< mean C·D² below this: dropped (Dupin cyclides give ≈ 0)
+  std::size_t min_points = 3;    ///< fewer polyline points: dropped
+  double min_strength = 1.0;     ///< ∫|k| ds below this: dropped (a quarter circle has π/2)
+  double min_length = 0.01;      ///< length below this fraction of the bounding-box diagonal: dropped
+  double min_cyclideness = 2.0;  ///< mean C·D² below this: dropped (Dupin cyclides give ≈ 0)
 };
 
 /// Everything the pipeline does, with defaults that work on real data.
 struct crest_params {
-  curvature_params curvature;  ///< neighbourhoods and jet fit (the first pass, with auto_scale)
+  curvature_params curvature;    ///< neighbourhoods and jet fit (the first pass, with auto_scale)
   int smoothing_iterations = 0;  ///< sign-consistent averaging of e_max, e_min before tracing (0: none)
   /// Third-order terms are very sensitive to noise (their error grows like σ / r³), so on a
   /// noisy mesh the fits must span more rings and e must be smoothed more. With auto_scale the
@@ -51,7 +51,7 @@ struct crest_params {
   bool auto_scale = true;
   double noise_constant = 100.0;  ///< the constant of R's formula (calibrated on noisy ellipsoids)
   int max_auto_rings = 12;        ///< auto_scale never uses more rings than this
-  crest_trace_params trace;    ///< ridges and/or ravines
+  crest_trace_params trace;       ///< ridges and/or ravines
   /// Laplacian smoothing of each traced polyline (positions and curvatures; the ends of open
   /// lines stay): removes the zig-zag of the edge crossings, which would otherwise lengthen
   /// noisy lines and overstate their strength.
@@ -194,7 +194,8 @@ inline crest_lines_result crest_lines(const canonical_mesh& arrays, const std::v
 /// normals must point outwards for ridges to be the convex crests. Identical output for every
 /// model of the same mesh.
 template <class Mesh>
-crest_lines_result crest_lines(const Mesh& mesh, const crest_params& params = {}, const progress_callback& progress = {}) {
+crest_lines_result crest_lines(const Mesh& mesh, const crest_params& params = {},
+                               const progress_callback& progress = {}) {
   GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh);
   const canonical_mesh arrays = to_canonical_mesh(mesh);
   return crest_lines(arrays, arrays.normals, params, progress);

@@ -31,7 +31,8 @@ inline ply_data crest_lines_to_ply(const std::vector<crest_line>& lines) {
   std::size_t points = 0, segments = 0;
   for (const auto& line : lines) {
     points += line.points.size();
-    if (line.points.size() >= 2) segments += line.closed && line.points.size() >= 3 ? line.points.size() : line.points.size() - 1;
+    if (line.points.size() >= 2)
+      segments += line.closed && line.points.size() >= 3 ? line.points.size() : line.points.size() - 1;
   }
   Eigen::MatrixXd xyz(Eigen::Index(points), 3);
   std::vector<std::uint8_t> type;
@@ -62,7 +63,8 @@ inline ply_data crest_lines_to_ply(const std::vector<crest_line>& lines) {
     }
     base += n;
   }
-  if (base > std::size_t(INT32_MAX)) throw error("too many crest-line points for a PLY int index", "crest_lines_to_ply");
+  if (base > std::size_t(INT32_MAX))
+    throw error("too many crest-line points for a PLY int index", "crest_lines_to_ply");
   ply_data ply;
   ply.comments.push_back("geomhair crest lines: type 0 ridge, 1 ravine; strength = integral of |k| ds of the line");
   ply_element& vertex = ply.add_element("vertex", points);

@@ -49,8 +49,8 @@ struct crest_orientation_params {
 /// What happened to one line.
 struct polyline_orientation_result {
   bool kept = false;
-  double dot_std = 0;   ///< standard deviation of consecutive dot products (before flips)
-  std::size_t flips = 0; ///< directions flipped by the sign fix
+  double dot_std = 0;     ///< standard deviation of consecutive dot products (before flips)
+  std::size_t flips = 0;  ///< directions flipped by the sign fix
 };
 
 /// Directions of one polyline: when the line is kept, `directions` and `weights` get one unit
@@ -120,7 +120,8 @@ inline polyline_orientation_result polyline_orientations(const std::vector<Eigen
     Eigen::Vector3d d = es.eigenvectors().col(2);
     const Eigen::Vector3d chord = at(hi) - at(lo);
     if (d.dot(chord) < 0) d = -d;
-    if (!d.allFinite() || d.squaredNorm() == 0) d = chord.squaredNorm() > 0 ? Eigen::Vector3d(chord.normalized()) : Eigen::Vector3d::UnitX();
+    if (!d.allFinite() || d.squaredNorm() == 0)
+      d = chord.squaredNorm() > 0 ? Eigen::Vector3d(chord.normalized()) : Eigen::Vector3d::UnitX();
     direction[i] = d.normalized();
     const Eigen::Vector3d l = es.eigenvalues();
     linearity[i] = l[2] > 0 ? std::max(0.0, std::min(1.0, (l[2] - l[1]) / l[2])) : 0.0;
@@ -134,7 +135,8 @@ inline polyline_orientation_result polyline_orientations(const std::vector<Eigen
       window_range(i, lo, hi);
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       for (std::ptrdiff_t k = lo; k <= hi; ++k) {
-        const std::size_t kk = wrap ? std::size_t(((k % std::ptrdiff_t(n)) + std::ptrdiff_t(n)) % std::ptrdiff_t(n)) : std::size_t(k);
+        const std::size_t kk =
+            wrap ? std::size_t(((k % std::ptrdiff_t(n)) + std::ptrdiff_t(n)) % std::ptrdiff_t(n)) : std::size_t(k);
         const Eigen::Vector3d& d = direction[kk];
         sum += d.dot(direction[i]) < 0 ? Eigen::Vector3d(-d) : d;
       }

@@ -54,8 +54,8 @@ struct crest_line {
   std::vector<double> curvature;        ///< |k| of the line's curvature (k_max or k_min) at each point
   std::vector<double> cyclideness;      ///< sqrt(e_max² + e_min²) interpolated from the crossed edge's ends
   bool closed = false;
-  double strength = 0;     ///< ∫ |k| ds (dimensionless: does not change with the mesh's scale)
-  double length = 0;       ///< polyline length, in mesh units
+  double strength = 0;          ///< ∫ |k| ds (dimensionless: does not change with the mesh's scale)
+  double length = 0;            ///< polyline length, in mesh units
   double mean_cyclideness = 0;  ///< length-weighted mean of `cyclideness`, in 1/units²
 
   std::size_t size() const { return points.size(); }
@@ -112,14 +112,13 @@ inline void trace_one_type(const canonical_mesh& arrays, const curvature_field& 
     return ridge ? k[r] > std::abs(k_other[r]) : k[r] < -std::abs(k_other[r]);
   };
   auto sign_of = [](double x) { return x >= 0 ? 1 : -1; };
-  auto dot_t = [&](std::size_t i, std::size_t j) {
-    return t.row(Eigen::Index(i)).dot(t.row(Eigen::Index(j)));
-  };
+  auto dot_t = [&](std::size_t i, std::size_t j) { return t.row(Eigen::Index(i)).dot(t.row(Eigen::Index(j))); };
 
   // Pass 1: which edges (slots i -> j with i < j) hold a crossing; parallel over i.
   std::vector<std::uint8_t> crosses(arrays.ring.size(), 0);
   std::vector<std::uint8_t> is_valid(nv, 0);
-  parallel_for(0, nv, [&](std::size_t i) { is_valid[i] = valid(i) ? 1 : 0; }, 4096);
+  parallel_for(
+      0, nv, [&](std::size_t i) { is_valid[i] = valid(i) ? 1 : 0; }, 4096);
   parallel_for(
       0, nv,
       [&](std::size_t i) {

@@ -28,8 +28,9 @@ void put_condition_rows(const diffusion_batch_view<Scalar>& rows, Eigen::Index b
     return;
   }
   if (rows.cols() != width)
-    throw error(std::string(what) + " has " + std::to_string(rows.cols()) + " columns, expected " + std::to_string(width),
-                "classifier_free_guidance");
+    throw error(
+        std::string(what) + " has " + std::to_string(rows.cols()) + " columns, expected " + std::to_string(width),
+        "classifier_free_guidance");
   if (rows.rows() == batch) {
     out.middleRows(first_row, batch) = rows;
   } else if (rows.rows() == 1) {
@@ -49,7 +50,8 @@ Eigen::Index condition_width(const diffusion_batch_view<Scalar>& cond, const dif
 template <class Scalar>
 void stack_guidance_inputs(const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
                            const diffusion_batch_view<Scalar>& cond, const diffusion_batch_view<Scalar>& uncond,
-                           diffusion_batch<Scalar>& x2, diffusion_vector<Scalar>& sigma2, diffusion_batch<Scalar>& cond2) {
+                           diffusion_batch<Scalar>& x2, diffusion_vector<Scalar>& sigma2,
+                           diffusion_batch<Scalar>& cond2) {
   const Eigen::Index batch = x.rows();
   if (sigma.size() != batch) throw error("need one noise level per batch row", "classifier_free_guidance");
   x2.resize(2 * batch, x.cols());

@@ -48,9 +48,9 @@ using diffusion_vector_view = Eigen::Ref<const diffusion_vector<Scalar>>;
 
 /// The denoiser concept as a type-erased callable: D = model(x, sigma, cond).
 template <class Scalar>
-using denoiser_function = std::function<diffusion_batch<Scalar>(
-    const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
-    const diffusion_batch_view<Scalar>& cond)>;
+using denoiser_function = std::function<diffusion_batch<Scalar>(const diffusion_batch_view<Scalar>& x,
+                                                                const diffusion_vector_view<Scalar>& sigma,
+                                                                const diffusion_batch_view<Scalar>& cond)>;
 
 /// Vector-Jacobian product of a denoiser with respect to x: returns v·∂D/∂x row by row.
 template <class Scalar>
@@ -76,9 +76,8 @@ diffusion_batch<Scalar> call_denoiser(const denoiser_function<Scalar>& model, co
   if (!model) throw error("no denoiser given", where);
   diffusion_batch<Scalar> denoised = model(x, sigma, cond);
   if (denoised.rows() != x.rows() || denoised.cols() != x.cols())
-    throw error("the denoiser returned " + std::to_string(denoised.rows()) + " by " +
-                    std::to_string(denoised.cols()) + " values for a " + std::to_string(x.rows()) + " by " +
-                    std::to_string(x.cols()) + " batch",
+    throw error("the denoiser returned " + std::to_string(denoised.rows()) + " by " + std::to_string(denoised.cols()) +
+                    " values for a " + std::to_string(x.rows()) + " by " + std::to_string(x.cols()) + " batch",
                 where);
   return denoised;
 }

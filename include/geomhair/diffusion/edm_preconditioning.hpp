@@ -63,9 +63,12 @@ inline loss_weighting parse_loss_weighting(const std::string& name) {
 }
 inline const char* loss_weighting_name(loss_weighting w) {
   switch (w) {
-    case loss_weighting::karras: return "karras";
-    case loss_weighting::soft_min_snr: return "soft-min-snr";
-    case loss_weighting::snr: return "snr";
+    case loss_weighting::karras:
+      return "karras";
+    case loss_weighting::soft_min_snr:
+      return "soft-min-snr";
+    case loss_weighting::snr:
+      return "snr";
   }
   return "?";
 }
@@ -75,9 +78,12 @@ inline double edm_output_loss_weight(loss_weighting w, double sigma, double sigm
   const double sd2 = sigma_data * sigma_data;
   const double s2 = sigma * sigma;
   switch (w) {
-    case loss_weighting::karras: return 1.0;
-    case loss_weighting::soft_min_snr: return s2 * sd2 / ((s2 + sd2) * (s2 + sd2));
-    case loss_weighting::snr: return sd2 / (s2 + sd2);
+    case loss_weighting::karras:
+      return 1.0;
+    case loss_weighting::soft_min_snr:
+      return s2 * sd2 / ((s2 + sd2) * (s2 + sd2));
+    case loss_weighting::snr:
+      return sd2 / (s2 + sd2);
   }
   return 1.0;
 }
@@ -88,9 +94,12 @@ inline double edm_loss_weight(loss_weighting w, double sigma, double sigma_data 
   const double sd2 = sigma_data * sigma_data;
   const double s2 = sigma * sigma;
   switch (w) {
-    case loss_weighting::karras: return (s2 + sd2) / (s2 * sd2);
-    case loss_weighting::soft_min_snr: return 1.0 / (s2 + sd2);
-    case loss_weighting::snr: return 1.0 / s2;
+    case loss_weighting::karras:
+      return (s2 + sd2) / (s2 * sd2);
+    case loss_weighting::soft_min_snr:
+      return 1.0 / (s2 + sd2);
+    case loss_weighting::snr:
+      return 1.0 / s2;
   }
   return 1.0;
 }
@@ -104,8 +113,8 @@ denoiser_function<Scalar> edm_precondition(denoiser_function<Scalar> network, do
                                            noise_conditioning noise = noise_conditioning::log_sigma_quarter) {
   if (!network) throw error("no network given", "edm_precondition");
   return [network = std::move(network), sigma_data, noise](const diffusion_batch_view<Scalar>& x,
-                                                            const diffusion_vector_view<Scalar>& sigma,
-                                                            const diffusion_batch_view<Scalar>& cond) {
+                                                           const diffusion_vector_view<Scalar>& sigma,
+                                                           const diffusion_batch_view<Scalar>& cond) {
     const Eigen::Index batch = x.rows();
     if (sigma.size() != batch)
       throw error("got " + std::to_string(sigma.size()) + " noise levels for a batch of " + std::to_string(batch),

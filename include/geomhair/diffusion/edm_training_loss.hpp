@@ -39,13 +39,13 @@ struct edm_training_params {
 /// One training batch (B rows of F features).
 template <class Scalar>
 struct edm_training_batch {
-  diffusion_vector<Scalar> sigma;          ///< σ_b
-  diffusion_batch<Scalar> noised;          ///< x̃ = x0 + σ·ε
-  diffusion_batch<Scalar> network_input;   ///< c_in·x̃
-  diffusion_vector<Scalar> noise_input;    ///< c_noise(σ_b)
-  diffusion_batch<Scalar> target;          ///< F_target = (x0 − c_skip·x̃)/c_out
-  diffusion_vector<Scalar> weight;         ///< w_F(σ_b), k-diffusion's c_weight
-  diffusion_vector<Scalar> c_skip;         ///< to form D = c_skip·x̃ + c_out·F
+  diffusion_vector<Scalar> sigma;         ///< σ_b
+  diffusion_batch<Scalar> noised;         ///< x̃ = x0 + σ·ε
+  diffusion_batch<Scalar> network_input;  ///< c_in·x̃
+  diffusion_vector<Scalar> noise_input;   ///< c_noise(σ_b)
+  diffusion_batch<Scalar> target;         ///< F_target = (x0 − c_skip·x̃)/c_out
+  diffusion_vector<Scalar> weight;        ///< w_F(σ_b), k-diffusion's c_weight
+  diffusion_vector<Scalar> c_skip;        ///< to form D = c_skip·x̃ + c_out·F
   diffusion_vector<Scalar> c_out;
 };
 
@@ -123,22 +123,23 @@ double edm_denoiser_loss(const denoiser_function<Scalar>& model, const diffusion
 
 }  // namespace detail
 
-#define GEOMHAIR_DIFFUSION_TRAINING_LOSS(Scalar)                                                                     \
-  /** Draws σ and ε for the clean batch x0 (B by F) and forms the network's inputs and targets. */                 \
-  inline edm_training_batch<Scalar> make_edm_training_batch(const diffusion_batch_view<Scalar>& x0, rng& random,     \
-                                                            const edm_training_params& params = {}) {               \
-    return detail::make_edm_training_batch<Scalar>(x0, random, params);                                             \
-  }                                                                                                                  \
-  /** L = mean_b w_b·mean_f (F − F_target)² for the network output F (B by F); ∂L/∂F into `gradient`. */            \
+#define GEOMHAIR_DIFFUSION_TRAINING_LOSS(Scalar)                                                                       \
+  /** Draws σ and ε for the clean batch x0 (B by F) and forms the network's inputs and targets. */                   \
+  inline edm_training_batch<Scalar> make_edm_training_batch(const diffusion_batch_view<Scalar>& x0, rng& random,       \
+                                                            const edm_training_params& params = {}) {                  \
+    return detail::make_edm_training_batch<Scalar>(x0, random, params);                                                \
+  }                                                                                                                    \
+  /** L = mean_b w_b·mean_f (F − F_target)² for the network output F (B by F); ∂L/∂F into `gradient`. */       \
   inline double edm_training_loss(const edm_training_batch<Scalar>& batch, const diffusion_batch_view<Scalar>& output, \
-                                  diffusion_batch<Scalar>* gradient = nullptr) {                                    \
-    return detail::edm_training_loss<Scalar>(batch, output, gradient);                                              \
-  }                                                                                                                  \
-  /** The same loss for any denoiser D on the clean batch x0 (one draw of σ and ε). */                              \
-  inline double edm_denoiser_loss(const denoiser_function<Scalar>& model, const diffusion_batch_view<Scalar>& x0,    \
-                                  rng& random, const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(), \
-                                  const edm_training_params& params = {}) {                                         \
-    return detail::edm_denoiser_loss<Scalar>(model, x0, random, cond, params);                                      \
+                                  diffusion_batch<Scalar>* gradient = nullptr) {                                       \
+    return detail::edm_training_loss<Scalar>(batch, output, gradient);                                                 \
+  }                                                                                                                    \
+  /** The same loss for any denoiser D on the clean batch x0 (one draw of σ and ε). */                               \
+  inline double edm_denoiser_loss(const denoiser_function<Scalar>& model, const diffusion_batch_view<Scalar>& x0,      \
+                                  rng& random,                                                                         \
+                                  const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),           \
+                                  const edm_training_params& params = {}) {                                            \
+    return detail::edm_denoiser_loss<Scalar>(model, x0, random, cond, params);                                         \
   }
 
 GEOMHAIR_DIFFUSION_TRAINING_LOSS(double)

@@ -39,8 +39,10 @@ struct gaussian_mixture {
     if (stddevs.size() != means.rows() || weights.size() != means.rows())
       throw error("means, stddevs and weights disagree on the number of components", where);
     for (Eigen::Index k = 0; k < means.rows(); ++k) {
-      if (!(stddevs[k] > 0) || !std::isfinite(stddevs[k])) throw error("stddev of component " + std::to_string(k) + " must be positive", where);
-      if (!(weights[k] > 0) || !std::isfinite(weights[k])) throw error("weight of component " + std::to_string(k) + " must be positive", where);
+      if (!(stddevs[k] > 0) || !std::isfinite(stddevs[k]))
+        throw error("stddev of component " + std::to_string(k) + " must be positive", where);
+      if (!(weights[k] > 0) || !std::isfinite(weights[k]))
+        throw error("weight of component " + std::to_string(k) + " must be positive", where);
     }
     if (!means.allFinite()) throw error("means must be finite", where);
   }
@@ -134,7 +136,8 @@ diffusion_batch<Scalar> gaussian_mixture_denoise_vjp(const gaussian_mixture& g, 
                                                      const diffusion_vector_view<Scalar>& sigma,
                                                      const diffusion_batch_view<Scalar>& v) {
   detail::check_mixture_batch<Scalar>(g, x, sigma, "gaussian_mixture_denoise_vjp");
-  if (v.rows() != x.rows() || v.cols() != x.cols()) throw error("v must have the shape of x", "gaussian_mixture_denoise_vjp");
+  if (v.rows() != x.rows() || v.cols() != x.cols())
+    throw error("v must have the shape of x", "gaussian_mixture_denoise_vjp");
   const Eigen::Index K = g.components(), d = g.dimension();
   diffusion_batch<Scalar> out(x.rows(), d);
   Eigen::VectorXd row(d), vr(d), r, variance, acc(d), g_mean(d);
@@ -166,8 +169,9 @@ diffusion_batch<Scalar> gaussian_mixture_denoise_vjp(const gaussian_mixture& g, 
 template <class Scalar>
 denoiser_function<Scalar> gaussian_mixture_denoiser(gaussian_mixture g) {
   g.check();
-  return [g = std::move(g)](const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
-                            const diffusion_batch_view<Scalar>&) { return gaussian_mixture_denoise<Scalar>(g, x, sigma); };
+  return
+      [g = std::move(g)](const diffusion_batch_view<Scalar>& x, const diffusion_vector_view<Scalar>& sigma,
+                         const diffusion_batch_view<Scalar>&) { return gaussian_mixture_denoise<Scalar>(g, x, sigma); };
 }
 
 /// The exact mixture denoiser with its vector-Jacobian product.

@@ -71,9 +71,9 @@ diffusion_batch<Scalar> gather_latent_subsamples(const Scalar* map, int height, 
     Scalar* row = out.row(Eigen::Index(b)).data();
     for (int i = 0; i < size; ++i)
       for (int j = 0; j < size; ++j) {
-        const Scalar* texel =
-            map + (std::size_t(i * stride + phases[b].row) * std::size_t(width) + std::size_t(j * stride + phases[b].col)) *
-                      std::size_t(channels);
+        const Scalar* texel = map + (std::size_t(i * stride + phases[b].row) * std::size_t(width) +
+                                     std::size_t(j * stride + phases[b].col)) *
+                                        std::size_t(channels);
         for (int c = 0; c < channels; ++c) row[(std::size_t(i) * size + j) * channels + c] = texel[c];
       }
   }
@@ -97,7 +97,8 @@ void scatter_latent_subsamples(const diffusion_batch_view<Scalar>& gradient, int
         Scalar* texel = map_gradient + (std::size_t(i * stride + phases[b].row) * std::size_t(width) +
                                         std::size_t(j * stride + phases[b].col)) *
                                            std::size_t(channels);
-        for (int c = 0; c < channels; ++c) texel[c] += gradient(Eigen::Index(b), (Eigen::Index(i) * size + j) * channels + c);
+        for (int c = 0; c < channels; ++c)
+          texel[c] += gradient(Eigen::Index(b), (Eigen::Index(i) * size + j) * channels + c);
       }
 }
 

@@ -108,7 +108,8 @@ class frozen_parameters {
   std::vector<bool> was_trainable_;
 };
 
-inline nn::var nn_condition(nn::tape& t, const diffusion_batch_view<float>& cond, Eigen::Index batch, const char* where) {
+inline nn::var nn_condition(nn::tape& t, const diffusion_batch_view<float>& cond, Eigen::Index batch,
+                            const char* where) {
   if (cond.rows() == 0 || cond.cols() == 0) return nn::var();
   if (cond.rows() != batch)
     throw error("the network needs one conditioning row per batch row, got " + std::to_string(cond.rows()) + " for " +
@@ -117,11 +118,12 @@ inline nn::var nn_condition(nn::tape& t, const diffusion_batch_view<float>& cond
   return t.constant(tensor_from_rows(cond));
 }
 
-inline const nn::tensor& nn_check_output(const nn::var& f, Eigen::Index batch, Eigen::Index features, const char* where) {
+inline const nn::tensor& nn_check_output(const nn::var& f, Eigen::Index batch, Eigen::Index features,
+                                         const char* where) {
   if (!f.defined() || f.value().numel() != nn::index_t(batch * features) || f.shape().rank() < 1 ||
       f.shape()[0] != nn::index_t(batch))
-    throw error("the network returned " + (f.defined() ? f.shape().str() : std::string("nothing")) + " for a batch of " +
-                    std::to_string(batch) + " by " + std::to_string(features),
+    throw error("the network returned " + (f.defined() ? f.shape().str() : std::string("nothing")) +
+                    " for a batch of " + std::to_string(batch) + " by " + std::to_string(features),
                 where);
   return f.value();
 }
@@ -138,11 +140,11 @@ inline differentiable_denoiser<float> nn_edm_denoiser(nn_network network, const 
     detail::nn_scaled_inputs s = detail::nn_scale_inputs(x, sigma, params, where);
     nn::tape t;
     nn::no_grad inference(t);
-    const nn::var f = network(t, t.constant(s.input), t.constant(s.noise), detail::nn_condition(t, cond, x.rows(), where));
+    const nn::var f =
+        network(t, t.constant(s.input), t.constant(s.noise), detail::nn_condition(t, cond, x.rows(), where));
     const auto fm = detail::nn_check_output(f, x.rows(), x.cols(), where).matrix();
     diffusion_batch<float> d(x.rows(), x.cols());
-    for (Eigen::Index b = 0; b < x.rows(); ++b)
-      d.row(b) = s.c_skip[b] * x.row(b) + s.c_out[b] * fm.row(b);
+    for (Eigen::Index b = 0; b < x.rows(); ++b) d.row(b) = s.c_skip[b] * x.row(b) + s.c_out[b] * fm.row(b);
     return d;
   };
   out.vjp = [network, params](const diffusion_batch_view<float>& x, const diffusion_vector_view<float>& sigma,

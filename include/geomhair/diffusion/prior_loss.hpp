@@ -80,15 +80,15 @@ inline int geomhair_prior_phase(long long iteration, const geomhair_prior_params
 
 /// σ_i of a warm-up iteration: element i of karras_sigmas(N_warmup, σmin, σmax).
 inline double geomhair_prior_warmup_sigma(long long iteration, const geomhair_prior_params& p) {
-  if (geomhair_prior_phase(iteration, p) != 1) throw error("iteration is past the warm-up", "geomhair_prior_warmup_sigma");
+  if (geomhair_prior_phase(iteration, p) != 1)
+    throw error("iteration is past the warm-up", "geomhair_prior_warmup_sigma");
   return karras_sigma(iteration, p.warmup_iterations, p.sigma_min, p.sigma_max, p.rho);
 }
 
 /// The local schedule of a warm-up iteration: karras_sigmas(K, σmin, σ_i) (σ_i … σmin, then 0).
 inline std::vector<double> geomhair_prior_warmup_steps(double sigma_i, const geomhair_prior_params& p) {
   if (p.warmup_steps < 1) throw error("warmup_steps must be at least 1", "geomhair_prior_warmup_steps");
-  if (!(sigma_i >= p.sigma_min))
-    throw error("sigma_i is below sigma_min", "geomhair_prior_warmup_steps");
+  if (!(sigma_i >= p.sigma_min)) throw error("sigma_i is below sigma_min", "geomhair_prior_warmup_steps");
   return karras_sigmas(p.warmup_steps, p.sigma_min, sigma_i, p.rho);
 }
 
@@ -133,7 +133,8 @@ prior_loss_result<Scalar> geomhair_prior_loss(const denoiser_function<Scalar>& m
                                               const diffusion_batch_view<Scalar>& x, long long iteration, rng& random,
                                               const diffusion_batch_view<Scalar>& cond,
                                               const diffusion_batch_view<Scalar>& uncond,
-                                              const diffusion_batch_view<Scalar>& mask, const geomhair_prior_params& p) {
+                                              const diffusion_batch_view<Scalar>& mask,
+                                              const geomhair_prior_params& p) {
   const char* where = "geomhair_prior_loss";
   check_prior_inputs<Scalar>(x, mask, where);
   prior_loss_result<Scalar> result;
@@ -200,30 +201,31 @@ prior_loss_result<Scalar> neural_haircut_prior_loss(const differentiable_denoise
   }
   result.loss = 0.5 * sum / n;
   const diffusion_batch<Scalar> through = model.vjp(x_noised, result.sigma, cond, v);
-  if (through.rows() != batch || through.cols() != x.cols()) throw error("the vjp returned a batch of the wrong shape", where);
+  if (through.rows() != batch || through.cols() != x.cols())
+    throw error("the vjp returned a batch of the wrong shape", where);
   result.gradient = through - v;
   return result;
 }
 
 }  // namespace detail
 
-#define GEOMHAIR_DIFFUSION_PRIOR_LOSSES(Scalar)                                                                      \
-  /** GeomHair's two-phase prior loss at prior iteration `iteration` (see the file comment). */                     \
-  inline prior_loss_result<Scalar> geomhair_prior_loss(                                                              \
-      const denoiser_function<Scalar>& model, const diffusion_batch_view<Scalar>& x, long long iteration,            \
-      rng& random, const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                        \
-      const diffusion_batch_view<Scalar>& uncond = detail::no_condition<Scalar>(),                                   \
-      const diffusion_batch_view<Scalar>& mask = detail::no_condition<Scalar>(),                                     \
-      const geomhair_prior_params& params = {}) {                                                                    \
-    return detail::geomhair_prior_loss<Scalar>(model, x, iteration, random, cond, uncond, mask, params);             \
-  }                                                                                                                  \
-  /** Neural Haircut's weighted denoising loss with gradients through the frozen denoiser. */                       \
-  inline prior_loss_result<Scalar> neural_haircut_prior_loss(                                                        \
-      const differentiable_denoiser<Scalar>& model, const diffusion_batch_view<Scalar>& x, rng& random,              \
-      const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                                     \
-      const diffusion_batch_view<Scalar>& mask = detail::no_condition<Scalar>(),                                     \
-      const neural_haircut_prior_params& params = {}) {                                                              \
-    return detail::neural_haircut_prior_loss<Scalar>(model, x, random, cond, mask, params);                          \
+#define GEOMHAIR_DIFFUSION_PRIOR_LOSSES(Scalar)                                                                        \
+  /** GeomHair's two-phase prior loss at prior iteration `iteration` (see the file comment). */                        \
+  inline prior_loss_result<Scalar> geomhair_prior_loss(                                                                \
+      const denoiser_function<Scalar>& model, const diffusion_batch_view<Scalar>& x, long long iteration, rng& random, \
+      const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                                       \
+      const diffusion_batch_view<Scalar>& uncond = detail::no_condition<Scalar>(),                                     \
+      const diffusion_batch_view<Scalar>& mask = detail::no_condition<Scalar>(),                                       \
+      const geomhair_prior_params& params = {}) {                                                                      \
+    return detail::geomhair_prior_loss<Scalar>(model, x, iteration, random, cond, uncond, mask, params);               \
+  }                                                                                                                    \
+  /** Neural Haircut's weighted denoising loss with gradients through the frozen denoiser. */                          \
+  inline prior_loss_result<Scalar> neural_haircut_prior_loss(                                                          \
+      const differentiable_denoiser<Scalar>& model, const diffusion_batch_view<Scalar>& x, rng& random,                \
+      const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                                       \
+      const diffusion_batch_view<Scalar>& mask = detail::no_condition<Scalar>(),                                       \
+      const neural_haircut_prior_params& params = {}) {                                                                \
+    return detail::neural_haircut_prior_loss<Scalar>(model, x, random, cond, mask, params);                            \
   }
 
 GEOMHAIR_DIFFUSION_PRIOR_LOSSES(double)

@@ -77,8 +77,8 @@ struct sampler_step {
                const diffusion_batch_view<Scalar>& denoised_)
       : i(i_), sigma(sigma_), sigma_hat(sigma_hat_), x(x_), denoised(denoised_) {}
   int i;
-  double sigma;      ///< σ_i
-  double sigma_hat;  ///< σ̂_i = σ_i·(1 + γ_i), where the denoiser was evaluated
+  double sigma;                           ///< σ_i
+  double sigma_hat;                       ///< σ̂_i = σ_i·(1 + γ_i), where the denoiser was evaluated
   diffusion_batch_view<Scalar> x;         ///< the state the denoiser saw
   diffusion_batch_view<Scalar> denoised;  ///< D(x, σ̂_i)
 };
@@ -94,9 +94,9 @@ struct ancestral_step {
 inline ancestral_step get_ancestral_step(double sigma_from, double sigma_to, double eta = 1.0) {
   if (eta == 0.0) return {sigma_to, 0.0};
   if (!(sigma_from > 0)) throw error("sigma_from must be positive", "get_ancestral_step");
-  const double up = std::fmin(
-      sigma_to, eta * std::sqrt(sigma_to * sigma_to * (sigma_from * sigma_from - sigma_to * sigma_to) /
-                                (sigma_from * sigma_from)));
+  const double up =
+      std::fmin(sigma_to, eta * std::sqrt(sigma_to * sigma_to * (sigma_from * sigma_from - sigma_to * sigma_to) /
+                                          (sigma_from * sigma_from)));
   return {std::sqrt(sigma_to * sigma_to - up * up), up};
 }
 
@@ -116,7 +116,8 @@ inline void check_sigmas(const std::vector<double>& sigmas, const char* where) {
   if (sigmas.size() < 2) throw error("need at least two noise levels (one step)", where);
   for (std::size_t i = 0; i < sigmas.size(); ++i) {
     if (!(sigmas[i] >= 0) || !std::isfinite(sigmas[i]))
-      throw error("noise level " + std::to_string(i) + " is " + std::to_string(sigmas[i]) + "; need finite σ ≥ 0", where);
+      throw error("noise level " + std::to_string(i) + " is " + std::to_string(sigmas[i]) + "; need finite σ ≥ 0",
+                  where);
     if (i + 1 < sigmas.size() && !(sigmas[i] > 0))
       throw error("only the last noise level may be 0 (level " + std::to_string(i) + ")", where);
   }
@@ -208,8 +209,8 @@ void sample_dpmpp_2m(const denoiser_function<Scalar>& model, Eigen::Ref<diffusio
     } else {
       const double t = -std::log(sigma), t_next = -std::log(sigma_next);
       const double h = t_next - t;
-      const Scalar ratio = Scalar(sigma_next / sigma);   // sigma_fn(t_next) / sigma_fn(t)
-      const Scalar weight = Scalar(-std::expm1(-h));     // −(−h).expm1()
+      const Scalar ratio = Scalar(sigma_next / sigma);  // sigma_fn(t_next) / sigma_fn(t)
+      const Scalar weight = Scalar(-std::expm1(-h));    // −(−h).expm1()
       if (old_denoised.size() == 0) {
         x = ratio * x + weight * denoised;
       } else {
@@ -228,47 +229,55 @@ void sample_dpmpp_2m(const denoiser_function<Scalar>& model, Eigen::Ref<diffusio
 // The public samplers, for float and double batches (overloads rather than templates so that a
 // lambda passes as the model and an Eigen::Map of a tensor passes as x without naming the scalar).
 
-#define GEOMHAIR_DIFFUSION_SAMPLERS(Scalar)                                                                          \
-  /** Euler steps with optional churn (k-diffusion `sample_euler`; reads s_churn, s_tmin, s_tmax, s_noise). */      \
-  inline void sample_euler(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,          \
-                           const std::vector<double>& sigmas, const noise_source& noise,                            \
-                           const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),               \
-                           const sampler_params& params = {}, const sampler_callback<Scalar>& callback = {}) {      \
-    detail::sample_euler_heun<Scalar>(false, model, x, sigmas, noise, cond, params, callback);                      \
-  }                                                                                                                  \
-  /** Heun steps with EDM's churn, Euler on the last step to σ = 0 (k-diffusion `sample_heun`). */                  \
-  inline void sample_heun(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,           \
-                          const std::vector<double>& sigmas, const noise_source& noise,                             \
-                          const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                \
-                          const sampler_params& params = {}, const sampler_callback<Scalar>& callback = {}) {       \
-    detail::sample_euler_heun<Scalar>(true, model, x, sigmas, noise, cond, params, callback);                       \
-  }                                                                                                                  \
-  /** Ancestral sampling with Euler steps (k-diffusion `sample_euler_ancestral`; reads eta, s_noise). */            \
-  inline void sample_euler_ancestral(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x, \
-                                     const std::vector<double>& sigmas, const noise_source& noise,                  \
-                                     const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),     \
-                                     const sampler_params& params = {},                                             \
-                                     const sampler_callback<Scalar>& callback = {}) {                               \
-    detail::sample_euler_ancestral<Scalar>(model, x, sigmas, noise, cond, params, callback);                        \
-  }                                                                                                                  \
-  /** DPM-Solver++(2M) (k-diffusion `sample_dpmpp_2m`); deterministic. */                                           \
-  inline void sample_dpmpp_2m(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,       \
-                              const std::vector<double>& sigmas,                                                    \
-                              const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),            \
-                              const sampler_callback<Scalar>& callback = {}) {                                      \
-    detail::sample_dpmpp_2m<Scalar>(model, x, sigmas, cond, callback);                                              \
-  }                                                                                                                  \
-  /** Any sampler by kind (DPM-Solver++(2M) ignores the noise source). */                                           \
+#define GEOMHAIR_DIFFUSION_SAMPLERS(Scalar)                                                                            \
+  /** Euler steps with optional churn (k-diffusion `sample_euler`; reads s_churn, s_tmin, s_tmax, s_noise). */         \
+  inline void sample_euler(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,              \
+                           const std::vector<double>& sigmas, const noise_source& noise,                               \
+                           const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                  \
+                           const sampler_params& params = {}, const sampler_callback<Scalar>& callback = {}) {         \
+    detail::sample_euler_heun<Scalar>(false, model, x, sigmas, noise, cond, params, callback);                         \
+  }                                                                                                                    \
+  /** Heun steps with EDM's churn, Euler on the last step to σ = 0 (k-diffusion `sample_heun`). */                    \
+  inline void sample_heun(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,               \
+                          const std::vector<double>& sigmas, const noise_source& noise,                                \
+                          const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                   \
+                          const sampler_params& params = {}, const sampler_callback<Scalar>& callback = {}) {          \
+    detail::sample_euler_heun<Scalar>(true, model, x, sigmas, noise, cond, params, callback);                          \
+  }                                                                                                                    \
+  /** Ancestral sampling with Euler steps (k-diffusion `sample_euler_ancestral`; reads eta, s_noise). */               \
+  inline void sample_euler_ancestral(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,    \
+                                     const std::vector<double>& sigmas, const noise_source& noise,                     \
+                                     const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),        \
+                                     const sampler_params& params = {},                                                \
+                                     const sampler_callback<Scalar>& callback = {}) {                                  \
+    detail::sample_euler_ancestral<Scalar>(model, x, sigmas, noise, cond, params, callback);                           \
+  }                                                                                                                    \
+  /** DPM-Solver++(2M) (k-diffusion `sample_dpmpp_2m`); deterministic. */                                              \
+  inline void sample_dpmpp_2m(const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x,           \
+                              const std::vector<double>& sigmas,                                                       \
+                              const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),               \
+                              const sampler_callback<Scalar>& callback = {}) {                                         \
+    detail::sample_dpmpp_2m<Scalar>(model, x, sigmas, cond, callback);                                                 \
+  }                                                                                                                    \
+  /** Any sampler by kind (DPM-Solver++(2M) ignores the noise source). */                                              \
   inline void sample(sampler_kind kind, const denoiser_function<Scalar>& model, Eigen::Ref<diffusion_batch<Scalar>> x, \
-                     const std::vector<double>& sigmas, const noise_source& noise,                                  \
-                     const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                     \
-                     const sampler_params& params = {}, const sampler_callback<Scalar>& callback = {}) {            \
-    switch (kind) {                                                                                                  \
-      case sampler_kind::euler: detail::sample_euler_heun<Scalar>(false, model, x, sigmas, noise, cond, params, callback); break; \
-      case sampler_kind::heun: detail::sample_euler_heun<Scalar>(true, model, x, sigmas, noise, cond, params, callback); break; \
-      case sampler_kind::euler_ancestral: detail::sample_euler_ancestral<Scalar>(model, x, sigmas, noise, cond, params, callback); break; \
-      case sampler_kind::dpmpp_2m: detail::sample_dpmpp_2m<Scalar>(model, x, sigmas, cond, callback); break;        \
-    }                                                                                                                \
+                     const std::vector<double>& sigmas, const noise_source& noise,                                     \
+                     const diffusion_batch_view<Scalar>& cond = detail::no_condition<Scalar>(),                        \
+                     const sampler_params& params = {}, const sampler_callback<Scalar>& callback = {}) {               \
+    switch (kind) {                                                                                                    \
+      case sampler_kind::euler:                                                                                        \
+        detail::sample_euler_heun<Scalar>(false, model, x, sigmas, noise, cond, params, callback);                     \
+        break;                                                                                                         \
+      case sampler_kind::heun:                                                                                         \
+        detail::sample_euler_heun<Scalar>(true, model, x, sigmas, noise, cond, params, callback);                      \
+        break;                                                                                                         \
+      case sampler_kind::euler_ancestral:                                                                              \
+        detail::sample_euler_ancestral<Scalar>(model, x, sigmas, noise, cond, params, callback);                       \
+        break;                                                                                                         \
+      case sampler_kind::dpmpp_2m:                                                                                     \
+        detail::sample_dpmpp_2m<Scalar>(model, x, sigmas, cond, callback);                                             \
+        break;                                                                                                         \
+    }                                                                                                                  \
   }
 
 GEOMHAIR_DIFFUSION_SAMPLERS(double)

@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/random.hpp"
 
 namespace geomhair {
@@ -30,7 +30,8 @@ namespace geomhair {
 /// A rational first guess (Abramowitz & Stegun 26.2.23, |error| < 4.5e-4) refined by three Halley
 /// steps on Φ(x) = erfc(−x/√2)/2, each of which cubes the relative error.
 inline double normal_quantile(double p) {
-  if (!(p >= 0.0 && p <= 1.0)) throw error("probability must be in [0, 1], got " + std::to_string(p), "normal_quantile");
+  if (!(p >= 0.0 && p <= 1.0))
+    throw error("probability must be in [0, 1], got " + std::to_string(p), "normal_quantile");
   if (p == 0.0) return -std::numeric_limits<double>::infinity();
   if (p == 1.0) return std::numeric_limits<double>::infinity();
   // Work in the lower tail, where p is represented with full relative precision.
@@ -57,14 +58,14 @@ enum class sigma_density_kind { log_normal, log_uniform, log_logistic, v_diffusi
 /// k-diffusion's parameter names and defaults; only the fields of `kind` are used.
 struct sigma_density {
   sigma_density_kind kind = sigma_density_kind::cosine_interpolated;
-  double p_mean = -1.2;   ///< lognormal: mean of ln σ (k-diffusion `loc`)
-  double p_std = 1.2;     ///< lognormal: std of ln σ (k-diffusion `scale`)
-  double loc = 0.0;       ///< loglogistic: location of ln σ
-  double scale = 1.0;     ///< loglogistic: scale of ln σ
+  double p_mean = -1.2;  ///< lognormal: mean of ln σ (k-diffusion `loc`)
+  double p_std = 1.2;    ///< lognormal: std of ln σ (k-diffusion `scale`)
+  double loc = 0.0;      ///< loglogistic: location of ln σ
+  double scale = 1.0;    ///< loglogistic: scale of ln σ
   double sigma_data = 1.0;
   double min_value = 1e-3;
   double max_value = 1e3;
-  double image_d = 32;    ///< cosine-interpolated: image size the schedule is shifted for
+  double image_d = 32;  ///< cosine-interpolated: image size the schedule is shifted for
   double noise_d_low = 32;
   double noise_d_high = 32;
 };
@@ -126,11 +127,16 @@ inline sigma_density cosine_interpolated_density(double image_d = 32, double noi
 /// k-diffusion's name of a density: lognormal, loguniform, loglogistic, v-diffusion, cosine-interpolated.
 inline const char* sigma_density_name(sigma_density_kind kind) {
   switch (kind) {
-    case sigma_density_kind::log_normal: return "lognormal";
-    case sigma_density_kind::log_uniform: return "loguniform";
-    case sigma_density_kind::log_logistic: return "loglogistic";
-    case sigma_density_kind::v_diffusion: return "v-diffusion";
-    case sigma_density_kind::cosine_interpolated: return "cosine-interpolated";
+    case sigma_density_kind::log_normal:
+      return "lognormal";
+    case sigma_density_kind::log_uniform:
+      return "loguniform";
+    case sigma_density_kind::log_logistic:
+      return "loglogistic";
+    case sigma_density_kind::v_diffusion:
+      return "v-diffusion";
+    case sigma_density_kind::cosine_interpolated:
+      return "cosine-interpolated";
   }
   return "?";
 }
@@ -150,7 +156,8 @@ namespace detail {
 inline void check_density(const sigma_density& d) {
   const char* where = "sigma_density";
   auto positive = [&](double v, const char* name) {
-    if (!(v > 0) || std::isnan(v)) throw error(std::string(name) + " must be positive, got " + std::to_string(v), where);
+    if (!(v > 0) || std::isnan(v))
+      throw error(std::string(name) + " must be positive, got " + std::to_string(v), where);
   };
   switch (d.kind) {
     case sigma_density_kind::log_normal:

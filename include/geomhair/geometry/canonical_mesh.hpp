@@ -29,12 +29,12 @@ namespace geomhair {
 
 /// The arrays; vertex i is the mesh's vertex of dense index i.
 struct canonical_mesh {
-  std::vector<Eigen::Vector3d> positions;    ///< #V positions
-  std::vector<std::int64_t> ring_offsets;    ///< #V+1; neighbours of i are ring[ring_offsets[i] .. ring_offsets[i+1])
-  std::vector<int> ring;                     ///< one-ring neighbours of every vertex, sorted by index
-  std::vector<std::uint8_t> border;          ///< #V, 1 for vertices on an open border (or isolated)
-  std::vector<std::array<int, 3>> triangles; ///< #F, counter-clockwise, smallest index first
-  std::vector<Eigen::Vector3d> normals;      ///< #V unit angle-weighted normals (zero for isolated vertices)
+  std::vector<Eigen::Vector3d> positions;     ///< #V positions
+  std::vector<std::int64_t> ring_offsets;     ///< #V+1; neighbours of i are ring[ring_offsets[i] .. ring_offsets[i+1])
+  std::vector<int> ring;                      ///< one-ring neighbours of every vertex, sorted by index
+  std::vector<std::uint8_t> border;           ///< #V, 1 for vertices on an open border (or isolated)
+  std::vector<std::array<int, 3>> triangles;  ///< #F, counter-clockwise, smallest index first
+  std::vector<Eigen::Vector3d> normals;       ///< #V unit angle-weighted normals (zero for isolated vertices)
 
   std::size_t num_vertices() const { return positions.size(); }
   /// The neighbours of vertex i as [begin, end).
@@ -107,7 +107,8 @@ canonical_mesh to_canonical_mesh(const Mesh& mesh) {
       },
       1024);
   for (std::size_t i = 0; i < nv; ++i)
-    if (bad_vertex[i]) throw error("the halfedges around vertex " + std::to_string(i) + " do not close", "to_canonical_mesh");
+    if (bad_vertex[i])
+      throw error("the halfedges around vertex " + std::to_string(i) + " do not close", "to_canonical_mesh");
 
   out.ring_offsets.assign(nv + 1, 0);
   for (std::size_t i = 0; i < nv; ++i) out.ring_offsets[i + 1] = out.ring_offsets[i] + degree[i];
@@ -131,7 +132,8 @@ canonical_mesh to_canonical_mesh(const Mesh& mesh) {
       1024);
   // The mesh area's angle-weighted normals are canonical (bit-identical on every model).
   const Eigen::MatrixXd N = vertex_normals(mesh);
-  parallel_for(0, nv, [&](std::size_t i) { out.normals[i] = N.row(Eigen::Index(i)).transpose(); }, 4096);
+  parallel_for(
+      0, nv, [&](std::size_t i) { out.normals[i] = N.row(Eigen::Index(i)).transpose(); }, 4096);
 
   // Triangles, rotated to start at the smallest index.
   std::vector<std::uint8_t> bad_face(nf, 0);

@@ -19,12 +19,12 @@
 /// Monge basis (t_max, t_min, -normal) the surface is the height function
 ///   h(x, y) = 1/2 (k_max x² + k_min y²) + 1/6 (e_max x³ + 3 b1 x²y + 3 b2 xy² + e_min y³) + O(4).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <algorithm>
 #include <vector>
 
 #include <Eigen/Core>
@@ -37,15 +37,17 @@ namespace geomhair {
 /// The second- and third-order differential quantities of a surface at a point.
 struct monge_form {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< the point of the fitted surface above the centre
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit normal of the fitted surface, on the side of the given one
+  Eigen::Vector3d normal =
+      Eigen::Vector3d::UnitZ();  ///< unit normal of the fitted surface, on the side of the given one
   Eigen::Vector3d t_max = Eigen::Vector3d::UnitX();  ///< unit direction of maximal curvature
-  Eigen::Vector3d t_min = Eigen::Vector3d::UnitY();  ///< unit direction of minimal curvature; (t_max, t_min, normal) is direct
-  double k_max = 0;  ///< maximal principal curvature (k_max >= k_min)
-  double k_min = 0;  ///< minimal principal curvature
-  double e_max = 0;  ///< dk_max/dt_max: the cubic form C(t_max, t_max, t_max)
-  double b1 = 0;     ///< C(t_max, t_max, t_min)
-  double b2 = 0;     ///< C(t_max, t_min, t_min)
-  double e_min = 0;  ///< dk_min/dt_min: the cubic form C(t_min, t_min, t_min)
+  Eigen::Vector3d t_min =
+      Eigen::Vector3d::UnitY();  ///< unit direction of minimal curvature; (t_max, t_min, normal) is direct
+  double k_max = 0;              ///< maximal principal curvature (k_max >= k_min)
+  double k_min = 0;              ///< minimal principal curvature
+  double e_max = 0;              ///< dk_max/dt_max: the cubic form C(t_max, t_max, t_max)
+  double b1 = 0;                 ///< C(t_max, t_max, t_min)
+  double b2 = 0;                 ///< C(t_max, t_min, t_min)
+  double e_min = 0;              ///< dk_min/dt_min: the cubic form C(t_min, t_min, t_min)
   /// Root mean square of the fit's height residuals, corrected for the fitted degrees of
   /// freedom (world units): an estimate of the noise of the points (plus what a cubic misses).
   double residual = 0;
@@ -187,7 +189,7 @@ inline monge_form monge_from_jet(const double* a, bool cubic, const Eigen::Vecto
   double k0, k1, cx, cy;
   symmetric_eigen_2x2(-g11, -g12, -g22, k0, k1, cx, cy);
   const Eigen::Vector3d X = cx * T1 + cy * T2;  // t_max in the frame
-  const Eigen::Vector3d Y = N.cross(X);          // t_min, (X, Y, N) direct
+  const Eigen::Vector3d Y = N.cross(X);         // t_min, (X, Y, N) direct
   m.k_max = k0;
   m.k_min = k1;
   if (cubic) {
@@ -254,10 +256,10 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
   static constexpr int p_exp[10] = {0, 1, 0, 2, 1, 0, 3, 2, 1, 0};
   static constexpr int q_exp[10] = {0, 0, 1, 0, 1, 2, 0, 1, 2, 3};
   static constexpr double factor[10] = {1.0, 1.0, 1.0, 0.5, 1.0, 0.5, 1.0 / 6.0, 0.5, 0.5, 1.0 / 6.0};
-  double moment[7][7] = {};  // moment[i][j] = sum w u^i v^j, i + j <= 6
+  double moment[7][7] = {};         // moment[i][j] = sum w u^i v^j, i + j <= 6
   double height_moment[4][4] = {};  // sum w h u^i v^j, i + j <= 3
-  double height_squares = 0;  // sum w h²
-  double weight_squares = 0;  // sum w²
+  double height_squares = 0;        // sum w h²
+  double weight_squares = 0;        // sum w²
   for (std::size_t j = 0; j < count; ++j) {
     const Eigen::Vector3d d = (points[j] - center) * inv_scale;
     const double u = d.dot(e1), v = d.dot(e2), h = d.dot(n);
@@ -308,7 +310,8 @@ inline monge_form fit_monge_jet(const Eigen::Vector3d* points, std::size_t count
   const double residual = dof > 0 ? std::sqrt(rss / dof) * scale : 0.0;
   // Weighted least squares: cov = σ² A^-1 (Σ w² φφᵀ) A^-1 ≈ σ² A^-1 · (Σ w² / Σ w); the second
   // derivatives are in units of 1/scale (heights in scale units), hence the 1/scale².
-  const double gain = std::sqrt(0.5 * (inverse[0] + inverse[1]) * (weight_squares / total_weight)) * inv_scale * inv_scale;
+  const double gain =
+      std::sqrt(0.5 * (inverse[0] + inverse[1]) * (weight_squares / total_weight)) * inv_scale * inv_scale;
   // Back to world units: the k-th derivative scales by scale^(1-k).
   coefficients[0] *= scale;
   for (int i = 3; i < 6; ++i) coefficients[i] *= inv_scale;

@@ -22,10 +22,10 @@ namespace geomhair {
 
 /// Neighbourhoods and fit options.
 struct curvature_params {
-  jet_fit_params jet;          ///< what is fitted and how points are weighted
-  int min_rings = 2;           ///< always gather at least this many rings
-  int max_rings = 6;           ///< never more (sparse or border regions stop here)
-  std::size_t min_points = 16; ///< grow rings until the neighbourhood holds this many vertices (10 is the minimum)
+  jet_fit_params jet;           ///< what is fitted and how points are weighted
+  int min_rings = 2;            ///< always gather at least this many rings
+  int max_rings = 6;            ///< never more (sparse or border regions stop here)
+  std::size_t min_points = 16;  ///< grow rings until the neighbourhood holds this many vertices (10 is the minimum)
   /// Vertices on an open border get a one-sided neighbourhood whose third-order terms are
   /// biased: they are fitted but marked unreliable (tracing skips them).
   bool border_unreliable = true;
@@ -34,16 +34,16 @@ struct curvature_params {
 /// Per-vertex differential quantities. Curvatures are positive where the surface bends away
 /// from the normal (outward normals: convex parts positive).
 struct curvature_field {
-  Eigen::MatrixXd normals;  ///< #V by 3 unit normals of the fitted surfaces (on the side of the vertex normals)
-  Eigen::MatrixXd t_max;    ///< #V by 3 unit directions of maximal curvature
-  Eigen::MatrixXd t_min;    ///< #V by 3 unit directions of minimal curvature
-  Eigen::VectorXd k_max;    ///< #V maximal principal curvature
-  Eigen::VectorXd k_min;    ///< #V minimal principal curvature
-  Eigen::VectorXd e_max;    ///< #V dk_max/dt_max (its sign follows t_max's)
-  Eigen::VectorXd e_min;    ///< #V dk_min/dt_min (its sign follows t_min's)
-  Eigen::VectorXd residual; ///< #V rms residual of each fit (monge_form::residual)
+  Eigen::MatrixXd normals;   ///< #V by 3 unit normals of the fitted surfaces (on the side of the vertex normals)
+  Eigen::MatrixXd t_max;     ///< #V by 3 unit directions of maximal curvature
+  Eigen::MatrixXd t_min;     ///< #V by 3 unit directions of minimal curvature
+  Eigen::VectorXd k_max;     ///< #V maximal principal curvature
+  Eigen::VectorXd k_min;     ///< #V minimal principal curvature
+  Eigen::VectorXd e_max;     ///< #V dk_max/dt_max (its sign follows t_max's)
+  Eigen::VectorXd e_min;     ///< #V dk_min/dt_min (its sign follows t_min's)
+  Eigen::VectorXd residual;  ///< #V rms residual of each fit (monge_form::residual)
   Eigen::VectorXd curvature_noise_gain;  ///< #V monge_form::curvature_noise_gain of each fit
-  std::vector<std::uint8_t> reliable;  ///< #V, 0 where the fit could not support third-order terms
+  std::vector<std::uint8_t> reliable;    ///< #V, 0 where the fit could not support third-order terms
 
   std::size_t size() const { return static_cast<std::size_t>(k_max.size()); }
   /// Sizes every array for n vertices; the values are left for set() to write.
@@ -118,8 +118,9 @@ class small_index_set {
 /// Gathers the adaptive k-ring neighbourhood of `center` into `out`, centre first, in
 /// breadth-first order over the sorted one-rings: a function of the canonical mesh alone, so
 /// the fit's sums run in the same order on every model. `seen`, `frontier` and `next` are scratch.
-inline void gather_rings(const canonical_mesh& arrays, int center, const curvature_params& params, std::vector<int>& out,
-                         small_index_set& seen, std::vector<int>& frontier, std::vector<int>& next) {
+inline void gather_rings(const canonical_mesh& arrays, int center, const curvature_params& params,
+                         std::vector<int>& out, small_index_set& seen, std::vector<int>& frontier,
+                         std::vector<int>& next) {
   out.clear();
   frontier.clear();
   seen.clear();

@@ -55,33 +55,40 @@ inline std::vector<double> gaussian_kernel(double sigma, int order, double trunc
 }
 
 // Separable correlation: out(x, y) = sum_ij ky[j] kx[i] in(x + i - rx, y + j - ry), edges replicated.
-inline float_image separable_filter(const float_image& in, const std::vector<double>& kx, const std::vector<double>& ky) {
+inline float_image separable_filter(const float_image& in, const std::vector<double>& kx,
+                                    const std::vector<double>& ky) {
   if (in.channels != 1) throw error("needs a single-channel image", "separable_filter");
   const int W = in.width, H = in.height;
   float_image tmp(W, H, 1, 0.0f), out(W, H, 1, 0.0f);
   if (in.empty()) return out;
   const int rx = int(kx.size() / 2), ry = int(ky.size() / 2);
-  parallel_for(0, std::size_t(H), [&](std::size_t yy) {
-    const int y = int(yy);
-    std::vector<float> row(std::size_t(W + 2 * rx));
-    for (int x = -rx; x < W + rx; ++x) row[std::size_t(x + rx)] = in(std::clamp(x, 0, W - 1), y);
-    for (int x = 0; x < W; ++x) {
-      double acc = 0;
-      for (std::size_t i = 0; i < kx.size(); ++i) acc += kx[i] * row[std::size_t(x) + i];
-      tmp(x, y) = float(acc);
-    }
-  }, rows_per_task(W));
-  parallel_for(0, std::size_t(H), [&](std::size_t yy) {
-    const int y = int(yy);
-    std::vector<double> acc(std::size_t(W), 0.0);
-    for (std::size_t j = 0; j < ky.size(); ++j) {
-      const int sy = std::clamp(y + int(j) - ry, 0, H - 1);
-      const float* src = tmp.data.data() + std::size_t(sy) * std::size_t(W);
-      const double w = ky[j];
-      for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * src[x];
-    }
-    for (int x = 0; x < W; ++x) out(x, y) = float(acc[std::size_t(x)]);
-  }, rows_per_task(W));
+  parallel_for(
+      0, std::size_t(H),
+      [&](std::size_t yy) {
+        const int y = int(yy);
+        std::vector<float> row(std::size_t(W + 2 * rx));
+        for (int x = -rx; x < W + rx; ++x) row[std::size_t(x + rx)] = in(std::clamp(x, 0, W - 1), y);
+        for (int x = 0; x < W; ++x) {
+          double acc = 0;
+          for (std::size_t i = 0; i < kx.size(); ++i) acc += kx[i] * row[std::size_t(x) + i];
+          tmp(x, y) = float(acc);
+        }
+      },
+      rows_per_task(W));
+  parallel_for(
+      0, std::size_t(H),
+      [&](std::size_t yy) {
+        const int y = int(yy);
+        std::vector<double> acc(std::size_t(W), 0.0);
+        for (std::size_t j = 0; j < ky.size(); ++j) {
+          const int sy = std::clamp(y + int(j) - ry, 0, H - 1);
+          const float* src = tmp.data.data() + std::size_t(sy) * std::size_t(W);
+          const double w = ky[j];
+          for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * src[x];
+        }
+        for (int x = 0; x < W; ++x) out(x, y) = float(acc[std::size_t(x)]);
+      },
+      rows_per_task(W));
   return out;
 }
 

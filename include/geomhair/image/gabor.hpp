@@ -18,8 +18,8 @@
 #include <limits>
 #include <vector>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/parallel.hpp"
 #include "../render/image.hpp"
 #include "edge_detector.hpp"
@@ -65,7 +65,8 @@ struct gabor_bank {
 
 inline gabor_bank make_gabor_bank(const gabor_params& p) {
   if (p.orientations < 2 || p.orientations > 3600) throw error("orientations must be in [2, 3600]", "gabor");
-  if (!(p.frequency > 0 && p.sigma_x > 0 && p.sigma_y > 0 && p.n_stds > 0)) throw error("bad Gabor parameters", "gabor");
+  if (!(p.frequency > 0 && p.sigma_x > 0 && p.sigma_y > 0 && p.n_stds > 0))
+    throw error("bad Gabor parameters", "gabor");
   gabor_bank bank;
   for (int i = 0; i < p.orientations; ++i) {
     const double theta = pi * i / p.orientations;
@@ -138,34 +139,37 @@ inline edge_response detect_gabor(const float_image& image, const gabor_params& 
   const std::vector<float> padded = detail::wrap_padded(pre, pad);
   const std::size_t n = bank.kernels.size();
   // Row by row: all filters' |responses| for the row's pixels, then the pick per pixel.
-  parallel_for(0, std::size_t(H), [&](std::size_t yy) {
-    const int y = int(yy);
-    std::vector<float> response(n * static_cast<std::size_t>(W)), acc(static_cast<std::size_t>(W));
-    for (std::size_t f = 0; f < n; ++f) {
-      const int hw = bank.half_width[f], hh = bank.half_height[f], kw = 2 * hw + 1;
-      const float* k = bank.kernels[f].data();
-      std::fill(acc.begin(), acc.end(), 0.0f);
-      // Convolution (not correlation): out(x) = sum k(dx, dy) in(x - dx, y - dy). The real
-      // Gabor kernel is point-symmetric, so this equals the correlation; pair +d and -d taps.
-      for (int dy = -hh; dy <= 0; ++dy) {
-        const int last_dx = dy == 0 ? 0 : hw;
-        for (int dx = -hw; dx <= last_dx; ++dx) {
-          const float w = k[std::size_t(dy + hh) * std::size_t(kw) + std::size_t(dx + hw)];
-          const float* a = padded.data() + std::size_t(y + pad + dy) * std::size_t(PW) + std::size_t(pad + dx);
-          const float* b = padded.data() + std::size_t(y + pad - dy) * std::size_t(PW) + std::size_t(pad - dx);
-          if (dy == 0 && dx == 0) {
-            for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * a[x];
-          } else {
-            for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * (a[x] + b[x]);
+  parallel_for(
+      0, std::size_t(H),
+      [&](std::size_t yy) {
+        const int y = int(yy);
+        std::vector<float> response(n * static_cast<std::size_t>(W)), acc(static_cast<std::size_t>(W));
+        for (std::size_t f = 0; f < n; ++f) {
+          const int hw = bank.half_width[f], hh = bank.half_height[f], kw = 2 * hw + 1;
+          const float* k = bank.kernels[f].data();
+          std::fill(acc.begin(), acc.end(), 0.0f);
+          // Convolution (not correlation): out(x) = sum k(dx, dy) in(x - dx, y - dy). The real
+          // Gabor kernel is point-symmetric, so this equals the correlation; pair +d and -d taps.
+          for (int dy = -hh; dy <= 0; ++dy) {
+            const int last_dx = dy == 0 ? 0 : hw;
+            for (int dx = -hw; dx <= last_dx; ++dx) {
+              const float w = k[std::size_t(dy + hh) * std::size_t(kw) + std::size_t(dx + hw)];
+              const float* a = padded.data() + std::size_t(y + pad + dy) * std::size_t(PW) + std::size_t(pad + dx);
+              const float* b = padded.data() + std::size_t(y + pad - dy) * std::size_t(PW) + std::size_t(pad - dx);
+              if (dy == 0 && dx == 0) {
+                for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * a[x];
+              } else {
+                for (int x = 0; x < W; ++x) acc[std::size_t(x)] += w * (a[x] + b[x]);
+              }
+            }
           }
+          for (int x = 0; x < W; ++x) response[std::size_t(x) * n + f] = std::abs(acc[std::size_t(x)]);
         }
-      }
-      for (int x = 0; x < W; ++x) response[std::size_t(x) * n + f] = std::abs(acc[std::size_t(x)]);
-    }
-    for (int x = 0; x < W; ++x)
-      detail::gabor_pick(bank, response.data() + std::size_t(x) * n, out.orientation(x, y), out.strength(x, y),
-                         out.confidence(x, y));
-  }, rows_per_task(W, 512));
+        for (int x = 0; x < W; ++x)
+          detail::gabor_pick(bank, response.data() + std::size_t(x) * n, out.orientation(x, y), out.strength(x, y),
+                             out.confidence(x, y));
+      },
+      rows_per_task(W, 512));
   return out;
 }
 

@@ -75,7 +75,8 @@ inline oriented_points lift_orientations(const camera& cam, const Eigen::MatrixX
     throw error("camera, buffers, normals and angles must have the same size", where);
   if (weights && (weights->width != W || weights->height != H || weights->channels != 1))
     throw error("weights must be a single-channel image of the same size", where);
-  if (path_ids && path_ids->size() != buffers.pixel_count()) throw error("path ids must have one entry per pixel", where);
+  if (path_ids && path_ids->size() != buffers.pixel_count())
+    throw error("path ids must have one entry per pixel", where);
   std::vector<Eigen::Vector3d> P, D;
   std::vector<double> w;
   std::vector<std::int64_t> ids;

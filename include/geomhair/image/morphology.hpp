@@ -35,7 +35,8 @@ inline void window_pass(const std::vector<std::uint8_t>& in, std::vector<std::ui
   for (int l = 0; l < lines; ++l) {
     const std::size_t base = horizontal ? std::size_t(l) * std::size_t(width) : std::size_t(l);
     prefix[0] = 0;
-    for (int i = 0; i < length; ++i) prefix[std::size_t(i) + 1] = prefix[std::size_t(i)] + (in[base + std::size_t(i) * step] != 0);
+    for (int i = 0; i < length; ++i)
+      prefix[std::size_t(i) + 1] = prefix[std::size_t(i)] + (in[base + std::size_t(i) * step] != 0);
     for (int i = 0; i < length; ++i) {
       const int lo = i - before, hi = i + after;
       const int clo = std::max(lo, 0), chi = std::min(hi, length - 1);
@@ -178,7 +179,8 @@ inline byte_image remove_small_components(const byte_image& binary, std::size_t 
   for (std::int32_t l : label)
     if (l >= 0) ++size[std::size_t(l)];
   byte_image out(binary.width, binary.height, 1, 0);
-  for (std::size_t i = 0; i < label.size(); ++i) out.data[i] = label[i] >= 0 && size[std::size_t(label[i])] >= min_pixels;
+  for (std::size_t i = 0; i < label.size(); ++i)
+    out.data[i] = label[i] >= 0 && size[std::size_t(label[i])] >= min_pixels;
   return out;
 }
 
@@ -198,7 +200,8 @@ inline byte_image remove_outer_boundary(const byte_image& edges, const outer_bou
   detail::require_binary(edges, "remove_outer_boundary");
   if (silhouette && (silhouette->width != edges.width || silhouette->height != edges.height))
     throw error("silhouette size differs from the edge map's", "remove_outer_boundary");
-  const byte_image outside = outside_region(silhouette ? *silhouette : close(edges, params.close_size, params.close_size));
+  const byte_image outside =
+      outside_region(silhouette ? *silhouette : close(edges, params.close_size, params.close_size));
   // Rim: outside pixels with a 4-neighbour that is not outside (the image border counts as outside).
   const int W = edges.width, H = edges.height;
   byte_image rim(W, H, 1, 0);

@@ -53,23 +53,23 @@ struct multiview_params {
 /// Everything one view produced (for debugging pictures and tests).
 struct multiview_view {
   camera cam;
-  float_image render;      ///< head-light shading
-  edge_response response;  ///< the detector's output
-  double threshold = 0;    ///< Otsu threshold of the (log) strength inside the silhouette
-  byte_image edges;        ///< binary edges after the outline removal
-  byte_image skeleton;     ///< their skeleton
-  orientation_paths paths; ///< paths and angles
-  oriented_points points;  ///< lifted points of this view
+  float_image render;       ///< head-light shading
+  edge_response response;   ///< the detector's output
+  double threshold = 0;     ///< Otsu threshold of the (log) strength inside the silhouette
+  byte_image edges;         ///< binary edges after the outline removal
+  byte_image skeleton;      ///< their skeleton
+  orientation_paths paths;  ///< paths and angles
+  oriented_points points;   ///< lifted points of this view
 };
 
 /// Oriented points of mesh (V, F) with normals N (empty: face normals; #V by 3: vertex normals)
 /// from `detector` on head-light renders of the views of params.rig around the mesh's bounding
 /// box. `on_view` (optional) sees each view's intermediate results. Line ids number the kept
 /// paths of all views one after another (view 0's first). Reports progress per view.
-inline oriented_points multiview_orientations(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& N,
-                                              const edge_detector& detector, const multiview_params& params = {},
-                                              const progress_callback& progress = {},
-                                              const std::function<void(std::size_t, const multiview_view&)>& on_view = {}) {
+inline oriented_points multiview_orientations(
+    const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& N, const edge_detector& detector,
+    const multiview_params& params = {}, const progress_callback& progress = {},
+    const std::function<void(std::size_t, const multiview_view&)>& on_view = {}) {
   if (!detector) throw error("no edge detector", "multiview_orientations");
   Eigen::Vector3d lo, hi;
   bounding_box(V, lo, hi);
@@ -133,7 +133,8 @@ inline oriented_points multiview_orientations(const Eigen::MatrixXd& V, const Ei
   if (params.max_distance_fraction > 0 && all.size() > 0 && diagonal > 0) {
     const aabb_tree tree(V, F);
     all = keep_points_near_surface(
-        all, [&](const Eigen::Vector3d& p) { return tree.unsigned_distance(p); }, params.max_distance_fraction * diagonal);
+        all, [&](const Eigen::Vector3d& p) { return tree.unsigned_distance(p); },
+        params.max_distance_fraction * diagonal);
   }
   return all;
 }

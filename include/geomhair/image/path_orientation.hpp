@@ -16,8 +16,8 @@
 #include <limits>
 #include <vector>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../render/image.hpp"
 #include "morphology.hpp"
 #include "skeleton_graph.hpp"
@@ -29,16 +29,16 @@ struct orientation_path_params {
   std::size_t min_component_pixels = 10;  ///< skeleton components smaller than this are dropped (research code: 10)
   double spur_length = 4;                 ///< tip branches shorter than this are pruned first (0: none)
   longest_path_params paths;              ///< which paths are kept
-  int window = 3;                         ///< a pixel's direction joins the path points this many steps before and after it
-  bool angle_image = true;                ///< also the per-pixel image of the paths' angles (false: `angle` stays empty)
+  int window = 3;           ///< a pixel's direction joins the path points this many steps before and after it
+  bool angle_image = true;  ///< also the per-pixel image of the paths' angles (false: `angle` stays empty)
 };
 
 /// Paths and orientations of a skeleton.
 struct orientation_paths {
-  skeleton_graph graph;                     ///< the graph of the cleaned skeleton
-  std::vector<skeleton_path> paths;         ///< the kept paths
-  std::vector<std::vector<float>> angles;   ///< per path, per pixel: its angle in [0, pi)
-  float_image angle;                        ///< per pixel: axial mean of the angles of the paths through it, NaN elsewhere
+  skeleton_graph graph;                    ///< the graph of the cleaned skeleton
+  std::vector<skeleton_path> paths;        ///< the kept paths
+  std::vector<std::vector<float>> angles;  ///< per path, per pixel: its angle in [0, pi)
+  float_image angle;  ///< per pixel: axial mean of the angles of the paths through it, NaN elsewhere
 };
 
 /// Folds an angle into [0, pi).
@@ -71,7 +71,8 @@ inline std::vector<float> path_angles(const skeleton_path& path, int width, int 
 }
 
 /// Paths and per-pixel orientations of a skeleton image (single channel, non-zero = skeleton).
-inline orientation_paths extract_orientation_paths(const byte_image& skeleton, const orientation_path_params& params = {}) {
+inline orientation_paths extract_orientation_paths(const byte_image& skeleton,
+                                                   const orientation_path_params& params = {}) {
   if (skeleton.channels != 1) throw error("needs a single-channel image", "extract_orientation_paths");
   orientation_paths out;
   byte_image clean = remove_small_components(skeleton, params.min_component_pixels);

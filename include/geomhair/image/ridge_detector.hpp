@@ -21,8 +21,8 @@
 #include <limits>
 #include <vector>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/parallel.hpp"
 #include "../render/image.hpp"
 #include "edge_detector.hpp"
@@ -58,65 +58,71 @@ inline edge_response detect_ridges(const float_image& image, const ridge_params&
     float_image xx, xy, yy;
     gaussian_hessian(image, sigma, xx, xy, yy);
     const double norm = sigma * sigma;
-    parallel_for(0, n, [&](std::size_t i) {
-      const double a = xx.data[i], b = xy.data[i], c = yy.data[i];
-      // Eigenvalues of [[a, b], [b, c]].
-      const double mean = 0.5 * (a + c), r = std::sqrt(0.25 * (a - c) * (a - c) + b * b);
-      const double e1 = mean + r, e2 = mean - r;
-      const double big = std::abs(e1) >= std::abs(e2) ? e1 : e2, small = std::abs(e1) >= std::abs(e2) ? e2 : e1;
-      if (params.polarity == line_polarity::bright && big > 0) return;
-      if (params.polarity == line_polarity::dark && big < 0) return;
-      const double strength = norm * (std::abs(big) - std::abs(small));
-      if (!(strength > double(out.strength.data[i]))) return;
-      // Eigenvector of `big`: (b, big - a), or (big - c, b); pick the better conditioned one.
-      double vx = b, vy = big - a;
-      if (std::abs(big - c) + std::abs(b) > std::abs(vx) + std::abs(vy)) {
-        vx = big - c;
-        vy = b;
-      }
-      const double len = std::hypot(vx, vy);
-      if (!(len > 0)) {
-        vx = std::abs(a) >= std::abs(c) ? 1 : 0;
-        vy = 1 - vx;
-      } else {
-        vx /= len;
-        vy /= len;
-      }
-      // One sign for every normal, so the tie rule of the suppression is the same on both
-      // pixels of a line that falls between two pixel rows.
-      if (vx < 0 || (vx == 0 && vy < 0)) {
-        vx = -vx;
-        vy = -vy;
-      }
-      out.strength.data[i] = float(strength);
-      normal_x[i] = float(vx);
-      normal_y[i] = float(vy);
-      double theta = std::atan2(vx, -vy);  // the line runs perpendicular to the normal
-      theta = std::fmod(theta, pi);
-      if (theta < 0) theta += pi;
-      if (theta >= pi) theta -= pi;
-      out.orientation.data[i] = float(theta);
-    }, 32768);
+    parallel_for(
+        0, n,
+        [&](std::size_t i) {
+          const double a = xx.data[i], b = xy.data[i], c = yy.data[i];
+          // Eigenvalues of [[a, b], [b, c]].
+          const double mean = 0.5 * (a + c), r = std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+          const double e1 = mean + r, e2 = mean - r;
+          const double big = std::abs(e1) >= std::abs(e2) ? e1 : e2, small = std::abs(e1) >= std::abs(e2) ? e2 : e1;
+          if (params.polarity == line_polarity::bright && big > 0) return;
+          if (params.polarity == line_polarity::dark && big < 0) return;
+          const double strength = norm * (std::abs(big) - std::abs(small));
+          if (!(strength > double(out.strength.data[i]))) return;
+          // Eigenvector of `big`: (b, big - a), or (big - c, b); pick the better conditioned one.
+          double vx = b, vy = big - a;
+          if (std::abs(big - c) + std::abs(b) > std::abs(vx) + std::abs(vy)) {
+            vx = big - c;
+            vy = b;
+          }
+          const double len = std::hypot(vx, vy);
+          if (!(len > 0)) {
+            vx = std::abs(a) >= std::abs(c) ? 1 : 0;
+            vy = 1 - vx;
+          } else {
+            vx /= len;
+            vy /= len;
+          }
+          // One sign for every normal, so the tie rule of the suppression is the same on both
+          // pixels of a line that falls between two pixel rows.
+          if (vx < 0 || (vx == 0 && vy < 0)) {
+            vx = -vx;
+            vy = -vy;
+          }
+          out.strength.data[i] = float(strength);
+          normal_x[i] = float(vx);
+          normal_y[i] = float(vy);
+          double theta = std::atan2(vx, -vy);  // the line runs perpendicular to the normal
+          theta = std::fmod(theta, pi);
+          if (theta < 0) theta += pi;
+          if (theta >= pi) theta -= pi;
+          out.orientation.data[i] = float(theta);
+        },
+        32768);
   }
   if (!params.non_maximum_suppression) return out;
   // Keep pixels whose strength is a maximum across the line (bilinear samples one pixel away).
   auto sample = [&](double x, double y) { return sample_bilinear(out.strength, x, y); };
   float_image suppressed(W, H, 1, 0.0f);
-  parallel_for(0, std::size_t(H), [&](std::size_t yy) {
-    const int y = int(yy);
-    for (int x = 0; x < W; ++x) {
-      const std::size_t i = out.strength.index(x, y);
-      const float v = out.strength.data[i];
-      if (!(v > 0)) continue;
-      bool keep = true;
-      for (int k = 1; k <= std::max(1, params.suppression_radius) && keep; ++k) {
-        const double a = sample(x + k * normal_x[i], y + k * normal_y[i]);
-        const double b = sample(x - k * normal_x[i], y - k * normal_y[i]);
-        keep = double(v) >= a && double(v) > b;
-      }
-      if (keep) suppressed.data[i] = v;
-    }
-  }, rows_per_task(W));
+  parallel_for(
+      0, std::size_t(H),
+      [&](std::size_t yy) {
+        const int y = int(yy);
+        for (int x = 0; x < W; ++x) {
+          const std::size_t i = out.strength.index(x, y);
+          const float v = out.strength.data[i];
+          if (!(v > 0)) continue;
+          bool keep = true;
+          for (int k = 1; k <= std::max(1, params.suppression_radius) && keep; ++k) {
+            const double a = sample(x + k * normal_x[i], y + k * normal_y[i]);
+            const double b = sample(x - k * normal_x[i], y - k * normal_y[i]);
+            keep = double(v) >= a && double(v) > b;
+          }
+          if (keep) suppressed.data[i] = v;
+        }
+      },
+      rows_per_task(W));
   out.strength = std::move(suppressed);
   return out;
 }

@@ -93,7 +93,6 @@ inline double pixel_path_length(const std::vector<std::uint32_t>& path, int widt
 
 namespace detail {
 
-
 inline int popcount8(std::uint8_t v) {
   int n = 0;
   for (; v; v &= std::uint8_t(v - 1)) ++n;
@@ -283,8 +282,9 @@ inline skeleton_graph build_skeleton_graph(const byte_image& skeleton) {
     }
     const bool tip_s = g.nodes[std::size_t(b.source)].kind == node_kind::tip;
     const bool tip_t = g.nodes[std::size_t(b.target)].kind == node_kind::tip;
-    b.type = tip_s && tip_t ? branch_type::tip_tip : (tip_s || tip_t) ? branch_type::tip_junction
-                                                                        : branch_type::junction_junction;
+    b.type = tip_s && tip_t     ? branch_type::tip_tip
+             : (tip_s || tip_t) ? branch_type::tip_junction
+                                : branch_type::junction_junction;
   }
   return g;
 }
@@ -409,7 +409,8 @@ struct node_step {
 /// two nodes (the exact diameter on trees), then (with `greedy`) again on the branches left,
 /// until paths get shorter than min_length. Isolated cycles and loops at a junction become
 /// closed paths of their own. Paths come out component by component, longest first.
-inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g, const longest_path_params& params = {}) {
+inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g,
+                                                        const longest_path_params& params = {}) {
   std::vector<skeleton_path> result;
   const std::size_t nb = g.branches.size(), nn = g.nodes.size();
   std::vector<char> used(nb, 0);
@@ -545,7 +546,9 @@ inline std::vector<skeleton_path> extract_longest_paths(const skeleton_graph& g,
     // Pieces by their longest path, longest first (ties: the piece found first).
     std::vector<piece_best> pieces;
     using entry = std::pair<double, std::size_t>;
-    auto order = [](const entry& a, const entry& b) { return a.first != b.first ? a.first < b.first : a.second > b.second; };
+    auto order = [](const entry& a, const entry& b) {
+      return a.first != b.first ? a.first < b.first : a.second > b.second;
+    };
     std::priority_queue<entry, std::vector<entry>, decltype(order)> queue(order);
     auto add_pieces = [&](const std::vector<std::size_t>& nodes) {
       ++stamp;

@@ -25,19 +25,26 @@ namespace geomhair {
 
 inline const char* branch_type_name(branch_type t) {
   switch (t) {
-    case branch_type::tip_tip: return "tip-tip";
-    case branch_type::tip_junction: return "tip-junction";
-    case branch_type::junction_junction: return "junction-junction";
-    case branch_type::cycle: return "cycle";
+    case branch_type::tip_tip:
+      return "tip-tip";
+    case branch_type::tip_junction:
+      return "tip-junction";
+    case branch_type::junction_junction:
+      return "junction-junction";
+    case branch_type::cycle:
+      return "cycle";
   }
   return "unknown";
 }
 
 inline const char* node_kind_name(node_kind k) {
   switch (k) {
-    case node_kind::tip: return "tip";
-    case node_kind::junction: return "junction";
-    case node_kind::isolated: return "isolated";
+    case node_kind::tip:
+      return "tip";
+    case node_kind::junction:
+      return "junction";
+    case node_kind::isolated:
+      return "isolated";
   }
   return "unknown";
 }
@@ -82,7 +89,8 @@ inline void write_skeleton_json(std::string& out, const skeleton_graph& g, const
     for (const auto& p : paths) pixels += p.pixels.size();
     for (const auto& a : angles) numbers += a.size();
     const std::size_t per_pixel = options.compact ? 10 : options.indent < 0 ? 12 : 16 + 2 * std::size_t(options.indent);
-    out.reserve(out.size() + per_pixel * pixels + 20 * numbers + 200 * (g.nodes.size() + g.branches.size() + paths.size()) + 4096);
+    out.reserve(out.size() + per_pixel * pixels + 20 * numbers +
+                200 * (g.nodes.size() + g.branches.size() + paths.size()) + 4096);
   }
   json_writer w(out, options.indent);
   w.begin_object();

@@ -70,7 +70,8 @@ inline std::vector<float_image> teed_edge_maps(const teed_model& model, const st
   const int W = (w + 7) / 8 * 8, H = (h + 7) / 8 * 8;
   const nn::index_t N = nn::index_t(images.size());
   nn::tensor x({N, H, W, 3});
-  for (nn::index_t b = 0; b < N; ++b) teed_prepare_input(*images[std::size_t(b)], x.data() + std::size_t(b) * std::size_t(H) * W * 3, W, H);
+  for (nn::index_t b = 0; b < N; ++b)
+    teed_prepare_input(*images[std::size_t(b)], x.data() + std::size_t(b) * std::size_t(H) * W * 3, W, H);
   nn::tape t;
   nn::no_grad guard(t);
   const std::vector<nn::var> outs = model.net(t.input(x));
@@ -80,7 +81,8 @@ inline std::vector<float_image> teed_edge_maps(const teed_model& model, const st
     float_image m(w, h, 1, 0.0f);
     const float* f = fused.data() + std::size_t(b) * std::size_t(H) * std::size_t(W);
     for (int y = 0; y < h; ++y)
-      for (int xx = 0; xx < w; ++xx) m(xx, y) = 1.0f / (1.0f + std::exp(-f[std::size_t(y) * std::size_t(W) + std::size_t(xx)]));
+      for (int xx = 0; xx < w; ++xx)
+        m(xx, y) = 1.0f / (1.0f + std::exp(-f[std::size_t(y) * std::size_t(W) + std::size_t(xx)]));
     maps.push_back(std::move(m));
   }
   return maps;

@@ -39,7 +39,7 @@ struct closest_point_result {
   double squared_distance = std::numeric_limits<double>::infinity();
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   Eigen::Vector3d barycentric = Eigen::Vector3d::Zero();  ///< weights of the triangle's corners F.row(face)
-  int face = -1;                                           ///< -1 when nothing is within reach
+  int face = -1;                                          ///< -1 when nothing is within reach
   double distance() const { return std::sqrt(squared_distance); }
 };
 
@@ -160,7 +160,8 @@ class aabb_tree {
   double unsigned_distance(const Eigen::Vector3d& q, Eigen::Vector3d* gradient = nullptr) const {
     const closest_point_result hit = closest_point(q);
     const double d = hit.distance();
-    if (gradient) *gradient = d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero();
+    if (gradient)
+      *gradient = d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero();
     return d;
   }
 
@@ -183,7 +184,8 @@ class aabb_tree {
   }
 
   /// Unsigned distances (and gradients, #Q by 3, when `gradients` is given) of many queries.
-  void unsigned_distances(const Eigen::MatrixXd& Q, Eigen::VectorXd& distances, Eigen::MatrixXd* gradients = nullptr) const {
+  void unsigned_distances(const Eigen::MatrixXd& Q, Eigen::VectorXd& distances,
+                          Eigen::MatrixXd* gradients = nullptr) const {
     check_queries(Q);
     distances.resize(Q.rows());
     if (gradients) gradients->resize(Q.rows(), 3);
@@ -270,20 +272,25 @@ class aabb_tree {
     const std::size_t n = std::size_t(Q.rows());
     if (n == 0) return;
     std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
-    const Eigen::Vector3d lo(nodes_.empty() ? 0.0 : double(nodes_[0].lo[0]), nodes_.empty() ? 0.0 : double(nodes_[0].lo[1]),
+    const Eigen::Vector3d lo(nodes_.empty() ? 0.0 : double(nodes_[0].lo[0]),
+                             nodes_.empty() ? 0.0 : double(nodes_[0].lo[1]),
                              nodes_.empty() ? 0.0 : double(nodes_[0].lo[2]));
-    const Eigen::Vector3d hi(nodes_.empty() ? 1.0 : double(nodes_[0].hi[0]), nodes_.empty() ? 1.0 : double(nodes_[0].hi[1]),
+    const Eigen::Vector3d hi(nodes_.empty() ? 1.0 : double(nodes_[0].hi[0]),
+                             nodes_.empty() ? 1.0 : double(nodes_[0].hi[1]),
                              nodes_.empty() ? 1.0 : double(nodes_[0].hi[2]));
     const Eigen::Vector3d scale = (hi - lo).cwiseMax(Eigen::Vector3d::Constant(1e-300)).cwiseInverse() * 1023.0;
-    parallel_for(0, n, [&](std::size_t i) {
-      std::uint64_t code = 0;
-      for (int k = 0; k < 3; ++k) {
-        const double x = (Q(Eigen::Index(i), k) - lo[k]) * scale[k];
-        const std::uint64_t cell = x <= 0 || !(x == x) ? 0 : (x >= 1023 ? 1023 : std::uint64_t(x));
-        for (int b = 0; b < 10; ++b) code |= ((cell >> b) & 1u) << (3 * b + k);
-      }
-      order[i] = {code, std::uint32_t(i)};
-    }, 4096);
+    parallel_for(
+        0, n,
+        [&](std::size_t i) {
+          std::uint64_t code = 0;
+          for (int k = 0; k < 3; ++k) {
+            const double x = (Q(Eigen::Index(i), k) - lo[k]) * scale[k];
+            const std::uint64_t cell = x <= 0 || !(x == x) ? 0 : (x >= 1023 ? 1023 : std::uint64_t(x));
+            for (int b = 0; b < 10; ++b) code |= ((cell >> b) & 1u) << (3 * b + k);
+          }
+          order[i] = {code, std::uint32_t(i)};
+        },
+        4096);
     std::sort(order.begin(), order.end());
     const std::size_t chunk = 256;
     parallel_for(0, (n + chunk - 1) / chunk, [&](std::size_t c) {
@@ -291,7 +298,8 @@ class aabb_tree {
       for (std::size_t k = c * chunk; k < std::min(n, (c + 1) * chunk); ++k) {
         const Eigen::Index r = Eigen::Index(order[k].second);
         int slot = -1;
-        const closest_point_result hit = search(Q.row(r).transpose(), std::numeric_limits<double>::infinity(), hint, slot);
+        const closest_point_result hit =
+            search(Q.row(r).transpose(), std::numeric_limits<double>::infinity(), hint, slot);
         hint = slot;
         store(r, hit);
       }
@@ -327,7 +335,8 @@ class aabb_tree {
       item& it = items[f];
       it.face = int(f);
       for (int k = 0; k < 3; ++k)
-        it.c[k] = float((V(F(Eigen::Index(f), 0), k) + V(F(Eigen::Index(f), 1), k) + V(F(Eigen::Index(f), 2), k)) / 3.0);
+        it.c[k] =
+            float((V(F(Eigen::Index(f), 0), k) + V(F(Eigen::Index(f), 1), k) + V(F(Eigen::Index(f), 2), k)) / 3.0);
     }
     nodes_.reserve(2 * (nf / leaf_size + 1));
     detail::advise_huge_pages(nodes_.data(), nodes_.capacity() * sizeof(node));
@@ -392,9 +401,10 @@ class aabb_tree {
     for (int k = 1; k < 3; ++k)
       if (chi[k] - clo[k] > chi[axis] - clo[axis]) axis = k;
     const int mid = begin + count / 2;
-    std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end, [axis](const item& a, const item& b) {
-      return a.c[axis] != b.c[axis] ? a.c[axis] < b.c[axis] : a.face < b.face;
-    });
+    std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end,
+                     [axis](const item& a, const item& b) {
+                       return a.c[axis] != b.c[axis] ? a.c[axis] < b.c[axis] : a.face < b.face;
+                     });
     const int left = build_node(V, F, items, begin, mid);
     const int right = build_node(V, F, items, mid, end);
     node& n = nodes_[std::size_t(index)];

@@ -15,7 +15,6 @@
 
 namespace geomhair {
 
-
 /// Components of faces connected through interior edges.
 /// \param face_component  #F output: component of each face, numbered in order of the
 ///                        component's lowest face index

@@ -28,11 +28,14 @@ inline void check_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, 
 inline Eigen::VectorXd face_areas(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   detail::check_triangles(V, F, "face_areas");
   Eigen::VectorXd A(F.rows());
-  parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
-    const Eigen::Index i = Eigen::Index(f);
-    const Eigen::Vector3d a = V.row(F(i, 0)), b = V.row(F(i, 1)), c = V.row(F(i, 2));
-    A[i] = 0.5 * (b - a).cross(c - a).norm();
-  }, 4096);
+  parallel_for(
+      0, std::size_t(F.rows()),
+      [&](std::size_t f) {
+        const Eigen::Index i = Eigen::Index(f);
+        const Eigen::Vector3d a = V.row(F(i, 0)), b = V.row(F(i, 1)), c = V.row(F(i, 2));
+        A[i] = 0.5 * (b - a).cross(c - a).norm();
+      },
+      4096);
   return A;
 }
 
@@ -42,13 +45,16 @@ inline Eigen::VectorXd face_areas(const Eigen::MatrixXd& V, const Eigen::MatrixX
 inline Eigen::MatrixXd face_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   detail::check_triangles(V, F, "face_normals");
   Eigen::MatrixXd N(F.rows(), 3);
-  parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
-    const Eigen::Index i = Eigen::Index(f);
-    const Eigen::Vector3d a = V.row(F(i, 0)), b = V.row(F(i, 1)), c = V.row(F(i, 2));
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    const double length = n.norm();
-    N.row(i) = length > 0 ? Eigen::RowVector3d((n / length).transpose()) : Eigen::RowVector3d::Zero();
-  }, 4096);
+  parallel_for(
+      0, std::size_t(F.rows()),
+      [&](std::size_t f) {
+        const Eigen::Index i = Eigen::Index(f);
+        const Eigen::Vector3d a = V.row(F(i, 0)), b = V.row(F(i, 1)), c = V.row(F(i, 2));
+        const Eigen::Vector3d n = (b - a).cross(c - a);
+        const double length = n.norm();
+        N.row(i) = length > 0 ? Eigen::RowVector3d((n / length).transpose()) : Eigen::RowVector3d::Zero();
+      },
+      4096);
   return N;
 }
 

@@ -70,7 +70,9 @@ class HalfedgeMesh {
   /// Builds from repaired arrays (repair_triangle_soup), reusing the connectivity the repair found.
   /// \throw error when the arrays are not clean: an index outside [0, #V), a vertex of several
   ///        fans of faces or of none (repair them first)
-  explicit HalfedgeMesh(repaired_mesh clean, const progress_callback& progress = {}) { build(std::move(clean), progress); }
+  explicit HalfedgeMesh(repaired_mesh clean, const progress_callback& progress = {}) {
+    build(std::move(clean), progress);
+  }
 
   /// Repairs and builds from triangles.
   /// \param V  #V by 3 vertex positions (finite)
@@ -200,10 +202,12 @@ class HalfedgeMesh {
         }
       const std::size_t v = std::size_t(h.to_vertex[h0]);
       if (fans[v]++)
-        throw error("vertex " + std::to_string(v) + " has several fans of faces: repair the mesh first", "HalfedgeMesh");
+        throw error("vertex " + std::to_string(v) + " has several fans of faces: repair the mesh first",
+                    "HalfedgeMesh");
     }
     for (std::size_t v = 0; v < nv; ++v)
-      if (!fans[v]) throw error("vertex " + std::to_string(v) + " is used by no face: repair the mesh first", "HalfedgeMesh");
+      if (!fans[v])
+        throw error("vertex " + std::to_string(v) + " is used by no face: repair the mesh first", "HalfedgeMesh");
     return h;
   }
 
@@ -211,7 +215,8 @@ class HalfedgeMesh {
     report_progress(progress, "half-edge mesh", 0, 1, "borders");
     detail::check_positions(m.V);
     if (m.F.rows() > 0 && m.F.cols() != 3)
-      throw error("faces need 3 columns, got " + std::to_string(m.F.cols()) + ": repair the mesh first", "HalfedgeMesh");
+      throw error("faces need 3 columns, got " + std::to_string(m.F.cols()) + ": repair the mesh first",
+                  "HalfedgeMesh");
     if (m.F.rows() >= std::numeric_limits<int>::max() / 4) throw error("too many faces", "HalfedgeMesh");
     const std::size_t nv = static_cast<std::size_t>(m.V.rows()), nf = static_cast<std::size_t>(m.F.rows()), nh = 3 * nf;
     detail::triangle_halfedges hs = std::move(m.halfedges);
@@ -253,7 +258,8 @@ class HalfedgeMesh {
     // Vertex halfedges: the lowest interior halfedge into v, but a border one wins.
     detail::assign_huge(vertex_halfedge_, nv, -1);
     for (std::size_t h = nh; h-- > 0;) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
-    for (std::size_t h = nh; h < nh + nb; ++h) vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
+    for (std::size_t h = nh; h < nh + nb; ++h)
+      vertex_halfedge_[static_cast<std::size_t>(to_vertex[h])] = static_cast<int>(h);
     for (std::size_t v = 0; v < nv; ++v)
       if (vertex_halfedge_[v] < 0)
         throw error("vertex " + std::to_string(v) + " is used by no face: repair the mesh first", "HalfedgeMesh");

@@ -83,10 +83,9 @@ template <class Mesh, class = void>
 struct has_halfedge_mesh_traits : std::false_type {};
 
 template <class Mesh>
-struct has_halfedge_mesh_traits<
-    Mesh,
-    void_t<typename halfedge_mesh_traits<Mesh>::vertex_handle, typename halfedge_mesh_traits<Mesh>::halfedge_handle,
-           typename halfedge_mesh_traits<Mesh>::face_handle>> {
+struct has_halfedge_mesh_traits<Mesh, void_t<typename halfedge_mesh_traits<Mesh>::vertex_handle,
+                                             typename halfedge_mesh_traits<Mesh>::halfedge_handle,
+                                             typename halfedge_mesh_traits<Mesh>::face_handle>> {
   using T = halfedge_mesh_traits<Mesh>;
   using V = typename T::vertex_handle;
   using H = typename T::halfedge_handle;
@@ -98,8 +97,8 @@ struct has_halfedge_mesh_traits<
   struct check : std::false_type {};
   template <class M>
   struct check<
-      M, void_t<decltype(T::num_vertices(std::declval<const M&>())), decltype(T::num_halfedges(std::declval<const M&>())),
-                decltype(T::num_faces(std::declval<const M&>())),
+      M, void_t<decltype(T::num_vertices(std::declval<const M&>())),
+                decltype(T::num_halfedges(std::declval<const M&>())), decltype(T::num_faces(std::declval<const M&>())),
                 decltype(T::vertex_at(std::declval<const M&>(), std::size_t())),
                 decltype(T::halfedge_at(std::declval<const M&>(), std::size_t())),
                 decltype(T::face_at(std::declval<const M&>(), std::size_t())),
@@ -118,17 +117,16 @@ struct has_halfedge_mesh_traits<
                 decltype(T::halfedge(std::declval<const M&>(), std::declval<F>())),
                 decltype(T::position(std::declval<const M&>(), std::declval<V>()))>>
       : std::integral_constant<
-            bool,
-            returns<std::size_t, decltype(T::num_vertices(std::declval<const M&>()))> &&
-                returns<V, decltype(T::vertex_at(std::declval<const M&>(), std::size_t()))> &&
-                returns<H, decltype(T::next(std::declval<const M&>(), std::declval<H>()))> &&
-                returns<V, decltype(T::target(std::declval<const M&>(), std::declval<H>()))> &&
-                returns<F, decltype(T::face(std::declval<const M&>(), std::declval<H>()))> &&
-                returns<bool, decltype(T::is_border(std::declval<const M&>(), std::declval<H>()))> &&
-                returns<H, decltype(T::halfedge(std::declval<const M&>(), std::declval<V>()))> &&
-                returns<H, decltype(T::halfedge(std::declval<const M&>(), std::declval<F>()))> &&
-                returns<Eigen::Vector3d, decltype(T::position(std::declval<const M&>(), std::declval<V>()))> &&
-                !std::is_same<V, H>::value && !std::is_same<V, F>::value && !std::is_same<H, F>::value> {};
+            bool, returns<std::size_t, decltype(T::num_vertices(std::declval<const M&>()))> &&
+                      returns<V, decltype(T::vertex_at(std::declval<const M&>(), std::size_t()))> &&
+                      returns<H, decltype(T::next(std::declval<const M&>(), std::declval<H>()))> &&
+                      returns<V, decltype(T::target(std::declval<const M&>(), std::declval<H>()))> &&
+                      returns<F, decltype(T::face(std::declval<const M&>(), std::declval<H>()))> &&
+                      returns<bool, decltype(T::is_border(std::declval<const M&>(), std::declval<H>()))> &&
+                      returns<H, decltype(T::halfedge(std::declval<const M&>(), std::declval<V>()))> &&
+                      returns<H, decltype(T::halfedge(std::declval<const M&>(), std::declval<F>()))> &&
+                      returns<Eigen::Vector3d, decltype(T::position(std::declval<const M&>(), std::declval<V>()))> &&
+                      !std::is_same<V, H>::value && !std::is_same<V, F>::value && !std::is_same<H, F>::value> {};
   static constexpr bool value = check<Mesh>::value;
 };
 }  // namespace detail
@@ -146,9 +144,9 @@ concept halfedge_mesh = is_halfedge_mesh_v<Mesh>;
 #endif
 
 /// Put at the top of a generic algorithm: a readable error instead of a template backtrace.
-#define GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh)                                                               \
-  static_assert(::geomhair::is_halfedge_mesh_v<Mesh>,                                                     \
-                "this type does not model geomhair's half-edge mesh concept: specialize "                 \
+#define GEOMHAIR_REQUIRE_HALFEDGE_MESH(Mesh)                                              \
+  static_assert(::geomhair::is_halfedge_mesh_v<Mesh>,                                     \
+                "this type does not model geomhair's half-edge mesh concept: specialize " \
                 "geomhair::halfedge_mesh_traits for it (see geomhair/mesh/halfedge_mesh_concept.hpp)")
 
 }  // namespace geomhair

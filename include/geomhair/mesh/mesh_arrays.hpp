@@ -15,12 +15,12 @@ namespace geomhair {
 /// the faces as stored when some of them are not triangles (empty when all are: then F holds
 /// them as stored). Writers use `polygons` when it is non-empty, else `F`.
 struct mesh_arrays {
-  Eigen::MatrixXd V;               ///< #V by 3 positions
-  Eigen::MatrixXi F;               ///< #F by 3 triangles (the polygons triangulated)
-  Eigen::MatrixXd UV;              ///< #V by 2 texture coordinates, or empty
-  Eigen::MatrixXd N;               ///< #V by 3 normals as stored, or empty
-  polygon_list polygons;           ///< faces as stored when not all are triangles, else empty
-  std::vector<int> face_origin;    ///< #F: the polygon each triangle came from
+  Eigen::MatrixXd V;             ///< #V by 3 positions
+  Eigen::MatrixXi F;             ///< #F by 3 triangles (the polygons triangulated)
+  Eigen::MatrixXd UV;            ///< #V by 2 texture coordinates, or empty
+  Eigen::MatrixXd N;             ///< #V by 3 normals as stored, or empty
+  polygon_list polygons;         ///< faces as stored when not all are triangles, else empty
+  std::vector<int> face_origin;  ///< #F: the polygon each triangle came from
   /// Vertices whose corners disagree on their texture coordinate or normal (OBJ `f v/vt/vn`
   /// with different vt or vn for one v): the first one seen is kept, unless the reader was
   /// asked to split such vertices.

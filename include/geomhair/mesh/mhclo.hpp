@@ -21,12 +21,12 @@ namespace geomhair {
 
 /// A parsed .mhclo: per asset vertex three body vertices, their weights and an offset.
 struct mhclo_fit {
-  Eigen::MatrixXi body_vertices;  ///< #V by 3 (a single-vertex row repeats its vertex)
-  Eigen::MatrixXd weights;        ///< #V by 3
-  Eigen::MatrixXd offsets;        ///< #V by 3, in units of the scale references
+  Eigen::MatrixXi body_vertices;                              ///< #V by 3 (a single-vertex row repeats its vertex)
+  Eigen::MatrixXd weights;                                    ///< #V by 3
+  Eigen::MatrixXd offsets;                                    ///< #V by 3, in units of the scale references
   int scale_vertices[3][2] = {{-1, -1}, {-1, -1}, {-1, -1}};  ///< per axis x, y, z: two body vertices
   double scale_lengths[3] = {1, 1, 1};                        ///< their distance on the reference body
-  std::string obj_file;                                      ///< the asset's mesh, as named in the file
+  std::string obj_file;                                       ///< the asset's mesh, as named in the file
 };
 
 /// Parses a .mhclo file's text (`path` names it in errors).
@@ -53,7 +53,8 @@ inline mhclo_fit parse_mhclo(const std::string& text, const std::string& path) {
         const int axis = key[0] - 'x';
         if (!(ls >> m.scale_vertices[axis][0] >> m.scale_vertices[axis][1] >> m.scale_lengths[axis]) ||
             !(m.scale_lengths[axis] > 0))
-          throw error("line " + std::to_string(line_no) + ": " + key + " needs two vertex indices and a positive length", path);
+          throw error(
+              "line " + std::to_string(line_no) + ": " + key + " needs two vertex indices and a positive length", path);
       }
       continue;
     }
@@ -71,8 +72,9 @@ inline mhclo_fit parse_mhclo(const std::string& text, const std::string& path) {
       r = {values[0], values[0], values[0], 1, 0, 0, 0, 0, 0};
       single.push_back(1);
     } else {
-      throw error("line " + std::to_string(line_no) + ": a vertex row needs 9 numbers (3 vertices, 3 weights, 3 offsets) or 1",
-                  path);
+      throw error(
+          "line " + std::to_string(line_no) + ": a vertex row needs 9 numbers (3 vertices, 3 weights, 3 offsets) or 1",
+          path);
     }
     rows.push_back(r);
   }
@@ -104,8 +106,9 @@ inline Eigen::MatrixXd fit_mhclo(const mhclo_fit& m, const Eigen::MatrixXd& body
   const auto nb = body_V.rows();
   auto check = [&](int v, const char* what) {
     if (v < 0 || v >= nb)
-      throw error(std::string(what) + " refers to body vertex " + std::to_string(v) + ", the body has " + std::to_string(nb),
-                  "fit_mhclo");
+      throw error(
+          std::string(what) + " refers to body vertex " + std::to_string(v) + ", the body has " + std::to_string(nb),
+          "fit_mhclo");
   };
   double scale[3] = {1, 1, 1};
   for (int a = 0; a < 3; ++a) {

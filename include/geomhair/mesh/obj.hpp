@@ -48,14 +48,16 @@ inline mesh_arrays parse_obj(std::string_view text, const std::string& path, con
     const std::string_view token = detail::next_token(rest);
     if (token.empty()) lines.fail(std::string("missing ") + what);
     double value;
-    if (!text_cursor::parse_number(token, value)) lines.fail(std::string(what) + " is not a number: " + detail::quote_token(token));
+    if (!text_cursor::parse_number(token, value))
+      lines.fail(std::string(what) + " is not a number: " + detail::quote_token(token));
     if (!std::isfinite(value)) lines.fail(std::string(what) + " is not finite: " + detail::quote_token(token));
     return value;
   };
   // Resolves a 1-based or negative index against `count` elements read so far.
   auto resolve = [&](std::string_view token, std::size_t count, const char* what) -> long long {
     long long i = 0;
-    if (!detail::parse_integer(token, i)) lines.fail(std::string(what) + " index is not an integer: " + detail::quote_token(token));
+    if (!detail::parse_integer(token, i))
+      lines.fail(std::string(what) + " index is not an integer: " + detail::quote_token(token));
     if (i == 0) lines.fail(std::string(what) + " index 0 (OBJ indices start at 1)");
     if (i < 0) {
       // Compared as i < -count: negating i itself overflows for -2^63.
@@ -64,7 +66,8 @@ inline mesh_arrays parse_obj(std::string_view text, const std::string& path, con
                    std::to_string(count) + " defined so far");
       return static_cast<long long>(count) + i;
     }
-    if (i > static_cast<long long>(std::numeric_limits<int>::max())) lines.fail(std::string(what) + " index is too large");
+    if (i > static_cast<long long>(std::numeric_limits<int>::max()))
+      lines.fail(std::string(what) + " index is too large");
     return i - 1;
   };
   std::vector<int> face;
@@ -125,9 +128,10 @@ inline mesh_arrays parse_obj(std::string_view text, const std::string& path, con
     for (std::size_t c = first; c < std::size_t(polys.offsets[std::size_t(f) + 1]); ++c)
       if (std::size_t(corner_v[c]) >= nv || (corner_t[c] >= 0 && std::size_t(corner_t[c]) >= nt) ||
           (corner_n[c] >= 0 && std::size_t(corner_n[c]) >= nn))
-        throw error("face " + std::to_string(f) + " refers to a vertex, texture coordinate or normal that does not exist (" +
-                        std::to_string(nv) + " vertices, " + std::to_string(nt) + " texture coordinates, " +
-                        std::to_string(nn) + " normals)",
+        throw error("face " + std::to_string(f) +
+                        " refers to a vertex, texture coordinate or normal that does not exist (" + std::to_string(nv) +
+                        " vertices, " + std::to_string(nt) + " texture coordinates, " + std::to_string(nn) +
+                        " normals)",
                     error::at_line(path, forward_faces[i].second));
   }
 

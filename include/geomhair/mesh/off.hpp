@@ -52,12 +52,13 @@ inline mesh_arrays parse_off(std::string_view text, const std::string& path) {
   for (int i = 0; i < 2; ++i) {
     const std::string_view token = detail::next_token(rest);
     if (!detail::parse_integer(token, counts[i]) || counts[i] < 0)
-      lines.fail(std::string(i == 0 ? "vertex" : "face") + " count is not a non-negative integer: " +
-                 detail::quote_token(token));
+      lines.fail(std::string(i == 0 ? "vertex" : "face") +
+                 " count is not a non-negative integer: " + detail::quote_token(token));
   }
   // A vertex line has at least "0 0 0\n", a face line at least "3 0 1 2\n".
   const long long room = static_cast<long long>(lines.remaining_bytes());
-  if (counts[0] > room / 6 + 1) lines.fail("vertex count " + std::to_string(counts[0]) + " is larger than the file can hold");
+  if (counts[0] > room / 6 + 1)
+    lines.fail("vertex count " + std::to_string(counts[0]) + " is larger than the file can hold");
   if (counts[1] > (room - 6 * counts[0]) / 8 + 1)
     lines.fail("face count " + std::to_string(counts[1]) + " is larger than the file can hold");
   const std::size_t nv = std::size_t(counts[0]), nf = std::size_t(counts[1]);
@@ -70,7 +71,8 @@ inline mesh_arrays parse_off(std::string_view text, const std::string& path) {
   if (normals) m.N.resize(Eigen::Index(nv), 3);
   std::vector<double> values;
   for (std::size_t i = 0; i < nv; ++i) {
-    if (!lines.next(line)) lines.fail("file ends after " + std::to_string(i) + " of " + std::to_string(nv) + " vertices");
+    if (!lines.next(line))
+      lines.fail("file ends after " + std::to_string(i) + " of " + std::to_string(nv) + " vertices");
     values.clear();
     rest = line;
     for (std::string_view token = detail::next_token(rest); !token.empty(); token = detail::next_token(rest)) {
@@ -84,7 +86,8 @@ inline mesh_arrays parse_off(std::string_view text, const std::string& path) {
       lines.fail("vertex " + std::to_string(i) + " has " + std::to_string(values.size()) + " values, needs " +
                  std::to_string(needed));
     for (int k = 0; k < 3; ++k) {
-      if (!std::isfinite(values[std::size_t(k)])) lines.fail("vertex " + std::to_string(i) + " has a non-finite coordinate");
+      if (!std::isfinite(values[std::size_t(k)]))
+        lines.fail("vertex " + std::to_string(i) + " has a non-finite coordinate");
       m.V(Eigen::Index(i), k) = values[std::size_t(k)];
     }
     if (normals)
@@ -101,13 +104,15 @@ inline mesh_arrays parse_off(std::string_view text, const std::string& path) {
     if (!detail::parse_integer(count_token, n) || n < 3)
       lines.fail("face " + std::to_string(f) + ": corner count " + detail::quote_token(count_token) +
                  " is not an integer >= 3");
-    if (n > static_cast<long long>(line.size())) lines.fail("face " + std::to_string(f) + " lists fewer corners than it declares");
+    if (n > static_cast<long long>(line.size()))
+      lines.fail("face " + std::to_string(f) + " lists fewer corners than it declares");
     face.clear();
     for (long long c = 0; c < n; ++c) {
       const std::string_view token = detail::next_token(rest);
       long long index = 0;
       if (token.empty()) lines.fail("face " + std::to_string(f) + " lists fewer corners than it declares");
-      if (!detail::parse_integer(token, index)) lines.fail("face " + std::to_string(f) + ": index is not an integer: " + detail::quote_token(token));
+      if (!detail::parse_integer(token, index))
+        lines.fail("face " + std::to_string(f) + ": index is not an integer: " + detail::quote_token(token));
       if (index < 0 || index >= static_cast<long long>(nv))
         lines.fail("face " + std::to_string(f) + " references vertex " + std::to_string(index) + ", but there are " +
                    std::to_string(nv) + " vertices");

@@ -41,9 +41,9 @@
 
 #include <Eigen/Core>
 
-#include "../core/limits.hpp"
 #include "../core/error.hpp"
 #include "../core/file_io.hpp"
+#include "../core/limits.hpp"
 #include "detail/huge_pages.hpp"
 
 namespace geomhair {
@@ -55,13 +55,17 @@ enum class ply_type : std::uint8_t { int8, uint8, int16, uint16, int32, uint32, 
 inline std::size_t ply_type_size(ply_type t) {
   switch (t) {
     case ply_type::int8:
-    case ply_type::uint8: return 1;
+    case ply_type::uint8:
+      return 1;
     case ply_type::int16:
-    case ply_type::uint16: return 2;
+    case ply_type::uint16:
+      return 2;
     case ply_type::int32:
     case ply_type::uint32:
-    case ply_type::float32: return 4;
-    case ply_type::float64: return 8;
+    case ply_type::float32:
+      return 4;
+    case ply_type::float64:
+      return 8;
   }
   return 0;
 }
@@ -69,14 +73,22 @@ inline std::size_t ply_type_size(ply_type t) {
 /// The classic name ("uchar", "int", "float", ...), which every PLY reader understands.
 inline const char* ply_type_name(ply_type t) {
   switch (t) {
-    case ply_type::int8: return "char";
-    case ply_type::uint8: return "uchar";
-    case ply_type::int16: return "short";
-    case ply_type::uint16: return "ushort";
-    case ply_type::int32: return "int";
-    case ply_type::uint32: return "uint";
-    case ply_type::float32: return "float";
-    case ply_type::float64: return "double";
+    case ply_type::int8:
+      return "char";
+    case ply_type::uint8:
+      return "uchar";
+    case ply_type::int16:
+      return "short";
+    case ply_type::uint16:
+      return "ushort";
+    case ply_type::int32:
+      return "int";
+    case ply_type::uint32:
+      return "uint";
+    case ply_type::float32:
+      return "float";
+    case ply_type::float64:
+      return "double";
   }
   return "?";
 }
@@ -86,11 +98,11 @@ inline bool ply_type_is_integer(ply_type t) { return t != ply_type::float32 && t
 /// Parses a type name, classic ("uchar") or sized ("uint8"); false when unknown.
 inline bool parse_ply_type(std::string_view name, ply_type& t) {
   static const std::pair<const char*, ply_type> names[] = {
-      {"char", ply_type::int8},     {"int8", ply_type::int8},      {"uchar", ply_type::uint8},
-      {"uint8", ply_type::uint8},   {"short", ply_type::int16},    {"int16", ply_type::int16},
-      {"ushort", ply_type::uint16}, {"uint16", ply_type::uint16},  {"int", ply_type::int32},
-      {"int32", ply_type::int32},   {"uint", ply_type::uint32},    {"uint32", ply_type::uint32},
-      {"float", ply_type::float32}, {"float32", ply_type::float32}, {"double", ply_type::float64},
+      {"char", ply_type::int8},      {"int8", ply_type::int8},       {"uchar", ply_type::uint8},
+      {"uint8", ply_type::uint8},    {"short", ply_type::int16},     {"int16", ply_type::int16},
+      {"ushort", ply_type::uint16},  {"uint16", ply_type::uint16},   {"int", ply_type::int32},
+      {"int32", ply_type::int32},    {"uint", ply_type::uint32},     {"uint32", ply_type::uint32},
+      {"float", ply_type::float32},  {"float32", ply_type::float32}, {"double", ply_type::float64},
       {"float64", ply_type::float64}};
   for (const auto& [n, type] : names)
     if (name == n) {
@@ -124,14 +136,22 @@ namespace detail {
 template <class F>
 decltype(auto) ply_dispatch(ply_type t, F&& f) {
   switch (t) {
-    case ply_type::int8: return f(std::int8_t{});
-    case ply_type::uint8: return f(std::uint8_t{});
-    case ply_type::int16: return f(std::int16_t{});
-    case ply_type::uint16: return f(std::uint16_t{});
-    case ply_type::int32: return f(std::int32_t{});
-    case ply_type::uint32: return f(std::uint32_t{});
-    case ply_type::float32: return f(float{});
-    case ply_type::float64: break;
+    case ply_type::int8:
+      return f(std::int8_t{});
+    case ply_type::uint8:
+      return f(std::uint8_t{});
+    case ply_type::int16:
+      return f(std::int16_t{});
+    case ply_type::uint16:
+      return f(std::uint16_t{});
+    case ply_type::int32:
+      return f(std::int32_t{});
+    case ply_type::uint32:
+      return f(std::uint32_t{});
+    case ply_type::float32:
+      return f(float{});
+    case ply_type::float64:
+      break;
   }
   return f(double{});
 }
@@ -163,11 +183,11 @@ bool double_fits(double x) {
 /// One property of an element: a scalar per item, or a list per item.
 struct ply_property {
   std::string name;
-  ply_type type = ply_type::float32;       ///< type of the values (of the list entries for lists)
+  ply_type type = ply_type::float32;  ///< type of the values (of the list entries for lists)
   bool is_list = false;
-  ply_type count_type = ply_type::uint8;   ///< lists only: type of the per-item length
-  std::vector<unsigned char> data;         ///< all values, packed, host byte order
-  std::vector<std::uint64_t> offsets;      ///< lists only: #items + 1 value offsets
+  ply_type count_type = ply_type::uint8;  ///< lists only: type of the per-item length
+  std::vector<unsigned char> data;        ///< all values, packed, host byte order
+  std::vector<std::uint64_t> offsets;     ///< lists only: #items + 1 value offsets
 
   /// Number of stored values (items for scalars, all list entries for lists).
   std::size_t value_count() const { return data.size() / ply_type_size(type); }
@@ -232,7 +252,8 @@ struct ply_element {
     detail::resize_huge(M, Eigen::Index(count), Eigen::Index(names.size()));
     for (std::size_t c = 0; c < names.size(); ++c) {
       const ply_property& p = require(names[c]);
-      if (p.is_list) throw error("property '" + p.name + "' of element '" + name + "' is a list, not a scalar", "PLY data");
+      if (p.is_list)
+        throw error("property '" + p.name + "' of element '" + name + "' is a list, not a scalar", "PLY data");
       detail::ply_dispatch(p.type, [&](auto tag) {
         using S = decltype(tag);
         const unsigned char* src = p.data.data();
@@ -300,9 +321,8 @@ struct ply_element {
     if (offsets.size() != count + 1 || offsets.front() != 0 || offsets.back() != values.size())
       throw error("list offsets of property '" + property + "' do not match element '" + name + "'", "PLY data");
     if (!ply_type_is_integer(count_type)) throw error("a list length type must be an integer type", "PLY data");
-    const double max_count = detail::ply_dispatch(count_type, [](auto tag) {
-      return double(std::numeric_limits<decltype(tag)>::max());
-    });
+    const double max_count =
+        detail::ply_dispatch(count_type, [](auto tag) { return double(std::numeric_limits<decltype(tag)>::max()); });
     for (std::size_t i = 0; i < count; ++i)
       if (offsets[i + 1] < offsets[i] || double(offsets[i + 1] - offsets[i]) > max_count)
         throw error("list " + std::to_string(i) + " of property '" + property + "' is too long for its length type",
@@ -330,7 +350,8 @@ struct ply_element {
     std::vector<int> values(count * std::size_t(I.cols()));
     for (std::size_t i = 0; i < count; ++i) {
       offsets[i] = i * std::size_t(I.cols());
-      for (Eigen::Index k = 0; k < I.cols(); ++k) values[i * std::size_t(I.cols()) + std::size_t(k)] = I(Eigen::Index(i), k);
+      for (Eigen::Index k = 0; k < I.cols(); ++k)
+        values[i * std::size_t(I.cols()) + std::size_t(k)] = I(Eigen::Index(i), k);
     }
     offsets[count] = values.size();
     return add_list(std::move(property), count_type, value_type, offsets, values);
@@ -495,7 +516,8 @@ inline std::vector<std::vector<ply_property_plan>> plan_ply(const ply_data& ply,
     for (std::size_t p = 0; p < el.properties.size(); ++p) {
       const ply_property& prop = el.properties[p];
       for (const auto& [en, pn] : options.finite)
-        if ((en.empty() || en == el.name) && pn == prop.name && !ply_type_is_integer(prop.type)) plans[e][p].finite = true;
+        if ((en.empty() || en == el.name) && pn == prop.name && !ply_type_is_integer(prop.type))
+          plans[e][p].finite = true;
       for (const auto& check : options.indices)
         if (check.element == el.name && check.property == prop.name)
           if (const ply_element* target = ply.find(check.referenced_element))
@@ -510,7 +532,8 @@ void check_ply_value(S value, const ply_property_plan& plan, const ply_element& 
                      std::size_t item, const std::function<std::string()>& where) {
   if constexpr (std::is_floating_point_v<S>) {
     if (plan.finite && !std::isfinite(value))
-      throw error("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) + " is not finite", where());
+      throw error("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) + " is not finite",
+                  where());
   }
   if (plan.max_index >= 0) {
     const double v = double(value);
@@ -539,10 +562,8 @@ void check_ply_values(const unsigned char* values, std::size_t n, const ply_prop
     if (plan.max_index >= 0) {
       if constexpr (std::is_floating_point_v<S>)
         bad = bad || !(v >= 0 && double(v) < double(plan.max_index) && v == std::floor(v));
-      else if constexpr (std::is_signed_v<S>)
-        bad = bad || v < 0 || static_cast<long long>(v) >= plan.max_index;
-      else
-        bad = bad || static_cast<long long>(v) >= plan.max_index;
+      else if constexpr (std::is_signed_v<S>) bad = bad || v < 0 || static_cast<long long>(v) >= plan.max_index;
+      else bad = bad || static_cast<long long>(v) >= plan.max_index;
     }
     if (bad) check_ply_value(v, plan, el, prop, item_of(i), [&] { return where_of(i); });
   }
@@ -557,7 +578,8 @@ inline void read_ply_binary_record(byte_reader& reader, bool big_endian, ply_ele
     std::size_t n = 1;
     if (prop.is_list) {
       const std::size_t count_offset = reader.offset();
-      const double c = ply_dispatch(prop.count_type, [&](auto tag) { return double(reader.read<decltype(tag)>(big_endian)); });
+      const double c =
+          ply_dispatch(prop.count_type, [&](auto tag) { return double(reader.read<decltype(tag)>(big_endian)); });
       if (c < 0) {
         reader.seek(count_offset);
         reader.fail("negative list length in property '" + prop.name + "' of " + el.name + " " + std::to_string(item));
@@ -614,7 +636,8 @@ inline void read_ply_binary_element(byte_reader& reader, bool big_endian, ply_el
         }
         byte_reader peek(reader.data(), reader.path());
         peek.seek(at);
-        const double c = ply_dispatch(prop.count_type, [&](auto tag) { return double(peek.read<decltype(tag)>(big_endian)); });
+        const double c =
+            ply_dispatch(prop.count_type, [&](auto tag) { return double(peek.read<decltype(tag)>(big_endian)); });
         if (c < 0) uniform = false;
         lengths[p] = c < 0 ? 0 : std::size_t(c);
         at += cs;
@@ -694,8 +717,8 @@ S parse_ply_ascii_value(text_cursor& text, const ply_element& el, const ply_prop
     if (result.ec == std::errc() && result.ptr == token.data() + token.size()) {
       value = double(integer);
     } else if (!text_cursor::parse_number(token, value) || value != std::floor(value)) {
-      text.fail("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) +
-                " is not an integer: '" + std::string(token.substr(0, 40)) + "'");
+      text.fail("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) + " is not an integer: '" +
+                std::string(token.substr(0, 40)) + "'");
     }
     if (!double_fits<S>(value))
       text.fail("property '" + prop.name + "' of " + el.name + " " + std::to_string(item) + " value " +
@@ -723,9 +746,11 @@ inline void read_ply_ascii_element(text_cursor& text, std::size_t remaining_byte
         const double c = ply_dispatch(prop.count_type, [&](auto tag) {
           return double(parse_ply_ascii_value<decltype(tag)>(text, el, prop, item));
         });
-        if (c < 0) text.fail("negative list length in property '" + prop.name + "' of " + el.name + " " + std::to_string(item));
+        if (c < 0)
+          text.fail("negative list length in property '" + prop.name + "' of " + el.name + " " + std::to_string(item));
         n = std::size_t(c);
-        if (n > remaining_bytes / 2) text.fail("list length " + std::to_string(n) + " is larger than the file can hold");
+        if (n > remaining_bytes / 2)
+          text.fail("list length " + std::to_string(n) + " is larger than the file can hold");
       }
       ply_dispatch(prop.type, [&](auto tag) {
         using S = decltype(tag);
@@ -764,7 +789,8 @@ inline ply_data parse_ply(std::string_view bytes, const std::string& path, const
       detail::read_ply_ascii_element(text, bytes.size() - reader.offset() - text.offset(), ply.elements[e], plans[e]);
   } else {
     const bool big = ply.format == ply_format::binary_big_endian;
-    for (std::size_t e = 0; e < ply.elements.size(); ++e) detail::read_ply_binary_element(reader, big, ply.elements[e], plans[e]);
+    for (std::size_t e = 0; e < ply.elements.size(); ++e)
+      detail::read_ply_binary_element(reader, big, ply.elements[e], plans[e]);
   }
   return ply;
 }
@@ -791,7 +817,9 @@ inline std::string ply_bytes(const ply_data& ply, ply_format format = ply_format
     for (const auto& p : e.properties) {
       const bool ok = p.is_list ? p.offsets.size() == e.count + 1 && p.offsets.back() == p.value_count()
                                 : p.value_count() == e.count;
-      if (!ok) throw error("property '" + p.name + "' does not have one value per item of element '" + e.name + "'", "PLY data");
+      if (!ok)
+        throw error("property '" + p.name + "' does not have one value per item of element '" + e.name + "'",
+                    "PLY data");
       out += "property ";
       if (p.is_list) out += std::string("list ") + ply_type_name(p.count_type) + " ";
       out += std::string(ply_type_name(p.type)) + " " + p.name + "\n";
@@ -871,7 +899,8 @@ inline std::string ply_bytes(const ply_data& ply, ply_format format = ply_format
 }
 
 /// Writes `ply` to `path` atomically (binary little endian unless told otherwise).
-inline void write_ply(const std::string& path, const ply_data& ply, ply_format format = ply_format::binary_little_endian) {
+inline void write_ply(const std::string& path, const ply_data& ply,
+                      ply_format format = ply_format::binary_little_endian) {
   write_file_atomically(path, ply_bytes(ply, format));
 }
 

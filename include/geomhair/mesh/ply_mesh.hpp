@@ -24,7 +24,8 @@
 namespace geomhair {
 
 namespace detail {
-inline const char* const ply_uv_names[][2] = {{"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}};
+inline const char* const ply_uv_names[][2] = {
+    {"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}};
 }
 
 /// The mesh in already-parsed PLY data (`path` names it in errors).
@@ -52,12 +53,12 @@ inline mesh_arrays mesh_from_ply(const ply_data& ply, const std::string& path) {
   if (const ply_element* face = ply.find("face")) {
     const ply_property* indices = face->find("vertex_indices");
     if (!indices) indices = face->find("vertex_index");
-    if (!indices || !indices->is_list)
-      throw error("the face element has no list property 'vertex_indices'", path);
+    if (!indices || !indices->is_list) throw error("the face element has no list property 'vertex_indices'", path);
     if (indices->value_count() >= std::size_t(std::numeric_limits<int>::max()))
       throw error("too many face corners for int offsets", path);
     bool triangles = true;
-    for (std::size_t i = 0; i < face->count && triangles; ++i) triangles = indices->offsets[i + 1] - indices->offsets[i] == 3;
+    for (std::size_t i = 0; i < face->count && triangles; ++i)
+      triangles = indices->offsets[i + 1] - indices->offsets[i] == 3;
     if (triangles) {
       // The common case: straight into F, no polygon list.
       detail::resize_huge(m.F, Eigen::Index(face->count), 3);
@@ -96,7 +97,8 @@ inline mesh_arrays read_ply_mesh(const std::string& path) {
   const std::vector<char> bytes = detail::read_file_buffer(path);
   const ply_data ply = parse_ply(std::string_view(bytes.data(), bytes.size()), path, ply_mesh_read_options());
   if (const ply_element* v = ply.find("vertex"))
-    if (v->count >= std::size_t(std::numeric_limits<int>::max())) throw error("too many vertices for int indices", path);
+    if (v->count >= std::size_t(std::numeric_limits<int>::max()))
+      throw error("too many vertices for int indices", path);
   return mesh_from_ply(ply, path);
 }
 

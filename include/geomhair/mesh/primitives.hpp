@@ -13,8 +13,8 @@
 
 #include <Eigen/Core>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 
 namespace geomhair {
 
@@ -29,7 +29,8 @@ inline void require_at_least(int value, int least, const char* what) {
   if (value < least) throw error(std::string(what) + " must be at least " + std::to_string(least), "primitives");
 }
 inline void require_positive(double value, const char* what) {
-  if (!(value > 0) || !std::isfinite(value)) throw error(std::string(what) + " must be positive and finite", "primitives");
+  if (!(value > 0) || !std::isfinite(value))
+    throw error(std::string(what) + " must be positive and finite", "primitives");
 }
 }  // namespace detail
 
@@ -41,7 +42,7 @@ inline triangle_mesh icosphere(int subdivisions = 3, double radius = 1.0) {
   if (subdivisions > 10) throw error("icosphere subdivisions must be at most 10", "primitives");
   detail::require_positive(radius, "icosphere radius");
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> points = {{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+  std::vector<Eigen::Vector3d> points = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
                                          {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& p : points) p.normalize();
   std::vector<Eigen::Vector3i> faces = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
@@ -104,7 +105,8 @@ inline triangle_mesh uv_sphere(int rings = 16, int segments = 32, double radius 
   for (int s = 0; s < segments; ++s) m.F.row(f++) << 0, ring_vertex(1, s), ring_vertex(1, s + 1);
   for (int r = 1; r + 1 < rings; ++r)
     for (int s = 0; s < segments; ++s) {
-      const int a = ring_vertex(r, s), b = ring_vertex(r, s + 1), c = ring_vertex(r + 1, s), d = ring_vertex(r + 1, s + 1);
+      const int a = ring_vertex(r, s), b = ring_vertex(r, s + 1), c = ring_vertex(r + 1, s),
+                d = ring_vertex(r + 1, s + 1);
       m.F.row(f++) << a, c, d;
       m.F.row(f++) << a, d, b;
     }

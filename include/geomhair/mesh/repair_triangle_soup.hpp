@@ -51,24 +51,23 @@ struct mesh_repair_options {
 /// triangle mesh without unused vertices.
 struct mesh_repair_summary {
   std::size_t input_vertices = 0;
-  std::size_t input_faces = 0;              ///< input faces (polygons count once)
-  std::size_t polygons_triangulated = 0;    ///< input faces with more than 3 corners
-  std::size_t small_polygons_dropped = 0;   ///< input faces with fewer than 3 corners
-  std::size_t vertices_welded = 0;          ///< vertices merged into an earlier one
-  std::size_t degenerate_faces = 0;         ///< triangles with a repeated vertex, dropped
-  std::size_t zero_area_faces = 0;          ///< triangles of (near) zero area, dropped
-  std::size_t duplicate_faces = 0;          ///< repeated triangles, dropped
-  std::size_t non_manifold_edges = 0;       ///< edges with more than two faces, cut open
-  std::size_t orientation_conflicts = 0;    ///< edges whose two faces disagree in orientation, cut open
-  std::size_t non_manifold_vertices = 0;    ///< vertices with several face fans, split
-  std::size_t vertices_added_by_splits = 0; ///< new vertices made by those splits
-  std::size_t unreferenced_vertices = 0;    ///< vertices used by no face, dropped
+  std::size_t input_faces = 0;               ///< input faces (polygons count once)
+  std::size_t polygons_triangulated = 0;     ///< input faces with more than 3 corners
+  std::size_t small_polygons_dropped = 0;    ///< input faces with fewer than 3 corners
+  std::size_t vertices_welded = 0;           ///< vertices merged into an earlier one
+  std::size_t degenerate_faces = 0;          ///< triangles with a repeated vertex, dropped
+  std::size_t zero_area_faces = 0;           ///< triangles of (near) zero area, dropped
+  std::size_t duplicate_faces = 0;           ///< repeated triangles, dropped
+  std::size_t non_manifold_edges = 0;        ///< edges with more than two faces, cut open
+  std::size_t orientation_conflicts = 0;     ///< edges whose two faces disagree in orientation, cut open
+  std::size_t non_manifold_vertices = 0;     ///< vertices with several face fans, split
+  std::size_t vertices_added_by_splits = 0;  ///< new vertices made by those splits
+  std::size_t unreferenced_vertices = 0;     ///< vertices used by no face, dropped
 
   /// The number of changes of any kind.
   std::size_t total() const {
     return polygons_triangulated + small_polygons_dropped + vertices_welded + degenerate_faces + zero_area_faces +
-           duplicate_faces + non_manifold_edges + orientation_conflicts + non_manifold_vertices +
-           unreferenced_vertices;
+           duplicate_faces + non_manifold_edges + orientation_conflicts + non_manifold_vertices + unreferenced_vertices;
   }
   bool clean() const { return total() == 0; }
 
@@ -106,11 +105,11 @@ struct triangle_halfedges {
 
 /// Clean triangle arrays and what the repair did to get them.
 struct repaired_mesh {
-  Eigen::MatrixXd V;                ///< #V by 3 positions
-  Eigen::MatrixXi F;                ///< #F by 3 triangles, counter-clockwise
-  std::vector<int> vertex_origin;   ///< #V: the input vertex each vertex came from (split copies share it)
-  std::vector<int> face_origin;     ///< #F: the input face (polygon) each triangle came from
-  mesh_repair_summary repairs;      ///< every change
+  Eigen::MatrixXd V;               ///< #V by 3 positions
+  Eigen::MatrixXi F;               ///< #F by 3 triangles, counter-clockwise
+  std::vector<int> vertex_origin;  ///< #V: the input vertex each vertex came from (split copies share it)
+  std::vector<int> face_origin;    ///< #F: the input face (polygon) each triangle came from
+  mesh_repair_summary repairs;     ///< every change
   /// The connectivity the repair found, which `HalfedgeMesh` reuses when it still matches F
   /// (when it does not, e.g. after F was edited, the mesh matches the edges again).
   detail::triangle_halfedges halfedges;
@@ -226,12 +225,13 @@ void sort_run(T* first, T* last, Less less) {
 // bucket v holds items[start(v) .. offsets[v]) with start(v) = v ? offsets[v-1] : 0.
 template <class Item, class Key, class Make>
 void bucket(std::size_t nv, std::size_t count, Key key, Make make, std::vector<int>& offsets,
-                   std::vector<Item>& items) {
+            std::vector<Item>& items) {
   offsets.assign(nv + 1, 0);
   for (std::size_t i = 0; i < count; ++i) ++offsets[static_cast<std::size_t>(key(i)) + 1];
   for (std::size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
   items.resize(count);
-  for (std::size_t i = 0; i < count; ++i) items[static_cast<std::size_t>(offsets[static_cast<std::size_t>(key(i))]++)] = make(i);
+  for (std::size_t i = 0; i < count; ++i)
+    items[static_cast<std::size_t>(offsets[static_cast<std::size_t>(key(i))]++)] = make(i);
 }
 
 // Drops faces with the same three vertices as an earlier face; true when any was dropped.
@@ -381,7 +381,8 @@ inline bool match_edges(std::size_t nv, const std::vector<int>& to_vertex, std::
 // The repair of triangles F_in (after triangulation); `face_origin`: the input face of each
 // row of F_in, or empty for the identity. `out.repairs` holds the counts so far.
 inline void repair_triangles(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi& F_in, std::vector<int> face_origin,
-                             const mesh_repair_options& options, const progress_callback& progress, repaired_mesh& out) {
+                             const mesh_repair_options& options, const progress_callback& progress,
+                             repaired_mesh& out) {
   mesh_repair_summary& repairs = out.repairs;
   check_positions(V_in);
   const std::size_t nv_in = static_cast<std::size_t>(V_in.rows());
@@ -412,8 +413,7 @@ inline void repair_triangles(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi&
     for (int k = 0; k < 3; ++k) {
       if (c[k] < 0 || c[k] >= nv_int)
         throw error("face " + std::to_string(face_origin.empty() ? int(f) : face_origin[f]) + " references vertex " +
-                        std::to_string(c[k]) +
-                        ", but there are " + std::to_string(nv_in) + " vertices",
+                        std::to_string(c[k]) + ", but there are " + std::to_string(nv_in) + " vertices",
                     "mesh repair");
       if (options.weld_vertices) c[k] = weld_map[static_cast<std::size_t>(c[k])];
     }
@@ -513,7 +513,7 @@ inline void repair_triangles(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi&
     copy_origin.push_back(v);
     for (std::size_t g : fan) to_vertex[g] = copy;
   }
-  
+
   // Drop vertices no face uses, renumbering in order of the original index (copies last).
   std::size_t referenced = copy_origin.size();
   for (std::size_t v = 0; v < nv_in; ++v) referenced += has_fan[v] != 0;
@@ -564,11 +564,13 @@ inline void repair_triangles(const Eigen::MatrixXd& V_in, const Eigen::MatrixXi&
 /// Repairs triangles (F #F by 3; #F by k > 3 is read as k-gons) over positions V (#V by 3).
 /// \throw error on a non-finite position, an index outside [0, #V) or too large an input
 inline repaired_mesh repair_triangle_soup(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
-                                          const mesh_repair_options& options = {}, const progress_callback& progress = {});
+                                          const mesh_repair_options& options = {},
+                                          const progress_callback& progress = {});
 
 /// Repairs polygons of any degree (triangulated first).
 inline repaired_mesh repair_polygon_soup(const Eigen::MatrixXd& V, const polygon_list& polygons,
-                                         const mesh_repair_options& options = {}, const progress_callback& progress = {}) {
+                                         const mesh_repair_options& options = {},
+                                         const progress_callback& progress = {}) {
   detail::check_positions(V);
   repaired_mesh out;
   out.repairs.input_faces = polygons.size();

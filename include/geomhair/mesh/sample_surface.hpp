@@ -36,7 +36,8 @@ inline surface_samples sample_surface(const Eigen::MatrixXd& V, const Eigen::Mat
   std::vector<double> cumulative(std::size_t(F.rows()));
   double total = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) cumulative[std::size_t(f)] = (total += areas[f]);
-  if (!(total > 0) || !std::isfinite(total)) throw error("the mesh has no area to sample points on (every face is degenerate)");
+  if (!(total > 0) || !std::isfinite(total))
+    throw error("the mesh has no area to sample points on (every face is degenerate)");
   const Eigen::MatrixXd normals = face_normals(V, F);
   surface_samples s;
   const Eigen::Index n = Eigen::Index(count);
@@ -44,22 +45,25 @@ inline surface_samples sample_surface(const Eigen::MatrixXd& V, const Eigen::Mat
   s.faces.resize(n);
   s.barycentric.resize(n, 3);
   s.normals.resize(n, 3);
-  parallel_for(0, count, [&](std::size_t i) {
-    rng random = rng::stream(seed, i);
-    const double target = random.uniform() * total;
-    auto it = std::upper_bound(cumulative.begin(), cumulative.end(), target);
-    if (it == cumulative.end()) --it;
-    std::size_t f = std::size_t(it - cumulative.begin());
-    while (areas[Eigen::Index(f)] <= 0 && f > 0) --f;  // never land on a zero-area face
-    // Uniform in the triangle: the square-root trick (Osada et al. 2002).
-    const double r1 = std::sqrt(random.uniform()), r2 = random.uniform();
-    const Eigen::Vector3d w(1 - r1, r1 * (1 - r2), r1 * r2);
-    const Eigen::Index row = Eigen::Index(i), face = Eigen::Index(f);
-    s.faces[row] = int(f);
-    s.barycentric.row(row) = w.transpose();
-    s.positions.row(row) = w[0] * V.row(F(face, 0)) + w[1] * V.row(F(face, 1)) + w[2] * V.row(F(face, 2));
-    s.normals.row(row) = normals.row(face);
-  }, 1024);
+  parallel_for(
+      0, count,
+      [&](std::size_t i) {
+        rng random = rng::stream(seed, i);
+        const double target = random.uniform() * total;
+        auto it = std::upper_bound(cumulative.begin(), cumulative.end(), target);
+        if (it == cumulative.end()) --it;
+        std::size_t f = std::size_t(it - cumulative.begin());
+        while (areas[Eigen::Index(f)] <= 0 && f > 0) --f;  // never land on a zero-area face
+        // Uniform in the triangle: the square-root trick (Osada et al. 2002).
+        const double r1 = std::sqrt(random.uniform()), r2 = random.uniform();
+        const Eigen::Vector3d w(1 - r1, r1 * (1 - r2), r1 * r2);
+        const Eigen::Index row = Eigen::Index(i), face = Eigen::Index(f);
+        s.faces[row] = int(f);
+        s.barycentric.row(row) = w.transpose();
+        s.positions.row(row) = w[0] * V.row(F(face, 0)) + w[1] * V.row(F(face, 1)) + w[2] * V.row(F(face, 2));
+        s.normals.row(row) = normals.row(face);
+      },
+      1024);
   return s;
 }
 

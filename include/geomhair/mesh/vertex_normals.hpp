@@ -66,20 +66,25 @@ inline Eigen::MatrixXd vertex_normals(const Eigen::MatrixXd& V, const Eigen::Mat
   std::vector<int> fill(offsets.begin(), offsets.end() - 1);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k)
-      corners[std::size_t(fill[std::size_t(F(f, k))]++)] = {std::size_t(F(f, (k + 1) % 3)), std::size_t(F(f, (k + 2) % 3))};
+      corners[std::size_t(fill[std::size_t(F(f, k))]++)] = {std::size_t(F(f, (k + 1) % 3)),
+                                                            std::size_t(F(f, (k + 2) % 3))};
   Eigen::MatrixXd N(V.rows(), 3);
-  parallel_for(0, nv, [&](std::size_t v) {
-    auto first = corners.begin() + offsets[v], last = corners.begin() + offsets[v + 1];
-    std::sort(first, last, [](const detail::corner_entry& p, const detail::corner_entry& q) {
-      return p.next_vertex != q.next_vertex ? p.next_vertex < q.next_vertex : p.prev_vertex < q.prev_vertex;
-    });
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    const Eigen::Vector3d p = V.row(Eigen::Index(v)).transpose();
-    for (auto it = first; it != last; ++it)
-      sum += detail::corner_normal(p, V.row(Eigen::Index(it->next_vertex)).transpose(),
-                                   V.row(Eigen::Index(it->prev_vertex)).transpose(), v, it->next_vertex, it->prev_vertex);
-    N.row(Eigen::Index(v)) = detail::normalized_or_zero(sum).transpose();
-  }, 1024);
+  parallel_for(
+      0, nv,
+      [&](std::size_t v) {
+        auto first = corners.begin() + offsets[v], last = corners.begin() + offsets[v + 1];
+        std::sort(first, last, [](const detail::corner_entry& p, const detail::corner_entry& q) {
+          return p.next_vertex != q.next_vertex ? p.next_vertex < q.next_vertex : p.prev_vertex < q.prev_vertex;
+        });
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        const Eigen::Vector3d p = V.row(Eigen::Index(v)).transpose();
+        for (auto it = first; it != last; ++it)
+          sum += detail::corner_normal(p, V.row(Eigen::Index(it->next_vertex)).transpose(),
+                                       V.row(Eigen::Index(it->prev_vertex)).transpose(), v, it->next_vertex,
+                                       it->prev_vertex);
+        N.row(Eigen::Index(v)) = detail::normalized_or_zero(sum).transpose();
+      },
+      1024);
   return N;
 }
 
@@ -91,33 +96,37 @@ Eigen::MatrixXd vertex_normals(const Mesh& mesh) {
   using T = halfedge_mesh_traits<Mesh>;
   const std::size_t nv = T::num_vertices(mesh), limit = T::num_halfedges(mesh);
   Eigen::MatrixXd N(Eigen::Index(nv), 3);
-  parallel_for(0, nv, [&](std::size_t i) {
-    thread_local std::vector<detail::corner_entry> corners;
-    corners.clear();
-    const auto v = T::vertex_at(mesh, i);
-    if (!T::is_isolated(mesh, v)) {
-      const auto h0 = T::halfedge(mesh, v);
-      const std::size_t i0 = T::halfedge_index(mesh, h0);
-      auto h = h0;
-      std::size_t steps = 0;
-      do {
-        if (!T::is_border(mesh, h))  // h = (b -> v) in face (v, a, b)
-          corners.push_back({T::vertex_index(mesh, T::target(mesh, T::next(mesh, h))),
-                             T::vertex_index(mesh, T::source(mesh, h))});
-        h = T::opposite(mesh, T::next(mesh, h));
-        if (++steps > limit) throw error("halfedge rotation around a vertex does not close", "vertex_normals");
-      } while (T::halfedge_index(mesh, h) != i0);
-    }
-    std::sort(corners.begin(), corners.end(), [](const detail::corner_entry& p, const detail::corner_entry& q) {
-      return p.next_vertex != q.next_vertex ? p.next_vertex < q.next_vertex : p.prev_vertex < q.prev_vertex;
-    });
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    const Eigen::Vector3d p = T::position(mesh, v);
-    for (const auto& c : corners)
-      sum += detail::corner_normal(p, T::position(mesh, T::vertex_at(mesh, c.next_vertex)),
-                                   T::position(mesh, T::vertex_at(mesh, c.prev_vertex)), i, c.next_vertex, c.prev_vertex);
-    N.row(Eigen::Index(i)) = detail::normalized_or_zero(sum).transpose();
-  }, 1024);
+  parallel_for(
+      0, nv,
+      [&](std::size_t i) {
+        thread_local std::vector<detail::corner_entry> corners;
+        corners.clear();
+        const auto v = T::vertex_at(mesh, i);
+        if (!T::is_isolated(mesh, v)) {
+          const auto h0 = T::halfedge(mesh, v);
+          const std::size_t i0 = T::halfedge_index(mesh, h0);
+          auto h = h0;
+          std::size_t steps = 0;
+          do {
+            if (!T::is_border(mesh, h))  // h = (b -> v) in face (v, a, b)
+              corners.push_back({T::vertex_index(mesh, T::target(mesh, T::next(mesh, h))),
+                                 T::vertex_index(mesh, T::source(mesh, h))});
+            h = T::opposite(mesh, T::next(mesh, h));
+            if (++steps > limit) throw error("halfedge rotation around a vertex does not close", "vertex_normals");
+          } while (T::halfedge_index(mesh, h) != i0);
+        }
+        std::sort(corners.begin(), corners.end(), [](const detail::corner_entry& p, const detail::corner_entry& q) {
+          return p.next_vertex != q.next_vertex ? p.next_vertex < q.next_vertex : p.prev_vertex < q.prev_vertex;
+        });
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        const Eigen::Vector3d p = T::position(mesh, v);
+        for (const auto& c : corners)
+          sum += detail::corner_normal(p, T::position(mesh, T::vertex_at(mesh, c.next_vertex)),
+                                       T::position(mesh, T::vertex_at(mesh, c.prev_vertex)), i, c.next_vertex,
+                                       c.prev_vertex);
+        N.row(Eigen::Index(i)) = detail::normalized_or_zero(sum).transpose();
+      },
+      1024);
   return N;
 }
 

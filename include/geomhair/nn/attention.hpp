@@ -45,7 +45,8 @@ inline var scaled_dot_product_attention(const var& q, const var& k, const var& v
     parallel_for(0, static_cast<std::size_t>(N * H), [&](std::size_t task) {
       const index_t b = static_cast<index_t>(task) / H, h = static_cast<index_t>(task) % H;
       float* p = P + static_cast<index_t>(task) * Lq * Lk;
-      gemm(false, true, Lq, Lk, dh, s, Q + b * Lq * D + h * dh, D, K + b * Lk * D + h * dh, D, 0.0f, p, Lk, level, pool);
+      gemm(false, true, Lq, Lk, dh, s, Q + b * Lq * D + h * dh, D, K + b * Lk * D + h * dh, D, 0.0f, p, Lk, level,
+           pool);
       for (index_t i = 0; i < Lq; ++i) {
         float* row = p + i * Lk;
         float mx = -INFINITY;
@@ -88,8 +89,12 @@ inline var scaled_dot_product_attention(const var& q, const var& k, const var& v
         const float d = static_cast<float>(dot);
         for (index_t j = 0; j < Lk; ++j) row[j] = pr[j] * (row[j] - d) * s;
       }
-      if (gq) gemm(false, false, Lq, dh, Lk, 1.0f, ds.data(), Lk, K + b * Lk * D + h * dh, D, 1.0f, gq + b * Lq * D + h * dh, D, level, pool);
-      if (gk) gemm(true, false, Lk, dh, Lq, 1.0f, ds.data(), Lk, Q + b * Lq * D + h * dh, D, 1.0f, gk + b * Lk * D + h * dh, D, level, pool);
+      if (gq)
+        gemm(false, false, Lq, dh, Lk, 1.0f, ds.data(), Lk, K + b * Lk * D + h * dh, D, 1.0f, gq + b * Lq * D + h * dh,
+             D, level, pool);
+      if (gk)
+        gemm(true, false, Lk, dh, Lq, 1.0f, ds.data(), Lk, Q + b * Lq * D + h * dh, D, 1.0f, gk + b * Lk * D + h * dh,
+             D, level, pool);
     });
   };
   return q.owner().record("attention", {q, k, v}, {N, Lq, Dv}, fwd, bwd);

@@ -79,7 +79,8 @@ inline void im2col_rows(const conv_geometry& G, const float* x, index_t g, index
         if (iy < 0 || iy >= G.h || ix < 0 || ix >= G.w) {
           std::memset(d, 0, static_cast<std::size_t>(cig) * sizeof(float));
         } else {
-          std::memcpy(d, x + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig, static_cast<std::size_t>(cig) * sizeof(float));
+          std::memcpy(d, x + ((b * G.h + iy) * G.w + ix) * G.ci + g * cig,
+                      static_cast<std::size_t>(cig) * sizeof(float));
         }
       }
     }
@@ -130,7 +131,8 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
     if (G.sw == 1)
       for (index_t t = 0; t < taps; ++t)
         for (index_t ox = 0; ox < G.wo; ++ox)
-          std::memcpy(tiled.data() + (t * G.wo + ox) * Co, wk.data() + t * Co, static_cast<std::size_t>(Co) * sizeof(float));
+          std::memcpy(tiled.data() + (t * G.wo + ox) * Co, wk.data() + t * Co,
+                      static_cast<std::size_t>(Co) * sizeof(float));
     const simd_level level = cpu_simd_level();
     split_ranges(G.n * G.ho, 2, [&](index_t r0, index_t r1) {
       // Input rows with each channel repeated `mult` times, cached by row (kh slots), so that
@@ -165,10 +167,12 @@ inline void conv_forward(const conv_geometry& G, const float* x, const float* wt
             if (hi <= lo) continue;
             if (G.sw == 1) {
               // One long contiguous multiply-add over the row, against the tap's tiled weights.
-              multiply_add(yrow + lo * Co, src + (lo + off) * Co, tiled.data() + (tap * G.wo + lo) * Co, (hi - lo) * Co, level);
+              multiply_add(yrow + lo * Co, src + (lo + off) * Co, tiled.data() + (tap * G.wo + lo) * Co, (hi - lo) * Co,
+                           level);
             } else {
               const float* wtap = wk.data() + tap * Co;
-              for (index_t ox = lo; ox < hi; ++ox) multiply_add(yrow + ox * Co, src + (ox * G.sw + off) * Co, wtap, Co, level);
+              for (index_t ox = lo; ox < hi; ++ox)
+                multiply_add(yrow + ox * Co, src + (ox * G.sw + off) * Co, wtap, Co, level);
             }
           }
         }
@@ -339,7 +343,8 @@ inline void conv_backward_weight(const conv_geometry& G, const float* x, const f
         lda = G.ci;
       } else {
         col.resize(static_cast<std::size_t>(chunk * K));
-        split_ranges(m1 - m0, 64, [&](index_t lo, index_t hi) { im2col_rows(G, x, g, m0 + lo, m0 + hi, col.data() + lo * K); });
+        split_ranges(m1 - m0, 64,
+                     [&](index_t lo, index_t hi) { im2col_rows(G, x, g, m0 + lo, m0 + hi, col.data() + lo * K); });
         a = col.data();
         lda = K;
       }
@@ -350,7 +355,8 @@ inline void conv_backward_weight(const conv_geometry& G, const float* x, const f
       for (index_t c = 0; c < cig; ++c)
         for (index_t ky = 0; ky < G.kh; ++ky)
           for (index_t kx = 0; kx < G.kw; ++kx)
-            dw[(((g * cog + o) * cig + c) * G.kh + ky) * G.kw + kx] += dwmat.data()[((ky * G.kw + kx) * cig + c) * cog + o];
+            dw[(((g * cog + o) * cig + c) * G.kh + ky) * G.kw + kx] +=
+                dwmat.data()[((ky * G.kw + kx) * cig + c) * cog + o];
   }
 }
 
@@ -363,7 +369,8 @@ inline void check_image(const var& x, const char* op) {
 /// 2D convolution: x [N, H, W, Cin], weight [Cout, Cin/groups, kH, kW], bias [Cout] or undefined.
 inline var conv2d(const var& x, const var& weight, const var& bias = var(), const conv2d_options& o = {}) {
   detail::check_image(x, "conv2d");
-  if (weight.rank() != 4) throw error("weight must be [Cout, Cin/groups, kH, kW], got " + weight.shape().str(), "nn::conv2d");
+  if (weight.rank() != 4)
+    throw error("weight must be [Cout, Cin/groups, kH, kW], got " + weight.shape().str(), "nn::conv2d");
   detail::conv_geometry G;
   G.n = x.dim(0);
   G.h = x.dim(1);
@@ -423,7 +430,8 @@ inline var conv_transpose2d(const var& x, const var& weight, const var& bias = v
   G.wo = x.dim(2);
   G.co = x.dim(3);
   if (G.groups < 1 || weight.dim(0) != G.co || G.co % G.groups)
-    throw error("input " + x.shape().str() + " and weight " + weight.shape().str() + " do not match", "nn::conv_transpose2d");
+    throw error("input " + x.shape().str() + " and weight " + weight.shape().str() + " do not match",
+                "nn::conv_transpose2d");
   G.ci = weight.dim(1) * G.groups;
   G.kh = weight.dim(2);
   G.kw = weight.dim(3);
@@ -462,7 +470,8 @@ inline var conv_transpose2d(const var& x, const var& weight, const var& bias = v
       float* gx = n.input_grad(0).data();
       for (index_t i = 0; i < tmp.numel(); ++i) gx[i] += tmp[i];
     }
-    if (n.needs_grad(1)) detail::conv_backward_weight(G, g, n.in(0).data(), n.input_grad(1).data(), n.owner->pool().get());
+    if (n.needs_grad(1))
+      detail::conv_backward_weight(G, g, n.in(0).data(), n.input_grad(1).data(), n.owner->pool().get());
     if (has_bias && n.needs_grad(2)) detail::column_sums(g, G.n * G.h * G.w, G.ci, n.input_grad(2).data(), true);
   };
   std::vector<var> inputs = {x, weight};
@@ -716,7 +725,8 @@ inline var upsample_bilinear(const var& x, index_t out_h, index_t out_w, bool al
 inline var pixel_shuffle(const var& x, int r) {
   detail::check_image(x, "pixel_shuffle");
   const index_t N = x.dim(0), H = x.dim(1), W = x.dim(2), Cin = x.dim(3);
-  if (r < 1 || Cin % (index_t(r) * r)) throw error("channels " + std::to_string(Cin) + " not divisible by r²", "nn::pixel_shuffle");
+  if (r < 1 || Cin % (index_t(r) * r))
+    throw error("channels " + std::to_string(Cin) + " not divisible by r²", "nn::pixel_shuffle");
   const index_t C = Cin / (index_t(r) * r);
   auto map = [=](index_t o, index_t& i) {
     // o indexes the output [N, H*r, W*r, C]; i the input.

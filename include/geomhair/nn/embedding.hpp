@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "ops.hpp"
 #include "tape.hpp"
 
@@ -86,7 +86,8 @@ inline var embedding_lookup(const var& table, const std::vector<index_t>& indice
   if (table.rank() != 2) throw error("table must be [V, D]", "nn::embedding_lookup");
   const index_t V = table.dim(0), D = table.dim(1);
   for (index_t i : indices)
-    if (i < 0 || i >= V) throw error("index " + std::to_string(i) + " outside [0, " + std::to_string(V) + ")", "nn::embedding_lookup");
+    if (i < 0 || i >= V)
+      throw error("index " + std::to_string(i) + " outside [0, " + std::to_string(V) + ")", "nn::embedding_lookup");
   auto fwd = [=](node& n) {
     const float* tv = n.in(0).data();
     float* y = n.value.data();

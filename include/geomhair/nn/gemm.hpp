@@ -38,9 +38,12 @@ enum class simd_level { portable = 0, avx2 = 1, avx512 = 2 };
 
 inline const char* simd_level_name(simd_level level) {
   switch (level) {
-    case simd_level::avx512: return "avx512";
-    case simd_level::avx2: return "avx2";
-    default: return "portable";
+    case simd_level::avx512:
+      return "avx512";
+    case simd_level::avx2:
+      return "avx2";
+    default:
+      return "portable";
   }
 }
 
@@ -94,8 +97,8 @@ inline void store_tile(const float* acc, float* c, index_t ldc, float alpha, flo
 }
 
 template <int MR, int NR>
-inline void kernel_portable(index_t kc, const float* a, const float* b, float* c, index_t ldc, float alpha,
-                            float beta, int m_eff, int n_eff) {
+inline void kernel_portable(index_t kc, const float* a, const float* b, float* c, index_t ldc, float alpha, float beta,
+                            int m_eff, int n_eff) {
   float acc[MR * NR];
   for (int i = 0; i < MR * NR; ++i) acc[i] = 0.0f;
   for (index_t k = 0; k < kc; ++k) {
@@ -341,8 +344,8 @@ class gemm_packed_b {
   /// C[m0:m1, n0:n1] = alpha * op(A)[m0:m1, :] * B[:, n0:n1] + beta * C, serially. n0 and n1 must
   /// be multiples of the kernel's nr (or n1 == n). `a_scratch` is resized as needed.
   /// op(A)(i, kk) = trans_a ? a[kk*lda + i] : a[i*lda + kk].
-  void multiply(index_t m0, index_t m1, index_t n0, index_t n1, bool trans_a, const float* a, index_t lda,
-                float alpha, float beta, float* c, index_t ldc, float_buffer& a_scratch) const {
+  void multiply(index_t m0, index_t m1, index_t n0, index_t n1, bool trans_a, const float* a, index_t lda, float alpha,
+                float beta, float* c, index_t ldc, float_buffer& a_scratch) const {
     const int mr = kernel_.mr;
     const int nr = kernel_.nr;
     const index_t npad = panels_ * nr;
@@ -405,9 +408,9 @@ class gemm_packed_b {
 /// (A itself k by m when trans_a) and op(B) is k by n (B itself n by k when trans_b); row-major.
 /// beta == 0 ignores C's old values (even NaN). Runs on `thread_count()` threads when large.
 /// Scratch memory comes from `pool` when given.
-inline void gemm(bool trans_a, bool trans_b, index_t m, index_t n, index_t k, float alpha, const float* a,
-                 index_t lda, const float* b, index_t ldb, float beta, float* c, index_t ldc,
-                 simd_level level = cpu_simd_level(), memory_pool* pool = nullptr) {
+inline void gemm(bool trans_a, bool trans_b, index_t m, index_t n, index_t k, float alpha, const float* a, index_t lda,
+                 const float* b, index_t ldb, float beta, float* c, index_t ldc, simd_level level = cpu_simd_level(),
+                 memory_pool* pool = nullptr) {
   if (m <= 0 || n <= 0) return;
   const double flops = 2.0 * double(m) * double(n) * double(k);
   const bool parallel = flops > 2.0e6 && thread_count() > 1 && !in_parallel_region();

@@ -136,16 +136,26 @@ enum class activation { none, relu, leaky_relu, silu, gelu, tanh, sigmoid, sin, 
 
 inline var apply_activation(const var& x, activation a) {
   switch (a) {
-    case activation::relu: return relu(x);
-    case activation::leaky_relu: return leaky_relu(x);
-    case activation::silu: return silu(x);
-    case activation::gelu: return gelu(x);
-    case activation::tanh: return tanh(x);
-    case activation::sigmoid: return sigmoid(x);
-    case activation::sin: return sin(x);
-    case activation::smish: return smish(x);
-    case activation::softplus: return softplus(x);
-    default: return x;
+    case activation::relu:
+      return relu(x);
+    case activation::leaky_relu:
+      return leaky_relu(x);
+    case activation::silu:
+      return silu(x);
+    case activation::gelu:
+      return gelu(x);
+    case activation::tanh:
+      return tanh(x);
+    case activation::sigmoid:
+      return sigmoid(x);
+    case activation::sin:
+      return sin(x);
+    case activation::smish:
+      return smish(x);
+    case activation::softplus:
+      return softplus(x);
+    default:
+      return x;
   }
 }
 
@@ -158,7 +168,8 @@ struct linear_layer {
   parameter* bias = nullptr;
 
   linear_layer() = default;
-  linear_layer(parameter_store& store, const std::string& name, index_t in, index_t out, rng& g, bool with_bias = true) {
+  linear_layer(parameter_store& store, const std::string& name, index_t in, index_t out, rng& g,
+               bool with_bias = true) {
     weight = &store.add(join_name(name, "weight"), {out, in});
     init_default_weight(weight->value, g);
     if (with_bias) {

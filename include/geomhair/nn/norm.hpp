@@ -24,7 +24,8 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
   if (x.rank() < 2) throw error("expects [N, ..., C], got " + x.shape().str(), "nn::group_norm");
   const index_t N = x.dim(0), C = x.dim(-1);
   const index_t P = x.numel() / std::max<index_t>(1, N * C);  // positions per sample
-  if (groups < 1 || C % groups) throw error(std::to_string(C) + " channels in " + std::to_string(groups) + " groups", "nn::group_norm");
+  if (groups < 1 || C % groups)
+    throw error(std::to_string(C) + " channels in " + std::to_string(groups) + " groups", "nn::group_norm");
   if ((weight.defined() && weight.numel() != C) || (bias.defined() && bias.numel() != C))
     throw error("weight and bias need " + std::to_string(C) + " values", "nn::group_norm");
   const index_t G = groups, cg = C / G;
@@ -44,7 +45,8 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
     out.assign(static_cast<std::size_t>(N * C), 0.0);
     for (index_t b = 0; b < N; ++b)
       for (index_t k = 0; k < chunks; ++k)
-        for (index_t c = 0; c < C; ++c) out[static_cast<std::size_t>(b * C + c)] += partial[static_cast<std::size_t>((b * chunks + k) * C + c)];
+        for (index_t c = 0; c < C; ++c)
+          out[static_cast<std::size_t>(b * C + c)] += partial[static_cast<std::size_t>((b * chunks + k) * C + c)];
   };
   auto fwd = [=](node& n) {
     const float* xi = n.in(0).data();
@@ -66,7 +68,8 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
     // Second pass around the mean: no cancellation for inputs with a large offset.
     std::vector<double> mean_c(static_cast<std::size_t>(N * C));
     for (index_t b = 0; b < N; ++b)
-      for (index_t c = 0; c < C; ++c) mean_c[static_cast<std::size_t>(b * C + c)] = mean[static_cast<std::size_t>(b * G + c / cg)];
+      for (index_t c = 0; c < C; ++c)
+        mean_c[static_cast<std::size_t>(b * C + c)] = mean[static_cast<std::size_t>(b * G + c / cg)];
     channel_sums(
         [&](index_t b, index_t p, double* acc) {
           const float* row = xi + (b * P + p) * C;
@@ -173,7 +176,8 @@ inline var group_norm(const var& x, int groups, const var& weight = var(), const
         m2[static_cast<std::size_t>(b * G + gr)] = static_cast<float>(c2 / double(P * cg));
       }
     float* gx = n.input_grad(0).data();
-    std::vector<float> m1_c(static_cast<std::size_t>(N * C)), m2_c(static_cast<std::size_t>(N * C)), w_c(static_cast<std::size_t>(C));
+    std::vector<float> m1_c(static_cast<std::size_t>(N * C)), m2_c(static_cast<std::size_t>(N * C)),
+        w_c(static_cast<std::size_t>(C));
     for (index_t b = 0; b < N; ++b)
       for (index_t c = 0; c < C; ++c) {
         m1_c[static_cast<std::size_t>(b * C + c)] = m1[static_cast<std::size_t>(b * G + c / cg)];

@@ -44,11 +44,10 @@ void for_chunks(index_t n, F&& f, index_t grain = 32768) {
 template <class F>
 double chunked_sum(index_t n, F&& partial) {
   const std::size_t chunk = 4096;
-  return parallel_reduce(std::size_t(0), static_cast<std::size_t>(std::max<index_t>(n, 0)), chunk, 0.0,
-                         [&](std::size_t lo, std::size_t hi) {
-                           return partial(static_cast<index_t>(lo), static_cast<index_t>(hi));
-                         },
-                         [](double a, double b) { return a + b; });
+  return parallel_reduce(
+      std::size_t(0), static_cast<std::size_t>(std::max<index_t>(n, 0)), chunk, 0.0,
+      [&](std::size_t lo, std::size_t hi) { return partial(static_cast<index_t>(lo), static_cast<index_t>(hi)); },
+      [](double a, double b) { return a + b; });
 }
 
 inline std::string where(const char* op) { return std::string("nn::") + op; }
@@ -135,10 +134,14 @@ enum class binary_kind { add, sub, mul, div };
 
 inline float apply_binary(binary_kind k, float x, float y) {
   switch (k) {
-    case binary_kind::add: return x + y;
-    case binary_kind::sub: return x - y;
-    case binary_kind::mul: return x * y;
-    default: return x / y;
+    case binary_kind::add:
+      return x + y;
+    case binary_kind::sub:
+      return x - y;
+    case binary_kind::mul:
+      return x * y;
+    default:
+      return x / y;
   }
 }
 
@@ -217,10 +220,18 @@ var binary_op(const var& a, const var& b, const char* name) {
                              float d;
                              const float x = av[oa + j * sa], y = bv[ob + j * sb];
                              switch (K) {
-                               case binary_kind::add: d = gr[j]; break;
-                               case binary_kind::sub: d = which == 0 ? gr[j] : -gr[j]; break;
-                               case binary_kind::mul: d = gr[j] * (which == 0 ? y : x); break;
-                               default: d = which == 0 ? gr[j] / y : -gr[j] * x / (y * y); break;
+                               case binary_kind::add:
+                                 d = gr[j];
+                                 break;
+                               case binary_kind::sub:
+                                 d = which == 0 ? gr[j] : -gr[j];
+                                 break;
+                               case binary_kind::mul:
+                                 d = gr[j] * (which == 0 ? y : x);
+                                 break;
+                               default:
+                                 d = which == 0 ? gr[j] / y : -gr[j] * x / (y * y);
+                                 break;
                              }
                              dst[j * s] += d;
                            }
@@ -482,7 +493,8 @@ inline var sin(const var& x) { return sin(x, 1.0f); }
 inline var modulated_sine(const var& y, float frequency, const var& mod = var()) {
   if (!mod.defined()) return sin(y, frequency);
   if (y.rank() != 3 || mod.rank() != 2 || mod.dim(0) != y.dim(0) || mod.dim(1) != y.dim(2))
-    throw error("y " + y.shape().str() + " and modulation " + mod.shape().str() + " do not match", "nn::modulated_sine");
+    throw error("y " + y.shape().str() + " and modulation " + mod.shape().str() + " do not match",
+                "nn::modulated_sine");
   const index_t B = y.dim(0), L = y.dim(1), H = y.dim(2);
   const float w = frequency;
   auto fwd = [=](node& n) {
@@ -528,7 +540,8 @@ inline var modulated_sine(const var& y, float frequency, const var& mod = var())
         if (gy)
           for (index_t h = 0; h < H; ++h) gy[r * H + h] += gr[h] * mr[h] * w * c[static_cast<std::size_t>(h)];
         if (gm)
-          for (index_t h = 0; h < H; ++h) acc[static_cast<std::size_t>(h)] += double(gr[h]) * s[static_cast<std::size_t>(h)];
+          for (index_t h = 0; h < H; ++h)
+            acc[static_cast<std::size_t>(h)] += double(gr[h]) * s[static_cast<std::size_t>(h)];
       }
       if (gm)
         for (index_t h = 0; h < H; ++h) gm[b * H + h] += static_cast<float>(acc[static_cast<std::size_t>(h)]);
@@ -906,7 +919,8 @@ inline var slice(const var& x, int dim, index_t begin, index_t end) {
     const float* xi = n.in(0).data();
     float* y = n.value.data();
     for (index_t o = 0; o < outer; ++o)
-      std::memcpy(y + o * part * inner, xi + (o * len + begin) * inner, static_cast<std::size_t>(part * inner) * sizeof(float));
+      std::memcpy(y + o * part * inner, xi + (o * len + begin) * inner,
+                  static_cast<std::size_t>(part * inner) * sizeof(float));
   };
   auto bwd = [=](node& n) {
     if (!n.needs_grad(0)) return;
@@ -934,7 +948,9 @@ inline var concat(const std::vector<var>& xs, int dim) {
     const tensor_shape& s = x.shape();
     bool ok = s.rank() == s0.rank();
     for (int i = 0; ok && i < s.rank(); ++i) ok = (i == d) || s[i] == s0[i];
-    if (!ok) throw error("shapes " + s0.str() + " and " + s.str() + " do not concatenate along " + std::to_string(dim), "nn::concat");
+    if (!ok)
+      throw error("shapes " + s0.str() + " and " + s.str() + " do not concatenate along " + std::to_string(dim),
+                  "nn::concat");
     lens.push_back(s[d]);
     out[d] += s[d];
   }
@@ -946,7 +962,8 @@ inline var concat(const std::vector<var>& xs, int dim) {
       const float* xi = n.in(static_cast<int>(t)).data();
       const index_t l = lens[t];
       for (index_t o = 0; o < outer; ++o)
-        std::memcpy(y + (o * total + at) * inner, xi + o * l * inner, static_cast<std::size_t>(l * inner) * sizeof(float));
+        std::memcpy(y + (o * total + at) * inner, xi + o * l * inner,
+                    static_cast<std::size_t>(l * inner) * sizeof(float));
       at += l;
     }
   };
@@ -972,7 +989,8 @@ inline var concat(const std::vector<var>& xs, int dim) {
 /// Permutes dimensions: out dimension i is input dimension perm[i] (copied).
 inline var permute(const var& x, const std::vector<int>& perm) {
   const tensor_shape& s = x.shape();
-  if (static_cast<int>(perm.size()) != s.rank()) throw error("permutation of the wrong length for " + s.str(), "nn::permute");
+  if (static_cast<int>(perm.size()) != s.rank())
+    throw error("permutation of the wrong length for " + s.str(), "nn::permute");
   std::vector<bool> seen(perm.size(), false);
   tensor_shape out;
   for (int p : perm) {

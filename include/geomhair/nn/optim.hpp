@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "module.hpp"
 #include "ops.hpp"
 #include "tape.hpp"

@@ -36,18 +36,25 @@ enum class storage_dtype { f32, f16, bf16, f64 };
 
 inline const char* dtype_name(storage_dtype d) {
   switch (d) {
-    case storage_dtype::f16: return "F16";
-    case storage_dtype::bf16: return "BF16";
-    case storage_dtype::f64: return "F64";
-    default: return "F32";
+    case storage_dtype::f16:
+      return "F16";
+    case storage_dtype::bf16:
+      return "BF16";
+    case storage_dtype::f64:
+      return "F64";
+    default:
+      return "F32";
   }
 }
 inline std::size_t dtype_bytes(storage_dtype d) {
   switch (d) {
     case storage_dtype::f16:
-    case storage_dtype::bf16: return 2;
-    case storage_dtype::f64: return 8;
-    default: return 4;
+    case storage_dtype::bf16:
+      return 2;
+    case storage_dtype::f64:
+      return 8;
+    default:
+      return 4;
   }
 }
 
@@ -224,7 +231,8 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
     tensor_shape s;
     std::uint64_t count = 1;
     if (shape->size() > static_cast<std::size_t>(tensor_shape::max_rank))
-      throw error("rank " + std::to_string(shape->size()) + " is above " + std::to_string(tensor_shape::max_rank), where);
+      throw error("rank " + std::to_string(shape->size()) + " is above " + std::to_string(tensor_shape::max_rank),
+                  where);
     for (std::size_t i = 0; i < shape->size(); ++i) {
       const json& d = (*shape)[i];
       if (!d.is_number() || d.as_number() < 0 || d.as_number() != std::floor(d.as_number()) || d.as_number() > 9.0e15)
@@ -264,8 +272,12 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
           std::memcpy(&dst[i], &u, 4);
           break;
         }
-        case storage_dtype::f16: dst[i] = half_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8)); break;
-        case storage_dtype::bf16: dst[i] = bf16_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8)); break;
+        case storage_dtype::f16:
+          dst[i] = half_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8));
+          break;
+        case storage_dtype::bf16:
+          dst[i] = bf16_to_float(static_cast<std::uint16_t>(src[2 * i] | src[2 * i + 1] << 8));
+          break;
         case storage_dtype::f64: {
           std::uint64_t u = 0;
           for (int b = 7; b >= 0; --b) u = (u << 8) | src[8 * i + static_cast<std::uint64_t>(b)];
@@ -291,7 +303,9 @@ inline safetensors_content parse_safetensors(std::string_view bytes, const std::
 }
 
 /// Reads a safetensors file (see the file comment).
-inline safetensors_content read_safetensors(const std::string& path) { return parse_safetensors(read_file(path), path); }
+inline safetensors_content read_safetensors(const std::string& path) {
+  return parse_safetensors(read_file(path), path);
+}
 
 /// The bytes of a safetensors file holding `tensors` (in this order) stored as `dtype`.
 inline std::string safetensors_bytes(const std::vector<std::pair<std::string, tensor>>& tensors,
@@ -383,7 +397,8 @@ inline void load_state_dict(parameter_store& store, const safetensors_content& c
   }
   if (strict) {
     for (const auto& t : content.tensors)
-      if (!store.find(t.first)) throw error("unexpected tensor '" + t.first + "' (shape " + t.second.shape().str() + ")", source);
+      if (!store.find(t.first))
+        throw error("unexpected tensor '" + t.first + "' (shape " + t.second.shape().str() + ")", source);
   }
   for (parameter* p : store.all()) p->value.copy_from(*by_name[p->name]);
 }

@@ -20,7 +20,8 @@ namespace nn {
 /// Positions outside the map read zeros. Differentiable in input and grid.
 inline var grid_sample(const var& input, const var& grid, bool align_corners = false) {
   if (input.rank() != 4 || grid.rank() != 3 || grid.dim(2) != 2 || grid.dim(0) != input.dim(0))
-    throw error("input " + input.shape().str() + " and grid " + grid.shape().str() + " do not match", "nn::grid_sample");
+    throw error("input " + input.shape().str() + " and grid " + grid.shape().str() + " do not match",
+                "nn::grid_sample");
   const index_t N = input.dim(0), H = input.dim(1), W = input.dim(2), C = input.dim(3), P = grid.dim(1);
   // Pixel coordinate of a normalised one, and its derivative.
   const double sx = align_corners ? 0.5 * double(W - 1) : 0.5 * double(W);
@@ -35,7 +36,8 @@ inline var grid_sample(const var& input, const var& grid, bool align_corners = f
   auto locate = [=](const float* gp) {
     const double ix = to_pixel(gp[0], W), iy = to_pixel(gp[1], H);
     const double fx = std::floor(ix), fy = std::floor(iy);
-    return corners{static_cast<index_t>(fx), static_cast<index_t>(fy), static_cast<float>(ix - fx), static_cast<float>(iy - fy)};
+    return corners{static_cast<index_t>(fx), static_cast<index_t>(fy), static_cast<float>(ix - fx),
+                   static_cast<float>(iy - fy)};
   };
   auto inside = [=](index_t y, index_t x) { return y >= 0 && y < H && x >= 0 && x < W; };
   auto fwd = [=](node& n) {

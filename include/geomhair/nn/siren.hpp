@@ -67,9 +67,11 @@ struct modulated_siren {
   modulated_siren(parameter_store& store, const std::string& name, const siren_options& opt, rng& g) : options(opt) {
     if (opt.layers < 1) throw error("a SIREN needs at least one layer", name);
     for (int i = 0; i < opt.layers; ++i)
-      layers.emplace_back(store, join_name(name, "net.layers." + std::to_string(i)), i == 0 ? opt.in_features : opt.hidden,
-                          opt.hidden, i == 0 ? opt.w0_initial : opt.w0, i == 0, true, g);
-    last_layer = siren_layer(store, join_name(name, "net.last_layer"), opt.hidden, opt.out_features, opt.w0, false, false, g);
+      layers.emplace_back(store, join_name(name, "net.layers." + std::to_string(i)),
+                          i == 0 ? opt.in_features : opt.hidden, opt.hidden, i == 0 ? opt.w0_initial : opt.w0, i == 0,
+                          true, g);
+    last_layer =
+        siren_layer(store, join_name(name, "net.last_layer"), opt.hidden, opt.out_features, opt.w0, false, false, g);
     if (opt.latent > 0)
       for (int i = 0; i < opt.layers; ++i)
         modulator.emplace_back(store, join_name(name, "modulator.layers." + std::to_string(i) + ".0"),
@@ -102,10 +104,12 @@ struct modulated_siren {
       const index_t B = z.dim(0);
       tensor c = t.allocate({B, options.length, 1}, false);
       for (index_t b = 0; b < B; ++b)
-        std::memcpy(c.data() + b * options.length, grid->value.data(), static_cast<std::size_t>(options.length) * sizeof(float));
+        std::memcpy(c.data() + b * options.length, grid->value.data(),
+                    static_cast<std::size_t>(options.length) * sizeof(float));
       coords = t.constant(c);
     }
-    if (coords.rank() != 3) throw error("coords must be [B, L, in], got " + coords.shape().str(), "nn::modulated_siren");
+    if (coords.rank() != 3)
+      throw error("coords must be [B, L, in], got " + coords.shape().str(), "nn::modulated_siren");
     const index_t B = coords.dim(0);
     std::vector<var> mods;
     if (!modulator.empty()) mods = modulations(z);

@@ -247,7 +247,8 @@ class tape {
   std::string profile_report() const {
     std::vector<std::pair<std::string, op_profile>> rows(profile_.begin(), profile_.end());
     std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
-      return a.second.forward_seconds + a.second.backward_seconds > b.second.forward_seconds + b.second.backward_seconds;
+      return a.second.forward_seconds + a.second.backward_seconds >
+             b.second.forward_seconds + b.second.backward_seconds;
     });
     std::string out;
     char line[160];

@@ -280,8 +280,7 @@ class tensor {
       }
     }
     if (infer >= 0 && known > 0) s[infer] = numel() / known;
-    if (s.numel() != numel())
-      throw error("cannot reshape " + shape_.str() + " to " + s.str(), "tensor::reshape");
+    if (s.numel() != numel()) throw error("cannot reshape " + shape_.str() + " to " + s.str(), "tensor::reshape");
     tensor t = *this;
     t.shape_ = s;
     return t;

@@ -41,8 +41,8 @@ struct unet_options {
   bool mid_attention = true;
   int heads = 4;
   int norm_groups = 32;
-  index_t embed_dim = 0;  ///< noise embedding width; 0 = 4·channels[0]
-  index_t cond_dim = 0;   ///< conditioning vector size; 0 = unconditional
+  index_t embed_dim = 0;        ///< noise embedding width; 0 = 4·channels[0]
+  index_t cond_dim = 0;         ///< conditioning vector size; 0 = unconditional
   bool film = true;             ///< FiLM from the conditioning vector in residual blocks
   bool cross_attention = true;  ///< attention blocks attend to the conditioning tokens
 };
@@ -57,8 +57,8 @@ struct unet_res_block {
   bool has_skip = false, has_film = false;
 
   unet_res_block() = default;
-  unet_res_block(parameter_store& s, const std::string& name, index_t in, index_t out_, const unet_options& o, index_t emb,
-                 rng& g)
+  unet_res_block(parameter_store& s, const std::string& name, index_t in, index_t out_, const unet_options& o,
+                 index_t emb, rng& g)
       : out(out_) {
     norm1 = group_norm_layer(s, join_name(name, "norm1"), norm_groups_for(in, o.norm_groups), in);
     conv1 = conv2d_layer(s, join_name(name, "conv1"), in, out, 3, g, conv2d_options::make(1, 1));
@@ -122,7 +122,7 @@ struct unet {
   struct level {
     std::vector<detail::unet_res_block> res;
     std::vector<detail::unet_attn_block> attn;  // empty or one per res block
-    conv2d_layer resample;                       // downsample (encoder) or upsample conv (decoder)
+    conv2d_layer resample;                      // downsample (encoder) or upsample conv (decoder)
     bool has_resample = false;
   };
   std::vector<level> down, up;  // up[l] is the decoder level of channels[l]
@@ -139,9 +139,11 @@ struct unet {
     options.embed_dim = emb;
     const std::size_t L = o.channels.size();
     auto has_attn = [&](std::size_t l) {
-      return std::find(o.attention_levels.begin(), o.attention_levels.end(), static_cast<int>(l)) != o.attention_levels.end();
+      return std::find(o.attention_levels.begin(), o.attention_levels.end(), static_cast<int>(l)) !=
+             o.attention_levels.end();
     };
-    conv_in = conv2d_layer(s, join_name(name, "conv_in"), o.in_channels, o.channels[0], 3, g, conv2d_options::make(1, 1));
+    conv_in =
+        conv2d_layer(s, join_name(name, "conv_in"), o.in_channels, o.channels[0], 3, g, conv2d_options::make(1, 1));
     time_embed0 = linear_layer(s, join_name(name, "time_embed.0"), o.channels[0], emb, g);
     time_embed2 = linear_layer(s, join_name(name, "time_embed.2"), emb, emb, g);
     std::vector<index_t> skips = {o.channels[0]};
@@ -188,7 +190,8 @@ struct unet {
   /// divisible by 2^(levels − 1).
   var operator()(const var& x, const var& noise, const var& cond = var()) const {
     if (x.rank() != 4 || x.dim(3) != options.in_channels)
-      throw error("input must be [N, H, W, " + std::to_string(options.in_channels) + "], got " + x.shape().str(), "nn::unet");
+      throw error("input must be [N, H, W, " + std::to_string(options.in_channels) + "], got " + x.shape().str(),
+                  "nn::unet");
     const index_t N = x.dim(0);
     const index_t factor = index_t(1) << (options.channels.size() - 1);
     if (x.dim(1) % factor || x.dim(2) % factor)

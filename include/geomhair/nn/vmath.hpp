@@ -139,8 +139,8 @@ __attribute__((target("avx2,fma"))) inline void sin_array_avx2(const float* x, f
       for (int j = 0; j < 8; ++j) y[i + j] = sin_scalar(x[i + j]);
       continue;
     }
-    const __m256 q = _mm256_round_ps(_mm256_mul_ps(v, _mm256_set1_ps(two_over_pi)),
-                                     _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    const __m256 q =
+        _mm256_round_ps(_mm256_mul_ps(v, _mm256_set1_ps(two_over_pi)), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
     __m256 r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_1), v);
     r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_2), r);
     r = _mm256_fnmadd_ps(q, _mm256_set1_ps(pio2_3), r);
@@ -194,16 +194,20 @@ __attribute__((target("avx512f"))) inline void sin_array_avx512(const float* x, 
   }
   for (; i < n; ++i) y[i] = sin_scalar(x[i]);
 }
-__attribute__((target("avx2,fma"))) inline void multiply_add_avx2(float* acc, const float* x, const float* w, index_t n) {
+__attribute__((target("avx2,fma"))) inline void multiply_add_avx2(float* acc, const float* x, const float* w,
+                                                                  index_t n) {
   index_t i = 0;
   for (; i + 8 <= n; i += 8)
-    _mm256_storeu_ps(acc + i, _mm256_fmadd_ps(_mm256_loadu_ps(x + i), _mm256_loadu_ps(w + i), _mm256_loadu_ps(acc + i)));
+    _mm256_storeu_ps(acc + i,
+                     _mm256_fmadd_ps(_mm256_loadu_ps(x + i), _mm256_loadu_ps(w + i), _mm256_loadu_ps(acc + i)));
   for (; i < n; ++i) acc[i] = std::fma(x[i], w[i], acc[i]);
 }
-__attribute__((target("avx512f"))) inline void multiply_add_avx512(float* acc, const float* x, const float* w, index_t n) {
+__attribute__((target("avx512f"))) inline void multiply_add_avx512(float* acc, const float* x, const float* w,
+                                                                   index_t n) {
   index_t i = 0;
   for (; i + 16 <= n; i += 16)
-    _mm512_storeu_ps(acc + i, _mm512_fmadd_ps(_mm512_loadu_ps(x + i), _mm512_loadu_ps(w + i), _mm512_loadu_ps(acc + i)));
+    _mm512_storeu_ps(acc + i,
+                     _mm512_fmadd_ps(_mm512_loadu_ps(x + i), _mm512_loadu_ps(w + i), _mm512_loadu_ps(acc + i)));
   if (i < n) {
     const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1u);
     _mm512_mask_storeu_ps(acc + i, m,

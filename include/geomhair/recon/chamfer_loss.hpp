@@ -23,7 +23,8 @@ namespace geomhair {
 /// \param P         #P by 3 strand points
 /// \param h         length scale (> 0)
 /// \param gradient  #P by 3, accumulated into
-inline loss_term chamfer_loss(const point_rows& samples, const point_rows& P, double h, double weight, point_rows& gradient) {
+inline loss_term chamfer_loss(const point_rows& samples, const point_rows& P, double h, double weight,
+                              point_rows& gradient) {
   if (gradient.rows() != P.rows()) throw error("gradient and points disagree", "chamfer_loss");
   if (!(h > 0)) throw error("the length scale must be positive", "chamfer_loss");
   loss_term out;
@@ -31,7 +32,8 @@ inline loss_term chamfer_loss(const point_rows& samples, const point_rows& P, do
   if (Q == 0 || P.rows() == 0) return out;
   const point_index index(P);
   std::vector<std::size_t> nearest(Q);
-  parallel_for(0, Q, [&](std::size_t q) { nearest[q] = index.nearest(samples.row(Eigen::Index(q)).transpose()); }, 512);
+  parallel_for(
+      0, Q, [&](std::size_t q) { nearest[q] = index.nearest(samples.row(Eigen::Index(q)).transpose()); }, 512);
   // Accumulate in sample order: the same bytes with any thread count.
   const double scale = weight / (double(Q) * h * h);
   double sum = 0;

@@ -82,8 +82,8 @@ inline json history_json(const std::vector<iteration_losses>& h) {
   json j = json::array();
   for (const auto& r : h) {
     json row = json::array();
-    for (double x : {double(r.iteration), r.learning_rate, r.total, r.volume, r.chamfer, r.orientation, r.prior, r.orientation_3d,
-                     r.orientation_2d, r.supervised_share})
+    for (double x : {double(r.iteration), r.learning_rate, r.total, r.volume, r.chamfer, r.orientation, r.prior,
+                     r.orientation_3d, r.orientation_2d, r.supervised_share})
       row.push_back(x);
     j.push_back(row);
   }
@@ -96,7 +96,8 @@ inline std::vector<iteration_losses> history_from_json(const json& j) {
     if (!row.is_array() || row.size() != 10) throw error("bad loss history row " + std::to_string(i), "checkpoint");
     for (std::size_t k = 0; k < 10; ++k)
       if (!row[k].is_number() || !std::isfinite(row[k].as_number()))
-        throw error("loss history row " + std::to_string(i) + " holds a value that is not a finite number", "checkpoint");
+        throw error("loss history row " + std::to_string(i) + " holds a value that is not a finite number",
+                    "checkpoint");
     iteration_losses r;
     r.iteration = (long long)row[0].as_number();
     r.learning_rate = row[1].as_number();
@@ -121,8 +122,10 @@ inline void save_checkpoint(const std::string& path, const strand_optimizer& opt
   const auto n = nn::index_t(x.size());
   std::vector<std::pair<std::string, nn::tensor>> tensors;
   tensors.emplace_back("latents", nn::tensor(nn::tensor_shape{n}, x));
-  tensors.emplace_back("adam_m", nn::tensor(nn::tensor_shape{n}, a.m.empty() ? std::vector<float>(x.size(), 0.0f) : a.m));
-  tensors.emplace_back("adam_v", nn::tensor(nn::tensor_shape{n}, a.v.empty() ? std::vector<float>(x.size(), 0.0f) : a.v));
+  tensors.emplace_back("adam_m",
+                       nn::tensor(nn::tensor_shape{n}, a.m.empty() ? std::vector<float>(x.size(), 0.0f) : a.m));
+  tensors.emplace_back("adam_v",
+                       nn::tensor(nn::tensor_shape{n}, a.v.empty() ? std::vector<float>(x.size(), 0.0f) : a.v));
   const std::vector<std::pair<std::string, std::string>> meta = {
       {"format", "geomhair-recon-checkpoint"},
       {"iteration", std::to_string(opt.iteration())},
@@ -146,12 +149,14 @@ inline void load_checkpoint(const std::string& path, strand_optimizer& opt, cons
   }
   if (format != "geomhair-recon-checkpoint") throw error("not a reconstruction checkpoint", path);
   if (fp != fingerprint)
-    throw error("the checkpoint belongs to another scan or other settings (fingerprint " + fp + ", expected " + fingerprint + ")",
+    throw error("the checkpoint belongs to another scan or other settings (fingerprint " + fp + ", expected " +
+                    fingerprint + ")",
                 path);
   const nn::tensor* x = c.find("latents");
   const nn::tensor* m = c.find("adam_m");
   const nn::tensor* v = c.find("adam_v");
-  if (!x || !m || !v || x->numel() != m->numel() || x->numel() != v->numel()) throw error("incomplete checkpoint", path);
+  if (!x || !m || !v || x->numel() != m->numel() || x->numel() != v->numel())
+    throw error("incomplete checkpoint", path);
   // Validated on load: a damaged checkpoint fails here, not later in the optimisation.
   if (x->numel() != nn::index_t(opt.latents().values().size()))
     throw error("the checkpoint holds " + std::to_string(x->numel()) + " latent values, this reconstruction has " +

@@ -52,7 +52,8 @@ inline void cluster_decimate(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
     std::vector<int> count;
     for (Eigen::Index v = 0; v < V.rows(); ++v) {
       const Eigen::Vector3d q = (V.row(v).transpose() - lo) / cell;
-      const auto x = std::uint64_t(std::max(0.0, std::floor(q.x()))), y = std::uint64_t(std::max(0.0, std::floor(q.y()))),
+      const auto x = std::uint64_t(std::max(0.0, std::floor(q.x()))),
+                 y = std::uint64_t(std::max(0.0, std::floor(q.y()))),
                  z = std::uint64_t(std::max(0.0, std::floor(q.z())));
       const std::uint64_t key = (x & 0x1fffff) | ((y & 0x1fffff) << 21) | ((z & 0x1fffff) << 42);
       auto it = index.emplace(key, int(sum.size())).first;

@@ -21,8 +21,8 @@
 #include "../strands/scalp.hpp"
 #include "../strands/strand_frames.hpp"
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/progress.hpp"
 #include "../core/random.hpp"
 #include "strand_codec.hpp"
@@ -32,15 +32,16 @@ namespace geomhair {
 struct codec_fit_params {
   int components = 64;
   int points_per_strand = 100;
-  int strands_per_hairstyle = 1500;   ///< per style × length × seed
+  int strands_per_hairstyle = 1500;  ///< per style × length × seed
   std::vector<std::uint64_t> seeds = {101, 202};
-  bool rotate_about_normal = true;     ///< see the file comment
-  std::uint64_t seed = 7;              ///< of the rotations
+  bool rotate_about_normal = true;  ///< see the file comment
+  std::uint64_t seed = 7;           ///< of the rotations
 };
 
 /// Local strands (#N by 3L) of every procedural style and length (see the file comment).
-inline Eigen::MatrixXd procedural_local_strands(const codec_fit_params& params, std::vector<std::string>* names = nullptr,
-                                               const progress_callback& progress = {}) {
+inline Eigen::MatrixXd procedural_local_strands(const codec_fit_params& params,
+                                                std::vector<std::string>* names = nullptr,
+                                                const progress_callback& progress = {}) {
   if (params.points_per_strand < 2 || params.strands_per_hairstyle < 1 || params.seeds.empty())
     throw error("invalid codec fit settings", "procedural_local_strands");
   const head_proxy head;
@@ -63,7 +64,9 @@ inline Eigen::MatrixXd procedural_local_strands(const codec_fit_params& params, 
         o.strands = params.strands_per_hairstyle;
         o.points_per_strand = L;
         const strand_set set = generate_hairstyle(head, scalp, o);
-        if (names) names->push_back(std::string(hairstyle_name(style)) + "/" + hair_length_name(length) + "/" + std::to_string(seed));
+        if (names)
+          names->push_back(std::string(hairstyle_name(style)) + "/" + hair_length_name(length) + "/" +
+                           std::to_string(seed));
         const auto offsets = set.offsets();
         rng turn = rng::stream(params.seed, row);
         for (std::size_t s = 0; s < set.num_strands(); ++s) {
@@ -75,7 +78,8 @@ inline Eigen::MatrixXd procedural_local_strands(const codec_fit_params& params, 
           const Eigen::Vector3d first = set.points.row(Eigen::Index(offsets[s])).transpose();
           for (int j = 0; j < L; ++j) {
             // Relative to the strand's first point (the root), in the frame at its UV.
-            const Eigen::Vector3d q = f.basis().transpose() * (set.points.row(Eigen::Index(offsets[s]) + j).transpose() - first);
+            const Eigen::Vector3d q =
+                f.basis().transpose() * (set.points.row(Eigen::Index(offsets[s]) + j).transpose() - first);
             X(Eigen::Index(row), 3 * j) = ca * q.x() - sa * q.y();
             X(Eigen::Index(row), 3 * j + 1) = sa * q.x() + ca * q.y();
             X(Eigen::Index(row), 3 * j + 2) = q.z();
@@ -89,7 +93,8 @@ inline Eigen::MatrixXd procedural_local_strands(const codec_fit_params& params, 
 
 /// The codec v0 fit (see the file comment).
 inline pca_strand_codec fit_procedural_codec(const codec_fit_params& params, pca_fit_summary* summary = nullptr,
-                                             std::vector<std::string>* names = nullptr, const progress_callback& progress = {}) {
+                                             std::vector<std::string>* names = nullptr,
+                                             const progress_callback& progress = {}) {
   const Eigen::MatrixXd X = procedural_local_strands(params, names, progress);
   report_progress(progress, "codec fit: PCA", 0, 1);
   pca_strand_codec codec = fit_pca_strand_codec(X, params.components, summary, "pca-v0");

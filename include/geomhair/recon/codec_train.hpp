@@ -18,19 +18,19 @@
 #include <string>
 #include <vector>
 
-#include "../core/math.hpp"
-#include "../nn/optim.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/parallel.hpp"
 #include "../core/random.hpp"
+#include "../nn/optim.hpp"
 #include "../strands/resample_strands.hpp"
 #include "../strands/strand_families.hpp"
 #include "../strands/strand_frames.hpp"
 #include "../strands/strand_set.hpp"
 #include "flat_adam.hpp"
-#include "training_checkpoint.hpp"
 #include "learned_codec.hpp"
 #include "pca_codec_io.hpp"
+#include "training_checkpoint.hpp"
 
 namespace geomhair {
 
@@ -67,7 +67,8 @@ inline double codec_learning_rate(const codec_train_params& p, std::int64_t step
 /// starts at `logvar0`. The latents then start with the PCA codec's (unit-variance) scale.
 inline void init_codec_from_pca(learned_strand_codec& codec, const pca_strand_codec& pca, float logvar0 = -8.0f) {
   const int L = codec.points_per_strand(), C = codec.latent_size(), S = 3 * (L - 1);
-  if (pca.points_per_strand() != L || pca.latent_size() != C) throw error("PCA codec of another shape", "init_codec_from_pca");
+  if (pca.points_per_strand() != L || pca.latent_size() != C)
+    throw error("PCA codec of another shape", "init_codec_from_pca");
   const double s = codec.config().offset_scale;
   const Eigen::MatrixXd B = pca.basis().cast<double>();  // 3L by C
   const Eigen::VectorXd mean = pca.mean().cast<double>();
@@ -83,7 +84,8 @@ inline void init_codec_from_pca(learned_strand_codec& codec, const pca_strand_co
     float* w = td + dec.skip_offset();  // S by C
     for (int i = 0; i < S; ++i) {
       b[i] = float((mean[i + 3] - mean[i]) / s);
-      for (int k = 0; k < C; ++k) w[std::size_t(i) * std::size_t(C) + std::size_t(k)] = float((B(i + 3, k) - B(i, k)) / s);
+      for (int k = 0; k < C; ++k)
+        w[std::size_t(i) * std::size_t(C) + std::size_t(k)] = float((B(i + 3, k) - B(i, k)) / s);
     }
   }
   {
@@ -111,7 +113,8 @@ inline void init_codec_from_pca(learned_strand_codec& codec, const pca_strand_co
 /// A fresh state: the codec initialised from the seed, its linear part from `pca` when
 /// p.pca_init (the PCA codec v0, default_pca_codec() of pca_codec_v0.hpp).
 inline codec_train_state start_codec_training(const codec_train_params& p, const pca_strand_codec* pca = nullptr) {
-  if (p.pca_init && !pca) throw error("the codec starts from a PCA codec (pca_init) but none was given", "codec training");
+  if (p.pca_init && !pca)
+    throw error("the codec starts from a PCA codec (pca_init) but none was given", "codec training");
   codec_train_state s;
   s.codec = learned_strand_codec(p.config, "learned-v1");
   rng g = rng::stream(p.seed, 0xc0dec1417ULL);
@@ -123,9 +126,11 @@ inline codec_train_state start_codec_training(const codec_train_params& p, const
 /// Loss and parameter gradient (grad, resized and overwritten) on the local strands X (K by
 /// 3L, metres) with VAE noise eps (K by C; all zero: the posterior mean).
 inline codec_step_report codec_loss_and_gradient(const learned_strand_codec& codec, const codec_train_params& p,
-                                                 const strand_rows& X, const strand_rows& eps, std::vector<float>& grad) {
+                                                 const strand_rows& X, const strand_rows& eps,
+                                                 std::vector<float>& grad) {
   const int K = int(X.rows()), L = codec.points_per_strand(), C = codec.latent_size(), S = 3 * (L - 1);
-  if (X.cols() != 3 * L || eps.rows() != K || eps.cols() != C) throw error("batch has the wrong shape", "codec_loss_and_gradient");
+  if (X.cols() != 3 * L || eps.rows() != K || eps.cols() != C)
+    throw error("batch has the wrong shape", "codec_loss_and_gradient");
   grad.assign(codec.parameters().size(), 0.0f);
   const float* theta = codec.parameters().data();
   float* genc = grad.data();
@@ -142,7 +147,8 @@ inline codec_step_report codec_loss_and_gradient(const learned_strand_codec& cod
   for (int r = 0; r < K; ++r)
     for (int k = 0; k < C; ++k) {
       const float mu = out[std::size_t(r) * std::size_t(2 * C) + std::size_t(k)];
-      const float lv = float(std::clamp(double(out[std::size_t(r) * std::size_t(2 * C) + std::size_t(C + k)]), lv_lo, lv_hi));
+      const float lv =
+          float(std::clamp(double(out[std::size_t(r) * std::size_t(2 * C) + std::size_t(C + k)]), lv_lo, lv_hi));
       const float sg = std::exp(0.5f * lv);
       sigma[std::size_t(r) * std::size_t(C) + std::size_t(k)] = sg;
       z[std::size_t(r) * std::size_t(C) + std::size_t(k)] = mu + sg * eps(r, k);
@@ -233,9 +239,12 @@ inline std::vector<std::pair<std::string, std::string>> codec_train_metadata(con
     std::snprintf(buf, sizeof buf, "%.9g", v);
     return std::string(buf);
   };
-  return {{"train_steps", std::to_string(p.steps)}, {"train_batch", std::to_string(p.batch)},
-          {"train_lr", num(p.lr)},                  {"train_kl_weight", num(p.kl_weight)},
-          {"train_segment_weight", num(p.segment_weight)}, {"train_seed", std::to_string(p.seed)},
+  return {{"train_steps", std::to_string(p.steps)},
+          {"train_batch", std::to_string(p.batch)},
+          {"train_lr", num(p.lr)},
+          {"train_kl_weight", num(p.kl_weight)},
+          {"train_segment_weight", num(p.segment_weight)},
+          {"train_seed", std::to_string(p.seed)},
           {"train_init", p.pca_init ? "pca-v0" : "random"}};
 }
 
@@ -249,7 +258,8 @@ inline std::string codec_checkpoint_bytes(const codec_train_state& s, const code
 }
 
 /// Restores a checkpoint written with the same settings (else one-line error naming `source`).
-inline codec_train_state load_codec_checkpoint(std::string_view bytes, const codec_train_params& p, const std::string& source) {
+inline codec_train_state load_codec_checkpoint(std::string_view bytes, const codec_train_params& p,
+                                               const std::string& source) {
   nn::safetensors_content content = nn::parse_safetensors(bytes, source);
   check_training_settings(content, codec_train_metadata(p), source);
   const training_state t = take_training_state(content, p.steps, source);
@@ -326,14 +336,16 @@ inline root_frame strand_only_frame(const Eigen::Vector3d& root, const Eigen::Ve
 inline strand_rows codec_rows_from_strands(const strand_set& strands, int L, double mm_per_unit,
                                            const std::vector<root_frame>* frames = nullptr) {
   for (std::size_t s = 0; s < strands.num_strands(); ++s)
-    if (strands.counts[s] < 2) throw error("strand " + std::to_string(s) + " has fewer than 2 points", "codec_rows_from_strands");
+    if (strands.counts[s] < 2)
+      throw error("strand " + std::to_string(s) + " has fewer than 2 points", "codec_rows_from_strands");
   const strand_set set = resample_strands(strands, L);
   const std::size_t S = set.num_strands();
   std::vector<root_frame> own;
   if (!frames) {
     own.resize(S);
     for (std::size_t s = 0; s < S; ++s)
-      own[s] = strand_only_frame(set.points.row(Eigen::Index(s) * L).transpose(), set.points.row(Eigen::Index(s) * L + 1).transpose());
+      own[s] = strand_only_frame(set.points.row(Eigen::Index(s) * L).transpose(),
+                                 set.points.row(Eigen::Index(s) * L + 1).transpose());
     frames = &own;
   }
   if (frames->size() != S) throw error("one frame per strand is needed", "codec_rows_from_strands");
@@ -342,7 +354,8 @@ inline strand_rows codec_rows_from_strands(const strand_set& strands, int L, dou
   strand_rows X(Eigen::Index(S), 3 * L);
   for (std::size_t s = 0; s < S; ++s)
     for (int j = 0; j < L; ++j)
-      for (int c = 0; c < 3; ++c) X(Eigen::Index(s), 3 * j + c) = float(local.points(Eigen::Index(s) * L + j, c) * to_m);
+      for (int c = 0; c < 3; ++c)
+        X(Eigen::Index(s), 3 * j + c) = float(local.points(Eigen::Index(s) * L + j, c) * to_m);
   return X;
 }
 

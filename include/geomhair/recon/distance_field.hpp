@@ -34,12 +34,15 @@ class distance_field {
   virtual void distances(const point_rows& P, Eigen::VectorXd& D, point_rows* G = nullptr) const {
     D.resize(P.rows());
     if (G) G->resize(P.rows(), 3);
-    parallel_for(0, std::size_t(P.rows()), [&](std::size_t i) {
-      Eigen::Vector3d g;
-      const Eigen::Index r = Eigen::Index(i);
-      D[r] = distance(P.row(r).transpose(), G ? &g : nullptr);
-      if (G) G->row(r) = g.transpose();
-    }, 256);
+    parallel_for(
+        0, std::size_t(P.rows()),
+        [&](std::size_t i) {
+          Eigen::Vector3d g;
+          const Eigen::Index r = Eigen::Index(i);
+          D[r] = distance(P.row(r).transpose(), G ? &g : nullptr);
+          if (G) G->row(r) = g.transpose();
+        },
+        256);
   }
 };
 
@@ -53,8 +56,9 @@ struct ray_hit {
 /// steps over the surface of an unsigned distance) until the distance drops below `epsilon`
 /// (a hit) or t exceeds t_max (a miss).
 /// \param direction  unit direction
-inline ray_hit sphere_trace(const distance_field& field, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                            double t_min, double t_max, double epsilon, int max_steps = 512) {
+inline ray_hit sphere_trace(const distance_field& field, const Eigen::Vector3d& origin,
+                            const Eigen::Vector3d& direction, double t_min, double t_max, double epsilon,
+                            int max_steps = 512) {
   ray_hit r;
   double t = t_min;
   for (int step = 0; step < max_steps && t <= t_max; ++step) {
@@ -73,8 +77,9 @@ inline ray_hit sphere_trace(const distance_field& field, const Eigen::Vector3d& 
 
 /// The next meeting after leaving the surface found at `t_hit`: steps out of the epsilon band,
 /// then traces on.
-inline ray_hit sphere_trace_next(const distance_field& field, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                                 double t_hit, double t_max, double epsilon, int max_steps = 512) {
+inline ray_hit sphere_trace_next(const distance_field& field, const Eigen::Vector3d& origin,
+                                 const Eigen::Vector3d& direction, double t_hit, double t_max, double epsilon,
+                                 int max_steps = 512) {
   double t = t_hit;
   for (int step = 0; step < max_steps && t <= t_max; ++step) {
     const double d = field.distance(origin + t * direction);

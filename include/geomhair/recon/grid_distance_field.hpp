@@ -44,7 +44,8 @@ class grid_distance_field final : public distance_field {
   grid_distance_field(const distance_field& exact, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double step)
       : exact_(exact), lo_(lo) {
     if (!(step > 0) || !std::isfinite(step)) throw error("the grid step must be positive", "grid_distance_field");
-    if (!lo.allFinite() || !hi.allFinite() || (hi - lo).minCoeff() < 0) throw error("the grid box is empty", "grid_distance_field");
+    if (!lo.allFinite() || !hi.allFinite() || (hi - lo).minCoeff() < 0)
+      throw error("the grid box is empty", "grid_distance_field");
     for (;;) {
       std::size_t total = 1;
       for (int k = 0; k < 3; ++k) {

@@ -40,7 +40,8 @@ struct guide_agreement {
 };
 
 /// See the file comment. \param radius  in the strands' units (> 0)
-inline guide_agreement measure_guide_agreement(const strand_set& strands, const oriented_points& guides, double radius) {
+inline guide_agreement measure_guide_agreement(const strand_set& strands, const oriented_points& guides,
+                                               double radius) {
   if (!(radius > 0)) throw error("the radius must be positive", "guide_agreement");
   guide_agreement r;
   if (guides.empty() || strands.empty()) return r;
@@ -50,17 +51,21 @@ inline guide_agreement measure_guide_agreement(const strand_set& strands, const 
   for (std::size_t s = 0; s < S; ++s) offset[s + 1] = offset[s] + std::size_t(strands.counts[s]);
   std::vector<double> angle(offset[S], -1);
   const double r2 = radius * radius;
-  parallel_for(0, S, [&](std::size_t s) {
-    for (std::size_t i = offset[s]; i + 1 < offset[s + 1]; ++i) {
-      const Eigen::Vector3d x = strands.points.row(Eigen::Index(i)).transpose(), y = strands.points.row(Eigen::Index(i + 1)).transpose();
-      const Eigen::Vector3d t = y - x;
-      if (!(t.norm() > 0)) continue;
-      double d2 = 0;
-      const Eigen::Vector3d g = field.nearest(0.5 * (x + y), &d2);
-      if (d2 > r2) continue;
-      angle[i] = std::acos(std::min(1.0, std::abs(t.normalized().dot(g)))) * 57.29577951308232;
-    }
-  }, 64);
+  parallel_for(
+      0, S,
+      [&](std::size_t s) {
+        for (std::size_t i = offset[s]; i + 1 < offset[s + 1]; ++i) {
+          const Eigen::Vector3d x = strands.points.row(Eigen::Index(i)).transpose(),
+                                y = strands.points.row(Eigen::Index(i + 1)).transpose();
+          const Eigen::Vector3d t = y - x;
+          if (!(t.norm() > 0)) continue;
+          double d2 = 0;
+          const Eigen::Vector3d g = field.nearest(0.5 * (x + y), &d2);
+          if (d2 > r2) continue;
+          angle[i] = std::acos(std::min(1.0, std::abs(t.normalized().dot(g)))) * 57.29577951308232;
+        }
+      },
+      64);
   std::vector<double> a;
   std::size_t segments = 0;
   for (std::size_t s = 0; s < S; ++s)

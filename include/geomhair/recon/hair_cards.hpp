@@ -80,15 +80,15 @@ struct hair_mesh_classify_params {
 struct hair_mesh_classification {
   hair_mesh_mode mode = hair_mesh_mode::scan;
   std::string reason;
-  std::size_t components = 0;       ///< connected through shared vertices (faces only)
+  std::size_t components = 0;  ///< connected through shared vertices (faces only)
   std::size_t strip_components = 0;
-  double strip_area_share = 0;      ///< of the total area
-  double open_area_share = 0;       ///< in components with a boundary
-  double largest_share = 0;         ///< the largest component's share of the area
-  double boundary_ratio = 0;        ///< boundary length / sqrt(area)
+  double strip_area_share = 0;        ///< of the total area
+  double open_area_share = 0;         ///< in components with a boundary
+  double largest_share = 0;           ///< the largest component's share of the area
+  double boundary_ratio = 0;          ///< boundary length / sqrt(area)
   double largest_boundary_ratio = 0;  ///< the same of the largest component
-  double v_coherence = 0;           ///< see hair_mesh_classify_params::min_v_coherence (0 without UVs)
-  double solid_depth = -1;          ///< median inward depth / diagonal (-1: not measured)
+  double v_coherence = 0;             ///< see hair_mesh_classify_params::min_v_coherence (0 without UVs)
+  double solid_depth = -1;            ///< median inward depth / diagonal (-1: not measured)
   bool has_uv = false;
 
   json to_json() const {
@@ -150,7 +150,8 @@ inline double median_inward_depth(const Eigen::MatrixXd& V, const Eigen::MatrixX
   // Inward: against the normals when the signed volume is positive (outward orientation).
   double volume = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(),
+                          c = V.row(F(f, 2)).transpose();
     volume += a.dot(b.cross(c));
   }
   const double inward = volume >= 0 ? -1 : 1;
@@ -158,19 +159,22 @@ inline double median_inward_depth(const Eigen::MatrixXd& V, const Eigen::MatrixX
   const surface_samples s = sample_surface(V, F, count, 0x6465707468ULL);
   std::vector<double> depth(std::size_t(s.positions.rows()), 0.0);
   const double eps = 1e-4 * D, start = 2e-3 * D;
-  parallel_for(0, depth.size(), [&](std::size_t i) {
-    const Eigen::Vector3d o = s.positions.row(Eigen::Index(i)).transpose();
-    const Eigen::Vector3d d = inward * s.normals.row(Eigen::Index(i)).transpose();
-    double t = start;
-    for (int step = 0; step < 400 && t <= D; ++step) {
-      const double r = tree.unsigned_distance(o + t * d);
-      if (r < eps) {
-        depth[i] = t / D;
-        return;
-      }
-      t += r;
-    }
-  }, 16);
+  parallel_for(
+      0, depth.size(),
+      [&](std::size_t i) {
+        const Eigen::Vector3d o = s.positions.row(Eigen::Index(i)).transpose();
+        const Eigen::Vector3d d = inward * s.normals.row(Eigen::Index(i)).transpose();
+        double t = start;
+        for (int step = 0; step < 400 && t <= D; ++step) {
+          const double r = tree.unsigned_distance(o + t * d);
+          if (r < eps) {
+            depth[i] = t / D;
+            return;
+          }
+          t += r;
+        }
+      },
+      16);
   std::nth_element(depth.begin(), depth.begin() + std::ptrdiff_t(depth.size() / 2), depth.end());
   return depth.empty() ? 0 : depth[depth.size() / 2];
 }
@@ -179,7 +183,8 @@ inline double median_inward_depth(const Eigen::MatrixXd& V, const Eigen::MatrixX
 
 /// Components of a triangle mesh and, per face, its component (faces that share a vertex are
 /// connected). Returns the number of components.
-inline std::size_t face_components_by_vertex(const Eigen::MatrixXi& F, std::size_t vertex_count, std::vector<int>& face_component) {
+inline std::size_t face_components_by_vertex(const Eigen::MatrixXi& F, std::size_t vertex_count,
+                                             std::vector<int>& face_component) {
   std::vector<int> vc;
   vertex_components(F, vertex_count, vc);
   // Renumber the components that have faces 0, 1, ... in the order of their first face.
@@ -196,8 +201,9 @@ inline std::size_t face_components_by_vertex(const Eigen::MatrixXi& F, std::size
 
 /// dP/dv of a triangle (positions a, b, c with texture coordinates ta, tb, tc); false when the
 /// texture triangle is degenerate.
-inline bool uv_v_derivative(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, const Eigen::Vector2d& ta,
-                            const Eigen::Vector2d& tb, const Eigen::Vector2d& tc, Eigen::Vector3d& dPdv) {
+inline bool uv_v_derivative(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                            const Eigen::Vector2d& ta, const Eigen::Vector2d& tb, const Eigen::Vector2d& tc,
+                            Eigen::Vector3d& dPdv) {
   // [e1 e2] = [Pu Pv] [d1 d2]: solve the 2x2 Jacobian for Pv.
   const Eigen::Vector3d e1 = b - a, e2 = c - a;
   const Eigen::Vector2d d1 = tb - ta, d2 = tc - ta;
@@ -212,8 +218,8 @@ inline bool uv_v_derivative(const Eigen::Vector3d& a, const Eigen::Vector3d& b, 
 /// \param V   #V by 3 positions
 /// \param F   #F by 3 triangles
 /// \param UV  #V by 2 texture coordinates, or empty (no UVs: never cards)
-inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
-                                                   const hair_mesh_classify_params& p = {}) {
+inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                                   const Eigen::MatrixXd& UV, const hair_mesh_classify_params& p = {}) {
   hair_mesh_classification c;
   c.has_uv = UV.rows() == V.rows() && UV.rows() > 0 && UV.cols() == 2;
   if (F.rows() == 0) {
@@ -240,8 +246,9 @@ inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, con
       hi[k] = hi[k].cwiseMax(V.row(F(f, j)).transpose());
     }
     Eigen::Vector3d d;
-    if (c.has_uv && uv_v_derivative(V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose(),
-                                    UV.row(F(f, 0)).transpose(), UV.row(F(f, 1)).transpose(), UV.row(F(f, 2)).transpose(), d))
+    if (c.has_uv &&
+        uv_v_derivative(V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose(),
+                        UV.row(F(f, 0)).transpose(), UV.row(F(f, 1)).transpose(), UV.row(F(f, 2)).transpose(), d))
       (d.dot(up) >= 0 ? up_area : down_area) += a;
   }
   double strip_area = 0, open_area = 0, largest = 0;
@@ -262,29 +269,33 @@ inline hair_mesh_classification classify_hair_mesh(const Eigen::MatrixXd& V, con
   if (c.has_uv && c.components >= p.min_card_components && c.open_area_share >= p.min_open_area_share &&
       (c.largest_share <= p.max_largest_share || c.strip_components >= p.min_strips)) {
     c.mode = hair_mesh_mode::cards;
-    std::snprintf(buf, sizeof buf,
-                  "%zu components with UVs, the largest %.0f%% of the area, %.0f%% of it open (%zu thin strips): hair cards",
-                  c.components, 100 * c.largest_share, 100 * c.open_area_share, c.strip_components);
+    std::snprintf(
+        buf, sizeof buf,
+        "%zu components with UVs, the largest %.0f%% of the area, %.0f%% of it open (%zu thin strips): hair cards",
+        c.components, 100 * c.largest_share, 100 * c.open_area_share, c.strip_components);
   } else if (c.has_uv && c.open_area_share >= p.min_open_area_share && c.v_coherence >= p.min_v_coherence) {
     c.mode = hair_mesh_mode::cards;
-    std::snprintf(buf, sizeof buf,
-                  "an open surface with UVs whose v runs along the up axis nearly everywhere (coherence %.2f): a textured hair "
-                  "shell, taken as cards",
-                  c.v_coherence);
+    std::snprintf(
+        buf, sizeof buf,
+        "an open surface with UVs whose v runs along the up axis nearly everywhere (coherence %.2f): a textured hair "
+        "shell, taken as cards",
+        c.v_coherence);
   } else if (c.largest_share >= p.min_sculpt_largest_share && c.largest_boundary_ratio <= p.max_sculpt_boundary_ratio &&
              (c.solid_depth = detail::median_inward_depth(V, F, p.depth_samples)) >= p.min_solid_depth) {
     c.mode = hair_mesh_mode::sculpt;
-    std::snprintf(buf, sizeof buf,
-                  "one surface (%.0f%% of the area, boundary %.3g x sqrt(area)) round a solid (median inward depth %.2f x "
-                  "diagonal): a sculpt",
-                  100 * c.largest_share, c.largest_boundary_ratio, c.solid_depth);
+    std::snprintf(
+        buf, sizeof buf,
+        "one surface (%.0f%% of the area, boundary %.3g x sqrt(area)) round a solid (median inward depth %.2f x "
+        "diagonal): a sculpt",
+        100 * c.largest_share, c.largest_boundary_ratio, c.solid_depth);
   } else {
     c.mode = hair_mesh_mode::scan;
-    std::snprintf(buf, sizeof buf,
-                  "%zu components, the largest %.0f%% of the area (boundary %.3g x sqrt(area)), median inward depth %.2f x "
-                  "diagonal, %s: a hair layer, a scan",
-                  c.components, 100 * c.largest_share, c.largest_boundary_ratio, c.solid_depth,
-                  c.has_uv ? "UVs not along the hair" : "no UVs");
+    std::snprintf(
+        buf, sizeof buf,
+        "%zu components, the largest %.0f%% of the area (boundary %.3g x sqrt(area)), median inward depth %.2f x "
+        "diagonal, %s: a hair layer, a scan",
+        c.components, 100 * c.largest_share, c.largest_boundary_ratio, c.solid_depth,
+        c.has_uv ? "UVs not along the hair" : "no UVs");
   }
   c.reason = buf;
   return c;
@@ -307,13 +318,13 @@ struct card_flow_params {
 /// tangent of the texture's u = const lines, along which the painted hair runs), signed root
 /// to tip per card.
 struct card_flow {
-  Eigen::MatrixXd V;                    ///< #V by 3 the card mesh
-  Eigen::MatrixXi F;                    ///< #F by 3
-  Eigen::MatrixXd directions;           ///< #F by 3 unit root-to-tip directions (zero where the UVs are degenerate)
-  std::vector<char> valid;              ///< #F: the face has a direction
-  std::vector<int> card;                ///< #F: its card (component)
-  std::vector<char> root_at_high_v;     ///< per card: v decreases from root to tip
-  std::vector<char> decided;            ///< per card: the head centre told its root end
+  Eigen::MatrixXd V;                 ///< #V by 3 the card mesh
+  Eigen::MatrixXi F;                 ///< #F by 3
+  Eigen::MatrixXd directions;        ///< #F by 3 unit root-to-tip directions (zero where the UVs are degenerate)
+  std::vector<char> valid;           ///< #F: the face has a direction
+  std::vector<int> card;             ///< #F: its card (component)
+  std::vector<char> root_at_high_v;  ///< per card: v decreases from root to tip
+  std::vector<char> decided;         ///< per card: the head centre told its root end
   std::vector<Eigen::Vector3d> root_end, tip_end;  ///< per card: mean positions of its ends
   std::size_t cards = 0;
   std::size_t root_at_high_v_count = 0;  ///< cards whose root is their high-v end
@@ -337,8 +348,10 @@ struct card_flow {
 /// \param head_centre  a point inside the head (the root ends are nearer it)
 /// \param up         the up axis (ties: the higher end is the root)
 inline card_flow make_card_flow(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
-                                const Eigen::Vector3d& head_centre, const Eigen::Vector3d& up, const card_flow_params& p = {}) {
-  if (UV.rows() != V.rows() || UV.cols() != 2) throw error("the cards have no per-vertex texture coordinates", "card_flow");
+                                const Eigen::Vector3d& head_centre, const Eigen::Vector3d& up,
+                                const card_flow_params& p = {}) {
+  if (UV.rows() != V.rows() || UV.cols() != 2)
+    throw error("the cards have no per-vertex texture coordinates", "card_flow");
   card_flow out;
   out.V = V;
   out.F = F;
@@ -348,14 +361,15 @@ inline card_flow make_card_flow(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
   out.valid.assign(nF, 0);
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     Eigen::Vector3d d;
-    if (uv_v_derivative(V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose(), UV.row(F(f, 0)).transpose(),
-                        UV.row(F(f, 1)).transpose(), UV.row(F(f, 2)).transpose(), d)) {
+    if (uv_v_derivative(V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose(),
+                        UV.row(F(f, 0)).transpose(), UV.row(F(f, 1)).transpose(), UV.row(F(f, 2)).transpose(), d)) {
       out.directions.row(f) = d.normalized().transpose();
       out.valid[std::size_t(f)] = 1;
     }
   }
   // The ends of each card: its vertices near its lowest and highest v.
-  std::vector<double> vmin(C, std::numeric_limits<double>::infinity()), vmax(C, -std::numeric_limits<double>::infinity());
+  std::vector<double> vmin(C, std::numeric_limits<double>::infinity()),
+      vmax(C, -std::numeric_limits<double>::infinity());
   std::vector<int> vertex_card(std::size_t(V.rows()), -1);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) vertex_card[std::size_t(F(f, k))] = out.card[std::size_t(f)];
@@ -456,7 +470,8 @@ inline double scale_proxy_to_card_roots(head_fit_result& fit, const card_flow& f
   };
   std::vector<double> vertex_radius;
   for (Eigen::Index v = 0; v < flow.V.rows(); ++v)
-    vertex_radius.push_back((R.transpose() * flow.V.row(v).transpose() - fit.proxy.center).cwiseQuotient(fit.proxy.radii).norm());
+    vertex_radius.push_back(
+        (R.transpose() * flow.V.row(v).transpose() - fit.proxy.center).cwiseQuotient(fit.proxy.radii).norm());
   double f = quantile_of(radius, quantile);
   if (!vertex_radius.empty()) f = std::min(f, quantile_of(vertex_radius, inside_share));
   f = std::clamp(f, min_factor, max_factor);
@@ -503,7 +518,8 @@ struct card_agreement {
 /// Measures strands against the cards' UV flow (see card_agreement). Segments whose midpoint
 /// lies farther than on_card_radius from the cards have no nearest face to speak of and are
 /// left out of the angles (points_on_cards says how many points that is).
-inline card_agreement measure_card_agreement(const strand_set& strands, const card_flow& flow, const card_agreement_params& p = {}) {
+inline card_agreement measure_card_agreement(const strand_set& strands, const card_flow& flow,
+                                             const card_agreement_params& p = {}) {
   if (strands.empty()) throw error("no strands", "card_agreement");
   card_agreement r;
   const aabb_tree tree(flow.V, flow.F);
@@ -514,21 +530,24 @@ inline card_agreement measure_card_agreement(const strand_set& strands, const ca
   std::vector<char> on(P, 0);
   std::vector<double> undirected(P, -1), directed(P, -1);  // per segment start point; -1: no segment
   const double on2 = p.on_card_radius * p.on_card_radius;
-  parallel_for(0, S, [&](std::size_t s) {
-    for (std::size_t i = offset[s]; i < offset[s + 1]; ++i) {
-      const Eigen::Vector3d x = strands.points.row(Eigen::Index(i)).transpose();
-      on[i] = tree.closest_point(x, on2).face >= 0 ? 1 : 0;
-      if (i + 1 >= offset[s + 1]) continue;
-      const Eigen::Vector3d y = strands.points.row(Eigen::Index(i + 1)).transpose();
-      const Eigen::Vector3d t = y - x;
-      if (!(t.norm() > 0)) continue;
-      const closest_point_result c = tree.closest_point(0.5 * (x + y), on2);
-      if (c.face < 0 || !flow.valid[std::size_t(c.face)]) continue;
-      const double cosine = std::clamp(t.normalized().dot(flow.directions.row(c.face).transpose()), -1.0, 1.0);
-      directed[i] = std::acos(cosine) * detail::degrees_per_radian;
-      undirected[i] = std::acos(std::abs(cosine)) * detail::degrees_per_radian;
-    }
-  }, 64);
+  parallel_for(
+      0, S,
+      [&](std::size_t s) {
+        for (std::size_t i = offset[s]; i < offset[s + 1]; ++i) {
+          const Eigen::Vector3d x = strands.points.row(Eigen::Index(i)).transpose();
+          on[i] = tree.closest_point(x, on2).face >= 0 ? 1 : 0;
+          if (i + 1 >= offset[s + 1]) continue;
+          const Eigen::Vector3d y = strands.points.row(Eigen::Index(i + 1)).transpose();
+          const Eigen::Vector3d t = y - x;
+          if (!(t.norm() > 0)) continue;
+          const closest_point_result c = tree.closest_point(0.5 * (x + y), on2);
+          if (c.face < 0 || !flow.valid[std::size_t(c.face)]) continue;
+          const double cosine = std::clamp(t.normalized().dot(flow.directions.row(c.face).transpose()), -1.0, 1.0);
+          directed[i] = std::acos(cosine) * detail::degrees_per_radian;
+          undirected[i] = std::acos(std::abs(cosine)) * detail::degrees_per_radian;
+        }
+      },
+      64);
   std::vector<double> u, d;
   std::size_t on_count = 0;
   for (std::size_t i = 0; i < P; ++i) {
@@ -554,11 +573,14 @@ inline card_agreement measure_card_agreement(const strand_set& strands, const ca
   const surface_samples a = sample_surface(flow.V, flow.F, p.area_samples, p.seed);
   std::vector<char> covered(std::size_t(a.positions.rows()), 0);
   const double c2 = p.coverage_radius * p.coverage_radius;
-  parallel_for(0, std::size_t(a.positions.rows()), [&](std::size_t i) {
-    std::size_t j = 0;
-    double d2 = 0;
-    covered[i] = index.nearest_within(a.positions.row(Eigen::Index(i)).transpose(), c2, j, d2) ? 1 : 0;
-  }, 256);
+  parallel_for(
+      0, std::size_t(a.positions.rows()),
+      [&](std::size_t i) {
+        std::size_t j = 0;
+        double d2 = 0;
+        covered[i] = index.nearest_within(a.positions.row(Eigen::Index(i)).transpose(), c2, j, d2) ? 1 : 0;
+      },
+      256);
   std::size_t cov = 0;
   for (char c : covered) cov += c ? 1 : 0;
   r.coverage = covered.empty() ? 0 : double(cov) / double(covered.size());

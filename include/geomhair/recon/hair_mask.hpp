@@ -11,12 +11,11 @@
 /// cost is linear in the faces). Faces are hair where the averaged roughness exceeds a fixed
 /// level (its log above -5.5: the normals turn by more than about 5 degrees from their
 /// smoothed direction; skin scanned at a millimetre or two stays under 3, grooved hair is at
-/// 10 to 15), so that a scan of hair alone stays all hair; then the labelling is regularised: a few rounds of area-weighted majority over the face
-/// adjacency, and islands of either label smaller than `min_island` of the surface are merged
-/// into their surroundings (a smooth hair lock inside the hair stays hair; a rough ear on
-/// the skin stays skin); hair components much smaller than the largest are skin (eyes, lips,
-/// the cut rim of a bust), and a scan that comes out less than `min_skin_share` skin is all
-/// hair (a scan of hair alone has smooth locks, not a face).
+/// 10 to 15), so that a scan of hair alone stays all hair; then the labelling is regularised: a few rounds of
+/// area-weighted majority over the face adjacency, and islands of either label smaller than `min_island` of the surface
+/// are merged into their surroundings (a smooth hair lock inside the hair stays hair; a rough ear on the skin stays
+/// skin); hair components much smaller than the largest are skin (eyes, lips, the cut rim of a bust), and a scan that
+/// comes out less than `min_skin_share` skin is all hair (a scan of hair alone has smooth locks, not a face).
 
 #include <algorithm>
 #include <cmath>
@@ -59,11 +58,11 @@ struct hair_mask_params {
 
 /// What `segment_hair_faces` found.
 struct hair_mask_report {
-  double threshold = 0;          ///< the log-roughness level used
-  double hair_area_share = 0;    ///< share of the surface labelled hair
+  double threshold = 0;        ///< the log-roughness level used
+  double hair_area_share = 0;  ///< share of the surface labelled hair
   std::size_t hair_faces = 0, faces = 0, islands_flipped = 0, small_hair_components = 0, small_skin_components = 0;
-  bool no_skin = false;          ///< too little skin: every face is hair (min_skin_share)
-  bool no_hair = false;          ///< too little hair (a smooth mesh): every face is hair (min_hair_share)
+  bool no_skin = false;  ///< too little skin: every face is hair (min_skin_share)
+  bool no_hair = false;  ///< too little hair (a smooth mesh): every face is hair (min_hair_share)
   json to_json() const {
     json j = json::object();
     j["threshold"] = threshold;
@@ -113,18 +112,21 @@ inline std::vector<int> face_adjacency(const Eigen::MatrixXi& F) {
 inline void diffuse(Eigen::MatrixXd& X, const std::vector<int>& adj, const std::vector<double>& area, int iterations) {
   Eigen::MatrixXd Y(X.rows(), X.cols());
   for (int it = 0; it < iterations; ++it) {
-    parallel_for(0, std::size_t(X.rows()), [&](std::size_t f) {
-      const auto r = Eigen::Index(f);
-      Eigen::RowVectorXd s = area[f] * X.row(r);
-      double w = area[f];
-      for (int k = 0; k < 3; ++k) {
-        const int g = adj[3 * f + std::size_t(k)];
-        if (g < 0) continue;
-        s += area[std::size_t(g)] * X.row(g);
-        w += area[std::size_t(g)];
-      }
-      Y.row(r) = w > 0 ? Eigen::RowVectorXd(s / w) : Eigen::RowVectorXd(X.row(r));
-    }, 4096);
+    parallel_for(
+        0, std::size_t(X.rows()),
+        [&](std::size_t f) {
+          const auto r = Eigen::Index(f);
+          Eigen::RowVectorXd s = area[f] * X.row(r);
+          double w = area[f];
+          for (int k = 0; k < 3; ++k) {
+            const int g = adj[3 * f + std::size_t(k)];
+            if (g < 0) continue;
+            s += area[std::size_t(g)] * X.row(g);
+            w += area[std::size_t(g)];
+          }
+          Y.row(r) = w > 0 ? Eigen::RowVectorXd(s / w) : Eigen::RowVectorXd(X.row(r));
+        },
+        4096);
     X.swap(Y);
   }
 }
@@ -162,15 +164,17 @@ inline double otsu(const std::vector<double>& x, const std::vector<double>& w) {
 
 /// Per-face roughness of the normals (see the file comment): 1 - n·n_fine averaged over the
 /// coarse radius, as its logarithm.
-inline std::vector<double> face_log_roughness(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const hair_mask_params& p,
-                                              std::vector<double>* areas = nullptr, std::vector<int>* adjacency = nullptr) {
+inline std::vector<double> face_log_roughness(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                              const hair_mask_params& p, std::vector<double>* areas = nullptr,
+                                              std::vector<int>* adjacency = nullptr) {
   using namespace detail;
   const Eigen::Index nf = F.rows();
   Eigen::MatrixXd N(nf, 3);
   std::vector<double> area(static_cast<std::size_t>(nf));
   double edge_sum = 0;
   for (Eigen::Index f = 0; f < nf; ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(),
+                          c = V.row(F(f, 2)).transpose();
     const Eigen::Vector3d n = (b - a).cross(c - a);
     area[std::size_t(f)] = 0.5 * n.norm();
     N.row(f) = n.norm() > 0 ? Eigen::RowVector3d(n.normalized().transpose()) : Eigen::RowVector3d::Zero();
@@ -201,7 +205,8 @@ inline std::vector<double> face_log_roughness(const Eigen::MatrixXd& V, const Ei
 }
 
 /// Labels the faces of (V, F) hair (1) or not (0) from their geometry (see the file comment).
-inline std::vector<std::uint8_t> segment_hair_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const hair_mask_params& p = {},
+inline std::vector<std::uint8_t> segment_hair_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                                    const hair_mask_params& p = {},
                                                     hair_mask_report* report = nullptr) {
   using namespace detail;
   if (!(p.fine_radius > 0) || !(p.coarse_radius > 0) || p.majority_rounds < 0 || !(p.min_island >= 0))

@@ -68,7 +68,8 @@ struct hair_mask_agreement {
 };
 
 /// Area-weighted agreement of `mask` with `truth` over the faces of (V, F).
-inline hair_mask_agreement hair_mask_iou(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<std::uint8_t>& truth,
+inline hair_mask_agreement hair_mask_iou(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                         const std::vector<std::uint8_t>& truth,
                                          const std::vector<std::uint8_t>& mask) {
   if (truth.size() != std::size_t(F.rows()) || mask.size() != std::size_t(F.rows()))
     throw error("the labellings do not have one label per face (" + std::to_string(truth.size()) + " and " +
@@ -76,7 +77,8 @@ inline hair_mask_agreement hair_mask_iou(const Eigen::MatrixXd& V, const Eigen::
                 "hair_mask_iou");
   double both = 0, t = 0, m = 0, same = 0, total = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(),
+                          c = V.row(F(f, 2)).transpose();
     const double area = 0.5 * (b - a).cross(c - a).norm();
     const bool x = truth[std::size_t(f)] != 0, y = mask[std::size_t(f)] != 0;
     both += x && y ? area : 0;

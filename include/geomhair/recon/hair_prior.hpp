@@ -43,9 +43,9 @@
 namespace geomhair {
 
 struct hair_prior_config {
-  int size = 32;                                ///< S
-  int channels = 64;                            ///< C, the codec's latent size
-  std::vector<nn::index_t> widths = {32, 64};   ///< U-Net channels per level
+  int size = 32;                               ///< S
+  int channels = 64;                           ///< C, the codec's latent size
+  std::vector<nn::index_t> widths = {32, 64};  ///< U-Net channels per level
   int res_blocks = 1;
   int norm_groups = 8;
   bool attention = false;  ///< self-attention at the lowest level and in the middle block
@@ -70,7 +70,8 @@ class hair_prior {
  public:
   hair_prior() = default;
   explicit hair_prior(const hair_prior_config& cfg, std::uint64_t init_seed = 1) : config_(cfg) {
-    if (cfg.size < 4 || cfg.channels < 1 || cfg.widths.empty()) throw error("invalid hair prior settings", "hair_prior");
+    if (cfg.size < 4 || cfg.channels < 1 || cfg.widths.empty())
+      throw error("invalid hair prior settings", "hair_prior");
     nn::unet_options o;
     o.in_channels = cfg.channels;
     o.out_channels = cfg.channels;
@@ -94,7 +95,9 @@ class hair_prior {
   const hair_prior_config& config() const { return config_; }
   nn::parameter_store& store() { return *store_; }
   const nn::parameter_store& store() const { return *store_; }
-  std::size_t features() const { return std::size_t(config_.size) * std::size_t(config_.size) * std::size_t(config_.channels); }
+  std::size_t features() const {
+    return std::size_t(config_.size) * std::size_t(config_.size) * std::size_t(config_.channels);
+  }
   std::vector<float>& channel_mean() { return mean_; }
   std::vector<float>& channel_std() { return std_; }
   const std::vector<float>& channel_mean() const { return mean_; }
@@ -125,7 +128,8 @@ class hair_prior {
   void normalise(float* v, std::size_t cells) const {
     const std::size_t C = std::size_t(config_.channels);
     for (std::size_t i = 0; i < cells; ++i)
-      for (std::size_t c = 0; c < C; ++c) v[i * C + c] = float(config_.sigma_data * (v[i * C + c] - mean_[c]) / std_[c]);
+      for (std::size_t c = 0; c < C; ++c)
+        v[i * C + c] = float(config_.sigma_data * (v[i * C + c] - mean_[c]) / std_[c]);
   }
   void denormalise(float* v, std::size_t cells) const {
     const std::size_t C = std::size_t(config_.channels);
@@ -141,7 +145,8 @@ class hair_prior {
     if (in.size() != parameter_count()) throw error("parameter array of the wrong size", "hair_prior");
     std::size_t k = 0;
     for (nn::parameter* p : store_->all()) {
-      std::copy(in.begin() + std::ptrdiff_t(k), in.begin() + std::ptrdiff_t(k + std::size_t(p->value.numel())), p->value.data());
+      std::copy(in.begin() + std::ptrdiff_t(k), in.begin() + std::ptrdiff_t(k + std::size_t(p->value.numel())),
+                p->value.data());
       k += std::size_t(p->value.numel());
     }
   }
@@ -180,7 +185,9 @@ class hair_prior {
     std::size_t k = 0;
     for (const nn::parameter* p : store_->all()) {
       const nn::tensor& t = grad ? p->grad : p->value;
-      if (grad && !t.defined()) std::fill(out.begin() + std::ptrdiff_t(k), out.begin() + std::ptrdiff_t(k + std::size_t(p->value.numel())), 0.0f);
+      if (grad && !t.defined())
+        std::fill(out.begin() + std::ptrdiff_t(k), out.begin() + std::ptrdiff_t(k + std::size_t(p->value.numel())),
+                  0.0f);
       else std::copy(t.data(), t.data() + t.numel(), out.begin() + std::ptrdiff_t(k));
       k += std::size_t(p->value.numel());
     }
@@ -219,7 +226,8 @@ inline hair_prior hair_prior_from_content(const nn::safetensors_content& content
   nn::load_state_dict(p.store(), net, true, source);
   const nn::tensor* m = content.find("norm.mean");
   const nn::tensor* s = content.find("norm.std");
-  if (!m || !s || m->numel() != cfg.channels || s->numel() != cfg.channels) throw error("hair prior lacks its normalisation", source);
+  if (!m || !s || m->numel() != cfg.channels || s->numel() != cfg.channels)
+    throw error("hair prior lacks its normalisation", source);
   p.channel_mean().assign(m->data(), m->data() + m->numel());
   p.channel_std().assign(s->data(), s->data() + s->numel());
   for (float v : p.channel_std())
@@ -256,9 +264,9 @@ inline void check_prior_codec(const hair_prior& prior, const strand_codec& codec
 
 /// Settings of the prior in a reconstruction.
 struct hair_prior_usage {
-  geomhair_prior_params schedule;        ///< warmup_iterations is set from the run's iteration count
+  geomhair_prior_params schedule;              ///< warmup_iterations is set from the run's iteration count
   double warmup_fraction = 10000.0 / 75000.0;  ///< the research code's 10k of 75k iterations
-  std::vector<float> attributes;          ///< empty: unconditional (the null condition)
+  std::vector<float> attributes;               ///< empty: unconditional (the null condition)
 };
 
 /// GeomHair's prior (prior_loss.hpp) on the hair prior's denoiser, as a `latent_prior`.
@@ -270,12 +278,14 @@ class diffusion_latent_prior final : public latent_prior {
   diffusion_latent_prior(std::shared_ptr<const hair_prior> prior, hair_prior_usage usage, long long iterations)
       : prior_(std::move(prior)), usage_(std::move(usage)) {
     if (!prior_) throw error("no hair prior", "diffusion_latent_prior");
-    usage_.schedule.warmup_iterations = std::max<long long>(0, (long long)std::llround(usage_.warmup_fraction * double(iterations)));
+    usage_.schedule.warmup_iterations =
+        std::max<long long>(0, (long long)std::llround(usage_.warmup_fraction * double(iterations)));
     model_ = prior_->denoiser().denoise;
     const int E = hair_attribute_count + 1;
     uncond_ = diffusion_batch<float>::Zero(1, E);
     if (!usage_.attributes.empty()) {
-      if (int(usage_.attributes.size()) != hair_attribute_count) throw error("attribute vector of the wrong size", "diffusion_latent_prior");
+      if (int(usage_.attributes.size()) != hair_attribute_count)
+        throw error("attribute vector of the wrong size", "diffusion_latent_prior");
       cond_.resize(1, E);
       for (int k = 0; k < hair_attribute_count; ++k) cond_(0, k) = usage_.attributes[std::size_t(k)];
       cond_(0, hair_attribute_count) = 1.0f;
@@ -286,11 +296,13 @@ class diffusion_latent_prior final : public latent_prior {
   void set_name(std::string n) { name_ = std::move(n); }
   const geomhair_prior_params& schedule() const { return usage_.schedule; }
 
-  double loss_and_gradient(const latent_grid& map, long long iteration, std::uint64_t seed, std::vector<float>& gradient) override {
+  double loss_and_gradient(const latent_grid& map, long long iteration, std::uint64_t seed,
+                           std::vector<float>& gradient) override {
     const hair_prior_config& cfg = prior_->config();
     if (map.width != cfg.size || map.height != cfg.size || map.channels != cfg.channels)
-      throw error("the prior wants " + std::to_string(cfg.size) + "x" + std::to_string(cfg.size) + "x" + std::to_string(cfg.channels) +
-                      " maps, got " + std::to_string(map.width) + "x" + std::to_string(map.height) + "x" + std::to_string(map.channels),
+      throw error("the prior wants " + std::to_string(cfg.size) + "x" + std::to_string(cfg.size) + "x" +
+                      std::to_string(cfg.channels) + " maps, got " + std::to_string(map.width) + "x" +
+                      std::to_string(map.height) + "x" + std::to_string(map.channels),
                   "diffusion_latent_prior");
     const std::size_t cells = std::size_t(cfg.size) * std::size_t(cfg.size), C = std::size_t(cfg.channels);
     diffusion_batch<float> x(1, Eigen::Index(cells * C));
@@ -310,7 +322,8 @@ class diffusion_latent_prior final : public latent_prior {
     gradient.assign(map.values.size(), 0.0f);
     for (std::size_t i = 0; i < cells; ++i)
       for (std::size_t c = 0; c < C; ++c)
-        gradient[i * C + c] = float(res.gradient(0, Eigen::Index(i * C + c)) * cfg.sigma_data / prior_->channel_std()[c]);
+        gradient[i * C + c] =
+            float(res.gradient(0, Eigen::Index(i * C + c)) * cfg.sigma_data / prior_->channel_std()[c]);
     last_phase_ = res.phase;
     return res.loss;
   }
@@ -328,13 +341,14 @@ class diffusion_latent_prior final : public latent_prior {
 /// A latent hair map sampled from the prior: `steps` Euler-ancestral steps along Karras
 /// noise levels (σ 80 → 0.002) with classifier-free guidance `guidance` towards `attributes`
 /// (empty: unconditional). Returns the S×S×C map in the codec's latent units.
-inline std::vector<float> sample_hair_map(const hair_prior& prior, const std::vector<float>& attributes, std::uint64_t seed,
-                                          int steps = 40, double guidance = 4.0) {
+inline std::vector<float> sample_hair_map(const hair_prior& prior, const std::vector<float>& attributes,
+                                          std::uint64_t seed, int steps = 40, double guidance = 4.0) {
   const int E = hair_attribute_count + 1;
   const hair_prior_config& cfg = prior.config();
   diffusion_batch<float> cond = diffusion_batch<float>::Zero(1, E), uncond = diffusion_batch<float>::Zero(1, E);
   if (!attributes.empty()) {
-    if (int(attributes.size()) != hair_attribute_count) throw error("attribute vector of the wrong size", "sample_hair_map");
+    if (int(attributes.size()) != hair_attribute_count)
+      throw error("attribute vector of the wrong size", "sample_hair_map");
     for (int k = 0; k < hair_attribute_count; ++k) cond(0, k) = attributes[std::size_t(k)];
     cond(0, hair_attribute_count) = 1.0f;
   }
@@ -355,23 +369,29 @@ inline std::vector<float> sample_hair_map(const hair_prior& prior, const std::ve
 /// root frame (metres, Y-up).
 inline strand_set decode_hair_map(const strand_codec& codec, const std::vector<float>& map, int size, int resolution) {
   const int C = codec.latent_size(), L = codec.points_per_strand();
-  if (map.size() != std::size_t(size) * std::size_t(size) * std::size_t(C)) throw error("map of the wrong size", "decode_hair_map");
+  if (map.size() != std::size_t(size) * std::size_t(size) * std::size_t(C))
+    throw error("map of the wrong size", "decode_hair_map");
   const ellipsoid_scalp& scalp = prior_data_scalp();
   const std::size_t T = std::size_t(resolution) * std::size_t(resolution);
   strand_rows Z(Eigen::Index(T), C), X;
   std::vector<root_frame> frames(T);
   Eigen::MatrixXd uv(Eigen::Index(T), 2);
   for (std::size_t t = 0; t < T; ++t) {
-    const double u = (double(t % std::size_t(resolution)) + 0.5) / resolution, v = (double(t / std::size_t(resolution)) + 0.5) / resolution;
+    const double u = (double(t % std::size_t(resolution)) + 0.5) / resolution,
+                 v = (double(t / std::size_t(resolution)) + 0.5) / resolution;
     uv(Eigen::Index(t), 0) = u;
     uv(Eigen::Index(t), 1) = v;
     frames[t] = scalp.frame(u, v);
-    const double fx = std::clamp(u * size - 0.5, 0.0, double(size - 1)), fy = std::clamp(v * size - 0.5, 0.0, double(size - 1));
+    const double fx = std::clamp(u * size - 0.5, 0.0, double(size - 1)),
+                 fy = std::clamp(v * size - 0.5, 0.0, double(size - 1));
     const int x0 = int(fx), y0 = int(fy), x1 = std::min(size - 1, x0 + 1), y1 = std::min(size - 1, y0 + 1);
     const double ax = fx - x0, ay = fy - y0;
     for (int c = 0; c < C; ++c) {
-      auto at = [&](int x, int y) { return double(map[(std::size_t(y) * std::size_t(size) + std::size_t(x)) * std::size_t(C) + std::size_t(c)]); };
-      Z(Eigen::Index(t), c) = float((1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x1, y0)) + ay * ((1 - ax) * at(x0, y1) + ax * at(x1, y1)));
+      auto at = [&](int x, int y) {
+        return double(map[(std::size_t(y) * std::size_t(size) + std::size_t(x)) * std::size_t(C) + std::size_t(c)]);
+      };
+      Z(Eigen::Index(t), c) =
+          float((1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x1, y0)) + ay * ((1 - ax) * at(x0, y1) + ax * at(x1, y1)));
     }
   }
   codec.decode(Z, X);

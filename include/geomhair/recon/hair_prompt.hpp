@@ -25,9 +25,9 @@
 namespace geomhair {
 
 struct hair_prompt_result {
-  std::vector<float> attributes;       ///< hair_attribute_count values
-  std::vector<std::string> unknown;    ///< words not in the vocabulary, in order
-  hairstyle_options options;           ///< the procedural style the attributes describe
+  std::vector<float> attributes;     ///< hair_attribute_count values
+  std::vector<std::string> unknown;  ///< words not in the vocabulary, in order
+  hairstyle_options options;         ///< the procedural style the attributes describe
 };
 
 inline hair_prompt_result parse_hair_prompt(const std::string& text) {
@@ -38,8 +38,8 @@ inline hair_prompt_result parse_hair_prompt(const std::string& text) {
     if (std::isalnum(c)) w += char(std::tolower(c));
     else if (!w.empty()) words.push_back(w), w.clear();
   }
-  static const std::set<std::string> ignored = {"hair", "hairstyle", "with", "and", "a", "an", "the", "of", "in",
-                                                "parting", "parted", "part", "style", "her", "his"};
+  static const std::set<std::string> ignored = {"hair", "hairstyle", "with",   "and",  "a",     "an",  "the", "of",
+                                                "in",   "parting",   "parted", "part", "style", "her", "his"};
   hairstyle_options o;
   bool parting_set = false;
   double volume_factor = 1.0;

@@ -51,7 +51,7 @@ struct hair_region_refinement_params {
 
 struct hair_region_refinement {
   std::size_t texels_in = 0, texels_out = 0, entered_from_air = 0;
-  bool flipped_orientation = false;  ///< the scan's faces pointed inward overall
+  bool flipped_orientation = false;    ///< the scan's faces pointed inward overall
   std::vector<unsigned char> dropped;  ///< #T: 1 where the refinement dropped a texel
 
   json to_json() const {
@@ -79,20 +79,23 @@ inline hair_region_refinement refine_hair_region(hair_region& region, const hair
   if (!params.enabled || F.rows() == 0) return out;
   const double sign = outward_orientation(V, F, centre);
   out.flipped_orientation = sign < 0;
-  parallel_for(0, T, [&](std::size_t t) {
-    if (!region.hair[t]) return;
-    const auto i = Eigen::Index(t);
-    const Eigen::Vector3d n = map.normals.row(i).transpose();
-    const Eigen::Vector3d hit = map.roots.row(i).transpose() + double(region.thickness[t]) * n;
-    const closest_point_result c = tree.closest_point(hit);
-    if (c.face < 0) return;
-    const Eigen::Vector3d a = V.row(F(c.face, 0)).transpose(), b = V.row(F(c.face, 1)).transpose(),
-                          d = V.row(F(c.face, 2)).transpose();
-    const Eigen::Vector3d fn = (b - a).cross(d - a);
-    const double len = fn.norm();
-    if (!(len > 0)) return;
-    if (sign * fn.dot(n) / len < -params.entry_cosine) out.dropped[t] = 1;
-  }, 256);
+  parallel_for(
+      0, T,
+      [&](std::size_t t) {
+        if (!region.hair[t]) return;
+        const auto i = Eigen::Index(t);
+        const Eigen::Vector3d n = map.normals.row(i).transpose();
+        const Eigen::Vector3d hit = map.roots.row(i).transpose() + double(region.thickness[t]) * n;
+        const closest_point_result c = tree.closest_point(hit);
+        if (c.face < 0) return;
+        const Eigen::Vector3d a = V.row(F(c.face, 0)).transpose(), b = V.row(F(c.face, 1)).transpose(),
+                              d = V.row(F(c.face, 2)).transpose();
+        const Eigen::Vector3d fn = (b - a).cross(d - a);
+        const double len = fn.norm();
+        if (!(len > 0)) return;
+        if (sign * fn.dot(n) / len < -params.entry_cosine) out.dropped[t] = 1;
+      },
+      256);
   // A lone entry amid hair (a ray slipping into a groove or a gap between wisps) is no skin:
   // texels whose 4 neighbours all stay hair are kept.
   for (int r = 0; r < map.height; ++r)

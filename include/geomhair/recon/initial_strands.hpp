@@ -5,13 +5,12 @@
 ///
 /// A strand leaves its root along the scalp normal until it meets the scan (sphere tracing; on a
 /// closed hair shell, whose inner side lies on the scalp, it goes on to the outer side when that
-/// is met within `layer` further on), then walks over the scan: each step goes `step` along the nearest guide direction (signed
-/// to continue the previous step; the first one downwards, or away from the scalp's centre
-/// when the guide is level), and is projected back onto the surface. The walk ends at
-/// `max_length`, where no guide lies within `guide_radius` (the guides stop, so does the
-/// hair), or where the walk turns back upwards after having gone down (it went round a tip).
-/// Without guides the strands are left at the codec's mean. The traced polyline is resampled
-/// to the codec's L points, expressed in the root frame and encoded.
+/// is met within `layer` further on), then walks over the scan: each step goes `step` along the nearest guide direction
+/// (signed to continue the previous step; the first one downwards, or away from the scalp's centre when the guide is
+/// level), and is projected back onto the surface. The walk ends at `max_length`, where no guide lies within
+/// `guide_radius` (the guides stop, so does the hair), or where the walk turns back upwards after having gone down (it
+/// went round a tip). Without guides the strands are left at the codec's mean. The traced polyline is resampled to the
+/// codec's L points, expressed in the root frame and encoded.
 
 #include <algorithm>
 #include <cmath>
@@ -34,13 +33,13 @@ namespace geomhair {
 
 /// Settings of the trace (lengths are fractions of the scan's bounding-box diagonal).
 struct initial_strand_params {
-  double step = 0.004;          ///< walk step
-  double max_length = 0.7;      ///< longest strand
-  double guide_radius = 0.03;   ///< stop where the nearest guide is farther than this
-  double turn_back = 0.6;       ///< stop where the smoothed walk direction rises this much (dot with up)
-  double ray_max = 0.15;        ///< the scan must be met within this distance along the root normal
-  double layer = 0.08;          ///< a second meeting this soon after the first is the hair's outer side
-  double smoothing = 0.95;      ///< of the walk direction that the turn-back test looks at
+  double step = 0.004;         ///< walk step
+  double max_length = 0.7;     ///< longest strand
+  double guide_radius = 0.03;  ///< stop where the nearest guide is farther than this
+  double turn_back = 0.6;      ///< stop where the smoothed walk direction rises this much (dot with up)
+  double ray_max = 0.15;       ///< the scan must be met within this distance along the root normal
+  double layer = 0.08;         ///< a second meeting this soon after the first is the hair's outer side
+  double smoothing = 0.95;     ///< of the walk direction that the turn-back test looks at
   /// The 3D guides are signed root to tip (the UV flow of hair cards): where the nearest guide
   /// is one of them, the walk goes its way, and the turn-back test is off (the flow knows where
   /// the tip is).
@@ -57,9 +56,9 @@ struct initial_strand_context {
 };
 
 struct initial_strand_report {
-  std::size_t traced = 0;        ///< strands that reached the scan and walked on it
-  double mean_length = 0;        ///< of the traced strands (scan units)
-  double encode_rms = 0;         ///< rms point distance between traced strands and their encoding
+  std::size_t traced = 0;  ///< strands that reached the scan and walked on it
+  double mean_length = 0;  ///< of the traced strands (scan units)
+  double encode_rms = 0;   ///< rms point distance between traced strands and their encoding
   double seconds = 0;
 };
 
@@ -120,7 +119,8 @@ inline std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>&
 
 /// Traces one strand from a root (see the file comment); empty when it never meets the scan.
 inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_context& c, const Eigen::Vector3d& root,
-                                                         const Eigen::Vector3d& normal, const Eigen::Vector3d& scalp_centre,
+                                                         const Eigen::Vector3d& normal,
+                                                         const Eigen::Vector3d& scalp_centre,
                                                          const initial_strand_params& p) {
   std::vector<Eigen::Vector3d> line;
   const double D = c.diagonal, step = p.step * D;
@@ -176,8 +176,9 @@ inline std::vector<Eigen::Vector3d> trace_initial_strand(const initial_strand_co
 /// Traces every root, encodes the strands and sets the optimiser's finest latent level to
 /// them (see the file comment). Roots whose trace fails keep the codec's encoding of the
 /// straight rise they made, or the mean strand.
-inline initial_strand_report initialize_latents(strand_optimizer& optimizer, const strand_roots& roots, const strand_codec& codec,
-                                                const initial_strand_context& c, const initial_strand_params& p = {},
+inline initial_strand_report initialize_latents(strand_optimizer& optimizer, const strand_roots& roots,
+                                                const strand_codec& codec, const initial_strand_context& c,
+                                                const initial_strand_params& p = {},
                                                 const progress_callback& progress = {}) {
   initial_strand_report report;
   stopwatch clock;
@@ -193,25 +194,28 @@ inline initial_strand_report initialize_latents(strand_optimizer& optimizer, con
   const std::size_t chunk = 1024;
   for (std::size_t lo = 0; lo < N; lo += chunk) {
     const std::size_t hi = std::min(N, lo + chunk);
-    parallel_for(lo, hi, [&](std::size_t r) {
-      const auto i = Eigen::Index(r);
-      const Eigen::Vector3d o = roots.positions.row(i).transpose(), n = roots.n.row(i).transpose();
-      const std::vector<Eigen::Vector3d> line = trace_initial_strand(c, o, n, centre, p);
-      if (line.size() < 2) return;
-      double len = 0;
-      for (std::size_t k = 1; k < line.size(); ++k) len += (line[k] - line[k - 1]).norm();
-      lengths[r] = len;
-      const std::vector<Eigen::Vector3d> pts = detail::resample(line, L);
-      Eigen::Matrix3d B;
-      B.col(0) = roots.t.row(i).transpose();
-      B.col(1) = roots.b.row(i).transpose();
-      B.col(2) = roots.n.row(i).transpose();
-      for (int j = 0; j < L; ++j) {
-        const Eigen::Vector3d q = B.transpose() * (pts[std::size_t(j)] - o);
-        for (int k = 0; k < 3; ++k) X(i, 3 * j + k) = float(q[k]);
-      }
-      ok[r] = 1;
-    }, 16);
+    parallel_for(
+        lo, hi,
+        [&](std::size_t r) {
+          const auto i = Eigen::Index(r);
+          const Eigen::Vector3d o = roots.positions.row(i).transpose(), n = roots.n.row(i).transpose();
+          const std::vector<Eigen::Vector3d> line = trace_initial_strand(c, o, n, centre, p);
+          if (line.size() < 2) return;
+          double len = 0;
+          for (std::size_t k = 1; k < line.size(); ++k) len += (line[k] - line[k - 1]).norm();
+          lengths[r] = len;
+          const std::vector<Eigen::Vector3d> pts = detail::resample(line, L);
+          Eigen::Matrix3d B;
+          B.col(0) = roots.t.row(i).transpose();
+          B.col(1) = roots.b.row(i).transpose();
+          B.col(2) = roots.n.row(i).transpose();
+          for (int j = 0; j < L; ++j) {
+            const Eigen::Vector3d q = B.transpose() * (pts[std::size_t(j)] - o);
+            for (int k = 0; k < 3; ++k) X(i, 3 * j + k) = float(q[k]);
+          }
+          ok[r] = 1;
+        },
+        16);
     report_progress(progress, "initial strands", hi, N);
   }
   // Roots without a trace get the mean strand (latent 0): encode only the traced ones.

@@ -116,7 +116,8 @@ class latent_pyramid {
   /// \param uv  #P (u, v) pairs, Z  #P by C (row-major)
   void set_finest(const std::vector<double>& uv, const std::vector<float>& Z) {
     const std::size_t C = std::size_t(channels_);
-    if (uv.size() % 2 != 0 || Z.size() != uv.size() / 2 * C) throw error("uv and Z disagree", "latent_pyramid::set_finest");
+    if (uv.size() % 2 != 0 || Z.size() != uv.size() / 2 * C)
+      throw error("uv and Z disagree", "latent_pyramid::set_finest");
     std::fill(values_.begin(), values_.end(), 0.0f);
     const int s = sizes_.back();
     float* base = values_.data() + offsets_.back();

@@ -100,8 +100,8 @@ class codec_mlp {
       const int a = dims_[std::size_t(l)], b = dims_[std::size_t(l) + 1];
       std::vector<float>& y = c.pre[std::size_t(l)];
       y.resize(std::size_t(rows) * std::size_t(b));
-      nn::gemm(false, true, rows, b, a, 1.0f, c.post[std::size_t(l)].data(), a, theta + w_offset_[std::size_t(l)], a, 0.0f,
-               y.data(), b);
+      nn::gemm(false, true, rows, b, a, 1.0f, c.post[std::size_t(l)].data(), a, theta + w_offset_[std::size_t(l)], a,
+               0.0f, y.data(), b);
       const float* bias = theta + b_offset_[std::size_t(l)];
       for (int r = 0; r < rows; ++r)
         for (int j = 0; j < b; ++j) y[std::size_t(r) * std::size_t(b) + std::size_t(j)] += bias[j];
@@ -123,7 +123,8 @@ class codec_mlp {
     const int rows = c.rows;
     std::vector<float> d(dY, dY + std::size_t(rows) * std::size_t(out())), prev;
     if (skip_ && grad)
-      nn::gemm(true, false, out(), in(), rows, 1.0f, dY, out(), c.post[0].data(), in(), 1.0f, grad + skip_offset_, in());
+      nn::gemm(true, false, out(), in(), rows, 1.0f, dY, out(), c.post[0].data(), in(), 1.0f, grad + skip_offset_,
+               in());
     for (int l = layers() - 1; l >= 0; --l) {
       const int a = dims_[std::size_t(l)], b = dims_[std::size_t(l) + 1];
       if (grad) {
@@ -146,7 +147,8 @@ class codec_mlp {
       d.swap(prev);
     }
     if (dX) {
-      if (skip_) nn::gemm(false, false, rows, in(), out(), 1.0f, dY, out(), theta + skip_offset_, in(), 1.0f, d.data(), in());
+      if (skip_)
+        nn::gemm(false, false, rows, in(), out(), 1.0f, dY, out(), theta + skip_offset_, in(), 1.0f, d.data(), in());
       *dX = std::move(d);
     }
   }
@@ -320,12 +322,14 @@ inline std::vector<std::pair<std::string, nn::tensor>> learned_codec_tensors(con
       const float* bias = p + net.bias_offset(l);
       t.emplace_back(prefix + "." + std::to_string(l) + ".weight",
                      nn::tensor(nn::tensor_shape{b, a}, std::vector<float>(w, w + std::size_t(a) * std::size_t(b))));
-      t.emplace_back(prefix + "." + std::to_string(l) + ".bias", nn::tensor(nn::tensor_shape{b}, std::vector<float>(bias, bias + b)));
+      t.emplace_back(prefix + "." + std::to_string(l) + ".bias",
+                     nn::tensor(nn::tensor_shape{b}, std::vector<float>(bias, bias + b)));
     }
     if (net.has_skip()) {
       const float* w = p + net.skip_offset();
-      t.emplace_back(prefix + ".skip.weight", nn::tensor(nn::tensor_shape{net.out(), net.in()},
-                                                         std::vector<float>(w, w + std::size_t(net.in()) * std::size_t(net.out()))));
+      t.emplace_back(prefix + ".skip.weight",
+                     nn::tensor(nn::tensor_shape{net.out(), net.in()},
+                                std::vector<float>(w, w + std::size_t(net.in()) * std::size_t(net.out()))));
     }
   };
   add(codec.encoder_net(), theta.data(), "encoder");
@@ -372,7 +376,8 @@ inline bool is_learned_codec(const nn::safetensors_content& content) {
 
 /// A learned codec from parsed safetensors, validated (metadata, shapes, finite values);
 /// `source` names the file in errors.
-inline learned_strand_codec learned_codec_from_content(const nn::safetensors_content& content, const std::string& source) {
+inline learned_strand_codec learned_codec_from_content(const nn::safetensors_content& content,
+                                                       const std::string& source) {
   if (!is_learned_codec(content)) throw error("not a geomhair learned strand codec (metadata format)", source);
   auto integer = [&](const char* key) {
     const std::string v = safetensors_meta(content, key);
@@ -408,14 +413,17 @@ inline learned_strand_codec learned_codec_from_content(const nn::safetensors_con
   // Every expected tensor present with its shape, finite; nothing else.
   const auto expected = learned_codec_tensors(codec, codec.parameters());
   if (content.tensors.size() != expected.size())
-    throw error("expected " + std::to_string(expected.size()) + " tensors, found " + std::to_string(content.tensors.size()), source);
+    throw error(
+        "expected " + std::to_string(expected.size()) + " tensors, found " + std::to_string(content.tensors.size()),
+        source);
   std::vector<float>& theta = codec.parameters();
   std::size_t at = 0;
   for (const auto& e : expected) {
     const nn::tensor* t = content.find(e.first);
     if (!t) throw error("missing tensor " + e.first, source);
     if (!(t->shape() == e.second.shape()))
-      throw error("tensor " + e.first + " has shape " + t->shape().str() + ", expected " + e.second.shape().str(), source);
+      throw error("tensor " + e.first + " has shape " + t->shape().str() + ", expected " + e.second.shape().str(),
+                  source);
     for (nn::index_t i = 0; i < t->numel(); ++i)
       if (!std::isfinite(t->data()[i])) throw error("tensor " + e.first + " has a non-finite value", source);
     // learned_codec_tensors lists each net's layers in parameter order (weight, bias, ...).
@@ -428,7 +436,9 @@ inline learned_strand_codec learned_codec_from_content(const nn::safetensors_con
 inline learned_strand_codec parse_learned_codec(std::string_view bytes, const std::string& source) {
   return learned_codec_from_content(nn::parse_safetensors(bytes, source), source);
 }
-inline learned_strand_codec read_learned_codec(const std::string& path) { return parse_learned_codec(read_file(path), path); }
+inline learned_strand_codec read_learned_codec(const std::string& path) {
+  return parse_learned_codec(read_file(path), path);
+}
 inline void write_learned_codec(const std::string& path, const learned_strand_codec& codec,
                                 const std::vector<std::pair<std::string, std::string>>& extra = {}) {
   write_file_atomically(path, learned_codec_bytes(codec, extra));

@@ -33,22 +33,27 @@ class mesh_distance_field final : public distance_field {
     const std::size_t n = std::size_t(P.rows()), block = 100;
     D.resize(P.rows());
     if (G) G->resize(P.rows(), 3);
-    parallel_for(0, (n + block - 1) / block, [&](std::size_t b) {
-      Eigen::Vector3d previous = Eigen::Vector3d::Zero();
-      bool hint = false;
-      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) {
-        const auto r = Eigen::Index(i);
-        const Eigen::Vector3d q = P.row(r).transpose();
-        closest_point_result hit;
-        if (hint) hit = tree_.closest_point(q, (q - previous).squaredNorm() * (1 + 1e-9) + 1e-300);
-        if (hit.face < 0) hit = tree_.closest_point(q);
-        const double d = hit.distance();
-        D[r] = d;
-        if (G) G->row(r) = (d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero()).transpose();
-        previous = hit.point;
-        hint = hit.face >= 0;
-      }
-    }, 1);
+    parallel_for(
+        0, (n + block - 1) / block,
+        [&](std::size_t b) {
+          Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+          bool hint = false;
+          for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) {
+            const auto r = Eigen::Index(i);
+            const Eigen::Vector3d q = P.row(r).transpose();
+            closest_point_result hit;
+            if (hint) hit = tree_.closest_point(q, (q - previous).squaredNorm() * (1 + 1e-9) + 1e-300);
+            if (hit.face < 0) hit = tree_.closest_point(q);
+            const double d = hit.distance();
+            D[r] = d;
+            if (G)
+              G->row(r) = (d > 0 && std::isfinite(d) ? Eigen::Vector3d((q - hit.point) / d) : Eigen::Vector3d::Zero())
+                              .transpose();
+            previous = hit.point;
+            hint = hit.face >= 0;
+          }
+        },
+        1);
   }
   const aabb_tree& tree() const { return tree_; }
 

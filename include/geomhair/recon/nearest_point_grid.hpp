@@ -42,8 +42,8 @@ struct nearest_point_grid_params {
   /// Cell side as a multiple of cbrt(bounding-box volume / points) (the mean spacing of points
   /// filling the box; points on a surface are closer than that).
   double cell_factor = 0.5;
-  double band_cells = 8;              ///< cells farther than this from every point use the tree
-  std::size_t max_cells = 1u << 22;   ///< a finer grid is coarsened (8 bytes a cell)
+  double band_cells = 8;             ///< cells farther than this from every point use the tree
+  std::size_t max_cells = 1u << 22;  ///< a finer grid is coarsened (8 bytes a cell)
 };
 
 /// See the file comment. The points and the tree must outlive the grid and must not change.
@@ -57,7 +57,8 @@ class nearest_point_grid {
   /// (Re)builds the (empty) grid over `points`, which `index` indexes.
   void build(const point_rows& points, const point_index& index, const nearest_point_grid_params& p = {}) {
     clear();
-    if (!(p.cell_factor > 0) || !(p.band_cells >= 0) || p.max_cells < 1) throw error("bad grid settings", "nearest_point_grid");
+    if (!(p.cell_factor > 0) || !(p.band_cells >= 0) || p.max_cells < 1)
+      throw error("bad grid settings", "nearest_point_grid");
     points_ = &points;
     index_ = &index;
     if (points.rows() == 0) return;
@@ -136,7 +137,8 @@ class nearest_point_grid {
   }
 
   const double* make(std::size_t cell, const Eigen::Index c[3]) const {
-    const Eigen::Vector3d centre = origin_ + h_ * Eigen::Vector3d(double(c[0]) + 0.5, double(c[1]) + 0.5, double(c[2]) + 0.5);
+    const Eigen::Vector3d centre =
+        origin_ + h_ * Eigen::Vector3d(double(c[0]) + 0.5, double(c[1]) + 0.5, double(c[2]) + 0.5);
     const double half = 0.5 * h_ * (1 + 1e-6);  // a little more than the cell
     const double r = std::sqrt(3.0) * half;
     double d2 = 0;
@@ -172,7 +174,8 @@ class nearest_point_grid {
         keep.push_back(std::uint32_t(f.first));
         kept.push_back(a);
       }
-      if (keep.empty()) keep.push_back(std::uint32_t(index_->nearest(centre)));  // cannot happen: d0's point is within R
+      if (keep.empty())
+        keep.push_back(std::uint32_t(index_->nearest(centre)));  // cannot happen: d0's point is within R
       made = new double[4 * keep.size() + 1];
       made[0] = double(keep.size());
       for (std::size_t j = 0; j < keep.size(); ++j) {

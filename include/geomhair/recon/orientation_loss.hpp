@@ -83,8 +83,8 @@ class orientation_field {
 
 /// Settings of the orientation loss.
 struct orientation_loss_params {
-  double alpha = 0.5;         ///< weight of the 3D (crest-line) field; 1 − alpha for the 2D field
-  double max_distance = 0;    ///< segments farther from the scan are not supervised (<= 0: all are)
+  double alpha = 0.5;       ///< weight of the 3D (crest-line) field; 1 − alpha for the 2D field
+  double max_distance = 0;  ///< segments farther from the scan are not supervised (<= 0: all are)
 };
 
 /// One field's term: value = weight · mean over the supervised segments of 1 − |t̂·β|; adds the

@@ -30,7 +30,8 @@ class point_index {
   void build(const point_rows& points, std::size_t leaf_size = 16) {
     cloud_.points = &points;
     tree_.reset();
-    if (points.rows() > 0) tree_ = std::make_unique<tree_type>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size));
+    if (points.rows() > 0)
+      tree_ = std::make_unique<tree_type>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size));
   }
   bool empty() const { return !tree_; }
   std::size_t size() const { return cloud_.points ? std::size_t(cloud_.points->rows()) : 0; }
@@ -96,7 +97,8 @@ class point_index {
       return false;
     }
   };
-  using tree_type = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, cloud>, cloud, 3, std::size_t>;
+  using tree_type =
+      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, cloud>, cloud, 3, std::size_t>;
   cloud cloud_;
   std::unique_ptr<tree_type> tree_;
 };

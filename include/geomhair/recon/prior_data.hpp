@@ -42,7 +42,8 @@ constexpr int hair_attribute_count = 8;
 
 /// Names of the attribute vector's entries, in order.
 inline const std::vector<std::string>& hair_attribute_names() {
-  static const std::vector<std::string> n = {"length", "waviness", "curliness", "bangs", "ponytail", "bun", "parting", "volume"};
+  static const std::vector<std::string> n = {"length",   "waviness", "curliness", "bangs",
+                                             "ponytail", "bun",      "parting",   "volume"};
   return n;
 }
 
@@ -68,11 +69,12 @@ inline hairstyle_options random_prior_hairstyle(std::uint64_t seed, std::uint64_
   hairstyle_options o;
   const std::vector<hairstyle> styles = all_hairstyles();
   o.style = styles[std::size_t(r.below(styles.size()))];
-  o.length = std::array<hair_length, 3>{hair_length::short_hair, hair_length::medium, hair_length::long_hair}[std::size_t(r.below(3))];
-  if (o.style == hairstyle::ponytail || o.style == hairstyle::bun)
-    o.parting = hair_parting::none;
+  o.length = std::array<hair_length, 3>{hair_length::short_hair, hair_length::medium,
+                                        hair_length::long_hair}[std::size_t(r.below(3))];
+  if (o.style == hairstyle::ponytail || o.style == hairstyle::bun) o.parting = hair_parting::none;
   else
-    o.parting = std::array<hair_parting, 3>{hair_parting::side, hair_parting::side, hair_parting::center}[std::size_t(r.below(3))];
+    o.parting = std::array<hair_parting, 3>{hair_parting::side, hair_parting::side,
+                                            hair_parting::center}[std::size_t(r.below(3))];
   o.seed = r();
   o.strands = strands;
   o.points_per_strand = points;
@@ -100,7 +102,8 @@ inline const ellipsoid_scalp& prior_data_scalp() {
 }
 
 /// The strands of map `index` (S² strands, world coordinates of the default proxy, metres).
-inline strand_set prior_map_strands(std::uint64_t seed, std::uint64_t index, int size, int points, hairstyle_options* options = nullptr) {
+inline strand_set prior_map_strands(std::uint64_t seed, std::uint64_t index, int size, int points,
+                                    hairstyle_options* options = nullptr) {
   const hairstyle_options o = random_prior_hairstyle(seed, index, size * size, points);
   if (options) *options = o;
   return generate_hairstyle(head_proxy{}, prior_data_scalp(), o);
@@ -124,7 +127,8 @@ inline prior_map make_prior_map(const strand_codec& codec, std::uint64_t seed, s
     frames[s] = scalp.frame(u, v);
     // The root is where the strand starts (the frame's point may differ by rounding).
     frames[s].root = strands.points.row(Eigen::Index(s) * L).transpose();
-    const int c = std::clamp(int(std::floor(u * size)), 0, size - 1), r = std::clamp(int(std::floor(v * size)), 0, size - 1);
+    const int c = std::clamp(int(std::floor(u * size)), 0, size - 1),
+              r = std::clamp(int(std::floor(v * size)), 0, size - 1);
     cell_strand[std::size_t(r) * std::size_t(size) + std::size_t(c)] = int(s);
   }
   const strand_rows X = codec_rows_from_strands(strands, L, 1000.0, &frames);

@@ -25,15 +25,15 @@
 #include <string>
 #include <vector>
 
-#include "../core/math.hpp"
-#include "../nn/optim.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/parallel.hpp"
 #include "../core/random.hpp"
+#include "../nn/optim.hpp"
 #include "flat_adam.hpp"
-#include "training_checkpoint.hpp"
 #include "hair_prior.hpp"
 #include "prior_data.hpp"
+#include "training_checkpoint.hpp"
 
 namespace geomhair {
 
@@ -84,8 +84,8 @@ class prior_map_cache {
 };
 
 /// Per-channel mean and standard deviation of the codec's latents over `n` statistics maps.
-inline void measure_prior_normalisation(const strand_codec& codec, const prior_train_params& p, std::vector<float>& mean,
-                                        std::vector<float>& stddev) {
+inline void measure_prior_normalisation(const strand_codec& codec, const prior_train_params& p,
+                                        std::vector<float>& mean, std::vector<float>& stddev) {
   const int C = codec.latent_size();
   std::vector<double> s(std::size_t(C), 0.0), q(std::size_t(C), 0.0);
   double n = 0;
@@ -149,7 +149,8 @@ inline prior_step_report prior_train_step(prior_train_state& s, const prior_trai
     std::copy(m.values.begin(), m.values.end(), x0.row(Eigen::Index(b)).data());
     s.prior.normalise(x0.row(Eigen::Index(b)).data(), std::size_t(cfg.size) * std::size_t(cfg.size));
     const bool drop = r.uniform() < p.cond_dropout;
-    for (int k = 0; k < hair_attribute_count; ++k) cond(Eigen::Index(b), k) = drop ? 0.0f : m.attributes[std::size_t(k)];
+    for (int k = 0; k < hair_attribute_count; ++k)
+      cond(Eigen::Index(b), k) = drop ? 0.0f : m.attributes[std::size_t(k)];
     cond(Eigen::Index(b), hair_attribute_count) = drop ? 0.0f : 1.0f;
   }
   const std::uint64_t k = std::uint64_t(std::max(1, (p.batch + std::max(1, p.reuse) - 1) / std::max(1, p.reuse)));
@@ -174,10 +175,14 @@ inline std::vector<std::pair<std::string, std::string>> prior_train_metadata(con
     std::snprintf(buf, sizeof buf, "%.9g", v);
     return std::string(buf);
   };
-  return {{"train_steps", std::to_string(p.steps)},   {"train_batch", std::to_string(p.batch)},
-          {"train_reuse", std::to_string(p.reuse)},   {"train_pool", std::to_string(p.pool)},
-          {"train_stat_maps", std::to_string(p.stat_maps)}, {"train_lr", num(p.lr)},
-          {"train_warmup", std::to_string(p.warmup)}, {"train_cond_dropout", num(p.cond_dropout)},
+  return {{"train_steps", std::to_string(p.steps)},
+          {"train_batch", std::to_string(p.batch)},
+          {"train_reuse", std::to_string(p.reuse)},
+          {"train_pool", std::to_string(p.pool)},
+          {"train_stat_maps", std::to_string(p.stat_maps)},
+          {"train_lr", num(p.lr)},
+          {"train_warmup", std::to_string(p.warmup)},
+          {"train_cond_dropout", num(p.cond_dropout)},
           {"train_seed", std::to_string(p.seed)}};
 }
 
@@ -190,8 +195,8 @@ inline std::string prior_checkpoint_bytes(const prior_train_state& s, const prio
 }
 
 /// Restores a checkpoint written with the same settings and codec (else one-line error naming `source`).
-inline prior_train_state load_prior_checkpoint(std::string_view bytes, const prior_train_params& p, const strand_codec& codec,
-                                               const std::string& source) {
+inline prior_train_state load_prior_checkpoint(std::string_view bytes, const prior_train_params& p,
+                                               const strand_codec& codec, const std::string& source) {
   nn::safetensors_content content = nn::parse_safetensors(bytes, source);
   check_training_settings(content, prior_train_metadata(p), source);
   const training_state t = take_training_state(content, p.steps, source);

@@ -47,14 +47,14 @@
 #include "../core/progress.hpp"
 #include "../core/stopwatch.hpp"
 #include "cluster_decimate.hpp"
-#include "initial_strands.hpp"
-#include "latent_prior.hpp"
 #include "grid_distance_field.hpp"
 #include "hair_cards.hpp"
-#include "mesh_distance_field.hpp"
-#include "orientation_loss.hpp"
 #include "hair_mask.hpp"
 #include "hair_region.hpp"
+#include "initial_strands.hpp"
+#include "latent_prior.hpp"
+#include "mesh_distance_field.hpp"
+#include "orientation_loss.hpp"
 #include "scalp_map.hpp"
 #include "strand_codec.hpp"
 #include "strand_optimizer.hpp"
@@ -63,12 +63,12 @@
 namespace geomhair {
 
 /// Orientation guides extracted from a mesh (V #V by 3, F #F by 3).
-using guide_extractor =
-    std::function<oriented_points(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const progress_callback& progress)>;
+using guide_extractor = std::function<oriented_points(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                                      const progress_callback& progress)>;
 
 /// 3D guides: the crest lines of the mesh and their directions (crest area).
-inline oriented_points crest_line_guides(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const crest_params& params = {},
-                                         const progress_callback& progress = {}) {
+inline oriented_points crest_line_guides(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                                         const crest_params& params = {}, const progress_callback& progress = {}) {
   const HalfedgeMesh mesh(V, F);
   if (mesh.empty()) return oriented_points{};
   const crest_lines_result lines = crest_lines(mesh, params, progress);
@@ -83,10 +83,11 @@ inline std::string scan_size_warning(double diagonal) {
   // The power of ten that brings the diagonal nearest to 0.4 m.
   const double s = std::pow(10.0, std::round(std::log10(0.4 / diagonal)));
   char buf[320];
-  std::snprintf(buf, sizeof buf,
-                "the scan's bounding box diagonal is %g units, far from a head's (about 0.4 m): the reconstruction assumes "
-                "metres; rescale the input (geomhair reconstruct --scale %g)",
-                diagonal, s);
+  std::snprintf(
+      buf, sizeof buf,
+      "the scan's bounding box diagonal is %g units, far from a head's (about 0.4 m): the reconstruction assumes "
+      "metres; rescale the input (geomhair reconstruct --scale %g)",
+      diagonal, s);
   return buf;
 }
 
@@ -113,13 +114,13 @@ struct reconstruct_params {
   head_fit_params head_fit;
   hair_region_params region;
   hair_region_refinement_params region_refinement;  ///< drop texels whose ray enters the hair from air
-  std::size_t sample_pool = 60000;         ///< scan samples for the coverage loss
+  std::size_t sample_pool = 60000;                  ///< scan samples for the coverage loss
   /// A warning says the scan has few hair-like features when less than this share of its
   /// surface lies within guide_coverage_radius × diagonal of an orientation guide.
   double min_guide_coverage = 0.2;
   double guide_coverage_radius = 0.02;
-  double head_distance = 0.002;            ///< × diagonal: scan faces this close to the scalp mesh are head
-  hair_mask_params hair_mask;              ///< hair against skin on scans (hair_mask.hpp; with a scalp: with_scalp)
+  double head_distance = 0.002;  ///< × diagonal: scan faces this close to the scalp mesh are head
+  hair_mask_params hair_mask;    ///< hair against skin on scans (hair_mask.hpp; with a scalp: with_scalp)
   /// The orientation extractors see the hair decimated to about this many faces when it has
   /// more (vertex clustering); the distance field always uses every face.
   std::size_t max_guide_faces = 400000;
@@ -155,9 +156,9 @@ struct stage_time {
 struct reconstruction_session {
   reconstruct_params params;
   // The scan and the hair the losses see.
-  Eigen::MatrixXd scan_V;              ///< the repaired scan
+  Eigen::MatrixXd scan_V;  ///< the repaired scan
   Eigen::MatrixXi scan_F;
-  std::vector<std::uint8_t> hair_mask; ///< #scan_F: 1 hair (kept), 0 head or skin (dropped)
+  std::vector<std::uint8_t> hair_mask;  ///< #scan_F: 1 hair (kept), 0 head or skin (dropped)
   Eigen::MatrixXd hair_V;
   Eigen::MatrixXi hair_F;
   double diagonal = 0;
@@ -197,8 +198,8 @@ struct reconstruction_session {
 
 namespace detail {
 
-inline void keep_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<char>& keep, Eigen::MatrixXd& outV,
-                       Eigen::MatrixXi& outF) {
+inline void keep_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<char>& keep,
+                       Eigen::MatrixXd& outV, Eigen::MatrixXi& outF) {
   std::vector<int> remap(std::size_t(V.rows()), -1);
   Eigen::Index nf = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) nf += keep[std::size_t(f)] ? 1 : 0;
@@ -221,7 +222,8 @@ inline void keep_faces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const
 
 // The share of the surface samples P (every k-th, about 2000) with a guide of either field
 // within `radius`.
-inline double guide_coverage(const point_rows& P, const orientation_field& a, const orientation_field& b, double radius) {
+inline double guide_coverage(const point_rows& P, const orientation_field& a, const orientation_field& b,
+                             double radius) {
   if (P.rows() == 0) return 0;
   const Eigen::Index step = std::max<Eigen::Index>(1, P.rows() / 2000);
   std::size_t near = 0, total = 0;
@@ -243,10 +245,11 @@ inline double guide_coverage(const point_rows& P, const orientation_field& a, co
 /// \param scalp           optional scalp or head mesh with per-vertex UVs (nullptr: head proxy)
 /// \param codec           the strand codec (owned by the session from here on)
 /// \param guides_2d       extractor of the 2D guides (empty: none)
-inline void prepare_reconstruction(reconstruction_session& s, const Eigen::MatrixXd& scan_V, const Eigen::MatrixXi& scan_F,
-                                   const mesh_arrays* scalp, std::unique_ptr<strand_codec> codec,
-                                   const guide_extractor& guides_2d, const reconstruct_params& params,
-                                   const progress_callback& progress = {}, std::unique_ptr<latent_prior> prior = nullptr) {
+inline void prepare_reconstruction(reconstruction_session& s, const Eigen::MatrixXd& scan_V,
+                                   const Eigen::MatrixXi& scan_F, const mesh_arrays* scalp,
+                                   std::unique_ptr<strand_codec> codec, const guide_extractor& guides_2d,
+                                   const reconstruct_params& params, const progress_callback& progress = {},
+                                   std::unique_ptr<latent_prior> prior = nullptr) {
   if (!codec) throw error("no strand codec", "prepare_reconstruction");
   s.params = params;
   s.codec = std::move(codec);
@@ -273,12 +276,15 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     const double d0 = bounding_box(V).diagonal();
     const aabb_tree head(scalp->V, scalp->F);
     const double tol2 = std::pow(params.head_distance * d0, 2);
-    parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
-      bool on_head = true;
-      for (int k = 0; k < 3 && on_head; ++k)
-        on_head = head.closest_point(V.row(F(Eigen::Index(f), k)).transpose(), tol2).face >= 0;
-      keep[f] = !on_head;
-    }, 1024);
+    parallel_for(
+        0, std::size_t(F.rows()),
+        [&](std::size_t f) {
+          bool on_head = true;
+          for (int k = 0; k < 3 && on_head; ++k)
+            on_head = head.closest_point(V.row(F(Eigen::Index(f), k)).transpose(), tol2).face >= 0;
+          keep[f] = !on_head;
+        },
+        1024);
     s.counts["head_faces_removed"] = std::size_t(std::count(keep.begin(), keep.end(), char(0)));
   }
   if (params.hair_mask.enabled && params.mode == hair_mesh_mode::scan && (!scalp || params.hair_mask.with_scalp)) {
@@ -293,7 +299,8 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     s.counts["skin_faces_removed"] = skin;
     s.counts["hair_mask"] = mr.to_json();
     if (mr.no_hair)
-      s.warnings.push_back("the hair mask found almost no grooved, hair-like surface on the scan: every face is taken for hair");
+      s.warnings.push_back(
+          "the hair mask found almost no grooved, hair-like surface on the scan: every face is taken for hair");
     report_progress(progress, "hair mask", 1, 1);
   }
   s.hair_mask.assign(keep.begin(), keep.end());
@@ -326,11 +333,12 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   s.distance = std::make_unique<mesh_distance_field>(s.hair_V, s.hair_F);
   if (params.volume_grid_step > 0) {
     const Eigen::Vector3d pad = Eigen::Vector3d::Constant(0.05 * s.diagonal);
-    s.volume_distance = std::make_unique<grid_distance_field>(*s.distance, s.hair_V.colwise().minCoeff().transpose() - pad,
-                                                              s.hair_V.colwise().maxCoeff().transpose() + pad,
-                                                              params.volume_grid_step * s.diagonal);
+    s.volume_distance = std::make_unique<grid_distance_field>(
+        *s.distance, s.hair_V.colwise().minCoeff().transpose() - pad, s.hair_V.colwise().maxCoeff().transpose() + pad,
+        params.volume_grid_step * s.diagonal);
   }
-  const surface_samples pool = sample_surface(s.hair_V, s.hair_F, params.sample_pool, params.optimizer.seed ^ 0x73616d70ULL);
+  const surface_samples pool =
+      sample_surface(s.hair_V, s.hair_F, params.sample_pool, params.optimizer.seed ^ 0x73616d70ULL);
   s.samples = pool.positions;
   s.counts["samples"] = std::size_t(s.samples.rows());
   report_progress(progress, "distance field", 1, 1);
@@ -346,8 +354,8 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     if (params.mode == hair_mesh_mode::cards && params.cards && params.cards->has_uv()) {
       // The cards' root ends are on the scalp: the proxy goes through them.
       const Eigen::Matrix3d R = params.axes.rotation();
-      const card_flow flow = make_card_flow(params.cards->V, params.cards->F, params.cards->UV, R * s.head_fit.proxy.center,
-                                            params.axes.up);
+      const card_flow flow = make_card_flow(params.cards->V, params.cards->F, params.cards->UV,
+                                            R * s.head_fit.proxy.center, params.axes.up);
       s.counts["proxy_scaled_to_card_roots"] = scale_proxy_to_card_roots(s.head_fit, flow, R);
     }
     s.scalp = scalp_source::from_proxy(s.head_fit.proxy, params.axes);
@@ -374,7 +382,8 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   }
   s.counts["scalp_texels"] = s.map.valid_count();
   s.counts["hair_texels"] = s.region.count;
-  if (s.region.count == 0) throw error("no scalp texel lies under the scan: is the scalp (or the up axis) right?", "reconstruct");
+  if (s.region.count == 0)
+    throw error("no scalp texel lies under the scan: is the scalp (or the up axis) right?", "reconstruct");
   auto make_roots = [&] {
     const std::size_t N = s.region.count;
     s.roots.positions.resize(Eigen::Index(N), 3);
@@ -415,13 +424,15 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   const Eigen::MatrixXi& gF = decimate ? guide_F : s.hair_F;
   s.counts["guide_faces"] = std::size_t(gF.rows());
   if (params.mode == hair_mesh_mode::cards) {
-    if (!params.cards || !params.cards->has_uv()) throw error("cards mode needs the card mesh with its UVs", "reconstruct");
+    if (!params.cards || !params.cards->has_uv())
+      throw error("cards mode needs the card mesh with its UVs", "reconstruct");
     report_progress(progress, "card flow", 0, 1);
     // The root end of a card is the end nearer the scalp (the centroid of its texels lies inside the head).
     s.cards = make_card_flow(params.cards->V, params.cards->F, params.cards->UV, s.region_centre, s.up);
     s.guides_3d = card_flow_guides(s.cards, params.card_guide_points, params.optimizer.seed ^ 0x63617264ULL);
     s.counts["card_flow"] = s.cards.to_json();
-    if (s.guides_3d.empty()) s.warnings.push_back("the cards' UVs give no direction on any face: no 3D orientation guides");
+    if (s.guides_3d.empty())
+      s.warnings.push_back("the cards' UVs give no direction on any face: no 3D orientation guides");
     report_progress(progress, "card flow", 1, 1);
   } else if (params.use_3d) {
     crest_params cp = params.crest;
@@ -433,7 +444,8 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   stage("guides_3d");
   if (params.use_2d && guides_2d) {
     s.guides_2d = guides_2d(gV, gF, progress);
-    if (s.guides_2d.empty()) s.warnings.push_back("no hair-like lines were found in the renders: no 2D orientation guides");
+    if (s.guides_2d.empty())
+      s.warnings.push_back("no hair-like lines were found in the renders: no 2D orientation guides");
   }
   s.counts["guides_2d"] = s.guides_2d.size();
   // A set left empty (--no-3d, --no-2d) is written as an empty point file: 0 by 3.
@@ -466,14 +478,16 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   } else if (params.use_3d || params.use_2d) {
     // A few stray guides (a smooth shape's silhouette seen by the line detector) are no hair
     // features either: what counts is how much of the surface has a guide nearby.
-    const double share = detail::guide_coverage(s.samples, *s.field_3d, *s.field_2d, params.guide_coverage_radius * s.diagonal);
+    const double share =
+        detail::guide_coverage(s.samples, *s.field_3d, *s.field_2d, params.guide_coverage_radius * s.diagonal);
     s.counts["guide_coverage"] = share;
     if (share < params.min_guide_coverage) {
       char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "the scan has few hair-like features: %.0f%% of its surface lies within %.3g of an orientation guide; "
-                    "strands follow mostly the volume and coverage losses",
-                    100 * share, params.guide_coverage_radius * s.diagonal);
+      std::snprintf(
+          buf, sizeof buf,
+          "the scan has few hair-like features: %.0f%% of its surface lies within %.3g of an orientation guide; "
+          "strands follow mostly the volume and coverage losses",
+          100 * share, params.guide_coverage_radius * s.diagonal);
       s.warnings.push_back(buf);
     }
   }
@@ -497,8 +511,9 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
   } else if (params.latent_model != "pyramid") {
     throw error("unknown latent model '" + params.latent_model + "' (pyramid, unet)", "reconstruct");
   }
-  s.counts["latent_parameters"] = s.latent_model ? s.latent_model->parameters()
-                                                  : pyramid_latent_map(s.codec->latent_size(), params.optimizer.latent_sizes).parameters();
+  s.counts["latent_parameters"] =
+      s.latent_model ? s.latent_model->parameters()
+                     : pyramid_latent_map(s.codec->latent_size(), params.optimizer.latent_sizes).parameters();
   s.optimizer = std::make_unique<strand_optimizer>(in, params.optimizer);
   if (params.initialize_from_guides && s.latent_model) {
     s.warnings.push_back("the U-Net latent model starts from its initial weights, not from traced strands");
@@ -570,7 +585,8 @@ inline strand_set decode_hair(const reconstruction_session& s, const progress_ca
     out.points.middleRows(Eigen::Index(lo) * L, Eigen::Index(hi - lo) * L) = P;
     report_progress(progress, "decode", hi, texels.size());
   }
-  for (Eigen::Index i = 0; i < N; ++i) out.root_uv.row(i) << roots.uv[2 * std::size_t(i)], roots.uv[2 * std::size_t(i) + 1];
+  for (Eigen::Index i = 0; i < N; ++i)
+    out.root_uv.row(i) << roots.uv[2 * std::size_t(i)], roots.uv[2 * std::size_t(i) + 1];
   return out;
 }
 

@@ -27,8 +27,8 @@
 
 #include "../mesh/mesh_arrays.hpp"
 #include "../mesh/oriented_points_ply.hpp"
-#include "../strands/strand_io.hpp"
 #include "../render/png.hpp"
+#include "../strands/strand_io.hpp"
 #include "../strands/strand_preview.hpp"
 
 #include "../core/error.hpp"
@@ -37,32 +37,32 @@
 #include "../core/stopwatch.hpp"
 #include "checkpoint.hpp"
 #include "codec_io.hpp"
+#include "hair_mask_io.hpp"
 #include "hair_prior.hpp"
 #include "pca_codec_io.hpp"
 #include "reconstruct.hpp"
-#include "hair_mask_io.hpp"
 #include "stray_pruning.hpp"
 
 namespace geomhair {
 
 struct reconstruct_run_options {
   reconstruct_params params;
-  guide_extractor guides_2d;          ///< empty: no 2D guides
+  guide_extractor guides_2d;  ///< empty: no 2D guides
   std::string output_dir;
-  bool resume = false;                ///< continue from output_dir/checkpoint.safetensors when it matches
-  long long checkpoint_every = 100;   ///< iterations between checkpoints (<= 0: only at the end)
-  long long stop_after = -1;          ///< testing: stop after this iteration as if killed (no outputs)
+  bool resume = false;               ///< continue from output_dir/checkpoint.safetensors when it matches
+  long long checkpoint_every = 100;  ///< iterations between checkpoints (<= 0: only at the end)
+  long long stop_after = -1;         ///< testing: stop after this iteration as if killed (no outputs)
   bool previews = true;
   int preview_size = 512;
-  std::string codec_path;             ///< a codec file (PCA or learned); empty: codec_bytes
-  std::string codec_bytes;            ///< a codec file's bytes (used when codec_path is empty)
-  std::string codec_source;           ///< names codec_bytes in errors
-  std::string prior_path;             ///< a hair prior file (hair_prior.hpp); empty: prior_bytes or none
-  std::string prior_bytes;            ///< a hair prior file's bytes (used when prior_path is empty)
-  std::string prior_source;           ///< names prior_bytes in errors and in the report
-  hair_prior_usage prior_usage;       ///< schedule and condition of the prior
-  stray_pruning_params pruning;       ///< applied to the decoded strands (enabled: false keeps them all)
-  json settings = json::object();     ///< extra settings recorded in the report
+  std::string codec_path;          ///< a codec file (PCA or learned); empty: codec_bytes
+  std::string codec_bytes;         ///< a codec file's bytes (used when codec_path is empty)
+  std::string codec_source;        ///< names codec_bytes in errors
+  std::string prior_path;          ///< a hair prior file (hair_prior.hpp); empty: prior_bytes or none
+  std::string prior_bytes;         ///< a hair prior file's bytes (used when prior_path is empty)
+  std::string prior_source;        ///< names prior_bytes in errors and in the report
+  hair_prior_usage prior_usage;    ///< schedule and condition of the prior
+  stray_pruning_params pruning;    ///< applied to the decoded strands (enabled: false keeps them all)
+  json settings = json::object();  ///< extra settings recorded in the report
   /// "auto" (classify_hair_mesh decides), "scan", "cards" or "sculpt" (hair_cards.hpp).
   std::string mode = "auto";
   /// The scan with every corner's own UV (OBJ seams split), for the card detection and the UV
@@ -163,7 +163,8 @@ inline void preview_head(const reconstruction_session& s, Eigen::MatrixXd& V, Ei
 
 /// Runs a reconstruction (see the file comment).
 inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const mesh_arrays* scalp,
-                                                 const reconstruct_run_options& o, const progress_callback& progress = {}) {
+                                                 const reconstruct_run_options& o,
+                                                 const progress_callback& progress = {}) {
   namespace fs = std::filesystem;
   if (o.output_dir.empty()) throw error("no output folder", "run_reconstruction");
   stopwatch total;
@@ -174,8 +175,12 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
 
   std::unique_ptr<strand_codec> codec;
   if (!o.codec_path.empty()) codec = read_strand_codec(o.codec_path);
-  else if (!o.codec_bytes.empty()) codec = parse_strand_codec(o.codec_bytes, o.codec_source.empty() ? "codec" : o.codec_source);
-  else throw error("no strand codec given (a codec file or its bytes; the codec v0 is pca_codec_v0_bytes() of pca_codec_v0.hpp)", "run_reconstruction");
+  else if (!o.codec_bytes.empty())
+    codec = parse_strand_codec(o.codec_bytes, o.codec_source.empty() ? "codec" : o.codec_source);
+  else
+    throw error(
+        "no strand codec given (a codec file or its bytes; the codec v0 is pca_codec_v0_bytes() of pca_codec_v0.hpp)",
+        "run_reconstruction");
   const std::string codec_name = codec->name();
 
   // The mode: what the scan is (hair_cards.hpp), unless the caller says.
@@ -201,7 +206,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   }
   mode_j["mode"] = hair_mesh_mode_name(params.mode);
   if (params.mode == hair_mesh_mode::cards) {
-    if (!textured.has_uv()) throw error("--mode cards needs a mesh with texture coordinates (its v axis runs along the hair)", "reconstruct");
+    if (!textured.has_uv())
+      throw error("--mode cards needs a mesh with texture coordinates (its v axis runs along the hair)", "reconstruct");
     params.cards = std::make_shared<const mesh_arrays>(textured);
   }
   // Renders of cards say nothing their texture's v axis does not: the UV flow is the guide.
@@ -212,8 +218,10 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   std::unique_ptr<latent_prior> prior;
   std::string prior_label = "none";
   if (!o.prior_path.empty() || !o.prior_bytes.empty()) {
-    const std::string source = !o.prior_path.empty() ? o.prior_path : (o.prior_source.empty() ? "prior" : o.prior_source);
-    auto hp = std::make_shared<hair_prior>(!o.prior_path.empty() ? read_hair_prior(o.prior_path) : parse_hair_prior(o.prior_bytes, source));
+    const std::string source =
+        !o.prior_path.empty() ? o.prior_path : (o.prior_source.empty() ? "prior" : o.prior_source);
+    auto hp = std::make_shared<hair_prior>(!o.prior_path.empty() ? read_hair_prior(o.prior_path)
+                                                                 : parse_hair_prior(o.prior_bytes, source));
     check_prior_codec(*hp, *codec, source);
     auto dp = std::make_unique<diffusion_latent_prior>(hp, o.prior_usage, params.optimizer.iterations);
     dp->set_name(source);
@@ -254,11 +262,12 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
   progress_throttle tick(progress, "optimise", std::uint64_t(N), 200);
   while (!opt.done()) {
     const iteration_losses l = opt.step();
-    std::snprintf(detail, sizeof detail, "loss %.4g (vol %.3g cov %.3g ori %.3g%s)", l.total, l.volume, l.chamfer, l.orientation,
-                  l.prior != 0 ? (" prior " + std::to_string(l.prior)).c_str() : "");
+    std::snprintf(detail, sizeof detail, "loss %.4g (vol %.3g cov %.3g ori %.3g%s)", l.total, l.volume, l.chamfer,
+                  l.orientation, l.prior != 0 ? (" prior " + std::to_string(l.prior)).c_str() : "");
     tick(std::uint64_t(opt.iteration()), detail);
     const bool due = o.checkpoint_every > 0 && opt.iteration() % o.checkpoint_every == 0;
-    if (checkpoints && (due || opt.done() || opt.iteration() == o.stop_after)) save_checkpoint(checkpoint, opt, fingerprint);
+    if (checkpoints && (due || opt.done() || opt.iteration() == o.stop_after))
+      save_checkpoint(checkpoint, opt, fingerprint);
     if (opt.iteration() == o.stop_after) {
       result.stopped = true;
       return result;
@@ -302,7 +311,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     result.strands = prune_stray_strands(result.strands, *s.distance, s.diagonal, o.pruning, &pruned, &volume);
     report_progress(progress, "prune strays", 1, 1);
     s.stages.push_back(stage_time{"prune", clock.lap()});
-    if (result.strands.empty()) throw error("every decoded strand left the scan's hair volume: nothing to write", "reconstruct");
+    if (result.strands.empty())
+      throw error("every decoded strand left the scan's hair volume: nothing to write", "reconstruct");
   }
   write_strands(dir + "strands.hair", result.strands);
   write_strands(dir + "strands.usda", result.strands);
@@ -381,7 +391,8 @@ inline reconstruct_run_result run_reconstruction(const mesh_arrays& scan, const 
     counts["volume_grid_step"] = s.volume_distance->step();
     counts["volume_grid_corners_computed"] = s.volume_distance->corners_computed();
   }
-  for (const auto& [name, field] : {std::pair{"orientation_grid_3d", s.field_3d.get()}, std::pair{"orientation_grid_2d", s.field_2d.get()}})
+  for (const auto& [name, field] :
+       {std::pair{"orientation_grid_3d", s.field_3d.get()}, std::pair{"orientation_grid_2d", s.field_2d.get()}})
     if (const nearest_point_grid* g = field ? field->grid() : nullptr) {
       json gj = json::object();
       gj["cell"] = g->cell_size();

@@ -30,8 +30,8 @@
 #include "../strands/head_proxy.hpp"
 #include "../strands/scalp.hpp"
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
 #include "distance_field.hpp"
@@ -57,19 +57,19 @@ struct head_axes {
 
 /// Settings of the head-proxy fit. Distances are fractions of the scan's bounding-box diagonal.
 struct head_fit_params {
-  int rays = 1500;                     ///< rays cast from the head's centre per round
-  int rounds = 3;                      ///< re-centre and re-fit this many times
-  double trim = 0.15;                  ///< share of the worst-fitting hits dropped before the final fit
-  double open_scan_thickness = 0.12;   ///< an open scan's hair thickness, as a share of the head radius
-  double epsilon = 0.0008;             ///< hit tolerance of the sphere tracing (× diagonal)
+  int rays = 1500;                    ///< rays cast from the head's centre per round
+  int rounds = 3;                     ///< re-centre and re-fit this many times
+  double trim = 0.15;                 ///< share of the worst-fitting hits dropped before the final fit
+  double open_scan_thickness = 0.12;  ///< an open scan's hair thickness, as a share of the head radius
+  double epsilon = 0.0008;            ///< hit tolerance of the sphere tracing (× diagonal)
 };
 
 /// The fitted proxy and what the fit saw.
 struct head_fit_result {
-  head_proxy proxy;              ///< in the canonical frame (see head_axes)
-  std::size_t hits = 0;          ///< rays that met the scan in the last round
-  double closed_share = 0;       ///< share of those that met it a second time (a closed hair shell)
-  bool closed_shell = false;     ///< true: the first hits are the inner side of the hair
+  head_proxy proxy;           ///< in the canonical frame (see head_axes)
+  std::size_t hits = 0;       ///< rays that met the scan in the last round
+  double closed_share = 0;    ///< share of those that met it a second time (a closed hair shell)
+  bool closed_shell = false;  ///< true: the first hits are the inner side of the hair
 };
 
 namespace detail {
@@ -87,8 +87,8 @@ inline std::vector<Eigen::Vector3d> fibonacci_directions(int n) {
 
 // Least-squares axis-aligned ellipsoid A x² + B y² + C z² + D x + E y + F z = 1 through points
 // (relative to `origin` for conditioning). False when the quadric is not an ellipsoid.
-inline bool fit_ellipsoid(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origin, Eigen::Vector3d& center,
-                          Eigen::Vector3d& radii) {
+inline bool fit_ellipsoid(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& origin,
+                          Eigen::Vector3d& center, Eigen::Vector3d& radii) {
   if (points.size() < 12) return false;
   Eigen::MatrixXd M(Eigen::Index(points.size()), 6);
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -147,14 +147,17 @@ inline head_fit_result fit_head_proxy(const distance_field& scan, const point_ro
   for (int round = 0; round < std::max(1, params.rounds); ++round) {
     const double t_max = 3.0 * radii.maxCoeff();
     std::vector<double> first(dirs.size(), -1), second(dirs.size(), -1);
-    parallel_for(0, dirs.size(), [&](std::size_t i) {
-      const Eigen::Vector3d d = R * dirs[i], o = R * center;
-      const ray_hit h = sphere_trace(scan, o, d, 0.0, t_max, eps);
-      if (!h.hit) return;
-      first[i] = h.t;
-      const ray_hit h2 = sphere_trace_next(scan, o, d, h.t, h.t + 0.6 * radii.maxCoeff(), eps);
-      if (h2.hit) second[i] = h2.t;
-    }, 16);
+    parallel_for(
+        0, dirs.size(),
+        [&](std::size_t i) {
+          const Eigen::Vector3d d = R * dirs[i], o = R * center;
+          const ray_hit h = sphere_trace(scan, o, d, 0.0, t_max, eps);
+          if (!h.hit) return;
+          first[i] = h.t;
+          const ray_hit h2 = sphere_trace_next(scan, o, d, h.t, h.t + 0.6 * radii.maxCoeff(), eps);
+          if (h2.hit) second[i] = h2.t;
+        },
+        16);
     std::vector<Eigen::Vector3d> hits;
     std::size_t twice = 0;
     for (std::size_t i = 0; i < dirs.size(); ++i)
@@ -204,8 +207,8 @@ struct scalp_source {
   Eigen::MatrixXi F;   ///< #F by 3, oriented outwards
   Eigen::MatrixXd UV;  ///< #V by 2
   // kind::proxy
-  head_proxy proxy;               ///< canonical frame
-  scalp_region region;            ///< where texels may be (the hair region is found by rays)
+  head_proxy proxy;                                        ///< canonical frame
+  scalp_region region;                                     ///< where texels may be (the hair region is found by rays)
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< world = rotation · canonical
 
   /// A scalp mesh with UVs; faces are flipped if their normals point inwards on average.
@@ -243,7 +246,8 @@ struct scalp_source {
 
 /// The hair map of a scalp at a resolution (roots and frames in world coordinates).
 inline hair_map make_scalp_hair_map(const scalp_source& source, int resolution) {
-  if (resolution < 2 || resolution > 4096) throw error("hair map resolution must be in [2, 4096]", "make_scalp_hair_map");
+  if (resolution < 2 || resolution > 4096)
+    throw error("hair map resolution must be in [2, 4096]", "make_scalp_hair_map");
   if (source.type == scalp_source::kind::mesh) return make_hair_map(source.V, source.F, source.UV, resolution);
   hair_map map = make_hair_map(ellipsoid_scalp(source.proxy, source.region), resolution);
   const Eigen::Matrix3d Rt = source.rotation.transpose();
@@ -256,10 +260,10 @@ inline hair_map make_scalp_hair_map(const scalp_source& source, int resolution) 
 
 /// Settings of the hair-region search (fractions of the scan's bounding-box diagonal).
 struct hair_region_params {
-  double t_min = 0.004;    ///< surfaces closer than this along the ray are the scalp itself
-  double t_max = 0.15;     ///< hair farther than this above the scalp does not grow here
-  double epsilon = 0.0008; ///< sphere-tracing hit tolerance
-  bool close_holes = true; ///< fill texels whose 4 neighbours are all hair
+  double t_min = 0.004;     ///< surfaces closer than this along the ray are the scalp itself
+  double t_max = 0.15;      ///< hair farther than this above the scalp does not grow here
+  double epsilon = 0.0008;  ///< sphere-tracing hit tolerance
+  bool close_holes = true;  ///< fill texels whose 4 neighbours are all hair
 };
 
 /// The hair region of a map (see the file comment).
@@ -280,15 +284,19 @@ inline hair_region find_hair_region(const hair_map& map, const distance_field& s
   const std::size_t rows = std::size_t(map.height), W = std::size_t(map.width);
   for (std::size_t r0 = 0; r0 < rows; r0 += 16) {
     const std::size_t r1 = std::min(rows, r0 + 16);
-    parallel_for(r0 * W, r1 * W, [&](std::size_t t) {
-      if (!map.valid[t]) return;
-      const Eigen::Vector3d o = map.roots.row(Eigen::Index(t)).transpose(), n = map.normals.row(Eigen::Index(t)).transpose();
-      const ray_hit h = sphere_trace(scan, o, n, t_min, t_max, eps);
-      if (h.hit) {
-        out.hair[t] = 1;
-        out.thickness[t] = float(h.t);
-      }
-    }, 64);
+    parallel_for(
+        r0 * W, r1 * W,
+        [&](std::size_t t) {
+          if (!map.valid[t]) return;
+          const Eigen::Vector3d o = map.roots.row(Eigen::Index(t)).transpose(),
+                                n = map.normals.row(Eigen::Index(t)).transpose();
+          const ray_hit h = sphere_trace(scan, o, n, t_min, t_max, eps);
+          if (h.hit) {
+            out.hair[t] = 1;
+            out.thickness[t] = float(h.t);
+          }
+        },
+        64);
     report_progress(progress, "hair region", r1, rows);
   }
   if (params.close_holes) {

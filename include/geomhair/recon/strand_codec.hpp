@@ -81,7 +81,8 @@ class pca_strand_codec final : public strand_codec {
   }
   void decode_backward(const strand_rows& Z, const strand_rows& dX, strand_rows& dZ) const override {
     check_latents(Z, "pca_strand_codec::decode_backward");
-    if (dX.rows() != Z.rows() || dX.cols() != mean_.size()) throw error("dX has the wrong shape", "pca_strand_codec::decode_backward");
+    if (dX.rows() != Z.rows() || dX.cols() != mean_.size())
+      throw error("dX has the wrong shape", "pca_strand_codec::decode_backward");
     dZ.resize(dX.rows(), basis_.cols());
     dZ.noalias() = dX * basis_;
   }
@@ -121,8 +122,8 @@ struct pca_fit_summary {
 /// \param X           #N by 3L local strands (point 0 at the root; it is made exactly 0)
 /// \param components  C, at most 3L - 3
 /// \param summary     optional: what the fit measured
-inline pca_strand_codec fit_pca_strand_codec(const Eigen::MatrixXd& X, int components, pca_fit_summary* summary = nullptr,
-                                             const std::string& name = "pca") {
+inline pca_strand_codec fit_pca_strand_codec(const Eigen::MatrixXd& X, int components,
+                                             pca_fit_summary* summary = nullptr, const std::string& name = "pca") {
   const Eigen::Index N = X.rows(), D = X.cols();
   if (D < 6 || D % 3 != 0) throw error("strands must have 3L columns with L >= 2", "fit_pca_strand_codec");
   if (components < 1 || components > D - 3) throw error("need 1 <= components <= 3L - 3", "fit_pca_strand_codec");
@@ -134,7 +135,9 @@ inline pca_strand_codec fit_pca_strand_codec(const Eigen::MatrixXd& X, int compo
   const std::size_t chunk = 4096;
   Eigen::VectorXd mean = parallel_reduce(
       0, std::size_t(N), chunk, Eigen::VectorXd(Eigen::VectorXd::Zero(d)),
-      [&](std::size_t lo, std::size_t hi) -> Eigen::VectorXd { return rows(Eigen::Index(lo), Eigen::Index(hi)).colwise().sum().transpose(); },
+      [&](std::size_t lo, std::size_t hi) -> Eigen::VectorXd {
+        return rows(Eigen::Index(lo), Eigen::Index(hi)).colwise().sum().transpose();
+      },
       [](Eigen::VectorXd a, const Eigen::VectorXd& b) { return Eigen::VectorXd(a + b); });
   mean /= double(N);
   Eigen::MatrixXd cov = parallel_reduce(

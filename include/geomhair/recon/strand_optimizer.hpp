@@ -36,8 +36,8 @@
 #include "chamfer_loss.hpp"
 #include "distance_field.hpp"
 #include "flat_adam.hpp"
-#include "latent_prior.hpp"
 #include "latent_map_model.hpp"
+#include "latent_prior.hpp"
 #include "latent_pyramid.hpp"
 #include "orientation_loss.hpp"
 #include "strand_codec.hpp"
@@ -47,9 +47,9 @@ namespace geomhair {
 
 /// Roots and frames of the strands the optimiser may draw: one per hair texel.
 struct strand_roots {
-  point_rows positions;            ///< #N by 3
-  point_rows t, b, n;              ///< #N by 3 frame axes (t = UV +u, n = normal, b = n × t)
-  std::vector<double> uv;          ///< #N (u, v) pairs in [0, 1]^2
+  point_rows positions;    ///< #N by 3
+  point_rows t, b, n;      ///< #N by 3 frame axes (t = UV +u, n = normal, b = n × t)
+  std::vector<double> uv;  ///< #N (u, v) pairs in [0, 1]^2
   std::size_t size() const { return std::size_t(positions.rows()); }
 };
 
@@ -68,9 +68,9 @@ struct strand_optimizer_params {
   double chamfer_weight = 1.0;
   double orientation_weight = 0.05;
   double prior_weight = 0.003;
-  double alpha = 0.5;                      ///< 3D vs 2D orientation
+  double alpha = 0.5;                       ///< 3D vs 2D orientation
   double orientation_max_distance = 0.025;  ///< × length scale: segments farther from the scan are not oriented
-  std::size_t chamfer_samples = 8192;      ///< scan samples per iteration (drawn from the pool)
+  std::size_t chamfer_samples = 8192;       ///< scan samples per iteration (drawn from the pool)
   std::uint64_t seed = 1;
 };
 
@@ -80,7 +80,7 @@ struct iteration_losses {
   double learning_rate = 0;
   double total = 0, volume = 0, chamfer = 0, orientation = 0, prior = 0;
   double orientation_3d = 0, orientation_2d = 0;  ///< mean 1 − |cos| of each field (unweighted)
-  double supervised_share = 0;                     ///< share of segments near enough to be oriented
+  double supervised_share = 0;                    ///< share of segments near enough to be oriented
 };
 
 /// Wall time of the parts of the iterations so far (seconds).
@@ -92,15 +92,16 @@ struct optimizer_timing {
 struct strand_optimizer_inputs {
   const strand_codec* codec = nullptr;
   const distance_field* scan_distance = nullptr;
-  const point_rows* scan_samples = nullptr;          ///< the Chamfer pool
-  const orientation_field* field_3d = nullptr;       ///< may be null or empty
-  const orientation_field* field_2d = nullptr;       ///< may be null or empty
-  latent_prior* prior = nullptr;                     ///< may be null
-  const strand_roots* roots = nullptr;               ///< the hair texels
-  int map_resolution = 256;                          ///< side of the hair map (for the prior's sampling)
-  const std::vector<unsigned char>* hair_mask = nullptr;  ///< map_resolution² texels, 1 in the hair region (for the prior)
-  double length_scale = 1;                           ///< h: distances are measured in units of h
-  latent_map_model* latent_model = nullptr;          ///< null: a pyramid of params.latent_sizes (the default)
+  const point_rows* scan_samples = nullptr;     ///< the Chamfer pool
+  const orientation_field* field_3d = nullptr;  ///< may be null or empty
+  const orientation_field* field_2d = nullptr;  ///< may be null or empty
+  latent_prior* prior = nullptr;                ///< may be null
+  const strand_roots* roots = nullptr;          ///< the hair texels
+  int map_resolution = 256;                     ///< side of the hair map (for the prior's sampling)
+  const std::vector<unsigned char>* hair_mask =
+      nullptr;                               ///< map_resolution² texels, 1 in the hair region (for the prior)
+  double length_scale = 1;                   ///< h: distances are measured in units of h
+  latent_map_model* latent_model = nullptr;  ///< null: a pyramid of params.latent_sizes (the default)
 };
 
 /// The optimiser (see the file comment).
@@ -240,11 +241,14 @@ class strand_optimizer {
   }
 
   /// Restores a saved state (see the file comment); `history` may be shorter than iteration.
-  void load_state(long long iteration, std::vector<float> values, adam_state adam, std::vector<iteration_losses> history) {
+  void load_state(long long iteration, std::vector<float> values, adam_state adam,
+                  std::vector<iteration_losses> history) {
     pyramid_latent_map& m = pyramid_model();
-    if (values.size() != m.parameters() || (adam.step > 0 && (adam.m.size() != values.size() || adam.v.size() != values.size())))
+    if (values.size() != m.parameters() ||
+        (adam.step > 0 && (adam.m.size() != values.size() || adam.v.size() != values.size())))
       throw error("the saved state does not match this optimiser's latent layout", "strand_optimizer::load_state");
-    if (iteration < 0 || adam.step != iteration) throw error("inconsistent saved iteration count", "strand_optimizer::load_state");
+    if (iteration < 0 || adam.step != iteration)
+      throw error("inconsistent saved iteration count", "strand_optimizer::load_state");
     m.pyramid().values() = std::move(values);
     m.adam() = std::move(adam);
     evaluated_ = false;
@@ -271,38 +275,49 @@ class strand_optimizer {
 
   void latents_at(const strand_roots& roots, const std::vector<std::size_t>& which, strand_rows& Z) const {
     Z.resize(Eigen::Index(which.size()), model_->channels());
-    parallel_for(0, which.size(), [&](std::size_t k) {
-      const std::size_t r = which[k];
-      model_->evaluate(roots.uv[2 * r], roots.uv[2 * r + 1], Z.row(Eigen::Index(k)).data());
-    }, 64);
+    parallel_for(
+        0, which.size(),
+        [&](std::size_t k) {
+          const std::size_t r = which[k];
+          model_->evaluate(roots.uv[2 * r], roots.uv[2 * r + 1], Z.row(Eigen::Index(k)).data());
+        },
+        64);
   }
 
   static point_rows to_world(const strand_roots& roots, const std::vector<std::size_t>& which, const strand_rows& X) {
     const Eigen::Index L = X.cols() / 3;
     point_rows P(Eigen::Index(which.size()) * L, 3);
-    parallel_for(0, which.size(), [&](std::size_t k) {
-      const Eigen::Index r = Eigen::Index(which[k]);
-      const Eigen::RowVector3d o = roots.positions.row(r), t = roots.t.row(r), b = roots.b.row(r), n = roots.n.row(r);
-      const float* x = X.row(Eigen::Index(k)).data();
-      for (Eigen::Index j = 0; j < L; ++j)
-        P.row(Eigen::Index(k) * L + j) = o + double(x[3 * j]) * t + double(x[3 * j + 1]) * b + double(x[3 * j + 2]) * n;
-    }, 64);
+    parallel_for(
+        0, which.size(),
+        [&](std::size_t k) {
+          const Eigen::Index r = Eigen::Index(which[k]);
+          const Eigen::RowVector3d o = roots.positions.row(r), t = roots.t.row(r), b = roots.b.row(r),
+                                   n = roots.n.row(r);
+          const float* x = X.row(Eigen::Index(k)).data();
+          for (Eigen::Index j = 0; j < L; ++j)
+            P.row(Eigen::Index(k) * L + j) =
+                o + double(x[3 * j]) * t + double(x[3 * j + 1]) * b + double(x[3 * j + 2]) * n;
+        },
+        64);
     return P;
   }
 
   static void to_local_gradient(const strand_roots& roots, const std::vector<std::size_t>& which, const point_rows& dP,
                                 strand_rows& dX) {
     const Eigen::Index L = dX.cols() / 3;
-    parallel_for(0, which.size(), [&](std::size_t k) {
-      const Eigen::Index r = Eigen::Index(which[k]);
-      float* g = dX.row(Eigen::Index(k)).data();
-      for (Eigen::Index j = 0; j < L; ++j) {
-        const Eigen::RowVector3d d = dP.row(Eigen::Index(k) * L + j);
-        g[3 * j] = float(d.dot(roots.t.row(r)));
-        g[3 * j + 1] = float(d.dot(roots.b.row(r)));
-        g[3 * j + 2] = float(d.dot(roots.n.row(r)));
-      }
-    }, 64);
+    parallel_for(
+        0, which.size(),
+        [&](std::size_t k) {
+          const Eigen::Index r = Eigen::Index(which[k]);
+          float* g = dX.row(Eigen::Index(k)).data();
+          for (Eigen::Index j = 0; j < L; ++j) {
+            const Eigen::RowVector3d d = dP.row(Eigen::Index(k) * L + j);
+            g[3 * j] = float(d.dot(roots.t.row(r)));
+            g[3 * j + 1] = float(d.dot(roots.b.row(r)));
+            g[3 * j + 2] = float(d.dot(roots.n.row(r)));
+          }
+        },
+        64);
   }
 
   point_rows draw_samples(long long i) const {
@@ -311,7 +326,8 @@ class strand_optimizer {
     if (Q == std::size_t(pool.rows())) return pool;
     rng r = rng::stream(params_.seed ^ 0x63686d66ULL, std::uint64_t(i));
     point_rows S(Eigen::Index(Q), 3);
-    for (std::size_t q = 0; q < Q; ++q) S.row(Eigen::Index(q)) = pool.row(Eigen::Index(r.below(std::uint64_t(pool.rows()))));
+    for (std::size_t q = 0; q < Q; ++q)
+      S.row(Eigen::Index(q)) = pool.row(Eigen::Index(r.below(std::uint64_t(pool.rows()))));
     return S;
   }
 
@@ -338,11 +354,14 @@ class strand_optimizer {
       for (int y = 0; y < lr; ++y)
         for (int x = 0; x < lr; ++x)
           grid.mask[std::size_t(y) * std::size_t(lr) + std::size_t(x)] =
-              (*in_.hair_mask)[std::size_t(std::min(R - 1, y * stride + py)) * std::size_t(R) + std::size_t(std::min(R - 1, x * stride + px))];
+              (*in_.hair_mask)[std::size_t(std::min(R - 1, y * stride + py)) * std::size_t(R) +
+                               std::size_t(std::min(R - 1, x * stride + px))];
     }
     std::vector<float> g;
-    const double value = prior.loss_and_gradient(grid, i, rng::stream(params_.seed ^ 0x6e6f6973ULL, std::uint64_t(i))(), g);
-    if (g.size() != grid.values.size()) throw error("the prior returned a gradient of the wrong size", "strand_optimizer");
+    const double value =
+        prior.loss_and_gradient(grid, i, rng::stream(params_.seed ^ 0x6e6f6973ULL, std::uint64_t(i))(), g);
+    if (g.size() != grid.values.size())
+      throw error("the prior returned a gradient of the wrong size", "strand_optimizer");
     const float w = float(params_.prior_weight);
     for (std::size_t c = 0; c < std::size_t(lr) * std::size_t(lr); ++c) {
       float* gc = g.data() + c * std::size_t(grid.channels);

@@ -50,7 +50,8 @@ namespace geomhair {
 inline double outward_orientation(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::Vector3d& centre) {
   double sum = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(),
+                          c = V.row(F(f, 2)).transpose();
     sum += (b - a).cross(c - a).dot((a + b + c) / 3 - centre);
   }
   return sum >= 0 ? 1.0 : -1.0;
@@ -95,7 +96,7 @@ struct stray_pruning_report {
   std::size_t cut = 0;            ///< kept, cut before a point that left the hair
   std::size_t dropped_short = 0;  ///< dropped: the cut left too few points
   std::size_t points_in = 0, points_out = 0;
-  double tolerance = 0;           ///< in scene units
+  double tolerance = 0;  ///< in scene units
 
   json to_json() const {
     json j = json::object();
@@ -115,8 +116,8 @@ struct stray_pruning_report {
 /// \param d  the distances of its points to the scan
 /// \param off_scan_root  keep the points before the first one near the scan (a root under thick
 ///                       hair, when no inside test tells that it lies in the hair volume)
-inline std::size_t stray_kept_points(const double* d, std::size_t n, double tolerance, double min_kept, bool* cut = nullptr,
-                                     bool* never_near = nullptr, bool off_scan_root = true) {
+inline std::size_t stray_kept_points(const double* d, std::size_t n, double tolerance, double min_kept,
+                                     bool* cut = nullptr, bool* never_near = nullptr, bool off_scan_root = true) {
   if (cut) *cut = false;
   if (never_near) *never_near = false;
   std::size_t first = 0;
@@ -154,15 +155,18 @@ inline strand_set prune_stray_strands(const strand_set& in, const distance_field
   scan.distances(P, D);
   if (volume) {
     // Points inside the hair count as on it (distance 0); points inside the head as strays.
-    parallel_for(0, std::size_t(D.size()), [&](std::size_t i) {
-      const auto e = Eigen::Index(i);
-      const Eigen::Vector3d p = P.row(e).transpose();
-      if (volume->head_depth && volume->head_depth(p) > r.tolerance) {
-        D[e] = std::numeric_limits<double>::infinity();
-        return;
-      }
-      if (volume->tree && D[e] > r.tolerance && volume->inside(p, D[e])) D[e] = 0;
-    }, 1024);
+    parallel_for(
+        0, std::size_t(D.size()),
+        [&](std::size_t i) {
+          const auto e = Eigen::Index(i);
+          const Eigen::Vector3d p = P.row(e).transpose();
+          if (volume->head_depth && volume->head_depth(p) > r.tolerance) {
+            D[e] = std::numeric_limits<double>::infinity();
+            return;
+          }
+          if (volume->tree && D[e] > r.tolerance && volume->inside(p, D[e])) D[e] = 0;
+        },
+        1024);
   }
   const auto offsets = in.offsets();
   std::vector<std::size_t> keep(in.num_strands(), 0);

@@ -22,10 +22,10 @@
 namespace geomhair {
 
 struct synthetic_scan_params {
-  hairstyle_options hair;             ///< style, length, seed, strand count (metres, Y-up)
-  scan_mesh_options scan;             ///< the scan-like mesh
-  bool include_head = false;          ///< scan the face and neck too (unsegmented)
-  int scalp_grid = 96;                ///< vertices per side of the UV scalp mesh
+  hairstyle_options hair;     ///< style, length, seed, strand count (metres, Y-up)
+  scan_mesh_options scan;     ///< the scan-like mesh
+  bool include_head = false;  ///< scan the face and neck too (unsegmented)
+  int scalp_grid = 96;        ///< vertices per side of the UV scalp mesh
 };
 
 struct synthetic_scan {
@@ -69,7 +69,8 @@ inline synthetic_scan make_synthetic_scan(const synthetic_scan_params& p, const 
   synthetic_scan s;
   const ellipsoid_scalp scalp(s.head);
   s.ground_truth = generate_hairstyle(s.head, scalp, p.hair, progress);
-  s.scan_report = make_scan_mesh(s.ground_truth, p.include_head ? &s.head : nullptr, p.scan, s.scan.V, s.scan.F, progress);
+  s.scan_report =
+      make_scan_mesh(s.ground_truth, p.include_head ? &s.head : nullptr, p.scan, s.scan.V, s.scan.F, progress);
   s.head.mesh(s.head_mesh.V, s.head_mesh.F);
   s.scalp_mesh = scalp_uv_mesh(scalp, p.scalp_grid);
   return s;

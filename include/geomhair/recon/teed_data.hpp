@@ -19,8 +19,8 @@
 /// surface there and the sample lies no deeper than `tolerance` behind it (the strands under
 /// the scanned surface, not those behind the head or deep inside the hair). The count image,
 /// blurred at the clump scale, keeps its ridges across the flow (the local direction from the
-/// structure tensor of the projected strand directions; above its blur at a wider scale); they are thinned to one-pixel lines (skeletonize) and short bits removed: TEED's
-/// labels are one-pixel edges.
+/// structure tensor of the projected strand directions; above its blur at a wider scale); they are thinned to one-pixel
+/// lines (skeletonize) and short bits removed: TEED's labels are one-pixel edges.
 ///
 /// Everything is a function of (seed, index): scenes and views are streamed, never stored.
 
@@ -31,8 +31,8 @@
 
 #include <Eigen/Core>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/random.hpp"
 #include "../image/filters.hpp"
 #include "../image/morphology.hpp"
@@ -62,7 +62,8 @@ struct teed_label_params {
 inline float_image teed_strand_label(const strand_set& strands, const camera& cam, const raster_buffers& buffers,
                                      double tolerance, const teed_label_params& p = {}) {
   const int W = cam.width, H = cam.height;
-  if (buffers.width != W || buffers.height != H) throw error("raster buffers do not match the camera", "teed_strand_label");
+  if (buffers.width != W || buffers.height != H)
+    throw error("raster buffers do not match the camera", "teed_strand_label");
   // Sample counts and the structure tensor of the projected strand directions, per pixel.
   float_image count(W, H, 1, 0.0f), txx(W, H, 1, 0.0f), txy(W, H, 1, 0.0f), tyy(W, H, 1, 0.0f);
   const std::vector<std::size_t> off = strands.offsets();
@@ -167,15 +168,18 @@ inline teed_view make_teed_view(const teed_scene& s, rng& r, const teed_data_par
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   const double radius = 0.5 * (hi - lo).norm();
   const double elevation = r.uniform(-20.0, 50.0) * pi / 180, azimuth = r.uniform(0.0, 2 * pi);
-  const Eigen::Vector3d dir(std::cos(elevation) * std::sin(azimuth), std::sin(elevation), std::cos(elevation) * std::cos(azimuth));
+  const Eigen::Vector3d dir(std::cos(elevation) * std::sin(azimuth), std::sin(elevation),
+                            std::cos(elevation) * std::cos(azimuth));
   const double fov = 30, distance = 1.08 * radius / std::sin(0.5 * fov * pi / 180);
   const int full = int(r.uniform(384.0, 640.0));
   camera cam = look_at(centre + distance * dir, centre, Eigen::Vector3d::UnitY(), fov, full, full);
   // The window's centre: a random strand point in front of the camera (the image centre if none).
   double u = 0.5 * full, v = 0.5 * full;
   for (int attempt = 0; attempt < 20; ++attempt) {
-    const Eigen::Vector3d q = cam.project(s.strands.points.row(Eigen::Index(r.below(s.strands.num_points()))).transpose());
-    if (q.z() > 0 && q.x() >= 0 && q.y() >= 0 && q.x() < full && q.y() < full && (q - cam.project(centre)).head<2>().norm() < 0.45 * full) {
+    const Eigen::Vector3d q =
+        cam.project(s.strands.points.row(Eigen::Index(r.below(s.strands.num_points()))).transpose());
+    if (q.z() > 0 && q.x() >= 0 && q.y() >= 0 && q.x() < full && q.y() < full &&
+        (q - cam.project(centre)).head<2>().norm() < 0.45 * full) {
       u = q.x();
       v = q.y();
       break;

@@ -36,19 +36,19 @@
 #include <vector>
 
 #include "../core/math.hpp"
-#include "../nn/optim.hpp"
 #include "../image/teed_detector.hpp"
 #include "../nn/conv.hpp"
 #include "../nn/ops.hpp"
+#include "../nn/optim.hpp"
 #include "../nn/safetensors.hpp"
 #include "../nn/sampling.hpp"
 
 #include "../core/error.hpp"
 #include "../core/random.hpp"
 #include "flat_adam.hpp"
-#include "training_checkpoint.hpp"
 #include "learned_codec.hpp"
 #include "teed_data.hpp"
+#include "training_checkpoint.hpp"
 
 namespace geomhair {
 
@@ -75,7 +75,8 @@ inline double teed_learning_rate(const teed_train_params& p, std::int64_t step) 
 
 inline void teed_get_parameters(const teed_model& m, std::vector<float>& out) {
   out.clear();
-  for (const nn::parameter* p : m.store.all()) out.insert(out.end(), p->value.data(), p->value.data() + p->value.numel());
+  for (const nn::parameter* p : m.store.all())
+    out.insert(out.end(), p->value.data(), p->value.data() + p->value.numel());
 }
 inline void teed_set_parameters(teed_model& m, const std::vector<float>& in) {
   std::size_t at = 0;
@@ -92,15 +93,16 @@ inline void teed_get_gradients(teed_model& m, std::vector<float>& out) {
   for (nn::parameter* p : m.store.all()) {
     if (p->grad.defined() && p->grad.numel() == p->value.numel())
       out.insert(out.end(), p->grad.data(), p->grad.data() + p->grad.numel());
-    else
-      out.insert(out.end(), std::size_t(p->value.numel()), 0.0f);
+    else out.insert(out.end(), std::size_t(p->value.numel()), 0.0f);
   }
 }
 
 namespace detail {
 
 /// Box sum over a (2r+1)² window, zero outside (on the tape).
-inline nn::var box_sum(const nn::var& x, int r) { return nn::scale(nn::avg_pool2d(x, 2 * r + 1, 1, r), float((2 * r + 1) * (2 * r + 1))); }
+inline nn::var box_sum(const nn::var& x, int r) {
+  return nn::scale(nn::avg_pool2d(x, 2 * r + 1, 1, r), float((2 * r + 1) * (2 * r + 1)));
+}
 
 /// Box sum of a constant image [N, H, W, 1] (no tape).
 inline std::vector<float> box_sum_values(const std::vector<float>& v, int N, int H, int W, int r) {
@@ -123,9 +125,9 @@ inline std::vector<float> box_sum_values(const std::vector<float>& v, int N, int
 
 /// The constant images a batch's loss needs, from labels [N, H, W] (0 or 1).
 struct teed_loss_inputs {
-  nn::tensor label, weight;     ///< y; the balanced cross-entropy's per-pixel weight
-  nn::tensor near_not_label;    ///< non-label pixels within 4 of a label (tracing term)
-  nn::tensor far_from_label;    ///< pixels with no label within 4 (texture term)
+  nn::tensor label, weight;   ///< y; the balanced cross-entropy's per-pixel weight
+  nn::tensor near_not_label;  ///< non-label pixels within 4 of a label (tracing term)
+  nn::tensor far_from_label;  ///< pixels with no label within 4 (texture term)
   double pixels = 0;
 };
 
@@ -185,7 +187,8 @@ inline nn::var teed_loss(const std::vector<nn::var>& outs, const teed_loss_input
   nn::var total = nn::scale(teed_balanced_bce(outs[0], in), side_w[0]);
   for (int i = 1; i < 3; ++i) total = nn::add(total, nn::scale(teed_balanced_bce(outs[std::size_t(i)], in), side_w[i]));
   const auto [tracing, texture] = teed_cats_terms(nn::sigmoid(outs[3]), in);
-  const nn::var fused = nn::add(teed_balanced_bce(outs[3], in), nn::add(nn::scale(texture, 0.01f), nn::scale(tracing, 4.0f)));
+  const nn::var fused =
+      nn::add(teed_balanced_bce(outs[3], in), nn::add(nn::scale(texture, 0.01f), nn::scale(tracing, 4.0f)));
   if (fused_loss) *fused_loss = fused.item();
   return nn::add(total, fused);
 }
@@ -229,7 +232,8 @@ inline teed_batch teed_make_batch(std::uint64_t seed, std::uint64_t first, int c
     rng r = rng::stream(seed ^ 0x7669657773ULL, g);
     const teed_view v = make_teed_view(scene, r, p);
     teed_prepare_input(v.render, b.input.data() + std::size_t(k) * std::size_t(S) * std::size_t(S) * 3, S, S);
-    std::copy(v.label.data.begin(), v.label.data.end(), b.labels.begin() + std::ptrdiff_t(std::size_t(k) * std::size_t(S) * std::size_t(S)));
+    std::copy(v.label.data.begin(), v.label.data.end(),
+              b.labels.begin() + std::ptrdiff_t(std::size_t(k) * std::size_t(S) * std::size_t(S)));
   }
   return b;
 }
@@ -247,7 +251,8 @@ struct teed_step_report {
 
 /// One training step.
 inline teed_step_report teed_train_step(teed_train_state& s, const teed_train_params& p, teed_scene_cache& cache) {
-  const teed_batch b = teed_make_batch(p.seed, std::uint64_t(s.step) * std::uint64_t(p.batch), p.batch, p.views_per_scene, p.data, cache);
+  const teed_batch b = teed_make_batch(p.seed, std::uint64_t(s.step) * std::uint64_t(p.batch), p.batch,
+                                       p.views_per_scene, p.data, cache);
   const teed_loss_inputs in = teed_make_loss_inputs(b.labels, b.n, b.size, b.size);
   teed_set_parameters(*s.model, s.theta);
   s.model->store.zero_grad();
@@ -292,7 +297,8 @@ inline std::string teed_checkpoint_bytes(const teed_train_state& s, const teed_t
 }
 
 /// Restores a checkpoint written with the same settings (else a one-line error naming `source`).
-inline teed_train_state load_teed_checkpoint(std::string_view bytes, const teed_train_params& p, const std::string& source) {
+inline teed_train_state load_teed_checkpoint(std::string_view bytes, const teed_train_params& p,
+                                             const std::string& source) {
   nn::safetensors_content content = nn::parse_safetensors(bytes, source);
   check_training_settings(content, teed_train_metadata(p), source);
   const training_state t = take_training_state(content, p.steps, source);
@@ -313,7 +319,8 @@ struct teed_validation_result {
 };
 
 /// `views` views of held-out scenes (`views_per_scene` each) at the data settings `p`.
-inline teed_validation_result teed_validation(const teed_model& model, int views, int views_per_scene, const teed_data_params& p) {
+inline teed_validation_result teed_validation(const teed_model& model, int views, int views_per_scene,
+                                              const teed_data_params& p) {
   const std::uint64_t seed = 0x7a11da7eULL;
   teed_scene_cache cache;
   teed_validation_result res;

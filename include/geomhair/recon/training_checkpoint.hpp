@@ -76,7 +76,8 @@ inline training_state take_training_state(nn::safetensors_content& content, std:
 
 /// Throws unless Adam's state fits a model of `parameters` parameters.
 inline void check_adam_size(const adam_state& adam, std::size_t parameters, const std::string& source) {
-  if (adam.m.size() != parameters || adam.v.size() != adam.m.size()) throw error("Adam state has the wrong size", source);
+  if (adam.m.size() != parameters || adam.v.size() != adam.m.size())
+    throw error("Adam state has the wrong size", source);
 }
 
 }  // namespace geomhair

@@ -17,16 +17,16 @@
 #include "../nn/tape.hpp"
 #include "../nn/unet.hpp"
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/random.hpp"
 #include "latent_map_model.hpp"
 
 namespace geomhair {
 
 struct unet_latent_map_params {
-  int resolution = 64;                          ///< S, side of the output map
-  int frequencies = 6;                          ///< octaves of the positional encoding
+  int resolution = 64;                           ///< S, side of the output map
+  int frequencies = 6;                           ///< octaves of the positional encoding
   std::vector<nn::index_t> channels = {32, 64};  ///< U-Net widths per level
   int res_blocks = 1;
   int norm_groups = 8;

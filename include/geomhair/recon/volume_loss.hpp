@@ -29,7 +29,8 @@ struct loss_term {
 /// \param G         #P by 3 distance gradients (unit vectors away from the closest points)
 /// \param h         length scale (> 0)
 /// \param gradient  #P by 3, accumulated into
-inline loss_term volume_loss(const Eigen::VectorXd& D, const point_rows& G, double h, double weight, point_rows& gradient) {
+inline loss_term volume_loss(const Eigen::VectorXd& D, const point_rows& G, double h, double weight,
+                             point_rows& gradient) {
   const Eigen::Index n = D.size();
   if (G.rows() != n || gradient.rows() != n) throw error("distances, gradients and points disagree", "volume_loss");
   if (!(h > 0)) throw error("the length scale must be positive", "volume_loss");
@@ -48,8 +49,8 @@ inline loss_term volume_loss(const Eigen::VectorXd& D, const point_rows& G, doub
 
 /// Volume loss of points P against a distance field (see the other overload); `distances`
 /// (optional) gets D for reuse by the orientation mask.
-inline loss_term volume_loss(const distance_field& field, const point_rows& P, double h, double weight, point_rows& gradient,
-                             Eigen::VectorXd* distances = nullptr) {
+inline loss_term volume_loss(const distance_field& field, const point_rows& P, double h, double weight,
+                             point_rows& gradient, Eigen::VectorXd* distances = nullptr) {
   Eigen::VectorXd D;
   point_rows G;
   field.distances(P, D, &G);

@@ -16,9 +16,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/json.hpp"
+#include "../core/math.hpp"
 
 namespace geomhair {
 
@@ -79,12 +79,15 @@ struct camera {
 inline camera look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
                       double vertical_fov_degrees, int width, int height) {
   if (width <= 0 || height <= 0) throw error("the camera's image size must be positive");
-  if (!(vertical_fov_degrees > 0 && vertical_fov_degrees < 179)) throw error("the camera's field of view must be in (0, 179) degrees");
+  if (!(vertical_fov_degrees > 0 && vertical_fov_degrees < 179))
+    throw error("the camera's field of view must be in (0, 179) degrees");
   const Eigen::Vector3d view = target - eye;
-  if (!(view.norm() > 0) || !view.allFinite()) throw error("cannot place a camera: the data has no finite extent (coordinates too large?)");
+  if (!(view.norm() > 0) || !view.allFinite())
+    throw error("cannot place a camera: the data has no finite extent (coordinates too large?)");
   const Eigen::Vector3d forward = view.normalized();
   const Eigen::Vector3d side = forward.cross(up);
-  if (!(side.norm() > 1e-12 * up.norm()) || !(up.norm() > 0)) throw error("cannot place a camera: the up axis is parallel to the view direction");
+  if (!(side.norm() > 1e-12 * up.norm()) || !(up.norm() > 0))
+    throw error("cannot place a camera: the up axis is parallel to the view direction");
   const Eigen::Vector3d right = side.normalized();
   const Eigen::Vector3d down = forward.cross(right);
   camera cam;

@@ -28,11 +28,12 @@ struct image {
 
   image() = default;
   /// A width by height image with `channels` channels, every value `fill`.
-  image(int width_, int height_, int channels_ = 1, T fill = T()) : width(width_), height(height_), channels(channels_) {
+  image(int width_, int height_, int channels_ = 1, T fill = T())
+      : width(width_), height(height_), channels(channels_) {
     if (width_ < 0 || height_ < 0 || channels_ < 1 || channels_ > 4)
-      throw error("bad image size " + std::to_string(width_) + "x" + std::to_string(height_) + "x" +
-                      std::to_string(channels_),
-                  "image");
+      throw error(
+          "bad image size " + std::to_string(width_) + "x" + std::to_string(height_) + "x" + std::to_string(channels_),
+          "image");
     data.assign(std::size_t(width_) * std::size_t(height_) * std::size_t(channels_), fill);
   }
 

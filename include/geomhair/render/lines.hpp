@@ -5,10 +5,10 @@
 ///
 /// A segment covers the pixels whose centres lie within width/2 of it, measured along its
 /// minor axis (the digital-line rule: a width-1 line covers exactly one pixel per column of an
-/// x-major segment, one per row of a y-major one). Depth is interpolated perspective-correctly (1/z is linear on screen) and
-/// colour along the segment in 3D. Like the triangle rasterizer, the nearest sample wins through
-/// an atomic minimum of a (depth, segment index) key, so the picture does not depend on the
-/// thread count; segments are clipped at the near plane.
+/// x-major segment, one per row of a y-major one). Depth is interpolated perspective-correctly (1/z is linear on
+/// screen) and colour along the segment in 3D. Like the triangle rasterizer, the nearest sample wins through an atomic
+/// minimum of a (depth, segment index) key, so the picture does not depend on the thread count; segments are clipped at
+/// the near plane.
 ///
 /// Strands over a shaded mesh:
 /// \code
@@ -156,7 +156,8 @@ inline void rasterize_lines(const camera& cam, const Eigen::MatrixXd& P, const E
   if (depth.size() != pixels) throw error("depth buffer size differs from the image's", where);
   if (P.rows() > 0 && P.cols() != 3) throw error("P must be #P by 3", where);
   if (E.rows() > 0 && E.cols() != 2) throw error("E must be #E by 2", where);
-  if (E.size() > 0 && (E.minCoeff() < 0 || E.maxCoeff() >= P.rows())) throw error("an edge refers to a missing point", where);
+  if (E.size() > 0 && (E.minCoeff() < 0 || E.maxCoeff() >= P.rows()))
+    throw error("an edge refers to a missing point", where);
   if (!(C.cols() == 3 && (C.rows() == P.rows() || C.rows() == 1))) throw error("C must be #P by 3 or 1 by 3", where);
   if (!(params.width > 0 && params.width < 1024)) throw error("line width must be in (0, 1024) pixels", where);
   if (!P.allFinite()) throw error("points are not finite", where);
@@ -180,48 +181,55 @@ inline void rasterize_lines(const camera& cam, const Eigen::MatrixXd& P, const E
     return detail::project_segment(cam, P.row(E(Eigen::Index(e), 0)).transpose(),
                                    P.row(E(Eigen::Index(e), 1)).transpose(), near_plane);
   };
-  parallel_for(0, ne, [&](std::size_t e) {
-    const detail::screen_segment s = segment(e);
-    if (!s.visible) return;
-    const double iz0 = 1.0 / s.z0, iz1 = 1.0 / s.z1;
-    detail::walk_segment(s, img.width, img.height, params.width, [&](int x, int y, double t) {
-      const std::size_t i = std::size_t(y) * std::size_t(img.width) + std::size_t(x);
-      const float z = float(1.0 / ((1 - t) * iz0 + t * iz1));
-      if (!(double(z) <= double(depth[i]) * tolerance)) return;
-      std::uint32_t bits;
-      std::memcpy(&bits, &z, sizeof bits);
-      detail::atomic_min_u64(keys[i], (std::uint64_t(bits) << 32) | std::uint64_t(e));
-    });
-  }, 4096);
+  parallel_for(
+      0, ne,
+      [&](std::size_t e) {
+        const detail::screen_segment s = segment(e);
+        if (!s.visible) return;
+        const double iz0 = 1.0 / s.z0, iz1 = 1.0 / s.z1;
+        detail::walk_segment(s, img.width, img.height, params.width, [&](int x, int y, double t) {
+          const std::size_t i = std::size_t(y) * std::size_t(img.width) + std::size_t(x);
+          const float z = float(1.0 / ((1 - t) * iz0 + t * iz1));
+          if (!(double(z) <= double(depth[i]) * tolerance)) return;
+          std::uint32_t bits;
+          std::memcpy(&bits, &z, sizeof bits);
+          detail::atomic_min_u64(keys[i], (std::uint64_t(bits) << 32) | std::uint64_t(e));
+        });
+      },
+      4096);
 
-  parallel_for(0, std::size_t(img.height), [&](std::size_t y) {
-    for (int x = 0; x < img.width; ++x) {
-      const std::size_t i = std::size_t(y) * std::size_t(img.width) + std::size_t(x);
-      const std::uint64_t key = keys[i];
-      if (key == empty) continue;
-      const std::size_t e = std::size_t(key & 0xffffffffu);
-      const std::uint32_t bits = std::uint32_t(key >> 32);
-      float z;
-      std::memcpy(&z, &bits, sizeof z);
-      const detail::screen_segment s = segment(e);
-      // Screen parameter of the pixel centre, then the 3D parameter (1/z is linear on screen).
-      const double du = s.u1 - s.u0, dv = s.v1 - s.v0, len2 = du * du + dv * dv;
-      double t = len2 > 0 ? ((x + 0.5 - s.u0) * du + (double(y) + 0.5 - s.v0) * dv) / len2 : 0.0;
-      t = std::clamp(t, 0.0, 1.0);
-      const double w = t / s.z1 / ((1 - t) / s.z0 + t / s.z1);
-      const double lambda = s.lambda0 + (s.lambda1 - s.lambda0) * w;
-      const Eigen::Index a = E(Eigen::Index(e), 0), b = E(Eigen::Index(e), 1);
-      Eigen::Vector3d colour = C.rows() == 1 ? Eigen::Vector3d(C.row(0).transpose())
-                                             : Eigen::Vector3d((1 - lambda) * C.row(a).transpose() + lambda * C.row(b).transpose());
-      if (img.channels == 1) {
-        img.data[i] = float(colour.mean());
-      } else {
-        for (int k = 0; k < 3; ++k) img.at_index(i, k) = float(colour[k]);
-        if (img.channels == 4) img.at_index(i, 3) = 1.0f;
-      }
-      depth[i] = z;
-    }
-  }, rows_per_task(img.width));
+  parallel_for(
+      0, std::size_t(img.height),
+      [&](std::size_t y) {
+        for (int x = 0; x < img.width; ++x) {
+          const std::size_t i = std::size_t(y) * std::size_t(img.width) + std::size_t(x);
+          const std::uint64_t key = keys[i];
+          if (key == empty) continue;
+          const std::size_t e = std::size_t(key & 0xffffffffu);
+          const std::uint32_t bits = std::uint32_t(key >> 32);
+          float z;
+          std::memcpy(&z, &bits, sizeof z);
+          const detail::screen_segment s = segment(e);
+          // Screen parameter of the pixel centre, then the 3D parameter (1/z is linear on screen).
+          const double du = s.u1 - s.u0, dv = s.v1 - s.v0, len2 = du * du + dv * dv;
+          double t = len2 > 0 ? ((x + 0.5 - s.u0) * du + (double(y) + 0.5 - s.v0) * dv) / len2 : 0.0;
+          t = std::clamp(t, 0.0, 1.0);
+          const double w = t / s.z1 / ((1 - t) / s.z0 + t / s.z1);
+          const double lambda = s.lambda0 + (s.lambda1 - s.lambda0) * w;
+          const Eigen::Index a = E(Eigen::Index(e), 0), b = E(Eigen::Index(e), 1);
+          Eigen::Vector3d colour =
+              C.rows() == 1 ? Eigen::Vector3d(C.row(0).transpose())
+                            : Eigen::Vector3d((1 - lambda) * C.row(a).transpose() + lambda * C.row(b).transpose());
+          if (img.channels == 1) {
+            img.data[i] = float(colour.mean());
+          } else {
+            for (int k = 0; k < 3; ++k) img.at_index(i, k) = float(colour[k]);
+            if (img.channels == 4) img.at_index(i, 3) = 1.0f;
+          }
+          depth[i] = z;
+        }
+      },
+      rows_per_task(img.width));
 }
 
 }  // namespace geomhair

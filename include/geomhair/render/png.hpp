@@ -88,8 +88,8 @@ inline std::size_t check_decodable(std::string_view bytes, const std::string& na
     while (at + 8 <= bytes.size()) {
       const std::uint32_t length = be32(at);
       if (at + 12 > bytes.size() || length > bytes.size() - at - 12)
-        throw error("PNG chunk '" + printable(bytes.substr(at + 4, 4)) + "' at byte " + std::to_string(at) + " claims " +
-                        std::to_string(length) + " bytes, more than the file holds",
+        throw error("PNG chunk '" + printable(bytes.substr(at + 4, 4)) + "' at byte " + std::to_string(at) +
+                        " claims " + std::to_string(length) + " bytes, more than the file holds",
                     name);
       if (bytes.substr(at + 4, 4) == "IEND") break;
       at += 12 + std::size_t(length);
@@ -170,15 +170,15 @@ inline std::size_t check_decodable(std::string_view bytes, const std::string& na
   const auto* data = reinterpret_cast<const stb::stbi_uc*>(bytes.data());
   const int length = int(bytes.size());
   if (!stb::geomhair_stbi_info_from_memory(data, length, &width, &height, &channels))
-    throw error(std::string("not a readable PNG, JPEG, BMP, TGA or PNM image (") + stb::geomhair_stbi_failure_reason() +
-                    ")",
-                name);
+    throw error(
+        std::string("not a readable PNG, JPEG, BMP, TGA or PNM image (") + stb::geomhair_stbi_failure_reason() + ")",
+        name);
   if (width <= 0 || height <= 0 || channels < 1 || channels > 4)
     throw error("bad image size " + std::to_string(width) + "x" + std::to_string(height), name);
   limits::check_image_pixels(std::uint64_t(width), std::uint64_t(height), name);
   sixteen_bit = stb::geomhair_stbi_is_16_bit_from_memory(data, length) != 0;
-  const std::uint64_t decoded = std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(channels) *
-                                (sixteen_bit ? 2u : 1u);
+  const std::uint64_t decoded =
+      std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(channels) * (sixteen_bit ? 2u : 1u);
   if (decoded > max_decoded_bytes(bytes.size()))
     throw error("the header claims " + std::to_string(width) + "x" + std::to_string(height) +
                     " pixels, more than a file of " + std::to_string(bytes.size()) + " bytes can hold",
@@ -194,8 +194,7 @@ inline std::string decode_failure(int width, int height) {
     return "cannot decode the image: corrupt data (decoding it needs more memory than a " + std::to_string(width) +
            "x" + std::to_string(height) + " image can)";
   const char* reason = stb::geomhair_stbi_failure_reason();
-  return std::string("cannot decode the image: ") +
-         (reason && *reason ? reason : "corrupt or truncated data");
+  return std::string("cannot decode the image: ") + (reason && *reason ? reason : "corrupt or truncated data");
 }
 // The decoded image must have the header's size; a PNG may gain one channel (tRNS alpha).
 inline bool decoded_as_announced(int w, int h, int c, int width, int height, int channels) {
@@ -296,7 +295,7 @@ inline std::string encode_png(const byte_image& img) {
     static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
   };
   const int ok = detail::stb::geomhair_stbi_write_png_to_func(append, &out, img.width, img.height, img.channels,
-                                                               img.data.data(), img.width * img.channels);
+                                                              img.data.data(), img.width * img.channels);
   if (!ok) throw error("PNG encoding failed", "encode_png");
   return out;
 }

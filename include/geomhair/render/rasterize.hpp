@@ -49,9 +49,9 @@ struct raster_params {
 /// What rasterize_triangles sees at every pixel centre (pixel i = y * width + x).
 struct raster_buffers {
   int width = 0, height = 0;
-  std::vector<float> depth;          ///< #pixels: camera depth of the visible surface, +inf where none
-  std::vector<std::int32_t> face;    ///< #pixels: index of the visible face, -1 where none
-  std::vector<float> barycentric;    ///< 3 * #pixels: weights of the face's corners F(f,0..2), summing to 1
+  std::vector<float> depth;        ///< #pixels: camera depth of the visible surface, +inf where none
+  std::vector<std::int32_t> face;  ///< #pixels: index of the visible face, -1 where none
+  std::vector<float> barycentric;  ///< 3 * #pixels: weights of the face's corners F(f,0..2), summing to 1
   /// The z-buffer of (depth, face) keys used while rasterizing; kept so that rendering many
   /// views into the same buffers allocates (and page-faults) only once.
   std::vector<std::uint64_t> scratch;
@@ -88,13 +88,11 @@ inline void atomic_min_u64(std::uint64_t& target, std::uint64_t value) {
 #if defined(__GNUC__) || defined(__clang__)
   std::uint64_t current = __atomic_load_n(&target, __ATOMIC_RELAXED);
   while (value < current &&
-         !__atomic_compare_exchange_n(&target, &current, value, true, __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {
-  }
+         !__atomic_compare_exchange_n(&target, &current, value, true, __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {}
 #elif __cplusplus >= 202002L
   std::atomic_ref<std::uint64_t> word(target);
   std::uint64_t current = word.load(std::memory_order_relaxed);
-  while (value < current && !word.compare_exchange_weak(current, value, std::memory_order_relaxed)) {
-  }
+  while (value < current && !word.compare_exchange_weak(current, value, std::memory_order_relaxed)) {}
 #else
 #error "geomhair's rasterizer needs GCC/Clang atomic builtins or C++20 std::atomic_ref"
 #endif
@@ -129,8 +127,10 @@ inline void raster_fixed_triangle(const raster_target& target, std::uint32_t fac
   const std::int64_t min_x = std::min({x0, x1, x2}), max_x = std::max({x0, x1, x2});
   const std::int64_t min_y = std::min({y0, y1, y2}), max_y = std::max({y0, y1, y2});
   // Pixels whose centre x * 256 + 128 lies in [min, max].
-  std::int64_t px_lo = -raster_floor_div(-(min_x - half), raster_subpixel), px_hi = raster_floor_div(max_x - half, raster_subpixel);
-  std::int64_t py_lo = -raster_floor_div(-(min_y - half), raster_subpixel), py_hi = raster_floor_div(max_y - half, raster_subpixel);
+  std::int64_t px_lo = -raster_floor_div(-(min_x - half), raster_subpixel),
+               px_hi = raster_floor_div(max_x - half, raster_subpixel);
+  std::int64_t py_lo = -raster_floor_div(-(min_y - half), raster_subpixel),
+               py_hi = raster_floor_div(max_y - half, raster_subpixel);
   px_lo = std::max<std::int64_t>(px_lo, 0);
   py_lo = std::max<std::int64_t>(py_lo, 0);
   px_hi = std::min<std::int64_t>(px_hi, target.width - 1);
@@ -141,7 +141,8 @@ inline void raster_fixed_triangle(const raster_target& target, std::uint32_t fac
   const std::int64_t dx0 = x2 - x1, dy0 = y2 - y1;  // opposite v0
   const std::int64_t dx1 = x0 - x2, dy1 = y0 - y2;  // opposite v1
   const std::int64_t dx2 = x1 - x0, dy2 = y1 - y0;  // opposite v2
-  const bool tie0 = edge_includes_ties(dx0, dy0), tie1 = edge_includes_ties(dx1, dy1), tie2 = edge_includes_ties(dx2, dy2);
+  const bool tie0 = edge_includes_ties(dx0, dy0), tie1 = edge_includes_ties(dx1, dy1),
+             tie2 = edge_includes_ties(dx2, dy2);
   const double inv_area = 1.0 / double(area);
   const double iz0 = 1.0 / z0, iz1 = 1.0 / z1, iz2 = 1.0 / z2;
   for (std::int64_t py = py_lo; py <= py_hi; ++py) {
@@ -266,11 +267,10 @@ inline void rasterize_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
   const double W = cam.width, H = cam.height, G = detail::raster_guard_band;
   const detail::raster_target target{cam.width, cam.height, out.scratch.data()};
   const detail::clip_plane planes[5] = {
-      {0, 0, 1, -near_plane},
-      {cam.fx, 0, cam.cx + G, 0},       // u >= -G
-      {-cam.fx, 0, W + G - cam.cx, 0},  // u <= W + G
-      {0, cam.fy, cam.cy + G, 0},       // v >= -G
-      {0, -cam.fy, H + G - cam.cy, 0},  // v <= H + G
+      {0, 0, 1, -near_plane},          {cam.fx, 0, cam.cx + G, 0},  // u >= -G
+      {-cam.fx, 0, W + G - cam.cx, 0},                              // u <= W + G
+      {0, cam.fy, cam.cy + G, 0},                                   // v >= -G
+      {0, -cam.fy, H + G - cam.cy, 0},                              // v <= H + G
   };
 
   // Every vertex's fixed-point position, once: faces then only look them up, and corners
@@ -278,129 +278,140 @@ inline void rasterize_triangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi&
   const std::size_t nv = std::size_t(V.rows());
   out.vertex_scratch.resize(3 * nv);
   float* const projected = out.vertex_scratch.data();
-  if (near_plane > 0) parallel_for(0, nv, [&](std::size_t v) {
-    const Eigen::Vector3d p = corner(Eigen::Index(v));
-    std::int64_t X = 0, Y = 0;
-    const bool inside = detail::raster_vertex(cam, p, near_plane, X, Y);
-    projected[3 * v] = float(X);
-    projected[3 * v + 1] = float(Y);
-    projected[3 * v + 2] = inside ? std::max(float(p.z()), std::numeric_limits<float>::min()) : -1.0f;
-  }, 8192);
+  if (near_plane > 0)
+    parallel_for(
+        0, nv,
+        [&](std::size_t v) {
+          const Eigen::Vector3d p = corner(Eigen::Index(v));
+          std::int64_t X = 0, Y = 0;
+          const bool inside = detail::raster_vertex(cam, p, near_plane, X, Y);
+          projected[3 * v] = float(X);
+          projected[3 * v + 1] = float(Y);
+          projected[3 * v + 2] = inside ? std::max(float(p.z()), std::numeric_limits<float>::min()) : -1.0f;
+        },
+        8192);
 
-  if (near_plane > 0) parallel_for(0, nf, [&](std::size_t f) {
-    const Eigen::Index fi = Eigen::Index(f);
-    const int a = F(fi, 0), b = F(fi, 1), c = F(fi, 2);
-    const float *pa = projected + 3 * std::size_t(a), *pb = projected + 3 * std::size_t(b),
-                *pc = projected + 3 * std::size_t(c);
-    const bool in_a = pa[2] > 0, in_b = pb[2] > 0, in_c = pc[2] > 0;
-    if (in_a && in_b && in_c && !params.cull_back_faces) {
-      detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]), double(pa[2]),
-                                    std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]), std::int64_t(pc[0]),
-                                    std::int64_t(pc[1]), double(pc[2]));
-      return;
-    }
-    const Eigen::Vector3d A = corner(a), B = corner(b), C = corner(c);
-    if (params.cull_back_faces) {
-      const Eigen::Vector3d n = (B - A).cross(C - A);
-      if (n.dot(A) >= 0) return;  // normal points away from the camera centre (the origin here)
-      if (in_a && in_b && in_c) {
-        detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]),
-                                      double(pa[2]), std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]),
-                                      std::int64_t(pc[0]), std::int64_t(pc[1]), double(pc[2]));
-        return;
-      }
-    }
-    std::int64_t X[9], Y[9];
-    X[0] = in_a ? std::int64_t(pa[0]) : 0;
-    Y[0] = in_a ? std::int64_t(pa[1]) : 0;
-    X[1] = in_b ? std::int64_t(pb[0]) : 0;
-    Y[1] = in_b ? std::int64_t(pb[1]) : 0;
-    X[2] = in_c ? std::int64_t(pc[0]) : 0;
-    Y[2] = in_c ? std::int64_t(pc[1]) : 0;
-    if (A.z() < near_plane && B.z() < near_plane && C.z() < near_plane) return;
-    Eigen::Vector3d poly[2][9];
-    int ids[2][9];  // which original corner a polygon corner is (-1: a crossing point)
-    poly[0][0] = A;
-    poly[0][1] = B;
-    poly[0][2] = C;
-    ids[0][0] = 0;
-    ids[0][1] = 1;
-    ids[0][2] = 2;
-    int n = 3, cur = 0;
-    for (const auto& plane : planes) {
-      n = detail::clip_polygon(poly[cur], ids[cur], n, plane, poly[1 - cur], ids[1 - cur]);
-      cur = 1 - cur;
-      if (n < 3) return;
-    }
-    const bool in[3] = {in_a, in_b, in_c};
-    const std::int64_t X0[3] = {X[0], X[1], X[2]}, Y0[3] = {Y[0], Y[1], Y[2]};
-    double Z[9];
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d& p = poly[cur][i];
-      const int id = ids[cur][i];
-      Z[i] = std::max(p.z(), near_plane);
-      if (id >= 0 && in[id]) {
-        // An original corner: the very same fixed-point position the unclipped neighbours use.
-        X[i] = X0[id];
-        Y[i] = Y0[id];
-      } else {
-        X[i] = detail::round_to_int64((cam.fx * p.x() / Z[i] + cam.cx) * scale);
-        Y[i] = detail::round_to_int64((cam.fy * p.y() / Z[i] + cam.cy) * scale);
-      }
-    }
-    for (int i = 1; i + 1 < n; ++i)
-      detail::raster_fixed_triangle(target, std::uint32_t(f), X[0], Y[0], Z[0], X[i], Y[i], Z[i], X[i + 1], Y[i + 1],
-                                    Z[i + 1]);
-  }, 16384);  // large chunks: neighbouring faces write neighbouring pixels, keep them on one thread
+  if (near_plane > 0)
+    parallel_for(
+        0, nf,
+        [&](std::size_t f) {
+          const Eigen::Index fi = Eigen::Index(f);
+          const int a = F(fi, 0), b = F(fi, 1), c = F(fi, 2);
+          const float *pa = projected + 3 * std::size_t(a), *pb = projected + 3 * std::size_t(b),
+                      *pc = projected + 3 * std::size_t(c);
+          const bool in_a = pa[2] > 0, in_b = pb[2] > 0, in_c = pc[2] > 0;
+          if (in_a && in_b && in_c && !params.cull_back_faces) {
+            detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]),
+                                          double(pa[2]), std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]),
+                                          std::int64_t(pc[0]), std::int64_t(pc[1]), double(pc[2]));
+            return;
+          }
+          const Eigen::Vector3d A = corner(a), B = corner(b), C = corner(c);
+          if (params.cull_back_faces) {
+            const Eigen::Vector3d n = (B - A).cross(C - A);
+            if (n.dot(A) >= 0) return;  // normal points away from the camera centre (the origin here)
+            if (in_a && in_b && in_c) {
+              detail::raster_fixed_triangle(target, std::uint32_t(f), std::int64_t(pa[0]), std::int64_t(pa[1]),
+                                            double(pa[2]), std::int64_t(pb[0]), std::int64_t(pb[1]), double(pb[2]),
+                                            std::int64_t(pc[0]), std::int64_t(pc[1]), double(pc[2]));
+              return;
+            }
+          }
+          std::int64_t X[9], Y[9];
+          X[0] = in_a ? std::int64_t(pa[0]) : 0;
+          Y[0] = in_a ? std::int64_t(pa[1]) : 0;
+          X[1] = in_b ? std::int64_t(pb[0]) : 0;
+          Y[1] = in_b ? std::int64_t(pb[1]) : 0;
+          X[2] = in_c ? std::int64_t(pc[0]) : 0;
+          Y[2] = in_c ? std::int64_t(pc[1]) : 0;
+          if (A.z() < near_plane && B.z() < near_plane && C.z() < near_plane) return;
+          Eigen::Vector3d poly[2][9];
+          int ids[2][9];  // which original corner a polygon corner is (-1: a crossing point)
+          poly[0][0] = A;
+          poly[0][1] = B;
+          poly[0][2] = C;
+          ids[0][0] = 0;
+          ids[0][1] = 1;
+          ids[0][2] = 2;
+          int n = 3, cur = 0;
+          for (const auto& plane : planes) {
+            n = detail::clip_polygon(poly[cur], ids[cur], n, plane, poly[1 - cur], ids[1 - cur]);
+            cur = 1 - cur;
+            if (n < 3) return;
+          }
+          const bool in[3] = {in_a, in_b, in_c};
+          const std::int64_t X0[3] = {X[0], X[1], X[2]}, Y0[3] = {Y[0], Y[1], Y[2]};
+          double Z[9];
+          for (int i = 0; i < n; ++i) {
+            const Eigen::Vector3d& p = poly[cur][i];
+            const int id = ids[cur][i];
+            Z[i] = std::max(p.z(), near_plane);
+            if (id >= 0 && in[id]) {
+              // An original corner: the very same fixed-point position the unclipped neighbours use.
+              X[i] = X0[id];
+              Y[i] = Y0[id];
+            } else {
+              X[i] = detail::round_to_int64((cam.fx * p.x() / Z[i] + cam.cx) * scale);
+              Y[i] = detail::round_to_int64((cam.fy * p.y() / Z[i] + cam.cy) * scale);
+            }
+          }
+          for (int i = 1; i + 1 < n; ++i)
+            detail::raster_fixed_triangle(target, std::uint32_t(f), X[0], Y[0], Z[0], X[i], Y[i], Z[i], X[i + 1],
+                                          Y[i + 1], Z[i + 1]);
+        },
+        16384);  // large chunks: neighbouring faces write neighbouring pixels, keep them on one thread
 
   // Attributes: intersect each pixel's ray with its face (camera space, so the ray starts at 0).
-  parallel_for(0, std::size_t(cam.height), [&](std::size_t y) {
-    for (int x = 0; x < cam.width; ++x) {
-      const std::size_t i = out.index(x, int(y));
-      const std::uint64_t key = out.scratch[i];
-      if (key == empty) {
-        out.face[i] = -1;
-        out.depth[i] = std::numeric_limits<float>::infinity();
-        out.barycentric[3 * i] = out.barycentric[3 * i + 1] = out.barycentric[3 * i + 2] = 0.0f;
-        continue;
-      }
-      const std::uint32_t f = std::uint32_t(key & 0xffffffffu);
-      const std::uint32_t bits = std::uint32_t(key >> 32);
-      float key_depth;
-      std::memcpy(&key_depth, &bits, sizeof key_depth);
-      const Eigen::Index fi = Eigen::Index(f);
-      const Eigen::Vector3d A = corner(F(fi, 0)), B = corner(F(fi, 1)), C = corner(F(fi, 2));
-      const Eigen::Vector3d d((x + 0.5 - cam.cx) / cam.fx, (double(y) + 0.5 - cam.cy) / cam.fy, 1.0);
-      const Eigen::Vector3d n = (B - A).cross(C - A);
-      const double nn = n.squaredNorm(), nd = n.dot(d);
-      double beta = 1.0 / 3, gamma = 1.0 / 3;
-      Eigen::Vector3d P = double(key_depth) * d;
-      if (nn > 0 && std::abs(nd) > 1e-12 * std::sqrt(nn) * d.norm()) P = (n.dot(A) / nd) * d;
-      if (nn > 0) {
-        beta = (P - A).cross(C - A).dot(n) / nn;
-        gamma = (B - A).cross(P - A).dot(n) / nn;
-      }
-      double alpha = 1.0 - beta - gamma;
-      // Samples within the snapping tolerance of an edge may land a hair outside the face.
-      alpha = std::max(alpha, 0.0);
-      beta = std::max(beta, 0.0);
-      gamma = std::max(gamma, 0.0);
-      const double sum = alpha + beta + gamma;
-      if (sum > 0) {
-        alpha /= sum;
-        beta /= sum;
-        gamma /= sum;
-      } else {
-        alpha = beta = gamma = 1.0 / 3;
-      }
-      const double z = alpha * A.z() + beta * B.z() + gamma * C.z();
-      out.face[i] = std::int32_t(f);
-      out.depth[i] = float(z > 0 ? z : double(key_depth));
-      out.barycentric[3 * i] = float(alpha);
-      out.barycentric[3 * i + 1] = float(beta);
-      out.barycentric[3 * i + 2] = float(gamma);
-    }
-  }, rows_per_task(cam.width, 16384));
+  parallel_for(
+      0, std::size_t(cam.height),
+      [&](std::size_t y) {
+        for (int x = 0; x < cam.width; ++x) {
+          const std::size_t i = out.index(x, int(y));
+          const std::uint64_t key = out.scratch[i];
+          if (key == empty) {
+            out.face[i] = -1;
+            out.depth[i] = std::numeric_limits<float>::infinity();
+            out.barycentric[3 * i] = out.barycentric[3 * i + 1] = out.barycentric[3 * i + 2] = 0.0f;
+            continue;
+          }
+          const std::uint32_t f = std::uint32_t(key & 0xffffffffu);
+          const std::uint32_t bits = std::uint32_t(key >> 32);
+          float key_depth;
+          std::memcpy(&key_depth, &bits, sizeof key_depth);
+          const Eigen::Index fi = Eigen::Index(f);
+          const Eigen::Vector3d A = corner(F(fi, 0)), B = corner(F(fi, 1)), C = corner(F(fi, 2));
+          const Eigen::Vector3d d((x + 0.5 - cam.cx) / cam.fx, (double(y) + 0.5 - cam.cy) / cam.fy, 1.0);
+          const Eigen::Vector3d n = (B - A).cross(C - A);
+          const double nn = n.squaredNorm(), nd = n.dot(d);
+          double beta = 1.0 / 3, gamma = 1.0 / 3;
+          Eigen::Vector3d P = double(key_depth) * d;
+          if (nn > 0 && std::abs(nd) > 1e-12 * std::sqrt(nn) * d.norm()) P = (n.dot(A) / nd) * d;
+          if (nn > 0) {
+            beta = (P - A).cross(C - A).dot(n) / nn;
+            gamma = (B - A).cross(P - A).dot(n) / nn;
+          }
+          double alpha = 1.0 - beta - gamma;
+          // Samples within the snapping tolerance of an edge may land a hair outside the face.
+          alpha = std::max(alpha, 0.0);
+          beta = std::max(beta, 0.0);
+          gamma = std::max(gamma, 0.0);
+          const double sum = alpha + beta + gamma;
+          if (sum > 0) {
+            alpha /= sum;
+            beta /= sum;
+            gamma /= sum;
+          } else {
+            alpha = beta = gamma = 1.0 / 3;
+          }
+          const double z = alpha * A.z() + beta * B.z() + gamma * C.z();
+          out.face[i] = std::int32_t(f);
+          out.depth[i] = float(z > 0 ? z : double(key_depth));
+          out.barycentric[3 * i] = float(alpha);
+          out.barycentric[3 * i + 1] = float(beta);
+          out.barycentric[3 * i + 2] = float(gamma);
+        }
+      },
+      rows_per_task(cam.width, 16384));
 }
 
 /// Rasterizes into fresh buffers (see the overload above).
@@ -434,41 +445,45 @@ inline void normal_image(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, con
   const char* where = "normal_image";
   const bool per_vertex = N.rows() > 0 && N.rows() == V.rows() && N.rows() != F.rows();
   const bool per_face = N.rows() > 0 && N.rows() == F.rows();
-  if (N.rows() > 0 && ((!per_vertex && !per_face) || N.cols() != 3)) throw error("N must be empty, #V by 3 or #F by 3", where);
+  if (N.rows() > 0 && ((!per_vertex && !per_face) || N.cols() != 3))
+    throw error("N must be empty, #V by 3 or #F by 3", where);
   if (buffers.width != cam.width || buffers.height != cam.height) throw error("buffers do not match the camera", where);
   out.width = buffers.width;
   out.height = buffers.height;
   out.channels = 3;
   out.data.resize(3 * buffers.pixel_count());
-  parallel_for(0, std::size_t(buffers.height), [&](std::size_t y) {
-    for (int x = 0; x < buffers.width; ++x) {
-      const std::size_t i = buffers.index(x, int(y));
-      const int f = buffers.face[i];
-      out.at_index(i, 0) = out.at_index(i, 1) = out.at_index(i, 2) = 0.0f;
-      if (f < 0) continue;
-      if (f >= F.rows()) throw error("buffers refer to a face that does not exist", where);
-      Eigen::Vector3d n;
-      if (per_vertex) {
-        n = double(buffers.barycentric[3 * i]) * N.row(F(f, 0)).transpose() +
-            double(buffers.barycentric[3 * i + 1]) * N.row(F(f, 1)).transpose() +
-            double(buffers.barycentric[3 * i + 2]) * N.row(F(f, 2)).transpose();
-      } else if (per_face) {
-        n = N.row(f).transpose();
-      } else {
-        const Eigen::Vector3d A = V.row(F(f, 0)).transpose(), B = V.row(F(f, 1)).transpose(),
-                              C = V.row(F(f, 2)).transpose();
-        n = (B - A).cross(C - A);
-      }
-      const double len = n.norm();
-      if (!(len > 0) || !std::isfinite(len)) continue;
-      n /= len;
-      if (face_camera) {
-        const Eigen::Vector3d ray = cam.ray(x + 0.5, double(y) + 0.5);
-        if (n.dot(ray) > 0) n = -n;
-      }
-      for (int k = 0; k < 3; ++k) out.at_index(i, k) = float(n[k]);
-    }
-  }, rows_per_task(buffers.width));
+  parallel_for(
+      0, std::size_t(buffers.height),
+      [&](std::size_t y) {
+        for (int x = 0; x < buffers.width; ++x) {
+          const std::size_t i = buffers.index(x, int(y));
+          const int f = buffers.face[i];
+          out.at_index(i, 0) = out.at_index(i, 1) = out.at_index(i, 2) = 0.0f;
+          if (f < 0) continue;
+          if (f >= F.rows()) throw error("buffers refer to a face that does not exist", where);
+          Eigen::Vector3d n;
+          if (per_vertex) {
+            n = double(buffers.barycentric[3 * i]) * N.row(F(f, 0)).transpose() +
+                double(buffers.barycentric[3 * i + 1]) * N.row(F(f, 1)).transpose() +
+                double(buffers.barycentric[3 * i + 2]) * N.row(F(f, 2)).transpose();
+          } else if (per_face) {
+            n = N.row(f).transpose();
+          } else {
+            const Eigen::Vector3d A = V.row(F(f, 0)).transpose(), B = V.row(F(f, 1)).transpose(),
+                                  C = V.row(F(f, 2)).transpose();
+            n = (B - A).cross(C - A);
+          }
+          const double len = n.norm();
+          if (!(len > 0) || !std::isfinite(len)) continue;
+          n /= len;
+          if (face_camera) {
+            const Eigen::Vector3d ray = cam.ray(x + 0.5, double(y) + 0.5);
+            if (n.dot(ray) > 0) n = -n;
+          }
+          for (int k = 0; k < 3; ++k) out.at_index(i, k) = float(n[k]);
+        }
+      },
+      rows_per_task(buffers.width));
 }
 
 /// Normal image in a fresh image (see the overload above).

@@ -40,22 +40,25 @@ inline void shade_headlight(const camera& cam, const raster_buffers& buffers, co
   out.height = buffers.height;
   out.channels = 1;
   out.data.resize(buffers.pixel_count());
-  parallel_for(0, std::size_t(buffers.height), [&](std::size_t y) {
-    for (int x = 0; x < buffers.width; ++x) {
-      const std::size_t i = buffers.index(x, int(y));
-      if (buffers.face[i] < 0) {
-        out.data[i] = params.background;
-        continue;
-      }
-      const Eigen::Vector3d n(normals.at_index(i, 0), normals.at_index(i, 1), normals.at_index(i, 2));
-      // The light is at the camera centre, so l is minus the pixel's ray direction.
-      const Eigen::Vector3d l = -cam.ray(x + 0.5, double(y) + 0.5);
-      const double ndotl = std::max(0.0, n.dot(l));
-      double value = params.ambient + params.diffuse * ndotl;
-      if (params.specular > 0 && ndotl > 0) value += params.specular * std::pow(ndotl, params.shininess);
-      out.data[i] = float(std::clamp(value, 0.0, 1.0));
-    }
-  }, rows_per_task(buffers.width));
+  parallel_for(
+      0, std::size_t(buffers.height),
+      [&](std::size_t y) {
+        for (int x = 0; x < buffers.width; ++x) {
+          const std::size_t i = buffers.index(x, int(y));
+          if (buffers.face[i] < 0) {
+            out.data[i] = params.background;
+            continue;
+          }
+          const Eigen::Vector3d n(normals.at_index(i, 0), normals.at_index(i, 1), normals.at_index(i, 2));
+          // The light is at the camera centre, so l is minus the pixel's ray direction.
+          const Eigen::Vector3d l = -cam.ray(x + 0.5, double(y) + 0.5);
+          const double ndotl = std::max(0.0, n.dot(l));
+          double value = params.ambient + params.diffuse * ndotl;
+          if (params.specular > 0 && ndotl > 0) value += params.specular * std::pow(ndotl, params.shininess);
+          out.data[i] = float(std::clamp(value, 0.0, 1.0));
+        }
+      },
+      rows_per_task(buffers.width));
 }
 
 /// Head-light shading in a fresh image (see the overload above).
@@ -67,8 +70,8 @@ inline float_image shade_headlight(const camera& cam, const raster_buffers& buff
 }
 
 /// Renders many views of one mesh, keeping its buffers between views so that only the first
-/// view allocates (one renderer per thread: render() writes its members). After render(), `buffers`, `normals` and `shaded` hold that view's raster
-/// buffers, normal image (see normal_image) and head-light shading.
+/// view allocates (one renderer per thread: render() writes its members). After render(), `buffers`, `normals` and
+/// `shaded` hold that view's raster buffers, normal image (see normal_image) and head-light shading.
 struct headlight_renderer {
   raster_params raster;
   headlight_params shading;

@@ -10,22 +10,22 @@
 
 #include <Eigen/Core>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "camera.hpp"
 
 namespace geomhair {
 
 /// Where the cameras of a view rig go.
 struct view_rig_params {
-  int views = 54;                                            ///< cameras in all, spread over the rings
-  std::vector<double> elevations_degrees = {-15, 15, 30};    ///< one ring per elevation (above the equator)
-  double vertical_fov_degrees = 30;                          ///< field of view of every camera
-  int width = 512, height = 512;                             ///< image size
-  double margin = 1.08;           ///< bounding sphere radius times this must fit in the narrower field of view
-  Eigen::Vector3d up = Eigen::Vector3d(0, 1, 0);             ///< world up (elevation is measured towards it)
-  Eigen::Vector3d front = Eigen::Vector3d(0, 0, 1);          ///< azimuth 0 looks from this side (made orthogonal to up)
-  double azimuth_offset_degrees = 0;                         ///< rotates every ring
+  int views = 54;                                          ///< cameras in all, spread over the rings
+  std::vector<double> elevations_degrees = {-15, 15, 30};  ///< one ring per elevation (above the equator)
+  double vertical_fov_degrees = 30;                        ///< field of view of every camera
+  int width = 512, height = 512;                           ///< image size
+  double margin = 1.08;  ///< bounding sphere radius times this must fit in the narrower field of view
+  Eigen::Vector3d up = Eigen::Vector3d(0, 1, 0);     ///< world up (elevation is measured towards it)
+  Eigen::Vector3d front = Eigen::Vector3d(0, 0, 1);  ///< azimuth 0 looks from this side (made orthogonal to up)
+  double azimuth_offset_degrees = 0;                 ///< rotates every ring
 };
 
 /// Axis-aligned bounding box of the rows of V (#V by 3); throws when V is empty or not finite.
@@ -79,10 +79,10 @@ inline std::vector<camera> view_rig(const Eigen::Vector3d& box_min, const Eigen:
     const double step = 2 * pi / in_ring;
     for (int k = 0; k < in_ring; ++k) {
       const double azimuth = params.azimuth_offset_degrees * pi / 180.0 + k * step + step * double(r) / rings;
-      const Eigen::Vector3d direction = std::cos(elevation) * (std::cos(azimuth) * front + std::sin(azimuth) * side) +
-                                        std::sin(elevation) * up;
-      cameras.push_back(look_at(centre + distance * direction, centre, up, params.vertical_fov_degrees, params.width,
-                                params.height));
+      const Eigen::Vector3d direction =
+          std::cos(elevation) * (std::cos(azimuth) * front + std::sin(azimuth) * side) + std::sin(elevation) * up;
+      cameras.push_back(
+          look_at(centre + distance * direction, centre, up, params.vertical_fov_degrees, params.width, params.height));
     }
   }
   return cameras;

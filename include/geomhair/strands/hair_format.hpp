@@ -27,12 +27,12 @@ namespace geomhair {
 
 /// What a HAIR header holds besides the arrays (the defaults of absent arrays and the info text).
 struct hair_file_header {
-  std::uint32_t arrays = 0;         ///< bit flags of the arrays present
+  std::uint32_t arrays = 0;  ///< bit flags of the arrays present
   std::uint32_t default_segments = 0;
   float default_thickness = 1.0f;
   float default_transparency = 0.0f;
   std::array<float, 3> default_color{{1.0f, 1.0f, 1.0f}};
-  std::string info;                 ///< up to 88 bytes of free text
+  std::string info;  ///< up to 88 bytes of free text
 };
 
 namespace detail {
@@ -41,16 +41,14 @@ constexpr std::uint32_t segments_bit = 1, points_bit = 2, thickness_bit = 4, tra
 inline double checked_float(byte_reader& in, const char* what) {
   const std::size_t at = in.offset();
   const float v = in.read<float>();
-  if (!std::isfinite(v))
-    throw error(std::string(what) + " is not finite", error::at_offset(in.path(), at));
+  if (!std::isfinite(v)) throw error(std::string(what) + " is not finite", error::at_offset(in.path(), at));
   return double(v);
 }
 }  // namespace detail
 
 /// Parses HAIR bytes; `path` names the source in errors. `header` (optional) receives the
 /// header fields. Absent thickness/transparency/colour arrays leave those attributes empty.
-inline strand_set read_hair_bytes(std::string_view bytes, const std::string& path,
-                                  hair_file_header* header = nullptr) {
+inline strand_set read_hair_bytes(std::string_view bytes, const std::string& path, hair_file_header* header = nullptr) {
   using namespace detail;
   byte_reader in(bytes, path);
   in.require(128, "the 128-byte HAIR header");
@@ -91,9 +89,9 @@ inline strand_set read_hair_bytes(std::string_view bytes, const std::string& pat
       total += std::uint64_t(seg) + 1;
     }
     if (total != points)
-      throw error("the segments array gives " + std::to_string(total) + " points but the header says " +
-                      std::to_string(points),
-                  error::at_offset(path, 128));
+      throw error(
+          "the segments array gives " + std::to_string(total) + " points but the header says " + std::to_string(points),
+          error::at_offset(path, 128));
   } else {
     for (auto& c : set.counts) c = int(h.default_segments) + 1;
   }

@@ -43,7 +43,8 @@ struct hair_map {
   std::size_t texel(int column, int row) const { return std::size_t(row) * std::size_t(width) + std::size_t(column); }
   /// The UV of a texel's centre.
   Eigen::Vector2d texel_uv(std::size_t t) const {
-    return Eigen::Vector2d((double(t % std::size_t(width)) + 0.5) / width, (double(t / std::size_t(width)) + 0.5) / height);
+    return Eigen::Vector2d((double(t % std::size_t(width)) + 0.5) / width,
+                           (double(t / std::size_t(width)) + 0.5) / height);
   }
   /// The texel containing uv (clamped to the map).
   std::size_t texel_at(const Eigen::Vector2d& uv) const {
@@ -115,8 +116,10 @@ inline hair_map make_hair_map(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     for (int k = 0; k < 3; ++k)
       if (F(f, k) < 0 || F(f, k) >= V.rows()) throw error("face index out of range", "make_hair_map");
-    const Eigen::Vector3d p0 = V.row(F(f, 0)).transpose(), p1 = V.row(F(f, 1)).transpose(), p2 = V.row(F(f, 2)).transpose();
-    const Eigen::Vector2d q0 = UV.row(F(f, 0)).transpose(), q1 = UV.row(F(f, 1)).transpose(), q2 = UV.row(F(f, 2)).transpose();
+    const Eigen::Vector3d p0 = V.row(F(f, 0)).transpose(), p1 = V.row(F(f, 1)).transpose(),
+                          p2 = V.row(F(f, 2)).transpose();
+    const Eigen::Vector2d q0 = UV.row(F(f, 0)).transpose(), q1 = UV.row(F(f, 1)).transpose(),
+                          q2 = UV.row(F(f, 2)).transpose();
     const Eigen::Vector3d normal = (p1 - p0).cross(p2 - p0);
     const double du1 = q1.x() - q0.x(), dv1 = q1.y() - q0.y(), du2 = q2.x() - q0.x(), dv2 = q2.y() - q0.y();
     const double det = du1 * dv2 - du2 * dv1;
@@ -125,8 +128,10 @@ inline hair_map make_hair_map(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F
     const Eigen::Vector3d dpdu = ((p1 - p0) * dv2 - (p2 - p0) * dv1) / det;
     const double umin = std::min({q0.x(), q1.x(), q2.x()}), umax = std::max({q0.x(), q1.x(), q2.x()});
     const double vmin = std::min({q0.y(), q1.y(), q2.y()}), vmax = std::max({q0.y(), q1.y(), q2.y()});
-    const int c0 = std::max(0, int(std::floor(umin * resolution - 0.5))), c1 = std::min(resolution - 1, int(std::ceil(umax * resolution - 0.5)));
-    const int r0 = std::max(0, int(std::floor(vmin * resolution - 0.5))), r1 = std::min(resolution - 1, int(std::ceil(vmax * resolution - 0.5)));
+    const int c0 = std::max(0, int(std::floor(umin * resolution - 0.5))),
+              c1 = std::min(resolution - 1, int(std::ceil(umax * resolution - 0.5)));
+    const int r0 = std::max(0, int(std::floor(vmin * resolution - 0.5))),
+              r1 = std::min(resolution - 1, int(std::ceil(vmax * resolution - 0.5)));
     for (int r = r0; r <= r1; ++r)
       for (int c = c0; c <= c1; ++c) {
         const std::size_t t = map.texel(c, r);
@@ -194,7 +199,8 @@ inline std::string hair_map_npz_bytes(const hair_map& map) {
       }
     }
     members.emplace_back("has_strand", npy_bytes({H, W}, "|u1", has));
-    members.emplace_back("strands", npy_bytes({H, W, std::uint64_t(L), 3}, "<f4", float32_bytes(local.data(), local.size())));
+    members.emplace_back("strands",
+                         npy_bytes({H, W, std::uint64_t(L), 3}, "<f4", float32_bytes(local.data(), local.size())));
   }
   return npz_bytes(members);
 }

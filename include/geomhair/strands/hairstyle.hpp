@@ -1,9 +1,9 @@
 #pragma once
 /// \file hairstyle.hpp
-/// Procedural hairstyles on the head proxy or a user's head and scalp meshes (head_model.hpp): straight, wavy and curly hair with a side or
-/// centre parting, bangs, a ponytail and a bun, in short, medium and long lengths; gravity
-/// drape that never enters the head, clumping into wisps and per-strand noise. Seeded and
-/// deterministic (the same options give the same bytes with any thread count).
+/// Procedural hairstyles on the head proxy or a user's head and scalp meshes (head_model.hpp): straight, wavy and curly
+/// hair with a side or centre parting, bangs, a ponytail and a bun, in short, medium and long lengths; gravity drape
+/// that never enters the head, clumping into wisps and per-strand noise. Seeded and deterministic (the same options
+/// give the same bytes with any thread count).
 ///
 /// How a strand is made:
 ///  1. its root is a stratified random (u, v) of the scalp (uniform on the head, since the
@@ -32,9 +32,9 @@
 #include <Eigen/Geometry>
 
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
-#include "../core/math.hpp"
 #include "../core/random.hpp"
 #include "head_model.hpp"
 #include "head_proxy.hpp"
@@ -51,17 +51,24 @@ enum class hair_parting { automatic, none, center, side };
 /// Style names as the driver takes them: straight, wavy, curly, ponytail, bun, bangs.
 inline const char* hairstyle_name(hairstyle s) {
   switch (s) {
-    case hairstyle::straight: return "straight";
-    case hairstyle::wavy: return "wavy";
-    case hairstyle::curly: return "curly";
-    case hairstyle::ponytail: return "ponytail";
-    case hairstyle::bun: return "bun";
-    case hairstyle::bangs: return "bangs";
+    case hairstyle::straight:
+      return "straight";
+    case hairstyle::wavy:
+      return "wavy";
+    case hairstyle::curly:
+      return "curly";
+    case hairstyle::ponytail:
+      return "ponytail";
+    case hairstyle::bun:
+      return "bun";
+    case hairstyle::bangs:
+      return "bangs";
   }
   return "?";
 }
 inline std::vector<hairstyle> all_hairstyles() {
-  return {hairstyle::straight, hairstyle::wavy, hairstyle::curly, hairstyle::ponytail, hairstyle::bun, hairstyle::bangs};
+  return {hairstyle::straight, hairstyle::wavy, hairstyle::curly,
+          hairstyle::ponytail, hairstyle::bun,  hairstyle::bangs};
 }
 inline hairstyle hairstyle_from_name(const std::string& name) {
   for (hairstyle s : all_hairstyles())
@@ -105,23 +112,29 @@ struct hairstyle_options {
 
 namespace detail {
 
-
 inline double base_length(const hairstyle_options& o) {
   switch (o.length) {
-    case hair_length::short_hair: return 0.07;
-    case hair_length::medium: return 0.2;
-    case hair_length::long_hair: return 0.38;
+    case hair_length::short_hair:
+      return 0.07;
+    case hair_length::medium:
+      return 0.2;
+    case hair_length::long_hair:
+      return 0.38;
   }
   return 0.2;
 }
 inline double style_volume(const hairstyle_options& o) {
   if (o.volume > 0) return o.volume;
   switch (o.style) {
-    case hairstyle::wavy: return 0.012;
-    case hairstyle::curly: return 0.02;
+    case hairstyle::wavy:
+      return 0.012;
+    case hairstyle::curly:
+      return 0.02;
     case hairstyle::ponytail:
-    case hairstyle::bun: return 0.004;
-    default: return 0.008;
+    case hairstyle::bun:
+      return 0.004;
+    default:
+      return 0.008;
   }
 }
 inline hair_parting parting_of(const hairstyle_options& o) {
@@ -292,8 +305,8 @@ inline std::vector<Eigen::Vector3d> gather(const shared& sh, const strand_seed& 
   return p;
 }
 
-inline void transport(const std::vector<Eigen::Vector3d>& c, const Eigen::Vector3d& start, std::vector<Eigen::Vector3d>& e1,
-                      std::vector<Eigen::Vector3d>& e2) {
+inline void transport(const std::vector<Eigen::Vector3d>& c, const Eigen::Vector3d& start,
+                      std::vector<Eigen::Vector3d>& e1, std::vector<Eigen::Vector3d>& e2) {
   // Parallel transport of a normal vector along a polyline (rotation-minimising frame).
   const std::size_t n = c.size();
   e1.assign(n, Eigen::Vector3d::UnitX());
@@ -342,7 +355,9 @@ inline void prepare(shared& sh) {
     }
     transport(sh.tail, right, sh.tail_e1, sh.tail_e2);
   } else {
-    const double scale = sh.options.length == hair_length::short_hair ? 0.6 : sh.options.length == hair_length::medium ? 0.85 : 1.0;
+    const double scale = sh.options.length == hair_length::short_hair ? 0.6
+                         : sh.options.length == hair_length::medium   ? 0.85
+                                                                      : 1.0;
     sh.bun_major = 0.022 * scale;
     sh.bun_minor = 0.013 * scale;
     sh.bun_axis = sh.tie_normal;
@@ -358,7 +373,7 @@ inline std::vector<Eigen::Vector3d> centreline(const shared& sh, const strand_se
   const hairstyle style = sh.options.style;
   const root_frame f = sh.scalp->frame(seed.uv.x(), seed.uv.y());
   double length = sh.length * seed.length_scale;
-  if (style == hairstyle::curly) length *= 0.5;   // the helix takes up the rest
+  if (style == hairstyle::curly) length *= 0.5;  // the helix takes up the rest
   if (style == hairstyle::wavy) length *= 0.88;
   if (style != hairstyle::ponytail && style != hairstyle::bun) {
     const bool fringe = fringe_root(sh, seed.uv, f.root);
@@ -378,8 +393,8 @@ inline std::vector<Eigen::Vector3d> centreline(const shared& sh, const strand_se
     for (int k = 1; k <= n; ++k) {
       const double s = k * sh.tail_step;
       const double radius = sh.tie_radius * rho * (1.0 + 2.5 * std::min(1.0, s / 0.25));
-      const Eigen::Vector3d target =
-          sh.tail[std::size_t(k)] + radius * (std::cos(theta) * sh.tail_e1[std::size_t(k)] + std::sin(theta) * sh.tail_e2[std::size_t(k)]);
+      const Eigen::Vector3d target = sh.tail[std::size_t(k)] + radius * (std::cos(theta) * sh.tail_e1[std::size_t(k)] +
+                                                                         std::sin(theta) * sh.tail_e2[std::size_t(k)]);
       // Blend from the tie into the tail over the first centimetres.
       const double w = std::min(1.0, s / 0.03);
       p.push_back((1 - w) * (start + (target - start) * (s / 0.03)) + w * target);
@@ -397,7 +412,8 @@ inline std::vector<Eigen::Vector3d> centreline(const shared& sh, const strand_se
       const double phi = phi0 + s / sh.bun_major;
       const double ps = psi + s / (3 * sh.bun_major);
       const Eigen::Vector3d radial = std::cos(phi) * sh.bun_e1 + std::sin(phi) * sh.bun_e2;
-      const Eigen::Vector3d target = sh.bun_center + (sh.bun_major + rr * std::cos(ps)) * radial + rr * std::sin(ps) * sh.bun_axis;
+      const Eigen::Vector3d target =
+          sh.bun_center + (sh.bun_major + rr * std::cos(ps)) * radial + rr * std::sin(ps) * sh.bun_axis;
       const double w = std::min(1.0, s / 0.02);
       p.push_back((1 - w) * (start + (target - start) * std::min(1.0, s / 0.02)) + w * target);
     }
@@ -424,10 +440,11 @@ inline Eigen::MatrixXd to_points(const std::vector<Eigen::Vector3d>& fine, int L
 inline strand_set generate_hairstyle(const head_model& head, const scalp_model& scalp,
                                      const hairstyle_options& options = {}, const progress_callback& progress = {}) {
   using namespace detail;
-  if (options.strands < 1 || options.strands > 10000000) throw error("strand count must be in [1, 1e7]", "generate_hairstyle");
+  if (options.strands < 1 || options.strands > 10000000)
+    throw error("strand count must be in [1, 1e7]", "generate_hairstyle");
   if (options.points_per_strand < 2) throw error("points per strand must be >= 2", "generate_hairstyle");
-  if (!(options.clump_size > 0) || !(options.clump_strength >= 0 && options.clump_strength <= 1) || !(options.noise >= 0) ||
-      !(options.margin > 0) || !(options.volume >= 0))
+  if (!(options.clump_size > 0) || !(options.clump_strength >= 0 && options.clump_strength <= 1) ||
+      !(options.noise >= 0) || !(options.margin > 0) || !(options.volume >= 0))
     throw error("invalid hairstyle options", "generate_hairstyle");
   shared sh;
   sh.head = &head;
@@ -482,30 +499,36 @@ inline strand_set generate_hairstyle(const head_model& head, const scalp_model& 
   // Each strand joins the wisp whose root is nearest; it takes the wisp's layer (with a little
   // spread) and a length close to the wisp's.
   std::vector<std::uint32_t> clump_of(S);
-  parallel_for(0, S, [&](std::size_t s) {
-    const Eigen::Vector3d p = scalp.at(seeds[s].uv.x(), seeds[s].uv.y()).position;
-    const int cls = flow_class(sh, seeds[s].uv, p);
-    double best = 1e300;
-    std::uint32_t arg = 0;
-    for (std::size_t c = 0; c < clumps; ++c) {
-      // A wisp of another class counts as far away (but still beats none).
-      const double d = (guide_roots[c] - p).squaredNorm() + (clump_class[c] == cls ? 0.0 : 1.0);
-      if (d < best) {
-        best = d;
-        arg = std::uint32_t(c);
-      }
-    }
-    clump_of[s] = arg;
-    rng r = rng::stream(options.seed ^ 0x6c61796572ULL, s);
-    seeds[s].layer = std::clamp(guide_seeds[arg].layer + 0.15 * r.normal(), 0.0, 1.0);
-    seeds[s].length_scale = std::max(0.5, guide_seeds[arg].length_scale + 0.05 * r.normal());
-  }, 256);
+  parallel_for(
+      0, S,
+      [&](std::size_t s) {
+        const Eigen::Vector3d p = scalp.at(seeds[s].uv.x(), seeds[s].uv.y()).position;
+        const int cls = flow_class(sh, seeds[s].uv, p);
+        double best = 1e300;
+        std::uint32_t arg = 0;
+        for (std::size_t c = 0; c < clumps; ++c) {
+          // A wisp of another class counts as far away (but still beats none).
+          const double d = (guide_roots[c] - p).squaredNorm() + (clump_class[c] == cls ? 0.0 : 1.0);
+          if (d < best) {
+            best = d;
+            arg = std::uint32_t(c);
+          }
+        }
+        clump_of[s] = arg;
+        rng r = rng::stream(options.seed ^ 0x6c61796572ULL, s);
+        seeds[s].layer = std::clamp(guide_seeds[arg].layer + 0.15 * r.normal(), 0.0, 1.0);
+        seeds[s].length_scale = std::max(0.5, guide_seeds[arg].length_scale + 0.05 * r.normal());
+      },
+      256);
   report_progress(progress, "hairstyle: guides", 0, clumps);
   std::vector<Eigen::MatrixXd> guides(clumps);
-  parallel_for(0, clumps, [&](std::size_t c) {
-    rng r = rng::stream(options.seed, 0x6775696465ULL + c);
-    guides[c] = to_points(centreline(sh, guide_seeds[c], r), L);
-  }, 4);
+  parallel_for(
+      0, clumps,
+      [&](std::size_t c) {
+        rng r = rng::stream(options.seed, 0x6775696465ULL + c);
+        guides[c] = to_points(centreline(sh, guide_seeds[c], r), L);
+      },
+      4);
   report_progress(progress, "hairstyle: guides", clumps, clumps);
 
   strand_set out;
@@ -518,57 +541,62 @@ inline strand_set generate_hairstyle(const head_model& head, const scalp_model& 
   const std::size_t batch = 4096;
   for (std::size_t lo = 0; lo < S; lo += batch) {
     const std::size_t hi = std::min(S, lo + batch);
-    parallel_for(lo, hi, [&](std::size_t s) {
-      rng r = rng::stream(options.seed, 0x737472616e64ULL + s);
-      Eigen::MatrixXd p = to_points(centreline(sh, seeds[s], r), L);
-      const std::size_t c = clump_of[s];
-      const Eigen::MatrixXd& g = guides[c];
-      // Clumping: towards the guide, more towards the tip, never at the root.
-      for (int k = 1; k < L; ++k) {
-        const double t = double(k) / (L - 1);
-        const double pull = options.clump_strength * std::pow(t, 0.7);
-        p.row(k) += pull * (g.row(k) - p.row(k));
-      }
-      // Waves and curls around the clumped centreline, in the wisp's phase.
-      if (wavy || curly) {
-        std::vector<Eigen::Vector3d> c_line(static_cast<std::size_t>(L)), e1, e2;
-        for (int k = 0; k < L; ++k) c_line[std::size_t(k)] = p.row(k).transpose();
-        const root_frame f = scalp.frame(seeds[s].uv.x(), seeds[s].uv.y());
-        transport(c_line, f.t, e1, e2);
-        double arc = 0;
-        const double amplitude = (curly ? 0.007 : 0.006) * clump_twist[c];
-        const double wavelength = (curly ? 0.022 : 0.065) * clump_twist[c];
-        const double phase = clump_phase[c] + 0.25 * options.noise * r.normal();
-        for (int k = 1; k < L; ++k) {
-          arc += (c_line[std::size_t(k)] - c_line[std::size_t(k - 1)]).norm();
-          const double ramp = std::min(1.0, arc / 0.03);
-          const double a = 2 * pi * arc / wavelength + phase;
-          Eigen::Vector3d offset = curly ? Eigen::Vector3d(amplitude * ramp * (std::cos(a) * e1[std::size_t(k)] + std::sin(a) * e2[std::size_t(k)]))
-                                         : Eigen::Vector3d(amplitude * ramp * std::sin(a) * e1[std::size_t(k)]);
-          p.row(k) += offset.transpose();
-        }
-      }
-      // Frizz, then the head must stay clear.
-      const double frizz = 0.0002 * options.noise;
-      for (int k = 1; k < L; ++k) {
-        Eigen::Vector3d q = p.row(k).transpose() + frizz * double(k) / (L - 1) * random_unit_vector(r);
-        q = outside(head, q, options.margin);
-        p.row(k) = q.transpose();
-      }
-      // Segments too: a chord between two points outside can cut through a bump of the head
-      // (or a tight bend around it); lift its free end (and the other one, unless the root)
-      // out along the normal there.
-      for (int k = 1; k < L; ++k) {
-        const Eigen::Vector3d mid = 0.5 * (p.row(k - 1) + p.row(k)).transpose();
-        if (!head.inside(mid, 0.5 * options.margin)) continue;
-        const head_probe h = head.probe(mid);
-        const Eigen::Vector3d lift = (options.margin - h.signed_distance) * h.normal;
-        p.row(k) += lift.transpose();
-        if (k > 1) p.row(k - 1) += lift.transpose();
-      }
-      out.points.middleRows(Eigen::Index(s) * L, L) = p;
-      out.root_uv.row(Eigen::Index(s)) = scalp.texture_uv(seeds[s].uv.x(), seeds[s].uv.y()).transpose();
-    }, 16);
+    parallel_for(
+        lo, hi,
+        [&](std::size_t s) {
+          rng r = rng::stream(options.seed, 0x737472616e64ULL + s);
+          Eigen::MatrixXd p = to_points(centreline(sh, seeds[s], r), L);
+          const std::size_t c = clump_of[s];
+          const Eigen::MatrixXd& g = guides[c];
+          // Clumping: towards the guide, more towards the tip, never at the root.
+          for (int k = 1; k < L; ++k) {
+            const double t = double(k) / (L - 1);
+            const double pull = options.clump_strength * std::pow(t, 0.7);
+            p.row(k) += pull * (g.row(k) - p.row(k));
+          }
+          // Waves and curls around the clumped centreline, in the wisp's phase.
+          if (wavy || curly) {
+            std::vector<Eigen::Vector3d> c_line(static_cast<std::size_t>(L)), e1, e2;
+            for (int k = 0; k < L; ++k) c_line[std::size_t(k)] = p.row(k).transpose();
+            const root_frame f = scalp.frame(seeds[s].uv.x(), seeds[s].uv.y());
+            transport(c_line, f.t, e1, e2);
+            double arc = 0;
+            const double amplitude = (curly ? 0.007 : 0.006) * clump_twist[c];
+            const double wavelength = (curly ? 0.022 : 0.065) * clump_twist[c];
+            const double phase = clump_phase[c] + 0.25 * options.noise * r.normal();
+            for (int k = 1; k < L; ++k) {
+              arc += (c_line[std::size_t(k)] - c_line[std::size_t(k - 1)]).norm();
+              const double ramp = std::min(1.0, arc / 0.03);
+              const double a = 2 * pi * arc / wavelength + phase;
+              Eigen::Vector3d offset =
+                  curly ? Eigen::Vector3d(amplitude * ramp *
+                                          (std::cos(a) * e1[std::size_t(k)] + std::sin(a) * e2[std::size_t(k)]))
+                        : Eigen::Vector3d(amplitude * ramp * std::sin(a) * e1[std::size_t(k)]);
+              p.row(k) += offset.transpose();
+            }
+          }
+          // Frizz, then the head must stay clear.
+          const double frizz = 0.0002 * options.noise;
+          for (int k = 1; k < L; ++k) {
+            Eigen::Vector3d q = p.row(k).transpose() + frizz * double(k) / (L - 1) * random_unit_vector(r);
+            q = outside(head, q, options.margin);
+            p.row(k) = q.transpose();
+          }
+          // Segments too: a chord between two points outside can cut through a bump of the head
+          // (or a tight bend around it); lift its free end (and the other one, unless the root)
+          // out along the normal there.
+          for (int k = 1; k < L; ++k) {
+            const Eigen::Vector3d mid = 0.5 * (p.row(k - 1) + p.row(k)).transpose();
+            if (!head.inside(mid, 0.5 * options.margin)) continue;
+            const head_probe h = head.probe(mid);
+            const Eigen::Vector3d lift = (options.margin - h.signed_distance) * h.normal;
+            p.row(k) += lift.transpose();
+            if (k > 1) p.row(k - 1) += lift.transpose();
+          }
+          out.points.middleRows(Eigen::Index(s) * L, L) = p;
+          out.root_uv.row(Eigen::Index(s)) = scalp.texture_uv(seeds[s].uv.x(), seeds[s].uv.y()).transpose();
+        },
+        16);
     report_progress(progress, "hairstyle: strands", hi, S);
   }
   return out;

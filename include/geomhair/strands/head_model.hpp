@@ -72,8 +72,9 @@ inline Eigen::Vector3d axis_direction(const std::string& name) {
 inline head_frame head_frame_axes(const std::string& up, const std::string& front = "") {
   head_frame f;
   f.up = axis_direction(up);
-  f.front = !front.empty() ? axis_direction(front)
-                           : std::abs(f.up.z()) > 0.5 ? Eigen::Vector3d(-Eigen::Vector3d::UnitY()) : Eigen::Vector3d::UnitZ();
+  f.front = !front.empty()             ? axis_direction(front)
+            : std::abs(f.up.z()) > 0.5 ? Eigen::Vector3d(-Eigen::Vector3d::UnitY())
+                                       : Eigen::Vector3d::UnitZ();
   if (std::abs(f.up.dot(f.front)) > 1e-12) throw error("the up and front axes must differ");
   f.right = f.up.cross(f.front);
   return f;
@@ -173,7 +174,8 @@ inline Eigen::MatrixXi outward_faces(const Eigen::MatrixXd& V, const Eigen::Matr
                                      const Eigen::Vector3d& center) {
   double s = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(),
+                          c = V.row(F(f, 2)).transpose();
     const Eigen::Vector3d n = (b - a).cross(c - a);
     s += closed ? a.dot(b.cross(c)) : n.dot((a + b + c) / 3 - center);
   }
@@ -232,7 +234,8 @@ class mesh_head_model : public head_model {
     vertex_n_ = Eigen::MatrixXd::Zero(V.rows(), 3);
     rim_vertex_.assign(std::size_t(V.rows()), 0);
     for (Eigen::Index f = 0; f < F_.rows(); ++f) {
-      const Eigen::Vector3d p[3] = {V.row(F_(f, 0)).transpose(), V.row(F_(f, 1)).transpose(), V.row(F_(f, 2)).transpose()};
+      const Eigen::Vector3d p[3] = {V.row(F_(f, 0)).transpose(), V.row(F_(f, 1)).transpose(),
+                                    V.row(F_(f, 2)).transpose()};
       Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]);
       n = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
       face_n_.row(f) = n.transpose();
@@ -343,24 +346,30 @@ class mesh_scalp_model : public scalp_model {
                    const Eigen::Vector3d& center, int table_size = 256)
       : V_(V), UV_(UV), n_(table_size) {
     detail::check_mesh(V, F, "mesh_scalp_model");
-    if (UV.rows() != V.rows() || UV.cols() != 2 || !UV.allFinite()) throw error("the scalp mesh needs finite UVs per vertex", "mesh_scalp_model");
+    if (UV.rows() != V.rows() || UV.cols() != 2 || !UV.allFinite())
+      throw error("the scalp mesh needs finite UVs per vertex", "mesh_scalp_model");
     if (table_size < 8 || table_size > 4096) throw error("invalid table size", "mesh_scalp_model");
     F_ = detail::outward_faces(V, F, false, center);
     const int n = n_;
     cells_.assign(std::size_t(n) * std::size_t(n), {});
     face_density_.assign(std::size_t(F_.rows()), 0.0);
     for (Eigen::Index f = 0; f < F_.rows(); ++f) {
-      const Eigen::Vector2d q0 = UV_.row(F_(f, 0)).transpose(), q1 = UV_.row(F_(f, 1)).transpose(), q2 = UV_.row(F_(f, 2)).transpose();
+      const Eigen::Vector2d q0 = UV_.row(F_(f, 0)).transpose(), q1 = UV_.row(F_(f, 1)).transpose(),
+                            q2 = UV_.row(F_(f, 2)).transpose();
       const double uv_area = 0.5 * std::abs((q1 - q0).x() * (q2 - q0).y() - (q2 - q0).x() * (q1 - q0).y());
       const Eigen::Vector3d p0 = V_.row(F_(f, 0)).transpose();
-      const double area = 0.5 * (Eigen::Vector3d(V_.row(F_(f, 1)).transpose()) - p0).cross(Eigen::Vector3d(V_.row(F_(f, 2)).transpose()) - p0).norm();
+      const double area = 0.5 * (Eigen::Vector3d(V_.row(F_(f, 1)).transpose()) - p0)
+                                    .cross(Eigen::Vector3d(V_.row(F_(f, 2)).transpose()) - p0)
+                                    .norm();
       if (!(uv_area > 1e-300) || !(area > 0)) continue;
       face_density_[std::size_t(f)] = area / uv_area;
       const double umin = std::min({q0.x(), q1.x(), q2.x()}), umax = std::max({q0.x(), q1.x(), q2.x()});
       const double vmin = std::min({q0.y(), q1.y(), q2.y()}), vmax = std::max({q0.y(), q1.y(), q2.y()});
       if (umax < 0 || vmax < 0 || umin > 1 || vmin > 1) continue;
-      const int c0 = std::clamp(int(std::floor(umin * n)), 0, n - 1), c1 = std::clamp(int(std::floor(umax * n)), 0, n - 1);
-      const int r0 = std::clamp(int(std::floor(vmin * n)), 0, n - 1), r1 = std::clamp(int(std::floor(vmax * n)), 0, n - 1);
+      const int c0 = std::clamp(int(std::floor(umin * n)), 0, n - 1),
+                c1 = std::clamp(int(std::floor(umax * n)), 0, n - 1);
+      const int r0 = std::clamp(int(std::floor(vmin * n)), 0, n - 1),
+                r1 = std::clamp(int(std::floor(vmax * n)), 0, n - 1);
       for (int r = r0; r <= r1; ++r)
         for (int c = c0; c <= c1; ++c) cells_[std::size_t(r) * std::size_t(n) + std::size_t(c)].push_back(int(f));
     }
@@ -394,10 +403,12 @@ class mesh_scalp_model : public scalp_model {
     for (double& x : w) x = std::max(0.0, x);
     const double s = w[0] + w[1] + w[2];
     scalp_point p;
-    const Eigen::Vector3d p0 = V_.row(F_(f, 0)).transpose(), p1 = V_.row(F_(f, 1)).transpose(), p2 = V_.row(F_(f, 2)).transpose();
+    const Eigen::Vector3d p0 = V_.row(F_(f, 0)).transpose(), p1 = V_.row(F_(f, 1)).transpose(),
+                          p2 = V_.row(F_(f, 2)).transpose();
     p.position = (w[0] * p0 + w[1] * p1 + w[2] * p2) / s;
     p.normal = (p1 - p0).cross(p2 - p0).normalized();
-    const Eigen::Vector2d q0 = UV_.row(F_(f, 0)).transpose(), q1 = UV_.row(F_(f, 1)).transpose(), q2 = UV_.row(F_(f, 2)).transpose();
+    const Eigen::Vector2d q0 = UV_.row(F_(f, 0)).transpose(), q1 = UV_.row(F_(f, 1)).transpose(),
+                          q2 = UV_.row(F_(f, 2)).transpose();
     const double du1 = q1.x() - q0.x(), dv1 = q1.y() - q0.y(), du2 = q2.x() - q0.x(), dv2 = q2.y() - q0.y();
     const double det = du1 * dv2 - du2 * dv1;
     Eigen::Vector3d dpdu = ((p1 - p0) * dv2 - (p2 - p0) * dv1) / det;
@@ -428,14 +439,16 @@ class mesh_scalp_model : public scalp_model {
   // those of its cell and, when the cell is empty, of the cells around it; -1 when none is near.
   int locate(const Eigen::Vector2d& uv, double* best_w) const {
     const int n = n_;
-    const int ci = std::clamp(int(std::floor(uv.x() * n)), 0, n - 1), ri = std::clamp(int(std::floor(uv.y() * n)), 0, n - 1);
+    const int ci = std::clamp(int(std::floor(uv.x() * n)), 0, n - 1),
+              ri = std::clamp(int(std::floor(uv.y() * n)), 0, n - 1);
     int best = -1;
     double best_min = -1e300;
     for (int ring = 0; ring <= 2 && best < 0; ++ring)
       for (int r = std::max(0, ri - ring); r <= std::min(n - 1, ri + ring); ++r)
         for (int c = std::max(0, ci - ring); c <= std::min(n - 1, ci + ring); ++c)
           for (int f : cells_[std::size_t(r) * std::size_t(n) + std::size_t(c)]) {
-            const Eigen::Vector2d q0 = UV_.row(F_(f, 0)).transpose(), q1 = UV_.row(F_(f, 1)).transpose(), q2 = UV_.row(F_(f, 2)).transpose();
+            const Eigen::Vector2d q0 = UV_.row(F_(f, 0)).transpose(), q1 = UV_.row(F_(f, 1)).transpose(),
+                                  q2 = UV_.row(F_(f, 2)).transpose();
             const double du1 = q1.x() - q0.x(), dv1 = q1.y() - q0.y(), du2 = q2.x() - q0.x(), dv2 = q2.y() - q0.y();
             const double det = du1 * dv2 - du2 * dv1;
             const double w1 = ((uv.x() - q0.x()) * dv2 - du2 * (uv.y() - q0.y())) / det;

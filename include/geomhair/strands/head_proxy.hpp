@@ -79,8 +79,9 @@ struct head_proxy {
     Eigen::Vector3d lo = center - radii, hi = center + radii;
     lo = lo.cwiseMin(neck_bottom - Eigen::Vector3d::Constant(neck_radius));
     hi = hi.cwiseMax(neck_bottom + Eigen::Vector3d::Constant(neck_radius));
-    marching_cubes([&](const Eigen::Vector3d& p) { return solid_field(p); }, lo - Eigen::Vector3d::Constant(2 * spacing),
-                   hi + Eigen::Vector3d::Constant(2 * spacing), spacing, V, F);
+    marching_cubes([&](const Eigen::Vector3d& p) { return solid_field(p); },
+                   lo - Eigen::Vector3d::Constant(2 * spacing), hi + Eigen::Vector3d::Constant(2 * spacing), spacing, V,
+                   F);
   }
 
  private:

@@ -315,9 +315,9 @@ inline void marching_cubes(const sparse_grid& grid, const marching_cubes_options
         }
   }
   V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(vertices.data(),
-                                                                                Eigen::Index(vertices.size() / 3), 3);
+                                                                                  Eigen::Index(vertices.size() / 3), 3);
   F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(faces.data(),
-                                                                             Eigen::Index(faces.size() / 3), 3);
+                                                                               Eigen::Index(faces.size() / 3), 3);
 }
 
 /// Samples `field` on a grid of the given spacing covering [lo, hi] (plus one cell) and

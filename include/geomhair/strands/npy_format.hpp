@@ -30,8 +30,8 @@ struct npy_array {
   std::vector<std::uint64_t> shape;  ///< dimensions, outermost first
   std::string descr;                 ///< NumPy type string, e.g. "<f4"
   bool fortran_order = false;
-  std::string_view data;             ///< the raw element bytes (a view into the parsed bytes)
-  std::size_t data_offset = 0;       ///< where `data` starts in the file
+  std::string_view data;        ///< the raw element bytes (a view into the parsed bytes)
+  std::size_t data_offset = 0;  ///< where `data` starts in the file
 
   std::uint64_t size() const {
     std::uint64_t n = 1;
@@ -161,10 +161,16 @@ inline double npy_value(const npy_array& a, std::uint64_t i) {
     return double(v);
   };
   switch (item) {
-    case 1: return kind == 'i' ? as(std::int8_t()) : kind == 'b' ? double(b[0] != 0) : as(std::uint8_t());
-    case 2: return kind == 'i' ? as(std::int16_t()) : kind == 'u' ? as(std::uint16_t()) : throw error("unsupported .npy dtype '" + a.descr + "'");
-    case 4: return kind == 'f' ? as(float()) : kind == 'i' ? as(std::int32_t()) : as(std::uint32_t());
-    default: return kind == 'f' ? as(double()) : kind == 'i' ? as(std::int64_t()) : as(std::uint64_t());
+    case 1:
+      return kind == 'i' ? as(std::int8_t()) : kind == 'b' ? double(b[0] != 0) : as(std::uint8_t());
+    case 2:
+      return kind == 'i'   ? as(std::int16_t())
+             : kind == 'u' ? as(std::uint16_t())
+                           : throw error("unsupported .npy dtype '" + a.descr + "'");
+    case 4:
+      return kind == 'f' ? as(float()) : kind == 'i' ? as(std::int32_t()) : as(std::uint32_t());
+    default:
+      return kind == 'f' ? as(double()) : kind == 'i' ? as(std::int64_t()) : as(std::uint64_t());
   }
 }
 
@@ -280,7 +286,8 @@ inline strand_set read_npy_strands_bytes(std::string_view bytes, const std::stri
   const std::size_t item = detail::item_size(a.descr);
   // Strands of no points would make the strand count unbounded by the data (found by the
   // fuzzer: a shape of (944444444, 0, 3) asked for 3.8 GB of counts).
-  if (length == 0 && strands > 0) throw error("strands of 0 points (shape " + std::to_string(strands) + " x 0 x 3)", path);
+  if (length == 0 && strands > 0)
+    throw error("strands of 0 points (shape " + std::to_string(strands) + " x 0 x 3)", path);
   const std::uint64_t rows = strands * length;
   limits::check_strand_points(rows, path);
   strand_set set;

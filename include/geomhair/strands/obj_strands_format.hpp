@@ -25,8 +25,8 @@ namespace geomhair {
 
 /// Parses OBJ text (see the file comment); `path` names it in errors.
 inline strand_set read_obj_strands_text(std::string_view text, const std::string& path) {
-  std::vector<double> v;        // x y z per vertex
-  std::vector<double> color;    // r g b per vertex, when every vertex has one
+  std::vector<double> v;      // x y z per vertex
+  std::vector<double> color;  // r g b per vertex, when every vertex has one
   bool all_colored = true;
   std::vector<std::vector<std::int64_t>> lines;
   std::size_t line_number = 0;
@@ -66,8 +66,7 @@ inline strand_set read_obj_strands_text(std::string_view text, const std::string
       if (ids.empty()) cur.fail("a line element without vertices");
       if (!lines.empty() && ids.size() >= 2 && lines.back().size() >= 2 && lines.back().back() == ids.front())
         lines.back().insert(lines.back().end(), ids.begin() + 1, ids.end());
-      else
-        lines.push_back(std::move(ids));
+      else lines.push_back(std::move(ids));
     }
   }
   if (lines.empty()) throw error("no polylines (`l` elements) in the file", path);

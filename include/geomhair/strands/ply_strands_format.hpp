@@ -37,7 +37,8 @@ struct ply_strands_options {
 /// \param points_per_strand  points of every strand of a vertex-only file
 inline strand_set read_ply_strands_bytes(std::string_view bytes, const std::string& path, int points_per_strand = 100) {
   ply_read_options checks;
-  checks.finite = {{"vertex", "x"}, {"vertex", "y"}, {"vertex", "z"}, {"vertex", "thickness"}, {"vertex", "transparency"}};
+  checks.finite = {
+      {"vertex", "x"}, {"vertex", "y"}, {"vertex", "z"}, {"vertex", "thickness"}, {"vertex", "transparency"}};
   checks.indices = {{"edge", "vertex1", "vertex"}, {"edge", "vertex2", "vertex"}};
   checks.max_element_count = limits::max_strand_points();
   checks.limit_variable = "GEOMHAIR_MAX_STRAND_POINTS";
@@ -63,8 +64,8 @@ inline strand_set read_ply_strands_bytes(std::string_view bytes, const std::stri
       total += std::uint64_t(segments + 1);
     }
     if (total != n)
-      throw error("the strands' segments (nsegs + 1 per strand) give " + std::to_string(total) + " points but there are " +
-                      std::to_string(n) + " vertices",
+      throw error("the strands' segments (nsegs + 1 per strand) give " + std::to_string(total) +
+                      " points but there are " + std::to_string(n) + " vertices",
                   path);
   } else {
     if (points_per_strand < 1) throw error("a vertex-only strand file needs a points-per-strand count", path);
@@ -141,7 +142,8 @@ inline ply_data ply_strands_data(const strand_set& set, const ply_strands_option
 
 /// PLY bytes of `set`.
 inline std::string ply_strands_bytes(const strand_set& set, const ply_strands_options& options = {}) {
-  return ply_bytes(ply_strands_data(set, options), options.binary ? ply_format::binary_little_endian : ply_format::ascii);
+  return ply_bytes(ply_strands_data(set, options),
+                   options.binary ? ply_format::binary_little_endian : ply_format::ascii);
 }
 
 /// Writes `set` as a PLY file (atomically).

@@ -44,36 +44,40 @@ inline strand_set resample_strands(const strand_set& set, int L = default_points
   if (has_t) out.thickness.resize(total);
   if (has_a) out.transparency.resize(total);
   if (has_c) out.colors.resize(total, 3);
-  parallel_for(0, S, [&](std::size_t s) {
-    const auto first = Eigen::Index(offsets[s]);
-    const int n = set.counts[s];
-    std::vector<double> arc(std::size_t(n), 0.0);
-    for (int i = 1; i < n; ++i)
-      arc[std::size_t(i)] = arc[std::size_t(i - 1)] + (set.points.row(first + i) - set.points.row(first + i - 1)).norm();
-    const double length = arc.back();
-    int segment = 0;
-    for (int j = 0; j < L; ++j) {
-      const Eigen::Index o = Eigen::Index(s) * L + j;
-      Eigen::Index a = first, b = first;
-      double w = 0;
-      if (n > 1 && length > 0) {
-        const double target = j == L - 1 ? length : length * double(j) / double(L - 1);
-        while (segment < n - 2 && arc[std::size_t(segment + 1)] < target) ++segment;
-        const double span = arc[std::size_t(segment + 1)] - arc[std::size_t(segment)];
-        a = first + segment;
-        b = a + 1;
-        w = span > 0 ? std::clamp((target - arc[std::size_t(segment)]) / span, 0.0, 1.0) : 0.0;
-        if (j == L - 1) {
-          a = b = first + n - 1;
-          w = 0;
+  parallel_for(
+      0, S,
+      [&](std::size_t s) {
+        const auto first = Eigen::Index(offsets[s]);
+        const int n = set.counts[s];
+        std::vector<double> arc(std::size_t(n), 0.0);
+        for (int i = 1; i < n; ++i)
+          arc[std::size_t(i)] =
+              arc[std::size_t(i - 1)] + (set.points.row(first + i) - set.points.row(first + i - 1)).norm();
+        const double length = arc.back();
+        int segment = 0;
+        for (int j = 0; j < L; ++j) {
+          const Eigen::Index o = Eigen::Index(s) * L + j;
+          Eigen::Index a = first, b = first;
+          double w = 0;
+          if (n > 1 && length > 0) {
+            const double target = j == L - 1 ? length : length * double(j) / double(L - 1);
+            while (segment < n - 2 && arc[std::size_t(segment + 1)] < target) ++segment;
+            const double span = arc[std::size_t(segment + 1)] - arc[std::size_t(segment)];
+            a = first + segment;
+            b = a + 1;
+            w = span > 0 ? std::clamp((target - arc[std::size_t(segment)]) / span, 0.0, 1.0) : 0.0;
+            if (j == L - 1) {
+              a = b = first + n - 1;
+              w = 0;
+            }
+          }
+          out.points.row(o) = (1 - w) * set.points.row(a) + w * set.points.row(b);
+          if (has_t) out.thickness[o] = (1 - w) * set.thickness[a] + w * set.thickness[b];
+          if (has_a) out.transparency[o] = (1 - w) * set.transparency[a] + w * set.transparency[b];
+          if (has_c) out.colors.row(o) = (1 - w) * set.colors.row(a) + w * set.colors.row(b);
         }
-      }
-      out.points.row(o) = (1 - w) * set.points.row(a) + w * set.points.row(b);
-      if (has_t) out.thickness[o] = (1 - w) * set.thickness[a] + w * set.thickness[b];
-      if (has_a) out.transparency[o] = (1 - w) * set.transparency[a] + w * set.transparency[b];
-      if (has_c) out.colors.row(o) = (1 - w) * set.colors.row(a) + w * set.colors.row(b);
-    }
-  }, 64);
+      },
+      64);
   return out;
 }
 
@@ -86,18 +90,22 @@ inline void smooth_strands(strand_set& set, int iterations = 3, double weight = 
     throw error("smoothing needs iterations >= 0 and a weight in (0, 1]", "smooth_strands");
   set.validate("smooth_strands");
   const auto offsets = set.offsets();
-  parallel_for(0, set.num_strands(), [&](std::size_t s) {
-    const auto first = Eigen::Index(offsets[s]);
-    const int n = set.counts[s];
-    if (n < 3) return;
-    Eigen::MatrixXd p = set.points.middleRows(first, n), q(n, 3);
-    for (int it = 0; it < iterations; ++it) {
-      q = p;
-      for (int i = 1; i + 1 < n; ++i) q.row(i) = p.row(i) + weight * (0.5 * (p.row(i - 1) + p.row(i + 1)) - p.row(i));
-      p.swap(q);
-    }
-    set.points.middleRows(first, n) = p;
-  }, 64);
+  parallel_for(
+      0, set.num_strands(),
+      [&](std::size_t s) {
+        const auto first = Eigen::Index(offsets[s]);
+        const int n = set.counts[s];
+        if (n < 3) return;
+        Eigen::MatrixXd p = set.points.middleRows(first, n), q(n, 3);
+        for (int it = 0; it < iterations; ++it) {
+          q = p;
+          for (int i = 1; i + 1 < n; ++i)
+            q.row(i) = p.row(i) + weight * (0.5 * (p.row(i - 1) + p.row(i + 1)) - p.row(i));
+          p.swap(q);
+        }
+        set.points.middleRows(first, n) = p;
+      },
+      64);
 }
 
 }  // namespace geomhair

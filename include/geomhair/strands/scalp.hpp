@@ -22,8 +22,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "head_proxy.hpp"
 #include "strand_frames.hpp"
 
@@ -31,9 +31,9 @@ namespace geomhair {
 
 /// Where hair grows on the head proxy (see the file comment).
 struct scalp_region {
-  double front_degrees = 32;   ///< hairline at the forehead (angle above the front horizontal)
-  double back_degrees = 218;   ///< hairline at the nape (past the back, below the horizontal)
-  double side_limit = 0.9;     ///< sin of the largest latitude towards the ears (< 1)
+  double front_degrees = 32;  ///< hairline at the forehead (angle above the front horizontal)
+  double back_degrees = 218;  ///< hairline at the nape (past the back, below the horizontal)
+  double side_limit = 0.9;    ///< sin of the largest latitude towards the ears (< 1)
 };
 
 /// A point of the scalp with its tangent frame.
@@ -98,14 +98,16 @@ class ellipsoid_scalp {
     const double h = 0.5 / n_;
     const Eigen::Vector3d da = base_point(std::min(1.0, a + h), b) - base_point(std::max(0.0, a - h), b);
     const Eigen::Vector3d db = base_point(a, std::min(1.0, b + h)) - base_point(a, std::max(0.0, b - h));
-    return da.cross(db).norm() / ((std::min(1.0, a + h) - std::max(0.0, a - h)) * (std::min(1.0, b + h) - std::max(0.0, b - h)));
+    return da.cross(db).norm() /
+           ((std::min(1.0, a + h) - std::max(0.0, a - h)) * (std::min(1.0, b + h) - std::max(0.0, b - h)));
   }
   void build_tables() {
     // Cell-centred densities on an n by n grid of the base square; rows are b, columns a.
     const int n = n_;
     std::vector<double> d(std::size_t(n) * std::size_t(n));
     for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) d[std::size_t(j) * std::size_t(n) + std::size_t(i)] = density((i + 0.5) / n, (j + 0.5) / n);
+      for (int i = 0; i < n; ++i)
+        d[std::size_t(j) * std::size_t(n) + std::size_t(i)] = density((i + 0.5) / n, (j + 0.5) / n);
     // Cumulative area over rows (b) and, per row, along a.
     row_cdf_.assign(std::size_t(n) + 1, 0.0);
     col_cdf_.assign(std::size_t(n) * (std::size_t(n) + 1), 0.0);

@@ -45,17 +45,17 @@ namespace geomhair {
 /// to the diagonal of the strands' bounding box D (for a head with medium hair, D is about
 /// 0.4 m and the defaults are about 1.1 mm voxels and 2.3 mm strand radius).
 struct scan_mesh_options {
-  double voxel = 0;           ///< grid spacing; 0: D / 360
-  double strand_radius = 0;   ///< kernel radius around every strand; 0: 2 voxels
+  double voxel = 0;          ///< grid spacing; 0: D / 360
+  double strand_radius = 0;  ///< kernel radius around every strand; 0: 2 voxels
   /// The iso level as a fraction of the median density at the strand points; lower values
   /// swell the surface and fill grooves, higher ones cut into them (and lose sparse strands).
   double iso_fraction = 0.3;
-  double noise = 0;            ///< amplitude of the smooth displacement along the normals
-  double noise_wavelength = 0; ///< its wavelength; 0: 12 voxels
-  int holes = 0;               ///< number of holes (removed discs)
-  double hole_radius = 0;      ///< their radius; 0: 8 voxels
-  std::uint64_t seed = 0;      ///< for noise and holes
-  bool keep_cavities = false;  ///< keep inward-facing surfaces of cavities inside the hair
+  double noise = 0;             ///< amplitude of the smooth displacement along the normals
+  double noise_wavelength = 0;  ///< its wavelength; 0: 12 voxels
+  int holes = 0;                ///< number of holes (removed discs)
+  double hole_radius = 0;       ///< their radius; 0: 8 voxels
+  std::uint64_t seed = 0;       ///< for noise and holes
+  bool keep_cavities = false;   ///< keep inward-facing surfaces of cavities inside the hair
 };
 
 /// What `make_scan_mesh` did.
@@ -167,7 +167,6 @@ inline double value_noise(const Eigen::Vector3d& p, double wavelength, std::uint
   return v;
 }
 
-
 // Keeps the faces with keep[f] (and their labels, when given), then drops unreferenced vertices.
 inline void compact(Eigen::MatrixXd& V, Eigen::MatrixXi& F, const std::vector<char>& keep,
                     std::vector<std::uint8_t>* labels = nullptr) {
@@ -235,8 +234,9 @@ inline void remove_bowties(Eigen::MatrixXd& V, Eigen::MatrixXi& F, std::vector<s
 /// A scan-like mesh of `strands` (see the file comment), joined with `head` when it is not null.
 /// \param V  #V by 3 output vertices
 /// \param F  #F by 3 output triangles, counter-clockwise seen from outside
-inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_head* head, const scan_mesh_options& options,
-                                       Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_head* head,
+                                       const scan_mesh_options& options, Eigen::MatrixXd& V, Eigen::MatrixXi& F,
+                                       const progress_callback& progress = {}) {
   using namespace detail;
   strands.validate("make_scan_mesh");
   if (strands.num_points() == 0) throw error("no strand points", "make_scan_mesh");
@@ -257,7 +257,8 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
   const double h = options.strand_radius > 0 ? options.strand_radius : 2 * voxel;
   report.voxel = voxel;
   report.strand_radius = h;
-  if ((hi - lo).maxCoeff() / voxel > 4e5) throw error("the voxel size is too small for the strands' extent", "make_scan_mesh");
+  if ((hi - lo).maxCoeff() / voxel > 4e5)
+    throw error("the voxel size is too small for the strands' extent", "make_scan_mesh");
 
   // 1. Kernel samples along the strands, every h/2, weighted by the length they stand for.
   std::vector<Eigen::Vector3d> samples;
@@ -266,7 +267,8 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
     Eigen::Index row = 0;
     for (int c : strands.counts) {
       for (int i = 0; i + 1 < c; ++i) {
-        const Eigen::Vector3d a = strands.points.row(row + i).transpose(), b = strands.points.row(row + i + 1).transpose();
+        const Eigen::Vector3d a = strands.points.row(row + i).transpose(),
+                              b = strands.points.row(row + i + 1).transpose();
         const double len = (b - a).norm();
         const int n = std::max(1, int(std::ceil(len / (0.5 * h))));
         for (int k = 0; k < n; ++k) {
@@ -282,14 +284,16 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
   const double block_size = B * voxel;
   auto block_key_of = [&](const Eigen::Vector3d& p) {
     const Eigen::Vector3d q = (p - origin) / block_size;
-    return sparse_grid::pack(std::int64_t(std::floor(q.x())), std::int64_t(std::floor(q.y())), std::int64_t(std::floor(q.z())));
+    return sparse_grid::pack(std::int64_t(std::floor(q.x())), std::int64_t(std::floor(q.y())),
+                             std::int64_t(std::floor(q.z())));
   };
   // Samples sorted by block (stable: the order within a block is the strands' order).
   std::vector<std::uint32_t> order(samples.size());
   std::vector<sparse_grid::key> sample_block(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) sample_block[i] = block_key_of(samples[i]);
   std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return sample_block[a] < sample_block[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return sample_block[a] < sample_block[b]; });
   std::unordered_map<sparse_grid::key, std::pair<std::size_t, std::size_t>> ranges;
   for (std::size_t i = 0; i < order.size();) {
     std::size_t e = i;
@@ -347,32 +351,38 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
   }
   report_progress(progress, "scan mesh: density", 0, fill.size());
   const double h2 = h * h;
-  parallel_for(0, fill.size(), [&](std::size_t b) {
-    const auto c = sparse_grid::unpack(fill[b]);
-    float* v = values[b];
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          auto it = ranges.find(sparse_grid::pack(c[0] + dx, c[1] + dy, c[2] + dz));
-          if (it == ranges.end()) continue;
-          for (std::size_t s = it->second.first; s < it->second.second; ++s) {
-            const std::uint32_t idx = order[s];
-            const Eigen::Vector3d q = (samples[idx] - origin) / voxel;
-            const double w = weights[idx];
-            const double r = h / voxel;
-            for (int z = std::max(0, int(std::ceil(q.z() - r)) - int(c[2] * B)); z < B && z + c[2] * B <= q.z() + r; ++z)
-              for (int y = std::max(0, int(std::ceil(q.y() - r)) - int(c[1] * B)); y < B && y + c[1] * B <= q.y() + r; ++y)
-                for (int x = std::max(0, int(std::ceil(q.x() - r)) - int(c[0] * B)); x < B && x + c[0] * B <= q.x() + r; ++x) {
-                  const double ddx = (x + c[0] * B - q.x()) * voxel, ddy = (y + c[1] * B - q.y()) * voxel,
-                               ddz = (z + c[2] * B - q.z()) * voxel;
-                  const double d2 = ddx * ddx + ddy * ddy + ddz * ddz;
-                  if (d2 >= h2) continue;
-                  const double t = 1 - d2 / h2;
-                  v[(z * B + y) * B + x] += float(w * t * t * t);
-                }
-          }
-        }
-  }, 8);
+  parallel_for(
+      0, fill.size(),
+      [&](std::size_t b) {
+        const auto c = sparse_grid::unpack(fill[b]);
+        float* v = values[b];
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              auto it = ranges.find(sparse_grid::pack(c[0] + dx, c[1] + dy, c[2] + dz));
+              if (it == ranges.end()) continue;
+              for (std::size_t s = it->second.first; s < it->second.second; ++s) {
+                const std::uint32_t idx = order[s];
+                const Eigen::Vector3d q = (samples[idx] - origin) / voxel;
+                const double w = weights[idx];
+                const double r = h / voxel;
+                for (int z = std::max(0, int(std::ceil(q.z() - r)) - int(c[2] * B)); z < B && z + c[2] * B <= q.z() + r;
+                     ++z)
+                  for (int y = std::max(0, int(std::ceil(q.y() - r)) - int(c[1] * B));
+                       y < B && y + c[1] * B <= q.y() + r; ++y)
+                    for (int x = std::max(0, int(std::ceil(q.x() - r)) - int(c[0] * B));
+                         x < B && x + c[0] * B <= q.x() + r; ++x) {
+                      const double ddx = (x + c[0] * B - q.x()) * voxel, ddy = (y + c[1] * B - q.y()) * voxel,
+                                   ddz = (z + c[2] * B - q.z()) * voxel;
+                      const double d2 = ddx * ddx + ddy * ddy + ddz * ddz;
+                      if (d2 >= h2) continue;
+                      const double t = 1 - d2 / h2;
+                      v[(z * B + y) * B + x] += float(w * t * t * t);
+                    }
+              }
+            }
+      },
+      8);
   report_progress(progress, "scan mesh: density", fill.size(), fill.size());
 
   // 3. The iso level: a fraction of the median density at the strand points (trilinear).
@@ -381,16 +391,19 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
     const std::size_t stride = std::max<std::size_t>(1, strands.num_points() / 20000);
     for (std::size_t i = 0; i < strands.num_points(); i += stride) {
       const Eigen::Vector3d q = (strands.points.row(Eigen::Index(i)).transpose() - origin) / voxel;
-      const auto i0 = std::int64_t(std::floor(q.x())), j0 = std::int64_t(std::floor(q.y())), k0 = std::int64_t(std::floor(q.z()));
+      const auto i0 = std::int64_t(std::floor(q.x())), j0 = std::int64_t(std::floor(q.y())),
+                 k0 = std::int64_t(std::floor(q.z()));
       double value = 0;
       for (int c = 0; c < 8; ++c) {
         const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-        const double w = (dx ? q.x() - double(i0) : 1 - (q.x() - double(i0))) * (dy ? q.y() - double(j0) : 1 - (q.y() - double(j0))) *
+        const double w = (dx ? q.x() - double(i0) : 1 - (q.x() - double(i0))) *
+                         (dy ? q.y() - double(j0) : 1 - (q.y() - double(j0))) *
                          (dz ? q.z() - double(k0) : 1 - (q.z() - double(k0)));
         const auto b = sparse_grid::block_of(i0 + dx, j0 + dy, k0 + dz);
         const float* bv = grid.block_values(sparse_grid::pack(b[0], b[1], b[2]));
         if (bv)
-          value += w * bv[std::size_t((((k0 + dz) - b[2] * B) * B + ((j0 + dy) - b[1] * B)) * B + ((i0 + dx) - b[0] * B))];
+          value +=
+              w * bv[std::size_t((((k0 + dz) - b[2] * B) * B + ((j0 + dy) - b[1] * B)) * B + ((i0 + dx) - b[0] * B))];
       }
       at_points.push_back(float(value));
     }
@@ -401,34 +414,38 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
   const double tau = options.iso_fraction * median;
   report.iso_density = tau;
   // 4. The field: density over the iso level, joined with the head.
-  parallel_for(0, fill.size(), [&](std::size_t b) {
-    const auto c = sparse_grid::unpack(fill[b]);
-    float* v = values[b];
-    for (int z = 0; z < B; ++z)
-      for (int y = 0; y < B; ++y)
-        for (int x = 0; x < B; ++x) {
-          float& f = v[(z * B + y) * B + x];
-          f = float(double(f) / tau - 1.0);
+  parallel_for(
+      0, fill.size(),
+      [&](std::size_t b) {
+        const auto c = sparse_grid::unpack(fill[b]);
+        float* v = values[b];
+        for (int z = 0; z < B; ++z)
+          for (int y = 0; y < B; ++y)
+            for (int x = 0; x < B; ++x) {
+              float& f = v[(z * B + y) * B + x];
+              f = float(double(f) / tau - 1.0);
+            }
+        if (!head) return;
+        // One query at the block's centre tells whether the head's surface can be near; if not,
+        // the head's term has one sign over the whole block and only matters inside the head.
+        const Eigen::Vector3d centre =
+            grid.position(c[0] * B, c[1] * B, c[2] * B) + Eigen::Vector3d::Constant(0.5 * (B - 1) * voxel);
+        const double reach = std::sqrt(3.0) * 0.5 * B * voxel + 2 * voxel;
+        const double at_centre = head_term(centre) * voxel;
+        if (std::abs(at_centre) > reach) {
+          const float inside_value = float(std::clamp((std::abs(at_centre) - reach) / voxel, 1.0, 1e3));
+          if (at_centre > 0)
+            for (int i = 0; i < B * B * B; ++i) v[i] = std::max(v[i], inside_value);
+          return;
         }
-    if (!head) return;
-    // One query at the block's centre tells whether the head's surface can be near; if not,
-    // the head's term has one sign over the whole block and only matters inside the head.
-    const Eigen::Vector3d centre = grid.position(c[0] * B, c[1] * B, c[2] * B) + Eigen::Vector3d::Constant(0.5 * (B - 1) * voxel);
-    const double reach = std::sqrt(3.0) * 0.5 * B * voxel + 2 * voxel;
-    const double at_centre = head_term(centre) * voxel;
-    if (std::abs(at_centre) > reach) {
-      const float inside_value = float(std::clamp((std::abs(at_centre) - reach) / voxel, 1.0, 1e3));
-      if (at_centre > 0)
-        for (int i = 0; i < B * B * B; ++i) v[i] = std::max(v[i], inside_value);
-      return;
-    }
-    for (int z = 0; z < B; ++z)
-      for (int y = 0; y < B; ++y)
-        for (int x = 0; x < B; ++x) {
-          float& f = v[(z * B + y) * B + x];
-          f = std::max(f, head_term(grid.position(c[0] * B + x, c[1] * B + y, c[2] * B + z)));
-        }
-  }, 8);
+        for (int z = 0; z < B; ++z)
+          for (int y = 0; y < B; ++y)
+            for (int x = 0; x < B; ++x) {
+              float& f = v[(z * B + y) * B + x];
+              f = std::max(f, head_term(grid.position(c[0] * B + x, c[1] * B + y, c[2] * B + z)));
+            }
+      },
+      8);
   report_progress(progress, "scan mesh: marching cubes", 0, 1);
   marching_cubes(grid, {}, V, F);
   report_progress(progress, "scan mesh: marching cubes", 1, 1);
@@ -438,29 +455,32 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
   // surface is the head's though neither term is near zero).
   report.hair_faces.assign(std::size_t(F.rows()), 1);
   if (head)
-    parallel_for(0, std::size_t(F.rows()), [&](std::size_t f) {
-      const auto r = Eigen::Index(f);
-      const Eigen::Vector3d c = (V.row(F(r, 0)) + V.row(F(r, 1)) + V.row(F(r, 2))).transpose() / 3.0;
-      const double head_value = head_term(c);
-      // The hair's term at c, from the kernel samples of the blocks around it.
-      double density = 0;
-      const auto b = sparse_grid::unpack(block_key_of(c));
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            auto it = ranges.find(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
-            if (it == ranges.end()) continue;
-            for (std::size_t k = it->second.first; k < it->second.second; ++k) {
-              const std::uint32_t idx = order[k];
-              const double d2 = (samples[idx] - c).squaredNorm();
-              if (d2 >= h2) continue;
-              const double t = 1 - d2 / h2;
-              density += weights[idx] * t * t * t;
-            }
-          }
-      const double hair_value = density / tau - 1.0;
-      report.hair_faces[f] = hair_value >= head_value && hair_value > -0.5 ? 1 : 0;
-    }, 256);
+    parallel_for(
+        0, std::size_t(F.rows()),
+        [&](std::size_t f) {
+          const auto r = Eigen::Index(f);
+          const Eigen::Vector3d c = (V.row(F(r, 0)) + V.row(F(r, 1)) + V.row(F(r, 2))).transpose() / 3.0;
+          const double head_value = head_term(c);
+          // The hair's term at c, from the kernel samples of the blocks around it.
+          double density = 0;
+          const auto b = sparse_grid::unpack(block_key_of(c));
+          for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                auto it = ranges.find(sparse_grid::pack(b[0] + dx, b[1] + dy, b[2] + dz));
+                if (it == ranges.end()) continue;
+                for (std::size_t k = it->second.first; k < it->second.second; ++k) {
+                  const std::uint32_t idx = order[k];
+                  const double d2 = (samples[idx] - c).squaredNorm();
+                  if (d2 >= h2) continue;
+                  const double t = 1 - d2 / h2;
+                  density += weights[idx] * t * t * t;
+                }
+              }
+          const double hair_value = density / tau - 1.0;
+          report.hair_faces[f] = hair_value >= head_value && hair_value > -0.5 ? 1 : 0;
+        },
+        256);
 
   // 5. Components: drop the inward-facing surfaces of cavities (negative enclosed volume).
   {
@@ -488,25 +508,31 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
     const double wavelength = options.noise_wavelength > 0 ? options.noise_wavelength : 12 * voxel;
     Eigen::MatrixXd N = Eigen::MatrixXd::Zero(V.rows(), 3);
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+      const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(),
+                            c = V.row(F(f, 2)).transpose();
       const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();
       for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n;
     }
-    parallel_for(0, std::size_t(V.rows()), [&](std::size_t i) {
-      const auto r = Eigen::Index(i);
-      const double len = N.row(r).norm();
-      if (!(len > 0)) return;
-      const Eigen::Vector3d p = V.row(r).transpose();
-      // Two octaves: broad waviness and fine grain.
-      const double n = 0.75 * value_noise(p, wavelength, options.seed) + 0.25 * value_noise(p, 0.25 * wavelength, options.seed + 1);
-      V.row(r) += (options.noise * n / len) * N.row(r);
-    }, 4096);
+    parallel_for(
+        0, std::size_t(V.rows()),
+        [&](std::size_t i) {
+          const auto r = Eigen::Index(i);
+          const double len = N.row(r).norm();
+          if (!(len > 0)) return;
+          const Eigen::Vector3d p = V.row(r).transpose();
+          // Two octaves: broad waviness and fine grain.
+          const double n = 0.75 * value_noise(p, wavelength, options.seed) +
+                           0.25 * value_noise(p, 0.25 * wavelength, options.seed + 1);
+          V.row(r) += (options.noise * n / len) * N.row(r);
+        },
+        4096);
   }
   if (options.holes > 0 && F.rows() > 0) {
     const double radius = options.hole_radius > 0 ? options.hole_radius : 8 * voxel;
     rng r = rng::stream(options.seed, 0x686f6c65ULL);
     std::vector<Eigen::Vector3d> centres;
-    for (int k = 0; k < options.holes; ++k) centres.push_back(V.row(Eigen::Index(r.below(std::uint64_t(V.rows())))).transpose());
+    for (int k = 0; k < options.holes; ++k)
+      centres.push_back(V.row(Eigen::Index(r.below(std::uint64_t(V.rows())))).transpose());
     std::vector<char> keep(std::size_t(F.rows()), 1);
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
       const Eigen::Vector3d c = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
@@ -524,13 +550,16 @@ inline scan_mesh_report make_scan_mesh(const strand_set& strands, const scan_hea
 }
 
 /// `make_scan_mesh` with the head proxy (or none when `head` is null).
-inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_proxy* head, const scan_mesh_options& options,
-                                       Eigen::MatrixXd& V, Eigen::MatrixXi& F, const progress_callback& progress = {}) {
+inline scan_mesh_report make_scan_mesh(const strand_set& strands, const head_proxy* head,
+                                       const scan_mesh_options& options, Eigen::MatrixXd& V, Eigen::MatrixXi& F,
+                                       const progress_callback& progress = {}) {
   if (!head) return make_scan_mesh(strands, static_cast<const scan_head*>(nullptr), options, V, F, progress);
   Eigen::Vector3d lo, hi;
   strand_bounding_box(strands, lo, hi);
-  const double voxel = options.voxel > 0 ? options.voxel : (hi.cwiseMax(head->center + head->radii) -
-                                                           lo.cwiseMin(head->center - head->radii)).norm() / 360;
+  const double voxel =
+      options.voxel > 0
+          ? options.voxel
+          : (hi.cwiseMax(head->center + head->radii) - lo.cwiseMin(head->center - head->radii)).norm() / 360;
   const scan_head h = proxy_scan_head(*head, std::max(4.0 * voxel, 0.002));
   return make_scan_mesh(strands, &h, options, V, F, progress);
 }

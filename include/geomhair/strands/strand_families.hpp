@@ -37,8 +37,8 @@
 #include <Eigen/Geometry>
 
 #include "../core/error.hpp"
-#include "../core/parallel.hpp"
 #include "../core/math.hpp"
+#include "../core/parallel.hpp"
 #include "../core/random.hpp"
 
 namespace geomhair {
@@ -48,14 +48,22 @@ constexpr int strand_family_count = 8;
 
 inline const char* strand_family_name(strand_family f) {
   switch (f) {
-    case strand_family::straight: return "straight";
-    case strand_family::wavy: return "wavy";
-    case strand_family::curly: return "curly";
-    case strand_family::coily: return "coily";
-    case strand_family::frizzy: return "frizzy";
-    case strand_family::clumped: return "clumped";
-    case strand_family::ponytail: return "ponytail";
-    case strand_family::braid: return "braid";
+    case strand_family::straight:
+      return "straight";
+    case strand_family::wavy:
+      return "wavy";
+    case strand_family::curly:
+      return "curly";
+    case strand_family::coily:
+      return "coily";
+    case strand_family::frizzy:
+      return "frizzy";
+    case strand_family::clumped:
+      return "clumped";
+    case strand_family::ponytail:
+      return "ponytail";
+    case strand_family::braid:
+      return "braid";
   }
   return "?";
 }
@@ -67,7 +75,6 @@ inline std::vector<strand_family> all_strand_families() {
 }
 
 namespace detail {
-
 
 inline double log_uniform(rng& g, double lo, double hi) { return std::exp(g.uniform(std::log(lo), std::log(hi))); }
 inline double smoothstep(double a, double b, double x) {
@@ -196,7 +203,8 @@ inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
       d = (1 - w) * d0 + w * down;
     }
     const double s = u / std::max(Lc, 1e-9);
-    d += bend_amp * (std::sin(2 * pi * bend_fa * s + bend_pa) * bend_a + std::sin(2 * pi * bend_fb * s + bend_pb) * bend_b) * 0.5;
+    d += bend_amp *
+         (std::sin(2 * pi * bend_fa * s + bend_pa) * bend_a + std::sin(2 * pi * bend_fb * s + bend_pb) * bend_b) * 0.5;
     noise = keep * noise + std::sqrt(1 - keep * keep) * Eigen::Vector3d(g.normal(), g.normal(), g.normal());
     d = d.normalized() + std::tan(noise_angle) / std::sqrt(3.0) * noise;
     if (!(d.norm() > 1e-9)) d = d0;
@@ -224,7 +232,8 @@ inline void generate_family_strand(strand_family f, rng& g, int L, float* out) {
       // Offset from the centre line, zero where the ramp starts (the curl grows out of the line).
       p += a * radius * ((std::cos(th) - std::cos(phase)) * e1 + (std::sin(th) - std::sin(phase)) * e2);
     }
-    if (wave && a > 0) p += a * amplitude * (std::sin(2 * pi * (u - detail_start) / wavelength + phase) - std::sin(phase)) * e1;
+    if (wave && a > 0)
+      p += a * amplitude * (std::sin(2 * pi * (u - detail_start) / wavelength + phase) - std::sin(phase)) * e1;
     if (f == strand_family::braid) {
       const double b = smoothstep(braid_start, braid_start + 0.01, u);
       const double th = 2 * pi * (u - braid_start) / braid_period + phase;
@@ -249,14 +258,17 @@ inline strand_family training_family(std::uint64_t seed, std::uint64_t index) {
 template <class Matrix>
 void training_strands(std::uint64_t seed, std::uint64_t first, int count, int L, Matrix& X) {
   X.resize(count, 3 * L);
-  parallel_for(0, std::size_t(count), [&](std::size_t k) {
-    const std::uint64_t index = first + k;
-    rng g = rng::stream(seed, index);
-    float row[3 * 1024];
-    if (L > 1024) throw error("too many points per strand", "training_strands");
-    generate_family_strand(training_family(seed, index), g, L, row);
-    for (int c = 0; c < 3 * L; ++c) X(Eigen::Index(k), c) = row[c];
-  }, 16);
+  parallel_for(
+      0, std::size_t(count),
+      [&](std::size_t k) {
+        const std::uint64_t index = first + k;
+        rng g = rng::stream(seed, index);
+        float row[3 * 1024];
+        if (L > 1024) throw error("too many points per strand", "training_strands");
+        generate_family_strand(training_family(seed, index), g, L, row);
+        for (int c = 0; c < 3 * L; ++c) X(Eigen::Index(k), c) = row[c];
+      },
+      16);
 }
 
 /// The held-out set of family f: `count` strands from a seed stream disjoint from training's
@@ -265,13 +277,16 @@ template <class Matrix>
 void validation_strands(strand_family f, int count, int L, Matrix& X) {
   X.resize(count, 3 * L);
   const std::uint64_t seed = 0x7a11da7e00000000ULL + std::uint64_t(f);
-  parallel_for(0, std::size_t(count), [&](std::size_t k) {
-    rng g = rng::stream(seed, k);
-    float row[3 * 1024];
-    if (L > 1024) throw error("too many points per strand", "validation_strands");
-    generate_family_strand(f, g, L, row);
-    for (int c = 0; c < 3 * L; ++c) X(Eigen::Index(k), c) = row[c];
-  }, 16);
+  parallel_for(
+      0, std::size_t(count),
+      [&](std::size_t k) {
+        rng g = rng::stream(seed, k);
+        float row[3 * 1024];
+        if (L > 1024) throw error("too many points per strand", "validation_strands");
+        generate_family_strand(f, g, L, row);
+        for (int c = 0; c < 3 * L; ++c) X(Eigen::Index(k), c) = row[c];
+      },
+      16);
 }
 
 }  // namespace geomhair

@@ -68,11 +68,15 @@ inline strand_set strands_to_local(const strand_set& set, const std::vector<root
   if (frames.size() != set.num_strands()) throw error("one frame per strand is needed", "strands_to_local");
   strand_set out = set;
   const auto offsets = set.offsets();
-  parallel_for(0, set.num_strands(), [&](std::size_t s) {
-    const Eigen::Matrix3d bt = frames[s].basis().transpose();
-    for (std::size_t i = offsets[s]; i < offsets[s + 1]; ++i)
-      out.points.row(Eigen::Index(i)) = (bt * (set.points.row(Eigen::Index(i)).transpose() - frames[s].root)).transpose();
-  }, 256);
+  parallel_for(
+      0, set.num_strands(),
+      [&](std::size_t s) {
+        const Eigen::Matrix3d bt = frames[s].basis().transpose();
+        for (std::size_t i = offsets[s]; i < offsets[s + 1]; ++i)
+          out.points.row(Eigen::Index(i)) =
+              (bt * (set.points.row(Eigen::Index(i)).transpose() - frames[s].root)).transpose();
+      },
+      256);
   return out;
 }
 
@@ -81,11 +85,15 @@ inline strand_set strands_to_world(const strand_set& local, const std::vector<ro
   if (frames.size() != local.num_strands()) throw error("one frame per strand is needed", "strands_to_world");
   strand_set out = local;
   const auto offsets = local.offsets();
-  parallel_for(0, local.num_strands(), [&](std::size_t s) {
-    const Eigen::Matrix3d m = frames[s].basis();
-    for (std::size_t i = offsets[s]; i < offsets[s + 1]; ++i)
-      out.points.row(Eigen::Index(i)) = (frames[s].root + m * local.points.row(Eigen::Index(i)).transpose()).transpose();
-  }, 256);
+  parallel_for(
+      0, local.num_strands(),
+      [&](std::size_t s) {
+        const Eigen::Matrix3d m = frames[s].basis();
+        for (std::size_t i = offsets[s]; i < offsets[s + 1]; ++i)
+          out.points.row(Eigen::Index(i)) =
+              (frames[s].root + m * local.points.row(Eigen::Index(i)).transpose()).transpose();
+      },
+      256);
   return out;
 }
 

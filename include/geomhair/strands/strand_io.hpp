@@ -5,13 +5,11 @@
 /// | extension | format | read | write |
 /// |---|---|---|---|
 /// | .hair | Cem Yuksel's HAIR | yes | yes |
-/// | .ply  | hairutil PLY (vertex + strand nsegs), or a vertex-only point cloud of fixed-length strands (Neural Haircut, HAAR) | yes | yes |
-/// | .data | USC-HairSalon | yes | yes |
-/// | .bin  | CT2Hair | yes | yes |
-/// | .obj  | OBJ polylines (`v` + `l`) | yes | yes |
-/// | .npy  | N x L x 3 float32 | yes | yes (uniform strands) |
-/// | .usda | USD BasisCurves | yes | yes |
-/// | .tfx  | AMD TressFX 4 (3 read) | yes | yes (resampled to a fixed count, see tfx_format.hpp) |
+/// | .ply  | hairutil PLY (vertex + strand nsegs), or a vertex-only point cloud of fixed-length strands (Neural
+/// Haircut, HAAR) | yes | yes | | .data | USC-HairSalon | yes | yes | | .bin  | CT2Hair | yes | yes | | .obj  | OBJ
+/// polylines (`v` + `l`) | yes | yes | | .npy  | N x L x 3 float32 | yes | yes (uniform strands) | | .usda | USD
+/// BasisCurves | yes | yes | | .tfx  | AMD TressFX 4 (3 read) | yes | yes (resampled to a fixed count, see
+/// tfx_format.hpp) |
 
 #include <algorithm>
 #include <cctype>
@@ -36,14 +34,22 @@ enum class strand_format { hair, ply, usc_data, ct2hair, obj, npy, usda, tfx };
 /// The name of a format, as in the table above ("hair", "ply", "data", "bin", "obj", "npy", "usda", "tfx").
 inline const char* strand_format_name(strand_format f) {
   switch (f) {
-    case strand_format::hair: return "hair";
-    case strand_format::ply: return "ply";
-    case strand_format::usc_data: return "data";
-    case strand_format::ct2hair: return "bin";
-    case strand_format::obj: return "obj";
-    case strand_format::npy: return "npy";
-    case strand_format::usda: return "usda";
-    case strand_format::tfx: return "tfx";
+    case strand_format::hair:
+      return "hair";
+    case strand_format::ply:
+      return "ply";
+    case strand_format::usc_data:
+      return "data";
+    case strand_format::ct2hair:
+      return "bin";
+    case strand_format::obj:
+      return "obj";
+    case strand_format::npy:
+      return "npy";
+    case strand_format::usda:
+      return "usda";
+    case strand_format::tfx:
+      return "tfx";
   }
   return "?";
 }
@@ -78,18 +84,28 @@ inline strand_set read_strands(const std::string& path, const strand_read_option
   const std::string bytes = read_file(path);
   const std::string_view b(bytes);
   if (b.substr(0, 4) == "HAIR") return read_hair_bytes(b, path);
-  if (b.substr(0, 4) == "ply\n" || b.substr(0, 5) == "ply\r\n") return read_ply_strands_bytes(b, path, options.points_per_strand);
-  if (b.substr(0, 6) == std::string_view("\x93NUMPY", 6)) return read_npy_strands_bytes(b, path, options.points_per_strand);
+  if (b.substr(0, 4) == "ply\n" || b.substr(0, 5) == "ply\r\n")
+    return read_ply_strands_bytes(b, path, options.points_per_strand);
+  if (b.substr(0, 6) == std::string_view("\x93NUMPY", 6))
+    return read_npy_strands_bytes(b, path, options.points_per_strand);
   if (b.substr(0, 5) == "#usda") return read_usda_strands_text(b, path);
   switch (strand_format_from_path(path)) {
-    case strand_format::usc_data: return read_usc_data_bytes(b, path);
-    case strand_format::ct2hair: return read_ct2hair_bytes(b, path);
-    case strand_format::obj: return read_obj_strands_text(b, path);
-    case strand_format::tfx: return read_tfx_bytes(b, path);
-    case strand_format::hair: throw error("not a HAIR file (the signature is not \"HAIR\")", error::at_offset(path, 0));
-    case strand_format::ply: throw error("not a PLY file (no \"ply\" magic line)", error::at_offset(path, 0));
-    case strand_format::npy: throw error("not a .npy file (bad magic)", error::at_offset(path, 0));
-    case strand_format::usda: throw error("not a text USD layer (no \"#usda\" header)", error::at_line(path, 1));
+    case strand_format::usc_data:
+      return read_usc_data_bytes(b, path);
+    case strand_format::ct2hair:
+      return read_ct2hair_bytes(b, path);
+    case strand_format::obj:
+      return read_obj_strands_text(b, path);
+    case strand_format::tfx:
+      return read_tfx_bytes(b, path);
+    case strand_format::hair:
+      throw error("not a HAIR file (the signature is not \"HAIR\")", error::at_offset(path, 0));
+    case strand_format::ply:
+      throw error("not a PLY file (no \"ply\" magic line)", error::at_offset(path, 0));
+    case strand_format::npy:
+      throw error("not a .npy file (bad magic)", error::at_offset(path, 0));
+    case strand_format::usda:
+      throw error("not a text USD layer (no \"#usda\" header)", error::at_line(path, 1));
   }
   throw error("unknown strand format", path);
 }
@@ -103,7 +119,9 @@ struct strand_write_options {
 /// `write_strands` without the renaming of errors.
 inline void write_strands_as(const std::string& path, const strand_set& set, const strand_write_options& options) {
   switch (strand_format_from_path(path)) {
-    case strand_format::hair: write_hair(path, set); return;
+    case strand_format::hair:
+      write_hair(path, set);
+      return;
     case strand_format::ply: {
       ply_strands_options o;
       o.binary = options.ply_binary;
@@ -111,12 +129,24 @@ inline void write_strands_as(const std::string& path, const strand_set& set, con
       write_ply_strands(path, set, o);
       return;
     }
-    case strand_format::usc_data: write_usc_data(path, set); return;
-    case strand_format::ct2hair: write_ct2hair(path, set); return;
-    case strand_format::obj: write_obj_strands(path, set); return;
-    case strand_format::npy: write_npy_strands(path, set); return;
-    case strand_format::usda: write_usda_strands(path, set); return;
-    case strand_format::tfx: write_tfx(path, set); return;
+    case strand_format::usc_data:
+      write_usc_data(path, set);
+      return;
+    case strand_format::ct2hair:
+      write_ct2hair(path, set);
+      return;
+    case strand_format::obj:
+      write_obj_strands(path, set);
+      return;
+    case strand_format::npy:
+      write_npy_strands(path, set);
+      return;
+    case strand_format::usda:
+      write_usda_strands(path, set);
+      return;
+    case strand_format::tfx:
+      write_tfx(path, set);
+      return;
   }
 }
 

@@ -36,9 +36,9 @@
 #include <Eigen/Core>
 #include <nanoflann.hpp>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
 #include "../core/json.hpp"
+#include "../core/math.hpp"
 #include "../core/parallel.hpp"
 #include "../core/progress.hpp"
 #include "../core/stopwatch.hpp"
@@ -86,13 +86,13 @@ struct threshold_metrics {
 struct strand_metrics {
   std::vector<threshold_metrics> thresholds;
   std::size_t predicted_points = 0, ground_truth_points = 0;  ///< oriented points compared
-  std::size_t consistency_strands = 0;  ///< ground-truth strands strand consistency averages over
+  std::size_t consistency_strands = 0;                        ///< ground-truth strands strand consistency averages over
   bool bidirectional = false;
   double far_mm = 10, root_mm = 15;  ///< thresholds of the stray figures
-  double far_points = 0;     ///< share of predicted points > far_mm from every true point
-  double stray_strands = 0;  ///< share of predicted strands with a point > far_mm from every true point
-  double stray_roots = 0;    ///< share of predicted roots > root_mm from every true root
-  double seconds = 0;  ///< wall time of the evaluation
+  double far_points = 0;             ///< share of predicted points > far_mm from every true point
+  double stray_strands = 0;          ///< share of predicted strands with a point > far_mm from every true point
+  double stray_roots = 0;            ///< share of predicted roots > root_mm from every true root
+  double seconds = 0;                ///< wall time of the evaluation
 
   /// {"thresholds": [{"mm", "deg", "precision", "recall", "f1", "strand_consistency"}, ...], ...}
   json to_json() const {
@@ -210,14 +210,17 @@ inline spatial_cloud make_spatial(const oriented_cloud& c) {
   // 16 bits per axis: cells of about 6 micrometres for a head-sized cloud.
   const double q = scale > 0 ? 65535.0 / double(scale) : 0.0;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(n), scratch(n);
-  parallel_for(0, n, [&](std::size_t i) {
-    std::uint64_t key = 0;
-    for (int k = 0; k < 3; ++k) {
-      const auto cell = std::uint64_t(std::min(65535.0, double(c.points[3 * i + std::size_t(k)] - lo[k]) * q));
-      key |= spread_bits(cell) << k;
-    }
-    keys[i] = {key, std::uint32_t(i)};
-  }, 1 << 14);
+  parallel_for(
+      0, n,
+      [&](std::size_t i) {
+        std::uint64_t key = 0;
+        for (int k = 0; k < 3; ++k) {
+          const auto cell = std::uint64_t(std::min(65535.0, double(c.points[3 * i + std::size_t(k)] - lo[k]) * q));
+          key |= spread_bits(cell) << k;
+        }
+        keys[i] = {key, std::uint32_t(i)};
+      },
+      1 << 14);
   // LSD radix sort on 16-bit digits of the 48-bit keys: stable, linear, deterministic.
   for (int pass = 0; pass < 3; ++pass) {
     std::vector<std::size_t> bucket(65537, 0);
@@ -262,7 +265,8 @@ class match_result_set {
   using DistanceType = float;
   using IndexType = std::uint32_t;
 
-  match_result_set(const prepared_thresholds& t, const oriented_cloud& target, const float* direction, bool bidirectional)
+  match_result_set(const prepared_thresholds& t, const oriented_cloud& target, const float* direction,
+                   bool bidirectional)
       : t_(t), target_(target), dir_(direction), bidirectional_(bidirectional), worst_(t.max_radius2) {}
 
   bool full() const { return true; }
@@ -425,9 +429,8 @@ inline std::vector<std::uint64_t> count_matches(const oriented_cloud& query, con
 /// points of those strands), and how many of them have points.
 inline void count_matches_with_consistency(const oriented_cloud& query, const spatial_cloud& target,
                                            const kd_tree& tree, const prepared_thresholds& t, bool bidirectional,
-                                           const std::vector<std::uint32_t>& strands,
-                                           std::vector<double>& consistency, std::size_t& strands_with_points,
-                                           const progress_callback& progress) {
+                                           const std::vector<std::uint32_t>& strands, std::vector<double>& consistency,
+                                           std::size_t& strands_with_points, const progress_callback& progress) {
   const std::size_t K = t.radius2.size();
   // The points of one query strand are contiguous in the cloud.
   std::vector<std::size_t> first(query.strands + 1, 0);
@@ -564,7 +567,8 @@ inline void stray_figures(const strand_set& predicted, const strand_set& ground_
         for (std::size_t s = a; s < b; ++s) {
           bool stray = false;
           for (std::size_t i = offsets[s]; i < offsets[s + 1]; ++i) {
-            const float q[3] = {float(predicted.points(Eigen::Index(i), 0)), float(predicted.points(Eigen::Index(i), 1)),
+            const float q[3] = {float(predicted.points(Eigen::Index(i), 0)),
+                                float(predicted.points(Eigen::Index(i), 1)),
                                 float(predicted.points(Eigen::Index(i), 2))};
             if (!any_within(all_tree, all, q, far2)) {
               ++x.far;
@@ -606,7 +610,8 @@ inline strand_metrics evaluate_strands(const strand_set& predicted, const strand
     throw error("between 1 and 32 thresholds are needed", "evaluate_strands");
   if (!(options.mm_per_unit > 0) || !std::isfinite(options.mm_per_unit))
     throw error("mm_per_unit must be positive", "evaluate_strands");
-  if (!(options.far_mm > 0) || !(options.root_mm > 0) || !std::isfinite(options.far_mm) || !std::isfinite(options.root_mm))
+  if (!(options.far_mm > 0) || !(options.root_mm > 0) || !std::isfinite(options.far_mm) ||
+      !std::isfinite(options.root_mm))
     throw error("far_mm and root_mm must be positive", "evaluate_strands");
   predicted.validate("evaluate_strands: predicted strands");
   ground_truth.validate("evaluate_strands: ground-truth strands");
@@ -672,8 +677,7 @@ inline strand_metrics evaluate_strands(const strand_set& predicted, const strand
     m.f1 = m.precision + m.recall > 0 ? 2 * m.precision * m.recall / (m.precision + m.recall) : 0.0;
     if (options.strand_consistency)
       m.strand_consistency = consistency_strands ? consistency[k] / double(consistency_strands) : 0.0;
-    else
-      m.strand_consistency = std::nan("");
+    else m.strand_consistency = std::nan("");
     result.thresholds.push_back(m);
   }
   result.consistency_strands = consistency_strands;

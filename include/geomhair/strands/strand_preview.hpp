@@ -11,8 +11,8 @@
 
 #include <Eigen/Core>
 
-#include "../core/math.hpp"
 #include "../core/error.hpp"
+#include "../core/math.hpp"
 #include "../core/parallel.hpp"
 #include "../render/camera.hpp"
 #include "../render/image.hpp"
@@ -33,11 +33,11 @@ enum class strand_coloring {
 /// Options of `render_strand_preview`.
 struct strand_preview_options {
   std::vector<std::string> views = {"front", "side", "back"};  ///< of front, side, back, top
-  int size = 512;                        ///< pixels of one (square) view
-  double line_width = 1.0;               ///< pixels
+  int size = 512;                                              ///< pixels of one (square) view
+  double line_width = 1.0;                                     ///< pixels
   strand_coloring coloring = strand_coloring::kajiya_kay;
   Eigen::Vector3d hair_color = Eigen::Vector3d(0.42, 0.27, 0.15);
-  float background = 1.0f;               ///< grey level where nothing is drawn
+  float background = 1.0f;  ///< grey level where nothing is drawn
   /// Up axis of the data: 'y' (geomhair, FLAME), 'z' or 'x'; 0 takes the strands' own, else 'y'.
   char up_axis = 0;
   /// Where the face looks ("+z", "-y", ...); empty: +z for y up, -y for z up, +z for x up (as
@@ -48,8 +48,8 @@ struct strand_preview_options {
 /// The camera of a named view ("front" looks at the face, "side" from the subject's left,
 /// "back", "top") framing the box [lo, hi], for data with the given up axis and front (see
 /// `strand_preview_options`; Y-up faces +z, Z-up -y by default).
-inline camera preview_camera(const std::string& view, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, char up_axis,
-                             int size, const std::string& front_axis = "") {
+inline camera preview_camera(const std::string& view, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                             char up_axis, int size, const std::string& front_axis = "") {
   const head_frame axes = head_frame_axes(std::string(1, up_axis == 'z' || up_axis == 'x' ? up_axis : 'y'), front_axis);
   const Eigen::Vector3d up = axes.up, front = axes.front;
   const Eigen::Vector3d left = up.cross(front);  // the subject's right seen from the front is image left
@@ -74,11 +74,12 @@ inline camera preview_camera(const std::string& view, const Eigen::Vector3d& lo,
 
 /// Renders `strands` (and the head mesh HV, HF when HF is not empty) from each view in
 /// `options.views`, side by side, as an RGB image.
-inline float_image render_strand_preview(const strand_set& strands, const Eigen::MatrixXd& HV, const Eigen::MatrixXi& HF,
-                                         const strand_preview_options& options = {}) {
+inline float_image render_strand_preview(const strand_set& strands, const Eigen::MatrixXd& HV,
+                                         const Eigen::MatrixXi& HF, const strand_preview_options& options = {}) {
   strands.validate("render_strand_preview");
   if (options.views.empty()) throw error("at least one view is needed", "render_strand_preview");
-  if (options.size < 16 || options.size > 8192) throw error("view size must be in [16, 8192] pixels", "render_strand_preview");
+  if (options.size < 16 || options.size > 8192)
+    throw error("view size must be in [16, 8192] pixels", "render_strand_preview");
   const char up = options.up_axis ? options.up_axis : (strands.up_axis == 'z' ? 'z' : 'y');
   Eigen::Vector3d lo, hi;
   if (strands.num_points() > 0) {
@@ -136,23 +137,26 @@ inline float_image render_strand_preview(const strand_set& strands, const Eigen:
     }
     Eigen::MatrixXd C(strands.points.rows(), 3);
     const Eigen::Vector3d eye = cam.center;
-    parallel_for(0, std::size_t(strands.points.rows()), [&](std::size_t i) {
-      const Eigen::Vector3d t = T.row(Eigen::Index(i)).transpose();
-      if (options.coloring == strand_coloring::direction) {
-        C.row(Eigen::Index(i)) = (0.5 * (t + Eigen::Vector3d::Ones())).transpose();
-        return;
-      }
-      // Kajiya-Kay with the light at the eye: diffuse sin(t, l), specular (cos cos + sin sin)^p.
-      const Eigen::Vector3d l = (eye - strands.points.row(Eigen::Index(i)).transpose()).normalized();
-      const double tl = std::clamp(t.dot(l), -1.0, 1.0);
-      const double sin_tl = std::sqrt(std::max(0.0, 1 - tl * tl));
-      const double spec = std::pow(std::max(0.0, tl * tl * -1 + sin_tl * sin_tl), 40.0);
-      // Roots sit in the shadow of the hair above them.
-      const double occlusion = 0.55 + 0.45 * std::sqrt(along[Eigen::Index(i)]);
-      const Eigen::Vector3d c =
-          options.hair_color * (0.25 + 0.85 * sin_tl) * occlusion + Eigen::Vector3d::Constant(0.35 * spec * occlusion);
-      C.row(Eigen::Index(i)) = c.cwiseMin(1.0).transpose();
-    }, 4096);
+    parallel_for(
+        0, std::size_t(strands.points.rows()),
+        [&](std::size_t i) {
+          const Eigen::Vector3d t = T.row(Eigen::Index(i)).transpose();
+          if (options.coloring == strand_coloring::direction) {
+            C.row(Eigen::Index(i)) = (0.5 * (t + Eigen::Vector3d::Ones())).transpose();
+            return;
+          }
+          // Kajiya-Kay with the light at the eye: diffuse sin(t, l), specular (cos cos + sin sin)^p.
+          const Eigen::Vector3d l = (eye - strands.points.row(Eigen::Index(i)).transpose()).normalized();
+          const double tl = std::clamp(t.dot(l), -1.0, 1.0);
+          const double sin_tl = std::sqrt(std::max(0.0, 1 - tl * tl));
+          const double spec = std::pow(std::max(0.0, tl * tl * -1 + sin_tl * sin_tl), 40.0);
+          // Roots sit in the shadow of the hair above them.
+          const double occlusion = 0.55 + 0.45 * std::sqrt(along[Eigen::Index(i)]);
+          const Eigen::Vector3d c = options.hair_color * (0.25 + 0.85 * sin_tl) * occlusion +
+                                    Eigen::Vector3d::Constant(0.35 * spec * occlusion);
+          C.row(Eigen::Index(i)) = c.cwiseMin(1.0).transpose();
+        },
+        4096);
     line_params lp;
     lp.width = options.line_width;
     if (E.rows() > 0) rasterize_lines(cam, strands.points, E, C, view, depth, lp);

@@ -26,12 +26,12 @@ namespace geomhair {
 /// [0, 1]); `root_uv` is empty or #S by 2. A strand may have zero points (some file formats hold
 /// such strands); algorithms that need a direction skip strands with fewer than two points.
 struct strand_set {
-  Eigen::MatrixXd points;          ///< #P by 3 point positions, strand after strand, root first
-  std::vector<int> counts;         ///< #S points of each strand
-  Eigen::VectorXd thickness;       ///< #P per-point thickness (diameter, same units as points) or empty
-  Eigen::VectorXd transparency;    ///< #P per-point transparency in [0, 1] or empty
-  Eigen::MatrixXd colors;          ///< #P by 3 per-point RGB in [0, 1] or empty
-  Eigen::MatrixXd root_uv;         ///< #S by 2 scalp UV of each root or empty
+  Eigen::MatrixXd points;        ///< #P by 3 point positions, strand after strand, root first
+  std::vector<int> counts;       ///< #S points of each strand
+  Eigen::VectorXd thickness;     ///< #P per-point thickness (diameter, same units as points) or empty
+  Eigen::VectorXd transparency;  ///< #P per-point transparency in [0, 1] or empty
+  Eigen::MatrixXd colors;        ///< #P by 3 per-point RGB in [0, 1] or empty
+  Eigen::MatrixXd root_uv;       ///< #S by 2 scalp UV of each root or empty
 
   /// Axis pointing up in the file's frame: 'y', 'z', or 0 when the source did not say.
   char up_axis = 0;
@@ -74,8 +74,7 @@ struct strand_set {
     if (thickness.size() != 0 && thickness.size() != n) throw error("thickness must have one value per point", where);
     if (transparency.size() != 0 && transparency.size() != n)
       throw error("transparency must have one value per point", where);
-    if (colors.size() != 0 && (colors.rows() != n || colors.cols() != 3))
-      throw error("colors must be #P by 3", where);
+    if (colors.size() != 0 && (colors.rows() != n || colors.cols() != 3)) throw error("colors must be #P by 3", where);
     if (root_uv.size() != 0 && (root_uv.rows() != static_cast<Eigen::Index>(counts.size()) || root_uv.cols() != 2))
       throw error("root_uv must be #S by 2", where);
     for (Eigen::Index i = 0; i < n; ++i)
@@ -133,7 +132,8 @@ inline strand_set select_strands(const strand_set& set, const std::vector<std::s
     if (set.thickness.size()) out.thickness.segment(row, n) = set.thickness.segment(first, n);
     if (set.transparency.size()) out.transparency.segment(row, n) = set.transparency.segment(first, n);
     if (set.colors.size()) out.colors.middleRows(row, n) = set.colors.middleRows(first, n);
-    if (set.root_uv.size()) out.root_uv.row(static_cast<Eigen::Index>(k)) = set.root_uv.row(static_cast<Eigen::Index>(s));
+    if (set.root_uv.size())
+      out.root_uv.row(static_cast<Eigen::Index>(k)) = set.root_uv.row(static_cast<Eigen::Index>(s));
     out.counts.push_back(set.counts[s]);
     row += n;
   }
@@ -148,8 +148,8 @@ inline void append_strands(strand_set& set, const strand_set& other) {
                          (set.thickness.size() || other.thickness.size());
   const bool transparency = (set.transparency.size() || n == 0) && (other.transparency.size() || m == 0) &&
                             (set.transparency.size() || other.transparency.size());
-  const bool colors = (set.colors.size() || n == 0) && (other.colors.size() || m == 0) &&
-                      (set.colors.size() || other.colors.size());
+  const bool colors =
+      (set.colors.size() || n == 0) && (other.colors.size() || m == 0) && (set.colors.size() || other.colors.size());
   const bool uv = (set.root_uv.size() || set.counts.empty()) && (other.root_uv.size() || other.counts.empty()) &&
                   (set.root_uv.size() || other.root_uv.size());
   Eigen::MatrixXd points(n + m, 3);

@@ -19,7 +19,8 @@ inline Eigen::VectorXd strand_lengths(const strand_set& set) {
   Eigen::VectorXd lengths = Eigen::VectorXd::Zero(Eigen::Index(set.num_strands()));
   Eigen::Index row = 0;
   for (std::size_t s = 0; s < set.num_strands(); ++s) {
-    for (int i = 1; i < set.counts[s]; ++i) lengths[Eigen::Index(s)] += (set.points.row(row + i) - set.points.row(row + i - 1)).norm();
+    for (int i = 1; i < set.counts[s]; ++i)
+      lengths[Eigen::Index(s)] += (set.points.row(row + i) - set.points.row(row + i - 1)).norm();
     row += set.counts[s];
   }
   return lengths;

@@ -52,14 +52,16 @@ namespace detail {
 constexpr std::size_t v4_header_bytes = 160, v3_header_bytes = 296;
 constexpr std::uint32_t max_points_per_strand = 4096;
 
-inline void read_floats(byte_reader& in, std::size_t offset, std::size_t count, std::vector<float>& out, const char* what) {
+inline void read_floats(byte_reader& in, std::size_t offset, std::size_t count, std::vector<float>& out,
+                        const char* what) {
   in.seek(offset);
   in.require_count(count, 4, what);
   out.resize(count);
   in.read_array(out.data(), count);
   for (std::size_t i = 0; i < count; ++i)
     if (!std::isfinite(out[i]))
-      throw error(std::string("a value of the ") + what + " is not finite", error::at_offset(in.path(), offset + 4 * i));
+      throw error(std::string("a value of the ") + what + " is not finite",
+                  error::at_offset(in.path(), offset + 4 * i));
 }
 }  // namespace detail
 
@@ -86,7 +88,8 @@ inline tfx_asset read_tfx_asset_bytes(std::string_view bytes, const std::string&
     in.seek(v3_header_bytes);
     in.require_count(vertices, 12, "vertex positions");
     if (in.remaining() != vertices * 12)
-      in.fail(std::to_string(in.remaining() - vertices * 12) + " bytes after the vertex positions (is this a TressFX 3 file?)");
+      in.fail(std::to_string(in.remaining() - vertices * 12) +
+              " bytes after the vertex positions (is this a TressFX 3 file?)");
     std::vector<float> xyz;
     read_floats(in, v3_header_bytes, std::size_t(3 * vertices), xyz, "vertex positions");
     a.positions.resize(std::size_t(4 * vertices));
@@ -106,13 +109,15 @@ inline tfx_asset read_tfx_asset_bytes(std::string_view bytes, const std::string&
   for (int k = 0; k < 5; ++k) {
     if (offsets[k] == 0) continue;
     if (offsets[k] < v4_header_bytes)
-      throw error(std::string("the ") + what[k] + " start inside the header (offset " + std::to_string(offsets[k]) + ")",
-                  error::at_offset(path, 12 + 4 * std::size_t(k)));
+      throw error(
+          std::string("the ") + what[k] + " start inside the header (offset " + std::to_string(offsets[k]) + ")",
+          error::at_offset(path, 12 + 4 * std::size_t(k)));
     for (int j = 0; j < k; ++j) {
       if (offsets[j] == 0) continue;
       const std::uint64_t a0 = offsets[k], a1 = a0 + 4 * floats[k], b0 = offsets[j], b1 = b0 + 4 * floats[j];
       if (a0 < b1 && b0 < a1)
-        throw error(std::string("the ") + what[k] + " overlap the " + what[j], error::at_offset(path, 12 + 4 * std::size_t(k)));
+        throw error(std::string("the ") + what[k] + " overlap the " + what[j],
+                    error::at_offset(path, 12 + 4 * std::size_t(k)));
     }
     detail::read_floats(in, offsets[k], std::size_t(floats[k]), *arrays[k], what[k]);
   }
@@ -126,7 +131,8 @@ inline tfx_asset read_tfx_asset(const std::string& path) { return read_tfx_asset
 /// and vertex colours back to back (as AMD's exporter lays them out).
 inline std::string tfx_asset_bytes(const tfx_asset& a) {
   const std::uint64_t vertices = std::uint64_t(a.strands) * a.points_per_strand;
-  const std::vector<float>* arrays[5] = {&a.positions, &a.strand_uv, &a.vertex_uv, &a.strand_thickness, &a.vertex_color};
+  const std::vector<float>* arrays[5] = {&a.positions, &a.strand_uv, &a.vertex_uv, &a.strand_thickness,
+                                         &a.vertex_color};
   const std::uint64_t expected[5] = {4 * vertices, 2ull * a.strands, 2 * vertices, a.strands, 4 * vertices};
   const char* what[5] = {"positions", "strand UVs", "vertex UVs", "strand thicknesses", "vertex colours"};
   std::uint64_t total = detail::v4_header_bytes;
@@ -212,14 +218,16 @@ inline tfx_asset strands_to_tfx(const strand_set& set, const tfx_write_options& 
   set.validate("write_tfx");
   auto valid = [](int n) { return n >= 4 && n <= 64 && (n & (n - 1)) == 0; };
   if (options.points_per_strand != 0 && !valid(options.points_per_strand))
-    throw error("TressFX needs 4, 8, 16, 32 or 64 vertices per strand, not " + std::to_string(options.points_per_strand),
-                "write_tfx");
+    throw error(
+        "TressFX needs 4, 8, 16, 32 or 64 vertices per strand, not " + std::to_string(options.points_per_strand),
+        "write_tfx");
   int uniform = 0;
   const bool is_uniform = set.is_uniform(&uniform);
   int L = options.points_per_strand;
   if (L == 0) L = is_uniform && valid(uniform) ? uniform : 32;
   for (std::size_t s = 0; s < set.counts.size(); ++s)
-    if (set.counts[s] < 1) throw error("strand " + std::to_string(s) + " has no points; TressFX cannot store it", "write_tfx");
+    if (set.counts[s] < 1)
+      throw error("strand " + std::to_string(s) + " has no points; TressFX cannot store it", "write_tfx");
   const strand_set resampled = is_uniform && uniform == L ? strand_set() : resample_strands(set, L);
   const strand_set& src = is_uniform && uniform == L ? set : resampled;
   tfx_asset a;
@@ -238,7 +246,8 @@ inline tfx_asset strands_to_tfx(const strand_set& set, const tfx_write_options& 
   }
   if (src.thickness.size() != 0) {
     a.strand_thickness.resize(src.num_strands());
-    for (std::size_t s = 0; s < src.num_strands(); ++s) a.strand_thickness[s] = float(src.thickness[Eigen::Index(s * std::size_t(L))]);
+    for (std::size_t s = 0; s < src.num_strands(); ++s)
+      a.strand_thickness[s] = float(src.thickness[Eigen::Index(s * std::size_t(L))]);
   }
   if (src.colors.size() != 0) {
     a.vertex_color.resize(4 * P);

@@ -36,7 +36,8 @@ inline void convert_up_axis(strand_set& set, char from, char to) {
 /// Multiplies positions and thickness by `factor` (> 0); a declared metres-per-unit is divided
 /// by it, so the set still says what its units are.
 inline void scale_strands(strand_set& set, double factor) {
-  if (!(factor > 0) || !std::isfinite(factor)) throw error("the scale factor must be positive and finite", "scale_strands");
+  if (!(factor > 0) || !std::isfinite(factor))
+    throw error("the scale factor must be positive and finite", "scale_strands");
   set.points *= factor;
   if (set.thickness.size()) set.thickness *= factor;
   if (set.meters_per_unit > 0) set.meters_per_unit /= factor;

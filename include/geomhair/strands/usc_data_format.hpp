@@ -41,9 +41,9 @@ inline strand_set read_counted_strands(std::string_view bytes, const std::string
                   error::at_offset(path, at));
     // The strands still to come need 4 bytes each for their counts.
     if (std::uint64_t(n) * point_bytes + 4ull * std::uint64_t(strands - 1 - s) > in.remaining())
-      throw error("strand " + std::to_string(s) + " announces " + std::to_string(n) +
-                      " points, more than the file holds",
-                  error::at_offset(path, at));
+      throw error(
+          "strand " + std::to_string(s) + " announces " + std::to_string(n) + " points, more than the file holds",
+          error::at_offset(path, at));
     set.counts.push_back(n);
     limits::check_strand_points(coords.size() / 3 + std::uint64_t(n), path);
     for (std::int32_t i = 0; i < n; ++i) {
@@ -61,8 +61,8 @@ inline strand_set read_counted_strands(std::string_view bytes, const std::string
   }
   if (!in.at_end())
     in.fail(std::to_string(in.remaining()) + " bytes after the last strand (is this the right format?)");
-  set.points = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(coords.data(),
-                                                                                    Eigen::Index(coords.size() / 3), 3);
+  set.points = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
+      coords.data(), Eigen::Index(coords.size() / 3), 3);
   return set;
 }
 

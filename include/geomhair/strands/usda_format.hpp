@@ -132,7 +132,8 @@ inline double to_number(lexer& lex, const token& t, bool as_float = true) {
   if (!s.empty() && s[0] == '+') s.remove_prefix(1);
   if (!as_float) {
     double value = 0;
-    if (!text_cursor::parse_number(s, value)) lex.fail("expected a number, found '" + std::string(t.text) + "'", t.line);
+    if (!text_cursor::parse_number(s, value))
+      lex.fail("expected a number, found '" + std::string(t.text) + "'", t.line);
     if (!std::isfinite(value)) lex.fail("a number is not finite ('" + std::string(t.text) + "')", t.line);
     return value;
   }
@@ -373,8 +374,8 @@ inline strand_set read_usda_strands_text(std::string_view text, const std::strin
                   error::at_line(path, c.points_line ? c.points_line : c.line));
     const std::size_t n = std::size_t(sum);
     total += n;
-    const bool vertex_widths = c.widths.size() == n && c.widths_interpolation != "constant" &&
-                               c.widths_interpolation != "uniform" && n > 0;
+    const bool vertex_widths =
+        c.widths.size() == n && c.widths_interpolation != "constant" && c.widths_interpolation != "uniform" && n > 0;
     if (!c.widths.empty() && !vertex_widths && c.widths.size() != 1 && c.widths.size() != c.counts.size())
       throw error("widths has " + std::to_string(c.widths.size()) + " values for " + std::to_string(n) + " points",
                   error::at_line(path, c.line));

@@ -78,7 +78,8 @@ void surface_mesh_from_arrays(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F
         throw error("face " + std::to_string(f) + " references a vertex outside V", "surface_mesh_from_arrays");
     using vertex = typename mesh_type::Vertex_index;
     using size_type = typename mesh_type::size_type;
-    const auto added = mesh.add_face(vertex(size_type(F(f, 0))), vertex(size_type(F(f, 1))), vertex(size_type(F(f, 2))));
+    const auto added =
+        mesh.add_face(vertex(size_type(F(f, 0))), vertex(size_type(F(f, 1))), vertex(size_type(F(f, 2))));
     if (added == mesh_type::null_face() || std::size_t(added.idx()) != std::size_t(f))
       throw error("CGAL refused face " + std::to_string(f) + " (non-manifold)", "surface_mesh_from_arrays");
   }

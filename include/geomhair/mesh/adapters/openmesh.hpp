@@ -62,7 +62,9 @@ struct halfedge_mesh_traits<OpenMesh::TriMesh_ArrayKernelT<Traits>> {
   static bool is_border(const mesh& m, halfedge_handle h) { return m.is_boundary(h); }
   /// OpenMesh keeps an outgoing halfedge per vertex (a border one on borders); the halfedge
   /// before it ends at v and is a border halfedge exactly when the outgoing one is.
-  static halfedge_handle halfedge(const mesh& m, vertex_handle v) { return m.prev_halfedge_handle(m.halfedge_handle(v)); }
+  static halfedge_handle halfedge(const mesh& m, vertex_handle v) {
+    return m.prev_halfedge_handle(m.halfedge_handle(v));
+  }
   static bool is_isolated(const mesh& m, vertex_handle v) { return m.is_isolated(v); }
   static halfedge_handle halfedge(const mesh& m, face_handle f) { return m.halfedge_handle(f); }
   static Eigen::Vector3d position(const mesh& m, vertex_handle v) {
@@ -76,8 +78,10 @@ struct halfedge_mesh_traits<OpenMesh::TriMesh_ArrayKernelT<Traits>> {
 /// \throw error when OpenMesh refuses a face (a non-manifold configuration: repair the input
 ///        with geomhair::HalfedgeMesh first and pass its V(), F())
 template <class Traits>
-void openmesh_from_arrays(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, OpenMesh::TriMesh_ArrayKernelT<Traits>& mesh) {
-  if ((V.cols() != 3 && V.rows() > 0) || (F.cols() != 3 && F.rows() > 0)) throw error("need #V by 3 and #F by 3 arrays", "openmesh_from_arrays");
+void openmesh_from_arrays(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                          OpenMesh::TriMesh_ArrayKernelT<Traits>& mesh) {
+  if ((V.cols() != 3 && V.rows() > 0) || (F.cols() != 3 && F.rows() > 0))
+    throw error("need #V by 3 and #F by 3 arrays", "openmesh_from_arrays");
   using mesh_type = OpenMesh::TriMesh_ArrayKernelT<Traits>;
   using point = typename mesh_type::Point;
   using scalar = typename point::value_type;
@@ -86,8 +90,10 @@ void openmesh_from_arrays(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, Op
   for (Eigen::Index i = 0; i < V.rows(); ++i) mesh.add_vertex(point(scalar(V(i, 0)), scalar(V(i, 1)), scalar(V(i, 2))));
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     for (int k = 0; k < 3; ++k)
-      if (F(f, k) < 0 || F(f, k) >= V.rows()) throw error("face " + std::to_string(f) + " references a vertex outside V", "openmesh_from_arrays");
-    const auto added = mesh.add_face(OpenMesh::VertexHandle(F(f, 0)), OpenMesh::VertexHandle(F(f, 1)), OpenMesh::VertexHandle(F(f, 2)));
+      if (F(f, k) < 0 || F(f, k) >= V.rows())
+        throw error("face " + std::to_string(f) + " references a vertex outside V", "openmesh_from_arrays");
+    const auto added = mesh.add_face(OpenMesh::VertexHandle(F(f, 0)), OpenMesh::VertexHandle(F(f, 1)),
+                                     OpenMesh::VertexHandle(F(f, 2)));
     if (!added.is_valid() || added.idx() != int(f))
       throw error("OpenMesh refused face " + std::to_string(f) + " (non-manifold)", "openmesh_from_arrays");
   }
