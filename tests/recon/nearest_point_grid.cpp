@@ -16,13 +16,13 @@ using geomhair::point_rows;
 namespace {
 
 // Points on a torus (as guides lie on a scan) and queries on, near and far from it.
-struct scene {
+struct grid_scene {
   point_rows guides, queries;
 };
 
-scene torus_scene(std::size_t guides, std::size_t queries, std::uint64_t seed) {
+grid_scene torus_scene(std::size_t guides, std::size_t queries, std::uint64_t seed) {
   const geomhair::triangle_mesh torus = geomhair::torus(1.0, 0.3, 64, 32);
-  scene s;
+  grid_scene s;
   s.guides = geomhair::sample_surface(torus.V, torus.F, guides, seed).positions;
   const geomhair::surface_samples q = geomhair::sample_surface(torus.V, torus.F, queries, seed + 1);
   geomhair::rng r(seed + 2);
@@ -39,7 +39,7 @@ scene torus_scene(std::size_t guides, std::size_t queries, std::uint64_t seed) {
 }  // namespace
 
 TEST_CASE("nearest point grid: the same point as the k-d tree, near and far, on 1 and 2 threads") {
-  const scene s = torus_scene(4000, 20000, 5);
+  const grid_scene s = torus_scene(4000, 20000, 5);
   const geomhair::point_index tree(s.guides);
   geomhair::nearest_point_grid_params p;
   p.band_cells = 3;  // some queries beyond the band, some outside the grid
@@ -92,7 +92,7 @@ TEST_CASE("nearest point grid: ties go to the lowest index, bad settings throw")
 }
 
 TEST_CASE("orientation field: the grid and the tree give the same directions and loss") {
-  const scene s = torus_scene(3000, 4000, 9);
+  const grid_scene s = torus_scene(3000, 4000, 9);
   geomhair::oriented_points g;
   g.positions = s.guides;
   g.directions.resize(s.guides.rows(), 3);

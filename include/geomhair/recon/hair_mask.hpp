@@ -54,6 +54,11 @@ struct hair_mask_params {
   /// When less than this share comes out hair, the mesh has no grooved hair to tell from skin
   /// (a smooth sculpt or test shape): every face is hair, with a warning from reconstruct.
   double min_hair_share = 0.1;
+  /// A mesh whose median edge is longer than this share of its bounding box diagonal is too
+  /// coarse for the roughness scales above (its grooves are below the resolution: an 8 mm voxel
+  /// scan of short hair loses a third of its faces to "skin" and then its scalp region): every
+  /// face is hair, with a warning from reconstruct.
+  double max_median_edge = 0.01;
 };
 
 /// What `segment_hair_faces` found.
@@ -61,8 +66,10 @@ struct hair_mask_report {
   double threshold = 0;        ///< the log-roughness level used
   double hair_area_share = 0;  ///< share of the surface labelled hair
   std::size_t hair_faces = 0, faces = 0, islands_flipped = 0, small_hair_components = 0, small_skin_components = 0;
-  bool no_skin = false;  ///< too little skin: every face is hair (min_skin_share)
-  bool no_hair = false;  ///< too little hair (a smooth mesh): every face is hair (min_hair_share)
+  bool no_skin = false;     ///< too little skin: every face is hair (min_skin_share)
+  bool no_hair = false;     ///< too little hair (a smooth mesh): every face is hair (min_hair_share)
+  double median_edge = 0;   ///< median edge length / bounding box diagonal
+  bool too_coarse = false;  ///< median_edge > max_median_edge: every face is hair
   json to_json() const {
     json j = json::object();
     j["threshold"] = threshold;
@@ -74,6 +81,8 @@ struct hair_mask_report {
     j["small_skin_components"] = small_skin_components;
     j["no_skin"] = no_skin;
     j["no_hair"] = no_hair;
+    j["median_edge"] = median_edge;
+    j["too_coarse"] = too_coarse;
     return j;
   }
 };
@@ -218,6 +227,24 @@ inline std::vector<std::uint8_t> segment_hair_faces(const Eigen::MatrixXd& V, co
   if (nf == 0) {
     if (report) *report = rep;
     return hair;
+  }
+  {
+    // Too coarse to tell (see max_median_edge): all hair.
+    std::vector<double> edges;
+    edges.reserve(3 * nf);
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k)
+        edges.push_back((V.row(F(Eigen::Index(f), k)) - V.row(F(Eigen::Index(f), (k + 1) % 3))).norm());
+    std::nth_element(edges.begin(), edges.begin() + std::ptrdiff_t(edges.size() / 2), edges.end());
+    const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+    rep.median_edge = diagonal > 0 ? edges[edges.size() / 2] / diagonal : 0;
+    if (rep.median_edge > p.max_median_edge) {
+      rep.too_coarse = true;
+      rep.hair_faces = nf;
+      rep.hair_area_share = 1;
+      if (report) *report = rep;
+      return hair;
+    }
   }
   std::vector<double> area;
   std::vector<int> adj;

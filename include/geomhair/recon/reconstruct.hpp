@@ -301,6 +301,9 @@ inline void prepare_reconstruction(reconstruction_session& s, const Eigen::Matri
     if (mr.no_hair)
       s.warnings.push_back(
           "the hair mask found almost no grooved, hair-like surface on the scan: every face is taken for hair");
+    if (mr.too_coarse)
+      s.warnings.push_back("the scan is too coarse to tell hair from skin (median edge " +
+                           std::to_string(mr.median_edge) + " of the diagonal): every face is taken for hair");
     report_progress(progress, "hair mask", 1, 1);
   }
   s.hair_mask.assign(keep.begin(), keep.end());
