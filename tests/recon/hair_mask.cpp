@@ -58,6 +58,9 @@ TEST_CASE("scan-mesh's hair labels: the bare face is head, the hair over the sca
 }
 
 TEST_CASE("the hair mask separates grooved hair from smooth skin on synthetic heads with a face") {
+#if defined(GEOMHAIR_SANITIZED)
+  GEOMHAIR_SKIP("80 s under the sanitizers; the segmentation's code runs there in the scan-mesh label and driver tests");
+#endif
   for (auto style : {geomhair::hairstyle::straight, geomhair::hairstyle::curly}) {
     CAPTURE(int(style));
     const geomhair::synthetic_scan s = small_scan(true, style);
@@ -97,6 +100,9 @@ TEST_CASE("hair_mask.ply round trip and bad input") {
 }
 
 TEST_CASE("the hair mask on Sintel's scan with her head (../shared)") {
+#if defined(GEOMHAIR_SANITIZED)
+  GEOMHAIR_SKIP("90 s under the sanitizers: a figure test, run in the Release build");
+#endif
   GEOMHAIR_REQUIRE_SHARED_DATA();
   const std::string dir = geomhair_test::shared_data("real/sintel/");
   if (!std::filesystem::exists(dir + "sintel_hair.tfx")) GEOMHAIR_SKIP("no Sintel data in ../shared");
